@@ -1,0 +1,1 @@
+"""reports: the operability scatter-diagram report, the campaign report and the go/no-go page."""

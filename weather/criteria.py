@@ -1,0 +1,373 @@
+"""Operating criteria such as ``hs < 2.5 and wind_speed < 15 and 6 <= tp <= 12`` (METHODS 1.4).
+
+A criterion is parsed by a small tokenizer and recursive-descent parser; no
+``eval`` is ever used, so nothing but comparisons of canonical variables with
+numbers can run. Grammar (keywords case-insensitive)::
+
+    expr       := and_expr ("or" and_expr)*
+    and_expr   := atom ("and" atom)*
+    atom       := "(" expr ")" | comparison
+    comparison := operand (OP operand)+        # chained: 6 <= tp <= 12
+    operand    := NAME | NUMBER
+    OP         := "<" | "<=" | ">" | ">="
+
+Each adjacent pair of a (chained) comparison must be one variable and one
+number. METHODS 1.4 defines a criterion as a conjunction; ``or`` and
+parentheses are supported too, with the usual precedence (``and`` binds
+tighter).
+
+"Calm" means the criterion holds; "storm" that it does not. A step where any
+variable the criterion names is missing is *unknown* (a gap), never calm or
+storm.
+
+Margin function (used only for ``interpolate``-mode crossing times)
+------------------------------------------------------------------
+Each limit ``x OP c`` has the normalised signed distance
+``m = (c - x)/s`` for ``<``/``<=`` and ``m = (x - c)/s`` for ``>``/``>=``,
+with ``s = |c|`` (1 when ``c == 0``), so ``m > 0`` inside the limit. ``and``
+takes the minimum of its parts' margins, ``or`` the maximum. For a single
+threshold the zero of the linearly interpolated margin is exactly the level
+crossing of the variable; for several limits it is an approximation (the
+margin's own linear interpolation between the two straddling samples).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from typing import Iterable, Union
+
+import numpy as np
+import pandas as pd
+
+from weather.errors import DataError, InputError
+from weather.variables import VARIABLES
+
+__all__ = ["Limit", "And", "Or", "Criterion", "parse_criterion", "hs_criteria", "as_criterion"]
+
+_OPS = ("<=", ">=", "<", ">")
+_FLIP = {"<": ">", "<=": ">=", ">": "<", ">=": "<="}
+_NUMBER = re.compile(r"(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+_KEYWORDS = {"and", "or"}
+
+
+@dataclass(frozen=True)
+class Limit:
+    """One limit ``variable OP value`` (units of the canonical variable)."""
+
+    variable: str
+    op: str
+    value: float
+
+    def holds(self, data: dict[str, np.ndarray]) -> np.ndarray:
+        x = data[self.variable]
+        if self.op == "<":
+            return x < self.value
+        if self.op == "<=":
+            return x <= self.value
+        if self.op == ">":
+            return x > self.value
+        return x >= self.value
+
+    def margin(self, data: dict[str, np.ndarray]) -> np.ndarray:
+        scale = abs(self.value) or 1.0
+        x = data[self.variable]
+        if self.op in ("<", "<="):
+            return (self.value - x) / scale
+        return (x - self.value) / scale
+
+    def __str__(self) -> str:
+        return f"{self.variable} {self.op} {self.value:g}"
+
+
+@dataclass(frozen=True)
+class And:
+    parts: tuple["Node", ...]
+
+    def holds(self, data):
+        out = self.parts[0].holds(data)
+        for p in self.parts[1:]:
+            out = out & p.holds(data)
+        return out
+
+    def margin(self, data):
+        return np.minimum.reduce([p.margin(data) for p in self.parts])
+
+    def __str__(self) -> str:
+        return " and ".join(f"({p})" if isinstance(p, Or) else str(p) for p in self.parts)
+
+
+@dataclass(frozen=True)
+class Or:
+    parts: tuple["Node", ...]
+
+    def holds(self, data):
+        out = self.parts[0].holds(data)
+        for p in self.parts[1:]:
+            out = out | p.holds(data)
+        return out
+
+    def margin(self, data):
+        return np.maximum.reduce([p.margin(data) for p in self.parts])
+
+    def __str__(self) -> str:
+        return " or ".join(str(p) for p in self.parts)
+
+
+Node = Union[Limit, And, Or]
+
+
+@dataclass(frozen=True)
+class Criterion:
+    """A parsed criterion: ``text`` as the user wrote it, ``node`` the expression tree."""
+
+    text: str
+    node: Node
+
+    @property
+    def variables(self) -> tuple[str, ...]:
+        """Canonical variables the criterion reads, in order of appearance."""
+        seen: list[str] = []
+
+        def walk(n: Node) -> None:
+            if isinstance(n, Limit):
+                if n.variable not in seen:
+                    seen.append(n.variable)
+            else:
+                for p in n.parts:
+                    walk(p)
+
+        walk(self.node)
+        return tuple(seen)
+
+    def _data(self, df: pd.DataFrame) -> dict[str, np.ndarray]:
+        missing = [v for v in self.variables if v not in df.columns]
+        if missing:
+            avail = ", ".join(str(c) for c in df.columns) or "(none)"
+            raise DataError(f"criterion {self.text!r} needs {', '.join(missing)}, "
+                            f"which the series does not have; available variables: {avail}")
+        return {v: df[v].to_numpy(dtype=float) for v in self.variables}
+
+    def evaluate(self, df: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+        """Evaluate at every step.
+
+        Returns
+        -------
+        holds : bool array, True where the criterion holds (calm); False where unknown.
+        known : bool array, True where every variable the criterion names has a value.
+        """
+        data = self._data(df)
+        known = np.ones(len(df), dtype=bool)
+        for x in data.values():
+            known &= ~np.isnan(x)
+        with np.errstate(invalid="ignore"):
+            holds = np.asarray(self.node.holds(data), dtype=bool) & known
+        return holds, known
+
+    def margin(self, df: pd.DataFrame) -> np.ndarray:
+        """Normalised signed distance to the limits (> 0 inside, see module doc); NaN if unknown."""
+        return np.asarray(self.node.margin(self._data(df)), dtype=float)
+
+    def __str__(self) -> str:
+        return self.text
+
+
+# ---------------------------------------------------------------- tokenizer / parser
+def _tokenize(text: str) -> list[tuple[str, str, int]]:
+    """Tokens ``(kind, value, position)``; kind in NUM, NAME, OP, LP, RP, END."""
+    toks: list[tuple[str, str, int]] = []
+    i, n = 0, len(text)
+    while i < n:
+        c = text[i]
+        if c.isspace():
+            i += 1
+            continue
+        if c == "(":
+            toks.append(("LP", c, i)); i += 1; continue  # noqa: E702
+        if c == ")":
+            toks.append(("RP", c, i)); i += 1; continue  # noqa: E702
+        op = next((o for o in _OPS if text.startswith(o, i)), None)
+        if op:
+            toks.append(("OP", op, i)); i += len(op); continue  # noqa: E702
+        m = _NUMBER.match(text, i)
+        if m and (c.isdigit() or c == "."):
+            end = m.end()
+            if end < n and (text[end].isalpha() or text[end] == "_"):
+                raise InputError(f"criterion {text!r}: malformed number at position {i}")
+            toks.append(("NUM", m.group(), i)); i = end; continue  # noqa: E702
+        m = _NAME.match(text, i)
+        if m:
+            name = m.group()
+            if name.startswith("_"):
+                raise InputError(f"criterion {text!r}: name {name!r} at position {i} is not "
+                                 "allowed (only variable names, numbers, comparisons, and/or)")
+            end = m.end()
+            j = end
+            while j < n and text[j].isspace():
+                j += 1
+            if j < n and text[j] == "(":
+                raise InputError(f"criterion {text!r}: function calls are not allowed "
+                                 f"({name}( at position {i})")
+            if j < n and text[j] == ".":
+                raise InputError(f"criterion {text!r}: attribute access is not allowed "
+                                 f"(after {name!r} at position {j})")
+            toks.append(("NAME", name, i)); i = end; continue  # noqa: E702
+        if c == "=":
+            raise InputError(f"criterion {text!r}: '=' at position {i} is not an operator; "
+                             "use <, <=, > or >=")
+        raise InputError(f"criterion {text!r}: unexpected character {c!r} at position {i}")
+    toks.append(("END", "", n))
+    return toks
+
+
+class _Parser:
+    def __init__(self, text: str, available: Iterable[str] | None):
+        self.text = text
+        self.toks = _tokenize(text)
+        self.i = 0
+        self.available = list(available) if available is not None else None
+
+    def peek(self):
+        return self.toks[self.i]
+
+    def take(self):
+        t = self.toks[self.i]
+        self.i += 1
+        return t
+
+    def fail(self, msg: str, pos: int):
+        raise InputError(f"criterion {self.text!r}: {msg} at position {pos}")
+
+    def is_kw(self, word: str) -> bool:
+        k, v, _ = self.peek()
+        return k == "NAME" and v.lower() == word
+
+    def parse(self) -> Node:
+        if self.peek()[0] == "END":
+            raise InputError("criterion is empty; write e.g. 'hs < 2.5 and wind_speed < 15'")
+        node = self.expr()
+        k, v, p = self.peek()
+        if k != "END":
+            self.fail(f"unexpected {v!r} (expected 'and', 'or' or the end)", p)
+        return node
+
+    def expr(self) -> Node:
+        parts = [self.and_expr()]
+        while self.is_kw("or"):
+            self.take()
+            parts.append(self.and_expr())
+        return parts[0] if len(parts) == 1 else Or(tuple(parts))
+
+    def and_expr(self) -> Node:
+        parts = [self.atom()]
+        while self.is_kw("and"):
+            self.take()
+            parts.append(self.atom())
+        flat: list[Node] = []
+        for p in parts:  # a chained comparison returns an And: flatten it
+            flat.extend(p.parts if isinstance(p, And) else (p,))
+        return flat[0] if len(flat) == 1 else And(tuple(flat))
+
+    def atom(self) -> Node:
+        k, v, p = self.peek()
+        if k == "LP":
+            self.take()
+            node = self.expr()
+            k2, v2, p2 = self.take()
+            if k2 != "RP":
+                self.fail(f"expected ')' but found {v2 or 'the end'!r}", p2)
+            return node
+        return self.comparison()
+
+    def operand(self):
+        k, v, p = self.take()
+        if k == "NUM":
+            x = float(v)
+            if not math.isfinite(x):
+                self.fail(f"number {v!r} is not finite", p)
+            return ("NUM", x, p)
+        if k == "NAME":
+            if v.lower() in _KEYWORDS:
+                self.fail(f"expected a variable or a number, found keyword {v!r}", p)
+            return ("NAME", self.variable(v, p), p)
+        self.fail(f"expected a variable or a number, found {v or 'the end'!r}", p)
+
+    def variable(self, name: str, pos: int) -> str:
+        known = self.available if self.available is not None else list(VARIABLES)
+        if name in known:
+            return name
+        if name.lower() in known:
+            return name.lower()
+        raise DataError(f"criterion {self.text!r}: unknown variable {name!r} at position {pos}; "
+                        f"available variables: {', '.join(known) or '(none)'}")
+
+    def comparison(self) -> Node:
+        operands = [self.operand()]
+        ops: list[tuple[str, int]] = []
+        while self.peek()[0] == "OP":
+            _, op, p = self.take()
+            ops.append((op, p))
+            operands.append(self.operand())
+        if not ops:
+            k, v, p = self.peek()
+            self.fail(f"expected a comparison operator (<, <=, >, >=) after "
+                      f"{operands[0][1]!r}, found {v or 'the end'!r}", p)
+        limits: list[Limit] = []
+        for (op, p), a, b in zip(ops, operands[:-1], operands[1:]):
+            if a[0] == "NAME" and b[0] == "NUM":
+                limits.append(Limit(a[1], op, b[1]))
+            elif a[0] == "NUM" and b[0] == "NAME":
+                limits.append(Limit(b[1], _FLIP[op], a[1]))
+            else:
+                self.fail("each comparison must be between one variable and one number", p)
+        return limits[0] if len(limits) == 1 else And(tuple(limits))
+
+
+def parse_criterion(text: str, available: Iterable[str] | None = None) -> Criterion:
+    """Parse a criterion expression (see module doc) without ``eval``.
+
+    Parameters
+    ----------
+    text : e.g. ``"hs < 2.5 and wind_speed < 15 and 6 <= tp <= 12"``.
+    available : variable names allowed (e.g. the series' columns); default the
+        canonical registry.
+
+    Raises
+    ------
+    InputError : the expression does not parse or tries anything but comparisons
+        (calls, attributes, ``=``, ``;``...); the message gives the position.
+    DataError : a name is not an available variable (the message lists them).
+    """
+    if not isinstance(text, str):
+        raise InputError(f"criterion must be text, got {type(text).__name__}")
+    node = _Parser(text, available).parse()
+    return Criterion(text.strip(), node)
+
+
+def as_criterion(c: "str | Criterion", available: Iterable[str] | None = None) -> Criterion:
+    """A :class:`Criterion` from text or an already parsed one."""
+    if isinstance(c, Criterion):
+        return c
+    return parse_criterion(c, available)
+
+
+def hs_criteria(spec: "str | Iterable[float]", variable: str = "hs") -> list[Criterion]:
+    """``--hs 1,1.5,2`` -> criteria ``hs < 1``, ``hs < 1.5``, ``hs < 2`` (8.2.2: calm is Hs < Hs').
+
+    Raises :class:`InputError` for a threshold that is not a positive finite number.
+    """
+    items = [s.strip() for s in spec.split(",")] if isinstance(spec, str) else list(spec)
+    if not items or items == [""]:
+        raise InputError("no threshold given; write e.g. --hs 1,1.5,2")
+    out = []
+    for s in items:
+        try:
+            x = float(s)
+        except (TypeError, ValueError):
+            raise InputError(f"threshold {s!r} is not a number (write e.g. --hs 1,1.5,2)") from None
+        if not math.isfinite(x) or x <= 0:
+            raise InputError(f"threshold {s!r} must be a positive number of metres")
+        out.append(Criterion(f"{variable} < {x:g}", Limit(variable, "<", x)))
+    return out

@@ -1,0 +1,55 @@
+"""Exception and warning hierarchy shared by every wxops package.
+
+The CLI turns any :class:`WxopsError` into one ``error: ...`` line and exit
+status 1; anything else is a bug and may show a traceback.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "WxopsError",
+    "InputError",
+    "DataError",
+    "ConfigError",
+    "StoreError",
+    "StoreLockedError",
+    "ConflictError",
+    "WxopsWarning",
+    "RecordLengthWarning",
+]
+
+
+class WxopsError(Exception):
+    """Base of every error wxops raises on purpose (bad input, bad data, bad config)."""
+
+
+class InputError(WxopsError):
+    """A file or argument cannot be read: names the file, line/record and field."""
+
+
+class DataError(WxopsError):
+    """The data exist but cannot support the request (no variable, no events, empty period)."""
+
+
+class ConfigError(WxopsError):
+    """A configuration, network, operation or table file is invalid."""
+
+
+class StoreError(WxopsError):
+    """The DuckDB store cannot be opened or is inconsistent."""
+
+
+class StoreLockedError(StoreError):
+    """Another process holds the store's write lock longer than we are willing to wait."""
+
+
+class ConflictError(StoreError):
+    """An ingest would overwrite existing, different values for the same time."""
+
+
+class WxopsWarning(UserWarning):
+    """Base of wxops' own warnings (the tests turn them into errors)."""
+
+
+class RecordLengthWarning(WxopsWarning):
+    """The record is shorter than METHODS 3 asks for (20 years; loudly below 5)."""

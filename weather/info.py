@@ -1,0 +1,85 @@
+"""What a site holds: span, native step, per-variable counts and missing, gaps, QC flags, provenance.
+
+Computed in DuckDB SQL, so that a 40-year hourly site summarises in well under a second.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import pandas as pd
+
+from weather.store import Store
+from weather.variables import CANONICAL, VARIABLES
+
+__all__ = ["site_info"]
+
+
+def _iso(t: Any) -> str | None:
+    if t is None or pd.isna(t):
+        return None
+    return pd.Timestamp(t).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def site_info(store: Store, site: str, *, kind: str | None = None, dataset: str | None = None,
+              issued: Any = None, n_gaps: int = 5) -> dict[str, Any]:
+    """Summary of one dataset of a site.
+
+    Returns
+    -------
+    dict with ``site``, ``dataset``, ``kind``, ``start``/``end`` (ISO 8601 UTC),
+    ``step_h``, ``n_steps`` (regular steps in the span), ``n_samples`` (stored
+    time steps), ``variables`` (per canonical variable: ``count`` valid values,
+    ``missing`` regular steps without a valid value, ``qc_flagged`` values outside
+    the QC range, ``units``), ``gaps`` (the largest runs of absent steps),
+    ``years`` (span in years) and ``sources`` (provenance of every file).
+    """
+    ds = store.resolve_dataset(site, kind=kind, dataset=dataset, issued=issued)
+    did = ds["dataset_id"]
+    exprs = ", ".join(
+        f"count({v}) FILTER (WHERE {VARIABLES[v].qc_sql(v)}), count({v}) FILTER (WHERE NOT {VARIABLES[v].qc_sql(v)})"
+        for v in CANONICAL)
+    row = store.one(
+        f"SELECT min(time), max(time), count(*), {exprs} FROM samples WHERE dataset_id = ?", [did])
+    start, end, n_samples = row[0], row[1], int(row[2])
+    step_s = ds["step_s"]
+    if start is not None and step_s:
+        n_steps = int(round((pd.Timestamp(end) - pd.Timestamp(start)).total_seconds() / step_s)) + 1
+    else:
+        n_steps = n_samples
+    variables: dict[str, dict[str, Any]] = {}
+    for i, v in enumerate(CANONICAL):
+        valid, flagged = int(row[3 + 2 * i]), int(row[4 + 2 * i])
+        if valid or flagged:
+            variables[v] = {"count": valid, "missing": n_steps - valid, "qc_flagged": flagged,
+                            "units": VARIABLES[v].units}
+    gaps = []
+    if step_s:
+        gap_rows = store.con.execute("""
+            SELECT prev, time, date_diff('second', prev, time) AS d FROM (
+                SELECT lag(time) OVER (ORDER BY time) AS prev, time FROM samples WHERE dataset_id = ?)
+            WHERE date_diff('second', prev, time) > ? ORDER BY d DESC, prev LIMIT ?
+        """, [did, step_s, n_gaps]).fetchall()
+        gaps = [{"after": _iso(a), "before": _iso(b), "missing_steps": int(round(d / step_s)) - 1,
+                 "length_h": (d - step_s) / 3600.0} for a, b, d in gap_rows]
+    sources = store.con.execute("""
+        SELECT file_name, size_bytes, sha256, format, ingested_at, n_records, n_inserted, n_merged,
+               first_time, last_time, variables, qc_flags
+        FROM sources WHERE dataset_id = ? ORDER BY source_id""", [did]).fetchall()
+    site_row = store.site(site)
+    return {
+        "site": site, "lat": site_row["lat"], "lon": site_row["lon"], "depth_m": site_row["depth_m"],
+        "dataset": ds["name"], "kind": ds["kind"], "provider": ds["provider"], "issued": _iso(ds["issued"]),
+        "start": _iso(start), "end": _iso(end),
+        "step_h": (step_s / 3600.0) if step_s else None,
+        "n_steps": n_steps, "n_samples": n_samples,
+        "years": ((pd.Timestamp(end) - pd.Timestamp(start)).total_seconds() / (365.25 * 86400)) if start else 0.0,
+        "variables": variables,
+        "gaps": gaps,
+        "sources": [
+            {"file": s[0], "size_bytes": s[1], "sha256": s[2], "format": s[3], "ingested_at": _iso(s[4]),
+             "records": s[5], "inserted": s[6], "merged": s[7], "first": _iso(s[8]), "last": _iso(s[9]),
+             "variables": json.loads(s[10]) if s[10] else {}, "qc_flags": json.loads(s[11]) if s[11] else {}}
+            for s in sources],
+    }

@@ -1,0 +1,316 @@
+"""Ingest metocean files into the store: read, map, QC, merge, record provenance.
+
+A whole call of :func:`ingest_files` is one transaction: a bad file (or a
+killed process) leaves the store exactly as it was. Re-ingesting a file that
+is already recorded for the dataset (same sha256) changes nothing; files that
+overlap in time merge; conflicting values for the same time raise
+:class:`~weather.errors.ConflictError` naming the first timestamps, unless
+``on_conflict`` is ``"replace"`` (the new file wins) or ``"keep"`` (the store wins).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import pandas as pd
+from tqdm import tqdm
+
+from weather.errors import ConflictError, InputError
+from weather.readers import ReadResult, iter_read
+from weather.store import KINDS, Store, _utc_naive
+from weather.variables import CANONICAL, VARIABLES
+
+__all__ = ["ingest_files", "IngestReport", "qc_counts"]
+
+OnConflict = Literal["error", "replace", "keep"]
+
+#: relative tolerance under which two stored values count as the same
+_SAME = 1e-9
+
+
+@dataclass
+class IngestReport:
+    """What one file (or one grid point / forecast issue of it) did to the store."""
+
+    file: str
+    site: str
+    dataset: str
+    kind: str
+    status: Literal["ingested", "unchanged"]
+    issued: pd.Timestamp | None = None
+    n_records: int = 0
+    n_inserted: int = 0
+    n_merged: int = 0
+    start: pd.Timestamp | None = None
+    end: pd.Timestamp | None = None
+    variables: dict[str, dict[str, Any]] = field(default_factory=dict)
+    ignored: list[str] = field(default_factory=list)
+    qc_flags: dict[str, int] = field(default_factory=dict)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "file": self.file, "site": self.site, "dataset": self.dataset, "kind": self.kind,
+            "issued": self.issued, "status": self.status, "records": self.n_records,
+            "inserted": self.n_inserted, "merged": self.n_merged, "start": self.start, "end": self.end,
+            "variables": ",".join(self.variables), "qc_flagged": sum(self.qc_flags.values()),
+        }
+
+
+def sha256_of(path: Path) -> str:
+    """Hex sha256 of a file's bytes."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def qc_counts(frame: pd.DataFrame) -> dict[str, int]:
+    """Number of present values outside each variable's QC range (flagged, kept in the store)."""
+    out = {}
+    for v in frame.columns:
+        values = frame[v].to_numpy(dtype=float)
+        present = ~np.isnan(values)
+        out[v] = int(np.count_nonzero(present & ~VARIABLES[v].valid(values)))
+    return out
+
+
+def _ensure_site(store: Store, name: str, lat: float | None, lon: float | None, depth_m: float | None,
+                 source: str) -> int:
+    row = store.one("SELECT site_id, lat, lon, depth_m FROM sites WHERE name = ?", [name])
+    if row is None:
+        return store.one(
+            "INSERT INTO sites (name, lat, lon, depth_m) VALUES (?, ?, ?, ?) RETURNING site_id",
+            [name, lat, lon, depth_m],
+        )[0]
+    site_id, old_lat, old_lon, old_depth = row
+    for label, old, new in (("lat", old_lat, lat), ("lon", old_lon, lon), ("depth", old_depth, depth_m)):
+        if new is not None and old is not None and abs(old - new) > 1e-4:
+            raise InputError(f"{source}: site {name!r} is at {label} {old:g} in the store, the file says {new:g}; "
+                             f"use another --site name for another position")
+    store.con.execute(
+        "UPDATE sites SET lat = coalesce(lat, ?), lon = coalesce(lon, ?), depth_m = coalesce(depth_m, ?) "
+        "WHERE site_id = ?", [lat, lon, depth_m, site_id])
+    return site_id
+
+
+def _ensure_dataset(store: Store, site_id: int, name: str, kind: str, provider: str | None,
+                    issued: pd.Timestamp | None) -> int:
+    if issued is None:
+        row = store.one("SELECT dataset_id, kind FROM datasets WHERE site_id = ? AND name = ? "
+                                "AND issued IS NULL", [site_id, name])
+    else:
+        row = store.one("SELECT dataset_id, kind FROM datasets WHERE site_id = ? AND name = ? "
+                                "AND issued = ?", [site_id, name, issued])
+    if row is not None:
+        if row[1] != kind:
+            raise InputError(f"dataset {name!r} of this site is of kind {row[1]!r}, not {kind!r}: "
+                             f"choose another --dataset name")
+        return row[0]
+    return store.one(
+        "INSERT INTO datasets (site_id, name, kind, provider, issued) VALUES (?, ?, ?, ?, ?) RETURNING dataset_id",
+        [site_id, name, kind, provider, issued],
+    )[0]
+
+
+def _first_conflicts(store: Store, dataset_id: int, columns: Sequence[str], view: str) -> list[str]:
+    differ = " OR ".join(
+        f"(e.{v} IS NOT NULL AND s.{v} IS NOT NULL AND abs(e.{v} - s.{v}) > {_SAME} * greatest(1, abs(e.{v})))"
+        for v in columns)
+    rows = store.con.execute(f"""
+        SELECT s.time, {', '.join(f'e.{v}, s.{v}' for v in columns)}
+        FROM {view} s JOIN samples e ON e.dataset_id = ? AND e.time = s.time
+        WHERE {differ} ORDER BY s.time LIMIT 3
+    """, [dataset_id]).fetchall()
+    out = []
+    for r in rows:
+        diffs = [f"{v} {r[1 + 2 * i]:g} in store vs {r[2 + 2 * i]:g}" for i, v in enumerate(columns)
+                 if r[1 + 2 * i] is not None and r[2 + 2 * i] is not None
+                 and abs(r[1 + 2 * i] - r[2 + 2 * i]) > _SAME * max(1, abs(r[1 + 2 * i]))]
+        out.append(f"{pd.Timestamp(r[0]).isoformat()}Z ({'; '.join(diffs)})")
+    return out
+
+
+def write_samples(store: Store, dataset_id: int, frame: pd.DataFrame, *, on_conflict: OnConflict,
+                  source: str) -> tuple[int, int]:
+    """Merge ``frame`` into a dataset's samples (inside the caller's transaction).
+
+    Returns ``(inserted, merged)``: new time steps, and existing steps that gained
+    or (with ``replace``) changed values.
+    """
+    columns = [c for c in frame.columns if c in VARIABLES]
+    staging = pd.DataFrame({"time": frame.index.tz_convert("UTC").tz_localize(None).as_unit("us")})
+    for c in columns:
+        staging[c] = frame[c].to_numpy(dtype=float)
+    view = f"staging_{dataset_id}"
+    store.con.register(view, staging)
+    try:
+        lo, hi = staging["time"].iloc[0], staging["time"].iloc[-1]
+        overlap = store.one(
+            "SELECT count(*) FROM samples WHERE dataset_id = ? AND time BETWEEN ? AND ?", [dataset_id, lo, hi]
+        )[0]
+        merged = 0
+        if overlap:
+            if on_conflict == "error":
+                first = _first_conflicts(store, dataset_id, columns, view)
+                if first:
+                    raise ConflictError(
+                        f"{source}: values differ from those in the store at {', '.join(first)}"
+                        f"{' ...' if len(first) == 3 else ''}; use --on-conflict replace|keep")
+            new_wins = on_conflict == "replace"
+            changes = " OR ".join(
+                (f"(s.{v} IS NOT NULL AND (e.{v} IS NULL OR e.{v} <> s.{v}))" if new_wins
+                 else f"(e.{v} IS NULL AND s.{v} IS NOT NULL)") for v in columns)
+            merged = store.one(f"""
+                SELECT count(*) FROM {view} s JOIN samples e ON e.dataset_id = ? AND e.time = s.time
+                WHERE {changes}""", [dataset_id])[0]
+            if merged:
+                sets = ", ".join(
+                    (f"{v} = coalesce(s.{v}, samples.{v})" if new_wins else f"{v} = coalesce(samples.{v}, s.{v})")
+                    for v in columns)
+                store.con.execute(f"""
+                    UPDATE samples SET {sets} FROM {view} s
+                    WHERE samples.dataset_id = ? AND samples.time = s.time""", [dataset_id])
+            inserted = store.one(f"""
+                INSERT INTO samples (dataset_id, time, {', '.join(columns)})
+                SELECT ?, s.time, {', '.join('s.' + v for v in columns)} FROM {view} s
+                WHERE NOT EXISTS (SELECT 1 FROM samples e WHERE e.dataset_id = ? AND e.time = s.time)
+            """, [dataset_id, dataset_id])[0]
+        else:
+            inserted = store.one(f"""
+                INSERT INTO samples (dataset_id, time, {', '.join(columns)})
+                SELECT ?, time, {', '.join(columns)} FROM {view}""", [dataset_id])[0]
+    finally:
+        store.con.unregister(view)
+    return int(inserted), int(merged)
+
+
+def _update_step(store: Store, dataset_id: int) -> None:
+    # The native step is the most common spacing of the dataset's times.
+    store.con.execute("""
+        UPDATE datasets SET step_s = (
+            SELECT d FROM (
+                SELECT date_diff('second', lag(time) OVER (ORDER BY time), time) AS d
+                FROM samples WHERE dataset_id = ?)
+            WHERE d > 0 GROUP BY d ORDER BY count(*) DESC, d LIMIT 1)
+        WHERE dataset_id = ?""", [dataset_id, dataset_id])
+
+
+def _split_issues(result: ReadResult, issued: pd.Timestamp | None) -> Iterable[tuple[pd.Timestamp | None, pd.DataFrame]]:
+    """Yield (issue time, frame) pairs: one per forecast issue the file holds."""
+    if issued is not None:
+        yield issued, result.frame
+        return
+    if isinstance(result.issued, pd.Series):
+        keys = pd.DatetimeIndex(result.issued)
+        for t in keys.unique().sort_values():
+            yield _utc_naive(t), result.frame[np.asarray(keys == t)]
+        return
+    yield (_utc_naive(result.issued) if result.issued is not None else None), result.frame
+
+
+def _record_source(store: Store, dataset_id: int, path: Path, sha: str, result: ReadResult, frame: pd.DataFrame,
+                   inserted: int, merged: int, flags: dict[str, int]) -> None:
+    store.con.execute("""
+        INSERT INTO sources (dataset_id, file_name, file_path, size_bytes, sha256, format, ingested_at,
+                             n_records, n_inserted, n_merged, first_time, last_time, variables, ignored, qc_flags)
+        VALUES (?, ?, ?, ?, ?, ?, now() AT TIME ZONE 'UTC', ?, ?, ?, ?, ?, ?, ?, ?)
+    """, [dataset_id, path.name, str(path.resolve()), path.stat().st_size, sha, result.format, len(frame),
+          inserted, merged, _utc_naive(frame.index[0]), _utc_naive(frame.index[-1]),
+          json.dumps(result.variables), json.dumps(list(result.ignored)), json.dumps(flags)])
+
+
+def ingest_files(store: Store, paths: Sequence[str | Path], *, site: str, kind: str = "hindcast",
+                 dataset: str | None = None, provider: str | None = None, issued: Any = None,
+                 fmt: str = "auto", mapping: dict[str, str] | None = None, time_format: str | None = None,
+                 lat: float | None = None, lon: float | None = None, depth_m: float | None = None,
+                 all_points: bool = False, on_conflict: OnConflict = "error",
+                 progress: bool | None = None) -> list[IngestReport]:
+    """Ingest files into ``site`` in one transaction.
+
+    Parameters
+    ----------
+    store : an open, writable store.
+    paths : files to read (CSV, NetCDF, NDBC; see :mod:`weather.readers`).
+    site : site name (with ``all_points``, the prefix of one site per grid point).
+    kind : ``hindcast``, ``measured``, ``nrt`` or ``forecast``.
+    dataset : dataset name within the site (default: the kind), so that files of
+        the same source merge into one series.
+    issued : forecast issue time; else read from the file (column ``issued``,
+        NetCDF ``forecast_reference_time``).
+    lat, lon : site position; for a NetCDF grid, the point to take (nearest sea point).
+    on_conflict : ``error`` (default), ``replace`` or ``keep``.
+    progress : show a progress bar (default: when stderr is a terminal).
+
+    Returns
+    -------
+    One :class:`IngestReport` per file, grid point and forecast issue.
+    """
+    if kind not in KINDS:
+        raise InputError(f"unknown kind {kind!r}: one of {', '.join(KINDS)}")
+    if on_conflict not in ("error", "replace", "keep"):
+        raise InputError(f"unknown on_conflict {on_conflict!r}: error, replace or keep")
+    issued_ts = _utc_naive(issued) if issued is not None else None
+    if issued_ts is not None and kind != "forecast":
+        raise InputError("an issue time only applies to --kind forecast")
+    dataset = dataset or kind
+    show = sys.stderr.isatty() if progress is None else progress
+    reports: list[IngestReport] = []
+    with store.transaction():
+        for raw in tqdm(paths, desc="ingest", unit="file", disable=not show or len(paths) < 2):
+            path = Path(raw)
+            if not path.is_file():
+                raise InputError(f"{path}: no such file")
+            sha = sha256_of(path)
+            results = iter_read(path, format=fmt, mapping=mapping, time_format=time_format,
+                                lat=lat, lon=lon, all_points=all_points)
+            for result in tqdm(results, desc=path.name, unit="point", disable=not (show and all_points)):
+                site_name = f"{site}_{result.point['name']}" if all_points and result.point else site
+                plat = result.point["lat"] if result.point else (lat if lat is not None else result.lat)
+                plon = result.point["lon"] if result.point else (lon if lon is not None else result.lon)
+                site_id = _ensure_site(store, site_name, plat, plon, depth_m if depth_m is not None
+                                       else result.depth_m, str(path))
+                for issue, frame in _split_issues(result, issued_ts):
+                    if issue is not None and kind != "forecast":
+                        raise InputError(f"{path}: the file states forecast issue times: ingest it with --kind forecast")
+                    if kind == "forecast" and issue is None:
+                        raise InputError(f"{path}: a forecast needs its issue time: give --issued ISO or an "
+                                         f"'issued' column")
+                    reports.append(_ingest_frame(store, site_id, site_name, dataset, kind, provider, issue,
+                                                 path, sha, result, frame, on_conflict))
+        for r in {(r.site, r.dataset, r.issued) for r in reports if r.status == "ingested"}:
+            ds = store.one(
+                "SELECT d.dataset_id FROM datasets d JOIN sites s USING (site_id) WHERE s.name = ? AND d.name = ? "
+                "AND d.issued IS NOT DISTINCT FROM ?", [r[0], r[1], _utc_naive(r[2])])[0]
+            _update_step(store, ds)
+    return reports
+
+
+def _ingest_frame(store: Store, site_id: int, site_name: str, dataset: str, kind: str, provider: str | None,
+                  issue: pd.Timestamp | None, path: Path, sha: str, result: ReadResult, frame: pd.DataFrame,
+                  on_conflict: OnConflict) -> IngestReport:
+    dataset_id = _ensure_dataset(store, site_id, dataset, kind, provider, issue)
+    report = IngestReport(file=str(path), site=site_name, dataset=dataset, kind=kind, status="unchanged",
+                          issued=None if issue is None else pd.Timestamp(issue).tz_localize("UTC"),
+                          n_records=len(frame), variables=dict(result.variables), ignored=list(result.ignored))
+    if len(frame):
+        report.start, report.end = frame.index[0], frame.index[-1]
+    seen = store.one("SELECT count(*) FROM sources WHERE dataset_id = ? AND sha256 = ?",
+                             [dataset_id, sha])[0]
+    if seen:
+        return report
+    if frame.empty:
+        raise InputError(f"{path}: no data rows")
+    report.qc_flags = qc_counts(frame)
+    report.n_inserted, report.n_merged = write_samples(store, dataset_id, frame, on_conflict=on_conflict,
+                                                       source=str(path))
+    _record_source(store, dataset_id, path, sha, result, frame, report.n_inserted, report.n_merged, report.qc_flags)
+    report.status = "ingested"
+    return report

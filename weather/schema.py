@@ -1,0 +1,72 @@
+"""The store's schema as named, transactional migrations.
+
+Each entry of :data:`MIGRATIONS` is ``(version, name, sql)``; a store records
+what it has applied in ``schema_migrations`` and applies the rest, each in its
+own transaction, when it is opened for writing. Append new steps; never edit
+an applied one.
+
+Times are stored as ``TIMESTAMP`` holding UTC (naive in DuckDB, made tz-aware
+UTC on the way out). Sample values are stored as delivered (in canonical
+units); QC ranges are applied on read (see :mod:`weather.variables`), so a
+flagged value is excluded from statistics but never lost.
+"""
+
+from __future__ import annotations
+
+from weather.variables import CANONICAL
+
+__all__ = ["MIGRATIONS", "SCHEMA_VERSION"]
+
+_sample_columns = ",\n    ".join(f"{name} DOUBLE" for name in CANONICAL)
+
+MIGRATIONS: list[tuple[int, str, str]] = [
+    (1, "sites, datasets, sources and samples", f"""
+CREATE SEQUENCE site_id_seq START 1;
+CREATE TABLE sites (
+    site_id    INTEGER PRIMARY KEY DEFAULT nextval('site_id_seq'),
+    name       VARCHAR NOT NULL UNIQUE,
+    lat        DOUBLE,
+    lon        DOUBLE,
+    depth_m    DOUBLE,
+    notes      VARCHAR,
+    created_at TIMESTAMP NOT NULL DEFAULT (now() AT TIME ZONE 'UTC')
+);
+CREATE SEQUENCE dataset_id_seq START 1;
+CREATE TABLE datasets (
+    dataset_id INTEGER PRIMARY KEY DEFAULT nextval('dataset_id_seq'),
+    site_id    INTEGER NOT NULL REFERENCES sites (site_id),
+    name       VARCHAR NOT NULL,
+    kind       VARCHAR NOT NULL CHECK (kind IN ('hindcast', 'measured', 'nrt', 'forecast')),
+    provider   VARCHAR,
+    issued     TIMESTAMP,          -- forecast issue time (UTC); NULL for other kinds
+    step_s     DOUBLE,             -- native step, inferred from the data [s]
+    created_at TIMESTAMP NOT NULL DEFAULT (now() AT TIME ZONE 'UTC')
+);
+CREATE SEQUENCE source_id_seq START 1;
+CREATE TABLE sources (
+    source_id   INTEGER PRIMARY KEY DEFAULT nextval('source_id_seq'),
+    dataset_id  INTEGER NOT NULL REFERENCES datasets (dataset_id),
+    file_name   VARCHAR NOT NULL,
+    file_path   VARCHAR,
+    size_bytes  BIGINT,
+    sha256      VARCHAR NOT NULL,
+    format      VARCHAR,
+    ingested_at TIMESTAMP NOT NULL,
+    n_records   BIGINT,
+    n_inserted  BIGINT,
+    n_merged    BIGINT,
+    first_time  TIMESTAMP,
+    last_time   TIMESTAMP,
+    variables   JSON,              -- canonical -> {{"source": name, "units": units}}
+    ignored     JSON,              -- source columns not mapped
+    qc_flags    JSON               -- canonical -> number of values outside the QC range
+);
+CREATE TABLE samples (
+    dataset_id INTEGER NOT NULL,
+    time       TIMESTAMP NOT NULL,
+    {_sample_columns}
+);
+"""),
+]
+
+SCHEMA_VERSION: int = MIGRATIONS[-1][0]

@@ -1,0 +1,365 @@
+"""The metocean store: one DuckDB file holding sites, datasets, provenance and samples.
+
+Other packages read data only through :class:`Store` (``series`` for pandas,
+``dataset`` for xarray). Writes go through :mod:`weather.ingest`, inside one
+transaction per ingest, so a failing or killed ingest leaves the store as it was.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import duckdb
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+from weather.errors import DataError, StoreError, StoreLockedError
+from weather.schema import MIGRATIONS
+from weather.timeaxis import regularize
+from weather.variables import CANONICAL, VARIABLES
+
+__all__ = ["Store", "KINDS", "OBSERVED_KINDS"]
+
+#: dataset kinds the store knows
+KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast")
+#: kinds a plain ``series(site)`` chooses among (forecasts and NRT are asked for by name)
+OBSERVED_KINDS: tuple[str, ...] = ("hindcast", "measured")
+
+_LOCK_RE = re.compile(r"lock", re.IGNORECASE)
+
+
+def _utc_naive(t: Any) -> pd.Timestamp | None:
+    """A time argument as a naive UTC Timestamp (naive input is taken as UTC)."""
+    if t is None:
+        return None
+    ts = pd.Timestamp(t)
+    if ts.tzinfo is not None:
+        ts = ts.tz_convert("UTC").tz_localize(None)
+    return ts
+
+
+class Store:
+    """A DuckDB metocean store.
+
+    Parameters
+    ----------
+    path : the DuckDB file; created (with the current schema) on first use.
+    read_only : open without write access (several readers may share the file).
+    lock_timeout_s : how long to wait for another process' write lock before
+        failing with :class:`~weather.errors.StoreLockedError` [s].
+
+    Examples
+    --------
+    >>> store = Store("wxops.duckdb")                       # doctest: +SKIP
+    >>> df = store.series("field", variables=["hs", "tp"])  # doctest: +SKIP
+    """
+
+    def __init__(self, path: str | Path, *, read_only: bool = False, lock_timeout_s: float = 10.0):
+        self.path = Path(path)
+        self.read_only = read_only
+        if read_only and not self.path.exists():
+            raise StoreError(f"no store at {self.path}: ingest data first (wxops ingest FILE --site NAME)")
+        if not read_only and self.path.parent and not self.path.parent.exists():
+            raise StoreError(f"cannot create the store {self.path}: folder {self.path.parent} does not exist")
+        self.con = self._connect(read_only, lock_timeout_s)
+        pending = self._pending_migrations()
+        if pending and read_only:
+            # Migrate once with write access, then return to read-only.
+            self.con.close()
+            self.con = self._connect(False, lock_timeout_s)
+            self._migrate(self._pending_migrations())
+            self.con.close()
+            self.con = self._connect(True, lock_timeout_s)
+        elif pending:
+            self._migrate(pending)
+
+    # -- connection, locking, migrations ---------------------------------------------------
+
+    def _connect(self, read_only: bool, lock_timeout_s: float) -> duckdb.DuckDBPyConnection:
+        deadline = time.monotonic() + lock_timeout_s
+        delay = 0.05
+        while True:
+            try:
+                return duckdb.connect(str(self.path), read_only=read_only)
+            except duckdb.IOException as exc:
+                msg = str(exc)
+                if not _LOCK_RE.search(msg):
+                    raise StoreError(f"cannot open the store {self.path}: {msg.splitlines()[0]}") from None
+                if time.monotonic() >= deadline:
+                    holder = re.search(r"PID (\d+)", msg)
+                    who = f" (held by process {holder.group(1)})" if holder else ""
+                    raise StoreLockedError(
+                        f"the store {self.path} is locked by another writer{who}; "
+                        f"gave up after {lock_timeout_s:g} s: try again when it has finished"
+                    ) from None
+                time.sleep(delay)
+                delay = min(delay * 2, 0.5)
+            except duckdb.Error as exc:
+                raise StoreError(f"cannot open the store {self.path}: {str(exc).splitlines()[0]}") from None
+
+    def _pending_migrations(self) -> list[tuple[int, str, str]]:
+        has_table = self.one(
+            "SELECT count(*) FROM information_schema.tables WHERE table_name = 'schema_migrations'"
+        )[0]
+        applied: set[int] = set()
+        if has_table:
+            applied = {r[0] for r in self.con.execute("SELECT version FROM schema_migrations").fetchall()}
+        return [m for m in MIGRATIONS if m[0] not in applied]
+
+    def _migrate(self, pending: Sequence[tuple[int, str, str]]) -> None:
+        self.con.execute(
+            "CREATE TABLE IF NOT EXISTS schema_migrations ("
+            "version INTEGER PRIMARY KEY, name VARCHAR NOT NULL, applied_at TIMESTAMP NOT NULL)"
+        )
+        for version, name, sql in pending:
+            with self.transaction():
+                self.con.execute(sql)
+                self.con.execute(
+                    "INSERT INTO schema_migrations VALUES (?, ?, now() AT TIME ZONE 'UTC')", [version, name]
+                )
+
+    def one(self, sql: str, params: Sequence[Any] = ()) -> tuple | None:
+        """First row of a query (or ``None``), with the result fully consumed."""
+        rows = self.con.execute(sql, list(params)).fetchall()
+        return rows[0] if rows else None
+
+    @property
+    def schema_version(self) -> int:
+        """Highest applied migration."""
+        return int(self.one("SELECT max(version) FROM schema_migrations")[0])
+
+    @contextmanager
+    def transaction(self) -> Iterator[duckdb.DuckDBPyConnection]:
+        """``with store.transaction() as con:`` commits on success, rolls back on any error."""
+        self.con.execute("BEGIN TRANSACTION")
+        try:
+            yield self.con
+        except BaseException:
+            self.con.execute("ROLLBACK")
+            raise
+        else:
+            self.con.execute("COMMIT")
+
+    def close(self) -> None:
+        """Close the connection (safe to call twice)."""
+        try:
+            self.con.close()
+        except duckdb.Error:  # pragma: no cover - already closed
+            pass
+
+    def __enter__(self) -> Store:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- sites and datasets --------------------------------------------------------------
+
+    def sites(self) -> pd.DataFrame:
+        """Every site with its position and what it holds (datasets, kinds, span)."""
+        return self.con.execute("""
+            SELECT s.name AS site, s.lat, s.lon, s.depth_m,
+                   count(DISTINCT d.dataset_id) AS datasets,
+                   string_agg(DISTINCT d.kind, ',' ORDER BY d.kind) AS kinds,
+                   s.notes
+            FROM sites s LEFT JOIN datasets d USING (site_id)
+            GROUP BY ALL ORDER BY s.name
+        """).df()
+
+    def site(self, name: str) -> dict[str, Any]:
+        """One site as a dict (``site_id``, ``name``, ``lat``, ``lon``, ``depth_m``, ``notes``)."""
+        row = self.one(
+            "SELECT site_id, name, lat, lon, depth_m, notes FROM sites WHERE name = ?", [name]
+        )
+        if row is None:
+            known = [r[0] for r in self.con.execute("SELECT name FROM sites ORDER BY name").fetchall()]
+            hint = f"; sites in {self.path}: {', '.join(known)}" if known else f"; {self.path} holds no site yet"
+            raise DataError(f"unknown site {name!r}{hint}")
+        return dict(zip(("site_id", "name", "lat", "lon", "depth_m", "notes"), row))
+
+    def datasets(self, site: str | None = None) -> pd.DataFrame:
+        """Datasets (one row each, forecasts one per issue) with their span and sample count."""
+        where, params = ("WHERE s.name = ?", [site]) if site else ("", [])
+        df = self.con.execute(f"""
+            SELECT s.name AS site, d.dataset_id, d.name AS dataset, d.kind, d.provider, d.issued,
+                   d.step_s / 3600.0 AS step_h, min(x.time) AS start, max(x.time) AS "end",
+                   count(x.time) AS n_samples
+            FROM datasets d JOIN sites s USING (site_id)
+            LEFT JOIN samples x ON x.dataset_id = d.dataset_id
+            {where}
+            GROUP BY ALL ORDER BY s.name, d.kind, d.name, d.issued
+        """, params).df()
+        for col in ("issued", "start", "end"):
+            df[col] = pd.to_datetime(df[col]).dt.tz_localize("UTC")
+        return df
+
+    def resolve_dataset(self, site: str, *, kind: str | None = None, dataset: str | None = None,
+                        issued: str | pd.Timestamp | None = None) -> dict[str, Any]:
+        """The one dataset a request means, or a :class:`DataError` that lists the choices.
+
+        ``kind=None`` chooses among hindcast and measured datasets; forecasts
+        and NRT are asked for by kind. For forecasts ``issued`` is ``"latest"``
+        (default), or an issue time (the latest issue at or before it).
+        """
+        info = self.site(site)
+        if kind is not None and kind not in KINDS:
+            raise DataError(f"unknown kind {kind!r}: one of {', '.join(KINDS)}")
+        rows = self.con.execute(
+            "SELECT dataset_id, name, kind, provider, issued, step_s FROM datasets WHERE site_id = ?"
+            " ORDER BY issued NULLS FIRST", [info["site_id"]]
+        ).fetchall()
+        cands = [dict(zip(("dataset_id", "name", "kind", "provider", "issued", "step_s"), r)) for r in rows]
+        if dataset is not None:
+            cands = [c for c in cands if c["name"] == dataset]
+        cands = [c for c in cands if (c["kind"] == kind if kind else c["kind"] in OBSERVED_KINDS)]
+        if not cands:
+            have = ", ".join(sorted({f"{r[2]} '{r[1]}'" for r in rows})) or "nothing"
+            want = " ".join(x for x in (kind or "hindcast/measured", f"'{dataset}'" if dataset else "") if x)
+            raise DataError(f"site {site!r} has no {want} dataset (it has: {have})")
+        if any(c["kind"] == "forecast" for c in cands):
+            if issued is None or str(issued) == "latest":
+                chosen = [cands[-1]]
+            else:
+                t = _utc_naive(issued)
+                older = [c for c in cands if c["issued"] is not None and c["issued"] <= t]
+                if not older:
+                    raise DataError(f"site {site!r} has no forecast issued at or before {t.isoformat()}Z")
+                chosen = [older[-1]]
+            cands = chosen
+        if len(cands) > 1:
+            names = ", ".join(f"{c['kind']} '{c['name']}'" for c in cands)
+            raise DataError(f"site {site!r} has several datasets ({names}): choose one with kind= or dataset=")
+        return cands[0]
+
+    # -- reading ---------------------------------------------------------------------------
+
+    def _present_variables(self, dataset_id: int) -> list[str]:
+        counts = self.one(
+            "SELECT " + ", ".join(f"count({v})" for v in CANONICAL)
+            + " FROM samples WHERE dataset_id = ?", [dataset_id]
+        )
+        return [v for v, n in zip(CANONICAL, counts) if n]
+
+    def series(self, site: str, variables: Sequence[str] | None = None, start: Any = None, end: Any = None,
+               *, kind: str | None = None, dataset: str | None = None, issued: Any = None,
+               regular: bool = True, qc: bool = True) -> pd.DataFrame:
+        """A site's series as a DataFrame on a UTC DatetimeIndex named ``time``.
+
+        Parameters
+        ----------
+        site : site name.
+        variables : canonical names (default: every variable the dataset holds).
+        start, end : inclusive bounds (UTC; naive values are taken as UTC).
+        kind, dataset, issued : which dataset (see :meth:`resolve_dataset`).
+        regular : reindex onto the dataset's native step, absent steps as NaN rows.
+        qc : replace values outside the QC range (:mod:`weather.variables`) by NaN.
+
+        Returns
+        -------
+        DataFrame with canonical float64 columns in canonical units; ``attrs``
+        holds ``site``, ``dataset``, ``kind``, ``issued``, ``step_h`` [h],
+        ``start``, ``end``, ``lat``, ``lon``, ``units``.
+        """
+        ds = self.resolve_dataset(site, kind=kind, dataset=dataset, issued=issued)
+        present = self._present_variables(ds["dataset_id"])
+        if variables is None:
+            variables = present
+        else:
+            variables = list(variables)
+            unknown = [v for v in variables if v not in VARIABLES]
+            if unknown:
+                raise DataError(f"unknown variable(s) {', '.join(unknown)}: canonical ones are {', '.join(CANONICAL)}")
+            lacking = [v for v in variables if v not in present]
+            if lacking:
+                raise DataError(f"site {site!r} ({ds['kind']} '{ds['name']}') has no {', '.join(lacking)}; "
+                                f"it has {', '.join(present) or 'no values'}")
+        cols = ", ".join(
+            (f"CASE WHEN {VARIABLES[v].qc_sql(v)} THEN {v} END AS {v}" if qc else v) for v in variables
+        )
+        sql = f"SELECT time{', ' if cols else ''}{cols} FROM samples WHERE dataset_id = ?"
+        params: list[Any] = [ds["dataset_id"]]
+        if start is not None:
+            sql += " AND time >= ?"
+            params.append(_utc_naive(start))
+        if end is not None:
+            sql += " AND time <= ?"
+            params.append(_utc_naive(end))
+        df = self.con.execute(sql + " ORDER BY time", params).df()
+        idx = pd.DatetimeIndex(df.pop("time")).tz_localize("UTC").as_unit("ns")
+        df.index = idx.rename("time")
+        df = df.astype("float64")
+        if regular and len(df) > 1 and ds["step_s"]:
+            df = regularize(df, pd.Timedelta(seconds=ds["step_s"]))
+        info = self.site(site)
+        df.attrs = {
+            "site": site, "dataset": ds["name"], "kind": ds["kind"],
+            "issued": None if ds["issued"] is None else pd.Timestamp(ds["issued"]).tz_localize("UTC"),
+            "step_h": (ds["step_s"] or np.nan) / 3600.0,
+            "start": df.index[0] if len(df) else None, "end": df.index[-1] if len(df) else None,
+            "lat": info["lat"], "lon": info["lon"],
+            "units": {v: VARIABLES[v].units for v in variables},
+        }
+        return df
+
+    def dataset(self, site: str, variables: Sequence[str] | None = None, start: Any = None, end: Any = None,
+                **kwargs: Any) -> xr.Dataset:
+        """:meth:`series` as an xarray Dataset with CF attributes (time in UTC)."""
+        df = self.series(site, variables, start, end, **kwargs)
+        attrs = df.attrs
+        frame = df.copy()
+        frame.index = frame.index.tz_localize(None)
+        ds = xr.Dataset.from_dataframe(frame)
+        for v in ds.data_vars:
+            var = VARIABLES[str(v)]
+            ds[v].attrs = {"standard_name": var.standard_name, "long_name": var.long_name, "units": var.units}
+        ds["time"].attrs = {"standard_name": "time", "long_name": "time (UTC)"}
+        ds.attrs = {
+            "Conventions": "CF-1.8", "title": f"wxops series for site {attrs['site']}",
+            "site": attrs["site"], "dataset": attrs["dataset"], "kind": attrs["kind"],
+            "time_step_hours": attrs["step_h"], "source": "wxops store",
+        }
+        if attrs.get("issued") is not None:
+            ds.attrs["forecast_reference_time"] = attrs["issued"].strftime("%Y-%m-%dT%H:%M:%SZ")
+        if attrs.get("lat") is not None:
+            ds.attrs.update(latitude=attrs["lat"], longitude=attrs["lon"])
+        return ds
+
+    # -- forecasts -------------------------------------------------------------------------
+
+    def forecast_issues(self, site: str, dataset: str | None = None) -> pd.DataFrame:
+        """Forecast issues of a site: ``dataset``, ``issued``, ``start``, ``end``, ``horizon_h``, ``step_h``, ``n_steps``."""
+        df = self.datasets(site)
+        df = df[df["kind"] == "forecast"]
+        if dataset is not None:
+            df = df[df["dataset"] == dataset]
+        out = df[["dataset", "issued", "start", "end", "step_h", "n_samples"]].rename(columns={"n_samples": "n_steps"})
+        out = out.assign(horizon_h=(out["end"] - out["issued"]).dt.total_seconds() / 3600.0)
+        return out.sort_values("issued").reset_index(drop=True)
+
+    def forecast_archive(self, site: str, variables: Sequence[str] | None = None,
+                         dataset: str | None = None, qc: bool = True) -> pd.DataFrame:
+        """Every archived forecast value of a site, long by issue: ``issued``, ``time``, ``lead_h`` and variables."""
+        info = self.site(site)
+        variables = list(variables or CANONICAL)
+        cols = ", ".join((f"CASE WHEN {VARIABLES[v].qc_sql('x.' + v)} THEN x.{v} END AS {v}" if qc else f"x.{v}")
+                         for v in variables)
+        params: list[Any] = [info["site_id"]]
+        extra = ""
+        if dataset is not None:
+            extra = " AND d.name = ?"
+            params.append(dataset)
+        df = self.con.execute(f"""
+            SELECT d.issued, x.time, date_diff('second', d.issued, x.time) / 3600.0 AS lead_h, {cols}
+            FROM samples x JOIN datasets d USING (dataset_id)
+            WHERE d.site_id = ? AND d.kind = 'forecast'{extra}
+            ORDER BY d.issued, x.time
+        """, params).df()
+        for c in ("issued", "time"):
+            df[c] = pd.to_datetime(df[c]).dt.tz_localize("UTC")
+        return df.dropna(axis=1, how="all") if variables is None else df

@@ -1,0 +1,43 @@
+"""Time axis helpers: infer a series' native step, put it on a regular grid, split into segments."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["infer_step", "regularize", "step_hours"]
+
+
+def infer_step(index: pd.DatetimeIndex) -> pd.Timedelta:
+    """Native sampling step of a time index: the most common positive difference.
+
+    The mode, not the minimum, so that a few duplicated or odd stamps do not
+    shrink the grid. Raises ``ValueError`` for fewer than two distinct times.
+    """
+    idx = pd.DatetimeIndex(index).as_unit("ns")
+    t = np.unique(idx.asi8)
+    if t.size < 2:
+        raise ValueError("cannot infer a time step from fewer than two distinct times")
+    vals, counts = np.unique(np.diff(t), return_counts=True)
+    step_ns = int(vals[np.argmax(counts)])
+    return pd.Timedelta(step_ns, unit="ns")
+
+
+def step_hours(step: pd.Timedelta) -> float:
+    """A step in hours (float)."""
+    return step / pd.Timedelta(hours=1)
+
+
+def regularize(df: pd.DataFrame, step: pd.Timedelta | None = None) -> pd.DataFrame:
+    """Reindex ``df`` onto the regular grid ``start, start+step, ..., end`` (missing steps NaN).
+
+    Samples off the grid (not a whole number of steps from the first sample)
+    are dropped; the grid starts at the first sample.
+    """
+    if df.empty:
+        return df
+    step = step or infer_step(df.index)
+    grid = pd.date_range(df.index[0], df.index[-1], freq=step, name=df.index.name or "time")
+    out = df.reindex(grid)
+    out.attrs = dict(df.attrs)
+    return out

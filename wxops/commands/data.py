@@ -1,0 +1,172 @@
+"""Store commands: ``ingest``, ``sites``, ``info``, ``export``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from weather.errors import InputError
+from weather.store import KINDS
+from wxops.context import AppContext, pass_app
+from wxops.output import emit, format_option
+
+__all__ = ["COMMANDS", "parse_mapping"]
+
+
+def parse_mapping(items: tuple[str, ...]) -> dict[str, str]:
+    """``("hs=WVHT", "tp=DPD")`` -> ``{"hs": "WVHT", "tp": "DPD"}`` (also comma-separated)."""
+    from weather.variables import VARIABLES
+
+    out: dict[str, str] = {}
+    for item in items:
+        for part in filter(None, (p.strip() for p in item.split(","))):
+            if "=" not in part:
+                raise click.BadParameter(f"{part!r}: expected canonical=column", param_hint="--map")
+            key, col = (x.strip() for x in part.split("=", 1))
+            if key not in VARIABLES:
+                raise click.BadParameter(f"{key!r} is not a canonical variable ({', '.join(VARIABLES)})",
+                                         param_hint="--map")
+            out[key] = col
+    return out
+
+
+@click.command()
+@click.argument("files", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option("--site", required=True, help="Site name (created on first use).")
+@click.option("--format", "fmt_in", type=click.Choice(["auto", "csv", "netcdf", "ndbc"]), default="auto",
+              show_default=True, help="Input format.")
+@click.option("--kind", type=click.Choice(KINDS), default="hindcast", show_default=True,
+              help="What the data are.")
+@click.option("--dataset", default=None, help="Dataset name within the site [default: the kind]; "
+              "files of one dataset merge into one series.")
+@click.option("--provider", default=None, help="Who produced the data (e.g. 'ECMWF ERA5', 'NDBC').")
+@click.option("--issued", default=None, help="Forecast issue time (ISO 8601; UTC unless an offset is given).")
+@click.option("--lat", type=float, default=None, help="Site latitude [deg N]; for a NetCDF grid: the point to take.")
+@click.option("--lon", type=float, default=None, help="Site longitude [deg E].")
+@click.option("--depth", "depth_m", type=float, default=None, help="Water depth [m].")
+@click.option("--all-points", is_flag=True, help="NetCDF grid: every sea point as its own site SITE_latX_lonY.")
+@click.option("--map", "mapping", multiple=True, metavar="CANONICAL=COLUMN",
+              help="Map a column to a canonical variable, e.g. --map hs=Hm0 (repeatable).")
+@click.option("--time-format", default=None, help="strftime format of the time column, e.g. %Y-%m-%d-%H.")
+@click.option("--on-conflict", type=click.Choice(["error", "replace", "keep"]), default="error",
+              show_default=True, help="Different values for a time already stored: fail, take the new, keep the old.")
+@format_option
+@pass_app
+def ingest(app: AppContext, files: tuple[Path, ...], site: str, fmt_in: str, kind: str, dataset: str | None,
+           provider: str | None, issued: str | None, lat: float | None, lon: float | None, depth_m: float | None,
+           all_points: bool, mapping: tuple[str, ...], time_format: str | None, on_conflict: str, fmt: str) -> None:
+    """Load metocean files (CSV, NetCDF, NDBC) into the store, in one transaction.
+
+    \b
+    Examples:
+      wxops ingest A.txt Ar.txt --site ndbc44007 --kind measured
+      wxops ingest era5.nc --site field --lat 56.5 --lon 3.2
+      wxops ingest 44005.txt --site 44005 --format ndbc --kind measured
+      wxops ingest fc.csv --site field --kind forecast --issued 2026-12-14T12:00Z
+
+    Re-ingesting a file changes nothing; overlapping files merge.
+    """
+    from weather.ingest import ingest_files
+
+    if (lat is None) != (lon is None):
+        raise click.UsageError("give both --lat and --lon, or neither")
+    try:
+        issued_ts = None
+        if issued is not None:
+            import pandas as pd
+
+            issued_ts = pd.Timestamp(issued)
+    except ValueError:
+        raise InputError(f"--issued {issued!r}: not an ISO 8601 time") from None
+    reports = ingest_files(
+        app.store(), list(files), site=site, kind=kind, dataset=dataset, provider=provider, issued=issued_ts,
+        fmt=fmt_in, mapping=parse_mapping(mapping), time_format=time_format, lat=lat, lon=lon,
+        depth_m=depth_m, all_points=all_points, on_conflict=on_conflict,  # type: ignore[arg-type]
+    )
+    emit([r.as_dict() for r in reports], fmt)
+
+
+@click.command()
+@format_option
+@pass_app
+def sites(app: AppContext, fmt: str) -> None:
+    """List the sites in the store with their datasets.
+
+    \b
+    Example:
+      wxops sites --format json
+    """
+    emit(app.store(read_only=True).sites(), fmt)
+
+
+@click.command()
+@click.argument("site")
+@click.option("--kind", type=click.Choice(KINDS), default=None, help="Dataset kind [default: the hindcast/measured one].")
+@click.option("--dataset", default=None, help="Dataset name.")
+@click.option("--issued", default=None, help="Forecast issue ('latest' or ISO time) with --kind forecast.")
+@format_option
+@pass_app
+def info(app: AppContext, site: str, kind: str | None, dataset: str | None, issued: str | None, fmt: str) -> None:
+    """What a site holds: span, step, counts and missing per variable, gaps, QC flags, provenance.
+
+    \b
+    Example:
+      wxops info ndbc44007 --format json
+    """
+    from weather.info import site_info
+
+    summary = site_info(app.store(read_only=True), site, kind=kind, dataset=dataset, issued=issued)
+    if fmt == "json":
+        emit(summary, fmt)
+        return
+    rows = [{"variable": v, **d} for v, d in summary["variables"].items()]
+    if fmt == "csv":
+        emit(rows, fmt)
+        return
+    click.echo(f"site {summary['site']}  ({summary['kind']} '{summary['dataset']}')"
+               + (f"  lat {summary['lat']:g} lon {summary['lon']:g}" if summary["lat"] is not None else ""))
+    click.echo(f"span {summary['start']} .. {summary['end']}  ({summary['years']:.2f} years)  step "
+               f"{summary['step_h']:g} h  steps {summary['n_steps']}  stored {summary['n_samples']}")
+    emit(rows, "table")
+    if summary["gaps"]:
+        click.echo("\nlargest gaps")
+        emit(summary["gaps"], "table")
+    click.echo("\nsources")
+    emit([{k: s[k] for k in ("file", "format", "records", "inserted", "merged", "first", "last", "sha256")}
+          | {"sha256": s["sha256"][:12]} for s in summary["sources"]], "table")
+
+
+@click.command()
+@click.argument("site")
+@click.option("--to", "target", required=True, type=click.Path(dir_okay=False, path_type=Path),
+              help="Output file: .csv, .parquet or .nc (CF NetCDF).")
+@click.option("--kind", type=click.Choice(KINDS), default=None, help="Dataset kind.")
+@click.option("--dataset", default=None, help="Dataset name.")
+@click.option("--start", default=None, help="First time (ISO, UTC).")
+@click.option("--end", default=None, help="Last time (ISO, UTC).")
+@click.option("--no-qc", is_flag=True, help="Keep values outside the QC ranges.")
+@pass_app
+def export(app: AppContext, site: str, target: Path, kind: str | None, dataset: str | None,
+           start: str | None, end: str | None, no_qc: bool) -> None:
+    """Write a site's series to CSV, Parquet or NetCDF (stored steps only, UTC).
+
+    \b
+    Example:
+      wxops export ndbc44007 --to ndbc44007.nc
+    """
+    store = app.store(read_only=True)
+    suffix = target.suffix.lower()
+    if suffix not in (".csv", ".parquet", ".nc"):
+        raise InputError(f"{target}: unknown export format {suffix or '(none)'}: use .csv, .parquet or .nc")
+    kw = dict(kind=kind, dataset=dataset, regular=False, qc=not no_qc)
+    if suffix == ".nc":
+        store.dataset(site, None, start, end, **kw).to_netcdf(target)
+    else:
+        df = store.series(site, None, start, end, **kw)
+        df.index = df.index.strftime("%Y-%m-%dT%H:%M:%SZ").rename("time")
+        df.to_csv(target) if suffix == ".csv" else df.reset_index().to_parquet(target, index=False)
+    click.echo(f"wrote {target}", err=True)
+
+
+COMMANDS: list[click.Command] = [ingest, sites, info, export]

@@ -1,0 +1,40 @@
+"""Shared CLI state: where the store is, opened lazily once per command."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import click
+
+from weather.store import Store
+
+__all__ = ["AppContext", "pass_app", "default_db_path"]
+
+
+def default_db_path() -> Path:
+    """``$WXOPS_DB`` when set, else ``./wxops.duckdb``."""
+    return Path(os.environ.get("WXOPS_DB") or "wxops.duckdb")
+
+
+@dataclass
+class AppContext:
+    """What every command needs: the store path, and the open store once asked for."""
+
+    db_path: Path
+    _store: Store | None = field(default=None, repr=False)
+
+    def store(self, *, read_only: bool = False) -> Store:
+        """Open the store (created on first use unless ``read_only``)."""
+        if self._store is None:
+            self._store = Store(self.db_path, read_only=read_only)
+        return self._store
+
+    def close(self) -> None:
+        if self._store is not None:
+            self._store.close()
+            self._store = None
+
+
+pass_app = click.make_pass_decorator(AppContext)

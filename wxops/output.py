@@ -1,0 +1,113 @@
+"""Render analysis results as ``table``, ``json`` or ``csv`` on stdout.
+
+Every analysis command takes ``--format table|json|csv`` through
+:data:`format_option` and prints with :func:`emit`.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from datetime import date, datetime
+from typing import Any
+
+import click
+import numpy as np
+import pandas as pd
+from tabulate import tabulate
+
+__all__ = ["format_option", "emit", "to_jsonable", "FORMATS"]
+
+FORMATS = ("table", "json", "csv")
+
+format_option = click.option(
+    "--format", "fmt", type=click.Choice(FORMATS), default="table", show_default=True,
+    help="Output format: an aligned table, JSON, or CSV.",
+)
+
+
+def to_jsonable(obj: Any) -> Any:
+    """Convert numpy/pandas scalars, timestamps and NaN into plain JSON values (NaN -> null)."""
+    if isinstance(obj, dict):
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return [to_jsonable(v) for v in obj.tolist()]
+    if isinstance(obj, pd.DataFrame):
+        return [to_jsonable(r) for r in obj.to_dict(orient="records")]
+    if isinstance(obj, pd.Series):
+        return to_jsonable(obj.to_dict())
+    if isinstance(obj, (pd.Timestamp, datetime)):
+        if pd.isna(obj):
+            return None
+        ts = pd.Timestamp(obj)
+        if ts.tzinfo is None:
+            ts = ts.tz_localize("UTC")
+        return ts.tz_convert("UTC").strftime("%Y-%m-%dT%H:%M:%SZ")
+    if isinstance(obj, date):
+        return obj.isoformat()
+    if isinstance(obj, pd.Timedelta):
+        return obj.total_seconds() / 3600.0
+    if isinstance(obj, (np.bool_, bool)):
+        return bool(obj)
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (np.floating, float)):
+        f = float(obj)
+        return None if math.isnan(f) or math.isinf(f) else f
+    if obj is pd.NaT or obj is None:
+        return None
+    try:
+        if pd.isna(obj):
+            return None
+    except (TypeError, ValueError):
+        pass
+    return obj
+
+
+def _rows(data: Any) -> tuple[list[str], list[list[Any]]]:
+    if isinstance(data, pd.DataFrame):
+        df = data.reset_index() if not isinstance(data.index, pd.RangeIndex) else data
+        rows = to_jsonable(df)
+    elif isinstance(data, dict):
+        rows = [to_jsonable(data)]
+    else:
+        rows = to_jsonable(list(data))
+    headers: list[str] = []
+    for r in rows:
+        for k in r:
+            if k not in headers:
+                headers.append(k)
+    flat = [[_cell(r.get(h)) for h in headers] for r in rows]
+    return headers, flat
+
+
+def _cell(v: Any) -> Any:
+    if isinstance(v, (dict, list)):
+        return json.dumps(v, separators=(",", ":"))
+    return "" if v is None else v
+
+
+def emit(data: Any, fmt: str, *, title: str | None = None, floatfmt: str = ".4g") -> None:
+    """Print ``data`` (DataFrame, dict, or list of dicts) in format ``fmt``.
+
+    For ``json`` the data are printed as they are (a dict stays an object, a
+    list stays a list); ``table`` and ``csv`` flatten nested values to JSON text.
+    """
+    if fmt == "json":
+        click.echo(json.dumps(to_jsonable(data), indent=2))
+        return
+    headers, rows = _rows(data)
+    if fmt == "csv":
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(headers)
+        w.writerows(rows)
+        click.echo(buf.getvalue(), nl=False)
+        return
+    if title:
+        click.echo(title)
+    click.echo(tabulate(rows, headers=headers, floatfmt=floatfmt, disable_numparse=False))
