@@ -304,13 +304,15 @@ def _ingest_frame(store: Store, site_id: int, site_name: str, dataset: str, kind
         report.start, report.end = frame.index[0], frame.index[-1]
     seen = store.one("SELECT count(*) FROM sources WHERE dataset_id = ? AND sha256 = ?",
                              [dataset_id, sha])[0]
-    if seen:
-        return report
+    if seen and on_conflict != "replace":
+        return report  # already ingested: nothing to do (an explicit replace re-applies the file)
     if frame.empty:
         raise InputError(f"{path}: no data rows")
     report.qc_flags = qc_counts(frame)
     report.n_inserted, report.n_merged = write_samples(store, dataset_id, frame, on_conflict=on_conflict,
                                                        source=str(path))
-    _record_source(store, dataset_id, path, sha, result, frame, report.n_inserted, report.n_merged, report.qc_flags)
+    if not seen:
+        _record_source(store, dataset_id, path, sha, result, frame, report.n_inserted, report.n_merged,
+                       report.qc_flags)
     report.status = "ingested"
     return report

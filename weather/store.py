@@ -12,17 +12,19 @@ import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import duckdb
 import numpy as np
 import pandas as pd
-import xarray as xr
 
 from weather.errors import DataError, StoreError, StoreLockedError
 from weather.schema import MIGRATIONS
 from weather.timeaxis import regularize
 from weather.variables import CANONICAL, VARIABLES
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 __all__ = ["Store", "KINDS", "OBSERVED_KINDS"]
 
@@ -308,8 +310,10 @@ class Store:
         return df
 
     def dataset(self, site: str, variables: Sequence[str] | None = None, start: Any = None, end: Any = None,
-                **kwargs: Any) -> xr.Dataset:
+                **kwargs: Any) -> "xr.Dataset":
         """:meth:`series` as an xarray Dataset with CF attributes (time in UTC)."""
+        import xarray as xr
+
         df = self.series(site, variables, start, end, **kwargs)
         attrs = df.attrs
         frame = df.copy()

@@ -4,8 +4,19 @@ from __future__ import annotations
 
 import click
 
-from wxops.commands import data
+from wxops.commands import data, demo
+from wxops.commands import persistence as persistence_cmds
+from wxops.commands import activities as activities_cmds
+from wxops.commands import forecast as forecast_cmds
+from wxops.commands import service as service_cmds
+from wxops.commands import report as report_cmds
 
 COMMANDS: list[click.Command] = [
     *data.COMMANDS,
+    *demo.COMMANDS,
+    *persistence_cmds.COMMANDS,
+    *activities_cmds.COMMANDS,
+    *forecast_cmds.COMMANDS,
+    *service_cmds.COMMANDS,
+    *report_cmds.COMMANDS,
 ]

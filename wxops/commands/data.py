@@ -16,16 +16,18 @@ __all__ = ["COMMANDS", "parse_mapping"]
 
 def parse_mapping(items: tuple[str, ...]) -> dict[str, str]:
     """``("hs=WVHT", "tp=DPD")`` -> ``{"hs": "WVHT", "tp": "DPD"}`` (also comma-separated)."""
+    from weather.readers.common import EXTRA_KEYS
     from weather.variables import VARIABLES
 
+    allowed = (*VARIABLES, *EXTRA_KEYS)
     out: dict[str, str] = {}
     for item in items:
         for part in filter(None, (p.strip() for p in item.split(","))):
             if "=" not in part:
                 raise click.BadParameter(f"{part!r}: expected canonical=column", param_hint="--map")
             key, col = (x.strip() for x in part.split("=", 1))
-            if key not in VARIABLES:
-                raise click.BadParameter(f"{key!r} is not a canonical variable ({', '.join(VARIABLES)})",
+            if key not in allowed:
+                raise click.BadParameter(f"{key!r} is not a canonical variable ({', '.join(allowed)})",
                                          param_hint="--map")
             out[key] = col
     return out

@@ -1,0 +1,42 @@
+"""Where the bundled data and example files are, and how the demo ingests them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+__all__ = ["data_dir", "examples_dir", "BundledSeries", "BUNDLED"]
+
+
+def data_dir() -> Path:
+    """The repository's ``data/`` folder (bundled series, example configs)."""
+    return Path(__file__).resolve().parents[1] / "data"
+
+
+def examples_dir() -> Path:
+    """``data/examples``: example limit tables, networks, operations, service and report configs."""
+    return data_dir() / "examples"
+
+
+@dataclass(frozen=True)
+class BundledSeries:
+    """A bundled series and the ingest options it needs."""
+
+    site: str
+    files: tuple[str, ...]
+    kind: str
+    provider: str
+    mapping: dict[str, str] = field(default_factory=dict)
+    lat: float | None = None
+    lon: float | None = None
+
+    def paths(self) -> list[Path]:
+        return [data_dir() / f for f in self.files]
+
+
+BUNDLED: tuple[BundledSeries, ...] = (
+    BundledSeries("nora10", ("nora10_NORA_test.txt.gz",), "hindcast", "MET Norway NORA10",
+                  mapping={"wind_sea_hs": "HS.1", "swell_hs": "HS.2", "swell_tp": "TP.2"}),
+    BundledSeries("ndbc44007", ("ndbc44007_A.txt.gz", "ndbc44007_Ar.txt.gz"), "measured", "NDBC",
+                  lat=43.525, lon=-70.141),
+)

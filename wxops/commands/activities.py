@@ -1,0 +1,250 @@
+"""Activity-network commands: ``network template|check``, ``simulate``, ``campaign`` (RP-H103 8.5.3)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any
+
+import click
+import pandas as pd
+
+from weather.errors import InputError
+from wxops.context import AppContext, pass_app
+from wxops.output import emit, format_option
+
+__all__ = ["COMMANDS", "network", "simulate_cmd", "campaign_cmd", "parse_alpha"]
+
+
+def _progress(iterable, **kw):
+    """tqdm on stderr when it is a terminal; the bare iterable otherwise."""
+    if not sys.stderr.isatty():
+        return iterable
+    from tqdm import tqdm
+
+    return tqdm(iterable, file=sys.stderr, **kw)
+
+
+def parse_alpha(text: str | None) -> Any:
+    """``--alpha 0.8`` (a number) or ``--alpha os-h101-4-1`` / ``--alpha my_table.csv`` (a table)."""
+    if text is None:
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        from weather.alpha import load_alpha_table
+
+        return load_alpha_table(text)
+    if not 0 < value <= 1:
+        raise InputError(f"--alpha {text}: a factor must be in (0, 1] (OP_WF = alpha * OP_LIM)")
+    return value
+
+
+def _series(app: AppContext, site: str, kind: str | None, dataset: str | None) -> pd.DataFrame:
+    return app.store(read_only=True).series(site, kind=kind, dataset=dataset)
+
+
+def _iso(ts: pd.DatetimeIndex) -> list[str]:
+    return ["" if pd.isna(t) else t.strftime("%Y-%m-%dT%H:%M:%SZ") for t in ts]
+
+
+def _write_table(df: pd.DataFrame, path: Path, time_cols: list[str]) -> None:
+    """CSV (times as ISO 8601 UTC, empty when censored) or Parquet (UTC timestamps, null) by suffix."""
+    if path.suffix.lower() == ".parquet":
+        df.to_parquet(path, index=False)
+        return
+    out = df.copy()
+    for c in time_cols:
+        out[c] = _iso(pd.DatetimeIndex(out[c]))
+    out.to_csv(path, index=False, float_format="%.6g")
+
+
+# ---------------------------------------------------------------- network group
+
+
+@click.group()
+def network() -> None:
+    """Activity networks (TOML): print a template, validate one and show its critical path."""
+
+
+@network.command("template")
+def template_cmd() -> None:
+    """Print a commented example network (valid as it stands).
+
+    \b
+    Example:
+      wxops network template > lift.toml && wxops network check lift.toml
+    """
+    from activities.template import TEMPLATE
+
+    click.echo(TEMPLATE, nl=False)
+
+
+@network.command("check")
+@click.argument("file", type=click.Path(dir_okay=False, path_type=Path))
+@format_option
+def check_cmd(file: Path, fmt: str) -> None:
+    """Validate FILE (every problem at once) and print its critical path without weather.
+
+    The schedule uses planned durations T_POP only (every step workable).
+
+    \b
+    Example:
+      wxops network check data/examples/network_module_lift.toml
+    """
+    from activities.network import load_network
+
+    net = load_network(file)
+    cp = net.critical_path()
+    if fmt == "json":
+        emit({"network": net.name, "n_activities": len(net), "total_h": cp.total_h,
+              "critical_path": cp.path, "activities": cp.table}, fmt)
+        return
+    table = cp.table.copy()
+    modes = {a.name: (a.mode if a.weather_dependent else "independent") for a in net.activities}
+    table.insert(1, "mode", table["activity"].map(modes))
+    if fmt == "table":
+        click.echo(f"network {net.name!r}: {len(net)} activities, OK; without weather "
+                   f"{cp.total_h:g} h")
+        path = cp.path
+        if len(path) > 12:  # a campaign: the head and tail of the chain say enough
+            path = [*path[:5], f"... ({len(cp.path) - 8} more) ...", *path[-3:]]
+        click.echo("critical path: " + " -> ".join(path))
+    emit(table, fmt)
+
+
+# ---------------------------------------------------------------- simulate
+
+_site_options = [
+    click.option("--kind", default=None, help="Dataset kind of the site (hindcast, measured, ...)."),
+    click.option("--dataset", default=None, help="Dataset name within the site."),
+    click.option("--start-months", default=None, metavar="MONTHS",
+                 help="Only starts in these months: Apr-Sep, Nov-Feb, May,Jun or 5-9."),
+    click.option("--max-gap-h", type=float, default=6.0, show_default=True,
+                 help="Fill gaps up to this length [h] by linear interpolation (METHODS 1.3)."),
+]
+
+
+def _with(options):
+    def deco(f):
+        for opt in reversed(options):
+            f = opt(f)
+        return f
+    return deco
+
+
+@click.command("simulate")
+@click.argument("site")
+@click.argument("network_file", metavar="NETWORK.toml", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--starts", default="daily", show_default=True,
+              help="daily (00:00 UTC), hourly (every step), or dates: 2000-05-01,2001-05-01T06.")
+@click.option("--by", type=click.Choice(["month", "week", "all"]), default="month", show_default=True,
+              help="Start period the statistics are grouped by.")
+@click.option("--deadline-h", type=float, default=None,
+              help="Also give the probability of completing within this many hours.")
+@click.option("--alpha", "alpha_text", default=None, metavar="TABLE|NUMBER",
+              help="Alpha factor on the start decision of continuous activities: a table "
+                   "(os-h101-4-1 .. 4-5, or a file) or a number such as 0.8.")
+@click.option("--perturb", "perturb_text", default=None, metavar="sd=M,bias=M,n=N,seed=S",
+              help="Also repeat on the record plus N(bias, sd) error on hs [m]; report the spread.")
+@click.option("--per-start", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Write one row per start to this .csv or .parquet file.")
+@click.option("--per-activity", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Write every activity's start and end per start to this .csv or .parquet file.")
+@_with(_site_options)
+@format_option
+@pass_app
+def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by: str,
+                 deadline_h: float | None, alpha_text: str | None, perturb_text: str | None,
+                 per_start: Path | None, per_activity: Path | None, kind: str | None,
+                 dataset: str | None, start_months: str | None, max_gap_h: float, fmt: str) -> None:
+    """Simulate NETWORK.toml on SITE's series from every start (RP-H103 8.5.3, METHODS 6).
+
+    Per start: completion, duration and waiting on weather (duration minus the
+    network's duration with every step workable). Per start period: n, mean,
+    P10/P50/P90 of duration and waiting. Censored starts (the network cannot
+    finish inside the record) are counted and left out of the statistics.
+
+    \b
+    Examples:
+      wxops simulate nora10 data/examples/network_module_lift.toml --by month
+      wxops simulate nora10 lift.toml --start-months Apr-Sep --deadline-h 120 --format json
+      wxops simulate nora10 lift.toml --alpha os-h101-4-1 --per-start starts.csv
+      wxops simulate nora10 lift.toml --perturb sd=0.2,bias=0.1,n=50,seed=1
+    """
+    from activities import load_network, select_starts, simulate, summary_dict
+    from activities.perturb import parse_perturb, perturbed_spread
+
+    net = load_network(network_file)
+    alpha = parse_alpha(alpha_text)
+    spec = parse_perturb(perturb_text) if perturb_text else None
+    series = _series(app, site, kind, dataset)
+    st = select_starts(series.index, starts, start_months)
+    res = simulate(series, net, starts=st, alpha=alpha, max_gap_h=max_gap_h,
+                   per_activity=per_activity is not None)
+    out = summary_dict(res, by=by, deadline_h=deadline_h, site=site, with_exceedance=fmt == "json")
+    if spec is not None:
+        spread = perturbed_spread(series, net, spec, starts=st, by=by, alpha=alpha, max_gap_h=max_gap_h,
+                                  progress=lambda it: _progress(it, desc="realisations", total=spec.n))
+        out["perturbation"] = {"sd_m": spec.sd_m, "bias_m": spec.bias_m, "n": spec.n,
+                               "seed": spec.seed, "by_period": spread.to_dict(orient="records")}
+    if per_start is not None:
+        _write_table(res.per_start(), per_start, ["start", "end"])
+    if per_activity is not None:
+        _write_table(res.per_activity(), per_activity, ["start", "activity_start", "activity_end"])
+    if fmt == "json":
+        emit(out, fmt)
+        return
+    if fmt == "table":
+        click.echo(f"network {net.name!r} on {site}: {res.n_starts} starts, {res.n_censored} censored; "
+                   f"{res.method}; without weather {res.base_h:g} h (step {res.step_h:g} h)")
+        for note in res.notes:
+            click.echo(f"  {note}")
+    emit(pd.DataFrame(out["by_period"]), fmt)
+    if spec is not None:
+        if fmt == "table":
+            click.echo(f"\nperturbed: hs + N({spec.bias_m:g}, {spec.sd_m:g}) m, {spec.n} realisations "
+                       "(P10/P50/P90 across realisations)")
+        emit(pd.DataFrame(out["perturbation"]["by_period"]), fmt)
+
+
+@click.command("campaign")
+@click.argument("site")
+@click.argument("network_file", metavar="NETWORK.toml", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--by", type=click.Choice(["week", "month"]), default="month", show_default=True,
+              help="Rank start weeks or start months.")
+@click.option("--starts", default="daily", show_default=True, help="daily, hourly, or a list of dates.")
+@click.option("--alpha", "alpha_text", default=None, metavar="TABLE|NUMBER",
+              help="Alpha factor on the start decision of continuous activities.")
+@_with(_site_options)
+@format_option
+@pass_app
+def campaign_cmd(app: AppContext, site: str, network_file: Path, by: str, starts: str,
+                 alpha_text: str | None, kind: str | None, dataset: str | None,
+                 start_months: str | None, max_gap_h: float, fmt: str) -> None:
+    """Rank start months (or weeks) of a campaign by P50, then P90 duration, then P50 waiting.
+
+    \b
+    Examples:
+      wxops campaign nora10 data/examples/network_campaign.toml --start-months Mar-Sep
+      wxops campaign nora10 campaign.toml --by week --format csv
+    """
+    from activities import load_network, rank_campaign, select_starts, simulate
+
+    net = load_network(network_file)
+    series = _series(app, site, kind, dataset)
+    st = select_starts(series.index, starts, start_months)
+    res = simulate(series, net, starts=st, alpha=parse_alpha(alpha_text), max_gap_h=max_gap_h)
+    ranked = rank_campaign(res, by=by)
+    if fmt == "json":
+        emit({"network": net.name, "site": site, "method": res.method, "n_starts": res.n_starts,
+              "n_censored": res.n_censored, "base_duration_h": res.base_h, "by": by,
+              "ranking": ranked}, fmt)
+        return
+    if fmt == "table":
+        click.echo(f"campaign {net.name!r} ({len(net)} activities) on {site}: {res.n_starts} starts, "
+                   f"{res.n_censored} censored; without weather {res.base_h:g} h; best start first")
+    emit(ranked, fmt)
+
+
+COMMANDS: list[click.Command] = [network, simulate_cmd, campaign_cmd]

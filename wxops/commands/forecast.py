@@ -1,0 +1,185 @@
+"""Forecast commands: ``forecasts``, ``alpha`` (lookup, ``tables``, ``fit``), ``gonogo``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+import pandas as pd
+
+from weather.errors import DataError
+from wxops.context import AppContext, pass_app
+from wxops.output import emit, format_option, to_jsonable
+
+__all__ = ["COMMANDS", "EXIT_NO_GO"]
+
+EXIT_NO_GO = 10
+
+
+@click.command()
+@click.argument("site")
+@click.option("--dataset", default=None, help="Only this forecast dataset.")
+@format_option
+@pass_app
+def forecasts(app: AppContext, site: str, dataset: str | None, fmt: str) -> None:
+    """List a site's forecast issues with their horizon and step.
+
+    \b
+    Example:
+      wxops forecasts field --format json
+    """
+    df = app.store(read_only=True).forecast_issues(site, dataset=dataset)
+    if df.empty:
+        raise DataError(f"site {site!r} has no forecast issues (wxops ingest FILE --site {site} --kind forecast)")
+    emit(df[["dataset", "issued", "start", "end", "horizon_h", "step_h", "n_steps"]], fmt)
+
+
+@click.group(invoke_without_command=True)
+@click.option("--t-pop", "t_pop_h", type=float, default=None, help="Planned operation period T_POP [h].")
+@click.option("--op-lim", type=float, default=None, help="Operational limit OP_LIM (Hs [m] for wave tables).")
+@click.option("--table", default=None, metavar="NAME|FILE",
+              help="Shipped table (os-h101-4-1 .. 4-6) or a table file [default: os-h101-4-1].")
+@click.option("--column", default=None, help="Column of a named-column table (os-h101-4-6: lt_0.5_10yr, gt_0.5_10yr).")
+@click.option("--below-min", type=float, default=None, help="Alpha to use below the table's first OP_LIM column.")
+@format_option
+@click.pass_context
+def alpha(ctx: click.Context, t_pop_h: float | None, op_lim: float | None, table: str | None,
+          column: str | None, below_min: float | None, fmt: str) -> None:
+    """Alpha factor and forecast limit OP_WF = alpha x OP_LIM (DNV-OS-H101 2011 Sec. 4 B700).
+
+    \b
+    Examples:
+      wxops alpha --t-pop 24 --op-lim 2.5
+      wxops alpha --t-pop 12 --op-lim 3.5 --table os-h101-4-2 --format json
+      wxops alpha --t-pop 24 --op-lim 15 --table os-h101-4-6 --column gt_0.5_10yr
+      wxops alpha tables
+      wxops alpha fit field --forecast-dataset met --truth-dataset buoy --out site_alpha.csv
+    """
+    if ctx.invoked_subcommand is not None:
+        return
+    if t_pop_h is None or (op_lim is None):
+        raise click.UsageError("give --t-pop and --op-lim (or a subcommand: tables, fit)")
+    from weather.alpha import alpha_lookup
+
+    emit(alpha_lookup(t_pop_h, op_lim, table=table, column=column, below_min=below_min), fmt)
+
+
+@alpha.command("tables")
+@format_option
+def alpha_tables(fmt: str) -> None:
+    """List the shipped alpha tables with their source and confidence.
+
+    \b
+    Example:
+      wxops alpha tables
+    """
+    from weather.alpha import shipped_tables
+
+    emit(shipped_tables(), fmt)
+
+
+@alpha.command("fit")
+@click.argument("site")
+@click.option("--forecast-dataset", default=None, help="Forecast dataset name [default: every forecast].")
+@click.option("--truth-dataset", required=True, help="Measured/hindcast dataset to pair with.")
+@click.option("--truth-kind", type=click.Choice(["hindcast", "measured", "nrt"]), default=None,
+              help="Kind of the truth dataset (when the name is ambiguous).")
+@click.option("--min-count", type=int, default=30, show_default=True, help="Pairs needed per band x lead group.")
+@click.option("--out", "out", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Write the derived table as a user alpha table (CSV) usable with --table.")
+@click.option("--stats", "show_stats", is_flag=True, help="Print the error statistics instead of the table.")
+@format_option
+@pass_app
+def alpha_fit(app: AppContext, site: str, forecast_dataset: str | None, truth_dataset: str,
+              truth_kind: str | None, min_count: int, out: Path | None, show_stats: bool, fmt: str) -> None:
+    """Site-specific alpha from archived forecasts paired with measured/hindcast Hs (ALPHA.md method).
+
+    Prints the derived table beside OS-H101 Table 4-1.
+
+    \b
+    Example:
+      wxops alpha fit field --forecast-dataset met --truth-dataset nora10 --out field_alpha.csv
+    """
+    import numpy as np
+
+    from weather.alpha import load_alpha_table
+    from weather.alpha_fit import fit_site_alpha
+
+    store = app.store(read_only=True)
+    archive = store.forecast_archive(site, variables=["hs"], dataset=forecast_dataset)
+    if archive.empty:
+        raise DataError(f"site {site!r} has no archived forecasts"
+                        + (f" in dataset {forecast_dataset!r}" if forecast_dataset else ""))
+    truth = store.series(site, ["hs"], archive["time"].min(), archive["time"].max(),
+                         kind=truth_kind, dataset=truth_dataset, regular=False)
+    fit = fit_site_alpha(archive, truth, min_count=min_count, name=f"{site}-site-alpha",
+                         meta={"source": f"wxops alpha fit: site {site}, forecasts "
+                                         f"{forecast_dataset or 'all'} vs {truth_dataset}"})
+    if out is not None:
+        if np.isnan(fit.table.values).any():
+            raise DataError(f"not enough pairs (< {min_count}) for some cells of the table; "
+                            "lower --min-count or archive more forecasts before writing it")
+        out.write_text(fit.table.to_csv(), encoding="utf-8")
+        click.echo(f"wrote {out}", err=True)
+    if show_stats:
+        emit(fit.stats, fmt)
+        return
+    std = load_alpha_table().to_frame()
+    site_t = fit.table.to_frame()
+    rows = []
+    for t_pop in site_t.index:
+        row = {"t_pop_h": t_pop}
+        for c in site_t.columns:
+            row[f"{c} m site"] = site_t.loc[t_pop, c]
+            row[f"{c} m 4-1"] = std.loc[t_pop, c] if t_pop in std.index and c in std.columns else None
+        rows.append(row)
+    emit(pd.DataFrame(rows), fmt)
+
+
+@click.command()
+@click.argument("site")
+@click.argument("operation", type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.option("--issued", default="latest", show_default=True,
+              help="Forecast issue: 'latest' (at or before --now) or an ISO time.")
+@click.option("--start", default=None, help="Planned start (ISO, UTC) [default: the file's planned_start, else now].")
+@click.option("--now", default=None, help="Decision time (ISO, UTC) to replay a past decision [default: the clock].")
+@click.option("--max-age-h", type=float, default=None, help="Refuse forecasts older than this [h; default: the file's, 12].")
+@click.option("--exit-code", is_flag=True, help=f"Exit 0 for GO, {EXIT_NO_GO} for NO-GO.")
+@format_option
+@pass_app
+def gonogo(app: AppContext, site: str, operation: Path, issued: str, start: str | None, now: str | None,
+           max_age_h: float | None, exit_code: bool, fmt: str) -> None:
+    """GO / NO-GO for an operation on a forecast: every forecast value in [start, start + T_R] below OP_WF.
+
+    Also gives the reason, the earliest GO start within the forecast and the GO windows.
+
+    \b
+    Examples:
+      wxops gonogo field data/examples/operation_spool_lift.toml
+      wxops gonogo field lift.toml --start 2026-12-15T06:00Z --now 2026-12-14T18:00Z --format json
+      wxops gonogo field lift.toml --exit-code || echo "no go"
+    """
+    from activities.gonogo_operation import load_operation
+    from wxops.service_store import gonogo_from_store
+
+    op = load_operation(operation)
+    res = gonogo_from_store(app.store(read_only=True), site, op, issued=issued, start=start, now=now,
+                            max_age_h=max_age_h)
+    d = to_jsonable(res.to_dict())
+    if fmt == "json":
+        emit(d, fmt)
+    else:
+        keys = ("operation", "decision", "planned_start", "reason", "earliest_go", "issued", "now",
+                "t_pop_h", "t_r_h", "standard", "forecast_end", "forecast_age_h")
+        rows = [{"field": k, "value": d[k]} for k in keys]
+        rows += [{"field": f"limit {p}", "value": f"OP_LIM {v.get('op_lim')} x alpha {v.get('alpha')} "
+                  f"= OP_WF {v.get('op_wf')}"} for p, v in d["limits"].items()]
+        rows += [{"field": "GO window", "value": f"{w['start']} .. latest start {w['latest_start']}"}
+                 for w in d["go_windows"]]
+        rows += [{"field": "flag", "value": f} for f in d["flags"]]
+        emit(pd.DataFrame(rows) if fmt == "csv" else rows, fmt)
+    if exit_code and d["decision"] != "GO":
+        raise SystemExit(EXIT_NO_GO)
+
+
+COMMANDS: list[click.Command] = [forecasts, alpha, gonogo]

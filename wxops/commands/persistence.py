@@ -1,0 +1,250 @@
+"""Persistence, weather-window and extreme-value commands: ``persistence``, ``windows``, ``extremes``.
+
+Each command reads the site's series from the store, calls one library
+function of :mod:`weather` and prints the result with :func:`wxops.output.emit`.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import click
+import pandas as pd
+
+from weather.criteria import hs_criteria
+from weather.errors import InputError, WxopsWarning
+from weather.seasons import BY_CHOICES
+from wxops.context import AppContext, pass_app
+from wxops.output import emit, format_option
+
+__all__ = ["COMMANDS", "persistence", "windows", "extremes"]
+
+_TABLE_PERSISTENCE = ["criterion", "period", "Ttot_h", "Nc", "Ns", "tau_c_h", "tau_s_h", "Tc_h",
+                      "Ts_h", "censored_calm", "censored_storm", "wc_scale_h", "wc_shape", "wc_ks",
+                      "tau_c_weibull_h", "p_calm", "tau_c_h_p10", "tau_c_h_p90", "note"]
+_TABLE_WINDOWS = ["criterion", "period", "duration_h", "p_window", "wait_mean_h", "wait_p50_h",
+                  "wait_p90_h", "n_windows", "censored", "p_year_with_window", "p_window_p10",
+                  "p_window_p90", "note"]
+_TABLE_EXTREMES = ["period", "return_period_y", "value", "ci_low", "ci_high", "threshold",
+                   "n_peaks", "rate_per_year", "shape", "scale", "p50", "p99", "max", "note"]
+
+
+def _series_options(f):
+    for opt in reversed([
+        click.option("--kind", default=None,
+                     help="Dataset kind (hindcast, measured, nrt) [default: the site's one "
+                          "hindcast or measured dataset]."),
+        click.option("--dataset", default=None, help="Dataset name within the site."),
+        click.option("--start", default=None, help="First time to use (UTC, e.g. 1990-01-01)."),
+        click.option("--end", default=None, help="Last time to use (UTC)."),
+    ]):
+        f = opt(f)
+    return f
+
+
+def _period_options(f):
+    for opt in reversed([
+        click.option("--by", type=click.Choice(BY_CHOICES), default="all", show_default=True,
+                     help="Periods: the whole record, calendar months, seasons or years."),
+        click.option("--season", "seasons", multiple=True, metavar="NAME=Mon-Mon",
+                     help="A season for --by season, e.g. --season summer=Apr-Sep "
+                          "(repeatable; default DJF, MAM, JJA, SON)."),
+    ]):
+        f = opt(f)
+    return f
+
+
+def _load(app: AppContext, site: str, kind, dataset, start, end) -> pd.DataFrame:
+    df = app.store(read_only=True).series(site, kind=kind, dataset=dataset, start=start, end=end)
+    if len(df) < 2:
+        span = f" between {start or 'the start'} and {end or 'the end'}" if (start or end) else ""
+        raise InputError(f"site {site!r} has no data{span} (empty period)")
+    return df
+
+
+def _criteria(hs: str | None, criterion: tuple[str, ...]):
+    if hs is not None and criterion:
+        raise click.UsageError("give either --hs or --criterion, not both")
+    if hs is None and not criterion:
+        raise click.UsageError("give --hs 1,1.5,2 or --criterion 'hs < 2 and wind_speed < 15'")
+    return hs_criteria(hs) if hs is not None else list(criterion)
+
+
+def _title(site: str, df: pd.DataFrame, row: pd.Series, extra: str) -> str:
+    return (f"{site} ({df.attrs.get('kind', '?')} '{df.attrs.get('dataset', '?')}'): "
+            f"{row['start']:%Y-%m-%d %H:%M} to {row['end']:%Y-%m-%d %H:%M} UTC, "
+            f"step {row['step_h']:g} h, {int(row['n_samples'])} samples, "
+            f"{row['missing_pct']:.1f} % missing, {int(row['n_segments'])} segment(s); {extra}")
+
+
+def _length_note(years: float) -> None:
+    if years < 5:
+        click.echo(f"warning: THE RECORD COVERS ONLY {years:.1f} YEARS (< 5): too short for "
+                   "planning statistics (RP-H103 8.3.4, METHODS 3)", err=True)
+    elif years < 20:
+        click.echo(f"note: the record covers {years:.1f} years (< 20): RP-H103 8.3.4 asks for "
+                   "20+ years to cover climatic variability", err=True)
+
+
+@click.command()
+@click.argument("site")
+@click.option("--hs", default=None, metavar="H1,H2,...",
+              help="Hs thresholds [m]: calm is hs < H (RP-H103 8.2.2), e.g. --hs 1,1.5,2.")
+@click.option("--criterion", multiple=True, metavar="EXPR",
+              help="A criterion, e.g. 'hs < 2.5 and wind_speed < 15 and 6 <= tp <= 12' "
+                   "(repeatable).")
+@_period_options
+@click.option("--mode", type=click.Choice(["samples", "interpolate"]), default="samples",
+              show_default=True, help="Durations as n samples x dt, or between interpolated "
+                                      "crossing times.")
+@click.option("--max-gap", "max_gap_h", type=float, default=6.0, show_default=True,
+              help="Fill gaps up to this many hours by linear interpolation [h].")
+@click.option("--weibull", type=click.Choice(["mle", "lsq", "censored"]), default="mle",
+              show_default=True, help="Weibull fit of durations: MLE (loc 0), least squares on "
+                                      "the Weibull plot, or right-censored MLE.")
+@click.option("--t-prime", "t_prime_h", type=float, default=None,
+              help="Also give the RP-H103 8.5.2.5-6 functions at t' [h].")
+@click.option("--all-columns", is_flag=True, help="Table/CSV: every column (JSON always has all).")
+@_series_options
+@format_option
+@pass_app
+def persistence(app: AppContext, site: str, hs, criterion, by, seasons, mode, max_gap_h, weibull,
+                t_prime_h, all_columns, kind, dataset, start, end, fmt) -> None:
+    """Persistence statistics of calm and storm periods (RP-H103 8.5.2, METHODS 1-3).
+
+    \b
+    Examples:
+      wxops persistence field --hs 1,1.5,2
+      wxops persistence field --hs 2 --by month --format json
+      wxops persistence field --criterion 'hs < 2.5 and wind_speed < 15' --by season
+      wxops persistence field --hs 2 --by season --season summer=Apr-Sep --season winter=Oct-Mar
+
+    Events are followed to the next crossing; events touching the record's ends
+    or an unfilled gap are censored (counted apart, used by --weibull censored).
+    """
+    from weather.persistence import persistence_table
+
+    crits = _criteria(hs, criterion)
+    df = _load(app, site, kind, dataset, start, end)
+    table = persistence_table(df, crits, by=by, seasons=list(seasons) or None, mode=mode,
+                              max_gap_h=max_gap_h, weibull=weibull, t_prime_h=t_prime_h)
+    first = table.iloc[0]
+    _length_note(float(first["record_years"]))
+    if fmt == "json":
+        emit(table, fmt)
+        return
+    out = table.copy()
+    for key in ("scale_h", "shape", "ks"):
+        out[f"wc_{key}"] = [w[key] if isinstance(w, dict) else None for w in out["weibull_calm"]]
+    if not all_columns:
+        out = out[[c for c in _TABLE_PERSISTENCE if c in out.columns]]
+    emit(out, fmt, title=_title(site, df, first, f"{mode} mode, gaps <= {max_gap_h:g} h filled, "
+                                                 f"Weibull {weibull} (wc_*)"))
+
+
+@click.command()
+@click.argument("site")
+@click.option("--hs", default=None, metavar="H", help="Hs limit [m]: the criterion hs < H.")
+@click.option("--criterion", multiple=True, metavar="EXPR",
+              help="A criterion, e.g. 'hs < 2 and wind_speed < 12' (repeatable).")
+@click.option("--durations", required=True, metavar="D1,D2,...",
+              help="Window lengths [h], e.g. --durations 6,12,24,48.")
+@_period_options
+@click.option("--max-gap", "max_gap_h", type=float, default=6.0, show_default=True,
+              help="Fill gaps up to this many hours by linear interpolation [h].")
+@click.option("--all-columns", is_flag=True, help="Table/CSV: every column (JSON always has all).")
+@_series_options
+@format_option
+@pass_app
+def windows(app: AppContext, site: str, hs, criterion, durations, by, seasons, max_gap_h,
+            all_columns, kind, dataset, start, end, fmt) -> None:
+    """Weather windows: probability, waiting time and count per period (METHODS 2.5).
+
+    \b
+    Examples:
+      wxops windows field --hs 2 --durations 12,24,48
+      wxops windows field --hs 1.5 --durations 24 --by month --format json
+      wxops windows field --criterion 'hs < 2 and wind_speed < 12' --durations 6,12 --by season
+
+    p_window: fraction of steps where a window of the duration begins; waits:
+    from each step to the next window start (censored when the data end first);
+    p_year_with_window: fraction of years with at least one window in the period.
+    """
+    from weather.windows import window_table
+
+    crits = _criteria(hs, criterion)
+    if hs is not None and len(crits) > 1:
+        raise InputError("windows takes one --hs limit; use --criterion several times "
+                         "for several criteria")
+    df = _load(app, site, kind, dataset, start, end)
+    table = window_table(df, crits, durations, by=by, seasons=list(seasons) or None,
+                         max_gap_h=max_gap_h)
+    first = table.iloc[0]
+    _length_note(float(first["record_years"]))
+    if fmt != "json" and not all_columns:
+        table = table[[c for c in _TABLE_WINDOWS if c in table.columns]]
+    emit(table, fmt, title=_title(site, df, first, f"gaps <= {max_gap_h:g} h filled; waits [h]"))
+
+
+@click.command()
+@click.argument("site")
+@click.option("--variable", default="hs", show_default=True, help="Canonical variable.")
+@click.option("--by", type=click.Choice(["all", "month", "season"]), default="all",
+              show_default=True, help="Periods: the year, calendar months or seasons.")
+@click.option("--season", "seasons", multiple=True, metavar="NAME=Mon-Mon",
+              help="A season for --by season (repeatable; default DJF, MAM, JJA, SON).")
+@click.option("--return-periods", default="1,3,5,10,25", show_default=True, metavar="T1,T2,...",
+              help="Return periods [years].")
+@click.option("--threshold-quantile", type=float, default=0.99, show_default=True,
+              help="POT threshold as a quantile of the period's values.")
+@click.option("--separation", "separation_h", type=float, default=48.0, show_default=True,
+              help="Declustering: storms closer than this are one [h].")
+@click.option("--n-boot", type=int, default=200, show_default=True,
+              help="Bootstrap resamples for the confidence interval.")
+@click.option("--ci", type=float, default=0.90, show_default=True, help="Confidence level.")
+@click.option("--all-columns", is_flag=True, help="Table/CSV: every column (JSON always has all).")
+@_series_options
+@format_option
+@pass_app
+def extremes(app: AppContext, site: str, variable, by, seasons, return_periods, threshold_quantile,
+             separation_h, n_boot, ci, all_columns, kind, dataset, start, end, fmt) -> None:
+    """Return-period values (1, 3, 5, 10, 25 years) per season and for the year (METHODS 3).
+
+    \b
+    Examples:
+      wxops extremes field
+      wxops extremes field --by season --format json
+      wxops extremes field --variable wind_speed --return-periods 1,10,50
+
+    Method: peaks over threshold (period quantile, runs declustering), GPD by
+    maximum likelihood, bootstrap confidence interval. Warns when the record
+    is shorter than 20 years, loudly below 5 (RP-H103 8.3.4).
+    """
+    from weather.extremes import return_levels
+
+    rps = []
+    for s in return_periods.split(","):
+        try:
+            rps.append(float(s))
+        except ValueError:
+            raise InputError(f"return period {s.strip()!r} is not a number of years") from None
+    if not 0 < ci < 1:
+        raise InputError(f"--ci {ci} must be between 0 and 1")
+    if n_boot < 0:
+        raise InputError(f"--n-boot {n_boot} must be >= 0")
+    df = _load(app, site, kind, dataset, start, end)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", WxopsWarning)
+        table = return_levels(df, variable, by=by, seasons=list(seasons) or None,
+                              return_periods=rps, threshold_quantile=threshold_quantile,
+                              min_separation_h=separation_h, n_boot=n_boot, ci=ci)
+    for w in caught:
+        if issubclass(w.category, WxopsWarning):
+            click.echo(f"warning: {w.message}", err=True)
+    if fmt != "json" and not all_columns:
+        table = table[[c for c in _TABLE_EXTREMES if c in table.columns]]
+    emit(table, fmt, title=f"{site}: {variable} return values [{df.attrs.get('units', {}).get(variable, '')}]"
+                           f", POT/GPD, {ci:.0%} bootstrap CI ({n_boot} resamples)")
+
+
+COMMANDS = [persistence, windows, extremes]

@@ -1,0 +1,78 @@
+"""``wxops report``: the HTML/PDF report of a site, with its tables as Excel or CSV."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from weather.errors import InputError, WxopsError
+from wxops.context import AppContext, pass_app
+
+__all__ = ["COMMANDS"]
+
+_OUT_SUFFIXES = (".html", ".htm", ".pdf")
+
+
+@click.command("report")
+@click.argument("site")
+@click.option("--config", "config_path", required=True,
+              type=click.Path(dir_okay=False, path_type=Path),
+              help="REPORT.toml naming the sections and their analyses.")
+@click.option("--out", "outs", required=True, multiple=True,
+              type=click.Path(dir_okay=False, path_type=Path),
+              help="Output file, .html or .pdf (repeat for both).")
+@click.option("--tables", "tables", type=click.Path(path_type=Path), default=None,
+              help="Also export every table: FILE.xlsx (one workbook) or a folder (one CSV each).")
+@click.option("--keep-going", is_flag=True,
+              help="Render the other sections when one fails (its error shown in place); "
+                   "the exit status is still 1.")
+@click.option("--title", default=None, help="Report title [default: the config's, else the site].")
+@pass_app
+def report(app: AppContext, site: str, config_path: Path, outs: tuple[Path, ...],
+           tables: Path | None, keep_going: bool, title: str | None) -> None:
+    """Write the report of SITE: data, climate, scatter/operability, persistence, campaign, go/no-go.
+
+    The HTML is one self-contained file (inline CSS and SVG plots, no network
+    requests); the PDF has the same content on A4 pages (matplotlib's PDF
+    backend). A config problem, a missing limit table/network/operation or a
+    site lacking a section's variables: exit 1 naming the section and what is
+    missing (with --keep-going the other sections are still written).
+
+    \b
+    Example:
+      wxops demo --out /tmp/demo
+      wxops --db /tmp/demo/wxops.duckdb report nora10 \\
+          --config data/examples/report.toml --out /tmp/nora10.html --out /tmp/nora10.pdf \\
+          --tables /tmp/nora10.xlsx
+    """
+    from reports.build import build_report
+    from reports.config import load_config
+
+    for out in outs:
+        if out.suffix.lower() not in _OUT_SUFFIXES:
+            raise InputError(f"--out {out}: the file must end in .html or .pdf")
+        if not out.parent.is_dir():
+            raise InputError(f"--out {out}: folder {out.parent} does not exist")
+    cfg = load_config(config_path)
+    rep = build_report(app.store(read_only=True), site, cfg, keep_going=keep_going, title=title)
+    try:
+        for out in outs:
+            path = rep.to_pdf(out) if out.suffix.lower() == ".pdf" else rep.to_html(out)
+            click.echo(f"wrote {path} ({len(rep.sections)} sections)")
+        if tables is not None:
+            if tables.suffix.lower() == ".xlsx":
+                rep.to_excel(tables)
+                click.echo(f"wrote {tables} ({len(rep.tables())} tables)")
+            else:
+                files = rep.to_csv(tables)
+                click.echo(f"wrote {len(files)} CSV files into {tables}")
+    finally:
+        rep.close()
+    failed = rep.failed()
+    if failed:
+        raise WxopsError(f"{len(failed)} section(s) failed and are shown with their error: "
+                          + "; ".join(f"{s.key}: {s.error.splitlines()[0]}" for s in failed))
+
+
+COMMANDS: list[click.Command] = [report]

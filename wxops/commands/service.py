@@ -1,0 +1,90 @@
+"""Service commands: ``serve``, ``run-job``, ``history``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from wxops.context import AppContext, pass_app
+from wxops.output import emit, format_option
+
+__all__ = ["COMMANDS"]
+
+_config_option = click.option("--config", "config_path", required=True,
+                              type=click.Path(exists=True, dir_okay=False, path_type=Path),
+                              help="Service config (TOML with [[job]] tables).")
+
+
+@click.command()
+@_config_option
+@click.option("--log-file", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Also write the log to this file.")
+@pass_app
+def serve(app: AppContext, config_path: Path, log_file: Path | None) -> None:
+    """Run the go/no-go jobs of a service config on their schedules until SIGTERM/SIGINT.
+
+    The whole config (and every operation file) is validated first: any
+    problem stops it with exit 1 before the service starts.
+
+    \b
+    Example:
+      wxops --db field.duckdb serve --config data/examples/service.toml --log-file wxops.log
+    """
+    from wxops.service import serve as run_service
+    from wxops.service import setup_logging
+    from wxops.service_config import load_service_config
+
+    config = load_service_config(config_path)
+    setup_logging(log_file)
+    raise SystemExit(run_service(config, db=app.db_path))
+
+
+@click.command("run-job")
+@click.argument("name")
+@_config_option
+@click.option("--now", default=None, help="Decision time (ISO, UTC) [default: the clock].")
+@format_option
+@pass_app
+def run_job_cmd(app: AppContext, name: str, config_path: Path, now: str | None, fmt: str) -> None:
+    """Run one job of a service config now (for system cron or a CI pipeline); exit 1 if it fails.
+
+    \b
+    Example:
+      wxops --db field.duckdb run-job nightly --config data/examples/service.toml
+    """
+    from wxops.service import run_job, setup_logging
+    from wxops.service_config import load_service_config
+
+    config = load_service_config(config_path)
+    setup_logging()
+    res = run_job(config, name, db=app.db_path, trigger="manual", now=now)
+    emit([{"operation": d["operation"], "decision": d["decision"], "planned_start": d["planned_start"],
+           "earliest_go": d["earliest_go"], "reason": d["reason"]} for d in res.decisions]
+         or [{"job": res.job, "status": res.status, "error": res.error}], fmt)
+    if res.status != "ok":
+        raise SystemExit(1)
+
+
+@click.command()
+@click.option("--job", default=None, help="Only this job.")
+@click.option("--operation", default=None, help="Only this operation (by name).")
+@click.option("--runs", is_flag=True, help="List runs instead of decisions.")
+@click.option("--limit", type=int, default=50, show_default=True, help="Newest N rows.")
+@format_option
+@pass_app
+def history(app: AppContext, job: str | None, operation: str | None, runs: bool, limit: int, fmt: str) -> None:
+    """Past go/no-go decisions (or runs) the service and run-job recorded.
+
+    \b
+    Examples:
+      wxops history --job nightly
+      wxops history --operation "spool lift" --format json
+      wxops history --runs
+    """
+    from wxops.service_store import history as get_history
+
+    emit(get_history(app.store(read_only=True), job=job, operation=operation, runs=runs, limit=limit), fmt)
+
+
+COMMANDS: list[click.Command] = [serve, run_job_cmd, history]

@@ -1,0 +1,274 @@
+"""The go/no-go scheduler service: ingest new forecasts, decide, report, record (APScheduler 3.x).
+
+Behaviour
+---------
+* Schedules: ``cron`` (five fields, UTC, ``CronTrigger.from_crontab``) or
+  ``interval_s`` (``IntervalTrigger``); ``run_at_start`` runs a job once at start.
+* One instance of a job at a time (``max_instances=1``): a run due while the
+  previous one is still going is skipped and logged.
+* Misfire policy (machine asleep, process suspended): ``coalesce=True`` runs a
+  job ONCE for any number of missed run times, provided the latest missed time
+  is at most ``misfire_grace_s`` old (default 3600 s, per job or config-wide);
+  older misses are skipped and logged as missed. Runs missed while the service
+  was not running are not caught up (the job store is in memory).
+* A job opens the store for its run only (so ``wxops history`` works between
+  runs), ingests files matching its globs that it has not handled before
+  (path + sha256 in ``ingested_files``; ingest itself is idempotent by
+  sha256), decides every operation, writes ``<operation>.json`` and
+  ``<operation>.html`` into ``output_dir`` (atomically, via a temporary file),
+  and records the run and its decisions in one transaction.
+* A failing job is logged with its traceback and recorded as ``failed``; the
+  service carries on. SIGTERM/SIGINT: ``scheduler.shutdown(wait=True)`` lets
+  the running job finish, then the process exits 0.
+* Logs: stderr, ``%(asctime)s %(levelname)s %(name)s: %(message)s`` in UTC;
+  ``--log-file`` adds a file.
+"""
+
+from __future__ import annotations
+
+import glob as globmod
+import html
+import json
+import logging
+import os
+import re
+import signal
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from weather.errors import WxopsError
+from weather.store import Store
+from wxops.output import to_jsonable
+from wxops.service_config import JobConfig, ServiceConfig
+from wxops.service_store import gonogo_from_store, known_files, record_run, remember_file
+
+__all__ = ["RunResult", "run_job", "serve", "setup_logging", "render_html", "LOG_FORMAT"]
+
+log = logging.getLogger("wxops.service")
+LOG_FORMAT = "%(asctime)s %(levelname)s %(name)s: %(message)s"
+
+
+def setup_logging(log_file: Path | None = None, level: int = logging.INFO) -> None:
+    """Standard log lines on stderr (UTC, ISO-like), plus ``log_file`` when given."""
+    fmt = logging.Formatter(LOG_FORMAT, datefmt="%Y-%m-%dT%H:%M:%SZ")
+    fmt.converter = time.gmtime
+    root = logging.getLogger()
+    root.handlers.clear()
+    handlers: list[logging.Handler] = [logging.StreamHandler()]
+    if log_file is not None:
+        handlers.append(logging.FileHandler(log_file, encoding="utf-8"))
+    for h in handlers:
+        h.setFormatter(fmt)
+        root.addHandler(h)
+    root.setLevel(level)
+    logging.getLogger("apscheduler").setLevel(logging.WARNING)
+
+
+@dataclass
+class RunResult:
+    """What one job run did."""
+
+    job: str
+    status: str
+    run_id: int | None = None
+    files: list[dict] = field(default_factory=list)
+    decisions: list[dict] = field(default_factory=list)
+    outputs: list[str] = field(default_factory=list)
+    error: str | None = None
+
+
+def _slug(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", name).strip("_") or "operation"
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def render_html(d: dict) -> str:
+    """A readable one-page report of one decision (escaped HTML, no scripts)."""
+    e = lambda v: html.escape("" if v is None else str(v))  # noqa: E731
+    color = "#1a7f37" if d["decision"] == "GO" else "#b42318"
+    lim = "".join(f"<tr><td>{e(k)}</td><td>{e(v.get('op_lim', v.get('min')))}</td><td>{e(v.get('alpha'))}"
+                  f"</td><td>{e(v.get('op_wf'))}</td></tr>" for k, v in d.get("limits", {}).items())
+    win = "".join(f"<tr><td>{e(w['start'])}</td><td>{e(w['latest_start'])}</td><td>{e(w['end'])}</td>"
+                  f"<td>{e(round(w['length_h'], 1))}</td></tr>" for w in d.get("go_windows", []))
+    flags = "".join(f"<li>{e(f)}</li>" for f in d.get("flags", []))
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{e(d['operation'])}: {e(d['decision'])}</title>
+<style>body{{font-family:sans-serif;margin:2em}}table{{border-collapse:collapse}}
+td,th{{border:1px solid #ccc;padding:4px 8px}}</style></head><body>
+<h1>{e(d['operation'])}: <span style="color:{color}">{e(d['decision'])}</span></h1>
+<p><b>Planned start</b> {e(d['planned_start'])} &middot; <b>T_R</b> {e(d['t_r_h'])} h &middot;
+<b>forecast issued</b> {e(d['issued'])} &middot; <b>decided</b> {e(d['now'])} &middot;
+<b>standard</b> {e(d['standard'])}</p>
+<p><b>Reason:</b> {e(d['reason'])}</p>
+<p><b>Earliest GO start:</b> {e(d['earliest_go'] or 'none within the forecast')}</p>
+<h2>Limits (OP_WF = alpha &times; OP_LIM)</h2>
+<table><tr><th>parameter</th><th>OP_LIM</th><th>alpha</th><th>OP_WF</th></tr>{lim}</table>
+<h2>GO windows</h2>
+<table><tr><th>first start</th><th>latest start</th><th>clear until</th><th>length [h]</th></tr>{win}</table>
+{f'<h2>Flags</h2><ul>{flags}</ul>' if flags else ''}
+<p style="color:#666">wxops go/no-go (DNV-RP-H103 8.4, DNV-OS-H101 alpha factors)</p>
+</body></html>
+"""
+
+
+def _ingest(store: Store, job: JobConfig, base: Path, notes: list[str]) -> list[dict]:
+    from weather.ingest import ingest_files, sha256_of
+
+    seen = known_files(store)
+    done: list[dict] = []
+    for spec in job.ingest:
+        pattern = spec.glob if Path(spec.glob).is_absolute() else str(base / spec.glob)
+        for f in sorted(globmod.glob(pattern)):
+            path = Path(f).resolve()
+            if not path.is_file():
+                continue
+            sha = sha256_of(path)
+            if (str(path), sha) in seen:
+                continue
+            try:
+                reps = ingest_files(store, [path], site=job.site, kind=spec.kind, dataset=spec.dataset,
+                                    provider=spec.provider, fmt=spec.format, progress=False)
+                status = "ingested" if any(r.status == "ingested" for r in reps) else "unchanged"
+                remember_file(store, path, sha, job=job.name, site=job.site, kind=spec.kind, status=status)
+                done.append({"file": str(path), "status": status, "issues": len(reps)})
+                log.info("job %s: %s %s (%d issue/part(s))", job.name, status, path.name, len(reps))
+            except WxopsError as exc:
+                # remembered as failed: not retried until the file changes (its sha256)
+                remember_file(store, path, sha, job=job.name, site=job.site, kind=spec.kind,
+                              status="failed", error=str(exc))
+                notes.append(f"ingest failed for {path}: {exc}")
+                done.append({"file": str(path), "status": "failed", "error": str(exc)})
+                log.error("job %s: cannot ingest %s: %s", job.name, path, exc)
+            seen.add((str(path), sha))
+    return done
+
+
+def _decide_all(store: Store, job: JobConfig, now: pd.Timestamp | None) -> list[tuple[str, str, dict]]:
+    from activities.gonogo_operation import load_operation
+
+    out = []
+    for op_path in job.operations:
+        op = load_operation(op_path)
+        try:
+            r = gonogo_from_store(store, job.site, op, now=now, max_age_h=job.max_forecast_age_h)
+            d = to_jsonable(r.to_dict())
+        except WxopsError as exc:  # e.g. no forecast yet: cannot say GO
+            t = (pd.Timestamp(now) if now is not None else pd.Timestamp.now(tz="UTC")).floor("s")
+            d = {"operation": op.name, "issued": None, "now": to_jsonable(t), "t_r_h": op.t_r_h,
+                 "t_pop_h": op.t_pop_h, "standard": op.standard.name, "limits": {},
+                 "decision": "NO-GO", "planned_start": to_jsonable(op.planned_start),
+                 "reason": f"cannot decide: {exc}", "earliest_go": None, "go_windows": [], "flags": []}
+        out.append((op.name, str(op_path), d))
+        log.info("job %s: %s -> %s (%s)", job.name, op.name, d["decision"], d["reason"])
+    return out
+
+
+def run_job(config: ServiceConfig, name: str, *, db: Path | None = None, trigger: str = "manual",
+            now: Any = None) -> RunResult:
+    """Run one job now: ingest, decide, write reports, record. Never raises for a job failure.
+
+    ``db`` is used unless the config names a store; ``now`` replays the
+    decisions as of a past time (default: the clock).
+    """
+    job = config.job(name)
+    db_path = config.db or db
+    if db_path is None:
+        raise WxopsError("no store: give --db, set $WXOPS_DB, or name db in the service config")
+    started = pd.Timestamp.now(tz="UTC")
+    res = RunResult(job=job.name, status="failed")
+    notes: list[str] = []
+    log.info("job %s: start (%s)", job.name, trigger)
+    store = None
+    try:
+        store = Store(db_path, lock_timeout_s=60.0)
+        res.files = _ingest(store, job, config.base_dir, notes)
+        decisions = _decide_all(store, job, now)
+        job.output_dir.mkdir(parents=True, exist_ok=True)
+        for op_name, _, d in decisions:
+            stem = job.output_dir / _slug(op_name)
+            _write_atomic(stem.with_suffix(".json"), json.dumps(d, indent=2))
+            _write_atomic(stem.with_suffix(".html"), render_html(d))
+            res.outputs += [str(stem.with_suffix(".json")), str(stem.with_suffix(".html"))]
+        res.decisions = [d for _, _, d in decisions]
+        res.run_id = record_run(store, job=job.name, site=job.site, trigger=trigger, started_at=started,
+                                status="ok", decisions=decisions, n_files=len(res.files), notes=notes,
+                                config_path=str(config.path))
+        res.status = "ok"
+        log.info("job %s: done, run %s: %d file(s), %d decision(s)", job.name, res.run_id,
+                 len(res.files), len(decisions))
+    except Exception as exc:  # a failing job is recorded and logged; the service carries on
+        res.error = f"{type(exc).__name__}: {exc}"
+        log.error("job %s failed: %s\n%s", job.name, res.error, traceback.format_exc().rstrip())
+        if store is not None:
+            try:
+                res.run_id = record_run(store, job=job.name, site=job.site, trigger=trigger,
+                                        started_at=started, status="failed", decisions=[],
+                                        n_files=len(res.files), error=res.error, notes=notes,
+                                        config_path=str(config.path))
+            except Exception as exc2:  # the store itself is the problem: logging is all we can do
+                log.error("job %s: cannot record the failed run: %s", job.name, exc2)
+    finally:
+        if store is not None:
+            store.close()
+    return res
+
+
+def _trigger(job: JobConfig):
+    from apscheduler.triggers.cron import CronTrigger
+    from apscheduler.triggers.interval import IntervalTrigger
+
+    if job.cron:
+        return CronTrigger.from_crontab(job.cron, timezone="UTC")
+    return IntervalTrigger(seconds=job.interval_s, timezone="UTC")
+
+
+def serve(config: ServiceConfig, *, db: Path | None = None) -> int:
+    """Run the scheduler until SIGTERM/SIGINT; returns the exit status (0 after a clean stop)."""
+    from apscheduler.events import EVENT_JOB_MAX_INSTANCES, EVENT_JOB_MISSED
+    from apscheduler.schedulers.blocking import BlockingScheduler
+
+    if (config.db or db) is None:
+        raise WxopsError("no store: give --db, set $WXOPS_DB, or name db in the service config")
+    sched = BlockingScheduler(timezone="UTC")
+    for job in config.jobs:
+        kw: dict[str, Any] = {}
+        if job.run_at_start:
+            kw["next_run_time"] = pd.Timestamp.now(tz="UTC").to_pydatetime()
+        sched.add_job(run_job, _trigger(job), args=[config, job.name], id=job.name, name=job.name,
+                      kwargs={"db": db, "trigger": "schedule"}, max_instances=1, coalesce=True,
+                      misfire_grace_time=job.misfire_grace_s, replace_existing=True, **kw)
+        log.info("job %s: %s, site %s, %d operation(s), misfire grace %d s", job.name, job.schedule,
+                 job.site, len(job.operations), job.misfire_grace_s)
+
+    def on_event(ev) -> None:
+        what = "missed (beyond misfire grace)" if ev.code == EVENT_JOB_MISSED else \
+            "skipped: the previous run is still going"
+        log.warning("job %s: run at %s %s", ev.job_id, ev.scheduled_run_time, what)
+
+    sched.add_listener(on_event, EVENT_JOB_MISSED | EVENT_JOB_MAX_INSTANCES)
+    stopping = {"sig": None}
+
+    def on_signal(signum, _frame) -> None:
+        if stopping["sig"] is not None:
+            return
+        stopping["sig"] = signal.Signals(signum).name
+        log.info("%s received: stopping after the running job", stopping["sig"])
+        sched.shutdown(wait=True)
+
+    signal.signal(signal.SIGTERM, on_signal)
+    signal.signal(signal.SIGINT, on_signal)
+    log.info("service started: %d job(s), config %s, store %s", len(config.jobs), config.path,
+             config.db or db)
+    sched.start()
+    log.info("service stopped (%s)", stopping["sig"] or "scheduler ended")
+    return 0

@@ -1,0 +1,125 @@
+"""Store side of go/no-go and the service: pick the forecast issue, record runs and decisions.
+
+Tables ``runs``, ``decisions`` and ``ingested_files`` come from migration 2
+of :mod:`weather.schema`. A run and all its decisions are written in one
+transaction, so a job killed mid-way leaves either the whole run or nothing.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from activities.gonogo import GoNoGo, decide
+from activities.gonogo_operation import Operation
+from weather.errors import DataError, InputError
+from weather.store import Store
+from wxops.output import to_jsonable
+
+__all__ = ["select_issue", "gonogo_from_store", "record_run", "history", "known_files",
+           "remember_file"]
+
+
+def _utc(t: Any) -> pd.Timestamp:
+    ts = pd.Timestamp(t)
+    return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
+
+
+def _naive(t: Any) -> pd.Timestamp | None:
+    if t is None or (not isinstance(t, str) and pd.isna(t)):
+        return None
+    return _utc(t).tz_localize(None)
+
+
+def select_issue(store: Store, site: str, issued: str | None, now: pd.Timestamp) -> pd.Timestamp:
+    """The forecast issue to decide on: ``latest`` = the latest issued at or before ``now``."""
+    issues = store.forecast_issues(site)
+    if issues.empty:
+        raise DataError(f"site {site!r} has no forecast: ingest one (wxops ingest FILE --site {site} "
+                        "--kind forecast)")
+    if issued is None or str(issued) == "latest":
+        older = issues[issues["issued"] <= now]
+        if older.empty:
+            raise DataError(f"site {site!r} has no forecast issued at or before {now:%Y-%m-%dT%H:%M:%SZ}"
+                            f" (first issue {issues['issued'].min():%Y-%m-%dT%H:%M:%SZ})")
+        return pd.Timestamp(older["issued"].max())
+    try:
+        return _utc(issued)
+    except (ValueError, TypeError) as exc:
+        raise InputError(f"--issued {issued!r}: not 'latest' nor an ISO time") from exc
+
+
+def gonogo_from_store(store: Store, site: str, op: Operation, *, issued: str | None = "latest",
+                      start: Any = None, now: Any = None, max_age_h: float | None = None) -> GoNoGo:
+    """Go/no-go of ``op`` on the site's forecast issue (and its NRT data, if any)."""
+    now_ts = _utc(now) if now is not None else pd.Timestamp.now(tz="UTC").floor("s")
+    t_issue = select_issue(store, site, issued, now_ts)
+    fc = store.series(site, kind="forecast", issued=t_issue)
+    nrt = None
+    try:
+        nrt = store.series(site, kind="nrt", start=now_ts - pd.Timedelta(hours=24), end=now_ts,
+                           regular=False)
+    except DataError:
+        nrt = None  # no NRT dataset at the site: nothing to compare
+    return decide(op, fc, start=start, now=now_ts, issued=fc.attrs.get("issued"), nrt=nrt,
+                  max_age_h=max_age_h)
+
+
+def known_files(store: Store) -> set[tuple[str, str]]:
+    """``(path, sha256)`` of every file a job has already handled."""
+    return {(r[0], r[1]) for r in store.con.execute("SELECT path, sha256 FROM ingested_files").fetchall()}
+
+
+def remember_file(store: Store, path: Path, sha: str, *, job: str, site: str, kind: str,
+                  status: str, error: str | None = None) -> None:
+    with store.transaction() as con:
+        con.execute("INSERT OR REPLACE INTO ingested_files VALUES (?, ?, ?, ?, ?, ?, ?, now() AT TIME ZONE 'UTC')",
+                    [str(path), sha, job, site, kind, status, error])
+
+
+def record_run(store: Store, *, job: str, site: str | None, trigger: str, started_at: pd.Timestamp,
+               status: str, decisions: list[tuple[str, str, dict]], n_files: int = 0,
+               error: str | None = None, notes: list[str] | None = None,
+               config_path: str | None = None) -> int:
+    """Insert a run and its decisions ``(operation, operation_file, result dict)`` in one transaction."""
+    finished = pd.Timestamp.now(tz="UTC")
+    with store.transaction() as con:
+        run_id = con.execute(
+            "INSERT INTO runs (job, site, trigger, started_at, finished_at, status, n_files, n_decisions,"
+            " error, notes, config_path) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING run_id",
+            [job, site, trigger, _naive(started_at), _naive(finished), status, n_files, len(decisions),
+             error, json.dumps(notes or []), config_path]).fetchone()[0]
+        for name, file, r in decisions:
+            con.execute(
+                "INSERT INTO decisions VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                [run_id, job, site, name, file, _naive(r.get("now")), _naive(r.get("issued")),
+                 _naive(r.get("planned_start")), r["decision"], r.get("reason"),
+                 _naive(r.get("earliest_go")), r.get("t_r_h"), json.dumps(to_jsonable(r))])
+    return int(run_id)
+
+
+def history(store: Store, *, job: str | None = None, operation: str | None = None,
+            runs: bool = False, limit: int = 50) -> pd.DataFrame:
+    """Past decisions (default) or runs, newest first."""
+    where, params = [], []
+    if job:
+        where.append("job = ?")
+        params.append(job)
+    if operation and not runs:
+        where.append("operation = ?")
+        params.append(operation)
+    w = (" WHERE " + " AND ".join(where)) if where else ""
+    if runs:
+        sql = ("SELECT run_id, job, site, trigger, started_at, finished_at, status, n_files, n_decisions,"
+               f" error FROM runs{w} ORDER BY run_id DESC LIMIT {int(limit)}")
+    else:
+        sql = ("SELECT run_id, job, operation, decided_at, issued, planned_start, decision, earliest_go,"
+               f" reason FROM decisions{w} ORDER BY run_id DESC, operation LIMIT {int(limit)}")
+    df = store.con.execute(sql, params).df()
+    for c in df.columns:
+        if pd.api.types.is_datetime64_any_dtype(df[c]):
+            df[c] = pd.to_datetime(df[c]).dt.tz_localize("UTC")
+    return df
