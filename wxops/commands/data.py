@@ -9,7 +9,7 @@ import click
 from weather.errors import InputError
 from weather.store import KINDS
 from wxops.context import AppContext, pass_app
-from wxops.output import emit, format_option
+from wxops.output import FORMATS, emit, format_option
 
 __all__ = ["COMMANDS", "parse_mapping"]
 
@@ -53,7 +53,8 @@ def parse_mapping(items: tuple[str, ...]) -> dict[str, str]:
 @click.option("--time-format", default=None, help="strftime format of the time column, e.g. %Y-%m-%d-%H.")
 @click.option("--on-conflict", type=click.Choice(["error", "replace", "keep"]), default="error",
               show_default=True, help="Different values for a time already stored: fail, take the new, keep the old.")
-@format_option
+@click.option("--report", "fmt", type=click.Choice(FORMATS), default="table", show_default=True,
+              help="How to print what was ingested (--format names the input format here).")
 @pass_app
 def ingest(app: AppContext, files: tuple[Path, ...], site: str, fmt_in: str, kind: str, dataset: str | None,
            provider: str | None, issued: str | None, lat: float | None, lon: float | None, depth_m: float | None,
@@ -166,8 +167,12 @@ def export(app: AppContext, site: str, target: Path, kind: str | None, dataset: 
         store.dataset(site, None, start, end, **kw).to_netcdf(target)
     else:
         df = store.series(site, None, start, end, **kw)
-        df.index = df.index.strftime("%Y-%m-%dT%H:%M:%SZ").rename("time")
-        df.to_csv(target) if suffix == ".csv" else df.reset_index().to_parquet(target, index=False)
+        df.attrs = {}
+        if suffix == ".csv":
+            df.index = df.index.strftime("%Y-%m-%dT%H:%M:%SZ").rename("time")
+            df.to_csv(target)
+        else:
+            df.reset_index().to_parquet(target, index=False)
     click.echo(f"wrote {target}", err=True)
 
 
