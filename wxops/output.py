@@ -91,7 +91,7 @@ def _cell(v: Any) -> Any:
     return "" if v is None else v
 
 
-def emit(data: Any, fmt: str, *, title: str | None = None, floatfmt: str = ".4g") -> None:
+def emit(data: Any, fmt: str, *, title: str | None = None, floatfmt: str = ".6g") -> None:
     """Print ``data`` (DataFrame, dict, or list of dicts) in format ``fmt``.
 
     For ``json`` the data are printed as they are (a dict stays an object, a
