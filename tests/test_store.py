@@ -230,3 +230,16 @@ def test_kill_9_mid_ingest_leaves_store_consistent(tmp_path):
         assert s.con.execute("SELECT count(*) FROM sources").fetchone()[0] == 1
         (r,) = ingest_files(s, [big], site="x")  # and the same file ingests cleanly afterwards
         assert r.n_inserted == n
+
+
+def test_file_ending_half_way_through_a_line_is_refused_whole(store, tmp_path):
+    good = write_csv(tmp_path / "good.csv", hourly("2020-01-01", 5), hs=np.ones(5), tp=np.full(5, 8.0))
+    ingest_files(store, [good], site="x")
+    cut = tmp_path / "cut.csv"
+    full = write_csv(tmp_path / "full.csv", hourly("2020-02-01", 5), hs=np.ones(5), tp=np.full(5, 8.0))
+    text = full.read_text()
+    cut.write_text(text[: text.rindex(",")])  # the last line loses its last field, no newline
+    with pytest.raises(InputError, match=r"cut.csv.*line 6"):
+        ingest_files(store, [cut], site="x")
+    assert store.con.execute("SELECT count(*) FROM samples").fetchone()[0] == 5
+    assert store.con.execute("SELECT count(*) FROM sources").fetchone()[0] == 1

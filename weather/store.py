@@ -350,6 +350,7 @@ class Store:
                          dataset: str | None = None, qc: bool = True) -> pd.DataFrame:
         """Every archived forecast value of a site, long by issue: ``issued``, ``time``, ``lead_h`` and variables."""
         info = self.site(site)
+        asked = variables is not None
         variables = list(variables or CANONICAL)
         cols = ", ".join((f"CASE WHEN {VARIABLES[v].qc_sql('x.' + v)} THEN x.{v} END AS {v}" if qc else f"x.{v}")
                          for v in variables)
@@ -366,4 +367,4 @@ class Store:
         """, params).df()
         for c in ("issued", "time"):
             df[c] = pd.to_datetime(df[c]).dt.tz_localize("UTC")
-        return df.dropna(axis=1, how="all") if variables is None else df
+        return df if asked else df.dropna(axis=1, how="all")
