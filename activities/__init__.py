@@ -1,1 +1,35 @@
-"""activities: activity networks simulated against metocean series for every start date (RP-H103 8.5.3)."""
+"""Activity networks simulated against a weather record for every start date (RP-H103 8.5.3).
+
+A planner's operation (load-out, transit, lift, set-down, return; or 60
+repeated foundation installs) is a network of activities with durations,
+contingencies, weather limits and predecessors, read from TOML
+(:func:`load_network`). :func:`simulate` scans the record from every start of
+interest with the discrete rules of METHODS 6 (continuous activities need a
+window of ``T_R = T_POP + T_C``; interruptible ones accumulate workable
+steps), vectorised over all starts; :func:`summarise` and
+:func:`rank_campaign` give P10/P50/P90 of duration and waiting on weather per
+start month or week. Forecast uncertainty: an alpha factor on the start
+decision (``alpha=``), or Monte Carlo error on Hs (:func:`perturbed_spread`).
+
+Example
+-------
+>>> net = load_network("data/examples/network_module_lift.toml")   # doctest: +SKIP
+>>> res = simulate(store.series("nora10"), net, starts=select_starts(idx, months="Apr-Sep"))  # doctest: +SKIP
+>>> summarise(res, by="month")                                       # doctest: +SKIP
+"""
+
+from activities.aggregate import exceedance, rank_campaign, summarise, summary_dict
+from activities.masks import Criterion, CriterionMasks, fill_short_gaps, workable
+from activities.network import Activity, Limit, Network, load_network, parse_network
+from activities.perturb import PerturbSpec, parse_perturb, perturbed_spread
+from activities.simulate import SimulationResult, simulate
+from activities.starts import parse_months, select_starts
+from activities.template import TEMPLATE
+
+__all__ = [
+    "Activity", "Limit", "Network", "load_network", "parse_network", "TEMPLATE",
+    "Criterion", "CriterionMasks", "fill_short_gaps", "workable",
+    "SimulationResult", "simulate", "select_starts", "parse_months",
+    "summarise", "exceedance", "rank_campaign", "summary_dict",
+    "PerturbSpec", "parse_perturb", "perturbed_spread",
+]

@@ -4,11 +4,14 @@ Per distinct criterion the simulation precomputes once, over the whole record
 of ``N`` steps:
 
 * ``w[t]``: the step is workable (every limit holds, every limited value present);
-* ``rl[t]``: remaining-run length, the number of consecutive workable steps
-  from ``t`` on (``w[t] .. w[t + rl[t] - 1]`` true, ``w[t + rl[t]]`` false);
-* ``next_window(n)[t]``: the first step ``s >= t`` at which ``n`` consecutive
-  workable steps begin (``rl[s] >= n``), or the sentinel ``N + 1``;
-* ``cw[t]``: number of workable steps in ``0 .. t-1`` (``cw[0] = 0``).
+* ``cw[t]``: number of workable steps in ``0 .. t-1`` (``cw[0] = 0``), one cumsum;
+* per window length ``n``: the sorted steps ``s`` at which a window begins,
+  i.e. ``s .. s+n-1`` all workable, found without a scan as
+  ``cw[s + n] - cw[s] == n`` (equivalently the remaining-run length
+  ``rl[s] >= n``);
+* ``next_window(n)[t]``: the first step ``s >= t`` beginning a window, or the
+  sentinel ``N + 1`` (a reverse running minimum; or a ``searchsorted`` in the
+  begins when only a few ready steps are asked for).
 
 Step indices run ``0 .. N``; ``N`` is the instant just after the last step (an
 activity may end there) and ``N + 1`` (:func:`sentinel`) marks "past the end
@@ -19,7 +22,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -69,15 +72,20 @@ def _table_workable(table: Any, frame: pd.DataFrame, heading_deg: float | None) 
 class Criterion:
     """A conjunction of limits at one step (METHODS 1.4), optionally with a limiting-Hs table.
 
-    ``table_alpha`` scales the table's limit for a start decision: a step passes
-    when ``hs < alpha * Hs_max(period, direction)``, evaluated as the table's
-    own check on ``hs / alpha`` (RP-H103 8.5.3.6, ``OP_WF = alpha * OP_LIM``).
+    For a start decision under forecast uncertainty the table's limit is
+    reduced: a step passes when ``hs < alpha * Hs_max(period, direction)``
+    (RP-H103 8.5.3.6, ``OP_WF = alpha * OP_LIM``), with ``alpha`` either the
+    number ``table_alpha`` or, per step, ``alpha_table.alpha(t_pop_h, Hs_max)``.
+    ``alpha_key`` names the alpha table (it, not the object, enters the hash).
     """
 
     limits: tuple[Limit, ...] = ()
     table: Path | None = None
     heading_deg: float | None = None
     table_alpha: float = 1.0
+    alpha_key: str | None = None
+    t_pop_h: float | None = None
+    alpha_table: Any = field(default=None, compare=False, hash=False, repr=False)
 
     @property
     def variables(self) -> set[str]:
@@ -85,6 +93,17 @@ class Criterion:
         if self.table is not None:
             out |= set(load_table(self.table)[1])
         return out
+
+
+def _table_limit(table: Any, frame: pd.DataFrame, heading_deg: float | None) -> np.ndarray:
+    """``Hs_max`` of a limiting-Hs table at every step [m] (NaN: outside the table or missing)."""
+    from operability import limits as op_limits
+
+    period, _ = op_limits.period_source(table, frame)
+    direction = None
+    if table.directional:
+        direction = op_limits.relative_direction(frame["wave_dir"].to_numpy(dtype=float), heading_deg)
+    return np.asarray(table.hs_max(period, direction), dtype=float)
 
 
 def workable(criterion: Criterion, frame: pd.DataFrame, *,
@@ -101,17 +120,18 @@ def workable(criterion: Criterion, frame: pd.DataFrame, *,
         with np.errstate(invalid="ignore"):
             w &= (x < lim.value) if lim.bound == "max" else (x >= lim.value)
     if criterion.table is not None:
-        table, variables = load_table(criterion.table)
-        sub = frame
-        if criterion.table_alpha != 1.0:
-            sub = frame.copy()
-            sub["hs"] = sub["hs"] / criterion.table_alpha
-        tw = np.asarray(table_hook(table, sub, criterion.heading_deg), dtype=bool)
-        present = np.ones(len(frame), dtype=bool)
-        for v in variables:
-            if v in frame.columns:
-                present &= ~np.isnan(frame[v].to_numpy(dtype=float))
-        w &= tw & present
+        table, _ = load_table(criterion.table)
+        if criterion.table_alpha == 1.0 and criterion.alpha_table is None:
+            tw = np.asarray(table_hook(table, frame, criterion.heading_deg), dtype=bool)
+        else:
+            limit = _table_limit(table, frame, criterion.heading_deg)
+            if criterion.alpha_table is not None:
+                a = np.asarray(criterion.alpha_table.alpha(criterion.t_pop_h, limit), dtype=float)
+            else:
+                a = criterion.table_alpha
+            with np.errstate(invalid="ignore"):
+                tw = frame["hs"].to_numpy(dtype=float) < a * limit
+        w &= tw
     return w
 
 
@@ -122,34 +142,46 @@ def fill_short_gaps(frame: pd.DataFrame, columns: list[str] | set[str], step_h: 
     Linear interpolation in time between the valid samples on either side,
     ``y = y0 + (y1 - y0) * (i - i0) / (i1 - i0)``; directions [deg] interpolate
     along the shorter arc. Runs at the ends of the record and longer runs stay
-    missing. Returns a copy of ``frame`` with ``columns`` filled.
+    missing. Returns a new frame of ``columns`` (same index and attrs).
     """
-    out = frame.copy()
     n = len(frame)
-    pos = np.arange(n)
+    data = {}
     for col in columns:
         v = frame[col].to_numpy(dtype=float, copy=True)
         nan = np.isnan(v)
-        if not nan.any() or nan.all():
-            out[col] = v
-            continue
-        prev = np.maximum.accumulate(np.where(nan, -1, pos))
-        nxt = np.minimum.accumulate(np.where(nan, n, pos)[::-1])[::-1]
-        fill = nan & (prev >= 0) & (nxt < n) & ((nxt - prev - 1) * step_h <= max_gap_h)
-        if fill.any():
-            i, i0, i1 = pos[fill], prev[fill], nxt[fill]
-            y0, y1 = v[i0], v[i1]
-            if col in DIRECTIONS:
-                d = (y1 - y0 + 180.0) % 360.0 - 180.0
-                v[fill] = (y0 + d * (i - i0) / (i1 - i0)) % 360.0
-            else:
-                v[fill] = y0 + (y1 - y0) * (i - i0) / (i1 - i0)
-        out[col] = v
+        if nan.any() and not nan.all():
+            # NaN runs [st, en) from the edges of the mask: work in the number of gaps, not steps.
+            d = np.diff(nan.view(np.int8), prepend=np.int8(0), append=np.int8(0))
+            st = np.flatnonzero(d == 1)
+            en = np.flatnonzero(d == -1)
+            k = en - st
+            ok = (st > 0) & (en < n) & (k * step_h <= max_gap_h)
+            st, en, k = st[ok], en[ok], k[ok]
+            if st.size:
+                run = np.repeat(np.arange(st.size), k)
+                i = np.arange(int(k.sum())) - np.repeat(np.cumsum(k) - k, k) + st[run]
+                i0, i1 = st[run] - 1, en[run]
+                y0, y1 = v[i0], v[i1]
+                if col in DIRECTIONS:
+                    dd = (y1 - y0 + 180.0) % 360.0 - 180.0
+                    v[i] = (y0 + dd * (i - i0) / (i1 - i0)) % 360.0
+                else:
+                    v[i] = y0 + (y1 - y0) * (i - i0) / (i1 - i0)
+        data[col] = v
+    out = pd.DataFrame(data, index=frame.index)
+    out.attrs = dict(frame.attrs)
     return out
 
 
 class CriterionMasks:
     """Precomputed indices of one criterion over a record (see the module docstring).
+
+    Only the cumulative workable count ``cw`` is computed up front (one
+    ``cumsum``); window begins for a length ``n`` follow from it without a
+    scan, ``s`` begins a window iff ``cw[s + n] - cw[s] == n``. Lookups at a
+    set of ready steps are a ``searchsorted`` in the sorted begins when the set
+    is small, and a gather from the full next-window array (a reverse running
+    minimum) when it covers a good part of the record.
 
     Parameters
     ----------
@@ -161,37 +193,66 @@ class CriterionMasks:
         self.w = w
         self.n = n = w.size
         self.sent = sentinel(n)
-        pos = np.arange(n, dtype=np.int64)
-        # Next non-workable step at or after t (n if none): reverse running minimum.
-        nxt_false = np.minimum.accumulate(np.where(w, n, pos)[::-1])[::-1] if n else pos
-        self.rl = nxt_false - pos
-        self.cw = np.concatenate(([0], np.cumsum(w, dtype=np.int64)))
-        # cw at the sentinel equals cw[N]: a censored ready finds nothing after it.
-        self._cw_pad = np.concatenate((self.cw, self.cw[-1:]))
+        self.cw = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(w, out=self.cw[1:])
+        self._begins: dict[int, np.ndarray] = {}
+        self._begins_sent: dict[int, np.ndarray] = {}
         self._next: dict[int, np.ndarray] = {}
 
+    @property
+    def rl(self) -> np.ndarray:
+        """Remaining-run length ``rl[t]`` (consecutive workable steps from ``t`` on)."""
+        pos = np.arange(self.n, dtype=np.int64)
+        nxt_false = np.minimum.accumulate(np.where(self.w, self.n, pos)[::-1])[::-1]
+        return nxt_false - pos
+
+    def begins(self, n_steps: int) -> np.ndarray:
+        """Sorted steps ``s`` at which ``n_steps`` consecutive workable steps begin."""
+        b = self._begins.get(n_steps)
+        if b is None:
+            if n_steps > self.n:
+                b = np.zeros(0, dtype=np.int64)
+                self._begins_sent[n_steps] = np.array([self.sent], dtype=np.int64)
+            else:
+                b = np.flatnonzero(self.cw[n_steps:] - self.cw[:-n_steps] == n_steps)
+            self._begins_sent[n_steps] = np.append(b, self.sent)
+            b = self._begins_sent[n_steps][:-1]
+            self._begins[n_steps] = b
+        return b
+
     def next_window(self, n_steps: int) -> np.ndarray:
-        """``nw[t]`` for ``t = 0 .. N+1``: first ``s >= t`` with ``rl[s] >= n_steps``, else ``N+1``."""
+        """``nw[t]`` for ``t = 0 .. N+1``: first ``s >= t`` beginning a window, else ``N+1``."""
         nw = self._next.get(n_steps)
         if nw is None:
-            cand = np.where(self.rl >= n_steps, np.arange(self.n, dtype=np.int64), self.sent)
-            nw = np.minimum.accumulate(cand[::-1])[::-1] if self.n else cand
-            nw = np.concatenate((nw, [self.sent, self.sent]))
+            cand = np.full(self.n + 2, self.sent, dtype=np.int64)
+            b = self.begins(n_steps)
+            cand[b] = b
+            nw = np.minimum.accumulate(cand[::-1])[::-1]
             self._next[n_steps] = nw
         return nw
 
+    def next_window_at(self, ready: np.ndarray, n_steps: int) -> np.ndarray:
+        """``next_window(n_steps)[ready]``, by the cheaper of searchsorted and gather."""
+        if n_steps in self._next or ready.size * 8 > self.n:
+            return self.next_window(n_steps)[ready]
+        b = self.begins(n_steps)
+        k = np.searchsorted(b, ready, side="left")
+        # One past the last begin means none: the sentinel (the end slot of the cached array).
+        return self._begins_sent[n_steps][k]
+
     def continuous(self, ready: np.ndarray, n_pop: int, n_r: int) -> tuple[np.ndarray, np.ndarray]:
         """Start and end of a continuous activity (METHODS 6): window of ``n_r`` steps, runs ``n_pop``."""
-        s = self.next_window(n_r)[ready]
+        s = self.next_window_at(ready, n_r)
         e = np.where(s == self.sent, self.sent, s + n_pop)
         return s, e
 
     def interruptible(self, ready: np.ndarray, n_pop: int) -> tuple[np.ndarray, np.ndarray]:
         """Interruptible activity (METHODS 6): ends one step after the ``n_pop``-th workable step
         at or after ``ready``; starts at its first workable step."""
-        s = self.next_window(1)[ready]
+        s = self.next_window_at(ready, 1)
         # searchsorted in cw: the first j with cw[j] >= cw[ready] + n_pop is the end;
         # j = N + 1 (= the sentinel) when the record holds too few workable steps.
-        e = np.searchsorted(self.cw, self._cw_pad[ready] + n_pop, side="left")
+        # A censored ready (the sentinel) reads cw[N]: it finds nothing after it.
+        e = np.searchsorted(self.cw, self.cw[np.minimum(ready, self.n)] + n_pop, side="left")
         e = np.where(ready >= self.sent, self.sent, e)
         return s, e

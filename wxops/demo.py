@@ -17,7 +17,7 @@ from pathlib import Path
 from weather.ingest import ingest_files
 from weather.info import site_info
 from weather.store import Store
-from wxops.bundled import BUNDLED
+from wxops.bundled import BUNDLED, examples_dir
 from wxops.output import to_jsonable
 
 __all__ = ["DemoContext", "run_demo", "STEPS"]
@@ -65,9 +65,35 @@ def step_info(ctx: DemoContext) -> list[str]:
     return lines
 
 
+def step_simulate(ctx: DemoContext) -> list[str]:
+    from activities import load_network, rank_campaign, select_starts, simulate, summary_dict
+
+    series = ctx.store.series("nora10")
+    net = load_network(examples_dir() / "network_module_lift.toml")
+    res = simulate(series, net)
+    summary = summary_dict(res, by="month", deadline_h=168, site="nora10")
+    ctx.write_json("simulate_module_lift.json", summary)
+    ctx.write_csv("simulate_module_lift_starts.csv", res.per_start())
+    by = {p["period"]: p for p in summary["by_period"]}
+    lines = [f"network '{net.name}' on nora10: {summary['n_starts']} daily starts, {summary['n_censored']} censored"]
+    for m in ("Jan", "Apr", "Jun", "Oct"):
+        p = by[m]
+        lines.append(f"  start in {m}: duration P10/P50/P90 {p['p10_h']:.0f}/{p['p50_h']:.0f}/{p['p90_h']:.0f} h, "
+                     f"waiting on weather P50 {p['wow_p50_h']:.0f} h")
+    camp_net = load_network(examples_dir() / "network_campaign.toml")
+    camp = simulate(series, camp_net, starts=select_starts(series.index, "daily", "Mar-Sep"))
+    ranking = rank_campaign(camp, by="month")
+    ctx.write_csv("campaign_ranking.csv", ranking)
+    best = ranking.iloc[0]
+    lines.append(f"campaign '{camp_net.name}' ({len(camp_net.activities)} activities): best start month "
+                 f"{best['period']} (P50 {best['p50_h']:.0f} h, P90 {best['p90_h']:.0f} h)")
+    return lines
+
+
 STEPS: list[tuple[str, Callable[[DemoContext], list[str]]]] = [
     ("ingest the bundled series", step_ingest),
     ("summarise the store", step_info),
+    ("simulate activity networks for every start date (RP-H103 8.5.3)", step_simulate),
 ]
 
 

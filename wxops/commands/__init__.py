@@ -10,6 +10,7 @@ from wxops.commands import activities as activities_cmds
 from wxops.commands import forecast as forecast_cmds
 from wxops.commands import service as service_cmds
 from wxops.commands import report as report_cmds
+from wxops.commands import operability as operability_cmds
 
 COMMANDS: list[click.Command] = [
     *data.COMMANDS,
@@ -19,4 +20,5 @@ COMMANDS: list[click.Command] = [
     *forecast_cmds.COMMANDS,
     *service_cmds.COMMANDS,
     *report_cmds.COMMANDS,
+    *operability_cmds.COMMANDS,
 ]

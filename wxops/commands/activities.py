@@ -165,6 +165,12 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
     P10/P50/P90 of duration and waiting. Censored starts (the network cannot
     finish inside the record) are counted and left out of the statistics.
 
+    Forecast uncertainty (RP-H103 8.5.3.6): --alpha reduces the upper limits
+    that decide the START of continuous activities (OP_WF = alpha x OP_LIM over
+    the window T_R; a table picks alpha by T_POP and the limit, and skips
+    weather-unrestricted activities); the record itself stays the truth.
+    --perturb instead repeats the run on the record plus random Hs error.
+
     \b
     Examples:
       wxops simulate nora10 data/examples/network_module_lift.toml --by month

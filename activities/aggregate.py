@@ -1,0 +1,136 @@
+"""Statistics of simulated networks per start period (METHODS 6, RP-H103 8.5.3, 8.5.4).
+
+Per start period (calendar month of the start, week of the year, or all):
+the number of starts, of censored starts (excluded from every statistic), the
+mean and P10/P50/P90 of total duration and of waiting on weather, the
+probability of completing within a deadline, and exceedance curves.
+Percentiles interpolate linearly (numpy's default, as METHODS 2.5).
+Weeks are 7-day blocks of the year from 1 January (``W01`` .. ``W53``), so
+every year has the same weeks.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from activities.simulate import SimulationResult
+from activities.starts import MONTHS
+from weather.errors import InputError
+
+__all__ = ["BY", "period_labels", "summarise", "exceedance", "rank_campaign", "summary_dict"]
+
+BY = ("month", "week", "all")
+_QUANTS = np.linspace(0.0, 1.0, 21)
+
+
+def period_labels(start: pd.DatetimeIndex, by: str) -> tuple[np.ndarray, list[str]]:
+    """Period key of each start and the ordered list of all labels for ``by``."""
+    if by == "month":
+        keys = np.asarray(start.month) - 1
+        return keys, list(MONTHS)
+    if by == "week":
+        keys = (np.asarray(start.dayofyear) - 1) // 7
+        return keys, [f"W{k + 1:02d}" for k in range(53)]
+    if by == "all":
+        return np.zeros(len(start), dtype=int), ["all"]
+    raise InputError(f"--by {by!r}: use one of {', '.join(BY)}")
+
+
+def _stats(d: np.ndarray, w: np.ndarray, deadline_h: float | None) -> dict[str, float]:
+    if d.size == 0:
+        nan = float("nan")
+        out = dict(mean_h=nan, p10_h=nan, p50_h=nan, p90_h=nan,
+                   wow_mean_h=nan, wow_p50_h=nan, wow_p90_h=nan)
+    else:
+        p = np.percentile(d, [10, 50, 90])
+        q = np.percentile(w, [50, 90])
+        out = dict(mean_h=float(d.mean()), p10_h=float(p[0]), p50_h=float(p[1]), p90_h=float(p[2]),
+                   wow_mean_h=float(w.mean()), wow_p50_h=float(q[0]), wow_p90_h=float(q[1]))
+    if deadline_h is not None:
+        out["p_deadline"] = float(np.mean(d <= deadline_h)) if d.size else float("nan")
+    return out
+
+
+def summarise(result: SimulationResult, *, by: str = "month",
+              deadline_h: float | None = None) -> pd.DataFrame:
+    """One row per start period with ``n`` (completed starts), ``n_censored`` and the statistics [h].
+
+    Columns: ``period, n_starts, n, n_censored, mean_h, p10_h, p50_h, p90_h,
+    wow_mean_h, wow_p50_h, wow_p90_h`` (+ ``p_deadline``: the fraction of the
+    period's completed starts with ``duration_h <= deadline_h``). Periods
+    without a start are left out.
+    """
+    keys, labels = period_labels(result.start, by)
+    ok = ~result.censored
+    rows = []
+    for k in np.unique(keys):
+        sel = keys == k
+        d = result.duration_h[sel & ok]
+        w = result.wow_h[sel & ok]
+        rows.append({"period": labels[k], "n_starts": int(sel.sum()), "n": int(d.size),
+                     "n_censored": int((sel & ~ok).sum()), **_stats(d, w, deadline_h)})
+    return pd.DataFrame(rows)
+
+
+def exceedance(result: SimulationResult, *, by: str = "month") -> pd.DataFrame:
+    """Exceedance curves: per period, ``duration_h`` at 21 levels and ``p_exceed = P(D > d)``.
+
+    The levels are the period's duration quantiles 0, 5, ..., 100 % (linear
+    interpolation); ``p_exceed`` is the empirical fraction of completed starts
+    whose duration is strictly greater than the level.
+    """
+    keys, labels = period_labels(result.start, by)
+    ok = ~result.censored
+    rows = []
+    for k in np.unique(keys):
+        d = np.sort(result.duration_h[(keys == k) & ok])
+        if d.size == 0:
+            continue
+        levels = np.unique(np.quantile(d, _QUANTS))
+        p = 1.0 - np.searchsorted(d, levels, side="right") / d.size
+        rows.extend({"period": labels[k], "duration_h": float(x), "p_exceed": float(y)}
+                    for x, y in zip(levels, p))
+    return pd.DataFrame(rows, columns=["period", "duration_h", "p_exceed"])
+
+
+def rank_campaign(result: SimulationResult, *, by: str = "week") -> pd.DataFrame:
+    """Start periods ranked by P50 then P90 duration, then P50 waiting (best first), ``rank`` from 1.
+
+    Periods with no completed start rank last (their statistics are NaN).
+    """
+    if by not in ("week", "month"):
+        raise InputError(f"--by {by!r}: a campaign ranks start weeks or months (week|month)")
+    s = summarise(result, by=by)
+    s = s.sort_values(["p50_h", "p90_h", "wow_p50_h"], kind="stable", na_position="last")
+    s.insert(0, "rank", np.arange(1, len(s) + 1))
+    return s.reset_index(drop=True)
+
+
+def summary_dict(result: SimulationResult, *, by: str = "month", deadline_h: float | None = None,
+                 site: str | None = None, with_exceedance: bool = True) -> dict[str, Any]:
+    """The JSON object of ``wxops simulate``: network, record, counts, ``by_period`` (and curves)."""
+    out: dict[str, Any] = {
+        "network": result.network,
+        "site": site,
+        "method": result.method,
+        "step_h": result.step_h,
+        "record_start": result.record_start,
+        "record_end": result.record_end,
+        "base_duration_h": result.base_h,
+        "n_starts": result.n_starts,
+        "n_censored": result.n_censored,
+        "by": by,
+    }
+    if deadline_h is not None:
+        out["deadline_h"] = float(deadline_h)
+    out["by_period"] = summarise(result, by=by, deadline_h=deadline_h).to_dict(orient="records")
+    if result.notes:
+        out["notes"] = list(result.notes)
+    if with_exceedance:
+        ex = exceedance(result, by=by)
+        out["exceedance"] = {p: g[["duration_h", "p_exceed"]].to_dict(orient="records")
+                             for p, g in ex.groupby("period", sort=False)}
+    return out

@@ -1,0 +1,378 @@
+"""Forecast go/no-go for weather-restricted operations (RP-H103 8.1.2.3, 8.4, 8.6.4; METHODS 7).
+
+An operation may start at ``t`` when every forecast value of every limited
+parameter over ``[t, t + T_R]`` (both ends included) is below
+``OP_WF = alpha * OP_LIM``. Conventions:
+
+* When a window end falls between forecast times, the forecast value at the
+  bracketing time outside the window is included too (the forecast says
+  nothing finer; this never lets a window hold no value at all).
+* Candidate starts are the planned start (default: now) and every forecast
+  time after it; ``earliest_go`` is the first candidate that is GO.
+* A missing forecast value inside a window is not below OP_WF (NO-GO).
+* NO-GO whatever the weather (``earliest_go`` null): a weather-unrestricted
+  operation under the chosen standard, a stale forecast (issued more than
+  ``max_forecast_age_h`` before ``now``), a forecast issued after ``now``, a
+  limited parameter the forecast lacks. NO-GO for the planned start when the
+  forecast does not cover ``[start, start + T_R]`` (horizon).
+* A network operation checks each continuous activity over its own ``T_R``
+  under its own OP_WF, at its planned offset in the sequence (the schedule
+  without weather: an activity that would have to wait makes the start NO-GO);
+  interruptible and weather-independent activities need no window.
+* NRT check: the latest near-real-time observation at or before ``now`` is
+  compared with the forecast at that time (linear in time); an
+  underestimation beyond the margin is flagged (or NO-GO with ``action = "no-go"``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from activities.gonogo_operation import DEFAULT_NRT_MARGIN_FRACTION, LimitSpec, Operation, Step
+from weather.errors import DataError, WxopsError
+
+__all__ = ["GoNoGo", "decide", "nrt_check", "GO", "NO_GO"]
+
+GO, NO_GO = "GO", "NO-GO"
+_H = np.int64(3_600_000_000_000)  # ns per hour
+
+
+def _iso(t) -> str | None:
+    return None if t is None or pd.isna(t) else pd.Timestamp(t).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def _utc(t) -> pd.Timestamp:
+    ts = pd.Timestamp(t)
+    return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
+
+
+@dataclass
+class GoNoGo:
+    """One go/no-go decision (times UTC; durations in hours)."""
+
+    operation: str
+    issued: pd.Timestamp | None
+    now: pd.Timestamp
+    t_pop_h: float
+    t_r_h: float
+    standard: str
+    limits: dict
+    decision: str
+    planned_start: pd.Timestamp
+    reason: str
+    earliest_go: pd.Timestamp | None
+    go_windows: list = field(default_factory=list)
+    window_end: pd.Timestamp | None = None
+    forecast_end: pd.Timestamp | None = None
+    forecast_age_h: float | None = None
+    flags: list = field(default_factory=list)
+    nrt: list = field(default_factory=list)
+    activities: list = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        for k in ("issued", "now", "planned_start", "earliest_go", "window_end", "forecast_end"):
+            d[k] = _iso(d[k])
+        for w in d["go_windows"]:
+            for k in ("start", "latest_start", "end"):
+                w[k] = _iso(w[k])
+        for a in d["activities"]:
+            for k in ("start", "window_end"):
+                a[k] = _iso(a[k])
+        return d
+
+
+@dataclass
+class _Eval:
+    """Per limit of a step: forecast values, OP_WF per time, and the bad mask."""
+
+    lim: LimitSpec
+    x: np.ndarray
+    op_lim: np.ndarray
+    alpha: np.ndarray
+    op_wf: np.ndarray
+    bad: np.ndarray
+
+
+def _eval_limit(step: Step, lim: LimitSpec, fc: pd.DataFrame, lead_h: np.ndarray) -> _Eval:
+    n = len(fc)
+    x = fc[lim.parameter].to_numpy(float)
+    if lim.table is not None:  # limiting-Hs table at the forecast's period (METHODS 5)
+        from operability.limits import period_source, relative_direction
+
+        period, _ = period_source(lim.table, fc)
+        direction = None
+        if lim.table.directional:
+            direction = relative_direction(fc["wave_dir"].to_numpy(float), lim.heading_deg)
+        op = np.asarray(lim.table.hs_max(period, direction), float)
+    else:
+        op = np.full(n, float(lim.op_lim))
+    if lim.bound == "min":  # x >= value, unscaled
+        a = np.ones(n)
+        with np.errstate(invalid="ignore"):
+            bad = ~(x >= op)
+        return _Eval(lim, x, op, a, op, bad)
+    spec, low = lim.alpha, np.zeros(n, bool)
+    t = spec.table
+    if t is not None and t.columns_kind == "op_lim" and spec.below_min is None:
+        low = op < float(t.columns[0])  # "case by case": no alpha, so not workable here
+    op_for = np.where(low | np.isnan(op), float(t.columns[0]) if t is not None and
+                      t.columns_kind == "op_lim" else 1.0, op)
+    a = np.broadcast_to(np.asarray(spec.resolve(step.t_pop_h, op_for if lim.table is not None
+                                                else float(lim.op_lim), lead_h), float), (n,)).copy()
+    op_wf = np.where(low | np.isnan(op), np.nan, a * op)
+    with np.errstate(invalid="ignore"):
+        bad = ~(x < op_wf)  # NaN value or NaN limit: not below OP_WF
+    return _Eval(lim, x, op, a, op_wf, bad)
+
+
+def _needs(lim: LimitSpec) -> list[str]:
+    if lim.table is None:
+        return [lim.parameter]
+    need = ["hs"]
+    per = lim.table.period_variable
+    other = "tp" if per == "tz" else "tz"
+    need.append(f"{per}|{other}|tm01")
+    if lim.table.directional:
+        need.append("wave_dir")
+    return need
+
+
+def _missing(op: Operation, fc: pd.DataFrame) -> list[str]:
+    have = {c for c in fc.columns if fc[c].notna().any()}
+    out: list[str] = []
+    for s in op.steps:
+        if not s.checked:
+            continue
+        for lim in s.limits:
+            for need in _needs(lim):
+                if not any(n in have for n in need.split("|")) and need not in out:
+                    out.append(need.replace("|", " or "))
+    return out
+
+
+def _windows(t_ns: np.ndarray, starts: np.ndarray, off_h: float, t_r_h: float):
+    """Index bounds ``[lo, hi)`` of forecast values covering each window, and coverage."""
+    a = starts + np.int64(round(off_h * _H))
+    b = a + np.int64(round(t_r_h * _H))
+    lo = np.maximum(np.searchsorted(t_ns, a, side="right") - 1, 0)
+    hi = np.minimum(np.searchsorted(t_ns, b, side="left") + 1, t_ns.size)
+    covered = (a >= t_ns[0]) & (b <= t_ns[-1])
+    return lo, hi, covered
+
+
+def _fmt(v: float) -> str:
+    return "missing" if not np.isfinite(v) else f"{v:.4g}"
+
+
+def _first_exceedances(ev: list[_Eval], lo: int, hi: int, t: pd.DatetimeIndex, step: Step,
+                       multi: bool) -> list[str]:
+    out = []
+    for e in ev:
+        idx = np.flatnonzero(e.bad[lo:hi])
+        if idx.size == 0:
+            continue
+        i = lo + idx[0]
+        who = f"{step.name}: " if multi else ""
+        u = " m" if e.lim.parameter in ("hs", "swell_hs", "wind_sea_hs") else ""
+        if e.lim.bound == "min":
+            out.append(f"{who}{e.lim.parameter} {_fmt(e.x[i])} at {_iso(t[i])} below the minimum "
+                       f"{e.op_lim[i]:g}")
+        elif not np.isfinite(e.x[i]):
+            out.append(f"{who}{e.lim.parameter} at {_iso(t[i])}: missing value (a missing forecast "
+                       f"value is not below OP_WF); {idx.size} value(s) of {hi - lo} in the window")
+        elif not np.isfinite(e.op_wf[i]):
+            why = "no OP_LIM/alpha here"
+            out.append(f"{who}{e.lim.parameter} at {_iso(t[i])}: {why} (OP_LIM "
+                       f"{_fmt(e.op_lim[i])} from {e.lim.op_lim_label})")
+        else:
+            out.append(f"{who}{e.lim.parameter} forecast {_fmt(e.x[i])}{u} at {_iso(t[i])} "
+                       f">= OP_WF {e.op_wf[i]:.4g}{u} (alpha {e.alpha[i]:.4g} x OP_LIM "
+                       f"{e.op_lim[i]:.4g}{u}); {idx.size} value(s) of {hi - lo} in the window")
+    return out
+
+
+def _limits_report(step: Step, ev: list[_Eval], lo: int, hi: int) -> dict:
+    out = {}
+    for e in ev:
+        sl = slice(lo, max(hi, lo + 1))
+        scalar = e.lim.table is None and np.allclose(e.alpha[sl], e.alpha[sl][0])
+        r = {"op_lim": e.lim.op_lim_label,
+             "alpha": float(e.alpha[sl][0]) if scalar else e.lim.alpha.label,
+             "op_wf": float(e.op_wf[sl][0]) if scalar else float(np.nanmin(e.op_wf[sl]))
+             if np.isfinite(e.op_wf[sl]).any() else None,
+             "alpha_source": e.lim.alpha.label}
+        if not scalar:
+            r["op_wf_is"] = "minimum over the planned window (OP_WF varies per forecast step)"
+        if e.lim.bound == "min":
+            r = {"min": e.lim.op_lim_label}
+        out[e.lim.parameter] = r
+    return out
+
+
+def nrt_check(op: Operation, forecast: pd.DataFrame, nrt: pd.DataFrame | None,
+              now: pd.Timestamp) -> tuple[list[dict], list[str]]:
+    """Compare the latest NRT observation (<= now) with the forecast at that time (8.1.2.3).
+
+    Returns the per-parameter comparison rows and the flags raised. The margin
+    is ``[nrt] margin`` per parameter, default 10 % of the scalar OP_LIM.
+    """
+    rows: list[dict] = []
+    flags: list[str] = []
+    if nrt is None or nrt.empty:
+        return rows, flags
+    t_ns = forecast.index.as_unit("ns").asi8
+    obs = nrt[nrt.index <= now]
+    for prm in op.parameters():
+        if prm not in obs.columns or prm not in forecast.columns:
+            continue
+        s = obs[prm].dropna()
+        if s.empty:
+            continue
+        t_obs, v_obs = s.index[-1], float(s.iloc[-1])
+        age = (now - t_obs) / pd.Timedelta(hours=1)
+        f = forecast[prm].to_numpy(float)
+        tn = t_obs.as_unit("ns").value
+        fc_v = float(np.interp(tn, t_ns, f)) if t_ns[0] <= tn <= t_ns[-1] else float("nan")
+        ops = [lim.op_lim for st in op.steps for lim in st.limits
+               if lim.parameter == prm and lim.op_lim is not None]
+        margin = op.nrt_margin.get(prm, DEFAULT_NRT_MARGIN_FRACTION * min(ops) if ops else 0.0)
+        under = bool(np.isfinite(fc_v) and v_obs - fc_v > margin)
+        rows.append({"parameter": prm, "time": _iso(t_obs), "age_h": age, "observed": v_obs,
+                     "forecast": fc_v if np.isfinite(fc_v) else None,
+                     "difference": v_obs - fc_v if np.isfinite(fc_v) else None,
+                     "margin": margin, "underestimated": under})
+        if under:
+            flags.append(f"forecast underestimates present {prm}: observed {v_obs:.3g} at "
+                         f"{_iso(t_obs)} vs forecast {fc_v:.3g} (margin {margin:.3g})")
+        if not np.isfinite(fc_v):
+            flags.append(f"NRT {prm} at {_iso(t_obs)} lies outside the forecast: not compared")
+        if age > op.nrt_max_age_h:
+            flags.append(f"NRT {prm} is {age:.1f} h old (more than {op.nrt_max_age_h:g} h)")
+    return rows, flags
+
+
+def decide(op: Operation, forecast: pd.DataFrame, *, start=None, now=None, issued=None,
+           nrt: pd.DataFrame | None = None, max_age_h: float | None = None) -> GoNoGo:
+    """Go/no-go for ``op`` on one forecast issue (module docstring for the rules).
+
+    Parameters
+    ----------
+    forecast : valid-time series (UTC DatetimeIndex, canonical columns, NaN =
+        missing), ``attrs["issued"]`` its issue time unless ``issued`` is given.
+    start : planned start (default: the operation's ``planned_start``, else ``now``).
+    now : decision time (default: the clock), for the forecast age and the NRT check.
+    max_age_h : forecast age beyond which GO is refused [h] (default: the operation's, 12 h).
+    """
+    now = _utc(now) if now is not None else pd.Timestamp.now(tz="UTC")
+    issued = issued if issued is not None else forecast.attrs.get("issued")
+    issued = _utc(issued) if issued is not None else None
+    start = _utc(start) if start is not None else (op.planned_start or now.floor("s"))
+    max_age = float(max_age_h if max_age_h is not None else op.max_forecast_age_h)
+    fc = forecast.sort_index()
+    if fc.empty:
+        raise DataError("the forecast has no values")
+    t = pd.DatetimeIndex(fc.index).tz_convert("UTC") if fc.index.tz else pd.DatetimeIndex(fc.index).tz_localize("UTC")
+    t_ns = t.as_unit("ns").asi8
+    res = GoNoGo(op.name, issued, now, op.t_pop_h, op.t_r_h, op.standard.name, {}, NO_GO, start, "",
+                 None, window_end=start + pd.Timedelta(hours=op.t_r_h), forecast_end=t[-1])
+    refuse: list[str] = []
+    unres = op.unrestricted_steps()
+    if unres:
+        s = unres[0]
+        refuse.append(f"weather-unrestricted operation{f' ({s.name})' if op.network else ''}: T_POP "
+                      f"{s.t_pop_h:g} h, T_R {s.t_r_h:g} h; {op.standard.describe()}: plan it on "
+                      "extreme-value statistics, a forecast go/no-go does not apply")
+    if issued is None:
+        refuse.append("the forecast's issue time is unknown: its age cannot be checked")
+    else:
+        res.forecast_age_h = (now - issued) / pd.Timedelta(hours=1)
+        if res.forecast_age_h > max_age:
+            refuse.append(f"stale forecast: issued {_iso(issued)}, {res.forecast_age_h:.1f} h before "
+                          f"{_iso(now)} (more than {max_age:g} h)")
+        elif res.forecast_age_h < 0:
+            refuse.append(f"forecast issued {_iso(issued)} after the decision time {_iso(now)}")
+    missing = _missing(op, fc)
+    if missing:
+        refuse.append(f"the forecast lacks limited parameter(s): {', '.join(missing)}")
+    if refuse and (unres or missing):
+        res.reason = "; ".join(refuse)
+        res.limits = {lim.parameter: {"op_lim": lim.op_lim_label, "alpha": lim.alpha.label,
+                                      "op_wf": None} for s in op.steps for lim in s.limits}
+        return res
+    lead_h = (t_ns - (issued.value if issued is not None else t_ns[0])) / _H
+    cand = np.concatenate([[start.value], t_ns[t_ns > start.value]]).astype(np.int64)
+    go = np.ones(cand.size, bool)
+    planned: list[str] = []
+    multi = op.network is not None
+    for step in op.steps:
+        if not step.checked:
+            res.activities.append({"name": step.name, "mode": step.mode, "checked": False,
+                                   "start": start + pd.Timedelta(hours=step.offset_h),
+                                   "t_pop_h": step.t_pop_h, "t_r_h": step.t_r_h, "window_end": None})
+            continue
+        try:
+            ev = [_eval_limit(step, lim, fc, lead_h) for lim in step.limits]
+        except WxopsError as exc:
+            raise DataError(f"operation {op.name!r}, {step.name}: {exc}") from exc
+        bad = np.zeros(len(t), bool)
+        for e in ev:
+            bad |= e.bad
+        cs = np.concatenate([[0], np.cumsum(bad)])
+        lo, hi, cov = _windows(t_ns, cand, step.offset_h, step.t_r_h)
+        go &= cov & (cs[hi] - cs[lo] == 0)
+        rep = _limits_report(step, ev, int(lo[0]), int(hi[0]))
+        if multi:
+            res.limits.update({f"{step.name}:{k}": v for k, v in rep.items()})
+        else:
+            res.limits = rep
+        s0 = start + pd.Timedelta(hours=step.offset_h)
+        res.activities.append({"name": step.name, "mode": step.mode, "checked": True, "start": s0,
+                               "t_pop_h": step.t_pop_h, "t_r_h": step.t_r_h,
+                               "window_end": s0 + pd.Timedelta(hours=step.t_r_h), "limits": rep})
+        if not cov[0]:
+            planned.append(f"{step.name + ': ' if multi else ''}the forecast ({_iso(t[0])} to "
+                           f"{_iso(t[-1])}) does not cover the T_R window {_iso(s0)} to "
+                           f"{_iso(s0 + pd.Timedelta(hours=step.t_r_h))}")
+        else:
+            planned += _first_exceedances(ev, int(lo[0]), int(hi[0]), t, step, multi)
+    if not multi:
+        res.activities = []
+    nrt_rows, flags = nrt_check(op, fc, nrt, now)
+    if start < now:
+        flags.insert(0, f"the planned start {_iso(start)} is before the decision time {_iso(now)}")
+    res.nrt, res.flags = nrt_rows, flags
+    if op.nrt_action == "no-go" and any(r["underestimated"] for r in nrt_rows):
+        refuse.append("NRT check: " + "; ".join(f for f in flags if "underestimates" in f))
+    if refuse:
+        res.reason = "; ".join(refuse)
+        return res
+    res.go_windows = _go_windows(cand, go, op.t_r_h)
+    res.earliest_go = pd.Timestamp(int(cand[np.argmax(go)]), tz="UTC") if go.any() else None
+    if go[0]:
+        res.decision = GO
+        names = ", ".join(op.parameters())
+        res.reason = (f"every forecast value of {names} in {_iso(start)} .. {_iso(res.window_end)} "
+                      "is below OP_WF")
+    else:
+        res.reason = "; ".join(planned)
+    return res
+
+
+def _go_windows(cand: np.ndarray, go: np.ndarray, t_r_h: float) -> list[dict]:
+    """Runs of consecutive GO candidate starts: first and latest start, and the window end."""
+    if not go.any():
+        return []
+    g = np.concatenate([[False], go, [False]]).astype(np.int8)
+    d = np.diff(g)
+    first, last = np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1
+    out = []
+    for a, b in zip(first, last):
+        s, ls = pd.Timestamp(int(cand[a]), tz="UTC"), pd.Timestamp(int(cand[b]), tz="UTC")
+        end = ls + pd.Timedelta(hours=t_r_h)
+        out.append({"start": s, "latest_start": ls, "end": end,
+                    "length_h": (end - s) / pd.Timedelta(hours=1)})
+    return out

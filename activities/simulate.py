@@ -1,0 +1,389 @@
+"""Simulate an activity network against a weather record for every start at once (RP-H103 8.5.3).
+
+Discrete rules (METHODS 6, series of regular step ``dt``, all times on steps):
+
+* ``n_pop = ceil(T_POP / dt)``, ``n_r = ceil((T_POP + T_C) / dt)``;
+* an activity is ready at the latest end of its predecessors (the start date
+  for one without);
+* continuous: starts at the first ``s >= ready`` with ``s .. s + n_r - 1`` all
+  workable, ends at ``s + n_pop``;
+* interruptible: ends one step after the ``n_pop``-th workable step at or
+  after ready; starts at its first workable step;
+* weather independent (no limits): starts at ready, ends at ``ready + n_pop``;
+* completion = latest end; ``duration = completion - start``;
+  ``wow = duration - (duration with every step workable)``;
+* a start whose network needs a window or workable steps past the last step
+  (or ends past it) is censored: counted, never in the statistics;
+* a step is workable when every limit holds and every limited value is
+  present after filling gaps up to ``max_gap_h`` (METHODS 1.3): a longer gap
+  is simply not workable (weather-independent activities go on through it).
+
+Forecast uncertainty by alpha factor (RP-H103 8.5.3.6, OS-H101 B701):
+``alpha`` applies to the START DECISION of continuous, weather-dependent
+activities only: their window over ``T_R`` is checked against the reduced
+upper limits ``OP_WF = alpha * OP_LIM`` (alpha by the activity's ``T_POP`` and
+each limit's value, from a table, or one number). The record stands for the
+truth and for a perfect forecast; interruptible activities, lower limits
+(``*_min``) and weather-independent activities are unchanged.
+
+Implementation: per distinct criterion the masks of :mod:`activities.masks`
+are computed once; then each activity, in topological order, is one gather
+(continuous, independent) or one ``searchsorted`` (interruptible) over all
+starts. There is no Python loop over time steps or starts.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+import pandas as pd
+
+from activities.masks import Criterion, CriterionMasks, fill_short_gaps, sentinel, workable
+from activities.network import Activity, Network
+from weather.errors import DataError
+
+__all__ = ["SimulationResult", "simulate", "n_steps", "compile_plan", "run_plan", "PlanStep",
+           "AlphaSource", "record_frame"]
+
+
+class AlphaSource(Protocol):
+    """What an alpha table offers: ``alpha(t_pop_h, op_lim)`` (``weather.alpha``)."""
+
+    def alpha(self, t_pop_h: float, op_lim: float) -> float: ...
+
+
+def n_steps(hours: float, step_h: float) -> int:
+    """``ceil(hours / dt)``, immune to float noise such as ``0.3 / 0.1 = 2.9999999999999996``."""
+    return int(math.ceil(round(hours / step_h, 9)))
+
+
+@dataclass(frozen=True)
+class PlanStep:
+    """One activity compiled for a step ``dt``: kind, step counts, predecessors (plan indices)."""
+
+    name: str
+    kind: str  # "continuous" | "interruptible" | "independent"
+    n_pop: int
+    n_r: int
+    preds: tuple[int, ...]
+    criterion: Criterion | None  # what decides the start (alpha-reduced for continuous)
+
+
+def _alpha_name(alpha: float | AlphaSource) -> str:
+    if isinstance(alpha, (int, float)):
+        return f"{float(alpha):g}"
+    return str(getattr(alpha, "name", "table"))
+
+
+def _start_criterion(a: Activity, alpha: float | AlphaSource | None,
+                     notes: list[str]) -> Criterion:
+    """The criterion that decides the start of ``a``: alpha-reduced for continuous activities."""
+    heading = a.heading_deg if a.limit_table is not None else None  # only tables use it
+    plain = Criterion(a.limits, a.limit_table, heading)
+    if alpha is None or a.mode != "continuous":
+        return plain
+    if isinstance(alpha, (int, float)):
+        # One number: every upper limit, and a limiting-Hs table's Hs limit.
+        al = float(alpha)
+        notes.append(f"{a.name}: start decision with alpha {al:g} on its upper limits")
+        return Criterion(tuple(lim.scaled(al) for lim in a.limits), a.limit_table, heading,
+                         table_alpha=al if a.limit_table is not None else 1.0)
+    from weather.alpha import get_standard
+
+    std = get_standard(None)
+    if not std.is_weather_restricted(a.duration_h, a.reference_h):
+        notes.append(f"{a.name}: no alpha (weather-unrestricted, {std.describe()})")
+        return plain
+    param = getattr(alpha, "parameter", "hs")
+    lims = []
+    for lim in a.limits:
+        if lim.variable == param and lim.bound == "max":
+            al = float(alpha.alpha(a.duration_h, lim.value))
+            notes.append(f"{a.name}: {param} < {lim.value:g} -> OP_WF {al * lim.value:.4g} "
+                         f"(alpha {al:.4g}, T_POP {a.duration_h:g} h, table {_alpha_name(alpha)})")
+            lims.append(lim.scaled(al))
+        else:
+            lims.append(lim)
+    if a.limit_table is not None and param == "hs":
+        notes.append(f"{a.name}: limiting-Hs table scaled per step by alpha(T_POP {a.duration_h:g} h, "
+                     f"Hs_max), table {_alpha_name(alpha)}")
+        return Criterion(tuple(lims), a.limit_table, heading, alpha_key=_alpha_name(alpha),
+                         t_pop_h=a.duration_h, alpha_table=alpha)
+    return Criterion(tuple(lims), a.limit_table, heading)
+
+
+def compile_plan(network: Network, step_h: float, alpha: float | AlphaSource | None = None,
+                 notes: list[str] | None = None) -> list[PlanStep]:
+    """Turn a network (topological order) into :class:`PlanStep` s for a record of step ``dt`` [h].
+
+    ``notes`` (if given) receives one line per alpha decision.
+    """
+    notes = notes if notes is not None else []
+    pos = {a.name: i for i, a in enumerate(network.activities)}
+    plan = []
+    for a in network.activities:
+        kind = a.mode if a.weather_dependent else "independent"
+        plan.append(PlanStep(
+            name=a.name, kind=kind, n_pop=n_steps(a.duration_h, step_h),
+            n_r=n_steps(a.reference_h, step_h), preds=tuple(pos[p] for p in a.after),
+            criterion=_start_criterion(a, alpha, notes) if kind != "independent" else None,
+        ))
+    return plan
+
+
+def run_plan(plan: list[PlanStep], masks: Callable[[Criterion], CriterionMasks],
+             start_idx: np.ndarray, n_record: int, *,
+             keep_activities: bool = False) -> tuple[np.ndarray, dict[str, tuple[np.ndarray, np.ndarray]]]:
+    """The vectorised kernel: completion step index of every start (sentinel ``N+1`` if censored).
+
+    Parameters
+    ----------
+    plan : compiled activities in topological order.
+    masks : criterion -> its :class:`CriterionMasks` (memoised by the caller).
+    start_idx : start step indices, ``0 <= i < N``.
+    n_record : ``N``, the number of steps of the record.
+    keep_activities : also return each activity's ``(start, end)`` step indices.
+    """
+    sent = sentinel(n_record)
+    start_idx = np.asarray(start_idx, dtype=np.int64)
+    ends: list[np.ndarray] = []
+    acts: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    has_succ = np.zeros(len(plan), dtype=bool)
+    for step in plan:
+        if step.preds:
+            has_succ[list(step.preds)] = True
+            ready = functools.reduce(np.maximum, (ends[p] for p in step.preds))
+        else:
+            ready = start_idx
+        if step.kind == "independent":
+            s = ready
+            e = ready + step.n_pop
+            e = np.where(e > n_record, sent, e)
+        elif step.kind == "continuous":
+            s, e = masks(step.criterion).continuous(ready, step.n_pop, step.n_r)
+        else:
+            s, e = masks(step.criterion).interruptible(ready, step.n_pop)
+        ends.append(e)
+        if keep_activities:
+            acts[step.name] = (s, e)
+    sinks = [ends[i] for i in range(len(plan)) if not has_succ[i]]
+    completion = functools.reduce(np.maximum, sinks)
+    return completion, acts
+
+
+def base_steps(plan: list[PlanStep]) -> int:
+    """Network duration in steps with every step workable: the longest path of ``n_pop``."""
+    ef: list[int] = []
+    for step in plan:
+        ef.append(max((ef[p] for p in step.preds), default=0) + step.n_pop)
+    return max(ef, default=0)
+
+
+@dataclass
+class SimulationResult:
+    """Per-start outcome of a network simulation.
+
+    Attributes
+    ----------
+    network : network name.
+    method : how forecast uncertainty was treated (``record``, ``alpha ...``, ``perturbed ...``).
+    step_h : record step ``dt`` [h].
+    start : start times (UTC).
+    end : completion times (UTC; NaT when censored).
+    duration_h : ``completion - start`` [h] (NaN when censored).
+    wow_h : waiting on weather [h] (NaN when censored).
+    base_h : network duration with every step workable [h].
+    record_start, record_end : first and last step of the record.
+    activity_steps : per activity ``(start, end)`` step indices, when asked for.
+    """
+
+    network: str
+    method: str
+    step_h: float
+    start: pd.DatetimeIndex
+    end: pd.DatetimeIndex
+    duration_h: np.ndarray
+    wow_h: np.ndarray
+    base_h: float
+    record_start: pd.Timestamp
+    record_end: pd.Timestamp
+    n_record: int
+    activity_steps: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def censored(self) -> np.ndarray:
+        return np.isnan(self.duration_h)
+
+    @property
+    def n_starts(self) -> int:
+        return len(self.start)
+
+    @property
+    def n_censored(self) -> int:
+        return int(self.censored.sum())
+
+    def _times(self, idx: np.ndarray) -> pd.DatetimeIndex:
+        t0 = self.record_start.as_unit("ns").value
+        step_ns = int(round(self.step_h * 3.6e12))
+        ns = np.where(idx > self.n_record, np.iinfo(np.int64).min, t0 + idx * step_ns)
+        return pd.DatetimeIndex(ns.astype("datetime64[ns]")).tz_localize("UTC")
+
+    def per_start(self) -> pd.DataFrame:
+        """One row per start: ``start``, ``end`` (NaT censored), ``duration_h``, ``wow_h``, ``censored``."""
+        return pd.DataFrame({"start": self.start, "end": self.end, "duration_h": self.duration_h,
+                             "wow_h": self.wow_h, "censored": self.censored})
+
+    def per_activity(self) -> pd.DataFrame:
+        """Long table: ``start``, ``activity``, ``activity_start``, ``activity_end`` (NaT past the record)."""
+        if not self.activity_steps:
+            raise ValueError("simulate(..., per_activity=True) keeps the per-activity times")
+        frames = []
+        for name, (s, e) in self.activity_steps.items():
+            frames.append(pd.DataFrame({"start": self.start, "activity": name,
+                                        "activity_start": self._times(s),
+                                        "activity_end": self._times(e)}))
+        out = pd.concat(frames, ignore_index=True)
+        order = np.argsort(np.tile(np.arange(len(self.start)), len(frames)), kind="stable")
+        return out.iloc[order].reset_index(drop=True)
+
+
+def _needs(network: Network, have: set[str]) -> tuple[list[str], list[str]]:
+    """Columns to take from the series, and the needed variables it lacks (with alternatives)."""
+    from activities.masks import load_table
+
+    cols = {lim.variable for a in network.activities for lim in a.limits}
+    missing = sorted(cols - have)
+    for path in sorted({a.limit_table for a in network.activities if a.limit_table is not None}):
+        table, _ = load_table(path)
+        base = {"hs"} | ({"wave_dir"} if table.directional else set())
+        missing += sorted(base - have - set(missing))
+        cols |= base
+        # The table's period, or the other one / tm01 converted (operability.limits.period_source).
+        alts = [table.period_variable, "tp" if table.period_variable == "tz" else "tz", "tm01"]
+        present = [v for v in alts if v in have]
+        if not present:
+            missing.append(f"{alts[0]} (or {alts[1]}/{alts[2]}, for limit table {path.name})")
+        cols |= set(present)
+    return sorted(cols & have), missing
+
+
+def record_frame(series: pd.DataFrame, network: Network, *, max_gap_h: float = 6.0) -> pd.DataFrame:
+    """The columns the network limits, with short gaps filled (METHODS 1.3); checks they exist.
+
+    Raises
+    ------
+    DataError : the network needs a variable the series lacks (named, with what it has).
+    """
+    have = [c for c in series.columns if series[c].notna().any()]
+    cols, missing = _needs(network, set(have))
+    site = series.attrs.get("site")
+    where = f"site {site!r}" if site else "the series"
+    if missing:
+        raise DataError(f"network {network.name!r} needs {', '.join(missing)}, which {where} "
+                        f"lacks; it has {', '.join(have) or 'no data'}")
+    step_h = _step_h(series)
+    out = fill_short_gaps(series[cols], cols, step_h, max_gap_h)
+    out.attrs = dict(series.attrs)
+    return out
+
+
+def _step_h(series: pd.DataFrame) -> float:
+    step_h = series.attrs.get("step_h")
+    if step_h is None:
+        from weather.timeaxis import infer_step, step_hours
+
+        step_h = step_hours(infer_step(series.index))
+    return float(step_h)
+
+
+def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex | None = None,
+             alpha: float | AlphaSource | None = None, max_gap_h: float = 6.0,
+             per_activity: bool = False, frame: pd.DataFrame | None = None,
+             mask_cache: dict[Criterion, CriterionMasks] | None = None,
+             method: str | None = None) -> SimulationResult:
+    """Simulate ``network`` on ``series`` from every start (METHODS 6; RP-H103 8.5.3).
+
+    Parameters
+    ----------
+    series : regular UTC-indexed record with canonical columns, NaN missing,
+        ``attrs["step_h"]`` (as ``weather.Store.series`` returns).
+    network : a validated :class:`~activities.network.Network`.
+    starts : start times on the record's grid (default: every day at 00:00 UTC,
+        see :func:`activities.starts.select_starts`).
+    alpha : None, one number, or an alpha table (``alpha(t_pop_h, op_lim)``):
+        reduces the start-decision limits of continuous activities.
+    max_gap_h : gaps up to this length [h] are filled by interpolation.
+    per_activity : keep each activity's start and end.
+    frame, mask_cache : a prepared :func:`record_frame` and a criterion -> masks
+        cache, to reuse across calls (perturbation runs).
+
+    Raises
+    ------
+    DataError : a needed variable is absent, a start is off the record, or no
+        start can complete inside the record.
+    """
+    if len(series) == 0:
+        raise DataError("the series is empty")
+    step_h = _step_h(series)
+    if frame is None:
+        frame = record_frame(series, network, max_gap_h=max_gap_h)
+    n = len(frame)
+    idx = series.index
+    if n > 1 and (idx[-1] - idx[0]) != (n - 1) * pd.Timedelta(hours=step_h):
+        raise DataError(f"the series is not on a regular {step_h:g} h grid ({n} rows from {idx[0]} "
+                        f"to {idx[-1]}): give it regular (weather.timeaxis.regularize)")
+    if starts is None:
+        from activities.starts import select_starts
+
+        starts = select_starts(idx)
+    start_idx = _start_indices(idx, starts, step_h)
+    cache = mask_cache if mask_cache is not None else {}
+
+    def masks(c: Criterion) -> CriterionMasks:
+        m = cache.get(c)
+        if m is None:
+            m = cache[c] = CriterionMasks(workable(c, frame))
+        return m
+
+    notes: list[str] = []
+    plan = compile_plan(network, step_h, alpha, notes)
+    completion, acts = run_plan(plan, masks, start_idx, n, keep_activities=per_activity)
+    cens = completion > n
+    dur_steps = (completion - start_idx).astype(float)
+    dur_steps[cens] = np.nan
+    base = base_steps(plan)
+    res = SimulationResult(
+        network=network.name,
+        method=method or ("record" if alpha is None else
+                          f"alpha {_alpha_name(alpha)} on the start decision of continuous activities"),
+        step_h=step_h, start=pd.DatetimeIndex(starts), end=pd.DatetimeIndex([]),
+        duration_h=dur_steps * step_h, wow_h=(dur_steps - base) * step_h, base_h=base * step_h,
+        record_start=idx[0], record_end=idx[-1], n_record=n, activity_steps=acts, notes=notes,
+    )
+    res.end = res._times(completion)
+    if cens.all():
+        span = f"{idx[0]:%Y-%m-%d %H:%M} to {idx[-1]:%Y-%m-%d %H:%M} ({n} steps of {step_h:g} h)"
+        raise DataError(f"no start can complete network {network.name!r} inside the record "
+                        f"{span}: all {len(start_idx)} starts are censored (the network needs at "
+                        f"least {base * step_h:g} h plus its weather windows): the series is too short or "
+                        "its gaps too long for this network")
+    return res
+
+
+def _start_indices(index: pd.DatetimeIndex, starts: pd.DatetimeIndex, step_h: float) -> np.ndarray:
+    t0 = index[0]
+    rel = (pd.DatetimeIndex(starts) - t0) / pd.Timedelta(hours=step_h)
+    rel = np.asarray(rel, dtype=float)
+    k = np.rint(rel).astype(np.int64)
+    bad = (np.abs(rel - k) > 1e-9) | (k < 0) | (k >= len(index))
+    if bad.any():
+        first = pd.DatetimeIndex(starts)[np.flatnonzero(bad)[0]]
+        raise DataError(f"start {first} is not a step of the record "
+                        f"({index[0]} to {index[-1]}, step {step_h:g} h)")
+    return k

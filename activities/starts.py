@@ -1,0 +1,111 @@
+"""Start dates of a simulation: daily at 00:00 UTC, every step, or a list; filtered by months.
+
+Requested times map to record steps: a daily start is the first step at or
+after 00:00 UTC of that day (so 3-hourly data starting at 00:00 start at
+midnight); a listed date or time must lie within the record and maps to the
+first step at or after it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from weather.errors import DataError, InputError
+
+__all__ = ["select_starts", "parse_months", "MONTHS"]
+
+MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
+_MONTH_NO = {m.lower(): i + 1 for i, m in enumerate(MONTHS)}
+
+
+def _month(tok: str, spec: str) -> int:
+    t = tok.strip().lower()
+    if t.isdigit() and 1 <= int(t) <= 12:
+        return int(t)
+    if len(t) >= 3 and t[:3] in _MONTH_NO and _full(t[:3]).startswith(t):
+        return _MONTH_NO[t[:3]]
+    raise InputError(f"--start-months {spec!r}: {tok.strip()!r} is not a month "
+                     "(use Jan..Dec or 1..12, ranges like Apr-Sep, lists like May,Jun)")
+
+
+def _full(abbr: str) -> str:
+    return pd.Timestamp(2000, _MONTH_NO[abbr], 1).strftime("%B").lower()
+
+
+def parse_months(spec: str) -> list[int]:
+    """Months from ``"Apr-Sep"``, ``"Nov-Feb"`` (wraps), ``"May,Jun"``, ``"5-9"`` -> month numbers."""
+    out: list[int] = []
+    for part in spec.split(","):
+        if not part.strip():
+            continue
+        if "-" in part:
+            a, _, b = part.partition("-")
+            m0, m1 = _month(a, spec), _month(b, spec)
+            k = m0
+            while True:
+                out.append(k)
+                if k == m1:
+                    break
+                k = k % 12 + 1
+        else:
+            out.append(_month(part, spec))
+    if not out:
+        raise InputError(f"--start-months {spec!r}: no month given")
+    return sorted(set(out))
+
+
+def select_starts(index: pd.DatetimeIndex, spec: str = "daily",
+                  months: str | list[int] | None = None) -> pd.DatetimeIndex:
+    """Start times on the record's grid.
+
+    Parameters
+    ----------
+    index : the record's regular UTC time index.
+    spec : ``daily`` (00:00 UTC each day, default), ``hourly`` (every step of
+        the record; the name is the usual one, the step is the record's), or a
+        comma list of dates/times (``2000-05-01,2001-05-01T06``).
+    months : only starts in these months (``"Apr-Sep"`` or month numbers).
+
+    Raises
+    ------
+    InputError : a date that cannot be read. DataError : a listed start
+        outside the record, or no start left.
+    """
+    if len(index) == 0:
+        raise DataError("the series is empty: no start to simulate")
+    idx = pd.DatetimeIndex(index)
+    key = spec.strip().lower()
+    if key in ("hourly", "step", "every-step"):
+        out = idx
+    elif key == "daily":
+        days = pd.date_range(idx[0].floor("D"), idx[-1].floor("D"), freq="D", tz=idx.tz)
+        pos = idx.searchsorted(days, side="left")
+        pos = pos[pos < len(idx)]
+        out = idx[np.unique(pos)]
+    else:
+        times = []
+        for tok in spec.split(","):
+            tok = tok.strip()
+            if not tok:
+                continue
+            try:
+                t = pd.Timestamp(tok)
+            except (ValueError, TypeError) as exc:
+                raise InputError(f"--starts: {tok!r} is not a date (use daily, hourly or "
+                                 "YYYY-MM-DD[THH],...)") from exc
+            t = t.tz_localize("UTC") if t.tzinfo is None else t.tz_convert("UTC")
+            if t < idx[0] or t > idx[-1]:
+                raise DataError(f"--starts: {tok} is outside the record "
+                                f"({idx[0]:%Y-%m-%d %H:%M} to {idx[-1]:%Y-%m-%d %H:%M} UTC)")
+            times.append(t)
+        if not times:
+            raise InputError("--starts: no date given")
+        out = idx[idx.searchsorted(pd.DatetimeIndex(times), side="left")]
+    if months is not None:
+        ms = parse_months(months) if isinstance(months, str) else sorted(set(months))
+        out = out[np.isin(out.month, ms)]
+        if len(out) == 0:
+            raise DataError(f"no start in months {', '.join(MONTHS[m - 1] for m in ms)} "
+                            f"within the record ({idx[0]:%Y-%m-%d} to {idx[-1]:%Y-%m-%d})")
+    return out

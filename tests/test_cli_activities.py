@@ -1,0 +1,213 @@
+"""CLI end to end: a store built from the real NDBC 44007 buoy file (hourly Hs/Tz with gaps)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from click.testing import CliRunner
+
+from wxops.cli import cli
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "data" / "examples"
+
+NETWORK = """
+name = "buoy lift"
+[[activity]]
+name = "transit"
+duration_h = 8
+mode = "interruptible"
+limits = { hs_max = 3.0 }
+[[activity]]
+name = "lift"
+duration_h = 6
+contingency_h = 6
+limits = { hs_max = 1.5, tz_min = 4 }
+[[activity]]
+name = "return"
+duration_h = 10
+mode = "interruptible"
+limits = { hs_max = 3.0 }
+"""
+
+
+@pytest.fixture(scope="module")
+def db(tmp_path_factory, real_data) -> Path:
+    path = tmp_path_factory.mktemp("act") / "s.duckdb"
+    r = CliRunner().invoke(cli, ["--db", str(path), "ingest", str(real_data / "omae2020" / "A.txt"),
+                                 "--site", "buoy", "--kind", "measured"])
+    assert r.exit_code == 0, r.output
+    return path
+
+
+@pytest.fixture()
+def net(tmp_path) -> Path:
+    p = tmp_path / "net.toml"
+    p.write_text(NETWORK, encoding="utf-8")
+    return p
+
+
+def run(db: Path, *args: str) -> tuple[int, str]:
+    r = CliRunner().invoke(cli, ["--db", str(db), *args])
+    return r.exit_code, r.output
+
+
+def _reference():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "ref_sim", Path(__file__).resolve().parent / "test_simulate.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod.reference
+
+
+def test_per_start_equals_hour_by_hour_reference(db, net, tmp_path):
+    import tomllib
+
+    from weather.store import Store
+
+    starts = [f"{y}-05-01" for y in range(1996, 2006)] + ["1999-11-15T07", "2003-02-01"]
+    out = tmp_path / "starts.csv"
+    code, text = run(db, "simulate", "buoy", str(net), "--starts", ",".join(starts),
+                     "--per-start", str(out), "--format", "json")
+    assert code == 0, text
+    doc = json.loads(text)
+    assert doc["network"] == "buoy lift" and doc["n_starts"] == len(starts)
+    got = pd.read_csv(out, keep_default_na=False)
+    assert list(got.columns[:4]) == ["start", "end", "duration_h", "wow_h"]
+    assert got["start"].iloc[0] == "1996-05-01T00:00:00Z"
+
+    s = Store(db, read_only=True)
+    try:
+        series = s.series("buoy")
+    finally:
+        s.close()
+    idx = series.index
+    cols = {c: series[c].to_list() for c in ("hs", "tz")}
+    pos = [int(idx.searchsorted(pd.Timestamp(t, tz="UTC"))) for t in starts]
+    ref = _reference()(tomllib.loads(NETWORK), cols, 1.0, pos)
+    want = [math.nan if r is None else float(r - p) for r, p in zip(ref, pos)]
+    dur = pd.to_numeric(got["duration_h"].replace("", np.nan))
+    np.testing.assert_array_equal(dur.to_numpy(), np.array(want))
+    assert doc["n_censored"] == sum(r is None for r in ref)
+    for row, r in zip(got.itertuples(), ref):
+        if r is None:
+            assert row.end == ""
+        else:
+            assert pd.Timestamp(row.end) == idx[0] + pd.Timedelta(hours=r)
+    # wow = duration - 24 h (8 + 6 + 10 with every step workable)
+    np.testing.assert_array_equal(pd.to_numeric(got["wow_h"].replace("", np.nan)).to_numpy(),
+                                  np.array(want) - 24.0)
+
+
+def test_by_month_json_statistics(db, net):
+    code, text = run(db, "simulate", "buoy", str(net), "--start-months", "Apr-Sep",
+                     "--deadline-h", "48", "--format", "json")
+    assert code == 0, text
+    doc = json.loads(text)
+    periods = doc["by_period"]
+    assert [p["period"] for p in periods] == ["Apr", "May", "Jun", "Jul", "Aug", "Sep"]
+    assert sum(p["n"] for p in periods) == doc["n_starts"] - doc["n_censored"]
+    for p in periods:
+        assert p["p10_h"] <= p["p50_h"] <= p["p90_h"] and p["p10_h"] >= 24.0
+        assert p["wow_p50_h"] == pytest.approx(p["p50_h"] - 24.0)
+        assert 0.0 <= p["p_deadline"] <= 1.0
+        curve = doc["exceedance"][p["period"]]
+        assert curve[0]["duration_h"] == p["p10_h"] or curve[0]["duration_h"] <= p["p10_h"]
+        assert all(a["p_exceed"] >= b["p_exceed"] for a, b in zip(curve, curve[1:]))
+
+
+def test_table_csv_and_parquet_outputs(db, net, tmp_path):
+    code, text = run(db, "simulate", "buoy", str(net), "--by", "all")
+    assert code == 0, text
+    assert "network 'buoy lift' on buoy:" in text and "p50_h" in text
+    code, text = run(db, "simulate", "buoy", str(net), "--by", "all", "--format", "csv",
+                     "--per-start", str(tmp_path / "p.parquet"),
+                     "--per-activity", str(tmp_path / "a.csv"))
+    assert code == 0, text
+    assert text.splitlines()[0].startswith("period,n_starts,n,n_censored,mean_h")
+    pq = pd.read_parquet(tmp_path / "p.parquet")
+    acts = pd.read_csv(tmp_path / "a.csv", keep_default_na=False)
+    assert len(acts) == 3 * len(pq)
+    first = acts[acts["start"] == acts["start"].iloc[0]]
+    assert list(first["activity"]) == ["transit", "lift", "return"]
+    ok = first["activity_end"] != ""
+    ends = pd.to_datetime(first.loc[ok, "activity_end"])
+    starts = pd.to_datetime(first.loc[ok, "activity_start"])
+    assert (ends >= starts).all()
+
+
+def test_alpha_and_perturb(db, net):
+    code, plain = run(db, "simulate", "buoy", str(net), "--by", "all", "--format", "json")
+    code_a, red = run(db, "simulate", "buoy", str(net), "--by", "all", "--format", "json",
+                      "--alpha", "os-h101-4-1")
+    assert code == 0 and code_a == 0, red
+    p, r = json.loads(plain), json.loads(red)
+    # the reduced start limit can only delay: every percentile at least as long
+    assert r["by_period"][0]["p50_h"] >= p["by_period"][0]["p50_h"]
+    assert r["by_period"][0]["mean_h"] > p["by_period"][0]["mean_h"]
+    assert any("OP_WF" in n for n in r["notes"])
+    code, text = run(db, "simulate", "buoy", str(net), "--by", "all", "--format", "json",
+                     "--starts", "2000-05-01,2001-05-01,2002-05-01",
+                     "--perturb", "sd=0.2,bias=0.1,n=4,seed=1")
+    assert code == 0, text
+    pert = json.loads(text)["perturbation"]
+    assert pert["n"] == 4 and pert["by_period"][0]["n_realisations"] == 4
+    row = pert["by_period"][0]
+    assert row["p50_h_p10"] <= row["p50_h_p50"] <= row["p50_h_p90"]
+
+
+def test_campaign_ranking(db, net):
+    code, text = run(db, "campaign", "buoy", str(net), "--format", "json")
+    assert code == 0, text
+    ranking = json.loads(text)["ranking"]
+    assert [r["rank"] for r in ranking] == list(range(1, 13))
+    p50 = [r["p50_h"] for r in ranking]
+    assert p50 == sorted(p50)
+
+
+def test_run_time_errors(db, net, tmp_path):
+    wind = tmp_path / "wind.toml"
+    wind.write_text('name = "w"\n[[activity]]\nname = "a"\nduration_h = 2\n'
+                    'limits = { wind_speed_max = 12 }\n', encoding="utf-8")
+    code, text = run(db, "simulate", "buoy", str(wind))
+    assert code == 1
+    assert "error: network 'w' needs wind_speed, which site 'buoy' lacks; it has hs, tz" in text
+    code, text = run(db, "simulate", "buoy", str(net), "--starts", "2010-01-01")
+    assert code == 1 and "outside the record (1996-01-01 00:00 to 2005-12-31 23:00 UTC)" in text
+    code, text = run(db, "simulate", "buoy", str(net), "--starts", "2005-12-31T20")
+    assert code == 1 and "no start can complete network 'buoy lift'" in text
+    code, text = run(db, "simulate", "buoy", str(net), "--start-months", "Smarch")
+    assert code == 1 and "'Smarch' is not a month" in text
+
+
+def test_network_check_and_template(tmp_path):
+    code, text = run(tmp_path / "x.duckdb", "network", "template")
+    assert code == 0
+    p = tmp_path / "t.toml"
+    p.write_text(text, encoding="utf-8")
+    code, text = run(tmp_path / "x.duckdb", "network", "check", str(p))
+    assert code == 0, text
+    assert "critical path: load-out -> sea-fastening -> transit -> lift -> set-down -> return" in text
+    bad = tmp_path / "bad.toml"
+    bad.write_text('name = "b"\n[[activity]]\nname = "a"\nduration_h = 1\nafter = ["b"]\n'
+                   '[[activity]]\nname = "b"\nduration_h = 0\nafter = ["a"]\n', encoding="utf-8")
+    code, text = run(tmp_path / "x.duckdb", "network", "check", str(bad))
+    assert code == 1
+    assert "activity[2].duration_h ('b'): must be a number > 0 h (got 0)" in text
+    assert "cycle: " in text and str(bad) in text
+    code, text = run(tmp_path / "x.duckdb", "network", "check",
+                     str(EXAMPLES / "network_campaign.toml"), "--format", "json")
+    assert code == 0 and json.loads(text)["n_activities"] == 302
+
+
+@pytest.mark.parametrize("cmd", [["network", "template"], ["network", "check"], ["simulate"],
+                                 ["campaign"]])
+def test_help_has_example(cmd):
+    r = CliRunner().invoke(cli, [*cmd, "--help"])
+    assert r.exit_code == 0 and "Example" in r.output and "wxops " in r.output

@@ -1,0 +1,545 @@
+"""Network simulation (METHODS 6) against a plain hour-by-hour reference kept here.
+
+The reference reads the network from the raw TOML mapping (its own default
+predecessors), fills gaps with its own loop and scans step by step; the fast
+path must give EXACTLY the same completion, duration and wow for every start.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from activities.masks import CriterionMasks, fill_short_gaps
+from activities.network import parse_network
+from activities.simulate import simulate
+from weather.errors import DataError
+
+# ---------------------------------------------------------------- reference
+
+
+def ref_fill(values: list[float], step_h: float, max_gap_h: float) -> list[float]:
+    """METHODS 1.3 with a plain loop: interior NaN runs of k steps, k*dt <= max_gap, linear."""
+    v = list(values)
+    n = len(v)
+    i = 0
+    while i < n:
+        if math.isnan(v[i]):
+            j = i
+            while j < n and math.isnan(v[j]):
+                j += 1
+            i0, i1 = i - 1, j  # valid neighbours (if inside)
+            if i0 >= 0 and i1 < n and (j - i) * step_h <= max_gap_h:
+                y0, y1 = v[i0], v[i1]
+                for k in range(i, j):
+                    v[k] = y0 + (y1 - y0) * (k - i0) / (i1 - i0)
+            i = j
+        else:
+            i += 1
+    return v
+
+
+def ref_workable(rows: dict[str, list[float]], limits: dict[str, float], t: int) -> bool:
+    for key, lim in limits.items():
+        var, bound = key.rsplit("_", 1)
+        x = rows[var][t]
+        if math.isnan(x):
+            return False
+        if bound == "max" and not x < lim:
+            return False
+        if bound == "min" and not x >= lim:
+            return False
+    return True
+
+
+def reference(spec: dict, columns: dict[str, list[float]], step_h: float,
+              starts: list[int], max_gap_h: float | None = 6.0,
+              trace: list[dict[str, int | None]] | None = None,
+              alpha: float | None = None) -> list[int | None]:
+    """Completion step of each start, or None when censored (hour-by-hour scan).
+
+    ``max_gap_h=None``: the columns are already filled (the benchmark fills once).
+    ``trace``: receives, per start, each activity's end step (None past the record).
+    ``alpha``: continuous activities decide their start on ``alpha * max`` limits.
+    """
+    rows = columns if max_gap_h is None else {k: ref_fill(v, step_h, max_gap_h)
+                                              for k, v in columns.items()}
+    n = len(next(iter(rows.values())))
+    acts = spec["activity"]
+    names = [a["name"] for a in acts]
+    out: list[int | None] = []
+    for t0 in starts:
+        end: dict[str, int | None] = {}
+        for k, a in enumerate(acts):
+            preds = a.get("after", [names[k - 1]] if k > 0 else [])
+            pe = [end[p] for p in preds]
+            if any(e is None for e in pe):
+                end[a["name"]] = None
+                continue
+            ready = max(pe) if pe else t0
+            n_pop = math.ceil(round(a["duration_h"] / step_h, 9))
+            n_r = math.ceil(round((a["duration_h"] + a.get("contingency_h", 0)) / step_h, 9))
+            limits = a.get("limits", {})
+            e: int | None = None
+            if not limits:
+                e = ready + n_pop if ready + n_pop <= n else None
+            elif a.get("mode", "continuous") == "continuous":
+                if alpha is not None:
+                    limits = {k: (v * alpha if k.endswith("_max") else v) for k, v in limits.items()}
+                s = ready
+                while s + n_r <= n:
+                    if all(ref_workable(rows, limits, u) for u in range(s, s + n_r)):
+                        e = s + n_pop
+                        break
+                    s += 1
+            else:
+                count = 0
+                u = ready
+                while u < n:
+                    if ref_workable(rows, limits, u):
+                        count += 1
+                        if count == n_pop:
+                            e = u + 1
+                            break
+                    u += 1
+            end[a["name"]] = e
+        vals = list(end.values())
+        out.append(None if any(v is None for v in vals) else max(vals))
+        if trace is not None:
+            trace.append(end)
+    return out
+
+
+def ref_base_steps(spec: dict, step_h: float) -> int:
+    acts = spec["activity"]
+    names = [a["name"] for a in acts]
+    ef: dict[str, int] = {}
+    for k, a in enumerate(acts):
+        preds = a.get("after", [names[k - 1]] if k > 0 else [])
+        ef[a["name"]] = max((ef[p] for p in preds), default=0) + math.ceil(
+            round(a["duration_h"] / step_h, 9))
+    return max(ef.values())
+
+
+# ---------------------------------------------------------------- strategies
+
+
+@st.composite
+def networks(draw):
+    n = draw(st.integers(1, 6))
+    acts = []
+    for k in range(n):
+        a = {"name": f"a{k}", "duration_h": draw(st.sampled_from([1, 2, 3, 4.5, 6, 7, 10]))}
+        if draw(st.booleans()):
+            a["contingency_h"] = draw(st.sampled_from([0, 1, 2.5, 6]))
+        lim = {}
+        if draw(st.integers(0, 3)):
+            lim["hs_max"] = draw(st.sampled_from([0.5, 1.0, 1.5, 2.0, 2.5]))
+        if draw(st.integers(0, 3)) == 0:
+            lim["wind_speed_max"] = draw(st.sampled_from([5.0, 10.0]))
+        if draw(st.integers(0, 3)) == 0:
+            lim["tp_min"] = draw(st.sampled_from([4.0, 6.0]))
+        if lim:
+            a["limits"] = lim
+        a["mode"] = draw(st.sampled_from(["continuous", "interruptible"]))
+        if k > 0 and draw(st.booleans()):
+            a["after"] = sorted(draw(st.sets(st.sampled_from([f"a{j}" for j in range(k)]),
+                                             max_size=3)))
+        acts.append(a)
+    return {"name": "random", "activity": acts}
+
+
+@st.composite
+def series(draw):
+    n = draw(st.integers(5, 160))
+    step_h = draw(st.sampled_from([1.0, 3.0, 0.5]))
+    cols = {}
+    for var, scale in (("hs", 0.25), ("wind_speed", 2.5), ("tp", 1.0)):
+        k = draw(st.lists(st.integers(0, 12), min_size=n, max_size=n))
+        v = np.array(k, dtype=float) * scale
+        # Gaps: a few runs of NaN of random length (short ones get filled, long ones stay).
+        for _ in range(draw(st.integers(0, 4))):
+            i0 = draw(st.integers(0, n - 1))
+            v[i0:i0 + draw(st.integers(1, 10))] = np.nan
+        if draw(st.integers(0, 9)) == 0:
+            v[:] = v + 0.1 * draw(st.floats(0, 1))  # non-grid values now and then
+        if np.isnan(v).all():
+            v[-1] = 0.0  # an all-missing column is "the site lacks it": tested apart
+        cols[var] = v
+    return step_h, cols
+
+
+def frame_of(cols: dict[str, np.ndarray], step_h: float) -> pd.DataFrame:
+    n = len(cols["hs"])
+    idx = pd.date_range("2001-03-01", periods=n, freq=pd.Timedelta(hours=step_h), tz="UTC",
+                        name="time")
+    df = pd.DataFrame(cols, index=idx)
+    df.attrs["step_h"] = step_h
+    return df
+
+
+# ---------------------------------------------------------------- property tests
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(networks(), series(), st.sampled_from([None, None, 0.8, 0.65]))
+def test_matches_hour_by_hour_reference(spec, ser, alpha):
+    step_h, cols = ser
+    df = frame_of(cols, step_h)
+    net = parse_network(spec)
+    trace: list[dict[str, int | None]] = []
+    ref = reference(spec, {k: list(v) for k, v in cols.items()}, step_h, list(range(len(df))),
+                    trace=trace, alpha=alpha)
+    base = ref_base_steps(spec, step_h)
+    if all(r is None for r in ref):
+        with pytest.raises(DataError, match="no start can complete"):
+            simulate(df, net, starts=df.index, alpha=alpha)
+        return
+    res = simulate(df, net, starts=df.index, per_activity=True, alpha=alpha)
+    pa = res.per_activity()
+    t0 = df.index[0]
+    want_act = [pd.NaT if e is None else t0 + pd.Timedelta(hours=e * step_h)
+                for end in trace for e in end.values()]
+    assert list(pa["activity_end"]) == want_act  # per-activity ends, start by start
+    want_d = np.array([np.nan if r is None else (r - t) * step_h for t, r in enumerate(ref)])
+    np.testing.assert_array_equal(res.duration_h, want_d)
+    np.testing.assert_array_equal(res.wow_h, want_d - base * step_h)
+    assert res.n_censored == sum(r is None for r in ref)
+    want_end = [pd.NaT if r is None else df.index[0] + pd.Timedelta(hours=r * step_h) for r in ref]
+    assert list(res.end) == want_end
+    # A sparse subset of starts takes the searchsorted path of the window lookup.
+    sub = np.arange(0, len(df), 9)
+    if not np.isnan(want_d[sub]).all():
+        part = simulate(df, net, starts=df.index[sub], alpha=alpha)
+        np.testing.assert_array_equal(part.duration_h, want_d[sub])
+
+
+@settings(max_examples=100, deadline=None)
+@given(series(), st.sampled_from([0.0, 3.0, 6.0, 9.0]))
+def test_gap_filling_matches_reference(ser, max_gap_h):
+    step_h, cols = ser
+    df = frame_of(cols, step_h)
+    got = fill_short_gaps(df, ["hs"], step_h, max_gap_h)["hs"].to_numpy()
+    want = np.array(ref_fill(list(cols["hs"]), step_h, max_gap_h))
+    np.testing.assert_array_equal(got, want)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.booleans(), min_size=1, max_size=80), st.integers(1, 8))
+def test_next_window_and_run_lengths(w, n):
+    m = CriterionMasks(np.array(w))
+    N = len(w)
+    for t in range(N):
+        rl = 0
+        while t + rl < N and w[t + rl]:
+            rl += 1
+        assert m.rl[t] == rl
+        s = next((s for s in range(t, N - n + 1) if all(w[s:s + n])), N + 1)
+        assert m.next_window(n)[t] == s
+    assert m.next_window(n)[N] == N + 1 and m.next_window(n)[N + 1] == N + 1
+    assert list(m.cw) == [sum(w[:k]) for k in range(N + 1)]
+
+
+# ---------------------------------------------------------------- hand-worked cases
+
+
+def _hourly(hs: list[float]) -> pd.DataFrame:
+    return frame_of({"hs": np.array(hs, dtype=float)}, 1.0)
+
+
+def test_continuous_hand_case():
+    # hs: 0 1 2 3 4 5 6 7 8 9 -> workable (hs < 2): . . x . . . . x . .   (x = not)
+    hs = [1, 1, 3, 1, 1, 1, 1, 3, 1, 1]
+    net = parse_network({"name": "n", "activity": [
+        {"name": "lift", "duration_h": 2, "contingency_h": 1, "limits": {"hs_max": 2}}]})
+    res = simulate(_hourly(hs), net, starts=_hourly(hs).index)
+    # T_R = 3 steps: windows begin at 3 and 4 only; ends at s + 2.
+    want = [5, 4, 3, 2, 2, np.nan, np.nan, np.nan, np.nan, np.nan]
+    np.testing.assert_array_equal(res.duration_h, np.array(want, dtype=float))
+    np.testing.assert_array_equal(res.wow_h[:5], np.array([3, 2, 1, 0, 0], dtype=float))
+
+
+def test_interruptible_hand_case():
+    hs = [3, 1, 3, 3, 1, 1, 3, 1]
+    net = parse_network({"name": "n", "activity": [
+        {"name": "dig", "duration_h": 3, "mode": "interruptible", "limits": {"hs_max": 2}}]})
+    res = simulate(_hourly(hs), net, starts=_hourly(hs).index, per_activity=True)
+    # workable: 1, 4, 5, 7. From 0 or 1: steps 1, 4, 5 -> ends 6; from 2..4: 4, 5, 7 -> ends 8;
+    # from 5 on: too few workable steps left -> censored.
+    np.testing.assert_array_equal(res.duration_h[:5], [6, 5, 6, 5, 4])
+    assert np.isnan(res.duration_h[5:]).all()
+    pa = res.per_activity()
+    assert pa["activity_start"].iloc[0] == _hourly(hs).index[1]  # first workable step
+
+
+def test_short_gap_filled_long_gap_not_workable():
+    nan = np.nan
+    # one missing hour between 1.0 and 1.0 -> 1.0, workable; a 7 h gap is not filled.
+    hs = [1, nan, 1, 1] + [nan] * 7 + [1, 1, 1]
+    net = parse_network({"name": "n", "activity": [
+        {"name": "a", "duration_h": 4, "limits": {"hs_max": 2}}]})
+    res = simulate(_hourly(hs), net, starts=_hourly(hs).index[:2])
+    assert res.duration_h[0] == 4.0
+    assert np.isnan(res.duration_h[1])  # needs 4 steps; 1..3 then a long gap, then only 3
+    with pytest.raises(DataError, match="all 1 starts are censored"):
+        simulate(_hourly(hs), net, starts=_hourly(hs).index[1:2])
+
+
+def test_parallel_branches_and_weather_independent():
+    hs = [1] * 20
+    net = parse_network({"name": "n", "activity": [
+        {"name": "a", "duration_h": 2},
+        {"name": "b", "duration_h": 5, "after": ["a"], "limits": {"hs_max": 2}},
+        {"name": "c", "duration_h": 3, "after": ["a"]},
+        {"name": "d", "duration_h": 1, "after": ["b", "c"]}]})
+    res = simulate(_hourly(hs), net, starts=_hourly(hs).index[:3])
+    np.testing.assert_array_equal(res.duration_h, [8, 8, 8])
+    assert res.base_h == 8 and (res.wow_h == 0).all()
+
+
+def test_three_hourly_rounding_up():
+    # dt = 3 h: T_POP 4 h -> 2 steps = 6 h; T_R 7 h -> 3 steps.
+    df = frame_of({"hs": np.array([1, 1, 3, 1, 1, 1, 1], dtype=float)}, 3.0)
+    net = parse_network({"name": "n", "activity": [
+        {"name": "a", "duration_h": 4, "contingency_h": 3, "limits": {"hs_max": 2}}]})
+    res = simulate(df, net, starts=df.index[:1])
+    assert res.duration_h[0] == (3 + 2) * 3.0 and res.wow_h[0] == 3 * 3.0
+
+
+def test_alpha_number_reduces_start_limit_only():
+    hs = [1.8, 1.8, 1.8, 1.2, 1.2, 1.2, 1.8, 1.8]
+    df = _hourly(hs)
+    spec = {"name": "n", "activity": [
+        {"name": "lift", "duration_h": 2, "limits": {"hs_max": 2}},
+        {"name": "dig", "duration_h": 2, "mode": "interruptible", "limits": {"hs_max": 2}}]}
+    net = parse_network(spec)
+    plain = simulate(df, net, starts=df.index[:1])
+    red = simulate(df, net, starts=df.index[:1], alpha=0.8)  # OP_WF = 1.6 m for the lift only
+    assert plain.duration_h[0] == 4.0
+    # lift waits for hs < 1.6: starts 3, ends 5; dig (interruptible, truth 2 m) 5, 6 -> ends 7.
+    assert red.duration_h[0] == 7.0
+    assert any("alpha 0.8" in n for n in red.notes)
+
+
+def test_alpha_table_lookup():
+    from weather.alpha import load_alpha_table
+
+    table = load_alpha_table("os-h101-4-1")
+    # ALPHA.md example: T_POP 12 h, OP_LIM 3.5 m -> alpha 0.7825, OP_WF 2.739 m.
+    hs = [2.8] * 3 + [2.7] * 14
+    df = _hourly(hs)
+    net = parse_network({"name": "n", "activity": [
+        {"name": "lift", "duration_h": 12, "limits": {"hs_max": 3.5}}]})
+    res = simulate(df, net, starts=df.index[:1], alpha=table)
+    assert res.duration_h[0] == 15.0
+    assert any("2.739" in n for n in res.notes)
+
+
+def test_missing_variable_is_named():
+    net = parse_network({"name": "n", "activity": [
+        {"name": "a", "duration_h": 1, "limits": {"wind_speed_max": 10}}]})
+    df = _hourly([1, 1, 1])
+    df.attrs["site"] = "buoy"
+    with pytest.raises(DataError, match=r"needs wind_speed, which site 'buoy' lacks; it has hs"):
+        simulate(df, net)
+
+
+def test_start_off_grid_rejected():
+    df = _hourly([1] * 5)
+    net = parse_network({"name": "n", "activity": [{"name": "a", "duration_h": 1}]})
+    with pytest.raises(DataError, match="not a step of the record"):
+        simulate(df, net, starts=pd.DatetimeIndex(["2001-03-01 00:30"], tz="UTC"))
+
+
+# ---------------------------------------------------------------- limit tables (operability hook)
+
+
+def _table(tmp_path, rows: str, name: str = "t.csv"):
+    p = tmp_path / name
+    p.write_text(rows, encoding="utf-8")
+    return p
+
+
+def test_constant_limit_table_equals_hs_limit(tmp_path):
+    # A table with Hs_max = 2.0 m at every Tz in [2, 20] s is the limit hs < 2.0 (for tz in range).
+    _table(tmp_path, "tz,hs_max\n2,2.0\n20,2.0\n")
+    rng = np.random.default_rng(3)
+    n = 400
+    cols = {"hs": np.round(rng.uniform(0, 3, n), 1), "tz": rng.uniform(3, 12, n)}
+    cols["hs"][rng.integers(0, n, 30)] = np.nan
+    df = frame_of(cols, 1.0)
+    spec = lambda lim: {"name": "n", "activity": [  # noqa: E731
+        {"name": "a", "duration_h": 3, "contingency_h": 2, **lim},
+        {"name": "b", "duration_h": 5, "mode": "interruptible", **lim}]}
+    from activities.network import parse_network as parse
+
+    by_table = parse(spec({"limit_table": "t.csv"}), source=tmp_path / "net.toml")
+    by_limit = parse(spec({"limits": {"hs_max": 2.0}}))
+    a = simulate(df, by_table, starts=df.index)
+    b = simulate(df, by_limit, starts=df.index)
+    np.testing.assert_array_equal(a.duration_h, b.duration_h)
+    # alpha 0.8 on the table's limit = alpha on the plain limit (start decision of 'a' only)
+    a = simulate(df, by_table, starts=df.index, alpha=0.8)
+    b = simulate(df, by_limit, starts=df.index, alpha=0.8)
+    np.testing.assert_array_equal(a.duration_h, b.duration_h)
+
+
+def test_limit_table_outside_period_range_not_workable(tmp_path):
+    _table(tmp_path, "tz,hs_max\n5,2.5\n9,2.5\n")
+    df = frame_of({"hs": np.full(6, 1.0), "tz": np.array([4.0, 6, 6, 6, 10, 6])}, 1.0)
+    net = parse_network({"name": "n", "activity": [
+        {"name": "a", "duration_h": 2, "limit_table": "t.csv"}]}, source=tmp_path / "n.toml")
+    res = simulate(df, net, starts=df.index[:5])
+    # steps 0 and 4 are outside 5..9 s: from 0 the window is 1..2; from 3 there is none (4 breaks it).
+    np.testing.assert_array_equal(res.duration_h, [3, 2, 2, np.nan, np.nan])
+
+
+def test_alpha_table_with_limit_table(tmp_path):
+    from weather.alpha import load_alpha_table
+
+    # Hs_max 3.5 m everywhere; T_POP 12 h -> alpha 0.7825 (ALPHA.md example): OP_WF 2.739 m.
+    _table(tmp_path, "tz,hs_max\n2,3.5\n20,3.5\n")
+    hs = [2.8] * 3 + [2.7] * 14
+    df = frame_of({"hs": np.array(hs), "tz": np.full(len(hs), 6.0)}, 1.0)
+    net = parse_network({"name": "n", "activity": [
+        {"name": "lift", "duration_h": 12, "limit_table": "t.csv"}]}, source=tmp_path / "n.toml")
+    res = simulate(df, net, starts=df.index[:1], alpha=load_alpha_table("os-h101-4-1"))
+    assert res.duration_h[0] == 15.0
+    assert simulate(df, net, starts=df.index[:1]).duration_h[0] == 12.0
+
+
+def test_unrestricted_activity_gets_no_alpha_from_a_table():
+    from weather.alpha import load_alpha_table
+
+    # T_POP 80 h > 72 h: weather-unrestricted under OS-H101 (2011): no alpha applies.
+    df = _hourly([1.9] * 100)
+    net = parse_network({"name": "n", "activity": [
+        {"name": "long", "duration_h": 80, "limits": {"hs_max": 2.0}}]})
+    res = simulate(df, net, starts=df.index[:1], alpha=load_alpha_table("os-h101-4-1"))
+    assert res.duration_h[0] == 80.0 and "no alpha" in res.notes[0]
+
+
+# ---------------------------------------------------------------- starts, aggregation, perturbation
+
+
+def test_select_starts_daily_hourly_list_months():
+    from activities.starts import parse_months, select_starts
+    from weather.errors import InputError
+
+    idx = pd.date_range("2001-01-30 01:00", "2001-03-02 22:00", freq="3h", tz="UTC")
+    daily = select_starts(idx, "daily")
+    assert daily[0] == pd.Timestamp("2001-01-30 01:00", tz="UTC")  # first step at/after midnight
+    assert daily[1] == pd.Timestamp("2001-01-31 01:00", tz="UTC") and len(daily) == 32
+    assert len(select_starts(idx, "hourly")) == len(idx)
+    assert list(select_starts(idx, "2001-02-01,2001-02-03T05")) == [
+        pd.Timestamp("2001-02-01 01:00", tz="UTC"), pd.Timestamp("2001-02-03 07:00", tz="UTC")]
+    assert set(select_starts(idx, "daily", "Feb").month) == {2}
+    assert parse_months("Nov-Feb") == [1, 2, 11, 12] and parse_months("May,jun,9") == [5, 6, 9]
+    assert parse_months("apr-sept") == [4, 5, 6, 7, 8, 9]
+    with pytest.raises(DataError, match="outside the record"):
+        select_starts(idx, "2002-01-01")
+    with pytest.raises(DataError, match="no start in months Jun"):
+        select_starts(idx, "daily", "Jun")
+    with pytest.raises(InputError, match="not a date"):
+        select_starts(idx, "tomorrow")
+
+
+def test_summarise_hand_values():
+    from activities.aggregate import exceedance, rank_campaign, summarise
+
+    # 5 hourly starts of one day with known durations; one censored.
+    hs = [1, 1, 3, 1, 1, 1, 3, 1, 1, 3]
+    df = _hourly(hs)
+    net = parse_network({"name": "n", "activity": [
+        {"name": "a", "duration_h": 2, "limits": {"hs_max": 2}}]})
+    res = simulate(df, net, starts=df.index)
+    # windows of 2 begin at 0, 3, 4, 7: durations from 0..8 = 2, 4, 3, 2, 2, 4, 3, 2, nan, nan
+    np.testing.assert_array_equal(res.duration_h, [2, 4, 3, 2, 2, 4, 3, 2, np.nan, np.nan])
+    s = summarise(res, by="all", deadline_h=2.0).iloc[0]
+    d = np.array([2, 4, 3, 2, 2, 4, 3, 2], dtype=float)
+    assert (s["n_starts"], s["n"], s["n_censored"]) == (10, 8, 2)
+    assert s["mean_h"] == d.mean() and s["p90_h"] == np.percentile(d, 90)
+    assert s["p10_h"] == 2.0 and s["p50_h"] == 2.5 and s["wow_p50_h"] == 0.5
+    assert s["p_deadline"] == 0.5
+    ex = exceedance(res, by="all")
+    assert ex["p_exceed"].iloc[0] == 0.5 and ex["duration_h"].iloc[-1] == 4.0
+    assert ex["p_exceed"].iloc[-1] == 0.0
+    r = rank_campaign(res, by="month")
+    assert list(r["rank"]) == [1] and r["period"].iloc[0] == "Mar"
+
+
+def test_perturb_without_error_reproduces_record_and_bias_shifts():
+    from activities.aggregate import summarise
+    from activities.perturb import PerturbSpec, parse_perturb, perturbed_spread
+
+    assert parse_perturb("sd=0.3,bias=-0.1,n=7,seed=2") == PerturbSpec(0.3, -0.1, 7, 2)
+    rng = np.random.default_rng(5)
+    df = frame_of({"hs": np.round(rng.uniform(0, 3, 600), 2)}, 1.0)
+    net = parse_network({"name": "n", "activity": [
+        {"name": "a", "duration_h": 4, "limits": {"hs_max": 2}},
+        {"name": "b", "duration_h": 3, "mode": "interruptible", "limits": {"hs_max": 1.5}}]})
+    starts = df.index[:400:5]
+    rec = summarise(simulate(df, net, starts=starts), by="all").iloc[0]
+    out = perturbed_spread(df, net, PerturbSpec(0.0, 0.0, 3, 1), starts=starts, by="all").iloc[0]
+    assert out["p50_h_p10"] == out["p50_h_p90"] == rec["p50_h"]
+    shifted = df.copy()
+    shifted["hs"] = df["hs"] + 0.25
+    want = summarise(simulate(shifted, net, starts=starts), by="all").iloc[0]
+    out = perturbed_spread(df, net, PerturbSpec(0.0, 0.25, 2, 1), starts=starts, by="all").iloc[0]
+    assert out["p90_h_p50"] == want["p90_h"]
+
+
+def test_kernel_smoke_benchmark_network():
+    """The benchmark's 20-activity network on one synthetic year equals the reference."""
+    import importlib.util
+    from pathlib import Path
+
+    spec_b = importlib.util.spec_from_file_location(
+        "bench_sim", Path(__file__).resolve().parents[1] / "benchmarks" / "simulate.py")
+    bench = importlib.util.module_from_spec(spec_b)
+    spec_b.loader.exec_module(bench)
+    df = bench.synthetic(years=1, seed=3)
+    spec = bench.network_20()
+    starts = list(range(0, len(df) - 24 * 40, 97))
+    res = simulate(df, parse_network(spec), starts=df.index[starts])
+    cols = {c: df[c].to_list() for c in ("hs", "tp", "wind_speed")}
+    ref = reference(spec, cols, 1.0, starts)
+    want = np.array([np.nan if r is None else r - s for r, s in zip(ref, starts)], dtype=float)
+    np.testing.assert_array_equal(res.duration_h, want)
+
+
+def test_repeat_block_equals_written_out_network():
+    rng = np.random.default_rng(11)
+    df = frame_of({"hs": np.round(rng.uniform(0, 3, 800), 1),
+                   "wind_speed": np.round(rng.uniform(0, 15, 800), 0)}, 1.0)
+    steps = [{"name": "go", "duration_h": 2, "mode": "interruptible", "limits": {"hs_max": 2.5}},
+             {"name": "fix", "duration_h": 3, "contingency_h": 1,
+              "limits": {"hs_max": 1.8, "wind_speed_max": 11}}]
+    rep = parse_network({"name": "r", "activity": [
+        {"name": "mob", "duration_h": 5},
+        {"name": "c", "repeat": 4, "steps": steps},
+        {"name": "demob", "duration_h": 3}]})
+    flat = [{"name": "mob", "duration_h": 5}]
+    for i in range(1, 5):
+        flat += [dict(s, name=f"c[{i}].{s['name']}") for s in steps]
+    flat.append({"name": "demob", "duration_h": 3, "after": [f"c[{i}].{s['name']}" for i in range(1, 5)
+                                                              for s in steps]})
+    written = parse_network({"name": "w", "activity": flat})
+    a = simulate(df, rep, starts=df.index[:500])
+    b = simulate(df, written, starts=df.index[:500])
+    np.testing.assert_array_equal(a.duration_h, b.duration_h)
+    ref = reference({"activity": flat}, {k: list(df[k]) for k in df.columns}, 1.0, list(range(500)))
+    want = np.array([np.nan if r is None else r - t for t, r in enumerate(ref)], dtype=float)
+    np.testing.assert_array_equal(a.duration_h, want)
+
+
+def test_irregular_series_rejected():
+    df = _hourly([1.0] * 6).drop(index=_hourly([1.0] * 6).index[2])
+    net = parse_network({"name": "n", "activity": [{"name": "a", "duration_h": 1}]})
+    with pytest.raises(DataError, match="not on a regular 1 h grid"):
+        simulate(df, net)
