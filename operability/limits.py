@@ -15,7 +15,7 @@ Period
     end value holds (constant extension).
 Period conversion
     When a frame lacks the table's period but has the other one (or ``tm01``),
-    it is converted with the RP-H103 2.2.6.6 relations (METHODS 4). Default
+    it is converted with the RP-H103 2.2.6.8 relations (METHODS 4). Default
     spectrum: Pierson-Moskowitz, ``Tp = 1.4049 Tz`` (``T1 = 1.0867 Tz``), the
     spectrum METHODS 5 and RP 4.3.2 build limiting-Hs tables with.
     ``gamma=3.3`` gives ``Tp = 1.2859 Tz``; ``gamma="auto"`` applies the
@@ -64,6 +64,9 @@ __all__ = [
     "workable_with_note",
     "combine",
     "relative_direction",
+    "frame_period",
+    "conversion_factor",
+    "conversion_text",
 ]
 
 PeriodVar = Literal["tz", "tp"]
@@ -148,12 +151,9 @@ class LimitTable:
         """``(n_dirs, N)`` limiting Hs for every table direction at ``period_s`` [m]."""
         p = np.asarray(period_s, dtype=float).ravel()
         rows = np.empty((self.hs_max_2d.shape[0], p.size))
+        end = {} if self.extrapolate else {"left": np.nan, "right": np.nan}  # NaN period -> NaN
         for i, row in enumerate(self.hs_max_2d):  # loop over directions (few), not steps
-            rows[i] = np.interp(p, self.periods_s, row)
-        outside = ~((p >= self.periods_s[0]) & (p <= self.periods_s[-1]))
-        if self.extrapolate:
-            outside = np.isnan(p)
-        rows[:, outside] = np.nan
+            rows[i] = np.interp(p, self.periods_s, row, **end)
         return rows
 
     def hs_max(self, period_s: np.ndarray, direction_deg: np.ndarray | None = None) -> np.ndarray:
@@ -237,15 +237,23 @@ def period_source(table: LimitTable, frame: pd.DataFrame, *, gamma: GammaArg = N
 
     Uses ``frame[table.period_variable]`` when present; otherwise converts
     ``tp``/``tz``/``tm01`` (in that order of preference) with the RP-H103
-    2.2.6.6 relations (``gamma`` None = PM, a number, or ``"auto"``).
+    2.2.6.8 relations (``gamma`` None = PM, a number, or ``"auto"``).
     """
-    want = table.period_variable
+    return frame_period(frame, table.period_variable, gamma=gamma, what=f"limit table {table.name!r}")
+
+
+def frame_period(frame: pd.DataFrame, want: str, *, gamma: GammaArg = None,
+                 what: str = "the analysis") -> tuple[np.ndarray, str | None]:
+    """``frame[want]`` (``"tz"`` or ``"tp"``) [s], converted from the other period when absent.
+
+    Returns the values and a note naming the relation used (None when not converted).
+    """
     if want in frame.columns:
         return frame[want].to_numpy(dtype=float), None
     other = "tp" if want == "tz" else "tz"
     have = other if other in frame.columns else ("tm01" if "tm01" in frame.columns else None)
     if have is None:
-        raise DataError(f"limit table {table.name!r} needs {want!r} (or {other!r}/'tm01' to convert);"
+        raise DataError(f"{what} needs {want!r} (or {other!r}/'tm01' to convert);"
                         f" the series has {sorted(map(str, frame.columns))}")
     x = frame[have].to_numpy(dtype=float)
     hs = frame["hs"].to_numpy(dtype=float) if "hs" in frame.columns else np.full(x.shape, np.nan)
@@ -264,13 +272,23 @@ def period_source(table: LimitTable, frame: pd.DataFrame, *, gamma: GammaArg = N
     g = None if gamma is None else float(gamma)
     tp = x if have == "tp" else (spectra.tp_from_tz(x, g) if have == "tz" else spectra.tp_from_t1(x, g))
     values = tp if want == "tp" else spectra.tz_from_tp(tp, g)
-    if want == "tp" and have == "tz":
-        rel = f"Tp = {1.0 / spectra.tz_over_tp(g):.4f} Tz"
-    elif want == "tz" and have == "tp":
-        rel = f"Tz = Tp / {1.0 / spectra.tz_over_tp(g):.4f}"
-    else:
-        rel = f"{want.capitalize()} = {(spectra.tz_over_tp(g) if want == 'tz' else 1.0) / spectra.t1_over_tp(g):.4f} T1"
-    return np.asarray(values, dtype=float), f"{want} converted from {have}: {rel} ({label}, RP-H103 2.2.6.6)"
+    return np.asarray(values, dtype=float), (
+        f"{want} converted from {have}: {conversion_text(want, have, gamma)} ({label}, RP-H103 2.2.6.8)")
+
+
+def conversion_factor(want: str, have: str, gamma: float | None = None) -> float:
+    """``want = factor * have`` for a fixed gamma (None = PM); periods ``tz``, ``tp``, ``tm01``."""
+    to_tp = {"tp": 1.0, "tz": 1.0 / spectra.tz_over_tp(gamma), "tm01": 1.0 / spectra.t1_over_tp(gamma)}
+    return to_tp[have] / to_tp[want]
+
+
+def conversion_text(want: str, have: str, gamma: GammaArg = None) -> str:
+    """E.g. ``"Tz = Tp / 1.4049"`` or ``"Tp = 1.4049 Tz"``."""
+    if gamma == "auto":
+        return "default gamma rule"
+    f = conversion_factor(want, have, None if gamma is None else float(gamma))
+    w, h = want.capitalize(), {"tm01": "T1"}.get(have, have.capitalize())
+    return f"{w} = {f:.4f} {h}" if f >= 1 else f"{w} = {h} / {1.0 / f:.4f}"
 
 
 def _tp_from_t1_auto(t1: np.ndarray, hs: np.ndarray, iterations: int = 30) -> np.ndarray:

@@ -113,8 +113,13 @@ def _num(text: str) -> float | None:
     return v
 
 
-def read_csv_table(path: str | Path, *, name: str | None = None):
-    """Parse a CSV limiting-Hs table (long or wide form, see module docstring)."""
+def read_csv_table(path: str | Path, *, name: str | None = None,
+                   value_columns: tuple[str, ...] = HS_COLUMNS):
+    """Parse a CSV limiting-Hs table (long or wide form, see module docstring).
+
+    ``value_columns`` names the accepted value column (default ``hs_max``);
+    :mod:`operability.response` reads response-per-unit-Hs tables with it.
+    """
     from operability.limits import LimitTable
 
     path = Path(path)
@@ -157,11 +162,11 @@ def read_csv_table(path: str | Path, *, name: str | None = None):
     pcol = pcols[0]
     pvar = PERIOD_COLUMNS[pcol]
     ip = cols.index(pcol)
-    hcol = next((c for c in cols if c in HS_COLUMNS), None)
+    hcol = next((c for c in cols if c in value_columns), None)
     dcol = next((c for c in cols if c in DIRECTION_COLUMNS), None)
     wide = [c for c in cols if c != pcol and _num(c) is not None]
     if hcol is None and not wide:
-        raise ConfigError(f"{path}, line {header_line}: no 'hs_max' column (columns: {cols})")
+        raise ConfigError(f"{path}, line {header_line}: no {value_columns[0]!r} column (columns: {cols})")
     data: dict[float, list[tuple[int, float, float]]] = {}
     for lineno, rec in rows[1:]:
         rec = [r.strip() for r in rec]

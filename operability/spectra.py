@@ -46,7 +46,7 @@ _PM_GAMMA = 1.0
 
 
 def pierson_moskowitz(omega: np.ndarray, hs_m: float, tp_s: float) -> np.ndarray:
-    """Pierson-Moskowitz spectrum, RP-H103 2.2.6.2 [m^2 s/rad].
+    """Pierson-Moskowitz spectrum, RP-H103 2.2.6.1 [m^2 s/rad].
 
     ``S(w) = 5/16 Hs^2 wp^4 w^-5 exp(-5/4 (w/wp)^-4)``, ``wp = 2 pi / Tp``.
     ``S(0) = 0``.
@@ -61,12 +61,12 @@ def pierson_moskowitz(omega: np.ndarray, hs_m: float, tp_s: float) -> np.ndarray
 
 
 def jonswap_normalisation(gamma: float | np.ndarray) -> float | np.ndarray:
-    """``A_gamma = 1 - 0.287 ln(gamma)``, RP-H103 2.2.6.4 [-]."""
+    """``A_gamma = 1 - 0.287 ln(gamma)``, RP-H103 2.2.6.2 [-]."""
     return 1.0 - 0.287 * np.log(gamma)
 
 
 def jonswap(omega: np.ndarray, hs_m: float, tp_s: float, gamma: float = 3.3) -> np.ndarray:
-    """JONSWAP spectrum, RP-H103 2.2.6.4 [m^2 s/rad].
+    """JONSWAP spectrum, RP-H103 2.2.6.2 [m^2 s/rad].
 
     ``S_J = A_g S_PM gamma^exp(-0.5 ((w - wp)/(sigma wp))^2)`` with
     ``sigma = 0.07`` for ``w <= wp`` and ``0.09`` above. ``gamma = 1`` gives PM.
@@ -101,7 +101,7 @@ def default_omega(tp_s: float, n: int = 4000, upper_factor: float = 30.0) -> np.
 
 
 def spectral_moment(omega: np.ndarray, s: np.ndarray, n: int, *, tail: bool = True) -> float:
-    """``m_n = integral w^n S(w) dw`` by the trapezoidal rule, RP-H103 2.2.6.5.
+    """``m_n = integral w^n S(w) dw`` by the trapezoidal rule, RP-H103 2.2.6.3.
 
     With ``tail`` the ``w^-5`` tail beyond the last frequency is added in closed
     form (``S`` behaves as ``S_end (w/w_end)^-5`` there), valid for ``n < 4``.
@@ -140,7 +140,7 @@ def _gamma_array(gamma: float | np.ndarray | None) -> np.ndarray:
 
 
 def tz_over_tp(gamma: float | np.ndarray | None = None) -> float | np.ndarray:
-    """``Tz/Tp`` for JONSWAP, RP-H103 2.2.6.6, valid ``1 <= gamma < 7`` [-].
+    """``Tz/Tp`` for JONSWAP, RP-H103 2.2.6.8, valid ``1 <= gamma < 7`` [-].
 
     ``0.6673 + 0.05037 g - 0.006230 g^2 + 0.0003341 g^3``; ``None`` = PM (gamma 1).
     """
@@ -150,7 +150,7 @@ def tz_over_tp(gamma: float | np.ndarray | None = None) -> float | np.ndarray:
 
 
 def t1_over_tp(gamma: float | np.ndarray | None = None) -> float | np.ndarray:
-    """``T1/Tp`` for JONSWAP, RP-H103 2.2.6.6, valid ``1 <= gamma < 7`` [-].
+    """``T1/Tp`` for JONSWAP, RP-H103 2.2.6.8, valid ``1 <= gamma < 7`` [-].
 
     ``0.7303 + 0.04936 g - 0.006556 g^2 + 0.0003610 g^3``; ``None`` = PM.
     """
@@ -204,7 +204,7 @@ def tp_from_tz_auto_gamma(tz_s, hs_m, *, iterations: int = 30):
     return tp
 
 
-# --- largest wave in a stationary sea state (RP-H103 2.2.8 / 3.3.x; METHODS 4) ---
+# --- largest wave in a stationary sea state (RP-H103 2.2.8.1; METHODS 4) ---
 
 def n_waves(duration_h: float, tz_s: float) -> float:
     """Number of wave maxima ``N = t / Tz`` in ``duration_h`` hours [-]."""
@@ -212,24 +212,36 @@ def n_waves(duration_h: float, tz_s: float) -> float:
 
 
 def hmax_most_probable(n: float | np.ndarray) -> float | np.ndarray:
-    """Most probable ``Hmax/Hs = sqrt(ln(N)/2)`` (Rayleigh heights) [-]."""
+    """Most probable ``Hmax/Hs = sqrt(ln(N)/2)``, RP-H103 2.2.8.1 (Rayleigh heights) [-]."""
     return np.sqrt(np.log(n) / 2.0)
 
 
 def hmax_median(n: float | np.ndarray) -> float | np.ndarray:
-    """Median ``Hmax/Hs = sqrt(ln(N)/2) (1 + 0.367/ln N)`` [-]."""
+    """Median ``Hmax/Hs = sqrt(ln(N)/2 (1 + 0.367/ln N))``, RP-H103 2.2.8.1 [-].
+
+    The RP's table puts the exponent 1/2 over the whole product (as in its
+    p-fractile row; with ``p = 0.5``, ``-ln(-ln 0.5) = 0.367`` gives this
+    value). METHODS 4 restates it as ``sqrt(ln(N)/2) (1 + 0.367/ln N)``, which
+    doubles the correction term and is 2-4 % above the exact Rayleigh maximum
+    for N = 100-10,000; the RP's form is used here (tests check both against
+    the exact distribution ``(1 - exp(-2 x^2))^N``).
+    """
     ln = np.log(n)
-    return np.sqrt(ln / 2.0) * (1.0 + 0.367 / ln)
+    return np.sqrt(ln / 2.0 * (1.0 + 0.367 / ln))
 
 
 def hmax_expected(n: float | np.ndarray) -> float | np.ndarray:
-    """Expected ``Hmax/Hs = sqrt(ln(N)/2) (1 + 0.577/ln N)`` [-] (0.577: Euler's constant)."""
+    """Expected ``Hmax/Hs = sqrt(ln(N)/2 (1 + 0.577/ln N))``, RP-H103 2.2.8.1 [-].
+
+    0.577 is Euler's constant (the mean of the Gumbel limit); see
+    :func:`hmax_median` for the reading of the RP's exponent.
+    """
     ln = np.log(n)
-    return np.sqrt(ln / 2.0) * (1.0 + 0.577 / ln)
+    return np.sqrt(ln / 2.0 * (1.0 + 0.577 / ln))
 
 
 def hmax_fractile(n: float | np.ndarray, p: float | np.ndarray) -> float | np.ndarray:
-    """p-fractile ``Hmax/Hs = sqrt(ln(N)/2 (1 - ln(-ln p)/ln N))`` [-].
+    """p-fractile ``Hmax/Hs = sqrt(ln(N)/2 (1 - ln(-ln p)/ln N))``, RP-H103 2.2.8.1 [-].
 
     Asymptotic (Gumbel) form of the exact ``P(Hmax < x Hs) = (1 - exp(-2 x^2))^N``.
     """

@@ -90,9 +90,39 @@ def step_simulate(ctx: DemoContext) -> list[str]:
     return lines
 
 
+def step_operability(ctx: DemoContext) -> list[str]:
+    from operability import load_limit_table
+    from operability.liftoff import barge_hit
+    from operability.operability import operability, table_8_2
+    from operability.scatter_summary import scatter_report
+
+    ex = examples_dir()
+    moonpool = [load_limit_table(ex / f"limit_moonpool_zs{z}.csv") for z in ("050", "075", "100")]
+    crane = load_limit_table(ex / "limit_crane_tip.csv")
+    lines = []
+    for site, period, tables in (("ndbc44007", "tz", [*moonpool, crane]), ("nora10", "tp", moonpool)):
+        df = ctx.store.series(site)
+        data, table = scatter_report(df, site=site, period=period, values="ppt", limits=tables)
+        ctx.write_json(f"scatter_{site}.json", data)
+        ctx.write_csv(f"scatter_{site}.csv", table)
+        res = operability(df, tables, by="month", method="both")
+        ctx.write_csv(f"operability_{site}.csv", res)
+        t82 = table_8_2(res)
+        ctx.write_csv(f"table_8_2_{site}.csv", t82)
+        lines.append(f"{site}: Hs x {period.capitalize()} scatter of {data['n_steps']} sea states; Table 8-2 form:")
+        for _, row in t82.iterrows():
+            lines.append(f"  {row['criterion']:<26} operability {row['operability_pct']:5.1f} %  "
+                         f"downtime {row['downtime_pct']:5.1f} %")
+    hit = barge_hit(0.3, 7.0, 0.001)
+    lines.append(f"9.5.2 lift-off (U 0.3 m/s, Tz 7 s, P < 0.001): tau {hit.tau:.3f}, sigma_max "
+                 f"{hit.sigma_max_m:.3f} m, Hs_max {hit.hs_max_m:.2f} m")
+    return lines
+
+
 STEPS: list[tuple[str, Callable[[DemoContext], list[str]]]] = [
     ("ingest the bundled series", step_ingest),
     ("summarise the store", step_info),
+    ("scatter diagrams and operability (RP-H103 8.2.2, Tables 8-1/8-2)", step_operability),
     ("simulate activity networks for every start date (RP-H103 8.5.3)", step_simulate),
 ]
 
