@@ -33,6 +33,7 @@ from weather.errors import ConfigError, InputError
 
 __all__ = [
     "AlphaTable",
+    "AlphaSpec",
     "Standard",
     "STANDARDS",
     "DEFAULT_TABLE",
@@ -217,6 +218,35 @@ class AlphaTable:
         head = "".join(f"# {k}: {v}\n" for k, v in meta.items())
         body = self.to_frame().to_csv(float_format="%.4g", lineterminator="\n")
         return head + body
+
+
+@dataclass(frozen=True)
+class AlphaSpec:
+    """Where alpha comes from: a fixed number, or a table (row by T_POP or lead time)."""
+
+    value: float | None = None
+    table: AlphaTable | None = None
+    column: str | None = None
+    below_min: float | None = None
+
+    @property
+    def label(self) -> str:
+        return f"{self.value:g}" if self.table is None else self.table.name
+
+    def resolve(self, t_pop_h: float, op_lim: float | np.ndarray,
+                lead_h: np.ndarray | None = None) -> float | np.ndarray:
+        """Alpha for ``T_POP`` and ``OP_LIM`` (per step by lead time for a ``lead_h`` table)."""
+        if self.table is None:
+            return float(self.value)  # type: ignore[arg-type]
+        op = None if self.table.columns_kind == "category" else op_lim
+        if self.table.index == "lead_h":
+            lead = np.zeros(1) if lead_h is None else lead_h
+            return self.table.alpha_at_lead(lead, op, t_pop_h=t_pop_h, column=self.column,
+                                            below_min=self.below_min)
+        if np.ndim(op_lim) == 0 or op is None:
+            return self.table.alpha(t_pop_h, op, column=self.column, below_min=self.below_min)
+        return self.table.alpha(t_pop_h, np.asarray(op_lim, float), column=self.column,
+                                below_min=self.below_min)
 
 
 def shipped_tables() -> pd.DataFrame:

@@ -119,7 +119,7 @@ def alpha_from_error_stats(bias: pd.DataFrame, std: pd.DataFrame, *,
 
     Each ``OP_LIM`` column uses the band equal to it; each ``T_POP`` row the
     lead time ``T_POP`` (interpolated between tabulated leads). Cells without
-    statistics are NaN.
+    statistics are NaN; alpha is capped at 1 (OS-H101 B701: ``alpha <= 1``).
     """
     bias = bias.copy()
     std = std.copy()
@@ -131,7 +131,7 @@ def alpha_from_error_stats(bias: pd.DataFrame, std: pd.DataFrame, *,
         for j, h in enumerate(op_lim_m):
             b, s = _at(bias, float(h), float(tp)), _at(std, float(h), float(tp))
             if np.isfinite(b) and np.isfinite(s) and s > 0:
-                vals[i, j] = alpha_cell(float(h), float(tp), b, s)
+                vals[i, j] = min(alpha_cell(float(h), float(tp), b, s), 1.0)  # alpha <= 1 (B701)
     m = {"title": "site-specific alpha (ALPHA.md method)",
          "source": "weather.alpha_fit.alpha_from_error_stats", "standard": "os-h101-2011",
          "confidence": "site statistics", "arrangement": "as in the archived forecasts",
@@ -142,7 +142,8 @@ def alpha_from_error_stats(bias: pd.DataFrame, std: pd.DataFrame, *,
 
 def error_statistics(archive: pd.DataFrame, truth: pd.DataFrame | pd.Series, *,
                      variable: str = "hs", band_m: float = 1.0,
-                     lead_bins_h=None, min_count: int = 2) -> pd.DataFrame:
+                     lead_bins_h=None, min_count: int = 2,
+                     tolerance_min: float = 0.0) -> pd.DataFrame:
     """Forecast error ``forecast - observed`` by observed band and lead time (ALPHA.md step 1).
 
     Parameters
@@ -155,6 +156,8 @@ def error_statistics(archive: pd.DataFrame, truth: pd.DataFrame | pd.Series, *,
         multiple (the "1 m" band is [0.5, 1.5) m).
     lead_bins_h : lead times to group on; each forecast goes to the nearest
         (None: the distinct ``lead_h`` values).
+    tolerance_min : pair a forecast with the nearest observation within this
+        many minutes (0: the same time exactly).
 
     Returns
     -------
@@ -168,7 +171,11 @@ def error_statistics(archive: pd.DataFrame, truth: pd.DataFrame | pd.Series, *,
     obs = truth[variable] if isinstance(truth, pd.DataFrame) else truth
     obs = obs.dropna()
     t = pd.DatetimeIndex(pd.to_datetime(archive["time"], utc=True))
-    o = obs.reindex(t).to_numpy(float)  # exact valid-time match
+    obs = obs[~obs.index.duplicated()].sort_index()
+    if tolerance_min > 0:
+        o = obs.reindex(t, method="nearest", tolerance=pd.Timedelta(minutes=tolerance_min)).to_numpy(float)
+    else:
+        o = obs.reindex(t).to_numpy(float)  # exact valid-time match
     f = archive[variable].to_numpy(float)
     lead = archive["lead_h"].to_numpy(float)
     ok = np.isfinite(o) & np.isfinite(f) & np.isfinite(lead)
@@ -204,9 +211,10 @@ class AlphaFit:
 def fit_site_alpha(archive: pd.DataFrame, truth: pd.DataFrame | pd.Series, *,
                    t_pop_h=DEFAULT_T_POP_H, op_lim_m=DEFAULT_OP_LIM_M,
                    lead_bins_h=None, min_count: int = 30, name: str = "site-fit",
-                   meta: dict | None = None) -> AlphaFit:
+                   meta: dict | None = None, tolerance_min: float = 0.0) -> AlphaFit:
     """Site-specific alpha by T_POP and OP_LIM from paired forecast/truth series (ALPHA.md)."""
-    stats = error_statistics(archive, truth, lead_bins_h=lead_bins_h, min_count=min_count)
+    stats = error_statistics(archive, truth, lead_bins_h=lead_bins_h, min_count=min_count,
+                             tolerance_min=tolerance_min)
     fit = AlphaFit(stats=stats, table=AlphaTable(name, np.asarray(t_pop_h, float), (), np.empty((0, 0))))
     fit.table = alpha_from_error_stats(fit.bias_table(), fit.std_table(), t_pop_h=t_pop_h,
                                        op_lim_m=op_lim_m, name=name, meta=meta)

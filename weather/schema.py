@@ -67,6 +67,49 @@ CREATE TABLE samples (
     {_sample_columns}
 );
 """),
+    (2, "runs and decisions", """
+CREATE SEQUENCE run_id_seq START 1;
+CREATE TABLE runs (
+    run_id      BIGINT PRIMARY KEY DEFAULT nextval('run_id_seq'),
+    job         VARCHAR NOT NULL,
+    site        VARCHAR,
+    trigger     VARCHAR NOT NULL,      -- 'schedule' or 'manual'
+    started_at  TIMESTAMP NOT NULL,
+    finished_at TIMESTAMP NOT NULL,
+    status      VARCHAR NOT NULL CHECK (status IN ('ok', 'failed')),
+    n_files     INTEGER NOT NULL DEFAULT 0,
+    n_decisions INTEGER NOT NULL DEFAULT 0,
+    error       VARCHAR,
+    notes       JSON,
+    config_path VARCHAR
+);
+CREATE TABLE decisions (
+    run_id         BIGINT NOT NULL,
+    job            VARCHAR NOT NULL,
+    site           VARCHAR,
+    operation      VARCHAR NOT NULL,
+    operation_file VARCHAR,
+    decided_at     TIMESTAMP NOT NULL,  -- the decision's 'now' (UTC)
+    issued         TIMESTAMP,
+    planned_start  TIMESTAMP,
+    decision       VARCHAR NOT NULL CHECK (decision IN ('GO', 'NO-GO')),
+    reason         VARCHAR,
+    earliest_go    TIMESTAMP,
+    t_r_h          DOUBLE,
+    result         JSON                 -- the whole decision as written to the JSON report
+);
+CREATE TABLE ingested_files (
+    path        VARCHAR NOT NULL,
+    sha256      VARCHAR NOT NULL,
+    job         VARCHAR,
+    site        VARCHAR,
+    kind        VARCHAR,
+    status      VARCHAR NOT NULL,       -- 'ingested', 'unchanged' or 'failed'
+    error       VARCHAR,
+    ingested_at TIMESTAMP NOT NULL,
+    PRIMARY KEY (path, sha256)
+);
+"""),
 ]
 
 SCHEMA_VERSION: int = MIGRATIONS[-1][0]

@@ -14,6 +14,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import pandas as pd
+
 from weather.ingest import ingest_files
 from weather.info import site_info
 from weather.store import Store
@@ -119,11 +121,40 @@ def step_operability(ctx: DemoContext) -> list[str]:
     return lines
 
 
+def step_gonogo(ctx: DemoContext) -> list[str]:
+    from activities.gonogo_operation import load_operation
+    from weather.hindcast_forecast import hindcast_as_forecast
+    from wxops.service_store import gonogo_from_store
+
+    # No real forecast ships with wxops: two issues are cut from the hindcast, labelled as such.
+    s = ctx.store.series("nora10", ["hs", "tp", "wind_speed", "wave_dir"], "1979-12-01", "1979-12-31")
+    fc = hindcast_as_forecast(s, ["1979-12-15T00:00Z", "1979-12-15T12:00Z"], horizon_h=84)
+    folder = ctx.out / "forecasts"
+    folder.mkdir(exist_ok=True)
+    files = []
+    for issued, g in fc.groupby("issued"):
+        path = folder / f"nora10_hindcast_as_forecast_{pd.Timestamp(issued):%Y%m%dT%H%MZ}.csv"
+        g.to_csv(path, index=False)
+        files.append(path)
+    ingest_files(ctx.store, files, site="nora10", kind="forecast", dataset="met", progress=False)
+    lines = [f"{len(files)} forecast issues (hindcast-as-forecast, NOT real forecasts) ingested into nora10"]
+    for name in ("operation_spool_lift.toml", "operation_module_lift.toml"):
+        op = load_operation(examples_dir() / name)
+        res = gonogo_from_store(ctx.store, "nora10", op, now="1979-12-15T14:00Z", dataset="met")
+        d = res.to_dict()
+        ctx.write_json(f"gonogo_{name.removeprefix('operation_').removesuffix('.toml')}.json", d)
+        lines.append(f"{d['operation']}: {d['decision']} for {d['planned_start']} (T_R {d['t_r_h']:g} h); "
+                     f"earliest GO {d['earliest_go']}")
+        lines.append(f"  reason: {d['reason']}")
+    return lines
+
+
 STEPS: list[tuple[str, Callable[[DemoContext], list[str]]]] = [
     ("ingest the bundled series", step_ingest),
     ("summarise the store", step_info),
     ("scatter diagrams and operability (RP-H103 8.2.2, Tables 8-1/8-2)", step_operability),
     ("simulate activity networks for every start date (RP-H103 8.5.3)", step_simulate),
+    ("forecast go/no-go with alpha-factor limits (RP-H103 8.6, OS-H101)", step_gonogo),
 ]
 
 

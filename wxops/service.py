@@ -47,7 +47,7 @@ from wxops.output import to_jsonable
 from wxops.service_config import JobConfig, ServiceConfig
 from wxops.service_store import gonogo_from_store, known_files, record_run, remember_file
 
-__all__ = ["RunResult", "run_job", "serve", "setup_logging", "render_html", "LOG_FORMAT"]
+__all__ = ["RunResult", "run_job", "serve", "build_scheduler", "setup_logging", "render_html", "LOG_FORMAT"]
 
 log = logging.getLogger("wxops.service")
 LOG_FORMAT = "%(asctime)s %(levelname)s %(name)s: %(message)s"
@@ -94,12 +94,16 @@ def _write_atomic(path: Path, text: str) -> None:
 
 def render_html(d: dict) -> str:
     """A readable one-page report of one decision (escaped HTML, no scripts)."""
-    e = lambda v: html.escape("" if v is None else str(v))  # noqa: E731
+    def e(v: Any) -> str:
+        if isinstance(v, float):
+            v = f"{v:.4g}"
+        return html.escape("" if v is None else str(v))
+
     color = "#1a7f37" if d["decision"] == "GO" else "#b42318"
     lim = "".join(f"<tr><td>{e(k)}</td><td>{e(v.get('op_lim', v.get('min')))}</td><td>{e(v.get('alpha'))}"
                   f"</td><td>{e(v.get('op_wf'))}</td></tr>" for k, v in d.get("limits", {}).items())
     win = "".join(f"<tr><td>{e(w['start'])}</td><td>{e(w['latest_start'])}</td><td>{e(w['end'])}</td>"
-                  f"<td>{e(round(w['length_h'], 1))}</td></tr>" for w in d.get("go_windows", []))
+                  f"<td>{e(w['length_h'])}</td></tr>" for w in d.get("go_windows", []))
     flags = "".join(f"<li>{e(f)}</li>" for f in d.get("flags", []))
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{e(d['operation'])}: {e(d['decision'])}</title>
@@ -160,7 +164,8 @@ def _decide_all(store: Store, job: JobConfig, now: pd.Timestamp | None) -> list[
     for op_path in job.operations:
         op = load_operation(op_path)
         try:
-            r = gonogo_from_store(store, job.site, op, now=now, max_age_h=job.max_forecast_age_h)
+            r = gonogo_from_store(store, job.site, op, now=now, max_age_h=job.max_forecast_age_h,
+                                  dataset=job.forecast_dataset)
             d = to_jsonable(r.to_dict())
         except WxopsError as exc:  # e.g. no forecast yet: cannot say GO
             t = (pd.Timestamp(now) if now is not None else pd.Timestamp.now(tz="UTC")).floor("s")
@@ -232,13 +237,15 @@ def _trigger(job: JobConfig):
     return IntervalTrigger(seconds=job.interval_s, timezone="UTC")
 
 
-def serve(config: ServiceConfig, *, db: Path | None = None) -> int:
-    """Run the scheduler until SIGTERM/SIGINT; returns the exit status (0 after a clean stop)."""
+def build_scheduler(config: ServiceConfig, *, db: Path | None = None):
+    """A BlockingScheduler (UTC) with every job of ``config`` added (not started).
+
+    Each job: ``max_instances=1``, ``coalesce=True``, ``misfire_grace_time`` =
+    the job's ``misfire_grace_s`` (module docstring: the misfire policy).
+    """
     from apscheduler.events import EVENT_JOB_MAX_INSTANCES, EVENT_JOB_MISSED
     from apscheduler.schedulers.blocking import BlockingScheduler
 
-    if (config.db or db) is None:
-        raise WxopsError("no store: give --db, set $WXOPS_DB, or name db in the service config")
     sched = BlockingScheduler(timezone="UTC")
     for job in config.jobs:
         kw: dict[str, Any] = {}
@@ -256,6 +263,14 @@ def serve(config: ServiceConfig, *, db: Path | None = None) -> int:
         log.warning("job %s: run at %s %s", ev.job_id, ev.scheduled_run_time, what)
 
     sched.add_listener(on_event, EVENT_JOB_MISSED | EVENT_JOB_MAX_INSTANCES)
+    return sched
+
+
+def serve(config: ServiceConfig, *, db: Path | None = None) -> int:
+    """Run the scheduler until SIGTERM/SIGINT; returns the exit status (0 after a clean stop)."""
+    if (config.db or db) is None:
+        raise WxopsError("no store: give --db, set $WXOPS_DB, or name db in the service config")
+    sched = build_scheduler(config, db=db)
     stopping = {"sig": None}
 
     def on_signal(signum, _frame) -> None:
@@ -263,12 +278,14 @@ def serve(config: ServiceConfig, *, db: Path | None = None) -> int:
             return
         stopping["sig"] = signal.Signals(signum).name
         log.info("%s received: stopping after the running job", stopping["sig"])
-        sched.shutdown(wait=True)
+        if sched.running:
+            sched.shutdown(wait=True)
 
     signal.signal(signal.SIGTERM, on_signal)
     signal.signal(signal.SIGINT, on_signal)
     log.info("service started: %d job(s), config %s, store %s", len(config.jobs), config.path,
              config.db or db)
-    sched.start()
+    if stopping["sig"] is None:  # a signal during start-up: do not start at all
+        sched.start()
     log.info("service stopped (%s)", stopping["sig"] or "scheduler ended")
     return 0

@@ -15,6 +15,7 @@
     max_forecast_age_h = 12          # optional: overrides the operations' own
     run_at_start = false             # optional: run once as soon as the service starts
     misfire_grace_s = 3600           # optional
+    forecast_dataset = "met"         # optional: decide on this forecast dataset only
 
 Relative paths are taken against the config file's folder. Every problem is
 listed at once (dotted paths such as ``job[0].cron``), including each
@@ -37,7 +38,7 @@ __all__ = ["IngestSpec", "JobConfig", "ServiceConfig", "load_service_config", "D
 DEFAULT_MISFIRE_GRACE_S = 3600
 _TOP = {"db", "misfire_grace_s", "job"}
 _JOB = {"name", "cron", "interval_s", "site", "ingest", "operations", "output_dir",
-        "max_forecast_age_h", "run_at_start", "misfire_grace_s", "description"}
+        "max_forecast_age_h", "run_at_start", "misfire_grace_s", "description", "forecast_dataset"}
 _INGEST = {"glob", "kind", "dataset", "provider", "format"}
 _KINDS = ("hindcast", "measured", "nrt", "forecast")
 
@@ -71,6 +72,7 @@ class JobConfig:
     max_forecast_age_h: float | None = None
     run_at_start: bool = False
     misfire_grace_s: int = DEFAULT_MISFIRE_GRACE_S
+    forecast_dataset: str | None = None
 
     @property
     def schedule(self) -> str:
@@ -183,11 +185,15 @@ def _job(raw: Any, i: int, base: Path, default_grace: int, problems: list[str]) 
         problems.append(f"{p}.misfire_grace_s: must be a number >= 1 s (got {grace!r})")
         grace = default_grace
     ingest = _ingest(raw["ingest"], f"{p}.ingest", problems) if "ingest" in raw else []
+    fds = raw.get("forecast_dataset")
+    if fds is not None and not isinstance(fds, str):
+        problems.append(f"{p}.forecast_dataset: must be a dataset name (got {fds!r})")
+        fds = None
     return JobConfig(name=name, site=str(site), operations=tuple(op_paths), output_dir=base / out,
                      cron=cron if isinstance(cron, str) else None,
                      interval_s=float(interval) if _num(interval) else None, ingest=tuple(ingest),
                      max_forecast_age_h=float(age) if _num(age) else None, run_at_start=bool(ras),
-                     misfire_grace_s=int(grace))
+                     misfire_grace_s=int(grace), forecast_dataset=fds)
 
 
 def load_service_config(path: str | Path) -> ServiceConfig:

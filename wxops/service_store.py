@@ -34,9 +34,10 @@ def _naive(t: Any) -> pd.Timestamp | None:
     return _utc(t).tz_localize(None)
 
 
-def select_issue(store: Store, site: str, issued: str | None, now: pd.Timestamp) -> pd.Timestamp:
+def select_issue(store: Store, site: str, issued: str | None, now: pd.Timestamp,
+                 dataset: str | None = None) -> pd.Timestamp:
     """The forecast issue to decide on: ``latest`` = the latest issued at or before ``now``."""
-    issues = store.forecast_issues(site)
+    issues = store.forecast_issues(site, dataset=dataset)
     if issues.empty:
         raise DataError(f"site {site!r} has no forecast: ingest one (wxops ingest FILE --site {site} "
                         "--kind forecast)")
@@ -53,11 +54,15 @@ def select_issue(store: Store, site: str, issued: str | None, now: pd.Timestamp)
 
 
 def gonogo_from_store(store: Store, site: str, op: Operation, *, issued: str | None = "latest",
-                      start: Any = None, now: Any = None, max_age_h: float | None = None) -> GoNoGo:
-    """Go/no-go of ``op`` on the site's forecast issue (and its NRT data, if any)."""
+                      start: Any = None, now: Any = None, max_age_h: float | None = None,
+                      dataset: str | None = None) -> GoNoGo:
+    """Go/no-go of ``op`` on the site's forecast issue (and its NRT data, if any).
+
+    ``dataset`` picks one forecast dataset (provider) when the site has several.
+    """
     now_ts = _utc(now) if now is not None else pd.Timestamp.now(tz="UTC").floor("s")
-    t_issue = select_issue(store, site, issued, now_ts)
-    fc = store.series(site, kind="forecast", issued=t_issue)
+    t_issue = select_issue(store, site, issued, now_ts, dataset)
+    fc = store.series(site, kind="forecast", issued=t_issue, dataset=dataset)
     nrt = None
     try:
         nrt = store.series(site, kind="nrt", start=now_ts - pd.Timedelta(hours=24), end=now_ts,

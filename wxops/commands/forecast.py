@@ -85,13 +85,21 @@ def alpha_tables(fmt: str) -> None:
 @click.option("--truth-kind", type=click.Choice(["hindcast", "measured", "nrt"]), default=None,
               help="Kind of the truth dataset (when the name is ambiguous).")
 @click.option("--min-count", type=int, default=30, show_default=True, help="Pairs needed per band x lead group.")
+@click.option("--t-pop", "t_pops", default="12,24,36,48,72", show_default=True,
+              help="T_POP rows [h], comma-separated (each uses the statistics at lead time T_POP).")
+@click.option("--op-lim", "op_lims", default="1,2,4,6", show_default=True,
+              help="OP_LIM Hs columns [m], comma-separated (each uses its 1 m observed-Hs band).")
+@click.option("--tolerance-min", type=float, default=0.0, show_default=True,
+              help="Pair each forecast with the nearest observation within this many minutes (0 = same time).")
 @click.option("--out", "out", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Write the derived table as a user alpha table (CSV) usable with --table.")
 @click.option("--stats", "show_stats", is_flag=True, help="Print the error statistics instead of the table.")
 @format_option
 @pass_app
 def alpha_fit(app: AppContext, site: str, forecast_dataset: str | None, truth_dataset: str,
-              truth_kind: str | None, min_count: int, out: Path | None, show_stats: bool, fmt: str) -> None:
+              truth_kind: str | None, min_count: int, t_pops: str, op_lims: str, tolerance_min: float,
+              out: Path | None,
+              show_stats: bool, fmt: str) -> None:
     """Site-specific alpha from archived forecasts paired with measured/hindcast Hs (ALPHA.md method).
 
     Prints the derived table beside OS-H101 Table 4-1.
@@ -99,12 +107,18 @@ def alpha_fit(app: AppContext, site: str, forecast_dataset: str | None, truth_da
     \b
     Example:
       wxops alpha fit field --forecast-dataset met --truth-dataset nora10 --out field_alpha.csv
+      wxops alpha --t-pop 12 --op-lim 2 --table field_alpha.csv
     """
     import numpy as np
 
     from weather.alpha import load_alpha_table
     from weather.alpha_fit import fit_site_alpha
 
+    try:
+        rows_h = tuple(float(x) for x in t_pops.split(","))
+        cols_m = tuple(float(x) for x in op_lims.split(","))
+    except ValueError:
+        raise click.BadParameter("comma-separated numbers expected", param_hint="--t-pop/--op-lim")
     store = app.store(read_only=True)
     archive = store.forecast_archive(site, variables=["hs"], dataset=forecast_dataset)
     if archive.empty:
@@ -112,7 +126,9 @@ def alpha_fit(app: AppContext, site: str, forecast_dataset: str | None, truth_da
                         + (f" in dataset {forecast_dataset!r}" if forecast_dataset else ""))
     truth = store.series(site, ["hs"], archive["time"].min(), archive["time"].max(),
                          kind=truth_kind, dataset=truth_dataset, regular=False)
-    fit = fit_site_alpha(archive, truth, min_count=min_count, name=f"{site}-site-alpha",
+    fit = fit_site_alpha(archive, truth, t_pop_h=rows_h, op_lim_m=cols_m, min_count=min_count,
+                         tolerance_min=tolerance_min,
+                         name=f"{site}-site-alpha",
                          meta={"source": f"wxops alpha fit: site {site}, forecasts "
                                          f"{forecast_dataset or 'all'} vs {truth_dataset}"})
     if out is not None:
@@ -132,6 +148,9 @@ def alpha_fit(app: AppContext, site: str, forecast_dataset: str | None, truth_da
         for c in site_t.columns:
             row[f"{c} m site"] = site_t.loc[t_pop, c]
             row[f"{c} m 4-1"] = std.loc[t_pop, c] if t_pop in std.index and c in std.columns else None
+            # the standard's value by its own lookup rule when T_POP/OP_LIM are not tabulated there
+            if row[f"{c} m 4-1"] is None and t_pop <= std.index.max() and float(c) >= 1:
+                row[f"{c} m 4-1"] = load_alpha_table().alpha(t_pop, float(c))
         rows.append(row)
     emit(pd.DataFrame(rows), fmt)
 
@@ -144,11 +163,12 @@ def alpha_fit(app: AppContext, site: str, forecast_dataset: str | None, truth_da
 @click.option("--start", default=None, help="Planned start (ISO, UTC) [default: the file's planned_start, else now].")
 @click.option("--now", default=None, help="Decision time (ISO, UTC) to replay a past decision [default: the clock].")
 @click.option("--max-age-h", type=float, default=None, help="Refuse forecasts older than this [h; default: the file's, 12].")
+@click.option("--dataset", default=None, help="Forecast dataset (provider) when the site has several.")
 @click.option("--exit-code", is_flag=True, help=f"Exit 0 for GO, {EXIT_NO_GO} for NO-GO.")
 @format_option
 @pass_app
 def gonogo(app: AppContext, site: str, operation: Path, issued: str, start: str | None, now: str | None,
-           max_age_h: float | None, exit_code: bool, fmt: str) -> None:
+           max_age_h: float | None, dataset: str | None, exit_code: bool, fmt: str) -> None:
     """GO / NO-GO for an operation on a forecast: every forecast value in [start, start + T_R] below OP_WF.
 
     Also gives the reason, the earliest GO start within the forecast and the GO windows.
@@ -164,7 +184,7 @@ def gonogo(app: AppContext, site: str, operation: Path, issued: str, start: str 
 
     op = load_operation(operation)
     res = gonogo_from_store(app.store(read_only=True), site, op, issued=issued, start=start, now=now,
-                            max_age_h=max_age_h)
+                            max_age_h=max_age_h, dataset=dataset)
     d = to_jsonable(res.to_dict())
     if fmt == "json":
         emit(d, fmt)
