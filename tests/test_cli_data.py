@@ -162,3 +162,11 @@ def test_every_command_has_help_with_example():
         if hasattr(cmd, "commands") and not getattr(cmd, "invoke_without_command", False):
             continue  # a plain group: its subcommands carry the examples
         assert "wxops" in (cmd.help or ""), f"`wxops {' '.join(path)}` help has no runnable example"
+
+
+def test_tz_option_converts_naive_local_times(db, tmp_path):
+    f = tmp_path / "local.csv"
+    f.write_text("time,hs\n2020-07-01 02:00,1.0\n2020-07-01 03:00,1.5\n")
+    assert run(db, "ingest", f, "--site", "x", "--tz", "Europe/Oslo").exit_code == 0
+    info = json.loads(run(db, "info", "x", "--format", "json").stdout)
+    assert info["start"] == "2020-07-01T00:00:00Z"  # CEST = UTC+2

@@ -231,7 +231,7 @@ def ingest_files(store: Store, paths: Sequence[str | Path], *, site: str, kind: 
                  dataset: str | None = None, provider: str | None = None, issued: Any = None,
                  fmt: str = "auto", mapping: dict[str, str] | None = None, time_format: str | None = None,
                  lat: float | None = None, lon: float | None = None, depth_m: float | None = None,
-                 all_points: bool = False, on_conflict: OnConflict = "error",
+                 all_points: bool = False, on_conflict: OnConflict = "error", tz: str | None = None,
                  progress: bool | None = None) -> list[IngestReport]:
     """Ingest files into ``site`` in one transaction.
 
@@ -247,6 +247,7 @@ def ingest_files(store: Store, paths: Sequence[str | Path], *, site: str, kind: 
         NetCDF ``forecast_reference_time``).
     lat, lon : site position; for a NetCDF grid, the point to take (nearest sea point).
     on_conflict : ``error`` (default), ``replace`` or ``keep``.
+    tz : time zone of naive timestamps in the files (default UTC).
     progress : show a progress bar (default: when stderr is a terminal).
 
     Returns
@@ -270,7 +271,7 @@ def ingest_files(store: Store, paths: Sequence[str | Path], *, site: str, kind: 
                 raise InputError(f"{path}: no such file")
             sha = sha256_of(path)
             results = iter_read(path, format=fmt, mapping=mapping, time_format=time_format,
-                                lat=lat, lon=lon, all_points=all_points)
+                                lat=lat, lon=lon, all_points=all_points, tz=tz)
             for result in tqdm(results, desc=path.name, unit="point", disable=not (show and all_points)):
                 site_name = f"{site}_{result.point['name']}" if all_points and result.point else site
                 plat = result.point["lat"] if result.point else (lat if lat is not None else result.lat)

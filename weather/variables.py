@@ -9,6 +9,13 @@ Direction conventions
 clockwise from true north (meteorological convention). ``current_dir`` is the
 direction the current flows TOWARDS, clockwise from true north (oceanographic
 convention), as current meters and ocean models report it.
+
+Periods
+-------
+ECMWF ``mwp`` ("mean wave period") is the inverse-moment period Tm-1,0, like
+CMEMS ``VTM10``: neither maps to a canonical period by default (map one with
+``--map tm01=mwp`` if that approximation suits). ECMWF ``mp1`` is Tm01 and
+``mp2`` is Tm02 = ``tz``.
 """
 
 from __future__ import annotations
@@ -85,12 +92,12 @@ VARIABLES: dict[str, Variable] = {
                           "peak wave period", "peak period", "t_p")),
         Variable("tz", "s", "sea_surface_wave_zero_upcrossing_period",
                  "zero up-crossing wave period", **_PERIOD,
-                 aliases=("tz", "vtm02", "apd", "tm02", "tm2", "zero-up-crossing period",
+                 aliases=("tz", "vtm02", "mp2", "apd", "tm02", "tm2", "zero-up-crossing period",
                           "zero_up_crossing_period", "zero up-crossing period",
                           "mean zero-crossing wave period", "t_z", "t02")),
         Variable("tm01", "s", "sea_surface_wave_mean_period_from_variance_spectral_density_first_frequency_moment",
                  "mean wave period (first moment)", **_PERIOD,
-                 aliases=("tm01", "mwp", "tm1", "t01", "vtm01", "mean wave period")),
+                 aliases=("tm01", "mp1", "tm1", "t01", "vtm01", "mean wave period based on first moment")),
         Variable("wave_dir", "degree", "sea_surface_wave_from_direction",
                  "mean wave direction (from)", **_DIRECTION,
                  aliases=("mwd", "vmdr", "wave_dir", "mean_wave_direction", "mean_wave_direction_0",

@@ -33,6 +33,7 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import lru_cache
 from datetime import timedelta, timezone
 from typing import Any
 
@@ -44,6 +45,7 @@ from weather.variables import VARIABLES, canonical_name, normalise_header, unit_
 
 __all__ = [
     "ReadResult",
+    "MISSING_TOKENS",
     "COMPONENTS",
     "EXTRA_KEYS",
     "Resolved",
@@ -58,6 +60,9 @@ __all__ = [
 ]
 
 _DIRECTIONS = ("wave_dir", "wind_dir", "current_dir")
+
+#: text fields read as missing in delimited files (numeric sentinels such as -999 are not)
+MISSING_TOKENS = ["", "MM", "-", "--", "N/A", "n/a", "NA", "NaN", "nan", "null", "NULL"]
 
 #: vector component keys -> source aliases (after :func:`normalise_header`)
 COMPONENTS: dict[str, tuple[str, ...]] = {
@@ -255,8 +260,9 @@ def localize(source: str, times: pd.DatetimeIndex, tz: str | None) -> pd.Datetim
     if times.tz is None:
         zone = _tzinfo(source, tz)
         try:
-            times = times.tz_localize(zone, ambiguous="raise", nonexistent="raise")
-        except Exception as exc:  # DST gaps/repeats in a local-time file
+            # a repeated hour at the end of summer time is resolved from the order of the rows
+            times = times.tz_localize(zone, ambiguous="infer", nonexistent="raise")
+        except Exception as exc:  # DST gaps, or repeats that the order cannot resolve
             raise InputError(f"{source}: times in {tz} are ambiguous or do not exist ({exc}); "
                              f"give the file's times in UTC or with offsets") from None
     return times.tz_convert("UTC")
@@ -290,15 +296,20 @@ def parse_times(source: str, values: pd.Series, *, time_format: str | None, tz: 
     first = s.iloc[0] if len(s) else ""
     aware = bool(_OFFSET.search(first))
     formats = [time_format] if time_format else ["ISO8601", *_FORMATS]
-    parsed = None
+    parsed, best = None, -1
+    probe = s.iloc[: min(len(s), 50)]
     for fmt in formats:
+        # choose the format on the first rows (the one parsing most of them), then parse all
         try:
-            parsed = pd.to_datetime(s, format=fmt, utc=aware, errors="coerce")
+            good = int(pd.to_datetime(probe, format=fmt, utc=aware, errors="coerce").notna().sum())
         except (ValueError, TypeError):
             continue
-        bad = parsed.isna().to_numpy()
-        if time_format or not bad[: min(len(bad), 20)].any():
+        if good > best:
+            parsed, best = fmt, good
+        if good == len(probe):
             break
+    if parsed is not None:
+        parsed = pd.to_datetime(s, format=parsed, utc=aware, errors="coerce")
     if parsed is None:
         raise InputError(f"{source}: column {column!r}: bad time format {time_format!r}")
     bad = parsed.isna().to_numpy()
@@ -310,6 +321,12 @@ def parse_times(source: str, values: pd.Series, *, time_format: str | None, tz: 
     return localize(source, pd.DatetimeIndex(parsed), tz)
 
 
+@lru_cache(maxsize=64)
+def _columns(names: tuple[str, ...]) -> pd.Index:
+    # one Index object per column set: building it is most of a small frame's cost (a grid has thousands)
+    return pd.Index(names)
+
+
 def finish(source: str, index: pd.DatetimeIndex, data: dict[str, np.ndarray],
            issued: pd.Series | pd.Timestamp | None) -> tuple[pd.DataFrame, pd.Series | pd.Timestamp | None]:
     """Build the canonical frame: sorted UTC index, 360 -> 0, identical duplicates dropped.
@@ -317,15 +334,25 @@ def finish(source: str, index: pd.DatetimeIndex, data: dict[str, np.ndarray],
     Duplicate times with different values raise InputError naming the first
     timestamps (rows of different forecast issues are not duplicates).
     """
-    index = pd.DatetimeIndex(index, name="time").as_unit("ns")
+    index = pd.DatetimeIndex(index)
+    if index.unit != "ns":
+        index = index.as_unit("ns")
+    if index.name != "time":
+        index = index.rename("time")
     cols = {k: np.asarray(data[k], dtype=np.float64) for k in VARIABLES if k in data}
     for k in _DIRECTIONS:
         if k in cols:
             cols[k] = np.where(cols[k] == 360.0, 0.0, cols[k])
-    frame = pd.DataFrame(cols, index=index)
+    names = tuple(cols)
+    values = np.column_stack([cols[k] for k in names]) if names else np.empty((len(index), 0))
+    frame = pd.DataFrame(values, index=index, columns=_columns(names), copy=False)
     iss = None
+    if not isinstance(issued, pd.Series):
+        i8 = index.asi8
+        if i8.size < 2 or bool((i8[1:] > i8[:-1]).all()):  # already sorted, no repeats: the usual case
+            return frame, issued
     if isinstance(issued, pd.Series):
-        iss = pd.DatetimeIndex(issued.to_numpy()).as_unit("ns")
+        iss = pd.DatetimeIndex(issued).as_unit("ns")
         order = np.lexsort((iss.asi8, index.asi8))
     else:
         order = np.argsort(index.asi8, kind="stable")

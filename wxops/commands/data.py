@@ -51,6 +51,7 @@ def parse_mapping(items: tuple[str, ...]) -> dict[str, str]:
 @click.option("--map", "mapping", multiple=True, metavar="CANONICAL=COLUMN",
               help="Map a column to a canonical variable, e.g. --map hs=Hm0 (repeatable).")
 @click.option("--time-format", default=None, help="strftime format of the time column, e.g. %Y-%m-%d-%H.")
+@click.option("--tz", default=None, help="Time zone of times without an offset, e.g. Europe/Oslo [default: UTC].")
 @click.option("--on-conflict", type=click.Choice(["error", "replace", "keep"]), default="error",
               show_default=True, help="Different values for a time already stored: fail, take the new, keep the old.")
 @click.option("--report", "fmt", type=click.Choice(FORMATS), default="table", show_default=True,
@@ -58,7 +59,8 @@ def parse_mapping(items: tuple[str, ...]) -> dict[str, str]:
 @pass_app
 def ingest(app: AppContext, files: tuple[Path, ...], site: str, fmt_in: str, kind: str, dataset: str | None,
            provider: str | None, issued: str | None, lat: float | None, lon: float | None, depth_m: float | None,
-           all_points: bool, mapping: tuple[str, ...], time_format: str | None, on_conflict: str, fmt: str) -> None:
+           all_points: bool, mapping: tuple[str, ...], time_format: str | None, tz: str | None, on_conflict: str,
+           fmt: str) -> None:
     """Load metocean files (CSV, NetCDF, NDBC) into the store, in one transaction.
 
     \b
@@ -85,7 +87,7 @@ def ingest(app: AppContext, files: tuple[Path, ...], site: str, fmt_in: str, kin
     reports = ingest_files(
         app.store(), list(files), site=site, kind=kind, dataset=dataset, provider=provider, issued=issued_ts,
         fmt=fmt_in, mapping=parse_mapping(mapping), time_format=time_format, lat=lat, lon=lon,
-        depth_m=depth_m, all_points=all_points, on_conflict=on_conflict,  # type: ignore[arg-type]
+        depth_m=depth_m, all_points=all_points, on_conflict=on_conflict, tz=tz,  # type: ignore[arg-type]
     )
     emit([r.as_dict() for r in reports], fmt)
 

@@ -1,0 +1,231 @@
+"""Text-file plumbing shared by the CSV and NDBC readers.
+
+Bytes in (gzip undone, BOM removed), the first lines for layout analysis,
+byte offsets of lines, 1-based file line numbers of data rows (for messages),
+the truncated-last-line check and split date columns (``YEAR M D H [mm]``).
+"""
+
+from __future__ import annotations
+
+import csv as _csv
+import gzip
+import zlib
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from weather.errors import InputError
+
+__all__ = ["load_bytes", "head_lines", "line_offset", "LineMap", "split_fields", "check_last_line",
+           "split_date_times", "year_parts", "encoding_of", "is_comment", "check_field_counts", "line_number_of"]
+
+_GZIP = b"\x1f\x8b"
+
+
+def load_bytes(path: Path) -> bytes:
+    """The file's bytes, gunzipped when gzip-compressed (by magic, not extension), BOM removed."""
+    source = str(path)
+    try:
+        raw = Path(path).read_bytes()
+    except FileNotFoundError:
+        raise InputError(f"{source}: no such file") from None
+    except IsADirectoryError:
+        raise InputError(f"{source}: is a directory, not a file") from None
+    except OSError as exc:
+        raise InputError(f"{source}: cannot read: {exc.strerror or exc}") from None
+    if raw[:2] == _GZIP:
+        try:
+            raw = gzip.decompress(raw)
+        except (OSError, EOFError, zlib.error) as exc:
+            raise InputError(f"{source}: corrupt or truncated gzip file ({exc})") from None
+    if raw[:3] == b"\xef\xbb\xbf":
+        raw = raw[3:]
+    elif raw[:2] in (b"\xff\xfe", b"\xfe\xff"):  # UTF-16 text ("Unicode text" exports)
+        raw = raw.decode("utf-16").encode("utf-8")
+    return raw
+
+
+def encoding_of(raw: bytes) -> str:
+    """``utf-8`` when the start of the file decodes as UTF-8, else ``latin-1``."""
+    try:
+        raw[:65536].decode("utf-8")
+    except UnicodeDecodeError as exc:
+        if exc.start < 65536 - 4:  # not just a character cut at the sample's end
+            return "latin-1"
+    return "utf-8"
+
+
+def head_lines(raw: bytes, encoding: str, n: int = 400) -> list[str]:
+    """The first ``n`` lines (without line endings)."""
+    pos, out = 0, []
+    while len(out) < n and pos < len(raw):
+        end = raw.find(b"\n", pos)
+        end = len(raw) if end < 0 else end
+        out.append(raw[pos:end].decode(encoding, errors="replace").rstrip("\r"))
+        pos = end + 1
+    return out
+
+
+def line_offset(raw: bytes, k: int) -> int:
+    """Byte offset of 0-based line ``k``."""
+    pos = 0
+    for _ in range(k):
+        nl = raw.find(b"\n", pos)
+        if nl < 0:
+            return len(raw)
+        pos = nl + 1
+    return pos
+
+
+def is_comment(line: str) -> bool:
+    return line.lstrip().startswith("#")
+
+
+class LineMap:
+    """1-based file line of the i-th data row (rows as pandas counts them: blank and comment lines skipped).
+
+    Computed lazily, on error only: a plain scan of the lines.
+    """
+
+    def __init__(self, raw: bytes, first_line: int, offset: int, *, skip_comments: bool = True):
+        self.raw, self.first_line, self.offset, self.skip_comments = raw, first_line, offset, skip_comments
+
+    def __call__(self, row: int) -> int:
+        pos, line, seen = self.offset, self.first_line, -1
+        raw = self.raw
+        while pos < len(raw):
+            end = raw.find(b"\n", pos)
+            end = len(raw) if end < 0 else end
+            text = raw[pos:end].strip()
+            if text and not (self.skip_comments and text.startswith(b"#")):
+                seen += 1
+                if seen == row:
+                    return line
+            line += 1
+            pos = end + 1
+        return line
+
+
+def split_fields(line: str, sep: str | None) -> list[str]:
+    """Fields of one line: whitespace-separated when ``sep`` is None, else CSV-quoted."""
+    if sep is None:
+        return line.split()
+    return [f.strip() for f in next(_csv.reader([line], delimiter=sep, skipinitialspace=True), [])]
+
+
+def check_last_line(source: str, raw: bytes, encoding: str, sep: str | None, n_fields: int) -> None:
+    """InputError when the last data line has fewer fields than the header (a file cut mid-line).
+
+    A missing final newline alone is not an error (several real files end so).
+    """
+    end = len(raw)
+    while True:
+        body = raw[:end].rstrip(b"\r\n")
+        if not body.strip():
+            return
+        start = body.rfind(b"\n") + 1
+        line = body[start:].decode(encoding, errors="replace")
+        if line.strip() and not line.lstrip().startswith("#"):
+            break
+        end = start
+    fields = split_fields(line, sep)
+    if len(fields) < n_fields:
+        lineno = body.count(b"\n") + 1
+        raise InputError(f"{source}: line {lineno}: truncated last line ({len(fields)} of {n_fields} "
+                         f"fields: {line.strip()[:60]!r}); the file ends half-way through a line")
+
+
+def line_number_of(raw: bytes, pos: int) -> int:
+    """1-based line number of byte position ``pos``."""
+    return raw.count(b"\n", 0, pos) + 1
+
+
+def check_field_counts(source: str, raw: bytes, offset: int, sep: str | None, n_fields: int) -> None:
+    """InputError naming the first data line (from byte ``offset``) with other than ``n_fields`` fields.
+
+    Vectorised (numpy over the bytes): separators (or whitespace-separated
+    tokens) are counted per line; blank and ``#`` lines are skipped. Files with
+    quotes are left to the parser (a quoted field may hold the delimiter).
+    """
+    a = np.frombuffer(raw, dtype=np.uint8, offset=offset)
+    if a.size == 0 or (sep is not None and b'"' in raw[offset:]):
+        return
+    nl = np.flatnonzero(a == 10)
+    n_lines = nl.size + 1
+    space = (a == 32) | (a == 9) | (a == 13) | (a == 10)
+    if sep is None:
+        marks = np.flatnonzero(~space & np.r_[True, space[:-1]])
+    else:
+        marks = np.flatnonzero(a == ord(sep))
+    # marks per line: how many lie before each line end (cheap: one lookup per line)
+    counts = np.diff(np.r_[0, np.searchsorted(marks, nl), marks.size])
+    if sep is not None:
+        counts = counts + 1
+    starts = np.r_[0, nl + 1]
+    if starts[-1] == a.size:  # the file ends with a newline: no last line after it
+        starts, counts = starts[:-1], counts[:-1]
+    filled = np.logical_or.reduceat(~space, starts)  # each segment holds its line's '\n' (a space)
+    bad = np.flatnonzero(filled & (counts != n_fields))
+    for i in bad:
+        line = raw[offset + starts[i]: offset + (nl[i] if i < nl.size else a.size)]
+        if line.lstrip().startswith(b"#"):
+            continue
+        text = line.decode("utf-8", errors="replace").strip()
+        raise InputError(f"{source}: line {line_number_of(raw, offset + starts[i])}: {counts[i]} fields, "
+                         f"the header has {n_fields}: {text[:60]!r}")
+
+
+def _int_part(source: str, df: pd.DataFrame, col: str, line_of) -> np.ndarray:
+    s = df[col]
+    v = pd.to_numeric(s, errors="coerce").to_numpy(dtype=np.float64)
+    bad = np.isnan(v) | (v != np.round(v))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise InputError(f"{source}: line {line_of(i)}: column {col!r}: cannot parse time part {s.iloc[i]!r}")
+    return v.astype(np.int64)
+
+
+def split_date_times(source: str, df: pd.DataFrame, parts: dict[str, str], line_of, *,
+                     century: str = "pivot") -> pd.DatetimeIndex:
+    """Naive times from split columns ``parts`` = {"year": col, "month": col, "day": col[, "hour", "minute"]}.
+
+    Two-digit years: ``century="pivot"`` reads 69-99 as 19xx and 00-68 as 20xx
+    (POSIX); ``"1900"`` adds 1900 (NDBC files before 1999).
+    """
+    values = {k: _int_part(source, df, c, line_of) for k, c in parts.items()}
+    y = values["year"]
+    if len(y) and y.max() < 100:
+        values["year"] = y + 1900 if century == "1900" else np.where(y >= 69, y + 1900, y + 2000)
+    times = pd.to_datetime(pd.DataFrame(values), errors="coerce")
+    bad = times.isna().to_numpy()
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        shown = " ".join(f"{parts[k]}={values[k][i]}" for k in values)
+        raise InputError(f"{source}: line {line_of(i)}: invalid date/time ({shown})")
+    return pd.DatetimeIndex(times)
+
+
+def year_parts(names: Sequence[str]) -> dict[str, str] | None:
+    """Split date columns among ``names``: year, month, day [, hour, minute], or None.
+
+    Case matters for ``MM`` (month) versus ``mm`` (minute), as NDBC writes them.
+    """
+    def find(pred) -> str | None:
+        return next((n for n in names if pred(n.lstrip("#").strip())), None)
+
+    year = find(lambda n: n.lower() in {"year", "yyyy", "yy", "yr"})
+    month = find(lambda n: n in {"M", "MM", "Mo", "MO", "mo"} or n.lower() in {"month", "mon"})
+    day = find(lambda n: n.lower() in {"d", "dd", "day", "dy"})
+    if not (year and month and day):
+        return None
+    parts = {"year": year, "month": month, "day": day}
+    hour = find(lambda n: n.lower() in {"h", "hh", "hour", "hr"})
+    minute = find(lambda n: n == "mm" or n.lower() in {"mn", "min", "minute", "mi"})
+    if hour:
+        parts["hour"] = hour
+        if minute:
+            parts["minute"] = minute
+    return parts
+
