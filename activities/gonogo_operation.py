@@ -19,7 +19,6 @@ under its own OP_WF. Examples: ``data/examples/operation_*.toml``.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -29,6 +28,7 @@ import pandas as pd
 
 from weather.alpha import AlphaSpec, Standard, get_standard, load_alpha_table
 from weather.errors import ConfigError, WxopsError
+from weather.tomlfile import read_toml
 from weather.variables import VARIABLES
 
 __all__ = ["AlphaSpec", "LimitSpec", "Step", "Operation", "load_operation", "parse_operation",
@@ -224,13 +224,7 @@ def _limit(param: str, raw: Any, path: str, base: Path | None, p: _Problems) -> 
 def load_operation(path: str | Path) -> Operation:
     """Read and validate an operation TOML file (module docstring); ConfigError lists every problem."""
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read the operation file: {exc.strerror or exc}") from exc
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: not valid TOML: {exc}") from exc
-    return parse_operation(data, source=path)
+    return parse_operation(read_toml(path, "operation file"), source=path)
 
 
 def _time(v: Any, path: str, p: _Problems) -> pd.Timestamp | None:

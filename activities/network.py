@@ -31,13 +31,13 @@ the block. All problems are collected and raised at once as one
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from activities.graph import CriticalPath, critical_path, find_cycle, topological_order
 from weather.errors import ConfigError
+from weather.tomlfile import read_toml
 from weather.variables import VARIABLES
 
 __all__ = ["Limit", "Activity", "Network", "MODES", "load_network", "parse_network"]
@@ -139,15 +139,7 @@ def load_network(path: str | Path) -> Network:
         (every problem listed, each with the file and the dotted path).
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read network file: {exc.strerror or exc}") from exc
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: not valid TOML: {exc}") from exc
-    return parse_network(data, source=path)
+    return parse_network(read_toml(path, "network file"), source=path)
 
 
 def _num(v: Any) -> bool:

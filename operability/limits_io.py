@@ -35,7 +35,6 @@ naming the file and the line (CSV) or dotted key (TOML).
 from __future__ import annotations
 
 import csv
-import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -43,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from weather.errors import ConfigError
+from weather.tomlfile import read_toml
 
 __all__ = ["validate_arrays", "read_csv_table", "read_toml_table", "table_from_mapping",
            "PERIOD_COLUMNS", "HS_COLUMNS", "DIRECTION_COLUMNS", "format_csv"]
@@ -234,12 +234,7 @@ def read_toml_table(source: str | Path | Mapping[str, Any], *, name: str | None 
     if isinstance(source, Mapping):
         return table_from_mapping(source, where=where or "limit table", name=name)
     path = Path(source)
-    try:
-        doc = tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read limit table: {exc}") from exc
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: invalid TOML: {exc}") from exc
+    doc = read_toml(path, "limit table")
     body = doc.get("limit", doc) if isinstance(doc.get("limit"), Mapping) else doc
     return table_from_mapping(body, where=str(path), name=name or path.stem, base_dir=path.parent)
 

@@ -36,7 +36,6 @@ Layout (units in the names; RP-H103 Section 4 symbols in brackets)::
 
 from __future__ import annotations
 
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -45,6 +44,7 @@ from typing import Any
 import numpy as np
 
 from weather.errors import ConfigError
+from weather.tomlfile import read_toml
 
 __all__ = ["Item", "Stage", "ObjectSpec", "load_object", "object_from_mapping"]
 
@@ -218,10 +218,4 @@ def object_from_mapping(doc: Mapping[str, Any], *, where: str = "object", name: 
 def load_object(path: str | Path) -> ObjectSpec:
     """Read and validate an object TOML file (ConfigError naming the file and every bad field)."""
     path = Path(path)
-    try:
-        doc = tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read object description: {exc}") from exc
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: invalid TOML: {exc}") from exc
-    return object_from_mapping(doc, where=str(path), name=path.stem)
+    return object_from_mapping(read_toml(path, "object description"), where=str(path), name=path.stem)

@@ -146,5 +146,5 @@ def test_bad_toml_names_file(tmp_path):
     p = write(tmp_path, "name = \n")
     with pytest.raises(ConfigError, match=f"{p}: not valid TOML"):
         load_network(p)
-    with pytest.raises(ConfigError, match="cannot read network file"):
+    with pytest.raises(ConfigError, match="cannot read the network file"):
         load_network(tmp_path / "none.toml")

@@ -25,7 +25,7 @@ from tqdm import tqdm
 from weather.errors import ConflictError, InputError
 from weather.readers import ReadResult, iter_read
 from weather.store import KINDS, Store, _utc_naive
-from weather.variables import CANONICAL, VARIABLES
+from weather.variables import VARIABLES
 
 __all__ = ["ingest_files", "IngestReport", "qc_counts"]
 

@@ -26,12 +26,12 @@ range, ...).
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from weather.errors import ConfigError, WxopsError
+from weather.tomlfile import read_toml
 
 __all__ = ["IngestSpec", "JobConfig", "ServiceConfig", "load_service_config", "DEFAULT_MISFIRE_GRACE_S"]
 
@@ -199,12 +199,7 @@ def _job(raw: Any, i: int, base: Path, default_grace: int, problems: list[str]) 
 def load_service_config(path: str | Path) -> ServiceConfig:
     """Read and validate a service config; one ConfigError lists every problem."""
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read the service config: {exc.strerror or exc}") from exc
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: not valid TOML: {exc}") from exc
+    data = read_toml(path, "service config")
     base = path.resolve().parent
     problems: list[str] = []
     for k in sorted(set(data) - _TOP):

@@ -153,7 +153,6 @@ def check_field_counts(source: str, raw: bytes, offset: int, sep: str | None, n_
     if a.size == 0 or (sep is not None and b'"' in raw[offset:]):
         return
     nl = np.flatnonzero(a == 10)
-    n_lines = nl.size + 1
     space = (a == 32) | (a == 9) | (a == 13) | (a == 10)
     if sep is None:
         marks = np.flatnonzero(~space & np.r_[True, space[:-1]])
