@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import click
@@ -54,8 +55,13 @@ def report(app: AppContext, site: str, config_path: Path, outs: tuple[Path, ...]
             raise InputError(f"--out {out}: the file must end in .html or .pdf")
         if not out.parent.is_dir():
             raise InputError(f"--out {out}: folder {out.parent} does not exist")
-    cfg = load_config(config_path)
-    rep = build_report(app.store(read_only=True), site, cfg, keep_going=keep_going, title=title)
+    cfg = load_config(config_path, strict=not keep_going)
+    from tqdm import tqdm
+
+    with tqdm(total=len(cfg.sections), desc="report sections", unit="section",
+              disable=not sys.stderr.isatty(), leave=False) as bar:
+        rep = build_report(app.store(read_only=True), site, cfg, keep_going=keep_going, title=title,
+                           on_section=lambda name, s: (bar.set_postfix_str(name), bar.update(1)))
     try:
         for out in outs:
             path = rep.to_pdf(out) if out.suffix.lower() == ".pdf" else rep.to_html(out)

@@ -1,0 +1,160 @@
+"""Report benchmark (issue 7): the full demo report on 40 years of hourly data in under 60 s.
+
+The record: the bundled NORA10 hindcast (22 years, 3-hourly) interpolated to
+hourly and extended to 40 years (1958-1997, 350,640 steps) by repeating its
+first 18 years, with hs, tp, wind_speed, wave_dir; two hindcast-as-forecast
+issues for the go/no-go section. Every section of data/examples/report.toml
+is built, then rendered to HTML, PDF and the Excel workbook; the figures are
+printed per stage, with the total against the 60 s goal.
+
+Reference: the two pieces of computation the report does itself (coverage per
+year and the operable-cell shading of the scatter table) against plain loops
+over time steps / cells, on the same data, with the ratio.
+
+Run: ``python benchmarks/report.py`` (about 1-2 minutes including the set-up).
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from reports.build import build_report
+from reports.config import load_config
+from reports.plots_data import coverage_table
+from reports.sections.scatter import operable_cells
+from weather.hindcast_forecast import hindcast_as_forecast
+from weather.ingest import ingest_files
+from weather.store import Store
+from wxops.bundled import BUNDLED
+
+GOAL_S = 60.0
+
+
+def forty_years_hourly(store: Store, tmp: Path) -> pd.DataFrame:
+    nora = next(b for b in BUNDLED if b.site == "nora10")
+    ingest_files(store, nora.paths(), site="src", kind="hindcast", mapping=nora.mapping, progress=False)
+    src = store.series("src", variables=["hs", "tp", "wind_speed", "wave_dir"])
+    hourly = src.resample("1h").interpolate("linear")
+    extra = hourly.loc[:"1975-12-31 23:00"].copy()
+    extra.index = extra.index + (hourly.index[-1] + pd.Timedelta(hours=1) - extra.index[0])
+    rec = pd.concat([hourly, extra])
+    rec = rec.loc[: "1997-12-31 23:00"]
+    rec.index.name = "time"
+    rec.reset_index().to_csv(tmp / "forty.csv", index=False, float_format="%.3f")
+    ingest_files(store, [tmp / "forty.csv"], site="nora10", kind="hindcast", progress=False)
+    fc = hindcast_as_forecast(store.series("nora10"), ["1979-12-15T06:00Z", "1979-12-15T12:00Z"],
+                              horizon_h=72, variables=["hs", "tp", "wind_speed"])
+    fc.drop(columns=["source", "lead_h"], errors="ignore").to_csv(tmp / "fc.csv", index=False)
+    ingest_files(store, [tmp / "fc.csv"], site="nora10", kind="forecast", progress=False)
+    return store.series("nora10")
+
+
+def coverage_loop(frame: pd.DataFrame) -> dict[int, float]:
+    """Plain-loop reference of the coverage per year [%]."""
+    vals = frame.to_numpy()
+    years = frame.index.year
+    tot: dict[int, int] = {}
+    ok: dict[int, int] = {}
+    for i in range(len(vals)):
+        y = years[i]
+        tot[y] = tot.get(y, 0) + 1
+        good = True
+        for v in vals[i]:
+            if np.isnan(v):
+                good = False
+                break
+        ok[y] = ok.get(y, 0) + good
+    return {y: 100.0 * ok[y] / tot[y] for y in tot}
+
+
+def cells_loop(diag, table) -> np.ndarray:
+    """Plain-loop reference of the operable cells (centre convention)."""
+    from operability.limits import conversion_factor
+
+    f = conversion_factor(table.period_variable, diag.period_variable)
+    he, te = diag.hs_edges, diag.t_edges
+    out = np.zeros((he.size - 1, te.size - 1), bool)
+    for i in range(he.size - 1):
+        for j in range(te.size - 1):
+            tc, hc = 0.5 * (te[j] + te[j + 1]), 0.5 * (he[i] + he[i + 1])
+            h = table.hs_max_by_period(np.array([tc * f]))
+            h = np.nan_to_num(h, nan=-np.inf).min()
+            out[i, j] = hc < h
+    return out
+
+
+def main() -> None:
+    with tempfile.TemporaryDirectory() as d:
+        tmp = Path(d)
+        t0 = time.perf_counter()
+        store = Store(tmp / "bench.duckdb")
+        series = forty_years_hourly(store, tmp)
+        print(f"set-up: {len(series)} hourly steps ({series.index[0]:%Y} to {series.index[-1]:%Y}), "
+              f"{time.perf_counter() - t0:.1f} s (not timed)")
+        cfg = load_config(ROOT / "data" / "examples" / "report.toml")
+
+        times: dict[str, float] = {}
+        t = time.perf_counter()
+        rep = build_report(store, "nora10", cfg, on_section=lambda n, s: times.__setitem__(n, s))
+        t_build = time.perf_counter() - t
+        for n, s in times.items():
+            print(f"  section {n:<12} {s:6.2f} s")
+        print(f"build (load series + all sections): {t_build:6.2f} s")
+        t = time.perf_counter()
+        html = rep.html()
+        t_html = time.perf_counter() - t
+        t = time.perf_counter()
+        pdf = rep.pdf()
+        t_pdf = time.perf_counter() - t
+        t = time.perf_counter()
+        xlsx = rep.excel()
+        t_xlsx = time.perf_counter() - t
+        total = t_build + t_html + t_pdf + t_xlsx
+        print(f"HTML  {t_html:6.2f} s ({len(html) / 1e6:.1f} MB)")
+        print(f"PDF   {t_pdf:6.2f} s ({len(pdf) / 1e6:.1f} MB)")
+        print(f"Excel {t_xlsx:6.2f} s ({len(xlsx) / 1e3:.0f} kB, {len(rep.tables())} tables)")
+        print(f"TOTAL {total:6.2f} s for {len(rep.sections)} sections, "
+              f"{sum(len(s.figures) for s in rep.sections)} figures "
+              f"(goal < {GOAL_S:.0f} s: {'PASS' if total < GOAL_S else 'FAIL'})")
+        failed = rep.failed()
+        if failed:
+            print("FAILED sections:", [(s.key, s.error) for s in failed])
+
+        # reference: the report's own computations against plain loops
+        t = time.perf_counter()
+        cov = coverage_table(series)
+        t_v = time.perf_counter() - t
+        t = time.perf_counter()
+        ref = coverage_loop(series)
+        t_l = time.perf_counter() - t
+        assert np.allclose([ref[y] for y in cov.index], cov["coverage_pct"])
+        print(f"coverage per year: vectorised {t_v * 1e3:.1f} ms, plain loop {t_l * 1e3:.0f} ms, "
+              f"ratio {t_l / t_v:.0f}x (same values)")
+        from operability.scatter import scatter_diagram
+
+        diag = scatter_diagram(series, period="tp")
+        table = cfg.loaded[str(cfg.section("scatter")["limits"][0])]
+        t = time.perf_counter()
+        a = operable_cells(diag, table)
+        t_v = time.perf_counter() - t
+        t = time.perf_counter()
+        b = cells_loop(diag, table)
+        t_l = time.perf_counter() - t
+        assert np.array_equal(a, b)
+        print(f"operable cells ({a.size}): vectorised {t_v * 1e3:.2f} ms, plain loop "
+              f"{t_l * 1e3:.1f} ms, ratio {t_l / t_v:.0f}x (same cells)")
+        rep.close()
+        store.close()
+
+
+if __name__ == "__main__":
+    main()

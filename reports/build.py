@@ -1,0 +1,121 @@
+"""Assemble a report: load the series once, build each configured section, collect failures.
+
+Usage (what ``wxops report`` and ``wxops demo`` call)::
+
+    from reports.build import build_report
+    report = build_report(store, "nora10", "data/examples/report.toml")
+    report.to_html("report.html"); report.to_pdf("report.pdf"); report.to_excel("tables.xlsx")
+
+Before anything is rendered the config is validated (:mod:`reports.config`)
+and checked against the site's variables. Without ``keep_going`` every
+problem is raised at once as a :class:`ConfigError`; with it, the sections
+that can render do, and each failing one shows its error in place.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from reports.config import ReportConfig, load_config, parse_config, site_problems
+from reports.model import Report, Section
+from reports.sections import SectionContext, builders
+from weather.errors import ConfigError, WxopsError
+
+__all__ = ["build_report", "caption_for", "section_title"]
+
+_TITLES = {"data": "Data", "climate": "Climate", "scatter": "Scatter diagram and operability",
+           "persistence": "Persistence and weather windows", "campaign": "Campaign",
+           "gonogo": "Go/no-go"}
+
+
+def section_title(name: str) -> str:
+    return _TITLES.get(name, name)
+
+
+def caption_for(info: dict[str, Any]) -> str:
+    """'site - kind dataset - start to end (years) - step' line carried by every figure."""
+    start, end = (info.get("start") or "")[:10], (info.get("end") or "")[:10]
+    return (f"{info['site']} \u00b7 {info['kind']} {info['dataset']} \u00b7 {start} to {end} "
+            f"({info.get('years', 0):.1f} y) \u00b7 step {info.get('step_h') or 0:g} h")
+
+
+def _as_config(config: ReportConfig | str | Path | dict, strict: bool) -> ReportConfig:
+    if isinstance(config, ReportConfig):
+        return config
+    if isinstance(config, dict):
+        return parse_config(config, strict=strict)
+    return load_config(config, strict=strict)
+
+
+def build_report(store: Any, site: str, config: ReportConfig | str | Path | dict, *,
+                 keep_going: bool = False, title: str | None = None,
+                 on_section: Callable[[str, float], None] | None = None) -> Report:
+    """Build the report of ``site`` for ``config`` (a ReportConfig, a REPORT.toml path or a dict).
+
+    Parameters
+    ----------
+    store : an open :class:`weather.Store`.
+    keep_going : render the other sections when one fails (its error shown in place).
+    on_section : called with (section name, seconds) after each section (progress output).
+
+    Raises
+    ------
+    ConfigError : config problems (unknown section, missing limit table/network/
+        operation, bad option) or a site without the variables a section needs, every
+        problem listed; with ``keep_going`` they are shown in place instead (a config
+        with no valid section at all, or a file that is not TOML, still raises).
+    """
+    from weather.info import site_info
+
+    cfg = _as_config(config, strict=not keep_going)
+    if cfg.problems and not keep_going:
+        raise ConfigError("problems in the report config:\n  "
+                          + "\n  ".join(m for ms in cfg.problems.values() for m in ms))
+    series = store.series(site, kind=cfg.kind, dataset=cfg.dataset, start=cfg.start, end=cfg.end)
+    info = site_info(store, site, kind=cfg.kind, dataset=cfg.dataset)
+    ctx = SectionContext(store=store, site=site, series=series, info=info, caption=caption_for(info),
+                         base_dir=cfg.source.parent if cfg.source else None,
+                         extra={"loaded": cfg.loaded, "config": cfg})
+    missing = site_problems(cfg, ctx.variables)
+    # with keep_going, config problems of a section are shown in its place
+    for name, msgs in cfg.problems.items():
+        if name:
+            missing[name] = "\n".join(msgs if name not in missing else msgs + [missing[name]])
+    if missing and not keep_going:
+        where = f"{cfg.source}: " if cfg.source else ""
+        raise ConfigError(f"{where}site {site!r} lacks what {len(missing)} section(s) need:\n  "
+                          + "\n  ".join(missing.values()))
+    report = Report(title=title or cfg.title or f"Operability report: {site}", site=site,
+                    caption=ctx.caption,
+                    meta={"sections": ", ".join(cfg.names())}
+                    | ({"config": cfg.source.name} if cfg.source else {}))
+    table = builders()
+    if cfg.problems.get(""):
+        report.sections.append(Section("config", "Report configuration",
+                                       error="\n".join(cfg.problems[""])))
+    for sec in cfg.sections:
+        t0 = time.perf_counter()
+        if sec.name in missing:
+            section = Section(sec.name, section_title(sec.name), error=missing[sec.name])
+        else:
+            try:
+                section = table[sec.name]()(ctx, sec)
+            except WxopsError as exc:
+                if not keep_going:
+                    raise
+                section = Section(sec.name, section_title(sec.name), error=str(exc))
+            except Exception as exc:  # a bug: with keep_going, show it in place, with the trace
+                if not keep_going:
+                    raise
+                section = Section(sec.name, section_title(sec.name),
+                                  error=f"{type(exc).__name__}: {exc}\n"
+                                        + "".join(traceback.format_exc(limit=-3)))
+        section.title = section.title or section_title(sec.name)
+        report.sections.append(section)
+        if on_section is not None:
+            on_section(sec.name, time.perf_counter() - t0)
+    return report

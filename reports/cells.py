@@ -1,0 +1,95 @@
+"""Turning table cells into display text, the same way in HTML and PDF."""
+
+from __future__ import annotations
+
+import json
+import math
+from datetime import date, datetime
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["cell_text", "excel_value", "frame_rows"]
+
+_DASH = "\u2013"
+
+
+def cell_text(v: Any, floatfmt: str = "{:.4g}") -> str:
+    """Display text of one cell: floats by ``floatfmt``, NaN/None as a dash, times in ISO UTC."""
+    if v is None or v is pd.NaT:
+        return _DASH
+    if isinstance(v, (bool, np.bool_)):
+        return "yes" if v else "no"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        f = float(v)
+        if math.isnan(f):
+            return _DASH
+        if math.isinf(f):
+            return "\u221e" if f > 0 else "-\u221e"
+        if abs(f) >= 1e4 and "g}" in floatfmt:
+            return f"{f:.0f}"  # no exponent for counts of hours and steps
+        return floatfmt.format(f)
+    if isinstance(v, (pd.Timestamp, datetime)):
+        ts = pd.Timestamp(v)
+        if ts.tzinfo is not None:
+            ts = ts.tz_convert("UTC").tz_localize(None)
+        return ts.strftime("%Y-%m-%d %H:%M") if (ts.hour or ts.minute) else ts.strftime("%Y-%m-%d")
+    if isinstance(v, date):
+        return v.isoformat()
+    if isinstance(v, pd.Timedelta):
+        return f"{v.total_seconds() / 3600.0:g} h"
+    if isinstance(v, (dict, list, tuple)):
+        return json.dumps(v, default=str, separators=(", ", ": "))
+    try:
+        if pd.isna(v):
+            return _DASH
+    except (TypeError, ValueError):
+        pass
+    return str(v)
+
+
+def frame_rows(frame: pd.DataFrame, floatfmt: str, show_index: bool,
+               formats: dict[str, str] | None = None) -> tuple[list[str], list[list[str]]]:
+    """Header and body text of a DataFrame for display (``formats``: per-column float formats)."""
+    cols = [str(c) for c in frame.columns]
+    idx_name = [str(frame.index.name or "")] if show_index else []
+    header = idx_name + cols
+    body = []
+    fmts = [(formats or {}).get(str(c), floatfmt) for c in frame.columns]
+    values = frame.to_numpy(dtype=object)
+    for i, label in enumerate(frame.index):
+        row = [cell_text(label, floatfmt)] if show_index else []
+        row += [cell_text(v, f) for v, f in zip(values[i], fmts)]
+        body.append(row)
+    return header, body
+
+
+def excel_value(v: Any) -> Any:
+    """A cell value openpyxl can store: numbers stay numbers, NaN empty, times naive UTC."""
+    if v is None or v is pd.NaT:
+        return None
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        f = float(v)
+        return None if (math.isnan(f) or math.isinf(f)) else f
+    if isinstance(v, (pd.Timestamp, datetime)):
+        ts = pd.Timestamp(v)
+        if ts.tzinfo is not None:
+            ts = ts.tz_convert("UTC").tz_localize(None)
+        return ts.to_pydatetime()
+    if isinstance(v, pd.Timedelta):
+        return v.total_seconds() / 3600.0
+    if isinstance(v, (dict, list, tuple)):
+        return json.dumps(v, default=str)
+    try:
+        if pd.isna(v):
+            return None
+    except (TypeError, ValueError):
+        pass
+    return str(v)

@@ -1,0 +1,308 @@
+"""REPORT.toml: which sections a report has and the analyses each one shows.
+
+Example (the full one is ``data/examples/report.toml``)::
+
+    title = "NORA10 operability report"
+    sections = ["data", "climate", "scatter"]     # optional: order (default: the tables' order)
+
+    [data]
+    [climate]
+    variables = ["hs", "wind_speed"]
+    return_periods_y = [1, 10, 25]
+    [scatter]
+    period = "tp"                 # tz | tp
+    limits = ["limit_crane_tip.csv"]
+    [persistence]
+    thresholds_hs_m = [1.0, 1.5, 2.0, 2.5]
+    durations_h = [6, 12, 24, 48]
+    [campaign]
+    networks = ["network.toml"]
+    [gonogo]
+    operations = ["lift.toml"]
+
+Relative paths are against the config file's folder. :func:`parse_config`
+lists EVERY problem at once with its dotted path (``scatter.limits[1]``):
+unknown sections and keys, wrong types, missing limit-table / network /
+operation files, files that do not validate. :func:`site_problems` checks a
+site's variables against what each section needs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from weather.errors import ConfigError, WxopsError
+
+__all__ = ["SECTIONS", "SECTION_KEYS", "ReportConfig", "SectionConfig", "load_config",
+           "parse_config", "site_problems"]
+
+#: section name -> {key: (type description, default)}; the order is the default report order
+SECTION_KEYS: dict[str, dict[str, tuple[str, Any]]] = {
+    "data": {"variables": ("list[str]", None)},
+    "climate": {"variables": ("list[str]", ["hs", "wind_speed"]),
+                "return_periods_y": ("list[num>0]", [1, 3, 5, 10, 25]),
+                "seasons": ("list[str]", None),
+                "exceedance_variable": ("str", "hs")},
+    "scatter": {"period": ("str", "tp"), "hs_bin_m": ("num>0", 0.5), "t_bin_s": ("num>0", 1.0),
+                "limits": ("list[path]", []), "heading_deg": ("num", None),
+                "by": ("str", "month")},
+    "persistence": {"thresholds_hs_m": ("list[num>0]", [1.0, 1.5, 2.0, 2.5, 3.0]),
+                    "criteria": ("list[str]", []),
+                    "durations_h": ("list[num>0]", [6, 12, 24, 48, 72]),
+                    "detail": ("list[str]", None),
+                    "max_gap_h": ("num>=0", 6.0), "mode": ("str", "samples"),
+                    "weibull": ("str", "mle")},
+    "campaign": {"networks": ("list[path]", None), "starts": ("str", "daily"),
+                 "by": ("str", "month"), "deadline_h": ("num>0", None),
+                 "max_gap_h": ("num>=0", 6.0)},
+    "gonogo": {"operations": ("list[path]", None), "issued": ("str", "latest"),
+               "start": ("str", None), "now": ("str", None),
+               "forecast_dataset": ("str", None), "nrt": ("bool", True)},
+}
+SECTIONS: tuple[str, ...] = tuple(SECTION_KEYS)
+_TOP_KEYS = {"title": "str", "sections": "list[str]", "dataset": "str", "kind": "str",
+             "start": "str", "end": "str"}
+_CHOICES = {("scatter", "period"): ("tz", "tp"),
+            ("scatter", "by"): ("month", "all"),
+            ("persistence", "mode"): ("samples", "interpolate"),
+            ("persistence", "weibull"): ("mle", "lsq", "censored"),
+            ("campaign", "by"): ("month", "week", "all")}
+
+
+@dataclass
+class SectionConfig:
+    """One configured section: its name and validated options (paths resolved)."""
+
+    name: str
+    options: dict[str, Any]
+
+    def __getitem__(self, key: str) -> Any:
+        return self.options[key]
+
+    def get(self, key: str, default: Any = None) -> Any:
+        v = self.options.get(key)
+        return default if v is None else v
+
+
+@dataclass
+class ReportConfig:
+    """A validated report configuration."""
+
+    title: str | None
+    sections: list[SectionConfig]
+    source: Path | None = None
+    dataset: str | None = None
+    kind: str | None = None
+    start: str | None = None
+    end: str | None = None
+    loaded: dict[str, Any] = field(default_factory=dict)  # parsed files: path -> object
+    #: problems kept (``strict=False``): section name -> messages; unknown sections under
+    #: their own name (see ``unknown``); report-level ones under ``""``
+    problems: dict[str, list[str]] = field(default_factory=dict)
+    unknown: list[str] = field(default_factory=list)
+
+    def section(self, name: str) -> SectionConfig:
+        for s in self.sections:
+            if s.name == name:
+                return s
+        raise KeyError(name)
+
+    def names(self) -> list[str]:
+        return [s.name for s in self.sections]
+
+
+def _num(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _check(kind: str, v: Any, where: str, base: Path | None, problems: list[str]) -> Any:
+    """Validate one value against a type description; returns it (paths resolved)."""
+    if kind.startswith("list["):
+        inner = kind[5:-1]
+        if not isinstance(v, list):
+            problems.append(f"{where}: expected a list of {inner}, got {type(v).__name__}")
+            return None
+        return [_check(inner, x, f"{where}[{i}]", base, problems) for i, x in enumerate(v)]
+    if kind == "str":
+        if not isinstance(v, str):
+            problems.append(f"{where}: expected text, got {v!r}")
+        return v
+    if kind == "bool":
+        if not isinstance(v, bool):
+            problems.append(f"{where}: expected true or false, got {v!r}")
+        return v
+    if kind == "path":
+        if not isinstance(v, str):
+            problems.append(f"{where}: expected a file path, got {v!r}")
+            return v
+        p = Path(v) if base is None or Path(v).is_absolute() else base / v
+        if not p.is_file():
+            problems.append(f"{where}: file {str(p)!r} not found")
+        return p
+    ok = _num(v) and ((kind == "num") or (kind == "num>0" and v > 0) or (kind == "num>=0" and v >= 0))
+    if not ok:
+        problems.append(f"{where}: expected a number{kind[3:] and ' ' + kind[3:]}, got {v!r}")
+    return v
+
+
+def _load_files(name: str, opts: dict[str, Any], loaded: dict[str, Any], problems: list[str]) -> None:
+    """Parse the limit tables, networks and operations a section names (their errors listed)."""
+    from operability.limits import load_limit_table
+
+    loaders = {"limits": load_limit_table}
+    if name == "campaign":
+        from activities.network import load_network
+
+        loaders["networks"] = load_network
+    if name == "gonogo":
+        from activities.gonogo_operation import load_operation
+
+        loaders["operations"] = load_operation
+    for key, loader in loaders.items():
+        for i, p in enumerate(opts.get(key) or []):
+            if not isinstance(p, Path) or not p.is_file():
+                continue  # already reported as missing
+            try:
+                loaded[str(p)] = loader(p)
+            except WxopsError as exc:
+                problems.append(f"{name}.{key}[{i}]: {exc}")
+
+
+def _check_criteria(opts: dict[str, Any], problems: list[str]) -> None:
+    """Criteria that do not parse or name an unknown variable (the parser's message, dotted path)."""
+    from weather.criteria import parse_criterion
+
+    for key in ("criteria", "detail"):
+        for i, c in enumerate(opts.get(key) or []):
+            if isinstance(c, str):
+                try:
+                    parse_criterion(c)
+                except WxopsError as exc:
+                    problems.append(f"persistence.{key}[{i}]: {exc}")
+
+
+def _owner(problem: str) -> str:
+    """The section a problem belongs to: the first part of its dotted path."""
+    head = problem.split(":", 1)[0].split(".", 1)[0].split("[", 1)[0].strip()
+    return head if head in SECTION_KEYS else ""
+
+
+def parse_config(data: dict[str, Any], *, source: str | Path | None = None,
+                 strict: bool = True) -> ReportConfig:
+    """Validate a parsed REPORT.toml (dict); ConfigError lists every problem with dotted paths.
+
+    With ``strict=False`` (``--keep-going``) the problems are kept in
+    ``config.problems`` by section instead, so that the sections without any
+    can still render (the others show their problems in place).
+    """
+    base = Path(source).resolve().parent if source else None
+    problems: list[str] = []
+    for key in data:
+        if key not in SECTION_KEYS and key not in _TOP_KEYS:
+            problems.append(f"{key}: unknown section (known sections: {', '.join(SECTIONS)})")
+    top = {k: _check(t, data[k], k, base, problems) for k, t in _TOP_KEYS.items() if k in data}
+    present = [k for k in data if k in SECTION_KEYS]
+    order = top.get("sections") or present
+    for i, s in enumerate(order or []):
+        if s not in SECTION_KEYS:
+            problems.append(f"sections[{i}]: unknown section {s!r} (known sections: {', '.join(SECTIONS)})")
+    sections: list[SectionConfig] = []
+    loaded: dict[str, Any] = {}
+    for name in [s for s in (order or []) if s in SECTION_KEYS]:
+        raw = data.get(name, {})
+        if not isinstance(raw, dict):
+            problems.append(f"{name}: expected a table of options ([{name}]), got {raw!r}")
+            continue
+        spec = SECTION_KEYS[name]
+        opts: dict[str, Any] = {}
+        for k, v in raw.items():
+            if k not in spec:
+                problems.append(f"{name}.{k}: unknown option (known: {', '.join(spec) or 'none'})")
+                continue
+            opts[k] = _check(spec[k][0], v, f"{name}.{k}", base, problems)
+            choices = _CHOICES.get((name, k))
+            if choices and isinstance(v, str) and v not in choices:
+                problems.append(f"{name}.{k}: {v!r} is not one of {', '.join(choices)}")
+        for k, (_, default) in spec.items():
+            opts.setdefault(k, default)
+        if name == "campaign" and not opts.get("networks"):
+            problems.append("campaign.networks: missing: list at least one network file")
+        if name == "gonogo" and not opts.get("operations"):
+            problems.append("gonogo.operations: missing: list at least one operation file")
+        if name == "persistence" and opts.get("thresholds_hs_m") == [] and not opts.get("criteria"):
+            problems.append("persistence: give thresholds_hs_m or criteria")
+        if name == "persistence":
+            _check_criteria(opts, problems)
+        _load_files(name, opts, loaded, problems)
+        sections.append(SectionConfig(name, opts))
+    if not sections and not problems:
+        problems.append(f"no sections configured: add at least one of {', '.join(SECTIONS)}")
+    unknown = [k for k in data if k not in SECTION_KEYS and k not in _TOP_KEYS]
+    if problems and (strict or not sections):
+        where = f"{source}: " if source else ""
+        raise ConfigError(f"{where}{len(problems)} problem(s) in the report config:\n  "
+                          + "\n  ".join(problems))
+    by_section: dict[str, list[str]] = {}
+    for msg in problems:
+        by_section.setdefault(_owner(msg), []).append(msg)
+    return ReportConfig(title=top.get("title") if isinstance(top.get("title"), str) else None,
+                        sections=sections, source=Path(source) if source else None,
+                        dataset=top.get("dataset"), kind=top.get("kind"), start=top.get("start"),
+                        end=top.get("end"), loaded=loaded, problems=by_section, unknown=unknown)
+
+
+def load_config(path: str | Path, *, strict: bool = True) -> ReportConfig:
+    """Read and validate a REPORT.toml file (ConfigError naming the file); see :func:`parse_config`."""
+    from weather.tomlfile import read_toml
+
+    p = Path(path)
+    return parse_config(read_toml(p, "report config"), source=p, strict=strict)
+
+
+def _section_needs(sec: SectionConfig, config: ReportConfig) -> list[list[str]]:
+    """Variables a section needs, as a list of alternatives groups (one of each group)."""
+    if sec.name == "climate":
+        return [[v] for v in sec.get("variables", ["hs"])]
+    if sec.name == "scatter":
+        return [["hs"], ["tz", "tp"]]
+    if sec.name == "persistence":
+        from weather.criteria import parse_criterion
+
+        needs = [["hs"]] if sec.get("thresholds_hs_m") else []
+        for c in sec.get("criteria", []):
+            try:
+                needs += [[v] for v in parse_criterion(c).variables]
+            except WxopsError:
+                pass  # reported by the section itself with the parser's message
+        return needs
+    if sec.name == "campaign":
+        out: list[list[str]] = []
+        for p in sec.get("networks", []):
+            net = config.loaded.get(str(p))
+            if net is not None:
+                # a limit table's period may be converted from the other one (operability.limits)
+                out += [["tz", "tp"] if v in ("tz", "tp") else [v] for v in sorted(net.variables())]
+        return out
+    return []
+
+
+def site_problems(config: ReportConfig, available: set[str]) -> dict[str, str]:
+    """Per section, what a site lacks: ``{"scatter": "needs tz or tp; the site has hs, wind_speed"}``.
+
+    Climate's optional variables beyond ``hs`` are not required (the section
+    shows what the site has); every other need is.
+    """
+    out: dict[str, str] = {}
+    have = ", ".join(sorted(available)) or "no variables"
+    for sec in config.sections:
+        needs = _section_needs(sec, config)
+        if sec.name == "climate":
+            needs = [g for g in needs if g == ["hs"]]
+        missing = [" or ".join(g) for g in needs if not set(g) & available]
+        missing = list(dict.fromkeys(missing))
+        if missing:
+            out[sec.name] = f"section {sec.name!r} needs {', '.join(missing)}; the site has {have}"
+    return out

@@ -1,0 +1,245 @@
+"""PDF from the same content as the HTML: matplotlib's PDF backend, A4 portrait pages.
+
+Why this and not an HTML-to-PDF renderer: it needs nothing beyond matplotlib
+(no pango/cairo system libraries, no browser), so a PDF can be made wherever
+the HTML can, and the output is deterministic (no dates in the metadata,
+embedded DejaVu fonts).
+
+Layout: a title page with the contents; every section starts a new page and
+flows its heading, warnings, error, text, tables (drawn as text on the page,
+split across pages with the header repeated, and split by columns when too
+wide) and figures (rasterised at 150 dpi, full text width) top to bottom.
+:func:`page_plan` computes the pages before anything is drawn, so the page
+count is known (tests compare it with the pages pdftoppm renders).
+"""
+
+from __future__ import annotations
+
+import io
+import textwrap
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from matplotlib.backends.backend_pdf import PdfPages
+from matplotlib.figure import Figure
+from matplotlib.patches import Rectangle
+
+from reports.cells import frame_rows
+from reports.model import Report, Section, Table
+from reports.style import pdf_metadata, rgba_array, styled
+
+__all__ = ["PAGE_H_IN", "PAGE_W_IN", "page_plan", "render_pdf"]
+
+PAGE_W_IN, PAGE_H_IN = 8.27, 11.69  # A4 portrait
+_MARGIN_PT = 50.0
+_W_PT = PAGE_W_IN * 72 - 2 * _MARGIN_PT
+_H_PT = PAGE_H_IN * 72 - 2 * _MARGIN_PT - 14  # room for the footer
+_TEXT_PT, _LINE_PT = 8.5, 11.5
+_TAB_PT, _ROW_PT = 6.8, 9.6
+_CHAR_W = 0.56  # average glyph width of DejaVu Sans [em]
+_WRAP = int(_W_PT / (_TEXT_PT * _CHAR_W))
+_FIG_DPI = 150
+_MAX_CELL = 60  # characters of a text cell on paper
+
+
+@dataclass
+class Block:
+    kind: str  # h1 | h2 | h3 | p | meta | warn | error | table | figure
+    height: float
+    data: Any = None
+
+
+@dataclass
+class Page:
+    blocks: list[Block] = field(default_factory=list)
+    used: float = 0.0
+
+
+def _lines(text: str, width: int = _WRAP) -> list[str]:
+    out: list[str] = []
+    for para in str(text).split("\n"):
+        out += textwrap.wrap(para, width) or [""]
+    return out
+
+
+def _text_blocks(kind: str, text: str, size_pt: float = _TEXT_PT) -> list[Block]:
+    width = int(_W_PT / (size_pt * _CHAR_W))
+    return [Block(kind, _LINE_PT * size_pt / _TEXT_PT, line) for line in _lines(text, width)]
+
+
+def _col_widths(header: list[str], body: list[list[str]]) -> list[float]:
+    cols = list(zip(header, *body)) if body else [(h,) for h in header]
+    # headers are bold (wider glyphs)
+    return [max(max(len(x) for x in col[1:]) if len(col) > 1 else 0, 1.12 * len(col[0]))
+            * _TAB_PT * _CHAR_W + 6 for col in cols]
+
+
+def _table_blocks(t: Table) -> list[Block]:
+    """Title, then chunks of rows (header repeated) and of columns (index repeated)."""
+    show_index = t.show_index()
+    header, body = frame_rows(t.frame, t.floatfmt, show_index, t.formats)
+    # long text cells are shortened on paper (the HTML and the workbook keep them whole)
+    body = [[c if len(c) <= _MAX_CELL else c[:_MAX_CELL - 1] + "\u2026" for c in r] for r in body]
+    shade = (t.shade.reindex_like(t.frame).fillna(False).to_numpy(dtype=bool)
+             if t.shade is not None else None)
+    widths = _col_widths(header, body)
+    n_idx = 1 if show_index else 0
+    left = [True] * n_idx + [t.frame[c].dtype.kind not in "ifub" for c in t.frame.columns]
+    # the key column (index, else a leading text column) repeats in every column chunk
+    lead = 1 if (show_index or (len(left) > 1 and left[0])) else 0
+    # Column chunks that fit the text width (the index column repeats in each).
+    chunks, cur, w = [], [], sum(widths[:lead])
+    for j in range(lead, len(header)):
+        if cur and w + widths[j] > _W_PT:
+            chunks.append(cur)
+            cur, w = [], sum(widths[:lead])
+        cur.append(j)
+        w += widths[j]
+    chunks.append(cur)
+    blocks = [Block("h3", 16.0, t.title)]
+    rows_per = max(1, int((_H_PT - 40) // _ROW_PT) - 1)
+    for ci, cols in enumerate(chunks):
+        sel = list(range(lead)) + cols
+        for r0 in range(0, max(len(body), 1), rows_per):
+            rows = body[r0:r0 + rows_per]
+            sh = None
+            if shade is not None:
+                sh = [[j >= n_idx and bool(shade[r0 + i, j - n_idx]) for j in sel]
+                      for i in range(len(rows))]
+            data = {"header": [header[j] for j in sel], "rows": [[r[j] for j in sel] for r in rows],
+                    "widths": [widths[j] for j in sel], "shade": sh,
+                    "left": [left[j] for j in sel],
+                    "part": (f"columns {ci + 1}/{len(chunks)}" if len(chunks) > 1 else "")}
+            blocks.append(Block("table", _ROW_PT * (len(rows) + 1) + 4, data))
+    if t.note:
+        blocks += _text_blocks("note", t.note, 7.5)
+    blocks.append(Block("gap", 8.0))
+    return blocks
+
+
+def _figure_block(item) -> Block:
+    img = rgba_array(item.figure, dpi=_FIG_DPI)
+    h_px, w_px = img.shape[:2]
+    h = _W_PT * h_px / w_px
+    h = min(h, _H_PT - 40)
+    return Block("figure", h + 18, {"img": img, "h": h, "title": item.title, "note": item.note})
+
+
+def _section_blocks(s: Section, number: int) -> list[Block]:
+    blocks = [Block("h2", 26.0, f"{number}. {s.title}")]
+    for w in s.warnings:
+        blocks += _text_blocks("warn", "Warning: " + w)
+    if s.error:
+        blocks += _text_blocks("error", "This section failed: " + s.error)
+    for t in s.text:
+        blocks += _text_blocks("p", t) + [Block("gap", 4.0)]
+    for t in s.tables:
+        if not t.export_only:
+            blocks += _table_blocks(t)
+    blocks += [_figure_block(f) for f in s.figures]
+    return blocks
+
+
+def _paginate(blocks: list[Block]) -> list[Page]:
+    pages = [Page()]
+    for k, b in enumerate(blocks):
+        need = b.height
+        if b.kind in ("h2", "h3") and k + 1 < len(blocks):
+            need += blocks[k + 1].height  # keep a heading with what follows it
+        if pages[-1].used + need > _H_PT and pages[-1].blocks:
+            pages.append(Page())
+        pages[-1].blocks.append(b)
+        pages[-1].used += b.height
+    return pages
+
+
+def page_plan(report: Report) -> list[Page]:
+    """The pages of the PDF, computed before drawing (title page first)."""
+    title = _text_blocks("h1", report.title, 16.0) + [Block("gap", 8.0)]
+    title += _text_blocks("meta", report.caption)
+    for k, v in report.meta.items():
+        title += _text_blocks("meta", f"{k}: {v}")
+    title.append(Block("gap", 12.0))
+    title.append(Block("h3", 16.0, "Contents"))
+    for i, s in enumerate(report.sections):
+        title += _text_blocks("p", f"{i + 1}. {s.title}" + (" (failed)" if s.error else ""))
+    pages = _paginate(title)
+    for i, s in enumerate(report.sections):
+        pages += _paginate(_section_blocks(s, i + 1))
+    return pages
+
+
+_STYLE = {"h1": (16, "bold", "#000"), "h2": (13, "bold", "#000"), "h3": (9.5, "bold", "#000"),
+          "p": (_TEXT_PT, "normal", "#1a1a1a"), "meta": (_TEXT_PT, "normal", "#555"),
+          "note": (7.5, "normal", "#555"), "warn": (_TEXT_PT, "normal", "#8a5a00"),
+          "error": (_TEXT_PT, "normal", "#b00020")}
+
+
+def _draw_table(fig: Figure, x0: float, y: float, d: dict) -> None:
+    """Draw one table chunk with its top at ``y`` [pt from the bottom]."""
+    W, H = PAGE_W_IN * 72, PAGE_H_IN * 72
+    xs = np.concatenate([[x0], x0 + np.cumsum(d["widths"])])
+    rows = [d["header"]] + d["rows"]
+    for i, row in enumerate(rows):
+        top = y - i * _ROW_PT
+        if i == 0:
+            fig.patches.append(Rectangle((xs[0] / W, (top - _ROW_PT) / H), (xs[-1] - xs[0]) / W,
+                                         _ROW_PT / H, transform=fig.transFigure, color="#e6e6e6", lw=0))
+        for j, text in enumerate(row):
+            if i > 0 and d["shade"] is not None and d["shade"][i - 1][j]:
+                fig.patches.append(Rectangle((xs[j] / W, (top - _ROW_PT) / H), (xs[j + 1] - xs[j]) / W,
+                                             _ROW_PT / H, transform=fig.transFigure,
+                                             color="#cfe8cf", lw=0))
+            left = d["left"][j]
+            fig.text((xs[j] + 3 if left else xs[j + 1] - 3) / W, (top - _ROW_PT * 0.75) / H, text,
+                     fontsize=_TAB_PT, ha="left" if left else "right", va="baseline",
+                     weight="bold" if i == 0 else "normal")
+    for k in range(len(rows) + 1):
+        yy = (y - k * _ROW_PT) / H
+        fig.add_artist(_hline(xs[0] / W, xs[-1] / W, yy, lw=0.4 if 0 < k < len(rows) else 0.8))
+    if d["part"]:
+        fig.text(xs[-1] / W, (y + 2) / H, d["part"], fontsize=6, ha="right", color="#777")
+
+
+def _hline(x0: float, x1: float, y: float, lw: float):
+    from matplotlib.lines import Line2D
+
+    return Line2D([x0, x1], [y, y], color="#888", lw=lw)
+
+
+def _draw_page(page: Page, footer: str) -> Figure:
+    fig = Figure(figsize=(PAGE_W_IN, PAGE_H_IN))
+    W, H = PAGE_W_IN * 72, PAGE_H_IN * 72
+    y = H - _MARGIN_PT
+    for b in page.blocks:
+        if b.kind in _STYLE:
+            size, weight, color = _STYLE[b.kind]
+            fig.text(_MARGIN_PT / W, (y - b.height * 0.8) / H, b.data, fontsize=size, weight=weight,
+                     color=color, ha="left", va="baseline")
+        elif b.kind == "table":
+            _draw_table(fig, _MARGIN_PT, y, b.data)
+        elif b.kind == "figure":
+            d = b.data
+            ax = fig.add_axes((_MARGIN_PT / W, (y - d["h"]) / H, _W_PT / W, d["h"] / H))
+            ax.imshow(d["img"], interpolation="none", aspect="auto")  # embedded as rendered
+            ax.set_axis_off()
+            cap = d["title"] + (f" \u2014 {d['note']}" if d["note"] else "")
+            fig.text(_MARGIN_PT / W, (y - d["h"] - 11) / H, textwrap.shorten(cap, 150),
+                     fontsize=7.5, color="#555")
+        y -= b.height
+    fig.text(0.5, 22 / H, footer, fontsize=7, color="#777", ha="center")
+    return fig
+
+
+def render_pdf(report: Report) -> bytes:
+    """The report as a PDF document (bytes); deterministic for the same content."""
+    with styled():
+        pages = page_plan(report)
+        buf = io.BytesIO()
+        with PdfPages(buf, metadata=pdf_metadata(report.title)) as pdf:
+            for n, page in enumerate(pages, 1):
+                fig = _draw_page(page, f"{report.caption} \u2014 page {n} of {len(pages)}")
+                pdf.savefig(fig)
+                fig.clear()
+    return buf.getvalue()

@@ -1,0 +1,78 @@
+"""Campaign section: per network, P10/P50/P90 duration and waiting on weather by start month."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from reports.config import SectionConfig
+from reports.model import FigureItem, Section, Table
+from reports.plots_campaign import exceedance_figure, gantt_figure, percentiles_figure
+from reports.sections.context import SectionContext
+
+__all__ = ["build", "median_start"]
+
+
+def median_start(result) -> pd.Timestamp:
+    """The earliest completed start whose duration is nearest the P50 of all completed starts."""
+    ok = ~result.censored
+    d = result.duration_h[ok]
+    p50 = float(np.percentile(d, 50))
+    k = int(np.argmin(np.abs(d - p50)))
+    return result.start[np.flatnonzero(ok)[k]]
+
+
+def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
+    """The campaign section (RP-H103 8.5.3, METHODS 6): networks simulated from every start."""
+    from activities.aggregate import exceedance, summarise
+    from activities.simulate import simulate
+    from activities.starts import select_starts
+
+    df = ctx.series
+    by = cfg.get("by", "month")
+    deadline = cfg.get("deadline_h")
+    max_gap = float(cfg.get("max_gap_h", 6.0))
+    starts = select_starts(df.index, cfg.get("starts", "daily"))
+    s = Section("campaign", "Campaign")
+    s.text.append(
+        f"Each network is simulated against the record from every start ({cfg.get('starts', 'daily')}: "
+        f"{len(starts)} starts) with the discrete rules of METHODS 6: continuous activities wait for "
+        "a window of their T_R, interruptible ones work whenever the limits hold. Starts that cannot "
+        "finish inside the record are censored and left out of the statistics.")
+    for path in cfg.get("networks", []):
+        net = ctx.extra["loaded"][str(path)]
+        res = simulate(df, net, starts=starts, max_gap_h=max_gap)
+        summ = summarise(res, by=by, deadline_h=deadline)
+        overall = summarise(res, by="all", deadline_h=deadline)
+        table = pd.concat([summ, overall], ignore_index=True)
+        name = net.name
+        s.tables.append(Table(
+            f"{name}_by_{by}", f"{name}: duration and waiting on weather by start {by} [h]", table,
+            floatfmt="{:.0f}", formats={"p_deadline": "{:.3f}"},
+            note=f"{res.n_starts} starts, {res.n_censored} censored; planned duration without "
+                 f"weather {res.base_h:g} h; n = completed starts; WoW = duration - planned."
+                 + (f" p_deadline: share finishing within {deadline:g} h." if deadline else "")
+                 + (" " + " ".join(res.notes) if res.notes else "")))
+        s.figures.append(FigureItem(f"{name}_percentiles", f"{name}: P10/P50/P90 by start {by}",
+                                    percentiles_figure(summ, name, ctx.caption)))
+        curves = pd.concat([exceedance(res, by="all"), exceedance(res, by=by)], ignore_index=True)
+        s.tables.append(Table(f"{name}_exceedance", f"{name}: exceedance of the duration",
+                              curves, floatfmt="{:.3g}", export_only=True,
+                              note="duration_h at the 0-100 % quantiles (5 % steps); "
+                                   "p_exceed = P(D > duration_h)."))
+        s.figures.append(FigureItem(f"{name}_exceedance", f"{name}: exceedance of the duration",
+                                    exceedance_figure(curves, name, ctx.caption)))
+        t_med = median_start(res)
+        one = simulate(df, net, starts=pd.DatetimeIndex([t_med]), max_gap_h=max_gap,
+                       per_activity=True)
+        acts = one.per_activity()
+        planned = net.critical_path().table
+        s.tables.append(Table(
+            f"{name}_median_start", f"{name}: activities of the median-case start "
+            f"{t_med:%Y-%m-%d %H:%M} UTC ({one.duration_h[0]:g} h)",
+            acts[["activity", "activity_start", "activity_end"]], export_only=len(acts) > 40))
+        s.figures.append(FigureItem(
+            f"{name}_gantt", f"{name}: Gantt chart of the median-case start",
+            gantt_figure(acts, planned, t_med, name, ctx.caption,
+                         title_note=f"{t_med:%Y-%m-%d} ({one.duration_h[0] / 24:.1f} days)")))
+    return s

@@ -1,0 +1,160 @@
+"""Go/no-go section: the forecast against OP_WF and OP_LIM, the T_R window, decision and reason.
+
+:func:`render_gonogo_page` renders the same content as a stand-alone HTML
+page, for the nightly service (``wxops/service.py``) to write per decision.
+"""
+
+from __future__ import annotations
+
+import html
+from typing import Any
+
+import pandas as pd
+
+from reports.config import SectionConfig
+from reports.model import FigureItem, Section, Table
+from reports.plots_gonogo import forecast_figure
+from reports.sections.context import SectionContext
+from weather.errors import DataError, InputError
+
+__all__ = ["build", "decision_section", "render_gonogo_page", "select_issue"]
+
+
+def _iso(t: Any) -> str:
+    return "" if t is None or pd.isna(t) else pd.Timestamp(t).strftime("%Y-%m-%d %H:%M UTC")
+
+
+def _utc(t: Any) -> pd.Timestamp:
+    ts = pd.Timestamp(t)
+    return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
+
+
+def select_issue(store: Any, site: str, issued: str | None, now: pd.Timestamp) -> pd.Timestamp:
+    """The forecast issue: ``latest`` = the latest issued at or before ``now``, else the ISO time."""
+    issues = store.forecast_issues(site)
+    if issues.empty:
+        raise DataError(f"site {site!r} has no forecast: ingest one (wxops ingest FILE --site {site} "
+                        "--kind forecast)")
+    if issued is None or str(issued) == "latest":
+        older = issues[pd.to_datetime(issues["issued"], utc=True) <= now]
+        if older.empty:
+            raise DataError(f"site {site!r} has no forecast issued at or before {_iso(now)}")
+        return _utc(older["issued"].max())
+    try:
+        return _utc(issued)
+    except (ValueError, TypeError) as exc:
+        raise InputError(f"gonogo.issued {issued!r}: not 'latest' nor an ISO time") from exc
+
+
+def _limits_frame(decision) -> pd.DataFrame:
+    rows = [{"parameter": k, "op_lim": v.get("op_lim", v.get("min")), "alpha": v.get("alpha"),
+             "op_wf": v.get("op_wf"), "alpha_source": v.get("alpha_source")}
+            for k, v in decision.limits.items()]
+    return pd.DataFrame(rows, columns=["parameter", "op_lim", "alpha", "op_wf", "alpha_source"]
+                        ).astype({"op_lim": object})
+
+
+def decision_section(decision, forecast: pd.DataFrame, caption: str, *,
+                     key: str = "gonogo", title: str | None = None) -> Section:
+    """A Section for one decision (:class:`activities.gonogo.GoNoGo`) and its forecast."""
+    ok = decision.decision == "GO"
+    s = Section(key, title or f"Go/no-go: {decision.operation}")
+    s.html_extra = (f'<p><span class="decision {"go" if ok else "nogo"}">'
+                    f"{html.escape(decision.decision)}</span></p>")
+    s.text = [
+        f"Decision: {decision.decision} for {decision.operation} starting {_iso(decision.planned_start)}.",
+        f"Reason: {decision.reason}",
+        f"T_POP {decision.t_pop_h:g} h, T_R {decision.t_r_h:g} h (window {_iso(decision.planned_start)} "
+        f"to {_iso(decision.window_end)}, both ends included); standard {decision.standard}; forecast "
+        f"issued {_iso(decision.issued)}"
+        + (f" ({decision.forecast_age_h:.1f} h before the decision at {_iso(decision.now)})"
+           if decision.forecast_age_h is not None else "")
+        + f", valid to {_iso(decision.forecast_end)}.",
+        "Earliest GO start: " + (_iso(decision.earliest_go) if decision.earliest_go is not None
+                                 else "none within the forecast horizon") + ".",
+    ]
+    s.warnings = list(decision.flags)
+    s.tables.append(Table("limits", "Limits: OP_WF = alpha x OP_LIM", _limits_frame(decision),
+                          floatfmt="{:.4g}"))
+    wins = pd.DataFrame(decision.go_windows, columns=["start", "latest_start", "end", "length_h"])
+    s.tables.append(Table("go_windows", "GO windows within the forecast", wins, floatfmt="{:.1f}",
+                          note="first start, latest start that is still GO, and the end of the "
+                               "latest start's T_R window."))
+    if decision.activities:
+        acts = pd.DataFrame([{k: a.get(k) for k in ("name", "mode", "checked", "start", "t_pop_h",
+                                                    "t_r_h", "window_end")}
+                             for a in decision.activities])
+        s.tables.append(Table("activities", "Activities checked in sequence", acts))
+    if decision.nrt:
+        s.tables.append(Table("nrt", "Near-real-time observation against the forecast",
+                              pd.DataFrame(decision.nrt)))
+    s.figures.append(FigureItem("forecast", f"Forecast against the limits: {decision.operation}",
+                                forecast_figure(decision, forecast, caption),
+                                note="shaded: the T_R window of the planned start"))
+    return s
+
+
+def render_gonogo_page(decision, forecast_frame: pd.DataFrame, *, site: str | None = None,
+                       title: str | None = None) -> str:
+    """The go/no-go page of one decision as a self-contained HTML document (str).
+
+    Parameters
+    ----------
+    decision : :class:`activities.gonogo.GoNoGo` from :func:`activities.gonogo.decide`.
+    forecast_frame : the forecast issue it was decided on (valid-time index, canonical columns).
+    site : shown in the caption.
+    """
+    from reports.html import page, section_html
+
+    fc = forecast_frame
+    span = f"{_iso(fc.index.min())} to {_iso(fc.index.max())}" if len(fc) else "empty"
+    caption = f"{site + ' · ' if site else ''}forecast issued {_iso(decision.issued)} · valid {span}"
+    sec = decision_section(decision, fc, caption, title=title)
+    try:
+        body = (f"<header><h1>{html.escape(sec.title)}</h1><p class=\"meta\">{html.escape(caption)}"
+                f"</p></header>\n" + section_html(sec, 1))
+        return page(sec.title, body)
+    finally:
+        for f in sec.figures:
+            f.figure.clear()
+
+
+def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
+    """The Go/no-go section: one decision per configured operation (METHODS 7, RP-H103 8.4)."""
+    from activities.gonogo import decide
+
+    now = _utc(cfg.get("now")) if cfg.get("now") else pd.Timestamp.now(tz="UTC").floor("s")
+    t_issue = select_issue(ctx.store, ctx.site, cfg.get("issued", "latest"), now)
+    kw = {"dataset": cfg.get("forecast_dataset")} if cfg.get("forecast_dataset") else {}
+    fc = ctx.store.series(ctx.site, kind="forecast", issued=t_issue, **kw)
+    nrt = None
+    if cfg.get("nrt", True):
+        try:
+            nrt = ctx.store.series(ctx.site, kind="nrt", start=now - pd.Timedelta(hours=24), end=now,
+                                   regular=False)
+        except DataError:
+            nrt = None  # no NRT dataset at the site: nothing to compare
+    caption = (f"{ctx.site} · forecast issued {_iso(t_issue)} · valid {_iso(fc.index.min())} to "
+               f"{_iso(fc.index.max())}")
+    s = Section("gonogo", "Go/no-go")
+    s.text.append(f"Decisions as of {_iso(now)} on the forecast issued {_iso(t_issue)}.")
+    summary = []
+    for path in cfg.get("operations", []):
+        op = ctx.extra["loaded"][str(path)]
+        d = decide(op, fc, start=cfg.get("start"), now=now, issued=fc.attrs.get("issued"), nrt=nrt)
+        sub = decision_section(d, fc, caption)
+        summary.append({"operation": d.operation, "decision": d.decision,
+                        "planned_start": d.planned_start, "t_r_h": d.t_r_h,
+                        "earliest_go": d.earliest_go, "reason": d.reason})
+        ok = d.decision == "GO"
+        s.html_extra += (f'<h3>{html.escape(d.operation)}: <span class="decision '
+                         f'{"go" if ok else "nogo"}">{html.escape(d.decision)}</span></h3>')
+        s.text += sub.text
+        s.warnings += sub.warnings
+        for t in sub.tables:
+            t.name = f"{d.operation}_{t.name}"
+            t.title = f"{d.operation}: {t.title}"
+        s.tables += sub.tables
+        s.figures += sub.figures
+    s.tables.insert(0, Table("decisions", "Decisions", pd.DataFrame(summary), floatfmt="{:g}"))
+    return s

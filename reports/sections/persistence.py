@@ -1,0 +1,124 @@
+"""Persistence section: calm statistics per threshold, calm histograms, window map, waiting times."""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from reports.config import SectionConfig
+from reports.model import FigureItem, Section, Table
+from reports.plots_persistence import (
+    calm_histogram_figure,
+    threshold_figure,
+    window_heatmap_figure,
+)
+from reports.sections.context import SectionContext, captured_warnings
+
+__all__ = ["build", "calm_durations", "persistence_display", "waiting_table", "waiting_wide"]
+
+_PCOLS = ["criterion", "Ttot_h", "Nc", "Ns", "tau_c_h", "tau_s_h", "Tc_h", "Ts_h",
+          "censored_calm", "censored_storm", "tc_h", "beta", "ks", "tau_c_weibull_h", "p_calm",
+          "tau_c_fhs_h", "tau_c_graham_h", "tau_c_h_p10", "tau_c_h_p50", "tau_c_h_p90", "note"]
+
+
+def persistence_display(p: pd.DataFrame) -> pd.DataFrame:
+    """The persistence table with the calm Weibull fit spread into ``tc_h, beta, ks`` columns."""
+    out = p.copy()
+    fit = out["weibull_calm"]
+    out["tc_h"] = fit.map(lambda f: f["scale_h"] if isinstance(f, dict) else float("nan"))
+    out["beta"] = fit.map(lambda f: f["shape"] if isinstance(f, dict) else float("nan"))
+    out["ks"] = fit.map(lambda f: f["ks"] if isinstance(f, dict) else float("nan"))
+    return out[[c for c in _PCOLS if c in out.columns]].reset_index(drop=True)
+
+
+def waiting_table(w: pd.DataFrame) -> pd.DataFrame:
+    """Waiting time for a window per period and length: mean, P50, P90 [h], censored waits."""
+    cols = ["period", "duration_h", "p_window", "wait_mean_h", "wait_p50_h", "wait_p90_h",
+            "n_windows", "censored", "p_year_with_window"]
+    return w[[c for c in cols if c in w.columns]].reset_index(drop=True)
+
+
+def waiting_wide(w: pd.DataFrame) -> pd.DataFrame:
+    """Waits per month (rows) with mean/P50/P90 per window length (columns) [h]."""
+    periods = list(dict.fromkeys(w["period"]))
+    out = pd.DataFrame(index=pd.Index(periods, name="period"))
+    for d, g in w.groupby("duration_h", sort=True):
+        g = g.set_index("period").reindex(periods)
+        for col, lab in (("wait_mean_h", "mean"), ("wait_p50_h", "P50"), ("wait_p90_h", "P90")):
+            out[f"{d:g}h {lab}"] = g[col].to_numpy()
+    return out
+
+
+def calm_durations(df: pd.DataFrame, criterion: str, *, max_gap_h: float, mode: str):
+    """Durations of the complete calm events [h] and the censored-calm count (METHODS 1)."""
+    from weather.events import detect_events, prepare
+
+    prep = prepare(df, criterion, max_gap_h=max_gap_h, mode=mode)
+    ev = detect_events(prep)
+    calm = ev.calm
+    return ev.duration_h[calm & ~ev.censored], int((calm & ev.censored).sum()), prep.dt_h
+
+
+def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
+    """The persistence section (RP-H103 8.5.2, METHODS 1-3 and 2.5)."""
+    from weather.persistence import persistence_table
+    from weather.windows import window_table
+
+    df = ctx.series
+    mode, max_gap, weibull = cfg.get("mode", "samples"), float(cfg.get("max_gap_h", 6.0)), \
+        cfg.get("weibull", "mle")
+    thresholds = [float(x) for x in cfg.get("thresholds_hs_m", [])]
+    sweep = [f"hs < {x:g}" for x in thresholds]
+    extra = list(cfg.get("criteria", []))
+    s = Section("persistence", "Persistence and weather windows")
+    with captured_warnings() as cw:
+        p = persistence_table(df, sweep + extra, by="all", mode=mode, max_gap_h=max_gap,
+                              weibull=weibull)
+    s.warnings = cw.messages
+    s.text.append(
+        f"Calm = the criterion holds; durations in {mode} mode, gaps up to {max_gap:g} h filled "
+        "(METHODS 1.3); events touching the record's ends or an unfilled gap are censored: "
+        "counted, not in the means. tau_c = Tc / Nc (RP-H103 8.5.2.3); Weibull fit of the "
+        f"complete calm durations by {weibull}; tau_c_fhs = Ttot F / Nc and the Graham form "
+        "A (-ln F)^(-1/beta) of 8.5.2.4.")
+    s.tables.append(Table("calm_statistics", "Calm and storm statistics per criterion (whole record)",
+                          persistence_display(p), floatfmt="{:.3g}",
+                          note="durations [h]; tc_h, beta, ks: Weibull fit of calm durations; "
+                               "p_calm = fraction of known steps where the criterion holds; "
+                               "P10-P90: spread of the per-year tau_c."))
+    if len(sweep) >= 2:
+        t = p.iloc[: len(sweep)].copy()
+        t["threshold"] = thresholds
+        s.figures.append(FigureItem("tau_c_nc", "tau_c and Nc against the Hs threshold",
+                                    threshold_figure(t, "Hs", ctx.caption)))
+    detail = cfg.get("detail") or (extra[:1] or sweep[len(sweep) // 2: len(sweep) // 2 + 1])
+    durations = cfg.get("durations_h", [6, 12, 24, 48, 72])
+    for crit in detail:
+        row = p[p["criterion"] == crit]
+        if row.empty:
+            with captured_warnings():
+                row = persistence_table(df, crit, by="all", mode=mode, max_gap_h=max_gap,
+                                        weibull=weibull)
+        d, n_cens, step_h = calm_durations(df, crit, max_gap_h=max_gap, mode=mode)
+        fit = row["weibull_calm"].iloc[0]
+        s.figures.append(FigureItem(f"calm_hist_{crit}", f"Calm durations, {crit}",
+                                    calm_histogram_figure(d, step_h, fit, n_cens, crit,
+                                                          ctx.caption)))
+        w = window_table(df, crit, durations, by="month", max_gap_h=max_gap)
+        s.figures.append(FigureItem(f"windows_{crit}", f"Window probability by month, {crit}",
+                                    window_heatmap_figure(w, crit, ctx.caption)))
+        pw = w.pivot(index="period", columns="duration_h", values="p_window")
+        pw = pw.reindex(list(dict.fromkeys(w["period"])))
+        pw.columns = [f"p_window_{c:g}h" for c in pw.columns]
+        s.tables.append(Table(f"p_window_{crit}", f"Window probability by month, {crit}", pw,
+                              floatfmt="{:.3f}",
+                              note="fraction of the month's start steps at which a window of "
+                                   "that length begins (METHODS 2.5)."))
+        s.tables.append(Table(f"waiting_{crit}", f"Waiting time for a window [h], {crit}",
+                              waiting_wide(w), floatfmt="{:.0f}",
+                              note="mean / P50 / P90 of the wait from each step of the month to "
+                                   "the start of the next window of that length (METHODS 2.5)."))
+        s.tables.append(Table(f"waiting_long_{crit}", f"Waiting time for a window, {crit}",
+                              waiting_table(w), floatfmt="{:.3g}", export_only=True,
+                              note="waits [h] from each step to the start of the next window; "
+                                   "censored = waits running past the data, not averaged."))
+    return s

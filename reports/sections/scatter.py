@@ -1,0 +1,103 @@
+"""Scatter section: Table 8-1 (Hs x Tz/Tp), operable cells per limit table, Table 8-2 by month."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from reports.config import SectionConfig
+from reports.model import FigureItem, Section, Table
+from reports.plots_scatter import operability_bars_figure, scatter_limits_figure
+from reports.sections.context import SectionContext
+
+__all__ = ["build", "operability_wide", "operable_cells"]
+
+
+def operable_cells(diagram, table) -> np.ndarray:
+    """Boolean ``(n_hs, n_t)``: cells operable under ``table`` by the cell-centre convention.
+
+    The convention of :func:`operability.operability.operability_scatter` with
+    ``cell="centre"``: a cell is operable when its centre Hs is below
+    ``hs_max`` at its centre period (the table's period converted from the
+    diagram's with the PM relation when they differ); a directional table is
+    taken at its most restrictive direction.
+    """
+    from operability.limits import conversion_factor
+
+    f = conversion_factor(table.period_variable, diagram.period_variable)
+    tc = 0.5 * (diagram.t_edges[:-1] + diagram.t_edges[1:])
+    hc = 0.5 * (diagram.hs_edges[:-1] + diagram.hs_edges[1:])
+    hmax = np.nan_to_num(table.hs_max_by_period(tc * f), nan=-np.inf).min(axis=0)
+    return hc[:, None] < hmax[None, :]
+
+
+def operability_wide(result: pd.DataFrame) -> pd.DataFrame:
+    """Table 8-2 per period: operability/downtime [%] per limit and method, periods as rows."""
+    r = result.copy()
+    r["operability_pct"] = 100.0 * r["operability"]
+    r["downtime_pct"] = 100.0 * r["downtime"]
+    wide = r.pivot_table(index="period", columns=["limit", "method"],
+                         values=["operability_pct", "downtime_pct"], sort=False)
+    cols = []
+    for lim in dict.fromkeys(r["limit"]):
+        for m in dict.fromkeys(r["method"]):
+            cols.append(("operability_pct", lim, m))
+        cols.append(("downtime_pct", lim, "series"))
+    wide = wide.reindex(columns=[c for c in cols if c in wide.columns])
+    wide = wide.reindex(list(dict.fromkeys(r["period"])))
+    wide.columns = [f"{lim}: {what.split('_')[0]} % ({m})" for what, lim, m in wide.columns]
+    wide.index.name = "period"
+    return wide
+
+
+def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
+    """The scatter-diagram section (RP-H103 8.2.2, Tables 8-1 and 8-2; METHODS 5)."""
+    from operability.operability import operability, table_8_2
+    from operability.scatter import scatter_diagram
+
+    df = ctx.series
+    tables = [ctx.extra["loaded"][str(p)] for p in cfg.get("limits", [])]
+    hs_step, t_step = float(cfg.get("hs_bin_m", 0.5)), float(cfg.get("t_bin_s", 1.0))
+    diag = scatter_diagram(df, period=cfg.get("period", "tp"), hs_step=hs_step, t_step=t_step)
+    pv = diag.period_variable
+    s = Section("scatter", "Scatter diagram and operability")
+    n = int(diag.total.sum())
+    s.text.append(
+        f"Scatter diagram of Hs against {pv.capitalize()} (RP-H103 Table 8-1 form) over {n} sea "
+        f"states with both values ({diag.n_missing} steps with a missing value left out); bins "
+        f"{hs_step:g} m x {t_step:g} s, a cell is [h0, h1) x [t0, t1). Values in parts per thousand."
+        + (f" {diag.note}." if diag.note else ""))
+    ppt = diag.to_frame(values="ppt")
+    if not tables:
+        s.tables.append(Table("table_8_1", f"Table 8-1: Hs x {pv.capitalize()} [1/1000]", ppt,
+                              floatfmt="{:.2f}"))
+    for t in tables:
+        shade = pd.DataFrame(operable_cells(diag, t), index=ppt.index, columns=ppt.columns)
+        s.tables.append(Table(
+            f"table_8_1_{t.name}", f"Table 8-1: Hs x {pv.capitalize()} [1/1000], operable cells "
+            f"for {t.name} shaded", ppt, shade=shade, floatfmt="{:.2f}",
+            note=f"Shaded: cell centre below the {t.name} limit (the scatter method's centre "
+                 f"convention); operable share of the diagram "
+                 f"{100.0 * float((diag.total * shade.to_numpy()).sum()) / max(n, 1):.1f} %."))
+    s.figures.append(FigureItem("scatter", f"Scatter diagram Hs x {pv.capitalize()}",
+                                scatter_limits_figure(diag, tables, ctx.caption)))
+    if tables:
+        res = operability(df, tables, by=cfg.get("by", "month"), method="both",
+                          hs_step=hs_step, t_step=t_step, heading_deg=cfg.get("heading_deg"))
+        notes = sorted({x for x in res["note"] if isinstance(x, str) and x})
+        year = table_8_2(res, method="series", period="all")
+        s.tables.append(Table("table_8_2", "Table 8-2: downtime and operability for the year "
+                              "(series method)", year, floatfmt="{:.1f}"))
+        s.tables.append(Table(
+            "operability_by_month", "Operability and downtime per month [% of time]",
+            operability_wide(res), floatfmt="{:.1f}",
+            note="series: each step judged against the limit; scatter: whole cells of the "
+                 "diagram (centre convention), the difference comes from the binning. "
+                 + " ".join(notes)))
+        s.tables.append(Table("operability_long", "Operability result (all rows)", res,
+                              floatfmt="{:.4g}", export_only=True, note="fractions 0-1; hours = valid steps x step."))
+        s.figures.append(FigureItem("operability_bars", "Monthly operability per limit",
+                                    operability_bars_figure(res, ctx.caption)))
+    else:
+        s.text.append("No limiting-Hs tables configured (scatter.limits): no operability table.")
+    return s

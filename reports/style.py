@@ -1,0 +1,148 @@
+"""One print-friendly, deterministic matplotlib style for every report figure.
+
+Figures are built as bare :class:`matplotlib.figure.Figure` objects (no
+``pyplot``, so no global figure registry and nothing to leak between reports)
+inside :func:`styled`, which applies :data:`RC`. Output is deterministic: a
+fixed font bundled with matplotlib (DejaVu Sans), a fixed ``svg.hashsalt``,
+text drawn as paths, no dates in the metadata, so the same data give the same
+bytes (tests compare them).
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
+
+import matplotlib
+from matplotlib.figure import Figure  # bare Figures need no GUI backend, and set none
+
+__all__ = [
+    "FIG_H_IN",
+    "FIG_W_IN",
+    "PALETTE",
+    "RC",
+    "add_caption",
+    "new_figure",
+    "pdf_metadata",
+    "png_base64",
+    "png_bytes",
+    "rgba_array",
+    "styled",
+    "svg_text",
+]
+
+#: default figure size for one plot on an A4 page [in]
+FIG_W_IN, FIG_H_IN = 7.5, 4.2
+
+#: colour cycle that stays distinct in greyscale print (Okabe-Ito, colour-blind safe)
+PALETTE = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442")
+
+RC: dict[str, Any] = {
+    "font.family": "DejaVu Sans",
+    "font.size": 9.0,
+    "axes.titlesize": 10.0,
+    "axes.labelsize": 9.0,
+    "legend.fontsize": 8.0,
+    "xtick.labelsize": 8.0,
+    "ytick.labelsize": 8.0,
+    "axes.grid": True,
+    "grid.color": "#cccccc",
+    "grid.linewidth": 0.5,
+    "axes.edgecolor": "#333333",
+    "axes.linewidth": 0.8,
+    "axes.prop_cycle": matplotlib.cycler(color=list(PALETTE)),
+    "lines.linewidth": 1.4,
+    "figure.facecolor": "white",
+    "axes.facecolor": "white",
+    "savefig.facecolor": "white",
+    "figure.dpi": 100,
+    "savefig.dpi": 110,
+    "svg.hashsalt": "wxops-report",
+    "svg.fonttype": "path",
+    "pdf.fonttype": 42,
+    "path.simplify": True,
+    "image.cmap": "viridis",
+}
+
+
+@contextmanager
+def styled() -> Iterator[None]:
+    """Apply the report style (:data:`RC`) for building and saving figures."""
+    with matplotlib.rc_context(RC):
+        yield
+
+
+def new_figure(nrows: int = 1, ncols: int = 1, *, width_in: float = FIG_W_IN,
+               height_in: float = FIG_H_IN, **subplot_kw: Any) -> tuple[Figure, Any]:
+    """A bare Figure and its axes (``Figure.subplots``), in the report style.
+
+    Call inside :func:`styled` so that the rc parameters apply to the artists.
+    """
+    fig = Figure(figsize=(width_in, height_in), layout="constrained")
+    axes = fig.subplots(nrows, ncols, squeeze=True, **subplot_kw)
+    return fig, axes
+
+
+def add_caption(fig: Figure, caption: str) -> None:
+    """Write ``caption`` (site and data span) under the plot, small and grey."""
+    if caption:
+        fig.supxlabel(caption, fontsize=7.0, color="#555555", x=0.99, ha="right")
+
+
+def _freeze_layout(fig: Figure) -> None:
+    # The constrained layout is computed on the first save; later saves (HTML then PDF)
+    # reuse those positions instead of paying for the layout again.
+    if fig.get_layout_engine() is not None:
+        fig.set_layout_engine("none")
+
+
+def svg_text(fig: Figure) -> str:
+    """The figure as SVG text without the XML prolog (for inline HTML); deterministic."""
+    buf = io.StringIO()
+    with styled():
+        fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": "wxops"})
+    _freeze_layout(fig)
+    text = buf.getvalue()
+    start = text.find("<svg")
+    return text[start:] if start >= 0 else text
+
+
+def png_bytes(fig: Figure, *, dpi: float = 110) -> bytes:
+    """The figure as PNG bytes (no Software/time chunks: deterministic)."""
+    buf = io.BytesIO()
+    with styled():
+        fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
+    _freeze_layout(fig)
+    return buf.getvalue()
+
+
+def rgba_array(fig: Figure, *, dpi: float = 110):
+    """The figure rendered by Agg as an ``(h, w, 4)`` uint8 array (no PNG encoding)."""
+    import numpy as np
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    with styled():
+        old = fig.dpi
+        fig.set_dpi(dpi)
+        try:
+            canvas = FigureCanvasAgg(fig)
+            canvas.draw()
+            arr = np.asarray(canvas.buffer_rgba()).copy()
+        finally:
+            fig.set_dpi(old)
+    _freeze_layout(fig)
+    return arr
+
+
+def png_base64(fig: Figure, *, dpi: float = 110) -> str:
+    """The figure as a base64 PNG string (for ``data:image/png;base64,...``)."""
+    return base64.b64encode(png_bytes(fig, dpi=dpi)).decode("ascii")
+
+
+def pdf_metadata(title: str) -> dict[str, Any]:
+    """PDF document metadata with no creation date (deterministic PDFs)."""
+    return {"Title": title, "Creator": "wxops", "Producer": "wxops (matplotlib)",
+            "CreationDate": None, "ModDate": None}

@@ -1,0 +1,94 @@
+"""Every report table as CSV text and as one Excel workbook (openpyxl).
+
+Planners paste into spreadsheets, so numbers stay numbers (full precision,
+not the rounded display text), NaN becomes an empty cell, times are naive
+UTC datetimes. One sheet per table, named ``<section>_<table>`` (Excel's
+31-character limit, made unique); an ``index`` sheet lists every sheet with
+its section, title and note.
+"""
+
+from __future__ import annotations
+
+import io
+
+import pandas as pd
+from openpyxl import Workbook
+from openpyxl.styles import Font, PatternFill
+from openpyxl.utils import get_column_letter
+
+from reports.cells import excel_value
+from reports.model import Report, slug
+
+__all__ = ["csv_texts", "excel_bytes", "table_names"]
+
+_BAD_SHEET = set('[]:*?/\\')
+_FILL = PatternFill("solid", fgColor="CFE8CF")
+
+
+def table_names(report: Report, *, limit: int | None = None) -> list[str]:
+    """Unique ``section_table`` names for every table (truncated to ``limit`` characters)."""
+    names, seen = [], set()
+    for s, t in report.tables():
+        base = f"{slug(s.key)}_{slug(t.name)}"
+        base = "".join(c for c in base if c not in _BAD_SHEET)
+        name = base[:limit] if limit else base
+        k = 2
+        while name in seen:
+            suffix = f"_{k}"
+            name = (base[:limit - len(suffix)] if limit else base) + suffix
+            k += 1
+        seen.add(name)
+        names.append(name)
+    return names
+
+
+def _export_frame(frame: pd.DataFrame, show_index: bool) -> pd.DataFrame:
+    out = frame.reset_index() if show_index else frame.copy()
+    out.columns = [str(c) for c in out.columns]
+    # Nested values (dicts of fit parameters) become JSON text in the CSV.
+    for c in out.columns:
+        if out[c].dtype == object and out[c].map(lambda v: isinstance(v, (dict, list))).any():
+            out[c] = out[c].map(excel_value)
+    return out
+
+
+def csv_texts(report: Report) -> dict[str, str]:
+    """``{"section_table.csv": csv text}`` for every table of the report."""
+    out = {}
+    for name, (_, t) in zip(table_names(report), report.tables()):
+        out[f"{name}.csv"] = _export_frame(t.frame, t.show_index()).to_csv(index=False,
+                                                                           lineterminator="\n")
+    return out
+
+
+def excel_bytes(report: Report) -> bytes:
+    """One workbook (xlsx bytes): an index sheet, then one sheet per table (shaded cells kept)."""
+    wb = Workbook()
+    index = wb.active
+    index.title = "index"
+    index.append(["sheet", "section", "table", "note"])
+    for c in index[1]:
+        c.font = Font(bold=True)
+    index.append(["", "report", report.title, report.caption])
+    bold = Font(bold=True)
+    for name, (s, t) in zip(table_names(report, limit=31), report.tables()):
+        index.append([name, s.title, t.title, t.note])
+        ws = wb.create_sheet(name)
+        show_index = t.show_index()
+        frame = _export_frame(t.frame, show_index)
+        ws.append(list(frame.columns))
+        for c in ws[1]:
+            c.font = bold
+        for row in frame.itertuples(index=False, name=None):
+            ws.append([excel_value(v) for v in row])
+        if t.shade is not None:
+            shade = t.shade.reindex_like(t.frame).fillna(False).to_numpy(dtype=bool)
+            off = 1 if show_index else 0
+            for i, j in zip(*shade.nonzero()):
+                ws.cell(row=i + 2, column=j + 1 + off).fill = _FILL
+        for j, col in enumerate(frame.columns, 1):
+            ws.column_dimensions[get_column_letter(j)].width = max(8, min(40, len(str(col)) + 2))
+        ws.freeze_panes = "B2" if show_index else "A2"
+    buf = io.BytesIO()
+    wb.save(buf)
+    return buf.getvalue()

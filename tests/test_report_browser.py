@@ -1,0 +1,120 @@
+"""The HTML report in headless Chromium (no console errors, a screenshot) and the PDF as PNG pages.
+
+Needs the Debian packages ``chromium`` and ``poppler-utils`` (installed by
+.ci/run); each test is skipped with the reason when its program is absent.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+EXAMPLES = REPO / "data" / "examples"
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+PDFTOPPM = shutil.which("pdftoppm")
+_CONSOLE = re.compile(r":CONSOLE[(:]\d*\)?\]\s*(.*)")
+
+
+def _chromium(args: list[str], profile: Path, timeout: float = 90) -> subprocess.CompletedProcess:
+    cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+           "--no-first-run", "--disable-background-networking", "--disable-component-update",
+           "--disable-sync", f"--user-data-dir={profile}", "--enable-logging=stderr", "--v=0",
+           "--host-resolver-rules=MAP * ~NOTFOUND", *args]  # no name resolves: nothing leaves
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, check=False)
+
+
+def console_messages(stderr: str) -> list[str]:
+    """Console messages (console.log/error, uncaught exceptions) Chromium logged to stderr."""
+    return [m.group(1) for line in stderr.splitlines() if (m := _CONSOLE.search(line))]
+
+
+@pytest.fixture(scope="module")
+def small_report(tmp_path_factory):
+    """Data, climate and scatter sections on two years of real NDBC 44007 data."""
+    from reports.build import build_report
+    from weather.ingest import ingest_files
+    from weather.store import Store
+    from wxops.bundled import BUNDLED
+
+    d = tmp_path_factory.mktemp("browser")
+    ndbc = next(b for b in BUNDLED if b.site == "ndbc44007")
+    raw = pd.read_csv(ndbc.paths()[0], sep=";", skiprows=1, names=["time", "hs", "tz"],
+                      skipinitialspace=True)
+    raw["time"] = pd.to_datetime(raw["time"].str.strip(), format="%Y-%m-%d-%H", utc=True)
+    raw[raw["time"] < "1998-01-01"].to_csv(d / "buoy.csv", index=False)
+    store = Store(d / "b.duckdb")
+    ingest_files(store, [d / "buoy.csv"], site="buoy", kind="measured", progress=False)
+    cfg = {"title": "Browser check", "data": {}, "climate": {"variables": ["hs"]},
+           "scatter": {"period": "tz", "limits": [str(EXAMPLES / "limit_crane_tip.csv")]}}
+    rep = build_report(store, "buoy", cfg)
+    yield rep, d
+    rep.close()
+    store.close()
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium not installed (Debian package 'chromium'; "
+                                              ".ci/run installs it): browser check skipped")
+def test_console_detection_works(tmp_path):
+    # Negative control: the same parsing must see errors when a page has them.
+    bad = tmp_path / "bad.html"
+    bad.write_text('<!DOCTYPE html><html><body><script>console.error("marker-x"); nope();'
+                   "</script></body></html>")
+    r = _chromium(["--dump-dom", bad.as_uri()], tmp_path / "p")
+    msgs = console_messages(r.stderr)
+    assert any("marker-x" in m for m in msgs) and any("nope is not defined" in m for m in msgs)
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium not installed (Debian package 'chromium'; "
+                                              ".ci/run installs it): browser check skipped")
+def test_html_loads_without_console_errors_and_screenshots(small_report, tmp_path):
+    from matplotlib.image import imread
+
+    rep, _ = small_report
+    page = tmp_path / "report.html"
+    rep.to_html(page)
+    r = _chromium(["--dump-dom", page.as_uri()], tmp_path / "p1")
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert console_messages(r.stderr) == []
+    dom = r.stdout
+    assert "<h1>Browser check</h1>" in dom
+    assert len(re.findall(r"<svg\b", dom)) == sum(len(s.figures) for s in rep.sections)
+    for s in rep.sections:
+        assert f'id="sec-{s.anchor}"' in dom
+    shot = tmp_path / "shot.png"
+    r = _chromium([f"--screenshot={shot}", "--window-size=1200,2400", "--hide-scrollbars",
+                   page.as_uri()], tmp_path / "p2")
+    assert r.returncode == 0 and shot.exists(), r.stderr[-2000:]
+    assert console_messages(r.stderr) == []
+    img = imread(shot)
+    assert img.shape[:2] == (2400, 1200)
+    assert img[..., :3].std() > 0.05  # rendered content, not a blank page
+
+
+@pytest.mark.skipif(PDFTOPPM is None, reason="pdftoppm not installed (Debian package "
+                                             "'poppler-utils'; .ci/run installs it): PDF check skipped")
+def test_pdf_pages_render(small_report, tmp_path):
+    from matplotlib.image import imread
+
+    from reports.pdf import page_plan
+
+    rep, _ = small_report
+    pdf = tmp_path / "report.pdf"
+    rep.to_pdf(pdf)
+    expected = len(page_plan(rep))
+    # title page + data (text/tables, coverage plot) + climate + scatter pages
+    assert expected >= 1 + len(rep.sections)
+    r = subprocess.run([PDFTOPPM, "-r", "30", "-png", str(pdf), str(tmp_path / "pg")],
+                       capture_output=True, text=True, timeout=120, check=False)
+    assert r.returncode == 0, r.stderr
+    pages = sorted(tmp_path.glob("pg-*.png"))
+    assert len(pages) == expected
+    for p in pages:
+        img = imread(p)
+        assert img.shape[0] > img.shape[1]  # A4 portrait
+        assert img[..., :3].min() < 0.5  # something is printed on every page

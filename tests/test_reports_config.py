@@ -1,0 +1,283 @@
+"""REPORT.toml validation, missing variables, --keep-going, the CLI and deterministic figures."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from click.testing import CliRunner
+
+REPO = Path(__file__).resolve().parents[1]
+EXAMPLES = REPO / "data" / "examples"
+
+
+def _small_db(path: Path, tmp: Path) -> Path:
+    """A 2-year hourly hs/tz site 'buoy' (real NDBC 44007 values, 1996-1997)."""
+    from weather.ingest import ingest_files
+    from weather.store import Store
+    from wxops.bundled import BUNDLED
+
+    ndbc = next(b for b in BUNDLED if b.site == "ndbc44007")
+    raw = pd.read_csv(ndbc.paths()[0], sep=";", skiprows=1, names=["time", "hs", "tz"],
+                      skipinitialspace=True)
+    raw["time"] = pd.to_datetime(raw["time"].str.strip(), format="%Y-%m-%d-%H", utc=True)
+    raw = raw[raw["time"] < "1998-01-01"]
+    raw.to_csv(tmp / "buoy.csv", index=False)
+    with Store(path) as s:
+        ingest_files(s, [tmp / "buoy.csv"], site="buoy", kind="measured", progress=False)
+    return path
+
+
+@pytest.fixture(scope="module")
+def db(tmp_path_factory) -> Path:
+    d = tmp_path_factory.mktemp("rcfg")
+    return _small_db(d / "small.duckdb", d)
+
+
+def test_example_config_is_valid():
+    from reports.config import SECTIONS, load_config
+
+    cfg = load_config(EXAMPLES / "report.toml")
+    assert cfg.names() == list(SECTIONS)
+    assert len(cfg.loaded) == 4  # limit table, two networks, one operation, all parsed
+
+
+def test_every_problem_listed_with_dotted_paths(tmp_path):
+    from reports.config import load_config
+    from weather.errors import ConfigError
+
+    (tmp_path / "r.toml").write_text("""
+title = 3
+[climat]
+[scatter]
+period = "hz"
+limits = ["nope.csv", 5]
+colour = "red"
+[persistence]
+durations_h = [6, -12]
+criteria = ["hs < 2 and fog < 1", "hs <"]
+[campaign]
+networks = ["missing_network.toml"]
+[gonogo]
+""")
+    with pytest.raises(ConfigError) as e:
+        load_config(tmp_path / "r.toml")
+    msg = str(e.value)
+    for part in ["r.toml", "title: expected text", "climat: unknown section",
+                 "scatter.period: 'hz' is not one of tz, tp", "scatter.limits[0]: file",
+                 "nope.csv' not found", "scatter.limits[1]: expected a file path",
+                 "scatter.colour: unknown option", "persistence.durations_h[1]: expected a number >0",
+                 "persistence.criteria[0]:", "unknown variable 'fog'", "persistence.criteria[1]:",
+                 "campaign.networks[0]: file", "missing_network.toml' not found",
+                 "gonogo.operations: missing"]:
+        assert part in msg, part
+    assert msg.count("\n  ") == 11 and "11 problem(s)" in msg  # one line per problem
+
+
+def test_invalid_limit_table_and_network_named(tmp_path):
+    from reports.config import load_config
+    from weather.errors import ConfigError
+
+    (tmp_path / "bad.csv").write_text("tz,hs_max\n5,1.0\n4,1.2\n")
+    (tmp_path / "net.toml").write_text('name = "n"\n[[activity]]\nname = "a"\nduration_h = -1\n')
+    (tmp_path / "r.toml").write_text('[scatter]\nlimits = ["bad.csv"]\n[campaign]\nnetworks = ["net.toml"]\n')
+    with pytest.raises(ConfigError) as e:
+        load_config(tmp_path / "r.toml")
+    msg = str(e.value)
+    assert "scatter.limits[0]:" in msg and "bad.csv" in msg
+    assert "campaign.networks[0]:" in msg and "net.toml" in msg
+
+
+def test_unknown_section_in_order(tmp_path):
+    from reports.config import parse_config
+    from weather.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=r"sections\[1\]: unknown section 'wind'"):
+        parse_config({"sections": ["data", "wind"], "data": {}})
+    with pytest.raises(ConfigError, match="no sections configured"):
+        parse_config({"title": "x"})
+
+
+def test_site_lacking_variables(db):
+    from reports.build import build_report
+    from weather.errors import ConfigError
+    from weather.store import Store
+
+    cfg = {"data": {}, "climate": {"variables": ["hs", "wind_speed"]},
+           "campaign": {"networks": [str(EXAMPLES / "network_module_lift.toml")]},
+           "persistence": {"criteria": ["wind_speed < 10"], "thresholds_hs_m": [1.0, 2.0]}}
+    with Store(db, read_only=True) as s:
+        with pytest.raises(ConfigError) as e:
+            build_report(s, "buoy", cfg)
+        msg = str(e.value)
+        assert "section 'campaign' needs wind_speed; the site has hs, tz" in msg
+        assert "section 'persistence' needs wind_speed" in msg
+        assert "climate" not in msg  # optional climate variables are skipped, not required
+        rep = build_report(s, "buoy", cfg, keep_going=True)
+        assert [x.key for x in rep.failed()] == ["campaign", "persistence"]
+        assert rep.section("data").error is None and rep.section("climate").error is None
+        assert "Not in this site's data, so not shown: wind_speed" in rep.section("climate").text[0]
+        page = rep.html()
+        assert page.count("This section failed:") == 2
+        assert "needs wind_speed; the site has hs, tz" in page
+        rep.close()
+
+
+def test_runtime_failure_shown_in_place_with_keep_going(db):
+    from reports.build import build_report
+    from weather.errors import DataError
+    from weather.store import Store
+
+    cfg = {"data": {}, "gonogo": {"operations": [str(EXAMPLES / "operation_spool_lift.toml")]}}
+    with Store(db, read_only=True) as s:
+        with pytest.raises(DataError, match="site 'buoy' has no forecast"):
+            build_report(s, "buoy", cfg)
+        rep = build_report(s, "buoy", cfg, keep_going=True)
+        assert rep.section("gonogo").error.startswith("site 'buoy' has no forecast")
+        assert rep.section("data").tables
+        rep.close()
+
+
+def test_cli_report_html_pdf_xlsx(db, tmp_path):
+    from wxops.cli import cli
+
+    (tmp_path / "r.toml").write_text(f'[data]\n[scatter]\nperiod = "tz"\nlimits = ["{EXAMPLES / "limit_crane_tip.csv"}"]\n')
+    out = tmp_path / "rep.html"
+    r = CliRunner().invoke(cli, ["--db", str(db), "report", "buoy", "--config", str(tmp_path / "r.toml"),
+                                 "--out", str(out), "--out", str(tmp_path / "rep.pdf"),
+                                 "--tables", str(tmp_path / "t.xlsx")])
+    assert r.exit_code == 0, r.output
+    assert f"wrote {out} (2 sections)" in r.output
+    assert out.read_text().startswith("<!DOCTYPE html>")
+    assert (tmp_path / "rep.pdf").read_bytes().startswith(b"%PDF")
+    assert (tmp_path / "t.xlsx").stat().st_size > 0
+    r = CliRunner().invoke(cli, ["--db", str(db), "report", "buoy", "--config", str(tmp_path / "r.toml"),
+                                 "--out", str(out), "--tables", str(tmp_path / "csv")])
+    assert r.exit_code == 0, r.output
+    assert {p.name for p in (tmp_path / "csv").iterdir()} >= {"scatter_table_8_2.csv", "data_coverage.csv"}
+
+
+def test_cli_errors_exit_1(db, tmp_path):
+    from wxops.cli import cli
+
+    (tmp_path / "r.toml").write_text(
+        f'[data]\n[campaign]\nnetworks = ["{EXAMPLES / "network_module_lift.toml"}"]\n')
+    args = ["--db", str(db), "report", "buoy", "--config", str(tmp_path / "r.toml")]
+    r = CliRunner().invoke(cli, args + ["--out", str(tmp_path / "x.html")])
+    assert r.exit_code == 1
+    assert "error:" in r.output and "section 'campaign' needs wind_speed" in r.output
+    assert not (tmp_path / "x.html").exists()
+    r = CliRunner().invoke(cli, args + ["--out", str(tmp_path / "x.html"), "--keep-going"])
+    assert r.exit_code == 1 and (tmp_path / "x.html").exists()
+    assert "1 section(s) failed" in r.output and "campaign:" in r.output
+    r = CliRunner().invoke(cli, args + ["--out", str(tmp_path / "x.docx")])
+    assert r.exit_code == 1 and "must end in .html or .pdf" in r.output
+    r = CliRunner().invoke(cli, ["report", "--help"])
+    assert r.exit_code == 0 and "Example:" in r.output
+
+
+def test_figures_are_deterministic():
+    from reports.plots_climate import exceedance_figure
+    from reports.style import png_bytes, svg_text
+
+    idx = pd.date_range("2000-01-01", periods=500, freq="h", tz="UTC")
+    df = pd.DataFrame({"hs": np.random.default_rng(1).gamma(2.0, 0.7, 500)}, index=idx)
+    a = exceedance_figure(df, "hs", "test · caption")
+    b = exceedance_figure(df, "hs", "test · caption")
+    assert svg_text(a) == svg_text(b) and png_bytes(a) == png_bytes(b)
+    assert "<dc:date>" not in svg_text(a)  # no timestamp in the image
+    # the exceedance curve drawn is P(X > x) of the sorted sample
+    line = a.axes[0].lines[0]
+    x, y = line.get_data()
+    v = np.sort(df["hs"].to_numpy())
+    assert np.allclose(x, v[:-1]) and np.allclose(y, 1 - np.arange(1, 500) / 500)
+
+
+def test_cell_formatting():
+    from reports.cells import cell_text, excel_value
+
+    assert cell_text(float("nan")) == "\u2013" and cell_text(None) == "\u2013"
+    assert cell_text(192741.0) == "192741" and cell_text(0.123456) == "0.1235"
+    assert cell_text(pd.Timestamp("2020-01-02T03:00Z")) == "2020-01-02 03:00"
+    assert cell_text({"a": 1}) == '{"a": 1}'
+    assert excel_value(np.float64("nan")) is None and excel_value(np.int64(3)) == 3
+    assert excel_value(pd.Timestamp("2020-01-02T03:00Z")).tzinfo is None
+
+
+def test_weibull_density_drawn_matches_scipy():
+    from scipy import stats
+
+    from reports.plots_persistence import calm_histogram_figure
+
+    d = stats.weibull_min(1.3, scale=40.0).rvs(size=400, random_state=np.random.default_rng(2))
+    fit = {"scale_h": 40.0, "shape": 1.3, "ks": 0.03, "method": "mle"}
+    fig = calm_histogram_figure(np.round(d / 3) * 3 + 3, 3.0, fit, 2, "hs < 2", "cap")
+    x, y = fig.axes[0].lines[0].get_data()
+    np.testing.assert_allclose(y, stats.weibull_min(1.3, scale=40.0).pdf(x), rtol=1e-10)
+    assert "censored: 2" in fig.axes[0].get_legend().get_texts()[0].get_text()
+
+
+def test_operable_cells_brute_force():
+    from operability.limits import LimitTable, conversion_factor
+    from operability.scatter import ScatterDiagram
+    from reports.sections.scatter import operable_cells
+
+    rng = np.random.default_rng(5)
+    for k in range(20):
+        per = np.cumsum(rng.uniform(0.5, 2.0, 6)) + 3
+        table = LimitTable(name="t", period_variable=["tz", "tp"][k % 2], periods_s=per,
+                           hs_max_m=rng.uniform(0.5, 4.0, 6))
+        he, te = np.arange(0, 6.5, 0.5), np.arange(2.0, 20.0, 1.0)
+        diag = ScatterDiagram(period_variable="tp", hs_edges=he, t_edges=te,
+                              counts=np.zeros((1, 1, he.size - 1, te.size - 1), int), groups=["all"],
+                              by="all")
+        f = conversion_factor(table.period_variable, "tp")
+        want = np.zeros((he.size - 1, te.size - 1), bool)
+        for i in range(he.size - 1):
+            for j in range(te.size - 1):
+                tc, hc = (te[j] + te[j + 1]) / 2 * f, (he[i] + he[i + 1]) / 2
+                inside = per[0] <= tc <= per[-1]
+                want[i, j] = inside and hc < np.interp(tc, per, table.hs_max_m)
+        assert np.array_equal(operable_cells(diag, table), want)
+
+
+def test_svg_ids_scoped_per_figure():
+    from reports.html import _scoped_svg
+
+    svg = '<svg><defs><path id="g1"/></defs><use xlink:href="#g1"/><g clip-path="url(#c2)"/></svg>'
+    out = _scoped_svg(svg, "f0-")
+    assert 'id="f0-g1"' in out and 'xlink:href="#f0-g1"' in out and "url(#f0-c2)" in out
+
+
+def test_keep_going_renders_past_config_problems(db, tmp_path):
+    from wxops.cli import cli
+
+    (tmp_path / "r.toml").write_text(
+        '[data]\n[wind_rose]\n[scatter]\nperiod = "tz"\nlimits = ["no_such_table.csv"]\n'
+        '[campaign]\nnetworks = ["missing.toml"]\n')
+    args = ["--db", str(db), "report", "buoy", "--config", str(tmp_path / "r.toml"),
+            "--out", str(tmp_path / "x.html")]
+    r = CliRunner().invoke(cli, args)
+    assert r.exit_code == 1 and not (tmp_path / "x.html").exists()
+    for part in ("wind_rose: unknown section", "scatter.limits[0]: file", "no_such_table.csv",
+                 "campaign.networks[0]: file"):
+        assert part in r.output, part
+    r = CliRunner().invoke(cli, args + ["--keep-going"])
+    assert r.exit_code == 1 and "3 section(s) failed" in r.output
+    page = (tmp_path / "x.html").read_text()
+    assert page.count("This section failed:") == 3
+    assert "wind_rose: unknown section" in page and "no_such_table.csv" in page
+    assert "Coverage per year" in page  # the data section rendered
+
+
+def test_unreadable_config_named(tmp_path):
+    from reports.config import load_config
+    from weather.errors import ConfigError
+
+    (tmp_path / "r.toml").write_text("[data\n")
+    with pytest.raises(ConfigError, match=r"r\.toml: not valid TOML \(report config\)"):
+        load_config(tmp_path / "r.toml")
+    with pytest.raises(ConfigError, match="cannot read the report config"):
+        load_config(tmp_path / "absent.toml")
