@@ -158,17 +158,25 @@ class Criterion:
         holds : bool array, True where the criterion holds (calm); False where unknown.
         known : bool array, True where every variable the criterion names has a value.
         """
-        data = self._data(df)
-        known = np.ones(len(df), dtype=bool)
-        for x in data.values():
-            known &= ~np.isnan(x)
+        return self.evaluate_arrays(self._data(df))
+
+    def evaluate_arrays(self, data: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`evaluate` on a dict of float arrays (one per variable, same length)."""
+        known = None
+        for v in self.variables:
+            k = ~np.isnan(data[v])
+            known = k if known is None else known & k
         with np.errstate(invalid="ignore"):
             holds = np.asarray(self.node.holds(data), dtype=bool) & known
         return holds, known
 
     def margin(self, df: pd.DataFrame) -> np.ndarray:
         """Normalised signed distance to the limits (> 0 inside, see module doc); NaN if unknown."""
-        return np.asarray(self.node.margin(self._data(df)), dtype=float)
+        return self.margin_arrays(self._data(df))
+
+    def margin_arrays(self, data: dict[str, np.ndarray]) -> np.ndarray:
+        """:meth:`margin` on a dict of float arrays."""
+        return np.asarray(self.node.margin(data), dtype=float)
 
     def __str__(self) -> str:
         return self.text
@@ -191,12 +199,13 @@ def _tokenize(text: str) -> list[tuple[str, str, int]]:
         op = next((o for o in _OPS if text.startswith(o, i)), None)
         if op:
             toks.append(("OP", op, i)); i += len(op); continue  # noqa: E702
-        m = _NUMBER.match(text, i)
-        if m and (c.isdigit() or c == "."):
+        sign = 1 if c == "-" and i + 1 < n and (text[i + 1].isdigit() or text[i + 1] == ".") else 0
+        m = _NUMBER.match(text, i + sign)
+        if m and (sign or c.isdigit() or c == "."):  # a leading minus belongs to the number
             end = m.end()
             if end < n and (text[end].isalpha() or text[end] == "_"):
                 raise InputError(f"criterion {text!r}: malformed number at position {i}")
-            toks.append(("NUM", m.group(), i)); i = end; continue  # noqa: E702
+            toks.append(("NUM", text[i:end], i)); i = end; continue  # noqa: E702
         m = _NAME.match(text, i)
         if m:
             name = m.group()

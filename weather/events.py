@@ -30,7 +30,7 @@ import pandas as pd
 
 from weather.criteria import Criterion, as_criterion
 from weather.errors import DataError, InputError
-from weather.timeaxis import infer_step, step_hours
+from weather.timeaxis import infer_step
 
 __all__ = ["Prepared", "Events", "runs", "fill_short_gaps", "prepare", "detect_events", "MODES",
            "HOURS_PER_YEAR"]
@@ -152,35 +152,39 @@ def prepare(df: pd.DataFrame, criterion: str | Criterion, *, max_gap_h: float = 
         raise InputError(f"max gap {max_gap_h!r} is not a number of hours") from None
     if not np.isfinite(max_gap_h) or max_gap_h < 0:
         raise InputError(f"max gap {max_gap_h!r} h must be >= 0")
-    idx, dt_h = _check_frame(df)
+    if cache is not None and "_frame" in cache:
+        idx, dt_h = cache["_frame"]
+    else:
+        idx, dt_h = _check_frame(df)
+        if cache is not None:
+            cache["_frame"] = (idx, dt_h)
     crit = as_criterion(criterion, [str(c) for c in df.columns])
     max_steps = int(np.floor(max_gap_h / dt_h + 1e-9))
+    cache = {} if cache is None else cache
     filled = {}
-    raw_known = np.ones(len(idx), dtype=bool)
     for v in crit.variables:
         if v not in df.columns:
             crit.evaluate(df)  # raises the DataError listing the available variables
-        if cache is not None and v in cache:
-            filled[v], nan_v = cache[v]
-        else:
+        if v not in cache:
             x = df[v].to_numpy(dtype=float)
-            nan_v = np.isnan(x)
-            filled[v], _ = fill_short_gaps(x, max_steps)
-            if cache is not None:
-                cache[v] = (filled[v], nan_v)
-        raw_known &= ~nan_v
-    fdf = pd.DataFrame(filled, index=idx)
-    holds, known = crit.evaluate(fdf)
-    margin = crit.margin(fdf) if mode == "interpolate" else None
-    n = len(idx)
-    s, ln, v = runs(known)
-    basis = {
-        "start": idx[0], "end": idx[-1], "step_h": dt_h, "n_samples": n,
-        "missing_pct": 100.0 * (1.0 - raw_known.mean()),
-        "filled_steps": int((known & ~raw_known).sum()),
-        "n_segments": int(v.sum()), "record_years": n * dt_h / HOURS_PER_YEAR,
-        "max_gap_h": max_gap_h, "mode": mode,
-    }
+            cache[v] = (fill_short_gaps(x, max_steps)[0], np.isnan(x))
+        filled[v] = cache[v][0]
+    holds, known = crit.evaluate_arrays(filled)
+    margin = crit.margin_arrays(filled) if mode == "interpolate" else None
+    key = ("_basis", crit.variables)
+    if key not in cache:  # depends on the variables only, not on the limits
+        raw_known = np.ones(len(idx), dtype=bool)
+        for v in crit.variables:
+            raw_known &= ~cache[v][1]
+        s, ln, val = runs(known)
+        n = len(idx)
+        cache[key] = {
+            "start": idx[0], "end": idx[-1], "step_h": dt_h, "n_samples": n,
+            "missing_pct": 100.0 * (1.0 - raw_known.mean()),
+            "filled_steps": int((known & ~raw_known).sum()),
+            "n_segments": int(val.sum()), "record_years": n * dt_h / HOURS_PER_YEAR,
+        }
+    basis = dict(cache[key], max_gap_h=max_gap_h, mode=mode)
     return Prepared(crit, idx, dt_h, holds, known, margin, basis)
 
 

@@ -5,7 +5,8 @@
 
 - ``mle``: maximum likelihood, location fixed at 0 (the RP default). The shape
   solves the profile equation ``1/b + mean(ln t) - sum(t^b ln t)/sum(t^b) = 0``
-  (brentq on a bracket); then ``tc = (mean t^b)^(1/b)``.
+  (Newton with the analytic derivative, brentq as the safeguard); then
+  ``tc = (mean t^b)^(1/b)``.
 - ``lsq``: least squares of ``ln(-ln(1-F_i))`` on ``ln t_i`` with Bernard's
   median ranks ``F_i = (i - 0.3)/(n + 0.4)`` (the Weibull plot).
 - ``censored``: right-censored MLE (METHODS 2.2): complete durations
@@ -93,12 +94,41 @@ def _mle(t: np.ndarray, c: np.ndarray) -> tuple[float, float]:
     s_unc = lx[~c].sum()
 
     def g(b):
-        w = x ** b
+        w = np.exp(b * lx)
         return r / b + s_unc - r * np.dot(w, lx) / w.sum()
 
-    b = _profile_root(g)
-    scale = (np.sum(x ** b) / r) ** (1.0 / b) * np.max(t)
+    b = _newton(lx, r, s_unc)
+    if b is None:  # safeguard: bracketing root finder
+        b = _profile_root(g)
+    scale = (np.sum(np.exp(b * lx)) / r) ** (1.0 / b) * np.max(t)
     return float(scale), b
+
+
+def _newton(lx: np.ndarray, r: int, s_unc: float) -> float | None:
+    """Newton iterations on the profile equation (analytic derivative); None if it fails.
+
+    ``g(b) = r/b + s_unc - r S1/S0``, ``g'(b) = -r/b^2 - r (S2 S0 - S1^2)/S0^2`` with
+    ``Sk = sum exp(b lx) lx^k``; g is decreasing, so Newton from the moment
+    estimate ``1.28/std(ln t)`` converges in a few steps.
+    """
+    sd = lx.std()
+    if not np.isfinite(sd) or sd == 0:
+        return None
+    b = 1.2825 / sd
+    lx2 = lx * lx
+    for _ in range(50):
+        w = np.exp(b * lx)
+        s0, s1, s2 = w.sum(), np.dot(w, lx), np.dot(w, lx2)
+        g = r / b + s_unc - r * s1 / s0
+        dg = -r / b ** 2 - r * (s2 * s0 - s1 * s1) / s0 ** 2
+        step = g / dg
+        nb = b - step
+        if not np.isfinite(nb) or nb <= 0:
+            nb = b / 2 if step > 0 else b * 2
+        if abs(nb - b) <= 1e-12 * b:
+            return float(nb)
+        b = nb
+    return None
 
 
 def _lsq(t: np.ndarray) -> tuple[float, float]:
@@ -149,14 +179,17 @@ def fit_weibull(durations_h, censored=None, *, method: str = "mle") -> WeibullFi
 
 # ------------------------------------------------------------- 8.5.2.4 - 8.5.2.6
 def _partial_mean(t_prime, scale_h, shape):
-    """``integral_0^t' t dF(t)`` for the Weibull [h] (closed form via the lower incomplete gamma)."""
+    """``integral_0^t' t dF(t)`` for the Weibull [h] (closed form, lower incomplete gamma)."""
     a = 1.0 / shape + 1.0
     z = (np.asarray(t_prime, dtype=float) / scale_h) ** shape
     return scale_h * special.gamma(a) * special.gammainc(a, z)
 
 
 def lambda_fraction(t_prime, scale_h: float, shape: float):
-    """``lambda(t') = int_0^t' t dF / int_0^inf t dF`` (RP-H103 8.5.2.5): calm time in calms < t'."""
+    """``lambda(t') = int_0^t' t dF / int_0^inf t dF`` (RP-H103 8.5.2.5).
+
+    The fraction of calm time spent in calms shorter than ``t'``.
+    """
     a = 1.0 / shape + 1.0
     return special.gammainc(a, (np.asarray(t_prime, dtype=float) / scale_h) ** shape)
 
@@ -202,7 +235,10 @@ def tau_c_from_fhs(t_tot_h: float, f_hs: float, n_calm: int) -> float:
 
 
 def tau_c_graham(f_hs, a_h: float = 20.0, beta: float = 1.3):
-    """``tau_c(h) ~= A (-ln F_Hs(h))^(-1/beta)`` [h] (RP-H103 8.5.2.4; North Sea A=20 h, beta=1.3)."""
+    """``tau_c(h) ~= A (-ln F_Hs(h))^(-1/beta)`` [h] (RP-H103 8.5.2.4).
+
+    Defaults: the RP's North Sea values A = 20 h, beta = 1.3.
+    """
     return a_h * (-np.log(np.asarray(f_hs, dtype=float))) ** (-1.0 / beta)
 
 

@@ -1,4 +1,6 @@
-"""Persistence, weather-window and extreme-value commands: ``persistence``, ``windows``, ``extremes``.
+"""Persistence, weather-window and extreme-value commands.
+
+``persistence``, ``windows`` and ``extremes`` (RP-H103 8.5, METHODS 1-3).
 
 Each command reads the site's series from the store, calls one library
 function of :mod:`weather` and prints the result with :func:`wxops.output.emit`.
@@ -78,12 +80,13 @@ def _title(site: str, df: pd.DataFrame, row: pd.Series, extra: str) -> str:
 
 
 def _length_note(years: float) -> None:
+    """Years of data (span less missing) against RP-H103 8.3.4 / METHODS 3."""
     if years < 5:
-        click.echo(f"warning: THE RECORD COVERS ONLY {years:.1f} YEARS (< 5): too short for "
-                   "planning statistics (RP-H103 8.3.4, METHODS 3)", err=True)
+        click.echo(f"warning: THE RECORD HOLDS ONLY {years:.1f} YEARS OF DATA (< 5): too short "
+                   "for planning statistics (RP-H103 8.3.4, METHODS 3)", err=True)
     elif years < 20:
-        click.echo(f"note: the record covers {years:.1f} years (< 20): RP-H103 8.3.4 asks for "
-                   "20+ years to cover climatic variability", err=True)
+        click.echo(f"note: the record holds {years:.1f} years of data (< 20): RP-H103 8.3.4 "
+                   "asks for 20+ years to cover climatic variability", err=True)
 
 
 @click.command()
@@ -129,7 +132,7 @@ def persistence(app: AppContext, site: str, hs, criterion, by, seasons, mode, ma
     table = persistence_table(df, crits, by=by, seasons=list(seasons) or None, mode=mode,
                               max_gap_h=max_gap_h, weibull=weibull, t_prime_h=t_prime_h)
     first = table.iloc[0]
-    _length_note(float(first["record_years"]))
+    _length_note(float(first["record_years"]) * (1 - float(first["missing_pct"]) / 100))
     if fmt == "json":
         emit(table, fmt)
         return
@@ -180,7 +183,7 @@ def windows(app: AppContext, site: str, hs, criterion, durations, by, seasons, m
     table = window_table(df, crits, durations, by=by, seasons=list(seasons) or None,
                          max_gap_h=max_gap_h)
     first = table.iloc[0]
-    _length_note(float(first["record_years"]))
+    _length_note(float(first["record_years"]) * (1 - float(first["missing_pct"]) / 100))
     if fmt != "json" and not all_columns:
         table = table[[c for c in _TABLE_WINDOWS if c in table.columns]]
     emit(table, fmt, title=_title(site, df, first, f"gaps <= {max_gap_h:g} h filled; waits [h]"))
@@ -243,8 +246,9 @@ def extremes(app: AppContext, site: str, variable, by, seasons, return_periods, 
             click.echo(f"warning: {w.message}", err=True)
     if fmt != "json" and not all_columns:
         table = table[[c for c in _TABLE_EXTREMES if c in table.columns]]
-    emit(table, fmt, title=f"{site}: {variable} return values [{df.attrs.get('units', {}).get(variable, '')}]"
-                           f", POT/GPD, {ci:.0%} bootstrap CI ({n_boot} resamples)")
+    units = df.attrs.get("units", {}).get(variable, "")
+    emit(table, fmt, title=f"{site}: {variable} return values [{units}], POT/GPD, "
+                           f"{ci:.0%} bootstrap CI ({n_boot} resamples)")
 
 
 COMMANDS = [persistence, windows, extremes]

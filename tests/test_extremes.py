@@ -1,0 +1,115 @@
+"""Return-period values: GPD fit, declustering, return level formula, peer check, warnings."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats
+
+from weather.errors import DataError, InputError, RecordLengthWarning
+from weather.extremes import decluster_peaks, fit_gpd, gpd_return_level, return_levels
+
+NORA_NAMES = ("year month day hour mslp t2m rh2m rr wind_speed w50 w80 w100 w150 wind_dir d100 "
+              "d150 hs tp tm01 dirp wave_dir wshs wstp wsdirp swhs swtp swdirp").split()
+
+
+def synthetic(years: float, step_h: float = 3.0, seed: int = 0) -> pd.DataFrame:
+    n = int(years * 8766 / step_h)
+    idx = pd.date_range("2000-01-01", periods=n, freq=pd.Timedelta(hours=step_h), tz="UTC",
+                        name="time")
+    rng = np.random.default_rng(seed)
+    z = np.convolve(rng.normal(0, 1, n), np.ones(8) / 8, mode="same")
+    df = pd.DataFrame({"hs": np.exp(0.6 + 0.9 * z)}, index=idx)
+    df.attrs["step_h"] = step_h
+    return df
+
+
+@pytest.mark.parametrize("c", [-0.3, -0.1, 0.0, 0.2])
+def test_fit_gpd_equals_scipy(c):
+    x = stats.genpareto.rvs(c, scale=1.5, size=80, random_state=11)
+    xi, sigma = fit_gpd(x)
+    cs, _, ss = stats.genpareto.fit(x, floc=0)
+    assert xi[0] == pytest.approx(cs, abs=2e-4)
+    assert sigma[0] == pytest.approx(ss, rel=2e-4)
+
+
+def test_fit_gpd_vectorised_rows():
+    x = stats.genpareto.rvs(0.1, scale=1.0, size=(5, 60), random_state=2)
+    xi, sigma = fit_gpd(x)
+    for i in range(5):
+        a, b = fit_gpd(x[i])
+        assert (xi[i], sigma[i]) == pytest.approx((a[0], b[0]), rel=1e-9)
+
+
+def test_decluster_against_loop():
+    rng = np.random.default_rng(3)
+    v = rng.gamma(2.0, 1.0, 3000)
+    v[rng.random(3000) < 0.05] = np.nan
+    t = np.arange(3000) * 3.0
+    got = decluster_peaks(v, t, 4.0, 48.0)
+    peaks, cur, last = [], None, None
+    for ti, vi in zip(t, v):
+        if np.isnan(vi) or vi <= 4.0:
+            continue
+        if last is not None and ti - last <= 48.0:
+            cur = max(cur, vi)
+        else:
+            if cur is not None:
+                peaks.append(cur)
+            cur = vi
+        last = ti
+    peaks.append(cur)
+    assert got.tolist() == peaks
+
+
+def test_return_level_formula_against_scipy_isf():
+    u, c, s, lam = 5.0, -0.15, 1.2, 4.0
+    T = np.array([1.0, 3.0, 10.0, 25.0])
+    want = u + stats.genpareto.isf(1 / (lam * T), c, scale=s)
+    assert gpd_return_level(u, c, s, lam, T) == pytest.approx(want, rel=1e-10)
+    want0 = u + stats.genpareto.isf(1 / (lam * T), 0.0, scale=s)
+    assert gpd_return_level(u, 0.0, s, lam, T) == pytest.approx(want0, rel=1e-10)
+    assert np.isnan(gpd_return_level(u, c, s, 0.5, [1.0])[0])  # below the threshold
+
+
+def test_nora10_against_pyextremes(real_data):
+    pyextremes = pytest.importorskip("pyextremes")
+    d = pd.read_csv(real_data / "nora10" / "NORA_test.txt", sep=r"\s+", skiprows=4, header=None,
+                    names=NORA_NAMES)
+    t = pd.to_datetime(d[["year", "month", "day", "hour"]])
+    df = pd.DataFrame({"hs": d["hs"].to_numpy(float)},
+                      index=pd.DatetimeIndex(t, name="time").tz_localize("UTC"))
+    r = return_levels(df, n_boot=0)
+    eva = pyextremes.EVA(pd.Series(df["hs"].to_numpy(), index=t))
+    eva.get_extremes("POT", threshold=r["threshold"].iloc[0], r="48h")
+    eva.fit_model("MLE", distribution="genpareto")
+    assert len(eva.extremes) == r["n_peaks"].iloc[0]
+    theirs, _, _ = eva.get_return_value([1, 3, 5, 10, 25], alpha=None)
+    # pyextremes' rate uses the span first-to-last sample; ours the valid hours: 1 step apart
+    assert r["value"].to_numpy() == pytest.approx(theirs, rel=2e-4)
+
+
+def test_bootstrap_interval_and_seasons():
+    with pytest.warns(RecordLengthWarning, match="10.0 years"):
+        r = return_levels(synthetic(10), by="season", n_boot=100, seed=1)
+    assert r["period"].unique().tolist() == ["DJF", "MAM", "JJA", "SON"]
+    ok = r.dropna(subset=["value"])
+    assert (ok["ci_low"] <= ok["value"]).all() and (ok["value"] <= ok["ci_high"]).all()
+    assert (np.diff(ok[ok.period == "JJA"]["value"]) > 0).all()   # longer T, higher value
+    assert r["method"].iloc[0].startswith("POT/GPD")
+
+
+def test_loud_warning_below_5_years():
+    with pytest.warns(RecordLengthWarning, match="ONLY 2.0 YEARS"):
+        return_levels(synthetic(2), n_boot=0)
+
+
+def test_errors():
+    df = synthetic(21)
+    with pytest.raises(InputError, match="single year"):
+        return_levels(df, by="year")
+    with pytest.raises(DataError, match="available variables: hs"):
+        return_levels(df, "tp")
+    with pytest.raises(InputError, match="return periods"):
+        return_levels(df, return_periods=[0, 10])

@@ -1,0 +1,336 @@
+"""Persistence statistics per criterion and period (RP-H103 8.5.2, 8.5.1.4, METHODS 2-3).
+
+One row per criterion x period with ``Ttot_h``, ``Nc``, ``Ns``, ``tau_c_h``,
+``tau_s_h``, ``Tc_h``, ``Ts_h`` over the complete events, the censored counts
+and durations, Weibull fits of calm and storm durations with KS, the
+Weibull mean ``tc Gamma(1/beta + 1)``, the 8.5.2.4 approximations (``Ttot
+F_Hs / Nc`` and Graham's ``A (-ln F_Hs)^(-1/beta)`` with a site ``A``, ``beta``
+fitted over the thresholds of the table), optionally the 8.5.2.5-6 functions
+at ``t'``, the spread between years (P10/P50/P90) and the data basis.
+
+Period rule (8.5.1.4): an event belongs to the period of its first step and is
+followed to the next crossing, even past the period's end. ``p_calm`` (the
+``F_Hs(Hs')`` of 8.5.2.4-5) is the fraction of the period's known steps where
+the criterion holds.
+
+Empty results: a criterion with no complete event anywhere in the record is
+a :class:`DataError` (never a table of NaN). When only some periods lack
+complete events, their statistics are NaN and the row's ``note`` says why.
+Months, default seasons and years without data are left out; a season the
+user named that has no data (an empty period) is a :class:`DataError`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable, Sequence
+
+import numpy as np
+import pandas as pd
+
+from weather.criteria import Criterion, Limit, as_criterion
+from weather.errors import DataError, InputError
+from weather.events import Events, Prepared, detect_events, prepare
+from weather.seasons import Calendar, Period, periods_for, spread
+from weather.weibull import (METHODS, WeibullFit, duration_functions, graham_fit, tau_c_from_fhs,
+                             tau_c_graham)
+from weather.weibull_groups import fit_weibull_groups
+
+__all__ = ["persistence_table", "criteria_list", "by_list", "period_cells", "PeriodCells",
+           "year_groups", "BASIS_KEYS"]
+
+BASIS_KEYS = ("start", "end", "step_h", "n_samples", "missing_pct", "n_segments",
+              "record_years")
+
+
+def criteria_list(df: pd.DataFrame, criteria) -> list[Criterion]:
+    """One or several criteria (text or parsed) as parsed criteria on ``df``'s columns."""
+    if isinstance(criteria, (str, Criterion)):
+        criteria = [criteria]
+    cols = [str(c) for c in df.columns]
+    out = [as_criterion(c, cols) for c in criteria]
+    if not out:
+        raise DataError("no criterion given")
+    return out
+
+
+@dataclass
+class PeriodCells:
+    """The calendar of a prepared series: known/calm steps per cell and the periods asked for.
+
+    ``periods`` holds ``(period, boolean mask over cells)`` for every breakdown
+    asked for, in order; ``breakdown[i]`` says which ``by`` period ``i`` belongs to.
+    """
+
+    cal: Calendar
+    known_cells: np.ndarray
+    calm_cells: np.ndarray
+    periods: list[tuple[Period, np.ndarray]]
+    breakdown: list[str]
+
+
+def period_cells(prep: Prepared, by: str | Sequence[str], seasons, cal: Calendar | None = None,
+                 cache: dict | None = None) -> PeriodCells:
+    """Periods with their cell masks, for one or several breakdowns.
+
+    Calendar breakdowns (months, default seasons, years) list the periods that
+    have data; a season the user named that has no data, or a record without
+    any data, is a :class:`DataError` (an empty period). ``cache`` (the one
+    given to :func:`prepare`) shares the known-steps part across criteria.
+    """
+    cal = cal or Calendar.from_index(prep.index)
+    cache = {} if cache is None else cache
+    bys = [by] if isinstance(by, str) else list(by)
+    key = ("_periods", prep.criterion.variables, tuple(bys), tuple(map(str, seasons or ())))
+    if key not in cache:
+        kc = cal.sum_by_cell(prep.known)  # depends on the variables only
+        periods, breakdown = [], []
+        for b in bys:
+            for p in periods_for(b, None, seasons if b == "season" else None,
+                                 years=cal.cell_year[kc > 0]):
+                cm = p.cell_mask(cal)
+                if not kc[cm].any():
+                    if seasons and b == "season":
+                        raise DataError(f"season {p.name!r} has no data for "
+                                        f"{prep.criterion.text!r} ({_span(prep)})")
+                    continue
+                periods.append((p, cm))
+                breakdown.append(b)
+        if not periods:
+            raise DataError(f"no data for {prep.criterion.text!r} ({_span(prep)})")
+        cache[key] = (kc, periods, breakdown)
+    kc, periods, breakdown = cache[key]
+    return PeriodCells(cal, kc, cal.sum_by_cell(prep.holds), periods, breakdown)
+
+
+def _span(prep: Prepared) -> str:
+    idx = prep.index
+    return (f"record {idx[0]:%Y-%m-%d} to {idx[-1]:%Y-%m-%d}, "
+            f"{prep.basis['missing_pct']:.1f} % missing")
+
+
+def year_groups(pc: PeriodCells, p: Period, cm: np.ndarray, weights: np.ndarray):
+    """Period-years of the period's cells with ``weights > 0``: ``(years, code per cell)``.
+
+    ``code`` is -1 for cells outside the period or without weight.
+    """
+    cal = pc.cal
+    py = p.period_year(cal.cell_month, cal.cell_year)
+    sel = cm & (weights > 0)
+    years, inv = np.unique(py[sel], return_inverse=True)
+    code = np.full(cal.n_cells, -1, dtype=np.int64)
+    code[sel] = inv
+    return years, code
+
+
+_CATS = ("calm", "storm", "calm_x", "storm_x")  # complete calm/storm, censored calm/storm
+
+
+def _event_cells(ev: Events, ev_cell: np.ndarray, n_cells: int):
+    """Event counts and hours per calendar cell (of the first step) for the four categories."""
+    cens = ev.censored
+    masks = (ev.calm & ~cens, ~ev.calm & ~cens, ev.calm & cens, ~ev.calm & cens)
+    n = {k: np.bincount(ev_cell[m], minlength=n_cells) for k, m in zip(_CATS, masks)}
+    h = {k: np.bincount(ev_cell[m], weights=ev.duration_h[m], minlength=n_cells)
+         for k, m in zip(_CATS, masks)}
+    return n, h
+
+
+def _year_spread(pc: PeriodCells, en: dict, eh: dict, p: Period, cm: np.ndarray
+                 ) -> dict[str, float]:
+    """Per-period-year tau_c, Nc and p_calm, and their P10/P50/P90 across years."""
+    years, code = year_groups(pc, p, cm, pc.known_cells)
+    ny = years.size
+    ok = code >= 0
+    c = code[ok]
+    known_n = np.bincount(c, weights=pc.known_cells[ok], minlength=ny)
+    calm_n = np.bincount(c, weights=pc.calm_cells[ok], minlength=ny)
+    nc = np.bincount(c, weights=en["calm"][ok], minlength=ny)
+    tc = np.bincount(c, weights=eh["calm"][ok], minlength=ny)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        tau = np.where(nc > 0, tc / nc, np.nan)
+    out: dict[str, float] = {}
+    for key, v in (("tau_c_h", tau), ("Nc", nc), ("p_calm", calm_n / known_n)):
+        out[f"{key}_p10"], out[f"{key}_p50"], out[f"{key}_p90"] = spread(v)
+    out["n_years"] = int(ny)
+    return out
+
+
+def _as_dict(f: WeibullFit | None, method: str) -> dict | None:
+    if f is None:
+        return None
+    return {"scale_h": f.scale_h, "shape": f.shape, "ks": f.ks, "method": method}
+
+
+def _fit_periods(ev: Events, emasks: list[np.ndarray], weibull: str, unit: float | None):
+    """Calm and storm Weibull fits of every period, in one vectorised call."""
+    cens, d = ev.censored, ev.duration_h
+    groups_t, groups_c = [], []
+    for kind in (ev.calm, ~ev.calm):
+        sel_kind = kind if weibull == "censored" else kind & ~cens
+        for em in emasks:
+            sel = em & sel_kind
+            groups_t.append(d[sel])
+            groups_c.append(cens[sel])
+    fits = fit_weibull_groups(groups_t, groups_c, weibull, unit=unit)
+    k = len(emasks)
+    return fits[:k], fits[k:]
+
+
+def _row(prep: Prepared, ev: Events, pc: PeriodCells, en: dict, eh: dict, p: Period,
+         cm: np.ndarray, emask: np.ndarray, fc: WeibullFit | None, fs: WeibullFit | None, *,
+         weibull: str, t_prime_h: float | None, spread_years: bool) -> dict:
+    nc, ns = int(en["calm"][cm].sum()), int(en["storm"][cm].sum())
+    tc_h, ts_h = float(eh["calm"][cm].sum()), float(eh["storm"][cm].sum())
+    p_calm = float(pc.calm_cells[cm].sum() / pc.known_cells[cm].sum())
+    wc, ws = _as_dict(fc, weibull), _as_dict(fs, weibull)
+    notes = []
+    if nc == 0:
+        notes.append("no complete calm event in period")
+    if ns == 0:
+        notes.append("no complete storm event in period")
+    if nc and wc is None:
+        notes.append("too few calm events for a Weibull fit")
+    row = {
+        "criterion": prep.criterion.text, "period": p.name,
+        "Ttot_h": tc_h + ts_h, "Nc": nc, "Ns": ns,
+        "tau_c_h": tc_h / nc if nc else np.nan, "tau_s_h": ts_h / ns if ns else np.nan,
+        "Tc_h": tc_h, "Ts_h": ts_h,
+        "censored_calm": int(en["calm_x"][cm].sum()),
+        "censored_storm": int(en["storm_x"][cm].sum()),
+        "censored_calm_h": float(eh["calm_x"][cm].sum()),
+        "censored_storm_h": float(eh["storm_x"][cm].sum()),
+        "weibull_calm": wc, "weibull_storm": ws,
+        "tau_c_weibull_h": fc.mean_h if fc else np.nan,
+        "tau_s_weibull_h": fs.mean_h if fs else np.nan,
+        "p_calm": p_calm,
+        "tau_c_fhs_h": tau_c_from_fhs(tc_h + ts_h, p_calm, nc),
+    }
+    if t_prime_h is not None:
+        if fc is not None:
+            calm = emask & ev.calm & ~ev.censored
+            row |= duration_functions(ev.duration_h[calm], t_prime_h, fit=fc, p_calm=p_calm,
+                                      n_calm=nc)
+        else:
+            row["t_prime_h"] = float(t_prime_h)
+    if spread_years:
+        row |= _year_spread(pc, en, eh, p, cm)
+    row["note"] = "; ".join(notes)
+    return row
+
+
+def by_list(by: str | Sequence[str], seasons) -> list[str]:
+    """``by`` as a list of breakdowns (a sequence gives e.g. the year and the months at once)."""
+    bys = [by] if isinstance(by, str) else list(by)
+    if not bys:
+        raise InputError("no period breakdown given (by)")
+    if seasons and "season" not in bys:
+        raise InputError("--season is only used with --by season")
+    return bys
+
+
+def _sweep_variable(criteria: Sequence[Criterion]) -> bool:
+    """True for a threshold sweep: every criterion one ``x < c`` (or ``<=``) on the same x."""
+    nodes = [c.node for c in criteria]
+    return (len(nodes) >= 2 and all(isinstance(n, Limit) and n.op in ("<", "<=") for n in nodes)
+            and len({n.variable for n in nodes}) == 1)
+
+
+def persistence_table(df: pd.DataFrame, criteria: str | Criterion | Iterable[str | Criterion],
+                      *, by: str | Sequence[str] = "all",
+                      seasons: Sequence[Period | str] | None = None, mode: str = "samples",
+                      max_gap_h: float = 6.0, weibull: str = "mle",
+                      t_prime_h: float | None = None) -> pd.DataFrame:
+    """Persistence statistics, one row per criterion x period (RP-H103 8.5.2, METHODS 2-3).
+
+    Parameters
+    ----------
+    df : regular UTC series with canonical columns (NaN = missing), e.g.
+        ``store.series(site)``.
+    criteria : one or several criteria (text such as ``"hs < 2"`` or parsed).
+    by : ``all`` | ``month`` | ``season`` | ``year``, or several (e.g.
+        ``("all", "month")``: the rows of each, events detected once).
+    seasons : user seasons (``"summer=Apr-Sep"``) for ``by="season"``.
+    mode : ``samples`` (duration = n samples x dt) or ``interpolate`` (crossing times).
+    max_gap_h : gaps up to this many hours are filled (METHODS 1.3).
+    weibull : ``mle`` | ``lsq`` | ``censored`` fit of calm and storm durations.
+    t_prime_h : if given, add the 8.5.2.5-6 functions at ``t'`` [h].
+
+    Returns
+    -------
+    DataFrame with columns ``criterion, period, Ttot_h, Nc, Ns, tau_c_h, tau_s_h,
+    Tc_h, Ts_h, censored_calm, censored_storm, censored_calm_h, censored_storm_h,
+    weibull_calm, weibull_storm`` (dicts ``scale_h, shape, ks, method``, or None),
+    ``tau_c_weibull_h, tau_s_weibull_h, p_calm, tau_c_fhs_h`` (8.5.2.4 first form),
+    ``tau_c_graham_ns_h`` (Graham with the RP's North Sea A = 20 h, beta = 1.3),
+    ``graham_A_h, graham_beta, tau_c_graham_h`` (site A, beta fitted over a threshold
+    sweep of the table, per period; NaN unless the criteria are >= 2 limits
+    ``x < c``), the spread across years (``tau_c_h_p10/p50/p90``, ``Nc_*``,
+    ``p_calm_*``, ``n_years``; not for ``by="year"``), the basis (``start, end,
+    step_h, n_samples, missing_pct, n_segments, record_years``) and ``note``.
+    Durations in hours.
+    ``df.attrs["basis"]`` holds the basis per criterion.
+
+    Raises
+    ------
+    DataError : no complete event for a criterion in the whole record; a named
+        season without data; unknown variable.
+    InputError : bad criterion, mode, ``by``, season.
+    """
+    crits = criteria_list(df, criteria)
+    bys = by_list(by, seasons)
+    if weibull not in METHODS:
+        raise InputError(f"Weibull method {weibull!r}: choose one of {', '.join(METHODS)}")
+    cache: dict = {}
+    cal = None
+    rows, bases = [], {}
+    for crit in crits:
+        prep = prepare(df, crit, max_gap_h=max_gap_h, mode=mode, cache=cache)
+        cal = cal or Calendar.from_index(prep.index)
+        ev = detect_events(prep)
+        complete = ~ev.censored
+        if not complete.any():
+            n_c = int(ev.calm.sum())
+            raise DataError(
+                f"criterion {crit.text!r}: no complete calm or storm event in the record "
+                f"({prep.basis['start']:%Y-%m-%d} to {prep.basis['end']:%Y-%m-%d}, "
+                f"{prep.basis['n_segments']} segment(s); {n_c} censored calm and "
+                f"{len(ev) - n_c} censored storm event(s)): the state never changes "
+                "inside a segment, so there are no statistics to give")
+        basis = {k: prep.basis[k] for k in BASIS_KEYS}
+        bases[crit.text] = basis
+        ev_cell = cal.cell[ev.start]
+        unit = prep.dt_h if mode == "samples" else None
+        pc = period_cells(prep, bys, seasons, cal, cache)
+        en, eh = _event_cells(ev, ev_cell, cal.n_cells)
+        emasks = [cm[ev_cell] for _, cm in pc.periods]
+        calm_fits, storm_fits = _fit_periods(ev, emasks, weibull, unit)
+        for (p, cm), b, em, fc, fs in zip(pc.periods, pc.breakdown, emasks, calm_fits,
+                                          storm_fits):
+            r = _row(prep, ev, pc, en, eh, p, cm, em, fc, fs, weibull=weibull,
+                     t_prime_h=t_prime_h, spread_years=(b != "year"))
+            rows.append(r | basis)
+    out = pd.DataFrame(rows)
+    with np.errstate(divide="ignore", invalid="ignore"):  # RP's North Sea A = 20 h, beta = 1.3
+        f_all = out["p_calm"].to_numpy(dtype=float)
+        out["tau_c_graham_ns_h"] = np.where((f_all > 0) & (f_all < 1), tau_c_graham(f_all), np.nan)
+    out["graham_A_h"] = np.nan
+    out["graham_beta"] = np.nan
+    out["tau_c_graham_h"] = np.nan
+    if _sweep_variable(crits):
+        for period, g in out.groupby("period", sort=False):
+            a, b = graham_fit(g["p_calm"].to_numpy(), g["tau_c_h"].to_numpy())
+            if np.isfinite(a):
+                f = g["p_calm"].to_numpy()
+                out.loc[g.index, "graham_A_h"] = a
+                out.loc[g.index, "graham_beta"] = b
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    out.loc[g.index, "tau_c_graham_h"] = np.where(
+                        (f > 0) & (f < 1), tau_c_graham(f, a, b), np.nan)
+    front = [c for c in out.columns if c not in BASIS_KEYS and c != "note"]
+    out = out[front + list(BASIS_KEYS) + ["note"]]
+    out.attrs["basis"] = bases
+    out.attrs["by"] = by
+    out.attrs["mode"] = mode
+    return out
+
