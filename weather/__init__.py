@@ -20,16 +20,27 @@ from weather.store import Store
 from weather.variables import CANONICAL, VARIABLES
 
 __all__ = [
-    "Store", "ingest_files", "CANONICAL", "VARIABLES",
+    "Store", "ingest_files", "site_info", "persistence_table", "window_table", "return_levels",
+    "parse_criterion", "CANONICAL", "VARIABLES",
     "WxopsError", "InputError", "DataError", "ConfigError", "StoreError", "StoreLockedError",
     "ConflictError", "WxopsWarning",
 ]
 
 
-def __getattr__(name: str) -> Any:
-    # Ingestion pulls in the format readers (xarray, netCDF4); load them on first use only.
-    if name == "ingest_files":
-        from weather.ingest import ingest_files
+_LAZY = {
+    "ingest_files": "weather.ingest",
+    "site_info": "weather.info",
+    "persistence_table": "weather.persistence",
+    "window_table": "weather.windows",
+    "return_levels": "weather.extremes",
+    "parse_criterion": "weather.criteria",
+}
 
-        return ingest_files
+
+def __getattr__(name: str) -> Any:
+    # Readers and statistics pull in xarray/scipy; load them on first use only.
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
     raise AttributeError(name)

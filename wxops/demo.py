@@ -16,8 +16,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from weather.ingest import ingest_files
 from weather.info import site_info
+from weather.ingest import ingest_files
 from weather.store import Store
 from wxops.bundled import BUNDLED, examples_dir
 from wxops.output import to_jsonable
@@ -67,8 +67,51 @@ def step_info(ctx: DemoContext) -> list[str]:
     return lines
 
 
+def step_persistence(ctx: DemoContext) -> list[str]:
+    import warnings
+
+    from weather.errors import RecordLengthWarning
+    from weather.extremes import return_levels
+    from weather.persistence import persistence_table
+    from weather.windows import window_table
+
+    df = ctx.store.series("nora10")
+    pers = persistence_table(df, ["hs < 1", "hs < 1.5", "hs < 2", "hs < 2.5", "hs < 2 and wind_speed < 12"],
+                             by=("all", "month"))
+    ctx.write_csv("persistence_nora10.csv", pers)
+    win = window_table(df, ["hs < 2", "hs < 2 and wind_speed < 12"], [6, 12, 24, 48, 72], by="month")
+    ctx.write_csv("windows_nora10.csv", win)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", RecordLengthWarning)
+        ext = pd.concat([return_levels(df, "hs", by="all"), return_levels(df, "hs", by="season")],
+                        ignore_index=True)
+    ctx.write_csv("extremes_nora10.csv", ext)
+    lines = []
+    a = pers[pers["period"] == "all"].set_index("criterion")
+    for c in ("hs < 1.5", "hs < 2.5"):
+        r = a.loc[c]
+        lines.append(f"{c}: {int(r['Nc'])} calms, mean {r['tau_c_h']:.1f} h (Weibull scale "
+                     f"{r['weibull_calm']['scale_h']:.1f} h, shape {r['weibull_calm']['shape']:.2f})")
+    w = win[(win["criterion"] == "hs < 2") & (win["duration_h"] == 24)].set_index("period")
+    for m in ("Jan", "Jul"):
+        r = w.loc[m]
+        lines.append(f"24 h window with hs < 2 in {m}: p_window {r['p_window']:.2f}, wait mean {r['wait_mean_h']:.0f} h,"
+                     f" P90 {r['wait_p90_h']:.0f} h")
+    yr = ext[ext["period"] == "all"].set_index("return_period_y")
+    lines.append("return-period Hs (year): " + ", ".join(
+        f"{int(k)} y {v:.1f} m" for k, v in yr["value"].items()))
+    lines += [f"note: {w.message}" for w in caught]
+    return lines
+
+
 def step_simulate(ctx: DemoContext) -> list[str]:
-    from activities import load_network, rank_campaign, select_starts, simulate, summary_dict
+    from activities import (
+        load_network,
+        rank_campaign,
+        select_starts,
+        simulate,
+        summary_dict,
+    )
 
     series = ctx.store.series("nora10")
     net = load_network(examples_dir() / "network_module_lift.toml")
@@ -123,8 +166,8 @@ def step_operability(ctx: DemoContext) -> list[str]:
 
 def step_gonogo(ctx: DemoContext) -> list[str]:
     from activities.gonogo_operation import load_operation
+    from activities.gonogo_store import gonogo_from_store
     from weather.hindcast_forecast import hindcast_as_forecast
-    from wxops.service_store import gonogo_from_store
 
     # No real forecast ships with wxops: two issues are cut from the hindcast, labelled as such.
     s = ctx.store.series("nora10", ["hs", "tp", "wind_speed", "wave_dir"], "1979-12-01", "1979-12-31")
@@ -145,16 +188,32 @@ def step_gonogo(ctx: DemoContext) -> list[str]:
         ctx.write_json(f"gonogo_{name.removeprefix('operation_').removesuffix('.toml')}.json", d)
         lines.append(f"{d['operation']}: {d['decision']} for {d['planned_start']} (T_R {d['t_r_h']:g} h); "
                      f"earliest GO {d['earliest_go']}")
-        lines.append(f"  reason: {d['reason']}")
+        first, *more = d["reason"].split("; ")
+        lines.append(f"  reason: {first}" + (f" (+{len(more)} more, see the JSON)" if more else ""))
     return lines
+
+
+def step_report(ctx: DemoContext) -> list[str]:
+    from reports.build import build_report
+
+    rep = build_report(ctx.store, "nora10", examples_dir() / "report.toml", keep_going=True)
+    try:
+        paths = [rep.to_html(ctx.out / "report_nora10.html"), rep.to_pdf(ctx.out / "report_nora10.pdf"),
+                 rep.to_excel(ctx.out / "report_nora10_tables.xlsx")]
+    finally:
+        rep.close()
+    ctx.written += paths
+    return [f"wrote {p}" for p in paths] + [f"section {s.key} FAILED: {s.error}" for s in rep.failed()]
 
 
 STEPS: list[tuple[str, Callable[[DemoContext], list[str]]]] = [
     ("ingest the bundled series", step_ingest),
     ("summarise the store", step_info),
+    ("persistence, weather windows and extremes (RP-H103 8.2.2, 8.5)", step_persistence),
     ("scatter diagrams and operability (RP-H103 8.2.2, Tables 8-1/8-2)", step_operability),
     ("simulate activity networks for every start date (RP-H103 8.5.3)", step_simulate),
     ("forecast go/no-go with alpha-factor limits (RP-H103 8.6, OS-H101)", step_gonogo),
+    ("write the report (HTML, PDF) and its tables (Excel)", step_report),
 ]
 
 

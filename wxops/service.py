@@ -45,7 +45,7 @@ from weather.errors import WxopsError
 from weather.store import Store
 from wxops.output import to_jsonable
 from wxops.service_config import JobConfig, ServiceConfig
-from wxops.service_store import gonogo_from_store, known_files, record_run, remember_file
+from wxops.service_store import known_files, record_run, remember_file
 
 __all__ = ["RunResult", "run_job", "serve", "build_scheduler", "setup_logging", "render_html", "LOG_FORMAT"]
 
@@ -93,7 +93,11 @@ def _write_atomic(path: Path, text: str) -> None:
 
 
 def render_html(d: dict) -> str:
-    """A readable one-page report of one decision (escaped HTML, no scripts)."""
+    """A one-page report of a decision that could not be made on a forecast (escaped HTML, no scripts).
+
+    Decisions made on a forecast get the report's go/no-go page
+    (:func:`reports.sections.gonogo.render_gonogo_page`), plots included.
+    """
     def e(v: Any) -> str:
         if isinstance(v, float):
             v = f"{v:.4g}"
@@ -157,23 +161,33 @@ def _ingest(store: Store, job: JobConfig, base: Path, notes: list[str]) -> list[
     return done
 
 
-def _decide_all(store: Store, job: JobConfig, now: pd.Timestamp | None) -> list[tuple[str, str, dict]]:
+def _decide_all(store: Store, job: JobConfig, now: pd.Timestamp | None) -> list[tuple[str, str, dict, str]]:
+    """``(operation, file, decision dict, HTML page)`` for each of the job's operations."""
+    from activities.gonogo import decide
     from activities.gonogo_operation import load_operation
+    from activities.gonogo_store import decision_inputs
+    from reports.sections.gonogo import render_gonogo_page
 
+    ops = [(load_operation(p), p) for p in job.operations]
+    try:
+        inp = decision_inputs(store, job.site, now=now, dataset=job.forecast_dataset)
+    except WxopsError as exc:  # e.g. no forecast yet: cannot say GO for anything
+        inp, why = None, exc
     out = []
-    for op_path in job.operations:
-        op = load_operation(op_path)
-        try:
-            r = gonogo_from_store(store, job.site, op, now=now, max_age_h=job.max_forecast_age_h,
-                                  dataset=job.forecast_dataset)
+    for op, op_path in ops:
+        if inp is not None:
+            r = decide(op, inp.forecast, now=inp.now, issued=inp.forecast.attrs.get("issued"), nrt=inp.nrt,
+                       max_age_h=job.max_forecast_age_h)
             d = to_jsonable(r.to_dict())
-        except WxopsError as exc:  # e.g. no forecast yet: cannot say GO
+            page = render_gonogo_page(r, inp.forecast, site=job.site)
+        else:
             t = (pd.Timestamp(now) if now is not None else pd.Timestamp.now(tz="UTC")).floor("s")
             d = {"operation": op.name, "issued": None, "now": to_jsonable(t), "t_r_h": op.t_r_h,
                  "t_pop_h": op.t_pop_h, "standard": op.standard.name, "limits": {},
                  "decision": "NO-GO", "planned_start": to_jsonable(op.planned_start),
-                 "reason": f"cannot decide: {exc}", "earliest_go": None, "go_windows": [], "flags": []}
-        out.append((op.name, str(op_path), d))
+                 "reason": f"cannot decide: {why}", "earliest_go": None, "go_windows": [], "flags": []}
+            page = render_html(d)
+        out.append((op.name, str(op_path), d, page))
         log.info("job %s: %s -> %s (%s)", job.name, op.name, d["decision"], d["reason"])
     return out
 
@@ -199,14 +213,14 @@ def run_job(config: ServiceConfig, name: str, *, db: Path | None = None, trigger
         res.files = _ingest(store, job, config.base_dir, notes)
         decisions = _decide_all(store, job, now)
         job.output_dir.mkdir(parents=True, exist_ok=True)
-        for op_name, _, d in decisions:
+        for op_name, _, d, page in decisions:
             stem = job.output_dir / _slug(op_name)
             _write_atomic(stem.with_suffix(".json"), json.dumps(d, indent=2))
-            _write_atomic(stem.with_suffix(".html"), render_html(d))
+            _write_atomic(stem.with_suffix(".html"), page)
             res.outputs += [str(stem.with_suffix(".json")), str(stem.with_suffix(".html"))]
-        res.decisions = [d for _, _, d in decisions]
+        res.decisions = [d for _, _, d, _ in decisions]
         res.run_id = record_run(store, job=job.name, site=job.site, trigger=trigger, started_at=started,
-                                status="ok", decisions=decisions, n_files=len(res.files), notes=notes,
+                                status="ok", decisions=[(o, f, d) for o, f, d, _ in decisions], n_files=len(res.files), notes=notes,
                                 config_path=str(config.path))
         res.status = "ok"
         log.info("job %s: done, run %s: %d file(s), %d decision(s)", job.name, res.run_id,

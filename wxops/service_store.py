@@ -13,14 +13,10 @@ from typing import Any
 
 import pandas as pd
 
-from activities.gonogo import GoNoGo, decide
-from activities.gonogo_operation import Operation
-from weather.errors import DataError, InputError
 from weather.store import Store
 from wxops.output import to_jsonable
 
-__all__ = ["select_issue", "gonogo_from_store", "record_run", "history", "known_files",
-           "remember_file"]
+__all__ = ["record_run", "history", "known_files", "remember_file"]
 
 
 def _utc(t: Any) -> pd.Timestamp:
@@ -32,45 +28,6 @@ def _naive(t: Any) -> pd.Timestamp | None:
     if t is None or (not isinstance(t, str) and pd.isna(t)):
         return None
     return _utc(t).tz_localize(None)
-
-
-def select_issue(store: Store, site: str, issued: str | None, now: pd.Timestamp,
-                 dataset: str | None = None) -> pd.Timestamp:
-    """The forecast issue to decide on: ``latest`` = the latest issued at or before ``now``."""
-    issues = store.forecast_issues(site, dataset=dataset)
-    if issues.empty:
-        raise DataError(f"site {site!r} has no forecast: ingest one (wxops ingest FILE --site {site} "
-                        "--kind forecast)")
-    if issued is None or str(issued) == "latest":
-        older = issues[issues["issued"] <= now]
-        if older.empty:
-            raise DataError(f"site {site!r} has no forecast issued at or before {now:%Y-%m-%dT%H:%M:%SZ}"
-                            f" (first issue {issues['issued'].min():%Y-%m-%dT%H:%M:%SZ})")
-        return pd.Timestamp(older["issued"].max())
-    try:
-        return _utc(issued)
-    except (ValueError, TypeError) as exc:
-        raise InputError(f"--issued {issued!r}: not 'latest' nor an ISO time") from exc
-
-
-def gonogo_from_store(store: Store, site: str, op: Operation, *, issued: str | None = "latest",
-                      start: Any = None, now: Any = None, max_age_h: float | None = None,
-                      dataset: str | None = None) -> GoNoGo:
-    """Go/no-go of ``op`` on the site's forecast issue (and its NRT data, if any).
-
-    ``dataset`` picks one forecast dataset (provider) when the site has several.
-    """
-    now_ts = _utc(now) if now is not None else pd.Timestamp.now(tz="UTC").floor("s")
-    t_issue = select_issue(store, site, issued, now_ts, dataset)
-    fc = store.series(site, kind="forecast", issued=t_issue, dataset=dataset)
-    nrt = None
-    try:
-        nrt = store.series(site, kind="nrt", start=now_ts - pd.Timedelta(hours=24), end=now_ts,
-                           regular=False)
-    except DataError:
-        nrt = None  # no NRT dataset at the site: nothing to compare
-    return decide(op, fc, start=start, now=now_ts, issued=fc.attrs.get("issued"), nrt=nrt,
-                  max_age_h=max_age_h)
 
 
 def known_files(store: Store) -> set[tuple[str, str]]:

@@ -15,35 +15,12 @@ from reports.config import SectionConfig
 from reports.model import FigureItem, Section, Table
 from reports.plots_gonogo import forecast_figure
 from reports.sections.context import SectionContext
-from weather.errors import DataError, InputError
 
-__all__ = ["build", "decision_section", "render_gonogo_page", "select_issue"]
+__all__ = ["build", "decision_section", "render_gonogo_page"]
 
 
 def _iso(t: Any) -> str:
     return "" if t is None or pd.isna(t) else pd.Timestamp(t).strftime("%Y-%m-%d %H:%M UTC")
-
-
-def _utc(t: Any) -> pd.Timestamp:
-    ts = pd.Timestamp(t)
-    return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
-
-
-def select_issue(store: Any, site: str, issued: str | None, now: pd.Timestamp) -> pd.Timestamp:
-    """The forecast issue: ``latest`` = the latest issued at or before ``now``, else the ISO time."""
-    issues = store.forecast_issues(site)
-    if issues.empty:
-        raise DataError(f"site {site!r} has no forecast: ingest one (wxops ingest FILE --site {site} "
-                        "--kind forecast)")
-    if issued is None or str(issued) == "latest":
-        older = issues[pd.to_datetime(issues["issued"], utc=True) <= now]
-        if older.empty:
-            raise DataError(f"site {site!r} has no forecast issued at or before {_iso(now)}")
-        return _utc(older["issued"].max())
-    try:
-        return _utc(issued)
-    except (ValueError, TypeError) as exc:
-        raise InputError(f"gonogo.issued {issued!r}: not 'latest' nor an ISO time") from exc
 
 
 def _limits_frame(decision) -> pd.DataFrame:
@@ -122,18 +99,11 @@ def render_gonogo_page(decision, forecast_frame: pd.DataFrame, *, site: str | No
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     """The Go/no-go section: one decision per configured operation (METHODS 7, RP-H103 8.4)."""
     from activities.gonogo import decide
+    from activities.gonogo_store import decision_inputs
 
-    now = _utc(cfg.get("now")) if cfg.get("now") else pd.Timestamp.now(tz="UTC").floor("s")
-    t_issue = select_issue(ctx.store, ctx.site, cfg.get("issued", "latest"), now)
-    kw = {"dataset": cfg.get("forecast_dataset")} if cfg.get("forecast_dataset") else {}
-    fc = ctx.store.series(ctx.site, kind="forecast", issued=t_issue, **kw)
-    nrt = None
-    if cfg.get("nrt", True):
-        try:
-            nrt = ctx.store.series(ctx.site, kind="nrt", start=now - pd.Timedelta(hours=24), end=now,
-                                   regular=False)
-        except DataError:
-            nrt = None  # no NRT dataset at the site: nothing to compare
+    inp = decision_inputs(ctx.store, ctx.site, issued=cfg.get("issued", "latest"), now=cfg.get("now"),
+                          dataset=cfg.get("forecast_dataset"), nrt=cfg.get("nrt", True))
+    now, t_issue, fc, nrt = inp.now, inp.issued, inp.forecast, inp.nrt
     caption = (f"{ctx.site} · forecast issued {_iso(t_issue)} · valid {_iso(fc.index.min())} to "
                f"{_iso(fc.index.max())}")
     s = Section("gonogo", "Go/no-go")

@@ -180,7 +180,7 @@ def gonogo(app: AppContext, site: str, operation: Path, issued: str, start: str 
       wxops gonogo field lift.toml --exit-code || echo "no go"
     """
     from activities.gonogo_operation import load_operation
-    from wxops.service_store import gonogo_from_store
+    from activities.gonogo_store import gonogo_from_store
 
     op = load_operation(operation)
     res = gonogo_from_store(app.store(read_only=True), site, op, issued=issued, start=start, now=now,
