@@ -188,8 +188,8 @@ def step_gonogo(ctx: DemoContext) -> list[str]:
         ctx.write_json(f"gonogo_{name.removeprefix('operation_').removesuffix('.toml')}.json", d)
         lines.append(f"{d['operation']}: {d['decision']} for {d['planned_start']} (T_R {d['t_r_h']:g} h); "
                      f"earliest GO {d['earliest_go']}")
-        first, *more = d["reason"].split("; ")
-        lines.append(f"  reason: {first}" + (f" (+{len(more)} more, see the JSON)" if more else ""))
+        reason = d["reason"]
+        lines.append(f"  reason: {reason if len(reason) <= 150 else reason[:147] + '...'}")
     return lines
 
 

@@ -91,7 +91,22 @@ def _cell(v: Any) -> Any:
     return "" if v is None else v
 
 
-def emit(data: Any, fmt: str, *, title: str | None = None, floatfmt: str = ".6g") -> None:
+def _human(v: Any) -> tuple[Any, bool]:
+    """A table cell for people: 5 significant digits, whole numbers without decimals; (text, is_number)."""
+    if isinstance(v, bool) or v is None or v == "":
+        return ("" if v is None else v), False
+    if isinstance(v, int):
+        return str(v), True
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "", True
+        if v == int(v) and abs(v) < 1e15:
+            return str(int(v)), True
+        return (f"{v:.1f}" if abs(v) >= 1e4 else f"{v:.5g}"), True
+    return v, False
+
+
+def emit(data: Any, fmt: str, *, title: str | None = None) -> None:
     """Print ``data`` (DataFrame, dict, or list of dicts) in format ``fmt``.
 
     For ``json`` the data are printed as they are (a dict stays an object, a
@@ -110,4 +125,8 @@ def emit(data: Any, fmt: str, *, title: str | None = None, floatfmt: str = ".6g"
         return
     if title:
         click.echo(title)
-    click.echo(tabulate(rows, headers=headers, floatfmt=floatfmt, disable_numparse=False))
+    cells = [[_human(v) for v in row] for row in rows]
+    numeric = [bool(cells) and all(c[i][1] or c[i][0] == "" for c in cells) for i in range(len(headers))]
+    text = [[c[0] for c in row] for row in cells]
+    click.echo(tabulate(text, headers=headers, disable_numparse=True,
+                        colalign=["right" if n else "left" for n in numeric] or None))

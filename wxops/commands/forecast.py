@@ -192,8 +192,9 @@ def gonogo(app: AppContext, site: str, operation: Path, issued: str, start: str 
         keys = ("operation", "decision", "planned_start", "reason", "earliest_go", "issued", "now",
                 "t_pop_h", "t_r_h", "standard", "forecast_end", "forecast_age_h")
         rows = [{"field": k, "value": d[k]} for k in keys]
-        rows += [{"field": f"limit {p}", "value": f"OP_LIM {v.get('op_lim')} x alpha {v.get('alpha')} "
-                  f"= OP_WF {v.get('op_wf')}"} for p, v in d["limits"].items()]
+        g = lambda x: "?" if x is None else f"{x:.4g}" if isinstance(x, float) else str(x)  # noqa: E731
+        rows += [{"field": f"limit {p}", "value": f"OP_LIM {g(v.get('op_lim'))} x alpha {g(v.get('alpha'))} "
+                  f"= OP_WF {g(v.get('op_wf'))}"} for p, v in d["limits"].items()]
         rows += [{"field": "GO window", "value": f"{w['start']} .. latest start {w['latest_start']}"}
                  for w in d["go_windows"]]
         rows += [{"field": "flag", "value": f} for f in d["flags"]]
