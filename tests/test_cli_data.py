@@ -69,9 +69,11 @@ def test_reingest_is_idempotent_and_second_file_merges(db, real_data):
 
 def test_sites_and_export_roundtrip(db, tmp_path, real_data):
     f = real_data / "wpto-hindcast" / "single_year_hindcast_multiparam.csv"
-    assert run(db, "ingest", f, "--site", "newport", "--lat", 44.567, "--lon", -124.229).exit_code == 0
+    assert run(db, "ingest", f, "--site", "newport", "--lat", 44.567, "--lon", -124.229, "--depth", 67.74,
+               "--notes", "WPTO hindcast gid 87").exit_code == 0
     sites = json.loads(run(db, "sites", "--format", "json").stdout)
     assert sites[0]["site"] == "newport" and sites[0]["lat"] == pytest.approx(44.567)
+    assert sites[0]["depth_m"] == pytest.approx(67.74) and sites[0]["notes"] == "WPTO hindcast gid 87"
     for suffix in ("csv", "parquet", "nc"):
         out = tmp_path / f"out.{suffix}"
         r = run(db, "export", "newport", "--to", out)

@@ -25,6 +25,7 @@ from tqdm import tqdm
 from weather.errors import ConflictError, InputError
 from weather.readers import ReadResult, iter_read
 from weather.store import KINDS, Store, _utc_naive
+from weather.timeaxis import infer_step
 from weather.variables import VARIABLES
 
 __all__ = ["ingest_files", "IngestReport", "qc_counts"]
@@ -83,12 +84,12 @@ def qc_counts(frame: pd.DataFrame) -> dict[str, int]:
 
 
 def _ensure_site(store: Store, name: str, lat: float | None, lon: float | None, depth_m: float | None,
-                 source: str) -> int:
+                 source: str, notes: str | None = None) -> int:
     row = store.one("SELECT site_id, lat, lon, depth_m FROM sites WHERE name = ?", [name])
     if row is None:
         return store.one(
-            "INSERT INTO sites (name, lat, lon, depth_m) VALUES (?, ?, ?, ?) RETURNING site_id",
-            [name, lat, lon, depth_m],
+            "INSERT INTO sites (name, lat, lon, depth_m, notes) VALUES (?, ?, ?, ?, ?) RETURNING site_id",
+            [name, lat, lon, depth_m, notes],
         )[0]
     site_id, old_lat, old_lon, old_depth = row
     for label, old, new in (("lat", old_lat, lat), ("lon", old_lon, lon), ("depth", old_depth, depth_m)):
@@ -96,13 +97,14 @@ def _ensure_site(store: Store, name: str, lat: float | None, lon: float | None, 
             raise InputError(f"{source}: site {name!r} is at {label} {old:g} in the store, the file says {new:g}; "
                              f"use another --site name for another position")
     store.con.execute(
-        "UPDATE sites SET lat = coalesce(lat, ?), lon = coalesce(lon, ?), depth_m = coalesce(depth_m, ?) "
-        "WHERE site_id = ?", [lat, lon, depth_m, site_id])
+        "UPDATE sites SET lat = coalesce(lat, ?), lon = coalesce(lon, ?), depth_m = coalesce(depth_m, ?), "
+        "notes = coalesce(?, notes) WHERE site_id = ?", [lat, lon, depth_m, notes, site_id])
     return site_id
 
 
 def _ensure_dataset(store: Store, site_id: int, name: str, kind: str, provider: str | None,
-                    issued: pd.Timestamp | None) -> int:
+                    issued: pd.Timestamp | None) -> tuple[int, bool]:
+    """The dataset's id, and whether it was created just now."""
     if issued is None:
         row = store.one("SELECT dataset_id, kind FROM datasets WHERE site_id = ? AND name = ? "
                                 "AND issued IS NULL", [site_id, name])
@@ -113,11 +115,12 @@ def _ensure_dataset(store: Store, site_id: int, name: str, kind: str, provider: 
         if row[1] != kind:
             raise InputError(f"dataset {name!r} of this site is of kind {row[1]!r}, not {kind!r}: "
                              f"choose another --dataset name")
-        return row[0]
-    return store.one(
+        return row[0], False
+    new_id = store.one(
         "INSERT INTO datasets (site_id, name, kind, provider, issued) VALUES (?, ?, ?, ?, ?) RETURNING dataset_id",
         [site_id, name, kind, provider, issued],
     )[0]
+    return new_id, True
 
 
 def _first_conflicts(store: Store, dataset_id: int, columns: Sequence[str], view: str) -> list[str]:
@@ -139,8 +142,11 @@ def _first_conflicts(store: Store, dataset_id: int, columns: Sequence[str], view
 
 
 def write_samples(store: Store, dataset_id: int, frame: pd.DataFrame, *, on_conflict: OnConflict,
-                  source: str) -> tuple[int, int]:
+                  source: str, fresh: bool = False) -> tuple[int, int]:
     """Merge ``frame`` into a dataset's samples (inside the caller's transaction).
+
+    ``fresh``: the dataset was created in this transaction, so nothing can
+    overlap (saves a scan of the samples per forecast issue).
 
     Returns ``(inserted, merged)``: new time steps, and existing steps that gained
     or (with ``replace``) changed values.
@@ -153,7 +159,7 @@ def write_samples(store: Store, dataset_id: int, frame: pd.DataFrame, *, on_conf
     store.con.register(view, staging)
     try:
         lo, hi = staging["time"].iloc[0], staging["time"].iloc[-1]
-        overlap = store.one(
+        overlap = 0 if fresh else store.one(
             "SELECT count(*) FROM samples WHERE dataset_id = ? AND time BETWEEN ? AND ?", [dataset_id, lo, hi]
         )[0]
         merged = 0
@@ -192,8 +198,16 @@ def write_samples(store: Store, dataset_id: int, frame: pd.DataFrame, *, on_conf
     return int(inserted), int(merged)
 
 
-def _update_step(store: Store, dataset_id: int) -> None:
-    # The native step is the most common spacing of the dataset's times.
+def _frame_step_s(frame: pd.DataFrame) -> float | None:
+    """Native step of a frame [s] (the most common spacing), None for a single row."""
+    return infer_step(frame.index).total_seconds() if len(frame) > 1 else None
+
+
+def _update_step(store: Store, dataset_id: int, step_s: float | None = None) -> None:
+    """Set a dataset's native step: ``step_s`` when known, else the most common spacing of its samples."""
+    if step_s is not None:
+        store.con.execute("UPDATE datasets SET step_s = ? WHERE dataset_id = ?", [step_s, dataset_id])
+        return
     store.con.execute("""
         UPDATE datasets SET step_s = (
             SELECT d FROM (
@@ -232,7 +246,7 @@ def ingest_files(store: Store, paths: Sequence[str | Path], *, site: str, kind: 
                  fmt: str = "auto", mapping: dict[str, str] | None = None, time_format: str | None = None,
                  lat: float | None = None, lon: float | None = None, depth_m: float | None = None,
                  all_points: bool = False, on_conflict: OnConflict = "error", tz: str | None = None,
-                 progress: bool | None = None) -> list[IngestReport]:
+                 notes: str | None = None, progress: bool | None = None) -> list[IngestReport]:
     """Ingest files into ``site`` in one transaction.
 
     Parameters
@@ -248,6 +262,7 @@ def ingest_files(store: Store, paths: Sequence[str | Path], *, site: str, kind: 
     lat, lon : site position; for a NetCDF grid, the point to take (nearest sea point).
     on_conflict : ``error`` (default), ``replace`` or ``keep``.
     tz : time zone of naive timestamps in the files (default UTC).
+    notes : free-text notes on the site (replace the stored notes when given).
     progress : show a progress bar (default: when stderr is a terminal).
 
     Returns
@@ -264,6 +279,7 @@ def ingest_files(store: Store, paths: Sequence[str | Path], *, site: str, kind: 
     dataset = dataset or kind
     show = sys.stderr.isatty() if progress is None else progress
     reports: list[IngestReport] = []
+    steps: dict[int, float | None] = {}
     with store.transaction():
         for raw in tqdm(paths, desc="ingest", unit="file", disable=not show or len(paths) < 2):
             path = Path(raw)
@@ -277,43 +293,45 @@ def ingest_files(store: Store, paths: Sequence[str | Path], *, site: str, kind: 
                 plat = result.point["lat"] if result.point else (lat if lat is not None else result.lat)
                 plon = result.point["lon"] if result.point else (lon if lon is not None else result.lon)
                 site_id = _ensure_site(store, site_name, plat, plon, depth_m if depth_m is not None
-                                       else result.depth_m, str(path))
+                                       else result.depth_m, str(path), notes)
                 for issue, frame in _split_issues(result, issued_ts):
                     if issue is not None and kind != "forecast":
                         raise InputError(f"{path}: the file states forecast issue times: ingest it with --kind forecast")
                     if kind == "forecast" and issue is None:
                         raise InputError(f"{path}: a forecast needs its issue time: give --issued ISO or an "
                                          f"'issued' column")
-                    reports.append(_ingest_frame(store, site_id, site_name, dataset, kind, provider, issue,
-                                                 path, sha, result, frame, on_conflict))
-        for r in {(r.site, r.dataset, r.issued) for r in reports if r.status == "ingested"}:
-            ds = store.one(
-                "SELECT d.dataset_id FROM datasets d JOIN sites s USING (site_id) WHERE s.name = ? AND d.name = ? "
-                "AND d.issued IS NOT DISTINCT FROM ?", [r[0], r[1], _utc_naive(r[2])])[0]
-            _update_step(store, ds)
+                    report, dataset_id, fresh = _ingest_frame(store, site_id, site_name, dataset, kind, provider,
+                                                              issue, path, sha, result, frame, on_conflict)
+                    reports.append(report)
+                    if report.status == "ingested":
+                        # A new dataset's step is its frame's; a merged one's comes from all its samples.
+                        steps[dataset_id] = _frame_step_s(frame) if fresh else None
+        for dataset_id, step_s in steps.items():
+            _update_step(store, dataset_id, step_s)
     return reports
 
 
 def _ingest_frame(store: Store, site_id: int, site_name: str, dataset: str, kind: str, provider: str | None,
                   issue: pd.Timestamp | None, path: Path, sha: str, result: ReadResult, frame: pd.DataFrame,
-                  on_conflict: OnConflict) -> IngestReport:
-    dataset_id = _ensure_dataset(store, site_id, dataset, kind, provider, issue)
+                  on_conflict: OnConflict) -> tuple[IngestReport, int, bool]:
+    """Write one frame into its dataset: ``(report, dataset_id, whether the dataset is new)``."""
+    dataset_id, fresh = _ensure_dataset(store, site_id, dataset, kind, provider, issue)
     report = IngestReport(file=str(path), site=site_name, dataset=dataset, kind=kind, status="unchanged",
                           issued=None if issue is None else pd.Timestamp(issue).tz_localize("UTC"),
                           n_records=len(frame), variables=dict(result.variables), ignored=list(result.ignored))
     if len(frame):
         report.start, report.end = frame.index[0], frame.index[-1]
-    seen = store.one("SELECT count(*) FROM sources WHERE dataset_id = ? AND sha256 = ?",
-                             [dataset_id, sha])[0]
+    seen = not fresh and store.one("SELECT count(*) FROM sources WHERE dataset_id = ? AND sha256 = ?",
+                                   [dataset_id, sha])[0] > 0
     if seen and on_conflict != "replace":
-        return report  # already ingested: nothing to do (an explicit replace re-applies the file)
+        return report, dataset_id, fresh  # already ingested: nothing to do (an explicit replace re-applies it)
     if frame.empty:
         raise InputError(f"{path}: no data rows")
     report.qc_flags = qc_counts(frame)
     report.n_inserted, report.n_merged = write_samples(store, dataset_id, frame, on_conflict=on_conflict,
-                                                       source=str(path))
+                                                       source=str(path), fresh=fresh)
     if not seen:
         _record_source(store, dataset_id, path, sha, result, frame, report.n_inserted, report.n_merged,
                        report.qc_flags)
     report.status = "ingested"
-    return report
+    return report, dataset_id, fresh

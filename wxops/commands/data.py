@@ -47,6 +47,7 @@ def parse_mapping(items: tuple[str, ...]) -> dict[str, str]:
 @click.option("--lat", type=float, default=None, help="Site latitude [deg N]; for a NetCDF grid: the point to take.")
 @click.option("--lon", type=float, default=None, help="Site longitude [deg E].")
 @click.option("--depth", "depth_m", type=float, default=None, help="Water depth [m].")
+@click.option("--notes", default=None, help="Free-text notes on the site (replace the stored ones).")
 @click.option("--all-points", is_flag=True, help="NetCDF grid: every sea point as its own site SITE_latX_lonY.")
 @click.option("--map", "mapping", multiple=True, metavar="CANONICAL=COLUMN",
               help="Map a column to a canonical variable, e.g. --map hs=Hm0 (repeatable).")
@@ -59,6 +60,7 @@ def parse_mapping(items: tuple[str, ...]) -> dict[str, str]:
 @pass_app
 def ingest(app: AppContext, files: tuple[Path, ...], site: str, fmt_in: str, kind: str, dataset: str | None,
            provider: str | None, issued: str | None, lat: float | None, lon: float | None, depth_m: float | None,
+           notes: str | None,
            all_points: bool, mapping: tuple[str, ...], time_format: str | None, tz: str | None, on_conflict: str,
            fmt: str) -> None:
     """Load metocean files (CSV, NetCDF, NDBC) into the store, in one transaction.
@@ -87,7 +89,7 @@ def ingest(app: AppContext, files: tuple[Path, ...], site: str, fmt_in: str, kin
     reports = ingest_files(
         app.store(), list(files), site=site, kind=kind, dataset=dataset, provider=provider, issued=issued_ts,
         fmt=fmt_in, mapping=parse_mapping(mapping), time_format=time_format, lat=lat, lon=lon,
-        depth_m=depth_m, all_points=all_points, on_conflict=on_conflict, tz=tz,  # type: ignore[arg-type]
+        depth_m=depth_m, all_points=all_points, on_conflict=on_conflict, tz=tz, notes=notes,  # type: ignore[arg-type]
     )
     emit([r.as_dict() for r in reports], fmt)
 
