@@ -1,0 +1,56 @@
+"""`wxops demo` end to end on the bundled data: every step runs and writes what it says."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import pandas as pd
+import pytest
+from click.testing import CliRunner
+
+from wxops.cli import cli
+
+
+@pytest.fixture(scope="module")
+def demo_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("demo")
+    result = CliRunner().invoke(cli, ["demo", "--out", str(out)], catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    return out, result.stdout
+
+
+def test_demo_runs_every_step(demo_dir):
+    out, stdout = demo_dir
+    for title in ("ingest the bundled series", "persistence, weather windows", "scatter diagrams",
+                  "simulate activity networks", "forecast go/no-go", "write the report"):
+        assert f"== {title}" in stdout
+    assert "FAILED" not in stdout
+    for name in ("wxops.duckdb", "info_nora10.json", "persistence_nora10.csv", "windows_nora10.csv",
+                 "extremes_nora10.csv", "scatter_ndbc44007.json", "table_8_2_ndbc44007.csv",
+                 "simulate_module_lift.json", "campaign_ranking.csv", "gonogo_spool_lift.json",
+                 "report_nora10.html", "report_nora10.pdf", "report_nora10_tables.xlsx"):
+        assert (out / name).stat().st_size > 0, name
+
+
+def test_demo_results_match_the_bundled_data(demo_dir):
+    out, _ = demo_dir
+    info = json.loads((out / "info_nora10.json").read_text())
+    # data/README.md: NORA10 1958-01-01 00 .. 1979-12-31 21, 3-hourly, 64,280 rows, complete
+    assert (info["start"], info["end"], info["step_h"], info["n_steps"]) == (
+        "1958-01-01T00:00:00Z", "1979-12-31T21:00:00Z", 3.0, 64_280)
+    assert info["variables"]["hs"]["missing"] == 0
+    buoy = json.loads((out / "info_ndbc44007.json").read_text())
+    assert buoy["variables"]["hs"]["count"] == 175_320  # A + Ar
+    t82 = pd.read_csv(out / "table_8_2_ndbc44007.csv")
+    assert ((t82["operability_pct"] + t82["downtime_pct"]).round(9) == 100).all()
+    # a stricter moonpool limit can only lower the operability
+    ops = t82.set_index("criterion")["operability_pct"]
+    assert ops["moonpool Zs 0.50 m"] <= ops["moonpool Zs 0.75 m"] <= ops["moonpool Zs 1.00 m"]
+    sim = json.loads((out / "simulate_module_lift.json").read_text())
+    assert sim["n_starts"] == 8035  # one 00:00 UTC start per day of the record
+    gonogo = json.loads((out / "gonogo_spool_lift.json").read_text())
+    assert gonogo["decision"] in ("GO", "NO-GO") and gonogo["issued"] == "1979-12-15T12:00:00Z"
+    html = (out / "report_nora10.html").read_text()
+    assert not re.search(r"""(?:src|href)\s*=\s*["']?(?:https?:)?//""", html)  # nothing fetched from outside
+    assert "<svg" in html and "Go/no-go" in html
