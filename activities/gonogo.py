@@ -33,6 +33,7 @@ import pandas as pd
 
 from activities.gonogo_operation import DEFAULT_NRT_MARGIN_FRACTION, LimitSpec, Operation, Step
 from weather.errors import DataError, WxopsError
+from weather.variables import VARIABLES
 
 __all__ = ["GoNoGo", "decide", "nrt_check", "GO", "NO_GO"]
 
@@ -42,6 +43,17 @@ _H = np.int64(3_600_000_000_000)  # ns per hour
 
 def _iso(t) -> str | None:
     return None if t is None or pd.isna(t) else pd.Timestamp(t).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def _tidy(v):
+    """Floats to 12 significant digits, recursively: no binary noise (0.7675000000000001)."""
+    if isinstance(v, float):
+        return float(f"{v:.12g}") if np.isfinite(v) else v
+    if isinstance(v, dict):
+        return {k: _tidy(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [_tidy(x) for x in v]
+    return v
 
 
 def _utc(t) -> pd.Timestamp:
@@ -73,6 +85,7 @@ class GoNoGo:
     activities: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
+        """JSON-ready dict: ISO times, floats to 12 significant digits (no binary noise)."""
         d = asdict(self)
         for k in ("issued", "now", "planned_start", "earliest_go", "window_end", "forecast_end"):
             d[k] = _iso(d[k])
@@ -82,7 +95,7 @@ class GoNoGo:
         for a in d["activities"]:
             for k in ("start", "window_end"):
                 a[k] = _iso(a[k])
-        return d
+        return _tidy(d)
 
 
 @dataclass
@@ -168,6 +181,12 @@ def _fmt(v: float) -> str:
     return "missing" if not np.isfinite(v) else f"{v:.4g}"
 
 
+def _unit(param: str) -> str:
+    """`` m``, `` m/s``, `` s`` for a registry variable (its CF units, written for people)."""
+    units = getattr(VARIABLES.get(param), "units", "")
+    return {"m": " m", "m s-1": " m/s", "s": " s", "degree": " deg"}.get(units, f" {units}" if units else "")
+
+
 def _first_exceedances(ev: list[_Eval], lo: int, hi: int, t: pd.DatetimeIndex, step: Step,
                        multi: bool) -> list[str]:
     out = []
@@ -177,7 +196,7 @@ def _first_exceedances(ev: list[_Eval], lo: int, hi: int, t: pd.DatetimeIndex, s
             continue
         i = lo + idx[0]
         who = f"{step.name}: " if multi else ""
-        u = " m" if e.lim.parameter in ("hs", "swell_hs", "wind_sea_hs") else ""
+        u = _unit(e.lim.parameter)
         if e.lim.bound == "min":
             out.append(f"{who}{e.lim.parameter} {_fmt(e.x[i])} at {_iso(t[i])} below the minimum "
                        f"{e.op_lim[i]:g}")
@@ -246,8 +265,9 @@ def nrt_check(op: Operation, forecast: pd.DataFrame, nrt: pd.DataFrame | None,
                      "difference": v_obs - fc_v if np.isfinite(fc_v) else None,
                      "margin": margin, "underestimated": under})
         if under:
-            flags.append(f"forecast underestimates present {prm}: observed {v_obs:.3g} at "
-                         f"{_iso(t_obs)} vs forecast {fc_v:.3g} (margin {margin:.3g})")
+            u = _unit(prm)
+            flags.append(f"forecast underestimates present {prm}: observed {v_obs:.3g}{u} at "
+                         f"{_iso(t_obs)} vs forecast {fc_v:.3g}{u} (margin {margin:.3g}{u})")
         if not np.isfinite(fc_v):
             flags.append(f"NRT {prm} at {_iso(t_obs)} lies outside the forecast: not compared")
         if age > op.nrt_max_age_h:

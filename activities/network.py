@@ -234,6 +234,12 @@ class _Parser:
             if not _num(value):
                 self.err(f"{path}.{key}", label, f"must be a number (got {value!r})")
                 continue
+            v = VARIABLES[var]
+            if (bound == "max" and value <= v.valid_min) or (bound == "min" and value > v.valid_max):
+                # x < max with max <= the least valid value (or x >= min above the largest): never workable
+                self.err(f"{path}.{key}", label,
+                         f"{value!r} can never hold: {var} lies in [{v.valid_min:g}, {v.valid_max:g}] {v.units}")
+                continue
             out.append(Limit(var, bound, float(value)))
         return tuple(sorted(out, key=lambda lim: (lim.variable, lim.bound)))
 
@@ -325,8 +331,9 @@ def parse_network(data: dict[str, Any], *, source: str | Path | None = None) -> 
             p.err(seen[b], b, "duplicate name: a repeat block has the same name")
     preds: dict[str, list[str]] = {}
     for r in p.out:
-        if r["name"] is None or r["name"] in preds:
+        if r["name"] is None:
             continue
+        dup = r["name"] in preds  # already reported as a duplicate name
         resolved: list[str] = []
         for a in r["after"]:
             if a in p.blocks:
@@ -336,10 +343,11 @@ def parse_network(data: dict[str, Any], *, source: str | Path | None = None) -> 
             else:
                 p.err(f"{r['path']}.after", r.get("label") or r["name"],
                       f"unknown predecessor {a!r}")
-        if r["name"] in resolved:
+        if r["name"] in resolved and not dup:
             p.err(f"{r['path']}.after", r["name"], "an activity cannot follow itself")
             resolved = [x for x in resolved if x != r["name"]]
-        preds[r["name"]] = list(dict.fromkeys(resolved))
+        # a duplicate's own predecessors are still checked above; the first definition wins
+        preds.setdefault(r["name"], list(dict.fromkeys(resolved)))
     order, left = topological_order(preds)
     if left:
         cyc = find_cycle(preds, left)

@@ -43,8 +43,9 @@ from typing import Protocol
 import numpy as np
 import pandas as pd
 
-from activities.masks import Criterion, CriterionMasks, fill_short_gaps, sentinel, workable
+from activities.masks import Criterion, CriterionMasks, sentinel, workable
 from activities.network import Activity, Network
+from activities.record import conversion_notes, record_frame, step_h_of
 from weather.errors import DataError
 
 __all__ = ["SimulationResult", "simulate", "n_steps", "compile_plan", "run_plan", "PlanStep",
@@ -81,7 +82,7 @@ def _alpha_name(alpha: float | AlphaSource) -> str:
 
 
 def _start_criterion(a: Activity, alpha: float | AlphaSource | None,
-                     notes: list[str]) -> Criterion:
+                     notes: list[str], standard: str | None = None) -> Criterion:
     """The criterion that decides the start of ``a``: alpha-reduced for continuous activities."""
     heading = a.heading_deg if a.limit_table is not None else None  # only tables use it
     plain = Criterion(a.limits, a.limit_table, heading)
@@ -95,7 +96,7 @@ def _start_criterion(a: Activity, alpha: float | AlphaSource | None,
                          table_alpha=al if a.limit_table is not None else 1.0)
     from weather.alpha import get_standard
 
-    std = get_standard(None)
+    std = get_standard(standard)
     if not std.is_weather_restricted(a.duration_h, a.reference_h):
         notes.append(f"{a.name}: no alpha (weather-unrestricted, {std.describe()})")
         return plain
@@ -118,10 +119,12 @@ def _start_criterion(a: Activity, alpha: float | AlphaSource | None,
 
 
 def compile_plan(network: Network, step_h: float, alpha: float | AlphaSource | None = None,
-                 notes: list[str] | None = None) -> list[PlanStep]:
+                 notes: list[str] | None = None, standard: str | None = None) -> list[PlanStep]:
     """Turn a network (topological order) into :class:`PlanStep` s for a record of step ``dt`` [h].
 
-    ``notes`` (if given) receives one line per alpha decision.
+    ``notes`` (if given) receives one line per alpha decision. ``standard``
+    (``weather.alpha.STANDARDS``, default OS-H101 2011) decides which
+    activities an alpha TABLE applies to (weather-restricted ones only).
     """
     notes = notes if notes is not None else []
     pos = {a.name: i for i, a in enumerate(network.activities)}
@@ -131,7 +134,7 @@ def compile_plan(network: Network, step_h: float, alpha: float | AlphaSource | N
         plan.append(PlanStep(
             name=a.name, kind=kind, n_pop=n_steps(a.duration_h, step_h),
             n_r=n_steps(a.reference_h, step_h), preds=tuple(pos[p] for p in a.after),
-            criterion=_start_criterion(a, alpha, notes) if kind != "independent" else None,
+            criterion=_start_criterion(a, alpha, notes, standard) if kind != "independent" else None,
         ))
     return plan
 
@@ -253,60 +256,11 @@ class SimulationResult:
         return out.iloc[order].reset_index(drop=True)
 
 
-def _needs(network: Network, have: set[str]) -> tuple[list[str], list[str]]:
-    """Columns to take from the series, and the needed variables it lacks (with alternatives)."""
-    from activities.masks import load_table
-
-    cols = {lim.variable for a in network.activities for lim in a.limits}
-    missing = sorted(cols - have)
-    for path in sorted({a.limit_table for a in network.activities if a.limit_table is not None}):
-        table, _ = load_table(path)
-        base = {"hs"} | ({"wave_dir"} if table.directional else set())
-        missing += sorted(base - have - set(missing))
-        cols |= base
-        # The table's period, or the other one / tm01 converted (operability.limits.period_source).
-        alts = [table.period_variable, "tp" if table.period_variable == "tz" else "tz", "tm01"]
-        present = [v for v in alts if v in have]
-        if not present:
-            missing.append(f"{alts[0]} (or {alts[1]}/{alts[2]}, for limit table {path.name})")
-        cols |= set(present)
-    return sorted(cols & have), missing
-
-
-def record_frame(series: pd.DataFrame, network: Network, *, max_gap_h: float = 6.0) -> pd.DataFrame:
-    """The columns the network limits, with short gaps filled (METHODS 1.3); checks they exist.
-
-    Raises
-    ------
-    DataError : the network needs a variable the series lacks (named, with what it has).
-    """
-    have = [c for c in series.columns if series[c].notna().any()]
-    cols, missing = _needs(network, set(have))
-    site = series.attrs.get("site")
-    where = f"site {site!r}" if site else "the series"
-    if missing:
-        raise DataError(f"network {network.name!r} needs {', '.join(missing)}, which {where} "
-                        f"lacks; it has {', '.join(have) or 'no data'}")
-    step_h = _step_h(series)
-    out = fill_short_gaps(series[cols], cols, step_h, max_gap_h)
-    out.attrs = dict(series.attrs)
-    return out
-
-
-def _step_h(series: pd.DataFrame) -> float:
-    step_h = series.attrs.get("step_h")
-    if step_h is None:
-        from weather.timeaxis import infer_step, step_hours
-
-        step_h = step_hours(infer_step(series.index))
-    return float(step_h)
-
-
 def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex | None = None,
              alpha: float | AlphaSource | None = None, max_gap_h: float = 6.0,
              per_activity: bool = False, frame: pd.DataFrame | None = None,
              mask_cache: dict[Criterion, CriterionMasks] | None = None,
-             method: str | None = None) -> SimulationResult:
+             method: str | None = None, standard: str | None = None) -> SimulationResult:
     """Simulate ``network`` on ``series`` from every start (METHODS 6; RP-H103 8.5.3).
 
     Parameters
@@ -318,6 +272,10 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
         see :func:`activities.starts.select_starts`).
     alpha : None, one number, or an alpha table (``alpha(t_pop_h, op_lim)``):
         reduces the start-decision limits of continuous activities.
+    standard : which standard's weather-restricted rule (``T_R``/``T_POP``
+        thresholds, ``weather.alpha.STANDARDS``) decides whether an alpha
+        table applies to an activity; default OS-H101 2011. A plain number
+        applies to every continuous weather-dependent activity.
     max_gap_h : gaps up to this length [h] are filled by interpolation.
     per_activity : keep each activity's start and end.
     frame, mask_cache : a prepared :func:`record_frame` and a criterion -> masks
@@ -330,7 +288,7 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
     """
     if len(series) == 0:
         raise DataError("the series is empty")
-    step_h = _step_h(series)
+    step_h = step_h_of(series)
     if frame is None:
         frame = record_frame(series, network, max_gap_h=max_gap_h)
     n = len(frame)
@@ -351,8 +309,8 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
             m = cache[c] = CriterionMasks(workable(c, frame))
         return m
 
-    notes: list[str] = []
-    plan = compile_plan(network, step_h, alpha, notes)
+    notes: list[str] = conversion_notes(network, frame)
+    plan = compile_plan(network, step_h, alpha, notes, standard)
     completion, acts = run_plan(plan, masks, start_idx, n, keep_activities=per_activity)
     cens = completion > n
     dur_steps = (completion - start_idx).astype(float)

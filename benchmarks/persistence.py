@@ -108,6 +108,9 @@ def loop_percentile(vals, q):
     return v[lo] + (h - lo) * (v[hi] - v[lo])
 
 
+MEAN_DAYS = [31, 28.2425, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31]
+
+
 def loop_persistence(hs, months, years, thr, max_steps):
     """The persistence table of one threshold (year + 12 months), with plain loops."""
     n = len(hs)
@@ -145,7 +148,14 @@ def loop_persistence(hs, months, years, thr, max_steps):
                 y = int(years[s])
                 a, b = per_year.get(y, (0, 0))
                 per_year[y] = (a + 1, b + ln)
-        taus = [b / a for a, b in per_year.values()]
+        # only period-years with data for at least half their time (mean month lengths)
+        full_h = 24 * sum(MEAN_DAYS[m - 1] for m in (range(1, 13) if period == "all"
+                                                      else [period]))
+        kn_y = {}
+        for (m, y), v in known_n.items():
+            if inp(m):
+                kn_y[y] = kn_y.get(y, 0) + v
+        taus = [b / a for y, (a, b) in per_year.items() if kn_y.get(y, 0) >= 0.5 * full_h]
         out[period] = dict(Nc=len(calms), Ns=len(storms), Tc_h=float(sum(calms)),
                            Ts_h=float(sum(storms)), p_calm=cn / kn,
                            weibull_calm=loop_weibull([float(v) for v in calms]),

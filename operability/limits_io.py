@@ -283,6 +283,13 @@ def table_from_mapping(m: Mapping[str, Any], *, where: str = "limit table", name
         except (TypeError, ValueError):
             problems.append(f"{where}.{key}: not a list of numbers ({m[key]!r})")
     if problems:
+        # the value checks LimitTable would make, so that every problem is listed at once
+        per = arrays.get(pkey) if pkey is not None else None
+        if per is not None and per.ndim == 1 and per.size > 1 and np.any(np.diff(per) <= 0):
+            problems.append(f"{where}.{pkey}: periods must be strictly increasing")
+        hs = arrays.get(hkey) if hkey is not None else None
+        if hs is not None and (np.any(~np.isfinite(hs)) or np.any(hs < 0)):
+            problems.append(f"{where}.{hkey}: values must be numbers >= 0 m")
         raise ConfigError("; ".join(problems))
     return LimitTable(
         name=str(m.get("name") or name or "limit"), period_variable=pvar,

@@ -5,9 +5,11 @@ limit table, or several combined as the most restrictive (all must hold).
 
 Series method
     A step is operable when ``hs < hs_max(period, direction)``
-    (:func:`operability.limits.table_workable`). Steps with a missing ``hs``,
-    period or (directional criterion) direction are left out; operability =
-    operable steps / valid steps; downtime = 1 - operability.
+    (:func:`operability.limits.table_workable`) and every :class:`ScalarLimit`
+    of the criterion holds (``x < max``, ``x >= min``, e.g. a wind limit,
+    METHODS 1.4). Steps with a missing ``hs``, period, (directional criterion)
+    direction or limited variable are left out; operability = operable steps /
+    valid steps; downtime = 1 - operability.
 Scatter method
     The same valid steps are binned (cells ``[h0, h1) x [t0, t1)``, default
     0.5 m x 1 s, in the series' own period, no conversion of the data), and a
@@ -23,11 +25,15 @@ Binning error
     probability mass (``binning_bound``) therefore bounds
     ``|scatter - series|`` (exact for fixed-gamma conversions and nearest
     sectors; with ``gamma="auto"`` or interpolated directions it is not computed).
+    A criterion with a :class:`ScalarLimit` (wind, current, ...) is not a curve
+    in the Hs x period plane: its scatter rows are NaN with a note saying so.
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -43,20 +49,74 @@ from operability.limits import (
 from operability.scatter import bin_index, default_edges, group_codes
 from weather.errors import ConfigError, DataError, InputError
 
-__all__ = ["criterion_name", "operability_series", "operability_scatter", "operability",
+__all__ = ["ScalarLimit", "criterion_name", "operability_series", "operability_scatter", "operability",
            "table_8_2", "METHODS"]
 
 METHODS = ("series", "scatter", "both")
-Criterion = LimitTable | Sequence[LimitTable]
+_SCALAR = re.compile(r"^\s*([a-z_]+?)_(max|min)\s*=\s*([-+0-9.eE]+)\s*$")
+
+
+@dataclass(frozen=True)
+class ScalarLimit:
+    """A limit on one canonical variable: ``x < value`` (max) or ``x >= value`` (min), METHODS 1.4.
+
+    For limits that are not limiting-Hs curves, such as a crane's wind limit
+    (``wind_speed_max = 15`` [m/s]); combined with tables, all must hold.
+    """
+
+    variable: str
+    bound: str  # "max" | "min"
+    value: float
+
+    @property
+    def name(self) -> str:
+        return f"{self.variable} {'<' if self.bound == 'max' else '>='} {self.value:g}"
+
+    @classmethod
+    def parse(cls, text: str) -> "ScalarLimit":
+        """``"wind_speed_max=15"`` -> ``ScalarLimit("wind_speed", "max", 15.0)``."""
+        from weather.variables import VARIABLES
+
+        m = _SCALAR.match(text)
+        if not m or m.group(1) not in VARIABLES:
+            raise InputError(f"limit {text!r}: not a limit table file nor <variable>_max=VALUE / "
+                             f"<variable>_min=VALUE with a variable of {', '.join(VARIABLES)}")
+        try:
+            value = float(m.group(3))
+        except ValueError as exc:
+            raise InputError(f"limit {text!r}: {m.group(3)!r} is not a number") from exc
+        return cls(m.group(1), m.group(2), value)
+
+    def holds(self, frame: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+        """``(operable, valid)`` per step; a missing value is not valid (left out)."""
+        if self.variable not in frame.columns:
+            raise DataError(f"limit {self.name!r} needs {self.variable!r}; the series has "
+                            f"{sorted(map(str, frame.columns))}")
+        x = frame[self.variable].to_numpy(dtype=float)
+        with np.errstate(invalid="ignore"):
+            ok = x < self.value if self.bound == "max" else x >= self.value
+        return ok, np.isfinite(x)
+
+
+Item = LimitTable | ScalarLimit
+Criterion = Item | Sequence[Item]
+
+
+def _items(c: Criterion) -> list[Item]:
+    return [c] if isinstance(c, (LimitTable, ScalarLimit)) else list(c)
 
 
 def _tables(c: Criterion) -> list[LimitTable]:
-    return [c] if isinstance(c, LimitTable) else list(c)
+    return [t for t in _items(c) if isinstance(t, LimitTable)]
+
+
+def _scalars(c: Criterion) -> list[ScalarLimit]:
+    return [t for t in _items(c) if isinstance(t, ScalarLimit)]
 
 
 def criterion_name(c: Criterion) -> str:
     """``table.name``, or the names joined by ``" & "`` for a combined criterion."""
-    return " & ".join(t.name for t in _tables(c))
+    return " & ".join(t.name for t in _items(c))
 
 
 def _valid_mask(frame: pd.DataFrame, tables: list[LimitTable], heading_deg, gamma) -> np.ndarray:
@@ -101,8 +161,14 @@ def operability_series(frame: pd.DataFrame, limits: Sequence[Criterion], *, by: 
     rows: list[dict] = []
     for c in limits:
         tables = _tables(c)
-        ok, notes = workable_with_note(tables, frame, heading_deg=heading_deg, gamma=gamma)
-        valid = _valid_mask(frame, tables, heading_deg, gamma)
+        if tables:
+            ok, notes = workable_with_note(tables, frame, heading_deg=heading_deg, gamma=gamma)
+            valid = _valid_mask(frame, tables, heading_deg, gamma)
+        else:
+            ok, notes, valid = np.ones(len(frame), dtype=bool), [], np.ones(len(frame), dtype=bool)
+        for lim in _scalars(c):
+            s_ok, s_valid = lim.holds(frame)
+            ok, valid = ok & s_ok, valid & s_valid
         ng = len(labels)
         n = np.bincount(codes[valid], minlength=ng)
         k = np.bincount(codes[valid], weights=ok[valid], minlength=ng)
@@ -185,6 +251,9 @@ def operability_scatter(frame: pd.DataFrame, limits: Sequence[Criterion], *, by:
     rows: list[dict] = []
     for c in limits:
         tables = _tables(c)
+        if _scalars(c) or not tables:
+            rows += _not_a_curve(c, labels, by, cell, step_h)
+            continue
         directional = [t for t in tables if t.directional]
         if len(directional) > 1:
             raise DataError(f"{criterion_name(c)}: the scatter method takes at most one directional "
@@ -233,6 +302,17 @@ def operability_scatter(frame: pd.DataFrame, limits: Sequence[Criterion], *, by:
         out_labels = labels if by == "all" else labels + ["all"]
         rows += _rows(criterion_name(c), out_labels, ops, ns, "scatter", "; ".join(notes), step_h, extra)
     return pd.DataFrame(rows)
+
+
+def _not_a_curve(c: Criterion, labels: list[str], by: str, cell: str,
+                 step_h: float | None) -> list[dict]:
+    """Scatter rows of a criterion with a scalar limit: NaN, with the reason as the note."""
+    n = len(labels) + (0 if by == "all" else 1)
+    names = ", ".join(lim.name for lim in _scalars(c))
+    note = (f"scatter method not applicable: {names} is not a limit in the Hs x period plane; "
+            "use the series rows")
+    return _rows(criterion_name(c), labels if by == "all" else labels + ["all"], [0.0] * n, [0] * n,
+                 "scatter", note, step_h, {"binning_bound": [float("nan")] * n, "cell": [cell] * n})
 
 
 def operability(frame: pd.DataFrame, limits: Sequence[Criterion], *, by: str = "month",

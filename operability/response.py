@@ -211,8 +211,11 @@ def hs_max_from_rao(rao: Rao, x_max: float, *, tz_s: np.ndarray | None = None,
                     duration_h: float | None = None, name: str | None = None) -> LimitTable:
     """Limiting-Hs table ``Hs_max(Tz) = X_max / X(Tz)|Hs=1``, per heading (RP-H103 8.2.2).
 
-    ``tz_s`` default: 3 to 15 s in 0.5 s steps. Zero response gives no limit
-    from this response: ``Hs_max`` is capped at 99 m.
+    ``tz_s`` default: 3 to 15 s in 0.5 s steps. ``gamma`` None = the PM
+    spectrum of METHODS 5, else JONSWAP with that gamma (``Tp`` from ``Tz``
+    by the 2.2.6.8 relation). The default name states the statistic and the
+    spectrum. Zero response gives no limit from this response: ``Hs_max`` is
+    capped at 99 m.
     """
     if x_max <= 0:
         raise InputError(f"the response limit must be > 0, got {x_max:g}")
@@ -221,7 +224,9 @@ def hs_max_from_rao(rao: Rao, x_max: float, *, tz_s: np.ndarray | None = None,
     x = df["x_per_hs"].to_numpy().reshape(tz.size, -1).T
     with np.errstate(divide="ignore"):
         hs = np.minimum(np.where(x > 0, x_max / x, np.inf), 99.0)
-    label = name or f"{Path(rao.source).stem} {statistic} <= {x_max:g}"
+    spec = "PM" if gamma is None or gamma == 1 else f"JONSWAP gamma {float(gamma):g}"
+    stat = f"mpm {duration_h:g} h" if statistic == "mpm" and duration_h else statistic
+    label = name or f"{Path(rao.source).stem} {stat} <= {x_max:g} ({spec})"
     return LimitTable(name=label, period_variable="tz", periods_s=tz,
                       hs_max_m=hs if rao.headings_deg is not None else hs[0],
                       directions_deg=rao.headings_deg)

@@ -48,7 +48,11 @@ def scatter_report(frame: pd.DataFrame, *, site: str | None = None, period: str 
     ``[n_hs][n_t]``), ``groups`` (per group/sector counts), ``n_steps,
     n_missing, note, limits`` (curves at the period-bin centres).
     Table: rows = Hs bins (``"0-0.5"``) with a ``group`` column unless
-    ``by="all"``, columns = period bins; then one ``hs_max <name>`` row per limit.
+    ``by="all"`` and a ``sector_deg`` column (sector centre, deg) with
+    ``sectors``, columns = period bins; then one ``hs_max <name>`` row per
+    limit (a directional table's curve is its minimum over directions).
+    ``probability``/``ppt`` cells are joint within a group: they sum to 1
+    (1000) over the group's sectors and cells.
     """
     sd = scatter_diagram(frame, period=period, hs_step=hs_step, t_step=t_step, by=by,
                          direction_sectors=sectors, heading_deg=heading_deg, gamma=gamma)
@@ -69,27 +73,29 @@ def scatter_report(frame: pd.DataFrame, *, site: str | None = None, period: str 
             sd.total / tot * (1000.0 if values == "ppt" else 1.0) if tot else sd.total * 0.0)
     cols = [f"{a:g}-{b:g}" for a, b in zip(sd.t_edges[:-1], sd.t_edges[1:])]
     hs_lab = [f"{a:g}-{b:g}" for a, b in zip(sd.hs_edges[:-1], sd.hs_edges[1:])]
-    per_group = sd.counts.sum(axis=1).astype(float)  # (n_groups, n_hs, n_t), sectors pooled
+    # (n_groups, n_sectors, n_hs, n_t); without sectors n_sectors = 1. Probabilities are joint
+    # within a group: they sum to 1 over the group's sectors and cells.
+    per_group = sd.counts.astype(float)
     if values != "counts":
-        tot = per_group.sum(axis=(1, 2), keepdims=True)
+        tot = per_group.sum(axis=(1, 2, 3), keepdims=True)
         per_group = np.divide(per_group, tot, out=np.zeros_like(per_group), where=tot > 0)
         per_group *= 1000.0 if values == "ppt" else 1.0
+    lead = ([] if by == "all" else ["group"]) + ([] if sd.sectors_deg is None else ["sector_deg"])
     frames = []
-    if by == "all":
-        df = pd.DataFrame(per_group[0], columns=cols)
-        df.insert(0, "hs", hs_lab)
-        frames.append(df)
-    else:
-        for gi, g in enumerate(sd.groups):
-            df = pd.DataFrame(per_group[gi], columns=cols)
+    for gi, g in enumerate(sd.groups):
+        for si in range(per_group.shape[1]):
+            df = pd.DataFrame(per_group[gi, si], columns=cols)
             df.insert(0, "hs", hs_lab)
-            df.insert(0, "group", g)
+            if sd.sectors_deg is not None:
+                df.insert(0, "sector_deg", float(sd.sectors_deg[si]))
+            if by != "all":
+                df.insert(0, "group", g)
             frames.append(df)
     for c in curves:
         row = pd.DataFrame([c["hs_max_m"]], columns=cols)
         row.insert(0, "hs", f"hs_max {c['name']}")
-        if by != "all":
-            row.insert(0, "group", "")
+        for col in reversed(lead):
+            row.insert(0, col, "")
         frames.append(row)
     table = pd.concat(frames, ignore_index=True)
     return data, table

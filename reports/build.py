@@ -39,7 +39,9 @@ def section_title(name: str) -> str:
 def caption_for(info: dict[str, Any]) -> str:
     """'site - kind dataset - start to end (years) - step' line carried by every figure."""
     start, end = (info.get("start") or "")[:10], (info.get("end") or "")[:10]
-    return (f"{info['site']} \u00b7 {info['kind']} {info['dataset']} \u00b7 {start} to {end} "
+    # "hindcast nora10", or just "hindcast" when the dataset is named after its kind (the default)
+    what = info["kind"] if info["dataset"] == info["kind"] else f"{info['kind']} {info['dataset']}"
+    return (f"{info['site']} \u00b7 {what} \u00b7 {start} to {end} "
             f"({info.get('years', 0):.1f} y) \u00b7 step {info.get('step_h') or 0:g} h")
 
 

@@ -51,6 +51,12 @@ figcaption { font-size: 8.5pt; color: var(--muted); }
   section.report-section:first-of-type { page-break-before: avoid; break-before: avoid; }
   a { color: inherit; text-decoration: none; }
   .tablewrap { overflow: visible; }
+  /* wide tables must fit the paper: smaller type, tighter cells, long headers may wrap */
+  table { font-size: 6.5pt; }
+  th, td { padding: 0 2px; }
+  th { white-space: normal; overflow-wrap: anywhere; }
+  tr { break-inside: avoid; }
+  h3 { break-after: avoid; }
 }
 """
 

@@ -37,6 +37,7 @@ _W_PT = PAGE_W_IN * 72 - 2 * _MARGIN_PT
 _H_PT = PAGE_H_IN * 72 - 2 * _MARGIN_PT - 14  # room for the footer
 _TEXT_PT, _LINE_PT = 8.5, 11.5
 _TAB_PT, _ROW_PT = 6.8, 9.6
+_PART_PT = 8.0  # height of the "columns i/n" line above a column chunk of a wide table [pt]
 _CHAR_W = 0.56  # average glyph width of DejaVu Sans [em]
 _WRAP = int(_W_PT / (_TEXT_PT * _CHAR_W))
 _FIG_DPI = 150
@@ -111,7 +112,9 @@ def _table_blocks(t: Table) -> list[Block]:
                     "widths": [widths[j] for j in sel], "shade": sh,
                     "left": [left[j] for j in sel],
                     "part": (f"columns {ci + 1}/{len(chunks)}" if len(chunks) > 1 else "")}
-            blocks.append(Block("table", _ROW_PT * (len(rows) + 1) + 4, data))
+            # a column chunk's "columns i/n" label gets its own line above the table
+            blocks.append(Block("table", _ROW_PT * (len(rows) + 1) + 4 + (_PART_PT if data["part"] else 0),
+                                data))
     if t.note:
         blocks += _text_blocks("note", t.note, 7.5)
     blocks.append(Block("gap", 8.0))
@@ -180,6 +183,9 @@ def _draw_table(fig: Figure, x0: float, y: float, d: dict) -> None:
     """Draw one table chunk with its top at ``y`` [pt from the bottom]."""
     W, H = PAGE_W_IN * 72, PAGE_H_IN * 72
     xs = np.concatenate([[x0], x0 + np.cumsum(d["widths"])])
+    if d["part"]:
+        fig.text(xs[-1] / W, (y - _PART_PT + 2) / H, d["part"], fontsize=6, ha="right", color="#777")
+        y -= _PART_PT
     rows = [d["header"]] + d["rows"]
     for i, row in enumerate(rows):
         top = y - i * _ROW_PT
@@ -198,8 +204,6 @@ def _draw_table(fig: Figure, x0: float, y: float, d: dict) -> None:
     for k in range(len(rows) + 1):
         yy = (y - k * _ROW_PT) / H
         fig.add_artist(_hline(xs[0] / W, xs[-1] / W, yy, lw=0.4 if 0 < k < len(rows) else 0.8))
-    if d["part"]:
-        fig.text(xs[-1] / W, (y + 2) / H, d["part"], fontsize=6, ha="right", color="#777")
 
 
 def _hline(x0: float, x1: float, y: float, lw: float):

@@ -36,12 +36,13 @@ def monthly_distribution_figure(frame: pd.DataFrame, variable: str, caption: str
                    patch_artist=True, boxprops={"facecolor": "#d1e5f0", "edgecolor": "#2166ac"},
                    medianprops={"color": "#b2182b", "lw": 1.5}, label="P25-P75 box, P5-P95 whiskers")
         ax.plot(pos, [g.mean() for g in data], "o", color="#000", ms=3.5, label="mean")
+        ax.plot([], [], "-", color="#b2182b", lw=1.5, label="median")  # legend entry for the box line
         ax.set_xticks(range(1, 13), _MONTHS)
         ax.set_xlim(0.4, 12.6)
         ax.set_xlabel("month")
         ax.set_ylabel(_label(variable))
         ax.set_title(f"Monthly distribution of {_label(variable).split(' [')[0]}")
-        ax.legend(loc="upper center", ncols=2)
+        ax.legend(loc="upper center", ncols=3)
         add_caption(fig, caption)
     return fig
 

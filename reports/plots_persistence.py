@@ -93,6 +93,6 @@ def window_heatmap_figure(windows: pd.DataFrame, criterion: str, caption: str) -
         ax.set_xlabel("month")
         ax.set_ylabel("window length [h]")
         ax.set_title(f"Probability that a window starts at a given time [%], {criterion}")
-        fig.colorbar(im, ax=ax, label="p_window [%]")
+        fig.colorbar(im, ax=ax, label="window probability [%]")
         add_caption(fig, caption)
     return fig

@@ -103,7 +103,8 @@ def svg_text(fig: Figure) -> str:
     """The figure as SVG text without the XML prolog (for inline HTML); deterministic."""
     buf = io.StringIO()
     with styled():
-        fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": "wxops"})
+        # no RDF metadata block (it only adds creativecommons/purl URIs and a date to every figure)
+        fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": None, "Format": None, "Type": None})
     _freeze_layout(fig)
     text = buf.getvalue()
     start = text.find("<svg")

@@ -211,3 +211,86 @@ def test_network_check_and_template(tmp_path):
 def test_help_has_example(cmd):
     r = CliRunner().invoke(cli, [*cmd, "--help"])
     assert r.exit_code == 0 and "Example" in r.output and "wxops " in r.output
+
+
+def test_exceedance_file_equals_count_over_per_start(db, net, tmp_path):
+    ex, ps = tmp_path / "ex.csv", tmp_path / "ps.csv"
+    code, text = run(db, "simulate", "buoy", str(net), "--start-months", "Jan,Jul", "--by", "month",
+                     "--exceedance", str(ex), "--per-start", str(ps), "--format", "csv")
+    assert code == 0, text
+    curves, starts = pd.read_csv(ex), pd.read_csv(ps, keep_default_na=False)
+    assert list(curves.columns) == ["period", "duration_h", "p_exceed"]
+    assert set(curves["period"]) == {"Jan", "Jul"}
+    done = starts[starts["end"] != ""]
+    month = pd.to_datetime(done["start"]).dt.strftime("%b")
+    for (period, d), p in zip(curves[["period", "duration_h"]].itertuples(index=False), curves["p_exceed"]):
+        durations = done.loc[month == period, "duration_h"].astype(float)
+        assert p == pytest.approx(float((durations > d).mean()), rel=1e-5)  # P(D > d); CSV has 6 digits
+
+
+def test_standard_decides_which_activities_an_alpha_table_reduces(db, tmp_path):
+    # T_POP 70 h, T_R 80 h: weather-restricted under OS-H101 2011 (T_R < 96 h and T_POP < 72 h),
+    # unrestricted under RP-H103 2010 8.4.1.1 (T_R < 72 h), where no alpha applies.
+    long_op = tmp_path / "long.toml"
+    long_op.write_text('name = "long"\n[[activity]]\nname = "lay"\nduration_h = 70\ncontingency_h = 10\n'
+                       'limits = { hs_max = 3.0 }\n', encoding="utf-8")
+    base = ["simulate", "buoy", str(long_op), "--by", "all", "--format", "json",
+            "--start-months", "Jun"]
+    plain = json.loads(run(db, *base)[1])
+    code, text = run(db, *base, "--alpha", "os-h101-4-1")
+    assert code == 0, text
+    os_h101 = json.loads(text)
+    code, text = run(db, *base, "--alpha", "os-h101-4-1", "--standard", "rp-h103-2010")
+    assert code == 0, text
+    rp = json.loads(text)
+    assert rp["by_period"] == plain["by_period"]
+    assert any("no alpha (weather-unrestricted" in n for n in rp["notes"])
+    assert os_h101["by_period"][0]["mean_h"] > plain["by_period"][0]["mean_h"]
+    assert any("OP_WF" in n for n in os_h101["notes"])
+    code, text = run(db, *base, "--standard", "nonsense")
+    assert code == 1 and "unknown standard 'nonsense'" in text
+
+
+def test_campaign_perturb_zero_error_reproduces_the_record(db, net):
+    code, text = run(db, "campaign", "buoy", str(net), "--start-months", "May-Jun", "--format", "json",
+                     "--perturb", "sd=0,bias=0,n=2,seed=1")
+    assert code == 0, text
+    out = json.loads(text)
+    assert out["perturbation"]["n"] == 2
+    for row in out["ranking"]:  # no error: every realisation is the record itself
+        assert row["p50_h_p10"] == row["p50_h_p90"] == row["p50_h"]
+        assert row["p90_h_p10"] == row["p90_h_p90"] == pytest.approx(row["p90_h"])
+    code, text = run(db, "campaign", "buoy", str(net), "--start-months", "May-Jun", "--format", "json",
+                     "--perturb", "sd=0,bias=0.5,n=2,seed=1")
+    worse = json.loads(text)["ranking"]
+    assert all(r["p50_h_p10"] >= r["p50_h"] for r in worse)  # Hs biased up: never faster
+
+
+def test_period_conversion_is_stated(db, tmp_path):
+    table = tmp_path / "tp_limit.csv"
+    table.write_text("tp,hs_max\n3,2.0\n20,2.0\n", encoding="utf-8")
+    p = tmp_path / "tp.toml"
+    p.write_text(f'name = "tp table"\n[[activity]]\nname = "lift"\nduration_h = 4\n'
+                 f'limit_table = "{table.name}"\n', encoding="utf-8")
+    code, text = run(db, "simulate", "buoy", str(p), "--by", "all")
+    assert code == 0, text
+    assert "limit table tp_limit.csv: tp converted from tz: Tp = 1.4049 Tz (Pierson-Moskowitz" in text
+    code, text = run(db, "campaign", "buoy", str(p), "--format", "json")
+    assert any("Tp = 1.4049 Tz" in n for n in json.loads(text)["notes"])
+
+
+def test_period_with_every_start_censored_is_explained(db, net):
+    code, text = run(db, "simulate", "buoy", str(net), "--starts", "2005-06-01,2005-12-31T20")
+    assert code == 0, text
+    assert "2 starts, 1 censored; no forecast uncertainty" in text
+    assert "no start in Dec completes inside the record (all censored)" in text
+    code, text = run(db, "simulate", "buoy", str(net), "--starts", "2005-06-01,2005-12-31T20",
+                     "--format", "json")
+    dec = [r for r in json.loads(text)["by_period"] if r["period"] == "Dec"][0]
+    assert dec["n"] == 0 and dec["n_censored"] == 1 and dec["p50_h"] is None
+
+
+def test_output_in_a_missing_folder_is_one_error_line(db, net, tmp_path):
+    for opt in ("--per-start", "--per-activity", "--exceedance"):
+        code, text = run(db, "simulate", "buoy", str(net), opt, str(tmp_path / "nope" / "x.csv"))
+        assert code == 1 and "error: " in text and "does not exist" in text and "Traceback" not in text

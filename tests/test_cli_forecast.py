@@ -45,6 +45,8 @@ def test_alpha_lookup_json():
     d = json.loads(r.output)
     assert r.exit_code == 0 and d["table"] == "os-h101-4-1"
     assert d["alpha"] == pytest.approx(0.7825) and d["op_wf"] == pytest.approx(2.73875)
+    r = _run(["alpha", "--t-pop", "12", "--op-lim", "2.5", "--format", "json"])
+    assert '"alpha": 0.7675,' in r.output and '"op_wf": 1.91875,' in r.output  # no 0.7675000000000001
     r = _run(["alpha", "--t-pop", "24", "--op-lim", "15", "--table", "os-h101-4-6", "--column",
               "lt_0.5_10yr", "--format", "json"])
     assert json.loads(r.output)["op_wf"] == pytest.approx(12.0)
@@ -146,3 +148,11 @@ def test_alpha_fit_writes_a_user_table(db, tmp_path):
     r = _run(["--db", str(db), "alpha", "fit", "field", "--forecast-dataset", "arch", "--truth-dataset",
               "nora10", "--out", str(tmp_path / "x.csv")])
     assert r.exit_code == 1 and "not enough pairs" in r.output
+
+
+def test_gonogo_bad_times_are_usage_errors(db, repo_root):
+    op = str(repo_root / "data" / "examples" / "operation_spool_lift.toml")
+    for opt in ("--now", "--start", "--issued"):
+        r = CliRunner().invoke(cli, ["--db", str(db), "gonogo", "field", op, opt, "garbage"])
+        assert r.exit_code == 2 and f"Invalid value for '{opt}': 'garbage' is not an ISO 8601 time" in r.output
+        assert "Traceback" not in r.output

@@ -135,3 +135,42 @@ def test_errors_exit_1_with_file_named(tmp_path, db, examples):
 def test_help_has_example(cmd):
     r = run(cmd + ["--help"])
     assert r.exit_code == 0 and "Example" in r.output
+
+
+def test_scatter_table_states_limit_curve_conversion(db, tmp_path):
+    tp_table = tmp_path / "tp.csv"
+    tp_table.write_text("# name: tp limit\ntp,hs_max\n4,1.0\n20,3.0\n", encoding="utf-8")
+    r = run(["scatter", "a44007", "--limit", str(tp_table)], db)
+    assert r.exit_code == 0, r.output
+    # the curve is drawn on the series' Tz axis: Tp = 1.4049 Tz (PM), and the output says so
+    assert "note: tp limit: tp = 1.4049 tz (Pierson-Moskowitz)" in r.output
+    r = run(["scatter", "a44007", "--sectors", "4"], db)
+    assert r.exit_code == 1 and "error: direction sectors need 'wave_dir' in the series" in r.output
+
+
+def test_out_in_a_missing_folder_is_one_error_line(tmp_path):
+    r = run(["limits", "barge-hit", "--hoist-speed", "0.3", "--out", str(tmp_path / "nope" / "t.csv")])
+    assert r.exit_code == 1
+    assert r.output.startswith(f"error: {tmp_path / 'nope' / 't.csv'}: cannot write the limiting-Hs table")
+
+
+def test_operability_with_a_scalar_limit(db, examples):
+    lim = str(examples / "limit_crane_tip.csv")
+    r = run(["operability", "a44007", "--limit", lim, "--limit", "tz_min=5", "--combine", "--by", "all",
+             "--format", "json"], db)
+    assert r.exit_code == 0, r.output
+    rows = {(x["limit"], x["method"]): x for x in json.loads(r.stdout)}
+    from weather.store import Store
+
+    with Store(db, read_only=True) as st:
+        frame = st.series("a44007")
+    hs, tz = frame["hs"].to_numpy(), frame["tz"].to_numpy()
+    valid = np.isfinite(hs) & np.isfinite(tz)
+    t = load_limit_table(lim)
+    want = (tz >= 5) & (hs < t.hs_max(tz))
+    assert rows[("tz >= 5", "series")]["operability"] == pytest.approx((tz[valid] >= 5).mean(), abs=1e-12)
+    assert rows[("crane tip 1.0 m & tz >= 5", "series")]["operability"] == pytest.approx(
+        want[valid].mean(), abs=1e-12)
+    assert rows[("tz >= 5", "scatter")]["operability"] is None
+    r = run(["operability", "a44007", "--limit", "wind_speed_max=15"], db)
+    assert r.exit_code == 1 and "error: limit 'wind_speed < 15' needs 'wind_speed'" in r.output

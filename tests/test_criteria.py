@@ -130,3 +130,12 @@ def test_hs_criteria():
 def test_hs_criteria_bad(spec):
     with pytest.raises(InputError):
         hs_criteria(spec)
+
+
+def test_deep_nesting_is_an_input_error_not_a_crash():
+    from weather.criteria import MAX_DEPTH
+    ok = "(" * MAX_DEPTH + "hs < 2" + ")" * MAX_DEPTH
+    assert parse_criterion(ok, COLS).node == parse_criterion("hs < 2", COLS).node
+    for n in (MAX_DEPTH + 1, 100_000):
+        with pytest.raises(InputError, match="nested deeper"):
+            parse_criterion("(" * n + "hs < 2" + ")" * n, COLS)

@@ -211,3 +211,56 @@ def test_interpolate_durations_match_loop(x, dt):
     for s, ln, cens, dur in zip(ev.start, ev.length, ev.censored, ev.duration_h):
         if not cens:
             assert dur == pytest.approx(crossings[s + ln] - crossings[s], abs=1e-9)
+
+
+def test_gappy_ndbc44007_against_plain_loop(real_data):
+    """NDBC 44007 (omae2020/A.txt, 10 years hourly, 614 gaps up to 110 days) end to end."""
+    from weather.persistence import persistence_table
+    from weather.windows import window_table
+    d = pd.read_csv(real_data / "omae2020" / "A.txt", sep=";", skiprows=1, header=None,
+                    names=["time", "hs", "tz"])
+    t = pd.to_datetime(d["time"].str.strip(), format="%Y-%m-%d-%H").dt.tz_localize("UTC")
+    raw = pd.Series(d["hs"].to_numpy(float), index=pd.DatetimeIndex(t, name="time"))
+    grid = pd.date_range(raw.index[0], raw.index[-1], freq="h", name="time")
+    df = pd.DataFrame({"hs": raw.reindex(grid)})
+    df.attrs["step_h"] = 1.0
+    x = df["hs"].to_numpy()
+    ev = ref_events(list(x), 1.5, 1.0, 6.0)
+    months = grid.month.to_numpy()
+    tab = persistence_table(df, "hs < 1.5", by=("all", "month")).set_index("period")
+    nan = np.isnan(x)
+    edges = np.flatnonzero(np.diff(nan.astype(int)))
+    gap_len = edges[1::2] - edges[::2]  # the record starts and ends with data
+    assert not nan[0] and not nan[-1]
+    assert tab.loc["all", "n_segments"] == 1 + (gap_len > 6).sum() > 10  # gaps > 6 h split it
+    for period in ["all", "Jan", "Jul"]:
+        inp = [(period == "all" or MONTHS_ABBR[months[s] - 1] == period) for s, *_ in ev]
+        sel = [e for e, ok in zip(ev, inp) if ok]
+        comp = [e for e in sel if not (e[3] or e[4])]
+        r = tab.loc[period]
+        assert r["Nc"] == sum(1 for e in comp if e[2])
+        assert r["Ns"] == sum(1 for e in comp if not e[2])
+        assert r["Tc_h"] == sum(e[1] for e in comp if e[2])
+        assert r["Ts_h"] == sum(e[1] for e in comp if not e[2])
+        assert r["censored_calm"] == sum(1 for e in sel if e[2] and (e[3] or e[4]))
+        assert r["censored_storm"] == sum(1 for e in sel if not e[2] and (e[3] or e[4]))
+    # windows of 24 h over the whole record: backward pass for the next window start
+    prep = prepare(df, "hs < 1.5")
+    calm, known = prep.holds, prep.known
+    n, k = len(calm), 24
+    run_left, nxt, seg_end = [0] * (n + 1), [None] * (n + 1), [n] * (n + 1)
+    for i in range(n - 1, -1, -1):
+        run_left[i] = run_left[i + 1] + 1 if calm[i] else 0
+        seg_end[i] = seg_end[i + 1] if known[i] else i
+        nxt[i] = i if run_left[i] >= k else (nxt[i + 1] if known[i] else None)
+    waits = [nxt[i] - i for i in range(n) if known[i] and nxt[i] is not None
+             and nxt[i] < seg_end[i]]
+    elig = [i for i in range(n) if known[i] and i + k <= seg_end[i]]
+    w = window_table(df, "hs < 1.5", [24]).iloc[0]
+    assert w["p_window"] == pytest.approx(sum(run_left[i] >= k for i in elig) / len(elig))
+    assert w["wait_mean_h"] == pytest.approx(np.mean(waits))
+    assert w["wait_p90_h"] == pytest.approx(np.percentile(waits, 90))
+    assert w["censored"] == int(known.sum()) - len(waits)
+
+
+MONTHS_ABBR = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")

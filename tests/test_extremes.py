@@ -113,3 +113,49 @@ def test_errors():
         return_levels(df, "tp")
     with pytest.raises(InputError, match="return periods"):
         return_levels(df, return_periods=[0, 10])
+
+
+def test_rate_counts_covered_time_on_a_finer_grid():
+    # the same 3-hourly record on a 1-hour grid (two NaN steps between samples, as hourly
+    # waves on a 10-min NDBC grid): same peaks, same years of data, same return values
+    df = synthetic(21)
+    fine = df.resample("1h").asfreq()
+    fine = fine.iloc[:-2] if fine.index[-1] > df.index[-1] else fine
+    fine.attrs["step_h"] = 1.0
+    a = return_levels(df, n_boot=0)
+    b = return_levels(fine, n_boot=0)
+    assert b["n_peaks"].tolist() == a["n_peaks"].tolist()
+    # covered time: 3 h per sample on both grids, less the 2 h after the last sample
+    assert b["years"].iloc[0] == pytest.approx(a["years"].iloc[0] - 2 / 8765.82, rel=1e-12)
+    assert b["value"].to_numpy() == pytest.approx(a["value"].to_numpy(), rel=1e-3)
+
+
+def test_short_record_warning_gives_days():
+    with pytest.warns(RecordLengthWarning, match=r"ONLY 0\.08 YEARS \(31 DAYS\)"):
+        return_levels(synthetic(31 / 365.2425, step_h=1.0), n_boot=0)
+
+
+def test_auto_threshold_scales_with_the_period(real_data):
+    from weather.seasons import MONTHS
+    d = pd.read_csv(real_data / "nora10" / "NORA_test.txt", sep=r"\s+", skiprows=4, header=None,
+                    names=NORA_NAMES)
+    t = pd.to_datetime(d[["year", "month", "day", "hour"]])
+    df = pd.DataFrame({"hs": d["hs"].to_numpy(float)},
+                      index=pd.DatetimeIndex(t, name="time").tz_localize("UTC"))
+    r = return_levels(df, by="month", n_boot=0, return_periods=[1, 25])
+    days = [31, 28.2425, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31]
+    for m, name in enumerate(MONTHS):
+        g = r[r.period == name]
+        q = 1 - 0.01 / (days[m] / 365.2425)  # same exceedance time per year as q0.99 annual
+        x = df["hs"][df.index.month == m + 1]
+        assert g["threshold_quantile"].iloc[0] == pytest.approx(q, rel=1e-12)
+        assert g["threshold"].iloc[0] == pytest.approx(np.quantile(x, q))
+    # regular fits in every month (a fixed q0.99 gives shapes < -1 here, values = the max)
+    assert (r["shape"] > -0.7).all() and r["value"].notna().all()
+    assert (r[r.return_period_y == 25]["value"].to_numpy()
+            > r[r.return_period_y == 1]["value"].to_numpy()).all()
+    fixed = return_levels(df, by="month", n_boot=0, return_periods=[1],
+                          threshold_quantile=0.99)
+    assert (fixed["threshold_quantile"] == 0.99).all()
+    a = return_levels(df, n_boot=0, return_periods=[1])
+    assert a["threshold_quantile"].iloc[0] == 0.99

@@ -155,6 +155,8 @@ def test_nrt_underestimation_flagged():
     assert row["observed"] == 1.45 and row["forecast"] == pytest.approx(1.0)
     assert row["underestimated"] and row["age_h"] == pytest.approx(0.5)
     assert r.decision == GO and any("underestimates present hs" in f for f in r.flags)
+    assert ("forecast underestimates present hs: observed 1.45 m at 2026-12-14T19:30:00Z vs forecast 1 m "
+            "(margin 0.3 m)") in r.flags
     op2 = _op(nrt={"margin": {"hs": 0.3}, "action": "no-go"})
     r2 = decide(op2, fc, start=START, now=NOW, nrt=nrt)
     assert r2.decision == NO_GO and "NRT check" in r2.reason
@@ -225,3 +227,27 @@ def test_operation_file_errors_listed(tmp_path):
         load_operation(p)
     p.write_text('name = "x"\nt_pop_h = 12\n[limits.hs]\nop_lim = 0.8\nalpha_below_min = 0.6\n')
     assert load_operation(p).steps[0].limits[0].alpha.resolve(12, 0.8) == pytest.approx(0.6)
+
+
+def test_json_floats_have_no_binary_noise():
+    import json
+
+    # alpha interpolated at OP_LIM 2.5 m, T_POP 12 h: 0.76 + 0.25 * 0.03 = 0.7675 exactly (ALPHA.md rule);
+    # in binary floating point the sum is 0.7675000000000001 and 0.7675 * 2.5 is 1.9187500000000002
+    op = parse_operation({"name": "lift", "t_pop_h": 12, "t_c_h": 6,
+                          "limits": {"hs": {"op_lim": 2.5, "alpha": "os-h101-4-1"}}})
+    r = decide(op, _fc(np.full(48, 1.0)), start=START, now=NOW)
+    text = json.dumps(r.to_dict())
+    assert '"alpha": 0.7675,' in text and '"op_wf": 1.91875,' in text
+    assert "0000000" not in text and "9999999" not in text
+    assert r.limits["hs"]["alpha"] == pytest.approx(0.7675, abs=1e-15)  # the dataclass keeps full precision
+
+
+def test_reason_gives_units_per_parameter():
+    op = _op()  # wind OP_WF = 0.85 x 15 = 12.75 m/s
+    wind = np.full(48, 5.0)
+    wind[8] = 13.0
+    r = decide(op, _fc(np.full(48, 1.0), wind=wind), start=START, now=NOW)
+    assert r.decision == NO_GO
+    assert ("wind_speed forecast 13 m/s at 2026-12-15T08:00:00Z >= OP_WF 12.75 m/s "
+            "(alpha 0.85 x OP_LIM 15 m/s); 1 value(s) of 13 in the window") == r.reason

@@ -208,6 +208,13 @@ def test_toml_errors_dotted(tmp_path):
         assert part in msg
     with pytest.raises(ConfigError, match="strictly increasing"):
         LimitTable.from_toml({"period": "tz", "periods_s": [5, 4], "hs_max_m": [1, 2]})
+    # a structural problem does not hide the value problems: all are listed at once
+    with pytest.raises(ConfigError) as exc:
+        LimitTable.from_toml({"period": "tq", "periods_s": [5, 4], "hs_max_m": [1, -2]}, where="t.toml")
+    msg = str(exc.value)
+    for part in ("t.toml.period: unknown period 'tq'", "t.toml.periods_s: periods must be strictly increasing",
+                 "t.toml.hs_max_m: values must be numbers >= 0 m"):
+        assert part in msg
     with pytest.raises(ConfigError, match="not found"):
         load_limit_table(tmp_path / "nope.csv")
 

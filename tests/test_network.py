@@ -148,3 +148,30 @@ def test_bad_toml_names_file(tmp_path):
         load_network(p)
     with pytest.raises(ConfigError, match="cannot read the network file"):
         load_network(tmp_path / "none.toml")
+
+
+def test_duplicate_still_checked_and_impossible_limits(tmp_path):
+    p = write(tmp_path, """
+name = "n"
+[[activity]]
+name = "a"
+duration_h = 2
+limits = { hs_max = 0, wind_speed_max = -3, tp_min = 41, tz_min = 0 }
+[[activity]]
+name = "a"
+duration_h = 2
+after = ["ghost"]
+""")
+    with pytest.raises(ConfigError) as exc:
+        load_network(p)
+    msg = str(exc.value)
+    assert msg.startswith(f"5 problems in network {p}:")
+    for part in [
+        "activity[1].limits.hs_max ('a'): 0 can never hold: hs lies in [0, 30] m",
+        "activity[1].limits.wind_speed_max ('a'): -3 can never hold: wind_speed lies in [0, 75] m s-1",
+        "activity[1].limits.tp_min ('a'): 41 can never hold: tp lies in [0, 40] s",
+        "activity[2] ('a'): duplicate activity name (also at activity[1])",
+        "activity[2].after ('a'): unknown predecessor 'ghost'",  # the duplicate's own field
+    ]:
+        assert part in msg
+    assert "tz_min" not in msg  # x >= 0 always holds for a period: allowed

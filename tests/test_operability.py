@@ -162,3 +162,45 @@ def test_benchmark_kernel_smoke(repo_root):
 
     sd = scatter_diagram(df, period="tz", by="month")
     assert np.array_equal(sd.counts[:, 0], b["loop_scatter"](df, sd.hs_edges, sd.t_edges))
+
+
+def test_scalar_wind_limit_combined_with_a_table_against_plain_loop():
+    from operability.operability import ScalarLimit
+
+    rng = np.random.default_rng(7)
+    n = 3000
+    df = frame_from(rng.uniform(0, 3, n), rng.uniform(3, 13, n), freq="3h")
+    wind = rng.uniform(0, 25, n)
+    wind[rng.random(n) < 0.05] = np.nan  # missing wind: those steps are left out
+    df["wind_speed"] = wind
+    t = LimitTable("crane", "tz", np.array([4.0, 8.0, 12.0]), np.array([1.5, 2.5, 2.0]))
+    w = ScalarLimit.parse("wind_speed_max=15")
+    assert (w.variable, w.bound, w.value, w.name) == ("wind_speed", "max", 15.0, "wind_speed < 15")
+    res = operability(df, [w, [t, w]], by="month", method="both")
+    ok = {m: [0, 0] for m in range(1, 13)}
+    both = {m: [0, 0] for m in range(1, 13)}
+    for ts, h, p, u in zip(df.index, df["hs"], df["tz"], df["wind_speed"]):
+        if u != u:
+            continue
+        ok[ts.month][1] += 1
+        ok[ts.month][0] += u < 15
+        lim = interp_loop(p, [4.0, 8.0, 12.0], [1.5, 2.5, 2.0])
+        both[ts.month][1] += 1
+        both[ts.month][0] += lim is not None and h < lim and u < 15
+    for name, ref in (("wind_speed < 15", ok), ("crane & wind_speed < 15", both)):
+        got = res[(res["limit"] == name) & (res["method"] == "series")].set_index("period")
+        for m, lab in enumerate(["Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct",
+                                 "Nov", "Dec"], start=1):
+            if ref[m][1]:
+                assert got.loc[lab, "operability"] == pytest.approx(ref[m][0] / ref[m][1], abs=1e-12)
+                assert got.loc[lab, "n_steps"] == ref[m][1]
+        total = sum(v[0] for v in ref.values()) / sum(v[1] for v in ref.values())
+        assert got.loc["all", "operability"] == pytest.approx(total, abs=1e-12)
+        sc = res[(res["limit"] == name) & (res["method"] == "scatter")]
+        assert sc["operability"].isna().all() and sc["note"].str.contains("not applicable").all()
+    with pytest.raises(InputError, match="not a limit table file"):
+        ScalarLimit.parse("wave_hieght_max=2")
+    from weather.errors import DataError
+
+    with pytest.raises(DataError, match="needs 'current_speed'"):
+        operability(df, [ScalarLimit.parse("current_speed_max=1")], method="series")

@@ -192,3 +192,46 @@ def test_benchmark_kernel_smoke(repo_root):
     for m, r in refw.items():
         for key, val in r.items():
             assert w.loc[bench.MONTHS[m - 1], key] == pytest.approx(val, rel=1e-12, abs=1e-12)
+
+
+def test_spread_leaves_out_partial_years():
+    # two full years and ten days of 2002: the 10-day "year" would drag Nc_p10 down
+    idx = pd.date_range("2000-01-01", "2002-01-10 23:00", freq="3h", tz="UTC", name="time")
+    hs = 2 + np.sin(np.arange(idx.size) / 5.0)
+    df = pd.DataFrame({"hs": hs}, index=idx)
+    years = persistence_table(df, "hs < 2", by="year").set_index("period")
+    assert years.loc["2002", "Nc"] < 0.1 * years.loc["2001", "Nc"]
+    a = persistence_table(df, "hs < 2").iloc[0]
+    assert a["n_years"] == 2
+    assert a["Nc_p50"] == pytest.approx(np.median(years.loc[["2000", "2001"], "Nc"]))
+    assert a["tau_c_h_p10"] == pytest.approx(np.percentile(years.loc[["2000", "2001"],
+                                                                     "tau_c_h"], 10))
+    jan = persistence_table(df, "hs < 2", by="month").set_index("period").loc["Jan"]
+    assert jan["n_years"] == 2  # January 2002: 10 of 31 days
+    # winters: 2000 = Jan-Feb 2000 (60 of 90 days: in), 2001 complete, 2002 = Dec 2001 and
+    # 10 days of January (41 days: out)
+    djf = persistence_table(df, "hs < 2", by="season").set_index("period").loc["DJF"]
+    assert djf["n_years"] == 2
+
+
+def test_t_prime_list_and_validation():
+    hs = np.tile([1.0] * 5 + [3.0] * 4 + [1.0] * 20 + [3.0] * 3, 10)
+    r = persistence_table(series(hs), "hs < 2", t_prime_h=[10, 30]).iloc[0]
+    f10, f30 = r["duration_functions"]
+    # complete calms: nine of 5 h (the first is censored), ten of 20 h
+    assert f10["lambda_emp"] == pytest.approx(45 / 245)
+    assert (f10["n_shorter_emp"], f30["n_shorter_emp"]) == (9, 19)
+    assert f30["lambda_emp"] == 1.0 and f30["tau_shorter_h_emp"] == pytest.approx(245 / 19)
+    assert "lambda_fit" not in r.index  # flat columns only for a single t'
+    from weather.errors import InputError
+    for bad in (0, -1, float("nan"), "x"):
+        with pytest.raises(InputError, match="t'"):
+            persistence_table(series(hs), "hs < 2", t_prime_h=bad)
+
+
+def test_t_prime_without_fit_gives_empirical_side():
+    # one complete calm (2 h): no Weibull fit, the empirical side is still given
+    r = persistence_table(series([3, 1, 1, 3, 3]), "hs < 2", t_prime_h=5).iloc[0]
+    assert r["weibull_calm"] is None
+    assert np.isnan(r["lambda_fit"]) and r["lambda_emp"] == 1.0 and r["n_shorter_emp"] == 1
+    assert r["tau_shorter_h_emp"] == 2.0

@@ -136,6 +136,9 @@ def test_no_external_urls_or_scripts(page):
     assert "<script" not in page.lower() and "<link" not in page.lower() and "@import" not in page
     for ref in re.findall(r"""(?:src|href)\s*=\s*["']([^"']*)""", page):
         assert ref.startswith(("#", "data:image/png;base64,")), ref  # anchors, embedded images
+    # no URL at all but the SVG/XLink namespace names (identifiers, never fetched)
+    assert set(re.findall(r"https?://[^\s\"'<>]*", page)) == {"http://www.w3.org/2000/svg",
+                                                            "http://www.w3.org/1999/xlink"}
 
 
 def test_html_is_deterministic(report, page):
@@ -333,6 +336,46 @@ def test_render_gonogo_page(rstore, cfg):
     svg = re.findall(r"<svg\b.*?</svg>", html, flags=re.DOTALL)
     assert len(svg) == 1 and ET.fromstring(svg[0]) is not None
     assert not re.search(r"""(?:src|href)\s*=\s*["']?\s*(?:https?:)?//""", html)
+
+
+def test_gonogo_figure_legend_beside_the_data_with_units(rstore, cfg, repo_root):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from activities.gonogo import decide
+    from activities.gonogo_operation import load_operation
+    from reports.plots_gonogo import forecast_figure
+
+    fc = rstore.series("nora10", kind="forecast", issued="1979-12-15T12:00Z")
+    op = cfg.loaded[str(cfg.section("gonogo")["operations"][0])]  # spool lift: OP_WF 0.7675 x 2.5 m
+    d = decide(op, fc, now=pd.Timestamp(NOW))
+    fig = forecast_figure(d, fc, "caption")
+    FigureCanvasAgg(fig).draw()
+    texts = {ax.get_ylabel(): [t.get_text() for t in ax.get_legend().get_texts()] for ax in fig.axes}
+    assert "OP_WF 1.919 m" in texts["Hs [m]"] and "OP_LIM 2.5 m" in texts["Hs [m]"]
+    assert "OP_WF 12.75 m/s" in texts["wind speed [m/s]"] and "forecast wind speed" in texts["wind speed [m/s]"]
+    for ax in fig.axes:  # the legend sits right of the plotting area: it hides no forecast value
+        assert ax.get_legend().get_window_extent().x0 >= ax.get_window_extent().x1
+    assert fig.get_suptitle().startswith("spool lift: NO-GO for the start 1979-12-16 00:00 UTC")
+    # a network: one shaded T_R window per continuous activity, at its place in the sequence
+    net = load_operation(repo_root / "data" / "examples" / "operation_module_lift.toml")
+    dn = decide(net, fc, start="1979-12-15T12:00Z", now=pd.Timestamp(NOW))
+    fig = forecast_figure(dn, fc, "caption")
+    checked = [a for a in dn.activities if a["checked"]]
+    spans = [p for p in fig.axes[0].patches if p.get_height() == 1.0]  # full-height axvspans
+    assert len(checked) >= 3 and len(spans) == len(checked)
+    import matplotlib.dates as mdates
+
+    x0 = sorted(mdates.num2date(p.get_x()).replace(tzinfo=None) for p in spans)
+    assert x0 == sorted(pd.Timestamp(a["start"]).tz_localize(None).to_pydatetime() for a in checked)
+
+
+def test_caption_names_kind_and_dataset_once():
+    from reports.build import caption_for
+
+    info = {"site": "nora10", "kind": "hindcast", "dataset": "hindcast", "start": "1958-01-01T00:00:00Z",
+            "end": "1979-12-31T21:00:00Z", "years": 22.0, "step_h": 3.0}
+    assert caption_for(info) == "nora10 \u00b7 hindcast \u00b7 1958-01-01 to 1979-12-31 (22.0 y) \u00b7 step 3 h"
+    assert "hindcast nora10" in caption_for({**info, "dataset": "nora10"})
 
 
 # ---------------------------------------------------------------- exports

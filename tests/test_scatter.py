@@ -120,3 +120,30 @@ def test_report_with_limit_curve(tmp_path):
     np.testing.assert_allclose(np.asarray(data["limits"][0]["hs_max_m"], float), expect, rtol=2e-3)
     assert table["hs"].iloc[-1] == "hs_max L"
     assert data["ppt"].sum() == pytest.approx(1000.0)
+
+
+def test_report_table_by_sector_and_month_against_plain_count():
+    # 6 steps over two months, directions in 4 sectors; the table has one block per (group, sector)
+    df = frame_from([0.2, 0.7, 0.7, 1.2, 0.2, 0.7], [5.5, 5.5, 6.5, 5.5, 5.5, 6.5], start="2001-01-31T21")
+    df.index = pd.DatetimeIndex(["2001-01-31T21", "2001-01-31T22", "2001-01-31T23",
+                                 "2001-02-01T00", "2001-02-01T01", "2001-02-01T02"], tz="UTC", name="time")
+    df["wave_dir"] = [0.0, 80.0, 100.0, 275.0, 10.0, 350.0]
+    data, table = scatter_report(df, by="month", sectors=4)
+    assert list(table.columns[:3]) == ["group", "sector_deg", "hs"]
+    months = {"Jan": [0, 1, 2], "Feb": [3, 4, 5]}
+    for g, rows in months.items():
+        for sec in (0.0, 90.0, 180.0, 270.0):
+            block = table[(table["group"] == g) & (table["sector_deg"] == sec)]
+            assert len(block) == len(data["hs_edges"]) - 1
+            # plain count of the steps of this month and sector in every cell
+            want = np.zeros((len(data["hs_edges"]) - 1, len(data["t_edges"]) - 1))
+            for r in rows:
+                d, h, t = df["wave_dir"].iloc[r], df["hs"].iloc[r], df["tz"].iloc[r]
+                s = 90.0 * round(((d + 45.0) % 360.0) // 90.0)
+                if s == sec:
+                    want[int(h // 0.5), int(t - data["t_edges"][0])] += 1
+            np.testing.assert_array_equal(block.iloc[:, 3:].to_numpy(dtype=float), want)
+    # joint probabilities within a month: the month's sectors and cells sum to 1
+    _, table = scatter_report(df, by="month", sectors=4, values="probability")
+    for g in months:
+        assert table[table["group"] == g].iloc[:, 3:].to_numpy(dtype=float).sum() == pytest.approx(1.0)

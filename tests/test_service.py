@@ -69,8 +69,9 @@ def test_config_errors_listed_before_start(tmp_path):
     assert msg.startswith("error: 4 problems in service config")
     assert "job[0] ('nightly').colour: unknown job field" in msg
     assert "job[0] ('nightly').cron: bad cron expression '0 25 * * *'" in msg
-    assert "operations[0]" in msg and "t_pop_h: missing" in msg
-    assert "operations[1]" in msg and "outside the alpha table's range" in msg
+    assert "  - job[0] ('nightly').operations[0] (no_tpop.toml): t_pop_h: missing" in msg
+    assert "  - job[0] ('nightly').operations[1] (range.toml): limits.hs.alpha: outside the alpha table's range" in msg
+    assert len(msg.strip().splitlines()) == 5  # the header and one line per problem
     assert not (tmp_path / "w.duckdb").exists()  # nothing started
     cfg.write_text('[[job]]\nname = "x"\ninterval_s = 5\ncron = "* * * * *"\nsite = "s"\n'
                    'operations = ["missing.toml"]\noutput_dir = "o"\n')
@@ -246,3 +247,179 @@ def test_sigint_stops_idle_service(tmp_path, real_data):
         _, rest = proc.communicate(timeout=20)
     assert proc.returncode == 0
     assert "SIGINT received" in rest and "service stopped (SIGINT)" in rest
+
+
+_KILL_DRIVER = r'''
+"""Run the wxops CLI with the store's connection wrapped: after the first statement matching
+$WXOPS_KILL_AT, touch $WXOPS_KILL_MARKER and hang ($WXOPS_HANG_S, default 120 s), so the test can
+kill -9 (or SIGTERM) the process there."""
+import os, re, sys, time
+from pathlib import Path
+from weather import store as st
+
+pattern, marker = re.compile(os.environ["WXOPS_KILL_AT"]), Path(os.environ["WXOPS_KILL_MARKER"])
+hang_s = float(os.environ.get("WXOPS_HANG_S", "120"))
+
+
+class Con:
+    def __init__(self, con):
+        self._con = con
+
+    def __getattr__(self, k):
+        return getattr(self._con, k)
+
+    def execute(self, sql, *a, **k):
+        r = self._con.execute(sql, *a, **k)
+        if pattern.search(sql) and not marker.exists():
+            marker.write_text("here")
+            time.sleep(hang_s)
+        return r
+
+
+_init = st.Store.__init__
+
+
+def init(self, *a, **k):
+    _init(self, *a, **k)
+    self.con = Con(self.con)
+
+
+st.Store.__init__ = init
+from wxops.cli import main
+sys.argv = ["wxops", *sys.argv[1:]]
+main()
+'''
+
+
+@pytest.mark.parametrize("kill_at, committed_samples, remembered", [
+    (r"INSERT INTO samples", False, False),                 # mid-ingest: inside the ingest transaction
+    (r"INSERT OR REPLACE INTO ingested_files", True, False),  # ingest committed, file not yet remembered
+    (r"INSERT INTO decisions", True, True),                # mid-record: runs row written, transaction open
+])
+def test_kill_9_mid_job_leaves_the_store_consistent(tmp_path, real_data, kill_at, committed_samples,
+                                                    remembered):
+    h = _nora10(real_data)
+    issued = pd.Timestamp("2030-01-10T12:00Z")
+    cfg = _setup(tmp_path, real_data, planned=issued + pd.Timedelta(hours=12))
+    _forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "incoming" / "a.csv")
+    db, marker = tmp_path / "w.duckdb", tmp_path / "killed_here"
+    (tmp_path / "driver.py").write_text(_KILL_DRIVER)
+    env = {**os.environ, "PYTHONPATH": str(REPO), "WXOPS_KILL_AT": kill_at, "WXOPS_KILL_MARKER": str(marker)}
+    proc = subprocess.Popen([sys.executable, str(tmp_path / "driver.py"), "--db", str(db), "run-job", "nightly",
+                             "--config", str(cfg), "--now", "2030-01-10T14:00Z"], cwd=REPO, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        t0 = time.monotonic()
+        while not marker.exists() and proc.poll() is None and time.monotonic() - t0 < 30:
+            time.sleep(0.05)
+        assert marker.exists(), f"never reached {kill_at!r}: {proc.stderr.read() if proc.poll() is not None else ''}"
+    finally:
+        proc.kill()  # SIGKILL: no handler, no rollback, no close
+        proc.wait(timeout=10)
+    assert proc.returncode == -signal.SIGKILL
+    with Store(db, read_only=True) as s:  # the store opens (DuckDB replays its WAL)
+        assert s.one("SELECT count(*) FROM runs")[0] == 0  # the run is recorded whole or not at all
+        assert s.one("SELECT count(*) FROM decisions")[0] == 0
+        assert s.one("SELECT count(*) FROM ingested_files")[0] == int(remembered)
+        n_issues = s.one("SELECT count(*) FROM datasets WHERE kind = 'forecast'")[0]
+        assert n_issues == int(committed_samples)  # ingest is one transaction: all or nothing
+        assert s.one("SELECT count(DISTINCT dataset_id) FROM samples")[0] == int(committed_samples)
+    r = run_job(load_service_config(cfg), "nightly", db=db, now="2030-01-10T14:00Z")  # the re-run succeeds
+    assert r.status == "ok", r.error
+    # a file ingested but not remembered is read again: the ingest sees its sha256 and changes nothing
+    assert [f["status"] for f in r.files] == ([] if remembered else
+                                              ["unchanged" if committed_samples else "ingested"])
+    assert r.decisions[0]["decision"] == "NO-GO" and r.decisions[0]["earliest_go"] == "2030-01-11T03:00:00Z"
+    with Store(db, read_only=True) as s:
+        assert s.one("SELECT count(*), min(status) FROM runs") == (1, "ok")
+        assert s.one("SELECT count(*) FROM decisions")[0] == 1
+        assert len(s.forecast_issues("field")) == 1
+
+
+def _record(db: Path, job: str, started: str) -> None:
+    from wxops.service_store import record_run
+
+    with Store(db) as s:
+        record_run(s, job=job, site="field", trigger="schedule", started_at=pd.Timestamp(started),
+                   status="ok", decisions=[])
+
+
+def test_missed_runs_after_a_restart(tmp_path, real_data):
+    from wxops.service import missed_runs
+
+    cfg = _setup(tmp_path, real_data, planned=pd.Timestamp("2030-01-01T00:00Z"),  # nightly: cron 0 18 * * *
+                 extra_job='[[job]]\nname = "fast"\ninterval_s = 600\nsite = "field"\n'
+                           'operations = ["ops/lift.toml"]\noutput_dir = "out2"\n')
+    config, db = load_service_config(cfg), tmp_path / "w.duckdb"
+    now = pd.Timestamp("2030-01-10T18:40Z")
+    assert missed_runs(config, db=db, now=now) == {}  # no store yet: nothing was missed
+    _record(db, "nightly", "2030-01-09T18:00:02Z")  # yesterday's run; today's 18:00 was missed
+    _record(db, "fast", "2030-01-01T00:00Z")  # interval jobs have no wall-clock schedule: never caught up
+    assert missed_runs(config, db=db, now=now) == {"nightly": pd.Timestamp("2030-01-10T18:00Z")}
+    assert missed_runs(config, db=db, now="2030-01-10T19:00Z") == {"nightly": pd.Timestamp("2030-01-10T18:00Z")}
+    assert missed_runs(config, db=db, now="2030-01-10T19:00:01Z") == {}  # 3600 s grace exceeded
+    assert missed_runs(config, db=db, now="2030-01-10T17:59Z") == {}  # yesterday's 18:00 ran
+    _record(db, "nightly", "2030-01-10T18:30Z")  # e.g. a manual run-job after the missed time
+    assert missed_runs(config, db=db, now=now) == {}
+
+
+def test_real_service_catches_up_a_run_missed_while_down(tmp_path, real_data):
+    fire = pd.Timestamp.now(tz="UTC").floor("min") - pd.Timedelta(minutes=5)
+    cfg = _setup(tmp_path, real_data, planned=pd.Timestamp("2030-01-01T00:00Z"))
+    cfg.write_text(cfg.read_text().replace('cron = "0 18 * * *"', f'cron = "{fire.minute} {fire.hour} * * *"'))
+    db = tmp_path / "w.duckdb"
+    _record(db, "nightly", str(fire - pd.Timedelta(days=1)))  # the last run was the day before
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    proc = subprocess.Popen([sys.executable, "-m", "wxops.cli", "--db", str(db), "serve", "--config", str(cfg)],
+                            cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        lines = []
+        t0 = time.monotonic()
+        while not any("job nightly: done" in x for x in lines) and time.monotonic() - t0 < 30:
+            lines.append(proc.stderr.readline())
+    finally:
+        proc.send_signal(signal.SIGTERM)
+        _, rest = proc.communicate(timeout=30)
+    log_text = "".join(lines) + rest
+    assert proc.returncode == 0, log_text
+    assert f"the run scheduled at {fire:%Y-%m-%dT%H:%M:%SZ} was missed while the service was down" in log_text
+    assert "job nightly: start (catch-up)" in log_text
+    with Store(db, read_only=True) as s:
+        rows = s.con.execute("SELECT trigger, status FROM runs ORDER BY run_id").fetchall()
+    # the catch-up ran once (no forecast in the store: the decision is NO-GO "cannot decide", the run ok)
+    assert rows == [("schedule", "ok"), ("catch-up", "ok")]
+
+
+def test_sigterm_mid_job_waits_for_the_run_to_finish(tmp_path, real_data):
+    h = _nora10(real_data)
+    issued = pd.Timestamp.now(tz="UTC").floor("h") - pd.Timedelta(hours=1)
+    cfg = _setup(tmp_path, real_data, planned=issued + pd.Timedelta(hours=12), interval=3600)
+    _forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "incoming" / "a.csv")
+    db, marker = tmp_path / "w.duckdb", tmp_path / "inside"
+    (tmp_path / "driver.py").write_text(_KILL_DRIVER)
+    env = {**os.environ, "PYTHONPATH": str(REPO), "WXOPS_KILL_AT": r"INSERT INTO decisions",
+           "WXOPS_KILL_MARKER": str(marker), "WXOPS_HANG_S": "1"}
+    proc = subprocess.Popen([sys.executable, str(tmp_path / "driver.py"), "--db", str(db), "serve", "--config",
+                             str(cfg)], cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        t0 = time.monotonic()
+        while not marker.exists() and proc.poll() is None and time.monotonic() - t0 < 30:
+            time.sleep(0.05)
+        assert marker.exists(), "the job never reached its decisions"
+    finally:
+        proc.send_signal(signal.SIGTERM)  # while the run's transaction is open
+        _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 0, err
+    assert err.index("SIGTERM received") < err.index("job nightly: done, run 1") < err.index("service stopped")
+    with Store(db, read_only=True) as s:  # the running job finished and was recorded whole
+        assert s.one("SELECT count(*), min(status), min(trigger) FROM runs") == (1, "ok", "schedule")
+        assert s.one("SELECT count(*) FROM decisions")[0] == 1
+    assert json.loads((tmp_path / "out" / "spool_lift.json").read_text())["decision"] == "NO-GO"
+
+
+def test_unwritable_log_file_is_an_error_before_start(tmp_path, real_data):
+    cfg = _setup(tmp_path, real_data, planned=pd.Timestamp("2030-01-01T00:00Z"))
+    r = CliRunner().invoke(cli, ["--db", str(tmp_path / "w.duckdb"), "serve", "--config", str(cfg),
+                                 "--log-file", str(tmp_path / "no" / "such" / "dir" / "x.log")])
+    assert r.exit_code == 1 and r.output.startswith("error: log file ") and "cannot open it for writing" in r.output
+    assert not (tmp_path / "w.duckdb").exists()

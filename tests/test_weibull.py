@@ -151,3 +151,14 @@ def test_grouped_fits_equal_one_by_one(method, unit):
             continue
         assert (g.shape, g.scale_h, g.ks) == pytest.approx((f.shape, f.scale_h, f.ks), rel=1e-9)
         assert (g.n, g.n_censored) == (f.n, f.n_censored)
+
+
+def test_duration_functions_without_fit_and_bad_t_prime():
+    from weather.errors import InputError
+    out = duration_functions(np.array([2.0, 4.0, 10.0]), 5, fit=None, p_calm=0.5, n_calm=3)
+    assert np.isnan(out["lambda_fit"]) and np.isnan(out["tau_shorter_h_fit"])
+    assert out["lambda_emp"] == pytest.approx(6 / 16) and out["n_shorter_emp"] == 2
+    assert out["p_calm_longer_emp"] == pytest.approx(0.5 * 10 / 16)
+    for bad in (0.0, -3.0, float("nan")):
+        with pytest.raises(InputError, match="positive"):
+            duration_functions(np.array([2.0, 4.0]), bad, fit=None, p_calm=0.5, n_calm=2)

@@ -366,5 +366,7 @@ def alpha_lookup(t_pop_h: float, op_lim: float, *, table: str | Path | AlphaTabl
                                   column=column, below_min=below_min)[0])
     else:
         a = t.alpha(t_pop_h, op_lim, column=column, below_min=below_min)
-    return {"alpha": a, "op_wf": a * float(op_lim), "op_lim": float(op_lim),
+    # 12 significant digits: drops interpolation noise (0.7675000000000001), keeps every real digit
+    a = float(f"{a:.12g}")
+    return {"alpha": a, "op_wf": float(f"{a * float(op_lim):.12g}"), "op_lim": float(op_lim),
             "t_pop_h": float(t_pop_h), "table": t.name}

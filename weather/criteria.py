@@ -51,6 +51,12 @@ _FLIP = {"<": ">", "<=": ">=", ">": "<", ">=": "<="}
 _NUMBER = re.compile(r"(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _KEYWORDS = {"and", "or"}
+MAX_DEPTH = 50  # nesting of parentheses
+
+
+def _show(text: str, limit: int = 120) -> str:
+    """The criterion for an error message: quoted, long ones cut (one readable line)."""
+    return repr(text) if len(text) <= limit else repr(text[:limit]) + f"... ({len(text)} chars)"
 
 
 @dataclass(frozen=True)
@@ -146,7 +152,7 @@ class Criterion:
         missing = [v for v in self.variables if v not in df.columns]
         if missing:
             avail = ", ".join(str(c) for c in df.columns) or "(none)"
-            raise DataError(f"criterion {self.text!r} needs {', '.join(missing)}, "
+            raise DataError(f"criterion {_show(self.text)} needs {', '.join(missing)}, "
                             f"which the series does not have; available variables: {avail}")
         return {v: df[v].to_numpy(dtype=float) for v in self.variables}
 
@@ -204,29 +210,29 @@ def _tokenize(text: str) -> list[tuple[str, str, int]]:
         if m and (sign or c.isdigit() or c == "."):  # a leading minus belongs to the number
             end = m.end()
             if end < n and (text[end].isalpha() or text[end] == "_"):
-                raise InputError(f"criterion {text!r}: malformed number at position {i}")
+                raise InputError(f"criterion {_show(text)}: malformed number at position {i}")
             toks.append(("NUM", text[i:end], i)); i = end; continue  # noqa: E702
         m = _NAME.match(text, i)
         if m:
             name = m.group()
             if name.startswith("_"):
-                raise InputError(f"criterion {text!r}: name {name!r} at position {i} is not "
+                raise InputError(f"criterion {_show(text)}: name {name!r} at position {i} is not "
                                  "allowed (only variable names, numbers, comparisons, and/or)")
             end = m.end()
             j = end
             while j < n and text[j].isspace():
                 j += 1
             if j < n and text[j] == "(":
-                raise InputError(f"criterion {text!r}: function calls are not allowed "
+                raise InputError(f"criterion {_show(text)}: function calls are not allowed "
                                  f"({name}( at position {i})")
             if j < n and text[j] == ".":
-                raise InputError(f"criterion {text!r}: attribute access is not allowed "
+                raise InputError(f"criterion {_show(text)}: attribute access is not allowed "
                                  f"(after {name!r} at position {j})")
             toks.append(("NAME", name, i)); i = end; continue  # noqa: E702
         if c == "=":
-            raise InputError(f"criterion {text!r}: '=' at position {i} is not an operator; "
+            raise InputError(f"criterion {_show(text)}: '=' at position {i} is not an operator; "
                              "use <, <=, > or >=")
-        raise InputError(f"criterion {text!r}: unexpected character {c!r} at position {i}")
+        raise InputError(f"criterion {_show(text)}: unexpected character {c!r} at position {i}")
     toks.append(("END", "", n))
     return toks
 
@@ -236,6 +242,7 @@ class _Parser:
         self.text = text
         self.toks = _tokenize(text)
         self.i = 0
+        self.depth = 0
         self.available = list(available) if available is not None else None
 
     def peek(self):
@@ -247,7 +254,7 @@ class _Parser:
         return t
 
     def fail(self, msg: str, pos: int):
-        raise InputError(f"criterion {self.text!r}: {msg} at position {pos}")
+        raise InputError(f"criterion {_show(self.text)}: {msg} at position {pos}")
 
     def is_kw(self, word: str) -> bool:
         k, v, _ = self.peek()
@@ -283,7 +290,11 @@ class _Parser:
         k, v, p = self.peek()
         if k == "LP":
             self.take()
+            self.depth += 1
+            if self.depth > MAX_DEPTH:  # recursive descent: refuse before Python's stack does
+                self.fail(f"parentheses nested deeper than {MAX_DEPTH}", p)
             node = self.expr()
+            self.depth -= 1
             k2, v2, p2 = self.take()
             if k2 != "RP":
                 self.fail(f"expected ')' but found {v2 or 'the end'!r}", p2)
@@ -309,8 +320,8 @@ class _Parser:
             return name
         if name.lower() in known:
             return name.lower()
-        raise DataError(f"criterion {self.text!r}: unknown variable {name!r} at position {pos}; "
-                        f"available variables: {', '.join(known) or '(none)'}")
+        raise DataError(f"criterion {_show(self.text)}: unknown variable {name!r} at position "
+                        f"{pos}; available variables: {', '.join(known) or '(none)'}")
 
     def comparison(self) -> Node:
         operands = [self.operand()]

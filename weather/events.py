@@ -183,6 +183,9 @@ def prepare(df: pd.DataFrame, criterion: str | Criterion, *, max_gap_h: float = 
             "missing_pct": 100.0 * (1.0 - raw_known.mean()),
             "filled_steps": int((known & ~raw_known).sum()),
             "n_segments": int(val.sum()), "record_years": n * dt_h / HOURS_PER_YEAR,
+            # steps the statistics can use (after filling): the length that RP-H103
+            # 8.3.4 judges (a 10-min grid with hourly waves is not "83 % missing" here)
+            "data_years": int(known.sum()) * dt_h / HOURS_PER_YEAR,
         }
     basis = dict(cache[key], max_gap_h=max_gap_h, mode=mode)
     return Prepared(crit, idx, dt_h, holds, known, margin, basis)

@@ -5,15 +5,21 @@ METHODS 3, RP-H103 8.3.4.2.
 Method (stated in every row's ``method``): **peaks over threshold with a
 generalised Pareto distribution** (POT/GPD).
 
-1. Threshold ``u`` = the ``threshold_quantile`` (default 0.99) of the
-   period's valid values (a season's own climate sets its threshold).
+1. Threshold ``u`` = a quantile of the period's valid values (a season's own
+   climate sets its threshold). Default: 0.99 for the whole year and, for a
+   season or month covering a fraction ``f`` of the year, ``1 - 0.01/f``
+   (0.96 for a 3-month season, 0.88 for a month): the same exceedance time per
+   year as the annual analysis. A fixed 0.99 in a month leaves about one storm
+   a year, and the GPD fits degenerate (shape < -1, return values stuck at the
+   month's maximum). A given ``threshold_quantile`` is used for every period.
 2. Declustering by runs: exceedances closer than ``min_separation_h``
    (default 48 h) belong to one storm; each storm contributes its peak.
    Only steps of the period count (other months are masked out).
 3. GPD fitted to the excesses ``peak - u`` by maximum likelihood, location 0
    (:func:`fit_gpd`: profile likelihood, vectorised over bootstrap resamples;
    tested against ``scipy.stats.genpareto.fit(floc=0)`` and pyextremes).
-4. With ``lambda`` = peaks per year of data in the period, the T-year value
+4. With ``lambda`` = peaks per year of data in the period (years covered by
+   valid samples, gaps up to 6 h counting as covered), the T-year value
    is ``x_T = u + sigma/xi ((lambda T)^xi - 1)`` (``u + sigma ln(lambda T)``
    for ``xi = 0``): the level exceeded on average once in T years (within the
    period, for a season or month). Undefined (NaN, noted) when ``lambda T <= 1``.
@@ -38,27 +44,37 @@ import numpy as np
 import pandas as pd
 
 from weather.errors import DataError, InputError, RecordLengthWarning
-from weather.events import HOURS_PER_YEAR, _check_frame
+from weather.events import HOURS_PER_YEAR, _check_frame, fill_short_gaps
 from weather.seasons import Period, periods_for
 
 __all__ = ["return_levels", "decluster_peaks", "gpd_return_level", "fit_gpd",
-           "record_length_warning", "DEFAULT_RETURN_PERIODS"]
+           "record_length_warning", "years_text", "auto_quantile",
+           "DEFAULT_RETURN_PERIODS"]
 
 DEFAULT_RETURN_PERIODS = (1.0, 3.0, 5.0, 10.0, 25.0)
+_COVER_GAP_H = 6.0  # gaps up to this long count as covered time (the METHODS 1.3 default)
 _DAYS_IN_MONTH = np.array([31, 28.2425, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31])
+
+
+def years_text(years: float) -> str:
+    """``12.3 years``; below a year also the days (``0.08 years (31 days)``), never ``0.0``."""
+    if years < 1:
+        return f"{years:.2f} years ({years * 365.2425:.0f} days)"
+    return f"{years:.1f} years"
 
 
 def record_length_warning(years: float, what: str = "record") -> None:
     """Warn below 20 years, loudly below 5 (RP-H103 8.3.4.1, METHODS 3)."""
     if years < 5:
         warnings.warn(
-            f"{what.upper()} COVERS ONLY {years:.1f} YEARS OF DATA (< 5): RP-H103 asks for "
-            "at least 5-10 years for planning and 20+ for climatic variability; these return "
-            "values are extrapolation and must not be used for planning", RecordLengthWarning,
+            f"{what.upper()} COVERS ONLY {years_text(years).upper()} OF DATA (< 5): RP-H103 "
+            "asks for at least 5-10 years for planning and 20+ for climatic variability; "
+            "these return values are extrapolation and must not be used for planning",
+            RecordLengthWarning,
             stacklevel=3)
     elif years < 20:
         warnings.warn(
-            f"{what} covers {years:.1f} years of data (< 20): RP-H103 8.3.4 asks for at least "
+            f"{what} covers {years_text(years)} of data (< 20): RP-H103 8.3.4 asks for at least "
             "20 (preferably 30+) years to cover climatic variability; return values are "
             "uncertain", RecordLengthWarning, stacklevel=3)
 
@@ -150,19 +166,26 @@ def _fit_gpd(excess: np.ndarray) -> tuple[float, float]:
     return float(xi[0]), float(sigma[0])
 
 
+def _year_fraction(p: Period) -> float:
+    if len(p.months) == 12:
+        return 1.0
+    return float(_DAYS_IN_MONTH[np.asarray(p.months) - 1].sum() / 365.2425)
+
+
+def auto_quantile(p: Period, annual: float = 0.99) -> float:
+    """Threshold quantile of a period with the annual exceedance time: ``1 - (1 - q)/f``."""
+    return max(0.5, 1.0 - (1.0 - annual) / _year_fraction(p))
+
+
 def _period_years(p: Period, n_valid: int, dt_h: float) -> float:
     """Years of data in a period: valid hours / hours of that period in a mean year."""
-    if len(p.months) == 12:
-        frac = 1.0
-    else:
-        frac = _DAYS_IN_MONTH[np.asarray(p.months) - 1].sum() / 365.2425
-    return n_valid * dt_h / (HOURS_PER_YEAR * frac)
+    return n_valid * dt_h / (HOURS_PER_YEAR * _year_fraction(p))
 
 
 def return_levels(df: pd.DataFrame, variable: str = "hs", *, by: str = "all",
                   seasons: Sequence[Period | str] | None = None,
                   return_periods: Iterable[float] = DEFAULT_RETURN_PERIODS,
-                  threshold_quantile: float = 0.99, min_separation_h: float = 48.0,
+                  threshold_quantile: float | None = None, min_separation_h: float = 48.0,
                   n_boot: int = 200, ci: float = 0.90, seed: int = 0) -> pd.DataFrame:
     """Return-period values per period by POT/GPD with bootstrap CIs (see module doc).
 
@@ -172,7 +195,8 @@ def return_levels(df: pd.DataFrame, variable: str = "hs", *, by: str = "all",
     variable : canonical column, default ``hs`` [m].
     by : ``all`` | ``month`` | ``season`` (``year`` is refused: one year has no return period).
     return_periods : T [years].
-    threshold_quantile : POT threshold as a quantile of the period's values.
+    threshold_quantile : POT threshold as a quantile of the period's values; None
+        (default): 0.99 scaled to the period (see the module doc, ``auto_quantile``).
     min_separation_h : declustering separation [h].
     n_boot, ci, seed : bootstrap resamples, interval level, RNG seed.
 
@@ -196,14 +220,17 @@ def return_levels(df: pd.DataFrame, variable: str = "hs", *, by: str = "all",
     rps = [float(x) for x in return_periods]
     if not rps or any(not np.isfinite(x) or x <= 0 for x in rps):
         raise InputError(f"return periods {rps} must be positive numbers of years")
-    if not 0.5 <= threshold_quantile < 1:
+    if threshold_quantile is not None and not 0.5 <= threshold_quantile < 1:
         raise InputError(f"threshold quantile {threshold_quantile} must be in [0.5, 1)")
     idx, dt_h = _check_frame(df)
     x = df[variable].to_numpy(dtype=float)
     valid = ~np.isnan(x)
     if not valid.any():
         raise DataError(f"variable {variable!r} has no valid values")
-    total_years = valid.sum() * dt_h / HOURS_PER_YEAR
+    # time covered by data: valid steps plus gaps up to _COVER_GAP_H (METHODS 1.3), so that
+    # hourly waves on a 10-min grid count 1 h each, not 10 min (else the rate is 6x too high)
+    cover = ~np.isnan(fill_short_gaps(x, int(np.floor(_COVER_GAP_H / dt_h + 1e-9)))[0])
+    total_years = cover.sum() * dt_h / HOURS_PER_YEAR
     record_length_warning(total_years)
     t_h = (idx.as_unit("ns").asi8 - idx.as_unit("ns").asi8[0]) / 3.6e12
     month, year = idx.month.to_numpy(), idx.year.to_numpy()
@@ -216,22 +243,25 @@ def return_levels(df: pd.DataFrame, variable: str = "hs", *, by: str = "all",
             raise DataError(f"period {p.name!r} has no {variable} data")
         xp = np.where(m, x, np.nan)
         vals = x[m]
-        u = float(np.quantile(vals, threshold_quantile))
+        q = auto_quantile(p) if threshold_quantile is None else float(threshold_quantile)
+        u = float(np.quantile(vals, q))
         peaks = decluster_peaks(xp, t_h, u, min_separation_h)
-        years = _period_years(p, int(m.sum()), dt_h)
+        years = _period_years(p, int((p.mask(month, year) & cover).sum()), dt_h)
         rate = peaks.size / years
         dist = {"mean": float(vals.mean()), "p50": float(np.percentile(vals, 50)),
                 "p90": float(np.percentile(vals, 90)), "p99": float(np.percentile(vals, 99)),
                 "max": float(vals.max())}
-        base = {"period": p.name, "method": f"POT/GPD (u=q{threshold_quantile:g}, "
+        base = {"period": p.name, "method": f"POT/GPD (u=q{q:.4g}, "
                 f"{min_separation_h:g} h declustering, MLE, bootstrap {ci:.0%} CI)",
-                "threshold": u, "n_peaks": int(peaks.size), "rate_per_year": rate,
+                "threshold": u, "threshold_quantile": q, "n_peaks": int(peaks.size),
+                "rate_per_year": rate,
                 "years": years}
         if peaks.size < 10:
             for T in rps:
                 rows.append(base | {"return_period_y": T, "value": np.nan, "ci_low": np.nan,
                                     "ci_high": np.nan, "shape": np.nan, "scale": np.nan}
-                            | dist | {"note": f"only {peaks.size} peaks: no fit"})
+                            | dist | {"note": f"only {peaks.size} peak(s) above the "
+                                               "threshold: no fit (10 needed)"})
             continue
         shape, scale = _fit_gpd(peaks - u)
         value = gpd_return_level(u, shape, scale, rate, rps)

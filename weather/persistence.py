@@ -40,7 +40,7 @@ __all__ = ["persistence_table", "criteria_list", "by_list", "period_cells", "Per
            "year_groups", "BASIS_KEYS"]
 
 BASIS_KEYS = ("start", "end", "step_h", "n_samples", "missing_pct", "n_segments",
-              "record_years")
+              "record_years", "data_years")
 
 
 def criteria_list(df: pd.DataFrame, criteria) -> list[Criterion]:
@@ -136,9 +136,18 @@ def _event_cells(ev: Events, ev_cell: np.ndarray, n_cells: int):
     return n, h
 
 
-def _year_spread(pc: PeriodCells, en: dict, eh: dict, p: Period, cm: np.ndarray
+_MEAN_DAYS = np.array([31, 28.2425, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31])
+MIN_YEAR_COVER = 0.5  # a period-year enters the spread with data for >= half its time
+
+
+def _year_spread(pc: PeriodCells, en: dict, eh: dict, p: Period, cm: np.ndarray, dt_h: float
                  ) -> dict[str, float]:
-    """Per-period-year tau_c, Nc and p_calm, and their P10/P50/P90 across years."""
+    """Per-period-year tau_c, Nc and p_calm, and their P10/P50/P90 across years.
+
+    Only period-years with data (after gap filling) for at least ``MIN_YEAR_COVER``
+    of their length count: the partial first and last years (e.g. a winter of the
+    record's last December alone) would bias the counts ``Nc`` low.
+    """
     years, code = year_groups(pc, p, cm, pc.known_cells)
     ny = years.size
     ok = code >= 0
@@ -147,12 +156,14 @@ def _year_spread(pc: PeriodCells, en: dict, eh: dict, p: Period, cm: np.ndarray
     calm_n = np.bincount(c, weights=pc.calm_cells[ok], minlength=ny)
     nc = np.bincount(c, weights=en["calm"][ok], minlength=ny)
     tc = np.bincount(c, weights=eh["calm"][ok], minlength=ny)
+    full_h = 24.0 * _MEAN_DAYS[np.asarray(p.months) - 1].sum()
+    full = known_n * dt_h >= MIN_YEAR_COVER * full_h
     with np.errstate(invalid="ignore", divide="ignore"):
         tau = np.where(nc > 0, tc / nc, np.nan)
     out: dict[str, float] = {}
     for key, v in (("tau_c_h", tau), ("Nc", nc), ("p_calm", calm_n / known_n)):
-        out[f"{key}_p10"], out[f"{key}_p50"], out[f"{key}_p90"] = spread(v)
-    out["n_years"] = int(ny)
+        out[f"{key}_p10"], out[f"{key}_p50"], out[f"{key}_p90"] = spread(v[full])
+    out["n_years"] = int(full.sum())
     return out
 
 
@@ -179,7 +190,7 @@ def _fit_periods(ev: Events, emasks: list[np.ndarray], weibull: str, unit: float
 
 def _row(prep: Prepared, ev: Events, pc: PeriodCells, en: dict, eh: dict, p: Period,
          cm: np.ndarray, emask: np.ndarray, fc: WeibullFit | None, fs: WeibullFit | None, *,
-         weibull: str, t_prime_h: float | None, spread_years: bool) -> dict:
+         weibull: str, t_prime_h: list[float], spread_years: bool) -> dict:
     nc, ns = int(en["calm"][cm].sum()), int(en["storm"][cm].sum())
     tc_h, ts_h = float(eh["calm"][cm].sum()), float(eh["storm"][cm].sum())
     p_calm = float(pc.calm_cells[cm].sum() / pc.known_cells[cm].sum())
@@ -206,17 +217,34 @@ def _row(prep: Prepared, ev: Events, pc: PeriodCells, en: dict, eh: dict, p: Per
         "p_calm": p_calm,
         "tau_c_fhs_h": tau_c_from_fhs(tc_h + ts_h, p_calm, nc),
     }
-    if t_prime_h is not None:
-        if fc is not None:
-            calm = emask & ev.calm & ~ev.censored
-            row |= duration_functions(ev.duration_h[calm], t_prime_h, fit=fc, p_calm=p_calm,
-                                      n_calm=nc)
-        else:
-            row["t_prime_h"] = float(t_prime_h)
+    if t_prime_h:
+        calm = ev.duration_h[emask & ev.calm & ~ev.censored]
+        funcs = [duration_functions(calm, tp, fit=fc, p_calm=p_calm, n_calm=nc)
+                 for tp in t_prime_h]
+        if len(funcs) == 1:
+            row |= funcs[0]
+        row["duration_functions"] = funcs
     if spread_years:
-        row |= _year_spread(pc, en, eh, p, cm)
+        row |= _year_spread(pc, en, eh, p, cm, prep.dt_h)
     row["note"] = "; ".join(notes)
     return row
+
+
+def _t_primes(t_prime_h) -> list[float]:
+    """``t'`` values [h] as a list (empty for None); InputError unless all are > 0."""
+    if t_prime_h is None:
+        return []
+    vals = [t_prime_h] if np.isscalar(t_prime_h) else list(t_prime_h)
+    out = []
+    for v in vals:
+        try:
+            x = float(v)
+        except (TypeError, ValueError):
+            raise InputError(f"t' {v!r} is not a number of hours") from None
+        if not np.isfinite(x) or x <= 0:
+            raise InputError(f"t' {v!r} h must be a positive number of hours")
+        out.append(x)
+    return out
 
 
 def by_list(by: str | Sequence[str], seasons) -> list[str]:
@@ -240,7 +268,7 @@ def persistence_table(df: pd.DataFrame, criteria: str | Criterion | Iterable[str
                       *, by: str | Sequence[str] = "all",
                       seasons: Sequence[Period | str] | None = None, mode: str = "samples",
                       max_gap_h: float = 6.0, weibull: str = "mle",
-                      t_prime_h: float | None = None) -> pd.DataFrame:
+                      t_prime_h: float | Sequence[float] | None = None) -> pd.DataFrame:
     """Persistence statistics, one row per criterion x period (RP-H103 8.5.2, METHODS 2-3).
 
     Parameters
@@ -254,7 +282,9 @@ def persistence_table(df: pd.DataFrame, criteria: str | Criterion | Iterable[str
     mode : ``samples`` (duration = n samples x dt) or ``interpolate`` (crossing times).
     max_gap_h : gaps up to this many hours are filled (METHODS 1.3).
     weibull : ``mle`` | ``lsq`` | ``censored`` fit of calm and storm durations.
-    t_prime_h : if given, add the 8.5.2.5-6 functions at ``t'`` [h].
+    t_prime_h : ``t'`` [h] (one or several, > 0): add the 8.5.2.5-6 functions, fitted
+        and empirical (``duration_functions``: a list of dicts, one per ``t'``; with
+        one ``t'`` also as flat columns ``lambda_fit, lambda_emp, ...``).
 
     Returns
     -------
@@ -266,8 +296,10 @@ def persistence_table(df: pd.DataFrame, criteria: str | Criterion | Iterable[str
     ``graham_A_h, graham_beta, tau_c_graham_h`` (site A, beta fitted over a threshold
     sweep of the table, per period; NaN unless the criteria are >= 2 limits
     ``x < c``), the spread across years (``tau_c_h_p10/p50/p90``, ``Nc_*``,
-    ``p_calm_*``, ``n_years``; not for ``by="year"``), the basis (``start, end,
-    step_h, n_samples, missing_pct, n_segments, record_years``) and ``note``.
+    ``p_calm_*``, ``n_years``: over the period-years with data for at least half
+    their time; not for ``by="year"``), the basis (``start, end,
+    step_h, n_samples, missing_pct, n_segments, record_years, data_years``:
+    years of usable steps after gap filling) and ``note``.
     Durations in hours.
     ``df.attrs["basis"]`` holds the basis per criterion.
 
@@ -281,6 +313,7 @@ def persistence_table(df: pd.DataFrame, criteria: str | Criterion | Iterable[str
     bys = by_list(by, seasons)
     if weibull not in METHODS:
         raise InputError(f"Weibull method {weibull!r}: choose one of {', '.join(METHODS)}")
+    t_primes = _t_primes(t_prime_h)
     cache: dict = {}
     cal = None
     rows, bases = [], {}
@@ -308,7 +341,7 @@ def persistence_table(df: pd.DataFrame, criteria: str | Criterion | Iterable[str
         for (p, cm), b, em, fc, fs in zip(pc.periods, pc.breakdown, emasks, calm_fits,
                                           storm_fits):
             r = _row(prep, ev, pc, en, eh, p, cm, em, fc, fs, weibull=weibull,
-                     t_prime_h=t_prime_h, spread_years=(b != "year"))
+                     t_prime_h=t_primes, spread_years=(b != "year"))
             rows.append(r | basis)
     out = pd.DataFrame(rows)
     with np.errstate(divide="ignore", invalid="ignore"):  # RP's North Sea A = 20 h, beta = 1.3

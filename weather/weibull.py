@@ -194,15 +194,15 @@ def lambda_fraction(t_prime, scale_h: float, shape: float):
     return special.gammainc(a, (np.asarray(t_prime, dtype=float) / scale_h) ** shape)
 
 
-def duration_functions(durations_h, t_prime_h, *, fit: WeibullFit, p_calm: float,
+def duration_functions(durations_h, t_prime_h, *, fit: WeibullFit | None, p_calm: float,
                        n_calm: int) -> dict:
     """The functions of RP-H103 8.5.2.5-8.5.2.6 at ``t'``, fitted and empirical side by side.
 
     Parameters
     ----------
     durations_h : complete calm durations [h].
-    t_prime_h : ``t'`` [h].
-    fit : Weibull fit of the calm durations.
+    t_prime_h : ``t'`` [h], > 0.
+    fit : Weibull fit of the calm durations; None (too few events) gives NaN fitted values.
     p_calm : ``F_Hs(Hs')``, fraction of time the criterion holds.
     n_calm : ``Nc``.
 
@@ -214,18 +214,24 @@ def duration_functions(durations_h, t_prime_h, *, fit: WeibullFit, p_calm: float
     """
     t = np.asarray(durations_h, dtype=float)
     tp = float(t_prime_h)
-    lam = float(lambda_fraction(tp, fit.scale_h, fit.shape))
-    F = float(fit.cdf(tp))
-    pm = float(_partial_mean(tp, fit.scale_h, fit.shape))
+    if not np.isfinite(tp) or tp <= 0:
+        raise InputError(f"t' = {t_prime_h!r} h must be a positive number of hours")
+    nan = float("nan")
+    if fit is not None:
+        lam = float(lambda_fraction(tp, fit.scale_h, fit.shape))
+        F = float(fit.cdf(tp))
+        pm = float(_partial_mean(tp, fit.scale_h, fit.shape))
+    else:
+        lam = F = pm = nan
     short = t[t < tp]
-    lam_e = float(short.sum() / t.sum()) if t.size else float("nan")
+    lam_e = float(short.sum() / t.sum()) if t.size else nan
     return {
         "t_prime_h": tp,
         "lambda_fit": lam, "lambda_emp": lam_e,
         "p_calm_longer_fit": p_calm * (1.0 - lam), "p_calm_longer_emp": p_calm * (1.0 - lam_e),
         "n_shorter_fit": F * n_calm, "n_shorter_emp": int(short.size),
-        "tau_shorter_h_fit": pm / F if F > 0 else float("nan"),
-        "tau_shorter_h_emp": float(short.mean()) if short.size else float("nan"),
+        "tau_shorter_h_fit": pm / F if F > 0 else nan,
+        "tau_shorter_h_emp": float(short.mean()) if short.size else nan,
     }
 
 

@@ -6,11 +6,20 @@ Behaviour
   ``interval_s`` (``IntervalTrigger``); ``run_at_start`` runs a job once at start.
 * One instance of a job at a time (``max_instances=1``): a run due while the
   previous one is still going is skipped and logged.
-* Misfire policy (machine asleep, process suspended): ``coalesce=True`` runs a
-  job ONCE for any number of missed run times, provided the latest missed time
-  is at most ``misfire_grace_s`` old (default 3600 s, per job or config-wide);
-  older misses are skipped and logged as missed. Runs missed while the service
-  was not running are not caught up (the job store is in memory).
+* Misfire policy, one rule for both ways a run can be missed:
+
+  - the process was alive but suspended (machine asleep): ``coalesce=True``
+    runs a job ONCE for any number of missed run times, provided the latest
+    missed time is at most ``misfire_grace_s`` old (default 3600 s, per job or
+    config-wide); older misses are skipped and logged as missed;
+  - the service was not running (stopped, crashed, machine off): at start, for
+    each ``cron`` job, if its latest scheduled time before now is at most
+    ``misfire_grace_s`` old and later than the job's last recorded run (any
+    trigger, any status, in the ``runs`` table), the job runs once at start,
+    recorded with trigger ``catch-up`` (:func:`missed_runs`). A job that has
+    never run is not caught up (nothing was missed yet; ``run_at_start`` runs
+    a job at start regardless); ``interval_s`` jobs have no wall-clock schedule
+    and simply start their interval at service start.
 * A job opens the store for its run only (so ``wxops history`` works between
   runs), ingests files matching its globs that it has not handled before
   (path + sha256 in ``ingested_files``; ingest itself is idempotent by
@@ -41,13 +50,14 @@ from typing import Any
 
 import pandas as pd
 
-from weather.errors import WxopsError
+from weather.errors import InputError, WxopsError
 from weather.store import Store
 from wxops.output import to_jsonable
 from wxops.service_config import JobConfig, ServiceConfig
 from wxops.service_store import known_files, record_run, remember_file
 
-__all__ = ["RunResult", "run_job", "serve", "build_scheduler", "setup_logging", "render_html", "LOG_FORMAT"]
+__all__ = ["RunResult", "run_job", "serve", "build_scheduler", "missed_runs", "setup_logging", "render_html",
+           "LOG_FORMAT"]
 
 log = logging.getLogger("wxops.service")
 LOG_FORMAT = "%(asctime)s %(levelname)s %(name)s: %(message)s"
@@ -57,11 +67,14 @@ def setup_logging(log_file: Path | None = None, level: int = logging.INFO) -> No
     """Standard log lines on stderr (UTC, ISO-like), plus ``log_file`` when given."""
     fmt = logging.Formatter(LOG_FORMAT, datefmt="%Y-%m-%dT%H:%M:%SZ")
     fmt.converter = time.gmtime
-    root = logging.getLogger()
-    root.handlers.clear()
     handlers: list[logging.Handler] = [logging.StreamHandler()]
     if log_file is not None:
-        handlers.append(logging.FileHandler(log_file, encoding="utf-8"))
+        try:
+            handlers.append(logging.FileHandler(log_file, encoding="utf-8"))
+        except OSError as exc:
+            raise InputError(f"log file {log_file}: cannot open it for writing: {exc.strerror}") from None
+    root = logging.getLogger()
+    root.handlers.clear()
     for h in handlers:
         h.setFormatter(fmt)
         root.addHandler(h)
@@ -251,22 +264,81 @@ def _trigger(job: JobConfig):
     return IntervalTrigger(seconds=job.interval_s, timezone="UTC")
 
 
-def build_scheduler(config: ServiceConfig, *, db: Path | None = None):
+def _last_runs(db_path: Path | None) -> dict[str, pd.Timestamp]:
+    """Start time (UTC) of each job's latest recorded run; empty when there is no store yet."""
+    if db_path is None or not Path(db_path).exists():
+        return {}
+    with Store(db_path, read_only=True, lock_timeout_s=30.0) as store:
+        rows = store.con.execute("SELECT job, max(started_at) FROM runs GROUP BY job").fetchall()
+    return {job: pd.Timestamp(t).tz_localize("UTC") for job, t in rows}
+
+
+def missed_runs(config: ServiceConfig, *, db: Path | None = None, now: Any = None) -> dict[str, pd.Timestamp]:
+    """Cron jobs whose latest scheduled time was missed while the service was not running.
+
+    ``{job: missed scheduled time}`` for each ``cron`` job whose latest
+    scheduled time at or before ``now`` (default: the clock) is at most
+    ``misfire_grace_s`` old and later than the job's last recorded run (the
+    restart half of the misfire policy, module docstring). Jobs that never
+    ran, and ``interval_s`` jobs, are not listed.
+    """
+    from datetime import timedelta
+
+    t_now = (pd.Timestamp(now) if now is not None else pd.Timestamp.now(tz="UTC"))
+    t_now = (t_now.tz_localize("UTC") if t_now.tzinfo is None else t_now.tz_convert("UTC")).to_pydatetime()
+    last = _last_runs(config.db or db)
+    out: dict[str, pd.Timestamp] = {}
+    for job in config.jobs:
+        if not job.cron or job.name not in last:
+            continue
+        trig = _trigger(job)
+        fire, latest = trig.get_next_fire_time(None, t_now - timedelta(seconds=job.misfire_grace_s)), None
+        while fire is not None and fire <= t_now:  # bounded: fire times within the grace period
+            latest = fire
+            fire = trig.get_next_fire_time(fire, fire + timedelta(microseconds=1))
+        if latest is not None and pd.Timestamp(latest) > last[job.name]:
+            out[job.name] = pd.Timestamp(latest).tz_convert("UTC")
+    return out
+
+
+class _Scheduled:
+    """The scheduler's callable for one job; its first run is labelled ``catch-up`` when one is due."""
+
+    def __init__(self, config: ServiceConfig, name: str, db: Path | None, catch_up: bool) -> None:
+        self.config, self.name, self.db, self.catch_up = config, name, db, catch_up
+
+    def __call__(self) -> RunResult:
+        trigger = "catch-up" if self.catch_up else "schedule"
+        self.catch_up = False
+        return run_job(self.config, self.name, db=self.db, trigger=trigger)
+
+
+def build_scheduler(config: ServiceConfig, *, db: Path | None = None, now: Any = None):
     """A BlockingScheduler (UTC) with every job of ``config`` added (not started).
 
     Each job: ``max_instances=1``, ``coalesce=True``, ``misfire_grace_time`` =
-    the job's ``misfire_grace_s`` (module docstring: the misfire policy).
+    the job's ``misfire_grace_s``; a job with a run missed while the service was
+    down (:func:`missed_runs`) or with ``run_at_start`` is due at once
+    (module docstring: the misfire policy).
     """
     from apscheduler.events import EVENT_JOB_MAX_INSTANCES, EVENT_JOB_MISSED
     from apscheduler.schedulers.blocking import BlockingScheduler
 
     sched = BlockingScheduler(timezone="UTC")
+    try:
+        missed = missed_runs(config, db=db, now=now)
+    except WxopsError as exc:  # e.g. the store is locked for long: no catch-up, but do serve
+        log.warning("cannot check for runs missed while the service was down: %s", exc)
+        missed = {}
     for job in config.jobs:
         kw: dict[str, Any] = {}
-        if job.run_at_start:
+        if job.name in missed:
+            log.warning("job %s: the run scheduled at %s was missed while the service was down: "
+                        "running it once now (catch-up)", job.name, missed[job.name].strftime("%Y-%m-%dT%H:%M:%SZ"))
+        if job.run_at_start or job.name in missed:
             kw["next_run_time"] = pd.Timestamp.now(tz="UTC").to_pydatetime()
-        sched.add_job(run_job, _trigger(job), args=[config, job.name], id=job.name, name=job.name,
-                      kwargs={"db": db, "trigger": "schedule"}, max_instances=1, coalesce=True,
+        sched.add_job(_Scheduled(config, job.name, db, job.name in missed and not job.run_at_start),
+                      _trigger(job), id=job.name, name=job.name, max_instances=1, coalesce=True,
                       misfire_grace_time=job.misfire_grace_s, replace_existing=True, **kw)
         log.info("job %s: %s, site %s, %d operation(s), misfire grace %d s", job.name, job.schedule,
                  job.site, len(job.operations), job.misfire_grace_s)

@@ -169,7 +169,10 @@ def _job(raw: Any, i: int, base: Path, default_grace: int, problems: list[str]) 
         try:
             load_operation(op)
         except WxopsError as exc:
-            problems.append(f"{p}.operations[{k}]: {exc}")
+            # the operation file's own list of problems, flattened into this one (one dotted path each)
+            _, sep, items = str(exc).partition(":\n  - ")
+            for item in (items.split("\n  - ") if sep else [str(exc)]):
+                problems.append(f"{p}.operations[{k}] ({op.name}): {item}")
     out = raw.get("output_dir")
     if not isinstance(out, str) or not out:
         problems.append(f"{p}.output_dir: missing (folder for the reports)")

@@ -90,7 +90,9 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         Table("sources", "Sources and provenance", sources_table(info),
               note="sha256 shortened to 16 hex digits; variables: canonical <- source column."),
         Table("gaps", "Largest gaps", gaps_table(info),
-              note="Runs of absent time steps, longest first [h]."),
+              note="Runs of absent time steps, longest first [h]." if info["gaps"] else
+                   "None: every time step of the regular grid is present (gaps within values "
+                   "show as missing in the table above)."),
         Table("coverage", "Coverage per year", cov, floatfmt="{:.1f}",
               note="coverage_pct: steps with all variables valid / regular steps of the year [%]."),
     ]

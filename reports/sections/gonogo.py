@@ -67,7 +67,9 @@ def decision_section(decision, forecast: pd.DataFrame, caption: str, *,
                               pd.DataFrame(decision.nrt)))
     s.figures.append(FigureItem("forecast", f"Forecast against the limits: {decision.operation}",
                                 forecast_figure(decision, forecast, caption),
-                                note="shaded: the T_R window of the planned start"))
+                                note="shaded: the T_R window of the planned start"
+                                     + (" (each continuous activity's own, in sequence)"
+                                        if decision.activities else "")))
     return s
 
 

@@ -48,15 +48,25 @@ def _iso(ts: pd.DatetimeIndex) -> list[str]:
     return ["" if pd.isna(t) else t.strftime("%Y-%m-%dT%H:%M:%SZ") for t in ts]
 
 
+def _check_writable(*paths: Path | None) -> None:
+    """Fail before the run, not after it, when an output file's folder does not exist."""
+    for path in paths:
+        if path is not None and not path.parent.is_dir():
+            raise InputError(f"{path}: cannot write, folder {str(path.parent)!r} does not exist")
+
+
 def _write_table(df: pd.DataFrame, path: Path, time_cols: list[str]) -> None:
     """CSV (times as ISO 8601 UTC, empty when censored) or Parquet (UTC timestamps, null) by suffix."""
-    if path.suffix.lower() == ".parquet":
-        df.to_parquet(path, index=False)
-        return
-    out = df.copy()
-    for c in time_cols:
-        out[c] = _iso(pd.DatetimeIndex(out[c]))
-    out.to_csv(path, index=False, float_format="%.6g")
+    try:
+        if path.suffix.lower() == ".parquet":
+            df.to_parquet(path, index=False)
+            return
+        out = df.copy()
+        for c in time_cols:
+            out[c] = _iso(pd.DatetimeIndex(out[c]))
+        out.to_csv(path, index=False, float_format="%.6g")
+    except OSError as exc:
+        raise InputError(f"{path}: cannot write: {exc.strerror or exc}") from exc
 
 
 # ---------------------------------------------------------------- network group
@@ -125,6 +135,24 @@ _site_options = [
 ]
 
 
+_standard_option = click.option(
+    "--standard", default=None, metavar="NAME",
+    help="Which operations an alpha TABLE applies to (weather-restricted by T_R/T_POP): "
+         "os-h101-2011 (default: T_R < 96 h and T_POP < 72 h), rp-h103-2010 (T_R < 72 h) or st-n001 "
+         "(T_POP < 72 h). A single --alpha number applies to every continuous activity.")
+_perturb_option = click.option(
+    "--perturb", "perturb_text", default=None, metavar="sd=M,bias=M,n=N,seed=S",
+    help="Also repeat on the record plus N(bias, sd) error on hs [m]; report the spread.")
+
+
+def _check_standard(standard: str | None) -> None:
+    """An unknown --standard is an error even when no alpha table uses it."""
+    if standard is not None:
+        from weather.alpha import get_standard
+
+        get_standard(standard)
+
+
 def _with(options):
     def deco(f):
         for opt in reversed(options):
@@ -145,18 +173,22 @@ def _with(options):
 @click.option("--alpha", "alpha_text", default=None, metavar="TABLE|NUMBER",
               help="Alpha factor on the start decision of continuous activities: a table "
                    "(os-h101-4-1 .. 4-5, or a file) or a number such as 0.8.")
-@click.option("--perturb", "perturb_text", default=None, metavar="sd=M,bias=M,n=N,seed=S",
-              help="Also repeat on the record plus N(bias, sd) error on hs [m]; report the spread.")
+@_standard_option
+@_perturb_option
 @click.option("--per-start", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Write one row per start to this .csv or .parquet file.")
 @click.option("--per-activity", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Write every activity's start and end per start to this .csv or .parquet file.")
+@click.option("--exceedance", "exceedance_file", type=click.Path(dir_okay=False, path_type=Path),
+              default=None, help="Write the exceedance curves P(duration > d) per start period to this "
+                                 ".csv or .parquet file (columns period, duration_h, p_exceed).")
 @_with(_site_options)
 @format_option
 @pass_app
 def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by: str,
-                 deadline_h: float | None, alpha_text: str | None, perturb_text: str | None,
-                 per_start: Path | None, per_activity: Path | None, kind: str | None,
+                 deadline_h: float | None, alpha_text: str | None, standard: str | None,
+                 perturb_text: str | None, per_start: Path | None, per_activity: Path | None,
+                 exceedance_file: Path | None, kind: str | None,
                  dataset: str | None, start_months: str | None, max_gap_h: float, fmt: str) -> None:
     """Simulate NETWORK.toml on SITE's series from every start (RP-H103 8.5.3, METHODS 6).
 
@@ -177,20 +209,24 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
       wxops simulate nora10 lift.toml --start-months Apr-Sep --deadline-h 120 --format json
       wxops simulate nora10 lift.toml --alpha os-h101-4-1 --per-start starts.csv
       wxops simulate nora10 lift.toml --perturb sd=0.2,bias=0.1,n=50,seed=1
+      wxops simulate nora10 lift.toml --by month --exceedance curves.csv
     """
-    from activities import load_network, select_starts, simulate, summary_dict
+    from activities import exceedance, load_network, select_starts, simulate, summary_dict
     from activities.perturb import parse_perturb, perturbed_spread
 
     net = load_network(network_file)
     alpha = parse_alpha(alpha_text)
+    _check_standard(standard)
+    _check_writable(per_start, per_activity, exceedance_file)
     spec = parse_perturb(perturb_text) if perturb_text else None
     series = _series(app, site, kind, dataset)
     st = select_starts(series.index, starts, start_months)
     res = simulate(series, net, starts=st, alpha=alpha, max_gap_h=max_gap_h,
-                   per_activity=per_activity is not None)
+                   per_activity=per_activity is not None, standard=standard)
     out = summary_dict(res, by=by, deadline_h=deadline_h, site=site, with_exceedance=fmt == "json")
     if spec is not None:
         spread = perturbed_spread(series, net, spec, starts=st, by=by, alpha=alpha, max_gap_h=max_gap_h,
+                                  standard=standard,
                                   progress=lambda it: _progress(it, desc="realisations", total=spec.n))
         out["perturbation"] = {"sd_m": spec.sd_m, "bias_m": spec.bias_m, "n": spec.n,
                                "seed": spec.seed, "by_period": spread.to_dict(orient="records")}
@@ -198,14 +234,20 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
         _write_table(res.per_start(), per_start, ["start", "end"])
     if per_activity is not None:
         _write_table(res.per_activity(), per_activity, ["start", "activity_start", "activity_end"])
+    if exceedance_file is not None:
+        _write_table(exceedance(res, by=by), exceedance_file, [])
     if fmt == "json":
         emit(out, fmt)
         return
     if fmt == "table":
         click.echo(f"network {net.name!r} on {site}: {res.n_starts} starts, {res.n_censored} censored; "
-                   f"{res.method}; without weather {res.base_h:g} h (step {res.step_h:g} h)")
+                   f"{'no forecast uncertainty' if res.method == 'record' else res.method}; "
+                   f"without weather {res.base_h:g} h (step {res.step_h:g} h)")
         for note in res.notes:
             click.echo(f"  {note}")
+        empty = [r["period"] for r in out["by_period"] if r["n"] == 0]
+        if empty:  # say why their statistics are blank
+            click.echo(f"  no start in {', '.join(empty)} completes inside the record (all censored)")
     emit(pd.DataFrame(out["by_period"]), fmt)
     if spec is not None:
         if fmt == "table":
@@ -222,11 +264,14 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
 @click.option("--starts", default="daily", show_default=True, help="daily, hourly, or a list of dates.")
 @click.option("--alpha", "alpha_text", default=None, metavar="TABLE|NUMBER",
               help="Alpha factor on the start decision of continuous activities.")
+@_standard_option
+@_perturb_option
 @_with(_site_options)
 @format_option
 @pass_app
 def campaign_cmd(app: AppContext, site: str, network_file: Path, by: str, starts: str,
-                 alpha_text: str | None, kind: str | None, dataset: str | None,
+                 alpha_text: str | None, standard: str | None, perturb_text: str | None,
+                 kind: str | None, dataset: str | None,
                  start_months: str | None, max_gap_h: float, fmt: str) -> None:
     """Rank start months (or weeks) of a campaign by P50, then P90 duration, then P50 waiting.
 
@@ -234,22 +279,46 @@ def campaign_cmd(app: AppContext, site: str, network_file: Path, by: str, starts
     Examples:
       wxops campaign nora10 data/examples/network_campaign.toml --start-months Mar-Sep
       wxops campaign nora10 campaign.toml --by week --format csv
+      wxops campaign nora10 campaign.toml --start-months Apr-Aug --perturb sd=0.2,n=20,seed=1
+
+    With --perturb the ranking (on the record) gains the spread of each
+    period's P50 and P90 across realisations of the record plus Hs error.
     """
     from activities import load_network, rank_campaign, select_starts, simulate
+    from activities.perturb import parse_perturb, perturbed_spread
 
     net = load_network(network_file)
+    alpha = parse_alpha(alpha_text)
+    _check_standard(standard)
+    spec = parse_perturb(perturb_text) if perturb_text else None
     series = _series(app, site, kind, dataset)
     st = select_starts(series.index, starts, start_months)
-    res = simulate(series, net, starts=st, alpha=parse_alpha(alpha_text), max_gap_h=max_gap_h)
+    res = simulate(series, net, starts=st, alpha=alpha, max_gap_h=max_gap_h, standard=standard)
     ranked = rank_campaign(res, by=by)
+    if spec is not None:
+        spread = perturbed_spread(series, net, spec, starts=st, by=by, alpha=alpha, max_gap_h=max_gap_h,
+                                  standard=standard,
+                                  progress=lambda it: _progress(it, desc="realisations", total=spec.n))
+        keep = ["period", "p50_h_p10", "p50_h_p90", "p90_h_p10", "p90_h_p90"]
+        ranked = ranked.merge(spread[keep], on="period", how="left")
     if fmt == "json":
-        emit({"network": net.name, "site": site, "method": res.method, "n_starts": res.n_starts,
-              "n_censored": res.n_censored, "base_duration_h": res.base_h, "by": by,
-              "ranking": ranked}, fmt)
+        out = {"network": net.name, "site": site, "method": res.method, "n_starts": res.n_starts,
+               "n_censored": res.n_censored, "base_duration_h": res.base_h, "by": by,
+               "ranking": ranked}
+        if res.notes:
+            out["notes"] = list(res.notes)
+        if spec is not None:
+            out["perturbation"] = {"sd_m": spec.sd_m, "bias_m": spec.bias_m, "n": spec.n, "seed": spec.seed}
+        emit(out, fmt)
         return
     if fmt == "table":
         click.echo(f"campaign {net.name!r} ({len(net)} activities) on {site}: {res.n_starts} starts, "
                    f"{res.n_censored} censored; without weather {res.base_h:g} h; best start first")
+        for note in res.notes:
+            click.echo(f"  {note}")
+        if spec is not None:
+            click.echo(f"  perturbed: hs + N({spec.bias_m:g}, {spec.sd_m:g}) m, {spec.n} realisations; "
+                       "p50_h_p10/p90 = P10/P90 of the period's P50 across realisations")
     emit(ranked, fmt)
 
 

@@ -11,9 +11,20 @@ from weather.errors import DataError
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option, to_jsonable
 
-__all__ = ["COMMANDS", "EXIT_NO_GO"]
+__all__ = ["COMMANDS", "EXIT_NO_GO", "iso_time"]
 
 EXIT_NO_GO = 10
+
+
+def iso_time(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
+    """Click callback: an ISO 8601 time (UTC unless an offset is given), checked before any work."""
+    if value is None or value == "latest":
+        return value
+    try:
+        pd.Timestamp(value)
+    except (ValueError, TypeError):
+        raise click.BadParameter(f"{value!r} is not an ISO 8601 time (e.g. 2026-12-14T18:00Z)")
+    return value
 
 
 @click.command()
@@ -158,10 +169,12 @@ def alpha_fit(app: AppContext, site: str, forecast_dataset: str | None, truth_da
 @click.command()
 @click.argument("site")
 @click.argument("operation", type=click.Path(exists=True, dir_okay=False, path_type=Path))
-@click.option("--issued", default="latest", show_default=True,
-              help="Forecast issue: 'latest' (at or before --now) or an ISO time.")
-@click.option("--start", default=None, help="Planned start (ISO, UTC) [default: the file's planned_start, else now].")
-@click.option("--now", default=None, help="Decision time (ISO, UTC) to replay a past decision [default: the clock].")
+@click.option("--issued", default="latest", show_default=True, callback=iso_time,
+              help="Forecast issue: 'latest' (at or before --now) or an ISO time (the latest issue at or before it).")
+@click.option("--start", default=None, callback=iso_time,
+              help="Planned start (ISO, UTC) [default: the file's planned_start, else now].")
+@click.option("--now", default=None, callback=iso_time,
+              help="Decision time (ISO, UTC) to replay a past decision [default: the clock].")
 @click.option("--max-age-h", type=float, default=None, help="Refuse forecasts older than this [h; default: the file's, 12].")
 @click.option("--dataset", default=None, help="Forecast dataset (provider) when the site has several.")
 @click.option("--exit-code", is_flag=True, help=f"Exit 0 for GO, {EXIT_NO_GO} for NO-GO.")
@@ -195,8 +208,8 @@ def gonogo(app: AppContext, site: str, operation: Path, issued: str, start: str 
         g = lambda x: "?" if x is None else f"{x:.4g}" if isinstance(x, float) else str(x)  # noqa: E731
         rows += [{"field": f"limit {p}", "value": f"OP_LIM {g(v.get('op_lim'))} x alpha {g(v.get('alpha'))} "
                   f"= OP_WF {g(v.get('op_wf'))}"} for p, v in d["limits"].items()]
-        rows += [{"field": "GO window", "value": f"{w['start']} .. latest start {w['latest_start']}"}
-                 for w in d["go_windows"]]
+        rows += [{"field": "GO window", "value": f"start {w['start']} .. {w['latest_start']}, clear until "
+                  f"{w['end']} ({w['length_h']:g} h)"} for w in d["go_windows"]]
         rows += [{"field": "flag", "value": f} for f in d["flags"]]
         emit(pd.DataFrame(rows) if fmt == "csv" else rows, fmt)
     if exit_code and d["decision"] != "GO":

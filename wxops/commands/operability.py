@@ -57,7 +57,10 @@ def _write_or_emit(table, out: Path | None, fmt: str, extra=None) -> None:
     from operability.limits_io import format_csv
 
     if out is not None:
-        out.write_text(format_csv(table), encoding="utf-8")
+        try:
+            out.write_text(format_csv(table), encoding="utf-8")
+        except OSError as exc:
+            raise InputError(f"{out}: cannot write the limiting-Hs table: {exc.strerror or exc}") from exc
         click.echo(f"wrote {out} ({table.name}, {table.periods_s.size} periods"
                    f"{'' if not table.directional else f', {table.directions_deg.size} directions'})", err=True)
     data = extra if extra is not None else table.to_frame()
@@ -88,16 +91,23 @@ def limits() -> None:
 @click.option("--rao-convention", type=click.Choice(["wxops", "wamit"]), default="wxops", show_default=True,
               help="RAO headings: wxops = waves coming from, clockwise from the bow, 0 = head seas; "
                    "wamit = propagation direction anticlockwise, 180 = head seas.")
-@click.option("--name", default=None, help="Table name.")
-@gamma_option
+@click.option("--name", default=None, help="Table name [default: RAO file, statistic, limit, spectrum].")
+@click.option("--gamma", default=None, metavar="pm|G",
+              help="Wave spectrum of the response: pm (default, Pierson-Moskowitz as METHODS 5) or a "
+                   "JONSWAP gamma in [1, 7) (Tp = Tz / (Tz/Tp)(gamma), RP-H103 2.2.6.8).")
 @out_option
 @format_option
 def from_rao(rao_file, x_max, statistic, duration_h, tz_text, rao_convention, name, gamma, out, fmt):
     """Hs_max(Tz) = X_max / X(Tz)|Hs=1 from an RAO and a PM/JONSWAP spectrum (RP-H103 8.2.2).
 
     \b
-    Example:
+    X is the significant response 2 sqrt(m0) (default), sqrt(m0), or the most
+    probable maximum over --duration-h; m0 = integral |H(w)|^2 S(w) dw for Hs = 1 m.
+
+    \b
+    Examples:
       wxops limits from-rao data/examples/rao_heave_crane_tip.csv --x-max 1.0 --out limit_heave.csv
+      wxops limits from-rao rao.csv --x-max 1.5 --statistic mpm --duration-h 3 --gamma 3.3
     """
     from operability.response import hs_max_from_rao, read_rao
 
@@ -192,6 +202,20 @@ def _load_limits(files: tuple[Path, ...]):
     return [load_limit_table(f) for f in files]
 
 
+def _load_criteria(items: tuple[str, ...]):
+    """Each ``--limit``: a limiting-Hs table file, or ``<variable>_max=V`` / ``_min=V`` (e.g. wind)."""
+    from operability.limits import load_limit_table
+    from operability.operability import ScalarLimit
+
+    out = []
+    for text in items:
+        if "=" in text and not Path(text).exists():
+            out.append(ScalarLimit.parse(text))
+        else:
+            out.append(load_limit_table(text))
+    return out
+
+
 site_options = [
     click.option("--kind", default=None, help="Dataset kind (hindcast, measured, ...) when the site has several."),
     click.option("--dataset", default=None, help="Dataset name when the site has several."),
@@ -214,7 +238,8 @@ def _apply(options):
               help="One diagram for the record, per calendar month, season or year.")
 @click.option("--hs-step", type=float, default=0.5, show_default=True, help="Hs bin width [m].")
 @click.option("--t-step", type=float, default=1.0, show_default=True, help="Period bin width [s].")
-@click.option("--sectors", type=int, default=None, help="Split by N wave-direction sectors (sector 0 centred on N).")
+@click.option("--sectors", type=int, default=None, help="Split by N wave-direction sectors (sector 0 centred on N; a sector_deg column, "
+                   "probabilities joint over the sectors).")
 @click.option("--heading", "heading_deg", type=float, default=None,
               help="With --sectors: directions relative to this vessel heading [deg from N] (0 = head seas).")
 @click.option("--values", type=click.Choice(["counts", "probability", "ppt"]), default="counts",
@@ -233,6 +258,7 @@ def scatter(app, site, period, by, hs_step, t_step, sectors, heading_deg, values
     Examples:
       wxops scatter ndbc44007 --values ppt --limit data/examples/limit_crane_tip.csv
       wxops scatter nora10 --period tp --by month --format json
+      wxops scatter nora10 --sectors 8 --values ppt --format csv
     """
     from operability.scatter_summary import scatter_report
 
@@ -243,15 +269,17 @@ def scatter(app, site, period, by, hs_step, t_step, sectors, heading_deg, values
     if fmt == "json":
         emit(data, fmt)
         return
-    if data.get("note"):
-        click.echo(f"note: {data['note']}", err=True)
+    for note in [data.get("note")] + [c.get("note") for c in data["limits"]]:
+        if note:  # the period conversions used (RP-H103 2.2.6.8), stated with the table
+            click.echo(f"note: {note}", err=True)
     emit(table_rows, fmt, title=f"{site}: Hs x {data['period']} ({values}, {data['n_steps']} steps)")
 
 
 @click.command("operability")
 @click.argument("site")
-@click.option("--limit", "limit_files", multiple=True, required=True, type=click.Path(path_type=Path),
-              help="Limiting-Hs table (CSV/TOML), repeatable; each is one criterion.")
+@click.option("--limit", "limit_files", multiple=True, required=True, metavar="FILE|VAR_max=V",
+              help="Limiting-Hs table (CSV/TOML), or a limit on one variable such as "
+                   "wind_speed_max=15 (x < 15) or tp_min=5 (x >= 5); repeatable, each is one criterion.")
 @click.option("--combine", is_flag=True, help="Also report all limits together (most restrictive).")
 @click.option("--by", type=click.Choice(["all", "month", "season", "year"]), default="month", show_default=True,
               help="Per calendar month, season or year (plus 'all'), or the record only.")
@@ -264,7 +292,8 @@ def scatter(app, site, period, by, hs_step, t_step, sectors, heading_deg, values
 @click.option("--heading", "heading_deg", type=float, default=None,
               help="Vessel heading [deg from N] for directional tables (relative = wave_dir - heading).")
 @click.option("--form", type=click.Choice(["long", "8-2"]), default="long", show_default=True,
-              help="Long table, or the RP-H103 Table 8-2 form (criterion, downtime %, operability %).")
+              help="Long table, or the RP-H103 Table 8-2 form (criterion, downtime %, operability % for the "
+                   "record; from the series unless --method scatter).")
 @_apply(site_options)
 @gamma_option
 @format_option
@@ -279,11 +308,15 @@ def operability_cmd(app, site, limit_files, combine, by, method, cell, hs_step, 
     Examples:
       wxops operability ndbc44007 --limit data/examples/limit_crane_tip.csv --method both
       wxops operability nora10 --limit a.csv --limit b.csv --combine --form 8-2
+      wxops operability nora10 --limit crane.csv --limit wind_speed_max=15 --combine --method series
+
+    A limit on another variable (wind) has no curve in the Hs x period plane:
+    its scatter rows are empty and say so; the series method handles it.
     """
     from operability.operability import operability, table_8_2
 
     frame = _series(app, site, kind, dataset)
-    tables = _load_limits(limit_files)
+    tables = _load_criteria(limit_files)
     crit = list(tables) + ([tables] if combine and len(tables) > 1 else [])
     res = operability(frame, crit, by=by, method=method, hs_step=hs_step, t_step=t_step, cell=cell,
                       heading_deg=heading_deg, gamma=parse_gamma(gamma))
@@ -291,8 +324,10 @@ def operability_cmd(app, site, limit_files, combine, by, method, cell, hs_step, 
     for n in notes:
         click.echo(f"note: {n}", err=True)
     if form == "8-2":
-        emit(table_8_2(res, method="series" if method != "scatter" else "scatter"), fmt,
-             title=f"{site}: calculated operability (RP-H103 Table 8-2 form)")
+        src = "series" if method != "scatter" else "scatter"
+        emit(table_8_2(res, method=src), fmt,
+             title=f"{site}: calculated operability for the record (RP-H103 Table 8-2 form, "
+                   f"{'from the time series' if src == 'series' else 'from the scatter diagram'})")
         return
     cols = [c for c in res.columns if not (fmt == "table" and c == "note")]
     emit(res[cols], fmt, title=f"{site}: operability")

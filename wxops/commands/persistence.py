@@ -15,15 +15,34 @@ import pandas as pd
 
 from weather.criteria import hs_criteria
 from weather.errors import InputError, WxopsWarning
+from weather.extremes import years_text
 from weather.seasons import BY_CHOICES
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option
 
 __all__ = ["COMMANDS", "persistence", "windows", "extremes"]
 
-_TABLE_PERSISTENCE = ["criterion", "period", "Ttot_h", "Nc", "Ns", "tau_c_h", "tau_s_h", "Tc_h",
-                      "Ts_h", "censored_calm", "censored_storm", "wc_scale_h", "wc_shape", "wc_ks",
-                      "tau_c_weibull_h", "p_calm", "tau_c_h_p10", "tau_c_h_p90", "note"]
+# column sets of `persistence --view` (table and CSV; JSON always has every key)
+_VIEWS = {
+    "main": ["criterion", "period", "Ttot_h", "Nc", "Ns", "tau_c_h", "tau_s_h", "Tc_h", "Ts_h",
+             "censored_calm", "censored_storm", "wc_scale_h", "wc_shape", "wc_ks", "note"],
+    "fits": ["criterion", "period", "Nc", "censored_calm", "wc_method", "wc_scale_h", "wc_shape",
+             "wc_ks", "tau_c_h", "tau_c_weibull_h", "Ns", "censored_storm", "ws_scale_h",
+             "ws_shape", "ws_ks", "tau_s_h", "tau_s_weibull_h"],
+    "approx": ["criterion", "period", "p_calm", "Nc", "tau_c_h", "tau_c_weibull_h", "tau_c_fhs_h",
+               "tau_c_graham_ns_h", "graham_A_h", "graham_beta", "tau_c_graham_h"],
+    "spread": ["criterion", "period", "n_years", "tau_c_h", "tau_c_h_p10", "tau_c_h_p50",
+               "tau_c_h_p90", "Nc", "Nc_p10", "Nc_p50", "Nc_p90", "p_calm", "p_calm_p10",
+               "p_calm_p50", "p_calm_p90"],
+    "functions": ["criterion", "period", "Nc", "p_calm", "wc_scale_h", "wc_shape", "t_prime_h",
+                  "lambda_fit", "lambda_emp", "p_calm_longer_fit", "p_calm_longer_emp",
+                  "n_shorter_fit", "n_shorter_emp", "tau_shorter_h_fit", "tau_shorter_h_emp"],
+}
+_VIEW_HELP = {"main": "the statistics of RP-H103 8.5.2", "fits": "calm and storm Weibull fits",
+              "approx": "the 8.5.2.4 approximations (Graham's site A, beta over an --hs sweep)",
+              "spread": "P10/P50/P90 across years", "functions": "8.5.2.5-6 at --t-prime"}
+_FUNC_KEYS = [k for k in _VIEWS["functions"] if k not in ("criterion", "period", "Nc", "p_calm",
+                                                          "wc_scale_h", "wc_shape")]
 _TABLE_WINDOWS = ["criterion", "period", "duration_h", "p_window", "wait_mean_h", "wait_p50_h",
                   "wait_p90_h", "n_windows", "censored", "p_year_with_window", "p_window_p10",
                   "p_window_p90", "note"]
@@ -75,18 +94,53 @@ def _criteria(hs: str | None, criterion: tuple[str, ...]):
 def _title(site: str, df: pd.DataFrame, row: pd.Series, extra: str) -> str:
     return (f"{site} ({df.attrs.get('kind', '?')} '{df.attrs.get('dataset', '?')}'): "
             f"{row['start']:%Y-%m-%d %H:%M} to {row['end']:%Y-%m-%d %H:%M} UTC, "
-            f"step {row['step_h']:g} h, {int(row['n_samples'])} samples, "
-            f"{row['missing_pct']:.1f} % missing, {int(row['n_segments'])} segment(s); {extra}")
+            f"step {_step(float(row['step_h']))}, {int(row['n_samples'])} samples, "
+            f"{row['missing_pct']:.1f} % missing ({_usable(row):.1f} % usable after filling), "
+            f"{int(row['n_segments'])} segment(s); {extra}")
+
+
+def _step(step_h: float) -> str:
+    return f"{step_h * 60:.4g} min" if step_h < 1 else f"{step_h:g} h"
+
+
+def _usable(row: pd.Series) -> float:
+    """Percent of the steps the statistics use (known after filling short gaps)."""
+    return 100.0 * float(row["data_years"]) / float(row["record_years"])
 
 
 def _length_note(years: float) -> None:
-    """Years of data (span less missing) against RP-H103 8.3.4 / METHODS 3."""
+    """Years of usable data (after gap filling) against RP-H103 8.3.4 / METHODS 3."""
     if years < 5:
-        click.echo(f"warning: THE RECORD HOLDS ONLY {years:.1f} YEARS OF DATA (< 5): too short "
-                   "for planning statistics (RP-H103 8.3.4, METHODS 3)", err=True)
+        click.echo(f"warning: THE RECORD HOLDS ONLY {years_text(years).upper()} OF DATA (< 5): "
+                   "too short for planning statistics; RP-H103 8.3.4 asks for 5-10 years for "
+                   "planning, 20+ for climatic variability (METHODS 3)", err=True)
     elif years < 20:
-        click.echo(f"note: the record holds {years:.1f} years of data (< 20): RP-H103 8.3.4 "
-                   "asks for 20+ years to cover climatic variability", err=True)
+        click.echo(f"warning: the record holds {years_text(years)} of data (< 20): RP-H103 "
+                   "8.3.4 asks for 20+ years to cover climatic variability", err=True)
+
+
+def _flat(table: pd.DataFrame) -> pd.DataFrame:
+    """Weibull dicts as ``wc_*`` / ``ws_*`` columns (for table and CSV)."""
+    out = table.copy()
+    for col, pre in (("weibull_calm", "wc"), ("weibull_storm", "ws")):
+        for key in ("method", "scale_h", "shape", "ks"):
+            out[f"{pre}_{key}"] = [w[key] if isinstance(w, dict) else None for w in out[col]]
+    return out.drop(columns=["weibull_calm", "weibull_storm"])
+
+
+def _functions_long(flat: pd.DataFrame) -> pd.DataFrame:
+    """One row per criterion x period x t' with the 8.5.2.5-6 functions."""
+    rows = []
+    for _, r in flat.iterrows():  # criteria x periods: a few rows, not time steps
+        head = {k: r[k] for k in _VIEWS["functions"] if k not in _FUNC_KEYS}
+        rows += [head | {k: f[k] for k in _FUNC_KEYS} for f in r["duration_functions"]]
+    return pd.DataFrame(rows, columns=_VIEWS["functions"])
+
+
+def _drop_empty_note(df: pd.DataFrame) -> pd.DataFrame:
+    if "note" in df.columns and not df["note"].astype(str).str.len().any():
+        return df.drop(columns=["note"])
+    return df
 
 
 @click.command()
@@ -105,14 +159,20 @@ def _length_note(years: float) -> None:
 @click.option("--weibull", type=click.Choice(["mle", "lsq", "censored"]), default="mle",
               show_default=True, help="Weibull fit of durations: MLE (loc 0), least squares on "
                                       "the Weibull plot, or right-censored MLE.")
-@click.option("--t-prime", "t_prime_h", type=float, default=None,
-              help="Also give the RP-H103 8.5.2.5-6 functions at t' [h].")
-@click.option("--all-columns", is_flag=True, help="Table/CSV: every column (JSON always has all).")
+@click.option("--t-prime", "t_prime", default=None, metavar="T1,T2,...",
+              help="Also give the RP-H103 8.5.2.5-6 functions at t' [h], fitted and empirical "
+                   "side by side (a second table; --view functions for CSV).")
+@click.option("--view", type=click.Choice(list(_VIEWS)), default=None,
+              help="Columns of the table/CSV: " + "; ".join(f"{k}: {v}" for k, v in
+                                                           _VIEW_HELP.items())
+                   + " [default: main for tables, every column for CSV].")
+@click.option("--all-columns", is_flag=True,
+              help="Table: every column (CSV has all unless --view; JSON always has all).")
 @_series_options
 @format_option
 @pass_app
 def persistence(app: AppContext, site: str, hs, criterion, by, seasons, mode, max_gap_h, weibull,
-                t_prime_h, all_columns, kind, dataset, start, end, fmt) -> None:
+                t_prime, view, all_columns, kind, dataset, start, end, fmt) -> None:
     """Persistence statistics of calm and storm periods (RP-H103 8.5.2, METHODS 1-3).
 
     \b
@@ -121,6 +181,9 @@ def persistence(app: AppContext, site: str, hs, criterion, by, seasons, mode, ma
       wxops persistence field --hs 2 --by month --format json
       wxops persistence field --criterion 'hs < 2.5 and wind_speed < 15' --by season
       wxops persistence field --hs 2 --by season --season summer=Apr-Sep --season winter=Oct-Mar
+      wxops persistence field --hs 1,1.5,2,2.5,3 --view approx
+      wxops persistence field --hs 2 --t-prime 12,24,48
+      wxops persistence field --hs 2 --by year          (per-year values, then P10/P50/P90)
 
     Events are followed to the next crossing; events touching the record's ends
     or an unfilled gap are censored (counted apart, used by --weibull censored).
@@ -128,21 +191,58 @@ def persistence(app: AppContext, site: str, hs, criterion, by, seasons, mode, ma
     from weather.persistence import persistence_table
 
     crits = _criteria(hs, criterion)
+    t_primes = None if t_prime is None else _numbers(t_prime, "t'")
+    if view == "functions" and not t_primes:
+        raise click.UsageError("--view functions needs --t-prime, e.g. --t-prime 12,24,48")
     df = _load(app, site, kind, dataset, start, end)
-    table = persistence_table(df, crits, by=by, seasons=list(seasons) or None, mode=mode,
-                              max_gap_h=max_gap_h, weibull=weibull, t_prime_h=t_prime_h)
+    # a table of years also gets their spread (the "all" rows' P10/P50/P90), events found once
+    with_spread = by == "year" and fmt == "table" and view is None and not all_columns
+    table = persistence_table(df, crits, by=("year", "all") if with_spread else by,
+                              seasons=list(seasons) or None, mode=mode, max_gap_h=max_gap_h,
+                              weibull=weibull, t_prime_h=t_primes)
+    spread_rows = None
+    if with_spread:
+        spread_rows = table[table["period"] == "all"]
+        table = table[table["period"] != "all"].reset_index(drop=True)
     first = table.iloc[0]
-    _length_note(float(first["record_years"]) * (1 - float(first["missing_pct"]) / 100))
+    _length_note(float(first["data_years"]))
     if fmt == "json":
         emit(table, fmt)
         return
-    out = table.copy()
-    for key in ("scale_h", "shape", "ks"):
-        out[f"wc_{key}"] = [w[key] if isinstance(w, dict) else None for w in out["weibull_calm"]]
-    if not all_columns:
-        out = out[[c for c in _TABLE_PERSISTENCE if c in out.columns]]
-    emit(out, fmt, title=_title(site, df, first, f"{mode} mode, gaps <= {max_gap_h:g} h filled, "
-                                                 f"Weibull {weibull} (wc_*)"))
+    flat = _flat(table)
+    if view == "functions":
+        out = _functions_long(flat)
+    elif all_columns or (fmt == "csv" and view is None):
+        out = flat if "duration_functions" not in flat or len(t_primes) > 1 else \
+            flat.drop(columns=["duration_functions"])
+    else:
+        out = flat[[c for c in _VIEWS[view or "main"] if c in flat.columns]]
+    if fmt == "csv":
+        emit(out, fmt)
+        return
+    more = ", ".join(k for k in _VIEWS if k != (view or "main"))
+    title = _title(site, df, first, f"{mode} mode, gaps <= {max_gap_h:g} h filled, Weibull "
+                                    f"{weibull} (wc_*: calm)")
+    emit(_drop_empty_note(out), fmt, title=f"{title}\n(other columns: --view {more}; "
+                                           "--all-columns; --format json)")
+    if spread_rows is not None:
+        click.echo()
+        emit(spread_rows[_VIEWS["spread"]], fmt,
+             title="across the years (those with data for at least half the year): P10/P50/P90")
+    if t_primes and view != "functions":
+        click.echo()
+        emit(_functions_long(flat), fmt, title="RP-H103 8.5.2.5-6 at t' [h]: *_fit from the "
+                                               "Weibull, *_emp from the calm events (t < t')")
+
+
+def _numbers(spec: str, what: str) -> list[float]:
+    out = []
+    for s in spec.split(","):
+        try:
+            out.append(float(s))
+        except ValueError:
+            raise InputError(f"{what} {s.strip()!r} is not a number of hours") from None
+    return out
 
 
 @click.command()
@@ -155,7 +255,8 @@ def persistence(app: AppContext, site: str, hs, criterion, by, seasons, mode, ma
 @_period_options
 @click.option("--max-gap", "max_gap_h", type=float, default=6.0, show_default=True,
               help="Fill gaps up to this many hours by linear interpolation [h].")
-@click.option("--all-columns", is_flag=True, help="Table/CSV: every column (JSON always has all).")
+@click.option("--all-columns", is_flag=True,
+              help="Table: every column (CSV and JSON always have all).")
 @_series_options
 @format_option
 @pass_app
@@ -183,9 +284,9 @@ def windows(app: AppContext, site: str, hs, criterion, durations, by, seasons, m
     table = window_table(df, crits, durations, by=by, seasons=list(seasons) or None,
                          max_gap_h=max_gap_h)
     first = table.iloc[0]
-    _length_note(float(first["record_years"]) * (1 - float(first["missing_pct"]) / 100))
-    if fmt != "json" and not all_columns:
-        table = table[[c for c in _TABLE_WINDOWS if c in table.columns]]
+    _length_note(float(first["data_years"]))
+    if fmt == "table" and not all_columns:
+        table = _drop_empty_note(table[[c for c in _TABLE_WINDOWS if c in table.columns]])
     emit(table, fmt, title=_title(site, df, first, f"gaps <= {max_gap_h:g} h filled; waits [h]"))
 
 
@@ -198,14 +299,17 @@ def windows(app: AppContext, site: str, hs, criterion, durations, by, seasons, m
               help="A season for --by season (repeatable; default DJF, MAM, JJA, SON).")
 @click.option("--return-periods", default="1,3,5,10,25", show_default=True, metavar="T1,T2,...",
               help="Return periods [years].")
-@click.option("--threshold-quantile", type=float, default=0.99, show_default=True,
-              help="POT threshold as a quantile of the period's values.")
+@click.option("--threshold-quantile", type=float, default=None,
+              help="POT threshold as a quantile of each period's values [default: 0.99 for "
+                   "the year; for a season or month 1 - 0.01/(its fraction of the year), "
+                   "e.g. 0.96 and 0.88: the same exceedance time per year].")
 @click.option("--separation", "separation_h", type=float, default=48.0, show_default=True,
               help="Declustering: storms closer than this are one [h].")
 @click.option("--n-boot", type=int, default=200, show_default=True,
               help="Bootstrap resamples for the confidence interval.")
 @click.option("--ci", type=float, default=0.90, show_default=True, help="Confidence level.")
-@click.option("--all-columns", is_flag=True, help="Table/CSV: every column (JSON always has all).")
+@click.option("--all-columns", is_flag=True,
+              help="Table: every column (CSV and JSON always have all).")
 @_series_options
 @format_option
 @pass_app
@@ -244,11 +348,17 @@ def extremes(app: AppContext, site: str, variable, by, seasons, return_periods, 
     for w in caught:
         if issubclass(w.category, WxopsWarning):
             click.echo(f"warning: {w.message}", err=True)
-    if fmt != "json" and not all_columns:
-        table = table[[c for c in _TABLE_EXTREMES if c in table.columns]]
     units = df.attrs.get("units", {}).get(variable, "")
-    emit(table, fmt, title=f"{site}: {variable} return values [{units}], POT/GPD, "
-                           f"{ci:.0%} bootstrap CI ({n_boot} resamples)")
+    years = years_text(float(table.attrs.get("record_years", float("nan"))))
+    qs = sorted({f"q{q:.2f}" if threshold_quantile is None else f"q{q:g}"
+                 for q in table["threshold_quantile"]})
+    qtext = "/".join(qs) if threshold_quantile is not None or by == "all" else \
+        f"{'/'.join(qs)}: q0.99 scaled to the period's share of the year"
+    if fmt == "table" and not all_columns:
+        table = _drop_empty_note(table[[c for c in _TABLE_EXTREMES if c in table.columns]])
+    emit(table, fmt, title=f"{site}: {variable} return values [{units}] from {years} of data, "
+                           f"POT/GPD (threshold {qtext}, {separation_h:g} h "
+                           f"declustering, MLE), {ci:.0%} bootstrap CI ({n_boot} resamples)")
 
 
 COMMANDS = [persistence, windows, extremes]

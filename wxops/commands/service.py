@@ -6,6 +6,7 @@ from pathlib import Path
 
 import click
 
+from wxops.commands.forecast import iso_time
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option
 
@@ -25,7 +26,12 @@ def serve(app: AppContext, config_path: Path, log_file: Path | None) -> None:
     """Run the go/no-go jobs of a service config on their schedules until SIGTERM/SIGINT.
 
     The whole config (and every operation file) is validated first: any
-    problem stops it with exit 1 before the service starts.
+    problem stops it with exit 1 before the service starts. Misfire policy: a
+    run missed by at most misfire_grace_s (machine asleep, or a cron job's run
+    while the service was down) runs once, as soon as possible; older misses
+    are skipped and logged. One run of a job at a time; a failing run is
+    recorded as failed and the service carries on; SIGTERM/SIGINT stop it
+    after the running job. Logs go to stderr (and --log-file).
 
     \b
     Example:
@@ -43,7 +49,7 @@ def serve(app: AppContext, config_path: Path, log_file: Path | None) -> None:
 @click.command("run-job")
 @click.argument("name")
 @_config_option
-@click.option("--now", default=None, help="Decision time (ISO, UTC) [default: the clock].")
+@click.option("--now", default=None, callback=iso_time, help="Decision time (ISO, UTC) [default: the clock].")
 @format_option
 @pass_app
 def run_job_cmd(app: AppContext, name: str, config_path: Path, now: str | None, fmt: str) -> None:
