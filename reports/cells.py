@@ -52,8 +52,12 @@ def cell_text(v: Any, floatfmt: str = "{:.4g}") -> str:
 
 
 def frame_rows(frame: pd.DataFrame, floatfmt: str, show_index: bool,
-               formats: dict[str, str] | None = None) -> tuple[list[str], list[list[str]]]:
-    """Header and body text of a DataFrame for display (``formats``: per-column float formats)."""
+               formats: dict[str, str] | None = None,
+               zero_blank: bool = False) -> tuple[list[str], list[list[str]]]:
+    """Header and body text of a DataFrame for display (``formats``: per-column float formats).
+
+    ``zero_blank``: exact zeros become empty cells (a value that rounds to zero still shows).
+    """
     cols = [str(c) for c in frame.columns]
     idx_name = [str(frame.index.name or "")] if show_index else []
     header = idx_name + cols
@@ -62,7 +66,8 @@ def frame_rows(frame: pd.DataFrame, floatfmt: str, show_index: bool,
     values = frame.to_numpy(dtype=object)
     for i, label in enumerate(frame.index):
         row = [cell_text(label, floatfmt)] if show_index else []
-        row += [cell_text(v, f) for v, f in zip(values[i], fmts)]
+        row += ["" if zero_blank and isinstance(v, (int, float, np.number)) and not isinstance(v, bool)
+                and v == 0 else cell_text(v, f) for v, f in zip(values[i], fmts)]
         body.append(row)
     return header, body
 

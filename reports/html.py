@@ -79,7 +79,7 @@ def _scoped_svg(svg: str, prefix: str) -> str:
 def table_html(table: Table, anchor: str = "") -> str:
     """A table as HTML (header, body, shaded cells, title and note)."""
     show_index = table.show_index()
-    header, body = frame_rows(table.frame, table.floatfmt, show_index, table.formats)
+    header, body = frame_rows(table.frame, table.floatfmt, show_index, table.formats, table.zero_blank)
     numeric = [True] * len(header)
     if show_index:
         numeric[0] = False

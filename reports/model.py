@@ -38,6 +38,7 @@ class Table:
         cells shown shaded (e.g. operable cells of a scatter diagram).
     floatfmt : format of float cells (``"{:.3g}"`` style format string).
     export_only : only in the workbook/CSV (long detail tables), not in HTML/PDF.
+    zero_blank : display exact zeros as empty cells (HTML/PDF only; exports keep the 0).
     """
 
     name: str
@@ -48,6 +49,7 @@ class Table:
     floatfmt: str = "{:.4g}"
     export_only: bool = False
     formats: dict[str, str] = field(default_factory=dict)  # column -> format, over floatfmt
+    zero_blank: bool = False  # show exact zeros as empty cells (scatter tables: no sea state there)
 
     def show_index(self) -> bool:
         return not isinstance(self.frame.index, pd.RangeIndex)

@@ -79,7 +79,7 @@ def _col_widths(header: list[str], body: list[list[str]]) -> list[float]:
 def _table_blocks(t: Table) -> list[Block]:
     """Title, then chunks of rows (header repeated) and of columns (index repeated)."""
     show_index = t.show_index()
-    header, body = frame_rows(t.frame, t.floatfmt, show_index, t.formats)
+    header, body = frame_rows(t.frame, t.floatfmt, show_index, t.formats, t.zero_blank)
     # long text cells are shortened on paper (the HTML and the workbook keep them whole)
     body = [[c if len(c) <= _MAX_CELL else c[:_MAX_CELL - 1] + "\u2026" for c in r] for r in body]
     shade = (t.shade.reindex_like(t.frame).fillna(False).to_numpy(dtype=bool)

@@ -76,8 +76,9 @@ def exceedance_figure(frame: pd.DataFrame, variable: str, caption: str,
     return fig
 
 
-def return_level_figure(rl: pd.DataFrame, variable: str, caption: str) -> Figure:
-    """Return value against return period per period (season/year), with its CI band."""
+def return_level_figure(rl: pd.DataFrame, variable: str, caption: str, *,
+                        band: str = "confidence interval") -> Figure:
+    """Return value against return period per period (season/year), with its CI band (``band`` names it)."""
     with styled():
         fig, ax = new_figure()
         for name, g in rl.groupby("period", sort=False):
@@ -92,7 +93,7 @@ def return_level_figure(rl: pd.DataFrame, variable: str, caption: str) -> Figure
         ax.minorticks_off()
         ax.set_xlabel("return period [years]")
         ax.set_ylabel(_label(variable))
-        ax.set_title(f"Return-period {_label(variable).split(' [')[0]} by season (bands: CI)")
+        ax.set_title(f"Return-period {_label(variable).split(' [')[0]} by season (shaded: {band})")
         ax.legend(ncols=3)
         add_caption(fig, caption)
     return fig

@@ -369,6 +369,12 @@ def test_gonogo_figure_legend_beside_the_data_with_units(rstore, cfg, repo_root)
     assert x0 == sorted(pd.Timestamp(a["start"]).tz_localize(None).to_pydatetime() for a in checked)
 
 
+def test_return_level_figure_names_its_band(report):
+    fig = next(f for f in report.section("climate").figures if f.name == "return_hs").figure
+    assert fig.axes[0].get_title() == "Return-period Hs by season (shaded: 90 % confidence interval)"
+    assert fig.axes[0].get_xlabel() == "return period [years]" and fig.axes[0].get_ylabel() == "Hs [m]"
+
+
 def test_caption_names_kind_and_dataset_once():
     from reports.build import caption_for
 

@@ -204,6 +204,12 @@ def test_cell_formatting():
     assert cell_text({"a": 1}) == '{"a": 1}'
     assert excel_value(np.float64("nan")) is None and excel_value(np.int64(3)) == 3
     assert excel_value(pd.Timestamp("2020-01-02T03:00Z")).tzinfo is None
+    from reports.cells import frame_rows
+
+    f = pd.DataFrame({"a": [0.0, 0.001, np.nan], "b": [0, 2, 0]}, index=pd.Index(["x", "y", "z"], name="hs"))
+    assert frame_rows(f, "{:.2f}", True, zero_blank=True)[1] == [["x", "", ""], ["y", "0.00", "2"],
+                                                                 ["z", "\u2013", ""]]
+    assert frame_rows(f, "{:.2f}", True)[1][0] == ["x", "0.00", "0"]  # default: zeros shown
 
 
 def test_weibull_density_drawn_matches_scipy():

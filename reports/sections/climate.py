@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import pandas as pd
 
 from reports.config import SectionConfig
@@ -26,6 +28,12 @@ def return_level_tables(rl: pd.DataFrame, variable: str) -> tuple[pd.DataFrame, 
     cols = ["period", "return_period_y", "value", "ci_low", "ci_high", "threshold", "n_peaks",
             "rate_per_year", "shape", "scale", "years", "note"]
     return wide, rl[[c for c in cols if c in rl.columns]].reset_index(drop=True)
+
+
+def _band(method: str) -> str:
+    """'90 % confidence interval' from a method text such as '... bootstrap 90% CI)'."""
+    m = re.search(r"(\d+(?:\.\d+)?)\s*% CI", method)
+    return f"{m.group(1)} % confidence interval" if m else "confidence interval"
 
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
@@ -70,5 +78,5 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
                                      "declustered peaks per year of data in the period."),
     ]
     s.figures.append(FigureItem("return_hs", "Return-period Hs per season",
-                                return_level_figure(rl, "hs", ctx.caption)))
+                                return_level_figure(rl, "hs", ctx.caption, band=_band(method))))
     return s

@@ -70,13 +70,15 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     ppt = diag.to_frame(values="ppt")
     if not tables:
         s.tables.append(Table("table_8_1", f"Table 8-1: Hs x {pv.capitalize()} [1/1000]", ppt,
-                              floatfmt="{:.2f}"))
+                              floatfmt="{:.2f}", zero_blank=True,
+                              note="blank: no sea state in the cell; 0.00: fewer than 0.005 per thousand."))
     for t in tables:
         shade = pd.DataFrame(operable_cells(diag, t), index=ppt.index, columns=ppt.columns)
         s.tables.append(Table(
             f"table_8_1_{t.name}", f"Table 8-1: Hs x {pv.capitalize()} [1/1000], operable cells "
-            f"for {t.name} shaded", ppt, shade=shade, floatfmt="{:.2f}",
-            note=f"Shaded: cell centre below the {t.name} limit (the scatter method's centre "
+            f"for {t.name} shaded", ppt, shade=shade, floatfmt="{:.2f}", zero_blank=True,
+            note=f"Blank: no sea state in the cell. Shaded: cell centre below the {t.name} limit "
+                 f"(the scatter method's centre "
                  f"convention); operable share of the diagram "
                  f"{100.0 * float((diag.total * shade.to_numpy()).sum()) / max(n, 1):.1f} %."))
     s.figures.append(FigureItem("scatter", f"Scatter diagram Hs x {pv.capitalize()}",
