@@ -174,7 +174,7 @@ def run_plan(plan: list[PlanStep], masks: Callable[[Criterion], CriterionMasks],
         ends.append(e)
         if keep_activities:
             acts[step.name] = (s, e)
-    sinks = [ends[i] for i in range(len(plan)) if not has_succ[i]]
+    sinks = [end for end, succ in zip(ends, has_succ) if not succ]
     completion = functools.reduce(np.maximum, sinks)
     return completion, acts
 

@@ -44,6 +44,8 @@ Missing values
 
 from __future__ import annotations
 
+import itertools
+
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -376,11 +378,11 @@ def combine(tables: Sequence[LimitTable], *, name: str | None = None) -> LimitTa
         grid = np.unique(np.concatenate([[lo, hi], grid[(grid >= lo) & (grid <= hi)]]))
     vals = np.array([np.interp(grid, t.periods_s, t.hs_max_2d[0]) for t in tables])
     extra = []
-    for i in range(len(tables)):
-        for j in range(i + 1, len(tables)):
-            diff = vals[i] - vals[j]
-            k = np.nonzero(diff[:-1] * diff[1:] < 0)[0]
-            extra.append(grid[k] + (grid[k + 1] - grid[k]) * diff[k] / (diff[k] - diff[k + 1]))
+    # Where two tables' curves cross between grid points, add the crossing (exact pointwise minimum).
+    for a, b in itertools.combinations(vals, 2):
+        diff = a - b
+        k = np.nonzero(diff[:-1] * diff[1:] < 0)[0]
+        extra.append(grid[k] + (grid[k + 1] - grid[k]) * diff[k] / (diff[k] - diff[k + 1]))
     if extra:
         grid = np.unique(np.concatenate([grid, *extra]))
     hs = np.min([np.interp(grid, t.periods_s, t.hs_max_2d[0]) for t in tables], axis=0)

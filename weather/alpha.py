@@ -314,12 +314,12 @@ def parse_alpha_table(text: str, *, source: str = "<text>", name: str | None = N
     line0 = body_start + 2  # 1-based line of the first data row
     rows = pd.to_numeric(df.iloc[:, 0].str.strip(), errors="coerce").to_numpy(float)
     vals = df.iloc[:, 1:].apply(lambda c: pd.to_numeric(c.str.strip(), errors="coerce")).to_numpy(float)
-    for i in range(len(df)):
+    ok_alpha = np.isfinite(vals) & (vals > 0) & (vals <= 1)
+    for i, (row_h, raw_row, ok) in enumerate(zip(rows, df.iloc[:, 0], ok_alpha)):
         where = f"line {line0 + i}"
-        if not np.isfinite(rows[i]) or rows[i] <= 0:
-            problems.append(f"{where}: {index} {df.iloc[i, 0]!r} must be a positive number of hours")
-        bad = [headers[j] for j in range(vals.shape[1])
-               if not (np.isfinite(vals[i, j]) and 0 < vals[i, j] <= 1)]
+        if not np.isfinite(row_h) or row_h <= 0:
+            problems.append(f"{where}: {index} {raw_row!r} must be a positive number of hours")
+        bad = [h for h, good in zip(headers, ok) if not good]
         if bad:
             problems.append(f"{where}: alpha in column(s) {', '.join(bad)} must be in (0, 1]")
     if np.all(np.isfinite(rows)) and np.any(np.diff(rows) <= 0):

@@ -73,7 +73,7 @@ CREATE TABLE runs (
     run_id      BIGINT PRIMARY KEY DEFAULT nextval('run_id_seq'),
     job         VARCHAR NOT NULL,
     site        VARCHAR,
-    trigger     VARCHAR NOT NULL,      -- 'schedule' or 'manual'
+    trigger     VARCHAR NOT NULL,      -- 'schedule', 'manual' or 'catch-up'
     started_at  TIMESTAMP NOT NULL,
     finished_at TIMESTAMP NOT NULL,
     status      VARCHAR NOT NULL CHECK (status IN ('ok', 'failed')),

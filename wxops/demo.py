@@ -187,7 +187,7 @@ def step_gonogo(ctx: DemoContext) -> list[str]:
         d = res.to_dict()
         ctx.write_json(f"gonogo_{name.removeprefix('operation_').removesuffix('.toml')}.json", d)
         lines.append(f"{d['operation']}: {d['decision']} for {d['planned_start']} (T_R {d['t_r_h']:g} h); "
-                     f"earliest GO {d['earliest_go']}")
+                     f"earliest GO {d['earliest_go'] or 'none within the forecast'}")
         reason = d["reason"]
         lines.append(f"  reason: {reason if len(reason) <= 150 else reason[:147] + '...'}")
     return lines

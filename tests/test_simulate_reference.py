@@ -1,0 +1,85 @@
+"""Network simulation (METHODS 6) against the plain hour-by-hour reference of tests/simulate_reference.py.
+
+The reference reads the network from the raw TOML mapping (its own default
+predecessors), fills gaps with its own loop and scans step by step; the fast
+path must give EXACTLY the same completion, duration and wow for every start.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from activities.masks import CriterionMasks, fill_short_gaps
+from activities.network import parse_network
+from activities.simulate import simulate
+from weather.errors import DataError
+
+from simulate_reference import frame_of, networks, ref_base_steps, ref_fill, reference, series  # noqa: E402
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(networks(), series(), st.sampled_from([None, None, 0.8, 0.65]))
+def test_matches_hour_by_hour_reference(spec, ser, alpha):
+    step_h, cols = ser
+    df = frame_of(cols, step_h)
+    net = parse_network(spec)
+    trace: list[dict[str, int | None]] = []
+    ref = reference(spec, {k: list(v) for k, v in cols.items()}, step_h, list(range(len(df))),
+                    trace=trace, alpha=alpha)
+    base = ref_base_steps(spec, step_h)
+    if all(r is None for r in ref):
+        with pytest.raises(DataError, match="no start can complete"):
+            simulate(df, net, starts=df.index, alpha=alpha)
+        return
+    res = simulate(df, net, starts=df.index, per_activity=True, alpha=alpha)
+    pa = res.per_activity()
+    t0 = df.index[0]
+    want_act = [pd.NaT if e is None else t0 + pd.Timedelta(hours=e * step_h)
+                for end in trace for e in end.values()]
+    assert list(pa["activity_end"]) == want_act  # per-activity ends, start by start
+    want_d = np.array([np.nan if r is None else (r - t) * step_h for t, r in enumerate(ref)])
+    np.testing.assert_array_equal(res.duration_h, want_d)
+    np.testing.assert_array_equal(res.wow_h, want_d - base * step_h)
+    assert res.n_censored == sum(r is None for r in ref)
+    want_end = [pd.NaT if r is None else df.index[0] + pd.Timedelta(hours=r * step_h) for r in ref]
+    assert list(res.end) == want_end
+    # A sparse subset of starts takes the searchsorted path of the window lookup.
+    sub = np.arange(0, len(df), 9)
+    if not np.isnan(want_d[sub]).all():
+        part = simulate(df, net, starts=df.index[sub], alpha=alpha)
+        np.testing.assert_array_equal(part.duration_h, want_d[sub])
+
+
+@settings(max_examples=100, deadline=None)
+@given(series(), st.sampled_from([0.0, 3.0, 6.0, 9.0]))
+def test_gap_filling_matches_reference(ser, max_gap_h):
+    step_h, cols = ser
+    df = frame_of(cols, step_h)
+    got = fill_short_gaps(df, ["hs"], step_h, max_gap_h)["hs"].to_numpy()
+    want = np.array(ref_fill(list(cols["hs"]), step_h, max_gap_h))
+    np.testing.assert_array_equal(got, want)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.booleans(), min_size=1, max_size=80), st.integers(1, 8))
+def test_next_window_and_run_lengths(w, n):
+    m = CriterionMasks(np.array(w))
+    N = len(w)
+    for t in range(N):
+        rl = 0
+        while t + rl < N and w[t + rl]:
+            rl += 1
+        assert m.rl[t] == rl
+        s = next((s for s in range(t, N - n + 1) if all(w[s:s + n])), N + 1)
+        assert m.next_window(n)[t] == s
+    assert m.next_window(n)[N] == N + 1 and m.next_window(n)[N + 1] == N + 1
+    assert list(m.cw) == [sum(w[:k]) for k in range(N + 1)]
+
+
+# ---------------------------------------------------------------- hand-worked cases
+
+
