@@ -31,11 +31,12 @@ import pandas as pd
 
 from activities.network import Limit
 from weather.errors import ConfigError
+from weather.gaps import DIRECTIONS
+from weather.gaps import fill_frame_gaps as fill_short_gaps
 
 __all__ = ["Criterion", "CriterionMasks", "fill_short_gaps", "workable", "load_table",
            "sentinel", "DIRECTIONS"]
 
-DIRECTIONS = frozenset({"wave_dir", "wind_dir", "current_dir"})
 
 #: ``(table, frame, heading_deg) -> bool mask``: the one hook limit tables go through.
 TableHook = Callable[[Any, pd.DataFrame, "float | None"], np.ndarray]
@@ -133,44 +134,6 @@ def workable(criterion: Criterion, frame: pd.DataFrame, *,
                 tw = frame["hs"].to_numpy(dtype=float) < a * limit
         w &= tw
     return w
-
-
-def fill_short_gaps(frame: pd.DataFrame, columns: list[str] | set[str], step_h: float,
-                    max_gap_h: float = 6.0) -> pd.DataFrame:
-    """Fill interior runs of ``k`` missing steps with ``k * dt <= max_gap_h`` (METHODS 1.3).
-
-    Linear interpolation in time between the valid samples on either side,
-    ``y = y0 + (y1 - y0) * (i - i0) / (i1 - i0)``; directions [deg] interpolate
-    along the shorter arc. Runs at the ends of the record and longer runs stay
-    missing. Returns a new frame of ``columns`` (same index and attrs).
-    """
-    n = len(frame)
-    data = {}
-    for col in columns:
-        v = frame[col].to_numpy(dtype=float, copy=True)
-        nan = np.isnan(v)
-        if nan.any() and not nan.all():
-            # NaN runs [st, en) from the edges of the mask: work in the number of gaps, not steps.
-            d = np.diff(nan.view(np.int8), prepend=np.int8(0), append=np.int8(0))
-            st = np.flatnonzero(d == 1)
-            en = np.flatnonzero(d == -1)
-            k = en - st
-            ok = (st > 0) & (en < n) & (k * step_h <= max_gap_h)
-            st, en, k = st[ok], en[ok], k[ok]
-            if st.size:
-                run = np.repeat(np.arange(st.size), k)
-                i = np.arange(int(k.sum())) - np.repeat(np.cumsum(k) - k, k) + st[run]
-                i0, i1 = st[run] - 1, en[run]
-                y0, y1 = v[i0], v[i1]
-                if col in DIRECTIONS:
-                    dd = (y1 - y0 + 180.0) % 360.0 - 180.0
-                    v[i] = (y0 + dd * (i - i0) / (i1 - i0)) % 360.0
-                else:
-                    v[i] = y0 + (y1 - y0) * (i - i0) / (i1 - i0)
-        data[col] = v
-    out = pd.DataFrame(data, index=frame.index)
-    out.attrs = dict(frame.attrs)
-    return out
 
 
 class CriterionMasks:

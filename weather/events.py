@@ -30,6 +30,7 @@ import pandas as pd
 
 from weather.criteria import Criterion, as_criterion
 from weather.errors import DataError, InputError
+from weather.gaps import DIRECTIONS, fill_short_gaps, max_gap_steps
 from weather.timeaxis import infer_step
 
 __all__ = ["Prepared", "Events", "runs", "fill_short_gaps", "prepare", "detect_events", "MODES",
@@ -50,32 +51,6 @@ def runs(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     starts = np.concatenate(([0], change)).astype(np.int64)
     lengths = np.diff(np.concatenate((starts, [n]))).astype(np.int64)
     return starts, lengths, x[starts]
-
-
-def fill_short_gaps(x: np.ndarray, max_steps: int) -> tuple[np.ndarray, int]:
-    """Linearly interpolate interior runs of NaN no longer than ``max_steps`` (METHODS 1.3).
-
-    Runs at the very start or end (no valid sample on one side) stay NaN.
-    Returns the filled copy and the number of steps filled.
-    """
-    x = np.asarray(x, dtype=float)
-    nan = np.isnan(x)
-    if not nan.any() or max_steps <= 0:
-        return x.copy(), 0
-    starts, lengths, vals = runs(nan)
-    ends = starts + lengths
-    sel = vals & (lengths <= max_steps) & (starts > 0) & (ends < x.size)
-    if not sel.any():
-        return x.copy(), 0
-    fill = np.zeros(x.size + 1, dtype=np.int64)
-    np.add.at(fill, starts[sel], 1)
-    np.add.at(fill, ends[sel], -1)
-    fill_mask = np.cumsum(fill[:-1]) > 0
-    good = np.flatnonzero(~nan)
-    out = x.copy()
-    pos = np.flatnonzero(fill_mask)
-    out[pos] = np.interp(pos, good, x[good])  # linear in time: the grid is regular
-    return out, int(pos.size)
 
 
 @dataclass
@@ -159,7 +134,7 @@ def prepare(df: pd.DataFrame, criterion: str | Criterion, *, max_gap_h: float = 
         if cache is not None:
             cache["_frame"] = (idx, dt_h)
     crit = as_criterion(criterion, [str(c) for c in df.columns])
-    max_steps = int(np.floor(max_gap_h / dt_h + 1e-9))
+    max_steps = max_gap_steps(max_gap_h, dt_h)
     cache = {} if cache is None else cache
     filled = {}
     for v in crit.variables:
@@ -167,7 +142,7 @@ def prepare(df: pd.DataFrame, criterion: str | Criterion, *, max_gap_h: float = 
             crit.evaluate(df)  # raises the DataError listing the available variables
         if v not in cache:
             x = df[v].to_numpy(dtype=float)
-            cache[v] = (fill_short_gaps(x, max_steps)[0], np.isnan(x))
+            cache[v] = (fill_short_gaps(x, max_steps, circular=v in DIRECTIONS)[0], np.isnan(x))
         filled[v] = cache[v][0]
     holds, known = crit.evaluate_arrays(filled)
     margin = crit.margin_arrays(filled) if mode == "interpolate" else None

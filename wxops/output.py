@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 from tabulate import tabulate
 
-__all__ = ["format_option", "emit", "to_jsonable", "FORMATS"]
+__all__ = ["format_option", "apply_options", "emit", "to_jsonable", "FORMATS"]
 
 FORMATS = ("table", "json", "csv")
 
@@ -26,6 +26,15 @@ format_option = click.option(
     "--format", "fmt", type=click.Choice(FORMATS), default="table", show_default=True,
     help="Output format: an aligned table, JSON, or CSV.",
 )
+
+
+def apply_options(options: list[Any]):
+    """Decorate a command with a shared list of click options (in the listed order)."""
+    def deco(f):
+        for opt in reversed(options):
+            f = opt(f)
+        return f
+    return deco
 
 
 def to_jsonable(obj: Any) -> Any:

@@ -11,7 +11,7 @@ import pandas as pd
 
 from weather.errors import InputError
 from wxops.context import AppContext, pass_app
-from wxops.output import emit, format_option
+from wxops.output import apply_options, emit, format_option
 
 __all__ = ["COMMANDS", "network", "simulate_cmd", "campaign_cmd", "parse_alpha"]
 
@@ -153,12 +153,6 @@ def _check_standard(standard: str | None) -> None:
         get_standard(standard)
 
 
-def _with(options):
-    def deco(f):
-        for opt in reversed(options):
-            f = opt(f)
-        return f
-    return deco
 
 
 @click.command("simulate")
@@ -182,7 +176,7 @@ def _with(options):
 @click.option("--exceedance", "exceedance_file", type=click.Path(dir_okay=False, path_type=Path),
               default=None, help="Write the exceedance curves P(duration > d) per start period to this "
                                  ".csv or .parquet file (columns period, duration_h, p_exceed).")
-@_with(_site_options)
+@apply_options(_site_options)
 @format_option
 @pass_app
 def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by: str,
@@ -211,7 +205,13 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
       wxops simulate nora10 lift.toml --perturb sd=0.2,bias=0.1,n=50,seed=1
       wxops simulate nora10 lift.toml --by month --exceedance curves.csv
     """
-    from activities import exceedance, load_network, select_starts, simulate, summary_dict
+    from activities import (
+        exceedance,
+        load_network,
+        select_starts,
+        simulate,
+        summary_dict,
+    )
     from activities.perturb import parse_perturb, perturbed_spread
 
     net = load_network(network_file)
@@ -266,7 +266,7 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
               help="Alpha factor on the start decision of continuous activities.")
 @_standard_option
 @_perturb_option
-@_with(_site_options)
+@apply_options(_site_options)
 @format_option
 @pass_app
 def campaign_cmd(app: AppContext, site: str, network_file: Path, by: str, starts: str,

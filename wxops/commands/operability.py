@@ -9,7 +9,7 @@ import numpy as np
 
 from weather.errors import InputError
 from wxops.context import AppContext, pass_app
-from wxops.output import emit, format_option
+from wxops.output import apply_options, emit, format_option
 
 __all__ = ["COMMANDS", "limits", "scatter", "operability_cmd", "parse_periods", "parse_gamma"]
 
@@ -222,12 +222,6 @@ site_options = [
 ]
 
 
-def _apply(options):
-    def deco(f):
-        for o in reversed(options):
-            f = o(f)
-        return f
-    return deco
 
 
 @click.command()
@@ -246,7 +240,7 @@ def _apply(options):
               show_default=True, help="Table cells: counts, probabilities or parts per thousand.")
 @click.option("--limit", "limit_files", multiple=True, type=click.Path(path_type=Path),
               help="Limiting-Hs table to draw as a curve (repeatable).")
-@_apply(site_options)
+@apply_options(site_options)
 @gamma_option
 @format_option
 @pass_app
@@ -294,7 +288,7 @@ def scatter(app, site, period, by, hs_step, t_step, sectors, heading_deg, values
 @click.option("--form", type=click.Choice(["long", "8-2"]), default="long", show_default=True,
               help="Long table, or the RP-H103 Table 8-2 form (criterion, downtime %, operability % for the "
                    "record; from the series unless --method scatter).")
-@_apply(site_options)
+@apply_options(site_options)
 @gamma_option
 @format_option
 @pass_app
