@@ -64,6 +64,7 @@ def test_reingest_is_idempotent_and_second_file_merges(db, real_data):
     assert [x["status"] for x in reps] == ["unchanged", "ingested"]
     info = json.loads(run(db, "info", "s", "--format", "json").stdout)
     assert info["variables"]["hs"]["count"] == 175_320  # PROVENANCE: A + Ar = 175,320 rows
+    assert [d["dataset"] for d in info["datasets"]] == ["measured"] and len(info["sources"]) == 2
     assert info["end"] == "2017-10-02T05:00:00Z"
 
 

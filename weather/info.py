@@ -33,7 +33,8 @@ def site_info(store: Store, site: str, *, kind: str | None = None, dataset: str 
     time steps), ``variables`` (per canonical variable: ``count`` valid values,
     ``missing`` regular steps without a valid value, ``qc_flagged`` values outside
     the QC range, ``units``), ``gaps`` (the largest runs of absent steps),
-    ``years`` (span in years) and ``sources`` (provenance of every file).
+    ``years`` (span in years), ``datasets`` (every dataset of the site, forecast
+    issues included) and ``sources`` (provenance of every file of this dataset).
     """
     ds = store.resolve_dataset(site, kind=kind, dataset=dataset, issued=issued)
     did = ds["dataset_id"]
@@ -68,6 +69,7 @@ def site_info(store: Store, site: str, *, kind: str | None = None, dataset: str 
                first_time, last_time, variables, qc_flags
         FROM sources WHERE dataset_id = ? ORDER BY source_id""", [did]).fetchall()
     site_row = store.site(site)
+    others = store.datasets(site)
     return {
         "site": site, "lat": site_row["lat"], "lon": site_row["lon"], "depth_m": site_row["depth_m"],
         "dataset": ds["name"], "kind": ds["kind"], "provider": ds["provider"], "issued": _iso(ds["issued"]),
@@ -77,6 +79,10 @@ def site_info(store: Store, site: str, *, kind: str | None = None, dataset: str 
         "years": ((pd.Timestamp(end) - pd.Timestamp(start)).total_seconds() / (365.25 * 86400)) if start else 0.0,
         "variables": variables,
         "gaps": gaps,
+        "datasets": [
+            {"dataset": r.dataset, "kind": r.kind, "provider": r.provider, "issued": _iso(r.issued),
+             "start": _iso(r.start), "end": _iso(r.end), "step_h": r.step_h, "n_samples": int(r.n_samples)}
+            for r in others.itertuples()],
         "sources": [
             {"file": s[0], "size_bytes": s[1], "sha256": s[2], "format": s[3], "ingested_at": _iso(s[4]),
              "records": s[5], "inserted": s[6], "merged": s[7], "first": _iso(s[8]), "last": _iso(s[9]),

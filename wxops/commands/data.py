@@ -139,6 +139,9 @@ def info(app: AppContext, site: str, kind: str | None, dataset: str | None, issu
     if summary["gaps"]:
         click.echo("\nlargest gaps")
         emit(summary["gaps"], "table")
+    if len(summary["datasets"]) > 1:
+        click.echo("\ndatasets of the site")
+        emit(summary["datasets"], "table")
     click.echo("\nsources")
     emit([{k: s[k] for k in ("file", "format", "records", "inserted", "merged", "first", "last", "sha256")}
           | {"sha256": s["sha256"][:12]} for s in summary["sources"]], "table")
