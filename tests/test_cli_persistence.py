@@ -72,6 +72,23 @@ def test_extremes_warns_loudly(db):
     assert "warning: RECORD COVERS ONLY 1.0 YEARS" in res.stderr
 
 
+def test_extremes_by_season_includes_the_year(db):
+    res = run(db, "extremes", "n3", "--by", "season", "--return-periods", "1,10", "--n-boot", "10",
+              "--format", "json")
+    assert res.exit_code == 0, res.output
+    rows = json.loads(res.stdout)
+    assert [r["period"] for r in rows[:2]] == ["all", "all"]
+    assert {r["period"] for r in rows} == {"all", "DJF", "MAM", "JJA", "SON"}
+    from weather.extremes import return_levels
+    from weather.store import Store
+
+    from weather.errors import RecordLengthWarning
+
+    with Store(db, read_only=True) as store, pytest.warns(RecordLengthWarning):
+        year = return_levels(store.series("n3"), "hs", by="all", return_periods=[1, 10], n_boot=10)
+    assert [r["value"] for r in rows[:2]] == pytest.approx(year["value"].tolist())
+
+
 @pytest.mark.parametrize("args, msg", [
     (["persistence", "n3", "--hs", "-1"], "positive"),
     (["persistence", "n3", "--hs", "abc"], "not a number"),

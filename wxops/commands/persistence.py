@@ -315,7 +315,7 @@ def windows(app: AppContext, site: str, hs, criterion, durations, by, seasons, m
 @pass_app
 def extremes(app: AppContext, site: str, variable, by, seasons, return_periods, threshold_quantile,
              separation_h, n_boot, ci, all_columns, kind, dataset, start, end, fmt) -> None:
-    """Return-period values (1, 3, 5, 10, 25 years) per season and for the year (METHODS 3).
+    """Return-period values (1, 3, 5, 10, 25 years) for the year and per season or month (METHODS 3).
 
     \b
     Examples:
@@ -342,9 +342,14 @@ def extremes(app: AppContext, site: str, variable, by, seasons, return_periods, 
     df = _load(app, site, kind, dataset, start, end)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", WxopsWarning)
-        table = return_levels(df, variable, by=by, seasons=list(seasons) or None,
-                              return_periods=rps, threshold_quantile=threshold_quantile,
-                              min_separation_h=separation_h, n_boot=n_boot, ci=ci)
+        kw = dict(return_periods=rps, threshold_quantile=threshold_quantile, min_separation_h=separation_h,
+                  n_boot=n_boot, ci=ci)
+        table = return_levels(df, variable, by=by, seasons=list(seasons) or None, **kw)
+        if by != "all":  # per season or month AND for the year (METHODS 3)
+            year = return_levels(df, variable, by="all", **kw)
+            attrs = table.attrs
+            table = pd.concat([year, table], ignore_index=True)
+            table.attrs = attrs
     for w in caught:
         if issubclass(w.category, WxopsWarning):
             click.echo(f"warning: {w.message}", err=True)
