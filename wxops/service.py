@@ -42,6 +42,7 @@ import logging
 import os
 import re
 import signal
+import threading
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -314,7 +315,7 @@ class _Scheduled:
 
 
 def build_scheduler(config: ServiceConfig, *, db: Path | None = None, now: Any = None):
-    """A BlockingScheduler (UTC) with every job of ``config`` added (not started).
+    """A BackgroundScheduler (UTC) with every job of ``config`` added (not started).
 
     Each job: ``max_instances=1``, ``coalesce=True``, ``misfire_grace_time`` =
     the job's ``misfire_grace_s``; a job with a run missed while the service was
@@ -322,9 +323,9 @@ def build_scheduler(config: ServiceConfig, *, db: Path | None = None, now: Any =
     (module docstring: the misfire policy).
     """
     from apscheduler.events import EVENT_JOB_MAX_INSTANCES, EVENT_JOB_MISSED
-    from apscheduler.schedulers.blocking import BlockingScheduler
+    from apscheduler.schedulers.background import BackgroundScheduler
 
-    sched = BlockingScheduler(timezone="UTC")
+    sched = BackgroundScheduler(timezone="UTC")
     try:
         missed = missed_runs(config, db=db, now=now)
     except WxopsError as exc:  # e.g. the store is locked for long: no catch-up, but do serve
@@ -357,21 +358,24 @@ def serve(config: ServiceConfig, *, db: Path | None = None) -> int:
     if (config.db or db) is None:
         raise WxopsError("no store: give --db, set $WXOPS_DB, or name db in the service config")
     sched = build_scheduler(config, db=db)
+    stop = threading.Event()
     stopping = {"sig": None}
 
     def on_signal(signum, _frame) -> None:
-        if stopping["sig"] is not None:
-            return
-        stopping["sig"] = signal.Signals(signum).name
-        log.info("%s received: stopping after the running job", stopping["sig"])
-        if sched.running:
-            sched.shutdown(wait=True)
+        # Only set a flag here: the main loop below stops the scheduler, so a signal at any
+        # moment (even during start-up) stops the service cleanly.
+        if stopping["sig"] is None:
+            stopping["sig"] = signal.Signals(signum).name
+            stop.set()
 
     signal.signal(signal.SIGTERM, on_signal)
     signal.signal(signal.SIGINT, on_signal)
     log.info("service started: %d job(s), config %s, store %s", len(config.jobs), config.path,
              config.db or db)
-    if stopping["sig"] is None:  # a signal during start-up: do not start at all
-        sched.start()
-    log.info("service stopped (%s)", stopping["sig"] or "scheduler ended")
+    sched.start()
+    while not stop.wait(timeout=1.0):
+        pass
+    log.info("%s received: stopping after the running job", stopping["sig"])
+    sched.shutdown(wait=True)
+    log.info("service stopped (%s)", stopping["sig"])
     return 0
