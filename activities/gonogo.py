@@ -31,18 +31,20 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import pandas as pd
 
-from activities.gonogo_operation import DEFAULT_NRT_MARGIN_FRACTION, LimitSpec, Operation, Step
+from activities.gonogo_operation import (
+    DEFAULT_NRT_MARGIN_FRACTION,
+    LimitSpec,
+    Operation,
+    Step,
+)
 from weather.errors import DataError, WxopsError
+from weather.timeaxis import as_utc, iso_utc
 from weather.variables import VARIABLES
 
 __all__ = ["GoNoGo", "decide", "nrt_check", "GO", "NO_GO"]
 
 GO, NO_GO = "GO", "NO-GO"
 _H = np.int64(3_600_000_000_000)  # ns per hour
-
-
-def _iso(t) -> str | None:
-    return None if t is None or pd.isna(t) else pd.Timestamp(t).strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
 def _tidy(v):
@@ -54,11 +56,6 @@ def _tidy(v):
     if isinstance(v, list):
         return [_tidy(x) for x in v]
     return v
-
-
-def _utc(t) -> pd.Timestamp:
-    ts = pd.Timestamp(t)
-    return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
 
 
 @dataclass
@@ -88,13 +85,13 @@ class GoNoGo:
         """JSON-ready dict: ISO times, floats to 12 significant digits (no binary noise)."""
         d = asdict(self)
         for k in ("issued", "now", "planned_start", "earliest_go", "window_end", "forecast_end"):
-            d[k] = _iso(d[k])
+            d[k] = iso_utc(d[k])
         for w in d["go_windows"]:
             for k in ("start", "latest_start", "end"):
-                w[k] = _iso(w[k])
+                w[k] = iso_utc(w[k])
         for a in d["activities"]:
             for k in ("start", "window_end"):
-                a[k] = _iso(a[k])
+                a[k] = iso_utc(a[k])
         return _tidy(d)
 
 
@@ -198,17 +195,17 @@ def _first_exceedances(ev: list[_Eval], lo: int, hi: int, t: pd.DatetimeIndex, s
         who = f"{step.name}: " if multi else ""
         u = _unit(e.lim.parameter)
         if e.lim.bound == "min":
-            out.append(f"{who}{e.lim.parameter} {_fmt(e.x[i])} at {_iso(t[i])} below the minimum "
+            out.append(f"{who}{e.lim.parameter} {_fmt(e.x[i])} at {iso_utc(t[i])} below the minimum "
                        f"{e.op_lim[i]:g}")
         elif not np.isfinite(e.x[i]):
-            out.append(f"{who}{e.lim.parameter} at {_iso(t[i])}: missing value (a missing forecast "
+            out.append(f"{who}{e.lim.parameter} at {iso_utc(t[i])}: missing value (a missing forecast "
                        f"value is not below OP_WF); {idx.size} value(s) of {hi - lo} in the window")
         elif not np.isfinite(e.op_wf[i]):
             why = "no OP_LIM/alpha here"
-            out.append(f"{who}{e.lim.parameter} at {_iso(t[i])}: {why} (OP_LIM "
+            out.append(f"{who}{e.lim.parameter} at {iso_utc(t[i])}: {why} (OP_LIM "
                        f"{_fmt(e.op_lim[i])} from {e.lim.op_lim_label})")
         else:
-            out.append(f"{who}{e.lim.parameter} forecast {_fmt(e.x[i])}{u} at {_iso(t[i])} "
+            out.append(f"{who}{e.lim.parameter} forecast {_fmt(e.x[i])}{u} at {iso_utc(t[i])} "
                        f">= OP_WF {e.op_wf[i]:.4g}{u} (alpha {e.alpha[i]:.4g} x OP_LIM "
                        f"{e.op_lim[i]:.4g}{u}); {idx.size} value(s) of {hi - lo} in the window")
     return out
@@ -260,16 +257,16 @@ def nrt_check(op: Operation, forecast: pd.DataFrame, nrt: pd.DataFrame | None,
                if lim.parameter == prm and lim.op_lim is not None]
         margin = op.nrt_margin.get(prm, DEFAULT_NRT_MARGIN_FRACTION * min(ops) if ops else 0.0)
         under = bool(np.isfinite(fc_v) and v_obs - fc_v > margin)
-        rows.append({"parameter": prm, "time": _iso(t_obs), "age_h": age, "observed": v_obs,
+        rows.append({"parameter": prm, "time": iso_utc(t_obs), "age_h": age, "observed": v_obs,
                      "forecast": fc_v if np.isfinite(fc_v) else None,
                      "difference": v_obs - fc_v if np.isfinite(fc_v) else None,
                      "margin": margin, "underestimated": under})
         if under:
             u = _unit(prm)
             flags.append(f"forecast underestimates present {prm}: observed {v_obs:.3g}{u} at "
-                         f"{_iso(t_obs)} vs forecast {fc_v:.3g}{u} (margin {margin:.3g}{u})")
+                         f"{iso_utc(t_obs)} vs forecast {fc_v:.3g}{u} (margin {margin:.3g}{u})")
         if not np.isfinite(fc_v):
-            flags.append(f"NRT {prm} at {_iso(t_obs)} lies outside the forecast: not compared")
+            flags.append(f"NRT {prm} at {iso_utc(t_obs)} lies outside the forecast: not compared")
         if age > op.nrt_max_age_h:
             flags.append(f"NRT {prm} is {age:.1f} h old (more than {op.nrt_max_age_h:g} h)")
     return rows, flags
@@ -287,10 +284,10 @@ def decide(op: Operation, forecast: pd.DataFrame, *, start=None, now=None, issue
     now : decision time (default: the clock), for the forecast age and the NRT check.
     max_age_h : forecast age beyond which GO is refused [h] (default: the operation's, 12 h).
     """
-    now = _utc(now) if now is not None else pd.Timestamp.now(tz="UTC")
+    now = as_utc(now) if now is not None else pd.Timestamp.now(tz="UTC")
     issued = issued if issued is not None else forecast.attrs.get("issued")
-    issued = _utc(issued) if issued is not None else None
-    start = _utc(start) if start is not None else (op.planned_start or now.floor("s"))
+    issued = as_utc(issued) if issued is not None else None
+    start = as_utc(start) if start is not None else (op.planned_start or now.floor("s"))
     max_age = float(max_age_h if max_age_h is not None else op.max_forecast_age_h)
     fc = forecast.sort_index()
     if fc.empty:
@@ -311,10 +308,10 @@ def decide(op: Operation, forecast: pd.DataFrame, *, start=None, now=None, issue
     else:
         res.forecast_age_h = (now - issued) / pd.Timedelta(hours=1)
         if res.forecast_age_h > max_age:
-            refuse.append(f"stale forecast: issued {_iso(issued)}, {res.forecast_age_h:.1f} h before "
-                          f"{_iso(now)} (more than {max_age:g} h)")
+            refuse.append(f"stale forecast: issued {iso_utc(issued)}, {res.forecast_age_h:.1f} h before "
+                          f"{iso_utc(now)} (more than {max_age:g} h)")
         elif res.forecast_age_h < 0:
-            refuse.append(f"forecast issued {_iso(issued)} after the decision time {_iso(now)}")
+            refuse.append(f"forecast issued {iso_utc(issued)} after the decision time {iso_utc(now)}")
     missing = _missing(op, fc)
     if missing:
         refuse.append(f"the forecast lacks limited parameter(s): {', '.join(missing)}")
@@ -354,16 +351,16 @@ def decide(op: Operation, forecast: pd.DataFrame, *, start=None, now=None, issue
                                "t_pop_h": step.t_pop_h, "t_r_h": step.t_r_h,
                                "window_end": s0 + pd.Timedelta(hours=step.t_r_h), "limits": rep})
         if not cov[0]:
-            planned.append(f"{step.name + ': ' if multi else ''}the forecast ({_iso(t[0])} to "
-                           f"{_iso(t[-1])}) does not cover the T_R window {_iso(s0)} to "
-                           f"{_iso(s0 + pd.Timedelta(hours=step.t_r_h))}")
+            planned.append(f"{step.name + ': ' if multi else ''}the forecast ({iso_utc(t[0])} to "
+                           f"{iso_utc(t[-1])}) does not cover the T_R window {iso_utc(s0)} to "
+                           f"{iso_utc(s0 + pd.Timedelta(hours=step.t_r_h))}")
         else:
             planned += _first_exceedances(ev, int(lo[0]), int(hi[0]), t, step, multi)
     if not multi:
         res.activities = []
     nrt_rows, flags = nrt_check(op, fc, nrt, now)
     if start < now:
-        flags.insert(0, f"the planned start {_iso(start)} is before the decision time {_iso(now)}")
+        flags.insert(0, f"the planned start {iso_utc(start)} is before the decision time {iso_utc(now)}")
     res.nrt, res.flags = nrt_rows, flags
     if op.nrt_action == "no-go" and any(r["underestimated"] for r in nrt_rows):
         refuse.append("NRT check: " + "; ".join(f for f in flags if "underestimates" in f))
@@ -375,7 +372,7 @@ def decide(op: Operation, forecast: pd.DataFrame, *, start=None, now=None, issue
     if go[0]:
         res.decision = GO
         names = ", ".join(op.parameters())
-        res.reason = (f"every forecast value of {names} in {_iso(start)} .. {_iso(res.window_end)} "
+        res.reason = (f"every forecast value of {names} in {iso_utc(start)} .. {iso_utc(res.window_end)} "
                       "is below OP_WF")
     else:
         res.reason = "; ".join(planned)

@@ -11,16 +11,12 @@ from activities.gonogo import GoNoGo, decide
 from activities.gonogo_operation import Operation
 from weather.errors import DataError, InputError
 from weather.store import Store
+from weather.timeaxis import as_utc
 
 __all__ = ["select_issue", "DecisionInputs", "decision_inputs", "gonogo_from_store"]
 
 #: how far back near-real-time observations are compared with the forecast [h]
 NRT_LOOKBACK_H = 24.0
-
-
-def _utc(t: Any) -> pd.Timestamp:
-    ts = pd.Timestamp(t)
-    return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
 
 
 def select_issue(store: Store, site: str, issued: str | None, now: pd.Timestamp,
@@ -37,7 +33,7 @@ def select_issue(store: Store, site: str, issued: str | None, now: pd.Timestamp,
                             f" (first issue {issues['issued'].min():%Y-%m-%dT%H:%M:%SZ})")
         return pd.Timestamp(older["issued"].max())
     try:
-        return _utc(issued)
+        return as_utc(issued)
     except (ValueError, TypeError) as exc:
         raise InputError(f"issued {issued!r}: neither 'latest' nor an ISO time") from exc
 
@@ -55,7 +51,7 @@ class DecisionInputs:
 def decision_inputs(store: Store, site: str, *, issued: str | None = "latest", now: Any = None,
                     dataset: str | None = None, nrt: bool = True) -> DecisionInputs:
     """Fetch the forecast issue (``latest`` as of ``now``, default the clock) and the last day of NRT data."""
-    now_ts = _utc(now) if now is not None else pd.Timestamp.now(tz="UTC").floor("s")
+    now_ts = as_utc(now) if now is not None else pd.Timestamp.now(tz="UTC").floor("s")
     t_issue = select_issue(store, site, issued, now_ts, dataset)
     fc = store.series(site, kind="forecast", issued=t_issue, dataset=dataset)
     obs = None

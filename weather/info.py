@@ -11,15 +11,10 @@ from typing import Any
 import pandas as pd
 
 from weather.store import Store
+from weather.timeaxis import iso_utc
 from weather.variables import CANONICAL, VARIABLES
 
 __all__ = ["site_info"]
-
-
-def _iso(t: Any) -> str | None:
-    if t is None or pd.isna(t):
-        return None
-    return pd.Timestamp(t).strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
 def site_info(store: Store, site: str, *, kind: str | None = None, dataset: str | None = None,
@@ -62,30 +57,30 @@ def site_info(store: Store, site: str, *, kind: str | None = None, dataset: str 
                 SELECT lag(time) OVER (ORDER BY time) AS prev, time FROM samples WHERE dataset_id = ?)
             WHERE date_diff('second', prev, time) > ? ORDER BY d DESC, prev LIMIT ?
         """, [did, step_s, n_gaps]).fetchall()
-        gaps = [{"after": _iso(a), "before": _iso(b), "missing_steps": int(round(d / step_s)) - 1,
+        gaps = [{"after": iso_utc(a), "before": iso_utc(b), "missing_steps": int(round(d / step_s)) - 1,
                  "length_h": (d - step_s) / 3600.0} for a, b, d in gap_rows]
     sources = store.con.execute("""
         SELECT file_name, size_bytes, sha256, format, ingested_at, n_records, n_inserted, n_merged,
                first_time, last_time, variables, qc_flags
         FROM sources WHERE dataset_id = ? ORDER BY source_id""", [did]).fetchall()
-    site_row = store.site(site)
+    site_row = ds["site"]
     others = store.datasets(site)
     return {
         "site": site, "lat": site_row["lat"], "lon": site_row["lon"], "depth_m": site_row["depth_m"],
-        "dataset": ds["name"], "kind": ds["kind"], "provider": ds["provider"], "issued": _iso(ds["issued"]),
-        "start": _iso(start), "end": _iso(end),
+        "dataset": ds["name"], "kind": ds["kind"], "provider": ds["provider"], "issued": iso_utc(ds["issued"]),
+        "start": iso_utc(start), "end": iso_utc(end),
         "step_h": (step_s / 3600.0) if step_s else None,
         "n_steps": n_steps, "n_samples": n_samples,
         "years": ((pd.Timestamp(end) - pd.Timestamp(start)).total_seconds() / (365.25 * 86400)) if start else 0.0,
         "variables": variables,
         "gaps": gaps,
         "datasets": [
-            {"dataset": r.dataset, "kind": r.kind, "provider": r.provider, "issued": _iso(r.issued),
-             "start": _iso(r.start), "end": _iso(r.end), "step_h": r.step_h, "n_samples": int(r.n_samples)}
+            {"dataset": r.dataset, "kind": r.kind, "provider": r.provider, "issued": iso_utc(r.issued),
+             "start": iso_utc(r.start), "end": iso_utc(r.end), "step_h": r.step_h, "n_samples": int(r.n_samples)}
             for r in others.itertuples()],
         "sources": [
-            {"file": s[0], "size_bytes": s[1], "sha256": s[2], "format": s[3], "ingested_at": _iso(s[4]),
-             "records": s[5], "inserted": s[6], "merged": s[7], "first": _iso(s[8]), "last": _iso(s[9]),
+            {"file": s[0], "size_bytes": s[1], "sha256": s[2], "format": s[3], "ingested_at": iso_utc(s[4]),
+             "records": s[5], "inserted": s[6], "merged": s[7], "first": iso_utc(s[8]), "last": iso_utc(s[9]),
              "variables": json.loads(s[10]) if s[10] else {}, "qc_flags": json.loads(s[11]) if s[11] else {}}
             for s in sources],
     }

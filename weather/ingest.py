@@ -24,8 +24,8 @@ from tqdm import tqdm
 
 from weather.errors import ConflictError, InputError
 from weather.readers import ReadResult, iter_read
-from weather.store import KINDS, Store, _utc_naive
-from weather.timeaxis import infer_step
+from weather.store import KINDS, Store
+from weather.timeaxis import infer_step, utc_naive
 from weather.variables import VARIABLES
 
 __all__ = ["ingest_files", "IngestReport", "qc_counts"]
@@ -225,9 +225,9 @@ def _split_issues(result: ReadResult, issued: pd.Timestamp | None) -> Iterable[t
     if isinstance(result.issued, pd.Series):
         keys = pd.DatetimeIndex(result.issued)
         for t in keys.unique().sort_values():
-            yield _utc_naive(t), result.frame[np.asarray(keys == t)]
+            yield utc_naive(t), result.frame[np.asarray(keys == t)]
         return
-    yield (_utc_naive(result.issued) if result.issued is not None else None), result.frame
+    yield (utc_naive(result.issued) if result.issued is not None else None), result.frame
 
 
 def _record_source(store: Store, dataset_id: int, path: Path, sha: str, result: ReadResult, frame: pd.DataFrame,
@@ -237,7 +237,7 @@ def _record_source(store: Store, dataset_id: int, path: Path, sha: str, result: 
                              n_records, n_inserted, n_merged, first_time, last_time, variables, ignored, qc_flags)
         VALUES (?, ?, ?, ?, ?, ?, now() AT TIME ZONE 'UTC', ?, ?, ?, ?, ?, ?, ?, ?)
     """, [dataset_id, path.name, str(path.resolve()), path.stat().st_size, sha, result.format, len(frame),
-          inserted, merged, _utc_naive(frame.index[0]), _utc_naive(frame.index[-1]),
+          inserted, merged, utc_naive(frame.index[0]), utc_naive(frame.index[-1]),
           json.dumps(result.variables), json.dumps(list(result.ignored)), json.dumps(flags)])
 
 
@@ -273,7 +273,7 @@ def ingest_files(store: Store, paths: Sequence[str | Path], *, site: str, kind: 
         raise InputError(f"unknown kind {kind!r}: one of {', '.join(KINDS)}")
     if on_conflict not in ("error", "replace", "keep"):
         raise InputError(f"unknown on_conflict {on_conflict!r}: error, replace or keep")
-    issued_ts = _utc_naive(issued) if issued is not None else None
+    issued_ts = utc_naive(issued) if issued is not None else None
     if issued_ts is not None and kind != "forecast":
         raise InputError("an issue time only applies to --kind forecast")
     dataset = dataset or kind

@@ -20,7 +20,7 @@ import pandas as pd
 
 from weather.errors import DataError, StoreError, StoreLockedError
 from weather.schema import MIGRATIONS
-from weather.timeaxis import regularize
+from weather.timeaxis import regularize, utc_naive
 from weather.variables import CANONICAL, VARIABLES
 
 if TYPE_CHECKING:
@@ -34,16 +34,6 @@ KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast")
 OBSERVED_KINDS: tuple[str, ...] = ("hindcast", "measured")
 
 _LOCK_RE = re.compile(r"lock", re.IGNORECASE)
-
-
-def _utc_naive(t: Any) -> pd.Timestamp | None:
-    """A time argument as a naive UTC Timestamp (naive input is taken as UTC)."""
-    if t is None:
-        return None
-    ts = pd.Timestamp(t)
-    if ts.tzinfo is not None:
-        ts = ts.tz_convert("UTC").tz_localize(None)
-    return ts
 
 
 class Store:
@@ -203,7 +193,8 @@ class Store:
 
     def resolve_dataset(self, site: str, *, kind: str | None = None, dataset: str | None = None,
                         issued: str | pd.Timestamp | None = None) -> dict[str, Any]:
-        """The one dataset a request means, or a :class:`DataError` that lists the choices.
+        """The one dataset a request means (with its site's row under ``"site"``), or a
+        :class:`DataError` that lists the choices.
 
         ``kind=None`` chooses among hindcast and measured datasets; forecasts
         and NRT are asked for by kind. For forecasts ``issued`` is ``"latest"``
@@ -228,7 +219,7 @@ class Store:
             if issued is None or str(issued) == "latest":
                 chosen = [cands[-1]]
             else:
-                t = _utc_naive(issued)
+                t = utc_naive(issued)
                 older = [c for c in cands if c["issued"] is not None and c["issued"] <= t]
                 if not older:
                     raise DataError(f"site {site!r} has no forecast issued at or before {t.isoformat()}Z")
@@ -237,7 +228,7 @@ class Store:
         if len(cands) > 1:
             names = ", ".join(f"{c['kind']} '{c['name']}'" for c in cands)
             raise DataError(f"site {site!r} has several datasets ({names}): choose one with kind= or dataset=")
-        return cands[0]
+        return cands[0] | {"site": info}
 
     # -- reading ---------------------------------------------------------------------------
 
@@ -288,17 +279,17 @@ class Store:
         params: list[Any] = [ds["dataset_id"]]
         if start is not None:
             sql += " AND time >= ?"
-            params.append(_utc_naive(start))
+            params.append(utc_naive(start))
         if end is not None:
             sql += " AND time <= ?"
-            params.append(_utc_naive(end))
+            params.append(utc_naive(end))
         df = self.con.execute(sql + " ORDER BY time", params).df()
         idx = pd.DatetimeIndex(df.pop("time")).tz_localize("UTC").as_unit("ns")
         df.index = idx.rename("time")
         df = df.astype("float64")
         if regular and len(df) > 1 and ds["step_s"]:
             df = regularize(df, pd.Timedelta(seconds=ds["step_s"]))
-        info = self.site(site)
+        info = ds["site"]
         df.attrs = {
             "site": site, "dataset": ds["name"], "kind": ds["kind"],
             "issued": None if ds["issued"] is None else pd.Timestamp(ds["issued"]).tz_localize("UTC"),

@@ -2,10 +2,32 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pandas as pd
 
-__all__ = ["infer_step", "regularize", "step_hours"]
+__all__ = ["infer_step", "regularize", "step_hours", "as_utc", "utc_naive", "iso_utc"]
+
+
+def as_utc(t: Any) -> pd.Timestamp:
+    """A time (string, datetime, Timestamp) as a tz-aware UTC Timestamp; naive input is taken as UTC."""
+    ts = pd.Timestamp(t)
+    return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
+
+
+def utc_naive(t: Any) -> pd.Timestamp | None:
+    """A time as a naive UTC Timestamp, as the store keeps it; ``None`` for None/NaT/NaN."""
+    if t is None or (not isinstance(t, str) and pd.isna(t)):
+        return None
+    return as_utc(t).tz_localize(None)
+
+
+def iso_utc(t: Any) -> str | None:
+    """ISO 8601 UTC text ``YYYY-MM-DDTHH:MM:SSZ``; ``None`` for None/NaT/NaN."""
+    if t is None or (not isinstance(t, str) and pd.isna(t)):
+        return None
+    return as_utc(t).strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
 def infer_step(index: pd.DatetimeIndex) -> pd.Timedelta:

@@ -9,25 +9,14 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
 
 import pandas as pd
 
 from weather.store import Store
+from weather.timeaxis import utc_naive
 from wxops.output import to_jsonable
 
 __all__ = ["record_run", "history", "known_files", "remember_file"]
-
-
-def _utc(t: Any) -> pd.Timestamp:
-    ts = pd.Timestamp(t)
-    return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
-
-
-def _naive(t: Any) -> pd.Timestamp | None:
-    if t is None or (not isinstance(t, str) and pd.isna(t)):
-        return None
-    return _utc(t).tz_localize(None)
 
 
 def known_files(store: Store) -> set[tuple[str, str]]:
@@ -52,14 +41,14 @@ def record_run(store: Store, *, job: str, site: str | None, trigger: str, starte
         run_id = con.execute(
             "INSERT INTO runs (job, site, trigger, started_at, finished_at, status, n_files, n_decisions,"
             " error, notes, config_path) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING run_id",
-            [job, site, trigger, _naive(started_at), _naive(finished), status, n_files, len(decisions),
+            [job, site, trigger, utc_naive(started_at), utc_naive(finished), status, n_files, len(decisions),
              error, json.dumps(notes or []), config_path]).fetchone()[0]
         for name, file, r in decisions:
             con.execute(
                 "INSERT INTO decisions VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                [run_id, job, site, name, file, _naive(r.get("now")), _naive(r.get("issued")),
-                 _naive(r.get("planned_start")), r["decision"], r.get("reason"),
-                 _naive(r.get("earliest_go")), r.get("t_r_h"), json.dumps(to_jsonable(r))])
+                [run_id, job, site, name, file, utc_naive(r.get("now")), utc_naive(r.get("issued")),
+                 utc_naive(r.get("planned_start")), r["decision"], r.get("reason"),
+                 utc_naive(r.get("earliest_go")), r.get("t_r_h"), json.dumps(to_jsonable(r))])
     return int(run_id)
 
 
