@@ -10,31 +10,15 @@ import math
 
 import numpy as np
 import pandas as pd
+from helpers import ref_fill
 from hypothesis import strategies as st
-
 
 # ---------------------------------------------------------------- reference
 
 
-def ref_fill(values: list[float], step_h: float, max_gap_h: float) -> list[float]:
-    """METHODS 1.3 with a plain loop: interior NaN runs of k steps, k*dt <= max_gap, linear."""
-    v = list(values)
-    n = len(v)
-    i = 0
-    while i < n:
-        if math.isnan(v[i]):
-            j = i
-            while j < n and math.isnan(v[j]):
-                j += 1
-            i0, i1 = i - 1, j  # valid neighbours (if inside)
-            if i0 >= 0 and i1 < n and (j - i) * step_h <= max_gap_h:
-                y0, y1 = v[i0], v[i1]
-                for k in range(i, j):
-                    v[k] = y0 + (y1 - y0) * (k - i0) / (i1 - i0)
-            i = j
-        else:
-            i += 1
-    return v
+def ref_fill_h(values: list[float], step_h: float, max_gap_h: float) -> list[float]:
+    """METHODS 1.3: gaps of k steps with k*dt <= max_gap filled (the plain loop of tests/helpers.py)."""
+    return ref_fill(values, math.floor(max_gap_h / step_h + 1e-9))
 
 
 def ref_workable(rows: dict[str, list[float]], limits: dict[str, float], t: int) -> bool:
@@ -60,7 +44,7 @@ def reference(spec: dict, columns: dict[str, list[float]], step_h: float,
     ``trace``: receives, per start, each activity's end step (None past the record).
     ``alpha``: continuous activities decide their start on ``alpha * max`` limits.
     """
-    rows = columns if max_gap_h is None else {k: ref_fill(v, step_h, max_gap_h)
+    rows = columns if max_gap_h is None else {k: ref_fill_h(v, step_h, max_gap_h)
                                               for k, v in columns.items()}
     n = len(next(iter(rows.values())))
     acts = spec["activity"]

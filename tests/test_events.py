@@ -8,20 +8,12 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+from helpers import ref_fill, series
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from weather.errors import DataError, InputError
-from weather.events import detect_events, fill_short_gaps, prepare, runs
-
-
-def series(hs, step_h=1.0, start="2000-01-01", **other) -> pd.DataFrame:
-    idx = pd.date_range(start, periods=len(hs), freq=pd.Timedelta(hours=step_h), tz="UTC",
-                        name="time")
-    df = pd.DataFrame({"hs": np.asarray(hs, dtype=float),
-                       **{k: np.asarray(v, dtype=float) for k, v in other.items()}}, index=idx)
-    df.attrs["step_h"] = step_h
-    return df
+from weather.events import detect_events, prepare, runs
 
 
 def events_of(df, crit="hs < 2", **kw):
@@ -34,21 +26,7 @@ def ref_events(x: list[float], thr: float, dt: float, max_gap_h: float):
     """Step by step: fill gaps, evaluate, walk the series building events."""
     x = list(x)
     n = len(x)
-    max_steps = math.floor(max_gap_h / dt + 1e-9)
-    y = list(x)
-    i = 0
-    while i < n:
-        if math.isnan(x[i]):
-            j = i
-            while j < n and math.isnan(x[j]):
-                j += 1
-            k = j - i
-            if i > 0 and j < n and k <= max_steps:
-                for m in range(i, j):
-                    y[m] = x[i - 1] + (x[j] - x[i - 1]) * (m - (i - 1)) / (j - (i - 1))
-            i = j
-        else:
-            i += 1
+    y = ref_fill(x, math.floor(max_gap_h / dt + 1e-9))
     state = []
     for v in y:
         state.append(None if math.isnan(v) else (v < thr))
@@ -74,15 +52,6 @@ def test_runs():
     assert s.tolist() == [0, 2, 5] and ln.tolist() == [2, 3, 1] and v.tolist() == [1, 0, 1]
     s, ln, v = runs(np.array([]))
     assert s.size == 0
-
-
-def test_fill_short_gaps_limits():
-    x = np.array([1.0, np.nan, np.nan, 4.0, np.nan, np.nan, np.nan, 0.0])
-    y, k = fill_short_gaps(x, 2)
-    assert y[:4].tolist() == [1.0, 2.0, 3.0, 4.0]  # linear in time
-    assert np.isnan(y[4:7]).all() and k == 2        # 3 steps > 2: left as a gap
-    y, _ = fill_short_gaps(np.array([np.nan, 1.0, np.nan]), 5)
-    assert np.isnan(y[0]) and np.isnan(y[2])        # no valid sample on one side
 
 
 # ------------------------------------------------------------------ hand-built series

@@ -6,27 +6,11 @@ import math
 
 import numpy as np
 import pandas as pd
+from helpers import ref_fill
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from weather.gaps import fill_frame_gaps, fill_short_gaps, max_gap_steps
-
-
-def loop_fill(x: list[float], max_steps: int) -> list[float]:
-    y = list(x)
-    i = 0
-    while i < len(x):
-        if math.isnan(x[i]):
-            j = i
-            while j < len(x) and math.isnan(x[j]):
-                j += 1
-            if i > 0 and j < len(x) and j - i <= max_steps:
-                for m in range(i, j):
-                    y[m] = x[i - 1] + (x[j] - x[i - 1]) * (m - (i - 1)) / (j - (i - 1))
-            i = j
-        else:
-            i += 1
-    return y
 
 
 def test_hand_cases():
@@ -34,6 +18,8 @@ def test_hand_cases():
     y, k = fill_short_gaps(np.array([1.0, nan, nan, 4.0, nan, nan, nan, 8.0, nan]), 2)
     np.testing.assert_allclose(y[:4], [1, 2, 3, 4])
     assert np.isnan(y[4:7]).all() and np.isnan(y[8]) and k == 2  # too long, and the open end
+    y, _ = fill_short_gaps(np.array([nan, 1.0, nan]), 5)
+    assert np.isnan(y[0]) and np.isnan(y[2])  # no valid sample on one side
     assert max_gap_steps(6.0, 3.0) == 2 and max_gap_steps(6.0, 1.0) == 6 and max_gap_steps(6.0, 1 / 6) == 36
 
 
@@ -50,6 +36,6 @@ def test_directions_fill_through_north():
 @given(st.lists(st.one_of(st.floats(0, 10), st.just(math.nan)), min_size=1, max_size=60), st.integers(0, 8))
 def test_matches_plain_loop(values, max_steps):
     got, n = fill_short_gaps(np.array(values), max_steps)
-    want = loop_fill(values, max_steps)
+    want = ref_fill(values, max_steps)
     np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
     assert n == int(np.isnan(values).sum() - np.isnan(want).sum())

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
+from helpers import series
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import stats
@@ -12,14 +13,6 @@ from scipy import stats
 from weather.errors import DataError
 from weather.persistence import persistence_table
 from weather.windows import window_table
-
-
-def series(hs, step_h=1.0, start="2000-01-01"):
-    idx = pd.date_range(start, periods=len(hs), freq=pd.Timedelta(hours=step_h), tz="UTC",
-                        name="time")
-    df = pd.DataFrame({"hs": np.asarray(hs, dtype=float)}, index=idx)
-    df.attrs["step_h"] = step_h
-    return df
 
 
 def test_hand_statistics():

@@ -12,13 +12,19 @@ import pandas as pd
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from simulate_reference import (  # noqa: E402
+    frame_of,
+    networks,
+    ref_base_steps,
+    ref_fill_h,
+    reference,
+    series,
+)
 
 from activities.masks import CriterionMasks, fill_short_gaps
 from activities.network import parse_network
 from activities.simulate import simulate
 from weather.errors import DataError
-
-from simulate_reference import frame_of, networks, ref_base_steps, ref_fill, reference, series  # noqa: E402
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -60,7 +66,7 @@ def test_gap_filling_matches_reference(ser, max_gap_h):
     step_h, cols = ser
     df = frame_of(cols, step_h)
     got = fill_short_gaps(df, ["hs"], step_h, max_gap_h)["hs"].to_numpy()
-    want = np.array(ref_fill(list(cols["hs"]), step_h, max_gap_h))
+    want = np.array(ref_fill_h(list(cols["hs"]), step_h, max_gap_h))
     np.testing.assert_array_equal(got, want)
 
 

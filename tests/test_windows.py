@@ -7,20 +7,13 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+from helpers import series
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from weather.errors import DataError, InputError
 from weather.events import prepare
 from weather.windows import next_index, parse_durations, window_arrays, window_table
-
-
-def series(hs, step_h=1.0, start="2000-01-01"):
-    idx = pd.date_range(start, periods=len(hs), freq=pd.Timedelta(hours=step_h), tz="UTC",
-                        name="time")
-    df = pd.DataFrame({"hs": np.asarray(hs, dtype=float)}, index=idx)
-    df.attrs["step_h"] = step_h
-    return df
 
 
 # ------------------------------------------------------------------ plain-loop reference

@@ -1,0 +1,43 @@
+"""Plain helpers shared by the tests: a regular series builder and the plain-loop gap filler.
+
+The gap filler is the step-by-step oracle of METHODS 1.3 that the vectorised
+``weather.gaps`` (used by events, windows and the simulation) is tested against.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+
+def series(hs, step_h: float = 1.0, start: str = "2000-01-01", **other) -> pd.DataFrame:
+    """A regular UTC series of ``hs`` (and any other canonical columns) at ``step_h`` hours."""
+    idx = pd.date_range(start, periods=len(hs), freq=pd.Timedelta(hours=step_h), tz="UTC",
+                        name="time")
+    df = pd.DataFrame({"hs": np.asarray(hs, dtype=float),
+                       **{k: np.asarray(v, dtype=float) for k, v in other.items()}}, index=idx)
+    df.attrs["step_h"] = step_h
+    return df
+
+
+def ref_fill(values, max_steps: int) -> list[float]:
+    """METHODS 1.3 with a plain loop: interior NaN runs of at most ``max_steps`` steps, filled linearly."""
+    v = list(values)
+    n = len(v)
+    i = 0
+    while i < n:
+        if math.isnan(v[i]):
+            j = i
+            while j < n and math.isnan(v[j]):
+                j += 1
+            i0, i1 = i - 1, j  # valid neighbours (if inside)
+            if i0 >= 0 and i1 < n and j - i <= max_steps:
+                y0, y1 = v[i0], v[i1]
+                for k in range(i, j):
+                    v[k] = y0 + (y1 - y0) * (k - i0) / (i1 - i0)
+            i = j
+        else:
+            i += 1
+    return v
