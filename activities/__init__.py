@@ -18,13 +18,13 @@ Example
 >>> summarise(res, by="month")                                       # doctest: +SKIP
 """
 
-from activities.aggregate import exceedance, rank_campaign, summarise, summary_dict
-from activities.masks import Criterion, CriterionMasks, fill_short_gaps, workable
-from activities.network import Activity, Limit, Network, load_network, parse_network
-from activities.perturb import PerturbSpec, parse_perturb, perturbed_spread
-from activities.simulate import SimulationResult, simulate
-from activities.starts import parse_months, select_starts
-from activities.template import TEMPLATE
+from wxops.activities.aggregate import exceedance, rank_campaign, summarise, summary_dict
+from wxops.activities.masks import Criterion, CriterionMasks, fill_short_gaps, workable
+from wxops.activities.network import Activity, Limit, Network, load_network, parse_network
+from wxops.activities.perturb import PerturbSpec, parse_perturb, perturbed_spread
+from wxops.activities.simulate import SimulationResult, simulate
+from wxops.activities.starts import parse_months, select_starts
+from wxops.activities.template import TEMPLATE
 
 __all__ = [
     "Activity", "Limit", "Network", "load_network", "parse_network", "TEMPLATE",

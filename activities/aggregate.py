@@ -16,9 +16,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from activities.simulate import SimulationResult
-from activities.starts import MONTHS
-from weather.errors import InputError
+from wxops.activities.simulate import SimulationResult
+from wxops.activities.starts import MONTHS
+from wxops.weather.errors import InputError
 
 __all__ = ["BY", "period_labels", "summarise", "exceedance", "rank_campaign", "summary_dict"]
 

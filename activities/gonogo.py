@@ -31,15 +31,15 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import pandas as pd
 
-from activities.gonogo_operation import (
+from wxops.activities.gonogo_operation import (
     DEFAULT_NRT_MARGIN_FRACTION,
     LimitSpec,
     Operation,
     Step,
 )
-from weather.errors import DataError, WxopsError
-from weather.timeaxis import as_utc, iso_utc
-from weather.variables import VARIABLES
+from wxops.weather.errors import DataError, WxopsError
+from wxops.weather.timeaxis import as_utc, iso_utc
+from wxops.weather.variables import VARIABLES
 
 __all__ = ["GoNoGo", "decide", "nrt_check", "GO", "NO_GO"]
 
@@ -111,7 +111,7 @@ def _eval_limit(step: Step, lim: LimitSpec, fc: pd.DataFrame, lead_h: np.ndarray
     n = len(fc)
     x = fc[lim.parameter].to_numpy(float)
     if lim.table is not None:  # limiting-Hs table at the forecast's period (METHODS 5)
-        from operability.limits import period_source, relative_direction
+        from wxops.operability.limits import period_source, relative_direction
 
         period, _ = period_source(lim.table, fc)
         direction = None

@@ -11,7 +11,7 @@ hs), ``alpha_column`` (named-column tables such as 4-6), ``alpha_below_min``
 (the "case by case" alpha below the table's first OP_LIM) and ``heading_deg``.
 ``[nrt]``: ``margin`` per variable, ``action`` (``flag``/``no-go``), ``max_age_h``.
 
-Or ``network = "file.toml"`` (:mod:`activities.network`) with ``[alpha]``
+Or ``network = "file.toml"`` (:mod:`wxops.activities.network`) with ``[alpha]``
 per variable: each continuous activity is then checked over its own ``T_R``
 under its own OP_WF. Examples: ``data/examples/operation_*.toml``.
 """
@@ -26,10 +26,10 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from weather.alpha import AlphaSpec, Standard, get_standard, load_alpha_table
-from weather.errors import ConfigError, WxopsError
-from weather.tomlfile import read_toml
-from weather.variables import VARIABLES
+from wxops.weather.alpha import AlphaSpec, Standard, get_standard, load_alpha_table
+from wxops.weather.errors import ConfigError, WxopsError
+from wxops.weather.tomlfile import read_toml
+from wxops.weather.variables import VARIABLES
 
 __all__ = ["AlphaSpec", "LimitSpec", "Step", "Operation", "load_operation", "parse_operation",
            "DEFAULT_MAX_AGE_H", "DEFAULT_NRT_MAX_AGE_H", "DEFAULT_NRT_MARGIN_FRACTION"]
@@ -51,7 +51,7 @@ def _num(v: Any) -> bool:
 class LimitSpec:
     """One limited parameter: the forecast must stay below ``OP_WF = alpha * OP_LIM``.
 
-    ``op_lim`` is a number, or ``table`` a limiting-Hs table (``operability.limits``)
+    ``op_lim`` is a number, or ``table`` a limiting-Hs table (``wxops.operability.limits``)
     evaluated at the forecast's period (and direction), for ``parameter == "hs"``.
     ``bound = "min"`` (network ``x_min`` limits) keeps its value unscaled: ``x >= value``.
     """
@@ -203,7 +203,7 @@ def _limit(param: str, raw: Any, path: str, base: Path | None, p: _Problems) -> 
             p.add(f"{path}.op_lim", "a limiting-Hs table applies to hs only")
         tpath = Path(op) if Path(op).is_absolute() or base is None else base / op
         try:
-            from operability.limits import load_limit_table
+            from wxops.operability.limits import load_limit_table
 
             table = load_limit_table(tpath)
         except WxopsError as exc:
@@ -332,7 +332,7 @@ def _network_steps(data: dict, base: Path | None, p: _Problems,
         return [], None
     path = Path(net_path) if Path(net_path).is_absolute() or base is None else base / net_path
     try:
-        from activities.network import load_network
+        from wxops.activities.network import load_network
 
         net = load_network(path)
     except WxopsError as exc:
@@ -359,7 +359,7 @@ def _network_steps(data: dict, base: Path | None, p: _Problems,
             spec = specs.get(lim.variable, AlphaSpec(value=1.0)) if lim.bound == "max" else AlphaSpec(value=1.0)
             lims.append(LimitSpec(lim.variable, lim.value, spec, bound=lim.bound, heading_deg=a.heading_deg))
         if a.limit_table is not None:
-            from operability.limits import load_limit_table
+            from wxops.operability.limits import load_limit_table
 
             lims.append(LimitSpec("hs", None, specs["hs"], load_limit_table(a.limit_table),
                                   a.limit_table, a.heading_deg))

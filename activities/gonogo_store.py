@@ -7,11 +7,11 @@ from typing import Any
 
 import pandas as pd
 
-from activities.gonogo import GoNoGo, decide
-from activities.gonogo_operation import Operation
-from weather.errors import DataError, InputError
-from weather.store import Store
-from weather.timeaxis import as_utc
+from wxops.activities.gonogo import GoNoGo, decide
+from wxops.activities.gonogo_operation import Operation
+from wxops.weather.errors import DataError, InputError
+from wxops.weather.store import Store
+from wxops.weather.timeaxis import as_utc
 
 __all__ = ["select_issue", "DecisionInputs", "decision_inputs", "gonogo_from_store"]
 

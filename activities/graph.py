@@ -1,7 +1,7 @@
 """Graph helpers for activity networks: topological order, cycles, critical path without weather.
 
 Pure functions on ``{name: predecessors}`` mappings, so the TOML layer
-(:mod:`activities.network`) and the simulation share one ordering.
+(:mod:`wxops.activities.network`) and the simulation share one ordering.
 """
 
 from __future__ import annotations

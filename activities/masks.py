@@ -29,10 +29,10 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from activities.network import Limit
-from weather.errors import ConfigError
-from weather.gaps import DIRECTIONS
-from weather.gaps import fill_frame_gaps as fill_short_gaps
+from wxops.activities.network import Limit
+from wxops.weather.errors import ConfigError
+from wxops.weather.gaps import DIRECTIONS
+from wxops.weather.gaps import fill_frame_gaps as fill_short_gaps
 
 __all__ = ["Criterion", "CriterionMasks", "fill_short_gaps", "workable", "load_table",
            "sentinel", "DIRECTIONS"]
@@ -50,9 +50,9 @@ def sentinel(n_steps: int) -> int:
 @functools.lru_cache(maxsize=64)
 def _load_table_cached(path: str) -> tuple[Any, frozenset[str]]:
     try:
-        from operability import limits as op_limits
+        from wxops.operability import limits as op_limits
     except ImportError as exc:  # the operability package ships limit tables
-        raise ConfigError(f"{path}: limit tables need operability.limits, which is not "
+        raise ConfigError(f"{path}: limit tables need wxops.operability.limits, which is not "
                           "available in this installation") from exc
     table = op_limits.load_limit_table(path)
     return table, frozenset(op_limits.limit_variables(table))
@@ -64,7 +64,7 @@ def load_table(path: str | Path) -> tuple[Any, frozenset[str]]:
 
 
 def _table_workable(table: Any, frame: pd.DataFrame, heading_deg: float | None) -> np.ndarray:
-    from operability import limits as op_limits
+    from wxops.operability import limits as op_limits
 
     return np.asarray(op_limits.table_workable(table, frame, heading_deg=heading_deg), dtype=bool)
 
@@ -98,7 +98,7 @@ class Criterion:
 
 def _table_limit(table: Any, frame: pd.DataFrame, heading_deg: float | None) -> np.ndarray:
     """``Hs_max`` of a limiting-Hs table at every step [m] (NaN: outside the table or missing)."""
-    from operability import limits as op_limits
+    from wxops.operability import limits as op_limits
 
     period, _ = op_limits.period_source(table, frame)
     direction = None

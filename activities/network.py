@@ -25,7 +25,7 @@ A ``repeat = N`` entry expands into ``N`` cycles: either one activity repeated
 step before it; ``after`` inside a block names steps of the same cycle first,
 then activities outside. Naming a block in ``after`` means every activity of
 the block. All problems are collected and raised at once as one
-:class:`~weather.errors.ConfigError` naming the file and the dotted path.
+:class:`~wxops.weather.errors.ConfigError` naming the file and the dotted path.
 """
 
 from __future__ import annotations
@@ -35,10 +35,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from activities.graph import CriticalPath, critical_path, find_cycle, topological_order
-from weather.errors import ConfigError
-from weather.tomlfile import read_toml
-from weather.variables import VARIABLES
+from wxops.activities.graph import CriticalPath, critical_path, find_cycle, topological_order
+from wxops.weather.errors import ConfigError
+from wxops.weather.tomlfile import read_toml
+from wxops.weather.variables import VARIABLES
 
 __all__ = ["Limit", "Activity", "Network", "MODES", "load_network", "parse_network"]
 
@@ -377,7 +377,7 @@ def parse_network(data: dict[str, Any], *, source: str | Path | None = None) -> 
 
 
 def _table_variables(path: Path) -> frozenset[str]:
-    """Variables a limiting-Hs table needs (via :mod:`operability.limits`)."""
-    from activities.masks import load_table
+    """Variables a limiting-Hs table needs (via :mod:`wxops.operability.limits`)."""
+    from wxops.activities.masks import load_table
 
     return frozenset(load_table(path)[1])

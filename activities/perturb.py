@@ -16,11 +16,11 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from activities.aggregate import summarise
-from activities.masks import Criterion, CriterionMasks
-from activities.network import Network
-from activities.simulate import AlphaSource, record_frame, simulate
-from weather.errors import DataError, InputError
+from wxops.activities.aggregate import summarise
+from wxops.activities.masks import Criterion, CriterionMasks
+from wxops.activities.network import Network
+from wxops.activities.simulate import AlphaSource, record_frame, simulate
+from wxops.weather.errors import DataError, InputError
 
 __all__ = ["PerturbSpec", "parse_perturb", "perturbed_spread"]
 
@@ -74,7 +74,7 @@ def perturbed_spread(series: pd.DataFrame, network: Network, spec: PerturbSpec, 
     (``p50_h_p10``, ``p50_h_p50``, ``p50_h_p90``, ...) [h], plus
     ``censored_mean``, the mean number of censored starts per realisation.
     ``progress`` wraps the realisation loop (e.g. ``tqdm``); ``alpha`` and
-    ``standard`` as in :func:`activities.simulate.simulate`.
+    ``standard`` as in :func:`wxops.activities.simulate.simulate`.
     """
     if "hs" not in network.variables():
         raise DataError(f"--perturb adds error to hs, but network {network.name!r} has no hs limit")

@@ -3,7 +3,7 @@
 A network's limits name canonical variables; a limiting-Hs table needs ``hs``,
 its period (``tz`` or ``tp``; the other one or ``tm01`` converted with the
 RP-H103 2.2.6.8 Pierson-Moskowitz relation when absent, as
-:func:`operability.limits.period_source` does) and ``wave_dir`` when
+:func:`wxops.operability.limits.period_source` does) and ``wave_dir`` when
 directional. :func:`record_frame` takes those columns, fills short gaps
 (METHODS 1.3) and names what is missing; :func:`conversion_notes` states the
 period conversions the simulation will make, for its output.
@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import pandas as pd
 
-from activities.masks import fill_short_gaps, load_table
-from activities.network import Network
-from weather.errors import DataError
+from wxops.activities.masks import fill_short_gaps, load_table
+from wxops.activities.network import Network
+from wxops.weather.errors import DataError
 
 __all__ = ["record_frame", "conversion_notes", "step_h_of"]
 
@@ -29,7 +29,7 @@ def _needs(network: Network, have: set[str]) -> tuple[list[str], list[str]]:
         base = {"hs"} | ({"wave_dir"} if table.directional else set())
         missing += sorted(base - have - set(missing))
         cols |= base
-        # The table's period, or the other one / tm01 converted (operability.limits.period_source).
+        # The table's period, or the other one / tm01 converted (wxops.operability.limits.period_source).
         alts = [table.period_variable, "tp" if table.period_variable == "tz" else "tz", "tm01"]
         present = [v for v in alts if v in have]
         if not present:
@@ -59,7 +59,7 @@ def record_frame(series: pd.DataFrame, network: Network, *, max_gap_h: float = 6
 
 def conversion_notes(network: Network, frame: pd.DataFrame) -> list[str]:
     """One line per limit table whose period the record lacks: the relation used to convert it."""
-    from operability.limits import conversion_text
+    from wxops.operability.limits import conversion_text
 
     notes = []
     for path in sorted({a.limit_table for a in network.activities if a.limit_table is not None}):
@@ -77,7 +77,7 @@ def step_h_of(series: pd.DataFrame) -> float:
     """The record step ``dt`` [h]: ``attrs["step_h"]``, else inferred from the index."""
     step_h = series.attrs.get("step_h")
     if step_h is None:
-        from weather.timeaxis import infer_step, step_hours
+        from wxops.weather.timeaxis import infer_step, step_hours
 
         step_h = step_hours(infer_step(series.index))
     return float(step_h)

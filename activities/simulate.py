@@ -26,7 +26,7 @@ each limit's value, from a table, or one number). The record stands for the
 truth and for a perfect forecast; interruptible activities, lower limits
 (``*_min``) and weather-independent activities are unchanged.
 
-Implementation: per distinct criterion the masks of :mod:`activities.masks`
+Implementation: per distinct criterion the masks of :mod:`wxops.activities.masks`
 are computed once; then each activity, in topological order, is one gather
 (continuous, independent) or one ``searchsorted`` (interruptible) over all
 starts. There is no Python loop over time steps or starts.
@@ -43,17 +43,17 @@ from typing import Protocol
 import numpy as np
 import pandas as pd
 
-from activities.masks import Criterion, CriterionMasks, sentinel, workable
-from activities.network import Activity, Network
-from activities.record import conversion_notes, record_frame, step_h_of
-from weather.errors import DataError
+from wxops.activities.masks import Criterion, CriterionMasks, sentinel, workable
+from wxops.activities.network import Activity, Network
+from wxops.activities.record import conversion_notes, record_frame, step_h_of
+from wxops.weather.errors import DataError
 
 __all__ = ["SimulationResult", "simulate", "n_steps", "compile_plan", "run_plan", "PlanStep",
            "AlphaSource", "record_frame"]
 
 
 class AlphaSource(Protocol):
-    """What an alpha table offers: ``alpha(t_pop_h, op_lim)`` (``weather.alpha``)."""
+    """What an alpha table offers: ``alpha(t_pop_h, op_lim)`` (``wxops.weather.alpha``)."""
 
     def alpha(self, t_pop_h: float, op_lim: float) -> float: ...
 
@@ -94,7 +94,7 @@ def _start_criterion(a: Activity, alpha: float | AlphaSource | None,
         notes.append(f"{a.name}: start decision with alpha {al:g} on its upper limits")
         return Criterion(tuple(lim.scaled(al) for lim in a.limits), a.limit_table, heading,
                          table_alpha=al if a.limit_table is not None else 1.0)
-    from weather.alpha import get_standard
+    from wxops.weather.alpha import get_standard
 
     std = get_standard(standard)
     if not std.is_weather_restricted(a.duration_h, a.reference_h):
@@ -123,7 +123,7 @@ def compile_plan(network: Network, step_h: float, alpha: float | AlphaSource | N
     """Turn a network (topological order) into :class:`PlanStep` s for a record of step ``dt`` [h].
 
     ``notes`` (if given) receives one line per alpha decision. ``standard``
-    (``weather.alpha.STANDARDS``, default OS-H101 2011) decides which
+    (``wxops.weather.alpha.STANDARDS``, default OS-H101 2011) decides which
     activities an alpha TABLE applies to (weather-restricted ones only).
     """
     notes = notes if notes is not None else []
@@ -267,13 +267,13 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
     ----------
     series : regular UTC-indexed record with canonical columns, NaN missing,
         ``attrs["step_h"]`` (as ``weather.Store.series`` returns).
-    network : a validated :class:`~activities.network.Network`.
+    network : a validated :class:`~wxops.activities.network.Network`.
     starts : start times on the record's grid (default: every day at 00:00 UTC,
-        see :func:`activities.starts.select_starts`).
+        see :func:`wxops.activities.starts.select_starts`).
     alpha : None, one number, or an alpha table (``alpha(t_pop_h, op_lim)``):
         reduces the start-decision limits of continuous activities.
     standard : which standard's weather-restricted rule (``T_R``/``T_POP``
-        thresholds, ``weather.alpha.STANDARDS``) decides whether an alpha
+        thresholds, ``wxops.weather.alpha.STANDARDS``) decides whether an alpha
         table applies to an activity; default OS-H101 2011. A plain number
         applies to every continuous weather-dependent activity.
     max_gap_h : gaps up to this length [h] are filled by interpolation.
@@ -295,9 +295,9 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
     idx = series.index
     if n > 1 and (idx[-1] - idx[0]) != (n - 1) * pd.Timedelta(hours=step_h):
         raise DataError(f"the series is not on a regular {step_h:g} h grid ({n} rows from {idx[0]} "
-                        f"to {idx[-1]}): give it regular (weather.timeaxis.regularize)")
+                        f"to {idx[-1]}): give it regular (wxops.weather.timeaxis.regularize)")
     if starts is None:
-        from activities.starts import select_starts
+        from wxops.activities.starts import select_starts
 
         starts = select_starts(idx)
     start_idx = _start_indices(idx, starts, step_h)

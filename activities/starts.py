@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from weather.errors import DataError, InputError
+from wxops.weather.errors import DataError, InputError
 
 __all__ = ["select_starts", "parse_months", "MONTHS"]
 

@@ -48,7 +48,7 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from weather.windows import window_table  # noqa: E402
+from wxops.weather.windows import window_table  # noqa: E402
 
 REAL = ROOT.parent / "shared" / "data" / "real"
 NORA_NAMES = ("year month day hour mslp t2m rh2m rr wind_speed w50 w80 w100 w150 wind_dir d100 "
@@ -77,8 +77,8 @@ def nora10() -> pd.DataFrame:
 def _waits(df, thr, d, month, slip=False):
     """Our uncensored waits [h] (the kernel the table uses), optionally with metocean-stats'
     first-wait slip (the wait of step 0 counted in steps instead of hours)."""
-    from weather.events import prepare
-    from weather.windows import window_arrays
+    from wxops.weather.events import prepare
+    from wxops.weather.windows import window_arrays
 
     prep = prepare(df, f"hs < {thr:g}")
     n = int(np.ceil(d / prep.dt_h - 1e-9))

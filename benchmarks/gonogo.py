@@ -1,11 +1,11 @@
 """Go/no-go and alpha-fit benchmarks (issue 6): vectorised kernels against plain loops.
 
-1. ``activities.gonogo.decide`` on the whole NORA10 record (22 years, 3-hourly,
+1. ``wxops.activities.gonogo.decide`` on the whole NORA10 record (22 years, 3-hourly,
    64,280 steps) taken as one long "forecast": every step is a candidate start,
    so the earliest GO and the GO windows need the window check at 64,280
    starts. Reference: a plain loop over candidate starts checking each
    window's values. Goal: < 0.5 s, and the same GO starts.
-2. ``weather.alpha_fit.error_statistics`` on 1 million forecast/truth pairs.
+2. ``wxops.weather.alpha_fit.error_statistics`` on 1 million forecast/truth pairs.
    Reference: a plain loop accumulating per (band, lead) group, timed on a
    slice and scaled. Goal: < 2 s.
 3. ``alpha_from_error_stats`` for the 20 cells of Table 4-1 (quadrature + root finding).
@@ -25,9 +25,9 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from activities.gonogo import decide  # noqa: E402
-from activities.gonogo_operation import parse_operation  # noqa: E402
-from weather.alpha_fit import alpha_from_error_stats, error_statistics  # noqa: E402
+from wxops.activities.gonogo import decide  # noqa: E402
+from wxops.activities.gonogo_operation import parse_operation  # noqa: E402
+from wxops.weather.alpha_fit import alpha_from_error_stats, error_statistics  # noqa: E402
 
 NORA = ROOT.parent / "shared" / "data" / "real" / "nora10" / "NORA_test.txt"
 

@@ -28,9 +28,9 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from weather.info import site_info  # noqa: E402
-from weather.ingest import ingest_files  # noqa: E402
-from weather.store import Store  # noqa: E402
+from wxops.weather.info import site_info  # noqa: E402
+from wxops.weather.ingest import ingest_files  # noqa: E402
+from wxops.weather.store import Store  # noqa: E402
 
 VARS = ["hs", "tp", "tz", "wave_dir", "wind_speed", "wind_dir"]
 
@@ -114,7 +114,7 @@ def bench_grid(tmp: Path, n_time: int, ny: int, nx: int) -> None:
     db = tmp / "grid.duckdb"
     code = (
         "import sys, time, resource; sys.path.insert(0, %r)\n"
-        "from weather.store import Store\nfrom weather.ingest import ingest_files\n"
+        "from wxops.weather.store import Store\nfrom wxops.weather.ingest import ingest_files\n"
         "t0 = time.perf_counter()\n"
         "with Store(%r) as s:\n"
         "    reps = ingest_files(s, [%r], site='g', all_points=True, progress=False)\n"

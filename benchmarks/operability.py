@@ -19,9 +19,9 @@ import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from operability.limits import LimitTable  # noqa: E402
-from operability.operability import operability_scatter, operability_series  # noqa: E402
-from operability.scatter import scatter_diagram  # noqa: E402
+from wxops.operability.limits import LimitTable  # noqa: E402
+from wxops.operability.operability import operability_scatter, operability_series  # noqa: E402
+from wxops.operability.scatter import scatter_diagram  # noqa: E402
 
 
 def synthetic(years: int = 40, seed: int = 1) -> pd.DataFrame:

@@ -25,9 +25,9 @@ from scipy.signal import lfilter
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from weather.persistence import persistence_table  # noqa: E402
-from weather.seasons import MONTHS  # noqa: E402
-from weather.windows import window_table  # noqa: E402
+from wxops.weather.persistence import persistence_table  # noqa: E402
+from wxops.weather.seasons import MONTHS  # noqa: E402
+from wxops.weather.windows import window_table  # noqa: E402
 
 
 def synthetic_hs(years: int = 40, seed: int = 0) -> pd.DataFrame:
@@ -279,7 +279,7 @@ def main() -> None:
           f"overhead): {t_ref_p / t_vec_p:.0f}x; vs the per-threshold cost of the 50-threshold "
           f"run ({t_pers / 50 * 1e3:.1f} ms): {t_ref_p / (t_pers / 50):.0f}x  (target >= 50x)")
 
-    from weather.events import fill_short_gaps
+    from wxops.weather.events import fill_short_gaps
     filled, _ = fill_short_gaps(hs, 6)
     t_ref_w, refw = best(lambda: loop_windows(filled, months, years, 2.0, 24), 2)
     t_vec_w, vw = best(lambda: window_table(df, "hs < 2", [24], by="month"), 3)

@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]) if len(sys.argv) < 2 else sys.argv[1])
-from weather.readers import iter_read, read_file  # noqa: E402
+from wxops.weather.readers import iter_read, read_file  # noqa: E402
 
 TMP = Path(os.environ.get("TMPDIR", "/tmp")) / "wxops-bench-readers"
 TMP.mkdir(exist_ok=True)

@@ -27,13 +27,13 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from reports.build import build_report
-from reports.config import load_config
-from reports.plots_data import coverage_table
-from reports.sections.scatter import operable_cells
-from weather.hindcast_forecast import hindcast_as_forecast
-from weather.ingest import ingest_files
-from weather.store import Store
+from wxops.reports.build import build_report
+from wxops.reports.config import load_config
+from wxops.reports.plots_data import coverage_table
+from wxops.reports.sections.scatter import operable_cells
+from wxops.weather.hindcast_forecast import hindcast_as_forecast
+from wxops.weather.ingest import ingest_files
+from wxops.weather.store import Store
 from wxops.bundled import BUNDLED
 
 GOAL_S = 60.0
@@ -78,7 +78,7 @@ def coverage_loop(frame: pd.DataFrame) -> dict[int, float]:
 
 def cells_loop(diag, table) -> np.ndarray:
     """Plain-loop reference of the operable cells (centre convention)."""
-    from operability.limits import conversion_factor
+    from wxops.operability.limits import conversion_factor
 
     f = conversion_factor(table.period_variable, diag.period_variable)
     he, te = diag.hs_edges, diag.t_edges
@@ -139,7 +139,7 @@ def main() -> None:
         assert np.allclose([ref[y] for y in cov.index], cov["coverage_pct"])
         print(f"coverage per year: vectorised {t_v * 1e3:.1f} ms, plain loop {t_l * 1e3:.0f} ms, "
               f"ratio {t_l / t_v:.0f}x (same values)")
-        from operability.scatter import scatter_diagram
+        from wxops.operability.scatter import scatter_diagram
 
         diag = scatter_diagram(series, period="tp")
         table = cfg.loaded[str(cfg.section("scatter")["limits"][0])]

@@ -1,4 +1,4 @@
-"""Benchmark of activities.simulate against the plain hour-by-hour reference of the tests.
+"""Benchmark of wxops.activities.simulate against the plain hour-by-hour reference of the tests.
 
 Run: ``python benchmarks/simulate.py`` from the repository root. Prints:
 
@@ -26,9 +26,9 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from activities.network import load_network, parse_network  # noqa: E402
-from activities.simulate import simulate  # noqa: E402
-from activities.starts import select_starts  # noqa: E402
+from wxops.activities.network import load_network, parse_network  # noqa: E402
+from wxops.activities.simulate import simulate  # noqa: E402
+from wxops.activities.starts import select_starts  # noqa: E402
 
 
 def _reference_module():

@@ -2,28 +2,28 @@
 
 RP-H103 2.2.6-2.2.8, 4.3, 8.2.2, 9.5.2 and Tables 8-1/8-2, as METHODS 4-5 define them.
 
-* :mod:`operability.spectra` - PM/JONSWAP spectra, moments, period relations,
+* :mod:`wxops.operability.spectra` - PM/JONSWAP spectra, moments, period relations,
   largest-wave statistics, the Tz range of 4.3.2.1, cos^n spreading.
-* :mod:`operability.limits` - :class:`LimitTable` and its evaluation on a series
+* :mod:`wxops.operability.limits` - :class:`LimitTable` and its evaluation on a series
   (conventions for strictness ``hs < hs_max``, period conversion and direction
-  documented there); :mod:`operability.limits_io` reads CSV/TOML tables.
-* :mod:`operability.response` - ``Hs_max = X_max / X|Hs=1`` from an RAO (PM/JONSWAP)
+  documented there); :mod:`wxops.operability.limits_io` reads CSV/TOML tables.
+* :mod:`wxops.operability.response` - ``Hs_max = X_max / X|Hs=1`` from an RAO (PM/JONSWAP)
   or a response-per-unit-Hs table (8.2.2 guidance).
-* :mod:`operability.liftoff` - barge re-hit probability ``P(tau)`` and limits (9.5.2).
-* :mod:`operability.slack_sling` - slack-sling limiting Hs, simplified method (4.3-4.4);
-  :mod:`operability.slack_sling_io` reads the object description.
-* :mod:`operability.scatter` - Hs x Tz/Tp scatter diagrams by month/season/year and
-  direction sector; :mod:`operability.scatter_summary` adds limit curves.
-* :mod:`operability.operability` - operability/downtime from the series and from the
+* :mod:`wxops.operability.liftoff` - barge re-hit probability ``P(tau)`` and limits (9.5.2).
+* :mod:`wxops.operability.slack_sling` - slack-sling limiting Hs, simplified method (4.3-4.4);
+  :mod:`wxops.operability.slack_sling_io` reads the object description.
+* :mod:`wxops.operability.scatter` - Hs x Tz/Tp scatter diagrams by month/season/year and
+  direction sector; :mod:`wxops.operability.scatter_summary` adds limit curves.
+* :mod:`wxops.operability.operability` - operability/downtime from the series and from the
   scatter diagram side by side, and the Table 8-2 form.
 
-Only :mod:`operability.limits` is imported with the package (activities and
+Only :mod:`wxops.operability.limits` is imported with the package (activities and
 forecasts need it cheaply); import the other modules by name.
 """
 
 from __future__ import annotations
 
-from operability.limits import (
+from wxops.operability.limits import (
     LimitTable,
     combine,
     limit_variables,

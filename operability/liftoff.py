@@ -18,8 +18,8 @@ import numpy as np
 from scipy.optimize import brentq
 from scipy.special import erfcx
 
-from operability.limits import LimitTable
-from weather.errors import InputError
+from wxops.operability.limits import LimitTable
+from wxops.weather.errors import InputError
 
 __all__ = ["hit_probability", "tau_for_probability", "BargeHit", "barge_hit", "barge_hit_table"]
 

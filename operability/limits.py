@@ -1,7 +1,7 @@
 """Limiting-Hs tables: ``Hs_max`` by wave period (and direction), and their evaluation.
 
 METHODS 5 / RP-H103 8.2.2 guidance. A table is data (CSV or TOML, see
-:mod:`operability.limits_io`); this module evaluates it.
+:mod:`wxops.operability.limits_io`); this module evaluates it.
 
 Conventions (decided here, relied on by activities and forecasts)
 -----------------------------------------------------------------
@@ -54,8 +54,8 @@ from typing import Any, Literal
 import numpy as np
 import pandas as pd
 
-from operability import spectra
-from weather.errors import ConfigError, DataError
+from wxops.operability import spectra
+from wxops.weather.errors import ConfigError, DataError
 
 __all__ = [
     "LimitTable",
@@ -105,23 +105,23 @@ class LimitTable:
     source: str | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
-        from operability.limits_io import validate_arrays
+        from wxops.operability.limits_io import validate_arrays
 
         validate_arrays(self)
 
     # --- loading (parsers live in limits_io) ---
     @classmethod
     def from_csv(cls, path: str | Path, *, name: str | None = None) -> "LimitTable":
-        """Read a CSV table (see :func:`operability.limits_io.read_csv_table`)."""
-        from operability.limits_io import read_csv_table
+        """Read a CSV table (see :func:`wxops.operability.limits_io.read_csv_table`)."""
+        from wxops.operability.limits_io import read_csv_table
 
         return read_csv_table(path, name=name)
 
     @classmethod
     def from_toml(cls, source: str | Path | Mapping[str, Any], *, name: str | None = None,
                   where: str | None = None) -> "LimitTable":
-        """Read a TOML file or an inline mapping (see :func:`operability.limits_io.table_from_mapping`)."""
-        from operability.limits_io import read_toml_table
+        """Read a TOML file or an inline mapping (see :func:`wxops.operability.limits_io.table_from_mapping`)."""
+        from wxops.operability.limits_io import read_toml_table
 
         return read_toml_table(source, name=name, where=where)
 

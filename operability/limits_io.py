@@ -41,8 +41,8 @@ from typing import Any
 
 import numpy as np
 
-from weather.errors import ConfigError
-from weather.tomlfile import read_toml
+from wxops.weather.errors import ConfigError
+from wxops.weather.tomlfile import read_toml
 
 __all__ = ["validate_arrays", "read_csv_table", "read_toml_table", "table_from_mapping",
            "PERIOD_COLUMNS", "HS_COLUMNS", "DIRECTION_COLUMNS", "format_csv"]
@@ -67,7 +67,7 @@ def _bool(value: Any, where: str, problems: list[str]) -> bool:
 
 
 def validate_arrays(t: Any) -> None:
-    """Check a :class:`~operability.limits.LimitTable`'s arrays (called by its constructor)."""
+    """Check a :class:`~wxops.operability.limits.LimitTable`'s arrays (called by its constructor)."""
     where = t.source or f"limit table {t.name!r}"
     problems: list[str] = []
     if t.period_variable not in ("tz", "tp"):
@@ -118,9 +118,9 @@ def read_csv_table(path: str | Path, *, name: str | None = None,
     """Parse a CSV limiting-Hs table (long or wide form, see module docstring).
 
     ``value_columns`` names the accepted value column (default ``hs_max``);
-    :mod:`operability.response` reads response-per-unit-Hs tables with it.
+    :mod:`wxops.operability.response` reads response-per-unit-Hs tables with it.
     """
-    from operability.limits import LimitTable
+    from wxops.operability.limits import LimitTable
 
     path = Path(path)
     try:
@@ -242,7 +242,7 @@ def read_toml_table(source: str | Path | Mapping[str, Any], *, name: str | None 
 def table_from_mapping(m: Mapping[str, Any], *, where: str = "limit table", name: str | None = None,
                        base_dir: Path | None = None):
     """Build a table from a mapping; ``where`` prefixes messages (file or dotted path)."""
-    from operability.limits import LimitTable
+    from wxops.operability.limits import LimitTable
 
     if "file" in m:
         f = Path(str(m["file"]))

@@ -5,7 +5,7 @@ limit table, or several combined as the most restrictive (all must hold).
 
 Series method
     A step is operable when ``hs < hs_max(period, direction)``
-    (:func:`operability.limits.table_workable`) and every :class:`ScalarLimit`
+    (:func:`wxops.operability.limits.table_workable`) and every :class:`ScalarLimit`
     of the criterion holds (``x < max``, ``x >= min``, e.g. a wind limit,
     METHODS 1.4). Steps with a missing ``hs``, period, (directional criterion)
     direction or limited variable are left out; operability = operable steps /
@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from operability.limits import (
+from wxops.operability.limits import (
     GammaArg,
     LimitTable,
     conversion_factor,
@@ -46,8 +46,8 @@ from operability.limits import (
     relative_direction,
     workable_with_note,
 )
-from operability.scatter import bin_index, default_edges, group_codes
-from weather.errors import ConfigError, DataError, InputError
+from wxops.operability.scatter import bin_index, default_edges, group_codes
+from wxops.weather.errors import ConfigError, DataError, InputError
 
 __all__ = ["ScalarLimit", "criterion_name", "operability_series", "operability_scatter", "operability",
            "table_8_2", "METHODS"]
@@ -75,7 +75,7 @@ class ScalarLimit:
     @classmethod
     def parse(cls, text: str) -> "ScalarLimit":
         """``"wind_speed_max=15"`` -> ``ScalarLimit("wind_speed", "max", 15.0)``."""
-        from weather.variables import VARIABLES
+        from wxops.weather.variables import VARIABLES
 
         m = _SCALAR.match(text)
         if not m or m.group(1) not in VARIABLES:
@@ -150,7 +150,7 @@ def operability_series(frame: pd.DataFrame, limits: Sequence[Criterion], *, by: 
     Returns a long DataFrame: ``limit, period, method="series", operability,
     downtime`` (fractions 0-1), ``n_steps`` (valid steps), ``hours``, ``note``.
     ``period`` is the group label (``Jan``.. / ``all``, see
-    :func:`operability.scatter.group_codes`); unless ``by="all"`` a last row
+    :func:`wxops.operability.scatter.group_codes`); unless ``by="all"`` a last row
     ``all`` gives the whole record.
     """
     if not limits:

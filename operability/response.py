@@ -19,7 +19,7 @@ RAO file (CSV)
     then either ``rao`` (amplitude per unit wave amplitude) with an optional
     ``heading_deg`` column (long form), or one column per heading named by its
     number (wide form). Headings (``convention="wxops"``, default) follow
-    :mod:`operability.limits`: the direction the waves come FROM relative to
+    :mod:`wxops.operability.limits`: the direction the waves come FROM relative to
     the bow, clockwise (towards starboard), 0 = head seas, 90 = starboard beam.
     ``convention="wamit"``: the propagation direction anticlockwise from the
     bow (x forward, y to port), 180 = head seas, 90 = waves travelling to port
@@ -36,9 +36,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from operability import spectra
-from operability.limits import LimitTable
-from weather.errors import ConfigError, InputError, WxopsWarning
+from wxops.operability import spectra
+from wxops.operability.limits import LimitTable
+from wxops.weather.errors import ConfigError, InputError, WxopsWarning
 
 __all__ = ["Rao", "read_rao", "RaoCoverageWarning", "response_per_unit_hs", "hs_max_from_rao",
            "hs_max_from_response", "read_response_table", "STATISTICS", "mpm_factor"]
@@ -237,7 +237,7 @@ def read_response_table(path: str | Path) -> LimitTable:
 
     Returned as a :class:`LimitTable` whose ``hs_max_m`` holds ``X`` per m of Hs.
     """
-    from operability.limits_io import read_csv_table
+    from wxops.operability.limits_io import read_csv_table
 
     return read_csv_table(path, value_columns=("x_per_hs", "x", "response_per_hs", "response"))
 

@@ -20,7 +20,7 @@ Direction sectors
 ``direction_sectors=n`` splits by ``n`` equal sectors of the direction the
 waves come FROM (clockwise from north), sector 0 centred on 0 deg (north):
 ``[c - w/2, c + w/2)``. With ``heading_deg`` the direction is relative to the
-heading (0 = head seas, as in :mod:`operability.limits`).
+heading (0 = head seas, as in :mod:`wxops.operability.limits`).
 """
 
 from __future__ import annotations
@@ -31,8 +31,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from operability.limits import GammaArg, frame_period, relative_direction
-from weather.errors import DataError, InputError
+from wxops.operability.limits import GammaArg, frame_period, relative_direction
+from wxops.weather.errors import DataError, InputError
 
 __all__ = ["ScatterDiagram", "scatter_diagram", "group_codes", "bin_index", "default_edges",
            "sector_codes", "BY_CHOICES", "MONTHS"]

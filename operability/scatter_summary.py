@@ -8,8 +8,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from operability.limits import GammaArg, LimitTable, conversion_factor
-from operability.scatter import scatter_diagram
+from wxops.operability.limits import GammaArg, LimitTable, conversion_factor
+from wxops.operability.scatter import scatter_diagram
 
 __all__ = ["limit_curve", "scatter_report"]
 

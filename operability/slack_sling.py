@@ -41,10 +41,10 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from operability.limits import LimitTable
-from operability.slack_sling_io import ObjectSpec, Stage, load_object
-from operability.spectra import G
-from weather.errors import ConfigError
+from wxops.operability.limits import LimitTable
+from wxops.operability.slack_sling_io import ObjectSpec, Stage, load_object
+from wxops.operability.spectra import G
+from wxops.weather.errors import ConfigError
 
 __all__ = ["ObjectSpec", "Stage", "load_object", "forces", "SlackSlingResult", "slack_sling_table",
            "tz_cap_factor"]

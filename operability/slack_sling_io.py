@@ -43,8 +43,8 @@ from typing import Any
 
 import numpy as np
 
-from weather.errors import ConfigError
-from weather.tomlfile import read_toml
+from wxops.weather.errors import ConfigError
+from wxops.weather.tomlfile import read_toml
 
 __all__ = ["Item", "Stage", "ObjectSpec", "load_object", "object_from_mapping"]
 

@@ -4,12 +4,12 @@ Reports compute nothing of their own beyond layout: each section calls the
 public functions of ``weather``, ``operability`` and ``activities`` and
 renders the DataFrames/dataclasses they return.
 
-* :func:`reports.build.build_report` (store, site, REPORT.toml) -> :class:`reports.model.Report`
+* :func:`wxops.reports.build.build_report` (store, site, REPORT.toml) -> :class:`wxops.reports.model.Report`
   with ``.html()``, ``.pdf()``, ``.excel()``, ``.csv()`` and ``.to_html(path)`` etc.
-* :mod:`reports.config` - REPORT.toml validation (every problem, dotted paths).
-* :mod:`reports.sections` - data, climate, scatter, persistence, campaign, gonogo.
-* :func:`reports.sections.gonogo.render_gonogo_page` - the stand-alone go/no-go page.
-* :mod:`reports.style` - the one deterministic, print-friendly matplotlib style.
+* :mod:`wxops.reports.config` - REPORT.toml validation (every problem, dotted paths).
+* :mod:`wxops.reports.sections` - data, climate, scatter, persistence, campaign, gonogo.
+* :func:`wxops.reports.sections.gonogo.render_gonogo_page` - the stand-alone go/no-go page.
+* :mod:`wxops.reports.style` - the one deterministic, print-friendly matplotlib style.
 """
 
 from __future__ import annotations
@@ -30,19 +30,19 @@ __all__ = [
 def __getattr__(name: str) -> Any:
     # Lazy: importing ``reports`` does not pull in matplotlib or the analysis packages.
     if name == "build_report":
-        from reports.build import build_report
+        from wxops.reports.build import build_report
 
         return build_report
     if name == "load_config":
-        from reports.config import load_config
+        from wxops.reports.config import load_config
 
         return load_config
     if name == "render_gonogo_page":
-        from reports.sections.gonogo import render_gonogo_page
+        from wxops.reports.sections.gonogo import render_gonogo_page
 
         return render_gonogo_page
     if name in ("Report", "Section", "Table", "FigureItem"):
-        from reports import model
+        from wxops.reports import model
 
         return getattr(model, name)
     raise AttributeError(name)

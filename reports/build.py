@@ -2,11 +2,11 @@
 
 Usage (what ``wxops report`` and ``wxops demo`` call)::
 
-    from reports.build import build_report
+    from wxops.reports.build import build_report
     report = build_report(store, "nora10", "data/examples/report.toml")
     report.to_html("report.html"); report.to_pdf("report.pdf"); report.to_excel("tables.xlsx")
 
-Before anything is rendered the config is validated (:mod:`reports.config`)
+Before anything is rendered the config is validated (:mod:`wxops.reports.config`)
 and checked against the site's variables. Without ``keep_going`` every
 problem is raised at once as a :class:`ConfigError`; with it, the sections
 that can render do, and each failing one shows its error in place.
@@ -20,10 +20,10 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from reports.config import ReportConfig, load_config, parse_config, site_problems
-from reports.model import Report, Section
-from reports.sections import SectionContext, builders
-from weather.errors import ConfigError, WxopsError
+from wxops.reports.config import ReportConfig, load_config, parse_config, site_problems
+from wxops.reports.model import Report, Section
+from wxops.reports.sections import SectionContext, builders
+from wxops.weather.errors import ConfigError, WxopsError
 
 __all__ = ["build_report", "caption_for", "section_title"]
 
@@ -71,7 +71,7 @@ def build_report(store: Any, site: str, config: ReportConfig | str | Path | dict
         problem listed; with ``keep_going`` they are shown in place instead (a config
         with no valid section at all, or a file that is not TOML, still raises).
     """
-    from weather.info import site_info
+    from wxops.weather.info import site_info
 
     cfg = _as_config(config, strict=not keep_going)
     if cfg.problems and not keep_going:

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from weather.errors import ConfigError, WxopsError
+from wxops.weather.errors import ConfigError, WxopsError
 
 __all__ = ["SECTIONS", "SECTION_KEYS", "ReportConfig", "SectionConfig", "load_config",
            "parse_config", "site_problems"]
@@ -150,15 +150,15 @@ def _check(kind: str, v: Any, where: str, base: Path | None, problems: list[str]
 
 def _load_files(name: str, opts: dict[str, Any], loaded: dict[str, Any], problems: list[str]) -> None:
     """Parse the limit tables, networks and operations a section names (their errors listed)."""
-    from operability.limits import load_limit_table
+    from wxops.operability.limits import load_limit_table
 
     loaders = {"limits": load_limit_table}
     if name == "campaign":
-        from activities.network import load_network
+        from wxops.activities.network import load_network
 
         loaders["networks"] = load_network
     if name == "gonogo":
-        from activities.gonogo_operation import load_operation
+        from wxops.activities.gonogo_operation import load_operation
 
         loaders["operations"] = load_operation
     for key, loader in loaders.items():
@@ -173,7 +173,7 @@ def _load_files(name: str, opts: dict[str, Any], loaded: dict[str, Any], problem
 
 def _check_criteria(opts: dict[str, Any], problems: list[str]) -> None:
     """Criteria that do not parse or name an unknown variable (the parser's message, dotted path)."""
-    from weather.criteria import parse_criterion
+    from wxops.weather.criteria import parse_criterion
 
     for key in ("criteria", "detail"):
         for i, c in enumerate(opts.get(key) or []):
@@ -256,7 +256,7 @@ def parse_config(data: dict[str, Any], *, source: str | Path | None = None,
 
 def load_config(path: str | Path, *, strict: bool = True) -> ReportConfig:
     """Read and validate a REPORT.toml file (ConfigError naming the file); see :func:`parse_config`."""
-    from weather.tomlfile import read_toml
+    from wxops.weather.tomlfile import read_toml
 
     p = Path(path)
     return parse_config(read_toml(p, "report config"), source=p, strict=strict)
@@ -269,7 +269,7 @@ def _section_needs(sec: SectionConfig, config: ReportConfig) -> list[list[str]]:
     if sec.name == "scatter":
         return [["hs"], ["tz", "tp"]]
     if sec.name == "persistence":
-        from weather.criteria import parse_criterion
+        from wxops.weather.criteria import parse_criterion
 
         needs = [["hs"]] if sec.get("thresholds_hs_m") else []
         for c in sec.get("criteria", []):
@@ -283,7 +283,7 @@ def _section_needs(sec: SectionConfig, config: ReportConfig) -> list[list[str]]:
         for p in sec.get("networks", []):
             net = config.loaded.get(str(p))
             if net is not None:
-                # a limit table's period may be converted from the other one (operability.limits)
+                # a limit table's period may be converted from the other one (wxops.operability.limits)
                 out += [["tz", "tp"] if v in ("tz", "tp") else [v] for v in sorted(net.variables())]
         return out
     return []

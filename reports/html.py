@@ -11,9 +11,9 @@ from __future__ import annotations
 import html
 import re
 
-from reports.cells import frame_rows
-from reports.model import FigureItem, Report, Section, Table, slug
-from reports.style import svg_text
+from wxops.reports.cells import frame_rows
+from wxops.reports.model import FigureItem, Report, Section, Table, slug
+from wxops.reports.style import svg_text
 
 __all__ = ["CSS", "figure_html", "page", "render_html", "table_html"]
 

@@ -1,7 +1,7 @@
 """The report's content model: a Report is a list of Sections of text, tables and figures.
 
-Sections are built once (:mod:`reports.build`) and rendered by each writer
-(:mod:`reports.html`, :mod:`reports.pdf`, :mod:`reports.tables`) from the same
+Sections are built once (:mod:`wxops.reports.build`) and rendered by each writer
+(:mod:`wxops.reports.html`, :mod:`wxops.reports.pdf`, :mod:`wxops.reports.tables`) from the same
 objects, so HTML, PDF and the workbook always show the same numbers.
 """
 
@@ -116,25 +116,25 @@ class Report:
     # -- rendering (the writers are imported lazily: HTML alone needs no PDF code) --
     def html(self) -> str:
         """The self-contained HTML page (str)."""
-        from reports.html import render_html
+        from wxops.reports.html import render_html
 
         return render_html(self)
 
     def pdf(self) -> bytes:
         """The PDF document (bytes)."""
-        from reports.pdf import render_pdf
+        from wxops.reports.pdf import render_pdf
 
         return render_pdf(self)
 
     def excel(self) -> bytes:
         """Every table as one Excel workbook (bytes, .xlsx)."""
-        from reports.tables import excel_bytes
+        from wxops.reports.tables import excel_bytes
 
         return excel_bytes(self)
 
     def csv(self) -> dict[str, str]:
         """Every table as CSV text, keyed by file name (``section__table.csv``)."""
-        from reports.tables import csv_texts
+        from wxops.reports.tables import csv_texts
 
         return csv_texts(self)
 

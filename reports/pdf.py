@@ -25,9 +25,9 @@ from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
-from reports.cells import frame_rows
-from reports.model import Report, Section, Table
-from reports.style import pdf_metadata, rgba_array, styled
+from wxops.reports.cells import frame_rows
+from wxops.reports.model import Report, Section, Table
+from wxops.reports.style import pdf_metadata, rgba_array, styled
 
 __all__ = ["PAGE_H_IN", "PAGE_W_IN", "page_plan", "render_pdf"]
 

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from reports.style import PALETTE, add_caption, new_figure, styled
+from wxops.reports.style import PALETTE, add_caption, new_figure, styled
 
 __all__ = ["exceedance_figure", "gantt_figure", "group_activities", "percentiles_figure"]
 
@@ -40,7 +40,7 @@ def percentiles_figure(summary: pd.DataFrame, network: str, caption: str) -> Fig
 
 
 def exceedance_figure(curves: pd.DataFrame, network: str, caption: str) -> Figure:
-    """P(duration > d) against d, one curve per start period (from activities.aggregate.exceedance)."""
+    """P(duration > d) against d, one curve per start period (from wxops.activities.aggregate.exceedance)."""
     with styled():
         fig, ax = new_figure()
         periods = list(dict.fromkeys(curves["period"]))

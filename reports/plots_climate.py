@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from reports.style import add_caption, new_figure, styled
+from wxops.reports.style import add_caption, new_figure, styled
 
 __all__ = ["LABELS", "exceedance_figure", "monthly_distribution_figure", "return_level_figure"]
 

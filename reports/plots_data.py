@@ -8,7 +8,7 @@ from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
-from reports.style import add_caption, new_figure, styled
+from wxops.reports.style import add_caption, new_figure, styled
 
 __all__ = ["coverage_figure", "coverage_table"]
 

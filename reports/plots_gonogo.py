@@ -9,8 +9,8 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from reports.plots_climate import LABELS
-from reports.style import PALETTE, add_caption, new_figure, styled
+from wxops.reports.plots_climate import LABELS
+from wxops.reports.style import PALETTE, add_caption, new_figure, styled
 
 __all__ = ["forecast_figure", "limit_lines"]
 
@@ -34,7 +34,7 @@ def limit_lines(limits: dict) -> dict[str, list[tuple[str, float | None, float |
 
     Network operations key their limits ``"activity:parameter"``; a limit given
     as a table has no single OP_LIM (``None``) and its OP_WF is the minimum over
-    the window, as :func:`activities.gonogo.decide` reports it.
+    the window, as :func:`wxops.activities.gonogo.decide` reports it.
     """
     out: dict[str, list] = {}
     for key, v in limits.items():

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from reports.style import PALETTE, add_caption, new_figure, styled
+from wxops.reports.style import PALETTE, add_caption, new_figure, styled
 
 __all__ = ["calm_histogram_figure", "threshold_figure", "window_heatmap_figure"]
 
@@ -21,7 +21,7 @@ def calm_histogram_figure(durations_h: np.ndarray, step_h: float, fit: dict | No
                           n_censored: int, criterion: str, caption: str) -> Figure:
     """Density histogram of complete calm durations, the fitted Weibull density over it.
 
-    ``fit`` is the ``weibull_calm`` dict of :func:`weather.persistence.persistence_table`
+    ``fit`` is the ``weibull_calm`` dict of :func:`wxops.weather.persistence.persistence_table`
     (``scale_h``, ``shape``, ``ks``, ``method``); censored events are counted in the legend.
     """
     d = np.asarray(durations_h, dtype=float)

@@ -9,7 +9,7 @@ import pandas as pd
 from matplotlib.colors import LogNorm
 from matplotlib.figure import Figure
 
-from reports.style import PALETTE, add_caption, new_figure, styled
+from wxops.reports.style import PALETTE, add_caption, new_figure, styled
 
 __all__ = ["limit_curve", "operability_bars_figure", "scatter_limits_figure"]
 
@@ -18,11 +18,11 @@ def limit_curve(table, diagram_period: str) -> tuple[np.ndarray, np.ndarray, str
     """A limit table's curve on the diagram's period axis: (periods [s], hs_max [m], label).
 
     A table stated in the other period is placed with the fixed-gamma (PM)
-    relation of RP-H103 2.2.6.8 (:func:`operability.limits.conversion_factor`),
-    the same one the scatter method of :mod:`operability.operability` uses.
+    relation of RP-H103 2.2.6.8 (:func:`wxops.operability.limits.conversion_factor`),
+    the same one the scatter method of :mod:`wxops.operability.operability` uses.
     Directional tables are drawn with their most restrictive direction.
     """
-    from operability.limits import conversion_factor
+    from wxops.operability.limits import conversion_factor
 
     f = conversion_factor(table.period_variable, diagram_period)
     h = np.nanmin(table.hs_max_2d, axis=0)

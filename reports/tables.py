@@ -16,8 +16,8 @@ from openpyxl import Workbook
 from openpyxl.styles import Font, PatternFill
 from openpyxl.utils import get_column_letter
 
-from reports.cells import excel_value
-from reports.model import Report, slug
+from wxops.reports.cells import excel_value
+from wxops.reports.model import Report, slug
 
 __all__ = ["csv_texts", "excel_bytes", "table_names"]
 

@@ -26,7 +26,7 @@ def repo_root() -> Path:
 @pytest.fixture
 def store(tmp_path):
     """An empty store in a temporary folder, closed after the test."""
-    from weather.store import Store
+    from wxops.weather.store import Store
 
     s = Store(tmp_path / "test.duckdb")
     yield s

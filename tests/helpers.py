@@ -1,7 +1,7 @@
 """Plain helpers shared by the tests: a regular series builder and the plain-loop gap filler.
 
 The gap filler is the step-by-step oracle of METHODS 1.3 that the vectorised
-``weather.gaps`` (used by events, windows and the simulation) is tested against.
+``wxops.weather.gaps`` (used by events, windows and the simulation) is tested against.
 """
 
 from __future__ import annotations

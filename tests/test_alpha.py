@@ -7,9 +7,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from weather.alpha import (STANDARDS, alpha_lookup, get_standard, load_alpha_table,
+from wxops.weather.alpha import (STANDARDS, alpha_lookup, get_standard, load_alpha_table,
                            parse_alpha_table, shipped_tables)
-from weather.errors import ConfigError, InputError
+from wxops.weather.errors import ConfigError, InputError
 
 # ALPHA.md Table 4-1, typed here independently of the shipped CSV (the oracle).
 T41 = {12: (0.65, 0.76, 0.79, 0.80), 24: (0.63, 0.73, 0.76, 0.78), 36: (0.62, 0.71, 0.73, 0.76),

@@ -9,8 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import integrate, optimize, stats
 
-from weather.alpha import load_alpha_table
-from weather.alpha_fit import (alpha_cell, alpha_from_error_stats, error_statistics, fit_site_alpha,
+from wxops.weather.alpha import load_alpha_table
+from wxops.weather.alpha_fit import (alpha_cell, alpha_from_error_stats, error_statistics, fit_site_alpha,
                                hmax_design, hmax_exceedance, hmax_forecast, n_waves)
 
 LEADS = [6, 12, 24, 36, 48, 72]
@@ -134,7 +134,7 @@ def test_fit_recovers_known_bias_and_std_on_real_hindcast(real_data):
 
 
 def test_hindcast_as_forecast_perturbations_recovered(real_data):
-    from weather.hindcast_forecast import LABEL, hindcast_as_forecast
+    from wxops.weather.hindcast_forecast import LABEL, hindcast_as_forecast
 
     raw = pd.read_csv(real_data / "nora10" / "NORA_test.txt", sep=r"\s+", skiprows=4, header=None,
                       usecols=[0, 1, 2, 3, 16], names=["y", "m", "d", "h", "hs"])

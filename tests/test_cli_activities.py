@@ -69,7 +69,7 @@ def _reference():
 def test_per_start_equals_hour_by_hour_reference(db, net, tmp_path):
     import tomllib
 
-    from weather.store import Store
+    from wxops.weather.store import Store
 
     starts = [f"{y}-05-01" for y in range(1996, 2006)] + ["1999-11-15T07", "2003-02-01"]
     out = tmp_path / "starts.csv"

@@ -9,11 +9,11 @@ import pandas as pd
 import pytest
 from click.testing import CliRunner
 
-from weather.alpha import load_alpha_table
-from weather.alpha_fit import fit_site_alpha
-from weather.hindcast_forecast import hindcast_as_forecast
-from weather.ingest import ingest_files
-from weather.store import Store
+from wxops.weather.alpha import load_alpha_table
+from wxops.weather.alpha_fit import fit_site_alpha
+from wxops.weather.hindcast_forecast import hindcast_as_forecast
+from wxops.weather.ingest import ingest_files
+from wxops.weather.store import Store
 from wxops.cli import cli
 
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from operability.limits import load_limit_table
-from operability.operability import operability_series
+from wxops.operability.limits import load_limit_table
+from wxops.operability.operability import operability_series
 from wxops.cli import cli
 
 
@@ -69,7 +69,7 @@ def test_slack_sling(tmp_path, examples):
     out = tmp_path / "anchor.csv"
     r = run(["limits", "slack-sling", str(examples / "object_suction_anchor.toml"), "--out", str(out)])
     assert r.exit_code == 0, r.output
-    from operability.slack_sling import slack_sling_table
+    from wxops.operability.slack_sling import slack_sling_table
 
     lib = slack_sling_table(str(examples / "object_suction_anchor.toml")).table
     np.testing.assert_allclose(load_limit_table(out).hs_max_m, lib.hs_max_m, rtol=1e-5)
@@ -100,7 +100,7 @@ def test_operability_json_matches_library(db, examples):
     for row in rows:
         assert {"limit", "period", "method", "operability", "downtime"} <= set(row)
         assert 0.0 <= row["operability"] <= 1.0 and row["downtime"] == pytest.approx(1 - row["operability"])
-    from weather.store import Store
+    from wxops.weather.store import Store
 
     with Store(db, read_only=True) as st:
         frame = st.series("a44007")
@@ -160,7 +160,7 @@ def test_operability_with_a_scalar_limit(db, examples):
              "--format", "json"], db)
     assert r.exit_code == 0, r.output
     rows = {(x["limit"], x["method"]): x for x in json.loads(r.stdout)}
-    from weather.store import Store
+    from wxops.weather.store import Store
 
     with Store(db, read_only=True) as st:
         frame = st.series("a44007")

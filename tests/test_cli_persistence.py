@@ -79,10 +79,10 @@ def test_extremes_by_season_includes_the_year(db):
     rows = json.loads(res.stdout)
     assert [r["period"] for r in rows[:2]] == ["all", "all"]
     assert {r["period"] for r in rows} == {"all", "DJF", "MAM", "JJA", "SON"}
-    from weather.extremes import return_levels
-    from weather.store import Store
+    from wxops.weather.extremes import return_levels
+    from wxops.weather.store import Store
 
-    from weather.errors import RecordLengthWarning
+    from wxops.weather.errors import RecordLengthWarning
 
     with Store(db, read_only=True) as store, pytest.warns(RecordLengthWarning):
         year = return_levels(store.series("n3"), "hs", by="all", return_periods=[1, 10], n_boot=10)

@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from weather.criteria import And, Limit, Or, hs_criteria, parse_criterion
-from weather.errors import DataError, InputError
+from wxops.weather.criteria import And, Limit, Or, hs_criteria, parse_criterion
+from wxops.weather.errors import DataError, InputError
 
 COLS = ["hs", "tp", "wind_speed"]
 
@@ -133,7 +133,7 @@ def test_hs_criteria_bad(spec):
 
 
 def test_deep_nesting_is_an_input_error_not_a_crash():
-    from weather.criteria import MAX_DEPTH
+    from wxops.weather.criteria import MAX_DEPTH
     ok = "(" * MAX_DEPTH + "hs < 2" + ")" * MAX_DEPTH
     assert parse_criterion(ok, COLS).node == parse_criterion("hs < 2", COLS).node
     for n in (MAX_DEPTH + 1, 100_000):

@@ -12,8 +12,8 @@ from helpers import ref_fill, series
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from weather.errors import DataError, InputError
-from weather.events import detect_events, prepare, runs
+from wxops.weather.errors import DataError, InputError
+from wxops.weather.events import detect_events, prepare, runs
 
 
 def events_of(df, crit="hs < 2", **kw):
@@ -184,8 +184,8 @@ def test_interpolate_durations_match_loop(x, dt):
 
 def test_gappy_ndbc44007_against_plain_loop(real_data):
     """NDBC 44007 (omae2020/A.txt, 10 years hourly, 614 gaps up to 110 days) end to end."""
-    from weather.persistence import persistence_table
-    from weather.windows import window_table
+    from wxops.weather.persistence import persistence_table
+    from wxops.weather.windows import window_table
     d = pd.read_csv(real_data / "omae2020" / "A.txt", sep=";", skiprows=1, header=None,
                     names=["time", "hs", "tz"])
     t = pd.to_datetime(d["time"].str.strip(), format="%Y-%m-%d-%H").dt.tz_localize("UTC")

@@ -7,8 +7,8 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from weather.errors import DataError, InputError, RecordLengthWarning
-from weather.extremes import decluster_peaks, fit_gpd, gpd_return_level, return_levels
+from wxops.weather.errors import DataError, InputError, RecordLengthWarning
+from wxops.weather.extremes import decluster_peaks, fit_gpd, gpd_return_level, return_levels
 
 NORA_NAMES = ("year month day hour mslp t2m rh2m rr wind_speed w50 w80 w100 w150 wind_dir d100 "
               "d150 hs tp tm01 dirp wave_dir wshs wstp wsdirp swhs swtp swdirp").split()
@@ -136,7 +136,7 @@ def test_short_record_warning_gives_days():
 
 
 def test_auto_threshold_scales_with_the_period(real_data):
-    from weather.seasons import MONTHS
+    from wxops.weather.seasons import MONTHS
     d = pd.read_csv(real_data / "nora10" / "NORA_test.txt", sep=r"\s+", skiprows=4, header=None,
                     names=NORA_NAMES)
     t = pd.to_datetime(d[["year", "month", "day", "hour"]])

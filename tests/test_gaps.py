@@ -10,7 +10,7 @@ from helpers import ref_fill
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from weather.gaps import fill_frame_gaps, fill_short_gaps, max_gap_steps
+from wxops.weather.gaps import fill_frame_gaps, fill_short_gaps, max_gap_steps
 
 
 def test_hand_cases():

@@ -8,9 +8,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from activities.gonogo import GO, NO_GO, decide
-from activities.gonogo_operation import load_operation, parse_operation
-from weather.errors import ConfigError
+from wxops.activities.gonogo import GO, NO_GO, decide
+from wxops.activities.gonogo_operation import load_operation, parse_operation
+from wxops.weather.errors import ConfigError
 
 ISSUED = pd.Timestamp("2026-12-14T18:00Z")
 NOW = pd.Timestamp("2026-12-14T20:00Z")

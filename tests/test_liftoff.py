@@ -9,8 +9,8 @@ import pytest
 from scipy import integrate
 from scipy.special import erfc
 
-from operability.liftoff import barge_hit, barge_hit_table, hit_probability, tau_for_probability
-from weather.errors import InputError
+from wxops.operability.liftoff import barge_hit, barge_hit_table, hit_probability, tau_for_probability
+from wxops.weather.errors import InputError
 
 
 def test_rp_worked_example():

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from operability.limits import (
+from wxops.operability.limits import (
     LimitTable,
     combine,
     limit_variables,
@@ -17,8 +17,8 @@ from operability.limits import (
     table_workable,
     workable_with_note,
 )
-from operability.limits_io import format_csv
-from weather.errors import ConfigError, DataError
+from wxops.operability.limits_io import format_csv
+from wxops.weather.errors import ConfigError, DataError
 
 
 def _write(tmp_path, text, name="t.csv"):

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from activities.graph import critical_path
-from activities.network import Limit, load_network, parse_network
-from activities.template import TEMPLATE
-from weather.errors import ConfigError
+from wxops.activities.graph import critical_path
+from wxops.activities.network import Limit, load_network, parse_network
+from wxops.activities.template import TEMPLATE
+from wxops.weather.errors import ConfigError
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "data" / "examples"
 

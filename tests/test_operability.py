@@ -8,10 +8,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from operability.limits import LimitTable, load_limit_table
-from operability.operability import operability, operability_scatter, operability_series, table_8_2
+from wxops.operability.limits import LimitTable, load_limit_table
+from wxops.operability.operability import operability, operability_scatter, operability_series, table_8_2
 from test_scatter import frame_from, read_a
-from weather.errors import InputError
+from wxops.weather.errors import InputError
 
 
 def interp_loop(x, xp, fp):
@@ -158,14 +158,14 @@ def test_benchmark_kernel_smoke(repo_root):
     for t in tabs:
         got = ser[(ser["limit"] == t.name) & (ser["period"] != "all")]["operability"].to_numpy()
         np.testing.assert_allclose(got, b["loop_series"](df, t), atol=1e-12)
-    from operability.scatter import scatter_diagram
+    from wxops.operability.scatter import scatter_diagram
 
     sd = scatter_diagram(df, period="tz", by="month")
     assert np.array_equal(sd.counts[:, 0], b["loop_scatter"](df, sd.hs_edges, sd.t_edges))
 
 
 def test_scalar_wind_limit_combined_with_a_table_against_plain_loop():
-    from operability.operability import ScalarLimit
+    from wxops.operability.operability import ScalarLimit
 
     rng = np.random.default_rng(7)
     n = 3000
@@ -200,7 +200,7 @@ def test_scalar_wind_limit_combined_with_a_table_against_plain_loop():
         assert sc["operability"].isna().all() and sc["note"].str.contains("not applicable").all()
     with pytest.raises(InputError, match="not a limit table file"):
         ScalarLimit.parse("wave_hieght_max=2")
-    from weather.errors import DataError
+    from wxops.weather.errors import DataError
 
     with pytest.raises(DataError, match="needs 'current_speed'"):
         operability(df, [ScalarLimit.parse("current_speed_max=1")], method="series")

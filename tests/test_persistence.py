@@ -10,9 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import stats
 
-from weather.errors import DataError
-from weather.persistence import persistence_table
-from weather.windows import window_table
+from wxops.weather.errors import DataError
+from wxops.weather.persistence import persistence_table
+from wxops.weather.windows import window_table
 
 
 def test_hand_statistics():
@@ -178,7 +178,7 @@ def test_benchmark_kernel_smoke(repo_root):
         assert (row["Nc"], row["Ns"], row["Tc_h"]) == (r["Nc"], r["Ns"], r["Tc_h"])
         assert row["p_calm"] == pytest.approx(r["p_calm"], rel=1e-12)
         assert row["weibull_calm"]["shape"] == pytest.approx(r["weibull_calm"][1], rel=1e-6)
-    from weather.events import fill_short_gaps
+    from wxops.weather.events import fill_short_gaps
     filled, _ = fill_short_gaps(df.hs.to_numpy(), 6)
     refw = bench.loop_windows(filled, months, years, 1.8, 12)
     w = window_table(df, "hs < 1.8", [12], by="month").set_index("period")
@@ -216,7 +216,7 @@ def test_t_prime_list_and_validation():
     assert (f10["n_shorter_emp"], f30["n_shorter_emp"]) == (9, 19)
     assert f30["lambda_emp"] == 1.0 and f30["tau_shorter_h_emp"] == pytest.approx(245 / 19)
     assert "lambda_fit" not in r.index  # flat columns only for a single t'
-    from weather.errors import InputError
+    from wxops.weather.errors import InputError
     for bad in (0, -1, float("nan"), "x"):
         with pytest.raises(InputError, match="t'"):
             persistence_table(series(hs), "hs < 2", t_prime_h=bad)

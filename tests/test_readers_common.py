@@ -10,9 +10,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from weather.errors import InputError
-from weather.readers import ReadResult, detect_format, read_file
-from weather.readers.common import dedupe_names, finish, resolve_columns, uv_to_speed_dir
+from wxops.weather.errors import InputError
+from wxops.weather.readers import ReadResult, detect_format, read_file
+from wxops.weather.readers.common import dedupe_names, finish, resolve_columns, uv_to_speed_dir
 
 comp = st.floats(-50, 50, allow_nan=False, allow_infinity=False)
 
@@ -91,7 +91,7 @@ def test_detection_and_contract(tmp_path):
                           st.sampled_from(["", "   ", "# c,o,m"])), min_size=1, max_size=12),
        st.sampled_from([",", ";", None]), st.booleans())
 def test_field_count_check_against_plain_loop(rows, sep, final_newline):
-    from weather.readers.text import check_field_counts, split_fields
+    from wxops.weather.readers.text import check_field_counts, split_fields
 
     joiner = " " if sep is None else sep
     lines = [r if isinstance(r, str) else joiner.join(f.strip() or "0" if sep is None else f for f in r)

@@ -10,8 +10,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from weather.errors import InputError
-from weather.readers import read_file
+from wxops.weather.errors import InputError
+from wxops.weather.readers import read_file
 
 
 def write(tmp_path, text, name="f.csv", newline="\n"):
@@ -409,7 +409,7 @@ def test_fast_path_equals_pandas_path(tmp_path_factory, rows, sep, fmt):
 
 def test_plain_csv_takes_the_arrow_path(tmp_path, monkeypatch):
     """Smoke test of the fast kernel: a plain 50k-row CSV never touches the pandas parser or pandas time parsing."""
-    import weather.readers.csv_reader as cr
+    import wxops.weather.readers.csv_reader as cr
 
     def boom(*a, **k):
         raise AssertionError("slow path used")

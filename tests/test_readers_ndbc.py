@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from weather.errors import InputError
-from weather.readers import detect_format, read_file
+from wxops.weather.errors import InputError
+from wxops.weather.readers import detect_format, read_file
 
 MODERN = """#YY  MM DD hh mm WDIR WSPD GST  WVHT   DPD   APD MWD   PRES  ATMP  WTMP  DEWP  VIS  TIDE
 #yr  mo dy hr mn degT m/s  m/s     m   sec   sec degT   hPa  degC  degC  degC  nmi    ft

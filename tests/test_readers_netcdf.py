@@ -9,9 +9,9 @@ import pandas as pd
 import pytest
 import xarray as xr
 
-import weather.readers.netcdf as ncmod
-from weather.errors import InputError
-from weather.readers import detect_format, iter_read, read_file
+import wxops.weather.readers.netcdf as ncmod
+from wxops.weather.errors import InputError
+from wxops.weather.readers import detect_format, iter_read, read_file
 
 TIMES = pd.date_range("2020-01-01", periods=4, freq="6h")
 

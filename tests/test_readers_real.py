@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from weather.readers import detect_format, iter_read, read_file
+from wxops.weather.readers import detect_format, iter_read, read_file
 
 
 def one(path, **kw):

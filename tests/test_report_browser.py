@@ -37,9 +37,9 @@ def console_messages(stderr: str) -> list[str]:
 @pytest.fixture(scope="module")
 def small_report(tmp_path_factory):
     """Data, climate and scatter sections on two years of real NDBC 44007 data."""
-    from reports.build import build_report
-    from weather.ingest import ingest_files
-    from weather.store import Store
+    from wxops.reports.build import build_report
+    from wxops.weather.ingest import ingest_files
+    from wxops.weather.store import Store
     from wxops.bundled import BUNDLED
 
     d = tmp_path_factory.mktemp("browser")
@@ -101,7 +101,7 @@ def test_html_loads_without_console_errors_and_screenshots(small_report, tmp_pat
 def test_pdf_pages_render(small_report, tmp_path):
     from matplotlib.image import imread
 
-    from reports.pdf import page_plan
+    from wxops.reports.pdf import page_plan
 
     rep, _ = small_report
     pdf = tmp_path / "report.pdf"

@@ -23,7 +23,7 @@ NOW = "1979-12-15T14:00:00Z"
 
 
 def _ingest_bundled(store) -> None:
-    from weather.ingest import ingest_files
+    from wxops.weather.ingest import ingest_files
     from wxops.bundled import BUNDLED
 
     for b in BUNDLED:
@@ -34,9 +34,9 @@ def _ingest_bundled(store) -> None:
 @pytest.fixture(scope="session")
 def rstore(tmp_path_factory):
     """Store with the bundled series and two forecast issues for nora10 (hindcast-as-forecast)."""
-    from weather.hindcast_forecast import hindcast_as_forecast
-    from weather.ingest import ingest_files
-    from weather.store import Store
+    from wxops.weather.hindcast_forecast import hindcast_as_forecast
+    from wxops.weather.ingest import ingest_files
+    from wxops.weather.store import Store
 
     d = tmp_path_factory.mktemp("reports")
     store = Store(d / "r.duckdb")
@@ -67,7 +67,7 @@ def config_path(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="session")
 def report(rstore, config_path):
-    from reports.build import build_report
+    from wxops.reports.build import build_report
 
     rep = build_report(rstore, "nora10", config_path)
     yield rep
@@ -81,7 +81,7 @@ def page(report) -> str:
 
 @pytest.fixture(scope="session")
 def cfg(config_path):
-    from reports.config import load_config
+    from wxops.reports.config import load_config
 
     return load_config(config_path)
 
@@ -148,7 +148,7 @@ def test_html_is_deterministic(report, page):
 # ---------------------------------------------------------------- data
 
 def test_data_tables_equal_site_info(report, rstore):
-    from weather.info import site_info
+    from wxops.weather.info import site_info
 
     info = site_info(rstore, "nora10")
     v = _table(report, "data", "variables").frame.set_index("variable")
@@ -162,7 +162,7 @@ def test_data_tables_equal_site_info(report, rstore):
 
 
 def test_data_coverage_and_record_length_warning(rstore):
-    from reports.build import build_report
+    from wxops.reports.build import build_report
 
     rep = build_report(rstore, "ndbc44007", {"data": {}})
     s = rep.section("data")
@@ -179,8 +179,8 @@ def test_data_coverage_and_record_length_warning(rstore):
 
 
 def test_record_length_warning_in_place(store, series, tmp_path):
-    from reports.build import build_report
-    from weather.ingest import ingest_files
+    from wxops.reports.build import build_report
+    from wxops.weather.ingest import ingest_files
 
     short = series.loc["1970-01-01":"1972-12-31", ["hs", "tp"]].reset_index()
     short.to_csv(tmp_path / "short.csv", index=False)
@@ -195,7 +195,7 @@ def test_record_length_warning_in_place(store, series, tmp_path):
 # ---------------------------------------------------------------- climate
 
 def test_climate_return_levels_equal_extremes(report, series, cfg):
-    from weather.extremes import return_levels
+    from wxops.weather.extremes import return_levels
 
     rps = cfg.section("climate")["return_periods_y"]
     want = pd.concat([return_levels(series, "hs", by="all", return_periods=rps),
@@ -212,7 +212,7 @@ def test_climate_return_levels_equal_extremes(report, series, cfg):
 # ---------------------------------------------------------------- scatter
 
 def test_scatter_table_8_1_equals_scatter_diagram(report, series):
-    from operability.scatter import scatter_diagram
+    from wxops.operability.scatter import scatter_diagram
 
     want = scatter_diagram(series, period="tp", hs_step=0.5, t_step=1.0).to_frame(values="ppt")
     t = _table(report, "scatter", "table_8_1_crane tip 1.0 m")
@@ -221,7 +221,7 @@ def test_scatter_table_8_1_equals_scatter_diagram(report, series):
 
 
 def test_scatter_shading_matches_scatter_operability(report, series, cfg):
-    from operability.operability import operability_scatter
+    from wxops.operability.operability import operability_scatter
 
     tables = [cfg.loaded[str(p)] for p in cfg.section("scatter")["limits"]]
     assert len(tables) == 2
@@ -235,7 +235,7 @@ def test_scatter_shading_matches_scatter_operability(report, series, cfg):
 
 
 def test_table_8_2_equals_operability(report, series, cfg):
-    from operability.operability import operability, table_8_2
+    from wxops.operability.operability import operability, table_8_2
 
     tables = [cfg.loaded[str(p)] for p in cfg.section("scatter")["limits"]]
     res = operability(series, tables, by="month", method="both")
@@ -252,8 +252,8 @@ def test_table_8_2_equals_operability(report, series, cfg):
 # ---------------------------------------------------------------- persistence
 
 def test_persistence_tables_equal_analysis(report, series, cfg):
-    from weather.persistence import persistence_table
-    from weather.windows import window_table
+    from wxops.weather.persistence import persistence_table
+    from wxops.weather.windows import window_table
 
     pc = cfg.section("persistence")
     crits = [f"hs < {x:g}" for x in pc["thresholds_hs_m"]] + pc["criteria"]
@@ -274,8 +274,8 @@ def test_persistence_tables_equal_analysis(report, series, cfg):
 
 
 def test_calm_histogram_uses_complete_events(series):
-    from reports.sections.persistence import calm_durations
-    from weather.persistence import persistence_table
+    from wxops.reports.sections.persistence import calm_durations
+    from wxops.weather.persistence import persistence_table
 
     d, n_cens, step = calm_durations(series, "hs < 2", max_gap_h=6.0, mode="samples")
     row = persistence_table(series, "hs < 2").iloc[0]
@@ -286,9 +286,9 @@ def test_calm_histogram_uses_complete_events(series):
 # ---------------------------------------------------------------- campaign
 
 def test_campaign_table_equals_simulation(report, series, cfg):
-    from activities.aggregate import summarise
-    from activities.simulate import simulate
-    from activities.starts import select_starts
+    from wxops.activities.aggregate import summarise
+    from wxops.activities.simulate import simulate
+    from wxops.activities.starts import select_starts
 
     cc = cfg.section("campaign")
     net = cfg.loaded[str(cc["networks"][0])]
@@ -308,7 +308,7 @@ def test_campaign_table_equals_simulation(report, series, cfg):
 # ---------------------------------------------------------------- go/no-go
 
 def test_gonogo_equals_decide(report, rstore, cfg):
-    from activities.gonogo import decide
+    from wxops.activities.gonogo import decide
 
     op = cfg.loaded[str(cfg.section("gonogo")["operations"][0])]
     fc = rstore.series("nora10", kind="forecast", issued="1979-12-15T12:00Z")
@@ -323,8 +323,8 @@ def test_gonogo_equals_decide(report, rstore, cfg):
 
 
 def test_render_gonogo_page(rstore, cfg):
-    from activities.gonogo import decide
-    from reports.sections.gonogo import render_gonogo_page
+    from wxops.activities.gonogo import decide
+    from wxops.reports.sections.gonogo import render_gonogo_page
 
     op = cfg.loaded[str(cfg.section("gonogo")["operations"][0])]
     fc = rstore.series("nora10", kind="forecast", issued="1979-12-15T12:00Z")
@@ -341,9 +341,9 @@ def test_render_gonogo_page(rstore, cfg):
 def test_gonogo_figure_legend_beside_the_data_with_units(rstore, cfg, repo_root):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    from activities.gonogo import decide
-    from activities.gonogo_operation import load_operation
-    from reports.plots_gonogo import forecast_figure
+    from wxops.activities.gonogo import decide
+    from wxops.activities.gonogo_operation import load_operation
+    from wxops.reports.plots_gonogo import forecast_figure
 
     fc = rstore.series("nora10", kind="forecast", issued="1979-12-15T12:00Z")
     op = cfg.loaded[str(cfg.section("gonogo")["operations"][0])]  # spool lift: OP_WF 0.7675 x 2.5 m
@@ -376,7 +376,7 @@ def test_return_level_figure_names_its_band(report):
 
 
 def test_caption_names_kind_and_dataset_once():
-    from reports.build import caption_for
+    from wxops.reports.build import caption_for
 
     info = {"site": "nora10", "kind": "hindcast", "dataset": "hindcast", "start": "1958-01-01T00:00:00Z",
             "end": "1979-12-31T21:00:00Z", "years": 22.0, "step_h": 3.0}
@@ -389,7 +389,7 @@ def test_caption_names_kind_and_dataset_once():
 def test_excel_workbook_has_every_table(report):
     from openpyxl import load_workbook
 
-    from reports.tables import table_names
+    from wxops.reports.tables import table_names
 
     wb = load_workbook(io.BytesIO(report.excel()))
     names = table_names(report, limit=31)
@@ -422,8 +422,8 @@ def test_csv_export_round_trips(report):
 
 
 def test_pdf_page_plan_matches_document(rstore):
-    from reports.build import build_report
-    from reports.pdf import page_plan
+    from wxops.reports.build import build_report
+    from wxops.reports.pdf import page_plan
 
     rep = build_report(rstore, "ndbc44007", {"data": {}, "scatter": {"period": "tz"}})
     pdf = rep.pdf()

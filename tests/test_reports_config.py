@@ -15,8 +15,8 @@ EXAMPLES = REPO / "data" / "examples"
 
 def _small_db(path: Path, tmp: Path) -> Path:
     """A 2-year hourly hs/tz site 'buoy' (real NDBC 44007 values, 1996-1997)."""
-    from weather.ingest import ingest_files
-    from weather.store import Store
+    from wxops.weather.ingest import ingest_files
+    from wxops.weather.store import Store
     from wxops.bundled import BUNDLED
 
     ndbc = next(b for b in BUNDLED if b.site == "ndbc44007")
@@ -37,7 +37,7 @@ def db(tmp_path_factory) -> Path:
 
 
 def test_example_config_is_valid():
-    from reports.config import SECTIONS, load_config
+    from wxops.reports.config import SECTIONS, load_config
 
     cfg = load_config(EXAMPLES / "report.toml")
     assert cfg.names() == list(SECTIONS)
@@ -45,8 +45,8 @@ def test_example_config_is_valid():
 
 
 def test_every_problem_listed_with_dotted_paths(tmp_path):
-    from reports.config import load_config
-    from weather.errors import ConfigError
+    from wxops.reports.config import load_config
+    from wxops.weather.errors import ConfigError
 
     (tmp_path / "r.toml").write_text("""
 title = 3
@@ -77,8 +77,8 @@ networks = ["missing_network.toml"]
 
 
 def test_invalid_limit_table_and_network_named(tmp_path):
-    from reports.config import load_config
-    from weather.errors import ConfigError
+    from wxops.reports.config import load_config
+    from wxops.weather.errors import ConfigError
 
     (tmp_path / "bad.csv").write_text("tz,hs_max\n5,1.0\n4,1.2\n")
     (tmp_path / "net.toml").write_text('name = "n"\n[[activity]]\nname = "a"\nduration_h = -1\n')
@@ -91,8 +91,8 @@ def test_invalid_limit_table_and_network_named(tmp_path):
 
 
 def test_unknown_section_in_order(tmp_path):
-    from reports.config import parse_config
-    from weather.errors import ConfigError
+    from wxops.reports.config import parse_config
+    from wxops.weather.errors import ConfigError
 
     with pytest.raises(ConfigError, match=r"sections\[1\]: unknown section 'wind'"):
         parse_config({"sections": ["data", "wind"], "data": {}})
@@ -101,9 +101,9 @@ def test_unknown_section_in_order(tmp_path):
 
 
 def test_site_lacking_variables(db):
-    from reports.build import build_report
-    from weather.errors import ConfigError
-    from weather.store import Store
+    from wxops.reports.build import build_report
+    from wxops.weather.errors import ConfigError
+    from wxops.weather.store import Store
 
     cfg = {"data": {}, "climate": {"variables": ["hs", "wind_speed"]},
            "campaign": {"networks": [str(EXAMPLES / "network_module_lift.toml")]},
@@ -126,9 +126,9 @@ def test_site_lacking_variables(db):
 
 
 def test_runtime_failure_shown_in_place_with_keep_going(db):
-    from reports.build import build_report
-    from weather.errors import DataError
-    from weather.store import Store
+    from wxops.reports.build import build_report
+    from wxops.weather.errors import DataError
+    from wxops.weather.store import Store
 
     cfg = {"data": {}, "gonogo": {"operations": [str(EXAMPLES / "operation_spool_lift.toml")]}}
     with Store(db, read_only=True) as s:
@@ -179,8 +179,8 @@ def test_cli_errors_exit_1(db, tmp_path):
 
 
 def test_figures_are_deterministic():
-    from reports.plots_climate import exceedance_figure
-    from reports.style import png_bytes, svg_text
+    from wxops.reports.plots_climate import exceedance_figure
+    from wxops.reports.style import png_bytes, svg_text
 
     idx = pd.date_range("2000-01-01", periods=500, freq="h", tz="UTC")
     df = pd.DataFrame({"hs": np.random.default_rng(1).gamma(2.0, 0.7, 500)}, index=idx)
@@ -196,7 +196,7 @@ def test_figures_are_deterministic():
 
 
 def test_cell_formatting():
-    from reports.cells import cell_text, excel_value
+    from wxops.reports.cells import cell_text, excel_value
 
     assert cell_text(float("nan")) == "\u2013" and cell_text(None) == "\u2013"
     assert cell_text(192741.0) == "192741" and cell_text(0.123456) == "0.1235"
@@ -204,7 +204,7 @@ def test_cell_formatting():
     assert cell_text({"a": 1}) == '{"a": 1}'
     assert excel_value(np.float64("nan")) is None and excel_value(np.int64(3)) == 3
     assert excel_value(pd.Timestamp("2020-01-02T03:00Z")).tzinfo is None
-    from reports.cells import frame_rows
+    from wxops.reports.cells import frame_rows
 
     f = pd.DataFrame({"a": [0.0, 0.001, np.nan], "b": [0, 2, 0]}, index=pd.Index(["x", "y", "z"], name="hs"))
     assert frame_rows(f, "{:.2f}", True, zero_blank=True)[1] == [["x", "", ""], ["y", "0.00", "2"],
@@ -215,7 +215,7 @@ def test_cell_formatting():
 def test_weibull_density_drawn_matches_scipy():
     from scipy import stats
 
-    from reports.plots_persistence import calm_histogram_figure
+    from wxops.reports.plots_persistence import calm_histogram_figure
 
     d = stats.weibull_min(1.3, scale=40.0).rvs(size=400, random_state=np.random.default_rng(2))
     fit = {"scale_h": 40.0, "shape": 1.3, "ks": 0.03, "method": "mle"}
@@ -226,9 +226,9 @@ def test_weibull_density_drawn_matches_scipy():
 
 
 def test_operable_cells_brute_force():
-    from operability.limits import LimitTable, conversion_factor
-    from operability.scatter import ScatterDiagram
-    from reports.sections.scatter import operable_cells
+    from wxops.operability.limits import LimitTable, conversion_factor
+    from wxops.operability.scatter import ScatterDiagram
+    from wxops.reports.sections.scatter import operable_cells
 
     rng = np.random.default_rng(5)
     for k in range(20):
@@ -250,7 +250,7 @@ def test_operable_cells_brute_force():
 
 
 def test_svg_ids_scoped_per_figure():
-    from reports.html import _scoped_svg
+    from wxops.reports.html import _scoped_svg
 
     svg = '<svg><defs><path id="g1"/></defs><use xlink:href="#g1"/><g clip-path="url(#c2)"/></svg>'
     out = _scoped_svg(svg, "f0-")
@@ -279,8 +279,8 @@ def test_keep_going_renders_past_config_problems(db, tmp_path):
 
 
 def test_unreadable_config_named(tmp_path):
-    from reports.config import load_config
-    from weather.errors import ConfigError
+    from wxops.reports.config import load_config
+    from wxops.weather.errors import ConfigError
 
     (tmp_path / "r.toml").write_text("[data\n")
     with pytest.raises(ConfigError, match=r"r\.toml: not valid TOML \(report config\)"):

@@ -7,15 +7,15 @@ import math
 import numpy as np
 import pytest
 
-from operability import spectra
-from operability.response import (
+from wxops.operability import spectra
+from wxops.operability.response import (
     RaoCoverageWarning,
     hs_max_from_rao,
     hs_max_from_response,
     read_rao,
     response_per_unit_hs,
 )
-from weather.errors import ConfigError, InputError
+from wxops.weather.errors import ConfigError, InputError
 
 
 def _write(tmp_path, text, name="rao.csv"):

@@ -8,9 +8,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from operability.scatter import bin_index, scatter_diagram, sector_codes
-from operability.scatter_summary import scatter_report
-from weather.errors import DataError, InputError
+from wxops.operability.scatter import bin_index, scatter_diagram, sector_codes
+from wxops.operability.scatter_summary import scatter_report
+from wxops.weather.errors import DataError, InputError
 
 
 def frame_from(hs, tz, start="2001-01-01", freq="h"):
@@ -108,7 +108,7 @@ def test_real_data_totals(real_data):
 
 
 def test_report_with_limit_curve(tmp_path):
-    from operability.limits import LimitTable
+    from wxops.operability.limits import LimitTable
 
     df = frame_from([1.0, 2.0, 0.3], [5.2, 7.5, 9.9])
     t = LimitTable("L", "tp", np.array([5.0, 15.0]), np.array([1.0, 3.0]))

@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from weather.errors import InputError
-from weather.seasons import DEFAULT_SEASONS, parse_season, periods_for, spread
+from wxops.weather.errors import InputError
+from wxops.weather.seasons import DEFAULT_SEASONS, parse_season, periods_for, spread
 
 
 def test_default_seasons():

@@ -15,8 +15,8 @@ import pandas as pd
 import pytest
 from click.testing import CliRunner
 
-from weather.hindcast_forecast import hindcast_as_forecast
-from weather.store import Store
+from wxops.weather.hindcast_forecast import hindcast_as_forecast
+from wxops.weather.store import Store
 from wxops.cli import cli
 from wxops.service import run_job
 from wxops.service_config import load_service_config
@@ -255,7 +255,7 @@ $WXOPS_KILL_AT, touch $WXOPS_KILL_MARKER and hang ($WXOPS_HANG_S, default 120 s)
 kill -9 (or SIGTERM) the process there."""
 import os, re, sys, time
 from pathlib import Path
-from weather import store as st
+from wxops.weather import store as st
 
 pattern, marker = re.compile(os.environ["WXOPS_KILL_AT"]), Path(os.environ["WXOPS_KILL_MARKER"])
 hang_s = float(os.environ.get("WXOPS_HANG_S", "120"))

@@ -6,9 +6,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from activities.network import parse_network
-from activities.simulate import simulate
-from weather.errors import DataError
+from wxops.activities.network import parse_network
+from wxops.activities.simulate import simulate
+from wxops.weather.errors import DataError
 
 from simulate_reference import frame_of, reference  # noqa: E402
 
@@ -92,7 +92,7 @@ def test_alpha_number_reduces_start_limit_only():
 
 
 def test_alpha_table_lookup():
-    from weather.alpha import load_alpha_table
+    from wxops.weather.alpha import load_alpha_table
 
     table = load_alpha_table("os-h101-4-1")
     # ALPHA.md example: T_POP 12 h, OP_LIM 3.5 m -> alpha 0.7825, OP_WF 2.739 m.
@@ -141,7 +141,7 @@ def test_constant_limit_table_equals_hs_limit(tmp_path):
     spec = lambda lim: {"name": "n", "activity": [  # noqa: E731
         {"name": "a", "duration_h": 3, "contingency_h": 2, **lim},
         {"name": "b", "duration_h": 5, "mode": "interruptible", **lim}]}
-    from activities.network import parse_network as parse
+    from wxops.activities.network import parse_network as parse
 
     by_table = parse(spec({"limit_table": "t.csv"}), source=tmp_path / "net.toml")
     by_limit = parse(spec({"limits": {"hs_max": 2.0}}))
@@ -165,7 +165,7 @@ def test_limit_table_outside_period_range_not_workable(tmp_path):
 
 
 def test_alpha_table_with_limit_table(tmp_path):
-    from weather.alpha import load_alpha_table
+    from wxops.weather.alpha import load_alpha_table
 
     # Hs_max 3.5 m everywhere; T_POP 12 h -> alpha 0.7825 (ALPHA.md example): OP_WF 2.739 m.
     _table(tmp_path, "tz,hs_max\n2,3.5\n20,3.5\n")
@@ -179,7 +179,7 @@ def test_alpha_table_with_limit_table(tmp_path):
 
 
 def test_unrestricted_activity_gets_no_alpha_from_a_table():
-    from weather.alpha import load_alpha_table
+    from wxops.weather.alpha import load_alpha_table
 
     # T_POP 80 h > 72 h: weather-unrestricted under OS-H101 (2011): no alpha applies.
     df = _hourly([1.9] * 100)
@@ -193,8 +193,8 @@ def test_unrestricted_activity_gets_no_alpha_from_a_table():
 
 
 def test_select_starts_daily_hourly_list_months():
-    from activities.starts import parse_months, select_starts
-    from weather.errors import InputError
+    from wxops.activities.starts import parse_months, select_starts
+    from wxops.weather.errors import InputError
 
     idx = pd.date_range("2001-01-30 01:00", "2001-03-02 22:00", freq="3h", tz="UTC")
     daily = select_starts(idx, "daily")
@@ -215,7 +215,7 @@ def test_select_starts_daily_hourly_list_months():
 
 
 def test_summarise_hand_values():
-    from activities.aggregate import exceedance, rank_campaign, summarise
+    from wxops.activities.aggregate import exceedance, rank_campaign, summarise
 
     # 5 hourly starts of one day with known durations; one censored.
     hs = [1, 1, 3, 1, 1, 1, 3, 1, 1, 3]
@@ -239,8 +239,8 @@ def test_summarise_hand_values():
 
 
 def test_perturb_without_error_reproduces_record_and_bias_shifts():
-    from activities.aggregate import summarise
-    from activities.perturb import PerturbSpec, parse_perturb, perturbed_spread
+    from wxops.activities.aggregate import summarise
+    from wxops.activities.perturb import PerturbSpec, parse_perturb, perturbed_spread
 
     assert parse_perturb("sd=0.3,bias=-0.1,n=7,seed=2") == PerturbSpec(0.3, -0.1, 7, 2)
     rng = np.random.default_rng(5)

@@ -21,10 +21,10 @@ from simulate_reference import (  # noqa: E402
     series,
 )
 
-from activities.masks import CriterionMasks, fill_short_gaps
-from activities.network import parse_network
-from activities.simulate import simulate
-from weather.errors import DataError
+from wxops.activities.masks import CriterionMasks, fill_short_gaps
+from wxops.activities.network import parse_network
+from wxops.activities.simulate import simulate
+from wxops.weather.errors import DataError
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -8,9 +8,9 @@ import tomllib
 import numpy as np
 import pytest
 
-from operability.slack_sling import forces, load_object, slack_sling_table
-from operability.slack_sling_io import object_from_mapping
-from weather.errors import ConfigError
+from wxops.operability.slack_sling import forces, load_object, slack_sling_table
+from wxops.operability.slack_sling_io import object_from_mapping
+from wxops.weather.errors import ConfigError
 
 G, RHO = 9.81, 1025.0
 

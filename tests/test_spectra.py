@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from operability import spectra as s
+from wxops.operability import spectra as s
 
 GAMMAS = [1.0, 1.5, 2.0, 2.5, 3.0, 3.3, 4.0, 5.0, 6.0, 6.9]
 

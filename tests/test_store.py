@@ -10,11 +10,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from weather.errors import ConflictError, DataError, InputError, StoreError, StoreLockedError
-from weather.info import site_info
-from weather.ingest import ingest_files
-from weather.schema import MIGRATIONS, SCHEMA_VERSION
-from weather.store import Store
+from wxops.weather.errors import ConflictError, DataError, InputError, StoreError, StoreLockedError
+from wxops.weather.info import site_info
+from wxops.weather.ingest import ingest_files
+from wxops.weather.schema import MIGRATIONS, SCHEMA_VERSION
+from wxops.weather.store import Store
 
 
 def write_csv(path, times, **cols):
@@ -35,7 +35,7 @@ def test_new_store_has_current_schema(tmp_path):
 
 
 def test_migration_path_applies_only_missing_steps(tmp_path, monkeypatch):
-    import weather.store as store_mod
+    import wxops.weather.store as store_mod
 
     path = tmp_path / "s.duckdb"
     monkeypatch.setattr(store_mod, "MIGRATIONS", MIGRATIONS[:1])
@@ -207,9 +207,9 @@ def test_kill_9_mid_ingest_leaves_store_consistent(tmp_path):
         ingest_files(s, [small], site="x")
     code = textwrap.dedent(f"""
         import sys; sys.path.insert(0, {str(__import__('pathlib').Path(__file__).resolve().parents[1])!r})
-        from weather.store import Store
-        from weather.ingest import ingest_files
-        import weather.ingest as ing
+        from wxops.weather.store import Store
+        from wxops.weather.ingest import ingest_files
+        import wxops.weather.ingest as ing
         orig = ing.write_samples
         def slow(*a, **k):
             out = orig(*a, **k)

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy import integrate, special, stats
 
-from weather.errors import DataError, InputError
-from weather.weibull import (duration_functions, fit_weibull, graham_fit, ks_statistic,
+from wxops.weather.errors import DataError, InputError
+from wxops.weather.weibull import (duration_functions, fit_weibull, graham_fit, ks_statistic,
                              lambda_fraction, tau_c_from_fhs, tau_c_graham, weibull_mean)
 
 
@@ -94,7 +94,7 @@ def test_functions_of_8_5_2_5_against_numerical_integration():
     part, _ = integrate.quad(lambda t: t * pdf(t), 0, tp)
     full, _ = integrate.quad(lambda t: t * pdf(t), 0, np.inf)
     assert lambda_fraction(tp, lam, k) == pytest.approx(part / full, rel=1e-8)
-    from weather.weibull import WeibullFit
+    from wxops.weather.weibull import WeibullFit
     fit = WeibullFit(lam, k, 0.0, "mle", 10)
     durs = np.array([3.0, 6.0, 12.0, 30.0, 48.0])
     out = duration_functions(durs, tp, fit=fit, p_calm=0.6, n_calm=100)
@@ -131,7 +131,7 @@ def test_errors():
 @pytest.mark.parametrize("unit", [None, 3.0])
 @pytest.mark.parametrize("method", ["mle", "lsq", "censored"])
 def test_grouped_fits_equal_one_by_one(method, unit):
-    from weather.weibull_groups import fit_weibull_groups
+    from wxops.weather.weibull_groups import fit_weibull_groups
 
     rng = np.random.default_rng(4)
     ds, cs = [], []
@@ -154,7 +154,7 @@ def test_grouped_fits_equal_one_by_one(method, unit):
 
 
 def test_duration_functions_without_fit_and_bad_t_prime():
-    from weather.errors import InputError
+    from wxops.weather.errors import InputError
     out = duration_functions(np.array([2.0, 4.0, 10.0]), 5, fit=None, p_calm=0.5, n_calm=3)
     assert np.isnan(out["lambda_fit"]) and np.isnan(out["tau_shorter_h_fit"])
     assert out["lambda_emp"] == pytest.approx(6 / 16) and out["n_shorter_emp"] == 2

@@ -11,9 +11,9 @@ from helpers import series
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from weather.errors import DataError, InputError
-from weather.events import prepare
-from weather.windows import next_index, parse_durations, window_arrays, window_table
+from wxops.weather.errors import DataError, InputError
+from wxops.weather.events import prepare
+from wxops.weather.windows import next_index, parse_durations, window_arrays, window_table
 
 
 # ------------------------------------------------------------------ plain-loop reference
@@ -194,7 +194,7 @@ def test_waits_equal_metocean_stats_on_era5(real_data):
 
 
 def test_histogram_path_equals_selection_path(monkeypatch):
-    import weather.windows as W
+    import wxops.weather.windows as W
 
     rng = np.random.default_rng(8)
     hs = np.exp(np.convolve(rng.normal(0, 1, 3000), np.ones(12) / 4, "same"))

@@ -2,22 +2,22 @@
 
 The store (:class:`Store`) is the only way other packages read data::
 
-    from weather import Store
+    from wxops.weather import Store
     store = Store("wxops.duckdb")
     df = store.series("field", variables=["hs", "tp"])      # pandas, UTC index
     ds = store.dataset("field")                              # xarray, CF attributes
 
-Files get in through :func:`ingest_files` (CSV, NetCDF, NDBC; see ``weather.readers``).
+Files get in through :func:`ingest_files` (CSV, NetCDF, NDBC; see ``wxops.weather.readers``).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from weather.errors import (ConfigError, ConflictError, DataError, InputError, StoreError,
+from wxops.weather.errors import (ConfigError, ConflictError, DataError, InputError, StoreError,
                             StoreLockedError, WxopsError, WxopsWarning)
-from weather.store import Store
-from weather.variables import CANONICAL, VARIABLES
+from wxops.weather.store import Store
+from wxops.weather.variables import CANONICAL, VARIABLES
 
 __all__ = [
     "Store", "ingest_files", "site_info", "persistence_table", "window_table", "return_levels",
@@ -28,12 +28,12 @@ __all__ = [
 
 
 _LAZY = {
-    "ingest_files": "weather.ingest",
-    "site_info": "weather.info",
-    "persistence_table": "weather.persistence",
-    "window_table": "weather.windows",
-    "return_levels": "weather.extremes",
-    "parse_criterion": "weather.criteria",
+    "ingest_files": "wxops.weather.ingest",
+    "site_info": "wxops.weather.info",
+    "persistence_table": "wxops.weather.persistence",
+    "window_table": "wxops.weather.windows",
+    "return_levels": "wxops.weather.extremes",
+    "parse_criterion": "wxops.weather.criteria",
 }
 
 

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from weather.errors import ConfigError, InputError
+from wxops.weather.errors import ConfigError, InputError
 
 __all__ = [
     "AlphaTable",

@@ -28,8 +28,8 @@ import numpy as np
 import pandas as pd
 from scipy import optimize
 
-from weather.alpha import AlphaTable
-from weather.errors import DataError, InputError
+from wxops.weather.alpha import AlphaTable
+from wxops.weather.errors import DataError, InputError
 
 __all__ = [
     "G",
@@ -133,7 +133,7 @@ def alpha_from_error_stats(bias: pd.DataFrame, std: pd.DataFrame, *,
             if np.isfinite(b) and np.isfinite(s) and s > 0:
                 vals[i, j] = min(alpha_cell(float(h), float(tp), b, s), 1.0)  # alpha <= 1 (B701)
     m = {"title": "site-specific alpha (ALPHA.md method)",
-         "source": "weather.alpha_fit.alpha_from_error_stats", "standard": "os-h101-2011",
+         "source": "wxops.weather.alpha_fit.alpha_from_error_stats", "standard": "os-h101-2011",
          "confidence": "site statistics", "arrangement": "as in the archived forecasts",
          **(meta or {})}
     return AlphaTable(name=name, rows_h=np.asarray(t_pop_h, float),

@@ -41,8 +41,8 @@ from typing import Iterable, Union
 import numpy as np
 import pandas as pd
 
-from weather.errors import DataError, InputError
-from weather.variables import VARIABLES
+from wxops.weather.errors import DataError, InputError
+from wxops.weather.variables import VARIABLES
 
 __all__ = ["Limit", "And", "Or", "Criterion", "parse_criterion", "hs_criteria", "as_criterion"]
 

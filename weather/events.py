@@ -16,7 +16,7 @@ Durations [h]: ``samples`` mode (default) = number of samples x ``dt``;
 ``interpolate`` mode = difference of the two crossing times, each found by
 linear interpolation of the criterion's margin between the straddling
 samples (for a single threshold: the plain level crossing of the variable,
-see :mod:`weather.criteria`). A censored side has no crossing; its time is
+see :mod:`wxops.weather.criteria`). A censored side has no crossing; its time is
 taken half a step outside the event's last sample, as in samples mode, so a
 censored duration is a lower bound either way.
 """
@@ -28,10 +28,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from weather.criteria import Criterion, as_criterion
-from weather.errors import DataError, InputError
-from weather.gaps import DIRECTIONS, fill_short_gaps, max_gap_steps
-from weather.timeaxis import infer_step
+from wxops.weather.criteria import Criterion, as_criterion
+from wxops.weather.errors import DataError, InputError
+from wxops.weather.gaps import DIRECTIONS, fill_short_gaps, max_gap_steps
+from wxops.weather.timeaxis import infer_step
 
 __all__ = ["Prepared", "Events", "runs", "fill_short_gaps", "prepare", "detect_events", "MODES",
            "HOURS_PER_YEAR"]
@@ -102,7 +102,7 @@ def _check_frame(df: pd.DataFrame) -> tuple[pd.DatetimeIndex, float]:
         bad = int(np.flatnonzero(d != step_ns)[0]) if np.any(d != step_ns) else 0
         raise DataError(f"the series is not on a regular {step_ns / 3.6e12:g} h grid "
                         f"(first irregular step after {idx[bad]}); regularize it first "
-                        "(weather.timeaxis.regularize)")
+                        "(wxops.weather.timeaxis.regularize)")
     return idx, step_ns / 3.6e12
 
 

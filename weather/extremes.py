@@ -43,9 +43,9 @@ from typing import Iterable, Sequence
 import numpy as np
 import pandas as pd
 
-from weather.errors import DataError, InputError, RecordLengthWarning
-from weather.events import HOURS_PER_YEAR, _check_frame, fill_short_gaps
-from weather.seasons import Period, periods_for
+from wxops.weather.errors import DataError, InputError, RecordLengthWarning
+from wxops.weather.events import HOURS_PER_YEAR, _check_frame, fill_short_gaps
+from wxops.weather.seasons import Period, periods_for
 
 __all__ = ["return_levels", "decluster_peaks", "gpd_return_level", "fit_gpd",
            "record_length_warning", "years_text", "auto_quantile",

@@ -15,7 +15,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from weather.errors import DataError
+from wxops.weather.errors import DataError
 
 __all__ = ["hindcast_as_forecast", "LABEL"]
 

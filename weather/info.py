@@ -10,9 +10,9 @@ from typing import Any
 
 import pandas as pd
 
-from weather.store import Store
-from weather.timeaxis import iso_utc
-from weather.variables import CANONICAL, VARIABLES
+from wxops.weather.store import Store
+from wxops.weather.timeaxis import iso_utc
+from wxops.weather.variables import CANONICAL, VARIABLES
 
 __all__ = ["site_info"]
 

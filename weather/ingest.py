@@ -4,7 +4,7 @@ A whole call of :func:`ingest_files` is one transaction: a bad file (or a
 killed process) leaves the store exactly as it was. Re-ingesting a file that
 is already recorded for the dataset (same sha256) changes nothing; files that
 overlap in time merge; conflicting values for the same time raise
-:class:`~weather.errors.ConflictError` naming the first timestamps, unless
+:class:`~wxops.weather.errors.ConflictError` naming the first timestamps, unless
 ``on_conflict`` is ``"replace"`` (the new file wins) or ``"keep"`` (the store wins).
 """
 
@@ -22,11 +22,11 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from weather.errors import ConflictError, InputError
-from weather.readers import ReadResult, iter_read
-from weather.store import KINDS, Store
-from weather.timeaxis import infer_step, utc_naive
-from weather.variables import VARIABLES
+from wxops.weather.errors import ConflictError, InputError
+from wxops.weather.readers import ReadResult, iter_read
+from wxops.weather.store import KINDS, Store
+from wxops.weather.timeaxis import infer_step, utc_naive
+from wxops.weather.variables import VARIABLES
 
 __all__ = ["ingest_files", "IngestReport", "qc_counts"]
 
@@ -252,7 +252,7 @@ def ingest_files(store: Store, paths: Sequence[str | Path], *, site: str, kind: 
     Parameters
     ----------
     store : an open, writable store.
-    paths : files to read (CSV, NetCDF, NDBC; see :mod:`weather.readers`).
+    paths : files to read (CSV, NetCDF, NDBC; see :mod:`wxops.weather.readers`).
     site : site name (with ``all_points``, the prefix of one site per grid point).
     kind : ``hindcast``, ``measured``, ``nrt`` or ``forecast``.
     dataset : dataset name within the site (default: the kind), so that files of

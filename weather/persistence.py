@@ -28,13 +28,13 @@ from typing import Iterable, Sequence
 import numpy as np
 import pandas as pd
 
-from weather.criteria import Criterion, Limit, as_criterion
-from weather.errors import DataError, InputError
-from weather.events import Events, Prepared, detect_events, prepare
-from weather.seasons import Calendar, Period, periods_for, spread
-from weather.weibull import (METHODS, WeibullFit, duration_functions, graham_fit, tau_c_from_fhs,
+from wxops.weather.criteria import Criterion, Limit, as_criterion
+from wxops.weather.errors import DataError, InputError
+from wxops.weather.events import Events, Prepared, detect_events, prepare
+from wxops.weather.seasons import Calendar, Period, periods_for, spread
+from wxops.weather.weibull import (METHODS, WeibullFit, duration_functions, graham_fit, tau_c_from_fhs,
                              tau_c_graham)
-from weather.weibull_groups import fit_weibull_groups
+from wxops.weather.weibull_groups import fit_weibull_groups
 
 __all__ = ["persistence_table", "criteria_list", "by_list", "period_cells", "PeriodCells",
            "year_groups", "BASIS_KEYS"]

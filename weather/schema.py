@@ -7,13 +7,13 @@ an applied one.
 
 Times are stored as ``TIMESTAMP`` holding UTC (naive in DuckDB, made tz-aware
 UTC on the way out). Sample values are stored as delivered (in canonical
-units); QC ranges are applied on read (see :mod:`weather.variables`), so a
+units); QC ranges are applied on read (see :mod:`wxops.weather.variables`), so a
 flagged value is excluded from statistics but never lost.
 """
 
 from __future__ import annotations
 
-from weather.variables import CANONICAL
+from wxops.weather.variables import CANONICAL
 
 __all__ = ["MIGRATIONS", "SCHEMA_VERSION"]
 

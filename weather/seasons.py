@@ -19,7 +19,7 @@ from typing import Iterable, Sequence
 import numpy as np
 import pandas as pd
 
-from weather.errors import InputError
+from wxops.weather.errors import InputError
 
 __all__ = ["MONTHS", "DEFAULT_SEASONS", "Period", "Calendar", "parse_season", "periods_for",
            "BY_CHOICES", "spread"]

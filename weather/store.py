@@ -1,7 +1,7 @@
 """The metocean store: one DuckDB file holding sites, datasets, provenance and samples.
 
 Other packages read data only through :class:`Store` (``series`` for pandas,
-``dataset`` for xarray). Writes go through :mod:`weather.ingest`, inside one
+``dataset`` for xarray). Writes go through :mod:`wxops.weather.ingest`, inside one
 transaction per ingest, so a failing or killed ingest leaves the store as it was.
 """
 
@@ -18,10 +18,10 @@ import duckdb
 import numpy as np
 import pandas as pd
 
-from weather.errors import DataError, StoreError, StoreLockedError
-from weather.schema import MIGRATIONS
-from weather.timeaxis import regularize, utc_naive
-from weather.variables import CANONICAL, VARIABLES
+from wxops.weather.errors import DataError, StoreError, StoreLockedError
+from wxops.weather.schema import MIGRATIONS
+from wxops.weather.timeaxis import regularize, utc_naive
+from wxops.weather.variables import CANONICAL, VARIABLES
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -44,7 +44,7 @@ class Store:
     path : the DuckDB file; created (with the current schema) on first use.
     read_only : open without write access (several readers may share the file).
     lock_timeout_s : how long to wait for another process' write lock before
-        failing with :class:`~weather.errors.StoreLockedError` [s].
+        failing with :class:`~wxops.weather.errors.StoreLockedError` [s].
 
     Examples
     --------
@@ -251,7 +251,7 @@ class Store:
         start, end : inclusive bounds (UTC; naive values are taken as UTC).
         kind, dataset, issued : which dataset (see :meth:`resolve_dataset`).
         regular : reindex onto the dataset's native step, absent steps as NaN rows.
-        qc : replace values outside the QC range (:mod:`weather.variables`) by NaN.
+        qc : replace values outside the QC range (:mod:`wxops.weather.variables`) by NaN.
 
         Returns
         -------

@@ -6,7 +6,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from weather.errors import ConfigError
+from wxops.weather.errors import ConfigError
 
 __all__ = ["read_toml"]
 

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize, special
 
-from weather.errors import DataError, InputError
+from wxops.weather.errors import DataError, InputError
 
 __all__ = ["WeibullFit", "fit_weibull", "weibull_mean", "ks_statistic", "METHODS",
            "lambda_fraction", "duration_functions", "graham_fit", "tau_c_from_fhs",

@@ -3,17 +3,17 @@
 A persistence table fits calm and storm durations for every period (13 x 2
 fits per threshold for year + months). Fitting them one by one is dominated by
 per-call overhead, so this module runs the same estimators as
-:func:`weather.weibull.fit_weibull` on all groups together: the samples are
+:func:`wxops.weather.weibull.fit_weibull` on all groups together: the samples are
 concatenated and every per-group sum is an ``np.add.reduceat``.
 
 - ``mle`` / ``censored``: Newton on the profile equation (see
-  :mod:`weather.weibull`), all groups updated together until each converges.
+  :mod:`wxops.weather.weibull`), all groups updated together until each converges.
 - ``lsq``: Bernard's median ranks within each group, closed-form regression.
 - KS statistic per group on its complete durations.
 
 Groups that cannot be fitted this way (fewer than 2 complete events, all
 durations equal, Newton not converging) fall back to
-:func:`~weather.weibull.fit_weibull`, which gives the same answer or a
+:func:`~wxops.weather.weibull.fit_weibull`, which gives the same answer or a
 :class:`DataError` (-> ``None``).
 """
 
@@ -23,8 +23,8 @@ from typing import Sequence
 
 import numpy as np
 
-from weather.errors import DataError
-from weather.weibull import WeibullFit, fit_weibull
+from wxops.weather.errors import DataError
+from wxops.weather.weibull import WeibullFit, fit_weibull
 
 __all__ = ["fit_weibull_groups"]
 

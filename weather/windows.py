@@ -17,7 +17,7 @@ For a criterion and a window length ``d`` (``n = ceil(d/dt)`` steps):
   least ``n`` steps whose first step lies in the period;
 - ``p_year_with_window`` = fraction of the period-years with data in the
   period in which at least one window begins in it (period-years: see
-  :mod:`weather.seasons`); ``p_window_p10/p50/p90`` the spread of the per-year
+  :mod:`wxops.weather.seasons`); ``p_window_p10/p50/p90`` the spread of the per-year
   ``p_window`` over the years with at least one eligible step.
 
 Vectorised: "next non-calm step" and "next unknown step" and "next window
@@ -34,12 +34,12 @@ from typing import Iterable, Sequence
 import numpy as np
 import pandas as pd
 
-from weather.criteria import Criterion
-from weather.errors import InputError
-from weather.events import Prepared, prepare, runs
-from weather.persistence import (BASIS_KEYS, PeriodCells, by_list, criteria_list, period_cells,
+from wxops.weather.criteria import Criterion
+from wxops.weather.errors import InputError
+from wxops.weather.events import Prepared, prepare, runs
+from wxops.weather.persistence import (BASIS_KEYS, PeriodCells, by_list, criteria_list, period_cells,
                                  year_groups)
-from weather.seasons import Calendar, Period, spread
+from wxops.weather.seasons import Calendar, Period, spread
 
 __all__ = ["window_table", "next_index", "window_arrays", "parse_durations"]
 
@@ -204,8 +204,8 @@ def window_table(df: pd.DataFrame, criteria: str | Criterion | Iterable[str | Cr
     df : regular UTC series, canonical columns, NaN = missing.
     criteria : criterion text (``"hs < 2"``) or parsed, or several.
     durations_h : window lengths d [h] (list or ``"6,12,24"``); ``n = ceil(d/dt)`` steps.
-    by, seasons : periods (see :func:`weather.seasons.periods_for`); ``by`` may be a
-        sequence of breakdowns, as in :func:`weather.persistence.persistence_table`.
+    by, seasons : periods (see :func:`wxops.weather.seasons.periods_for`); ``by`` may be a
+        sequence of breakdowns, as in :func:`wxops.weather.persistence.persistence_table`.
     max_gap_h : gaps up to this many hours are filled (METHODS 1.3).
 
     Returns

@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from importlib import resources
 from pathlib import Path
 
 __all__ = ["data_dir", "examples_dir", "BundledSeries", "BUNDLED"]
 
 
 def data_dir() -> Path:
-    """The repository's ``data/`` folder (bundled series, example configs)."""
-    return Path(__file__).resolve().parents[1] / "data"
+    """The bundled ``data/`` folder (series, example configs), installed as ``wxops.data``."""
+    # importlib.resources finds the package data in a wheel install and in an editable one alike.
+    return Path(str(resources.files("wxops.data")))
 
 
 def examples_dir() -> Path:

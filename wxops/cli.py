@@ -12,7 +12,7 @@ from pathlib import Path
 
 import click
 
-from weather.errors import WxopsError
+from wxops.weather.errors import WxopsError
 from wxops.context import AppContext, default_db_path
 
 __all__ = ["cli", "main"]

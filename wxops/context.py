@@ -8,7 +8,7 @@ from pathlib import Path
 
 import click
 
-from weather.store import Store
+from wxops.weather.store import Store
 
 __all__ = ["AppContext", "pass_app", "default_db_path"]
 

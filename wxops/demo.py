@@ -16,9 +16,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from weather.info import site_info
-from weather.ingest import ingest_files
-from weather.store import Store
+from wxops.weather.info import site_info
+from wxops.weather.ingest import ingest_files
+from wxops.weather.store import Store
 from wxops.bundled import BUNDLED, examples_dir
 from wxops.output import to_jsonable
 
@@ -70,10 +70,10 @@ def step_info(ctx: DemoContext) -> list[str]:
 def step_persistence(ctx: DemoContext) -> list[str]:
     import warnings
 
-    from weather.errors import RecordLengthWarning
-    from weather.extremes import return_levels
-    from weather.persistence import persistence_table
-    from weather.windows import window_table
+    from wxops.weather.errors import RecordLengthWarning
+    from wxops.weather.extremes import return_levels
+    from wxops.weather.persistence import persistence_table
+    from wxops.weather.windows import window_table
 
     df = ctx.store.series("nora10")
     pers = persistence_table(df, ["hs < 1", "hs < 1.5", "hs < 2", "hs < 2.5", "hs < 2 and wind_speed < 12"],
@@ -105,7 +105,7 @@ def step_persistence(ctx: DemoContext) -> list[str]:
 
 
 def step_simulate(ctx: DemoContext) -> list[str]:
-    from activities import (
+    from wxops.activities import (
         load_network,
         rank_campaign,
         select_starts,
@@ -136,10 +136,10 @@ def step_simulate(ctx: DemoContext) -> list[str]:
 
 
 def step_operability(ctx: DemoContext) -> list[str]:
-    from operability import load_limit_table
-    from operability.liftoff import barge_hit
-    from operability.operability import operability, table_8_2
-    from operability.scatter_summary import scatter_report
+    from wxops.operability import load_limit_table
+    from wxops.operability.liftoff import barge_hit
+    from wxops.operability.operability import operability, table_8_2
+    from wxops.operability.scatter_summary import scatter_report
 
     ex = examples_dir()
     moonpool = [load_limit_table(ex / f"limit_moonpool_zs{z}.csv") for z in ("050", "075", "100")]
@@ -165,9 +165,9 @@ def step_operability(ctx: DemoContext) -> list[str]:
 
 
 def step_gonogo(ctx: DemoContext) -> list[str]:
-    from activities.gonogo_operation import load_operation
-    from activities.gonogo_store import gonogo_from_store
-    from weather.hindcast_forecast import hindcast_as_forecast
+    from wxops.activities.gonogo_operation import load_operation
+    from wxops.activities.gonogo_store import gonogo_from_store
+    from wxops.weather.hindcast_forecast import hindcast_as_forecast
 
     # No real forecast ships with wxops: two issues are cut from the hindcast, labelled as such.
     s = ctx.store.series("nora10", ["hs", "tp", "wind_speed", "wave_dir"], "1979-12-01", "1979-12-31")
@@ -194,7 +194,7 @@ def step_gonogo(ctx: DemoContext) -> list[str]:
 
 
 def step_report(ctx: DemoContext) -> list[str]:
-    from reports.build import build_report
+    from wxops.reports.build import build_report
 
     rep = build_report(ctx.store, "nora10", examples_dir() / "report.toml", keep_going=True)
     try:

@@ -51,8 +51,8 @@ from typing import Any
 
 import pandas as pd
 
-from weather.errors import InputError, WxopsError
-from weather.store import Store
+from wxops.weather.errors import InputError, WxopsError
+from wxops.weather.store import Store
 from wxops.output import to_jsonable
 from wxops.service_config import JobConfig, ServiceConfig
 from wxops.service_store import known_files, record_run, remember_file
@@ -110,7 +110,7 @@ def render_html(d: dict) -> str:
     """A one-page report of a decision that could not be made on a forecast (escaped HTML, no scripts).
 
     Decisions made on a forecast get the report's go/no-go page
-    (:func:`reports.sections.gonogo.render_gonogo_page`), plots included.
+    (:func:`wxops.reports.sections.gonogo.render_gonogo_page`), plots included.
     """
     def e(v: Any) -> str:
         if isinstance(v, float):
@@ -144,7 +144,7 @@ td,th{{border:1px solid #ccc;padding:4px 8px}}</style></head><body>
 
 
 def _ingest(store: Store, job: JobConfig, base: Path, notes: list[str]) -> list[dict]:
-    from weather.ingest import ingest_files, sha256_of
+    from wxops.weather.ingest import ingest_files, sha256_of
 
     seen = known_files(store)
     done: list[dict] = []
@@ -177,10 +177,10 @@ def _ingest(store: Store, job: JobConfig, base: Path, notes: list[str]) -> list[
 
 def _decide_all(store: Store, job: JobConfig, now: pd.Timestamp | None) -> list[tuple[str, str, dict, str]]:
     """``(operation, file, decision dict, HTML page)`` for each of the job's operations."""
-    from activities.gonogo import decide
-    from activities.gonogo_operation import load_operation
-    from activities.gonogo_store import decision_inputs
-    from reports.sections.gonogo import render_gonogo_page
+    from wxops.activities.gonogo import decide
+    from wxops.activities.gonogo_operation import load_operation
+    from wxops.activities.gonogo_store import decision_inputs
+    from wxops.reports.sections.gonogo import render_gonogo_page
 
     ops = [(load_operation(p), p) for p in job.operations]
     try:

@@ -30,8 +30,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from weather.errors import ConfigError, WxopsError
-from weather.tomlfile import read_toml
+from wxops.weather.errors import ConfigError, WxopsError
+from wxops.weather.tomlfile import read_toml
 
 __all__ = ["IngestSpec", "JobConfig", "ServiceConfig", "load_service_config", "DEFAULT_MISFIRE_GRACE_S"]
 
@@ -158,7 +158,7 @@ def _job(raw: Any, i: int, base: Path, default_grace: int, problems: list[str]) 
         problems.append(f"{p}.operations: must be a non-empty list of operation files")
         ops = []
     op_paths = []
-    from activities.gonogo_operation import load_operation
+    from wxops.activities.gonogo_operation import load_operation
 
     for k, o in enumerate(ops):
         op = Path(o) if Path(o).is_absolute() else base / o

@@ -1,7 +1,7 @@
 """Store side of go/no-go and the service: pick the forecast issue, record runs and decisions.
 
 Tables ``runs``, ``decisions`` and ``ingested_files`` come from migration 2
-of :mod:`weather.schema`. A run and all its decisions are written in one
+of :mod:`wxops.weather.schema`. A run and all its decisions are written in one
 transaction, so a job killed mid-way leaves either the whole run or nothing.
 """
 
@@ -12,8 +12,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from weather.store import Store
-from weather.timeaxis import utc_naive
+from wxops.weather.store import Store
+from wxops.weather.timeaxis import utc_naive
 from wxops.output import to_jsonable
 
 __all__ = ["record_run", "history", "known_files", "remember_file"]

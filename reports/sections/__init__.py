@@ -7,7 +7,7 @@ caption (site and data span) that every figure carries.
 
 from __future__ import annotations
 
-from reports.sections.context import SectionContext
+from wxops.reports.sections.context import SectionContext
 
 __all__ = ["SectionContext", "builders"]
 
@@ -18,4 +18,4 @@ def builders() -> dict:
     import importlib
 
     names = ("data", "climate", "scatter", "persistence", "campaign", "gonogo")
-    return {n: (lambda n=n: importlib.import_module(f"reports.sections.{n}").build) for n in names}
+    return {n: (lambda n=n: importlib.import_module(f"wxops.reports.sections.{n}").build) for n in names}

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from reports.config import SectionConfig
-from reports.model import FigureItem, Section, Table
-from reports.plots_campaign import exceedance_figure, gantt_figure, percentiles_figure
-from reports.sections.context import SectionContext
+from wxops.reports.config import SectionConfig
+from wxops.reports.model import FigureItem, Section, Table
+from wxops.reports.plots_campaign import exceedance_figure, gantt_figure, percentiles_figure
+from wxops.reports.sections.context import SectionContext
 
 __all__ = ["build", "median_start"]
 
@@ -24,9 +24,9 @@ def median_start(result) -> pd.Timestamp:
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     """The campaign section (RP-H103 8.5.3, METHODS 6): networks simulated from every start."""
-    from activities.aggregate import exceedance, summarise
-    from activities.simulate import simulate
-    from activities.starts import select_starts
+    from wxops.activities.aggregate import exceedance, summarise
+    from wxops.activities.simulate import simulate
+    from wxops.activities.starts import select_starts
 
     df = ctx.series
     by = cfg.get("by", "month")

@@ -6,15 +6,15 @@ import re
 
 import pandas as pd
 
-from reports.config import SectionConfig
-from reports.model import FigureItem, Section, Table
-from reports.plots_climate import (
+from wxops.reports.config import SectionConfig
+from wxops.reports.model import FigureItem, Section, Table
+from wxops.reports.plots_climate import (
     LABELS,
     exceedance_figure,
     monthly_distribution_figure,
     return_level_figure,
 )
-from reports.sections.context import SectionContext, captured_warnings
+from wxops.reports.sections.context import SectionContext, captured_warnings
 
 __all__ = ["build", "return_level_tables"]
 
@@ -38,8 +38,8 @@ def _band(method: str) -> str:
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     """The Climate section (RP-H103 8.3.4, METHODS 3): what the site's weather is like, by month."""
-    from weather.extremes import return_levels
-    from weather.seasons import periods_for
+    from wxops.weather.extremes import return_levels
+    from wxops.weather.seasons import periods_for
 
     df = ctx.series
     s = Section("climate", "Climate")

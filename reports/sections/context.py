@@ -8,7 +8,7 @@ from typing import Any
 
 import pandas as pd
 
-from weather.errors import WxopsWarning
+from wxops.weather.errors import WxopsWarning
 
 __all__ = ["SectionContext", "captured_warnings"]
 
@@ -22,7 +22,7 @@ class SectionContext:
     store : the :class:`weather.Store` (sections that need forecasts read it).
     site : site name.
     series : ``store.series(site, ...)``: regular UTC index, canonical columns, NaN missing.
-    info : :func:`weather.info.site_info` of the same dataset.
+    info : :func:`wxops.weather.info.site_info` of the same dataset.
     caption : "site, dataset, span, step" line that every figure carries.
     base_dir : folder of the report config (relative paths in section options).
     """

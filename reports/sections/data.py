@@ -4,16 +4,16 @@ from __future__ import annotations
 
 import pandas as pd
 
-from reports.config import SectionConfig
-from reports.model import FigureItem, Section, Table
-from reports.plots_data import coverage_figure, coverage_table
-from reports.sections.context import SectionContext, captured_warnings
+from wxops.reports.config import SectionConfig
+from wxops.reports.model import FigureItem, Section, Table
+from wxops.reports.plots_data import coverage_figure, coverage_table
+from wxops.reports.sections.context import SectionContext, captured_warnings
 
 __all__ = ["build", "gaps_table", "sources_table", "summary_table", "variables_table"]
 
 
 def summary_table(info: dict) -> pd.DataFrame:
-    """The site summary of :func:`weather.info.site_info` as a two-column table."""
+    """The site summary of :func:`wxops.weather.info.site_info` as a two-column table."""
     keys = [("site", "site"), ("dataset", "dataset"), ("kind", "kind"), ("provider", "provider"),
             ("lat", "latitude [deg N]"), ("lon", "longitude [deg E]"), ("depth_m", "depth [m]"),
             ("start", "first time (UTC)"), ("end", "last time (UTC)"), ("step_h", "step [h]"),
@@ -54,8 +54,8 @@ def gaps_table(info: dict) -> pd.DataFrame:
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     """The Data section of a report (RP-H103 8.3.4.1 record length, METHODS 1.3 gaps, 3 length)."""
-    from weather.events import HOURS_PER_YEAR
-    from weather.extremes import record_length_warning
+    from wxops.weather.events import HOURS_PER_YEAR
+    from wxops.weather.extremes import record_length_warning
 
     info = ctx.info
     frame = ctx.series
@@ -66,7 +66,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     n_valid = counts.get("hs", max(counts.values(), default=0))
     valid_years = n_valid * float(info.get("step_h") or 0.0) / HOURS_PER_YEAR
     with captured_warnings() as cw:
-        # Years of valid data (not the span: gaps do not count), as weather.extremes counts them.
+        # Years of valid data (not the span: gaps do not count), as wxops.weather.extremes counts them.
         record_length_warning(valid_years, what=f"the {ctx.site} record")
     cov = coverage_table(frame)
     s = Section("data", "Data")

@@ -11,10 +11,10 @@ from typing import Any
 
 import pandas as pd
 
-from reports.config import SectionConfig
-from reports.model import FigureItem, Section, Table
-from reports.plots_gonogo import forecast_figure
-from reports.sections.context import SectionContext
+from wxops.reports.config import SectionConfig
+from wxops.reports.model import FigureItem, Section, Table
+from wxops.reports.plots_gonogo import forecast_figure
+from wxops.reports.sections.context import SectionContext
 
 __all__ = ["build", "decision_section", "render_gonogo_page"]
 
@@ -33,7 +33,7 @@ def _limits_frame(decision) -> pd.DataFrame:
 
 def decision_section(decision, forecast: pd.DataFrame, caption: str, *,
                      key: str = "gonogo", title: str | None = None) -> Section:
-    """A Section for one decision (:class:`activities.gonogo.GoNoGo`) and its forecast."""
+    """A Section for one decision (:class:`wxops.activities.gonogo.GoNoGo`) and its forecast."""
     ok = decision.decision == "GO"
     s = Section(key, title or f"Go/no-go: {decision.operation}")
     s.html_extra = (f'<p><span class="decision {"go" if ok else "nogo"}">'
@@ -79,11 +79,11 @@ def render_gonogo_page(decision, forecast_frame: pd.DataFrame, *, site: str | No
 
     Parameters
     ----------
-    decision : :class:`activities.gonogo.GoNoGo` from :func:`activities.gonogo.decide`.
+    decision : :class:`wxops.activities.gonogo.GoNoGo` from :func:`wxops.activities.gonogo.decide`.
     forecast_frame : the forecast issue it was decided on (valid-time index, canonical columns).
     site : shown in the caption.
     """
-    from reports.html import page, section_html
+    from wxops.reports.html import page, section_html
 
     fc = forecast_frame
     span = f"{_iso(fc.index.min())} to {_iso(fc.index.max())}" if len(fc) else "empty"
@@ -100,8 +100,8 @@ def render_gonogo_page(decision, forecast_frame: pd.DataFrame, *, site: str | No
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     """The Go/no-go section: one decision per configured operation (METHODS 7, RP-H103 8.4)."""
-    from activities.gonogo import decide
-    from activities.gonogo_store import decision_inputs
+    from wxops.activities.gonogo import decide
+    from wxops.activities.gonogo_store import decision_inputs
 
     inp = decision_inputs(ctx.store, ctx.site, issued=cfg.get("issued", "latest"), now=cfg.get("now"),
                           dataset=cfg.get("forecast_dataset"), nrt=cfg.get("nrt", True))

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import pandas as pd
 
-from reports.config import SectionConfig
-from reports.model import FigureItem, Section, Table
-from reports.plots_persistence import (
+from wxops.reports.config import SectionConfig
+from wxops.reports.model import FigureItem, Section, Table
+from wxops.reports.plots_persistence import (
     calm_histogram_figure,
     threshold_figure,
     window_heatmap_figure,
 )
-from reports.sections.context import SectionContext, captured_warnings
+from wxops.reports.sections.context import SectionContext, captured_warnings
 
 __all__ = ["build", "calm_durations", "persistence_display", "waiting_table", "waiting_wide"]
 
@@ -50,7 +50,7 @@ def waiting_wide(w: pd.DataFrame) -> pd.DataFrame:
 
 def calm_durations(df: pd.DataFrame, criterion: str, *, max_gap_h: float, mode: str):
     """Durations of the complete calm events [h] and the censored-calm count (METHODS 1)."""
-    from weather.events import detect_events, prepare
+    from wxops.weather.events import detect_events, prepare
 
     prep = prepare(df, criterion, max_gap_h=max_gap_h, mode=mode)
     ev = detect_events(prep)
@@ -60,8 +60,8 @@ def calm_durations(df: pd.DataFrame, criterion: str, *, max_gap_h: float, mode: 
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     """The persistence section (RP-H103 8.5.2, METHODS 1-3 and 2.5)."""
-    from weather.persistence import persistence_table
-    from weather.windows import window_table
+    from wxops.weather.persistence import persistence_table
+    from wxops.weather.windows import window_table
 
     df = ctx.series
     mode, max_gap, weibull = cfg.get("mode", "samples"), float(cfg.get("max_gap_h", 6.0)), \

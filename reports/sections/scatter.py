@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from reports.config import SectionConfig
-from reports.model import FigureItem, Section, Table
-from reports.plots_scatter import operability_bars_figure, scatter_limits_figure
-from reports.sections.context import SectionContext
+from wxops.reports.config import SectionConfig
+from wxops.reports.model import FigureItem, Section, Table
+from wxops.reports.plots_scatter import operability_bars_figure, scatter_limits_figure
+from wxops.reports.sections.context import SectionContext
 
 __all__ = ["build", "operability_wide", "operable_cells"]
 
@@ -16,13 +16,13 @@ __all__ = ["build", "operability_wide", "operable_cells"]
 def operable_cells(diagram, table) -> np.ndarray:
     """Boolean ``(n_hs, n_t)``: cells operable under ``table`` by the cell-centre convention.
 
-    The convention of :func:`operability.operability.operability_scatter` with
+    The convention of :func:`wxops.operability.operability.operability_scatter` with
     ``cell="centre"``: a cell is operable when its centre Hs is below
     ``hs_max`` at its centre period (the table's period converted from the
     diagram's with the PM relation when they differ); a directional table is
     taken at its most restrictive direction.
     """
-    from operability.limits import conversion_factor
+    from wxops.operability.limits import conversion_factor
 
     f = conversion_factor(table.period_variable, diagram.period_variable)
     tc = 0.5 * (diagram.t_edges[:-1] + diagram.t_edges[1:])
@@ -52,8 +52,8 @@ def operability_wide(result: pd.DataFrame) -> pd.DataFrame:
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     """The scatter-diagram section (RP-H103 8.2.2, Tables 8-1 and 8-2; METHODS 5)."""
-    from operability.operability import operability, table_8_2
-    from operability.scatter import scatter_diagram
+    from wxops.operability.operability import operability, table_8_2
+    from wxops.operability.scatter import scatter_diagram
 
     df = ctx.series
     tables = [ctx.extra["loaded"][str(p)] for p in cfg.get("limits", [])]

@@ -1,14 +1,14 @@
 """Format readers: CSV/text, NDBC stdmet, NetCDF -> canonical :class:`ReadResult` series.
 
->>> from weather.readers import read_file
+>>> from wxops.weather.readers import read_file
 >>> [r] = read_file("A.txt")                     # doctest: +SKIP
 >>> r.frame.columns.tolist()                       # doctest: +SKIP
 ['hs', 'tz']
 
 Every reader returns frames on a sorted UTC ``DatetimeIndex`` named ``time``
-with canonical float64 columns in canonical units (see :mod:`weather.variables`
-and :mod:`weather.readers.common` for the mapping rules). Errors are
-:class:`~weather.errors.InputError` with a message starting with the file name
+with canonical float64 columns in canonical units (see :mod:`wxops.weather.variables`
+and :mod:`wxops.weather.readers.common` for the mapping rules). Errors are
+:class:`~wxops.weather.errors.InputError` with a message starting with the file name
 (and the 1-based line number and column where there is one).
 
 Format detection (``format="auto"``): NetCDF by magic bytes (``CDF``,
@@ -22,9 +22,9 @@ from __future__ import annotations
 from collections.abc import Iterator
 from pathlib import Path
 
-from weather.errors import InputError
-from weather.readers.common import ReadResult
-from weather.readers.text import encoding_of, head_lines, load_bytes
+from wxops.weather.errors import InputError
+from wxops.weather.readers.common import ReadResult
+from wxops.weather.readers.text import encoding_of, head_lines, load_bytes
 
 __all__ = ["read_file", "iter_read", "detect_format", "ReadResult", "FORMATS"]
 
@@ -55,7 +55,7 @@ def _sniff(path: Path) -> tuple[str, bytes | None]:
         raise InputError(f"{source}: empty file")
     if b"\x00" in raw[:4096]:
         raise InputError(f"{source}: unknown binary format (not text, not NetCDF)")
-    from weather.readers.ndbc import is_ndbc_header
+    from wxops.weather.readers.ndbc import is_ndbc_header
 
     first = next((line for line in head_lines(raw, encoding_of(raw), 5) if line.strip()), "")
     return ("ndbc" if is_ndbc_header(first) else "csv"), raw
@@ -95,7 +95,7 @@ def iter_read(path: str | Path, *, format: str = "auto", mapping: dict[str, str]
     if fmt == "netcdf":
         if detected != "netcdf":
             raise InputError(f"{path}: not a NetCDF file (no CDF/HDF5 signature)")
-        from weather.readers.netcdf import iter_netcdf
+        from wxops.weather.readers.netcdf import iter_netcdf
 
         gen = iter_netcdf(path, mapping=mapping, lat=lat, lon=lon, all_points=all_points, tz=tz)
         first = next(gen, None)  # fail now (bad variables, no point), not half-way through a consumer
@@ -103,10 +103,10 @@ def iter_read(path: str | Path, *, format: str = "auto", mapping: dict[str, str]
             raise InputError(f"{path}: no grid point holds data (all values missing)")
         return _chain(first, gen)
     if fmt == "ndbc":
-        from weather.readers.ndbc import read_ndbc_file
+        from wxops.weather.readers.ndbc import read_ndbc_file
 
         return iter([read_ndbc_file(path, raw, mapping=mapping, tz=tz)])
-    from weather.readers.csv_reader import read_csv_file
+    from wxops.weather.readers.csv_reader import read_csv_file
 
     return iter([read_csv_file(path, raw, mapping=mapping, time_format=time_format, tz=tz)])
 

@@ -2,14 +2,14 @@
 
 Column mapping
 --------------
-A source column maps to a canonical variable (:data:`weather.variables.VARIABLES`)
+A source column maps to a canonical variable (:data:`wxops.weather.variables.VARIABLES`)
 through, in order:
 
 1. ``mapping`` (``--map canonical=column``): the column named exactly, else the
    only column whose name matches case-insensitively without its bracketed units.
    Besides the canonical names, the keys ``time``, ``issued``, ``wind_u``,
    ``wind_v``, ``current_u`` and ``current_v`` name those columns.
-2. :func:`weather.variables.canonical_name` of the column name (the CF standard
+2. :func:`wxops.weather.variables.canonical_name` of the column name (the CF standard
    name too for NetCDF). The FIRST column that maps to a variable wins; later
    columns meaning the same variable are ignored (reported in ``ignored``).
 
@@ -40,8 +40,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from weather.errors import InputError
-from weather.variables import VARIABLES, canonical_name, normalise_header, unit_factor
+from wxops.weather.errors import InputError
+from wxops.weather.variables import VARIABLES, canonical_name, normalise_header, unit_factor
 
 __all__ = [
     "ReadResult",

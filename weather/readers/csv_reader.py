@@ -36,13 +36,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from weather.errors import InputError
-from weather.readers.common import (MISSING_TOKENS, ReadResult, Resolved, convert, dedupe_names, finish, first_bad,
+from wxops.weather.errors import InputError
+from wxops.weather.readers.common import (MISSING_TOKENS, ReadResult, Resolved, convert, dedupe_names, finish, first_bad,
                                     localize, parse_times, resolve_columns, uv_to_speed_dir)
-from weather.readers.fast import fast_table, fast_times
-from weather.readers.text import (LineMap, check_field_counts, check_last_line, encoding_of, head_lines,
+from wxops.weather.readers.fast import fast_table, fast_times
+from wxops.weather.readers.text import (LineMap, check_field_counts, check_last_line, encoding_of, head_lines,
                                   is_comment, line_offset, split_date_times, split_fields, year_parts)
-from weather.variables import header_units, normalise_header
+from wxops.weather.variables import header_units, normalise_header
 
 __all__ = ["read_csv_file", "NA_VALUES", "build_data", "numeric_column"]
 

@@ -18,9 +18,9 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.csv as pacsv
 
-from weather.errors import InputError
-from weather.readers.common import MISSING_TOKENS
-from weather.readers.text import line_number_of
+from wxops.weather.errors import InputError
+from wxops.weather.readers.common import MISSING_TOKENS
+from wxops.weather.readers.text import line_number_of
 
 __all__ = ["fast_table", "fast_times"]
 

@@ -13,7 +13,7 @@ Missing-value markers (set to NaN): ``99.0``/``99.00`` in WVHT, DPD, APD, WSPD,
 GST, VIS, TIDE; ``999`` in WDIR/WD, MWD; ``999.0`` in ATMP, WTMP, DEWP;
 ``9999.0`` in PRES/BAR; ``MM`` anywhere.
 
-Mapping (through :mod:`weather.variables` aliases): WVHT -> hs, DPD -> tp,
+Mapping (through :mod:`wxops.weather.variables` aliases): WVHT -> hs, DPD -> tp,
 APD -> tz, MWD -> wave_dir, WSPD -> wind_speed, WDIR/WD -> wind_dir; the rest
 (GST, PRES, ATMP, ...) is reported as ignored. NDBC WSPD is the wind speed at
 the buoy's anemometer height (about 4-5 m on 3 m discus buoys), NOT at 10 m:
@@ -30,10 +30,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from weather.errors import InputError
-from weather.readers.common import ReadResult, finish, localize, resolve_columns
-from weather.readers.csv_reader import build_data, numeric_column
-from weather.readers.text import (LineMap, check_field_counts, check_last_line, encoding_of, head_lines, line_offset,
+from wxops.weather.errors import InputError
+from wxops.weather.readers.common import ReadResult, finish, localize, resolve_columns
+from wxops.weather.readers.csv_reader import build_data, numeric_column
+from wxops.weather.readers.text import (LineMap, check_field_counts, check_last_line, encoding_of, head_lines, line_offset,
                                   split_date_times)
 
 __all__ = ["read_ndbc_file", "is_ndbc_header", "MARKERS"]

@@ -3,7 +3,7 @@
 - Decoding: xarray applies ``scale_factor``/``add_offset`` and turns
   ``_FillValue``/``missing_value`` into NaN (ERA-Interim int16 packing).
 - Variables map by name, then by CF ``standard_name``
-  (:func:`weather.variables.canonical_name`): ERA5 ``swh``, ``pp1d``, ``mwp``,
+  (:func:`wxops.weather.variables.canonical_name`): ERA5 ``swh``, ``pp1d``, ``mwp``,
   ``mwd``, ``u10``/``v10``; CMEMS ``VHM0``, ``VTPK``, ``VTM02``, ``VMDR``,
   ``uo``/``vo``. CMEMS ``VTM10`` is the energy period Tm-1,0, not Tm01 nor Tz,
   so it maps to nothing unless ``--map`` names it. ``units`` attributes are converted.
@@ -28,8 +28,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from weather.errors import InputError
-from weather.readers.common import ReadResult, convert, finish, localize, resolve_columns, uv_to_speed_dir
+from wxops.weather.errors import InputError
+from wxops.weather.readers.common import ReadResult, convert, finish, localize, resolve_columns, uv_to_speed_dir
 
 __all__ = ["iter_netcdf", "BLOCK_BYTES"]
 

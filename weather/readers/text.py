@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from weather.errors import InputError
+from wxops.weather.errors import InputError
 
 __all__ = ["load_bytes", "head_lines", "line_offset", "LineMap", "split_fields", "check_last_line",
            "split_date_times", "year_parts", "encoding_of", "is_comment", "check_field_counts", "line_number_of"]

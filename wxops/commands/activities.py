@@ -9,7 +9,7 @@ from typing import Any
 import click
 import pandas as pd
 
-from weather.errors import InputError
+from wxops.weather.errors import InputError
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
 
@@ -32,7 +32,7 @@ def parse_alpha(text: str | None) -> Any:
     try:
         value = float(text)
     except ValueError:
-        from weather.alpha import load_alpha_table
+        from wxops.weather.alpha import load_alpha_table
 
         return load_alpha_table(text)
     if not 0 < value <= 1:
@@ -85,7 +85,7 @@ def template_cmd() -> None:
     Example:
       wxops network template > lift.toml && wxops network check lift.toml
     """
-    from activities.template import TEMPLATE
+    from wxops.activities.template import TEMPLATE
 
     click.echo(TEMPLATE, nl=False)
 
@@ -102,7 +102,7 @@ def check_cmd(file: Path, fmt: str) -> None:
     Example:
       wxops network check data/examples/network_module_lift.toml
     """
-    from activities.network import load_network
+    from wxops.activities.network import load_network
 
     net = load_network(file)
     cp = net.critical_path()
@@ -148,7 +148,7 @@ _perturb_option = click.option(
 def _check_standard(standard: str | None) -> None:
     """An unknown --standard is an error even when no alpha table uses it."""
     if standard is not None:
-        from weather.alpha import get_standard
+        from wxops.weather.alpha import get_standard
 
         get_standard(standard)
 
@@ -205,14 +205,14 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
       wxops simulate nora10 lift.toml --perturb sd=0.2,bias=0.1,n=50,seed=1
       wxops simulate nora10 lift.toml --by month --exceedance curves.csv
     """
-    from activities import (
+    from wxops.activities import (
         exceedance,
         load_network,
         select_starts,
         simulate,
         summary_dict,
     )
-    from activities.perturb import parse_perturb, perturbed_spread
+    from wxops.activities.perturb import parse_perturb, perturbed_spread
 
     net = load_network(network_file)
     alpha = parse_alpha(alpha_text)
@@ -284,8 +284,8 @@ def campaign_cmd(app: AppContext, site: str, network_file: Path, by: str, starts
     With --perturb the ranking (on the record) gains the spread of each
     period's P50 and P90 across realisations of the record plus Hs error.
     """
-    from activities import load_network, rank_campaign, select_starts, simulate
-    from activities.perturb import parse_perturb, perturbed_spread
+    from wxops.activities import load_network, rank_campaign, select_starts, simulate
+    from wxops.activities.perturb import parse_perturb, perturbed_spread
 
     net = load_network(network_file)
     alpha = parse_alpha(alpha_text)

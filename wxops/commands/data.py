@@ -6,8 +6,8 @@ from pathlib import Path
 
 import click
 
-from weather.errors import InputError
-from weather.store import KINDS
+from wxops.weather.errors import InputError
+from wxops.weather.store import KINDS
 from wxops.context import AppContext, pass_app
 from wxops.output import FORMATS, emit, format_option
 
@@ -16,8 +16,8 @@ __all__ = ["COMMANDS", "parse_mapping"]
 
 def parse_mapping(items: tuple[str, ...]) -> dict[str, str]:
     """``("hs=WVHT", "tp=DPD")`` -> ``{"hs": "WVHT", "tp": "DPD"}`` (also comma-separated)."""
-    from weather.readers.common import EXTRA_KEYS
-    from weather.variables import VARIABLES
+    from wxops.weather.readers.common import EXTRA_KEYS
+    from wxops.weather.variables import VARIABLES
 
     allowed = (*VARIABLES, *EXTRA_KEYS)
     out: dict[str, str] = {}
@@ -74,7 +74,7 @@ def ingest(app: AppContext, files: tuple[Path, ...], site: str, fmt_in: str, kin
 
     Re-ingesting a file changes nothing; overlapping files merge.
     """
-    from weather.ingest import ingest_files
+    from wxops.weather.ingest import ingest_files
 
     if (lat is None) != (lon is None):
         raise click.UsageError("give both --lat and --lon, or neither")
@@ -121,7 +121,7 @@ def info(app: AppContext, site: str, kind: str | None, dataset: str | None, issu
     Example:
       wxops info ndbc44007 --format json
     """
-    from weather.info import site_info
+    from wxops.weather.info import site_info
 
     summary = site_info(app.store(read_only=True), site, kind=kind, dataset=dataset, issued=issued)
     if fmt == "json":

@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 import pandas as pd
 
-from weather.errors import DataError
+from wxops.weather.errors import DataError
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option, to_jsonable
 
@@ -70,7 +70,7 @@ def alpha(ctx: click.Context, t_pop_h: float | None, op_lim: float | None, table
         return
     if t_pop_h is None or (op_lim is None):
         raise click.UsageError("give --t-pop and --op-lim (or a subcommand: tables, fit)")
-    from weather.alpha import alpha_lookup
+    from wxops.weather.alpha import alpha_lookup
 
     emit(alpha_lookup(t_pop_h, op_lim, table=table, column=column, below_min=below_min), fmt)
 
@@ -84,7 +84,7 @@ def alpha_tables(fmt: str) -> None:
     Example:
       wxops alpha tables
     """
-    from weather.alpha import shipped_tables
+    from wxops.weather.alpha import shipped_tables
 
     emit(shipped_tables(), fmt)
 
@@ -122,8 +122,8 @@ def alpha_fit(app: AppContext, site: str, forecast_dataset: str | None, truth_da
     """
     import numpy as np
 
-    from weather.alpha import load_alpha_table
-    from weather.alpha_fit import fit_site_alpha
+    from wxops.weather.alpha import load_alpha_table
+    from wxops.weather.alpha_fit import fit_site_alpha
 
     try:
         rows_h = tuple(float(x) for x in t_pops.split(","))
@@ -192,8 +192,8 @@ def gonogo(app: AppContext, site: str, operation: Path, issued: str, start: str 
       wxops gonogo field lift.toml --start 2026-12-15T06:00Z --now 2026-12-14T18:00Z --format json
       wxops gonogo field lift.toml --exit-code || echo "no go"
     """
-    from activities.gonogo_operation import load_operation
-    from activities.gonogo_store import gonogo_from_store
+    from wxops.activities.gonogo_operation import load_operation
+    from wxops.activities.gonogo_store import gonogo_from_store
 
     op = load_operation(operation)
     res = gonogo_from_store(app.store(read_only=True), site, op, issued=issued, start=start, now=now,

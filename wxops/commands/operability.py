@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from weather.errors import InputError
+from wxops.weather.errors import InputError
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
 
@@ -54,7 +54,7 @@ out_option = click.option("--out", type=click.Path(dir_okay=False, path_type=Pat
 
 
 def _write_or_emit(table, out: Path | None, fmt: str, extra=None) -> None:
-    from operability.limits_io import format_csv
+    from wxops.operability.limits_io import format_csv
 
     if out is not None:
         try:
@@ -109,7 +109,7 @@ def from_rao(rao_file, x_max, statistic, duration_h, tz_text, rao_convention, na
       wxops limits from-rao data/examples/rao_heave_crane_tip.csv --x-max 1.0 --out limit_heave.csv
       wxops limits from-rao rao.csv --x-max 1.5 --statistic mpm --duration-h 3 --gamma 3.3
     """
-    from operability.response import hs_max_from_rao, read_rao
+    from wxops.operability.response import hs_max_from_rao, read_rao
 
     g = parse_gamma(gamma)
     if g == "auto":
@@ -136,7 +136,7 @@ def from_response(response_file, x_max, convert, duration_h, name, out, fmt):
     Example:
       wxops limits from-response moonpool_response.csv --x-max 0.5 --out limit_moonpool_050.csv
     """
-    from operability.response import hs_max_from_response
+    from wxops.operability.response import hs_max_from_response
 
     if not Path(response_file).is_file():
         raise InputError(f"{response_file}: response table not found")
@@ -161,7 +161,7 @@ def barge_hit_cmd(hoist_speed, tz_text, probability, sigma_per_hs, out, fmt):
     Example (the RP's: tau > 2.9, sigma < 0.72 m, Hs_max = 2.9 m):
       wxops limits barge-hit --hoist-speed 0.3 --tz 7 --probability 0.001 --format json
     """
-    from operability.liftoff import barge_hit, barge_hit_table
+    from wxops.operability.liftoff import barge_hit, barge_hit_table
 
     tz = parse_periods(tz_text, np.arange(3.0, 13.01, 1.0))
     rows = [barge_hit(hoist_speed, float(t), probability, sigma_per_hs=sigma_per_hs).as_dict() for t in tz]
@@ -185,7 +185,7 @@ def slack_sling_cmd(object_file, tz_text, details, out, fmt):
     Example:
       wxops limits slack-sling data/examples/object_suction_anchor.toml --out limit_anchor.csv
     """
-    from operability.slack_sling import load_object, slack_sling_table
+    from wxops.operability.slack_sling import load_object, slack_sling_table
 
     obj = load_object(object_file)
     res = slack_sling_table(obj, tz_s=parse_periods(tz_text, obj.tz_s))
@@ -197,15 +197,15 @@ def _series(app: AppContext, site: str, kind: str | None, dataset: str | None):
 
 
 def _load_limits(files: tuple[Path, ...]):
-    from operability.limits import load_limit_table
+    from wxops.operability.limits import load_limit_table
 
     return [load_limit_table(f) for f in files]
 
 
 def _load_criteria(items: tuple[str, ...]):
     """Each ``--limit``: a limiting-Hs table file, or ``<variable>_max=V`` / ``_min=V`` (e.g. wind)."""
-    from operability.limits import load_limit_table
-    from operability.operability import ScalarLimit
+    from wxops.operability.limits import load_limit_table
+    from wxops.operability.operability import ScalarLimit
 
     out = []
     for text in items:
@@ -254,7 +254,7 @@ def scatter(app, site, period, by, hs_step, t_step, sectors, heading_deg, values
       wxops scatter nora10 --period tp --by month --format json
       wxops scatter nora10 --sectors 8 --values ppt --format csv
     """
-    from operability.scatter_summary import scatter_report
+    from wxops.operability.scatter_summary import scatter_report
 
     frame = _series(app, site, kind, dataset)
     data, table_rows = scatter_report(frame, site=site, period=period, by=by, hs_step=hs_step, t_step=t_step,
@@ -307,7 +307,7 @@ def operability_cmd(app, site, limit_files, combine, by, method, cell, hs_step, 
     A limit on another variable (wind) has no curve in the Hs x period plane:
     its scatter rows are empty and say so; the series method handles it.
     """
-    from operability.operability import operability, table_8_2
+    from wxops.operability.operability import operability, table_8_2
 
     frame = _series(app, site, kind, dataset)
     tables = _load_criteria(limit_files)

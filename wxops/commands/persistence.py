@@ -13,10 +13,10 @@ import warnings
 import click
 import pandas as pd
 
-from weather.criteria import hs_criteria
-from weather.errors import InputError, WxopsWarning
-from weather.extremes import years_text
-from weather.seasons import BY_CHOICES
+from wxops.weather.criteria import hs_criteria
+from wxops.weather.errors import InputError, WxopsWarning
+from wxops.weather.extremes import years_text
+from wxops.weather.seasons import BY_CHOICES
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option
 
@@ -188,7 +188,7 @@ def persistence(app: AppContext, site: str, hs, criterion, by, seasons, mode, ma
     Events are followed to the next crossing; events touching the record's ends
     or an unfilled gap are censored (counted apart, used by --weibull censored).
     """
-    from weather.persistence import persistence_table
+    from wxops.weather.persistence import persistence_table
 
     crits = _criteria(hs, criterion)
     t_primes = None if t_prime is None else _numbers(t_prime, "t'")
@@ -274,7 +274,7 @@ def windows(app: AppContext, site: str, hs, criterion, durations, by, seasons, m
     from each step to the next window start (censored when the data end first);
     p_year_with_window: fraction of years with at least one window in the period.
     """
-    from weather.windows import window_table
+    from wxops.weather.windows import window_table
 
     crits = _criteria(hs, criterion)
     if hs is not None and len(crits) > 1:
@@ -327,7 +327,7 @@ def extremes(app: AppContext, site: str, variable, by, seasons, return_periods, 
     maximum likelihood, bootstrap confidence interval. Warns when the record
     is shorter than 20 years, loudly below 5 (RP-H103 8.3.4).
     """
-    from weather.extremes import return_levels
+    from wxops.weather.extremes import return_levels
 
     rps = []
     for s in return_periods.split(","):

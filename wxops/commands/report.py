@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from weather.errors import InputError, WxopsError
+from wxops.weather.errors import InputError, WxopsError
 from wxops.context import AppContext, pass_app
 
 __all__ = ["COMMANDS"]
@@ -47,8 +47,8 @@ def report(app: AppContext, site: str, config_path: Path, outs: tuple[Path, ...]
           --config data/examples/report.toml --out /tmp/nora10.html --out /tmp/nora10.pdf \\
           --tables /tmp/nora10.xlsx
     """
-    from reports.build import build_report
-    from reports.config import load_config
+    from wxops.reports.build import build_report
+    from wxops.reports.config import load_config
 
     for out in outs:
         if out.suffix.lower() not in _OUT_SUFFIXES:
