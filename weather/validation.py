@@ -1,0 +1,206 @@
+"""One declarative validation layer for every configuration file (pydantic v2).
+
+Each TOML file the product reads (networks, fleets, operations, limit tables, objects,
+services, reports) is described by a :class:`Schema` subclass; :func:`validate` turns the
+parsed TOML into the model or raises one :class:`~wxops.weather.errors.ConfigError` listing
+every problem at once, the same way everywhere::
+
+    3 problems in network plan.toml:
+      activity[1].duration_h: must be a finite number > 0 (got -2)
+      activity[2].limits.hs_mx: unknown field (known: hs_max, hs_min, ...)
+      name: missing
+
+Checks that need more than one field (a cycle in a network, a restart target that is not an
+ancestor) are added to the same list through :class:`Problems`, so the file still fails once,
+with everything that is wrong in it.
+
+The problem text never quotes more than a short, sanitised piece of the offending value
+(:func:`show`), so a file that is not ours cannot be echoed into logs or run histories.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, Any, TypeVar
+
+from pydantic import AfterValidator, BaseModel, ConfigDict, ValidationError
+
+from wxops.weather.errors import ConfigError
+
+__all__ = ["Schema", "Problems", "validate", "show", "dotted", "FiniteFloat", "PositiveFloat",
+           "NonNegativeFloat", "finite"]
+
+M = TypeVar("M", bound=BaseModel)
+
+
+def show(value: Any, limit: int = 40) -> str:
+    """A short, printable rendering of a user value for an error message (never a file's content)."""
+    text = repr(value)
+    text = "".join(ch if ch.isprintable() else "?" for ch in text)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def finite(x: float) -> float:
+    """Refuse NaN and infinities (a limit of ``inf`` would silently mean "no limit")."""
+    if not math.isfinite(x):
+        raise ValueError(f"must be a finite number (got {x})")
+    return x
+
+
+def _positive(x: float) -> float:
+    if not x > 0:
+        raise ValueError(f"must be > 0 (got {x:g})")
+    return x
+
+
+def _non_negative(x: float) -> float:
+    if not x >= 0:
+        raise ValueError(f"must be >= 0 (got {x:g})")
+    return x
+
+
+FiniteFloat = Annotated[float, AfterValidator(finite)]
+PositiveFloat = Annotated[float, AfterValidator(finite), AfterValidator(_positive)]
+NonNegativeFloat = Annotated[float, AfterValidator(finite), AfterValidator(_non_negative)]
+
+
+class Schema(BaseModel):
+    """Base of every configuration schema: unknown keys are errors, values are not coerced."""
+
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True,
+                              arbitrary_types_allowed=True)
+
+
+def dotted(loc: tuple[Any, ...]) -> str:
+    """``("activity", 1, "limits", "hs_max")`` -> ``activity[1].limits.hs_max``."""
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out or "(top level)"
+
+
+def _message(err: dict[str, Any], model: type[BaseModel]) -> str:
+    kind = err["type"]
+    if kind == "missing":
+        return "missing"
+    if kind == "extra_forbidden":
+        known = _known_fields(model, err["loc"])
+        return "unknown field" + (f" (known: {', '.join(known)})" if known else "")
+    msg = str(err["msg"])
+    if msg.startswith("Value error, "):
+        msg = msg[len("Value error, "):]
+    if kind in {"float_type", "int_type", "string_type", "bool_type", "dict_type", "list_type",
+                "model_type", "float_parsing", "int_parsing", "int_from_float"}:
+        msg = f"{msg.lower()} (got {show(err.get('input'))})"
+    return msg
+
+
+def _known_fields(model: type[BaseModel], loc: tuple[Any, ...]) -> list[str]:
+    """Field names of the (sub)model that holds the unknown key at ``loc``, for the message."""
+    current: Any = model
+    for part in loc[:-1]:
+        if isinstance(part, int) or current is None:
+            continue
+        fields = getattr(current, "model_fields", None)
+        if not fields or part not in fields:
+            return []
+        ann = fields[part].annotation
+        current = _model_in(ann)
+    fields = getattr(current, "model_fields", None)
+    if not fields:
+        return []
+    return sorted(f.alias or name for name, f in fields.items())
+
+
+def _model_in(ann: Any) -> Any:
+    """The BaseModel inside ``list[X]``, ``X | None``, ``dict[str, X]`` annotations, if any."""
+    if isinstance(ann, type) and issubclass(ann, BaseModel):
+        return ann
+    for arg in getattr(ann, "__args__", ()) or ():
+        found = _model_in(arg)
+        if found is not None:
+            return found
+    return None
+
+
+class Problems:
+    """Collects problems of one file; :meth:`raise_if_any` raises them as one ConfigError.
+
+    Parameters
+    ----------
+    what : what the file is, for the summary line (``"network"``, ``"service config"``).
+    where : the file (or a label for an inline mapping).
+    """
+
+    def __init__(self, what: str, where: str | Path | None):
+        self.what = what
+        self.where = str(where) if where is not None else "(inline)"
+        self.items: list[str] = []
+
+    def add(self, path: str, message: str) -> None:
+        """Record ``path: message`` (``path`` dotted, e.g. ``activity[2].after``)."""
+        self.items.append(f"{path}: {message}" if path else message)
+
+    def extend_from(self, exc: ValidationError, model: type[BaseModel],
+                    prefix: tuple[Any, ...] = ()) -> None:
+        """Add every error of a pydantic ValidationError, with dotted paths."""
+        for err in exc.errors(include_url=False):
+            loc = tuple(prefix) + tuple(p for p in err["loc"] if not _is_union_tag(p))
+            self.add(dotted(loc), _message(err, model))
+
+    def __bool__(self) -> bool:
+        return bool(self.items)
+
+    def __len__(self) -> int:
+        return len(self.items)
+
+    def error(self) -> ConfigError:
+        """The one ConfigError: a summary line, then one problem per line."""
+        n = len(self.items)
+        return ConfigError(f"{n} problem{'s' if n != 1 else ''} in {self.what} {self.where}:\n  "
+                           + "\n  ".join(self.items))
+
+    def raise_if_any(self) -> None:
+        if self.items:
+            raise self.error()
+
+
+def _is_union_tag(part: Any) -> bool:
+    # pydantic inserts the member type name into loc for unions ("float", "function-after[...]")
+    return isinstance(part, str) and ("[" in part or part in {"float", "int", "str", "bool"})
+
+
+def validate(model: type[M], data: Any, *, what: str, where: str | Path | None,
+             problems: Problems | None = None) -> M | None:
+    """Validate parsed TOML ``data`` against ``model``.
+
+    Parameters
+    ----------
+    model : the :class:`Schema` subclass of the file.
+    data : the parsed TOML (a dict).
+    what, where : for the message (``"network"``, the file path).
+    problems : an existing collector; when given, errors are added to it and ``None`` is
+        returned on failure (so cross-field checks can add theirs before raising once).
+
+    Returns
+    -------
+    The validated model (or ``None`` when ``problems`` was given and validation failed).
+
+    Raises
+    ------
+    ConfigError : "N problems in WHAT WHERE:" then one ``dotted.path: message`` per line,
+        when ``problems`` is not given.
+    """
+    own = problems is None
+    probs = problems if problems is not None else Problems(what, where)
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        probs.extend_from(exc, model)
+        if own:
+            raise probs.error() from None
+        return None
