@@ -15,9 +15,7 @@ from __future__ import annotations
 from typing import Any
 
 from wxops.weather.errors import (ConfigError, ConflictError, DataError, InputError, StoreError,
-                            StoreLockedError, WxopsError, WxopsWarning)
-from wxops.weather.store import Store
-from wxops.weather.variables import CANONICAL, VARIABLES
+                                  StoreLockedError, WxopsError, WxopsWarning)
 
 __all__ = [
     "Store", "ingest_files", "site_info", "persistence_table", "window_table", "return_levels",
@@ -28,6 +26,9 @@ __all__ = [
 
 
 _LAZY = {
+    "Store": "wxops.weather.store",
+    "CANONICAL": "wxops.weather.variables",
+    "VARIABLES": "wxops.weather.variables",
     "ingest_files": "wxops.weather.ingest",
     "site_info": "wxops.weather.info",
     "persistence_table": "wxops.weather.persistence",

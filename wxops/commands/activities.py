@@ -74,7 +74,13 @@ def _write_table(df: pd.DataFrame, path: Path, time_cols: list[str]) -> None:
 
 @click.group()
 def network() -> None:
-    """Activity networks (TOML): print a template, validate one and show its critical path."""
+    """Activity networks (TOML): print a template, validate one and show its critical path.
+
+    \b
+    Examples:
+      wxops network template > plan.toml
+      wxops network check plan.toml
+    """
 
 
 @network.command("template")
