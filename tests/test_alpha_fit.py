@@ -10,8 +10,16 @@ from hypothesis import strategies as st
 from scipy import integrate, optimize, stats
 
 from wxops.weather.alpha import load_alpha_table
-from wxops.weather.alpha_fit import (alpha_cell, alpha_from_error_stats, error_statistics, fit_site_alpha,
-                               hmax_design, hmax_exceedance, hmax_forecast, n_waves)
+from wxops.weather.alpha_fit import (
+    alpha_cell,
+    alpha_from_error_stats,
+    error_statistics,
+    fit_site_alpha,
+    hmax_design,
+    hmax_exceedance,
+    waves_in_operation,
+    hmax_forecast,
+)
 
 LEADS = [6, 12, 24, 36, 48, 72]
 # ALPHA.md, JIP error statistics (forecast - measured Hs) by observed Hs band (rows 1..6 m) and lead.
@@ -46,10 +54,10 @@ def test_method_reproduces_table_41_in_16_of_20_cells():
 
 def test_steps_against_independent_quadrature():
     # n waves: T_POP 12 h, Hs 2 m: Tz = (8.9 sqrt(2/g) + 13)/2, Tp = Tz/0.7777
-    tz = (8.9 * np.sqrt(2 / 9.80665) + 13) / 2
-    assert n_waves(12, 2.0) == pytest.approx(12 * 3600 / (tz / 0.7777))
+    tz = (8.9 * np.sqrt(2 / 9.81) + 13) / 2
+    assert waves_in_operation(12, 2.0) == pytest.approx(12 * 3600 / (tz / 0.7777))
     # Hmax_design in closed form: 1 - (1 - exp(-2x^2/Hs^2))^n = p  ->  x = Hs sqrt(-ln(1-(1-p)^(1/n))/2)
-    n = n_waves(24, 3.0)
+    n = waves_in_operation(24, 3.0)
     hs = 3.0 + 0.2 / 2
     closed = hs * np.sqrt(-np.log(1 - (1 - 1e-4) ** (1 / n)) / 2)
     assert hmax_design(3.0, 0.2, 24) == pytest.approx(closed, rel=1e-8)

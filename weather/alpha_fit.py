@@ -30,11 +30,12 @@ from scipy import optimize
 
 from wxops.weather.alpha import AlphaTable
 from wxops.weather.errors import DataError, InputError
+from wxops.weather.wavephysics import TZ_MAX_S, G, n_waves, tz_min_s
 
 __all__ = [
     "G",
     "TP_OVER_TZ",
-    "n_waves",
+    "waves_in_operation",
     "hmax_exceedance",
     "hmax_design",
     "hmax_forecast",
@@ -47,17 +48,20 @@ __all__ = [
     "DEFAULT_OP_LIM_M",
 ]
 
-G = 9.80665  # m/s2
 TP_OVER_TZ = 1.0 / 0.7777  # JONSWAP gamma = 3.3 (ALPHA.md step 3)
 DEFAULT_T_POP_H = (12.0, 24.0, 36.0, 48.0, 72.0)
 DEFAULT_OP_LIM_M = (1.0, 2.0, 4.0, 6.0)
 _P_TARGET = 1e-4  # OS-H101 B704
 
 
-def n_waves(t_pop_h: float, hs_m: float | np.ndarray) -> float | np.ndarray:
-    """Number of waves in ``T_POP`` [h] at ``Hs`` [m] (ALPHA.md step 3): ``T_POP*3600/Tp``."""
-    tz = 0.5 * (8.9 * np.sqrt(np.asarray(hs_m, float) / G) + 13.0)
-    return t_pop_h * 3600.0 / (tz * TP_OVER_TZ)
+def waves_in_operation(t_pop_h: float, hs_m: float | np.ndarray) -> float | np.ndarray:
+    """Number of waves in ``T_POP`` [h] at ``Hs`` [m] (OS-H101 alpha method, step 3).
+
+    ``N = T_POP / Tp`` with ``Tp = Tz / 0.7777`` (JONSWAP, gamma 3.3) and ``Tz`` the middle of
+    the 4.3.2.1 range ``8.9 sqrt(Hs/g) .. 13 s`` (:mod:`wxops.weather.wavephysics`).
+    """
+    tz = 0.5 * (tz_min_s(hs_m) + TZ_MAX_S)
+    return n_waves(t_pop_h, tz * TP_OVER_TZ)
 
 
 def hmax_exceedance(h_m: float, hs_m: float | np.ndarray, n: float | np.ndarray) -> np.ndarray:
@@ -79,7 +83,7 @@ def hmax_design(h_m: float, bias_m: float, t_pop_h: float, *, p: float = _P_TARG
     hs = h_m + b
     if hs <= 0:
         raise InputError(f"OP_LIM {h_m:g} m plus bias {b:g} m is not a positive Hs")
-    n = n_waves(t_pop_h, h_m)
+    n = waves_in_operation(t_pop_h, h_m)
     return _solve(lambda x: float(hmax_exceedance(x, hs, n)) - p, 20.0 * hs)
 
 
@@ -91,7 +95,7 @@ def hmax_forecast(h_m: float, std_m: float, t_pop_h: float, *, p: float = _P_TAR
     x = np.linspace(max(1e-6, h_m - 9.0 * std_m), h_m + 9.0 * std_m, n_nodes)
     w = np.exp(-0.5 * ((x - h_m) / std_m) ** 2)
     w /= np.trapezoid(w, x)  # renormalised over x > 0
-    n = n_waves(t_pop_h, h_m)
+    n = waves_in_operation(t_pop_h, h_m)
     return _solve(lambda H: float(np.trapezoid(hmax_exceedance(H, x, n) * w, x)) - p,
                   20.0 * (h_m + 9.0 * std_m))
 
