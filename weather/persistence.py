@@ -22,106 +22,22 @@ user named that has no data (an empty period) is a :class:`DataError`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Iterable, Sequence
 
 import numpy as np
 import pandas as pd
 
-from wxops.weather.criteria import Criterion, Limit, as_criterion
+from wxops.weather.criteria import Criterion, Limit
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.events import Events, Prepared, detect_events, prepare
-from wxops.weather.seasons import Calendar, Period, periods_for, spread
+from wxops.weather.periods import (BASIS_KEYS, PeriodCells, by_list, criteria_list, period_cells,
+                                   year_groups)
+from wxops.weather.seasons import Calendar, Period, spread
 from wxops.weather.weibull import (METHODS, WeibullFit, duration_functions, graham_fit, tau_c_from_fhs,
                              tau_c_graham)
 from wxops.weather.weibull_groups import fit_weibull_groups
 
-__all__ = ["persistence_table", "criteria_list", "by_list", "period_cells", "PeriodCells",
-           "year_groups", "BASIS_KEYS"]
-
-BASIS_KEYS = ("start", "end", "step_h", "n_samples", "missing_pct", "n_segments",
-              "record_years", "data_years")
-
-
-def criteria_list(df: pd.DataFrame, criteria) -> list[Criterion]:
-    """One or several criteria (text or parsed) as parsed criteria on ``df``'s columns."""
-    if isinstance(criteria, (str, Criterion)):
-        criteria = [criteria]
-    cols = [str(c) for c in df.columns]
-    out = [as_criterion(c, cols) for c in criteria]
-    if not out:
-        raise DataError("no criterion given")
-    return out
-
-
-@dataclass
-class PeriodCells:
-    """The calendar of a prepared series: known/calm steps per cell and the periods asked for.
-
-    ``periods`` holds ``(period, boolean mask over cells)`` for every breakdown
-    asked for, in order; ``breakdown[i]`` says which ``by`` period ``i`` belongs to.
-    """
-
-    cal: Calendar
-    known_cells: np.ndarray
-    calm_cells: np.ndarray
-    periods: list[tuple[Period, np.ndarray]]
-    breakdown: list[str]
-
-
-def period_cells(prep: Prepared, by: str | Sequence[str], seasons, cal: Calendar | None = None,
-                 cache: dict | None = None) -> PeriodCells:
-    """Periods with their cell masks, for one or several breakdowns.
-
-    Calendar breakdowns (months, default seasons, years) list the periods that
-    have data; a season the user named that has no data, or a record without
-    any data, is a :class:`DataError` (an empty period). ``cache`` (the one
-    given to :func:`prepare`) shares the known-steps part across criteria.
-    """
-    cal = cal or Calendar.from_index(prep.index)
-    cache = {} if cache is None else cache
-    bys = [by] if isinstance(by, str) else list(by)
-    key = ("_periods", prep.criterion.variables, tuple(bys), tuple(map(str, seasons or ())))
-    if key not in cache:
-        kc = cal.sum_by_cell(prep.known)  # depends on the variables only
-        periods, breakdown = [], []
-        for b in bys:
-            for p in periods_for(b, None, seasons if b == "season" else None,
-                                 years=cal.cell_year[kc > 0]):
-                cm = p.cell_mask(cal)
-                if not kc[cm].any():
-                    if seasons and b == "season":
-                        raise DataError(f"season {p.name!r} has no data for "
-                                        f"{prep.criterion.text!r} ({_span(prep)})")
-                    continue
-                periods.append((p, cm))
-                breakdown.append(b)
-        if not periods:
-            raise DataError(f"no data for {prep.criterion.text!r} ({_span(prep)})")
-        cache[key] = (kc, periods, breakdown)
-    kc, periods, breakdown = cache[key]
-    return PeriodCells(cal, kc, cal.sum_by_cell(prep.holds), periods, breakdown)
-
-
-def _span(prep: Prepared) -> str:
-    idx = prep.index
-    return (f"record {idx[0]:%Y-%m-%d} to {idx[-1]:%Y-%m-%d}, "
-            f"{prep.basis['missing_pct']:.1f} % missing")
-
-
-def year_groups(pc: PeriodCells, p: Period, cm: np.ndarray, weights: np.ndarray):
-    """Period-years of the period's cells with ``weights > 0``: ``(years, code per cell)``.
-
-    ``code`` is -1 for cells outside the period or without weight.
-    """
-    cal = pc.cal
-    py = p.period_year(cal.cell_month, cal.cell_year)
-    sel = cm & (weights > 0)
-    years, inv = np.unique(py[sel], return_inverse=True)
-    code = np.full(cal.n_cells, -1, dtype=np.int64)
-    code[sel] = inv
-    return years, code
-
+__all__ = ["persistence_table"]
 
 _CATS = ("calm", "storm", "calm_x", "storm_x")  # complete calm/storm, censored calm/storm
 
@@ -245,16 +161,6 @@ def _t_primes(t_prime_h) -> list[float]:
             raise InputError(f"t' {v!r} h must be a positive number of hours")
         out.append(x)
     return out
-
-
-def by_list(by: str | Sequence[str], seasons) -> list[str]:
-    """``by`` as a list of breakdowns (a sequence gives e.g. the year and the months at once)."""
-    bys = [by] if isinstance(by, str) else list(by)
-    if not bys:
-        raise InputError("no period breakdown given (by)")
-    if seasons and "season" not in bys:
-        raise InputError("--season is only used with --by season")
-    return bys
 
 
 def _sweep_variable(criteria: Sequence[Criterion]) -> bool:

@@ -37,7 +37,7 @@ import pandas as pd
 from wxops.weather.criteria import Criterion
 from wxops.weather.errors import InputError
 from wxops.weather.events import Prepared, prepare, runs
-from wxops.weather.persistence import (BASIS_KEYS, PeriodCells, by_list, criteria_list, period_cells,
+from wxops.weather.periods import (BASIS_KEYS, PeriodCells, by_list, criteria_list, period_cells,
                                  year_groups)
 from wxops.weather.seasons import Calendar, Period, spread
 
