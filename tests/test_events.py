@@ -13,7 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from wxops.weather.errors import DataError, InputError
-from wxops.weather.events import detect_events, prepare, runs
+from wxops.weather.events import detect_events, prepare
+from wxops.weather.kernels import runs
 
 
 def events_of(df, crit="hs < 2", **kw):

@@ -13,7 +13,8 @@ from hypothesis import strategies as st
 
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.events import prepare
-from wxops.weather.windows import next_index, parse_durations, window_arrays, window_table
+from wxops.weather.kernels import next_index
+from wxops.weather.windows import parse_durations, window_arrays, window_table
 
 
 # ------------------------------------------------------------------ plain-loop reference

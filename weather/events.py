@@ -29,28 +29,16 @@ import numpy as np
 import pandas as pd
 
 from wxops.weather.criteria import Criterion, as_criterion
+from wxops.weather.kernels import runs
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.gaps import DIRECTIONS, fill_short_gaps, max_gap_steps
 from wxops.weather.timeaxis import infer_step
 
-__all__ = ["Prepared", "Events", "runs", "fill_short_gaps", "prepare", "detect_events", "MODES",
+__all__ = ["Prepared", "Events", "fill_short_gaps", "prepare", "detect_events", "MODES",
            "HOURS_PER_YEAR"]
 
 MODES = ("samples", "interpolate")
 HOURS_PER_YEAR = 8765.82  # mean Gregorian year
-
-
-def runs(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Run-length encoding: ``(starts, lengths, values)`` of the maximal runs of equal values."""
-    x = np.asarray(x)
-    n = x.size
-    if n == 0:
-        e = np.array([], dtype=np.int64)
-        return e, e, x[:0]
-    change = np.flatnonzero(x[1:] != x[:-1]) + 1
-    starts = np.concatenate(([0], change)).astype(np.int64)
-    lengths = np.diff(np.concatenate((starts, [n]))).astype(np.int64)
-    return starts, lengths, x[starts]
 
 
 @dataclass

@@ -36,12 +36,13 @@ import pandas as pd
 
 from wxops.weather.criteria import Criterion
 from wxops.weather.errors import InputError
-from wxops.weather.events import Prepared, prepare, runs
+from wxops.weather.events import Prepared, prepare
+from wxops.weather.kernels import next_index, run_remaining, runs
 from wxops.weather.periods import (BASIS_KEYS, PeriodCells, by_list, criteria_list, period_cells,
                                  year_groups)
 from wxops.weather.seasons import Calendar, Period, spread
 
-__all__ = ["window_table", "next_index", "window_arrays", "parse_durations"]
+__all__ = ["window_table", "window_arrays", "parse_durations"]
 
 
 def parse_durations(spec: str | Iterable[float]) -> list[float]:
@@ -62,14 +63,6 @@ def parse_durations(spec: str | Iterable[float]) -> list[float]:
     return out
 
 
-def next_index(flag: np.ndarray) -> np.ndarray:
-    """For each ``t``, the smallest ``j >= t`` with ``flag[j]`` (``len(flag)`` if none)."""
-    n = flag.size
-    dtype = np.int32 if n < 2**31 - 1 else np.int64  # half the memory traffic
-    idx = np.where(flag, np.arange(n, dtype=dtype), dtype(n))
-    return np.minimum.accumulate(idx[::-1])[::-1]
-
-
 def window_arrays(prep: Prepared, n_steps: int, base: dict | None = None) -> dict[str, np.ndarray]:
     """Per-step arrays for windows of ``n_steps`` steps.
 
@@ -84,7 +77,7 @@ def window_arrays(prep: Prepared, n_steps: int, base: dict | None = None) -> dic
         t = np.arange(holds.size, dtype=np.int32 if holds.size < 2**31 - 1 else np.int64)
         base["t"] = t
         base["seg_end"] = next_index(~known)          # first unknown step at or after t
-        base["remaining"] = next_index(~holds) - t    # calm run left at t (0 when not calm)
+        base["remaining"] = run_remaining(holds)      # calm run left at t (0 when not calm)
     t, seg_end, remaining = base["t"], base["seg_end"], base["remaining"]
     begins = remaining >= n_steps
     eligible = known & (t + n_steps <= seg_end)
