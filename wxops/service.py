@@ -36,7 +36,6 @@ Behaviour
 from __future__ import annotations
 
 import glob as globmod
-import html
 import json
 import logging
 import os
@@ -57,7 +56,7 @@ from wxops.output import to_jsonable
 from wxops.service_config import JobConfig, ServiceConfig
 from wxops.service_store import known_files, record_run, remember_file
 
-__all__ = ["RunResult", "run_job", "serve", "build_scheduler", "missed_runs", "setup_logging", "render_html",
+__all__ = ["RunResult", "run_job", "serve", "build_scheduler", "missed_runs", "setup_logging",
            "LOG_FORMAT"]
 
 log = logging.getLogger("wxops.service")
@@ -106,43 +105,6 @@ def _write_atomic(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def render_html(d: dict) -> str:
-    """A one-page report of a decision that could not be made on a forecast (escaped HTML, no scripts).
-
-    Decisions made on a forecast get the report's go/no-go page
-    (:func:`wxops.reports.sections.gonogo.render_gonogo_page`), plots included.
-    """
-    def e(v: Any) -> str:
-        if isinstance(v, float):
-            v = f"{v:.4g}"
-        return html.escape("" if v is None else str(v))
-
-    color = "#1a7f37" if d["decision"] == "GO" else "#b42318"
-    lim = "".join(f"<tr><td>{e(k)}</td><td>{e(v.get('op_lim', v.get('min')))}</td><td>{e(v.get('alpha'))}"
-                  f"</td><td>{e(v.get('op_wf'))}</td></tr>" for k, v in d.get("limits", {}).items())
-    win = "".join(f"<tr><td>{e(w['start'])}</td><td>{e(w['latest_start'])}</td><td>{e(w['end'])}</td>"
-                  f"<td>{e(w['length_h'])}</td></tr>" for w in d.get("go_windows", []))
-    flags = "".join(f"<li>{e(f)}</li>" for f in d.get("flags", []))
-    return f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>{e(d['operation'])}: {e(d['decision'])}</title>
-<style>body{{font-family:sans-serif;margin:2em}}table{{border-collapse:collapse}}
-td,th{{border:1px solid #ccc;padding:4px 8px}}</style></head><body>
-<h1>{e(d['operation'])}: <span style="color:{color}">{e(d['decision'])}</span></h1>
-<p><b>Planned start</b> {e(d['planned_start'])} &middot; <b>T_R</b> {e(d['t_r_h'])} h &middot;
-<b>forecast issued</b> {e(d['issued'])} &middot; <b>decided</b> {e(d['now'])} &middot;
-<b>standard</b> {e(d['standard'])}</p>
-<p><b>Reason:</b> {e(d['reason'])}</p>
-<p><b>Earliest GO start:</b> {e(d['earliest_go'] or 'none within the forecast')}</p>
-<h2>Limits (OP_WF = alpha &times; OP_LIM)</h2>
-<table><tr><th>parameter</th><th>OP_LIM</th><th>alpha</th><th>OP_WF</th></tr>{lim}</table>
-<h2>GO windows</h2>
-<table><tr><th>first start</th><th>latest start</th><th>clear until</th><th>length [h]</th></tr>{win}</table>
-{f'<h2>Flags</h2><ul>{flags}</ul>' if flags else ''}
-<p style="color:#666">wxops go/no-go (DNV-RP-H103 8.4, DNV-OS-H101 alpha factors)</p>
-</body></html>
-"""
-
-
 def _ingest(store: Store, job: JobConfig, base: Path, notes: list[str]) -> list[dict]:
     from wxops.weather.ingest import ingest_files, sha256_of
 
@@ -180,7 +142,7 @@ def _decide_all(store: Store, job: JobConfig, now: pd.Timestamp | None) -> list[
     from wxops.activities.gonogo import decide
     from wxops.activities.gonogo_operation import load_operation
     from wxops.activities.gonogo_store import decision_inputs
-    from wxops.reports.sections.gonogo import render_gonogo_page
+    from wxops.reports.sections.gonogo import render_gonogo_page, render_summary_page
 
     ops = [(load_operation(p), p) for p in job.operations]
     try:
@@ -200,7 +162,7 @@ def _decide_all(store: Store, job: JobConfig, now: pd.Timestamp | None) -> list[
                  "t_pop_h": op.t_pop_h, "standard": op.standard.name, "limits": {},
                  "decision": "NO-GO", "planned_start": to_jsonable(op.planned_start),
                  "reason": f"cannot decide: {why}", "earliest_go": None, "go_windows": [], "flags": []}
-            page = render_html(d)
+            page = render_summary_page(d)
         out.append((op.name, str(op_path), d, page))
         log.info("job %s: %s -> %s (%s)", job.name, op.name, d["decision"], d["reason"])
     return out

@@ -16,7 +16,7 @@ from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_gonogo import forecast_figure
 from wxops.reports.sections.context import SectionContext
 
-__all__ = ["build", "decision_section", "render_gonogo_page"]
+__all__ = ["build", "decision_section", "render_gonogo_page", "render_summary_page"]
 
 
 def _iso(t: Any) -> str:
@@ -130,3 +130,42 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         s.figures += sub.figures
     s.tables.insert(0, Table("decisions", "Decisions", pd.DataFrame(summary), floatfmt="{:g}"))
     return s
+
+
+def render_summary_page(d: dict) -> str:
+    """A one-page report of a decision that could not be made on a forecast (escaped HTML, no scripts).
+
+    ``d`` is the decision as the service records it (``operation``, ``decision``, ``reason``,
+    ``limits``, ``go_windows``, ``flags``, ...). Decisions made on a forecast get
+    :func:`render_gonogo_page`, plots included; both go/no-go pages live here, in the report
+    layer, so the service renders nothing of its own.
+    """
+    def e(v: Any) -> str:
+        if isinstance(v, float):
+            v = f"{v:.4g}"
+        return html.escape("" if v is None else str(v))
+
+    color = "#1a7f37" if d["decision"] == "GO" else "#b42318"
+    lim = "".join(f"<tr><td>{e(k)}</td><td>{e(v.get('op_lim', v.get('min')))}</td><td>{e(v.get('alpha'))}"
+                  f"</td><td>{e(v.get('op_wf'))}</td></tr>" for k, v in d.get("limits", {}).items())
+    win = "".join(f"<tr><td>{e(w['start'])}</td><td>{e(w['latest_start'])}</td><td>{e(w['end'])}</td>"
+                  f"<td>{e(w['length_h'])}</td></tr>" for w in d.get("go_windows", []))
+    flags = "".join(f"<li>{e(f)}</li>" for f in d.get("flags", []))
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{e(d['operation'])}: {e(d['decision'])}</title>
+<style>body{{font-family:sans-serif;margin:2em}}table{{border-collapse:collapse}}
+td,th{{border:1px solid #ccc;padding:4px 8px}}</style></head><body>
+<h1>{e(d['operation'])}: <span style="color:{color}">{e(d['decision'])}</span></h1>
+<p><b>Planned start</b> {e(d['planned_start'])} &middot; <b>T_R</b> {e(d['t_r_h'])} h &middot;
+<b>forecast issued</b> {e(d['issued'])} &middot; <b>decided</b> {e(d['now'])} &middot;
+<b>standard</b> {e(d['standard'])}</p>
+<p><b>Reason:</b> {e(d['reason'])}</p>
+<p><b>Earliest GO start:</b> {e(d['earliest_go'] or 'none within the forecast')}</p>
+<h2>Limits (OP_WF = alpha &times; OP_LIM)</h2>
+<table><tr><th>parameter</th><th>OP_LIM</th><th>alpha</th><th>OP_WF</th></tr>{lim}</table>
+<h2>GO windows</h2>
+<table><tr><th>first start</th><th>latest start</th><th>clear until</th><th>length [h]</th></tr>{win}</table>
+{f'<h2>Flags</h2><ul>{flags}</ul>' if flags else ''}
+<p style="color:#666">wxops go/no-go (DNV-RP-H103 8.4, DNV-OS-H101 alpha factors)</p>
+</body></html>
+"""
