@@ -58,7 +58,9 @@ def summarise(result: SimulationResult, *, by: str = "month",
               deadline_h: float | None = None) -> pd.DataFrame:
     """One row per start period with ``n`` (completed starts), ``n_censored`` and the statistics [h].
 
-    Columns: ``period, n_starts, n, n_censored, mean_h, p10_h, p50_h, p90_h,
+    Columns: ``period, n_starts, n, n_censored, n_censored_end, n_censored_gap,
+    n_censored_restarts`` (METHODS 6, 8: censored starts by reason, never in the
+    statistics), ``mean_h, p10_h, p50_h, p90_h,
     wow_mean_h, wow_p50_h, wow_p90_h`` (+ ``p_deadline``: the fraction of the
     period's completed starts with ``duration_h <= deadline_h``). Periods
     without a start are left out.
@@ -71,7 +73,9 @@ def summarise(result: SimulationResult, *, by: str = "month",
         d = result.duration_h[sel & ok]
         w = result.wow_h[sel & ok]
         rows.append({"period": labels[k], "n_starts": int(sel.sum()), "n": int(d.size),
-                     "n_censored": int((sel & ~ok).sum()), **_stats(d, w, deadline_h)})
+                     "n_censored": int((sel & ~ok).sum()),
+                     **{f"n_censored_{r}": int((sel & (result.reason == r)).sum()) for r in ("end", "gap", "restarts")},
+                     **_stats(d, w, deadline_h)})
     return pd.DataFrame(rows)
 
 
@@ -120,8 +124,9 @@ def summary_dict(result: SimulationResult, *, by: str = "month", deadline_h: flo
         "record_start": result.record_start,
         "record_end": result.record_end,
         "base_duration_h": result.base_h,
+        "gaps": result.gaps,
         "n_starts": result.n_starts,
-        "n_censored": result.n_censored,
+        **result.censored_counts(),
         "by": by,
     }
     if deadline_h is not None:

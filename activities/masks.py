@@ -34,7 +34,7 @@ from wxops.weather.errors import ConfigError
 from wxops.weather.gaps import DIRECTIONS
 from wxops.weather.gaps import fill_frame_gaps as fill_short_gaps
 
-__all__ = ["Criterion", "CriterionMasks", "fill_short_gaps", "workable", "load_table",
+__all__ = ["Criterion", "CriterionMasks", "fill_short_gaps", "workable", "known", "load_table",
            "sentinel", "DIRECTIONS"]
 
 
@@ -136,6 +136,28 @@ def workable(criterion: Criterion, frame: pd.DataFrame, *,
     return w
 
 
+def known(criterion: Criterion, frame: pd.DataFrame) -> np.ndarray:
+    """True where every value ``criterion`` limits is present (METHODS 6 Gaps: unknown weather).
+
+    For a limiting-Hs table: ``hs``, the period it is evaluated at (converted
+    when the record lacks it) and, for a directional table, ``wave_dir``.
+    ``frame`` should already have its short gaps filled.
+    """
+    k = np.ones(len(frame), dtype=bool)
+    for lim in criterion.limits:
+        k &= ~np.isnan(frame[lim.variable].to_numpy(dtype=float))
+    if criterion.table is not None:
+        from wxops.operability import limits as op_limits
+
+        table, _ = load_table(criterion.table)
+        k &= ~np.isnan(frame["hs"].to_numpy(dtype=float))
+        period, _ = op_limits.period_source(table, frame)
+        k &= ~np.isnan(np.asarray(period, dtype=float))
+        if table.directional:
+            k &= ~np.isnan(frame["wave_dir"].to_numpy(dtype=float))
+    return k
+
+
 class CriterionMasks:
     """Precomputed indices of one criterion over a record (see the module docstring).
 
@@ -151,13 +173,18 @@ class CriterionMasks:
     w : workable mask, one bool per step (length ``N``).
     """
 
-    def __init__(self, w: np.ndarray):
+    def __init__(self, w: np.ndarray, known: np.ndarray | None = None):
         w = np.asarray(w, dtype=bool)
         self.w = w
         self.n = n = w.size
         self.sent = sentinel(n)
         self.cw = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(w, out=self.cw[1:])
+        # cu[t]: unknown (missing) steps in 0 .. t-1; None when every step is known.
+        self.cu: np.ndarray | None = None
+        if known is not None and not np.all(known):
+            self.cu = np.zeros(n + 1, dtype=np.int64)
+            np.cumsum(~np.asarray(known, dtype=bool), out=self.cu[1:])
         self._begins: dict[int, np.ndarray] = {}
         self._begins_sent: dict[int, np.ndarray] = {}
         self._next: dict[int, np.ndarray] = {}
@@ -202,6 +229,15 @@ class CriterionMasks:
         k = np.searchsorted(b, ready, side="left")
         # One past the last begin means none: the sentinel (the end slot of the cached array).
         return self._begins_sent[n_steps][k]
+
+    def any_unknown(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """True where ``[lo, hi)`` holds a missing step (indices clipped to ``0 .. N``; METHODS 6 Gaps)."""
+        lo = np.asarray(lo, dtype=np.int64)
+        if self.cu is None:
+            return np.zeros(lo.shape, dtype=bool)
+        lo = np.minimum(lo, self.n)
+        hi = np.minimum(np.asarray(hi, dtype=np.int64), self.n)
+        return (hi > lo) & (self.cu[hi] - self.cu[np.minimum(lo, hi)] > 0)
 
     def continuous(self, ready: np.ndarray, n_pop: int, n_r: int) -> tuple[np.ndarray, np.ndarray]:
         """Start and end of a continuous activity (METHODS 6): window of ``n_r`` steps, runs ``n_pop``."""

@@ -64,7 +64,7 @@ def _uses_hs(c: Criterion) -> bool:
 def perturbed_spread(series: pd.DataFrame, network: Network, spec: PerturbSpec, *,
                      starts: pd.DatetimeIndex | None = None, by: str = "month",
                      alpha: float | AlphaSource | None = None, max_gap_h: float = 6.0,
-                     standard: str | None = None,
+                     standard: str | None = None, gaps: str = "censor",
                      progress: Callable[[Iterable[int]], Iterable[int]] | None = None
                      ) -> pd.DataFrame:
     """Spread of the per-period statistics over ``spec.n`` perturbed realisations.
@@ -73,8 +73,8 @@ def perturbed_spread(series: pd.DataFrame, network: Network, spec: PerturbSpec, 
     ``p90_h`` and ``wow_p50_h``, the P10/P50/P90 across realisations
     (``p50_h_p10``, ``p50_h_p50``, ``p50_h_p90``, ...) [h], plus
     ``censored_mean``, the mean number of censored starts per realisation.
-    ``progress`` wraps the realisation loop (e.g. ``tqdm``); ``alpha`` and
-    ``standard`` as in :func:`wxops.activities.simulate.simulate`.
+    ``progress`` wraps the realisation loop (e.g. ``tqdm``); ``alpha``,
+    ``standard`` and ``gaps`` as in :func:`wxops.activities.simulate.simulate`.
     """
     if "hs" not in network.variables():
         raise DataError(f"--perturb adds error to hs, but network {network.name!r} has no hs limit")
@@ -93,7 +93,7 @@ def perturbed_spread(series: pd.DataFrame, network: Network, spec: PerturbSpec, 
             del cache[c]  # masks of hs-free criteria carry over between realisations
         try:
             res = simulate(series, network, starts=starts, alpha=alpha, frame=f, mask_cache=cache,
-                           standard=standard)
+                           standard=standard, gaps=gaps)
         except DataError:
             continue  # every start censored in this realisation: it adds no statistic
         s = summarise(res, by=by)

@@ -43,13 +43,18 @@ from typing import Protocol
 import numpy as np
 import pandas as pd
 
-from wxops.activities.masks import Criterion, CriterionMasks, sentinel, workable
+from wxops.activities.masks import Criterion, CriterionMasks, known, sentinel, workable
 from wxops.activities.network import Activity, Network
 from wxops.activities.record import conversion_notes, record_frame, step_h_of
-from wxops.weather.errors import DataError
+from wxops.weather.errors import DataError, InputError
 
 __all__ = ["SimulationResult", "simulate", "n_steps", "compile_plan", "run_plan", "PlanStep",
-           "AlphaSource", "record_frame"]
+           "PlanRun", "AlphaSource", "record_frame", "GAPS", "REASONS"]
+
+#: how a missing step (after filling short gaps) counts (METHODS 6 Gaps)
+GAPS = ("censor", "unworkable")
+#: censoring reasons, in increasing precedence (METHODS 8 "Several reasons")
+REASONS = ("end", "restarts", "gap")
 
 
 class AlphaSource(Protocol):
@@ -139,9 +144,25 @@ def compile_plan(network: Network, step_h: float, alpha: float | AlphaSource | N
     return plan
 
 
+@dataclass
+class PlanRun:
+    """What :func:`run_plan` returns, one entry per start.
+
+    Attributes
+    ----------
+    completion : completion step index (``N + 1`` when past the record).
+    gap : a weather-dependent activity met a missing step (METHODS 6 Gaps).
+    activities : per activity ``(start, end)`` step indices (when kept).
+    """
+
+    completion: np.ndarray
+    gap: np.ndarray
+    activities: dict[str, tuple[np.ndarray, np.ndarray]]
+
+
 def run_plan(plan: list[PlanStep], masks: Callable[[Criterion], CriterionMasks],
              start_idx: np.ndarray, n_record: int, *,
-             keep_activities: bool = False) -> tuple[np.ndarray, dict[str, tuple[np.ndarray, np.ndarray]]]:
+             keep_activities: bool = False) -> PlanRun:
     """The vectorised kernel: completion step index of every start (sentinel ``N+1`` if censored).
 
     Parameters
@@ -151,11 +172,16 @@ def run_plan(plan: list[PlanStep], masks: Callable[[Criterion], CriterionMasks],
     start_idx : start step indices, ``0 <= i < N``.
     n_record : ``N``, the number of steps of the record.
     keep_activities : also return each activity's ``(start, end)`` step indices.
+
+    Gaps (METHODS 6): an interruptible activity meets a missing step when one
+    lies in ``[ready, end)``; a continuous one when one lies in ``[ready, s)``
+    (``[ready, N)`` when no window is found). The masks' ``known`` decides.
     """
     sent = sentinel(n_record)
     start_idx = np.asarray(start_idx, dtype=np.int64)
     ends: list[np.ndarray] = []
     acts: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    gap = np.zeros(start_idx.shape, dtype=bool)
     has_succ = np.zeros(len(plan), dtype=bool)
     for step in plan:
         if step.preds:
@@ -168,15 +194,19 @@ def run_plan(plan: list[PlanStep], masks: Callable[[Criterion], CriterionMasks],
             e = ready + step.n_pop
             e = np.where(e > n_record, sent, e)
         elif step.kind == "continuous":
-            s, e = masks(step.criterion).continuous(ready, step.n_pop, step.n_r)
+            m = masks(step.criterion)
+            s, e = m.continuous(ready, step.n_pop, step.n_r)
+            gap |= m.any_unknown(ready, s)
         else:
-            s, e = masks(step.criterion).interruptible(ready, step.n_pop)
+            m = masks(step.criterion)
+            s, e = m.interruptible(ready, step.n_pop)
+            gap |= m.any_unknown(ready, e)
         ends.append(e)
         if keep_activities:
             acts[step.name] = (s, e)
     sinks = [end for end, succ in zip(ends, has_succ) if not succ]
     completion = functools.reduce(np.maximum, sinks)
-    return completion, acts
+    return PlanRun(completion, gap, acts)
 
 
 def base_steps(plan: list[PlanStep]) -> int:
@@ -200,6 +230,11 @@ class SimulationResult:
     end : completion times (UTC; NaT when censored).
     duration_h : ``completion - start`` [h] (NaN when censored).
     wow_h : waiting on weather [h] (NaN when censored).
+    reason : per start, why it is censored: ``""`` (completed), ``"end"`` (the
+        network cannot finish inside the record), ``"gap"`` (it met a missing
+        step, METHODS 6) or ``"restarts"`` (METHODS 8); ``gap`` wins over
+        ``restarts``, which wins over ``end``.
+    gaps : ``censor`` (default, METHODS 6) or ``unworkable`` (missing = bad weather).
     base_h : network duration with every step workable [h].
     record_start, record_end : first and last step of the record.
     activity_steps : per activity ``(start, end)`` step indices, when asked for.
@@ -218,10 +253,26 @@ class SimulationResult:
     n_record: int
     activity_steps: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    reason: np.ndarray | None = None
+    gaps: str = "censor"
+
+    def __post_init__(self) -> None:
+        if self.reason is None:
+            self.reason = np.where(np.isnan(self.duration_h), "end", "")
 
     @property
     def censored(self) -> np.ndarray:
-        return np.isnan(self.duration_h)
+        return self.reason != ""
+
+    def n_censored_by(self, reason: str) -> int:
+        """Number of starts censored for ``reason`` (one of :data:`REASONS`)."""
+        return int((self.reason == reason).sum())
+
+    def censored_counts(self) -> dict[str, int]:
+        """``n_censored`` and ``n_censored_end|gap|restarts`` (the JSON keys)."""
+        out = {"n_censored": self.n_censored}
+        out.update({f"n_censored_{r}": self.n_censored_by(r) for r in ("end", "gap", "restarts")})
+        return out
 
     @property
     def n_starts(self) -> int:
@@ -238,9 +289,10 @@ class SimulationResult:
         return pd.DatetimeIndex(ns.astype("datetime64[ns]")).tz_localize("UTC")
 
     def per_start(self) -> pd.DataFrame:
-        """One row per start: ``start``, ``end`` (NaT censored), ``duration_h``, ``wow_h``, ``censored``."""
+        """One row per start: ``start``, ``end`` (NaT censored), ``duration_h``, ``wow_h``,
+        ``censored`` (the reason, ``end``/``gap``/``restarts``, empty when the start completed)."""
         return pd.DataFrame({"start": self.start, "end": self.end, "duration_h": self.duration_h,
-                             "wow_h": self.wow_h, "censored": self.censored})
+                             "wow_h": self.wow_h, "censored": self.reason})
 
     def per_activity(self) -> pd.DataFrame:
         """Long table: ``start``, ``activity``, ``activity_start``, ``activity_end`` (NaT past the record)."""
@@ -260,7 +312,8 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
              alpha: float | AlphaSource | None = None, max_gap_h: float = 6.0,
              per_activity: bool = False, frame: pd.DataFrame | None = None,
              mask_cache: dict[Criterion, CriterionMasks] | None = None,
-             method: str | None = None, standard: str | None = None) -> SimulationResult:
+             method: str | None = None, standard: str | None = None,
+             gaps: str = "censor") -> SimulationResult:
     """Simulate ``network`` on ``series`` from every start (METHODS 6; RP-H103 8.5.3).
 
     Parameters
@@ -277,6 +330,9 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
         table applies to an activity; default OS-H101 2011. A plain number
         applies to every continuous weather-dependent activity.
     max_gap_h : gaps up to this length [h] are filled by interpolation.
+    gaps : ``censor`` (default): a start whose weather-dependent activity meets
+        a missing step (after filling) is censored ``gap`` (METHODS 6 Gaps);
+        ``unworkable``: a missing step counts as bad weather (the old reading).
     per_activity : keep each activity's start and end.
     frame, mask_cache : a prepared :func:`record_frame` and a criterion -> masks
         cache, to reuse across calls (perturbation runs).
@@ -288,6 +344,8 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
     """
     if len(series) == 0:
         raise DataError("the series is empty")
+    if gaps not in GAPS:
+        raise InputError(f"--gaps {gaps!r}: use one of {', '.join(GAPS)}")
     step_h = step_h_of(series)
     if frame is None:
         frame = record_frame(series, network, max_gap_h=max_gap_h)
@@ -306,13 +364,19 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
     def masks(c: Criterion) -> CriterionMasks:
         m = cache.get(c)
         if m is None:
-            m = cache[c] = CriterionMasks(workable(c, frame))
+            m = cache[c] = CriterionMasks(workable(c, frame),
+                                          known(c, frame) if gaps == "censor" else None)
         return m
 
     notes: list[str] = conversion_notes(network, frame)
     plan = compile_plan(network, step_h, alpha, notes, standard)
-    completion, acts = run_plan(plan, masks, start_idx, n, keep_activities=per_activity)
-    cens = completion > n
+    if gaps == "unworkable":
+        notes.append("missing data counted as bad weather (--gaps unworkable): a start that waits "
+                     "through a gap is not censored")
+    run = run_plan(plan, masks, start_idx, n, keep_activities=per_activity)
+    completion = run.completion
+    reason = np.where(run.gap, "gap", np.where(completion > n, "end", ""))
+    cens = reason != ""
     dur_steps = (completion - start_idx).astype(float)
     dur_steps[cens] = np.nan
     base = base_steps(plan)
@@ -322,15 +386,18 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
                           f"alpha {_alpha_name(alpha)} on the start decision of continuous activities"),
         step_h=step_h, start=pd.DatetimeIndex(starts), end=pd.DatetimeIndex([]),
         duration_h=dur_steps * step_h, wow_h=(dur_steps - base) * step_h, base_h=base * step_h,
-        record_start=idx[0], record_end=idx[-1], n_record=n, activity_steps=acts, notes=notes,
+        record_start=idx[0], record_end=idx[-1], n_record=n, activity_steps=run.activities,
+        notes=notes, reason=reason, gaps=gaps,
     )
-    res.end = res._times(completion)
+    res.end = res._times(np.where(cens, sentinel(n), completion))
     if cens.all():
         span = f"{idx[0]:%Y-%m-%d %H:%M} to {idx[-1]:%Y-%m-%d %H:%M} ({n} steps of {step_h:g} h)"
+        why = ", ".join(f"{k} {v}" for k, v in res.censored_counts().items()
+                        if k != "n_censored" and v)
         raise DataError(f"no start can complete network {network.name!r} inside the record "
-                        f"{span}: all {len(start_idx)} starts are censored (the network needs at "
-                        f"least {base * step_h:g} h plus its weather windows): the series is too short or "
-                        "its gaps too long for this network")
+                        f"{span}: all {len(start_idx)} starts are censored ({why.replace('n_censored_', '')}; "
+                        f"the network needs at least {base * step_h:g} h plus its weather windows): "
+                        "the series is too short or its gaps too long for this network")
     return res
 
 

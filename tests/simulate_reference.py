@@ -34,15 +34,24 @@ def ref_workable(rows: dict[str, list[float]], limits: dict[str, float], t: int)
     return True
 
 
+def ref_known(rows: dict[str, list[float]], limits: dict[str, float], t: int) -> bool:
+    """Every limited value present at step t (METHODS 6 Gaps)."""
+    return all(not math.isnan(rows[key.rsplit("_", 1)[0]][t]) for key in limits)
+
+
 def reference(spec: dict, columns: dict[str, list[float]], step_h: float,
               starts: list[int], max_gap_h: float | None = 6.0,
               trace: list[dict[str, int | None]] | None = None,
-              alpha: float | None = None) -> list[int | None]:
+              alpha: float | None = None, gaps: str = "censor",
+              reasons: list[str] | None = None) -> list[int | None]:
     """Completion step of each start, or None when censored (hour-by-hour scan).
 
     ``max_gap_h=None``: the columns are already filled (the benchmark fills once).
     ``trace``: receives, per start, each activity's end step (None past the record).
     ``alpha``: continuous activities decide their start on ``alpha * max`` limits.
+    ``gaps``: ``censor`` (METHODS 6: a weather-dependent activity that meets a
+    missing step censors the start, reason ``gap``) or ``unworkable``.
+    ``reasons``: receives, per start, ``""``, ``"end"`` or ``"gap"``.
     """
     rows = columns if max_gap_h is None else {k: ref_fill_h(v, step_h, max_gap_h)
                                               for k, v in columns.items()}
@@ -52,6 +61,7 @@ def reference(spec: dict, columns: dict[str, list[float]], step_h: float,
     out: list[int | None] = []
     for t0 in starts:
         end: dict[str, int | None] = {}
+        gap = False
         for k, a in enumerate(acts):
             preds = a.get("after", [names[k - 1]] if k > 0 else [])
             pe = [end[p] for p in preds]
@@ -74,10 +84,16 @@ def reference(spec: dict, columns: dict[str, list[float]], step_h: float,
                         e = s + n_pop
                         break
                     s += 1
+                # candidates before the window found, or every step to the end when none
+                last = s if e is not None else n
+                if gaps == "censor" and any(not ref_known(rows, limits, u) for u in range(ready, last)):
+                    gap = True
             else:
                 count = 0
                 u = ready
                 while u < n:
+                    if gaps == "censor" and not ref_known(rows, limits, u):
+                        gap = True
                     if ref_workable(rows, limits, u):
                         count += 1
                         if count == n_pop:
@@ -86,7 +102,10 @@ def reference(spec: dict, columns: dict[str, list[float]], step_h: float,
                     u += 1
             end[a["name"]] = e
         vals = list(end.values())
-        out.append(None if any(v is None for v in vals) else max(vals))
+        ended = not any(v is None for v in vals)
+        out.append(max(vals) if ended and not gap else None)
+        if reasons is not None:
+            reasons.append("gap" if gap else ("" if ended else "end"))
         if trace is not None:
             trace.append(end)
     return out

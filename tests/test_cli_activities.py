@@ -11,6 +11,7 @@ import pandas as pd
 import pytest
 from click.testing import CliRunner
 
+from wxops.activities.starts import MONTHS
 from wxops.cli import cli
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "data" / "examples"
@@ -130,7 +131,8 @@ def test_table_csv_and_parquet_outputs(db, net, tmp_path):
                      "--per-start", str(tmp_path / "p.parquet"),
                      "--per-activity", str(tmp_path / "a.csv"))
     assert code == 0, text
-    assert text.splitlines()[0].startswith("period,n_starts,n,n_censored,mean_h")
+    assert text.splitlines()[0].startswith(
+        "period,n_starts,n,n_censored,n_censored_end,n_censored_gap,n_censored_restarts,mean_h")
     pq = pd.read_parquet(tmp_path / "p.parquet")
     acts = pd.read_csv(tmp_path / "a.csv", keep_default_na=False)
     assert len(acts) == 3 * len(pq)
@@ -282,7 +284,7 @@ def test_period_conversion_is_stated(db, tmp_path):
 def test_period_with_every_start_censored_is_explained(db, net):
     code, text = run(db, "simulate", "buoy", str(net), "--starts", "2005-06-01,2005-12-31T20")
     assert code == 0, text
-    assert "2 starts, 1 censored; no forecast uncertainty" in text
+    assert "2 starts, 1 censored (1 end); no forecast uncertainty" in text
     assert "no start in Dec completes inside the record (all censored)" in text
     code, text = run(db, "simulate", "buoy", str(net), "--starts", "2005-06-01,2005-12-31T20",
                      "--format", "json")
@@ -294,3 +296,61 @@ def test_output_in_a_missing_folder_is_one_error_line(db, net, tmp_path):
     for opt in ("--per-start", "--per-activity", "--exceedance"):
         code, text = run(db, "simulate", "buoy", str(net), opt, str(tmp_path / "nope" / "x.csv"))
         assert code == 1 and "error: " in text and "does not exist" in text and "Traceback" not in text
+
+
+@pytest.fixture(scope="module")
+def ndbc(tmp_path_factory) -> Path:
+    """The bundled NDBC 44007 series (as ``wxops demo`` ingests it): 10 % missing, a 179-day outage."""
+    from wxops.bundled import BUNDLED
+    from wxops.weather.ingest import ingest_files
+    from wxops.weather.store import Store
+
+    path = tmp_path_factory.mktemp("ndbc") / "s.duckdb"
+    b = next(b for b in BUNDLED if b.site == "ndbc44007")
+    st = Store(path)
+    try:
+        ingest_files(st, b.paths(), site=b.site, kind=b.kind, provider=b.provider, progress=False)
+    finally:
+        st.close()
+    return path
+
+
+def test_gap_rule_on_the_bundled_buoy(ndbc, tmp_path):
+    """METHODS 6 Gaps on real data: the 2015-02-07 start waits 4,718 h through the outage when
+    missing data count as bad weather; by default it is censored `gap`, and every other start
+    gives the same duration either way, so the statistics are those of the starts with data."""
+    net = EXAMPLES / "network_buoy_lift.toml"
+    docs, per = {}, {}
+    for gaps in ("censor", "unworkable"):
+        f = tmp_path / f"{gaps}.csv"
+        code, text = run(ndbc, "simulate", "ndbc44007", str(net), "--gaps", gaps, "--per-start",
+                         str(f), "--format", "json")
+        assert code == 0, text
+        docs[gaps] = json.loads(text)
+        per[gaps] = pd.read_csv(f, keep_default_na=False).set_index("start")
+    c, u = per["censor"], per["unworkable"]
+    assert c.loc["2015-02-07T00:00:00Z", "censored"] == "gap"
+    assert float(u.loc["2015-02-07T00:00:00Z", "duration_h"]) == 4718
+    assert set(c["censored"]) == {"", "end", "gap"} and set(u["censored"]) == {"", "end"}
+    d = docs["censor"]
+    assert d["gaps"] == "censor" and d["n_censored_restarts"] == 0
+    assert d["n_censored"] == d["n_censored_end"] + d["n_censored_gap"]
+    assert d["n_censored_gap"] == int((c["censored"] == "gap").sum()) > 500
+    kept = c["censored"] == ""
+    # Starts that meet no gap: identical in both readings.
+    np.testing.assert_array_equal(c.loc[kept, "duration_h"].astype(float).to_numpy(),
+                                  u.loc[kept, "duration_h"].astype(float).to_numpy())
+    months = pd.DatetimeIndex(c.index).month
+    for p in d["by_period"]:
+        sel = kept & (months == MONTHS.index(p["period"]) + 1)
+        assert p["p90_h"] == pytest.approx(np.percentile(c.loc[sel, "duration_h"].astype(float), 90))
+        assert p["n_censored"] == p["n_censored_end"] + p["n_censored_gap"]
+    code, text = run(ndbc, "simulate", "ndbc44007", str(net), "--start-months", "Feb")
+    assert code == 0 and "censored (0 end, " in text and " gap)" in text
+    code, text = run(ndbc, "simulate", "ndbc44007", str(net), "--start-months", "Feb", "--gaps",
+                     "unworkable")
+    assert "missing data counted as bad weather" in text
+    code, text = run(ndbc, "campaign", "ndbc44007", str(net), "--format", "json")
+    camp = json.loads(text)
+    assert camp["n_censored_gap"] == d["n_censored_gap"]
+    assert all("n_censored_gap" in r for r in camp["ranking"])

@@ -48,11 +48,40 @@ def test_short_gap_filled_long_gap_not_workable():
     hs = [1, nan, 1, 1] + [nan] * 7 + [1, 1, 1]
     net = parse_network({"name": "n", "activity": [
         {"name": "a", "duration_h": 4, "limits": {"hs_max": 2}}]})
-    res = simulate(_hourly(hs), net, starts=_hourly(hs).index[:2])
+    res = simulate(_hourly(hs), net, starts=_hourly(hs).index[:2], gaps="unworkable")
     assert res.duration_h[0] == 4.0
     assert np.isnan(res.duration_h[1])  # needs 4 steps; 1..3 then a long gap, then only 3
-    with pytest.raises(DataError, match="all 1 starts are censored"):
-        simulate(_hourly(hs), net, starts=_hourly(hs).index[1:2])
+    assert list(res.reason) == ["", "end"]
+    assert any("missing data counted as bad weather" in n for n in res.notes)
+    with pytest.raises(DataError, match=r"all 1 starts are censored \(end 1;"):
+        simulate(_hourly(hs), net, starts=_hourly(hs).index[1:2], gaps="unworkable")
+    # METHODS 6 Gaps (default): the window search from 1 runs into the 7 h gap: censored gap.
+    res = simulate(_hourly(hs), net, starts=_hourly(hs).index[:2])
+    assert list(res.reason) == ["", "gap"] and res.n_censored_by("gap") == 1
+
+
+def test_gap_rule_hand_cases():
+    nan = np.nan
+    # hs (hourly):   0   1   2   3   4   5   6   7   8   9  10  11
+    hs = [1, 3, 1, 1, nan, nan, nan, nan, nan, nan, nan, 1, 1, 1, 1, 1]
+    cont = parse_network({"name": "c", "activity": [
+        {"name": "a", "duration_h": 2, "limits": {"hs_max": 2}}]})
+    df = _hourly(hs)
+    res = simulate(df, cont, starts=df.index[[0, 1, 2, 3, 11]])
+    # 0: window at 2 (steps 2,3), before any gap -> 4 h; 1: window at 2 -> 3 h;
+    # 2: 2 h; 3: steps 3,4 not a window (4 missing), candidates 3..10 include the gap -> gap;
+    # 11: 2 h. Perfect weather would be 2 h, so wow = duration - 2.
+    assert list(res.reason) == ["", "", "", "gap", ""]
+    np.testing.assert_array_equal(res.duration_h, [4, 3, 2, nan, 2])
+    inter = parse_network({"name": "i", "activity": [
+        {"name": "a", "duration_h": 3, "mode": "interruptible", "limits": {"hs_max": 2}}]})
+    res = simulate(df, inter, starts=df.index[[0, 2, 11]])
+    # 0: workable 0, 2, 3 -> ends 4 before the gap; 2: 2, 3 then the gap -> gap; 11: ends 14.
+    assert list(res.reason) == ["", "gap", ""]
+    np.testing.assert_array_equal(res.duration_h, [4, nan, 3])
+    # A weather-independent activity goes on through a gap.
+    free = parse_network({"name": "f", "activity": [{"name": "a", "duration_h": 9}]})
+    assert list(simulate(df, free, starts=df.index[[2]]).reason) == [""]
 
 
 def test_parallel_branches_and_weather_independent():
@@ -271,9 +300,15 @@ def test_kernel_smoke_benchmark_network():
     df = bench.synthetic(years=1, seed=3)
     spec = bench.network_20()
     starts = list(range(0, len(df) - 24 * 40, 97))
-    res = simulate(df, parse_network(spec), starts=df.index[starts])
     cols = {c: df[c].to_list() for c in ("hs", "tp", "wind_speed")}
-    ref = reference(spec, cols, 1.0, starts)
+    # One year of this series is mostly gap (2,000 short gaps merge): every start meets one.
+    reasons: list[str] = []
+    reference(spec, cols, 1.0, starts, reasons=reasons)
+    assert set(reasons) == {"gap"}
+    with pytest.raises(DataError, match=r"all 81 starts are censored \(gap 81;"):
+        simulate(df, parse_network(spec), starts=df.index[starts])
+    res = simulate(df, parse_network(spec), starts=df.index[starts], gaps="unworkable")
+    ref = reference(spec, cols, 1.0, starts, gaps="unworkable")
     want = np.array([np.nan if r is None else r - s for r, s in zip(ref, starts)], dtype=float)
     np.testing.assert_array_equal(res.duration_h, want)
 

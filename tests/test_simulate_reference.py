@@ -28,20 +28,23 @@ from wxops.weather.errors import DataError
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(networks(), series(), st.sampled_from([None, None, 0.8, 0.65]))
-def test_matches_hour_by_hour_reference(spec, ser, alpha):
+@given(networks(), series(), st.sampled_from([None, None, 0.8, 0.65]),
+       st.sampled_from(["censor", "censor", "unworkable"]))
+def test_matches_hour_by_hour_reference(spec, ser, alpha, gaps):
     step_h, cols = ser
     df = frame_of(cols, step_h)
     net = parse_network(spec)
     trace: list[dict[str, int | None]] = []
+    reasons: list[str] = []
     ref = reference(spec, {k: list(v) for k, v in cols.items()}, step_h, list(range(len(df))),
-                    trace=trace, alpha=alpha)
+                    trace=trace, alpha=alpha, gaps=gaps, reasons=reasons)
     base = ref_base_steps(spec, step_h)
     if all(r is None for r in ref):
         with pytest.raises(DataError, match="no start can complete"):
-            simulate(df, net, starts=df.index, alpha=alpha)
+            simulate(df, net, starts=df.index, alpha=alpha, gaps=gaps)
         return
-    res = simulate(df, net, starts=df.index, per_activity=True, alpha=alpha)
+    res = simulate(df, net, starts=df.index, per_activity=True, alpha=alpha, gaps=gaps)
+    assert list(res.reason) == reasons  # censoring reason, start by start
     pa = res.per_activity()
     t0 = df.index[0]
     want_act = [pd.NaT if e is None else t0 + pd.Timedelta(hours=e * step_h)
@@ -56,7 +59,7 @@ def test_matches_hour_by_hour_reference(spec, ser, alpha):
     # A sparse subset of starts takes the searchsorted path of the window lookup.
     sub = np.arange(0, len(df), 9)
     if not np.isnan(want_d[sub]).all():
-        part = simulate(df, net, starts=df.index[sub], alpha=alpha)
+        part = simulate(df, net, starts=df.index[sub], alpha=alpha, gaps=gaps)
         np.testing.assert_array_equal(part.duration_h, want_d[sub])
 
 

@@ -38,7 +38,8 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         f"Each network is simulated against the record from every start ({cfg.get('starts', 'daily')}: "
         f"{len(starts)} starts) with the discrete rules of METHODS 6: continuous activities wait for "
         "a window of their T_R, interruptible ones work whenever the limits hold. Starts that cannot "
-        "finish inside the record are censored and left out of the statistics.")
+        "finish inside the record, or whose weather-dependent activities meet a data gap longer than "
+        f"{max_gap:g} h (unknown weather, not bad weather), are censored and left out of the statistics.")
     for path in cfg.get("networks", []):
         net = ctx.extra["loaded"][str(path)]
         res = simulate(df, net, starts=starts, max_gap_h=max_gap)
@@ -49,7 +50,8 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         s.tables.append(Table(
             f"{name}_by_{by}", f"{name}: duration and waiting on weather by start {by} [h]", table,
             floatfmt="{:.0f}", formats={"p_deadline": "{:.3f}"},
-            note=f"{res.n_starts} starts, {res.n_censored} censored; planned duration without "
+            note=f"{res.n_starts} starts, {res.n_censored} censored ({res.n_censored_by('end')} end of "
+                 f"record, {res.n_censored_by('gap')} unfilled data gap, METHODS 6); planned duration without "
                  f"weather {res.base_h:g} h; n = completed starts; WoW = duration - planned."
                  + (f" p_deadline: share finishing within {deadline:g} h." if deadline else "")
                  + (" " + " ".join(res.notes) if res.notes else "")))

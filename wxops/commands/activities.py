@@ -132,7 +132,19 @@ _site_options = [
                  help="Only starts in these months: Apr-Sep, Nov-Feb, May,Jun or 5-9."),
     click.option("--max-gap-h", type=float, default=6.0, show_default=True,
                  help="Fill gaps up to this length [h] by linear interpolation (METHODS 1.3)."),
+    click.option("--gaps", type=click.Choice(["censor", "unworkable"]), default="censor",
+                 show_default=True,
+                 help="A longer gap is unknown weather: censor the starts that meet it (METHODS 6), "
+                      "or count missing data as bad weather (unworkable)."),
 ]
+
+
+def _censored_text(res) -> str:
+    """``"12 censored (3 end, 9 gap)"``: how many starts each reason removed (METHODS 6, 8)."""
+    c = res.censored_counts()
+    parts = [f"{c[f'n_censored_{r}']} {r}" for r in ("end", "gap", "restarts")
+             if c[f"n_censored_{r}"] or r == "end"]
+    return f"{c['n_censored']} censored ({', '.join(parts)})"
 
 
 _standard_option = click.option(
@@ -183,13 +195,17 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
                  deadline_h: float | None, alpha_text: str | None, standard: str | None,
                  perturb_text: str | None, per_start: Path | None, per_activity: Path | None,
                  exceedance_file: Path | None, kind: str | None,
-                 dataset: str | None, start_months: str | None, max_gap_h: float, fmt: str) -> None:
+                 dataset: str | None, start_months: str | None, max_gap_h: float, gaps: str,
+                 fmt: str) -> None:
     """Simulate NETWORK.toml on SITE's series from every start (RP-H103 8.5.3, METHODS 6).
 
     Per start: completion, duration and waiting on weather (duration minus the
     network's duration with every step workable). Per start period: n, mean,
-    P10/P50/P90 of duration and waiting. Censored starts (the network cannot
-    finish inside the record) are counted and left out of the statistics.
+    P10/P50/P90 of duration and waiting. Censored starts are counted by reason
+    and left out of the statistics: ``end`` (the network cannot finish inside
+    the record), ``gap`` (a weather-dependent activity met a missing step
+    longer than --max-gap-h, METHODS 6; --gaps unworkable counts missing data
+    as bad weather instead).
 
     Forecast uncertainty (RP-H103 8.5.3.6): --alpha reduces the upper limits
     that decide the START of continuous activities (OP_WF = alpha x OP_LIM over
@@ -222,11 +238,11 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
     series = _series(app, site, kind, dataset)
     st = select_starts(series.index, starts, start_months)
     res = simulate(series, net, starts=st, alpha=alpha, max_gap_h=max_gap_h,
-                   per_activity=per_activity is not None, standard=standard)
+                   per_activity=per_activity is not None, standard=standard, gaps=gaps)
     out = summary_dict(res, by=by, deadline_h=deadline_h, site=site, with_exceedance=fmt == "json")
     if spec is not None:
         spread = perturbed_spread(series, net, spec, starts=st, by=by, alpha=alpha, max_gap_h=max_gap_h,
-                                  standard=standard,
+                                  standard=standard, gaps=gaps,
                                   progress=lambda it: _progress(it, desc="realisations", total=spec.n))
         out["perturbation"] = {"sd_m": spec.sd_m, "bias_m": spec.bias_m, "n": spec.n,
                                "seed": spec.seed, "by_period": spread.to_dict(orient="records")}
@@ -240,7 +256,7 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
         emit(out, fmt)
         return
     if fmt == "table":
-        click.echo(f"network {net.name!r} on {site}: {res.n_starts} starts, {res.n_censored} censored; "
+        click.echo(f"network {net.name!r} on {site}: {res.n_starts} starts, {_censored_text(res)}; "
                    f"{'no forecast uncertainty' if res.method == 'record' else res.method}; "
                    f"without weather {res.base_h:g} h (step {res.step_h:g} h)")
         for note in res.notes:
@@ -272,7 +288,7 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
 def campaign_cmd(app: AppContext, site: str, network_file: Path, by: str, starts: str,
                  alpha_text: str | None, standard: str | None, perturb_text: str | None,
                  kind: str | None, dataset: str | None,
-                 start_months: str | None, max_gap_h: float, fmt: str) -> None:
+                 start_months: str | None, max_gap_h: float, gaps: str, fmt: str) -> None:
     """Rank start months (or weeks) of a campaign by P50, then P90 duration, then P50 waiting.
 
     \b
@@ -293,18 +309,19 @@ def campaign_cmd(app: AppContext, site: str, network_file: Path, by: str, starts
     spec = parse_perturb(perturb_text) if perturb_text else None
     series = _series(app, site, kind, dataset)
     st = select_starts(series.index, starts, start_months)
-    res = simulate(series, net, starts=st, alpha=alpha, max_gap_h=max_gap_h, standard=standard)
+    res = simulate(series, net, starts=st, alpha=alpha, max_gap_h=max_gap_h, standard=standard,
+                   gaps=gaps)
     ranked = rank_campaign(res, by=by)
     if spec is not None:
         spread = perturbed_spread(series, net, spec, starts=st, by=by, alpha=alpha, max_gap_h=max_gap_h,
-                                  standard=standard,
+                                  standard=standard, gaps=gaps,
                                   progress=lambda it: _progress(it, desc="realisations", total=spec.n))
         keep = ["period", "p50_h_p10", "p50_h_p90", "p90_h_p10", "p90_h_p90"]
         ranked = ranked.merge(spread[keep], on="period", how="left")
     if fmt == "json":
-        out = {"network": net.name, "site": site, "method": res.method, "n_starts": res.n_starts,
-               "n_censored": res.n_censored, "base_duration_h": res.base_h, "by": by,
-               "ranking": ranked}
+        out = {"network": net.name, "site": site, "method": res.method, "gaps": res.gaps,
+               "n_starts": res.n_starts, **res.censored_counts(), "base_duration_h": res.base_h,
+               "by": by, "ranking": ranked}
         if res.notes:
             out["notes"] = list(res.notes)
         if spec is not None:
@@ -313,7 +330,7 @@ def campaign_cmd(app: AppContext, site: str, network_file: Path, by: str, starts
         return
     if fmt == "table":
         click.echo(f"campaign {net.name!r} ({len(net)} activities) on {site}: {res.n_starts} starts, "
-                   f"{res.n_censored} censored; without weather {res.base_h:g} h; best start first")
+                   f"{_censored_text(res)}; without weather {res.base_h:g} h; best start first")
         for note in res.notes:
             click.echo(f"  {note}")
         if spec is not None:
