@@ -1,6 +1,7 @@
 """Start dates of a simulation: daily at 00:00 UTC, every step, or a list; filtered by months.
 
-Requested times map to record steps: a daily start is the first step at or
+Requested times map to record steps: daily starts begin at the first 00:00 UTC
+at or after the record's first step; a daily start is the first step at or
 after 00:00 UTC of that day (so 3-hourly data starting at 00:00 start at
 midnight); a listed date or time must lie within the record and maps to the
 first step at or after it.
@@ -79,7 +80,9 @@ def select_starts(index: pd.DatetimeIndex, spec: str = "daily",
     if key in ("hourly", "step", "every-step"):
         out = idx
     elif key == "daily":
-        days = pd.date_range(idx[0].floor("D"), idx[-1].floor("D"), freq="D", tz=idx.tz)
+        # The first 00:00 UTC at or after the record's first step (issue #16): a record that
+        # begins at 13:00 does not get a start at 13:00 labelled as that day's.
+        days = pd.date_range(idx[0].ceil("D"), idx[-1].floor("D"), freq="D", tz=idx.tz)
         pos = idx.searchsorted(days, side="left")
         pos = pos[pos < len(idx)]
         out = idx[np.unique(pos)]

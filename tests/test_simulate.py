@@ -227,8 +227,15 @@ def test_select_starts_daily_hourly_list_months():
 
     idx = pd.date_range("2001-01-30 01:00", "2001-03-02 22:00", freq="3h", tz="UTC")
     daily = select_starts(idx, "daily")
-    assert daily[0] == pd.Timestamp("2001-01-30 01:00", tz="UTC")  # first step at/after midnight
-    assert daily[1] == pd.Timestamp("2001-01-31 01:00", tz="UTC") and len(daily) == 32
+    # Issue #16: the first 00:00 UTC at or after the record's first step (01-31, not 01-30 01:00),
+    # each day's start the first step at or after its midnight.
+    assert daily[0] == pd.Timestamp("2001-01-31 01:00", tz="UTC")
+    assert daily[1] == pd.Timestamp("2001-02-01 01:00", tz="UTC") and len(daily) == 31
+    late = pd.date_range("2001-01-30 11:00", "2001-02-03 23:00", freq="h", tz="UTC")
+    assert list(select_starts(late, "daily")) == list(
+        pd.date_range("2001-01-31", "2001-02-03", freq="D", tz="UTC"))
+    on = pd.date_range("2001-01-30 00:00", "2001-02-01 05:00", freq="h", tz="UTC")
+    assert select_starts(on, "daily")[0] == on[0]  # a record starting at midnight starts there
     assert len(select_starts(idx, "hourly")) == len(idx)
     assert list(select_starts(idx, "2001-02-01,2001-02-03T05")) == [
         pd.Timestamp("2001-02-01 01:00", tz="UTC"), pd.Timestamp("2001-02-03 07:00", tz="UTC")]
