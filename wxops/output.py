@@ -14,9 +14,9 @@ from datetime import date, datetime
 from typing import Any
 
 import click
-import numpy as np
-import pandas as pd
-from tabulate import tabulate
+
+# numpy, pandas and tabulate load when something is printed, not when the CLI starts
+# (`wxops --help` and `--version` stay under 0.3 s of CPU; benchmarks/startup.py).
 
 __all__ = ["format_option", "apply_options", "emit", "to_jsonable", "FORMATS"]
 
@@ -39,6 +39,9 @@ def apply_options(options: list[Any]):
 
 def to_jsonable(obj: Any) -> Any:
     """Convert numpy/pandas scalars, timestamps and NaN into plain JSON values (NaN -> null)."""
+    import numpy as np
+    import pandas as pd
+
     if isinstance(obj, dict):
         return {str(k): to_jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
@@ -78,6 +81,8 @@ def to_jsonable(obj: Any) -> Any:
 
 
 def _rows(data: Any) -> tuple[list[str], list[list[Any]]]:
+    import pandas as pd
+
     if isinstance(data, pd.DataFrame):
         df = data.reset_index() if not isinstance(data.index, pd.RangeIndex) else data
         rows = to_jsonable(df)
@@ -116,6 +121,8 @@ def _human(v: Any) -> tuple[Any, bool]:
 
 
 def emit(data: Any, fmt: str, *, title: str | None = None) -> None:
+    from tabulate import tabulate
+
     """Print ``data`` (DataFrame, dict, or list of dicts) in format ``fmt``.
 
     For ``json`` the data are printed as they are (a dict stays an object, a
