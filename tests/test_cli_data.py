@@ -104,13 +104,13 @@ def test_empty_file(db, tmp_path):
 def test_unparseable_date_names_line(db, tmp_path):
     f = tmp_path / "dates.csv"
     f.write_text("time,hs\n2020-01-01T00:00Z,1.0\n2020-01-01T01:00Z,1.1\nyesterday,1.2\n")
-    assert_one_line_error(run(db, "ingest", f, "--site", "x"), "dates.csv", "line 4", "yesterday")
+    assert_one_line_error(run(db, "ingest", f, "--site", "x"), "dates.csv", "line 4", "cannot parse the time")
 
 
 def test_non_numeric_value_names_line_and_field(db, tmp_path):
     f = tmp_path / "values.csv"
     f.write_text("time,hs\n2020-01-01T00:00Z,1.0\n2020-01-01T01:00Z,abc\n")
-    assert_one_line_error(run(db, "ingest", f, "--site", "x"), "values.csv", "line 3", "hs", "abc")
+    assert_one_line_error(run(db, "ingest", f, "--site", "x"), "values.csv", "line 3", "hs", "not a number")
 
 
 def test_unknown_columns_suggest_map(db, tmp_path):

@@ -139,7 +139,7 @@ def test_separate_date_and_clock_columns(tmp_path):
     r = frame(write(tmp_path, "Date,Time,Hs\n2020-01-31,23:00,1\n2020-02-01,00:30,2\n"))
     assert (r.frame.index == utc("2020-01-31 23:00", "2020-02-01 00:30")).all()
     assert r.ignored == []
-    with pytest.raises(InputError, match=r"line 3: column 'Date Time': cannot parse time '2020-02-31 00:30'"):
+    with pytest.raises(InputError, match=r"line 3: column 'Date Time': cannot parse the time \(16 characters"):
         read_file(write(tmp_path, "Date,Time,Hs\n2020-01-31,23:00,1\n2020-02-31,00:30,2\n"))
 
 
@@ -318,7 +318,7 @@ def test_no_mapped_columns(tmp_path):
 
 def test_mapping_unknown_column_and_variable(tmp_path):
     p = write(tmp_path, "time,hs\n2020-01-01 00:00,1\n2020-01-01 01:00,1\n")
-    with pytest.raises(InputError, match=r"--map tp=period: no column 'period'; columns: time, hs"):
+    with pytest.raises(InputError, match=r"--map tp=period: no such column; columns: time, hs"):
         read_file(p, mapping={"tp": "period"})
     with pytest.raises(InputError, match=r"--map height=hs: unknown variable 'height'"):
         read_file(p, mapping={"height": "hs"})
@@ -330,14 +330,14 @@ def test_mapping_unknown_column_and_variable(tmp_path):
     ("2020-01-01 00:00,1\n# c\n\nyesterday,1\n2020-01-01 02:00,1\n", 5, "yesterday"),
 ])
 def test_unparseable_dates(tmp_path, body, line, value):
-    with pytest.raises(InputError, match=rf"f\.csv: line {line}: column 'time': cannot parse time '{value}'"):
+    with pytest.raises(InputError, match=rf"f\.csv: line {line}: column 'time': cannot parse the time \({len(value)} characters"):
         read_file(write(tmp_path, "time,hs\n" + body))
 
 
 def test_unparseable_with_time_format(tmp_path):
     p = write(tmp_path, "time,hs\n2020-01-01-00,1\n2020-01-01 01,1\n")
-    with pytest.raises(InputError, match=r"line 3: column 'time': cannot parse time '2020-01-01 01' "
-                                         r"\(format '%Y-%m-%d-%H'\)"):
+    with pytest.raises(InputError, match=r"line 3: column 'time': cannot parse the time \(13 characters; "
+                                         r"format '%Y-%m-%d-%H'\)"):
         read_file(p, time_format="%Y-%m-%d-%H")
 
 
@@ -345,7 +345,7 @@ def test_unparseable_with_time_format(tmp_path):
 def test_non_numeric_value(tmp_path, sep):
     text = f"# header comment\ntime{sep}hs{sep}tp\n" + "".join(
         f"2020-01-01T{h:02d}:00{sep}{'1.x' if h == 3 else '1.0'}{sep}5\n" for h in range(6))
-    with pytest.raises(InputError, match=r"f\.csv: line 6: column 'hs': non-numeric value '1\.x'"):
+    with pytest.raises(InputError, match=r"f\.csv: line 6: column 'hs': not a number \(3 characters\)"):
         read_file(write(tmp_path, text))
 
 
@@ -357,13 +357,23 @@ def test_non_numeric_in_ignored_column_is_fine(tmp_path):
 @pytest.mark.parametrize("tail", ["2020-01-01 02:00,1", "2020-01-01 02:0", "2020-01-01 02:00,", "2020-01-01 02:00,1\n"])
 def test_truncated_last_line(tmp_path, tail):
     text = "time,hs,tp\n2020-01-01 00:00,1,5\n2020-01-01 01:00,1,5\n" + tail
+    if not tail.endswith("\n"):
+        with pytest.raises(InputError, match=r"f\.csv: line 4: the last line has no line end, so it may be cut short"):
+            read_file(write(tmp_path, text))
+        text += "\n"
     with pytest.raises(InputError, match=r"f\.csv: line 4: truncated last line \(\d of 3 fields"):
         read_file(write(tmp_path, text))
 
 
-def test_no_final_newline_is_fine(tmp_path):
-    r = frame(write(tmp_path, "time,hs,tp\n2020-01-01 00:00,1,5\n2020-01-01 01:00,1,6"))
-    np.testing.assert_array_equal(r.frame["tp"], [5, 6])
+def test_no_final_newline_is_refused_unless_fixed_width(tmp_path):
+    # a file cut inside its last number keeps its field count: "1,6" may have been "1,65"
+    with pytest.raises(InputError, match=r"line 3: the last line has no line end"):
+        read_file(write(tmp_path, "time,hs,tp\n2020-01-01 00:00,1,5\n2020-01-01 01:00,1,6"))
+    # fixed width (NORA10 ends so): a last line as long as the one before, fields in the same columns
+    fixed = "YEAR  M  D  H   HS   TP\n2000  1  1  0  1.5 10.0\n2000  1  1  3  1.6  9.5"
+    np.testing.assert_array_equal(frame(write(tmp_path, fixed)).frame["tp"], [10.0, 9.5])
+    with pytest.raises(InputError, match=r"line 3: the last line has no line end"):
+        read_file(write(tmp_path, fixed[:-1]))
 
 
 @pytest.mark.parametrize("bad,n", [("2020-01-01 02:00,1,7", 3), ("2020-01-01 02:00", 1)])

@@ -71,7 +71,7 @@ def test_realtime_mm_newest_first(tmp_path):
 
 def test_truncated_last_line(tmp_path):
     text = MODERN + "2019 08 01 03 50 231  1.6 99.0  1.20"
-    with pytest.raises(InputError, match=r"b\.txt: line 6: truncated last line \(9 of 18 fields"):
+    with pytest.raises(InputError, match=r"b\.txt: line 6: the last line has no line end"):
         read_file(write(tmp_path, text))
 
 
@@ -84,13 +84,13 @@ def test_short_line_in_the_middle(tmp_path):
 
 def test_non_numeric(tmp_path):
     text = MODERN.replace(" 1.40 ", " x.40 ")
-    with pytest.raises(InputError, match=r"b\.txt: line 5: column 'WVHT': non-numeric value 'x\.40'"):
+    with pytest.raises(InputError, match=r"b\.txt: line 5: column 'WVHT': not a number"):
         read_file(write(tmp_path, text))
 
 
 def test_bad_date(tmp_path):
     text = MODERN.replace("2019 08 01 01 50", "2019 08 32 01 50")
-    with pytest.raises(InputError, match=r"b\.txt: line 4: invalid date/time \(YY=2019 MM=8 DD=32 hh=1 mm=50\)"):
+    with pytest.raises(InputError, match=r"b\.txt: line 4: column 'DD': day 32 out of range \(1-31\)"):
         read_file(write(tmp_path, text))
 
 

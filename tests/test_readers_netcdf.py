@@ -183,7 +183,7 @@ def test_errors(tmp_path):
     point_ds(foo=([1, 2, 3, 4], {})).to_netcdf(tmp_path / "nv.nc")
     with pytest.raises(InputError, match=r"nv\.nc: no variable maps to a known variable; variables: foo; use --map"):
         read_file(tmp_path / "nv.nc")
-    with pytest.raises(InputError, match=r"nv\.nc: --map hs=bar: no column 'bar'"):
+    with pytest.raises(InputError, match=r"nv\.nc: --map hs=bar: no such column"):
         read_file(tmp_path / "nv.nc", mapping={"hs": "bar"})
     point_ds(swh=([1, 2, 3, 4], {"units": "fathoms"})).to_netcdf(tmp_path / "u.nc")
     with pytest.raises(InputError, match=r"u\.nc: column 'swh': cannot convert units 'fathoms'"):

@@ -28,7 +28,7 @@ from wxops.weather.store import KINDS, Store
 from wxops.weather.timeaxis import infer_step, utc_naive
 from wxops.weather.variables import VARIABLES
 
-__all__ = ["ingest_files", "IngestReport", "qc_counts"]
+__all__ = ["ingest_files", "IngestReport", "qc_counts", "check_name", "check_position"]
 
 OnConflict = Literal["error", "replace", "keep"]
 
@@ -83,8 +83,33 @@ def qc_counts(frame: pd.DataFrame) -> dict[str, int]:
     return out
 
 
+#: longest site or dataset name [characters]
+MAX_NAME = 100
+
+
+def check_name(what: str, name: Any) -> str:
+    """A site or dataset name: non-empty, printable, at most :data:`MAX_NAME` characters, no outer blanks."""
+    text = "" if name is None else str(name)
+    if not text.strip():
+        raise InputError(f"{what} name is empty: give a name such as 'field' or 'ndbc44007'")
+    if text != text.strip() or not text.isprintable() or len(text) > MAX_NAME:
+        raise InputError(f"{what} name {text[:MAX_NAME]!r} is not usable: printable characters, no leading or "
+                         f"trailing blanks, at most {MAX_NAME} characters")
+    return text
+
+
+def check_position(source: str, lat: float | None, lon: float | None, depth_m: float | None) -> None:
+    """InputError unless latitude is in [-90, 90], longitude in [-180, 360] and depth finite and >= 0."""
+    for label, v, lo, hi in (("latitude", lat, -90.0, 90.0), ("longitude", lon, -180.0, 360.0),
+                             ("water depth", depth_m, 0.0, 11_000.0)):
+        if v is not None and not (np.isfinite(v) and lo <= v <= hi):
+            where = f"{source}: " if source else ""
+            raise InputError(f"{where}{label} {v:g} out of range ({lo:g} .. {hi:g})")
+
+
 def _ensure_site(store: Store, name: str, lat: float | None, lon: float | None, depth_m: float | None,
                  source: str, notes: str | None = None) -> int:
+    check_position(source, lat, lon, depth_m)
     row = store.one("SELECT site_id, lat, lon, depth_m FROM sites WHERE name = ?", [name])
     if row is None:
         return store.one(
@@ -271,6 +296,10 @@ def ingest_files(store: Store, paths: Sequence[str | Path], *, site: str, kind: 
     """
     if kind not in KINDS:
         raise InputError(f"unknown kind {kind!r}: one of {', '.join(KINDS)}")
+    site = check_name("site", site)
+    if dataset is not None:
+        dataset = check_name("dataset", dataset)
+    check_position("", lat, lon, depth_m)
     if on_conflict not in ("error", "replace", "keep"):
         raise InputError(f"unknown on_conflict {on_conflict!r}: error, replace or keep")
     issued_ts = utc_naive(issued) if issued is not None else None

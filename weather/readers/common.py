@@ -57,7 +57,31 @@ __all__ = [
     "localize",
     "finish",
     "first_bad",
+    "tzinfo_of",
+    "check_time_range",
+    "round_times",
+    "safe_name",
+    "list_names",
+    "TIME_MIN",
+    "TIME_MAX",
+    "YEAR_RANGE",
 ]
+
+
+def safe_name(name: Any, limit: int = 40) -> str:
+    """A column or variable name fit for a message: printable, at most ``limit`` characters.
+
+    Names identify fields; they are shown, sanitised, while values and lines never are.
+    """
+    text = "".join(ch if ch.isprintable() else "?" for ch in str(name))
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def list_names(names: Sequence[Any], limit: int = 30) -> str:
+    """``a, b, c`` of sanitised names (:func:`safe_name`), at most ``limit`` of them."""
+    shown = [safe_name(n) for n in list(names)[:limit]]
+    more = len(names) - len(shown)
+    return ", ".join(shown) + (f", ... ({more} more)" if more > 0 else "")
 
 _DIRECTIONS = ("wave_dir", "wind_dir", "current_dir")
 
@@ -147,8 +171,8 @@ def _find_column(source: str, columns: Sequence[str], wanted: str, key: str) -> 
     hits = [c for c in columns if normalise_header(c) == norm]
     if len(hits) == 1:
         return hits[0]
-    raise InputError(f"{source}: --map {key}={wanted}: no column {wanted!r}; "
-                     f"columns: {', '.join(map(str, columns))}")
+    raise InputError(f"{source}: --map {key}={safe_name(wanted)}: no such column; "
+                     f"columns: {list_names(columns)}")
 
 
 def resolve_columns(source: str, columns: Sequence[str], mapping: dict[str, str] | None, *,
@@ -240,18 +264,36 @@ def uv_to_speed_dir(u: np.ndarray, v: np.ndarray, *, towards: bool) -> tuple[np.
     return speed, np.where(direction >= 360.0, 0.0, direction)
 
 
-def _tzinfo(source: str, tz: str | None) -> Any:
+#: the widest UTC offsets in use (UTC-12:00 .. UTC+14:00)
+_MAX_OFFSET = (timedelta(hours=-12), timedelta(hours=14))
+
+
+def tzinfo_of(source: str, tz: str | None) -> Any:
+    """A time zone option (``UTC``, ``+01:00``, ``Europe/Oslo``) as a tzinfo; InputError when unknown.
+
+    Offsets must lie in UTC-12:00 .. UTC+14:00 with minutes below 60 (``+25:00`` is refused).
+    """
     if tz is None:
         return "UTC"
-    m = re.fullmatch(r"(?:UTC|GMT)?\s*([+-])(\d{1,2}):?(\d{2})?", tz.strip())
+    text = str(tz).strip()
+    m = re.fullmatch(r"(?:UTC|GMT)?\s*([+-])(\d{1,2}):?(\d{2})?", text)
     if m:
         sign = 1 if m.group(1) == "+" else -1
-        return timezone(sign * timedelta(hours=int(m.group(2)), minutes=int(m.group(3) or 0)))
+        hours, minutes = int(m.group(2)), int(m.group(3) or 0)
+        offset = sign * timedelta(hours=hours, minutes=minutes)
+        if minutes >= 60 or not (_MAX_OFFSET[0] <= offset <= _MAX_OFFSET[1]):
+            raise InputError(f"{source}: time zone offset {text!r} out of range (UTC-12:00 .. UTC+14:00)")
+        return timezone(offset)
+    if len(text) > 64 or not re.fullmatch(r"[A-Za-z0-9_+\-/]+", text):
+        raise InputError(f"{source}: unknown time zone (e.g. UTC, +01:00, Europe/Oslo)")
     try:
-        pd.Timestamp("2000-01-01").tz_localize(tz)
+        pd.Timestamp("2000-01-01").tz_localize(text)
     except Exception:
-        raise InputError(f"{source}: unknown time zone {tz!r} (e.g. UTC, +01:00, Europe/Oslo)") from None
-    return tz
+        raise InputError(f"{source}: unknown time zone {text!r} (e.g. UTC, +01:00, Europe/Oslo)") from None
+    return text
+
+
+_tzinfo = tzinfo_of
 
 
 def localize(source: str, times: pd.DatetimeIndex, tz: str | None) -> pd.DatetimeIndex:
@@ -265,7 +307,53 @@ def localize(source: str, times: pd.DatetimeIndex, tz: str | None) -> pd.Datetim
         except Exception as exc:  # DST gaps, or repeats that the order cannot resolve
             raise InputError(f"{source}: times in {tz} are ambiguous or do not exist ({exc}); "
                              f"give the file's times in UTC or with offsets") from None
+    check_time_range(source, times)
     return times.tz_convert("UTC")
+
+
+#: the span of times the store and pandas hold (nanosecond timestamps: 1677-09-21 .. 2262-04-11)
+TIME_MIN = pd.Timestamp("1678-01-01", tz="UTC")
+TIME_MAX = pd.Timestamp("2261-12-31 23:59:59", tz="UTC")
+YEAR_RANGE = (1678, 2261)
+
+
+def check_time_range(source: str, times: pd.DatetimeIndex) -> None:
+    """InputError when a time is missing (NaT) or outside :data:`YEAR_RANGE` (what the store holds)."""
+    times = pd.DatetimeIndex(times)
+    if not len(times):
+        return
+    bad = np.asarray(times.isna())
+    if bad.any():
+        raise InputError(f"{source}: time #{first_bad(bad) + 1}: missing time (NaT/NaN)")
+    lo, hi = times.min(), times.max()
+    lo_, hi_ = (TIME_MIN, TIME_MAX) if times.tz is not None else (TIME_MIN.tz_localize(None),
+                                                                   TIME_MAX.tz_localize(None))
+    if lo < lo_ or hi > hi_:
+        i = first_bad(np.asarray((times < lo_) | (times > hi_)))
+        raise InputError(f"{source}: time #{i + 1}: year {times[i].year} outside what the store holds "
+                         f"({YEAR_RANGE[0]}-{YEAR_RANGE[1]})")
+
+
+#: resolution of stored times (the store keeps whole seconds)
+TIME_RESOLUTION = pd.Timedelta(seconds=1)
+
+
+def round_times(source: str, times: pd.DatetimeIndex, issued: Any = None) -> pd.DatetimeIndex:
+    """Times rounded to :data:`TIME_RESOLUTION` (1 s); InputError when rounding makes distinct times equal."""
+    i8 = times.asi8
+    step = TIME_RESOLUTION.value
+    if not (i8 % step).any():
+        return times
+    rounded = times.round(TIME_RESOLUTION)
+    before = len(np.unique(i8)) if issued is None else None
+    if before is not None and len(np.unique(rounded.asi8)) < before:
+        order = np.argsort(rounded.asi8, kind="stable")
+        r, o = rounded.asi8[order], i8[order]
+        clash = np.flatnonzero((r[1:] == r[:-1]) & (o[1:] != o[:-1]))
+        k = int(order[clash[0] + 1])
+        raise InputError(f"{source}: time #{k + 1}: distinct times fall on the same second "
+                         f"({rounded[k].isoformat()}); the store keeps times to 1 s")
+    return rounded
 
 
 _OFFSET = re.compile(r"(Z|[+-]\d{2}:?\d{2})$")
@@ -293,6 +381,7 @@ def parse_times(source: str, values: pd.Series, *, time_format: str | None, tz: 
     if blank.any():
         i = first_bad(blank)
         raise InputError(f"{source}: line {line_of(i)}: column {column!r}: empty time")
+    column = safe_name(column)
     first = s.iloc[0] if len(s) else ""
     aware = bool(_OFFSET.search(first))
     formats = [time_format] if time_format else ["ISO8601", *_FORMATS]
@@ -316,8 +405,13 @@ def parse_times(source: str, values: pd.Series, *, time_format: str | None, tz: 
     if bad.any():
         i = first_bad(bad)
         hint = f"format {time_format!r}" if time_format else "give --time-format, e.g. %Y-%m-%d %H:%M"
-        raise InputError(f"{source}: line {line_of(i)}: column {column!r}: cannot parse time "
-                         f"{s.iloc[i]!r} ({hint})")
+        year = re.match(r"\s*(\d{4,})", s.iloc[i])
+        if year and not (YEAR_RANGE[0] <= int(year.group(1)) <= YEAR_RANGE[1]):
+            raise InputError(f"{source}: line {line_of(i)}: column {column!r}: year outside what the store "
+                             f"holds ({YEAR_RANGE[0]}-{YEAR_RANGE[1]})")
+        # the value itself is not quoted: error messages never echo a file's content
+        raise InputError(f"{source}: line {line_of(i)}: column {column!r}: cannot parse the time "
+                         f"({len(s.iloc[i])} characters; {hint})")
     return localize(source, pd.DatetimeIndex(parsed), tz)
 
 
@@ -335,8 +429,10 @@ def finish(source: str, index: pd.DatetimeIndex, data: dict[str, np.ndarray],
     timestamps (rows of different forecast issues are not duplicates).
     """
     index = pd.DatetimeIndex(index)
+    check_time_range(source, index)
     if index.unit != "ns":
         index = index.as_unit("ns")
+    index = round_times(source, index, issued if isinstance(issued, pd.Series) else None)
     if index.name != "time":
         index = index.rename("time")
     cols = {k: np.asarray(data[k], dtype=np.float64) for k in VARIABLES if k in data}

@@ -38,13 +38,17 @@ import pandas as pd
 
 from wxops.weather.errors import InputError
 from wxops.weather.readers.common import (MISSING_TOKENS, ReadResult, Resolved, convert, dedupe_names, finish, first_bad,
+                                    list_names, safe_name,
                                     localize, parse_times, resolve_columns, uv_to_speed_dir)
 from wxops.weather.readers.fast import fast_table, fast_times
 from wxops.weather.readers.text import (LineMap, check_field_counts, check_last_line, encoding_of, head_lines,
                                   is_comment, line_offset, split_date_times, split_fields, year_parts)
 from wxops.weather.variables import header_units, normalise_header
 
-__all__ = ["read_csv_file", "NA_VALUES", "build_data", "numeric_column"]
+__all__ = ["read_csv_file", "NA_VALUES", "build_data", "numeric_column", "MAX_COLUMNS"]
+
+#: most columns a text file may have (a bound on what a small file can make us allocate)
+MAX_COLUMNS = 1000
 
 NA_VALUES = MISSING_TOKENS
 _TIME_NAMES = {"time", "date", "datetime", "date_time", "date/time", "timestamp", "time_index", "valid_time",
@@ -78,7 +82,7 @@ def _find_header(source: str, head: list[str]) -> tuple[int, int]:
                 raise InputError(f"{source}: line {i + 1}: no header line with column names before the data")
             return content[k - 1], i
     if len(head) < 400:
-        raise InputError(f"{source}: no data rows (header {head[content[-1]].strip()[:80]!r} only)")
+        raise InputError(f"{source}: no data rows (no run of lines starting with a number after a header line)")
     raise InputError(f"{source}: cannot find where the data start in the first 400 lines")
 
 
@@ -195,7 +199,8 @@ def numeric_column(source: str, df: pd.DataFrame, col: str, line_of) -> np.ndarr
     bad = (v.isna() & stripped.notna() & ~stripped.isin(NA_VALUES)).to_numpy()
     if bad.any():
         i = first_bad(bad)
-        raise InputError(f"{source}: line {line_of(i)}: column {col!r}: non-numeric value {s.iloc[i]!r}")
+        raise InputError(f"{source}: line {line_of(i)}: column {safe_name(col)!r}: not a number "
+                         f"({len(str(s.iloc[i]))} characters)")
     return v.to_numpy(dtype=np.float64, na_value=np.nan)
 
 
@@ -221,8 +226,8 @@ def build_data(source: str, df: pd.DataFrame, res: Resolved, units: dict[str, st
 
 
 def _no_variables(source: str, names: list[str]) -> InputError:
-    return InputError(f"{source}: no column maps to a known variable; columns: {', '.join(names)}; "
-                      f"use --map canonical=column (e.g. --map hs={names[-1]!r})")
+    return InputError(f"{source}: no column maps to a known variable; columns: {list_names(names)}; "
+                      f"use --map canonical=column (e.g. --map hs={safe_name(names[-1])!r})")
 
 
 @dataclass
@@ -253,6 +258,9 @@ def _layout(source: str, head: list[str], mapping: dict[str, str] | None) -> _La
     header, first = _find_header(source, head)
     sep, decimal, quirk = _sniff(source, head, header, first)
     header_names = split_fields(head[header], sep)
+    if len(header_names) > MAX_COLUMNS:
+        raise InputError(f"{source}: line {header + 1}: {len(header_names)} columns, over the limit of "
+                         f"{MAX_COLUMNS}")
     if quirk == "trailing":
         header_names.append("")  # the empty field after the last delimiter
     elif quirk == "clock":
@@ -281,7 +289,7 @@ def _layout(source: str, head: list[str], mapping: dict[str, str] | None) -> _La
     res = resolve_columns(source, names, mapping, time_candidates=[tcol] if tcol else [],
                           issued_candidates=issued_cands, exclude=excl)
     if res.time is None and parts is None:
-        raise InputError(f"{source}: no time column found; columns: {', '.join(names)}; "
+        raise InputError(f"{source}: no time column found; columns: {list_names(names)}; "
                          f"use --map time=COLUMN (and --time-format)")
     if not res.variables and not res.components:
         raise _no_variables(source, [n for n in names if n not in excl and n != res.time])
@@ -357,4 +365,4 @@ def _parse(source: str, raw: bytes, offset: int, first: int, names: list[str], u
         if m:
             raise InputError(f"{source}: line {first + int(m.group(2))}: {m.group(3)} fields, "
                              f"the header has {m.group(1)}") from None
-        raise InputError(f"{source}: cannot parse: {exc}") from None
+        raise InputError(f"{source}: cannot parse the data lines as a table ({type(exc).__name__})") from None

@@ -19,7 +19,7 @@ import pyarrow.compute as pc
 import pyarrow.csv as pacsv
 
 from wxops.weather.errors import InputError
-from wxops.weather.readers.common import MISSING_TOKENS
+from wxops.weather.readers.common import MISSING_TOKENS, YEAR_RANGE
 from wxops.weather.readers.text import line_number_of
 
 __all__ = ["fast_table", "fast_times"]
@@ -61,7 +61,7 @@ def fast_table(source: str, raw: bytes, offset: int, names: list[str], usecols: 
         n, text = invalid[0]
         pos = raw.find(text.encode("utf-8"), offset)
         where = f"line {line_number_of(raw, pos)}" if pos >= 0 else "a line"
-        raise InputError(f"{source}: {where}: {n} fields, the header has {len(names)}: {text.strip()[:60]!r}")
+        raise InputError(f"{source}: {where}: {n} fields, the header has {len(names)}")
     return table
 
 
@@ -97,4 +97,7 @@ def fast_times(column: pa.ChunkedArray, fmt: str | None) -> pd.DatetimeIndex | N
         return None
     if not pc.all(pc.equal(day, pc.day(ts))).as_py():
         return None
+    years = pc.year(ts)
+    if pc.min(years).as_py() < YEAR_RANGE[0] or pc.max(years).as_py() > YEAR_RANGE[1]:
+        return None  # the slow path names the line
     return pd.DatetimeIndex(ts.to_pandas())

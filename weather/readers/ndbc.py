@@ -31,7 +31,7 @@ import numpy as np
 import pandas as pd
 
 from wxops.weather.errors import InputError
-from wxops.weather.readers.common import ReadResult, finish, localize, resolve_columns
+from wxops.weather.readers.common import ReadResult, finish, list_names, localize, resolve_columns
 from wxops.weather.readers.csv_reader import build_data, numeric_column
 from wxops.weather.readers.text import (LineMap, check_field_counts, check_last_line, encoding_of, head_lines, line_offset,
                                   split_date_times)
@@ -75,7 +75,7 @@ def read_ndbc_file(path: Path, raw: bytes, *, mapping: dict[str, str] | None = N
         parts["minute"] = "mm"
     res = resolve_columns(source, names, mapping, exclude=list(parts.values()))
     if not res.variables and not res.components:
-        raise InputError(f"{source}: no column maps to a known variable; columns: {', '.join(names)}; "
+        raise InputError(f"{source}: no column maps to a known variable; columns: {list_names(names)}; "
                          f"use --map canonical=column")
     check_last_line(source, raw, enc, None, len(names))
     offset = line_offset(raw, n_header)

@@ -21,6 +21,7 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -29,9 +30,10 @@ import numpy as np
 import pandas as pd
 
 from wxops.weather.errors import InputError
-from wxops.weather.readers.common import ReadResult, convert, finish, localize, resolve_columns, uv_to_speed_dir
+from wxops.weather.readers.common import (YEAR_RANGE, ReadResult, convert, finish, localize, resolve_columns,
+                                          uv_to_speed_dir)
 
-__all__ = ["iter_netcdf", "BLOCK_BYTES"]
+__all__ = ["iter_netcdf", "BLOCK_BYTES", "MAX_VALUES"]
 
 #: memory for one block of grid rows (all mapped variables, float64)
 BLOCK_BYTES = 128 * 2**20
@@ -62,7 +64,10 @@ def _open(source: str, path: Path):
 
     _check_classic(source, path)
     try:
-        return xr.open_dataset(path)
+        with warnings.catch_warnings():
+            # times pandas cannot hold come back as cftime objects; _utc_index names the problem
+            warnings.simplefilter("ignore", xr.SerializationWarning)
+            return xr.open_dataset(path)
     except (ValueError, OSError) as exc:
         try:
             xr.open_dataset(path, decode_times=False).close()
@@ -90,10 +95,36 @@ def _time_name(ds) -> str | None:
                  and str(n) not in _ISSUED), None)
 
 
-def _utc_index(values: Any) -> pd.DatetimeIndex:
+#: calendars whose dates are all real (Gregorian) dates; 360-day, Julian and all-leap ones are not
+_REAL_CALENDARS = ("standard", "gregorian", "proleptic_gregorian", "noleap", "365_day")
+#: most values (time steps x mapped variables) one series may hold: bounds what a small,
+#: well-compressed NetCDF file can make us allocate (8 bytes each)
+MAX_VALUES = 50_000_000
+
+
+def _utc_index(values: Any, source: str = "", name: str = "time") -> pd.DatetimeIndex:
     idx = values if isinstance(values, pd.Index) else pd.Index(np.asarray(values).ravel())
-    if hasattr(idx, "to_datetimeindex"):  # CFTimeIndex (non-standard calendar)
-        idx = idx.to_datetimeindex()
+    if hasattr(idx, "to_datetimeindex"):  # CFTimeIndex (non-standard calendar, or years pandas cannot hold)
+        calendar = str(getattr(idx, "calendar", "") or "")
+        if calendar and calendar not in _REAL_CALENDARS:
+            raise InputError(f"{source}: variable {name!r}: calendar {calendar!r} has dates that are not real "
+                             f"dates (e.g. 30 February): wxops needs a standard (Gregorian) time axis")
+        years = [t.year for t in idx if t is not None]
+        if years and (min(years) < YEAR_RANGE[0] or max(years) > YEAR_RANGE[1]):
+            raise InputError(f"{source}: variable {name!r}: years {min(years)}..{max(years)} outside what the "
+                             f"store holds ({YEAR_RANGE[0]}-{YEAR_RANGE[1]})")
+        try:
+            try:
+                idx = idx.to_datetimeindex(time_unit="ns", unsafe=True)
+            except TypeError:  # older xarray
+                idx = idx.to_datetimeindex(unsafe=True)
+        except ValueError:
+            raise InputError(f"{source}: variable {name!r}: times cannot be read as real dates") from None
+    elif not (np.issubdtype(idx.dtype, np.datetime64) or isinstance(idx, pd.DatetimeIndex)):
+        if np.issubdtype(idx.dtype, np.number):
+            raise InputError(f"{source}: variable {name!r} holds numbers without CF time units (e.g. "
+                             f"units = 'hours since 1970-01-01 00:00:00'): the times cannot be known")
+        raise InputError(f"{source}: variable {name!r} does not hold times")
     return pd.DatetimeIndex(idx)
 
 
@@ -102,9 +133,9 @@ def _issued(ds, tname: str, tz: str | None, source: str) -> pd.Series | pd.Times
         if n in ds.variables:
             v = ds[n]
             if v.ndim == 0:
-                return localize(source, _utc_index([v.values]), tz)[0]
+                return localize(source, _utc_index([v.values], source, n), tz)[0]
             if v.dims == (tname,):
-                idx = localize(source, _utc_index(v.values), tz)
+                idx = localize(source, _utc_index(v.values, source, n), tz)
                 return idx[0] if (idx == idx[0]).all() else pd.Series(idx)
         if n in ds.attrs:
             try:
@@ -229,9 +260,13 @@ def iter_netcdf(path: Path, *, mapping: dict[str, str] | None = None, lat: float
         if tname is None:
             raise InputError(f"{source}: no time coordinate found; coordinates: {', '.join(map(str, ds.coords))}; "
                              f"variables: {', '.join(map(str, ds.data_vars))}")
-        times = localize(source, _utc_index(ds.indexes[tname] if tname in ds.indexes else ds[tname].values), tz)
+        times = localize(source, _utc_index(ds.indexes[tname] if tname in ds.indexes else ds[tname].values,
+                                            source, tname), tz)
         times = times.as_unit("ns").rename("time")  # shared by every point's frame
         grid = _Grid(source, ds, tname, mapping)
+        if len(times) * len(grid.arrays) > MAX_VALUES:
+            raise InputError(f"{source}: {len(times)} time steps x {len(grid.arrays)} variables per point, over the "
+                             f"limit of {MAX_VALUES} values for one series; split the file in time")
         issued = _issued(ds, tname, tz, source)
         depth = _scalar(ds, ("water_depth", "sea_floor_depth"), "sea_floor_depth_below_sea_surface")
         common = dict(variables=grid.info(), ignored=list(grid.res.ignored), format="netcdf", source=source,

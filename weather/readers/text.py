@@ -19,32 +19,80 @@ import pandas as pd
 from wxops.weather.errors import InputError
 
 __all__ = ["load_bytes", "head_lines", "line_offset", "LineMap", "split_fields", "check_last_line",
-           "split_date_times", "year_parts", "encoding_of", "is_comment", "check_field_counts", "line_number_of"]
+           "split_date_times", "year_parts", "encoding_of", "is_comment", "check_field_counts", "line_number_of",
+           "check_line_lengths", "MAX_TEXT_BYTES", "MAX_LINE_BYTES"]
 
 _GZIP = b"\x1f\x8b"
 
+#: most bytes a text input may hold once decompressed (bounds memory for a small gzip that inflates)
+MAX_TEXT_BYTES = 256 * 2**20
+#: longest line a text input may have [bytes] (a field cannot be longer than its line)
+MAX_LINE_BYTES = 64 * 2**10
+
 
 def load_bytes(path: Path) -> bytes:
-    """The file's bytes, gunzipped when gzip-compressed (by magic, not extension), BOM removed."""
+    """The file's bytes, gunzipped when gzip-compressed (by magic, not extension), BOM removed.
+
+    Bounded: a file (or what a gzip file inflates to) over :data:`MAX_TEXT_BYTES`, or a line
+    over :data:`MAX_LINE_BYTES`, is an InputError naming the limit. UTF-16 text (with a BOM)
+    is re-encoded as UTF-8; invalid UTF-16 is an InputError.
+    """
     source = str(path)
     try:
-        raw = Path(path).read_bytes()
+        with open(path, "rb") as f:
+            magic = f.read(2)
+            f.seek(0)
+            if magic == _GZIP:
+                raw = _gunzip(source, f)
+            else:
+                raw = f.read(MAX_TEXT_BYTES + 1)
+                if len(raw) > MAX_TEXT_BYTES:
+                    raise InputError(f"{source}: larger than the limit of {MAX_TEXT_BYTES // 2**20} MiB for a "
+                                     f"text file; split it")
     except FileNotFoundError:
         raise InputError(f"{source}: no such file") from None
     except IsADirectoryError:
         raise InputError(f"{source}: is a directory, not a file") from None
     except OSError as exc:
-        raise InputError(f"{source}: cannot read: {exc.strerror or exc}") from None
-    if raw[:2] == _GZIP:
-        try:
-            raw = gzip.decompress(raw)
-        except (OSError, EOFError, zlib.error) as exc:
-            raise InputError(f"{source}: corrupt or truncated gzip file ({exc})") from None
+        raise InputError(f"{source}: cannot read: {exc.strerror or type(exc).__name__}") from None
     if raw[:3] == b"\xef\xbb\xbf":
         raw = raw[3:]
     elif raw[:2] in (b"\xff\xfe", b"\xfe\xff"):  # UTF-16 text ("Unicode text" exports)
-        raw = raw.decode("utf-16").encode("utf-8")
+        try:
+            raw = raw.decode("utf-16").encode("utf-8")
+        except UnicodeDecodeError as exc:
+            why = "an odd number of bytes" if len(raw) % 2 else "invalid UTF-16"
+            raise InputError(f"{source}: not valid UTF-16 text ({why}, at byte {exc.start}); "
+                             f"save it as UTF-8") from None
+    check_line_lengths(source, raw)
     return raw
+
+
+def _gunzip(source: str, f) -> bytes:
+    """Inflate a gzip stream, reading at most :data:`MAX_TEXT_BYTES` + 1 bytes (bounded memory)."""
+    try:
+        with gzip.GzipFile(fileobj=f) as z:
+            raw = z.read(MAX_TEXT_BYTES + 1)
+    except (OSError, EOFError, zlib.error) as exc:
+        raise InputError(f"{source}: corrupt or truncated gzip file ({type(exc).__name__})") from None
+    if len(raw) > MAX_TEXT_BYTES:
+        raise InputError(f"{source}: inflates to more than {MAX_TEXT_BYTES // 2**20} MiB, the limit for a text "
+                         f"input; decompress and split it")
+    return raw
+
+
+def check_line_lengths(source: str, raw: bytes) -> None:
+    """InputError naming the first line longer than :data:`MAX_LINE_BYTES` (vectorised over the bytes)."""
+    if len(raw) <= MAX_LINE_BYTES:
+        return
+    a = np.frombuffer(raw, dtype=np.uint8)
+    ends = np.r_[np.flatnonzero(a == 10), a.size]
+    lengths = np.diff(np.r_[-1, ends]) - 1
+    long = np.flatnonzero(lengths > MAX_LINE_BYTES)
+    if long.size:
+        i = int(long[0])
+        raise InputError(f"{source}: line {i + 1}: {int(lengths[i])} bytes long, over the limit of "
+                         f"{MAX_LINE_BYTES // 2**10} KiB per line")
 
 
 def encoding_of(raw: bytes) -> str:
@@ -116,10 +164,14 @@ def split_fields(line: str, sep: str | None) -> list[str]:
 
 
 def check_last_line(source: str, raw: bytes, encoding: str, sep: str | None, n_fields: int) -> None:
-    """InputError when the last data line has fewer fields than the header (a file cut mid-line).
+    """InputError when the last data line may be incomplete (a file cut mid-line, or still being written).
 
-    A missing final newline alone is not an error (several real files end so).
+    Refused: a last data line with fewer fields than the header, and a last data line without its
+    line end, unless the file is fixed-width and that line has exactly the length of the data line
+    before it (NORA10 files end so: every column is complete). A file cut inside its last number
+    keeps its field count, so the line end is the only evidence that the line is whole.
     """
+    _check_line_end(source, raw, sep)
     end = len(raw)
     while True:
         body = raw[:end].rstrip(b"\r\n")
@@ -134,7 +186,33 @@ def check_last_line(source: str, raw: bytes, encoding: str, sep: str | None, n_f
     if len(fields) < n_fields:
         lineno = body.count(b"\n") + 1
         raise InputError(f"{source}: line {lineno}: truncated last line ({len(fields)} of {n_fields} "
-                         f"fields: {line.strip()[:60]!r}); the file ends half-way through a line")
+                         f"fields); the file ends half-way through a line")
+
+
+def _check_line_end(source: str, raw: bytes, sep: str | None) -> None:
+    if not raw or raw.endswith(b"\n"):
+        return
+    start = raw.rfind(b"\n") + 1
+    last = raw[start:].rstrip(b"\r")
+    if not last.strip() or last.lstrip().startswith(b"#"):
+        return  # no data after the last line end
+    lineno = raw.count(b"\n") + 1
+    if start:
+        prev_end = start - 1
+        prev_start = raw.rfind(b"\n", 0, prev_end) + 1
+        prev = raw[prev_start:prev_end].rstrip(b"\r")
+        if sep is None and len(prev) == len(last) and _same_layout(prev, last):
+            return  # fixed-width: the last line is as long as the one before it
+    raise InputError(f"{source}: line {lineno}: the last line has no line end, so it may be cut short (a file "
+                     f"truncated or still being written); if the file is complete, end it with a newline")
+
+
+def _same_layout(a: bytes, b: bytes) -> bool:
+    """Blanks at the same positions: the two lines share one fixed-width layout."""
+    x = np.frombuffer(a, dtype=np.uint8) == 32
+    y = np.frombuffer(b, dtype=np.uint8) == 32
+    # fields right-aligned in fixed columns: the last character of every field is in the same place
+    return bool(x.any() and np.array_equal(x[1:] & ~x[:-1], y[1:] & ~y[:-1]) and x[-1] == y[-1])
 
 
 def line_number_of(raw: bytes, pos: int) -> int:
@@ -171,9 +249,8 @@ def check_field_counts(source: str, raw: bytes, offset: int, sep: str | None, n_
         line = raw[offset + starts[i]: offset + (nl[i] if i < nl.size else a.size)]
         if line.lstrip().startswith(b"#"):
             continue
-        text = line.decode("utf-8", errors="replace").strip()
         raise InputError(f"{source}: line {line_number_of(raw, offset + starts[i])}: {counts[i]} fields, "
-                         f"the header has {n_fields}: {text[:60]!r}")
+                         f"the header has {n_fields}")
 
 
 def _int_part(source: str, df: pd.DataFrame, col: str, line_of) -> np.ndarray:
@@ -182,8 +259,15 @@ def _int_part(source: str, df: pd.DataFrame, col: str, line_of) -> np.ndarray:
     bad = np.isnan(v) | (v != np.round(v))
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise InputError(f"{source}: line {line_of(i)}: column {col!r}: cannot parse time part {s.iloc[i]!r}")
+        raise InputError(f"{source}: line {line_of(i)}: column {col!r}: time part is not a whole number")
+    if (np.abs(v) > 1e6).any():
+        i = int(np.flatnonzero(np.abs(v) > 1e6)[0])
+        raise InputError(f"{source}: line {line_of(i)}: column {col!r}: time part out of range")
     return v.astype(np.int64)
+
+
+#: valid range of each split date part (no rollover: hour 25 is an error, not the next day)
+_PART_RANGE = {"month": (1, 12), "day": (1, 31), "hour": (0, 23), "minute": (0, 59), "second": (0, 59)}
 
 
 def split_date_times(source: str, df: pd.DataFrame, parts: dict[str, str], line_of, *,
@@ -197,6 +281,16 @@ def split_date_times(source: str, df: pd.DataFrame, parts: dict[str, str], line_
     y = values["year"]
     if len(y) and y.max() < 100:
         values["year"] = y + 1900 if century == "1900" else np.where(y >= 69, y + 1900, y + 2000)
+    from wxops.weather.readers.common import YEAR_RANGE
+
+    ranges = {"year": YEAR_RANGE, **_PART_RANGE}
+    for k, v in values.items():
+        lo, hi = ranges[k]
+        out = (v < lo) | (v > hi)
+        if out.any():
+            i = int(np.flatnonzero(out)[0])
+            raise InputError(f"{source}: line {line_of(i)}: column {parts[k]!r}: {k} {int(v[i])} out of range "
+                             f"({lo}-{hi})")
     times = pd.to_datetime(pd.DataFrame(values), errors="coerce")
     bad = times.isna().to_numpy()
     if bad.any():
