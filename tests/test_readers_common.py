@@ -80,7 +80,7 @@ def test_detection_and_contract(tmp_path):
     [r] = read_file(q)
     assert isinstance(r, ReadResult) and r.source == str(q) and r.format == "csv"
     assert r.frame["hs"].dtype == np.float64 and str(r.frame.index.tz) == "UTC"
-    with pytest.raises(InputError, match="unknown format 'xls'"):
+    with pytest.raises(InputError, match="unknown input format 'xls'"):
         read_file(q, format="xls")
     with pytest.raises(InputError, match=r"y\.txt: not a NetCDF file"):
         read_file(q, format="netcdf")

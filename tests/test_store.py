@@ -190,12 +190,38 @@ def test_second_writer_waits_then_fails_clearly(tmp_path):
     """)], stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout.readline().strip() == "locked"
-        with pytest.raises(StoreLockedError, match="locked by another writer.*gave up after 0.5 s"):
+        with pytest.raises(StoreLockedError, match=rf"in use by a writer \(process {holder.pid}: python -c\)"
+                                                   r".*gave up after 0.5 s"):
             Store(path, lock_timeout_s=0.5)
     finally:
         holder.kill()
         holder.wait()
     Store(path).close()  # free again
+
+
+def test_lock_message_names_a_reader_and_readers_let_the_writer_in(tmp_path):
+    path = tmp_path / "s.duckdb"
+    Store(path).close()
+    holder = subprocess.Popen([sys.executable, "-c", textwrap.dedent(f"""
+        import duckdb, time
+        con = duckdb.connect({str(path)!r}, read_only=True)
+        print("reading", flush=True)
+        time.sleep(30)
+    """)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "reading"
+        with pytest.raises(StoreLockedError, match=rf"in use by a reader \(process {holder.pid}"):
+            Store(path, lock_timeout_s=0.2)
+    finally:
+        holder.kill()
+        holder.wait()
+    # a wxops reader releases its connection after each read: a writer gets in between reads
+    reader = Store(path, read_only=True)
+    reader.sites()
+    writer = Store(path, lock_timeout_s=0.5)
+    writer.close()
+    assert reader.sites().empty  # and the reader reconnects on its next read
+    reader.close()
 
 
 def test_kill_9_mid_ingest_leaves_store_consistent(tmp_path):

@@ -31,6 +31,12 @@ def site_info(store: Store, site: str, *, kind: str | None = None, dataset: str 
     ``years`` (span in years), ``datasets`` (every dataset of the site, forecast
     issues included) and ``sources`` (provenance of every file of this dataset).
     """
+    with store.reading():
+        return _site_info(store, site, kind=kind, dataset=dataset, issued=issued, n_gaps=n_gaps)
+
+
+def _site_info(store: Store, site: str, *, kind: str | None, dataset: str | None, issued: Any,
+               n_gaps: int) -> dict[str, Any]:
     ds = store.resolve_dataset(site, kind=kind, dataset=dataset, issued=issued)
     did = ds["dataset_id"]
     exprs = ", ".join(

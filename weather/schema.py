@@ -112,4 +112,30 @@ CREATE TABLE ingested_files (
 """),
 ]
 
+MIGRATIONS.append(
+    (3, "unique sample key; splice provenance", """
+-- A store written before this key existed may hold repeated (dataset, time) rows: say so, change nothing.
+SELECT CASE WHEN count(*) > 0 THEN error(
+    'the samples hold ' || count(*) || ' repeated (dataset, time) pairs (first: dataset ' || min(dataset_id)
+    || ' at ' || strftime(min(time), '%Y-%m-%dT%H:%M:%SZ') || '); remove the repeats or re-ingest into a new store')
+    END
+FROM (SELECT dataset_id, time FROM samples GROUP BY dataset_id, time HAVING count(*) > 1);
+CREATE UNIQUE INDEX samples_key ON samples (dataset_id, time);
+CREATE TABLE splices (
+    dataset_id   INTEGER PRIMARY KEY,  -- the derived dataset
+    primary_id   INTEGER NOT NULL,     -- the measured series it completes
+    fill_id      INTEGER NOT NULL,     -- the hindcast its gaps are filled from
+    variables    JSON NOT NULL,
+    overlap      JSON,                 -- per variable: n, mean difference, correlation on the overlap
+    created_at   TIMESTAMP NOT NULL
+);
+-- which dataset each stored value of a derived dataset came from, per time step and variable
+CREATE TABLE sample_origins (
+    dataset_id   INTEGER NOT NULL,
+    time         TIMESTAMP NOT NULL,
+    variable     VARCHAR NOT NULL,
+    origin_id    INTEGER NOT NULL
+);
+"""))
+
 SCHEMA_VERSION: int = MIGRATIONS[-1][0]

@@ -7,6 +7,7 @@ transaction per ingest, so a failing or killed ingest leaves the store as it was
 
 from __future__ import annotations
 
+import functools
 import re
 import time
 from collections.abc import Iterator, Sequence
@@ -19,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from wxops.weather.errors import DataError, StoreError, StoreLockedError
-from wxops.weather.schema import MIGRATIONS
+from wxops.weather.schema import MIGRATIONS, SCHEMA_VERSION
 from wxops.weather.timeaxis import regularize, utc_naive
 from wxops.weather.variables import CANONICAL, VARIABLES
 
@@ -34,6 +35,46 @@ KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast")
 OBSERVED_KINDS: tuple[str, ...] = ("hindcast", "measured")
 
 _LOCK_RE = re.compile(r"lock", re.IGNORECASE)
+
+
+def _reads(method):
+    """Release a read-only connection when the outermost read returns (see :meth:`Store.release`)."""
+    @functools.wraps(method)
+    def wrapper(self, *args, **kwargs):
+        self._depth += 1
+        try:
+            return method(self, *args, **kwargs)
+        finally:
+            self._depth -= 1
+            if self._depth == 0:
+                self.release()
+    return wrapper
+
+
+def _first_line(msg: str) -> str:
+    return (msg.strip().splitlines() or [""])[0][:300]
+
+
+def _process_name(pid: int) -> str:
+    """The command of a local process (``wxops report``), or "" when it cannot be known."""
+    try:
+        argv = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+    except OSError:
+        return ""
+    words = [a.decode(errors="replace") for a in argv if a]
+    if not words:
+        return ""
+    words[0] = Path(words[0]).name
+    if words[0].startswith("python") and len(words) > 1 and not words[1].startswith("-"):
+        words = [Path(words[1]).name, *words[2:]]  # python /usr/bin/wxops report ... -> wxops report ...
+    text = " ".join(w for w in words[:3] if w.isprintable())
+    return text[:60]
+
+
+def _created_objects(sql: str) -> set[str]:
+    """Tables, sequences and indexes a migration creates (lower case)."""
+    return {m.lower() for m in re.findall(
+        r"CREATE\s+(?:UNIQUE\s+)?(?:TABLE|SEQUENCE|INDEX)\s+(?:IF\s+NOT\s+EXISTS\s+)?(\w+)", sql, re.I)}
 
 
 class Store:
@@ -55,23 +96,45 @@ class Store:
     def __init__(self, path: str | Path, *, read_only: bool = False, lock_timeout_s: float = 10.0):
         self.path = Path(path)
         self.read_only = read_only
+        self.lock_timeout_s = lock_timeout_s
+        self._con: duckdb.DuckDBPyConnection | None = None
+        self._depth = 0  # nesting of public reads (a read-only connection is released after the outermost)
         if read_only and not self.path.exists():
             raise StoreError(f"no store at {self.path}: ingest data first (wxops ingest FILE --site NAME)")
         if not read_only and self.path.parent and not self.path.parent.exists():
             raise StoreError(f"cannot create the store {self.path}: folder {self.path.parent} does not exist")
-        self.con = self._connect(read_only, lock_timeout_s)
-        pending = self._pending_migrations()
+        if self.path.exists() and self.path.is_dir():
+            raise StoreError(f"{self.path} is a directory, not a store file")
+        self._con = self._connect(read_only, lock_timeout_s)
+        pending = self._checked_pending()
         if pending and read_only:
             # Migrate once with write access, then return to read-only.
-            self.con.close()
-            self.con = self._connect(False, lock_timeout_s)
-            self._migrate(self._pending_migrations())
-            self.con.close()
-            self.con = self._connect(True, lock_timeout_s)
+            self._con.close()
+            self._con = self._connect(False, lock_timeout_s)
+            self._migrate(self._checked_pending())
+            self._con.close()
+            self._con = self._connect(True, lock_timeout_s)
         elif pending:
             self._migrate(pending)
 
     # -- connection, locking, migrations ---------------------------------------------------
+
+    @property
+    def con(self) -> duckdb.DuckDBPyConnection:
+        """The DuckDB connection, reopened on demand after :meth:`release`."""
+        if self._con is None:
+            self._con = self._connect(self.read_only, self.lock_timeout_s)
+        return self._con
+
+    def release(self) -> None:
+        """Drop a read-only connection between reads, so a reader never holds the file for long.
+
+        A reader's shared lock keeps the nightly writer out; analyses and reports read through
+        :meth:`series` and friends, which call this when done (the next read reconnects).
+        """
+        if self.read_only and self._con is not None:
+            self._con.close()
+            self._con = None
 
     def _connect(self, read_only: bool, lock_timeout_s: float) -> duckdb.DuckDBPyConnection:
         deadline = time.monotonic() + lock_timeout_s
@@ -82,18 +145,42 @@ class Store:
             except duckdb.IOException as exc:
                 msg = str(exc)
                 if not _LOCK_RE.search(msg):
-                    raise StoreError(f"cannot open the store {self.path}: {msg.splitlines()[0]}") from None
+                    raise StoreError(f"cannot open the store {self.path}: {_first_line(msg)}") from None
                 if time.monotonic() >= deadline:
-                    holder = re.search(r"PID (\d+)", msg)
-                    who = f" (held by process {holder.group(1)})" if holder else ""
                     raise StoreLockedError(
-                        f"the store {self.path} is locked by another writer{who}; "
+                        f"the store {self.path} is in use by {self._holder(msg, read_only)}; "
                         f"gave up after {lock_timeout_s:g} s: try again when it has finished"
                     ) from None
                 time.sleep(delay)
                 delay = min(delay * 2, 0.5)
             except duckdb.Error as exc:
-                raise StoreError(f"cannot open the store {self.path}: {str(exc).splitlines()[0]}") from None
+                raise StoreError(f"cannot open the store {self.path}: {_first_line(str(exc))} (not a wxops "
+                                 f"store, or a damaged one: restore it from a backup)") from None
+
+    def _holder(self, msg: str, read_only: bool) -> str:
+        """Who holds the lock: a writer, or readers (a write lock conflicts with any; a read lock only with a writer)."""
+        pid = re.search(r"PID (\d+)", msg)
+        if read_only:
+            who = "a writer"
+        elif "read-only mode" in msg:
+            who = "a reader"  # DuckDB says the file could be opened read-only: only shared locks are held
+        else:
+            try:
+                duckdb.connect(str(self.path), read_only=True).close()
+                who = "a reader"
+            except duckdb.Error:
+                who = "a writer"
+        if pid:
+            name = _process_name(int(pid.group(1)))
+            who += f" (process {pid.group(1)}{f': {name}' if name else ''})"
+        return who
+
+    def _checked_pending(self) -> list[tuple[int, str, str]]:
+        try:
+            return self._pending_migrations()
+        except duckdb.Error as exc:
+            raise StoreError(f"cannot read the store {self.path}: {_first_line(str(exc))} (a damaged or "
+                             f"foreign file: restore it from a backup)") from None
 
     def _pending_migrations(self) -> list[tuple[int, str, str]]:
         has_table = self.one(
@@ -102,19 +189,70 @@ class Store:
         applied: set[int] = set()
         if has_table:
             applied = {r[0] for r in self.con.execute("SELECT version FROM schema_migrations").fetchall()}
-        return [m for m in MIGRATIONS if m[0] not in applied]
+        known = {m[0] for m in MIGRATIONS}
+        newer = sorted(applied - known)
+        if newer:
+            raise StoreError(f"the store {self.path} has schema version {max(applied)}, newer than this wxops "
+                             f"knows (up to {SCHEMA_VERSION}): upgrade wxops to use it")
+        pending = [m for m in MIGRATIONS if m[0] not in applied]
+        if pending and (applied or self._objects()):
+            pending = self._reconcile(pending)
+        return pending
+
+    def _objects(self) -> set[str]:
+        """Names of the tables, sequences and indexes the file holds (lower case)."""
+        rows = self.con.execute(
+            "SELECT table_name FROM information_schema.tables UNION ALL "
+            "SELECT sequence_name FROM duckdb_sequences() UNION ALL SELECT index_name FROM duckdb_indexes()"
+        ).fetchall()
+        return {str(r[0]).lower() for r in rows}
+
+    def _reconcile(self, pending: list[tuple[int, str, str]]) -> list[tuple[int, str, str]]:
+        """Pending migrations whose objects the store already holds (rows of ``schema_migrations`` lost).
+
+        A migration whose every object exists is recorded as applied (repaired); one with only some
+        of them is refused (a damaged store); one with none is left to apply.
+        """
+        have = self._objects()
+        todo, repaired = [], []
+        for m in pending:
+            made = _created_objects(m[2])
+            present = made & have
+            if made and present == made:
+                repaired.append(m)
+            elif present:
+                raise StoreError(
+                    f"the store {self.path} lacks the record of migration {m[0]} ({m[1]}) but holds part of it "
+                    f"({', '.join(sorted(present))}; missing {', '.join(sorted(made - present))}): "
+                    f"restore it from a backup")
+            else:
+                todo.append(m)
+        if repaired:
+            if self.read_only:
+                return pending  # repaired when reopened with write access
+            self.con.execute(
+                "CREATE TABLE IF NOT EXISTS schema_migrations ("
+                "version INTEGER PRIMARY KEY, name VARCHAR NOT NULL, applied_at TIMESTAMP NOT NULL)")
+            for version, name, _ in repaired:
+                self.con.execute("INSERT INTO schema_migrations VALUES (?, ?, now() AT TIME ZONE 'UTC')",
+                                 [version, name + " (record repaired)"])
+        return todo
 
     def _migrate(self, pending: Sequence[tuple[int, str, str]]) -> None:
-        self.con.execute(
-            "CREATE TABLE IF NOT EXISTS schema_migrations ("
-            "version INTEGER PRIMARY KEY, name VARCHAR NOT NULL, applied_at TIMESTAMP NOT NULL)"
-        )
-        for version, name, sql in pending:
-            with self.transaction():
-                self.con.execute(sql)
-                self.con.execute(
-                    "INSERT INTO schema_migrations VALUES (?, ?, now() AT TIME ZONE 'UTC')", [version, name]
-                )
+        try:
+            self.con.execute(
+                "CREATE TABLE IF NOT EXISTS schema_migrations ("
+                "version INTEGER PRIMARY KEY, name VARCHAR NOT NULL, applied_at TIMESTAMP NOT NULL)"
+            )
+            for version, name, sql in pending:
+                with self.transaction():
+                    self.con.execute(sql)
+                    self.con.execute(
+                        "INSERT INTO schema_migrations VALUES (?, ?, now() AT TIME ZONE 'UTC')", [version, name]
+                    )
+        except duckdb.Error as exc:
+            raise StoreError(f"cannot bring the store {self.path} up to schema version {SCHEMA_VERSION}: "
+                             f"{_first_line(str(exc))}") from None
 
     def one(self, sql: str, params: Sequence[Any] = ()) -> tuple | None:
         """First row of a query (or ``None``), with the result fully consumed."""
@@ -128,22 +266,55 @@ class Store:
 
     @contextmanager
     def transaction(self) -> Iterator[duckdb.DuckDBPyConnection]:
-        """``with store.transaction() as con:`` commits on success, rolls back on any error."""
-        self.con.execute("BEGIN TRANSACTION")
+        """``with store.transaction() as con:`` commits on success, rolls back on any error.
+
+        A DuckDB error inside (disk full, I/O) becomes a :class:`StoreError`; the store is left as
+        it was before the transaction.
+        """
+        con = self.con
+        con.execute("BEGIN TRANSACTION")
         try:
-            yield self.con
-        except BaseException:
-            self.con.execute("ROLLBACK")
+            yield con
+        except BaseException as exc:
+            try:
+                con.execute("ROLLBACK")
+            except duckdb.Error:
+                pass  # a failed commit or a lost connection already ended the transaction
+            if isinstance(exc, duckdb.Error):
+                raise StoreError(f"could not write to the store {self.path}: {_first_line(str(exc))}; "
+                                 f"nothing was changed") from exc
             raise
         else:
-            self.con.execute("COMMIT")
+            try:
+                con.execute("COMMIT")
+            except duckdb.Error as exc:
+                try:
+                    con.execute("ROLLBACK")
+                except duckdb.Error:
+                    pass
+                raise StoreError(f"could not write to the store {self.path} ({_first_line(str(exc))}; disk full?): "
+                                 f"nothing was changed") from exc
 
     def close(self) -> None:
         """Close the connection (safe to call twice)."""
+        if self._con is None:
+            return
         try:
-            self.con.close()
+            self._con.close()
         except duckdb.Error:  # pragma: no cover - already closed
             pass
+        self._con = None
+
+    @contextmanager
+    def reading(self) -> Iterator[Store]:
+        """``with store.reading():`` several queries on one connection, released at the end (read-only)."""
+        self._depth += 1
+        try:
+            yield self
+        finally:
+            self._depth -= 1
+            if self._depth == 0:
+                self.release()
 
     def __enter__(self) -> Store:
         return self
@@ -153,6 +324,7 @@ class Store:
 
     # -- sites and datasets --------------------------------------------------------------
 
+    @_reads
     def sites(self) -> pd.DataFrame:
         """Every site with its position and what it holds (datasets, kinds, span)."""
         return self.con.execute("""
@@ -164,6 +336,7 @@ class Store:
             GROUP BY ALL ORDER BY s.name
         """).df()
 
+    @_reads
     def site(self, name: str) -> dict[str, Any]:
         """One site as a dict (``site_id``, ``name``, ``lat``, ``lon``, ``depth_m``, ``notes``)."""
         row = self.one(
@@ -175,6 +348,7 @@ class Store:
             raise DataError(f"unknown site {name!r}{hint}")
         return dict(zip(("site_id", "name", "lat", "lon", "depth_m", "notes"), row))
 
+    @_reads
     def datasets(self, site: str | None = None) -> pd.DataFrame:
         """Datasets (one row each, forecasts one per issue) with their span and sample count."""
         where, params = ("WHERE s.name = ?", [site]) if site else ("", [])
@@ -191,6 +365,7 @@ class Store:
             df[col] = pd.to_datetime(df[col]).dt.tz_localize("UTC")
         return df
 
+    @_reads
     def resolve_dataset(self, site: str, *, kind: str | None = None, dataset: str | None = None,
                         issued: str | pd.Timestamp | None = None) -> dict[str, Any]:
         """The one dataset a request means (with its site's row under ``"site"``), or a
@@ -239,6 +414,7 @@ class Store:
         )
         return [v for v, n in zip(CANONICAL, counts) if n]
 
+    @_reads
     def series(self, site: str, variables: Sequence[str] | None = None, start: Any = None, end: Any = None,
                *, kind: str | None = None, dataset: str | None = None, issued: Any = None,
                regular: bool = True, qc: bool = True) -> pd.DataFrame:
@@ -300,6 +476,7 @@ class Store:
         }
         return df
 
+    @_reads
     def dataset(self, site: str, variables: Sequence[str] | None = None, start: Any = None, end: Any = None,
                 **kwargs: Any) -> "xr.Dataset":
         """:meth:`series` as an xarray Dataset with CF attributes (time in UTC)."""
@@ -327,6 +504,7 @@ class Store:
 
     # -- forecasts -------------------------------------------------------------------------
 
+    @_reads
     def forecast_issues(self, site: str, dataset: str | None = None) -> pd.DataFrame:
         """Forecast issues of a site: ``dataset``, ``issued``, ``start``, ``end``, ``horizon_h``, ``step_h``, ``n_steps``."""
         df = self.datasets(site)
@@ -337,6 +515,7 @@ class Store:
         out = out.assign(horizon_h=(out["end"] - out["issued"]).dt.total_seconds() / 3600.0)
         return out.sort_values("issued").reset_index(drop=True)
 
+    @_reads
     def forecast_archive(self, site: str, variables: Sequence[str] | None = None,
                          dataset: str | None = None, qc: bool = True) -> pd.DataFrame:
         """Every archived forecast value of a site, long by issue: ``issued``, ``time``, ``lead_h`` and variables."""

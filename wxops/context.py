@@ -10,7 +10,7 @@ import click
 
 from wxops.weather.store import Store
 
-__all__ = ["AppContext", "pass_app", "default_db_path"]
+__all__ = ["AppContext", "pass_app", "default_db_path", "AliasOption"]
 
 
 def default_db_path() -> Path:
@@ -38,3 +38,14 @@ class AppContext:
 
 
 pass_app = click.make_pass_decorator(AppContext)
+
+
+class AliasOption(click.Option):
+    """An option whose later names are hidden aliases: ``--max-gap-h`` shown, ``--max-gap`` still accepted."""
+
+    def get_help_record(self, ctx: click.Context):
+        shown, self.opts = self.opts, self.opts[:1]
+        try:
+            return super().get_help_record(ctx)
+        finally:
+            self.opts = shown

@@ -7,6 +7,7 @@ from pathlib import Path
 import click
 
 from wxops.weather.errors import InputError
+from wxops.weather.readers import input_formats
 from wxops.weather.store import KINDS
 from wxops.context import AppContext, pass_app
 from wxops.output import FORMATS, emit, format_option
@@ -33,11 +34,21 @@ def parse_mapping(items: tuple[str, ...]) -> dict[str, str]:
     return out
 
 
+def _output_format(ctx: click.Context, param: click.Parameter, value: str) -> str:
+    """``--format`` is the output format everywhere; an input format given to it is refused by name."""
+    if value in FORMATS:
+        return value
+    if value in input_formats():
+        raise click.BadParameter(f"{value!r} is an input format: use --input-format {value} "
+                                 f"(--format is the output format: {', '.join(FORMATS)})")
+    raise click.BadParameter(f"{value!r} is not one of {', '.join(FORMATS)}")
+
+
 @click.command()
 @click.argument("files", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("--site", required=True, help="Site name (created on first use).")
-@click.option("--format", "fmt_in", type=click.Choice(["auto", "csv", "netcdf", "ndbc"]), default="auto",
-              show_default=True, help="Input format.")
+@click.option("--input-format", "fmt_in", type=click.Choice(input_formats()), default="auto",
+              show_default=True, help="Input format (auto: detected from the file).")
 @click.option("--kind", type=click.Choice(KINDS), default="hindcast", show_default=True,
               help="What the data are.")
 @click.option("--dataset", default=None, help="Dataset name within the site [default: the kind]; "
@@ -55,8 +66,8 @@ def parse_mapping(items: tuple[str, ...]) -> dict[str, str]:
 @click.option("--tz", default=None, help="Time zone of times without an offset, e.g. Europe/Oslo [default: UTC].")
 @click.option("--on-conflict", type=click.Choice(["error", "replace", "keep"]), default="error",
               show_default=True, help="Different values for a time already stored: fail, take the new, keep the old.")
-@click.option("--report", "fmt", type=click.Choice(FORMATS), default="table", show_default=True,
-              help="How to print what was ingested (--format names the input format here).")
+@click.option("--format", "--report", "fmt", default="table", show_default=True, callback=_output_format,
+              metavar="[table|json|csv]", help="How to print what was ingested (--report is an alias).")
 @pass_app
 def ingest(app: AppContext, files: tuple[Path, ...], site: str, fmt_in: str, kind: str, dataset: str | None,
            provider: str | None, issued: str | None, lat: float | None, lon: float | None, depth_m: float | None,
@@ -69,7 +80,7 @@ def ingest(app: AppContext, files: tuple[Path, ...], site: str, fmt_in: str, kin
     Examples:
       wxops ingest A.txt Ar.txt --site ndbc44007 --kind measured
       wxops ingest era5.nc --site field --lat 56.5 --lon 3.2
-      wxops ingest 44005.txt --site 44005 --format ndbc --kind measured
+      wxops ingest 44005.txt --site 44005 --input-format ndbc --kind measured
       wxops ingest fc.csv --site field --kind forecast --issued 2026-12-14T12:00Z
 
     Re-ingesting a file changes nothing; overlapping files merge.
@@ -133,8 +144,9 @@ def info(app: AppContext, site: str, kind: str | None, dataset: str | None, issu
         return
     click.echo(f"site {summary['site']}  ({summary['kind']} '{summary['dataset']}')"
                + (f"  lat {summary['lat']:g} lon {summary['lon']:g}" if summary["lat"] is not None else ""))
+    step = "unknown (one sample)" if summary["step_h"] is None else f"{summary['step_h']:g} h"
     click.echo(f"span {summary['start']} .. {summary['end']}  ({summary['years']:.2f} years)  step "
-               f"{summary['step_h']:g} h  steps {summary['n_steps']}  stored {summary['n_samples']}")
+               f"{step}  steps {summary['n_steps']}  stored {summary['n_samples']}")
     emit(rows, "table")
     if summary["gaps"]:
         click.echo("\nlargest gaps")
@@ -165,22 +177,52 @@ def export(app: AppContext, site: str, target: Path, kind: str | None, dataset: 
     Example:
       wxops export ndbc44007 --to ndbc44007.nc
     """
-    store = app.store(read_only=True)
     suffix = target.suffix.lower()
     if suffix not in (".csv", ".parquet", ".nc"):
         raise InputError(f"{target}: unknown export format {suffix or '(none)'}: use .csv, .parquet or .nc")
+    if not target.parent.is_dir():
+        raise InputError(f"{target}: folder {target.parent} does not exist")
+    store = app.store(read_only=True)
     kw = dict(kind=kind, dataset=dataset, regular=False, qc=not no_qc)
     if suffix == ".nc":
-        store.dataset(site, None, start, end, **kw).to_netcdf(target)
+        data = store.dataset(site, None, start, end, **kw)
     else:
-        df = store.series(site, None, start, end, **kw)
-        df.attrs = {}
-        if suffix == ".csv":
-            df.index = df.index.strftime("%Y-%m-%dT%H:%M:%SZ").rename("time")
-            df.to_csv(target)
-        else:
-            df.reset_index().to_parquet(target, index=False)
+        data = store.series(site, None, start, end, **kw)
+        data.attrs = {}
+    write_atomically(target, lambda tmp: _write_export(data, suffix, tmp))
     click.echo(f"wrote {target}", err=True)
+
+
+def _write_export(data, suffix: str, path: Path) -> None:
+    if suffix == ".nc":
+        data.to_netcdf(path)
+    elif suffix == ".csv":
+        df = data.copy()
+        df.index = df.index.strftime("%Y-%m-%dT%H:%M:%SZ").rename("time")
+        df.to_csv(path)
+    else:
+        data.reset_index().to_parquet(path, index=False)
+
+
+def write_atomically(target: Path, write) -> None:
+    """Write through a temporary file beside ``target``, renamed over it when complete.
+
+    A full disk or any OS error leaves no half-written ``target`` and becomes an InputError
+    naming the file.
+    """
+    import os
+    import tempfile
+
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    os.close(fd)
+    tmp = Path(tmp_name)
+    try:
+        write(tmp)
+        os.replace(tmp, target)
+    except OSError as exc:
+        raise InputError(f"{target}: cannot write: {exc.strerror or type(exc).__name__}") from None
+    finally:
+        tmp.unlink(missing_ok=True)
 
 
 COMMANDS: list[click.Command] = [ingest, sites, info, export]

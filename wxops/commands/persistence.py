@@ -17,7 +17,7 @@ from wxops.weather.criteria import hs_criteria
 from wxops.weather.errors import InputError, WxopsWarning
 from wxops.weather.extremes import years_text
 from wxops.weather.seasons import BY_CHOICES
-from wxops.context import AppContext, pass_app
+from wxops.context import AliasOption, AppContext, pass_app
 from wxops.output import emit, format_option
 
 __all__ = ["COMMANDS", "persistence", "windows", "extremes"]
@@ -154,7 +154,7 @@ def _drop_empty_note(df: pd.DataFrame) -> pd.DataFrame:
 @click.option("--mode", type=click.Choice(["samples", "interpolate"]), default="samples",
               show_default=True, help="Durations as n samples x dt, or between interpolated "
                                       "crossing times.")
-@click.option("--max-gap", "max_gap_h", type=float, default=6.0, show_default=True,
+@click.option("--max-gap-h", "--max-gap", "max_gap_h", cls=AliasOption, type=float, default=6.0, show_default=True,
               help="Fill gaps up to this many hours by linear interpolation [h].")
 @click.option("--weibull", type=click.Choice(["mle", "lsq", "censored"]), default="mle",
               show_default=True, help="Weibull fit of durations: MLE (loc 0), least squares on "
@@ -253,7 +253,7 @@ def _numbers(spec: str, what: str) -> list[float]:
 @click.option("--durations", required=True, metavar="D1,D2,...",
               help="Window lengths [h], e.g. --durations 6,12,24,48.")
 @_period_options
-@click.option("--max-gap", "max_gap_h", type=float, default=6.0, show_default=True,
+@click.option("--max-gap-h", "--max-gap", "max_gap_h", cls=AliasOption, type=float, default=6.0, show_default=True,
               help="Fill gaps up to this many hours by linear interpolation [h].")
 @click.option("--all-columns", is_flag=True,
               help="Table: every column (CSV and JSON always have all).")
