@@ -28,7 +28,8 @@ def site_info(store: Store, site: str, *, kind: str | None = None, dataset: str 
     time steps), ``variables`` (per canonical variable: ``count`` valid values,
     ``missing`` regular steps without a valid value, ``qc_flagged`` values outside
     the QC range, ``units``), ``gaps`` (the largest runs of absent steps),
-    ``years`` (span in years), ``datasets`` (every dataset of the site, forecast
+    ``years`` (span in years), for a spliced dataset ``spliced_from`` (its sources) and per
+    variable ``from`` (stored steps per source dataset), ``datasets`` (every dataset of the site, forecast
     issues included) and ``sources`` (provenance of every file of this dataset).
     """
     with store.reading():
@@ -56,6 +57,12 @@ def _site_info(store: Store, site: str, *, kind: str | None, dataset: str | None
         if valid or flagged:
             variables[v] = {"count": valid, "missing": n_steps - valid, "qc_flagged": flagged,
                             "units": VARIABLES[v].units}
+    from wxops.weather.splice import splice_origins
+
+    origins = splice_origins(store, did)
+    if origins is not None:
+        for v, d in variables.items():
+            d["from"] = origins.get(v, {})
     gaps = []
     if step_s:
         gap_rows = store.con.execute("""
@@ -79,6 +86,7 @@ def _site_info(store: Store, site: str, *, kind: str | None, dataset: str | None
         "n_steps": n_steps, "n_samples": n_samples,
         "years": ((pd.Timestamp(end) - pd.Timestamp(start)).total_seconds() / (365.25 * 86400)) if start else 0.0,
         "variables": variables,
+        "spliced_from": sorted({k for d in (origins or {}).values() for k in d}) if origins is not None else None,
         "gaps": gaps,
         "datasets": [
             {"dataset": r.dataset, "kind": r.kind, "provider": r.provider, "issued": iso_utc(r.issued),

@@ -44,6 +44,9 @@ def _reads(method):
         self._depth += 1
         try:
             return method(self, *args, **kwargs)
+        except (duckdb.IOException, duckdb.InternalException, duckdb.SerializationException) as exc:
+            raise StoreError(f"cannot read the store {self.path}: {_first_line(str(exc))} (a damaged file, e.g. "
+                             f"cut short: restore it from a backup)") from exc
         finally:
             self._depth -= 1
             if self._depth == 0:
@@ -246,7 +249,12 @@ class Store:
             )
             for version, name, sql in pending:
                 with self.transaction():
-                    self.con.execute(sql)
+                    try:
+                        self.con.execute(sql)
+                    except duckdb.Error as exc:
+                        raise StoreError(f"cannot bring the store {self.path} to schema version {version} ({name}): "
+                                         f"{_first_line(str(exc)).removeprefix('Invalid Input Error: ')}; the store "
+                                         f"was not changed") from None
                     self.con.execute(
                         "INSERT INTO schema_migrations VALUES (?, ?, now() AT TIME ZONE 'UTC')", [version, name]
                     )
@@ -311,6 +319,9 @@ class Store:
         self._depth += 1
         try:
             yield self
+        except (duckdb.IOException, duckdb.InternalException, duckdb.SerializationException) as exc:
+            raise StoreError(f"cannot read the store {self.path}: {_first_line(str(exc))} (a damaged file, e.g. "
+                             f"cut short: restore it from a backup)") from exc
         finally:
             self._depth -= 1
             if self._depth == 0:

@@ -67,6 +67,8 @@ class WxopsGroup(click.Group):
             ctx.exit(1)
         except (click.exceptions.ClickException, click.exceptions.Exit, click.exceptions.Abort):
             raise
+        except BrokenPipeError:
+            ctx.exit(1)  # the reader of our output went away (| head): nothing to say
         except Exception as exc:
             if ctx.params.get("debug"):
                 raise

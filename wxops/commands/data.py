@@ -138,7 +138,12 @@ def info(app: AppContext, site: str, kind: str | None, dataset: str | None, issu
     if fmt == "json":
         emit(summary, fmt)
         return
-    rows = [{"variable": v, **d} for v, d in summary["variables"].items()]
+    rows = []
+    for v, d in summary["variables"].items():
+        row = {"variable": v, **{k: x for k, x in d.items() if k != "from"}}
+        for source, n in d.get("from", {}).items():
+            row[f"from {source}"] = n  # a spliced dataset: steps per source
+        rows.append(row)
     if fmt == "csv":
         emit(rows, fmt)
         return
@@ -225,4 +230,41 @@ def write_atomically(target: Path, write) -> None:
         tmp.unlink(missing_ok=True)
 
 
-COMMANDS: list[click.Command] = [ingest, sites, info, export]
+@click.command()
+@click.argument("site")
+@click.option("--primary", required=True, help="The dataset to complete (e.g. the measured one); its grid and span are kept.")
+@click.option("--fill", required=True, help="The dataset its missing values come from (a hindcast of the same site).")
+@click.option("--as", "name", required=True, help="Name of the new, derived dataset.")
+@click.option("--variables", default=None, help="Comma-separated variables [default: all of the primary's].")
+@format_option
+@pass_app
+def splice(app: AppContext, site: str, primary: str, fill: str, name: str, variables: str | None, fmt: str) -> None:
+    """Complete a measured series from a hindcast of the same site, as a new dataset.
+
+    Each step and variable takes the primary's value when present (and within QC), else the
+    fill's value at the same time. Which source every value came from is stored (see `wxops
+    info SITE --dataset NAME`); any analysis takes the result with `--dataset NAME`. On the
+    overlap the mean difference and correlation per variable are printed, with a warning when
+    the two differ systematically.
+
+    \b
+    Example:
+      wxops splice buoy --primary measured --fill nora10 --as buoy_filled
+      wxops persistence buoy --dataset buoy_filled --hs 1.5
+    """
+    from wxops.weather.splice import splice as do_splice
+
+    wanted = [v.strip() for v in variables.split(",") if v.strip()] if variables else None
+    result = do_splice(app.store(), site, primary=primary, fill=fill, name=name, variables=wanted)
+    for w in result.warnings:
+        click.echo(f"warning: {w}", err=True)
+    if fmt == "json":
+        emit({"site": result.site, "dataset": result.name, "kind": result.kind, "primary": result.primary,
+              "fill": result.fill, "n_steps": result.n_steps, "variables": result.table,
+              "warnings": result.warnings}, fmt)
+        return
+    emit(result.table, fmt, title=f"site {site}: dataset '{name}' ({result.kind}, {result.n_steps} steps) = "
+                                  f"'{primary}' completed from '{fill}'")
+
+
+COMMANDS: list[click.Command] = [ingest, sites, info, export, splice]
