@@ -114,8 +114,12 @@ class Store:
             # Migrate once with write access, then return to read-only.
             self._con.close()
             self._con = self._connect(False, lock_timeout_s)
-            self._migrate(self._checked_pending())
-            self._con.close()
+            self.read_only = False
+            try:
+                self._migrate(self._checked_pending())
+            finally:
+                self.read_only = True
+                self._con.close()
             self._con = self._connect(True, lock_timeout_s)
         elif pending:
             self._migrate(pending)
