@@ -190,12 +190,11 @@ class Store:
                              f"foreign file: restore it from a backup)") from None
 
     def _pending_migrations(self) -> list[tuple[int, str, str]]:
-        has_table = self.one(
-            "SELECT count(*) FROM information_schema.tables WHERE table_name = 'schema_migrations'"
-        )[0]
         applied: set[int] = set()
-        if has_table:
+        try:  # cheaper than asking the catalog first (this runs at every open)
             applied = {r[0] for r in self.con.execute("SELECT version FROM schema_migrations").fetchall()}
+        except duckdb.CatalogException:
+            pass  # a new file, or one that lost the table (see _reconcile)
         known = {m[0] for m in MIGRATIONS}
         newer = sorted(applied - known)
         if newer:

@@ -190,7 +190,8 @@ def unit_factor(variable: str, units: str | None) -> float:
     u = str(units).strip().lower().replace("**", "^").replace("^", "")
     u = re.sub(r"\s+", " ", u)
     table = _UNIT_FACTORS[canon]
-    for cand in (u, u.replace(" ", ""), u.replace("m s-1", "m s-1")):
+    # blanks around '/' do not matter ("m / s"); other blanks do: "m m" is not "mm"
+    for cand in (u, re.sub(r"\s*/\s*", "/", u)):
         if cand in table:
             return table[cand]
     raise KeyError(f"cannot convert units {units!r} to {canon!r} for {variable}")

@@ -407,11 +407,18 @@ def parse_times(source: str, values: pd.Series, *, time_format: str | None, tz: 
         hint = f"format {time_format!r}" if time_format else "give --time-format, e.g. %Y-%m-%d %H:%M"
         year = re.match(r"\s*(\d{4,})", s.iloc[i])
         if year and not (YEAR_RANGE[0] <= int(year.group(1)) <= YEAR_RANGE[1]):
-            raise InputError(f"{source}: line {line_of(i)}: column {column!r}: year outside what the store "
-                             f"holds ({YEAR_RANGE[0]}-{YEAR_RANGE[1]})")
+            raise InputError(f"{source}: line {line_of(i)}: column {column!r}: year {int(year.group(1))} outside "
+                             f"what the store holds ({YEAR_RANGE[0]}-{YEAR_RANGE[1]})")
         # the value itself is not quoted: error messages never echo a file's content
         raise InputError(f"{source}: line {line_of(i)}: column {column!r}: cannot parse the time "
                          f"({len(s.iloc[i])} characters; {hint})")
+    idx = pd.DatetimeIndex(parsed)
+    lo, hi = (TIME_MIN, TIME_MAX) if idx.tz is not None else (TIME_MIN.tz_localize(None), TIME_MAX.tz_localize(None))
+    outside = np.asarray((idx < lo) | (idx > hi))
+    if outside.any():
+        i = first_bad(outside)
+        raise InputError(f"{source}: line {line_of(i)}: column {column!r}: year {idx[i].year} outside what the "
+                         f"store holds ({YEAR_RANGE[0]}-{YEAR_RANGE[1]})")
     return localize(source, pd.DatetimeIndex(parsed), tz)
 
 

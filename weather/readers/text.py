@@ -160,7 +160,10 @@ def split_fields(line: str, sep: str | None) -> list[str]:
     """Fields of one line: whitespace-separated when ``sep`` is None, else CSV-quoted."""
     if sep is None:
         return line.split()
-    return [f.strip() for f in next(_csv.reader([line], delimiter=sep, skipinitialspace=True), [])]
+    try:
+        return [f.strip() for f in next(_csv.reader([line], delimiter=sep, skipinitialspace=True), [])]
+    except _csv.Error:  # a stray carriage return or quote: split plainly; the parser names the line
+        return [f.strip() for f in line.split(sep)]
 
 
 def check_last_line(source: str, raw: bytes, encoding: str, sep: str | None, n_fields: int) -> None:

@@ -1,0 +1,449 @@
+"""The bad-input corpus and reader fuzzing (issue 15: no traceback, no silent corruption).
+
+Every case of the corpus is one ``wxops ingest`` of a bad file (mutated excerpts of real files
+in ``tests/data/``, the static files of ``tests/data/bad/`` and a few written here) or of a good
+file with a bad option. Each must give exit 1, exactly one ``error: ...`` line matching its
+pattern, no traceback, no quoted line of the file, and leave the store as it was.
+
+The whole corpus is in the slow tier; the default tier runs every eighth case.
+Hypothesis mutates the real excerpts and asserts that every reader either returns a result
+or raises a foreseen :class:`WxopsError` (not the catch-all "cannot read this file").
+"""
+
+from __future__ import annotations
+
+import gzip
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import duckdb
+import numpy as np
+import pytest
+import xarray as xr
+from click.testing import CliRunner
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from wxops.cli import cli
+from wxops.weather.errors import WxopsError
+from wxops.weather.readers import read_file
+
+DATA = Path(__file__).parent / "data"
+BAD = DATA / "bad"
+CSV = (DATA / "ndbc44007_A_head.txt").read_bytes()     # NDBC 44007 (OMAE set A): '; ', CRLF, YYYY-MM-DD-HH
+NORA = (DATA / "nora10_head.txt").read_bytes()         # NORA10: fixed width, split date columns
+NDBC = (DATA / "ndbc46097_head.txt").read_bytes()      # NDBC 46097 stdmet, two header lines
+NC = (DATA / "era_interim_excerpt.nc").read_bytes()    # ERA-Interim grid excerpt, NetCDF-3
+SECRET = "s3cr3tZ"                                     # planted in bad fields: must never be echoed
+HS_COL = r"'significant wave height \(m\)'"
+
+
+@dataclass
+class Case:
+    id: str
+    name: str                      # file name
+    data: bytes | None             # file content (None: the file is not created)
+    pattern: str                   # regex the one error line must match (after "error: ")
+    args: list[str] = field(default_factory=list)
+
+
+def lines_of(data: bytes, eol: bytes) -> list[bytes]:
+    return data[: -len(eol)].split(eol)
+
+
+def join(lines: list[bytes], eol: bytes) -> bytes:
+    return eol.join(lines) + eol
+
+
+def replace_field(line: bytes, i: int, value: bytes, sep: bytes | None) -> bytes:
+    parts = line.split(sep) if sep else line.split()
+    parts[i] = value
+    return (sep or b"  ").join(parts)
+
+
+def csv_cases() -> list[Case]:
+    eol = b"\r\n"
+    lines = lines_of(CSV, eol)
+    n = len(lines)  # header + 300 data lines: the last is file line n
+    out = []
+    # a bad number anywhere: the line and the column are named, the value is not
+    for line in (2, 3, 50, 151, 299):
+        for k, token in enumerate([SECRET, "1.2.3", "0x1F", "1e", "--5", "5m", "one", "1 2"]):
+            ls = list(lines)
+            ls[line - 1] = replace_field(ls[line - 1], 1, b" " + token.encode(), b";")
+            out.append(Case(f"csv-number-{line}-{k}", "a.txt", join(ls, eol), rf"line {line}: column {HS_COL}: not a number"))
+    # a line with a field too many or too few
+    for line in (3, 60, 200):
+        for k, (change, count) in enumerate(((lambda s: s + b"; 7", 4), (lambda s: s.rsplit(b";", 1)[0], 2))):
+            ls = list(lines)
+            ls[line - 1] = change(ls[line - 1])
+            out.append(Case(f"csv-fields-{line}-{k}", "a.txt", join(ls, eol), rf"line {line}: {count} fields, the header has 3"))
+    # a file cut inside its last line, without a line end: refused, whatever the cut
+    for cut in range(0, 20):
+        data = CSV[: len(CSV) - 2 - cut] + (b"\r" if cut % 3 == 0 else b"")
+        out.append(Case(f"csv-cut-{cut}", "a.txt", data, rf"line {n}: the last line has no line end"))
+    # cut, then a line end: fewer fields than the header
+    last = lines[-1]
+    for k, keep in enumerate((last.split(b";")[0], b";".join(last.split(b";")[:2]), last[:8])):
+        out.append(Case(f"csv-short-last-{k}", "a.txt", join(lines[:-1] + [keep], eol),
+                        rf"line {n}: truncated last line"))
+    # times: not a date, out of range (no rollover), outside what the store holds, empty
+    for line in (3, 100):
+        for k, (t, pat) in enumerate([("1996-13-01-00", "cannot parse the time"), ("1996-02-30-00", "cannot parse the time"),
+                                      ("1996-01-01-25", "cannot parse the time"), ("3000-01-01-00", "year 3000 outside what the store holds"),
+                                      ("1500-01-01-00", "year 1500 outside what the store holds"), ("yesterday", "cannot parse the time"),
+                                      (SECRET, "cannot parse the time")]):
+            ls = list(lines)
+            ls[line - 1] = replace_field(ls[line - 1], 0, t.encode(), b";")
+            out.append(Case(f"csv-time-{line}-{k}", "a.txt", join(ls, eol), rf"line {line}: column 'time \(YYYY-MM-DD-HH\)': {pat}"))
+    # repeated times: different values refused; sub-second times that collide at 1 s refused
+    ls = list(lines)
+    ls[10] = replace_field(ls[9], 1, b" 9.99", b";")
+    out.append(Case("csv-duplicate-time", "a.txt", join(ls, eol), r"duplicate times with different values at 1996-01-01T\d\d:00"))
+    sub = b"time,hs\n2000-01-01T00:00:00.2,1\n2000-01-01T00:00:00.4,2\n2000-01-01T00:00:01,3\n"
+    out.append(Case("csv-subsecond", "s.csv", sub, r"distinct times fall on the same second"))
+    # units that are not what they look like
+    for k, unit in enumerate([b"m m", b"furlongs", b"kg", b"mm mm"]):
+        data = CSV.replace(b"significant wave height (m)", b"significant wave height (" + unit + b")", 1)
+        out.append(Case(f"csv-units-{k}", "a.txt", data, rf"cannot convert units '{re.escape(unit.decode())}' to 'm' for hs"))
+    return out
+
+
+def nora_cases() -> list[Case]:
+    eol = b"\n"
+    lines = lines_of(NORA, eol)
+    out = []
+    parts = [(0, "YEAR", "year", 3000, "1678-2261"), (0, "YEAR", "year", 1500, "1678-2261"), (1, "M", "month", 13, "1-12"),
+             (1, "M", "month", 0, "1-12"), (2, "D", "day", 32, "1-31"), (2, "D", "day", 0, "1-31"),
+             (3, "H", "hour", 25, "0-23"), (3, "H", "hour", -1, "0-23"), (3, "H", "hour", 1000000, "0-23")]
+    for line in (5, 6, 120):
+        for k, (i, col, what, v, rng) in enumerate(parts):
+            ls = list(lines)
+            ls[line - 1] = replace_field(ls[line - 1], i, str(v).encode(), None)
+            pat = rf"line {line}: column '{col}': {what} {v} out of range \({rng}\)"
+            out.append(Case(f"nora-{what}-{v}-{line}", "n.txt", join(ls, eol), pat))
+    ls = list(lines)
+    ls[40] = replace_field(replace_field(ls[40], 1, b"2", None), 2, b"30", None)
+    out.append(Case("nora-feb-30", "n.txt", join(ls, eol), r"line 41: invalid date/time \(YEAR=1958 M=2 D=30 H=\d+\)"))
+    ls = list(lines)
+    ls[1] = b" LATITUDE: 1000.0, LONGITUDE:   5.0"
+    out.append(Case("nora-latitude", "n.txt", join(ls, eol), r"latitude 1000 out of range \(-90 .. 90\)"))
+    out.append(Case("nora-cut", "n.txt", NORA[:-3], r"line 204: the last line has no line end"))
+    return out
+
+
+def ndbc_cases() -> list[Case]:
+    eol = b"\n"
+    lines = lines_of(NDBC, eol)
+    out = []
+    edits = [(3, b"25", r"column 'hh': hour 25 out of range \(0-23\)"), (4, b"61", r"column 'mm': minute 61 out of range \(0-59\)"),
+             (1, b"13", r"column 'MM': month 13 out of range \(1-12\)"), (2, b"32", r"column 'DD': day 32 out of range \(1-31\)"),
+             (0, b"3000", r"column 'YY': year 3000 out of range"), (8, SECRET.encode(), r"column 'WVHT': not a number")]
+    for line in (3, 4, 100):
+        for k, (i, v, pat) in enumerate(edits):
+            ls = list(lines)
+            ls[line - 1] = replace_field(ls[line - 1], i, v, None)
+            out.append(Case(f"ndbc-{k}-{line}", "b.txt", join(ls, eol), rf"line {line}: {pat}"))
+        ls = list(lines)
+        ls[line - 1] = b" ".join(ls[line - 1].split()[:-1])
+        out.append(Case(f"ndbc-fields-{line}", "b.txt", join(ls, eol), rf"line {line}: 17 fields, the header has 18"))
+    for cut in (1, 2, 4, 7):
+        out.append(Case(f"ndbc-cut-{cut}", "b.txt", NDBC[:-1 - cut], r"line 202: the last line has no line end"))
+    return out
+
+
+def nc_bytes(tmp: Path, ds: xr.Dataset, **kw) -> bytes:
+    p = tmp / "x.nc"
+    ds.to_netcdf(p, **kw)
+    data = p.read_bytes()
+    p.unlink()
+    return data
+
+
+def netcdf_cases(tmp: Path) -> list[Case]:
+    t = np.arange(10.0)
+    hs = ("time", np.linspace(1, 2, 10))
+
+    def point(time_attrs, values=t):
+        return nc_bytes(tmp, xr.Dataset({"hs": hs}, coords={"time": ("time", values, time_attrs)}))
+
+    tt = t.copy()
+    tt[3] = np.nan
+    out = [
+        Case("nc-no-units", "t.nc", point({}), r"variable 'time' holds numbers without CF time units"),
+        Case("nc-days-no-since", "t.nc", point({"units": "days"}), r"variable 'time' holds numbers without CF time units"),
+        Case("nc-nan-time", "t.nc", point({"units": "hours since 2000-01-01"}, tt), r"time #4: missing time"),
+        Case("nc-year-3000", "t.nc", point({"units": "days since 3000-01-01"}), r"years 3000..3000 outside what the store holds"),
+        Case("nc-subsecond", "t.nc", point({"units": "seconds since 2000-01-01"}, t * 1e-7), r"distinct times fall on the same second"),
+        Case("nc-no-time", "t.nc", nc_bytes(tmp, xr.Dataset({"hs": ("x", np.ones(3))})), r"no time coordinate found"),
+        Case("nc-no-variable", "t.nc", nc_bytes(tmp, xr.Dataset({"foo": hs}, coords={"time": ("time", t, {"units": "days since 2000-01-01"})})),
+             r"no variable maps to a known variable; variables: foo"),
+        Case("nc-grid-needs-point", "g.nc", NC, r"a grid of 16 points .*give --lat and --lon"),
+        Case("nc-cut-half", "g.nc", NC[: len(NC) // 2], r"truncated or corrupt NetCDF-3 file"),
+        Case("nc-cut-end", "g.nc", NC[:-100], r"truncated or corrupt NetCDF-3 file"),
+        Case("nc-not-netcdf", "t.nc", b"time,hs\n2000-01-01,1\n", r"not a NetCDF file \(no NetCDF signature\) although named \.nc"),
+        Case("nc-empty", "t.nc", b"", r"empty file"),
+        Case("nc-gzipped", "t.txt", gzip.compress(NC), r"gzip-compressed NetCDF: decompress it first"),
+        Case("nc-far-point", "g.nc", NC, r"latitude 95 out of range", ["--lat", "95", "--lon", "0"]),
+    ]
+    for cal in ("360_day", "julian", "all_leap", "366_day"):
+        out.append(Case(f"nc-calendar-{cal}", "t.nc", point({"units": "days since 2000-01-01", "calendar": cal}),
+                        rf"calendar '({cal}|all_leap)' has dates that are not real dates"))
+    ens = xr.Dataset({"hs": (("time", "member", "latitude", "longitude"), np.ones((3, 2, 2, 2)))},
+                     coords={"time": ("time", t[:3], {"units": "days since 2000-01-01"}),
+                             "latitude": [60.0, 61.0], "longitude": [0.0, 1.0]})
+    out.append(Case("nc-ensemble", "e.nc", nc_bytes(tmp, ens), r"dimension member \(2\) is neither time", ["--lat", "60", "--lon", "0"]))
+    return out
+
+
+def text_cases() -> list[Case]:
+    eol = b"\r\n"
+    lines = lines_of(CSV, eol)
+    utf16 = "\ufeff".encode("utf-16-le") + CSV.decode().encode("utf-16-le")
+    shadow = b"root:$6$" + SECRET.encode() + b"$abc:19000:0:99999:7:::\ndaemon:*:19000:0:99999:7:::\n"
+    wide = b",".join(b"c%d" % i for i in range(2000)) + b"\n" + b",".join(b"1" for _ in range(2000)) + b"\n"
+    long_field = join(lines[:5] + [lines[5] + b"; " + b"9" * (200 * 1024)] + lines[6:], eol)
+    cut_gzip = gzip.compress(CSV)[:-30]
+    return [
+        Case("utf16-odd-bytes", "u.txt", utf16 + b"\x00", r"not valid UTF-16 text \(an odd number of bytes"),
+        Case("utf16-bad-surrogate", "u.txt", "\ufeff".encode("utf-16-le") + b"\x00\xd8\x41\x00" * 4, r"not valid UTF-16 text"),
+        Case("binary", "b.bin", b"\x7fELF\x02\x01\x01\x00" + bytes(range(256)) * 4, r"unknown binary format"),
+        Case("empty", "e.csv", b"", r"empty file"),
+        Case("blank", "e.csv", b"\n  \n\t\n", r"empty file"),
+        Case("header-only", "h.csv", b"time,hs\n", r"no data rows"),
+        Case("shadow", "shadow", shadow, r"no data rows"),
+        Case("too-many-columns", "w.csv", wide, r"line 1: 2000 columns, over the limit of 1000"),
+        Case("field-over-128KiB", "l.txt", long_field, r"line 6: \d+ bytes long, over the limit of 64 KiB per line"),
+        Case("corrupt-gzip", "a.txt.gz", cut_gzip, r"corrupt or truncated gzip file"),
+        Case("not-gzip-inside", "a.txt.gz", b"\x1f\x8b" + b"\x00" * 50, r"corrupt or truncated gzip file"),
+        Case("no-such-file", "missing.csv", None, r"^no such file"),
+        Case("no-time-column", "n.csv", b"a,hs\n1,1\n2,2\n", r"no time column found; columns: a, hs"),
+        Case("no-variable", "n.csv", b"time,foo\n2000-01-01,1\n2000-01-02,2\n", r"no column maps to a known variable"),
+        Case("empty-time", "n.csv", b"time,hs\n2000-01-01,1\n,2\n2000-01-03,3\n", r"line 3: column 'time': empty time"),
+    ]
+
+
+def option_cases() -> list[Case]:
+    good = CSV
+    opt = [
+        (["--tz", "+25:00"], r"time zone offset '\+25:00' out of range"),
+        (["--tz", "-13:00"], r"time zone offset '-13:00' out of range"),
+        (["--tz", "+05:75"], r"time zone offset '\+05:75' out of range"),
+        (["--tz", "Mars/Olympus"], r"unknown time zone 'Mars/Olympus'"),
+        (["--tz", "../../etc/passwd"], r"unknown time zone \(e\.g\."),
+        (["--lat", "1000", "--lon", "0"], r"^latitude 1000 out of range \(-90 .. 90\)"),
+        (["--lat", "0", "--lon", "500"], r"^longitude 500 out of range"),
+        (["--lat", "nan", "--lon", "0"], r"^latitude nan out of range"),
+        (["--depth", "-5"], r"^water depth -5 out of range"),
+        (["--depth", "inf"], r"^water depth inf out of range"),
+        (["--site", ""], r"^site name is empty"),
+        (["--site", "   "], r"^site name is empty"),
+        (["--site", " x"], r"^site name ' x' is not usable"),
+        (["--site", "a\nb"], r"^site name 'a\\nb' is not usable"),
+        (["--site", "x" * 200], r"^site name 'x+' is not usable"),
+        (["--dataset", ""], r"^dataset name is empty"),
+        (["--issued", "garbage", "--kind", "forecast"], r"--issued 'garbage': not an ISO 8601 time"),
+        (["--kind", "forecast"], r"a forecast needs its issue time"),
+        (["--map", "hs=nope"], r"--map hs=nope: no such column"),
+        (["--input-format", "ndbc"], r"line 1: not an NDBC stdmet header"),
+        (["--input-format", "netcdf"], r"not a NetCDF file \(no NetCDF signature\)"),
+    ]
+    out = []
+    for k, (args, pat) in enumerate(opt):
+        site = [] if "--site" in args else ["--site", "fresh"]
+        out.append(Case(f"option-{k}", "a.txt", good, pat, [*site, *args]))
+    # the store already holds 'buoy' from this file: different values at the same times conflict
+    changed = lines_of(CSV, b"\r\n")
+    changed[5] = replace_field(changed[5], 1, b" 7.5", b";")
+    out.append(Case("conflict", "c.txt", join(changed, b"\r\n"), r"values differ from those in the store at "
+                    r"1996-01-01T04:00:00Z \(hs 0\.\d+ in store vs 7\.5\)", ["--site", "buoy"]))
+    return out
+
+
+def static_cases() -> list[Case]:
+    """``tests/data/bad/``: one file per case, its pattern in ``expected.txt`` (``name<TAB>pattern``)."""
+    out = []
+    for row in (BAD / "expected.txt").read_text().splitlines():
+        if row.strip() and not row.startswith("#"):
+            name, pattern = row.split("\t", 1)
+            out.append(Case(f"static-{name}", name, (BAD / name).read_bytes(), pattern))
+    return out
+
+
+def corpus(tmp: Path) -> list[Case]:
+    return [*csv_cases(), *nora_cases(), *ndbc_cases(), *netcdf_cases(tmp), *text_cases(), *option_cases(),
+            *static_cases()]
+
+
+def test_the_corpus_is_large_enough(tmp_path):
+    cases = corpus(tmp_path)
+    assert len(cases) >= 150
+    assert len({c.id for c in cases}) == len(cases)
+
+
+@pytest.fixture(scope="module")
+def base_store(tmp_path_factory):
+    """A store holding the real excerpt as site 'buoy' (the corpus must leave it exactly so).
+
+    The test keeps a connection open for the fingerprints; the CLI's connections in this process
+    share its database instance (DuckDB), so each case does not pay for opening the file.
+    """
+    d = tmp_path_factory.mktemp("corpus")
+    src = d / "A.txt"
+    src.write_bytes(CSV)
+    db = d / "s.duckdb"
+    r = CliRunner().invoke(cli, ["--db", str(db), "ingest", str(src), "--site", "buoy", "--kind", "measured"])
+    assert r.exit_code == 0, r.output
+    con = duckdb.connect(str(db))
+    yield db, con
+    con.close()
+
+
+def fingerprint(con) -> tuple:
+    """Everything a failed ingest could have changed: every row of sites, datasets, sources and samples."""
+    return tuple(con.execute(f"SELECT count(*), coalesce(sum(hash(t)), 0) FROM {table} t").fetchone()
+                 for table in ("sites", "datasets", "sources", "samples", "sample_origins"))
+
+
+def run_case(case: Case, base: tuple, tmp: Path, monkeypatch) -> None:
+    db, con = base
+    path = tmp / case.name
+    if case.data is not None:
+        path.write_bytes(case.data)
+    args = case.args if "--site" in case.args else ["--site", "fresh", *case.args]
+    before = fingerprint(con)
+    r = CliRunner().invoke(cli, ["--db", str(db), "ingest", str(path), *args, "--kind", "measured"]
+                           if "--kind" not in args else ["--db", str(db), "ingest", str(path), *args])
+    err = r.stderr
+    assert r.exit_code == 1, (case.id, r.exit_code, r.output)
+    assert "Traceback" not in r.output and err.count("\n") == 1 and err.startswith("error: "), (case.id, err)
+    assert re.search(case.pattern, err[len("error: "):].rstrip("\n").removeprefix(f"{path}: ")), (case.id, err)
+    assert SECRET not in err, (case.id, err)  # never an echo of the file's content
+    if case.data:
+        text = case.data.decode("utf-8", errors="replace")
+        for line in text.splitlines()[1:]:
+            if len(line.strip()) >= 12:
+                assert line.strip() not in err, (case.id, err)
+    assert fingerprint(con) == before, case.id
+
+
+def _ids(tmp: Path = Path("/tmp")) -> list[str]:
+    return [c.id for c in corpus(tmp)]
+
+
+@pytest.mark.slow
+def test_every_case_of_the_corpus(base_store, tmp_path, monkeypatch):
+    failures = []
+    for case in corpus(tmp_path):
+        try:
+            run_case(case, base_store, tmp_path, monkeypatch)
+        except AssertionError as exc:
+            failures.append(str(exc).splitlines()[0][:400])
+    assert not failures, "\n".join(failures)
+
+
+def test_a_sample_of_the_corpus(base_store, tmp_path, monkeypatch):
+    cases = corpus(tmp_path)
+    for case in cases[::8]:
+        run_case(case, base_store, tmp_path, monkeypatch)
+
+
+def test_gzip_that_inflates_past_the_limit_is_refused_in_bounded_memory(tmp_path, monkeypatch):
+    import wxops.weather.readers.text as text
+
+    monkeypatch.setattr(text, "MAX_TEXT_BYTES", 2**20)
+    p = tmp_path / "bomb.txt.gz"
+    p.write_bytes(gzip.compress(CSV * 400))  # 3.7 MB of text in 60 kB
+    with pytest.raises(WxopsError, match=r"inflates to more than 1 MiB, the limit for a text input"):
+        read_file(p)
+    plain = tmp_path / "big.txt"
+    plain.write_bytes(CSV * 400)
+    with pytest.raises(WxopsError, match=r"larger than the limit of 1 MiB"):
+        read_file(plain)
+
+
+@pytest.mark.slow
+def test_the_745_kB_gzip_that_inflates_to_300_MB(tmp_path):
+    import resource
+    import subprocess
+    import sys
+    import zlib
+
+    p = tmp_path / "bomb.csv.gz"
+    comp = zlib.compressobj(9, zlib.DEFLATED, 31)
+    chunk = b"2000-01-01T00:00,1.0\n" * 50_000
+    with open(p, "wb") as f:
+        f.write(comp.compress(b"time,hs\n"))
+        for _ in range(300 * 2**20 // len(chunk)):
+            f.write(comp.compress(chunk))
+        f.write(comp.flush())
+    assert p.stat().st_size < 2 * 2**20
+    code = ("import resource, sys\nfrom wxops.weather.readers import read_file\nfrom wxops.weather.errors import WxopsError\n"
+            f"try:\n    read_file({str(p)!r})\nexcept WxopsError as e:\n    print(e)\n"
+            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300).stdout.splitlines()
+    assert "inflates to more than 256 MiB" in out[0]
+    assert int(out[1]) * 1024 < 1e9  # peak RSS under 1 GB
+    del resource
+
+
+# -- fuzzing: mutated real files through every reader ---------------------------------------------
+
+BASES = {"csv": CSV, "nora": NORA, "ndbc": NDBC}
+
+
+@st.composite
+def mutated(draw, base: bytes) -> bytes:
+    b = bytearray(base)
+    for _ in range(draw(st.integers(1, 4))):
+        if not b:
+            break
+        i = draw(st.integers(0, len(b) - 1))
+        op = draw(st.sampled_from(["flip", "delete", "insert", "token", "truncate", "dup-line"]))
+        if op == "flip":
+            b[i] = draw(st.integers(0, 255))
+        elif op == "delete":
+            del b[i: i + draw(st.integers(1, 60))]
+        elif op == "insert":
+            b[i:i] = draw(st.binary(min_size=1, max_size=12))
+        elif op == "token":
+            b[i:i] = draw(st.sampled_from([b"\n", b";", b",", b" ", b"\t", b"#", b"-", b"e", b"99999", b"\r", b'"',
+                                           b"nan", b"inf", b"1e400", b"\xff\xfe", b"\xef\xbb\xbf", b"T", b":"]))
+        elif op == "truncate":
+            del b[i:]
+        else:
+            lines = bytes(b).split(b"\n")
+            k = draw(st.integers(0, len(lines) - 1))
+            lines.insert(k, lines[k])
+            b = bytearray(b"\n".join(lines))
+    return bytes(b)
+
+
+def assert_clean(path: Path, **kw) -> None:
+    try:
+        results = read_file(path, **kw)
+    except WxopsError as exc:
+        assert "cannot read this file" not in str(exc), f"unforeseen {exc.__cause__!r}"
+        return
+    for r in results:  # a clean result keeps the contract: sorted, unique UTC times, float columns
+        idx = r.frame.index
+        assert idx.tz is not None and idx.is_monotonic_increasing
+        assert all(str(t) == "float64" for t in r.frame.dtypes)
+
+
+@pytest.mark.parametrize("kind", sorted(BASES))
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_fuzz_text_readers(kind, data, tmp_path):
+    p = tmp_path / f"f_{kind}.txt"
+    p.write_bytes(data.draw(mutated(BASES[kind])))
+    assert_clean(p)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_fuzz_netcdf_reader(data, tmp_path):
+    p = tmp_path / "f.nc"
+    p.write_bytes(data.draw(mutated(NC)))
+    assert_clean(p, all_points=True)
