@@ -361,6 +361,10 @@ def test_gzip_that_inflates_past_the_limit_is_refused_in_bounded_memory(tmp_path
     plain.write_bytes(CSV * 400)
     with pytest.raises(WxopsError, match=r"larger than the limit of 1 MiB"):
         read_file(plain)
+    monkeypatch.setattr(text, "MAX_TEXT_BYTES", 2**30)
+    monkeypatch.setattr(text, "MAX_LINES", 1000)
+    with pytest.raises(WxopsError, match=r"120400 lines, over the limit of 1000 for a text input"):
+        read_file(plain)
 
 
 @pytest.mark.slow
@@ -383,7 +387,7 @@ def test_the_745_kB_gzip_that_inflates_to_300_MB(tmp_path):
             f"try:\n    read_file({str(p)!r})\nexcept WxopsError as e:\n    print(e)\n"
             "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300).stdout.splitlines()
-    assert "inflates to more than 256 MiB" in out[0]
+    assert "inflates to more than 128 MiB" in out[0]
     assert int(out[1]) * 1024 < 1e9  # peak RSS under 1 GB
     del resource
 

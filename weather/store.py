@@ -148,7 +148,9 @@ class Store:
         delay = 0.05
         while True:
             try:
-                return duckdb.connect(str(self.path), read_only=read_only)
+                con = duckdb.connect(str(self.path), read_only=read_only)
+                con.execute("SET enable_progress_bar = false")  # library code never prints
+                return con
             except duckdb.IOException as exc:
                 msg = str(exc)
                 if not _LOCK_RE.search(msg):

@@ -20,12 +20,15 @@ from wxops.weather.errors import InputError
 
 __all__ = ["load_bytes", "head_lines", "line_offset", "LineMap", "split_fields", "check_last_line",
            "split_date_times", "year_parts", "encoding_of", "is_comment", "check_field_counts", "line_number_of",
-           "check_line_lengths", "MAX_TEXT_BYTES", "MAX_LINE_BYTES"]
+           "check_line_lengths", "MAX_TEXT_BYTES", "MAX_LINE_BYTES", "MAX_LINES"]
 
 _GZIP = b"\x1f\x8b"
 
 #: most bytes a text input may hold once decompressed (bounds memory for a small gzip that inflates)
-MAX_TEXT_BYTES = 256 * 2**20
+MAX_TEXT_BYTES = 128 * 2**20
+#: most lines a text input may hold: peak memory of an ingest grows with rows (about 400 B a row),
+#: so that 2.5 million rows (40 years at 10 minutes) stay under 1 GB
+MAX_LINES = 2_500_000
 #: longest line a text input may have [bytes] (a field cannot be longer than its line)
 MAX_LINE_BYTES = 64 * 2**10
 
@@ -64,6 +67,9 @@ def load_bytes(path: Path) -> bytes:
             why = "an odd number of bytes" if len(raw) % 2 else "invalid UTF-16"
             raise InputError(f"{source}: not valid UTF-16 text ({why}, at byte {exc.start}); "
                              f"save it as UTF-8") from None
+    n_lines = raw.count(b"\n")
+    if n_lines > MAX_LINES:
+        raise InputError(f"{source}: {n_lines} lines, over the limit of {MAX_LINES} for a text input; split it in time")
     check_line_lengths(source, raw)
     return raw
 
