@@ -27,8 +27,8 @@ _GZIP = b"\x1f\x8b"
 #: most bytes a text input may hold once decompressed (bounds memory for a small gzip that inflates)
 MAX_TEXT_BYTES = 128 * 2**20
 #: most lines a text input may hold: peak memory of an ingest grows with rows (about 400 B a row),
-#: so that 2.5 million rows (40 years at 10 minutes) stay under 1 GB
-MAX_LINES = 2_500_000
+#: so that 2 million rows (38 years at 10 minutes) stay well under 1 GB
+MAX_LINES = 2_000_000
 #: longest line a text input may have [bytes] (a field cannot be longer than its line)
 MAX_LINE_BYTES = 64 * 2**10
 
