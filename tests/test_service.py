@@ -42,7 +42,7 @@ def _forecast_file(h: pd.DataFrame, hind_issue: str, issued: pd.Timestamp, path:
 
 
 def _setup(tmp: Path, real_data: Path, *, planned: pd.Timestamp, interval: float | None = None,
-           extra_job: str = "") -> Path:
+           extra_job: str = "", settle_s: float = 0) -> Path:
     (tmp / "incoming").mkdir()
     (tmp / "ops").mkdir()
     (tmp / "ops" / "lift.toml").write_text(
@@ -50,7 +50,7 @@ def _setup(tmp: Path, real_data: Path, *, planned: pd.Timestamp, interval: float
         '[limits.hs]\nop_lim = 2.5\nalpha = "os-h101-4-1"\n[limits.wind_speed]\nop_lim = 15\nalpha = 0.85\n')
     sched = f"interval_s = {interval}\nrun_at_start = true" if interval else 'cron = "0 18 * * *"'
     cfg = tmp / "service.toml"
-    cfg.write_text(f'[[job]]\nname = "nightly"\n{sched}\nsite = "field"\n'
+    cfg.write_text(f'settle_s = {settle_s}\n[[job]]\nname = "nightly"\n{sched}\nsite = "field"\n'
                    'ingest = { glob = "incoming/*.csv", kind = "forecast", dataset = "met" }\n'
                    'operations = ["ops/lift.toml"]\noutput_dir = "out"\n' + extra_job)
     return cfg
@@ -67,10 +67,10 @@ def test_config_errors_listed_before_start(tmp_path):
     assert res.exit_code == 1
     msg = res.output
     assert msg.startswith("error: 4 problems in service config")
-    assert "job[0] ('nightly').colour: unknown job field" in msg
+    assert "job[0] ('nightly').colour: unknown field" in msg
     assert "job[0] ('nightly').cron: bad cron expression '0 25 * * *'" in msg
-    assert "  - job[0] ('nightly').operations[0] (no_tpop.toml): t_pop_h: missing" in msg
-    assert "  - job[0] ('nightly').operations[1] (range.toml): limits.hs.alpha: outside the alpha table's range" in msg
+    assert "\n  job[0] ('nightly').operations[0] (no_tpop.toml): t_pop_h: missing" in msg
+    assert "\n  job[0] ('nightly').operations[1] (range.toml): limits.hs.alpha: outside the alpha table's range" in msg
     assert len(msg.strip().splitlines()) == 5  # the header and one line per problem
     assert not (tmp_path / "w.duckdb").exists()  # nothing started
     cfg.write_text('[[job]]\nname = "x"\ninterval_s = 5\ncron = "* * * * *"\nsite = "s"\n'

@@ -21,26 +21,33 @@ Behaviour
     a job at start regardless); ``interval_s`` jobs have no wall-clock schedule
     and simply start their interval at service start.
 * A job opens the store for its run only (so ``wxops history`` works between
-  runs), ingests files matching its globs that it has not handled before
-  (path + sha256 in ``ingested_files``; ingest itself is idempotent by
-  sha256), decides every operation, writes ``<operation>.json`` and
-  ``<operation>.html`` into ``output_dir`` (atomically, via a temporary file),
-  and records the run and its decisions in one transaction.
+  runs), ingests the regular files matching its globs (symlinks are not
+  followed) that it has not handled before (path + sha256 in
+  ``ingested_files``; ingest itself is idempotent by sha256) and whose size
+  and mtime have not changed for ``settle_s`` (default 5 s: a forecast still
+  being written waits for a later run); a file that changed after its ingest
+  is ingested again as a replacement of its own earlier version
+  (``on_conflict="replace"``, status ``replaced``, both versions kept in
+  ``sources``). It decides every operation, writes ``<operation>.json`` and
+  ``<operation>.html`` into ``output_dir`` (confined there; written through an
+  exclusively created temporary file, then renamed), and records the run and
+  its decisions in one transaction. Errors about a file never quote its
+  content (:func:`wxops.service_files.redact`).
 * A failing job is logged with its traceback and recorded as ``failed``; the
   service carries on. SIGTERM/SIGINT: ``scheduler.shutdown(wait=True)`` lets
-  the running job finish, then the process exits 0.
+  the running job finish, then the process exits 0; further stop signals
+  while stopping are ignored (one "service stopped", exit 0). SIGHUP reloads
+  the config: validated whole first, then the scheduler is rebuilt from it
+  after the running job; an invalid config is logged and the old one kept.
 * Logs: stderr, ``%(asctime)s %(levelname)s %(name)s: %(message)s`` in UTC;
   ``--log-file`` adds a file.
 """
 
 from __future__ import annotations
 
-import glob as globmod
 import html
 import json
 import logging
-import os
-import re
 import signal
 import threading
 import time
@@ -55,7 +62,8 @@ from wxops.weather.errors import InputError, WxopsError
 from wxops.weather.store import Store
 from wxops.output import to_jsonable
 from wxops.service_config import JobConfig, ServiceConfig
-from wxops.service_store import known_files, record_run, remember_file
+from wxops.service_files import output_path, redact, regular_files, settled, write_replace
+from wxops.service_store import ingested_versions, known_files, record_run, remember_file
 
 __all__ = ["RunResult", "run_job", "serve", "build_scheduler", "missed_runs", "setup_logging", "render_html",
            "LOG_FORMAT"]
@@ -96,14 +104,8 @@ class RunResult:
     error: str | None = None
 
 
-def _slug(name: str) -> str:
-    return re.sub(r"[^A-Za-z0-9._-]+", "_", name).strip("_") or "operation"
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
+#: paths already reported as skipped (not regular files), so a symlink is logged once, not every run
+_WARNED_SKIPPED: set[Path] = set()
 
 
 def render_html(d: dict) -> str:
@@ -144,33 +146,71 @@ td,th{{border:1px solid #ccc;padding:4px 8px}}</style></head><body>
 
 
 def _ingest(store: Store, job: JobConfig, base: Path, notes: list[str]) -> list[dict]:
+    """Ingest the job's new, settled, regular files; a file that changed since its ingest replaces itself.
+
+    A file is handled once per content (path + sha256 in ``ingested_files``). A file
+    still being written (modified less than ``settle_s`` ago, or changing between the
+    listing and the hashing) waits for a later run. A file whose earlier version (same
+    path, other sha256) was ingested is ingested with ``on_conflict="replace"``: its new
+    values win, the store keeps both versions' provenance (``sources``) and the file is
+    remembered as ``replaced``. Error texts are redacted (:func:`redact`): they name the
+    file and the reason, never the file's content.
+    """
     from wxops.weather.ingest import ingest_files, sha256_of
 
     seen = known_files(store)
+    earlier = ingested_versions(store)
     done: list[dict] = []
     for spec in job.ingest:
         pattern = spec.glob if Path(spec.glob).is_absolute() else str(base / spec.glob)
-        for f in sorted(globmod.glob(pattern)):
-            path = Path(f).resolve()
-            if not path.is_file():
-                continue
-            sha = sha256_of(path)
-            if (str(path), sha) in seen:
+        files, skipped = regular_files(pattern)
+        for p in skipped:
+            if p not in _WARNED_SKIPPED:  # once per path and process: a symlink stays a symlink
+                _WARNED_SKIPPED.add(p)
+                log.warning("job %s: skipped %s: not a regular file (symlinks are not followed)", job.name, p)
+        for cand in files:
+            path = cand.path
+            if not settled(cand, job.settle_s):
+                log.info("job %s: %s is still changing (settle time %g s): not ingested yet", job.name,
+                         path.name, job.settle_s)
                 continue
             try:
+                sha = sha256_of(path)
+            except OSError as exc:
+                log.warning("job %s: cannot read %s: %s", job.name, path, exc.strerror or type(exc).__name__)
+                continue
+            if not settled(cand, job.settle_s):  # written to while we hashed it: next run
+                continue
+            if (str(path), sha) in seen:
+                continue
+            replaces = earlier.get(str(path))
+            try:
                 reps = ingest_files(store, [path], site=job.site, kind=spec.kind, dataset=spec.dataset,
-                                    provider=spec.provider, fmt=spec.format, progress=False)
-                status = "ingested" if any(r.status == "ingested" for r in reps) else "unchanged"
-                remember_file(store, path, sha, job=job.name, site=job.site, kind=spec.kind, status=status)
-                done.append({"file": str(path), "status": status, "issues": len(reps)})
-                log.info("job %s: %s %s (%d issue/part(s))", job.name, status, path.name, len(reps))
-            except WxopsError as exc:
+                                    provider=spec.provider, fmt=spec.format, progress=False,
+                                    on_conflict="replace" if replaces else "error")
+                status = "unchanged" if not any(r.status == "ingested" for r in reps) else \
+                    ("replaced" if replaces else "ingested")
+                note = f"replaces the earlier version (sha256 {replaces[:12]}) of the same file" if replaces \
+                    else None
+                remember_file(store, path, sha, job=job.name, site=job.site, kind=spec.kind, status=status,
+                              error=note)
+                row = {"file": str(path), "status": status, "issues": len(reps)}
+                if replaces:
+                    row["replaces_sha256"] = replaces
+                    notes.append(f"{path}: {note}")
+                done.append(row)
+                earlier[str(path)] = sha
+                log.info("job %s: %s %s (%d issue/part(s))%s", job.name, status, path.name, len(reps),
+                         f": {note}" if note else "")
+            except Exception as exc:  # any reader/pandas/OS failure of one file: recorded, the job goes on
+                why = redact(f"{type(exc).__name__}: {exc}" if not isinstance(exc, WxopsError) else str(exc),
+                             path)
                 # remembered as failed: not retried until the file changes (its sha256)
                 remember_file(store, path, sha, job=job.name, site=job.site, kind=spec.kind,
-                              status="failed", error=str(exc))
-                notes.append(f"ingest failed for {path}: {exc}")
-                done.append({"file": str(path), "status": "failed", "error": str(exc)})
-                log.error("job %s: cannot ingest %s: %s", job.name, path, exc)
+                              status="failed", error=why)
+                notes.append(f"ingest failed for {path}: {why}")
+                done.append({"file": str(path), "status": "failed", "error": why})
+                log.error("job %s: cannot ingest %s: %s", job.name, path, why)
             seen.add((str(path), sha))
     return done
 
@@ -228,10 +268,10 @@ def run_job(config: ServiceConfig, name: str, *, db: Path | None = None, trigger
         decisions = _decide_all(store, job, now)
         job.output_dir.mkdir(parents=True, exist_ok=True)
         for op_name, _, d, page in decisions:
-            stem = job.output_dir / _slug(op_name)
-            _write_atomic(stem.with_suffix(".json"), json.dumps(d, indent=2))
-            _write_atomic(stem.with_suffix(".html"), page)
-            res.outputs += [str(stem.with_suffix(".json")), str(stem.with_suffix(".html"))]
+            for suffix, text in ((".json", json.dumps(d, indent=2)), (".html", page)):
+                target = output_path(job.output_dir, op_name, suffix)
+                write_replace(target, text)
+                res.outputs.append(str(target))
         res.decisions = [d for _, _, d, _ in decisions]
         res.run_id = record_run(store, job=job.name, site=job.site, trigger=trigger, started_at=started,
                                 status="ok", decisions=[(o, f, d) for o, f, d, _ in decisions], n_files=len(res.files), notes=notes,
@@ -354,28 +394,64 @@ def build_scheduler(config: ServiceConfig, *, db: Path | None = None, now: Any =
 
 
 def serve(config: ServiceConfig, *, db: Path | None = None) -> int:
-    """Run the scheduler until SIGTERM/SIGINT; returns the exit status (0 after a clean stop)."""
+    """Run the scheduler until SIGTERM/SIGINT; returns the exit status (0 after a clean stop).
+
+    Signals (module docstring): SIGTERM/SIGINT stop after the running job, once; more of
+    them while stopping are ignored (and so are any that arrive after "service stopped",
+    while the interpreter exits), so the exit status stays 0. SIGHUP reloads the config
+    file: the new config is validated whole first; when it is valid the scheduler is
+    stopped (after its running job) and rebuilt from it, otherwise the service keeps the
+    config it runs and logs the problems.
+    """
+    from wxops.service_config import load_service_config
+
     if (config.db or db) is None:
         raise WxopsError("no store: give --db, set $WXOPS_DB, or name db in the service config")
     sched = build_scheduler(config, db=db)
-    stop = threading.Event()
-    stopping = {"sig": None}
+    wake = threading.Event()
+    state: dict[str, Any] = {"stop": None, "reload": False, "extra": 0}
 
     def on_signal(signum, _frame) -> None:
-        # Only set a flag here: the main loop below stops the scheduler, so a signal at any
-        # moment (even during start-up) stops the service cleanly.
-        if stopping["sig"] is None:
-            stopping["sig"] = signal.Signals(signum).name
-            stop.set()
+        # Only set flags here (no logging: a handler may run inside a logging call); the
+        # main loop below acts on them, so a signal at any moment is handled cleanly.
+        if signum == signal.SIGHUP:
+            state["reload"] = True
+        elif state["stop"] is None:
+            state["stop"] = signal.Signals(signum).name
+        else:
+            state["extra"] += 1
+        wake.set()
 
-    signal.signal(signal.SIGTERM, on_signal)
-    signal.signal(signal.SIGINT, on_signal)
+    for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
+        signal.signal(sig, on_signal)
     log.info("service started: %d job(s), config %s, store %s", len(config.jobs), config.path,
              config.db or db)
     sched.start()
-    while not stop.wait(timeout=1.0):
-        pass
-    log.info("%s received: stopping after the running job", stopping["sig"])
+    while True:
+        wake.wait(timeout=1.0)
+        wake.clear()
+        if state["stop"] is not None:
+            break
+        if state["reload"]:
+            state["reload"] = False
+            try:
+                new = load_service_config(config.path)
+            except WxopsError as exc:
+                log.error("SIGHUP: config %s not reloaded, the service keeps running the previous one: %s",
+                          config.path, str(exc).replace("\n", " "))
+                continue
+            log.info("SIGHUP received: reloading config %s after the running job", config.path)
+            sched.shutdown(wait=True)
+            config = new
+            sched = build_scheduler(config, db=db)
+            sched.start()
+            log.info("config reloaded: %d job(s), store %s", len(config.jobs), config.db or db)
+    log.info("%s received: stopping after the running job", state["stop"])
     sched.shutdown(wait=True)
-    log.info("service stopped (%s)", stopping["sig"])
+    for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
+        # from here on the process only exits: a late signal must not turn exit 0 into -15
+        signal.signal(sig, signal.SIG_IGN)
+    if state["extra"]:
+        log.info("%d more stop signal(s) received while stopping: ignored", state["extra"])
+    log.info("service stopped (%s)", state["stop"])
     return 0

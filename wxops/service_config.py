@@ -4,6 +4,8 @@
 
     db = "wxops.duckdb"              # optional; default --db / $WXOPS_DB
     misfire_grace_s = 3600           # optional default for every job
+    settle_s = 5                     # optional default for every job (0 .. 3600 s)
+    output_root = "."                # optional: every output_dir must lie inside it (default: this folder)
 
     [[job]]
     name = "nightly"
@@ -15,36 +17,116 @@
     max_forecast_age_h = 12          # optional: overrides the operations' own
     run_at_start = false             # optional: run once as soon as the service starts
     misfire_grace_s = 3600           # optional
+    settle_s = 5                     # optional: ingest a file once unchanged this long [s]
     forecast_dataset = "met"         # optional: decide on this forecast dataset only
 
-Relative paths are taken against the config file's folder. Every problem is
-listed at once (dotted paths such as ``job[0].cron``), including each
-operation file's own problems (missing ``t_pop_h``, alpha table outside its
-range, ...).
+Relative paths are taken against the config file's folder. Validation is the one
+configuration layer of the product (:mod:`wxops.weather.validation`): every problem is
+listed at once after one summary line ("N problems in service config FILE:"), with dotted
+paths such as ``job[0] ('nightly').cron``, including each operation file's own problems
+(missing ``t_pop_h``, alpha table outside its range, ...).
+
+Confinement: each job's ``output_dir`` is resolved once, here (symlinks included), and must
+lie inside ``output_root`` (default: the config file's folder); operation names must be safe
+file names (:func:`wxops.service_files.name_problem`), because they name the reports.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
+
+from pydantic import AfterValidator, Field
 
 from wxops.weather.errors import ConfigError, WxopsError
+from wxops.weather.readers import FORMATS
+from wxops.weather.store import KINDS
 from wxops.weather.tomlfile import read_toml
+from wxops.weather.validation import NonNegativeFloat, PositiveFloat, Problems, Schema, finite, show, validate
 
-__all__ = ["IngestSpec", "JobConfig", "ServiceConfig", "load_service_config", "DEFAULT_MISFIRE_GRACE_S"]
+__all__ = ["IngestSpec", "JobConfig", "ServiceConfig", "load_service_config", "DEFAULT_MISFIRE_GRACE_S",
+           "DEFAULT_SETTLE_S", "MAX_SETTLE_S"]
 
 DEFAULT_MISFIRE_GRACE_S = 3600
-_TOP = {"db", "misfire_grace_s", "job"}
-_JOB = {"name", "cron", "interval_s", "site", "ingest", "operations", "output_dir",
-        "max_forecast_age_h", "run_at_start", "misfire_grace_s", "description", "forecast_dataset"}
-_INGEST = {"glob", "kind", "dataset", "provider", "format"}
-_KINDS = ("hindcast", "measured", "nrt", "forecast")
+#: a matched file is ingested once its size and mtime have not changed for this long [s]
+DEFAULT_SETTLE_S = 5.0
+MAX_SETTLE_S = 3600.0
+#: most jobs / operations per job / ingest globs per job a config may hold
+MAX_JOBS, MAX_OPERATIONS, MAX_INGEST = 100, 100, 20
 
 
-def _num(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+def _non_empty(s: str) -> str:
+    if not s.strip():
+        raise ValueError("must not be empty")
+    return s
+
+
+def _grace(x: float) -> float:
+    if not 1 <= finite(x) <= 7 * 86400:
+        raise ValueError(f"must be a number of seconds in [1, 604800] (got {x:g})")
+    return x
+
+
+def _settle(x: float) -> float:
+    if not 0 <= finite(x) <= MAX_SETTLE_S:
+        raise ValueError(f"must be a number of seconds in [0, {MAX_SETTLE_S:g}] (got {x:g})")
+    return x
+
+
+def _interval(x: float) -> float:
+    if not 1 <= finite(x) <= 366 * 86400:
+        raise ValueError(f"must be a number of seconds in [1, 31622400] (got {x:g})")
+    return x
+
+
+def _cron(expr: str) -> str:
+    from apscheduler.triggers.cron import CronTrigger
+
+    if len(expr.split()) != 5:
+        raise ValueError(f"{show(expr)} is not a five-field cron expression (minute hour day month day-of-week)")
+    try:
+        CronTrigger.from_crontab(expr, timezone="UTC")
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"bad cron expression {show(expr)}: {exc}") from None
+    return expr
+
+
+Text = Annotated[str, AfterValidator(_non_empty)]
+GraceS = Annotated[float, AfterValidator(_grace)]
+SettleS = Annotated[float, AfterValidator(_settle)]
+
+
+class _IngestModel(Schema):
+    glob: Text
+    kind: Literal[KINDS] = "forecast"  # type: ignore[valid-type]
+    dataset: Text | None = None
+    provider: Text | None = None
+    format: Literal[FORMATS] = "auto"  # type: ignore[valid-type]
+
+
+class _JobModel(Schema):
+    name: Text
+    site: Text
+    operations: list[Text] = Field(min_length=1, max_length=MAX_OPERATIONS)
+    output_dir: Text
+    cron: Annotated[str, AfterValidator(_cron)] | None = None
+    interval_s: Annotated[float, AfterValidator(_interval)] | None = None
+    ingest: _IngestModel | list[_IngestModel] = Field(default_factory=list)
+    max_forecast_age_h: PositiveFloat | None = None
+    run_at_start: bool = False
+    misfire_grace_s: GraceS | None = None
+    settle_s: SettleS | None = None
+    description: str | None = None
+    forecast_dataset: Text | None = None
+
+
+class _ServiceModel(Schema):
+    db: Text | None = None
+    misfire_grace_s: GraceS = DEFAULT_MISFIRE_GRACE_S
+    settle_s: SettleS = DEFAULT_SETTLE_S
+    output_root: Text | None = None
+    job: list[dict[str, Any]] = Field(min_length=1, max_length=MAX_JOBS)
 
 
 @dataclass(frozen=True)
@@ -60,7 +142,7 @@ class IngestSpec:
 
 @dataclass(frozen=True)
 class JobConfig:
-    """One scheduled job (paths resolved)."""
+    """One scheduled job (paths resolved; ``output_dir`` resolved and confined)."""
 
     name: str
     site: str
@@ -73,6 +155,7 @@ class JobConfig:
     run_at_start: bool = False
     misfire_grace_s: int = DEFAULT_MISFIRE_GRACE_S
     forecast_dataset: str | None = None
+    settle_s: float = DEFAULT_SETTLE_S
 
     @property
     def schedule(self) -> str:
@@ -87,116 +170,88 @@ class ServiceConfig:
     jobs: tuple[JobConfig, ...]
     db: Path | None = None
     base_dir: Path = field(default=Path("."))
+    output_root: Path | None = None
 
     def job(self, name: str) -> JobConfig:
         for j in self.jobs:
             if j.name == name:
                 return j
-        raise ConfigError(f"{self.path}: no job named {name!r} (jobs: {', '.join(j.name for j in self.jobs)})")
+        raise ConfigError(f"{self.path}: no job named {show(name)} (jobs: {', '.join(j.name for j in self.jobs)})")
 
 
-def _cron_problem(expr: str) -> str | None:
-    from apscheduler.triggers.cron import CronTrigger
-
-    if len(expr.split()) != 5:
-        return f"{expr!r} is not a five-field cron expression (minute hour day month day-of-week)"
-    try:
-        CronTrigger.from_crontab(expr, timezone="UTC")
-    except (ValueError, TypeError) as exc:
-        return f"bad cron expression {expr!r}: {exc}"
-    return None
+def _inside(path: Path, root: Path) -> bool:
+    return path == root or root in path.parents
 
 
-def _ingest(raw: Any, path: str, problems: list[str]) -> list[IngestSpec]:
-    items = raw if isinstance(raw, list) else [raw]
-    out = []
-    for i, it in enumerate(items):
-        p = path if not isinstance(raw, list) else f"{path}[{i}]"
-        if not isinstance(it, dict):
-            problems.append(f"{p}: must be a table like {{ glob = \"incoming/*.csv\", kind = \"forecast\" }}")
-            continue
-        for k in sorted(set(it) - _INGEST):
-            problems.append(f"{p}.{k}: unknown field (known: {', '.join(sorted(_INGEST))})")
-        g = it.get("glob")
-        if not isinstance(g, str) or not g:
-            problems.append(f"{p}.glob: missing (a file pattern relative to the config folder)")
-            continue
-        kind = it.get("kind", "forecast")
-        if kind not in _KINDS:
-            problems.append(f"{p}.kind: must be one of {', '.join(_KINDS)} (got {kind!r})")
-        out.append(IngestSpec(g, kind, it.get("dataset"), it.get("provider"), it.get("format", "auto")))
-    return out
-
-
-def _job(raw: Any, i: int, base: Path, default_grace: int, problems: list[str]) -> JobConfig | None:
-    p = f"job[{i}]"
-    if not isinstance(raw, dict):
-        problems.append(f"{p}: must be a table")
-        return None
-    name = raw.get("name")
-    if isinstance(name, str) and name:
-        p = f"job[{i}] ({name!r})"
-    else:
-        problems.append(f"{p}.name: missing")
-        name = f"job{i}"
-    for k in sorted(set(raw) - _JOB):
-        problems.append(f"{p}.{k}: unknown job field (known: {', '.join(sorted(_JOB))})")
-    cron, interval = raw.get("cron"), raw.get("interval_s")
-    if (cron is None) == (interval is None):
-        problems.append(f"{p}: give exactly one of cron = \"m h dom mon dow\" or interval_s = N")
-    if cron is not None:
-        msg = _cron_problem(cron) if isinstance(cron, str) else f"must be a string (got {cron!r})"
-        if msg:
-            problems.append(f"{p}.cron: {msg}")
-    if interval is not None and not (_num(interval) and interval > 0):
-        problems.append(f"{p}.interval_s: must be a number > 0 s (got {interval!r})")
-    site = raw.get("site")
-    if not isinstance(site, str) or not site:
-        problems.append(f"{p}.site: missing (the store's site name)")
-    ops = raw.get("operations", [])
-    if not isinstance(ops, list) or not all(isinstance(o, str) for o in ops) or not ops:
-        problems.append(f"{p}.operations: must be a non-empty list of operation files")
-        ops = []
-    op_paths = []
+def _operations(ops: list[str], label: str, base: Path, probs: Problems) -> tuple[Path, ...]:
+    """Each operation file, loaded once to list its own problems and to check its name."""
     from wxops.activities.gonogo_operation import load_operation
+    from wxops.service_files import name_problem
 
+    out = []
     for k, o in enumerate(ops):
-        op = Path(o) if Path(o).is_absolute() else base / o
-        op_paths.append(op)
-        if not op.is_file():
-            problems.append(f"{p}.operations[{k}]: operation file {str(op)!r} not found")
+        op_path = Path(o) if Path(o).is_absolute() else base / o
+        out.append(op_path)
+        where = f"{label}.operations[{k}]"
+        if not op_path.is_file():
+            probs.add(where, f"operation file {str(op_path)!r} not found")
             continue
         try:
-            load_operation(op)
+            op = load_operation(op_path)
         except WxopsError as exc:
             # the operation file's own list of problems, flattened into this one (one dotted path each)
-            _, sep, items = str(exc).partition(":\n  - ")
-            for item in (items.split("\n  - ") if sep else [str(exc)]):
-                problems.append(f"{p}.operations[{k}] ({op.name}): {item}")
-    out = raw.get("output_dir")
-    if not isinstance(out, str) or not out:
-        problems.append(f"{p}.output_dir: missing (folder for the reports)")
-        out = "out"
-    age = raw.get("max_forecast_age_h")
-    if age is not None and not (_num(age) and age > 0):
-        problems.append(f"{p}.max_forecast_age_h: must be a number > 0 h (got {age!r})")
-    ras = raw.get("run_at_start", False)
-    if not isinstance(ras, bool):
-        problems.append(f"{p}.run_at_start: must be true or false (got {ras!r})")
-    grace = raw.get("misfire_grace_s", default_grace)
-    if not (_num(grace) and grace >= 1):
-        problems.append(f"{p}.misfire_grace_s: must be a number >= 1 s (got {grace!r})")
-        grace = default_grace
-    ingest = _ingest(raw["ingest"], f"{p}.ingest", problems) if "ingest" in raw else []
-    fds = raw.get("forecast_dataset")
-    if fds is not None and not isinstance(fds, str):
-        problems.append(f"{p}.forecast_dataset: must be a dataset name (got {fds!r})")
-        fds = None
-    return JobConfig(name=name, site=str(site), operations=tuple(op_paths), output_dir=base / out,
-                     cron=cron if isinstance(cron, str) else None,
-                     interval_s=float(interval) if _num(interval) else None, ingest=tuple(ingest),
-                     max_forecast_age_h=float(age) if _num(age) else None, run_at_start=bool(ras),
-                     misfire_grace_s=int(grace), forecast_dataset=fds)
+            lines = str(exc).splitlines()
+            items = [ln.strip().removeprefix("- ") for ln in lines[1:]] if len(lines) > 1 else lines
+            for item in items:
+                probs.add(f"{where} ({op_path.name})", item)
+            continue
+        why = name_problem(op.name)
+        if why:
+            probs.add(f"{where} ({op_path.name}).name",
+                      f"{show(op.name)} {why}: operation names name the report files")
+    return tuple(out)
+
+
+def _job(raw: dict[str, Any], i: int, base: Path, top: _ServiceModel, out_root: Path,
+         probs: Problems) -> JobConfig | None:
+    name = raw.get("name") if isinstance(raw, dict) else None
+    label = f"job[{i}] ({name!r})" if isinstance(name, str) and name else f"job[{i}]"
+    m = validate(_JobModel, raw, what="service config", where=probs.where, problems=_Prefixed(probs, label))
+    if (raw.get("cron") is None) == (raw.get("interval_s") is None):
+        probs.add(label, "give exactly one of cron = \"m h dom mon dow\" or interval_s = N")
+    raw_ops = raw.get("operations")
+    if m is None:  # still list the operation files' own problems, so the file fails once with all of them
+        if isinstance(raw_ops, list) and all(isinstance(o, str) and o for o in raw_ops):
+            _operations(raw_ops[:MAX_OPERATIONS], label, base, probs)
+        return None
+    ops = _operations(m.operations, label, base, probs)
+    out = Path(m.output_dir) if Path(m.output_dir).is_absolute() else base / m.output_dir
+    out = out.resolve()  # once: symlinks and '..' resolved here, the reports go exactly there
+    if not _inside(out, out_root):
+        probs.add(f"{label}.output_dir", f"{show(m.output_dir)} resolves to {out}, outside the output root "
+                                         f"{out_root} (set output_root in the config to allow another folder)")
+    ingest = m.ingest if isinstance(m.ingest, list) else [m.ingest]
+    if len(ingest) > MAX_INGEST:
+        probs.add(f"{label}.ingest", f"at most {MAX_INGEST} ingest tables (got {len(ingest)})")
+    return JobConfig(name=m.name, site=m.site, operations=ops, output_dir=out, cron=m.cron,
+                     interval_s=m.interval_s,
+                     ingest=tuple(IngestSpec(s.glob, s.kind, s.dataset, s.provider, s.format) for s in ingest),
+                     max_forecast_age_h=m.max_forecast_age_h, run_at_start=m.run_at_start,
+                     misfire_grace_s=int(m.misfire_grace_s if m.misfire_grace_s is not None else top.misfire_grace_s),
+                     forecast_dataset=m.forecast_dataset,
+                     settle_s=float(m.settle_s if m.settle_s is not None else top.settle_s))
+
+
+class _Prefixed(Problems):
+    """A view of a Problems collector that puts ``label`` in front of every path it adds."""
+
+    def __init__(self, inner: Problems, label: str):
+        super().__init__(inner.what, inner.where)
+        self.inner, self.label = inner, label
+        self.items = inner.items
+
+    def add(self, path: str, message: str) -> None:
+        self.inner.add(f"{self.label}.{path}" if path and path != "(top level)" else self.label, message)
 
 
 def load_service_config(path: str | Path) -> ServiceConfig:
@@ -204,27 +259,26 @@ def load_service_config(path: str | Path) -> ServiceConfig:
     path = Path(path)
     data = read_toml(path, "service config")
     base = path.resolve().parent
-    problems: list[str] = []
-    for k in sorted(set(data) - _TOP):
-        problems.append(f"{k}: unknown field (known: {', '.join(sorted(_TOP))})")
-    grace = data.get("misfire_grace_s", DEFAULT_MISFIRE_GRACE_S)
-    if not (_num(grace) and grace >= 1):
-        problems.append(f"misfire_grace_s: must be a number >= 1 s (got {grace!r})")
-        grace = DEFAULT_MISFIRE_GRACE_S
-    jobs_raw = data.get("job")
-    if not isinstance(jobs_raw, list) or not jobs_raw:
-        problems.append("job: at least one [[job]] table is needed")
-        jobs_raw = []
-    jobs = [j for i, raw in enumerate(jobs_raw) if (j := _job(raw, i, base, int(grace), problems))]
+    probs = Problems("service config", path)
+    top = validate(_ServiceModel, data, what="service config", where=path, problems=probs)
+    if top is None:  # the top level is broken: still check the jobs that can be read
+        raw_jobs = data.get("job") if isinstance(data.get("job"), list) else []
+        top = _ServiceModel.model_construct(db=None, misfire_grace_s=DEFAULT_MISFIRE_GRACE_S,
+                                            settle_s=DEFAULT_SETTLE_S, output_root=None, job=raw_jobs)
+    root = top.output_root
+    out_root = ((Path(root) if Path(root).is_absolute() else base / root) if root else base).resolve()
+    jobs = []
+    for i, raw in enumerate(top.job[:MAX_JOBS]):
+        if not isinstance(raw, dict):
+            probs.add(f"job[{i}]", "must be a table")
+            continue
+        j = _job(raw, i, base, top, out_root, probs)
+        if j is not None:
+            jobs.append(j)
     names = [j.name for j in jobs]
     for n in sorted({n for n in names if names.count(n) > 1}):
-        problems.append(f"job: duplicate job name {n!r}")
-    db = data.get("db")
-    if db is not None and not isinstance(db, str):
-        problems.append(f"db: must be a file path (got {db!r})")
-        db = None
-    if problems:
-        n = len(problems)
-        raise ConfigError(f"{n} problem{'s' if n > 1 else ''} in service config {path}:\n  - "
-                          + "\n  - ".join(problems))
-    return ServiceConfig(path=path, jobs=tuple(jobs), db=(base / db) if db else None, base_dir=base)
+        probs.add("job", f"duplicate job name {n!r}")
+    probs.raise_if_any()
+    db = top.db
+    return ServiceConfig(path=path, jobs=tuple(jobs), db=(base / db) if db else None, base_dir=base,
+                         output_root=out_root)

@@ -16,12 +16,23 @@ from wxops.weather.store import Store
 from wxops.weather.timeaxis import utc_naive
 from wxops.output import to_jsonable
 
-__all__ = ["record_run", "history", "known_files", "remember_file"]
+__all__ = ["record_run", "history", "known_files", "remember_file", "ingested_versions"]
 
 
 def known_files(store: Store) -> set[tuple[str, str]]:
     """``(path, sha256)`` of every file a job has already handled."""
     return {(r[0], r[1]) for r in store.con.execute("SELECT path, sha256 FROM ingested_files").fetchall()}
+
+
+def ingested_versions(store: Store) -> dict[str, str]:
+    """``{path: sha256}`` of the latest version of each file that a job put into the store.
+
+    Failed files do not count: a file that never got in has no earlier version to replace.
+    """
+    rows = store.con.execute(
+        "SELECT path, arg_max(sha256, ingested_at) FROM ingested_files"
+        " WHERE status IN ('ingested', 'replaced', 'unchanged') GROUP BY path").fetchall()
+    return {r[0]: r[1] for r in rows}
 
 
 def remember_file(store: Store, path: Path, sha: str, *, job: str, site: str, kind: str,

@@ -12,6 +12,7 @@ import pandas as pd
 from wxops.weather.errors import InputError
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
+from wxops.params import MAX_HOURS, Float, OutputFile
 
 __all__ = ["COMMANDS", "network", "simulate_cmd", "campaign_cmd", "parse_alpha"]
 
@@ -130,7 +131,7 @@ _site_options = [
     click.option("--dataset", default=None, help="Dataset name within the site."),
     click.option("--start-months", default=None, metavar="MONTHS",
                  help="Only starts in these months: Apr-Sep, Nov-Feb, May,Jun or 5-9."),
-    click.option("--max-gap-h", type=float, default=6.0, show_default=True,
+    click.option("--max-gap-h", type=Float(0, MAX_HOURS, unit="h"), default=6.0, show_default=True,
                  help="Fill gaps up to this length [h] by linear interpolation (METHODS 1.3)."),
 ]
 
@@ -162,18 +163,18 @@ def _check_standard(standard: str | None) -> None:
               help="daily (00:00 UTC), hourly (every step), or dates: 2000-05-01,2001-05-01T06.")
 @click.option("--by", type=click.Choice(["month", "week", "all"]), default="month", show_default=True,
               help="Start period the statistics are grouped by.")
-@click.option("--deadline-h", type=float, default=None,
+@click.option("--deadline-h", type=Float(0, MAX_HOURS, lo_open=True, unit="h"), default=None,
               help="Also give the probability of completing within this many hours.")
 @click.option("--alpha", "alpha_text", default=None, metavar="TABLE|NUMBER",
               help="Alpha factor on the start decision of continuous activities: a table "
                    "(os-h101-4-1 .. 4-5, or a file) or a number such as 0.8.")
 @_standard_option
 @_perturb_option
-@click.option("--per-start", type=click.Path(dir_okay=False, path_type=Path), default=None,
+@click.option("--per-start", type=OutputFile([".csv", ".parquet"]), default=None,
               help="Write one row per start to this .csv or .parquet file.")
-@click.option("--per-activity", type=click.Path(dir_okay=False, path_type=Path), default=None,
+@click.option("--per-activity", type=OutputFile([".csv", ".parquet"]), default=None,
               help="Write every activity's start and end per start to this .csv or .parquet file.")
-@click.option("--exceedance", "exceedance_file", type=click.Path(dir_okay=False, path_type=Path),
+@click.option("--exceedance", "exceedance_file", type=OutputFile([".csv", ".parquet"]),
               default=None, help="Write the exceedance curves P(duration > d) per start period to this "
                                  ".csv or .parquet file (columns period, duration_h, p_exceed).")
 @apply_options(_site_options)

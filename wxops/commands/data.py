@@ -10,6 +10,7 @@ from wxops.weather.errors import InputError
 from wxops.weather.store import KINDS
 from wxops.context import AppContext, pass_app
 from wxops.output import FORMATS, emit, format_option
+from wxops.params import Float, OutputFile, Time
 
 __all__ = ["COMMANDS", "parse_mapping"]
 
@@ -43,10 +44,10 @@ def parse_mapping(items: tuple[str, ...]) -> dict[str, str]:
 @click.option("--dataset", default=None, help="Dataset name within the site [default: the kind]; "
               "files of one dataset merge into one series.")
 @click.option("--provider", default=None, help="Who produced the data (e.g. 'ECMWF ERA5', 'NDBC').")
-@click.option("--issued", default=None, help="Forecast issue time (ISO 8601; UTC unless an offset is given).")
-@click.option("--lat", type=float, default=None, help="Site latitude [deg N]; for a NetCDF grid: the point to take.")
-@click.option("--lon", type=float, default=None, help="Site longitude [deg E].")
-@click.option("--depth", "depth_m", type=float, default=None, help="Water depth [m].")
+@click.option("--issued", type=Time(), default=None, help="Forecast issue time (ISO 8601; UTC unless an offset is given).")
+@click.option("--lat", type=Float(-90, 90, unit="deg"), default=None, help="Site latitude [deg N]; for a NetCDF grid: the point to take.")
+@click.option("--lon", type=Float(-180, 360, unit="deg"), default=None, help="Site longitude [deg E].")
+@click.option("--depth", "depth_m", type=Float(0, 12_000, lo_open=True, unit="m"), default=None, help="Water depth [m].")
 @click.option("--notes", default=None, help="Free-text notes on the site (replace the stored ones).")
 @click.option("--all-points", is_flag=True, help="NetCDF grid: every sea point as its own site SITE_latX_lonY.")
 @click.option("--map", "mapping", multiple=True, metavar="CANONICAL=COLUMN",
@@ -149,12 +150,12 @@ def info(app: AppContext, site: str, kind: str | None, dataset: str | None, issu
 
 @click.command()
 @click.argument("site")
-@click.option("--to", "target", required=True, type=click.Path(dir_okay=False, path_type=Path),
+@click.option("--to", "target", required=True, type=OutputFile([".csv", ".parquet", ".nc"]),
               help="Output file: .csv, .parquet or .nc (CF NetCDF).")
 @click.option("--kind", type=click.Choice(KINDS), default=None, help="Dataset kind.")
 @click.option("--dataset", default=None, help="Dataset name.")
-@click.option("--start", default=None, help="First time (ISO, UTC).")
-@click.option("--end", default=None, help="Last time (ISO, UTC).")
+@click.option("--start", type=Time(), default=None, help="First time (ISO, UTC).")
+@click.option("--end", type=Time(), default=None, help="Last time (ISO, UTC).")
 @click.option("--no-qc", is_flag=True, help="Keep values outside the QC ranges.")
 @pass_app
 def export(app: AppContext, site: str, target: Path, kind: str | None, dataset: str | None,

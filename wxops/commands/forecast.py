@@ -10,6 +10,7 @@ import pandas as pd
 from wxops.weather.errors import DataError
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option, to_jsonable
+from wxops.params import MAX_HOURS, Float, FloatList, Int, OutputFile
 
 __all__ = ["COMMANDS", "EXIT_NO_GO", "iso_time"]
 
@@ -46,12 +47,14 @@ def forecasts(app: AppContext, site: str, dataset: str | None, fmt: str) -> None
 
 
 @click.group(invoke_without_command=True)
-@click.option("--t-pop", "t_pop_h", type=float, default=None, help="Planned operation period T_POP [h].")
-@click.option("--op-lim", type=float, default=None, help="Operational limit OP_LIM (Hs [m] for wave tables).")
+@click.option("--t-pop", "t_pop_h", type=Float(0, MAX_HOURS, lo_open=True, unit="h"), default=None,
+              help="Planned operation period T_POP [h].")
+@click.option("--op-lim", type=Float(0, 1000, lo_open=True), default=None,
+              help="Operational limit OP_LIM (Hs [m] for wave tables).")
 @click.option("--table", default=None, metavar="NAME|FILE",
               help="Shipped table (os-h101-4-1 .. 4-6) or a table file [default: os-h101-4-1].")
 @click.option("--column", default=None, help="Column of a named-column table (os-h101-4-6: lt_0.5_10yr, gt_0.5_10yr).")
-@click.option("--below-min", type=float, default=None, help="Alpha to use below the table's first OP_LIM column.")
+@click.option("--below-min", type=Float(0, 1, lo_open=True), default=None, help="Alpha to use below the table's first OP_LIM column.")
 @format_option
 @click.pass_context
 def alpha(ctx: click.Context, t_pop_h: float | None, op_lim: float | None, table: str | None,
@@ -95,14 +98,16 @@ def alpha_tables(fmt: str) -> None:
 @click.option("--truth-dataset", required=True, help="Measured/hindcast dataset to pair with.")
 @click.option("--truth-kind", type=click.Choice(["hindcast", "measured", "nrt"]), default=None,
               help="Kind of the truth dataset (when the name is ambiguous).")
-@click.option("--min-count", type=int, default=30, show_default=True, help="Pairs needed per band x lead group.")
-@click.option("--t-pop", "t_pops", default="12,24,36,48,72", show_default=True,
+@click.option("--min-count", type=Int(1, 1_000_000), default=30, show_default=True, help="Pairs needed per band x lead group.")
+@click.option("--t-pop", "t_pops", type=FloatList(Float(0, MAX_HOURS, lo_open=True, unit="h")),
+              default="12,24,36,48,72", show_default=True,
               help="T_POP rows [h], comma-separated (each uses the statistics at lead time T_POP).")
-@click.option("--op-lim", "op_lims", default="1,2,4,6", show_default=True,
+@click.option("--op-lim", "op_lims", type=FloatList(Float(0, 1000, lo_open=True)), default="1,2,4,6",
+              show_default=True,
               help="OP_LIM Hs columns [m], comma-separated (each uses its 1 m observed-Hs band).")
-@click.option("--tolerance-min", type=float, default=0.0, show_default=True,
+@click.option("--tolerance-min", type=Float(0, 1440, unit="min"), default=0.0, show_default=True,
               help="Pair each forecast with the nearest observation within this many minutes (0 = same time).")
-@click.option("--out", "out", type=click.Path(dir_okay=False, path_type=Path), default=None,
+@click.option("--out", "out", type=OutputFile([".csv"]), default=None,
               help="Write the derived table as a user alpha table (CSV) usable with --table.")
 @click.option("--stats", "show_stats", is_flag=True, help="Print the error statistics instead of the table.")
 @format_option
@@ -175,7 +180,7 @@ def alpha_fit(app: AppContext, site: str, forecast_dataset: str | None, truth_da
               help="Planned start (ISO, UTC) [default: the file's planned_start, else now].")
 @click.option("--now", default=None, callback=iso_time,
               help="Decision time (ISO, UTC) to replay a past decision [default: the clock].")
-@click.option("--max-age-h", type=float, default=None, help="Refuse forecasts older than this [h; default: the file's, 12].")
+@click.option("--max-age-h", type=Float(0, MAX_HOURS, lo_open=True, unit="h"), default=None, help="Refuse forecasts older than this [h; default: the file's, 12].")
 @click.option("--dataset", default=None, help="Forecast dataset (provider) when the site has several.")
 @click.option("--exit-code", is_flag=True, help=f"Exit 0 for GO, {EXIT_NO_GO} for NO-GO.")
 @format_option

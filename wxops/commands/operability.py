@@ -10,6 +10,7 @@ import numpy as np
 from wxops.weather.errors import InputError
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
+from wxops.params import HS_STEP_MIN_M, MAX_HOURS, MAX_SECTORS, T_STEP_MIN_S, Float, Int, OutputFile
 
 __all__ = ["COMMANDS", "limits", "scatter", "operability_cmd", "parse_periods", "parse_gamma"]
 
@@ -49,7 +50,7 @@ gamma_option = click.option(
     "--gamma", default=None, metavar="pm|auto|G",
     help="Spectrum for period conversions: pm (default, Tp = 1.4049 Tz), a JONSWAP gamma, or auto "
          "(the RP-H103 2.2.6.9 default rule).")
-out_option = click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
+out_option = click.option("--out", type=OutputFile([".csv"]), default=None,
                           help="Write the limiting-Hs table CSV here (readable by --limit).")
 
 
@@ -83,10 +84,11 @@ def limits() -> None:
 
 @limits.command("from-rao")
 @click.argument("rao_file", type=click.Path(path_type=Path))
-@click.option("--x-max", type=float, required=True, help="Response limit X_max [response unit].")
+@click.option("--x-max", type=Float(0, 1e6, lo_open=True), required=True, help="Response limit X_max [response unit].")
 @click.option("--statistic", type=click.Choice(["significant", "mpm", "std"]), default="significant",
               show_default=True, help="X: significant amplitude 2 sqrt(m0), most probable maximum, or sqrt(m0).")
-@click.option("--duration-h", type=float, default=None, help="Duration for --statistic mpm [h].")
+@click.option("--duration-h", type=Float(0, MAX_HOURS, lo_open=True, unit="h"), default=None,
+              help="Duration for --statistic mpm [h].")
 @click.option("--tz", "tz_text", default=None, help="Tz grid, start:stop:step or list [default 3:15:0.5].")
 @click.option("--rao-convention", type=click.Choice(["wxops", "wamit"]), default="wxops", show_default=True,
               help="RAO headings: wxops = waves coming from, clockwise from the bow, 0 = head seas; "
@@ -122,10 +124,11 @@ def from_rao(rao_file, x_max, statistic, duration_h, tz_text, rao_convention, na
 
 @limits.command("from-response")
 @click.argument("response_file", type=click.Path(path_type=Path))
-@click.option("--x-max", type=float, required=True, help="Response limit X_max [response unit].")
+@click.option("--x-max", type=Float(0, 1e6, lo_open=True), required=True, help="Response limit X_max [response unit].")
 @click.option("--convert", type=click.Choice(["significant-to-mpm"]), default=None,
               help="Turn significant amplitudes into most probable maxima over --duration-h.")
-@click.option("--duration-h", type=float, default=None, help="Duration for --convert [h].")
+@click.option("--duration-h", type=Float(0, MAX_HOURS, lo_open=True, unit="h"), default=None,
+              help="Duration for --convert [h].")
 @click.option("--name", default=None, help="Table name.")
 @out_option
 @format_option
@@ -145,12 +148,12 @@ def from_response(response_file, x_max, convert, duration_h, name, out, fmt):
 
 
 @limits.command("barge-hit")
-@click.option("--hoist-speed", type=float, required=True, help="Hoisting speed U [m/s].")
+@click.option("--hoist-speed", type=Float(0, 20, lo_open=True, unit="m/s"), required=True, help="Hoisting speed U [m/s].")
 @click.option("--tz", "tz_text", default=None,
               help="Tz of the relative motion [s]: one value, a list or start:stop:step [default 3:13:1].")
-@click.option("--probability", type=float, default=0.001, show_default=True,
+@click.option("--probability", type=Float(0, 1, lo_open=True, hi_open=True), default=0.001, show_default=True,
               help="Acceptable probability of a re-hit per lift.")
-@click.option("--sigma-per-hs", type=float, default=0.25, show_default=True,
+@click.option("--sigma-per-hs", type=Float(0, 10, lo_open=True, unit="m/m"), default=0.25, show_default=True,
               help="Std. dev. of the relative motion for Hs = 1 m [m/m]; 0.25 = relative motion = wave motion.")
 @out_option
 @format_option
@@ -230,11 +233,13 @@ site_options = [
               help="Period axis [default: tz if the series has it, else tp].")
 @click.option("--by", type=click.Choice(["all", "month", "season", "year"]), default="all", show_default=True,
               help="One diagram for the record, per calendar month, season or year.")
-@click.option("--hs-step", type=float, default=0.5, show_default=True, help="Hs bin width [m].")
-@click.option("--t-step", type=float, default=1.0, show_default=True, help="Period bin width [s].")
-@click.option("--sectors", type=int, default=None, help="Split by N wave-direction sectors (sector 0 centred on N; a sector_deg column, "
+@click.option("--hs-step", type=Float(HS_STEP_MIN_M, 20, unit="m"), default=0.5, show_default=True,
+              help=f"Hs bin width [m] ({HS_STEP_MIN_M:g} .. 20).")
+@click.option("--t-step", type=Float(T_STEP_MIN_S, 60, unit="s"), default=1.0, show_default=True,
+              help=f"Period bin width [s] ({T_STEP_MIN_S:g} .. 60).")
+@click.option("--sectors", type=Int(1, MAX_SECTORS), default=None, help=f"Split by N (1 .. {MAX_SECTORS}) wave-direction sectors (sector 0 centred on N; a sector_deg column, "
                    "probabilities joint over the sectors).")
-@click.option("--heading", "heading_deg", type=float, default=None,
+@click.option("--heading", "heading_deg", type=Float(-360, 360, unit="deg"), default=None,
               help="With --sectors: directions relative to this vessel heading [deg from N] (0 = head seas).")
 @click.option("--values", type=click.Choice(["counts", "probability", "ppt"]), default="counts",
               show_default=True, help="Table cells: counts, probabilities or parts per thousand.")
@@ -281,9 +286,11 @@ def scatter(app, site, period, by, hs_step, t_step, sectors, heading_deg, values
               help="From the time series, from the scatter diagram, or both side by side.")
 @click.option("--cell", type=click.Choice(["centre", "conservative"]), default="centre", show_default=True,
               help="Scatter cell convention: centre below the curve, or whole cell below it.")
-@click.option("--hs-step", type=float, default=0.5, show_default=True, help="Scatter Hs bin [m].")
-@click.option("--t-step", type=float, default=1.0, show_default=True, help="Scatter period bin [s].")
-@click.option("--heading", "heading_deg", type=float, default=None,
+@click.option("--hs-step", type=Float(HS_STEP_MIN_M, 20, unit="m"), default=0.5, show_default=True,
+              help="Scatter Hs bin [m].")
+@click.option("--t-step", type=Float(T_STEP_MIN_S, 60, unit="s"), default=1.0, show_default=True,
+              help="Scatter period bin [s].")
+@click.option("--heading", "heading_deg", type=Float(-360, 360, unit="deg"), default=None,
               help="Vessel heading [deg from N] for directional tables (relative = wave_dir - heading).")
 @click.option("--form", type=click.Choice(["long", "8-2"]), default="long", show_default=True,
               help="Long table, or the RP-H103 Table 8-2 form (criterion, downtime %, operability % for the "

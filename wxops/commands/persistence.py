@@ -19,6 +19,7 @@ from wxops.weather.extremes import years_text
 from wxops.weather.seasons import BY_CHOICES
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option
+from wxops.params import HS_MAX_M, MAX_BOOT, MAX_HOURS, Float, FloatList, Int, Time
 
 __all__ = ["COMMANDS", "persistence", "windows", "extremes"]
 
@@ -56,8 +57,8 @@ def _series_options(f):
                      help="Dataset kind (hindcast, measured, nrt) [default: the site's one "
                           "hindcast or measured dataset]."),
         click.option("--dataset", default=None, help="Dataset name within the site."),
-        click.option("--start", default=None, help="First time to use (UTC, e.g. 1990-01-01)."),
-        click.option("--end", default=None, help="Last time to use (UTC)."),
+        click.option("--start", type=Time(), default=None, help="First time to use (UTC, e.g. 1990-01-01)."),
+        click.option("--end", type=Time(), default=None, help="Last time to use (UTC)."),
     ]):
         f = opt(f)
     return f
@@ -145,7 +146,7 @@ def _drop_empty_note(df: pd.DataFrame) -> pd.DataFrame:
 
 @click.command()
 @click.argument("site")
-@click.option("--hs", default=None, metavar="H1,H2,...",
+@click.option("--hs", type=FloatList(Float(0, HS_MAX_M, lo_open=True, unit="m")), default=None, metavar="H1,H2,...",
               help="Hs thresholds [m]: calm is hs < H (RP-H103 8.2.2), e.g. --hs 1,1.5,2.")
 @click.option("--criterion", multiple=True, metavar="EXPR",
               help="A criterion, e.g. 'hs < 2.5 and wind_speed < 15 and 6 <= tp <= 12' "
@@ -154,12 +155,13 @@ def _drop_empty_note(df: pd.DataFrame) -> pd.DataFrame:
 @click.option("--mode", type=click.Choice(["samples", "interpolate"]), default="samples",
               show_default=True, help="Durations as n samples x dt, or between interpolated "
                                       "crossing times.")
-@click.option("--max-gap", "max_gap_h", type=float, default=6.0, show_default=True,
+@click.option("--max-gap", "max_gap_h", type=Float(0, MAX_HOURS, unit="h"), default=6.0, show_default=True,
               help="Fill gaps up to this many hours by linear interpolation [h].")
 @click.option("--weibull", type=click.Choice(["mle", "lsq", "censored"]), default="mle",
               show_default=True, help="Weibull fit of durations: MLE (loc 0), least squares on "
                                       "the Weibull plot, or right-censored MLE.")
-@click.option("--t-prime", "t_prime", default=None, metavar="T1,T2,...",
+@click.option("--t-prime", "t_prime", type=FloatList(Float(0, MAX_HOURS, lo_open=True, unit="h")), default=None,
+              metavar="T1,T2,...",
               help="Also give the RP-H103 8.5.2.5-6 functions at t' [h], fitted and empirical "
                    "side by side (a second table; --view functions for CSV).")
 @click.option("--view", type=click.Choice(list(_VIEWS)), default=None,
@@ -247,13 +249,15 @@ def _numbers(spec: str, what: str) -> list[float]:
 
 @click.command()
 @click.argument("site")
-@click.option("--hs", default=None, metavar="H", help="Hs limit [m]: the criterion hs < H.")
+@click.option("--hs", type=FloatList(Float(0, HS_MAX_M, lo_open=True, unit="m")), default=None, metavar="H",
+              help="Hs limit [m]: the criterion hs < H.")
 @click.option("--criterion", multiple=True, metavar="EXPR",
               help="A criterion, e.g. 'hs < 2 and wind_speed < 12' (repeatable).")
-@click.option("--durations", required=True, metavar="D1,D2,...",
+@click.option("--durations", type=FloatList(Float(0, MAX_HOURS, lo_open=True, unit="h")), required=True,
+              metavar="D1,D2,...",
               help="Window lengths [h], e.g. --durations 6,12,24,48.")
 @_period_options
-@click.option("--max-gap", "max_gap_h", type=float, default=6.0, show_default=True,
+@click.option("--max-gap", "max_gap_h", type=Float(0, MAX_HOURS, unit="h"), default=6.0, show_default=True,
               help="Fill gaps up to this many hours by linear interpolation [h].")
 @click.option("--all-columns", is_flag=True,
               help="Table: every column (CSV and JSON always have all).")
@@ -297,17 +301,19 @@ def windows(app: AppContext, site: str, hs, criterion, durations, by, seasons, m
               show_default=True, help="Periods: the year, calendar months or seasons.")
 @click.option("--season", "seasons", multiple=True, metavar="NAME=Mon-Mon",
               help="A season for --by season (repeatable; default DJF, MAM, JJA, SON).")
-@click.option("--return-periods", default="1,3,5,10,25", show_default=True, metavar="T1,T2,...",
+@click.option("--return-periods", type=FloatList(Float(0, 10_000, lo_open=True, unit="years")),
+              default="1,3,5,10,25", show_default=True, metavar="T1,T2,...",
               help="Return periods [years].")
-@click.option("--threshold-quantile", type=float, default=None,
+@click.option("--threshold-quantile", type=Float(0, 1, lo_open=True, hi_open=True), default=None,
               help="POT threshold as a quantile of each period's values [default: 0.99 for "
                    "the year; for a season or month 1 - 0.01/(its fraction of the year), "
                    "e.g. 0.96 and 0.88: the same exceedance time per year].")
-@click.option("--separation", "separation_h", type=float, default=48.0, show_default=True,
+@click.option("--separation", "separation_h", type=Float(0, MAX_HOURS, unit="h"), default=48.0, show_default=True,
               help="Declustering: storms closer than this are one [h].")
-@click.option("--n-boot", type=int, default=200, show_default=True,
-              help="Bootstrap resamples for the confidence interval.")
-@click.option("--ci", type=float, default=0.90, show_default=True, help="Confidence level.")
+@click.option("--n-boot", type=Int(0, MAX_BOOT), default=200, show_default=True,
+              help=f"Bootstrap resamples for the confidence interval (0 .. {MAX_BOOT}).")
+@click.option("--ci", type=Float(0, 1, lo_open=True, hi_open=True), default=0.90, show_default=True,
+              help="Confidence level.")
 @click.option("--all-columns", is_flag=True,
               help="Table: every column (CSV and JSON always have all).")
 @_series_options

@@ -9,8 +9,28 @@ import click
 from wxops.commands.forecast import iso_time
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option
+from wxops.params import HISTORY_MAX_ROWS, Int
 
 __all__ = ["COMMANDS"]
+
+
+def _explicit_store(command: str, app: AppContext, config_db: Path | None) -> Path:
+    """The store a service command uses: the config's ``db``, else --db, else $WXOPS_DB; never a default.
+
+    The service and run-job write to the store unattended, so they refuse to create
+    ``./wxops.duckdb`` in whatever folder they happen to be started from.
+    """
+    import os
+
+    if config_db is not None:
+        return config_db
+    root = click.get_current_context().find_root()
+    if root.params.get("db") is not None or os.environ.get("WXOPS_DB"):
+        return app.db_path
+    from wxops.weather.errors import InputError
+
+    raise InputError(f"{command} needs an explicit store: give --db FILE, set $WXOPS_DB, or name db in the "
+                     f"service config (it does not fall back to ./{app.db_path.name})")
 
 _config_option = click.option("--config", "config_path", required=True,
                               type=click.Path(exists=True, dir_okay=False, path_type=Path),
@@ -31,7 +51,11 @@ def serve(app: AppContext, config_path: Path, log_file: Path | None) -> None:
     while the service was down) runs once, as soon as possible; older misses
     are skipped and logged. One run of a job at a time; a failing run is
     recorded as failed and the service carries on; SIGTERM/SIGINT stop it
-    after the running job. Logs go to stderr (and --log-file).
+    after the running job (exit 0; repeated signals are ignored); SIGHUP
+    reloads the config (kept as it was when the new one is invalid). Files are
+    ingested once unchanged for settle_s (default 5 s); reports stay inside
+    output_dir. The store must be explicit (--db, $WXOPS_DB or db in the
+    config). Logs go to stderr (and --log-file).
 
     \b
     Example:
@@ -42,8 +66,9 @@ def serve(app: AppContext, config_path: Path, log_file: Path | None) -> None:
     from wxops.service_config import load_service_config
 
     config = load_service_config(config_path)
+    db = _explicit_store("serve", app, config.db)
     setup_logging(log_file)
-    raise SystemExit(run_service(config, db=app.db_path))
+    raise SystemExit(run_service(config, db=db))
 
 
 @click.command("run-job")
@@ -63,8 +88,10 @@ def run_job_cmd(app: AppContext, name: str, config_path: Path, now: str | None, 
     from wxops.service_config import load_service_config
 
     config = load_service_config(config_path)
+    db = _explicit_store("run-job", app, config.db)
+    config.job(name)  # an unknown job is an error before anything is logged or opened
     setup_logging()
-    res = run_job(config, name, db=app.db_path, trigger="manual", now=now)
+    res = run_job(config, name, db=db, trigger="manual", now=now)
     emit([{"operation": d["operation"], "decision": d["decision"], "planned_start": d["planned_start"],
            "earliest_go": d["earliest_go"], "reason": d["reason"]} for d in res.decisions]
          or [{"job": res.job, "status": res.status, "error": res.error}], fmt)
@@ -76,7 +103,8 @@ def run_job_cmd(app: AppContext, name: str, config_path: Path, now: str | None, 
 @click.option("--job", default=None, help="Only this job.")
 @click.option("--operation", default=None, help="Only this operation (by name).")
 @click.option("--runs", is_flag=True, help="List runs instead of decisions.")
-@click.option("--limit", type=int, default=50, show_default=True, help="Newest N rows.")
+@click.option("--limit", type=Int(1, HISTORY_MAX_ROWS), default=50, show_default=True,
+              help=f"Newest N rows (1 .. {HISTORY_MAX_ROWS}).")
 @format_option
 @pass_app
 def history(app: AppContext, job: str | None, operation: str | None, runs: bool, limit: int, fmt: str) -> None:

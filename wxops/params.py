@@ -1,0 +1,208 @@
+"""Validated click parameter types: every option value is checked where it enters.
+
+One rule for the whole command line (``docs/reliability-service.md``):
+
+* a VALUE that is wrong (not a number, NaN or infinite, outside its range, too many items,
+  a time the store cannot hold, an output file of an unknown kind) is refused with one line
+  ``error: --option: why, with the limit (got VALUE)`` and exit status 1, like every other
+  bad input (:class:`~wxops.weather.errors.InputError`);
+* the SHAPE of the command line (an unknown or missing option, a choice that is not one of
+  the listed words, two options that exclude each other) stays click's usage error, exit 2.
+
+The limits are module constants, named in each message and listed in the docs; they bound
+what a small input can make the program allocate (bins, resamples, sectors, list lengths)
+as well as what is physically meaningful.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import click
+
+from wxops.weather.errors import InputError
+from wxops.weather.validation import show
+
+__all__ = ["Float", "Int", "FloatList", "Time", "OutputFile", "HISTORY_MAX_ROWS", "MAX_HOURS", "MAX_LIST",
+           "MAX_BOOT", "MAX_SECTORS", "HS_MAX_M", "HS_STEP_MIN_M", "T_STEP_MIN_S", "TIME_MIN", "TIME_MAX"]
+
+#: longest duration, gap, separation or deadline an option accepts [h] (ten years)
+MAX_HOURS = 87_660.0
+#: most items in a comma-separated list option
+MAX_LIST = 100
+#: most bootstrap resamples (``extremes --n-boot``)
+MAX_BOOT = 10_000
+#: most direction sectors (``scatter --sectors``: 5 degree sectors)
+MAX_SECTORS = 72
+#: smallest scatter bin widths: Hs [m] and period [s] (at most ~3000 x 600 cells over 30 m x 60 s)
+HS_STEP_MIN_M, T_STEP_MIN_S = 0.01, 0.1
+#: largest Hs threshold or limit an option accepts [m]
+HS_MAX_M = 30.0
+#: most rows ``history --limit`` returns
+HISTORY_MAX_ROWS = 100_000
+#: times the store can hold (pandas' nanosecond range, to the day)
+TIME_MIN, TIME_MAX = "1677-09-22", "2262-04-11"
+
+
+def _opt(param: click.Parameter | None) -> str:
+    if param is None:
+        return "value"
+    opts = getattr(param, "opts", None) or []
+    return max(opts, key=len) if opts else (param.human_readable_name or str(param.name))
+
+
+def _refuse(param: click.Parameter | None, why: str, value: Any) -> InputError:
+    return InputError(f"{_opt(param)}: {why} (got {show(value)})")
+
+
+def _interval_text(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool, unit: str) -> str:
+    u = f" {unit}" if unit else ""
+    if lo is not None and hi is not None:
+        return f"in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}{u}"
+    if lo is not None:
+        return f"{'>' if lo_open else '>='} {lo:g}{u}"
+    if hi is not None:
+        return f"{'<' if hi_open else '<='} {hi:g}{u}"
+    return "finite"
+
+
+class Float(click.ParamType):
+    """A finite float within ``[lo, hi]`` (either end open, either end absent)."""
+
+    name = "number"
+
+    def __init__(self, lo: float | None = None, hi: float | None = None, *, lo_open: bool = False,
+                 hi_open: bool = False, unit: str = "") -> None:
+        self.lo, self.hi, self.lo_open, self.hi_open, self.unit = lo, hi, lo_open, hi_open, unit
+
+    @property
+    def limit(self) -> str:
+        return _interval_text(self.lo, self.hi, self.lo_open, self.hi_open, self.unit)
+
+    def why(self, value: Any) -> tuple[float | None, str]:
+        """``(value, "")`` when valid, else ``(None, why it is not)``."""
+        kind = "a positive number" if self.lo == 0 and self.lo_open else "a number"
+        if isinstance(value, bool):
+            return None, f"is not a number: must be {kind} {self.limit}"
+        try:
+            x = float(value)
+        except (TypeError, ValueError):
+            return None, f"is not a number: must be {kind} {self.limit}"
+        if not math.isfinite(x):
+            return None, f"is not a finite number: must be {kind} {self.limit}"
+        if self.lo is not None and (x < self.lo or (self.lo_open and x == self.lo)) or \
+                self.hi is not None and (x > self.hi or (self.hi_open and x == self.hi)):
+            return None, f"must be {kind} {self.limit}"
+        return x, ""
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
+        x, why = self.why(value)
+        if x is None:
+            raise InputError(f"{_opt(param)}: {show(value)} {why}")
+        return x
+
+    def get_metavar(self, param: click.Parameter, ctx: click.Context | None = None) -> str:
+        return "X"
+
+
+class Int(click.ParamType):
+    """An integer within ``[lo, hi]``."""
+
+    name = "integer"
+
+    def __init__(self, lo: int | None = None, hi: int | None = None, unit: str = "") -> None:
+        self.lo, self.hi, self.unit = lo, hi, unit
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> int:
+        limit = _interval_text(self.lo, self.hi, False, False, self.unit)
+        if isinstance(value, bool):
+            raise _refuse(param, f"must be a whole number {limit}", value)
+        if isinstance(value, int):
+            n = value
+        else:
+            try:
+                n = int(str(value).strip(), 10)
+            except ValueError:
+                raise _refuse(param, f"must be a whole number {limit}", value) from None
+        if (self.lo is not None and n < self.lo) or (self.hi is not None and n > self.hi):
+            raise _refuse(param, f"must be a whole number {limit}", value)
+        return n
+
+    def get_metavar(self, param: click.Parameter, ctx: click.Context | None = None) -> str:
+        return "N"
+
+
+class FloatList(click.ParamType):
+    """A comma-separated list of 1 .. ``max_items`` numbers, each checked by ``item``.
+
+    Returns the text unchanged (the commands parse it themselves, with their own words in
+    the messages), once every item is known to be valid.
+    """
+
+    name = "list"
+
+    def __init__(self, item: Float, max_items: int = MAX_LIST) -> None:
+        self.item, self.max_items = item, max_items
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        if not isinstance(value, str):
+            value = ",".join(str(v) for v in value) if isinstance(value, Sequence) else str(value)
+        parts = [p.strip() for p in value.split(",")]
+        if not parts or any(p == "" for p in parts):
+            raise _refuse(param, "must be a comma-separated list of numbers, e.g. 6,12,24", value)
+        if len(parts) > self.max_items:
+            raise _refuse(param, f"at most {self.max_items} values (got {len(parts)})", value[:40])
+        for p in parts:
+            x, why = self.item.why(p)
+            if x is None:
+                raise InputError(f"{_opt(param)}: {show(p)} {why}")
+        return value
+
+    def get_metavar(self, param: click.Parameter, ctx: click.Context | None = None) -> str:
+        return "X1,X2,..."
+
+
+class Time(click.ParamType):
+    """An ISO 8601 time inside what the store can hold; the text is returned unchanged."""
+
+    name = "time"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        import pandas as pd
+
+        text = str(value).strip()
+        try:
+            t = pd.Timestamp(text)
+        except (ValueError, TypeError, OverflowError):
+            raise _refuse(param, f"must be an ISO 8601 time such as 2020-01-31 or 2020-01-31T06:00Z, between "
+                                 f"{TIME_MIN} and {TIME_MAX}", value) from None
+        if t is pd.NaT or pd.isna(t):
+            raise _refuse(param, "must be an ISO 8601 time, not NaT", value)
+        return text
+
+    def get_metavar(self, param: click.Parameter, ctx: click.Context | None = None) -> str:
+        return "ISO"
+
+
+class OutputFile(click.Path):
+    """A file the command writes: one of ``suffixes`` (the command reports a folder it cannot write).
+
+    An unknown suffix is refused rather than written in some default format
+    (``--per-start x.docx`` is not a CSV file).
+    """
+
+    def __init__(self, suffixes: Sequence[str]) -> None:
+        super().__init__(dir_okay=False, path_type=Path)
+        self.suffixes = tuple(s.lower() for s in suffixes)
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        path = Path(value)
+        if path.suffix.lower() not in self.suffixes:
+            raise InputError(f"{_opt(param)}: must be a {' or '.join(self.suffixes)} file (got {str(value)!r}): "
+                             f"other kinds of file are refused, not written as {self.suffixes[0]}")
+        if path.is_dir():
+            raise _refuse(param, "is a folder, not a file", str(value))
+        return path
