@@ -43,6 +43,11 @@ _LIMIT = {"op_lim", "alpha", "alpha_column", "alpha_below_min", "heading_deg"}
 _NRT = {"margin", "action", "max_age_h"}
 
 
+#: longest T_POP, T_C or forecast age an operation file may state [h] (one year: a forecast
+#: go/no-go is about hours or days; 1e300 h is a typo, not a plan)
+MAX_PERIOD_H = 8760.0
+
+
 def _num(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
@@ -255,8 +260,8 @@ def parse_operation(data: dict, *, source: str | Path | None = None) -> Operatio
         p.add("standard", str(exc))
         standard = get_standard(None)
     age = data.get("max_forecast_age_h", DEFAULT_MAX_AGE_H)
-    if not (_num(age) and age > 0):
-        p.add("max_forecast_age_h", f"must be a number > 0 h (got {age!r})")
+    if not (_num(age) and 0 < age <= MAX_PERIOD_H):
+        p.add("max_forecast_age_h", f"must be a number in (0, {MAX_PERIOD_H:g}] h (got {age!r})")
         age = DEFAULT_MAX_AGE_H
     start = _time(data.get("planned_start"), "planned_start", p)
     nrt = data.get("nrt", {})
@@ -296,12 +301,12 @@ def _single_step(data: dict, name: str, base: Path | None, p: _Problems, standar
     if t_pop is None:
         p.add("t_pop_h", "missing (planned operation period T_POP in hours)")
         t_pop = 1.0
-    elif not (_num(t_pop) and t_pop > 0):
-        p.add("t_pop_h", f"must be a number > 0 h (got {t_pop!r})")
+    elif not (_num(t_pop) and 0 < t_pop <= MAX_PERIOD_H):
+        p.add("t_pop_h", f"must be a number in (0, {MAX_PERIOD_H:g}] h (got {t_pop!r})")
         t_pop = 1.0
     t_c = data.get("t_c_h", t_pop)  # OS-H101 B402: T_R >= 2 T_POP when T_C is not assessed
-    if not (_num(t_c) and t_c >= 0):
-        p.add("t_c_h", f"must be a number >= 0 h (got {t_c!r})")
+    if not (_num(t_c) and 0 <= t_c <= MAX_PERIOD_H):
+        p.add("t_c_h", f"must be a number in [0, {MAX_PERIOD_H:g}] h (got {t_c!r})")
         t_c = t_pop
     if "alpha" in data:
         p.add("alpha", "a top-level [alpha] table is for network operations; give alpha per limit")

@@ -97,6 +97,8 @@ def validate_arrays(t: Any) -> None:
         problems.append(f"hs_max has shape {h.shape}, expected {expect}")
     elif np.any(np.isnan(h)):
         problems.append("hs_max has missing values")
+    elif np.any(np.isinf(h)):  # inf would silently mean "no limit": say so instead
+        problems.append("hs_max must be finite (an infinite Hs_max would mean no limit; leave the period out)")
     elif np.any(h < 0):
         problems.append(f"hs_max must be >= 0 m, got {h[h < 0].tolist()}")
     if t.direction_method not in ("nearest", "interpolate"):

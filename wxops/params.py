@@ -58,14 +58,18 @@ def _refuse(param: click.Parameter | None, why: str, value: Any) -> InputError:
     return InputError(f"{_opt(param)}: {why} (got {show(value)})")
 
 
+def _g(x: float) -> str:
+    return str(x) if isinstance(x, int) else f"{x:g}"
+
+
 def _interval_text(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool, unit: str) -> str:
     u = f" {unit}" if unit else ""
     if lo is not None and hi is not None:
-        return f"in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}{u}"
+        return f"in {'(' if lo_open else '['}{_g(lo)}, {_g(hi)}{')' if hi_open else ']'}{u}"
     if lo is not None:
-        return f"{'>' if lo_open else '>='} {lo:g}{u}"
+        return f"{'>' if lo_open else '>='} {_g(lo)}{u}"
     if hi is not None:
-        return f"{'<' if hi_open else '<='} {hi:g}{u}"
+        return f"{'<' if hi_open else '<='} {_g(hi)}{u}"
     return "finite"
 
 
@@ -181,6 +185,10 @@ class Time(click.ParamType):
                                  f"{TIME_MIN} and {TIME_MAX}", value) from None
         if t is pd.NaT or pd.isna(t):
             raise _refuse(param, "must be an ISO 8601 time, not NaT", value)
+        naive = t.tz_convert("UTC").tz_localize(None) if t.tzinfo is not None else t
+        if not pd.Timestamp(TIME_MIN) <= naive < pd.Timestamp(TIME_MAX):
+            raise _refuse(param, f"must be a time between {TIME_MIN} and {TIME_MAX} (what the store can hold)",
+                          value)
         return text
 
     def get_metavar(self, param: click.Parameter, ctx: click.Context | None = None) -> str:
