@@ -83,7 +83,9 @@ def test_soak_memory_and_descriptors_stay_flat(tmp_path, real_data):
     n_failed_logged = text.count("job broken failed:")
     # every failed run is recorded (a run takes 1-2 s with its plots, so some 1 s ticks are skipped
     # while the previous run of the job is still going: logged, not run)
-    assert by.get(("broken", "failed"), 0) == n_failed_logged >= 0.25 * SOAK_S
+    assert by.get(("broken", "failed"), 0) == n_failed_logged >= 0.1 * SOAK_S
     assert ("broken", "ok") not in by and ("nightly", "failed") not in by
-    assert by[("nightly", "ok")] >= 0.25 * SOAK_S
+    assert "Error notifying listener" not in text
+    assert text.count("Traceback") == n_failed_logged  # the failing job's own tracebacks, nothing else
+    assert by[("nightly", "ok")] >= 0.1 * SOAK_S
     assert n_files == 1 + sum(1 for k in range(1, len(samples) + 1) if k % 10 == 5)

@@ -88,7 +88,8 @@ def setup_logging(log_file: Path | None = None, level: int = logging.INFO) -> No
         h.setFormatter(fmt)
         root.addHandler(h)
     root.setLevel(level)
-    logging.getLogger("apscheduler").setLevel(logging.WARNING)
+    # the service logs missed and skipped runs itself (build_scheduler's listener): only errors from here
+    logging.getLogger("apscheduler").setLevel(logging.ERROR)
 
 
 @dataclass
@@ -103,6 +104,11 @@ class RunResult:
     outputs: list[str] = field(default_factory=list)
     error: str | None = None
 
+
+#: held by a job run for its whole use of the store. Jobs of one service run in the scheduler's
+#: threads; two of them writing one DuckDB file at once conflict ("write-write conflict", even on
+#: the first migration), and a failed run that cannot open the store cannot be recorded.
+_RUN_LOCK = threading.Lock()
 
 #: paths already reported as skipped (not regular files), so a symlink is logged once, not every run
 _WARNED_SKIPPED: set[Path] = set()
@@ -202,7 +208,7 @@ def _ingest(store: Store, job: JobConfig, base: Path, notes: list[str]) -> list[
                 earlier[str(path)] = sha
                 log.info("job %s: %s %s (%d issue/part(s))%s", job.name, status, path.name, len(reps),
                          f": {note}" if note else "")
-            except Exception as exc:  # any reader/pandas/OS failure of one file: recorded, the job goes on
+            except Exception as exc:  # noqa: BLE001 - one file fails (reader, pandas, OS), the job goes on
                 why = redact(f"{type(exc).__name__}: {exc}" if not isinstance(exc, WxopsError) else str(exc),
                              path)
                 # remembered as failed: not retried until the file changes (its sha256)
@@ -262,6 +268,7 @@ def run_job(config: ServiceConfig, name: str, *, db: Path | None = None, trigger
     notes: list[str] = []
     log.info("job %s: start (%s)", job.name, trigger)
     store = None
+    _RUN_LOCK.acquire()  # one job at a time per process: concurrent DuckDB writers of one file conflict
     try:
         store = Store(db_path, lock_timeout_s=60.0)
         res.files = _ingest(store, job, config.base_dir, notes)
@@ -293,6 +300,7 @@ def run_job(config: ServiceConfig, name: str, *, db: Path | None = None, trigger
     finally:
         if store is not None:
             store.close()
+        _RUN_LOCK.release()
     return res
 
 
@@ -387,7 +395,11 @@ def build_scheduler(config: ServiceConfig, *, db: Path | None = None, now: Any =
     def on_event(ev) -> None:
         what = "missed (beyond misfire grace)" if ev.code == EVENT_JOB_MISSED else \
             "skipped: the previous run is still going"
-        log.warning("job %s: run at %s %s", ev.job_id, ev.scheduled_run_time, what)
+        # a missed-run event carries one time, a max-instances (submission) event a list of them
+        times = getattr(ev, "scheduled_run_times", None) or [getattr(ev, "scheduled_run_time", None)]
+        log.warning("job %s: run at %s %s", ev.job_id,
+                    ", ".join(pd.Timestamp(t).strftime("%Y-%m-%dT%H:%M:%SZ") for t in times if t is not None)
+                    or "?", what)
 
     sched.add_listener(on_event, EVENT_JOB_MISSED | EVENT_JOB_MAX_INSTANCES)
     return sched
@@ -407,6 +419,8 @@ def serve(config: ServiceConfig, *, db: Path | None = None) -> int:
 
     if (config.db or db) is None:
         raise WxopsError("no store: give --db, set $WXOPS_DB, or name db in the service config")
+    with Store(config.db or db, lock_timeout_s=60.0):
+        pass  # create and migrate the store once, before any job thread can race to do it
     sched = build_scheduler(config, db=db)
     wake = threading.Event()
     state: dict[str, Any] = {"stop": None, "reload": False, "extra": 0}

@@ -43,7 +43,7 @@ from wxops.weather.errors import ConfigError, WxopsError
 from wxops.weather.readers import FORMATS
 from wxops.weather.store import KINDS
 from wxops.weather.tomlfile import read_toml
-from wxops.weather.validation import NonNegativeFloat, PositiveFloat, Problems, Schema, finite, show, validate
+from wxops.weather.validation import PositiveFloat, Problems, Schema, finite, show, validate
 
 __all__ = ["IngestSpec", "JobConfig", "ServiceConfig", "load_service_config", "DEFAULT_MISFIRE_GRACE_S",
            "DEFAULT_SETTLE_S", "MAX_SETTLE_S"]
