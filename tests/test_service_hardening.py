@@ -67,6 +67,9 @@ def test_a_planted_symlink_is_never_written_through(tmp_path, real_data):
 def test_write_replace_is_atomic_and_cleans_up(tmp_path):
     target = tmp_path / "r.json"
     write_replace(target, "one")
+    umask = os.umask(0o022)
+    os.umask(umask)
+    assert target.stat().st_mode & 0o777 == 0o666 & ~umask  # not mkstemp's 0600
     write_replace(target, "two")
     assert target.read_text() == "two" and [p.name for p in tmp_path.iterdir()] == ["r.json"]
     with pytest.raises(TypeError):
@@ -186,6 +189,7 @@ def test_redact_keeps_the_name_and_the_reason():
         msg = redact(f"{p}: line 2: field 'date;wave' is not a time: '2020-01-01;1.5'", p)
         assert msg.startswith(f"{p}: line 2: field") and "is not a time" in msg
         assert "2020-01-01" not in msg and "wave" not in msg
+        assert redact("no data rows (header 'date;wave;x' only)", p) == "no data rows (header '[...]' only)"
         assert len(redact("x" * 5000, p)) <= 500 and "\n" not in redact("a\nb", p)
     finally:
         p.unlink()

@@ -38,6 +38,10 @@ MAX_NAME_CHARS = 120
 REDACT_READ_BYTES = 1 << 20
 
 _SLUG = re.compile(r"[^A-Za-z0-9._-]+")
+# the process umask, read once at import (the main thread, before any job thread): setting it
+# is the only way to read it, and that must not race with threads creating files
+_UMASK = os.umask(0o022)
+os.umask(_UMASK)
 
 
 def name_problem(name: str) -> str | None:
@@ -92,6 +96,7 @@ def write_replace(path: Path, text: str) -> None:
     """
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        os.fchmod(fd, 0o666 & ~_UMASK)  # mkstemp makes it 0600: reports get the usual mode
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(text)
             f.flush()
@@ -183,6 +188,9 @@ def redact(message: str, path: Path) -> str:
             out.append("[...]" if hit else word)
     out.append(message[pos:])
     text = "".join(out)
+    # a quoted piece of the file with something redacted in it goes whole (its short words too)
+    text = re.sub(r"'[^']*\[\.\.\.\][^']*'", "'[...]'", text)
+    text = re.sub(r'"[^"]*\[\.\.\.\][^"]*"', '"[...]"', text)
     # never more than one line, and a bounded one, in a log line or the run history
     text = " ".join(text.split())
     return text if len(text) <= 500 else text[:497] + "..."
