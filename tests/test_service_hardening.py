@@ -195,6 +195,27 @@ def test_redact_keeps_the_name_and_the_reason():
         p.unlink()
 
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+
+@settings(max_examples=40, deadline=None)
+@given(lines=st.lists(st.text(alphabet=st.characters(min_codepoint=33, max_codepoint=126), min_size=3,
+                              max_size=40), min_size=1, max_size=5),
+       picks=st.lists(st.integers(0, 4), min_size=1, max_size=4))
+def test_redact_leaves_no_piece_of_the_file_under_hypothesis(tmp_path_factory, lines, picks):
+    """Whatever the file holds and however a message quotes it, no word of 3+ characters survives."""
+    p = tmp_path_factory.mktemp("r") / "f.txt"
+    p.write_text("\n".join(lines))
+    quoted = [lines[i % len(lines)] for i in picks]
+    msg = f"{p}: line 3: " + "; ".join(f"field {q!r} is not a number" for q in quoted)
+    out = redact(msg, p)
+    assert out.startswith(f"{p}: line 3: ")
+    import re as _re
+    for word in _re.findall(r"[^\s'\"`:,;=()\[\]{}<>|]{3,}", out[len(str(p)):]):
+        assert word.encode() not in p.read_bytes() or word in ("[...]", "..."), (word, out)
+
+
 # ------------------------------------------------------------------ settle time and replacement
 
 def test_a_file_still_changing_waits_for_its_settle_time(tmp_path, real_data):
