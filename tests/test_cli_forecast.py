@@ -150,9 +150,9 @@ def test_alpha_fit_writes_a_user_table(db, tmp_path):
     assert r.exit_code == 1 and "not enough pairs" in r.output
 
 
-def test_gonogo_bad_times_are_usage_errors(db, repo_root):
+def test_gonogo_bad_times_are_value_errors(db, repo_root):
     op = str(repo_root / "data" / "examples" / "operation_spool_lift.toml")
-    for opt in ("--now", "--start", "--issued"):
+    for opt in ("--now", "--start", "--issued"):  # a bad value: one error line, exit 1 (wxops/params.py)
         r = CliRunner().invoke(cli, ["--db", str(db), "gonogo", "field", op, opt, "garbage"])
-        assert r.exit_code == 2 and f"Invalid value for '{opt}': 'garbage' is not an ISO 8601 time" in r.output
+        assert r.exit_code == 1 and r.output.startswith(f"error: {opt}: must be an ISO 8601 time")
         assert "Traceback" not in r.output

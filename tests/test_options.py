@@ -46,6 +46,8 @@ CASES = [
     (["alpha", "fit", "s", "--truth-dataset", "b", "--min-count", "0"], ["--min-count", "[1, 1000000]"]),
     (["alpha", "fit", "s", "--truth-dataset", "b", "--t-pop", "12,x"], ["--t-pop", "'x'", "not a number"]),
     (["gonogo", "s", __file__, "--max-age-h", "-3"], ["--max-age-h", "(0, 87660] h"]),
+    (["gonogo", "s", __file__, "--now", "3000-01-01"], ["--now", "between 1677-09-22 and 2262-04-11"]),
+    (["run-job", "j", "--config", __file__, "--now", "garbage"], ["--now", "ISO 8601"]),
     (["ingest", "f.csv", "--site", "s", "--lat", "1000"], ["--lat", "[-90, 90] deg"]),
     (["ingest", "f.csv", "--site", "s", "--depth", "-1"], ["--depth", "(0, 12000] m"]),
     (["ingest", "f.csv", "--site", "s", "--kind", "forecast", "--issued", "soon"], ["--issued", "ISO 8601"]),

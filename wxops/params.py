@@ -170,14 +170,19 @@ class FloatList(click.ParamType):
 
 
 class Time(click.ParamType):
-    """An ISO 8601 time inside what the store can hold; the text is returned unchanged."""
+    """An ISO 8601 time inside what the store can hold (or one of ``words``); the text is returned unchanged."""
 
     name = "time"
+
+    def __init__(self, words: Sequence[str] = ()) -> None:
+        self.words = tuple(words)
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
         import pandas as pd
 
         text = str(value).strip()
+        if text in self.words:
+            return text
         try:
             t = pd.Timestamp(text)
         except (ValueError, TypeError, OverflowError):

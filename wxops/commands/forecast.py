@@ -10,7 +10,7 @@ import pandas as pd
 from wxops.weather.errors import DataError
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option, to_jsonable
-from wxops.params import MAX_HOURS, Float, FloatList, Int, OutputFile
+from wxops.params import MAX_HOURS, Float, FloatList, Int, OutputFile, Time
 
 __all__ = ["COMMANDS", "EXIT_NO_GO", "iso_time"]
 
@@ -174,11 +174,11 @@ def alpha_fit(app: AppContext, site: str, forecast_dataset: str | None, truth_da
 @click.command()
 @click.argument("site")
 @click.argument("operation", type=click.Path(exists=True, dir_okay=False, path_type=Path))
-@click.option("--issued", default="latest", show_default=True, callback=iso_time,
+@click.option("--issued", default="latest", show_default=True, type=Time(words=("latest",)),
               help="Forecast issue: 'latest' (at or before --now) or an ISO time (the latest issue at or before it).")
-@click.option("--start", default=None, callback=iso_time,
+@click.option("--start", default=None, type=Time(),
               help="Planned start (ISO, UTC) [default: the file's planned_start, else now].")
-@click.option("--now", default=None, callback=iso_time,
+@click.option("--now", default=None, type=Time(),
               help="Decision time (ISO, UTC) to replay a past decision [default: the clock].")
 @click.option("--max-age-h", type=Float(0, MAX_HOURS, lo_open=True, unit="h"), default=None, help="Refuse forecasts older than this [h; default: the file's, 12].")
 @click.option("--dataset", default=None, help="Forecast dataset (provider) when the site has several.")

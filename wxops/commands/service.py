@@ -6,10 +6,9 @@ from pathlib import Path
 
 import click
 
-from wxops.commands.forecast import iso_time
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option
-from wxops.params import HISTORY_MAX_ROWS, Int
+from wxops.params import HISTORY_MAX_ROWS, Int, Time
 
 __all__ = ["COMMANDS"]
 
@@ -74,7 +73,7 @@ def serve(app: AppContext, config_path: Path, log_file: Path | None) -> None:
 @click.command("run-job")
 @click.argument("name")
 @_config_option
-@click.option("--now", default=None, callback=iso_time, help="Decision time (ISO, UTC) [default: the clock].")
+@click.option("--now", default=None, type=Time(), help="Decision time (ISO, UTC) [default: the clock].")
 @format_option
 @pass_app
 def run_job_cmd(app: AppContext, name: str, config_path: Path, now: str | None, fmt: str) -> None:
