@@ -64,6 +64,20 @@ def test_a_planted_symlink_is_never_written_through(tmp_path, real_data):
                                                     "spool_lift.html", "spool_lift.json"]  # no stray temp files
 
 
+def test_an_output_dir_swapped_for_a_symlink_after_load_is_refused(tmp_path, real_data):
+    cfg = _setup(tmp_path, real_data, planned=ISSUED)
+    config = load_service_config(cfg)  # out/ resolved here (it does not exist yet)
+    outside = tmp_path.parent / f"{tmp_path.name}-victim"
+    outside.mkdir()
+    (tmp_path / "out").symlink_to(outside)  # planted afterwards
+    r = run_job(config, "nightly", db=tmp_path / "w.duckdb", now=NOW)
+    assert r.status == "failed" and "refusing to write reports through a symlink" in r.error
+    assert list(outside.iterdir()) == []
+    with pytest.raises(OSError):  # and the writer itself refuses a symlinked folder
+        write_replace(tmp_path / "out" / "x.json", "{}")
+    assert list(outside.iterdir()) == []
+
+
 def test_write_replace_is_atomic_and_cleans_up(tmp_path):
     target = tmp_path / "r.json"
     write_replace(target, "one")

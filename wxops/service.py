@@ -58,7 +58,7 @@ from typing import Any
 
 import pandas as pd
 
-from wxops.weather.errors import InputError, WxopsError
+from wxops.weather.errors import ConfigError, InputError, WxopsError
 from wxops.weather.store import Store
 from wxops.output import to_jsonable
 from wxops.service_config import JobConfig, ServiceConfig
@@ -274,6 +274,9 @@ def run_job(config: ServiceConfig, name: str, *, db: Path | None = None, trigger
         res.files = _ingest(store, job, config.base_dir, notes)
         decisions = _decide_all(store, job, now)
         job.output_dir.mkdir(parents=True, exist_ok=True)
+        if job.output_dir.resolve() != job.output_dir:  # swapped for a symlink since the config was read
+            raise ConfigError(f"output_dir {job.output_dir} now resolves to {job.output_dir.resolve()}: "
+                              f"refusing to write reports through a symlink")
         for op_name, _, d, page in decisions:
             for suffix, text in ((".json", json.dumps(d, indent=2)), (".html", page)):
                 target = output_path(job.output_dir, op_name, suffix)

@@ -3,10 +3,10 @@
 The service runs as a long-lived user process on folders other people (and other programs)
 can write into, so each file operation here assumes the folder is hostile:
 
-* :func:`write_replace` creates its temporary file exclusively (``tempfile.mkstemp``: a
-  random name opened with ``O_CREAT | O_EXCL``, which never follows a symlink, even a
-  dangling one) in the target's own folder, then renames it over the target (``rename``
-  replaces a symlink at the target, it does not write through it).
+* :func:`write_replace` creates its temporary file exclusively (a random name opened with
+  ``O_CREAT | O_EXCL | O_NOFOLLOW``, which never follows a symlink, even a dangling one) in
+  the target's own folder, opened once without following a symlink, then renames it over
+  the target (``rename`` replaces a symlink at the target, it does not write through it).
 * :func:`output_path` confines every report to the job's ``output_dir`` (resolved once, at
   config load) and refuses an operation name that is not a safe file name.
 * :func:`regular_files` lists the files of an ingest glob that are regular files (``lstat``:
@@ -24,7 +24,7 @@ import glob as globmod
 import os
 import re
 import stat
-import tempfile
+import secrets
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -38,10 +38,7 @@ MAX_NAME_CHARS = 120
 REDACT_READ_BYTES = 1 << 20
 
 _SLUG = re.compile(r"[^A-Za-z0-9._-]+")
-# the process umask, read once at import (the main thread, before any job thread): setting it
-# is the only way to read it, and that must not race with threads creating files
-_UMASK = os.umask(0o022)
-os.umask(_UMASK)
+
 
 
 def name_problem(name: str) -> str | None:
@@ -90,24 +87,37 @@ def output_path(out_dir: Path, name: str, suffix: str) -> Path:
 def write_replace(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` atomically, through an exclusively created temporary file.
 
-    The temporary file gets a random name in ``path``'s folder (so the rename is atomic and
-    never crosses a file system) and is created with ``O_EXCL``: a file or symlink planted
-    at any name cannot be written through. On any failure the temporary file is removed.
+    The folder is opened once (``O_DIRECTORY | O_NOFOLLOW``: a folder swapped for a symlink
+    is refused) and everything happens relative to that handle: the temporary file gets a
+    random name and is created with ``O_CREAT | O_EXCL | O_NOFOLLOW`` (a file or symlink
+    planted at any name cannot be written through), then renamed over ``path`` (a symlink at
+    ``path`` is replaced, not followed). On any failure the temporary file is removed.
     """
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    dfd = os.open(path.parent, os.O_RDONLY | os.O_DIRECTORY | os.O_NOFOLLOW)
     try:
-        os.fchmod(fd, 0o666 & ~_UMASK)  # mkstemp makes it 0600: reports get the usual mode
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
+        for _ in range(100):
+            tmp = f".{path.name}.{secrets.token_hex(8)}.tmp"
+            try:
+                fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o666, dir_fd=dfd)
+                break
+            except FileExistsError:
+                continue
+        else:  # pragma: no cover - 100 random 64-bit names all taken
+            raise FileExistsError(f"{path.parent}: cannot create a temporary file")
         try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+            with os.fdopen(fd, "w", encoding="utf-8") as f:
+                f.write(text)
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, path.name, src_dir_fd=dfd, dst_dir_fd=dfd)
+        except BaseException:
+            try:
+                os.unlink(tmp, dir_fd=dfd)
+            except OSError:
+                pass
+            raise
+    finally:
+        os.close(dfd)
 
 
 @dataclass(frozen=True)
