@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import AfterValidator, Field
+from pydantic import AfterValidator, BeforeValidator, Field
 
 from wxops.weather.errors import ConfigError, WxopsError
 from wxops.weather.readers import FORMATS
@@ -92,6 +92,16 @@ def _cron(expr: str) -> str:
     return expr
 
 
+def _operation_list(ops: list[str]) -> list[str]:
+    if not 1 <= len(ops) <= MAX_OPERATIONS:
+        raise ValueError(f"must list 1 to {MAX_OPERATIONS} operation files (got {len(ops)})")
+    return ops
+
+
+def _as_list(v: Any) -> Any:
+    return [v] if isinstance(v, dict) else v  # ingest = { ... } is a list of one
+
+
 Text = Annotated[str, AfterValidator(_non_empty)]
 GraceS = Annotated[float, AfterValidator(_grace)]
 SettleS = Annotated[float, AfterValidator(_settle)]
@@ -108,11 +118,11 @@ class _IngestModel(Schema):
 class _JobModel(Schema):
     name: Text
     site: Text
-    operations: list[Text] = Field(min_length=1, max_length=MAX_OPERATIONS)
+    operations: Annotated[list[Text], AfterValidator(_operation_list)]
     output_dir: Text
     cron: Annotated[str, AfterValidator(_cron)] | None = None
     interval_s: Annotated[float, AfterValidator(_interval)] | None = None
-    ingest: _IngestModel | list[_IngestModel] = Field(default_factory=list)
+    ingest: Annotated[list[_IngestModel], BeforeValidator(_as_list)] = Field(default_factory=list)
     max_forecast_age_h: PositiveFloat | None = None
     run_at_start: bool = False
     misfire_grace_s: GraceS | None = None
@@ -230,7 +240,7 @@ def _job(raw: dict[str, Any], i: int, base: Path, top: _ServiceModel, out_root: 
     if not _inside(out, out_root):
         probs.add(f"{label}.output_dir", f"{show(m.output_dir)} resolves to {out}, outside the output root "
                                          f"{out_root} (set output_root in the config to allow another folder)")
-    ingest = m.ingest if isinstance(m.ingest, list) else [m.ingest]
+    ingest = m.ingest
     if len(ingest) > MAX_INGEST:
         probs.add(f"{label}.ingest", f"at most {MAX_INGEST} ingest tables (got {len(ingest)})")
     return JobConfig(name=m.name, site=m.site, operations=ops, output_dir=out, cron=m.cron,
@@ -275,7 +285,7 @@ def load_service_config(path: str | Path) -> ServiceConfig:
         j = _job(raw, i, base, top, out_root, probs)
         if j is not None:
             jobs.append(j)
-    names = [j.name for j in jobs]
+    names = [raw.get("name") for raw in top.job if isinstance(raw, dict) and isinstance(raw.get("name"), str)]
     for n in sorted({n for n in names if names.count(n) > 1}):
         probs.add("job", f"duplicate job name {n!r}")
     probs.raise_if_any()
