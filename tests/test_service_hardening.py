@@ -413,3 +413,32 @@ def test_forecast_written_slowly_while_the_service_runs(tmp_path, real_data):
         n = s.one("SELECT count(*) FROM samples")[0]
         failed = s.one("SELECT count(*) FROM runs WHERE status <> 'ok'")[0]
     assert files == [("ingested",)] and n == len(rows) - 1 and failed == 0
+
+
+def test_service_config_problems_are_listed_at_once(tmp_path):
+    (tmp_path / "op.toml").write_text('name = "lift"\nt_pop_h = 12\n[limits.hs]\nop_lim = 2.0\n')
+    cfg = tmp_path / "service.toml"
+    cfg.write_text('settle_s = -1\ncolour = 1\n'
+                   '[[job]]\nname = "a"\ninterval_s = nan\nsite = "field"\n'
+                   'ingest = [{ glob = "in/*", kind = "forcast" }, { glob = "" }]\n'
+                   'operations = ["op.toml"]\noutput_dir = "out"\nmisfire_grace_s = 0\n'
+                   '[[job]]\nname = "a"\ncron = "* * *"\nsite = "field"\noperations = []\noutput_dir = "out"\n')
+    with pytest.raises(ConfigError) as e:
+        load_service_config(cfg)
+    lines = str(e.value).splitlines()
+    assert lines[0] == f"9 problems in service config {cfg}:"
+    assert lines[1:] == [
+        "  settle_s: must be a number of seconds in [0, 3600] (got -1)",
+        "  colour: unknown field (known: db, job, misfire_grace_s, output_root, settle_s)",
+        "  job[0] ('a').interval_s: must be a finite number (got nan)",
+        "  job[0] ('a').ingest[0].kind: Input should be 'hindcast', 'measured', 'nrt' or 'forecast'",
+        "  job[0] ('a').ingest[1].glob: must not be empty",
+        "  job[0] ('a').misfire_grace_s: must be a number of seconds in [1, 604800] (got 0)",
+        "  job[1] ('a').operations: must list 1 to 100 operation files (got 0)",
+        "  job[1] ('a').cron: '* * *' is not a five-field cron expression (minute hour day month day-of-week)",
+        "  job: duplicate job name 'a'",
+    ]
+    cfg.write_text('settle_s = 12.5\n[[job]]\nname = "a"\ninterval_s = 60\nsite = "field"\n'
+                   'ingest = { glob = "in/*" }\noperations = ["op.toml"]\noutput_dir = "out"\n')
+    job = load_service_config(cfg).job("a")
+    assert job.settle_s == 12.5 and job.ingest[0].kind == "forecast" and job.output_dir == tmp_path / "out"
