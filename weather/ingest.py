@@ -54,9 +54,17 @@ class IngestReport:
     variables: dict[str, dict[str, Any]] = field(default_factory=dict)
     ignored: list[str] = field(default_factory=list)
     qc_flags: dict[str, int] = field(default_factory=dict)
+    member: int | None = None
+    point: dict[str, Any] | None = None
 
     def as_dict(self) -> dict[str, Any]:
-        return {
+        extra: dict[str, Any] = {}
+        if self.kind == "forecast" and self.point:  # the grid point a forecast was taken at
+            extra["point"] = (f"{self.point['lat']:.4f},{self.point['lon']:.4f}"
+                              f" ({self.point.get('distance_km', 0):g} km)")
+        if self.member is not None:
+            extra["member"] = self.member
+        return extra | {
             "file": self.file, "site": self.site, "dataset": self.dataset, "kind": self.kind,
             "issued": self.issued, "status": self.status, "records": self.n_records,
             "inserted": self.n_inserted, "merged": self.n_merged, "start": self.start, "end": self.end,
@@ -103,22 +111,19 @@ def _ensure_site(store: Store, name: str, lat: float | None, lon: float | None, 
 
 
 def _ensure_dataset(store: Store, site_id: int, name: str, kind: str, provider: str | None,
-                    issued: pd.Timestamp | None) -> tuple[int, bool]:
-    """The dataset's id, and whether it was created just now."""
-    if issued is None:
-        row = store.one("SELECT dataset_id, kind FROM datasets WHERE site_id = ? AND name = ? "
-                                "AND issued IS NULL", [site_id, name])
-    else:
-        row = store.one("SELECT dataset_id, kind FROM datasets WHERE site_id = ? AND name = ? "
-                                "AND issued = ?", [site_id, name, issued])
+                    issued: pd.Timestamp | None, member: int | None = None) -> tuple[int, bool]:
+    """The dataset's id, and whether it was created just now (an ensemble member is its own row)."""
+    row = store.one("SELECT dataset_id, kind FROM datasets WHERE site_id = ? AND name = ? "
+                    "AND issued IS NOT DISTINCT FROM ? AND member IS NOT DISTINCT FROM ?",
+                    [site_id, name, issued, member])
     if row is not None:
         if row[1] != kind:
             raise InputError(f"dataset {name!r} of this site is of kind {row[1]!r}, not {kind!r}: "
                              f"choose another --dataset name")
         return row[0], False
     new_id = store.one(
-        "INSERT INTO datasets (site_id, name, kind, provider, issued) VALUES (?, ?, ?, ?, ?) RETURNING dataset_id",
-        [site_id, name, kind, provider, issued],
+        "INSERT INTO datasets (site_id, name, kind, provider, issued, member) VALUES (?, ?, ?, ?, ?, ?) "
+        "RETURNING dataset_id", [site_id, name, kind, provider, issued, member],
     )[0]
     return new_id, True
 
@@ -292,6 +297,8 @@ def ingest_files(store: Store, paths: Sequence[str | Path], *, site: str, kind: 
                 site_name = f"{site}_{result.point['name']}" if all_points and result.point else site
                 plat = result.point["lat"] if result.point else (lat if lat is not None else result.lat)
                 plon = result.point["lon"] if result.point else (lon if lon is not None else result.lon)
+                if kind == "forecast" and not all_points and lat is not None and lon is not None:
+                    plat, plon = lat, lon  # a forecast's grid point serves the site; the site stays put
                 site_id = _ensure_site(store, site_name, plat, plon, depth_m if depth_m is not None
                                        else result.depth_m, str(path), notes)
                 for issue, frame in _split_issues(result, issued_ts):
@@ -315,10 +322,11 @@ def _ingest_frame(store: Store, site_id: int, site_name: str, dataset: str, kind
                   issue: pd.Timestamp | None, path: Path, sha: str, result: ReadResult, frame: pd.DataFrame,
                   on_conflict: OnConflict) -> tuple[IngestReport, int, bool]:
     """Write one frame into its dataset: ``(report, dataset_id, whether the dataset is new)``."""
-    dataset_id, fresh = _ensure_dataset(store, site_id, dataset, kind, provider, issue)
+    dataset_id, fresh = _ensure_dataset(store, site_id, dataset, kind, provider, issue, result.member)
     report = IngestReport(file=str(path), site=site_name, dataset=dataset, kind=kind, status="unchanged",
                           issued=None if issue is None else pd.Timestamp(issue).tz_localize("UTC"),
-                          n_records=len(frame), variables=dict(result.variables), ignored=list(result.ignored))
+                          n_records=len(frame), variables=dict(result.variables), ignored=list(result.ignored),
+                          member=result.member, point=result.point)
     if len(frame):
         report.start, report.end = frame.index[0], frame.index[-1]
     seen = not fresh and store.one("SELECT count(*) FROM sources WHERE dataset_id = ? AND sha256 = ?",

@@ -110,6 +110,11 @@ CREATE TABLE ingested_files (
     PRIMARY KEY (path, sha256)
 );
 """),
+    (3, "forecast ensemble members", """
+-- An ensemble issue is one datasets row per member (same site, name and issued), so that
+-- (dataset_id, time) stays the key of samples; NULL = a deterministic forecast.
+ALTER TABLE datasets ADD COLUMN member INTEGER;
+"""),
 ]
 
 SCHEMA_VERSION: int = MIGRATIONS[-1][0]

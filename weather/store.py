@@ -205,7 +205,7 @@ class Store:
             raise DataError(f"unknown kind {kind!r}: one of {', '.join(KINDS)}")
         rows = self.con.execute(
             "SELECT dataset_id, name, kind, provider, issued, step_s FROM datasets WHERE site_id = ?"
-            " ORDER BY issued NULLS FIRST", [info["site_id"]]
+            " ORDER BY issued NULLS FIRST, member DESC NULLS LAST", [info["site_id"]]  # an ensemble: member 0 last
         ).fetchall()
         cands = [dict(zip(("dataset_id", "name", "kind", "provider", "issued", "step_s"), r)) for r in rows]
         if dataset is not None:
@@ -260,6 +260,11 @@ class Store:
         ``start``, ``end``, ``lat``, ``lon``, ``units``.
         """
         ds = self.resolve_dataset(site, kind=kind, dataset=dataset, issued=issued)
+        return self._series_of(ds, site, variables, start, end, regular, qc)
+
+    def _series_of(self, ds: dict[str, Any], site: str, variables: Sequence[str] | None, start: Any, end: Any,
+                   regular: bool, qc: bool) -> pd.DataFrame:
+        """:meth:`series` of one resolved dataset row."""
         present = self._present_variables(ds["dataset_id"])
         if variables is None:
             variables = present
@@ -328,14 +333,33 @@ class Store:
     # -- forecasts -------------------------------------------------------------------------
 
     def forecast_issues(self, site: str, dataset: str | None = None) -> pd.DataFrame:
-        """Forecast issues of a site: ``dataset``, ``issued``, ``start``, ``end``, ``horizon_h``, ``step_h``, ``n_steps``."""
+        """Forecast issues of a site: ``dataset``, ``issued``, ``start``, ``end``, ``horizon_h``, ``step_h``,
+        ``n_steps`` and ``members`` (1 for a deterministic forecast; an ensemble's members are its rows)."""
         df = self.datasets(site)
         df = df[df["kind"] == "forecast"]
         if dataset is not None:
             df = df[df["dataset"] == dataset]
-        out = df[["dataset", "issued", "start", "end", "step_h", "n_samples"]].rename(columns={"n_samples": "n_steps"})
+        out = (df.groupby(["dataset", "issued"], as_index=False, sort=False)
+               .agg(start=("start", "min"), end=("end", "max"), step_h=("step_h", "min"),
+                    n_steps=("n_samples", "max"), members=("dataset_id", "size")))
         out = out.assign(horizon_h=(out["end"] - out["issued"]).dt.total_seconds() / 3600.0)
         return out.sort_values("issued").reset_index(drop=True)
+
+    def forecast_members(self, site: str, issued: Any, variables: Sequence[str] | None = None,
+                         dataset: str | None = None, qc: bool = True) -> list[pd.DataFrame]:
+        """Every member of one forecast issue (the issue at or before ``issued``; ``latest``), each as
+        :meth:`series` returns it, in member order (one frame for a deterministic forecast)."""
+        ds = self.resolve_dataset(site, kind="forecast", dataset=dataset, issued=issued)
+        rows = self.con.execute(
+            "SELECT dataset_id, member FROM datasets WHERE site_id = ? AND name = ? AND issued = ? "
+            "AND kind = 'forecast' ORDER BY member NULLS FIRST", [ds["site"]["site_id"], ds["name"], ds["issued"]]
+        ).fetchall()
+        out = []
+        for dataset_id, member in rows:
+            f = self._series_of(ds | {"dataset_id": dataset_id}, site, variables, None, None, True, qc)
+            f.attrs["member"] = member
+            out.append(f)
+        return out
 
     def forecast_archive(self, site: str, variables: Sequence[str] | None = None,
                          dataset: str | None = None, qc: bool = True) -> pd.DataFrame:
@@ -351,10 +375,10 @@ class Store:
             extra = " AND d.name = ?"
             params.append(dataset)
         df = self.con.execute(f"""
-            SELECT d.issued, x.time, date_diff('second', d.issued, x.time) / 3600.0 AS lead_h, {cols}
+            SELECT d.issued, d.member, x.time, date_diff('second', d.issued, x.time) / 3600.0 AS lead_h, {cols}
             FROM samples x JOIN datasets d USING (dataset_id)
             WHERE d.site_id = ? AND d.kind = 'forecast'{extra}
-            ORDER BY d.issued, x.time
+            ORDER BY d.issued, d.member NULLS FIRST, x.time
         """, params).df()
         for c in ("issued", "time"):
             df[c] = pd.to_datetime(df[c]).dt.tz_localize("UTC")

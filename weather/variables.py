@@ -89,7 +89,8 @@ VARIABLES: dict[str, Variable] = {
         Variable("tp", "s", "sea_surface_wave_period_at_variance_spectral_density_maximum",
                  "peak wave period", **_PERIOD,
                  aliases=("pp1d", "tp", "vtpk", "dpd", "peak_period", "peak_period_0",
-                          "peak wave period", "peak period", "t_p")),
+                          "peak wave period", "peak period", "t_p",
+                          "perpw")),  # NWS/WW3 GRIB: peak period of the primary wave
         Variable("tz", "s", "sea_surface_wave_zero_upcrossing_period",
                  "zero up-crossing wave period", **_PERIOD,
                  aliases=("tz", "vtm02", "mp2", "apd", "tm02", "tm2", "zero-up-crossing period",
@@ -101,10 +102,12 @@ VARIABLES: dict[str, Variable] = {
         Variable("wave_dir", "degree", "sea_surface_wave_from_direction",
                  "mean wave direction (from)", **_DIRECTION,
                  aliases=("mwd", "vmdr", "wave_dir", "mean_wave_direction", "mean_wave_direction_0",
-                          "mean wave direction", "dirm", "thq", "wave direction", "mdir")),
+                          "mean wave direction", "dirm", "thq", "wave direction", "mdir",
+                          "dirpw")),  # NWS/WW3 GRIB: direction of the primary wave
         Variable("wind_speed", "m s-1", "wind_speed", "wind speed at 10 m", 0.0, 75.0,
                  aliases=("wind_speed", "ws", "ws10", "wspd", "u10m", "w10", "wind_speed_10m",
-                          "wind speed", "wind speed at 10 m", "ff", "windspeed")),
+                          "wind speed", "wind speed at 10 m", "ff", "windspeed",
+                          "wind", "10si", "si10")),  # GRIB short names (NWS wind, ECMWF 10si)
         Variable("wind_dir", "degree", "wind_from_direction", "wind direction (from)", **_DIRECTION,
                  aliases=("wind_dir", "wdir", "wd", "d10", "wind_direction", "wind_direction_10m",
                           "wind direction", "dd")),

@@ -28,7 +28,7 @@ from wxops.weather.readers.text import encoding_of, head_lines, load_bytes
 
 __all__ = ["read_file", "iter_read", "detect_format", "ReadResult", "FORMATS"]
 
-FORMATS = ("auto", "csv", "netcdf", "ndbc")
+FORMATS = ("auto", "csv", "netcdf", "ndbc", "grib")
 _NC_MAGIC = (b"CDF\x01", b"CDF\x02", b"CDF\x05", b"\x89HDF")
 _NC_EXT = (".nc", ".nc4", ".cdf", ".netcdf", ".h5")
 
@@ -44,6 +44,8 @@ def _sniff(path: Path) -> tuple[str, bytes | None]:
         magic = f.read(4)
     if magic in _NC_MAGIC:
         return "netcdf", None
+    if magic == b"GRIB":  # GRIB edition 1 and 2 (weather.readers.grib)
+        return "grib", None
     if path.suffix.lower() in _NC_EXT:
         if not magic:
             raise InputError(f"{source}: empty file")
@@ -62,7 +64,7 @@ def _sniff(path: Path) -> tuple[str, bytes | None]:
 
 
 def detect_format(path: str | Path) -> str:
-    """``csv``, ``ndbc`` or ``netcdf`` for a file (InputError when missing, empty or binary)."""
+    """``csv``, ``ndbc``, ``netcdf`` or ``grib`` for a file (InputError when missing, empty or binary)."""
     return _sniff(Path(path))[0]
 
 
@@ -92,12 +94,13 @@ def iter_read(path: str | Path, *, format: str = "auto", mapping: dict[str, str]
     fmt = detected if format == "auto" else format
     if fmt != "netcdf" and detected == "netcdf":
         raise InputError(f"{path}: is a NetCDF file, not {fmt}: use --format netcdf or auto")
-    if fmt == "netcdf":
-        if detected != "netcdf":
+    if (fmt == "grib") != (detected == "grib"):
+        raise InputError(f"{path}: is a {detected} file, not {fmt}: use --format {detected} or auto"
+                         if detected == "grib" else f"{path}: not a GRIB file (no GRIB signature)")
+    if fmt in ("netcdf", "grib"):
+        if detected != fmt:
             raise InputError(f"{path}: not a NetCDF file (no CDF/HDF5 signature)")
-        from wxops.weather.readers.netcdf import iter_netcdf
-
-        gen = iter_netcdf(path, mapping=mapping, lat=lat, lon=lon, all_points=all_points, tz=tz)
+        gen = _forecast_or_grid(path, fmt, mapping=mapping, lat=lat, lon=lon, all_points=all_points, tz=tz)
         first = next(gen, None)  # fail now (bad variables, no point), not half-way through a consumer
         if first is None:
             raise InputError(f"{path}: no grid point holds data (all values missing)")
@@ -109,6 +112,22 @@ def iter_read(path: str | Path, *, format: str = "auto", mapping: dict[str, str]
     from wxops.weather.readers.csv_reader import read_csv_file
 
     return iter([read_csv_file(path, raw, mapping=mapping, time_format=time_format, tz=tz)])
+
+
+def _forecast_or_grid(path: Path, fmt: str, *, mapping, lat, lon, all_points, tz) -> Iterator[ReadResult]:
+    """GRIB, NetCDF forecast archives (issues x leads x members) or plain NetCDF series/grids."""
+    if fmt == "grib":
+        from wxops.weather.readers.grib import iter_grib
+
+        return iter_grib(path, mapping=mapping, lat=lat, lon=lon)
+    from wxops.weather.readers.forecast_archive import open_forecast_archive
+
+    archive = open_forecast_archive(path, mapping=mapping, lat=lat, lon=lon)
+    if archive is not None:
+        return archive
+    from wxops.weather.readers.netcdf import iter_netcdf
+
+    return iter_netcdf(path, mapping=mapping, lat=lat, lon=lon, all_points=all_points, tz=tz)
 
 
 def _chain(first: ReadResult, rest: Iterator[ReadResult]) -> Iterator[ReadResult]:

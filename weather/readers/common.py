@@ -94,6 +94,7 @@ class ReadResult:
     format : ``csv``, ``ndbc`` or ``netcdf``.
     source : the path read.
     n_records : data rows (time steps) read, before duplicates were dropped.
+    member : ensemble member number of a forecast (None: deterministic).
     """
 
     frame: pd.DataFrame
@@ -107,6 +108,7 @@ class ReadResult:
     format: str = ""
     source: str = ""
     n_records: int = 0
+    member: int | None = None
 
 
 @dataclass

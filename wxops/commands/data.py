@@ -36,7 +36,7 @@ def parse_mapping(items: tuple[str, ...]) -> dict[str, str]:
 @click.command()
 @click.argument("files", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("--site", required=True, help="Site name (created on first use).")
-@click.option("--format", "fmt_in", type=click.Choice(["auto", "csv", "netcdf", "ndbc"]), default="auto",
+@click.option("--format", "fmt_in", type=click.Choice(["auto", "csv", "netcdf", "ndbc", "grib"]), default="auto",
               show_default=True, help="Input format.")
 @click.option("--kind", type=click.Choice(KINDS), default="hindcast", show_default=True,
               help="What the data are.")
@@ -63,7 +63,7 @@ def ingest(app: AppContext, files: tuple[Path, ...], site: str, fmt_in: str, kin
            notes: str | None,
            all_points: bool, mapping: tuple[str, ...], time_format: str | None, tz: str | None, on_conflict: str,
            fmt: str) -> None:
-    """Load metocean files (CSV, NetCDF, NDBC) into the store, in one transaction.
+    """Load metocean files (CSV, NetCDF, NDBC, GRIB) into the store, in one transaction.
 
     \b
     Examples:
@@ -71,6 +71,7 @@ def ingest(app: AppContext, files: tuple[Path, ...], site: str, fmt_in: str, kin
       wxops ingest era5.nc --site field --lat 56.5 --lon 3.2
       wxops ingest 44005.txt --site 44005 --format ndbc --kind measured
       wxops ingest fc.csv --site field --kind forecast --issued 2026-12-14T12:00Z
+      wxops ingest data/ds.waveh.5.grib --site gulf --kind forecast --lat 40 --lon -70
 
     Re-ingesting a file changes nothing; overlapping files merge.
     """

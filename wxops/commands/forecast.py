@@ -33,7 +33,7 @@ def iso_time(ctx: click.Context, param: click.Parameter, value: str | None) -> s
 @format_option
 @pass_app
 def forecasts(app: AppContext, site: str, dataset: str | None, fmt: str) -> None:
-    """List a site's forecast issues with their horizon and step.
+    """List a site's forecast issues with their horizon, step and ensemble members (1: deterministic).
 
     \b
     Example:
@@ -42,7 +42,7 @@ def forecasts(app: AppContext, site: str, dataset: str | None, fmt: str) -> None
     df = app.store(read_only=True).forecast_issues(site, dataset=dataset)
     if df.empty:
         raise DataError(f"site {site!r} has no forecast issues (wxops ingest FILE --site {site} --kind forecast)")
-    emit(df[["dataset", "issued", "start", "end", "horizon_h", "step_h", "n_steps"]], fmt)
+    emit(df[["dataset", "issued", "start", "end", "horizon_h", "step_h", "n_steps", "members"]], fmt)
 
 
 @click.group(invoke_without_command=True)
