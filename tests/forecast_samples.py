@@ -26,6 +26,13 @@ LABEL = "TEST FILE written by tests/forecast_samples.py from a REAL series: {wha
 PARAM_IDS = {"hs": 140229, "tp": 140231, "wave_dir": 140230}
 
 
+def central_angle(lat: float, lon: float, lats: np.ndarray, lons: np.ndarray) -> np.ndarray:
+    """Great-circle angle [rad] by the spherical law of cosines (an independent formula from the reader's)."""
+    p1, p2 = np.radians(lat), np.radians(lats)
+    c = np.sin(p1) * np.sin(p2) + np.cos(p1) * np.cos(p2) * np.cos(np.radians(lons - lon))
+    return np.arccos(np.clip(c, -1, 1))
+
+
 def _land_around(lats: np.ndarray, lons: np.ndarray, lat: float, lon: float, n_land: int) -> np.ndarray:
     d = (lats - lat) ** 2 + ((lons - lon + 180) % 360 - 180) ** 2 * np.cos(np.radians(lat)) ** 2
     land = np.zeros(lats.size, bool)
@@ -85,9 +92,7 @@ def write_grib(path: Path, values: np.ndarray, *, issues: pd.DatetimeIndex, lead
                         d = (lats - site[0]) ** 2 + ((lons - site[1] + 180) % 360 - 180) ** 2 \
                             * np.cos(np.radians(site[0])) ** 2
                         sea = np.flatnonzero(~land)
-                        from wxops.weather.readers.forecast_archive import _haversine_km
-
-                        km = _haversine_km(site[0], site[1], lats[sea], lons[sea])
+                        km = central_angle(site[0], site[1], lats[sea], lons[sea])
                         b = sea[int(np.argmin(km))]
                         out = {"lat": float(lats[b]), "lon": float((lons[b] + 180) % 360 - 180),
                                "land_nearest": bool(land[int(np.argmin(d))])}

@@ -64,12 +64,12 @@ class IngestReport:
                               f" ({self.point.get('distance_km', 0):g} km)")
         if self.member is not None:
             extra["member"] = self.member
-        return extra | {
+        return {
             "file": self.file, "site": self.site, "dataset": self.dataset, "kind": self.kind,
             "issued": self.issued, "status": self.status, "records": self.n_records,
             "inserted": self.n_inserted, "merged": self.n_merged, "start": self.start, "end": self.end,
             "variables": ",".join(self.variables), "qc_flagged": sum(self.qc_flags.values()),
-        }
+        } | extra
 
 
 def sha256_of(path: Path) -> str:
