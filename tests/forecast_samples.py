@@ -125,7 +125,7 @@ def ar1_archive(truth: pd.Series, issues: pd.DatetimeIndex, *, horizon_h: int, s
     ``truth`` must be defined at every valid time (a regular series without gaps there).
     """
     leads = np.arange(0, horizon_h + 1, step_h)
-    valid = issues.values[:, None] + (leads * 3600 * 10**9).astype("timedelta64[ns]")[None, :]
+    valid = issues.tz_convert(None).to_numpy()[:, None] + (leads * 3600 * 10**9).astype("timedelta64[ns]")[None, :]
     x = truth.reindex(pd.DatetimeIndex(valid.ravel(), tz="UTC")).to_numpy(float).reshape(valid.shape)
     e = ar1_errors(len(issues), n_members, leads.size, phi=phi, sigma=sigma, seed=seed)
     return np.maximum(x[:, None, :] + e + bias_m, 0.0)
