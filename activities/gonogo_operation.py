@@ -11,6 +11,16 @@ hs), ``alpha_column`` (named-column tables such as 4-6), ``alpha_below_min``
 (the "case by case" alpha below the table's first OP_LIM) and ``heading_deg``.
 ``[nrt]``: ``margin`` per variable, ``action`` (``flag``/``no-go``), ``max_age_h``.
 
+Ensembles and daily starts (METHODS 11): ``p_accept`` (acceptable probability
+that a member reaches OP_LIM in the window, 0..1), ``rule`` (``ensemble``,
+``alpha`` or ``both``, default ``both``: GO only when both allow), ``start_at``
+(``"HH:MM"``: the planned start is the next such time after the forecast issue,
+in ``tz``, default ``UTC``; instead of ``planned_start``).
+
+The file's shape (types, unknown fields, finite numbers, hours at most one
+year) is checked by the one validation layer (:mod:`wxops.weather.validation`),
+the meaning (tables, standards, networks) here, all problems in one error.
+
 Or ``network = "file.toml"`` (:mod:`wxops.activities.network`) with ``[alpha]``
 per variable: each continuous activity is then checked over its own ``T_R``
 under its own OP_WF. Examples: ``data/examples/operation_*.toml``.
@@ -18,17 +28,21 @@ under its own OP_WF. Examples: ``data/examples/operation_*.toml``.
 
 from __future__ import annotations
 
+import datetime as _dt
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import pandas as pd
+from pydantic import AfterValidator
 
 from wxops.weather.alpha import AlphaSpec, Standard, get_standard, load_alpha_table
 from wxops.weather.errors import ConfigError, WxopsError
 from wxops.weather.tomlfile import read_toml
+from wxops.weather.validation import FiniteFloat, NonNegativeFloat, Problems, Schema, finite, validate
 from wxops.weather.variables import VARIABLES
 
 __all__ = ["AlphaSpec", "LimitSpec", "Step", "Operation", "load_operation", "parse_operation",
@@ -38,13 +52,111 @@ DEFAULT_MAX_AGE_H = 12.0
 DEFAULT_NRT_MAX_AGE_H = 5.0  # NRT data have a time history of 1-5 h (RP-H103 8.1.2.3)
 DEFAULT_NRT_MARGIN_FRACTION = 0.1  # default margin: 10 % of OP_LIM
 _TOP = {"name", "description", "t_pop_h", "t_c_h", "planned_start", "standard",
-        "max_forecast_age_h", "limits", "nrt", "network", "alpha"}
+        "max_forecast_age_h", "limits", "nrt", "network", "alpha", "p_accept", "rule", "start_at", "tz"}
+MAX_HOURS = 8760.0  # durations beyond a year are typing errors, not operations (1e300 would overflow times)
+RULES = ("ensemble", "alpha", "both")
 _LIMIT = {"op_lim", "alpha", "alpha_column", "alpha_below_min", "heading_deg"}
 _NRT = {"margin", "action", "max_age_h"}
 
 
 def _num(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _hours(x: float) -> float:
+    if not 0 < x <= MAX_HOURS:
+        raise ValueError(f"must be a number of hours in (0, {MAX_HOURS:g}] (got {x:g})")
+    return x
+
+
+def _hours0(x: float) -> float:
+    if not 0 <= x <= MAX_HOURS:
+        raise ValueError(f"must be a number of hours in [0, {MAX_HOURS:g}] (got {x:g})")
+    return x
+
+
+def _probability(x: float) -> float:
+    if not 0 <= x <= 1:
+        raise ValueError(f"must be a probability in [0, 1] (got {x:g})")
+    return x
+
+
+def _hhmm(v: str) -> str:
+    m = re.fullmatch(r"([01]\d|2[0-3]):([0-5]\d)", v.strip())
+    if not m:
+        raise ValueError(f"must be a time of day \"HH:MM\" (got {v[:20]!r})")
+    return v.strip()
+
+
+def _zone(v: str) -> str:
+    try:
+        pd.Timestamp("2020-01-01", tz=v)
+    except Exception:
+        raise ValueError(f"unknown time zone {v[:40]!r} (e.g. UTC, Europe/Oslo)") from None
+    return v
+
+
+Hours = Annotated[float, AfterValidator(finite), AfterValidator(_hours)]
+Hours0 = Annotated[float, AfterValidator(finite), AfterValidator(_hours0)]
+Probability = Annotated[float, AfterValidator(finite), AfterValidator(_probability)]
+
+
+class _LimitFile(Schema):
+    op_lim: FiniteFloat | str | None = None
+    alpha: FiniteFloat | str | None = None
+    alpha_column: str | None = None
+    alpha_below_min: FiniteFloat | None = None
+    heading_deg: FiniteFloat | None = None
+
+
+class _NrtFile(Schema):
+    margin: dict[str, NonNegativeFloat] = {}
+    action: Literal["flag", "no-go"] = "flag"
+    max_age_h: Hours = DEFAULT_NRT_MAX_AGE_H
+
+
+class OperationFile(Schema):
+    """The shape of an operation TOML file (module docstring); meaning is checked in :func:`parse_operation`."""
+
+    name: str | None = None
+    description: str | None = None
+    t_pop_h: Hours | None = None
+    t_c_h: Hours0 | None = None
+    planned_start: str | _dt.datetime | None = None
+    start_at: Annotated[str, AfterValidator(_hhmm)] | None = None
+    tz: Annotated[str, AfterValidator(_zone)] = "UTC"
+    standard: str | None = None
+    max_forecast_age_h: Hours = DEFAULT_MAX_AGE_H
+    p_accept: Probability | None = None
+    rule: Literal["ensemble", "alpha", "both"] | None = None
+    limits: dict[str, Any] | None = None
+    nrt: _NrtFile | None = None
+    network: str | None = None
+    alpha: dict[str, Any] | None = None
+
+
+def next_start_at(issued: pd.DatetimeIndex | pd.Timestamp, start_at: str, tz: str = "UTC"):
+    """The next ``HH:MM`` in ``tz`` strictly after each issue time (METHODS 11), in UTC.
+
+    A local time that does not exist (spring DST gap) moves forward; an ambiguous one takes
+    the first (summer-time) instant.
+    """
+    one = isinstance(issued, pd.Timestamp)
+    t = pd.DatetimeIndex([issued] if one else issued)
+    t = t.tz_localize("UTC") if t.tz is None else t.tz_convert("UTC")
+    hh, mm = (int(x) for x in start_at.split(":"))
+    local = t.tz_convert(tz).tz_localize(None)
+    day = local.normalize()
+    off = pd.Timedelta(hours=hh, minutes=mm)
+
+    def at(d: pd.DatetimeIndex) -> pd.DatetimeIndex:
+        return (d + off).tz_localize(tz, ambiguous=np.ones(len(d), bool), nonexistent="shift_forward"
+                                     ).tz_convert("UTC")
+
+    cand = at(day).as_unit("ns").asi8
+    later = at(day + pd.Timedelta(days=1)).as_unit("ns").asi8
+    out = pd.to_datetime(np.where(cand > t.as_unit("ns").asi8, cand, later), utc=True)
+    return out[0] if one else out
 
 
 @dataclass(frozen=True)
@@ -106,6 +218,23 @@ class Operation:
     nrt_max_age_h: float = DEFAULT_NRT_MAX_AGE_H
     network: Any = None
     source: Path | None = None
+    p_accept: float | None = None
+    rule: str = "both"
+    start_at: str | None = None
+    tz: str = "UTC"
+
+    @property
+    def governing_rule(self) -> str:
+        """The rule that decides: ``alpha`` when no ``p_accept`` is set, else the file's ``rule``."""
+        return "alpha" if self.p_accept is None else self.rule
+
+    def start_for(self, issued: pd.Timestamp | None, now: pd.Timestamp) -> pd.Timestamp | None:
+        """The planned start: ``planned_start``, else the next ``start_at`` after the issue (else None)."""
+        if self.planned_start is not None:
+            return self.planned_start
+        if self.start_at is not None:
+            return next_start_at(issued if issued is not None else now, self.start_at, self.tz)
+        return None
 
     @property
     def t_pop_h(self) -> float:
@@ -130,19 +259,7 @@ class Operation:
                 if s.checked and not self.standard.is_weather_restricted(s.t_pop_h, s.t_r_h)]
 
 
-class _Problems:
-    def __init__(self, where: str):
-        self.where = where
-        self.items: list[str] = []
-
-    def add(self, path: str, msg: str) -> None:
-        self.items.append(f"{path}: {msg}")
-
-    def raise_if_any(self) -> None:
-        if self.items:
-            n = len(self.items)
-            raise ConfigError(f"{n} problem{'s' if n > 1 else ''} in operation {self.where}:\n  - "
-                              + "\n  - ".join(self.items))
+_Problems = Problems
 
 
 def _alpha_spec(raw: dict, path: str, base: Path | None, p: _Problems, default_param: str) -> AlphaSpec:
@@ -242,9 +359,16 @@ def parse_operation(data: dict, *, source: str | Path | None = None) -> Operatio
     """Validate a parsed operation mapping into an :class:`Operation`."""
     src = Path(source) if source is not None else None
     base = src.parent if src is not None else None
-    p = _Problems(str(src) if src else "<operation>")
-    for k in sorted(set(data) - _TOP):
-        p.add(k, f"unknown field (known: {', '.join(sorted(_TOP))})")
+    p = Problems("operation", str(src) if src else "<operation>")
+    # the shape (types, bounds) through the one validation layer; the meaning checks below still
+    # run on what they can read, so every problem is listed at once (one message per field)
+    shape = validate(OperationFile, data, what="operation", where=p.where, problems=p)
+    if shape is None:
+        shape = OperationFile()
+    if shape.start_at is not None and shape.planned_start is not None:
+        p.add("start_at", "give planned_start (one time) or start_at (a daily time), not both")
+    if shape.rule is not None and shape.rule != "alpha" and shape.p_accept is None:
+        p.add("rule", f"rule {shape.rule!r} needs p_accept (the acceptable probability of reaching OP_LIM)")
     name = data.get("name")
     if not isinstance(name, str) or not name.strip():
         p.add("name", "missing or empty (the operation needs a name)")
@@ -285,10 +409,13 @@ def parse_operation(data: dict, *, source: str | Path | None = None) -> Operatio
         steps, network = _network_steps(data, base, p, standard)
     else:
         steps = _single_step(data, name, base, p, standard)
+    seen: set[str] = set()
+    p.items = [x for x in p.items if not (x.split(": ", 1)[0] in seen or seen.add(x.split(": ", 1)[0]))]
     p.raise_if_any()
     return Operation(name=name.strip(), steps=tuple(steps), standard=standard, planned_start=start,
                      max_forecast_age_h=float(age), nrt_margin=margin, nrt_action=action,
-                     nrt_max_age_h=float(nrt_age), network=network, source=src)
+                     nrt_max_age_h=float(nrt_age), network=network, source=src, p_accept=shape.p_accept,
+                     rule=shape.rule or "both", start_at=shape.start_at, tz=shape.tz)
 
 
 def _single_step(data: dict, name: str, base: Path | None, p: _Problems, standard: Standard) -> list[Step]:

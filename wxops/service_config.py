@@ -170,8 +170,8 @@ def _job(raw: Any, i: int, base: Path, default_grace: int, problems: list[str]) 
             load_operation(op)
         except WxopsError as exc:
             # the operation file's own list of problems, flattened into this one (one dotted path each)
-            _, sep, items = str(exc).partition(":\n  - ")
-            for item in (items.split("\n  - ") if sep else [str(exc)]):
+            _, sep, items = str(exc).partition(":\n")  # "N problems in operation F:" then one per line
+            for item in ([ln.strip().removeprefix("- ") for ln in items.splitlines()] if sep else [str(exc)]):
                 problems.append(f"{p}.operations[{k}] ({op.name}): {item}")
     out = raw.get("output_dir")
     if not isinstance(out, str) or not out:
