@@ -20,12 +20,24 @@ parameter over ``[t, t + T_R]`` (both ends included) is below
   without weather: an activity that would have to wait makes the start NO-GO);
   interruptible and weather-independent activities need no window.
 * NRT check: the latest near-real-time observation at or before ``now`` is
-  compared with the forecast at that time (linear in time); an
-  underestimation beyond the margin is flagged (or NO-GO with ``action = "no-go"``).
+  compared with the forecast at that time (linear in time); a disagreement
+  beyond the margin (the stated tolerance, ``[nrt] margin``) is flagged; an
+  underestimation beyond it is NO-GO with ``action = "no-go"`` (METHODS 7).
+* Ensembles (METHODS 11): ``p_exceed(t)`` is the share of members with any
+  value in ``[t, t + T_R]`` (the same bracketing) at or above ``OP_LIM`` (a
+  minimum limit: below it; a missing value or a window the member does not
+  cover counts as reaching it), over every limited parameter and checked
+  activity. The alpha rule runs on the ensemble mean. ``rule``: ``ensemble``
+  (GO when ``p_exceed <= p_accept``), ``alpha``, or ``both`` (default: GO only
+  when both allow); without ``p_accept`` the alpha rule governs alone.
+* Planned start: ``start``, else the operation's ``planned_start``, else its
+  ``start_at`` rule (the next ``HH:MM`` in ``tz`` after the issue), else the
+  first forecast step at or after ``now`` (and the decision says so).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -41,7 +53,7 @@ from wxops.weather.errors import DataError, WxopsError
 from wxops.weather.timeaxis import as_utc, iso_utc
 from wxops.weather.variables import VARIABLES
 
-__all__ = ["GoNoGo", "decide", "nrt_check", "GO", "NO_GO"]
+__all__ = ["GoNoGo", "decide", "nrt_check", "ensemble_mean", "member_reach", "GO", "NO_GO"]
 
 GO, NO_GO = "GO", "NO-GO"
 _H = np.int64(3_600_000_000_000)  # ns per hour
@@ -80,10 +92,26 @@ class GoNoGo:
     flags: list = field(default_factory=list)
     nrt: list = field(default_factory=list)
     activities: list = field(default_factory=list)
+    rule: str = "alpha"
+    members: int = 1
+    p_exceed: float | None = None
+    p_accept: float | None = None
+    alpha_decision: str | None = None
+    ensemble_decision: str | None = None
+    start_rule: str = "given"
+    candidates: pd.DataFrame | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
-        """JSON-ready dict: ISO times, floats to 12 significant digits (no binary noise)."""
-        d = asdict(self)
+        """JSON-ready dict: ISO times, floats to 12 significant digits (no binary noise).
+
+        ``candidates`` (one row per candidate start) is left out: see :attr:`candidates`.
+        """
+        cands, self.candidates = self.candidates, None
+        try:
+            d = asdict(self)
+        finally:
+            self.candidates = cands
+        d.pop("candidates")
         for k in ("issued", "now", "planned_start", "earliest_go", "window_end", "forecast_end"):
             d[k] = iso_utc(d[k])
         for w in d["go_windows"]:
@@ -257,14 +285,18 @@ def nrt_check(op: Operation, forecast: pd.DataFrame, nrt: pd.DataFrame | None,
                if lim.parameter == prm and lim.op_lim is not None]
         margin = op.nrt_margin.get(prm, DEFAULT_NRT_MARGIN_FRACTION * min(ops) if ops else 0.0)
         under = bool(np.isfinite(fc_v) and v_obs - fc_v > margin)
+        over = bool(np.isfinite(fc_v) and fc_v - v_obs > margin)
         rows.append({"parameter": prm, "time": iso_utc(t_obs), "age_h": age, "observed": v_obs,
                      "forecast": fc_v if np.isfinite(fc_v) else None,
                      "difference": v_obs - fc_v if np.isfinite(fc_v) else None,
-                     "margin": margin, "underestimated": under})
+                     "margin": margin, "underestimated": under, "disagree": under or over})
+        u = _unit(prm)
         if under:
-            u = _unit(prm)
             flags.append(f"forecast underestimates present {prm}: observed {v_obs:.3g}{u} at "
                          f"{iso_utc(t_obs)} vs forecast {fc_v:.3g}{u} (margin {margin:.3g}{u})")
+        elif over:
+            flags.append(f"forecast and NRT disagree on {prm}: observed {v_obs:.3g}{u} at {iso_utc(t_obs)} "
+                         f"vs forecast {fc_v:.3g}{u}, more than the margin {margin:.3g}{u} (overestimate)")
         if not np.isfinite(fc_v):
             flags.append(f"NRT {prm} at {iso_utc(t_obs)} lies outside the forecast: not compared")
         if age > op.nrt_max_age_h:
@@ -272,30 +304,95 @@ def nrt_check(op: Operation, forecast: pd.DataFrame, nrt: pd.DataFrame | None,
     return rows, flags
 
 
-def decide(op: Operation, forecast: pd.DataFrame, *, start=None, now=None, issued=None,
-           nrt: pd.DataFrame | None = None, max_age_h: float | None = None) -> GoNoGo:
+def ensemble_mean(members: Sequence[pd.DataFrame]) -> pd.DataFrame:
+    """Mean of the members per valid time (a value missing in any member: missing), attrs of the first."""
+    if len(members) == 1:
+        return members[0]
+    mean = pd.concat(list(members)).groupby(level=0).mean()
+    counts = pd.concat([m.notna() for m in members]).groupby(level=0).sum()
+    mean = mean.where(counts == len(members))
+    mean.attrs = dict(members[0].attrs)
+    return mean
+
+
+def _utc_index(frame: pd.DataFrame) -> pd.DatetimeIndex:
+    t = pd.DatetimeIndex(frame.index)
+    return t.tz_convert("UTC") if t.tz else t.tz_localize("UTC")
+
+
+def member_reach(op: Operation, members: Sequence[pd.DataFrame], cand: np.ndarray,
+                 issued: pd.Timestamp | None) -> np.ndarray:
+    """(members, candidates) bool: any value of the member in each checked window at or above OP_LIM.
+
+    A minimum limit is reached below its value; a missing value, or a window the
+    member does not cover, counts as reaching (METHODS 11, module docstring).
+    """
+    out = np.zeros((len(members), cand.size), bool)
+    for m, frame in enumerate(members):
+        fm = frame.sort_index()
+        t_ns = _utc_index(fm).as_unit("ns").asi8
+        lead_h = (t_ns - (issued.value if issued is not None else t_ns[0])) / _H
+        for step in op.steps:
+            if not step.checked:
+                continue
+            reach = np.zeros(t_ns.size, bool)
+            for lim in step.limits:
+                e = _eval_limit(step, lim, fm, lead_h)
+                with np.errstate(invalid="ignore"):
+                    reach |= e.bad if lim.bound == "min" else ~(e.x < e.op_lim)
+            cs = np.concatenate([[0], np.cumsum(reach)])
+            lo, hi, cov = _windows(t_ns, cand, step.offset_h, step.t_r_h)
+            out[m] |= ~cov | (cs[hi] - cs[lo] > 0)
+    return out
+
+
+def decide(op: Operation, forecast: pd.DataFrame | None = None, *, start=None, now=None, issued=None,
+           nrt: pd.DataFrame | None = None, max_age_h: float | None = None,
+           members: Sequence[pd.DataFrame] | None = None) -> GoNoGo:
     """Go/no-go for ``op`` on one forecast issue (module docstring for the rules).
 
     Parameters
     ----------
     forecast : valid-time series (UTC DatetimeIndex, canonical columns, NaN =
-        missing), ``attrs["issued"]`` its issue time unless ``issued`` is given.
-    start : planned start (default: the operation's ``planned_start``, else ``now``).
+        missing), ``attrs["issued"]`` its issue time unless ``issued`` is given;
+        default: the ensemble mean of ``members``.
+    start : planned start (default: the operation's ``planned_start``, else its
+        ``start_at`` rule after the issue, else the first forecast step at or after ``now``).
     now : decision time (default: the clock), for the forecast age and the NRT check.
     max_age_h : forecast age beyond which GO is refused [h] (default: the operation's, 12 h).
+    members : the ensemble's members (frames like ``forecast``) for ``p_exceed``.
     """
+    if forecast is None:
+        if not members:
+            raise DataError("no forecast given (neither a forecast nor ensemble members)")
+        forecast = ensemble_mean(members)
     now = as_utc(now) if now is not None else pd.Timestamp.now(tz="UTC")
     issued = issued if issued is not None else forecast.attrs.get("issued")
     issued = as_utc(issued) if issued is not None else None
-    start = as_utc(start) if start is not None else (op.planned_start or now.floor("s"))
     max_age = float(max_age_h if max_age_h is not None else op.max_forecast_age_h)
     fc = forecast.sort_index()
     if fc.empty:
         raise DataError("the forecast has no values")
-    t = pd.DatetimeIndex(fc.index).tz_convert("UTC") if fc.index.tz else pd.DatetimeIndex(fc.index).tz_localize("UTC")
+    t = _utc_index(fc)
     t_ns = t.as_unit("ns").asi8
+    start_rule = "given"
+    if start is not None:
+        start = as_utc(start)
+    elif op.planned_start is not None:
+        start, start_rule = op.planned_start, "planned_start"
+    elif op.start_at is not None:
+        start = op.start_for(issued, now)
+        start_rule = f"start_at {op.start_at} {op.tz}: the next such time after the issue"
+    else:  # issue #16: decide for the first forecast step at or after now, and say so
+        later = t_ns[t_ns >= now.value]
+        start = pd.Timestamp(int(later[0]), tz="UTC") if later.size else now.floor("s")
+        start_rule = ("no planned start: the first forecast step at or after now" if later.size
+                      else "no planned start and no forecast step after now: now")
     res = GoNoGo(op.name, issued, now, op.t_pop_h, op.t_r_h, op.standard.name, {}, NO_GO, start, "",
                  None, window_end=start + pd.Timedelta(hours=op.t_r_h), forecast_end=t[-1])
+    res.start_rule = start_rule
+    res.rule, res.p_accept = op.governing_rule, op.p_accept
+    res.members = len(members) if members else 1
     refuse: list[str] = []
     unres = op.unrestricted_steps()
     if unres:
@@ -358,7 +455,25 @@ def decide(op: Operation, forecast: pd.DataFrame, *, start=None, now=None, issue
             planned += _first_exceedances(ev, int(lo[0]), int(hi[0]), t, step, multi)
     if not multi:
         res.activities = []
+    alpha_go = go.copy()
+    p = member_reach(op, members, cand, issued).mean(axis=0) if members else None
+    if p is not None:
+        res.p_exceed = float(p[0])
+    ens_go = p <= op.p_accept if p is not None and op.p_accept is not None else None
+    if res.rule == "ensemble" and ens_go is not None:
+        go = ens_go.copy()
+    elif res.rule == "both" and ens_go is not None:
+        go = alpha_go & ens_go
+    res.alpha_decision = GO if alpha_go[0] else NO_GO
+    if ens_go is not None:
+        res.ensemble_decision = GO if ens_go[0] else NO_GO
+    res.candidates = pd.DataFrame({
+        "start": pd.to_datetime(cand, utc=True), "alpha_go": alpha_go,
+        "p_exceed": p if p is not None else np.full(cand.size, np.nan),
+        "ensemble_go": ens_go if ens_go is not None else np.full(cand.size, None), "go": go})
     nrt_rows, flags = nrt_check(op, fc, nrt, now)
+    if start_rule.startswith("no planned start"):
+        flags.insert(0, f"{start_rule} ({iso_utc(start)})")
     if start < now:
         flags.insert(0, f"the planned start {iso_utc(start)} is before the decision time {iso_utc(now)}")
     res.nrt, res.flags = nrt_rows, flags
@@ -369,13 +484,24 @@ def decide(op: Operation, forecast: pd.DataFrame, *, start=None, now=None, issue
         return res
     res.go_windows = _go_windows(cand, go, op.t_r_h)
     res.earliest_go = pd.Timestamp(int(cand[np.argmax(go)]), tz="UTC") if go.any() else None
-    if go[0]:
-        res.decision = GO
-        names = ", ".join(op.parameters())
-        res.reason = (f"every forecast value of {names} in {iso_utc(start)} .. {iso_utc(res.window_end)} "
-                      "is below OP_WF")
+    names = ", ".join(op.parameters())
+    alpha_text = (f"every forecast value of {names}{' (ensemble mean)' if res.members > 1 else ''} in "
+                  f"{iso_utc(start)} .. {iso_utc(res.window_end)} is below OP_WF" if alpha_go[0]
+                  else "; ".join(planned))
+    if ens_go is None:
+        res.decision = GO if go[0] else NO_GO
+        res.reason = alpha_text
+        if p is not None:
+            res.reason += f" (p_exceed {p[0]:.3g} of {res.members} members; no p_accept set: the alpha rule governs)"
+        return res
+    n_reach = int(round(p[0] * res.members))
+    ens_text = (f"p_exceed {p[0]:.3g} ({n_reach} of {res.members} members reach OP_LIM in the window) "
+                f"{'<=' if ens_go[0] else '>'} p_accept {op.p_accept:g}")
+    res.decision = GO if go[0] else NO_GO
+    if res.rule == "ensemble":
+        res.reason = f"rule ensemble: {ens_text}; alpha rule beside it: {res.alpha_decision} ({alpha_text})"
     else:
-        res.reason = "; ".join(planned)
+        res.reason = f"rule both: alpha {res.alpha_decision} ({alpha_text}); ensemble {res.ensemble_decision} ({ens_text})"
     return res
 
 

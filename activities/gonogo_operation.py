@@ -365,10 +365,10 @@ def parse_operation(data: dict, *, source: str | Path | None = None) -> Operatio
     shape = validate(OperationFile, data, what="operation", where=p.where, problems=p)
     if shape is None:
         shape = OperationFile()
-    if shape.start_at is not None and shape.planned_start is not None:
+    if data.get("start_at") is not None and data.get("planned_start") is not None:
         p.add("start_at", "give planned_start (one time) or start_at (a daily time), not both")
-    if shape.rule is not None and shape.rule != "alpha" and shape.p_accept is None:
-        p.add("rule", f"rule {shape.rule!r} needs p_accept (the acceptable probability of reaching OP_LIM)")
+    if data.get("rule") in ("ensemble", "both") and data.get("p_accept") is None:
+        p.add("rule", f"rule {data['rule']!r} needs p_accept (the acceptable probability of reaching OP_LIM)")
     name = data.get("name")
     if not isinstance(name, str) or not name.strip():
         p.add("name", "missing or empty (the operation needs a name)")

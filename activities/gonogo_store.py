@@ -7,7 +7,7 @@ from typing import Any
 
 import pandas as pd
 
-from wxops.activities.gonogo import GoNoGo, decide
+from wxops.activities.gonogo import GoNoGo, decide, ensemble_mean
 from wxops.activities.gonogo_operation import Operation
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.store import Store
@@ -46,6 +46,7 @@ class DecisionInputs:
     issued: pd.Timestamp
     forecast: pd.DataFrame
     nrt: pd.DataFrame | None
+    members: tuple[pd.DataFrame, ...] = ()
 
 
 def decision_inputs(store: Store, site: str, *, issued: str | None = "latest", now: Any = None,
@@ -53,7 +54,8 @@ def decision_inputs(store: Store, site: str, *, issued: str | None = "latest", n
     """Fetch the forecast issue (``latest`` as of ``now``, default the clock) and the last day of NRT data."""
     now_ts = as_utc(now) if now is not None else pd.Timestamp.now(tz="UTC").floor("s")
     t_issue = select_issue(store, site, issued, now_ts, dataset)
-    fc = store.series(site, kind="forecast", issued=t_issue, dataset=dataset)
+    members = store.forecast_members(site, t_issue, dataset=dataset)
+    fc = ensemble_mean(members)  # the one member of a deterministic forecast
     obs = None
     if nrt:
         try:
@@ -61,7 +63,7 @@ def decision_inputs(store: Store, site: str, *, issued: str | None = "latest", n
                                regular=False)
         except DataError:
             obs = None  # no NRT dataset at the site: nothing to compare
-    return DecisionInputs(now_ts, t_issue, fc, obs)
+    return DecisionInputs(now_ts, t_issue, fc, obs, tuple(members) if len(members) > 1 else ())
 
 
 def gonogo_from_store(store: Store, site: str, op: Operation, *, issued: str | None = "latest",
@@ -73,4 +75,4 @@ def gonogo_from_store(store: Store, site: str, op: Operation, *, issued: str | N
     """
     inp = decision_inputs(store, site, issued=issued, now=now, dataset=dataset)
     return decide(op, inp.forecast, start=start, now=inp.now, issued=inp.forecast.attrs.get("issued"),
-                  nrt=inp.nrt, max_age_h=max_age_h)
+                  nrt=inp.nrt, max_age_h=max_age_h, members=list(inp.members) or None)

@@ -178,19 +178,25 @@ def alpha_fit(app: AppContext, site: str, forecast_dataset: str | None, truth_da
 @click.option("--max-age-h", type=float, default=None, help="Refuse forecasts older than this [h; default: the file's, 12].")
 @click.option("--dataset", default=None, help="Forecast dataset (provider) when the site has several.")
 @click.option("--exit-code", is_flag=True, help=f"Exit 0 for GO, {EXIT_NO_GO} for NO-GO.")
+@click.option("--candidates", "candidates_csv", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Write every candidate start (alpha_go, p_exceed, ensemble_go, go) to this CSV file.")
 @format_option
 @pass_app
 def gonogo(app: AppContext, site: str, operation: Path, issued: str, start: str | None, now: str | None,
-           max_age_h: float | None, dataset: str | None, exit_code: bool, fmt: str) -> None:
+           max_age_h: float | None, dataset: str | None, exit_code: bool, candidates_csv: Path | None,
+           fmt: str) -> None:
     """GO / NO-GO for an operation on a forecast: every forecast value in [start, start + T_R] below OP_WF.
 
-    Also gives the reason, the earliest GO start within the forecast and the GO windows.
+    Also gives the reason, the earliest GO start within the forecast and the GO windows. On an
+    ensemble, p_exceed (share of members reaching OP_LIM in the window) against the file's
+    p_accept, with the alpha rule on the ensemble mean beside it (rule = ensemble|alpha|both).
 
     \b
     Examples:
       wxops gonogo field data/examples/operation_spool_lift.toml
       wxops gonogo field lift.toml --start 2026-12-15T06:00Z --now 2026-12-14T18:00Z --format json
       wxops gonogo field lift.toml --exit-code || echo "no go"
+      wxops gonogo field data/examples/operation_ensemble_lift.toml --candidates starts.csv
     """
     from wxops.activities.gonogo_operation import load_operation
     from wxops.activities.gonogo_store import gonogo_from_store
@@ -199,11 +205,16 @@ def gonogo(app: AppContext, site: str, operation: Path, issued: str, start: str 
     res = gonogo_from_store(app.store(read_only=True), site, op, issued=issued, start=start, now=now,
                             max_age_h=max_age_h, dataset=dataset)
     d = to_jsonable(res.to_dict())
+    if candidates_csv is not None and res.candidates is not None:
+        c = res.candidates.assign(start=res.candidates["start"].dt.strftime("%Y-%m-%dT%H:%M:%SZ"))
+        c.to_csv(candidates_csv, index=False)
+        click.echo(f"wrote {candidates_csv} ({len(c)} candidate starts)", err=True)
     if fmt == "json":
         emit(d, fmt)
     else:
-        keys = ("operation", "decision", "planned_start", "reason", "earliest_go", "issued", "now",
-                "t_pop_h", "t_r_h", "standard", "forecast_end", "forecast_age_h")
+        keys = ("operation", "decision", "planned_start", "start_rule", "reason", "earliest_go", "issued",
+                "now", "t_pop_h", "t_r_h", "standard", "forecast_end", "forecast_age_h", "rule", "members",
+                "p_exceed", "p_accept", "alpha_decision", "ensemble_decision")
         rows = [{"field": k, "value": d[k]} for k in keys]
         g = lambda x: "?" if x is None else f"{x:.4g}" if isinstance(x, float) else str(x)  # noqa: E731
         rows += [{"field": f"limit {p}", "value": f"OP_LIM {g(v.get('op_lim'))} x alpha {g(v.get('alpha'))} "
