@@ -1,0 +1,103 @@
+"""``wxops verify``: replay archived forecast issues against what happened (METHODS 11)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+import pandas as pd
+
+from wxops.context import AppContext, pass_app
+from wxops.output import emit, format_option, to_jsonable
+from wxops.weather.errors import DataError
+
+__all__ = ["COMMANDS"]
+
+
+def _grid(ctx: click.Context, param: click.Parameter, value: str | None) -> tuple[float, ...] | None:
+    if value is None:
+        return None
+    try:
+        out = tuple(float(x) for x in value.split(",") if x.strip())
+    except ValueError:
+        raise click.BadParameter(f"{value!r}: comma-separated numbers expected (e.g. 0.6,0.7,0.8)")
+    if not out or not all(0 <= x <= 1 for x in out):
+        raise click.BadParameter(f"{value!r}: values in [0, 1] expected")
+    return out
+
+
+@click.command()
+@click.argument("site")
+@click.argument("operation", type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.option("--forecast-dataset", default=None, help="Forecast dataset name [default: every forecast].")
+@click.option("--truth-dataset", required=True, help="Measured/hindcast dataset that says what happened.")
+@click.option("--truth-kind", type=click.Choice(["hindcast", "measured", "nrt"]), default=None,
+              help="Kind of the truth dataset (when the name is ambiguous).")
+@click.option("--rule", type=click.Choice(["ensemble", "alpha", "both"]), default=None,
+              help="Decision rule [default: the operation's; alpha without p_accept].")
+@click.option("--alpha", "alpha_grid", callback=_grid, default=None, metavar="A1,A2,...",
+              help="Sweep these alpha values (OP_WF = alpha x OP_LIM for every limit) for the curve.")
+@click.option("--p-accept", "p_grid", callback=_grid, default=None, metavar="P1,P2,...",
+              help="Sweep these p_accept values for the curve (one value: also the headline p_accept).")
+@click.option("--issues", "issues_csv", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Write the per-issue decisions and outcomes to this CSV file.")
+@format_option
+@pass_app
+def verify(app: AppContext, site: str, operation: Path, forecast_dataset: str | None, truth_dataset: str,
+           truth_kind: str | None, rule: str | None, alpha_grid, p_grid, issues_csv: Path | None,
+           fmt: str) -> None:
+    """Replay every archived forecast issue against the truth: contingency table, rates, lost hours,
+    and the trade-off curve between exceedance risk and lost opportunity.
+
+    The planned start of each issue follows the operation's start_at rule (else the issue's first
+    step); an issue without truth over its whole window counts in n_no_truth.
+
+    \b
+    Examples:
+      wxops verify field data/examples/operation_ensemble_lift.toml --forecast-dataset ens --truth-dataset buoy
+      wxops verify field lift.toml --truth-dataset buoy --rule alpha --alpha 0.6,0.7,0.8,0.9,1 --format json
+    """
+    from wxops.activities.gonogo import _needs
+    from wxops.activities.gonogo_operation import load_operation
+    from wxops.activities.verify import verify as run_verify
+
+    op = load_operation(operation)
+    store = app.store(read_only=True)
+    needed = sorted({n for s in op.steps if s.checked for lim in s.limits for n in _needs(lim)[:1]}
+                    | {lim.parameter for s in op.steps for lim in s.limits})
+    archive = store.forecast_archive(site, variables=None, dataset=forecast_dataset)
+    if archive.empty:
+        raise DataError(f"site {site!r} has no archived forecasts"
+                        + (f" in dataset {forecast_dataset!r}" if forecast_dataset else ""))
+    truth_vars = [v for v in needed if v in archive.columns or v in op.parameters()]
+    truth = store.series(site, truth_vars, archive["time"].min(), archive["time"].max(),
+                         kind=truth_kind, dataset=truth_dataset)
+    p_accept = p_grid[0] if p_grid is not None and len(p_grid) == 1 else None
+    res = run_verify(op, archive, truth, rule=rule, alpha_grid=alpha_grid,
+                     p_grid=p_grid if p_grid is not None and len(p_grid) > 1 else None, p_accept=p_accept)
+    if issues_csv is not None:
+        res.issues.assign(issued=res.issues["issued"].dt.strftime("%Y-%m-%dT%H:%M:%SZ"),
+                          start=res.issues["start"].dt.strftime("%Y-%m-%dT%H:%M:%SZ")).to_csv(issues_csv, index=False)
+        click.echo(f"wrote {issues_csv} ({len(res.issues)} issues)", err=True)
+    d = to_jsonable(res.to_dict())
+    if fmt == "json":
+        emit(d, fmt)
+        return
+    pct = lambda x: "n/a" if x is None else f"{100 * x:.1f} %"  # noqa: E731
+    head = [{"": "GO", "safe": res.go_safe, "exceeded": res.go_exceed},
+            {"": "NO-GO", "safe": res.nogo_safe, "exceeded": res.nogo_exceed}]
+    if fmt == "csv":
+        emit(pd.DataFrame(d["curve"]), fmt)
+        return
+    click.echo(f"{res.operation}: rule {res.rule}, T_R {res.t_r_h:g} h; {res.n_issues} issues with truth, "
+               f"{res.n_no_truth} without")
+    emit(head, "table")
+    click.echo(f"exceed_rate {pct(res.exceed_rate)} (GO into an exceedance), lost_rate {pct(res.lost_rate)} "
+               f"(NO-GO on a safe window), lost opportunity {res.lost_opportunity_h:g} h\n")
+    curve = pd.DataFrame(d["curve"])
+    for c in ("exceed_rate", "lost_rate"):
+        curve[c] = [pct(x) for x in curve[c]]
+    emit(curve, "table")
+
+
+COMMANDS: list[click.Command] = [verify]
