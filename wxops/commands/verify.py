@@ -57,19 +57,22 @@ def verify(app: AppContext, site: str, operation: Path, forecast_dataset: str | 
       wxops verify field data/examples/operation_ensemble_lift.toml --forecast-dataset ens --truth-dataset buoy
       wxops verify field lift.toml --truth-dataset buoy --rule alpha --alpha 0.6,0.7,0.8,0.9,1 --format json
     """
-    from wxops.activities.gonogo import _needs
     from wxops.activities.gonogo_operation import load_operation
     from wxops.activities.verify import verify as run_verify
 
     op = load_operation(operation)
     store = app.store(read_only=True)
-    needed = sorted({n for s in op.steps if s.checked for lim in s.limits for n in _needs(lim)[:1]}
-                    | {lim.parameter for s in op.steps for lim in s.limits})
+    truth_vars = op.parameters()
+    for s in op.steps:  # a limiting-Hs table needs its period (and direction) in the truth too
+        for lim in s.limits:
+            if lim.table is not None:
+                truth_vars += [v for v in (lim.table.period_variable,
+                                           "wave_dir" if lim.table.directional else None)
+                               if v and v not in truth_vars]
     archive = store.forecast_archive(site, variables=None, dataset=forecast_dataset)
     if archive.empty:
         raise DataError(f"site {site!r} has no archived forecasts"
                         + (f" in dataset {forecast_dataset!r}" if forecast_dataset else ""))
-    truth_vars = [v for v in needed if v in archive.columns or v in op.parameters()]
     truth = store.series(site, truth_vars, archive["time"].min(), archive["time"].max(),
                          kind=truth_kind, dataset=truth_dataset)
     p_accept = p_grid[0] if p_grid is not None and len(p_grid) == 1 else None
