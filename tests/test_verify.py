@@ -112,6 +112,7 @@ def test_perfect_forecast_closed_form_and_monotone_curve(truth):
     assert (total == v.n_issues).all()
 
 
+@pytest.mark.slow  # three years of daily issues x 20 members
 def test_exchangeable_ensemble_is_calibrated():
     """Daily issues with disjoint windows (06:00-18:00 of the issue day). Over each window the truth
     is the real series + e_0 and member m the real series + e_m, e_0..e_M independent AR(1) paths: truth

@@ -143,6 +143,19 @@ td,th{{border:1px solid #ccc;padding:4px 8px}}</style></head><body>
 """
 
 
+def _grid_position(store: Store, site: str, path: Path) -> dict:
+    """``lat``/``lon`` of a known site for a gridded file (GRIB, NetCDF): its nearest sea point is read."""
+    from wxops.weather.readers import detect_format
+
+    try:
+        if detect_format(path) not in ("grib", "netcdf"):
+            return {}
+        row = store.one("SELECT lat, lon FROM sites WHERE name = ?", [site])
+    except WxopsError:
+        return {}  # the ingest itself reports what is wrong with the file
+    return {"lat": row[0], "lon": row[1]} if row and row[0] is not None and row[1] is not None else {}
+
+
 def _ingest(store: Store, job: JobConfig, base: Path, notes: list[str]) -> list[dict]:
     from wxops.weather.ingest import ingest_files, sha256_of
 
@@ -159,7 +172,8 @@ def _ingest(store: Store, job: JobConfig, base: Path, notes: list[str]) -> list[
                 continue
             try:
                 reps = ingest_files(store, [path], site=job.site, kind=spec.kind, dataset=spec.dataset,
-                                    provider=spec.provider, fmt=spec.format, progress=False)
+                                    provider=spec.provider, fmt=spec.format, progress=False,
+                                    **_grid_position(store, job.site, path))
                 status = "ingested" if any(r.status == "ingested" for r in reps) else "unchanged"
                 remember_file(store, path, sha, job=job.name, site=job.site, kind=spec.kind, status=status)
                 done.append({"file": str(path), "status": status, "issues": len(reps)})
@@ -191,7 +205,7 @@ def _decide_all(store: Store, job: JobConfig, now: pd.Timestamp | None) -> list[
     for op, op_path in ops:
         if inp is not None:
             r = decide(op, inp.forecast, now=inp.now, issued=inp.forecast.attrs.get("issued"), nrt=inp.nrt,
-                       max_age_h=job.max_forecast_age_h)
+                       max_age_h=job.max_forecast_age_h, members=list(inp.members) or None)
             d = to_jsonable(r.to_dict())
             page = render_gonogo_page(r, inp.forecast, site=job.site)
         else:
@@ -236,6 +250,7 @@ def run_job(config: ServiceConfig, name: str, *, db: Path | None = None, trigger
         res.run_id = record_run(store, job=job.name, site=job.site, trigger=trigger, started_at=started,
                                 status="ok", decisions=[(o, f, d) for o, f, d, _ in decisions], n_files=len(res.files), notes=notes,
                                 config_path=str(config.path))
+        res.outputs.append(_write_index(store, job, decisions, now))
         res.status = "ok"
         log.info("job %s: done, run %s: %d file(s), %d decision(s)", job.name, res.run_id,
                  len(res.files), len(decisions))
@@ -254,6 +269,19 @@ def run_job(config: ServiceConfig, name: str, *, db: Path | None = None, trigger
         if store is not None:
             store.close()
     return res
+
+
+def _write_index(store: Store, job: JobConfig, decisions: list[tuple[str, str, dict, str]], now: Any) -> str:
+    """``index.html`` beside the per-operation pages: latest decisions and the last 14 days."""
+    from wxops.service_index import recent_decisions, render_index
+
+    t = (pd.Timestamp(now) if now is not None else pd.Timestamp.now(tz="UTC"))
+    t = t.tz_localize("UTC") if t.tzinfo is None else t.tz_convert("UTC")
+    latest = [(o, d, f"{_slug(o)}.html") for o, _, d, _ in decisions]
+    page = render_index(job.name, job.site, latest, recent_decisions(store, job.name, t), t)
+    path = job.output_dir / "index.html"
+    _write_atomic(path, page)
+    return str(path)
 
 
 def _trigger(job: JobConfig):
