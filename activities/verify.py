@@ -161,37 +161,51 @@ def verify(op: Operation, archive: pd.DataFrame, truth: pd.DataFrame, *, rule: s
     lacking = _missing(op, archive)
     if lacking:
         raise DataError(f"the forecast archive lacks limited parameter(s): {', '.join(lacking)}")
-    arch = archive.copy()
-    if "member" not in arch.columns:
-        arch["member"] = -1
-    arch["member"] = arch["member"].fillna(-1).astype(int)
-    arch = arch.sort_values(["issued", "member", "time"], kind="stable").reset_index(drop=True)
-    issues = pd.DatetimeIndex(arch["issued"].unique())
-    icode = issues.get_indexer(pd.DatetimeIndex(arch["issued"]))
-    first_step = pd.DatetimeIndex(arch.groupby("issued", sort=True)["time"].min())
-    starts = planned_starts(op, issues, first_step)
+    cols_in = [c for c in archive.columns if c not in ("issued", "time", "member", "lead_h")]
+    iss_ns = pd.DatetimeIndex(archive["issued"]).as_unit("ns").asi8
+    tim_ns = pd.DatetimeIndex(archive["time"]).as_unit("ns").asi8
+    mem = (archive["member"].fillna(-1).to_numpy(np.int64) if "member" in archive.columns
+           else np.full(len(archive), -1, np.int64))
+    order = np.lexsort((tim_ns, mem, iss_ns))  # by issue, member, time (the store's order: a no-op pass)
+    if not (np.diff(order) == 1).all():
+        iss_ns, tim_ns, mem = iss_ns[order], tim_ns[order], mem[order]
+        arch = archive.iloc[order].reset_index(drop=True)
+    else:
+        arch = archive.reset_index(drop=True)
+    new_issue = np.concatenate([[True], iss_ns[1:] != iss_ns[:-1]])
+    icode = np.cumsum(new_issue) - 1
+    issues = pd.DatetimeIndex(pd.to_datetime(iss_ns[new_issue], utc=True))
+    a_lead = (tim_ns - iss_ns) / _H
+    new_pair = new_issue | np.concatenate([[True], mem[1:] != mem[:-1]])
+    pcode = np.cumsum(new_pair) - 1
+    p_issue = icode[new_pair]
+    n_mem = np.bincount(p_issue, minlength=issues.size)
+    # first forecast step of each issue (rows of an issue's first member are sorted by time)
+    first_step = pd.to_datetime(np.minimum.reduceat(tim_ns, np.flatnonzero(new_issue)), utc=True)
+    starts = planned_starts(op, issues, pd.DatetimeIndex(first_step))
     start_h = (starts.as_unit("ns").asi8 - issues.as_unit("ns").asi8) / _H
-    n_mem = arch.groupby("issued", sort=True)["member"].nunique().to_numpy()
     params = [c for c in op.parameters() if c in arch.columns]
     others = [c for c in ("tp", "tz", "tm01", "wave_dir") if c in arch.columns and c not in params]
-    cols = params + others
+    cols = [c for c in params + others if c in cols_in]
 
-    # ensemble mean per (issue, time): missing in any member -> missing (as the go/no-go does)
-    g = arch.groupby(["issued", "time"], sort=True)
-    mean = g[cols].mean()
-    full = g[cols].count().eq(g["member"].size(), axis=0)
-    mean = mean.where(full).reset_index()
-    m_lead = (pd.DatetimeIndex(mean["time"]).as_unit("ns").asi8
-              - pd.DatetimeIndex(mean["issued"]).as_unit("ns").asi8) / _H
-    m_code = issues.get_indexer(pd.DatetimeIndex(mean["issued"]))
+    # ensemble mean per (issue, valid time): missing in any member -> missing (as the go/no-go does)
+    lead_min = np.rint(a_lead * 60).astype(np.int64)  # minutes of lead (an analysis step may be < 0)
+    lead0 = int(lead_min.min())
+    mkey = icode * np.int64(1 << 24) + (lead_min - lead0)
+    ukey, inv = np.unique(mkey, return_inverse=True)
+    size = np.bincount(inv, minlength=ukey.size)
+    mean_cols = {}
+    for c in cols:
+        x = arch[c].to_numpy(float)
+        ok = np.isfinite(x)
+        tot = np.bincount(inv, weights=np.where(ok, x, 0.0), minlength=ukey.size)
+        cnt = np.bincount(inv, weights=ok, minlength=ukey.size)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mean_cols[c] = np.where(cnt == size, tot / np.maximum(cnt, 1), np.nan)
+    m_code = ukey >> 24
+    m_lead = ((ukey & ((1 << 24) - 1)) + lead0) / 60.0
+    mean = pd.DataFrame(mean_cols)
     m_groups = _groups(m_code, m_lead)
-
-    # members: groups are (issue, member)
-    a_lead = (pd.DatetimeIndex(arch["time"]).as_unit("ns").asi8 - pd.DatetimeIndex(arch["issued"]).as_unit("ns").asi8) / _H
-    pair = pd.MultiIndex.from_arrays([icode, arch["member"].to_numpy()])
-    pcode, puniq = pd.factorize(pair)
-    pcode = np.asarray(pcode)
-    p_issue = np.asarray(puniq.get_level_values(0))
     p_groups = _groups(pcode, a_lead)
 
     truth = truth.sort_index()
@@ -210,11 +224,12 @@ def verify(op: Operation, archive: pd.DataFrame, truth: pd.DataFrame, *, rule: s
             go &= cov & ~_window_any(bad, lo, hi)
         return go
 
-    reach = np.zeros(len(puniq), bool)
+    n_pairs = int(pcode[-1]) + 1
+    reach = np.zeros(n_pairs, bool)
     lo_g, hi_g, f_g, l_g, key = p_groups
     for step, bad in _reach_rows(op, arch, a_lead, None, use_op_lim=True):
         a = start_h[p_issue] + step.offset_h
-        lo, hi, cov = _windows(key, lo_g, hi_g, f_g, l_g, np.arange(len(puniq)), a, a + step.t_r_h)
+        lo, hi, cov = _windows(key, lo_g, hi_g, f_g, l_g, np.arange(n_pairs), a, a + step.t_r_h)
         reach |= ~cov | _window_any(bad, lo, hi)
     p_exceed = np.bincount(p_issue, weights=reach, minlength=issues.size) / n_mem
 
