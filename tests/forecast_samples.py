@@ -82,7 +82,7 @@ def write_grib(path: Path, values: np.ndarray, *, issues: pd.DatetimeIndex, lead
                     lons = eccodes.codes_get_array(h, "longitudes")
                     land = _land_around(lats, lons, site[0], site[1], n_land)
                     field = np.full(lats.size, float(values[i, k, j]))
-                    field[land] = 9999.0
+                    field[land | ~np.isfinite(field)] = 9999.0  # land, and gaps of the real series
                     eccodes.codes_set(h, "bitmapPresent", 1)
                     eccodes.codes_set(h, "missingValue", 9999.0)
                     eccodes.codes_set_values(h, field)
