@@ -1,7 +1,7 @@
 """Forecast test files written from REAL series (labelled as such in every file written).
 
-- :func:`write_grib`: GRIB2 messages written with ecCodes (regular lat/lon or reduced
-  Gaussian N32 grid), several issues x lead times x ensemble members, whose values at
+- :func:`write_grib`: GRIB2 messages written with ecCodes (regular lat/lon, reduced
+  Gaussian N32 or Lambert conformal grid), several issues x lead times x ensemble members, whose values at
   the sea point nearest the site are a real series; "land" (missing) covers the grid
   points nearest the site so the reader must find the nearest *sea* point.
 - :func:`ar1_archive`: a forecast archive built from a real series with a documented,
@@ -50,7 +50,7 @@ def write_grib(path: Path, values: np.ndarray, *, issues: pd.DatetimeIndex, lead
     """
     import eccodes
 
-    sample = "regular_ll_sfc_grib2" if grid == "regular" else "reduced_gg_pl_32_grib2"
+    sample = {"regular": "regular_ll_sfc_grib2", "reduced": "reduced_gg_pl_32_grib2", "lambert": "GRIB2"}[grid]
     out: dict = {}
     with open(path, "wb") as f:
         for i, t in enumerate(issues):
@@ -67,6 +67,16 @@ def write_grib(path: Path, values: np.ndarray, *, issues: pd.DatetimeIndex, lead
                                        ("jDirectionIncrementInDegrees", 0.5)):
                             eccodes.codes_set(h, key, v)
                         eccodes.codes_set_values(h, np.zeros(81))  # numberOfDataPoints follows the values
+                    elif grid == "lambert":  # Lambert conformal, 20 x 20 points of 20 km south-west of the site
+                        eccodes.codes_set(h, "gridDefinitionTemplateNumber", 30)
+                        for key, v in (("Nx", 20), ("Ny", 20),
+                                       ("latitudeOfFirstGridPointInDegrees", site[0] - 1.5),
+                                       ("longitudeOfFirstGridPointInDegrees", (site[1] - 2.0) % 360),
+                                       ("LaDInDegrees", round(site[0])), ("LoVInDegrees", round(site[1]) % 360),
+                                       ("Latin1InDegrees", round(site[0])), ("Latin2InDegrees", round(site[0])),
+                                       ("DxInMetres", 20000), ("DyInMetres", 20000)):
+                            eccodes.codes_set(h, key, v)
+                        eccodes.codes_set_values(h, np.zeros(400))
                     eccodes.codes_set(h, "centre", 98)
                     eccodes.codes_set(h, "dataDate", int(t.strftime("%Y%m%d")))
                     eccodes.codes_set(h, "dataTime", int(t.strftime("%H%M")))

@@ -80,7 +80,7 @@ def real_hs():
     return r.frame["hs"]["2005-01-01":"2005-01-10"]
 
 
-@pytest.mark.parametrize("grid", ["regular", "reduced"])
+@pytest.mark.parametrize("grid", ["regular", "reduced", "lambert"])
 @pytest.mark.parametrize("members", [None, 4])
 def test_multistep_ensemble_grib_written_from_real_series(tmp_path, real_hs, grid, members):
     issues = pd.date_range("2005-01-02", periods=3, freq="12h", tz="UTC")
