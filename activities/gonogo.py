@@ -53,7 +53,7 @@ from wxops.weather.errors import DataError, WxopsError
 from wxops.weather.timeaxis import as_utc, iso_utc
 from wxops.weather.variables import VARIABLES
 
-__all__ = ["GoNoGo", "decide", "nrt_check", "ensemble_mean", "member_reach", "GO", "NO_GO"]
+__all__ = ["GO", "NO_GO", "GoNoGo", "decide", "ensemble_mean", "member_reach", "nrt_check"]
 
 GO, NO_GO = "GO", "NO-GO"
 _H = np.int64(3_600_000_000_000)  # ns per hour

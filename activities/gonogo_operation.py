@@ -37,7 +37,7 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 import pandas as pd
-from pydantic import AfterValidator
+from pydantic import AfterValidator, Field
 
 from wxops.weather.alpha import AlphaSpec, Standard, get_standard, load_alpha_table
 from wxops.weather.errors import ConfigError, WxopsError
@@ -45,8 +45,8 @@ from wxops.weather.tomlfile import read_toml
 from wxops.weather.validation import FiniteFloat, NonNegativeFloat, Problems, Schema, finite, validate
 from wxops.weather.variables import VARIABLES
 
-__all__ = ["AlphaSpec", "LimitSpec", "Step", "Operation", "load_operation", "parse_operation",
-           "DEFAULT_MAX_AGE_H", "DEFAULT_NRT_MAX_AGE_H", "DEFAULT_NRT_MARGIN_FRACTION"]
+__all__ = ["AlphaSpec", "LimitSpec", "Step", "Operation", "OperationFile", "load_operation", "parse_operation",
+           "next_start_at", "DEFAULT_MAX_AGE_H", "DEFAULT_NRT_MAX_AGE_H", "DEFAULT_NRT_MARGIN_FRACTION"]
 
 DEFAULT_MAX_AGE_H = 12.0
 DEFAULT_NRT_MAX_AGE_H = 5.0  # NRT data have a time history of 1-5 h (RP-H103 8.1.2.3)
@@ -91,7 +91,7 @@ def _hhmm(v: str) -> str:
 def _zone(v: str) -> str:
     try:
         pd.Timestamp("2020-01-01", tz=v)
-    except Exception:
+    except (ValueError, KeyError, TypeError, LookupError):  # pytz/zoneinfo: unknown names
         raise ValueError(f"unknown time zone {v[:40]!r} (e.g. UTC, Europe/Oslo)") from None
     return v
 
@@ -110,7 +110,7 @@ class _LimitFile(Schema):
 
 
 class _NrtFile(Schema):
-    margin: dict[str, NonNegativeFloat] = {}
+    margin: dict[str, NonNegativeFloat] = Field(default_factory=dict)
     action: Literal["flag", "no-go"] = "flag"
     max_age_h: Hours = DEFAULT_NRT_MAX_AGE_H
 

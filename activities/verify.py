@@ -30,12 +30,11 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-
 from wxops.activities.gonogo import _H, _eval_limit, _missing
 from wxops.activities.gonogo_operation import Operation, next_start_at
 from wxops.weather.errors import ConfigError, DataError
 
-__all__ = ["Verification", "verify", "planned_starts", "DEFAULT_ALPHA_GRID", "DEFAULT_P_GRID"]
+__all__ = ["DEFAULT_ALPHA_GRID", "DEFAULT_P_GRID", "Verification", "planned_starts", "verify"]
 
 DEFAULT_ALPHA_GRID = tuple(np.round(np.arange(0.5, 1.0001, 0.05), 2))
 DEFAULT_P_GRID = tuple(np.round(np.arange(0.0, 1.0001, 0.05), 2))

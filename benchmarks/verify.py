@@ -23,11 +23,11 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from forecast_samples import ar1_archive  # noqa: E402
-from wxops.activities.gonogo import GO, decide  # noqa: E402
-from wxops.activities.gonogo_operation import parse_operation  # noqa: E402
-from wxops.activities.verify import verify  # noqa: E402
-from wxops.weather.readers import read_file  # noqa: E402
+from forecast_samples import ar1_archive
+from wxops.activities.gonogo import GO, decide
+from wxops.activities.gonogo_operation import parse_operation
+from wxops.activities.verify import verify
+from wxops.weather.readers import read_file
 
 LEADS = np.arange(49)
 

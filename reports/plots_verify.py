@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib.figure import Figure
-
 from wxops.reports.style import PALETTE, add_caption, new_figure, styled
 
 __all__ = ["tradeoff_figure"]

@@ -8,7 +8,6 @@ import numpy as np
 import pandas as pd
 import pytest
 import xarray as xr
-
 from forecast_samples import ar1_archive, write_netcdf_archive
 from wxops.weather.readers import read_file
 

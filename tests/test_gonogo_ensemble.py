@@ -10,7 +10,6 @@ import pandas as pd
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
 from wxops.activities.gonogo import GO, NO_GO, decide, ensemble_mean
 from wxops.activities.gonogo_operation import next_start_at, parse_operation
 from wxops.weather.errors import ConfigError
@@ -20,7 +19,10 @@ NOW = pd.Timestamp("2026-12-14T20:00Z")
 START = pd.Timestamp("2026-12-15T06:00Z")
 
 
-def _members(hs: np.ndarray, first=pd.Timestamp("2026-12-15T00:00Z")) -> list[pd.DataFrame]:
+FIRST = pd.Timestamp("2026-12-15T00:00Z")
+
+
+def _members(hs: np.ndarray, first: pd.Timestamp = FIRST) -> list[pd.DataFrame]:
     t = pd.date_range(first, periods=hs.shape[1], freq="1h", name="time")
     out = []
     for k, row in enumerate(hs):
@@ -145,8 +147,8 @@ def test_rule_needs_p_accept_and_every_problem_at_once():
 
 def test_gonogo_cli_on_an_ensemble_archive(tmp_path):
     from click.testing import CliRunner
-
     from forecast_samples import write_netcdf_archive
+
     from wxops.cli import cli
 
     issues = pd.DatetimeIndex(["2026-12-14T12:00Z"])

@@ -10,7 +10,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-
 from forecast_samples import central_angle, write_grib
 from wxops.weather.errors import InputError
 from wxops.weather.readers import detect_format, read_file

@@ -11,7 +11,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-
 from forecast_samples import write_grib
 from wxops.weather.readers import read_file
 
@@ -98,7 +97,7 @@ def test_service_ingests_grib_ensemble_and_nrt_then_decides(ran):
 
 
 def test_index_page_lists_operations_and_recent_decisions(ran):
-    tmp, first, res = ran
+    tmp, _, res = ran
     page = (tmp / "out" / "index.html").read_text()
     assert str(tmp / "out" / "index.html") in res.outputs
     assert page.count('<a href="spool_lift.html">') == 1 and '<a href="tow.html">' in page

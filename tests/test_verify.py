@@ -13,7 +13,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-
 from forecast_samples import ar1_archive, ar1_errors, ar1_variance, write_netcdf_archive
 from wxops.activities.gonogo import GO, decide
 from wxops.activities.gonogo_operation import parse_operation
@@ -144,9 +143,9 @@ def test_exchangeable_ensemble_is_calibrated():
 
 def test_cli_verify_on_store_and_plot(tmp_path, truth):
     from click.testing import CliRunner
+    from wxops.reports.plots_verify import tradeoff_figure
 
     from wxops.cli import cli
-    from wxops.reports.plots_verify import tradeoff_figure
 
     issues = pd.date_range("2004-01-02", "2004-01-08", freq="12h", tz="UTC")
     vals = ar1_archive(truth["hs"], issues, horizon_h=48, n_members=3, phi=0.9, sigma=0.15, seed=3)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import html
 import json
+import math
 from typing import Any
 
 import pandas as pd
@@ -12,7 +13,7 @@ import pandas as pd
 from wxops.weather.store import Store
 from wxops.weather.timeaxis import utc_naive
 
-__all__ = ["recent_decisions", "render_index", "INDEX_DAYS"]
+__all__ = ["INDEX_DAYS", "recent_decisions", "render_index"]
 
 INDEX_DAYS = 14
 
@@ -32,7 +33,7 @@ def recent_decisions(store: Store, job: str, now: pd.Timestamp, days: int = INDE
 
 
 def _e(v: Any) -> str:
-    if v is None or (isinstance(v, float) and v != v):
+    if v is None or (isinstance(v, float) and math.isnan(v)):
         return ""
     if isinstance(v, float):
         return html.escape(f"{v:.3g}")

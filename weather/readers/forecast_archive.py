@@ -32,11 +32,16 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-
 from wxops.weather.errors import InputError
-from wxops.weather.readers.common import ReadResult, convert, finish, resolve_columns, uv_to_speed_dir
+from wxops.weather.readers.common import (
+    ReadResult,
+    convert,
+    finish,
+    resolve_columns,
+    uv_to_speed_dir,
+)
 
-__all__ = ["is_forecast_archive", "iter_forecast_dataset", "ISSUE_NAMES", "LEAD_NAMES", "MEMBER_NAMES"]
+__all__ = ["ISSUE_NAMES", "LEAD_NAMES", "MEMBER_NAMES", "is_forecast_archive", "iter_forecast_dataset"]
 
 ISSUE_NAMES = ("forecast_reference_time", "reference_time", "issue_time")
 LEAD_NAMES = ("step", "leadtime", "lead_time", "forecast_period")
@@ -70,7 +75,7 @@ def _roles(ds) -> tuple[str | None, str | None, str | None, str | None]:
 
 def is_forecast_archive(ds) -> bool:
     """A NetCDF dataset holding issues along a dimension, or lead times, or members (this module's layouts)."""
-    issue, lead, valid, member = _roles(ds)
+    issue, lead, _, member = _roles(ds)
     if issue is None:
         return False
     return issue in ds.dims or lead is not None or member is not None and member in ds.dims
@@ -210,7 +215,6 @@ def open_forecast_archive(path, *, mapping: dict[str, str] | None = None, lat: f
     a period variable in seconds must stay a number).
     """
     import xarray as xr
-
     from wxops.weather.readers.netcdf import _check_classic
 
     source = str(path)

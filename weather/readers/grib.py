@@ -27,7 +27,7 @@ from pathlib import Path
 from wxops.weather.errors import InputError
 from wxops.weather.readers.common import ReadResult
 
-__all__ = ["iter_grib", "GRIB_MAGIC", "open_grib"]
+__all__ = ["GRIB_MAGIC", "iter_grib", "open_grib"]
 
 GRIB_MAGIC = b"GRIB"
 _DROP = ("surface", "meanSea", "heightAboveGround", "depthBelowSea", "isobaricInhPa", "level",
@@ -51,7 +51,7 @@ def open_grib(path: Path):
     source = str(path)
     try:
         parts = cfgrib.open_datasets(str(path), backend_kwargs={"indexpath": ""}, errors="ignore")
-    except Exception as exc:  # eccodes/cfgrib raise their own types on a corrupt file
+    except Exception as exc:  # noqa: BLE001 - eccodes/cfgrib raise their own types on a corrupt file
         raise InputError(f"{source}: unreadable GRIB file ({type(exc).__name__}: {exc})") from None
     if not parts:
         raise InputError(f"{source}: no GRIB message could be read")

@@ -86,7 +86,7 @@ def verify(app: AppContext, site: str, operation: Path, forecast_dataset: str | 
     if fmt == "json":
         emit(d, fmt)
         return
-    pct = lambda x: "n/a" if x is None else f"{100 * x:.1f} %"  # noqa: E731
+    pct = lambda x: "n/a" if x is None else f"{100 * x:.1f} %"
     head = [{"": "GO", "safe": res.go_safe, "exceeded": res.go_exceed},
             {"": "NO-GO", "safe": res.nogo_safe, "exceeded": res.nogo_exceed}]
     if fmt == "csv":
