@@ -102,9 +102,14 @@ _NC_MAGIC = (b"CDF\x01", b"CDF\x02", b"CDF\x05", b"\x89HDF")
 
 
 def _read_netcdf(path: Path, data: bytes | None, o: ReadOptions) -> Iterator[ReadResult]:
+    from wxops.weather.readers.forecast_archive import open_forecast_archive
     from wxops.weather.readers.netcdf import iter_netcdf
 
-    gen = iter_netcdf(path, mapping=o.mapping, lat=o.lat, lon=o.lon, all_points=o.all_points, tz=o.tz)
+    # a forecast archive (issues x leads [x members]) gives one forecast series per issue/member
+    gen = open_forecast_archive(path, mapping=o.mapping, lat=o.lat, lon=o.lon)
+    if gen is None:
+        gen = iter_netcdf(path, mapping=o.mapping, lat=o.lat, lon=o.lon, all_points=o.all_points,
+                          tz=o.tz)
     first = next(gen, None)  # fail now (bad variables, no point), not half-way through a consumer
     if first is None:
         raise InputError(f"{path}: no grid point holds data (all values missing)")
@@ -133,6 +138,19 @@ def _read_csv(path: Path, data: bytes | None, o: ReadOptions) -> Iterator[ReadRe
 
 register_reader(Reader("netcdf", lambda path, head: head[:4] in _NC_MAGIC, _read_netcdf, binary=True,
                        suffixes=(".nc", ".nc4", ".cdf", ".netcdf", ".h5"), label="NetCDF"))
+def _read_grib(path: Path, data: bytes | None, o: ReadOptions) -> Iterator[ReadResult]:
+    from wxops.weather.readers.grib import iter_grib
+
+    gen = iter_grib(path, mapping=o.mapping, lat=o.lat, lon=o.lon)
+    first = next(gen, None)
+    if first is None:
+        raise InputError(f"{path}: no GRIB message holds data at a sea point")
+    yield first
+    yield from gen
+
+
+register_reader(Reader("grib", lambda path, head: head[:4] == b"GRIB", _read_grib, binary=True,
+                       suffixes=(".grib", ".grib2", ".grb", ".grb2"), label="GRIB"))
 register_reader(Reader("ndbc", _is_ndbc, _read_ndbc, label="NDBC stdmet"))
 register_reader(Reader("csv", lambda path, head: True, _read_csv, label="csv"))
 
