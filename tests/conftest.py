@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-REAL_DATA = REPO.parent / "shared" / "data" / "real"
+# WXOPS_REAL_DATA points elsewhere (a git worktree lives one level deeper than the checkout)
+REAL_DATA = Path(os.environ.get("WXOPS_REAL_DATA", REPO.parent / "shared" / "data" / "real"))
 
 
 @pytest.fixture(scope="session")

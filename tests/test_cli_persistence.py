@@ -76,7 +76,9 @@ def test_extremes_by_season_includes_the_year(db):
     res = run(db, "extremes", "n3", "--by", "season", "--return-periods", "1,10", "--n-boot", "10",
               "--format", "json")
     assert res.exit_code == 0, res.output
-    rows = json.loads(res.stdout)
+    out = json.loads(res.stdout)
+    rows = out["rows"]
+    assert isinstance(out["warnings"], list)
     assert [r["period"] for r in rows[:2]] == ["all", "all"]
     assert {r["period"] for r in rows} == {"all", "DJF", "MAM", "JJA", "SON"}
     from wxops.weather.extremes import return_levels
@@ -238,9 +240,9 @@ def test_ten_minute_record(db10, real_data):
     # every known step lies in exactly one (complete or censored) event
     total = r["Tc_h"] + r["Ts_h"] + r["censored_calm_h"] + r["censored_storm_h"]
     assert total == pytest.approx(known.sum() / 6)
-    ext = run(db10, "extremes", "b", "--n-boot", "0", "--format", "json")
+    ext = run(db10, "extremes", "b", "--n-boot", "0", "--annual", "fit", "--format", "json")
     assert ext.exit_code == 0 and "31 DAYS" in ext.stderr
-    e = json.loads(ext.stdout)[0]
+    e = json.loads(ext.stdout)["rows"][0]
     # the rate is per year of covered time (hourly waves count 1 h each, not 10 min)
     assert e["n_peaks"] / e["rate_per_year"] == pytest.approx(known.sum() / 6 / 8765.82,
                                                               rel=1e-9)

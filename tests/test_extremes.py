@@ -80,7 +80,7 @@ def test_nora10_against_pyextremes(real_data):
     t = pd.to_datetime(d[["year", "month", "day", "hour"]])
     df = pd.DataFrame({"hs": d["hs"].to_numpy(float)},
                       index=pd.DatetimeIndex(t, name="time").tz_localize("UTC"))
-    r = return_levels(df, n_boot=0)
+    r = return_levels(df, n_boot=0, annual="fit")  # the year on its own, as pyextremes fits it
     eva = pyextremes.EVA(pd.Series(df["hs"].to_numpy(), index=t))
     eva.get_extremes("POT", threshold=r["threshold"].iloc[0], r="48h")
     eva.fit_model("MLE", distribution="genpareto")
@@ -122,8 +122,8 @@ def test_rate_counts_covered_time_on_a_finer_grid():
     fine = df.resample("1h").asfreq()
     fine = fine.iloc[:-2] if fine.index[-1] > df.index[-1] else fine
     fine.attrs["step_h"] = 1.0
-    a = return_levels(df, n_boot=0)
-    b = return_levels(fine, n_boot=0)
+    a = return_levels(df, n_boot=0, annual="fit")
+    b = return_levels(fine, n_boot=0, annual="fit")
     assert b["n_peaks"].tolist() == a["n_peaks"].tolist()
     # covered time: 3 h per sample on both grids, less the 2 h after the last sample
     assert b["years"].iloc[0] == pytest.approx(a["years"].iloc[0] - 2 / 8765.82, rel=1e-12)
@@ -135,6 +135,7 @@ def test_short_record_warning_gives_days():
         return_levels(synthetic(31 / 365.2425, step_h=1.0), n_boot=0)
 
 
+@pytest.mark.filterwarnings("ignore::wxops.weather.extremes.ExtremesWarning")
 def test_auto_threshold_scales_with_the_period(real_data):
     from wxops.weather.seasons import MONTHS
     d = pd.read_csv(real_data / "nora10" / "NORA_test.txt", sep=r"\s+", skiprows=4, header=None,
@@ -157,5 +158,5 @@ def test_auto_threshold_scales_with_the_period(real_data):
     fixed = return_levels(df, by="month", n_boot=0, return_periods=[1],
                           threshold_quantile=0.99)
     assert (fixed["threshold_quantile"] == 0.99).all()
-    a = return_levels(df, n_boot=0, return_periods=[1])
+    a = return_levels(df, n_boot=0, return_periods=[1], annual="fit")
     assert a["threshold_quantile"].iloc[0] == 0.99

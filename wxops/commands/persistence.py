@@ -46,8 +46,14 @@ _FUNC_KEYS = [k for k in _VIEWS["functions"] if k not in ("criterion", "period",
 _TABLE_WINDOWS = ["criterion", "period", "duration_h", "p_window", "wait_mean_h", "wait_p50_h",
                   "wait_p90_h", "n_windows", "censored", "p_year_with_window", "p_window_p10",
                   "p_window_p90", "note"]
-_TABLE_EXTREMES = ["period", "return_period_y", "value", "ci_low", "ci_high", "threshold",
-                   "n_peaks", "rate_per_year", "shape", "scale", "p50", "p99", "max", "note"]
+_TABLE_EXTREMES = {
+    "pot": ["period", "return_period_y", "value", "ci_low", "ci_high", "threshold", "n_peaks",
+            "rate_per_year", "shape", "scale", "p50", "p99", "max", "note"],
+    "gev": ["period", "return_period_y", "value", "ci_low", "ci_high", "n_blocks",
+            "blocks_left_out", "shape", "location", "scale", "max", "note"],
+    "weibull3": ["period", "return_period_y", "value", "ci_low", "ci_high", "shape", "location",
+                 "scale", "n_sea_states_per_year", "p99", "max", "note"],
+}
 
 
 def _series_options(f):
@@ -297,6 +303,20 @@ def windows(app: AppContext, site: str, hs, criterion, durations, by, seasons, m
               show_default=True, help="Periods: the year, calendar months or seasons.")
 @click.option("--season", "seasons", multiple=True, metavar="NAME=Mon-Mon",
               help="A season for --by season (repeatable; default DJF, MAM, JJA, SON).")
+@click.option("--sectors", type=int, default=None, metavar="N",
+              help="Directional extremes in N equal sectors (e.g. 8), sector 0 centred on "
+                   "north; the year is derived from the sectors.")
+@click.option("--direction", default=None, metavar="VARIABLE",
+              help="Direction column for --sectors [default: wave_dir for hs, wind_dir for "
+                   "wind_speed].")
+@click.option("--method", type=click.Choice(["pot", "gev", "weibull3"]), default="pot",
+              show_default=True,
+              help="pot: peaks over threshold, GPD; gev: annual (season-year) maxima, GEV; "
+                   "weibull3: 3-parameter Weibull of all sea states (DNV-RP-C205).")
+@click.option("--annual", type=click.Choice(["derived", "fit"]), default="derived",
+              show_default=True,
+              help="The year's value: derived from the seasons/months/sectors (F_year = prod "
+                   "F), or fitted on its own with any x_T(year) < x_T(season) flagged.")
 @click.option("--return-periods", default="1,3,5,10,25", show_default=True, metavar="T1,T2,...",
               help="Return periods [years].")
 @click.option("--threshold-quantile", type=float, default=None,
@@ -305,29 +325,41 @@ def windows(app: AppContext, site: str, hs, criterion, durations, by, seasons, m
                    "e.g. 0.96 and 0.88: the same exceedance time per year].")
 @click.option("--separation", "separation_h", type=float, default=48.0, show_default=True,
               help="Declustering: storms closer than this are one [h].")
+@click.option("--sea-state-h", type=float, default=3.0, show_default=True,
+              help="Sea-state duration for --method weibull3 [h].")
 @click.option("--n-boot", type=int, default=200, show_default=True,
-              help="Bootstrap resamples for the confidence interval.")
+              help="Bootstrap resamples for the confidence interval (0 to 10000).")
 @click.option("--ci", type=float, default=0.90, show_default=True, help="Confidence level.")
+@click.option("--diagnostics", is_flag=True,
+              help="Also the threshold diagnostics: mean residual life and GPD parameter "
+                   "stability over thresholds q0.90-q0.995.")
 @click.option("--all-columns", is_flag=True,
               help="Table: every column (CSV and JSON always have all).")
 @_series_options
 @format_option
 @pass_app
-def extremes(app: AppContext, site: str, variable, by, seasons, return_periods, threshold_quantile,
-             separation_h, n_boot, ci, all_columns, kind, dataset, start, end, fmt) -> None:
-    """Return-period values (1, 3, 5, 10, 25 years) for the year and per season or month (METHODS 3).
+def extremes(app: AppContext, site: str, variable, by, seasons, sectors, direction, method,
+             annual, return_periods, threshold_quantile, separation_h, sea_state_h, n_boot, ci,
+             diagnostics, all_columns, kind, dataset, start, end, fmt) -> None:
+    """Return-period values (1, 3, 5, 10, 25 years) for the year and per season, month or sector (METHODS 3, 10).
 
     \b
     Examples:
       wxops extremes field
       wxops extremes field --by season --format json
+      wxops extremes field --method gev --by season
+      wxops extremes field --method weibull3 --return-periods 1,10,100
+      wxops extremes field --sectors 8
+      wxops extremes field --diagnostics
       wxops extremes field --variable wind_speed --return-periods 1,10,50
 
-    Method: peaks over threshold (period quantile, runs declustering), GPD by
-    maximum likelihood, bootstrap confidence interval. Warns when the record
-    is shorter than 20 years, loudly below 5 (RP-H103 8.3.4).
+    The year is derived from its parts (F_year = prod F_season), so it is never
+    below a season, month or sector. Warnings: record shorter than 20 years
+    (RP-H103 8.3.4), a record maximum the fit makes improbable, the largest
+    storms concentrated in a few months (a second population). JSON: an object
+    with rows, warnings and (with --diagnostics) diagnostics.
     """
-    from wxops.weather.extremes import return_levels
+    from wxops.weather.extremes import check_n_boot, fit_extremes
 
     rps = []
     for s in return_periods.split(","):
@@ -337,33 +369,39 @@ def extremes(app: AppContext, site: str, variable, by, seasons, return_periods, 
             raise InputError(f"return period {s.strip()!r} is not a number of years") from None
     if not 0 < ci < 1:
         raise InputError(f"--ci {ci} must be between 0 and 1")
-    if n_boot < 0:
-        raise InputError(f"--n-boot {n_boot} must be >= 0")
+    try:
+        check_n_boot(n_boot)
+    except InputError:
+        raise InputError(f"--n-boot {n_boot} must be a whole number from 0 to 10000") from None
     df = _load(app, site, kind, dataset, start, end)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", WxopsWarning)
-        kw = dict(return_periods=rps, threshold_quantile=threshold_quantile, min_separation_h=separation_h,
-                  n_boot=n_boot, ci=ci)
-        table = return_levels(df, variable, by=by, seasons=list(seasons) or None, **kw)
-        if by != "all":  # per season or month AND for the year (METHODS 3)
-            year = return_levels(df, variable, by="all", **kw)
-            attrs = table.attrs
-            table = pd.concat([year, table], ignore_index=True)
-            table.attrs = attrs
-    for w in caught:
-        if issubclass(w.category, WxopsWarning):
-            click.echo(f"warning: {w.message}", err=True)
+        res = fit_extremes(df, variable, by=by, seasons=list(seasons) or None, sectors=sectors,
+                           direction=direction, method=method, annual=annual,
+                           return_periods=rps, threshold_quantile=threshold_quantile,
+                           min_separation_h=separation_h, sea_state_h=sea_state_h,
+                           n_boot=n_boot, ci=ci, diagnostics=diagnostics)
+    texts = [str(w.message) for w in caught if issubclass(w.category, WxopsWarning)]
+    for t in texts:
+        click.echo(f"warning: {t}", err=True)
+    table = res.table
+    if fmt == "json":
+        out = {"rows": table, "warnings": texts}
+        if diagnostics:
+            out["diagnostics"] = res.diagnostics
+        emit(out, fmt)
+        return
     units = df.attrs.get("units", {}).get(variable, "")
-    years = years_text(float(table.attrs.get("record_years", float("nan"))))
-    qs = sorted({f"q{q:.2f}" if threshold_quantile is None else f"q{q:g}"
-                 for q in table["threshold_quantile"]})
-    qtext = "/".join(qs) if threshold_quantile is not None or by == "all" else \
-        f"{'/'.join(qs)}: q0.99 scaled to the period's share of the year"
+    years = years_text(res.record_years)
     if fmt == "table" and not all_columns:
-        table = _drop_empty_note(table[[c for c in _TABLE_EXTREMES if c in table.columns]])
+        table = _drop_empty_note(table[[c for c in _TABLE_EXTREMES.get(method) if c in
+                                        table.columns]])
     emit(table, fmt, title=f"{site}: {variable} return values [{units}] from {years} of data, "
-                           f"POT/GPD (threshold {qtext}, {separation_h:g} h "
-                           f"declustering, MLE), {ci:.0%} bootstrap CI ({n_boot} resamples)")
+                           f"{res.table['method'].iloc[0]}; {n_boot} resamples")
+    if diagnostics and fmt == "table":
+        click.echo()
+        emit(res.diagnostics, fmt, title="threshold diagnostics (whole record): mean residual "
+                                         "life and GPD parameter stability")
 
 
 COMMANDS = [persistence, windows, extremes]
