@@ -344,10 +344,18 @@ def fit_gev(maxima) -> tuple[float, float, float]:
     ``F(x) = exp(-(1 + xi (x-mu)/sigma)^(-1/xi))``; xi > 0 heavy tail.
     """
     m = np.asarray(maxima, dtype=float)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        c, loc, scale = stats.genextreme.fit(m)
-    return float(-c), float(loc), float(scale)
+    sd = float(m.std()) or 1.0
+    # Gumbel moments as the start (sigma = sd sqrt(6)/pi, mu = mean - 0.5772 sigma), then the
+    # vectorised Levenberg-Marquardt below (tested against scipy.stats.genextreme.fit)
+    s0 = sd * np.sqrt(6) / np.pi
+    best = None
+    for xi0 in (0.1, -0.1):
+        r = _gev_fit_rows(m[None, :], (float(m.mean()) - 0.5772 * s0, np.log(s0), xi0), 200)[0]
+        f = _gev_nll(m[None, :], np.array([[r[1], np.log(r[2]), r[0]]]))[0]
+        if best is None or f < best[0]:
+            best = (f, r)
+    xi, mu, sig = best[1]
+    return float(xi), float(mu), float(sig)
 
 
 def _gev_nll(M: np.ndarray, th: np.ndarray) -> np.ndarray:
@@ -366,6 +374,26 @@ def _gev_nll(M: np.ndarray, th: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(out), out, np.inf)
 
 
+def _gev_derivatives(M, th, f, h, eye):
+    """Central-difference gradient and Hessian of the GEV nll per row."""
+    B = th.shape[0]
+    g = np.zeros((B, 3))
+    H = np.zeros((B, 3, 3))
+    fp = {}
+    for i in range(3):
+        for sgn in (1, -1):
+            fp[(i, sgn)] = _gev_nll(M, th + sgn * h[i] * eye[i])
+        g[:, i] = (fp[(i, 1)] - fp[(i, -1)]) / (2 * h[i])
+        H[:, i, i] = (fp[(i, 1)] - 2 * f + fp[(i, -1)]) / h[i] ** 2
+    for i in range(3):
+        for j in range(i + 1, 3):
+            fpp = _gev_nll(M, th + h[i] * eye[i] + h[j] * eye[j])
+            fmm = _gev_nll(M, th - h[i] * eye[i] - h[j] * eye[j])
+            H[:, i, j] = H[:, j, i] = (fpp - fp[(i, 1)] - fp[(j, 1)] + 2 * f - fp[(i, -1)]
+                                       - fp[(j, -1)] + fmm) / (2 * h[i] * h[j])
+    return g, H
+
+
 def _gev_fit_rows(M: np.ndarray, th0: np.ndarray, iters: int = 60) -> np.ndarray:
     """Vectorised Levenberg-Marquardt MLE of the GEV for each row of M (numerical derivatives).
 
@@ -379,26 +407,15 @@ def _gev_fit_rows(M: np.ndarray, th0: np.ndarray, iters: int = 60) -> np.ndarray
     h = np.array([1e-4, 1e-4, 1e-4])
     eye = np.eye(3)
     for _ in range(iters):  # iterations, all resamples at once
-        g = np.zeros((B, 3))
-        H = np.zeros((B, 3, 3))
-        fp = {}
-        for i in range(3):
-            for sgn in (1, -1):
-                fp[(i, sgn)] = _gev_nll(M, th + sgn * h[i] * eye[i])
-            g[:, i] = (fp[(i, 1)] - fp[(i, -1)]) / (2 * h[i])
-            H[:, i, i] = (fp[(i, 1)] - 2 * f + fp[(i, -1)]) / h[i] ** 2
-        for i in range(3):
-            for j in range(i + 1, 3):
-                fpp = _gev_nll(M, th + h[i] * eye[i] + h[j] * eye[j])
-                fmm = _gev_nll(M, th - h[i] * eye[i] - h[j] * eye[j])
-                H[:, i, j] = H[:, j, i] = (fpp - fp[(i, 1)] - fp[(j, 1)] + 2 * f - fp[(i, -1)]
-                                           - fp[(j, -1)] + fmm) / (2 * h[i] * h[j])
+        with np.errstate(invalid="ignore"):  # inf - inf at the support's edge: row not "good"
+            g, H = _gev_derivatives(M, th, f, h, eye)
         good = np.isfinite(g).all(axis=1) & np.isfinite(H).all(axis=(1, 2))
+        H = np.where(good[:, None, None], H, eye[None])
+        g = np.where(good[:, None], g, 0.0)
         A = H + lam[:, None, None] * np.abs(np.diagonal(H, axis1=1, axis2=2)).max(
             axis=1)[:, None, None] * eye[None] + 1e-12 * eye[None]
         try:
-            step = -np.linalg.solve(np.where(good[:, None, None], A, eye[None]),
-                                    np.where(good[:, None], g, 0.0)[..., None])[..., 0]
+            step = -np.linalg.solve(A, g[..., None])[..., 0]
         except np.linalg.LinAlgError:
             break
         step = np.clip(step, -0.5, 0.5)
@@ -453,7 +470,7 @@ def _fit_w3_rows(v: np.ndarray, W: np.ndarray):
     """3-p Weibull MLE for each weight row: profile in gamma on [0, min v) (grid + golden)."""
     R = W.shape[0]
     vmin = float(v.min())
-    gmax = vmin - 0.5 * _W3_RESOLUTION
+    gmax = vmin - 0.1 * _W3_RESOLUTION
     if gmax <= 0:
         b, a, _ = _w3_profile(v, W, np.zeros(R))
         return b, np.zeros(R), a
