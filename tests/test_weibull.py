@@ -162,3 +162,56 @@ def test_duration_functions_without_fit_and_bad_t_prime():
     for bad in (0.0, -3.0, float("nan")):
         with pytest.raises(InputError, match="positive"):
             duration_functions(np.array([2.0, 4.0]), bad, fit=None, p_calm=0.5, n_calm=2)
+
+
+# ------------------------------------------------------------ KS critical value (METHODS 10)
+def test_ks_critical_and_supported():
+    from scipy import stats
+
+    from wxops.weather.weibull import ks_critical
+    from wxops.weather.weibull_groups import fit_weibull_groups
+
+    assert ks_critical(100) == pytest.approx(0.136)
+    assert ks_critical(2500) == pytest.approx(1.36 / 50)
+    assert np.isnan(ks_critical(0))
+    good = stats.weibull_min.rvs(1.3, scale=20.0, size=2000, random_state=7)
+    # a two-population mix (short and long calms) the Weibull cannot follow
+    bad = np.concatenate([np.full(1000, 3.0) + stats.expon.rvs(size=1000, random_state=1),
+                          stats.norm.rvs(200, 10, size=1000, random_state=2)])
+    fg, fb = fit_weibull(good), fit_weibull(bad)
+    assert fg.ks_critical == pytest.approx(1.36 / np.sqrt(2000)) and fg.supported
+    assert fb.ks > fb.ks_critical and not fb.supported
+    # scipy's one-sample KS distance is the same statistic
+    assert fb.ks == pytest.approx(stats.kstest(bad, "weibull_min",
+                                               args=(fb.shape, 0, fb.scale_h)).statistic)
+    assert fb.as_dict()["supported"] is False and "ks_critical" in fg.as_dict()
+    g = fit_weibull_groups([good, bad], [np.zeros(2000, bool), np.zeros(2000, bool)])
+    assert [f.supported for f in g] == [True, False]
+
+
+def test_persistence_json_and_table_flag_poor_fits(tmp_path):
+    import json
+
+    import pandas as pd
+    from click.testing import CliRunner
+
+    from wxops.cli import cli
+
+    rng = np.random.default_rng(3)
+    n = 24 * 365 * 3
+    z = np.convolve(rng.normal(0, 1, n), np.ones(24) / np.sqrt(24), mode="same")
+    idx = pd.date_range("2001-01-01", periods=n, freq="1h")
+    csv = tmp_path / "s.csv"
+    pd.DataFrame({"time": idx.strftime("%Y-%m-%d %H:%M"), "hs": np.exp(0.3 + 0.5 * z)}).to_csv(
+        csv, index=False)
+    db = str(tmp_path / "wx.duckdb")
+    assert CliRunner().invoke(cli, ["--db", db, "ingest", str(csv), "--site", "s"]).exit_code == 0
+    res = CliRunner().invoke(cli, ["--db", db, "persistence", "s", "--hs", "1.5", "--format",
+                                   "json"])
+    assert res.exit_code == 0, res.output
+    w = json.loads(res.stdout)[0]["weibull_calm"]
+    assert w["ks_critical"] == pytest.approx(1.36 / np.sqrt(json.loads(res.stdout)[0]["Nc"]))
+    assert w["supported"] == (w["ks"] <= w["ks_critical"])
+    table = CliRunner().invoke(cli, ["--db", db, "persistence", "s", "--hs", "1.5"])
+    assert "wc_supported" in table.stdout
+    assert ("critical value" in table.stdout) == (not w["supported"])

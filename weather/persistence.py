@@ -170,7 +170,8 @@ def _year_spread(pc: PeriodCells, en: dict, eh: dict, p: Period, cm: np.ndarray,
 def _as_dict(f: WeibullFit | None, method: str) -> dict | None:
     if f is None:
         return None
-    return {"scale_h": f.scale_h, "shape": f.shape, "ks": f.ks, "method": method}
+    return {"scale_h": f.scale_h, "shape": f.shape, "ks": f.ks, "method": method,
+            "ks_critical": f.ks_critical, "supported": f.supported}
 
 
 def _fit_periods(ev: Events, emasks: list[np.ndarray], weibull: str, unit: float | None):

@@ -16,8 +16,13 @@
   ``r/b + sum_complete ln t - r sum_all(t^b ln t)/sum_all t^b = 0``.
 
 Goodness of fit: the Kolmogorov-Smirnov statistic of the complete durations
-against the fitted CDF (durations in samples mode are multiples of ``dt``,
-so KS is inflated by the ties; compare fits rather than read p-values).
+against the fitted CDF, judged against the 5 % critical value
+``ks_critical = 1.36/sqrt(n)`` (large-n asymptote; METHODS 10): a fit with
+``ks > ks_critical`` is ``supported = False``, the case of RP-H103 8.5.2.3's
+"unless data indicate otherwise". Durations in samples mode are multiples of
+``dt``, so KS is inflated by the ties; the critical value ignores that, and
+the parameters being fitted makes it conservative the other way: treat a
+flag near the limit as a prompt to look at the Weibull plot, not a verdict.
 """
 
 from __future__ import annotations
@@ -29,7 +34,7 @@ from scipy import optimize, special
 
 from wxops.weather.errors import DataError, InputError
 
-__all__ = ["WeibullFit", "fit_weibull", "weibull_mean", "ks_statistic", "METHODS",
+__all__ = ["WeibullFit", "fit_weibull", "weibull_mean", "ks_statistic", "ks_critical", "METHODS",
            "lambda_fraction", "duration_functions", "graham_fit", "tau_c_from_fhs",
            "tau_c_graham"]
 
@@ -48,6 +53,16 @@ class WeibullFit:
     n_censored: int = 0
 
     @property
+    def ks_critical(self) -> float:
+        """5 % Kolmogorov-Smirnov critical value ``1.36/sqrt(n)`` (n complete events)."""
+        return ks_critical(self.n)
+
+    @property
+    def supported(self) -> bool:
+        """False when ``ks > ks_critical``: the data indicate otherwise (RP-H103 8.5.2.3)."""
+        return bool(self.ks <= self.ks_critical)
+
+    @property
     def mean_h(self) -> float:
         """``tau = tc * Gamma(1/beta + 1)`` [h] (8.5.2.3)."""
         return weibull_mean(self.scale_h, self.shape)
@@ -57,12 +72,23 @@ class WeibullFit:
 
     def as_dict(self) -> dict:
         return {"scale_h": self.scale_h, "shape": self.shape, "ks": self.ks,
+                "ks_critical": self.ks_critical, "supported": self.supported,
                 "method": self.method, "n": self.n, "n_censored": self.n_censored}
 
 
 def weibull_mean(scale_h: float, shape: float) -> float:
     """Mean duration ``tc * Gamma(1/beta + 1)`` [h], RP-H103 8.5.2.3."""
     return float(scale_h * special.gamma(1.0 / shape + 1.0))
+
+
+def ks_critical(n: int) -> float:
+    """5 % Kolmogorov-Smirnov critical value, large-n form ``1.36/sqrt(n)`` (METHODS 10).
+
+    (``1.36 ~ sqrt(-ln(0.025)/2)``.) NaN for ``n < 1``.
+    """
+    if n < 1:
+        return float("nan")
+    return float(1.36 / np.sqrt(n))
 
 
 def ks_statistic(t: np.ndarray, scale_h: float, shape: float) -> float:

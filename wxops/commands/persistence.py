@@ -25,9 +25,10 @@ __all__ = ["COMMANDS", "persistence", "windows", "extremes"]
 # column sets of `persistence --view` (table and CSV; JSON always has every key)
 _VIEWS = {
     "main": ["criterion", "period", "Ttot_h", "Nc", "Ns", "tau_c_h", "tau_s_h", "Tc_h", "Ts_h",
-             "censored_calm", "censored_storm", "wc_scale_h", "wc_shape", "wc_ks", "note"],
+             "censored_calm", "censored_storm", "wc_scale_h", "wc_shape", "wc_ks", "wc_supported",
+             "note"],
     "fits": ["criterion", "period", "Nc", "censored_calm", "wc_method", "wc_scale_h", "wc_shape",
-             "wc_ks", "tau_c_h", "tau_c_weibull_h", "Ns", "censored_storm", "ws_scale_h",
+             "wc_ks", "wc_ks_critical", "wc_supported", "tau_c_h", "tau_c_weibull_h", "Ns", "censored_storm", "ws_scale_h",
              "ws_shape", "ws_ks", "tau_s_h", "tau_s_weibull_h"],
     "approx": ["criterion", "period", "p_calm", "Nc", "tau_c_h", "tau_c_weibull_h", "tau_c_fhs_h",
                "tau_c_graham_ns_h", "graham_A_h", "graham_beta", "tau_c_graham_h"],
@@ -129,7 +130,7 @@ def _flat(table: pd.DataFrame) -> pd.DataFrame:
     """Weibull dicts as ``wc_*`` / ``ws_*`` columns (for table and CSV)."""
     out = table.copy()
     for col, pre in (("weibull_calm", "wc"), ("weibull_storm", "ws")):
-        for key in ("method", "scale_h", "shape", "ks"):
+        for key in ("method", "scale_h", "shape", "ks", "ks_critical", "supported"):
             out[f"{pre}_{key}"] = [w[key] if isinstance(w, dict) else None for w in out[col]]
     return out.drop(columns=["weibull_calm", "weibull_storm"])
 
@@ -231,6 +232,11 @@ def persistence(app: AppContext, site: str, hs, criterion, by, seasons, mode, ma
                                     f"{weibull} (wc_*: calm)")
     emit(_drop_empty_note(out), fmt, title=f"{title}\n(other columns: --view {more}; "
                                            "--all-columns; --format json)")
+    poor = flat[flat["wc_supported"] == False]  # noqa: E712 (None = no fit)
+    if len(poor):
+        click.echo(f"note: {len(poor)} calm-duration Weibull fit(s) with KS above the 5 % "
+                   "critical value 1.36/sqrt(n) (wc_supported False): the data indicate another "
+                   "distribution (RP-H103 8.5.2.3); see the Weibull plot in the report")
     if spread_rows is not None:
         click.echo()
         emit(spread_rows[_VIEWS["spread"]], fmt,
