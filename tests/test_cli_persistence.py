@@ -135,7 +135,8 @@ def test_default_table_is_compact_csv_has_everything(db):
     header = next(ln for ln in res.stdout.splitlines() if ln.startswith("criterion"))
     cols = header.split()
     assert cols == ["criterion", "period", "Ttot_h", "Nc", "Ns", "tau_c_h", "tau_s_h", "Tc_h",
-                    "Ts_h", "censored_calm", "censored_storm", "wc_scale_h", "wc_shape", "wc_ks"]
+                    "Ts_h", "censored_calm", "censored_storm", "wc_scale_h", "wc_shape", "wc_ks",
+                    "wc_supported"]
     assert "--view" in res.stdout  # says where the other columns are
     csv_res = run(db, "persistence", "n3", "--hs", "1,2", "--format", "csv")
     head = csv_res.stdout.splitlines()[0].split(",")
