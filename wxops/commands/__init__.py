@@ -11,6 +11,7 @@ from wxops.commands import forecast as forecast_cmds
 from wxops.commands import service as service_cmds
 from wxops.commands import report as report_cmds
 from wxops.commands import operability as operability_cmds
+from wxops.commands import longterm as longterm_cmds
 
 COMMANDS: list[click.Command] = [
     *data.COMMANDS,
@@ -21,4 +22,5 @@ COMMANDS: list[click.Command] = [
     *service_cmds.COMMANDS,
     *report_cmds.COMMANDS,
     *operability_cmds.COMMANDS,
+    *longterm_cmds.COMMANDS,
 ]
