@@ -231,7 +231,7 @@ def test_window_starts_against_metocean_stats(nora10):
 
 
 def test_window_starts_week_and_gaps():
-    from tests.helpers import series
+    from helpers import series
     hs = np.tile(np.r_[np.full(30, 1.0), np.full(18, 3.0)], 24 * 365 * 2 // 48)
     df = series(hs, step_h=1.0, start="2001-01-01")
     w = window_start_probability(df, "hs < 2", 24, by="week")

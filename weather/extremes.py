@@ -778,12 +778,45 @@ class ExtremesResult:
     lam_year: Callable
     record_years: float
 
-    def return_value(self, T, *, boot: bool = False):
-        """The year's ``x_T`` [units] for return periods T [y] (from ``lam_year``)."""
-        rps = np.atleast_1d(np.asarray(T, dtype=float))
-        lo = min(f.lower() for f in self.fits.values())
-        hi = max(float(np.max(f.sample)) for f in self.fits.values() if f.sample.size) + 1
-        return _solve(lambda v: self.lam_year(v, False), lo, hi, (1.0 / rps)[None, :])[0]
+    def curve(self, period: str = "all", return_periods=None, *, ci: float = 0.90
+              ) -> pd.DataFrame:
+        """Return-level curve of a period: ``return_period_y, value, ci_low, ci_high``.
+
+        ``period = "all"``: the year as in the table (derived or fitted); else a
+        group's own fit. Default T: 60 values from 0.5 (1 for GEV) to 1000 years.
+        """
+        if return_periods is None:
+            return_periods = np.logspace(np.log10(0.5), 3, 60)
+        rps = np.asarray(return_periods, dtype=float)
+        if period == "all" and "all" not in self.fits:
+            lam, fl = self.lam_year, list(self.fits.values())
+        elif period in self.fits:
+            lam, fl = _combined([self.fits[period]]), [self.fits[period]]
+        else:
+            raise InputError(f"no fit for period {period!r}; have {', '.join(self.fits)}")
+        lo = min(f.lower() for f in fl)
+        hi = max(float(np.max(f.sample)) for f in fl if f.sample.size) + 1.0
+        nb = min((len(next(iter(f.boot.values()))) for f in fl if f.boot), default=0)
+        v, a, b = _values(lam, lo, hi, rps, nb if all(f.boot or not f.fitted for f in fl)
+                          else 0, ci)
+        return pd.DataFrame({"return_period_y": rps, "value": v, "ci_low": a, "ci_high": b})
+
+    def empirical(self, period: str = "all") -> pd.DataFrame:
+        """Plotting positions of the fitted sample(s): ``value`` and ``return_period_y``
+        (``1/Lambda_emp``; for a derived year, the groups' samples pooled by rate)."""
+        if period in self.fits:
+            v, lam = self.fits[period].empirical()
+        else:
+            fl = list(self.fits.values())
+            v = np.sort(np.concatenate([f.sample for f in fl]))
+            rank = np.arange(v.size, 0, -1)
+            if fl[0].method == "weibull3":  # sea states above x per year
+                per_year = sum(f.params.get("n_per_year", 0.0) for f in fl)
+                lam = (rank - 0.5) * per_year / v.size
+            else:  # peaks / maxima above x per year of record
+                lam = rank / max(self.record_years, 1e-9)
+        with np.errstate(divide="ignore"):
+            return pd.DataFrame({"value": v, "return_period_y": 1.0 / lam})
 
 
 def _method_text(method: str, q, min_sep: float, sea_state_h: float, ci: float, n_boot: int,
