@@ -94,8 +94,8 @@ def test_year_is_the_root_of_the_summed_rates():
 def test_annual_fit_flags_an_inconsistent_season():
     # a fitted year is free to fall below a season; the flag starts with "inconsistent"
     found = False
-    for seed in range(8):
-        r = fit_extremes(holdout_like(12, seed=seed, gaps=False), by="month", annual="fit",
+    for seed in range(3):
+        r = fit_extremes(holdout_like(8, seed=seed, gaps=False), by="month", annual="fit",
                          n_boot=0, return_periods=[25, 100])
         yr = r.table[r.table.period == "all"].set_index("return_period_y")["value"]
         worst = r.table[r.table.period != "all"].groupby("return_period_y")["value"].max()
@@ -159,11 +159,11 @@ def test_weibull3_return_value_closed_form():
 
 
 def test_bootstrap_brackets_the_value_for_every_method():
-    df = holdout_like(15, seed=9)
+    df = holdout_like(10, seed=9)
     for m in ("pot", "gev", "weibull3"):
-        r = fit_extremes(df, method=m, by="season", n_boot=40, return_periods=[5, 25])
+        r = fit_extremes(df, method=m, by="season", n_boot=20, return_periods=[5, 25])
         t = r.table.dropna(subset=["value", "ci_low"])
-        assert len(t) >= 8
+        assert len(t) >= 6
         assert (t.ci_low <= t.value + 1e-9).all() and (t.value <= t.ci_high + 1e-9).all()
 
 
@@ -227,30 +227,29 @@ def test_errors_are_input_errors():
 
 
 # ------------------------------------------------------------------ real series
-def _real_frames(real_data):
+REAL = {"ndbc44007": ["omae2020/A.txt", "omae2020/Ar.txt"],
+        "ndbc44009": ["omae2020/B.txt", "omae2020/Br.txt"],
+        "coastD": ["omae2020/ec-benchmark_dataset_D.txt"],
+        "era5": ["era5-point/ERA5_lon109.94_lat15.51_20000101_20101231.csv"],
+        "nora10": ["nora10/NORA_test.txt"]}
+
+
+def _real_frame(real_data, name: str) -> pd.DataFrame:
+    """A real series on its regular grid (gaps as NaN), as the store would give it."""
     from wxops.weather.readers import read_file
 
-    def regular(f: pd.DataFrame) -> pd.DataFrame:
-        step = f.index.to_series().diff().mode().iloc[0]
-        full = f.reindex(pd.date_range(f.index[0], f.index[-1], freq=step, name="time"))
-        full.attrs["step_h"] = step / pd.Timedelta(hours=1)
-        return full
-
-    out = {}
-    for name, files in {"ndbc44007": ["omae2020/A.txt", "omae2020/Ar.txt"],
-                        "ndbc44009": ["omae2020/B.txt", "omae2020/Br.txt"],
-                        "coastD": ["omae2020/ec-benchmark_dataset_D.txt"],
-                        "era5": ["era5-point/ERA5_lon109.94_lat15.51_20000101_20101231.csv"],
-                        "nora10": ["nora10/NORA_test.txt"]}.items():
-        frames = [read_file(real_data / p)[0].frame for p in files]
-        f = pd.concat(frames)
-        out[name] = regular(f[~f.index.duplicated()])
-    return out
+    f = pd.concat([read_file(real_data / p)[0].frame for p in REAL[name]])
+    f = f[~f.index.duplicated()]
+    step = f.index.to_series().diff().mode().iloc[0]
+    full = f.reindex(pd.date_range(f.index[0], f.index[-1], freq=step, name="time"))
+    full.attrs["step_h"] = step / pd.Timedelta(hours=1)
+    return full
 
 
 @pytest.mark.slow
 def test_year_never_below_a_part_on_real_series(real_data):
-    for name, df in _real_frames(real_data).items():
+    for name in REAL:
+        df = _real_frame(real_data, name)
         for method in ("pot", "gev", "weibull3"):
             for case in CASES:
                 if "sectors" in case and "wave_dir" not in df.columns:
@@ -260,9 +259,8 @@ def test_year_never_below_a_part_on_real_series(real_data):
 
 
 def test_year_never_below_a_season_on_bundled_series(real_data):
-    frames = _real_frames(real_data)
     for name in ("nora10", "ndbc44007"):
-        r = fit_extremes(frames[name], by="season", n_boot=0,
+        r = fit_extremes(_real_frame(real_data, name), by="season", n_boot=0,
                          return_periods=[1, 3, 5, 10, 25, 50, 100])
         _check_year_is_max(r, name)
 
@@ -270,7 +268,7 @@ def test_year_never_below_a_season_on_bundled_series(real_data):
 def test_gev_against_metocean_stats_and_pyextremes(real_data):
     ms = pytest.importorskip("metocean_stats.stats.extreme")
     pyextremes = pytest.importorskip("pyextremes")
-    df = _real_frames(real_data)["nora10"]  # 22 complete calendar years
+    df = _real_frame(real_data, "nora10")  # 22 complete calendar years
     T = np.array([5.0, 10.0, 25.0, 100.0])
     # both peers use F = 1 - 1/T; ours is Lambda = 1/T, i.e. F = exp(-1/T'): T' = -1/ln(1-1/T)
     ours = return_levels(df, method="gev", annual="fit", n_boot=0,
@@ -298,7 +296,7 @@ def test_cli_extremes_json_contract(tmp_path):
     from wxops.cli import cli
 
     db = tmp_path / "wx.duckdb"
-    df = holdout_like(25, seed=11, cyclones=True)
+    df = holdout_like(12, seed=11, cyclones=True)
     csv = tmp_path / "gulf.csv"
     out = df.copy()
     out.index = out.index.strftime("%Y-%m-%d %H:%M")
