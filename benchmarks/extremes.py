@@ -30,11 +30,12 @@ from scipy import stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from wxops.bundled import data_dir  # noqa: E402
-from wxops.weather.climate_tables import hours_below, window_start_probability  # noqa: E402
-from wxops.weather.extremes import _gev_fit_rows, fit_extremes, fit_gev, fit_weibull3  # noqa: E402
-from wxops.weather.longterm import fit_joint_model, iform_contour  # noqa: E402
-from wxops.weather.readers import read_file  # noqa: E402
+from wxops.weather.climate_tables import hours_below, window_start_probability
+from wxops.weather.extremes import _gev_fit_rows, fit_extremes, fit_gev, fit_weibull3
+from wxops.weather.longterm import fit_joint_model, iform_contour
+from wxops.weather.readers import read_file
+
+from wxops.bundled import data_dir
 
 
 def best(f, n=2):
@@ -53,7 +54,7 @@ def main() -> None:
     df.attrs["step_h"] = 3.0
     print(f"NORA10: {len(df)} steps, {df.index[0]:%Y} to {df.index[-1]:%Y}")
     for m in ("pot", "gev", "weibull3"):
-        t, _ = best(lambda: fit_extremes(df, by="season", method=m, n_boot=200))
+        t, _ = best(lambda m=m: fit_extremes(df, by="season", method=m, n_boot=200))
         print(f"extremes --method {m:8s} --by season, 200 resamples: {t:6.2f} s")
     t, model = best(lambda: fit_joint_model(df, period="tp"))
     t2, _ = best(lambda: [iform_contour(model, T) for T in (1, 10, 100)])

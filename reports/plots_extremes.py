@@ -8,16 +8,20 @@ computed here beyond placing the numbers (the fits come from :mod:`wxops.weather
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
-
 from wxops.reports.style import add_caption, new_figure, styled
 
-__all__ = ["extremes_fit_figure", "threshold_diagnostics_figure", "contour_figure",
-           "hours_below_figure", "window_start_figure"]
+__all__ = [
+    "contour_figure",
+    "extremes_fit_figure",
+    "hours_below_figure",
+    "threshold_diagnostics_figure",
+    "window_start_figure",
+]
 
 _MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
 _COLORS = ("#2166ac", "#b2182b", "#1b7837", "#762a83", "#e08214", "#35978f", "#8c510a",
@@ -97,7 +101,7 @@ def contour_figure(contours: Sequence[tuple[float, pd.DataFrame]],
     """IFORM contours ``[(T, frame with hs and tz|tp)]`` over the record's sea states."""
     with styled():
         fig, ax = new_figure()
-        p = [c for c in contours[0][1].columns if c != "hs"][0]
+        p = next(c for c in contours[0][1].columns if c != "hs")
         if data is not None and {"hs", p} <= set(data.columns):
             d = data[["hs", p]].dropna()
             if len(d) > 20000:

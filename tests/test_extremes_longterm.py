@@ -11,11 +11,17 @@ import pandas as pd
 import pytest
 from click.testing import CliRunner
 from scipy import stats
-
-from wxops.weather.errors import InputError, RecordLengthWarning, WxopsWarning
-from wxops.weather.extremes import (MAX_BOOT, ExtremesWarning, block_maxima, check_n_boot,
-                                    fit_extremes, fit_weibull3, return_levels,
-                                    threshold_diagnostics)
+from wxops.weather.errors import InputError, RecordLengthWarning
+from wxops.weather.extremes import (
+    MAX_BOOT,
+    ExtremesWarning,
+    block_maxima,
+    check_n_boot,
+    fit_extremes,
+    fit_weibull3,
+    return_levels,
+    threshold_diagnostics,
+)
 
 pytestmark = pytest.mark.filterwarnings("ignore::wxops.weather.errors.WxopsWarning")
 
@@ -59,9 +65,8 @@ def _check_year_is_max(r, where: str):
         assert (year.reindex(v.index)[ok] >= v[ok] - 1e-9).all(), (where, name, v, year)
 
 
-CASES = [dict(by="season"), dict(by="month"), dict(by="season", seasons=["summer=Apr-Sep",
-                                                                          "winter=Oct-Mar"]),
-         dict(sectors=8)]
+CASES = [{"by": "season"}, {"by": "month"},
+         {"by": "season", "seasons": ["summer=Apr-Sep", "winter=Oct-Mar"]}, {"sectors": 8}]
 
 
 @pytest.mark.parametrize("method", ["pot", "gev", "weibull3"])

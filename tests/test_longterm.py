@@ -12,12 +12,19 @@ import pandas as pd
 import pytest
 from click.testing import CliRunner
 from scipy import stats
-
-from wxops.weather.climate_tables import (hours_below, hours_below_summary,
-                                          window_start_probability)
+from wxops.weather.climate_tables import (
+    hours_below,
+    hours_below_summary,
+    window_start_probability,
+)
 from wxops.weather.errors import DataError, InputError
-from wxops.weather.longterm import (JointModel, design_criteria, fit_joint_model, iform_contour,
-                                    tz_range)
+from wxops.weather.longterm import (
+    JointModel,
+    design_criteria,
+    fit_joint_model,
+    iform_contour,
+    tz_bounds,
+)
 
 pytestmark = pytest.mark.filterwarnings("ignore::wxops.weather.errors.WxopsWarning")
 
@@ -149,7 +156,7 @@ def test_contours_agree_with_virocon_mle(ndbc):
 
 
 def test_tz_range_rp_h103_4_3_2_1():
-    lo, hi = tz_range(4.0)
+    lo, hi = tz_bounds(4.0)
     assert lo == pytest.approx(8.9 * np.sqrt(4.0 / 9.81)) and hi == 13.0
 
 

@@ -4,12 +4,19 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from test_extremes_longterm import holdout_like
-from wxops.reports.plots_extremes import (contour_figure, extremes_fit_figure, hours_below_figure,
-                                          threshold_diagnostics_figure, window_start_figure)
-from wxops.weather.climate_tables import (hours_below, hours_below_summary,
-                                          window_start_probability)
+from wxops.reports.plots_extremes import (
+    contour_figure,
+    extremes_fit_figure,
+    hours_below_figure,
+    threshold_diagnostics_figure,
+    window_start_figure,
+)
+from wxops.weather.climate_tables import (
+    hours_below,
+    hours_below_summary,
+    window_start_probability,
+)
 from wxops.weather.extremes import fit_extremes
 
 pytestmark = pytest.mark.filterwarnings("ignore::wxops.weather.errors.WxopsWarning")

@@ -20,11 +20,10 @@ Vectorised with ``np.bincount`` over (year, month) or (year, day) cells.
 from __future__ import annotations
 
 import math
-from typing import Iterable
+from collections.abc import Iterable
 
 import numpy as np
 import pandas as pd
-
 from wxops.weather.criteria import Criterion
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.events import _check_frame, prepare
@@ -151,7 +150,7 @@ def window_start_probability(df: pd.DataFrame, criterion: str | Criterion, durat
     if not math.isfinite(d) or d <= 0:
         raise InputError(f"duration {duration_h!r} h must be positive")
     prep = prepare(df, criterion, max_gap_h=max_gap_h)
-    n = max(1, int(math.ceil(d / prep.dt_h - 1e-9)))
+    n = max(1, math.ceil(d / prep.dt_h - 1e-9))
     arrs = window_arrays(prep, n)
     idx = prep.index
     doy = idx.day_of_year.to_numpy()

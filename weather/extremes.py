@@ -63,23 +63,43 @@ range of thresholds.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Iterable, Sequence
 
 import numpy as np
 import pandas as pd
 from scipy import stats
-
-from wxops.weather.errors import (DataError, InputError, RecordLengthWarning,
-                                  WxopsWarning)
+from wxops.weather.errors import (
+    DataError,
+    InputError,
+    RecordLengthWarning,
+    WxopsWarning,
+)
 from wxops.weather.events import HOURS_PER_YEAR, _check_frame, fill_short_gaps
 from wxops.weather.seasons import DEFAULT_SEASONS, MONTHS, Period, periods_for
 
-__all__ = ["return_levels", "fit_extremes", "ExtremesResult", "GroupFit", "ExtremesWarning",
-           "decluster_peaks", "gpd_return_level", "fit_gpd", "fit_weibull3", "fit_gev",
-           "threshold_diagnostics", "block_maxima", "sector_names",
-           "record_length_warning", "years_text", "auto_quantile", "check_n_boot",
-           "DEFAULT_RETURN_PERIODS", "METHOD_CHOICES", "MAX_BOOT"]
+__all__ = [
+    "DEFAULT_RETURN_PERIODS",
+    "MAX_BOOT",
+    "METHOD_CHOICES",
+    "ExtremesResult",
+    "ExtremesWarning",
+    "GroupFit",
+    "auto_quantile",
+    "block_maxima",
+    "check_n_boot",
+    "decluster_peaks",
+    "fit_extremes",
+    "fit_gev",
+    "fit_gpd",
+    "fit_weibull3",
+    "gpd_return_level",
+    "record_length_warning",
+    "return_levels",
+    "sector_names",
+    "threshold_diagnostics",
+    "years_text",
+]
 
 METHOD_CHOICES = ("pot", "gev", "weibull3")
 MAX_BOOT = 10_000          # bootstrap resamples accepted (the CLI and hservice bound it too)
@@ -613,7 +633,7 @@ def _fit_group(g: _Group, method: str, x: np.ndarray, cover: np.ndarray, idx, dt
         return GroupFit(g.name, method, years, peaks, p | {"shape": xi, "scale": sig}, boot,
                         note=note, extra=extra | {"shape": xi, "scale": sig})
     if method == "gev":
-        mx, blocks, left = block_maxima(x, cover, idx, dt_h, g.period,
+        mx, _, left = block_maxima(x, cover, idx, dt_h, g.period,
                                         None if not g.per_record_year else g.mask)
         extra = {"n_blocks": int(mx.size), "blocks_left_out": left}
         years_b = float(mx.size)
@@ -934,8 +954,8 @@ def fit_extremes(df: pd.DataFrame, variable: str = "hs", *, by: str = "all",
             parts = [_Group(p.name, p, p.mask(month, year), _year_fraction(p), False)
                      for p in DEFAULT_SEASONS]
         year_from = ", ".join(p.name for p in parts)
-    kw = dict(q=threshold_quantile, min_sep=min_separation_h, sea_state_h=sea_state_h,
-              n_boot=n_boot, rng=rng)
+    kw = {"q": threshold_quantile, "min_sep": min_separation_h, "sea_state_h": sea_state_h,
+          "n_boot": n_boot, "rng": rng}
     fits: dict[str, GroupFit] = {}
     empty = []
     for g in {id(g): g for g in parts + shown}.values():  # each group once

@@ -35,13 +35,18 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 from scipy import optimize, stats
-
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.extremes import fit_extremes, fit_weibull3
 from wxops.weather.seasons import MONTHS, parse_season
 
-__all__ = ["JointModel", "fit_joint_model", "iform_contour", "design_criteria",
-           "tz_range", "G"]
+__all__ = [
+    "G",
+    "JointModel",
+    "design_criteria",
+    "fit_joint_model",
+    "iform_contour",
+    "tz_bounds",
+]
 
 G = 9.81  # [m/s2], RP-H103 4.3.2.1
 HOURS_PER_YEAR_CONTOUR = 365.25 * 24  # the contour convention (virocon's calculate_alpha)
@@ -191,10 +196,11 @@ def iform_contour(model: JointModel, return_period_y: float, *, sea_state_h: flo
     return pd.DataFrame({"hs": hs, model.period: t})
 
 
-def tz_range(hs_m: float) -> tuple[float, float]:
-    """Zero-up-crossing period range of a design sea state, RP-H103 4.3.2.1 [s].
+def tz_bounds(hs_m: float) -> tuple[float, float]:
+    """Bounds of the zero-up-crossing period range of a design sea state, RP-H103 4.3.2.1 [s].
 
-    ``8.9 sqrt(Hs/g) <= Tz <= 13 s``.
+    ``8.9 sqrt(Hs/g) <= Tz <= 13 s``; the ends of ``wxops.operability.spectra.tz_range``
+    (which lists the Tz values to analyse; weather cannot import operability).
     """
     return float(8.9 * np.sqrt(hs_m / G)), 13.0
 
@@ -239,7 +245,7 @@ def design_criteria(df: pd.DataFrame, *, t_r_h: float, months: str = "Jan-Dec",
     hs = float(row["value"])
     if not np.isfinite(hs):
         raise DataError(f"no {return_period_y:g}-year Hs for {months}: {row.get('note', '')}")
-    lo, hi = tz_range(hs)
+    lo, hi = tz_bounds(hs)
     notes = []
     if t_r_h <= 72:
         notes.append(f"T_R = {t_r_h:g} h <= 72 h: the operation may be planned as weather-"

@@ -31,12 +31,21 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import optimize, special
-
 from wxops.weather.errors import DataError, InputError
 
-__all__ = ["WeibullFit", "fit_weibull", "weibull_mean", "ks_statistic", "ks_critical", "METHODS",
-           "lambda_fraction", "duration_functions", "graham_fit", "tau_c_from_fhs",
-           "tau_c_graham"]
+__all__ = [
+    "METHODS",
+    "WeibullFit",
+    "duration_functions",
+    "fit_weibull",
+    "graham_fit",
+    "ks_critical",
+    "ks_statistic",
+    "lambda_fraction",
+    "tau_c_from_fhs",
+    "tau_c_graham",
+    "weibull_mean",
+]
 
 METHODS = ("mle", "lsq", "censored")
 

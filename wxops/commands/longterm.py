@@ -13,22 +13,12 @@ import click
 import numpy as np
 import pandas as pd
 
-from wxops.commands.persistence import _load, _series_options
+from wxops.commands.persistence import _load, _numbers, _series_options
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option
-from wxops.weather.errors import InputError, WxopsWarning
+from wxops.weather.errors import WxopsWarning
 
-__all__ = ["COMMANDS", "contours", "design", "climate"]
-
-
-def _floats(spec: str, what: str) -> list[float]:
-    out = []
-    for s in spec.split(","):
-        try:
-            out.append(float(s))
-        except ValueError:
-            raise InputError(f"{what} {s.strip()!r} is not a number") from None
-    return out
+__all__ = ["COMMANDS", "climate", "contours", "design"]
 
 
 @click.command()
@@ -66,7 +56,7 @@ def contours(app: AppContext, site: str, return_periods, period, sea_state_h, n_
     """
     from wxops.weather.longterm import fit_joint_model, iform_contour
 
-    rps = _floats(return_periods, "return period")
+    rps = _numbers(return_periods, "return period", "years")
     df = _load(app, site, kind, dataset, start, end)
     model = fit_joint_model(df, period=period)
     p = model.period
@@ -200,7 +190,7 @@ def hours_below_cmd(app: AppContext, site: str, variable, thresholds, by, per_ye
     from wxops.weather.climate_tables import hours_below, hours_below_summary
 
     df = _load(app, site, kind, dataset, start, end)
-    t = hours_below(df, variable, _floats(thresholds, "threshold"), by=by)
+    t = hours_below(df, variable, _numbers(thresholds, "threshold", ""), by=by)
     out = t if per_year else hours_below_summary(t)
     emit(out, fmt, title=f"{site}: hours with {variable} below each threshold "
                          f"({'per year' if by == 'year' else 'per month'}; steps with data only)")

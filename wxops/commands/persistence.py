@@ -232,7 +232,7 @@ def persistence(app: AppContext, site: str, hs, criterion, by, seasons, mode, ma
                                     f"{weibull} (wc_*: calm)")
     emit(_drop_empty_note(out), fmt, title=f"{title}\n(other columns: --view {more}; "
                                            "--all-columns; --format json)")
-    poor = flat[flat["wc_supported"] == False]  # noqa: E712 (None = no fit)
+    poor = flat[flat["wc_supported"].eq(False)]  # None = no fit
     if len(poor):
         click.echo(f"note: {len(poor)} calm-duration Weibull fit(s) with KS above the 5 % "
                    "critical value 1.36/sqrt(n) (wc_supported False): the data indicate another "
@@ -247,13 +247,15 @@ def persistence(app: AppContext, site: str, hs, criterion, by, seasons, mode, ma
                                                "Weibull, *_emp from the calm events (t < t')")
 
 
-def _numbers(spec: str, what: str) -> list[float]:
+def _numbers(spec: str, what: str, unit: str = "hours") -> list[float]:
+    """``"1,2,3"`` -> floats; InputError naming the item (``is not a number of <unit>``)."""
     out = []
     for s in spec.split(","):
         try:
             out.append(float(s))
         except ValueError:
-            raise InputError(f"{what} {s.strip()!r} is not a number of hours") from None
+            of = f" of {unit}" if unit else ""
+            raise InputError(f"{what} {s.strip()!r} is not a number{of}") from None
     return out
 
 
@@ -367,12 +369,7 @@ def extremes(app: AppContext, site: str, variable, by, seasons, sectors, directi
     """
     from wxops.weather.extremes import check_n_boot, fit_extremes
 
-    rps = []
-    for s in return_periods.split(","):
-        try:
-            rps.append(float(s))
-        except ValueError:
-            raise InputError(f"return period {s.strip()!r} is not a number of years") from None
+    rps = _numbers(return_periods, "return period", "years")
     if not 0 < ci < 1:
         raise InputError(f"--ci {ci} must be between 0 and 1")
     try:
