@@ -27,13 +27,12 @@ from wxops.weather.errors import ConfigError, WxopsError
 
 __all__ = ["build_report", "caption_for", "section_title"]
 
-_TITLES = {"data": "Data", "climate": "Climate", "scatter": "Scatter diagram and operability",
-           "persistence": "Persistence and weather windows", "campaign": "Campaign",
-           "gonogo": "Go/no-go"}
-
-
 def section_title(name: str) -> str:
-    return _TITLES.get(name, name)
+    """The heading of a section (its ``SPEC.title``)."""
+    from wxops.reports.sections.registry import all_specs
+
+    sp = all_specs().get(name)
+    return sp.title if sp is not None else name
 
 
 def caption_for(info: dict[str, Any]) -> str:

@@ -4,6 +4,7 @@ Example (the full one is ``data/examples/report.toml``)::
 
     title = "NORA10 operability report"
     sections = ["data", "climate", "scatter"]     # optional: order (default: the tables' order)
+    summary = true                # the one-page summary in front (default true)
 
     [data]
     [climate]
@@ -25,10 +26,14 @@ lists EVERY problem at once with its dotted path (``scatter.limits[1]``):
 unknown sections and keys, wrong types, missing limit-table / network /
 operation files, files that do not validate. :func:`site_problems` checks a
 site's variables against what each section needs.
+
+The sections, their options, defaults and choice lists are not listed here: each
+section module declares them in its ``SPEC`` (:mod:`wxops.reports.sections.registry`).
 """
 
 from __future__ import annotations
 
+import importlib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -39,37 +44,24 @@ from wxops.weather.errors import ConfigError, WxopsError
 __all__ = ["SECTIONS", "SECTION_KEYS", "ReportConfig", "SectionConfig", "load_config",
            "parse_config", "site_problems"]
 
-#: section name -> {key: (type description, default)}; the order is the default report order
-SECTION_KEYS: dict[str, dict[str, tuple[str, Any]]] = {
-    "data": {"variables": ("list[str]", None)},
-    "climate": {"variables": ("list[str]", ["hs", "wind_speed"]),
-                "return_periods_y": ("list[num>0]", [1, 3, 5, 10, 25]),
-                "seasons": ("list[str]", None),
-                "exceedance_variable": ("str", "hs")},
-    "scatter": {"period": ("str", "tp"), "hs_bin_m": ("num>0", 0.5), "t_bin_s": ("num>0", 1.0),
-                "limits": ("list[path]", []), "heading_deg": ("num", None),
-                "by": ("str", "month")},
-    "persistence": {"thresholds_hs_m": ("list[num>0]", [1.0, 1.5, 2.0, 2.5, 3.0]),
-                    "criteria": ("list[str]", []),
-                    "durations_h": ("list[num>0]", [6, 12, 24, 48, 72]),
-                    "detail": ("list[str]", None),
-                    "max_gap_h": ("num>=0", 6.0), "mode": ("str", "samples"),
-                    "weibull": ("str", "mle")},
-    "campaign": {"networks": ("list[path]", None), "starts": ("str", "daily"),
-                 "by": ("str", "month"), "deadline_h": ("num>0", None),
-                 "max_gap_h": ("num>=0", 6.0)},
-    "gonogo": {"operations": ("list[path]", None), "issued": ("str", "latest"),
-               "start": ("str", None), "now": ("str", None),
-               "forecast_dataset": ("str", None), "nrt": ("bool", True)},
-}
-SECTIONS: tuple[str, ...] = tuple(SECTION_KEYS)
 _TOP_KEYS = {"title": "str", "sections": "list[str]", "dataset": "str", "kind": "str",
-             "start": "str", "end": "str"}
-_CHOICES = {("scatter", "period"): ("tz", "tp"),
-            ("scatter", "by"): ("month", "all"),
-            ("persistence", "mode"): ("samples", "interpolate"),
-            ("persistence", "weibull"): ("mle", "lsq", "censored"),
-            ("campaign", "by"): ("month", "week", "all")}
+             "start": "str", "end": "str", "summary": "bool"}
+
+
+def _specs():
+    from wxops.reports.sections.registry import all_specs
+
+    return all_specs()
+
+
+def __getattr__(name: str) -> Any:
+    # SECTION_KEYS / SECTIONS come from the section registry (each section module's SPEC),
+    # computed when first asked for: the registry imports the section modules.
+    if name == "SECTION_KEYS":
+        return {n: dict(sp.options) for n, sp in _specs().items()}
+    if name == "SECTIONS":
+        return tuple(_specs())
+    raise AttributeError(name)
 
 
 @dataclass
@@ -103,6 +95,7 @@ class ReportConfig:
     #: their own name (see ``unknown``); report-level ones under ``""``
     problems: dict[str, list[str]] = field(default_factory=dict)
     unknown: list[str] = field(default_factory=list)
+    summary: bool = True  # the one-page summary in front of the sections
 
     def section(self, name: str) -> SectionConfig:
         for s in self.sections:
@@ -149,19 +142,10 @@ def _check(kind: str, v: Any, where: str, base: Path | None, problems: list[str]
 
 
 def _load_files(name: str, opts: dict[str, Any], loaded: dict[str, Any], problems: list[str]) -> None:
-    """Parse the limit tables, networks and operations a section names (their errors listed)."""
-    from wxops.operability.limits import load_limit_table
-
-    loaders = {"limits": load_limit_table}
-    if name == "campaign":
-        from wxops.activities.network import load_network
-
-        loaders["networks"] = load_network
-    if name == "gonogo":
-        from wxops.activities.gonogo_operation import load_operation
-
-        loaders["operations"] = load_operation
-    for key, loader in loaders.items():
+    """Parse the files a section lists (its SPEC.files: limit tables, networks, operations)."""
+    for key, target in _specs()[name].files.items():
+        mod, func = target.split(":")
+        loader = getattr(importlib.import_module(mod), func)
         for i, p in enumerate(opts.get(key) or []):
             if not isinstance(p, Path) or not p.is_file():
                 continue  # already reported as missing
@@ -171,7 +155,7 @@ def _load_files(name: str, opts: dict[str, Any], loaded: dict[str, Any], problem
                 problems.append(f"{name}.{key}[{i}]: {exc}")
 
 
-def _check_criteria(opts: dict[str, Any], problems: list[str]) -> None:
+def check_criteria(opts: dict[str, Any], problems: list[str]) -> None:
     """Criteria that do not parse or name an unknown variable (the parser's message, dotted path)."""
     from wxops.weather.criteria import parse_criterion
 
@@ -187,7 +171,7 @@ def _check_criteria(opts: dict[str, Any], problems: list[str]) -> None:
 def _owner(problem: str) -> str:
     """The section a problem belongs to: the first part of its dotted path."""
     head = problem.split(":", 1)[0].split(".", 1)[0].split("[", 1)[0].strip()
-    return head if head in SECTION_KEYS else ""
+    return head if head in _specs() else ""
 
 
 def parse_config(data: dict[str, Any], *, source: str | Path | None = None,
@@ -199,48 +183,47 @@ def parse_config(data: dict[str, Any], *, source: str | Path | None = None,
     can still render (the others show their problems in place).
     """
     base = Path(source).resolve().parent if source else None
+    specs = _specs()
+    known = ", ".join(specs)
     problems: list[str] = []
     for key in data:
-        if key not in SECTION_KEYS and key not in _TOP_KEYS:
-            problems.append(f"{key}: unknown section (known sections: {', '.join(SECTIONS)})")
+        if key not in specs and key not in _TOP_KEYS:
+            problems.append(f"{key}: unknown section (known sections: {known})")
     top = {k: _check(t, data[k], k, base, problems) for k, t in _TOP_KEYS.items() if k in data}
-    present = [k for k in data if k in SECTION_KEYS]
+    present = [k for k in data if k in specs]
     order = top.get("sections") or present
     for i, s in enumerate(order or []):
-        if s not in SECTION_KEYS:
-            problems.append(f"sections[{i}]: unknown section {s!r} (known sections: {', '.join(SECTIONS)})")
+        if s not in specs:
+            problems.append(f"sections[{i}]: unknown section {s!r} (known sections: {known})")
     sections: list[SectionConfig] = []
     loaded: dict[str, Any] = {}
-    for name in [s for s in (order or []) if s in SECTION_KEYS]:
+    for name in [s for s in (order or []) if s in specs]:
+        sp = specs[name]
         raw = data.get(name, {})
         if not isinstance(raw, dict):
             problems.append(f"{name}: expected a table of options ([{name}]), got {raw!r}")
             continue
-        spec = SECTION_KEYS[name]
         opts: dict[str, Any] = {}
         for k, v in raw.items():
-            if k not in spec:
-                problems.append(f"{name}.{k}: unknown option (known: {', '.join(spec) or 'none'})")
+            if k not in sp.options:
+                problems.append(f"{name}.{k}: unknown option (known: {', '.join(sp.options) or 'none'})")
                 continue
-            opts[k] = _check(spec[k][0], v, f"{name}.{k}", base, problems)
-            choices = _CHOICES.get((name, k))
+            opts[k] = _check(sp.options[k][0], v, f"{name}.{k}", base, problems)
+            choices = sp.choices.get(k)
             if choices and isinstance(v, str) and v not in choices:
                 problems.append(f"{name}.{k}: {v!r} is not one of {', '.join(choices)}")
-        for k, (_, default) in spec.items():
+        for k, (_, default) in sp.options.items():
             opts.setdefault(k, default)
-        if name == "campaign" and not opts.get("networks"):
-            problems.append("campaign.networks: missing: list at least one network file")
-        if name == "gonogo" and not opts.get("operations"):
-            problems.append("gonogo.operations: missing: list at least one operation file")
-        if name == "persistence" and opts.get("thresholds_hs_m") == [] and not opts.get("criteria"):
-            problems.append("persistence: give thresholds_hs_m or criteria")
-        if name == "persistence":
-            _check_criteria(opts, problems)
+        for k, msg in sp.required.items():
+            if not opts.get(k):
+                problems.append(f"{name}.{k}: missing: {msg}")
+        if sp.check is not None:
+            sp.check(opts, problems)
         _load_files(name, opts, loaded, problems)
         sections.append(SectionConfig(name, opts))
     if not sections and not problems:
-        problems.append(f"no sections configured: add at least one of {', '.join(SECTIONS)}")
-    unknown = [k for k in data if k not in SECTION_KEYS and k not in _TOP_KEYS]
+        problems.append(f"no sections configured: add at least one of {known}")
+    unknown = [k for k in data if k not in specs and k not in _TOP_KEYS]
     if problems and (strict or not sections):
         where = f"{source}: " if source else ""
         raise ConfigError(f"{where}{len(problems)} problem(s) in the report config:\n  "
@@ -251,7 +234,8 @@ def parse_config(data: dict[str, Any], *, source: str | Path | None = None,
     return ReportConfig(title=top.get("title") if isinstance(top.get("title"), str) else None,
                         sections=sections, source=Path(source) if source else None,
                         dataset=top.get("dataset"), kind=top.get("kind"), start=top.get("start"),
-                        end=top.get("end"), loaded=loaded, problems=by_section, unknown=unknown)
+                        end=top.get("end"), loaded=loaded, problems=by_section, unknown=unknown,
+                        summary=top.get("summary", True) is not False)
 
 
 def load_config(path: str | Path, *, strict: bool = True) -> ReportConfig:
@@ -264,43 +248,20 @@ def load_config(path: str | Path, *, strict: bool = True) -> ReportConfig:
 
 def _section_needs(sec: SectionConfig, config: ReportConfig) -> list[list[str]]:
     """Variables a section needs, as a list of alternatives groups (one of each group)."""
-    if sec.name == "climate":
-        return [[v] for v in sec.get("variables", ["hs"])]
-    if sec.name == "scatter":
-        return [["hs"], ["tz", "tp"]]
-    if sec.name == "persistence":
-        from wxops.weather.criteria import parse_criterion
-
-        needs = [["hs"]] if sec.get("thresholds_hs_m") else []
-        for c in sec.get("criteria", []):
-            try:
-                needs += [[v] for v in parse_criterion(c).variables]
-            except WxopsError:
-                pass  # reported by the section itself with the parser's message
-        return needs
-    if sec.name == "campaign":
-        out: list[list[str]] = []
-        for p in sec.get("networks", []):
-            net = config.loaded.get(str(p))
-            if net is not None:
-                # a limit table's period may be converted from the other one (wxops.operability.limits)
-                out += [["tz", "tp"] if v in ("tz", "tp") else [v] for v in sorted(net.variables())]
-        return out
-    return []
+    sp = _specs()[sec.name]
+    return sp.needs(sec, config) if sp.needs is not None else []
 
 
 def site_problems(config: ReportConfig, available: set[str]) -> dict[str, str]:
     """Per section, what a site lacks: ``{"scatter": "needs tz or tp; the site has hs, wind_speed"}``.
 
-    Climate's optional variables beyond ``hs`` are not required (the section
-    shows what the site has); every other need is.
+    What counts as a need is the section's ``SPEC.needs`` (climate's optional variables
+    beyond ``hs`` are not needs: the section shows what the site has).
     """
     out: dict[str, str] = {}
     have = ", ".join(sorted(available)) or "no variables"
     for sec in config.sections:
         needs = _section_needs(sec, config)
-        if sec.name == "climate":
-            needs = [g for g in needs if g == ["hs"]]
         missing = [" or ".join(g) for g in needs if not set(g) & available]
         missing = list(dict.fromkeys(missing))
         if missing:

@@ -1,4 +1,8 @@
-"""Report sections: each a function ``(ctx, section_config) -> Section``.
+"""Report sections: each a module with ``SPEC`` and ``build(ctx, section_config) -> Section``.
+
+Adding a section is ONE new module here (see :mod:`wxops.reports.sections.registry`
+and ``docs/reports.md``): its ``SPEC`` names it, titles it, orders it and declares its
+REPORT.toml options; the config, the build and the CLI read them from the registry.
 
 :class:`SectionContext` carries what every section reads: the store, the
 site, its series (loaded once, all variables), the site summary and the
@@ -15,7 +19,6 @@ __all__ = ["SectionContext", "builders"]
 def builders() -> dict:
     """Section name -> builder function (imported lazily: a section's analysis module
     is only imported when that section is configured)."""
-    import importlib
+    from wxops.reports.sections.registry import all_specs
 
-    names = ("data", "climate", "scatter", "persistence", "campaign", "gonogo")
-    return {n: (lambda n=n: importlib.import_module(f"wxops.reports.sections.{n}").build) for n in names}
+    return {n: sp.builder for n, sp in all_specs().items()}

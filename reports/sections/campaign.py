@@ -4,13 +4,39 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-
+from wxops.activities.aggregate import BY as CAMPAIGN_BY
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
-from wxops.reports.plots_campaign import exceedance_figure, gantt_figure, percentiles_figure
+from wxops.reports.plots_campaign import (
+    exceedance_figure,
+    gantt_figure,
+    percentiles_figure,
+)
 from wxops.reports.sections.context import SectionContext
+from wxops.reports.sections.registry import SectionSpec
 
-__all__ = ["build", "median_start"]
+__all__ = ["SPEC", "build", "median_start"]
+
+
+def _needs(sec, config) -> list[list[str]]:
+    out: list[list[str]] = []
+    for p in sec.get("networks", []):
+        net = config.loaded.get(str(p))
+        if net is not None:
+            # a limit table's period may be converted from the other one (wxops.operability.limits)
+            out += [["tz", "tp"] if v in ("tz", "tp") else [v] for v in sorted(net.variables())]
+    return out
+
+
+SPEC = SectionSpec(
+    name="campaign", title="Campaign", order=50,
+    options={"networks": ("list[path]", None), "starts": ("str", "daily"),
+             "by": ("str", "month"), "deadline_h": ("num>0", None),
+             "max_gap_h": ("num>=0", 6.0)},
+    choices={"by": CAMPAIGN_BY},
+    files={"networks": "wxops.activities.network:load_network"},
+    required={"networks": "list at least one network file"},
+    needs=_needs)
 
 
 def median_start(result) -> pd.Timestamp:

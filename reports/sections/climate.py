@@ -5,7 +5,6 @@ from __future__ import annotations
 import re
 
 import pandas as pd
-
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_climate import (
@@ -15,8 +14,22 @@ from wxops.reports.plots_climate import (
     return_level_figure,
 )
 from wxops.reports.sections.context import SectionContext, captured_warnings
+from wxops.reports.sections.registry import SectionSpec
 
-__all__ = ["build", "return_level_tables"]
+__all__ = ["SPEC", "build", "return_level_tables"]
+
+
+def _needs(sec, config) -> list[list[str]]:
+    return [["hs"]]  # the other variables are shown when the site has them
+
+
+SPEC = SectionSpec(
+    name="climate", title="Climate", order=20,
+    options={"variables": ("list[str]", ["hs", "wind_speed"]),
+             "return_periods_y": ("list[num>0]", [1, 3, 5, 10, 25]),
+             "seasons": ("list[str]", None),
+             "exceedance_variable": ("str", "hs")},
+    needs=_needs)
 
 
 def return_level_tables(rl: pd.DataFrame, variable: str) -> tuple[pd.DataFrame, pd.DataFrame]:

@@ -3,13 +3,18 @@
 from __future__ import annotations
 
 import pandas as pd
-
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_data import coverage_figure, coverage_table
 from wxops.reports.sections.context import SectionContext, captured_warnings
+from wxops.reports.sections.registry import SectionSpec
 
-__all__ = ["build", "gaps_table", "sources_table", "summary_table", "variables_table"]
+__all__ = ["SPEC", "build", "gaps_table", "sources_table", "summary_table", "variables_table"]
+
+
+SPEC = SectionSpec(
+    name="data", title="Data", order=10,
+    options={"variables": ("list[str]", None)})
 
 
 def summary_table(info: dict) -> pd.DataFrame:

@@ -10,13 +10,22 @@ import html
 from typing import Any
 
 import pandas as pd
-
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_gonogo import forecast_figure
 from wxops.reports.sections.context import SectionContext
+from wxops.reports.sections.registry import SectionSpec
 
-__all__ = ["build", "decision_section", "render_gonogo_page"]
+__all__ = ["SPEC", "build", "decision_section", "render_gonogo_page"]
+
+
+SPEC = SectionSpec(
+    name="gonogo", title="Go/no-go", order=60,
+    options={"operations": ("list[path]", None), "issued": ("str", "latest"),
+             "start": ("str", None), "now": ("str", None),
+             "forecast_dataset": ("str", None), "nrt": ("bool", True)},
+    files={"operations": "wxops.activities.gonogo_operation:load_operation"},
+    required={"operations": "list at least one operation file"})
 
 
 def _iso(t: Any) -> str:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import pandas as pd
-
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_persistence import (
@@ -12,12 +11,48 @@ from wxops.reports.plots_persistence import (
     window_heatmap_figure,
 )
 from wxops.reports.sections.context import SectionContext, captured_warnings
+from wxops.reports.sections.registry import SectionSpec
+from wxops.weather.events import MODES
+from wxops.weather.weibull import METHODS as WEIBULL_METHODS
 
-__all__ = ["build", "calm_durations", "persistence_display", "waiting_table", "waiting_wide"]
+__all__ = ["SPEC", "build", "calm_durations", "persistence_display", "waiting_table", "waiting_wide"]
 
 _PCOLS = ["criterion", "Ttot_h", "Nc", "Ns", "tau_c_h", "tau_s_h", "Tc_h", "Ts_h",
           "censored_calm", "censored_storm", "tc_h", "beta", "ks", "tau_c_weibull_h", "p_calm",
           "tau_c_fhs_h", "tau_c_graham_h", "tau_c_h_p10", "tau_c_h_p50", "tau_c_h_p90", "note"]
+
+
+def _check(opts: dict, problems: list[str]) -> None:
+    from wxops.reports.config import check_criteria
+
+    if opts.get("thresholds_hs_m") == [] and not opts.get("criteria"):
+        problems.append("persistence: give thresholds_hs_m or criteria")
+    check_criteria(opts, problems)
+
+
+def _needs(sec, config) -> list[list[str]]:
+    from wxops.weather.criteria import parse_criterion
+    from wxops.weather.errors import WxopsError
+
+    needs = [["hs"]] if sec.get("thresholds_hs_m") else []
+    for c in sec.get("criteria", []):
+        try:
+            needs += [[v] for v in parse_criterion(c).variables]
+        except WxopsError:
+            pass  # reported by the config check with the parser's message
+    return needs
+
+
+SPEC = SectionSpec(
+    name="persistence", title="Persistence and weather windows", order=40,
+    options={"thresholds_hs_m": ("list[num>0]", [1.0, 1.5, 2.0, 2.5, 3.0]),
+             "criteria": ("list[str]", []),
+             "durations_h": ("list[num>0]", [6, 12, 24, 48, 72]),
+             "detail": ("list[str]", None),
+             "max_gap_h": ("num>=0", 6.0), "mode": ("str", "samples"),
+             "weibull": ("str", "mle")},
+    choices={"mode": MODES, "weibull": WEIBULL_METHODS},
+    check=_check, needs=_needs)
 
 
 def persistence_display(p: pd.DataFrame) -> pd.DataFrame:

@@ -2,15 +2,36 @@
 
 from __future__ import annotations
 
+from typing import get_args
+
 import numpy as np
 import pandas as pd
-
+from wxops.operability.limits import PeriodVar
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_scatter import operability_bars_figure, scatter_limits_figure
 from wxops.reports.sections.context import SectionContext
+from wxops.reports.sections.registry import SectionSpec
 
-__all__ = ["build", "operability_wide", "operable_cells"]
+PERIOD_VARIABLES: tuple[str, ...] = get_args(PeriodVar)  # ("tz", "tp")
+
+__all__ = ["SPEC", "build", "operability_wide", "operable_cells"]
+
+
+def _needs(sec, config) -> list[list[str]]:
+    return [["hs"], list(PERIOD_VARIABLES)]
+
+
+SPEC = SectionSpec(
+    name="scatter", title="Scatter diagram and operability", order=30,
+    options={"period": ("str", "tp"), "hs_bin_m": ("num>0", 0.5), "t_bin_s": ("num>0", 1.0),
+             "limits": ("list[path]", []), "heading_deg": ("num", None),
+             "by": ("str", "month"), "diagrams_by": ("list[str]", ["month", "season"]),
+             "table_8_1_by": ("str", "all")},
+    choices={"period": PERIOD_VARIABLES, "by": ("month", "all"),
+             "table_8_1_by": ("all", "month", "season")},
+    files={"limits": "wxops.operability.limits:load_limit_table"},
+    needs=_needs)
 
 
 def operable_cells(diagram, table) -> np.ndarray:
