@@ -82,6 +82,8 @@ class Section:
     warnings: list[str] = field(default_factory=list)
     error: str | None = None
     html_extra: str = ""  # trusted, self-contained HTML fragment (e.g. the go/no-go banner)
+    #: headline numbers for the summary page (see :mod:`wxops.reports.summary`), not rendered here
+    results: dict[str, Any] = field(default_factory=dict)
 
     @property
     def anchor(self) -> str:

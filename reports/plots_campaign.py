@@ -28,9 +28,21 @@ def percentiles_figure(summary: pd.DataFrame, network: str, caption: str) -> Fig
         ax.set_ylabel("duration [days]")
         ax.set_title(f"{network}: duration by start period")
         ax.legend(ncols=4, fontsize=7)
-        w = 0.38
-        bx.bar(x - w / 2, summary["wow_p50_h"] / 24.0, width=w, color=PALETTE[0], label="WoW P50")
-        bx.bar(x + w / 2, summary["wow_p90_h"] / 24.0, width=w, color=PALETTE[1], label="WoW P90")
+        # P90 as a wide light bar, P50 as a narrow dark bar in front of it: a P50 much smaller
+        # than the P90 stays visible (and is written on it), a zero P50 shows as a tick
+        p50, p90 = summary["wow_p50_h"].to_numpy() / 24.0, summary["wow_p90_h"].to_numpy() / 24.0
+        bx.bar(x, p90, width=0.75, color="#f4a582", edgecolor=PALETTE[1], lw=0.6, label="WoW P90")
+        bx.bar(x, p50, width=0.35, color=PALETTE[0], label="WoW P50")
+        top = np.nanmax(p90) if np.isfinite(p90).any() else 1.0
+        bx.plot(x, p50, "_", color=PALETTE[0], ms=12, mew=2)
+        for xi, a, b in zip(x, p50, p90):
+            if np.isfinite(a):
+                bx.text(xi, a + 0.02 * top, f"{a:.1f}", ha="center", va="bottom", fontsize=6,
+                        color=PALETTE[0])
+            if np.isfinite(b):
+                bx.text(xi, b + 0.02 * top, f"{b:.1f}", ha="center", va="bottom", fontsize=6,
+                        color="#8c2d04")
+        bx.set_ylim(0, 1.15 * top if top > 0 else 1.0)
         bx.set_ylabel("waiting on weather [days]")
         bx.set_xticks(x, summary["period"].tolist())
         bx.set_xlabel("start period")
@@ -39,21 +51,50 @@ def percentiles_figure(summary: pd.DataFrame, network: str, caption: str) -> Fig
     return fig
 
 
+_SEASON_MONTHS = (("Dec-Feb", ("Dec", "Jan", "Feb")), ("Mar-May", ("Mar", "Apr", "May")),
+                  ("Jun-Aug", ("Jun", "Jul", "Aug")), ("Sep-Nov", ("Sep", "Oct", "Nov")))
+
+
 def exceedance_figure(curves: pd.DataFrame, network: str, caption: str) -> Figure:
-    """P(duration > d) against d, one curve per start period (from wxops.activities.aggregate.exceedance)."""
+    """P(duration > d) against d: one panel per season, its start months and the whole year.
+
+    ``curves`` is :func:`wxops.activities.aggregate.exceedance` output (``period``,
+    ``duration_h``, ``p_exceed``). The x axis is logarithmic when the tail is long
+    (the longest duration over three times the median) so short and long campaigns
+    both read; periods that are not month names are drawn together in one panel.
+    """
+    periods = [p for p in dict.fromkeys(curves["period"]) if p != "all"]
+    months = {m for _, ms in _SEASON_MONTHS for m in ms}
+    panels = ([(name, [m for m in ms if m in periods]) for name, ms in _SEASON_MONTHS]
+              if periods and set(periods) <= months else [("start periods", periods)])
+    d = curves["duration_h"].to_numpy(dtype=float) / 24.0
+    d = d[np.isfinite(d) & (d > 0)]
+    log_x = d.size > 0 and d.max() > 3.0 * np.median(d)
+    n = len(panels)
     with styled():
-        fig, ax = new_figure()
-        periods = list(dict.fromkeys(curves["period"]))
-        for k, p in enumerate(periods):
-            g = curves[curves["period"] == p]
-            ax.step(g["duration_h"] / 24.0, g["p_exceed"], where="post",
-                    color="#000" if p == "all" else PALETTE[k % len(PALETTE)],
-                    lw=2.0 if p == "all" else 1.0, label=str(p))
-        ax.set_xlabel("duration [days]")
-        ax.set_ylabel("exceedance probability P(D > d) [-]")
-        ax.set_ylim(0, 1.02)
-        ax.set_title(f"{network}: exceedance curve of the duration")
-        ax.legend(ncols=4 if len(periods) > 4 else 1, fontsize=7)
+        fig, axes = new_figure(2 if n > 1 else 1, 2 if n > 1 else 1, height_in=5.4 if n > 1 else 3.8,
+                               sharex=True, sharey=True)
+        axes = np.atleast_1d(axes).ravel()
+        whole = curves[curves["period"] == "all"]
+        for ax, (name, ps) in zip(axes, panels):
+            if len(whole):
+                ax.step(whole["duration_h"] / 24.0, whole["p_exceed"], where="post", color="#000",
+                        lw=1.8, label="all starts")
+            for k, p in enumerate(ps):
+                g = curves[curves["period"] == p]
+                ax.step(g["duration_h"] / 24.0, g["p_exceed"], where="post",
+                        color=PALETTE[k % len(PALETTE)], lw=1.1, label=str(p))
+            ax.set_title(name, fontsize=8.5)
+            ax.set_ylim(0, 1.02)
+            if log_x:
+                ax.set_xscale("log")
+            ax.legend(fontsize=6.5, loc="upper right")
+        for ax in axes[len(panels):]:
+            ax.set_visible(False)
+        fig.supylabel("exceedance probability P(D > d) [-]", fontsize=8)
+        fig.suptitle(f"{network}: exceedance of the duration by start month", fontsize=9.5)
+        for ax in axes[-2:] if n > 1 else axes:
+            ax.set_xlabel("duration d [days]" + (" (log scale)" if log_x else ""))
         add_caption(fig, caption)
     return fig
 

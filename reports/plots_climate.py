@@ -49,7 +49,9 @@ def monthly_distribution_figure(frame: pd.DataFrame, variable: str, caption: str
 
 def exceedance_figure(frame: pd.DataFrame, variable: str, caption: str,
                       seasons: list[tuple[str, np.ndarray]] | None = None) -> Figure:
-    """Empirical exceedance probability P(X > x) on a log axis, for the year and each season.
+    """Empirical exceedance probability P(X >= x) on a log axis, for the year and each season.
+
+    Each curve runs to the record's maximum (plotted at 1/n, n = the period's valid steps).
 
     ``seasons`` is a list of (name, boolean mask over ``frame``) pairs.
     """
@@ -63,13 +65,13 @@ def exceedance_figure(frame: pd.DataFrame, variable: str, caption: str,
                 continue
             # one point per distinct value (same curve as the sorted sample, far fewer points)
             v, counts = np.unique(v, return_counts=True)
-            p = 1.0 - np.cumsum(counts) / counts.sum()  # P(X > v_i)
-            keep = p > 0
-            ax.step(v[keep], p[keep], where="post", lw=2.0 if k == 0 else 1.1,
-                    color="#000" if k == 0 else None, label=name)
+            # P(X >= v_i): the largest value keeps its own 1/n, so the curve reaches the maximum
+            p = (counts.sum() - np.concatenate([[0], np.cumsum(counts)[:-1]])) / counts.sum()
+            ax.step(v, p, where="post", lw=2.0 if k == 0 else 1.1,
+                    color="#000" if k == 0 else None, label=f"{name} (max {v[-1]:.2f})")
         ax.set_yscale("log")
         ax.set_xlabel(_label(variable))
-        ax.set_ylabel("exceedance probability P(X > x) [-]")
+        ax.set_ylabel("exceedance probability P(X \u2265 x) [-]")
         ax.set_title(f"Exceedance curve of {_label(variable).split(' [')[0]}")
         ax.legend()
         add_caption(fig, caption)

@@ -1,4 +1,4 @@
-"""Plots of the Persistence section: calm histograms with Weibull density, tau_c/Nc, window map."""
+"""Plots of the Persistence section: calm durations on Weibull paper, tau_c/Nc, window map."""
 
 from __future__ import annotations
 
@@ -8,41 +8,71 @@ from matplotlib.figure import Figure
 
 from wxops.reports.style import PALETTE, add_caption, new_figure, styled
 
-__all__ = ["calm_histogram_figure", "threshold_figure", "window_heatmap_figure"]
+__all__ = ["calm_weibull_figure", "ks_critical", "threshold_figure", "weibull_paper_points",
+           "window_heatmap_figure"]
 
 
-def _weibull_pdf(t: np.ndarray, scale_h: float, shape: float) -> np.ndarray:
-    """2-parameter Weibull density f(t) = (b/tc)(t/tc)^(b-1) exp(-(t/tc)^b) [1/h] (8.5.2.2)."""
-    z = t / scale_h
-    return (shape / scale_h) * z ** (shape - 1.0) * np.exp(-(z ** shape))
+def weibull_paper_points(durations_h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Weibull-paper coordinates of a sample: (ln t, ln(-ln(1 - F))) with median ranks.
+
+    ``F_i = (i - 0.3) / (n + 0.4)`` for the sorted durations (the plotting position of
+    :mod:`wxops.weather.weibull`'s least-squares fit); a 2-parameter Weibull is then the
+    straight line ``y = beta (ln t - ln tc)`` (RP-H103 8.5.2.2).
+    """
+    t = np.sort(np.asarray(durations_h, dtype=float))
+    n = t.size
+    f = (np.arange(1, n + 1) - 0.3) / (n + 0.4)
+    return np.log(t), np.log(-np.log1p(-f))
 
 
-def calm_histogram_figure(durations_h: np.ndarray, step_h: float, fit: dict | None,
-                          n_censored: int, criterion: str, caption: str) -> Figure:
-    """Density histogram of complete calm durations, the fitted Weibull density over it.
+def ks_critical(n: int, alpha_coef: float = 1.36) -> float:
+    """Kolmogorov-Smirnov critical value at 5 % for a sample of n, ``1.36 / sqrt(n)``.
 
-    ``fit`` is the ``weibull_calm`` dict of :func:`wxops.weather.persistence.persistence_table`
-    (``scale_h``, ``shape``, ``ks``, ``method``); censored events are counted in the legend.
+    The large-sample approximation; with parameters fitted from the same sample the
+    test is conservative (a fit passing it is a fair description, one failing it is not).
+    """
+    return alpha_coef / np.sqrt(n) if n > 0 else float("nan")
+
+
+def calm_weibull_figure(durations_h: np.ndarray, fit: dict | None, n_censored: int,
+                        criterion: str, caption: str) -> Figure:
+    """Complete calm durations on Weibull probability paper with the fitted line and KS test.
+
+    x = ln t, y = ln(-ln(1 - F)); the fit (``weibull_calm`` dict of
+    :func:`wxops.weather.persistence.persistence_table`: ``scale_h``, ``shape``, ``ks``,
+    ``method``) is the line ``y = beta (ln t - ln tc)``; the legend gives its KS statistic
+    against the 5 % critical value 1.36/sqrt(n).
     """
     d = np.asarray(durations_h, dtype=float)
+    d = d[d > 0]
     with styled():
-        fig, ax = new_figure()
+        fig, ax = new_figure(height_in=3.9)
         if d.size:
-            top = float(np.percentile(d, 99)) if d.size > 20 else float(d.max())
-            width = max(step_h, np.ceil(top / 40.0 / step_h) * step_h)
-            edges = np.arange(0.0, top + width, width)  # bin widths in whole steps
-            ax.hist(d, bins=edges, density=True, color="#9ecae1", edgecolor="#2166ac", lw=0.4,
-                    label=f"complete calms, n = {d.size} (censored: {n_censored})")
+            x, y = weibull_paper_points(d)
+            ax.plot(x, y, ".", ms=2.5, color=PALETTE[0],
+                    label=f"complete calms, n = {d.size} (censored, not plotted: {n_censored})")
             if fit:
-                t = np.linspace(max(step_h * 0.25, 1e-3), edges[-1], 400)
-                ax.plot(t, _weibull_pdf(t, fit["scale_h"], fit["shape"]), color="#b2182b", lw=1.6,
+                xl = np.array([x.min() - 0.3, x.max() + 0.3])
+                crit = ks_critical(d.size)
+                verdict = "passes" if fit["ks"] <= crit else "fails"
+                ax.plot(xl, fit["shape"] * (xl - np.log(fit["scale_h"])), color="#b2182b", lw=1.6,
                         label=(f"Weibull {fit['method']}: tc = {fit['scale_h']:.1f} h, "
-                               f"beta = {fit['shape']:.2f}, KS = {fit['ks']:.3f}"))
-            ax.set_xlim(0, edges[-1])
-        ax.set_xlabel("calm duration [h]")
-        ax.set_ylabel("probability density [1/h]")
-        ax.set_title(f"Calm durations for {criterion}")
-        ax.legend()
+                               f"beta = {fit['shape']:.2f}\nKS D = {fit['ks']:.3f} vs 5 % "
+                               f"critical {crit:.3f} (1.36/sqrt(n)): {verdict}"))
+            # secondary labels: durations in hours and F in percent
+            hours = [h for h in (1, 3, 6, 12, 24, 48, 96, 200, 500, 1000) if
+                     np.log(h) >= x.min() - 0.3 and np.log(h) <= x.max() + 0.3]
+            top = ax.secondary_xaxis("top", functions=(np.exp, lambda h: np.log(np.maximum(h, 1e-9))))
+            top.set_xticks(hours, [f"{h:g}" for h in hours])
+            top.set_xlabel("calm duration t [h]")
+            right = ax.secondary_yaxis("right", functions=(lambda v: 1 - np.exp(-np.exp(v)),
+                                                           lambda p: np.log(-np.log1p(-np.clip(p, 1e-12, 1 - 1e-12)))))
+            right.set_yticks([0.01, 0.1, 0.5, 0.9, 0.99], ["1", "10", "50", "90", "99"])
+            right.set_ylabel("F [%]")
+        ax.set_xlabel("ln t [ln h]")
+        ax.set_ylabel("ln(-ln(1 - F)) [-]")
+        ax.set_title(f"Calm durations on Weibull paper, {criterion}")
+        ax.legend(loc="upper left", fontsize=7)
         add_caption(fig, caption)
     return fig
 

@@ -11,7 +11,7 @@ from matplotlib.figure import Figure
 
 from wxops.reports.style import PALETTE, add_caption, new_figure, styled
 
-__all__ = ["limit_curve", "operability_bars_figure", "scatter_limits_figure"]
+__all__ = ["limit_curve", "operability_bars_figure", "scatter_grid_figure", "scatter_limits_figure"]
 
 
 def limit_curve(table, diagram_period: str) -> tuple[np.ndarray, np.ndarray, str]:
@@ -79,5 +79,67 @@ def operability_bars_figure(result: pd.DataFrame, caption: str, *, method: str =
         ax.set_ylabel("operability [% of time]")
         ax.set_title(f"Monthly operability per limit ({method} method)")
         ax.legend(loc="upper center", ncols=min(3, max(len(limits), 1)))
+        add_caption(fig, caption)
+    return fig
+
+
+def scatter_grid_figure(diagram, operable: np.ndarray | None, tables: Sequence, caption: str,
+                        *, what: str = "month") -> Figure:
+    """Small multiples: one Hs x period diagram per group (month or season) of ``diagram``.
+
+    Colour: probability of the cell within its group (one log scale for all panels);
+    ``operable`` (``(n_hs, n_t)`` boolean, the first limit table's operable cells by the
+    centre convention) is outlined in green, the limit curves drawn over each panel; each
+    panel's title gives its operable share of time by those cells.
+    """
+    pv = diagram.period_variable
+    counts = diagram.counts.sum(axis=1).astype(float)  # (groups, hs, t)
+    tot = counts.sum(axis=(1, 2), keepdims=True)
+    prob = np.divide(counts, tot, out=np.zeros_like(counts), where=tot > 0)
+    z = np.where(prob > 0, prob, np.nan)
+    finite = np.isfinite(z)
+    vmin, vmax = (np.nanmin(z), np.nanmax(z)) if finite.any() else (1e-6, 1.0)
+    n = len(diagram.groups)
+    ncols = 4 if n > 4 else 2
+    nrows = int(np.ceil(n / ncols))
+    # crop to the cells that ever hold a sea state (the panels are small)
+    rows = np.flatnonzero(counts.sum(axis=(0, 2)) > 0)
+    cols = np.flatnonzero(counts.sum(axis=(0, 1)) > 0)
+    i1 = (rows.max() + 2) if rows.size else len(diagram.hs_edges)
+    j0, j1 = (cols.min(), cols.max() + 2) if cols.size else (0, len(diagram.t_edges))
+    he, te = diagram.hs_edges[:i1], diagram.t_edges[j0:j1]
+    with styled():
+        fig, axes = new_figure(nrows, ncols, height_in=2.0 * nrows + 0.9, sharex=True, sharey=True)
+        axes = np.atleast_1d(axes).ravel()
+        norm = LogNorm(vmin=vmin, vmax=vmax)
+        im = None
+        for k, ax in enumerate(axes):
+            if k >= n:
+                ax.set_visible(False)
+                continue
+            im = ax.pcolormesh(te, he, z[k, : i1 - 1, j0: j1 - 1], cmap="Blues", norm=norm,
+                               edgecolors="none", rasterized=True)
+            title = diagram.groups[k]
+            if operable is not None:
+                op = operable[: i1 - 1, j0: j1 - 1]
+                share = 100.0 * float((prob[k, : i1 - 1, j0: j1 - 1] * op).sum())
+                ax.contour(0.5 * (te[:-1] + te[1:]), 0.5 * (he[:-1] + he[1:]), op.astype(float),
+                           levels=[0.5], colors=["#1b7837"], linewidths=1.0)
+                title += f": {share:.0f} % operable"
+            for m, t in enumerate(tables):
+                x, y, _ = limit_curve(t, pv)
+                ax.plot(x, y, "-", lw=1.0, color=PALETTE[(m + 1) % len(PALETTE)])
+            ax.set_title(title, fontsize=7.5)
+            ax.set_xlim(te[0], te[-1])
+            ax.set_ylim(0, he[-1])
+            ax.tick_params(labelsize=6.5)
+            if k >= n - ncols:
+                ax.set_xlabel(f"{pv.capitalize()} [s]", fontsize=7.5)
+        fig.supylabel("Hs [m]", fontsize=8)
+        lim = f"; green outline: operable cells for {tables[0].name}" if tables and operable is not None else ""
+        fig.suptitle(f"Scatter diagram Hs x {pv.capitalize()} per {what}{lim}", fontsize=9)
+        if im is not None:
+            fig.colorbar(im, ax=list(axes[:n]), label=f"probability within the {what} [-]",
+                         shrink=0.8)
         add_caption(fig, caption)
     return fig

@@ -269,7 +269,7 @@ def test_persistence_tables_equal_analysis(report, series, cfg):
         wait = _table(report, "persistence", f"waiting_{crit}").frame
         for _, r in w.iterrows():
             assert pw.loc[r["period"], f"p_window_{r['duration_h']:g}h"] == pytest.approx(r["p_window"])
-            assert wait.loc[r["period"], f"{r['duration_h']:g}h P90"] == \
+            assert wait.loc[r["period"], f"wait {r['duration_h']:g}h P90 [h]"] == \
                 pytest.approx(r["wait_p90_h"], nan_ok=True)
 
 

@@ -188,11 +188,12 @@ def test_figures_are_deterministic():
     b = exceedance_figure(df, "hs", "test · caption")
     assert svg_text(a) == svg_text(b) and png_bytes(a) == png_bytes(b)
     assert "<dc:date>" not in svg_text(a)  # no timestamp in the image
-    # the exceedance curve drawn is P(X > x) of the sorted sample
+    # the exceedance curve drawn is P(X >= x) of the sorted sample, to the record's maximum
     line = a.axes[0].lines[0]
     x, y = line.get_data()
     v = np.sort(df["hs"].to_numpy())
-    assert np.allclose(x, v[:-1]) and np.allclose(y, 1 - np.arange(1, 500) / 500)
+    assert np.allclose(x, v) and np.allclose(y, 1 - np.arange(0, 500) / 500)
+    assert x[-1] == df["hs"].max() and y[-1] == pytest.approx(1 / 500)
 
 
 def test_cell_formatting():

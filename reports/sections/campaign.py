@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 from wxops.activities.aggregate import BY as CAMPAIGN_BY
 from wxops.reports.config import SectionConfig
-from wxops.reports.model import FigureItem, Section, Table
+from wxops.reports.model import FigureItem, Section, Table, slug
 from wxops.reports.plots_campaign import (
     exceedance_figure,
     gantt_figure,
@@ -50,7 +50,7 @@ def median_start(result) -> pd.Timestamp:
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     """The campaign section (RP-H103 8.5.3, METHODS 6): networks simulated from every start."""
-    from wxops.activities.aggregate import exceedance, summarise
+    from wxops.activities.aggregate import exceedance, rank_campaign, summarise
     from wxops.activities.simulate import simulate
     from wxops.activities.starts import select_starts
 
@@ -79,6 +79,18 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
                  f"weather {res.base_h:g} h; n = completed starts; WoW = duration - planned."
                  + (f" p_deadline: share finishing within {deadline:g} h." if deadline else "")
                  + (" " + " ".join(res.notes) if res.notes else "")))
+        if by in ("month", "week"):
+            ranked = rank_campaign(res, by=by)
+            s.tables.append(Table(
+                f"{name}_ranking", f"{name}: start {by}s ranked (as wxops campaign prints them)",
+                ranked, floatfmt="{:.0f}",
+                note="best first: by P50, then P90 duration, then P50 waiting on weather [h]; "
+                     "n = completed starts."))
+            best = ranked.iloc[0]
+            s.results.setdefault("best_start", []).append(
+                {"network": name, "period": best["period"], "p50_h": float(best["p50_h"]),
+                 "p90_h": float(best["p90_h"]), "by": by,
+                 "anchor": f"tab-campaign-{slug(name + '_ranking')}"})
         s.figures.append(FigureItem(f"{name}_percentiles", f"{name}: P10/P50/P90 by start {by}",
                                     percentiles_figure(summ, name, ctx.caption)))
         curves = pd.concat([exceedance(res, by="all"), exceedance(res, by=by)], ignore_index=True)

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import pandas as pd
 from wxops.reports.config import SectionConfig
-from wxops.reports.model import FigureItem, Section, Table
+from wxops.reports.model import FigureItem, Section, Table, slug
 from wxops.reports.plots_persistence import (
-    calm_histogram_figure,
+    calm_weibull_figure,
+    ks_critical,
     threshold_figure,
     window_heatmap_figure,
 )
@@ -15,7 +16,8 @@ from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.events import MODES
 from wxops.weather.weibull import METHODS as WEIBULL_METHODS
 
-__all__ = ["SPEC", "build", "calm_durations", "persistence_display", "waiting_table", "waiting_wide"]
+__all__ = ["SPEC", "build", "calm_durations", "monthly_table", "persistence_display",
+           "waiting_table", "waiting_wide"]
 
 _PCOLS = ["criterion", "Ttot_h", "Nc", "Ns", "tau_c_h", "tau_s_h", "Tc_h", "Ts_h",
           "censored_calm", "censored_storm", "tc_h", "beta", "ks", "tau_c_weibull_h", "p_calm",
@@ -65,11 +67,33 @@ def persistence_display(p: pd.DataFrame) -> pd.DataFrame:
     return out[[c for c in _PCOLS if c in out.columns]].reset_index(drop=True)
 
 
+def monthly_table(p: pd.DataFrame) -> pd.DataFrame:
+    """Per month: Nc, tau_c, tau_s, p_calm (and the censored calms) from a ``by="month"`` table."""
+    cols = {"period": "month", "Nc": "Nc", "censored_calm": "censored_calm", "tau_c_h": "tau_c_h",
+            "tau_s_h": "tau_s_h", "p_calm": "p_calm"}
+    return p[list(cols)].rename(columns=cols).set_index("month")
+
+
+def ks_table(p: pd.DataFrame) -> pd.DataFrame:
+    """Per criterion: Weibull fit of the calm durations with its KS statistic and 5 % critical value."""
+    rows = []
+    for _, r in p.iterrows():
+        f = r["weibull_calm"]
+        if not isinstance(f, dict):
+            continue
+        n = int(f.get("n", r["Nc"]))  # complete calm durations the fit saw
+        crit = ks_critical(n)
+        rows.append({"criterion": r["criterion"], "n": n, "tc_h": f["scale_h"],
+                     "beta": f["shape"], "ks_D": f["ks"], "ks_crit_5pct": crit,
+                     "ks_passes": bool(f["ks"] <= crit)})
+    return pd.DataFrame(rows)
+
+
 def waiting_table(w: pd.DataFrame) -> pd.DataFrame:
     """Waiting time for a window per period and length: mean, P50, P90 [h], censored waits."""
     cols = ["period", "duration_h", "p_window", "wait_mean_h", "wait_p50_h", "wait_p90_h",
             "n_windows", "censored", "p_year_with_window"]
-    return w[[c for c in cols if c in w.columns]].reset_index(drop=True)
+    return w[[c for c in cols if c in w.columns]].rename(columns={"censored": "censored_waits"}).reset_index(drop=True)
 
 
 def waiting_wide(w: pd.DataFrame) -> pd.DataFrame:
@@ -80,6 +104,7 @@ def waiting_wide(w: pd.DataFrame) -> pd.DataFrame:
         g = g.set_index("period").reindex(periods)
         for col, lab in (("wait_mean_h", "mean"), ("wait_p50_h", "P50"), ("wait_p90_h", "P90")):
             out[f"{d:g}h {lab}"] = g[col].to_numpy()
+    out.columns = [f"wait {c} [h]" for c in out.columns]
     return out
 
 
@@ -135,10 +160,26 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
                                         weibull=weibull)
         d, n_cens, step_h = calm_durations(df, crit, max_gap_h=max_gap, mode=mode)
         fit = row["weibull_calm"].iloc[0]
-        s.figures.append(FigureItem(f"calm_hist_{crit}", f"Calm durations, {crit}",
-                                    calm_histogram_figure(d, step_h, fit, n_cens, crit,
-                                                          ctx.caption)))
+        s.figures.append(FigureItem(f"calm_weibull_{crit}", f"Calm durations on Weibull paper, {crit}",
+                                    calm_weibull_figure(d, fit, n_cens, crit, ctx.caption)))
+        with captured_warnings():
+            pm = persistence_table(df, crit, by="month", mode=mode, max_gap_h=max_gap,
+                                   weibull=weibull)
+        s.tables.append(Table(f"monthly_{crit}", f"Calm statistics per month, {crit}",
+                              monthly_table(pm), floatfmt="{:.3g}",
+                              formats={"p_calm": "{:.3f}"},
+                              note="Nc: complete calm periods (censored ones apart); tau_c, tau_s: "
+                                   "mean calm and storm durations [h] (RP-H103 8.5.2.3); p_calm: "
+                                   "fraction of known steps where the criterion holds."))
         w = window_table(df, crit, durations, by="month", max_gap_h=max_gap)
+        if 24 in [float(x) for x in durations]:
+            w24 = w[(w["duration_h"] == 24) & (w["period"] != "all")].dropna(subset=["wait_p90_h"])
+            if len(w24):
+                worst, best = w24.loc[w24["wait_p90_h"].idxmax()], w24.loc[w24["wait_p90_h"].idxmin()]
+                s.results.setdefault("wait_24h", []).append(
+                    {"criterion": crit, "worst_month": worst["period"], "worst_p90_h": worst["wait_p90_h"],
+                     "best_month": best["period"], "best_p90_h": best["wait_p90_h"],
+                     "anchor": f"tab-persistence-{slug('waiting_' + crit)}"})
         s.figures.append(FigureItem(f"windows_{crit}", f"Window probability by month, {crit}",
                                     window_heatmap_figure(w, crit, ctx.caption)))
         pw = w.pivot(index="period", columns="duration_h", values="p_window")
@@ -151,9 +192,14 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         s.tables.append(Table(f"waiting_{crit}", f"Waiting time for a window [h], {crit}",
                               waiting_wide(w), floatfmt="{:.0f}",
                               note="mean / P50 / P90 of the wait from each step of the month to "
-                                   "the start of the next window of that length (METHODS 2.5)."))
+                                   "the start of the next window of that length [h] (METHODS 2.5)."))
         s.tables.append(Table(f"waiting_long_{crit}", f"Waiting time for a window, {crit}",
                               waiting_table(w), floatfmt="{:.3g}", export_only=True,
                               note="waits [h] from each step to the start of the next window; "
                                    "censored = waits running past the data, not averaged."))
+    s.tables.insert(1, Table("weibull_ks", "Weibull fit of the calm durations: KS test",
+                             ks_table(p), floatfmt="{:.3g}",
+                             note="ks_D: Kolmogorov-Smirnov distance between the fitted Weibull and "
+                                  "the complete calm durations; ks_crit_5pct = 1.36/sqrt(n), the "
+                                  "5 % critical value (large-sample, parameters fitted: conservative)."))
     return s

@@ -9,7 +9,11 @@ import pandas as pd
 from wxops.operability.limits import PeriodVar
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
-from wxops.reports.plots_scatter import operability_bars_figure, scatter_limits_figure
+from wxops.reports.plots_scatter import (
+    operability_bars_figure,
+    scatter_grid_figure,
+    scatter_limits_figure,
+)
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
 
@@ -104,11 +108,38 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
                  f"{100.0 * float((diag.total * shade.to_numpy()).sum()) / max(n, 1):.1f} %."))
     s.figures.append(FigureItem("scatter", f"Scatter diagram Hs x {pv.capitalize()}",
                                 scatter_limits_figure(diag, tables, ctx.caption)))
+    first_op = operable_cells(diag, tables[0]) if tables else None
+    groups = {}
+    for by in dict.fromkeys(list(cfg.get("diagrams_by", ["month", "season"]))
+                            + ([cfg["table_8_1_by"]] if cfg.get("table_8_1_by", "all") != "all" else [])):
+        # same bins as the whole-record diagram, so the panels and tables line up with it
+        groups[by] = scatter_diagram(df, period=pv, hs_edges=diag.hs_edges, t_edges=diag.t_edges,
+                                     by=by)
+    for by in cfg.get("diagrams_by", ["month", "season"]):
+        s.figures.append(FigureItem(f"scatter_by_{by}", f"Scatter diagrams per {by}",
+                                    scatter_grid_figure(groups[by], first_op, tables, ctx.caption,
+                                                        what=by)))
+    t81 = cfg.get("table_8_1_by", "all")
+    if t81 != "all":
+        g = groups[t81]
+        for name in g.groups:
+            f = g.to_frame(values="ppt", group=name)
+            shade = (pd.DataFrame(first_op, index=f.index, columns=f.columns)
+                     if first_op is not None else None)
+            s.tables.append(Table(
+                f"table_8_1_{name}", f"Table 8-1, {name}: Hs x {pv.capitalize()} [1/1000]"
+                + (f", operable cells for {tables[0].name} shaded" if tables else ""), f,
+                shade=shade, floatfmt="{:.2f}", zero_blank=True,
+                note=f"{int(g.counts[g.groups.index(name)].sum())} sea states in {name}; "
+                     "blank: none in the cell."))
     if tables:
         res = operability(df, tables, by=cfg.get("by", "month"), method="both",
                           hs_step=hs_step, t_step=t_step, heading_deg=cfg.get("heading_deg"))
         notes = sorted({x for x in res["note"] if isinstance(x, str) and x})
         year = table_8_2(res, method="series", period="all")
+        s.results["operability_year"] = [
+            {"limit": r["criterion"], "operability_pct": float(r["operability_pct"]),
+             "anchor": "tab-scatter-table_8_2"} for _, r in year.iterrows()]
         s.tables.append(Table("table_8_2", "Table 8-2: downtime and operability for the year "
                               "(series method)", year, floatfmt="{:.1f}"))
         s.tables.append(Table(
