@@ -54,7 +54,8 @@ def _as_config(config: ReportConfig | str | Path | dict, strict: bool) -> Report
 
 def build_report(store: Any, site: str, config: ReportConfig | str | Path | dict, *,
                  keep_going: bool = False, title: str | None = None,
-                 on_section: Callable[[str, float], None] | None = None) -> Report:
+                 on_section: Callable[[str, float], None] | None = None,
+                 render: tuple[str, ...] = ()) -> Report:
     """Build the report of ``site`` for ``config`` (a ReportConfig, a REPORT.toml path or a dict).
 
     Parameters
@@ -62,6 +63,9 @@ def build_report(store: Any, site: str, config: ReportConfig | str | Path | dict
     store : an open :class:`weather.Store`.
     keep_going : render the other sections when one fails (its error shown in place).
     on_section : called with (section name, seconds) after each section (progress output).
+    render : outputs to draw the figures for while the next sections are built
+        (``"html"``, ``"pdf"``; :mod:`wxops.reports.render`); the default draws them when
+        a writer first asks.
 
     Raises
     ------
@@ -94,6 +98,10 @@ def build_report(store: Any, site: str, config: ReportConfig | str | Path | dict
                     caption=ctx.caption,
                     meta={"sections": ", ".join(cfg.names())}
                     | ({"config": cfg.source.name} if cfg.source else {}))
+    from wxops.reports.render import FigureRenderer
+
+    renderer = FigureRenderer(tuple({"html": "svg", "pdf": "rgba"}[r] for r in render))
+    report.renderer = renderer
     table = builders()
     if cfg.problems.get(""):
         report.sections.append(Section("config", "Report configuration",
@@ -117,6 +125,15 @@ def build_report(store: Any, site: str, config: ReportConfig | str | Path | dict
                                         + "".join(traceback.format_exc(limit=-3)))
         section.title = section.title or section_title(sec.name)
         report.sections.append(section)
+        renderer.submit(section.figures)
         if on_section is not None:
             on_section(sec.name, time.perf_counter() - t0)
+    if cfg.summary:
+        from wxops.reports.summary import data_basis, summary_section
+
+        max_gap = next((float(s.get("max_gap_h", 6.0)) for s in cfg.sections
+                        if s.name == "persistence"), 6.0)
+        at = 1 if report.sections and report.sections[0].key == "config" else 0
+        report.sections.insert(at, summary_section(report.sections, site, info,
+                                                   data_basis(series, info, max_gap_h=max_gap)))
     return report

@@ -13,7 +13,6 @@ import re
 
 from wxops.reports.cells import frame_rows
 from wxops.reports.model import FigureItem, Report, Section, Table, slug
-from wxops.reports.style import svg_text
 
 __all__ = ["CSS", "figure_html", "page", "render_html", "table_html"]
 
@@ -76,17 +75,23 @@ def _scoped_svg(svg: str, prefix: str) -> str:
     return _URL_RE.sub(lambda m: f"url(#{prefix}{m.group(1)})", svg)
 
 
-def table_html(table: Table, anchor: str = "") -> str:
-    """A table as HTML (header, body, shaded cells, title and note)."""
+def table_html(table: Table, anchor: str = "", known: set[str] | None = None) -> str:
+    """A table as HTML (header, body, shaded cells, title and note).
+
+    A table with a ``link_column`` links each row's first cell to that anchor (when it is
+    one of the ``known`` ids of the page).
+    """
     show_index = table.show_index()
-    header, body = frame_rows(table.frame, table.floatfmt, show_index, table.formats, table.zero_blank)
+    frame = table.display_frame()
+    links = table.links()
+    header, body = frame_rows(frame, table.floatfmt, show_index, table.formats, table.zero_blank)
     numeric = [True] * len(header)
     if show_index:
         numeric[0] = False
-    for j, col in enumerate(table.frame.columns):
+    for j, col in enumerate(frame.columns):
         k = j + (1 if show_index else 0)
-        numeric[k] = bool(table.frame[col].dtype.kind in "ifub")
-    shade = table.shade.reindex_like(table.frame).fillna(False).to_numpy(dtype=bool) \
+        numeric[k] = bool(frame[col].dtype.kind in "ifub")
+    shade = table.shade.reindex_like(frame).fillna(False).to_numpy(dtype=bool) \
         if table.shade is not None else None
     out = [f'<h3 id="{_esc(anchor)}">{_esc(table.title)}</h3>' if anchor else f"<h3>{_esc(table.title)}</h3>",
            '<div class="tablewrap"><table>', "<thead><tr>"]
@@ -100,7 +105,10 @@ def table_html(table: Table, anchor: str = "") -> str:
             if shade is not None and j >= 0 and shade[i, j]:
                 cls.append("shade")
             c = f' class="{" ".join(cls)}"' if cls else ""
-            cells.append(f"<td{c}>{_esc(v)}</td>")
+            text = _esc(v)
+            if k == 0 and links and links[i] and (known is None or links[i] in known):
+                text = f'<a href="#{_esc(links[i])}">{text}</a>'
+            cells.append(f"<td{c}>{text}</td>")
         out.append("<tr>" + "".join(cells) + "</tr>")
     out.append("</tbody></table></div>")
     if table.note:
@@ -110,12 +118,12 @@ def table_html(table: Table, anchor: str = "") -> str:
 
 def figure_html(item: FigureItem, prefix: str) -> str:
     """A figure as an inline SVG with its title and note."""
-    svg = _scoped_svg(svg_text(item.figure), prefix)
+    svg = _scoped_svg(item.svg(), prefix)
     cap = _esc(item.title) + (f" \u2014 {_esc(item.note)}" if item.note else "")
     return f'<figure id="{_esc(prefix.rstrip("-"))}">{svg}<figcaption>{cap}</figcaption></figure>'
 
 
-def section_html(section: Section, number: int) -> str:
+def section_html(section: Section, number: int, known: set[str] | None = None) -> str:
     """One section: heading, warnings, error (if it failed), text, extra, tables, figures."""
     a = section.anchor
     out = [f'<section class="report-section" id="sec-{a}">',
@@ -131,7 +139,7 @@ def section_html(section: Section, number: int) -> str:
     for t in section.tables:
         if t.export_only:
             continue
-        out.append(table_html(t, f"tab-{a}-{slug(t.name)}"))
+        out.append(table_html(t, f"tab-{a}-{slug(t.name)}", known))
     for k, f in enumerate(section.figures):
         out.append(figure_html(f, f"fig-{a}-{k}-"))
     out.append("</section>")
@@ -154,5 +162,7 @@ def render_html(report: Report) -> str:
     toc = ["<nav><ol>"] + [f'<li><a href="#sec-{s.anchor}">{_esc(s.title)}</a>'
                            + (" (failed)" if s.error else "") + "</li>" for s in report.sections]
     toc.append("</ol></nav>")
-    sections = [section_html(s, i + 1) for i, s in enumerate(report.sections)]
+    known = {f"sec-{s.anchor}" for s in report.sections} | {
+        f"tab-{s.anchor}-{slug(t.name)}" for s in report.sections for t in s.tables if not t.export_only}
+    sections = [section_html(s, i + 1, known) for i, s in enumerate(report.sections)]
     return page(report.title, "\n".join(head + toc + sections))

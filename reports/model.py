@@ -50,6 +50,15 @@ class Table:
     export_only: bool = False
     formats: dict[str, str] = field(default_factory=dict)  # column -> format, over floatfmt
     zero_blank: bool = False  # show exact zeros as empty cells (scatter tables: no sea state there)
+    #: a column of in-page anchors: the HTML links each row's first cell there; not displayed
+    link_column: str | None = None
+
+    def display_frame(self) -> pd.DataFrame:
+        """The frame the writers show (without the link column)."""
+        return self.frame.drop(columns=[self.link_column]) if self.link_column else self.frame
+
+    def links(self) -> list[str] | None:
+        return self.frame[self.link_column].tolist() if self.link_column else None
 
     def show_index(self) -> bool:
         return not isinstance(self.frame.index, pd.RangeIndex)
@@ -63,6 +72,24 @@ class FigureItem:
     title: str
     figure: Figure
     note: str = ""
+    #: drawings made ahead (:mod:`wxops.reports.render`): ``"svg"`` text, ``"rgba"`` array
+    rendered: dict[str, Any] = field(default_factory=dict, repr=False)
+
+    def svg(self) -> str:
+        """The figure as SVG text (drawn ahead, or now)."""
+        if "svg" not in self.rendered:
+            from wxops.reports.render import render_item
+
+            self.rendered.update(render_item(self, ("svg",)))
+        return self.rendered["svg"]
+
+    def rgba(self):
+        """The figure as an RGBA array at the PDF's resolution (drawn ahead, or now)."""
+        if "rgba" not in self.rendered:
+            from wxops.reports.render import render_item
+
+            self.rendered.update(render_item(self, ("rgba",)))
+        return self.rendered["rgba"]
 
 
 @dataclass
@@ -99,6 +126,12 @@ class Report:
     caption: str
     sections: list[Section] = field(default_factory=list)
     meta: dict[str, Any] = field(default_factory=dict)
+    renderer: Any = field(default=None, repr=False)  # FigureRenderer drawing ahead, if any
+
+    def _collect(self) -> None:
+        if self.renderer is not None:
+            self.renderer.collect()
+            self.renderer = None
 
     def section(self, key: str) -> Section:
         """The section with ``key`` (KeyError if absent)."""
@@ -120,12 +153,14 @@ class Report:
         """The self-contained HTML page (str)."""
         from wxops.reports.html import render_html
 
+        self._collect()
         return render_html(self)
 
     def pdf(self) -> bytes:
         """The PDF document (bytes)."""
         from wxops.reports.pdf import render_pdf
 
+        self._collect()
         return render_pdf(self)
 
     def excel(self) -> bytes:
@@ -167,6 +202,8 @@ class Report:
 
     def close(self) -> None:
         """Release the figures' memory (call when done rendering)."""
+        self._collect()
         for s in self.sections:
             for f in s.figures:
                 f.figure.clear()
+                f.rendered.clear()

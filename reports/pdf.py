@@ -27,7 +27,7 @@ from matplotlib.patches import Rectangle
 
 from wxops.reports.cells import frame_rows
 from wxops.reports.model import Report, Section, Table
-from wxops.reports.style import pdf_metadata, rgba_array, styled
+from wxops.reports.style import pdf_metadata, styled
 
 __all__ = ["PAGE_H_IN", "PAGE_W_IN", "page_plan", "render_pdf"]
 
@@ -40,7 +40,6 @@ _TAB_PT, _ROW_PT = 6.8, 9.6
 _PART_PT = 8.0  # height of the "columns i/n" line above a column chunk of a wide table [pt]
 _CHAR_W = 0.56  # average glyph width of DejaVu Sans [em]
 _WRAP = int(_W_PT / (_TEXT_PT * _CHAR_W))
-_FIG_DPI = 150
 _MAX_CELL = 60  # characters of a text cell on paper
 
 
@@ -69,24 +68,53 @@ def _text_blocks(kind: str, text: str, size_pt: float = _TEXT_PT) -> list[Block]
     return [Block(kind, _LINE_PT * size_pt / _TEXT_PT, line) for line in _lines(text, width)]
 
 
-def _col_widths(header: list[str], body: list[list[str]]) -> list[float]:
-    cols = list(zip(header, *body)) if body else [(h,) for h in header]
-    # headers are bold (wider glyphs)
-    return [max(max(len(x) for x in col[1:]) if len(col) > 1 else 0, 1.12 * len(col[0]))
-            * _TAB_PT * _CHAR_W + 6 for col in cols]
+def wrap_header(text: str, width: int, max_lines: int = 3) -> list[str]:
+    """A column header broken into lines of about ``width`` characters.
+
+    Breaks after spaces and underscores (``tau_c_h`` -> ``tau_c_`` / ``h``), never inside
+    a word or a bracketed unit; at most ``max_lines`` lines (the last one takes the rest).
+    """
+    import re
+
+    tokens = re.findall(r"\[[^\]]*\]\s*|[^\s_]+[\s_]*|[\s_]+", text)
+    lines: list[str] = []
+    cur = ""
+    for tok in tokens:
+        if cur and len(cur) + len(tok.rstrip()) > width and len(lines) < max_lines - 1:
+            lines.append(cur.rstrip())
+            cur = ""
+        cur += tok
+    lines.append(cur.rstrip())
+    return [ln for ln in lines if ln] or [""]
+
+
+def _col_widths(header: list[str], body: list[list[str]]) -> tuple[list[float], list[list[str]]]:
+    """Column widths [pt] and the wrapped headers: a header longer than its column's values
+    wraps (after ``_`` or a space) rather than widening the column or running into the next."""
+    widths, heads = [], []
+    for j, h in enumerate(header):
+        body_chars = max((len(r[j]) for r in body), default=0)
+        lines = wrap_header(h, max(body_chars, 7)) if len(h) > max(body_chars, 7) else [h]
+        # headers are bold (wider glyphs)
+        chars = max(body_chars, 1.12 * max(len(x) for x in lines))
+        widths.append(chars * _TAB_PT * _CHAR_W + 6)
+        heads.append(lines)
+    return widths, heads
 
 
 def _table_blocks(t: Table) -> list[Block]:
     """Title, then chunks of rows (header repeated) and of columns (index repeated)."""
     show_index = t.show_index()
-    header, body = frame_rows(t.frame, t.floatfmt, show_index, t.formats, t.zero_blank)
+    frame = t.display_frame()
+    header, body = frame_rows(frame, t.floatfmt, show_index, t.formats, t.zero_blank)
     # long text cells are shortened on paper (the HTML and the workbook keep them whole)
     body = [[c if len(c) <= _MAX_CELL else c[:_MAX_CELL - 1] + "\u2026" for c in r] for r in body]
-    shade = (t.shade.reindex_like(t.frame).fillna(False).to_numpy(dtype=bool)
+    shade = (t.shade.reindex_like(frame).fillna(False).to_numpy(dtype=bool)
              if t.shade is not None else None)
-    widths = _col_widths(header, body)
+    widths, heads = _col_widths(header, body)
+    n_hdr = max((len(h) for h in heads), default=1)
     n_idx = 1 if show_index else 0
-    left = [True] * n_idx + [t.frame[c].dtype.kind not in "ifub" for c in t.frame.columns]
+    left = [True] * n_idx + [frame[c].dtype.kind not in "ifub" for c in frame.columns]
     # the key column (index, else a leading text column) repeats in every column chunk
     lead = 1 if (show_index or (len(left) > 1 and left[0])) else 0
     # Column chunks that fit the text width (the index column repeats in each).
@@ -108,12 +136,13 @@ def _table_blocks(t: Table) -> list[Block]:
             if shade is not None:
                 sh = [[j >= n_idx and bool(shade[r0 + i, j - n_idx]) for j in sel]
                       for i in range(len(rows))]
-            data = {"header": [header[j] for j in sel], "rows": [[r[j] for j in sel] for r in rows],
+            data = {"header": [heads[j] for j in sel], "rows": [[r[j] for j in sel] for r in rows],
                     "widths": [widths[j] for j in sel], "shade": sh,
                     "left": [left[j] for j in sel],
                     "part": (f"columns {ci + 1}/{len(chunks)}" if len(chunks) > 1 else "")}
             # a column chunk's "columns i/n" label gets its own line above the table
-            blocks.append(Block("table", _ROW_PT * (len(rows) + 1) + 4 + (_PART_PT if data["part"] else 0),
+            blocks.append(Block("table", _ROW_PT * (len(rows) + n_hdr) + 4
+                                + (_PART_PT if data["part"] else 0),
                                 data))
     if t.note:
         blocks += _text_blocks("note", t.note, 7.5)
@@ -122,7 +151,7 @@ def _table_blocks(t: Table) -> list[Block]:
 
 
 def _figure_block(item) -> Block:
-    img = rgba_array(item.figure, dpi=_FIG_DPI)
+    img = item.rgba()
     h_px, w_px = img.shape[:2]
     h = _W_PT * h_px / w_px
     h = min(h, _H_PT - 40)
@@ -179,30 +208,72 @@ _STYLE = {"h1": (16, "bold", "#000"), "h2": (13, "bold", "#000"), "h3": (9.5, "b
           "error": (_TEXT_PT, "normal", "#b00020")}
 
 
+def _column_metrics(size_pt: float, pitch_pt: float) -> tuple[float, float]:
+    """(linespacing, first-baseline drop [pt]) for multi-line text with lines ``pitch_pt`` apart.
+
+    Measured once from matplotlib's own layout of a two-line text (va="top"), so a
+    whole table column can be one text artist with its lines on the row grid.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    fig = Figure(figsize=(2, 2), dpi=72)
+    r = FigureCanvasAgg(fig).get_renderer()
+    t = fig.text(0, 1, "8\n8", fontsize=size_pt, linespacing=1.0, va="top")
+    (_, info, _) = t._get_layout(r)
+    spacing = pitch_pt / (info[0][2][1] - info[1][2][1])
+    t = fig.text(0, 1, "8\n8", fontsize=size_pt, linespacing=spacing, va="top")
+    (_, info, _) = t._get_layout(r)
+    return spacing, -info[0][2][1]
+
+
+_COL_METRICS: dict[tuple[float, float], tuple[float, float]] = {}
+
+
 def _draw_table(fig: Figure, x0: float, y: float, d: dict) -> None:
-    """Draw one table chunk with its top at ``y`` [pt from the bottom]."""
+    """Draw one table chunk with its top at ``y`` [pt from the bottom].
+
+    Each column's body is ONE multi-line text artist (lines on the row grid), not one
+    artist per cell: a 40-row table draws in a fraction of the time.
+    """
     W, H = PAGE_W_IN * 72, PAGE_H_IN * 72
     xs = np.concatenate([[x0], x0 + np.cumsum(d["widths"])])
     if d["part"]:
         fig.text(xs[-1] / W, (y - _PART_PT + 2) / H, d["part"], fontsize=6, ha="right", color="#777")
         y -= _PART_PT
-    rows = [d["header"]] + d["rows"]
-    for i, row in enumerate(rows):
-        top = y - i * _ROW_PT
-        if i == 0:
-            fig.patches.append(Rectangle((xs[0] / W, (top - _ROW_PT) / H), (xs[-1] - xs[0]) / W,
-                                         _ROW_PT / H, transform=fig.transFigure, color="#e6e6e6", lw=0))
-        for j, text in enumerate(row):
-            if i > 0 and d["shade"] is not None and d["shade"][i - 1][j]:
-                fig.patches.append(Rectangle((xs[j] / W, (top - _ROW_PT) / H), (xs[j + 1] - xs[j]) / W,
-                                             _ROW_PT / H, transform=fig.transFigure,
-                                             color="#cfe8cf", lw=0))
-            left = d["left"][j]
-            fig.text((xs[j] + 3 if left else xs[j + 1] - 3) / W, (top - _ROW_PT * 0.75) / H, text,
-                     fontsize=_TAB_PT, ha="left" if left else "right", va="baseline",
-                     weight="bold" if i == 0 else "normal")
+    hdr = d["header"]
+    n_hdr = max(len(h) for h in hdr) if hdr else 1  # header lines (wrapped)
+    head_h = _ROW_PT * n_hdr
+    fig.patches.append(Rectangle((xs[0] / W, (y - head_h) / H), (xs[-1] - xs[0]) / W, head_h / H,
+                                 transform=fig.transFigure, color="#e6e6e6", lw=0))
+    key = (_TAB_PT, _ROW_PT)
+    if key not in _COL_METRICS:
+        _COL_METRICS[key] = _column_metrics(*key)
+    spacing, drop = _COL_METRICS[key]
+    first_base = _ROW_PT * 0.75  # baseline of a row below its top [pt]
+    body_top = y - head_h
+    rows = d["rows"]
+    for j in range(len(hdr)):
+        left = d["left"][j]
+        xt = (xs[j] + 3 if left else xs[j + 1] - 3) / W
+        # header lines: bottom-aligned in the header band
+        lines = [""] * (n_hdr - len(hdr[j])) + list(hdr[j])
+        fig.text(xt, (y - first_base + drop) / H, "\n".join(lines), fontsize=_TAB_PT,
+                 ha="left" if left else "right", multialignment="left" if left else "right",
+                 va="top", linespacing=spacing, weight="bold")
+        if rows:
+            fig.text(xt, (body_top - first_base + drop) / H, "\n".join(r[j] for r in rows),
+                     fontsize=_TAB_PT, ha="left" if left else "right",
+                     multialignment="left" if left else "right", va="top", linespacing=spacing)
+        if d["shade"] is not None:
+            for i in range(len(rows)):
+                if d["shade"][i][j]:
+                    top = body_top - i * _ROW_PT
+                    fig.patches.append(Rectangle((xs[j] / W, (top - _ROW_PT) / H),
+                                                 (xs[j + 1] - xs[j]) / W, _ROW_PT / H,
+                                                 transform=fig.transFigure, color="#cfe8cf", lw=0))
+    fig.add_artist(_hline(xs[0] / W, xs[-1] / W, y / H, lw=0.8))
     for k in range(len(rows) + 1):
-        yy = (y - k * _ROW_PT) / H
+        yy = (body_top - k * _ROW_PT) / H
         fig.add_artist(_hline(xs[0] / W, xs[-1] / W, yy, lw=0.4 if 0 < k < len(rows) else 0.8))
 
 

@@ -56,7 +56,7 @@ def csv_texts(report: Report) -> dict[str, str]:
     """``{"section_table.csv": csv text}`` for every table of the report."""
     out = {}
     for name, (_, t) in zip(table_names(report), report.tables()):
-        out[f"{name}.csv"] = _export_frame(t.frame, t.show_index()).to_csv(index=False,
+        out[f"{name}.csv"] = _export_frame(t.display_frame(), t.show_index()).to_csv(index=False,
                                                                            lineterminator="\n")
     return out
 
@@ -75,14 +75,14 @@ def excel_bytes(report: Report) -> bytes:
         index.append([name, s.title, t.title, t.note])
         ws = wb.create_sheet(name)
         show_index = t.show_index()
-        frame = _export_frame(t.frame, show_index)
+        frame = _export_frame(t.display_frame(), show_index)
         ws.append(list(frame.columns))
         for c in ws[1]:
             c.font = bold
         for row in frame.itertuples(index=False, name=None):
             ws.append([excel_value(v) for v in row])
         if t.shade is not None:
-            shade = t.shade.reindex_like(t.frame).fillna(False).to_numpy(dtype=bool)
+            shade = t.shade.reindex_like(t.display_frame()).fillna(False).to_numpy(dtype=bool)
             off = 1 if show_index else 0
             for i, j in zip(*shade.nonzero()):
                 ws.cell(row=i + 2, column=j + 1 + off).fill = _FILL
