@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from datetime import date, datetime
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-__all__ = ["cell_text", "excel_value", "frame_rows"]
+__all__ = ["cell_text", "column_format", "excel_value", "frame_rows"]
 
 _DASH = "\u2013"
 
@@ -36,7 +37,7 @@ def cell_text(v: Any, floatfmt: str = "{:.4g}") -> str:
         ts = pd.Timestamp(v)
         if ts.tzinfo is not None:
             ts = ts.tz_convert("UTC").tz_localize(None)
-        return ts.strftime("%Y-%m-%d %H:%M") if (ts.hour or ts.minute) else ts.strftime("%Y-%m-%d")
+        return ts.strftime("%Y-%m-%d %H:%M")  # always with the hour: 00:00 is a time too
     if isinstance(v, date):
         return v.isoformat()
     if isinstance(v, pd.Timedelta):
@@ -51,6 +52,28 @@ def cell_text(v: Any, floatfmt: str = "{:.4g}") -> str:
     return str(v)
 
 
+def column_format(values: Any, floatfmt: str) -> str:
+    """One fixed-point format for a whole float column, from a ``{:.Ng}`` significant-digits one.
+
+    ``g`` formats mix styles within a column (``8.29e+03`` beside ``12.5``); a table
+    column reads better in one style: the decimals that give N significant digits to
+    the column's small values (10th percentile of the non-zero magnitudes), 0 to 4
+    decimals, no exponent, no thousands separators. Columns of whole numbers get no
+    decimals. Fixed formats (``{:.2f}``) are kept as given.
+    """
+    m = re.fullmatch(r"\{:\.(\d+)g\}", floatfmt)
+    if not m:
+        return floatfmt
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if not v.size or np.all(v == np.round(v)):
+        return "{:.0f}"
+    nz = np.abs(v[v != 0])
+    ref = float(np.percentile(nz, 10)) if nz.size else 1.0
+    dec = int(np.clip(int(m.group(1)) - 1 - math.floor(math.log10(ref)), 0, 4))
+    return f"{{:.{dec}f}}"
+
+
 def frame_rows(frame: pd.DataFrame, floatfmt: str, show_index: bool,
                formats: dict[str, str] | None = None,
                zero_blank: bool = False) -> tuple[list[str], list[list[str]]]:
@@ -62,7 +85,12 @@ def frame_rows(frame: pd.DataFrame, floatfmt: str, show_index: bool,
     idx_name = [str(frame.index.name or "")] if show_index else []
     header = idx_name + cols
     body = []
-    fmts = [(formats or {}).get(str(c), floatfmt) for c in frame.columns]
+    fmts = []
+    for c in frame.columns:
+        f = (formats or {}).get(str(c), floatfmt)
+        if frame[c].dtype.kind == "f":
+            f = column_format(frame[c].to_numpy(), f)
+        fmts.append(f)
     values = frame.to_numpy(dtype=object)
     for i, label in enumerate(frame.index):
         row = [cell_text(label, floatfmt)] if show_index else []

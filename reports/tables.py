@@ -3,8 +3,8 @@
 Planners paste into spreadsheets, so numbers stay numbers (full precision,
 not the rounded display text), NaN becomes an empty cell, times are naive
 UTC datetimes. One sheet per table, named ``<section>_<table>`` (Excel's
-31-character limit, made unique); an ``index`` sheet lists every sheet with
-its section, title and note.
+31-character limit, long words shortened, made unique); an ``index`` sheet lists
+every sheet with its section, title and note, each name linked to its sheet.
 """
 
 from __future__ import annotations
@@ -19,25 +19,51 @@ from openpyxl.utils import get_column_letter
 from wxops.reports.cells import excel_value
 from wxops.reports.model import Report, slug
 
-__all__ = ["csv_texts", "excel_bytes", "table_names"]
+__all__ = ["csv_texts", "excel_bytes", "sheet_name", "table_names"]
 
 _BAD_SHEET = set('[]:*?/\\')
 _FILL = PatternFill("solid", fgColor="CFE8CF")
 
 
+#: short words for sheet names (Excel allows 31 characters; the index sheet has the full titles)
+_SHORT = [(r"wind_speed", "ws"), (r"operability", "oper"), (r"statistics", "stats"),
+          (r"exceedance", "exc"), (r"percentiles", "pct"), (r"waiting", "wait"),
+          (r"median_start", "median"), (r"campaign", "camp"), (r"foundation", "fdn"),
+          (r"monopiles", "mp"), (r"_and_", "+"), (r"_by_month", "_month"), (r"p_window", "pwin"),
+          (r"return", "ret"), (r"persistence", "pers"), (r"_detail", "_det")]
+_SECTION_SHORT = {"summary": "sum", "data": "data", "climate": "clim", "scatter": "scat",
+                  "persistence": "pers", "campaign": "camp", "gonogo": "gng", "config": "cfg"}
+
+
+def sheet_name(section: str, table: str) -> str:
+    """A readable sheet name: short section prefix, the table name with long words shortened.
+
+    ``persistence`` / ``waiting_hs < 2.5 and wind_speed < 15`` -> ``pers_wait_hs2.5+ws15``.
+    """
+    import re
+
+    t = table.lower()
+    t = re.sub(r"\s*(<=|>=|<|>|=)\s*", "", t)  # "hs < 2.5" -> "hs2.5" (a threshold reads as one word)
+    t = re.sub(r"[^a-z0-9.+]+", "_", t).strip("_")
+    for a, b in _SHORT:
+        t = re.sub(a, b, t)
+    t = re.sub(r"_?\+_?", "+", t).replace("(", "").replace(")", "")
+    return f"{_SECTION_SHORT.get(section, slug(section)[:5])}_{t}"
+
+
 def table_names(report: Report, *, limit: int | None = None) -> list[str]:
-    """Unique ``section_table`` names for every table (truncated to ``limit`` characters)."""
+    """Unique sheet/file names for every table (truncated to ``limit`` characters)."""
     names, seen = [], set()
     for s, t in report.tables():
-        base = f"{slug(s.key)}_{slug(t.name)}"
+        base = sheet_name(s.key, t.name) if limit else f"{slug(s.key)}_{slug(t.name)}"
         base = "".join(c for c in base if c not in _BAD_SHEET)
         name = base[:limit] if limit else base
         k = 2
-        while name in seen:
+        while name.lower() in seen:
             suffix = f"_{k}"
             name = (base[:limit - len(suffix)] if limit else base) + suffix
             k += 1
-        seen.add(name)
+        seen.add(name.lower())
         names.append(name)
     return names
 
@@ -73,6 +99,7 @@ def excel_bytes(report: Report) -> bytes:
     bold = Font(bold=True)
     for name, (s, t) in zip(table_names(report, limit=31), report.tables()):
         index.append([name, s.title, t.title, t.note])
+        index.cell(row=index.max_row, column=1).hyperlink = f"#'{name}'!A1"
         ws = wb.create_sheet(name)
         show_index = t.show_index()
         frame = _export_frame(t.display_frame(), show_index)

@@ -47,8 +47,8 @@ def test_persistence_table_and_criterion(db):
               "--mode", "interpolate", "--weibull", "censored")
     assert res.exit_code == 0, res.output
     assert "summer" in res.stdout and "winter" in res.stdout
-    assert ("step 1 h, 8784 samples, 0.0 % missing (100.0 % usable after filling), "
-            "1 segment(s); interpolate mode") in res.stdout
+    assert ("step 1 h, 8784 samples, 0.0 % missing, 0.0 % filled (gaps <= 6 h): 100.0 % usable "
+            "= 100.0 % present + 0.0 % filled, 1 segment(s); interpolate mode") in res.stdout
 
 
 def test_windows_json(db):

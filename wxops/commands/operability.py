@@ -9,6 +9,7 @@ import numpy as np
 
 from wxops.weather.errors import InputError
 from wxops.context import AppContext, pass_app
+from wxops.options import given, refuse_unused
 from wxops.output import apply_options, emit, format_option
 
 __all__ = ["COMMANDS", "limits", "scatter", "operability_cmd", "parse_periods", "parse_gamma"]
@@ -256,6 +257,7 @@ def scatter(app, site, period, by, hs_step, t_step, sectors, heading_deg, values
     """
     from wxops.operability.scatter_summary import scatter_report
 
+    refuse_unused({"heading_deg": None if sectors else "only applies with --sectors"})
     frame = _series(app, site, kind, dataset)
     data, table_rows = scatter_report(frame, site=site, period=period, by=by, hs_step=hs_step, t_step=t_step,
                                       sectors=sectors, heading_deg=heading_deg, values=values,
@@ -286,8 +288,9 @@ def scatter(app, site, period, by, hs_step, t_step, sectors, heading_deg, values
 @click.option("--heading", "heading_deg", type=float, default=None,
               help="Vessel heading [deg from N] for directional tables (relative = wave_dir - heading).")
 @click.option("--form", type=click.Choice(["long", "8-2"]), default="long", show_default=True,
-              help="Long table, or the RP-H103 Table 8-2 form (criterion, downtime %, operability % for the "
-                   "record; from the series unless --method scatter).")
+              help="Long table, or the RP-H103 Table 8-2 form (criterion, downtime %, operability %; "
+                   "from the series unless --method scatter): for the record, or one table per "
+                   "period when --by is given.")
 @apply_options(site_options)
 @gamma_option
 @format_option
@@ -309,6 +312,15 @@ def operability_cmd(app, site, limit_files, combine, by, method, cell, hs_step, 
     """
     from wxops.operability.operability import operability, table_8_2
 
+    scatter_only = "only applies to the scatter method (--method scatter or both)"
+    refuse_unused({
+        "cell": scatter_only if method == "series" else None,
+        "hs_step": scatter_only if method == "series" else None,
+        "t_step": scatter_only if method == "series" else None,
+        "combine": "needs two or more --limit" if len(limit_files) < 2 else None,
+        "method": ("both: Table 8-2 is from one method; give --method series or --method scatter"
+                   if form == "8-2" and method == "both" else None),
+    })
     frame = _series(app, site, kind, dataset)
     tables = _load_criteria(limit_files)
     crit = list(tables) + ([tables] if combine and len(tables) > 1 else [])
@@ -319,9 +331,22 @@ def operability_cmd(app, site, limit_files, combine, by, method, cell, hs_step, 
         click.echo(f"note: {n}", err=True)
     if form == "8-2":
         src = "series" if method != "scatter" else "scatter"
-        emit(table_8_2(res, method=src), fmt,
-             title=f"{site}: calculated operability for the record (RP-H103 Table 8-2 form, "
-                   f"{'from the time series' if src == 'series' else 'from the scatter diagram'})")
+        how = "from the time series" if src == "series" else "from the scatter diagram"
+        # --by given: one Table 8-2 per period (then the record); else the record alone
+        periods = list(dict.fromkeys(res["period"])) if given("by") and by != "all" else ["all"]
+        parts = [table_8_2(res, method=src, period=p).assign(period=p) for p in periods]
+        if fmt != "table":
+            import pandas as pd
+
+            out = pd.concat(parts, ignore_index=True)
+            emit(out[["period"] + [c for c in out.columns if c != "period"]], fmt)
+            return
+        for k, (p, part) in enumerate(zip(periods, parts)):
+            if k:
+                click.echo()
+            when = "the record" if p == "all" else p
+            emit(part.drop(columns=["period"]), fmt,
+                 title=f"{site}: calculated operability, {when} (RP-H103 Table 8-2 form, {how})")
         return
     cols = [c for c in res.columns if not (fmt == "table" and c == "note")]
     emit(res[cols], fmt, title=f"{site}: operability")

@@ -15,9 +15,12 @@ import pandas as pd
 
 from wxops.weather.criteria import hs_criteria
 from wxops.weather.errors import InputError, WxopsWarning
+from wxops.weather.events import MODES
+from wxops.weather.weibull import METHODS as WEIBULL_METHODS
 from wxops.weather.extremes import years_text
 from wxops.weather.seasons import BY_CHOICES
 from wxops.context import AppContext, pass_app
+from wxops.options import refuse_unused
 from wxops.output import emit, format_option
 
 __all__ = ["COMMANDS", "persistence", "windows", "extremes"]
@@ -41,6 +44,8 @@ _VIEWS = {
 _VIEW_HELP = {"main": "the statistics of RP-H103 8.5.2", "fits": "calm and storm Weibull fits",
               "approx": "the 8.5.2.4 approximations (Graham's site A, beta over an --hs sweep)",
               "spread": "P10/P50/P90 across years", "functions": "8.5.2.5-6 at --t-prime"}
+# table headers: p10/p50/p90 before the unit suffix, as wait_p50_h (JSON/CSV keys unchanged)
+_SPREAD_TABLE_NAMES = {f"tau_c_h_p{q}": f"tau_c_p{q}_h" for q in (10, 50, 90)}
 _FUNC_KEYS = [k for k in _VIEWS["functions"] if k not in ("criterion", "period", "Nc", "p_calm",
                                                           "wc_scale_h", "wc_shape")]
 _TABLE_WINDOWS = ["criterion", "period", "duration_h", "p_window", "wait_mean_h", "wait_p50_h",
@@ -91,12 +96,21 @@ def _criteria(hs: str | None, criterion: tuple[str, ...]):
     return hs_criteria(hs) if hs is not None else list(criterion)
 
 
-def _title(site: str, df: pd.DataFrame, row: pd.Series, extra: str) -> str:
+def _title(site: str, df: pd.DataFrame, row: pd.Series, extra: str,
+           max_gap_h: float | None = None) -> str:
     return (f"{site} ({df.attrs.get('kind', '?')} '{df.attrs.get('dataset', '?')}'): "
             f"{row['start']:%Y-%m-%d %H:%M} to {row['end']:%Y-%m-%d %H:%M} UTC, "
             f"step {_step(float(row['step_h']))}, {int(row['n_samples'])} samples, "
-            f"{row['missing_pct']:.1f} % missing ({_usable(row):.1f} % usable after filling), "
-            f"{int(row['n_segments'])} segment(s); {extra}")
+            f"{_coverage(row, max_gap_h)}, {int(row['n_segments'])} segment(s); {extra}")
+
+
+def _coverage(row: pd.Series, max_gap_h: float | None = None) -> str:
+    """'10.4 % missing; 1.1 % filled (gaps <= 6 h), so 90.7 % usable': the parts add up."""
+    missing, usable = float(row["missing_pct"]), _usable(row)
+    filled = max(0.0, usable - (100.0 - missing))  # usable = present + filled
+    within = f" (gaps <= {max_gap_h:g} h)" if max_gap_h is not None else ""
+    return (f"{missing:.1f} % missing, {filled:.1f} % filled{within}: {usable:.1f} % usable "
+            f"= {100.0 - missing:.1f} % present + {filled:.1f} % filled")
 
 
 def _step(step_h: float) -> str:
@@ -151,12 +165,12 @@ def _drop_empty_note(df: pd.DataFrame) -> pd.DataFrame:
               help="A criterion, e.g. 'hs < 2.5 and wind_speed < 15 and 6 <= tp <= 12' "
                    "(repeatable).")
 @_period_options
-@click.option("--mode", type=click.Choice(["samples", "interpolate"]), default="samples",
+@click.option("--mode", type=click.Choice(MODES), default="samples",
               show_default=True, help="Durations as n samples x dt, or between interpolated "
                                       "crossing times.")
 @click.option("--max-gap", "max_gap_h", type=float, default=6.0, show_default=True,
               help="Fill gaps up to this many hours by linear interpolation [h].")
-@click.option("--weibull", type=click.Choice(["mle", "lsq", "censored"]), default="mle",
+@click.option("--weibull", type=click.Choice(WEIBULL_METHODS), default="mle",
               show_default=True, help="Weibull fit of durations: MLE (loc 0), least squares on "
                                       "the Weibull plot, or right-censored MLE.")
 @click.option("--t-prime", "t_prime", default=None, metavar="T1,T2,...",
@@ -190,6 +204,12 @@ def persistence(app: AppContext, site: str, hs, criterion, by, seasons, mode, ma
     """
     from wxops.weather.persistence import persistence_table
 
+    refuse_unused({
+        "seasons": None if by == "season" else "only applies with --by season",
+        "view": "chooses table/CSV columns; JSON always has every key" if fmt == "json" else None,
+        "all_columns": ("is for the table; JSON always has every key, CSV every column"
+                        if fmt != "table" else None),
+    })
     crits = _criteria(hs, criterion)
     t_primes = None if t_prime is None else _numbers(t_prime, "t'")
     if view == "functions" and not t_primes:
@@ -221,13 +241,12 @@ def persistence(app: AppContext, site: str, hs, criterion, by, seasons, mode, ma
         emit(out, fmt)
         return
     more = ", ".join(k for k in _VIEWS if k != (view or "main"))
-    title = _title(site, df, first, f"{mode} mode, gaps <= {max_gap_h:g} h filled, Weibull "
-                                    f"{weibull} (wc_*: calm)")
+    title = _title(site, df, first, f"{mode} mode, Weibull {weibull} (wc_*: calm)", max_gap_h)
     emit(_drop_empty_note(out), fmt, title=f"{title}\n(other columns: --view {more}; "
                                            "--all-columns; --format json)")
     if spread_rows is not None:
         click.echo()
-        emit(spread_rows[_VIEWS["spread"]], fmt,
+        emit(spread_rows[_VIEWS["spread"]].rename(columns=_SPREAD_TABLE_NAMES), fmt,
              title="across the years (those with data for at least half the year): P10/P50/P90")
     if t_primes and view != "functions":
         click.echo()
@@ -247,7 +266,8 @@ def _numbers(spec: str, what: str) -> list[float]:
 
 @click.command()
 @click.argument("site")
-@click.option("--hs", default=None, metavar="H", help="Hs limit [m]: the criterion hs < H.")
+@click.option("--hs", default=None, metavar="H1,H2,...",
+              help="Hs limits [m]: the criteria hs < H, e.g. --hs 1,1.5,2,2.5.")
 @click.option("--criterion", multiple=True, metavar="EXPR",
               help="A criterion, e.g. 'hs < 2 and wind_speed < 12' (repeatable).")
 @click.option("--durations", required=True, metavar="D1,D2,...",
@@ -268,6 +288,7 @@ def windows(app: AppContext, site: str, hs, criterion, durations, by, seasons, m
     Examples:
       wxops windows field --hs 2 --durations 12,24,48
       wxops windows field --hs 1.5 --durations 24 --by month --format json
+      wxops windows field --hs 1,1.5,2,2.5 --durations 12,24
       wxops windows field --criterion 'hs < 2 and wind_speed < 12' --durations 6,12 --by season
 
     p_window: fraction of steps where a window of the duration begins; waits:
@@ -276,18 +297,25 @@ def windows(app: AppContext, site: str, hs, criterion, durations, by, seasons, m
     """
     from wxops.weather.windows import window_table
 
+    refuse_unused({
+        "seasons": None if by == "season" else "only applies with --by season",
+        "all_columns": ("is for the table; JSON and CSV always have every column"
+                        if fmt != "table" else None),
+    })
     crits = _criteria(hs, criterion)
-    if hs is not None and len(crits) > 1:
-        raise InputError("windows takes one --hs limit; use --criterion several times "
-                         "for several criteria")
     df = _load(app, site, kind, dataset, start, end)
     table = window_table(df, crits, durations, by=by, seasons=list(seasons) or None,
                          max_gap_h=max_gap_h)
     first = table.iloc[0]
     _length_note(float(first["data_years"]))
-    if fmt == "table" and not all_columns:
-        table = _drop_empty_note(table[[c for c in _TABLE_WINDOWS if c in table.columns]])
-    emit(table, fmt, title=_title(site, df, first, f"gaps <= {max_gap_h:g} h filled; waits [h]"))
+    if fmt == "table":
+        if not all_columns:
+            table = _drop_empty_note(table[[c for c in _TABLE_WINDOWS if c in table.columns]])
+        # the count is of waits that run past the data (JSON/CSV keep the key `censored`)
+        table = table.rename(columns={"censored": "censored_waits"})
+    emit(table, fmt, title=_title(site, df, first, "waits [h]; censored_waits: waits running "
+                                                   "past the end of the data or an unfilled gap",
+                                  max_gap_h))
 
 
 @click.command()
@@ -335,6 +363,11 @@ def extremes(app: AppContext, site: str, variable, by, seasons, return_periods, 
             rps.append(float(s))
         except ValueError:
             raise InputError(f"return period {s.strip()!r} is not a number of years") from None
+    refuse_unused({
+        "seasons": None if by == "season" else "only applies with --by season",
+        "all_columns": ("is for the table; JSON and CSV always have every column"
+                        if fmt != "table" else None),
+    })
     if not 0 < ci < 1:
         raise InputError(f"--ci {ci} must be between 0 and 1")
     if n_boot < 0:
@@ -357,12 +390,17 @@ def extremes(app: AppContext, site: str, variable, by, seasons, return_periods, 
     years = years_text(float(table.attrs.get("record_years", float("nan"))))
     qs = sorted({f"q{q:.2f}" if threshold_quantile is None else f"q{q:g}"
                  for q in table["threshold_quantile"]})
-    qtext = "/".join(qs) if threshold_quantile is not None or by == "all" else \
-        f"{'/'.join(qs)}: q0.99 scaled to the period's share of the year"
+    if threshold_quantile is not None:
+        qtext = f"threshold: the {threshold_quantile:g} quantile of each period's values"
+    elif by == "all":
+        qtext = "threshold: the 0.99 quantile of the values"
+    else:
+        qtext = (f"threshold: each period's quantile 1 - 0.01/(its share of the year), "
+                 f"{'/'.join(qs)} (the year's q0.99), the same exceedance time per year")
     if fmt == "table" and not all_columns:
         table = _drop_empty_note(table[[c for c in _TABLE_EXTREMES if c in table.columns]])
     emit(table, fmt, title=f"{site}: {variable} return values [{units}] from {years} of data, "
-                           f"POT/GPD (threshold {qtext}, {separation_h:g} h "
+                           f"peaks over threshold (POT/GPD; {qtext}; {separation_h:g} h "
                            f"declustering, MLE), {ci:.0%} bootstrap CI ({n_boot} resamples)")
 
 
