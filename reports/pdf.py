@@ -5,10 +5,13 @@ Why this and not an HTML-to-PDF renderer: it needs nothing beyond matplotlib
 the HTML can, and the output is deterministic (no dates in the metadata,
 embedded DejaVu fonts).
 
-Layout: a title page with the contents; every section starts a new page and
+Layout: a title page with the contents (page numbers) and the summary; every other
+section starts a new page and
 flows its heading, warnings, error, text, tables (drawn as text on the page,
-split across pages with the header repeated, and split by columns when too
-wide) and figures (rasterised at 150 dpi, full text width) top to bottom.
+headers wrapped, split across pages with the header repeated, and split by
+columns when too wide) and figures (rasterised at 150 dpi, aspect kept, two to
+a page where they fit: :func:`figure_size_pt`) top to bottom. Every page carries
+"page i of n" in its footer.
 :func:`page_plan` computes the pages before anything is drawn, so the page
 count is known (tests compare it with the pages pdftoppm renders).
 """
@@ -150,12 +153,29 @@ def _table_blocks(t: Table) -> list[Block]:
     return blocks
 
 
+_FIG_CAP_PT = 18.0  # caption line under a figure [pt]
+_HALF_PT = (_H_PT - 26.0) / 2 - _FIG_CAP_PT  # a figure this high pairs with another on a page
+
+
+def figure_size_pt(h_px: int, w_px: int) -> tuple[float, float]:
+    """(width, height) [pt] of a figure on the page, its aspect kept.
+
+    Full text width, unless that makes it a little too high to share a page with another
+    figure (up to 25 % over half the page: it is shrunk to half a page) or higher than the
+    page (shrunk to fit); tall figures (Gantt charts, small multiples) keep their size.
+    """
+    w, h = _W_PT, _W_PT * h_px / w_px
+    limit = _HALF_PT if h <= 1.25 * _HALF_PT else _H_PT - 40.0
+    if h > limit:
+        w, h = w * limit / h, limit
+    return w, h
+
+
 def _figure_block(item) -> Block:
     img = item.rgba()
-    h_px, w_px = img.shape[:2]
-    h = _W_PT * h_px / w_px
-    h = min(h, _H_PT - 40)
-    return Block("figure", h + 18, {"img": img, "h": h, "title": item.title, "note": item.note})
+    w, h = figure_size_pt(*img.shape[:2])
+    return Block("figure", h + _FIG_CAP_PT, {"img": img, "h": h, "w": w, "title": item.title,
+                                              "note": item.note})
 
 
 def _section_blocks(s: Section, number: int) -> list[Block]:
@@ -186,8 +206,7 @@ def _paginate(blocks: list[Block]) -> list[Page]:
     return pages
 
 
-def page_plan(report: Report) -> list[Page]:
-    """The pages of the PDF, computed before drawing (title page first)."""
+def _title_blocks(report: Report, page_of: list[int] | None) -> list[Block]:
     title = _text_blocks("h1", report.title, 16.0) + [Block("gap", 8.0)]
     title += _text_blocks("meta", report.caption)
     for k, v in report.meta.items():
@@ -195,10 +214,40 @@ def page_plan(report: Report) -> list[Page]:
     title.append(Block("gap", 12.0))
     title.append(Block("h3", 16.0, "Contents"))
     for i, s in enumerate(report.sections):
-        title += _text_blocks("p", f"{i + 1}. {s.title}" + (" (failed)" if s.error else ""))
-    pages = _paginate(title)
-    for i, s in enumerate(report.sections):
-        pages += _paginate(_section_blocks(s, i + 1))
+        page = f"page {page_of[i]}" if page_of else "page 000"
+        title.append(Block("toc", _LINE_PT, (f"{i + 1}. {s.title}" + (" (failed)" if s.error else ""),
+                                             page)))
+    title.append(Block("gap", 14.0))
+    return title
+
+
+def page_plan(report: Report) -> list[Page]:
+    """The pages of the PDF, computed before drawing.
+
+    Page 1: title, contents (with page numbers) and the first section when it is the
+    summary; every other section starts a new page.
+    """
+    def plan(page_of: list[int] | None) -> tuple[list[Page], list[int]]:
+        blocks = _title_blocks(report, page_of)
+        secs = list(enumerate(report.sections))
+        starts: list[int] = []
+        if secs and secs[0][1].key == "summary":
+            starts.append(1)
+            blocks += _section_blocks(secs[0][1], 1)
+            secs = secs[1:]
+        pages = _paginate(blocks)
+        if starts:
+            # the summary's heading may have moved to page 2 when the contents are long
+            starts[0] = next(n for n, p in enumerate(pages, 1)
+                             if any(b.kind == "h2" for b in p.blocks))
+        for i, s in secs:
+            starts.append(len(pages) + 1)
+            pages += _paginate(_section_blocks(s, i + 1))
+        return pages, starts
+
+    _, starts = plan(None)
+    pages, starts2 = plan(starts)  # same heights: the numbers do not move anything
+    assert starts2 == starts
     return pages
 
 
@@ -292,11 +341,18 @@ def _draw_page(page: Page, footer: str) -> Figure:
             size, weight, color = _STYLE[b.kind]
             fig.text(_MARGIN_PT / W, (y - b.height * 0.8) / H, b.data, fontsize=size, weight=weight,
                      color=color, ha="left", va="baseline")
+        elif b.kind == "toc":
+            text, page = b.data
+            base = (y - b.height * 0.8) / H
+            fig.text(_MARGIN_PT / W, base, text, fontsize=_TEXT_PT, ha="left", va="baseline")
+            fig.text((_MARGIN_PT + 0.6 * _W_PT) / W, base, page, fontsize=_TEXT_PT, ha="right",
+                     va="baseline", color="#555")
         elif b.kind == "table":
             _draw_table(fig, _MARGIN_PT, y, b.data)
         elif b.kind == "figure":
             d = b.data
-            ax = fig.add_axes((_MARGIN_PT / W, (y - d["h"]) / H, _W_PT / W, d["h"] / H))
+            x0 = _MARGIN_PT + (_W_PT - d["w"]) / 2  # centred when narrower than the text
+            ax = fig.add_axes((x0 / W, (y - d["h"]) / H, d["w"] / W, d["h"] / H))
             ax.imshow(d["img"], interpolation="none", aspect="auto")  # embedded as rendered
             ax.set_axis_off()
             cap = d["title"] + (f" \u2014 {d['note']}" if d["note"] else "")

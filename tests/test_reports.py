@@ -60,6 +60,8 @@ def config_path(tmp_path_factory) -> Path:
         text = text.replace(f'"{f}"', f'"{(EXAMPLES / f).as_posix()}"')
     text = text.replace(f'"{(EXAMPLES / "limit_crane_tip.csv").as_posix()}"]',
                         f'"{(EXAMPLES / "limit_crane_tip.csv").as_posix()}", "{(d / "rov.csv").as_posix()}"]')
+    text = text.replace('by = "month"\n\n[persistence]', 'by = "month"\ntable_8_1_by = "month"\n\n[persistence]')
+    assert 'table_8_1_by = "month"' in text
     p = d / "report.toml"
     p.write_text(text)
     return p
@@ -69,7 +71,8 @@ def config_path(tmp_path_factory) -> Path:
 def report(rstore, config_path):
     from wxops.reports.build import build_report
 
-    rep = build_report(rstore, "nora10", config_path)
+    # figures drawn in forked workers while the next sections build (as `wxops report` does)
+    rep = build_report(rstore, "nora10", config_path, render=("html", "pdf"))
     yield rep
     rep.close()
 
@@ -101,13 +104,67 @@ def _table(report, section: str, name: str):
 # ---------------------------------------------------------------- structure
 
 def test_every_configured_section_present_and_ok(report, page, cfg):
-    assert [s.key for s in report.sections] == cfg.names() == \
-        ["data", "climate", "scatter", "persistence", "campaign", "gonogo"]
+    assert [s.key for s in report.sections] == ["summary"] + cfg.names() == \
+        ["summary", "data", "climate", "scatter", "persistence", "campaign", "gonogo"]
     assert report.failed() == []
     for s in report.sections:
         assert f'id="sec-{s.anchor}"' in page
         assert f"{s.title}</h2>" in page
         assert s.tables or s.figures
+
+
+def test_registry_is_the_one_list_of_sections(cfg):
+    from wxops.activities.aggregate import BY
+    from wxops.reports.config import SECTION_KEYS, SECTIONS
+    from wxops.reports.sections import builders
+    from wxops.reports.sections.registry import all_specs
+    from wxops.weather.events import MODES
+    from wxops.weather.weibull import METHODS
+
+    specs = all_specs()
+    assert list(specs) == list(SECTIONS) == list(builders()) == list(SECTION_KEYS)
+    assert SECTIONS == ("data", "climate", "scatter", "persistence", "campaign", "gonogo")
+    assert specs["persistence"].choices == {"mode": MODES, "weibull": METHODS}
+    assert specs["campaign"].choices["by"] is BY
+    for name, sp in specs.items():
+        assert SECTION_KEYS[name] == sp.options and callable(sp.builder())
+
+
+def test_a_new_section_is_one_module(tmp_path, monkeypatch, rstore):
+    """A module with SPEC and build dropped into the sections package is a section: config,
+    build and title come from it alone."""
+    import wxops.reports.sections as pkg
+    from wxops.reports.build import build_report
+    from wxops.reports.config import parse_config
+    from wxops.reports.sections import registry
+    from wxops.weather.errors import ConfigError
+
+    (tmp_path / "zz_hs_max.py").write_text(
+        "import pandas as pd\n"
+        "from wxops.reports.model import Section, Table\n"
+        "from wxops.reports.sections.registry import SectionSpec\n"
+        "SPEC = SectionSpec(name='zz_hs_max', title='Largest Hs', order=99,\n"
+        "                   options={'top': ('num>0', 3)}, needs=lambda sec, cfg: [['hs']])\n"
+        "def build(ctx, cfg):\n"
+        "    s = Section('zz_hs_max', '')\n"
+        "    top = ctx.series['hs'].nlargest(int(cfg['top']))\n"
+        "    s.tables.append(Table('top', 'Largest Hs [m]', top.to_frame('hs_m')))\n"
+        "    return s\n")
+    monkeypatch.setattr(pkg, "__path__", [*pkg.__path__, str(tmp_path)])
+    monkeypatch.setattr(registry, "_SPECS", None)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    try:
+        with pytest.raises(ConfigError, match=r"zz_hs_max.colour: unknown option \(known: top\)"):
+            parse_config({"zz_hs_max": {"colour": 1}})
+        rep = build_report(rstore, "nora10", {"zz_hs_max": {"top": 2}, "summary": False})
+        sec = rep.section("zz_hs_max")
+        assert sec.title == "Largest Hs"
+        got = sec.tables[0].frame["hs_m"].to_numpy()
+        np.testing.assert_allclose(got, np.sort(rstore.series("nora10")["hs"].dropna())[::-1][:2])
+    finally:
+        import sys
+
+        sys.modules.pop("wxops.reports.sections.zz_hs_max", None)
 
 
 def test_figures_embedded_and_decode(report, page):
@@ -396,7 +453,7 @@ def test_excel_workbook_has_every_table(report):
     assert wb.sheetnames == ["index"] + names
     for name, (_, t) in zip(names, report.tables()):
         ws = wb[name]
-        frame = t.frame.reset_index() if t.show_index() else t.frame
+        frame = t.display_frame().reset_index() if t.show_index() else t.display_frame()
         assert ws.max_row == len(frame) + 1
         assert [c.value for c in ws[1]] == [str(c) for c in frame.columns]
         num = [c for c in frame.columns if frame[c].dtype.kind in "if"]
@@ -421,14 +478,243 @@ def test_csv_export_round_trips(report):
     np.testing.assert_allclose(got["operability_pct"], want["operability_pct"], rtol=1e-12)
 
 
+@pytest.mark.slow
 def test_pdf_page_plan_matches_document(rstore):
     from wxops.reports.build import build_report
     from wxops.reports.pdf import page_plan
 
-    rep = build_report(rstore, "ndbc44007", {"data": {}, "scatter": {"period": "tz"}})
+    rep = build_report(rstore, "ndbc44007", {"data": {}, "scatter": {"period": "tz",
+                                                                     "diagrams_by": ["season"]}})
     pdf = rep.pdf()
     assert pdf.startswith(b"%PDF")
     n_pages = len(re.findall(rb"/Type\s*/Page\b(?!s)", pdf))
     assert n_pages == len(page_plan(rep)) >= 3
     assert rep.pdf() == pdf  # deterministic
     rep.close()
+
+
+# ---------------------------------------------------------------- issue 16: content
+
+MONTHS = ["Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec"]
+
+
+def test_monthly_tables_8_1_with_operable_cells(report, series, cfg):
+    from wxops.operability.scatter import scatter_diagram
+    from wxops.reports.sections.scatter import operable_cells
+
+    whole = scatter_diagram(series, period="tp")
+    by_month = scatter_diagram(series, period="tp", by="month", hs_edges=whole.hs_edges,
+                               t_edges=whole.t_edges)
+    crane = cfg.loaded[str(cfg.section("scatter")["limits"][0])]
+    cells = operable_cells(whole, crane)
+    total = 0
+    for m in MONTHS:
+        t = _table(report, "scatter", f"table_8_1_{m}")
+        pd.testing.assert_frame_equal(t.frame, by_month.to_frame(values="ppt", group=m))
+        assert t.frame.to_numpy().sum() == pytest.approx(1000.0)
+        assert np.array_equal(t.shade.to_numpy(), cells)
+        total += by_month.counts[by_month.groups.index(m)].sum()
+    assert total == whole.total.sum()  # the months partition the record
+    names = [f.name for f in report.section("scatter").figures]
+    assert {"scatter_by_month", "scatter_by_season"} <= set(names)
+    fig = next(f for f in report.section("scatter").figures if f.name == "scatter_by_month").figure
+    titles = [ax.get_title() for ax in fig.axes if ax.get_title()]
+    # each panel states its month's operable share by the shaded cells
+    for m, title in zip(MONTHS, titles):
+        g = by_month.counts[by_month.groups.index(m)].sum(axis=0)
+        share = 100.0 * (g * cells).sum() / g.sum()
+        assert title == f"{m}: {share:.0f} % operable"
+
+
+def test_persistence_per_month_table_and_ks(report, series, cfg):
+    from scipy import stats
+
+    from wxops.reports.sections.persistence import calm_durations
+    from wxops.weather.persistence import persistence_table
+
+    pc = cfg.section("persistence")
+    for crit in pc["detail"]:
+        want = persistence_table(series, crit, by="month")
+        got = _table(report, "persistence", f"monthly_{crit}").frame
+        assert list(got.index) == list(want["period"])
+        for col in ("Nc", "tau_c_h", "tau_s_h", "p_calm"):
+            np.testing.assert_allclose(got[col].astype(float), want[col].astype(float), rtol=1e-12)
+    ks = _table(report, "persistence", "weibull_ks").frame.set_index("criterion")
+    d, _, _ = calm_durations(series, "hs < 2", max_gap_h=6.0, mode="samples")
+    row = ks.loc["hs < 2"]
+    assert row["n"] == d.size and row["ks_crit_5pct"] == pytest.approx(1.36 / np.sqrt(d.size))
+    # the KS distance against an independent computation (scipy) of the same fit
+    ref = stats.kstest(d, stats.weibull_min(row["beta"], scale=row["tc_h"]).cdf).statistic
+    assert row["ks_D"] == pytest.approx(ref, abs=0.02)
+    assert row["ks_passes"] == (row["ks_D"] <= row["ks_crit_5pct"])
+
+
+def test_calm_durations_on_weibull_paper():
+    from wxops.reports.plots_persistence import calm_weibull_figure
+
+    d = np.array([3.0, 6.0, 6.0, 9.0, 15.0, 30.0, 60.0])
+    fit = {"scale_h": 20.0, "shape": 1.1, "ks": 0.2, "method": "mle"}
+    fig = calm_weibull_figure(d, fit, 2, "hs < 2", "cap")
+    ax = fig.axes[0]
+    x, y = ax.lines[0].get_data()
+    f = (np.arange(1, 8) - 0.3) / 7.4  # median ranks
+    np.testing.assert_allclose(x, np.log(np.sort(d)))
+    np.testing.assert_allclose(y, np.log(-np.log(1 - f)))
+    xl, yl = ax.lines[1].get_data()
+    np.testing.assert_allclose(yl, 1.1 * (xl - np.log(20.0)))  # F = 1 - exp(-(t/tc)^beta)
+    legend = " ".join(t.get_text() for t in ax.get_legend().get_texts())
+    assert f"critical {1.36 / np.sqrt(7):.3f}" in legend and "passes" in legend
+    assert "censored, not plotted: 2" in legend
+    assert ax.get_xlabel() == "ln t [ln h]" and ax.get_ylabel() == "ln(-ln(1 - F)) [-]"
+
+
+def test_campaign_ranking_as_the_cli_prints_it(report, series, cfg):
+    from wxops.activities.aggregate import rank_campaign
+    from wxops.activities.simulate import simulate
+    from wxops.activities.starts import select_starts
+
+    net = cfg.loaded[str(cfg.section("campaign")["networks"][0])]
+    res = simulate(series, net, starts=select_starts(series.index, "daily"))
+    got = _table(report, "campaign", f"{net.name}_ranking").frame
+    pd.testing.assert_frame_equal(got, rank_campaign(res, by="month"))
+    assert list(got["rank"]) == list(range(1, 13))
+    assert (got["p50_h"].diff().dropna() >= 0).all()  # best first
+
+
+def test_exceedance_panels_per_season_and_wow_p50_visible(report):
+    sec = report.section("campaign")
+    fig = next(f for f in sec.figures if f.name.endswith("_exceedance")).figure
+    titles = [ax.get_title() for ax in fig.axes if ax.get_visible()]
+    assert titles == ["Dec-Feb", "Mar-May", "Jun-Aug", "Sep-Nov"]
+    for ax in fig.axes:
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert labels[0] == "all starts" and len(labels) == 4  # the year and three months
+    perc = next(f for f in sec.figures if f.name.endswith("_percentiles")).figure
+    bx = perc.axes[1]
+    p90, p50 = bx.containers[0], bx.containers[1]
+    # the narrower P50 bar is drawn in front of the P90 one, never hidden behind it
+    assert all(b.get_width() < a.get_width() and b.get_zorder() >= a.get_zorder()
+               for a, b in zip(p90, p50))
+    assert all(b.get_height() <= a.get_height() + 1e-9 for a, b in zip(p90, p50))
+
+
+def test_summary_page_numbers_equal_the_sections(report, page, series, cfg):
+    from wxops.activities.aggregate import rank_campaign
+    from wxops.activities.simulate import simulate
+    from wxops.activities.starts import select_starts
+    from wxops.weather.windows import window_table
+
+    s = report.sections[0]
+    assert s.key == "summary"
+    head = _table(report, "summary", "headlines").frame
+    net = cfg.loaded[str(cfg.section("campaign")["networks"][0])]
+    best = rank_campaign(simulate(series, net, starts=select_starts(series.index, "daily")),
+                         by="month").iloc[0]
+    v = head.loc[f"best start month, {net.name}", "value"]
+    assert v == f"{best['period']}: P50 {best['p50_h'] / 24:.1f} days, P90 {best['p90_h'] / 24:.1f} days"
+    t82 = _table(report, "scatter", "table_8_2").frame
+    for _, r in t82.iterrows():
+        assert head.loc[f"operability for the year, {r['criterion']}", "value"] == \
+            f"{r['operability_pct']:.1f} % of the time"
+    w = window_table(series, "hs < 2", [24], by="month")
+    w = w[w["period"] != "all"]
+    worst, best = w.loc[w["wait_p90_h"].idxmax()], w.loc[w["wait_p90_h"].idxmin()]
+    assert head.loc["24 h window, P90 wait, hs < 2", "value"] == \
+        f"worst {worst['period']} {worst['wait_p90_h']:.0f} h, best {best['period']} {best['wait_p90_h']:.0f} h"
+    basis = _table(report, "summary", "data_basis").frame["value"]
+    assert basis["time step"] == "3 h" and basis["segments"] == "1 runs of usable steps"
+    assert basis["hs missing"] == "0.0 % of the steps"
+    # every headline links to a table that is on the page
+    for anchor in head["link"]:
+        assert f'href="#{anchor}"' in page and f'id="{anchor}"' in page
+    assert page.index('id="sec-summary"') < page.index('id="sec-data"')
+
+
+def test_hs_exceedance_reaches_the_record_maximum(report, series):
+    fig = next(f for f in report.section("climate").figures if f.name == "exceedance").figure
+    x, y = fig.axes[0].lines[0].get_data()
+    hs = series["hs"].dropna()
+    assert x[-1] == hs.max() and y[-1] == pytest.approx((hs == hs.max()).sum() / hs.size)
+
+
+# ---------------------------------------------------------------- issue 16: form
+
+def test_one_number_format_per_column_no_exponent(report):
+    from wxops.reports.cells import frame_rows
+
+    for sec, t in report.tables():
+        if t.export_only:
+            continue
+        f = t.display_frame()
+        header, body = frame_rows(f, t.floatfmt, t.show_index(), t.formats, t.zero_blank)
+        off = 1 if t.show_index() else 0
+        for j, c in enumerate(f.columns):
+            if f[c].dtype.kind != "f":
+                continue
+            cells = [r[j + off] for r in body if r[j + off] not in ("", "\u2013", "\u221e")]
+            assert not any("e+" in x or "e-" in x or "," in x for x in cells), (t.name, c, cells[:5])
+            decimals = {len(x.split(".")[1]) if "." in x else 0 for x in cells}
+            assert len(decimals) <= 1, (sec.key, t.name, c, cells[:8])
+
+
+def test_activity_times_always_show_the_hour(report, page):
+    t = next(t for s, t in report.tables() if t.name.endswith("_median_start") and not t.export_only)
+    from wxops.reports.cells import frame_rows
+
+    _, body = frame_rows(t.frame, t.floatfmt, False)
+    assert all(re.fullmatch(r"\d{4}-\d\d-\d\d \d\d:\d\d", r[1]) for r in body)
+    assert any(r[1].endswith("00:00") for r in body)  # midnight keeps its hour
+
+
+def test_excel_sheet_names_say_what_they_hold(report):
+    from openpyxl import load_workbook
+
+    wb = load_workbook(io.BytesIO(report.excel()))
+    names = wb.sheetnames[1:]
+    assert all(len(n) <= 31 for n in names) and len({n.lower() for n in names}) == len(names)
+    assert "pers_wait_hs2+ws15" not in names  # the criterion's limits are kept
+    assert "pers_wait_hs2.5+ws15" in names and "pers_wait_hs2" in names
+    assert "scat_table_8_1_jan" in names
+    index = {r[0].value: r[0].hyperlink.location for r in wb["index"].iter_rows(min_row=3)}
+    assert set(index) == set(names) and all(index[n] == f"'{n}'!A1" for n in names)
+
+
+def test_pdf_contents_give_the_page_of_each_section(report):
+    from wxops.reports.pdf import page_plan
+
+    pages = page_plan(report)
+    toc = [b.data for b in pages[0].blocks if b.kind == "toc"]
+    assert len(toc) == len(report.sections)
+    for (text, pg), s in zip(toc, report.sections):
+        n = int(pg.split()[1])
+        heads = [b.data for b in pages[n - 1].blocks if b.kind == "h2"]
+        assert any(h.endswith(s.title) for h in heads), (text, pg, heads)
+    assert report.sections[0].key == "summary" and toc[0][1] == "page 1"  # with the contents
+
+
+def test_pdf_figures_keep_their_aspect_and_pair_up():
+    from wxops.reports.pdf import _H_PT, _W_PT, figure_size_pt
+    from wxops.reports.style import FIG_H_IN, FIG_W_IN
+
+    w, h = figure_size_pt(int(FIG_H_IN * 150), int(FIG_W_IN * 150))
+    assert w == pytest.approx(_W_PT) and 2 * (h + 18) <= _H_PT  # two standard figures a page
+    for hp, wp in ((900, 1125), (1400, 1125), (3000, 1125)):
+        w, h = figure_size_pt(hp, wp)
+        assert w / h == pytest.approx(wp / hp) and h <= _H_PT - 40 and w <= _W_PT + 1e-9
+
+
+def test_pdf_headers_never_run_together(report):
+    from wxops.reports.pdf import _CHAR_W, _TAB_PT, _table_blocks, wrap_header
+
+    assert wrap_header("wait 24h P90 [h]", 8) == ["wait 24h", "P90 [h]"]
+    assert wrap_header("tau_c_weibull_h", 7) == ["tau_c_", "weibull_", "h"]
+    for _, t in report.tables():
+        if t.export_only:
+            continue
+        for b in _table_blocks(t):
+            if b.kind != "table":
+                continue
+            for lines, width in zip(b.data["header"], b.data["widths"]):
+                # bold header text fits its column, with the 3 pt padding on each side
+                assert max(len(x) for x in lines) * 1.12 * _TAB_PT * _CHAR_W <= width - 6 + 1e-6
+            assert sum(b.data["widths"]) <= 8.27 * 72 - 100 + 1e-6 or len(b.data["widths"]) <= 2

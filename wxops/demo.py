@@ -196,7 +196,8 @@ def step_gonogo(ctx: DemoContext) -> list[str]:
 def step_report(ctx: DemoContext) -> list[str]:
     from wxops.reports.build import build_report
 
-    rep = build_report(ctx.store, "nora10", examples_dir() / "report.toml", keep_going=True)
+    rep = build_report(ctx.store, "nora10", examples_dir() / "report.toml", keep_going=True,
+                       render=("html", "pdf"))
     try:
         paths = [rep.to_html(ctx.out / "report_nora10.html"), rep.to_pdf(ctx.out / "report_nora10.pdf"),
                  rep.to_excel(ctx.out / "report_nora10_tables.xlsx")]

@@ -60,7 +60,9 @@ def report(app: AppContext, site: str, config_path: Path, outs: tuple[Path, ...]
 
     with tqdm(total=len(cfg.sections), desc="report sections", unit="section",
               disable=not sys.stderr.isatty(), leave=False) as bar:
+        kinds = tuple(dict.fromkeys("pdf" if o.suffix.lower() == ".pdf" else "html" for o in outs))
         rep = build_report(app.store(read_only=True), site, cfg, keep_going=keep_going, title=title,
+                           render=kinds,
                            on_section=lambda name, s: (bar.set_postfix_str(name), bar.update(1)))
     try:
         for out in outs:
