@@ -1,11 +1,16 @@
-"""Report benchmark (issue 7): the full demo report on 40 years of hourly data in under 60 s.
+"""Report benchmark (issues 7, 16): the full demo report on 40 years hourly, HTML + PDF + Excel
+in under 15 s.
 
 The record: the bundled NORA10 hindcast (22 years, 3-hourly) interpolated to
 hourly and extended to 40 years (1958-1997, 350,640 steps) by repeating its
 first 18 years, with hs, tp, wind_speed, wave_dir; two hindcast-as-forecast
 issues for the go/no-go section. Every section of data/examples/report.toml
-is built, then rendered to HTML, PDF and the Excel workbook; the figures are
-printed per stage, with the total against the 60 s goal.
+is built, then rendered to HTML, PDF and the Excel workbook as ``wxops report`` does
+it (figures drawn in forked workers while the next sections build,
+:mod:`wxops.reports.render`); the figures are printed per stage, with the total
+against the 15 s goal. The same report is then made the serial way (every figure
+drawn by the writer that needs it, ``WXOPS_REPORT_WORKERS=0``), in the same run, with
+the ratio.
 
 Reference: the two pieces of computation the report does itself (coverage per
 year and the operable-cell shading of the scatter table) against plain loops
@@ -34,9 +39,10 @@ from wxops.reports.sections.scatter import operable_cells
 from wxops.weather.hindcast_forecast import hindcast_as_forecast
 from wxops.weather.ingest import ingest_files
 from wxops.weather.store import Store
+
 from wxops.bundled import BUNDLED
 
-GOAL_S = 60.0
+GOAL_S = 15.0
 
 
 def forty_years_hourly(store: Store, tmp: Path) -> pd.DataFrame:
@@ -102,32 +108,53 @@ def main() -> None:
               f"{time.perf_counter() - t0:.1f} s (not timed)")
         cfg = load_config(ROOT / "data" / "examples" / "report.toml")
 
-        times: dict[str, float] = {}
-        t = time.perf_counter()
-        rep = build_report(store, "nora10", cfg, on_section=lambda n, s: times.__setitem__(n, s))
-        t_build = time.perf_counter() - t
-        for n, s in times.items():
-            print(f"  section {n:<12} {s:6.2f} s")
-        print(f"build (load series + all sections): {t_build:6.2f} s")
-        t = time.perf_counter()
-        html = rep.html()
-        t_html = time.perf_counter() - t
-        t = time.perf_counter()
-        pdf = rep.pdf()
-        t_pdf = time.perf_counter() - t
-        t = time.perf_counter()
-        xlsx = rep.excel()
-        t_xlsx = time.perf_counter() - t
-        total = t_build + t_html + t_pdf + t_xlsx
-        print(f"HTML  {t_html:6.2f} s ({len(html) / 1e6:.1f} MB)")
-        print(f"PDF   {t_pdf:6.2f} s ({len(pdf) / 1e6:.1f} MB)")
-        print(f"Excel {t_xlsx:6.2f} s ({len(xlsx) / 1e3:.0f} kB, {len(rep.tables())} tables)")
-        print(f"TOTAL {total:6.2f} s for {len(rep.sections)} sections, "
-              f"{sum(len(s.figures) for s in rep.sections)} figures "
+        def make(render: tuple[str, ...]) -> tuple[dict[str, float], object, int]:
+            times: dict[str, float] = {}
+            t = time.perf_counter()
+            rep = build_report(store, "nora10", cfg, render=render,
+                               on_section=lambda n, s: times.__setitem__(n, s))
+            times["build"] = time.perf_counter() - t
+            t = time.perf_counter()
+            n_html = len(rep.html())
+            times["html"] = time.perf_counter() - t
+            t = time.perf_counter()
+            n_pdf = len(rep.pdf())
+            times["pdf"] = time.perf_counter() - t
+            t = time.perf_counter()
+            n_xlsx = len(rep.excel())
+            times["excel"] = time.perf_counter() - t
+            times["total"] = times["build"] + times["html"] + times["pdf"] + times["excel"]
+            times["sizes"] = (n_html, n_pdf, n_xlsx)
+            return times, rep, sum(len(s.figures) for s in rep.sections)
+
+        times, rep, n_fig = make(("html", "pdf"))
+        for n in [s.key for s in rep.sections if s.key in times]:
+            print(f"  section {n:<12} {times[n]:6.2f} s (figures drawn meanwhile)")
+        n_html, n_pdf, n_xlsx = times["sizes"]
+        print(f"build (load series + all sections): {times['build']:6.2f} s")
+        print(f"HTML  {times['html']:6.2f} s ({n_html / 1e6:.1f} MB, waits for the last figures)")
+        print(f"PDF   {times['pdf']:6.2f} s ({n_pdf / 1e6:.1f} MB)")
+        print(f"Excel {times['excel']:6.2f} s ({n_xlsx / 1e3:.0f} kB, {len(rep.tables())} tables)")
+        total = times["total"]
+        print(f"TOTAL {total:6.2f} s for {len(rep.sections)} sections, {n_fig} figures "
               f"(goal < {GOAL_S:.0f} s: {'PASS' if total < GOAL_S else 'FAIL'})")
         failed = rep.failed()
         if failed:
             print("FAILED sections:", [(s.key, s.error) for s in failed])
+        html_a = rep.html()
+        rep.close()
+        import os
+
+        os.environ["WXOPS_REPORT_WORKERS"] = "0"
+        try:
+            ref, rep0, _ = make(())
+        finally:
+            del os.environ["WXOPS_REPORT_WORKERS"]
+        assert rep0.html() == html_a  # the same page, drawn either way
+        print(f"serial reference (figures drawn by each writer): build {ref['build']:.2f} s, "
+              f"HTML {ref['html']:.2f} s, PDF {ref['pdf']:.2f} s, Excel {ref['excel']:.2f} s, "
+              f"TOTAL {ref['total']:.2f} s; ratio {ref['total'] / total:.2f}x (same HTML)")
+        rep0.close()
 
         # reference: the report's own computations against plain loops
         t = time.perf_counter()
@@ -152,7 +179,6 @@ def main() -> None:
         assert np.array_equal(a, b)
         print(f"operable cells ({a.size}): vectorised {t_v * 1e3:.2f} ms, plain loop "
               f"{t_l * 1e3:.1f} ms, ratio {t_l / t_v:.0f}x (same cells)")
-        rep.close()
         store.close()
 
 

@@ -136,7 +136,8 @@ def test_extremes_header_states_the_threshold(db):
     r = run(path, "extremes", "s", "--n-boot", "5")
     assert "threshold: the 0.99 quantile of the values" in r.stdout, r.output
     r = run(path, "extremes", "s", "--n-boot", "5", "--by", "season")
-    assert "threshold: each period's quantile 1 - 0.01/(its share of the year)" in r.stdout, r.output
+    assert ("threshold: the year's 0.99 quantile; for each season its quantile "
+            "1 - 0.01/(its share of the year) (q0.96)") in r.stdout, r.output
     r = run(path, "extremes", "s", "--n-boot", "5", "--threshold-quantile", "0.98")
     assert "threshold: the 0.98 quantile of each period's values" in r.stdout, r.output
 

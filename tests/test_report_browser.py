@@ -40,6 +40,7 @@ def small_report(tmp_path_factory):
     from wxops.reports.build import build_report
     from wxops.weather.ingest import ingest_files
     from wxops.weather.store import Store
+
     from wxops.bundled import BUNDLED
 
     d = tmp_path_factory.mktemp("browser")
@@ -100,7 +101,6 @@ def test_html_loads_without_console_errors_and_screenshots(small_report, tmp_pat
                                              "'poppler-utils'; .ci/run installs it): PDF check skipped")
 def test_pdf_pages_render(small_report, tmp_path):
     from matplotlib.image import imread
-
     from wxops.reports.pdf import page_plan
 
     rep, _ = small_report
@@ -118,3 +118,78 @@ def test_pdf_pages_render(small_report, tmp_path):
         img = imread(p)
         assert img.shape[0] > img.shape[1]  # A4 portrait
         assert img[..., :3].min() < 0.5  # something is printed on every page
+
+
+_LAYOUT_JS = """
+<script>
+window.addEventListener('load', () => {
+  const problems = [], scrolling = [];
+  const page = document.body.getBoundingClientRect();
+  document.querySelectorAll('.tablewrap').forEach((w, i) => {
+    const t = w.querySelector('table'), box = w.getBoundingClientRect();
+    if (box.right > page.right + 1) problems.push('box ' + i + ' wider than the page');
+    if (t.scrollWidth > w.clientWidth + 1) {
+      scrolling.push(i);
+      if (getComputedStyle(w).overflowX !== 'auto') problems.push('table ' + i + ' cut');
+    }
+    const ths = [...t.querySelectorAll('thead th')];
+    for (let k = 1; k < ths.length; k++) {
+      const a = ths[k - 1].getBoundingClientRect(), b = ths[k].getBoundingClientRect();
+      if (a.right > b.left + 0.5) problems.push('headers overlap ' + i + ':' + k);
+    }
+    t.querySelectorAll('th, td').forEach(c => {
+      if (c.scrollWidth > c.clientWidth + 1) problems.push('text cut ' + i + ': ' + c.textContent);
+    });
+  });
+  document.body.setAttribute('data-layout', JSON.stringify({problems, scrolling}));
+});
+</script>
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium not installed (Debian package 'chromium'; "
+                                              ".ci/run installs it): browser check skipped")
+def test_wide_tables_scroll_in_their_box_nothing_cut(small_report, tmp_path):
+    """Laid out by Chromium at a narrow window: wide tables scroll inside their own box, no
+    header runs into the next, no cell text is clipped (measured in the page, not guessed)."""
+    import html as html_mod
+    import json
+
+    rep, _ = small_report
+    page = rep.html().replace("</body>", _LAYOUT_JS + "</body>")
+    f = tmp_path / "layout.html"
+    f.write_text(page, encoding="utf-8")
+    for width in (700, 1200):
+        r = _chromium([f"--window-size={width},1000", "--dump-dom", f.as_uri()], tmp_path / f"p{width}")
+        assert r.returncode == 0, r.stderr[-2000:]
+        m = re.search(r'data-layout="([^"]*)"', r.stdout)
+        assert m, "layout script did not run"
+        got = json.loads(html_mod.unescape(m.group(1)))
+        assert got["problems"] == [], got["problems"][:10]
+        if width == 700:
+            assert got["scrolling"], "at 700 px the Table 8-1 should scroll in its box"
+    plain = rep.to_html(tmp_path / "plain.html")
+    shot = tmp_path / "narrow.png"
+    r = _chromium([f"--screenshot={shot}", "--window-size=700,1600", "--hide-scrollbars",
+                   plain.as_uri()], tmp_path / "p3")
+    assert r.returncode == 0 and shot.exists(), r.stderr[-2000:]
+
+
+@pytest.mark.skipif(PDFTOPPM is None, reason="pdftoppm not installed (Debian package "
+                                             "'poppler-utils'; .ci/run installs it): PDF check skipped")
+def test_pdf_pages_keep_their_margins(small_report, tmp_path):
+    """Nothing is drawn into the right margin of any page: no table column runs off the paper."""
+    from matplotlib.image import imread
+
+    rep, _ = small_report
+    pdf = tmp_path / "report.pdf"
+    rep.to_pdf(pdf)
+    r = subprocess.run([PDFTOPPM, "-r", "40", "-png", str(pdf), str(tmp_path / "m")],
+                       capture_output=True, text=True, timeout=120, check=False)
+    assert r.returncode == 0, r.stderr
+    for p in sorted(tmp_path.glob("m-*.png")):
+        img = imread(p)[..., :3]
+        margin = round(40 * 45 / 72)  # 45 of the 50 pt margin, in pixels at 40 dpi
+        assert img[:, -margin:].min() > 0.97, f"{p.name}: ink in the right margin"
+        assert img[:, :margin].min() > 0.97, f"{p.name}: ink in the left margin"

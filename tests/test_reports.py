@@ -24,6 +24,7 @@ NOW = "1979-12-15T14:00:00Z"
 
 def _ingest_bundled(store) -> None:
     from wxops.weather.ingest import ingest_files
+
     from wxops.bundled import BUNDLED
 
     for b in BUNDLED:
@@ -397,7 +398,6 @@ def test_render_gonogo_page(rstore, cfg):
 
 def test_gonogo_figure_legend_beside_the_data_with_units(rstore, cfg, repo_root):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
-
     from wxops.activities.gonogo import decide
     from wxops.activities.gonogo_operation import load_operation
     from wxops.reports.plots_gonogo import forecast_figure
@@ -445,7 +445,6 @@ def test_caption_names_kind_and_dataset_once():
 
 def test_excel_workbook_has_every_table(report):
     from openpyxl import load_workbook
-
     from wxops.reports.tables import table_names
 
     wb = load_workbook(io.BytesIO(report.excel()))
@@ -528,7 +527,6 @@ def test_monthly_tables_8_1_with_operable_cells(report, series, cfg):
 
 def test_persistence_per_month_table_and_ks(report, series, cfg):
     from scipy import stats
-
     from wxops.reports.sections.persistence import calm_durations
     from wxops.weather.persistence import persistence_table
 
@@ -646,7 +644,7 @@ def test_one_number_format_per_column_no_exponent(report):
         if t.export_only:
             continue
         f = t.display_frame()
-        header, body = frame_rows(f, t.floatfmt, t.show_index(), t.formats, t.zero_blank)
+        _, body = frame_rows(f, t.floatfmt, t.show_index(), t.formats, t.zero_blank)
         off = 1 if t.show_index() else 0
         for j, c in enumerate(f.columns):
             if f[c].dtype.kind != "f":

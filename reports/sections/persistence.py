@@ -158,7 +158,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             with captured_warnings():
                 row = persistence_table(df, crit, by="all", mode=mode, max_gap_h=max_gap,
                                         weibull=weibull)
-        d, n_cens, step_h = calm_durations(df, crit, max_gap_h=max_gap, mode=mode)
+        d, n_cens, _ = calm_durations(df, crit, max_gap_h=max_gap, mode=mode)
         fit = row["weibull_calm"].iloc[0]
         s.figures.append(FigureItem(f"calm_weibull_{crit}", f"Calm durations on Weibull paper, {crit}",
                                     calm_weibull_figure(d, fit, n_cens, crit, ctx.caption)))

@@ -16,9 +16,9 @@ import pandas as pd
 from wxops.weather.criteria import hs_criteria
 from wxops.weather.errors import InputError, WxopsWarning
 from wxops.weather.events import MODES
-from wxops.weather.weibull import METHODS as WEIBULL_METHODS
 from wxops.weather.extremes import years_text
 from wxops.weather.seasons import BY_CHOICES
+from wxops.weather.weibull import METHODS as WEIBULL_METHODS
 from wxops.context import AppContext, pass_app
 from wxops.options import refuse_unused
 from wxops.output import emit, format_option
@@ -388,15 +388,16 @@ def extremes(app: AppContext, site: str, variable, by, seasons, return_periods, 
             click.echo(f"warning: {w.message}", err=True)
     units = df.attrs.get("units", {}).get(variable, "")
     years = years_text(float(table.attrs.get("record_years", float("nan"))))
-    qs = sorted({f"q{q:.2f}" if threshold_quantile is None else f"q{q:g}"
-                 for q in table["threshold_quantile"]})
     if threshold_quantile is not None:
         qtext = f"threshold: the {threshold_quantile:g} quantile of each period's values"
     elif by == "all":
         qtext = "threshold: the 0.99 quantile of the values"
     else:
-        qtext = (f"threshold: each period's quantile 1 - 0.01/(its share of the year), "
-                 f"{'/'.join(qs)} (the year's q0.99), the same exceedance time per year")
+        per = sorted({f"q{q:.2f}" for p, q in zip(table["period"], table["threshold_quantile"])
+                      if p != "all"})
+        qtext = (f"threshold: the year's 0.99 quantile; for each {by} its quantile "
+                 f"1 - 0.01/(its share of the year) ({'/'.join(per)}), the same exceedance "
+                 "time per year")
     if fmt == "table" and not all_columns:
         table = _drop_empty_note(table[[c for c in _TABLE_EXTREMES if c in table.columns]])
     emit(table, fmt, title=f"{site}: {variable} return values [{units}] from {years} of data, "
