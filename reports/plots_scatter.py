@@ -14,6 +14,16 @@ from wxops.reports.style import PALETTE, add_caption, new_figure, styled
 __all__ = ["limit_curve", "operability_bars_figure", "scatter_grid_figure", "scatter_limits_figure"]
 
 
+def _cells(ax, t_edges: np.ndarray, hs_edges: np.ndarray, z: np.ndarray, norm, **kw):
+    """Draw a grid of cells: one image when the bins are uniform (cheap to draw and to store
+    as SVG), else a mesh of quadrilaterals."""
+    dt, dh = np.diff(t_edges), np.diff(hs_edges)
+    if np.allclose(dt, dt[0]) and np.allclose(dh, dh[0]):
+        return ax.imshow(z, origin="lower", aspect="auto", interpolation="nearest", cmap="Blues",
+                         norm=norm, extent=(t_edges[0], t_edges[-1], hs_edges[0], hs_edges[-1]))
+    return ax.pcolormesh(t_edges, hs_edges, z, cmap="Blues", norm=norm, **kw)
+
+
 def limit_curve(table, diagram_period: str) -> tuple[np.ndarray, np.ndarray, str]:
     """A limit table's curve on the diagram's period axis: (periods [s], hs_max [m], label).
 
@@ -109,7 +119,11 @@ def scatter_grid_figure(diagram, operable: np.ndarray | None, tables: Sequence, 
     j0, j1 = (cols.min(), cols.max() + 2) if cols.size else (0, len(diagram.t_edges))
     he, te = diagram.hs_edges[:i1], diagram.t_edges[j0:j1]
     with styled():
-        fig, axes = new_figure(nrows, ncols, height_in=2.0 * nrows + 0.9, sharex=True, sharey=True)
+        # a fixed layout: the constrained one costs seconds on a dozen panels
+        fig, axes = new_figure(nrows, ncols, height_in=2.0 * nrows + 0.9, sharex=True, sharey=True,
+                               layout=None)
+        fig.subplots_adjust(left=0.08, right=0.86, bottom=0.09 if nrows > 2 else 0.13,
+                            top=0.9 if nrows > 2 else 0.85, wspace=0.08, hspace=0.32)
         axes = np.atleast_1d(axes).ravel()
         norm = LogNorm(vmin=vmin, vmax=vmax)
         im = None
@@ -117,8 +131,7 @@ def scatter_grid_figure(diagram, operable: np.ndarray | None, tables: Sequence, 
             if k >= n:
                 ax.set_visible(False)
                 continue
-            im = ax.pcolormesh(te, he, z[k, : i1 - 1, j0: j1 - 1], cmap="Blues", norm=norm,
-                               edgecolors="none", rasterized=True)
+            im = _cells(ax, te, he, z[k, : i1 - 1, j0: j1 - 1], norm, edgecolors="none")
             title = diagram.groups[k]
             if operable is not None:
                 op = operable[: i1 - 1, j0: j1 - 1]
@@ -139,7 +152,7 @@ def scatter_grid_figure(diagram, operable: np.ndarray | None, tables: Sequence, 
         lim = f"; green outline: operable cells for {tables[0].name}" if tables and operable is not None else ""
         fig.suptitle(f"Scatter diagram Hs x {pv.capitalize()} per {what}{lim}", fontsize=9)
         if im is not None:
-            fig.colorbar(im, ax=list(axes[:n]), label=f"probability within the {what} [-]",
-                         shrink=0.8)
+            cax = fig.add_axes((0.89, 0.2, 0.018, 0.6))
+            fig.colorbar(im, cax=cax, label=f"probability within the {what} [-]")
         add_caption(fig, caption)
     return fig

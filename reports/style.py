@@ -76,12 +76,13 @@ def styled() -> Iterator[None]:
 
 
 def new_figure(nrows: int = 1, ncols: int = 1, *, width_in: float = FIG_W_IN,
-               height_in: float = FIG_H_IN, **subplot_kw: Any) -> tuple[Figure, Any]:
+               height_in: float = FIG_H_IN, layout: str | None = "constrained",
+               **subplot_kw: Any) -> tuple[Figure, Any]:
     """A bare Figure and its axes (``Figure.subplots``), in the report style.
 
     Call inside :func:`styled` so that the rc parameters apply to the artists.
     """
-    fig = Figure(figsize=(width_in, height_in), layout="constrained")
+    fig = Figure(figsize=(width_in, height_in), layout=layout)
     axes = fig.subplots(nrows, ncols, squeeze=True, **subplot_kw)
     return fig, axes
 

@@ -15,6 +15,7 @@ import pandas as pd
 from openpyxl import Workbook
 from openpyxl.styles import Font, PatternFill
 from openpyxl.utils import get_column_letter
+from openpyxl.worksheet.hyperlink import Hyperlink
 
 from wxops.reports.cells import excel_value
 from wxops.reports.model import Report, slug
@@ -99,7 +100,8 @@ def excel_bytes(report: Report) -> bytes:
     bold = Font(bold=True)
     for name, (s, t) in zip(table_names(report, limit=31), report.tables()):
         index.append([name, s.title, t.title, t.note])
-        index.cell(row=index.max_row, column=1).hyperlink = f"#'{name}'!A1"
+        cell = index.cell(row=index.max_row, column=1)
+        cell.hyperlink = Hyperlink(ref=cell.coordinate, location=f"'{name}'!A1")  # in-book link
         ws = wb.create_sheet(name)
         show_index = t.show_index()
         frame = _export_frame(t.display_frame(), show_index)

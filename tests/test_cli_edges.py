@@ -149,3 +149,12 @@ def test_spread_columns_put_the_quantile_before_the_unit(db):
     assert "tau_c_p10_h" in r.stdout and "tau_c_h_p10" not in r.stdout
     js = json.loads(run(path, "persistence", "s", "--hs", "2", "--format", "json").stdout)
     assert "tau_c_h_p10" in js[0]  # JSON keys unchanged
+
+
+def test_extremes_table_headers_carry_units(db):
+    path, _ = db
+    r = run(path, "extremes", "s", "--n-boot", "5")
+    header = r.stdout.splitlines()[1].split()
+    assert {"value_m", "ci_low_m", "ci_high_m", "threshold_m", "p99_m", "max_m"} <= set(header)
+    js = json.loads(run(path, "extremes", "s", "--n-boot", "5", "--format", "json").stdout)
+    assert {"value", "ci_low", "threshold"} <= set(js[0])  # JSON keys unchanged

@@ -398,8 +398,13 @@ def extremes(app: AppContext, site: str, variable, by, seasons, return_periods, 
         qtext = (f"threshold: the year's 0.99 quantile; for each {by} its quantile "
                  f"1 - 0.01/(its share of the year) ({'/'.join(per)}), the same exceedance "
                  "time per year")
-    if fmt == "table" and not all_columns:
-        table = _drop_empty_note(table[[c for c in _TABLE_EXTREMES if c in table.columns]])
+    if fmt == "table":
+        if not all_columns:
+            table = _drop_empty_note(table[[c for c in _TABLE_EXTREMES if c in table.columns]])
+        if units:  # table headers carry the unit as a suffix, as elsewhere (JSON/CSV keys unchanged)
+            table = table.rename(columns={c: f"{c}_{units.replace(' ', '')}" for c in
+                                          ("value", "ci_low", "ci_high", "threshold", "scale",
+                                           "p50", "p99", "max") if c in table.columns})
     emit(table, fmt, title=f"{site}: {variable} return values [{units}] from {years} of data, "
                            f"peaks over threshold (POT/GPD; {qtext}; {separation_h:g} h "
                            f"declustering, MLE), {ci:.0%} bootstrap CI ({n_boot} resamples)")
