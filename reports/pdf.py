@@ -39,7 +39,10 @@ _MARGIN_PT = 50.0
 _W_PT = PAGE_W_IN * 72 - 2 * _MARGIN_PT
 _H_PT = PAGE_H_IN * 72 - 2 * _MARGIN_PT - 14  # room for the footer
 _TEXT_PT, _LINE_PT = 8.5, 11.5
-_TAB_PT, _ROW_PT = 6.8, 9.6
+# table rows: the font's own line pitch (DejaVu Sans: 1.2 em), so that a whole column can be
+# one multi-line text artist with linespacing "normal" (lines on the row grid whatever glyphs)
+_TAB_PT = 6.8
+_ROW_PT = 1.2 * _TAB_PT
 _PART_PT = 8.0  # height of the "columns i/n" line above a column chunk of a wide table [pt]
 _CHAR_W = 0.56  # average glyph width of DejaVu Sans [em]
 _WRAP = int(_W_PT / (_TEXT_PT * _CHAR_W))
@@ -257,25 +260,30 @@ _STYLE = {"h1": (16, "bold", "#000"), "h2": (13, "bold", "#000"), "h3": (9.5, "b
           "error": (_TEXT_PT, "normal", "#b00020")}
 
 
-def _column_metrics(size_pt: float, pitch_pt: float) -> tuple[float, float]:
-    """(linespacing, first-baseline drop [pt]) for multi-line text with lines ``pitch_pt`` apart.
+def _column_metrics(size_pt: float) -> tuple[float, float]:
+    """(line pitch, first-baseline drop below the top) [pt] of multi-line text, va="top".
 
-    Measured once from matplotlib's own layout of a two-line text (va="top"), so a
-    whole table column can be one text artist with its lines on the row grid.
+    Measured once from matplotlib's own layout (linespacing "normal": every line takes the
+    font's ascent + descent + gap whatever its glyphs), so a table column drawn as one text
+    has its lines on the row grid.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     fig = Figure(figsize=(2, 2), dpi=72)
     r = FigureCanvasAgg(fig).get_renderer()
-    t = fig.text(0, 1, "8\n8", fontsize=size_pt, linespacing=1.0, va="top")
+    t = fig.text(0, 1, "8\n8", fontsize=size_pt, linespacing="normal", va="top")
     (_, info, _) = t._get_layout(r)
-    spacing = pitch_pt / (info[0][2][1] - info[1][2][1])
-    t = fig.text(0, 1, "8\n8", fontsize=size_pt, linespacing=spacing, va="top")
-    (_, info, _) = t._get_layout(r)
-    return spacing, -info[0][2][1]
+    return info[0][2][1] - info[1][2][1], -info[0][2][1]
 
 
-_COL_METRICS: dict[tuple[float, float], tuple[float, float]] = {}
+_COL_METRICS: dict[float, tuple[float, float]] = {}
+_PLAIN = set("\u2013\u2014\u00b7\u00b0\u00d7\u00b1\u2264\u2265\u2026\u221e")
+
+
+def _plain(texts: list[str]) -> bool:
+    """Text whose glyphs stay within the font's line box (ASCII and a few signs): such a
+    column can be one multi-line text; others (accented capitals) are drawn cell by cell."""
+    return all(ord(c) < 128 or c in _PLAIN for t in texts for c in t)
 
 
 def _draw_table(fig: Figure, x0: float, y: float, d: dict) -> None:
@@ -294,25 +302,31 @@ def _draw_table(fig: Figure, x0: float, y: float, d: dict) -> None:
     head_h = _ROW_PT * n_hdr
     fig.patches.append(Rectangle((xs[0] / W, (y - head_h) / H), (xs[-1] - xs[0]) / W, head_h / H,
                                  transform=fig.transFigure, color="#e6e6e6", lw=0))
-    key = (_TAB_PT, _ROW_PT)
-    if key not in _COL_METRICS:
-        _COL_METRICS[key] = _column_metrics(*key)
-    spacing, drop = _COL_METRICS[key]
-    first_base = _ROW_PT * 0.75  # baseline of a row below its top [pt]
+    if _TAB_PT not in _COL_METRICS:
+        _COL_METRICS[_TAB_PT] = _column_metrics(_TAB_PT)
+    pitch, drop = _COL_METRICS[_TAB_PT]
+    if abs(pitch - _ROW_PT) > 0.05:  # another font: draw one text per cell instead
+        pitch = 0.0
     body_top = y - head_h
     rows = d["rows"]
     for j in range(len(hdr)):
         left = d["left"][j]
         xt = (xs[j] + 3 if left else xs[j + 1] - 3) / W
+        kw = {"fontsize": _TAB_PT, "ha": "left" if left else "right", "va": "top",
+              "multialignment": "left" if left else "right", "linespacing": "normal"}
         # header lines: bottom-aligned in the header band
         lines = [""] * (n_hdr - len(hdr[j])) + list(hdr[j])
-        fig.text(xt, (y - first_base + drop) / H, "\n".join(lines), fontsize=_TAB_PT,
-                 ha="left" if left else "right", multialignment="left" if left else "right",
-                 va="top", linespacing=spacing, weight="bold")
-        if rows:
-            fig.text(xt, (body_top - first_base + drop) / H, "\n".join(r[j] for r in rows),
-                     fontsize=_TAB_PT, ha="left" if left else "right",
-                     multialignment="left" if left else "right", va="top", linespacing=spacing)
+        cells = [r[j] for r in rows]
+        if pitch and _plain(lines + cells):
+            fig.text(xt, y / H, "\n".join(lines), weight="bold", **kw)
+            if cells:
+                fig.text(xt, body_top / H, "\n".join(cells), **kw)
+        else:
+            kw["va"] = "baseline"
+            for i, text in enumerate(lines):
+                fig.text(xt, (y - i * _ROW_PT - drop) / H, text, weight="bold", **kw)
+            for i, text in enumerate(cells):
+                fig.text(xt, (body_top - i * _ROW_PT - drop) / H, text, **kw)
         if d["shade"] is not None:
             for i in range(len(rows)):
                 if d["shade"][i][j]:
