@@ -5,10 +5,13 @@ Why this and not an HTML-to-PDF renderer: it needs nothing beyond matplotlib
 the HTML can, and the output is deterministic (no dates in the metadata,
 embedded DejaVu fonts).
 
-Layout: a title page with the contents; every section starts a new page and
+Layout: a title page with the contents (page numbers) and the summary; every other
+section starts a new page and
 flows its heading, warnings, error, text, tables (drawn as text on the page,
-split across pages with the header repeated, and split by columns when too
-wide) and figures (rasterised at 150 dpi, full text width) top to bottom.
+headers wrapped, split across pages with the header repeated, and split by
+columns when too wide) and figures (rasterised at 150 dpi, aspect kept, two to
+a page where they fit: :func:`figure_size_pt`) top to bottom. Every page carries
+"page i of n" in its footer.
 :func:`page_plan` computes the pages before anything is drawn, so the page
 count is known (tests compare it with the pages pdftoppm renders).
 """
@@ -27,7 +30,7 @@ from matplotlib.patches import Rectangle
 
 from wxops.reports.cells import frame_rows
 from wxops.reports.model import Report, Section, Table
-from wxops.reports.style import pdf_metadata, rgba_array, styled
+from wxops.reports.style import pdf_metadata, styled
 
 __all__ = ["PAGE_H_IN", "PAGE_W_IN", "page_plan", "render_pdf"]
 
@@ -36,11 +39,13 @@ _MARGIN_PT = 50.0
 _W_PT = PAGE_W_IN * 72 - 2 * _MARGIN_PT
 _H_PT = PAGE_H_IN * 72 - 2 * _MARGIN_PT - 14  # room for the footer
 _TEXT_PT, _LINE_PT = 8.5, 11.5
-_TAB_PT, _ROW_PT = 6.8, 9.6
+# table rows: the font's own line pitch (DejaVu Sans: 1.2 em), so that a whole column can be
+# one multi-line text artist with linespacing "normal" (lines on the row grid whatever glyphs)
+_TAB_PT = 6.8
+_ROW_PT = 1.2 * _TAB_PT
 _PART_PT = 8.0  # height of the "columns i/n" line above a column chunk of a wide table [pt]
 _CHAR_W = 0.56  # average glyph width of DejaVu Sans [em]
 _WRAP = int(_W_PT / (_TEXT_PT * _CHAR_W))
-_FIG_DPI = 150
 _MAX_CELL = 60  # characters of a text cell on paper
 
 
@@ -69,24 +74,53 @@ def _text_blocks(kind: str, text: str, size_pt: float = _TEXT_PT) -> list[Block]
     return [Block(kind, _LINE_PT * size_pt / _TEXT_PT, line) for line in _lines(text, width)]
 
 
-def _col_widths(header: list[str], body: list[list[str]]) -> list[float]:
-    cols = list(zip(header, *body)) if body else [(h,) for h in header]
-    # headers are bold (wider glyphs)
-    return [max(max(len(x) for x in col[1:]) if len(col) > 1 else 0, 1.12 * len(col[0]))
-            * _TAB_PT * _CHAR_W + 6 for col in cols]
+def wrap_header(text: str, width: int, max_lines: int = 3) -> list[str]:
+    """A column header broken into lines of about ``width`` characters.
+
+    Breaks after spaces and underscores (``tau_c_h`` -> ``tau_c_`` / ``h``), never inside
+    a word or a bracketed unit; at most ``max_lines`` lines (the last one takes the rest).
+    """
+    import re
+
+    tokens = re.findall(r"\[[^\]]*\]\s*|[^\s_]+[\s_]*|[\s_]+", text)
+    lines: list[str] = []
+    cur = ""
+    for tok in tokens:
+        if cur and len(cur) + len(tok.rstrip()) > width and len(lines) < max_lines - 1:
+            lines.append(cur.rstrip())
+            cur = ""
+        cur += tok
+    lines.append(cur.rstrip())
+    return [ln for ln in lines if ln] or [""]
+
+
+def _col_widths(header: list[str], body: list[list[str]]) -> tuple[list[float], list[list[str]]]:
+    """Column widths [pt] and the wrapped headers: a header longer than its column's values
+    wraps (after ``_`` or a space) rather than widening the column or running into the next."""
+    widths, heads = [], []
+    for j, h in enumerate(header):
+        body_chars = max((len(r[j]) for r in body), default=0)
+        lines = wrap_header(h, max(body_chars, 7)) if len(h) > max(body_chars, 7) else [h]
+        # headers are bold (wider glyphs)
+        chars = max(body_chars, 1.12 * max(len(x) for x in lines))
+        widths.append(chars * _TAB_PT * _CHAR_W + 6)
+        heads.append(lines)
+    return widths, heads
 
 
 def _table_blocks(t: Table) -> list[Block]:
     """Title, then chunks of rows (header repeated) and of columns (index repeated)."""
     show_index = t.show_index()
-    header, body = frame_rows(t.frame, t.floatfmt, show_index, t.formats, t.zero_blank)
+    frame = t.display_frame()
+    header, body = frame_rows(frame, t.floatfmt, show_index, t.formats, t.zero_blank)
     # long text cells are shortened on paper (the HTML and the workbook keep them whole)
     body = [[c if len(c) <= _MAX_CELL else c[:_MAX_CELL - 1] + "\u2026" for c in r] for r in body]
-    shade = (t.shade.reindex_like(t.frame).fillna(False).to_numpy(dtype=bool)
+    shade = (t.shade.reindex_like(frame).fillna(False).to_numpy(dtype=bool)
              if t.shade is not None else None)
-    widths = _col_widths(header, body)
+    widths, heads = _col_widths(header, body)
+    n_hdr = max((len(h) for h in heads), default=1)
     n_idx = 1 if show_index else 0
-    left = [True] * n_idx + [t.frame[c].dtype.kind not in "ifub" for c in t.frame.columns]
+    left = [True] * n_idx + [frame[c].dtype.kind not in "ifub" for c in frame.columns]
     # the key column (index, else a leading text column) repeats in every column chunk
     lead = 1 if (show_index or (len(left) > 1 and left[0])) else 0
     # Column chunks that fit the text width (the index column repeats in each).
@@ -108,12 +142,13 @@ def _table_blocks(t: Table) -> list[Block]:
             if shade is not None:
                 sh = [[j >= n_idx and bool(shade[r0 + i, j - n_idx]) for j in sel]
                       for i in range(len(rows))]
-            data = {"header": [header[j] for j in sel], "rows": [[r[j] for j in sel] for r in rows],
+            data = {"header": [heads[j] for j in sel], "rows": [[r[j] for j in sel] for r in rows],
                     "widths": [widths[j] for j in sel], "shade": sh,
                     "left": [left[j] for j in sel],
                     "part": (f"columns {ci + 1}/{len(chunks)}" if len(chunks) > 1 else "")}
             # a column chunk's "columns i/n" label gets its own line above the table
-            blocks.append(Block("table", _ROW_PT * (len(rows) + 1) + 4 + (_PART_PT if data["part"] else 0),
+            blocks.append(Block("table", _ROW_PT * (len(rows) + n_hdr) + 4
+                                + (_PART_PT if data["part"] else 0),
                                 data))
     if t.note:
         blocks += _text_blocks("note", t.note, 7.5)
@@ -121,12 +156,29 @@ def _table_blocks(t: Table) -> list[Block]:
     return blocks
 
 
+_FIG_CAP_PT = 18.0  # caption line under a figure [pt]
+_HALF_PT = (_H_PT - 26.0) / 2 - _FIG_CAP_PT  # a figure this high pairs with another on a page
+
+
+def figure_size_pt(h_px: int, w_px: int) -> tuple[float, float]:
+    """(width, height) [pt] of a figure on the page, its aspect kept.
+
+    Full text width, unless that makes it a little too high to share a page with another
+    figure (up to 25 % over half the page: it is shrunk to half a page) or higher than the
+    page (shrunk to fit); tall figures (Gantt charts, small multiples) keep their size.
+    """
+    w, h = _W_PT, _W_PT * h_px / w_px
+    limit = _HALF_PT if h <= 1.25 * _HALF_PT else _H_PT - 40.0
+    if h > limit:
+        w, h = w * limit / h, limit
+    return w, h
+
+
 def _figure_block(item) -> Block:
-    img = rgba_array(item.figure, dpi=_FIG_DPI)
-    h_px, w_px = img.shape[:2]
-    h = _W_PT * h_px / w_px
-    h = min(h, _H_PT - 40)
-    return Block("figure", h + 18, {"img": img, "h": h, "title": item.title, "note": item.note})
+    img = item.rgba()
+    w, h = figure_size_pt(*img.shape[:2])
+    return Block("figure", h + _FIG_CAP_PT, {"img": img, "h": h, "w": w, "title": item.title,
+                                              "note": item.note})
 
 
 def _section_blocks(s: Section, number: int) -> list[Block]:
@@ -157,8 +209,7 @@ def _paginate(blocks: list[Block]) -> list[Page]:
     return pages
 
 
-def page_plan(report: Report) -> list[Page]:
-    """The pages of the PDF, computed before drawing (title page first)."""
+def _title_blocks(report: Report, page_of: list[int] | None) -> list[Block]:
     title = _text_blocks("h1", report.title, 16.0) + [Block("gap", 8.0)]
     title += _text_blocks("meta", report.caption)
     for k, v in report.meta.items():
@@ -166,10 +217,40 @@ def page_plan(report: Report) -> list[Page]:
     title.append(Block("gap", 12.0))
     title.append(Block("h3", 16.0, "Contents"))
     for i, s in enumerate(report.sections):
-        title += _text_blocks("p", f"{i + 1}. {s.title}" + (" (failed)" if s.error else ""))
-    pages = _paginate(title)
-    for i, s in enumerate(report.sections):
-        pages += _paginate(_section_blocks(s, i + 1))
+        page = f"page {page_of[i]}" if page_of else "page 000"
+        title.append(Block("toc", _LINE_PT, (f"{i + 1}. {s.title}" + (" (failed)" if s.error else ""),
+                                             page)))
+    title.append(Block("gap", 14.0))
+    return title
+
+
+def page_plan(report: Report) -> list[Page]:
+    """The pages of the PDF, computed before drawing.
+
+    Page 1: title, contents (with page numbers) and the first section when it is the
+    summary; every other section starts a new page.
+    """
+    def plan(page_of: list[int] | None) -> tuple[list[Page], list[int]]:
+        blocks = _title_blocks(report, page_of)
+        secs = list(enumerate(report.sections))
+        starts: list[int] = []
+        if secs and secs[0][1].key == "summary":
+            starts.append(1)
+            blocks += _section_blocks(secs[0][1], 1)
+            secs = secs[1:]
+        pages = _paginate(blocks)
+        if starts:
+            # the summary's heading may have moved to page 2 when the contents are long
+            starts[0] = next(n for n, p in enumerate(pages, 1)
+                             if any(b.kind == "h2" for b in p.blocks))
+        for i, s in secs:
+            starts.append(len(pages) + 1)
+            pages += _paginate(_section_blocks(s, i + 1))
+        return pages, starts
+
+    _, starts = plan(None)
+    pages, starts2 = plan(starts)  # same heights: the numbers do not move anything
+    assert starts2 == starts
     return pages
 
 
@@ -179,30 +260,83 @@ _STYLE = {"h1": (16, "bold", "#000"), "h2": (13, "bold", "#000"), "h3": (9.5, "b
           "error": (_TEXT_PT, "normal", "#b00020")}
 
 
+def _column_metrics(size_pt: float) -> tuple[float, float]:
+    """(line pitch, first-baseline drop below the top) [pt] of multi-line text, va="top".
+
+    Measured once from matplotlib's own layout (linespacing "normal": every line takes the
+    font's ascent + descent + gap whatever its glyphs), so a table column drawn as one text
+    has its lines on the row grid.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    fig = Figure(figsize=(2, 2), dpi=72)
+    r = FigureCanvasAgg(fig).get_renderer()
+    t = fig.text(0, 1, "8\n8", fontsize=size_pt, linespacing="normal", va="top")
+    (_, info, _) = t._get_layout(r)
+    return info[0][2][1] - info[1][2][1], -info[0][2][1]
+
+
+_COL_METRICS: dict[float, tuple[float, float]] = {}
+_PLAIN = set("\u2013\u2014\u00b7\u00b0\u00d7\u00b1\u2264\u2265\u2026\u221e")
+
+
+def _plain(texts: list[str]) -> bool:
+    """Text whose glyphs stay within the font's line box (ASCII and a few signs): such a
+    column can be one multi-line text; others (accented capitals) are drawn cell by cell."""
+    return all(ord(c) < 128 or c in _PLAIN for t in texts for c in t)
+
+
 def _draw_table(fig: Figure, x0: float, y: float, d: dict) -> None:
-    """Draw one table chunk with its top at ``y`` [pt from the bottom]."""
+    """Draw one table chunk with its top at ``y`` [pt from the bottom].
+
+    Each column's body is ONE multi-line text artist (lines on the row grid), not one
+    artist per cell: a 40-row table draws in a fraction of the time.
+    """
     W, H = PAGE_W_IN * 72, PAGE_H_IN * 72
     xs = np.concatenate([[x0], x0 + np.cumsum(d["widths"])])
     if d["part"]:
         fig.text(xs[-1] / W, (y - _PART_PT + 2) / H, d["part"], fontsize=6, ha="right", color="#777")
         y -= _PART_PT
-    rows = [d["header"]] + d["rows"]
-    for i, row in enumerate(rows):
-        top = y - i * _ROW_PT
-        if i == 0:
-            fig.patches.append(Rectangle((xs[0] / W, (top - _ROW_PT) / H), (xs[-1] - xs[0]) / W,
-                                         _ROW_PT / H, transform=fig.transFigure, color="#e6e6e6", lw=0))
-        for j, text in enumerate(row):
-            if i > 0 and d["shade"] is not None and d["shade"][i - 1][j]:
-                fig.patches.append(Rectangle((xs[j] / W, (top - _ROW_PT) / H), (xs[j + 1] - xs[j]) / W,
-                                             _ROW_PT / H, transform=fig.transFigure,
-                                             color="#cfe8cf", lw=0))
-            left = d["left"][j]
-            fig.text((xs[j] + 3 if left else xs[j + 1] - 3) / W, (top - _ROW_PT * 0.75) / H, text,
-                     fontsize=_TAB_PT, ha="left" if left else "right", va="baseline",
-                     weight="bold" if i == 0 else "normal")
+    hdr = d["header"]
+    n_hdr = max(len(h) for h in hdr) if hdr else 1  # header lines (wrapped)
+    head_h = _ROW_PT * n_hdr
+    fig.patches.append(Rectangle((xs[0] / W, (y - head_h) / H), (xs[-1] - xs[0]) / W, head_h / H,
+                                 transform=fig.transFigure, color="#e6e6e6", lw=0))
+    if _TAB_PT not in _COL_METRICS:
+        _COL_METRICS[_TAB_PT] = _column_metrics(_TAB_PT)
+    pitch, drop = _COL_METRICS[_TAB_PT]
+    if abs(pitch - _ROW_PT) > 0.05:  # another font: draw one text per cell instead
+        pitch = 0.0
+    body_top = y - head_h
+    rows = d["rows"]
+    for j in range(len(hdr)):
+        left = d["left"][j]
+        xt = (xs[j] + 3 if left else xs[j + 1] - 3) / W
+        kw = {"fontsize": _TAB_PT, "ha": "left" if left else "right", "va": "top",
+              "multialignment": "left" if left else "right", "linespacing": "normal"}
+        # header lines: bottom-aligned in the header band
+        lines = [""] * (n_hdr - len(hdr[j])) + list(hdr[j])
+        cells = [r[j] for r in rows]
+        if pitch and _plain(lines + cells):
+            fig.text(xt, y / H, "\n".join(lines), weight="bold", **kw)
+            if cells:
+                fig.text(xt, body_top / H, "\n".join(cells), **kw)
+        else:
+            kw["va"] = "baseline"
+            for i, text in enumerate(lines):
+                fig.text(xt, (y - i * _ROW_PT - drop) / H, text, weight="bold", **kw)
+            for i, text in enumerate(cells):
+                fig.text(xt, (body_top - i * _ROW_PT - drop) / H, text, **kw)
+        if d["shade"] is not None:
+            for i in range(len(rows)):
+                if d["shade"][i][j]:
+                    top = body_top - i * _ROW_PT
+                    fig.patches.append(Rectangle((xs[j] / W, (top - _ROW_PT) / H),
+                                                 (xs[j + 1] - xs[j]) / W, _ROW_PT / H,
+                                                 transform=fig.transFigure, color="#cfe8cf", lw=0))
+    fig.add_artist(_hline(xs[0] / W, xs[-1] / W, y / H, lw=0.8))
     for k in range(len(rows) + 1):
-        yy = (y - k * _ROW_PT) / H
+        yy = (body_top - k * _ROW_PT) / H
         fig.add_artist(_hline(xs[0] / W, xs[-1] / W, yy, lw=0.4 if 0 < k < len(rows) else 0.8))
 
 
@@ -221,11 +355,18 @@ def _draw_page(page: Page, footer: str) -> Figure:
             size, weight, color = _STYLE[b.kind]
             fig.text(_MARGIN_PT / W, (y - b.height * 0.8) / H, b.data, fontsize=size, weight=weight,
                      color=color, ha="left", va="baseline")
+        elif b.kind == "toc":
+            text, page = b.data
+            base = (y - b.height * 0.8) / H
+            fig.text(_MARGIN_PT / W, base, text, fontsize=_TEXT_PT, ha="left", va="baseline")
+            fig.text((_MARGIN_PT + 0.6 * _W_PT) / W, base, page, fontsize=_TEXT_PT, ha="right",
+                     va="baseline", color="#555")
         elif b.kind == "table":
             _draw_table(fig, _MARGIN_PT, y, b.data)
         elif b.kind == "figure":
             d = b.data
-            ax = fig.add_axes((_MARGIN_PT / W, (y - d["h"]) / H, _W_PT / W, d["h"] / H))
+            x0 = _MARGIN_PT + (_W_PT - d["w"]) / 2  # centred when narrower than the text
+            ax = fig.add_axes((x0 / W, (y - d["h"]) / H, d["w"] / W, d["h"] / H))
             ax.imshow(d["img"], interpolation="none", aspect="auto")  # embedded as rendered
             ax.set_axis_off()
             cap = d["title"] + (f" \u2014 {d['note']}" if d["note"] else "")
