@@ -59,6 +59,7 @@ def _register() -> None:
 
     for command in COMMANDS:
         cli.add_command(command)
+    cli.add_command(__import__("wxops.commands.grid", fromlist=["grid"]).grid)  # wxops grid ...
 
 
 _register()

@@ -1,0 +1,111 @@
+"""The site analyses, per grid point: each calls the one kernel the site command calls.
+
+An :class:`Analysis` turns one point's series (as :func:`wxops.grid.source.point_frame`
+builds it) into the site command's long table: its key columns become the
+result's dimensions (``criterion``, ``duration_h``, ``period``, ``limit``,
+``method``) and its numeric columns the result's variables, named as the site
+command's JSON fields. Parameters are plain picklable values (criteria text,
+durations, loaded limit tables, a loaded network), so a block task can carry them.
+
+| analysis | kernel (as the site command calls it) | METHODS |
+|---|---|---|
+| windows | :func:`wxops.weather.windows.window_table` | 2.5 |
+| persistence | :func:`wxops.weather.persistence.persistence_table` | 2 |
+| operability | :func:`wxops.operability.operability.operability` | 5 |
+| simulate | :func:`wxops.activities.simulate` + ``summary_dict`` | 6 |
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["Analysis", "ANALYSES", "BASIS"]
+
+#: per-point data basis (METHODS 1.3), one value per point, from the table's first row
+BASIS = ("n_samples", "missing_pct", "n_segments", "record_years", "data_years")
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """One site statistic applied per point.
+
+    ``run(frame, **params)`` returns the site command's long table; ``keys``
+    are its dimension columns, in the order of the result's dimensions.
+    """
+
+    name: str
+    keys: tuple[str, ...]
+    run: Callable[..., pd.DataFrame]
+    main: str                 # the variable a summary or map shows by default
+    long_name: str
+
+
+def _windows(frame: pd.DataFrame, *, criteria, durations_h, by="all", seasons=None,
+             max_gap_h=6.0) -> pd.DataFrame:
+    from wxops.weather.windows import window_table
+
+    return window_table(frame, criteria, durations_h, by=by, seasons=seasons, max_gap_h=max_gap_h)
+
+
+def _persistence(frame: pd.DataFrame, *, criteria, by="all", seasons=None, mode="samples",
+                 max_gap_h=6.0, weibull="mle", t_prime_h=None) -> pd.DataFrame:
+    from wxops.commands.persistence import _flat
+    from wxops.weather.persistence import persistence_table
+
+    table = persistence_table(frame, criteria, by=by, seasons=seasons, mode=mode, max_gap_h=max_gap_h,
+                              weibull=weibull, t_prime_h=t_prime_h)
+    # the CSV form of the site command: Weibull fits as wc_*/ws_* columns
+    return _flat(table).drop(columns=["duration_functions"], errors="ignore")
+
+
+def _operability(frame: pd.DataFrame, *, limits, by="month", method="series", hs_step=0.5,
+                 t_step=1.0, cell="centre", heading_deg=None, gamma=None) -> pd.DataFrame:
+    from wxops.operability.operability import operability
+
+    return operability(frame, limits, by=by, method=method, hs_step=hs_step, t_step=t_step, cell=cell,
+                       heading_deg=heading_deg, gamma=gamma)
+
+
+def _simulate(frame: pd.DataFrame, *, network, starts="daily", start_months=None, by="month",
+              deadline_h=None, alpha=None, max_gap_h=6.0, standard=None) -> pd.DataFrame:
+    from wxops.activities import select_starts, simulate, summary_dict
+
+    st = select_starts(frame.index, starts, start_months)
+    res = simulate(frame, network, starts=st, alpha=alpha, max_gap_h=max_gap_h, standard=standard)
+    out = summary_dict(res, by=by, deadline_h=deadline_h, with_exceedance=False)
+    table = pd.DataFrame(out["by_period"])
+    table["base_duration_h"] = out["base_duration_h"]
+    table["n_censored_record"] = out["n_censored"]
+    return table
+
+
+ANALYSES: dict[str, Analysis] = {a.name: a for a in [
+    Analysis("windows", ("criterion", "duration_h", "period"), _windows, "wait_mean_h",
+             "weather windows (METHODS 2.5)"),
+    Analysis("persistence", ("criterion", "period"), _persistence, "tau_c_h",
+             "persistence of calm and storm periods (RP-H103 8.5.2, METHODS 2)"),
+    Analysis("operability", ("limit", "method", "period"), _operability, "operability",
+             "operability for limiting-Hs tables (METHODS 5)"),
+    Analysis("simulate", ("period",), _simulate, "p50_h",
+             "activity network simulated from every start (RP-H103 8.5.3, METHODS 6)"),
+]}
+
+
+def numeric_columns(table: pd.DataFrame, keys: tuple[str, ...]) -> list[str]:
+    """The table's numeric value columns (not keys, not text, not times)."""
+    out = []
+    for c in table.columns:
+        if c in keys:
+            continue
+        s = table[c]
+        if pd.api.types.is_bool_dtype(s) or pd.api.types.is_numeric_dtype(s):
+            out.append(str(c))
+    return out
+
+
+def as_float(values: Any) -> np.ndarray:
+    return np.asarray(values, dtype=np.float64)

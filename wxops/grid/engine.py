@@ -1,0 +1,420 @@
+"""The grid engine: the site kernels per block of points on dask.distributed (METHODS 12).
+
+One task per spatial block (the whole time axis of its points): it reads the
+block through the lazy graph (xarray/dask, or a synthetic generator), builds
+each point's series as a site would see it (:func:`wxops.grid.source.point_frame`)
+and calls the site kernel on it (:mod:`wxops.grid.analyses`). Land and
+all-missing points give missing results; a kernel that refuses a point's
+series (too short, no complete event) gives missing results and a flag.
+
+Results are written per block, atomically (a temporary file renamed into
+place), under a folder keyed by the job (grid, analysis, parameters,
+chunking), so a run that is interrupted (a worker killed, the client
+stopped) keeps every finished block and a re-run computes only the missing
+ones. Lost workers are the scheduler's business: their tasks are re-run on
+the remaining workers (``distributed.scheduler.allowed-failures``); when a
+block keeps killing workers the run stops with a :class:`GridRunError`.
+
+Memory per worker is bounded by the chunking (one block's raw values plus one
+point's kernel arrays), not by the grid size.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import os
+import sys
+import time
+import uuid
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterator
+
+import numpy as np
+import pandas as pd
+
+from wxops.weather.errors import DataError, InputError, WxopsError, WxopsWarning
+from wxops.weather.seasons import MONTHS
+from wxops.grid.analyses import ANALYSES, BASIS, Analysis, numeric_columns
+from wxops.grid.source import Converter, GridSource, point_frame
+
+__all__ = ["GridRunError", "RunStats", "run_grid", "assemble", "job_key", "make_client",
+           "STATUS", "SHORT_YEARS"]
+
+#: per-point flag values (CF ``flag_values`` / ``flag_meanings``)
+STATUS = {0: "ok", 1: "no_data", 2: "no_result", 3: "short_record"}
+#: usable years below which a computed point is flagged ``short_record`` (RP-H103 8.3.4)
+SHORT_YEARS = 5.0
+
+
+class GridRunError(WxopsError):
+    """A grid run that could not finish (workers lost, cluster gone); finished blocks are kept."""
+
+
+@dataclass(frozen=True)
+class _Context:
+    """What every block task needs besides its raw values (shared once in the graph)."""
+
+    name: str
+    times: pd.DatetimeIndex
+    step: pd.Timedelta
+    converter: Converter
+    analysis: str
+    params: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class _Block:
+    by: int
+    bx: int
+    i0: int
+    j0: int
+    lats: np.ndarray
+    lons: np.ndarray
+    path: str
+
+
+@dataclass
+class RunStats:
+    """What a run did: blocks computed and reused, points, seconds (wall and in kernels)."""
+
+    parts_dir: Path
+    n_blocks: int
+    n_computed: int = 0
+    n_reused: int = 0
+    n_points: int = 0
+    n_sea: int = 0
+    wall_s: float = 0.0
+    kernel_s: float = 0.0
+    task_s: float = 0.0
+    computed: list[tuple[int, int]] = field(default_factory=list)
+
+
+def job_key(source: GridSource, analysis: str, params: dict[str, Any]) -> str:
+    """A short hash of everything that determines a run's blocks (so stale parts are never reused)."""
+    spec = {"grid": source.name, "analysis": analysis, "params": params, "chunks": source.chunks,
+            "shape": source.shape, "times": [str(source.times[0]), str(source.times[-1]), source.times.size],
+            "variables": source.variables}
+    text = json.dumps(spec, sort_keys=True, default=_jsonable)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _jsonable(obj: Any) -> Any:
+    if hasattr(obj, "__dataclass_fields__"):
+        return {k: getattr(obj, k) for k in obj.__dataclass_fields__}
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    return repr(obj)
+
+
+def _block_path(parts_dir: Path, by: int, bx: int) -> Path:
+    return parts_dir / f"block_{by:05d}_{bx:05d}.parquet"
+
+
+def _write_atomic(df: pd.DataFrame, path: Path) -> None:
+    """Parquet to a temporary name in the same folder, then renamed: readers never see half a file."""
+    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
+    try:
+        df.to_parquet(tmp, index=False)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _run_block(raw: dict[str, np.ndarray], ctx: _Context, block: _Block) -> dict[str, Any]:
+    """Compute one block's points and write its part file; returns counts and seconds."""
+    t0 = time.perf_counter()
+    analysis = ANALYSES[ctx.analysis]
+    canon = ctx.converter.canonical(raw)
+    ny, nx = block.lats.size, block.lons.size
+    tables, heads = [], []
+    kernel_s = 0.0
+    n_sea = 0
+    for i in range(ny):
+        for j in range(nx):
+            data = {v: np.ascontiguousarray(a[:, i, j]) for v, a in canon.items()}
+            attrs = {"site": f"{ctx.name}[{block.i0 + i},{block.j0 + j}]", "dataset": ctx.name,
+                     "kind": "hindcast", "issued": None, "lat": float(block.lats[i]),
+                     "lon": float(block.lons[j])}
+            head = {"iy": block.i0 + i, "ix": block.j0 + j, "status": 1, "message": ""}
+            frame = point_frame(ctx.times, data, step=ctx.step, source=ctx.converter.source, attrs=attrs)
+            if frame is not None:
+                n_sea += 1
+                k0 = time.perf_counter()
+                try:
+                    with warnings.catch_warnings():
+                        warnings.simplefilter("ignore", WxopsWarning)
+                        table = analysis.run(frame, **ctx.params)
+                except (DataError, InputError) as exc:  # the kernel refuses this point's series
+                    head |= {"status": 2, "message": str(exc)}
+                else:
+                    years = float(table["data_years"].iloc[0]) if "data_years" in table else np.inf
+                    head["status"] = 3 if years < SHORT_YEARS else 0
+                    tables.append(table.assign(iy=head["iy"], ix=head["ix"]))
+                kernel_s += time.perf_counter() - k0
+            heads.append(head)
+    status = pd.DataFrame(heads)
+    if tables:
+        res = pd.concat(tables, ignore_index=True)
+        res = res.drop(columns=[c for c in res.columns if c not in analysis.keys and c not in ("iy", "ix")
+                                and c not in numeric_columns(res, analysis.keys)])
+        out = status.merge(res, on=["iy", "ix"], how="left")
+    else:
+        out = status
+    _write_atomic(out, Path(block.path))
+    return {"block": (block.by, block.bx), "n_points": ny * nx, "n_sea": n_sea, "kernel_s": kernel_s,
+            "task_s": time.perf_counter() - t0}
+
+
+def check_params(source: GridSource, analysis: str, params: dict[str, Any]) -> None:
+    """Fail at the boundary (bad criterion, unknown variable) before any block runs."""
+    if analysis not in ANALYSES:
+        raise InputError(f"unknown grid analysis {analysis!r}: one of {', '.join(ANALYSES)}")
+    crits = params.get("criteria")
+    if crits is not None:
+        from wxops.weather.persistence import criteria_list
+
+        probe = pd.DataFrame(columns=source.variables)
+        try:
+            criteria_list(probe, crits)
+        except DataError as exc:
+            raise InputError(f"grid {source.name!r} (variables {', '.join(source.variables)}): {exc}") from None
+
+
+def run_grid(source: GridSource, analysis: str, params: dict[str, Any], parts_root: Path, client, *,
+             progress: bool = False, key_params: dict[str, Any] | None = None) -> RunStats:
+    """Run ``analysis`` over every point of ``source``, one task per block, on ``client``.
+
+    Parameters
+    ----------
+    source : the grid (lazy).
+    analysis : a key of :data:`wxops.grid.analyses.ANALYSES`.
+    params : the kernel's keyword arguments (the site command's options).
+    parts_root : folder for the per-block results; the run uses ``parts_root/<job key>``.
+    client : a :class:`distributed.Client`.
+    progress : show dask's progress bar on stderr.
+    key_params : what identifies the parameters in the job key when ``params``
+        holds objects (loaded tables): the option texts and file hashes.
+
+    Returns
+    -------
+    :class:`RunStats`; the blocks are in ``stats.parts_dir`` (see :func:`assemble`).
+    """
+    import dask
+    from distributed import KilledWorker, wait
+
+    check_params(source, analysis, params)
+    parts_dir = Path(parts_root) / job_key(source, analysis, params if key_params is None else key_params)
+    parts_dir.mkdir(parents=True, exist_ok=True)
+    (parts_dir / "job.json").write_text(json.dumps(
+        {"grid": source.name, "analysis": analysis, "params": key_params or params,
+         "chunks": source.chunks},
+        default=_jsonable, indent=1))
+    cy, cx = source.chunks
+    y0 = np.concatenate([[0], np.cumsum(cy)])
+    x0 = np.concatenate([[0], np.cumsum(cx)])
+    stats = RunStats(parts_dir, n_blocks=len(cy) * len(cx))
+    t0 = time.perf_counter()
+    ctx = _Context(source.name, source.times, source.step, source.converter, analysis, params)
+    ctx_d = dask.delayed(ctx, pure=True, traverse=False)
+    pieces = {c: a.to_delayed() for c, a in source.raw.items()}
+    tasks = []
+    for by in range(len(cy)):
+        for bx in range(len(cx)):
+            path = _block_path(parts_dir, by, bx)
+            if path.exists():
+                stats.n_reused += 1
+                continue
+            block = _Block(by, bx, int(y0[by]), int(x0[bx]), source.latitude[y0[by]:y0[by + 1]],
+                           source.longitude[x0[bx]:x0[bx + 1]], str(path))
+            raw = {c: p[0, by, bx] for c, p in pieces.items()}
+            tasks.append(dask.delayed(_run_block, pure=False)(raw, ctx_d, block,
+                                                               dask_key_name=f"grid-block-{by}-{bx}-{uuid.uuid4().hex[:8]}"))
+    if tasks:
+        futures = client.compute(tasks)
+        try:
+            if progress:
+                from distributed import progress as dask_progress
+
+                with contextlib.redirect_stdout(sys.stderr):  # the bar must not mix into --format csv
+                    dask_progress(futures, notebook=False)
+            wait(futures)
+            done = client.gather(futures, errors="skip")
+            failed = [f for f in futures if f.status != "finished"]
+            if failed:
+                exc = failed[0].exception()
+                raise GridRunError(_failure_text(exc, len(failed), len(futures), parts_dir))
+        except KilledWorker as exc:
+            raise GridRunError(_failure_text(exc, None, len(futures), parts_dir)) from None
+        except (OSError, TimeoutError) as exc:
+            raise GridRunError(f"the cluster was lost during the grid run ({exc}); finished blocks "
+                               f"are kept in {parts_dir}: run the command again to compute the rest") from None
+        finally:
+            client.cancel([f for f in futures if f.status == "pending"])
+        for r in done:
+            stats.n_computed += 1
+            stats.computed.append(tuple(r["block"]))
+            stats.kernel_s += r["kernel_s"]
+            stats.n_sea += r["n_sea"]
+            stats.task_s += r["task_s"]
+    stats.wall_s = time.perf_counter() - t0
+    stats.n_points = int(np.prod(source.shape))
+    return stats
+
+
+def _failure_text(exc: BaseException | None, n_failed: int | None, n: int, parts_dir: Path) -> str:
+    from distributed import KilledWorker
+
+    what = (f"{n_failed} of {n} blocks failed" if n_failed else f"blocks of {n} failed")
+    if isinstance(exc, KilledWorker):
+        why = "workers died while computing them (out of memory? killed?)"
+    elif isinstance(exc, WxopsError):
+        return str(exc)
+    else:
+        why = f"{type(exc).__name__}: {exc}"
+    return (f"grid run stopped: {what}: {why}; finished blocks are kept in {parts_dir}: "
+            "run the command again to compute only the missing ones")
+
+
+def _period_order(labels: list[str]) -> list[str]:
+    """Periods as the site commands print them: Jan..Dec, seasons, years, then ``all``."""
+    def rank(p: str) -> tuple:
+        if p in MONTHS:
+            return (0, MONTHS.index(p), "")
+        if p.isdigit():
+            return (2, int(p), "")
+        if p == "all":
+            return (3, 0, "")
+        return (1, 0, "")   # seasons keep their order of appearance (stable sort)
+    return sorted(labels, key=rank)
+
+
+def _units(name: str) -> str:
+    if name.endswith("_h"):
+        return "h"
+    if name.endswith("_m"):
+        return "m"
+    if name.endswith("_deg"):
+        return "degree"
+    return "1"
+
+
+def read_parts(parts_dir: Path) -> pd.DataFrame:
+    """Every finished block of a run, concatenated (rows: point x keys)."""
+    files = sorted(Path(parts_dir).glob("block_*.parquet"))
+    if not files:
+        raise DataError(f"{parts_dir}: no finished block")
+    return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+
+
+def assemble(source: GridSource, analysis: str, params: dict[str, Any], parts_dir: Path):
+    """The run's blocks as one CF xarray Dataset ``(keys..., latitude, longitude)`` and the long points table.
+
+    ``params`` are recorded in the ``parameters`` attribute (JSON). Variables are the site
+    command's numeric fields; ``point_status`` flags
+    each point (:data:`STATUS`); the data basis (:data:`wxops.grid.analyses.BASIS`)
+    is given per point.
+    """
+    import xarray as xr
+
+    an: Analysis = ANALYSES[analysis]
+    long = read_parts(parts_dir)
+    ny, nx = source.shape
+    have = long[long["status"].isin([0, 3])]
+    coords: dict[str, Any] = {}
+    for k in an.keys:
+        labels = list(pd.unique(have[k].dropna())) if k in have else []
+        if k == "period":
+            labels = _period_order([str(x) for x in labels])
+        coords[k] = labels
+    codes = []
+    for k in an.keys:
+        codes.append(pd.Categorical(have[k].astype(str) if k == "period" else have[k],
+                                    categories=coords[k]).codes)
+    iy = have["iy"].to_numpy(dtype=np.int64)
+    ix = have["ix"].to_numpy(dtype=np.int64)
+    dims = (*an.keys, "latitude", "longitude")
+    shape = (*(len(coords[k]) for k in an.keys), ny, nx)
+    values = [c for c in numeric_columns(have, an.keys) if c not in ("iy", "ix", "status")
+              and c not in BASIS]
+    ds = xr.Dataset(coords={k: (k, np.asarray(v)) for k, v in coords.items()}
+                    | {"latitude": ("latitude", source.latitude), "longitude": ("longitude", source.longitude)})
+    idx = (*codes, iy, ix)
+    for v in values:
+        arr = np.full(shape, np.nan)
+        arr[idx] = have[v].to_numpy(dtype=np.float64)
+        ds[v] = (dims, arr, {"long_name": v.replace("_", " "), "units": _units(v)})
+    status = np.full((ny, nx), 1, dtype=np.int8)
+    heads = long.drop_duplicates(["iy", "ix"])
+    status[heads["iy"].to_numpy(), heads["ix"].to_numpy()] = heads["status"].to_numpy(dtype=np.int8)
+    ds["point_status"] = (("latitude", "longitude"), status, {
+        "long_name": "per-point result flag", "flag_values": np.array(list(STATUS), dtype=np.int8),
+        "flag_meanings": " ".join(STATUS.values()),
+        "comment": f"no_data: land or every value missing; no_result: the site kernel refused the "
+                   f"series (see the points table's message); short_record: computed from fewer than "
+                   f"{SHORT_YEARS:g} years of usable data (RP-H103 8.3.4)"})
+    first = have.drop_duplicates(["iy", "ix"])
+    for b in BASIS:
+        if b in first:
+            arr = np.full((ny, nx), np.nan)
+            arr[first["iy"].to_numpy(), first["ix"].to_numpy()] = first[b].to_numpy(dtype=np.float64)
+            ds[b] = (("latitude", "longitude"), arr, {"long_name": b.replace("_", " "),
+                                                      "units": "%" if b.endswith("pct") else _units(b)})
+    ds["latitude"].attrs = {"standard_name": "latitude", "units": "degrees_north"}
+    ds["longitude"].attrs = {"standard_name": "longitude", "units": "degrees_east"}
+    if "duration_h" in ds.coords:
+        ds["duration_h"].attrs = {"long_name": "window length", "units": "h"}
+    ds["period"].attrs = {"long_name": "calendar period (Jan..Dec, seasons, years, all)"}
+    ds.attrs = {
+        "Conventions": "CF-1.8", "title": f"wxops grid {analysis}: {an.long_name}",
+        "source": f"wxops grid {analysis} on grid {source.name!r}",
+        "grid": source.name, "analysis": analysis,
+        "parameters": json.dumps(params, default=_jsonable),
+        "time_coverage_start": source.times[0].strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "time_coverage_end": source.times[-1].strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "time_step_hours": source.step / pd.Timedelta(hours=1),
+        "references": "DNV-RP-H103 (2010) Section 8; wxops METHODS 12",
+    }
+    points = long.assign(latitude=source.latitude[long["iy"].to_numpy()],
+                         longitude=source.longitude[long["ix"].to_numpy()])
+    points["status"] = points["status"].map(STATUS)
+    lead = ["latitude", "longitude", "iy", "ix", "status", "message"]
+    points = points[lead + [c for c in points.columns if c not in lead]]
+    return ds, points
+
+
+@contextlib.contextmanager
+def make_client(workers: int | None = None, scheduler: str | None = None, *,
+                memory_limit: str | None = None, processes: bool = True) -> Iterator[Any]:
+    """A :class:`distributed.Client`: to ``scheduler`` when given, else a LocalCluster sized to the machine.
+
+    The local cluster has one single-threaded worker per core (the kernels
+    are numpy, one point at a time), or ``workers``; memory per worker is the
+    machine's memory divided among them unless ``memory_limit`` says otherwise.
+    """
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError) as exc:
+            raise GridRunError(f"cannot reach the dask scheduler at {scheduler}: {exc}") from None
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    n = workers or os.cpu_count() or 1
+    if n < 1:
+        raise InputError(f"--workers {n}: at least 1")
+    logging.getLogger("distributed").setLevel(logging.ERROR)
+    with LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=None,
+                      memory_limit=memory_limit or "auto", silence_logs=logging.ERROR) as cluster, \
+            Client(cluster) as client:
+        yield client

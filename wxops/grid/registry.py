@@ -1,0 +1,164 @@
+"""Registered grids in the DuckDB store: metadata and provenance; the values stay in their files.
+
+The tables ``grids`` and ``grid_files`` are created by this module at first
+use (``CREATE TABLE IF NOT EXISTS``), so the data layer's migrations stay
+untouched: a store without grids is unchanged, and opening it read-only for
+a grid lookup needs no write.
+
+``grids`` keeps one row per grid: the location of its data (NetCDF files or a
+Zarr store), chunking, canonical variables with their source names and
+units, dimensions, time span and step, and the number of sea points;
+``grid_files`` the provenance of every file (size, sha256).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+import pandas as pd
+
+from wxops.weather.errors import DataError, InputError
+from wxops.weather.ingest import sha256_of
+from wxops.weather.store import Store
+from wxops.grid.source import GridSource, open_grid
+
+__all__ = ["register_grid", "load_grid", "grid_row", "list_grids", "ensure_tables"]
+
+_DDL = """
+CREATE TABLE IF NOT EXISTS grids (
+    name         VARCHAR PRIMARY KEY,
+    data_format  VARCHAR NOT NULL,      -- 'netcdf' or 'zarr'
+    location     JSON NOT NULL,         -- the files (absolute paths), in order
+    chunks       JSON NOT NULL,         -- points per block {latitude, longitude}
+    variables    JSON NOT NULL,         -- canonical -> {source, units}
+    mapping      JSON,                  -- --map given at registration
+    n_times      BIGINT NOT NULL,
+    n_latitude   INTEGER NOT NULL,
+    n_longitude  INTEGER NOT NULL,
+    n_sea        BIGINT,                -- points with any value
+    lat_min DOUBLE, lat_max DOUBLE, lon_min DOUBLE, lon_max DOUBLE,
+    start_time   TIMESTAMP NOT NULL,    -- UTC
+    end_time     TIMESTAMP NOT NULL,
+    step_h       DOUBLE NOT NULL,
+    created_at   TIMESTAMP NOT NULL DEFAULT (now() AT TIME ZONE 'UTC')
+);
+CREATE TABLE IF NOT EXISTS grid_files (
+    grid        VARCHAR NOT NULL,
+    path        VARCHAR NOT NULL,
+    size_bytes  BIGINT,
+    sha256      VARCHAR,
+    PRIMARY KEY (grid, path)
+);
+"""
+
+
+def ensure_tables(store: Store) -> None:
+    """Create the grid tables if this store has none yet (writable store)."""
+    with store.transaction() as con:
+        con.execute(_DDL)
+
+
+def _has_tables(store: Store) -> bool:
+    return bool(store.one("SELECT count(*) FROM information_schema.tables WHERE table_name = 'grids'")[0])
+
+
+def register_grid(store: Store, name: str, paths: Sequence[str | Path], *,
+                  chunks: tuple[int, int] | None = None, mapping: dict[str, str] | None = None,
+                  replace: bool = False) -> dict[str, Any]:
+    """Open ``paths`` as one grid (checks it reads) and record it under ``name``.
+
+    Returns the stored row as a dict. The sea mask is computed once here (one
+    lazy pass over the data) to report the number of sea points.
+    """
+    if not name or any(c in name for c in "/\\ "):
+        raise InputError(f"grid name {name!r}: use letters, digits, '-' or '_'")
+    paths = [Path(p).resolve() for p in paths]
+    src = open_grid(paths, name=name, chunks=chunks, mapping=mapping)
+    sea = int(sea_mask(src).sum())
+    ensure_tables(store)
+    if store.one("SELECT count(*) FROM grids WHERE name = ?", [name])[0] and not replace:
+        raise InputError(f"grid {name!r} is already registered in {store.path}: choose another name "
+                         "or give --replace")
+    fmt = "zarr" if len(paths) == 1 and (paths[0].suffix == ".zarr" or paths[0].is_dir()) else "netcdf"
+    files = [p for p in paths if p.is_file()]
+    cy, cx = src.chunks[0][0], src.chunks[1][0]
+    with store.transaction() as con:
+        con.execute("DELETE FROM grids WHERE name = ?", [name])
+        con.execute("DELETE FROM grid_files WHERE grid = ?", [name])
+        con.execute("""INSERT INTO grids (name, data_format, location, chunks, variables, mapping, n_times,
+                       n_latitude, n_longitude, n_sea, lat_min, lat_max, lon_min, lon_max, start_time,
+                       end_time, step_h) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)""",
+                    [name, fmt, json.dumps([str(p) for p in paths]),
+                     json.dumps({"latitude": cy, "longitude": cx}),
+                     json.dumps(src.attrs.get("source_variables", {})), json.dumps(mapping or {}),
+                     src.times.size, src.latitude.size, src.longitude.size, sea,
+                     float(src.latitude.min()), float(src.latitude.max()),
+                     float(src.longitude.min()), float(src.longitude.max()),
+                     src.times[0].tz_localize(None), src.times[-1].tz_localize(None),
+                     src.step / pd.Timedelta(hours=1)])
+        for p in files:
+            con.execute("INSERT INTO grid_files VALUES (?, ?, ?, ?)",
+                        [name, str(p), p.stat().st_size, sha256_of(p)])
+    return grid_row(store, name)
+
+
+def sea_mask(src: GridSource) -> np.ndarray:
+    """Points where any mapped variable has a value at any time (computed lazily, block by block)."""
+    import dask.array as da
+
+    masks = [da.isfinite(a).any(axis=0) for a in src.raw.values()]
+    return np.asarray(da.stack(masks).any(axis=0).compute(scheduler="threads"))
+
+
+def list_grids(store: Store) -> pd.DataFrame:
+    """Registered grids, one row each."""
+    if not _has_tables(store):
+        return pd.DataFrame(columns=["grid", "data_format", "n_latitude", "n_longitude", "n_sea",
+                                     "start", "end", "step_h", "variables"])
+    df = store.con.execute("""SELECT name AS grid, data_format, n_latitude, n_longitude, n_sea,
+                              start_time AS start, end_time AS "end", step_h, variables
+                              FROM grids ORDER BY name""").df()
+    df["variables"] = [",".join(json.loads(v)) for v in df["variables"]]
+    return df
+
+
+def grid_row(store: Store, name: str) -> dict[str, Any]:
+    """A registered grid's row, JSON columns decoded, with its files; DataError if unknown."""
+    row = None
+    if _has_tables(store):
+        cur = store.con.execute("SELECT * FROM grids WHERE name = ?", [name])
+        cols = [d[0] for d in cur.description]
+        vals = cur.fetchone()
+        row = dict(zip(cols, vals)) if vals else None
+    if row is None:
+        known = list_grids(store)["grid"].tolist()
+        hint = f"; registered: {', '.join(known)}" if known else "; register one with wxops grid add NAME FILES"
+        raise DataError(f"unknown grid {name!r} in {store.path}{hint}")
+    for k in ("location", "chunks", "variables", "mapping"):
+        row[k] = json.loads(row[k]) if row[k] else None
+    files = store.con.execute("SELECT path, size_bytes, sha256 FROM grid_files WHERE grid = ? ORDER BY path",
+                              [name]).df()
+    row["files"] = files.to_dict(orient="records")
+    return row
+
+
+def load_grid(store: Store, name: str, *, chunks: tuple[int, int] | None = None,
+              check: bool = False) -> GridSource:
+    """Open a registered grid lazily (its stored chunking unless ``chunks``).
+
+    ``check``: verify each file's size and sha256 against the registration
+    (sizes are always checked: a file replaced under the same name is an error).
+    """
+    row = grid_row(store, name)
+    for f in row["files"]:
+        p = Path(f["path"])
+        if not p.exists():
+            raise DataError(f"grid {name!r}: file {p} is gone (registered {row['created_at']:%Y-%m-%d})")
+        if p.stat().st_size != f["size_bytes"] or (check and sha256_of(p) != f["sha256"]):
+            raise DataError(f"grid {name!r}: file {p} changed since it was registered; "
+                            "register it again (wxops grid add --replace)")
+    ch = chunks or (row["chunks"]["latitude"], row["chunks"]["longitude"])
+    return open_grid(row["location"], name=name, chunks=ch, mapping=row["mapping"] or None)

@@ -1,0 +1,272 @@
+"""Gridded inputs read lazily: canonical variables per point, exactly as a site would see them.
+
+A :class:`GridSource` holds the mapped variables of a gridded hindcast as dask
+arrays ``(time, latitude, longitude)`` chunked by space with the whole time
+axis in one chunk (METHODS 12), plus what is needed to turn one block of them
+into canonical per-point series:
+
+- variable mapping and unit conversion come from the NetCDF reader's grid
+  logic (:mod:`wxops.weather.readers.netcdf`), itself built on the one
+  registry :mod:`wxops.weather.variables`; u/v components become speed and
+  direction there;
+- :func:`point_frame` then does what ``wxops ingest`` + ``Store.series`` do
+  for a site (``finish``: float64, 360 -> 0, sorted; QC ranges on read;
+  regular native step), so that the series handed to a kernel at a grid
+  point is the series a site ingested from that point would give. The
+  short-gap rule (METHODS 1.3) is applied by the kernels themselves, as for a
+  site.
+
+Synthetic grids (:func:`synthetic_grid`) are built lazily from a real series.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any, Sequence
+
+import numpy as np
+import pandas as pd
+
+from wxops.weather.errors import InputError
+from wxops.weather.readers.common import finish, localize
+from wxops.weather.readers.netcdf import _Grid, _time_name, _utc_index
+from wxops.weather.timeaxis import infer_step, regularize, step_hours, utc_naive
+from wxops.weather.variables import CANONICAL, VARIABLES
+
+__all__ = ["GridSource", "Converter", "open_grid", "point_frame", "parse_chunks", "default_chunks",
+           "synthetic_grid", "BLOCK_BYTES"]
+
+#: target size of one block of raw values (all variables, float64) [bytes]
+BLOCK_BYTES = 64 * 2**20
+_SPACE = ("latitude", "longitude")
+
+class _Plain:
+    """A numpy array behind the ``a[sl].values`` interface the reader's grid uses."""
+
+    def __init__(self, a: np.ndarray):
+        self.values = a
+
+    def __getitem__(self, key):
+        return _Plain(self.values[key])
+
+@dataclass
+class Converter:
+    """Raw mapped columns of one block -> canonical variables (the reader's own conversion)."""
+
+    source: str
+    res: Any = None                      # the reader's column resolution (None: already canonical)
+    units: dict[str, str | None] = field(default_factory=dict)
+
+    def canonical(self, raw: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        if self.res is None:
+            return {k: np.asarray(v, dtype=np.float64) for k, v in raw.items()}
+        shim = SimpleNamespace(source=self.source, res=self.res, units=self.units,
+                               arrays={c: _Plain(a) for c, a in raw.items()})
+        return _Grid.block(shim, ())  # type: ignore[arg-type]
+
+@dataclass
+class GridSource:
+    """A gridded dataset, lazily: raw mapped columns as dask arrays (time, lat, lon).
+
+    Attributes
+    ----------
+    name : label used in results (the registered grid's name).
+    raw : source column -> dask array ``(time, latitude, longitude)``, time in one chunk.
+    converter : turns a block of raw columns into canonical variables.
+    times : UTC time axis (tz-aware).
+    latitude, longitude : 1-D coordinates [deg].
+    variables : canonical variables the grid provides.
+    """
+
+    name: str
+    raw: dict[str, Any]
+    converter: Converter
+    times: pd.DatetimeIndex
+    latitude: np.ndarray
+    longitude: np.ndarray
+    variables: list[str]
+    attrs: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (self.latitude.size, self.longitude.size)
+
+    @property
+    def chunks(self) -> tuple[tuple[int, ...], tuple[int, ...]]:
+        a = next(iter(self.raw.values()))
+        return a.chunks[1], a.chunks[2]
+
+    @property
+    def step(self) -> pd.Timedelta:
+        return infer_step(self.times)
+
+    def select_time(self, start: Any = None, end: Any = None) -> "GridSource":
+        """The grid restricted to ``start <= time <= end`` (as ``Store.series`` filters a site)."""
+        if start is None and end is None:
+            return self
+        keep = np.ones(self.times.size, dtype=bool)
+        if start is not None:
+            keep &= self.times >= pd.Timestamp(utc_naive(start)).tz_localize("UTC")
+        if end is not None:
+            keep &= self.times <= pd.Timestamp(utc_naive(end)).tz_localize("UTC")
+        if keep.sum() < 2:
+            raise InputError(f"grid {self.name!r} has no data between {start or 'the start'} and "
+                             f"{end or 'the end'} (empty period)")
+        idx = np.flatnonzero(keep)
+        raw = {c: a[idx[0]:idx[-1] + 1] for c, a in self.raw.items()}
+        return GridSource(self.name, raw, self.converter, self.times[idx[0]:idx[-1] + 1],
+                          self.latitude, self.longitude, self.variables, dict(self.attrs))
+
+def parse_chunks(text: str | None) -> tuple[int, int] | None:
+    """``"10,20"`` or ``"latitude=10,longitude=20"`` -> (10, 20) points per block; None -> None."""
+    if text is None:
+        return None
+    parts = [p.strip() for p in text.split(",") if p.strip()]
+    vals: dict[str, int] = {}
+    try:
+        for k, p in enumerate(parts):
+            key, _, v = p.rpartition("=")
+            name = key.strip() or _SPACE[k]
+            name = {"lat": "latitude", "lon": "longitude"}.get(name, name)
+            if name not in _SPACE:
+                raise ValueError
+            vals[name] = int(v)
+    except (ValueError, IndexError):
+        raise InputError(f"--chunks {text!r}: write points per block as LAT,LON (e.g. 10,10) or "
+                         "latitude=10,longitude=10") from None
+    if len(vals) != 2 or min(vals.values()) < 1:
+        raise InputError(f"--chunks {text!r}: give both latitude and longitude, each >= 1")
+    return vals["latitude"], vals["longitude"]
+
+def default_chunks(n_times: int, n_vars: int, shape: tuple[int, int], *,
+                   min_blocks: int = 32) -> tuple[int, int]:
+    """Points per block: about :data:`BLOCK_BYTES` of raw values, and at least ``min_blocks`` blocks.
+
+    Memory per task is one block (times x points x variables x 8 bytes) plus
+    the kernel's per-point arrays, independent of the grid's size.
+    """
+    ny, nx = shape
+    by_memory = max(1, BLOCK_BYTES // max(1, n_times * 8 * max(1, n_vars)))
+    pts = max(1, min(by_memory, math.ceil(ny * nx / min_blocks)))
+    cx = min(nx, max(1, int(math.sqrt(pts))))
+    cy = min(ny, max(1, pts // cx))
+    return cy, cx
+
+def open_grid(paths: Sequence[str | Path], *, name: str = "grid", chunks: tuple[int, int] | None = None,
+              mapping: dict[str, str] | None = None, tz: str | None = None) -> GridSource:
+    """Open NetCDF files (one grid, split along time) or one Zarr store, lazily with dask.
+
+    Raises :class:`InputError` naming the file for what the reader would reject,
+    and for grids whose latitude/longitude are not 1-D axes.
+    """
+    import xarray as xr
+
+    paths = [Path(p) for p in paths]
+    for p in paths:
+        if not p.exists():
+            raise InputError(f"{p}: no such file")
+    source = str(paths[0]) if len(paths) == 1 else f"{paths[0]} (+{len(paths) - 1} files)"
+    try:
+        if len(paths) == 1 and (paths[0].suffix == ".zarr" or paths[0].is_dir()):
+            ds = xr.open_zarr(paths[0], chunks={})
+        else:
+            ds = xr.open_mfdataset([str(p) for p in paths], combine="by_coords", chunks={},
+                                   data_vars="minimal", coords="minimal", compat="override",
+                                   join="outer")
+    except (ValueError, OSError, TypeError) as exc:
+        raise InputError(f"{source}: cannot open as one grid ({str(exc).splitlines()[0]})") from None
+    tname = _time_name(ds)
+    if tname is None:
+        raise InputError(f"{source}: no time coordinate found")
+    grid = _Grid(source, ds, tname, mapping)
+    if len(grid.dims) != 2 or any(ds[d].ndim != 1 for d in grid.dims if d in ds.coords):
+        raise InputError(f"{source}: a grid over {grid.dims}: wxops grid needs 1-D latitude and "
+                         "longitude axes")
+    times = localize(source, _utc_index(ds.indexes[tname]), tz).as_unit("ns").rename("time")
+    if times.size < 2:
+        raise InputError(f"{source}: fewer than two time steps")
+    lats = np.asarray(grid.lats[:, 0], dtype=float)
+    lons = np.asarray(grid.lons[0, :], dtype=float)
+    nvars = len(grid.arrays)
+    cy, cx = chunks or default_chunks(times.size, nvars, grid.shape)
+    raw = {c: a.data.rechunk({0: -1, 1: cy, 2: cx}) if hasattr(a.data, "rechunk")
+           else _as_dask(a.values).rechunk({0: -1, 1: cy, 2: cx}) for c, a in grid.arrays.items()}
+    variables = [v for v in CANONICAL if v in grid.info()]
+    conv = Converter(source, grid.res, dict(grid.units))
+    return GridSource(name, raw, conv, times, lats, lons, variables,
+                      {"source_variables": grid.info(), "files": [str(p) for p in paths]})
+
+def _as_dask(values: np.ndarray):
+    import dask.array as da
+
+    return da.from_array(values)
+
+def point_frame(times: pd.DatetimeIndex, data: dict[str, np.ndarray], *, step: pd.Timedelta,
+                source: str, attrs: dict[str, Any]) -> pd.DataFrame | None:
+    """One point's canonical series, as ``Store.series`` returns a site ingested from it.
+
+    ``data``: canonical variable -> values along ``times``. Variables without
+    any value are absent (as a site's); ``None`` when no variable has one (land).
+    Then: the reader's ``finish`` (float64, 360 -> 0, sorted), QC ranges as
+    missing (:mod:`wxops.weather.variables`), the regular native step.
+    """
+    present = {v: a for v, a in data.items() if not np.isnan(a).all()}
+    if not present:
+        return None
+    frame, _ = finish(source, times, present, None)
+    for v in frame.columns:
+        x = frame[v].to_numpy()
+        frame[v] = np.where(VARIABLES[str(v)].valid(x), x, np.nan)
+    if len(frame) > 1:
+        frame = regularize(frame, step)
+    frame.attrs = dict(attrs) | {
+        "step_h": step_hours(step), "start": frame.index[0], "end": frame.index[-1],
+        "units": {str(v): VARIABLES[str(v)].units for v in frame.columns}}
+    return frame
+
+def synthetic_grid(base: pd.DataFrame, shape: tuple[int, int], *, seed: int = 1,
+                   chunks: tuple[int, int] | None = None, scale: tuple[float, float] = (0.7, 1.3),
+                   name: str = "synthetic") -> GridSource:
+    """A lazily generated grid from one real series, with seeded variation between points.
+
+    Point ``p`` holds ``a_p * x(t + s_p)`` for every variable that scales
+    (heights, speeds) and ``x(t + s_p)`` for the others (periods, directions),
+    where ``a_p`` is uniform in ``scale`` and ``s_p`` a circular shift by a
+    uniform whole number of days within one year (so each point keeps the
+    real series' seasons roughly, but its storms arrive on other dates). Both
+    come from ``numpy.random.default_rng(seed)``; blocks are generated on the
+    workers by :func:`dask.array.map_blocks`, never written to disk.
+    """
+    import dask.array as da
+
+    ny, nx = shape
+    nt = len(base)
+    rng = np.random.default_rng(seed)
+    a = rng.uniform(scale[0], scale[1], size=shape)
+    s = rng.integers(0, 365, size=shape) * int(round(pd.Timedelta(days=1) / infer_step(base.index)))
+    cy, cx = chunks or default_chunks(nt, base.shape[1], shape)
+    raw = {}
+    for v in base.columns:
+        x = base[v].to_numpy(dtype=np.float64)
+        scales = VARIABLES[str(v)].units in ("m", "m s-1")
+        raw[str(v)] = da.map_blocks(_synthetic_block, x=x, a=a, s=s, scales=scales,
+                                    chunks=((nt,), _split(ny, cy), _split(nx, cx)), dtype=np.float64,
+                                    name=f"synthetic-{v}-{seed}")
+    lats = np.linspace(50.0, 60.0, ny)
+    lons = np.linspace(0.0, 10.0, nx)
+    return GridSource(name, raw, Converter(name), pd.DatetimeIndex(base.index).rename("time"), lats,
+                      lons, [str(v) for v in base.columns],
+                      {"synthetic": f"seed {seed}, scale {scale}, shift 0-364 d"})
+
+def _split(n: int, c: int) -> tuple[int, ...]:
+    return tuple(min(c, n - i) for i in range(0, n, c))
+
+def _synthetic_block(x: np.ndarray, a: np.ndarray, s: np.ndarray, scales: bool,
+                     block_info: dict | None = None) -> np.ndarray:
+    (_, _), (y0, y1), (x0, x1) = block_info[None]["array-location"]
+    idx = (np.arange(x.size)[:, None, None] + s[None, y0:y1, x0:x1]) % x.size
+    out = x[idx]
+    return out * a[None, y0:y1, x0:x1] if scales else out
