@@ -254,7 +254,9 @@ def run_grid(source: GridSource, analysis: str, params: dict[str, Any], parts_ro
             raise GridRunError(f"the cluster was lost during the grid run ({exc}); finished blocks "
                                f"are kept in {parts_dir}: run the command again to compute the rest") from None
         finally:
-            client.cancel([f for f in futures if f.status == "pending"])
+            # release every key of this run, erred ones included: a re-run with the same input
+            # keys must not inherit a "lost" state from this one
+            client.cancel(futures, force=True)
         for r in done:
             stats.n_computed += 1
             stats.computed.append(tuple(r["block"]))
