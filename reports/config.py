@@ -61,6 +61,8 @@ SECTION_KEYS: dict[str, dict[str, tuple[str, Any]]] = {
     "gonogo": {"operations": ("list[path]", None), "issued": ("str", "latest"),
                "start": ("str", None), "now": ("str", None),
                "forecast_dataset": ("str", None), "nrt": ("bool", True)},
+    "regional": {"result": ("path", None), "variables": ("list[str]", None),
+                 "periods": ("list[str]", None), "select": ("list[str]", None), "best": ("num>0", 10)},
 }
 SECTIONS: tuple[str, ...] = tuple(SECTION_KEYS)
 _TOP_KEYS = {"title": "str", "sections": "list[str]", "dataset": "str", "kind": "str",

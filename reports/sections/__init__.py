@@ -17,5 +17,5 @@ def builders() -> dict:
     is only imported when that section is configured)."""
     import importlib
 
-    names = ("data", "climate", "scatter", "persistence", "campaign", "gonogo")
+    names = ("data", "climate", "scatter", "persistence", "campaign", "gonogo", "regional")
     return {n: (lambda n=n: importlib.import_module(f"wxops.reports.sections.{n}").build) for n in names}

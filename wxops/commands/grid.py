@@ -473,7 +473,8 @@ def map_cmd(result: Path, var: str, period: str | None, sel: tuple[str, ...], du
     png = png or result.with_name(f"{result.stem}_{var}_{labels.get('period', 'all')}.png")
     if not png.resolve().parent.is_dir():
         raise InputError(f"{png}: cannot write, folder {str(png.resolve().parent)!r} does not exist")
-    how = plot_map(field, labels, png, title=ds.attrs.get("title", ""), coastlines=coastlines)
+    land = ds["point_status"].values == 1 if "point_status" in ds else None
+    how = plot_map(field, labels, png, title=ds.attrs.get("title", ""), coastlines=coastlines, land=land)
     click.echo(f"wrote {png} ({var}, {', '.join(f'{k}={v}' for k, v in labels.items())}; {how})", err=True)
 
 

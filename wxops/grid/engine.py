@@ -79,7 +79,7 @@ class _Block:
 
 @dataclass
 class RunStats:
-    """What a run did: blocks computed and reused, points, seconds (wall and in kernels)."""
+    """What a run did: blocks computed and reused, points, seconds (wall, in tasks, CPU in tasks, in kernels)."""
 
     parts_dir: Path
     n_blocks: int
@@ -90,6 +90,7 @@ class RunStats:
     wall_s: float = 0.0
     kernel_s: float = 0.0
     task_s: float = 0.0
+    task_cpu_s: float = 0.0
     computed: list[tuple[int, int]] = field(default_factory=list)
 
 
@@ -127,7 +128,7 @@ def _write_atomic(df: pd.DataFrame, path: Path) -> None:
 
 def _run_block(raw: dict[str, np.ndarray], ctx: _Context, block: _Block) -> dict[str, Any]:
     """Compute one block's points and write its part file; returns counts and seconds."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     analysis = ANALYSES[ctx.analysis]
     canon = ctx.converter.canonical(raw)
     ny, nx = block.lats.size, block.lons.size
@@ -167,7 +168,7 @@ def _run_block(raw: dict[str, np.ndarray], ctx: _Context, block: _Block) -> dict
         out = status
     _write_atomic(out, Path(block.path))
     return {"block": (block.by, block.bx), "n_points": ny * nx, "n_sea": n_sea, "kernel_s": kernel_s,
-            "task_s": time.perf_counter() - t0}
+            "task_s": time.perf_counter() - t0, "task_cpu_s": time.process_time() - c0}
 
 
 def check_params(source: GridSource, analysis: str, params: dict[str, Any]) -> None:
@@ -263,6 +264,7 @@ def run_grid(source: GridSource, analysis: str, params: dict[str, Any], parts_ro
             stats.kernel_s += r["kernel_s"]
             stats.n_sea += r["n_sea"]
             stats.task_s += r["task_s"]
+            stats.task_cpu_s += r["task_cpu_s"]
     stats.wall_s = time.perf_counter() - t0
     stats.n_points = int(np.prod(source.shape))
     return stats

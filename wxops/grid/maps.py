@@ -1,8 +1,9 @@
-"""Maps of grid results (matplotlib; coastlines from cartopy when its data are available offline).
+"""Maps of grid results: open a result, pick a 2-D field, save the report's map figure as PNG.
 
-Without cartopy's Natural Earth files (no network here), the map uses plain
-latitude/longitude axes and shades the points without data (land, for a
-wave model) in grey with their outline drawn: the grid's own coastline.
+The figure itself is :func:`wxops.reports.plots_regional.map_figure` (one
+drawing for the command and the report's Regional section): coastlines from
+cartopy when its Natural Earth files are on disk, else plain lat/lon axes with
+the points without data shaded.
 """
 
 from __future__ import annotations
@@ -65,61 +66,12 @@ def _same_number(v: Any, text: str) -> bool:
         return False
 
 
-def _coastline_file() -> Path | None:
-    """Cartopy's 1:50m Natural Earth coastline if it is already on disk (never downloaded here)."""
-    try:
-        from cartopy import config
-    except ImportError:
-        return None
-    rel = Path("shapefiles") / "natural_earth" / "physical" / "ne_50m_coastline.shp"
-    for base in (config.get("pre_existing_data_dir"), config.get("data_dir")):
-        if base and (Path(base) / rel).is_file():
-            return Path(base) / rel
-    return None
-
-
 def plot_map(field, labels: dict[str, Any], png: Path, *, title: str = "", coastlines: bool = True,
              land=None) -> str:
-    """Draw ``field`` (latitude x longitude) to ``png``; returns how the coast was drawn."""
-    import matplotlib
+    """Draw ``field`` (latitude x longitude) to ``png`` with the report's map figure; returns how
+    the coast was drawn (:func:`wxops.reports.plots_regional.map_figure`)."""
+    from wxops.reports.plots_regional import map_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    lat = field["latitude"].values
-    lon = field["longitude"].values
-    z = np.ma.masked_invalid(field.values)
-    how = "plain lat/lon axes, points without data shaded"
-    fig = plt.figure(figsize=(8.0, 6.5), dpi=110)
-    ax = None
-    if coastlines and _coastline_file() is not None:
-        try:
-            import cartopy.crs as ccrs
-            import cartopy.feature as cfeature
-
-            ax = fig.add_subplot(1, 1, 1, projection=ccrs.PlateCarree())
-            feat = cfeature.NaturalEarthFeature("physical", "coastline", "50m")
-            ax.add_feature(feat, edgecolor="k", facecolor="none", linewidth=0.6)
-            how = "cartopy coastlines"
-        except Exception:  # noqa: BLE001 - any failure to get coastlines means plain axes
-            fig.clf()
-            ax = None
-    if ax is None:
-        ax = fig.add_subplot(1, 1, 1)
-        ax.set_xlabel("longitude [deg E]")
-        ax.set_ylabel("latitude [deg N]")
-        ax.set_aspect(1.0 / max(np.cos(np.radians(np.nanmean(lat))), 0.2))
-    nodata = ~np.isfinite(field.values)
-    ax.pcolormesh(lon, lat, np.ma.masked_where(~nodata, np.ones_like(field.values)), cmap="Greys",
-                  vmin=0, vmax=3, shading="nearest")
-    mesh = ax.pcolormesh(lon, lat, z, shading="nearest", cmap="viridis")
-    if nodata.any() and not nodata.all():
-        ax.contour(lon, lat, nodata.astype(float), levels=[0.5], colors="k", linewidths=0.5)
-    units = field.attrs.get("units", "")
-    fig.colorbar(mesh, ax=ax, shrink=0.8, label=f"{field.name} [{units}]" if units else str(field.name))
-    ax.set_title((title + "\n" if title else "") + ", ".join(f"{k} = {v}" for k, v in labels.items()),
-                 fontsize=10)
-    fig.tight_layout()
+    fig, how = map_figure(field, labels, land=land, title=title, coastlines=coastlines)
     fig.savefig(png)
-    plt.close(fig)
     return how
