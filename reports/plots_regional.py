@@ -65,8 +65,10 @@ def map_figure(field, labels: dict[str, Any], *, land=None, title: str = "", cap
             ax.set_ylabel("latitude [deg N]")
             ax.set_aspect(1.0 / max(float(np.cos(np.radians(np.nanmean(lat)))), 0.2))
         ax.pcolormesh(lon, lat, np.ma.masked_where(~nodata, np.ones_like(values)), cmap="Greys",
-                      vmin=0, vmax=3, shading="nearest")
-        mesh = ax.pcolormesh(lon, lat, np.ma.masked_invalid(values), shading="nearest", cmap="viridis")
+                      vmin=0, vmax=3, shading="nearest", rasterized=True)
+        # rasterized: a bitmap inside the SVG keeps the HTML and PDF small
+        mesh = ax.pcolormesh(lon, lat, np.ma.masked_invalid(values), shading="nearest", cmap="viridis",
+                             rasterized=True)
         if nodata.any() and not nodata.all():
             ax.contour(lon, lat, nodata.astype(float), levels=[0.5], colors="k", linewidths=0.5)
         units = field.attrs.get("units", "")

@@ -323,3 +323,26 @@ def test_synthetic_grid_is_seeded_scaled_and_shifted():
             a = h[0, i, j] / x[s]
             assert 0.7 <= a <= 1.3
             np.testing.assert_allclose(h[:, i, j], a * np.roll(x, -s))
+
+
+def test_report_regional_section(grid, cluster, tmp_path):
+    from wxops.reports.build import build_report
+    from wxops.weather.store import Store
+
+    out = grid["folder"] / "w.nc"  # the same options as the windows test: its blocks are reused
+    run(grid["db"], "grid", "windows", "g", "--hs", "1.5", "--durations", "6,24", "--by", "month",
+        "--out", str(out), "--scheduler", cluster)
+    ds = _xr(out)
+    site = _site(grid, 1, 1, ds)
+    cfg = {"sections": ["regional"], "regional": {"result": str(out), "periods": ["Jan", "Jul"],
+                                                   "select": ["duration_h=24"], "best": 3}}
+    with Store(grid["db"], read_only=True) as s:
+        sec = build_report(s, site, cfg).section("regional")
+    assert len(sec.figures) == 2 and sec.warnings  # one map per period; 1 year of data: warned
+    spread = sec.tables[0].frame
+    jan = ds["wait_mean_h"].sel(duration_h=24.0, period="Jan").values.ravel()
+    row = spread[spread["period"] == "Jan"].iloc[0]
+    assert row["points"] == np.isfinite(jan).sum() and row["p50"] == np.nanpercentile(jan, 50)
+    best = sec.tables[1].frame
+    b = best[best["period"] == "Jan"]["value"].to_numpy()
+    np.testing.assert_array_equal(b, np.sort(jan[np.isfinite(jan)])[:3])  # shortest waits first
