@@ -346,3 +346,16 @@ def test_report_regional_section(grid, cluster, tmp_path):
     best = sec.tables[1].frame
     b = best[best["period"] == "Jan"]["value"].to_numpy()
     np.testing.assert_array_equal(b, np.sort(jan[np.isfinite(jan)])[:3])  # shortest waits first
+
+
+def test_zarr_rechunked_once_gives_the_same_result(grid, cluster, tmp_path):
+    store = tmp_path / "g.zarr"
+    info = json.loads(run(grid["db"], "grid", "add", "gz", *map(str, grid["files"]), "--zarr", str(store),
+                          "--chunks", "3,2", "--format", "json").stdout)[0]
+    assert info["format"] == "zarr" and info["files"] == 2 and info["chunks"] == "3 x 2"
+    opts = ["--hs", "1.5", "--durations", "6,24", "--by", "month", "--scheduler", cluster]
+    run(grid["db"], "grid", "windows", "g", *opts, "--out", str(tmp_path / "a.nc"))
+    run(grid["db"], "grid", "windows", "gz", *opts, "--out", str(tmp_path / "b.nc"))
+    a, b = _xr(tmp_path / "a.nc"), _xr(tmp_path / "b.nc")
+    for v in a.data_vars:
+        np.testing.assert_array_equal(a[v].values, b[v].values)

@@ -40,7 +40,7 @@ def _open(path):
     import xarray as xr
 
     try:
-        with (xr.open_zarr(path) if str(path).endswith(".zarr") else xr.open_dataset(path)) as ds:
+        with (xr.open_zarr(path, consolidated=False) if str(path).endswith(".zarr") else xr.open_dataset(path)) as ds:
             return ds.load()
     except (OSError, ValueError) as exc:
         raise InputError(f"regional.result: {path}: not a readable grid result "

@@ -82,7 +82,8 @@ def add(app: AppContext, name: str, files: tuple[Path, ...], chunks: str | None,
     if zarr_path is not None:
         paths = [_rechunk_to_zarr(open_grid(paths, name=name, chunks=ch, mapping=maps or None), paths,
                                   zarr_path)]
-    row = register_grid(app.store(), name, paths, chunks=ch, mapping=maps or None, replace=replace)
+    row = register_grid(app.store(), name, paths, chunks=ch, mapping=maps or None, replace=replace,
+                        sources=list(files))
     emit(_row_summary(row), fmt, title=f"registered grid {name!r} in {app.db_path}")
 
 
@@ -103,7 +104,7 @@ def _rechunk_to_zarr(src, paths: list[Path], target: Path) -> Path:
         out[v].encoding = {}
     tmp = target.with_name(f".{target.name}.{uuid.uuid4().hex}.tmp")
     try:
-        out.to_zarr(tmp, mode="w", consolidated=True)
+        out.to_zarr(tmp, mode="w", consolidated=False)
         os.replace(tmp, target)
     finally:
         if tmp.exists():
@@ -118,7 +119,7 @@ def _row_summary(row: dict[str, Any]) -> list[dict[str, Any]]:
              "end": pd.Timestamp(row["end_time"]).tz_localize("UTC"), "step_h": row["step_h"],
              "times": row["n_times"], "variables": ",".join(row["variables"]),
              "chunks": f"{row['chunks']['latitude']} x {row['chunks']['longitude']}",
-             "files": len(row["files"]) or 1}]
+             "files": len(row["files"])}]
 
 
 @grid.command("list")
@@ -253,7 +254,7 @@ def _write_dataset(ds, out: Path) -> None:
     tmp = out.with_name(f".{out.name}.{uuid.uuid4().hex}.tmp")
     try:
         if out.suffix == ".zarr":
-            ds.to_zarr(tmp, mode="w", consolidated=True)
+            ds.to_zarr(tmp, mode="w", consolidated=False)
             if out.exists():
                 shutil.rmtree(out) if out.is_dir() else out.unlink()
         else:
@@ -315,6 +316,9 @@ def windows(app: AppContext, name: str, hs, criterion, durations, by, seasons, m
     from wxops.weather.windows import parse_durations
 
     crits = _criteria(hs, criterion)
+    if hs is not None and len(crits) > 1:
+        raise InputError("windows takes one --hs limit; use --criterion several times "
+                         "for several criteria")
     durs = parse_durations(durations)
     params = {"criteria": crits, "durations_h": durs, "by": by, "seasons": list(seasons) or None,
               "max_gap_h": max_gap_h}

@@ -23,7 +23,7 @@ def open_result(path: Path):
     import xarray as xr
 
     try:
-        ds = xr.open_zarr(path) if Path(path).suffix == ".zarr" else xr.open_dataset(path)
+        ds = xr.open_zarr(path, consolidated=False) if Path(path).suffix == ".zarr" else xr.open_dataset(path)
         ds = ds.load()
     except (OSError, ValueError) as exc:
         raise InputError(f"{path}: not a readable grid result ({str(exc).splitlines()[0]})") from None

@@ -67,8 +67,11 @@ def _has_tables(store: Store) -> bool:
 
 def register_grid(store: Store, name: str, paths: Sequence[str | Path], *,
                   chunks: tuple[int, int] | None = None, mapping: dict[str, str] | None = None,
-                  replace: bool = False) -> dict[str, Any]:
+                  replace: bool = False, sources: Sequence[str | Path] | None = None) -> dict[str, Any]:
     """Open ``paths`` as one grid (checks it reads) and record it under ``name``.
+
+    ``sources``: the files a Zarr store was made from (their size and sha256 are the
+    provenance recorded; default: ``paths`` themselves).
 
     Returns the stored row as a dict. The sea mask is computed once here (one
     lazy pass over the data) to report the number of sea points.
@@ -83,7 +86,7 @@ def register_grid(store: Store, name: str, paths: Sequence[str | Path], *,
         raise InputError(f"grid {name!r} is already registered in {store.path}: choose another name "
                          "or give --replace")
     fmt = "zarr" if len(paths) == 1 and (paths[0].suffix == ".zarr" or paths[0].is_dir()) else "netcdf"
-    files = [p for p in paths if p.is_file()]
+    files = [Path(p).resolve() for p in (sources or paths) if Path(p).is_file()]
     cy, cx = src.chunks[0][0], src.chunks[1][0]
     with store.transaction() as con:
         con.execute("DELETE FROM grids WHERE name = ?", [name])
@@ -153,7 +156,9 @@ def load_grid(store: Store, name: str, *, chunks: tuple[int, int] | None = None,
     (sizes are always checked: a file replaced under the same name is an error).
     """
     row = grid_row(store, name)
-    for f in row["files"]:
+    if row["data_format"] == "zarr" and not Path(row["location"][0]).exists():
+        raise DataError(f"grid {name!r}: Zarr store {row['location'][0]} is gone")
+    for f in row["files"] if row["data_format"] == "netcdf" else []:
         p = Path(f["path"])
         if not p.exists():
             raise DataError(f"grid {name!r}: file {p} is gone (registered {row['created_at']:%Y-%m-%d})")

@@ -171,7 +171,7 @@ def open_grid(paths: Sequence[str | Path], *, name: str = "grid", chunks: tuple[
     source = str(paths[0]) if len(paths) == 1 else f"{paths[0]} (+{len(paths) - 1} files)"
     try:
         if len(paths) == 1 and (paths[0].suffix == ".zarr" or paths[0].is_dir()):
-            ds = xr.open_zarr(paths[0], chunks={})
+            ds = xr.open_zarr(paths[0], chunks={}, consolidated=False)
         else:
             ds = xr.open_mfdataset([str(p) for p in paths], combine="by_coords", chunks={},
                                    data_vars="minimal", coords="minimal", compat="override",
