@@ -75,7 +75,7 @@ def peak_rss_mb() -> float:
 def cluster(n: int):
     from distributed import Client, LocalCluster
 
-    c = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+    c = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                      memory_limit="4GB", silence_logs=logging.ERROR)
     return c, Client(c)
 

@@ -106,7 +106,7 @@ def cluster():
     """An in-process dask cluster, reached by address as `--scheduler` does for a real one."""
     from distributed import LocalCluster
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None,
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=":0",
                       silence_logs=logging.ERROR) as c:
         yield c.scheduler_address
 

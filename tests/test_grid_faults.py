@@ -87,7 +87,7 @@ def test_killed_worker_run_finishes_and_equals_an_undisturbed_run(tmp_path):
     from wxops.grid.engine import assemble, run_grid
 
     src = _grid()
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
                       silence_logs=logging.CRITICAL) as cluster, Client(cluster) as client:
         box = _run_with_kill(client, src, tmp_path / "a")
         assert "error" not in box, box.get("error")
@@ -108,7 +108,7 @@ def test_killed_worker_without_retries_fails_clearly_and_rerun_computes_the_rest
 
     src = _grid()
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
-        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
                           silence_logs=logging.CRITICAL) as cluster, Client(cluster) as client:
             box = _run_with_kill(client, src, tmp_path)
             err = box.get("error")

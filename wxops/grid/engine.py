@@ -418,7 +418,7 @@ def make_client(workers: int | None = None, scheduler: str | None = None, *,
     if n < 1:
         raise InputError(f"--workers {n}: at least 1")
     logging.getLogger("distributed").setLevel(logging.ERROR)
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=None,
+    with LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=":0",
                       memory_limit=memory_limit or "auto", silence_logs=logging.ERROR) as cluster, \
             Client(cluster) as client:
         yield client
