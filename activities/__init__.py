@@ -19,7 +19,7 @@ Example
 """
 
 from wxops.activities.aggregate import exceedance, rank_campaign, summarise, summary_dict
-from wxops.activities.masks import Criterion, CriterionMasks, fill_short_gaps, workable
+from wxops.activities.masks import Condition, StepMasks, fill_short_gaps, workable
 from wxops.activities.network import Activity, Limit, Network, load_network, parse_network
 from wxops.activities.perturb import PerturbSpec, parse_perturb, perturbed_spread
 from wxops.activities.simulate import SimulationResult, simulate
@@ -28,7 +28,7 @@ from wxops.activities.template import TEMPLATE
 
 __all__ = [
     "Activity", "Limit", "Network", "load_network", "parse_network", "TEMPLATE",
-    "Criterion", "CriterionMasks", "fill_short_gaps", "workable",
+    "Condition", "StepMasks", "fill_short_gaps", "workable",
     "SimulationResult", "simulate", "select_starts", "parse_months",
     "summarise", "exceedance", "rank_campaign", "summary_dict",
     "PerturbSpec", "parse_perturb", "perturbed_spread",

@@ -61,7 +61,8 @@ def summarise(result: SimulationResult, *, by: str = "month",
     Columns: ``period, n_starts, n, n_censored, n_censored_end, n_censored_gap,
     n_censored_restarts`` (METHODS 6, 8: censored starts by reason, never in the
     statistics), ``mean_h, p10_h, p50_h, p90_h,
-    wow_mean_h, wow_p50_h, wow_p90_h`` (+ ``p_deadline``: the fraction of the
+    wow_mean_h, wow_p50_h, wow_p90_h`` (+ ``calendar_mean_h, calendar_p50_h`` when
+    an activity has a calendar; + ``p_deadline``: the fraction of the
     period's completed starts with ``duration_h <= deadline_h``). Periods
     without a start are left out.
     """
@@ -72,10 +73,15 @@ def summarise(result: SimulationResult, *, by: str = "month",
         sel = keys == k
         d = result.duration_h[sel & ok]
         w = result.wow_h[sel & ok]
+        extra = {}
+        if result.has_calendar:  # the calendar's own share (METHODS 8), beside the waiting
+            c = result.calendar_h[sel & ok]
+            extra = {"calendar_mean_h": float(c.mean()) if c.size else float("nan"),
+                     "calendar_p50_h": float(np.percentile(c, 50)) if c.size else float("nan")}
         rows.append({"period": labels[k], "n_starts": int(sel.sum()), "n": int(d.size),
                      "n_censored": int((sel & ~ok).sum()),
                      **{f"n_censored_{r}": int((sel & (result.reason == r)).sum()) for r in ("end", "gap", "restarts")},
-                     **_stats(d, w, deadline_h)})
+                     **_stats(d, w, deadline_h), **extra})
     return pd.DataFrame(rows)
 
 

@@ -29,12 +29,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from wxops.activities.network import Limit
+from wxops.weather.criteria import Limit, Node
 from wxops.weather.errors import ConfigError
 from wxops.weather.gaps import DIRECTIONS
 from wxops.weather.gaps import fill_frame_gaps as fill_short_gaps
 
-__all__ = ["Criterion", "CriterionMasks", "fill_short_gaps", "workable", "known", "load_table",
+__all__ = ["Condition", "StepMasks", "fill_short_gaps", "workable", "known", "load_table",
            "sentinel", "DIRECTIONS"]
 
 
@@ -70,8 +70,10 @@ def _table_workable(table: Any, frame: pd.DataFrame, heading_deg: float | None) 
 
 
 @dataclass(frozen=True)
-class Criterion:
-    """A conjunction of limits at one step (METHODS 1.4), optionally with a limiting-Hs table.
+class Condition:
+    """What makes a step workable for an activity: limits (``x < max``, ``x >= min``), a
+    criterion expression (METHODS 1.4, 8; ``node`` of :class:`wxops.weather.criteria.Criterion`)
+    and optionally a limiting-Hs table, all ANDed.
 
     For a start decision under forecast uncertainty the table's limit is
     reduced: a step passes when ``hs < alpha * Hs_max(period, direction)``
@@ -81,6 +83,7 @@ class Criterion:
     """
 
     limits: tuple[Limit, ...] = ()
+    node: Node | None = None
     table: Path | None = None
     heading_deg: float | None = None
     table_alpha: float = 1.0
@@ -89,11 +92,24 @@ class Criterion:
     alpha_table: Any = field(default=None, compare=False, hash=False, repr=False)
 
     @property
+    def weather(self) -> bool:
+        """False for a condition without any weather limit (a calendar only)."""
+        return bool(self.limits) or self.node is not None or self.table is not None
+
+    @property
     def variables(self) -> set[str]:
         out = {lim.variable for lim in self.limits}
+        if self.node is not None:
+            out |= _node_variables(self.node)
         if self.table is not None:
             out |= set(load_table(self.table)[1])
         return out
+
+
+def _node_variables(node: Node) -> set[str]:
+    if isinstance(node, Limit):
+        return {node.variable}
+    return set().union(*(_node_variables(p) for p in node.parts))
 
 
 def _table_limit(table: Any, frame: pd.DataFrame, heading_deg: float | None) -> np.ndarray:
@@ -107,7 +123,7 @@ def _table_limit(table: Any, frame: pd.DataFrame, heading_deg: float | None) -> 
     return np.asarray(table.hs_max(period, direction), dtype=float)
 
 
-def workable(criterion: Criterion, frame: pd.DataFrame, *,
+def workable(criterion: Condition, frame: pd.DataFrame, *,
              table_hook: TableHook = _table_workable) -> np.ndarray:
     """Workable mask of ``criterion`` at every row of ``frame`` (METHODS 6, discrete rules).
 
@@ -116,10 +132,12 @@ def workable(criterion: Criterion, frame: pd.DataFrame, *,
     never workable. ``frame`` should already have its short gaps filled.
     """
     w = np.ones(len(frame), dtype=bool)
-    for lim in criterion.limits:
-        x = frame[lim.variable].to_numpy(dtype=float)
-        with np.errstate(invalid="ignore"):
-            w &= (x < lim.value) if lim.bound == "max" else (x >= lim.value)
+    data = {v: frame[v].to_numpy(dtype=float) for v in criterion.variables - _table_only(criterion)}
+    with np.errstate(invalid="ignore"):
+        for lim in criterion.limits:
+            w &= lim.holds(data)  # NaN compares false: a missing value is never workable
+        if criterion.node is not None:
+            w &= np.asarray(criterion.node.holds(data), dtype=bool)
     if criterion.table is not None:
         table, _ = load_table(criterion.table)
         if criterion.table_alpha == 1.0 and criterion.alpha_table is None:
@@ -136,7 +154,17 @@ def workable(criterion: Criterion, frame: pd.DataFrame, *,
     return w
 
 
-def known(criterion: Criterion, frame: pd.DataFrame) -> np.ndarray:
+def _table_only(criterion: Condition) -> set[str]:
+    """Variables only the limit table reads (the table module fetches them itself)."""
+    if criterion.table is None:
+        return set()
+    own = {lim.variable for lim in criterion.limits}
+    if criterion.node is not None:
+        own |= _node_variables(criterion.node)
+    return set(load_table(criterion.table)[1]) - own
+
+
+def known(criterion: Condition, frame: pd.DataFrame) -> np.ndarray:
     """True where every value ``criterion`` limits is present (METHODS 6 Gaps: unknown weather).
 
     For a limiting-Hs table: ``hs``, the period it is evaluated at (converted
@@ -144,8 +172,8 @@ def known(criterion: Criterion, frame: pd.DataFrame) -> np.ndarray:
     ``frame`` should already have its short gaps filled.
     """
     k = np.ones(len(frame), dtype=bool)
-    for lim in criterion.limits:
-        k &= ~np.isnan(frame[lim.variable].to_numpy(dtype=float))
+    for v in sorted(criterion.variables - _table_only(criterion)):
+        k &= ~np.isnan(frame[v].to_numpy(dtype=float))
     if criterion.table is not None:
         from wxops.operability import limits as op_limits
 
@@ -158,7 +186,7 @@ def known(criterion: Criterion, frame: pd.DataFrame) -> np.ndarray:
     return k
 
 
-class CriterionMasks:
+class StepMasks:
     """Precomputed indices of one criterion over a record (see the module docstring).
 
     Only the cumulative workable count ``cw`` is computed up front (one

@@ -19,6 +19,14 @@ A network file holds a ``name``, optional network-wide defaults
     limit_table = "lift_hs.csv"        # limiting-Hs table, relative to this file
     heading_deg = 0                    # optional, for tables with relative direction
 
+Weather conditions: ``limits`` keys (``<variable>_max`` strict ``x < max``,
+``<variable>_min`` ``x >= min``) and/or ``criterion = "hs <= 1.5 and
+wind_speed < 12"`` (the language of :mod:`wxops.weather.criteria`), ANDed.
+Calendars (METHODS 8): ``daylight = true | "civil"``, ``hours =
+"06:00-18:00"``, ``closed = ["06-01..08-31", "2027-12-24..2027-12-26"]``, in
+the network's ``tz`` (IANA, default UTC). A network's ``deadline_h`` overrides
+the command line's.
+
 A ``repeat = N`` entry expands into ``N`` cycles: either one activity repeated
 (``name[1]`` ... ``name[N]``) or a block of ``[[activity.steps]]`` named
 ``block[i].step``. Cycles follow each other; inside a cycle a step follows the
@@ -33,32 +41,54 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
+from pydantic import ValidationError
+
+from wxops.activities.calendar import Calendar, check_tz, parse_closed, parse_hours
 from wxops.activities.graph import CriticalPath, critical_path, find_cycle, topological_order
-from wxops.weather.errors import ConfigError
+from wxops.weather.criteria import Criterion, Limit, contradiction, limits_from_keys, parse_criterion
+from wxops.weather.errors import ConfigError, WxopsError
 from wxops.weather.tomlfile import read_toml
-from wxops.weather.variables import VARIABLES
+from wxops.weather.validation import FiniteFloat, NonNegativeFloat, PositiveFloat, Problems, Schema
 
-__all__ = ["Limit", "Activity", "Network", "MODES", "load_network", "parse_network"]
+__all__ = ["Limit", "Activity", "Network", "MODES", "MAX_ACTIVITIES", "load_network",
+           "parse_network"]
 
 MODES = ("continuous", "interruptible")
-_ACTIVITY_KEYS = {"name", "duration_h", "contingency_h", "limits", "limit_table", "heading_deg",
-                  "mode", "after", "repeat", "steps"}
-_TOP_KEYS = {"name", "description", "contingency_h", "mode", "activity"}
+#: the most activities a network may expand to (repeat counts included)
+MAX_ACTIVITIES = 10_000
 
 
-@dataclass(frozen=True)
-class Limit:
-    """One limit of a criterion (METHODS 1.4): ``variable < value`` (max) or ``>= value`` (min)."""
+class ActivitySchema(Schema):
+    """One ``[[activity]]`` (or ``[[activity.steps]]``) table; cross-field checks in the parser."""
 
-    variable: str
-    bound: str  # "max" | "min"
-    value: float
+    name: str
+    duration_h: PositiveFloat | None = None
+    contingency_h: NonNegativeFloat | None = None
+    limits: dict[str, Any] = {}
+    criterion: str | None = None
+    limit_table: str | None = None
+    heading_deg: FiniteFloat | None = None
+    mode: str | None = None
+    after: list[str] | str | None = None
+    repeat: int | None = None
+    steps: list[Any] | None = None
+    daylight: Any = False  # true | false | "civil": checked by the parser
+    hours: str | None = None
+    closed: list[str] = []
 
-    def scaled(self, alpha: float) -> "Limit":
-        """``OP_WF = alpha * OP_LIM`` for an upper limit (RP-H103 8.5.3.6, OS-H101 B701)."""
-        return Limit(self.variable, self.bound, self.value * alpha) if self.bound == "max" else self
+
+class NetworkSchema(Schema):
+    """The top level of a network file."""
+
+    name: str
+    description: str | None = None
+    contingency_h: NonNegativeFloat | None = None
+    mode: Literal["continuous", "interruptible"] | None = None
+    tz: str = "UTC"
+    deadline_h: PositiveFloat | None = None
+    activity: list[Any]
 
 
 @dataclass(frozen=True)
@@ -71,7 +101,9 @@ class Activity:
     duration_h : planned operation period ``T_POP`` [h], > 0.
     contingency_h : contingency ``T_C`` [h], >= 0; ``T_R = T_POP + T_C``.
     mode : ``continuous`` or ``interruptible`` (METHODS 6).
-    limits : limits, all of which must hold (with ``limit_table``, if any).
+    limits : limits, all of which must hold (with ``criterion`` and ``limit_table``, if any).
+    criterion : a parsed criterion string (METHODS 8 Criteria), or None.
+    calendar : the activity's calendar (daylight, hours, closures; METHODS 8).
     limit_table : path of a limiting-Hs table (METHODS 5), or None.
     heading_deg : vessel heading for direction-dependent tables [deg], or None.
     after : predecessor names.
@@ -85,11 +117,13 @@ class Activity:
     limit_table: Path | None = None
     heading_deg: float | None = None
     after: tuple[str, ...] = ()
+    criterion: Criterion | None = None
+    calendar: Calendar = Calendar()
 
     @property
     def weather_dependent(self) -> bool:
         """False when the activity has no limit at all (it then ignores the weather)."""
-        return bool(self.limits) or self.limit_table is not None
+        return bool(self.limits) or self.limit_table is not None or self.criterion is not None
 
     @property
     def reference_h(self) -> float:
@@ -105,6 +139,8 @@ class Network:
     activities: tuple[Activity, ...]
     source: Path | None = None
     table_variables: dict[Path, frozenset[str]] = field(default_factory=dict)
+    tz: str = "UTC"
+    deadline_h: float | None = None
 
     def __len__(self) -> int:
         return len(self.activities)
@@ -119,9 +155,37 @@ class Network:
         """Canonical variables the network's limits need (limit tables included)."""
         out = {lim.variable for a in self.activities for lim in a.limits}
         for a in self.activities:
+            if a.criterion is not None:
+                out |= set(a.criterion.variables)
             if a.limit_table is not None:
                 out |= set(self.table_variables.get(a.limit_table, ()))
         return out
+
+    def needs_coordinates(self) -> list[str]:
+        """Activities whose calendar needs the site's latitude and longitude (daylight)."""
+        return [a.name for a in self.activities if a.calendar.daylight is not None]
+
+    def with_site(self, lat: float | None, lon: float | None, site: str | None = None) -> "Network":
+        """The network with the site's coordinates in every daylight calendar.
+
+        Raises
+        ------
+        ConfigError : an activity works in daylight and the site has no coordinates.
+        """
+        need = self.needs_coordinates()
+        if not need:
+            return self
+        if lat is None or lon is None or not (math.isfinite(lat) and math.isfinite(lon)):
+            where = f" {self.source}" if self.source is not None else ""
+            raise ConfigError(f"network {self.name!r}{where}: {', '.join(need[:3])}"
+                              f"{' ...' if len(need) > 3 else ''} work in daylight, which needs the "
+                              f"site's latitude and longitude, but site {site or '(series)'!r} has none "
+                              "(ingest it with --lat/--lon, or drop daylight)")
+        from dataclasses import replace
+
+        acts = tuple(replace(a, calendar=replace(a.calendar, lat=float(lat), lon=float(lon)))
+                     if a.calendar.daylight is not None else a for a in self.activities)
+        return replace(self, activities=acts)
 
     def critical_path(self) -> CriticalPath:
         """Schedule without weather on planned durations ``T_POP`` (every step workable)."""
@@ -142,10 +206,6 @@ def load_network(path: str | Path) -> Network:
     return parse_network(read_toml(path, "network file"), source=path)
 
 
-def _num(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-
-
 class _Parser:
     """Collects every problem while expanding repeats; one instance per file."""
 
@@ -153,13 +213,31 @@ class _Parser:
         self.data = data
         self.source = source
         self.where = str(source) if source is not None else "<network>"
-        self.errors: list[str] = []
+        self.problems = Problems("network", self.where)
         self.out: list[dict[str, Any]] = []  # expanded activities with their dotted path
         self.blocks: dict[str, list[str]] = {}  # block / repeated name -> expanded names
+        self.tz = "UTC"
+
+    @property
+    def errors(self) -> list[str]:
+        return self.problems.items
 
     def err(self, path: str, label: str | None, msg: str) -> None:
         who = f" ({label!r})" if label else ""
-        self.errors.append(f"{self.where}: {path}{who}: {msg}")
+        self.problems.add(f"{path}{who}", msg)
+
+    def schema(self, model: type, raw: Any, path: str, label: str | None) -> Any:
+        """Validate ``raw`` against ``model`` (wxops.weather.validation); problems get ``path``."""
+        try:
+            return model.model_validate(raw)
+        except ValidationError as exc:
+            tmp = Problems("network", self.where)
+            tmp.extend_from(exc, model)
+            for item in tmp.items:
+                sub, _, msg = item.partition(": ")
+                full = path if sub == "(top level)" else (f"{path}.{sub}" if path else sub)
+                self.err(full, label, msg)
+            return None
 
     def fields(self, raw: Any, path: str, defaults: dict[str, Any]) -> dict[str, Any] | None:
         """Validate one activity table's own fields (not the graph)."""
@@ -167,94 +245,92 @@ class _Parser:
             self.err(path, None, "must be a table")
             return None
         name = raw.get("name")
-        label = name if isinstance(name, str) else None
-        if not isinstance(name, str) or not name.strip():
-            self.err(f"{path}.name", None, "missing or empty (a name is required)")
-        for k in sorted(set(raw) - _ACTIVITY_KEYS):
-            self.err(f"{path}.{k}", label, f"unknown field (known: {', '.join(sorted(_ACTIVITY_KEYS))})")
-        rec: dict[str, Any] = {"name": label, "path": path}
-        d = raw.get("duration_h")
-        if "steps" in raw and "repeat" in raw:
-            pass  # a block carries no duration of its own
-        elif d is None:
+        label = name if isinstance(name, str) and name.strip() else None
+        if isinstance(name, str) and not name.strip():
+            self.err(f"{path}.name", None, "empty (a name is required)")
+        if "duration_h" not in raw and not ("steps" in raw and "repeat" in raw):
             self.err(f"{path}.duration_h", label, "missing (planned duration T_POP in hours)")
-        elif not _num(d) or d <= 0:
-            self.err(f"{path}.duration_h", label, f"must be a number > 0 h (got {d!r})")
-        rec["duration_h"] = float(d) if _num(d) else 1.0
-        c = raw.get("contingency_h", defaults.get("contingency_h", 0.0))
-        if not _num(c) or c < 0:
-            self.err(f"{path}.contingency_h", label, f"must be a number >= 0 h (got {c!r})")
-            c = 0.0
+        m = self.schema(ActivitySchema, raw, path, label)
+        rec: dict[str, Any] = {"name": label, "path": path}
+        ok = m is not None
+        rec["duration_h"] = float(m.duration_h) if ok and m.duration_h is not None else 1.0
+        c = m.contingency_h if ok and m.contingency_h is not None else defaults.get("contingency_h", 0.0)
         rec["contingency_h"] = float(c)
         mode = raw.get("mode", defaults.get("mode", "continuous"))
         if mode not in MODES:
-            self.err(f"{path}.mode", label, f"must be one of {', '.join(MODES)} (got {mode!r})")
+            if isinstance(mode, str):  # (a non-text mode is the schema's problem)
+                self.err(f"{path}.mode", label, f"must be one of {', '.join(MODES)} (got {mode!r})")
             mode = "continuous"
         rec["mode"] = mode
-        rec["limits"] = self.limits(raw.get("limits", {}), f"{path}.limits", label)
+        lims, probs = limits_from_keys(raw.get("limits", {}) if isinstance(raw.get("limits"), dict) else {})
+        for key, msg in probs:
+            self.err(f"{path}.limits.{key}", label, msg)
+        rec["limits"] = lims
+        rec["criterion"] = None
+        if isinstance(raw.get("criterion"), str):
+            try:
+                rec["criterion"] = parse_criterion(raw["criterion"])
+            except WxopsError as exc:
+                self.err(f"{path}.criterion", label, str(exc))
+        why = contradiction(lims, rec["criterion"].node if rec["criterion"] is not None else None)
+        if why:
+            self.err(f"{path}.limits" if rec["criterion"] is None else f"{path}.criterion", label,
+                     f"{why}: the activity could never start")
         rec["limit_table"] = None
-        if "limit_table" in raw:
-            t = raw["limit_table"]
-            if not isinstance(t, str) or not t:
-                self.err(f"{path}.limit_table", label, f"must be a file path (got {t!r})")
+        if ok and m.limit_table is not None:
+            if not m.limit_table:
+                self.err(f"{path}.limit_table", label, "must be a file path (got '')")
             else:
-                p = Path(t)
+                p = Path(m.limit_table)
                 if not p.is_absolute() and self.source is not None:
                     p = self.source.parent / p
                 if not p.is_file():
                     self.err(f"{path}.limit_table", label, f"limit table {str(p)!r} does not exist")
                 rec["limit_table"] = p
-        h = raw.get("heading_deg")
-        if h is not None and not _num(h):
-            self.err(f"{path}.heading_deg", label, f"must be a number in degrees (got {h!r})")
-            h = None
-        rec["heading_deg"] = None if h is None else float(h)
-        after = raw.get("after")
-        if after is not None:
-            if isinstance(after, str):
-                after = [after]
-            if not isinstance(after, list) or not all(isinstance(x, str) for x in after):
-                self.err(f"{path}.after", label, f"must be a list of activity names (got {after!r})")
-                after = None
+        rec["heading_deg"] = None if not ok or m.heading_deg is None else float(m.heading_deg)
+        after = m.after if ok else None
+        if isinstance(after, str):
+            after = [after]
         rec["after"] = after
+        # Calendar keys are checked from the raw values, so their problems show with the others.
+        kw: dict[str, Any] = {"tz": self.tz}
+        day = raw.get("daylight", False)
+        if day is True or day == "civil":
+            kw["daylight"] = "civil" if day == "civil" else "sunrise"
+        elif day is not False:
+            self.err(f"{path}.daylight", label, f"must be true, false or \"civil\" (got {day!r})")
+        if isinstance(raw.get("hours"), str):
+            try:
+                kw["hours"] = parse_hours(raw["hours"])
+            except ValueError as exc:
+                self.err(f"{path}.hours", label, str(exc))
+        closed = raw.get("closed")
+        if isinstance(closed, list) and all(isinstance(c, str) for c in closed):
+            try:
+                kw["closed"] = parse_closed(closed)
+            except ValueError as exc:
+                self.err(f"{path}.closed", label, str(exc))
+        rec["calendar"] = Calendar(**kw)
         return rec
 
-    def limits(self, raw: Any, path: str, label: str | None) -> tuple[Limit, ...]:
-        if not isinstance(raw, dict):
-            self.err(path, label, f"must be a table like {{ hs_max = 2.5 }} (got {raw!r})")
-            return ()
-        out = []
-        for key, value in raw.items():
-            var, _, bound = key.rpartition("_")
-            if bound not in ("max", "min") or var not in VARIABLES:
-                self.err(f"{path}.{key}", label,
-                         "unknown limit: use <variable>_max or <variable>_min with a variable of "
-                         f"{', '.join(VARIABLES)}")
-                continue
-            if not _num(value):
-                self.err(f"{path}.{key}", label, f"must be a number (got {value!r})")
-                continue
-            v = VARIABLES[var]
-            if (bound == "max" and value <= v.valid_min) or (bound == "min" and value > v.valid_max):
-                # x < max with max <= the least valid value (or x >= min above the largest): never workable
-                self.err(f"{path}.{key}", label,
-                         f"{value!r} can never hold: {var} lies in [{v.valid_min:g}, {v.valid_max:g}] {v.units}")
-                continue
-            out.append(Limit(var, bound, float(value)))
-        return tuple(sorted(out, key=lambda lim: (lim.variable, lim.bound)))
-
     def run(self) -> None:
-        for k in sorted(set(self.data) - _TOP_KEYS):
-            self.err(k, None, f"unknown top-level field (known: {', '.join(sorted(_TOP_KEYS))})")
-        defaults = {k: self.data[k] for k in ("contingency_h", "mode") if k in self.data}
-        if "contingency_h" in defaults and (not _num(defaults["contingency_h"])
-                                            or defaults["contingency_h"] < 0):
-            self.err("contingency_h", None, f"must be a number >= 0 h (got {defaults['contingency_h']!r})")
-            defaults.pop("contingency_h")
         acts = self.data.get("activity")
         if not isinstance(acts, list) or not acts:
             self.err("activity", None, "the network needs at least one [[activity]] table")
             return
+        top = self.schema(NetworkSchema, {k: v for k, v in self.data.items()}, "", None)
+        defaults: dict[str, Any] = {}
+        if top is not None:
+            if top.contingency_h is not None:
+                defaults["contingency_h"] = float(top.contingency_h)
+            if top.mode is not None:
+                defaults["mode"] = top.mode
+            try:
+                self.tz = check_tz(top.tz)
+            except ValueError as exc:
+                self.err("tz", None, str(exc))
+            self.deadline_h = top.deadline_h
+        self.n_expanded = 0
         prev: list[str] = []  # default predecessors of the next top-level entry
         for i, raw in enumerate(acts):
             path = f"activity[{i + 1}]"
@@ -267,11 +343,19 @@ class _Parser:
             if rep is None:
                 rec["after"] = rec["after"] if rec["after"] is not None else list(prev)
                 rec["local"] = None
+                self.n_expanded += 1
                 self.out.append(rec)
                 prev = [rec["name"]] if rec["name"] else []
                 continue
             if isinstance(rep, bool) or not isinstance(rep, int) or rep < 1:
                 self.err(f"{path}.repeat", rec["name"], f"must be an integer >= 1 (got {rep!r})")
+                continue
+            n_steps = len(raw["steps"]) if isinstance(raw.get("steps"), list) else 1
+            self.n_expanded += rep * n_steps
+            if self.n_expanded > MAX_ACTIVITIES:
+                self.err(f"{path}.repeat", rec["name"],
+                         f"repeat = {rep} expands the network past {MAX_ACTIVITIES:,} activities "
+                         f"(the most a network may have, MAX_ACTIVITIES)")
                 continue
             prev = self.expand(rec, raw, rep, path, prev, defaults)
 
@@ -316,8 +400,9 @@ def parse_network(data: dict[str, Any], *, source: str | Path | None = None) -> 
     p = _Parser(data, src)
     p.run()
     name = data.get("name")
-    if not isinstance(name, str) or not name.strip():
+    if isinstance(name, str) and not name.strip():
         p.err("name", None, "the network needs a name")
+    if not isinstance(name, str) or not name.strip():
         name = src.stem if src is not None else "network"
     seen: dict[str, str] = {}
     for r in p.out:
@@ -361,19 +446,18 @@ def parse_network(data: dict[str, Any], *, source: str | Path | None = None) -> 
         except Exception as exc:  # the table module's own error, with our file around it
             who = [r for r in p.out if r.get("limit_table") == t][0]
             p.err(f"{who['path']}.limit_table", who["name"], f"cannot load limit table: {exc}")
-    if p.errors:
-        n = len(p.errors)
-        raise ConfigError(f"{n} problem{'s' if n > 1 else ''} in network {p.where}:\n  "
-                          + "\n  ".join(p.errors))
+    p.problems.raise_if_any()
     by_name = {r["name"]: r for r in p.out}
     acts = tuple(
         Activity(name=n, duration_h=by_name[n]["duration_h"],
                  contingency_h=by_name[n]["contingency_h"], mode=by_name[n]["mode"],
                  limits=by_name[n]["limits"], limit_table=by_name[n]["limit_table"],
-                 heading_deg=by_name[n]["heading_deg"], after=tuple(preds[n]))
+                 heading_deg=by_name[n]["heading_deg"], after=tuple(preds[n]),
+                 criterion=by_name[n]["criterion"], calendar=by_name[n]["calendar"])
         for n in order
     )
-    return Network(name=name.strip(), activities=acts, source=src, table_variables=table_vars)
+    return Network(name=name.strip(), activities=acts, source=src, table_variables=table_vars,
+                   tz=p.tz, deadline_h=getattr(p, "deadline_h", None))
 
 
 def _table_variables(path: Path) -> frozenset[str]:

@@ -17,12 +17,15 @@ import numpy as np
 import pandas as pd
 
 from wxops.activities.aggregate import summarise
-from wxops.activities.masks import Criterion, CriterionMasks
+from wxops.activities.masks import StepMasks
 from wxops.activities.network import Network
 from wxops.activities.simulate import AlphaSource, record_frame, simulate
 from wxops.weather.errors import DataError, InputError
 
-__all__ = ["PerturbSpec", "parse_perturb", "perturbed_spread"]
+__all__ = ["PerturbSpec", "parse_perturb", "perturbed_spread", "MAX_REALISATIONS"]
+
+#: the most Monte Carlo realisations one run may ask for (each is a whole simulation)
+MAX_REALISATIONS = 10_000
 
 
 @dataclass(frozen=True)
@@ -52,13 +55,17 @@ def parse_perturb(text: str) -> PerturbSpec:
             raise InputError(f"--perturb {text!r}: {key} must be a number (got {val.strip()!r})") from exc
     spec = PerturbSpec(sd_m=float(vals.get("sd", 0.2)), bias_m=float(vals.get("bias", 0.0)),
                        n=int(vals.get("n", 100)), seed=vals.get("seed"))  # type: ignore[arg-type]
-    if spec.sd_m < 0 or not np.isfinite(spec.sd_m) or spec.n < 1:
-        raise InputError(f"--perturb {text!r}: sd must be >= 0 and n >= 1")
+    if spec.sd_m < 0 or not np.isfinite(spec.sd_m) or spec.n < 1 or not np.isfinite(spec.bias_m):
+        raise InputError(f"--perturb {text!r}: sd must be a finite number >= 0, bias finite and n >= 1")
+    if spec.n > MAX_REALISATIONS:
+        raise InputError(f"--perturb {text!r}: n = {spec.n:,} realisations is more than the "
+                         f"{MAX_REALISATIONS:,} allowed (MAX_REALISATIONS)")
     return spec
 
 
-def _uses_hs(c: Criterion) -> bool:
-    return c.table is not None or any(lim.variable == "hs" for lim in c.limits)
+def _uses_hs(key: tuple) -> bool:
+    c = key[0]  # (weather condition, calendar): see PlanStep.key
+    return c is not None and "hs" in c.variables
 
 
 def perturbed_spread(series: pd.DataFrame, network: Network, spec: PerturbSpec, *,
@@ -81,7 +88,7 @@ def perturbed_spread(series: pd.DataFrame, network: Network, spec: PerturbSpec, 
     frame = record_frame(series, network, max_gap_h=max_gap_h)
     hs = frame["hs"].to_numpy(dtype=float)
     rng = np.random.default_rng(spec.seed)
-    cache: dict[Criterion, CriterionMasks] = {}
+    cache: dict[tuple, StepMasks] = {}
     stats = []
     loop: Iterable[int] = range(spec.n)
     if progress is not None:

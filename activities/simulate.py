@@ -43,9 +43,11 @@ from typing import Protocol
 import numpy as np
 import pandas as pd
 
-from wxops.activities.masks import Criterion, CriterionMasks, known, sentinel, workable
+from wxops.activities.calendar import Calendar, permitted
+from wxops.activities.masks import Condition, StepMasks, known, sentinel, workable
 from wxops.activities.network import Activity, Network
 from wxops.activities.record import conversion_notes, record_frame, step_h_of
+from wxops.weather.criteria import map_limits
 from wxops.weather.errors import DataError, InputError
 
 __all__ = ["SimulationResult", "simulate", "n_steps", "compile_plan", "run_plan", "PlanStep",
@@ -77,7 +79,12 @@ class PlanStep:
     n_pop: int
     n_r: int
     preds: tuple[int, ...]
-    criterion: Criterion | None  # what decides the start (alpha-reduced for continuous)
+    criterion: Condition | None  # what decides the start (alpha-reduced for continuous)
+    calendar: Calendar | None = None  # METHODS 8: usable = workable & permitted
+
+    def key(self, perfect: bool = False) -> tuple:
+        """The mask-cache key: weather condition (None in a perfect-weather run) and calendar."""
+        return (None if perfect else self.criterion, self.calendar)
 
 
 def _alpha_name(alpha: float | AlphaSource) -> str:
@@ -87,17 +94,27 @@ def _alpha_name(alpha: float | AlphaSource) -> str:
 
 
 def _start_criterion(a: Activity, alpha: float | AlphaSource | None,
-                     notes: list[str], standard: str | None = None) -> Criterion:
-    """The criterion that decides the start of ``a``: alpha-reduced for continuous activities."""
+                     notes: list[str], standard: str | None = None) -> Condition:
+    """The condition that decides the start of ``a``: alpha-reduced for continuous activities.
+
+    Alpha scales upper limits (``<``, ``<=``) of both the ``limits`` keys and
+    the ``criterion`` expression; lower limits stay (RP-H103 8.5.3.6).
+    """
     heading = a.heading_deg if a.limit_table is not None else None  # only tables use it
-    plain = Criterion(a.limits, a.limit_table, heading)
+    node = a.criterion.node if a.criterion is not None else None
+    plain = Condition(limits=a.limits, node=node, table=a.limit_table, heading_deg=heading)
     if alpha is None or a.mode != "continuous":
         return plain
+
+    def scaled(fn) -> tuple:
+        return tuple(fn(lim) for lim in a.limits), (None if node is None else map_limits(node, fn))
+
     if isinstance(alpha, (int, float)):
         # One number: every upper limit, and a limiting-Hs table's Hs limit.
         al = float(alpha)
         notes.append(f"{a.name}: start decision with alpha {al:g} on its upper limits")
-        return Criterion(tuple(lim.scaled(al) for lim in a.limits), a.limit_table, heading,
+        lims, nd = scaled(lambda lim: lim.scaled(al))
+        return Condition(limits=lims, node=nd, table=a.limit_table, heading_deg=heading,
                          table_alpha=al if a.limit_table is not None else 1.0)
     from wxops.weather.alpha import get_standard
 
@@ -106,21 +123,22 @@ def _start_criterion(a: Activity, alpha: float | AlphaSource | None,
         notes.append(f"{a.name}: no alpha (weather-unrestricted, {std.describe()})")
         return plain
     param = getattr(alpha, "parameter", "hs")
-    lims = []
-    for lim in a.limits:
-        if lim.variable == param and lim.bound == "max":
-            al = float(alpha.alpha(a.duration_h, lim.value))
-            notes.append(f"{a.name}: {param} < {lim.value:g} -> OP_WF {al * lim.value:.4g} "
-                         f"(alpha {al:.4g}, T_POP {a.duration_h:g} h, table {_alpha_name(alpha)})")
-            lims.append(lim.scaled(al))
-        else:
-            lims.append(lim)
+
+    def one(lim):
+        if lim.variable != param or lim.bound != "max":
+            return lim
+        al = float(alpha.alpha(a.duration_h, lim.value))
+        notes.append(f"{a.name}: {param} {lim.op} {lim.value:g} -> OP_WF {al * lim.value:.4g} "
+                     f"(alpha {al:.4g}, T_POP {a.duration_h:g} h, table {_alpha_name(alpha)})")
+        return lim.scaled(al)
+
+    lims, nd = scaled(one)
     if a.limit_table is not None and param == "hs":
         notes.append(f"{a.name}: limiting-Hs table scaled per step by alpha(T_POP {a.duration_h:g} h, "
                      f"Hs_max), table {_alpha_name(alpha)}")
-        return Criterion(tuple(lims), a.limit_table, heading, alpha_key=_alpha_name(alpha),
-                         t_pop_h=a.duration_h, alpha_table=alpha)
-    return Criterion(tuple(lims), a.limit_table, heading)
+        return Condition(limits=lims, node=nd, table=a.limit_table, heading_deg=heading,
+                         alpha_key=_alpha_name(alpha), t_pop_h=a.duration_h, alpha_table=alpha)
+    return Condition(limits=lims, node=nd, table=a.limit_table, heading_deg=heading)
 
 
 def compile_plan(network: Network, step_h: float, alpha: float | AlphaSource | None = None,
@@ -135,11 +153,14 @@ def compile_plan(network: Network, step_h: float, alpha: float | AlphaSource | N
     pos = {a.name: i for i, a in enumerate(network.activities)}
     plan = []
     for a in network.activities:
-        kind = a.mode if a.weather_dependent else "independent"
+        cal = a.calendar if a.calendar.active else None
+        # A calendar without weather limits still waits: for permitted steps (METHODS 8).
+        kind = a.mode if (a.weather_dependent or cal is not None) else "independent"
         plan.append(PlanStep(
             name=a.name, kind=kind, n_pop=n_steps(a.duration_h, step_h),
             n_r=n_steps(a.reference_h, step_h), preds=tuple(pos[p] for p in a.after),
-            criterion=_start_criterion(a, alpha, notes, standard) if kind != "independent" else None,
+            criterion=_start_criterion(a, alpha, notes, standard) if a.weather_dependent else None,
+            calendar=cal,
         ))
     return plan
 
@@ -160,18 +181,19 @@ class PlanRun:
     activities: dict[str, tuple[np.ndarray, np.ndarray]]
 
 
-def run_plan(plan: list[PlanStep], masks: Callable[[Criterion], CriterionMasks],
+def run_plan(plan: list[PlanStep], masks: Callable[[tuple], StepMasks],
              start_idx: np.ndarray, n_record: int, *,
-             keep_activities: bool = False) -> PlanRun:
+             keep_activities: bool = False, perfect: bool = False) -> PlanRun:
     """The vectorised kernel: completion step index of every start (sentinel ``N+1`` if censored).
 
     Parameters
     ----------
     plan : compiled activities in topological order.
-    masks : criterion -> its :class:`CriterionMasks` (memoised by the caller).
+    masks : :meth:`PlanStep.key` -> its :class:`StepMasks` (memoised by the caller).
     start_idx : start step indices, ``0 <= i < N``.
     n_record : ``N``, the number of steps of the record.
     keep_activities : also return each activity's ``(start, end)`` step indices.
+    perfect : every step workable, the calendar kept (the reference run of ``wow``, METHODS 8).
 
     Gaps (METHODS 6): an interruptible activity meets a missing step when one
     lies in ``[ready, end)``; a continuous one when one lies in ``[ready, s)``
@@ -194,11 +216,11 @@ def run_plan(plan: list[PlanStep], masks: Callable[[Criterion], CriterionMasks],
             e = ready + step.n_pop
             e = np.where(e > n_record, sent, e)
         elif step.kind == "continuous":
-            m = masks(step.criterion)
+            m = masks(step.key(perfect))
             s, e = m.continuous(ready, step.n_pop, step.n_r)
             gap |= m.any_unknown(ready, s)
         else:
-            m = masks(step.criterion)
+            m = masks(step.key(perfect))
             s, e = m.interruptible(ready, step.n_pop)
             gap |= m.any_unknown(ready, e)
         ends.append(e)
@@ -229,7 +251,9 @@ class SimulationResult:
     start : start times (UTC).
     end : completion times (UTC; NaT when censored).
     duration_h : ``completion - start`` [h] (NaN when censored).
-    wow_h : waiting on weather [h] (NaN when censored).
+    wow_h : waiting on weather [h] (NaN when censored): duration minus the duration with
+        every step workable and the calendar kept (METHODS 8).
+    calendar_h : the calendar's own share [h]: that perfect-weather duration minus ``base_h``.
     reason : per start, why it is censored: ``""`` (completed), ``"end"`` (the
         network cannot finish inside the record), ``"gap"`` (it met a missing
         step, METHODS 6) or ``"restarts"`` (METHODS 8); ``gap`` wins over
@@ -255,10 +279,14 @@ class SimulationResult:
     notes: list[str] = field(default_factory=list)
     reason: np.ndarray | None = None
     gaps: str = "censor"
+    calendar_h: np.ndarray | None = None
+    has_calendar: bool = False
 
     def __post_init__(self) -> None:
         if self.reason is None:
             self.reason = np.where(np.isnan(self.duration_h), "end", "")
+        if self.calendar_h is None:
+            self.calendar_h = np.where(np.isnan(self.duration_h), np.nan, 0.0)
 
     @property
     def censored(self) -> np.ndarray:
@@ -292,7 +320,8 @@ class SimulationResult:
         """One row per start: ``start``, ``end`` (NaT censored), ``duration_h``, ``wow_h``,
         ``censored`` (the reason, ``end``/``gap``/``restarts``, empty when the start completed)."""
         return pd.DataFrame({"start": self.start, "end": self.end, "duration_h": self.duration_h,
-                             "wow_h": self.wow_h, "censored": self.reason})
+                             "wow_h": self.wow_h, "calendar_h": self.calendar_h,
+                             "censored": self.reason})
 
     def per_activity(self) -> pd.DataFrame:
         """Long table: ``start``, ``activity``, ``activity_start``, ``activity_end`` (NaT past the record)."""
@@ -311,7 +340,7 @@ class SimulationResult:
 def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex | None = None,
              alpha: float | AlphaSource | None = None, max_gap_h: float = 6.0,
              per_activity: bool = False, frame: pd.DataFrame | None = None,
-             mask_cache: dict[Criterion, CriterionMasks] | None = None,
+             mask_cache: dict[Condition, StepMasks] | None = None,
              method: str | None = None, standard: str | None = None,
              gaps: str = "censor") -> SimulationResult:
     """Simulate ``network`` on ``series`` from every start (METHODS 6; RP-H103 8.5.3).
@@ -347,6 +376,8 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
     if gaps not in GAPS:
         raise InputError(f"--gaps {gaps!r}: use one of {', '.join(GAPS)}")
     step_h = step_h_of(series)
+    network = network.with_site(series.attrs.get("lat"), series.attrs.get("lon"),
+                                series.attrs.get("site"))
     if frame is None:
         frame = record_frame(series, network, max_gap_h=max_gap_h)
     n = len(frame)
@@ -361,12 +392,24 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
     start_idx = _start_indices(idx, starts, step_h)
     cache = mask_cache if mask_cache is not None else {}
 
-    def masks(c: Criterion) -> CriterionMasks:
-        m = cache.get(c)
+    def masks(key: tuple) -> StepMasks:
+        m = cache.get(key)
         if m is None:
-            m = cache[c] = CriterionMasks(workable(c, frame),
-                                          known(c, frame) if gaps == "censor" else None)
+            cond, cal = key
+            w = workable(cond, frame) if cond is not None else np.ones(n, dtype=bool)
+            if cal is not None:
+                w = w & permitted_steps(cal)
+            k = known(cond, frame) if cond is not None and gaps == "censor" else None
+            m = cache[key] = StepMasks(w, k)
         return m
+
+    perm_cache: dict[Calendar, np.ndarray] = {}
+
+    def permitted_steps(cal: Calendar) -> np.ndarray:
+        p = perm_cache.get(cal)
+        if p is None:
+            p = perm_cache[cal] = permitted(cal, idx, step_h)
+        return p
 
     notes: list[str] = conversion_notes(network, frame)
     plan = compile_plan(network, step_h, alpha, notes, standard)
@@ -375,19 +418,32 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
                      "through a gap is not censored")
     run = run_plan(plan, masks, start_idx, n, keep_activities=per_activity)
     completion = run.completion
-    reason = np.where(run.gap, "gap", np.where(completion > n, "end", ""))
+    base = base_steps(plan)
+    # wow excludes calendar time: the reference is the run with every step workable and the
+    # calendar kept (no maximum wait); calendar_h is that run's excess over the plain base.
+    if any(step.calendar is not None for step in plan):
+        perfect = run_plan(plan, masks, start_idx, n, perfect=True).completion
+        cal_steps = np.where(perfect > n, np.nan, (perfect - start_idx).astype(float))
+        for cal in {step.calendar for step in plan if step.calendar is not None}:
+            notes.append(f"calendar: {cal.describe()} (wow excludes calendar time; calendar_h "
+                         "reported apart)")
+    else:
+        perfect = np.full(start_idx.shape, 0, dtype=np.int64)
+        cal_steps = np.full(start_idx.shape, float(base))
+    reason = np.where(run.gap, "gap", np.where((completion > n) | (perfect > n), "end", ""))
     cens = reason != ""
     dur_steps = (completion - start_idx).astype(float)
     dur_steps[cens] = np.nan
-    base = base_steps(plan)
     res = SimulationResult(
         network=network.name,
         method=method or ("record" if alpha is None else
                           f"alpha {_alpha_name(alpha)} on the start decision of continuous activities"),
         step_h=step_h, start=pd.DatetimeIndex(starts), end=pd.DatetimeIndex([]),
-        duration_h=dur_steps * step_h, wow_h=(dur_steps - base) * step_h, base_h=base * step_h,
+        duration_h=dur_steps * step_h, wow_h=(dur_steps - cal_steps) * step_h, base_h=base * step_h,
         record_start=idx[0], record_end=idx[-1], n_record=n, activity_steps=run.activities,
         notes=notes, reason=reason, gaps=gaps,
+        calendar_h=np.where(cens, np.nan, cal_steps - base) * step_h,
+        has_calendar=any(step.calendar is not None for step in plan),
     )
     res.end = res._times(np.where(cens, sentinel(n), completion))
     if cens.all():

@@ -201,7 +201,7 @@ def test_network_check_and_template(tmp_path):
                    '[[activity]]\nname = "b"\nduration_h = 0\nafter = ["a"]\n', encoding="utf-8")
     code, text = run(tmp_path / "x.duckdb", "network", "check", str(bad))
     assert code == 1
-    assert "activity[2].duration_h ('b'): must be a number > 0 h (got 0)" in text
+    assert "activity[2].duration_h ('b'): must be > 0 (got 0)" in text
     assert "cycle: " in text and str(bad) in text
     code, text = run(tmp_path / "x.duckdb", "network", "check",
                      str(EXAMPLES / "network_campaign.toml"), "--format", "json")

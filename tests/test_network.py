@@ -30,7 +30,7 @@ def test_plain_list_is_a_sequence_and_defaults():
     a, b, c = net.activities
     assert (a.after, b.after, c.after) == ((), ("a",), ("b",))
     assert a.contingency_h == 2 and b.contingency_h == 0 and a.reference_h == 3
-    assert a.limits == (Limit("hs", "max", 2.5), Limit("tp", "min", 5.0))
+    assert a.limits == (Limit("hs", "<", 2.5), Limit("tp", ">=", 5.0))  # one Limit type (criteria)
     assert not c.weather_dependent and b.mode == "interruptible"
     assert net.variables() == {"hs", "tp", "wind_speed"}
 
@@ -60,16 +60,17 @@ mode = "sometimes"
     msg = str(exc.value)
     assert msg.startswith(f"7 problems in network {p}:")
     for part in [
-        "activity[1].duration_h ('a'): must be a number > 0 h (got 0)",
+        "activity[1].duration_h ('a'): must be > 0 (got 0)",
         "activity[1].limits.wave_hieght_max ('a'): unknown limit",
-        "activity[2].duration_h ('a'): must be a number > 0 h (got -2)",
+        "activity[2].duration_h ('a'): must be > 0 (got -2)",
         "activity[2] ('a'): duplicate activity name (also at activity[1])",
         "activity[3].after ('c'): unknown predecessor 'nope'",
         f"activity[3].limit_table ('c'): limit table '{tmp_path / 'missing.csv'}' does not exist",
         "activity[4].mode ('d'): must be one of continuous, interruptible (got 'sometimes')",
     ]:
         assert part in msg
-    assert msg.count(str(p)) == 8  # the header and each of the 7 lines name the file
+    assert msg.count(str(p)) == 1  # the header names the file once
+    assert len(msg.splitlines()) == 8  # the header, then one problem per line
 
 
 def test_cycle_is_named():
@@ -175,3 +176,49 @@ after = ["ghost"]
     ]:
         assert part in msg
     assert "tz_min" not in msg  # x >= 0 always holds for a period: allowed
+
+
+def test_one_limit_type_and_criterion_key():
+    from wxops.weather.criteria import Limit as CriteriaLimit
+    from wxops.weather.criteria import limits_from_keys
+
+    assert Limit is CriteriaLimit
+    net = parse_network({"name": "c", "activity": [
+        {"name": "a", "duration_h": 1, "limits": {"tp_min": 5},
+         "criterion": "hs <= 1.5 and wind_speed < 12"}]})
+    a = net.activities[0]
+    assert a.limits == limits_from_keys({"tp_min": 5})[0] == (Limit("tp", ">=", 5.0),)
+    assert str(a.criterion) == "hs <= 1.5 and wind_speed < 12" and a.weather_dependent
+    assert net.variables() == {"hs", "tp", "wind_speed"}
+
+
+def test_contradictions_repeat_bound_and_calendar_keys_are_errors():
+    with pytest.raises(ConfigError) as exc:
+        parse_network({"name": "x", "tz": "Mars/Olympus", "activity": [
+            {"name": "a", "duration_h": 1, "limits": {"hs_max": 1, "hs_min": 3}},
+            {"name": "b", "duration_h": 1, "criterion": "hs <= 2 and hs > 2"},
+            {"name": "c", "duration_h": 1, "criterion": "hs > 5 or tp < 1", "limits": {"hs_max": 4, "tp_min": 3}},
+            {"name": "d", "duration_h": 1, "criterion": "hs < 2 or"},
+            {"name": "e", "repeat": 20_000, "duration_h": 1},
+            {"name": "f", "duration_h": 1, "hours": "6-18", "closed": ["2027-12-26..2027-12-24"],
+             "daylight": "yes"}]})
+    msg = str(exc.value)
+    assert msg.startswith("9 problems in network <network>:")
+    for part in [
+        "tz: 'Mars/Olympus' is not an IANA time zone name",
+        "activity[1].limits ('a'): hs < 1 and hs >= 3 can never hold together: the activity could never start",
+        "activity[2].criterion ('b'): criterion 'hs <= 2 and hs > 2' can never hold",
+        "activity[3].criterion ('c'): criterion 'hs > 5 or tp < 1' with hs < 4 and tp >= 3 can never hold",
+        "activity[4].criterion ('d'): criterion 'hs < 2 or'",
+        "activity[5].repeat ('e'): repeat = 20000 expands the network past 10,000 activities",
+        "activity[6].hours ('f'): must be \"HH:MM-HH:MM\"",
+        "activity[6].closed ('f'): '2027-12-26..2027-12-24' ends before it begins",
+        "activity[6].daylight ('f'): must be true, false or \"civil\" (got 'yes')",
+    ]:
+        assert part in msg, part
+    # satisfiable ones pass: an or-branch that fits, equal inclusive bounds
+    parse_network({"name": "ok", "tz": "Europe/Oslo", "activity": [
+        {"name": "a", "duration_h": 1, "criterion": "hs < 2 or hs > 5", "limits": {"hs_max": 4}},
+        {"name": "b", "duration_h": 1, "criterion": "2 <= hs <= 2"},
+        {"name": "c", "duration_h": 1, "hours": "18:00-06:00", "closed": ["12-20..01-05"],
+         "daylight": "civil"}]})

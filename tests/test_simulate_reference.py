@@ -19,12 +19,13 @@ from simulate_reference import (  # noqa: E402
     ref_fill_h,
     reference,
     series,
+    sites,
 )
 
-from wxops.activities.masks import CriterionMasks, fill_short_gaps
+from wxops.activities.masks import StepMasks, fill_short_gaps
 from wxops.activities.network import parse_network
 from wxops.activities.simulate import simulate
-from wxops.weather.errors import DataError
+from wxops.weather.errors import ConfigError, DataError
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -63,6 +64,59 @@ def test_matches_hour_by_hour_reference(spec, ser, alpha, gaps):
         np.testing.assert_array_equal(part.duration_h, want_d[sub])
 
 
+def _calendar_case(spec, ser, site, gaps):
+    """METHODS 8: criteria with <=, daylight (astral), hours and closures in a time zone, gaps:
+    per start and per activity, duration, wow and calendar_h exactly as the step-by-step scan."""
+    step_h, cols = ser
+    t_first, lat, lon = site
+    df = frame_of(cols, step_h, t_first, lat, lon)
+    try:
+        net = parse_network(spec)
+    except ConfigError as exc:
+        assert "can never hold" in str(exc)  # contradictory random limits: refused, tested apart
+        return
+    trace: list[dict[str, int | None]] = []
+    reasons: list[str] = []
+    details: list[dict] = []
+    ref = reference(spec, {k: list(v) for k, v in cols.items()}, step_h, list(range(len(df))),
+                    trace=trace, gaps=gaps, reasons=reasons, t_first=t_first, lat=lat, lon=lon,
+                    details=details)
+    if all(r is None for r in ref):
+        with pytest.raises(DataError, match="no start can complete"):
+            simulate(df, net, starts=df.index, gaps=gaps)
+        return
+    res = simulate(df, net, starts=df.index, per_activity=True, gaps=gaps)
+    assert list(res.reason) == reasons
+    t0 = df.index[0]
+    want_act = [pd.NaT if e is None else t0 + pd.Timedelta(hours=e * step_h)
+                for end in trace for e in end.values()]
+    assert list(res.per_activity()["activity_end"]) == want_act
+    want_d = np.array([np.nan if r is None else (r - t) * step_h for t, r in enumerate(ref)])
+    np.testing.assert_array_equal(res.duration_h, want_d)
+    nan = np.nan
+    np.testing.assert_array_equal(res.wow_h, [nan if d["wow"] is None else d["wow"] * step_h
+                                              for d in details])
+    np.testing.assert_array_equal(res.calendar_h, [nan if d["calendar"] is None else d["calendar"] * step_h
+                                                   for d in details])
+    assert np.all(res.wow_h[~res.censored] >= 0) and np.all(res.calendar_h[~res.censored] >= 0)
+
+
+_CAL = (networks(calendars=True), series(), sites(), st.sampled_from(["censor", "censor", "unworkable"]))
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(*_CAL)
+def test_calendars_and_criteria_match_reference(spec, ser, site, gaps):
+    _calendar_case(spec, ser, site, gaps)
+
+
+@pytest.mark.slow
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(*_CAL)
+def test_calendars_and_criteria_match_reference_many(spec, ser, site, gaps):
+    _calendar_case(spec, ser, site, gaps)
+
+
 @settings(max_examples=100, deadline=None)
 @given(series(), st.sampled_from([0.0, 3.0, 6.0, 9.0]))
 def test_gap_filling_matches_reference(ser, max_gap_h):
@@ -76,7 +130,7 @@ def test_gap_filling_matches_reference(ser, max_gap_h):
 @settings(max_examples=100, deadline=None)
 @given(st.lists(st.booleans(), min_size=1, max_size=80), st.integers(1, 8))
 def test_next_window_and_run_lengths(w, n):
-    m = CriterionMasks(np.array(w))
+    m = StepMasks(np.array(w))
     N = len(w)
     for t in range(N):
         rl = 0

@@ -44,7 +44,8 @@ import pandas as pd
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.variables import VARIABLES
 
-__all__ = ["Limit", "And", "Or", "Criterion", "parse_criterion", "hs_criteria", "as_criterion"]
+__all__ = ["Limit", "And", "Or", "Criterion", "parse_criterion", "hs_criteria", "as_criterion",
+           "limits_from_keys", "map_limits", "contradiction"]
 
 _OPS = ("<=", ">=", "<", ">")
 _FLIP = {"<": ">", "<=": ">=", ">": "<", ">=": "<="}
@@ -83,6 +84,15 @@ class Limit:
         if self.op in ("<", "<="):
             return (self.value - x) / scale
         return (x - self.value) / scale
+
+    @property
+    def bound(self) -> str:
+        """``"max"`` for an upper limit (``<``, ``<=``), ``"min"`` for a lower one."""
+        return "max" if self.op in ("<", "<=") else "min"
+
+    def scaled(self, alpha: float) -> "Limit":
+        """``OP_WF = alpha * OP_LIM`` on an upper limit (RP-H103 8.5.3.6); lower limits unchanged."""
+        return Limit(self.variable, self.op, self.value * alpha) if self.bound == "max" else self
 
     def __str__(self) -> str:
         return f"{self.variable} {self.op} {self.value:g}"
@@ -391,3 +401,98 @@ def hs_criteria(spec: "str | Iterable[float]", variable: str = "hs") -> list[Cri
             raise InputError(f"threshold {s!r} must be a positive number of metres")
         out.append(Criterion(f"{variable} < {x:g}", Limit(variable, "<", x)))
     return out
+
+
+# ---------------------------------------------------------------- configuration helpers
+def limits_from_keys(keys: dict, *, variables: Iterable[str] | None = None
+                     ) -> tuple[tuple[Limit, ...], list[tuple[str, str]]]:
+    """``{"hs_max": 2.5, "tp_min": 5}`` -> limits ``hs < 2.5``, ``tp >= 5`` (METHODS 6, 8).
+
+    ``<variable>_max`` is strict (``x < max``), ``<variable>_min`` inclusive
+    (``x >= min``). Returns the limits (sorted by variable, then bound) and the
+    problems as ``(key, message)`` pairs: an unknown variable or suffix, a value
+    that is not a finite number, or a bound that can never hold on the
+    variable's valid range (``hs_max = 0``).
+    """
+    known = list(variables) if variables is not None else list(VARIABLES)
+    out: list[Limit] = []
+    problems: list[tuple[str, str]] = []
+    for key, value in keys.items():
+        var, _, bound = str(key).rpartition("_")
+        if bound not in ("max", "min") or var not in known:
+            problems.append((key, "unknown limit: use <variable>_max or <variable>_min with a "
+                                  f"variable of {', '.join(known)}"))
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            problems.append((key, f"must be a finite number (got {value!r})"))
+            continue
+        v = VARIABLES.get(var)
+        if v is not None and ((bound == "max" and value <= v.valid_min)
+                              or (bound == "min" and value > v.valid_max)):
+            # x < max with max <= the least valid value (or x >= min above the largest): never workable
+            problems.append((key, f"{value!r} can never hold: {var} lies in "
+                                  f"[{v.valid_min:g}, {v.valid_max:g}] {v.units}"))
+            continue
+        out.append(Limit(var, "<" if bound == "max" else ">=", float(value)))
+    return tuple(sorted(out, key=lambda lim: (lim.variable, lim.bound))), problems
+
+
+def map_limits(node: Node, fn) -> Node:
+    """The expression tree with every :class:`Limit` replaced by ``fn(limit)`` (e.g. alpha-scaled)."""
+    if isinstance(node, Limit):
+        return fn(node)
+    return type(node)(tuple(map_limits(p, fn) for p in node.parts))
+
+
+def _tighten(bounds: dict, lim: Limit) -> dict:
+    lo, hi = bounds.get(lim.variable, ((-math.inf, True), (math.inf, True)))
+    if lim.bound == "max":
+        cand = (lim.value, lim.op == "<=")
+        if cand[0] < hi[0] or (cand[0] == hi[0] and not cand[1]):
+            hi = cand
+    else:
+        cand = (lim.value, lim.op == ">=")
+        if cand[0] > lo[0] or (cand[0] == lo[0] and not cand[1]):
+            lo = cand
+    return {**bounds, lim.variable: (lo, hi)}
+
+
+def _empty(bounds: dict) -> str | None:
+    for var, ((lo, lo_in), (hi, hi_in)) in bounds.items():
+        if lo > hi or (lo == hi and not (lo_in and hi_in)):
+            return var
+    return None
+
+
+def _feasible(node: Node, bounds: dict) -> bool:
+    if isinstance(node, Limit):
+        return _empty(_tighten(bounds, node)) is None
+    if isinstance(node, Or):
+        return any(_feasible(p, bounds) for p in node.parts)
+    for p in node.parts:  # And: its limits first, then each other part under them
+        if isinstance(p, Limit):
+            bounds = _tighten(bounds, p)
+    if _empty(bounds) is not None:
+        return False
+    return all(_feasible(p, bounds) for p in node.parts if not isinstance(p, Limit))
+
+
+def contradiction(limits: Iterable[Limit], node: Node | None = None) -> str | None:
+    """Why ``limits`` AND ``node`` can never hold together at one step, or None.
+
+    Sound, not complete: it finds bounds on one variable that exclude each
+    other (``hs < 1`` with ``hs >= 3``; ``hs <= 2 and hs > 2``), through ``and``
+    and ``or``; it says nothing about combinations it cannot see.
+    """
+    limits = list(limits)
+    bounds: dict = {}
+    for lim in limits:
+        bounds = _tighten(bounds, lim)
+    var = _empty(bounds)
+    if var is not None:
+        return (" and ".join(str(lim) for lim in limits if lim.variable == var)
+                + " can never hold together")
+    if node is not None and not _feasible(node, bounds):
+        extra = " with " + " and ".join(map(str, limits)) if limits else ""
+        return f"criterion '{node}'{extra} can never hold"
+    return None

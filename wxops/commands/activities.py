@@ -139,6 +139,16 @@ _site_options = [
 ]
 
 
+def _positive_h(value: float | None, option: str) -> float | None:
+    """A finite number of hours > 0, or None (``--deadline-h nan`` is refused, not silently NaN)."""
+    import math
+
+    if value is not None and not (math.isfinite(value) and value > 0):
+        raise click.BadParameter(f"must be a finite number of hours > 0 (got {value})",
+                                 param_hint=option)
+    return value
+
+
 def _censored_text(res) -> str:
     """``"12 censored (3 end, 9 gap)"``: how many starts each reason removed (METHODS 6, 8)."""
     c = res.censored_counts()
@@ -174,8 +184,9 @@ def _check_standard(standard: str | None) -> None:
               help="daily (00:00 UTC), hourly (every step), or dates: 2000-05-01,2001-05-01T06.")
 @click.option("--by", type=click.Choice(["month", "week", "all"]), default="month", show_default=True,
               help="Start period the statistics are grouped by.")
-@click.option("--deadline-h", type=float, default=None,
-              help="Also give the probability of completing within this many hours.")
+@click.option("--deadline-h", type=float, default=None, callback=lambda c, p, v: _positive_h(v, "--deadline-h"),
+              help="Also give the probability of completing within this many hours (the network "
+                   "file's own deadline_h overrides it).")
 @click.option("--alpha", "alpha_text", default=None, metavar="TABLE|NUMBER",
               help="Alpha factor on the start decision of continuous activities: a table "
                    "(os-h101-4-1 .. 4-5, or a file) or a number such as 0.8.")
