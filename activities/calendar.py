@@ -36,6 +36,7 @@ import pandas as pd
 from wxops.weather.errors import ConfigError
 
 __all__ = ["Calendar", "parse_hours", "parse_closed", "check_tz", "permitted", "sun_transits",
+           "months_without_window",
            "DAYLIGHT"]
 
 #: ``daylight`` values -> (depression passed to astral's ``time_of_transit``, the elevation
@@ -326,3 +327,26 @@ def permitted(cal: Calendar, index: pd.DatetimeIndex, step_h: float) -> np.ndarr
             e = e_all[shut[last] - o_first]
             ok &= ~_overlaps(t0, t1, s, e)
     return ok
+
+
+def months_without_window(cal: Calendar, n_steps: int, step_h: float = 1.0,
+                          year: int = 2001) -> list[int]:
+    """Months (1-12) of ``year`` in which no ``n_steps`` consecutive permitted steps begin.
+
+    A continuous activity with this calendar can never start in those months
+    (METHODS 8: a 16 h window with daylight only, in December at 60 N).
+    Vectorised: one permitted mask over the year (plus the days a window
+    begun late in December may run into), remaining-run lengths by a reverse
+    running minimum.
+    """
+    idx = pd.date_range(f"{year}-01-01", f"{year + 1}-01-01", freq=pd.Timedelta(hours=step_h),
+                        tz="UTC", inclusive="left")
+    tail = pd.date_range(idx[-1] + pd.Timedelta(hours=step_h), periods=n_steps,
+                         freq=pd.Timedelta(hours=step_h), tz="UTC")
+    full = idx.append(tail)
+    ok = permitted(cal, full, step_h)
+    pos = np.arange(ok.size)
+    nxt_bad = np.minimum.accumulate(np.where(ok, ok.size, pos)[::-1])[::-1]
+    fits = (nxt_bad - pos)[: idx.size] >= n_steps
+    months = np.asarray(idx.month)
+    return [m for m in range(1, 13) if not fits[months == m].any()]

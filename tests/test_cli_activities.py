@@ -309,7 +309,8 @@ def ndbc(tmp_path_factory) -> Path:
     b = next(b for b in BUNDLED if b.site == "ndbc44007")
     st = Store(path)
     try:
-        ingest_files(st, b.paths(), site=b.site, kind=b.kind, provider=b.provider, progress=False)
+        ingest_files(st, b.paths(), site=b.site, kind=b.kind, provider=b.provider, mapping=b.mapping,
+                     lat=b.lat, lon=b.lon, progress=False)
     finally:
         st.close()
     return path
@@ -354,3 +355,92 @@ def test_gap_rule_on_the_bundled_buoy(ndbc, tmp_path):
     camp = json.loads(text)
     assert camp["n_censored_gap"] == d["n_censored_gap"]
     assert all("n_censored_gap" in r for r in camp["ranking"])
+
+
+CAL_NET = """
+name = "cal"
+tz = "Europe/Oslo"
+deadline_h = 100
+[[activity]]
+name = "lift"
+duration_h = 10
+daylight = true
+limits = { hs_max = 1.5 }
+[[activity]]
+name = "survey"
+duration_h = 6
+hours = "07:00-19:00"
+closed = ["12-20..01-05"]
+mode = "interruptible"
+"""
+
+
+def test_calendar_network_check_simulate_and_deadline(ndbc, tmp_path):
+    p = tmp_path / "cal.toml"
+    p.write_text(CAL_NET, encoding="utf-8")
+    # Daylight at 43.5 N lasts ~9.1 h in December (astral): a 10 h window cannot fit then.
+    code, text = run(ndbc, "network", "check", str(p), "--site", "ndbc44007")
+    assert code == 0, text
+    assert "warning: lift: its 10 h window (T_R) never fits its calendar (daylight) in Jan, Nov, Dec" in text
+    assert "survey      interruptible" in text
+    code, text = run(ndbc, "network", "check", str(p), "--lat", "60", "--lon", "5", "--format", "json")
+    doc = json.loads(text)
+    assert doc["tz"] == "Europe/Oslo" and doc["deadline_h"] == 100
+    # Oracle: astral's day lengths at 60 N, 5 E in 2001 (a 10 h window needs >= 10 whole hours).
+    import datetime as dt
+
+    from astral import Observer
+    from astral.sun import sunrise, sunset
+
+    obs = Observer(60, 5)
+    def whole_hours(d: dt.date) -> int:  # hourly steps wholly between sunrise and sunset
+        r, s = sunrise(obs, d), sunset(obs, d)
+        first = r.replace(minute=0, second=0, microsecond=0) + dt.timedelta(hours=r > r.replace(
+            minute=0, second=0, microsecond=0))
+        return int((s - first).total_seconds() // 3600)
+
+    days = pd.date_range("2001-01-01", "2001-12-31", freq="D")
+    fit = {m for m in range(1, 13) if any(whole_hours(d.date()) >= 10 for d in days if d.month == m)}
+    bad = [m for m in range(1, 13) if m not in fit]
+    names = ", ".join(pd.Timestamp(2001, m, 1).strftime("%b") for m in bad)
+    assert bad and 6 in fit
+    assert doc["calendar_warnings"] == [
+        f"lift: its 10 h window (T_R) never fits its calendar (daylight) in {names}"]
+    out = tmp_path / "ps.csv"
+    code, text = run(ndbc, "simulate", "ndbc44007", str(p), "--start-months", "Jul", "--by", "all",
+                     "--deadline-h", "5", "--per-start", str(out), "--format", "json")
+    assert code == 0, text
+    doc = json.loads(text)
+    assert doc["deadline_h"] == 100  # the network file's own deadline overrides --deadline-h
+    per = pd.read_csv(out, keep_default_na=False)
+    done = per[per["censored"] == ""]
+    assert {"calendar_h", "wow_h"} <= set(per.columns)
+    d = done["duration_h"].astype(float)
+    w, c = done["wow_h"].astype(float), done["calendar_h"].astype(float)
+    np.testing.assert_array_equal(d, w + c + 16.0)  # duration = wow + calendar + base
+    assert (w >= 0).all() and (c > 0).all()
+    assert doc["by_period"][0]["calendar_mean_h"] == pytest.approx(c.mean())
+
+
+def test_daylight_without_coordinates_and_bounds_are_errors(tmp_path):
+    from wxops.weather.store import Store
+
+    db = tmp_path / "s.duckdb"
+    csv = tmp_path / "x.csv"
+    idx = pd.date_range("2001-01-01", periods=200, freq="h", tz="UTC")
+    pd.DataFrame({"time": idx.strftime("%Y-%m-%dT%H:%M:%SZ"), "hs": 1.0}).to_csv(csv, index=False)
+    code, text = run(db, "ingest", str(csv), "--site", "nowhere")
+    assert code == 0, text
+    with Store(db, read_only=True) as st:
+        assert st.site("nowhere")["lat"] is None
+    p = tmp_path / "cal.toml"
+    p.write_text(CAL_NET, encoding="utf-8")
+    code, text = run(db, "simulate", "nowhere", str(p))
+    assert code == 1 and "lift work in daylight, which needs the site's latitude and longitude" in text
+    assert "Traceback" not in text
+    net = tmp_path / "n.toml"
+    net.write_text(NETWORK.replace("tz_min = 4", "tz_min = 0"), encoding="utf-8")
+    code, text = run(db, "simulate", "nowhere", str(net), "--deadline-h", "nan")
+    assert code == 2 and "must be a finite number of hours > 0 (got nan)" in text
+    code, text = run(db, "simulate", "nowhere", str(net), "--perturb", "n=20000")
+    assert code == 1 and "more than the 10,000 allowed" in text

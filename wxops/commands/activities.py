@@ -90,28 +90,71 @@ def template_cmd() -> None:
     click.echo(TEMPLATE, nl=False)
 
 
+def calendar_warnings(net, lat: float | None, lon: float | None) -> list[str]:
+    """Continuous activities whose window can never fit their calendar, per month (METHODS 8)."""
+    from wxops.activities.calendar import months_without_window
+    from wxops.activities.simulate import n_steps
+    from wxops.activities.starts import MONTHS
+
+    out = []
+    seen: dict[tuple, list[int]] = {}
+    for a in net.activities:
+        cal = a.calendar
+        if not cal.active or a.mode != "continuous":
+            continue
+        if cal.daylight is not None and (lat is None or lon is None):
+            out.append(f"{a.name}: daylight not checked (give --site or --lat/--lon)")
+            continue
+        from dataclasses import replace
+
+        cal = replace(cal, lat=lat, lon=lon) if cal.daylight is not None else cal
+        key = (cal, n_steps(a.reference_h, 1.0))
+        if key not in seen:
+            seen[key] = months_without_window(cal, key[1])
+        bad = seen[key]
+        if bad:
+            out.append(f"{a.name}: its {a.reference_h:g} h window (T_R) never fits its calendar "
+                       f"({cal.describe()}) in {', '.join(MONTHS[m - 1] for m in bad)}")
+    return out
+
+
 @network.command("check")
 @click.argument("file", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--site", default=None, help="Take the latitude/longitude for daylight from this site.")
+@click.option("--lat", type=float, default=None, help="Latitude [deg N] for daylight calendars.")
+@click.option("--lon", type=float, default=None, help="Longitude [deg E] for daylight calendars.")
 @format_option
-def check_cmd(file: Path, fmt: str) -> None:
+@pass_app
+def check_cmd(app: AppContext, file: Path, site: str | None, lat: float | None, lon: float | None,
+              fmt: str) -> None:
     """Validate FILE (every problem at once) and print its critical path without weather.
 
-    The schedule uses planned durations T_POP only (every step workable).
+    The schedule uses planned durations T_POP only (every step workable). It
+    also names the months in which a continuous activity's window (T_R) can
+    never fit its calendar (daylight, hours, closures; METHODS 8), checked on
+    the hourly steps of 2001.
 
     \b
-    Example:
+    Examples:
       wxops network check data/examples/network_module_lift.toml
+      wxops network check lift.toml --site nora10
     """
     from wxops.activities.network import load_network
 
     net = load_network(file)
+    if site is not None:
+        info = app.store(read_only=True).site(site)
+        lat, lon = info.get("lat"), info.get("lon")
     cp = net.critical_path()
+    warnings = calendar_warnings(net, lat, lon)
     if fmt == "json":
         emit({"network": net.name, "n_activities": len(net), "total_h": cp.total_h,
-              "critical_path": cp.path, "activities": cp.table}, fmt)
+              "critical_path": cp.path, "deadline_h": net.deadline_h, "tz": net.tz,
+              "calendar_warnings": warnings, "activities": cp.table}, fmt)
         return
     table = cp.table.copy()
-    modes = {a.name: (a.mode if a.weather_dependent else "independent") for a in net.activities}
+    modes = {a.name: (a.mode if a.weather_dependent or a.calendar.active else "independent")
+             for a in net.activities}
     table.insert(1, "mode", table["activity"].map(modes))
     if fmt == "table":
         click.echo(f"network {net.name!r}: {len(net)} activities, OK; without weather "
@@ -120,6 +163,8 @@ def check_cmd(file: Path, fmt: str) -> None:
         if len(path) > 12:  # a campaign: the head and tail of the chain say enough
             path = [*path[:5], f"... ({len(cp.path) - 8} more) ...", *path[-3:]]
         click.echo("critical path: " + " -> ".join(path))
+        for w in warnings:
+            click.echo(f"warning: {w}")
     emit(table, fmt)
 
 
@@ -242,6 +287,8 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
     from wxops.activities.perturb import parse_perturb, perturbed_spread
 
     net = load_network(network_file)
+    if net.deadline_h is not None:  # the network file's own deadline wins (METHODS 8)
+        deadline_h = net.deadline_h
     alpha = parse_alpha(alpha_text)
     _check_standard(standard)
     _check_writable(per_start, per_activity, exceedance_file)
