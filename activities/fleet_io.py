@@ -1,0 +1,308 @@
+"""Fleet campaign files (TOML): port, vessels, items and the per-item network (METHODS 9).
+
+A fleet file is recognised by its ``[[vessel]]`` tables (:func:`is_fleet_file`)::
+
+    name = "60 monopiles"
+    currency = "EUR"
+    [port]
+    name = "Esbjerg"
+    distance_nm = 60
+    [[vessel]]
+    name = "jack-up"
+    speed_kn = 10
+    capacity = 4                      # items per trip
+    transit_limits = { hs_max = 3.0 } # or transit_criterion = "..."; transit_mode = "continuous"
+    rates = { working = 180000, waiting = 150000, transit = 160000, port = 120000 }  # per day
+    fuel_t_per_day = { working = 12, waiting = 6, transit = 30, port = 3 }
+    mobilisation = 750000             # cost; mobilisation_h = 0 by default
+    [items]
+    count = 60
+    load = { duration_h = 6 }         # per trip, in port (an activity of the network TOML)
+    [[items.activity]]                # the per-item network: keys of the network TOML
+    name = "pile and hammer"
+    duration_h = 14
+    limits = { hs_max = 1.5 }
+    with = "feeder"                   # optional: this vessel (or role) must be alongside
+
+The schema goes through the one validation layer (:mod:`wxops.weather.validation`); the
+item network, the load activity and each transit are parsed by the network parser
+(:func:`wxops.activities.network.parse_network`, called on a mapping), so every network key
+(limits, criteria, calendars once supported) means the same here. Every problem of the file
+is listed at once, with the file and the dotted field.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import Field
+
+from wxops.activities.network import Activity, Network, parse_network
+from wxops.weather.errors import ConfigError
+from wxops.weather.tomlfile import read_toml
+from wxops.weather.validation import FiniteFloat, NonNegativeFloat, PositiveFloat, Problems, Schema, validate
+
+__all__ = ["STATES", "CO2_PER_T_FUEL", "Vessel", "Fleet", "load_fleet", "parse_fleet", "is_fleet_file",
+           "is_fleet_mapping"]
+
+#: Vessel states of METHODS 9, in the order columns and plots use.
+STATES = ("port", "transit", "working", "waiting")
+#: t CO2 per t of marine gas oil (IMO default emission factor).
+CO2_PER_T_FUEL = 3.206
+#: Network-level keys of a fleet file handed on to the network parser.
+_NETWORK_KEYS = ("tz", "contingency_h", "mode", "wind_profile")
+
+
+class _PerState(Schema):
+    working: NonNegativeFloat = 0.0
+    waiting: NonNegativeFloat = 0.0
+    transit: NonNegativeFloat = 0.0
+    port: NonNegativeFloat = 0.0
+
+
+class _Port(Schema):
+    name: str = "port"
+    distance_nm: PositiveFloat
+
+
+class _Vessel(Schema):
+    name: str = Field(min_length=1)
+    role: str | None = None
+    speed_kn: PositiveFloat
+    capacity: int | None = Field(default=None, ge=1)
+    transit_limits: dict[str, FiniteFloat] | None = None
+    transit_criterion: str | None = None
+    transit_mode: Literal["interruptible", "continuous"] = "interruptible"
+    transit_contingency_h: NonNegativeFloat = 0.0
+    rates: _PerState = _PerState()
+    fuel_t_per_day: _PerState = _PerState()
+    mobilisation: NonNegativeFloat = 0.0
+    mobilisation_h: NonNegativeFloat = 0.0
+    co2_per_t_fuel: PositiveFloat | None = None
+
+
+class _Items(Schema):
+    count: int = Field(ge=1)
+    load: dict[str, Any] = Field(default_factory=lambda: {"duration_h": 1.0})
+    activity: list[dict[str, Any]] = Field(min_length=1)
+
+
+class _FleetFile(Schema):
+    name: str = Field(min_length=1)
+    description: str | None = None
+    currency: str = "EUR"
+    tz: str | None = None
+    contingency_h: NonNegativeFloat | None = None
+    mode: str | None = None
+    wind_profile: dict[str, Any] | None = None
+    deadline_h: PositiveFloat | None = None
+    co2_per_t_fuel: PositiveFloat = CO2_PER_T_FUEL
+    port: _Port
+    vessel: list[_Vessel] = Field(min_length=1)
+    items: _Items
+
+
+@dataclass(frozen=True)
+class Vessel:
+    """One vessel of a fleet (METHODS 9).
+
+    Attributes
+    ----------
+    name, role : the vessel's name and optional role (``with`` matches either).
+    speed_kn : transit speed [kn].
+    capacity : items per trip (None for an installation vessel fed by feeders).
+    transit : the one-way transit as an activity, ``duration_h = distance_nm / speed_kn``
+        (so ``ceil(distance / speed / dt)`` steps), interruptible by default.
+    rates, fuel_t_per_day : per state (:data:`STATES`), per day [currency/day], [t/day].
+    mobilisation : cost [currency]; mobilisation_h : delay from the start date [h].
+    co2_per_t_fuel : emission factor [t CO2 / t fuel].
+    """
+
+    name: str
+    role: str | None
+    speed_kn: float
+    capacity: int | None
+    transit: Activity
+    rates: dict[str, float]
+    fuel_t_per_day: dict[str, float]
+    mobilisation: float
+    mobilisation_h: float
+    co2_per_t_fuel: float
+
+
+@dataclass(frozen=True)
+class Fleet:
+    """A validated fleet campaign: vessels, port, ``n_items`` items, load activity, item network.
+
+    ``items`` is a chain (a vessel does one activity at a time); ``with_`` maps item
+    activity names to the vessel name/role that must be alongside. ``feeders`` are the
+    indices of vessels some ``with`` names (they carry the items to an installation vessel
+    that stays at site); ``installers`` the others.
+    """
+
+    name: str
+    currency: str
+    port_name: str
+    distance_nm: float
+    vessels: tuple[Vessel, ...]
+    n_items: int
+    load: Activity
+    items: Network
+    with_: dict[str, str] = field(default_factory=dict)
+    tz: str | None = None
+    deadline_h: float | None = None
+    source: Path | None = None
+
+    @property
+    def feeders(self) -> tuple[int, ...]:
+        groups = set(self.with_.values())
+        return tuple(i for i, v in enumerate(self.vessels) if v.name in groups or v.role in groups)
+
+    @property
+    def installers(self) -> tuple[int, ...]:
+        f = set(self.feeders)
+        return tuple(i for i in range(len(self.vessels)) if i not in f)
+
+    @property
+    def carriers(self) -> tuple[int, ...]:
+        """Vessels that load items in port: the feeders if any, else every vessel."""
+        return self.feeders or tuple(range(len(self.vessels)))
+
+    def network(self) -> Network:
+        """Every activity of the fleet (load, transits, item network) as one network, for the
+        columns it needs from the record (:func:`wxops.activities.record.record_frame`)."""
+        acts = (self.load, *(v.transit for v in self.vessels), *self.items.activities)
+        return Network(name=self.name, activities=acts, source=self.source,
+                       table_variables=dict(self.items.table_variables))
+
+
+def is_fleet_mapping(data: dict[str, Any]) -> bool:
+    """A fleet file is one with ``[[vessel]]`` tables."""
+    return "vessel" in data
+
+
+def is_fleet_file(path: str | Path) -> bool:
+    """True when ``path`` is a TOML file with ``[[vessel]]`` tables (a fleet, not a network)."""
+    try:
+        return is_fleet_mapping(read_toml(path, "network or fleet file"))
+    except ConfigError:
+        return False  # the network loader reports the file's problem
+
+
+def load_fleet(path: str | Path) -> Fleet:
+    """Read and validate a fleet TOML file (module docstring); ConfigError lists every problem."""
+    path = Path(path)
+    return parse_fleet(read_toml(path, "fleet file"), source=path)
+
+
+def _network_problems(probs: Problems, exc: ConfigError, prefix: str, where: Path | None,
+                      single: bool = False) -> None:
+    """Re-home the network parser's problem lines under ``prefix`` in this file's one list."""
+    head = f"{where if where is not None else '<network>'}: "
+    for line in str(exc).splitlines()[1:]:
+        text = line.strip()
+        text = text[len(head):] if text.startswith(head) else text
+        if single:  # "activity[1] ('load'): ..." -> "items.load: ..."
+            text = prefix + re.sub(r"^activity\[1\](?: \('[^']*'\))?", "", text)
+        elif text.startswith("activity"):
+            text = f"{prefix}.{text}"
+        if text not in probs.items:
+            probs.items.append(text)
+
+
+def _parse_one(probs: Problems, raw: dict[str, Any], name: str, prefix: str,
+               top: dict[str, Any], source: Path | None) -> Activity | None:
+    data = {**top, "name": name, "activity": [{**raw, "name": name}]}
+    try:
+        return parse_network(data, source=source).activities[0]
+    except ConfigError as exc:
+        _network_problems(probs, exc, prefix, source, single=True)
+        return None
+
+
+def parse_fleet(data: dict[str, Any], *, source: str | Path | None = None) -> Fleet:
+    """Validate a parsed fleet mapping into a :class:`Fleet` (see :func:`load_fleet`)."""
+    src = Path(source) if source is not None else None
+    probs = Problems("fleet file", src)
+    model = validate(_FleetFile, data, what="fleet file", where=src, problems=probs)
+    top = {k: data[k] for k in _NETWORK_KEYS if k in data}
+    # The item network: the network parser on a mapping (``with`` is ours, taken out first).
+    raw_acts = data.get("items", {}).get("activity") if isinstance(data.get("items"), dict) else None
+    with_: dict[str, str] = {}
+    items: Network | None = None
+    if isinstance(raw_acts, list) and raw_acts:
+        clean = []
+        for i, a in enumerate(raw_acts):
+            if isinstance(a, dict) and "with" in a:
+                w = a["with"]
+                if not isinstance(w, str) or not w:
+                    probs.add(f"items.activity[{i + 1}].with", "must be a vessel name or role")
+                elif "repeat" in a:
+                    probs.add(f"items.activity[{i + 1}].with", "not allowed on a repeat block")
+                else:
+                    with_[str(a.get("name"))] = w
+                a = {k: v for k, v in a.items() if k != "with"}
+            clean.append(a)
+        try:
+            items = parse_network({**top, "name": str(data.get("name") or "items"), "activity": clean},
+                                  source=src)
+        except ConfigError as exc:
+            _network_problems(probs, exc, "items", src)
+    if items is not None:
+        acts = items.activities
+        for k, a in enumerate(acts):
+            want = (acts[k - 1].name,) if k else ()
+            if a.after != want:
+                probs.add("items.activity", f"{a.name!r}: the item network must be a chain (a vessel "
+                                            "does one activity at a time; each activity after the one before)")
+                break
+    load = None
+    if model is not None:
+        load = _parse_one(probs, dict(model.items.load), "load", "items.load", top, src)
+    vessels: list[Vessel] = []
+    if model is not None:
+        names = [v.name for v in model.vessel]
+        for i, v in enumerate(model.vessel):
+            if names.count(v.name) > 1 and names.index(v.name) != i:
+                probs.add(f"vessel[{i}].name", f"duplicate vessel name {v.name!r}")
+            raw_t: dict[str, Any] = {"duration_h": model.port.distance_nm / v.speed_kn,
+                                     "mode": v.transit_mode, "contingency_h": v.transit_contingency_h}
+            if v.transit_limits and v.transit_criterion:
+                probs.add(f"vessel[{i}]", "give transit_limits or transit_criterion, not both")
+            if v.transit_limits:
+                raw_t["limits"] = dict(v.transit_limits)
+            if v.transit_criterion:
+                raw_t["criterion"] = v.transit_criterion
+            tr = _parse_one(probs, raw_t, f"{v.name} transit", f"vessel[{i}]", top, src)
+            if tr is not None:
+                vessels.append(Vessel(
+                    name=v.name, role=v.role, speed_kn=v.speed_kn, capacity=v.capacity, transit=tr,
+                    rates=v.rates.model_dump(), fuel_t_per_day=v.fuel_t_per_day.model_dump(),
+                    mobilisation=v.mobilisation, mobilisation_h=v.mobilisation_h,
+                    co2_per_t_fuel=v.co2_per_t_fuel or model.co2_per_t_fuel))
+        groups = set(names) | {v.role for v in model.vessel if v.role}
+        feeders = set()
+        for i, a in enumerate(raw_acts or []):
+            w = a.get("with") if isinstance(a, dict) else None
+            if isinstance(w, str) and w:
+                if w not in groups:
+                    probs.add(f"items.activity[{i + 1}].with",
+                              f"no vessel named (or with role) {w!r} (vessels: {', '.join(names)})")
+                feeders |= {j for j, v in enumerate(model.vessel) if w in (v.name, v.role)}
+        installers = [j for j in range(len(model.vessel)) if j not in feeders]
+        if with_ and feeders and len(installers) != 1:
+            probs.add("vessel", f"a campaign with feeders needs exactly one installation vessel (a "
+                                f"vessel no 'with' names); it has {len(installers)}")
+        carriers = sorted(feeders) if with_ else list(range(len(model.vessel)))
+        for j in carriers:
+            if model.vessel[j].capacity is None:
+                probs.add(f"vessel[{j}].capacity", "missing (items per trip, >= 1)")
+    probs.raise_if_any()
+    assert model is not None and items is not None and load is not None
+    return Fleet(name=model.name.strip(), currency=model.currency, port_name=model.port.name,
+                 distance_nm=model.port.distance_nm, vessels=tuple(vessels), n_items=model.items.count,
+                 load=load, items=items, with_=with_, tz=model.tz, deadline_h=model.deadline_h,
+                 source=src)
