@@ -283,23 +283,27 @@ def parse_fleet(data: dict[str, Any], *, source: str | Path | None = None) -> Fl
                     rates=v.rates.model_dump(), fuel_t_per_day=v.fuel_t_per_day.model_dump(),
                     mobilisation=v.mobilisation, mobilisation_h=v.mobilisation_h,
                     co2_per_t_fuel=v.co2_per_t_fuel or model.co2_per_t_fuel))
-        groups = set(names) | {v.role for v in model.vessel if v.role}
-        feeders = set()
-        for i, a in enumerate(raw_acts or []):
-            w = a.get("with") if isinstance(a, dict) else None
-            if isinstance(w, str) and w:
-                if w not in groups:
-                    probs.add(f"items.activity[{i + 1}].with",
-                              f"no vessel named (or with role) {w!r} (vessels: {', '.join(names)})")
-                feeders |= {j for j, v in enumerate(model.vessel) if w in (v.name, v.role)}
-        installers = [j for j in range(len(model.vessel)) if j not in feeders]
-        if with_ and feeders and len(installers) != 1:
+        installers = [j for j, v in enumerate(model.vessel)
+                      if not any(w in (v.name, v.role) for w in with_.values())]
+        if with_ and len(installers) != 1:
             probs.add("vessel", f"a campaign with feeders needs exactly one installation vessel (a "
                                 f"vessel no 'with' names); it has {len(installers)}")
-        carriers = sorted(feeders) if with_ else list(range(len(model.vessel)))
+        carriers = [j for j in range(len(model.vessel)) if j not in installers] if with_ \
+            else list(range(len(model.vessel)))
         for j in carriers:
             if model.vessel[j].capacity is None:
                 probs.add(f"vessel[{j}].capacity", "missing (items per trip, >= 1)")
+    # ``with`` names a vessel or a role: checked on the raw tables, so it is reported even
+    # when other fields of the file are wrong.
+    raw_v = [v for v in data.get("vessel", []) if isinstance(v, dict)] \
+        if isinstance(data.get("vessel"), list) else []
+    known = {v.get("name") for v in raw_v} | {v.get("role") for v in raw_v if v.get("role")}
+    for i, a in enumerate(raw_acts or []):
+        w = a.get("with") if isinstance(a, dict) else None
+        if isinstance(w, str) and w and w not in known:
+            probs.add(f"items.activity[{i + 1}].with",
+                      f"no vessel named (or with role) {w!r} (vessels: "
+                      f"{', '.join(str(v.get('name')) for v in raw_v)})")
     probs.raise_if_any()
     assert model is not None and items is not None and load is not None
     return Fleet(name=model.name.strip(), currency=model.currency, port_name=model.port.name,
