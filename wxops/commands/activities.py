@@ -102,8 +102,13 @@ def check_cmd(file: Path, fmt: str) -> None:
     Example:
       wxops network check data/examples/network_module_lift.toml
     """
+    from wxops.activities.fleet_io import is_fleet_file
     from wxops.activities.network import load_network
 
+    if is_fleet_file(file):  # [[vessel]] tables: a fleet campaign (METHODS 9)
+        from wxops.commands import fleet
+
+        return fleet.check(file, fmt)
     net = load_network(file)
     cp = net.critical_path()
     if fmt == "json":
@@ -204,6 +209,7 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
       wxops simulate nora10 lift.toml --alpha os-h101-4-1 --per-start starts.csv
       wxops simulate nora10 lift.toml --perturb sd=0.2,bias=0.1,n=50,seed=1
       wxops simulate nora10 lift.toml --by month --exceedance curves.csv
+      wxops simulate nora10 data/examples/campaign_fleet.toml --per-start fleet.csv
     """
     from wxops.activities import (
         exceedance,
@@ -212,8 +218,19 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
         simulate,
         summary_dict,
     )
+    from wxops.activities.fleet_io import is_fleet_file
     from wxops.activities.perturb import parse_perturb, perturbed_spread
 
+    if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (METHODS 9)
+        from wxops.commands import fleet
+
+        fleet.refuse_network_options(alpha=alpha_text, perturb=perturb_text, per_activity=per_activity,
+                                     exceedance=exceedance_file)
+        _check_writable(per_start)
+        return fleet.simulate(app, site, network_file, starts=starts, by=by, deadline_h=deadline_h,
+                              per_start=per_start, kind=kind, dataset=dataset,
+                              start_months=start_months, max_gap_h=max_gap_h, fmt=fmt,
+                              write_table=_write_table)
     net = load_network(network_file)
     alpha = parse_alpha(alpha_text)
     _check_standard(standard)
@@ -266,12 +283,16 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
               help="Alpha factor on the start decision of continuous activities.")
 @_standard_option
 @_perturb_option
+@click.option("--rank-by", type=click.Choice(["p50", "p90", "cost_p50", "cost_p90"]), default="p50",
+              show_default=True, help="Rank by P50 or P90 duration, or (fleet files) P50/P90 cost.")
+@click.option("--compare", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              metavar="B.toml", help="Fleet files: NETWORK.toml (A) and B side by side per start period.")
 @apply_options(_site_options)
 @format_option
 @pass_app
 def campaign_cmd(app: AppContext, site: str, network_file: Path, by: str, starts: str,
                  alpha_text: str | None, standard: str | None, perturb_text: str | None,
-                 kind: str | None, dataset: str | None,
+                 rank_by: str, compare: Path | None, kind: str | None, dataset: str | None,
                  start_months: str | None, max_gap_h: float, fmt: str) -> None:
     """Rank start months (or weeks) of a campaign by P50, then P90 duration, then P50 waiting.
 
@@ -280,13 +301,25 @@ def campaign_cmd(app: AppContext, site: str, network_file: Path, by: str, starts
       wxops campaign nora10 data/examples/network_campaign.toml --start-months Mar-Sep
       wxops campaign nora10 campaign.toml --by week --format csv
       wxops campaign nora10 campaign.toml --start-months Apr-Aug --perturb sd=0.2,n=20,seed=1
+      wxops campaign nora10 data/examples/campaign_fleet.toml --rank-by cost_p50
+      wxops campaign nora10 two_vessels.toml --compare one_vessel.toml
 
     With --perturb the ranking (on the record) gains the spread of each
     period's P50 and P90 across realisations of the record plus Hs error.
     """
     from wxops.activities import load_network, rank_campaign, select_starts, simulate
+    from wxops.activities.fleet_io import is_fleet_file
     from wxops.activities.perturb import parse_perturb, perturbed_spread
 
+    if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (METHODS 9)
+        from wxops.commands import fleet
+
+        fleet.refuse_network_options(alpha=alpha_text, perturb=perturb_text)
+        return fleet.campaign(app, site, network_file, by=by, starts=starts, rank_by=rank_by,
+                              compare=compare, kind=kind, dataset=dataset, start_months=start_months,
+                              max_gap_h=max_gap_h, fmt=fmt)
+    if compare is not None or rank_by.startswith("cost"):
+        raise InputError("--compare and --rank-by cost_*: for fleet files ([[vessel]] tables)")
     net = load_network(network_file)
     alpha = parse_alpha(alpha_text)
     _check_standard(standard)
@@ -295,6 +328,10 @@ def campaign_cmd(app: AppContext, site: str, network_file: Path, by: str, starts
     st = select_starts(series.index, starts, start_months)
     res = simulate(series, net, starts=st, alpha=alpha, max_gap_h=max_gap_h, standard=standard)
     ranked = rank_campaign(res, by=by)
+    if rank_by == "p90":
+        ranked = ranked.sort_values(["p90_h", "p50_h"], kind="stable", na_position="last")
+        ranked["rank"] = range(1, len(ranked) + 1)
+        ranked = ranked.reset_index(drop=True)
     if spec is not None:
         spread = perturbed_spread(series, net, spec, starts=st, by=by, alpha=alpha, max_gap_h=max_gap_h,
                                   standard=standard,
