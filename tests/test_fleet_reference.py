@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from fleet_reference import STATES, fleets, reference
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -45,13 +46,24 @@ def _compare(spec, hs, step_h):
             assert res.trips[i, j] == r["trips"][v]
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+_FAST = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+_SLOW = settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@_FAST
 @given(spec=fleets(feeder=False), hs=records(), step_h=st.sampled_from([1.0, 0.5, 3.0]))
 def test_carriers_match_reference(spec, hs, step_h):
     _compare(spec, hs, step_h)
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@_FAST
 @given(spec=fleets(feeder=True), hs=records(), step_h=st.sampled_from([1.0, 0.5]))
 def test_feeders_match_reference(spec, hs, step_h):
+    _compare(spec, hs, step_h)
+
+
+@pytest.mark.slow
+@_SLOW
+@given(spec=fleets(), hs=records(), step_h=st.sampled_from([1.0, 0.5, 3.0]))
+def test_fleets_match_reference_many(spec, hs, step_h):
     _compare(spec, hs, step_h)
