@@ -46,7 +46,7 @@ from wxops.weather.tomlfile import read_toml
 from wxops.weather.validation import FiniteFloat, NonNegativeFloat, PositiveFloat, Problems, Schema, validate
 
 __all__ = ["STATES", "CO2_PER_T_FUEL", "Vessel", "Fleet", "load_fleet", "parse_fleet", "is_fleet_file",
-           "is_fleet_mapping"]
+           "is_fleet_mapping", "load_network_or_fleet"]
 
 #: Vessel states of METHODS 9, in the order columns and plots use.
 STATES = ("port", "transit", "working", "waiting")
@@ -171,12 +171,23 @@ class Fleet:
         """Vessels that load items in port: the feeders if any, else every vessel."""
         return self.feeders or tuple(range(len(self.vessels)))
 
+    def variables(self) -> set[str]:
+        """Canonical variables the fleet's limits need (load, transits, item network)."""
+        return self.network().variables()
+
     def network(self) -> Network:
         """Every activity of the fleet (load, transits, item network) as one network, for the
         columns it needs from the record (:func:`wxops.activities.record.record_frame`)."""
         acts = (self.load, *(v.transit for v in self.vessels), *self.items.activities)
         return Network(name=self.name, activities=acts, source=self.source,
                        table_variables=dict(self.items.table_variables))
+
+
+def load_network_or_fleet(path: str | Path) -> Network | Fleet:
+    """A fleet file (``[[vessel]]`` tables) as a :class:`Fleet`, any other as a network."""
+    from wxops.activities.network import load_network
+
+    return load_fleet(path) if is_fleet_file(path) else load_network(path)
 
 
 def is_fleet_mapping(data: dict[str, Any]) -> bool:

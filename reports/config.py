@@ -154,9 +154,9 @@ def _load_files(name: str, opts: dict[str, Any], loaded: dict[str, Any], problem
 
     loaders = {"limits": load_limit_table}
     if name == "campaign":
-        from wxops.activities.network import load_network
+        from wxops.activities.fleet_io import load_network_or_fleet
 
-        loaders["networks"] = load_network
+        loaders["networks"] = load_network_or_fleet  # fleet files ([[vessel]]) too (METHODS 9)
     if name == "gonogo":
         from wxops.activities.gonogo_operation import load_operation
 

@@ -39,8 +39,14 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         f"{len(starts)} starts) with the discrete rules of METHODS 6: continuous activities wait for "
         "a window of their T_R, interruptible ones work whenever the limits hold. Starts that cannot "
         "finish inside the record are censored and left out of the statistics.")
+    from wxops.activities.fleet_io import Fleet
+
+    fleets = []
     for path in cfg.get("networks", []):
         net = ctx.extra["loaded"][str(path)]
+        if isinstance(net, Fleet):  # fleet files: after the networks (wxops.reports.plots_fleet)
+            fleets.append(net)
+            continue
         res = simulate(df, net, starts=starts, max_gap_h=max_gap)
         summ = summarise(res, by=by, deadline_h=deadline)
         overall = summarise(res, by="all", deadline_h=deadline)
@@ -75,4 +81,10 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             f"{name}_gantt", f"{name}: Gantt chart of the median-case start",
             gantt_figure(acts, planned, t_med, name, ctx.caption,
                          title_note=f"{t_med:%Y-%m-%d} ({one.duration_h[0] / 24:.1f} days)")))
+    if fleets:
+        from wxops.reports.plots_fleet import campaign_items
+
+        tables, figures = campaign_items(df, fleets, starts, by=by, max_gap_h=max_gap, caption=ctx.caption)
+        s.tables += tables
+        s.figures += figures
     return s
