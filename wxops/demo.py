@@ -206,6 +206,32 @@ def step_report(ctx: DemoContext) -> list[str]:
     return [f"wrote {p}" for p in paths] + [f"section {s.key} FAILED: {s.error}" for s in rep.failed()]
 
 
+def step_fleet(ctx: DemoContext) -> list[str]:
+    """The 60-monopile campaign with a jack-up and a feeder against the jack-up alone (METHODS 9)."""
+    from wxops.activities.fleet import compare_fleets, fleet_summary, simulate_fleet
+    from wxops.activities.fleet_io import load_fleet
+
+    series = ctx.store.series("nora10")
+    two = load_fleet(examples_dir() / "campaign_fleet.toml")
+    one = load_fleet(examples_dir() / "campaign_one_vessel.toml")
+    res_two = simulate_fleet(series, two)
+    res_one = simulate_fleet(series, one, starts=res_two.start)
+    ctx.write_csv("fleet_by_month.csv", fleet_summary(res_two))
+    ctx.write_csv("fleet_starts.csv", res_two.per_start())
+    cmp = compare_fleets(res_one, res_two).set_index("period")
+    by = fleet_summary(res_two).set_index("period")
+    ctx.write_csv("fleet_one_vs_two.csv", cmp.reset_index())
+    lines = [f"fleet '{two.name}' on nora10: {res_two.n_starts} daily starts, {res_two.n_censored} censored; "
+             f"without weather {res_two.base_h:g} h, {res_two.base_cost / 1e6:.1f} M {two.currency}"]
+    for m in ("Apr", "Jul"):
+        r, c = by.loc[m], cmp.loc[m]
+        lines.append(f"  start in {m}: P50 {r['p50_h']:.0f} h, cost P10/P50/P90 {r['cost_p10'] / 1e6:.1f}/"
+                     f"{r['cost_p50'] / 1e6:.1f}/{r['cost_p90'] / 1e6:.1f} M {two.currency}, CO2 P50 "
+                     f"{r['co2_p50_t']:.0f} t; jack-up alone: P50 {c['p50_h_a']:.0f} h, cost P50 "
+                     f"{c['cost_p50_a'] / 1e6:.1f} M (cheaper in {c['p_a_cheaper_years']:.0%} of the years)")
+    return lines
+
+
 STEPS: list[tuple[str, Callable[[DemoContext], list[str]]]] = [
     ("ingest the bundled series", step_ingest),
     ("summarise the store", step_info),
@@ -214,6 +240,7 @@ STEPS: list[tuple[str, Callable[[DemoContext], list[str]]]] = [
     ("simulate activity networks for every start date (RP-H103 8.5.3)", step_simulate),
     ("forecast go/no-go with alpha-factor limits (RP-H103 8.6, OS-H101)", step_gonogo),
     ("write the report (HTML, PDF) and its tables (Excel)", step_report),
+    ("fleet campaign: vessels, trips, cost and CO2, one vessel against two (METHODS 9)", step_fleet),
 ]
 
 
