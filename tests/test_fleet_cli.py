@@ -93,3 +93,16 @@ def test_fleet_errors_exit_1_with_every_problem(db, tmp_path):
     assert "Traceback" not in out
     code, out = run(db, "simulate", "syn", str(FLEET), "--alpha", "0.8")
     assert code == 1 and "--alpha: not available for fleet files" in out
+
+
+@pytest.mark.slow
+def test_report_campaign_section_takes_fleet_files(db, tmp_path):
+    cfg = tmp_path / "report.toml"
+    cfg.write_text(f'sections = ["campaign"]\n[campaign]\nnetworks = ["{FLEET}", "{ONE}"]\n'
+                   'starts = "2001-04-01,2001-05-01,2002-04-01,2002-05-01"\n')
+    out = tmp_path / "r.html"
+    code, text = run(db, "report", "syn", "--config", str(cfg), "--out", str(out))
+    assert code == 0, text
+    html = out.read_text()
+    for title in ("cost by start month", "vessel states of the median start", "fleet options compared"):
+        assert title in html, title

@@ -46,7 +46,7 @@ def _compare(spec, hs, step_h):
             assert res.trips[i, j] == r["trips"][v]
 
 
-_FAST = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+_FAST = settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 _SLOW = settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 

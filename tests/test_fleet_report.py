@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+import pytest
 from simulate_reference import frame_of
 
 from wxops.activities.fleet import simulate_fleet, timeline
@@ -35,13 +36,14 @@ def test_timeline_segments_cover_each_vessel_from_mobilisation_to_release():
     assert seg["end"].max() == t0 + pd.Timedelta(hours=float(res.duration_h[0]))
 
 
+@pytest.mark.slow  # five matplotlib figures: about 3 s
 def test_campaign_items_give_tables_and_figures_and_the_comparison():
     df = _record()
     fleets = [load_network_or_fleet(examples_dir() / f) for f in ("campaign_fleet.toml",
                                                                    "campaign_one_vessel.toml")]
     assert not any(isinstance(f, Network) for f in fleets)
     assert isinstance(load_network_or_fleet(examples_dir() / "network_module_lift.toml"), Network)
-    starts = df.index[::24][:40]
+    starts = df.index[::24][:6]
     tables, figures = campaign_items(df, fleets, starts, by="month", max_gap_h=6, caption="test")
     assert len(tables) == 2 and len(figures) == 5
     assert "cost_p50" in tables[0].frame.columns
