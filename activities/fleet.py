@@ -434,38 +434,35 @@ def _pct(x: np.ndarray, q: float) -> float:
 
 def fleet_summary(result: FleetResult, *, by: str = "month",
                   deadline_h: float | None = None) -> pd.DataFrame:
-    """Per start period: counts (``n_censored_end``/``_gap``), P10/P50/P90/mean of duration,
-    waiting, cost (``cost_p10`` ...), CO2 (``co2_p50_t``) and per vessel ``<v>_utilisation``."""
-    from wxops.activities.aggregate import period_labels
+    """Per start period: the network statistics of :func:`wxops.activities.aggregate.summarise`
+    (counts, P10/P50/P90/mean of duration and waiting), the censoring reasons
+    (``n_censored_end``/``_gap``), cost (``cost_p10`` ... ``cost_mean``), CO2 (``co2_p50_t``,
+    ``co2_mean_t``) and per vessel ``<v>_utilisation`` (share of its hours working)."""
+    from wxops.activities.aggregate import period_labels, summarise
 
+    out = summarise(result, by=by, deadline_h=deadline_h)  # type: ignore[arg-type]
     keys, labels = period_labels(result.start, by)
     ok = ~result.censored
-    rows = []
+    extra = []
     for kk in np.unique(keys):
         sel = keys == kk
         g = sel & ok
-        d, w, c, co2 = result.duration_h[g], result.wow_h[g], result.cost[g], result.co2_t[g]
+        c, co2 = result.cost[g], result.co2_t[g]
         row: dict[str, Any] = {
-            "period": labels[kk], "n_starts": int(sel.sum()), "n": int(g.sum()),
-            "n_censored": int((sel & ~ok).sum()),
             "n_censored_end": int((sel & (result.reason == "end")).sum()),
             "n_censored_gap": int((sel & (result.reason == "gap")).sum()),
-            "mean_h": float(d.mean()) if d.size else float("nan"),
-            "p10_h": _pct(d, 10), "p50_h": _pct(d, 50), "p90_h": _pct(d, 90),
-            "wow_mean_h": float(w.mean()) if w.size else float("nan"),
-            "wow_p50_h": _pct(w, 50), "wow_p90_h": _pct(w, 90),
             "cost_p10": _pct(c, 10), "cost_p50": _pct(c, 50), "cost_p90": _pct(c, 90),
             "cost_mean": float(c.mean()) if c.size else float("nan"),
             "co2_p50_t": _pct(co2, 50), "co2_mean_t": float(co2.mean()) if co2.size else float("nan"),
         }
-        if deadline_h is not None:
-            row["p_deadline"] = float(np.mean(d <= deadline_h)) if d.size else float("nan")
         for i, v in enumerate(result.vessels):
             h = result.state_h[i][:, g]
             tot = h.sum()
             row[f"{v}_utilisation"] = float(h[_S["working"]].sum() / tot) if tot > 0 else float("nan")
-        rows.append(row)
-    return pd.DataFrame(rows)
+        extra.append(row)
+    extra_df = pd.DataFrame(extra, index=out.index)
+    return pd.concat([out.drop(columns=[c for c in extra_df.columns if c in out.columns]), extra_df],
+                     axis=1)
 
 
 #: What ``campaign --rank-by`` accepts and the summary column each sorts on first.
