@@ -95,7 +95,8 @@ def main() -> None:
                 same &= all(res.state_h[i, k, j] == r["state"][v][s] for k, s in enumerate(STATES))
         agree += bool(same)
     print(f"reference (hour by hour): {t_ref:8.1f} s for the daily starts (scaled from {len(pos)}); "
-          f"ratio {t_ref / t_daily:.0f}x (goal >= 100x); agreement {agree}/{len(pos)} starts exactly")
+          f"ratio {t_ref / t_daily:.0f}x (goal >= 100x); agreement {agree}/{len(pos)} starts exactly "
+          f"({sum(not r['reason'] for r in ref)} of them complete, the rest censored)")
 
     ex = load_fleet(ROOT / "data" / "examples" / "campaign_fleet.toml")
     t = time.perf_counter()
