@@ -32,21 +32,20 @@ accumulated workable steps come from :class:`wxops.activities.masks.CriterionMas
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import pandas as pd
-
 from wxops.activities.fleet_io import STATES, Fleet
 from wxops.activities.masks import Criterion, CriterionMasks, sentinel, workable
 from wxops.activities.network import Network
 from wxops.activities.record import conversion_notes, record_frame, step_h_of
-from wxops.activities.simulate import PlanStep, _start_indices, compile_plan
+from wxops.activities.simulate import PlanStep, _start_indices, compile_plan, n_steps
 from wxops.weather.errors import DataError
 
-__all__ = ["FleetResult", "simulate_fleet", "nominal", "fleet_summary", "Segment"]
+__all__ = ["RANK_BY", "FleetResult", "Segment", "compare_fleets", "fleet_summary", "median_start", "nominal",
+           "rank_fleet", "simulate_fleet", "summary_json", "timeline"]
 
 _S = {s: i for i, s in enumerate(STATES)}
 
@@ -124,7 +123,7 @@ class _Plan:
     with_: list[bool]
 
     @classmethod
-    def of(cls, fleet: Fleet, step_h: float) -> "_Plan":
+    def of(cls, fleet: Fleet, step_h: float) -> _Plan:
         items = compile_plan(fleet.items, step_h)
         return cls(load=_one(fleet.load, step_h), transit=[_one(v.transit, step_h) for v in fleet.vessels],
                    items=items, with_=[s.name in fleet.with_ for s in items])
@@ -139,7 +138,7 @@ def _kernel(fleet: Fleet, plan: _Plan, mk: _Masks, start_idx: np.ndarray,
     steps = np.zeros((V, len(STATES), S), dtype=np.int64)
     trips = np.zeros((V, S), dtype=np.int64)
     gap = np.zeros(S, bool)
-    mob = np.array([int(math.ceil(round(v.mobilisation_h / (mk.step_h), 9))) for v in fleet.vessels])
+    mob = np.array([n_steps(v.mobilisation_h, mk.step_h) for v in fleet.vessels])
     caps = np.array([v.capacity or 0 for v in fleet.vessels], dtype=np.int64)
 
     def add(vi: Any, state: str, x: Any, on: np.ndarray) -> None:
@@ -348,7 +347,7 @@ def nominal(fleet: Fleet, step_h: float = 1.0) -> dict[str, Any]:
     plan = _Plan.of(fleet, step_h)
     per_trip = plan.load.n_pop + 2 * max(p.n_pop for p in plan.transit) + \
         max(v.capacity or 1 for v in fleet.vessels) * sum(p.n_pop for p in plan.items)
-    mob = max(int(math.ceil(v.mobilisation_h / step_h)) for v in fleet.vessels)
+    mob = max(n_steps(v.mobilisation_h, step_h) for v in fleet.vessels)
     n = mob + (fleet.n_items + 2) * per_trip + 4 * max(p.n_pop for p in plan.transit) + 1
     mk = _Masks(None, n, step_h)
     k = _kernel(fleet, plan, mk, np.zeros(1, dtype=np.int64))
@@ -441,7 +440,7 @@ def fleet_summary(result: FleetResult, *, by: str = "month",
     from wxops.activities.aggregate import period_labels, summarise
 
     out = summarise(result, by=by, deadline_h=deadline_h)  # type: ignore[arg-type]
-    keys, labels = period_labels(result.start, by)
+    keys, _ = period_labels(result.start, by)
     ok = ~result.censored
     extra = []
     for kk in np.unique(keys):

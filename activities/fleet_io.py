@@ -39,14 +39,29 @@ from pathlib import Path
 from typing import Any, Literal
 
 from pydantic import Field
-
 from wxops.activities.network import Activity, Network, parse_network
 from wxops.weather.errors import ConfigError
 from wxops.weather.tomlfile import read_toml
-from wxops.weather.validation import FiniteFloat, NonNegativeFloat, PositiveFloat, Problems, Schema, validate
+from wxops.weather.validation import (
+    FiniteFloat,
+    NonNegativeFloat,
+    PositiveFloat,
+    Problems,
+    Schema,
+    validate,
+)
 
-__all__ = ["STATES", "CO2_PER_T_FUEL", "Vessel", "Fleet", "load_fleet", "parse_fleet", "is_fleet_file",
-           "is_fleet_mapping", "load_network_or_fleet"]
+__all__ = [
+    "CO2_PER_T_FUEL",
+    "STATES",
+    "Fleet",
+    "Vessel",
+    "is_fleet_file",
+    "is_fleet_mapping",
+    "load_fleet",
+    "load_network_or_fleet",
+    "parse_fleet",
+]
 
 #: Vessel states of METHODS 9, in the order columns and plots use.
 STATES = ("port", "transit", "working", "waiting")
@@ -215,7 +230,7 @@ def _network_problems(probs: Problems, exc: ConfigError, prefix: str, where: Pat
     head = f"{where if where is not None else '<network>'}: "
     for line in str(exc).splitlines()[1:]:
         text = line.strip()
-        text = text[len(head):] if text.startswith(head) else text
+        text = text.removeprefix(head)
         if single:  # "activity[1] ('load'): ..." -> "items.load: ..."
             text = prefix + re.sub(r"^activity\[1\](?: \('[^']*'\))?", "", text)
         elif text.startswith("activity"):

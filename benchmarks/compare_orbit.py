@@ -72,6 +72,7 @@ _VAR = {"waveheight": "hs", "windspeed": "wind_speed"}
 def orbit_tasks(w: np.ndarray, starts: np.ndarray) -> np.ndarray:
     """Duration [h] of ORBIT's task sequence from each start (NaN: the record ends first)."""
     from marmot import Agent, Environment, le
+    from marmot._exceptions import StateExhausted, WindowNotFound
 
     out = np.full(starts.size, np.nan)
     for j, s in enumerate(starts):
@@ -79,14 +80,14 @@ def orbit_tasks(w: np.ndarray, starts: np.ndarray) -> np.ndarray:
         a = Agent("vessel")
         env.register(a)
 
-        def proc():
+        def proc(a=a):
             for name, dur, lim, susp in TASKS:
                 yield a.task(name, dur, {k: le(v) for k, v in lim.items()}, suspendable=susp)
         env.process(proc())
         try:
             env.run()
             out[j] = float(env.now)
-        except Exception:  # marmot's WindowNotFound / StateExhausted: censored
+        except (WindowNotFound, StateExhausted):  # the record ends first: censored
             out[j] = np.nan
     return out
 
@@ -181,6 +182,7 @@ KWARGS = {"mono_drive_rate": 15}  # 30 m embedment at 15 m/h: 2 h
 def orbit_campaign(w: np.ndarray, start: int, log: list | None = None) -> tuple[float, float]:
     """ORBIT's MonopileInstallation from ``start``: (duration h, WTIV cost); NaN if the record ends."""
     from marmot import Agent
+    from marmot._exceptions import StateExhausted, WindowNotFound
     from ORBIT.phases.install import MonopileInstallation
 
     phase = MonopileInstallation(CONFIG, weather=w[start:], **KWARGS)
@@ -190,7 +192,8 @@ def orbit_campaign(w: np.ndarray, start: int, log: list | None = None) -> tuple[
         assert ma.Agent is Agent
         real = ma.Agent.task
 
-        def spy(self, name, duration, constraints={}, suspendable=False, **kw):
+        def spy(self, name, duration, constraints=None, suspendable=False, **kw):
+            constraints = constraints or {}
             log.append((name, float(duration), {k: float(v.val) for k, v in constraints.items()
                                                  if k in _VAR}, bool(suspendable)))
             return real(self, name, duration, constraints, suspendable, **kw)
@@ -202,7 +205,7 @@ def orbit_campaign(w: np.ndarray, start: int, log: list | None = None) -> tuple[
     else:
         try:
             phase.run()
-        except Exception:
+        except (WindowNotFound, StateExhausted):  # the record ends first: censored
             return float("nan"), float("nan")
     acts = pd.DataFrame(phase.env.actions)
     return float(phase.total_phase_time), float(acts.loc[acts["agent"] == "jack-up", "cost"].sum())
@@ -275,7 +278,7 @@ def part2(df: pd.DataFrame) -> None:
     calm["windspeed"] = 5.0
     log: list = []
     d_calm, c_calm = orbit_campaign(calm[: 24 * 400], 0, log)
-    spec, loads, pile = fleet_from_orbit(log)
+    spec, _, pile = fleet_from_orbit(log)
     fleet = parse_fleet(spec)
     nom = nominal(fleet)
     print("ORBIT's tasks per pile: " + ", ".join(f"{n} {d:g} h" for n, d, _, _ in pile))

@@ -25,12 +25,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from fleet_reference import STATES, reference  # noqa: E402
-from simulate import synthetic  # noqa: E402
-
-from wxops.activities.fleet import simulate_fleet  # noqa: E402
-from wxops.activities.fleet_io import load_fleet, parse_fleet  # noqa: E402
-from wxops.activities.starts import select_starts  # noqa: E402
+from fleet_reference import STATES, reference
+from simulate import synthetic
+from wxops.activities.fleet import simulate_fleet
+from wxops.activities.fleet_io import load_fleet, parse_fleet
+from wxops.activities.starts import select_starts
 
 SPEC = {
     "name": "60 items, two vessels",
@@ -72,7 +71,7 @@ def main() -> None:
 
     tracemalloc.start()
     t = time.perf_counter()
-    res_h = simulate_fleet(series, fleet, starts=hourly)
+    simulate_fleet(series, fleet, starts=hourly)
     t_hourly = time.perf_counter() - t
     peak = tracemalloc.get_traced_memory()[1] / 2**30
     tracemalloc.stop()

@@ -12,11 +12,15 @@ from typing import Any
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
-
 from wxops.reports.style import PALETTE, add_caption, new_figure, styled
 
-__all__ = ["cost_band_figure", "fleet_comparison_figure", "timeline_figure", "campaign_items",
-           "STATE_COLOURS"]
+__all__ = [
+    "STATE_COLOURS",
+    "campaign_items",
+    "cost_band_figure",
+    "fleet_comparison_figure",
+    "timeline_figure",
+]
 
 #: One colour per vessel state (METHODS 9).
 STATE_COLOURS = {"working": PALETTE[2], "waiting": "#BBBBBB", "transit": PALETTE[0], "port": PALETTE[4]}
@@ -104,7 +108,12 @@ def campaign_items(series: pd.DataFrame, fleets: list[Any], starts: pd.DatetimeI
                    max_gap_h: float, caption: str) -> tuple[list[Any], list[Any]]:
     """Tables and figures of the campaign section for fleet files: per fleet its summary, cost
     band and median-start timeline; with two or more fleets, their comparison."""
-    from wxops.activities.fleet import fleet_summary, median_start, simulate_fleet, timeline
+    from wxops.activities.fleet import (
+        fleet_summary,
+        median_start,
+        simulate_fleet,
+        timeline,
+    )
     from wxops.reports.model import FigureItem, Table
 
     tables: list[Any] = []

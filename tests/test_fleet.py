@@ -5,11 +5,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from simulate_reference import frame_of
-
-from wxops.activities.fleet import compare_fleets, fleet_summary, nominal, rank_fleet, simulate_fleet
+from wxops.activities.fleet import (
+    compare_fleets,
+    fleet_summary,
+    nominal,
+    rank_fleet,
+    simulate_fleet,
+)
 from wxops.activities.fleet_io import load_fleet, parse_fleet
-from wxops.bundled import examples_dir
 from wxops.weather.errors import ConfigError
+
+from wxops.bundled import examples_dir
 
 
 def _spec(**over):

@@ -8,9 +8,9 @@ from fleet_reference import STATES, fleets, reference
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from simulate_reference import frame_of
-
 from wxops.activities.fleet import simulate_fleet
 from wxops.activities.fleet_io import parse_fleet
+from wxops.weather.errors import DataError
 
 
 @st.composite
@@ -31,7 +31,7 @@ def _compare(spec, hs, step_h):
     ref = reference(spec, {"hs": list(hs)}, step_h, starts)
     try:
         res = simulate_fleet(df, fleet, starts=df.index[starts])
-    except Exception as exc:  # every start censored: so must the reference say
+    except DataError as exc:  # every start censored: so must the reference say
         assert "no start can complete" in str(exc), exc
         assert all(r["reason"] for r in ref)
         return

@@ -6,12 +6,12 @@ import numpy as np
 import pandas as pd
 import pytest
 from simulate_reference import frame_of
-
 from wxops.activities.fleet import simulate_fleet, timeline
 from wxops.activities.fleet_io import load_fleet, load_network_or_fleet
 from wxops.activities.network import Network
-from wxops.bundled import examples_dir
 from wxops.reports.plots_fleet import campaign_items
+
+from wxops.bundled import examples_dir
 
 
 def _record(days: int = 400) -> pd.DataFrame:

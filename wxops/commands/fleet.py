@@ -13,7 +13,7 @@ from wxops.context import AppContext
 from wxops.output import emit
 from wxops.weather.errors import InputError
 
-__all__ = ["check", "simulate", "campaign", "refuse_network_options"]
+__all__ = ["campaign", "check", "refuse_network_options", "simulate"]
 
 
 def refuse_network_options(**given: Any) -> None:
@@ -110,7 +110,7 @@ def campaign(app: AppContext, site: str, file: Path, *, by: str, starts: str, ra
     from wxops.activities.fleet import compare_fleets, rank_fleet, simulate_fleet
     from wxops.activities.fleet_io import load_fleet
 
-    fleet, series, res = _run(app, site, file, starts, start_months, kind, dataset, max_gap_h)
+    _, series, res = _run(app, site, file, starts, start_months, kind, dataset, max_gap_h)
     if compare is not None:
         other = load_fleet(compare)
         res_b = simulate_fleet(series, other, starts=res.start, max_gap_h=max_gap_h)
