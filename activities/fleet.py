@@ -435,8 +435,8 @@ def fleet_summary(result: FleetResult, *, by: str = "month",
                   deadline_h: float | None = None) -> pd.DataFrame:
     """Per start period: the network statistics of :func:`wxops.activities.aggregate.summarise`
     (counts, P10/P50/P90/mean of duration and waiting), the censoring reasons
-    (``n_censored_end``/``_gap``), cost (``cost_p10`` ... ``cost_mean``), CO2 (``co2_p50_t``,
-    ``co2_mean_t``) and per vessel ``<v>_utilisation`` (share of its hours working)."""
+    (``n_censored_end``/``_gap``), cost (``cost_p10`` ... ``cost_mean``), CO2 (``co2_p10_t``, ``co2_p50_t``,
+    ``co2_p90_t``, ``co2_mean_t``) and per vessel ``<v>_utilisation`` (share of its hours working)."""
     from wxops.activities.aggregate import period_labels, summarise
 
     out = summarise(result, by=by, deadline_h=deadline_h)  # type: ignore[arg-type]
@@ -452,7 +452,8 @@ def fleet_summary(result: FleetResult, *, by: str = "month",
             "n_censored_gap": int((sel & (result.reason == "gap")).sum()),
             "cost_p10": _pct(c, 10), "cost_p50": _pct(c, 50), "cost_p90": _pct(c, 90),
             "cost_mean": float(c.mean()) if c.size else float("nan"),
-            "co2_p50_t": _pct(co2, 50), "co2_mean_t": float(co2.mean()) if co2.size else float("nan"),
+            "co2_p10_t": _pct(co2, 10), "co2_p50_t": _pct(co2, 50), "co2_p90_t": _pct(co2, 90),
+            "co2_mean_t": float(co2.mean()) if co2.size else float("nan"),
         }
         for i, v in enumerate(result.vessels):
             h = result.state_h[i][:, g]

@@ -106,3 +106,15 @@ def test_report_campaign_section_takes_fleet_files(db, tmp_path):
     html = out.read_text()
     for title in ("cost by start month", "vessel states of the median start", "fleet options compared"):
         assert title in html, title
+
+
+def test_rank_by_p90_also_ranks_plain_networks_and_cost_needs_a_fleet(db, tmp_path):
+    net = tmp_path / "n.toml"
+    net.write_text('name = "n"\n[[activity]]\nname = "lift"\nduration_h = 12\nlimits = { hs_max = 1.5 }\n')
+    code, out = run(db, "campaign", "syn", str(net), "--rank-by", "p90", "--format", "json")
+    assert code == 0, out
+    r = json.loads(out)["ranking"]
+    assert [x["p90_h"] for x in r] == sorted(x["p90_h"] for x in r)
+    assert [x["rank"] for x in r] == list(range(1, len(r) + 1))
+    code, out = run(db, "campaign", "syn", str(net), "--rank-by", "cost_p50")
+    assert code == 1 and "for fleet files" in out
