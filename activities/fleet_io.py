@@ -225,27 +225,30 @@ def load_fleet(path: str | Path) -> Fleet:
 
 
 def _network_problems(probs: Problems, exc: ConfigError, prefix: str, where: Path | None,
-                      single: bool = False) -> None:
+                      single: bool = False, rename: dict[str, str] | None = None) -> None:
     """Re-home the network parser's problem lines under ``prefix`` in this file's one list."""
     head = f"{where if where is not None else '<network>'}: "
     for line in str(exc).splitlines()[1:]:
         text = line.strip()
         text = text.removeprefix(head)
-        if single:  # "activity[1] ('load'): ..." -> "items.load: ..."
-            text = prefix + re.sub(r"^activity\[1\](?: \('[^']*'\))?", "", text)
-        elif text.startswith("activity"):
+        if single and text.startswith("activity[1]"):  # "activity[1] ('load'): ..." -> "items.load: ..."
+            text = prefix + re.sub(r" \('[^']*'\)", "", text[len("activity[1]"):], count=1)
+            for old, new in (rename or {}).items():  # the transit's keys as the vessel names them
+                text = text.replace(f"{prefix}.{old}", f"{prefix}.{new}", 1)
+        elif not single and text.startswith("activity"):
             text = f"{prefix}.{text}"
         if text not in probs.items:
             probs.items.append(text)
 
 
 def _parse_one(probs: Problems, raw: dict[str, Any], name: str, prefix: str,
-               top: dict[str, Any], source: Path | None) -> Activity | None:
+               top: dict[str, Any], source: Path | None,
+               rename: dict[str, str] | None = None) -> Activity | None:
     data = {**top, "name": name, "activity": [{**raw, "name": name}]}
     try:
         return parse_network(data, source=source).activities[0]
     except ConfigError as exc:
-        _network_problems(probs, exc, prefix, source, single=True)
+        _network_problems(probs, exc, prefix, source, single=True, rename=rename)
         return None
 
 
@@ -302,7 +305,8 @@ def parse_fleet(data: dict[str, Any], *, source: str | Path | None = None) -> Fl
                 raw_t["limits"] = dict(v.transit_limits)
             if v.transit_criterion:
                 raw_t["criterion"] = v.transit_criterion
-            tr = _parse_one(probs, raw_t, f"{v.name} transit", f"vessel[{i}]", top, src)
+            tr = _parse_one(probs, raw_t, f"{v.name} transit", f"vessel[{i}]", top, src,
+                            rename={"limits": "transit_limits", "criterion": "transit_criterion"})
             if tr is not None:
                 vessels.append(Vessel(
                     name=v.name, role=v.role, speed_kn=v.speed_kn, capacity=v.capacity, transit=tr,

@@ -146,6 +146,15 @@ def test_item_network_problems_come_from_the_network_parser():
         parse_fleet(spec)
     assert "items.activity[1].duration_h" in str(e.value)
     assert "items.activity[1].limits.hs_mx" in str(e.value)
+    spec = _spec()
+    spec["items"]["load"] = {"duration_h": 0, "limits": {"hs_mx": 2}}
+    spec["vessel"][0]["transit_limits"] = {"hs_mx": 3}
+    with pytest.raises(ConfigError) as e:
+        parse_fleet(spec)
+    text = str(e.value)
+    assert "items.load.duration_h: must be a number > 0 h" in text
+    assert "items.load.limits.hs_mx: unknown limit" in text
+    assert "vessel[0].transit_limits.hs_mx: unknown limit" in text
 
 
 def test_item_network_must_be_a_chain():
