@@ -254,6 +254,7 @@ class FleetResult:
     trips : trips per vessel and start, ``(V, S)``.
     cost, fuel_t, co2_t : per start [currency], [t], [t CO2] (NaN censored).
     base_h, base_cost : the all-workable duration [h] and cost.
+    segments : per traced start position, its :class:`Segment` s (``trace_starts``).
     """
 
     fleet: str
@@ -276,6 +277,7 @@ class FleetResult:
     n_record: int
     method: str = "record"
     notes: list[str] = field(default_factory=list)
+    segments: dict[int, list[Segment]] = field(default_factory=dict)  # traced starts (timeline)
 
     @property
     def censored(self) -> np.ndarray:
@@ -417,8 +419,7 @@ def simulate_fleet(series: pd.DataFrame, fleet: Fleet, *, starts: pd.DatetimeInd
                       record_start=series.index[0], record_end=series.index[-1], n_record=n,
                       notes=notes)
     if trace is not None:
-        t0 = series.index[0]
-        res.segments = {j: [(s, t0) for s in segs] for j, segs in trace.items()}  # type: ignore[attr-defined]
+        res.segments = trace
     if cens.all():
         raise DataError(f"no start can complete fleet campaign {fleet.name!r} inside the record "
                         f"({series.index[0]:%Y-%m-%d} to {series.index[-1]:%Y-%m-%d}): all "
@@ -540,6 +541,6 @@ def timeline(series: pd.DataFrame, fleet: Fleet, start: pd.Timestamp, *,
     t0 = res.record_start
     rows = [{"vessel": s.vessel, "activity": s.activity, "state": s.state, "ready": t0 + s.ready * dt,
              "begin": t0 + s.begin * dt, "end": t0 + s.end * dt}
-            for s, _ in res.segments[0]]  # type: ignore[attr-defined]
+            for s in res.segments[0]]
     return pd.DataFrame(rows, columns=["vessel", "activity", "state", "ready", "begin", "end"])
 
