@@ -34,7 +34,8 @@ SPEC = SectionSpec(
              "by": ("str", "month"), "deadline_h": ("num>0", None),
              "max_gap_h": ("num>=0", 6.0)},
     choices={"by": CAMPAIGN_BY},
-    files={"networks": "wxops.activities.network:load_network"},
+    # fleet files ([[vessel]] tables, METHODS 9) load too and are simulated as campaigns
+    files={"networks": "wxops.activities.fleet_io:load_network_or_fleet"},
     required={"networks": "list at least one network file"},
     needs=_needs)
 
@@ -66,8 +67,14 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         "a window of their T_R, interruptible ones work whenever the limits hold. Starts that cannot "
         "finish inside the record, or whose weather-dependent activities meet a data gap longer than "
         f"{max_gap:g} h (unknown weather, not bad weather), are censored and left out of the statistics.")
+    from wxops.activities.fleet_io import Fleet
+
+    fleets = []
     for path in cfg.get("networks", []):
         net = ctx.extra["loaded"][str(path)]
+        if isinstance(net, Fleet):  # fleet files: after the networks (wxops.reports.plots_fleet)
+            fleets.append(net)
+            continue
         res = simulate(df, net, starts=starts, max_gap_h=max_gap)
         summ = summarise(res, by=by, deadline_h=deadline)
         overall = summarise(res, by="all", deadline_h=deadline)
@@ -115,4 +122,10 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             f"{name}_gantt", f"{name}: Gantt chart of the median-case start",
             gantt_figure(acts, planned, t_med, name, ctx.caption,
                          title_note=f"{t_med:%Y-%m-%d} ({one.duration_h[0] / 24:.1f} days)")))
+    if fleets:
+        from wxops.reports.plots_fleet import campaign_items
+
+        tables, figures = campaign_items(df, fleets, starts, by=by, max_gap_h=max_gap, caption=ctx.caption)
+        s.tables += tables
+        s.figures += figures
     return s
