@@ -27,7 +27,7 @@ Rules (METHODS 9, on the discrete rules of METHODS 6 and the usable masks of 8):
 Implementation: the only Python loops are over trips, the items of a trip and the
 activities of the item chain (and the few vessels inside a trip); in each, every start
 advances at once; the next free vessel is an ``argmin`` over vessels per start. Windows and
-accumulated workable steps come from :class:`wxops.activities.masks.CriterionMasks`.
+accumulated workable steps come from :class:`wxops.activities.masks.StepMasks`.
 """
 
 from __future__ import annotations
@@ -38,7 +38,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 from wxops.activities.fleet_io import STATES, Fleet
-from wxops.activities.masks import Criterion, CriterionMasks, sentinel, workable
+from wxops.activities.calendar import Calendar, permitted
+from wxops.activities.masks import StepMasks, known, sentinel, workable
 from wxops.activities.network import Network
 from wxops.activities.record import conversion_notes, record_frame, step_h_of
 from wxops.activities.simulate import PlanStep, _start_indices, compile_plan, n_steps
@@ -64,33 +65,39 @@ class Segment:
 
 
 class _Masks:
-    """Per criterion, once: the window indices and the cumulative count of missing steps."""
+    """Per (condition, calendar), once: the usable-step indices and the missing-step counts.
 
-    def __init__(self, frame: pd.DataFrame | None, n: int, step_h: float):
+    The same masks the network simulation uses (:class:`~wxops.activities.masks.StepMasks`:
+    usable = workable and permitted by the calendar, METHODS 8; missing steps from
+    :func:`~wxops.activities.masks.known`, the METHODS 6 gap rule), so a fleet's item network
+    and the same network simulated alone agree step for step.
+    """
+
+    def __init__(self, frame: pd.DataFrame | None, n: int, step_h: float, *,
+                 index: pd.DatetimeIndex | None = None, gaps: str = "censor"):
         self.frame = frame
         self.n = n
         self.step_h = step_h
-        self._m: dict[Criterion, CriterionMasks] = {}
-        self._gap: dict[Criterion, np.ndarray] = {}
+        self.index = index
+        self.gaps = gaps
+        self._m: dict[tuple, StepMasks] = {}
+        self._perm: dict[Calendar, np.ndarray] = {}
 
-    def masks(self, c: Criterion) -> CriterionMasks:
-        m = self._m.get(c)
+    def masks(self, step: PlanStep) -> StepMasks:
+        key = step.key()
+        m = self._m.get(key)
         if m is None:
-            w = np.ones(self.n, bool) if self.frame is None else workable(c, self.frame)
-            m = self._m[c] = CriterionMasks(w)
+            cond, cal = key
+            w = np.ones(self.n, bool) if self.frame is None or cond is None else workable(cond, self.frame)
+            if cal is not None and self.index is not None:
+                p = self._perm.get(cal)
+                if p is None:
+                    p = self._perm[cal] = permitted(cal, self.index, self.step_h)
+                w = w & p
+            k = (known(cond, self.frame) if self.frame is not None and cond is not None
+                 and self.gaps == "censor" else None)
+            m = self._m[key] = StepMasks(w, k)
         return m
-
-    def missing_cum(self, c: Criterion) -> np.ndarray:
-        """``cm[t]`` = missing steps in ``0 .. t-1`` (a limited value NaN after short-gap filling)."""
-        cm = self._gap.get(c)
-        if cm is None:
-            miss = np.zeros(self.n, bool)
-            if self.frame is not None:
-                for v in sorted(c.variables):
-                    if v in self.frame.columns:
-                        miss |= np.isnan(self.frame[v].to_numpy(dtype=float))
-            cm = self._gap[c] = np.concatenate([[0], np.cumsum(miss, dtype=np.int64)])
-        return cm
 
     def run(self, step: PlanStep, ready: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """End step of ``step`` ready at ``ready`` (sentinel past the record) and the gap flag."""
@@ -98,17 +105,14 @@ class _Masks:
         if step.kind == "independent":
             e = ready + step.n_pop
             return np.where(e > n, sent, e), np.zeros(ready.shape, bool)
-        m = self.masks(step.criterion)
+        m = self.masks(step)
         if step.kind == "continuous":
             s, e = m.continuous(ready, step.n_pop, step.n_r)
-            hi = np.where(s >= sent, n, s)  # candidate starts [ready, s), or to the end
+            gap = m.any_unknown(ready, s)          # candidate starts [ready, s), or to the end
         else:
             _, e = m.interruptible(ready, step.n_pop)
-            hi = np.where(e >= sent, n, e)
-        cm = self.missing_cum(step.criterion)
-        lo = np.minimum(ready, n)
-        gap = (ready < sent) & (cm[np.minimum(hi, n)] - cm[lo] > 0)
-        return e, gap
+            gap = m.any_unknown(ready, e)
+        return e, gap & (ready < sent)
 
 
 def _one(activity: Any, step_h: float) -> PlanStep:
@@ -278,6 +282,8 @@ class FleetResult:
     method: str = "record"
     notes: list[str] = field(default_factory=list)
     segments: dict[int, list[Segment]] = field(default_factory=dict)  # traced starts (timeline)
+    calendar_h: np.ndarray | None = None  # the calendar's own share [h] (METHODS 8)
+    has_calendar: bool = False
 
     @property
     def censored(self) -> np.ndarray:
@@ -395,10 +401,9 @@ def simulate_fleet(series: pd.DataFrame, fleet: Fleet, *, starts: pd.DatetimeInd
 
         starts = select_starts(series.index)
     start_idx = _start_indices(series.index, starts, step_h)
-    mk = _Masks(frame, n, step_h)
+    mk = _Masks(frame, n, step_h, index=series.index, gaps=gaps)
     notes = conversion_notes(net, frame)
     if gaps == "unworkable":
-        mk.missing_cum = lambda c: np.zeros(n + 1, dtype=np.int64)  # type: ignore[method-assign]
         notes.append("missing data counted as bad weather (--gaps unworkable)")
     plan = _Plan.of(fleet, step_h)
     trace = {j: [] for j in trace_starts} if trace_starts else None
@@ -411,13 +416,22 @@ def simulate_fleet(series: pd.DataFrame, fleet: Fleet, *, starts: pd.DatetimeInd
     base = nominal(fleet, step_h)
     dur = (k["completion"] - start_idx).astype(float) * step_h
     dur[cens] = np.nan
+    # wow excludes calendar time (METHODS 8): the reference is the same campaign with every step
+    # workable and the calendars kept; calendar_h is that run's excess over the plain nominal.
+    has_cal = any(st.calendar is not None for st in [plan.load, *plan.transit, *plan.items])
+    if has_cal:
+        perfect = _kernel(fleet, plan, _Masks(None, n, step_h, index=series.index), start_idx)
+        ref = (perfect["completion"] - start_idx).astype(float) * step_h
+        ref[perfect["end"] | cens] = np.nan
+    else:
+        ref = np.where(cens, np.nan, base["duration_h"])
     res = FleetResult(fleet=fleet.name, currency=fleet.currency,
                       vessels=tuple(v.name for v in fleet.vessels), step_h=step_h,
-                      start=pd.DatetimeIndex(starts), duration_h=dur, wow_h=dur - base["duration_h"],
+                      start=pd.DatetimeIndex(starts), duration_h=dur, wow_h=dur - ref,
                       reason=reason, state_h=state_h, trips=k["trips"], cost=cost, fuel_t=fuel,
                       co2_t=co2, base_h=base["duration_h"], base_cost=base["cost"],
                       record_start=series.index[0], record_end=series.index[-1], n_record=n,
-                      notes=notes)
+                      notes=notes, calendar_h=ref - base["duration_h"], has_calendar=has_cal)
     if trace is not None:
         res.segments = trace
     if cens.all():
