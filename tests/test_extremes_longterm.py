@@ -263,11 +263,20 @@ def test_year_never_below_a_part_on_real_series(real_data):
                 _check_year_is_max(r, f"{name} {method} {case}")
 
 
-def test_year_never_below_a_season_on_bundled_series(real_data):
-    for name in ("nora10", "ndbc44007"):
-        r = fit_extremes(_real_frame(real_data, name), by="season", n_boot=0,
-                         return_periods=[1, 3, 5, 10, 25, 50, 100])
-        _check_year_is_max(r, name)
+def test_year_never_below_a_part_on_bundled_series():
+    # the series wxops ships (data/*.gz), read as the demo ingests them
+    from wxops.bundled import BUNDLED
+    from wxops.weather.readers import read_file
+
+    for b in BUNDLED:
+        f = pd.concat([read_file(p, mapping=b.mapping or None)[0].frame for p in b.paths()])
+        step = f.index.to_series().diff().mode().iloc[0]
+        df = f.reindex(pd.date_range(f.index[0], f.index[-1], freq=step, name="time"))
+        df.attrs["step_h"] = step / pd.Timedelta(hours=1)
+        for case in ({"by": "season"}, {"by": "month"}):
+            r = fit_extremes(df, by=case["by"], n_boot=0,
+                             return_periods=[1, 3, 5, 10, 25, 50, 100])
+            _check_year_is_max(r, f"{b.site} {case}")
 
 
 def test_gev_against_metocean_stats_and_pyextremes(real_data):
