@@ -182,7 +182,7 @@ def _profile_ll(x: np.ndarray, theta: np.ndarray) -> np.ndarray:
         xi = np.log1p(th * x).mean(axis=-1)
         ll = -n * np.log(xi / theta) - n * (1.0 + xi)
     exp_ll = -n * np.log(x.mean(axis=-1)) - n
-    return np.where(theta == 0, exp_ll, np.where(np.isfinite(ll), ll, -np.inf))
+    return np.where(theta == 0, exp_ll, np.where(np.isfinite(ll), ll, -np.inf))  # broadcasts
 
 
 def fit_gpd(excess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -197,7 +197,10 @@ def fit_gpd(excess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     x = np.atleast_2d(np.asarray(excess, dtype=float))
     xmax = x.max(axis=1)
     grid = _PHI[None, :] / xmax[:, None]                    # (B, G)
-    ll = np.stack([_profile_ll(x, grid[:, g]) for g in range(grid.shape[1])], axis=1)
+    # the grid in chunks of columns (B x chunk x n at a time: bounded memory, few numpy calls)
+    chunk = max(1, min(grid.shape[1], 4_000_000 // max(x.size, 1)))
+    ll = np.concatenate([_profile_ll(x[:, None, :], grid[:, g:g + chunk])
+                         for g in range(0, grid.shape[1], chunk)], axis=1)
     k = np.argmax(ll, axis=1)
     rows = np.arange(x.shape[0])
     a = grid[rows, np.maximum(k - 1, 0)]
@@ -328,7 +331,7 @@ def _solve(lam: Callable[[np.ndarray], np.ndarray], lo: float, hi0: float,
         if not above.any():
             break
         b = np.where(above, lo + 2.0 * (b - lo), b)
-    for _ in range(100):  # bisection: all cells at once
+    for _ in range(64):  # bisection: all cells at once (64 halvings: below 1e-15 of the bracket)
         m = 0.5 * (a + b)
         up = lam(m) > target
         a = np.where(up, m, a)
@@ -1043,11 +1046,14 @@ def fit_extremes(df: pd.DataFrame, variable: str = "hs", *, by: str = "all",
 
     # consistency (always true when derived; flagged when the year is fitted on its own)
     yr = out[out.period == "all"].set_index("return_period_y")["value"]
-    for name in [g.name for g in shown] if (by != "all" or sectors is not None) else \
-            [g.name for g in parts]:
+    listed = by != "all" or sectors is not None
+    for name in [g.name for g in shown] if listed else [g.name for g in parts]:
         if name not in fits:
             continue
-        gv = _values(_combined([fits[name]]), lo, hi, rps, 0, ci)[0]
+        if listed:  # the group's own rows hold its values
+            gv = out[out.period == name]["value"].to_numpy()
+        else:
+            gv = _values(_combined([fits[name]]), lo, hi, rps, 0, ci)[0]
         bad = [f"{T:g} y ({gv[i]:.2f} > {yr.loc[T]:.2f})" for i, T in enumerate(rps)
                if np.isfinite(gv[i]) and np.isfinite(yr.loc[T]) and gv[i] > yr.loc[T] + 1e-9]
         if bad:
