@@ -10,6 +10,8 @@ import numpy as np
 import pandas as pd
 import pytest
 from click.testing import CliRunner
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy import stats
 from wxops.weather.errors import InputError, RecordLengthWarning
 from wxops.weather.extremes import (
@@ -331,3 +333,14 @@ def test_cli_extremes_json_contract(tmp_path):
                                    "--method", "weibull3", "--n-boot", "0"])
     assert res.exit_code == 0, res.output
     assert "NW" in res.stdout and "Weibull-3P" in res.stdout
+
+
+@given(seed=st.integers(0, 10_000), years=st.integers(6, 14), method=st.sampled_from(
+    ["pot", "gev", "weibull3"]), by=st.sampled_from(["season", "month"]),
+    cyclones=st.booleans())
+@settings(max_examples=6, deadline=None, derandomize=True)
+def test_year_never_below_a_part_property(seed, years, method, by, cyclones):
+    # random holdout-like records (gaps, seasonal cycle, optional second population)
+    df = holdout_like(years, seed=seed, cyclones=cyclones)
+    r = fit_extremes(df, by=by, method=method, n_boot=0, return_periods=[1, 5, 25, 100])
+    _check_year_is_max(r, f"seed {seed} {years} y {method} {by}")

@@ -159,7 +159,13 @@ def design(app: AppContext, site: str, t_r_h, months, return_period_y, method, n
 
 @click.group()
 def climate() -> None:
-    """Planner tables: hours below thresholds, window starts through the year (METHODS 2.5, 3)."""
+    """Planner tables: hours below thresholds, window starts through the year (METHODS 2.5, 3).
+
+    \b
+    Examples:
+      wxops climate hours-below field --thresholds 1,1.5,2
+      wxops climate window-starts field --criterion 'hs < 2' --duration 24
+    """
 
 
 @climate.command("hours-below")
