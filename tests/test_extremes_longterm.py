@@ -267,8 +267,9 @@ def test_year_never_below_a_part_on_real_series(real_data):
 
 def test_year_never_below_a_part_on_bundled_series():
     # the series wxops ships (data/*.gz), read as the demo ingests them
-    from wxops.bundled import BUNDLED
     from wxops.weather.readers import read_file
+
+    from wxops.bundled import BUNDLED
 
     for b in BUNDLED:
         f = pd.concat([read_file(p, mapping=b.mapping or None)[0].frame for p in b.paths()])
