@@ -21,6 +21,7 @@ from wxops.weather.variables import CANONICAL, VARIABLES
 
 __all__ = [
     "Store", "ingest_files", "site_info", "persistence_table", "window_table", "return_levels",
+    "fit_extremes",
     "parse_criterion", "CANONICAL", "VARIABLES",
     "WxopsError", "InputError", "DataError", "ConfigError", "StoreError", "StoreLockedError",
     "ConflictError", "WxopsWarning",
@@ -33,6 +34,7 @@ _LAZY = {
     "persistence_table": "wxops.weather.persistence",
     "window_table": "wxops.weather.windows",
     "return_levels": "wxops.weather.extremes",
+    "fit_extremes": "wxops.weather.extremes",
     "parse_criterion": "wxops.weather.criteria",
 }
 

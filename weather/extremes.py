@@ -801,6 +801,16 @@ class ExtremesResult:
     lam_year: Callable
     record_years: float
 
+    def __repr__(self) -> str:
+        t = self.table
+        year = t[t.period == "all"][["return_period_y", "value", "ci_low", "ci_high"]]
+        lines = [f"ExtremesResult: {t.attrs.get('method', '?')}, {years_text(self.record_years)}"
+                 f" of data, year {'fitted' if self.year_from == 'fit' else 'from ' + self.year_from}"
+                 f", {t.period.nunique()} period(s), {len(self.warnings)} warning(s)",
+                 year.to_string(index=False)]
+        lines += [f"warning: {w[:100]}" for w in self.warnings]
+        return "\n".join(lines)
+
     def curve(self, period: str = "all", return_periods=None, *, ci: float = 0.90
               ) -> pd.DataFrame:
         """Return-level curve of a period: ``return_period_y, value, ci_low, ci_high``.

@@ -230,7 +230,11 @@ def design_criteria(df: pd.DataFrame, *, t_r_h: float, months: str = "Jan-Dec",
     if not np.isfinite(return_period_y) or return_period_y <= 0:
         raise InputError(f"--return-period {return_period_y!r} must be a positive number of "
                          "years")
-    p = parse_season(f"ops={months}")
+    try:
+        p = parse_season(f"ops={months}")
+    except InputError as e:
+        raise InputError(f"--months {months!r}: write Mon-Mon, e.g. Jun-Aug "
+                         f"({str(e).split(': ', 1)[-1]})") from None
     whole = len(p.months) == 12
     with warnings.catch_warnings(record=True) as rec:
         warnings.simplefilter("always")
