@@ -41,6 +41,15 @@ def test_fit_figure_draws_the_curve_and_the_sample():
     assert np.allclose(d.axes[0].lines[0].get_ydata(), r.diagnostics["mean_excess"])
 
 
+@pytest.mark.parametrize("method", ["gev", "weibull3"])
+def test_fit_figure_for_block_maxima_and_sea_states(method):
+    r = fit_extremes(holdout_like(10, seed=3), method=method, n_boot=10)
+    fig = extremes_fit_figure(r)
+    assert np.allclose(fig.axes[0].lines[0].get_ydata(), r.curve("all")["value"],
+                       equal_nan=True)
+    assert method.upper()[:3] in fig.axes[0].get_title().upper()
+
+
 def test_other_figures_render():
     df = holdout_like(6, seed=4, gaps=False)
     h = hours_below_summary(hours_below(df, "hs", [1, 2]))
