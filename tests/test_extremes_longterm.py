@@ -10,6 +10,8 @@ import numpy as np
 import pandas as pd
 import pytest
 from click.testing import CliRunner
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy import stats
 from wxops.weather.errors import InputError, RecordLengthWarning
 from wxops.weather.extremes import (
@@ -263,11 +265,21 @@ def test_year_never_below_a_part_on_real_series(real_data):
                 _check_year_is_max(r, f"{name} {method} {case}")
 
 
-def test_year_never_below_a_season_on_bundled_series(real_data):
-    for name in ("nora10", "ndbc44007"):
-        r = fit_extremes(_real_frame(real_data, name), by="season", n_boot=0,
-                         return_periods=[1, 3, 5, 10, 25, 50, 100])
-        _check_year_is_max(r, name)
+def test_year_never_below_a_part_on_bundled_series():
+    # the series wxops ships (data/*.gz), read as the demo ingests them
+    from wxops.weather.readers import read_file
+
+    from wxops.bundled import BUNDLED
+
+    for b in BUNDLED:
+        f = pd.concat([read_file(p, mapping=b.mapping or None)[0].frame for p in b.paths()])
+        step = f.index.to_series().diff().mode().iloc[0]
+        df = f.reindex(pd.date_range(f.index[0], f.index[-1], freq=step, name="time"))
+        df.attrs["step_h"] = step / pd.Timedelta(hours=1)
+        for case in ({"by": "season"}, {"by": "month"}):
+            r = fit_extremes(df, by=case["by"], n_boot=0,
+                             return_periods=[1, 3, 5, 10, 25, 50, 100])
+            _check_year_is_max(r, f"{b.site} {case}")
 
 
 def test_gev_against_metocean_stats_and_pyextremes(real_data):
@@ -322,3 +334,14 @@ def test_cli_extremes_json_contract(tmp_path):
                                    "--method", "weibull3", "--n-boot", "0"])
     assert res.exit_code == 0, res.output
     assert "NW" in res.stdout and "Weibull-3P" in res.stdout
+
+
+@given(seed=st.integers(0, 10_000), years=st.integers(6, 14), method=st.sampled_from(
+    ["pot", "gev", "weibull3"]), by=st.sampled_from(["season", "month"]),
+    cyclones=st.booleans())
+@settings(max_examples=6, deadline=None, derandomize=True)
+def test_year_never_below_a_part_property(seed, years, method, by, cyclones):
+    # random holdout-like records (gaps, seasonal cycle, optional second population)
+    df = holdout_like(years, seed=seed, cyclones=cyclones)
+    r = fit_extremes(df, by=by, method=method, n_boot=0, return_periods=[1, 5, 25, 100])
+    _check_year_is_max(r, f"seed {seed} {years} y {method} {by}")

@@ -19,6 +19,7 @@ from wxops.weather.errors import (ConfigError, ConflictError, DataError, InputEr
 
 __all__ = [
     "Store", "ingest_files", "site_info", "persistence_table", "window_table", "return_levels",
+    "fit_extremes",
     "parse_criterion", "CANONICAL", "VARIABLES",
     "WxopsError", "InputError", "DataError", "ConfigError", "StoreError", "StoreLockedError",
     "ConflictError", "WxopsWarning",
@@ -34,6 +35,7 @@ _LAZY = {
     "persistence_table": "wxops.weather.persistence",
     "window_table": "wxops.weather.windows",
     "return_levels": "wxops.weather.extremes",
+    "fit_extremes": "wxops.weather.extremes",
     "parse_criterion": "wxops.weather.criteria",
 }
 
