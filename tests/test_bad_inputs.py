@@ -233,7 +233,7 @@ def option_cases() -> list[Case]:
         (["--tz", "Mars/Olympus"], r"unknown time zone 'Mars/Olympus'"),
         (["--tz", "../../etc/passwd"], r"unknown time zone \(e\.g\."),
         (["--lat", "1000", "--lon", "0"], r"^latitude 1000 out of range \(-90 .. 90\)"),
-        (["--lat", "0", "--lon", "500"], r"^longitude 500 out of range"),
+        (["--lat", "0", "--lon", "500"], r"^--lon: '500' must be a number in \[-180, 360\] deg"),
         (["--lat", "nan", "--lon", "0"], r"^latitude nan out of range"),
         (["--depth", "-5"], r"^water depth -5 out of range"),
         (["--depth", "inf"], r"^water depth inf out of range"),

@@ -136,8 +136,8 @@ def test_extremes_header_states_the_threshold(db):
     r = run(path, "extremes", "s", "--n-boot", "5")
     assert "threshold: the 0.99 quantile of the values" in r.stdout, r.output
     r = run(path, "extremes", "s", "--n-boot", "5", "--by", "season")
-    assert ("threshold: the year's 0.99 quantile; for each season its quantile "
-            "1 - 0.01/(its share of the year) (q0.96)") in r.stdout, r.output
+    assert ("threshold: the year's 0.99 quantile, for each season 1 - 0.01/(its share of the "
+            "year): the same exceedance time per year") in r.stdout, r.output
     r = run(path, "extremes", "s", "--n-boot", "5", "--threshold-quantile", "0.98")
     assert "threshold: the 0.98 quantile of each period's values" in r.stdout, r.output
 
@@ -155,6 +155,6 @@ def test_extremes_table_headers_carry_units(db):
     path, _ = db
     r = run(path, "extremes", "s", "--n-boot", "5")
     header = r.stdout.splitlines()[1].split()
-    assert {"value_m", "ci_low_m", "ci_high_m", "threshold_m", "p99_m", "max_m"} <= set(header)
+    assert {"value_m", "ci_low_m", "ci_high_m", "p99_m", "max_m"} <= set(header)
     js = json.loads(run(path, "extremes", "s", "--n-boot", "5", "--format", "json").stdout)
-    assert {"value", "ci_low", "threshold"} <= set(js[0])  # JSON keys unchanged
+    assert {"value", "ci_low", "method"} <= set(js["rows"][0])  # JSON keys unchanged

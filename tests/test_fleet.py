@@ -152,7 +152,7 @@ def test_item_network_problems_come_from_the_network_parser():
     with pytest.raises(ConfigError) as e:
         parse_fleet(spec)
     text = str(e.value)
-    assert "items.load.duration_h: must be a number > 0 h" in text
+    assert "items.load.duration_h: must be > 0 (got 0)" in text
     assert "items.load.limits.hs_mx: unknown limit" in text
     assert "vessel[0].transit_limits.hs_mx: unknown limit" in text
 

@@ -77,14 +77,14 @@ def test_duplicates_found_while_migrating_are_a_clear_error(base, tmp_path):
     p = copy(base, tmp_path)
     # the store as an older wxops left it: no key, and a repeated row
     sql(p, "DROP INDEX samples_key", "DROP TABLE splices", "DROP TABLE sample_origins",
-        f"DELETE FROM schema_migrations WHERE version = {SCHEMA_VERSION}",
+        "DELETE FROM schema_migrations WHERE version = 3",
         "INSERT INTO samples (dataset_id, time, hs) SELECT dataset_id, time, hs FROM samples ORDER BY time LIMIT 1")
     with pytest.raises(StoreError, match=r"cannot bring the store .* to schema version 3 \(unique sample key; "
                                          r"splice provenance\): the samples hold 1 repeated \(dataset, time\) pairs "
                                          r"\(first: dataset 1 at 2000-01-01T00:00:00Z\).*the store was not changed"):
         Store(p)
     con = duckdb.connect(str(p), read_only=True)
-    assert con.execute("SELECT max(version) FROM schema_migrations").fetchone()[0] == SCHEMA_VERSION - 1
+    assert con.execute("SELECT count(*) FROM schema_migrations WHERE version = 3").fetchone()[0] == 0
     con.close()
 
 

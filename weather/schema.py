@@ -142,7 +142,7 @@ MIGRATIONS.append(
     (4, "forecast ensemble members", """
 -- An ensemble issue is one datasets row per member (same site, name and issued), so that
 -- (dataset_id, time) stays the key of samples; NULL = a deterministic forecast.
-ALTER TABLE datasets ADD COLUMN member INTEGER;
+ALTER TABLE datasets ADD COLUMN IF NOT EXISTS member INTEGER;
 """))
 
 SCHEMA_VERSION: int = MIGRATIONS[-1][0]

@@ -75,9 +75,12 @@ def _process_name(pid: int) -> str:
 
 
 def _created_objects(sql: str) -> set[str]:
-    """Tables, sequences and indexes a migration creates (lower case)."""
-    return {m.lower() for m in re.findall(
+    """Tables, sequences, indexes and added columns (``table.column``) a migration creates (lower case)."""
+    made = {m.lower() for m in re.findall(
         r"CREATE\s+(?:UNIQUE\s+)?(?:TABLE|SEQUENCE|INDEX)\s+(?:IF\s+NOT\s+EXISTS\s+)?(\w+)", sql, re.I)}
+    made |= {f"{t}.{c}".lower() for t, c in re.findall(
+        r"ALTER\s+TABLE\s+(\w+)\s+ADD\s+COLUMN\s+(?:IF\s+NOT\s+EXISTS\s+)?(\w+)", sql, re.I)}
+    return made
 
 
 class Store:
@@ -208,10 +211,11 @@ class Store:
         return pending
 
     def _objects(self) -> set[str]:
-        """Names of the tables, sequences and indexes the file holds (lower case)."""
+        """Names of the tables, sequences, indexes and columns (``table.column``) the file holds (lower case)."""
         rows = self.con.execute(
             "SELECT table_name FROM information_schema.tables UNION ALL "
-            "SELECT sequence_name FROM duckdb_sequences() UNION ALL SELECT index_name FROM duckdb_indexes()"
+            "SELECT sequence_name FROM duckdb_sequences() UNION ALL SELECT index_name FROM duckdb_indexes() "
+            "UNION ALL SELECT table_name || '.' || column_name FROM information_schema.columns"
         ).fetchall()
         return {str(r[0]).lower() for r in rows}
 

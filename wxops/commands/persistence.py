@@ -451,7 +451,9 @@ def extremes(app: AppContext, site: str, variable, by, seasons, sectors, directi
                                            "p50", "p99", "max") if c in table.columns})
     how = res.table["method"].iloc[0]
     if method == "pot":
-        if threshold_quantile is not None:
+        if by == "all" and threshold_quantile is None:
+            how += "; threshold: the 0.99 quantile of the values"
+        elif threshold_quantile is not None:
             how += f"; threshold: the {threshold_quantile:g} quantile of each period's values"
         elif by != "all":
             how += (f"; threshold: the year's 0.99 quantile, for each {by} 1 - 0.01/(its share of "
