@@ -133,6 +133,10 @@ class Store:
             self._con = self._connect(self.read_only, self.lock_timeout_s)
         return self._con
 
+    @con.setter
+    def con(self, value: duckdb.DuckDBPyConnection) -> None:
+        self._con = value  # tests wrap the connection (fault injection)
+
     def release(self) -> None:
         """Drop a read-only connection between reads, so a reader never holds the file for long.
 
