@@ -41,16 +41,8 @@ def _reads(method):
     """Release a read-only connection when the outermost read returns (see :meth:`Store.release`)."""
     @functools.wraps(method)
     def wrapper(self, *args, **kwargs):
-        self._depth += 1
-        try:
+        with self.reading():
             return method(self, *args, **kwargs)
-        except (duckdb.IOException, duckdb.InternalException, duckdb.SerializationException) as exc:
-            raise StoreError(f"cannot read the store {self.path}: {_first_line(str(exc))} (a damaged file, e.g. "
-                             f"cut short: restore it from a backup)") from exc
-        finally:
-            self._depth -= 1
-            if self._depth == 0:
-                self.release()
     return wrapper
 
 
