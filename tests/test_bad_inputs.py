@@ -436,18 +436,45 @@ def assert_clean(path: Path, **kw) -> None:
         assert all(str(t) == "float64" for t in r.frame.dtypes)
 
 
-@pytest.mark.parametrize("kind", sorted(BASES))
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(data=st.data())
-def test_fuzz_text_readers(kind, data, tmp_path):
+def fuzz_text(kind: str, data, tmp_path: Path) -> None:
     p = tmp_path / f"f_{kind}.txt"
     p.write_bytes(data.draw(mutated(BASES[kind])))
     assert_clean(p)
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(data=st.data())
-def test_fuzz_netcdf_reader(data, tmp_path):
+def fuzz_netcdf(data, tmp_path: Path) -> None:
     p = tmp_path / "f.nc"
     p.write_bytes(data.draw(mutated(NC)))
     assert_clean(p, all_points=True)
+
+
+_FAST = settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+_LONG = settings(max_examples=500, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+
+
+@pytest.mark.parametrize("kind", sorted(BASES))
+@_FAST
+@given(data=st.data())
+def test_fuzz_text_readers(kind, data, tmp_path):
+    fuzz_text(kind, data, tmp_path)
+
+
+@_FAST
+@given(data=st.data())
+def test_fuzz_netcdf_reader(data, tmp_path):
+    fuzz_netcdf(data, tmp_path)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", sorted(BASES))
+@_LONG
+@given(data=st.data())
+def test_fuzz_text_readers_long(kind, data, tmp_path):
+    fuzz_text(kind, data, tmp_path)
+
+
+@pytest.mark.slow
+@_LONG
+@given(data=st.data())
+def test_fuzz_netcdf_reader_long(data, tmp_path):
+    fuzz_netcdf(data, tmp_path)

@@ -88,7 +88,8 @@ def read_ndbc_file(path: Path, raw: bytes, *, mapping: dict[str, str] | None = N
                          encoding=enc, encoding_errors="replace", engine="c")
     except pd.errors.ParserError as exc:
         m = re.search(r"Expected (\d+) fields in line (\d+), saw (\d+)", str(exc))
-        where = f"line {n_header + int(m.group(2))}: {m.group(3)} fields, the header has {m.group(1)}" if m else exc
+        where = (f"line {n_header + int(m.group(2))}: {m.group(3)} fields, the header has {m.group(1)}" if m
+                 else "cannot parse the data lines as a table")
         raise InputError(f"{source}: {where}") from None
     if df.empty:
         raise InputError(f"{source}: no data rows")

@@ -31,7 +31,7 @@ import pandas as pd
 
 from wxops.weather.errors import InputError
 from wxops.weather.readers.common import (YEAR_RANGE, ReadResult, convert, finish, localize, resolve_columns,
-                                          uv_to_speed_dir)
+                                          safe_name, uv_to_speed_dir)
 
 __all__ = ["iter_netcdf", "BLOCK_BYTES", "MAX_VALUES"]
 
@@ -56,7 +56,7 @@ def _check_classic(source: str, path: Path) -> None:
         with netcdf_file(path, mmap=True):
             pass
     except Exception as exc:  # scipy maps every variable: a short file cannot hold them
-        raise InputError(f"{source}: truncated or corrupt NetCDF-3 file ({exc})") from None
+        raise InputError(f"{source}: truncated or corrupt NetCDF-3 file ({safe_name(exc, 120)})") from None
 
 
 def _open(source: str, path: Path):
@@ -72,8 +72,8 @@ def _open(source: str, path: Path):
         try:
             xr.open_dataset(path, decode_times=False).close()
         except Exception:
-            raise InputError(f"{source}: unreadable NetCDF file ({exc})") from None
-        raise InputError(f"{source}: cannot decode the time coordinate ({exc})") from None
+            raise InputError(f"{source}: unreadable NetCDF file ({safe_name(exc, 120)})") from None
+        raise InputError(f"{source}: cannot decode the time coordinate ({safe_name(exc, 120)})") from None
 
 
 def _coord(ds, names: tuple[str, ...], standard: str) -> str | None:
