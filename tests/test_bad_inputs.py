@@ -367,6 +367,19 @@ def test_gzip_that_inflates_past_the_limit_is_refused_in_bounded_memory(tmp_path
         read_file(plain)
 
 
+def test_netcdf_size_limits(monkeypatch):
+    import wxops.weather.readers.netcdf as nc
+
+    path = DATA / "era_interim_excerpt.nc"
+    monkeypatch.setattr(nc, "MAX_GRID_POINTS", 15)
+    with pytest.raises(WxopsError, match=r"a grid of 16 points, over the limit of 15; cut the area first"):
+        read_file(path, all_points=True)
+    monkeypatch.setattr(nc, "MAX_GRID_POINTS", 10**6)
+    monkeypatch.setattr(nc, "MAX_VALUES", 9)
+    with pytest.raises(WxopsError, match=r"10 time steps x [12] variables per point, over the limit of 9 values"):
+        read_file(path, all_points=True)
+
+
 @pytest.mark.slow
 def test_the_745_kB_gzip_that_inflates_to_300_MB(tmp_path):
     import resource

@@ -33,7 +33,7 @@ from wxops.weather.errors import InputError
 from wxops.weather.readers.common import (YEAR_RANGE, ReadResult, convert, finish, localize, resolve_columns,
                                           safe_name, uv_to_speed_dir)
 
-__all__ = ["iter_netcdf", "BLOCK_BYTES", "MAX_VALUES"]
+__all__ = ["iter_netcdf", "BLOCK_BYTES", "MAX_VALUES", "MAX_GRID_POINTS"]
 
 #: memory for one block of grid rows (all mapped variables, float64)
 BLOCK_BYTES = 128 * 2**20
@@ -99,7 +99,9 @@ def _time_name(ds) -> str | None:
 _REAL_CALENDARS = ("standard", "gregorian", "proleptic_gregorian", "noleap", "365_day")
 #: most values (time steps x mapped variables) one series may hold: bounds what a small,
 #: well-compressed NetCDF file can make us allocate (8 bytes each)
-MAX_VALUES = 50_000_000
+MAX_VALUES = 20_000_000
+#: most points a grid may have (its coordinates and the distance search are arrays over the grid)
+MAX_GRID_POINTS = 5_000_000
 
 
 def _utc_index(values: Any, source: str = "", name: str = "time") -> pd.DatetimeIndex:
@@ -207,6 +209,9 @@ class _Grid:
         self.dims = shapes.pop()
         first = next(iter(self.arrays.values()))
         self.shape = tuple(first.sizes[d] for d in self.dims)
+        if int(np.prod(self.shape, dtype=np.float64)) > MAX_GRID_POINTS:
+            raise InputError(f"{source}: a grid of {int(np.prod(self.shape, dtype=np.float64))} points, over the limit of "
+                             f"{MAX_GRID_POINTS}; cut the area first (e.g. ncks -d)")
         if self.dims:
             lat_n, lon_n = _coord(ds, _LAT, "latitude"), _coord(ds, _LON, "longitude")
             if lat_n is None or lon_n is None:
