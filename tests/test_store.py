@@ -5,6 +5,7 @@ from __future__ import annotations
 import subprocess
 import sys
 import textwrap
+import time
 
 import numpy as np
 import pandas as pd
@@ -215,9 +216,12 @@ def test_lock_message_names_a_reader_and_readers_let_the_writer_in(tmp_path):
     finally:
         holder.kill()
         holder.wait()
-    # a wxops reader releases its connection after each read: a writer gets in between reads
+    # a wxops reader releases its connection once idle: a writer gets in between reads
+    from wxops.weather.store import IDLE_RELEASE_S
+
     reader = Store(path, read_only=True)
     reader.sites()
+    time.sleep(2 * IDLE_RELEASE_S)
     writer = Store(path, lock_timeout_s=0.5)
     writer.close()
     assert reader.sites().empty  # and the reader reconnects on its next read

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import functools
 import re
+import threading
 import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
@@ -35,6 +36,8 @@ KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast")
 OBSERVED_KINDS: tuple[str, ...] = ("hindcast", "measured")
 
 _LOCK_RE = re.compile(r"lock", re.IGNORECASE)
+#: a read-only store drops its connection (and its shared lock) after this long without a read [s]
+IDLE_RELEASE_S = 0.25
 
 
 def _reads(method):
@@ -94,6 +97,9 @@ class Store:
         self.lock_timeout_s = lock_timeout_s
         self._con: duckdb.DuckDBPyConnection | None = None
         self._depth = 0  # nesting of public reads (a read-only connection is released after the outermost)
+        self._lock = threading.RLock()
+        self._idle: threading.Timer | None = None
+        self._generation = 0  # bumped whenever the connection is used: a pending idle release is stale
         if read_only and not self.path.exists():
             raise StoreError(f"no store at {self.path}: ingest data first (wxops ingest FILE --site NAME)")
         if not read_only and self.path.parent and not self.path.parent.exists():
@@ -120,24 +126,53 @@ class Store:
 
     @property
     def con(self) -> duckdb.DuckDBPyConnection:
-        """The DuckDB connection, reopened on demand after :meth:`release`."""
-        if self._con is None:
-            self._con = self._connect(self.read_only, self.lock_timeout_s)
-        return self._con
+        """The DuckDB connection, reopened on demand after :meth:`release`.
+
+        Used directly (outside :meth:`reading`), a read-only connection is kept until the next
+        managed read ends or the store is closed.
+        """
+        with self._lock:
+            self._cancel_idle()
+            if self._con is None:
+                self._con = self._connect(self.read_only, self.lock_timeout_s)
+            return self._con
 
     @con.setter
     def con(self, value: duckdb.DuckDBPyConnection) -> None:
         self._con = value  # tests wrap the connection (fault injection)
 
     def release(self) -> None:
-        """Drop a read-only connection between reads, so a reader never holds the file for long.
+        """Drop a read-only connection now (the next read reconnects).
 
-        A reader's shared lock keeps the nightly writer out; analyses and reports read through
-        :meth:`series` and friends, which call this when done (the next read reconnects).
+        A reader's shared lock keeps the nightly writer out. Reads through :meth:`series` and
+        friends (or :meth:`reading`) release it by themselves once the store has been idle for
+        :data:`IDLE_RELEASE_S`, so consecutive reads share one connection and a report that
+        renders for a minute does not hold the file meanwhile.
         """
-        if self.read_only and self._con is not None:
-            self._con.close()
-            self._con = None
+        with self._lock:
+            self._cancel_idle()
+            if self.read_only and self._con is not None:
+                self._con.close()
+                self._con = None
+
+    def _cancel_idle(self) -> None:
+        self._generation += 1
+        if self._idle is not None:
+            self._idle.cancel()
+            self._idle = None
+
+    def _schedule_idle_release(self) -> None:
+        self._cancel_idle()
+        generation = self._generation
+
+        def fire() -> None:
+            with self._lock:
+                if self._generation == generation and self._depth == 0:
+                    self.release()
+
+        self._idle = threading.Timer(IDLE_RELEASE_S, fire)
+        self._idle.daemon = True
+        self._idle.start()
 
     def _connect(self, read_only: bool, lock_timeout_s: float) -> duckdb.DuckDBPyConnection:
         deadline = time.monotonic() + lock_timeout_s
@@ -306,6 +341,8 @@ class Store:
 
     def close(self) -> None:
         """Close the connection (safe to call twice)."""
+        with self._lock:
+            self._cancel_idle()
         if self._con is None:
             return
         try:
@@ -316,17 +353,21 @@ class Store:
 
     @contextmanager
     def reading(self) -> Iterator[Store]:
-        """``with store.reading():`` several queries on one connection, released at the end (read-only)."""
-        self._depth += 1
+        """``with store.reading():`` several queries on one connection; a read-only one is released
+        when the store has then been idle for :data:`IDLE_RELEASE_S`."""
+        with self._lock:
+            self._cancel_idle()
+            self._depth += 1
         try:
             yield self
         except (duckdb.IOException, duckdb.InternalException, duckdb.SerializationException) as exc:
             raise StoreError(f"cannot read the store {self.path}: {_first_line(str(exc))} (a damaged file, e.g. "
                              f"cut short: restore it from a backup)") from exc
         finally:
-            self._depth -= 1
-            if self._depth == 0:
-                self.release()
+            with self._lock:
+                self._depth -= 1
+                if self._depth == 0 and self.read_only and self._con is not None:
+                    self._schedule_idle_release()
 
     def __enter__(self) -> Store:
         return self
