@@ -30,8 +30,7 @@ def describe(exc: BaseException) -> str:
         what = exc.strerror or type(exc).__name__
         if exc.errno == errno.ENOSPC:
             what = "no space left on device (disk full)"
-        where = exc.filename if exc.filename is not None else "system"
-        return f"{where}: {what}"
+        return f"{exc.filename}: {what}" if exc.filename is not None else what
     if isinstance(exc, MemoryError):
         return "out of memory: the input or the request is too large for this machine"
     if isinstance(exc, UnicodeDecodeError):
