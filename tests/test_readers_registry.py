@@ -100,3 +100,13 @@ def test_ingest_option_names(tmp_path):
     assert r.exit_code == 0, r.output
     help_text = runner.invoke(cli, ["windows", "--help"]).stdout
     assert "--max-gap-h" in help_text and "--max-gap," not in help_text and "--max-gap " not in help_text
+
+
+def test_a_start_that_is_not_a_time_is_one_line(tmp_path):
+    db = str(tmp_path / "s.duckdb")
+    runner = CliRunner()
+    runner.invoke(cli, ["--db", db, "ingest", str(DATA / "ndbc46097_head.txt"), "--site", "b", "--kind", "measured"])
+    for cmd in (["export", "b", "--to", str(tmp_path / "x.csv")], ["windows", "b", "--hs", "2", "--durations", "1"]):
+        r = runner.invoke(cli, ["--db", db, *cmd, "--start", "garbage"])
+        assert r.exit_code == 1 and r.stderr == ("error: 'garbage' is not a time (ISO 8601, e.g. 2020-01-31 or "
+                                                 "2020-01-31T12:00Z)\n"), r.output

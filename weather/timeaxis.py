@@ -7,12 +7,22 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from wxops.weather.errors import InputError
+
 __all__ = ["infer_step", "regularize", "step_hours", "as_utc", "utc_naive", "iso_utc"]
 
 
 def as_utc(t: Any) -> pd.Timestamp:
-    """A time (string, datetime, Timestamp) as a tz-aware UTC Timestamp; naive input is taken as UTC."""
-    ts = pd.Timestamp(t)
+    """A time (string, datetime, Timestamp) as a tz-aware UTC Timestamp; naive input is taken as UTC.
+
+    Raises :class:`~wxops.weather.errors.InputError` for text that is not a time (``--start garbage``).
+    """
+    try:
+        ts = pd.Timestamp(t)
+    except (ValueError, TypeError, OverflowError):
+        shown = str(t) if len(str(t)) <= 40 else str(t)[:37] + "..."
+        raise InputError(f"{shown!r} is not a time (ISO 8601, e.g. 2020-01-31 or 2020-01-31T12:00Z)") from None
+
     return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
 
 
