@@ -219,8 +219,9 @@ def test_ten_minute_record(db10, real_data):
     import numpy as np
     import pandas as pd
     table = run(db10, "persistence", "b", "--hs", "1.5")
-    assert "step 10 min, 4464 samples, 83.3 % missing (99.9 % usable after filling)" in \
-        table.stdout
+    # a 10-min grid holding hourly waves: the filled share says why usable exceeds present
+    assert ("step 10 min, 4464 samples, 83.3 % missing, 83.2 % filled (gaps <= 6 h): 99.9 % "
+            "usable = 16.7 % present + 83.2 % filled") in table.stdout, table.stdout
     res = run(db10, "persistence", "b", "--hs", "1.5", "--format", "json")
     assert res.exit_code == 0, res.output
     r = json.loads(res.stdout)[0]
@@ -255,7 +256,7 @@ def test_ten_minute_record(db10, real_data):
 def test_by_year_table_ends_with_the_spread(db):
     res = run(db, "persistence", "n3", "--hs", "2", "--by", "year")
     assert res.exit_code == 0, res.output
-    assert "across the years" in res.stdout and "tau_c_h_p50" in res.stdout
+    assert "across the years" in res.stdout and "tau_c_p50_h" in res.stdout  # pXX before the unit
     js = json.loads(run(db, "persistence", "n3", "--hs", "2", "--by", "year", "--format",
                         "json").stdout)
     assert [r["period"] for r in js] == ["2000"]  # JSON: the years only

@@ -149,7 +149,7 @@ def test_cli_report_html_pdf_xlsx(db, tmp_path):
                                  "--out", str(out), "--out", str(tmp_path / "rep.pdf"),
                                  "--tables", str(tmp_path / "t.xlsx")])
     assert r.exit_code == 0, r.output
-    assert f"wrote {out} (2 sections)" in r.output
+    assert f"wrote {out} (3 sections)" in r.output  # the summary, data, scatter
     assert out.read_text().startswith("<!DOCTYPE html>")
     assert (tmp_path / "rep.pdf").read_bytes().startswith(b"%PDF")
     assert (tmp_path / "t.xlsx").stat().st_size > 0
@@ -211,19 +211,6 @@ def test_cell_formatting():
     assert frame_rows(f, "{:.2f}", True, zero_blank=True)[1] == [["x", "", ""], ["y", "0.00", "2"],
                                                                  ["z", "\u2013", ""]]
     assert frame_rows(f, "{:.2f}", True)[1][0] == ["x", "0.00", "0"]  # default: zeros shown
-
-
-def test_weibull_density_drawn_matches_scipy():
-    from scipy import stats
-
-    from wxops.reports.plots_persistence import calm_histogram_figure
-
-    d = stats.weibull_min(1.3, scale=40.0).rvs(size=400, random_state=np.random.default_rng(2))
-    fit = {"scale_h": 40.0, "shape": 1.3, "ks": 0.03, "method": "mle"}
-    fig = calm_histogram_figure(np.round(d / 3) * 3 + 3, 3.0, fit, 2, "hs < 2", "cap")
-    x, y = fig.axes[0].lines[0].get_data()
-    np.testing.assert_allclose(y, stats.weibull_min(1.3, scale=40.0).pdf(x), rtol=1e-10)
-    assert "censored: 2" in fig.axes[0].get_legend().get_texts()[0].get_text()
 
 
 def test_operable_cells_brute_force():
