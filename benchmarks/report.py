@@ -21,6 +21,7 @@ Run: ``python benchmarks/report.py`` (about 1-2 minutes including the set-up).
 
 from __future__ import annotations
 
+import os
 import sys
 import tempfile
 import time
@@ -108,8 +109,16 @@ def main() -> None:
               f"{time.perf_counter() - t0:.1f} s (not timed)")
         cfg = load_config(ROOT / "data" / "examples" / "report.toml")
 
+        def cpu() -> tuple[float, float]:
+            import resource
+
+            me = resource.getrusage(resource.RUSAGE_SELF)
+            kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+            return me.ru_utime + me.ru_stime, kids.ru_utime + kids.ru_stime
+
         def make(render: tuple[str, ...]) -> tuple[dict[str, float], object, int]:
             times: dict[str, float] = {}
+            c0 = cpu()
             t = time.perf_counter()
             rep = build_report(store, "nora10", cfg, render=render,
                                on_section=lambda n, s: times.__setitem__(n, s))
@@ -124,6 +133,9 @@ def main() -> None:
             n_xlsx = len(rep.excel())
             times["excel"] = time.perf_counter() - t
             times["total"] = times["build"] + times["html"] + times["pdf"] + times["excel"]
+            c1 = cpu()
+            # CPU seconds: the parent's and its workers' (wall time depends on the machine's load)
+            times["cpu_self"], times["cpu_workers"] = c1[0] - c0[0], c1[1] - c0[1]
             times["sizes"] = (n_html, n_pdf, n_xlsx)
             return times, rep, sum(len(s.figures) for s in rep.sections)
 
@@ -138,12 +150,13 @@ def main() -> None:
         total = times["total"]
         print(f"TOTAL {total:6.2f} s for {len(rep.sections)} sections, {n_fig} figures "
               f"(goal < {GOAL_S:.0f} s: {'PASS' if total < GOAL_S else 'FAIL'})")
+        print(f"CPU   {times['cpu_self']:6.2f} s in this process + {times['cpu_workers']:.2f} s in the "
+              f"figure workers (load average now {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
         failed = rep.failed()
         if failed:
             print("FAILED sections:", [(s.key, s.error) for s in failed])
         html_a = rep.html()
         rep.close()
-        import os
 
         os.environ["WXOPS_REPORT_WORKERS"] = "0"
         try:
@@ -153,7 +166,8 @@ def main() -> None:
         assert rep0.html() == html_a  # the same page, drawn either way
         print(f"serial reference (figures drawn by each writer): build {ref['build']:.2f} s, "
               f"HTML {ref['html']:.2f} s, PDF {ref['pdf']:.2f} s, Excel {ref['excel']:.2f} s, "
-              f"TOTAL {ref['total']:.2f} s; ratio {ref['total'] / total:.2f}x (same HTML)")
+              f"TOTAL {ref['total']:.2f} s (CPU {ref['cpu_self']:.2f} s); ratio {ref['total'] / total:.2f}x "
+              "(same HTML)")
         rep0.close()
 
         # reference: the report's own computations against plain loops

@@ -61,8 +61,8 @@ def config_path(tmp_path_factory) -> Path:
         text = text.replace(f'"{f}"', f'"{(EXAMPLES / f).as_posix()}"')
     text = text.replace(f'"{(EXAMPLES / "limit_crane_tip.csv").as_posix()}"]',
                         f'"{(EXAMPLES / "limit_crane_tip.csv").as_posix()}", "{(d / "rov.csv").as_posix()}"]')
-    text = text.replace('by = "month"\n\n[persistence]', 'by = "month"\ntable_8_1_by = "month"\n\n[persistence]')
-    assert 'table_8_1_by = "month"' in text
+    text = text.replace('# table_8_1_by = "month"', 'table_8_1_by = "month"')  # on request
+    assert '\ntable_8_1_by = "month"' in text
     p = d / "report.toml"
     p.write_text(text)
     return p
