@@ -8,7 +8,7 @@ section's figures as SVG text (HTML) and/or an RGBA raster (PDF) and sends them 
 the parent meanwhile builds the next section. :meth:`FigureRenderer.collect` stores the
 results on each :class:`FigureItem` (``item.rendered``), where the writers take them.
 
-Without ``fork`` (Windows, macOS spawn default) or with ``WXOPS_REPORT_WORKERS=0`` the
+On other systems than Linux (no safe ``fork``) or with ``WXOPS_REPORT_WORKERS=0`` the
 figures are drawn on demand in the calling process: same output, serial.
 """
 
@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import sys
+import warnings
 from typing import Any
 
 from wxops.reports.model import FigureItem
@@ -66,8 +68,10 @@ class FigureRenderer:
     def __init__(self, formats: tuple[str, ...]) -> None:
         self.formats = tuple(f for f in formats if f in ("svg", "rgba"))
         self.max_workers = _workers()
+        # fork only on Linux: macOS lists it but forking a process that has used system
+        # frameworks is unsafe there
         self.enabled = bool(self.formats) and self.max_workers > 0 and \
-            "fork" in mp.get_all_start_methods()
+            sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods()
         self._ctx = mp.get_context("fork") if self.enabled else None
         self._jobs: list[tuple[Any, Any, list[FigureItem]]] = []
 
@@ -80,7 +84,11 @@ class FigureRenderer:
         # workers (one per section, a handful), and collect() gathers them at the end
         recv, send = self._ctx.Pipe(duplex=False)
         proc = self._ctx.Process(target=_worker, args=(items, self.formats, send), daemon=True)
-        proc.start()
+        with warnings.catch_warnings():
+            # Python >= 3.12 warns on fork() with threads (DuckDB's): the worker only draws
+            # matplotlib figures, it touches no lock those threads hold
+            warnings.filterwarnings("ignore", category=DeprecationWarning, message=".*fork.*")
+            proc.start()
         send.close()
         self._jobs.append((proc, recv, items))
 
