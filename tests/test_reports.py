@@ -84,6 +84,13 @@ def page(report) -> str:
 
 
 @pytest.fixture(scope="session")
+def workbook(report):
+    from openpyxl import load_workbook
+
+    return load_workbook(io.BytesIO(report.excel()))
+
+
+@pytest.fixture(scope="session")
 def cfg(config_path):
     from wxops.reports.config import load_config
 
@@ -443,11 +450,10 @@ def test_caption_names_kind_and_dataset_once():
 
 # ---------------------------------------------------------------- exports
 
-def test_excel_workbook_has_every_table(report):
-    from openpyxl import load_workbook
+def test_excel_workbook_has_every_table(report, workbook):
     from wxops.reports.tables import table_names
 
-    wb = load_workbook(io.BytesIO(report.excel()))
+    wb = workbook
     names = table_names(report, limit=31)
     assert wb.sheetnames == ["index"] + names
     for name, (_, t) in zip(names, report.tables()):
@@ -664,10 +670,8 @@ def test_activity_times_always_show_the_hour(report, page):
     assert any(r[1].endswith("00:00") for r in body)  # midnight keeps its hour
 
 
-def test_excel_sheet_names_say_what_they_hold(report):
-    from openpyxl import load_workbook
-
-    wb = load_workbook(io.BytesIO(report.excel()))
+def test_excel_sheet_names_say_what_they_hold(workbook):
+    wb = workbook
     names = wb.sheetnames[1:]
     assert all(len(n) <= 31 for n in names) and len({n.lower() for n in names}) == len(names)
     assert "pers_wait_hs2+ws15" not in names  # the criterion's limits are kept
