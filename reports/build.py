@@ -52,6 +52,34 @@ def _as_config(config: ReportConfig | str | Path | dict, strict: bool) -> Report
     return load_config(config, strict=strict)
 
 
+def _build_sections(report: Report, cfg: ReportConfig, ctx: SectionContext, table: dict,
+                    missing: dict[str, str], keep_going: bool,
+                    on_section: Callable[[str, float], None] | None, renderer: Any) -> None:
+    """Build each configured section into ``report`` (errors in place with ``keep_going``)."""
+    for sec in cfg.sections:
+        t0 = time.perf_counter()
+        if sec.name in missing:
+            section = Section(sec.name, section_title(sec.name), error=missing[sec.name])
+        else:
+            try:
+                section = table[sec.name]()(ctx, sec)
+            except WxopsError as exc:
+                if not keep_going:
+                    raise
+                section = Section(sec.name, section_title(sec.name), error=str(exc))
+            except Exception as exc:  # a bug: with keep_going, show it in place, with the trace
+                if not keep_going:
+                    raise
+                section = Section(sec.name, section_title(sec.name),
+                                  error=f"{type(exc).__name__}: {exc}\n"
+                                        + "".join(traceback.format_exc(limit=-3)))
+        section.title = section.title or section_title(sec.name)
+        report.sections.append(section)
+        renderer.submit(section.figures)
+        if on_section is not None:
+            on_section(sec.name, time.perf_counter() - t0)
+
+
 def build_report(store: Any, site: str, config: ReportConfig | str | Path | dict, *,
                  keep_going: bool = False, title: str | None = None,
                  on_section: Callable[[str, float], None] | None = None,
@@ -106,34 +134,17 @@ def build_report(store: Any, site: str, config: ReportConfig | str | Path | dict
     if cfg.problems.get(""):
         report.sections.append(Section("config", "Report configuration",
                                        error="\n".join(cfg.problems[""])))
-    for sec in cfg.sections:
-        t0 = time.perf_counter()
-        if sec.name in missing:
-            section = Section(sec.name, section_title(sec.name), error=missing[sec.name])
-        else:
-            try:
-                section = table[sec.name]()(ctx, sec)
-            except WxopsError as exc:
-                if not keep_going:
-                    raise
-                section = Section(sec.name, section_title(sec.name), error=str(exc))
-            except Exception as exc:  # a bug: with keep_going, show it in place, with the trace
-                if not keep_going:
-                    raise
-                section = Section(sec.name, section_title(sec.name),
-                                  error=f"{type(exc).__name__}: {exc}\n"
-                                        + "".join(traceback.format_exc(limit=-3)))
-        section.title = section.title or section_title(sec.name)
-        report.sections.append(section)
-        renderer.submit(section.figures)
-        if on_section is not None:
-            on_section(sec.name, time.perf_counter() - t0)
-    if cfg.summary:
-        from wxops.reports.summary import data_basis, summary_section
+    try:
+        _build_sections(report, cfg, ctx, table, missing, keep_going, on_section, renderer)
+        if cfg.summary:
+            from wxops.reports.summary import data_basis, summary_section
 
-        max_gap = next((float(s.get("max_gap_h", 6.0)) for s in cfg.sections
-                        if s.name == "persistence"), 6.0)
-        at = 1 if report.sections and report.sections[0].key == "config" else 0
-        report.sections.insert(at, summary_section(report.sections, site, info,
-                                                   data_basis(series, info, max_gap_h=max_gap)))
+            max_gap = next((float(s.get("max_gap_h", 6.0)) for s in cfg.sections
+                            if s.name == "persistence"), 6.0)
+            at = 1 if report.sections and report.sections[0].key == "config" else 0
+            report.sections.insert(at, summary_section(report.sections, site, info,
+                                                       data_basis(series, info, max_gap_h=max_gap)))
+    except BaseException:
+        renderer.abort()  # no worker left drawing for a report nobody will write
+        raise
     return report

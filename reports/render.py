@@ -107,6 +107,14 @@ class FigureRenderer:
         recv.close()
         self._jobs.remove(job)
 
+    def abort(self) -> None:
+        """Stop every worker (the build failed: nobody will read their drawings)."""
+        for proc, recv, _ in self._jobs:
+            proc.terminate()
+            proc.join()
+            recv.close()
+        self._jobs.clear()
+
     def collect(self) -> None:
         """Wait for every worker and store its drawings on the figure items."""
         for job in list(self._jobs):

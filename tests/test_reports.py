@@ -720,3 +720,21 @@ def test_pdf_headers_never_run_together(report):
                 # bold header text fits its column, with the 3 pt padding on each side
                 assert max(len(x) for x in lines) * 1.12 * _TAB_PT * _CHAR_W <= width - 6 + 1e-6
             assert sum(b.data["widths"]) <= 8.27 * 72 - 100 + 1e-6 or len(b.data["widths"]) <= 2
+
+
+def test_figure_workers_stop_when_the_build_fails(rstore, monkeypatch):
+    """A section raising after others were handed to workers leaves no worker behind."""
+    import multiprocessing as mp
+
+    from wxops.reports.build import build_report
+    from wxops.reports.sections import climate
+    from wxops.weather.errors import DataError
+
+    def boom(ctx, cfg):
+        raise DataError("climate failed on purpose")
+
+    monkeypatch.setattr(climate, "build", boom)
+    before = set(mp.active_children())
+    with pytest.raises(DataError, match="on purpose"):
+        build_report(rstore, "nora10", {"data": {}, "climate": {}}, render=("html", "pdf"))
+    assert set(mp.active_children()) <= before
