@@ -139,6 +139,18 @@ def main() -> None:
             times["sizes"] = (n_html, n_pdf, n_xlsx)
             return times, rep, sum(len(s.figures) for s in rep.sections)
 
+        # warm-up, not timed: imports, font caches and the first layouts on two years of the
+        # record, so that neither timed run pays for them
+        from wxops.reports.config import parse_config
+        from wxops.weather.tomlfile import read_toml
+
+        path = ROOT / "data" / "examples" / "report.toml"
+        warm = parse_config(read_toml(path, "report config") | {"start": "1990-01-01",
+                                                                 "end": "1991-12-31"}, source=path)
+        w = build_report(store, "nora10", warm, render=("html", "pdf"))
+        w.html(), w.pdf(), w.excel()
+        w.close()
+
         times, rep, n_fig = make(("html", "pdf"))
         for n in [s.key for s in rep.sections if s.key in times]:
             print(f"  section {n:<12} {times[n]:6.2f} s (figures drawn meanwhile)")
