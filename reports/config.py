@@ -41,7 +41,7 @@ from typing import Any
 
 from wxops.weather.errors import ConfigError, WxopsError
 
-__all__ = ["SECTIONS", "SECTION_KEYS", "ReportConfig", "SectionConfig", "load_config",
+__all__ = ["SECTIONS", "SECTION_KEYS", "ReportConfig",  # noqa: F822 (module __getattr__) "SectionConfig", "load_config",
            "parse_config", "site_problems"]
 
 _TOP_KEYS = {"title": "str", "sections": "list[str]", "dataset": "str", "kind": "str",

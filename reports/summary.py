@@ -44,12 +44,12 @@ def summary_section(sections: list[Section], site: str, info: dict[str, Any],
         + (f", {info['provider']}" if info.get("provider") else "")
         + (f", {info['lat']:.3f} N {info['lon']:.3f} E" if info.get("lat") is not None
            and info.get("lon") is not None else "") + ").")
-    rows = [("span", f"{basis['start']:%Y-%m-%d %H:%M} to {basis['end']:%Y-%m-%d %H:%M} UTC "
-                     f"({basis['years']:.1f} years)", "sec-data"),
+    rows = [("span", (f"{basis['start']:%Y-%m-%d %H:%M} to {basis['end']:%Y-%m-%d %H:%M} UTC "
+                      f"({basis['years']:.1f} years)"), "sec-data"),
             ("time step", f"{basis['step_h']:g} h", "sec-data"),
             (f"{basis['variable']} missing", f"{basis['missing_pct']:.1f} % of the steps", "sec-data"),
-            ("filled", f"{basis['filled_pct']:.1f} % of the steps (gaps up to {basis['max_gap_h']:g} h, "
-                       "linear)", "sec-data"),
+            ("filled", (f"{basis['filled_pct']:.1f} % of the steps (gaps up to "
+                        f"{basis['max_gap_h']:g} h, linear)"), "sec-data"),
             ("usable", f"{basis['usable_pct']:.1f} % = present + filled", "sec-data"),
             ("segments", f"{basis['n_segments']} runs of usable steps", "sec-data")]
     s.tables.append(Table("data_basis", "Data basis", pd.DataFrame(
