@@ -61,8 +61,8 @@ def config_path(tmp_path_factory) -> Path:
         text = text.replace(f'"{f}"', f'"{(EXAMPLES / f).as_posix()}"')
     text = text.replace(f'"{(EXAMPLES / "limit_crane_tip.csv").as_posix()}"]',
                         f'"{(EXAMPLES / "limit_crane_tip.csv").as_posix()}", "{(d / "rov.csv").as_posix()}"]')
-    text = text.replace('by = "month"\n\n[persistence]', 'by = "month"\ntable_8_1_by = "month"\n\n[persistence]')
-    assert 'table_8_1_by = "month"' in text
+    text = text.replace('# table_8_1_by = "month"', 'table_8_1_by = "month"')  # on request
+    assert '\ntable_8_1_by = "month"' in text
     p = d / "report.toml"
     p.write_text(text)
     return p
@@ -81,6 +81,13 @@ def report(rstore, config_path):
 @pytest.fixture(scope="session")
 def page(report) -> str:
     return report.html()
+
+
+@pytest.fixture(scope="session")
+def workbook(report):
+    from openpyxl import load_workbook
+
+    return load_workbook(io.BytesIO(report.excel()))
 
 
 @pytest.fixture(scope="session")
@@ -443,11 +450,10 @@ def test_caption_names_kind_and_dataset_once():
 
 # ---------------------------------------------------------------- exports
 
-def test_excel_workbook_has_every_table(report):
-    from openpyxl import load_workbook
+def test_excel_workbook_has_every_table(report, workbook):
     from wxops.reports.tables import table_names
 
-    wb = load_workbook(io.BytesIO(report.excel()))
+    wb = workbook
     names = table_names(report, limit=31)
     assert wb.sheetnames == ["index"] + names
     for name, (_, t) in zip(names, report.tables()):
@@ -664,10 +670,8 @@ def test_activity_times_always_show_the_hour(report, page):
     assert any(r[1].endswith("00:00") for r in body)  # midnight keeps its hour
 
 
-def test_excel_sheet_names_say_what_they_hold(report):
-    from openpyxl import load_workbook
-
-    wb = load_workbook(io.BytesIO(report.excel()))
+def test_excel_sheet_names_say_what_they_hold(workbook):
+    wb = workbook
     names = wb.sheetnames[1:]
     assert all(len(n) <= 31 for n in names) and len({n.lower() for n in names}) == len(names)
     assert "pers_wait_hs2+ws15" not in names  # the criterion's limits are kept
@@ -716,3 +720,21 @@ def test_pdf_headers_never_run_together(report):
                 # bold header text fits its column, with the 3 pt padding on each side
                 assert max(len(x) for x in lines) * 1.12 * _TAB_PT * _CHAR_W <= width - 6 + 1e-6
             assert sum(b.data["widths"]) <= 8.27 * 72 - 100 + 1e-6 or len(b.data["widths"]) <= 2
+
+
+def test_figure_workers_stop_when_the_build_fails(rstore, monkeypatch):
+    """A section raising after others were handed to workers leaves no worker behind."""
+    import multiprocessing as mp
+
+    from wxops.reports.build import build_report
+    from wxops.reports.sections import climate
+    from wxops.weather.errors import DataError
+
+    def boom(ctx, cfg):
+        raise DataError("climate failed on purpose")
+
+    monkeypatch.setattr(climate, "build", boom)
+    before = set(mp.active_children())
+    with pytest.raises(DataError, match="on purpose"):
+        build_report(rstore, "nora10", {"data": {}, "climate": {}}, render=("html", "pdf"))
+    assert set(mp.active_children()) <= before
