@@ -130,14 +130,16 @@ def _run_block(raw: dict[str, np.ndarray], ctx: _Context, block: _Block) -> dict
     """Compute one block's points and write its part file; returns counts and seconds."""
     t0, c0 = time.perf_counter(), time.process_time()
     analysis = ANALYSES[ctx.analysis]
-    canon = ctx.converter.canonical(raw)
+    # (time, y, x) -> (y, x, time) once per block: each point's series is then one contiguous row
+    canon = {v: np.ascontiguousarray(np.moveaxis(a, 0, -1))
+             for v, a in ctx.converter.canonical(raw).items()}
     ny, nx = block.lats.size, block.lons.size
     tables, heads = [], []
     kernel_s = 0.0
     n_sea = 0
     for i in range(ny):
         for j in range(nx):
-            data = {v: np.ascontiguousarray(a[:, i, j]) for v, a in canon.items()}
+            data = {v: a[i, j] for v, a in canon.items()}
             attrs = {"site": f"{ctx.name}[{block.i0 + i},{block.j0 + j}]", "dataset": ctx.name,
                      "kind": "hindcast", "issued": None, "lat": float(block.lats[i]),
                      "lon": float(block.lons[j])}
@@ -150,7 +152,7 @@ def _run_block(raw: dict[str, np.ndarray], ctx: _Context, block: _Block) -> dict
                     with warnings.catch_warnings():
                         warnings.simplefilter("ignore", WxopsWarning)
                         table = analysis.run(frame, **ctx.params)
-                except (DataError, InputError) as exc:  # the kernel refuses this point's series
+                except WxopsError as exc:  # the kernel refuses this point's series (as for a site)
                     head |= {"status": 2, "message": str(exc)}
                 else:
                     years = float(table["data_years"].iloc[0]) if "data_years" in table else np.inf
