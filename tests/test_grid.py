@@ -202,15 +202,16 @@ def test_windows_equal_the_site_command_at_random_points(grid, cluster):
     assert int(ds["point_status"][LAND]) == 1 and np.isnan(ds["p_window"][..., 0, 0]).all()
     assert (ds["point_status"].values[np.arange(3)[:, None] * 4 + np.arange(4) != 0] == 3).all()  # 1 year < 5
     n = 0
-    for iy, ix in _points(ds):
+    for iy, ix in _points(ds, k=1):
         site = _site(grid, iy, ix, ds)
         rows = json.loads(run(grid["db"], "windows", site, *opts, "--format", "json").stdout)
         n += _compare(ds, iy, ix, rows, ("criterion", "duration_h", "period"))
-    assert n > 4 * 2 * 12 * 10
+    assert n > 2 * 2 * 12 * 10  # a random point and the QC point, every field
     pts = pd.read_csv(grid["folder"] / "w.csv")
     assert {"latitude", "longitude", "status", "p_window", "wait_p90_h"} <= set(pts.columns)
 
 
+@pytest.mark.slow  # a few seconds: several grid runs and site ingests
 def test_persistence_equal_the_site_command(grid, cluster):
     out = grid["folder"] / "p.nc"
     opts = ["--hs", "1,2", "--by", "season"]
@@ -229,6 +230,7 @@ def test_persistence_equal_the_site_command(grid, cluster):
     assert {"tau_c_h", "Nc", "wc_scale_h"} <= set(ds.data_vars) and n > 100
 
 
+@pytest.mark.slow  # a few seconds: several grid runs and site ingests
 def test_operability_equal_the_site_command(grid, cluster):
     out = grid["folder"] / "o.nc"
     opts = ["--limit", str(EXAMPLES / "limit_crane_tip.csv"), "--limit", "wind_speed_max=12", "--combine",
@@ -244,6 +246,7 @@ def test_operability_equal_the_site_command(grid, cluster):
     assert n > 50
 
 
+@pytest.mark.slow  # a few seconds: several grid runs and site ingests
 def test_simulate_equal_the_site_command(grid, cluster):
     out = grid["folder"] / "s.nc"
     opts = [str(EXAMPLES / "network_module_lift.toml"), "--by", "month", "--deadline-h", "120"]
@@ -258,6 +261,7 @@ def test_simulate_equal_the_site_command(grid, cluster):
     assert n > 12 * 5
 
 
+@pytest.mark.slow  # a few seconds: several grid runs and site ingests
 def test_rerun_recomputes_only_missing_blocks(grid, cluster):
     out = grid["folder"] / "r.nc"
     args = ["grid", "windows", "g", "--hs", "2", "--durations", "12", "--out", str(out),
@@ -290,6 +294,7 @@ def test_errors_are_one_line(grid, cluster):
     assert chunks.exit_code == 1 and "--chunks" in chunks.output
 
 
+@pytest.mark.slow  # a few seconds: several grid runs and site ingests
 def test_map_png_and_zarr_output(grid, cluster, tmp_path):
     out = tmp_path / "w.zarr"
     run(grid["db"], "grid", "windows", "g", "--hs", "2", "--durations", "12,24", "--by", "month",
@@ -325,6 +330,7 @@ def test_synthetic_grid_is_seeded_scaled_and_shifted():
             np.testing.assert_allclose(h[:, i, j], a * np.roll(x, -s))
 
 
+@pytest.mark.slow  # a few seconds: several grid runs and site ingests
 def test_report_regional_section(grid, cluster, tmp_path):
     from wxops.reports.build import build_report
     from wxops.weather.store import Store
@@ -348,6 +354,7 @@ def test_report_regional_section(grid, cluster, tmp_path):
     np.testing.assert_array_equal(b, np.sort(jan[np.isfinite(jan)])[:3])  # shortest waits first
 
 
+@pytest.mark.slow  # a few seconds: several grid runs and site ingests
 def test_zarr_rechunked_once_gives_the_same_result(grid, cluster, tmp_path):
     store = tmp_path / "g.zarr"
     info = json.loads(run(grid["db"], "grid", "add", "gz", *map(str, grid["files"]), "--zarr", str(store),

@@ -40,7 +40,7 @@ def test_example_config_is_valid():
     from wxops.reports.config import SECTIONS, load_config
 
     cfg = load_config(EXAMPLES / "report.toml")
-    assert cfg.names() == list(SECTIONS)
+    assert cfg.names() == [s for s in SECTIONS if s != "regional"]  # regional needs a grid result
     assert len(cfg.loaded) == 4  # limit table, two networks, one operation, all parsed
 
 
