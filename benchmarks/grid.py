@@ -96,10 +96,10 @@ def timed_run(src, n_workers: int, root: Path, label: str):
 
 def site_kernel_per_point(src, sample: list[tuple[int, int]]) -> tuple[float, dict]:
     """The site kernel alone on the sample points' series (frames built beforehand)."""
-    canon = {v: a.compute() for v, a in src.raw.items()}
     frames = {}
-    for iy, ix in sample:
-        frames[(iy, ix)] = point_frame(src.times, {v: a[:, iy, ix] for v, a in canon.items()}, step=src.step,
+    for iy, ix in sample:  # only the sample's columns are generated (one block each)
+        data = {v: np.asarray(a[:, iy, ix].compute(scheduler="sync")) for v, a in src.raw.items()}
+        frames[(iy, ix)] = point_frame(src.times, src.converter.canonical(data), step=src.step,
                                        source="bench", attrs={})
     window_table(next(iter(frames.values())), PARAMS["criteria"], PARAMS["durations_h"], by="month")
     t0, c0 = time.perf_counter(), time.process_time()

@@ -254,7 +254,9 @@ def _write_dataset(ds, out: Path) -> None:
     tmp = out.with_name(f".{out.name}.{uuid.uuid4().hex}.tmp")
     try:
         if out.suffix == ".zarr":
-            ds.to_zarr(tmp, mode="w", consolidated=False)
+            # text labels as variable-length strings: Zarr v3 has no spec for fixed-width unicode
+            text = {k: ds[k].astype(object) for k in ds.coords if ds[k].dtype.kind == "U"}
+            ds.assign_coords(text).to_zarr(tmp, mode="w", consolidated=False)
             if out.exists():
                 shutil.rmtree(out) if out.is_dir() else out.unlink()
         else:
