@@ -41,9 +41,10 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from wxops.grid.engine import assemble, run_grid  # noqa: E402
-from wxops.grid.source import point_frame, synthetic_grid  # noqa: E402
-from wxops.weather.windows import window_table  # noqa: E402
+from wxops.weather.windows import window_table
+
+from wxops.grid.engine import assemble, run_grid
+from wxops.grid.source import point_frame, synthetic_grid
 
 ERA5 = "era5-point/ERA5_lon109.94_lat15.51_20000101_20101231.csv"
 PARAMS = {"criteria": ["hs < 1.5"], "durations_h": [12.0, 24.0, 48.0], "by": "month", "seasons": None,

@@ -13,10 +13,9 @@ from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
-
 from wxops.reports.style import add_caption, styled
 
-__all__ = ["map_figure", "coastline_file"]
+__all__ = ["coastline_file", "map_figure"]
 
 
 def coastline_file() -> Path | None:

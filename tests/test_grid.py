@@ -74,7 +74,9 @@ def build_grid_files(real_data: Path, folder: Path) -> list[Path]:
         for j in range(lons.size):
             shift = int(rng.integers(0, n))
             a = float(rng.uniform(0.6, 1.4))
-            roll = lambda c: np.roll(base[c].to_numpy(), shift)  # noqa: E731
+            def roll(c, shift=shift):
+                return np.roll(base[c].to_numpy(), shift)
+
             hs = roll("hs") * a
             for _ in range(6):  # short gaps (filled: <= 6 h) and long ones (not filled)
                 k, ln = int(rng.integers(0, n - 50)), int(rng.choice([2, 5, 30]))

@@ -11,7 +11,6 @@ import json
 
 import numpy as np
 import pytest
-
 from test_grid import _compare, _same, _xr, real_data, run  # noqa: F401 - fixtures and helpers
 
 pytestmark = pytest.mark.slow

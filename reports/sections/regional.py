@@ -21,14 +21,13 @@ import json
 
 import numpy as np
 import pandas as pd
-
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_regional import map_figure
 from wxops.reports.sections.context import SectionContext
 from wxops.weather.errors import ConfigError, InputError
 
-__all__ = ["build", "MAIN"]
+__all__ = ["MAIN", "build"]
 
 #: the variable shown by default per analysis
 MAIN = {"windows": "wait_mean_h", "persistence": "tau_c_h", "operability": "operability",

@@ -9,7 +9,6 @@ results as a CF NetCDF/Zarr Dataset (``--out``) and a long table of the points
 from __future__ import annotations
 
 import hashlib
-import json
 import os
 import shutil
 import sys
@@ -21,9 +20,9 @@ import click
 import numpy as np
 import pandas as pd
 
-from wxops.weather.errors import InputError
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
+from wxops.weather.errors import InputError
 
 __all__ = ["COMMANDS", "grid"]
 

@@ -17,13 +17,14 @@ durations, loaded limit tables, a loaded network), so a block task can carry the
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-__all__ = ["Analysis", "ANALYSES", "BASIS"]
+__all__ = ["ANALYSES", "BASIS", "Analysis"]
 
 #: per-point data basis (METHODS 1.3), one value per point, from the table's first row
 BASIS = ("n_samples", "missing_pct", "n_segments", "record_years", "data_years")

@@ -29,20 +29,29 @@ import sys
 import time
 import uuid
 import warnings
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from wxops.weather.errors import DataError, InputError, WxopsError, WxopsWarning
-from wxops.weather.seasons import MONTHS
 from wxops.grid.analyses import ANALYSES, BASIS, Analysis, numeric_columns
 from wxops.grid.source import Converter, GridSource, point_frame
+from wxops.weather.errors import DataError, InputError, WxopsError, WxopsWarning
+from wxops.weather.seasons import MONTHS
 
-__all__ = ["GridRunError", "RunStats", "run_grid", "assemble", "job_key", "make_client",
-           "STATUS", "SHORT_YEARS"]
+__all__ = [
+    "SHORT_YEARS",
+    "STATUS",
+    "GridRunError",
+    "RunStats",
+    "assemble",
+    "job_key",
+    "make_client",
+    "run_grid",
+]
 
 #: per-point flag values (CF ``flag_values`` / ``flag_meanings``)
 STATUS = {0: "ok", 1: "no_data", 2: "no_result", 3: "short_record"}

@@ -11,11 +11,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from wxops.weather.errors import InputError
 
-__all__ = ["open_result", "select_field", "plot_map"]
+__all__ = ["open_result", "plot_map", "select_field"]
 
 
 def open_result(path: Path):

@@ -14,18 +14,19 @@ units, dimensions, time span and step, and the number of sea points;
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from wxops.grid.source import GridSource, open_grid
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.ingest import sha256_of
 from wxops.weather.store import Store
-from wxops.grid.source import GridSource, open_grid
 
-__all__ = ["register_grid", "load_grid", "grid_row", "list_grids", "ensure_tables"]
+__all__ = ["ensure_tables", "grid_row", "list_grids", "load_grid", "register_grid"]
 
 _DDL = """
 CREATE TABLE IF NOT EXISTS grids (

@@ -22,10 +22,11 @@ Synthetic grids (:func:`synthetic_grid`) are built lazily from a real series.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -36,8 +37,16 @@ from wxops.weather.readers.netcdf import _Grid, _time_name, _utc_index
 from wxops.weather.timeaxis import infer_step, regularize, step_hours, utc_naive
 from wxops.weather.variables import CANONICAL, VARIABLES
 
-__all__ = ["GridSource", "Converter", "open_grid", "point_frame", "parse_chunks", "default_chunks",
-           "synthetic_grid", "BLOCK_BYTES"]
+__all__ = [
+    "BLOCK_BYTES",
+    "Converter",
+    "GridSource",
+    "default_chunks",
+    "open_grid",
+    "parse_chunks",
+    "point_frame",
+    "synthetic_grid",
+]
 
 #: target size of one block of raw values (all variables, float64) [bytes]
 BLOCK_BYTES = 64 * 2**20
@@ -103,7 +112,7 @@ class GridSource:
     def step(self) -> pd.Timedelta:
         return infer_step(self.times)
 
-    def select_time(self, start: Any = None, end: Any = None) -> "GridSource":
+    def select_time(self, start: Any = None, end: Any = None) -> GridSource:
         """The grid restricted to ``start <= time <= end`` (as ``Store.series`` filters a site)."""
         if start is None and end is None:
             return self
