@@ -368,3 +368,13 @@ def test_zarr_rechunked_once_gives_the_same_result(grid, cluster, tmp_path):
     a, b = _xr(tmp_path / "a.nc"), _xr(tmp_path / "b.nc")
     for v in a.data_vars:
         np.testing.assert_array_equal(a[v].values, b[v].values)
+
+
+def test_every_point_refused_is_said_not_hidden(grid, cluster):
+    out = grid["folder"] / "refused.nc"
+    res = run(grid["db"], "grid", "operability", "g", "--limit", "current_speed_max=1", "--by", "all",
+              "--out", str(out), "--scheduler", cluster)
+    assert "warning: the site kernel refused every sea point" in res.stderr
+    ds = _xr(out)
+    status = ds["point_status"].values
+    assert (status == 2).sum() == 11 and (status == 1).sum() == 1  # no_result at sea, no_data on land

@@ -213,6 +213,12 @@ def _run(app: AppContext, name: str, analysis: str, params: dict[str, Any], key:
     click.echo(f"wrote {out}: {stats.n_points} points ({stats.n_sea} sea points computed now), "
                f"{stats.n_computed} blocks computed, {stats.n_reused} reused, {stats.wall_s:.1f} s "
                f"(block results in {stats.parts_dir})", err=True)
+    refused = points[points["status"] == "no_result"]
+    if len(refused):
+        share = "every sea point" if not (points["status"].isin(["ok", "short_record"])).any() else \
+            f"{refused[['iy', 'ix']].drop_duplicates().shape[0]} sea points"
+        click.echo(f"warning: the site kernel refused {share} (no result there), e.g.: "
+                   f"{refused['message'].iloc[0]}", err=True)
     if fmt == "csv":
         emit(points, fmt)
         return
@@ -226,7 +232,9 @@ def summary(ds, analysis: str) -> pd.DataFrame:
     from wxops.grid.analyses import ANALYSES
 
     an = ANALYSES[analysis]
-    var = an.main if an.main in ds else next(v for v in ds.data_vars if ds[v].ndim > 2)
+    var = an.main if an.main in ds else next((v for v in ds.data_vars if ds[v].ndim > 2), None)
+    if var is None:  # no point has a result
+        return pd.DataFrame({"points": [0]})
     da = ds[var]
     flat = da.stack(point=("latitude", "longitude"))
     rows = []

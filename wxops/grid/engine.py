@@ -348,7 +348,8 @@ def assemble(source: GridSource, analysis: str, params: dict[str, Any], parts_di
         coords[k] = labels
     codes = []
     for k in an.keys:
-        codes.append(pd.Categorical(have[k].astype(str) if k == "period" else have[k],
+        col = have[k] if k in have else pd.Series([], dtype=object)  # no point computed: empty axes
+        codes.append(pd.Categorical(col.astype(str) if k == "period" else col,
                                     categories=coords[k]).codes)
     iy = have["iy"].to_numpy(dtype=np.int64)
     ix = have["ix"].to_numpy(dtype=np.int64)
