@@ -21,7 +21,6 @@ import json
 
 import numpy as np
 import pandas as pd
-
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_regional import map_figure

@@ -9,7 +9,6 @@ results as a CF NetCDF/Zarr Dataset (``--out``) and a long table of the points
 from __future__ import annotations
 
 import hashlib
-import json
 import os
 import shutil
 import sys
@@ -21,9 +20,9 @@ import click
 import numpy as np
 import pandas as pd
 
-from wxops.weather.errors import InputError
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
+from wxops.weather.errors import InputError
 
 __all__ = ["COMMANDS", "grid"]
 
@@ -214,6 +213,12 @@ def _run(app: AppContext, name: str, analysis: str, params: dict[str, Any], key:
     click.echo(f"wrote {out}: {stats.n_points} points ({stats.n_sea} sea points computed now), "
                f"{stats.n_computed} blocks computed, {stats.n_reused} reused, {stats.wall_s:.1f} s "
                f"(block results in {stats.parts_dir})", err=True)
+    refused = points[points["status"] == "no_result"]
+    if len(refused):
+        share = "every sea point" if not (points["status"].isin(["ok", "short_record"])).any() else \
+            f"{refused[['iy', 'ix']].drop_duplicates().shape[0]} sea points"
+        click.echo(f"warning: the site kernel refused {share} (no result there), e.g.: "
+                   f"{refused['message'].iloc[0]}", err=True)
     if fmt == "csv":
         emit(points, fmt)
         return
@@ -227,7 +232,9 @@ def summary(ds, analysis: str) -> pd.DataFrame:
     from wxops.grid.analyses import ANALYSES
 
     an = ANALYSES[analysis]
-    var = an.main if an.main in ds else next(v for v in ds.data_vars if ds[v].ndim > 2)
+    var = an.main if an.main in ds else next((v for v in ds.data_vars if ds[v].ndim > 2), None)
+    if var is None:  # no point has a result
+        return pd.DataFrame({"points": [0]})
     da = ds[var]
     flat = da.stack(point=("latitude", "longitude"))
     rows = []
@@ -254,7 +261,9 @@ def _write_dataset(ds, out: Path) -> None:
     tmp = out.with_name(f".{out.name}.{uuid.uuid4().hex}.tmp")
     try:
         if out.suffix == ".zarr":
-            ds.to_zarr(tmp, mode="w", consolidated=False)
+            # text labels as variable-length strings: Zarr v3 has no spec for fixed-width unicode
+            text = {k: ds[k].astype(object) for k in ds.coords if ds[k].dtype.kind == "U"}
+            ds.assign_coords(text).to_zarr(tmp, mode="w", consolidated=False)
             if out.exists():
                 shutil.rmtree(out) if out.is_dir() else out.unlink()
         else:

@@ -29,20 +29,29 @@ import sys
 import time
 import uuid
 import warnings
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from wxops.weather.errors import DataError, InputError, WxopsError, WxopsWarning
-from wxops.weather.seasons import MONTHS
 from wxops.grid.analyses import ANALYSES, BASIS, Analysis, numeric_columns
 from wxops.grid.source import Converter, GridSource, point_frame
+from wxops.weather.errors import DataError, InputError, WxopsError, WxopsWarning
+from wxops.weather.seasons import MONTHS
 
-__all__ = ["GridRunError", "RunStats", "run_grid", "assemble", "job_key", "make_client",
-           "STATUS", "SHORT_YEARS"]
+__all__ = [
+    "SHORT_YEARS",
+    "STATUS",
+    "GridRunError",
+    "RunStats",
+    "assemble",
+    "job_key",
+    "make_client",
+    "run_grid",
+]
 
 #: per-point flag values (CF ``flag_values`` / ``flag_meanings``)
 STATUS = {0: "ok", 1: "no_data", 2: "no_result", 3: "short_record"}
@@ -130,14 +139,16 @@ def _run_block(raw: dict[str, np.ndarray], ctx: _Context, block: _Block) -> dict
     """Compute one block's points and write its part file; returns counts and seconds."""
     t0, c0 = time.perf_counter(), time.process_time()
     analysis = ANALYSES[ctx.analysis]
-    canon = ctx.converter.canonical(raw)
+    # (time, y, x) -> (y, x, time) once per block: each point's series is then one contiguous row
+    canon = {v: np.ascontiguousarray(np.moveaxis(a, 0, -1))
+             for v, a in ctx.converter.canonical(raw).items()}
     ny, nx = block.lats.size, block.lons.size
     tables, heads = [], []
     kernel_s = 0.0
     n_sea = 0
     for i in range(ny):
         for j in range(nx):
-            data = {v: np.ascontiguousarray(a[:, i, j]) for v, a in canon.items()}
+            data = {v: a[i, j] for v, a in canon.items()}
             attrs = {"site": f"{ctx.name}[{block.i0 + i},{block.j0 + j}]", "dataset": ctx.name,
                      "kind": "hindcast", "issued": None, "lat": float(block.lats[i]),
                      "lon": float(block.lons[j])}
@@ -150,7 +161,7 @@ def _run_block(raw: dict[str, np.ndarray], ctx: _Context, block: _Block) -> dict
                     with warnings.catch_warnings():
                         warnings.simplefilter("ignore", WxopsWarning)
                         table = analysis.run(frame, **ctx.params)
-                except (DataError, InputError) as exc:  # the kernel refuses this point's series
+                except WxopsError as exc:  # the kernel refuses this point's series (as for a site)
                     head |= {"status": 2, "message": str(exc)}
                 else:
                     years = float(table["data_years"].iloc[0]) if "data_years" in table else np.inf
@@ -337,7 +348,8 @@ def assemble(source: GridSource, analysis: str, params: dict[str, Any], parts_di
         coords[k] = labels
     codes = []
     for k in an.keys:
-        codes.append(pd.Categorical(have[k].astype(str) if k == "period" else have[k],
+        col = have[k] if k in have else pd.Series([], dtype=object)  # no point computed: empty axes
+        codes.append(pd.Categorical(col.astype(str) if k == "period" else col,
                                     categories=coords[k]).codes)
     iy = have["iy"].to_numpy(dtype=np.int64)
     ix = have["ix"].to_numpy(dtype=np.int64)
