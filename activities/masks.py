@@ -210,6 +210,7 @@ class StepMasks:
         np.cumsum(w, out=self.cw[1:])
         # cu[t]: unknown (missing) steps in 0 .. t-1; None when every step is known.
         self.cu: np.ndarray | None = None
+        self.known = None if known is None else np.asarray(known, dtype=bool)
         if known is not None and not np.all(known):
             self.cu = np.zeros(n + 1, dtype=np.int64)
             np.cumsum(~np.asarray(known, dtype=bool), out=self.cu[1:])

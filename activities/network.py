@@ -77,6 +77,11 @@ class ActivitySchema(Schema):
     daylight: Any = False  # true | false | "civil": checked by the parser
     hours: str | None = None
     closed: list[str] = []
+    group: str | None = None
+    max_wait_h: NonNegativeFloat | None = None
+    on_timeout: str | None = None
+    restart_delay_h: NonNegativeFloat = 0.0
+    max_restarts: int = 10
 
 
 class NetworkSchema(Schema):
@@ -119,6 +124,11 @@ class Activity:
     after: tuple[str, ...] = ()
     criterion: Criterion | None = None
     calendar: Calendar = Calendar()
+    group: str | None = None
+    max_wait_h: float | None = None
+    on_timeout: str | None = None  # the restart target's name ("restart:<name>" in the file)
+    restart_delay_h: float = 0.0
+    max_restarts: int = 10
 
     @property
     def weather_dependent(self) -> bool:
@@ -160,6 +170,21 @@ class Network:
             if a.limit_table is not None:
                 out |= set(self.table_variables.get(a.limit_table, ()))
         return out
+
+    def groups(self) -> list[list[str]]:
+        """Back-to-back groups (METHODS 8) as lists of member names, in order (one per cycle)."""
+        out: dict[str, list[str]] = {}
+        for a in self.activities:
+            if a.group is not None:
+                key = a.group if "]." not in a.name else f"{a.group}@{a.name.rsplit('].', 1)[0]}"
+                out.setdefault(key, []).append(a.name)
+        return list(out.values())
+
+    def rerun(self, name: str) -> set[str]:
+        """What a timeout of ``name`` runs again: the paths from its restart target to it."""
+        a = self.activity(name)
+        preds = {x.name: list(x.after) for x in self.activities}
+        return rerun_set(preds, a.on_timeout, name) if a.on_timeout else set()
 
     def needs_coordinates(self) -> list[str]:
         """Activities whose calendar needs the site's latitude and longitude (daylight)."""
@@ -311,6 +336,25 @@ class _Parser:
             except ValueError as exc:
                 self.err(f"{path}.closed", label, str(exc))
         rec["calendar"] = Calendar(**kw)
+        rec["group"] = m.group if ok else None
+        rec["max_wait_h"] = None if not ok or m.max_wait_h is None else float(m.max_wait_h)
+        rec["restart_delay_h"] = float(m.restart_delay_h) if ok else 0.0
+        rec["max_restarts"] = int(m.max_restarts) if ok else 10
+        if ok and m.max_restarts < 0:
+            self.err(f"{path}.max_restarts", label, f"must be >= 0 (got {m.max_restarts})")
+        rec["on_timeout"] = None
+        if ok and m.on_timeout is not None:
+            kind, _, target = m.on_timeout.partition(":")
+            if kind.strip() != "restart" or not target.strip():
+                self.err(f"{path}.on_timeout", label,
+                         f"must be \"restart:<activity>\" (got {m.on_timeout!r})")
+            else:
+                rec["on_timeout"] = target.strip()
+            if m.max_wait_h is None:
+                self.err(f"{path}.on_timeout", label, "needs max_wait_h (the wait that times out)")
+        if ok and m.max_wait_h is not None and rec["mode"] != "continuous":
+            self.err(f"{path}.max_wait_h", label, "only a continuous activity (or group) waits for "
+                     "a window: an interruptible one has no maximum wait")
         return rec
 
     def run(self) -> None:
@@ -437,6 +481,8 @@ def parse_network(data: dict[str, Any], *, source: str | Path | None = None) -> 
     if left:
         cyc = find_cycle(preds, left)
         p.err("activity", None, f"the network has a cycle: {' -> '.join(cyc)}")
+    if not left:
+        _check_groups_and_restarts(p, preds, order)
     table_vars: dict[Path, frozenset[str]] = {}
     tables = {r["limit_table"] for r in p.out if r.get("limit_table") is not None
               and r["limit_table"].is_file()}
@@ -453,11 +499,86 @@ def parse_network(data: dict[str, Any], *, source: str | Path | None = None) -> 
                  contingency_h=by_name[n]["contingency_h"], mode=by_name[n]["mode"],
                  limits=by_name[n]["limits"], limit_table=by_name[n]["limit_table"],
                  heading_deg=by_name[n]["heading_deg"], after=tuple(preds[n]),
-                 criterion=by_name[n]["criterion"], calendar=by_name[n]["calendar"])
+                 criterion=by_name[n]["criterion"], calendar=by_name[n]["calendar"],
+                 group=by_name[n]["group"], max_wait_h=by_name[n]["max_wait_h"],
+                 on_timeout=_full_target(by_name[n]), restart_delay_h=by_name[n]["restart_delay_h"],
+                 max_restarts=by_name[n]["max_restarts"])
         for n in order
     )
     return Network(name=name.strip(), activities=acts, source=src, table_variables=table_vars,
                    tz=p.tz, deadline_h=getattr(p, "deadline_h", None))
+
+
+def _full_target(rec: dict[str, Any]) -> str | None:
+    """The restart target's expanded name (resolved by :func:`_check_groups_and_restarts`)."""
+    return rec.get("on_timeout")
+
+
+def ancestors(preds: dict[str, list[str]], name: str) -> set[str]:
+    """Every activity that must finish before ``name`` (transitively)."""
+    out: set[str] = set()
+    todo = list(preds[name])
+    while todo:
+        a = todo.pop()
+        if a not in out:
+            out.add(a)
+            todo.extend(preds[a])
+    return out
+
+
+def rerun_set(preds: dict[str, list[str]], target: str, name: str) -> set[str]:
+    """METHODS 8: the activities on the paths from ``target`` to ``name``, both ends included."""
+    anc = ancestors(preds, name)
+    return {a for a in anc | {name} if a == target or target in ancestors(preds, a)} | {target, name}
+
+
+def _check_groups_and_restarts(p: "_Parser", preds: dict[str, list[str]], order: list[str]) -> None:
+    """Groups are consecutive chains of continuous activities; restart targets are ancestors."""
+    recs = {r["name"]: r for r in p.out if r["name"] is not None}
+    names = set(recs)
+    for r in recs.values():  # resolve a repeat cycle's local restart target
+        t = r.get("on_timeout")
+        if t is not None and r.get("local") and r.get("label"):
+            cand = r["name"][: -len(r["label"])] + t
+            if cand in names:
+                r["on_timeout"] = cand
+    for r in recs.values():
+        t = r.get("on_timeout")
+        if t is None:
+            continue
+        who = r.get("label") or r["name"]
+        if t not in names:
+            p.err(f"{r['path']}.on_timeout", who, f"unknown activity {t!r}")
+        elif t not in ancestors(preds, r["name"]):
+            p.err(f"{r['path']}.on_timeout", who, f"restart target {t!r} is not an ancestor of "
+                  f"{r['name']!r} (it must finish before it)")
+    groups: dict[str, list[str]] = {}
+    for n in order:
+        g = recs[n].get("group")
+        if g is not None:
+            if recs[n].get("local"):  # each repeat cycle is its own group
+                g = f"{g}@{recs[n]['name'].rsplit('].', 1)[0]}"
+            groups.setdefault(g, []).append(n)
+    for g, members in groups.items():
+        for k, n in enumerate(members):
+            r = recs[n]
+            who = r.get("label") or n
+            if r["mode"] != "continuous":
+                p.err(f"{r['path']}.group", who, f"group {r['group']!r}: an interruptible activity "
+                      "cannot be a member (a group runs without a pause)")
+            if k > 0 and preds[n] != [members[k - 1]]:
+                p.err(f"{r['path']}.group", who, f"group {r['group']!r} is not a consecutive chain: "
+                      f"{n!r} must follow {members[k - 1]!r} and nothing else")
+            if k > 0 and (r.get("max_wait_h") is not None or r.get("on_timeout") is not None):
+                p.err(f"{r['path']}.max_wait_h", who, f"group {r['group']!r}: only its first member "
+                      "carries max_wait_h / on_timeout (for the group)")
+        for n in members[:-1]:
+            succ = [m for m in preds if n in preds[m]]
+            nxt = members[members.index(n) + 1]
+            if any(m != nxt for m in succ):
+                r = recs[n]
+                p.err(f"{r['path']}.group", r.get("label") or n, f"group {r['group']!r} is not a "
+                      f"consecutive chain: {n!r} has successors outside the group")
 
 
 def _table_variables(path: Path) -> frozenset[str]:

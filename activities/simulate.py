@@ -72,15 +72,28 @@ def n_steps(hours: float, step_h: float) -> int:
 
 @dataclass(frozen=True)
 class PlanStep:
-    """One activity compiled for a step ``dt``: kind, step counts, predecessors (plan indices)."""
+    """One activity (or back-to-back group) compiled for a step ``dt``.
+
+    ``preds`` are activity names. A ``group`` step holds its members (each a
+    continuous or independent PlanStep); ``n_wait`` is ``ceil(max_wait_h/dt)``;
+    ``restart`` is ``(target, n_delay, max_restarts, rerun names)`` (METHODS 8).
+    """
 
     name: str
-    kind: str  # "continuous" | "interruptible" | "independent"
+    kind: str  # "continuous" | "interruptible" | "independent" | "group"
     n_pop: int
     n_r: int
-    preds: tuple[int, ...]
+    preds: tuple[str, ...]
     criterion: Condition | None  # what decides the start (alpha-reduced for continuous)
     calendar: Calendar | None = None  # METHODS 8: usable = workable & permitted
+    members: tuple["PlanStep", ...] = ()
+    n_wait: int | None = None
+    restart: tuple[str, int, int, frozenset[str]] | None = None
+    max_restarts: int = 10
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(m.name for m in self.members) if self.members else (self.name,)
 
     def key(self, perfect: bool = False) -> tuple:
         """The mask-cache key: weather condition (None in a perfect-weather run) and calendar."""
@@ -150,18 +163,34 @@ def compile_plan(network: Network, step_h: float, alpha: float | AlphaSource | N
     activities an alpha TABLE applies to (weather-restricted ones only).
     """
     notes = notes if notes is not None else []
-    pos = {a.name: i for i, a in enumerate(network.activities)}
-    plan = []
+    single: dict[str, PlanStep] = {}
     for a in network.activities:
         cal = a.calendar if a.calendar.active else None
         # A calendar without weather limits still waits: for permitted steps (METHODS 8).
         kind = a.mode if (a.weather_dependent or cal is not None) else "independent"
-        plan.append(PlanStep(
+        restart = None
+        if a.on_timeout is not None:
+            restart = (a.on_timeout, n_steps(a.restart_delay_h, step_h), a.max_restarts,
+                       frozenset(network.rerun(a.name)))
+        single[a.name] = PlanStep(
             name=a.name, kind=kind, n_pop=n_steps(a.duration_h, step_h),
-            n_r=n_steps(a.reference_h, step_h), preds=tuple(pos[p] for p in a.after),
+            n_r=n_steps(a.reference_h, step_h), preds=tuple(a.after),
             criterion=_start_criterion(a, alpha, notes, standard) if a.weather_dependent else None,
-            calendar=cal,
-        ))
+            calendar=cal, n_wait=None if a.max_wait_h is None else n_steps(a.max_wait_h, step_h),
+            restart=restart, max_restarts=a.max_restarts)
+    first_of = {g[0]: g for g in network.groups()}
+    in_group = {n for g in first_of.values() for n in g}
+    plan = []
+    for a in network.activities:
+        if a.name in first_of:
+            mem = tuple(single[n] for n in first_of[a.name])
+            head = mem[0]
+            plan.append(PlanStep(name=head.name, kind="group", n_pop=sum(m.n_pop for m in mem),
+                                 n_r=0, preds=head.preds, criterion=None, members=mem,
+                                 n_wait=head.n_wait, restart=head.restart,
+                                 max_restarts=head.max_restarts))
+        elif a.name not in in_group:
+            plan.append(single[a.name])
     return plan
 
 
@@ -173,12 +202,52 @@ class PlanRun:
     ----------
     completion : completion step index (``N + 1`` when past the record).
     gap : a weather-dependent activity met a missing step (METHODS 6 Gaps).
-    activities : per activity ``(start, end)`` step indices (when kept).
+    restarts : the start ran out of restarts, or timed out without ``on_timeout`` (METHODS 8).
+    activities : per activity ``(start, end)`` step indices of its last attempt (when kept).
+    attempts : per activity, the attempts as ``(start positions, attempt no., start, end)``.
     """
 
     completion: np.ndarray
     gap: np.ndarray
     activities: dict[str, tuple[np.ndarray, np.ndarray]]
+    restarts: np.ndarray | None = None
+    attempts: dict[str, list[tuple[np.ndarray, int, np.ndarray, np.ndarray]]] = field(
+        default_factory=dict)
+
+
+class _GroupMasks:
+    """Joint window of a back-to-back group (METHODS 8): ``s`` begins it when every member ``i``
+    has its own ``n_r,i`` usable steps from ``s + o_i``; one mask, so the same next-window lookup."""
+
+    def __init__(self, members: list[tuple[StepMasks | None, int, int]], n: int):
+        g = np.ones(n, dtype=bool)
+        k = np.ones(n, dtype=bool)
+        for m, n_r, o in members:  # a loop over members, not steps
+            if m is None:  # weather independent: any n_r steps inside the record
+                b = np.zeros(n, dtype=bool)
+                b[: max(n - n_r + 1, 0)] = True
+            else:
+                b = np.zeros(n, dtype=bool)
+                b[m.begins(n_r)] = True
+                if m.known is not None:
+                    k &= m.known  # METHODS 8 Gaps in groups: at the candidate start steps
+            sh = np.zeros(n, dtype=bool)
+            if o < n:
+                sh[: n - o] = b[o:]
+            g &= sh
+        self.m = StepMasks(g, None if k.all() else k)
+
+
+def _timeouts(s: np.ndarray, ready: np.ndarray, n_wait: int, span: int, n: int
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """(timed out, undecidable): no window among candidates ``ready .. ready + n_w``.
+
+    The wait is decided only when every candidate's window lies inside the
+    record (``ready + n_w + span <= N``); otherwise it is censored ``end``.
+    """
+    late = s > ready + n_wait
+    decided = ready + n_wait + span <= n
+    return late & decided, late & ~decided
 
 
 def run_plan(plan: list[PlanStep], masks: Callable[[tuple], StepMasks],
@@ -188,55 +257,147 @@ def run_plan(plan: list[PlanStep], masks: Callable[[tuple], StepMasks],
 
     Parameters
     ----------
-    plan : compiled activities in topological order.
+    plan : compiled activities (and groups) in topological order.
     masks : :meth:`PlanStep.key` -> its :class:`StepMasks` (memoised by the caller).
     start_idx : start step indices, ``0 <= i < N``.
     n_record : ``N``, the number of steps of the record.
-    keep_activities : also return each activity's ``(start, end)`` step indices.
-    perfect : every step workable, the calendar kept (the reference run of ``wow``, METHODS 8).
+    keep_activities : also return each activity's ``(start, end)`` step indices and attempts.
+    perfect : every step workable, the calendar kept and no maximum wait (the reference run
+        of ``wow``, METHODS 8).
 
     Gaps (METHODS 6): an interruptible activity meets a missing step when one
-    lies in ``[ready, end)``; a continuous one when one lies in ``[ready, s)``
-    (``[ready, N)`` when no window is found). The masks' ``known`` decides.
+    lies in ``[ready, end)``; a continuous one (or group) when one lies in
+    ``[ready, s)`` (``[ready, N)`` when no window is found; ``[ready, ready + n_w]``
+    for a wait that times out).
+
+    Restarts (METHODS 8) are a bounded fixed-point iteration: a round computes,
+    over all starts at once, every step whose predecessors are final for that
+    start; a timeout makes the activities on the paths from its target to it
+    non-final again, the target ready at the abandon time plus the delay. Each
+    round is vectorised over the starts; rounds are bounded by the restart counts.
     """
     sent = sentinel(n_record)
     start_idx = np.asarray(start_idx, dtype=np.int64)
-    ends: list[np.ndarray] = []
-    acts: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-    gap = np.zeros(start_idx.shape, dtype=bool)
-    has_succ = np.zeros(len(plan), dtype=bool)
-    for step in plan:
-        if step.preds:
-            has_succ[list(step.preds)] = True
-            ready = functools.reduce(np.maximum, (ends[p] for p in step.preds))
-        else:
-            ready = start_idx
-        if step.kind == "independent":
-            s = ready
-            e = ready + step.n_pop
-            e = np.where(e > n_record, sent, e)
-        elif step.kind == "continuous":
-            m = masks(step.key(perfect))
-            s, e = m.continuous(ready, step.n_pop, step.n_r)
-            gap |= m.any_unknown(ready, s)
-        else:
-            m = masks(step.key(perfect))
-            s, e = m.interruptible(ready, step.n_pop)
-            gap |= m.any_unknown(ready, e)
-        ends.append(e)
-        if keep_activities:
-            acts[step.name] = (s, e)
-    sinks = [end for end, succ in zip(ends, has_succ) if not succ]
-    completion = functools.reduce(np.maximum, sinks)
-    return PlanRun(completion, gap, acts)
+    n_s = start_idx.size
+    ends: dict[str, np.ndarray] = {}
+    begins: dict[str, np.ndarray] = {}
+    final: dict[str, np.ndarray] = {st.name: np.zeros(n_s, dtype=bool) for st in plan}
+    step_of = {nm: st.name for st in plan for nm in st.names}
+    for st in plan:
+        for nm in st.names:
+            ends[nm] = np.full(n_s, sent, dtype=np.int64)
+            begins[nm] = np.full(n_s, sent, dtype=np.int64)
+    override: dict[str, np.ndarray] = {}
+    counts: dict[str, np.ndarray] = {}
+    attempt_no: dict[str, np.ndarray] = {st.name: np.zeros(n_s, dtype=np.int64) for st in plan}
+    attempts: dict[str, list] = {nm: [] for st in plan for nm in st.names}
+    gap = np.zeros(n_s, dtype=bool)
+    dead = np.zeros(n_s, dtype=bool)  # censored `restarts`
+    group_cache: dict[tuple, _GroupMasks] = {}
+    restart_steps = [st for st in plan if st.restart is not None and not perfect]
+    max_rounds = 1 + sum(st.restart[2] + 1 for st in restart_steps)
+    for _round in range(max_rounds + 1):
+        progressed = False
+        for st in plan:
+            act = ~final[st.name] & ~dead
+            for p in st.preds:
+                act &= final[step_of[p]]
+            if not act.any():
+                continue
+            progressed = True
+            idx = np.flatnonzero(act)
+            if st.preds:
+                ready = functools.reduce(np.maximum, (ends[p][idx] for p in st.preds))
+            else:
+                ready = start_idx[idx]
+            if st.name in override:
+                ov = override[st.name][idx]
+                ready = np.where(ov >= 0, ov, ready)
+            timed = np.zeros(idx.size, dtype=bool)
+            n_wait = None if perfect else st.n_wait
+            if st.kind == "independent":
+                sv = ready
+                ev = np.where(ready + st.n_pop > n_record, sent, ready + st.n_pop)
+                out = {st.name: (sv, ev)}
+            elif st.kind == "interruptible":
+                m = masks(st.key(perfect))
+                sv, ev = m.interruptible(ready, st.n_pop)
+                gap[idx] |= m.any_unknown(ready, ev)
+                out = {st.name: (sv, ev)}
+            else:
+                if st.kind == "group":
+                    gkey = tuple((mb.key(perfect) if mb.kind != "independent" else None, mb.n_r)
+                                 for mb in st.members)
+                    gm = group_cache.get(gkey)
+                    if gm is None:
+                        offs = np.cumsum([0] + [mb.n_pop for mb in st.members[:-1]])
+                        gm = group_cache[gkey] = _GroupMasks(
+                            [(masks(mb.key(perfect)) if mb.kind != "independent" else None, mb.n_r,
+                              int(o)) for mb, o in zip(st.members, offs)], n_record)
+                    m = gm.m
+                    s0 = m.next_window_at(ready, 1)
+                    offs = np.cumsum([0] + [mb.n_pop for mb in st.members[:-1]])
+                    span = int(max(o + mb.n_r for o, mb in zip(offs, st.members)))
+                else:
+                    m = masks(st.key(perfect))
+                    s0 = m.next_window_at(ready, st.n_r)
+                    offs, span = np.array([0]), st.n_r
+                if n_wait is not None:
+                    timed, undecided = _timeouts(s0, ready, n_wait, span, n_record)
+                    s0 = np.where(undecided, sent, s0)
+                    last = np.where(timed, ready + n_wait + 1, s0)
+                else:
+                    last = s0
+                gap[idx] |= m.any_unknown(ready, last)
+                ok = s0 != sent
+                mem = st.members if st.kind == "group" else (st,)
+                out = {}
+                for mb, o in zip(mem, offs):
+                    sv = np.where(ok, s0 + o, sent)
+                    out[mb.name] = (sv, np.where(ok, sv + mb.n_pop, sent))
+            attempt_no[st.name][idx] += 1
+            for nm, (sv, ev) in out.items():
+                begins[nm][idx] = sv
+                ends[nm][idx] = np.where(timed, sent, ev)
+                if keep_activities:  # an abandoned attempt never started: no start, no end
+                    attempts[nm].append((idx, attempt_no[st.name][idx].copy(),
+                                         np.where(timed, sent, sv), np.where(timed, sent, ev)))
+            final[st.name][idx[~timed]] = True
+            if timed.any():
+                tidx = idx[timed]
+                abandon = ready[timed] + n_wait
+                if st.restart is None:
+                    dead[tidx] = True  # the first timeout without on_timeout censors (restarts)
+                    continue
+                target, n_delay, max_r, rerun = st.restart
+                c = counts.setdefault(st.name, np.zeros(n_s, dtype=np.int64))
+                c[tidx] += 1
+                over = c[tidx] > max_r
+                dead[tidx[over]] = True
+                again = tidx[~over]
+                for nm in rerun:  # the paths from the target to this step run again
+                    final[step_of[nm]][again] = False
+                ov = override.setdefault(step_of[target], np.full(n_s, -1, dtype=np.int64))
+                ov[again] = abandon[~over] + n_delay
+        if not progressed:
+            break
+    sinks = set(step_of) - {p for st in plan for p in st.preds}
+    completion = functools.reduce(np.maximum, (ends[nm] for nm in sorted(sinks)))
+    completion = np.where(dead, sent, completion)
+    acts = ({nm: (np.where(dead, sent, begins[nm]), np.where(dead, sent, ends[nm])) for nm in step_of}
+            if keep_activities else {})
+    return PlanRun(completion, gap, acts, dead, attempts if keep_activities else {})
 
 
 def base_steps(plan: list[PlanStep]) -> int:
     """Network duration in steps with every step workable: the longest path of ``n_pop``."""
-    ef: list[int] = []
+    ef: dict[str, int] = {}
     for step in plan:
-        ef.append(max((ef[p] for p in step.preds), default=0) + step.n_pop)
-    return max(ef, default=0)
+        t = max((ef[p] for p in step.preds), default=0)
+        for mb in (step.members or (step,)):
+            t += mb.n_pop
+            ef[mb.name] = t
+    return max(ef.values(), default=0)
 
 
 @dataclass
@@ -281,6 +442,7 @@ class SimulationResult:
     gaps: str = "censor"
     calendar_h: np.ndarray | None = None
     has_calendar: bool = False
+    activity_attempts: dict[str, list] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.reason is None:
@@ -324,17 +486,22 @@ class SimulationResult:
                              "censored": self.reason})
 
     def per_activity(self) -> pd.DataFrame:
-        """Long table: ``start``, ``activity``, ``activity_start``, ``activity_end`` (NaT past the record)."""
+        """Long table, one row per attempt: ``start``, ``activity``, ``attempt`` (1, 2, ... after
+        restarts, METHODS 8), ``activity_start``, ``activity_end`` (NaT past the record, and for
+        an abandoned attempt, which never started). Ordered by start, activity, attempt."""
         if not self.activity_steps:
             raise ValueError("simulate(..., per_activity=True) keeps the per-activity times")
         frames = []
-        for name, (s, e) in self.activity_steps.items():
-            frames.append(pd.DataFrame({"start": self.start, "activity": name,
-                                        "activity_start": self._times(s),
-                                        "activity_end": self._times(e)}))
+        order = {name: k for k, name in enumerate(self.activity_steps)}
+        for name, parts in self.activity_attempts.items():
+            for idx, no, s, e in parts:
+                frames.append(pd.DataFrame({"pos": idx, "act": order[name], "activity": name,
+                                            "attempt": no, "activity_start": self._times(s),
+                                            "activity_end": self._times(e)}))
         out = pd.concat(frames, ignore_index=True)
-        order = np.argsort(np.tile(np.arange(len(self.start)), len(frames)), kind="stable")
-        return out.iloc[order].reset_index(drop=True)
+        out = out.sort_values(["pos", "act", "attempt"], kind="stable").reset_index(drop=True)
+        out.insert(0, "start", self.start[out["pos"].to_numpy()])
+        return out.drop(columns=["pos", "act"])
 
 
 def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex | None = None,
@@ -430,7 +597,8 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
     else:
         perfect = np.full(start_idx.shape, 0, dtype=np.int64)
         cal_steps = np.full(start_idx.shape, float(base))
-    reason = np.where(run.gap, "gap", np.where((completion > n) | (perfect > n), "end", ""))
+    reason = np.where(run.gap, "gap", np.where(run.restarts, "restarts",
+                                               np.where((completion > n) | (perfect > n), "end", "")))
     cens = reason != ""
     dur_steps = (completion - start_idx).astype(float)
     dur_steps[cens] = np.nan
@@ -444,6 +612,7 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
         notes=notes, reason=reason, gaps=gaps,
         calendar_h=np.where(cens, np.nan, cal_steps - base) * step_h,
         has_calendar=any(step.calendar is not None for step in plan),
+        activity_attempts=run.attempts,
     )
     res.end = res._times(np.where(cens, sentinel(n), completion))
     if cens.all():

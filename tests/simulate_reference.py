@@ -153,62 +153,171 @@ def _has_calendar(a: dict) -> bool:
     return bool(a.get("daylight") or a.get("hours") or a.get("closed"))
 
 
-def _scan(spec, rows, n, step_h, t0, alpha, gaps, perfect, permit):
-    """One start: each activity's end (None past the record) and whether a gap was met."""
+def _graph(spec):
     acts = spec["activity"]
     names = [a["name"] for a in acts]
-    end: dict[str, int | None] = {}
-    gap = False
-    for k, a in enumerate(acts):
-        preds = a.get("after", [names[k - 1]] if k > 0 else [])
-        pe = [end[p] for p in preds]
-        if any(e is None for e in pe):
-            end[a["name"]] = None
-            continue
-        ready = max(pe) if pe else t0
+    preds = {a["name"]: list(a.get("after", [names[k - 1]] if k > 0 else [])) for k, a in enumerate(acts)}
+    return acts, names, preds
+
+
+def _ancestors(preds, name):
+    out, todo = set(), list(preds[name])
+    while todo:
+        x = todo.pop()
+        if x not in out:
+            out.add(x)
+            todo.extend(preds[x])
+    return out
+
+
+def _scan(spec, rows, n, step_h, t0, alpha, gaps, perfect, permit, attempts=None):
+    """One start: each activity's end (None past the record), gap met, restarts exhausted.
+
+    Plain event loop (METHODS 6, 8): an activity is computed once all its
+    predecessors are final; a back-to-back group is computed as one; a wait
+    that times out makes the paths from the restart target to it run again.
+    """
+    acts, names, preds = _graph(spec)
+    by = {a["name"]: (k, a) for k, a in enumerate(acts)}
+    groups: dict[str, list[str]] = {}
+    for a in acts:
+        if a.get("group"):
+            groups.setdefault(a["group"], []).append(a["name"])
+    head = {g[0]: g for g in groups.values()}
+    member = {m for g in groups.values() for m in g[1:]}
+    final: dict[str, tuple[int | None, int | None]] = {}
+    override: dict[str, int] = {}
+    count: dict[str, int] = {}
+    tries: dict[str, int] = {}
+    gap = dead = False
+
+    def steps(a):
         n_pop = math.ceil(round(a["duration_h"] / step_h, 9))
         n_r = math.ceil(round((a["duration_h"] + a.get("contingency_h", 0)) / step_h, 9))
+        return n_pop, n_r
+
+    def conds_of(a):
         mode = a.get("mode", "continuous")
-        conds = ref_conditions(a, alpha if mode == "continuous" else None)
-        weather = bool(conds) and not perfect
-        cal = _has_calendar(a)
+        return ref_conditions(a, alpha if mode == "continuous" else None)
 
-        def usable(u: int) -> bool:
-            if weather and not ref_workable(rows, conds, u):
-                return False
-            return not cal or permit(k, u)
+    def usable(k, a, u):
+        c = conds_of(a)
+        if c and not perfect and not ref_workable(rows, c, u):
+            return False
+        return not _has_calendar(a) or permit(k, u)
 
-        def unknown(u: int) -> bool:
-            return weather and gaps == "censor" and not ref_known(rows, conds, u)
+    def unknown(a, u):
+        c = conds_of(a)
+        return bool(c) and not perfect and gaps == "censor" and not ref_known(rows, c, u)
 
-        e: int | None = None
-        if not conds and not cal:
-            e = ready + n_pop if ready + n_pop <= n else None
-        elif mode == "continuous":
-            s = ready
-            while s + n_r <= n:
-                if all(usable(u) for u in range(s, s + n_r)):
-                    e = s + n_pop
+    progressed = True
+    while progressed and not dead:
+        progressed = False
+        for name in names:
+            if dead:
+                break
+            if name in final or name in member:
+                continue
+            if any(p not in final for p in preds[name]):
+                continue
+            progressed = True
+            k, a = by[name]
+            mem = head.get(name, [name])
+            tries[name] = tries.get(name, 0) + 1
+            pe = [final[p][1] for p in preds[name]]
+            if any(e is None for e in pe):
+                for m in mem:
+                    final[m] = (None, None)
+                    if attempts is not None:
+                        attempts.append((m, tries[name], None, None))
+                continue
+            ready = override.get(name, max(pe) if pe else t0)
+            mode = a.get("mode", "continuous")
+            conds = conds_of(a)
+            if len(mem) == 1 and not conds and not _has_calendar(a):
+                n_pop, _ = steps(a)
+                final[name] = (ready, ready + n_pop if ready + n_pop <= n else None)
+                if attempts is not None:
+                    attempts.append((name, tries[name], ready, final[name][1]))
+                continue
+            if len(mem) == 1 and mode == "interruptible":
+                count_w, u, e, first = 0, ready, None, None
+                n_pop, _ = steps(a)
+                while u < n:
+                    if unknown(a, u):
+                        gap = True
+                    if usable(k, a, u):
+                        first = u if first is None else first
+                        count_w += 1
+                        if count_w == n_pop:
+                            e = u + 1
+                            break
+                    u += 1
+                final[name] = (first, e)
+                if attempts is not None:
+                    attempts.append((name, tries[name], first, e))
+                continue
+            # continuous, or a group: member i needs its own n_r,i usable steps from s + o_i
+            offs, o = [], 0
+            for m in mem:
+                offs.append(o)
+                o += steps(by[m][1])[0]
+            span = max(off + steps(by[m][1])[1] for m, off in zip(mem, offs))
+
+            def window(sv):
+                for m, off in zip(mem, offs):
+                    km, am = by[m]
+                    weather = bool(conds_of(am)) or _has_calendar(am)
+                    if weather and not all(usable(km, am, u) for u in range(sv + off, sv + off + steps(am)[1])):
+                        return False
+                return True
+
+            found = None
+            sv = ready
+            while sv + span <= n:
+                if window(sv):
+                    found = sv
                     break
-                s += 1
-            # candidates before the window found, or every step to the end when none
-            last = s if e is not None else n
-            if any(unknown(u) for u in range(ready, last)):
+                sv += 1
+            n_w = None if perfect or a.get("max_wait_h") is None else math.ceil(
+                round(a["max_wait_h"] / step_h, 9))
+            timeout = False
+            if n_w is not None and (found is None or found > ready + n_w):
+                if ready + n_w + span <= n:
+                    timeout = True
+                else:
+                    found = None
+            last = (ready + n_w + 1) if timeout else (found if found is not None else n)
+            if any(unknown(by[m][1], u) for m in mem for u in range(ready, last)):
                 gap = True
-        else:
-            count = 0
-            u = ready
-            while u < n:
-                if unknown(u):
-                    gap = True
-                if usable(u):
-                    count += 1
-                    if count == n_pop:
-                        e = u + 1
-                        break
-                u += 1
-        end[a["name"]] = e
-    return end, gap
+            if timeout:
+                if attempts is not None:  # abandoned: never started
+                    for m in mem:
+                        attempts.append((m, tries[name], None, None))
+                target = a.get("on_timeout", "").partition(":")[2]
+                if not target:
+                    dead = True
+                    break
+                count[name] = count.get(name, 0) + 1
+                if count[name] > a.get("max_restarts", 10):
+                    dead = True
+                    break
+                rerun = {x for x in _ancestors(preds, name) | {name}
+                         if x == target or target in _ancestors(preds, x)} | {target, name}
+                for x in rerun:
+                    for g in head.get(x, [x]):
+                        final.pop(g, None)
+                override[target] = ready + n_w + math.ceil(round(a.get("restart_delay_h", 0) / step_h, 9))
+                continue
+            for m, off in zip(mem, offs):
+                if found is None:
+                    final[m] = (None, None)
+                else:
+                    final[m] = (found + off, found + off + steps(by[m][1])[0])
+                if attempts is not None:
+                    attempts.append((m, tries[name], final[m][0], final[m][1]))
+    end = {nm: (final[nm][1] if nm in final else None) for nm in names}
+    return end, gap, dead
 
 
 def reference(spec: dict, columns: dict[str, list[float]], step_h: float,
@@ -217,7 +326,8 @@ def reference(spec: dict, columns: dict[str, list[float]], step_h: float,
               alpha: float | None = None, gaps: str = "censor",
               reasons: list[str] | None = None, t_first: str = "2001-03-01",
               lat: float | None = None, lon: float | None = None,
-              details: list[dict] | None = None) -> list[int | None]:
+              details: list[dict] | None = None,
+              attempts: list[list] | None = None) -> list[int | None]:
     """Completion step of each start, or None when censored (hour-by-hour scan).
 
     ``max_gap_h=None``: the columns are already filled (the benchmark fills once).
@@ -246,15 +356,20 @@ def reference(spec: dict, columns: dict[str, list[float]], step_h: float,
     base = ref_base_steps(spec, step_h)
     out: list[int | None] = []
     for t0 in starts:
-        end, gap = _scan(spec, rows, n, step_h, t0, alpha, gaps, False, permit)
-        p_end, _ = _scan(spec, rows, n, step_h, t0, None, gaps, True, permit)
+        tried: list = []
+        end, gap, dead = _scan(spec, rows, n, step_h, t0, alpha, gaps, False, permit, tried)
+        p_end, _, _ = _scan(spec, rows, n, step_h, t0, None, gaps, True, permit)
         vals = list(end.values())
         pvals = list(p_end.values())
         ended = not any(v is None for v in vals) and not any(v is None for v in pvals)
-        done = ended and not gap
+        done = ended and not gap and not dead
         out.append(max(vals) if done else None)
+        if attempts is not None:
+            attempts.append(tried)
+        if dead:  # restarts exhausted: the run stopped, its later activities never ran
+            end = {k: None for k in end}
         if reasons is not None:
-            reasons.append("gap" if gap else ("" if ended else "end"))
+            reasons.append("gap" if gap else ("restarts" if dead else ("" if ended else "end")))
         if trace is not None:
             trace.append(end)
         if details is not None:
@@ -287,9 +402,10 @@ ZONES = ["UTC", "Europe/Oslo", "America/New_York", "Australia/Lord_Howe"]
 
 
 @st.composite
-def networks(draw, calendars: bool = False):
-    """Random networks; with ``calendars``: criteria strings, daylight, hours, closures, a tz."""
-    n = draw(st.integers(1, 6))
+def networks(draw, calendars: bool = False, restarts: bool = False):
+    """Random networks; with ``calendars``: criteria strings, daylight, hours, closures, a tz;
+    with ``restarts``: back-to-back groups, maximum waits and restart targets."""
+    n = draw(st.integers(2 if restarts else 1, 6))
     acts = []
     for k in range(n):
         a = {"name": f"a{k}", "duration_h": draw(st.sampled_from([1, 2, 3, 4.5, 6, 7, 10]))}
@@ -321,7 +437,34 @@ def networks(draw, calendars: bool = False):
     out = {"name": "random", "activity": acts}
     if calendars:
         out["tz"] = draw(st.sampled_from(ZONES))
+    if restarts:
+        _groups_and_restarts(draw, acts)
     return out
+
+
+def _groups_and_restarts(draw, acts: list[dict]) -> None:
+    """Back-to-back groups on consecutive continuous pairs; max waits with restart targets."""
+    names = [a["name"] for a in acts]
+    preds = {a["name"]: list(a.get("after", [names[k - 1]] if k > 0 else [])) for k, a in enumerate(acts)}
+    succ = {n: [m for m in names if n in preds[m]] for n in names}
+    grouped: set[str] = set()
+    for k in range(1, len(acts)):
+        a, b = acts[k - 1], acts[k]
+        if (preds[b["name"]] == [a["name"]] and succ[a["name"]] == [b["name"]]
+                and a["mode"] == b["mode"] == "continuous" and a["name"] not in grouped
+                and draw(st.booleans())):
+            a["group"] = b["group"] = f"g{k}"
+            grouped |= {a["name"], b["name"]}
+    for k, a in enumerate(acts):
+        first_of_group = a.get("group") is None or acts[k - 1].get("group") != a["group"] or k == 0
+        if a["mode"] != "continuous" or not first_of_group or draw(st.integers(0, 2)) == 0:
+            continue
+        a["max_wait_h"] = draw(st.sampled_from([0, 1, 2, 5]))
+        anc = sorted(_ancestors(preds, a["name"]))
+        if anc and draw(st.integers(0, 3)):
+            a["on_timeout"] = "restart:" + draw(st.sampled_from(anc))
+            a["restart_delay_h"] = draw(st.sampled_from([0, 1, 3]))
+            a["max_restarts"] = draw(st.sampled_from([0, 1, 3, 10]))
 
 
 @st.composite

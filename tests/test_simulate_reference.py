@@ -65,8 +65,9 @@ def test_matches_hour_by_hour_reference(spec, ser, alpha, gaps):
 
 
 def _calendar_case(spec, ser, site, gaps):
-    """METHODS 8: criteria with <=, daylight (astral), hours and closures in a time zone, gaps:
-    per start and per activity, duration, wow and calendar_h exactly as the step-by-step scan."""
+    """METHODS 8: criteria with <=, daylight (astral), hours and closures in a time zone, gaps,
+    back-to-back groups, maximum waits and restarts: per start and per activity (every
+    attempt), duration, wow and calendar_h exactly as the step-by-step scan."""
     step_h, cols = ser
     t_first, lat, lon = site
     df = frame_of(cols, step_h, t_first, lat, lon)
@@ -78,9 +79,10 @@ def _calendar_case(spec, ser, site, gaps):
     trace: list[dict[str, int | None]] = []
     reasons: list[str] = []
     details: list[dict] = []
+    tried: list[list] = []
     ref = reference(spec, {k: list(v) for k, v in cols.items()}, step_h, list(range(len(df))),
                     trace=trace, gaps=gaps, reasons=reasons, t_first=t_first, lat=lat, lon=lon,
-                    details=details)
+                    details=details, attempts=tried)
     if all(r is None for r in ref):
         with pytest.raises(DataError, match="no start can complete"):
             simulate(df, net, starts=df.index, gaps=gaps)
@@ -88,9 +90,10 @@ def _calendar_case(spec, ser, site, gaps):
     res = simulate(df, net, starts=df.index, per_activity=True, gaps=gaps)
     assert list(res.reason) == reasons
     t0 = df.index[0]
-    want_act = [pd.NaT if e is None else t0 + pd.Timedelta(hours=e * step_h)
-                for end in trace for e in end.values()]
-    assert list(res.per_activity()["activity_end"]) == want_act
+    n = len(df)
+    got_end = [None if e > n else int(e) for i in range(n) for e in
+               (res.activity_steps[nm][1][i] for nm in trace[i])]
+    assert got_end == [e for end in trace for e in end.values()]  # last attempts' ends
     want_d = np.array([np.nan if r is None else (r - t) * step_h for t, r in enumerate(ref)])
     np.testing.assert_array_equal(res.duration_h, want_d)
     nan = np.nan
@@ -99,9 +102,21 @@ def _calendar_case(spec, ser, site, gaps):
     np.testing.assert_array_equal(res.calendar_h, [nan if d["calendar"] is None else d["calendar"] * step_h
                                                    for d in details])
     assert np.all(res.wow_h[~res.censored] >= 0) and np.all(res.calendar_h[~res.censored] >= 0)
+    # every attempt of every activity, start by start (abandoned attempts have no start or end)
+    att = res.per_activity()
+    got = [(r.activity, r.attempt, r.activity_start, r.activity_end) for r in att.itertuples()]
+    ts = lambda k: pd.NaT if k is None else t0 + pd.Timedelta(hours=k * step_h)  # noqa: E731
+    pos = {a.name: i for i, a in enumerate(net.activities)}
+    want = [(nm, no, ts(sv), ts(ev)) for i, rows in enumerate(tried)
+            for nm, no, sv, ev in sorted(rows, key=lambda r: (pos[r[0]], r[1]))]
+    starts = [df.index[i] for i, rows in enumerate(tried) for _ in rows]
+    assert list(att["start"]) == starts
+    assert [g[:2] for g in got] == [w[:2] for w in want]
+    assert [(g[2], g[3]) for g in got] == [(w[2], w[3]) for w in want]
 
 
-_CAL = (networks(calendars=True), series(), sites(), st.sampled_from(["censor", "censor", "unworkable"]))
+_CAL = (networks(calendars=True, restarts=True), series(), sites(),
+        st.sampled_from(["censor", "censor", "unworkable"]))
 
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -146,3 +161,19 @@ def test_next_window_and_run_lengths(w, n):
 # ---------------------------------------------------------------- hand-worked cases
 
 
+
+
+_RST = (networks(restarts=True), series(), sites(), st.sampled_from(["censor", "unworkable"]))
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(*_RST)
+def test_groups_waits_and_restarts_match_reference(spec, ser, site, gaps):
+    _calendar_case(spec, ser, site, gaps)
+
+
+@pytest.mark.slow
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(*_RST)
+def test_groups_waits_and_restarts_match_reference_many(spec, ser, site, gaps):
+    _calendar_case(spec, ser, site, gaps)
