@@ -222,3 +222,37 @@ def test_contradictions_repeat_bound_and_calendar_keys_are_errors():
         {"name": "b", "duration_h": 1, "criterion": "2 <= hs <= 2"},
         {"name": "c", "duration_h": 1, "hours": "18:00-06:00", "closed": ["12-20..01-05"],
          "daylight": "civil"}]})
+
+
+def test_group_and_restart_validation_names_every_activity():
+    with pytest.raises(ConfigError) as exc:
+        parse_network({"name": "g", "activity": [
+            {"name": "mob", "duration_h": 2},
+            {"name": "sail", "duration_h": 3, "group": "sl", "max_wait_h": 5,
+             "on_timeout": "restart:mob", "limits": {"hs_max": 2}},
+            {"name": "lift", "duration_h": 2, "group": "sl", "mode": "interruptible",
+             "limits": {"hs_max": 1.5}},
+            {"name": "x", "duration_h": 2, "max_wait_h": 3, "on_timeout": "restart:lift2"},
+            {"name": "y", "duration_h": 2, "max_wait_h": 3, "on_timeout": "go"},
+            {"name": "z", "duration_h": 2, "on_timeout": "restart:y", "after": []},
+            {"name": "p", "duration_h": 1, "group": "two", "after": []},
+            {"name": "q", "duration_h": 1, "group": "two", "after": ["p", "mob"]}]})
+    msg = str(exc.value)
+    assert msg.startswith("6 problems in network <network>:")
+    for part in [
+        "activity[5].on_timeout ('y'): must be \"restart:<activity>\" (got 'go')",
+        "activity[6].on_timeout ('z'): needs max_wait_h",
+        "activity[4].on_timeout ('x'): unknown activity 'lift2'",
+        "activity[6].on_timeout ('z'): restart target 'y' is not an ancestor of 'z'",
+        "activity[3].group ('lift'): group 'sl': an interruptible activity cannot be a member",
+        "activity[8].group ('q'): group 'two' is not a consecutive chain",
+    ]:
+        assert part in msg, part
+    net = parse_network({"name": "g", "activity": [
+        {"name": "mob", "duration_h": 2},
+        {"name": "side", "duration_h": 2, "after": ["mob"]},
+        {"name": "sail", "duration_h": 3, "group": "sl", "max_wait_h": 5, "on_timeout": "restart:mob",
+         "limits": {"hs_max": 2}, "after": ["mob"]},
+        {"name": "lift", "duration_h": 2, "group": "sl", "limits": {"hs_max": 1.5}},
+        {"name": "down", "duration_h": 2}]})
+    assert net.groups() == [["sail", "lift"]] and net.rerun("sail") == {"mob", "sail"}

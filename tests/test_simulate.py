@@ -350,3 +350,35 @@ def test_irregular_series_rejected():
     net = parse_network({"name": "n", "activity": [{"name": "a", "duration_h": 1}]})
     with pytest.raises(DataError, match="not on a regular 1 h grid"):
         simulate(df, net)
+
+
+def test_restart_and_group_hand_cases():
+    # hs: 2 m for 10 h, 0.5 m for 3 h, 2 m for 3 h, then 0.5 m.
+    hs = np.array([2] * 10 + [0.5] * 3 + [2] * 3 + [0.5] * 10, dtype=float)
+    df = _hourly(list(hs))
+    net = parse_network({"name": "r", "activity": [
+        {"name": "mob", "duration_h": 1},
+        {"name": "transit", "duration_h": 2},
+        {"name": "lift", "duration_h": 2, "limits": {"hs_max": 1}, "max_wait_h": 2,
+         "on_timeout": "restart:transit", "restart_delay_h": 1}]})
+    res = simulate(df, net, starts=df.index[:1], per_activity=True)
+    # mob 0-1, transit 1-3; lift waits 3..5 (no window), abandoned at 5, back 1 h: transit 6-8;
+    # lift ready 8, window at 10 (wait 2 h, allowed) -> 12.
+    assert res.duration_h[0] == 12 and res.wow_h[0] == 7
+    pa = res.per_activity()
+    assert list(zip(pa["activity"], pa["attempt"])) == [
+        ("mob", 1), ("transit", 1), ("transit", 2), ("lift", 1), ("lift", 2)]
+    assert pd.isna(pa["activity_start"].iloc[3])  # the abandoned attempt never started
+    # No on_timeout: the first timeout censors the start ("restarts").
+    with pytest.raises(DataError, match=r"all 1 starts are censored \(restarts 1;"):
+        simulate(df, parse_network({"name": "r", "activity": [
+            {"name": "lift", "duration_h": 2, "limits": {"hs_max": 1}, "max_wait_h": 2}]}),
+            starts=df.index[:1])
+    # A group: sail 2 h (hs < 3) then lift 2 h (hs < 1) without a pause. From 0: lift alone
+    # could start at 10, but sail must end exactly then: sail 8-10 (hs 2 < 3), lift 10-12.
+    grp = parse_network({"name": "g", "activity": [
+        {"name": "sail", "duration_h": 2, "limits": {"hs_max": 3}, "group": "go"},
+        {"name": "lift", "duration_h": 2, "limits": {"hs_max": 1}, "group": "go"}]})
+    res = simulate(df, grp, starts=df.index[:1], per_activity=True)
+    pa = res.per_activity()
+    assert list(pa["activity_start"].dt.hour) == [8, 10] and res.duration_h[0] == 12
