@@ -20,7 +20,8 @@ from wxops.activities.simulate import SimulationResult
 from wxops.activities.starts import MONTHS
 from wxops.weather.errors import InputError
 
-__all__ = ["BY", "period_labels", "summarise", "exceedance", "rank_campaign", "summary_dict"]
+__all__ = ["BY", "period_labels", "summarise", "exceedance", "rank_campaign", "summary_dict",
+           "activity_summary", "schedule"]
 
 BY = ("month", "week", "all")
 _QUANTS = np.linspace(0.0, 1.0, 21)
@@ -144,4 +145,59 @@ def summary_dict(result: SimulationResult, *, by: str = "month", deadline_h: flo
         ex = exceedance(result, by=by)
         out["exceedance"] = {p: g[["duration_h", "p_exceed"]].to_dict(orient="records")
                              for p, g in ex.groupby("period", sort=False)}
+    return out
+
+
+_SCHED = ("start_p10_h", "start_p50_h", "start_p90_h", "end_p10_h", "end_p50_h", "end_p90_h")
+
+
+def activity_summary(result: SimulationResult, *, by: str = "month") -> pd.DataFrame:
+    """Per start period and activity: P10/P50/P90 of its start and end [h from the start date].
+
+    Uncensored starts only; after restarts, an activity's start and end are
+    those of its last attempt (METHODS 8 Schedules). Columns ``period,
+    activity, n, start_p10_h, start_p50_h, start_p90_h, end_p10_h, end_p50_h,
+    end_p90_h``. Needs ``simulate(..., per_activity=True)``.
+    """
+    if not result.activity_steps:
+        raise ValueError("activity_summary needs simulate(..., per_activity=True)")
+    keys, labels = period_labels(result.start, by)
+    ok = ~result.censored
+    t0 = (result.start - result.record_start) / pd.Timedelta(hours=result.step_h)
+    t0 = np.rint(np.asarray(t0, dtype=float)).astype(np.int64)
+    rows = []
+    for k in np.unique(keys):
+        sel = (keys == k) & ok
+        for name, (s, e) in result.activity_steps.items():  # a loop over activities
+            row: dict[str, Any] = {"period": labels[k], "activity": name, "n": int(sel.sum())}
+            if sel.any():
+                hs = (s[sel] - t0[sel]) * result.step_h
+                he = (e[sel] - t0[sel]) * result.step_h
+                qs, qe = np.percentile(hs, [10, 50, 90]), np.percentile(he, [10, 50, 90])
+                row.update(zip(_SCHED, [*map(float, qs), *map(float, qe)]))
+            else:
+                row.update({c: float("nan") for c in _SCHED})
+            rows.append(row)
+    return pd.DataFrame(rows, columns=["period", "activity", "n", *_SCHED])
+
+
+def schedule(result: SimulationResult, day: str, *, today: pd.Timestamp | None = None) -> list[dict]:
+    """The probabilistic schedule of starts on ``MM-DD`` (METHODS 8): per activity P10/P50/P90
+    of start and end in hours, and as dates for the next ``MM-DD`` on or after ``today`` (UTC).
+    """
+    table = activity_summary(result, by="all")
+    now = pd.Timestamp.now(tz="UTC") if today is None else pd.Timestamp(today)
+    now = now.tz_localize("UTC") if now.tzinfo is None else now
+    month, dd = (int(x) for x in day.split("-"))
+    nxt = pd.Timestamp(now.year, month, dd, tz="UTC")
+    if nxt < now.normalize():
+        nxt = pd.Timestamp(now.year + 1, month, dd, tz="UTC")
+    out = []
+    for r in table.itertuples(index=False):
+        item = {"activity": r.activity, **{c: getattr(r, c) for c in _SCHED}}
+        for c in _SCHED:
+            v = getattr(r, c)
+            item[c[:-2] + "_date"] = (None if not np.isfinite(v)
+                                      else (nxt + pd.Timedelta(hours=v)).strftime("%Y-%m-%dT%H:%MZ"))
+        out.append(item)
     return out

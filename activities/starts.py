@@ -14,7 +14,7 @@ import pandas as pd
 
 from wxops.weather.errors import DataError, InputError
 
-__all__ = ["select_starts", "parse_months", "MONTHS"]
+__all__ = ["select_starts", "parse_months", "schedule_starts", "MONTHS"]
 
 MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
 _MONTH_NO = {m.lower(): i + 1 for i, m in enumerate(MONTHS)}
@@ -111,4 +111,34 @@ def select_starts(index: pd.DatetimeIndex, spec: str = "daily",
         if len(out) == 0:
             raise DataError(f"no start in months {', '.join(MONTHS[m - 1] for m in ms)} "
                             f"within the record ({idx[0]:%Y-%m-%d} to {idx[-1]:%Y-%m-%d})")
+    return out
+
+
+def schedule_starts(index: pd.DatetimeIndex, day: str) -> pd.DatetimeIndex:
+    """``--schedule MM-DD``: one start per record year on that day at 00:00 UTC (METHODS 8).
+
+    Years whose ``MM-DD`` 00:00 is not a step of the record are left out.
+
+    Raises
+    ------
+    InputError : not ``MM-DD`` (``02-29`` is refused: it is not in every year).
+    DataError : no year of the record holds that day.
+    """
+    import re
+
+    m = re.fullmatch(r"(\d{2})-(\d{2})", day.strip()) if isinstance(day, str) else None
+    if m is None or (m.group(1), m.group(2)) == ("02", "29"):
+        raise InputError(f"--schedule {day!r}: give a day of the year as MM-DD (e.g. 05-01; not 02-29)")
+    month, dd = int(m.group(1)), int(m.group(2))
+    try:
+        pd.Timestamp(2001, month, dd)
+    except ValueError:
+        raise InputError(f"--schedule {day!r}: not a day of the year") from None
+    idx = pd.DatetimeIndex(index)
+    want = pd.DatetimeIndex([pd.Timestamp(y, month, dd, tz="UTC")
+                             for y in range(idx[0].year, idx[-1].year + 1)])
+    out = want[want.isin(idx)]
+    if len(out) == 0:
+        raise DataError(f"--schedule {day}: no year of the record ({idx[0]:%Y-%m-%d} to "
+                        f"{idx[-1]:%Y-%m-%d}) has a step at {day} 00:00 UTC")
     return out

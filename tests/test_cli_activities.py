@@ -444,3 +444,36 @@ def test_daylight_without_coordinates_and_bounds_are_errors(tmp_path):
     assert code == 2 and "must be a finite number of hours > 0 (got nan)" in text
     code, text = run(db, "simulate", "nowhere", str(net), "--perturb", "n=20000")
     assert code == 1 and "more than the 10,000 allowed" in text
+
+
+def test_schedule_and_activity_summary_equal_the_per_activity_file(ndbc, tmp_path):
+    net = EXAMPLES / "network_buoy_lift.toml"
+    pa_f, summ_f = tmp_path / "pa.csv", tmp_path / "as.csv"
+    code, text = run(ndbc, "simulate", "ndbc44007", str(net), "--schedule", "05-01", "--per-start",
+                     str(tmp_path / "ps.csv"), "--per-activity", str(pa_f), "--activity-summary",
+                     str(summ_f), "--format", "json")
+    assert code == 0, text
+    doc = json.loads(text)
+    assert doc["n_starts"] == 22 and doc["schedule_day"] == "05-01"  # one start per record year
+    ps = pd.read_csv(tmp_path / "ps.csv", keep_default_na=False)
+    assert set(pd.to_datetime(ps["start"]).dt.strftime("%m-%d %H:%M")) == {"05-01 00:00"}
+    pa = pd.read_csv(pa_f, keep_default_na=False)
+    assert list(pa.columns) == ["start", "activity", "attempt", "activity_start", "activity_end"]
+    ok = set(ps.loc[ps["censored"] == "", "start"])
+    pa = pa[pa["start"].isin(ok)]
+    summ = pd.read_csv(summ_f)
+    for item in doc["schedule"]:
+        rows = pa[pa["activity"] == item["activity"]]
+        t0 = pd.to_datetime(rows["start"])
+        h_s = (pd.to_datetime(rows["activity_start"]) - t0).dt.total_seconds() / 3600
+        h_e = (pd.to_datetime(rows["activity_end"]) - t0).dt.total_seconds() / 3600
+        assert item["start_p90_h"] == pytest.approx(np.percentile(h_s, 90))
+        assert item["end_p50_h"] == pytest.approx(np.percentile(h_e, 50))
+        got = summ[summ["activity"] == item["activity"]].iloc[0]
+        assert got["end_p10_h"] == pytest.approx(np.percentile(h_e, 10)) and got["period"] == "May"
+        d = pd.Timestamp(item["end_p50_date"])
+        assert (d.month, d.day) >= (5, 1) and d.hour * 60 + d.minute == round(item["end_p50_h"] * 60) % 1440
+    code, text = run(ndbc, "simulate", "ndbc44007", str(net), "--schedule", "05-01")
+    assert code == 0 and "schedule for a start on 05-01 00:00 UTC (22 record years" in text
+    code, text = run(ndbc, "simulate", "ndbc44007", str(net), "--schedule", "02-29")
+    assert code == 1 and "not 02-29" in text

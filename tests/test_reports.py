@@ -302,7 +302,8 @@ def test_campaign_table_equals_simulation(report, series, cfg):
     p50 = np.percentile(res.duration_h[ok], 50)
     dur = (med.frame["activity_end"].max() - med.frame["activity_start"].min()) / pd.Timedelta(hours=1)
     assert abs(dur - p50) <= np.min(np.abs(res.duration_h[ok] - p50)) + 1e-9
-    assert len(report.section("campaign").figures) == 3 * len(cc["networks"])
+    # percentiles, exceedance, median-case Gantt and the probabilistic schedule (METHODS 8)
+    assert len(report.section("campaign").figures) == 4 * len(cc["networks"])
 
 
 # ---------------------------------------------------------------- go/no-go

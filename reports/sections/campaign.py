@@ -6,6 +6,7 @@ import numpy as np
 import pandas as pd
 
 from wxops.reports.config import SectionConfig
+from wxops.weather.errors import WxopsError
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_campaign import exceedance_figure, gantt_figure, percentiles_figure
 from wxops.reports.sections.context import SectionContext
@@ -42,6 +43,8 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         f"{max_gap:g} h (unknown weather, not bad weather), are censored and left out of the statistics.")
     for path in cfg.get("networks", []):
         net = ctx.extra["loaded"][str(path)]
+        # each network keeps its own deadline_h (METHODS 8), else the section's
+        deadline = net.deadline_h if net.deadline_h is not None else cfg.get("deadline_h")
         res = simulate(df, net, starts=starts, max_gap_h=max_gap)
         summ = summarise(res, by=by, deadline_h=deadline)
         overall = summarise(res, by="all", deadline_h=deadline)
@@ -67,7 +70,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         t_med = median_start(res)
         one = simulate(df, net, starts=pd.DatetimeIndex([t_med]), max_gap_h=max_gap,
                        per_activity=True)
-        acts = one.per_activity()
+        acts = one.per_activity().drop_duplicates("activity", keep="last")  # last attempts
         planned = net.critical_path().table
         s.tables.append(Table(
             f"{name}_median_start", f"{name}: activities of the median-case start "
@@ -77,4 +80,38 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             f"{name}_gantt", f"{name}: Gantt chart of the median-case start",
             gantt_figure(acts, planned, t_med, name, ctx.caption,
                          title_note=f"{t_med:%Y-%m-%d} ({one.duration_h[0] / 24:.1f} days)")))
+        try:
+            fig, tab = schedule_items(ctx, cfg, net, f"{t_med:%m-%d}" if f"{t_med:%m-%d}" != "02-29"
+                                      else "02-28")
+        except WxopsError:
+            pass  # no year holds that day, or every such start is censored: no schedule figure
+        else:
+            s.figures.append(fig)
+            s.tables.append(tab)
     return s
+
+
+def schedule_items(ctx: SectionContext, cfg: SectionConfig, net, res_starts_day: str | None = None):
+    """The probabilistic Gantt chart (METHODS 8) of one start day: ``schedule = "MM-DD"`` in the
+    section's configuration, else the month-day of the median-case start."""
+    from wxops.activities.aggregate import schedule
+    from wxops.activities.simulate import simulate
+    from wxops.activities.starts import schedule_starts
+    from wxops.reports.plots_gantt import probabilistic_gantt
+
+    day = cfg.get("schedule") or res_starts_day
+    st = schedule_starts(ctx.series.index, day)
+    res = simulate(ctx.series, net, starts=st, max_gap_h=float(cfg.get("max_gap_h", 6.0)),
+                   per_activity=True)
+    table = pd.DataFrame(schedule(res, day))
+    fig = FigureItem(f"{net.name}_schedule", f"{net.name}: probabilistic schedule of a start on {day}",
+                     probabilistic_gantt(table, net.name, ctx.caption,
+                                         title_note=f"(start {day}, {int((~res.censored).sum())} "
+                                                    f"record years)"))
+    tab = Table(f"{net.name}_schedule", f"{net.name}: P10/P50/P90 start and end per activity, start "
+                f"on {day} [h]", table[["activity", "start_p10_h", "start_p50_h", "start_p90_h",
+                                         "end_p10_h", "end_p50_h", "end_p90_h"]],
+                floatfmt="{:.0f}", export_only=len(table) > 40,
+                note=f"one start per record year at {day} 00:00 UTC; uncensored starts only "
+                     f"({res.n_censored} censored); after restarts, the last attempt.")
+    return fig, tab

@@ -241,6 +241,13 @@ def _check_standard(standard: str | None) -> None:
               help="Write one row per start to this .csv or .parquet file.")
 @click.option("--per-activity", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Write every activity's start and end per start to this .csv or .parquet file.")
+@click.option("--schedule", "schedule_day", default=None, metavar="MM-DD",
+              help="Probabilistic schedule: one start per record year on this day (00:00 UTC); "
+                   "per activity P10/P50/P90 start and end, as hours and as dates of the next "
+                   "such day (replaces --starts).")
+@click.option("--activity-summary", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Write per start period and activity the P10/P50/P90 start and end [h] to this "
+                   ".csv or .parquet file.")
 @click.option("--exceedance", "exceedance_file", type=click.Path(dir_okay=False, path_type=Path),
               default=None, help="Write the exceedance curves P(duration > d) per start period to this "
                                  ".csv or .parquet file (columns period, duration_h, p_exceed).")
@@ -250,6 +257,7 @@ def _check_standard(standard: str | None) -> None:
 def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by: str,
                  deadline_h: float | None, alpha_text: str | None, standard: str | None,
                  perturb_text: str | None, per_start: Path | None, per_activity: Path | None,
+                 schedule_day: str | None, activity_summary: Path | None,
                  exceedance_file: Path | None, kind: str | None,
                  dataset: str | None, start_months: str | None, max_gap_h: float, gaps: str,
                  fmt: str) -> None:
@@ -276,6 +284,7 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
       wxops simulate nora10 lift.toml --alpha os-h101-4-1 --per-start starts.csv
       wxops simulate nora10 lift.toml --perturb sd=0.2,bias=0.1,n=50,seed=1
       wxops simulate nora10 lift.toml --by month --exceedance curves.csv
+      wxops simulate nora10 lift.toml --schedule 05-01 --activity-summary acts.csv
     """
     from wxops.activities import (
         exceedance,
@@ -291,13 +300,28 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
         deadline_h = net.deadline_h
     alpha = parse_alpha(alpha_text)
     _check_standard(standard)
-    _check_writable(per_start, per_activity, exceedance_file)
+    _check_writable(per_start, per_activity, exceedance_file, activity_summary)
     spec = parse_perturb(perturb_text) if perturb_text else None
     series = _series(app, site, kind, dataset)
-    st = select_starts(series.index, starts, start_months)
+    if schedule_day is not None:
+        from wxops.activities.starts import schedule_starts
+
+        st = schedule_starts(series.index, schedule_day)
+    else:
+        st = select_starts(series.index, starts, start_months)
+    keep = per_activity is not None or activity_summary is not None or schedule_day is not None
     res = simulate(series, net, starts=st, alpha=alpha, max_gap_h=max_gap_h,
-                   per_activity=per_activity is not None, standard=standard, gaps=gaps)
+                   per_activity=keep, standard=standard, gaps=gaps)
     out = summary_dict(res, by=by, deadline_h=deadline_h, site=site, with_exceedance=fmt == "json")
+    if schedule_day is not None:
+        from wxops.activities.aggregate import schedule
+
+        out["schedule_day"] = schedule_day
+        out["schedule"] = schedule(res, schedule_day)
+    if activity_summary is not None:
+        from wxops.activities.aggregate import activity_summary as act_summary
+
+        _write_table(act_summary(res, by=by), activity_summary, [])
     if spec is not None:
         spread = perturbed_spread(series, net, spec, starts=st, by=by, alpha=alpha, max_gap_h=max_gap_h,
                                   standard=standard, gaps=gaps,
@@ -312,6 +336,14 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
         _write_table(exceedance(res, by=by), exceedance_file, [])
     if fmt == "json":
         emit(out, fmt)
+        return
+    if schedule_day is not None and fmt == "table":
+        click.echo(f"schedule for a start on {schedule_day} 00:00 UTC ({res.n_starts} record years, "
+                   f"{_censored_text(res)}); dates for the next {schedule_day}:")
+        sched = pd.DataFrame(out["schedule"])
+        cols = ["activity", "start_p10_date", "start_p50_date", "start_p90_date",
+                "end_p10_date", "end_p50_date", "end_p90_date"]
+        emit(sched[cols], fmt)
         return
     if fmt == "table":
         click.echo(f"network {net.name!r} on {site}: {res.n_starts} starts, {_censored_text(res)}; "
