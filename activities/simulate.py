@@ -305,7 +305,8 @@ def run_plan(plan: list[PlanStep], masks: Callable[[tuple], StepMasks],
             if not act.any():
                 continue
             progressed = True
-            idx = np.flatnonzero(act)
+            # every start at once (the first round, mostly): slices, not gathers
+            idx = slice(None) if act.all() else np.flatnonzero(act)
             if st.preds:
                 ready = functools.reduce(np.maximum, (ends[p][idx] for p in st.preds))
             else:
@@ -313,7 +314,7 @@ def run_plan(plan: list[PlanStep], masks: Callable[[tuple], StepMasks],
             if st.name in override:
                 ov = override[st.name][idx]
                 ready = np.where(ov >= 0, ov, ready)
-            timed = np.zeros(idx.size, dtype=bool)
+            timed = np.zeros(ready.size, dtype=bool)
             n_wait = None if perfect else st.n_wait
             if st.kind == "independent":
                 sv = ready
@@ -358,11 +359,17 @@ def run_plan(plan: list[PlanStep], masks: Callable[[tuple], StepMasks],
             attempt_no[st.name][idx] += 1
             for nm, (sv, ev) in out.items():
                 begins[nm][idx] = sv
-                ends[nm][idx] = np.where(timed, sent, ev)
+                ends[nm][idx] = np.where(timed, sent, ev) if timed.any() else ev
                 if keep_activities:  # an abandoned attempt never started: no start, no end
-                    attempts[nm].append((idx, attempt_no[st.name][idx].copy(),
+                    pos = np.arange(n_s) if isinstance(idx, slice) else idx
+                    attempts[nm].append((pos, attempt_no[st.name][idx].copy(),
                                          np.where(timed, sent, sv), np.where(timed, sent, ev)))
-            final[st.name][idx[~timed]] = True
+            if isinstance(idx, slice):
+                idx = np.arange(n_s) if timed.any() else idx
+            if isinstance(idx, slice):
+                final[st.name][:] = True
+            else:
+                final[st.name][idx[~timed]] = True
             if timed.any():
                 tidx = idx[timed]
                 abandon = ready[timed] + n_wait

@@ -9,7 +9,11 @@ Run: ``python benchmarks/simulate.py`` from the repository root. Prints:
 * the hour-by-hour reference (tests/test_simulate.py) timed on a subset of
   starts, scaled to all starts, the ratio (goal >= 100x), and a check that
   both give identical durations on that subset;
-* a 60-repeat campaign (302 activities), daily starts (goal < 5 s).
+* a 60-repeat campaign (302 activities), daily starts (goal < 5 s);
+* METHODS 8: the same 20 activities with daylight, working hours, a back-to-back
+  group and one restart rule, every hourly start: < 2 s, within 3x the plain
+  network, >= 100x the hour-by-hour reference (tests/simulate_reference.py), and
+  identical to it on a subset of starts.
 """
 
 from __future__ import annotations
@@ -32,7 +36,9 @@ from wxops.activities.starts import select_starts  # noqa: E402
 
 
 def _reference_module():
-    spec = importlib.util.spec_from_file_location("ref_sim", ROOT / "tests" / "test_simulate.py")
+    """tests/simulate_reference.py (the plain hour-by-hour reference), importable with tests/."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    spec = importlib.util.spec_from_file_location("simulate_reference", ROOT / "tests" / "simulate_reference.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -99,6 +105,22 @@ def network_20() -> dict:
     return {"name": "benchmark 20", "activity": acts}
 
 
+def network_20_calendar() -> dict:
+    """network_20 with METHODS 8 constraints: lift 2 in civil daylight and back to back with
+    set-down 2, the ROV check in daylight, a 06:00-18:00 shift (Europe/Oslo) for the hook-up
+    crew, and lift 1 giving up after 48 h (back to port, 12 h, then transit again)."""
+    spec = network_20()
+    by = {a["name"]: a for a in spec["activity"]}
+    by["lift 1"].update(max_wait_h=48, on_timeout="restart:transit", restart_delay_h=12)
+    by["lift 2"].update(daylight="civil", group="lift-2")
+    by["ROV check"].update(daylight=True)
+    by["set-down 2"].update(group="lift-2")
+    by["hook-up"].update(hours="06:00-18:00")
+    spec["tz"] = "Europe/Oslo"
+    spec["name"] = "benchmark 20, calendars"
+    return spec
+
+
 def best_of(fn, repeat: int = 3) -> tuple[float, object]:
     best, out = float("inf"), None
     for _ in range(repeat):
@@ -132,7 +154,7 @@ def main() -> None:
     ref = _reference_module()
     cols = {c: df[c].to_list() for c in ("hs", "tp", "wind_speed")}
     t1 = time.perf_counter()
-    filled = {k: ref.ref_fill(v, 1.0, 6.0) for k, v in cols.items()}
+    filled = {k: ref.ref_fill_h(v, 1.0, 6.0) for k, v in cols.items()}
     t_fill = time.perf_counter() - t1
     rng = np.random.default_rng(1)
     sub = sorted(rng.choice(len(df) - 24 * 60, 200, replace=False).tolist())
@@ -147,6 +169,33 @@ def main() -> None:
     print(f"hour-by-hour reference: {per * 1e3:.2f} ms per start on {len(sub)} starts "
           f"(+ {t_fill:.2f} s gap filling) -> {scaled:,.0f} s for all hourly starts; "
           f"ratio {scaled / t_h:,.0f}x (goal >= 100x); identical on the subset: {same}")
+
+    # METHODS 8: calendars, a group and a restart rule.
+    df.attrs.update(lat=56.5, lon=3.2)
+    cspec = network_20_calendar()
+    cnet = parse_network(cspec)
+    t1 = time.perf_counter()
+    rcal = simulate(df, cnet, starts=hourly)
+    t_first = time.perf_counter() - t1
+    t_cal, rcal = best_of(lambda: simulate(df, cnet, starts=hourly))
+    n_restart = int((rcal.reason == "restarts").sum())
+    print(f"20 activities with daylight, hours, a group and a restart, hourly starts: {t_cal:.3f} s "
+          f"(first call {t_first:.3f} s with the daylight/hours masks; goal < 2 s); "
+          f"{t_cal / t_h:.2f}x the plain network (goal <= 3x); censored {rcal.n_censored} "
+          f"(end {rcal.n_censored_by('end')}, gap {rcal.n_censored_by('gap')}, restarts {n_restart}); "
+          f"P50 {np.nanmedian(rcal.duration_h):.0f} h, calendar_h P50 {np.nanmedian(rcal.calendar_h):.0f} h")
+    sub_c = sub[:40]
+    t1 = time.perf_counter()
+    got_c = ref.reference(cspec, filled, 1.0, sub_c, max_gap_h=None, t_first=str(df.index[0]),
+                          lat=56.5, lon=3.2)
+    per_c = (time.perf_counter() - t1) / len(sub_c)
+    fast_c = simulate(df, cnet, starts=df.index[sub_c])
+    want_c = np.array([np.nan if g is None else g - s for g, s in zip(got_c, sub_c)], dtype=float)
+    same_c = np.array_equal(fast_c.duration_h, want_c, equal_nan=True)
+    scaled_c = t_fill + per_c * len(hourly)
+    print(f"hour-by-hour reference with calendars and restarts: {per_c * 1e3:.1f} ms per start -> "
+          f"{scaled_c:,.0f} s for all hourly starts; ratio {scaled_c / t_cal:,.0f}x (goal >= 100x); "
+          f"identical on {len(sub_c)} starts: {same_c}")
 
     camp = load_network(ROOT / "data" / "examples" / "network_campaign.toml")
     t_c, rc = best_of(lambda: simulate(df, camp, starts=daily), repeat=2)
