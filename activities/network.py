@@ -82,6 +82,15 @@ class ActivitySchema(Schema):
     on_timeout: str | None = None
     restart_delay_h: NonNegativeFloat = 0.0
     max_restarts: int = 10
+    wind_height_m: PositiveFloat | None = None
+
+
+class WindProfileSchema(Schema):
+    """``wind_profile = { law = "power", exponent = 0.11 }`` or ``{ law = "log", z0_m = 0.0002 }``."""
+
+    law: Literal["power", "log"] = "power"
+    exponent: FiniteFloat | None = None
+    z0_m: PositiveFloat | None = None
 
 
 class NetworkSchema(Schema):
@@ -93,6 +102,7 @@ class NetworkSchema(Schema):
     mode: Literal["continuous", "interruptible"] | None = None
     tz: str = "UTC"
     deadline_h: PositiveFloat | None = None
+    wind_profile: WindProfileSchema | None = None
     activity: list[Any]
 
 
@@ -129,6 +139,7 @@ class Activity:
     on_timeout: str | None = None  # the restart target's name ("restart:<name>" in the file)
     restart_delay_h: float = 0.0
     max_restarts: int = 10
+    wind_height_m: float | None = None
 
     @property
     def weather_dependent(self) -> bool:
@@ -151,6 +162,7 @@ class Network:
     table_variables: dict[Path, frozenset[str]] = field(default_factory=dict)
     tz: str = "UTC"
     deadline_h: float | None = None
+    wind_profile: tuple[str, float] = ("power", 0.11)  # (law, exponent or z0_m)
 
     def __len__(self) -> int:
         return len(self.activities)
@@ -337,6 +349,12 @@ class _Parser:
                 self.err(f"{path}.closed", label, str(exc))
         rec["calendar"] = Calendar(**kw)
         rec["group"] = m.group if ok else None
+        rec["wind_height_m"] = None if not ok or m.wind_height_m is None else float(m.wind_height_m)
+        if rec["wind_height_m"] is not None and not any(
+                lim.variable == "wind_speed" for lim in rec["limits"]) and not (
+                rec["criterion"] is not None and "wind_speed" in rec["criterion"].variables):
+            self.err(f"{path}.wind_height_m", label, "the activity has no wind_speed limit to apply "
+                     "it to")
         rec["max_wait_h"] = None if not ok or m.max_wait_h is None else float(m.max_wait_h)
         rec["restart_delay_h"] = float(m.restart_delay_h) if ok else 0.0
         rec["max_restarts"] = int(m.max_restarts) if ok else 10
@@ -374,6 +392,23 @@ class _Parser:
             except ValueError as exc:
                 self.err("tz", None, str(exc))
             self.deadline_h = top.deadline_h
+            wp = top.wind_profile
+            if wp is not None:
+                if wp.law == "power":
+                    if wp.z0_m is not None:
+                        self.err("wind_profile.z0_m", None, "belongs to law = \"log\"")
+                    a = 0.11 if wp.exponent is None else float(wp.exponent)
+                    if not 0 < a < 1:
+                        self.err("wind_profile.exponent", None, f"must be in (0, 1) (got {a:g}; "
+                                 "offshore values are 0.10-0.14)")
+                    self.wind_profile = ("power", a)
+                else:
+                    if wp.exponent is not None:
+                        self.err("wind_profile.exponent", None, "belongs to law = \"power\"")
+                    if wp.z0_m is None:
+                        self.err("wind_profile.z0_m", None, "missing: the roughness length z0 [m], "
+                                 "e.g. 0.0002 over open sea")
+                    self.wind_profile = ("log", float(wp.z0_m or 0.0002))
         self.n_expanded = 0
         prev: list[str] = []  # default predecessors of the next top-level entry
         for i, raw in enumerate(acts):
@@ -502,11 +537,12 @@ def parse_network(data: dict[str, Any], *, source: str | Path | None = None) -> 
                  criterion=by_name[n]["criterion"], calendar=by_name[n]["calendar"],
                  group=by_name[n]["group"], max_wait_h=by_name[n]["max_wait_h"],
                  on_timeout=_full_target(by_name[n]), restart_delay_h=by_name[n]["restart_delay_h"],
-                 max_restarts=by_name[n]["max_restarts"])
+                 max_restarts=by_name[n]["max_restarts"], wind_height_m=by_name[n]["wind_height_m"])
         for n in order
     )
     return Network(name=name.strip(), activities=acts, source=src, table_variables=table_vars,
-                   tz=p.tz, deadline_h=getattr(p, "deadline_h", None))
+                   tz=p.tz, deadline_h=getattr(p, "deadline_h", None),
+                   wind_profile=getattr(p, "wind_profile", ("power", 0.11)))
 
 
 def _full_target(rec: dict[str, Any]) -> str | None:

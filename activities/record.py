@@ -24,6 +24,7 @@ def _needs(network: Network, have: set[str]) -> tuple[list[str], list[str]]:
     """Columns to take from the series, and the needed variables it lacks (with alternatives)."""
     cols = {lim.variable for a in network.activities for lim in a.limits}
     cols |= {v for a in network.activities if a.criterion is not None for v in a.criterion.variables}
+    # wind at a height comes from wind_speed_<z>m or the 10 m wind (simulate.add_wind_heights)
     missing = sorted(cols - have)
     for path in sorted({a.limit_table for a in network.activities if a.limit_table is not None}):
         table, _ = load_table(path)

@@ -47,7 +47,9 @@ from wxops.activities.calendar import Calendar, permitted
 from wxops.activities.masks import Condition, StepMasks, known, sentinel, workable
 from wxops.activities.network import Activity, Network
 from wxops.activities.record import conversion_notes, record_frame, step_h_of
-from wxops.weather.criteria import map_limits
+from dataclasses import replace
+
+from wxops.weather.criteria import Limit, map_limits
 from wxops.weather.errors import DataError, InputError
 
 __all__ = ["SimulationResult", "simulate", "n_steps", "compile_plan", "run_plan", "PlanStep",
@@ -63,6 +65,60 @@ class AlphaSource(Protocol):
     """What an alpha table offers: ``alpha(t_pop_h, op_lim)`` (``wxops.weather.alpha``)."""
 
     def alpha(self, t_pop_h: float, op_lim: float) -> float: ...
+
+
+def wind_column(z_m: float) -> str:
+    """Canonical name of the wind speed at ``z`` m: ``wind_speed_100m`` (``wind_speed`` is 10 m)."""
+    return f"wind_speed_{z_m:g}m".replace(".", "p")
+
+
+def add_wind_heights(frame: pd.DataFrame, series: pd.DataFrame, network: Network,
+                     notes: list[str]) -> pd.DataFrame:
+    """Columns ``wind_speed_<z>m`` for every ``wind_height_m`` of the network (METHODS 8).
+
+    The dataset's own wind at that height where it holds one; otherwise the
+    10 m wind extrapolated with the network's profile: power law
+    ``U(z) = U10 (z/10)^a`` or log law ``U(z) = U10 ln(z/z0) / ln(10/z0)``.
+    Each choice is stated in ``notes``; where the dataset holds both heights,
+    the exponent they imply (median of ``ln(Uz/U10)/ln(z/10)``) is stated too.
+    """
+    heights = sorted({a.wind_height_m for a in network.activities if a.wind_height_m is not None})
+    if not heights:
+        return frame
+    out = frame.copy()
+    out.attrs = dict(frame.attrs)
+    law, par = network.wind_profile
+    for z in heights:
+        col = wind_column(z)
+        if col in out.columns:
+            continue
+        if col in series.columns and series[col].notna().any():
+            from wxops.weather.gaps import fill_frame_gaps
+
+            max_gap_h = float(frame.attrs.get("max_gap_h", 6.0))
+            out[col] = fill_frame_gaps(series[[col]], [col], step_h_of(series), max_gap_h)[col].to_numpy()
+            msg = f"wind at {z:g} m: the dataset's own {col}"
+            if "wind_speed" in series.columns:
+                u10 = series["wind_speed"].to_numpy(dtype=float)
+                uz = series[col].to_numpy(dtype=float)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    a = np.log(uz / u10) / np.log(z / 10.0)
+                a = a[np.isfinite(a)]
+                if a.size and z != 10:
+                    msg += f" (with the 10 m wind it implies a power-law exponent {np.median(a):.3f})"
+            notes.append(msg)
+            continue
+        u10 = out["wind_speed"].to_numpy(dtype=float)
+        if law == "power":
+            f = (z / 10.0) ** par
+            notes.append(f"wind at {z:g} m: power law from the 10 m wind, exponent {par:g} "
+                         f"(U{z:g} = {f:.4g} U10)")
+        else:
+            f = math.log(z / par) / math.log(10.0 / par)
+            notes.append(f"wind at {z:g} m: log law from the 10 m wind, z0 {par:g} m "
+                         f"(U{z:g} = {f:.4g} U10)")
+        out[col] = u10 * f
+    return out
 
 
 def n_steps(hours: float, step_h: float) -> int:
@@ -115,6 +171,16 @@ def _start_criterion(a: Activity, alpha: float | AlphaSource | None,
     """
     heading = a.heading_deg if a.limit_table is not None else None  # only tables use it
     node = a.criterion.node if a.criterion is not None else None
+    lims0 = a.limits
+    if a.wind_height_m is not None:  # METHODS 8: the wind limit holds at the stated height
+        col = wind_column(a.wind_height_m)
+
+        def at_height(lim):
+            return Limit(col, lim.op, lim.value) if lim.variable == "wind_speed" else lim
+
+        lims0 = tuple(at_height(lim) for lim in lims0)
+        node = None if node is None else map_limits(node, at_height)
+    a = replace(a, limits=lims0)
     plain = Condition(limits=a.limits, node=node, table=a.limit_table, heading_deg=heading)
     if alpha is None or a.mode != "continuous":
         return plain
@@ -586,6 +652,7 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
         return p
 
     notes: list[str] = conversion_notes(network, frame)
+    frame = add_wind_heights(frame, series, network, notes)
     plan = compile_plan(network, step_h, alpha, notes, standard)
     if gaps == "unworkable":
         notes.append("missing data counted as bad weather (--gaps unworkable): a start that waits "

@@ -382,3 +382,35 @@ def test_restart_and_group_hand_cases():
     res = simulate(df, grp, starts=df.index[:1], per_activity=True)
     pa = res.per_activity()
     assert list(pa["activity_start"].dt.hour) == [8, 10] and res.duration_h[0] == 12
+
+
+def test_wind_at_height_profile_or_dataset_column():
+    ws = np.array([8, 8, 9, 9.5, 10, 8, 8, 8], dtype=float)
+    df = frame_of({"hs": np.ones(8), "wind_speed": ws}, 1.0)
+    net = parse_network({"name": "w", "activity": [
+        {"name": "lift", "duration_h": 2, "limits": {"wind_speed_max": 11}, "wind_height_m": 100}]})
+    # Power law, exponent 0.11: U100 = 10^0.11 U10 = 1.288 U10 < 11 <=> U10 < 8.54: steps 0, 1, 5-7.
+    res = simulate(df, net, starts=df.index[:3])
+    np.testing.assert_array_equal(res.duration_h, [2, 6, 5])
+    assert res.notes == ["wind at 100 m: power law from the 10 m wind, exponent 0.11 (U100 = 1.288 U10)"]
+    # The dataset's own 100 m wind wins (1.2 U10 < 11 <=> U10 < 9.17: steps 0-2, 5-7).
+    own = df.assign(wind_speed_100m=ws * 1.2)
+    res = simulate(own, net, starts=df.index[:3])
+    np.testing.assert_array_equal(res.duration_h, [2, 2, 5])
+    want_a = np.log(1.2) / np.log(10.0)
+    assert f"implies a power-law exponent {want_a:.3f}" in res.notes[0]
+    # Log law with z0 = 0.0002 m: U100 = ln(100/z0)/ln(10/z0) U10 = 1.213 U10 (criterion key).
+    log = parse_network({"name": "w", "wind_profile": {"law": "log", "z0_m": 0.0002}, "activity": [
+        {"name": "lift", "duration_h": 2, "criterion": "wind_speed < 11", "wind_height_m": 100}]})
+    f = np.log(100 / 0.0002) / np.log(10 / 0.0002)
+    res = simulate(df, log, starts=df.index[:3])
+    assert f"U100 = {f:.4g} U10" in res.notes[0]
+    assert list(ws * f < 11) == [True, True, True, False, False, True, True, True]
+    np.testing.assert_array_equal(res.duration_h, [2, 2, 5])
+    from wxops.weather.errors import ConfigError
+    with pytest.raises(ConfigError, match="no wind_speed limit to apply it to"):
+        parse_network({"name": "w", "activity": [{"name": "a", "duration_h": 1, "wind_height_m": 50,
+                                                  "limits": {"hs_max": 2}}]})
+    with pytest.raises(ConfigError, match=r"wind_profile.z0_m: missing"):
+        parse_network({"name": "w", "wind_profile": {"law": "log"}, "activity": [
+            {"name": "a", "duration_h": 1}]})
