@@ -662,10 +662,13 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
     base = base_steps(plan)
     # wow excludes calendar time: the reference is the run with every step workable and the
     # calendar kept (no maximum wait); calendar_h is that run's excess over the plain base.
-    if any(step.calendar is not None for step in plan):
+    # calendars of every activity, group members included
+    calendars = [mb.calendar for step in plan for mb in (step.members or (step,))
+                 if mb.calendar is not None]
+    if calendars:
         perfect = run_plan(plan, masks, start_idx, n, perfect=True).completion
         cal_steps = np.where(perfect > n, np.nan, (perfect - start_idx).astype(float))
-        for cal in {step.calendar for step in plan if step.calendar is not None}:
+        for cal in dict.fromkeys(calendars):
             notes.append(f"calendar: {cal.describe()} (wow excludes calendar time; calendar_h "
                          "reported apart)")
     else:
@@ -685,7 +688,7 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
         record_start=idx[0], record_end=idx[-1], n_record=n, activity_steps=run.activities,
         notes=notes, reason=reason, gaps=gaps,
         calendar_h=np.where(cens, np.nan, cal_steps - base) * step_h,
-        has_calendar=any(step.calendar is not None for step in plan),
+        has_calendar=bool(calendars),
         activity_attempts=run.attempts,
     )
     res.end = res._times(np.where(cens, sentinel(n), completion))

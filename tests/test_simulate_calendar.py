@@ -98,3 +98,17 @@ def test_months_without_window_at_60n():
     cal = Calendar(daylight="sunrise", lat=60.0, lon=0.0)
     bad = months_without_window(cal, 16)
     assert 6 not in bad and 12 in bad and 1 in bad and 3 in bad and 9 in bad
+
+
+def test_group_member_calendar_counts_as_calendar_time():
+    # sail 2 h (no limits) then lift 2 h in hours 06:00-18:00 UTC, back to back: from 00:00 the
+    # group starts at 04:00 (lift 06-08). Perfect weather with the calendar: the same, so wow 0
+    # and calendar_h = 8 - 4 = 4 h.
+    df = frame_of({"hs": np.ones(30)}, 1.0)
+    net = parse_network({"name": "g", "activity": [
+        {"name": "sail", "duration_h": 2, "group": "go"},
+        {"name": "lift", "duration_h": 2, "hours": "06:00-18:00", "limits": {"hs_max": 2},
+         "group": "go"}]})
+    res = simulate(df, net, starts=df.index[:1])
+    assert res.duration_h[0] == 8 and res.wow_h[0] == 0 and res.calendar_h[0] == 4
+    assert res.has_calendar
