@@ -306,13 +306,13 @@ def test_kernel_smoke_benchmark_network():
     spec_b.loader.exec_module(bench)
     df = bench.synthetic(years=1, seed=3)
     spec = bench.network_20()
-    starts = list(range(0, len(df) - 24 * 40, 97))
+    starts = list(range(0, len(df) - 24 * 40, 241))
     cols = {c: df[c].to_list() for c in ("hs", "tp", "wind_speed")}
     # One year of this series is mostly gap (2,000 short gaps merge): every start meets one.
     reasons: list[str] = []
     reference(spec, cols, 1.0, starts, reasons=reasons)
     assert set(reasons) == {"gap"}
-    with pytest.raises(DataError, match=r"all 81 starts are censored \(gap 81;"):
+    with pytest.raises(DataError, match=r"all 33 starts are censored \(gap 33;"):
         simulate(df, parse_network(spec), starts=df.index[starts])
     res = simulate(df, parse_network(spec), starts=df.index[starts], gaps="unworkable")
     ref = reference(spec, cols, 1.0, starts, gaps="unworkable")

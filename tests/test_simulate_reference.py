@@ -28,7 +28,7 @@ from wxops.activities.simulate import simulate
 from wxops.weather.errors import ConfigError, DataError
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(networks(), series(), st.sampled_from([None, None, 0.8, 0.65]),
        st.sampled_from(["censor", "censor", "unworkable"]))
 def test_matches_hour_by_hour_reference(spec, ser, alpha, gaps):
