@@ -64,8 +64,8 @@ def parse_perturb(text: str) -> PerturbSpec:
 
 
 def _uses_hs(key: tuple) -> bool:
-    c = key[0]  # (weather condition, calendar): see PlanStep.key
-    return c is not None and "hs" in c.variables
+    c = key[0]  # (weather condition, calendar): see PlanStep.key; ("permitted", calendar)
+    return c is not None and c != "permitted" and "hs" in c.variables
 
 
 def perturbed_spread(series: pd.DataFrame, network: Network, spec: PerturbSpec, *,

@@ -643,12 +643,11 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
             m = cache[key] = StepMasks(w, k)
         return m
 
-    perm_cache: dict[Calendar, np.ndarray] = {}
-
     def permitted_steps(cal: Calendar) -> np.ndarray:
-        p = perm_cache.get(cal)
+        # kept in the mask cache too, so perturbation runs reuse the calendar masks
+        p = cache.get(("permitted", cal))
         if p is None:
-            p = perm_cache[cal] = permitted(cal, idx, step_h)
+            p = cache[("permitted", cal)] = permitted(cal, idx, step_h)
         return p
 
     notes: list[str] = conversion_notes(network, frame)

@@ -97,6 +97,11 @@ def calendar_warnings(net, lat: float | None, lon: float | None) -> list[str]:
     from wxops.activities.starts import MONTHS
 
     out = []
+    law, par = net.wind_profile
+    for z in sorted({a.wind_height_m for a in net.activities if a.wind_height_m is not None}):
+        prof = f"power law, exponent {par:g}" if law == "power" else f"log law, z0 {par:g} m"
+        out.append(f"wind limits at {z:g} m: the dataset's own wind_speed_{z:g}m where it has one, "
+                   f"else the 10 m wind by the {prof} (the simulation says which)")
     seen: dict[tuple, list[int]] = {}
     for a in net.activities:
         cal = a.calendar
@@ -150,7 +155,9 @@ def check_cmd(app: AppContext, file: Path, site: str | None, lat: float | None, 
     if fmt == "json":
         emit({"network": net.name, "n_activities": len(net), "total_h": cp.total_h,
               "critical_path": cp.path, "deadline_h": net.deadline_h, "tz": net.tz,
-              "calendar_warnings": warnings, "activities": cp.table}, fmt)
+              "calendar_warnings": [w for w in warnings if not w.startswith("wind limits")],
+              "wind": [w for w in warnings if w.startswith("wind limits")],
+              "activities": cp.table}, fmt)
         return
     table = cp.table.copy()
     modes = {a.name: (a.mode if a.weather_dependent or a.calendar.active else "independent")
@@ -164,7 +171,7 @@ def check_cmd(app: AppContext, file: Path, site: str | None, lat: float | None, 
             path = [*path[:5], f"... ({len(cp.path) - 8} more) ...", *path[-3:]]
         click.echo("critical path: " + " -> ".join(path))
         for w in warnings:
-            click.echo(f"warning: {w}")
+            click.echo(w if w.startswith("wind limits") else f"warning: {w}")
     emit(table, fmt)
 
 
