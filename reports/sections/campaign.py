@@ -60,6 +60,14 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
                  + (" " + " ".join(res.notes) if res.notes else "")))
         s.figures.append(FigureItem(f"{name}_percentiles", f"{name}: P10/P50/P90 by start {by}",
                                     percentiles_figure(summ, name, ctx.caption)))
+        if by in ("month", "week"):  # the ranking as `wxops campaign` prints it
+            from wxops.activities.aggregate import rank_campaign
+
+            s.tables.append(Table(
+                f"{name}_ranking", f"{name}: start {by}s ranked by P50, then P90 duration, then P50 "
+                "waiting (best first)", rank_campaign(res, by=by), floatfmt="{:.0f}",
+                formats={"p_deadline": "{:.3f}"},
+                note="the same table as `wxops campaign`; censored starts counted by reason."))
         curves = pd.concat([exceedance(res, by="all"), exceedance(res, by=by)], ignore_index=True)
         s.tables.append(Table(f"{name}_exceedance", f"{name}: exceedance of the duration",
                               curves, floatfmt="{:.3g}", export_only=True,
