@@ -86,6 +86,10 @@ def select_starts(index: pd.DatetimeIndex, spec: str = "daily",
         pos = idx.searchsorted(days, side="left")
         pos = pos[pos < len(idx)]
         out = idx[np.unique(pos)]
+        if len(out) == 0:
+            raise DataError(f"--starts daily: the record ({idx[0]:%Y-%m-%d %H:%M} to "
+                            f"{idx[-1]:%Y-%m-%d %H:%M} UTC) holds no 00:00 UTC; use --starts hourly "
+                            "or list the start times")
     else:
         times = []
         for tok in spec.split(","):

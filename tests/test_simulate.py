@@ -236,6 +236,8 @@ def test_select_starts_daily_hourly_list_months():
         pd.date_range("2001-01-31", "2001-02-03", freq="D", tz="UTC"))
     on = pd.date_range("2001-01-30 00:00", "2001-02-01 05:00", freq="h", tz="UTC")
     assert select_starts(on, "daily")[0] == on[0]  # a record starting at midnight starts there
+    with pytest.raises(DataError, match="holds no 00:00 UTC"):
+        select_starts(pd.date_range("2001-01-01 05:00", periods=10, freq="h", tz="UTC"), "daily")
     assert len(select_starts(idx, "hourly")) == len(idx)
     assert list(select_starts(idx, "2001-02-01,2001-02-03T05")) == [
         pd.Timestamp("2001-02-01 01:00", tz="UTC"), pd.Timestamp("2001-02-03 07:00", tz="UTC")]
