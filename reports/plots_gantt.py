@@ -27,7 +27,7 @@ def probabilistic_gantt(schedule: pd.DataFrame, network: str, caption: str,
     n = len(s)
     d = {c: s[c].to_numpy(dtype=float) / 24.0 for c in s.columns if c.endswith("_h")}
     with styled():
-        fig, ax = new_figure(height_in=max(2.6, min(9.5, 1.2 + 0.24 * n)))
+        fig, ax = new_figure(height_in=max(2.9, min(9.8, 1.5 + 0.24 * n)))
         y = np.arange(n)
         ax.barh(y, d["end_p90_h"] - d["start_p10_h"], left=d["start_p10_h"], height=0.6,
                 color=PALETTE[0], alpha=0.25, label="P10 start - P90 end")
@@ -39,6 +39,7 @@ def probabilistic_gantt(schedule: pd.DataFrame, network: str, caption: str,
         ax.invert_yaxis()
         ax.set_xlabel("days after the start date")
         ax.set_title(f"{network}: probabilistic schedule {title_note}".strip())
-        ax.legend(loc="lower right", fontsize=7)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), ncols=4, fontsize=7,
+                  frameon=False)
         add_caption(fig, caption)
     return fig

@@ -1,0 +1,53 @@
+"""Schedules (METHODS 8): activity_summary by hand, schedule dates, the probabilistic Gantt chart."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from wxops.activities.aggregate import activity_summary, schedule
+from wxops.activities.network import parse_network
+from wxops.activities.simulate import simulate
+
+from simulate_reference import frame_of  # noqa: E402
+
+
+def _case():
+    # hs hourly: a lift (2 h, hs < 1) after a 1 h mobilisation; starts 0, 1, 2.
+    hs = np.array([2, 0.5, 0.5, 2, 2, 0.5, 0.5, 0.5, 2, 2], dtype=float)
+    df = frame_of({"hs": hs}, 1.0)
+    net = parse_network({"name": "s", "activity": [
+        {"name": "mob", "duration_h": 1},
+        {"name": "lift", "duration_h": 2, "limits": {"hs_max": 1}}]})
+    return df, net, simulate(df, net, starts=df.index[:3], per_activity=True)
+
+
+def test_activity_summary_by_hand():
+    df, net, res = _case()
+    # start 0: mob 0-1, lift 1-3; start 1: mob 1-2, lift window 5-7; start 2: mob 2-3, lift 5-7.
+    # hours from each start: lift starts 1, 4, 3 and ends 3, 6, 5.
+    t = activity_summary(res, by="all").set_index("activity")
+    assert t.loc["lift", "n"] == 3
+    assert t.loc["lift", "start_p50_h"] == 3 and t.loc["lift", "end_p50_h"] == 5
+    assert t.loc["lift", "start_p10_h"] == np.percentile([1, 4, 3], 10)
+    assert t.loc["mob", "end_p90_h"] == 1
+
+
+def test_schedule_dates_and_gantt_bars():
+    from wxops.reports.plots_gantt import probabilistic_gantt
+
+    df, net, res = _case()
+    items = schedule(res, "03-01", today=pd.Timestamp("2030-02-10", tz="UTC"))
+    lift = [i for i in items if i["activity"] == "lift"][0]
+    assert lift["end_p50_date"] == "2030-03-01T05:00Z"  # next 03-01 plus 5 h
+    later = schedule(res, "03-01", today=pd.Timestamp("2030-03-02", tz="UTC"))
+    assert later[1]["end_p50_date"] == "2031-03-01T05:00Z"
+    fig = probabilistic_gantt(pd.DataFrame(items), "s", "caption")
+    ax = fig.axes[0]
+    bars = [p for p in ax.patches]
+    # first the P10-P90 bars (one per activity), then the P50 bars
+    p90 = bars[: len(items)]
+    assert np.isclose(p90[1].get_x(), lift["start_p10_h"] / 24)
+    assert np.isclose(p90[1].get_x() + p90[1].get_width(), lift["end_p90_h"] / 24)
+    p50 = bars[len(items):]
+    assert np.isclose(p50[1].get_width(), (lift["end_p50_h"] - lift["start_p50_h"]) / 24)
