@@ -51,3 +51,50 @@ def test_schedule_dates_and_gantt_bars():
     assert np.isclose(p90[1].get_x() + p90[1].get_width(), lift["end_p90_h"] / 24)
     p50 = bars[len(items):]
     assert np.isclose(p50[1].get_width(), (lift["end_p50_h"] - lift["start_p50_h"]) / 24)
+
+
+def test_campaign_report_section_keeps_each_networks_deadline(tmp_path):
+    """The report's campaign section: per-network deadline_h (METHODS 8), the ranking as
+    `wxops campaign` gives it, gap-censored counts, and the probabilistic schedule."""
+    from wxops.activities.aggregate import rank_campaign, summarise
+    from wxops.activities.starts import select_starts
+    from wxops.bundled import BUNDLED
+    from wxops.reports.build import build_report
+    from wxops.weather.ingest import ingest_files
+    from wxops.weather.store import Store
+
+    b = next(b for b in BUNDLED if b.site == "ndbc44007")
+    store = Store(tmp_path / "s.duckdb")
+    try:
+        ingest_files(store, b.paths(), site=b.site, kind=b.kind, provider=b.provider,
+                     lat=b.lat, lon=b.lon, progress=False)
+        net_a = tmp_path / "a.toml"
+        net_a.write_text('name = "A"\ndeadline_h = 50\n[[activity]]\nname = "lift"\nduration_h = 6\n'
+                         'limits = { hs_max = 1.5 }\n', encoding="utf-8")
+        net_b = tmp_path / "b.toml"
+        net_b.write_text('name = "B"\n[[activity]]\nname = "lift"\nduration_h = 6\n'
+                         'limits = { hs_max = 1.5 }\n', encoding="utf-8")
+        cfg = tmp_path / "r.toml"
+        cfg.write_text('title = "t"\nsections = ["campaign"]\n[campaign]\n'
+                       f'networks = ["{net_a.as_posix()}", "{net_b.as_posix()}"]\n'
+                       'by = "month"\ndeadline_h = 100\n', encoding="utf-8")
+        rep = build_report(store, "ndbc44007", cfg)
+        try:
+            sec = rep.section("campaign")
+            tables = {t.name: t for t in sec.tables}
+            series = store.series("ndbc44007")
+            from wxops.activities.network import load_network
+
+            for name, path, deadline in (("A", net_a, 50.0), ("B", net_b, 100.0)):
+                res = simulate(series, load_network(path), starts=select_starts(series.index, "daily"))
+                want = summarise(res, by="month", deadline_h=deadline)
+                got = tables[f"{name}_by_month"].frame.iloc[:12]
+                np.testing.assert_allclose(got["p_deadline"], want["p_deadline"])
+                assert got["n_censored_gap"].sum() == res.n_censored_by("gap") > 0
+                pd.testing.assert_frame_equal(tables[f"{name}_ranking"].frame, rank_campaign(res, by="month"))
+                assert f"{name}_schedule" in tables
+            assert any(f.name == "A_schedule" for f in sec.figures)
+        finally:
+            rep.close()
+    finally:
+        store.close()
