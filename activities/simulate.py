@@ -393,8 +393,8 @@ def run_plan(plan: list[PlanStep], masks: Callable[[tuple], StepMasks],
                 out = {st.name: (sv, ev)}
             else:
                 if st.kind == "group":
-                    gkey = tuple((mb.key(perfect) if mb.kind != "independent" else None, mb.n_r)
-                                 for mb in st.members)
+                    gkey = tuple((mb.key(perfect) if mb.kind != "independent" else None, mb.n_r,
+                                  mb.n_pop) for mb in st.members)  # n_pop sets the offsets
                     gm = group_cache.get(gkey)
                     if gm is None:
                         offs = np.cumsum([0] + [mb.n_pop for mb in st.members[:-1]])

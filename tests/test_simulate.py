@@ -416,3 +416,25 @@ def test_wind_at_height_profile_or_dataset_column():
     with pytest.raises(ConfigError, match=r"wind_profile.z0_m: missing"):
         parse_network({"name": "w", "wind_profile": {"law": "log"}, "activity": [
             {"name": "a", "duration_h": 1}]})
+
+
+def test_two_groups_with_equal_windows_but_other_offsets_do_not_share_masks():
+    # Same conditions and T_R, other T_POP (so other member offsets): each group its own window.
+    # group a (offsets 0, 1) fits at 1; group b (offsets 0, 3) meets the bad step 4, fits at 5.
+    hs = np.array([2, 0.5, 0.5, 0.5, 2, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5], float)
+    df = _hourly(list(hs))
+    acts = []
+    for g, pop in (("a", 1), ("b", 3)):
+        acts += [{"name": f"{g}1", "duration_h": pop, "contingency_h": 3 - pop, "limits": {"hs_max": 1},
+                  "group": g, "after": []},
+                 {"name": f"{g}2", "duration_h": 2, "limits": {"hs_max": 1}, "group": g}]
+    res = simulate(df, parse_network({"name": "g", "activity": acts}), starts=df.index[:1],
+                   per_activity=True)
+    one = {}
+    for g, pop in (("a", 1), ("b", 3)):
+        single = simulate(df, parse_network({"name": g, "activity": [
+            dict(a, after=a["after"]) if "after" in a else a for a in acts if a["group"] == g]}),
+            starts=df.index[:1], per_activity=True)
+        one.update({r.activity: r.activity_end for r in single.per_activity().itertuples()})
+    assert {r.activity: r.activity_end for r in res.per_activity().itertuples()} == one
+    assert one["b2"] == df.index[0] + pd.Timedelta(hours=10) and one["a2"] == df.index[0] + pd.Timedelta(hours=4)
