@@ -438,3 +438,33 @@ def test_two_groups_with_equal_windows_but_other_offsets_do_not_share_masks():
         one.update({r.activity: r.activity_end for r in single.per_activity().itertuples()})
     assert {r.activity: r.activity_end for r in res.per_activity().itertuples()} == one
     assert one["b2"] == df.index[0] + pd.Timedelta(hours=10) and one["a2"] == df.index[0] + pd.Timedelta(hours=4)
+
+
+def test_repeat_cycles_with_groups_and_local_restart_targets_equal_the_reference():
+    spec_rep = {"name": "c", "activity": [
+        {"name": "mob", "duration_h": 2},
+        {"name": "cyc", "repeat": 3, "steps": [
+            {"name": "port", "duration_h": 1},
+            {"name": "sail", "duration_h": 2, "limits": {"hs_max": 2}, "group": "g", "max_wait_h": 3,
+             "on_timeout": "restart:port", "restart_delay_h": 1},
+            {"name": "lift", "duration_h": 2, "limits": {"hs_max": 1}, "group": "g"}]}]}
+    net = parse_network(spec_rep)
+    assert net.activity("cyc[2].sail").on_timeout == "cyc[2].port"  # the same cycle's step
+    assert net.groups() == [[f"cyc[{i}].sail", f"cyc[{i}].lift"] for i in (1, 2, 3)]
+    hs = np.round(np.random.default_rng(3).uniform(0, 2.2, 400), 1)
+    df = frame_of({"hs": hs}, 1.0)
+    res = simulate(df, net, starts=df.index[:120], per_activity=True)
+    flat, prev = [{"name": "mob", "duration_h": 2}], "mob"
+    for i in range(1, 4):  # written out: one group per cycle
+        flat += [{"name": f"cyc[{i}].port", "duration_h": 1, "after": [prev]},
+                 {"name": f"cyc[{i}].sail", "duration_h": 2, "limits": {"hs_max": 2}, "group": f"g{i}",
+                  "max_wait_h": 3, "on_timeout": f"restart:cyc[{i}].port", "restart_delay_h": 1},
+                 {"name": f"cyc[{i}].lift", "duration_h": 2, "limits": {"hs_max": 1}, "group": f"g{i}"}]
+        prev = f"cyc[{i}].lift"
+    reasons: list[str] = []
+    ref = reference({"name": "w", "activity": flat}, {"hs": list(hs)}, 1.0, list(range(120)),
+                    reasons=reasons)
+    want = np.array([np.nan if r is None else r - t for t, r in enumerate(ref)], dtype=float)
+    np.testing.assert_array_equal(res.duration_h, want)
+    assert list(res.reason) == reasons
+    assert (res.per_activity()["attempt"] > 1).any()  # restarts happened
