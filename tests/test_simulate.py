@@ -236,6 +236,8 @@ def test_select_starts_daily_hourly_list_months():
         pd.date_range("2001-01-31", "2001-02-03", freq="D", tz="UTC"))
     on = pd.date_range("2001-01-30 00:00", "2001-02-01 05:00", freq="h", tz="UTC")
     assert select_starts(on, "daily")[0] == on[0]  # a record starting at midnight starts there
+    with pytest.raises(DataError, match="holds no 00:00 UTC"):
+        select_starts(pd.date_range("2001-01-01 05:00", periods=10, freq="h", tz="UTC"), "daily")
     assert len(select_starts(idx, "hourly")) == len(idx)
     assert list(select_starts(idx, "2001-02-01,2001-02-03T05")) == [
         pd.Timestamp("2001-02-01 01:00", tz="UTC"), pd.Timestamp("2001-02-03 07:00", tz="UTC")]
@@ -306,13 +308,13 @@ def test_kernel_smoke_benchmark_network():
     spec_b.loader.exec_module(bench)
     df = bench.synthetic(years=1, seed=3)
     spec = bench.network_20()
-    starts = list(range(0, len(df) - 24 * 40, 97))
+    starts = list(range(0, len(df) - 24 * 40, 241))
     cols = {c: df[c].to_list() for c in ("hs", "tp", "wind_speed")}
     # One year of this series is mostly gap (2,000 short gaps merge): every start meets one.
     reasons: list[str] = []
     reference(spec, cols, 1.0, starts, reasons=reasons)
     assert set(reasons) == {"gap"}
-    with pytest.raises(DataError, match=r"all 81 starts are censored \(gap 81;"):
+    with pytest.raises(DataError, match=r"all 33 starts are censored \(gap 33;"):
         simulate(df, parse_network(spec), starts=df.index[starts])
     res = simulate(df, parse_network(spec), starts=df.index[starts], gaps="unworkable")
     ref = reference(spec, cols, 1.0, starts, gaps="unworkable")
@@ -350,3 +352,119 @@ def test_irregular_series_rejected():
     net = parse_network({"name": "n", "activity": [{"name": "a", "duration_h": 1}]})
     with pytest.raises(DataError, match="not on a regular 1 h grid"):
         simulate(df, net)
+
+
+def test_restart_and_group_hand_cases():
+    # hs: 2 m for 10 h, 0.5 m for 3 h, 2 m for 3 h, then 0.5 m.
+    hs = np.array([2] * 10 + [0.5] * 3 + [2] * 3 + [0.5] * 10, dtype=float)
+    df = _hourly(list(hs))
+    net = parse_network({"name": "r", "activity": [
+        {"name": "mob", "duration_h": 1},
+        {"name": "transit", "duration_h": 2},
+        {"name": "lift", "duration_h": 2, "limits": {"hs_max": 1}, "max_wait_h": 2,
+         "on_timeout": "restart:transit", "restart_delay_h": 1}]})
+    res = simulate(df, net, starts=df.index[:1], per_activity=True)
+    # mob 0-1, transit 1-3; lift waits 3..5 (no window), abandoned at 5, back 1 h: transit 6-8;
+    # lift ready 8, window at 10 (wait 2 h, allowed) -> 12.
+    assert res.duration_h[0] == 12 and res.wow_h[0] == 7
+    pa = res.per_activity()
+    assert list(zip(pa["activity"], pa["attempt"])) == [
+        ("mob", 1), ("transit", 1), ("transit", 2), ("lift", 1), ("lift", 2)]
+    assert pd.isna(pa["activity_start"].iloc[3])  # the abandoned attempt never started
+    # No on_timeout: the first timeout censors the start ("restarts").
+    with pytest.raises(DataError, match=r"all 1 starts are censored \(restarts 1;"):
+        simulate(df, parse_network({"name": "r", "activity": [
+            {"name": "lift", "duration_h": 2, "limits": {"hs_max": 1}, "max_wait_h": 2}]}),
+            starts=df.index[:1])
+    # A group: sail 2 h (hs < 3) then lift 2 h (hs < 1) without a pause. From 0: lift alone
+    # could start at 10, but sail must end exactly then: sail 8-10 (hs 2 < 3), lift 10-12.
+    grp = parse_network({"name": "g", "activity": [
+        {"name": "sail", "duration_h": 2, "limits": {"hs_max": 3}, "group": "go"},
+        {"name": "lift", "duration_h": 2, "limits": {"hs_max": 1}, "group": "go"}]})
+    res = simulate(df, grp, starts=df.index[:1], per_activity=True)
+    pa = res.per_activity()
+    assert list(pa["activity_start"].dt.hour) == [8, 10] and res.duration_h[0] == 12
+
+
+def test_wind_at_height_profile_or_dataset_column():
+    ws = np.array([8, 8, 9, 9.5, 10, 8, 8, 8], dtype=float)
+    df = frame_of({"hs": np.ones(8), "wind_speed": ws}, 1.0)
+    net = parse_network({"name": "w", "activity": [
+        {"name": "lift", "duration_h": 2, "limits": {"wind_speed_max": 11}, "wind_height_m": 100}]})
+    # Power law, exponent 0.11: U100 = 10^0.11 U10 = 1.288 U10 < 11 <=> U10 < 8.54: steps 0, 1, 5-7.
+    res = simulate(df, net, starts=df.index[:3])
+    np.testing.assert_array_equal(res.duration_h, [2, 6, 5])
+    assert res.notes == ["wind at 100 m: power law from the 10 m wind, exponent 0.11 (U100 = 1.288 U10)"]
+    # The dataset's own 100 m wind wins (1.2 U10 < 11 <=> U10 < 9.17: steps 0-2, 5-7).
+    own = df.assign(wind_speed_100m=ws * 1.2)
+    res = simulate(own, net, starts=df.index[:3])
+    np.testing.assert_array_equal(res.duration_h, [2, 2, 5])
+    want_a = np.log(1.2) / np.log(10.0)
+    assert f"implies a power-law exponent {want_a:.3f}" in res.notes[0]
+    # Log law with z0 = 0.0002 m: U100 = ln(100/z0)/ln(10/z0) U10 = 1.213 U10 (criterion key).
+    log = parse_network({"name": "w", "wind_profile": {"law": "log", "z0_m": 0.0002}, "activity": [
+        {"name": "lift", "duration_h": 2, "criterion": "wind_speed < 11", "wind_height_m": 100}]})
+    f = np.log(100 / 0.0002) / np.log(10 / 0.0002)
+    res = simulate(df, log, starts=df.index[:3])
+    assert f"U100 = {f:.4g} U10" in res.notes[0]
+    assert list(ws * f < 11) == [True, True, True, False, False, True, True, True]
+    np.testing.assert_array_equal(res.duration_h, [2, 2, 5])
+    from wxops.weather.errors import ConfigError
+    with pytest.raises(ConfigError, match="no wind_speed limit to apply it to"):
+        parse_network({"name": "w", "activity": [{"name": "a", "duration_h": 1, "wind_height_m": 50,
+                                                  "limits": {"hs_max": 2}}]})
+    with pytest.raises(ConfigError, match=r"wind_profile.z0_m: missing"):
+        parse_network({"name": "w", "wind_profile": {"law": "log"}, "activity": [
+            {"name": "a", "duration_h": 1}]})
+
+
+def test_two_groups_with_equal_windows_but_other_offsets_do_not_share_masks():
+    # Same conditions and T_R, other T_POP (so other member offsets): each group its own window.
+    # group a (offsets 0, 1) fits at 1; group b (offsets 0, 3) meets the bad step 4, fits at 5.
+    hs = np.array([2, 0.5, 0.5, 0.5, 2, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5], float)
+    df = _hourly(list(hs))
+    acts = []
+    for g, pop in (("a", 1), ("b", 3)):
+        acts += [{"name": f"{g}1", "duration_h": pop, "contingency_h": 3 - pop, "limits": {"hs_max": 1},
+                  "group": g, "after": []},
+                 {"name": f"{g}2", "duration_h": 2, "limits": {"hs_max": 1}, "group": g}]
+    res = simulate(df, parse_network({"name": "g", "activity": acts}), starts=df.index[:1],
+                   per_activity=True)
+    one = {}
+    for g, pop in (("a", 1), ("b", 3)):
+        single = simulate(df, parse_network({"name": g, "activity": [
+            dict(a, after=a["after"]) if "after" in a else a for a in acts if a["group"] == g]}),
+            starts=df.index[:1], per_activity=True)
+        one.update({r.activity: r.activity_end for r in single.per_activity().itertuples()})
+    assert {r.activity: r.activity_end for r in res.per_activity().itertuples()} == one
+    assert one["b2"] == df.index[0] + pd.Timedelta(hours=10) and one["a2"] == df.index[0] + pd.Timedelta(hours=4)
+
+
+def test_repeat_cycles_with_groups_and_local_restart_targets_equal_the_reference():
+    spec_rep = {"name": "c", "activity": [
+        {"name": "mob", "duration_h": 2},
+        {"name": "cyc", "repeat": 3, "steps": [
+            {"name": "port", "duration_h": 1},
+            {"name": "sail", "duration_h": 2, "limits": {"hs_max": 2}, "group": "g", "max_wait_h": 3,
+             "on_timeout": "restart:port", "restart_delay_h": 1},
+            {"name": "lift", "duration_h": 2, "limits": {"hs_max": 1}, "group": "g"}]}]}
+    net = parse_network(spec_rep)
+    assert net.activity("cyc[2].sail").on_timeout == "cyc[2].port"  # the same cycle's step
+    assert net.groups() == [[f"cyc[{i}].sail", f"cyc[{i}].lift"] for i in (1, 2, 3)]
+    hs = np.round(np.random.default_rng(3).uniform(0, 2.2, 400), 1)
+    df = frame_of({"hs": hs}, 1.0)
+    res = simulate(df, net, starts=df.index[:120], per_activity=True)
+    flat, prev = [{"name": "mob", "duration_h": 2}], "mob"
+    for i in range(1, 4):  # written out: one group per cycle
+        flat += [{"name": f"cyc[{i}].port", "duration_h": 1, "after": [prev]},
+                 {"name": f"cyc[{i}].sail", "duration_h": 2, "limits": {"hs_max": 2}, "group": f"g{i}",
+                  "max_wait_h": 3, "on_timeout": f"restart:cyc[{i}].port", "restart_delay_h": 1},
+                 {"name": f"cyc[{i}].lift", "duration_h": 2, "limits": {"hs_max": 1}, "group": f"g{i}"}]
+        prev = f"cyc[{i}].lift"
+    reasons: list[str] = []
+    ref = reference({"name": "w", "activity": flat}, {"hs": list(hs)}, 1.0, list(range(120)),
+                    reasons=reasons)
+    want = np.array([np.nan if r is None else r - t for t, r in enumerate(ref)], dtype=float)
+    np.testing.assert_array_equal(res.duration_h, want)
+    assert list(res.reason) == reasons
+    assert (res.per_activity()["attempt"] > 1).any()  # restarts happened

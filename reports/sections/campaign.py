@@ -6,12 +6,9 @@ import numpy as np
 import pandas as pd
 from wxops.activities.aggregate import BY as CAMPAIGN_BY
 from wxops.reports.config import SectionConfig
+from wxops.weather.errors import WxopsError
 from wxops.reports.model import FigureItem, Section, Table, slug
-from wxops.reports.plots_campaign import (
-    exceedance_figure,
-    gantt_figure,
-    percentiles_figure,
-)
+from wxops.reports.plots_campaign import exceedance_figure, gantt_figure, percentiles_figure
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
 
@@ -75,6 +72,8 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         if isinstance(net, Fleet):  # fleet files: after the networks (wxops.reports.plots_fleet)
             fleets.append(net)
             continue
+        # each network keeps its own deadline_h (METHODS 8), else the section's
+        deadline = net.deadline_h if net.deadline_h is not None else cfg.get("deadline_h")
         res = simulate(df, net, starts=starts, max_gap_h=max_gap)
         summ = summarise(res, by=by, deadline_h=deadline)
         overall = summarise(res, by="all", deadline_h=deadline)
@@ -102,6 +101,14 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
                  "anchor": f"tab-campaign-{slug(name + '_ranking')}"})
         s.figures.append(FigureItem(f"{name}_percentiles", f"{name}: P10/P50/P90 by start {by}",
                                     percentiles_figure(summ, name, ctx.caption)))
+        if by in ("month", "week"):  # the ranking as `wxops campaign` prints it
+            from wxops.activities.aggregate import rank_campaign
+
+            s.tables.append(Table(
+                f"{name}_ranking", f"{name}: start {by}s ranked by P50, then P90 duration, then P50 "
+                "waiting (best first)", rank_campaign(res, by=by), floatfmt="{:.0f}",
+                formats={"p_deadline": "{:.3f}"},
+                note="the same table as `wxops campaign`; censored starts counted by reason."))
         curves = pd.concat([exceedance(res, by="all"), exceedance(res, by=by)], ignore_index=True)
         s.tables.append(Table(f"{name}_exceedance", f"{name}: exceedance of the duration",
                               curves, floatfmt="{:.3g}", export_only=True,
@@ -112,7 +119,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         t_med = median_start(res)
         one = simulate(df, net, starts=pd.DatetimeIndex([t_med]), max_gap_h=max_gap,
                        per_activity=True)
-        acts = one.per_activity()
+        acts = one.per_activity().drop_duplicates("activity", keep="last")  # last attempts
         planned = net.critical_path().table
         s.tables.append(Table(
             f"{name}_median_start", f"{name}: activities of the median-case start "
@@ -122,6 +129,14 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             f"{name}_gantt", f"{name}: Gantt chart of the median-case start",
             gantt_figure(acts, planned, t_med, name, ctx.caption,
                          title_note=f"{t_med:%Y-%m-%d} ({one.duration_h[0] / 24:.1f} days)")))
+        try:
+            fig, tab = schedule_items(ctx, cfg, net, f"{t_med:%m-%d}" if f"{t_med:%m-%d}" != "02-29"
+                                      else "02-28")
+        except WxopsError:
+            pass  # no year holds that day, or every such start is censored: no schedule figure
+        else:
+            s.figures.append(fig)
+            s.tables.append(tab)
     if fleets:
         from wxops.reports.plots_fleet import campaign_items
 
@@ -129,3 +144,29 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         s.tables += tables
         s.figures += figures
     return s
+
+
+def schedule_items(ctx: SectionContext, cfg: SectionConfig, net, res_starts_day: str | None = None):
+    """The probabilistic Gantt chart (METHODS 8) of one start day: ``schedule = "MM-DD"`` in the
+    section's configuration, else the month-day of the median-case start."""
+    from wxops.activities.aggregate import schedule
+    from wxops.activities.simulate import simulate
+    from wxops.activities.starts import schedule_starts
+    from wxops.reports.plots_gantt import probabilistic_gantt
+
+    day = cfg.get("schedule") or res_starts_day
+    st = schedule_starts(ctx.series.index, day)
+    res = simulate(ctx.series, net, starts=st, max_gap_h=float(cfg.get("max_gap_h", 6.0)),
+                   per_activity=True)
+    table = pd.DataFrame(schedule(res, day))
+    fig = FigureItem(f"{net.name}_schedule", f"{net.name}: probabilistic schedule of a start on {day}",
+                     probabilistic_gantt(table, net.name, ctx.caption,
+                                         title_note=f"(start {day}, {int((~res.censored).sum())} "
+                                                    f"record years)"))
+    tab = Table(f"{net.name}_schedule", f"{net.name}: P10/P50/P90 start and end per activity, start "
+                f"on {day} [h]", table[["activity", "start_p10_h", "start_p50_h", "start_p90_h",
+                                         "end_p10_h", "end_p50_h", "end_p90_h"]],
+                floatfmt="{:.0f}", export_only=len(table) > 40,
+                note=f"one start per record year at {day} 00:00 UTC; uncensored starts only "
+                     f"({res.n_censored} censored); after restarts, the last attempt.")
+    return fig, tab

@@ -104,6 +104,11 @@ def calendar_warnings(net, lat: float | None, lon: float | None) -> list[str]:
     from wxops.activities.starts import MONTHS
 
     out = []
+    law, par = net.wind_profile
+    for z in sorted({a.wind_height_m for a in net.activities if a.wind_height_m is not None}):
+        prof = f"power law, exponent {par:g}" if law == "power" else f"log law, z0 {par:g} m"
+        out.append(f"wind limits at {z:g} m: the dataset's own wind_speed_{z:g}m where it has one, "
+                   f"else the 10 m wind by the {prof} (the simulation says which)")
     seen: dict[tuple, list[int]] = {}
     for a in net.activities:
         cal = a.calendar
@@ -162,7 +167,9 @@ def check_cmd(app: AppContext, file: Path, site: str | None, lat: float | None, 
     if fmt == "json":
         emit({"network": net.name, "n_activities": len(net), "total_h": cp.total_h,
               "critical_path": cp.path, "deadline_h": net.deadline_h, "tz": net.tz,
-              "calendar_warnings": warnings, "activities": cp.table}, fmt)
+              "calendar_warnings": [w for w in warnings if not w.startswith("wind limits")],
+              "wind": [w for w in warnings if w.startswith("wind limits")],
+              "activities": cp.table}, fmt)
         return
     table = cp.table.copy()
     modes = {a.name: (a.mode if a.weather_dependent or a.calendar.active else "independent")
@@ -176,7 +183,7 @@ def check_cmd(app: AppContext, file: Path, site: str | None, lat: float | None, 
             path = [*path[:5], f"... ({len(cp.path) - 8} more) ...", *path[-3:]]
         click.echo("critical path: " + " -> ".join(path))
         for w in warnings:
-            click.echo(f"warning: {w}")
+            click.echo(w if w.startswith("wind limits") else f"warning: {w}")
     emit(table, fmt)
 
 
@@ -253,6 +260,13 @@ def _check_standard(standard: str | None) -> None:
               help="Write one row per start to this .csv or .parquet file.")
 @click.option("--per-activity", type=OutputFile([".csv", ".parquet"]), default=None,
               help="Write every activity's start and end per start to this .csv or .parquet file.")
+@click.option("--schedule", "schedule_day", default=None, metavar="MM-DD",
+              help="Probabilistic schedule: one start per record year on this day (00:00 UTC); "
+                   "per activity P10/P50/P90 start and end, as hours and as dates of the next "
+                   "such day (replaces --starts).")
+@click.option("--activity-summary", type=OutputFile([".csv", ".parquet"]), default=None,
+              help="Write per start period and activity the P10/P50/P90 start and end [h] to this "
+                   ".csv or .parquet file.")
 @click.option("--exceedance", "exceedance_file", type=OutputFile([".csv", ".parquet"]),
               default=None, help="Write the exceedance curves P(duration > d) per start period to this "
                                  ".csv or .parquet file (columns period, duration_h, p_exceed).")
@@ -262,6 +276,7 @@ def _check_standard(standard: str | None) -> None:
 def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by: str,
                  deadline_h: float | None, alpha_text: str | None, standard: str | None,
                  perturb_text: str | None, per_start: Path | None, per_activity: Path | None,
+                 schedule_day: str | None, activity_summary: Path | None,
                  exceedance_file: Path | None, kind: str | None,
                  dataset: str | None, start_months: str | None, max_gap_h: float, gaps: str,
                  fmt: str) -> None:
@@ -288,6 +303,7 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
       wxops simulate nora10 lift.toml --alpha os-h101-4-1 --per-start starts.csv
       wxops simulate nora10 lift.toml --perturb sd=0.2,bias=0.1,n=50,seed=1
       wxops simulate nora10 lift.toml --by month --exceedance curves.csv
+      wxops simulate nora10 lift.toml --schedule 05-01 --activity-summary acts.csv
       wxops simulate nora10 data/examples/campaign_fleet.toml --per-start fleet.csv
     """
     from wxops.activities import (
@@ -315,13 +331,28 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
         deadline_h = net.deadline_h
     alpha = parse_alpha(alpha_text)
     _check_standard(standard)
-    _check_writable(per_start, per_activity, exceedance_file)
+    _check_writable(per_start, per_activity, exceedance_file, activity_summary)
     spec = parse_perturb(perturb_text) if perturb_text else None
     series = _series(app, site, kind, dataset)
-    st = select_starts(series.index, starts, start_months)
+    if schedule_day is not None:
+        from wxops.activities.starts import schedule_starts
+
+        st = schedule_starts(series.index, schedule_day)
+    else:
+        st = select_starts(series.index, starts, start_months)
+    keep = per_activity is not None or activity_summary is not None or schedule_day is not None
     res = simulate(series, net, starts=st, alpha=alpha, max_gap_h=max_gap_h,
-                   per_activity=per_activity is not None, standard=standard, gaps=gaps)
+                   per_activity=keep, standard=standard, gaps=gaps)
     out = summary_dict(res, by=by, deadline_h=deadline_h, site=site, with_exceedance=fmt == "json")
+    if schedule_day is not None:
+        from wxops.activities.aggregate import schedule
+
+        out["schedule_day"] = schedule_day
+        out["schedule"] = schedule(res, schedule_day)
+    if activity_summary is not None:
+        from wxops.activities.aggregate import activity_summary as act_summary
+
+        _write_table(act_summary(res, by=by), activity_summary, [])
     if spec is not None:
         spread = perturbed_spread(series, net, spec, starts=st, by=by, alpha=alpha, max_gap_h=max_gap_h,
                                   standard=standard, gaps=gaps,
@@ -336,6 +367,14 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
         _write_table(exceedance(res, by=by), exceedance_file, [])
     if fmt == "json":
         emit(out, fmt)
+        return
+    if schedule_day is not None and fmt == "table":
+        click.echo(f"schedule for a start on {schedule_day} 00:00 UTC ({res.n_starts} record years, "
+                   f"{_censored_text(res)}); dates for the next {schedule_day}:")
+        sched = pd.DataFrame(out["schedule"])
+        cols = ["activity", "start_p10_date", "start_p50_date", "start_p90_date",
+                "end_p10_date", "end_p50_date", "end_p90_date"]
+        emit(sched[cols], fmt)
         return
     if fmt == "table":
         click.echo(f"network {net.name!r} on {site}: {res.n_starts} starts, {_censored_text(res)}; "
