@@ -441,7 +441,7 @@ def test_daylight_without_coordinates_and_bounds_are_errors(tmp_path):
     net = tmp_path / "n.toml"
     net.write_text(NETWORK.replace("tz_min = 4", "tz_min = 0"), encoding="utf-8")
     code, text = run(db, "simulate", "nowhere", str(net), "--deadline-h", "nan")
-    assert code == 2 and "must be a finite number of hours > 0 (got nan)" in text
+    assert code == 1 and "--deadline-h: 'nan' is not a finite number" in text
     code, text = run(db, "simulate", "nowhere", str(net), "--perturb", "n=20000")
     assert code == 1 and "more than the 10,000 allowed" in text
 

@@ -92,8 +92,9 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             s.tables.append(Table(
                 f"{name}_ranking", f"{name}: start {by}s ranked (as wxops campaign prints them)",
                 ranked, floatfmt="{:.0f}",
+                formats={"p_deadline": "{:.3f}"},
                 note="best first: by P50, then P90 duration, then P50 waiting on weather [h]; "
-                     "n = completed starts."))
+                     "n = completed starts; censored starts counted by reason."))
             best = ranked.iloc[0]
             s.results.setdefault("best_start", []).append(
                 {"network": name, "period": best["period"], "p50_h": float(best["p50_h"]),
@@ -101,14 +102,6 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
                  "anchor": f"tab-campaign-{slug(name + '_ranking')}"})
         s.figures.append(FigureItem(f"{name}_percentiles", f"{name}: P10/P50/P90 by start {by}",
                                     percentiles_figure(summ, name, ctx.caption)))
-        if by in ("month", "week"):  # the ranking as `wxops campaign` prints it
-            from wxops.activities.aggregate import rank_campaign
-
-            s.tables.append(Table(
-                f"{name}_ranking", f"{name}: start {by}s ranked by P50, then P90 duration, then P50 "
-                "waiting (best first)", rank_campaign(res, by=by), floatfmt="{:.0f}",
-                formats={"p_deadline": "{:.3f}"},
-                note="the same table as `wxops campaign`; censored starts counted by reason."))
         curves = pd.concat([exceedance(res, by="all"), exceedance(res, by=by)], ignore_index=True)
         s.tables.append(Table(f"{name}_exceedance", f"{name}: exceedance of the duration",
                               curves, floatfmt="{:.3g}", export_only=True,

@@ -203,16 +203,6 @@ _site_options = [
 ]
 
 
-def _positive_h(value: float | None, option: str) -> float | None:
-    """A finite number of hours > 0, or None (``--deadline-h nan`` is refused, not silently NaN)."""
-    import math
-
-    if value is not None and not (math.isfinite(value) and value > 0):
-        raise click.BadParameter(f"must be a finite number of hours > 0 (got {value})",
-                                 param_hint=option)
-    return value
-
-
 def _censored_text(res) -> str:
     """``"12 censored (3 end, 9 gap)"``: how many starts each reason removed (METHODS 6, 8)."""
     c = res.censored_counts()
