@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 
 from hypothesis import strategies as st
-from simulate_reference import ref_fill_h, ref_workable
+from simulate_reference import ref_conditions, ref_fill_h, ref_workable
 
 STATES = ("port", "transit", "working", "waiting")
 
@@ -134,7 +134,7 @@ def reference(spec: dict, columns: dict[str, list[float]], step_h: float, starts
                     elif task.mode == "continuous":
                         if task.started:
                             progress = True
-                        elif t + task.n_r <= n and all(ref_workable(rows, lim, u)
+                        elif t + task.n_r <= n and all(ref_workable(rows, ref_conditions({"limits": lim}), u)
                                                         for u in range(t, t + task.n_r)):
                             task.started = progress = True
                         elif missing(lim, t):
@@ -142,7 +142,7 @@ def reference(spec: dict, columns: dict[str, list[float]], step_h: float, starts
                     else:
                         if missing(lim, t):
                             gap = True
-                        progress = ref_workable(rows, lim, t)
+                        progress = ref_workable(rows, ref_conditions({"limits": lim}), t)
                     if not progress:
                         state[j]["waiting"] += 1
                         break

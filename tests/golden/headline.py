@@ -62,6 +62,13 @@ def headline(db: str | Path) -> dict[str, dict[str, Any]]:
             f"module lift from a {month} start: P50 duration [h]")
         put(f"nora10.simulate.module_lift.{month}.p90_h", s.loc[month, "p90_h"], "exact",
             f"module lift from a {month} start: P90 duration [h]")
+    # METHODS 6 gap rule on the gappy buoy record: starts that meet missing data are censored
+    sim = ndbc.simulate(ex / "network_buoy_lift.toml", by="month")
+    t = sim.table.set_index("period")
+    put("ndbc44007.simulate.buoy_lift.Jan.p90_h", t.loc["Jan", "p90_h"], "exact",
+        "buoy lift from a January start: P90 duration over the starts with data [h]")
+    put("ndbc44007.simulate.buoy_lift.n_censored_gap", int((sim.raw.reason == "gap").sum()), "exact",
+        "buoy lift: daily starts censored because they met an unfilled data gap")
     return out
 
 
