@@ -6,7 +6,9 @@ contingencies, weather limits and predecessors, read from TOML
 (:func:`load_network`). :func:`simulate` scans the record from every start of
 interest with the discrete rules of METHODS 6 (continuous activities need a
 window of ``T_R = T_POP + T_C``; interruptible ones accumulate workable
-steps), vectorised over all starts; :func:`summarise` and
+steps; calendars, back-to-back groups, maximum waits and restarts of METHODS 8;
+a start that meets unknown weather is censored ``gap``, METHODS 6), vectorised
+over all starts; :func:`summarise`, :func:`activity_summary`, :func:`schedule` and
 :func:`rank_campaign` give P10/P50/P90 of duration and waiting on weather per
 start month or week. Forecast uncertainty: an alpha factor on the start
 decision (``alpha=``), or Monte Carlo error on Hs (:func:`perturbed_spread`).
@@ -18,18 +20,27 @@ Example
 >>> summarise(res, by="month")                                       # doctest: +SKIP
 """
 
-from wxops.activities.aggregate import exceedance, rank_campaign, summarise, summary_dict
+from wxops.activities.aggregate import (
+    activity_summary,
+    exceedance,
+    rank_campaign,
+    schedule,
+    summarise,
+    summary_dict,
+)
+from wxops.activities.calendar import Calendar, months_without_window, permitted
 from wxops.activities.masks import Condition, StepMasks, fill_short_gaps, workable
 from wxops.activities.network import Activity, Limit, Network, load_network, parse_network
 from wxops.activities.perturb import PerturbSpec, parse_perturb, perturbed_spread
 from wxops.activities.simulate import SimulationResult, simulate
-from wxops.activities.starts import parse_months, select_starts
+from wxops.activities.starts import parse_months, schedule_starts, select_starts
 from wxops.activities.template import TEMPLATE
 
 __all__ = [
     "Activity", "Limit", "Network", "load_network", "parse_network", "TEMPLATE",
     "Condition", "StepMasks", "fill_short_gaps", "workable",
     "SimulationResult", "simulate", "select_starts", "parse_months",
-    "summarise", "exceedance", "rank_campaign", "summary_dict",
+    "summarise", "exceedance", "rank_campaign", "summary_dict", "activity_summary", "schedule",
+    "schedule_starts", "Calendar", "permitted", "months_without_window",
     "PerturbSpec", "parse_perturb", "perturbed_spread",
 ]
