@@ -17,7 +17,11 @@ from wxops.weather.variables import CANONICAL
 
 __all__ = ["MIGRATIONS", "SCHEMA_VERSION"]
 
-_sample_columns = ",\n    ".join(f"{name} DOUBLE" for name in CANONICAL)
+#: the variables migration 1 created columns for (frozen: a store never re-runs an applied
+#: migration); variables added to the registry later get their columns in a later migration.
+_V1_VARIABLES = ("hs", "tp", "tz", "tm01", "wave_dir", "wind_speed", "wind_dir", "current_speed",
+                 "current_dir", "swell_hs", "swell_tp", "wind_sea_hs")
+_sample_columns = ",\n    ".join(f"{name} DOUBLE" for name in _V1_VARIABLES)
 
 MIGRATIONS: list[tuple[int, str, str]] = [
     (1, "sites, datasets, sources and samples", f"""
@@ -144,5 +148,10 @@ MIGRATIONS.append(
 -- (dataset_id, time) stays the key of samples; NULL = a deterministic forecast.
 ALTER TABLE datasets ADD COLUMN IF NOT EXISTS member INTEGER;
 """))
+
+MIGRATIONS.append(
+    (5, "wind at 50, 80, 100 and 150 m", "\n".join(
+        f"ALTER TABLE samples ADD COLUMN IF NOT EXISTS {name} DOUBLE;"
+        for name in CANONICAL if name not in _V1_VARIABLES)))
 
 SCHEMA_VERSION: int = MIGRATIONS[-1][0]

@@ -108,6 +108,11 @@ VARIABLES: dict[str, Variable] = {
                  aliases=("wind_speed", "ws", "ws10", "wspd", "u10m", "w10", "wind_speed_10m",
                           "wind speed", "wind speed at 10 m", "ff", "windspeed",
                           "wind", "10si", "si10")),  # GRIB short names (NWS wind, ECMWF 10si)
+        # wind at other heights (METHODS 8 wind at height): NORA10's W50..W150, ERA5's 100 m wind
+        *(Variable(f"wind_speed_{z}m", "m s-1", "wind_speed", f"wind speed at {z} m", 0.0, 90.0,
+                   aliases=(f"wind_speed_{z}m", f"w{z}", f"ws{z}", f"wind_speed_{z}", f"ff{z}",
+                            *((f"si{z}", f"{z}si") if z == 100 else ())))
+          for z in (50, 80, 100, 150)),
         Variable("wind_dir", "degree", "wind_from_direction", "wind direction (from)", **_DIRECTION,
                  aliases=("wind_dir", "wdir", "wd", "d10", "wind_direction", "wind_direction_10m",
                           "wind direction", "dd")),
@@ -152,7 +157,8 @@ def header_units(name: str) -> str | None:
 _ALIASES: dict[str, str] = {}
 for _v in VARIABLES.values():
     _ALIASES[_v.name] = _v.name
-    _ALIASES[_v.standard_name] = _v.name
+    # a CF standard name shared by several heights (wind_speed) stands for its first (10 m) one
+    _ALIASES.setdefault(_v.standard_name, _v.name)
     for _a in _v.aliases:
         _ALIASES[normalise_header(_a)] = _v.name
 
