@@ -5,7 +5,7 @@ limit table, or several combined as the most restrictive (all must hold).
 
 Series method
     A step is operable when ``hs < hs_max(period, direction)``
-    (:func:`wxops.operability.limits.table_workable`) and every :class:`ScalarLimit`
+    (:func:`wxops.operability.limits.table_workable`) and every :class:`~wxops.weather.criteria.Limit`
     of the criterion holds (``x < max``, ``x >= min``, e.g. a wind limit,
     METHODS 1.4). Steps with a missing ``hs``, period, (directional criterion)
     direction or limited variable are left out; operability = operable steps /
@@ -25,15 +25,13 @@ Binning error
     probability mass (``binning_bound``) therefore bounds
     ``|scatter - series|`` (exact for fixed-gamma conversions and nearest
     sectors; with ``gamma="auto"`` or interpolated directions it is not computed).
-    A criterion with a :class:`ScalarLimit` (wind, current, ...) is not a curve
+    A criterion with a :class:`~wxops.weather.criteria.Limit` (wind, current, ...) is not a curve
     in the Hs x period plane: its scatter rows are NaN with a note saying so.
 """
 
 from __future__ import annotations
 
-import re
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -47,76 +45,66 @@ from wxops.operability.limits import (
     workable_with_note,
 )
 from wxops.operability.scatter import bin_index, default_edges, group_codes
+from wxops.weather.criteria import Limit, limits_from_keys
 from wxops.weather.errors import ConfigError, DataError, InputError
 
-__all__ = ["ScalarLimit", "criterion_name", "operability_series", "operability_scatter", "operability",
+__all__ = ["parse_limit", "limit_holds", "criterion_name", "operability_series", "operability_scatter", "operability",
            "table_8_2", "METHODS"]
 
 METHODS = ("series", "scatter", "both")
-_SCALAR = re.compile(r"^\s*([a-z_]+?)_(max|min)\s*=\s*([-+0-9.eE]+)\s*$")
 
 
-@dataclass(frozen=True)
-class ScalarLimit:
-    """A limit on one canonical variable: ``x < value`` (max) or ``x >= value`` (min), METHODS 1.4.
+def parse_limit(text: str) -> Limit:
+    """``"wind_speed_max=15"`` -> the limit ``wind_speed < 15`` (METHODS 1.4: ``_max`` strict, ``_min``
+    inclusive), through the one key parser :func:`wxops.weather.criteria.limits_from_keys`.
 
-    For limits that are not limiting-Hs curves, such as a crane's wind limit
-    (``wind_speed_max = 15`` [m/s]); combined with tables, all must hold.
+    For limits that are not limiting-Hs curves, such as a crane's wind limit [m/s]; combined with
+    tables, all must hold.
     """
-
-    variable: str
-    bound: str  # "max" | "min"
-    value: float
-
-    @property
-    def name(self) -> str:
-        return f"{self.variable} {'<' if self.bound == 'max' else '>='} {self.value:g}"
-
-    @classmethod
-    def parse(cls, text: str) -> "ScalarLimit":
-        """``"wind_speed_max=15"`` -> ``ScalarLimit("wind_speed", "max", 15.0)``."""
-        from wxops.weather.variables import VARIABLES
-
-        m = _SCALAR.match(text)
-        if not m or m.group(1) not in VARIABLES:
-            raise InputError(f"limit {text!r}: not a limit table file nor <variable>_max=VALUE / "
-                             f"<variable>_min=VALUE with a variable of {', '.join(VARIABLES)}")
-        try:
-            value = float(m.group(3))
-        except ValueError as exc:
-            raise InputError(f"limit {text!r}: {m.group(3)!r} is not a number") from exc
-        return cls(m.group(1), m.group(2), value)
-
-    def holds(self, frame: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
-        """``(operable, valid)`` per step; a missing value is not valid (left out)."""
-        if self.variable not in frame.columns:
-            raise DataError(f"limit {self.name!r} needs {self.variable!r}; the series has "
-                            f"{sorted(map(str, frame.columns))}")
-        x = frame[self.variable].to_numpy(dtype=float)
-        with np.errstate(invalid="ignore"):
-            ok = x < self.value if self.bound == "max" else x >= self.value
-        return ok, np.isfinite(x)
+    key, sep, value = text.partition("=")
+    try:
+        number = float(value) if sep else None
+    except ValueError:
+        raise InputError(f"limit {text!r}: {value.strip()!r} is not a number") from None
+    if number is None:
+        raise InputError(f"limit {text!r}: not a limit table file nor <variable>_max=VALUE / "
+                         f"<variable>_min=VALUE")
+    limits, problems = limits_from_keys({key.strip(): number})
+    if problems:
+        raise InputError(f"limit {text!r}: {problems[0][1]}")
+    return limits[0]
 
 
-Item = LimitTable | ScalarLimit
+def limit_holds(lim: Limit, frame: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+    """``(operable, valid)`` per step of one limit; a missing value is not valid (left out)."""
+    if lim.variable not in frame.columns:
+        raise DataError(f"limit {str(lim)!r} needs {lim.variable!r}; the series has "
+                        f"{sorted(map(str, frame.columns))}")
+    x = frame[lim.variable].to_numpy(dtype=float)
+    with np.errstate(invalid="ignore"):
+        ok = lim.holds({lim.variable: x})
+    return ok, np.isfinite(x)
+
+
+Item = LimitTable | Limit
 Criterion = Item | Sequence[Item]
 
 
 def _items(c: Criterion) -> list[Item]:
-    return [c] if isinstance(c, (LimitTable, ScalarLimit)) else list(c)
+    return [c] if isinstance(c, (LimitTable, Limit)) else list(c)
 
 
 def _tables(c: Criterion) -> list[LimitTable]:
     return [t for t in _items(c) if isinstance(t, LimitTable)]
 
 
-def _scalars(c: Criterion) -> list[ScalarLimit]:
-    return [t for t in _items(c) if isinstance(t, ScalarLimit)]
+def _scalars(c: Criterion) -> list[Limit]:
+    return [t for t in _items(c) if isinstance(t, Limit)]
 
 
 def criterion_name(c: Criterion) -> str:
     """``table.name``, or the names joined by ``" & "`` for a combined criterion."""
-    return " & ".join(t.name for t in _items(c))
+    return " & ".join(t.name if isinstance(t, LimitTable) else str(t) for t in _items(c))
 
 
 def _valid_mask(frame: pd.DataFrame, tables: list[LimitTable], heading_deg, gamma) -> np.ndarray:
@@ -167,7 +155,7 @@ def operability_series(frame: pd.DataFrame, limits: Sequence[Criterion], *, by: 
         else:
             ok, notes, valid = np.ones(len(frame), dtype=bool), [], np.ones(len(frame), dtype=bool)
         for lim in _scalars(c):
-            s_ok, s_valid = lim.holds(frame)
+            s_ok, s_valid = limit_holds(lim, frame)
             ok, valid = ok & s_ok, valid & s_valid
         ng = len(labels)
         n = np.bincount(codes[valid], minlength=ng)
@@ -308,7 +296,7 @@ def _not_a_curve(c: Criterion, labels: list[str], by: str, cell: str,
                  step_h: float | None) -> list[dict]:
     """Scatter rows of a criterion with a scalar limit: NaN, with the reason as the note."""
     n = len(labels) + (0 if by == "all" else 1)
-    names = ", ".join(lim.name for lim in _scalars(c))
+    names = ", ".join(str(lim) for lim in _scalars(c))
     note = (f"scatter method not applicable: {names} is not a limit in the Hs x period plane; "
             "use the series rows")
     return _rows(criterion_name(c), labels if by == "all" else labels + ["all"], [0.0] * n, [0] * n,

@@ -165,7 +165,7 @@ def test_benchmark_kernel_smoke(repo_root):
 
 
 def test_scalar_wind_limit_combined_with_a_table_against_plain_loop():
-    from wxops.operability.operability import ScalarLimit
+    from wxops.operability.operability import parse_limit
 
     rng = np.random.default_rng(7)
     n = 3000
@@ -174,8 +174,8 @@ def test_scalar_wind_limit_combined_with_a_table_against_plain_loop():
     wind[rng.random(n) < 0.05] = np.nan  # missing wind: those steps are left out
     df["wind_speed"] = wind
     t = LimitTable("crane", "tz", np.array([4.0, 8.0, 12.0]), np.array([1.5, 2.5, 2.0]))
-    w = ScalarLimit.parse("wind_speed_max=15")
-    assert (w.variable, w.bound, w.value, w.name) == ("wind_speed", "max", 15.0, "wind_speed < 15")
+    w = parse_limit("wind_speed_max=15")
+    assert (w.variable, w.bound, w.value, str(w)) == ("wind_speed", "max", 15.0, "wind_speed < 15")
     res = operability(df, [w, [t, w]], by="month", method="both")
     ok = {m: [0, 0] for m in range(1, 13)}
     both = {m: [0, 0] for m in range(1, 13)}
@@ -199,8 +199,8 @@ def test_scalar_wind_limit_combined_with_a_table_against_plain_loop():
         sc = res[(res["limit"] == name) & (res["method"] == "scatter")]
         assert sc["operability"].isna().all() and sc["note"].str.contains("not applicable").all()
     with pytest.raises(InputError, match="not a limit table file"):
-        ScalarLimit.parse("wave_hieght_max=2")
+        parse_limit("wave_hieght_max=2")
     from wxops.weather.errors import DataError
 
     with pytest.raises(DataError, match="needs 'current_speed'"):
-        operability(df, [ScalarLimit.parse("current_speed_max=1")], method="series")
+        operability(df, [parse_limit("current_speed_max=1")], method="series")

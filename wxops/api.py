@@ -146,15 +146,16 @@ class Site:
     # -- operability ----------------------------------------------------------------------
     def operability(self, limit: str | Path | Sequence[str | Path], *, by: str = "month",
                     dataset: str | None = None, **options: Any) -> Result:
-        """Operability per limit (a limiting-Hs table file or a criterion) and period (docs/methods.md 5)."""
+        """Operability per limit (a limiting-Hs table file or ``"wind_speed_max=15"``) and period
+        (docs/methods.md 5)."""
         from wxops.operability.limits import load_limit_table
-        from wxops.operability.operability import operability_series
-        from wxops.weather.criteria import parse_criterion
+        from wxops.operability.operability import operability_series, parse_limit
 
         df = self.series(dataset=dataset)
         items = [limit] if isinstance(limit, str | Path) else list(limit)
-        crits = [load_limit_table(x) if Path(str(x)).suffix.lower() in {".csv", ".toml"}
-                 else parse_criterion(str(x)) for x in items]
+        # a limiting-Hs table file, or a scalar limit such as "wind_speed_max=15"
+        crits = [parse_limit(str(x)) if "=" in str(x) and not Path(str(x)).exists()
+                 else load_limit_table(x) for x in items]
         table = operability_series(df, crits, by=by, **options)
         return Result("operability", f"operability at {self.name}", table, df,
                       plots={"bars": _operability_plot})

@@ -209,12 +209,12 @@ def _load_limits(files: tuple[Path, ...]):
 def _load_criteria(items: tuple[str, ...]):
     """Each ``--limit``: a limiting-Hs table file, or ``<variable>_max=V`` / ``_min=V`` (e.g. wind)."""
     from wxops.operability.limits import load_limit_table
-    from wxops.operability.operability import ScalarLimit
+    from wxops.operability.operability import parse_limit
 
     out = []
     for text in items:
         if "=" in text and not Path(text).exists():
-            out.append(ScalarLimit.parse(text))
+            out.append(parse_limit(text))
         else:
             out.append(load_limit_table(text))
     return out
