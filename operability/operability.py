@@ -71,7 +71,7 @@ def parse_limit(text: str) -> Limit:
                          f"<variable>_min=VALUE")
     limits, problems = limits_from_keys({key.strip(): number})
     if problems:
-        raise InputError(f"limit {text!r}: {problems[0][1]}")
+        raise InputError(f"limit {text!r}: not a limit table file, and {problems[0][1]}")
     return limits[0]
 
 
