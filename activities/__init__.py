@@ -29,7 +29,7 @@ from wxops.activities.aggregate import (
     summary_dict,
 )
 from wxops.activities.calendar import Calendar, months_without_window, permitted
-from wxops.activities.masks import Condition, StepMasks, fill_short_gaps, workable
+from wxops.activities.masks import Condition, StepMasks, workable
 from wxops.activities.network import Activity, Limit, Network, load_network, parse_network
 from wxops.activities.perturb import PerturbSpec, parse_perturb, perturbed_spread
 from wxops.activities.simulate import SimulationResult, simulate
@@ -38,7 +38,7 @@ from wxops.activities.template import TEMPLATE
 
 __all__ = [
     "Activity", "Limit", "Network", "load_network", "parse_network", "TEMPLATE",
-    "Condition", "StepMasks", "fill_short_gaps", "workable",
+    "Condition", "StepMasks", "workable",
     "SimulationResult", "simulate", "select_starts", "parse_months",
     "summarise", "exceedance", "rank_campaign", "summary_dict", "activity_summary", "schedule",
     "schedule_starts", "Calendar", "permitted", "months_without_window",

@@ -32,9 +32,8 @@ import pandas as pd
 from wxops.weather.criteria import Limit, Node
 from wxops.weather.errors import ConfigError
 from wxops.weather.gaps import DIRECTIONS
-from wxops.weather.gaps import fill_frame_gaps as fill_short_gaps
 
-__all__ = ["Condition", "StepMasks", "fill_short_gaps", "workable", "known", "load_table",
+__all__ = ["Condition", "StepMasks", "workable", "known", "load_table",
            "sentinel", "DIRECTIONS"]
 
 

@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import pandas as pd
 
-from wxops.activities.masks import fill_short_gaps, load_table
+from wxops.activities.masks import load_table
+from wxops.weather.gaps import fill_frame_gaps
 from wxops.activities.network import Network
 from wxops.weather.errors import DataError
 
@@ -54,7 +55,7 @@ def record_frame(series: pd.DataFrame, network: Network, *, max_gap_h: float = 6
     if missing:
         raise DataError(f"network {network.name!r} needs {', '.join(missing)}, which {where} "
                         f"lacks; it has {', '.join(have) or 'no data'}")
-    out = fill_short_gaps(series[cols], cols, step_h_of(series), max_gap_h)
+    out = fill_frame_gaps(series[cols], cols, step_h_of(series), max_gap_h)
     out.attrs = dict(series.attrs)
     return out
 

@@ -279,7 +279,7 @@ def main() -> None:
           f"overhead): {t_ref_p / t_vec_p:.0f}x; vs the per-threshold cost of the 50-threshold "
           f"run ({t_pers / 50 * 1e3:.1f} ms): {t_ref_p / (t_pers / 50):.0f}x  (target >= 50x)")
 
-    from wxops.weather.events import fill_short_gaps
+    from wxops.weather.gaps import fill_short_gaps
     filled, _ = fill_short_gaps(hs, 6)
     t_ref_w, refw = best(lambda: loop_windows(filled, months, years, 2.0, 24), 2)
     t_vec_w, vw = best(lambda: window_table(df, "hs < 2", [24], by="month"), 3)

@@ -178,7 +178,7 @@ def test_benchmark_kernel_smoke(repo_root):
         assert (row["Nc"], row["Ns"], row["Tc_h"]) == (r["Nc"], r["Ns"], r["Tc_h"])
         assert row["p_calm"] == pytest.approx(r["p_calm"], rel=1e-12)
         assert row["weibull_calm"]["shape"] == pytest.approx(r["weibull_calm"][1], rel=1e-6)
-    from wxops.weather.events import fill_short_gaps
+    from wxops.weather.gaps import fill_short_gaps
     filled, _ = fill_short_gaps(df.hs.to_numpy(), 6)
     refw = bench.loop_windows(filled, months, years, 1.8, 12)
     w = window_table(df, "hs < 1.8", [12], by="month").set_index("period")

@@ -22,7 +22,8 @@ from simulate_reference import (  # noqa: E402
     sites,
 )
 
-from wxops.activities.masks import StepMasks, fill_short_gaps
+from wxops.activities.masks import StepMasks
+from wxops.weather.gaps import fill_frame_gaps
 from wxops.activities.network import parse_network
 from wxops.activities.simulate import simulate
 from wxops.weather.errors import ConfigError, DataError
@@ -137,7 +138,7 @@ def test_calendars_and_criteria_match_reference_many(spec, ser, site, gaps):
 def test_gap_filling_matches_reference(ser, max_gap_h):
     step_h, cols = ser
     df = frame_of(cols, step_h)
-    got = fill_short_gaps(df, ["hs"], step_h, max_gap_h)["hs"].to_numpy()
+    got = fill_frame_gaps(df, ["hs"], step_h, max_gap_h)["hs"].to_numpy()
     want = np.array(ref_fill_h(list(cols["hs"]), step_h, max_gap_h))
     np.testing.assert_array_equal(got, want)
 

@@ -34,7 +34,7 @@ from wxops.weather.errors import DataError, InputError
 from wxops.weather.gaps import DIRECTIONS, fill_short_gaps, max_gap_steps
 from wxops.weather.timeaxis import infer_step
 
-__all__ = ["Prepared", "Events", "fill_short_gaps", "prepare", "detect_events", "MODES",
+__all__ = ["Prepared", "Events", "prepare", "detect_events", "MODES",
            "HOURS_PER_YEAR"]
 
 MODES = ("samples", "interpolate")

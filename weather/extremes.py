@@ -75,7 +75,8 @@ from wxops.weather.errors import (
     RecordLengthWarning,
     WxopsWarning,
 )
-from wxops.weather.events import HOURS_PER_YEAR, _check_frame, fill_short_gaps
+from wxops.weather.events import HOURS_PER_YEAR, _check_frame
+from wxops.weather.gaps import fill_short_gaps
 from wxops.weather.seasons import DEFAULT_SEASONS, MONTHS, Period, periods_for
 
 __all__ = [
