@@ -32,6 +32,7 @@ import pandas as pd
 from wxops.weather.criteria import Limit, Node
 from wxops.weather.errors import ConfigError
 from wxops.weather.gaps import DIRECTIONS
+from wxops.weather.kernels import next_index, run_remaining, window_begins
 
 __all__ = ["Condition", "StepMasks", "workable", "known", "load_table",
            "sentinel", "DIRECTIONS"]
@@ -220,19 +221,13 @@ class StepMasks:
     @property
     def rl(self) -> np.ndarray:
         """Remaining-run length ``rl[t]`` (consecutive workable steps from ``t`` on)."""
-        pos = np.arange(self.n, dtype=np.int64)
-        nxt_false = np.minimum.accumulate(np.where(self.w, self.n, pos)[::-1])[::-1]
-        return nxt_false - pos
+        return run_remaining(self.w).astype(np.int64, copy=False)
 
     def begins(self, n_steps: int) -> np.ndarray:
         """Sorted steps ``s`` at which ``n_steps`` consecutive workable steps begin."""
         b = self._begins.get(n_steps)
         if b is None:
-            if n_steps > self.n:
-                b = np.zeros(0, dtype=np.int64)
-                self._begins_sent[n_steps] = np.array([self.sent], dtype=np.int64)
-            else:
-                b = np.flatnonzero(self.cw[n_steps:] - self.cw[:-n_steps] == n_steps)
+            b = window_begins(self.w, n_steps, cumsum=self.cw)
             self._begins_sent[n_steps] = np.append(b, self.sent)
             b = self._begins_sent[n_steps][:-1]
             self._begins[n_steps] = b
@@ -242,10 +237,10 @@ class StepMasks:
         """``nw[t]`` for ``t = 0 .. N+1``: first ``s >= t`` beginning a window, else ``N+1``."""
         nw = self._next.get(n_steps)
         if nw is None:
-            cand = np.full(self.n + 2, self.sent, dtype=np.int64)
-            b = self.begins(n_steps)
-            cand[b] = b
-            nw = np.minimum.accumulate(cand[::-1])[::-1]
+            flag = np.zeros(self.n + 1, dtype=bool)
+            flag[self.begins(n_steps)] = True
+            # next_index gives len(flag) = N + 1 (the sentinel) where no window begins
+            nw = np.append(next_index(flag), self.sent).astype(np.int64, copy=False)
             self._next[n_steps] = nw
         return nw
 
