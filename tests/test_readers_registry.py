@@ -108,5 +108,6 @@ def test_a_start_that_is_not_a_time_is_one_line(tmp_path):
     runner.invoke(cli, ["--db", db, "ingest", str(DATA / "ndbc46097_head.txt"), "--site", "b", "--kind", "measured"])
     for cmd in (["export", "b", "--to", str(tmp_path / "x.csv")], ["windows", "b", "--hs", "2", "--durations", "1"]):
         r = runner.invoke(cli, ["--db", db, *cmd, "--start", "garbage"])
-        assert r.exit_code == 1 and r.stderr == ("error: 'garbage' is not a time (ISO 8601, e.g. 2020-01-31 or "
-                                                 "2020-01-31T12:00Z)\n"), r.output
+        assert r.exit_code == 1 and r.stderr == (
+            "error: --start: must be an ISO 8601 time such as 2020-01-31 or 2020-01-31T06:00Z, "
+            "between 1677-09-22 and 2262-04-11 (got 'garbage')\n"), r.output
