@@ -9,7 +9,6 @@ import pandas as pd
 
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option, to_jsonable
-from wxops.weather.errors import DataError
 
 __all__ = ["COMMANDS"]
 
@@ -58,26 +57,14 @@ def verify(app: AppContext, site: str, operation: Path, forecast_dataset: str | 
       wxops verify field lift.toml --truth-dataset buoy --rule alpha --alpha 0.6,0.7,0.8,0.9,1 --format json
     """
     from wxops.activities.gonogo_operation import load_operation
-    from wxops.activities.verify import verify as run_verify
+    from wxops.activities.verify_store import verify_from_store
 
     op = load_operation(operation)
     store = app.store(read_only=True)
-    truth_vars = op.parameters()
-    for s in op.steps:  # a limiting-Hs table needs its period (and direction) in the truth too
-        for lim in s.limits:
-            if lim.table is not None:
-                truth_vars += [v for v in (lim.table.period_variable,
-                                           "wave_dir" if lim.table.directional else None)
-                               if v and v not in truth_vars]
-    archive = store.forecast_archive(site, variables=None, dataset=forecast_dataset)
-    if archive.empty:
-        raise DataError(f"site {site!r} has no archived forecasts"
-                        + (f" in dataset {forecast_dataset!r}" if forecast_dataset else ""))
-    truth = store.series(site, truth_vars, archive["time"].min(), archive["time"].max(),
-                         kind=truth_kind, dataset=truth_dataset)
     p_accept = p_grid[0] if p_grid is not None and len(p_grid) == 1 else None
-    res = run_verify(op, archive, truth, rule=rule, alpha_grid=alpha_grid,
-                     p_grid=p_grid if p_grid is not None and len(p_grid) > 1 else None, p_accept=p_accept)
+    res = verify_from_store(store, site, op, truth_dataset=truth_dataset, forecast_dataset=forecast_dataset,
+                            truth_kind=truth_kind, rule=rule, alpha_grid=alpha_grid,
+                            p_grid=p_grid if p_grid is not None and len(p_grid) > 1 else None, p_accept=p_accept)
     if issues_csv is not None:
         res.issues.assign(issued=res.issues["issued"].dt.strftime("%Y-%m-%dT%H:%M:%SZ"),
                           start=res.issues["start"].dt.strftime("%Y-%m-%dT%H:%M:%SZ")).to_csv(issues_csv, index=False)
