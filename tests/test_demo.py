@@ -23,7 +23,8 @@ def demo_dir(tmp_path_factory):
 def test_demo_runs_every_step(demo_dir):
     out, stdout = demo_dir
     for title in ("ingest the bundled series", "persistence, weather windows", "scatter diagrams",
-                  "simulate activity networks", "forecast go/no-go", "write the report"):
+                  "simulate activity networks", "forecast go/no-go", "write the report",
+                  "a real NWS GRIB2 wave forecast"):
         assert f"== {title}" in stdout
     assert "FAILED" not in stdout
     for name in ("wxops.duckdb", "info_nora10.json", "persistence_nora10.csv", "windows_nora10.csv",
@@ -51,6 +52,12 @@ def test_demo_results_match_the_bundled_data(demo_dir):
     assert sim["n_starts"] == 8035  # one 00:00 UTC start per day of the record
     gonogo = json.loads((out / "gonogo_spool_lift.json").read_text())
     assert gonogo["decision"] in ("GO", "NO-GO") and gonogo["issued"] == "1979-12-15T12:00:00Z"
+    # the real NWS GRIB2 file (data/README.md): issued 2023-11-30 16:00 UTC, step 14 h; the nearest sea
+    # point to 40 N 70 W is the one tests/test_grib.py finds by brute force against ecCodes' decoding
+    grib = json.loads((out / "grib_nws.json").read_text())
+    assert (grib["issued"], grib["start"], grib["lead_h"]) == ("2023-11-30T16:00:00Z", "2023-12-01T06:00:00Z", 14.0)
+    assert grib["variables"] == "wind_sea_hs"
+    assert (round(grib["point"]["lat"], 4), round(grib["point"]["lon"], 4)) == (39.9495, -69.9866)
     html = (out / "report_nora10.html").read_text()
     assert not re.search(r"""(?:src|href)\s*=\s*["']?(?:https?:)?//""", html)  # nothing fetched from outside
     assert "<svg" in html and "Go/no-go" in html

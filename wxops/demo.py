@@ -233,6 +233,31 @@ def step_fleet(ctx: DemoContext) -> list[str]:
     return lines
 
 
+#: the position the bundled NWS GRIB2 forecast is read at (open sea south of New England) [deg N, deg E]
+NWS_POSITION = (40.0, -70.0)
+
+
+def _latlon(lat: float, lon: float, fmt: str = "g") -> str:
+    return f"{abs(lat):{fmt}} {'N' if lat >= 0 else 'S'} {abs(lon):{fmt}} {'E' if lon >= 0 else 'W'}"
+
+
+def step_grib(ctx: DemoContext) -> list[str]:
+    """The bundled REAL NWS GRIB2 wave forecast (data/README.md) ingested at a stated position (METHODS 7)."""
+    from wxops.bundled import data_dir
+
+    lat, lon = NWS_POSITION
+    [r] = ingest_files(ctx.store, [data_dir() / "ds.waveh.5.grib"], site="nws", kind="forecast",
+                       dataset="nws-grib", lat=lat, lon=lon, progress=False)
+    issued, valid = pd.Timestamp(r.issued), pd.Timestamp(r.start)
+    lead_h = (valid - issued) / pd.Timedelta(hours=1)
+    p = r.point or {"lat": lat, "lon": lon, "distance_km": 0.0}  # a one-point file: the point itself
+    ctx.write_json("grib_nws.json", r.as_dict() | {"lead_h": lead_h, "point": p})
+    return [f"NWS GRIB2 (real, ds.waveh.5.grib) at {_latlon(lat, lon)}: issued {issued:%Y-%m-%dT%H:%MZ}, "
+            f"lead {lead_h:g} h (valid {valid:%Y-%m-%dT%H:%MZ}), {', '.join(r.variables)}",
+            f"  nearest sea point (nearest grid point with a value) {_latlon(p['lat'], p['lon'], '.4f')}, "
+            f"{p['distance_km']:.1f} km away"]
+
+
 STEPS: list[tuple[str, Callable[[DemoContext], list[str]]]] = [
     ("ingest the bundled series", step_ingest),
     ("summarise the store", step_info),
@@ -242,6 +267,7 @@ STEPS: list[tuple[str, Callable[[DemoContext], list[str]]]] = [
     ("forecast go/no-go with alpha-factor limits (RP-H103 8.6, OS-H101)", step_gonogo),
     ("write the report (HTML, PDF) and its tables (Excel)", step_report),
     ("fleet campaign: vessels, trips, cost and CO2, one vessel against two (METHODS 9)", step_fleet),
+    ("a real NWS GRIB2 wave forecast: issue, lead, nearest sea point", step_grib),
 ]
 
 

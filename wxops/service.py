@@ -290,10 +290,10 @@ def _write_index(store: Store, job: JobConfig, decisions: list[tuple[str, str, d
 
     t = (pd.Timestamp(now) if now is not None else pd.Timestamp.now(tz="UTC"))
     t = t.tz_localize("UTC") if t.tzinfo is None else t.tz_convert("UTC")
-    latest = [(o, d, f"{_slug(o)}.html") for o, _, d, _ in decisions]
+    latest = [(o, d, output_path(job.output_dir, o, ".html").name) for o, _, d, _ in decisions]
     page = render_index(job.name, job.site, latest, recent_decisions(store, job.name, t), t)
     path = job.output_dir / "index.html"
-    _write_atomic(path, page)
+    write_replace(path, page)
     return str(path)
 
 

@@ -158,7 +158,8 @@ def iter_forecast_dataset(ds, source: str, fmt: str, *, mapping: dict[str, str] 
         if nsp > 1:
             if lat is None or lon is None:
                 raise InputError(f"{source}: a grid of {nsp} points: give --lat and --lon (nearest sea point)")
-            dist = np.where(sea, _haversine_km(float(lat), float(lon), lats, lons), np.inf)
+            dist = np.full(nsp, np.inf)  # land and outside the domain are never the nearest sea point
+            dist[sea] = _haversine_km(float(lat), float(lon), lats[sea], lons[sea])  # a quarter of the NWS grid
             j = int(np.argmin(dist))
             if not np.isfinite(dist[j]):
                 raise InputError(f"{source}: no sea point (a point with data) in the file")
