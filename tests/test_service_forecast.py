@@ -65,7 +65,8 @@ def _setup(tmp: Path) -> Path:
     cfg.write_text('[[job]]\nname = "nightly"\ncron = "0 18 * * *"\nsite = "maine"\n'
                    'ingest = [{ glob = "incoming/*.grib2", kind = "forecast", dataset = "ens" },\n'
                    '          { glob = "incoming/nrt/*.txt", kind = "nrt", dataset = "46097" }]\n'
-                   'operations = ["ops/lift.toml", "ops/tow.toml"]\noutput_dir = "out"\n')
+                   'operations = ["ops/lift.toml", "ops/tow.toml"]\noutput_dir = "out"\n'
+                   'settle_s = 0\n')  # files written just now are complete
     return cfg
 
 
