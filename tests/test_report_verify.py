@@ -87,7 +87,7 @@ def test_section_shows_the_library_numbers(vstore):
 
 
 def test_alpha_sweep_and_the_operation_rule(vstore):
-    store, d, archive, t = vstore
+    store, d, _, _ = vstore
     rep = _report(store, d, rule="alpha", alpha=[0.6, 0.8, 1.0])
     try:
         sec = rep.section("verify")
@@ -108,7 +108,7 @@ def test_alpha_sweep_and_the_operation_rule(vstore):
 
 
 def test_config_problems_listed_at_once(vstore):
-    store, d, _, _ = vstore
+    _, d, _, _ = vstore
     from wxops.reports.config import parse_config
 
     with pytest.raises(ConfigError) as err:

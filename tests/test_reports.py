@@ -124,7 +124,7 @@ def test_registry_is_the_one_list_of_sections(cfg):
 
     specs = all_specs()
     assert list(specs) == list(SECTIONS) == list(builders()) == list(SECTION_KEYS)
-    assert SECTIONS == ("data", "climate", "scatter", "persistence", "campaign", "gonogo")
+    assert SECTIONS == ("data", "climate", "scatter", "persistence", "campaign", "gonogo", "verify", "regional")
     assert specs["persistence"].choices == {"mode": MODES, "weibull": METHODS}
     assert specs["campaign"].choices["by"] is BY
     for name, sp in specs.items():

@@ -40,7 +40,8 @@ def test_example_config_is_valid():
     from wxops.reports.config import SECTIONS, load_config
 
     cfg = load_config(EXAMPLES / "report.toml")
-    assert cfg.names() == list(SECTIONS)
+    # every section but the two that need a product of their own (a grid result, a forecast archive)
+    assert cfg.names() == [s for s in SECTIONS if s not in ("verify", "regional")]
     assert len(cfg.loaded) == 4  # limit table, two networks, one operation, all parsed
 
 
