@@ -60,7 +60,7 @@ def test_a_planted_symlink_is_never_written_through(tmp_path, real_data):
     report = out / "spool_lift.json"
     assert not report.is_symlink() and json.loads(report.read_text())["decision"] == "NO-GO"
     assert (out / ".spool_lift.json.tmp").is_symlink()  # left alone, not followed, not reused
-    assert sorted(p.name for p in out.iterdir()) == [".spool_lift.html.tmp", ".spool_lift.json.tmp",
+    assert sorted(p.name for p in out.iterdir()) == [".spool_lift.html.tmp", ".spool_lift.json.tmp", "index.html",
                                                     "spool_lift.html", "spool_lift.json"]  # no stray temp files
 
 
