@@ -70,13 +70,13 @@ def _num(v: Any) -> bool:
 
 def _hours(x: float) -> float:
     if not 0 < x <= MAX_HOURS:
-        raise ValueError(f"must be a number of hours in (0, {MAX_HOURS:g}] (got {x:g})")
+        raise ValueError(f"must be a number in (0, {MAX_HOURS:g}] h (got {x:g})")
     return x
 
 
 def _hours0(x: float) -> float:
     if not 0 <= x <= MAX_HOURS:
-        raise ValueError(f"must be a number of hours in [0, {MAX_HOURS:g}] (got {x:g})")
+        raise ValueError(f"must be a number in [0, {MAX_HOURS:g}] h (got {x:g})")
     return x
 
 

@@ -119,7 +119,7 @@ def test_no_planned_start_decides_for_first_step_at_or_after_now():
 
 
 @pytest.mark.parametrize("field, value, msg", [
-    ("t_pop_h", 1e300, "t_pop_h: must be a number of hours in (0, 8760]"),
+    ("t_pop_h", 1e300, "t_pop_h: must be a number in (0, 8760] h (got 1e+300)"),  # the text test_options pins
     ("t_pop_h", float("nan"), "t_pop_h: must be a finite number"),
     ("t_c_h", float("inf"), "t_c_h: must be a finite number"),
     ("p_accept", 1.5, "p_accept: must be a probability in [0, 1]"),
