@@ -66,7 +66,7 @@ def _setup(tmp: Path) -> Path:
                    'ingest = [{ glob = "incoming/*.grib2", kind = "forecast", dataset = "ens" },\n'
                    '          { glob = "incoming/nrt/*.txt", kind = "nrt", dataset = "46097" }]\n'
                    'operations = ["ops/lift.toml", "ops/tow.toml"]\noutput_dir = "out"\n'
-                   'settle_s = 0\n')  # the files are complete when the job runs
+                   'settle_s = 0\n')  # files written just now are complete
     return cfg
 
 
