@@ -442,3 +442,11 @@ def test_service_config_problems_are_listed_at_once(tmp_path):
                    'ingest = { glob = "in/*" }\noperations = ["op.toml"]\noutput_dir = "out"\n')
     job = load_service_config(cfg).job("a")
     assert job.settle_s == 12.5 and job.ingest[0].kind == "forecast" and job.output_dir == tmp_path / "out"
+
+
+def test_an_operation_named_index_is_refused():
+    from wxops.service_files import name_problem
+
+    assert "index page" in name_problem("index")
+    assert "index page" in name_problem("Index!")
+    assert name_problem("index lift") is None

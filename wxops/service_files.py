@@ -46,7 +46,8 @@ def name_problem(name: str) -> str | None:
 
     Refused: empty, ``.`` or ``..``, a leading dot (hidden files, and the
     service's own temporary files start with one), a path separator, a control
-    character, more than :data:`MAX_NAME_CHARS` characters.
+    character, more than :data:`MAX_NAME_CHARS` characters, and a name whose report file would be
+    the service's own ``index.html``.
     """
     if not name or not name.strip():
         return "is empty"
@@ -60,6 +61,8 @@ def name_problem(name: str) -> str | None:
         return "contains a control character"
     if len(name) > MAX_NAME_CHARS:
         return f"is longer than {MAX_NAME_CHARS} characters"
+    if file_stem(name).lower() == "index":
+        return "would overwrite the service's index page (index.html)"
     return None
 
 
