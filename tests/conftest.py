@@ -33,3 +33,16 @@ def store(tmp_path):
     s = Store(tmp_path / "test.duckdb")
     yield s
     s.close()
+
+
+# The default tier (`python -m pytest`) stays under 120 s on a 2-core machine. Tests that need a
+# whole demo or report built (their fixtures below), run a real service in a subprocess, or kill
+# processes mid-write belong to the slow tier (`python -m pytest -m slow`, which CI runs too).
+_SLOW_FIXTURES = {"demo_dir", "report", "page", "workbook"}
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if _SLOW_FIXTURES & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.slow)

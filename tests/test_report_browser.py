@@ -14,6 +14,9 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+# headless Chromium and pdftoppm on a whole report: the slow tier
+pytestmark = pytest.mark.slow
+
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLES = REPO / "data" / "examples"
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")

@@ -141,6 +141,7 @@ def test_runtime_failure_shown_in_place_with_keep_going(db):
         rep.close()
 
 
+@pytest.mark.slow
 def test_cli_report_html_pdf_xlsx(db, tmp_path):
     from wxops.cli import cli
 

@@ -108,6 +108,7 @@ def test_run_job_ingests_once_decides_and_records(tmp_path, real_data):
     assert rows[0]["earliest_go"] == "2030-01-11T03:00:00Z"
 
 
+@pytest.mark.slow
 def test_real_service_subprocess(tmp_path, real_data):
     h = _nora10(real_data)
     issued_a = pd.Timestamp.now(tz="UTC").floor("h") - pd.Timedelta(hours=1)
@@ -229,6 +230,7 @@ def test_example_config_and_help(repo_root):
         assert r.exit_code == 0 and "Example" in r.output, cmd
 
 
+@pytest.mark.slow
 def test_sigint_stops_idle_service(tmp_path, real_data):
     cfg = _setup(tmp_path, real_data, planned=pd.Timestamp("2030-01-01T00:00Z"))  # cron: never due here
     env = {**os.environ, "PYTHONPATH": str(REPO)}
@@ -291,6 +293,7 @@ main()
 '''
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kill_at, committed_samples, remembered", [
     (r"INSERT INTO samples", False, False),                 # mid-ingest: inside the ingest transaction
     (r"INSERT OR REPLACE INTO ingested_files", True, False),  # ingest committed, file not yet remembered

@@ -228,6 +228,7 @@ def test_lock_message_names_a_reader_and_readers_let_the_writer_in(tmp_path):
     reader.close()
 
 
+@pytest.mark.slow
 def test_kill_9_mid_ingest_leaves_store_consistent(tmp_path):
     path = tmp_path / "s.duckdb"
     n = 400_000
