@@ -1,9 +1,13 @@
 """CLI start-up: CPU time of `wxops --version` and `wxops --help` (goal: under 0.3 s each).
 
 The reference in the same run is the start-up as it was before lazy loading: a process that
-imports every command module and the libraries they pulled in at import time (pandas, duckdb,
-numpy, matplotlib's pyplot is not among them). CPU time (user + system of the child) is used
-rather than wall time, so a loaded machine disturbs the figure less. Each is the median of 7 runs.
+imports the libraries the command modules used to pull in at import time (click, duckdb,
+numpy, pandas, pydantic and scipy's stats/optimize/special, as listed by ``sys.modules`` after
+``import wxops.cli`` at commit 6a92b0e). It names the libraries rather than the wxops modules,
+so it stays the old cost however the modules change. CPU time (user + system of the child) is
+used rather than wall time, so a loaded machine disturbs the figure less; each figure is the
+median of 7 runs. The script also lists the heavy libraries a ``--help`` process imports
+(none, since the start-up work; ``tests/test_startup.py`` pins that).
 
 Run: ``python benchmarks/startup.py``
 """
@@ -16,10 +20,13 @@ import subprocess
 import sys
 
 RUNS = 7
-EAGER = ("import pandas, duckdb, numpy, tabulate, click; import wxops.weather.store; "
-         "import wxops.commands.persistence, wxops.commands.activities, wxops.commands.forecast, "
-         "wxops.commands.operability, wxops.commands.data, wxops.commands.report, "
-         "wxops.commands.service")
+EAGER = "import click, duckdb, numpy, pandas, pydantic, scipy.optimize, scipy.special, scipy.stats"
+#: libraries that must not load when the CLI starts (the commands import them when they run)
+HEAVY = ("pandas", "numpy", "scipy", "duckdb", "xarray", "matplotlib", "tabulate", "pydantic", "dask",
+         "astral", "cfgrib", "pyarrow")
+LOADED = ("import sys, click.testing, wxops.cli\n"
+          "click.testing.CliRunner().invoke(wxops.cli.cli, ['--help'])\n"
+          f"print(','.join(m for m in {HEAVY!r} if m in sys.modules))")
 
 
 def cpu_s(args: list[str]) -> float:
@@ -39,12 +46,16 @@ def main() -> None:
     base = cpu_s([py, "-c", "pass"])
     version = cpu_s([py, "-m", "wxops.cli", "--version"])
     helps = cpu_s([py, "-m", "wxops.cli", "--help"])
+    sub_help = cpu_s([py, "-m", "wxops.cli", "persistence", "--help"])
     eager = cpu_s([py, "-c", EAGER])
-    print(f"python itself:        {base:.3f} s CPU")
-    print(f"wxops --version:      {version:.3f} s CPU (goal < 0.3 s)")
-    print(f"wxops --help:         {helps:.3f} s CPU (goal < 0.3 s)")
-    print(f"eager imports (ref.): {eager:.3f} s CPU; the issue measured 0.85 s")
+    loaded = subprocess.run([py, "-c", LOADED], check=True, capture_output=True, text=True).stdout.strip()
+    print(f"python itself:              {base:.3f} s CPU")
+    print(f"wxops --version:            {version:.3f} s CPU (goal < 0.3 s)")
+    print(f"wxops --help:               {helps:.3f} s CPU (goal < 0.3 s)")
+    print(f"wxops persistence --help:   {sub_help:.3f} s CPU")
+    print(f"eager imports (reference):  {eager:.3f} s CPU (the start-up before; the issue measured 0.85 s)")
     print(f"ratio reference / --version: {eager / version:.1f}x, / --help: {eager / helps:.1f}x")
+    print(f"heavy libraries loaded by --help: {loaded or 'none'}")
 
 
 if __name__ == "__main__":

@@ -32,12 +32,12 @@ import numpy as np
 import pandas as pd
 
 from wxops.operability.limits import GammaArg, frame_period, relative_direction
+from wxops.weather.choices import BY_CHOICES  # defined once, light for the CLI
 from wxops.weather.errors import DataError, InputError
 
 __all__ = ["ScatterDiagram", "scatter_diagram", "group_codes", "bin_index", "default_edges",
            "sector_codes", "BY_CHOICES", "MONTHS"]
 
-BY_CHOICES = ("all", "month", "season", "year")
 MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
 _SEASONS = ("DJF", "MAM", "JJA", "SON")
 

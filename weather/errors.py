@@ -6,7 +6,10 @@ status 1; anything else is a bug and may show a traceback.
 
 from __future__ import annotations
 
+from typing import Any
+
 __all__ = [
+    "show",
     "WxopsError",
     "InputError",
     "DataError",
@@ -17,6 +20,13 @@ __all__ = [
     "WxopsWarning",
     "RecordLengthWarning",
 ]
+
+
+def show(value: Any, limit: int = 40) -> str:
+    """A short, printable rendering of a user value for an error message (never a file's content)."""
+    text = repr(value)
+    text = "".join(ch if ch.isprintable() else "?" for ch in text)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 class WxopsError(Exception):

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from wxops.weather.choices import MODES  # defined once, light for the CLI
 from wxops.weather.criteria import Criterion, as_criterion
 from wxops.weather.kernels import runs
 from wxops.weather.errors import DataError, InputError
@@ -37,7 +38,6 @@ from wxops.weather.timeaxis import infer_step
 __all__ = ["Prepared", "Events", "fill_short_gaps", "prepare", "detect_events", "MODES",
            "HOURS_PER_YEAR"]
 
-MODES = ("samples", "interpolate")
 HOURS_PER_YEAR = 8765.82  # mean Gregorian year
 
 

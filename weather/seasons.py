@@ -19,13 +19,13 @@ from typing import Iterable, Sequence
 import numpy as np
 import pandas as pd
 
+from wxops.weather.choices import BY_CHOICES  # defined once, light for the CLI
 from wxops.weather.errors import InputError
 
 __all__ = ["MONTHS", "DEFAULT_SEASONS", "Period", "Calendar", "parse_season", "periods_for",
            "BY_CHOICES", "spread"]
 
 MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
-BY_CHOICES = ("all", "month", "season", "year")
 
 
 @dataclass(frozen=True)

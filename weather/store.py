@@ -19,6 +19,7 @@ import duckdb
 import numpy as np
 import pandas as pd
 
+from wxops.weather.choices import KINDS, OBSERVED_KINDS  # the dataset kinds, light for the CLI
 from wxops.weather.errors import DataError, StoreError, StoreLockedError
 from wxops.weather.schema import MIGRATIONS, SCHEMA_VERSION
 from wxops.weather.timeaxis import regularize, utc_naive
@@ -28,11 +29,6 @@ if TYPE_CHECKING:
     import xarray as xr
 
 __all__ = ["Store", "KINDS", "OBSERVED_KINDS"]
-
-#: dataset kinds the store knows
-KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast")
-#: kinds a plain ``series(site)`` chooses among (forecasts and NRT are asked for by name)
-OBSERVED_KINDS: tuple[str, ...] = ("hindcast", "measured")
 
 _LOCK_RE = re.compile(r"lock", re.IGNORECASE)
 

@@ -26,19 +26,12 @@ from typing import Annotated, Any, TypeVar
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, ValidationError
 
-from wxops.weather.errors import ConfigError
+from wxops.weather.errors import ConfigError, show  # show lives there: the CLI needs it without pydantic
 
 __all__ = ["Schema", "Problems", "validate", "show", "dotted", "FiniteFloat", "PositiveFloat",
            "NonNegativeFloat", "finite"]
 
 M = TypeVar("M", bound=BaseModel)
-
-
-def show(value: Any, limit: int = 40) -> str:
-    """A short, printable rendering of a user value for an error message (never a file's content)."""
-    text = repr(value)
-    text = "".join(ch if ch.isprintable() else "?" for ch in text)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def finite(x: float) -> float:

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import optimize, special
+from wxops.weather.choices import WEIBULL_METHODS as METHODS  # defined once, light for the CLI
 from wxops.weather.errors import DataError, InputError
 
 __all__ = [
@@ -46,8 +47,6 @@ __all__ = [
     "tau_c_graham",
     "weibull_mean",
 ]
-
-METHODS = ("mle", "lsq", "censored")
 
 
 @dataclass(frozen=True)

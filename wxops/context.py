@@ -5,10 +5,12 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
-from wxops.weather.store import Store
+if TYPE_CHECKING:  # the store pulls in duckdb and pandas: loaded when a command opens it
+    from wxops.weather.store import Store
 
 __all__ = ["AppContext", "pass_app", "default_db_path", "AliasOption"]
 
@@ -28,6 +30,8 @@ class AppContext:
     def store(self, *, read_only: bool = False) -> Store:
         """Open the store (created on first use unless ``read_only``)."""
         if self._store is None:
+            from wxops.weather.store import Store
+
             self._store = Store(self.db_path, read_only=read_only)
         return self._store
 

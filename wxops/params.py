@@ -23,8 +23,7 @@ from typing import Any
 
 import click
 
-from wxops.weather.errors import InputError
-from wxops.weather.validation import show
+from wxops.weather.errors import InputError, show
 
 __all__ = ["Float", "Int", "FloatList", "Time", "OutputFile", "HISTORY_MAX_ROWS", "MAX_HOURS", "MAX_LIST",
            "MAX_BOOT", "MAX_SECTORS", "HS_MAX_M", "HS_STEP_MIN_M", "T_STEP_MIN_S", "TIME_MIN", "TIME_MAX"]

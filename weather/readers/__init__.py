@@ -29,11 +29,12 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from wxops.weather.errors import InputError, WxopsError
-from wxops.weather.readers.common import ReadResult
-from wxops.weather.readers.text import encoding_of, head_lines, load_bytes
+
+if TYPE_CHECKING:  # pandas and numpy load with the first read, not with the CLI's choice list
+    from wxops.weather.readers.common import ReadResult
 
 __all__ = ["read_file", "iter_read", "detect_format", "ReadResult", "FORMATS", "Reader", "ReadOptions",
            "READERS", "register_reader", "input_formats"]
@@ -160,6 +161,8 @@ FORMATS = input_formats()
 
 def _sniff(path: Path) -> tuple[str, bytes | None]:
     """(format, text bytes or None for a binary format)."""
+    from wxops.weather.readers.text import encoding_of, head_lines, load_bytes
+
     source = str(path)
     if not path.exists():
         raise InputError(f"{source}: no such file")
@@ -264,3 +267,12 @@ def _guarded_iter(path: Path, first: ReadResult | None, rest: Iterator[ReadResul
 def read_file(path: str | Path, **kwargs) -> list[ReadResult]:
     """Read a whole file into a list of :class:`ReadResult` (see :func:`iter_read` for the options)."""
     return list(iter_read(path, **kwargs))
+
+
+def __getattr__(name: str) -> Any:
+    # ``from wxops.weather.readers import ReadResult`` still works; it loads pandas on first use.
+    if name == "ReadResult":
+        from wxops.weather.readers.common import ReadResult
+
+        return ReadResult
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

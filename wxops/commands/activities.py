@@ -4,15 +4,17 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
-import pandas as pd
 
 from wxops.weather.errors import InputError
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
 from wxops.params import MAX_HOURS, Float, OutputFile
+
+if TYPE_CHECKING:  # pandas loads inside the commands (`wxops --help` stays fast)
+    import pandas as pd
 
 __all__ = ["COMMANDS", "network", "simulate_cmd", "campaign_cmd", "parse_alpha"]
 
@@ -46,6 +48,8 @@ def _series(app: AppContext, site: str, kind: str | None, dataset: str | None) -
 
 
 def _iso(ts: pd.DatetimeIndex) -> list[str]:
+    import pandas as pd
+
     return ["" if pd.isna(t) else t.strftime("%Y-%m-%dT%H:%M:%SZ") for t in ts]
 
 
@@ -58,6 +62,8 @@ def _check_writable(*paths: Path | None) -> None:
 
 def _write_table(df: pd.DataFrame, path: Path, time_cols: list[str]) -> None:
     """CSV (times as ISO 8601 UTC, empty when censored) or Parquet (UTC timestamps, null) by suffix."""
+    import pandas as pd
+
     try:
         if path.suffix.lower() == ".parquet":
             df.to_parquet(path, index=False)
@@ -299,6 +305,7 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
     )
     from wxops.activities.fleet_io import is_fleet_file
     from wxops.activities.perturb import parse_perturb, perturbed_spread
+    import pandas as pd
 
     if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (METHODS 9)
         from wxops.commands import fleet

@@ -8,7 +8,7 @@ import click
 
 from wxops.weather.errors import InputError
 from wxops.weather.readers import input_formats
-from wxops.weather.store import KINDS
+from wxops.weather.choices import KINDS
 from wxops.context import AppContext, pass_app
 from wxops.output import FORMATS, emit, format_option
 from wxops.params import Float, OutputFile, Time

@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
-import pandas as pd
 
 from wxops.weather.errors import DataError
 from wxops.context import AppContext, pass_app
@@ -21,6 +20,8 @@ def iso_time(ctx: click.Context, param: click.Parameter, value: str | None) -> s
     """Click callback: an ISO 8601 time (UTC unless an offset is given), checked before any work."""
     if value is None or value == "latest":
         return value
+    import pandas as pd
+
     try:
         pd.Timestamp(value)
     except (ValueError, TypeError):
@@ -126,6 +127,7 @@ def alpha_fit(app: AppContext, site: str, forecast_dataset: str | None, truth_da
       wxops alpha --t-pop 12 --op-lim 2 --table field_alpha.csv
     """
     import numpy as np
+    import pandas as pd
 
     from wxops.weather.alpha import load_alpha_table
     from wxops.weather.alpha_fit import fit_site_alpha
@@ -203,6 +205,8 @@ def gonogo(app: AppContext, site: str, operation: Path, issued: str, start: str 
       wxops gonogo field lift.toml --exit-code || echo "no go"
       wxops gonogo field data/examples/operation_ensemble_lift.toml --candidates starts.csv
     """
+    import pandas as pd
+
     from wxops.activities.gonogo_operation import load_operation
     from wxops.activities.gonogo_store import gonogo_from_store
 

@@ -15,15 +15,16 @@ import shutil
 import sys
 import uuid
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
-import numpy as np
-import pandas as pd
 
 from wxops.weather.errors import InputError
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
+
+if TYPE_CHECKING:  # pandas and numpy load inside the commands (`wxops --help` stays fast)
+    import pandas as pd
 
 __all__ = ["COMMANDS", "grid"]
 
@@ -113,6 +114,8 @@ def _rechunk_to_zarr(src, paths: list[Path], target: Path) -> Path:
 
 
 def _row_summary(row: dict[str, Any]) -> list[dict[str, Any]]:
+    import pandas as pd
+
     return [{"grid": row["name"], "format": row["data_format"],
              "points": f"{row['n_latitude']} x {row['n_longitude']}", "sea_points": row["n_sea"],
              "start": pd.Timestamp(row["start_time"]).tz_localize("UTC"),
@@ -224,6 +227,9 @@ def _run(app: AppContext, name: str, analysis: str, params: dict[str, Any], key:
 
 def summary(ds, analysis: str) -> pd.DataFrame:
     """Across points, per combination of the result's own axes: points with a value, mean, min, max."""
+    import numpy as np
+    import pandas as pd
+
     from wxops.grid.analyses import ANALYSES
 
     an = ANALYSES[analysis]

@@ -8,15 +8,17 @@ reads the site's series, calls one library function and prints with
 from __future__ import annotations
 
 import warnings
+from typing import TYPE_CHECKING
 
 import click
-import numpy as np
-import pandas as pd
 
 from wxops.commands.persistence import _load, _numbers, _series_options
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option
 from wxops.weather.errors import WxopsWarning
+
+if TYPE_CHECKING:  # pandas and numpy load inside the commands (`wxops --help` stays fast)
+    import pandas as pd
 
 __all__ = ["COMMANDS", "climate", "contours", "design"]
 
@@ -54,6 +56,8 @@ def contours(app: AppContext, site: str, return_periods, period, sea_state_h, n_
     mu = a0 + a1 Hs^a2 and sigma = b0 + b1 exp(b2 Hs) fitted to 0.5 m Hs bins.
     JSON: {"model": ..., "contours": [{"return_period_y", "points": [{"hs", "tz"}]}]}.
     """
+    import pandas as pd
+
     from wxops.weather.longterm import fit_joint_model, iform_contour
 
     rps = _numbers(return_periods, "return period", "years")
@@ -97,6 +101,9 @@ def contours(app: AppContext, site: str, return_periods, period, sea_state_h, n_
 
 def _scatter_pair(df: pd.DataFrame, model) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Model and record scatter diagrams on the same 0.5 m x 1 s cells (probabilities)."""
+    import numpy as np
+    import pandas as pd
+
     from wxops.operability.scatter import scatter_diagram
 
     h = df["hs"].to_numpy(float)

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
-import numpy as np
 
 from wxops.weather.errors import InputError
 from wxops.context import AppContext, pass_app
@@ -13,11 +13,16 @@ from wxops.options import given, refuse_unused
 from wxops.output import apply_options, emit, format_option
 from wxops.params import HS_STEP_MIN_M, MAX_HOURS, MAX_SECTORS, T_STEP_MIN_S, Float, Int, OutputFile
 
+if TYPE_CHECKING:  # numpy loads inside the commands (`wxops --help` stays fast)
+    import numpy as np
+
 __all__ = ["COMMANDS", "limits", "scatter", "operability_cmd", "parse_periods", "parse_gamma"]
 
 
 def parse_periods(text: str | None, default: np.ndarray) -> np.ndarray:
     """``"3:13:1"`` (start:stop:step, inclusive) or ``"4,5,6"`` -> array [s]; None -> ``default``."""
+    import numpy as np
+
     if text is None:
         return default
     try:
@@ -112,6 +117,8 @@ def from_rao(rao_file, x_max, statistic, duration_h, tz_text, rao_convention, na
       wxops limits from-rao data/examples/rao_heave_crane_tip.csv --x-max 1.0 --out limit_heave.csv
       wxops limits from-rao rao.csv --x-max 1.5 --statistic mpm --duration-h 3 --gamma 3.3
     """
+    import numpy as np
+
     from wxops.operability.response import hs_max_from_rao, read_rao
 
     g = parse_gamma(gamma)
@@ -165,6 +172,8 @@ def barge_hit_cmd(hoist_speed, tz_text, probability, sigma_per_hs, out, fmt):
     Example (the RP's: tau > 2.9, sigma < 0.72 m, Hs_max = 2.9 m):
       wxops limits barge-hit --hoist-speed 0.3 --tz 7 --probability 0.001 --format json
     """
+    import numpy as np
+
     from wxops.operability.liftoff import barge_hit, barge_hit_table
 
     tz = parse_periods(tz_text, np.arange(3.0, 13.01, 1.0))

@@ -9,20 +9,19 @@ function of :mod:`weather` and prints the result with :func:`wxops.output.emit`.
 from __future__ import annotations
 
 import warnings
+from typing import TYPE_CHECKING
 
 import click
-import pandas as pd
 
-from wxops.weather.criteria import hs_criteria
+from wxops.weather.choices import BY_CHOICES, MODES, WEIBULL_METHODS
 from wxops.weather.errors import InputError, WxopsWarning
-from wxops.weather.events import MODES
-from wxops.weather.extremes import years_text
-from wxops.weather.seasons import BY_CHOICES
-from wxops.weather.weibull import METHODS as WEIBULL_METHODS
 from wxops.context import AliasOption, AppContext, pass_app
 from wxops.options import refuse_unused
 from wxops.output import emit, format_option
 from wxops.params import HS_MAX_M, MAX_BOOT, MAX_HOURS, MAX_SECTORS, Float, FloatList, Int, Time
+
+if TYPE_CHECKING:  # pandas, numpy and scipy load inside the commands (`wxops --help` stays fast)
+    import pandas as pd
 
 __all__ = ["COMMANDS", "persistence", "windows", "extremes"]
 
@@ -101,6 +100,8 @@ def _criteria(hs: str | None, criterion: tuple[str, ...]):
         raise click.UsageError("give either --hs or --criterion, not both")
     if hs is None and not criterion:
         raise click.UsageError("give --hs 1,1.5,2 or --criterion 'hs < 2 and wind_speed < 15'")
+    from wxops.weather.criteria import hs_criteria
+
     return hs_criteria(hs) if hs is not None else list(criterion)
 
 
@@ -132,6 +133,8 @@ def _usable(row: pd.Series) -> float:
 
 def _length_note(years: float) -> None:
     """Years of usable data (after gap filling) against RP-H103 8.3.4 / METHODS 3."""
+    from wxops.weather.extremes import years_text
+
     if years < 5:
         click.echo(f"warning: THE RECORD HOLDS ONLY {years_text(years).upper()} OF DATA (< 5): "
                    "too short for planning statistics; RP-H103 8.3.4 asks for 5-10 years for "
@@ -152,6 +155,8 @@ def _flat(table: pd.DataFrame) -> pd.DataFrame:
 
 def _functions_long(flat: pd.DataFrame) -> pd.DataFrame:
     """One row per criterion x period x t' with the 8.5.2.5-6 functions."""
+    import pandas as pd
+
     rows = []
     for _, r in flat.iterrows():  # criteria x periods: a few rows, not time steps
         head = {k: r[k] for k in _VIEWS["functions"] if k not in _FUNC_KEYS}
@@ -407,7 +412,7 @@ def extremes(app: AppContext, site: str, variable, by, seasons, sectors, directi
     storms concentrated in a few months (a second population). JSON: an object
     with rows, warnings and (with --diagnostics) diagnostics.
     """
-    from wxops.weather.extremes import check_n_boot, fit_extremes
+    from wxops.weather.extremes import check_n_boot, fit_extremes, years_text
 
     rps = _numbers(return_periods, "return period", "years")
     refuse_unused({

@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
-import pandas as pd
 
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option, to_jsonable
@@ -57,6 +56,8 @@ def verify(app: AppContext, site: str, operation: Path, forecast_dataset: str | 
       wxops verify field data/examples/operation_ensemble_lift.toml --forecast-dataset ens --truth-dataset buoy
       wxops verify field lift.toml --truth-dataset buoy --rule alpha --alpha 0.6,0.7,0.8,0.9,1 --format json
     """
+    import pandas as pd
+
     from wxops.activities.gonogo_operation import load_operation
     from wxops.activities.verify import verify as run_verify
 

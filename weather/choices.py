@@ -1,0 +1,22 @@
+"""Choice lists shared by the library, the command line and the configuration files, defined once.
+
+This module imports nothing heavy: the CLI builds its ``click.Choice`` options from these tuples
+without loading pandas, numpy or scipy, so ``wxops --help`` stays fast. The modules that
+implement each choice import their tuple from here (``wxops.weather.store.KINDS`` and the
+others are the same objects).
+"""
+
+from __future__ import annotations
+
+__all__ = ["KINDS", "OBSERVED_KINDS", "MODES", "BY_CHOICES", "WEIBULL_METHODS"]
+
+#: dataset kinds the store knows
+KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast")
+#: kinds a plain ``series(site)`` chooses among (forecasts and NRT are asked for by name)
+OBSERVED_KINDS: tuple[str, ...] = ("hindcast", "measured")
+#: how an event's duration is counted: whole samples, or interpolated crossings (METHODS 3)
+MODES: tuple[str, ...] = ("samples", "interpolate")
+#: how a record is split into periods (``--by``)
+BY_CHOICES: tuple[str, ...] = ("all", "month", "season", "year")
+#: how the Weibull distribution of event durations is fitted (``--weibull``)
+WEIBULL_METHODS: tuple[str, ...] = ("mle", "lsq", "censored")
