@@ -22,11 +22,25 @@ import sys
 RUNS = 7
 EAGER = "import click, duckdb, numpy, pandas, pydantic, scipy.optimize, scipy.special, scipy.stats"
 #: libraries that must not load when the CLI starts (the commands import them when they run)
-HEAVY = ("pandas", "numpy", "scipy", "duckdb", "xarray", "matplotlib", "tabulate", "pydantic", "dask",
-         "astral", "cfgrib", "pyarrow")
-LOADED = ("import sys, click.testing, wxops.cli\n"
-          "click.testing.CliRunner().invoke(wxops.cli.cli, ['--help'])\n"
-          f"print(','.join(m for m in {HEAVY!r} if m in sys.modules))")
+HEAVY = (
+    "pandas",
+    "numpy",
+    "scipy",
+    "duckdb",
+    "xarray",
+    "matplotlib",
+    "tabulate",
+    "pydantic",
+    "dask",
+    "astral",
+    "cfgrib",
+    "pyarrow",
+)
+LOADED = (
+    "import sys, click.testing, wxops.cli\n"
+    "click.testing.CliRunner().invoke(wxops.cli.cli, ['--help'])\n"
+    f"print(','.join(m for m in {HEAVY!r} if m in sys.modules))"
+)
 
 
 def cpu_s(args: list[str]) -> float:
@@ -36,8 +50,10 @@ def cpu_s(args: list[str]) -> float:
         before = os.times()
         subprocess.run(args, check=True, capture_output=True)
         after = os.times()
-        times.append((after.children_user - before.children_user)
-                     + (after.children_system - before.children_system))
+        times.append(
+            (after.children_user - before.children_user)
+            + (after.children_system - before.children_system)
+        )
     return statistics.median(times)
 
 
@@ -48,12 +64,16 @@ def main() -> None:
     helps = cpu_s([py, "-m", "wxops.cli", "--help"])
     sub_help = cpu_s([py, "-m", "wxops.cli", "persistence", "--help"])
     eager = cpu_s([py, "-c", EAGER])
-    loaded = subprocess.run([py, "-c", LOADED], check=True, capture_output=True, text=True).stdout.strip()
+    loaded = subprocess.run(
+        [py, "-c", LOADED], check=True, capture_output=True, text=True
+    ).stdout.strip()
     print(f"python itself:              {base:.3f} s CPU")
     print(f"wxops --version:            {version:.3f} s CPU (goal < 0.3 s)")
     print(f"wxops --help:               {helps:.3f} s CPU (goal < 0.3 s)")
     print(f"wxops persistence --help:   {sub_help:.3f} s CPU")
-    print(f"eager imports (reference):  {eager:.3f} s CPU (the start-up before; the issue measured 0.85 s)")
+    print(
+        f"eager imports (reference):  {eager:.3f} s CPU (the start-up before; the issue measured 0.85 s)"
+    )
     print(f"ratio reference / --version: {eager / version:.1f}x, / --help: {eager / helps:.1f}x")
     print(f"heavy libraries loaded by --help: {loaded or 'none'}")
 

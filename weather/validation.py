@@ -26,7 +26,8 @@ from typing import Annotated, Any, TypeVar
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, ValidationError
 
-from wxops.weather.errors import ConfigError, show  # show lives there: the CLI needs it without pydantic
+# show lives in errors: the CLI's option checks need it without loading pydantic
+from wxops.weather.errors import ConfigError, show
 
 __all__ = ["Schema", "Problems", "validate", "show", "dotted", "FiniteFloat", "PositiveFloat",
            "NonNegativeFloat", "finite"]

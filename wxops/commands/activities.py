@@ -296,6 +296,8 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
       wxops simulate nora10 lift.toml --by month --exceedance curves.csv
       wxops simulate nora10 data/examples/campaign_fleet.toml --per-start fleet.csv
     """
+    import pandas as pd
+
     from wxops.activities import (
         exceedance,
         load_network,
@@ -305,7 +307,6 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
     )
     from wxops.activities.fleet_io import is_fleet_file
     from wxops.activities.perturb import parse_perturb, perturbed_spread
-    import pandas as pd
 
     if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (METHODS 9)
         from wxops.commands import fleet
