@@ -366,6 +366,7 @@ def test_missed_runs_after_a_restart(tmp_path, real_data):
     assert missed_runs(config, db=db, now=now) == {}
 
 
+@pytest.mark.slow
 def test_real_service_catches_up_a_run_missed_while_down(tmp_path, real_data):
     fire = pd.Timestamp.now(tz="UTC").floor("min") - pd.Timedelta(minutes=5)
     cfg = _setup(tmp_path, real_data, planned=pd.Timestamp("2030-01-01T00:00Z"))
@@ -393,6 +394,7 @@ def test_real_service_catches_up_a_run_missed_while_down(tmp_path, real_data):
     assert rows == [("schedule", "ok"), ("catch-up", "ok")]
 
 
+@pytest.mark.slow
 def test_sigterm_mid_job_waits_for_the_run_to_finish(tmp_path, real_data):
     h = _nora10(real_data)
     issued = pd.Timestamp.now(tz="UTC").floor("h") - pd.Timedelta(hours=1)
