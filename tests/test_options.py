@@ -117,10 +117,10 @@ def test_operation_file_periods_and_limit_tables_are_bounded(tmp_path):
 
     op = tmp_path / "op.toml"
     op.write_text('name = "lift"\nt_pop_h = 1e300\n[limits.hs]\nop_lim = 2.0\n')
-    with pytest.raises(ConfigError, match=r"t_pop_h: must be a number of hours in \(0, 8760\] \(got 1e\+300\)"):
+    with pytest.raises(ConfigError, match=r"t_pop_h: must be a number in \(0, 8760\] h \(got 1e\+300\)"):
         load_operation(op)
     op.write_text('name = "lift"\nt_pop_h = 12\nt_c_h = 1e300\n[limits.hs]\nop_lim = 2.0\n')
-    with pytest.raises(ConfigError, match=r"t_c_h: must be a number of hours in \[0, 8760\]"):
+    with pytest.raises(ConfigError, match=r"t_c_h: must be a number in \[0, 8760\] h"):
         load_operation(op)
     csv = tmp_path / "lim.csv"
     csv.write_text("tz,hs_max\n4,1.5\n6,inf\n")

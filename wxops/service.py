@@ -292,7 +292,7 @@ def _write_index(store: Store, job: JobConfig, decisions: list[tuple[str, str, d
     t = t.tz_localize("UTC") if t.tzinfo is None else t.tz_convert("UTC")
     latest = [(o, d, output_path(job.output_dir, o, ".html").name) for o, _, d, _ in decisions]
     page = render_index(job.name, job.site, latest, recent_decisions(store, job.name, t), t)
-    path = output_path(job.output_dir, "index", ".html")
+    path = job.output_dir / "index.html"  # no operation may take this name (service_files.name_problem)
     write_replace(path, page)  # exclusive temporary file, no symlink followed (as every report)
     return str(path)
 
