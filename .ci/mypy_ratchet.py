@@ -44,9 +44,24 @@ def run() -> dict[str, int]:
         staged = stage(Path(tmp))
         env = dict(os.environ, MYPYPATH=str(staged))
         proc = subprocess.run(
-            [sys.executable, "-m", "mypy", "-p", "wxops", "--config-file", str(ROOT / "pyproject.toml"),
-             "--no-error-summary", "--show-error-codes", "--no-pretty"],
-            cwd=staged, env=env, capture_output=True, text=True, check=False)
+            [
+                sys.executable,
+                "-m",
+                "mypy",
+                "-p",
+                "wxops",
+                "--config-file",
+                str(ROOT / "pyproject.toml"),
+                "--no-error-summary",
+                "--show-error-codes",
+                "--no-pretty",
+            ],
+            cwd=staged,
+            env=env,
+            capture_output=True,
+            text=True,
+            check=False,
+        )
     if proc.returncode not in (0, 1):
         sys.exit(f"mypy failed to run:\n{proc.stderr or proc.stdout}")
     counts: collections.Counter[str] = collections.Counter()

@@ -20,8 +20,16 @@ from wxops.activities.simulate import SimulationResult
 from wxops.activities.starts import MONTHS
 from wxops.weather.errors import InputError
 
-__all__ = ["BY", "period_labels", "summarise", "exceedance", "rank_campaign", "summary_dict",
-           "activity_summary", "schedule"]
+__all__ = [
+    "BY",
+    "period_labels",
+    "summarise",
+    "exceedance",
+    "rank_campaign",
+    "summary_dict",
+    "activity_summary",
+    "schedule",
+]
 
 BY = ("month", "week", "all")
 _QUANTS = np.linspace(0.0, 1.0, 21)
@@ -43,20 +51,35 @@ def period_labels(start: pd.DatetimeIndex, by: str) -> tuple[np.ndarray, list[st
 def _stats(d: np.ndarray, w: np.ndarray, deadline_h: float | None) -> dict[str, float]:
     if d.size == 0:
         nan = float("nan")
-        out = dict(mean_h=nan, p10_h=nan, p50_h=nan, p90_h=nan,
-                   wow_mean_h=nan, wow_p50_h=nan, wow_p90_h=nan)
+        out = dict(
+            mean_h=nan,
+            p10_h=nan,
+            p50_h=nan,
+            p90_h=nan,
+            wow_mean_h=nan,
+            wow_p50_h=nan,
+            wow_p90_h=nan,
+        )
     else:
         p = np.percentile(d, [10, 50, 90])
         q = np.percentile(w, [50, 90])
-        out = dict(mean_h=float(d.mean()), p10_h=float(p[0]), p50_h=float(p[1]), p90_h=float(p[2]),
-                   wow_mean_h=float(w.mean()), wow_p50_h=float(q[0]), wow_p90_h=float(q[1]))
+        out = dict(
+            mean_h=float(d.mean()),
+            p10_h=float(p[0]),
+            p50_h=float(p[1]),
+            p90_h=float(p[2]),
+            wow_mean_h=float(w.mean()),
+            wow_p50_h=float(q[0]),
+            wow_p90_h=float(q[1]),
+        )
     if deadline_h is not None:
         out["p_deadline"] = float(np.mean(d <= deadline_h)) if d.size else float("nan")
     return out
 
 
-def summarise(result: SimulationResult, *, by: str = "month",
-              deadline_h: float | None = None) -> pd.DataFrame:
+def summarise(
+    result: SimulationResult, *, by: str = "month", deadline_h: float | None = None
+) -> pd.DataFrame:
     """One row per start period with ``n`` (completed starts), ``n_censored`` and the statistics [h].
 
     Columns: ``period, n_starts, n, n_censored, n_censored_end, n_censored_gap,
@@ -77,12 +100,24 @@ def summarise(result: SimulationResult, *, by: str = "month",
         extra = {}
         if result.has_calendar:  # the calendar's own share (METHODS 8), beside the waiting
             c = result.calendar_h[sel & ok]
-            extra = {"calendar_mean_h": float(c.mean()) if c.size else float("nan"),
-                     "calendar_p50_h": float(np.percentile(c, 50)) if c.size else float("nan")}
-        rows.append({"period": labels[k], "n_starts": int(sel.sum()), "n": int(d.size),
-                     "n_censored": int((sel & ~ok).sum()),
-                     **{f"n_censored_{r}": int((sel & (result.reason == r)).sum()) for r in ("end", "gap", "restarts")},
-                     **_stats(d, w, deadline_h), **extra})
+            extra = {
+                "calendar_mean_h": float(c.mean()) if c.size else float("nan"),
+                "calendar_p50_h": float(np.percentile(c, 50)) if c.size else float("nan"),
+            }
+        rows.append(
+            {
+                "period": labels[k],
+                "n_starts": int(sel.sum()),
+                "n": int(d.size),
+                "n_censored": int((sel & ~ok).sum()),
+                **{
+                    f"n_censored_{r}": int((sel & (result.reason == r)).sum())
+                    for r in ("end", "gap", "restarts")
+                },
+                **_stats(d, w, deadline_h),
+                **extra,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -102,8 +137,10 @@ def exceedance(result: SimulationResult, *, by: str = "month") -> pd.DataFrame:
             continue
         levels = np.unique(np.quantile(d, _QUANTS))
         p = 1.0 - np.searchsorted(d, levels, side="right") / d.size
-        rows.extend({"period": labels[k], "duration_h": float(x), "p_exceed": float(y)}
-                    for x, y in zip(levels, p))
+        rows.extend(
+            {"period": labels[k], "duration_h": float(x), "p_exceed": float(y)}
+            for x, y in zip(levels, p)
+        )
     return pd.DataFrame(rows, columns=["period", "duration_h", "p_exceed"])
 
 
@@ -120,8 +157,14 @@ def rank_campaign(result: SimulationResult, *, by: str = "week") -> pd.DataFrame
     return s.reset_index(drop=True)
 
 
-def summary_dict(result: SimulationResult, *, by: str = "month", deadline_h: float | None = None,
-                 site: str | None = None, with_exceedance: bool = True) -> dict[str, Any]:
+def summary_dict(
+    result: SimulationResult,
+    *,
+    by: str = "month",
+    deadline_h: float | None = None,
+    site: str | None = None,
+    with_exceedance: bool = True,
+) -> dict[str, Any]:
     """The JSON object of ``wxops simulate``: network, record, counts, ``by_period`` (and curves)."""
     out: dict[str, Any] = {
         "network": result.network,
@@ -143,8 +186,10 @@ def summary_dict(result: SimulationResult, *, by: str = "month", deadline_h: flo
         out["notes"] = list(result.notes)
     if with_exceedance:
         ex = exceedance(result, by=by)
-        out["exceedance"] = {p: g[["duration_h", "p_exceed"]].to_dict(orient="records")
-                             for p, g in ex.groupby("period", sort=False)}
+        out["exceedance"] = {
+            p: g[["duration_h", "p_exceed"]].to_dict(orient="records")
+            for p, g in ex.groupby("period", sort=False)
+        }
     return out
 
 
@@ -181,7 +226,9 @@ def activity_summary(result: SimulationResult, *, by: str = "month") -> pd.DataF
     return pd.DataFrame(rows, columns=["period", "activity", "n", *_SCHED])
 
 
-def schedule(result: SimulationResult, day: str, *, today: pd.Timestamp | None = None) -> list[dict]:
+def schedule(
+    result: SimulationResult, day: str, *, today: pd.Timestamp | None = None
+) -> list[dict]:
     """The probabilistic schedule of starts on ``MM-DD`` (METHODS 8): per activity P10/P50/P90
     of start and end in hours, and as dates for the next ``MM-DD`` on or after ``today`` (UTC).
     """
@@ -197,7 +244,10 @@ def schedule(result: SimulationResult, day: str, *, today: pd.Timestamp | None =
         item = {"activity": r.activity, **{c: getattr(r, c) for c in _SCHED}}
         for c in _SCHED:
             v = getattr(r, c)
-            item[c[:-2] + "_date"] = (None if not np.isfinite(v)
-                                      else (nxt + pd.Timedelta(hours=v)).strftime("%Y-%m-%dT%H:%MZ"))
+            item[c[:-2] + "_date"] = (
+                None
+                if not np.isfinite(v)
+                else (nxt + pd.Timedelta(hours=v)).strftime("%Y-%m-%dT%H:%MZ")
+            )
         out.append(item)
     return out

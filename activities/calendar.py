@@ -35,9 +35,16 @@ import pandas as pd
 
 from wxops.weather.errors import ConfigError
 
-__all__ = ["Calendar", "parse_hours", "parse_closed", "check_tz", "permitted", "sun_transits",
-           "months_without_window",
-           "DAYLIGHT"]
+__all__ = [
+    "Calendar",
+    "parse_hours",
+    "parse_closed",
+    "check_tz",
+    "permitted",
+    "sun_transits",
+    "months_without_window",
+    "DAYLIGHT",
+]
 
 #: ``daylight`` values -> (depression passed to astral's ``time_of_transit``, the elevation
 #: [deg below the horizon] that decides polar days): true = sunrise/sunset (the sun's apparent
@@ -90,7 +97,7 @@ def parse_hours(text: str) -> tuple[int, int]:
     """``"06:00-18:00"`` -> ``(360, 1080)`` local minutes; ValueError with the reason."""
     m = _HOURS.match(text) if isinstance(text, str) else None
     if not m:
-        raise ValueError(f"must be \"HH:MM-HH:MM\" such as \"06:00-18:00\" (got {text!r})")
+        raise ValueError(f'must be "HH:MM-HH:MM" such as "06:00-18:00" (got {text!r})')
     h0, m0, h1, m1 = map(int, m.groups())
     if h0 > 24 or h1 > 24 or m0 > 59 or m1 > 59 or (h0 == 24 and m0) or (h1 == 24 and m1):
         raise ValueError(f"{text!r} is not a time range of one day (00:00 to 24:00)")
@@ -126,8 +133,9 @@ def parse_closed(items: list[str]) -> tuple[tuple, ...]:
                 raise ValueError(f"{text!r} ends before it begins")
             out.append(("ymd", da.toordinal(), db.toordinal()))
         else:
-            raise ValueError(f"{text!r}: use \"MM-DD..MM-DD\" (every year) or "
-                             "\"YYYY-MM-DD..YYYY-MM-DD\"")
+            raise ValueError(
+                f'{text!r}: use "MM-DD..MM-DD" (every year) or "YYYY-MM-DD..YYYY-MM-DD"'
+            )
     return tuple(out)
 
 
@@ -136,14 +144,18 @@ def check_tz(name: str) -> str:
     try:
         ZoneInfo(name)
     except (ZoneInfoNotFoundError, ValueError, TypeError):
-        raise ValueError(f"{name!r} is not an IANA time zone name (e.g. \"Europe/Oslo\", \"UTC\")") from None
+        raise ValueError(
+            f'{name!r} is not an IANA time zone name (e.g. "Europe/Oslo", "UTC")'
+        ) from None
     return name
 
 
 # ---------------------------------------------------------------- the sun (astral, vectorised)
 
 
-def sun_transits(lat: float, lon: float, days: np.ndarray, depression: float, rising: bool) -> np.ndarray:
+def sun_transits(
+    lat: float, lon: float, days: np.ndarray, depression: float, rising: bool
+) -> np.ndarray:
     """UTC time [ns since epoch] of sunrise (``rising``) or sunset on each UTC date, as astral.
 
     ``days``: UTC dates as days since 1970-01-01. Same formulas as
@@ -166,8 +178,11 @@ def sun_transits(lat: float, lon: float, days: np.ndarray, depression: float, ri
         m = 357.52911 + jc * (35999.05029 - 0.0001537 * jc)
         e = 0.016708634 - jc * (0.000042037 + 0.0000001267 * jc)
         mr = r(m)
-        c = (np.sin(mr) * (1.914602 - jc * (0.004817 + 0.000014 * jc))
-             + np.sin(mr + mr) * (0.019993 - 0.000101 * jc) + np.sin(mr + mr + mr) * 0.000289)
+        c = (
+            np.sin(mr) * (1.914602 - jc * (0.004817 + 0.000014 * jc))
+            + np.sin(mr + mr) * (0.019993 - 0.000101 * jc)
+            + np.sin(mr + mr + mr) * 0.000289
+        )
         omega = 125.04 - 1934.136 * jc
         app_long = l0 + c - 0.00569 - 0.00478 * np.sin(r(omega))
         seconds = 21.448 - jc * (46.815 + jc * (0.00059 - jc * 0.001813))
@@ -175,15 +190,23 @@ def sun_transits(lat: float, lon: float, days: np.ndarray, depression: float, ri
         decl = np.degrees(np.arcsin(np.sin(r(oc)) * np.sin(r(app_long))))
         with np.errstate(invalid="ignore"):
             h = (np.cos(r(zenith)) - np.sin(r(latitude)) * np.sin(r(decl))) / (
-                np.cos(r(latitude)) * np.cos(r(decl)))
+                np.cos(r(latitude)) * np.cos(r(decl))
+            )
             ha = np.arccos(h)  # NaN outside [-1, 1]: no transit that day
         if not rising:
             ha = -ha
         delta = -lon - np.degrees(ha)
         y = np.tan(r(oc) / 2.0) ** 2
-        eqtime = np.degrees(y * np.sin(2.0 * r(l0)) - 2.0 * e * np.sin(mr)
-                            + 4.0 * e * y * np.sin(mr) * np.cos(2.0 * r(l0))
-                            - 0.5 * y * y * np.sin(4.0 * r(l0)) - 1.25 * e * e * np.sin(2.0 * mr)) * 4.0
+        eqtime = (
+            np.degrees(
+                y * np.sin(2.0 * r(l0))
+                - 2.0 * e * np.sin(mr)
+                + 4.0 * e * y * np.sin(mr) * np.cos(2.0 * r(l0))
+                - 0.5 * y * y * np.sin(4.0 * r(l0))
+                - 1.25 * e * e * np.sin(2.0 * mr)
+            )
+            * 4.0
+        )
         offset = delta * 4.0 - eqtime
         offset = np.where(offset < -720.0, offset + 1440.0, offset)
         time_utc = 720.0 + offset
@@ -224,8 +247,9 @@ def _overlaps(t0: np.ndarray, t1: np.ndarray, starts: np.ndarray, ends: np.ndarr
 
 
 @functools.lru_cache(maxsize=32)
-def _daylight_intervals(lat: float, lon: float, kind: str, d0: int, d1: int
-                        ) -> tuple[np.ndarray, np.ndarray]:
+def _daylight_intervals(
+    lat: float, lon: float, kind: str, d0: int, d1: int
+) -> tuple[np.ndarray, np.ndarray]:
     """Daylight as sorted disjoint ``[start, end]`` [ns], UTC dates ``d0 .. d1`` (days since epoch)."""
     from astral import Observer
     from astral.sun import elevation
@@ -246,9 +270,15 @@ def _daylight_intervals(lat: float, lon: float, kind: str, d0: int, d1: int
     polar = days[~(np.isfinite(rise) & np.isfinite(sets))]
     obs = Observer(lat, lon, 0.0)
     limit = -below
-    whole = [d for d in polar.tolist() if elevation(
-        obs, dt.datetime(1970, 1, 1, tzinfo=dt.timezone.utc)
-        + dt.timedelta(days=d, hours=12 - lon / 15.0)) > limit]
+    whole = [
+        d
+        for d in polar.tolist()
+        if elevation(
+            obs,
+            dt.datetime(1970, 1, 1, tzinfo=dt.UTC) + dt.timedelta(days=d, hours=12 - lon / 15.0),
+        )
+        > limit
+    ]
     if whole:
         w = np.asarray(whole, dtype=np.int64)
         starts.append(w * _NS_DAY)
@@ -262,7 +292,7 @@ def _local_ns(tz: str, ordinals: np.ndarray, minutes: np.ndarray) -> np.ndarray:
     """UTC [ns] of local wall time ``minutes`` after midnight of local date ``ordinal`` (fold=0)."""
     zone = ZoneInfo(tz)
     out = np.empty(ordinals.size, dtype=np.int64)
-    epoch = dt.datetime(1970, 1, 1, tzinfo=dt.timezone.utc)
+    epoch = dt.datetime(1970, 1, 1, tzinfo=dt.UTC)
     for i, (o, mins) in enumerate(zip(ordinals.tolist(), minutes.tolist())):
         d = dt.date.fromordinal(o) + dt.timedelta(days=mins // 1440)
         m = mins % 1440
@@ -275,7 +305,10 @@ def _local_ns(tz: str, ordinals: np.ndarray, minutes: np.ndarray) -> np.ndarray:
 def _day_bounds(tz: str, o0: int, o1: int, m0: int, m1: int) -> tuple[np.ndarray, np.ndarray]:
     """Per local date ``o0 .. o1``: UTC [ns] of local ``m0`` and of ``m1`` minutes (``m1`` may pass 1440)."""
     ords = np.arange(o0, o1 + 1, dtype=np.int64)
-    return (_local_ns(tz, ords, np.full(ords.size, m0)), _local_ns(tz, ords, np.full(ords.size, m1)))
+    return (
+        _local_ns(tz, ords, np.full(ords.size, m0)),
+        _local_ns(tz, ords, np.full(ords.size, m1)),
+    )
 
 
 def _closed_days(cal: Calendar, ords: np.ndarray) -> np.ndarray:
@@ -329,8 +362,9 @@ def permitted(cal: Calendar, index: pd.DatetimeIndex, step_h: float) -> np.ndarr
     return ok
 
 
-def months_without_window(cal: Calendar, n_steps: int, step_h: float = 1.0,
-                          year: int = 2001) -> list[int]:
+def months_without_window(
+    cal: Calendar, n_steps: int, step_h: float = 1.0, year: int = 2001
+) -> list[int]:
     """Months (1-12) of ``year`` in which no ``n_steps`` consecutive permitted steps begin.
 
     A continuous activity with this calendar can never start in those months
@@ -339,10 +373,19 @@ def months_without_window(cal: Calendar, n_steps: int, step_h: float = 1.0,
     begun late in December may run into), remaining-run lengths by a reverse
     running minimum.
     """
-    idx = pd.date_range(f"{year}-01-01", f"{year + 1}-01-01", freq=pd.Timedelta(hours=step_h),
-                        tz="UTC", inclusive="left")
-    tail = pd.date_range(idx[-1] + pd.Timedelta(hours=step_h), periods=n_steps,
-                         freq=pd.Timedelta(hours=step_h), tz="UTC")
+    idx = pd.date_range(
+        f"{year}-01-01",
+        f"{year + 1}-01-01",
+        freq=pd.Timedelta(hours=step_h),
+        tz="UTC",
+        inclusive="left",
+    )
+    tail = pd.date_range(
+        idx[-1] + pd.Timedelta(hours=step_h),
+        periods=n_steps,
+        freq=pd.Timedelta(hours=step_h),
+        tz="UTC",
+    )
     full = idx.append(tail)
     ok = permitted(cal, full, step_h)
     pos = np.arange(ok.size)

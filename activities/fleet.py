@@ -37,16 +37,28 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from wxops.activities.fleet_io import STATES, Fleet
+
 from wxops.activities.calendar import Calendar, permitted
+from wxops.activities.fleet_io import STATES, Fleet
 from wxops.activities.masks import StepMasks, known, sentinel, workable
 from wxops.activities.network import Network
 from wxops.activities.record import conversion_notes, record_frame, step_h_of
 from wxops.activities.simulate import PlanStep, _start_indices, compile_plan, n_steps
 from wxops.weather.errors import DataError
 
-__all__ = ["RANK_BY", "FleetResult", "Segment", "compare_fleets", "fleet_summary", "median_start", "nominal",
-           "rank_fleet", "simulate_fleet", "summary_json", "timeline"]
+__all__ = [
+    "RANK_BY",
+    "FleetResult",
+    "Segment",
+    "compare_fleets",
+    "fleet_summary",
+    "median_start",
+    "nominal",
+    "rank_fleet",
+    "simulate_fleet",
+    "summary_json",
+    "timeline",
+]
 
 _S = {s: i for i, s in enumerate(STATES)}
 
@@ -73,8 +85,15 @@ class _Masks:
     and the same network simulated alone agree step for step.
     """
 
-    def __init__(self, frame: pd.DataFrame | None, n: int, step_h: float, *,
-                 index: pd.DatetimeIndex | None = None, gaps: str = "censor"):
+    def __init__(
+        self,
+        frame: pd.DataFrame | None,
+        n: int,
+        step_h: float,
+        *,
+        index: pd.DatetimeIndex | None = None,
+        gaps: str = "censor",
+    ):
         self.frame = frame
         self.n = n
         self.step_h = step_h
@@ -88,14 +107,21 @@ class _Masks:
         m = self._m.get(key)
         if m is None:
             cond, cal = key
-            w = np.ones(self.n, bool) if self.frame is None or cond is None else workable(cond, self.frame)
+            w = (
+                np.ones(self.n, bool)
+                if self.frame is None or cond is None
+                else workable(cond, self.frame)
+            )
             if cal is not None and self.index is not None:
                 p = self._perm.get(cal)
                 if p is None:
                     p = self._perm[cal] = permitted(cal, self.index, self.step_h)
                 w = w & p
-            k = (known(cond, self.frame) if self.frame is not None and cond is not None
-                 and self.gaps == "censor" else None)
+            k = (
+                known(cond, self.frame)
+                if self.frame is not None and cond is not None and self.gaps == "censor"
+                else None
+            )
             m = self._m[key] = StepMasks(w, k)
         return m
 
@@ -108,7 +134,7 @@ class _Masks:
         m = self.masks(step)
         if step.kind == "continuous":
             s, e = m.continuous(ready, step.n_pop, step.n_r)
-            gap = m.any_unknown(ready, s)          # candidate starts [ready, s), or to the end
+            gap = m.any_unknown(ready, s)  # candidate starts [ready, s), or to the end
         else:
             _, e = m.interruptible(ready, step.n_pop)
             gap = m.any_unknown(ready, e)
@@ -129,12 +155,21 @@ class _Plan:
     @classmethod
     def of(cls, fleet: Fleet, step_h: float) -> _Plan:
         items = compile_plan(fleet.items, step_h)
-        return cls(load=_one(fleet.load, step_h), transit=[_one(v.transit, step_h) for v in fleet.vessels],
-                   items=items, with_=[s.name in fleet.with_ for s in items])
+        return cls(
+            load=_one(fleet.load, step_h),
+            transit=[_one(v.transit, step_h) for v in fleet.vessels],
+            items=items,
+            with_=[s.name in fleet.with_ for s in items],
+        )
 
 
-def _kernel(fleet: Fleet, plan: _Plan, mk: _Masks, start_idx: np.ndarray,
-            trace: dict[int, list[Segment]] | None = None) -> dict[str, np.ndarray]:
+def _kernel(
+    fleet: Fleet,
+    plan: _Plan,
+    mk: _Masks,
+    start_idx: np.ndarray,
+    trace: dict[int, list[Segment]] | None = None,
+) -> dict[str, np.ndarray]:
     """Vectorised METHODS 9 over all starts: completion, state steps, trips, censor flags."""
     n, sent = mk.n, sentinel(mk.n)
     V, S = len(fleet.vessels), start_idx.size
@@ -148,18 +183,33 @@ def _kernel(fleet: Fleet, plan: _Plan, mk: _Masks, start_idx: np.ndarray,
     def add(vi: Any, state: str, x: Any, on: np.ndarray) -> None:
         steps[vi, _S[state], ar] += np.where(on, x, 0)
 
-    def note(vi: Any, state: str, name: str, ready: np.ndarray, e: np.ndarray, n_pop: int,
-             on: np.ndarray) -> None:
+    def note(
+        vi: Any, state: str, name: str, ready: np.ndarray, e: np.ndarray, n_pop: int, on: np.ndarray
+    ) -> None:
         if trace is None:
             return
         vv = np.broadcast_to(np.asarray(vi), (S,))
         for j in trace:
             if on[j] and e[j] <= n:
-                trace[j].append(Segment(fleet.vessels[vv[j]].name, state, name, int(ready[j]),
-                                        int(e[j] - n_pop), int(e[j])))
+                trace[j].append(
+                    Segment(
+                        fleet.vessels[vv[j]].name,
+                        state,
+                        name,
+                        int(ready[j]),
+                        int(e[j] - n_pop),
+                        int(e[j]),
+                    )
+                )
 
-    def activity(vi: Any, step: PlanStep, state: str, ready: np.ndarray, on: np.ndarray,
-                 wait_from: np.ndarray | None = None) -> np.ndarray:
+    def activity(
+        vi: Any,
+        step: PlanStep,
+        state: str,
+        ready: np.ndarray,
+        on: np.ndarray,
+        wait_from: np.ndarray | None = None,
+    ) -> np.ndarray:
         """Run one activity on vessel(s) ``vi`` for the starts ``on``; waiting from ``wait_from``."""
         e, g = mk.run(step, ready)
         gap[:] |= g & on
@@ -238,8 +288,14 @@ def _kernel(fleet: Fleet, plan: _Plan, mk: _Masks, start_idx: np.ndarray,
         release[inst] = activity(inst, plan.transit[inst], "transit", ti, np.ones(S, bool))
     completion = release.max(axis=0)
     end = (remaining > 0) | (completion > n)
-    return {"completion": np.where(end, sent, completion), "release": release, "steps": steps,
-            "trips": trips, "gap": gap, "end": end & ~gap}
+    return {
+        "completion": np.where(end, sent, completion),
+        "release": release,
+        "steps": steps,
+        "trips": trips,
+        "gap": gap,
+        "end": end & ~gap,
+    }
 
 
 @dataclass
@@ -316,9 +372,18 @@ class FleetResult:
     def per_start(self) -> pd.DataFrame:
         """One row per start: ``start, end, duration_h, wow_h, censored`` (reason or empty),
         ``cost, fuel_t, co2_t`` and ``<vessel>_<state>_h`` per vessel and state."""
-        out = pd.DataFrame({"start": self.start, "end": self.end, "duration_h": self.duration_h,
-                            "wow_h": self.wow_h, "censored": self.reason, "cost": self.cost,
-                            "fuel_t": self.fuel_t, "co2_t": self.co2_t})
+        out = pd.DataFrame(
+            {
+                "start": self.start,
+                "end": self.end,
+                "duration_h": self.duration_h,
+                "wow_h": self.wow_h,
+                "censored": self.reason,
+                "cost": self.cost,
+                "fuel_t": self.fuel_t,
+                "co2_t": self.co2_t,
+            }
+        )
         for i, v in enumerate(self.vessels):
             for j, s in enumerate(STATES):
                 out[f"{v}_{s}_h"] = self.state_h[i, j]
@@ -331,7 +396,11 @@ class FleetResult:
         out = {}
         for i, v in enumerate(self.vessels):
             tot = np.nansum(self.state_h[i][:, ok])
-            out[v] = float(np.nansum(self.state_h[i, _S["working"]][ok]) / tot) if tot > 0 else float("nan")
+            out[v] = (
+                float(np.nansum(self.state_h[i, _S["working"]][ok]) / tot)
+                if tot > 0
+                else float("nan")
+            )
         return out
 
 
@@ -353,24 +422,39 @@ def nominal(fleet: Fleet, step_h: float = 1.0) -> dict[str, Any]:
     ``state_h`` (per vessel, per state) [h].
     """
     plan = _Plan.of(fleet, step_h)
-    per_trip = plan.load.n_pop + 2 * max(p.n_pop for p in plan.transit) + \
-        max(v.capacity or 1 for v in fleet.vessels) * sum(p.n_pop for p in plan.items)
+    per_trip = (
+        plan.load.n_pop
+        + 2 * max(p.n_pop for p in plan.transit)
+        + max(v.capacity or 1 for v in fleet.vessels) * sum(p.n_pop for p in plan.items)
+    )
     mob = max(n_steps(v.mobilisation_h, step_h) for v in fleet.vessels)
     n = mob + (fleet.n_items + 2) * per_trip + 4 * max(p.n_pop for p in plan.transit) + 1
     mk = _Masks(None, n, step_h)
     k = _kernel(fleet, plan, mk, np.zeros(1, dtype=np.int64))
     state_h = k["steps"].astype(float) * step_h
     cost, fuel, co2 = _costs(fleet, state_h)
-    return {"duration_h": float(k["completion"][0] * step_h), "cost": float(cost[0]),
-            "fuel_t": float(fuel[0]), "co2_t": float(co2[0]),
-            "trips": {v.name: int(k["trips"][i, 0]) for i, v in enumerate(fleet.vessels)},
-            "state_h": {v.name: {s: float(state_h[i, j, 0]) for j, s in enumerate(STATES)}
-                        for i, v in enumerate(fleet.vessels)}}
+    return {
+        "duration_h": float(k["completion"][0] * step_h),
+        "cost": float(cost[0]),
+        "fuel_t": float(fuel[0]),
+        "co2_t": float(co2[0]),
+        "trips": {v.name: int(k["trips"][i, 0]) for i, v in enumerate(fleet.vessels)},
+        "state_h": {
+            v.name: {s: float(state_h[i, j, 0]) for j, s in enumerate(STATES)}
+            for i, v in enumerate(fleet.vessels)
+        },
+    }
 
 
-def simulate_fleet(series: pd.DataFrame, fleet: Fleet, *, starts: pd.DatetimeIndex | None = None,
-                   max_gap_h: float = 6.0, gaps: str = "censor",
-                   trace_starts: list[int] | None = None) -> FleetResult:
+def simulate_fleet(
+    series: pd.DataFrame,
+    fleet: Fleet,
+    *,
+    starts: pd.DatetimeIndex | None = None,
+    max_gap_h: float = 6.0,
+    gaps: str = "censor",
+    trace_starts: list[int] | None = None,
+) -> FleetResult:
     """Simulate a fleet campaign on ``series`` from every start (METHODS 9 on 6 and 8).
 
     Parameters
@@ -425,20 +509,38 @@ def simulate_fleet(series: pd.DataFrame, fleet: Fleet, *, starts: pd.DatetimeInd
         ref[perfect["end"] | cens] = np.nan
     else:
         ref = np.where(cens, np.nan, base["duration_h"])
-    res = FleetResult(fleet=fleet.name, currency=fleet.currency,
-                      vessels=tuple(v.name for v in fleet.vessels), step_h=step_h,
-                      start=pd.DatetimeIndex(starts), duration_h=dur, wow_h=dur - ref,
-                      reason=reason, state_h=state_h, trips=k["trips"], cost=cost, fuel_t=fuel,
-                      co2_t=co2, base_h=base["duration_h"], base_cost=base["cost"],
-                      record_start=series.index[0], record_end=series.index[-1], n_record=n,
-                      notes=notes, calendar_h=ref - base["duration_h"], has_calendar=has_cal)
+    res = FleetResult(
+        fleet=fleet.name,
+        currency=fleet.currency,
+        vessels=tuple(v.name for v in fleet.vessels),
+        step_h=step_h,
+        start=pd.DatetimeIndex(starts),
+        duration_h=dur,
+        wow_h=dur - ref,
+        reason=reason,
+        state_h=state_h,
+        trips=k["trips"],
+        cost=cost,
+        fuel_t=fuel,
+        co2_t=co2,
+        base_h=base["duration_h"],
+        base_cost=base["cost"],
+        record_start=series.index[0],
+        record_end=series.index[-1],
+        n_record=n,
+        notes=notes,
+        calendar_h=ref - base["duration_h"],
+        has_calendar=has_cal,
+    )
     if trace is not None:
         res.segments = trace
     if cens.all():
-        raise DataError(f"no start can complete fleet campaign {fleet.name!r} inside the record "
-                        f"({series.index[0]:%Y-%m-%d} to {series.index[-1]:%Y-%m-%d}): all "
-                        f"{len(start_idx)} starts are censored ({res.n_censored_gap} by gaps); it needs "
-                        f"at least {base['duration_h']:g} h")
+        raise DataError(
+            f"no start can complete fleet campaign {fleet.name!r} inside the record "
+            f"({series.index[0]:%Y-%m-%d} to {series.index[-1]:%Y-%m-%d}): all "
+            f"{len(start_idx)} starts are censored ({res.n_censored_gap} by gaps); it needs "
+            f"at least {base['duration_h']:g} h"
+        )
     return res
 
 
@@ -446,8 +548,9 @@ def _pct(x: np.ndarray, q: float) -> float:
     return float(np.percentile(x, q)) if x.size else float("nan")
 
 
-def fleet_summary(result: FleetResult, *, by: str = "month",
-                  deadline_h: float | None = None) -> pd.DataFrame:
+def fleet_summary(
+    result: FleetResult, *, by: str = "month", deadline_h: float | None = None
+) -> pd.DataFrame:
     """Per start period: the network statistics of :func:`wxops.activities.aggregate.summarise`
     (counts, P10/P50/P90/mean of duration and waiting), the censoring reasons
     (``n_censored_end``/``_gap``), cost (``cost_p10`` ... ``cost_mean``), CO2 (``co2_p10_t``, ``co2_p50_t``,
@@ -465,25 +568,35 @@ def fleet_summary(result: FleetResult, *, by: str = "month",
         row: dict[str, Any] = {
             "n_censored_end": int((sel & (result.reason == "end")).sum()),
             "n_censored_gap": int((sel & (result.reason == "gap")).sum()),
-            "cost_p10": _pct(c, 10), "cost_p50": _pct(c, 50), "cost_p90": _pct(c, 90),
+            "cost_p10": _pct(c, 10),
+            "cost_p50": _pct(c, 50),
+            "cost_p90": _pct(c, 90),
             "cost_mean": float(c.mean()) if c.size else float("nan"),
-            "co2_p10_t": _pct(co2, 10), "co2_p50_t": _pct(co2, 50), "co2_p90_t": _pct(co2, 90),
+            "co2_p10_t": _pct(co2, 10),
+            "co2_p50_t": _pct(co2, 50),
+            "co2_p90_t": _pct(co2, 90),
             "co2_mean_t": float(co2.mean()) if co2.size else float("nan"),
         }
         for i, v in enumerate(result.vessels):
             h = result.state_h[i][:, g]
             tot = h.sum()
-            row[f"{v}_utilisation"] = float(h[_S["working"]].sum() / tot) if tot > 0 else float("nan")
+            row[f"{v}_utilisation"] = (
+                float(h[_S["working"]].sum() / tot) if tot > 0 else float("nan")
+            )
         extra.append(row)
     extra_df = pd.DataFrame(extra, index=out.index)
-    return pd.concat([out.drop(columns=[c for c in extra_df.columns if c in out.columns]), extra_df],
-                     axis=1)
+    return pd.concat(
+        [out.drop(columns=[c for c in extra_df.columns if c in out.columns]), extra_df], axis=1
+    )
 
 
 #: What ``campaign --rank-by`` accepts and the summary column each sorts on first.
-RANK_BY: dict[str, list[str]] = {"p50": ["p50_h", "p90_h", "cost_p50"], "p90": ["p90_h", "p50_h", "cost_p50"],
-                                 "cost_p50": ["cost_p50", "cost_p90", "p50_h"],
-                                 "cost_p90": ["cost_p90", "cost_p50", "p50_h"]}
+RANK_BY: dict[str, list[str]] = {
+    "p50": ["p50_h", "p90_h", "cost_p50"],
+    "p90": ["p90_h", "p50_h", "cost_p50"],
+    "cost_p50": ["cost_p50", "cost_p90", "p50_h"],
+    "cost_p90": ["cost_p90", "cost_p50", "p50_h"],
+}
 
 
 def rank_fleet(result: FleetResult, *, by: str = "month", rank_by: str = "p50") -> pd.DataFrame:
@@ -522,17 +635,34 @@ def compare_fleets(a: FleetResult, b: FleetResult, *, by: str = "month") -> pd.D
     return out
 
 
-def summary_json(result: FleetResult, *, by: str = "month", deadline_h: float | None = None,
-                 site: str | None = None) -> dict[str, Any]:
+def summary_json(
+    result: FleetResult,
+    *,
+    by: str = "month",
+    deadline_h: float | None = None,
+    site: str | None = None,
+) -> dict[str, Any]:
     """The JSON object of ``wxops simulate`` on a fleet file."""
-    return {"fleet": result.fleet, "site": site, "currency": result.currency, "method": result.method,
-            "step_h": result.step_h, "record_start": result.record_start, "record_end": result.record_end,
-            "base_duration_h": result.base_h, "base_cost": result.base_cost, "n_starts": result.n_starts,
-            "n_censored": result.n_censored, "n_censored_end": result.n_censored_end,
-            "n_censored_gap": result.n_censored_gap, "by": by, "vessels": list(result.vessels),
-            "utilisation": result.utilisation(),
-            "by_period": fleet_summary(result, by=by, deadline_h=deadline_h).to_dict(orient="records"),
-            **({"notes": list(result.notes)} if result.notes else {})}
+    return {
+        "fleet": result.fleet,
+        "site": site,
+        "currency": result.currency,
+        "method": result.method,
+        "step_h": result.step_h,
+        "record_start": result.record_start,
+        "record_end": result.record_end,
+        "base_duration_h": result.base_h,
+        "base_cost": result.base_cost,
+        "n_starts": result.n_starts,
+        "n_censored": result.n_censored,
+        "n_censored_end": result.n_censored_end,
+        "n_censored_gap": result.n_censored_gap,
+        "by": by,
+        "vessels": list(result.vessels),
+        "utilisation": result.utilisation(),
+        "by_period": fleet_summary(result, by=by, deadline_h=deadline_h).to_dict(orient="records"),
+        **({"notes": list(result.notes)} if result.notes else {}),
+    }
 
 
 def median_start(result: FleetResult) -> int:
@@ -543,18 +673,27 @@ def median_start(result: FleetResult) -> int:
     return int(ok[order[(len(order) - 1) // 2]])
 
 
-def timeline(series: pd.DataFrame, fleet: Fleet, start: pd.Timestamp, *,
-             max_gap_h: float = 6.0) -> pd.DataFrame:
+def timeline(
+    series: pd.DataFrame, fleet: Fleet, start: pd.Timestamp, *, max_gap_h: float = 6.0
+) -> pd.DataFrame:
     """Per-vessel segments of one start: ``vessel, activity, state, ready, begin, end`` (UTC).
 
     Waiting is ``[ready, begin)``; the state runs ``[begin, end)``.
     """
-    res = simulate_fleet(series, fleet, starts=pd.DatetimeIndex([start]), max_gap_h=max_gap_h,
-                         trace_starts=[0])
+    res = simulate_fleet(
+        series, fleet, starts=pd.DatetimeIndex([start]), max_gap_h=max_gap_h, trace_starts=[0]
+    )
     dt = pd.Timedelta(hours=res.step_h)
     t0 = res.record_start
-    rows = [{"vessel": s.vessel, "activity": s.activity, "state": s.state, "ready": t0 + s.ready * dt,
-             "begin": t0 + s.begin * dt, "end": t0 + s.end * dt}
-            for s in res.segments[0]]
+    rows = [
+        {
+            "vessel": s.vessel,
+            "activity": s.activity,
+            "state": s.state,
+            "ready": t0 + s.ready * dt,
+            "begin": t0 + s.begin * dt,
+            "end": t0 + s.end * dt,
+        }
+        for s in res.segments[0]
+    ]
     return pd.DataFrame(rows, columns=["vessel", "activity", "state", "ready", "begin", "end"])
-

@@ -39,6 +39,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from pydantic import Field
+
 from wxops.activities.network import Activity, Network, parse_network
 from wxops.weather.errors import ConfigError
 from wxops.weather.tomlfile import read_toml
@@ -194,8 +195,12 @@ class Fleet:
         """Every activity of the fleet (load, transits, item network) as one network, for the
         columns it needs from the record (:func:`wxops.activities.record.record_frame`)."""
         acts = (self.load, *(v.transit for v in self.vessels), *self.items.activities)
-        return Network(name=self.name, activities=acts, source=self.source,
-                       table_variables=dict(self.items.table_variables))
+        return Network(
+            name=self.name,
+            activities=acts,
+            source=self.source,
+            table_variables=dict(self.items.table_variables),
+        )
 
 
 def load_network_or_fleet(path: str | Path) -> Network | Fleet:
@@ -224,15 +229,23 @@ def load_fleet(path: str | Path) -> Fleet:
     return parse_fleet(read_toml(path, "fleet file"), source=path)
 
 
-def _network_problems(probs: Problems, exc: ConfigError, prefix: str, where: Path | None,
-                      single: bool = False, rename: dict[str, str] | None = None) -> None:
+def _network_problems(
+    probs: Problems,
+    exc: ConfigError,
+    prefix: str,
+    where: Path | None,
+    single: bool = False,
+    rename: dict[str, str] | None = None,
+) -> None:
     """Re-home the network parser's problem lines under ``prefix`` in this file's one list."""
     head = f"{where if where is not None else '<network>'}: "
     for line in str(exc).splitlines()[1:]:
         text = line.strip()
         text = text.removeprefix(head)
-        if single and text.startswith("activity[1]"):  # "activity[1] ('load'): ..." -> "items.load: ..."
-            text = prefix + re.sub(r" \('[^']*'\)", "", text[len("activity[1]"):], count=1)
+        if single and text.startswith(
+            "activity[1]"
+        ):  # "activity[1] ('load'): ..." -> "items.load: ..."
+            text = prefix + re.sub(r" \('[^']*'\)", "", text[len("activity[1]") :], count=1)
             for old, new in (rename or {}).items():  # the transit's keys as the vessel names them
                 text = text.replace(f"{prefix}.{old}", f"{prefix}.{new}", 1)
         elif not single and text.startswith("activity"):
@@ -241,9 +254,15 @@ def _network_problems(probs: Problems, exc: ConfigError, prefix: str, where: Pat
             probs.items.append(text)
 
 
-def _parse_one(probs: Problems, raw: dict[str, Any], name: str, prefix: str,
-               top: dict[str, Any], source: Path | None,
-               rename: dict[str, str] | None = None) -> Activity | None:
+def _parse_one(
+    probs: Problems,
+    raw: dict[str, Any],
+    name: str,
+    prefix: str,
+    top: dict[str, Any],
+    source: Path | None,
+    rename: dict[str, str] | None = None,
+) -> Activity | None:
     data = {**top, "name": name, "activity": [{**raw, "name": name}]}
     try:
         return parse_network(data, source=source).activities[0]
@@ -259,7 +278,9 @@ def parse_fleet(data: dict[str, Any], *, source: str | Path | None = None) -> Fl
     model = validate(_FleetFile, data, what="fleet file", where=src, problems=probs)
     top = {k: data[k] for k in _NETWORK_KEYS if k in data}
     # The item network: the network parser on a mapping (``with`` is ours, taken out first).
-    raw_acts = data.get("items", {}).get("activity") if isinstance(data.get("items"), dict) else None
+    raw_acts = (
+        data.get("items", {}).get("activity") if isinstance(data.get("items"), dict) else None
+    )
     with_: dict[str, str] = {}
     items: Network | None = None
     if isinstance(raw_acts, list) and raw_acts:
@@ -276,8 +297,9 @@ def parse_fleet(data: dict[str, Any], *, source: str | Path | None = None) -> Fl
                 a = {k: v for k, v in a.items() if k != "with"}
             clean.append(a)
         try:
-            items = parse_network({**top, "name": str(data.get("name") or "items"), "activity": clean},
-                                  source=src)
+            items = parse_network(
+                {**top, "name": str(data.get("name") or "items"), "activity": clean}, source=src
+            )
         except ConfigError as exc:
             _network_problems(probs, exc, "items", src)
     if items is not None:
@@ -285,8 +307,11 @@ def parse_fleet(data: dict[str, Any], *, source: str | Path | None = None) -> Fl
         for k, a in enumerate(acts):
             want = (acts[k - 1].name,) if k else ()
             if a.after != want:
-                probs.add("items.activity", f"{a.name!r}: the item network must be a chain (a vessel "
-                                            "does one activity at a time; each activity after the one before)")
+                probs.add(
+                    "items.activity",
+                    f"{a.name!r}: the item network must be a chain (a vessel "
+                    "does one activity at a time; each activity after the one before)",
+                )
                 break
     load = None
     if model is not None:
@@ -297,46 +322,89 @@ def parse_fleet(data: dict[str, Any], *, source: str | Path | None = None) -> Fl
         for i, v in enumerate(model.vessel):
             if names.count(v.name) > 1 and names.index(v.name) != i:
                 probs.add(f"vessel[{i}].name", f"duplicate vessel name {v.name!r}")
-            raw_t: dict[str, Any] = {"duration_h": model.port.distance_nm / v.speed_kn,
-                                     "mode": v.transit_mode, "contingency_h": v.transit_contingency_h}
+            raw_t: dict[str, Any] = {
+                "duration_h": model.port.distance_nm / v.speed_kn,
+                "mode": v.transit_mode,
+                "contingency_h": v.transit_contingency_h,
+            }
             if v.transit_limits and v.transit_criterion:
                 probs.add(f"vessel[{i}]", "give transit_limits or transit_criterion, not both")
             if v.transit_limits:
                 raw_t["limits"] = dict(v.transit_limits)
             if v.transit_criterion:
                 raw_t["criterion"] = v.transit_criterion
-            tr = _parse_one(probs, raw_t, f"{v.name} transit", f"vessel[{i}]", top, src,
-                            rename={"limits": "transit_limits", "criterion": "transit_criterion"})
+            tr = _parse_one(
+                probs,
+                raw_t,
+                f"{v.name} transit",
+                f"vessel[{i}]",
+                top,
+                src,
+                rename={"limits": "transit_limits", "criterion": "transit_criterion"},
+            )
             if tr is not None:
-                vessels.append(Vessel(
-                    name=v.name, role=v.role, speed_kn=v.speed_kn, capacity=v.capacity, transit=tr,
-                    rates=v.rates.model_dump(), fuel_t_per_day=v.fuel_t_per_day.model_dump(),
-                    mobilisation=v.mobilisation, mobilisation_h=v.mobilisation_h,
-                    co2_per_t_fuel=v.co2_per_t_fuel or model.co2_per_t_fuel))
-        installers = [j for j, v in enumerate(model.vessel)
-                      if not any(w in (v.name, v.role) for w in with_.values())]
+                vessels.append(
+                    Vessel(
+                        name=v.name,
+                        role=v.role,
+                        speed_kn=v.speed_kn,
+                        capacity=v.capacity,
+                        transit=tr,
+                        rates=v.rates.model_dump(),
+                        fuel_t_per_day=v.fuel_t_per_day.model_dump(),
+                        mobilisation=v.mobilisation,
+                        mobilisation_h=v.mobilisation_h,
+                        co2_per_t_fuel=v.co2_per_t_fuel or model.co2_per_t_fuel,
+                    )
+                )
+        installers = [
+            j
+            for j, v in enumerate(model.vessel)
+            if not any(w in (v.name, v.role) for w in with_.values())
+        ]
         if with_ and len(installers) != 1:
-            probs.add("vessel", f"a campaign with feeders needs exactly one installation vessel (a "
-                                f"vessel no 'with' names); it has {len(installers)}")
-        carriers = [j for j in range(len(model.vessel)) if j not in installers] if with_ \
+            probs.add(
+                "vessel",
+                f"a campaign with feeders needs exactly one installation vessel (a "
+                f"vessel no 'with' names); it has {len(installers)}",
+            )
+        carriers = (
+            [j for j in range(len(model.vessel)) if j not in installers]
+            if with_
             else list(range(len(model.vessel)))
+        )
         for j in carriers:
             if model.vessel[j].capacity is None:
                 probs.add(f"vessel[{j}].capacity", "missing (items per trip, >= 1)")
     # ``with`` names a vessel or a role: checked on the raw tables, so it is reported even
     # when other fields of the file are wrong.
-    raw_v = [v for v in data.get("vessel", []) if isinstance(v, dict)] \
-        if isinstance(data.get("vessel"), list) else []
+    raw_v = (
+        [v for v in data.get("vessel", []) if isinstance(v, dict)]
+        if isinstance(data.get("vessel"), list)
+        else []
+    )
     known = {v.get("name") for v in raw_v} | {v.get("role") for v in raw_v if v.get("role")}
     for i, a in enumerate(raw_acts or []):
         w = a.get("with") if isinstance(a, dict) else None
         if isinstance(w, str) and w and w not in known:
-            probs.add(f"items.activity[{i + 1}].with",
-                      f"no vessel named (or with role) {w!r} (vessels: "
-                      f"{', '.join(str(v.get('name')) for v in raw_v)})")
+            probs.add(
+                f"items.activity[{i + 1}].with",
+                f"no vessel named (or with role) {w!r} (vessels: "
+                f"{', '.join(str(v.get('name')) for v in raw_v)})",
+            )
     probs.raise_if_any()
     assert model is not None and items is not None and load is not None
-    return Fleet(name=model.name.strip(), currency=model.currency, port_name=model.port.name,
-                 distance_nm=model.port.distance_nm, vessels=tuple(vessels), n_items=model.items.count,
-                 load=load, items=items, with_=with_, tz=model.tz, deadline_h=model.deadline_h,
-                 source=src)
+    return Fleet(
+        name=model.name.strip(),
+        currency=model.currency,
+        port_name=model.port.name,
+        distance_nm=model.port.distance_nm,
+        vessels=tuple(vessels),
+        n_items=model.items.count,
+        load=load,
+        items=items,
+        with_=with_,
+        tz=model.tz,
+        deadline_h=model.deadline_h,
+        source=src,
+    )

@@ -157,10 +157,20 @@ def _eval_limit(step: Step, lim: LimitSpec, fc: pd.DataFrame, lead_h: np.ndarray
     t = spec.table
     if t is not None and t.columns_kind == "op_lim" and spec.below_min is None:
         low = op < float(t.columns[0])  # "case by case": no alpha, so not workable here
-    op_for = np.where(low | np.isnan(op), float(t.columns[0]) if t is not None and
-                      t.columns_kind == "op_lim" else 1.0, op)
-    a = np.broadcast_to(np.asarray(spec.resolve(step.t_pop_h, op_for if lim.table is not None
-                                                else float(lim.op_lim), lead_h), float), (n,)).copy()
+    op_for = np.where(
+        low | np.isnan(op),
+        float(t.columns[0]) if t is not None and t.columns_kind == "op_lim" else 1.0,
+        op,
+    )
+    a = np.broadcast_to(
+        np.asarray(
+            spec.resolve(
+                step.t_pop_h, op_for if lim.table is not None else float(lim.op_lim), lead_h
+            ),
+            float,
+        ),
+        (n,),
+    ).copy()
     op_wf = np.where(low | np.isnan(op), np.nan, a * op)
     with np.errstate(invalid="ignore"):
         bad = ~(x < op_wf)  # NaN value or NaN limit: not below OP_WF
@@ -209,11 +219,14 @@ def _fmt(v: float) -> str:
 def _unit(param: str) -> str:
     """`` m``, `` m/s``, `` s`` for a registry variable (its CF units, written for people)."""
     units = getattr(VARIABLES.get(param), "units", "")
-    return {"m": " m", "m s-1": " m/s", "s": " s", "degree": " deg"}.get(units, f" {units}" if units else "")
+    return {"m": " m", "m s-1": " m/s", "s": " s", "degree": " deg"}.get(
+        units, f" {units}" if units else ""
+    )
 
 
-def _first_exceedances(ev: list[_Eval], lo: int, hi: int, t: pd.DatetimeIndex, step: Step,
-                       multi: bool) -> list[str]:
+def _first_exceedances(
+    ev: list[_Eval], lo: int, hi: int, t: pd.DatetimeIndex, step: Step, multi: bool
+) -> list[str]:
     out = []
     for e in ev:
         idx = np.flatnonzero(e.bad[lo:hi])
@@ -223,19 +236,27 @@ def _first_exceedances(ev: list[_Eval], lo: int, hi: int, t: pd.DatetimeIndex, s
         who = f"{step.name}: " if multi else ""
         u = _unit(e.lim.parameter)
         if e.lim.bound == "min":
-            out.append(f"{who}{e.lim.parameter} {_fmt(e.x[i])} at {iso_utc(t[i])} below the minimum "
-                       f"{e.op_lim[i]:g}")
+            out.append(
+                f"{who}{e.lim.parameter} {_fmt(e.x[i])} at {iso_utc(t[i])} below the minimum "
+                f"{e.op_lim[i]:g}"
+            )
         elif not np.isfinite(e.x[i]):
-            out.append(f"{who}{e.lim.parameter} at {iso_utc(t[i])}: missing value (a missing forecast "
-                       f"value is not below OP_WF); {idx.size} value(s) of {hi - lo} in the window")
+            out.append(
+                f"{who}{e.lim.parameter} at {iso_utc(t[i])}: missing value (a missing forecast "
+                f"value is not below OP_WF); {idx.size} value(s) of {hi - lo} in the window"
+            )
         elif not np.isfinite(e.op_wf[i]):
             why = "no OP_LIM/alpha here"
-            out.append(f"{who}{e.lim.parameter} at {iso_utc(t[i])}: {why} (OP_LIM "
-                       f"{_fmt(e.op_lim[i])} from {e.lim.op_lim_label})")
+            out.append(
+                f"{who}{e.lim.parameter} at {iso_utc(t[i])}: {why} (OP_LIM "
+                f"{_fmt(e.op_lim[i])} from {e.lim.op_lim_label})"
+            )
         else:
-            out.append(f"{who}{e.lim.parameter} forecast {_fmt(e.x[i])}{u} at {iso_utc(t[i])} "
-                       f">= OP_WF {e.op_wf[i]:.4g}{u} (alpha {e.alpha[i]:.4g} x OP_LIM "
-                       f"{e.op_lim[i]:.4g}{u}); {idx.size} value(s) of {hi - lo} in the window")
+            out.append(
+                f"{who}{e.lim.parameter} forecast {_fmt(e.x[i])}{u} at {iso_utc(t[i])} "
+                f">= OP_WF {e.op_wf[i]:.4g}{u} (alpha {e.alpha[i]:.4g} x OP_LIM "
+                f"{e.op_lim[i]:.4g}{u}); {idx.size} value(s) of {hi - lo} in the window"
+            )
     return out
 
 
@@ -244,11 +265,16 @@ def _limits_report(step: Step, ev: list[_Eval], lo: int, hi: int) -> dict:
     for e in ev:
         sl = slice(lo, max(hi, lo + 1))
         scalar = e.lim.table is None and np.allclose(e.alpha[sl], e.alpha[sl][0])
-        r = {"op_lim": e.lim.op_lim_label,
-             "alpha": float(e.alpha[sl][0]) if scalar else e.lim.alpha.label,
-             "op_wf": float(e.op_wf[sl][0]) if scalar else float(np.nanmin(e.op_wf[sl]))
-             if np.isfinite(e.op_wf[sl]).any() else None,
-             "alpha_source": e.lim.alpha.label}
+        r = {
+            "op_lim": e.lim.op_lim_label,
+            "alpha": float(e.alpha[sl][0]) if scalar else e.lim.alpha.label,
+            "op_wf": float(e.op_wf[sl][0])
+            if scalar
+            else float(np.nanmin(e.op_wf[sl]))
+            if np.isfinite(e.op_wf[sl]).any()
+            else None,
+            "alpha_source": e.lim.alpha.label,
+        }
         if not scalar:
             r["op_wf_is"] = "minimum over the planned window (OP_WF varies per forecast step)"
         if e.lim.bound == "min":
@@ -257,8 +283,9 @@ def _limits_report(step: Step, ev: list[_Eval], lo: int, hi: int) -> dict:
     return out
 
 
-def nrt_check(op: Operation, forecast: pd.DataFrame, nrt: pd.DataFrame | None,
-              now: pd.Timestamp) -> tuple[list[dict], list[str]]:
+def nrt_check(
+    op: Operation, forecast: pd.DataFrame, nrt: pd.DataFrame | None, now: pd.Timestamp
+) -> tuple[list[dict], list[str]]:
     """Compare the latest NRT observation (<= now) with the forecast at that time (8.1.2.3).
 
     Returns the per-parameter comparison rows and the flags raised. The margin
@@ -281,22 +308,39 @@ def nrt_check(op: Operation, forecast: pd.DataFrame, nrt: pd.DataFrame | None,
         f = forecast[prm].to_numpy(float)
         tn = t_obs.as_unit("ns").value
         fc_v = float(np.interp(tn, t_ns, f)) if t_ns[0] <= tn <= t_ns[-1] else float("nan")
-        ops = [lim.op_lim for st in op.steps for lim in st.limits
-               if lim.parameter == prm and lim.op_lim is not None]
+        ops = [
+            lim.op_lim
+            for st in op.steps
+            for lim in st.limits
+            if lim.parameter == prm and lim.op_lim is not None
+        ]
         margin = op.nrt_margin.get(prm, DEFAULT_NRT_MARGIN_FRACTION * min(ops) if ops else 0.0)
         under = bool(np.isfinite(fc_v) and v_obs - fc_v > margin)
         over = bool(np.isfinite(fc_v) and fc_v - v_obs > margin)
-        rows.append({"parameter": prm, "time": iso_utc(t_obs), "age_h": age, "observed": v_obs,
-                     "forecast": fc_v if np.isfinite(fc_v) else None,
-                     "difference": v_obs - fc_v if np.isfinite(fc_v) else None,
-                     "margin": margin, "underestimated": under, "disagree": under or over})
+        rows.append(
+            {
+                "parameter": prm,
+                "time": iso_utc(t_obs),
+                "age_h": age,
+                "observed": v_obs,
+                "forecast": fc_v if np.isfinite(fc_v) else None,
+                "difference": v_obs - fc_v if np.isfinite(fc_v) else None,
+                "margin": margin,
+                "underestimated": under,
+                "disagree": under or over,
+            }
+        )
         u = _unit(prm)
         if under:
-            flags.append(f"forecast underestimates present {prm}: observed {v_obs:.3g}{u} at "
-                         f"{iso_utc(t_obs)} vs forecast {fc_v:.3g}{u} (margin {margin:.3g}{u})")
+            flags.append(
+                f"forecast underestimates present {prm}: observed {v_obs:.3g}{u} at "
+                f"{iso_utc(t_obs)} vs forecast {fc_v:.3g}{u} (margin {margin:.3g}{u})"
+            )
         elif over:
-            flags.append(f"forecast and NRT disagree on {prm}: observed {v_obs:.3g}{u} at {iso_utc(t_obs)} "
-                         f"vs forecast {fc_v:.3g}{u}, more than the margin {margin:.3g}{u} (overestimate)")
+            flags.append(
+                f"forecast and NRT disagree on {prm}: observed {v_obs:.3g}{u} at {iso_utc(t_obs)} "
+                f"vs forecast {fc_v:.3g}{u}, more than the margin {margin:.3g}{u} (overestimate)"
+            )
         if not np.isfinite(fc_v):
             flags.append(f"NRT {prm} at {iso_utc(t_obs)} lies outside the forecast: not compared")
         if age > op.nrt_max_age_h:
@@ -320,8 +364,9 @@ def _utc_index(frame: pd.DataFrame) -> pd.DatetimeIndex:
     return t.tz_convert("UTC") if t.tz else t.tz_localize("UTC")
 
 
-def member_reach(op: Operation, members: Sequence[pd.DataFrame], cand: np.ndarray,
-                 issued: pd.Timestamp | None) -> np.ndarray:
+def member_reach(
+    op: Operation, members: Sequence[pd.DataFrame], cand: np.ndarray, issued: pd.Timestamp | None
+) -> np.ndarray:
     """(members, candidates) bool: any value of the member in each checked window at or above OP_LIM.
 
     A minimum limit is reached below its value; a missing value, or a window the
@@ -346,9 +391,17 @@ def member_reach(op: Operation, members: Sequence[pd.DataFrame], cand: np.ndarra
     return out
 
 
-def decide(op: Operation, forecast: pd.DataFrame | None = None, *, start=None, now=None, issued=None,
-           nrt: pd.DataFrame | None = None, max_age_h: float | None = None,
-           members: Sequence[pd.DataFrame] | None = None) -> GoNoGo:
+def decide(
+    op: Operation,
+    forecast: pd.DataFrame | None = None,
+    *,
+    start=None,
+    now=None,
+    issued=None,
+    nrt: pd.DataFrame | None = None,
+    max_age_h: float | None = None,
+    members: Sequence[pd.DataFrame] | None = None,
+) -> GoNoGo:
     """Go/no-go for ``op`` on one forecast issue (module docstring for the rules).
 
     Parameters
@@ -386,10 +439,26 @@ def decide(op: Operation, forecast: pd.DataFrame | None = None, *, start=None, n
     else:  # issue #16: decide for the first forecast step at or after now, and say so
         later = t_ns[t_ns >= now.value]
         start = pd.Timestamp(int(later[0]), tz="UTC") if later.size else now.floor("s")
-        start_rule = ("no planned start: the first forecast step at or after now" if later.size
-                      else "no planned start and no forecast step after now: now")
-    res = GoNoGo(op.name, issued, now, op.t_pop_h, op.t_r_h, op.standard.name, {}, NO_GO, start, "",
-                 None, window_end=start + pd.Timedelta(hours=op.t_r_h), forecast_end=t[-1])
+        start_rule = (
+            "no planned start: the first forecast step at or after now"
+            if later.size
+            else "no planned start and no forecast step after now: now"
+        )
+    res = GoNoGo(
+        op.name,
+        issued,
+        now,
+        op.t_pop_h,
+        op.t_r_h,
+        op.standard.name,
+        {},
+        NO_GO,
+        start,
+        "",
+        None,
+        window_end=start + pd.Timedelta(hours=op.t_r_h),
+        forecast_end=t[-1],
+    )
     res.start_rule = start_rule
     res.rule, res.p_accept = op.governing_rule, op.p_accept
     res.members = len(members) if members else 1
@@ -397,25 +466,34 @@ def decide(op: Operation, forecast: pd.DataFrame | None = None, *, start=None, n
     unres = op.unrestricted_steps()
     if unres:
         s = unres[0]
-        refuse.append(f"weather-unrestricted operation{f' ({s.name})' if op.network else ''}: T_POP "
-                      f"{s.t_pop_h:g} h, T_R {s.t_r_h:g} h; {op.standard.describe()}: plan it on "
-                      "extreme-value statistics, a forecast go/no-go does not apply")
+        refuse.append(
+            f"weather-unrestricted operation{f' ({s.name})' if op.network else ''}: T_POP "
+            f"{s.t_pop_h:g} h, T_R {s.t_r_h:g} h; {op.standard.describe()}: plan it on "
+            "extreme-value statistics, a forecast go/no-go does not apply"
+        )
     if issued is None:
         refuse.append("the forecast's issue time is unknown: its age cannot be checked")
     else:
         res.forecast_age_h = (now - issued) / pd.Timedelta(hours=1)
         if res.forecast_age_h > max_age:
-            refuse.append(f"stale forecast: issued {iso_utc(issued)}, {res.forecast_age_h:.1f} h before "
-                          f"{iso_utc(now)} (more than {max_age:g} h)")
+            refuse.append(
+                f"stale forecast: issued {iso_utc(issued)}, {res.forecast_age_h:.1f} h before "
+                f"{iso_utc(now)} (more than {max_age:g} h)"
+            )
         elif res.forecast_age_h < 0:
-            refuse.append(f"forecast issued {iso_utc(issued)} after the decision time {iso_utc(now)}")
+            refuse.append(
+                f"forecast issued {iso_utc(issued)} after the decision time {iso_utc(now)}"
+            )
     missing = _missing(op, fc)
     if missing:
         refuse.append(f"the forecast lacks limited parameter(s): {', '.join(missing)}")
     if refuse and (unres or missing):
         res.reason = "; ".join(refuse)
-        res.limits = {lim.parameter: {"op_lim": lim.op_lim_label, "alpha": lim.alpha.label,
-                                      "op_wf": None} for s in op.steps for lim in s.limits}
+        res.limits = {
+            lim.parameter: {"op_lim": lim.op_lim_label, "alpha": lim.alpha.label, "op_wf": None}
+            for s in op.steps
+            for lim in s.limits
+        }
         return res
     lead_h = (t_ns - (issued.value if issued is not None else t_ns[0])) / _H
     cand = np.concatenate([[start.value], t_ns[t_ns > start.value]]).astype(np.int64)
@@ -424,9 +502,17 @@ def decide(op: Operation, forecast: pd.DataFrame | None = None, *, start=None, n
     multi = op.network is not None
     for step in op.steps:
         if not step.checked:
-            res.activities.append({"name": step.name, "mode": step.mode, "checked": False,
-                                   "start": start + pd.Timedelta(hours=step.offset_h),
-                                   "t_pop_h": step.t_pop_h, "t_r_h": step.t_r_h, "window_end": None})
+            res.activities.append(
+                {
+                    "name": step.name,
+                    "mode": step.mode,
+                    "checked": False,
+                    "start": start + pd.Timedelta(hours=step.offset_h),
+                    "t_pop_h": step.t_pop_h,
+                    "t_r_h": step.t_r_h,
+                    "window_end": None,
+                }
+            )
             continue
         try:
             ev = [_eval_limit(step, lim, fc, lead_h) for lim in step.limits]
@@ -444,13 +530,24 @@ def decide(op: Operation, forecast: pd.DataFrame | None = None, *, start=None, n
         else:
             res.limits = rep
         s0 = start + pd.Timedelta(hours=step.offset_h)
-        res.activities.append({"name": step.name, "mode": step.mode, "checked": True, "start": s0,
-                               "t_pop_h": step.t_pop_h, "t_r_h": step.t_r_h,
-                               "window_end": s0 + pd.Timedelta(hours=step.t_r_h), "limits": rep})
+        res.activities.append(
+            {
+                "name": step.name,
+                "mode": step.mode,
+                "checked": True,
+                "start": s0,
+                "t_pop_h": step.t_pop_h,
+                "t_r_h": step.t_r_h,
+                "window_end": s0 + pd.Timedelta(hours=step.t_r_h),
+                "limits": rep,
+            }
+        )
         if not cov[0]:
-            planned.append(f"{step.name + ': ' if multi else ''}the forecast ({iso_utc(t[0])} to "
-                           f"{iso_utc(t[-1])}) does not cover the T_R window {iso_utc(s0)} to "
-                           f"{iso_utc(s0 + pd.Timedelta(hours=step.t_r_h))}")
+            planned.append(
+                f"{step.name + ': ' if multi else ''}the forecast ({iso_utc(t[0])} to "
+                f"{iso_utc(t[-1])}) does not cover the T_R window {iso_utc(s0)} to "
+                f"{iso_utc(s0 + pd.Timedelta(hours=step.t_r_h))}"
+            )
         else:
             planned += _first_exceedances(ev, int(lo[0]), int(hi[0]), t, step, multi)
     if not multi:
@@ -467,15 +564,22 @@ def decide(op: Operation, forecast: pd.DataFrame | None = None, *, start=None, n
     res.alpha_decision = GO if alpha_go[0] else NO_GO
     if ens_go is not None:
         res.ensemble_decision = GO if ens_go[0] else NO_GO
-    res.candidates = pd.DataFrame({
-        "start": pd.to_datetime(cand, utc=True), "alpha_go": alpha_go,
-        "p_exceed": p if p is not None else np.full(cand.size, np.nan),
-        "ensemble_go": ens_go if ens_go is not None else np.full(cand.size, None), "go": go})
+    res.candidates = pd.DataFrame(
+        {
+            "start": pd.to_datetime(cand, utc=True),
+            "alpha_go": alpha_go,
+            "p_exceed": p if p is not None else np.full(cand.size, np.nan),
+            "ensemble_go": ens_go if ens_go is not None else np.full(cand.size, None),
+            "go": go,
+        }
+    )
     nrt_rows, flags = nrt_check(op, fc, nrt, now)
     if start_rule.startswith("no planned start"):
         flags.insert(0, f"{start_rule} ({iso_utc(start)})")
     if start < now:
-        flags.insert(0, f"the planned start {iso_utc(start)} is before the decision time {iso_utc(now)}")
+        flags.insert(
+            0, f"the planned start {iso_utc(start)} is before the decision time {iso_utc(now)}"
+        )
     res.nrt, res.flags = nrt_rows, flags
     if op.nrt_action == "no-go" and any(r["underestimated"] for r in nrt_rows):
         refuse.append("NRT check: " + "; ".join(f for f in flags if "underestimates" in f))
@@ -485,9 +589,12 @@ def decide(op: Operation, forecast: pd.DataFrame | None = None, *, start=None, n
     res.go_windows = _go_windows(cand, go, op.t_r_h)
     res.earliest_go = pd.Timestamp(int(cand[np.argmax(go)]), tz="UTC") if go.any() else None
     names = ", ".join(op.parameters())
-    alpha_text = (f"every forecast value of {names}{' (ensemble mean)' if res.members > 1 else ''} in "
-                  f"{iso_utc(start)} .. {iso_utc(res.window_end)} is below OP_WF" if alpha_go[0]
-                  else "; ".join(planned))
+    alpha_text = (
+        f"every forecast value of {names}{' (ensemble mean)' if res.members > 1 else ''} in "
+        f"{iso_utc(start)} .. {iso_utc(res.window_end)} is below OP_WF"
+        if alpha_go[0]
+        else "; ".join(planned)
+    )
     if ens_go is None:
         res.decision = GO if go[0] else NO_GO
         res.reason = alpha_text
@@ -495,11 +602,15 @@ def decide(op: Operation, forecast: pd.DataFrame | None = None, *, start=None, n
             res.reason += f" (p_exceed {p[0]:.3g} of {res.members} members; no p_accept set: the alpha rule governs)"
         return res
     n_reach = int(round(p[0] * res.members))
-    ens_text = (f"p_exceed {p[0]:.3g} ({n_reach} of {res.members} members reach OP_LIM in the window) "
-                f"{'<=' if ens_go[0] else '>'} p_accept {op.p_accept:g}")
+    ens_text = (
+        f"p_exceed {p[0]:.3g} ({n_reach} of {res.members} members reach OP_LIM in the window) "
+        f"{'<=' if ens_go[0] else '>'} p_accept {op.p_accept:g}"
+    )
     res.decision = GO if go[0] else NO_GO
     if res.rule == "ensemble":
-        res.reason = f"rule ensemble: {ens_text}; alpha rule beside it: {res.alpha_decision} ({alpha_text})"
+        res.reason = (
+            f"rule ensemble: {ens_text}; alpha rule beside it: {res.alpha_decision} ({alpha_text})"
+        )
     else:
         res.reason = f"rule both: alpha {res.alpha_decision} ({alpha_text}); ensemble {res.ensemble_decision} ({ens_text})"
     return res
@@ -516,6 +627,12 @@ def _go_windows(cand: np.ndarray, go: np.ndarray, t_r_h: float) -> list[dict]:
     for a, b in zip(first, last):
         s, ls = pd.Timestamp(int(cand[a]), tz="UTC"), pd.Timestamp(int(cand[b]), tz="UTC")
         end = ls + pd.Timedelta(hours=t_r_h)
-        out.append({"start": s, "latest_start": ls, "end": end,
-                    "length_h": (end - s) / pd.Timedelta(hours=1)})
+        out.append(
+            {
+                "start": s,
+                "latest_start": ls,
+                "end": end,
+                "length_h": (end - s) / pd.Timedelta(hours=1),
+            }
+        )
     return out

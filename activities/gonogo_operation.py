@@ -42,18 +42,53 @@ from pydantic import AfterValidator, Field
 from wxops.weather.alpha import AlphaSpec, Standard, get_standard, load_alpha_table
 from wxops.weather.errors import ConfigError, WxopsError
 from wxops.weather.tomlfile import read_toml
-from wxops.weather.validation import FiniteFloat, NonNegativeFloat, Problems, Schema, finite, validate
+from wxops.weather.validation import (
+    FiniteFloat,
+    NonNegativeFloat,
+    Problems,
+    Schema,
+    finite,
+    validate,
+)
 from wxops.weather.variables import VARIABLES
 
-__all__ = ["AlphaSpec", "LimitSpec", "Step", "Operation", "OperationFile", "load_operation", "parse_operation",
-           "next_start_at", "DEFAULT_MAX_AGE_H", "DEFAULT_NRT_MAX_AGE_H", "DEFAULT_NRT_MARGIN_FRACTION"]
+__all__ = [
+    "AlphaSpec",
+    "LimitSpec",
+    "Step",
+    "Operation",
+    "OperationFile",
+    "load_operation",
+    "parse_operation",
+    "next_start_at",
+    "DEFAULT_MAX_AGE_H",
+    "DEFAULT_NRT_MAX_AGE_H",
+    "DEFAULT_NRT_MARGIN_FRACTION",
+]
 
 DEFAULT_MAX_AGE_H = 12.0
 DEFAULT_NRT_MAX_AGE_H = 5.0  # NRT data have a time history of 1-5 h (RP-H103 8.1.2.3)
 DEFAULT_NRT_MARGIN_FRACTION = 0.1  # default margin: 10 % of OP_LIM
-_TOP = {"name", "description", "t_pop_h", "t_c_h", "planned_start", "standard",
-        "max_forecast_age_h", "limits", "nrt", "network", "alpha", "p_accept", "rule", "start_at", "tz"}
-MAX_HOURS = 8760.0  # durations beyond a year are typing errors, not operations (1e300 would overflow times)
+_TOP = {
+    "name",
+    "description",
+    "t_pop_h",
+    "t_c_h",
+    "planned_start",
+    "standard",
+    "max_forecast_age_h",
+    "limits",
+    "nrt",
+    "network",
+    "alpha",
+    "p_accept",
+    "rule",
+    "start_at",
+    "tz",
+}
+MAX_HOURS = (
+    8760.0  # durations beyond a year are typing errors, not operations (1e300 would overflow times)
+)
 RULES = ("ensemble", "alpha", "both")
 _LIMIT = {"op_lim", "alpha", "alpha_column", "alpha_below_min", "heading_deg"}
 _NRT = {"margin", "action", "max_age_h"}
@@ -89,7 +124,7 @@ def _probability(x: float) -> float:
 def _hhmm(v: str) -> str:
     m = re.fullmatch(r"([01]\d|2[0-3]):([0-5]\d)", v.strip())
     if not m:
-        raise ValueError(f"must be a time of day \"HH:MM\" (got {v[:20]!r})")
+        raise ValueError(f'must be a time of day "HH:MM" (got {v[:20]!r})')
     return v.strip()
 
 
@@ -155,8 +190,11 @@ def next_start_at(issued: pd.DatetimeIndex | pd.Timestamp, start_at: str, tz: st
     off = pd.Timedelta(hours=hh, minutes=mm)
 
     def at(d: pd.DatetimeIndex) -> pd.DatetimeIndex:
-        return (d + off).tz_localize(tz, ambiguous=np.ones(len(d), bool), nonexistent="shift_forward"
-                                     ).tz_convert("UTC")
+        return (
+            (d + off)
+            .tz_localize(tz, ambiguous=np.ones(len(d), bool), nonexistent="shift_forward")
+            .tz_convert("UTC")
+        )
 
     cand = at(day).as_unit("ns").asi8
     later = at(day + pd.Timedelta(days=1)).as_unit("ns").asi8
@@ -247,8 +285,11 @@ class Operation:
 
     @property
     def t_r_h(self) -> float:
-        return max(s.offset_h + s.t_r_h for s in self.steps if s.checked) if any(
-            s.checked for s in self.steps) else self.t_pop_h
+        return (
+            max(s.offset_h + s.t_r_h for s in self.steps if s.checked)
+            if any(s.checked for s in self.steps)
+            else self.t_pop_h
+        )
 
     def parameters(self) -> list[str]:
         out: list[str] = []
@@ -260,14 +301,19 @@ class Operation:
 
     def unrestricted_steps(self) -> list[Step]:
         """Checked steps whose T_POP/T_R make them weather-unrestricted under the standard."""
-        return [s for s in self.steps
-                if s.checked and not self.standard.is_weather_restricted(s.t_pop_h, s.t_r_h)]
+        return [
+            s
+            for s in self.steps
+            if s.checked and not self.standard.is_weather_restricted(s.t_pop_h, s.t_r_h)
+        ]
 
 
 _Problems = Problems
 
 
-def _alpha_spec(raw: dict, path: str, base: Path | None, p: _Problems, default_param: str) -> AlphaSpec:
+def _alpha_spec(
+    raw: dict, path: str, base: Path | None, p: _Problems, default_param: str
+) -> AlphaSpec:
     a = raw.get("alpha", "os-h101-4-1" if default_param == "hs" else None)
     col = raw.get("alpha_column")
     below = raw.get("alpha_below_min")
@@ -275,8 +321,11 @@ def _alpha_spec(raw: dict, path: str, base: Path | None, p: _Problems, default_p
         p.add(f"{path}.alpha_below_min", f"must be a number in (0, 1] (got {below!r})")
         below = None
     if a is None:
-        p.add(f"{path}.alpha", f"missing: give a number in (0, 1] or a table name/file "
-                               f"(no default table for {default_param})")
+        p.add(
+            f"{path}.alpha",
+            f"missing: give a number in (0, 1] or a table name/file "
+            f"(no default table for {default_param})",
+        )
         return AlphaSpec(value=1.0)
     if _num(a):
         if not 0 < a <= 1:
@@ -291,8 +340,11 @@ def _alpha_spec(raw: dict, path: str, base: Path | None, p: _Problems, default_p
         p.add(f"{path}.alpha", str(exc))
         return AlphaSpec(value=1.0)
     if t.columns_kind == "category" and col not in t.columns:
-        p.add(f"{path}.alpha_column", f"table {t.name} has named columns: alpha_column must be one of "
-                                      f"{', '.join(t.columns)} (got {col!r})")
+        p.add(
+            f"{path}.alpha_column",
+            f"table {t.name} has named columns: alpha_column must be one of "
+            f"{', '.join(t.columns)} (got {col!r})",
+        )
         col = t.columns[0]
     return AlphaSpec(table=t, column=col, below_min=below)
 
@@ -302,8 +354,13 @@ def _check_alpha(spec: AlphaSpec, lim: LimitSpec, t_pop_h: float, path: str, p: 
     if spec.table is None:
         return
     try:
-        op = lim.op_lim if lim.op_lim is not None else float(spec.table.columns[0]) \
-            if spec.table.columns_kind == "op_lim" else None
+        op = (
+            lim.op_lim
+            if lim.op_lim is not None
+            else float(spec.table.columns[0])
+            if spec.table.columns_kind == "op_lim"
+            else None
+        )
         spec.resolve(t_pop_h, op if op is not None else 0.0, lead_h=np.array([t_pop_h]))
     except WxopsError as exc:
         p.add(f"{path}.alpha", f"outside the alpha table's range: {exc}")
@@ -314,7 +371,7 @@ def _limit(param: str, raw: Any, path: str, base: Path | None, p: _Problems) -> 
         p.add(path, f"unknown parameter {param!r} (known: {', '.join(VARIABLES)})")
         return None
     if not isinstance(raw, dict):
-        p.add(path, f"must be a table like {{ op_lim = 2.5, alpha = \"os-h101-4-1\" }} (got {raw!r})")
+        p.add(path, f'must be a table like {{ op_lim = 2.5, alpha = "os-h101-4-1" }} (got {raw!r})')
         return None
     for k in sorted(set(raw) - _LIMIT):
         p.add(f"{path}.{k}", f"unknown field (known: {', '.join(sorted(_LIMIT))})")
@@ -339,8 +396,14 @@ def _limit(param: str, raw: Any, path: str, base: Path | None, p: _Problems) -> 
         p.add(f"{path}.heading_deg", f"must be a number in degrees (got {h!r})")
         h = None
     spec = _alpha_spec(raw, path, base, p, param)
-    return LimitSpec(param, None if op is None else float(op), spec, table, tpath,
-                     None if h is None else float(h))
+    return LimitSpec(
+        param,
+        None if op is None else float(op),
+        spec,
+        table,
+        tpath,
+        None if h is None else float(h),
+    )
 
 
 def load_operation(path: str | Path) -> Operation:
@@ -373,7 +436,10 @@ def parse_operation(data: dict, *, source: str | Path | None = None) -> Operatio
     if data.get("start_at") is not None and data.get("planned_start") is not None:
         p.add("start_at", "give planned_start (one time) or start_at (a daily time), not both")
     if data.get("rule") in ("ensemble", "both") and data.get("p_accept") is None:
-        p.add("rule", f"rule {data['rule']!r} needs p_accept (the acceptable probability of reaching OP_LIM)")
+        p.add(
+            "rule",
+            f"rule {data['rule']!r} needs p_accept (the acceptable probability of reaching OP_LIM)",
+        )
     name = data.get("name")
     if not isinstance(name, str) or not name.strip():
         p.add("name", "missing or empty (the operation needs a name)")
@@ -415,15 +481,31 @@ def parse_operation(data: dict, *, source: str | Path | None = None) -> Operatio
     else:
         steps = _single_step(data, name, base, p, standard)
     seen: set[str] = set()
-    p.items = [x for x in p.items if not (x.split(": ", 1)[0] in seen or seen.add(x.split(": ", 1)[0]))]
+    p.items = [
+        x for x in p.items if not (x.split(": ", 1)[0] in seen or seen.add(x.split(": ", 1)[0]))
+    ]
     p.raise_if_any()
-    return Operation(name=name.strip(), steps=tuple(steps), standard=standard, planned_start=start,
-                     max_forecast_age_h=float(age), nrt_margin=margin, nrt_action=action,
-                     nrt_max_age_h=float(nrt_age), network=network, source=src, p_accept=shape.p_accept,
-                     rule=shape.rule or "both", start_at=shape.start_at, tz=shape.tz)
+    return Operation(
+        name=name.strip(),
+        steps=tuple(steps),
+        standard=standard,
+        planned_start=start,
+        max_forecast_age_h=float(age),
+        nrt_margin=margin,
+        nrt_action=action,
+        nrt_max_age_h=float(nrt_age),
+        network=network,
+        source=src,
+        p_accept=shape.p_accept,
+        rule=shape.rule or "both",
+        start_at=shape.start_at,
+        tz=shape.tz,
+    )
 
 
-def _single_step(data: dict, name: str, base: Path | None, p: _Problems, standard: Standard) -> list[Step]:
+def _single_step(
+    data: dict, name: str, base: Path | None, p: _Problems, standard: Standard
+) -> list[Step]:
     t_pop = data.get("t_pop_h")
     if t_pop is None:
         p.add("t_pop_h", "missing (planned operation period T_POP in hours)")
@@ -453,11 +535,14 @@ def _single_step(data: dict, name: str, base: Path | None, p: _Problems, standar
     return [step]
 
 
-def _network_steps(data: dict, base: Path | None, p: _Problems,
-                   standard: Standard) -> tuple[list[Step], Any]:
+def _network_steps(
+    data: dict, base: Path | None, p: _Problems, standard: Standard
+) -> tuple[list[Step], Any]:
     for k in ("t_pop_h", "t_c_h", "limits"):
         if k in data:
-            p.add(k, "not allowed with network = ...: durations and limits come from the network file")
+            p.add(
+                k, "not allowed with network = ...: durations and limits come from the network file"
+            )
     net_path = data.get("network")
     if not isinstance(net_path, str):
         p.add("network", f"must be a network file path (got {net_path!r})")
@@ -472,7 +557,7 @@ def _network_steps(data: dict, base: Path | None, p: _Problems,
         return [], None
     alpha_raw = data.get("alpha", {})
     if not isinstance(alpha_raw, dict):
-        p.add("alpha", "must be a table of alpha per parameter, e.g. { hs = \"os-h101-4-1\" }")
+        p.add("alpha", 'must be a table of alpha per parameter, e.g. { hs = "os-h101-4-1" }')
         alpha_raw = {}
     specs: dict[str, AlphaSpec] = {}
     params = {lim.variable for a in net.activities for lim in a.limits if lim.bound == "max"}
@@ -488,19 +573,42 @@ def _network_steps(data: dict, base: Path | None, p: _Problems,
     for a in net.activities:
         lims: list[LimitSpec] = []
         for lim in a.limits:
-            spec = specs.get(lim.variable, AlphaSpec(value=1.0)) if lim.bound == "max" else AlphaSpec(value=1.0)
-            lims.append(LimitSpec(lim.variable, lim.value, spec, bound=lim.bound, heading_deg=a.heading_deg))
+            spec = (
+                specs.get(lim.variable, AlphaSpec(value=1.0))
+                if lim.bound == "max"
+                else AlphaSpec(value=1.0)
+            )
+            lims.append(
+                LimitSpec(lim.variable, lim.value, spec, bound=lim.bound, heading_deg=a.heading_deg)
+            )
         if a.limit_table is not None:
             from wxops.operability.limits import load_limit_table
 
-            lims.append(LimitSpec("hs", None, specs["hs"], load_limit_table(a.limit_table),
-                                  a.limit_table, a.heading_deg))
+            lims.append(
+                LimitSpec(
+                    "hs",
+                    None,
+                    specs["hs"],
+                    load_limit_table(a.limit_table),
+                    a.limit_table,
+                    a.heading_deg,
+                )
+            )
         checked = a.mode == "continuous" and a.weather_dependent
-        step = Step(a.name, a.duration_h, a.contingency_h, tuple(lims), float(offsets[a.name]),
-                    checked, a.mode)
+        step = Step(
+            a.name,
+            a.duration_h,
+            a.contingency_h,
+            tuple(lims),
+            float(offsets[a.name]),
+            checked,
+            a.mode,
+        )
         if checked and standard.is_weather_restricted(step.t_pop_h, step.t_r_h):
             for lim in step.limits:
                 if lim.bound == "max":
-                    _check_alpha(lim.alpha, lim, step.t_pop_h, f"alpha.{lim.parameter} ({a.name})", p)
+                    _check_alpha(
+                        lim.alpha, lim, step.t_pop_h, f"alpha.{lim.parameter} ({a.name})", p
+                    )
         steps.append(step)
     return steps, net

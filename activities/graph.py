@@ -71,7 +71,7 @@ def find_cycle(preds: Mapping[str, Sequence[str]], among: Sequence[str]) -> list
                 break
             node = nxt[0]
         else:
-            cyc = path[seen[node]:] + [node]
+            cyc = path[seen[node] :] + [node]
             return cyc[::-1]
     return []
 
@@ -93,8 +93,11 @@ class CriticalPath:
     table: pd.DataFrame
 
 
-def critical_path(preds: Mapping[str, Sequence[str]], duration_h: Mapping[str, float],
-                  order: Sequence[str] | None = None) -> CriticalPath:
+def critical_path(
+    preds: Mapping[str, Sequence[str]],
+    duration_h: Mapping[str, float],
+    order: Sequence[str] | None = None,
+) -> CriticalPath:
     """Critical path method (forward and backward pass) on planned durations [h].
 
     Parameters
@@ -134,13 +137,15 @@ def critical_path(preds: Mapping[str, Sequence[str]], duration_h: Mapping[str, f
                 break
             node = cands[0]
         path.reverse()
-    table = pd.DataFrame({
-        "activity": list(order),
-        "duration_h": [float(duration_h[n]) for n in order],
-        "earliest_start_h": [es[n] for n in order],
-        "earliest_finish_h": [ef[n] for n in order],
-        "latest_start_h": [ls[n] for n in order],
-        "float_h": [ls[n] - es[n] for n in order],
-    })
+    table = pd.DataFrame(
+        {
+            "activity": list(order),
+            "duration_h": [float(duration_h[n]) for n in order],
+            "earliest_start_h": [es[n] for n in order],
+            "earliest_finish_h": [ef[n] for n in order],
+            "latest_start_h": [ls[n] for n in order],
+            "float_h": [ls[n] - es[n] for n in order],
+        }
+    )
     table["critical"] = table["float_h"].abs() <= tol
     return CriticalPath(total_h=total, path=path, table=table)

@@ -34,8 +34,7 @@ from wxops.weather.errors import ConfigError
 from wxops.weather.gaps import DIRECTIONS
 from wxops.weather.kernels import next_index, run_remaining, window_begins
 
-__all__ = ["Condition", "StepMasks", "workable", "known", "load_table",
-           "sentinel", "DIRECTIONS"]
+__all__ = ["Condition", "StepMasks", "workable", "known", "load_table", "sentinel", "DIRECTIONS"]
 
 
 #: ``(table, frame, heading_deg) -> bool mask``: the one hook limit tables go through.
@@ -52,8 +51,10 @@ def _load_table_cached(path: str) -> tuple[Any, frozenset[str]]:
     try:
         from wxops.operability import limits as op_limits
     except ImportError as exc:  # the operability package ships limit tables
-        raise ConfigError(f"{path}: limit tables need wxops.operability.limits, which is not "
-                          "available in this installation") from exc
+        raise ConfigError(
+            f"{path}: limit tables need wxops.operability.limits, which is not "
+            "available in this installation"
+        ) from exc
     table = op_limits.load_limit_table(path)
     return table, frozenset(op_limits.limit_variables(table))
 
@@ -119,12 +120,15 @@ def _table_limit(table: Any, frame: pd.DataFrame, heading_deg: float | None) -> 
     period, _ = op_limits.period_source(table, frame)
     direction = None
     if table.directional:
-        direction = op_limits.relative_direction(frame["wave_dir"].to_numpy(dtype=float), heading_deg)
+        direction = op_limits.relative_direction(
+            frame["wave_dir"].to_numpy(dtype=float), heading_deg
+        )
     return np.asarray(table.hs_max(period, direction), dtype=float)
 
 
-def workable(criterion: Condition, frame: pd.DataFrame, *,
-             table_hook: TableHook = _table_workable) -> np.ndarray:
+def workable(
+    criterion: Condition, frame: pd.DataFrame, *, table_hook: TableHook = _table_workable
+) -> np.ndarray:
     """Workable mask of ``criterion`` at every row of ``frame`` (METHODS 6, discrete rules).
 
     A step is workable when every limit holds (``x < max``, ``x >= min``) and

@@ -47,13 +47,26 @@ from pydantic import ValidationError
 
 from wxops.activities.calendar import Calendar, check_tz, parse_closed, parse_hours
 from wxops.activities.graph import CriticalPath, critical_path, find_cycle, topological_order
-from wxops.weather.criteria import Criterion, Limit, contradiction, limits_from_keys, parse_criterion
+from wxops.weather.criteria import (
+    Criterion,
+    Limit,
+    contradiction,
+    limits_from_keys,
+    parse_criterion,
+)
 from wxops.weather.errors import ConfigError, WxopsError
 from wxops.weather.tomlfile import read_toml
 from wxops.weather.validation import FiniteFloat, NonNegativeFloat, PositiveFloat, Problems, Schema
 
-__all__ = ["Limit", "Activity", "Network", "MODES", "MAX_ACTIVITIES", "load_network",
-           "parse_network"]
+__all__ = [
+    "Limit",
+    "Activity",
+    "Network",
+    "MODES",
+    "MAX_ACTIVITIES",
+    "load_network",
+    "parse_network",
+]
 
 MODES = ("continuous", "interruptible")
 #: the most activities a network may expand to (repeat counts included)
@@ -202,7 +215,7 @@ class Network:
         """Activities whose calendar needs the site's latitude and longitude (daylight)."""
         return [a.name for a in self.activities if a.calendar.daylight is not None]
 
-    def with_site(self, lat: float | None, lon: float | None, site: str | None = None) -> "Network":
+    def with_site(self, lat: float | None, lon: float | None, site: str | None = None) -> Network:
         """The network with the site's coordinates in every daylight calendar.
 
         Raises
@@ -214,21 +227,30 @@ class Network:
             return self
         if lat is None or lon is None or not (math.isfinite(lat) and math.isfinite(lon)):
             where = f" {self.source}" if self.source is not None else ""
-            raise ConfigError(f"network {self.name!r}{where}: {', '.join(need[:3])}"
-                              f"{' ...' if len(need) > 3 else ''} work in daylight, which needs the "
-                              f"site's latitude and longitude, but site {site or '(series)'!r} has none "
-                              "(ingest it with --lat/--lon, or drop daylight)")
+            raise ConfigError(
+                f"network {self.name!r}{where}: {', '.join(need[:3])}"
+                f"{' ...' if len(need) > 3 else ''} work in daylight, which needs the "
+                f"site's latitude and longitude, but site {site or '(series)'!r} has none "
+                "(ingest it with --lat/--lon, or drop daylight)"
+            )
         from dataclasses import replace
 
-        acts = tuple(replace(a, calendar=replace(a.calendar, lat=float(lat), lon=float(lon)))
-                     if a.calendar.daylight is not None else a for a in self.activities)
+        acts = tuple(
+            replace(a, calendar=replace(a.calendar, lat=float(lat), lon=float(lon)))
+            if a.calendar.daylight is not None
+            else a
+            for a in self.activities
+        )
         return replace(self, activities=acts)
 
     def critical_path(self) -> CriticalPath:
         """Schedule without weather on planned durations ``T_POP`` (every step workable)."""
         preds = {a.name: list(a.after) for a in self.activities}
-        return critical_path(preds, {a.name: a.duration_h for a in self.activities},
-                             order=[a.name for a in self.activities])
+        return critical_path(
+            preds,
+            {a.name: a.duration_h for a in self.activities},
+            order=[a.name for a in self.activities],
+        )
 
 
 def load_network(path: str | Path) -> Network:
@@ -291,7 +313,11 @@ class _Parser:
         rec: dict[str, Any] = {"name": label, "path": path}
         ok = m is not None
         rec["duration_h"] = float(m.duration_h) if ok and m.duration_h is not None else 1.0
-        c = m.contingency_h if ok and m.contingency_h is not None else defaults.get("contingency_h", 0.0)
+        c = (
+            m.contingency_h
+            if ok and m.contingency_h is not None
+            else defaults.get("contingency_h", 0.0)
+        )
         rec["contingency_h"] = float(c)
         mode = raw.get("mode", defaults.get("mode", "continuous"))
         if mode not in MODES:
@@ -299,7 +325,9 @@ class _Parser:
                 self.err(f"{path}.mode", label, f"must be one of {', '.join(MODES)} (got {mode!r})")
             mode = "continuous"
         rec["mode"] = mode
-        lims, probs = limits_from_keys(raw.get("limits", {}) if isinstance(raw.get("limits"), dict) else {})
+        lims, probs = limits_from_keys(
+            raw.get("limits", {}) if isinstance(raw.get("limits"), dict) else {}
+        )
         for key, msg in probs:
             self.err(f"{path}.limits.{key}", label, msg)
         rec["limits"] = lims
@@ -311,8 +339,11 @@ class _Parser:
                 self.err(f"{path}.criterion", label, str(exc))
         why = contradiction(lims, rec["criterion"].node if rec["criterion"] is not None else None)
         if why:
-            self.err(f"{path}.limits" if rec["criterion"] is None else f"{path}.criterion", label,
-                     f"{why}: the activity could never start")
+            self.err(
+                f"{path}.limits" if rec["criterion"] is None else f"{path}.criterion",
+                label,
+                f"{why}: the activity could never start",
+            )
         rec["limit_table"] = None
         if ok and m.limit_table is not None:
             if not m.limit_table:
@@ -335,7 +366,7 @@ class _Parser:
         if day is True or day == "civil":
             kw["daylight"] = "civil" if day == "civil" else "sunrise"
         elif day is not False:
-            self.err(f"{path}.daylight", label, f"must be true, false or \"civil\" (got {day!r})")
+            self.err(f"{path}.daylight", label, f'must be true, false or "civil" (got {day!r})')
         if isinstance(raw.get("hours"), str):
             try:
                 kw["hours"] = parse_hours(raw["hours"])
@@ -350,11 +381,16 @@ class _Parser:
         rec["calendar"] = Calendar(**kw)
         rec["group"] = m.group if ok else None
         rec["wind_height_m"] = None if not ok or m.wind_height_m is None else float(m.wind_height_m)
-        if rec["wind_height_m"] is not None and not any(
-                lim.variable == "wind_speed" for lim in rec["limits"]) and not (
-                rec["criterion"] is not None and "wind_speed" in rec["criterion"].variables):
-            self.err(f"{path}.wind_height_m", label, "the activity has no wind_speed limit to apply "
-                     "it to")
+        if (
+            rec["wind_height_m"] is not None
+            and not any(lim.variable == "wind_speed" for lim in rec["limits"])
+            and not (rec["criterion"] is not None and "wind_speed" in rec["criterion"].variables)
+        ):
+            self.err(
+                f"{path}.wind_height_m",
+                label,
+                "the activity has no wind_speed limit to apply it to",
+            )
         rec["max_wait_h"] = None if not ok or m.max_wait_h is None else float(m.max_wait_h)
         rec["restart_delay_h"] = float(m.restart_delay_h) if ok else 0.0
         rec["max_restarts"] = int(m.max_restarts) if ok else 10
@@ -364,15 +400,22 @@ class _Parser:
         if ok and m.on_timeout is not None:
             kind, _, target = m.on_timeout.partition(":")
             if kind.strip() != "restart" or not target.strip():
-                self.err(f"{path}.on_timeout", label,
-                         f"must be \"restart:<activity>\" (got {m.on_timeout!r})")
+                self.err(
+                    f"{path}.on_timeout",
+                    label,
+                    f'must be "restart:<activity>" (got {m.on_timeout!r})',
+                )
             else:
                 rec["on_timeout"] = target.strip()
             if m.max_wait_h is None:
                 self.err(f"{path}.on_timeout", label, "needs max_wait_h (the wait that times out)")
         if ok and m.max_wait_h is not None and rec["mode"] != "continuous":
-            self.err(f"{path}.max_wait_h", label, "only a continuous activity (or group) waits for "
-                     "a window: an interruptible one has no maximum wait")
+            self.err(
+                f"{path}.max_wait_h",
+                label,
+                "only a continuous activity (or group) waits for "
+                "a window: an interruptible one has no maximum wait",
+            )
         return rec
 
     def run(self) -> None:
@@ -380,7 +423,7 @@ class _Parser:
         if not isinstance(acts, list) or not acts:
             self.err("activity", None, "the network needs at least one [[activity]] table")
             return
-        top = self.schema(NetworkSchema, {k: v for k, v in self.data.items()}, "", None)
+        top = self.schema(NetworkSchema, dict(self.data.items()), "", None)
         defaults: dict[str, Any] = {}
         if top is not None:
             if top.contingency_h is not None:
@@ -396,18 +439,24 @@ class _Parser:
             if wp is not None:
                 if wp.law == "power":
                     if wp.z0_m is not None:
-                        self.err("wind_profile.z0_m", None, "belongs to law = \"log\"")
+                        self.err("wind_profile.z0_m", None, 'belongs to law = "log"')
                     a = 0.11 if wp.exponent is None else float(wp.exponent)
                     if not 0 < a < 1:
-                        self.err("wind_profile.exponent", None, f"must be in (0, 1) (got {a:g}; "
-                                 "offshore values are 0.10-0.14)")
+                        self.err(
+                            "wind_profile.exponent",
+                            None,
+                            f"must be in (0, 1) (got {a:g}; offshore values are 0.10-0.14)",
+                        )
                     self.wind_profile = ("power", a)
                 else:
                     if wp.exponent is not None:
-                        self.err("wind_profile.exponent", None, "belongs to law = \"power\"")
+                        self.err("wind_profile.exponent", None, 'belongs to law = "power"')
                     if wp.z0_m is None:
-                        self.err("wind_profile.z0_m", None, "missing: the roughness length z0 [m], "
-                                 "e.g. 0.0002 over open sea")
+                        self.err(
+                            "wind_profile.z0_m",
+                            None,
+                            "missing: the roughness length z0 [m], e.g. 0.0002 over open sea",
+                        )
                     self.wind_profile = ("log", float(wp.z0_m or 0.0002))
         self.n_expanded = 0
         prev: list[str] = []  # default predecessors of the next top-level entry
@@ -432,31 +481,47 @@ class _Parser:
             n_steps = len(raw["steps"]) if isinstance(raw.get("steps"), list) else 1
             self.n_expanded += rep * n_steps
             if self.n_expanded > MAX_ACTIVITIES:
-                self.err(f"{path}.repeat", rec["name"],
-                         f"repeat = {rep} expands the network past {MAX_ACTIVITIES:,} activities "
-                         f"(the most a network may have, MAX_ACTIVITIES)")
+                self.err(
+                    f"{path}.repeat",
+                    rec["name"],
+                    f"repeat = {rep} expands the network past {MAX_ACTIVITIES:,} activities "
+                    f"(the most a network may have, MAX_ACTIVITIES)",
+                )
                 continue
             prev = self.expand(rec, raw, rep, path, prev, defaults)
 
-    def expand(self, rec: dict[str, Any], raw: dict[str, Any], rep: int, path: str,
-               prev: list[str], defaults: dict[str, Any]) -> list[str]:
+    def expand(
+        self,
+        rec: dict[str, Any],
+        raw: dict[str, Any],
+        rep: int,
+        path: str,
+        prev: list[str],
+        defaults: dict[str, Any],
+    ) -> list[str]:
         block = rec["name"] or f"block{path}"
         first_after = rec["after"] if rec["after"] is not None else list(prev)
         steps_raw = raw.get("steps")
         if steps_raw is None:
             steps = [dict(rec, name=None)]
         elif not isinstance(steps_raw, list) or not steps_raw:
-            self.err(f"{path}.steps", rec["name"], "must be a non-empty array of [[activity.steps]]")
+            self.err(
+                f"{path}.steps", rec["name"], "must be a non-empty array of [[activity.steps]]"
+            )
             return [block]
         else:
-            steps = [self.fields(s, f"{path}.steps[{j + 1}]", defaults) for j, s in enumerate(steps_raw)]
+            steps = [
+                self.fields(s, f"{path}.steps[{j + 1}]", defaults) for j, s in enumerate(steps_raw)
+            ]
             steps = [s for s in steps if s is not None]
         local = {s["name"] for s in steps if s["name"]}
         names: list[str] = []
         last_of_prev: list[str] = []
         for i in range(1, rep + 1):
+
             def full(step: str | None, i: int = i) -> str:
                 return f"{block}[{i}]" if step is None else f"{block}[{i}].{step}"
+
             for j, s in enumerate(steps):
                 r = dict(s, name=full(s["name"]), label=s["name"])
                 if s["after"] is not None:
@@ -505,8 +570,9 @@ def parse_network(data: dict[str, Any], *, source: str | Path | None = None) -> 
             elif a in seen:
                 resolved.append(a)
             else:
-                p.err(f"{r['path']}.after", r.get("label") or r["name"],
-                      f"unknown predecessor {a!r}")
+                p.err(
+                    f"{r['path']}.after", r.get("label") or r["name"], f"unknown predecessor {a!r}"
+                )
         if r["name"] in resolved and not dup:
             p.err(f"{r['path']}.after", r["name"], "an activity cannot follow itself")
             resolved = [x for x in resolved if x != r["name"]]
@@ -519,8 +585,11 @@ def parse_network(data: dict[str, Any], *, source: str | Path | None = None) -> 
     if not left:
         _check_groups_and_restarts(p, preds, order)
     table_vars: dict[Path, frozenset[str]] = {}
-    tables = {r["limit_table"] for r in p.out if r.get("limit_table") is not None
-              and r["limit_table"].is_file()}
+    tables = {
+        r["limit_table"]
+        for r in p.out
+        if r.get("limit_table") is not None and r["limit_table"].is_file()
+    }
     for t in sorted(tables):
         try:
             table_vars[t] = _table_variables(t)
@@ -530,19 +599,35 @@ def parse_network(data: dict[str, Any], *, source: str | Path | None = None) -> 
     p.problems.raise_if_any()
     by_name = {r["name"]: r for r in p.out}
     acts = tuple(
-        Activity(name=n, duration_h=by_name[n]["duration_h"],
-                 contingency_h=by_name[n]["contingency_h"], mode=by_name[n]["mode"],
-                 limits=by_name[n]["limits"], limit_table=by_name[n]["limit_table"],
-                 heading_deg=by_name[n]["heading_deg"], after=tuple(preds[n]),
-                 criterion=by_name[n]["criterion"], calendar=by_name[n]["calendar"],
-                 group=by_name[n]["group"], max_wait_h=by_name[n]["max_wait_h"],
-                 on_timeout=_full_target(by_name[n]), restart_delay_h=by_name[n]["restart_delay_h"],
-                 max_restarts=by_name[n]["max_restarts"], wind_height_m=by_name[n]["wind_height_m"])
+        Activity(
+            name=n,
+            duration_h=by_name[n]["duration_h"],
+            contingency_h=by_name[n]["contingency_h"],
+            mode=by_name[n]["mode"],
+            limits=by_name[n]["limits"],
+            limit_table=by_name[n]["limit_table"],
+            heading_deg=by_name[n]["heading_deg"],
+            after=tuple(preds[n]),
+            criterion=by_name[n]["criterion"],
+            calendar=by_name[n]["calendar"],
+            group=by_name[n]["group"],
+            max_wait_h=by_name[n]["max_wait_h"],
+            on_timeout=_full_target(by_name[n]),
+            restart_delay_h=by_name[n]["restart_delay_h"],
+            max_restarts=by_name[n]["max_restarts"],
+            wind_height_m=by_name[n]["wind_height_m"],
+        )
         for n in order
     )
-    return Network(name=name.strip(), activities=acts, source=src, table_variables=table_vars,
-                   tz=p.tz, deadline_h=getattr(p, "deadline_h", None),
-                   wind_profile=getattr(p, "wind_profile", ("power", 0.11)))
+    return Network(
+        name=name.strip(),
+        activities=acts,
+        source=src,
+        table_variables=table_vars,
+        tz=p.tz,
+        deadline_h=getattr(p, "deadline_h", None),
+        wind_profile=getattr(p, "wind_profile", ("power", 0.11)),
+    )
 
 
 def _full_target(rec: dict[str, Any]) -> str | None:
@@ -565,10 +650,13 @@ def ancestors(preds: dict[str, list[str]], name: str) -> set[str]:
 def rerun_set(preds: dict[str, list[str]], target: str, name: str) -> set[str]:
     """METHODS 8: the activities on the paths from ``target`` to ``name``, both ends included."""
     anc = ancestors(preds, name)
-    return {a for a in anc | {name} if a == target or target in ancestors(preds, a)} | {target, name}
+    return {a for a in anc | {name} if a == target or target in ancestors(preds, a)} | {
+        target,
+        name,
+    }
 
 
-def _check_groups_and_restarts(p: "_Parser", preds: dict[str, list[str]], order: list[str]) -> None:
+def _check_groups_and_restarts(p: _Parser, preds: dict[str, list[str]], order: list[str]) -> None:
     """Groups are consecutive chains of continuous activities; restart targets are ancestors."""
     recs = {r["name"]: r for r in p.out if r["name"] is not None}
     names = set(recs)
@@ -586,8 +674,12 @@ def _check_groups_and_restarts(p: "_Parser", preds: dict[str, list[str]], order:
         if t not in names:
             p.err(f"{r['path']}.on_timeout", who, f"unknown activity {t!r}")
         elif t not in ancestors(preds, r["name"]):
-            p.err(f"{r['path']}.on_timeout", who, f"restart target {t!r} is not an ancestor of "
-                  f"{r['name']!r} (it must finish before it)")
+            p.err(
+                f"{r['path']}.on_timeout",
+                who,
+                f"restart target {t!r} is not an ancestor of "
+                f"{r['name']!r} (it must finish before it)",
+            )
     groups: dict[str, list[str]] = {}
     for n in order:
         g = recs[n].get("group")
@@ -600,21 +692,37 @@ def _check_groups_and_restarts(p: "_Parser", preds: dict[str, list[str]], order:
             r = recs[n]
             who = r.get("label") or n
             if r["mode"] != "continuous":
-                p.err(f"{r['path']}.group", who, f"group {r['group']!r}: an interruptible activity "
-                      "cannot be a member (a group runs without a pause)")
+                p.err(
+                    f"{r['path']}.group",
+                    who,
+                    f"group {r['group']!r}: an interruptible activity "
+                    "cannot be a member (a group runs without a pause)",
+                )
             if k > 0 and preds[n] != [members[k - 1]]:
-                p.err(f"{r['path']}.group", who, f"group {r['group']!r} is not a consecutive chain: "
-                      f"{n!r} must follow {members[k - 1]!r} and nothing else")
+                p.err(
+                    f"{r['path']}.group",
+                    who,
+                    f"group {r['group']!r} is not a consecutive chain: "
+                    f"{n!r} must follow {members[k - 1]!r} and nothing else",
+                )
             if k > 0 and (r.get("max_wait_h") is not None or r.get("on_timeout") is not None):
-                p.err(f"{r['path']}.max_wait_h", who, f"group {r['group']!r}: only its first member "
-                      "carries max_wait_h / on_timeout (for the group)")
+                p.err(
+                    f"{r['path']}.max_wait_h",
+                    who,
+                    f"group {r['group']!r}: only its first member "
+                    "carries max_wait_h / on_timeout (for the group)",
+                )
         for n in members[:-1]:
             succ = [m for m in preds if n in preds[m]]
             nxt = members[members.index(n) + 1]
             if any(m != nxt for m in succ):
                 r = recs[n]
-                p.err(f"{r['path']}.group", r.get("label") or n, f"group {r['group']!r} is not a "
-                      f"consecutive chain: {n!r} has successors outside the group")
+                p.err(
+                    f"{r['path']}.group",
+                    r.get("label") or n,
+                    f"group {r['group']!r} is not a "
+                    f"consecutive chain: {n!r} has successors outside the group",
+                )
 
 
 def _table_variables(path: Path) -> frozenset[str]:

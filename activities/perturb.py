@@ -47,19 +47,30 @@ def parse_perturb(text: str) -> PerturbSpec:
         key, eq, val = part.partition("=")
         key = key.strip().lower()
         if not eq or key not in ("sd", "bias", "n", "seed"):
-            raise InputError(f"--perturb {text!r}: {part.strip()!r} is not one of sd=M, bias=M, "
-                             "n=N, seed=S")
+            raise InputError(
+                f"--perturb {text!r}: {part.strip()!r} is not one of sd=M, bias=M, n=N, seed=S"
+            )
         try:
             vals[key] = int(val) if key in ("n", "seed") else float(val)
         except ValueError as exc:
-            raise InputError(f"--perturb {text!r}: {key} must be a number (got {val.strip()!r})") from exc
-    spec = PerturbSpec(sd_m=float(vals.get("sd", 0.2)), bias_m=float(vals.get("bias", 0.0)),
-                       n=int(vals.get("n", 100)), seed=vals.get("seed"))  # type: ignore[arg-type]
+            raise InputError(
+                f"--perturb {text!r}: {key} must be a number (got {val.strip()!r})"
+            ) from exc
+    spec = PerturbSpec(
+        sd_m=float(vals.get("sd", 0.2)),
+        bias_m=float(vals.get("bias", 0.0)),
+        n=int(vals.get("n", 100)),
+        seed=vals.get("seed"),
+    )  # type: ignore[arg-type]
     if spec.sd_m < 0 or not np.isfinite(spec.sd_m) or spec.n < 1 or not np.isfinite(spec.bias_m):
-        raise InputError(f"--perturb {text!r}: sd must be a finite number >= 0, bias finite and n >= 1")
+        raise InputError(
+            f"--perturb {text!r}: sd must be a finite number >= 0, bias finite and n >= 1"
+        )
     if spec.n > MAX_REALISATIONS:
-        raise InputError(f"--perturb {text!r}: n = {spec.n:,} realisations is more than the "
-                         f"{MAX_REALISATIONS:,} allowed (MAX_REALISATIONS)")
+        raise InputError(
+            f"--perturb {text!r}: n = {spec.n:,} realisations is more than the "
+            f"{MAX_REALISATIONS:,} allowed (MAX_REALISATIONS)"
+        )
     return spec
 
 
@@ -68,12 +79,19 @@ def _uses_hs(key: tuple) -> bool:
     return c is not None and c != "permitted" and "hs" in c.variables
 
 
-def perturbed_spread(series: pd.DataFrame, network: Network, spec: PerturbSpec, *,
-                     starts: pd.DatetimeIndex | None = None, by: str = "month",
-                     alpha: float | AlphaSource | None = None, max_gap_h: float = 6.0,
-                     standard: str | None = None, gaps: str = "censor",
-                     progress: Callable[[Iterable[int]], Iterable[int]] | None = None
-                     ) -> pd.DataFrame:
+def perturbed_spread(
+    series: pd.DataFrame,
+    network: Network,
+    spec: PerturbSpec,
+    *,
+    starts: pd.DatetimeIndex | None = None,
+    by: str = "month",
+    alpha: float | AlphaSource | None = None,
+    max_gap_h: float = 6.0,
+    standard: str | None = None,
+    gaps: str = "censor",
+    progress: Callable[[Iterable[int]], Iterable[int]] | None = None,
+) -> pd.DataFrame:
     """Spread of the per-period statistics over ``spec.n`` perturbed realisations.
 
     Returns one row per period: ``n_realisations`` and, for ``p50_h``,
@@ -99,8 +117,16 @@ def perturbed_spread(series: pd.DataFrame, network: Network, spec: PerturbSpec, 
         for c in [c for c in cache if _uses_hs(c)]:
             del cache[c]  # masks of hs-free criteria carry over between realisations
         try:
-            res = simulate(series, network, starts=starts, alpha=alpha, frame=f, mask_cache=cache,
-                           standard=standard, gaps=gaps)
+            res = simulate(
+                series,
+                network,
+                starts=starts,
+                alpha=alpha,
+                frame=f,
+                mask_cache=cache,
+                standard=standard,
+                gaps=gaps,
+            )
         except DataError:
             continue  # every start censored in this realisation: it adds no statistic
         s = summarise(res, by=by)
@@ -112,11 +138,16 @@ def perturbed_spread(series: pd.DataFrame, network: Network, spec: PerturbSpec, 
     allr = pd.concat(stats, ignore_index=True)
     rows = []
     for period, g in allr.groupby("period", sort=False):
-        row: dict[str, float | int | str] = {"period": period, "n_realisations": int(g["p50_h"].notna().sum())}
+        row: dict[str, float | int | str] = {
+            "period": period,
+            "n_realisations": int(g["p50_h"].notna().sum()),
+        }
         for col in ("p50_h", "p90_h", "wow_p50_h"):
             v = g[col].dropna().to_numpy()
             q = np.percentile(v, [10, 50, 90]) if v.size else [np.nan] * 3
-            row.update({f"{col}_p10": float(q[0]), f"{col}_p50": float(q[1]), f"{col}_p90": float(q[2])})
+            row.update(
+                {f"{col}_p10": float(q[0]), f"{col}_p50": float(q[1]), f"{col}_p90": float(q[2])}
+            )
         row["censored_mean"] = float(g["n_censored"].mean())
         rows.append(row)
     return pd.DataFrame(rows)

@@ -14,9 +14,9 @@ from __future__ import annotations
 import pandas as pd
 
 from wxops.activities.masks import load_table
-from wxops.weather.gaps import fill_frame_gaps
 from wxops.activities.network import Network
 from wxops.weather.errors import DataError
+from wxops.weather.gaps import fill_frame_gaps
 
 __all__ = ["record_frame", "conversion_notes", "step_h_of"]
 
@@ -24,7 +24,9 @@ __all__ = ["record_frame", "conversion_notes", "step_h_of"]
 def _needs(network: Network, have: set[str]) -> tuple[list[str], list[str]]:
     """Columns to take from the series, and the needed variables it lacks (with alternatives)."""
     cols = {lim.variable for a in network.activities for lim in a.limits}
-    cols |= {v for a in network.activities if a.criterion is not None for v in a.criterion.variables}
+    cols |= {
+        v for a in network.activities if a.criterion is not None for v in a.criterion.variables
+    }
     # wind at a height comes from wind_speed_<z>m or the 10 m wind (simulate.add_wind_heights)
     missing = sorted(cols - have)
     for path in sorted({a.limit_table for a in network.activities if a.limit_table is not None}):
@@ -53,8 +55,10 @@ def record_frame(series: pd.DataFrame, network: Network, *, max_gap_h: float = 6
     site = series.attrs.get("site")
     where = f"site {site!r}" if site else "the series"
     if missing:
-        raise DataError(f"network {network.name!r} needs {', '.join(missing)}, which {where} "
-                        f"lacks; it has {', '.join(have) or 'no data'}")
+        raise DataError(
+            f"network {network.name!r} needs {', '.join(missing)}, which {where} "
+            f"lacks; it has {', '.join(have) or 'no data'}"
+        )
     out = fill_frame_gaps(series[cols], cols, step_h_of(series), max_gap_h)
     out.attrs = dict(series.attrs)
     return out
@@ -71,8 +75,10 @@ def conversion_notes(network: Network, frame: pd.DataFrame) -> list[str]:
             continue
         other = "tp" if want == "tz" else "tz"
         have = other if other in frame.columns else "tm01"
-        notes.append(f"limit table {path.name}: {want} converted from {have}: "
-                     f"{conversion_text(want, have)} (Pierson-Moskowitz, RP-H103 2.2.6.8)")
+        notes.append(
+            f"limit table {path.name}: {want} converted from {have}: "
+            f"{conversion_text(want, have)} (Pierson-Moskowitz, RP-H103 2.2.6.8)"
+        )
     return notes
 
 

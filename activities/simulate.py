@@ -37,7 +37,7 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Protocol
 
 import numpy as np
@@ -47,13 +47,22 @@ from wxops.activities.calendar import Calendar, permitted
 from wxops.activities.masks import Condition, StepMasks, known, sentinel, workable
 from wxops.activities.network import Activity, Network
 from wxops.activities.record import conversion_notes, record_frame, step_h_of
-from dataclasses import replace
-
 from wxops.weather.criteria import Limit, map_limits
 from wxops.weather.errors import DataError, InputError
 
-__all__ = ["SimulationResult", "simulate", "n_steps", "compile_plan", "run_plan", "PlanStep",
-           "PlanRun", "AlphaSource", "record_frame", "GAPS", "REASONS"]
+__all__ = [
+    "SimulationResult",
+    "simulate",
+    "n_steps",
+    "compile_plan",
+    "run_plan",
+    "PlanStep",
+    "PlanRun",
+    "AlphaSource",
+    "record_frame",
+    "GAPS",
+    "REASONS",
+]
 
 #: how a missing step (after filling short gaps) counts (METHODS 6 Gaps)
 GAPS = ("censor", "unworkable")
@@ -72,8 +81,9 @@ def wind_column(z_m: float) -> str:
     return f"wind_speed_{z_m:g}m".replace(".", "p")
 
 
-def add_wind_heights(frame: pd.DataFrame, series: pd.DataFrame, network: Network,
-                     notes: list[str]) -> pd.DataFrame:
+def add_wind_heights(
+    frame: pd.DataFrame, series: pd.DataFrame, network: Network, notes: list[str]
+) -> pd.DataFrame:
     """Columns ``wind_speed_<z>m`` for every ``wind_height_m`` of the network (METHODS 8).
 
     The dataset's own wind at that height where it holds one; otherwise the
@@ -96,7 +106,9 @@ def add_wind_heights(frame: pd.DataFrame, series: pd.DataFrame, network: Network
             from wxops.weather.gaps import fill_frame_gaps
 
             max_gap_h = float(frame.attrs.get("max_gap_h", 6.0))
-            out[col] = fill_frame_gaps(series[[col]], [col], step_h_of(series), max_gap_h)[col].to_numpy()
+            out[col] = fill_frame_gaps(series[[col]], [col], step_h_of(series), max_gap_h)[
+                col
+            ].to_numpy()
             msg = f"wind at {z:g} m: the dataset's own {col}"
             if "wind_speed" in series.columns:
                 u10 = series["wind_speed"].to_numpy(dtype=float)
@@ -105,18 +117,23 @@ def add_wind_heights(frame: pd.DataFrame, series: pd.DataFrame, network: Network
                     a = np.log(uz / u10) / np.log(z / 10.0)
                 a = a[np.isfinite(a)]
                 if a.size and z != 10:
-                    msg += f" (with the 10 m wind it implies a power-law exponent {np.median(a):.3f})"
+                    msg += (
+                        f" (with the 10 m wind it implies a power-law exponent {np.median(a):.3f})"
+                    )
             notes.append(msg)
             continue
         u10 = out["wind_speed"].to_numpy(dtype=float)
         if law == "power":
             f = (z / 10.0) ** par
-            notes.append(f"wind at {z:g} m: power law from the 10 m wind, exponent {par:g} "
-                         f"(U{z:g} = {f:.4g} U10)")
+            notes.append(
+                f"wind at {z:g} m: power law from the 10 m wind, exponent {par:g} "
+                f"(U{z:g} = {f:.4g} U10)"
+            )
         else:
             f = math.log(z / par) / math.log(10.0 / par)
-            notes.append(f"wind at {z:g} m: log law from the 10 m wind, z0 {par:g} m "
-                         f"(U{z:g} = {f:.4g} U10)")
+            notes.append(
+                f"wind at {z:g} m: log law from the 10 m wind, z0 {par:g} m (U{z:g} = {f:.4g} U10)"
+            )
         out[col] = u10 * f
     return out
 
@@ -142,7 +159,7 @@ class PlanStep:
     preds: tuple[str, ...]
     criterion: Condition | None  # what decides the start (alpha-reduced for continuous)
     calendar: Calendar | None = None  # METHODS 8: usable = workable & permitted
-    members: tuple["PlanStep", ...] = ()
+    members: tuple[PlanStep, ...] = ()
     n_wait: int | None = None
     restart: tuple[str, int, int, frozenset[str]] | None = None
     max_restarts: int = 10
@@ -162,8 +179,9 @@ def _alpha_name(alpha: float | AlphaSource) -> str:
     return str(getattr(alpha, "name", "table"))
 
 
-def _start_criterion(a: Activity, alpha: float | AlphaSource | None,
-                     notes: list[str], standard: str | None = None) -> Condition:
+def _start_criterion(
+    a: Activity, alpha: float | AlphaSource | None, notes: list[str], standard: str | None = None
+) -> Condition:
     """The condition that decides the start of ``a``: alpha-reduced for continuous activities.
 
     Alpha scales upper limits (``<``, ``<=``) of both the ``limits`` keys and
@@ -193,8 +211,13 @@ def _start_criterion(a: Activity, alpha: float | AlphaSource | None,
         al = float(alpha)
         notes.append(f"{a.name}: start decision with alpha {al:g} on its upper limits")
         lims, nd = scaled(lambda lim: lim.scaled(al))
-        return Condition(limits=lims, node=nd, table=a.limit_table, heading_deg=heading,
-                         table_alpha=al if a.limit_table is not None else 1.0)
+        return Condition(
+            limits=lims,
+            node=nd,
+            table=a.limit_table,
+            heading_deg=heading,
+            table_alpha=al if a.limit_table is not None else 1.0,
+        )
     from wxops.weather.alpha import get_standard
 
     std = get_standard(standard)
@@ -207,21 +230,37 @@ def _start_criterion(a: Activity, alpha: float | AlphaSource | None,
         if lim.variable != param or lim.bound != "max":
             return lim
         al = float(alpha.alpha(a.duration_h, lim.value))
-        notes.append(f"{a.name}: {param} {lim.op} {lim.value:g} -> OP_WF {al * lim.value:.4g} "
-                     f"(alpha {al:.4g}, T_POP {a.duration_h:g} h, table {_alpha_name(alpha)})")
+        notes.append(
+            f"{a.name}: {param} {lim.op} {lim.value:g} -> OP_WF {al * lim.value:.4g} "
+            f"(alpha {al:.4g}, T_POP {a.duration_h:g} h, table {_alpha_name(alpha)})"
+        )
         return lim.scaled(al)
 
     lims, nd = scaled(one)
     if a.limit_table is not None and param == "hs":
-        notes.append(f"{a.name}: limiting-Hs table scaled per step by alpha(T_POP {a.duration_h:g} h, "
-                     f"Hs_max), table {_alpha_name(alpha)}")
-        return Condition(limits=lims, node=nd, table=a.limit_table, heading_deg=heading,
-                         alpha_key=_alpha_name(alpha), t_pop_h=a.duration_h, alpha_table=alpha)
+        notes.append(
+            f"{a.name}: limiting-Hs table scaled per step by alpha(T_POP {a.duration_h:g} h, "
+            f"Hs_max), table {_alpha_name(alpha)}"
+        )
+        return Condition(
+            limits=lims,
+            node=nd,
+            table=a.limit_table,
+            heading_deg=heading,
+            alpha_key=_alpha_name(alpha),
+            t_pop_h=a.duration_h,
+            alpha_table=alpha,
+        )
     return Condition(limits=lims, node=nd, table=a.limit_table, heading_deg=heading)
 
 
-def compile_plan(network: Network, step_h: float, alpha: float | AlphaSource | None = None,
-                 notes: list[str] | None = None, standard: str | None = None) -> list[PlanStep]:
+def compile_plan(
+    network: Network,
+    step_h: float,
+    alpha: float | AlphaSource | None = None,
+    notes: list[str] | None = None,
+    standard: str | None = None,
+) -> list[PlanStep]:
     """Turn a network (topological order) into :class:`PlanStep` s for a record of step ``dt`` [h].
 
     ``notes`` (if given) receives one line per alpha decision. ``standard``
@@ -236,14 +275,24 @@ def compile_plan(network: Network, step_h: float, alpha: float | AlphaSource | N
         kind = a.mode if (a.weather_dependent or cal is not None) else "independent"
         restart = None
         if a.on_timeout is not None:
-            restart = (a.on_timeout, n_steps(a.restart_delay_h, step_h), a.max_restarts,
-                       frozenset(network.rerun(a.name)))
+            restart = (
+                a.on_timeout,
+                n_steps(a.restart_delay_h, step_h),
+                a.max_restarts,
+                frozenset(network.rerun(a.name)),
+            )
         single[a.name] = PlanStep(
-            name=a.name, kind=kind, n_pop=n_steps(a.duration_h, step_h),
-            n_r=n_steps(a.reference_h, step_h), preds=tuple(a.after),
+            name=a.name,
+            kind=kind,
+            n_pop=n_steps(a.duration_h, step_h),
+            n_r=n_steps(a.reference_h, step_h),
+            preds=tuple(a.after),
             criterion=_start_criterion(a, alpha, notes, standard) if a.weather_dependent else None,
-            calendar=cal, n_wait=None if a.max_wait_h is None else n_steps(a.max_wait_h, step_h),
-            restart=restart, max_restarts=a.max_restarts)
+            calendar=cal,
+            n_wait=None if a.max_wait_h is None else n_steps(a.max_wait_h, step_h),
+            restart=restart,
+            max_restarts=a.max_restarts,
+        )
     first_of = {g[0]: g for g in network.groups()}
     in_group = {n for g in first_of.values() for n in g}
     plan = []
@@ -251,10 +300,20 @@ def compile_plan(network: Network, step_h: float, alpha: float | AlphaSource | N
         if a.name in first_of:
             mem = tuple(single[n] for n in first_of[a.name])
             head = mem[0]
-            plan.append(PlanStep(name=head.name, kind="group", n_pop=sum(m.n_pop for m in mem),
-                                 n_r=0, preds=head.preds, criterion=None, members=mem,
-                                 n_wait=head.n_wait, restart=head.restart,
-                                 max_restarts=head.max_restarts))
+            plan.append(
+                PlanStep(
+                    name=head.name,
+                    kind="group",
+                    n_pop=sum(m.n_pop for m in mem),
+                    n_r=0,
+                    preds=head.preds,
+                    criterion=None,
+                    members=mem,
+                    n_wait=head.n_wait,
+                    restart=head.restart,
+                    max_restarts=head.max_restarts,
+                )
+            )
         elif a.name not in in_group:
             plan.append(single[a.name])
     return plan
@@ -278,7 +337,8 @@ class PlanRun:
     activities: dict[str, tuple[np.ndarray, np.ndarray]]
     restarts: np.ndarray | None = None
     attempts: dict[str, list[tuple[np.ndarray, int, np.ndarray, np.ndarray]]] = field(
-        default_factory=dict)
+        default_factory=dict
+    )
 
 
 class _GroupMasks:
@@ -304,8 +364,9 @@ class _GroupMasks:
         self.m = StepMasks(g, None if k.all() else k)
 
 
-def _timeouts(s: np.ndarray, ready: np.ndarray, n_wait: int, span: int, n: int
-              ) -> tuple[np.ndarray, np.ndarray]:
+def _timeouts(
+    s: np.ndarray, ready: np.ndarray, n_wait: int, span: int, n: int
+) -> tuple[np.ndarray, np.ndarray]:
     """(timed out, undecidable): no window among candidates ``ready .. ready + n_w``.
 
     The wait is decided only when every candidate's window lies inside the
@@ -316,9 +377,15 @@ def _timeouts(s: np.ndarray, ready: np.ndarray, n_wait: int, span: int, n: int
     return late & decided, late & ~decided
 
 
-def run_plan(plan: list[PlanStep], masks: Callable[[tuple], StepMasks],
-             start_idx: np.ndarray, n_record: int, *,
-             keep_activities: bool = False, perfect: bool = False) -> PlanRun:
+def run_plan(
+    plan: list[PlanStep],
+    masks: Callable[[tuple], StepMasks],
+    start_idx: np.ndarray,
+    n_record: int,
+    *,
+    keep_activities: bool = False,
+    perfect: bool = False,
+) -> PlanRun:
     """The vectorised kernel: completion step index of every start (sentinel ``N+1`` if censored).
 
     Parameters
@@ -393,14 +460,24 @@ def run_plan(plan: list[PlanStep], masks: Callable[[tuple], StepMasks],
                 out = {st.name: (sv, ev)}
             else:
                 if st.kind == "group":
-                    gkey = tuple((mb.key(perfect) if mb.kind != "independent" else None, mb.n_r,
-                                  mb.n_pop) for mb in st.members)  # n_pop sets the offsets
+                    gkey = tuple(
+                        (mb.key(perfect) if mb.kind != "independent" else None, mb.n_r, mb.n_pop)
+                        for mb in st.members
+                    )  # n_pop sets the offsets
                     gm = group_cache.get(gkey)
                     if gm is None:
                         offs = np.cumsum([0] + [mb.n_pop for mb in st.members[:-1]])
                         gm = group_cache[gkey] = _GroupMasks(
-                            [(masks(mb.key(perfect)) if mb.kind != "independent" else None, mb.n_r,
-                              int(o)) for mb, o in zip(st.members, offs)], n_record)
+                            [
+                                (
+                                    masks(mb.key(perfect)) if mb.kind != "independent" else None,
+                                    mb.n_r,
+                                    int(o),
+                                )
+                                for mb, o in zip(st.members, offs)
+                            ],
+                            n_record,
+                        )
                     m = gm.m
                     s0 = m.next_window_at(ready, 1)
                     offs = np.cumsum([0] + [mb.n_pop for mb in st.members[:-1]])
@@ -428,8 +505,14 @@ def run_plan(plan: list[PlanStep], masks: Callable[[tuple], StepMasks],
                 ends[nm][idx] = np.where(timed, sent, ev) if timed.any() else ev
                 if keep_activities:  # an abandoned attempt never started: no start, no end
                     pos = np.arange(n_s) if isinstance(idx, slice) else idx
-                    attempts[nm].append((pos, attempt_no[st.name][idx].copy(),
-                                         np.where(timed, sent, sv), np.where(timed, sent, ev)))
+                    attempts[nm].append(
+                        (
+                            pos,
+                            attempt_no[st.name][idx].copy(),
+                            np.where(timed, sent, sv),
+                            np.where(timed, sent, ev),
+                        )
+                    )
             if isinstance(idx, slice):
                 idx = np.arange(n_s) if timed.any() else idx
             if isinstance(idx, slice):
@@ -457,8 +540,11 @@ def run_plan(plan: list[PlanStep], masks: Callable[[tuple], StepMasks],
     sinks = set(step_of) - {p for st in plan for p in st.preds}
     completion = functools.reduce(np.maximum, (ends[nm] for nm in sorted(sinks)))
     completion = np.where(dead, sent, completion)
-    acts = ({nm: (np.where(dead, sent, begins[nm]), np.where(dead, sent, ends[nm])) for nm in step_of}
-            if keep_activities else {})
+    acts = (
+        {nm: (np.where(dead, sent, begins[nm]), np.where(dead, sent, ends[nm])) for nm in step_of}
+        if keep_activities
+        else {}
+    )
     return PlanRun(completion, gap, acts, dead, attempts if keep_activities else {})
 
 
@@ -467,7 +553,7 @@ def base_steps(plan: list[PlanStep]) -> int:
     ef: dict[str, int] = {}
     for step in plan:
         t = max((ef[p] for p in step.preds), default=0)
-        for mb in (step.members or (step,)):
+        for mb in step.members or (step,):
             t += mb.n_pop
             ef[mb.name] = t
     return max(ef.values(), default=0)
@@ -554,9 +640,16 @@ class SimulationResult:
     def per_start(self) -> pd.DataFrame:
         """One row per start: ``start``, ``end`` (NaT censored), ``duration_h``, ``wow_h``,
         ``censored`` (the reason, ``end``/``gap``/``restarts``, empty when the start completed)."""
-        return pd.DataFrame({"start": self.start, "end": self.end, "duration_h": self.duration_h,
-                             "wow_h": self.wow_h, "calendar_h": self.calendar_h,
-                             "censored": self.reason})
+        return pd.DataFrame(
+            {
+                "start": self.start,
+                "end": self.end,
+                "duration_h": self.duration_h,
+                "wow_h": self.wow_h,
+                "calendar_h": self.calendar_h,
+                "censored": self.reason,
+            }
+        )
 
     def per_activity(self) -> pd.DataFrame:
         """Long table, one row per attempt: ``start``, ``activity``, ``attempt`` (1, 2, ... after
@@ -568,21 +661,38 @@ class SimulationResult:
         order = {name: k for k, name in enumerate(self.activity_steps)}
         for name, parts in self.activity_attempts.items():
             for idx, no, s, e in parts:
-                frames.append(pd.DataFrame({"pos": idx, "act": order[name], "activity": name,
-                                            "attempt": no, "activity_start": self._times(s),
-                                            "activity_end": self._times(e)}))
+                frames.append(
+                    pd.DataFrame(
+                        {
+                            "pos": idx,
+                            "act": order[name],
+                            "activity": name,
+                            "attempt": no,
+                            "activity_start": self._times(s),
+                            "activity_end": self._times(e),
+                        }
+                    )
+                )
         out = pd.concat(frames, ignore_index=True)
         out = out.sort_values(["pos", "act", "attempt"], kind="stable").reset_index(drop=True)
         out.insert(0, "start", self.start[out["pos"].to_numpy()])
         return out.drop(columns=["pos", "act"])
 
 
-def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex | None = None,
-             alpha: float | AlphaSource | None = None, max_gap_h: float = 6.0,
-             per_activity: bool = False, frame: pd.DataFrame | None = None,
-             mask_cache: dict[Condition, StepMasks] | None = None,
-             method: str | None = None, standard: str | None = None,
-             gaps: str = "censor") -> SimulationResult:
+def simulate(
+    series: pd.DataFrame,
+    network: Network,
+    *,
+    starts: pd.DatetimeIndex | None = None,
+    alpha: float | AlphaSource | None = None,
+    max_gap_h: float = 6.0,
+    per_activity: bool = False,
+    frame: pd.DataFrame | None = None,
+    mask_cache: dict[Condition, StepMasks] | None = None,
+    method: str | None = None,
+    standard: str | None = None,
+    gaps: str = "censor",
+) -> SimulationResult:
     """Simulate ``network`` on ``series`` from every start (METHODS 6; RP-H103 8.5.3).
 
     Parameters
@@ -616,15 +726,18 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
     if gaps not in GAPS:
         raise InputError(f"--gaps {gaps!r}: use one of {', '.join(GAPS)}")
     step_h = step_h_of(series)
-    network = network.with_site(series.attrs.get("lat"), series.attrs.get("lon"),
-                                series.attrs.get("site"))
+    network = network.with_site(
+        series.attrs.get("lat"), series.attrs.get("lon"), series.attrs.get("site")
+    )
     if frame is None:
         frame = record_frame(series, network, max_gap_h=max_gap_h)
     n = len(frame)
     idx = series.index
     if n > 1 and (idx[-1] - idx[0]) != (n - 1) * pd.Timedelta(hours=step_h):
-        raise DataError(f"the series is not on a regular {step_h:g} h grid ({n} rows from {idx[0]} "
-                        f"to {idx[-1]}): give it regular (wxops.weather.timeaxis.regularize)")
+        raise DataError(
+            f"the series is not on a regular {step_h:g} h grid ({n} rows from {idx[0]} "
+            f"to {idx[-1]}): give it regular (wxops.weather.timeaxis.regularize)"
+        )
     if starts is None:
         from wxops.activities.starts import select_starts
 
@@ -654,38 +767,59 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
     frame = add_wind_heights(frame, series, network, notes)
     plan = compile_plan(network, step_h, alpha, notes, standard)
     if gaps == "unworkable":
-        notes.append("missing data counted as bad weather (--gaps unworkable): a start that waits "
-                     "through a gap is not censored")
+        notes.append(
+            "missing data counted as bad weather (--gaps unworkable): a start that waits "
+            "through a gap is not censored"
+        )
     run = run_plan(plan, masks, start_idx, n, keep_activities=per_activity)
     completion = run.completion
     base = base_steps(plan)
     # wow excludes calendar time: the reference is the run with every step workable and the
     # calendar kept (no maximum wait); calendar_h is that run's excess over the plain base.
     # calendars of every activity, group members included
-    calendars = [mb.calendar for step in plan for mb in (step.members or (step,))
-                 if mb.calendar is not None]
+    calendars = [
+        mb.calendar for step in plan for mb in (step.members or (step,)) if mb.calendar is not None
+    ]
     if calendars:
         perfect = run_plan(plan, masks, start_idx, n, perfect=True).completion
         cal_steps = np.where(perfect > n, np.nan, (perfect - start_idx).astype(float))
         for cal in dict.fromkeys(calendars):
-            notes.append(f"calendar: {cal.describe()} (wow excludes calendar time; calendar_h "
-                         "reported apart)")
+            notes.append(
+                f"calendar: {cal.describe()} (wow excludes calendar time; calendar_h "
+                "reported apart)"
+            )
     else:
         perfect = np.full(start_idx.shape, 0, dtype=np.int64)
         cal_steps = np.full(start_idx.shape, float(base))
-    reason = np.where(run.gap, "gap", np.where(run.restarts, "restarts",
-                                               np.where((completion > n) | (perfect > n), "end", "")))
+    reason = np.where(
+        run.gap,
+        "gap",
+        np.where(run.restarts, "restarts", np.where((completion > n) | (perfect > n), "end", "")),
+    )
     cens = reason != ""
     dur_steps = (completion - start_idx).astype(float)
     dur_steps[cens] = np.nan
     res = SimulationResult(
         network=network.name,
-        method=method or ("record" if alpha is None else
-                          f"alpha {_alpha_name(alpha)} on the start decision of continuous activities"),
-        step_h=step_h, start=pd.DatetimeIndex(starts), end=pd.DatetimeIndex([]),
-        duration_h=dur_steps * step_h, wow_h=(dur_steps - cal_steps) * step_h, base_h=base * step_h,
-        record_start=idx[0], record_end=idx[-1], n_record=n, activity_steps=run.activities,
-        notes=notes, reason=reason, gaps=gaps,
+        method=method
+        or (
+            "record"
+            if alpha is None
+            else f"alpha {_alpha_name(alpha)} on the start decision of continuous activities"
+        ),
+        step_h=step_h,
+        start=pd.DatetimeIndex(starts),
+        end=pd.DatetimeIndex([]),
+        duration_h=dur_steps * step_h,
+        wow_h=(dur_steps - cal_steps) * step_h,
+        base_h=base * step_h,
+        record_start=idx[0],
+        record_end=idx[-1],
+        n_record=n,
+        activity_steps=run.activities,
+        notes=notes,
+        reason=reason,
+        gaps=gaps,
         calendar_h=np.where(cens, np.nan, cal_steps - base) * step_h,
         has_calendar=bool(calendars),
         activity_attempts=run.attempts,
@@ -693,12 +827,15 @@ def simulate(series: pd.DataFrame, network: Network, *, starts: pd.DatetimeIndex
     res.end = res._times(np.where(cens, sentinel(n), completion))
     if cens.all():
         span = f"{idx[0]:%Y-%m-%d %H:%M} to {idx[-1]:%Y-%m-%d %H:%M} ({n} steps of {step_h:g} h)"
-        why = ", ".join(f"{k} {v}" for k, v in res.censored_counts().items()
-                        if k != "n_censored" and v)
-        raise DataError(f"no start can complete network {network.name!r} inside the record "
-                        f"{span}: all {len(start_idx)} starts are censored ({why.replace('n_censored_', '')}; "
-                        f"the network needs at least {base * step_h:g} h plus its weather windows): "
-                        "the series is too short or its gaps too long for this network")
+        why = ", ".join(
+            f"{k} {v}" for k, v in res.censored_counts().items() if k != "n_censored" and v
+        )
+        raise DataError(
+            f"no start can complete network {network.name!r} inside the record "
+            f"{span}: all {len(start_idx)} starts are censored ({why.replace('n_censored_', '')}; "
+            f"the network needs at least {base * step_h:g} h plus its weather windows): "
+            "the series is too short or its gaps too long for this network"
+        )
     return res
 
 
@@ -710,6 +847,8 @@ def _start_indices(index: pd.DatetimeIndex, starts: pd.DatetimeIndex, step_h: fl
     bad = (np.abs(rel - k) > 1e-9) | (k < 0) | (k >= len(index))
     if bad.any():
         first = pd.DatetimeIndex(starts)[np.flatnonzero(bad)[0]]
-        raise DataError(f"start {first} is not a step of the record "
-                        f"({index[0]} to {index[-1]}, step {step_h:g} h)")
+        raise DataError(
+            f"start {first} is not a step of the record "
+            f"({index[0]} to {index[-1]}, step {step_h:g} h)"
+        )
     return k

@@ -26,8 +26,10 @@ def _month(tok: str, spec: str) -> int:
         return int(t)
     if len(t) >= 3 and t[:3] in _MONTH_NO and _full(t[:3]).startswith(t):
         return _MONTH_NO[t[:3]]
-    raise InputError(f"--start-months {spec!r}: {tok.strip()!r} is not a month "
-                     "(use Jan..Dec or 1..12, ranges like Apr-Sep, lists like May,Jun)")
+    raise InputError(
+        f"--start-months {spec!r}: {tok.strip()!r} is not a month "
+        "(use Jan..Dec or 1..12, ranges like Apr-Sep, lists like May,Jun)"
+    )
 
 
 def _full(abbr: str) -> str:
@@ -56,8 +58,9 @@ def parse_months(spec: str) -> list[int]:
     return sorted(set(out))
 
 
-def select_starts(index: pd.DatetimeIndex, spec: str = "daily",
-                  months: str | list[int] | None = None) -> pd.DatetimeIndex:
+def select_starts(
+    index: pd.DatetimeIndex, spec: str = "daily", months: str | list[int] | None = None
+) -> pd.DatetimeIndex:
     """Start times on the record's grid.
 
     Parameters
@@ -87,9 +90,11 @@ def select_starts(index: pd.DatetimeIndex, spec: str = "daily",
         pos = pos[pos < len(idx)]
         out = idx[np.unique(pos)]
         if len(out) == 0:
-            raise DataError(f"--starts daily: the record ({idx[0]:%Y-%m-%d %H:%M} to "
-                            f"{idx[-1]:%Y-%m-%d %H:%M} UTC) holds no 00:00 UTC; use --starts hourly "
-                            "or list the start times")
+            raise DataError(
+                f"--starts daily: the record ({idx[0]:%Y-%m-%d %H:%M} to "
+                f"{idx[-1]:%Y-%m-%d %H:%M} UTC) holds no 00:00 UTC; use --starts hourly "
+                "or list the start times"
+            )
     else:
         times = []
         for tok in spec.split(","):
@@ -99,12 +104,15 @@ def select_starts(index: pd.DatetimeIndex, spec: str = "daily",
             try:
                 t = pd.Timestamp(tok)
             except (ValueError, TypeError) as exc:
-                raise InputError(f"--starts: {tok!r} is not a date (use daily, hourly or "
-                                 "YYYY-MM-DD[THH],...)") from exc
+                raise InputError(
+                    f"--starts: {tok!r} is not a date (use daily, hourly or YYYY-MM-DD[THH],...)"
+                ) from exc
             t = t.tz_localize("UTC") if t.tzinfo is None else t.tz_convert("UTC")
             if t < idx[0] or t > idx[-1]:
-                raise DataError(f"--starts: {tok} is outside the record "
-                                f"({idx[0]:%Y-%m-%d %H:%M} to {idx[-1]:%Y-%m-%d %H:%M} UTC)")
+                raise DataError(
+                    f"--starts: {tok} is outside the record "
+                    f"({idx[0]:%Y-%m-%d %H:%M} to {idx[-1]:%Y-%m-%d %H:%M} UTC)"
+                )
             times.append(t)
         if not times:
             raise InputError("--starts: no date given")
@@ -113,8 +121,10 @@ def select_starts(index: pd.DatetimeIndex, spec: str = "daily",
         ms = parse_months(months) if isinstance(months, str) else sorted(set(months))
         out = out[np.isin(out.month, ms)]
         if len(out) == 0:
-            raise DataError(f"no start in months {', '.join(MONTHS[m - 1] for m in ms)} "
-                            f"within the record ({idx[0]:%Y-%m-%d} to {idx[-1]:%Y-%m-%d})")
+            raise DataError(
+                f"no start in months {', '.join(MONTHS[m - 1] for m in ms)} "
+                f"within the record ({idx[0]:%Y-%m-%d} to {idx[-1]:%Y-%m-%d})"
+            )
     return out
 
 
@@ -132,17 +142,22 @@ def schedule_starts(index: pd.DatetimeIndex, day: str) -> pd.DatetimeIndex:
 
     m = re.fullmatch(r"(\d{2})-(\d{2})", day.strip()) if isinstance(day, str) else None
     if m is None or (m.group(1), m.group(2)) == ("02", "29"):
-        raise InputError(f"--schedule {day!r}: give a day of the year as MM-DD (e.g. 05-01; not 02-29)")
+        raise InputError(
+            f"--schedule {day!r}: give a day of the year as MM-DD (e.g. 05-01; not 02-29)"
+        )
     month, dd = int(m.group(1)), int(m.group(2))
     try:
         pd.Timestamp(2001, month, dd)
     except ValueError:
         raise InputError(f"--schedule {day!r}: not a day of the year") from None
     idx = pd.DatetimeIndex(index)
-    want = pd.DatetimeIndex([pd.Timestamp(y, month, dd, tz="UTC")
-                             for y in range(idx[0].year, idx[-1].year + 1)])
+    want = pd.DatetimeIndex(
+        [pd.Timestamp(y, month, dd, tz="UTC") for y in range(idx[0].year, idx[-1].year + 1)]
+    )
     out = want[want.isin(idx)]
     if len(out) == 0:
-        raise DataError(f"--schedule {day}: no year of the record ({idx[0]:%Y-%m-%d} to "
-                        f"{idx[-1]:%Y-%m-%d}) has a step at {day} 00:00 UTC")
+        raise DataError(
+            f"--schedule {day}: no year of the record ({idx[0]:%Y-%m-%d} to "
+            f"{idx[-1]:%Y-%m-%d}) has a step at {day} 00:00 UTC"
+        )
     return out

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 __all__ = ["TEMPLATE"]
 
-TEMPLATE = '''\
+TEMPLATE = """\
 # wxops activity network (RP-H103 8.5.3). Check it:  wxops network check this.toml
 # Simulate it:  wxops simulate SITE this.toml --start-months Apr-Sep --by month
 name = "Module lift"
@@ -103,4 +103,4 @@ limits = { hs_max = 4.5 }
 #   name = "install"
 #   duration_h = 12
 #   limits = { hs_max = 2.0 }
-'''
+"""

@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+
 from wxops.activities.gonogo import _H, _eval_limit, _missing
 from wxops.activities.gonogo_operation import Operation, next_start_at
 from wxops.weather.errors import ConfigError, DataError
@@ -63,28 +64,60 @@ class Verification:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (the issue's keys); ``issues`` (per issue) is left out."""
-        d = {k: getattr(self, k) for k in ("operation", "rule", "t_r_h", "n_issues", "n_no_truth", "go_safe",
-                                           "go_exceed", "nogo_safe", "nogo_exceed", "lost_opportunity_h",
-                                           "exceed_rate", "lost_rate", "swept")}
-        d["curve"] = [{k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in r.items()}
-                      for r in self.curve.to_dict(orient="records")]
+        d = {
+            k: getattr(self, k)
+            for k in (
+                "operation",
+                "rule",
+                "t_r_h",
+                "n_issues",
+                "n_no_truth",
+                "go_safe",
+                "go_exceed",
+                "nogo_safe",
+                "nogo_exceed",
+                "lost_opportunity_h",
+                "exceed_rate",
+                "lost_rate",
+                "swept",
+            )
+        }
+        d["curve"] = [
+            {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in r.items()}
+            for r in self.curve.to_dict(orient="records")
+        ]
         return d
 
     def table(self) -> pd.DataFrame:
         """The 2 x 2 contingency table (rows: decision; columns: what happened)."""
-        return pd.DataFrame({"safe": [self.go_safe, self.nogo_safe], "exceeded": [self.go_exceed, self.nogo_exceed]},
-                            index=pd.Index(["GO", "NO-GO"], name="decision"))
+        return pd.DataFrame(
+            {
+                "safe": [self.go_safe, self.nogo_safe],
+                "exceeded": [self.go_exceed, self.nogo_exceed],
+            },
+            index=pd.Index(["GO", "NO-GO"], name="decision"),
+        )
 
 
-def planned_starts(op: Operation, issued: pd.DatetimeIndex, first_step: pd.DatetimeIndex) -> pd.DatetimeIndex:
+def planned_starts(
+    op: Operation, issued: pd.DatetimeIndex, first_step: pd.DatetimeIndex
+) -> pd.DatetimeIndex:
     """Planned start per issue: the ``start_at`` rule after the issue, else its first forecast step."""
     if op.start_at is not None:
         return next_start_at(issued, op.start_at, op.tz)
     return first_step
 
 
-def _windows(key: np.ndarray, group_lo: np.ndarray, group_hi: np.ndarray, t_first: np.ndarray,
-             t_last: np.ndarray, g: np.ndarray, a_h: np.ndarray, b_h: np.ndarray):
+def _windows(
+    key: np.ndarray,
+    group_lo: np.ndarray,
+    group_hi: np.ndarray,
+    t_first: np.ndarray,
+    t_last: np.ndarray,
+    g: np.ndarray,
+    a_h: np.ndarray,
+    b_h: np.ndarray,
+):
     """Row bounds ``[lo, hi)`` per group of the values covering ``[a, b]`` (hours after the group's issue),
     with the bracketing values outside the window (as :func:`wxops.activities.gonogo._windows`), and coverage."""
     lo = np.searchsorted(key, g * _K + a_h, side="right") - 1
@@ -103,8 +136,9 @@ def _groups(codes: np.ndarray, lead_h: np.ndarray):
     return starts, ends, lead_h[starts], lead_h[ends - 1], codes * _K + lead_h
 
 
-def _reach_rows(op: Operation, frame: pd.DataFrame, lead_h: np.ndarray, alpha: float | None,
-                use_op_lim: bool) -> list[tuple[Any, np.ndarray]]:
+def _reach_rows(
+    op: Operation, frame: pd.DataFrame, lead_h: np.ndarray, alpha: float | None, use_op_lim: bool
+) -> list[tuple[Any, np.ndarray]]:
     """Per checked step: rows that break the rule (``x >= OP_WF``, or ``x >= OP_LIM`` with ``use_op_lim``)."""
     out = []
     for step in op.steps:
@@ -131,9 +165,16 @@ def _window_any(bad: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return cs[hi] - cs[lo] > 0
 
 
-def verify(op: Operation, archive: pd.DataFrame, truth: pd.DataFrame, *, rule: str | None = None,
-           alpha_grid: tuple[float, ...] | None = None, p_grid: tuple[float, ...] | None = None,
-           p_accept: float | None = None) -> Verification:
+def verify(
+    op: Operation,
+    archive: pd.DataFrame,
+    truth: pd.DataFrame,
+    *,
+    rule: str | None = None,
+    alpha_grid: tuple[float, ...] | None = None,
+    p_grid: tuple[float, ...] | None = None,
+    p_accept: float | None = None,
+) -> Verification:
     """Replay every issue of ``archive`` against ``truth`` (module docstring).
 
     Parameters
@@ -147,8 +188,10 @@ def verify(op: Operation, archive: pd.DataFrame, truth: pd.DataFrame, *, rule: s
         default: p_accept 0..1 by 0.05 for the ensemble rule, else alpha 0.5..1 by 0.05).
     """
     if op.unrestricted_steps():
-        raise ConfigError(f"operation {op.name!r} is weather-unrestricted under {op.standard.describe()}: "
-                          "a forecast rule does not apply, there is nothing to verify")
+        raise ConfigError(
+            f"operation {op.name!r} is weather-unrestricted under {op.standard.describe()}: "
+            "a forecast rule does not apply, there is nothing to verify"
+        )
     if archive.empty:
         raise DataError("the forecast archive is empty")
     p_acc = p_accept if p_accept is not None else op.p_accept
@@ -163,9 +206,14 @@ def verify(op: Operation, archive: pd.DataFrame, truth: pd.DataFrame, *, rule: s
     cols_in = [c for c in archive.columns if c not in ("issued", "time", "member", "lead_h")]
     iss_ns = pd.DatetimeIndex(archive["issued"]).as_unit("ns").asi8
     tim_ns = pd.DatetimeIndex(archive["time"]).as_unit("ns").asi8
-    mem = (archive["member"].fillna(-1).to_numpy(np.int64) if "member" in archive.columns
-           else np.full(len(archive), -1, np.int64))
-    order = np.lexsort((tim_ns, mem, iss_ns))  # by issue, member, time (the store's order: a no-op pass)
+    mem = (
+        archive["member"].fillna(-1).to_numpy(np.int64)
+        if "member" in archive.columns
+        else np.full(len(archive), -1, np.int64)
+    )
+    order = np.lexsort(
+        (tim_ns, mem, iss_ns)
+    )  # by issue, member, time (the store's order: a no-op pass)
     if not (np.diff(order) == 1).all():
         iss_ns, tim_ns, mem = iss_ns[order], tim_ns[order], mem[order]
         arch = archive.iloc[order].reset_index(drop=True)
@@ -188,7 +236,9 @@ def verify(op: Operation, archive: pd.DataFrame, truth: pd.DataFrame, *, rule: s
     cols = [c for c in params + others if c in cols_in]
 
     # ensemble mean per (issue, valid time): missing in any member -> missing (as the go/no-go does)
-    lead_min = np.rint(a_lead * 60).astype(np.int64)  # minutes of lead (an analysis step may be < 0)
+    lead_min = np.rint(a_lead * 60).astype(
+        np.int64
+    )  # minutes of lead (an analysis step may be < 0)
     lead0 = int(lead_min.min())
     mkey = icode * np.int64(1 << 24) + (lead_min - lead0)
     ukey, inv = np.unique(mkey, return_inverse=True)
@@ -212,14 +262,18 @@ def verify(op: Operation, archive: pd.DataFrame, truth: pd.DataFrame, *, rule: s
     t_present = np.ones(len(truth), bool)
     for c in params:
         t_present &= np.isfinite(truth[c].to_numpy(float)) if c in truth.columns else False
-    t_reach = _reach_rows(op, truth, np.zeros(len(truth)), None, use_op_lim=True) if len(truth) else []
+    t_reach = (
+        _reach_rows(op, truth, np.zeros(len(truth)), None, use_op_lim=True) if len(truth) else []
+    )
 
     def alpha_go(alpha: float | None) -> np.ndarray:
         go = np.ones(issues.size, bool)
         lo_g, hi_g, f_g, l_g, key = m_groups
         for step, bad in _reach_rows(op, mean, m_lead, alpha, use_op_lim=False):
             a = start_h + step.offset_h
-            lo, hi, cov = _windows(key, lo_g, hi_g, f_g, l_g, np.arange(issues.size), a, a + step.t_r_h)
+            lo, hi, cov = _windows(
+                key, lo_g, hi_g, f_g, l_g, np.arange(issues.size), a, a + step.t_r_h
+            )
             go &= cov & ~_window_any(bad, lo, hi)
         return go
 
@@ -242,7 +296,12 @@ def verify(op: Operation, archive: pd.DataFrame, truth: pd.DataFrame, *, rule: s
         lo = np.searchsorted(t_ns, a, side="left")
         hi = np.searchsorted(t_ns, b, side="right")
         n_in = hi - lo
-        ok = (n_in > 0) & (a >= t_ns[0]) & (b <= t_ns[-1]) & (cs_present[hi] - cs_present[lo] == n_in)
+        ok = (
+            (n_in > 0)
+            & (a >= t_ns[0])
+            & (b <= t_ns[-1])
+            & (cs_present[hi] - cs_present[lo] == n_in)
+        )
         has_truth &= ok
         safe &= ~_window_any(bad, lo, hi)
     if not t_reach:
@@ -252,9 +311,14 @@ def verify(op: Operation, archive: pd.DataFrame, truth: pd.DataFrame, *, rule: s
         h = has_truth
         gs, ge = int((go & safe & h).sum()), int((go & ~safe & h).sum())
         ns, ne = int((~go & safe & h).sum()), int((~go & ~safe & h).sum())
-        return {"go_safe": gs, "go_exceed": ge, "nogo_safe": ns, "nogo_exceed": ne,
-                "exceed_rate": ge / (gs + ge) if gs + ge else None,
-                "lost_rate": ns / (gs + ns) if gs + ns else None}
+        return {
+            "go_safe": gs,
+            "go_exceed": ge,
+            "nogo_safe": ns,
+            "nogo_exceed": ne,
+            "exceed_rate": ge / (gs + ge) if gs + ge else None,
+            "lost_rate": ns / (gs + ns) if gs + ns else None,
+        }
 
     def decision(a_go: np.ndarray, pa: float | None, r: str) -> np.ndarray:
         if r == "alpha" or pa is None:
@@ -278,25 +342,53 @@ def verify(op: Operation, archive: pd.DataFrame, truth: pd.DataFrame, *, rule: s
     else:
         swept = "p_accept"
         for pa in p_grid:
-            rows.append({"p_accept": float(pa)} | counts(decision(base_alpha, float(pa),
-                                                                  "ensemble" if rule == "alpha" else rule)))
-    per_issue = pd.DataFrame({"issued": issues, "start": starts, "members": n_mem, "alpha_go": base_alpha,
-                              "p_exceed": p_exceed, "go": go,
-                              "truth": np.where(~has_truth, "none", np.where(safe, "safe", "exceeded"))})
-    return Verification(operation=op.name, rule=rule, t_r_h=op.t_r_h, n_issues=int(has_truth.sum()),
-                        n_no_truth=int((~has_truth).sum()), lost_opportunity_h=head["nogo_safe"] * op.t_r_h,
-                        swept=swept, curve=pd.DataFrame(rows), issues=per_issue,
-                        **{k: head[k] for k in ("go_safe", "go_exceed", "nogo_safe", "nogo_exceed",
-                                                "exceed_rate", "lost_rate")})
+            rows.append(
+                {"p_accept": float(pa)}
+                | counts(decision(base_alpha, float(pa), "ensemble" if rule == "alpha" else rule))
+            )
+    per_issue = pd.DataFrame(
+        {
+            "issued": issues,
+            "start": starts,
+            "members": n_mem,
+            "alpha_go": base_alpha,
+            "p_exceed": p_exceed,
+            "go": go,
+            "truth": np.where(~has_truth, "none", np.where(safe, "safe", "exceeded")),
+        }
+    )
+    return Verification(
+        operation=op.name,
+        rule=rule,
+        t_r_h=op.t_r_h,
+        n_issues=int(has_truth.sum()),
+        n_no_truth=int((~has_truth).sum()),
+        lost_opportunity_h=head["nogo_safe"] * op.t_r_h,
+        swept=swept,
+        curve=pd.DataFrame(rows),
+        issues=per_issue,
+        **{
+            k: head[k]
+            for k in (
+                "go_safe",
+                "go_exceed",
+                "nogo_safe",
+                "nogo_exceed",
+                "exceed_rate",
+                "lost_rate",
+            )
+        },
+    )
 
 
 def describe(v: Verification) -> str:
     """One line: counts and rates, for a report or a log."""
+
     def pct(x):
         return "n/a" if x is None else f"{100 * x:.1f} %"
 
-    return (f"{v.n_issues} issues with truth ({v.n_no_truth} without): GO {v.go_safe} safe / {v.go_exceed} into an "
-            f"exceedance ({pct(v.exceed_rate)}); NO-GO {v.nogo_safe} on safe windows ({pct(v.lost_rate)}, "
-            f"{v.lost_opportunity_h:g} h lost) / {v.nogo_exceed} correct")
-
-
+    return (
+        f"{v.n_issues} issues with truth ({v.n_no_truth} without): GO {v.go_safe} safe / {v.go_exceed} into an "
+        f"exceedance ({pct(v.exceed_rate)}); NO-GO {v.nogo_safe} on safe windows ({pct(v.lost_rate)}, "
+        f"{v.lost_opportunity_h:g} h lost) / {v.nogo_exceed} correct"
+    )

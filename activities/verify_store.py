@@ -20,15 +20,30 @@ def truth_variables(op: Operation) -> list[str]:
     for s in op.steps:
         for lim in s.limits:
             if lim.table is not None:
-                out += [v for v in (lim.table.period_variable, "wave_dir" if lim.table.directional else None)
-                        if v and v not in out]
+                out += [
+                    v
+                    for v in (
+                        lim.table.period_variable,
+                        "wave_dir" if lim.table.directional else None,
+                    )
+                    if v and v not in out
+                ]
     return out
 
 
-def verify_from_store(store: Store, site: str, op: Operation, *, truth_dataset: str,
-                      forecast_dataset: str | None = None, truth_kind: str | None = None,
-                      rule: str | None = None, alpha_grid: tuple[float, ...] | None = None,
-                      p_grid: tuple[float, ...] | None = None, p_accept: float | None = None) -> Verification:
+def verify_from_store(
+    store: Store,
+    site: str,
+    op: Operation,
+    *,
+    truth_dataset: str,
+    forecast_dataset: str | None = None,
+    truth_kind: str | None = None,
+    rule: str | None = None,
+    alpha_grid: tuple[float, ...] | None = None,
+    p_grid: tuple[float, ...] | None = None,
+    p_accept: float | None = None,
+) -> Verification:
     """Replay every archived issue of ``site`` (``forecast_dataset``, default every forecast) against the
     ``truth_dataset`` over the archive's span; the keywords after it are :func:`wxops.activities.verify.verify`'s.
 
@@ -38,8 +53,18 @@ def verify_from_store(store: Store, site: str, op: Operation, *, truth_dataset: 
     """
     archive = store.forecast_archive(site, variables=None, dataset=forecast_dataset)
     if archive.empty:
-        raise DataError(f"site {site!r} has no archived forecasts"
-                        + (f" in dataset {forecast_dataset!r}" if forecast_dataset else ""))
-    truth = store.series(site, truth_variables(op), archive["time"].min(), archive["time"].max(),
-                         kind=truth_kind, dataset=truth_dataset)
-    return verify(op, archive, truth, rule=rule, alpha_grid=alpha_grid, p_grid=p_grid, p_accept=p_accept)
+        raise DataError(
+            f"site {site!r} has no archived forecasts"
+            + (f" in dataset {forecast_dataset!r}" if forecast_dataset else "")
+        )
+    truth = store.series(
+        site,
+        truth_variables(op),
+        archive["time"].min(),
+        archive["time"].max(),
+        kind=truth_kind,
+        dataset=truth_dataset,
+    )
+    return verify(
+        op, archive, truth, rule=rule, alpha_grid=alpha_grid, p_grid=p_grid, p_accept=p_accept
+    )

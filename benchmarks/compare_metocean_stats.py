@@ -48,16 +48,47 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from wxops.weather.windows import window_table  # noqa: E402
+from wxops.weather.windows import window_table
 
 REAL = ROOT.parent / "shared" / "data" / "real"
-NORA_NAMES = ("year month day hour mslp t2m rh2m rr wind_speed w50 w80 w100 w150 wind_dir d100 "
-              "d150 hs tp tm01 dirp wave_dir wshs wstp wsdirp swhs swtp swdirp").split()
+NORA_NAMES = [
+    "year",
+    "month",
+    "day",
+    "hour",
+    "mslp",
+    "t2m",
+    "rh2m",
+    "rr",
+    "wind_speed",
+    "w50",
+    "w80",
+    "w100",
+    "w150",
+    "wind_dir",
+    "d100",
+    "d150",
+    "hs",
+    "tp",
+    "tm01",
+    "dirp",
+    "wave_dir",
+    "wshs",
+    "wstp",
+    "wsdirp",
+    "swhs",
+    "swtp",
+    "swdirp",
+]
 
 
 def era5() -> pd.DataFrame:
-    d = pd.read_csv(REAL / "era5-point" / "ERA5_lon109.94_lat15.51_20000101_20101231.csv",
-                    comment="#", index_col=0, parse_dates=True)
+    d = pd.read_csv(
+        REAL / "era5-point" / "ERA5_lon109.94_lat15.51_20000101_20101231.csv",
+        comment="#",
+        index_col=0,
+        parse_dates=True,
+    )
     df = pd.DataFrame({"hs": d["swh"].astype(float)})
     df.index = pd.DatetimeIndex(df.index, name="time").tz_localize("UTC")
     df.attrs["step_h"] = 1.0
@@ -65,11 +96,13 @@ def era5() -> pd.DataFrame:
 
 
 def nora10() -> pd.DataFrame:
-    d = pd.read_csv(REAL / "nora10" / "NORA_test.txt", sep=r"\s+", skiprows=4, header=None,
-                    names=NORA_NAMES)
+    d = pd.read_csv(
+        REAL / "nora10" / "NORA_test.txt", sep=r"\s+", skiprows=4, header=None, names=NORA_NAMES
+    )
     t = pd.to_datetime(d[["year", "month", "day", "hour"]])
-    df = pd.DataFrame({"hs": d["hs"].to_numpy(float)},
-                      index=pd.DatetimeIndex(t, name="time").tz_localize("UTC"))
+    df = pd.DataFrame(
+        {"hs": d["hs"].to_numpy(float)}, index=pd.DatetimeIndex(t, name="time").tz_localize("UTC")
+    )
     df.attrs["step_h"] = 3.0
     return df
 
@@ -101,10 +134,14 @@ def compare(name: str, df: pd.DataFrame, thresholds, durations, months) -> tuple
 
     dt = df.attrs["step_h"]
     series = pd.Series(df["hs"].to_numpy(), index=df.index.tz_localize(None))
-    print(f"\n{name}: {len(df):,} steps of {dt:g} h, {df.index[0]:%Y-%m-%d} to "
-          f"{df.index[-1]:%Y-%m-%d}, {df.hs.isna().sum()} missing")
-    print(f"{'Hs<':>5} {'d[h]':>5} {'month':>5} | {'theirs mean/p10/p50/p90 [days]':>35} | "
-          f"{'ours (wait+d)/24 [days]':>35} | max|diff| | with their slip")
+    print(
+        f"\n{name}: {len(df):,} steps of {dt:g} h, {df.index[0]:%Y-%m-%d} to "
+        f"{df.index[-1]:%Y-%m-%d}, {df.hs.isna().sum()} missing"
+    )
+    print(
+        f"{'Hs<':>5} {'d[h]':>5} {'month':>5} | {'theirs mean/p10/p50/p90 [days]':>35} | "
+        f"{'ours (wait+d)/24 [days]':>35} | max|diff| | with their slip"
+    )
     worst = worst_slip = 0.0
     t_theirs = t_ours = 0.0
     for thr in thresholds:
@@ -120,39 +157,62 @@ def compare(name: str, df: pd.DataFrame, thresholds, durations, months) -> tuple
                 r = ours[(ours.period == period) & (ours.duration_h == d)].iloc[0]
                 w = _waits(df, thr, d, m)
                 # the table's mean/P50/P90 and the kernel's P10 (not a table column)
-                mine = (np.array([r["wait_mean_h"], np.percentile(w, 10), r["wait_p50_h"],
-                                  r["wait_p90_h"]]) + d) / 24.0
+                mine = (
+                    np.array(
+                        [r["wait_mean_h"], np.percentile(w, 10), r["wait_p50_h"], r["wait_p90_h"]]
+                    )
+                    + d
+                ) / 24.0
                 assert np.allclose(mine, _stats(w, d), rtol=1e-12)
                 slip = _stats(_waits(df, thr, d, m, slip=True), d)
                 diff = float(np.max(np.abs(mine - theirs)))
                 dslip = float(np.max(np.abs(slip - theirs)))
                 worst, worst_slip = max(worst, diff), max(worst_slip, dslip)
-                print(f"{thr:>5g} {d:>5g} {period:>5} | "
-                      + " ".join(f"{x:8.4f}" for x in theirs) + " | "
-                      + " ".join(f"{x:8.4f}" for x in mine) + f" | {diff:9.2e} | {dslip:.2e}")
-    print(f"largest difference: {worst:.3g} days; with their first-wait slip emulated: "
-          f"{worst_slip:.3g} days; time: metocean-stats {t_theirs:.2f} s, ours {t_ours:.2f} s "
-          "(ours computes all months and durations per call)")
+                print(
+                    f"{thr:>5g} {d:>5g} {period:>5} | "
+                    + " ".join(f"{x:8.4f}" for x in theirs)
+                    + " | "
+                    + " ".join(f"{x:8.4f}" for x in mine)
+                    + f" | {diff:9.2e} | {dslip:.2e}"
+                )
+    print(
+        f"largest difference: {worst:.3g} days; with their first-wait slip emulated: "
+        f"{worst_slip:.3g} days; time: metocean-stats {t_theirs:.2f} s, ours {t_ours:.2f} s "
+        "(ours computes all months and durations per call)"
+    )
     return worst, worst_slip
 
 
 def main() -> None:
     try:
-        import metocean_stats  # noqa: F401
+        import metocean_stats  # noqa: F401 - the comparison needs the peer installed
     except ImportError:
         print("metocean-stats is not installed: pip install metocean-stats")
         return
-    w1, s1 = compare("ERA5 point (hourly): METHODS 2.5 says equal", era5(), [1.0, 1.5, 2.0],
-                     [6, 12, 24, 48], [None, 1, 7])
-    w2, s2 = compare("NORA10 (3-hourly): metocean-stats' first-wait slip shows", nora10(),
-                     [1.5, 2.5], [6, 12, 24], [None, 1, 7])
-    print(f"\nERA5 hourly: max difference {w1:.3g} days: equal (rounding only), as METHODS 2.5 "
-          "says.")
-    print(f"NORA10 3-hourly: max difference {w2:.3g} days, all of it from one value: "
-          "metocean-stats counts the wait of the record's first step in steps, not hours "
-          f"(x{1 / 3:.2f} with dt = 3 h); it shifts the mean of the period holding step 0 "
-          "(January, 'all') and can move a percentile by one order statistic. With that slip "
-          f"emulated on our waits the difference is {s2:.3g} days: nothing else differs.")
+    w1, s1 = compare(
+        "ERA5 point (hourly): METHODS 2.5 says equal",
+        era5(),
+        [1.0, 1.5, 2.0],
+        [6, 12, 24, 48],
+        [None, 1, 7],
+    )
+    w2, s2 = compare(
+        "NORA10 (3-hourly): metocean-stats' first-wait slip shows",
+        nora10(),
+        [1.5, 2.5],
+        [6, 12, 24],
+        [None, 1, 7],
+    )
+    print(
+        f"\nERA5 hourly: max difference {w1:.3g} days: equal (rounding only), as METHODS 2.5 says."
+    )
+    print(
+        f"NORA10 3-hourly: max difference {w2:.3g} days, all of it from one value: "
+        "metocean-stats counts the wait of the record's first step in steps, not hours "
+        f"(x{1 / 3:.2f} with dt = 3 h); it shifts the mean of the period holding step 0 "
+        "(January, 'all') and can move a percentile by one order statistic. With that slip "
+        f"emulated on our waits the difference is {s2:.3g} days: nothing else differs."
+    )
     assert w1 < 1e-9 and s2 < 1e-9 and s1 < 1e-9
 
 

@@ -41,8 +41,11 @@ D_FILE = DATA / "omae2020" / "ec-benchmark_dataset_D.txt"
 EPS = 1e-6
 
 # ORBIT is imported where it is used (its import alone takes seconds); its task engine is marmot.
-SKIP = None if importlib.util.find_spec("ORBIT") and importlib.util.find_spec("marmot") else (
-    "skipped: ORBIT is not installed; pip install -e '.[compare]' (orbit-nrel)")
+SKIP = (
+    None
+    if importlib.util.find_spec("ORBIT") and importlib.util.find_spec("marmot")
+    else ("skipped: ORBIT is not installed; pip install -e '.[compare]' (orbit-nrel)")
+)
 
 
 def read_d() -> pd.DataFrame:
@@ -50,8 +53,10 @@ def read_d() -> pd.DataFrame:
     df = pd.read_csv(D_FILE, sep=";", skipinitialspace=True)
     df.columns = ["time", "wind_speed", "hs"]
     idx = pd.to_datetime(df["time"], format="%Y-%m-%d-%H", utc=True)
-    out = pd.DataFrame({"hs": df["hs"].to_numpy(float), "wind_speed": df["wind_speed"].to_numpy(float)},
-                       index=pd.DatetimeIndex(idx, name="time"))
+    out = pd.DataFrame(
+        {"hs": df["hs"].to_numpy(float), "wind_speed": df["wind_speed"].to_numpy(float)},
+        index=pd.DatetimeIndex(idx, name="time"),
+    )
     out.attrs["step_h"] = 1.0
     return out
 
@@ -65,7 +70,10 @@ def orbit_weather(df: pd.DataFrame) -> np.ndarray:
 
 # ---------------------------------------------------------------- part 1: vessel task delays
 
-TASKS = [("transit", 8, {"waveheight": 3.0}, True), ("lift", 20, {"waveheight": 2.0, "windspeed": 15.0}, False)]
+TASKS = [
+    ("transit", 8, {"waveheight": 3.0}, True),
+    ("lift", 20, {"waveheight": 2.0, "windspeed": 15.0}, False),
+]
 _VAR = {"waveheight": "hs", "windspeed": "wind_speed"}
 
 
@@ -83,6 +91,7 @@ def orbit_tasks(w: np.ndarray, starts: np.ndarray) -> np.ndarray:
         def proc(a=a):
             for name, dur, lim, susp in TASKS:
                 yield a.task(name, dur, {k: le(v) for k, v in lim.items()}, suspendable=susp)
+
         env.process(proc())
         try:
             env.run()
@@ -96,9 +105,15 @@ def wxops_tasks(df: pd.DataFrame, starts: pd.DatetimeIndex) -> np.ndarray:
     from wxops.activities.network import parse_network
     from wxops.activities.simulate import simulate
 
-    acts = [{"name": name, "duration_h": dur, "mode": "interruptible" if susp else "continuous",
-             "limits": {f"{_VAR[k]}_max": v + EPS for k, v in lim.items()}}
-            for name, dur, lim, susp in TASKS]
+    acts = [
+        {
+            "name": name,
+            "duration_h": dur,
+            "mode": "interruptible" if susp else "continuous",
+            "limits": {f"{_VAR[k]}_max": v + EPS for k, v in lim.items()},
+        }
+        for name, dur, lim, susp in TASKS
+    ]
     net = parse_network({"name": "transit and lift", "activity": acts})
     return simulate(df, net, starts=starts, max_gap_h=0).duration_h
 
@@ -106,7 +121,9 @@ def wxops_tasks(df: pd.DataFrame, starts: pd.DatetimeIndex) -> np.ndarray:
 def part1(df: pd.DataFrame) -> None:
     from wxops.activities.starts import select_starts
 
-    print("== part 1 (#10): vessel task delays, ORBIT (marmot Agent.task) against wxops simulate ==")
+    print(
+        "== part 1 (#10): vessel task delays, ORBIT (marmot Agent.task) against wxops simulate =="
+    )
     starts = select_starts(df.index, "daily")
     pos = df.index.get_indexer(starts)
     w = orbit_weather(df)
@@ -119,9 +136,11 @@ def part1(df: pd.DataFrame) -> None:
     both = ~np.isnan(d_wx) & ~np.isnan(d_or)
     same = both & (d_wx == d_or)
     cens_same = int((np.isnan(d_wx) & np.isnan(d_or)).sum())
-    print(f"{len(starts)} daily starts over {len(df) / 8766:.0f} years: identical duration in "
-          f"{same.sum()} of {both.sum()} starts both complete ({100 * same.sum() / max(both.sum(), 1):.2f} %); "
-          f"censored by both {cens_same}, by one only {int((np.isnan(d_wx) ^ np.isnan(d_or)).sum())}")
+    print(
+        f"{len(starts)} daily starts over {len(df) / 8766:.0f} years: identical duration in "
+        f"{same.sum()} of {both.sum()} starts both complete ({100 * same.sum() / max(both.sum(), 1):.2f} %); "
+        f"censored by both {cens_same}, by one only {int((np.isnan(d_wx) ^ np.isnan(d_or)).sum())}"
+    )
     if both.any() and not same[both].all():
         k = np.flatnonzero(both & ~same)[0]
         print(f"  first difference: start {starts[k]}: wxops {d_wx[k]:g} h, ORBIT {d_or[k]:g} h")
@@ -132,8 +151,10 @@ def part1(df: pd.DataFrame) -> None:
         t = time.perf_counter()
         subprocess.run([sys.executable, __file__, "--only", side], check=True, capture_output=True)
         wall[side] = time.perf_counter() - t
-    print(f"as whole processes: wxops {wall['wxops']:.2f} s, ORBIT {wall['orbit']:.1f} s: wxops "
-          f"{wall['orbit'] / wall['wxops']:.0f}x faster")
+    print(
+        f"as whole processes: wxops {wall['wxops']:.2f} s, ORBIT {wall['orbit']:.1f} s: wxops "
+        f"{wall['orbit'] / wall['wxops']:.0f}x faster"
+    )
     # ORBIT's cost per start grows with the record behind it (every task scans what is left).
     sub = pos[:200]
     for years in (5, 10, 25):
@@ -141,8 +162,10 @@ def part1(df: pd.DataFrame) -> None:
         t = time.perf_counter()
         orbit_tasks(w[:n], sub)
         per = (time.perf_counter() - t) / sub.size * 1e3
-        print(f"  ORBIT on a {years:2d}-year record: {per:.2f} ms per start "
-              f"(x {years * 365} daily starts = {per * years * 365 / 1e3:.1f} s)")
+        print(
+            f"  ORBIT on a {years:2d}-year record: {per:.2f} ms per start "
+            f"(x {years * 365} daily starts = {per * years * 365 / 1e3:.1f} s)"
+        )
 
 
 def only(side: str) -> None:
@@ -161,17 +184,30 @@ def only(side: str) -> None:
 DAY_RATE = 180000.0  # EUR (ORBIT: USD) per day, one rate for every state (ORBIT has one)
 WTIV = {
     "name": "jack-up",
-    "crane_specs": {"max_hook_height": 100, "max_lift": 1200, "max_windspeed": 15, "crane_rate": 100},
+    "crane_specs": {
+        "max_hook_height": 100,
+        "max_lift": 1200,
+        "max_windspeed": 15,
+        "crane_rate": 100,
+    },
     # jacking 30 m below at 0.75 m/min and 10 m above at 0.5 m/min: exactly 1 h
-    "jacksys_specs": {"leg_length": 110, "max_depth": 75, "max_extension": 85, "speed_above_depth": 0.5,
-                      "speed_below_depth": 0.75},
+    "jacksys_specs": {
+        "leg_length": 110,
+        "max_depth": 75,
+        "max_extension": 85,
+        "speed_above_depth": 0.5,
+        "speed_below_depth": 0.75,
+    },
     "storage_specs": {"max_cargo": 8000, "max_deck_load": 15, "max_deck_space": 4000},
     "transport_specs": {"max_waveheight": 2.5, "max_windspeed": 20, "transit_speed": 18.52},
     "vessel_specs": {"day_rate": DAY_RATE, "mobilization_days": 0, "mobilization_mult": 0},
 }
 CONFIG = {
-    "wtiv": WTIV, "site": {"depth": 30, "distance": 111.12}, "plant": {"num_turbines": 60},
-    "turbine": {"hub_height": 100}, "port": {"num_cranes": 1, "monthly_rate": 0},
+    "wtiv": WTIV,
+    "site": {"depth": 30, "distance": 111.12},
+    "plant": {"num_turbines": 60},
+    "turbine": {"hub_height": 100},
+    "port": {"num_cranes": 1, "monthly_rate": 0},
     # deck space 900 + 100 m2 per set: 4 sets per trip; 100 m monopile: upend 1 h at 100 m/h
     "monopile": {"length": 100, "diameter": 8, "deck_space": 900, "mass": 900, "unit_cost": 0},
     "transition_piece": {"deck_space": 100, "mass": 300, "unit_cost": 0},
@@ -194,9 +230,16 @@ def orbit_campaign(w: np.ndarray, start: int, log: list | None = None) -> tuple[
 
         def spy(self, name, duration, constraints=None, suspendable=False, **kw):
             constraints = constraints or {}
-            log.append((name, float(duration), {k: float(v.val) for k, v in constraints.items()
-                                                 if k in _VAR}, bool(suspendable)))
+            log.append(
+                (
+                    name,
+                    float(duration),
+                    {k: float(v.val) for k, v in constraints.items() if k in _VAR},
+                    bool(suspendable),
+                )
+            )
             return real(self, name, duration, constraints, suspendable, **kw)
+
         ma.Agent.task = spy
         try:
             phase.run()
@@ -223,26 +266,49 @@ def fleet_from_orbit(log: list) -> tuple[dict, list, list]:
         i += 1
     acts = []
     for name, dur, lim, susp in pile:
-        if dur < 0.5:  # ORBIT's 0.004 h "Lower Monopile": folded into the task before it (see notes)
+        if (
+            dur < 0.5
+        ):  # ORBIT's 0.004 h "Lower Monopile": folded into the task before it (see notes)
             acts[-1]["contingency_h"] = acts[-1].get("contingency_h", 0) + math.ceil(dur)
             continue
-        a = {"name": f"{name} {len(acts)}" if any(x["name"] == name for x in acts) else name,
-             "duration_h": dur, "limits": {f"{_VAR[k]}_max": v + EPS for k, v in lim.items()}}
+        a = {
+            "name": f"{name} {len(acts)}" if any(x["name"] == name for x in acts) else name,
+            "duration_h": dur,
+            "limits": {f"{_VAR[k]}_max": v + EPS for k, v in lim.items()},
+        }
         if susp:
             a["mode"] = "interruptible"
         acts.append(a)
     tr = next(t for t in log if t[0] == "Transit")
     load_h = sum(t[1] for t in loads)  # every trip carries per_trip sets (60 = 15 x 4)
     rates = {s: DAY_RATE for s in ("working", "waiting", "transit", "port")}
-    return {"name": "ORBIT monopile campaign in wxops", "currency": "USD",
+    return (
+        {
+            "name": "ORBIT monopile campaign in wxops",
+            "currency": "USD",
             "port": {"distance_nm": 111.12 / 1.852},
-            "vessel": [{"name": "jack-up", "speed_kn": 18.52 / 1.852, "capacity": per_trip,
-                        "transit_limits": {f"{_VAR[k]}_max": v + EPS for k, v in tr[2].items()},
-                        "rates": rates}],
-            "items": {"count": 60, "load": {"duration_h": load_h, "mode": "interruptible",
-                                            "limits": {f"{_VAR[k]}_max": v + EPS
-                                                       for k, v in loads[0][2].items()}},
-                      "activity": acts}}, loads, pile
+            "vessel": [
+                {
+                    "name": "jack-up",
+                    "speed_kn": 18.52 / 1.852,
+                    "capacity": per_trip,
+                    "transit_limits": {f"{_VAR[k]}_max": v + EPS for k, v in tr[2].items()},
+                    "rates": rates,
+                }
+            ],
+            "items": {
+                "count": 60,
+                "load": {
+                    "duration_h": load_h,
+                    "mode": "interruptible",
+                    "limits": {f"{_VAR[k]}_max": v + EPS for k, v in loads[0][2].items()},
+                },
+                "activity": acts,
+            },
+        },
+        loads,
+        pile,
+    )
 
 
 DIFFERENCES = """differences in semantics (each one changes the numbers above):
@@ -271,7 +337,9 @@ def part2(df: pd.DataFrame) -> None:
     from wxops.activities.fleet import nominal, simulate_fleet
     from wxops.activities.fleet_io import parse_fleet
 
-    print("\n== part 2 (#12): a 60-monopile campaign, ORBIT MonopileInstallation against wxops fleet ==")
+    print(
+        "\n== part 2 (#12): a 60-monopile campaign, ORBIT MonopileInstallation against wxops fleet =="
+    )
     w = orbit_weather(df)
     calm = w.copy()
     calm["waveheight"] = 0.5
@@ -282,8 +350,10 @@ def part2(df: pd.DataFrame) -> None:
     fleet = parse_fleet(spec)
     nom = nominal(fleet)
     print("ORBIT's tasks per pile: " + ", ".join(f"{n} {d:g} h" for n, d, _, _ in pile))
-    print(f"without weather: ORBIT {d_calm:.2f} h, {c_calm:,.0f} USD; wxops {nom['duration_h']:g} h, "
-          f"{nom['cost']:,.0f} USD")
+    print(
+        f"without weather: ORBIT {d_calm:.2f} h, {c_calm:,.0f} USD; wxops {nom['duration_h']:g} h, "
+        f"{nom['cost']:,.0f} USD"
+    )
     starts = pd.DatetimeIndex([pd.Timestamp(1975, m, 1, tz="UTC") for m in range(1, 13)])
     pos = df.index.get_indexer(starts)
     t = time.perf_counter()
@@ -292,21 +362,34 @@ def part2(df: pd.DataFrame) -> None:
     t = time.perf_counter()
     orb = [orbit_campaign(w, int(p)) for p in pos]
     t_or = time.perf_counter() - t
-    rows = pd.DataFrame({"start": starts.strftime("%Y-%m-%d"), "orbit_h": [o[0] for o in orb],
-                         "wxops_h": res.duration_h, "orbit_cost": [o[1] for o in orb], "wxops_cost": res.cost})
+    rows = pd.DataFrame(
+        {
+            "start": starts.strftime("%Y-%m-%d"),
+            "orbit_h": [o[0] for o in orb],
+            "wxops_h": res.duration_h,
+            "orbit_cost": [o[1] for o in orb],
+            "wxops_cost": res.cost,
+        }
+    )
     rows["d_h"] = rows["wxops_h"] - rows["orbit_h"]
     rows["d_cost_pct"] = 100 * (rows["wxops_cost"] / rows["orbit_cost"] - 1)
     print(rows.to_string(index=False, float_format=lambda x: f"{x:,.1f}"))
-    print(f"mean |difference|: {rows['d_h'].abs().mean():.1f} h ({100 * (rows['d_h'].abs() / rows['orbit_h']).mean():.2f} %)")
-    print(f"times for these 12 starts: wxops {t_wx:.2f} s, ORBIT {t_or:.1f} s: wxops {t_or / t_wx:.0f}x faster")
+    print(
+        f"mean |difference|: {rows['d_h'].abs().mean():.1f} h ({100 * (rows['d_h'].abs() / rows['orbit_h']).mean():.2f} %)"
+    )
+    print(
+        f"times for these 12 starts: wxops {t_wx:.2f} s, ORBIT {t_or:.1f} s: wxops {t_or / t_wx:.0f}x faster"
+    )
     t = time.perf_counter()
     from wxops.activities.starts import select_starts
 
     alls = select_starts(df.index, "daily")
     simulate_fleet(df, fleet, starts=alls, max_gap_h=0)
     t_all = time.perf_counter() - t
-    print(f"wxops for all {len(alls)} daily starts: {t_all:.2f} s (ORBIT at its rate: "
-          f"{t_or / 12 * len(alls) / 3600:.1f} h)")
+    print(
+        f"wxops for all {len(alls)} daily starts: {t_all:.2f} s (ORBIT at its rate: "
+        f"{t_or / 12 * len(alls) / 3600:.1f} h)"
+    )
     print(DIFFERENCES)
 
 

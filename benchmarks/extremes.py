@@ -30,12 +30,11 @@ from scipy import stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from wxops.bundled import data_dir
 from wxops.weather.climate_tables import hours_below, window_start_probability
 from wxops.weather.extremes import _gev_fit_rows, fit_extremes, fit_gev, fit_weibull3
 from wxops.weather.longterm import fit_joint_model, iform_contour
 from wxops.weather.readers import read_file
-
-from wxops.bundled import data_dir
 
 
 def best(f, n=2):
@@ -72,6 +71,7 @@ def main() -> None:
 
     def loop():
         return np.array([stats.genextreme.fit(r) for r in R])
+
     tl, ref = best(loop, 1)
     q = np.exp(-1 / 100)
     a = stats.genextreme.ppf(q, -vec[:, 0], vec[:, 1], vec[:, 2])
@@ -80,12 +80,15 @@ def main() -> None:
     ours = np.array([nll(-vec[i, 0], vec[i, 1], vec[i, 2], R[i]) for i in range(len(R))])
     theirs = np.array([nll(*ref[i], R[i]) for i in range(len(R))])
     close = np.abs(a - b) < 0.01
-    print(f"GEV bootstrap, 200 resamples: vectorised {tv:.3f} s, scipy loop {tl:.2f} s, "
-          f"ratio {tl / tv:.0f}x; 100-year values within 1 cm in {close.mean():.0%} of the "
-          f"resamples (median difference {np.nanmedian(np.abs(a - b)):.1e} m); likelihood at "
-          f"least scipy's (-1e-6) in {(ours <= theirs + 1e-6).mean():.0%}")
+    print(
+        f"GEV bootstrap, 200 resamples: vectorised {tv:.3f} s, scipy loop {tl:.2f} s, "
+        f"ratio {tl / tv:.0f}x; 100-year values within 1 cm in {close.mean():.0%} of the "
+        f"resamples (median difference {np.nanmedian(np.abs(a - b)):.1e} m); likelihood at "
+        f"least scipy's (-1e-6) in {(ours <= theirs + 1e-6).mean():.0%}"
+    )
 
     from wxops.weather.extremes import _w3_boot
+
     v = df["hs"].to_numpy()
     years = df.index.year.to_numpy()
     tv, _ = best(lambda: _w3_boot(v, years, 200, np.random.default_rng(1)))
@@ -99,9 +102,12 @@ def main() -> None:
             x = np.concatenate([v[years == y] for y in pick])
             out.append(stats.weibull_min.fit(x))
         return out
+
     tl, _ = best(loop_w3, 1)
-    print(f"Weibull-3P bootstrap, 200 year-resamples: vectorised {tv:.2f} s, scipy loop "
-          f"{tl * 10:.1f} s (20 timed, x10), ratio {tl * 10 / tv:.0f}x")
+    print(
+        f"Weibull-3P bootstrap, 200 year-resamples: vectorised {tv:.2f} s, scipy loop "
+        f"{tl * 10:.1f} s (20 timed, x10), ratio {tl * 10 / tv:.0f}x"
+    )
     _ = fit_weibull3, pd
 
 

@@ -25,24 +25,38 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from wxops.activities.gonogo import decide  # noqa: E402
-from wxops.activities.gonogo_operation import parse_operation  # noqa: E402
-from wxops.weather.alpha_fit import alpha_from_error_stats, error_statistics  # noqa: E402
+from wxops.activities.gonogo import decide
+from wxops.activities.gonogo_operation import parse_operation
+from wxops.weather.alpha_fit import alpha_from_error_stats, error_statistics
 
 NORA = ROOT.parent / "shared" / "data" / "real" / "nora10" / "NORA_test.txt"
 
 
 def _nora10() -> pd.DataFrame:
-    raw = pd.read_csv(NORA, sep=r"\s+", skiprows=4, header=None, usecols=[0, 1, 2, 3, 8, 16, 17],
-                      names=["y", "m", "d", "h", "wind_speed", "hs", "tp"])
+    raw = pd.read_csv(
+        NORA,
+        sep=r"\s+",
+        skiprows=4,
+        header=None,
+        usecols=[0, 1, 2, 3, 8, 16, 17],
+        names=["y", "m", "d", "h", "wind_speed", "hs", "tp"],
+    )
     t = pd.to_datetime(dict(year=raw.y, month=raw.m, day=raw.d, hour=raw.h), utc=True)
     return raw[["hs", "tp", "wind_speed"]].set_index(pd.DatetimeIndex(t, name="time")).astype(float)
 
 
 def bench_decide(h: pd.DataFrame) -> None:
-    op = parse_operation({"name": "lift", "t_pop_h": 12, "t_c_h": 6,
-                          "limits": {"hs": {"op_lim": 2.5, "alpha": "os-h101-4-1"},
-                                     "wind_speed": {"op_lim": 15, "alpha": 0.85}}})
+    op = parse_operation(
+        {
+            "name": "lift",
+            "t_pop_h": 12,
+            "t_c_h": 6,
+            "limits": {
+                "hs": {"op_lim": 2.5, "alpha": "os-h101-4-1"},
+                "wind_speed": {"op_lim": 15, "alpha": 0.85},
+            },
+        }
+    )
     fc = h.copy()
     fc.attrs["issued"] = fc.index[0]
     t0 = time.perf_counter()
@@ -62,11 +76,15 @@ def bench_decide(h: pd.DataFrame) -> None:
                 break
         go_ref.append(ok)
     t_loop = time.perf_counter() - t0
-    n_go = sum(1 + int((x["latest_start"] - x["start"]) / pd.Timedelta(hours=3)) for x in r.go_windows)
+    n_go = sum(
+        1 + int((x["latest_start"] - x["start"]) / pd.Timedelta(hours=3)) for x in r.go_windows
+    )
     same = n_go == sum(go_ref) and r.earliest_go == fc.index[go_ref.index(True)]
-    print(f"1. decide on {len(fc):,} steps ({len(fc):,} candidate starts): {t_vec:.3f} s "
-          f"(goal < 0.5 s); plain loop {t_loop:.3f} s; ratio {t_loop / t_vec:.0f}x; "
-          f"{n_go:,} GO starts, same as loop: {same}")
+    print(
+        f"1. decide on {len(fc):,} steps ({len(fc):,} candidate starts): {t_vec:.3f} s "
+        f"(goal < 0.5 s); plain loop {t_loop:.3f} s; ratio {t_loop / t_vec:.0f}x; "
+        f"{n_go:,} GO starts, same as loop: {same}"
+    )
 
 
 def bench_stats(h: pd.DataFrame) -> None:
@@ -91,8 +109,10 @@ def bench_stats(h: pd.DataFrame) -> None:
         s[1] += f - o
         s[2] += (f - o) ** 2
     t_loop = (time.perf_counter() - t0) * n / m
-    print(f"2. error_statistics on {n:,} pairs: {t_vec:.3f} s (goal < 2 s); plain loop ~{t_loop:.2f} s "
-          f"(scaled from {m:,}); ratio {t_loop / t_vec:.0f}x; {len(st)} groups")
+    print(
+        f"2. error_statistics on {n:,} pairs: {t_vec:.3f} s (goal < 2 s); plain loop ~{t_loop:.2f} s "
+        f"(scaled from {m:,}); ratio {t_loop / t_vec:.0f}x; {len(st)} groups"
+    )
 
 
 def bench_table() -> None:

@@ -41,18 +41,25 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from wxops.weather.windows import window_table
-
 from wxops.grid.engine import assemble, run_grid
 from wxops.grid.source import point_frame, synthetic_grid
+from wxops.weather.windows import window_table
 
 ERA5 = "era5-point/ERA5_lon109.94_lat15.51_20000101_20101231.csv"
-PARAMS = {"criteria": ["hs < 1.5"], "durations_h": [12.0, 24.0, 48.0], "by": "month", "seasons": None,
-          "max_gap_h": 6.0}
+PARAMS = {
+    "criteria": ["hs < 1.5"],
+    "durations_h": [12.0, 24.0, 48.0],
+    "by": "month",
+    "seasons": None,
+    "max_gap_h": 6.0,
+}
 
 
 def real_data() -> Path:
-    for cand in (ROOT.parent / "shared" / "data" / "real", ROOT.parents[1] / "shared" / "data" / "real"):
+    for cand in (
+        ROOT.parent / "shared" / "data" / "real",
+        ROOT.parents[1] / "shared" / "data" / "real",
+    ):
         if cand.is_dir():
             return cand
     sys.exit("real data folder not found beside the repository")
@@ -76,8 +83,14 @@ def peak_rss_mb() -> float:
 def cluster(n: int):
     from distributed import Client, LocalCluster
 
-    c = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                     memory_limit="4GB", silence_logs=logging.ERROR)
+    c = LocalCluster(
+        n_workers=n,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=":0",
+        memory_limit="4GB",
+        silence_logs=logging.ERROR,
+    )
     return c, Client(c)
 
 
@@ -100,13 +113,17 @@ def site_kernel_per_point(src, sample: list[tuple[int, int]]) -> tuple[float, di
     frames = {}
     for iy, ix in sample:  # only the sample's columns are generated (one block each)
         data = {v: np.asarray(a[:, iy, ix].compute(scheduler="sync")) for v, a in src.raw.items()}
-        frames[(iy, ix)] = point_frame(src.times, src.converter.canonical(data), step=src.step,
-                                       source="bench", attrs={})
+        frames[(iy, ix)] = point_frame(
+            src.times, src.converter.canonical(data), step=src.step, source="bench", attrs={}
+        )
     window_table(next(iter(frames.values())), PARAMS["criteria"], PARAMS["durations_h"], by="month")
     t0, c0 = time.perf_counter(), time.process_time()
     for f in frames.values():
         window_table(f, PARAMS["criteria"], PARAMS["durations_h"], by="month")
-    return ((time.perf_counter() - t0) / len(frames), (time.process_time() - c0) / len(frames)), frames
+    return (
+        (time.perf_counter() - t0) / len(frames),
+        (time.process_time() - c0) / len(frames),
+    ), frames
 
 
 def plain_site_loop(frames: dict, tmp: Path) -> tuple[float, dict]:
@@ -142,43 +159,59 @@ def main() -> None:
         base = base_series(args.years, tmp)
         src = synthetic_grid(base, (side, side), seed=1)
         n = side * side
-        print(f"grid: {side} x {side} = {n} points x {len(base)} hourly steps ({args.years} years, "
-              f"from {ERA5.split('/')[0]}), blocks of {src.chunks[0][0]} x {src.chunks[1][0]} points "
-              f"({len(src.chunks[0]) * len(src.chunks[1])} blocks), "
-              f"windows {PARAMS['criteria'][0]!r} x {len(PARAMS['durations_h'])} durations x 12 months")
+        print(
+            f"grid: {side} x {side} = {n} points x {len(base)} hourly steps ({args.years} years, "
+            f"from {ERA5.split('/')[0]}), blocks of {src.chunks[0][0]} x {src.chunks[1][0]} points "
+            f"({len(src.chunks[0]) * len(src.chunks[1])} blocks), "
+            f"windows {PARAMS['criteria'][0]!r} x {len(PARAMS['durations_h'])} durations x 12 months"
+        )
         print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at start")
 
         stats2, wall2, peaks = timed_run(src, 2, tmp, "full")
         per_point_grid = wall2 * 2 / n
-        print(f"\n2 workers, full grid: {wall2:.1f} s wall (goal < 300 s: {'ok' if wall2 < 300 else 'MISSED'}), "
-              f"{stats2.n_sea} points")
-        print(f"  peak resident memory per worker: {', '.join(f'{p:.0f} MB' for p in peaks)} "
-              f"(goal < 2048 MB: {'ok' if max(peaks) < 2048 else 'MISSED'})")
-        print(f"  in tasks: {stats2.task_s:.1f} worker-s, of which site kernel {stats2.kernel_s:.1f} s "
-              f"({100 * stats2.kernel_s / stats2.task_s:.0f} %; the rest: generating the block, building each "
-              f"point's series)")
+        print(
+            f"\n2 workers, full grid: {wall2:.1f} s wall (goal < 300 s: {'ok' if wall2 < 300 else 'MISSED'}), "
+            f"{stats2.n_sea} points"
+        )
+        print(
+            f"  peak resident memory per worker: {', '.join(f'{p:.0f} MB' for p in peaks)} "
+            f"(goal < 2048 MB: {'ok' if max(peaks) < 2048 else 'MISSED'})"
+        )
+        print(
+            f"  in tasks: {stats2.task_s:.1f} worker-s, of which site kernel {stats2.kernel_s:.1f} s "
+            f"({100 * stats2.kernel_s / stats2.task_s:.0f} %; the rest: generating the block, building each "
+            f"point's series)"
+        )
         engine = wall2 * 2 / stats2.kernel_s
-        print(f"  engine overhead, same run and same machine load: worker-time per point / site-kernel time "
-              f"per point (timed inside the tasks) = {engine:.2f} (goal <= 2: {'ok' if engine <= 2 else 'MISSED'})")
+        print(
+            f"  engine overhead, same run and same machine load: worker-time per point / site-kernel time "
+            f"per point (timed inside the tasks) = {engine:.2f} (goal <= 2: {'ok' if engine <= 2 else 'MISSED'})"
+        )
 
         rng = np.random.default_rng(7)
         sample = [(int(i), int(j)) for i, j in rng.integers(0, side, size=(args.sample, 2))]
         (kern, kern_cpu), frames = site_kernel_per_point(src, sample)
         ratio = per_point_grid / kern
         cpu_pp = stats2.task_cpu_s / n
-        print(f"\nper point: grid {1000 * per_point_grid:.1f} ms worker-time (wall x workers / points), "
-              f"site kernel alone {1000 * kern:.1f} ms (wall, in this process after the cluster closed, "
-              f"so under less contention): ratio {ratio:.2f}")
-        print(f"  CPU time (independent of other load): grid {1000 * cpu_pp:.1f} ms per point in the "
-              f"tasks, site kernel {1000 * kern_cpu:.1f} ms: ratio {cpu_pp / kern_cpu:.2f}")
+        print(
+            f"\nper point: grid {1000 * per_point_grid:.1f} ms worker-time (wall x workers / points), "
+            f"site kernel alone {1000 * kern:.1f} ms (wall, in this process after the cluster closed, "
+            f"so under less contention): ratio {ratio:.2f}"
+        )
+        print(
+            f"  CPU time (independent of other load): grid {1000 * cpu_pp:.1f} ms per point in the "
+            f"tasks, site kernel {1000 * kern_cpu:.1f} ms: ratio {cpu_pp / kern_cpu:.2f}"
+        )
 
         sub = max(400, n // 5)
         sside = int(round(np.sqrt(sub)))
         ssrc = synthetic_grid(base, (sside, sside), seed=1)
         _, w1, _ = timed_run(ssrc, 1, tmp, "s1")
         _, w2, _ = timed_run(ssrc, 2, tmp, "s2")
-        print(f"\nscaling on {sside * sside} points: 1 worker {w1:.1f} s, 2 workers {w2:.1f} s: speed-up "
-              f"{w1 / w2:.2f} (ideal 2 on 2 cores)")
+        print(
+            f"\nscaling on {sside * sside} points: 1 worker {w1:.1f} s, 2 workers {w2:.1f} s: speed-up "
+            f"{w1 / w2:.2f} (ideal 2 on 2 cores)"
+        )
 
         plain, tables = plain_site_loop(frames, tmp)
         ds, _ = assemble(src, "windows", PARAMS, stats2.parts_dir)
@@ -186,18 +219,31 @@ def main() -> None:
         for (iy, ix), t in tables.items():
             p = ds.isel(latitude=iy, longitude=ix)
             for _, r in t.iterrows():
-                got = p.sel(criterion=r["criterion"], duration_h=r["duration_h"], period=r["period"])
-                for v in ("p_window", "wait_mean_h", "wait_p50_h", "wait_p90_h", "n_windows", "censored"):
+                got = p.sel(
+                    criterion=r["criterion"], duration_h=r["duration_h"], period=r["period"]
+                )
+                for v in (
+                    "p_window",
+                    "wait_mean_h",
+                    "wait_p50_h",
+                    "wait_p90_h",
+                    "n_windows",
+                    "censored",
+                ):
                     a, b = float(r[v]), float(got[v])
                     assert (a == b) or (np.isnan(a) and np.isnan(b)), (iy, ix, v, a, b)
                     same += 1
-        print(f"\nplain per-point loop over the site API ({len(tables)} points ingested as sites; "
-              f"Store.series + window_table): {1000 * plain:.1f} ms per point; grid per point "
-              f"{1000 * per_point_grid:.1f} ms worker-time: ratio plain/grid {plain / per_point_grid:.2f}; "
-              f"on 2 workers the grid does a point every {1000 * wall2 / n:.1f} ms of wall time "
-              f"({plain / (wall2 / n):.1f}x the plain loop)")
+        print(
+            f"\nplain per-point loop over the site API ({len(tables)} points ingested as sites; "
+            f"Store.series + window_table): {1000 * plain:.1f} ms per point; grid per point "
+            f"{1000 * per_point_grid:.1f} ms worker-time: ratio plain/grid {plain / per_point_grid:.2f}; "
+            f"on 2 workers the grid does a point every {1000 * wall2 / n:.1f} ms of wall time "
+            f"({plain / (wall2 / n):.1f}x the plain loop)"
+        )
         print(f"  identical results at the sample points: {same} values compared, all equal")
-        print(f"\nload average at the end: {os.getloadavg()[0]:.1f} (other processes share these cores)")
+        print(
+            f"\nload average at the end: {os.getloadavg()[0]:.1f} (other processes share these cores)"
+        )
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 

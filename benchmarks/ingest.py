@@ -28,9 +28,9 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from wxops.weather.info import site_info  # noqa: E402
-from wxops.weather.ingest import ingest_files  # noqa: E402
-from wxops.weather.store import Store  # noqa: E402
+from wxops.weather.info import site_info
+from wxops.weather.ingest import ingest_files
+from wxops.weather.store import Store
 
 VARS = ["hs", "tp", "tz", "wave_dir", "wind_speed", "wind_dir"]
 
@@ -39,11 +39,17 @@ def make_csv(path: Path, n: int, seed: int = 1) -> None:
     rng = np.random.default_rng(seed)
     t = pd.date_range("1985-01-01", periods=n, freq="h")
     hs = np.exp(np.cumsum(rng.normal(0, 0.05, n)) * 0.1 + rng.normal(0, 0.1, n)).round(3)
-    df = pd.DataFrame({
-        "time": t.strftime("%Y-%m-%dT%H:%M:%SZ"), "hs": hs, "tp": (6 + 3 * hs ** 0.5).round(2),
-        "tz": (4.5 + 2 * hs ** 0.5).round(2), "wave_dir": rng.uniform(0, 360, n).round(1),
-        "wind_speed": (5 + 4 * hs).round(2), "wind_dir": rng.uniform(0, 360, n).round(1),
-    })
+    df = pd.DataFrame(
+        {
+            "time": t.strftime("%Y-%m-%dT%H:%M:%SZ"),
+            "hs": hs,
+            "tp": (6 + 3 * hs**0.5).round(2),
+            "tz": (4.5 + 2 * hs**0.5).round(2),
+            "wave_dir": rng.uniform(0, 360, n).round(1),
+            "wind_speed": (5 + 4 * hs).round(2),
+            "wind_dir": rng.uniform(0, 360, n).round(1),
+        }
+    )
     df.to_csv(path, index=False)
 
 
@@ -52,11 +58,15 @@ def reference_ingest(csv: Path, db: Path, rows: int) -> float:
     t0 = time.perf_counter()
     df = pd.read_csv(csv, nrows=rows)
     con = duckdb.connect(str(db))
-    con.execute("CREATE TABLE samples (time TIMESTAMP, " + ", ".join(f"{v} DOUBLE" for v in VARS) + ")")
+    con.execute(
+        "CREATE TABLE samples (time TIMESTAMP, " + ", ".join(f"{v} DOUBLE" for v in VARS) + ")"
+    )
     con.execute("BEGIN")
     for rec in df.itertuples(index=False):
-        con.execute("INSERT INTO samples VALUES (?, ?, ?, ?, ?, ?, ?)",
-                    [pd.Timestamp(rec.time).tz_convert(None), *rec[1:]])
+        con.execute(
+            "INSERT INTO samples VALUES (?, ?, ?, ?, ?, ?, ?)",
+            [pd.Timestamp(rec.time).tz_convert(None), *rec[1:]],
+        )
     con.execute("COMMIT")
     con.close()
     return time.perf_counter() - t0
@@ -77,8 +87,12 @@ def bench_csv(tmp: Path, n: int) -> None:
         t_info = time.perf_counter() - t0
     assert info["n_steps"] == n
     t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "wxops.cli", "--db", str(db), "info", "bench", "--format", "json"],
-                   check=True, capture_output=True, cwd=ROOT)
+    subprocess.run(
+        [sys.executable, "-m", "wxops.cli", "--db", str(db), "info", "bench", "--format", "json"],
+        check=True,
+        capture_output=True,
+        cwd=ROOT,
+    )
     t_cli = time.perf_counter() - t0
 
     sub = min(n, 5_000)
@@ -88,7 +102,9 @@ def bench_csv(tmp: Path, n: int) -> None:
     print(f"  wxops ingest        {t_ingest:7.2f} s   (goal < 3 s)")
     print(f"  site_info           {t_info:7.3f} s   (goal < 1 s)")
     print(f"  `wxops info` CLI    {t_cli:7.2f} s   (whole process, imports included)")
-    print(f"  reference           {t_ref:7.1f} s   (read_csv + per-row INSERT: {t_ref_sub:.2f} s for {sub:,} rows, scaled)")
+    print(
+        f"  reference           {t_ref:7.1f} s   (read_csv + per-row INSERT: {t_ref_sub:.2f} s for {sub:,} rows, scaled)"
+    )
     print(f"  speed-up            {t_ref / t_ingest:7.0f} x")
 
 
@@ -100,11 +116,24 @@ def make_grid(path: Path, n_time: int, ny: int, nx: int) -> None:
     base = np.exp(np.cumsum(rng.normal(0, 0.02, n_time)) * 0.2)[:, None, None]
     hs = (base * (1 + 0.1 * rng.random((1, ny, nx)))).astype("float32")
     ds = xr.Dataset(
-        {"swh": (("time", "latitude", "longitude"), hs, {"units": "m"}),
-         "pp1d": (("time", "latitude", "longitude"), (6 + 3 * np.sqrt(hs)).astype("float32"), {"units": "s"})},
-        coords={"time": t, "latitude": np.linspace(56, 55.1, ny), "longitude": np.linspace(2, 2.9, nx)},
+        {
+            "swh": (("time", "latitude", "longitude"), hs, {"units": "m"}),
+            "pp1d": (
+                ("time", "latitude", "longitude"),
+                (6 + 3 * np.sqrt(hs)).astype("float32"),
+                {"units": "s"},
+            ),
+        },
+        coords={
+            "time": t,
+            "latitude": np.linspace(56, 55.1, ny),
+            "longitude": np.linspace(2, 2.9, nx),
+        },
     )
-    enc = {v: {"dtype": "int16", "scale_factor": 0.001, "add_offset": 15.0, "_FillValue": -32767} for v in ds}
+    enc = {
+        v: {"dtype": "int16", "scale_factor": 0.001, "add_offset": 15.0, "_FillValue": -32767}
+        for v in ds
+    }
     ds.to_netcdf(path, encoding=enc)
 
 
@@ -113,18 +142,24 @@ def bench_grid(tmp: Path, n_time: int, ny: int, nx: int) -> None:
     make_grid(nc, n_time, ny, nx)
     db = tmp / "grid.duckdb"
     code = (
-        "import sys, time, resource; sys.path.insert(0, %r)\n"
+        f"import sys, time, resource; sys.path.insert(0, {str(ROOT)!r})\n"
         "from wxops.weather.store import Store\nfrom wxops.weather.ingest import ingest_files\n"
         "t0 = time.perf_counter()\n"
-        "with Store(%r) as s:\n"
-        "    reps = ingest_files(s, [%r], site='g', all_points=True, progress=False)\n"
+        f"with Store({str(db)!r}) as s:\n"
+        f"    reps = ingest_files(s, [{str(nc)!r}], site='g', all_points=True, progress=False)\n"
         "print(time.perf_counter() - t0, sum(r.n_inserted for r in reps), len(reps),"
         " resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)\n"
-    ) % (str(ROOT), str(db), str(nc))
-    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout.split()
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], check=True, capture_output=True, text=True
+    ).stdout.split()
     secs, rows, points, peak_mb = float(out[0]), int(out[1]), int(out[2]), float(out[3])
-    print(f"NetCDF grid, {ny * nx} points x {n_time:,} hourly steps ({nc.stat().st_size / 1e6:.0f} MB, int16 packed)")
-    print(f"  wxops ingest --all-points  {secs:6.1f} s   (goal < 60 s), {points} sites, {rows:,} rows")
+    print(
+        f"NetCDF grid, {ny * nx} points x {n_time:,} hourly steps ({nc.stat().st_size / 1e6:.0f} MB, int16 packed)"
+    )
+    print(
+        f"  wxops ingest --all-points  {secs:6.1f} s   (goal < 60 s), {points} sites, {rows:,} rows"
+    )
     print(f"  peak memory                {peak_mb:6.0f} MB  (goal < 2048 MB)")
 
 
@@ -136,7 +171,9 @@ def main() -> None:
         tmp = Path(d)
         bench_csv(tmp, 35_064 if args.quick else 350_640)
         bench_grid(tmp, 8_760 if args.quick else 87_600, 10, 10)
-    print(f"(this process peak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB)")
+    print(
+        f"(this process peak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB)"
+    )
 
 
 if __name__ == "__main__":

@@ -30,8 +30,13 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def peak(code: str) -> tuple[float, str]:
     """Run ``code`` in a child; (peak RSS [MB], its last stdout line)."""
-    full = code + "\nimport resource\nprint(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)\n"
-    out = subprocess.run([sys.executable, "-c", full], capture_output=True, text=True, timeout=900, cwd=ROOT)
+    full = (
+        code
+        + "\nimport resource\nprint(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", full], capture_output=True, text=True, timeout=900, cwd=ROOT
+    )
     lines = out.stdout.strip().splitlines()
     if out.returncode != 0 or not lines:
         raise RuntimeError(out.stderr[-2000:])
@@ -54,11 +59,13 @@ def short_lines(n: int) -> bytes:
     return ("time,hs\n" + "\n".join(a + "," + b for a, b in zip(t, hs)) + "\n").encode()
 
 
-INGEST = ("from wxops.weather.store import Store\nfrom wxops.weather.ingest import ingest_files\n"
-          "from wxops.weather.errors import WxopsError\n"
-          "try:\n    s = Store({db!r}); r = ingest_files(s, [{src!r}], site='m', progress=False); s.close()\n"
-          "    print(f'ingested {{r[0].n_inserted}} rows')\n"
-          "except WxopsError as e:\n    print('refused:', str(e)[-90:])\n")
+INGEST = (
+    "from wxops.weather.store import Store\nfrom wxops.weather.ingest import ingest_files\n"
+    "from wxops.weather.errors import WxopsError\n"
+    "try:\n    s = Store({db!r}); r = ingest_files(s, [{src!r}], site='m', progress=False); s.close()\n"
+    "    print(f'ingested {{r[0].n_inserted}} rows')\n"
+    "except WxopsError as e:\n    print('refused:', str(e)[-90:])\n"
+)
 
 
 def main() -> None:
@@ -69,10 +76,16 @@ def main() -> None:
         b = tmp / "bomb.csv.gz"
         bomb(b)
         mb, msg = peak(INGEST.format(db=str(tmp / "a.duckdb"), src=str(b)))
-        ref, _ = peak(f"import gzip\ndata = gzip.decompress(open({str(b)!r}, 'rb').read())\nprint(len(data))")
-        print(f"1. gzip bomb {b.stat().st_size / 1e6:.2f} MB -> 300 MB of text (limit {MAX_TEXT_BYTES >> 20} MiB)")
+        ref, _ = peak(
+            f"import gzip\ndata = gzip.decompress(open({str(b)!r}, 'rb').read())\nprint(len(data))"
+        )
+        print(
+            f"1. gzip bomb {b.stat().st_size / 1e6:.2f} MB -> 300 MB of text (limit {MAX_TEXT_BYTES >> 20} MiB)"
+        )
         print(f"   wxops ingest       peak {mb:7.0f} MB   {msg}")
-        print(f"   reference          peak {ref:7.0f} MB   (gzip.decompress of the whole file, as before)")
+        print(
+            f"   reference          peak {ref:7.0f} MB   (gzip.decompress of the whole file, as before)"
+        )
         print(f"   ratio              {ref / mb:7.1f} x less memory")
 
         plain = tmp / "short.csv"

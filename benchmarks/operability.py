@@ -19,9 +19,9 @@ import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from wxops.operability.limits import LimitTable  # noqa: E402
-from wxops.operability.operability import operability_scatter, operability_series  # noqa: E402
-from wxops.operability.scatter import scatter_diagram  # noqa: E402
+from wxops.operability.limits import LimitTable
+from wxops.operability.operability import operability_scatter, operability_series
+from wxops.operability.scatter import scatter_diagram
 
 
 def synthetic(years: int = 40, seed: int = 1) -> pd.DataFrame:
@@ -50,7 +50,11 @@ def tables(k: int = 10) -> list[LimitTable]:
     out = []
     for i in range(k):
         tz = np.arange(3.0, 15.0)
-        hs = np.clip(1.0 + 0.15 * i + 0.25 * (tz - 3) - 0.02 * (tz - 3) ** 2 + rng.normal(0, 0.05, tz.size), 0.3, None)
+        hs = np.clip(
+            1.0 + 0.15 * i + 0.25 * (tz - 3) - 0.02 * (tz - 3) ** 2 + rng.normal(0, 0.05, tz.size),
+            0.3,
+            None,
+        )
         out.append(LimitTable(f"limit {i}", "tz", tz, hs))
     return out
 
@@ -92,12 +96,16 @@ def loop_scatter(df: pd.DataFrame, he: np.ndarray, te: np.ndarray) -> np.ndarray
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--loop-tables", type=int, default=10, help="tables in the plain-loop reference")
+    ap.add_argument(
+        "--loop-tables", type=int, default=10, help="tables in the plain-loop reference"
+    )
     args = ap.parse_args()
     df = synthetic()
     tabs = tables()
-    print(f"data: {len(df):,} hourly steps ({len(df) / 8766:.0f} years), {int(df['hs'].isna().sum()):,} missing;"
-          f" {len(tabs)} limit tables; 12 months")
+    print(
+        f"data: {len(df):,} hourly steps ({len(df) / 8766:.0f} years), {int(df['hs'].isna().sum()):,} missing;"
+        f" {len(tabs)} limit tables; 12 months"
+    )
 
     t0 = time.perf_counter()
     sd = scatter_diagram(df, period="tz", by="month")
@@ -107,8 +115,10 @@ def main() -> None:
     sca = operability_scatter(df, tabs, by="month")
     t3 = time.perf_counter()
     fast = t3 - t0
-    print(f"vectorised: scatter by month {t1 - t0:.3f} s, series operability {t2 - t1:.3f} s, "
-          f"scatter operability {t3 - t2:.3f} s; total {fast:.3f} s (goal < 1 s: {'OK' if fast < 1 else 'MISSED'})")
+    print(
+        f"vectorised: scatter by month {t1 - t0:.3f} s, series operability {t2 - t1:.3f} s, "
+        f"scatter operability {t3 - t2:.3f} s; total {fast:.3f} s (goal < 1 s: {'OK' if fast < 1 else 'MISSED'})"
+    )
 
     nloop = max(1, min(args.loop_tables, len(tabs)))
     t4 = time.perf_counter()
@@ -118,17 +128,25 @@ def main() -> None:
     t6 = time.perf_counter()
     assert np.array_equal(ref_counts, sd.counts[:, 0]), "scatter counts differ from the loop"
     for k, r in enumerate(ref_ops):
-        got = ser[(ser["limit"] == tabs[k].name) & (ser["period"] != "all")]["operability"].to_numpy()
+        got = ser[(ser["limit"] == tabs[k].name) & (ser["period"] != "all")][
+            "operability"
+        ].to_numpy()
         assert np.allclose(got, r, rtol=0, atol=1e-12), f"operability of {tabs[k].name} differs"
     loop_s = (t5 - t4) + (t6 - t5) * len(tabs) / nloop
-    print(f"plain loop: scatter {t5 - t4:.2f} s, series operability {t6 - t5:.2f} s for {nloop} table(s)"
-          f" -> {loop_s:.2f} s for the same work (scatter + {len(tabs)} tables)")
+    print(
+        f"plain loop: scatter {t5 - t4:.2f} s, series operability {t6 - t5:.2f} s for {nloop} table(s)"
+        f" -> {loop_s:.2f} s for the same work (scatter + {len(tabs)} tables)"
+    )
     vec_same = (t1 - t0) + (t2 - t1)
-    print(f"ratio loop / vectorised (scatter + series operability): {loop_s / vec_same:.0f}x; results identical")
-    diff = (sca["operability"].to_numpy() - ser["operability"].to_numpy())
+    print(
+        f"ratio loop / vectorised (scatter + series operability): {loop_s / vec_same:.0f}x; results identical"
+    )
+    diff = sca["operability"].to_numpy() - ser["operability"].to_numpy()
     bound = sca["binning_bound"].to_numpy()
-    print(f"scatter vs series: max |difference| {np.abs(diff).max():.4f}, every row within its binning bound:"
-          f" {bool(np.all(np.abs(diff) <= bound + 1e-12))}")
+    print(
+        f"scatter vs series: max |difference| {np.abs(diff).max():.4f}, every row within its binning bound:"
+        f" {bool(np.all(np.abs(diff) <= bound + 1e-12))}"
+    )
 
 
 if __name__ == "__main__":

@@ -25,9 +25,9 @@ from scipy.signal import lfilter
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from wxops.weather.persistence import persistence_table  # noqa: E402
-from wxops.weather.seasons import MONTHS  # noqa: E402
-from wxops.weather.windows import window_table  # noqa: E402
+from wxops.weather.persistence import persistence_table
+from wxops.weather.seasons import MONTHS
+from wxops.weather.windows import window_table
 
 
 def synthetic_hs(years: int = 40, seed: int = 0) -> pd.DataFrame:
@@ -36,13 +36,13 @@ def synthetic_hs(years: int = 40, seed: int = 0) -> pd.DataFrame:
     idx = pd.date_range("1980-01-01", periods=n, freq="h", tz="UTC", name="time")
     rng = np.random.default_rng(seed)
     phi = 0.995
-    z = lfilter([math.sqrt(1 - phi ** 2)], [1, -phi], rng.normal(0, 1, n))
+    z = lfilter([math.sqrt(1 - phi**2)], [1, -phi], rng.normal(0, 1, n))
     season = 0.35 * np.cos(2 * np.pi * (idx.day_of_year.to_numpy() - 15) / 365.25)
     hs = np.exp(0.55 + season + 0.5 * z)
     # gaps: 200 short (1-6 h, filled) and 20 long (2-30 days, split the record)
     for length in list(rng.integers(1, 7, 200)) + list(rng.integers(48, 720, 20)):
         s = int(rng.integers(0, n - length))
-        hs[s:s + length] = np.nan
+        hs[s : s + length] = np.nan
     df = pd.DataFrame({"hs": hs}, index=idx)
     df.attrs["step_h"] = 1.0
     return df
@@ -149,18 +149,22 @@ def loop_persistence(hs, months, years, thr, max_steps):
                 a, b = per_year.get(y, (0, 0))
                 per_year[y] = (a + 1, b + ln)
         # only period-years with data for at least half their time (mean month lengths)
-        full_h = 24 * sum(MEAN_DAYS[m - 1] for m in (range(1, 13) if period == "all"
-                                                      else [period]))
+        full_h = 24 * sum(MEAN_DAYS[m - 1] for m in (range(1, 13) if period == "all" else [period]))
         kn_y = {}
         for (m, y), v in known_n.items():
             if inp(m):
                 kn_y[y] = kn_y.get(y, 0) + v
         taus = [b / a for y, (a, b) in per_year.items() if kn_y.get(y, 0) >= 0.5 * full_h]
-        out[period] = dict(Nc=len(calms), Ns=len(storms), Tc_h=float(sum(calms)),
-                           Ts_h=float(sum(storms)), p_calm=cn / kn,
-                           weibull_calm=loop_weibull([float(v) for v in calms]),
-                           weibull_storm=loop_weibull([float(v) for v in storms]),
-                           tau_c_h_p50=loop_percentile(taus, 50) if taus else float("nan"))
+        out[period] = dict(
+            Nc=len(calms),
+            Ns=len(storms),
+            Tc_h=float(sum(calms)),
+            Ts_h=float(sum(storms)),
+            p_calm=cn / kn,
+            weibull_calm=loop_weibull([float(v) for v in calms]),
+            weibull_storm=loop_weibull([float(v) for v in storms]),
+            tau_c_h_p50=loop_percentile(taus, 50) if taus else float("nan"),
+        )
     return out
 
 
@@ -170,7 +174,7 @@ def loop_windows(hs_filled, months, years, thr, n_steps):
     known = [v == v for v in hs_filled]
     calm = [known[i] and hs_filled[i] < thr for i in range(n)]
     begins = [False] * n
-    for t in range(n):          # a window begins at t: n_steps calm steps from t
+    for t in range(n):  # a window begins at t: n_steps calm steps from t
         if t + n_steps <= n:
             ok = True
             for k in range(t, t + n_steps):
@@ -200,7 +204,7 @@ def loop_windows(hs_filled, months, years, thr, n_steps):
     for t in range(n):
         if known[t]:
             key = (int(months[t]), int(years[t]))
-            yb.setdefault(key, 0)        # a year with data in the month
+            yb.setdefault(key, 0)  # a year with data in the month
             if t + n_steps <= seg_end[t]:
                 elig[key[0]] += 1
                 if begins[t]:
@@ -222,10 +226,15 @@ def loop_windows(hs_filled, months, years, thr, n_steps):
     for m in range(1, 13):
         w = waits[m]
         ys = [v > 0 for (mm, y), v in yb.items() if mm == m]
-        out[m] = dict(p_window=nb[m] / elig[m], wait_mean_h=sum(w) / len(w),
-                      wait_p50_h=loop_percentile(w, 50), wait_p90_h=loop_percentile(w, 90),
-                      n_windows=nwin[m], censored=cens[m],
-                      p_year_with_window=sum(ys) / len(ys))
+        out[m] = dict(
+            p_window=nb[m] / elig[m],
+            wait_mean_h=sum(w) / len(w),
+            wait_p50_h=loop_percentile(w, 50),
+            wait_p90_h=loop_percentile(w, 90),
+            n_windows=nwin[m],
+            censored=cens[m],
+            p_year_with_window=sum(ys) / len(ys),
+        )
     return out
 
 
@@ -242,20 +251,26 @@ def best(fn, repeat: int):
 def main() -> None:
     df = synthetic_hs()
     n = len(df)
-    print(f"series: {n:,} hourly steps ({n / 8766:.1f} years), "
-          f"{df.hs.isna().mean() * 100:.2f} % missing")
+    print(
+        f"series: {n:,} hourly steps ({n / 8766:.1f} years), "
+        f"{df.hs.isna().mean() * 100:.2f} % missing"
+    )
     thresholds = np.round(np.linspace(0.5, 5.4, 50), 2)
     crits = [f"hs < {t:g}" for t in thresholds]
     durations = [6, 12, 18, 24, 36, 48, 72, 96, 120, 168]
 
     persistence_table(df.iloc[:5000], crits[:2], by="month")  # warm-up (imports, caches)
     t_pers, tab = best(lambda: persistence_table(df, crits, by=("all", "month")), 3)
-    print(f"persistence: 50 thresholds x (year + 12 months) = {len(tab)} rows in "
-          f"{t_pers:.3f} s  (target < 1 s)  [{t_pers / 50 * 1e3:.1f} ms per threshold]")
+    print(
+        f"persistence: 50 thresholds x (year + 12 months) = {len(tab)} rows in "
+        f"{t_pers:.3f} s  (target < 1 s)  [{t_pers / 50 * 1e3:.1f} ms per threshold]"
+    )
 
     t_win, tw = best(lambda: window_table(df, "hs < 2", durations, by="month"), 3)
-    print(f"windows: 10 durations x 12 months = {len(tw)} rows in {t_win:.3f} s "
-          f"(target < 1 s)  [{t_win / 10 * 1e3:.1f} ms per duration]")
+    print(
+        f"windows: 10 durations x 12 months = {len(tw)} rows in {t_win:.3f} s "
+        f"(target < 1 s)  [{t_win / 10 * 1e3:.1f} ms per duration]"
+    )
 
     # --- plain-loop reference, 1 threshold / 1 duration, same outputs, full record
     hs = df.hs.to_numpy()
@@ -273,13 +288,18 @@ def main() -> None:
             w = row[kind]
             assert abs(w["shape"] / sh - 1) < 1e-6 and abs(w["scale_h"] / sc - 1) < 1e-6
             assert abs(w["ks"] - ks) < 1e-6
-    print(f"  plain-loop reference, 1 threshold x (year + 12 months), same statistics: "
-          f"{t_ref_p:.2f} s")
-    print(f"    vs one vectorised call for that threshold ({t_vec_p * 1e3:.0f} ms incl. fixed "
-          f"overhead): {t_ref_p / t_vec_p:.0f}x; vs the per-threshold cost of the 50-threshold "
-          f"run ({t_pers / 50 * 1e3:.1f} ms): {t_ref_p / (t_pers / 50):.0f}x  (target >= 50x)")
+    print(
+        f"  plain-loop reference, 1 threshold x (year + 12 months), same statistics: "
+        f"{t_ref_p:.2f} s"
+    )
+    print(
+        f"    vs one vectorised call for that threshold ({t_vec_p * 1e3:.0f} ms incl. fixed "
+        f"overhead): {t_ref_p / t_vec_p:.0f}x; vs the per-threshold cost of the 50-threshold "
+        f"run ({t_pers / 50 * 1e3:.1f} ms): {t_ref_p / (t_pers / 50):.0f}x  (target >= 50x)"
+    )
 
     from wxops.weather.gaps import fill_short_gaps
+
     filled, _ = fill_short_gaps(hs, 6)
     t_ref_w, refw = best(lambda: loop_windows(filled, months, years, 2.0, 24), 2)
     t_vec_w, vw = best(lambda: window_table(df, "hs < 2", [24], by="month"), 3)
@@ -288,9 +308,11 @@ def main() -> None:
         for key, val in r.items():
             assert abs(row[key] - val) <= 1e-9 * max(1.0, abs(val)), (m, key, row[key], val)
     print(f"  plain-loop reference, 1 duration x 12 months, same statistics: {t_ref_w:.2f} s")
-    print(f"    vs one vectorised call ({t_vec_w * 1e3:.0f} ms incl. fixed overhead): "
-          f"{t_ref_w / t_vec_w:.0f}x; vs the per-duration cost of the 10-duration run "
-          f"({t_win / 10 * 1e3:.1f} ms): {t_ref_w / (t_win / 10):.0f}x  (target >= 50x)")
+    print(
+        f"    vs one vectorised call ({t_vec_w * 1e3:.0f} ms incl. fixed overhead): "
+        f"{t_ref_w / t_vec_w:.0f}x; vs the per-duration cost of the 10-duration run "
+        f"({t_win / 10 * 1e3:.1f} ms): {t_ref_w / (t_win / 10):.0f}x  (target >= 50x)"
+    )
     print("the loop references' results equal the vectorised ones (asserted above)")
 
 

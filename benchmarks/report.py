@@ -33,6 +33,7 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from wxops.bundled import BUNDLED
 from wxops.reports.build import build_report
 from wxops.reports.config import load_config
 from wxops.reports.plots_data import coverage_table
@@ -41,25 +42,29 @@ from wxops.weather.hindcast_forecast import hindcast_as_forecast
 from wxops.weather.ingest import ingest_files
 from wxops.weather.store import Store
 
-from wxops.bundled import BUNDLED
-
 GOAL_S = 15.0
 
 
 def forty_years_hourly(store: Store, tmp: Path) -> pd.DataFrame:
     nora = next(b for b in BUNDLED if b.site == "nora10")
-    ingest_files(store, nora.paths(), site="src", kind="hindcast", mapping=nora.mapping, progress=False)
+    ingest_files(
+        store, nora.paths(), site="src", kind="hindcast", mapping=nora.mapping, progress=False
+    )
     src = store.series("src", variables=["hs", "tp", "wind_speed", "wave_dir"])
     hourly = src.resample("1h").interpolate("linear")
     extra = hourly.loc[:"1975-12-31 23:00"].copy()
     extra.index = extra.index + (hourly.index[-1] + pd.Timedelta(hours=1) - extra.index[0])
     rec = pd.concat([hourly, extra])
-    rec = rec.loc[: "1997-12-31 23:00"]
+    rec = rec.loc[:"1997-12-31 23:00"]
     rec.index.name = "time"
     rec.reset_index().to_csv(tmp / "forty.csv", index=False, float_format="%.3f")
     ingest_files(store, [tmp / "forty.csv"], site="nora10", kind="hindcast", progress=False)
-    fc = hindcast_as_forecast(store.series("nora10"), ["1979-12-15T06:00Z", "1979-12-15T12:00Z"],
-                              horizon_h=72, variables=["hs", "tp", "wind_speed"])
+    fc = hindcast_as_forecast(
+        store.series("nora10"),
+        ["1979-12-15T06:00Z", "1979-12-15T12:00Z"],
+        horizon_h=72,
+        variables=["hs", "tp", "wind_speed"],
+    )
     fc.drop(columns=["source", "lead_h"], errors="ignore").to_csv(tmp / "fc.csv", index=False)
     ingest_files(store, [tmp / "fc.csv"], site="nora10", kind="forecast", progress=False)
     return store.series("nora10")
@@ -105,8 +110,10 @@ def main() -> None:
         t0 = time.perf_counter()
         store = Store(tmp / "bench.duckdb")
         series = forty_years_hourly(store, tmp)
-        print(f"set-up: {len(series)} hourly steps ({series.index[0]:%Y} to {series.index[-1]:%Y}), "
-              f"{time.perf_counter() - t0:.1f} s (not timed)")
+        print(
+            f"set-up: {len(series)} hourly steps ({series.index[0]:%Y} to {series.index[-1]:%Y}), "
+            f"{time.perf_counter() - t0:.1f} s (not timed)"
+        )
         cfg = load_config(ROOT / "data" / "examples" / "report.toml")
 
         def cpu() -> tuple[float, float]:
@@ -120,8 +127,9 @@ def main() -> None:
             times: dict[str, float] = {}
             c0 = cpu()
             t = time.perf_counter()
-            rep = build_report(store, "nora10", cfg, render=render,
-                               on_section=lambda n, s: times.__setitem__(n, s))
+            rep = build_report(
+                store, "nora10", cfg, render=render, on_section=lambda n, s: times.__setitem__(n, s)
+            )
             times["build"] = time.perf_counter() - t
             t = time.perf_counter()
             n_html = len(rep.html())
@@ -145,8 +153,10 @@ def main() -> None:
         from wxops.weather.tomlfile import read_toml
 
         path = ROOT / "data" / "examples" / "report.toml"
-        warm = parse_config(read_toml(path, "report config") | {"start": "1990-01-01",
-                                                                 "end": "1991-12-31"}, source=path)
+        warm = parse_config(
+            read_toml(path, "report config") | {"start": "1990-01-01", "end": "1991-12-31"},
+            source=path,
+        )
         w = build_report(store, "nora10", warm, render=("html", "pdf"))
         w.html(), w.pdf(), w.excel()
         w.close()
@@ -160,10 +170,14 @@ def main() -> None:
         print(f"PDF   {times['pdf']:6.2f} s ({n_pdf / 1e6:.1f} MB)")
         print(f"Excel {times['excel']:6.2f} s ({n_xlsx / 1e3:.0f} kB, {len(rep.tables())} tables)")
         total = times["total"]
-        print(f"TOTAL {total:6.2f} s for {len(rep.sections)} sections, {n_fig} figures "
-              f"(goal < {GOAL_S:.0f} s: {'PASS' if total < GOAL_S else 'FAIL'})")
-        print(f"CPU   {times['cpu_self']:6.2f} s in this process + {times['cpu_workers']:.2f} s in the "
-              f"figure workers (load average now {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
+        print(
+            f"TOTAL {total:6.2f} s for {len(rep.sections)} sections, {n_fig} figures "
+            f"(goal < {GOAL_S:.0f} s: {'PASS' if total < GOAL_S else 'FAIL'})"
+        )
+        print(
+            f"CPU   {times['cpu_self']:6.2f} s in this process + {times['cpu_workers']:.2f} s in the "
+            f"figure workers (load average now {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)"
+        )
         failed = rep.failed()
         if failed:
             print("FAILED sections:", [(s.key, s.error) for s in failed])
@@ -176,10 +190,12 @@ def main() -> None:
         finally:
             del os.environ["WXOPS_REPORT_WORKERS"]
         assert rep0.html() == html_a  # the same page, drawn either way
-        print(f"serial reference (figures drawn by each writer): build {ref['build']:.2f} s, "
-              f"HTML {ref['html']:.2f} s, PDF {ref['pdf']:.2f} s, Excel {ref['excel']:.2f} s, "
-              f"TOTAL {ref['total']:.2f} s (CPU {ref['cpu_self']:.2f} s); ratio {ref['total'] / total:.2f}x "
-              "(same HTML)")
+        print(
+            f"serial reference (figures drawn by each writer): build {ref['build']:.2f} s, "
+            f"HTML {ref['html']:.2f} s, PDF {ref['pdf']:.2f} s, Excel {ref['excel']:.2f} s, "
+            f"TOTAL {ref['total']:.2f} s (CPU {ref['cpu_self']:.2f} s); ratio {ref['total'] / total:.2f}x "
+            "(same HTML)"
+        )
         rep0.close()
 
         # reference: the report's own computations against plain loops
@@ -190,8 +206,10 @@ def main() -> None:
         ref = coverage_loop(series)
         t_l = time.perf_counter() - t
         assert np.allclose([ref[y] for y in cov.index], cov["coverage_pct"])
-        print(f"coverage per year: vectorised {t_v * 1e3:.1f} ms, plain loop {t_l * 1e3:.0f} ms, "
-              f"ratio {t_l / t_v:.0f}x (same values)")
+        print(
+            f"coverage per year: vectorised {t_v * 1e3:.1f} ms, plain loop {t_l * 1e3:.0f} ms, "
+            f"ratio {t_l / t_v:.0f}x (same values)"
+        )
         from wxops.operability.scatter import scatter_diagram
 
         diag = scatter_diagram(series, period="tp")
@@ -203,8 +221,10 @@ def main() -> None:
         b = cells_loop(diag, table)
         t_l = time.perf_counter() - t
         assert np.array_equal(a, b)
-        print(f"operable cells ({a.size}): vectorised {t_v * 1e3:.2f} ms, plain loop "
-              f"{t_l * 1e3:.1f} ms, ratio {t_l / t_v:.0f}x (same cells)")
+        print(
+            f"operable cells ({a.size}): vectorised {t_v * 1e3:.2f} ms, plain loop "
+            f"{t_l * 1e3:.1f} ms, ratio {t_l / t_v:.0f}x (same cells)"
+        )
         store.close()
 
 

@@ -30,15 +30,17 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from wxops.activities.network import load_network, parse_network  # noqa: E402
-from wxops.activities.simulate import simulate  # noqa: E402
-from wxops.activities.starts import select_starts  # noqa: E402
+from wxops.activities.network import load_network, parse_network
+from wxops.activities.simulate import simulate
+from wxops.activities.starts import select_starts
 
 
 def _reference_module():
     """tests/simulate_reference.py (the plain hour-by-hour reference), importable with tests/."""
     sys.path.insert(0, str(ROOT / "tests"))
-    spec = importlib.util.spec_from_file_location("simulate_reference", ROOT / "tests" / "simulate_reference.py")
+    spec = importlib.util.spec_from_file_location(
+        "simulate_reference", ROOT / "tests" / "simulate_reference.py"
+    )
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -47,7 +49,9 @@ def _reference_module():
 def synthetic(years: int = 40, seed: int = 7) -> pd.DataFrame:
     """Hourly hs / tp / wind_speed with a seasonal cycle, AR(1) storms and gaps."""
     rng = np.random.default_rng(seed)
-    idx = pd.date_range("1980-01-01", periods=int(years * 365.25 * 24), freq="h", tz="UTC", name="time")
+    idx = pd.date_range(
+        "1980-01-01", periods=int(years * 365.25 * 24), freq="h", tz="UTC", name="time"
+    )
     n = len(idx)
     season = 1.0 + 0.45 * np.cos(2 * np.pi * (idx.day_of_year.to_numpy() - 15) / 365.25)
     e = rng.normal(size=n)
@@ -66,7 +70,7 @@ def synthetic(years: int = 40, seed: int = 7) -> pd.DataFrame:
     for k, lo, hi in ((2000, 1, 6), (60, 24, 480)):
         starts = rng.integers(0, n - hi, k)
         for s, ln in zip(starts, rng.integers(lo, hi, k)):
-            df.iloc[s:s + ln] = np.nan
+            df.iloc[s : s + ln] = np.nan
     df.attrs["step_h"] = 1.0
     return df
 
@@ -74,31 +78,79 @@ def synthetic(years: int = 40, seed: int = 7) -> pd.DataFrame:
 def network_20() -> dict:
     acts = [
         {"name": "mobilise", "duration_h": 24},
-        {"name": "load-out", "duration_h": 12, "contingency_h": 6, "limits": {"wind_speed_max": 15}},
+        {
+            "name": "load-out",
+            "duration_h": 12,
+            "contingency_h": 6,
+            "limits": {"wind_speed_max": 15},
+        },
         {"name": "sea-fasten", "duration_h": 8},
-        {"name": "transit", "duration_h": 30, "mode": "interruptible",
-         "limits": {"hs_max": 3.5, "wind_speed_max": 20}},
-        {"name": "survey", "duration_h": 12, "mode": "interruptible", "limits": {"hs_max": 2.5},
-         "after": ["mobilise"]},
-        {"name": "anchor", "duration_h": 10, "contingency_h": 5, "limits": {"hs_max": 2.5},
-         "after": ["transit", "survey"]},
+        {
+            "name": "transit",
+            "duration_h": 30,
+            "mode": "interruptible",
+            "limits": {"hs_max": 3.5, "wind_speed_max": 20},
+        },
+        {
+            "name": "survey",
+            "duration_h": 12,
+            "mode": "interruptible",
+            "limits": {"hs_max": 2.5},
+            "after": ["mobilise"],
+        },
+        {
+            "name": "anchor",
+            "duration_h": 10,
+            "contingency_h": 5,
+            "limits": {"hs_max": 2.5},
+            "after": ["transit", "survey"],
+        },
         {"name": "ballast", "duration_h": 6},
-        {"name": "rig", "duration_h": 6, "contingency_h": 6, "limits": {"hs_max": 2.0, "wind_speed_max": 15}},
-        {"name": "lift 1", "duration_h": 8, "contingency_h": 8,
-         "limits": {"hs_max": 1.8, "wind_speed_max": 12, "tp_min": 5}},
+        {
+            "name": "rig",
+            "duration_h": 6,
+            "contingency_h": 6,
+            "limits": {"hs_max": 2.0, "wind_speed_max": 15},
+        },
+        {
+            "name": "lift 1",
+            "duration_h": 8,
+            "contingency_h": 8,
+            "limits": {"hs_max": 1.8, "wind_speed_max": 12, "tp_min": 5},
+        },
         {"name": "set-down 1", "duration_h": 4, "contingency_h": 4, "limits": {"hs_max": 2.0}},
         {"name": "grout 1", "duration_h": 12, "mode": "interruptible", "limits": {"hs_max": 2.5}},
-        {"name": "lift 2", "duration_h": 8, "contingency_h": 8,
-         "limits": {"hs_max": 1.8, "wind_speed_max": 12, "tp_min": 5}, "after": ["set-down 1"]},
+        {
+            "name": "lift 2",
+            "duration_h": 8,
+            "contingency_h": 8,
+            "limits": {"hs_max": 1.8, "wind_speed_max": 12, "tp_min": 5},
+            "after": ["set-down 1"],
+        },
         {"name": "set-down 2", "duration_h": 4, "contingency_h": 4, "limits": {"hs_max": 2.0}},
         {"name": "grout 2", "duration_h": 12, "mode": "interruptible", "limits": {"hs_max": 2.5}},
-        {"name": "hook-up", "duration_h": 36, "mode": "interruptible", "limits": {"wind_speed_max": 18},
-         "after": ["grout 1", "grout 2"]},
-        {"name": "ROV check", "duration_h": 6, "contingency_h": 3, "limits": {"hs_max": 3.0},
-         "after": ["set-down 2"]},
+        {
+            "name": "hook-up",
+            "duration_h": 36,
+            "mode": "interruptible",
+            "limits": {"wind_speed_max": 18},
+            "after": ["grout 1", "grout 2"],
+        },
+        {
+            "name": "ROV check",
+            "duration_h": 6,
+            "contingency_h": 3,
+            "limits": {"hs_max": 3.0},
+            "after": ["set-down 2"],
+        },
         {"name": "de-ballast", "duration_h": 6, "after": ["ROV check"]},
-        {"name": "recover anchors", "duration_h": 10, "contingency_h": 5, "limits": {"hs_max": 2.5},
-         "after": ["hook-up", "de-ballast"]},
+        {
+            "name": "recover anchors",
+            "duration_h": 10,
+            "contingency_h": 5,
+            "limits": {"hs_max": 2.5},
+            "after": ["hook-up", "de-ballast"],
+        },
         {"name": "return", "duration_h": 30, "mode": "interruptible", "limits": {"hs_max": 4.5}},
         {"name": "demobilise", "duration_h": 12},
     ]
@@ -133,8 +185,10 @@ def best_of(fn, repeat: int = 3) -> tuple[float, object]:
 def main() -> None:
     t0 = time.perf_counter()
     df = synthetic()
-    print(f"synthetic hourly series: {len(df):,} steps ({len(df) / 8766:.1f} years), "
-          f"{df['hs'].isna().mean():.1%} missing; built in {time.perf_counter() - t0:.1f} s")
+    print(
+        f"synthetic hourly series: {len(df):,} steps ({len(df) / 8766:.1f} years), "
+        f"{df['hs'].isna().mean():.1%} missing; built in {time.perf_counter() - t0:.1f} s"
+    )
     spec = network_20()
     net = parse_network(spec)
     hourly = select_starts(df.index, "hourly")
@@ -145,9 +199,11 @@ def main() -> None:
     simulate(df, net, starts=hourly)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
-    print(f"20 activities, hourly starts ({len(hourly):,}): {t_h:.3f} s  (goal < 1 s); "
-          f"peak traced memory {peak / 2**20:.0f} MiB (goal < 2048); "
-          f"{res.n_censored} censored, P50 {np.nanmedian(res.duration_h):.0f} h")
+    print(
+        f"20 activities, hourly starts ({len(hourly):,}): {t_h:.3f} s  (goal < 1 s); "
+        f"peak traced memory {peak / 2**20:.0f} MiB (goal < 2048); "
+        f"{res.n_censored} censored, P50 {np.nanmedian(res.duration_h):.0f} h"
+    )
     t_d, _ = best_of(lambda: simulate(df, net, starts=daily), repeat=7)
     print(f"20 activities, daily starts ({len(daily):,}): {t_d:.3f} s  (goal < 0.1 s)")
 
@@ -166,9 +222,11 @@ def main() -> None:
     want = np.array([np.nan if g is None else g - s for g, s in zip(got, sub)], dtype=float)
     same = np.array_equal(fast.duration_h, want, equal_nan=True)
     scaled = t_fill + per * len(hourly)
-    print(f"hour-by-hour reference: {per * 1e3:.2f} ms per start on {len(sub)} starts "
-          f"(+ {t_fill:.2f} s gap filling) -> {scaled:,.0f} s for all hourly starts; "
-          f"ratio {scaled / t_h:,.0f}x (goal >= 100x); identical on the subset: {same}")
+    print(
+        f"hour-by-hour reference: {per * 1e3:.2f} ms per start on {len(sub)} starts "
+        f"(+ {t_fill:.2f} s gap filling) -> {scaled:,.0f} s for all hourly starts; "
+        f"ratio {scaled / t_h:,.0f}x (goal >= 100x); identical on the subset: {same}"
+    )
 
     # METHODS 8: calendars, a group and a restart rule.
     df.attrs.update(lat=56.5, lon=3.2)
@@ -179,29 +237,36 @@ def main() -> None:
     t_first = time.perf_counter() - t1
     t_cal, rcal = best_of(lambda: simulate(df, cnet, starts=hourly))
     n_restart = int((rcal.reason == "restarts").sum())
-    print(f"20 activities with daylight, hours, a group and a restart, hourly starts: {t_cal:.3f} s "
-          f"(first call {t_first:.3f} s with the daylight/hours masks; goal < 2 s); "
-          f"{t_cal / t_h:.2f}x the plain network (goal <= 3x); censored {rcal.n_censored} "
-          f"(end {rcal.n_censored_by('end')}, gap {rcal.n_censored_by('gap')}, restarts {n_restart}); "
-          f"P50 {np.nanmedian(rcal.duration_h):.0f} h, calendar_h P50 {np.nanmedian(rcal.calendar_h):.0f} h")
+    print(
+        f"20 activities with daylight, hours, a group and a restart, hourly starts: {t_cal:.3f} s "
+        f"(first call {t_first:.3f} s with the daylight/hours masks; goal < 2 s); "
+        f"{t_cal / t_h:.2f}x the plain network (goal <= 3x); censored {rcal.n_censored} "
+        f"(end {rcal.n_censored_by('end')}, gap {rcal.n_censored_by('gap')}, restarts {n_restart}); "
+        f"P50 {np.nanmedian(rcal.duration_h):.0f} h, calendar_h P50 {np.nanmedian(rcal.calendar_h):.0f} h"
+    )
     sub_c = sub[:40]
     t1 = time.perf_counter()
-    got_c = ref.reference(cspec, filled, 1.0, sub_c, max_gap_h=None, t_first=str(df.index[0]),
-                          lat=56.5, lon=3.2)
+    got_c = ref.reference(
+        cspec, filled, 1.0, sub_c, max_gap_h=None, t_first=str(df.index[0]), lat=56.5, lon=3.2
+    )
     per_c = (time.perf_counter() - t1) / len(sub_c)
     fast_c = simulate(df, cnet, starts=df.index[sub_c])
     want_c = np.array([np.nan if g is None else g - s for g, s in zip(got_c, sub_c)], dtype=float)
     same_c = np.array_equal(fast_c.duration_h, want_c, equal_nan=True)
     scaled_c = t_fill + per_c * len(hourly)
-    print(f"hour-by-hour reference with calendars and restarts: {per_c * 1e3:.1f} ms per start -> "
-          f"{scaled_c:,.0f} s for all hourly starts; ratio {scaled_c / t_cal:,.0f}x (goal >= 100x); "
-          f"identical on {len(sub_c)} starts: {same_c}")
+    print(
+        f"hour-by-hour reference with calendars and restarts: {per_c * 1e3:.1f} ms per start -> "
+        f"{scaled_c:,.0f} s for all hourly starts; ratio {scaled_c / t_cal:,.0f}x (goal >= 100x); "
+        f"identical on {len(sub_c)} starts: {same_c}"
+    )
 
     camp = load_network(ROOT / "data" / "examples" / "network_campaign.toml")
     t_c, rc = best_of(lambda: simulate(df, camp, starts=daily), repeat=2)
-    print(f"campaign, {len(camp)} activities (60 repeats), daily starts ({len(daily):,}): "
-          f"{t_c:.3f} s (goal < 5 s); P50 {np.nanmedian(rc.duration_h):.0f} h, "
-          f"{rc.n_censored} censored")
+    print(
+        f"campaign, {len(camp)} activities (60 repeats), daily starts ({len(daily):,}): "
+        f"{t_c:.3f} s (goal < 5 s); P50 {np.nanmedian(rc.duration_h):.0f} h, "
+        f"{rc.n_censored} censored"
+    )
 
 
 if __name__ == "__main__":

@@ -24,6 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
 from forecast_samples import ar1_archive
+
 from wxops.activities.gonogo import GO, decide
 from wxops.activities.gonogo_operation import parse_operation
 from wxops.activities.verify import verify
@@ -41,13 +42,27 @@ def main() -> None:
     vals = ar1_archive(hs, issues, horizon_h=48, n_members=m, phi=0.9, sigma=0.12, seed=1)
     n_i, n_m, n_l = vals.shape
     issued = np.repeat(issues.as_unit("ns").asi8, n_m * n_l)
-    arch = pd.DataFrame({"issued": pd.to_datetime(issued, utc=True),
-                         "member": np.tile(np.repeat(np.arange(n_m), n_l), n_i),
-                         "time": pd.to_datetime(issued + np.tile(LEADS, n_i * n_m) * 3_600_000_000_000, utc=True),
-                         "hs": vals.ravel()})
+    arch = pd.DataFrame(
+        {
+            "issued": pd.to_datetime(issued, utc=True),
+            "member": np.tile(np.repeat(np.arange(n_m), n_l), n_i),
+            "time": pd.to_datetime(
+                issued + np.tile(LEADS, n_i * n_m) * 3_600_000_000_000, utc=True
+            ),
+            "hs": vals.ravel(),
+        }
+    )
     truth = hs.to_frame("hs")
-    op = parse_operation({"name": "lift", "t_pop_h": 12, "t_c_h": 6, "start_at": "06:00", "p_accept": 0.1,
-                          "limits": {"hs": {"op_lim": 2.5, "alpha": "os-h101-4-1"}}})
+    op = parse_operation(
+        {
+            "name": "lift",
+            "t_pop_h": 12,
+            "t_c_h": 6,
+            "start_at": "06:00",
+            "p_accept": 0.1,
+            "limits": {"hs": {"op_lim": 2.5, "alpha": "os-h101-4-1"}},
+        }
+    )
     t0 = time.perf_counter()
     v = verify(op, arch, truth)
     t_vec = time.perf_counter() - t0
@@ -64,12 +79,16 @@ def main() -> None:
         d = decide(op, members=frames, now=t)
         same += (d.decision == GO) == bool(v.issues["go"].iloc[i])
     t_loop = (time.perf_counter() - t0) * len(issues) / n_ref
-    print(f"archive: {len(issues)} issues x {m} members x {LEADS.size} leads = {len(arch):,} values")
+    print(
+        f"archive: {len(issues)} issues x {m} members x {LEADS.size} leads = {len(arch):,} values"
+    )
     print(f"verify (vectorised, incl. a 21-point p_accept curve): {t_vec:.2f} s")
     print(f"plain loop over issues (decide per issue), scaled from {n_ref}: {t_loop:.1f} s")
     print(f"ratio loop / vectorised: {t_loop / t_vec:.0f}x; same decision on {same}/{n_ref} issues")
-    print(f"result: {v.n_issues} issues with truth, {v.n_no_truth} without; GO {v.go_safe} safe / "
-          f"{v.go_exceed} exceeded; NO-GO {v.nogo_safe} safe / {v.nogo_exceed} exceeded")
+    print(
+        f"result: {v.n_issues} issues with truth, {v.n_no_truth} without; GO {v.go_safe} safe / "
+        f"{v.go_exceed} exceeded; NO-GO {v.nogo_safe} safe / {v.nogo_exceed} exceeded"
+    )
     print("goal < 10 s:", "met" if t_vec < 10 else "NOT met")
 
 

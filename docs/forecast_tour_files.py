@@ -22,9 +22,9 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from forecast_samples import ar1_archive, write_grib, write_netcdf_archive  # noqa: E402
+from forecast_samples import ar1_archive, write_grib, write_netcdf_archive
 
-from wxops.weather.readers import read_file  # noqa: E402
+from wxops.weather.readers import read_file
 
 SITE = (43.525, -70.141)
 LEADS = np.arange(0, 49)
@@ -33,15 +33,32 @@ LEADS = np.arange(0, 49)
 def main(out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
     [r] = read_file(ROOT / "data" / "ndbc44007_A.txt.gz")
-    hs = r.frame["hs"]["2004-09-25":"2005-02-05"].asfreq("1h").interpolate(limit=3, limit_area="inside")
+    hs = (
+        r.frame["hs"]["2004-09-25":"2005-02-05"]
+        .asfreq("1h")
+        .interpolate(limit=3, limit_area="inside")
+    )
     issues = pd.date_range("2004-10-01 12:00", "2005-01-27 12:00", freq="1D", tz="UTC")
     vals = ar1_archive(hs, issues, horizon_h=48, n_members=10, phi=0.9, sigma=0.12, seed=13)
-    what = "NDBC 44007 Hs + seeded AR(1) lead-time errors (phi 0.9, sigma 0.12 m, seed 13), 10 members"
-    write_netcdf_archive(out / "ens_archive.nc", vals, issues=issues, leads_h=LEADS, ensemble=True, what=what)
+    what = (
+        "NDBC 44007 Hs + seeded AR(1) lead-time errors (phi 0.9, sigma 0.12 m, seed 13), 10 members"
+    )
+    write_netcdf_archive(
+        out / "ens_archive.nc", vals, issues=issues, leads_h=LEADS, ensemble=True, what=what
+    )
     i = issues.get_loc(pd.Timestamp("2004-12-16 12:00", tz="UTC"))
-    write_grib(out / "ens_latest.grib2", vals[i:i + 1], issues=issues[i:i + 1], leads_h=LEADS, site=SITE,
-               members=10, what=what)
-    print(f"wrote {out / 'ens_archive.nc'} ({len(issues)} issues) and {out / 'ens_latest.grib2'} (1 issue)")
+    write_grib(
+        out / "ens_latest.grib2",
+        vals[i : i + 1],
+        issues=issues[i : i + 1],
+        leads_h=LEADS,
+        site=SITE,
+        members=10,
+        what=what,
+    )
+    print(
+        f"wrote {out / 'ens_archive.nc'} ({len(issues)} issues) and {out / 'ens_latest.grib2'} (1 issue)"
+    )
 
 
 if __name__ == "__main__":

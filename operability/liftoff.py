@@ -30,7 +30,7 @@ def hit_probability(tau: float | np.ndarray) -> float | np.ndarray:
     ``exp(tau^2/4) erfc(tau/2)`` is evaluated as ``erfcx(tau/2)`` (no overflow).
     """
     t = np.asarray(tau, dtype=float)
-    p = 0.5 * np.exp(-t**2 / 2.0) * (1.0 - math.sqrt(math.pi) / 2.0 * t * erfcx(t / 2.0))
+    p = 0.5 * np.exp(-(t**2) / 2.0) * (1.0 - math.sqrt(math.pi) / 2.0 * t * erfcx(t / 2.0))
     return float(p) if p.ndim == 0 else p
 
 
@@ -60,8 +60,9 @@ class BargeHit:
         return asdict(self)
 
 
-def barge_hit(hoist_speed_mps: float, tz_s: float, probability: float, *,
-              sigma_per_hs: float = 0.25) -> BargeHit:
+def barge_hit(
+    hoist_speed_mps: float, tz_s: float, probability: float, *, sigma_per_hs: float = 0.25
+) -> BargeHit:
     """Limiting sigma and Hs for one Tz, RP-H103 9.5.2.4.
 
     Parameters
@@ -78,14 +79,26 @@ def barge_hit(hoist_speed_mps: float, tz_s: float, probability: float, *,
         raise InputError(f"sigma per unit Hs must be > 0, got {sigma_per_hs:g}")
     tau = tau_for_probability(probability)
     sigma = hoist_speed_mps * tz_s / tau
-    return BargeHit(tau=tau, sigma_max_m=sigma, hs_max_m=sigma / sigma_per_hs,
-                    hoist_speed_mps=hoist_speed_mps, tz_s=tz_s, probability=probability,
-                    sigma_per_hs=sigma_per_hs)
+    return BargeHit(
+        tau=tau,
+        sigma_max_m=sigma,
+        hs_max_m=sigma / sigma_per_hs,
+        hoist_speed_mps=hoist_speed_mps,
+        tz_s=tz_s,
+        probability=probability,
+        sigma_per_hs=sigma_per_hs,
+    )
 
 
-def barge_hit_table(hoist_speed_mps: float, probability: float, tz_s: np.ndarray, *,
-                    sigma_per_hs: np.ndarray | float = 0.25, tz_relative_s: np.ndarray | None = None,
-                    name: str | None = None) -> LimitTable:
+def barge_hit_table(
+    hoist_speed_mps: float,
+    probability: float,
+    tz_s: np.ndarray,
+    *,
+    sigma_per_hs: np.ndarray | float = 0.25,
+    tz_relative_s: np.ndarray | None = None,
+    name: str | None = None,
+) -> LimitTable:
     """A limiting-Hs table in Tz from the 9.5.2 criterion.
 
     ``sigma_per_hs`` [m/m] may vary with Tz (a relative-motion transfer
@@ -99,5 +112,9 @@ def barge_hit_table(hoist_speed_mps: float, probability: float, tz_s: np.ndarray
         raise InputError("sigma per unit Hs must be > 0 at every Tz")
     tau = tau_for_probability(probability)
     hs = hoist_speed_mps * tzr / tau / sig
-    return LimitTable(name=name or f"barge hit U={hoist_speed_mps:g} m/s P<{probability:g}",
-                      period_variable="tz", periods_s=tz, hs_max_m=hs)
+    return LimitTable(
+        name=name or f"barge hit U={hoist_speed_mps:g} m/s P<{probability:g}",
+        period_variable="tz",
+        periods_s=tz,
+        hs_max_m=hs,
+    )

@@ -45,7 +45,6 @@ Missing values
 from __future__ import annotations
 
 import itertools
-
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -111,22 +110,27 @@ class LimitTable:
 
     # --- loading (parsers live in limits_io) ---
     @classmethod
-    def from_csv(cls, path: str | Path, *, name: str | None = None) -> "LimitTable":
+    def from_csv(cls, path: str | Path, *, name: str | None = None) -> LimitTable:
         """Read a CSV table (see :func:`wxops.operability.limits_io.read_csv_table`)."""
         from wxops.operability.limits_io import read_csv_table
 
         return read_csv_table(path, name=name)
 
     @classmethod
-    def from_toml(cls, source: str | Path | Mapping[str, Any], *, name: str | None = None,
-                  where: str | None = None) -> "LimitTable":
+    def from_toml(
+        cls,
+        source: str | Path | Mapping[str, Any],
+        *,
+        name: str | None = None,
+        where: str | None = None,
+    ) -> LimitTable:
         """Read a TOML file or an inline mapping (see :func:`wxops.operability.limits_io.table_from_mapping`)."""
         from wxops.operability.limits_io import read_toml_table
 
         return read_toml_table(source, name=name, where=where)
 
     @classmethod
-    def load(cls, path: str | Path) -> "LimitTable":
+    def load(cls, path: str | Path) -> LimitTable:
         """``.toml`` -> :meth:`from_toml`, anything else -> :meth:`from_csv`."""
         return load_limit_table(path)
 
@@ -227,25 +231,31 @@ def limit_variables(table: LimitTable | Sequence[LimitTable]) -> set[str]:
     return out
 
 
-def relative_direction(wave_dir_deg: np.ndarray, heading_deg: float | np.ndarray | None) -> np.ndarray:
+def relative_direction(
+    wave_dir_deg: np.ndarray, heading_deg: float | np.ndarray | None
+) -> np.ndarray:
     """``(wave_dir - heading) mod 360`` [deg]; 0 = head seas (waves from ahead)."""
     w = np.asarray(wave_dir_deg, dtype=float)
     return w % 360.0 if heading_deg is None else (w - np.asarray(heading_deg, dtype=float)) % 360.0
 
 
-def period_source(table: LimitTable, frame: pd.DataFrame, *, gamma: GammaArg = None
-                  ) -> tuple[np.ndarray, str | None]:
+def period_source(
+    table: LimitTable, frame: pd.DataFrame, *, gamma: GammaArg = None
+) -> tuple[np.ndarray, str | None]:
     """The period series to evaluate ``table`` at, and a note when it was converted.
 
     Uses ``frame[table.period_variable]`` when present; otherwise converts
     ``tp``/``tz``/``tm01`` (in that order of preference) with the RP-H103
     2.2.6.8 relations (``gamma`` None = PM, a number, or ``"auto"``).
     """
-    return frame_period(frame, table.period_variable, gamma=gamma, what=f"limit table {table.name!r}")
+    return frame_period(
+        frame, table.period_variable, gamma=gamma, what=f"limit table {table.name!r}"
+    )
 
 
-def frame_period(frame: pd.DataFrame, want: str, *, gamma: GammaArg = None,
-                 what: str = "the analysis") -> tuple[np.ndarray, str | None]:
+def frame_period(
+    frame: pd.DataFrame, want: str, *, gamma: GammaArg = None, what: str = "the analysis"
+) -> tuple[np.ndarray, str | None]:
     """``frame[want]`` (``"tz"`` or ``"tp"``) [s], converted from the other period when absent.
 
     Returns the values and a note naming the relation used (None when not converted).
@@ -255,8 +265,10 @@ def frame_period(frame: pd.DataFrame, want: str, *, gamma: GammaArg = None,
     other = "tp" if want == "tz" else "tz"
     have = other if other in frame.columns else ("tm01" if "tm01" in frame.columns else None)
     if have is None:
-        raise DataError(f"{what} needs {want!r} (or {other!r}/'tm01' to convert);"
-                        f" the series has {sorted(map(str, frame.columns))}")
+        raise DataError(
+            f"{what} needs {want!r} (or {other!r}/'tm01' to convert);"
+            f" the series has {sorted(map(str, frame.columns))}"
+        )
     x = frame[have].to_numpy(dtype=float)
     hs = frame["hs"].to_numpy(dtype=float) if "hs" in frame.columns else np.full(x.shape, np.nan)
     label = _gamma_label(gamma)
@@ -272,15 +284,24 @@ def frame_period(frame: pd.DataFrame, want: str, *, gamma: GammaArg = None,
         note = f"{want} converted from {have} with the default gamma rule (RP-H103 2.2.6.9)"
         return np.asarray(values, dtype=float), note
     g = None if gamma is None else float(gamma)
-    tp = x if have == "tp" else (spectra.tp_from_tz(x, g) if have == "tz" else spectra.tp_from_t1(x, g))
+    tp = (
+        x
+        if have == "tp"
+        else (spectra.tp_from_tz(x, g) if have == "tz" else spectra.tp_from_t1(x, g))
+    )
     values = tp if want == "tp" else spectra.tz_from_tp(tp, g)
     return np.asarray(values, dtype=float), (
-        f"{want} converted from {have}: {conversion_text(want, have, gamma)} ({label}, RP-H103 2.2.6.8)")
+        f"{want} converted from {have}: {conversion_text(want, have, gamma)} ({label}, RP-H103 2.2.6.8)"
+    )
 
 
 def conversion_factor(want: str, have: str, gamma: float | None = None) -> float:
     """``want = factor * have`` for a fixed gamma (None = PM); periods ``tz``, ``tp``, ``tm01``."""
-    to_tp = {"tp": 1.0, "tz": 1.0 / spectra.tz_over_tp(gamma), "tm01": 1.0 / spectra.t1_over_tp(gamma)}
+    to_tp = {
+        "tp": 1.0,
+        "tz": 1.0 / spectra.tz_over_tp(gamma),
+        "tm01": 1.0 / spectra.t1_over_tp(gamma),
+    }
     return to_tp[have] / to_tp[want]
 
 
@@ -308,9 +329,13 @@ def _gamma_label(gamma: GammaArg) -> str:
     return f"JONSWAP gamma {float(gamma):g}"
 
 
-def workable_with_note(table: LimitTable | Sequence[LimitTable], frame: pd.DataFrame, *,
-                       heading_deg: float | None = None, gamma: GammaArg = None
-                       ) -> tuple[np.ndarray, list[str]]:
+def workable_with_note(
+    table: LimitTable | Sequence[LimitTable],
+    frame: pd.DataFrame,
+    *,
+    heading_deg: float | None = None,
+    gamma: GammaArg = None,
+) -> tuple[np.ndarray, list[str]]:
     """Like :func:`table_workable`, also returning the period-conversion notes (one per conversion).
 
     Several tables combine as the most restrictive: a step is workable when
@@ -331,7 +356,9 @@ def workable_with_note(table: LimitTable | Sequence[LimitTable], frame: pd.DataF
         direction = None
         if t.directional:
             if "wave_dir" not in frame.columns:
-                raise DataError(f"limit table {t.name!r} is directional but the series has no 'wave_dir'")
+                raise DataError(
+                    f"limit table {t.name!r} is directional but the series has no 'wave_dir'"
+                )
             direction = relative_direction(frame["wave_dir"].to_numpy(dtype=float), heading_deg)
         limit = t.hs_max(period, direction)
         with np.errstate(invalid="ignore"):
@@ -339,8 +366,13 @@ def workable_with_note(table: LimitTable | Sequence[LimitTable], frame: pd.DataF
     return ok, notes
 
 
-def table_workable(table: LimitTable | Sequence[LimitTable], frame: pd.DataFrame, *,
-                   heading_deg: float | None = None, gamma: GammaArg = None) -> np.ndarray:
+def table_workable(
+    table: LimitTable | Sequence[LimitTable],
+    frame: pd.DataFrame,
+    *,
+    heading_deg: float | None = None,
+    gamma: GammaArg = None,
+) -> np.ndarray:
     """Boolean per step: ``frame.hs < hs_max(period, direction)`` (missing -> False).
 
     Parameters
@@ -367,8 +399,10 @@ def combine(tables: Sequence[LimitTable], *, name: str | None = None) -> LimitTa
         raise ConfigError("combine: no limit table given")
     pv = {t.period_variable for t in tables}
     if len(pv) > 1 or any(t.directional for t in tables):
-        raise ConfigError("combine: tables must share the period variable and be non-directional;"
-                          " evaluate them together with table_workable instead")
+        raise ConfigError(
+            "combine: tables must share the period variable and be non-directional;"
+            " evaluate them together with table_workable instead"
+        )
     lo = max([t.periods_s[0] for t in tables if not t.extrapolate], default=None)
     hi = min([t.periods_s[-1] for t in tables if not t.extrapolate], default=None)
     grid = np.unique(np.concatenate([t.periods_s for t in tables]))
@@ -386,5 +420,10 @@ def combine(tables: Sequence[LimitTable], *, name: str | None = None) -> LimitTa
     if extra:
         grid = np.unique(np.concatenate([grid, *extra]))
     hs = np.min([np.interp(grid, t.periods_s, t.hs_max_2d[0]) for t in tables], axis=0)
-    return LimitTable(name=name or " & ".join(t.name for t in tables), period_variable=pv.pop(),
-                      periods_s=grid, hs_max_m=hs, extrapolate=all(t.extrapolate for t in tables))
+    return LimitTable(
+        name=name or " & ".join(t.name for t in tables),
+        period_variable=pv.pop(),
+        periods_s=grid,
+        hs_max_m=hs,
+        extrapolate=all(t.extrapolate for t in tables),
+    )

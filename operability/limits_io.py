@@ -44,8 +44,16 @@ import numpy as np
 from wxops.weather.errors import ConfigError
 from wxops.weather.tomlfile import read_toml
 
-__all__ = ["validate_arrays", "read_csv_table", "read_toml_table", "table_from_mapping",
-           "PERIOD_COLUMNS", "HS_COLUMNS", "DIRECTION_COLUMNS", "format_csv"]
+__all__ = [
+    "validate_arrays",
+    "read_csv_table",
+    "read_toml_table",
+    "table_from_mapping",
+    "PERIOD_COLUMNS",
+    "HS_COLUMNS",
+    "DIRECTION_COLUMNS",
+    "format_csv",
+]
 
 PERIOD_COLUMNS = {"tz": "tz", "tz_s": "tz", "tp": "tp", "tp_s": "tp"}
 HS_COLUMNS = ("hs_max", "hs_max_m", "hsmax")
@@ -98,11 +106,15 @@ def validate_arrays(t: Any) -> None:
     elif np.any(np.isnan(h)):
         problems.append("hs_max has missing values")
     elif np.any(np.isinf(h)):  # inf would silently mean "no limit": say so instead
-        problems.append("hs_max must be finite (an infinite Hs_max would mean no limit; leave the period out)")
+        problems.append(
+            "hs_max must be finite (an infinite Hs_max would mean no limit; leave the period out)"
+        )
     elif np.any(h < 0):
         problems.append(f"hs_max must be >= 0 m, got {h[h < 0].tolist()}")
     if t.direction_method not in ("nearest", "interpolate"):
-        problems.append(f"direction_method must be 'nearest' or 'interpolate', got {t.direction_method!r}")
+        problems.append(
+            f"direction_method must be 'nearest' or 'interpolate', got {t.direction_method!r}"
+        )
     if problems:
         raise ConfigError(f"{where}: invalid limit table: " + "; ".join(problems))
 
@@ -115,8 +127,9 @@ def _num(text: str) -> float | None:
     return v
 
 
-def read_csv_table(path: str | Path, *, name: str | None = None,
-                   value_columns: tuple[str, ...] = HS_COLUMNS):
+def read_csv_table(
+    path: str | Path, *, name: str | None = None, value_columns: tuple[str, ...] = HS_COLUMNS
+):
     """Parse a CSV limiting-Hs table (long or wide form, see module docstring).
 
     ``value_columns`` names the accepted value column (default ``hs_max``);
@@ -159,8 +172,10 @@ def read_csv_table(path: str | Path, *, name: str | None = None,
             what = f"several period columns {pcols}"
         else:
             what = "no period column"
-        raise ConfigError(f"{path}, line {header_line}: {what}: the table needs exactly one of "
-                          f"'tz' or 'tp' [s] (columns: {cols})")
+        raise ConfigError(
+            f"{path}, line {header_line}: {what}: the table needs exactly one of "
+            f"'tz' or 'tp' [s] (columns: {cols})"
+        )
     pcol = pcols[0]
     pvar = PERIOD_COLUMNS[pcol]
     ip = cols.index(pcol)
@@ -168,7 +183,9 @@ def read_csv_table(path: str | Path, *, name: str | None = None,
     dcol = next((c for c in cols if c in DIRECTION_COLUMNS), None)
     wide = [c for c in cols if c != pcol and _num(c) is not None]
     if hcol is None and not wide:
-        raise ConfigError(f"{path}, line {header_line}: no {value_columns[0]!r} column (columns: {cols})")
+        raise ConfigError(
+            f"{path}, line {header_line}: no {value_columns[0]!r} column (columns: {cols})"
+        )
     data: dict[float, list[tuple[int, float, float]]] = {}
     for lineno, rec in rows[1:]:
         rec = [r.strip() for r in rec]
@@ -203,14 +220,18 @@ def read_csv_table(path: str | Path, *, name: str | None = None,
         per = [r[1] for r in recs]
         for a, b in zip(recs[:-1], recs[1:]):
             if b[1] <= a[1]:
-                problems.append(f"line {b[0]}: {pcol} {b[1]:g} does not increase (previous {a[1]:g}"
-                                f"{'' if key < 0 else f', direction {key:g}'}); periods must be "
-                                "strictly increasing")
+                problems.append(
+                    f"line {b[0]}: {pcol} {b[1]:g} does not increase (previous {a[1]:g}"
+                    f"{'' if key < 0 else f', direction {key:g}'}); periods must be "
+                    "strictly increasing"
+                )
         if periods_ref is None:
             periods_ref = per
         elif per != periods_ref:
-            problems.append(f"direction {key:g} lists periods {per}, direction {directions[0]:g} "
-                            f"lists {periods_ref}: every direction needs the same periods")
+            problems.append(
+                f"direction {key:g} lists periods {per}, direction {directions[0]:g} "
+                f"lists {periods_ref}: every direction needs the same periods"
+            )
     if directions is not None:
         bad = [d for d in directions if not 0 <= d < 360]
         if bad:
@@ -223,15 +244,21 @@ def read_csv_table(path: str | Path, *, name: str | None = None,
         raise ConfigError(f"{path}: invalid limit table: " + "; ".join(problems))
     hs = np.array([[r[2] for r in data[k]] for k in sorted(data)])
     return LimitTable(
-        name=name or meta.get("name") or path.stem, period_variable=pvar,
-        periods_s=np.array(periods_ref), hs_max_m=hs if directions is not None else hs[0],
+        name=name or meta.get("name") or path.stem,
+        period_variable=pvar,
+        periods_s=np.array(periods_ref),
+        hs_max_m=hs if directions is not None else hs[0],
         directions_deg=None if directions is None else np.array(directions, dtype=float),
-        extrapolate=extrapolate, symmetric=symmetric,
-        direction_method=meta.get("direction_method", "nearest"), source=str(path))
+        extrapolate=extrapolate,
+        symmetric=symmetric,
+        direction_method=meta.get("direction_method", "nearest"),
+        source=str(path),
+    )
 
 
-def read_toml_table(source: str | Path | Mapping[str, Any], *, name: str | None = None,
-                    where: str | None = None):
+def read_toml_table(
+    source: str | Path | Mapping[str, Any], *, name: str | None = None, where: str | None = None
+):
     """Parse a TOML limiting-Hs table from a file, or from an already-parsed mapping."""
     if isinstance(source, Mapping):
         return table_from_mapping(source, where=where or "limit table", name=name)
@@ -241,8 +268,13 @@ def read_toml_table(source: str | Path | Mapping[str, Any], *, name: str | None 
     return table_from_mapping(body, where=str(path), name=name or path.stem, base_dir=path.parent)
 
 
-def table_from_mapping(m: Mapping[str, Any], *, where: str = "limit table", name: str | None = None,
-                       base_dir: Path | None = None):
+def table_from_mapping(
+    m: Mapping[str, Any],
+    *,
+    where: str = "limit table",
+    name: str | None = None,
+    base_dir: Path | None = None,
+):
     """Build a table from a mapping; ``where`` prefixes messages (file or dotted path)."""
     from wxops.operability.limits import LimitTable
 
@@ -252,12 +284,19 @@ def table_from_mapping(m: Mapping[str, Any], *, where: str = "limit table", name
             f = base_dir / f
         if not f.is_file():
             raise ConfigError(f"{where}.file: limit table file {f} not found")
-        t = read_csv_table(f, name=m.get("name") or name) if f.suffix.lower() != ".toml" \
+        t = (
+            read_csv_table(f, name=m.get("name") or name)
+            if f.suffix.lower() != ".toml"
             else read_toml_table(f, name=m.get("name") or name)
+        )
         return t
     problems: list[str] = []
     pvar = m.get("period")
-    pkey = "periods_s" if "periods_s" in m else next((k for k in ("tz", "tp", "tz_s", "tp_s") if k in m), None)
+    pkey = (
+        "periods_s"
+        if "periods_s" in m
+        else next((k for k in ("tz", "tp", "tz_s", "tp_s") if k in m), None)
+    )
     if pvar is None and pkey in PERIOD_COLUMNS:
         pvar = PERIOD_COLUMNS[pkey]
     if pvar is None:
@@ -269,9 +308,22 @@ def table_from_mapping(m: Mapping[str, Any], *, where: str = "limit table", name
     hkey = next((k for k in ("hs_max_m", "hs_max") if k in m), None)
     if hkey is None:
         problems.append(f"{where}.hs_max_m: missing")
-    unknown = set(m) - {"name", "period", "periods_s", "tz", "tp", "tz_s", "tp_s", "hs_max_m",
-                        "hs_max", "directions_deg", "extrapolate", "direction_method", "symmetric",
-                        "description"}
+    unknown = set(m) - {
+        "name",
+        "period",
+        "periods_s",
+        "tz",
+        "tp",
+        "tz_s",
+        "tp_s",
+        "hs_max_m",
+        "hs_max",
+        "directions_deg",
+        "extrapolate",
+        "direction_method",
+        "symmetric",
+        "description",
+    }
     for k in sorted(unknown):
         problems.append(f"{where}.{k}: unknown key")
     extrapolate = _bool(m.get("extrapolate", False), f"{where}.extrapolate", problems)
@@ -294,10 +346,16 @@ def table_from_mapping(m: Mapping[str, Any], *, where: str = "limit table", name
             problems.append(f"{where}.{hkey}: values must be numbers >= 0 m")
         raise ConfigError("; ".join(problems))
     return LimitTable(
-        name=str(m.get("name") or name or "limit"), period_variable=pvar,
-        periods_s=arrays[pkey], hs_max_m=arrays[hkey], directions_deg=arrays.get("directions_deg"),
-        extrapolate=extrapolate, symmetric=symmetric,
-        direction_method=str(m.get("direction_method", "nearest")), source=where)
+        name=str(m.get("name") or name or "limit"),
+        period_variable=pvar,
+        periods_s=arrays[pkey],
+        hs_max_m=arrays[hkey],
+        directions_deg=arrays.get("directions_deg"),
+        extrapolate=extrapolate,
+        symmetric=symmetric,
+        direction_method=str(m.get("direction_method", "nearest")),
+        source=where,
+    )
 
 
 def format_csv(table) -> str:

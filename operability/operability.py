@@ -48,8 +48,16 @@ from wxops.operability.scatter import bin_index, default_edges, group_codes
 from wxops.weather.criteria import Limit, limits_from_keys
 from wxops.weather.errors import ConfigError, DataError, InputError
 
-__all__ = ["parse_limit", "limit_holds", "criterion_name", "operability_series", "operability_scatter", "operability",
-           "table_8_2", "METHODS"]
+__all__ = [
+    "parse_limit",
+    "limit_holds",
+    "criterion_name",
+    "operability_series",
+    "operability_scatter",
+    "operability",
+    "table_8_2",
+    "METHODS",
+]
 
 METHODS = ("series", "scatter", "both")
 
@@ -67,8 +75,10 @@ def parse_limit(text: str) -> Limit:
     except ValueError:
         raise InputError(f"limit {text!r}: {value.strip()!r} is not a number") from None
     if number is None:
-        raise InputError(f"limit {text!r}: not a limit table file nor <variable>_max=VALUE / "
-                         f"<variable>_min=VALUE")
+        raise InputError(
+            f"limit {text!r}: not a limit table file nor <variable>_max=VALUE / "
+            f"<variable>_min=VALUE"
+        )
     limits, problems = limits_from_keys({key.strip(): number})
     if problems:
         raise InputError(f"limit {text!r}: not a limit table file, and {problems[0][1]}")
@@ -78,8 +88,10 @@ def parse_limit(text: str) -> Limit:
 def limit_holds(lim: Limit, frame: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
     """``(operable, valid)`` per step of one limit; a missing value is not valid (left out)."""
     if lim.variable not in frame.columns:
-        raise DataError(f"limit {str(lim)!r} needs {lim.variable!r}; the series has "
-                        f"{sorted(map(str, frame.columns))}")
+        raise DataError(
+            f"limit {str(lim)!r} needs {lim.variable!r}; the series has "
+            f"{sorted(map(str, frame.columns))}"
+        )
     x = frame[lim.variable].to_numpy(dtype=float)
     with np.errstate(invalid="ignore"):
         ok = lim.holds({lim.variable: x})
@@ -113,7 +125,9 @@ def _valid_mask(frame: pd.DataFrame, tables: list[LimitTable], heading_deg, gamm
         valid &= np.isfinite(frame_period(frame, t.period_variable, gamma=gamma)[0])
         if t.directional:
             if "wave_dir" not in frame.columns:
-                raise DataError(f"limit table {t.name!r} is directional but the series has no 'wave_dir'")
+                raise DataError(
+                    f"limit table {t.name!r} is directional but the series has no 'wave_dir'"
+                )
             valid &= np.isfinite(frame["wave_dir"].to_numpy(dtype=float))
     return valid
 
@@ -121,18 +135,30 @@ def _valid_mask(frame: pd.DataFrame, tables: list[LimitTable], heading_deg, gamm
 def _rows(name, labels, ops, ns, method, note, step_h, extra=None) -> list[dict]:
     rows = []
     for k, (lab, op, n) in enumerate(zip(labels, ops, ns)):
-        r = {"limit": name, "period": lab, "method": method,
-             "operability": float(op) if n else float("nan"),
-             "downtime": 1.0 - float(op) if n else float("nan"), "n_steps": int(n),
-             "hours": float(n) * step_h if step_h else float("nan"), "note": note or ""}
+        r = {
+            "limit": name,
+            "period": lab,
+            "method": method,
+            "operability": float(op) if n else float("nan"),
+            "downtime": 1.0 - float(op) if n else float("nan"),
+            "n_steps": int(n),
+            "hours": float(n) * step_h if step_h else float("nan"),
+            "note": note or "",
+        }
         if extra:
             r.update({key: v[k] for key, v in extra.items()})
         rows.append(r)
     return rows
 
 
-def operability_series(frame: pd.DataFrame, limits: Sequence[Criterion], *, by: str = "month",
-                       heading_deg: float | None = None, gamma: GammaArg = None) -> pd.DataFrame:
+def operability_series(
+    frame: pd.DataFrame,
+    limits: Sequence[Criterion],
+    *,
+    by: str = "month",
+    heading_deg: float | None = None,
+    gamma: GammaArg = None,
+) -> pd.DataFrame:
     """Operability per criterion and group directly from the series (vectorised).
 
     Returns a long DataFrame: ``limit, period, method="series", operability,
@@ -174,10 +200,14 @@ def _scatter_period(frame: pd.DataFrame, tables: list[LimitTable]) -> str:
     for p in ("tz", "tp", "tm01"):
         if p in frame.columns:
             return p
-    raise DataError(f"the series has no wave period (tz, tp or tm01): {sorted(map(str, frame.columns))}")
+    raise DataError(
+        f"the series has no wave period (tz, tp or tm01): {sorted(map(str, frame.columns))}"
+    )
 
 
-def _segment_extreme(grid: np.ndarray, vals: np.ndarray, a: np.ndarray, b: np.ndarray, fn) -> np.ndarray:
+def _segment_extreme(
+    grid: np.ndarray, vals: np.ndarray, a: np.ndarray, b: np.ndarray, fn
+) -> np.ndarray:
     """``fn`` (np.minimum / np.maximum) of ``vals[..., a_j..b_j]`` inclusive, for each column j."""
     red = fn.reduceat(vals, a, axis=-1)[..., : a.size] if a.size else vals[..., :0]
     return fn(red, vals[..., b]) if a.size else red
@@ -207,7 +237,9 @@ def _cell_operable(tables, sp, te, he, dirs_idx, gamma, cell):
             rows_c, rows_g = rows_c[:n_s], rows_g[:n_s]
         centre = np.minimum(centre, rows_c)
         lo = np.minimum(lo, _segment_extreme(grid, rows_g, a, b, np.minimum))
-        hi = np.minimum(hi, _segment_extreme(grid, rows_g, a, b, np.maximum))  # >= sup of the minimum
+        hi = np.minimum(
+            hi, _segment_extreme(grid, rows_g, a, b, np.maximum)
+        )  # >= sup of the minimum
     sure_ok = he[1:][None, :, None] <= lo[:, None, :]
     sure_not = he[:-1][None, :, None] >= hi[:, None, :]
     if cell == "centre":
@@ -217,9 +249,17 @@ def _cell_operable(tables, sp, te, he, dirs_idx, gamma, cell):
     return op, ~(sure_ok | sure_not)
 
 
-def operability_scatter(frame: pd.DataFrame, limits: Sequence[Criterion], *, by: str = "month",
-                        hs_step: float = 0.5, t_step: float = 1.0, cell: str = "centre",
-                        heading_deg: float | None = None, gamma: GammaArg = None) -> pd.DataFrame:
+def operability_scatter(
+    frame: pd.DataFrame,
+    limits: Sequence[Criterion],
+    *,
+    by: str = "month",
+    hs_step: float = 0.5,
+    t_step: float = 1.0,
+    cell: str = "centre",
+    heading_deg: float | None = None,
+    gamma: GammaArg = None,
+) -> pd.DataFrame:
     """Operability per criterion and group from the scatter diagram of the same valid steps.
 
     Same columns as :func:`operability_series` with ``method="scatter"``,
@@ -244,8 +284,10 @@ def operability_scatter(frame: pd.DataFrame, limits: Sequence[Criterion], *, by:
             continue
         directional = [t for t in tables if t.directional]
         if len(directional) > 1:
-            raise DataError(f"{criterion_name(c)}: the scatter method takes at most one directional "
-                            "table per criterion; use the series method")
+            raise DataError(
+                f"{criterion_name(c)}: the scatter method takes at most one directional "
+                "table per criterion; use the series method"
+            )
         sp = _scatter_period(frame, tables)
         if sp not in binned:
             tv = frame[sp].to_numpy(dtype=float)
@@ -257,7 +299,12 @@ def operability_scatter(frame: pd.DataFrame, limits: Sequence[Criterion], *, by:
         d = directional[0] if directional else None
         key = (sp, frozenset(t.period_variable for t in tables), id(d) if d is not None else None)
         if key not in counted:
-            valid = _valid_mask(frame, tables, heading_deg, gamma) & np.isfinite(tvals) & (i >= 0) & (j >= 0)
+            valid = (
+                _valid_mask(frame, tables, heading_deg, gamma)
+                & np.isfinite(tvals)
+                & (i >= 0)
+                & (j >= 0)
+            )
             n_s, sec = 1, np.zeros(hs.shape, dtype=np.int64)
             if d is not None:
                 rel = relative_direction(frame["wave_dir"].to_numpy(dtype=float), heading_deg)
@@ -273,7 +320,9 @@ def operability_scatter(frame: pd.DataFrame, limits: Sequence[Criterion], *, by:
         counts, n_s = counted[key]
         # criteria sharing the key have the same valid steps: validity depends only on hs, the
         # periods the tables need (each from its column or converted from a fixed source) and direction.
-        notes = sorted({n for t in tables if (n := frame_period(frame, t.period_variable, gamma=gamma)[1])})
+        notes = sorted(
+            {n for t in tables if (n := frame_period(frame, t.period_variable, gamma=gamma)[1])}
+        )
         op, amb = _cell_operable(tables, sp, te, he, n_s if d is not None else 0, gamma, cell)
         per = [counts] if by == "all" else [counts, counts.sum(axis=0, keepdims=True)]
         ops, ns, bounds = [], [], []
@@ -285,28 +334,51 @@ def operability_scatter(frame: pd.DataFrame, limits: Sequence[Criterion], *, by:
             bounds.extend(np.divide(amb_n, n, out=np.zeros(n.size), where=n > 0))
             ns.extend(n)
         exact = gamma != "auto" and all(t.direction_method == "nearest" for t in directional)
-        extra = {"binning_bound": [float(b) if exact else float("nan") for b in bounds],
-                 "cell": [cell] * len(ops)}
+        extra = {
+            "binning_bound": [float(b) if exact else float("nan") for b in bounds],
+            "cell": [cell] * len(ops),
+        }
         out_labels = labels if by == "all" else labels + ["all"]
-        rows += _rows(criterion_name(c), out_labels, ops, ns, "scatter", "; ".join(notes), step_h, extra)
+        rows += _rows(
+            criterion_name(c), out_labels, ops, ns, "scatter", "; ".join(notes), step_h, extra
+        )
     return pd.DataFrame(rows)
 
 
-def _not_a_curve(c: Criterion, labels: list[str], by: str, cell: str,
-                 step_h: float | None) -> list[dict]:
+def _not_a_curve(
+    c: Criterion, labels: list[str], by: str, cell: str, step_h: float | None
+) -> list[dict]:
     """Scatter rows of a criterion with a scalar limit: NaN, with the reason as the note."""
     n = len(labels) + (0 if by == "all" else 1)
     names = ", ".join(str(lim) for lim in _scalars(c))
-    note = (f"scatter method not applicable: {names} is not a limit in the Hs x period plane; "
-            "use the series rows")
-    return _rows(criterion_name(c), labels if by == "all" else labels + ["all"], [0.0] * n, [0] * n,
-                 "scatter", note, step_h, {"binning_bound": [float("nan")] * n, "cell": [cell] * n})
+    note = (
+        f"scatter method not applicable: {names} is not a limit in the Hs x period plane; "
+        "use the series rows"
+    )
+    return _rows(
+        criterion_name(c),
+        labels if by == "all" else labels + ["all"],
+        [0.0] * n,
+        [0] * n,
+        "scatter",
+        note,
+        step_h,
+        {"binning_bound": [float("nan")] * n, "cell": [cell] * n},
+    )
 
 
-def operability(frame: pd.DataFrame, limits: Sequence[Criterion], *, by: str = "month",
-                method: str = "both", hs_step: float = 0.5, t_step: float = 1.0,
-                cell: str = "centre", heading_deg: float | None = None,
-                gamma: GammaArg = None) -> pd.DataFrame:
+def operability(
+    frame: pd.DataFrame,
+    limits: Sequence[Criterion],
+    *,
+    by: str = "month",
+    method: str = "both",
+    hs_step: float = 0.5,
+    t_step: float = 1.0,
+    cell: str = "centre",
+    heading_deg: float | None = None,
+    gamma: GammaArg = None,
+) -> pd.DataFrame:
     """Operability table by ``method`` (``series``, ``scatter`` or ``both`` side by side).
 
     With ``both``, scatter rows also carry ``difference`` = scatter - series.
@@ -319,8 +391,16 @@ def operability(frame: pd.DataFrame, limits: Sequence[Criterion], *, by: str = "
     if method in ("series", "both"):
         parts.append(operability_series(frame, limits, by=by, heading_deg=heading_deg, gamma=gamma))
     if method in ("scatter", "both"):
-        sc = operability_scatter(frame, limits, by=by, hs_step=hs_step, t_step=t_step, cell=cell,
-                                 heading_deg=heading_deg, gamma=gamma)
+        sc = operability_scatter(
+            frame,
+            limits,
+            by=by,
+            hs_step=hs_step,
+            t_step=t_step,
+            cell=cell,
+            heading_deg=heading_deg,
+            gamma=gamma,
+        )
         if method == "both":
             sc["difference"] = sc["operability"].to_numpy() - parts[0]["operability"].to_numpy()
         parts.append(sc)
@@ -328,8 +408,11 @@ def operability(frame: pd.DataFrame, limits: Sequence[Criterion], *, by: str = "
     order = {lab: k for k, lab in enumerate(dict.fromkeys(out["limit"]))}
     out["_o"] = out["limit"].map(order)
     out["_m"] = out["method"].map({"series": 0, "scatter": 1})
-    return (out.sort_values(["_o", "_m"], kind="stable").drop(columns=["_o", "_m"])
-            .reset_index(drop=True))
+    return (
+        out.sort_values(["_o", "_m"], kind="stable")
+        .drop(columns=["_o", "_m"])
+        .reset_index(drop=True)
+    )
 
 
 def table_8_2(result: pd.DataFrame, *, method: str = "series", period: str = "all") -> pd.DataFrame:
@@ -337,6 +420,10 @@ def table_8_2(result: pd.DataFrame, *, method: str = "series", period: str = "al
     sel = result[(result["method"] == method) & (result["period"] == period)]
     if sel.empty:
         raise DataError(f"no {method} rows for period {period!r} in the operability result")
-    return pd.DataFrame({"criterion": sel["limit"].to_numpy(),
-                         "downtime_pct": 100.0 * sel["downtime"].to_numpy(),
-                         "operability_pct": 100.0 * sel["operability"].to_numpy()})
+    return pd.DataFrame(
+        {
+            "criterion": sel["limit"].to_numpy(),
+            "downtime_pct": 100.0 * sel["downtime"].to_numpy(),
+            "operability_pct": 100.0 * sel["operability"].to_numpy(),
+        }
+    )

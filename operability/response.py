@@ -40,8 +40,17 @@ from wxops.operability import spectra
 from wxops.operability.limits import LimitTable
 from wxops.weather.errors import ConfigError, InputError, WxopsWarning
 
-__all__ = ["Rao", "read_rao", "RaoCoverageWarning", "response_per_unit_hs", "hs_max_from_rao",
-           "hs_max_from_response", "read_response_table", "STATISTICS", "mpm_factor"]
+__all__ = [
+    "Rao",
+    "read_rao",
+    "RaoCoverageWarning",
+    "response_per_unit_hs",
+    "hs_max_from_rao",
+    "hs_max_from_response",
+    "read_response_table",
+    "STATISTICS",
+    "mpm_factor",
+]
 
 STATISTICS = ("significant", "mpm", "std")
 _OMEGA = {"omega": 1.0, "omega_rad_s": 1.0, "w": 1.0, "w_rad_s": 1.0}
@@ -82,18 +91,26 @@ def read_rao(path: str | Path, *, convention: str = "wxops") -> Rao:
     cols = list(df.columns)
     fcol = next((c for c in cols if c in _OMEGA or c in _HZ or c in _PERIOD), None)
     if fcol is None:
-        raise ConfigError(f"{path}: no frequency column: need one of omega [rad/s], f_hz [Hz] or "
-                          f"period_s [s] (columns: {cols})")
+        raise ConfigError(
+            f"{path}: no frequency column: need one of omega [rad/s], f_hz [Hz] or "
+            f"period_s [s] (columns: {cols})"
+        )
     problems: list[str] = []
     f = pd.to_numeric(df[fcol], errors="coerce").to_numpy(dtype=float)
     for k in np.nonzero(~np.isfinite(f) | (f <= 0))[0]:
         problems.append(f"line {k + 2}: {fcol} {df[fcol].iloc[k]!r} is not a positive number")
-    omega = f if fcol in _OMEGA else (2 * np.pi * f if fcol in _HZ else 2 * np.pi / np.where(f > 0, f, np.nan))
+    omega = (
+        f
+        if fcol in _OMEGA
+        else (2 * np.pi * f if fcol in _HZ else 2 * np.pi / np.where(f > 0, f, np.nan))
+    )
     hcol = next((c for c in cols if c in _HEADING), None)
     acol = next((c for c in cols if c in _AMP), None)
     wide = [c for c in cols if c != fcol and _is_number(c)]
     if acol is None and not wide:
-        raise ConfigError(f"{path}: no amplitude column ('rao', or one column per heading; columns: {cols})")
+        raise ConfigError(
+            f"{path}: no amplitude column ('rao', or one column per heading; columns: {cols})"
+        )
     groups: dict[float | None, tuple[np.ndarray, np.ndarray]] = {}
     if acol is not None:
         a = pd.to_numeric(df[acol], errors="coerce").to_numpy(dtype=float)
@@ -120,7 +137,9 @@ def read_rao(path: str | Path, *, convention: str = "wxops") -> Rao:
         order = np.argsort(w)
         w, a = w[order], a[order]
         if np.any(np.diff(w) <= 0):
-            raise ConfigError(f"{path}: repeated frequency in the RAO{'' if key is None else f' (heading {key:g})'}")
+            raise ConfigError(
+                f"{path}: repeated frequency in the RAO{'' if key is None else f' (heading {key:g})'}"
+            )
         if ref is None:
             ref = w
         elif w.shape != ref.shape or not np.allclose(w, ref):
@@ -154,7 +173,9 @@ def mpm_factor(n: float | np.ndarray) -> float | np.ndarray:
     return np.sqrt(np.log(n) / 2.0)
 
 
-def _statistic(m0: np.ndarray, m2: np.ndarray, statistic: str, duration_h: float | None) -> np.ndarray:
+def _statistic(
+    m0: np.ndarray, m2: np.ndarray, statistic: str, duration_h: float | None
+) -> np.ndarray:
     if statistic == "significant":
         return 2.0 * np.sqrt(m0)
     if statistic == "std":
@@ -168,9 +189,15 @@ def _statistic(m0: np.ndarray, m2: np.ndarray, statistic: str, duration_h: float
     raise InputError(f"statistic must be one of {', '.join(STATISTICS)}, got {statistic!r}")
 
 
-def response_per_unit_hs(rao: Rao, tz_s: np.ndarray, *, gamma: float | None = None,
-                         statistic: str = "significant", duration_h: float | None = None,
-                         n_omega: int = 4000) -> pd.DataFrame:
+def response_per_unit_hs(
+    rao: Rao,
+    tz_s: np.ndarray,
+    *,
+    gamma: float | None = None,
+    statistic: str = "significant",
+    duration_h: float | None = None,
+    n_omega: int = 4000,
+) -> pd.DataFrame:
     """Response ``X(Tz)`` for ``Hs = 1 m`` per heading, with spectral moments and coverage.
 
     The spectrum (PM, or JONSWAP ``gamma`` with ``Tp`` from RP-H103 2.2.6.8)
@@ -189,26 +216,46 @@ def response_per_unit_hs(rao: Rao, tz_s: np.ndarray, *, gamma: float | None = No
         tp = float(spectra.tp_from_tz(t, gamma))
         s = spectra.spectrum(w, 1.0, tp, gamma)
         wide = spectra.default_omega(tp)
-        cov = np.trapezoid(s, w) / spectra.spectral_moment(wide, spectra.spectrum(wide, 1.0, tp, gamma), 0)
+        cov = np.trapezoid(s, w) / spectra.spectral_moment(
+            wide, spectra.spectrum(wide, 1.0, tp, gamma), 0
+        )
         if cov < 0.99:
             low_cov.append(f"Tz {t:g} s: {cov:.3f}")
         m0 = np.trapezoid(h2 * s, w, axis=1)
         m2 = np.trapezoid(h2 * s * w**2, w, axis=1)
         x = _statistic(m0, m2, statistic, duration_h)
         for hd, a0, a2, xv in zip(heads, m0, m2, x):
-            rows.append({"tz": t, "heading_deg": hd, "m0": a0, "m2": a2,
-                         "tz_response": 2 * np.pi * np.sqrt(a0 / a2) if a2 > 0 else np.nan,
-                         "x_per_hs": xv, "coverage": cov})
+            rows.append(
+                {
+                    "tz": t,
+                    "heading_deg": hd,
+                    "m0": a0,
+                    "m2": a2,
+                    "tz_response": 2 * np.pi * np.sqrt(a0 / a2) if a2 > 0 else np.nan,
+                    "x_per_hs": xv,
+                    "coverage": cov,
+                }
+            )
     if low_cov:
-        warnings.warn(f"{rao.source}: the RAO's frequency range covers less than 99 % of the wave "
-                      f"spectrum's energy ({', '.join(low_cov)}); the response is underestimated",
-                      RaoCoverageWarning, stacklevel=2)
+        warnings.warn(
+            f"{rao.source}: the RAO's frequency range covers less than 99 % of the wave "
+            f"spectrum's energy ({', '.join(low_cov)}); the response is underestimated",
+            RaoCoverageWarning,
+            stacklevel=2,
+        )
     return pd.DataFrame(rows)
 
 
-def hs_max_from_rao(rao: Rao, x_max: float, *, tz_s: np.ndarray | None = None,
-                    gamma: float | None = None, statistic: str = "significant",
-                    duration_h: float | None = None, name: str | None = None) -> LimitTable:
+def hs_max_from_rao(
+    rao: Rao,
+    x_max: float,
+    *,
+    tz_s: np.ndarray | None = None,
+    gamma: float | None = None,
+    statistic: str = "significant",
+    duration_h: float | None = None,
+    name: str | None = None,
+) -> LimitTable:
     """Limiting-Hs table ``Hs_max(Tz) = X_max / X(Tz)|Hs=1``, per heading (RP-H103 8.2.2).
 
     ``tz_s`` default: 3 to 15 s in 0.5 s steps. ``gamma`` None = the PM
@@ -227,9 +274,13 @@ def hs_max_from_rao(rao: Rao, x_max: float, *, tz_s: np.ndarray | None = None,
     spec = "PM" if gamma is None or gamma == 1 else f"JONSWAP gamma {float(gamma):g}"
     stat = f"mpm {duration_h:g} h" if statistic == "mpm" and duration_h else statistic
     label = name or f"{Path(rao.source).stem} {stat} <= {x_max:g} ({spec})"
-    return LimitTable(name=label, period_variable="tz", periods_s=tz,
-                      hs_max_m=hs if rao.headings_deg is not None else hs[0],
-                      directions_deg=rao.headings_deg)
+    return LimitTable(
+        name=label,
+        period_variable="tz",
+        periods_s=tz,
+        hs_max_m=hs if rao.headings_deg is not None else hs[0],
+        directions_deg=rao.headings_deg,
+    )
 
 
 def read_response_table(path: str | Path) -> LimitTable:
@@ -242,9 +293,14 @@ def read_response_table(path: str | Path) -> LimitTable:
     return read_csv_table(path, value_columns=("x_per_hs", "x", "response_per_hs", "response"))
 
 
-def hs_max_from_response(response: LimitTable | str | Path, x_max: float, *,
-                         convert: str | None = None, duration_h: float | None = None,
-                         name: str | None = None) -> LimitTable:
+def hs_max_from_response(
+    response: LimitTable | str | Path,
+    x_max: float,
+    *,
+    convert: str | None = None,
+    duration_h: float | None = None,
+    name: str | None = None,
+) -> LimitTable:
     """``Hs_max = X_max / X|Hs=1`` from a response-per-unit-Hs table (RP-H103 8.2.2).
 
     ``convert="significant-to-mpm"`` turns a table of significant amplitudes
@@ -266,7 +322,13 @@ def hs_max_from_response(response: LimitTable | str | Path, x_max: float, *,
         raise InputError(f"unknown conversion {convert!r} (significant-to-mpm)")
     with np.errstate(divide="ignore"):
         hs = np.minimum(np.where(x > 0, x_max / x, np.inf), 99.0)
-    return LimitTable(name=name or f"{table.name} <= {x_max:g}", period_variable=table.period_variable,
-                      periods_s=table.periods_s, hs_max_m=hs if table.directional else hs[0],
-                      directions_deg=table.directions_deg, extrapolate=table.extrapolate,
-                      direction_method=table.direction_method, symmetric=table.symmetric)
+    return LimitTable(
+        name=name or f"{table.name} <= {x_max:g}",
+        period_variable=table.period_variable,
+        periods_s=table.periods_s,
+        hs_max_m=hs if table.directional else hs[0],
+        directions_deg=table.directions_deg,
+        extrapolate=table.extrapolate,
+        direction_method=table.direction_method,
+        symmetric=table.symmetric,
+    )

@@ -35,8 +35,16 @@ from wxops.operability.limits import GammaArg, frame_period, relative_direction
 from wxops.weather.choices import BY_CHOICES  # defined once, light for the CLI
 from wxops.weather.errors import DataError, InputError
 
-__all__ = ["ScatterDiagram", "scatter_diagram", "group_codes", "bin_index", "default_edges",
-           "sector_codes", "BY_CHOICES", "MONTHS"]
+__all__ = [
+    "ScatterDiagram",
+    "scatter_diagram",
+    "group_codes",
+    "bin_index",
+    "default_edges",
+    "sector_codes",
+    "BY_CHOICES",
+    "MONTHS",
+]
 
 MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
 _SEASONS = ("DJF", "MAM", "JJA", "SON")
@@ -175,15 +183,25 @@ class ScatterDiagram:
             raise InputError(f"values must be counts, probability or ppt, got {values!r}")
         rows = [f"{a:g}-{b:g}" for a, b in zip(self.hs_edges[:-1], self.hs_edges[1:])]
         cols = [f"{a:g}-{b:g}" for a, b in zip(self.t_edges[:-1], self.t_edges[1:])]
-        df = pd.DataFrame(c2, index=pd.Index(rows, name=f"hs \\ {self.period_variable}"), columns=cols)
+        df = pd.DataFrame(
+            c2, index=pd.Index(rows, name=f"hs \\ {self.period_variable}"), columns=cols
+        )
         return df.astype("int64") if values == "counts" else df
 
 
-def scatter_diagram(frame: pd.DataFrame, *, period: str | None = None, hs_step: float = 0.5,
-                    t_step: float = 1.0, hs_edges: np.ndarray | None = None,
-                    t_edges: np.ndarray | None = None, by: str = "all",
-                    direction_sectors: int | None = None, heading_deg: float | None = None,
-                    gamma: GammaArg = None) -> ScatterDiagram:
+def scatter_diagram(
+    frame: pd.DataFrame,
+    *,
+    period: str | None = None,
+    hs_step: float = 0.5,
+    t_step: float = 1.0,
+    hs_edges: np.ndarray | None = None,
+    t_edges: np.ndarray | None = None,
+    by: str = "all",
+    direction_sectors: int | None = None,
+    heading_deg: float | None = None,
+    gamma: GammaArg = None,
+) -> ScatterDiagram:
     """Hs x period scatter diagram of a series (vectorised with ``np.bincount``).
 
     Parameters
@@ -198,7 +216,9 @@ def scatter_diagram(frame: pd.DataFrame, *, period: str | None = None, hs_step: 
     direction_sectors : number of equal direction sectors, or None.
     """
     if "hs" not in frame.columns:
-        raise DataError(f"a scatter diagram needs 'hs'; the series has {sorted(map(str, frame.columns))}")
+        raise DataError(
+            f"a scatter diagram needs 'hs'; the series has {sorted(map(str, frame.columns))}"
+        )
     if period is None:
         period = "tz" if "tz" in frame.columns else "tp"
     if period not in ("tz", "tp"):
@@ -215,8 +235,14 @@ def scatter_diagram(frame: pd.DataFrame, *, period: str | None = None, hs_step: 
         rel = relative_direction(frame["wave_dir"].to_numpy(dtype=float), heading_deg)
         valid &= np.isfinite(rel)
         sec = sector_codes(rel, int(direction_sectors))
-    he = np.asarray(hs_edges, dtype=float) if hs_edges is not None else default_edges(hs[valid], hs_step, start=0.0)
-    te = np.asarray(t_edges, dtype=float) if t_edges is not None else default_edges(t[valid], t_step)
+    he = (
+        np.asarray(hs_edges, dtype=float)
+        if hs_edges is not None
+        else default_edges(hs[valid], hs_step, start=0.0)
+    )
+    te = (
+        np.asarray(t_edges, dtype=float) if t_edges is not None else default_edges(t[valid], t_step)
+    )
     for name, e in (("hs_edges", he), ("t_edges", te)):
         if e.ndim != 1 or e.size < 2 or np.any(np.diff(e) <= 0):
             raise InputError(f"{name} must be at least two strictly increasing values")
@@ -230,7 +256,16 @@ def scatter_diagram(frame: pd.DataFrame, *, period: str | None = None, hs_step: 
     counts = np.bincount(flat[inside], minlength=ng * n_s * nh * nt).reshape(ng, n_s, nh, nt)
     sectors = None if not direction_sectors else np.arange(n_s) * (360.0 / n_s)
     step = frame.attrs.get("step_h") if hasattr(frame, "attrs") else None
-    return ScatterDiagram(period_variable=period, hs_edges=he, t_edges=te, counts=counts,
-                          groups=labels, by=by, sectors_deg=sectors, note=note,
-                          n_missing=int((~valid).sum()), n_outside=int((valid & ~inside).sum()),
-                          step_h=None if step is None else float(step))
+    return ScatterDiagram(
+        period_variable=period,
+        hs_edges=he,
+        t_edges=te,
+        counts=counts,
+        groups=labels,
+        by=by,
+        sectors_deg=sectors,
+        note=note,
+        n_missing=int((~valid).sum()),
+        n_outside=int((valid & ~inside).sum()),
+        step_h=None if step is None else float(step),
+    )

@@ -46,8 +46,15 @@ from wxops.operability.slack_sling_io import ObjectSpec, Stage, load_object
 from wxops.operability.spectra import G
 from wxops.weather.errors import ConfigError
 
-__all__ = ["ObjectSpec", "Stage", "load_object", "forces", "SlackSlingResult", "slack_sling_table",
-           "tz_cap_factor"]
+__all__ = [
+    "ObjectSpec",
+    "Stage",
+    "load_object",
+    "forces",
+    "SlackSlingResult",
+    "slack_sling_table",
+    "tz_cap_factor",
+]
 
 _SIG_TO_CHAR = 1.80  # most probable largest / significant, 4.3.3.11
 _MARGIN = 0.9
@@ -58,12 +65,14 @@ def tz_cap_factor(kinematics: str) -> float:
     return 8.9 if kinematics == "period" else 10.6
 
 
-def forces(obj: ObjectSpec, stage: Stage, hs_m: np.ndarray | float, tz_s: float) -> dict[str, np.ndarray]:
+def forces(
+    obj: ObjectSpec, stage: Stage, hs_m: np.ndarray | float, tz_s: float
+) -> dict[str, np.ndarray]:
     """Characteristic force components [N] at ``hs_m`` and one ``tz_s`` (module docstring)."""
     hs = np.asarray(hs_m, dtype=float)
     rho = obj.rho_kg_m3
     hk = hs * (1.10 if obj.duration_min > 30.0 else 1.0)  # 4.3.4.2
-    k = (_SIG_TO_CHAR if obj.crane_basis == "significant" else 1.0)
+    k = _SIG_TO_CHAR if obj.crane_basis == "significant" else 1.0
     eta_ct = k * np.interp(tz_s, obj.crane_tz_s, obj.crane_motion) * hs
     v_ct = k * np.interp(tz_s, obj.crane_tz_s, obj.crane_velocity) * hs
     a_ct = k * np.interp(tz_s, obj.crane_tz_s, obj.crane_acceleration) * hs
@@ -86,15 +95,27 @@ def forces(obj: ObjectSpec, stage: Stage, hs_m: np.ndarray | float, tz_s: float)
     f_d = np.zeros_like(hs)
     for it in stage.items:
         vw, aw = kin(it.depth_m)
-        f_m = f_m + np.sqrt(((it.mass_kg + it.added_mass_kg) * a_ct) ** 2
-                            + ((rho * it.volume_m3 + it.added_mass_kg) * aw) ** 2)
+        f_m = f_m + np.sqrt(
+            ((it.mass_kg + it.added_mass_kg) * a_ct) ** 2
+            + ((rho * it.volume_m3 + it.added_mass_kg) * aw) ** 2
+        )
         vr = obj.lowering_speed_mps + np.sqrt(v_ct**2 + vw**2)
         f_d = f_d + 0.5 * rho * it.drag_coefficient * it.drag_area_m2 * vr**2
     f_hyd = np.sqrt((f_d + f_slam) ** 2 + (f_m - f_rho) ** 2)
     f_static = obj.mass_kg * G - rho * stage.volume_m3 * G
-    return {"f_slam": f_slam, "f_rho": f_rho, "f_m": f_m, "f_d": f_d, "f_hyd": f_hyd,
-            "f_static_min": np.full_like(hs, f_static), "v_s": vs, "eta_ct": eta_ct,
-            "v_ct": v_ct, "a_ct": a_ct, "zeta_a": zeta}
+    return {
+        "f_slam": f_slam,
+        "f_rho": f_rho,
+        "f_m": f_m,
+        "f_d": f_d,
+        "f_hyd": f_hyd,
+        "f_static_min": np.full_like(hs, f_static),
+        "v_s": vs,
+        "eta_ct": eta_ct,
+        "v_ct": v_ct,
+        "a_ct": a_ct,
+        "zeta_a": zeta,
+    }
 
 
 @dataclass(frozen=True, eq=False)
@@ -117,6 +138,7 @@ def _limit_one(obj: ObjectSpec, stage: Stage, tz: float, step: float = 0.01) -> 
     if first == 0:
         return 0.0, False
     a, b = grid[first - 1], grid[first]
+
     def g(h: float) -> float:
         fh = forces(obj, stage, h, tz)
         return float(fh["f_hyd"] - _MARGIN * fh["f_static_min"])
@@ -137,24 +159,39 @@ def slack_sling_table(obj: ObjectSpec | str, *, tz_s: np.ndarray | None = None) 
         raise ConfigError(f"{obj.source}: tz_s must be strictly increasing")
     lo, hi = obj.crane_tz_s[0], obj.crane_tz_s[-1]
     if tz[0] < lo - 1e-9 or tz[-1] > hi + 1e-9:
-        raise ConfigError(f"{obj.source}: crane_tip.tz_s covers {lo:g}-{hi:g} s but the analysis needs "
-                          f"{tz[0]:g}-{tz[-1]:g} s")
+        raise ConfigError(
+            f"{obj.source}: crane_tip.tz_s covers {lo:g}-{hi:g} s but the analysis needs "
+            f"{tz[0]:g}-{tz[-1]:g} s"
+        )
     rows = []
     for st in obj.stages:
         fs = obj.mass_kg * G - obj.rho_kg_m3 * st.volume_m3 * G
         if fs <= 0:
-            raise ConfigError(f"{obj.source}: stage {st.name!r}: F_static_min = {fs:.4g} N <= 0 "
-                              "(the object floats); the slack-sling criterion cannot be met")
+            raise ConfigError(
+                f"{obj.source}: stage {st.name!r}: F_static_min = {fs:.4g} N <= 0 "
+                "(the object floats); the slack-sling criterion cannot be met"
+            )
         for t in tz:  # ~11 periods x a few stages
             hmax, capped = _limit_one(obj, st, float(t))
             f = forces(obj, st, hmax, float(t))
-            rows.append({"stage": st.name, "tz": float(t), "hs_max": hmax, "capped": capped,
-                         **{k: float(v) for k, v in f.items() if k.startswith("f_")}})
+            rows.append(
+                {
+                    "stage": st.name,
+                    "tz": float(t),
+                    "hs_max": hmax,
+                    "capped": capped,
+                    **{k: float(v) for k, v in f.items() if k.startswith("f_")},
+                }
+            )
     details = pd.DataFrame(rows)
     per_tz = details.pivot(index="tz", columns="stage", values="hs_max")
     hs = per_tz.min(axis=1).to_numpy()
     details["governing"] = np.isclose(details["hs_max"].to_numpy(), np.tile(hs, len(obj.stages)))
-    table = LimitTable(name=f"slack sling {obj.name}", period_variable="tz",
-                       periods_s=per_tz.index.to_numpy(dtype=float), hs_max_m=hs,
-                       extrapolate=obj.extrapolate)
+    table = LimitTable(
+        name=f"slack sling {obj.name}",
+        period_variable="tz",
+        periods_s=per_tz.index.to_numpy(dtype=float),
+        hs_max_m=hs,
+        extrapolate=obj.extrapolate,
+    )
     return SlackSlingResult(table=table, details=details)

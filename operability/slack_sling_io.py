@@ -48,13 +48,38 @@ from wxops.weather.tomlfile import read_toml
 
 __all__ = ["Item", "Stage", "ObjectSpec", "load_object", "object_from_mapping"]
 
-_ITEM_FIELDS = ("mass_kg", "added_mass_kg", "volume_m3", "drag_area_m2", "drag_coefficient", "depth_m")
+_ITEM_FIELDS = (
+    "mass_kg",
+    "added_mass_kg",
+    "volume_m3",
+    "drag_area_m2",
+    "drag_coefficient",
+    "depth_m",
+)
 _STAGE_ITEM_FIELDS = ("added_mass_kg", "drag_area_m2", "drag_coefficient", "depth_m")
 _CRANE_FIELDS = ("tz_s", "motion_m", "velocity_mps", "acceleration_mps2")
-_TOP = {"name", "mass_kg", "lowering_speed_mps", "rho_kg_m3", "kinematics", "duration_min", "tz_s",
-        "extrapolate", "crane_tip", "stages", "description"}
-_STAGE = {"name", "volume_m3", "slam_area_m2", "slam_coefficient", "waterline_area_m2", "items",
-          *_STAGE_ITEM_FIELDS}
+_TOP = {
+    "name",
+    "mass_kg",
+    "lowering_speed_mps",
+    "rho_kg_m3",
+    "kinematics",
+    "duration_min",
+    "tz_s",
+    "extrapolate",
+    "crane_tip",
+    "stages",
+    "description",
+}
+_STAGE = {
+    "name",
+    "volume_m3",
+    "slam_area_m2",
+    "slam_coefficient",
+    "waterline_area_m2",
+    "items",
+    *_STAGE_ITEM_FIELDS,
+}
 
 
 @dataclass(frozen=True)
@@ -102,8 +127,16 @@ class _Checker:
         self.where = where
         self.problems: list[str] = []
 
-    def num(self, m: Mapping, key: str, path: str, *, required: bool = True, default: float = 0.0,
-            positive: bool = False) -> float:
+    def num(
+        self,
+        m: Mapping,
+        key: str,
+        path: str,
+        *,
+        required: bool = True,
+        default: float = 0.0,
+        positive: bool = False,
+    ) -> float:
         if key not in m:
             if required:
                 self.problems.append(f"{path}: missing")
@@ -134,14 +167,18 @@ class _Checker:
             self.problems.append(f"{path + '.' if path else ''}{k}: unknown key")
 
 
-def object_from_mapping(doc: Mapping[str, Any], *, where: str = "object", name: str | None = None) -> ObjectSpec:
+def object_from_mapping(
+    doc: Mapping[str, Any], *, where: str = "object", name: str | None = None
+) -> ObjectSpec:
     """Validate a parsed object description; one ConfigError lists every problem (dotted paths)."""
     c = _Checker(where)
     c.unknown(doc, _TOP, "")
     mass = c.num(doc, "mass_kg", "mass_kg", positive=True)
     vc = c.num(doc, "lowering_speed_mps", "lowering_speed_mps")
     rho = c.num(doc, "rho_kg_m3", "rho_kg_m3", required=False, default=1025.0, positive=True)
-    duration = c.num(doc, "duration_min", "duration_min", required=False, default=30.0, positive=True)
+    duration = c.num(
+        doc, "duration_min", "duration_min", required=False, default=30.0, positive=True
+    )
     kin = doc.get("kinematics", "period")
     if kin not in ("period", "period-independent"):
         c.problems.append(f"kinematics: 'period' or 'period-independent', got {kin!r}")
@@ -160,7 +197,9 @@ def object_from_mapping(doc: Mapping[str, Any], *, where: str = "object", name: 
             arrays[f] = c.array(ct, f, f"crane_tip.{f}")
         sizes = {a.size for a in arrays.values() if a.size}
         if len(sizes) > 1:
-            c.problems.append("crane_tip: tz_s, motion_m, velocity_mps and acceleration_mps2 need equal lengths")
+            c.problems.append(
+                "crane_tip: tz_s, motion_m, velocity_mps and acceleration_mps2 need equal lengths"
+            )
         t = arrays["tz_s"]
         if t.size > 1 and np.any(np.diff(t) <= 0):
             c.problems.append("crane_tip.tz_s: must be strictly increasing")
@@ -183,7 +222,9 @@ def object_from_mapping(doc: Mapping[str, Any], *, where: str = "object", name: 
         raw_items = st.get("items")
         if raw_items is None:
             vals = {f: c.num(st, f, f"{p}.{f}") for f in _STAGE_ITEM_FIELDS}
-            items.append(Item(name=str(st.get("name", f"stage {i}")), mass_kg=mass, volume_m3=vol, **vals))
+            items.append(
+                Item(name=str(st.get("name", f"stage {i}")), mass_kg=mass, volume_m3=vol, **vals)
+            )
         elif not isinstance(raw_items, list) or not raw_items:
             c.problems.append(f"{p}.items: expected at least one [[stages.items]] table")
         else:
@@ -197,25 +238,52 @@ def object_from_mapping(doc: Mapping[str, Any], *, where: str = "object", name: 
                 items.append(Item(name=str(it.get("name", f"item {j}")), **vals))
             total = sum(it.mass_kg for it in items)
             if mass > 0 and items and abs(total - mass) > 0.01 * mass:
-                c.problems.append(f"{p}.items: item masses sum to {total:g} kg but mass_kg is {mass:g} kg "
-                                  "(the items make up the object)")
-        stages.append(Stage(name=str(st.get("name", f"stage {i}")), volume_m3=vol, items=tuple(items),
-                            slam_area_m2=slam_a, slam_coefficient=slam_c, waterline_area_m2=aw))
-    tz = np.asarray(doc.get("tz_s", np.arange(3.0, 14.0)), dtype=float) if "tz_s" in doc else np.arange(3.0, 14.0)
+                c.problems.append(
+                    f"{p}.items: item masses sum to {total:g} kg but mass_kg is {mass:g} kg "
+                    "(the items make up the object)"
+                )
+        stages.append(
+            Stage(
+                name=str(st.get("name", f"stage {i}")),
+                volume_m3=vol,
+                items=tuple(items),
+                slam_area_m2=slam_a,
+                slam_coefficient=slam_c,
+                waterline_area_m2=aw,
+            )
+        )
+    tz = (
+        np.asarray(doc.get("tz_s", np.arange(3.0, 14.0)), dtype=float)
+        if "tz_s" in doc
+        else np.arange(3.0, 14.0)
+    )
     extrapolate = doc.get("extrapolate", False)
     if not isinstance(extrapolate, bool):
         c.problems.append(f"extrapolate: expected true/false, got {extrapolate!r}")
     if c.problems:
         raise ConfigError(f"{where}: invalid object description: " + "; ".join(c.problems))
     return ObjectSpec(
-        name=str(doc.get("name") or name or "object"), mass_kg=mass, lowering_speed_mps=vc,
-        crane_tz_s=arrays["tz_s"], crane_motion=arrays["motion_m"], crane_velocity=arrays["velocity_mps"],
-        crane_acceleration=arrays["acceleration_mps2"], stages=tuple(stages), crane_basis=basis,
-        rho_kg_m3=rho, kinematics=kin, duration_min=duration, tz_s=tz, extrapolate=bool(extrapolate),
-        source=where)
+        name=str(doc.get("name") or name or "object"),
+        mass_kg=mass,
+        lowering_speed_mps=vc,
+        crane_tz_s=arrays["tz_s"],
+        crane_motion=arrays["motion_m"],
+        crane_velocity=arrays["velocity_mps"],
+        crane_acceleration=arrays["acceleration_mps2"],
+        stages=tuple(stages),
+        crane_basis=basis,
+        rho_kg_m3=rho,
+        kinematics=kin,
+        duration_min=duration,
+        tz_s=tz,
+        extrapolate=bool(extrapolate),
+        source=where,
+    )
 
 
 def load_object(path: str | Path) -> ObjectSpec:
     """Read and validate an object TOML file (ConfigError naming the file and every bad field)."""
     path = Path(path)
-    return object_from_mapping(read_toml(path, "object description"), where=str(path), name=path.stem)
+    return object_from_mapping(
+        read_toml(path, "object description"), where=str(path), name=path.stem
+    )

@@ -58,6 +58,7 @@ __all__ = [
     "cos_n_spreading",
 ]
 
+
 def pierson_moskowitz(omega: np.ndarray, hs_m: float, tp_s: float) -> np.ndarray:
     """Pierson-Moskowitz spectrum, RP-H103 2.2.6.1 [m^2 s/rad].
 
@@ -127,7 +128,9 @@ def spectral_moment(omega: np.ndarray, s: np.ndarray, n: int, *, tail: bool = Tr
     return m
 
 
-def moments(omega: np.ndarray, s: np.ndarray, orders: tuple[int, ...] = (0, 1, 2)) -> dict[int, float]:
+def moments(
+    omega: np.ndarray, s: np.ndarray, orders: tuple[int, ...] = (0, 1, 2)
+) -> dict[int, float]:
     """Spectral moments ``{n: m_n}``."""
     return {n: spectral_moment(omega, s, n) for n in orders}
 

@@ -27,6 +27,7 @@ from wxops.weather.errors import ConfigError, WxopsError
 
 __all__ = ["build_report", "caption_for", "section_title"]
 
+
 def section_title(name: str) -> str:
     """The heading of a section (its ``SPEC.title``)."""
     from wxops.reports.sections.registry import all_specs
@@ -40,8 +41,10 @@ def caption_for(info: dict[str, Any]) -> str:
     start, end = (info.get("start") or "")[:10], (info.get("end") or "")[:10]
     # "hindcast nora10", or just "hindcast" when the dataset is named after its kind (the default)
     what = info["kind"] if info["dataset"] == info["kind"] else f"{info['kind']} {info['dataset']}"
-    return (f"{info['site']} \u00b7 {what} \u00b7 {start} to {end} "
-            f"({info.get('years', 0):.1f} y) \u00b7 step {info.get('step_h') or 0:g} h")
+    return (
+        f"{info['site']} \u00b7 {what} \u00b7 {start} to {end} "
+        f"({info.get('years', 0):.1f} y) \u00b7 step {info.get('step_h') or 0:g} h"
+    )
 
 
 def _as_config(config: ReportConfig | str | Path | dict, strict: bool) -> ReportConfig:
@@ -52,9 +55,16 @@ def _as_config(config: ReportConfig | str | Path | dict, strict: bool) -> Report
     return load_config(config, strict=strict)
 
 
-def _build_sections(report: Report, cfg: ReportConfig, ctx: SectionContext, table: dict,
-                    missing: dict[str, str], keep_going: bool,
-                    on_section: Callable[[str, float], None] | None, renderer: Any) -> None:
+def _build_sections(
+    report: Report,
+    cfg: ReportConfig,
+    ctx: SectionContext,
+    table: dict,
+    missing: dict[str, str],
+    keep_going: bool,
+    on_section: Callable[[str, float], None] | None,
+    renderer: Any,
+) -> None:
     """Build each configured section into ``report`` (errors in place with ``keep_going``)."""
     for sec in cfg.sections:
         t0 = time.perf_counter()
@@ -70,9 +80,12 @@ def _build_sections(report: Report, cfg: ReportConfig, ctx: SectionContext, tabl
             except Exception as exc:  # a bug: with keep_going, show it in place, with the trace
                 if not keep_going:
                     raise
-                section = Section(sec.name, section_title(sec.name),
-                                  error=f"{type(exc).__name__}: {exc}\n"
-                                        + "".join(traceback.format_exc(limit=-3)))
+                section = Section(
+                    sec.name,
+                    section_title(sec.name),
+                    error=f"{type(exc).__name__}: {exc}\n"
+                    + "".join(traceback.format_exc(limit=-3)),
+                )
         section.title = section.title or section_title(sec.name)
         report.sections.append(section)
         renderer.submit(section.figures)
@@ -80,10 +93,16 @@ def _build_sections(report: Report, cfg: ReportConfig, ctx: SectionContext, tabl
             on_section(sec.name, time.perf_counter() - t0)
 
 
-def build_report(store: Any, site: str, config: ReportConfig | str | Path | dict, *,
-                 keep_going: bool = False, title: str | None = None,
-                 on_section: Callable[[str, float], None] | None = None,
-                 render: tuple[str, ...] = ()) -> Report:
+def build_report(
+    store: Any,
+    site: str,
+    config: ReportConfig | str | Path | dict,
+    *,
+    keep_going: bool = False,
+    title: str | None = None,
+    on_section: Callable[[str, float], None] | None = None,
+    render: tuple[str, ...] = (),
+) -> Report:
     """Build the report of ``site`` for ``config`` (a ReportConfig, a REPORT.toml path or a dict).
 
     Parameters
@@ -106,13 +125,21 @@ def build_report(store: Any, site: str, config: ReportConfig | str | Path | dict
 
     cfg = _as_config(config, strict=not keep_going)
     if cfg.problems and not keep_going:
-        raise ConfigError("problems in the report config:\n  "
-                          + "\n  ".join(m for ms in cfg.problems.values() for m in ms))
+        raise ConfigError(
+            "problems in the report config:\n  "
+            + "\n  ".join(m for ms in cfg.problems.values() for m in ms)
+        )
     series = store.series(site, kind=cfg.kind, dataset=cfg.dataset, start=cfg.start, end=cfg.end)
     info = site_info(store, site, kind=cfg.kind, dataset=cfg.dataset)
-    ctx = SectionContext(store=store, site=site, series=series, info=info, caption=caption_for(info),
-                         base_dir=cfg.source.parent if cfg.source else None,
-                         extra={"loaded": cfg.loaded, "config": cfg})
+    ctx = SectionContext(
+        store=store,
+        site=site,
+        series=series,
+        info=info,
+        caption=caption_for(info),
+        base_dir=cfg.source.parent if cfg.source else None,
+        extra={"loaded": cfg.loaded, "config": cfg},
+    )
     missing = site_problems(cfg, ctx.variables)
     # with keep_going, config problems of a section are shown in its place
     for name, msgs in cfg.problems.items():
@@ -120,30 +147,42 @@ def build_report(store: Any, site: str, config: ReportConfig | str | Path | dict
             missing[name] = "\n".join(msgs if name not in missing else msgs + [missing[name]])
     if missing and not keep_going:
         where = f"{cfg.source}: " if cfg.source else ""
-        raise ConfigError(f"{where}site {site!r} lacks what {len(missing)} section(s) need:\n  "
-                          + "\n  ".join(missing.values()))
-    report = Report(title=title or cfg.title or f"Operability report: {site}", site=site,
-                    caption=ctx.caption,
-                    meta={"sections": ", ".join(cfg.names())}
-                    | ({"config": cfg.source.name} if cfg.source else {}))
+        raise ConfigError(
+            f"{where}site {site!r} lacks what {len(missing)} section(s) need:\n  "
+            + "\n  ".join(missing.values())
+        )
+    report = Report(
+        title=title or cfg.title or f"Operability report: {site}",
+        site=site,
+        caption=ctx.caption,
+        meta={"sections": ", ".join(cfg.names())}
+        | ({"config": cfg.source.name} if cfg.source else {}),
+    )
     from wxops.reports.render import FigureRenderer
 
     renderer = FigureRenderer(tuple({"html": "svg", "pdf": "rgba"}[r] for r in render))
     report.renderer = renderer
     table = builders()
     if cfg.problems.get(""):
-        report.sections.append(Section("config", "Report configuration",
-                                       error="\n".join(cfg.problems[""])))
+        report.sections.append(
+            Section("config", "Report configuration", error="\n".join(cfg.problems[""]))
+        )
     try:
         _build_sections(report, cfg, ctx, table, missing, keep_going, on_section, renderer)
         if cfg.summary:
             from wxops.reports.summary import data_basis, summary_section
 
-            max_gap = next((float(s.get("max_gap_h", 6.0)) for s in cfg.sections
-                            if s.name == "persistence"), 6.0)
+            max_gap = next(
+                (float(s.get("max_gap_h", 6.0)) for s in cfg.sections if s.name == "persistence"),
+                6.0,
+            )
             at = 1 if report.sections and report.sections[0].key == "config" else 0
-            report.sections.insert(at, summary_section(report.sections, site, info,
-                                                       data_basis(series, info, max_gap_h=max_gap)))
+            report.sections.insert(
+                at,
+                summary_section(
+                    report.sections, site, info, data_basis(series, info, max_gap_h=max_gap)
+                ),
+            )
     except BaseException:
         renderer.abort()  # no worker left drawing for a report nobody will write
         raise

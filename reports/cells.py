@@ -74,9 +74,13 @@ def column_format(values: Any, floatfmt: str) -> str:
     return f"{{:.{dec}f}}"
 
 
-def frame_rows(frame: pd.DataFrame, floatfmt: str, show_index: bool,
-               formats: dict[str, str] | None = None,
-               zero_blank: bool = False) -> tuple[list[str], list[list[str]]]:
+def frame_rows(
+    frame: pd.DataFrame,
+    floatfmt: str,
+    show_index: bool,
+    formats: dict[str, str] | None = None,
+    zero_blank: bool = False,
+) -> tuple[list[str], list[list[str]]]:
     """Header and body text of a DataFrame for display (``formats``: per-column float formats).
 
     ``zero_blank``: exact zeros become empty cells (a value that rounds to zero still shows).
@@ -94,8 +98,15 @@ def frame_rows(frame: pd.DataFrame, floatfmt: str, show_index: bool,
     values = frame.to_numpy(dtype=object)
     for i, label in enumerate(frame.index):
         row = [cell_text(label, floatfmt)] if show_index else []
-        row += ["" if zero_blank and isinstance(v, (int, float, np.number)) and not isinstance(v, bool)
-                and v == 0 else cell_text(v, f) for v, f in zip(values[i], fmts)]
+        row += [
+            ""
+            if zero_blank
+            and isinstance(v, (int, float, np.number))
+            and not isinstance(v, bool)
+            and v == 0
+            else cell_text(v, f)
+            for v, f in zip(values[i], fmts)
+        ]
         body.append(row)
     return header, body
 

@@ -41,11 +41,26 @@ from typing import Any
 
 from wxops.weather.errors import ConfigError, WxopsError
 
-__all__ = ["SECTIONS", "SECTION_KEYS", "ReportConfig",  # noqa: F822 (module __getattr__) "SectionConfig", "load_config",
-           "parse_config", "site_problems"]
+# SECTIONS and SECTION_KEYS are module attributes computed on first use (__getattr__)
+__all__ = [
+    "SECTIONS",  # noqa: F822
+    "SECTION_KEYS",  # noqa: F822
+    "ReportConfig",
+    "SectionConfig",
+    "load_config",
+    "parse_config",
+    "site_problems",
+]
 
-_TOP_KEYS = {"title": "str", "sections": "list[str]", "dataset": "str", "kind": "str",
-             "start": "str", "end": "str", "summary": "bool"}
+_TOP_KEYS = {
+    "title": "str",
+    "sections": "list[str]",
+    "dataset": "str",
+    "kind": "str",
+    "start": "str",
+    "end": "str",
+    "summary": "bool",
+}
 
 
 def _specs():
@@ -135,13 +150,17 @@ def _check(kind: str, v: Any, where: str, base: Path | None, problems: list[str]
         if not p.is_file():
             problems.append(f"{where}: file {str(p)!r} not found")
         return p
-    ok = _num(v) and ((kind == "num") or (kind == "num>0" and v > 0) or (kind == "num>=0" and v >= 0))
+    ok = _num(v) and (
+        (kind == "num") or (kind == "num>0" and v > 0) or (kind == "num>=0" and v >= 0)
+    )
     if not ok:
         problems.append(f"{where}: expected a number{kind[3:] and ' ' + kind[3:]}, got {v!r}")
     return v
 
 
-def _load_files(name: str, opts: dict[str, Any], loaded: dict[str, Any], problems: list[str]) -> None:
+def _load_files(
+    name: str, opts: dict[str, Any], loaded: dict[str, Any], problems: list[str]
+) -> None:
     """Parse the files a section lists (its SPEC.files: limit tables, networks, operations)."""
     for key, target in _specs()[name].files.items():
         mod, func = target.split(":")
@@ -174,8 +193,9 @@ def _owner(problem: str) -> str:
     return head if head in _specs() else ""
 
 
-def parse_config(data: dict[str, Any], *, source: str | Path | None = None,
-                 strict: bool = True) -> ReportConfig:
+def parse_config(
+    data: dict[str, Any], *, source: str | Path | None = None, strict: bool = True
+) -> ReportConfig:
     """Validate a parsed REPORT.toml (dict); ConfigError lists every problem with dotted paths.
 
     With ``strict=False`` (``--keep-going``) the problems are kept in
@@ -206,7 +226,9 @@ def parse_config(data: dict[str, Any], *, source: str | Path | None = None,
         opts: dict[str, Any] = {}
         for k, v in raw.items():
             if k not in sp.options:
-                problems.append(f"{name}.{k}: unknown option (known: {', '.join(sp.options) or 'none'})")
+                problems.append(
+                    f"{name}.{k}: unknown option (known: {', '.join(sp.options) or 'none'})"
+                )
                 continue
             opts[k] = _check(sp.options[k][0], v, f"{name}.{k}", base, problems)
             choices = sp.choices.get(k)
@@ -226,16 +248,25 @@ def parse_config(data: dict[str, Any], *, source: str | Path | None = None,
     unknown = [k for k in data if k not in specs and k not in _TOP_KEYS]
     if problems and (strict or not sections):
         where = f"{source}: " if source else ""
-        raise ConfigError(f"{where}{len(problems)} problem(s) in the report config:\n  "
-                          + "\n  ".join(problems))
+        raise ConfigError(
+            f"{where}{len(problems)} problem(s) in the report config:\n  " + "\n  ".join(problems)
+        )
     by_section: dict[str, list[str]] = {}
     for msg in problems:
         by_section.setdefault(_owner(msg), []).append(msg)
-    return ReportConfig(title=top.get("title") if isinstance(top.get("title"), str) else None,
-                        sections=sections, source=Path(source) if source else None,
-                        dataset=top.get("dataset"), kind=top.get("kind"), start=top.get("start"),
-                        end=top.get("end"), loaded=loaded, problems=by_section, unknown=unknown,
-                        summary=top.get("summary", True) is not False)
+    return ReportConfig(
+        title=top.get("title") if isinstance(top.get("title"), str) else None,
+        sections=sections,
+        source=Path(source) if source else None,
+        dataset=top.get("dataset"),
+        kind=top.get("kind"),
+        start=top.get("start"),
+        end=top.get("end"),
+        loaded=loaded,
+        problems=by_section,
+        unknown=unknown,
+        summary=top.get("summary", True) is not False,
+    )
 
 
 def load_config(path: str | Path, *, strict: bool = True) -> ReportConfig:

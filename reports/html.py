@@ -91,11 +91,21 @@ def table_html(table: Table, anchor: str = "", known: set[str] | None = None) ->
     for j, col in enumerate(frame.columns):
         k = j + (1 if show_index else 0)
         numeric[k] = bool(frame[col].dtype.kind in "ifub")
-    shade = table.shade.reindex_like(frame).fillna(False).to_numpy(dtype=bool) \
-        if table.shade is not None else None
-    out = [f'<h3 id="{_esc(anchor)}">{_esc(table.title)}</h3>' if anchor else f"<h3>{_esc(table.title)}</h3>",
-           '<div class="tablewrap"><table>', "<thead><tr>"]
-    out += [f'<th class="{"" if numeric[k] else "txt"}">{_esc(h)}</th>' for k, h in enumerate(header)]
+    shade = (
+        table.shade.reindex_like(frame).fillna(False).to_numpy(dtype=bool)
+        if table.shade is not None
+        else None
+    )
+    out = [
+        f'<h3 id="{_esc(anchor)}">{_esc(table.title)}</h3>'
+        if anchor
+        else f"<h3>{_esc(table.title)}</h3>",
+        '<div class="tablewrap"><table>',
+        "<thead><tr>",
+    ]
+    out += [
+        f'<th class="{"" if numeric[k] else "txt"}">{_esc(h)}</th>' for k, h in enumerate(header)
+    ]
     out.append("</tr></thead><tbody>")
     for i, row in enumerate(body):
         cells = []
@@ -126,13 +136,20 @@ def figure_html(item: FigureItem, prefix: str) -> str:
 def section_html(section: Section, number: int, known: set[str] | None = None) -> str:
     """One section: heading, warnings, error (if it failed), text, extra, tables, figures."""
     a = section.anchor
-    out = [f'<section class="report-section" id="sec-{a}">',
-           f"<h2>{number}. {_esc(section.title)}</h2>"]
+    out = [
+        f'<section class="report-section" id="sec-{a}">',
+        f"<h2>{number}. {_esc(section.title)}</h2>",
+    ]
     if section.warnings:
-        out.append('<div class="warnings"><strong>Warnings</strong><ul>'
-                   + "".join(f"<li>{_esc(w)}</li>" for w in section.warnings) + "</ul></div>")
+        out.append(
+            '<div class="warnings"><strong>Warnings</strong><ul>'
+            + "".join(f"<li>{_esc(w)}</li>" for w in section.warnings)
+            + "</ul></div>"
+        )
     if section.error:
-        out.append(f'<div class="error"><strong>This section failed:</strong>\n{_esc(section.error)}</div>')
+        out.append(
+            f'<div class="error"><strong>This section failed:</strong>\n{_esc(section.error)}</div>'
+        )
     if section.html_extra:
         out.append(section.html_extra)
     out += [f"<p>{_esc(t)}</p>" for t in section.text]
@@ -148,9 +165,11 @@ def section_html(section: Section, number: int, known: set[str] | None = None) -
 
 def page(title: str, body: str) -> str:
     """Wrap a body in a complete, self-contained HTML document."""
-    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-            "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
-            f"<title>{_esc(title)}</title><style>{CSS}</style></head>\n<body>\n{body}\n</body></html>\n")
+    return (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">'
+        f"<title>{_esc(title)}</title><style>{CSS}</style></head>\n<body>\n{body}\n</body></html>\n"
+    )
 
 
 def render_html(report: Report) -> str:
@@ -159,10 +178,18 @@ def render_html(report: Report) -> str:
     for k, v in report.meta.items():
         head.append(f'<p class="meta">{_esc(k)}: {_esc(v)}</p>')
     head.append("</header>")
-    toc = ["<nav><ol>"] + [f'<li><a href="#sec-{s.anchor}">{_esc(s.title)}</a>'
-                           + (" (failed)" if s.error else "") + "</li>" for s in report.sections]
+    toc = ["<nav><ol>"] + [
+        f'<li><a href="#sec-{s.anchor}">{_esc(s.title)}</a>'
+        + (" (failed)" if s.error else "")
+        + "</li>"
+        for s in report.sections
+    ]
     toc.append("</ol></nav>")
     known = {f"sec-{s.anchor}" for s in report.sections} | {
-        f"tab-{s.anchor}-{slug(t.name)}" for s in report.sections for t in s.tables if not t.export_only}
+        f"tab-{s.anchor}-{slug(t.name)}"
+        for s in report.sections
+        for t in s.tables
+        if not t.export_only
+    }
     sections = [section_html(s, i + 1, known) for i, s in enumerate(report.sections)]
     return page(report.title, "\n".join(head + toc + sections))

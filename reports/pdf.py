@@ -114,9 +114,12 @@ def _table_blocks(t: Table) -> list[Block]:
     frame = t.display_frame()
     header, body = frame_rows(frame, t.floatfmt, show_index, t.formats, t.zero_blank)
     # long text cells are shortened on paper (the HTML and the workbook keep them whole)
-    body = [[c if len(c) <= _MAX_CELL else c[:_MAX_CELL - 1] + "\u2026" for c in r] for r in body]
-    shade = (t.shade.reindex_like(frame).fillna(False).to_numpy(dtype=bool)
-             if t.shade is not None else None)
+    body = [[c if len(c) <= _MAX_CELL else c[: _MAX_CELL - 1] + "\u2026" for c in r] for r in body]
+    shade = (
+        t.shade.reindex_like(frame).fillna(False).to_numpy(dtype=bool)
+        if t.shade is not None
+        else None
+    )
     widths, heads = _col_widths(header, body)
     n_hdr = max((len(h) for h in heads), default=1)
     n_idx = 1 if show_index else 0
@@ -137,19 +140,29 @@ def _table_blocks(t: Table) -> list[Block]:
     for ci, cols in enumerate(chunks):
         sel = list(range(lead)) + cols
         for r0 in range(0, max(len(body), 1), rows_per):
-            rows = body[r0:r0 + rows_per]
+            rows = body[r0 : r0 + rows_per]
             sh = None
             if shade is not None:
-                sh = [[j >= n_idx and bool(shade[r0 + i, j - n_idx]) for j in sel]
-                      for i in range(len(rows))]
-            data = {"header": [heads[j] for j in sel], "rows": [[r[j] for j in sel] for r in rows],
-                    "widths": [widths[j] for j in sel], "shade": sh,
-                    "left": [left[j] for j in sel],
-                    "part": (f"columns {ci + 1}/{len(chunks)}" if len(chunks) > 1 else "")}
+                sh = [
+                    [j >= n_idx and bool(shade[r0 + i, j - n_idx]) for j in sel]
+                    for i in range(len(rows))
+                ]
+            data = {
+                "header": [heads[j] for j in sel],
+                "rows": [[r[j] for j in sel] for r in rows],
+                "widths": [widths[j] for j in sel],
+                "shade": sh,
+                "left": [left[j] for j in sel],
+                "part": (f"columns {ci + 1}/{len(chunks)}" if len(chunks) > 1 else ""),
+            }
             # a column chunk's "columns i/n" label gets its own line above the table
-            blocks.append(Block("table", _ROW_PT * (len(rows) + n_hdr) + 4
-                                + (_PART_PT if data["part"] else 0),
-                                data))
+            blocks.append(
+                Block(
+                    "table",
+                    _ROW_PT * (len(rows) + n_hdr) + 4 + (_PART_PT if data["part"] else 0),
+                    data,
+                )
+            )
     if t.note:
         blocks += _text_blocks("note", t.note, 7.5)
     blocks.append(Block("gap", 8.0))
@@ -177,8 +190,11 @@ def figure_size_pt(h_px: int, w_px: int) -> tuple[float, float]:
 def _figure_block(item) -> Block:
     img = item.rgba()
     w, h = figure_size_pt(*img.shape[:2])
-    return Block("figure", h + _FIG_CAP_PT, {"img": img, "h": h, "w": w, "title": item.title,
-                                              "note": item.note})
+    return Block(
+        "figure",
+        h + _FIG_CAP_PT,
+        {"img": img, "h": h, "w": w, "title": item.title, "note": item.note},
+    )
 
 
 def _section_blocks(s: Section, number: int) -> list[Block]:
@@ -218,8 +234,9 @@ def _title_blocks(report: Report, page_of: list[int] | None) -> list[Block]:
     title.append(Block("h3", 16.0, "Contents"))
     for i, s in enumerate(report.sections):
         page = f"page {page_of[i]}" if page_of else "page 000"
-        title.append(Block("toc", _LINE_PT, (f"{i + 1}. {s.title}" + (" (failed)" if s.error else ""),
-                                             page)))
+        title.append(
+            Block("toc", _LINE_PT, (f"{i + 1}. {s.title}" + (" (failed)" if s.error else ""), page))
+        )
     title.append(Block("gap", 14.0))
     return title
 
@@ -230,6 +247,7 @@ def page_plan(report: Report) -> list[Page]:
     Page 1: title, contents (with page numbers) and the first section when it is the
     summary; every other section starts a new page.
     """
+
     def plan(page_of: list[int] | None) -> tuple[list[Page], list[int]]:
         blocks = _title_blocks(report, page_of)
         secs = list(enumerate(report.sections))
@@ -241,8 +259,9 @@ def page_plan(report: Report) -> list[Page]:
         pages = _paginate(blocks)
         if starts:
             # the summary's heading may have moved to page 2 when the contents are long
-            starts[0] = next(n for n, p in enumerate(pages, 1)
-                             if any(b.kind == "h2" for b in p.blocks))
+            starts[0] = next(
+                n for n, p in enumerate(pages, 1) if any(b.kind == "h2" for b in p.blocks)
+            )
         for i, s in secs:
             starts.append(len(pages) + 1)
             pages += _paginate(_section_blocks(s, i + 1))
@@ -254,10 +273,16 @@ def page_plan(report: Report) -> list[Page]:
     return pages
 
 
-_STYLE = {"h1": (16, "bold", "#000"), "h2": (13, "bold", "#000"), "h3": (9.5, "bold", "#000"),
-          "p": (_TEXT_PT, "normal", "#1a1a1a"), "meta": (_TEXT_PT, "normal", "#555"),
-          "note": (7.5, "normal", "#555"), "warn": (_TEXT_PT, "normal", "#8a5a00"),
-          "error": (_TEXT_PT, "normal", "#b00020")}
+_STYLE = {
+    "h1": (16, "bold", "#000"),
+    "h2": (13, "bold", "#000"),
+    "h3": (9.5, "bold", "#000"),
+    "p": (_TEXT_PT, "normal", "#1a1a1a"),
+    "meta": (_TEXT_PT, "normal", "#555"),
+    "note": (7.5, "normal", "#555"),
+    "warn": (_TEXT_PT, "normal", "#8a5a00"),
+    "error": (_TEXT_PT, "normal", "#b00020"),
+}
 
 
 def _column_metrics(size_pt: float) -> tuple[float, float]:
@@ -295,13 +320,23 @@ def _draw_table(fig: Figure, x0: float, y: float, d: dict) -> None:
     W, H = PAGE_W_IN * 72, PAGE_H_IN * 72
     xs = np.concatenate([[x0], x0 + np.cumsum(d["widths"])])
     if d["part"]:
-        fig.text(xs[-1] / W, (y - _PART_PT + 2) / H, d["part"], fontsize=6, ha="right", color="#777")
+        fig.text(
+            xs[-1] / W, (y - _PART_PT + 2) / H, d["part"], fontsize=6, ha="right", color="#777"
+        )
         y -= _PART_PT
     hdr = d["header"]
     n_hdr = max(len(h) for h in hdr) if hdr else 1  # header lines (wrapped)
     head_h = _ROW_PT * n_hdr
-    fig.patches.append(Rectangle((xs[0] / W, (y - head_h) / H), (xs[-1] - xs[0]) / W, head_h / H,
-                                 transform=fig.transFigure, color="#e6e6e6", lw=0))
+    fig.patches.append(
+        Rectangle(
+            (xs[0] / W, (y - head_h) / H),
+            (xs[-1] - xs[0]) / W,
+            head_h / H,
+            transform=fig.transFigure,
+            color="#e6e6e6",
+            lw=0,
+        )
+    )
     if _TAB_PT not in _COL_METRICS:
         _COL_METRICS[_TAB_PT] = _column_metrics(_TAB_PT)
     pitch, drop = _COL_METRICS[_TAB_PT]
@@ -312,8 +347,13 @@ def _draw_table(fig: Figure, x0: float, y: float, d: dict) -> None:
     for j in range(len(hdr)):
         left = d["left"][j]
         xt = (xs[j] + 3 if left else xs[j + 1] - 3) / W
-        kw = {"fontsize": _TAB_PT, "ha": "left" if left else "right", "va": "top",
-              "multialignment": "left" if left else "right", "linespacing": "normal"}
+        kw = {
+            "fontsize": _TAB_PT,
+            "ha": "left" if left else "right",
+            "va": "top",
+            "multialignment": "left" if left else "right",
+            "linespacing": "normal",
+        }
         # header lines: bottom-aligned in the header band
         lines = [""] * (n_hdr - len(hdr[j])) + list(hdr[j])
         cells = [r[j] for r in rows]
@@ -331,9 +371,16 @@ def _draw_table(fig: Figure, x0: float, y: float, d: dict) -> None:
             for i in range(len(rows)):
                 if d["shade"][i][j]:
                     top = body_top - i * _ROW_PT
-                    fig.patches.append(Rectangle((xs[j] / W, (top - _ROW_PT) / H),
-                                                 (xs[j + 1] - xs[j]) / W, _ROW_PT / H,
-                                                 transform=fig.transFigure, color="#cfe8cf", lw=0))
+                    fig.patches.append(
+                        Rectangle(
+                            (xs[j] / W, (top - _ROW_PT) / H),
+                            (xs[j + 1] - xs[j]) / W,
+                            _ROW_PT / H,
+                            transform=fig.transFigure,
+                            color="#cfe8cf",
+                            lw=0,
+                        )
+                    )
     fig.add_artist(_hline(xs[0] / W, xs[-1] / W, y / H, lw=0.8))
     for k in range(len(rows) + 1):
         yy = (body_top - k * _ROW_PT) / H
@@ -353,14 +400,29 @@ def _draw_page(page: Page, footer: str) -> Figure:
     for b in page.blocks:
         if b.kind in _STYLE:
             size, weight, color = _STYLE[b.kind]
-            fig.text(_MARGIN_PT / W, (y - b.height * 0.8) / H, b.data, fontsize=size, weight=weight,
-                     color=color, ha="left", va="baseline")
+            fig.text(
+                _MARGIN_PT / W,
+                (y - b.height * 0.8) / H,
+                b.data,
+                fontsize=size,
+                weight=weight,
+                color=color,
+                ha="left",
+                va="baseline",
+            )
         elif b.kind == "toc":
             text, page = b.data
             base = (y - b.height * 0.8) / H
             fig.text(_MARGIN_PT / W, base, text, fontsize=_TEXT_PT, ha="left", va="baseline")
-            fig.text((_MARGIN_PT + 0.6 * _W_PT) / W, base, page, fontsize=_TEXT_PT, ha="right",
-                     va="baseline", color="#555")
+            fig.text(
+                (_MARGIN_PT + 0.6 * _W_PT) / W,
+                base,
+                page,
+                fontsize=_TEXT_PT,
+                ha="right",
+                va="baseline",
+                color="#555",
+            )
         elif b.kind == "table":
             _draw_table(fig, _MARGIN_PT, y, b.data)
         elif b.kind == "figure":
@@ -370,8 +432,13 @@ def _draw_page(page: Page, footer: str) -> Figure:
             ax.imshow(d["img"], interpolation="none", aspect="auto")  # embedded as rendered
             ax.set_axis_off()
             cap = d["title"] + (f" \u2014 {d['note']}" if d["note"] else "")
-            fig.text(_MARGIN_PT / W, (y - d["h"] - 11) / H, textwrap.shorten(cap, 150),
-                     fontsize=7.5, color="#555")
+            fig.text(
+                _MARGIN_PT / W,
+                (y - d["h"] - 11) / H,
+                textwrap.shorten(cap, 150),
+                fontsize=7.5,
+                color="#555",
+            )
         y -= b.height
     fig.text(0.5, 22 / H, footer, fontsize=7, color="#777", ha="center")
     return fig

@@ -13,11 +13,19 @@ __all__ = ["LABELS", "exceedance_figure", "monthly_distribution_figure", "return
 _MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
 
 #: axis label with units per canonical variable
-LABELS = {"hs": "Hs [m]", "tp": "Tp [s]", "tz": "Tz [s]", "tm01": "Tm01 [s]",
-          "wind_speed": "wind speed [m/s]", "swell_hs": "swell Hs [m]",
-          "wind_sea_hs": "wind-sea Hs [m]", "swell_tp": "swell Tp [s]",
-          "current_speed": "current speed [m/s]", "wave_dir": "wave direction [deg]",
-          "wind_dir": "wind direction [deg]"}
+LABELS = {
+    "hs": "Hs [m]",
+    "tp": "Tp [s]",
+    "tz": "Tz [s]",
+    "tm01": "Tm01 [s]",
+    "wind_speed": "wind speed [m/s]",
+    "swell_hs": "swell Hs [m]",
+    "wind_sea_hs": "wind-sea Hs [m]",
+    "swell_tp": "swell Tp [s]",
+    "current_speed": "current speed [m/s]",
+    "wave_dir": "wave direction [deg]",
+    "wind_dir": "wind direction [deg]",
+}
 
 
 def _label(v: str) -> str:
@@ -32,11 +40,21 @@ def monthly_distribution_figure(frame: pd.DataFrame, variable: str, caption: str
         fig, ax = new_figure()
         pos = [m for m, g in zip(range(1, 13), groups) if g.size]
         data = [g for g in groups if g.size]
-        ax.boxplot(data, positions=pos, whis=(5, 95), showfliers=False, widths=0.6,
-                   patch_artist=True, boxprops={"facecolor": "#d1e5f0", "edgecolor": "#2166ac"},
-                   medianprops={"color": "#b2182b", "lw": 1.5}, label="P25-P75 box, P5-P95 whiskers")
+        ax.boxplot(
+            data,
+            positions=pos,
+            whis=(5, 95),
+            showfliers=False,
+            widths=0.6,
+            patch_artist=True,
+            boxprops={"facecolor": "#d1e5f0", "edgecolor": "#2166ac"},
+            medianprops={"color": "#b2182b", "lw": 1.5},
+            label="P25-P75 box, P5-P95 whiskers",
+        )
         ax.plot(pos, [g.mean() for g in data], "o", color="#000", ms=3.5, label="mean")
-        ax.plot([], [], "-", color="#b2182b", lw=1.5, label="median")  # legend entry for the box line
+        ax.plot(
+            [], [], "-", color="#b2182b", lw=1.5, label="median"
+        )  # legend entry for the box line
         ax.set_xticks(range(1, 13), _MONTHS)
         ax.set_xlim(0.4, 12.6)
         ax.set_xlabel("month")
@@ -47,8 +65,12 @@ def monthly_distribution_figure(frame: pd.DataFrame, variable: str, caption: str
     return fig
 
 
-def exceedance_figure(frame: pd.DataFrame, variable: str, caption: str,
-                      seasons: list[tuple[str, np.ndarray]] | None = None) -> Figure:
+def exceedance_figure(
+    frame: pd.DataFrame,
+    variable: str,
+    caption: str,
+    seasons: list[tuple[str, np.ndarray]] | None = None,
+) -> Figure:
     """Empirical exceedance probability P(X >= x) on a log axis, for the year and each season.
 
     Each curve runs to the record's maximum (plotted at 1/n, n = the period's valid steps).
@@ -67,8 +89,14 @@ def exceedance_figure(frame: pd.DataFrame, variable: str, caption: str,
             v, counts = np.unique(v, return_counts=True)
             # P(X >= v_i): the largest value keeps its own 1/n, so the curve reaches the maximum
             p = (counts.sum() - np.concatenate([[0], np.cumsum(counts)[:-1]])) / counts.sum()
-            ax.step(v, p, where="post", lw=2.0 if k == 0 else 1.1,
-                    color="#000" if k == 0 else None, label=f"{name} (max {v[-1]:.2f})")
+            ax.step(
+                v,
+                p,
+                where="post",
+                lw=2.0 if k == 0 else 1.1,
+                color="#000" if k == 0 else None,
+                label=f"{name} (max {v[-1]:.2f})",
+            )
         ax.set_yscale("log")
         ax.set_xlabel(_label(variable))
         ax.set_ylabel("exceedance probability P(X \u2265 x) [-]")
@@ -78,17 +106,30 @@ def exceedance_figure(frame: pd.DataFrame, variable: str, caption: str,
     return fig
 
 
-def return_level_figure(rl: pd.DataFrame, variable: str, caption: str, *,
-                        band: str = "confidence interval") -> Figure:
+def return_level_figure(
+    rl: pd.DataFrame, variable: str, caption: str, *, band: str = "confidence interval"
+) -> Figure:
     """Return value against return period per period (season/year), with its CI band (``band`` names it)."""
     with styled():
         fig, ax = new_figure()
         for name, g in rl.groupby("period", sort=False):
             g = g.sort_values("return_period_y")
-            line, = ax.plot(g["return_period_y"], g["value"], "o-", ms=3.5, label=str(name),
-                            lw=2.0 if name == "all" else 1.2)
-            ax.fill_between(g["return_period_y"], g["ci_low"], g["ci_high"],
-                            color=line.get_color(), alpha=0.15, lw=0)
+            (line,) = ax.plot(
+                g["return_period_y"],
+                g["value"],
+                "o-",
+                ms=3.5,
+                label=str(name),
+                lw=2.0 if name == "all" else 1.2,
+            )
+            ax.fill_between(
+                g["return_period_y"],
+                g["ci_low"],
+                g["ci_high"],
+                color=line.get_color(),
+                alpha=0.15,
+                lw=0,
+            )
         ax.set_xscale("log")
         rps = sorted(rl["return_period_y"].unique())
         ax.set_xticks(rps, [f"{t:g}" for t in rps])

@@ -46,8 +46,15 @@ def coverage_figure(frame: pd.DataFrame, caption: str) -> Figure:
         fig, (ax, bx) = new_figure(2, 1, height_in=5.0, height_ratios=[2.2, 1], sharex=True)
         cmap = ListedColormap(["#b2182b", "#ef8a62", "#fddbc7", "#d1e5f0", "#67a9cf", "#2166ac"])
         norm = BoundaryNorm([0, 25, 50, 75, 90, 99, 100.001], cmap.N)
-        im = ax.pcolormesh(np.append(years, years[-1] + 1) - 0.5, np.arange(13) + 0.5, grid,
-                           cmap=cmap, norm=norm, edgecolors="white", linewidth=0.3)
+        im = ax.pcolormesh(
+            np.append(years, years[-1] + 1) - 0.5,
+            np.arange(13) + 0.5,
+            grid,
+            cmap=cmap,
+            norm=norm,
+            edgecolors="white",
+            linewidth=0.3,
+        )
         ax.set_yticks(np.arange(1, 13), _MONTHS)
         ax.invert_yaxis()
         ax.grid(False)

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
+
 from wxops.reports.style import add_caption, new_figure, styled
 
 __all__ = [
@@ -24,12 +25,12 @@ __all__ = [
 ]
 
 _MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
-_COLORS = ("#2166ac", "#b2182b", "#1b7837", "#762a83", "#e08214", "#35978f", "#8c510a",
-           "#c51b7d")
+_COLORS = ("#2166ac", "#b2182b", "#1b7837", "#762a83", "#e08214", "#35978f", "#8c510a", "#c51b7d")
 
 
-def extremes_fit_figure(result, periods: Sequence[str] | None = None, *, label: str = "Hs [m]",
-                        caption: str = "") -> Figure:
+def extremes_fit_figure(
+    result, periods: Sequence[str] | None = None, *, label: str = "Hs [m]", caption: str = ""
+) -> Figure:
     """Goodness of fit of an :class:`~wxops.weather.extremes.ExtremesResult`.
 
     Left: return-level plot (value against T on a log axis): the fitted curve
@@ -45,11 +46,18 @@ def extremes_fit_figure(result, periods: Sequence[str] | None = None, *, label: 
         for k, name in enumerate(names):
             col = _COLORS[k % len(_COLORS)]
             cur = result.curve(name)
-            ax.plot(cur["return_period_y"], cur["value"], "-", color=col, lw=1.4,
-                    label=f"{name} fit")
+            ax.plot(
+                cur["return_period_y"], cur["value"], "-", color=col, lw=1.4, label=f"{name} fit"
+            )
             if cur["ci_low"].notna().any():
-                ax.fill_between(cur["return_period_y"], cur["ci_low"], cur["ci_high"],
-                                color=col, alpha=0.15, lw=0)
+                ax.fill_between(
+                    cur["return_period_y"],
+                    cur["ci_low"],
+                    cur["ci_high"],
+                    color=col,
+                    alpha=0.15,
+                    lw=0,
+                )
             emp = result.empirical(name)
             emp = emp[emp["return_period_y"] >= 0.1]
             if len(emp) > 400:  # sea states: the upper tail is what matters here
@@ -59,8 +67,10 @@ def extremes_fit_figure(result, periods: Sequence[str] | None = None, *, label: 
             qq.plot(emp["value"], model, "o", ms=2.5, color=col, alpha=0.7, label=name)
             finite = np.isfinite(model.to_numpy())
             if finite.any():
-                lim = [min(lim[0], emp["value"].min(), np.nanmin(model)),
-                       max(lim[1], emp["value"].max(), np.nanmax(model))]
+                lim = [
+                    min(lim[0], emp["value"].min(), np.nanmin(model)),
+                    max(lim[1], emp["value"].max(), np.nanmax(model)),
+                ]
         ax.set_xscale("log")
         ax.set_xlabel("return period [years]")
         ax.set_ylabel(label)
@@ -74,16 +84,18 @@ def extremes_fit_figure(result, periods: Sequence[str] | None = None, *, label: 
     return fig
 
 
-def threshold_diagnostics_figure(diag: pd.DataFrame, *, label: str = "Hs [m]",
-                                 caption: str = "") -> Figure:
+def threshold_diagnostics_figure(
+    diag: pd.DataFrame, *, label: str = "Hs [m]", caption: str = ""
+) -> Figure:
     """Mean residual life (with its 95 % band), GPD shape and modified scale against the
     threshold (:func:`wxops.weather.extremes.threshold_diagnostics`)."""
     with styled():
         fig, axes = new_figure(1, 3)
         u = diag["threshold"]
         axes[0].plot(u, diag["mean_excess"], "-o", ms=3, color=_COLORS[0])
-        axes[0].fill_between(u, diag["mean_excess_low"], diag["mean_excess_high"],
-                             color=_COLORS[0], alpha=0.15, lw=0)
+        axes[0].fill_between(
+            u, diag["mean_excess_low"], diag["mean_excess_high"], color=_COLORS[0], alpha=0.15, lw=0
+        )
         axes[0].set_ylabel(f"mean excess {label}")
         axes[1].plot(u, diag["shape"], "-o", ms=3, color=_COLORS[1])
         axes[1].axhline(0, color="#555", lw=0.6)
@@ -96,8 +108,12 @@ def threshold_diagnostics_figure(diag: pd.DataFrame, *, label: str = "Hs [m]",
     return fig
 
 
-def contour_figure(contours: Sequence[tuple[float, pd.DataFrame]],
-                   data: pd.DataFrame | None = None, *, caption: str = "") -> Figure:
+def contour_figure(
+    contours: Sequence[tuple[float, pd.DataFrame]],
+    data: pd.DataFrame | None = None,
+    *,
+    caption: str = "",
+) -> Figure:
     """IFORM contours ``[(T, frame with hs and tz|tp)]`` over the record's sea states."""
     with styled():
         fig, ax = new_figure()
@@ -109,8 +125,14 @@ def contour_figure(contours: Sequence[tuple[float, pd.DataFrame]],
             ax.plot(d[p], d["hs"], ".", ms=1, color="#999", alpha=0.4, label="sea states")
         for k, (T, c) in enumerate(contours):
             closed = pd.concat([c, c.iloc[:1]])
-            ax.plot(closed[p], closed["hs"], "-", color=_COLORS[k % len(_COLORS)], lw=1.4,
-                    label=f"{T:g}-year contour")
+            ax.plot(
+                closed[p],
+                closed["hs"],
+                "-",
+                color=_COLORS[k % len(_COLORS)],
+                lw=1.4,
+                label=f"{T:g}-year contour",
+            )
         ax.set_xlabel(f"{p.capitalize()} [s]")
         ax.set_ylabel("Hs [m]")
         ax.legend(fontsize=7)
@@ -128,8 +150,7 @@ def hours_below_figure(summary: pd.DataFrame, *, caption: str = "") -> Figure:
         for k, t in enumerate(thr):
             g = summary[summary["threshold"] == t].sort_values("month")
             x = g["month"].to_numpy() + (k - (len(thr) - 1) / 2) * w
-            ax.bar(x, g["hours_mean_h"], width=w, color=_COLORS[k % len(_COLORS)],
-                   label=f"< {t:g}")
+            ax.bar(x, g["hours_mean_h"], width=w, color=_COLORS[k % len(_COLORS)], label=f"< {t:g}")
             ax.vlines(x, g["hours_p10_h"], g["hours_p90_h"], color="#333", lw=0.8)
         ax.set_xticks(range(1, 13), _MONTHS)
         ax.set_ylabel("hours below threshold per month (mean, P10-P90)")
@@ -138,8 +159,7 @@ def hours_below_figure(summary: pd.DataFrame, *, caption: str = "") -> Figure:
     return fig
 
 
-def window_start_figure(tables: Sequence[tuple[str, pd.DataFrame]], *,
-                        caption: str = "") -> Figure:
+def window_start_figure(tables: Sequence[tuple[str, pd.DataFrame]], *, caption: str = "") -> Figure:
     """Probability that a window starts on each day / week of the year, one line per
     ``(label, table)`` of :func:`wxops.weather.climate_tables.window_start_probability`."""
     with styled():
@@ -147,8 +167,14 @@ def window_start_figure(tables: Sequence[tuple[str, pd.DataFrame]], *,
         for k, (lab, t) in enumerate(tables):
             key = "day" if "day" in t.columns else "week"
             x = t[key].to_numpy() if key == "day" else (t[key].to_numpy() - 0.5) * 7
-            ax.plot(x, t["p_start"], "-" if key == "day" else "-o", ms=3,
-                    color=_COLORS[k % len(_COLORS)], label=lab)
+            ax.plot(
+                x,
+                t["p_start"],
+                "-" if key == "day" else "-o",
+                ms=3,
+                color=_COLORS[k % len(_COLORS)],
+                label=lab,
+            )
         edges = np.cumsum([0, 31, 29, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31])
         ax.set_xticks(edges[:-1] + 15, _MONTHS)
         ax.set_xlim(0, 366)

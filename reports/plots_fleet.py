@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
+
 from wxops.reports.style import PALETTE, add_caption, new_figure, styled
 
 __all__ = [
@@ -23,7 +24,12 @@ __all__ = [
 ]
 
 #: One colour per vessel state (METHODS 9).
-STATE_COLOURS = {"working": PALETTE[2], "waiting": "#BBBBBB", "transit": PALETTE[0], "port": PALETTE[4]}
+STATE_COLOURS = {
+    "working": PALETTE[2],
+    "waiting": "#BBBBBB",
+    "transit": PALETTE[0],
+    "port": PALETTE[4],
+}
 
 
 def cost_band_figure(summary: pd.DataFrame, fleet: str, currency: str, caption: str) -> Figure:
@@ -31,8 +37,15 @@ def cost_band_figure(summary: pd.DataFrame, fleet: str, currency: str, caption: 
     x = np.arange(len(summary))
     with styled():
         fig, (ax, bx) = new_figure(2, 1, height_in=5.0, sharex=True)
-        ax.fill_between(x, summary["cost_p10"] / 1e6, summary["cost_p90"] / 1e6, alpha=0.2,
-                        color=PALETTE[1], lw=0, label="P10-P90")
+        ax.fill_between(
+            x,
+            summary["cost_p10"] / 1e6,
+            summary["cost_p90"] / 1e6,
+            alpha=0.2,
+            color=PALETTE[1],
+            lw=0,
+            label="P10-P90",
+        )
         ax.plot(x, summary["cost_p50"] / 1e6, "o-", color=PALETTE[1], label="P50")
         ax.plot(x, summary["cost_mean"] / 1e6, "s:", color=PALETTE[6], ms=3, label="mean")
         ax.set_ylabel(f"cost [million {currency}]")
@@ -47,7 +60,9 @@ def cost_band_figure(summary: pd.DataFrame, fleet: str, currency: str, caption: 
     return fig
 
 
-def fleet_comparison_figure(summaries: dict[str, pd.DataFrame], currency: str, caption: str) -> Figure:
+def fleet_comparison_figure(
+    summaries: dict[str, pd.DataFrame], currency: str, caption: str
+) -> Figure:
     """Fleet options side by side per start period: P50 duration (P10-P90 bars) and P50 cost."""
     with styled():
         fig, (ax, bx) = new_figure(2, 1, height_in=5.2, sharex=True)
@@ -58,9 +73,16 @@ def fleet_comparison_figure(summaries: dict[str, pd.DataFrame], currency: str, c
             x = np.arange(len(s)) + (i - (k - 1) / 2) * w
             labels = s["period"].tolist()
             c = PALETTE[i % len(PALETTE)]
-            ax.errorbar(x, s["p50_h"] / 24.0, yerr=[(s["p50_h"] - s["p10_h"]) / 24.0,
-                                                     (s["p90_h"] - s["p50_h"]) / 24.0],
-                        fmt="o", color=c, ms=4, capsize=2, label=name)
+            ax.errorbar(
+                x,
+                s["p50_h"] / 24.0,
+                yerr=[(s["p50_h"] - s["p10_h"]) / 24.0, (s["p90_h"] - s["p50_h"]) / 24.0],
+                fmt="o",
+                color=c,
+                ms=4,
+                capsize=2,
+                label=name,
+            )
             bx.bar(x, s["cost_p50"] / 1e6, width=w, color=c, label=name)
         ax.set_ylabel("duration P50 (P10-P90) [days]")
         ax.set_title("fleet options by start period")
@@ -72,8 +94,9 @@ def fleet_comparison_figure(summaries: dict[str, pd.DataFrame], currency: str, c
     return fig
 
 
-def timeline_figure(segments: pd.DataFrame, start: pd.Timestamp, fleet: str, caption: str,
-                    title_note: str = "") -> Figure:
+def timeline_figure(
+    segments: pd.DataFrame, start: pd.Timestamp, fleet: str, caption: str, title_note: str = ""
+) -> Figure:
     """Per-vessel state timeline of one start (``wxops.activities.fleet.timeline``): waiting
     ``[ready, begin)`` in grey, then the activity's state ``[begin, end)`` (an interruptible
     activity's pauses are drawn before its work)."""
@@ -88,13 +111,25 @@ def timeline_figure(segments: pd.DataFrame, start: pd.Timestamp, fleet: str, cap
         r, b, e = days("ready"), days("begin"), days("end")
         y = segments["vessel"].map({v: i for i, v in enumerate(vessels)}).to_numpy()
         wait = b > r
-        ax.barh(y[wait], (b - r)[wait], left=r[wait], height=0.6, color=STATE_COLOURS["waiting"],
-                label="waiting")
+        ax.barh(
+            y[wait],
+            (b - r)[wait],
+            left=r[wait],
+            height=0.6,
+            color=STATE_COLOURS["waiting"],
+            label="waiting",
+        )
         for state in ("port", "transit", "working"):
             sel = (segments["state"] == state).to_numpy() & (e > b)
             if sel.any():
-                ax.barh(y[sel], (e - b)[sel], left=b[sel], height=0.6, color=STATE_COLOURS[state],
-                        label=state)
+                ax.barh(
+                    y[sel],
+                    (e - b)[sel],
+                    left=b[sel],
+                    height=0.6,
+                    color=STATE_COLOURS[state],
+                    label=state,
+                )
         ax.set_yticks(np.arange(len(vessels)), vessels)
         ax.invert_yaxis()
         ax.set_xlabel(f"days after the start {t0:%Y-%m-%d %H:%M} UTC")
@@ -104,8 +139,15 @@ def timeline_figure(segments: pd.DataFrame, start: pd.Timestamp, fleet: str, cap
     return fig
 
 
-def campaign_items(series: pd.DataFrame, fleets: list[Any], starts: pd.DatetimeIndex, *, by: str,
-                   max_gap_h: float, caption: str) -> tuple[list[Any], list[Any]]:
+def campaign_items(
+    series: pd.DataFrame,
+    fleets: list[Any],
+    starts: pd.DatetimeIndex,
+    *,
+    by: str,
+    max_gap_h: float,
+    caption: str,
+) -> tuple[list[Any], list[Any]]:
     """Tables and figures of the campaign section for fleet files: per fleet its summary, cost
     band and median-start timeline; with two or more fleets, their comparison."""
     from wxops.activities.fleet import (
@@ -124,23 +166,56 @@ def campaign_items(series: pd.DataFrame, fleets: list[Any], starts: pd.DatetimeI
         res = simulate_fleet(series, fleet, starts=starts, max_gap_h=max_gap_h)
         summ = fleet_summary(res, by=by)
         summaries[fleet.name] = summ
-        keep = ["period", "n", "n_censored", "p10_h", "p50_h", "p90_h", "wow_p50_h", "cost_p10",
-                "cost_p50", "cost_p90", "co2_p50_t"]
-        tables.append(Table(
-            f"{fleet.name}_cost_by_{by}", f"{fleet.name}: duration [h], cost [{fleet.currency}] and "
-            f"CO2 [t] by start {by}", summ[keep], floatfmt="{:.0f}",
-            note=f"{res.n_starts} starts, {res.n_censored} censored ({res.n_censored_gap} by data gaps); "
-                 f"without weather {res.base_h:g} h and {res.base_cost:,.0f} {fleet.currency}; utilisation "
-                 + ", ".join(f"{v} {u:.0%}" for v, u in res.utilisation().items()) + "."))
-        figures.append(FigureItem(f"{fleet.name}_cost", f"{fleet.name}: cost by start {by}",
-                                  cost_band_figure(summ, fleet.name, fleet.currency, caption)))
+        keep = [
+            "period",
+            "n",
+            "n_censored",
+            "p10_h",
+            "p50_h",
+            "p90_h",
+            "wow_p50_h",
+            "cost_p10",
+            "cost_p50",
+            "cost_p90",
+            "co2_p50_t",
+        ]
+        tables.append(
+            Table(
+                f"{fleet.name}_cost_by_{by}",
+                f"{fleet.name}: duration [h], cost [{fleet.currency}] and CO2 [t] by start {by}",
+                summ[keep],
+                floatfmt="{:.0f}",
+                note=f"{res.n_starts} starts, {res.n_censored} censored ({res.n_censored_gap} by data gaps); "
+                f"without weather {res.base_h:g} h and {res.base_cost:,.0f} {fleet.currency}; utilisation "
+                + ", ".join(f"{v} {u:.0%}" for v, u in res.utilisation().items())
+                + ".",
+            )
+        )
+        figures.append(
+            FigureItem(
+                f"{fleet.name}_cost",
+                f"{fleet.name}: cost by start {by}",
+                cost_band_figure(summ, fleet.name, fleet.currency, caption),
+            )
+        )
         t_med = res.start[median_start(res)]
         segs = timeline(series, fleet, t_med, max_gap_h=max_gap_h)
         d = res.duration_h[median_start(res)]
-        figures.append(FigureItem(f"{fleet.name}_timeline", f"{fleet.name}: vessel states of the median start",
-                                  timeline_figure(segs, t_med, fleet.name, caption,
-                                                  f"{t_med:%Y-%m-%d} ({d / 24:.1f} days)")))
+        figures.append(
+            FigureItem(
+                f"{fleet.name}_timeline",
+                f"{fleet.name}: vessel states of the median start",
+                timeline_figure(
+                    segs, t_med, fleet.name, caption, f"{t_med:%Y-%m-%d} ({d / 24:.1f} days)"
+                ),
+            )
+        )
     if len(summaries) >= 2:
-        figures.append(FigureItem("fleet_comparison", "fleet options compared",
-                                  fleet_comparison_figure(summaries, currency, caption)))
+        figures.append(
+            FigureItem(
+                "fleet_comparison",
+                "fleet options compared",
+                fleet_comparison_figure(summaries, currency, caption),
+            )
+        )
     return tables, figures

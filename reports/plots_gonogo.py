@@ -47,7 +47,7 @@ def limit_lines(limits: dict) -> dict[str, list[tuple[str, float | None, float |
 def forecast_figure(decision, forecast: pd.DataFrame, caption: str) -> Figure:
     """One panel per limited parameter: forecast, OP_LIM, OP_WF, T_R window, GO windows."""
     lines = limit_lines(decision.limits)
-    params = [p for p in lines if p in forecast.columns] or [c for c in forecast.columns[:1]]
+    params = [p for p in lines if p in forecast.columns] or list(forecast.columns[:1])
     t = pd.DatetimeIndex(forecast.index)
     t = t.tz_convert("UTC").tz_localize(None) if t.tz is not None else t
 
@@ -59,40 +59,74 @@ def forecast_figure(decision, forecast: pd.DataFrame, caption: str) -> Figure:
         fig, axes = new_figure(len(params), 1, height_in=1.2 + 2.0 * len(params), sharex=True)
         axes = np.atleast_1d(axes)
         for ax, p in zip(axes, params):
-            ax.plot(t, forecast[p].to_numpy(dtype=float), "-", color="#000", lw=1.4,
-                    label=f"forecast {LABELS.get(p, p).split(' [')[0]}")
+            ax.plot(
+                t,
+                forecast[p].to_numpy(dtype=float),
+                "-",
+                color="#000",
+                lw=1.4,
+                label=f"forecast {LABELS.get(p, p).split(' [')[0]}",
+            )
             u = _unit(p)
             for k, (lab, op_lim, op_wf) in enumerate(lines.get(p, [])):
                 sfx = f" ({lab})" if lab else ""
                 if op_lim is not None:
-                    ax.axhline(op_lim, color=PALETTE[1], ls="--", lw=1.1,
-                               label=f"OP_LIM {op_lim:.4g}{u}{sfx}")
+                    ax.axhline(
+                        op_lim,
+                        color=PALETTE[1],
+                        ls="--",
+                        lw=1.1,
+                        label=f"OP_LIM {op_lim:.4g}{u}{sfx}",
+                    )
                 if op_wf is not None:
-                    ax.axhline(op_wf, color=PALETTE[0], ls="-", lw=1.3,
-                               label=f"OP_WF {op_wf:.4g}{u}{sfx}")
+                    ax.axhline(
+                        op_wf, color=PALETTE[0], ls="-", lw=1.3, label=f"OP_WF {op_wf:.4g}{u}{sfx}"
+                    )
             checked = [a for a in (decision.activities or []) if a.get("checked")]
             if checked:  # a network: each continuous activity's own T_R window, in sequence
                 for k, a in enumerate(checked):
-                    ax.axvspan(naive(a["start"]), naive(a["window_end"]), color="#f4a582",
-                               alpha=0.35 if k % 2 == 0 else 0.2, lw=0,
-                               label="T_R windows of the activities" if k == 0 else None)
+                    ax.axvspan(
+                        naive(a["start"]),
+                        naive(a["window_end"]),
+                        color="#f4a582",
+                        alpha=0.35 if k % 2 == 0 else 0.2,
+                        lw=0,
+                        label="T_R windows of the activities" if k == 0 else None,
+                    )
             else:
-                ax.axvspan(naive(decision.planned_start), naive(decision.window_end), color="#f4a582",
-                           alpha=0.35, lw=0, label=f"T_R window ({decision.t_r_h:g} h)")
+                ax.axvspan(
+                    naive(decision.planned_start),
+                    naive(decision.window_end),
+                    color="#f4a582",
+                    alpha=0.35,
+                    lw=0,
+                    label=f"T_R window ({decision.t_r_h:g} h)",
+                )
             for w in decision.go_windows:
-                ax.axvspan(naive(w["start"]), naive(w["end"]), ymin=0, ymax=0.06,
-                           color="#1b7837", lw=0)
+                ax.axvspan(
+                    naive(w["start"]), naive(w["end"]), ymin=0, ymax=0.06, color="#1b7837", lw=0
+                )
             if decision.earliest_go is not None:
-                ax.axvline(naive(decision.earliest_go), color="#1b7837", lw=1.2, ls=":",
-                           label="earliest GO start")
+                ax.axvline(
+                    naive(decision.earliest_go),
+                    color="#1b7837",
+                    lw=1.2,
+                    ls=":",
+                    label="earliest GO start",
+                )
             ax.set_ylabel(LABELS.get(p, p))
             # beside the panel, never over the forecast curve it explains
             ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=7)
         axes[-1].set_xlabel("valid time [UTC] (green strip: GO windows)")
         axes[-1].xaxis.set_major_formatter(mdates.DateFormatter("%d %b\n%H:%M"))
-        issued = f"issued {decision.issued:%Y-%m-%d %H:%M} UTC" if decision.issued is not None else ""
+        issued = (
+            f"issued {decision.issued:%Y-%m-%d %H:%M} UTC" if decision.issued is not None else ""
+        )
         # on the figure, not the first panel: the panel is narrowed by the legend beside it
-        fig.suptitle(f"{decision.operation}: {decision.decision} for the start "
-                     f"{decision.planned_start:%Y-%m-%d %H:%M} UTC ({issued})", fontsize=10)
+        fig.suptitle(
+            f"{decision.operation}: {decision.decision} for the start "
+            f"{decision.planned_start:%Y-%m-%d %H:%M} UTC ({issued})",
+            fontsize=10,
+        )
         add_caption(fig, caption)
     return fig

@@ -8,8 +8,13 @@ from matplotlib.figure import Figure
 
 from wxops.reports.style import PALETTE, add_caption, new_figure, styled
 
-__all__ = ["calm_weibull_figure", "ks_critical", "threshold_figure", "weibull_paper_points",
-           "window_heatmap_figure"]
+__all__ = [
+    "calm_weibull_figure",
+    "ks_critical",
+    "threshold_figure",
+    "weibull_paper_points",
+    "window_heatmap_figure",
+]
 
 
 def weibull_paper_points(durations_h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -34,8 +39,9 @@ def ks_critical(n: int, alpha_coef: float = 1.36) -> float:
     return alpha_coef / np.sqrt(n) if n > 0 else float("nan")
 
 
-def calm_weibull_figure(durations_h: np.ndarray, fit: dict | None, n_censored: int,
-                        criterion: str, caption: str) -> Figure:
+def calm_weibull_figure(
+    durations_h: np.ndarray, fit: dict | None, n_censored: int, criterion: str, caption: str
+) -> Figure:
     """Complete calm durations on Weibull probability paper with the fitted line and KS test.
 
     x = ln t, y = ln(-ln(1 - F)); the fit (``weibull_calm`` dict of
@@ -49,24 +55,47 @@ def calm_weibull_figure(durations_h: np.ndarray, fit: dict | None, n_censored: i
         fig, ax = new_figure(height_in=3.9)
         if d.size:
             x, y = weibull_paper_points(d)
-            ax.plot(x, y, ".", ms=2.5, color=PALETTE[0],
-                    label=f"complete calms, n = {d.size} (censored, not plotted: {n_censored})")
+            ax.plot(
+                x,
+                y,
+                ".",
+                ms=2.5,
+                color=PALETTE[0],
+                label=f"complete calms, n = {d.size} (censored, not plotted: {n_censored})",
+            )
             if fit:
                 xl = np.array([x.min() - 0.3, x.max() + 0.3])
                 crit = ks_critical(d.size)
                 verdict = "passes" if fit["ks"] <= crit else "fails"
-                ax.plot(xl, fit["shape"] * (xl - np.log(fit["scale_h"])), color="#b2182b", lw=1.6,
-                        label=(f"Weibull {fit['method']}: tc = {fit['scale_h']:.1f} h, "
-                               f"beta = {fit['shape']:.2f}\nKS D = {fit['ks']:.3f} vs 5 % "
-                               f"critical {crit:.3f} (1.36/sqrt(n)): {verdict}"))
+                ax.plot(
+                    xl,
+                    fit["shape"] * (xl - np.log(fit["scale_h"])),
+                    color="#b2182b",
+                    lw=1.6,
+                    label=(
+                        f"Weibull {fit['method']}: tc = {fit['scale_h']:.1f} h, "
+                        f"beta = {fit['shape']:.2f}\nKS D = {fit['ks']:.3f} vs 5 % "
+                        f"critical {crit:.3f} (1.36/sqrt(n)): {verdict}"
+                    ),
+                )
             # secondary labels: durations in hours and F in percent
-            hours = [h for h in (1, 3, 6, 12, 24, 48, 96, 200, 500, 1000) if
-                     np.log(h) >= x.min() - 0.3 and np.log(h) <= x.max() + 0.3]
-            top = ax.secondary_xaxis("top", functions=(np.exp, lambda h: np.log(np.maximum(h, 1e-9))))
+            hours = [
+                h
+                for h in (1, 3, 6, 12, 24, 48, 96, 200, 500, 1000)
+                if np.log(h) >= x.min() - 0.3 and np.log(h) <= x.max() + 0.3
+            ]
+            top = ax.secondary_xaxis(
+                "top", functions=(np.exp, lambda h: np.log(np.maximum(h, 1e-9)))
+            )
             top.set_xticks(hours, [f"{h:g}" for h in hours])
             top.set_xlabel("calm duration t [h]")
-            right = ax.secondary_yaxis("right", functions=(lambda v: 1 - np.exp(-np.exp(v)),
-                                                           lambda p: np.log(-np.log1p(-np.clip(p, 1e-12, 1 - 1e-12)))))
+            right = ax.secondary_yaxis(
+                "right",
+                functions=(
+                    lambda v: 1 - np.exp(-np.exp(v)),
+                    lambda p: np.log(-np.log1p(-np.clip(p, 1e-12, 1 - 1e-12))),
+                ),
+            )
             right.set_yticks([0.01, 0.1, 0.5, 0.9, 0.99], ["1", "10", "50", "90", "99"])
             right.set_ylabel("F [%]")
         ax.set_xlabel("ln t [ln h]")
@@ -88,8 +117,15 @@ def threshold_figure(table: pd.DataFrame, variable: str, caption: str) -> Figure
         if t["tau_c_graham_h"].notna().any():
             ax.plot(x, t["tau_c_graham_h"], ":", lw=1.8, label="A (-ln F)^(-1/beta) fit")
         if {"tau_c_h_p10", "tau_c_h_p90"} <= set(t.columns):
-            ax.fill_between(x, t["tau_c_h_p10"], t["tau_c_h_p90"], alpha=0.15, color=PALETTE[0],
-                            lw=0, label="P10-P90 across years")
+            ax.fill_between(
+                x,
+                t["tau_c_h_p10"],
+                t["tau_c_h_p90"],
+                alpha=0.15,
+                color=PALETTE[0],
+                lw=0,
+                label="P10-P90 across years",
+            )
         ax.set_xlabel(f"threshold {variable} [m]")
         ax.set_ylabel("mean calm duration tau_c [h]")
         ax.set_title("Mean calm duration")
@@ -111,12 +147,12 @@ def window_heatmap_figure(windows: pd.DataFrame, criterion: str, caption: str) -
     grid = grid.reindex(columns=months)
     with styled():
         fig, ax = new_figure(height_in=3.6)
-        im = ax.imshow(100.0 * grid.to_numpy(), aspect="auto", cmap="RdYlGn", vmin=0, vmax=100,
-                       origin="lower")
+        im = ax.imshow(
+            100.0 * grid.to_numpy(), aspect="auto", cmap="RdYlGn", vmin=0, vmax=100, origin="lower"
+        )
         for (i, j), v in np.ndenumerate(grid.to_numpy()):
             if np.isfinite(v):
-                ax.text(j, i, f"{100 * v:.0f}", ha="center", va="center", fontsize=7,
-                        color="black")
+                ax.text(j, i, f"{100 * v:.0f}", ha="center", va="center", fontsize=7, color="black")
         ax.set_xticks(range(len(months)), months)
         ax.set_yticks(range(len(grid.index)), [f"{d:g}" for d in grid.index])
         ax.grid(False)

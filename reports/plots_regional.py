@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
+
 from wxops.reports.style import add_caption, styled
 
 __all__ = ["coastline_file", "map_figure"]
@@ -31,8 +32,15 @@ def coastline_file() -> Path | None:
     return None
 
 
-def map_figure(field, labels: dict[str, Any], *, land=None, title: str = "", caption: str = "",
-               coastlines: bool = True) -> tuple[Figure, str]:
+def map_figure(
+    field,
+    labels: dict[str, Any],
+    *,
+    land=None,
+    title: str = "",
+    caption: str = "",
+    coastlines: bool = True,
+) -> tuple[Figure, str]:
     """``field`` (an xarray DataArray over latitude x longitude) as a map; (figure, how the coast is drawn).
 
     ``land``: boolean (latitude x longitude), points without data [default: where ``field`` is NaN];
@@ -52,10 +60,14 @@ def map_figure(field, labels: dict[str, Any], *, land=None, title: str = "", cap
                 import cartopy.feature as cfeature
 
                 ax = fig.add_subplot(1, 1, 1, projection=ccrs.PlateCarree())
-                ax.add_feature(cfeature.NaturalEarthFeature("physical", "coastline", "50m"),
-                               edgecolor="k", facecolor="none", linewidth=0.6)
+                ax.add_feature(
+                    cfeature.NaturalEarthFeature("physical", "coastline", "50m"),
+                    edgecolor="k",
+                    facecolor="none",
+                    linewidth=0.6,
+                )
                 how = "cartopy coastlines"
-            except Exception:  # noqa: BLE001 - any failure to draw coastlines means plain axes
+            except Exception:
                 fig.clf()
                 ax = None
         if ax is None:
@@ -63,17 +75,36 @@ def map_figure(field, labels: dict[str, Any], *, land=None, title: str = "", cap
             ax.set_xlabel("longitude [deg E]")
             ax.set_ylabel("latitude [deg N]")
             ax.set_aspect(1.0 / max(float(np.cos(np.radians(np.nanmean(lat)))), 0.2))
-        ax.pcolormesh(lon, lat, np.ma.masked_where(~nodata, np.ones_like(values)), cmap="Greys",
-                      vmin=0, vmax=3, shading="nearest", rasterized=True)
+        ax.pcolormesh(
+            lon,
+            lat,
+            np.ma.masked_where(~nodata, np.ones_like(values)),
+            cmap="Greys",
+            vmin=0,
+            vmax=3,
+            shading="nearest",
+            rasterized=True,
+        )
         # rasterized: a bitmap inside the SVG keeps the HTML and PDF small
-        mesh = ax.pcolormesh(lon, lat, np.ma.masked_invalid(values), shading="nearest", cmap="viridis",
-                             rasterized=True)
+        mesh = ax.pcolormesh(
+            lon,
+            lat,
+            np.ma.masked_invalid(values),
+            shading="nearest",
+            cmap="viridis",
+            rasterized=True,
+        )
         if nodata.any() and not nodata.all():
             ax.contour(lon, lat, nodata.astype(float), levels=[0.5], colors="k", linewidths=0.5)
         units = field.attrs.get("units", "")
-        fig.colorbar(mesh, ax=ax, shrink=0.8, label=f"{field.name} [{units}]" if units else str(field.name))
-        ax.set_title((title + "\n" if title else "") + ", ".join(f"{k} = {_label(v)}" for k, v in labels.items()),
-                     fontsize=10)
+        fig.colorbar(
+            mesh, ax=ax, shrink=0.8, label=f"{field.name} [{units}]" if units else str(field.name)
+        )
+        ax.set_title(
+            (title + "\n" if title else "")
+            + ", ".join(f"{k} = {_label(v)}" for k, v in labels.items()),
+            fontsize=10,
+        )
         if caption:
             add_caption(fig, caption)
     return fig, how

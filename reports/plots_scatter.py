@@ -19,8 +19,15 @@ def _cells(ax, t_edges: np.ndarray, hs_edges: np.ndarray, z: np.ndarray, norm, *
     as SVG), else a mesh of quadrilaterals."""
     dt, dh = np.diff(t_edges), np.diff(hs_edges)
     if np.allclose(dt, dt[0]) and np.allclose(dh, dh[0]):
-        return ax.imshow(z, origin="lower", aspect="auto", interpolation="nearest", cmap="Blues",
-                         norm=norm, extent=(t_edges[0], t_edges[-1], hs_edges[0], hs_edges[-1]))
+        return ax.imshow(
+            z,
+            origin="lower",
+            aspect="auto",
+            interpolation="nearest",
+            cmap="Blues",
+            norm=norm,
+            extent=(t_edges[0], t_edges[-1], hs_edges[0], hs_edges[-1]),
+        )
     return ax.pcolormesh(t_edges, hs_edges, z, cmap="Blues", norm=norm, **kw)
 
 
@@ -51,9 +58,15 @@ def scatter_limits_figure(diagram, tables: Sequence, caption: str) -> Figure:
         fig, ax = new_figure(height_in=4.8)
         z = np.where(prob > 0, prob, np.nan)
         vmin = np.nanmin(z) if np.isfinite(z).any() else 1e-6
-        im = ax.pcolormesh(diagram.t_edges, diagram.hs_edges, z, cmap="Blues",
-                           norm=LogNorm(vmin=vmin, vmax=np.nanmax(z) if np.isfinite(z).any() else 1),
-                           edgecolors="#f4f4f4", linewidth=0.2)
+        im = ax.pcolormesh(
+            diagram.t_edges,
+            diagram.hs_edges,
+            z,
+            cmap="Blues",
+            norm=LogNorm(vmin=vmin, vmax=np.nanmax(z) if np.isfinite(z).any() else 1),
+            edgecolors="#f4f4f4",
+            linewidth=0.2,
+        )
         fig.colorbar(im, ax=ax, label="probability of the cell [-]")
         for k, t in enumerate(tables):
             x, y, label = limit_curve(t, pv)
@@ -69,7 +82,9 @@ def scatter_limits_figure(diagram, tables: Sequence, caption: str) -> Figure:
     return fig
 
 
-def operability_bars_figure(result: pd.DataFrame, caption: str, *, method: str = "series") -> Figure:
+def operability_bars_figure(
+    result: pd.DataFrame, caption: str, *, method: str = "series"
+) -> Figure:
     """Grouped bars: operability [%] per month for each limit (the ``method`` rows)."""
     sel = result[(result["method"] == method) & (result["period"] != "all")]
     limits = list(dict.fromkeys(sel["limit"]))
@@ -80,8 +95,13 @@ def operability_bars_figure(result: pd.DataFrame, caption: str, *, method: str =
         x = np.arange(len(periods))
         for k, lim in enumerate(limits):
             g = sel[sel["limit"] == lim].set_index("period").reindex(periods)
-            ax.bar(x - 0.4 + w * (k + 0.5), 100.0 * g["operability"].to_numpy(), width=w,
-                   label=lim, color=PALETTE[k % len(PALETTE)])
+            ax.bar(
+                x - 0.4 + w * (k + 0.5),
+                100.0 * g["operability"].to_numpy(),
+                width=w,
+                label=lim,
+                color=PALETTE[k % len(PALETTE)],
+            )
         ax.set_xticks(x, periods)
         ax.set_ylim(0, 118)
         ax.set_yticks(range(0, 101, 20))
@@ -93,8 +113,9 @@ def operability_bars_figure(result: pd.DataFrame, caption: str, *, method: str =
     return fig
 
 
-def scatter_grid_figure(diagram, operable: np.ndarray | None, tables: Sequence, caption: str,
-                        *, what: str = "month") -> Figure:
+def scatter_grid_figure(
+    diagram, operable: np.ndarray | None, tables: Sequence, caption: str, *, what: str = "month"
+) -> Figure:
     """Small multiples: one Hs x period diagram per group (month or season) of ``diagram``.
 
     Colour: probability of the cell within its group (one log scale for all panels);
@@ -120,10 +141,17 @@ def scatter_grid_figure(diagram, operable: np.ndarray | None, tables: Sequence, 
     he, te = diagram.hs_edges[:i1], diagram.t_edges[j0:j1]
     with styled():
         # a fixed layout: the constrained one costs seconds on a dozen panels
-        fig, axes = new_figure(nrows, ncols, height_in=2.0 * nrows + 0.9, sharex=True, sharey=True,
-                               layout=None)
-        fig.subplots_adjust(left=0.08, right=0.86, bottom=0.09 if nrows > 2 else 0.13,
-                            top=0.9 if nrows > 2 else 0.85, wspace=0.08, hspace=0.32)
+        fig, axes = new_figure(
+            nrows, ncols, height_in=2.0 * nrows + 0.9, sharex=True, sharey=True, layout=None
+        )
+        fig.subplots_adjust(
+            left=0.08,
+            right=0.86,
+            bottom=0.09 if nrows > 2 else 0.13,
+            top=0.9 if nrows > 2 else 0.85,
+            wspace=0.08,
+            hspace=0.32,
+        )
         axes = np.atleast_1d(axes).ravel()
         norm = LogNorm(vmin=vmin, vmax=vmax)
         im = None
@@ -131,13 +159,19 @@ def scatter_grid_figure(diagram, operable: np.ndarray | None, tables: Sequence, 
             if k >= n:
                 ax.set_visible(False)
                 continue
-            im = _cells(ax, te, he, z[k, : i1 - 1, j0: j1 - 1], norm, edgecolors="none")
+            im = _cells(ax, te, he, z[k, : i1 - 1, j0 : j1 - 1], norm, edgecolors="none")
             title = diagram.groups[k]
             if operable is not None:
-                op = operable[: i1 - 1, j0: j1 - 1]
-                share = 100.0 * float((prob[k, : i1 - 1, j0: j1 - 1] * op).sum())
-                ax.contour(0.5 * (te[:-1] + te[1:]), 0.5 * (he[:-1] + he[1:]), op.astype(float),
-                           levels=[0.5], colors=["#1b7837"], linewidths=1.0)
+                op = operable[: i1 - 1, j0 : j1 - 1]
+                share = 100.0 * float((prob[k, : i1 - 1, j0 : j1 - 1] * op).sum())
+                ax.contour(
+                    0.5 * (te[:-1] + te[1:]),
+                    0.5 * (he[:-1] + he[1:]),
+                    op.astype(float),
+                    levels=[0.5],
+                    colors=["#1b7837"],
+                    linewidths=1.0,
+                )
                 title += f": {share:.0f} % operable"
             for m, t in enumerate(tables):
                 x, y, _ = limit_curve(t, pv)
@@ -149,7 +183,11 @@ def scatter_grid_figure(diagram, operable: np.ndarray | None, tables: Sequence, 
             if k >= n - ncols:
                 ax.set_xlabel(f"{pv.capitalize()} [s]", fontsize=7.5)
         fig.supylabel("Hs [m]", fontsize=8)
-        lim = f"; green outline: operable cells for {tables[0].name}" if tables and operable is not None else ""
+        lim = (
+            f"; green outline: operable cells for {tables[0].name}"
+            if tables and operable is not None
+            else ""
+        )
         fig.suptitle(f"Scatter diagram Hs x {pv.capitalize()} per {what}{lim}", fontsize=9)
         if im is not None:
             cax = fig.add_axes((0.89, 0.2, 0.018, 0.6))

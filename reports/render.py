@@ -70,8 +70,12 @@ class FigureRenderer:
         self.max_workers = _workers()
         # fork only on Linux: macOS lists it but forking a process that has used system
         # frameworks is unsafe there
-        self.enabled = bool(self.formats) and self.max_workers > 0 and \
-            sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods()
+        self.enabled = (
+            bool(self.formats)
+            and self.max_workers > 0
+            and sys.platform.startswith("linux")
+            and "fork" in mp.get_all_start_methods()
+        )
         self._ctx = mp.get_context("fork") if self.enabled else None
         self._jobs: list[tuple[Any, Any, list[FigureItem]]] = []
 

@@ -75,9 +75,15 @@ def styled() -> Iterator[None]:
         yield
 
 
-def new_figure(nrows: int = 1, ncols: int = 1, *, width_in: float = FIG_W_IN,
-               height_in: float = FIG_H_IN, layout: str | None = "constrained",
-               **subplot_kw: Any) -> tuple[Figure, Any]:
+def new_figure(
+    nrows: int = 1,
+    ncols: int = 1,
+    *,
+    width_in: float = FIG_W_IN,
+    height_in: float = FIG_H_IN,
+    layout: str | None = "constrained",
+    **subplot_kw: Any,
+) -> tuple[Figure, Any]:
     """A bare Figure and its axes (``Figure.subplots``), in the report style.
 
     Call inside :func:`styled` so that the rc parameters apply to the artists.
@@ -105,7 +111,11 @@ def svg_text(fig: Figure) -> str:
     buf = io.StringIO()
     with styled():
         # no RDF metadata block (it only adds creativecommons/purl URIs and a date to every figure)
-        fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": None, "Format": None, "Type": None})
+        fig.savefig(
+            buf,
+            format="svg",
+            metadata={"Date": None, "Creator": None, "Format": None, "Type": None},
+        )
     _freeze_layout(fig)
     text = buf.getvalue()
     start = text.find("<svg")
@@ -146,5 +156,10 @@ def png_base64(fig: Figure, *, dpi: float = 110) -> str:
 
 def pdf_metadata(title: str) -> dict[str, Any]:
     """PDF document metadata with no creation date (deterministic PDFs)."""
-    return {"Title": title, "Creator": "wxops", "Producer": "wxops (matplotlib)",
-            "CreationDate": None, "ModDate": None}
+    return {
+        "Title": title,
+        "Creator": "wxops",
+        "Producer": "wxops (matplotlib)",
+        "CreationDate": None,
+        "ModDate": None,
+    }

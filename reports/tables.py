@@ -22,18 +22,39 @@ from wxops.reports.model import Report, slug
 
 __all__ = ["csv_texts", "excel_bytes", "sheet_name", "table_names"]
 
-_BAD_SHEET = set('[]:*?/\\')
+_BAD_SHEET = set("[]:*?/\\")
 _FILL = PatternFill("solid", fgColor="CFE8CF")
 
 
 #: short words for sheet names (Excel allows 31 characters; the index sheet has the full titles)
-_SHORT = [(r"wind_speed", "ws"), (r"operability", "oper"), (r"statistics", "stats"),
-          (r"exceedance", "exc"), (r"percentiles", "pct"), (r"waiting", "wait"),
-          (r"median_start", "median"), (r"campaign", "camp"), (r"foundation", "fdn"),
-          (r"monopiles", "mp"), (r"_and_", "+"), (r"_by_month", "_month"), (r"p_window", "pwin"),
-          (r"return", "ret"), (r"persistence", "pers"), (r"_detail", "_det")]
-_SECTION_SHORT = {"summary": "sum", "data": "data", "climate": "clim", "scatter": "scat",
-                  "persistence": "pers", "campaign": "camp", "gonogo": "gng", "config": "cfg"}
+_SHORT = [
+    (r"wind_speed", "ws"),
+    (r"operability", "oper"),
+    (r"statistics", "stats"),
+    (r"exceedance", "exc"),
+    (r"percentiles", "pct"),
+    (r"waiting", "wait"),
+    (r"median_start", "median"),
+    (r"campaign", "camp"),
+    (r"foundation", "fdn"),
+    (r"monopiles", "mp"),
+    (r"_and_", "+"),
+    (r"_by_month", "_month"),
+    (r"p_window", "pwin"),
+    (r"return", "ret"),
+    (r"persistence", "pers"),
+    (r"_detail", "_det"),
+]
+_SECTION_SHORT = {
+    "summary": "sum",
+    "data": "data",
+    "climate": "clim",
+    "scatter": "scat",
+    "persistence": "pers",
+    "campaign": "camp",
+    "gonogo": "gng",
+    "config": "cfg",
+}
 
 
 def sheet_name(section: str, table: str) -> str:
@@ -44,7 +65,9 @@ def sheet_name(section: str, table: str) -> str:
     import re
 
     t = table.lower()
-    t = re.sub(r"\s*(<=|>=|<|>|=)\s*", "", t)  # "hs < 2.5" -> "hs2.5" (a threshold reads as one word)
+    t = re.sub(
+        r"\s*(<=|>=|<|>|=)\s*", "", t
+    )  # "hs < 2.5" -> "hs2.5" (a threshold reads as one word)
     t = re.sub(r"[^a-z0-9.+]+", "_", t).strip("_")
     for a, b in _SHORT:
         t = re.sub(a, b, t)
@@ -62,7 +85,7 @@ def table_names(report: Report, *, limit: int | None = None) -> list[str]:
         k = 2
         while name.lower() in seen:
             suffix = f"_{k}"
-            name = (base[:limit - len(suffix)] if limit else base) + suffix
+            name = (base[: limit - len(suffix)] if limit else base) + suffix
             k += 1
         seen.add(name.lower())
         names.append(name)
@@ -83,8 +106,9 @@ def csv_texts(report: Report) -> dict[str, str]:
     """``{"section_table.csv": csv text}`` for every table of the report."""
     out = {}
     for name, (_, t) in zip(table_names(report), report.tables()):
-        out[f"{name}.csv"] = _export_frame(t.display_frame(), t.show_index()).to_csv(index=False,
-                                                                           lineterminator="\n")
+        out[f"{name}.csv"] = _export_frame(t.display_frame(), t.show_index()).to_csv(
+            index=False, lineterminator="\n"
+        )
     return out
 
 

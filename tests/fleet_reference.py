@@ -35,8 +35,13 @@ class _Task:
         self.alongside = False  # a feeder waiting at site for its items' ``with`` activities
 
 
-def reference(spec: dict, columns: dict[str, list[float]], step_h: float, starts: list[int],
-              max_gap_h: float = 6.0) -> list[dict]:
+def reference(
+    spec: dict,
+    columns: dict[str, list[float]],
+    step_h: float,
+    starts: list[int],
+    max_gap_h: float = 6.0,
+) -> list[dict]:
     """Per start: ``completion`` (step or None), ``reason`` ('', 'gap', 'end'),
     ``state`` {vessel: {state: steps}}, ``trips`` {vessel: n}."""
     rows = {k: ref_fill_h(v, step_h, max_gap_h) for k, v in columns.items()}
@@ -56,8 +61,11 @@ def reference(spec: dict, columns: dict[str, list[float]], step_h: float, starts
         return any(math.isnan(rows[k.rsplit("_", 1)[0]][t]) for k in limits)
 
     def transit_spec(v):
-        d = {"duration_h": dist / v["speed_kn"], "mode": v.get("transit_mode", "interruptible"),
-             "contingency_h": v.get("transit_contingency_h", 0)}
+        d = {
+            "duration_h": dist / v["speed_kn"],
+            "mode": v.get("transit_mode", "interruptible"),
+            "contingency_h": v.get("transit_contingency_h", 0),
+        }
         if v.get("transit_limits"):
             d["limits"] = v["transit_limits"]
         return d
@@ -72,12 +80,14 @@ def reference(spec: dict, columns: dict[str, list[float]], step_h: float, starts
         state = [{s: 0 for s in STATES} for _ in vessels]
         trips = [0] * len(vessels)
         next_item = 0
-        arrived: dict[int, int] = {}    # item -> step its carrier arrived at site
+        arrived: dict[int, int] = {}  # item -> step its carrier arrived at site
         with_done: dict[int, int] = {}  # item -> step its last ``with`` activity ended
-        busy: dict[int, int] = {}       # item -> last step a ``with`` activity of it was worked
+        busy: dict[int, int] = {}  # item -> last step a ``with`` activity of it was worked
         gap = False
         started_inst = [False] * len(vessels)
-        order = [j for j in range(len(vessels)) if not feeder[j]] + [j for j in range(len(vessels)) if feeder[j]]
+        order = [j for j in range(len(vessels)) if not feeder[j]] + [
+            j for j in range(len(vessels)) if feeder[j]
+        ]
         for t in range(t0, n + 1):
             for j in order:
                 v = vessels[j]
@@ -91,10 +101,14 @@ def reference(spec: dict, columns: dict[str, list[float]], step_h: float, starts
                             its = list(range(next_item, next_item + k))
                             next_item += k
                             trips[j] += 1
-                            q = [_Task("load", "port", load, step_h),
-                                 _Task("out", "transit", transit_spec(v), step_h)]
+                            q = [
+                                _Task("load", "port", load, step_h),
+                                _Task("out", "transit", transit_spec(v), step_h),
+                            ]
                             if feeder_mode:
-                                a = _Task("alongside", "waiting", {"duration_h": 1}, step_h, item=its)
+                                a = _Task(
+                                    "alongside", "waiting", {"duration_h": 1}, step_h, item=its
+                                )
                                 a.alongside = True
                                 q.append(a)
                             else:
@@ -119,12 +133,15 @@ def reference(spec: dict, columns: dict[str, list[float]], step_h: float, starts
                             queue[j].pop(0)
                             continue
                         if t < n:
-                            state[j]["working" if any(busy.get(i) == t for i in task.item)
-                                     else "waiting"] += 1
+                            state[j][
+                                "working" if any(busy.get(i) == t for i in task.item) else "waiting"
+                            ] += 1
                         break
                     if t >= n:
                         break
-                    if task.with_ is not None and not (task.item in arrived and arrived[task.item] <= t):
+                    if task.with_ is not None and not (
+                        task.item in arrived and arrived[task.item] <= t
+                    ):
                         state[j]["waiting"] += 1
                         break
                     lim = task.limits
@@ -134,8 +151,10 @@ def reference(spec: dict, columns: dict[str, list[float]], step_h: float, starts
                     elif task.mode == "continuous":
                         if task.started:
                             progress = True
-                        elif t + task.n_r <= n and all(ref_workable(rows, ref_conditions({"limits": lim}), u)
-                                                        for u in range(t, t + task.n_r)):
+                        elif t + task.n_r <= n and all(
+                            ref_workable(rows, ref_conditions({"limits": lim}), u)
+                            for u in range(t, t + task.n_r)
+                        ):
                             task.started = progress = True
                         elif missing(lim, t):
                             gap = True
@@ -163,9 +182,14 @@ def reference(spec: dict, columns: dict[str, list[float]], step_h: float, starts
         if comp is not None and comp > n:
             comp = None
         reason = "gap" if gap else ("" if comp is not None else "end")
-        out.append({"completion": comp if reason == "" else None, "reason": reason,
-                    "state": {names[j]: state[j] for j in range(len(vessels))},
-                    "trips": {names[j]: trips[j] for j in range(len(vessels))}})
+        out.append(
+            {
+                "completion": comp if reason == "" else None,
+                "reason": reason,
+                "state": {names[j]: state[j] for j in range(len(vessels))},
+                "trips": {names[j]: trips[j] for j in range(len(vessels))},
+            }
+        )
     return out
 
 
@@ -198,8 +222,11 @@ def fleets(draw, feeder: bool | None = None):
     nv = draw(st.integers(1, 3)) if not feeder else draw(st.integers(2, 3))
     vessels = []
     for j in range(nv):
-        v = {"name": f"v{j}", "speed_kn": draw(st.sampled_from([5, 8, 10, 12])),
-             "capacity": draw(st.integers(1, 3))}
+        v = {
+            "name": f"v{j}",
+            "speed_kn": draw(st.sampled_from([5, 8, 10, 12])),
+            "capacity": draw(st.integers(1, 3)),
+        }
         if draw(st.booleans()):
             v["transit_limits"] = {"hs_max": draw(st.sampled_from([2.0, 2.5, 3.0]))}
             if draw(st.booleans()):
@@ -216,7 +243,13 @@ def fleets(draw, feeder: bool | None = None):
     load = {"duration_h": draw(st.sampled_from([1, 2, 3]))}
     if draw(st.integers(0, 2)) == 0:
         load["limits"] = {"hs_max": 2.5}
-    return {"name": "f", "port": {"distance_nm": draw(st.sampled_from([5, 10, 20]))},
-            "vessel": vessels,
-            "items": {"count": draw(st.integers(1, 6)), "load": load,
-                      "activity": draw(activity_specs(with_="feeder" if feeder else None))}}
+    return {
+        "name": "f",
+        "port": {"distance_nm": draw(st.sampled_from([5, 10, 20]))},
+        "vessel": vessels,
+        "items": {
+            "count": draw(st.integers(1, 6)),
+            "load": load,
+            "activity": draw(activity_specs(with_="feeder" if feeder else None)),
+        },
+    }

@@ -14,10 +14,16 @@ import pandas as pd
 
 def series(hs, step_h: float = 1.0, start: str = "2000-01-01", **other) -> pd.DataFrame:
     """A regular UTC series of ``hs`` (and any other canonical columns) at ``step_h`` hours."""
-    idx = pd.date_range(start, periods=len(hs), freq=pd.Timedelta(hours=step_h), tz="UTC",
-                        name="time")
-    df = pd.DataFrame({"hs": np.asarray(hs, dtype=float),
-                       **{k: np.asarray(v, dtype=float) for k, v in other.items()}}, index=idx)
+    idx = pd.date_range(
+        start, periods=len(hs), freq=pd.Timedelta(hours=step_h), tz="UTC", name="time"
+    )
+    df = pd.DataFrame(
+        {
+            "hs": np.asarray(hs, dtype=float),
+            **{k: np.asarray(v, dtype=float) for k, v in other.items()},
+        },
+        index=idx,
+    )
     df.attrs["step_h"] = step_h
     return df
 

@@ -22,8 +22,12 @@ def ref_fill_h(values: list[float], step_h: float, max_gap_h: float) -> list[flo
     return ref_fill(values, math.floor(max_gap_h / step_h + 1e-9))
 
 
-_OPS = {"<": lambda x, c: x < c, "<=": lambda x, c: x <= c, ">": lambda x, c: x > c,
-        ">=": lambda x, c: x >= c}
+_OPS = {
+    "<": lambda x, c: x < c,
+    "<=": lambda x, c: x <= c,
+    ">": lambda x, c: x > c,
+    ">=": lambda x, c: x >= c,
+}
 
 
 def ref_conditions(a: dict, alpha: float | None = None) -> list[tuple[str, str, float]]:
@@ -60,8 +64,9 @@ def ref_known(rows: dict[str, list[float]], conds, t: int) -> bool:
 
 # ---------------------------------------------------------------- calendars, step by step
 
+
 def _utc(t: dt.datetime) -> dt.datetime:
-    return t.astimezone(dt.timezone.utc)
+    return t.astimezone(dt.UTC)
 
 
 def ref_daylight(t0: dt.datetime, t1: dt.datetime, lat: float, lon: float, civil: bool) -> bool:
@@ -82,14 +87,16 @@ def ref_daylight(t0: dt.datetime, t1: dt.datetime, lat: float, lon: float, civil
             return True
     # polar day: the step within a UTC date on which astral finds no rise or set
     d = t0.date()
-    if t1 > dt.datetime(d.year, d.month, d.day, tzinfo=dt.timezone.utc) + dt.timedelta(days=1):
+    if t1 > dt.datetime(d.year, d.month, d.day, tzinfo=dt.UTC) + dt.timedelta(days=1):
         return False
     try:
         (dawn if civil else sunrise)(obs, d)
         (dusk if civil else sunset)(obs, d)
         return False
     except ValueError:
-        noon = dt.datetime(d.year, d.month, d.day, tzinfo=dt.timezone.utc) + dt.timedelta(hours=12 - lon / 15)
+        noon = dt.datetime(d.year, d.month, d.day, tzinfo=dt.UTC) + dt.timedelta(
+            hours=12 - lon / 15
+        )
         return elevation(obs, noon) > (-6.0 if civil else -0.833)
 
 
@@ -129,7 +136,11 @@ def ref_closed(t0: dt.datetime, t1: dt.datetime, ranges: list[str], tz: str) -> 
             for r in ranges:
                 lo, hi = r.split("..")
                 if len(lo) == 5:
-                    md, a_, b_ = (d.month, d.day), tuple(map(int, lo.split("-"))), tuple(map(int, hi.split("-")))
+                    md, a_, b_ = (
+                        (d.month, d.day),
+                        tuple(map(int, lo.split("-"))),
+                        tuple(map(int, hi.split("-"))),
+                    )
                     if (a_ <= md <= b_) if a_ <= b_ else (md >= a_ or md <= b_):
                         return True
                 elif dt.date.fromisoformat(lo) <= d <= dt.date.fromisoformat(hi):
@@ -144,9 +155,7 @@ def ref_permitted(a: dict, t0: dt.datetime, step_h: float, tz: str, lat, lon) ->
         return False
     if a.get("hours") and not ref_hours(t0, t1, a["hours"], tz):
         return False
-    if a.get("closed") and ref_closed(t0, t1, a["closed"], tz):
-        return False
-    return True
+    return not (a.get("closed") and ref_closed(t0, t1, a["closed"], tz))
 
 
 def _has_calendar(a: dict) -> bool:
@@ -156,7 +165,9 @@ def _has_calendar(a: dict) -> bool:
 def _graph(spec):
     acts = spec["activity"]
     names = [a["name"] for a in acts]
-    preds = {a["name"]: list(a.get("after", [names[k - 1]] if k > 0 else [])) for k, a in enumerate(acts)}
+    preds = {
+        a["name"]: list(a.get("after", [names[k - 1]] if k > 0 else [])) for k, a in enumerate(acts)
+    }
     return acts, names, preds
 
 
@@ -268,7 +279,9 @@ def _scan(spec, rows, n, step_h, t0, alpha, gaps, perfect, permit, attempts=None
                 for m, off in zip(mem, offs):
                     km, am = by[m]
                     weather = bool(conds_of(am)) or _has_calendar(am)
-                    if weather and not all(usable(km, am, u) for u in range(sv + off, sv + off + steps(am)[1])):
+                    if weather and not all(
+                        usable(km, am, u) for u in range(sv + off, sv + off + steps(am)[1])
+                    ):
                         return False
                 return True
 
@@ -279,8 +292,11 @@ def _scan(spec, rows, n, step_h, t0, alpha, gaps, perfect, permit, attempts=None
                     found = sv
                     break
                 sv += 1
-            n_w = None if perfect or a.get("max_wait_h") is None else math.ceil(
-                round(a["max_wait_h"] / step_h, 9))
+            n_w = (
+                None
+                if perfect or a.get("max_wait_h") is None
+                else math.ceil(round(a["max_wait_h"] / step_h, 9))
+            )
             timeout = False
             if n_w is not None and (found is None or found > ready + n_w):
                 if ready + n_w + span <= n:
@@ -302,12 +318,17 @@ def _scan(spec, rows, n, step_h, t0, alpha, gaps, perfect, permit, attempts=None
                 if count[name] > a.get("max_restarts", 10):
                     dead = True
                     break
-                rerun = {x for x in _ancestors(preds, name) | {name}
-                         if x == target or target in _ancestors(preds, x)} | {target, name}
+                rerun = {
+                    x
+                    for x in _ancestors(preds, name) | {name}
+                    if x == target or target in _ancestors(preds, x)
+                } | {target, name}
                 for x in rerun:
                     for g in head.get(x, [x]):
                         final.pop(g, None)
-                override[target] = ready + n_w + math.ceil(round(a.get("restart_delay_h", 0) / step_h, 9))
+                override[target] = (
+                    ready + n_w + math.ceil(round(a.get("restart_delay_h", 0) / step_h, 9))
+                )
                 continue
             for m, off in zip(mem, offs):
                 if found is None:
@@ -320,14 +341,22 @@ def _scan(spec, rows, n, step_h, t0, alpha, gaps, perfect, permit, attempts=None
     return end, gap, dead
 
 
-def reference(spec: dict, columns: dict[str, list[float]], step_h: float,
-              starts: list[int], max_gap_h: float | None = 6.0,
-              trace: list[dict[str, int | None]] | None = None,
-              alpha: float | None = None, gaps: str = "censor",
-              reasons: list[str] | None = None, t_first: str = "2001-03-01",
-              lat: float | None = None, lon: float | None = None,
-              details: list[dict] | None = None,
-              attempts: list[list] | None = None) -> list[int | None]:
+def reference(
+    spec: dict,
+    columns: dict[str, list[float]],
+    step_h: float,
+    starts: list[int],
+    max_gap_h: float | None = 6.0,
+    trace: list[dict[str, int | None]] | None = None,
+    alpha: float | None = None,
+    gaps: str = "censor",
+    reasons: list[str] | None = None,
+    t_first: str = "2001-03-01",
+    lat: float | None = None,
+    lon: float | None = None,
+    details: list[dict] | None = None,
+    attempts: list[list] | None = None,
+) -> list[int | None]:
     """Completion step of each start, or None when censored (hour-by-hour scan).
 
     ``max_gap_h=None``: the columns are already filled (the benchmark fills once).
@@ -339,8 +368,11 @@ def reference(spec: dict, columns: dict[str, list[float]], step_h: float,
     ``t_first``, ``lat``, ``lon``: the first step's UTC time and the site (calendars).
     ``details``: receives, per start, ``wow`` and ``calendar`` in steps (None when censored).
     """
-    rows = columns if max_gap_h is None else {k: ref_fill_h(v, step_h, max_gap_h)
-                                              for k, v in columns.items()}
+    rows = (
+        columns
+        if max_gap_h is None
+        else {k: ref_fill_h(v, step_h, max_gap_h) for k, v in columns.items()}
+    )
     n = len(next(iter(rows.values())))
     tz = spec.get("tz", "UTC")
     t_base = pd.Timestamp(t_first, tz="UTC").to_pydatetime()
@@ -350,7 +382,9 @@ def reference(spec: dict, columns: dict[str, list[float]], step_h: float,
         a = spec["activity"][k]
         key = (a.get("daylight"), a.get("hours"), tuple(a.get("closed", ())), u)
         if key not in memo:
-            memo[key] = ref_permitted(a, t_base + dt.timedelta(hours=u * step_h), step_h, tz, lat, lon)
+            memo[key] = ref_permitted(
+                a, t_base + dt.timedelta(hours=u * step_h), step_h, tz, lat, lon
+            )
         return memo[key]
 
     base = ref_base_steps(spec, step_h)
@@ -374,8 +408,12 @@ def reference(spec: dict, columns: dict[str, list[float]], step_h: float,
             trace.append(end)
         if details is not None:
             perf = max(pvals) - t0 if done else None
-            details.append({"wow": None if not done else max(vals) - t0 - perf,
-                            "calendar": None if not done else perf - base})
+            details.append(
+                {
+                    "wow": None if not done else max(vals) - t0 - perf,
+                    "calendar": None if not done else perf - base,
+                }
+            )
     return out
 
 
@@ -386,18 +424,29 @@ def ref_base_steps(spec: dict, step_h: float) -> int:
     for k, a in enumerate(acts):
         preds = a.get("after", [names[k - 1]] if k > 0 else [])
         ef[a["name"]] = max((ef[p] for p in preds), default=0) + math.ceil(
-            round(a["duration_h"] / step_h, 9))
+            round(a["duration_h"] / step_h, 9)
+        )
     return max(ef.values())
 
 
 # ---------------------------------------------------------------- strategies
 
 
-CRITERIA = ["hs <= 1.5", "hs <= 1.5 and wind_speed < 10", "tp >= 4 and hs < 2",
-            "wind_speed <= 7.5", "hs > 0.5 and hs <= 2"]
+CRITERIA = [
+    "hs <= 1.5",
+    "hs <= 1.5 and wind_speed < 10",
+    "tp >= 4 and hs < 2",
+    "wind_speed <= 7.5",
+    "hs > 0.5 and hs <= 2",
+]
 HOURS = ["06:00-18:00", "18:00-06:00", "00:00-00:00", "07:30-19:15", "22:00-02:30", "01:00-03:00"]
-CLOSED = [["03-02..03-03"], ["12-20..01-05", "03-25..03-25"], ["2001-03-04..2001-03-04"],
-          ["06-21..06-22"], ["10-28..10-28"]]
+CLOSED = [
+    ["03-02..03-03"],
+    ["12-20..01-05", "03-25..03-25"],
+    ["2001-03-04..2001-03-04"],
+    ["06-21..06-22"],
+    ["10-28..10-28"],
+]
 ZONES = ["UTC", "Europe/Oslo", "America/New_York", "Australia/Lord_Howe"]
 
 
@@ -431,8 +480,9 @@ def networks(draw, calendars: bool = False, restarts: bool = False):
             if draw(st.integers(0, 3)) == 0:
                 a["closed"] = draw(st.sampled_from(CLOSED))
         if k > 0 and draw(st.booleans()):
-            a["after"] = sorted(draw(st.sets(st.sampled_from([f"a{j}" for j in range(k)]),
-                                             max_size=3)))
+            a["after"] = sorted(
+                draw(st.sets(st.sampled_from([f"a{j}" for j in range(k)]), max_size=3))
+            )
         acts.append(a)
     out = {"name": "random", "activity": acts}
     if calendars:
@@ -445,14 +495,20 @@ def networks(draw, calendars: bool = False, restarts: bool = False):
 def _groups_and_restarts(draw, acts: list[dict]) -> None:
     """Back-to-back groups on consecutive continuous pairs; max waits with restart targets."""
     names = [a["name"] for a in acts]
-    preds = {a["name"]: list(a.get("after", [names[k - 1]] if k > 0 else [])) for k, a in enumerate(acts)}
+    preds = {
+        a["name"]: list(a.get("after", [names[k - 1]] if k > 0 else [])) for k, a in enumerate(acts)
+    }
     succ = {n: [m for m in names if n in preds[m]] for n in names}
     grouped: set[str] = set()
     for k in range(1, len(acts)):
         a, b = acts[k - 1], acts[k]
-        if (preds[b["name"]] == [a["name"]] and succ[a["name"]] == [b["name"]]
-                and a["mode"] == b["mode"] == "continuous" and a["name"] not in grouped
-                and draw(st.booleans())):
+        if (
+            preds[b["name"]] == [a["name"]]
+            and succ[a["name"]] == [b["name"]]
+            and a["mode"] == b["mode"] == "continuous"
+            and a["name"] not in grouped
+            and draw(st.booleans())
+        ):
             a["group"] = b["group"] = f"g{k}"
             grouped |= {a["name"], b["name"]}
     for k, a in enumerate(acts):
@@ -470,8 +526,18 @@ def _groups_and_restarts(draw, acts: list[dict]) -> None:
 @st.composite
 def sites(draw):
     """First step (UTC; some near DST changes and solstices) and a site (lat within +-60 deg)."""
-    t = draw(st.sampled_from(["2001-03-01", "2001-03-24 18:00", "2001-10-27 20:00",
-                              "2001-06-20 03:00", "2001-12-31 12:00", "2001-04-01 01:30"]))
+    t = draw(
+        st.sampled_from(
+            [
+                "2001-03-01",
+                "2001-03-24 18:00",
+                "2001-10-27 20:00",
+                "2001-06-20 03:00",
+                "2001-12-31 12:00",
+                "2001-04-01 01:30",
+            ]
+        )
+    )
     lat = draw(st.floats(-60, 60))
     lon = draw(st.floats(-180, 180))
     return t, lat, lon
@@ -488,7 +554,7 @@ def series(draw):
         # Gaps: a few runs of NaN of random length (short ones get filled, long ones stay).
         for _ in range(draw(st.integers(0, 4))):
             i0 = draw(st.integers(0, n - 1))
-            v[i0:i0 + draw(st.integers(1, 10))] = np.nan
+            v[i0 : i0 + draw(st.integers(1, 10))] = np.nan
         if draw(st.integers(0, 9)) == 0:
             v[:] = v + 0.1 * draw(st.floats(0, 1))  # non-grid values now and then
         if np.isnan(v).all():
@@ -497,11 +563,15 @@ def series(draw):
     return step_h, cols
 
 
-def frame_of(cols: dict[str, np.ndarray], step_h: float, t_first: str = "2001-03-01",
-             lat: float | None = None, lon: float | None = None) -> pd.DataFrame:
+def frame_of(
+    cols: dict[str, np.ndarray],
+    step_h: float,
+    t_first: str = "2001-03-01",
+    lat: float | None = None,
+    lon: float | None = None,
+) -> pd.DataFrame:
     n = len(cols["hs"])
-    idx = pd.date_range(t_first, periods=n, freq=pd.Timedelta(hours=step_h), tz="UTC",
-                        name="time")
+    idx = pd.date_range(t_first, periods=n, freq=pd.Timedelta(hours=step_h), tz="UTC", name="time")
     df = pd.DataFrame(cols, index=idx)
     df.attrs["step_h"] = step_h
     if lat is not None:
@@ -510,5 +580,3 @@ def frame_of(cols: dict[str, np.ndarray], step_h: float, t_first: str = "2001-03
 
 
 # ---------------------------------------------------------------- property tests
-
-

@@ -7,13 +7,24 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wxops.weather.alpha import (STANDARDS, alpha_lookup, get_standard, load_alpha_table,
-                           parse_alpha_table, shipped_tables)
+from wxops.weather.alpha import (
+    STANDARDS,
+    alpha_lookup,
+    get_standard,
+    load_alpha_table,
+    parse_alpha_table,
+    shipped_tables,
+)
 from wxops.weather.errors import ConfigError, InputError
 
 # ALPHA.md Table 4-1, typed here independently of the shipped CSV (the oracle).
-T41 = {12: (0.65, 0.76, 0.79, 0.80), 24: (0.63, 0.73, 0.76, 0.78), 36: (0.62, 0.71, 0.73, 0.76),
-       48: (0.60, 0.68, 0.71, 0.74), 72: (0.55, 0.63, 0.68, 0.72)}
+T41 = {
+    12: (0.65, 0.76, 0.79, 0.80),
+    24: (0.63, 0.73, 0.76, 0.78),
+    36: (0.62, 0.71, 0.73, 0.76),
+    48: (0.60, 0.68, 0.71, 0.74),
+    72: (0.55, 0.63, 0.68, 0.72),
+}
 COLS = (1.0, 2.0, 4.0, 6.0)
 
 
@@ -27,9 +38,9 @@ def test_alpha_md_worked_example():
 
 def test_row_steps_not_interpolated():
     t = load_alpha_table("os-h101-4-1")
-    assert t.alpha(12, 2.0) == pytest.approx(0.76)      # exactly 12 h: the 12 h row
-    assert t.alpha(12.1, 2.0) == pytest.approx(0.73)    # just above: the 24 h row
-    assert t.alpha(0.5, 2.0) == pytest.approx(0.76)     # anything up to 12 h
+    assert t.alpha(12, 2.0) == pytest.approx(0.76)  # exactly 12 h: the 12 h row
+    assert t.alpha(12.1, 2.0) == pytest.approx(0.73)  # just above: the 24 h row
+    assert t.alpha(0.5, 2.0) == pytest.approx(0.76)  # anything up to 12 h
     assert t.alpha(72, 6.0) == pytest.approx(0.72)
     with pytest.raises(InputError, match="beyond the table's last row"):
         t.alpha(72.01, 2.0)
@@ -70,7 +81,9 @@ def test_shipped_tables_match_alpha_md():
     df = shipped_tables()
     assert list(df["name"]) == [f"os-h101-4-{i}" for i in range(1, 7)]
     assert (df["confidence"] != "").all() and (df["arrangement"] != "").all()
-    np.testing.assert_allclose(load_alpha_table("os-h101-4-1").values, np.array([T41[r] for r in sorted(T41)]))
+    np.testing.assert_allclose(
+        load_alpha_table("os-h101-4-1").values, np.array([T41[r] for r in sorted(T41)])
+    )
     t2 = load_alpha_table("os-h101-4-2")
     assert t2.alpha(48, 4.0) == pytest.approx(0.75) and t2.alpha(72, 1.0) == pytest.approx(0.58)
     t3 = load_alpha_table("os-h101-4-3")
@@ -89,15 +102,19 @@ def test_wind_table_46():
     assert w.alpha(24, column="lt_0.5_10yr") == pytest.approx(0.80)
     assert w.alpha(24.5, column="gt_0.5_10yr") == pytest.approx(0.80)
     assert w.alpha(72, column="gt_0.5_10yr") == pytest.approx(0.75)
-    assert alpha_lookup(10, 15.0, table="os-h101-4-6", column="gt_0.5_10yr")["op_wf"] == pytest.approx(12.75)
+    assert alpha_lookup(10, 15.0, table="os-h101-4-6", column="gt_0.5_10yr")[
+        "op_wf"
+    ] == pytest.approx(12.75)
     with pytest.raises(InputError, match="alpha_column"):
         w.alpha(24)
 
 
 def test_user_table_and_lead_time_table(tmp_path):
     p = tmp_path / "mine.csv"
-    p.write_text("# name: my-edition\n# source: test\nlead_h,1,2,4,6\n6,0.9,0.92,0.95,0.96\n"
-                 "24,0.7,0.8,0.85,0.9\n72,0.6,0.7,0.75,0.8\n")
+    p.write_text(
+        "# name: my-edition\n# source: test\nlead_h,1,2,4,6\n6,0.9,0.92,0.95,0.96\n"
+        "24,0.7,0.8,0.85,0.9\n72,0.6,0.7,0.75,0.8\n"
+    )
     t = load_alpha_table(p)
     assert t.name == "my-edition" and t.index == "lead_h"
     # alpha per step by lead time, capped at T_POP = 20 h: leads 0, 6, 7, 20, 30 -> rows 6, 6, 24, 24, 24

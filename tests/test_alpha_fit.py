@@ -17,20 +17,36 @@ from wxops.weather.alpha_fit import (
     fit_site_alpha,
     hmax_design,
     hmax_exceedance,
-    waves_in_operation,
     hmax_forecast,
+    waves_in_operation,
 )
 
 LEADS = [6, 12, 24, 36, 48, 72]
 # ALPHA.md, JIP error statistics (forecast - measured Hs) by observed Hs band (rows 1..6 m) and lead.
-BIAS = pd.DataFrame([[0.22, 0.24, 0.26, 0.27, 0.27, 0.25], [0.19, 0.21, 0.23, 0.24, 0.24, 0.23],
-                     [0.13, 0.15, 0.18, 0.18, 0.15, 0.08], [-0.02, 0.02, 0.03, 0.03, 0.01, -0.08],
-                     [-0.13, -0.12, -0.10, -0.09, -0.09, -0.16], [-0.18, -0.17, -0.15, -0.13, -0.13, -0.21]],
-                    index=[1, 2, 3, 4, 5, 6], columns=LEADS)
-STD = pd.DataFrame([[0.33, 0.34, 0.36, 0.37, 0.39, 0.43], [0.39, 0.42, 0.45, 0.50, 0.54, 0.66],
-                    [0.53, 0.56, 0.62, 0.68, 0.75, 0.87], [0.62, 0.66, 0.76, 0.85, 0.94, 1.08],
-                    [0.73, 0.78, 0.90, 1.04, 1.15, 1.36], [0.80, 0.83, 0.94, 1.05, 1.16, 1.37]],
-                   index=[1, 2, 3, 4, 5, 6], columns=LEADS)
+BIAS = pd.DataFrame(
+    [
+        [0.22, 0.24, 0.26, 0.27, 0.27, 0.25],
+        [0.19, 0.21, 0.23, 0.24, 0.24, 0.23],
+        [0.13, 0.15, 0.18, 0.18, 0.15, 0.08],
+        [-0.02, 0.02, 0.03, 0.03, 0.01, -0.08],
+        [-0.13, -0.12, -0.10, -0.09, -0.09, -0.16],
+        [-0.18, -0.17, -0.15, -0.13, -0.13, -0.21],
+    ],
+    index=[1, 2, 3, 4, 5, 6],
+    columns=LEADS,
+)
+STD = pd.DataFrame(
+    [
+        [0.33, 0.34, 0.36, 0.37, 0.39, 0.43],
+        [0.39, 0.42, 0.45, 0.50, 0.54, 0.66],
+        [0.53, 0.56, 0.62, 0.68, 0.75, 0.87],
+        [0.62, 0.66, 0.76, 0.85, 0.94, 1.08],
+        [0.73, 0.78, 0.90, 1.04, 1.15, 1.36],
+        [0.80, 0.83, 0.94, 1.05, 1.16, 1.37],
+    ],
+    index=[1, 2, 3, 4, 5, 6],
+    columns=LEADS,
+)
 T_POP = [12, 24, 36, 48, 72]
 OP_LIM = [1, 2, 4, 6]
 # The 4 cells outside 0.02 (ALPHA.md: 16 of 20 within 0.02): (T_POP, OP_LIM).
@@ -99,7 +115,9 @@ def test_error_statistics_against_plain_loop(seed):
         issued = t[0] + pd.Timedelta(hours=6 * k)
         for lead in (0, 6, 12):
             vt = issued + pd.Timedelta(hours=lead)
-            rows.append({"issued": issued, "time": vt, "lead_h": float(lead), "hs": rng.uniform(0, 4)})
+            rows.append(
+                {"issued": issued, "time": vt, "lead_h": float(lead), "hs": rng.uniform(0, 4)}
+            )
     archive = pd.DataFrame(rows)
     got = error_statistics(archive, truth, band_m=1.0)
     ref = _loop_stats(archive, truth, 1.0)
@@ -111,8 +129,14 @@ def test_error_statistics_against_plain_loop(seed):
 
 def test_fit_recovers_known_bias_and_std_on_real_hindcast(real_data):
     # NORA10 hindcast as truth; synthetic forecasts = truth + bias(band) + N(0, std(lead)).
-    raw = pd.read_csv(real_data / "nora10" / "NORA_test.txt", sep=r"\s+", skiprows=4, header=None,
-                      usecols=[0, 1, 2, 3, 16], names=["y", "m", "d", "h", "hs"])
+    raw = pd.read_csv(
+        real_data / "nora10" / "NORA_test.txt",
+        sep=r"\s+",
+        skiprows=4,
+        header=None,
+        usecols=[0, 1, 2, 3, 16],
+        names=["y", "m", "d", "h", "hs"],
+    )
     t = pd.to_datetime(dict(year=raw.y, month=raw.m, day=raw.d, hour=raw.h), utc=True)
     truth = pd.DataFrame({"hs": raw["hs"].to_numpy(float)}, index=pd.DatetimeIndex(t)).iloc[:20000]
     rng = np.random.default_rng(7)
@@ -123,8 +147,11 @@ def test_fit_recovers_known_bias_and_std_on_real_hindcast(real_data):
         o = truth["hs"].to_numpy()
         band = np.floor(o + 0.5)
         b = np.vectorize(lambda x: true_bias.get(x, 0.0))(band)
-        parts.append(pd.DataFrame({"time": truth.index, "lead_h": lead,
-                                   "hs": o + b + rng.normal(0, s, o.size)}))
+        parts.append(
+            pd.DataFrame(
+                {"time": truth.index, "lead_h": lead, "hs": o + b + rng.normal(0, s, o.size)}
+            )
+        )
     archive = pd.concat(parts, ignore_index=True)
     fit = fit_site_alpha(archive, truth, t_pop_h=(12, 24, 48), op_lim_m=(1, 2, 4))
     bt, sd = fit.bias_table(), fit.std_table()
@@ -134,9 +161,12 @@ def test_fit_recovers_known_bias_and_std_on_real_hindcast(real_data):
             assert bt.loc[band, lead] == pytest.approx(b, abs=4 * s / np.sqrt(n) + 1e-3)
             assert sd.loc[band, lead] == pytest.approx(s, rel=0.05)
     # the table from the recovered statistics equals the table from the true ones within 0.01
-    exact = alpha_from_error_stats(pd.DataFrame({lead: true_bias for lead in true_std}),
-                                   pd.DataFrame({lead: {k: s for k in true_bias} for lead, s in true_std.items()}),
-                                   t_pop_h=(12, 24, 48), op_lim_m=(1, 2, 4))
+    exact = alpha_from_error_stats(
+        pd.DataFrame({lead: true_bias for lead in true_std}),
+        pd.DataFrame({lead: {k: s for k in true_bias} for lead, s in true_std.items()}),
+        t_pop_h=(12, 24, 48),
+        op_lim_m=(1, 2, 4),
+    )
     np.testing.assert_allclose(fit.table.values, exact.values, atol=0.01)
     assert np.all(fit.table.values <= 1.0)
 
@@ -144,13 +174,25 @@ def test_fit_recovers_known_bias_and_std_on_real_hindcast(real_data):
 def test_hindcast_as_forecast_perturbations_recovered(real_data):
     from wxops.weather.hindcast_forecast import LABEL, hindcast_as_forecast
 
-    raw = pd.read_csv(real_data / "nora10" / "NORA_test.txt", sep=r"\s+", skiprows=4, header=None,
-                      usecols=[0, 1, 2, 3, 16], names=["y", "m", "d", "h", "hs"])
+    raw = pd.read_csv(
+        real_data / "nora10" / "NORA_test.txt",
+        sep=r"\s+",
+        skiprows=4,
+        header=None,
+        usecols=[0, 1, 2, 3, 16],
+        names=["y", "m", "d", "h", "hs"],
+    )
     t = pd.to_datetime(dict(year=raw.y, month=raw.m, day=raw.d, hour=raw.h), utc=True)
     truth = pd.DataFrame({"hs": raw["hs"].to_numpy(float)}, index=pd.DatetimeIndex(t, name="time"))
     issues = pd.date_range("1970-01-01T00Z", periods=1500, freq="24h")
-    arch = hindcast_as_forecast(truth, issues, horizon_h=48, bias_by_band_m={2: 0.3, 3: -0.2},
-                                std_by_lead_h={0: 0.2, 48: 0.6}, seed=3)
+    arch = hindcast_as_forecast(
+        truth,
+        issues,
+        horizon_h=48,
+        bias_by_band_m={2: 0.3, 3: -0.2},
+        std_by_lead_h={0: 0.2, 48: 0.6},
+        seed=3,
+    )
     assert (arch["source"] == LABEL).all() and arch["issued"].nunique() == 1500
     arch["lead_h"] = (arch["time"] - arch["issued"]) / pd.Timedelta(hours=1)
     st = error_statistics(arch, truth).set_index(["hs_band_m", "lead_h"])
@@ -164,7 +206,9 @@ def test_hindcast_as_forecast_perturbations_recovered(real_data):
 
 def test_error_statistics_nearest_within_tolerance():
     t = pd.date_range("2020-01-01", periods=10, freq="1h", tz="UTC")
-    truth = pd.DataFrame({"hs": np.arange(10, dtype=float) * 0.1 + 1.0}, index=t + pd.Timedelta(minutes=10))
+    truth = pd.DataFrame(
+        {"hs": np.arange(10, dtype=float) * 0.1 + 1.0}, index=t + pd.Timedelta(minutes=10)
+    )
     arch = pd.DataFrame({"time": t, "lead_h": 6.0, "hs": truth["hs"].to_numpy() + 0.5})
     with pytest.raises(Exception, match="no forecast value"):
         error_statistics(arch, truth)

@@ -31,20 +31,22 @@ from wxops.weather.readers import read_file
 
 DATA = Path(__file__).parent / "data"
 BAD = DATA / "bad"
-CSV = (DATA / "ndbc44007_A_head.txt").read_bytes()     # NDBC 44007 (OMAE set A): '; ', CRLF, YYYY-MM-DD-HH
-NORA = (DATA / "nora10_head.txt").read_bytes()         # NORA10: fixed width, split date columns
-NDBC = (DATA / "ndbc46097_head.txt").read_bytes()      # NDBC 46097 stdmet, two header lines
-NC = (DATA / "era_interim_excerpt.nc").read_bytes()    # ERA-Interim grid excerpt, NetCDF-3
-SECRET = "s3cr3tZ"                                     # planted in bad fields: must never be echoed
+CSV = (
+    DATA / "ndbc44007_A_head.txt"
+).read_bytes()  # NDBC 44007 (OMAE set A): '; ', CRLF, YYYY-MM-DD-HH
+NORA = (DATA / "nora10_head.txt").read_bytes()  # NORA10: fixed width, split date columns
+NDBC = (DATA / "ndbc46097_head.txt").read_bytes()  # NDBC 46097 stdmet, two header lines
+NC = (DATA / "era_interim_excerpt.nc").read_bytes()  # ERA-Interim grid excerpt, NetCDF-3
+SECRET = "s3cr3tZ"  # planted in bad fields: must never be echoed
 HS_COL = r"'significant wave height \(m\)'"
 
 
 @dataclass
 class Case:
     id: str
-    name: str                      # file name
-    data: bytes | None             # file content (None: the file is not created)
-    pattern: str                   # regex the one error line must match (after "error: ")
+    name: str  # file name
+    data: bytes | None  # file content (None: the file is not created)
+    pattern: str  # regex the one error line must match (after "error: ")
     args: list[str] = field(default_factory=list)
 
 
@@ -72,41 +74,95 @@ def csv_cases() -> list[Case]:
         for k, token in enumerate([SECRET, "1.2.3", "0x1F", "1e", "--5", "5m", "one", "1 2"]):
             ls = list(lines)
             ls[line - 1] = replace_field(ls[line - 1], 1, b" " + token.encode(), b";")
-            out.append(Case(f"csv-number-{line}-{k}", "a.txt", join(ls, eol), rf"line {line}: column {HS_COL}: not a number"))
+            out.append(
+                Case(
+                    f"csv-number-{line}-{k}",
+                    "a.txt",
+                    join(ls, eol),
+                    rf"line {line}: column {HS_COL}: not a number",
+                )
+            )
     # a line with a field too many or too few
     for line in (3, 60, 200):
-        for k, (change, count) in enumerate(((lambda s: s + b"; 7", 4), (lambda s: s.rsplit(b";", 1)[0], 2))):
+        for k, (change, count) in enumerate(
+            ((lambda s: s + b"; 7", 4), (lambda s: s.rsplit(b";", 1)[0], 2))
+        ):
             ls = list(lines)
             ls[line - 1] = change(ls[line - 1])
-            out.append(Case(f"csv-fields-{line}-{k}", "a.txt", join(ls, eol), rf"line {line}: {count} fields, the header has 3"))
+            out.append(
+                Case(
+                    f"csv-fields-{line}-{k}",
+                    "a.txt",
+                    join(ls, eol),
+                    rf"line {line}: {count} fields, the header has 3",
+                )
+            )
     # a file cut inside its last line, without a line end: refused, whatever the cut
     for cut in range(0, 20):
         data = CSV[: len(CSV) - 2 - cut] + (b"\r" if cut % 3 == 0 else b"")
-        out.append(Case(f"csv-cut-{cut}", "a.txt", data, rf"line {n}: the last line has no line end"))
+        out.append(
+            Case(f"csv-cut-{cut}", "a.txt", data, rf"line {n}: the last line has no line end")
+        )
     # cut, then a line end: fewer fields than the header
     last = lines[-1]
     for k, keep in enumerate((last.split(b";")[0], b";".join(last.split(b";")[:2]), last[:8])):
-        out.append(Case(f"csv-short-last-{k}", "a.txt", join(lines[:-1] + [keep], eol),
-                        rf"line {n}: truncated last line"))
+        out.append(
+            Case(
+                f"csv-short-last-{k}",
+                "a.txt",
+                join(lines[:-1] + [keep], eol),
+                rf"line {n}: truncated last line",
+            )
+        )
     # times: not a date, out of range (no rollover), outside what the store holds, empty
     for line in (3, 100):
-        for k, (t, pat) in enumerate([("1996-13-01-00", "cannot parse the time"), ("1996-02-30-00", "cannot parse the time"),
-                                      ("1996-01-01-25", "cannot parse the time"), ("3000-01-01-00", "year 3000 outside what the store holds"),
-                                      ("1500-01-01-00", "year 1500 outside what the store holds"), ("yesterday", "cannot parse the time"),
-                                      (SECRET, "cannot parse the time")]):
+        for k, (t, pat) in enumerate(
+            [
+                ("1996-13-01-00", "cannot parse the time"),
+                ("1996-02-30-00", "cannot parse the time"),
+                ("1996-01-01-25", "cannot parse the time"),
+                ("3000-01-01-00", "year 3000 outside what the store holds"),
+                ("1500-01-01-00", "year 1500 outside what the store holds"),
+                ("yesterday", "cannot parse the time"),
+                (SECRET, "cannot parse the time"),
+            ]
+        ):
             ls = list(lines)
             ls[line - 1] = replace_field(ls[line - 1], 0, t.encode(), b";")
-            out.append(Case(f"csv-time-{line}-{k}", "a.txt", join(ls, eol), rf"line {line}: column 'time \(YYYY-MM-DD-HH\)': {pat}"))
+            out.append(
+                Case(
+                    f"csv-time-{line}-{k}",
+                    "a.txt",
+                    join(ls, eol),
+                    rf"line {line}: column 'time \(YYYY-MM-DD-HH\)': {pat}",
+                )
+            )
     # repeated times: different values refused; sub-second times that collide at 1 s refused
     ls = list(lines)
     ls[10] = replace_field(ls[9], 1, b" 9.99", b";")
-    out.append(Case("csv-duplicate-time", "a.txt", join(ls, eol), r"duplicate times with different values at 1996-01-01T\d\d:00"))
+    out.append(
+        Case(
+            "csv-duplicate-time",
+            "a.txt",
+            join(ls, eol),
+            r"duplicate times with different values at 1996-01-01T\d\d:00",
+        )
+    )
     sub = b"time,hs\n2000-01-01T00:00:00.2,1\n2000-01-01T00:00:00.4,2\n2000-01-01T00:00:01,3\n"
     out.append(Case("csv-subsecond", "s.csv", sub, r"distinct times fall on the same second"))
     # units that are not what they look like
     for k, unit in enumerate([b"m m", b"furlongs", b"kg", b"mm mm"]):
-        data = CSV.replace(b"significant wave height (m)", b"significant wave height (" + unit + b")", 1)
-        out.append(Case(f"csv-units-{k}", "a.txt", data, rf"cannot convert units '{re.escape(unit.decode())}' to 'm' for hs"))
+        data = CSV.replace(
+            b"significant wave height (m)", b"significant wave height (" + unit + b")", 1
+        )
+        out.append(
+            Case(
+                f"csv-units-{k}",
+                "a.txt",
+                data,
+                rf"cannot convert units '{re.escape(unit.decode())}' to 'm' for hs",
+            )
+        )
     return out
 
 
@@ -114,21 +170,38 @@ def nora_cases() -> list[Case]:
     eol = b"\n"
     lines = lines_of(NORA, eol)
     out = []
-    parts = [(0, "YEAR", "year", 3000, "1678-2261"), (0, "YEAR", "year", 1500, "1678-2261"), (1, "M", "month", 13, "1-12"),
-             (1, "M", "month", 0, "1-12"), (2, "D", "day", 32, "1-31"), (2, "D", "day", 0, "1-31"),
-             (3, "H", "hour", 25, "0-23"), (3, "H", "hour", -1, "0-23"), (3, "H", "hour", 1000000, "0-23")]
+    parts = [
+        (0, "YEAR", "year", 3000, "1678-2261"),
+        (0, "YEAR", "year", 1500, "1678-2261"),
+        (1, "M", "month", 13, "1-12"),
+        (1, "M", "month", 0, "1-12"),
+        (2, "D", "day", 32, "1-31"),
+        (2, "D", "day", 0, "1-31"),
+        (3, "H", "hour", 25, "0-23"),
+        (3, "H", "hour", -1, "0-23"),
+        (3, "H", "hour", 1000000, "0-23"),
+    ]
     for line in (5, 6, 120):
-        for k, (i, col, what, v, rng) in enumerate(parts):
+        for _k, (i, col, what, v, rng) in enumerate(parts):
             ls = list(lines)
             ls[line - 1] = replace_field(ls[line - 1], i, str(v).encode(), None)
             pat = rf"line {line}: column '{col}': {what} {v} out of range \({rng}\)"
             out.append(Case(f"nora-{what}-{v}-{line}", "n.txt", join(ls, eol), pat))
     ls = list(lines)
     ls[40] = replace_field(replace_field(ls[40], 1, b"2", None), 2, b"30", None)
-    out.append(Case("nora-feb-30", "n.txt", join(ls, eol), r"line 41: invalid date/time \(YEAR=1958 M=2 D=30 H=\d+\)"))
+    out.append(
+        Case(
+            "nora-feb-30",
+            "n.txt",
+            join(ls, eol),
+            r"line 41: invalid date/time \(YEAR=1958 M=2 D=30 H=\d+\)",
+        )
+    )
     ls = list(lines)
     ls[1] = b" LATITUDE: 1000.0, LONGITUDE:   5.0"
-    out.append(Case("nora-latitude", "n.txt", join(ls, eol), r"latitude 1000 out of range \(-90 .. 90\)"))
+    out.append(
+        Case("nora-latitude", "n.txt", join(ls, eol), r"latitude 1000 out of range \(-90 .. 90\)")
+    )
     out.append(Case("nora-cut", "n.txt", NORA[:-3], r"line 204: the last line has no line end"))
     return out
 
@@ -137,9 +210,14 @@ def ndbc_cases() -> list[Case]:
     eol = b"\n"
     lines = lines_of(NDBC, eol)
     out = []
-    edits = [(3, b"25", r"column 'hh': hour 25 out of range \(0-23\)"), (4, b"61", r"column 'mm': minute 61 out of range \(0-59\)"),
-             (1, b"13", r"column 'MM': month 13 out of range \(1-12\)"), (2, b"32", r"column 'DD': day 32 out of range \(1-31\)"),
-             (0, b"3000", r"column 'YY': year 3000 out of range"), (8, SECRET.encode(), r"column 'WVHT': not a number")]
+    edits = [
+        (3, b"25", r"column 'hh': hour 25 out of range \(0-23\)"),
+        (4, b"61", r"column 'mm': minute 61 out of range \(0-59\)"),
+        (1, b"13", r"column 'MM': month 13 out of range \(1-12\)"),
+        (2, b"32", r"column 'DD': day 32 out of range \(1-31\)"),
+        (0, b"3000", r"column 'YY': year 3000 out of range"),
+        (8, SECRET.encode(), r"column 'WVHT': not a number"),
+    ]
     for line in (3, 4, 100):
         for k, (i, v, pat) in enumerate(edits):
             ls = list(lines)
@@ -147,9 +225,23 @@ def ndbc_cases() -> list[Case]:
             out.append(Case(f"ndbc-{k}-{line}", "b.txt", join(ls, eol), rf"line {line}: {pat}"))
         ls = list(lines)
         ls[line - 1] = b" ".join(ls[line - 1].split()[:-1])
-        out.append(Case(f"ndbc-fields-{line}", "b.txt", join(ls, eol), rf"line {line}: 17 fields, the header has 18"))
+        out.append(
+            Case(
+                f"ndbc-fields-{line}",
+                "b.txt",
+                join(ls, eol),
+                rf"line {line}: 17 fields, the header has 18",
+            )
+        )
     for cut in (1, 2, 4, 7):
-        out.append(Case(f"ndbc-cut-{cut}", "b.txt", NDBC[:-1 - cut], r"line 202: the last line has no line end"))
+        out.append(
+            Case(
+                f"ndbc-cut-{cut}",
+                "b.txt",
+                NDBC[: -1 - cut],
+                r"line 202: the last line has no line end",
+            )
+        )
     return out
 
 
@@ -171,29 +263,93 @@ def netcdf_cases(tmp: Path) -> list[Case]:
     tt = t.copy()
     tt[3] = np.nan
     out = [
-        Case("nc-no-units", "t.nc", point({}), r"variable 'time' holds numbers without CF time units"),
-        Case("nc-days-no-since", "t.nc", point({"units": "days"}), r"variable 'time' holds numbers without CF time units"),
-        Case("nc-nan-time", "t.nc", point({"units": "hours since 2000-01-01"}, tt), r"time #4: missing time"),
-        Case("nc-year-3000", "t.nc", point({"units": "days since 3000-01-01"}), r"years 3000..3000 outside what the store holds"),
-        Case("nc-subsecond", "t.nc", point({"units": "seconds since 2000-01-01"}, t * 1e-7), r"distinct times fall on the same second"),
-        Case("nc-no-time", "t.nc", nc_bytes(tmp, xr.Dataset({"hs": ("x", np.ones(3))})), r"no time coordinate found"),
-        Case("nc-no-variable", "t.nc", nc_bytes(tmp, xr.Dataset({"foo": hs}, coords={"time": ("time", t, {"units": "days since 2000-01-01"})})),
-             r"no variable maps to a known variable; variables: foo"),
+        Case(
+            "nc-no-units", "t.nc", point({}), r"variable 'time' holds numbers without CF time units"
+        ),
+        Case(
+            "nc-days-no-since",
+            "t.nc",
+            point({"units": "days"}),
+            r"variable 'time' holds numbers without CF time units",
+        ),
+        Case(
+            "nc-nan-time",
+            "t.nc",
+            point({"units": "hours since 2000-01-01"}, tt),
+            r"time #4: missing time",
+        ),
+        Case(
+            "nc-year-3000",
+            "t.nc",
+            point({"units": "days since 3000-01-01"}),
+            r"years 3000..3000 outside what the store holds",
+        ),
+        Case(
+            "nc-subsecond",
+            "t.nc",
+            point({"units": "seconds since 2000-01-01"}, t * 1e-7),
+            r"distinct times fall on the same second",
+        ),
+        Case(
+            "nc-no-time",
+            "t.nc",
+            nc_bytes(tmp, xr.Dataset({"hs": ("x", np.ones(3))})),
+            r"no time coordinate found",
+        ),
+        Case(
+            "nc-no-variable",
+            "t.nc",
+            nc_bytes(
+                tmp,
+                xr.Dataset(
+                    {"foo": hs}, coords={"time": ("time", t, {"units": "days since 2000-01-01"})}
+                ),
+            ),
+            r"no variable maps to a known variable; variables: foo",
+        ),
         Case("nc-grid-needs-point", "g.nc", NC, r"a grid of 16 points .*give --lat and --lon"),
         Case("nc-cut-half", "g.nc", NC[: len(NC) // 2], r"truncated or corrupt NetCDF-3 file"),
         Case("nc-cut-end", "g.nc", NC[:-100], r"truncated or corrupt NetCDF-3 file"),
-        Case("nc-not-netcdf", "t.nc", b"time,hs\n2000-01-01,1\n", r"not a NetCDF file \(no NetCDF signature\) although named \.nc"),
+        Case(
+            "nc-not-netcdf",
+            "t.nc",
+            b"time,hs\n2000-01-01,1\n",
+            r"not a NetCDF file \(no NetCDF signature\) although named \.nc",
+        ),
         Case("nc-empty", "t.nc", b"", r"empty file"),
-        Case("nc-gzipped", "t.txt", gzip.compress(NC), r"gzip-compressed NetCDF: decompress it first"),
-        Case("nc-far-point", "g.nc", NC, r"latitude 95 out of range", ["--lat", "95", "--lon", "0"]),
+        Case(
+            "nc-gzipped", "t.txt", gzip.compress(NC), r"gzip-compressed NetCDF: decompress it first"
+        ),
+        Case(
+            "nc-far-point", "g.nc", NC, r"latitude 95 out of range", ["--lat", "95", "--lon", "0"]
+        ),
     ]
     for cal in ("360_day", "julian", "all_leap", "366_day"):
-        out.append(Case(f"nc-calendar-{cal}", "t.nc", point({"units": "days since 2000-01-01", "calendar": cal}),
-                        rf"calendar '({cal}|all_leap)' has dates that are not real dates"))
-    ens = xr.Dataset({"hs": (("time", "member", "latitude", "longitude"), np.ones((3, 2, 2, 2)))},
-                     coords={"time": ("time", t[:3], {"units": "days since 2000-01-01"}),
-                             "latitude": [60.0, 61.0], "longitude": [0.0, 1.0]})
-    out.append(Case("nc-ensemble", "e.nc", nc_bytes(tmp, ens), r"dimension member \(2\) is neither time", ["--lat", "60", "--lon", "0"]))
+        out.append(
+            Case(
+                f"nc-calendar-{cal}",
+                "t.nc",
+                point({"units": "days since 2000-01-01", "calendar": cal}),
+                rf"calendar '({cal}|all_leap)' has dates that are not real dates",
+            )
+        )
+    ens = xr.Dataset(
+        {"hs": (("time", "member", "latitude", "longitude"), np.ones((3, 2, 2, 2)))},
+        coords={
+            "time": ("time", t[:3], {"units": "days since 2000-01-01"}),
+            "latitude": [60.0, 61.0],
+            "longitude": [0.0, 1.0],
+        },
+    )
+    out.append(
+        Case(
+            "nc-ensemble",
+            "e.nc",
+            nc_bytes(tmp, ens),
+            r"dimension member \(2\) is neither time",
+            ["--lat", "60", "--lon", "0"],
+        )
+    )
     return out
 
 
@@ -201,26 +357,70 @@ def text_cases() -> list[Case]:
     eol = b"\r\n"
     lines = lines_of(CSV, eol)
     utf16 = "\ufeff".encode("utf-16-le") + CSV.decode().encode("utf-16-le")
-    shadow = b"root:$6$" + SECRET.encode() + b"$abc:19000:0:99999:7:::\ndaemon:*:19000:0:99999:7:::\n"
-    wide = b",".join(b"c%d" % i for i in range(2000)) + b"\n" + b",".join(b"1" for _ in range(2000)) + b"\n"
+    shadow = (
+        b"root:$6$" + SECRET.encode() + b"$abc:19000:0:99999:7:::\ndaemon:*:19000:0:99999:7:::\n"
+    )
+    wide = (
+        b",".join(b"c%d" % i for i in range(2000))
+        + b"\n"
+        + b",".join(b"1" for _ in range(2000))
+        + b"\n"
+    )
     long_field = join(lines[:5] + [lines[5] + b"; " + b"9" * (200 * 1024)] + lines[6:], eol)
     cut_gzip = gzip.compress(CSV)[:-30]
     return [
-        Case("utf16-odd-bytes", "u.txt", utf16 + b"\x00", r"not valid UTF-16 text \(an odd number of bytes"),
-        Case("utf16-bad-surrogate", "u.txt", "\ufeff".encode("utf-16-le") + b"\x00\xd8\x41\x00" * 4, r"not valid UTF-16 text"),
-        Case("binary", "b.bin", b"\x7fELF\x02\x01\x01\x00" + bytes(range(256)) * 4, r"unknown binary format"),
+        Case(
+            "utf16-odd-bytes",
+            "u.txt",
+            utf16 + b"\x00",
+            r"not valid UTF-16 text \(an odd number of bytes",
+        ),
+        Case(
+            "utf16-bad-surrogate",
+            "u.txt",
+            "\ufeff".encode("utf-16-le") + b"\x00\xd8\x41\x00" * 4,
+            r"not valid UTF-16 text",
+        ),
+        Case(
+            "binary",
+            "b.bin",
+            b"\x7fELF\x02\x01\x01\x00" + bytes(range(256)) * 4,
+            r"unknown binary format",
+        ),
         Case("empty", "e.csv", b"", r"empty file"),
         Case("blank", "e.csv", b"\n  \n\t\n", r"empty file"),
         Case("header-only", "h.csv", b"time,hs\n", r"no data rows"),
         Case("shadow", "shadow", shadow, r"no data rows"),
         Case("too-many-columns", "w.csv", wide, r"line 1: 2000 columns, over the limit of 1000"),
-        Case("field-over-128KiB", "l.txt", long_field, r"line 6: \d+ bytes long, over the limit of 64 KiB per line"),
+        Case(
+            "field-over-128KiB",
+            "l.txt",
+            long_field,
+            r"line 6: \d+ bytes long, over the limit of 64 KiB per line",
+        ),
         Case("corrupt-gzip", "a.txt.gz", cut_gzip, r"corrupt or truncated gzip file"),
-        Case("not-gzip-inside", "a.txt.gz", b"\x1f\x8b" + b"\x00" * 50, r"corrupt or truncated gzip file"),
+        Case(
+            "not-gzip-inside",
+            "a.txt.gz",
+            b"\x1f\x8b" + b"\x00" * 50,
+            r"corrupt or truncated gzip file",
+        ),
         Case("no-such-file", "missing.csv", None, r"^no such file"),
-        Case("no-time-column", "n.csv", b"a,hs\n1,1\n2,2\n", r"no time column found; columns: a, hs"),
-        Case("no-variable", "n.csv", b"time,foo\n2000-01-01,1\n2000-01-02,2\n", r"no column maps to a known variable"),
-        Case("empty-time", "n.csv", b"time,hs\n2000-01-01,1\n,2\n2000-01-03,3\n", r"line 3: column 'time': empty time"),
+        Case(
+            "no-time-column", "n.csv", b"a,hs\n1,1\n2,2\n", r"no time column found; columns: a, hs"
+        ),
+        Case(
+            "no-variable",
+            "n.csv",
+            b"time,foo\n2000-01-01,1\n2000-01-02,2\n",
+            r"no column maps to a known variable",
+        ),
+        Case(
+            "empty-time",
+            "n.csv",
+            b"time,hs\n2000-01-01,1\n,2\n2000-01-03,3\n",
+            r"line 3: column 'time': empty time",
+        ),
     ]
 
 
@@ -243,7 +443,10 @@ def option_cases() -> list[Case]:
         (["--site", "a\nb"], r"^site name 'a\\nb' is not usable"),
         (["--site", "x" * 200], r"^site name 'x+' is not usable"),
         (["--dataset", ""], r"^dataset name is empty"),
-        (["--issued", "garbage", "--kind", "forecast"], r"--issued 'garbage': not an ISO 8601 time"),
+        (
+            ["--issued", "garbage", "--kind", "forecast"],
+            r"--issued 'garbage': not an ISO 8601 time",
+        ),
         (["--kind", "forecast"], r"a forecast needs its issue time"),
         (["--map", "hs=nope"], r"--map hs=nope: no such column"),
         (["--input-format", "ndbc"], r"line 1: not an NDBC stdmet header"),
@@ -256,8 +459,16 @@ def option_cases() -> list[Case]:
     # the store already holds 'buoy' from this file: different values at the same times conflict
     changed = lines_of(CSV, b"\r\n")
     changed[5] = replace_field(changed[5], 1, b" 7.5", b";")
-    out.append(Case("conflict", "c.txt", join(changed, b"\r\n"), r"values differ from those in the store at "
-                    r"1996-01-01T04:00:00Z \(hs 0\.\d+ in store vs 7\.5\)", ["--site", "buoy"]))
+    out.append(
+        Case(
+            "conflict",
+            "c.txt",
+            join(changed, b"\r\n"),
+            r"values differ from those in the store at "
+            r"1996-01-01T04:00:00Z \(hs 0\.\d+ in store vs 7\.5\)",
+            ["--site", "buoy"],
+        )
+    )
     return out
 
 
@@ -272,8 +483,15 @@ def static_cases() -> list[Case]:
 
 
 def corpus(tmp: Path) -> list[Case]:
-    return [*csv_cases(), *nora_cases(), *ndbc_cases(), *netcdf_cases(tmp), *text_cases(), *option_cases(),
-            *static_cases()]
+    return [
+        *csv_cases(),
+        *nora_cases(),
+        *ndbc_cases(),
+        *netcdf_cases(tmp),
+        *text_cases(),
+        *option_cases(),
+        *static_cases(),
+    ]
 
 
 def test_the_corpus_is_large_enough(tmp_path):
@@ -293,7 +511,9 @@ def base_store(tmp_path_factory):
     src = d / "A.txt"
     src.write_bytes(CSV)
     db = d / "s.duckdb"
-    r = CliRunner().invoke(cli, ["--db", str(db), "ingest", str(src), "--site", "buoy", "--kind", "measured"])
+    r = CliRunner().invoke(
+        cli, ["--db", str(db), "ingest", str(src), "--site", "buoy", "--kind", "measured"]
+    )
     assert r.exit_code == 0, r.output
     con = duckdb.connect(str(db))
     yield db, con
@@ -302,8 +522,10 @@ def base_store(tmp_path_factory):
 
 def fingerprint(con) -> tuple:
     """Everything a failed ingest could have changed: every row of sites, datasets, sources and samples."""
-    return tuple(con.execute(f"SELECT count(*), coalesce(sum(hash(t)), 0) FROM {table} t").fetchone()
-                 for table in ("sites", "datasets", "sources", "samples", "sample_origins"))
+    return tuple(
+        con.execute(f"SELECT count(*), coalesce(sum(hash(t)), 0) FROM {table} t").fetchone()
+        for table in ("sites", "datasets", "sources", "samples", "sample_origins")
+    )
 
 
 def run_case(case: Case, base: tuple, tmp: Path, monkeypatch) -> None:
@@ -313,12 +535,22 @@ def run_case(case: Case, base: tuple, tmp: Path, monkeypatch) -> None:
         path.write_bytes(case.data)
     args = case.args if "--site" in case.args else ["--site", "fresh", *case.args]
     before = fingerprint(con)
-    r = CliRunner().invoke(cli, ["--db", str(db), "ingest", str(path), *args, "--kind", "measured"]
-                           if "--kind" not in args else ["--db", str(db), "ingest", str(path), *args])
+    r = CliRunner().invoke(
+        cli,
+        ["--db", str(db), "ingest", str(path), *args, "--kind", "measured"]
+        if "--kind" not in args
+        else ["--db", str(db), "ingest", str(path), *args],
+    )
     err = r.stderr
     assert r.exit_code == 1, (case.id, r.exit_code, r.output)
-    assert "Traceback" not in r.output and err.count("\n") == 1 and err.startswith("error: "), (case.id, err)
-    assert re.search(case.pattern, err[len("error: "):].rstrip("\n").removeprefix(f"{path}: ")), (case.id, err)
+    assert "Traceback" not in r.output and err.count("\n") == 1 and err.startswith("error: "), (
+        case.id,
+        err,
+    )
+    assert re.search(case.pattern, err[len("error: ") :].rstrip("\n").removeprefix(f"{path}: ")), (
+        case.id,
+        err,
+    )
     assert SECRET not in err, (case.id, err)  # never an echo of the file's content
     if case.data:
         text = case.data.decode("utf-8", errors="replace")
@@ -355,7 +587,9 @@ def test_gzip_that_inflates_past_the_limit_is_refused_in_bounded_memory(tmp_path
     monkeypatch.setattr(text, "MAX_TEXT_BYTES", 2**20)
     p = tmp_path / "bomb.txt.gz"
     p.write_bytes(gzip.compress(CSV * 400))  # 3.7 MB of text in 60 kB
-    with pytest.raises(WxopsError, match=r"inflates to more than 1 MiB, the limit for a text input"):
+    with pytest.raises(
+        WxopsError, match=r"inflates to more than 1 MiB, the limit for a text input"
+    ):
         read_file(p)
     plain = tmp_path / "big.txt"
     plain.write_bytes(CSV * 400)
@@ -372,11 +606,15 @@ def test_netcdf_size_limits(monkeypatch):
 
     path = DATA / "era_interim_excerpt.nc"
     monkeypatch.setattr(nc, "MAX_GRID_POINTS", 15)
-    with pytest.raises(WxopsError, match=r"a grid of 16 points, over the limit of 15; cut the area first"):
+    with pytest.raises(
+        WxopsError, match=r"a grid of 16 points, over the limit of 15; cut the area first"
+    ):
         read_file(path, all_points=True)
     monkeypatch.setattr(nc, "MAX_GRID_POINTS", 10**6)
     monkeypatch.setattr(nc, "MAX_VALUES", 9)
-    with pytest.raises(WxopsError, match=r"10 time steps x [12] variables per point, over the limit of 9 values"):
+    with pytest.raises(
+        WxopsError, match=r"10 time steps x [12] variables per point, over the limit of 9 values"
+    ):
         read_file(path, all_points=True)
 
 
@@ -396,10 +634,14 @@ def test_the_745_kB_gzip_that_inflates_to_300_MB(tmp_path):
             f.write(comp.compress(chunk))
         f.write(comp.flush())
     assert p.stat().st_size < 2 * 2**20
-    code = ("import resource, sys\nfrom wxops.weather.readers import read_file\nfrom wxops.weather.errors import WxopsError\n"
-            f"try:\n    read_file({str(p)!r})\nexcept WxopsError as e:\n    print(e)\n"
-            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300).stdout.splitlines()
+    code = (
+        "import resource, sys\nfrom wxops.weather.readers import read_file\nfrom wxops.weather.errors import WxopsError\n"
+        f"try:\n    read_file({str(p)!r})\nexcept WxopsError as e:\n    print(e)\n"
+        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=300
+    ).stdout.splitlines()
     assert "inflates to more than 128 MiB" in out[0]
     assert int(out[1]) * 1024 < 1e9  # peak RSS under 1 GB
     del resource
@@ -421,12 +663,34 @@ def mutated(draw, base: bytes) -> bytes:
         if op == "flip":
             b[i] = draw(st.integers(0, 255))
         elif op == "delete":
-            del b[i: i + draw(st.integers(1, 60))]
+            del b[i : i + draw(st.integers(1, 60))]
         elif op == "insert":
             b[i:i] = draw(st.binary(min_size=1, max_size=12))
         elif op == "token":
-            b[i:i] = draw(st.sampled_from([b"\n", b";", b",", b" ", b"\t", b"#", b"-", b"e", b"99999", b"\r", b'"',
-                                           b"nan", b"inf", b"1e400", b"\xff\xfe", b"\xef\xbb\xbf", b"T", b":"]))
+            b[i:i] = draw(
+                st.sampled_from(
+                    [
+                        b"\n",
+                        b";",
+                        b",",
+                        b" ",
+                        b"\t",
+                        b"#",
+                        b"-",
+                        b"e",
+                        b"99999",
+                        b"\r",
+                        b'"',
+                        b"nan",
+                        b"inf",
+                        b"1e400",
+                        b"\xff\xfe",
+                        b"\xef\xbb\xbf",
+                        b"T",
+                        b":",
+                    ]
+                )
+            )
         elif op == "truncate":
             del b[i:]
         else:
@@ -461,8 +725,12 @@ def fuzz_netcdf(data, tmp_path: Path) -> None:
     assert_clean(p, all_points=True)
 
 
-_FAST = settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-_LONG = settings(max_examples=500, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+_FAST = settings(
+    max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+_LONG = settings(
+    max_examples=500, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
 
 
 @pytest.mark.parametrize("kind", sorted(BASES))

@@ -48,7 +48,10 @@ def test_ingest_and_info_json_on_real_buoy_file(db, real_data):
     assert info["variables"]["hs"]["count"] == 82_805
     assert info["variables"]["hs"]["missing"] == n_steps - 82_805
     assert info["variables"]["tz"]["count"] == 82_805
-    assert info["sources"][0]["sha256"] == "c99b0191da514d94b3ca7df6bd4545463726238746945718a4baf80e28e97ccc"
+    assert (
+        info["sources"][0]["sha256"]
+        == "c99b0191da514d94b3ca7df6bd4545463726238746945718a4baf80e28e97ccc"
+    )
     # PROVENANCE.md: 5.55 % of time steps missing, largest gap 110 days
     assert info["variables"]["hs"]["missing"] / n_steps == pytest.approx(0.0555, abs=5e-4)
     assert info["gaps"][0]["length_h"] / 24 == pytest.approx(110, abs=1)
@@ -70,11 +73,29 @@ def test_reingest_is_idempotent_and_second_file_merges(db, real_data):
 
 def test_sites_and_export_roundtrip(db, tmp_path, real_data):
     f = real_data / "wpto-hindcast" / "single_year_hindcast_multiparam.csv"
-    assert run(db, "ingest", f, "--site", "newport", "--lat", 44.567, "--lon", -124.229, "--depth", 67.74,
-               "--notes", "WPTO hindcast gid 87").exit_code == 0
+    assert (
+        run(
+            db,
+            "ingest",
+            f,
+            "--site",
+            "newport",
+            "--lat",
+            44.567,
+            "--lon",
+            -124.229,
+            "--depth",
+            67.74,
+            "--notes",
+            "WPTO hindcast gid 87",
+        ).exit_code
+        == 0
+    )
     sites = json.loads(run(db, "sites", "--format", "json").stdout)
     assert sites[0]["site"] == "newport" and sites[0]["lat"] == pytest.approx(44.567)
-    assert sites[0]["depth_m"] == pytest.approx(67.74) and sites[0]["notes"] == "WPTO hindcast gid 87"
+    assert (
+        sites[0]["depth_m"] == pytest.approx(67.74) and sites[0]["notes"] == "WPTO hindcast gid 87"
+    )
     for suffix in ("csv", "parquet", "nc"):
         out = tmp_path / f"out.{suffix}"
         r = run(db, "export", "newport", "--to", out)
@@ -104,13 +125,17 @@ def test_empty_file(db, tmp_path):
 def test_unparseable_date_names_line(db, tmp_path):
     f = tmp_path / "dates.csv"
     f.write_text("time,hs\n2020-01-01T00:00Z,1.0\n2020-01-01T01:00Z,1.1\nyesterday,1.2\n")
-    assert_one_line_error(run(db, "ingest", f, "--site", "x"), "dates.csv", "line 4", "cannot parse the time")
+    assert_one_line_error(
+        run(db, "ingest", f, "--site", "x"), "dates.csv", "line 4", "cannot parse the time"
+    )
 
 
 def test_non_numeric_value_names_line_and_field(db, tmp_path):
     f = tmp_path / "values.csv"
     f.write_text("time,hs\n2020-01-01T00:00Z,1.0\n2020-01-01T01:00Z,abc\n")
-    assert_one_line_error(run(db, "ingest", f, "--site", "x"), "values.csv", "line 3", "hs", "not a number")
+    assert_one_line_error(
+        run(db, "ingest", f, "--site", "x"), "values.csv", "line 3", "hs", "not a number"
+    )
 
 
 def test_unknown_columns_suggest_map(db, tmp_path):

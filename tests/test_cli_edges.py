@@ -25,8 +25,9 @@ def db(tmp_path_factory):
     hs = np.round(pd.Series(hs).rolling(9, min_periods=1, center=True).mean().to_numpy(), 2)
     tz = np.round(3.5 + 1.4 * np.sqrt(hs) + rng.normal(0, 0.3, idx.size), 2)
     ws = np.round(4 + 3.5 * hs + rng.normal(0, 1.0, idx.size), 1)
-    df = pd.DataFrame({"time": idx.strftime("%Y-%m-%dT%H:%M:%SZ"), "hs": hs, "tz": tz,
-                       "wind_speed": ws})
+    df = pd.DataFrame(
+        {"time": idx.strftime("%Y-%m-%dT%H:%M:%SZ"), "hs": hs, "tz": tz, "wind_speed": ws}
+    )
     df = df.drop(index=list(range(1000, 1004)) + list(range(5000, 5030)))
     df.to_csv(d / "s.csv", index=False)
     path = d / "e.duckdb"
@@ -46,12 +47,38 @@ def test_table_8_2_by_month_one_table_per_period(db):
     from wxops.weather.store import Store
 
     path, lim = db
-    r = run(path, "operability", "s", "--limit", str(lim), "--form", "8-2", "--by", "month",
-            "--method", "series", "--format", "csv")
+    r = run(
+        path,
+        "operability",
+        "s",
+        "--limit",
+        str(lim),
+        "--form",
+        "8-2",
+        "--by",
+        "month",
+        "--method",
+        "series",
+        "--format",
+        "csv",
+    )
     assert r.exit_code == 0, r.output
     got = pd.read_csv(io.StringIO(r.stdout))
-    assert list(got["period"]) == ["Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep",
-                                   "Oct", "Nov", "Dec", "all"]
+    assert list(got["period"]) == [
+        "Jan",
+        "Feb",
+        "Mar",
+        "Apr",
+        "May",
+        "Jun",
+        "Jul",
+        "Aug",
+        "Sep",
+        "Oct",
+        "Nov",
+        "Dec",
+        "all",
+    ]
     with Store(path, read_only=True) as st:
         frame = st.series("s")
     res = operability(frame, [load_limit_table(lim)], by="month", method="series")
@@ -59,8 +86,19 @@ def test_table_8_2_by_month_one_table_per_period(db):
         want = table_8_2(res, method="series", period=p).iloc[0]
         assert row["operability_pct"] == pytest.approx(want["operability_pct"], rel=1e-12)
         assert row["operability_pct"] + row["downtime_pct"] == pytest.approx(100.0)
-    table = run(path, "operability", "s", "--limit", str(lim), "--form", "8-2", "--by", "season",
-                "--method", "series")
+    table = run(
+        path,
+        "operability",
+        "s",
+        "--limit",
+        str(lim),
+        "--form",
+        "8-2",
+        "--by",
+        "season",
+        "--method",
+        "series",
+    )
     assert table.exit_code == 0, table.output
     for s in ("DJF", "MAM", "JJA", "SON", "the record"):
         assert f"calculated operability, {s} (RP-H103 Table 8-2" in table.stdout
@@ -69,21 +107,45 @@ def test_table_8_2_by_month_one_table_per_period(db):
     assert [x["period"] for x in json.loads(rec.stdout)] == ["all"]
 
 
-@pytest.mark.parametrize("args, flag", [
-    (["operability", "s", "--limit", "LIM", "--method", "series", "--cell", "conservative"], "--cell"),
-    (["operability", "s", "--limit", "LIM", "--method", "series", "--hs-step", "0.25"], "--hs-step"),
-    (["operability", "s", "--limit", "LIM", "--combine"], "--combine"),
-    (["operability", "s", "--limit", "LIM", "--form", "8-2", "--method", "both"], "--method"),
-    (["scatter", "s", "--heading", "90"], "--heading"),
-    (["persistence", "s", "--hs", "2", "--season", "summer=Apr-Sep"], "--season"),
-    (["persistence", "s", "--hs", "2", "--format", "json", "--view", "fits"], "--view"),
-    (["persistence", "s", "--hs", "2", "--format", "csv", "--all-columns"], "--all-columns"),
-    (["windows", "s", "--hs", "2", "--durations", "6", "--by", "month", "--season", "x=Jan-Feb"],
-     "--season"),
-    (["windows", "s", "--hs", "2", "--durations", "6", "--format", "json", "--all-columns"],
-     "--all-columns"),
-    (["extremes", "s", "--season", "x=Jan-Feb"], "--season"),
-])
+@pytest.mark.parametrize(
+    "args, flag",
+    [
+        (
+            ["operability", "s", "--limit", "LIM", "--method", "series", "--cell", "conservative"],
+            "--cell",
+        ),
+        (
+            ["operability", "s", "--limit", "LIM", "--method", "series", "--hs-step", "0.25"],
+            "--hs-step",
+        ),
+        (["operability", "s", "--limit", "LIM", "--combine"], "--combine"),
+        (["operability", "s", "--limit", "LIM", "--form", "8-2", "--method", "both"], "--method"),
+        (["scatter", "s", "--heading", "90"], "--heading"),
+        (["persistence", "s", "--hs", "2", "--season", "summer=Apr-Sep"], "--season"),
+        (["persistence", "s", "--hs", "2", "--format", "json", "--view", "fits"], "--view"),
+        (["persistence", "s", "--hs", "2", "--format", "csv", "--all-columns"], "--all-columns"),
+        (
+            [
+                "windows",
+                "s",
+                "--hs",
+                "2",
+                "--durations",
+                "6",
+                "--by",
+                "month",
+                "--season",
+                "x=Jan-Feb",
+            ],
+            "--season",
+        ),
+        (
+            ["windows", "s", "--hs", "2", "--durations", "6", "--format", "json", "--all-columns"],
+            "--all-columns",
+        ),
+        (["extremes", "s", "--season", "x=Jan-Feb"], "--season"),
+    ],
+)
 def test_unused_option_is_an_error(db, args, flag):
     path, lim = db
     r = run(path, *[str(lim) if a == "LIM" else a for a in args])
@@ -116,8 +178,11 @@ def test_headers_add_up_and_name_censored_waits(db):
     r = run(path, "windows", "s", "--hs", "2", "--durations", "24")
     assert r.exit_code == 0, r.output
     head = r.stdout.splitlines()[0]
-    m = re.search(r"([\d.]+) % missing, ([\d.]+) % filled \(gaps <= 6 h\): ([\d.]+) % usable = "
-                  r"([\d.]+) % present \+ ([\d.]+) % filled", head)
+    m = re.search(
+        r"([\d.]+) % missing, ([\d.]+) % filled \(gaps <= 6 h\): ([\d.]+) % usable = "
+        r"([\d.]+) % present \+ ([\d.]+) % filled",
+        head,
+    )
     assert m, head
     missing, filled, usable, present, filled2 = map(float, m.groups())
     assert missing + present == pytest.approx(100.0, abs=0.05)
@@ -126,8 +191,9 @@ def test_headers_add_up_and_name_censored_waits(db):
     assert missing == pytest.approx(100 * 34 / 17520, abs=0.05)
     assert filled == pytest.approx(100 * 4 / 17520, abs=0.05)
     assert "censored_waits" in r.stdout and " censored " not in r.stdout.splitlines()[1]
-    js = json.loads(run(path, "windows", "s", "--hs", "2", "--durations", "24",
-                        "--format", "json").stdout)
+    js = json.loads(
+        run(path, "windows", "s", "--hs", "2", "--durations", "24", "--format", "json").stdout
+    )
     assert "censored" in js[0]  # JSON keys unchanged
 
 
@@ -136,8 +202,10 @@ def test_extremes_header_states_the_threshold(db):
     r = run(path, "extremes", "s", "--n-boot", "5")
     assert "threshold: the 0.99 quantile of the values" in r.stdout, r.output
     r = run(path, "extremes", "s", "--n-boot", "5", "--by", "season")
-    assert ("threshold: the year's 0.99 quantile, for each season 1 - 0.01/(its share of the "
-            "year): the same exceedance time per year") in r.stdout, r.output
+    assert (
+        "threshold: the year's 0.99 quantile, for each season 1 - 0.01/(its share of the "
+        "year): the same exceedance time per year"
+    ) in r.stdout, r.output
     r = run(path, "extremes", "s", "--n-boot", "5", "--threshold-quantile", "0.98")
     assert "threshold: the 0.98 quantile of each period's values" in r.stdout, r.output
 

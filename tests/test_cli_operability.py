@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from wxops.cli import cli
 from wxops.operability.limits import load_limit_table
 from wxops.operability.operability import operability_series
-from wxops.cli import cli
 
 
 def run(args, db=None):
@@ -21,7 +21,10 @@ def run(args, db=None):
 @pytest.fixture(scope="module")
 def db(tmp_path_factory, real_data):
     path = tmp_path_factory.mktemp("cli") / "wx.duckdb"
-    r = run(["ingest", str(real_data / "omae2020" / "A.txt"), "--site", "a44007", "--kind", "measured"], path)
+    r = run(
+        ["ingest", str(real_data / "omae2020" / "A.txt"), "--site", "a44007", "--kind", "measured"],
+        path,
+    )
     assert r.exit_code == 0, r.output
     return path
 
@@ -32,8 +35,20 @@ def examples(repo_root):
 
 
 def test_barge_hit_json():
-    r = run(["limits", "barge-hit", "--hoist-speed", "0.3", "--tz", "7", "--probability", "0.001",
-             "--format", "json"])
+    r = run(
+        [
+            "limits",
+            "barge-hit",
+            "--hoist-speed",
+            "0.3",
+            "--tz",
+            "7",
+            "--probability",
+            "0.001",
+            "--format",
+            "json",
+        ]
+    )
     assert r.exit_code == 0, r.output
     d = json.loads(r.output)
     assert d["tau"] == pytest.approx(2.94, abs=0.01)
@@ -43,17 +58,43 @@ def test_barge_hit_json():
 
 def test_barge_hit_table_out(tmp_path):
     out = tmp_path / "bh.csv"
-    r = run(["limits", "barge-hit", "--hoist-speed", "0.3", "--tz", "4:12:2", "--out", str(out), "--format", "json"])
+    r = run(
+        [
+            "limits",
+            "barge-hit",
+            "--hoist-speed",
+            "0.3",
+            "--tz",
+            "4:12:2",
+            "--out",
+            str(out),
+            "--format",
+            "json",
+        ]
+    )
     assert r.exit_code == 0, r.output
     t = load_limit_table(out)
     np.testing.assert_allclose(t.periods_s, [4, 6, 8, 10, 12])
-    np.testing.assert_allclose(t.hs_max_m, [r_["hs_max_m"] for r_ in json.loads(r.stdout)], rtol=1e-5)
+    np.testing.assert_allclose(
+        t.hs_max_m, [r_["hs_max_m"] for r_ in json.loads(r.stdout)], rtol=1e-5
+    )
 
 
 def test_from_rao_and_from_response(tmp_path, examples):
     out = tmp_path / "rao_limit.csv"
-    r = run(["limits", "from-rao", str(examples / "rao_heave_crane_tip.csv"), "--x-max", "1.0",
-             "--tz", "5:13:1", "--out", str(out)])
+    r = run(
+        [
+            "limits",
+            "from-rao",
+            str(examples / "rao_heave_crane_tip.csv"),
+            "--x-max",
+            "1.0",
+            "--tz",
+            "5:13:1",
+            "--out",
+            str(out),
+        ]
+    )
     assert r.exit_code == 0, r.output
     t = load_limit_table(out)
     assert t.directional and t.directions_deg.tolist() == [0, 45, 90, 135, 180]
@@ -67,18 +108,32 @@ def test_from_rao_and_from_response(tmp_path, examples):
 
 def test_slack_sling(tmp_path, examples):
     out = tmp_path / "anchor.csv"
-    r = run(["limits", "slack-sling", str(examples / "object_suction_anchor.toml"), "--out", str(out)])
+    r = run(
+        ["limits", "slack-sling", str(examples / "object_suction_anchor.toml"), "--out", str(out)]
+    )
     assert r.exit_code == 0, r.output
     from wxops.operability.slack_sling import slack_sling_table
 
     lib = slack_sling_table(str(examples / "object_suction_anchor.toml")).table
     np.testing.assert_allclose(load_limit_table(out).hs_max_m, lib.hs_max_m, rtol=1e-5)
-    r = run(["limits", "slack-sling", str(examples / "object_suction_anchor.toml"), "--details", "--format", "json"])
+    r = run(
+        [
+            "limits",
+            "slack-sling",
+            str(examples / "object_suction_anchor.toml"),
+            "--details",
+            "--format",
+            "json",
+        ]
+    )
     assert {"stage", "tz", "hs_max", "f_hyd", "f_static_min"} <= set(json.loads(r.output)[0])
 
 
 def test_scatter_json(db, examples):
-    r = run(["scatter", "a44007", "--format", "json", "--limit", str(examples / "limit_crane_tip.csv")], db)
+    r = run(
+        ["scatter", "a44007", "--format", "json", "--limit", str(examples / "limit_crane_tip.csv")],
+        db,
+    )
     assert r.exit_code == 0, r.output
     d = json.loads(r.output)
     assert {"hs_edges", "t_edges", "counts", "period"} <= set(d)
@@ -94,20 +149,33 @@ def test_scatter_json(db, examples):
 def test_operability_json_matches_library(db, examples):
     lim = str(examples / "limit_crane_tip.csv")
     lim2 = str(examples / "limit_moonpool_zs075.csv")
-    r = run(["operability", "a44007", "--limit", lim, "--limit", lim2, "--combine", "--format", "json"], db)
+    r = run(
+        ["operability", "a44007", "--limit", lim, "--limit", lim2, "--combine", "--format", "json"],
+        db,
+    )
     assert r.exit_code == 0, r.output
     rows = json.loads(r.stdout)
     for row in rows:
         assert {"limit", "period", "method", "operability", "downtime"} <= set(row)
-        assert 0.0 <= row["operability"] <= 1.0 and row["downtime"] == pytest.approx(1 - row["operability"])
+        assert 0.0 <= row["operability"] <= 1.0 and row["downtime"] == pytest.approx(
+            1 - row["operability"]
+        )
     from wxops.weather.store import Store
 
     with Store(db, read_only=True) as st:
         frame = st.series("a44007")
     lib = operability_series(frame, [load_limit_table(lim)], by="month")
-    got = [x["operability"] for x in rows if x["limit"] == "crane tip 1.0 m" and x["method"] == "series"]
+    got = [
+        x["operability"]
+        for x in rows
+        if x["limit"] == "crane tip 1.0 m" and x["method"] == "series"
+    ]
     np.testing.assert_allclose(got, lib["operability"], rtol=1e-12)
-    assert {x["limit"] for x in rows} == {"crane tip 1.0 m", "moonpool Zs 0.75 m", "crane tip 1.0 m & moonpool Zs 0.75 m"}
+    assert {x["limit"] for x in rows} == {
+        "crane tip 1.0 m",
+        "moonpool Zs 0.75 m",
+        "crane tip 1.0 m & moonpool Zs 0.75 m",
+    }
     r = run(["operability", "a44007", "--limit", lim, "--form", "8-2", "--by", "all"], db)
     assert r.exit_code == 0 and "operability_pct" in r.output
 
@@ -116,7 +184,9 @@ def test_errors_exit_1_with_file_named(tmp_path, db, examples):
     bad = tmp_path / "bad.csv"
     bad.write_text("tz,hs_max\n5,1\n4,2\n")
     r = run(["operability", "a44007", "--limit", str(bad)], db)
-    assert r.exit_code == 1 and "error:" in r.output and "bad.csv" in r.output and "line 3" in r.output
+    assert (
+        r.exit_code == 1 and "error:" in r.output and "bad.csv" in r.output and "line 3" in r.output
+    )
     rao = tmp_path / "rao.csv"
     rao.write_text("x,rao\n1,1\n")
     r = run(["limits", "from-rao", str(rao), "--x-max", "1"])
@@ -129,9 +199,18 @@ def test_errors_exit_1_with_file_named(tmp_path, db, examples):
     assert r.exit_code == 1 and "wave_dir" in r.output
 
 
-@pytest.mark.parametrize("cmd", [["limits"], ["limits", "from-rao"], ["limits", "from-response"],
-                                 ["limits", "barge-hit"], ["limits", "slack-sling"], ["scatter"],
-                                 ["operability"]])
+@pytest.mark.parametrize(
+    "cmd",
+    [
+        ["limits"],
+        ["limits", "from-rao"],
+        ["limits", "from-response"],
+        ["limits", "barge-hit"],
+        ["limits", "slack-sling"],
+        ["scatter"],
+        ["operability"],
+    ],
+)
 def test_help_has_example(cmd):
     r = run(cmd + ["--help"])
     assert r.exit_code == 0 and "Example" in r.output
@@ -149,15 +228,33 @@ def test_scatter_table_states_limit_curve_conversion(db, tmp_path):
 
 
 def test_out_in_a_missing_folder_is_one_error_line(tmp_path):
-    r = run(["limits", "barge-hit", "--hoist-speed", "0.3", "--out", str(tmp_path / "nope" / "t.csv")])
+    r = run(
+        ["limits", "barge-hit", "--hoist-speed", "0.3", "--out", str(tmp_path / "nope" / "t.csv")]
+    )
     assert r.exit_code == 1
-    assert r.output.startswith(f"error: {tmp_path / 'nope' / 't.csv'}: cannot write the limiting-Hs table")
+    assert r.output.startswith(
+        f"error: {tmp_path / 'nope' / 't.csv'}: cannot write the limiting-Hs table"
+    )
 
 
 def test_operability_with_a_scalar_limit(db, examples):
     lim = str(examples / "limit_crane_tip.csv")
-    r = run(["operability", "a44007", "--limit", lim, "--limit", "tz_min=5", "--combine", "--by", "all",
-             "--format", "json"], db)
+    r = run(
+        [
+            "operability",
+            "a44007",
+            "--limit",
+            lim,
+            "--limit",
+            "tz_min=5",
+            "--combine",
+            "--by",
+            "all",
+            "--format",
+            "json",
+        ],
+        db,
+    )
     assert r.exit_code == 0, r.output
     rows = {(x["limit"], x["method"]): x for x in json.loads(r.stdout)}
     from wxops.weather.store import Store
@@ -168,9 +265,12 @@ def test_operability_with_a_scalar_limit(db, examples):
     valid = np.isfinite(hs) & np.isfinite(tz)
     t = load_limit_table(lim)
     want = (tz >= 5) & (hs < t.hs_max(tz))
-    assert rows[("tz >= 5", "series")]["operability"] == pytest.approx((tz[valid] >= 5).mean(), abs=1e-12)
+    assert rows[("tz >= 5", "series")]["operability"] == pytest.approx(
+        (tz[valid] >= 5).mean(), abs=1e-12
+    )
     assert rows[("crane tip 1.0 m & tz >= 5", "series")]["operability"] == pytest.approx(
-        want[valid].mean(), abs=1e-12)
+        want[valid].mean(), abs=1e-12
+    )
     assert rows[("tz >= 5", "scatter")]["operability"] is None
     r = run(["operability", "a44007", "--limit", "wind_speed_max=15"], db)
     assert r.exit_code == 1 and "error: limit 'wind_speed < 15' needs 'wind_speed'" in r.output

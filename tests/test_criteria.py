@@ -18,8 +18,14 @@ def frame(**cols) -> pd.DataFrame:
 
 def test_simple_and_chained():
     c = parse_criterion("hs < 2.5 and wind_speed < 15 and 6 <= tp <= 12", COLS)
-    assert c.node == And((Limit("hs", "<", 2.5), Limit("wind_speed", "<", 15.0),
-                          Limit("tp", ">=", 6.0), Limit("tp", "<=", 12.0)))
+    assert c.node == And(
+        (
+            Limit("hs", "<", 2.5),
+            Limit("wind_speed", "<", 15.0),
+            Limit("tp", ">=", 6.0),
+            Limit("tp", "<=", 12.0),
+        )
+    )
     assert c.variables == ("hs", "wind_speed", "tp")
 
 
@@ -88,33 +94,39 @@ def test_default_registry_and_missing_column():
         c.evaluate(frame(hs=[1.0]))
 
 
-@pytest.mark.parametrize("text, pos", [
-    ("__import__('os').system('ls')", 0),
-    ("hs < 2; import os", 6),
-    ("hs.real < 2", 2),
-    ("open('x') < 2", 0),
-    ("hs < 2 and exec(1)", 11),
-    ("hs == 2", 3),
-    ("hs < 2 & tp > 1", 7),
-])
+@pytest.mark.parametrize(
+    "text, pos",
+    [
+        ("__import__('os').system('ls')", 0),
+        ("hs < 2; import os", 6),
+        ("hs.real < 2", 2),
+        ("open('x') < 2", 0),
+        ("hs < 2 and exec(1)", 11),
+        ("hs == 2", 3),
+        ("hs < 2 & tp > 1", 7),
+    ],
+)
 def test_smuggling_is_refused_with_position(text, pos):
     with pytest.raises(InputError, match=f"position {pos}"):
         parse_criterion(text, COLS)
 
 
-@pytest.mark.parametrize("text, msg", [
-    ("", "empty"),
-    ("hs <", "expected a variable or a number"),
-    ("hs < 2 and", "expected a variable or a number"),
-    ("hs", "expected a comparison operator"),
-    ("hs < tp", "one variable and one number"),
-    ("2 < 3", "one variable and one number"),
-    ("(hs < 2", "expected '\\)'"),
-    ("hs < 2)", "unexpected"),
-    ("hs < 1e400", "not finite"),
-    ("hs < 2x", "malformed number"),
-    ("hs < 2 tp > 1", "unexpected 'tp'"),
-])
+@pytest.mark.parametrize(
+    "text, msg",
+    [
+        ("", "empty"),
+        ("hs <", "expected a variable or a number"),
+        ("hs < 2 and", "expected a variable or a number"),
+        ("hs", "expected a comparison operator"),
+        ("hs < tp", "one variable and one number"),
+        ("2 < 3", "one variable and one number"),
+        ("(hs < 2", "expected '\\)'"),
+        ("hs < 2)", "unexpected"),
+        ("hs < 1e400", "not finite"),
+        ("hs < 2x", "malformed number"),
+        ("hs < 2 tp > 1", "unexpected 'tp'"),
+    ],
+)
 def test_parse_errors(text, msg):
     with pytest.raises(InputError, match=msg):
         parse_criterion(text, COLS)
@@ -134,6 +146,7 @@ def test_hs_criteria_bad(spec):
 
 def test_deep_nesting_is_an_input_error_not_a_crash():
     from wxops.weather.criteria import MAX_DEPTH
+
     ok = "(" * MAX_DEPTH + "hs < 2" + ")" * MAX_DEPTH
     assert parse_criterion(ok, COLS).node == parse_criterion("hs < 2", COLS).node
     for n in (MAX_DEPTH + 1, 100_000):

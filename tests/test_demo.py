@@ -22,15 +22,32 @@ def demo_dir(tmp_path_factory):
 
 def test_demo_runs_every_step(demo_dir):
     out, stdout = demo_dir
-    for title in ("ingest the bundled series", "persistence, weather windows", "scatter diagrams",
-                  "simulate activity networks", "forecast go/no-go", "write the report",
-                  "a real NWS GRIB2 wave forecast"):
+    for title in (
+        "ingest the bundled series",
+        "persistence, weather windows",
+        "scatter diagrams",
+        "simulate activity networks",
+        "forecast go/no-go",
+        "write the report",
+        "a real NWS GRIB2 wave forecast",
+    ):
         assert f"== {title}" in stdout
     assert "FAILED" not in stdout
-    for name in ("wxops.duckdb", "info_nora10.json", "persistence_nora10.csv", "windows_nora10.csv",
-                 "extremes_nora10.csv", "scatter_ndbc44007.json", "table_8_2_ndbc44007.csv",
-                 "simulate_module_lift.json", "campaign_ranking.csv", "gonogo_spool_lift.json",
-                 "report_nora10.html", "report_nora10.pdf", "report_nora10_tables.xlsx"):
+    for name in (
+        "wxops.duckdb",
+        "info_nora10.json",
+        "persistence_nora10.csv",
+        "windows_nora10.csv",
+        "extremes_nora10.csv",
+        "scatter_ndbc44007.json",
+        "table_8_2_ndbc44007.csv",
+        "simulate_module_lift.json",
+        "campaign_ranking.csv",
+        "gonogo_spool_lift.json",
+        "report_nora10.html",
+        "report_nora10.pdf",
+        "report_nora10_tables.xlsx",
+    ):
         assert (out / name).stat().st_size > 0, name
 
 
@@ -39,7 +56,11 @@ def test_demo_results_match_the_bundled_data(demo_dir):
     info = json.loads((out / "info_nora10.json").read_text())
     # data/README.md: NORA10 1958-01-01 00 .. 1979-12-31 21, 3-hourly, 64,280 rows, complete
     assert (info["start"], info["end"], info["step_h"], info["n_steps"]) == (
-        "1958-01-01T00:00:00Z", "1979-12-31T21:00:00Z", 3.0, 64_280)
+        "1958-01-01T00:00:00Z",
+        "1979-12-31T21:00:00Z",
+        3.0,
+        64_280,
+    )
     assert info["variables"]["hs"]["missing"] == 0
     buoy = json.loads((out / "info_ndbc44007.json").read_text())
     assert buoy["variables"]["hs"]["count"] == 175_320  # A + Ar
@@ -55,9 +76,15 @@ def test_demo_results_match_the_bundled_data(demo_dir):
     # the real NWS GRIB2 file (data/README.md): issued 2023-11-30 16:00 UTC, step 14 h; the nearest sea
     # point to 40 N 70 W is the one tests/test_grib.py finds by brute force against ecCodes' decoding
     grib = json.loads((out / "grib_nws.json").read_text())
-    assert (grib["issued"], grib["start"], grib["lead_h"]) == ("2023-11-30T16:00:00Z", "2023-12-01T06:00:00Z", 14.0)
+    assert (grib["issued"], grib["start"], grib["lead_h"]) == (
+        "2023-11-30T16:00:00Z",
+        "2023-12-01T06:00:00Z",
+        14.0,
+    )
     assert grib["variables"] == "wind_sea_hs"
     assert (round(grib["point"]["lat"], 4), round(grib["point"]["lon"], 4)) == (39.9495, -69.9866)
     html = (out / "report_nora10.html").read_text()
-    assert not re.search(r"""(?:src|href)\s*=\s*["']?(?:https?:)?//""", html)  # nothing fetched from outside
+    assert not re.search(
+        r"""(?:src|href)\s*=\s*["']?(?:https?:)?//""", html
+    )  # nothing fetched from outside
     assert "<svg" in html and "Go/no-go" in html

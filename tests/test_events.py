@@ -150,21 +150,32 @@ def test_errors():
 
 
 # ------------------------------------------------------------------ property test
-values = st.one_of(st.just(float("nan")), st.sampled_from([0.5, 1.0, 1.5, 2.0, 2.5, 3.0]),
-                   st.floats(0, 4))
+values = st.one_of(
+    st.just(float("nan")), st.sampled_from([0.5, 1.0, 1.5, 2.0, 2.5, 3.0]), st.floats(0, 4)
+)
 
 
 @settings(max_examples=150, deadline=None)
-@given(st.lists(values, min_size=2, max_size=80), st.sampled_from([1.0, 3.0]),
-       st.sampled_from([0.0, 3.0, 6.0]))
+@given(
+    st.lists(values, min_size=2, max_size=80),
+    st.sampled_from([1.0, 3.0]),
+    st.sampled_from([0.0, 3.0, 6.0]),
+)
 def test_events_match_plain_loop(x, dt, gap):
     df = series(x, step_h=dt)
     if np.isnan(df["hs"]).all():
         return
     _, ev = events_of(df, "hs < 2", max_gap_h=gap)
     ref = ref_events(x, 2.0, dt, gap)
-    got = list(zip(ev.start.tolist(), ev.length.tolist(), ev.calm.tolist(),
-                   ev.censored_start.tolist(), ev.censored_end.tolist()))
+    got = list(
+        zip(
+            ev.start.tolist(),
+            ev.length.tolist(),
+            ev.calm.tolist(),
+            ev.censored_start.tolist(),
+            ev.censored_end.tolist(),
+        )
+    )
     assert got == ref
     assert ev.duration_h.tolist() == pytest.approx([r[1] * dt for r in ref])
 
@@ -187,8 +198,14 @@ def test_gappy_ndbc44007_against_plain_loop(real_data):
     """NDBC 44007 (omae2020/A.txt, 10 years hourly, 614 gaps up to 110 days) end to end."""
     from wxops.weather.persistence import persistence_table
     from wxops.weather.windows import window_table
-    d = pd.read_csv(real_data / "omae2020" / "A.txt", sep=";", skiprows=1, header=None,
-                    names=["time", "hs", "tz"])
+
+    d = pd.read_csv(
+        real_data / "omae2020" / "A.txt",
+        sep=";",
+        skiprows=1,
+        header=None,
+        names=["time", "hs", "tz"],
+    )
     t = pd.to_datetime(d["time"].str.strip(), format="%Y-%m-%d-%H").dt.tz_localize("UTC")
     raw = pd.Series(d["hs"].to_numpy(float), index=pd.DatetimeIndex(t, name="time"))
     grid = pd.date_range(raw.index[0], raw.index[-1], freq="h", name="time")
@@ -223,8 +240,9 @@ def test_gappy_ndbc44007_against_plain_loop(real_data):
         run_left[i] = run_left[i + 1] + 1 if calm[i] else 0
         seg_end[i] = seg_end[i + 1] if known[i] else i
         nxt[i] = i if run_left[i] >= k else (nxt[i + 1] if known[i] else None)
-    waits = [nxt[i] - i for i in range(n) if known[i] and nxt[i] is not None
-             and nxt[i] < seg_end[i]]
+    waits = [
+        nxt[i] - i for i in range(n) if known[i] and nxt[i] is not None and nxt[i] < seg_end[i]
+    ]
     elig = [i for i in range(n) if known[i] and i + k <= seg_end[i]]
     w = window_table(df, "hs < 1.5", [24]).iloc[0]
     assert w["p_window"] == pytest.approx(sum(run_left[i] >= k for i in elig) / len(elig))

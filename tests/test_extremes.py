@@ -10,14 +10,42 @@ from scipy import stats
 from wxops.weather.errors import DataError, InputError, RecordLengthWarning
 from wxops.weather.extremes import decluster_peaks, fit_gpd, gpd_return_level, return_levels
 
-NORA_NAMES = ("year month day hour mslp t2m rh2m rr wind_speed w50 w80 w100 w150 wind_dir d100 "
-              "d150 hs tp tm01 dirp wave_dir wshs wstp wsdirp swhs swtp swdirp").split()
+NORA_NAMES = [
+    "year",
+    "month",
+    "day",
+    "hour",
+    "mslp",
+    "t2m",
+    "rh2m",
+    "rr",
+    "wind_speed",
+    "w50",
+    "w80",
+    "w100",
+    "w150",
+    "wind_dir",
+    "d100",
+    "d150",
+    "hs",
+    "tp",
+    "tm01",
+    "dirp",
+    "wave_dir",
+    "wshs",
+    "wstp",
+    "wsdirp",
+    "swhs",
+    "swtp",
+    "swdirp",
+]
 
 
 def synthetic(years: float, step_h: float = 3.0, seed: int = 0) -> pd.DataFrame:
     n = int(years * 8766 / step_h)
-    idx = pd.date_range("2000-01-01", periods=n, freq=pd.Timedelta(hours=step_h), tz="UTC",
-                        name="time")
+    idx = pd.date_range(
+        "2000-01-01", periods=n, freq=pd.Timedelta(hours=step_h), tz="UTC", name="time"
+    )
     rng = np.random.default_rng(seed)
     z = np.convolve(rng.normal(0, 1, n), np.ones(8) / 8, mode="same")
     df = pd.DataFrame({"hs": np.exp(0.6 + 0.9 * z)}, index=idx)
@@ -75,11 +103,17 @@ def test_return_level_formula_against_scipy_isf():
 
 def test_nora10_against_pyextremes(real_data):
     pyextremes = pytest.importorskip("pyextremes")
-    d = pd.read_csv(real_data / "nora10" / "NORA_test.txt", sep=r"\s+", skiprows=4, header=None,
-                    names=NORA_NAMES)
+    d = pd.read_csv(
+        real_data / "nora10" / "NORA_test.txt",
+        sep=r"\s+",
+        skiprows=4,
+        header=None,
+        names=NORA_NAMES,
+    )
     t = pd.to_datetime(d[["year", "month", "day", "hour"]])
-    df = pd.DataFrame({"hs": d["hs"].to_numpy(float)},
-                      index=pd.DatetimeIndex(t, name="time").tz_localize("UTC"))
+    df = pd.DataFrame(
+        {"hs": d["hs"].to_numpy(float)}, index=pd.DatetimeIndex(t, name="time").tz_localize("UTC")
+    )
     r = return_levels(df, n_boot=0, annual="fit")  # the year on its own, as pyextremes fits it
     eva = pyextremes.EVA(pd.Series(df["hs"].to_numpy(), index=t))
     eva.get_extremes("POT", threshold=r["threshold"].iloc[0], r="48h")
@@ -96,7 +130,7 @@ def test_bootstrap_interval_and_seasons():
     assert r["period"].unique().tolist() == ["DJF", "MAM", "JJA", "SON"]
     ok = r.dropna(subset=["value"])
     assert (ok["ci_low"] <= ok["value"]).all() and (ok["value"] <= ok["ci_high"]).all()
-    assert (np.diff(ok[ok.period == "JJA"]["value"]) > 0).all()   # longer T, higher value
+    assert (np.diff(ok[ok.period == "JJA"]["value"]) > 0).all()  # longer T, higher value
     assert r["method"].iloc[0].startswith("POT/GPD")
 
 
@@ -138,11 +172,18 @@ def test_short_record_warning_gives_days():
 @pytest.mark.filterwarnings("ignore::wxops.weather.extremes.ExtremesWarning")
 def test_auto_threshold_scales_with_the_period(real_data):
     from wxops.weather.seasons import MONTHS
-    d = pd.read_csv(real_data / "nora10" / "NORA_test.txt", sep=r"\s+", skiprows=4, header=None,
-                    names=NORA_NAMES)
+
+    d = pd.read_csv(
+        real_data / "nora10" / "NORA_test.txt",
+        sep=r"\s+",
+        skiprows=4,
+        header=None,
+        names=NORA_NAMES,
+    )
     t = pd.to_datetime(d[["year", "month", "day", "hour"]])
-    df = pd.DataFrame({"hs": d["hs"].to_numpy(float)},
-                      index=pd.DatetimeIndex(t, name="time").tz_localize("UTC"))
+    df = pd.DataFrame(
+        {"hs": d["hs"].to_numpy(float)}, index=pd.DatetimeIndex(t, name="time").tz_localize("UTC")
+    )
     r = return_levels(df, by="month", n_boot=0, return_periods=[1, 25])
     days = [31, 28.2425, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31]
     for m, name in enumerate(MONTHS):
@@ -153,10 +194,11 @@ def test_auto_threshold_scales_with_the_period(real_data):
         assert g["threshold"].iloc[0] == pytest.approx(np.quantile(x, q))
     # regular fits in every month (a fixed q0.99 gives shapes < -1 here, values = the max)
     assert (r["shape"] > -0.7).all() and r["value"].notna().all()
-    assert (r[r.return_period_y == 25]["value"].to_numpy()
-            > r[r.return_period_y == 1]["value"].to_numpy()).all()
-    fixed = return_levels(df, by="month", n_boot=0, return_periods=[1],
-                          threshold_quantile=0.99)
+    assert (
+        r[r.return_period_y == 25]["value"].to_numpy()
+        > r[r.return_period_y == 1]["value"].to_numpy()
+    ).all()
+    fixed = return_levels(df, by="month", n_boot=0, return_periods=[1], threshold_quantile=0.99)
     assert (fixed["threshold_quantile"] == 0.99).all()
     a = return_levels(df, n_boot=0, return_periods=[1], annual="fit")
     assert a["threshold_quantile"].iloc[0] == 0.99

@@ -13,6 +13,7 @@ from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import stats
+
 from wxops.weather.errors import InputError, RecordLengthWarning
 from wxops.weather.extremes import (
     MAX_BOOT,
@@ -28,16 +29,23 @@ from wxops.weather.extremes import (
 pytestmark = pytest.mark.filterwarnings("ignore::wxops.weather.errors.WxopsWarning")
 
 
-def holdout_like(years: int = 25, *, step_h: float = 3.0, seed: int = 0, cyclones: bool = False,
-                 gaps: bool = True) -> pd.DataFrame:
+def holdout_like(
+    years: int = 25,
+    *,
+    step_h: float = 3.0,
+    seed: int = 0,
+    cyclones: bool = False,
+    gaps: bool = True,
+) -> pd.DataFrame:
     """A synthetic hindcast: seasonal cycle, AR storms, direction, optional gaps and cyclones.
 
     ``cyclones``: about one late-summer event a year (Aug-Oct) far above the
     season's storms (a second population, as in the Gulf of Mexico).
     """
     n = int(years * 8766 / step_h)
-    idx = pd.date_range("1990-01-01", periods=n, freq=pd.Timedelta(hours=step_h), tz="UTC",
-                        name="time")
+    idx = pd.date_range(
+        "1990-01-01", periods=n, freq=pd.Timedelta(hours=step_h), tz="UTC", name="time"
+    )
     rng = np.random.default_rng(seed)
     doy = idx.day_of_year.to_numpy()
     season = 0.45 * np.cos(2 * np.pi * (doy - 15) / 365.25)  # winter high
@@ -51,7 +59,7 @@ def holdout_like(years: int = 25, *, step_h: float = 3.0, seed: int = 0, cyclone
             hs[np.clip(c + w, 0, n - 1)] += rng.uniform(9, 14) * np.exp(-0.5 * (w / 3.0) ** 2)
     if gaps:
         for s in rng.integers(0, n - 200, size=years):
-            hs[s:s + rng.integers(1, 150)] = np.nan
+            hs[s : s + rng.integers(1, 150)] = np.nan
     df = pd.DataFrame({"hs": hs, "wave_dir": wave_dir}, index=idx)
     df.attrs["step_h"] = step_h
     df.attrs["units"] = {"hs": "m", "wave_dir": "degree"}
@@ -67,8 +75,12 @@ def _check_year_is_max(r, where: str):
         assert (year.reindex(v.index)[ok] >= v[ok] - 1e-9).all(), (where, name, v, year)
 
 
-CASES = [{"by": "season"}, {"by": "month"},
-         {"by": "season", "seasons": ["summer=Apr-Sep", "winter=Oct-Mar"]}, {"sectors": 8}]
+CASES = [
+    {"by": "season"},
+    {"by": "month"},
+    {"by": "season", "seasons": ["summer=Apr-Sep", "winter=Oct-Mar"]},
+    {"sectors": 8},
+]
 
 
 @pytest.mark.parametrize("method", ["pot", "gev", "weibull3"])
@@ -88,13 +100,15 @@ def test_year_is_the_root_of_the_summed_rates():
     for T, yv in t[t.period == "all"].set_index("return_period_y")["value"].items():
         total = 0.0
         for _, s in t[(t.period != "all") & (t.return_period_y == T)].iterrows():
-            total += s["rate_per_year"] * stats.genpareto.sf(yv - s["threshold"], s["shape"],
-                                                             scale=s["scale"])
+            total += s["rate_per_year"] * stats.genpareto.sf(
+                yv - s["threshold"], s["shape"], scale=s["scale"]
+            )
         assert total == pytest.approx(1.0 / T, rel=1e-6)
         # and each season alone: rate * sf = 1/T (the period's own T-year value)
     for _, s in t[t.period != "all"].iterrows():
-        got = s["rate_per_year"] * stats.genpareto.sf(s["value"] - s["threshold"], s["shape"],
-                                                      scale=s["scale"])
+        got = s["rate_per_year"] * stats.genpareto.sf(
+            s["value"] - s["threshold"], s["shape"], scale=s["scale"]
+        )
         assert got == pytest.approx(1.0 / s["return_period_y"], rel=1e-6)
 
 
@@ -102,8 +116,13 @@ def test_annual_fit_flags_an_inconsistent_season():
     # a fitted year is free to fall below a season; the flag starts with "inconsistent"
     found = False
     for seed in range(3):
-        r = fit_extremes(holdout_like(8, seed=seed, gaps=False), by="month", annual="fit",
-                         n_boot=0, return_periods=[25, 100])
+        r = fit_extremes(
+            holdout_like(8, seed=seed, gaps=False),
+            by="month",
+            annual="fit",
+            n_boot=0,
+            return_periods=[25, 100],
+        )
         yr = r.table[r.table.period == "all"].set_index("return_period_y")["value"]
         worst = r.table[r.table.period != "all"].groupby("return_period_y")["value"].max()
         bad = (worst > yr + 1e-9).any()
@@ -114,8 +133,8 @@ def test_annual_fit_flags_an_inconsistent_season():
 
 def test_gev_blocks_need_90_percent_and_are_counted():
     df = holdout_like(12, seed=1, gaps=False)
-    df.loc["1995-03-01":"1995-05-15", "hs"] = np.nan        # 1995 has ~79 % of its steps
-    df.loc["1997-06-01":"1997-06-20", "hs"] = np.nan        # 1997 has ~95 %: kept
+    df.loc["1995-03-01":"1995-05-15", "hs"] = np.nan  # 1995 has ~79 % of its steps
+    df.loc["1997-06-01":"1997-06-20", "hs"] = np.nan  # 1997 has ~95 %: kept
     r = fit_extremes(df, method="gev", annual="fit", n_boot=0, return_periods=[10, 50])
     row = r.table[r.table.period == "all"].iloc[0]
     assert row["n_blocks"] == 11 and row["blocks_left_out"] == 1
@@ -126,8 +145,9 @@ def test_gev_blocks_need_90_percent_and_are_counted():
     assert row["location"] == pytest.approx(loc, rel=1e-3)
     nll = lambda p: -stats.genextreme.logpdf(am.to_numpy(), *p).sum()
     assert nll((-row["shape"], row["location"], row["scale"])) <= nll((c, loc, scale)) + 1e-6
-    want = stats.genextreme.ppf(np.exp(-1 / np.array([10, 50])), -row["shape"], row["location"],
-                                row["scale"])
+    want = stats.genextreme.ppf(
+        np.exp(-1 / np.array([10, 50])), -row["shape"], row["location"], row["scale"]
+    )
     got = r.table[r.table.period == "all"]["value"].to_numpy()
     assert got == pytest.approx(want, rel=1e-8)
 
@@ -135,6 +155,7 @@ def test_gev_blocks_need_90_percent_and_are_counted():
 def test_block_maxima_of_a_wrapping_season():
     df = holdout_like(6, seed=2, gaps=False)
     from wxops.weather.seasons import DEFAULT_SEASONS
+
     djf = DEFAULT_SEASONS[0]
     x = df["hs"].to_numpy()
     mx, yrs, left = block_maxima(x, ~np.isnan(x), df.index, 3.0, djf)
@@ -158,8 +179,7 @@ def test_weibull3_return_value_closed_form():
     df = holdout_like(10, seed=7, gaps=False)
     r = fit_extremes(df, method="weibull3", annual="fit", n_boot=0, return_periods=[1, 10])
     row = r.table[r.table.period == "all"]
-    b, g, a, n = (row.iloc[0][k] for k in ("shape", "location", "scale",
-                                           "n_sea_states_per_year"))
+    b, g, a, n = (row.iloc[0][k] for k in ("shape", "location", "scale", "n_sea_states_per_year"))
     assert n == pytest.approx(8766 / 3.0, rel=2e-3)  # 3-h sea states in a year of data
     want = g + a * np.log(n * np.array([1.0, 10.0])) ** (1 / b)  # n T (1 - F(x)) = 1
     assert row["value"].to_numpy() == pytest.approx(want, rel=1e-8)
@@ -179,8 +199,9 @@ def test_second_population_and_record_maximum_warnings():
         warnings.simplefilter("always")
         r = fit_extremes(holdout_like(25, seed=11, cyclones=True), n_boot=0)
     assert any(s.startswith("second population") for s in r.warnings), r.warnings
-    assert "Aug" in next(s for s in r.warnings if s.startswith("second population")) or \
-        "Sep" in next(s for s in r.warnings if s.startswith("second population"))
+    assert "Aug" in next(
+        s for s in r.warnings if s.startswith("second population")
+    ) or "Sep" in next(s for s in r.warnings if s.startswith("second population"))
     assert any(issubclass(x.category, ExtremesWarning) for x in w)
     plain = fit_extremes(holdout_like(25, seed=11), n_boot=0)
     assert not any(s.startswith("second population") for s in plain.warnings)
@@ -216,11 +237,11 @@ def test_threshold_diagnostics_on_exponential_excesses():
 
 def test_n_boot_is_bounded():
     assert check_n_boot(0) == 0 and check_n_boot(MAX_BOOT) == MAX_BOOT
-    for bad in (-1, MAX_BOOT + 1, 10 ** 9, 2.5, "many"):
+    for bad in (-1, MAX_BOOT + 1, 10**9, 2.5, "many"):
         with pytest.raises(InputError, match="n_boot"):
             check_n_boot(bad)
     with pytest.raises(InputError, match="n_boot"):
-        fit_extremes(holdout_like(2), n_boot=10 ** 7)
+        fit_extremes(holdout_like(2), n_boot=10**7)
 
 
 def test_errors_are_input_errors():
@@ -234,11 +255,13 @@ def test_errors_are_input_errors():
 
 
 # ------------------------------------------------------------------ real series
-REAL = {"ndbc44007": ["omae2020/A.txt", "omae2020/Ar.txt"],
-        "ndbc44009": ["omae2020/B.txt", "omae2020/Br.txt"],
-        "coastD": ["omae2020/ec-benchmark_dataset_D.txt"],
-        "era5": ["era5-point/ERA5_lon109.94_lat15.51_20000101_20101231.csv"],
-        "nora10": ["nora10/NORA_test.txt"]}
+REAL = {
+    "ndbc44007": ["omae2020/A.txt", "omae2020/Ar.txt"],
+    "ndbc44009": ["omae2020/B.txt", "omae2020/Br.txt"],
+    "coastD": ["omae2020/ec-benchmark_dataset_D.txt"],
+    "era5": ["era5-point/ERA5_lon109.94_lat15.51_20000101_20101231.csv"],
+    "nora10": ["nora10/NORA_test.txt"],
+}
 
 
 def _real_frame(real_data, name: str) -> pd.DataFrame:
@@ -267,9 +290,8 @@ def test_year_never_below_a_part_on_real_series(real_data):
 
 def test_year_never_below_a_part_on_bundled_series():
     # the series wxops ships (data/*.gz), read as the demo ingests them
-    from wxops.weather.readers import read_file
-
     from wxops.bundled import BUNDLED
+    from wxops.weather.readers import read_file
 
     for b in BUNDLED:
         f = pd.concat([read_file(p, mapping=b.mapping or None)[0].frame for p in b.paths()])
@@ -277,8 +299,7 @@ def test_year_never_below_a_part_on_bundled_series():
         df = f.reindex(pd.date_range(f.index[0], f.index[-1], freq=step, name="time"))
         df.attrs["step_h"] = step / pd.Timedelta(hours=1)
         for case in ({"by": "season"}, {"by": "month"}):
-            r = fit_extremes(df, by=case["by"], n_boot=0,
-                             return_periods=[1, 3, 5, 10, 25, 50, 100])
+            r = fit_extremes(df, by=case["by"], n_boot=0, return_periods=[1, 3, 5, 10, 25, 50, 100])
             _check_year_is_max(r, f"{b.site} {case}")
 
 
@@ -288,16 +309,16 @@ def test_gev_against_metocean_stats_and_pyextremes(real_data):
     df = _real_frame(real_data, "nora10")  # 22 complete calendar years
     T = np.array([5.0, 10.0, 25.0, 100.0])
     # both peers use F = 1 - 1/T; ours is Lambda = 1/T, i.e. F = exp(-1/T'): T' = -1/ln(1-1/T)
-    ours = return_levels(df, method="gev", annual="fit", n_boot=0,
-                         return_periods=-1 / np.log(1 - 1 / T))
+    ours = return_levels(
+        df, method="gev", annual="fit", n_boot=0, return_periods=-1 / np.log(1 - 1 / T)
+    )
     assert ours["n_blocks"].iloc[0] == 22 and ours["blocks_left_out"].iloc[0] == 0
     naive = df.dropna(subset=["hs"])
     naive.index = naive.index.tz_localize(None)
     theirs = ms.return_levels_annual_max(naive, "hs", "GEV", periods=T)
     # the same maxima; the two optimisers agree to 2e-5 (ours reaches an equal or higher
     # likelihood than scipy's fmin)
-    assert ours["value"].to_numpy() == pytest.approx(theirs["return_levels"].to_numpy(),
-                                                     rel=5e-5)
+    assert ours["value"].to_numpy() == pytest.approx(theirs["return_levels"].to_numpy(), rel=5e-5)
     s = df["hs"].dropna()
     eva = pyextremes.EVA(pd.Series(s.to_numpy(), index=s.index.tz_localize(None)))
     eva.get_extremes("BM", block_size="365.2425D")
@@ -320,8 +341,22 @@ def test_cli_extremes_json_contract(tmp_path):
     out.to_csv(csv)
     res = CliRunner().invoke(cli, ["--db", str(db), "ingest", str(csv), "--site", "gulf"])
     assert res.exit_code == 0, res.output
-    res = CliRunner().invoke(cli, ["--db", str(db), "extremes", "gulf", "--n-boot", "10",
-                                   "--diagnostics", "--by", "season", "--format", "json"])
+    res = CliRunner().invoke(
+        cli,
+        [
+            "--db",
+            str(db),
+            "extremes",
+            "gulf",
+            "--n-boot",
+            "10",
+            "--diagnostics",
+            "--by",
+            "season",
+            "--format",
+            "json",
+        ],
+    )
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
     assert set(out) == {"rows", "warnings", "diagnostics"}
@@ -330,15 +365,32 @@ def test_cli_extremes_json_contract(tmp_path):
     assert {"threshold", "mean_excess", "shape", "modified_scale"} <= set(out["diagnostics"][0])
     res = CliRunner().invoke(cli, ["--db", str(db), "extremes", "gulf", "--n-boot", "100000"])
     assert res.exit_code == 1 and "--n-boot" in res.stderr
-    res = CliRunner().invoke(cli, ["--db", str(db), "extremes", "gulf", "--sectors", "8",
-                                   "--method", "weibull3", "--n-boot", "0"])
+    res = CliRunner().invoke(
+        cli,
+        [
+            "--db",
+            str(db),
+            "extremes",
+            "gulf",
+            "--sectors",
+            "8",
+            "--method",
+            "weibull3",
+            "--n-boot",
+            "0",
+        ],
+    )
     assert res.exit_code == 0, res.output
     assert "NW" in res.stdout and "Weibull-3P" in res.stdout
 
 
-@given(seed=st.integers(0, 10_000), years=st.integers(6, 14), method=st.sampled_from(
-    ["pot", "gev", "weibull3"]), by=st.sampled_from(["season", "month"]),
-    cyclones=st.booleans())
+@given(
+    seed=st.integers(0, 10_000),
+    years=st.integers(6, 14),
+    method=st.sampled_from(["pot", "gev", "weibull3"]),
+    by=st.sampled_from(["season", "month"]),
+    cyclones=st.booleans(),
+)
 @settings(max_examples=6, deadline=None, derandomize=True)
 def test_year_never_below_a_part_property(seed, years, method, by, cyclones):
     # random holdout-like records (gaps, seasonal cycle, optional second population)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from simulate_reference import frame_of
+
 from wxops.activities.fleet import (
     compare_fleets,
     fleet_summary,
@@ -13,19 +14,30 @@ from wxops.activities.fleet import (
     simulate_fleet,
 )
 from wxops.activities.fleet_io import load_fleet, parse_fleet
-from wxops.weather.errors import ConfigError
-
 from wxops.bundled import examples_dir
+from wxops.weather.errors import ConfigError
 
 
 def _spec(**over):
-    spec = {"name": "f", "port": {"distance_nm": 10},
-            "vessel": [{"name": "a", "speed_kn": 10, "capacity": 2,
-                        "rates": {"working": 240, "waiting": 24, "transit": 48, "port": 0},
-                        "fuel_t_per_day": {"working": 24, "waiting": 0, "transit": 48, "port": 0},
-                        "mobilisation": 1000}],
-            "items": {"count": 3, "load": {"duration_h": 2},
-                      "activity": [{"name": "lift", "duration_h": 3, "limits": {"hs_max": 2}}]}}
+    spec = {
+        "name": "f",
+        "port": {"distance_nm": 10},
+        "vessel": [
+            {
+                "name": "a",
+                "speed_kn": 10,
+                "capacity": 2,
+                "rates": {"working": 240, "waiting": 24, "transit": 48, "port": 0},
+                "fuel_t_per_day": {"working": 24, "waiting": 0, "transit": 48, "port": 0},
+                "mobilisation": 1000,
+            }
+        ],
+        "items": {
+            "count": 3,
+            "load": {"duration_h": 2},
+            "activity": [{"name": "lift", "duration_h": 3, "limits": {"hs_max": 2}}],
+        },
+    }
     spec.update(over)
     return spec
 
@@ -56,8 +68,12 @@ def test_weather_wait_counts_as_waiting_and_costs_its_rate():
 
 
 def test_two_vessels_first_free_takes_the_next_trip_ties_in_file_order():
-    spec = _spec(vessel=[dict(_spec()["vessel"][0], name="a", capacity=1),
-                         dict(_spec()["vessel"][0], name="b", capacity=1, mobilisation_h=2)])
+    spec = _spec(
+        vessel=[
+            dict(_spec()["vessel"][0], name="a", capacity=1),
+            dict(_spec()["vessel"][0], name="b", capacity=1, mobilisation_h=2),
+        ]
+    )
     spec["items"]["count"] = 3
     nom = nominal(parse_fleet(spec))
     # a is free at 0: trip 1 (2+1+3+1 = 7, back at 7); b free at 2: trip 2 (back at 9);
@@ -101,11 +117,21 @@ def test_summary_rank_and_compare_columns():
     ra = simulate_fleet(df, one, starts=df.index[::24][:60])
     rb = simulate_fleet(df, two, starts=df.index[::24][:60])
     s = fleet_summary(ra, by="month")
-    for c in ("cost_p10", "cost_p50", "cost_p90", "cost_mean", "co2_p50_t", "a_utilisation",
-              "n_censored_gap", "n_censored_end"):
+    for c in (
+        "cost_p10",
+        "cost_p50",
+        "cost_p90",
+        "cost_mean",
+        "co2_p50_t",
+        "a_utilisation",
+        "n_censored_gap",
+        "n_censored_end",
+    ):
         assert c in s.columns
     ok = ~ra.censored
-    assert s["cost_p50"].iloc[0] == pytest.approx(np.percentile(ra.cost[ok & (ra.start.month == 3)], 50))
+    assert s["cost_p50"].iloc[0] == pytest.approx(
+        np.percentile(ra.cost[ok & (ra.start.month == 3)], 50)
+    )
     r = rank_fleet(ra, rank_by="cost_p90")
     assert list(r["cost_p90"]) == sorted(r["cost_p90"])
     cmp = compare_fleets(ra, rb)
@@ -134,8 +160,13 @@ with = "ghost"
         load_fleet(bad)
     text = str(e.value)
     assert text.splitlines()[0].startswith(f"5 problems in fleet file {bad}")
-    for field in ("port.distance_nm: missing", "vessel[0].speed_kn: missing", "vessel[0].capacity",
-                  "vessel[0].rates.working", "items.activity[1].with: no vessel named"):
+    for field in (
+        "port.distance_nm: missing",
+        "vessel[0].speed_kn: missing",
+        "vessel[0].capacity",
+        "vessel[0].rates.working",
+        "items.activity[1].with: no vessel named",
+    ):
         assert field in text, field
 
 
@@ -159,6 +190,9 @@ def test_item_network_problems_come_from_the_network_parser():
 
 def test_item_network_must_be_a_chain():
     spec = _spec()
-    spec["items"]["activity"] = [{"name": "a", "duration_h": 1}, {"name": "b", "duration_h": 1, "after": []}]
+    spec["items"]["activity"] = [
+        {"name": "a", "duration_h": 1},
+        {"name": "b", "duration_h": 1, "after": []},
+    ]
     with pytest.raises(ConfigError, match="chain"):
         parse_fleet(spec)

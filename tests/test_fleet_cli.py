@@ -24,11 +24,18 @@ def db(tmp_path_factory) -> Path:
     idx = pd.date_range("2001-01-01", periods=3 * 8760, freq="h", tz="UTC")
     rng = np.random.default_rng(5)
     season = 1 + 0.5 * np.cos(2 * np.pi * idx.day_of_year.to_numpy() / 365.25)
-    hs = np.clip(season * (0.9 + 0.35 * np.abs(np.cumsum(rng.normal(0, 0.05, len(idx))) % 2)), 0.1, None)
+    hs = np.clip(
+        season * (0.9 + 0.35 * np.abs(np.cumsum(rng.normal(0, 0.05, len(idx))) % 2)), 0.1, None
+    )
     hs[5000:5400] = np.nan
     csv = d / "s.csv"
-    pd.DataFrame({"time": idx.strftime("%Y-%m-%dT%H:%M:%SZ"), "hs": hs.round(3),
-                  "wind_speed": (4 + 3 * hs).round(2)}).to_csv(csv, index=False)
+    pd.DataFrame(
+        {
+            "time": idx.strftime("%Y-%m-%dT%H:%M:%SZ"),
+            "hs": hs.round(3),
+            "wind_speed": (4 + 3 * hs).round(2),
+        }
+    ).to_csv(csv, index=False)
     path = d / "s.duckdb"
     r = CliRunner().invoke(cli, ["--db", str(path), "ingest", str(csv), "--site", "syn"])
     assert r.exit_code == 0, r.output
@@ -52,8 +59,18 @@ def test_network_check_prints_trips_nominal_duration_and_cost(db):
 
 def test_simulate_json_and_per_start_columns(db, tmp_path):
     ps = tmp_path / "ps.csv"
-    code, out = run(db, "simulate", "syn", str(FLEET), "--start-months", "Apr-May", "--format", "json",
-                    "--per-start", str(ps))
+    code, out = run(
+        db,
+        "simulate",
+        "syn",
+        str(FLEET),
+        "--start-months",
+        "Apr-May",
+        "--format",
+        "json",
+        "--per-start",
+        str(ps),
+    )
     assert code == 0, out
     d = json.loads(out)
     assert d["n_censored"] == d["n_censored_end"] + d["n_censored_gap"]
@@ -72,20 +89,34 @@ def test_simulate_json_and_per_start_columns(db, tmp_path):
 
 
 def test_campaign_rank_by_and_compare(db):
-    code, out = run(db, "campaign", "syn", str(FLEET), "--start-months", "Apr-Jun", "--rank-by",
-                    "cost_p90", "--format", "json")
+    code, out = run(
+        db,
+        "campaign",
+        "syn",
+        str(FLEET),
+        "--start-months",
+        "Apr-Jun",
+        "--rank-by",
+        "cost_p90",
+        "--format",
+        "json",
+    )
     assert code == 0, out
     r = json.loads(out)["ranking"]
     assert [x["cost_p90"] for x in r] == sorted(x["cost_p90"] for x in r)
-    code, out = run(db, "campaign", "syn", str(ONE), "--start-months", "May", "--compare", str(FLEET))
+    code, out = run(
+        db, "campaign", "syn", str(ONE), "--start-months", "May", "--compare", str(FLEET)
+    )
     assert code == 0, out
     assert "p_a_cheaper_years" in out and "d_cost_p50" in out
 
 
 def test_fleet_errors_exit_1_with_every_problem(db, tmp_path):
     bad = tmp_path / "bad.toml"
-    bad.write_text('name = "b"\n[port]\n[[vessel]]\nname = "v"\nspeed_kn = 0\ncapacity = 0\n'
-                   '[items]\ncount = 1\n[[items.activity]]\nname = "x"\nduration_h = 1\n')
+    bad.write_text(
+        'name = "b"\n[port]\n[[vessel]]\nname = "v"\nspeed_kn = 0\ncapacity = 0\n'
+        '[items]\ncount = 1\n[[items.activity]]\nname = "x"\nduration_h = 1\n'
+    )
     code, out = run(db, "simulate", "syn", str(bad))
     assert code == 1
     assert "3 problems in fleet file" in out and "port.distance_nm: missing" in out
@@ -98,19 +129,27 @@ def test_fleet_errors_exit_1_with_every_problem(db, tmp_path):
 @pytest.mark.slow
 def test_report_campaign_section_takes_fleet_files(db, tmp_path):
     cfg = tmp_path / "report.toml"
-    cfg.write_text(f'sections = ["campaign"]\n[campaign]\nnetworks = ["{FLEET}", "{ONE}"]\n'
-                   'starts = "2001-04-01,2001-05-01,2002-04-01,2002-05-01"\n')
+    cfg.write_text(
+        f'sections = ["campaign"]\n[campaign]\nnetworks = ["{FLEET}", "{ONE}"]\n'
+        'starts = "2001-04-01,2001-05-01,2002-04-01,2002-05-01"\n'
+    )
     out = tmp_path / "r.html"
     code, text = run(db, "report", "syn", "--config", str(cfg), "--out", str(out))
     assert code == 0, text
     html = out.read_text()
-    for title in ("cost by start month", "vessel states of the median start", "fleet options compared"):
+    for title in (
+        "cost by start month",
+        "vessel states of the median start",
+        "fleet options compared",
+    ):
         assert title in html, title
 
 
 def test_rank_by_p90_also_ranks_plain_networks_and_cost_needs_a_fleet(db, tmp_path):
     net = tmp_path / "n.toml"
-    net.write_text('name = "n"\n[[activity]]\nname = "lift"\nduration_h = 12\nlimits = { hs_max = 1.5 }\n')
+    net.write_text(
+        'name = "n"\n[[activity]]\nname = "lift"\nduration_h = 12\nlimits = { hs_max = 1.5 }\n'
+    )
     code, out = run(db, "campaign", "syn", str(net), "--rank-by", "p90", "--format", "json")
     assert code == 0, out
     r = json.loads(out)["ranking"]

@@ -8,6 +8,7 @@ from fleet_reference import STATES, fleets, reference
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from simulate_reference import frame_of
+
 from wxops.activities.fleet import simulate_fleet
 from wxops.activities.fleet_io import parse_fleet
 from wxops.weather.errors import DataError
@@ -20,7 +21,7 @@ def records(draw):
     hs = np.array(base, dtype=float)
     for _ in range(draw(st.integers(0, 3))):  # gaps: short ones are filled, long ones are not
         a = draw(st.integers(0, n - 1))
-        hs[a:a + draw(st.integers(1, 12))] = np.nan
+        hs[a : a + draw(st.integers(1, 12))] = np.nan
     return hs
 
 

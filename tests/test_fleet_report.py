@@ -6,12 +6,12 @@ import numpy as np
 import pandas as pd
 import pytest
 from simulate_reference import frame_of
+
 from wxops.activities.fleet import simulate_fleet, timeline
 from wxops.activities.fleet_io import load_fleet, load_network_or_fleet
 from wxops.activities.network import Network
-from wxops.reports.plots_fleet import campaign_items
-
 from wxops.bundled import examples_dir
+from wxops.reports.plots_fleet import campaign_items
 
 
 def _record(days: int = 400) -> pd.DataFrame:
@@ -39,8 +39,10 @@ def test_timeline_segments_cover_each_vessel_from_mobilisation_to_release():
 @pytest.mark.slow  # five matplotlib figures: about 3 s
 def test_campaign_items_give_tables_and_figures_and_the_comparison():
     df = _record()
-    fleets = [load_network_or_fleet(examples_dir() / f) for f in ("campaign_fleet.toml",
-                                                                   "campaign_one_vessel.toml")]
+    fleets = [
+        load_network_or_fleet(examples_dir() / f)
+        for f in ("campaign_fleet.toml", "campaign_one_vessel.toml")
+    ]
     assert not any(isinstance(f, Network) for f in fleets)
     assert isinstance(load_network_or_fleet(examples_dir() / "network_module_lift.toml"), Network)
     starts = df.index[::24][:6]

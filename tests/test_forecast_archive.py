@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 import xarray as xr
 from forecast_samples import ar1_archive, write_netcdf_archive
+
 from wxops.weather.readers import read_file
 
 DATA = Path(__file__).resolve().parents[1] / "data"
@@ -26,13 +27,17 @@ def test_archive_with_members_reads_one_series_per_issue_and_member(tmp_path, re
     issues = pd.date_range("2004-01-05", periods=6, freq="12h", tz="UTC")
     vals = ar1_archive(real_hs, issues, horizon_h=48, n_members=5, phi=0.9, sigma=0.05, seed=3)
     path = tmp_path / "archive.nc"
-    write_netcdf_archive(path, vals, issues=issues, leads_h=np.arange(49), ensemble=True, what="NDBC 44007 + AR(1)")
+    write_netcdf_archive(
+        path, vals, issues=issues, leads_h=np.arange(49), ensemble=True, what="NDBC 44007 + AR(1)"
+    )
     rs = read_file(path)
     assert len(rs) == 6 * 5
     for r in rs:
         i = issues.get_loc(r.issued)
         np.testing.assert_allclose(r.frame["hs"].to_numpy(), vals[i, r.member])
-        assert r.frame.index[0] == r.issued and r.frame.index[-1] == r.issued + pd.Timedelta(hours=48)
+        assert r.frame.index[0] == r.issued and r.frame.index[-1] == r.issued + pd.Timedelta(
+            hours=48
+        )
 
 
 def test_archive_ingests_each_issue_as_its_own_forecast(tmp_path, real_hs, store):
@@ -41,10 +46,14 @@ def test_archive_ingests_each_issue_as_its_own_forecast(tmp_path, real_hs, store
     issues = pd.date_range("2004-01-05", periods=4, freq="1D", tz="UTC")
     vals = ar1_archive(real_hs, issues, horizon_h=24, n_members=1, seed=4)
     det, ens = tmp_path / "det.nc", tmp_path / "ens.nc"
-    write_netcdf_archive(det, vals, issues=issues, leads_h=np.arange(25), ensemble=False, what="NDBC 44007")
+    write_netcdf_archive(
+        det, vals, issues=issues, leads_h=np.arange(25), ensemble=False, what="NDBC 44007"
+    )
     ingest_files(store, [det], site="s", kind="forecast", dataset="det")
     vals3 = ar1_archive(real_hs, issues, horizon_h=24, n_members=3, seed=5)
-    write_netcdf_archive(ens, vals3, issues=issues, leads_h=np.arange(25), ensemble=True, what="NDBC 44007")
+    write_netcdf_archive(
+        ens, vals3, issues=issues, leads_h=np.arange(25), ensemble=True, what="NDBC 44007"
+    )
     ingest_files(store, [ens], site="s", kind="forecast", dataset="ens")
     fi = store.forecast_issues("s")
     assert fi.groupby("dataset")["members"].unique().to_dict() == {"det": [1], "ens": [3]}
@@ -57,18 +66,23 @@ def test_archive_ingests_each_issue_as_its_own_forecast(tmp_path, real_hs, store
 
 def test_other_layouts_time_step_in_minutes_and_shared_valid_axis(tmp_path):
     issued = pd.to_datetime(["2020-01-01T00:00", "2020-01-01T12:00"])
-    ds = xr.Dataset({"VHM0": (("time", "leadtime"), [[1.0, 1.5, 2.0], [2.0, 2.5, 3.0]], {"units": "m"})},
-                    coords={"time": issued, "leadtime": ("leadtime", [0, 180, 360], {"units": "minutes"})})
+    ds = xr.Dataset(
+        {"VHM0": (("time", "leadtime"), [[1.0, 1.5, 2.0], [2.0, 2.5, 3.0]], {"units": "m"})},
+        coords={"time": issued, "leadtime": ("leadtime", [0, 180, 360], {"units": "minutes"})},
+    )
     p = tmp_path / "a.nc"
     ds.to_netcdf(p)
     a, b = read_file(p)
     assert a.issued == pd.Timestamp("2020-01-01T00:00Z")
-    assert list(b.frame.index) == list(pd.to_datetime(["2020-01-01T12:00", "2020-01-01T15:00",
-                                                      "2020-01-01T18:00"], utc=True))
+    assert list(b.frame.index) == list(
+        pd.to_datetime(["2020-01-01T12:00", "2020-01-01T15:00", "2020-01-01T18:00"], utc=True)
+    )
     assert b.frame["hs"].tolist() == [2.0, 2.5, 3.0]
     valid = pd.date_range("2020-01-01", periods=4, freq="6h")
-    ds2 = xr.Dataset({"hs": (("forecast_reference_time", "time"), [[1, 2, 3, np.nan], [np.nan, 5, 6, 7.0]])},
-                     coords={"forecast_reference_time": valid[:2], "time": valid})
+    ds2 = xr.Dataset(
+        {"hs": (("forecast_reference_time", "time"), [[1, 2, 3, np.nan], [np.nan, 5, 6, 7.0]])},
+        coords={"forecast_reference_time": valid[:2], "time": valid},
+    )
     p2 = tmp_path / "b.nc"
     ds2.to_netcdf(p2)
     a, b = read_file(p2)

@@ -20,7 +20,11 @@ def test_hand_cases():
     assert np.isnan(y[4:7]).all() and np.isnan(y[8]) and k == 2  # too long, and the open end
     y, _ = fill_short_gaps(np.array([nan, 1.0, nan]), 5)
     assert np.isnan(y[0]) and np.isnan(y[2])  # no valid sample on one side
-    assert max_gap_steps(6.0, 3.0) == 2 and max_gap_steps(6.0, 1.0) == 6 and max_gap_steps(6.0, 1 / 6) == 36
+    assert (
+        max_gap_steps(6.0, 3.0) == 2
+        and max_gap_steps(6.0, 1.0) == 6
+        and max_gap_steps(6.0, 1 / 6) == 36
+    )
 
 
 def test_directions_fill_through_north():
@@ -33,7 +37,10 @@ def test_directions_fill_through_north():
 
 
 @settings(max_examples=200, deadline=None)
-@given(st.lists(st.one_of(st.floats(0, 10), st.just(math.nan)), min_size=1, max_size=60), st.integers(0, 8))
+@given(
+    st.lists(st.one_of(st.floats(0, 10), st.just(math.nan)), min_size=1, max_size=60),
+    st.integers(0, 8),
+)
 def test_matches_plain_loop(values, max_steps):
     got, n = fill_short_gaps(np.array(values), max_steps)
     want = ref_fill(values, max_steps)

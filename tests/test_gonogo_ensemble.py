@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
 from wxops.activities.gonogo import GO, NO_GO, decide, ensemble_mean
 from wxops.activities.gonogo_operation import next_start_at, parse_operation
 from wxops.weather.errors import ConfigError
@@ -40,15 +41,17 @@ def _op(**kw):
 
 def test_p_exceed_hand_counted_and_rules():
     hs = np.full((10, 48), 1.0)  # T_R = 12 h: window 06:00 .. 18:00 both included
-    hs[0, 6] = 2.0     # exactly OP_LIM at the start: reaches it
-    hs[1, 18] = 2.5    # at the window's end
+    hs[0, 6] = 2.0  # exactly OP_LIM at the start: reaches it
+    hs[1, 18] = 2.5  # at the window's end
     hs[2, 12] = np.nan  # a missing value counts as reaching
-    hs[3, 19] = 3.0    # just after the window: does not count
+    hs[3, 19] = 3.0  # just after the window: does not count
     members = _members(hs)
     mean = ensemble_mean(members)
     assert np.isnan(mean["hs"].iloc[12]) and mean["hs"].iloc[6] == pytest.approx(1.1)
-    for p_accept, rule, want, why in [(0.3, "ensemble", GO, "3 of 10 members"),
-                                      (0.2, "ensemble", NO_GO, "> p_accept 0.2")]:
+    for p_accept, rule, want, why in [
+        (0.3, "ensemble", GO, "3 of 10 members"),
+        (0.2, "ensemble", NO_GO, "> p_accept 0.2"),
+    ]:
         r = decide(_op(p_accept=p_accept, rule=rule), members=members, start=START, now=NOW)
         assert r.p_exceed == pytest.approx(0.3) and r.members == 10 and r.rule == rule
         assert r.decision == want and why in r.reason
@@ -67,12 +70,27 @@ def test_p_exceed_hand_counted_and_rules():
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.integers(1, 6), st.integers(0, 20), st.integers(1, 6), st.floats(0, 1),
-       st.sampled_from(["ensemble", "alpha", "both"]), st.data())
+@given(
+    st.integers(1, 6),
+    st.integers(0, 20),
+    st.integers(1, 6),
+    st.floats(0, 1),
+    st.sampled_from(["ensemble", "alpha", "both"]),
+    st.data(),
+)
 def test_p_exceed_equals_plain_loop(n_mem, start_i, t_pop, p_accept, rule, data):
     n = 36
-    vals = np.array(data.draw(st.lists(st.lists(st.sampled_from([0.5, 1.0, 1.7, 2.0, 2.5, np.nan]),
-                                                min_size=n, max_size=n), min_size=n_mem, max_size=n_mem)))
+    vals = np.array(
+        data.draw(
+            st.lists(
+                st.lists(
+                    st.sampled_from([0.5, 1.0, 1.7, 2.0, 2.5, np.nan]), min_size=n, max_size=n
+                ),
+                min_size=n_mem,
+                max_size=n_mem,
+            )
+        )
+    )
     members = _members(vals)
     t = members[0].index
     op = _op(t_pop_h=t_pop, p_accept=p_accept, rule=rule)  # T_R = 2 T_POP... here t_c = 6
@@ -85,7 +103,10 @@ def test_p_exceed_equals_plain_loop(n_mem, start_i, t_pop, p_accept, rule, data)
         i = t.get_loc(row.start)
         inside = range(i, i + t_r + 1)
         covered = i + t_r < n
-        reach = [not covered or any(not (vals[m, j] < 2.0) for j in inside if j < n) for m in range(n_mem)]
+        reach = [
+            not covered or any(not (vals[m, j] < 2.0) for j in inside if j < n)
+            for m in range(n_mem)
+        ]
         assert row.p_exceed == pytest.approx(sum(reach) / n_mem)
         alpha_go = covered and all(mean[j] < 1.6 for j in inside)
         assert row.alpha_go == alpha_go
@@ -98,16 +119,24 @@ def test_start_at_next_local_time_after_issue():
     # 06:00 Oslo (UTC+1 in December) after an issue at 18:00Z: 05:00Z the next day
     assert next_start_at(ISSUED, "06:00", "Europe/Oslo") == pd.Timestamp("2026-12-15T05:00Z")
     # an issue exactly at the time: the next day (strictly after)
-    assert next_start_at(pd.Timestamp("2026-12-15T05:00Z"), "06:00", "Europe/Oslo") == pd.Timestamp("2026-12-16T05:00Z")
+    assert next_start_at(pd.Timestamp("2026-12-15T05:00Z"), "06:00", "Europe/Oslo") == pd.Timestamp(
+        "2026-12-16T05:00Z"
+    )
     # spring DST gap in Oslo (2026-03-29 02:00 -> 03:00): 02:30 moves forward to 03:00 local = 01:00Z
-    assert next_start_at(pd.Timestamp("2026-03-28T12:00Z"), "02:30", "Europe/Oslo") == pd.Timestamp("2026-03-29T01:00Z")
+    assert next_start_at(pd.Timestamp("2026-03-28T12:00Z"), "02:30", "Europe/Oslo") == pd.Timestamp(
+        "2026-03-29T01:00Z"
+    )
     # summer: UTC+2
-    assert next_start_at(pd.Timestamp("2026-07-01T10:00Z"), "06:00", "Europe/Oslo") == pd.Timestamp("2026-07-02T04:00Z")
+    assert next_start_at(pd.Timestamp("2026-07-01T10:00Z"), "06:00", "Europe/Oslo") == pd.Timestamp(
+        "2026-07-02T04:00Z"
+    )
     many = next_start_at(pd.DatetimeIndex(["2026-12-14T18:00Z", "2026-12-15T03:00Z"]), "06:00")
     assert list(many) == [pd.Timestamp("2026-12-15T06:00Z"), pd.Timestamp("2026-12-15T06:00Z")]
     op = _op(start_at="06:00", tz="Europe/Oslo")
     r = decide(op, members=_members(np.full((1, 48), 1.0)), now=NOW)
-    assert r.planned_start == pd.Timestamp("2026-12-15T05:00Z") and r.window_end == pd.Timestamp("2026-12-15T17:00Z")
+    assert r.planned_start == pd.Timestamp("2026-12-15T05:00Z") and r.window_end == pd.Timestamp(
+        "2026-12-15T17:00Z"
+    )
     assert r.start_rule.startswith("start_at 06:00 Europe/Oslo")
 
 
@@ -115,18 +144,27 @@ def test_no_planned_start_decides_for_first_step_at_or_after_now():
     f = _members(np.full((1, 48), 1.0), first=pd.Timestamp("2026-12-14T18:00Z"))[0]
     r = decide(_op(), f, now=pd.Timestamp("2026-12-14T20:30Z"))
     assert r.planned_start == pd.Timestamp("2026-12-14T21:00Z")
-    assert r.flags[0].startswith("no planned start: the first forecast step at or after now (2026-12-14T21:00:00Z)")
+    assert r.flags[0].startswith(
+        "no planned start: the first forecast step at or after now (2026-12-14T21:00:00Z)"
+    )
 
 
-@pytest.mark.parametrize("field, value, msg", [
-    ("t_pop_h", 1e300, "t_pop_h: must be a number in (0, 8760] h (got 1e+300)"),  # the text test_options pins
-    ("t_pop_h", float("nan"), "t_pop_h: must be a finite number"),
-    ("t_c_h", float("inf"), "t_c_h: must be a finite number"),
-    ("p_accept", 1.5, "p_accept: must be a probability in [0, 1]"),
-    ("rule", "majority", "rule: Input should be 'ensemble', 'alpha' or 'both'"),
-    ("start_at", "6am", "start_at: must be a time of day"),
-    ("tz", "Mars/Olympus", "tz: unknown time zone"),
-])
+@pytest.mark.parametrize(
+    "field, value, msg",
+    [
+        (
+            "t_pop_h",
+            1e300,
+            "t_pop_h: must be a number in (0, 8760] h (got 1e+300)",
+        ),  # the text test_options pins
+        ("t_pop_h", float("nan"), "t_pop_h: must be a finite number"),
+        ("t_c_h", float("inf"), "t_c_h: must be a finite number"),
+        ("p_accept", 1.5, "p_accept: must be a probability in [0, 1]"),
+        ("rule", "majority", "rule: Input should be 'ensemble', 'alpha' or 'both'"),
+        ("start_at", "6am", "start_at: must be a time of day"),
+        ("tz", "Mars/Olympus", "tz: unknown time zone"),
+    ],
+)
 def test_operation_file_refuses_bad_values(field, value, msg):
     with pytest.raises(ConfigError) as e:
         _op(**{field: value})
@@ -136,12 +174,24 @@ def test_operation_file_refuses_bad_values(field, value, msg):
 
 def test_rule_needs_p_accept_and_every_problem_at_once():
     with pytest.raises(ConfigError) as e:
-        parse_operation({"name": "x", "rule": "ensemble", "colour": 1, "start_at": "06:00",
-                         "planned_start": "2026-12-15T06:00Z", "limits": {"hs": {"op_lim": 2.0, "alpha": 0.8}}})
+        parse_operation(
+            {
+                "name": "x",
+                "rule": "ensemble",
+                "colour": 1,
+                "start_at": "06:00",
+                "planned_start": "2026-12-15T06:00Z",
+                "limits": {"hs": {"op_lim": 2.0, "alpha": 0.8}},
+            }
+        )
     text = str(e.value)
     assert text.startswith("4 problems in operation")
-    for m in ("colour: unknown field", "rule: rule 'ensemble' needs p_accept", "start_at: give planned_start",
-              "t_pop_h: missing"):
+    for m in (
+        "colour: unknown field",
+        "rule: rule 'ensemble' needs p_accept",
+        "start_at: give planned_start",
+        "t_pop_h: missing",
+    ):
         assert m in text
 
 
@@ -155,21 +205,45 @@ def test_gonogo_cli_on_an_ensemble_archive(tmp_path):
     vals = np.full((1, 5, 49), 1.0)
     vals[0, :2, 20] = 2.2  # members 0, 1 reach OP_LIM 2.0 at 08:00 on the 15th
     nc = tmp_path / "ens.nc"
-    write_netcdf_archive(nc, vals, issues=issues, leads_h=np.arange(49), ensemble=True, what="hand-made")
+    write_netcdf_archive(
+        nc, vals, issues=issues, leads_h=np.arange(49), ensemble=True, what="hand-made"
+    )
     db = str(tmp_path / "s.duckdb")
-    run = CliRunner().invoke(cli, ["--db", db, "ingest", str(nc), "--site", "f", "--kind", "forecast"])
+    run = CliRunner().invoke(
+        cli, ["--db", db, "ingest", str(nc), "--site", "f", "--kind", "forecast"]
+    )
     assert run.exit_code == 0, run.output
     op = tmp_path / "op.toml"
-    op.write_text('name = "lift"\nt_pop_h = 6\np_accept = 0.3\nstart_at = "06:00"\n'
-                  '[limits.hs]\nop_lim = 2.0\nalpha = 0.8\n')
+    op.write_text(
+        'name = "lift"\nt_pop_h = 6\np_accept = 0.3\nstart_at = "06:00"\n'
+        "[limits.hs]\nop_lim = 2.0\nalpha = 0.8\n"
+    )
     cands = tmp_path / "c.csv"
-    run = CliRunner().invoke(cli, ["--db", db, "gonogo", "f", str(op), "--now", "2026-12-14T20:00Z",
-                                   "--format", "json", "--candidates", str(cands)])
+    run = CliRunner().invoke(
+        cli,
+        [
+            "--db",
+            db,
+            "gonogo",
+            "f",
+            str(op),
+            "--now",
+            "2026-12-14T20:00Z",
+            "--format",
+            "json",
+            "--candidates",
+            str(cands),
+        ],
+    )
     assert run.exit_code == 0, run.output
     d = json.loads(run.stdout)
     assert d["planned_start"] == "2026-12-15T06:00:00Z" and d["members"] == 5
     assert d["p_exceed"] == pytest.approx(0.4) and d["p_accept"] == 0.3 and d["rule"] == "both"
-    assert d["decision"] == "NO-GO" and d["alpha_decision"] == "GO" and d["ensemble_decision"] == "NO-GO"
+    assert (
+        d["decision"] == "NO-GO"
+        and d["alpha_decision"] == "GO"
+        and d["ensemble_decision"] == "NO-GO"
+    )
     c = pd.read_csv(cands)
     assert list(c.columns) == ["start", "alpha_go", "p_exceed", "ensemble_go", "go"]
     assert c["start"].iloc[0] == "2026-12-15T06:00:00Z"

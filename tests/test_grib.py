@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from forecast_samples import central_angle, write_grib
+
 from wxops.weather.errors import InputError
 from wxops.weather.readers import detect_format, read_file
 
@@ -30,7 +31,9 @@ def nws_arrays():
         lon = eccodes.codes_get_array(h, "longitudes")
         v = eccodes.codes_get_values(h)
         miss = eccodes.codes_get(h, "missingValue")
-        keys = {k: eccodes.codes_get(h, k) for k in ("dataDate", "dataTime", "forecastTime", "gridType")}
+        keys = {
+            k: eccodes.codes_get(h, k) for k in ("dataDate", "dataTime", "forecastTime", "gridType")
+        }
     finally:
         eccodes.codes_release(h)
     return lat, lon, np.where(v == miss, np.nan, v), keys
@@ -59,8 +62,25 @@ def test_real_nws_file_ingests_with_issue_lead_and_point(tmp_path):
     from wxops.cli import cli
 
     db = str(tmp_path / "s.duckdb")
-    run = CliRunner().invoke(cli, ["--db", db, "ingest", str(NWS), "--site", "gulf", "--kind", "forecast",
-                                   "--lat", "40", "--lon", "-70", "--report", "json"])
+    run = CliRunner().invoke(
+        cli,
+        [
+            "--db",
+            db,
+            "ingest",
+            str(NWS),
+            "--site",
+            "gulf",
+            "--kind",
+            "forecast",
+            "--lat",
+            "40",
+            "--lon",
+            "-70",
+            "--report",
+            "json",
+        ],
+    )
     assert run.exit_code == 0, run.output
     [rep] = json.loads(run.output)
     assert rep["issued"] == "2023-11-30T16:00:00Z" and rep["start"] == "2023-12-01T06:00:00Z"
@@ -69,7 +89,9 @@ def test_real_nws_file_ingests_with_issue_lead_and_point(tmp_path):
     [issue] = json.loads(run.output)
     assert issue["horizon_h"] == 14 and issue["members"] == 1
     run = CliRunner().invoke(cli, ["--db", db, "sites", "--format", "json"])
-    assert json.loads(run.output)[0]["lat"] == 40  # the site keeps its position; the grid point serves it
+    assert (
+        json.loads(run.output)[0]["lat"] == 40
+    )  # the site keeps its position; the grid point serves it
 
 
 @pytest.fixture(scope="module")
@@ -88,12 +110,24 @@ def test_multistep_ensemble_grib_written_from_real_series(tmp_path, real_hs, gri
     vals = np.empty((len(issues), m, leads.size))
     for i, t in enumerate(issues):
         truth = real_hs.reindex(t + pd.to_timedelta(leads, unit="h")).to_numpy()
-        vals[i] = truth[None, :] + 0.25 * np.arange(m)[:, None]  # member k: the real series + k x 0.25 m
+        vals[i] = (
+            truth[None, :] + 0.25 * np.arange(m)[:, None]
+        )  # member k: the real series + k x 0.25 m
     path = tmp_path / f"ens_{grid}.grib2"
     site = (43.525, -70.141)
-    oracle = write_grib(path, vals, issues=issues, leads_h=leads, site=site, grid=grid, members=members,
-                        what="NDBC 44007 Hs, member k + 0.25 k m")
-    assert oracle["land_nearest"]  # the grid point nearest the site is land: the reader must skip it
+    oracle = write_grib(
+        path,
+        vals,
+        issues=issues,
+        leads_h=leads,
+        site=site,
+        grid=grid,
+        members=members,
+        what="NDBC 44007 Hs, member k + 0.25 k m",
+    )
+    assert oracle[
+        "land_nearest"
+    ]  # the grid point nearest the site is land: the reader must skip it
     rs = read_file(path, lat=site[0], lon=site[1])
     assert len(rs) == len(issues) * m
     for r in rs:
@@ -102,7 +136,9 @@ def test_multistep_ensemble_grib_written_from_real_series(tmp_path, real_hs, gri
         assert (r.member is None) == (members is None)
         np.testing.assert_allclose(r.frame["hs"].to_numpy(), vals[i, k], atol=2e-3)  # GRIB packing
         assert list(r.frame.index) == list(r.issued + pd.to_timedelta(leads, unit="h"))
-        assert (r.point["lat"], r.point["lon"]) == pytest.approx((oracle["lat"], oracle["lon"]), abs=1e-9)
+        assert (r.point["lat"], r.point["lon"]) == pytest.approx(
+            (oracle["lat"], oracle["lon"]), abs=1e-9
+        )
 
 
 def test_ensemble_grib_ingests_as_members_of_one_issue(tmp_path, real_hs, store):
@@ -110,11 +146,24 @@ def test_ensemble_grib_ingests_as_members_of_one_issue(tmp_path, real_hs, store)
 
     issues = pd.date_range("2005-01-02", periods=2, freq="12h", tz="UTC")
     leads = np.arange(0, 13, 6)
-    vals = np.stack([np.stack([real_hs.reindex(t + pd.to_timedelta(leads, unit="h")).to_numpy() + 0.1 * k
-                               for k in range(5)]) for t in issues])
+    vals = np.stack(
+        [
+            np.stack(
+                [
+                    real_hs.reindex(t + pd.to_timedelta(leads, unit="h")).to_numpy() + 0.1 * k
+                    for k in range(5)
+                ]
+            )
+            for t in issues
+        ]
+    )
     path = tmp_path / "ens.grib2"
-    write_grib(path, vals, issues=issues, leads_h=leads, site=(43.5, -70.1), members=5, what="NDBC 44007")
-    reps = ingest_files(store, [path], site="maine", kind="forecast", dataset="ens", lat=43.5, lon=-70.1)
+    write_grib(
+        path, vals, issues=issues, leads_h=leads, site=(43.5, -70.1), members=5, what="NDBC 44007"
+    )
+    reps = ingest_files(
+        store, [path], site="maine", kind="forecast", dataset="ens", lat=43.5, lon=-70.1
+    )
     assert sorted({r.member for r in reps}) == [0, 1, 2, 3, 4]
     fi = store.forecast_issues("maine")
     assert fi["members"].tolist() == [5, 5] and fi["n_steps"].tolist() == [3, 3]
@@ -122,7 +171,9 @@ def test_ensemble_grib_ingests_as_members_of_one_issue(tmp_path, real_hs, store)
     assert [f.attrs["member"] for f in mem] == [0, 1, 2, 3, 4]
     np.testing.assert_allclose(np.stack([f["hs"].to_numpy() for f in mem]), vals[1], atol=2e-3)
     # re-ingesting the same file changes nothing
-    again = ingest_files(store, [path], site="maine", kind="forecast", dataset="ens", lat=43.5, lon=-70.1)
+    again = ingest_files(
+        store, [path], site="maine", kind="forecast", dataset="ens", lat=43.5, lon=-70.1
+    )
     assert {r.status for r in again} == {"unchanged"}
 
 

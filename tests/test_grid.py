@@ -38,7 +38,10 @@ QC_POINT = (2, 3)
 def real_data() -> Path:
     """The shared real data beside the repository, or beside the worktrees' folder."""
     here = Path(__file__).resolve().parents[1]
-    for cand in (here.parent / "shared" / "data" / "real", here.parents[1] / "shared" / "data" / "real"):
+    for cand in (
+        here.parent / "shared" / "data" / "real",
+        here.parents[1] / "shared" / "data" / "real",
+    ):
         if cand.is_dir():
             return cand
     pytest.skip("real data folder not found beside the repository")
@@ -74,13 +77,14 @@ def build_grid_files(real_data: Path, folder: Path) -> list[Path]:
         for j in range(lons.size):
             shift = int(rng.integers(0, n))
             a = float(rng.uniform(0.6, 1.4))
+
             def roll(c, shift=shift):
                 return np.roll(base[c].to_numpy(), shift)
 
             hs = roll("hs") * a
             for _ in range(6):  # short gaps (filled: <= 6 h) and long ones (not filled)
                 k, ln = int(rng.integers(0, n - 50)), int(rng.choice([2, 5, 30]))
-                hs[k:k + ln] = np.nan
+                hs[k : k + ln] = np.nan
             ws, wd = roll("wind_speed") * a, np.radians(roll("wind_dir"))
             out["swh"][:, i, j] = hs
             out["pp1d"][:, i, j] = roll("tp")
@@ -92,9 +96,14 @@ def build_grid_files(real_data: Path, folder: Path) -> list[Path]:
     out["swh"][100:400:7, QC_POINT[0], QC_POINT[1]] = 45.0  # outside the QC range: missing
     units = {"swh": "m", "pp1d": "s", "mp2": "s", "u10": "m s**-1", "v10": "m s**-1"}
     times = base.index.tz_localize(None)
-    ds = xr.Dataset({k: (("time", "latitude", "longitude"), v, {"units": units[k]}) for k, v in out.items()},
-                    coords={"time": times, "latitude": ("latitude", lats, {"units": "degrees_north"}),
-                            "longitude": ("longitude", lons, {"units": "degrees_east"})})
+    ds = xr.Dataset(
+        {k: (("time", "latitude", "longitude"), v, {"units": units[k]}) for k, v in out.items()},
+        coords={
+            "time": times,
+            "latitude": ("latitude", lats, {"units": "degrees_north"}),
+            "longitude": ("longitude", lons, {"units": "degrees_east"}),
+        },
+    )
     files = []
     for k, (a, b) in enumerate([("2000-01-01", "2000-06-30T23"), ("2000-07-01", "2000-12-31T23")]):
         f = folder / f"grid_{k}.nc"
@@ -108,8 +117,13 @@ def cluster():
     """An in-process dask cluster, reached by address as `--scheduler` does for a real one."""
     from distributed import LocalCluster
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=":0",
-                      silence_logs=logging.ERROR) as c:
+    with LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=False,
+        dashboard_address=":0",
+        silence_logs=logging.ERROR,
+    ) as c:
         yield c.scheduler_address
 
 
@@ -138,7 +152,17 @@ def _site(grid, iy: int, ix: int, ds) -> str:
         if name in set(s.sites()["site"]):
             return name
     lat, lon = float(ds["latitude"][iy]), float(ds["longitude"][ix])
-    run(grid["db"], "ingest", *map(str, grid["files"]), "--site", name, "--lat", str(lat), "--lon", str(lon))
+    run(
+        grid["db"],
+        "ingest",
+        *map(str, grid["files"]),
+        "--site",
+        name,
+        "--lat",
+        str(lat),
+        "--lon",
+        str(lon),
+    )
     return name
 
 
@@ -182,27 +206,66 @@ def test_add_registers_provenance_and_refuses_a_second_name(grid):
     assert info["variables"]["wind_speed"]["source"] == "u10,v10"
     files = {Path(f["path"]).name: f for f in info["files"]}
     for f in grid["files"]:
-        assert files[f.name]["sha256"] == sha256_of(f) and files[f.name]["size_bytes"] == f.stat().st_size
+        assert (
+            files[f.name]["sha256"] == sha256_of(f)
+            and files[f.name]["size_bytes"] == f.stat().st_size
+        )
     again = run(grid["db"], "grid", "add", "g", *map(str, grid["files"]), ok=False)
     assert again.exit_code == 1 and "already registered" in again.output
-    missing = run(grid["db"], "grid", "windows", "nope", "--hs", "2", "--durations", "6", "--out",
-                  str(grid["folder"] / "x.nc"), ok=False)
+    missing = run(
+        grid["db"],
+        "grid",
+        "windows",
+        "nope",
+        "--hs",
+        "2",
+        "--durations",
+        "6",
+        "--out",
+        str(grid["folder"] / "x.nc"),
+        ok=False,
+    )
     assert missing.exit_code == 1 and missing.output.startswith("error: unknown grid 'nope'")
 
 
 def test_windows_equal_the_site_command_at_random_points(grid, cluster):
     out = grid["folder"] / "w.nc"
     opts = ["--hs", "1.5", "--durations", "6,24", "--by", "month"]
-    run(grid["db"], "grid", "windows", "g", *opts, "--out", str(out), "--scheduler", cluster,
-        "--points", str(grid["folder"] / "w.csv"))
+    run(
+        grid["db"],
+        "grid",
+        "windows",
+        "g",
+        *opts,
+        "--out",
+        str(out),
+        "--scheduler",
+        cluster,
+        "--points",
+        str(grid["folder"] / "w.csv"),
+    )
     ds = _xr(out)
     assert ds["p_window"].dims == ("criterion", "duration_h", "period", "latitude", "longitude")
-    assert list(ds["period"].values) == ["Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep",
-                                         "Oct", "Nov", "Dec"]
+    assert list(ds["period"].values) == [
+        "Jan",
+        "Feb",
+        "Mar",
+        "Apr",
+        "May",
+        "Jun",
+        "Jul",
+        "Aug",
+        "Sep",
+        "Oct",
+        "Nov",
+        "Dec",
+    ]
     assert ds["wait_mean_h"].attrs["units"] == "h" and ds.attrs["Conventions"] == "CF-1.8"
     # land: missing results and its flag, not an error
     assert int(ds["point_status"][LAND]) == 1 and np.isnan(ds["p_window"][..., 0, 0]).all()
-    assert (ds["point_status"].values[np.arange(3)[:, None] * 4 + np.arange(4) != 0] == 3).all()  # 1 year < 5
+    assert (
+        ds["point_status"].values[np.arange(3)[:, None] * 4 + np.arange(4) != 0] == 3
+    ).all()  # 1 year < 5
     n = 0
     for iy, ix in _points(ds, k=1):
         site = _site(grid, iy, ix, ds)
@@ -224,7 +287,9 @@ def test_persistence_equal_the_site_command(grid, cluster):
     for iy, ix in _points(ds, k=2, seed=9):
         site = _site(grid, iy, ix, ds)
         rows = json.loads(run(grid["db"], "persistence", site, *opts, "--format", "json").stdout)
-        for r in rows:  # the site's nested Weibull fits are the grid's wc_*/ws_* fields (its CSV form)
+        for (
+            r
+        ) in rows:  # the site's nested Weibull fits are the grid's wc_*/ws_* fields (its CSV form)
             for col, pre in (("weibull_calm", "wc"), ("weibull_storm", "ws")):
                 for k, v in (r.pop(col) or {}).items():
                     r[f"{pre}_{k}"] = v
@@ -235,8 +300,17 @@ def test_persistence_equal_the_site_command(grid, cluster):
 @pytest.mark.slow  # a few seconds: several grid runs and site ingests
 def test_operability_equal_the_site_command(grid, cluster):
     out = grid["folder"] / "o.nc"
-    opts = ["--limit", str(EXAMPLES / "limit_crane_tip.csv"), "--limit", "wind_speed_max=12", "--combine",
-            "--by", "month", "--method", "both"]
+    opts = [
+        "--limit",
+        str(EXAMPLES / "limit_crane_tip.csv"),
+        "--limit",
+        "wind_speed_max=12",
+        "--combine",
+        "--by",
+        "month",
+        "--method",
+        "both",
+    ]
     run(grid["db"], "grid", "operability", "g", *opts, "--out", str(out), "--scheduler", cluster)
     ds = _xr(out)
     assert ds["operability"].dims[:3] == ("limit", "method", "period")
@@ -259,15 +333,29 @@ def test_simulate_equal_the_site_command(grid, cluster):
         site = _site(grid, iy, ix, ds)
         res = json.loads(run(grid["db"], "simulate", site, *opts, "--format", "json").stdout)
         n += _compare(ds, iy, ix, res["by_period"], ("period",))
-        assert float(ds["base_duration_h"].isel(latitude=iy, longitude=ix)[0]) == res["base_duration_h"]
+        assert (
+            float(ds["base_duration_h"].isel(latitude=iy, longitude=ix)[0])
+            == res["base_duration_h"]
+        )
     assert n > 12 * 5
 
 
 @pytest.mark.slow  # a few seconds: several grid runs and site ingests
 def test_rerun_recomputes_only_missing_blocks(grid, cluster):
     out = grid["folder"] / "r.nc"
-    args = ["grid", "windows", "g", "--hs", "2", "--durations", "12", "--out", str(out),
-            "--scheduler", cluster]
+    args = [
+        "grid",
+        "windows",
+        "g",
+        "--hs",
+        "2",
+        "--durations",
+        "12",
+        "--out",
+        str(out),
+        "--scheduler",
+        cluster,
+    ]
     first = run(grid["db"], *args)
     assert "4 blocks computed, 0 reused" in first.output  # 3 x 4 points in 2 x 2 blocks
     before = _xr(out)
@@ -285,28 +373,97 @@ def test_rerun_recomputes_only_missing_blocks(grid, cluster):
 
 def test_errors_are_one_line(grid, cluster):
     out = str(grid["folder"] / "e.nc")
-    bad = run(grid["db"], "grid", "windows", "g", "--criterion", "current_speed < 1", "--durations", "6",
-              "--out", out, "--scheduler", cluster, ok=False)
-    assert bad.exit_code == 1 and bad.output.startswith("error: ") and len(bad.output.splitlines()) == 1
-    suffix = run(grid["db"], "grid", "windows", "g", "--hs", "2", "--durations", "6", "--out",
-                 str(grid["folder"] / "e.txt"), ok=False)
+    bad = run(
+        grid["db"],
+        "grid",
+        "windows",
+        "g",
+        "--criterion",
+        "current_speed < 1",
+        "--durations",
+        "6",
+        "--out",
+        out,
+        "--scheduler",
+        cluster,
+        ok=False,
+    )
+    assert (
+        bad.exit_code == 1
+        and bad.output.startswith("error: ")
+        and len(bad.output.splitlines()) == 1
+    )
+    suffix = run(
+        grid["db"],
+        "grid",
+        "windows",
+        "g",
+        "--hs",
+        "2",
+        "--durations",
+        "6",
+        "--out",
+        str(grid["folder"] / "e.txt"),
+        ok=False,
+    )
     assert suffix.exit_code == 1 and "write a .nc or .zarr file" in suffix.output
-    chunks = run(grid["db"], "grid", "windows", "g", "--hs", "2", "--durations", "6", "--out", out,
-                 "--chunks", "x", ok=False)
+    chunks = run(
+        grid["db"],
+        "grid",
+        "windows",
+        "g",
+        "--hs",
+        "2",
+        "--durations",
+        "6",
+        "--out",
+        out,
+        "--chunks",
+        "x",
+        ok=False,
+    )
     assert chunks.exit_code == 1 and "--chunks" in chunks.output
 
 
 @pytest.mark.slow  # a few seconds: several grid runs and site ingests
 def test_map_png_and_zarr_output(grid, cluster, tmp_path):
     out = tmp_path / "w.zarr"
-    run(grid["db"], "grid", "windows", "g", "--hs", "2", "--durations", "12,24", "--by", "month",
-        "--out", str(out), "--scheduler", cluster)
+    run(
+        grid["db"],
+        "grid",
+        "windows",
+        "g",
+        "--hs",
+        "2",
+        "--durations",
+        "12,24",
+        "--by",
+        "month",
+        "--out",
+        str(out),
+        "--scheduler",
+        cluster,
+    )
     png = tmp_path / "m.png"
-    res = run(grid["db"], "grid", "map", str(out), "--var", "wait_mean_h", "--period", "Jan",
-              "--duration", "24", "--out", str(png))
+    res = run(
+        grid["db"],
+        "grid",
+        "map",
+        str(out),
+        "--var",
+        "wait_mean_h",
+        "--period",
+        "Jan",
+        "--duration",
+        "24",
+        "--out",
+        str(png),
+    )
     assert png.stat().st_size > 10_000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "duration_h=24" in res.output
-    wrong = run(grid["db"], "grid", "map", str(out), "--var", "wait_mean_h", "--period", "Foo", ok=False)
+    wrong = run(
+        grid["db"], "grid", "map", str(out), "--var", "wait_mean_h", "--period", "Foo", ok=False
+    )
     assert wrong.exit_code == 1 and "period 'Foo' is not in the result" in wrong.output
 
 
@@ -314,7 +471,9 @@ def test_synthetic_grid_is_seeded_scaled_and_shifted():
     from wxops.grid.source import synthetic_grid
 
     idx = pd.date_range("2001-01-01", periods=24 * 400, freq="h", tz="UTC", name="time")
-    base = pd.DataFrame({"hs": np.linspace(0.5, 3.0, idx.size), "tp": np.linspace(5, 12, idx.size)}, index=idx)
+    base = pd.DataFrame(
+        {"hs": np.linspace(0.5, 3.0, idx.size), "tp": np.linspace(5, 12, idx.size)}, index=idx
+    )
     g = synthetic_grid(base, (3, 5), seed=2, chunks=(2, 2))
     h = g.raw["hs"].compute()
     t = g.raw["tp"].compute()
@@ -338,12 +497,33 @@ def test_report_regional_section(grid, cluster, tmp_path):
     from wxops.weather.store import Store
 
     out = grid["folder"] / "w.nc"  # the same options as the windows test: its blocks are reused
-    run(grid["db"], "grid", "windows", "g", "--hs", "1.5", "--durations", "6,24", "--by", "month",
-        "--out", str(out), "--scheduler", cluster)
+    run(
+        grid["db"],
+        "grid",
+        "windows",
+        "g",
+        "--hs",
+        "1.5",
+        "--durations",
+        "6,24",
+        "--by",
+        "month",
+        "--out",
+        str(out),
+        "--scheduler",
+        cluster,
+    )
     ds = _xr(out)
     site = _site(grid, 1, 1, ds)
-    cfg = {"sections": ["regional"], "regional": {"result": str(out), "periods": ["Jan", "Jul"],
-                                                   "select": ["duration_h=24"], "best": 3}}
+    cfg = {
+        "sections": ["regional"],
+        "regional": {
+            "result": str(out),
+            "periods": ["Jan", "Jul"],
+            "select": ["duration_h=24"],
+            "best": 3,
+        },
+    }
     with Store(grid["db"], read_only=True) as s:
         sec = build_report(s, site, cfg).section("regional")
     assert len(sec.figures) == 2 and sec.warnings  # one map per period; 1 year of data: warned
@@ -359,8 +539,21 @@ def test_report_regional_section(grid, cluster, tmp_path):
 @pytest.mark.slow  # a few seconds: several grid runs and site ingests
 def test_zarr_rechunked_once_gives_the_same_result(grid, cluster, tmp_path):
     store = tmp_path / "g.zarr"
-    info = json.loads(run(grid["db"], "grid", "add", "gz", *map(str, grid["files"]), "--zarr", str(store),
-                          "--chunks", "3,2", "--format", "json").stdout)[0]
+    info = json.loads(
+        run(
+            grid["db"],
+            "grid",
+            "add",
+            "gz",
+            *map(str, grid["files"]),
+            "--zarr",
+            str(store),
+            "--chunks",
+            "3,2",
+            "--format",
+            "json",
+        ).stdout
+    )[0]
     assert info["format"] == "zarr" and info["files"] == 2 and info["chunks"] == "3 x 2"
     opts = ["--hs", "1.5", "--durations", "6,24", "--by", "month", "--scheduler", cluster]
     run(grid["db"], "grid", "windows", "g", *opts, "--out", str(tmp_path / "a.nc"))
@@ -372,9 +565,23 @@ def test_zarr_rechunked_once_gives_the_same_result(grid, cluster, tmp_path):
 
 def test_every_point_refused_is_said_not_hidden(grid, cluster):
     out = grid["folder"] / "refused.nc"
-    res = run(grid["db"], "grid", "operability", "g", "--limit", "current_speed_max=1", "--by", "all",
-              "--out", str(out), "--scheduler", cluster)
+    res = run(
+        grid["db"],
+        "grid",
+        "operability",
+        "g",
+        "--limit",
+        "current_speed_max=1",
+        "--by",
+        "all",
+        "--out",
+        str(out),
+        "--scheduler",
+        cluster,
+    )
     assert "warning: the site kernel refused every sea point" in res.stderr
     ds = _xr(out)
     status = ds["point_status"].values
-    assert (status == 2).sum() == 11 and (status == 1).sum() == 1  # no_result at sea, no_data on land
+    assert (status == 2).sum() == 11 and (
+        status == 1
+    ).sum() == 1  # no_result at sea, no_data on land

@@ -61,7 +61,7 @@ def _run_with_kill(client, src, root):
     def work():
         try:
             box["stats"] = run_grid(src, "windows", PARAMS, root, client)
-        except Exception as exc:  # noqa: BLE001 - handed to the test
+        except Exception as exc:
             box["error"] = exc
         finally:
             done.set()
@@ -77,7 +77,9 @@ def _run_with_kill(client, src, root):
 def _parts_valid(root):
     files = sorted(root.glob("*/block_*.parquet"))
     for f in files:
-        pd.read_parquet(f)  # each finished block is whole: written to a temporary name, then renamed
+        pd.read_parquet(
+            f
+        )  # each finished block is whole: written to a temporary name, then renamed
     return files
 
 
@@ -87,8 +89,16 @@ def test_killed_worker_run_finishes_and_equals_an_undisturbed_run(tmp_path):
     from wxops.grid.engine import assemble, run_grid
 
     src = _grid()
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
-                      silence_logs=logging.CRITICAL) as cluster, Client(cluster) as client:
+    with (
+        LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=logging.CRITICAL,
+        ) as cluster,
+        Client(cluster) as client,
+    ):
         box = _run_with_kill(client, src, tmp_path / "a")
         assert "error" not in box, box.get("error")
         stats = box["stats"]
@@ -108,8 +118,16 @@ def test_killed_worker_without_retries_fails_clearly_and_rerun_computes_the_rest
 
     src = _grid()
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
-        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
-                          silence_logs=logging.CRITICAL) as cluster, Client(cluster) as client:
+        with (
+            LocalCluster(
+                n_workers=2,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=":0",
+                silence_logs=logging.CRITICAL,
+            ) as cluster,
+            Client(cluster) as client,
+        ):
             box = _run_with_kill(client, src, tmp_path)
             err = box.get("error")
             assert isinstance(err, GridRunError), box

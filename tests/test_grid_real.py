@@ -11,12 +11,12 @@ import json
 
 import numpy as np
 import pytest
-from test_grid import _compare, _same, _xr, real_data, run  # noqa: F401 - fixtures and helpers
+from test_grid import _compare, _same, _xr, real_data, run
 
 pytestmark = pytest.mark.slow
 
 
-def test_era_interim_end_to_end_to_a_map(real_data, tmp_path):  # noqa: F811 - the fixture
+def test_era_interim_end_to_end_to_a_map(real_data, tmp_path):
     files = [str(real_data / "era-interim" / f) for f in ("test.nc", "ecmwf.nc")]
     db = tmp_path / "w.duckdb"
     info = run(db, "grid", "add", "erai", *files, "--format", "json")
@@ -42,6 +42,18 @@ def test_era_interim_end_to_end_to_a_map(real_data, tmp_path):  # noqa: F811 - t
         n += _compare(ds, iy, ix, rows, ("criterion", "duration_h", "period"))
     assert n > 3 * 4 * 10
     png = tmp_path / "jun.png"
-    run(db, "grid", "map", str(out), "--var", "wait_mean_h", "--period", "Jun", "--duration", "24",
-        "--out", str(png))
+    run(
+        db,
+        "grid",
+        "map",
+        str(out),
+        "--var",
+        "wait_mean_h",
+        "--period",
+        "Jun",
+        "--duration",
+        "24",
+        "--out",
+        str(png),
+    )
     assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size > 20_000

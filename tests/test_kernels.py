@@ -28,7 +28,11 @@ def test_next_index_and_run_remaining_match_loops(f):
 @given(flags, st.integers(0, 8))
 def test_window_begins_match_loop(f, n_steps):
     n = f.size
-    want = [s for s in range(n) if s + n_steps <= n and all(f[s:s + n_steps])] if n_steps else list(range(n))
+    want = (
+        [s for s in range(n) if s + n_steps <= n and all(f[s : s + n_steps])]
+        if n_steps
+        else list(range(n))
+    )
     assert window_begins(f, n_steps).tolist() == want
 
 

@@ -9,7 +9,12 @@ import pytest
 from scipy import integrate
 from scipy.special import erfc
 
-from wxops.operability.liftoff import barge_hit, barge_hit_table, hit_probability, tau_for_probability
+from wxops.operability.liftoff import (
+    barge_hit,
+    barge_hit_table,
+    hit_probability,
+    tau_for_probability,
+)
 from wxops.weather.errors import InputError
 
 
@@ -28,8 +33,14 @@ def test_rp_worked_example():
 def test_probability_formula_against_plain_erfc_and_integral():
     # independent evaluation: the RP's erfc(x) = 2/sqrt(pi) int_x^inf exp(-t^2) dt, by quadrature
     for tau in (0.0, 0.5, 1.0, 2.0, 2.9, 4.0):
-        erfc_q = 2 / math.sqrt(math.pi) * integrate.quad(lambda t: math.exp(-t * t), tau / 2, np.inf)[0]
-        direct = 0.5 * math.exp(-tau**2 / 2) * (1 - math.sqrt(math.pi) / 2 * tau * math.exp(tau**2 / 4) * erfc_q)
+        erfc_q = (
+            2 / math.sqrt(math.pi) * integrate.quad(lambda t: math.exp(-t * t), tau / 2, np.inf)[0]
+        )
+        direct = (
+            0.5
+            * math.exp(-(tau**2) / 2)
+            * (1 - math.sqrt(math.pi) / 2 * tau * math.exp(tau**2 / 4) * erfc_q)
+        )
         assert hit_probability(tau) == pytest.approx(direct, rel=1e-9, abs=1e-15)
         assert erfc_q == pytest.approx(erfc(tau / 2), rel=1e-9)
     assert hit_probability(0.0) == 0.5
@@ -39,9 +50,13 @@ def test_probability_formula_against_plain_erfc_and_integral():
 
 
 def test_table_scales_with_tz_and_transfer_function():
-    t = barge_hit_table(0.3, 0.001, np.array([5.0, 7.0, 9.0]), sigma_per_hs=np.array([0.25, 0.5, 0.25]))
+    t = barge_hit_table(
+        0.3, 0.001, np.array([5.0, 7.0, 9.0]), sigma_per_hs=np.array([0.25, 0.5, 0.25])
+    )
     tau = tau_for_probability(0.001)
-    np.testing.assert_allclose(t.hs_max_m, 0.3 * np.array([5, 7, 9]) / tau / np.array([0.25, 0.5, 0.25]))
+    np.testing.assert_allclose(
+        t.hs_max_m, 0.3 * np.array([5, 7, 9]) / tau / np.array([0.25, 0.5, 0.25])
+    )
     assert t.period_variable == "tz"
 
 

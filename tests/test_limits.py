@@ -37,8 +37,9 @@ def test_interpolation_and_outside_range(simple):
     # hand: linear between (4,1) (6,2): 5 -> 1.5; between (6,2) (10,1.5): 8 -> 1.75
     np.testing.assert_allclose(got, [np.nan, 1.0, 1.5, 1.75, 1.5, np.nan, np.nan], equal_nan=True)
     ext = LimitTable("e", "tz", simple.periods_s, simple.hs_max_m, extrapolate=True)
-    np.testing.assert_allclose(ext.hs_max(np.array([1.0, 20.0, np.nan])), [1.0, 1.5, np.nan],
-                               equal_nan=True)
+    np.testing.assert_allclose(
+        ext.hs_max(np.array([1.0, 20.0, np.nan])), [1.0, 1.5, np.nan], equal_nan=True
+    )
 
 
 def test_strict_less_than(simple):
@@ -57,8 +58,11 @@ def test_csv_roundtrip_and_metadata(tmp_path):
 
 
 def test_directional_long_and_wide_forms_agree(tmp_path):
-    long = _write(tmp_path, "direction_deg,tp,hs_max\n0,5,3\n0,10,3\n90,5,1\n90,10,2\n"
-                  "180,5,2\n180,10,2\n", "long.csv")
+    long = _write(
+        tmp_path,
+        "direction_deg,tp,hs_max\n0,5,3\n0,10,3\n90,5,1\n90,10,2\n180,5,2\n180,10,2\n",
+        "long.csv",
+    )
     wide = _write(tmp_path, "tp,0,90,180\n5,3,1,2\n10,3,2,2\n", "wide.csv")
     a, b = load_limit_table(long), load_limit_table(wide)
     np.testing.assert_allclose(a.hs_max_m, b.hs_max_m)
@@ -67,8 +71,13 @@ def test_directional_long_and_wide_forms_agree(tmp_path):
 
 
 def test_nearest_sector_and_boundary_is_conservative():
-    t = LimitTable("d", "tz", np.array([5.0, 10.0]), np.array([[3.0, 3.0], [1.0, 1.0], [2.0, 2.0]]),
-                   directions_deg=np.array([0.0, 90.0, 180.0]))
+    t = LimitTable(
+        "d",
+        "tz",
+        np.array([5.0, 10.0]),
+        np.array([[3.0, 3.0], [1.0, 1.0], [2.0, 2.0]]),
+        directions_deg=np.array([0.0, 90.0, 180.0]),
+    )
     dirs = np.array([0.0, 44.0, 45.0, 46.0, 134.0, 136.0, 200.0, 300.0, 359.0, np.nan])
     got = t.hs_max(np.full(dirs.shape, 7.0), dirs)
     # sectors: 0 -> [-90,45) via circular midpoints with 180 at 270; 90 -> (45,135); 180 -> (135,270)
@@ -77,13 +86,26 @@ def test_nearest_sector_and_boundary_is_conservative():
 
 
 def test_interpolate_in_direction_and_symmetry():
-    t = LimitTable("d", "tz", np.array([5.0, 10.0]), np.array([[3.0, 3.0], [1.0, 1.0], [2.0, 2.0]]),
-                   directions_deg=np.array([0.0, 90.0, 180.0]), direction_method="interpolate")
+    t = LimitTable(
+        "d",
+        "tz",
+        np.array([5.0, 10.0]),
+        np.array([[3.0, 3.0], [1.0, 1.0], [2.0, 2.0]]),
+        directions_deg=np.array([0.0, 90.0, 180.0]),
+        direction_method="interpolate",
+    )
     got = t.hs_max(np.full(4, 7.0), np.array([45.0, 135.0, 270.0, 315.0]))
     # 45: (3+1)/2; 135: (1+2)/2; 270: between 180 (2) and 360=0 (3) halfway -> 2.5; 315 -> 2.75
     np.testing.assert_allclose(got, [2.0, 1.5, 2.5, 2.75])
-    s = LimitTable("d", "tz", t.periods_s, t.hs_max_m, directions_deg=t.directions_deg,
-                   direction_method="interpolate", symmetric=True)
+    s = LimitTable(
+        "d",
+        "tz",
+        t.periods_s,
+        t.hs_max_m,
+        directions_deg=t.directions_deg,
+        direction_method="interpolate",
+        symmetric=True,
+    )
     # folded: 270 -> 90 (1.0), 315 -> 45 (2.0)
     np.testing.assert_allclose(s.hs_max(np.full(2, 7.0), np.array([270.0, 315.0])), [1.0, 2.0])
 
@@ -92,8 +114,14 @@ def test_heading_convention():
     # waves from 100 deg, bow to 10 deg -> waves 90 deg relative: starboard beam
     assert relative_direction(np.array([100.0]), 10.0)[0] == pytest.approx(90.0)
     assert relative_direction(np.array([5.0]), 10.0)[0] == pytest.approx(355.0)
-    t = LimitTable("d", "tz", np.array([5.0, 10.0]), np.array([[3.0, 3.0], [1.0, 1.0]]),
-                   directions_deg=np.array([0.0, 90.0]), symmetric=True)
+    t = LimitTable(
+        "d",
+        "tz",
+        np.array([5.0, 10.0]),
+        np.array([[3.0, 3.0], [1.0, 1.0]]),
+        directions_deg=np.array([0.0, 90.0]),
+        symmetric=True,
+    )
     frame = pd.DataFrame({"hs": [2.0, 2.0], "tz": [7.0, 7.0], "wave_dir": [10.0, 100.0]})
     assert table_workable(t, frame, heading_deg=10.0).tolist() == [True, False]
     frame2 = frame.drop(columns="wave_dir")
@@ -145,8 +173,10 @@ def _loop_workable(hs, tz, periods, hsmax):
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.lists(st.tuples(st.floats(0, 6), st.floats(2, 16)), min_size=1, max_size=60),
-       st.lists(st.floats(0.1, 5), min_size=2, max_size=8))
+@given(
+    st.lists(st.tuples(st.floats(0, 6), st.floats(2, 16)), min_size=1, max_size=60),
+    st.lists(st.floats(0.1, 5), min_size=2, max_size=8),
+)
 def test_workable_matches_plain_loop(samples, hsmax):
     periods = np.arange(len(hsmax), dtype=float) + 4.0
     t = LimitTable("h", "tz", periods, np.array(hsmax))
@@ -157,14 +187,17 @@ def test_workable_matches_plain_loop(samples, hsmax):
     assert table_workable(t, frame).tolist() == _loop_workable(hs, tz, periods, hsmax)
 
 
-@pytest.mark.parametrize("text,match", [
-    ("tz,hs_max\n4,1\n4,2\n", r"line 3: tz 4 does not increase"),
-    ("tz,hs_max\n4,1\n5,-1\n", r"line 3: hs_max = -1 is negative"),
-    ("tz,hs_max\n4,1\n5,\n", r"line 3: hs_max is missing"),
-    ("period,hs_max\n4,1\n", r"unknown period column 'period'"),
-    ("tz,limit\n4,1\n", r"no 'hs_max' column"),
-    ("tz,tp,hs_max\n4,5,1\n", r"several period columns"),
-])
+@pytest.mark.parametrize(
+    "text,match",
+    [
+        ("tz,hs_max\n4,1\n4,2\n", r"line 3: tz 4 does not increase"),
+        ("tz,hs_max\n4,1\n5,-1\n", r"line 3: hs_max = -1 is negative"),
+        ("tz,hs_max\n4,1\n5,\n", r"line 3: hs_max is missing"),
+        ("period,hs_max\n4,1\n", r"unknown period column 'period'"),
+        ("tz,limit\n4,1\n", r"no 'hs_max' column"),
+        ("tz,tp,hs_max\n4,5,1\n", r"several period columns"),
+    ],
+)
 def test_csv_errors_name_file_and_line(tmp_path, text, match):
     p = _write(tmp_path, text)
     with pytest.raises(ConfigError, match=match) as exc:
@@ -181,7 +214,9 @@ def test_csv_reports_every_problem_at_once(tmp_path):
 
 
 def test_toml_inline_and_file(tmp_path):
-    t = LimitTable.from_toml({"name": "w", "period": "tp", "periods_s": [5, 10], "hs_max_m": [1, 2]})
+    t = LimitTable.from_toml(
+        {"name": "w", "period": "tp", "periods_s": [5, 10], "hs_max_m": [1, 2]}
+    )
     np.testing.assert_allclose(t.hs_max(np.array([7.5])), [1.5])
     t2 = LimitTable.from_toml({"tz": [4, 6], "hs_max": [1, 2]})
     assert t2.period_variable == "tz"
@@ -191,8 +226,12 @@ def test_toml_inline_and_file(tmp_path):
     assert t3.name == "via file"
     np.testing.assert_allclose(t3.hs_max(np.array([5.0])), [2.0])
     assert csv.exists()
-    toml2 = _write(tmp_path, 'period = "tz"\nperiods_s = [4, 6]\nhs_max_m = [[1, 2], [3, 4]]\n'
-                   'directions_deg = [0, 180]\n', "dir.toml")
+    toml2 = _write(
+        tmp_path,
+        'period = "tz"\nperiods_s = [4, 6]\nhs_max_m = [[1, 2], [3, 4]]\n'
+        "directions_deg = [0, 180]\n",
+        "dir.toml",
+    )
     t4 = load_limit_table(toml2)
     np.testing.assert_allclose(t4.hs_max(np.array([5.0, 5.0]), np.array([10.0, 170.0])), [1.5, 3.5])
 
@@ -201,19 +240,26 @@ def test_toml_errors_dotted(tmp_path):
     with pytest.raises(ConfigError) as exc:
         LimitTable.from_toml({"period": "t1", "bogus": 1}, where="network.activity.limit")
     msg = str(exc.value)
-    for part in ("network.activity.limit.period: unknown period 't1'",
-                 "network.activity.limit.periods_s: missing",
-                 "network.activity.limit.hs_max_m: missing",
-                 "network.activity.limit.bogus: unknown key"):
+    for part in (
+        "network.activity.limit.period: unknown period 't1'",
+        "network.activity.limit.periods_s: missing",
+        "network.activity.limit.hs_max_m: missing",
+        "network.activity.limit.bogus: unknown key",
+    ):
         assert part in msg
     with pytest.raises(ConfigError, match="strictly increasing"):
         LimitTable.from_toml({"period": "tz", "periods_s": [5, 4], "hs_max_m": [1, 2]})
     # a structural problem does not hide the value problems: all are listed at once
     with pytest.raises(ConfigError) as exc:
-        LimitTable.from_toml({"period": "tq", "periods_s": [5, 4], "hs_max_m": [1, -2]}, where="t.toml")
+        LimitTable.from_toml(
+            {"period": "tq", "periods_s": [5, 4], "hs_max_m": [1, -2]}, where="t.toml"
+        )
     msg = str(exc.value)
-    for part in ("t.toml.period: unknown period 'tq'", "t.toml.periods_s: periods must be strictly increasing",
-                 "t.toml.hs_max_m: values must be numbers >= 0 m"):
+    for part in (
+        "t.toml.period: unknown period 'tq'",
+        "t.toml.periods_s: periods must be strictly increasing",
+        "t.toml.hs_max_m: values must be numbers >= 0 m",
+    ):
         assert part in msg
     with pytest.raises(ConfigError, match="not found"):
         load_limit_table(tmp_path / "nope.csv")

@@ -12,6 +12,7 @@ import pandas as pd
 import pytest
 from click.testing import CliRunner
 from scipy import stats
+
 from wxops.weather.climate_tables import (
     hours_below,
     hours_below_summary,
@@ -33,6 +34,7 @@ pytestmark = pytest.mark.filterwarnings("ignore::wxops.weather.errors.WxopsWarni
 def ndbc(real_data):
     """NDBC 44007 (the bundled series; OMAE 2019 benchmark A + Ar), hourly Hs and Tz."""
     from wxops.weather.readers import read_file
+
     f = pd.concat([read_file(real_data / "omae2020" / n)[0].frame for n in ("A.txt", "Ar.txt")])
     full = f.reindex(pd.date_range(f.index[0], f.index[-1], freq="1h", name="time"))
     full.attrs["step_h"] = 1.0
@@ -42,6 +44,7 @@ def ndbc(real_data):
 @pytest.fixture(scope="module")
 def nora10(real_data):
     from wxops.weather.readers import read_file
+
     f = read_file(real_data / "nora10" / "NORA_test.txt")[0].frame
     f.attrs["step_h"] = 3.0
     return f
@@ -51,7 +54,7 @@ def synthetic_joint(n=40_000, seed=0):
     """Hs from a known 3-p Weibull, ln Tz | Hs normal with known dependence functions."""
     rng = np.random.default_rng(seed)
     hs = stats.weibull_min.rvs(1.5, loc=0.2, scale=1.3, size=n, random_state=rng)
-    mu = 1.0 + 0.5 * hs ** 0.6
+    mu = 1.0 + 0.5 * hs**0.6
     sig = 0.05 + 0.2 * np.exp(-0.3 * hs)
     tz = np.exp(rng.normal(mu, sig))
     idx = pd.date_range("2000-01-01", periods=n, freq="3h", tz="UTC", name="time")
@@ -62,13 +65,14 @@ def synthetic_joint(n=40_000, seed=0):
 
 def test_joint_model_recovers_known_parameters():
     m = fit_joint_model(synthetic_joint())
-    assert (m.hs_shape, m.hs_location, m.hs_scale) == pytest.approx((1.5, 0.2, 1.3), rel=0.05,
-                                                                     abs=0.03)
+    assert (m.hs_shape, m.hs_location, m.hs_scale) == pytest.approx(
+        (1.5, 0.2, 1.3), rel=0.05, abs=0.03
+    )
     h = np.array([1.5, 3.0])
-    assert m.mu_of(h) == pytest.approx(1.0 + 0.5 * h ** 0.6, rel=0.01)
+    assert m.mu_of(h) == pytest.approx(1.0 + 0.5 * h**0.6, rel=0.01)
     # the first bin's centre (0.25 m) lies below most of its Hs (>= 0.2 m location): a small
     # bias at the low end, inherent in the bin-centre convention (virocon's too)
-    assert m.mu_of(0.5) == pytest.approx(1.0 + 0.5 * 0.5 ** 0.6, rel=0.03)
+    assert m.mu_of(0.5) == pytest.approx(1.0 + 0.5 * 0.5**0.6, rel=0.03)
     assert m.sigma_of(h) == pytest.approx(0.05 + 0.2 * np.exp(-0.3 * h), rel=0.1, abs=0.01)
     # the per-bin fits are the log-normal MLE (mean and ddof-0 std of ln Tz), bin by bin
     df = synthetic_joint()
@@ -86,7 +90,7 @@ def test_iform_contour_closed_form():
     # at phi = 0 the contour reaches the marginal Hs of probability Phi(beta), at median Tz
     h0 = 0.2 + 1.3 * (-np.log(stats.norm.sf(beta))) ** (1 / 1.5)
     assert c["hs"].iloc[0] == pytest.approx(h0, rel=1e-12) and c["hs"].max() == c["hs"].iloc[0]
-    assert c["tz"].iloc[0] == pytest.approx(np.exp(1.0 + 0.5 * h0 ** 0.6), rel=1e-12)
+    assert c["tz"].iloc[0] == pytest.approx(np.exp(1.0 + 0.5 * h0**0.6), rel=1e-12)
     # every point lies on the circle of radius beta in standard normal space
     h, t = c["hs"].to_numpy(), c["tz"].to_numpy()
     u1 = stats.norm.ppf(m.hs_cdf(h))
@@ -105,8 +109,11 @@ def test_model_scatter_sums_to_the_marginal():
     assert row == pytest.approx(m.hs_cdf(2.0) - m.hs_cdf(1.5), rel=1e-6)
     # oracle: quadrature of f(h) [Phi(t2) - Phi(t1)] over one cell
     from scipy import integrate
-    f = lambda h: (stats.weibull_min.pdf(h, m.hs_shape, loc=m.hs_location, scale=m.hs_scale)
-                   * (m.t_cdf(6.0, h) - m.t_cdf(5.0, h)))
+
+    f = lambda h: (
+        stats.weibull_min.pdf(h, m.hs_shape, loc=m.hs_location, scale=m.hs_scale)
+        * (m.t_cdf(6.0, h) - m.t_cdf(5.0, h))
+    )
     want, _ = integrate.quad(f, 1.5, 2.0)
     assert s.iloc[3, 5] == pytest.approx(want, rel=2e-3)
 
@@ -131,12 +138,14 @@ def test_contours_agree_with_virocon(ndbc):
     ghm.fit(d.to_numpy(), fd)
     ours = fit_joint_model(ndbc)
     vt = ghm.distributions[1]
-    assert ours.mu == pytest.approx(tuple(vt.conditional_parameters["mu"].parameters.values()), rel=1e-5)
+    assert ours.mu == pytest.approx(
+        tuple(vt.conditional_parameters["mu"].parameters.values()), rel=1e-5
+    )
     assert ours.sigma[1:] == pytest.approx(
-        tuple(vt.conditional_parameters["sigma"].parameters.values())[1:], rel=1e-5)
+        tuple(vt.conditional_parameters["sigma"].parameters.values())[1:], rel=1e-5
+    )
     vh = ghm.distributions[0]
-    same = JointModel("tz", vh.beta, vh.gamma, vh.alpha, ours.mu, ours.sigma, ours.bins,
-                      ours.n)
+    same = JointModel("tz", vh.beta, vh.gamma, vh.alpha, ours.mu, ours.sigma, ours.bins, ours.n)
     vc = virocon.IFORMContour(ghm, virocon.calculate_alpha(1.0, 50)).coordinates
     c = iform_contour(same, 50, sea_state_h=1.0).to_numpy()
     assert np.abs(c - vc).max() < 1e-4
@@ -163,9 +172,11 @@ def test_tz_range_rp_h103_4_3_2_1():
 def test_design_criteria(nora10):
     out = design_criteria(nora10, t_r_h=120, months="Jun-Aug", return_period_y=10, n_boot=0)
     from wxops.weather.extremes import return_levels
+
     jja = return_levels(nora10, by="season", return_periods=[10], n_boot=0)
     assert out["hs_design_m"] == pytest.approx(
-        jja.loc[jja.period == "JJA", "value"].iloc[0], rel=1e-12)
+        jja.loc[jja.period == "JJA", "value"].iloc[0], rel=1e-12
+    )
     assert out["tz_min_s"] == pytest.approx(8.9 * np.sqrt(out["hs_design_m"] / 9.81))
     assert out["tz_max_s"] == 13.0 and out["months"] == "Jun-Aug" and out["t_r_h"] == 120
     assert not any("72 h" in n for n in out["notes"])
@@ -204,8 +215,7 @@ def test_hours_below_against_a_plain_loop():
         assert got.loc[k, "hours_below_h"] == b and got.loc[k, "hours_data_h"] == d
         assert got.loc[k, "share_below"] == pytest.approx(b / d)
     y = hours_below(df, "hs", [2.0], by="year").set_index("year")
-    assert y.loc[2001, "hours_below_h"] == sum(b for (yy, _), (b, _) in ref.items()
-                                               if yy == 2001)
+    assert y.loc[2001, "hours_below_h"] == sum(b for (yy, _), (b, _) in ref.items() if yy == 2001)
 
 
 @pytest.mark.slow
@@ -215,8 +225,7 @@ def test_hours_below_summary_against_metocean_stats(nora10):
     naive = nora10.copy()
     naive.index = naive.index.tz_localize(None)
     with contextlib.redirect_stdout(io.StringIO()):
-        m = gen.table_nb_hours_below_threshold(naive, "hs", [1, 2, 3],
-                                               output_file="/dev/null")
+        m = gen.table_nb_hours_below_threshold(naive, "hs", [1, 2, 3], output_file="/dev/null")
     # 22 complete years of 3-hourly data: the same min / (rounded) mean / max hours per year
     assert s["hours_min_h"].tolist() == m["Minimum"].tolist()
     assert s["hours_max_h"].tolist() == m["Maximum"].tolist()
@@ -226,6 +235,7 @@ def test_hours_below_summary_against_metocean_stats(nora10):
 def test_window_starts_against_metocean_stats(nora10):
     pytest.importorskip("matplotlib")
     from metocean_stats.plots.general import _weather_window_simulator
+
     w = window_start_probability(nora10, "hs <= 2", 24, by="day")
     naive = nora10[["hs"]].copy()
     naive.index = naive.index.tz_localize(None)
@@ -239,6 +249,7 @@ def test_window_starts_against_metocean_stats(nora10):
 
 def test_window_starts_week_and_gaps():
     from helpers import series
+
     hs = np.tile(np.r_[np.full(30, 1.0), np.full(18, 3.0)], 24 * 365 * 2 // 48)
     df = series(hs, step_h=1.0, start="2001-01-01")
     w = window_start_probability(df, "hs < 2", 24, by="week")
@@ -255,6 +266,7 @@ def test_window_starts_week_and_gaps():
 
 def test_cli_contours_design_climate(tmp_path, nora10):
     from wxops.cli import cli
+
     csv = tmp_path / "n.csv"
     out = nora10[["hs", "tp"]].iloc[: 8 * 365 * 6].copy()
     out.index = out.index.strftime("%Y-%m-%d %H:%M")
@@ -269,8 +281,20 @@ def test_cli_contours_design_climate(tmp_path, nora10):
     assert set(js["contours"][0]["points"][0]) == {"hs", "tp"}
     hmax = [max(p["hs"] for p in c["points"]) for c in js["contours"]]
     assert hmax == sorted(hmax)
-    r = run("design", "n", "--t-r", "120", "--months", "Jun-Aug", "--return-period", "10",
-            "--n-boot", "0", "--format", "json")
+    r = run(
+        "design",
+        "n",
+        "--t-r",
+        "120",
+        "--months",
+        "Jun-Aug",
+        "--return-period",
+        "10",
+        "--n-boot",
+        "0",
+        "--format",
+        "json",
+    )
     assert r.exit_code == 0, r.output
     d = json.loads(r.stdout)
     assert {"hs_design_m", "return_period_y", "months", "t_r_h", "tz_min_s", "tz_max_s"} <= set(d)
@@ -282,7 +306,6 @@ def test_cli_contours_design_climate(tmp_path, nora10):
     assert r.exit_code == 2
     r = run("climate", "hours-below", "n", "--thresholds", "1,a")
     assert r.exit_code == 1 and r.stderr.startswith("error:")
-    for cmd in (["contours"], ["design"], ["climate", "hours-below"],
-                ["climate", "window-starts"]):
+    for cmd in (["contours"], ["design"], ["climate", "hours-below"], ["climate", "window-starts"]):
         h = CliRunner().invoke(cli, [*cmd, "--help"])
         assert h.exit_code == 0 and f"wxops {' '.join(cmd)} field" in h.output

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from test_extremes_longterm import holdout_like
+
 from wxops.reports.plots_extremes import (
     contour_figure,
     extremes_fit_figure,
@@ -33,7 +34,8 @@ def test_fit_figure_draws_the_curve_and_the_sample():
     # the curve passes through the table's values at the table's return periods
     tab = r.table[r.table.period == "all"]
     assert r.curve("all", tab["return_period_y"])["value"].to_numpy() == pytest.approx(
-        tab["value"].to_numpy(), rel=1e-10)
+        tab["value"].to_numpy(), rel=1e-10
+    )
     pts = ax.lines[1]
     emp = r.empirical("all")
     assert len(pts.get_xdata()) == int((emp["return_period_y"] >= 0.1).sum())
@@ -45,8 +47,7 @@ def test_fit_figure_draws_the_curve_and_the_sample():
 def test_fit_figure_for_block_maxima_and_sea_states(method):
     r = fit_extremes(holdout_like(10, seed=3), method=method, n_boot=10)
     fig = extremes_fit_figure(r)
-    assert np.allclose(fig.axes[0].lines[0].get_ydata(), r.curve("all")["value"],
-                       equal_nan=True)
+    assert np.allclose(fig.axes[0].lines[0].get_ydata(), r.curve("all")["value"], equal_nan=True)
     assert method.upper()[:3] in fig.axes[0].get_title().upper()
 
 
@@ -59,6 +60,7 @@ def test_other_figures_render():
     f = window_start_figure([("hs < 2, 12 h", w)])
     assert np.allclose(f.axes[0].lines[0].get_ydata(), w["p_start"])
     import pandas as pd
+
     c = pd.DataFrame({"hs": [1.0, 2.0, 1.0], "tz": [5.0, 6.0, 7.0]})
     f = contour_figure([(10.0, c)])
     assert f.axes[0].lines[0].get_xdata().tolist() == [5.0, 6.0, 7.0, 5.0]

@@ -22,11 +22,23 @@ def write(tmp_path: Path, text: str, name: str = "net.toml") -> Path:
 
 
 def test_plain_list_is_a_sequence_and_defaults():
-    net = parse_network({"name": "seq", "contingency_h": 2, "activity": [
-        {"name": "a", "duration_h": 1, "limits": {"hs_max": 2.5, "tp_min": 5}},
-        {"name": "b", "duration_h": 2, "contingency_h": 0, "mode": "interruptible",
-         "limits": {"wind_speed_max": 15}},
-        {"name": "c", "duration_h": 3}]})
+    net = parse_network(
+        {
+            "name": "seq",
+            "contingency_h": 2,
+            "activity": [
+                {"name": "a", "duration_h": 1, "limits": {"hs_max": 2.5, "tp_min": 5}},
+                {
+                    "name": "b",
+                    "duration_h": 2,
+                    "contingency_h": 0,
+                    "mode": "interruptible",
+                    "limits": {"wind_speed_max": 15},
+                },
+                {"name": "c", "duration_h": 3},
+            ],
+        }
+    )
     a, b, c = net.activities
     assert (a.after, b.after, c.after) == ((), ("a",), ("b",))
     assert a.contingency_h == 2 and b.contingency_h == 0 and a.reference_h == 3
@@ -36,7 +48,9 @@ def test_plain_list_is_a_sequence_and_defaults():
 
 
 def test_every_problem_at_once_with_file_and_activity(tmp_path):
-    p = write(tmp_path, """
+    p = write(
+        tmp_path,
+        """
 name = "bad"
 [[activity]]
 name = "a"
@@ -54,7 +68,8 @@ limit_table = "missing.csv"
 name = "d"
 duration_h = 1
 mode = "sometimes"
-""")
+""",
+    )
     with pytest.raises(ConfigError) as exc:
         load_network(p)
     msg = str(exc.value)
@@ -74,29 +89,63 @@ mode = "sometimes"
 
 
 def test_cycle_is_named():
-    with pytest.raises(ConfigError, match=r"cycle: (a -> b -> c -> a|b -> c -> a -> b|c -> a -> b -> c)"):
-        parse_network({"name": "cyc", "activity": [
-            {"name": "a", "duration_h": 1, "after": ["c"]},
-            {"name": "b", "duration_h": 1},
-            {"name": "c", "duration_h": 1},
-            {"name": "d", "duration_h": 1, "after": ["a"]}]})
+    with pytest.raises(
+        ConfigError, match=r"cycle: (a -> b -> c -> a|b -> c -> a -> b|c -> a -> b -> c)"
+    ):
+        parse_network(
+            {
+                "name": "cyc",
+                "activity": [
+                    {"name": "a", "duration_h": 1, "after": ["c"]},
+                    {"name": "b", "duration_h": 1},
+                    {"name": "c", "duration_h": 1},
+                    {"name": "d", "duration_h": 1, "after": ["a"]},
+                ],
+            }
+        )
 
 
 def test_repeat_single_and_block():
-    net = parse_network({"name": "camp", "activity": [
-        {"name": "mob", "duration_h": 10},
-        {"name": "pile", "repeat": 3, "duration_h": 2, "limits": {"hs_max": 2}},
-        {"name": "cyc", "repeat": 2, "steps": [
-            {"name": "go", "duration_h": 1},
-            {"name": "work", "duration_h": 4, "limits": {"hs_max": 1.5}},
-            {"name": "check", "duration_h": 1, "after": ["go"]}]},
-        {"name": "demob", "duration_h": 5, "after": ["cyc"]}]})
+    net = parse_network(
+        {
+            "name": "camp",
+            "activity": [
+                {"name": "mob", "duration_h": 10},
+                {"name": "pile", "repeat": 3, "duration_h": 2, "limits": {"hs_max": 2}},
+                {
+                    "name": "cyc",
+                    "repeat": 2,
+                    "steps": [
+                        {"name": "go", "duration_h": 1},
+                        {"name": "work", "duration_h": 4, "limits": {"hs_max": 1.5}},
+                        {"name": "check", "duration_h": 1, "after": ["go"]},
+                    ],
+                },
+                {"name": "demob", "duration_h": 5, "after": ["cyc"]},
+            ],
+        }
+    )
     names = [a.name for a in net.activities]
-    assert names == ["mob", "pile[1]", "pile[2]", "pile[3]", "cyc[1].go", "cyc[1].work",
-                     "cyc[1].check", "cyc[2].go", "cyc[2].work", "cyc[2].check", "demob"]
+    assert names == [
+        "mob",
+        "pile[1]",
+        "pile[2]",
+        "pile[3]",
+        "cyc[1].go",
+        "cyc[1].work",
+        "cyc[1].check",
+        "cyc[2].go",
+        "cyc[2].work",
+        "cyc[2].check",
+        "demob",
+    ]
     after = {a.name: a.after for a in net.activities}
     assert after["pile[1]"] == ("mob",) and after["pile[3]"] == ("pile[2]",)
-    assert after["cyc[1].go"] == ("pile[1]", "pile[2]", "pile[3]")  # a block as predecessor: all of it
+    assert after["cyc[1].go"] == (
+        "pile[1]",
+        "pile[2]",
+        "pile[3]",
+    )  # a block as predecessor: all of it
     assert after["cyc[1].check"] == ("cyc[1].go",)  # local name, same cycle
     assert after["cyc[2].go"] == ("cyc[1].check",)  # a cycle follows the previous cycle's last step
     assert set(after["demob"]) == {n for n in names if n.startswith("cyc[")}
@@ -104,15 +153,30 @@ def test_repeat_single_and_block():
     # cyc[2].go follows it: 18 + 1, work ends 23, check 20; demob waits for 23: 28.
     cp = net.critical_path()
     assert cp.total_h == 28.0
-    assert cp.path == ["mob", "pile[1]", "pile[2]", "pile[3]", "cyc[1].go", "cyc[1].check",
-                       "cyc[2].go", "cyc[2].work", "demob"]
+    assert cp.path == [
+        "mob",
+        "pile[1]",
+        "pile[2]",
+        "pile[3]",
+        "cyc[1].go",
+        "cyc[1].check",
+        "cyc[2].go",
+        "cyc[2].work",
+        "demob",
+    ]
 
 
 def test_repeat_errors():
     with pytest.raises(ConfigError) as exc:
-        parse_network({"name": "r", "activity": [
-            {"name": "x", "repeat": 0, "duration_h": 1},
-            {"name": "y", "repeat": 2, "steps": [{"name": "s"}]}]})
+        parse_network(
+            {
+                "name": "r",
+                "activity": [
+                    {"name": "x", "repeat": 0, "duration_h": 1},
+                    {"name": "y", "repeat": 2, "steps": [{"name": "s"}]},
+                ],
+            }
+        )
     msg = str(exc.value)
     assert "activity[1].repeat ('x'): must be an integer >= 1 (got 0)" in msg
     assert "activity[2].steps[1].duration_h ('s'): missing" in msg
@@ -152,7 +216,9 @@ def test_bad_toml_names_file(tmp_path):
 
 
 def test_duplicate_still_checked_and_impossible_limits(tmp_path):
-    p = write(tmp_path, """
+    p = write(
+        tmp_path,
+        """
 name = "n"
 [[activity]]
 name = "a"
@@ -162,7 +228,8 @@ limits = { hs_max = 0, wind_speed_max = -3, tp_min = 41, tz_min = 0 }
 name = "a"
 duration_h = 2
 after = ["ghost"]
-""")
+""",
+    )
     with pytest.raises(ConfigError) as exc:
         load_network(p)
     msg = str(exc.value)
@@ -183,9 +250,19 @@ def test_one_limit_type_and_criterion_key():
     from wxops.weather.criteria import limits_from_keys
 
     assert Limit is CriteriaLimit
-    net = parse_network({"name": "c", "activity": [
-        {"name": "a", "duration_h": 1, "limits": {"tp_min": 5},
-         "criterion": "hs <= 1.5 and wind_speed < 12"}]})
+    net = parse_network(
+        {
+            "name": "c",
+            "activity": [
+                {
+                    "name": "a",
+                    "duration_h": 1,
+                    "limits": {"tp_min": 5},
+                    "criterion": "hs <= 1.5 and wind_speed < 12",
+                }
+            ],
+        }
+    )
     a = net.activities[0]
     assert a.limits == limits_from_keys({"tp_min": 5})[0] == (Limit("tp", ">=", 5.0),)
     assert str(a.criterion) == "hs <= 1.5 and wind_speed < 12" and a.weather_dependent
@@ -194,14 +271,31 @@ def test_one_limit_type_and_criterion_key():
 
 def test_contradictions_repeat_bound_and_calendar_keys_are_errors():
     with pytest.raises(ConfigError) as exc:
-        parse_network({"name": "x", "tz": "Mars/Olympus", "activity": [
-            {"name": "a", "duration_h": 1, "limits": {"hs_max": 1, "hs_min": 3}},
-            {"name": "b", "duration_h": 1, "criterion": "hs <= 2 and hs > 2"},
-            {"name": "c", "duration_h": 1, "criterion": "hs > 5 or tp < 1", "limits": {"hs_max": 4, "tp_min": 3}},
-            {"name": "d", "duration_h": 1, "criterion": "hs < 2 or"},
-            {"name": "e", "repeat": 20_000, "duration_h": 1},
-            {"name": "f", "duration_h": 1, "hours": "6-18", "closed": ["2027-12-26..2027-12-24"],
-             "daylight": "yes"}]})
+        parse_network(
+            {
+                "name": "x",
+                "tz": "Mars/Olympus",
+                "activity": [
+                    {"name": "a", "duration_h": 1, "limits": {"hs_max": 1, "hs_min": 3}},
+                    {"name": "b", "duration_h": 1, "criterion": "hs <= 2 and hs > 2"},
+                    {
+                        "name": "c",
+                        "duration_h": 1,
+                        "criterion": "hs > 5 or tp < 1",
+                        "limits": {"hs_max": 4, "tp_min": 3},
+                    },
+                    {"name": "d", "duration_h": 1, "criterion": "hs < 2 or"},
+                    {"name": "e", "repeat": 20_000, "duration_h": 1},
+                    {
+                        "name": "f",
+                        "duration_h": 1,
+                        "hours": "6-18",
+                        "closed": ["2027-12-26..2027-12-24"],
+                        "daylight": "yes",
+                    },
+                ],
+            }
+        )
     msg = str(exc.value)
     assert msg.startswith("9 problems in network <network>:")
     for part in [
@@ -217,26 +311,60 @@ def test_contradictions_repeat_bound_and_calendar_keys_are_errors():
     ]:
         assert part in msg, part
     # satisfiable ones pass: an or-branch that fits, equal inclusive bounds
-    parse_network({"name": "ok", "tz": "Europe/Oslo", "activity": [
-        {"name": "a", "duration_h": 1, "criterion": "hs < 2 or hs > 5", "limits": {"hs_max": 4}},
-        {"name": "b", "duration_h": 1, "criterion": "2 <= hs <= 2"},
-        {"name": "c", "duration_h": 1, "hours": "18:00-06:00", "closed": ["12-20..01-05"],
-         "daylight": "civil"}]})
+    parse_network(
+        {
+            "name": "ok",
+            "tz": "Europe/Oslo",
+            "activity": [
+                {
+                    "name": "a",
+                    "duration_h": 1,
+                    "criterion": "hs < 2 or hs > 5",
+                    "limits": {"hs_max": 4},
+                },
+                {"name": "b", "duration_h": 1, "criterion": "2 <= hs <= 2"},
+                {
+                    "name": "c",
+                    "duration_h": 1,
+                    "hours": "18:00-06:00",
+                    "closed": ["12-20..01-05"],
+                    "daylight": "civil",
+                },
+            ],
+        }
+    )
 
 
 def test_group_and_restart_validation_names_every_activity():
     with pytest.raises(ConfigError) as exc:
-        parse_network({"name": "g", "activity": [
-            {"name": "mob", "duration_h": 2},
-            {"name": "sail", "duration_h": 3, "group": "sl", "max_wait_h": 5,
-             "on_timeout": "restart:mob", "limits": {"hs_max": 2}},
-            {"name": "lift", "duration_h": 2, "group": "sl", "mode": "interruptible",
-             "limits": {"hs_max": 1.5}},
-            {"name": "x", "duration_h": 2, "max_wait_h": 3, "on_timeout": "restart:lift2"},
-            {"name": "y", "duration_h": 2, "max_wait_h": 3, "on_timeout": "go"},
-            {"name": "z", "duration_h": 2, "on_timeout": "restart:y", "after": []},
-            {"name": "p", "duration_h": 1, "group": "two", "after": []},
-            {"name": "q", "duration_h": 1, "group": "two", "after": ["p", "mob"]}]})
+        parse_network(
+            {
+                "name": "g",
+                "activity": [
+                    {"name": "mob", "duration_h": 2},
+                    {
+                        "name": "sail",
+                        "duration_h": 3,
+                        "group": "sl",
+                        "max_wait_h": 5,
+                        "on_timeout": "restart:mob",
+                        "limits": {"hs_max": 2},
+                    },
+                    {
+                        "name": "lift",
+                        "duration_h": 2,
+                        "group": "sl",
+                        "mode": "interruptible",
+                        "limits": {"hs_max": 1.5},
+                    },
+                    {"name": "x", "duration_h": 2, "max_wait_h": 3, "on_timeout": "restart:lift2"},
+                    {"name": "y", "duration_h": 2, "max_wait_h": 3, "on_timeout": "go"},
+                    {"name": "z", "duration_h": 2, "on_timeout": "restart:y", "after": []},
+                    {"name": "p", "duration_h": 1, "group": "two", "after": []},
+                    {"name": "q", "duration_h": 1, "group": "two", "after": ["p", "mob"]},
+                ],
+            }
+        )
     msg = str(exc.value)
     assert msg.startswith("6 problems in network <network>:")
     for part in [
@@ -248,11 +376,24 @@ def test_group_and_restart_validation_names_every_activity():
         "activity[8].group ('q'): group 'two' is not a consecutive chain",
     ]:
         assert part in msg, part
-    net = parse_network({"name": "g", "activity": [
-        {"name": "mob", "duration_h": 2},
-        {"name": "side", "duration_h": 2, "after": ["mob"]},
-        {"name": "sail", "duration_h": 3, "group": "sl", "max_wait_h": 5, "on_timeout": "restart:mob",
-         "limits": {"hs_max": 2}, "after": ["mob"]},
-        {"name": "lift", "duration_h": 2, "group": "sl", "limits": {"hs_max": 1.5}},
-        {"name": "down", "duration_h": 2}]})
+    net = parse_network(
+        {
+            "name": "g",
+            "activity": [
+                {"name": "mob", "duration_h": 2},
+                {"name": "side", "duration_h": 2, "after": ["mob"]},
+                {
+                    "name": "sail",
+                    "duration_h": 3,
+                    "group": "sl",
+                    "max_wait_h": 5,
+                    "on_timeout": "restart:mob",
+                    "limits": {"hs_max": 2},
+                    "after": ["mob"],
+                },
+                {"name": "lift", "duration_h": 2, "group": "sl", "limits": {"hs_max": 1.5}},
+                {"name": "down", "duration_h": 2},
+            ],
+        }
+    )
     assert net.groups() == [["sail", "lift"]] and net.rerun("sail") == {"mob", "sail"}

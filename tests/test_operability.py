@@ -7,10 +7,15 @@ import pandas as pd
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from test_scatter import frame_from, read_a
 
 from wxops.operability.limits import LimitTable, load_limit_table
-from wxops.operability.operability import operability, operability_scatter, operability_series, table_8_2
-from test_scatter import frame_from, read_a
+from wxops.operability.operability import (
+    operability,
+    operability_scatter,
+    operability_series,
+    table_8_2,
+)
 from wxops.weather.errors import InputError
 
 
@@ -39,9 +44,17 @@ def brute_series(df, table, months=True):
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.lists(st.tuples(st.one_of(st.floats(0, 6), st.just(float("nan"))),
-                          st.one_of(st.floats(2, 15), st.just(float("nan")))), min_size=5, max_size=300),
-       st.lists(st.floats(0.2, 4), min_size=2, max_size=6))
+@given(
+    st.lists(
+        st.tuples(
+            st.one_of(st.floats(0, 6), st.just(float("nan"))),
+            st.one_of(st.floats(2, 15), st.just(float("nan"))),
+        ),
+        min_size=5,
+        max_size=300,
+    ),
+    st.lists(st.floats(0.2, 4), min_size=2, max_size=6),
+)
 def test_series_matches_brute_force(samples, hsmax):
     df = frame_from([s[0] for s in samples], [s[1] for s in samples], freq="61h")
     t = LimitTable("t", "tz", np.arange(len(hsmax), dtype=float) * 2 + 4, np.array(hsmax))
@@ -70,8 +83,10 @@ def brute_cells(df, table, hs_step=0.5, t_step=1.0):
 
 
 @settings(max_examples=30, deadline=None)
-@given(st.lists(st.tuples(st.floats(0.01, 6), st.floats(2.5, 14.5)), min_size=5, max_size=200),
-       st.lists(st.floats(0.2, 4), min_size=2, max_size=6))
+@given(
+    st.lists(st.tuples(st.floats(0.01, 6), st.floats(2.5, 14.5)), min_size=5, max_size=200),
+    st.lists(st.floats(0.2, 4), min_size=2, max_size=6),
+)
 def test_scatter_matches_hand_binning_and_bound(samples, hsmax):
     df = frame_from([s[0] for s in samples], [s[1] for s in samples])
     t = LimitTable("t", "tz", np.arange(len(hsmax), dtype=float) * 2 + 3, np.array(hsmax))
@@ -89,7 +104,9 @@ def test_real_data_series_and_scatter_agree_within_binning(real_data, repo_root)
     mass of the cells the limit curve crosses (only they can be misjudged), per month and year.
     With fine bins (0.1 m x 0.25 s) the curve crosses little mass and the methods agree within 0.01."""
     df = read_a(real_data)
-    tables = [load_limit_table(f) for f in sorted((repo_root / "data" / "examples").glob("limit_*.csv"))]
+    tables = [
+        load_limit_table(f) for f in sorted((repo_root / "data" / "examples").glob("limit_*.csv"))
+    ]
     tables = [t for t in tables if not t.directional]  # A.txt has no wave direction
     assert len(tables) >= 4
     res = operability(df, tables, by="month", method="both")
@@ -98,7 +115,9 @@ def test_real_data_series_and_scatter_agree_within_binning(real_data, repo_root)
     fine = operability(df, tables, by="all", method="both", hs_step=0.1, t_step=0.25)
     fsc = fine[fine["method"] == "scatter"]
     assert np.all(np.abs(fsc["difference"]) < 0.01)
-    assert np.all(fsc["binning_bound"].to_numpy() < sc[sc["period"] == "all"]["binning_bound"].to_numpy())
+    assert np.all(
+        fsc["binning_bound"].to_numpy() < sc[sc["period"] == "all"]["binning_bound"].to_numpy()
+    )
 
 
 def test_directional_series_with_heading_against_loop():
@@ -106,8 +125,14 @@ def test_directional_series_with_heading_against_loop():
     n = 500
     df = frame_from(rng.uniform(0, 4, n), rng.uniform(4, 12, n))
     df["wave_dir"] = rng.uniform(0, 360, n)
-    t = LimitTable("d", "tz", np.array([4.0, 12.0]), np.array([[3.0, 2.0], [1.0, 1.5], [2.0, 2.5]]),
-                   directions_deg=np.array([0.0, 90.0, 180.0]), symmetric=True)
+    t = LimitTable(
+        "d",
+        "tz",
+        np.array([4.0, 12.0]),
+        np.array([[3.0, 2.0], [1.0, 1.5], [2.0, 2.5]]),
+        directions_deg=np.array([0.0, 90.0, 180.0]),
+        symmetric=True,
+    )
     res = operability_series(df, [t], by="all", heading_deg=30.0)
     ok = 0
     for h, p, d in zip(df["hs"], df["tz"], df["wave_dir"]):
@@ -189,10 +214,14 @@ def test_scalar_wind_limit_combined_with_a_table_against_plain_loop():
         both[ts.month][0] += lim is not None and h < lim and u < 15
     for name, ref in (("wind_speed < 15", ok), ("crane & wind_speed < 15", both)):
         got = res[(res["limit"] == name) & (res["method"] == "series")].set_index("period")
-        for m, lab in enumerate(["Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct",
-                                 "Nov", "Dec"], start=1):
+        for m, lab in enumerate(
+            ["Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec"],
+            start=1,
+        ):
             if ref[m][1]:
-                assert got.loc[lab, "operability"] == pytest.approx(ref[m][0] / ref[m][1], abs=1e-12)
+                assert got.loc[lab, "operability"] == pytest.approx(
+                    ref[m][0] / ref[m][1], abs=1e-12
+                )
                 assert got.loc[lab, "n_steps"] == ref[m][1]
         total = sum(v[0] for v in ref.values()) / sum(v[1] for v in ref.values())
         assert got.loc["all", "operability"] == pytest.approx(total, abs=1e-12)

@@ -34,8 +34,8 @@ def test_hand_statistics():
 def test_event_belongs_to_start_month_followed_to_next_crossing():
     idx = pd.date_range("2000-01-31", "2000-02-03 23:00", freq="h", tz="UTC", name="time")
     hs = np.full(idx.size, 3.0)
-    hs[10:40] = 1.0   # calm 2000-01-31 10:00 .. 2000-02-02 15:00, 30 h, starts in January
-    hs[50:55] = 1.0   # calm in February, 5 h
+    hs[10:40] = 1.0  # calm 2000-01-31 10:00 .. 2000-02-02 15:00, 30 h, starts in January
+    hs[50:55] = 1.0  # calm in February, 5 h
     df = pd.DataFrame({"hs": hs}, index=idx)
     t = persistence_table(df, "hs < 2", by="month").set_index("period")
     assert t.loc["Jan", "Nc"] == 1 and t.loc["Jan", "Tc_h"] == 30.0
@@ -49,20 +49,21 @@ def test_event_belongs_to_start_month_followed_to_next_crossing():
 def test_weibull_columns_match_scipy_and_methods():
     rng = np.random.default_rng(0)
     # alternate calm/storm runs with Weibull-like lengths (hourly)
-    lens = np.maximum(1, np.round(stats.weibull_min.rvs(1.2, scale=15, size=400,
-                                                        random_state=rng))).astype(int)
+    lens = np.maximum(
+        1, np.round(stats.weibull_min.rvs(1.2, scale=15, size=400, random_state=rng))
+    ).astype(int)
     hs = np.concatenate([np.full(n, 1.0 if i % 2 == 0 else 3.0) for i, n in enumerate(lens)])
     df = series(hs)
     r = persistence_table(df, "hs < 2").iloc[0]
-    calm = lens[2:-1:2].astype(float)   # complete calms: not the first or the last run
+    calm = lens[2:-1:2].astype(float)  # complete calms: not the first or the last run
     c, _, s = stats.weibull_min.fit(calm, floc=0)
     w = r["weibull_calm"]
     assert w["method"] == "mle"
     assert (w["shape"], w["scale_h"]) == pytest.approx((c, s), rel=1e-4)
-    assert r["tau_c_weibull_h"] == pytest.approx(s * __import__("math").gamma(1 / c + 1),
-                                                 rel=1e-4)
-    assert w["ks"] == pytest.approx(stats.kstest(calm, stats.weibull_min(c, scale=s).cdf)
-                                    .statistic, abs=1e-4)
+    assert r["tau_c_weibull_h"] == pytest.approx(s * __import__("math").gamma(1 / c + 1), rel=1e-4)
+    assert w["ks"] == pytest.approx(
+        stats.kstest(calm, stats.weibull_min(c, scale=s).cdf).statistic, abs=1e-4
+    )
     rl = persistence_table(df, "hs < 2", weibull="lsq").iloc[0]
     assert rl["weibull_calm"]["method"] == "lsq"
     rc = persistence_table(df, "hs < 2", weibull="censored").iloc[0]
@@ -72,7 +73,7 @@ def test_weibull_columns_match_scipy_and_methods():
 def test_t_prime_functions_present():
     hs = np.tile([1.0] * 5 + [3.0] * 4 + [1.0] * 20 + [3.0] * 3, 10)
     r = persistence_table(series(hs), "hs < 2", t_prime_h=10).iloc[0]
-    assert r["n_shorter_emp"] == 9        # the 5 h calms (one is censored at the start)
+    assert r["n_shorter_emp"] == 9  # the 5 h calms (one is censored at the start)
     assert r["tau_shorter_h_emp"] == 5.0
     assert 0 < r["lambda_fit"] < 1
 
@@ -84,7 +85,7 @@ def test_graham_fit_over_thresholds():
     for i in range(1, e.size):  # AR(1) log-Hs (test data only)
         z[i] = 0.97 * z[i - 1] + e[i]
     df = series(np.exp(0.5 + z))
-    t = persistence_table(df, [f"hs < {q:.3f}" for q in np.quantile(df.hs, [.2, .4, .6, .8])])
+    t = persistence_table(df, [f"hs < {q:.3f}" for q in np.quantile(df.hs, [0.2, 0.4, 0.6, 0.8])])
     # independent regression: ln tau_c = ln A - (1/beta) ln(-ln F)
     X = np.column_stack([np.log(-np.log(t["p_calm"])), np.ones(len(t))])
     (slope, icpt), *_ = np.linalg.lstsq(X, np.log(t["tau_c_h"]), rcond=None)
@@ -125,8 +126,7 @@ def test_interpolate_mode_table():
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.lists(st.one_of(st.just(np.nan), st.sampled_from([1.0, 3.0])), min_size=5,
-                max_size=80))
+@given(st.lists(st.one_of(st.just(np.nan), st.sampled_from([1.0, 3.0])), min_size=5, max_size=80))
 def test_monthly_totals_match_loop(x):
     df = series(x, step_h=12.0, start="2000-01-20")
     try:
@@ -165,8 +165,9 @@ def test_benchmark_kernel_smoke(repo_root):
     """The benchmark's plain-loop references agree with the tables on a short record."""
     import importlib.util
 
-    spec = importlib.util.spec_from_file_location("bench_persistence",
-                                                  repo_root / "benchmarks" / "persistence.py")
+    spec = importlib.util.spec_from_file_location(
+        "bench_persistence", repo_root / "benchmarks" / "persistence.py"
+    )
     bench = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(bench)
     df = bench.synthetic_hs(years=2, seed=3)
@@ -179,6 +180,7 @@ def test_benchmark_kernel_smoke(repo_root):
         assert row["p_calm"] == pytest.approx(r["p_calm"], rel=1e-12)
         assert row["weibull_calm"]["shape"] == pytest.approx(r["weibull_calm"][1], rel=1e-6)
     from wxops.weather.gaps import fill_short_gaps
+
     filled, _ = fill_short_gaps(df.hs.to_numpy(), 6)
     refw = bench.loop_windows(filled, months, years, 1.8, 12)
     w = window_table(df, "hs < 1.8", [12], by="month").set_index("period")
@@ -197,8 +199,9 @@ def test_spread_leaves_out_partial_years():
     a = persistence_table(df, "hs < 2").iloc[0]
     assert a["n_years"] == 2
     assert a["Nc_p50"] == pytest.approx(np.median(years.loc[["2000", "2001"], "Nc"]))
-    assert a["tau_c_h_p10"] == pytest.approx(np.percentile(years.loc[["2000", "2001"],
-                                                                     "tau_c_h"], 10))
+    assert a["tau_c_h_p10"] == pytest.approx(
+        np.percentile(years.loc[["2000", "2001"], "tau_c_h"], 10)
+    )
     jan = persistence_table(df, "hs < 2", by="month").set_index("period").loc["Jan"]
     assert jan["n_years"] == 2  # January 2002: 10 of 31 days
     # winters: 2000 = Jan-Feb 2000 (60 of 90 days: in), 2001 complete, 2002 = Dec 2001 and
@@ -217,6 +220,7 @@ def test_t_prime_list_and_validation():
     assert f30["lambda_emp"] == 1.0 and f30["tau_shorter_h_emp"] == pytest.approx(245 / 19)
     assert "lambda_fit" not in r.index  # flat columns only for a single t'
     from wxops.weather.errors import InputError
+
     for bad in (0, -1, float("nan"), "x"):
         with pytest.raises(InputError, match="t'"):
             persistence_table(series(hs), "hs < 2", t_prime_h=bad)

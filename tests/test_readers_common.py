@@ -39,14 +39,21 @@ def test_uv_against_plain_loop(pairs):
 def test_uv_compass_points():
     u = np.array([-1.0, 0.0, 1.0, 0.0, 0.0, -0.0])
     v = np.array([0.0, -1.0, 0.0, 1.0, 0.0, -0.0])
-    speed, frm = uv_to_speed_dir(u, v, towards=False)
-    np.testing.assert_allclose(frm, [90, 0, 270, 180, 0, 0])   # from E, N, W, S; calm -> 0
+    _speed, frm = uv_to_speed_dir(u, v, towards=False)
+    np.testing.assert_allclose(frm, [90, 0, 270, 180, 0, 0])  # from E, N, W, S; calm -> 0
     _, to = uv_to_speed_dir(u, v, towards=True)
     np.testing.assert_allclose(to, [270, 180, 90, 0, 0, 0])
 
 
 def test_dedupe_names_like_pandas():
-    assert dedupe_names(["HS", "TP", "HS", "HS", "TP", "HS.1"]) == ["HS", "TP", "HS.2", "HS.3", "TP.1", "HS.1"]
+    assert dedupe_names(["HS", "TP", "HS", "HS", "TP", "HS.1"]) == [
+        "HS",
+        "TP",
+        "HS.2",
+        "HS.3",
+        "TP.1",
+        "HS.1",
+    ]
     assert dedupe_names(["a", "a"]) == ["a", "a.1"]
 
 
@@ -54,19 +61,31 @@ def test_resolve_first_alias_wins_and_pairs():
     res = resolve_columns("f", ["time", "Hs", "hm0", "u10", "tp"], None, time_candidates=["time"])
     assert res.variables == {"hs": "Hs", "tp": "tp"}
     assert res.ignored == ["hm0", "u10"]  # u10 without v10 cannot be used
-    res = resolve_columns("f", ["time", "u10", "v10"], {"wind_u": "v10", "wind_v": "u10"}, time_candidates=["time"])
+    res = resolve_columns(
+        "f", ["time", "u10", "v10"], {"wind_u": "v10", "wind_v": "u10"}, time_candidates=["time"]
+    )
     assert res.components == {"wind_u": "v10", "wind_v": "u10"}
 
 
 def test_finish_sorts_drops_identical_keeps_issues():
     idx = pd.DatetimeIndex(["2020-01-01 02:00", "2020-01-01 00:00", "2020-01-01 02:00"], tz="UTC")
-    frame, issued = finish("f", idx, {"hs": np.array([2.0, 1.0, 2.0]), "wind_dir": np.array([360.0, 1, 360])}, None)
-    assert list(frame.index.hour) == [0, 2] and list(frame["wind_dir"]) == [1.0, 0.0] and issued is None
-    iss = pd.Series(pd.DatetimeIndex(["2020-01-01 00:00", "2019-12-31 12:00", "2019-12-31 12:00"], tz="UTC"))
+    frame, issued = finish(
+        "f", idx, {"hs": np.array([2.0, 1.0, 2.0]), "wind_dir": np.array([360.0, 1, 360])}, None
+    )
+    assert (
+        list(frame.index.hour) == [0, 2]
+        and list(frame["wind_dir"]) == [1.0, 0.0]
+        and issued is None
+    )
+    iss = pd.Series(
+        pd.DatetimeIndex(["2020-01-01 00:00", "2019-12-31 12:00", "2019-12-31 12:00"], tz="UTC")
+    )
     frame, issued = finish("f", idx, {"hs": np.array([2.0, 1.0, 3.0])}, iss)
     assert list(frame["hs"]) == [1.0, 3.0, 2.0]
     assert list(issued.dt.hour) == [12, 12, 0] and (issued.index == frame.index).all()
-    with pytest.raises(InputError, match=r"f: duplicate times with different values at 2020-01-01T02:00:00\+00:00"):
+    with pytest.raises(
+        InputError, match=r"f: duplicate times with different values at 2020-01-01T02:00:00\+00:00"
+    ):
         finish("f", idx, {"hs": np.array([2.0, 1.0, 2.5])}, None)
 
 
@@ -87,19 +106,32 @@ def test_detection_and_contract(tmp_path):
 
 
 @settings(max_examples=150, deadline=None)
-@given(st.lists(st.one_of(st.lists(st.sampled_from(["1", "2.5", "", " x "]), min_size=1, max_size=5),
-                          st.sampled_from(["", "   ", "# c,o,m"])), min_size=1, max_size=12),
-       st.sampled_from([",", ";", None]), st.booleans())
+@given(
+    st.lists(
+        st.one_of(
+            st.lists(st.sampled_from(["1", "2.5", "", " x "]), min_size=1, max_size=5),
+            st.sampled_from(["", "   ", "# c,o,m"]),
+        ),
+        min_size=1,
+        max_size=12,
+    ),
+    st.sampled_from([",", ";", None]),
+    st.booleans(),
+)
 def test_field_count_check_against_plain_loop(rows, sep, final_newline):
     from wxops.weather.readers.text import check_field_counts, split_fields
 
     joiner = " " if sep is None else sep
-    lines = [r if isinstance(r, str) else joiner.join(f.strip() or "0" if sep is None else f for f in r)
-             for r in rows]
+    lines = [
+        r if isinstance(r, str) else joiner.join(f.strip() or "0" if sep is None else f for f in r)
+        for r in rows
+    ]
     raw = ("\n".join(lines) + ("\n" if final_newline else "")).encode()
     n = 3
     expect = None
-    for i, line in enumerate(lines):  # plain reference: the first non-blank, non-comment line of another width
+    for i, line in enumerate(
+        lines
+    ):  # plain reference: the first non-blank, non-comment line of another width
         if line.strip() and not line.lstrip().startswith("#") and len(split_fields(line, sep)) != n:
             expect = i + 1
             break

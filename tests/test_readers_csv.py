@@ -31,11 +31,15 @@ def utc(*stamps):
 
 # ---------------------------------------------------------------- layouts
 
+
 @pytest.mark.parametrize("sep", [",", ";", "; ", "\t", "|", "  "])
 @pytest.mark.parametrize("newline", ["\n", "\r\n"])
 def test_delimiters_and_line_endings(tmp_path, sep, newline):
-    text = (f"time{sep}hs{sep}tp\n2020-01-01 00:00{sep}1.5{sep}8.0\n2020-01-01 01:00{sep}1.25{sep}9.0\n"
-            if sep.strip() else "time hs tp\n2020-01-01T00:00 1.5 8.0\n2020-01-01T01:00 1.25 9.0\n")
+    text = (
+        f"time{sep}hs{sep}tp\n2020-01-01 00:00{sep}1.5{sep}8.0\n2020-01-01 01:00{sep}1.25{sep}9.0\n"
+        if sep.strip()
+        else "time hs tp\n2020-01-01T00:00 1.5 8.0\n2020-01-01T01:00 1.25 9.0\n"
+    )
     r = frame(write(tmp_path, text, newline=newline))
     assert list(r.frame.columns) == ["hs", "tp"]
     assert (r.frame.index == utc("2020-01-01 00:00", "2020-01-01 01:00")).all()
@@ -72,7 +76,11 @@ def test_gzip(tmp_path):
 @pytest.mark.parametrize("encoding", ["utf-8-sig", "utf-16", "latin-1"])
 def test_encodings(tmp_path, encoding):
     p = tmp_path / "e.csv"
-    p.write_bytes("time;Hs (m);Dir (°)\r\n2020-01-01 00:00;1,5;270\r\n2020-01-01 01:00;2,0;360\r\n".encode(encoding))
+    p.write_bytes(
+        "time;Hs (m);Dir (°)\r\n2020-01-01 00:00;1,5;270\r\n2020-01-01 01:00;2,0;360\r\n".encode(
+            encoding
+        )
+    )
     r = frame(p, mapping={"wave_dir": "Dir (°)"})
     np.testing.assert_array_equal(r.frame["hs"], [1.5, 2.0])
     np.testing.assert_array_equal(r.frame["wave_dir"], [270, 0])
@@ -80,7 +88,11 @@ def test_encodings(tmp_path, encoding):
 
 
 def test_trailing_spaces_before_delimiter(tmp_path):
-    r = frame(write(tmp_path, "time ; hs ; tp \n2020-01-01 00:00 ; 1.5 ; 8 \n2020-01-01 01:00 ; 2.5 ; 9 \n"))
+    r = frame(
+        write(
+            tmp_path, "time ; hs ; tp \n2020-01-01 00:00 ; 1.5 ; 8 \n2020-01-01 01:00 ; 2.5 ; 9 \n"
+        )
+    )
     np.testing.assert_array_equal(r.frame["hs"], [1.5, 2.5])
     assert (r.frame.index == utc("2020-01-01 00:00", "2020-01-01 01:00")).all()
 
@@ -93,8 +105,10 @@ def test_corrupt_gzip(tmp_path):
 
 
 def test_preamble_and_comments_and_position(tmp_path):
-    text = ("Some model output\n LATITUDE: 54.5, LONGITUDE: -3.25\n\n# a comment\n"
-            "time,Hs,Tp\n2020-01-01 00:00,1,5\n# mid comment\n\n2020-01-01 01:00,2,6\n2020-01-01 02:00,3,7\n")
+    text = (
+        "Some model output\n LATITUDE: 54.5, LONGITUDE: -3.25\n\n# a comment\n"
+        "time,Hs,Tp\n2020-01-01 00:00,1,5\n# mid comment\n\n2020-01-01 01:00,2,6\n2020-01-01 02:00,3,7\n"
+    )
     r = frame(write(tmp_path, text))
     np.testing.assert_array_equal(r.frame["hs"], [1, 2, 3])
     assert (r.lat, r.lon) == (54.5, -3.25)
@@ -115,12 +129,16 @@ def test_split_date_columns_yy_mm_dd_hh_mm_two_digit_years(tmp_path):
 
 def test_invalid_split_date(tmp_path):
     p = write(tmp_path, "YEAR M D H HS\n2001 1 1 0 1.0\n2001 2 30 0 1.0\n2001 3 1 0 1.0\n")
-    with pytest.raises(InputError, match=r"f\.csv: line 3: invalid date/time \(YEAR=2001 M=2 D=30 H=0\)"):
+    with pytest.raises(
+        InputError, match=r"f\.csv: line 3: invalid date/time \(YEAR=2001 M=2 D=30 H=0\)"
+    ):
         read_file(p)
 
 
 def test_header_implies_time_format(tmp_path):
-    r = frame(write(tmp_path, "time (YYYY-MM-DD-HH); hs (m)\n1996-01-01-00; 1.0\n1996-01-01-23; 2.0\n"))
+    r = frame(
+        write(tmp_path, "time (YYYY-MM-DD-HH); hs (m)\n1996-01-01-00; 1.0\n1996-01-01-23; 2.0\n")
+    )
     assert (r.frame.index == utc("1996-01-01 00:00", "1996-01-01 23:00")).all()
 
 
@@ -139,14 +157,23 @@ def test_separate_date_and_clock_columns(tmp_path):
     r = frame(write(tmp_path, "Date,Time,Hs\n2020-01-31,23:00,1\n2020-02-01,00:30,2\n"))
     assert (r.frame.index == utc("2020-01-31 23:00", "2020-02-01 00:30")).all()
     assert r.ignored == []
-    with pytest.raises(InputError, match=r"line 3: column 'Date Time': cannot parse the time \(16 characters"):
+    with pytest.raises(
+        InputError, match=r"line 3: column 'Date Time': cannot parse the time \(16 characters"
+    ):
         read_file(write(tmp_path, "Date,Time,Hs\n2020-01-31,23:00,1\n2020-02-31,00:30,2\n"))
 
 
 # ---------------------------------------------------------------- time zones
 
-@pytest.mark.parametrize("label,first", [("UTC", "2020-07-01 00:00"), ("UTC+02:00", "2020-06-30 22:00"),
-                                         ("Europe/Oslo", "2020-06-30 22:00")])
+
+@pytest.mark.parametrize(
+    "label,first",
+    [
+        ("UTC", "2020-07-01 00:00"),
+        ("UTC+02:00", "2020-06-30 22:00"),
+        ("Europe/Oslo", "2020-06-30 22:00"),
+    ],
+)
 def test_time_zone_in_header(tmp_path, label, first):
     r = frame(write(tmp_path, f"time ({label}),hs\n2020-07-01 00:00,1\n2020-07-01 01:00,2\n"))
     assert r.frame.index[0] == pd.Timestamp(first, tz="UTC")
@@ -160,12 +187,21 @@ def test_offsets_in_strings_converted_to_utc(tmp_path):
 
 
 def test_offsets_fast_path(tmp_path):
-    r = frame(write(tmp_path, "time,hs\n1995-01-01 01:00:00+02:00,1\n1995-01-01 02:00:00+02:00,2\n"))
+    r = frame(
+        write(tmp_path, "time,hs\n1995-01-01 01:00:00+02:00,1\n1995-01-01 02:00:00+02:00,2\n")
+    )
     assert (r.frame.index == utc("1994-12-31 23:00", "1995-01-01 00:00")).all()
 
 
-@pytest.mark.parametrize("tz,first", [("Europe/Oslo", "2020-06-30 22:00"), ("+01:00", "2020-06-30 23:00"),
-                                      ("UTC-03:30", "2020-07-01 03:30"), (None, "2020-07-01 00:00")])
+@pytest.mark.parametrize(
+    "tz,first",
+    [
+        ("Europe/Oslo", "2020-06-30 22:00"),
+        ("+01:00", "2020-06-30 23:00"),
+        ("UTC-03:30", "2020-07-01 03:30"),
+        (None, "2020-07-01 00:00"),
+    ],
+)
 def test_tz_of_naive_times(tmp_path, tz, first):
     r = frame(write(tmp_path, "time,hs\n2020-07-01 00:00,1\n2020-07-01 01:00,2\n"), tz=tz)
     assert r.frame.index[0] == pd.Timestamp(first, tz="UTC")
@@ -173,23 +209,37 @@ def test_tz_of_naive_times(tmp_path, tz, first):
 
 def test_local_time_across_dst(tmp_path):
     # Europe/Oslo, autumn 2020: 02:00-02:59 happens twice (CEST then CET)
-    text = "time,hs\n2020-10-25 01:00,1\n2020-10-25 02:00,2\n2020-10-25 02:00,3\n2020-10-25 03:00,4\n"
+    text = (
+        "time,hs\n2020-10-25 01:00,1\n2020-10-25 02:00,2\n2020-10-25 02:00,3\n2020-10-25 03:00,4\n"
+    )
     r = frame(write(tmp_path, text), tz="Europe/Oslo")
-    assert (r.frame.index == utc("2020-10-24 23:00", "2020-10-25 00:00", "2020-10-25 01:00", "2020-10-25 02:00")).all()
-    with pytest.raises(InputError, match=r"f\.csv: times in Europe/Oslo are ambiguous or do not exist"):
-        read_file(write(tmp_path, "time,hs\n2020-03-29 01:00,1\n2020-03-29 02:30,2\n"), tz="Europe/Oslo")
+    assert (
+        r.frame.index
+        == utc("2020-10-24 23:00", "2020-10-25 00:00", "2020-10-25 01:00", "2020-10-25 02:00")
+    ).all()
+    with pytest.raises(
+        InputError, match=r"f\.csv: times in Europe/Oslo are ambiguous or do not exist"
+    ):
+        read_file(
+            write(tmp_path, "time,hs\n2020-03-29 01:00,1\n2020-03-29 02:30,2\n"), tz="Europe/Oslo"
+        )
 
 
 def test_unknown_tz(tmp_path):
     with pytest.raises(InputError, match="unknown time zone 'Mars/Olympus'"):
-        read_file(write(tmp_path, "time,hs\n2020-07-01 00:00,1\n2020-07-01 01:00,2\n"), tz="Mars/Olympus")
+        read_file(
+            write(tmp_path, "time,hs\n2020-07-01 00:00,1\n2020-07-01 01:00,2\n"), tz="Mars/Olympus"
+        )
 
 
 # ---------------------------------------------------------------- units, mapping, directions
 
+
 def test_units_from_headers_converted(tmp_path):
-    text = ("time,Hs (cm),wind speed (knots),current speed [km/h],Tp(s),H_s (ft)\n"
-            "2020-01-01 00:00,150,10,3.6,8,10\n2020-01-01 01:00,200,20,7.2,9,20\n")
+    text = (
+        "time,Hs (cm),wind speed (knots),current speed [km/h],Tp(s),H_s (ft)\n"
+        "2020-01-01 00:00,150,10,3.6,8,10\n2020-01-01 01:00,200,20,7.2,9,20\n"
+    )
     r = frame(write(tmp_path, text))
     np.testing.assert_allclose(r.frame["hs"], [1.5, 2.0])
     np.testing.assert_allclose(r.frame["wind_speed"], [5.14444, 10.28888])
@@ -202,12 +252,16 @@ def test_units_from_headers_converted(tmp_path):
 
 def test_unconvertible_units(tmp_path):
     p = write(tmp_path, "time,Hs (furlong)\n2020-01-01 00:00,1\n2020-01-01 01:00,2\n")
-    with pytest.raises(InputError, match=r"f\.csv: column 'Hs \(furlong\)': cannot convert units 'furlong'"):
+    with pytest.raises(
+        InputError, match=r"f\.csv: column 'Hs \(furlong\)': cannot convert units 'furlong'"
+    ):
         read_file(p)
 
 
 def test_direction_360_becomes_0(tmp_path):
-    r = frame(write(tmp_path, "time,mwd,wdir\n2020-01-01 00:00,360,359.5\n2020-01-01 01:00,0,360\n"))
+    r = frame(
+        write(tmp_path, "time,mwd,wdir\n2020-01-01 00:00,360,359.5\n2020-01-01 01:00,0,360\n")
+    )
     np.testing.assert_array_equal(r.frame["wave_dir"], [0, 0])
     np.testing.assert_array_equal(r.frame["wind_dir"], [359.5, 0])
 
@@ -215,11 +269,15 @@ def test_direction_360_becomes_0(tmp_path):
 def test_u10_v10_to_speed_and_from_direction(tmp_path):
     # wind from the east blows west: u < 0, v = 0 -> FROM 90; from the north: v < 0 -> FROM 0;
     # u = 3, v = 4 blows towards the NE quadrant -> from 180 + atan(3/4) = 216.87 deg, speed 5
-    text = ("time,u10,v10\n2020-01-01 00:00,-1,0\n2020-01-01 01:00,0,-2\n2020-01-01 02:00,3,4\n"
-            "2020-01-01 03:00,0,0\n2020-01-01 04:00,1,0\n")
+    text = (
+        "time,u10,v10\n2020-01-01 00:00,-1,0\n2020-01-01 01:00,0,-2\n2020-01-01 02:00,3,4\n"
+        "2020-01-01 03:00,0,0\n2020-01-01 04:00,1,0\n"
+    )
     r = frame(write(tmp_path, text))
     np.testing.assert_allclose(r.frame["wind_speed"], [1, 2, 5, 0, 1])
-    np.testing.assert_allclose(r.frame["wind_dir"], [90, 0, 180 + np.degrees(np.arctan(3 / 4)), 0, 270])
+    np.testing.assert_allclose(
+        r.frame["wind_dir"], [90, 0, 180 + np.degrees(np.arctan(3 / 4)), 0, 270]
+    )
     assert r.variables["wind_dir"] == {"source": "u10,v10", "units": None}
 
 
@@ -245,25 +303,40 @@ def test_mapping_by_normalised_name_and_extra_keys(tmp_path):
 
 
 def test_missing_markers(tmp_path):
-    r = frame(write(tmp_path, "time,hs,tp\n2020-01-01 00:00,,NaN\n2020-01-01 01:00,MM,9\n2020-01-01 02:00,NA,-\n"))
+    r = frame(
+        write(
+            tmp_path,
+            "time,hs,tp\n2020-01-01 00:00,,NaN\n2020-01-01 01:00,MM,9\n2020-01-01 02:00,NA,-\n",
+        )
+    )
     assert r.frame["hs"].isna().all() and r.frame["tp"].isna().sum() == 2
 
 
 def test_issued_column(tmp_path):
-    text = ("issued,time,hs\n2020-01-01 00:00,2020-01-01 06:00,1\n2020-01-01 00:00,2020-01-01 12:00,2\n"
-            "2020-01-01 12:00,2020-01-01 12:00,3\n2020-01-01 12:00,2020-01-01 18:00,4\n")
+    text = (
+        "issued,time,hs\n2020-01-01 00:00,2020-01-01 06:00,1\n2020-01-01 00:00,2020-01-01 12:00,2\n"
+        "2020-01-01 12:00,2020-01-01 12:00,3\n2020-01-01 12:00,2020-01-01 18:00,4\n"
+    )
     r = frame(write(tmp_path, text))
     assert isinstance(r.issued, pd.Series) and len(r.issued) == 4
     assert (r.issued.index == r.frame.index).all()
-    assert list(r.issued) == list(utc("2020-01-01 00:00", "2020-01-01 00:00", "2020-01-01 12:00", "2020-01-01 12:00"))
+    assert list(r.issued) == list(
+        utc("2020-01-01 00:00", "2020-01-01 00:00", "2020-01-01 12:00", "2020-01-01 12:00")
+    )
     # same valid time 12:00 in two issues: not a duplicate
     np.testing.assert_array_equal(r.frame["hs"], [1, 2, 3, 4])
-    r1 = frame(write(tmp_path, "time,hs,forecast_reference_time\n2020-01-01 06:00,1,2020-01-01 00:00\n"
-                               "2020-01-01 07:00,1,2020-01-01 00:00\n"))
+    r1 = frame(
+        write(
+            tmp_path,
+            "time,hs,forecast_reference_time\n2020-01-01 06:00,1,2020-01-01 00:00\n"
+            "2020-01-01 07:00,1,2020-01-01 00:00\n",
+        )
+    )
     assert r1.issued == pd.Timestamp("2020-01-01", tz="UTC")
 
 
 # ---------------------------------------------------------------- duplicates
+
 
 def test_identical_duplicate_rows_dropped(tmp_path):
     text = "time,hs\n2020-01-01 01:00,2\n2020-01-01 00:00,1\n2020-01-01 01:00,2\n2020-01-01 02:00,\n2020-01-01 02:00,\n"
@@ -274,11 +347,15 @@ def test_identical_duplicate_rows_dropped(tmp_path):
 
 def test_conflicting_duplicates(tmp_path):
     text = "time,hs\n2020-01-01 00:00,1\n2020-01-01 01:00,2\n2020-01-01 01:00,2.5\n"
-    with pytest.raises(InputError, match=r"f\.csv: duplicate times with different values at 2020-01-01T01:00:00\+00:00"):
+    with pytest.raises(
+        InputError,
+        match=r"f\.csv: duplicate times with different values at 2020-01-01T01:00:00\+00:00",
+    ):
         read_file(write(tmp_path, text))
 
 
 # ---------------------------------------------------------------- errors
+
 
 def test_missing_file(tmp_path):
     with pytest.raises(InputError, match=r"nope\.csv: no such file"):
@@ -306,13 +383,18 @@ def test_binary_file(tmp_path):
 
 
 def test_no_time_column(tmp_path):
-    with pytest.raises(InputError, match=r"f\.csv: no time column found; columns: a, hs; use --map time=COLUMN"):
+    with pytest.raises(
+        InputError, match=r"f\.csv: no time column found; columns: a, hs; use --map time=COLUMN"
+    ):
         read_file(write(tmp_path, "a,hs\n1,2\n3,4\n"))
 
 
 def test_no_mapped_columns(tmp_path):
-    with pytest.raises(InputError, match=r"f\.csv: no column maps to a known variable; columns: foo, bar; "
-                                         r"use --map canonical=column"):
+    with pytest.raises(
+        InputError,
+        match=r"f\.csv: no column maps to a known variable; columns: foo, bar; "
+        r"use --map canonical=column",
+    ):
         read_file(write(tmp_path, "time,foo,bar\n2020-01-01 00:00,1,2\n2020-01-01 01:00,1,2\n"))
 
 
@@ -324,28 +406,44 @@ def test_mapping_unknown_column_and_variable(tmp_path):
         read_file(p, mapping={"height": "hs"})
 
 
-@pytest.mark.parametrize("body,line,value", [
-    ("2020-01-01 00:00,1\n2020-01-01 01:00,1\n2020-13-01 02:00,1\n", 4, "2020-13-01 02:00"),
-    ("2020-01-01 00:00,1\n2020-02-30 01:00,1\n2020-03-01 02:00,1\n", 3, "2020-02-30 01:00"),  # no roll-over
-    ("2020-01-01 00:00,1\n# c\n\nyesterday,1\n2020-01-01 02:00,1\n", 5, "yesterday"),
-])
+@pytest.mark.parametrize(
+    "body,line,value",
+    [
+        ("2020-01-01 00:00,1\n2020-01-01 01:00,1\n2020-13-01 02:00,1\n", 4, "2020-13-01 02:00"),
+        (
+            "2020-01-01 00:00,1\n2020-02-30 01:00,1\n2020-03-01 02:00,1\n",
+            3,
+            "2020-02-30 01:00",
+        ),  # no roll-over
+        ("2020-01-01 00:00,1\n# c\n\nyesterday,1\n2020-01-01 02:00,1\n", 5, "yesterday"),
+    ],
+)
 def test_unparseable_dates(tmp_path, body, line, value):
-    with pytest.raises(InputError, match=rf"f\.csv: line {line}: column 'time': cannot parse the time \({len(value)} characters"):
+    with pytest.raises(
+        InputError,
+        match=rf"f\.csv: line {line}: column 'time': cannot parse the time \({len(value)} characters",
+    ):
         read_file(write(tmp_path, "time,hs\n" + body))
 
 
 def test_unparseable_with_time_format(tmp_path):
     p = write(tmp_path, "time,hs\n2020-01-01-00,1\n2020-01-01 01,1\n")
-    with pytest.raises(InputError, match=r"line 3: column 'time': cannot parse the time \(13 characters; "
-                                         r"format '%Y-%m-%d-%H'\)"):
+    with pytest.raises(
+        InputError,
+        match=r"line 3: column 'time': cannot parse the time \(13 characters; "
+        r"format '%Y-%m-%d-%H'\)",
+    ):
         read_file(p, time_format="%Y-%m-%d-%H")
 
 
 @pytest.mark.parametrize("sep", [",", " "])
 def test_non_numeric_value(tmp_path, sep):
     text = f"# header comment\ntime{sep}hs{sep}tp\n" + "".join(
-        f"2020-01-01T{h:02d}:00{sep}{'1.x' if h == 3 else '1.0'}{sep}5\n" for h in range(6))
-    with pytest.raises(InputError, match=r"f\.csv: line 6: column 'hs': not a number \(3 characters\)"):
+        f"2020-01-01T{h:02d}:00{sep}{'1.x' if h == 3 else '1.0'}{sep}5\n" for h in range(6)
+    )
+    with pytest.raises(
+        InputError, match=r"f\.csv: line 6: column 'hs': not a number \(3 characters\)"
+    ):
         read_file(write(tmp_path, text))
 
 
@@ -354,11 +452,16 @@ def test_non_numeric_in_ignored_column_is_fine(tmp_path):
     assert r.ignored == ["station"]
 
 
-@pytest.mark.parametrize("tail", ["2020-01-01 02:00,1", "2020-01-01 02:0", "2020-01-01 02:00,", "2020-01-01 02:00,1\n"])
+@pytest.mark.parametrize(
+    "tail", ["2020-01-01 02:00,1", "2020-01-01 02:0", "2020-01-01 02:00,", "2020-01-01 02:00,1\n"]
+)
 def test_truncated_last_line(tmp_path, tail):
     text = "time,hs,tp\n2020-01-01 00:00,1,5\n2020-01-01 01:00,1,5\n" + tail
     if not tail.endswith("\n"):
-        with pytest.raises(InputError, match=r"f\.csv: line 4: the last line has no line end, so it may be cut short"):
+        with pytest.raises(
+            InputError,
+            match=r"f\.csv: line 4: the last line has no line end, so it may be cut short",
+        ):
             read_file(write(tmp_path, text))
         text += "\n"
     with pytest.raises(InputError, match=r"f\.csv: line 4: truncated last line \(\d of 3 fields"):
@@ -397,19 +500,35 @@ def test_no_header(tmp_path):
 
 # ---------------------------------------------------------------- fast path == pandas path
 
+
 @settings(max_examples=40, deadline=None)
-@given(st.lists(st.tuples(st.floats(0, 20, allow_nan=False), st.one_of(st.none(), st.floats(0, 360))),
-                min_size=1, max_size=40),
-       st.sampled_from([",", ";", "\t"]), st.sampled_from(["%Y-%m-%d %H:%M:%S", "%Y-%m-%dT%H:%M", "%Y-%m-%d-%H"]))
+@given(
+    st.lists(
+        st.tuples(st.floats(0, 20, allow_nan=False), st.one_of(st.none(), st.floats(0, 360))),
+        min_size=1,
+        max_size=40,
+    ),
+    st.sampled_from([",", ";", "\t"]),
+    st.sampled_from(["%Y-%m-%d %H:%M:%S", "%Y-%m-%dT%H:%M", "%Y-%m-%d-%H"]),
+)
 def test_fast_path_equals_pandas_path(tmp_path_factory, rows, sep, fmt):
     d = tmp_path_factory.mktemp("fp")
     times = pd.date_range("1999-12-31 20:00", periods=len(rows), freq="7h")
-    lines = [f"{t.strftime(fmt)}{sep}{a!r}{sep}{'' if b is None else repr(b)}" for t, (a, b) in zip(times, rows)]
+    lines = [
+        f"{t.strftime(fmt)}{sep}{a!r}{sep}{'' if b is None else repr(b)}"
+        for t, (a, b) in zip(times, rows)
+    ]
     header = f"time{sep}hs{sep}mwd"
     kw = {"time_format": fmt} if fmt == "%Y-%m-%d-%H" else {}
     fast = frame(write(d, "\n".join([header, *lines]) + "\n", "a.csv"), **kw).frame
-    slow = frame(write(d, "\n".join([header, *lines, "# trailing comment disables the arrow path"]) + "\n",
-                       "b.csv"), **kw).frame
+    slow = frame(
+        write(
+            d,
+            "\n".join([header, *lines, "# trailing comment disables the arrow path"]) + "\n",
+            "b.csv",
+        ),
+        **kw,
+    ).frame
     pd.testing.assert_frame_equal(fast, slow)
     np.testing.assert_array_equal(fast["hs"], [a for a, _ in rows])
     expect = np.array([np.nan if b is None else (0.0 if b == 360 else b) for _, b in rows])
@@ -429,7 +548,9 @@ def test_plain_csv_takes_the_arrow_path(tmp_path, monkeypatch):
     n = 50_000
     t = pd.date_range("1990-01-01", periods=n, freq="h")
     hs = np.round(np.random.default_rng(0).gamma(2, 0.7, n), 3)
-    pd.DataFrame({"time": t.strftime("%Y-%m-%d %H:%M:%S"), "hs": hs}).to_csv(tmp_path / "big.csv", index=False)
+    pd.DataFrame({"time": t.strftime("%Y-%m-%d %H:%M:%S"), "hs": hs}).to_csv(
+        tmp_path / "big.csv", index=False
+    )
     r = frame(tmp_path / "big.csv")
     np.testing.assert_array_equal(r.frame["hs"].to_numpy(), hs)
     assert (r.frame.index == t.tz_localize("UTC")).all()

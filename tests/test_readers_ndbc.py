@@ -29,11 +29,14 @@ def test_modern_two_header_lines_markers(tmp_path):
     [r] = read_file(p)
     f = r.frame
     assert r.format == "ndbc" and r.n_records == 3
-    assert (f.index == pd.DatetimeIndex(["2019-08-01 00:50", "2019-08-01 01:50", "2019-08-01 02:50"], tz="UTC")).all()
+    assert (
+        f.index
+        == pd.DatetimeIndex(["2019-08-01 00:50", "2019-08-01 01:50", "2019-08-01 02:50"], tz="UTC")
+    ).all()
     np.testing.assert_array_equal(f["hs"], [1.2, np.nan, 1.4])
     np.testing.assert_array_equal(f["tp"], [8.3, np.nan, 9.1])
     np.testing.assert_array_equal(f["tz"], [5.1, np.nan, 5.3])
-    np.testing.assert_array_equal(f["wave_dir"], [295, np.nan, 0])   # 999 marker; 360 -> 0
+    np.testing.assert_array_equal(f["wave_dir"], [295, np.nan, 0])  # 999 marker; 360 -> 0
     np.testing.assert_array_equal(f["wind_dir"], [231, np.nan, 0])
     np.testing.assert_array_equal(f["wind_speed"], [1.6, np.nan, 2.5])
     assert r.variables["tp"] == {"source": "DPD", "units": "sec"}
@@ -41,28 +44,38 @@ def test_modern_two_header_lines_markers(tmp_path):
 
 
 def test_pre_2005_no_minutes_and_old_names(tmp_path):
-    text = ("YYYY MM DD hh  WD WSPD  GST WVHT  DPD  APD MWD  BAR  ATMP WTMP DEWP  VIS\n"
-            "2003 01 01 00 270  5.0  6.0 1.50 10.0  6.0 999 1012.0  5.0  6.0  1.0 99.0\n"
-            "2003 01 01 01 280  5.5  6.5 1.60 11.0  6.1 999 1012.1  5.0  6.0  1.0 99.0\n")
+    text = (
+        "YYYY MM DD hh  WD WSPD  GST WVHT  DPD  APD MWD  BAR  ATMP WTMP DEWP  VIS\n"
+        "2003 01 01 00 270  5.0  6.0 1.50 10.0  6.0 999 1012.0  5.0  6.0  1.0 99.0\n"
+        "2003 01 01 01 280  5.5  6.5 1.60 11.0  6.1 999 1012.1  5.0  6.0  1.0 99.0\n"
+    )
     [r] = read_file(write(tmp_path, text))
-    assert (r.frame.index == pd.DatetimeIndex(["2003-01-01 00:00", "2003-01-01 01:00"], tz="UTC")).all()
+    assert (
+        r.frame.index == pd.DatetimeIndex(["2003-01-01 00:00", "2003-01-01 01:00"], tz="UTC")
+    ).all()
     np.testing.assert_array_equal(r.frame["wind_dir"], [270, 280])
     assert r.frame["wave_dir"].isna().all()
 
 
 def test_two_digit_years_are_1900s(tmp_path):
-    text = ("YY MM DD hh  WD  WSPD GST  WVHT  DPD   APD  MWD  BAR    ATMP  WTMP  DEWP  VIS\n"
-            "98 12 31 23 180  7.0  8.0  2.00 11.00  7.00 999 1010.0  4.0   5.0  999.0 99.0\n"
-            "99 01 01 00 190  7.5  8.5  2.10 11.50  7.10 999 1010.2  4.0   5.0  999.0 99.0\n")
+    text = (
+        "YY MM DD hh  WD  WSPD GST  WVHT  DPD   APD  MWD  BAR    ATMP  WTMP  DEWP  VIS\n"
+        "98 12 31 23 180  7.0  8.0  2.00 11.00  7.00 999 1010.0  4.0   5.0  999.0 99.0\n"
+        "99 01 01 00 190  7.5  8.5  2.10 11.50  7.10 999 1010.2  4.0   5.0  999.0 99.0\n"
+    )
     [r] = read_file(write(tmp_path, text))
-    assert (r.frame.index == pd.DatetimeIndex(["1998-12-31 23:00", "1999-01-01 00:00"], tz="UTC")).all()
+    assert (
+        r.frame.index == pd.DatetimeIndex(["1998-12-31 23:00", "1999-01-01 00:00"], tz="UTC")
+    ).all()
 
 
 def test_realtime_mm_newest_first(tmp_path):
-    text = ("#YY  MM DD hh mm WDIR WSPD GST  WVHT   DPD   APD MWD   PRES  ATMP  WTMP  DEWP  VIS PTDY  TIDE\n"
-            "#yr  mo dy hr mn degT m/s  m/s     m   sec   sec degT   hPa  degC  degC  degC  nmi  hPa    ft\n"
-            "2019 04 02 13 50 120  2.0   MM    MM    MM    MM  MM 1007.7  10.7  11.1    MM   MM   MM    MM\n"
-            "2019 04 02 13 40 130  3.0   MM   1.5    15    MM 261 1007.8  10.7  11.1    MM   MM   MM    MM\n")
+    text = (
+        "#YY  MM DD hh mm WDIR WSPD GST  WVHT   DPD   APD MWD   PRES  ATMP  WTMP  DEWP  VIS PTDY  TIDE\n"
+        "#yr  mo dy hr mn degT m/s  m/s     m   sec   sec degT   hPa  degC  degC  degC  nmi  hPa    ft\n"
+        "2019 04 02 13 50 120  2.0   MM    MM    MM    MM  MM 1007.7  10.7  11.1    MM   MM   MM    MM\n"
+        "2019 04 02 13 40 130  3.0   MM   1.5    15    MM 261 1007.8  10.7  11.1    MM   MM   MM    MM\n"
+    )
     [r] = read_file(write(tmp_path, text))
     assert list(r.frame.index.strftime("%H:%M")) == ["13:40", "13:50"]
     np.testing.assert_array_equal(r.frame["hs"], [1.5, np.nan])
@@ -90,7 +103,9 @@ def test_non_numeric(tmp_path):
 
 def test_bad_date(tmp_path):
     text = MODERN.replace("2019 08 01 01 50", "2019 08 32 01 50")
-    with pytest.raises(InputError, match=r"b\.txt: line 4: column 'DD': day 32 out of range \(1-31\)"):
+    with pytest.raises(
+        InputError, match=r"b\.txt: line 4: column 'DD': day 32 out of range \(1-31\)"
+    ):
         read_file(write(tmp_path, text))
 
 

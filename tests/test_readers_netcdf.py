@@ -17,16 +17,28 @@ TIMES = pd.date_range("2020-01-01", periods=4, freq="6h")
 
 
 def point_ds(**vars_):
-    ds = xr.Dataset({k: ("time", np.asarray(v, float), a) for k, (v, a) in vars_.items()},
-                    coords={"time": TIMES})
+    ds = xr.Dataset(
+        {k: ("time", np.asarray(v, float), a) for k, (v, a) in vars_.items()},
+        coords={"time": TIMES},
+    )
     return ds
 
 
 def test_point_file_cf_standard_names_and_units(tmp_path):
-    ds = point_ds(a=([100, 150, 200, 250], {"standard_name": "sea_surface_wave_significant_height", "units": "cm"}),
-                  b=([8, 9, 10, 11], {"standard_name": "sea_surface_wave_period_at_variance_spectral_density_maximum",
-                                      "units": "s"}),
-                  other=([1, 2, 3, 4], {"units": "K"}))
+    ds = point_ds(
+        a=(
+            [100, 150, 200, 250],
+            {"standard_name": "sea_surface_wave_significant_height", "units": "cm"},
+        ),
+        b=(
+            [8, 9, 10, 11],
+            {
+                "standard_name": "sea_surface_wave_period_at_variance_spectral_density_maximum",
+                "units": "s",
+            },
+        ),
+        other=([1, 2, 3, 4], {"units": "K"}),
+    )
     ds = ds.assign_coords(latitude=56.5, longitude=3.25)
     p = tmp_path / "p.nc"
     ds.to_netcdf(p, format="NETCDF4")
@@ -41,10 +53,19 @@ def test_point_file_cf_standard_names_and_units(tmp_path):
 
 
 def test_cmems_names_vtm10_not_mapped(tmp_path):
-    ds = point_ds(VHM0=([1, 2, 3, 4], {"units": "m"}), VTPK=([9, 9, 9, 9], {"units": "s"}),
-                  VTM02=([5, 5, 5, 5], {"units": "s"}), VMDR=([10, 360, 350, 0], {"units": "degree"}),
-                  VTM10=([7, 7, 7, 7], {"units": "s",
-                         "standard_name": "sea_surface_wave_mean_period_from_variance_spectral_density_inverse_frequency_moment"}))
+    ds = point_ds(
+        VHM0=([1, 2, 3, 4], {"units": "m"}),
+        VTPK=([9, 9, 9, 9], {"units": "s"}),
+        VTM02=([5, 5, 5, 5], {"units": "s"}),
+        VMDR=([10, 360, 350, 0], {"units": "degree"}),
+        VTM10=(
+            [7, 7, 7, 7],
+            {
+                "units": "s",
+                "standard_name": "sea_surface_wave_mean_period_from_variance_spectral_density_inverse_frequency_moment",
+            },
+        ),
+    )
     p = tmp_path / "c.nc"
     ds.to_netcdf(p, format="NETCDF3_64BIT")
     assert p.read_bytes()[:4] == b"CDF\x02"
@@ -72,17 +93,28 @@ def test_packed_int16_with_fill_decoded(tmp_path):
         v[:] = np.array([-2000, 0, -32767, 1500], dtype=np.int16)
     [r] = read_file(p)
     np.testing.assert_allclose(r.frame["hs"], [1.0, 3.0, np.nan, 4.5], rtol=1e-12)
-    assert list(r.frame.index.strftime("%Y-%m-%d")) == ["2018-09-01", "2018-09-02", "2018-09-03", "2018-09-04"]
+    assert list(r.frame.index.strftime("%Y-%m-%d")) == [
+        "2018-09-01",
+        "2018-09-02",
+        "2018-09-03",
+        "2018-09-04",
+    ]
 
 
 def test_forecast_reference_time(tmp_path):
-    ds = point_ds(swh=([1, 2, 3, 4], {"units": "m"})).assign_coords(forecast_reference_time=pd.Timestamp("2019-12-31 12:00"))
+    ds = point_ds(swh=([1, 2, 3, 4], {"units": "m"})).assign_coords(
+        forecast_reference_time=pd.Timestamp("2019-12-31 12:00")
+    )
     p = tmp_path / "f.nc"
     ds.to_netcdf(p)
     [r] = read_file(p)
     assert r.issued == pd.Timestamp("2019-12-31 12:00", tz="UTC")
     ds2 = point_ds(swh=([1, 2, 3, 4], {"units": "m"})).assign_coords(
-        forecast_reference_time=("time", pd.DatetimeIndex(["2019-12-31 00:00"] * 2 + ["2020-01-01 00:00"] * 2)))
+        forecast_reference_time=(
+            "time",
+            pd.DatetimeIndex(["2019-12-31 00:00"] * 2 + ["2020-01-01 00:00"] * 2),
+        )
+    )
     ds2.to_netcdf(tmp_path / "f2.nc")
     [r2] = read_file(tmp_path / "f2.nc")
     assert isinstance(r2.issued, pd.Series) and list(r2.issued.dt.day) == [31, 31, 1, 1]
@@ -104,10 +136,14 @@ def grid_ds():
     for a in (u, v, hs):
         a[:, land] = np.nan
     hs[2, 0, 0] = np.nan  # a sea point with one missing value stays sea
-    ds = xr.Dataset({"u10": (("time", "latitude", "longitude"), u, {"units": "m s**-1"}),
-                     "v10": (("time", "latitude", "longitude"), v, {"units": "m s**-1"}),
-                     "swh": (("time", "latitude", "longitude"), hs, {"units": "m"})},
-                    coords={"time": TIMES, "latitude": lats, "longitude": lons})
+    ds = xr.Dataset(
+        {
+            "u10": (("time", "latitude", "longitude"), u, {"units": "m s**-1"}),
+            "v10": (("time", "latitude", "longitude"), v, {"units": "m s**-1"}),
+            "swh": (("time", "latitude", "longitude"), hs, {"units": "m"}),
+        },
+        coords={"time": TIMES, "latitude": lats, "longitude": lons},
+    )
     return ds, land
 
 
@@ -118,10 +154,18 @@ def test_grid_nearest_sea_point_u10_v10(tmp_path):
     [r] = read_file(p, lat=54.45, lon=6.55)  # nearest grid point (54.5, 6.5) is land
     assert r.point["name"] in ("lat54.500_lon6.000", "lat55.000_lon6.500", "lat54.500_lon7.000")
     # brute force: sea points by great-circle distance
-    best = min(((la, lo) for i, la in enumerate(ds.latitude.values) for j, lo in enumerate(ds.longitude.values)
-                if not land[i, j]),
-               key=lambda q: np.arccos(np.sin(np.radians(54.45)) * np.sin(np.radians(q[0])) + np.cos(np.radians(54.45))
-                                       * np.cos(np.radians(q[0])) * np.cos(np.radians(q[1] - 6.55))))
+    best = min(
+        (
+            (la, lo)
+            for i, la in enumerate(ds.latitude.values)
+            for j, lo in enumerate(ds.longitude.values)
+            if not land[i, j]
+        ),
+        key=lambda q: np.arccos(
+            np.sin(np.radians(54.45)) * np.sin(np.radians(q[0]))
+            + np.cos(np.radians(54.45)) * np.cos(np.radians(q[0])) * np.cos(np.radians(q[1] - 6.55))
+        ),
+    )
     assert (r.point["lat"], r.point["lon"]) == best == (r.lat, r.lon)
     u = ds.u10.sel(latitude=best[0], longitude=best[1]).values
     v = ds.v10.sel(latitude=best[0], longitude=best[1]).values
@@ -134,7 +178,9 @@ def test_grid_nearest_sea_point_u10_v10(tmp_path):
 def test_grid_needs_lat_lon_or_all_points(tmp_path):
     ds, _ = grid_ds()
     ds.to_netcdf(tmp_path / "g.nc")
-    with pytest.raises(InputError, match=r"g\.nc: a grid of 12 points .* give --lat and --lon .* or --all-points"):
+    with pytest.raises(
+        InputError, match=r"g\.nc: a grid of 12 points .* give --lat and --lon .* or --all-points"
+    ):
         read_file(tmp_path / "g.nc")
 
 
@@ -154,8 +200,10 @@ def test_all_points_every_sea_point(tmp_path, monkeypatch, block):
 
 
 def test_one_by_one_grid_is_a_point(tmp_path):
-    ds = xr.Dataset({"VHM0": (("time", "lat", "lon"), np.arange(4.0).reshape(4, 1, 1), {"units": "m"})},
-                    coords={"time": TIMES, "lat": [60.1], "lon": [2.2]})
+    ds = xr.Dataset(
+        {"VHM0": (("time", "lat", "lon"), np.arange(4.0).reshape(4, 1, 1), {"units": "m"})},
+        coords={"time": TIMES, "lat": [60.1], "lon": [2.2]},
+    )
     ds.to_netcdf(tmp_path / "one.nc")
     [r] = read_file(tmp_path / "one.nc")
     assert r.point is None and (r.lat, r.lon) == pytest.approx((60.1, 2.2))
@@ -165,11 +213,15 @@ def test_one_by_one_grid_is_a_point(tmp_path):
 def test_current_profile_surface_level(tmp_path):
     uo = np.zeros((4, 2))
     vo = np.zeros((4, 2))
-    uo[:, 0], vo[:, 0] = 0.5, 0.0   # surface: 0.5 m/s towards east
+    uo[:, 0], vo[:, 0] = 0.5, 0.0  # surface: 0.5 m/s towards east
     uo[:, 1], vo[:, 1] = 0.0, -9.0  # deep level, not taken
-    ds = xr.Dataset({"uo": (("time", "depth"), uo, {"units": "m s-1"}),
-                     "vo": (("time", "depth"), vo, {"units": "m s-1"})},
-                    coords={"time": TIMES, "depth": [0.49, 100.0]})
+    ds = xr.Dataset(
+        {
+            "uo": (("time", "depth"), uo, {"units": "m s-1"}),
+            "vo": (("time", "depth"), vo, {"units": "m s-1"}),
+        },
+        coords={"time": TIMES, "depth": [0.49, 100.0]},
+    )
     ds.to_netcdf(tmp_path / "cur.nc")
     [r] = read_file(tmp_path / "cur.nc")
     np.testing.assert_allclose(r.frame["current_speed"], 0.5)
@@ -181,7 +233,9 @@ def test_errors(tmp_path):
     with pytest.raises(InputError, match=r"nt\.nc: no time coordinate found"):
         read_file(tmp_path / "nt.nc")
     point_ds(foo=([1, 2, 3, 4], {})).to_netcdf(tmp_path / "nv.nc")
-    with pytest.raises(InputError, match=r"nv\.nc: no variable maps to a known variable; variables: foo; use --map"):
+    with pytest.raises(
+        InputError, match=r"nv\.nc: no variable maps to a known variable; variables: foo; use --map"
+    ):
         read_file(tmp_path / "nv.nc")
     with pytest.raises(InputError, match=r"nv\.nc: --map hs=bar: no such column"):
         read_file(tmp_path / "nv.nc", mapping={"hs": "bar"})
@@ -194,14 +248,22 @@ def test_errors(tmp_path):
     (tmp_path / "empty.nc").write_bytes(b"")
     with pytest.raises(InputError, match=r"empty\.nc: empty file"):
         read_file(tmp_path / "empty.nc")
-    long = xr.Dataset({"swh": ("time", np.arange(1000.0))}, coords={"time": pd.date_range("2000", periods=1000, freq="h")})
-    for fmt, msg in (("NETCDF3_64BIT", "truncated or corrupt NetCDF-3 file"), ("NETCDF4", "unreadable NetCDF file")):
+    long = xr.Dataset(
+        {"swh": ("time", np.arange(1000.0))},
+        coords={"time": pd.date_range("2000", periods=1000, freq="h")},
+    )
+    for fmt, msg in (
+        ("NETCDF3_64BIT", "truncated or corrupt NetCDF-3 file"),
+        ("NETCDF4", "unreadable NetCDF file"),
+    ):
         long.to_netcdf(tmp_path / "full.nc", format=fmt)
         raw = (tmp_path / "full.nc").read_bytes()
         (tmp_path / "trunc.nc").write_bytes(raw[: len(raw) // 2])
         with pytest.raises(InputError, match=rf"trunc\.nc: {msg}"):
             read_file(tmp_path / "trunc.nc")
-    point_ds(swh=([1, 2, 3, 4], {"units": "m"})).to_netcdf(tmp_path / "z.nc", format="NETCDF3_64BIT")
+    point_ds(swh=([1, 2, 3, 4], {"units": "m"})).to_netcdf(
+        tmp_path / "z.nc", format="NETCDF3_64BIT"
+    )
     (tmp_path / "z.nc.gz").write_bytes(gzip.compress((tmp_path / "z.nc").read_bytes()))
     with pytest.raises(InputError, match=r"z\.nc\.gz: gzip-compressed NetCDF"):
         read_file(tmp_path / "z.nc.gz")
@@ -210,8 +272,10 @@ def test_errors(tmp_path):
 
 
 def test_nearest_across_the_dateline_and_0_360_longitudes(tmp_path):
-    ds = xr.Dataset({"swh": (("time", "lat", "lon"), np.arange(4 * 1 * 3.0).reshape(4, 1, 3), {"units": "m"})},
-                    coords={"time": TIMES, "lat": [10.0], "lon": [180.0, 270.0, 359.0]})
+    ds = xr.Dataset(
+        {"swh": (("time", "lat", "lon"), np.arange(4 * 1 * 3.0).reshape(4, 1, 3), {"units": "m"})},
+        coords={"time": TIMES, "lat": [10.0], "lon": [180.0, 270.0, 359.0]},
+    )
     ds.to_netcdf(tmp_path / "w.nc")
     [r] = read_file(tmp_path / "w.nc", lat=10.0, lon=-2.0)  # -2 E is 358 E: nearest is 359
     assert r.point["lon"] == 359.0 and r.point["distance_km"] == pytest.approx(109.5, abs=0.5)
@@ -219,8 +283,12 @@ def test_nearest_across_the_dateline_and_0_360_longitudes(tmp_path):
 
 
 def test_unknown_extra_dimension(tmp_path):
-    ds = xr.Dataset({"swh": (("time", "number", "lat", "lon"), np.ones((4, 3, 2, 2)), {"units": "m"})},
-                    coords={"time": TIMES, "number": [0, 1, 2], "lat": [1.0, 2.0], "lon": [3.0, 4.0]})
+    ds = xr.Dataset(
+        {"swh": (("time", "number", "lat", "lon"), np.ones((4, 3, 2, 2)), {"units": "m"})},
+        coords={"time": TIMES, "number": [0, 1, 2], "lat": [1.0, 2.0], "lon": [3.0, 4.0]},
+    )
     ds.to_netcdf(tmp_path / "ens.nc")
-    with pytest.raises(InputError, match=r"ens\.nc: dimension number \(3\) is neither time, depth nor"):
+    with pytest.raises(
+        InputError, match=r"ens\.nc: dimension number \(3\) is neither time, depth nor"
+    ):
         read_file(tmp_path / "ens.nc", lat=1, lon=3)

@@ -29,8 +29,16 @@ OMAE = [
     ("Ar.txt", 92_515, "2006-01-01 00:00", "2017-10-02 05:00", 0.938, 11.798, "tz", 5.167),
     ("B.txt", 83_917, "1996-01-01 01:00", "2005-12-31 23:00", 1.205, 9.797, "tz", 5.255),
     ("Br.txt", 91_403, "2006-01-01 00:00", "2017-07-15 19:00", 1.174, 9.06, "tz", 5.130),
-    ("ec-benchmark_dataset_D.txt", 219_144, "1965-01-01 00:00", "1989-12-31 23:00", 1.534, 10.669,
-     "wind_speed", 7.95),
+    (
+        "ec-benchmark_dataset_D.txt",
+        219_144,
+        "1965-01-01 00:00",
+        "1989-12-31 23:00",
+        1.534,
+        10.669,
+        "wind_speed",
+        7.95,
+    ),
 ]
 
 
@@ -46,7 +54,9 @@ def test_omae_semicolon_space_crlf(real_data, name, rows, start, end, hs_mean, h
     assert r.variables["hs"] == {"source": "significant wave height (m)", "units": "m"}
     # independent read as PROVENANCE.md describes it
     ref = pd.read_csv(path, sep=";", skipinitialspace=True)
-    np.testing.assert_array_equal(r.frame["hs"].to_numpy(), ref.iloc[:, -1 if var2 == "wind_speed" else 1])
+    np.testing.assert_array_equal(
+        r.frame["hs"].to_numpy(), ref.iloc[:, -1 if var2 == "wind_speed" else 1]
+    )
     t = pd.to_datetime(ref.iloc[:, 0], format="%Y-%m-%d-%H").dt.tz_localize("UTC")
     assert (r.frame.index == pd.DatetimeIndex(t)).all()
 
@@ -68,8 +78,10 @@ def test_coastdat2_units_in_brackets_no_space(real_data):
     # wind at 90 m is not the canonical 10 m wind: reported as ignored
     assert "wind_speed" not in r.frame and r.ignored == ["1-hour mean wind speed at 90m(m/s)"]
     # ... unless mapped explicitly
-    r2 = one(real_data / "coastdat2" / "coastDat2_oneyear.csv",
-             mapping={"wind_speed": "1-hour mean wind speed at 90m(m/s)"})
+    r2 = one(
+        real_data / "coastdat2" / "coastDat2_oneyear.csv",
+        mapping={"wind_speed": "1-hour mean wind speed at 90m(m/s)"},
+    )
     assert r2.frame["wind_speed"].mean() == pytest.approx(10.74, abs=6e-3)
     assert r2.frame["wind_speed"].max() == pytest.approx(30.32, abs=6e-3)
 
@@ -90,7 +102,9 @@ def test_nora10_fixed_width_preamble_duplicates(real_data):
     ref = pd.read_csv(path, sep=r"\s+", skiprows=4, header=None)
     np.testing.assert_array_equal(r.frame["hs"].to_numpy(), ref[16].to_numpy())
     # the duplicates by their pandas-style names
-    r2 = one(path, mapping={"wind_sea_hs": "HS.1", "swell_hs": "HS.2", "swell_tp": "TP.2", "tm01": "TM"})
+    r2 = one(
+        path, mapping={"wind_sea_hs": "HS.1", "swell_hs": "HS.2", "swell_tp": "TP.2", "tm01": "TM"}
+    )
     np.testing.assert_array_equal(r2.frame["wind_sea_hs"].to_numpy(), ref[21].to_numpy())
     np.testing.assert_array_equal(r2.frame["swell_hs"].to_numpy(), ref[24].to_numpy())
     np.testing.assert_array_equal(r2.frame["swell_tp"].to_numpy(), ref[25].to_numpy())
@@ -98,12 +112,29 @@ def test_nora10_fixed_width_preamble_duplicates(real_data):
     assert r.lat is None and r.lon is None  # "LATITUDE: XXX" (anonymised)
 
 
-@pytest.mark.parametrize("name,rows,start,end,hs_mean,hs_max,tp_mean", [
-    ("NORA3_wind_wave_lon1.32_lat53.324_20000101_20001231.csv", 8784, "2000-01-01 00:00", "2000-12-31 23:00",
-     1.158, 4.67, 6.73),
-    ("NORA3_wind_wave_lon1.32_lat53.324_20221001_20221231.csv", 2208, "2022-10-01 00:00", "2022-12-31 23:00",
-     1.197, 3.39, 6.72),
-])
+@pytest.mark.parametrize(
+    "name,rows,start,end,hs_mean,hs_max,tp_mean",
+    [
+        (
+            "NORA3_wind_wave_lon1.32_lat53.324_20000101_20001231.csv",
+            8784,
+            "2000-01-01 00:00",
+            "2000-12-31 23:00",
+            1.158,
+            4.67,
+            6.73,
+        ),
+        (
+            "NORA3_wind_wave_lon1.32_lat53.324_20221001_20221231.csv",
+            2208,
+            "2022-10-01 00:00",
+            "2022-12-31 23:00",
+            1.197,
+            3.39,
+            6.72,
+        ),
+    ],
+)
 def test_nora3_comment_lines_position(real_data, name, rows, start, end, hs_mean, hs_max, tp_mean):
     path = real_data / "nora3" / name
     r = one(path)
@@ -113,11 +144,20 @@ def test_nora3_comment_lines_position(real_data, name, rows, start, end, hs_mean
     assert r.frame["tp"].mean() == pytest.approx(tp_mean, abs=6e-3)
     assert (r.lat, r.lon) == (53.3249, 1.3358)  # the wave point, first comment line
     ref = pd.read_csv(path, comment="#", index_col=0, parse_dates=True)
-    for var, col in [("hs", "hs"), ("tz", "tm2"), ("wind_speed", "wind_speed_10m"), ("wind_dir", "wind_direction_10m"),
-                     ("swell_hs", "hs_swell"), ("wind_sea_hs", "hs_sea"), ("wave_dir", "thq")]:
+    for var, col in [
+        ("hs", "hs"),
+        ("tz", "tm2"),
+        ("wind_speed", "wind_speed_10m"),
+        ("wind_dir", "wind_direction_10m"),
+        ("swell_hs", "hs_swell"),
+        ("wind_sea_hs", "hs_sea"),
+        ("wave_dir", "thq"),
+    ]:
         assert r.variables[var]["source"] == col
-        np.testing.assert_allclose(r.frame[var].to_numpy(), ref[col].to_numpy() % 360 if "dir" in var
-                                   else ref[col].to_numpy())
+        np.testing.assert_allclose(
+            r.frame[var].to_numpy(),
+            ref[col].to_numpy() % 360 if "dir" in var else ref[col].to_numpy(),
+        )
 
 
 def test_era5_point_units_table(real_data):
@@ -149,8 +189,12 @@ def test_ndbc_44005_one_header_no_hash(real_data):
     assert detect_format(path) == "ndbc"
     r = one(path)
     f = r.frame
-    assert r.format == "ndbc" and len(f) == 8347 and span(r) == ("2011-12-31 23:50", "2012-12-14 05:50")
-    assert f["wave_dir"].isna().all()                      # MWD 999 throughout
+    assert (
+        r.format == "ndbc"
+        and len(f) == 8347
+        and span(r) == ("2011-12-31 23:50", "2012-12-14 05:50")
+    )
+    assert f["wave_dir"].isna().all()  # MWD 999 throughout
     assert f["hs"].isna().mean() == pytest.approx(0.0035, abs=5e-4)
     assert f["wind_speed"].isna().mean() == pytest.approx(0.045, abs=2e-3)
     assert f["hs"].mean() == pytest.approx(1.285, abs=6e-4) and f["hs"].max() == 8.65
@@ -167,11 +211,11 @@ def test_ndbc_46097_qc_10min(real_data):
     f = r.frame
     assert len(f) == 4464 and span(r) == ("2019-08-01 00:00", "2019-08-31 23:50")
     assert f["hs"].isna().mean() == pytest.approx(5 / 6, abs=1e-3)
-    assert f["tz"].isna().all()                            # APD always 99.00
+    assert f["tz"].isna().all()  # APD always 99.00
     assert f["wind_speed"].notna().all()
     assert f["hs"].mean() == pytest.approx(1.195, abs=6e-4) and f["hs"].max() == 3.31
     assert f["tp"].mean() == pytest.approx(9.92, abs=6e-3)
-    assert (f.index[f["hs"].notna()].minute == 10).all()   # waves valid at hh:10 only
+    assert (f.index[f["hs"].notna()].minute == 10).all()  # waves valid at hh:10 only
     assert r.variables["hs"] == {"source": "WVHT", "units": "m"}
 
 
@@ -186,7 +230,10 @@ def test_ndbc_46097_realtime_newest_first_MM(real_data):
     text = path.read_text()
     assert text.count(" MM") + text.count("\nMM") >= 53_566 - 10
     # the first data row of the file (newest) is the last row here
-    assert f.index[-1] == pd.Timestamp("2019-04-02 13:50", tz="UTC") and f["wind_speed"].iloc[-1] == 2.0
+    assert (
+        f.index[-1] == pd.Timestamp("2019-04-02 13:50", tz="UTC")
+        and f["wind_speed"].iloc[-1] == 2.0
+    )
     assert "GST" in r.ignored and "PTDY" in r.ignored
 
 
@@ -206,7 +253,9 @@ def test_era_interim_nearest_sea_point(real_data, name, mean, mx):
     path = real_data / "era-interim" / name
     assert detect_format(path) == "netcdf"
     data, lats, lons = _sea_mask(path)
-    assert np.nanmean(data) == pytest.approx(mean, abs=6e-4) and np.nanmax(data) == pytest.approx(mx, abs=1e-3)
+    assert np.nanmean(data) == pytest.approx(mean, abs=6e-4) and np.nanmax(data) == pytest.approx(
+        mx, abs=1e-3
+    )
     # 61N 9.25E is a grid point on land (inland Norway): the nearest SEA point is picked,
     # by great-circle distance (brute force below)
     qlat, qlon = 61.0, 9.25
@@ -217,20 +266,26 @@ def test_era_interim_nearest_sea_point(real_data, name, mean, mx):
     sea = np.isfinite(data).any(axis=0)
     la, lo = np.radians(lats)[:, None], np.radians(lons)[None, :]
     q = np.radians(qlat)
-    d = np.arccos(np.clip(np.sin(q) * np.sin(la) + np.cos(q) * np.cos(la) * np.cos(lo - np.radians(qlon)), -1, 1))
+    d = np.arccos(
+        np.clip(
+            np.sin(q) * np.sin(la) + np.cos(q) * np.cos(la) * np.cos(lo - np.radians(qlon)), -1, 1
+        )
+    )
     d[~sea] = np.inf
     bi, bj = np.unravel_index(np.argmin(d), d.shape)
     assert (i, j) == (bi, bj) and r.point["distance_km"] > 0
     np.testing.assert_allclose(r.frame["hs"].to_numpy(), data[:, i, j], rtol=1e-12)
     assert r.frame["hs"].mean() == pytest.approx(np.nanmean(data[:, i, j]), rel=1e-12)
-    assert len(r.frame) == 30 and r.point["name"] == f"lat{r.point['lat']:.3f}_lon{r.point['lon']:.3f}"
+    assert (
+        len(r.frame) == 30 and r.point["name"] == f"lat{r.point['lat']:.3f}_lon{r.point['lon']:.3f}"
+    )
     assert (r.lat, r.lon) == (r.point["lat"], r.point["lon"])
     assert r.variables["hs"] == {"source": "swh", "units": "m"}
 
 
 def test_era_interim_all_points(real_data):
     path = real_data / "era-interim" / "ecmwf.nc"
-    data, lats, lons = _sea_mask(path)
+    data, _lats, _lons = _sea_mask(path)
     n_sea = int(np.isfinite(data).any(axis=0).sum())
     assert n_sea == 3434 and n_sea / data[0].size == pytest.approx(0.369, abs=1e-3)
     results = iter_read(path, all_points=True)

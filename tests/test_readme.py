@@ -36,8 +36,17 @@ def demo_store(tmp_path_factory):
     store = Store(root / "wxops-demo" / "wxops.duckdb")
     try:
         b = next(b for b in BUNDLED if b.site == "nora10")
-        ingest_files(store, b.paths(), site=b.site, kind=b.kind, provider=b.provider,
-                     mapping=b.mapping, lat=b.lat, lon=b.lon, progress=False)
+        ingest_files(
+            store,
+            b.paths(),
+            site=b.site,
+            kind=b.kind,
+            provider=b.provider,
+            mapping=b.mapping,
+            lat=b.lat,
+            lon=b.lon,
+            progress=False,
+        )
     finally:
         store.close()
     return root
@@ -82,16 +91,23 @@ def test_every_command_has_a_runnable_example_in_its_help():
     for path, _ in _all_commands():
         res = CliRunner().invoke(cli, [*path, "--help"])
         assert res.exit_code == 0, (path, res.output)
-        examples = [ln.strip() for ln in res.output.splitlines()
-                    if ln.strip().startswith(f"wxops {path[0]}") or
-                    re.match(r"^\s+wxops(\s+--db\s+\S+)?\s+" + re.escape(path[0]), ln)]
+        examples = [
+            ln.strip()
+            for ln in res.output.splitlines()
+            if ln.strip().startswith(f"wxops {path[0]}")
+            or re.match(r"^\s+wxops(\s+--db\s+\S+)?\s+" + re.escape(path[0]), ln)
+        ]
         if not examples:
             missing.append(" ".join(path))
     assert not missing, f"commands without an example in --help: {missing}"
 
 
 def test_every_command_is_in_the_readme():
-    missing = [" ".join(path) for path, _ in _all_commands()
-               if not re.search(r"wxops(\s+--db\s+\S+)?\s+" + r"\s+".join(map(re.escape, path)) + r"\b",
-                                README)]
+    missing = [
+        " ".join(path)
+        for path, _ in _all_commands()
+        if not re.search(
+            r"wxops(\s+--db\s+\S+)?\s+" + r"\s+".join(map(re.escape, path)) + r"\b", README
+        )
+    ]
     assert not missing, f"commands the README does not mention: {missing}"

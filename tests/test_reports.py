@@ -23,13 +23,21 @@ NOW = "1979-12-15T14:00:00Z"
 
 
 def _ingest_bundled(store) -> None:
+    from wxops.bundled import BUNDLED
     from wxops.weather.ingest import ingest_files
 
-    from wxops.bundled import BUNDLED
-
     for b in BUNDLED:
-        ingest_files(store, b.paths(), site=b.site, kind=b.kind, provider=b.provider,
-                     mapping=b.mapping, lat=b.lat, lon=b.lon, progress=False)
+        ingest_files(
+            store,
+            b.paths(),
+            site=b.site,
+            kind=b.kind,
+            provider=b.provider,
+            mapping=b.mapping,
+            lat=b.lat,
+            lon=b.lon,
+            progress=False,
+        )
 
 
 @pytest.fixture(scope="session")
@@ -42,8 +50,12 @@ def rstore(tmp_path_factory):
     d = tmp_path_factory.mktemp("reports")
     store = Store(d / "r.duckdb")
     _ingest_bundled(store)
-    fc = hindcast_as_forecast(store.series("nora10"), ["1979-12-15T06:00Z", "1979-12-15T12:00Z"],
-                              horizon_h=72, variables=["hs", "tp", "wind_speed"])
+    fc = hindcast_as_forecast(
+        store.series("nora10"),
+        ["1979-12-15T06:00Z", "1979-12-15T12:00Z"],
+        horizon_h=72,
+        variables=["hs", "tp", "wind_speed"],
+    )
     fc.drop(columns=["source", "lead_h"], errors="ignore").to_csv(d / "fc.csv", index=False)
     ingest_files(store, [d / "fc.csv"], site="nora10", kind="forecast", progress=False)
     yield store
@@ -54,13 +66,21 @@ def rstore(tmp_path_factory):
 def config_path(tmp_path_factory) -> Path:
     """The example config with absolute paths and a second (Tp) limit table."""
     d = tmp_path_factory.mktemp("cfg")
-    (d / "rov.csv").write_text("# name: ROV launch\ntp,hs_max\n4,1.2\n6,1.8\n8,2.2\n12,2.4\n16,2.0\n")
+    (d / "rov.csv").write_text(
+        "# name: ROV launch\ntp,hs_max\n4,1.2\n6,1.8\n8,2.2\n12,2.4\n16,2.0\n"
+    )
     text = (EXAMPLES / "report.toml").read_text()
-    for f in ("limit_crane_tip.csv", "network_module_lift.toml", "network_campaign.toml",
-              "operation_spool_lift.toml"):
+    for f in (
+        "limit_crane_tip.csv",
+        "network_module_lift.toml",
+        "network_campaign.toml",
+        "operation_spool_lift.toml",
+    ):
         text = text.replace(f'"{f}"', f'"{(EXAMPLES / f).as_posix()}"')
-    text = text.replace(f'"{(EXAMPLES / "limit_crane_tip.csv").as_posix()}"]',
-                        f'"{(EXAMPLES / "limit_crane_tip.csv").as_posix()}", "{(d / "rov.csv").as_posix()}"]')
+    text = text.replace(
+        f'"{(EXAMPLES / "limit_crane_tip.csv").as_posix()}"]',
+        f'"{(EXAMPLES / "limit_crane_tip.csv").as_posix()}", "{(d / "rov.csv").as_posix()}"]',
+    )
     text = text.replace('# table_8_1_by = "month"', 'table_8_1_by = "month"')  # on request
     assert '\ntable_8_1_by = "month"' in text
     p = d / "report.toml"
@@ -106,14 +126,20 @@ def _table(report, section: str, name: str):
     for t in report.section(section).tables:
         if t.name == name:
             return t
-    raise AssertionError(f"no table {name!r} in {section}: {[t.name for t in report.section(section).tables]}")
+    raise AssertionError(
+        f"no table {name!r} in {section}: {[t.name for t in report.section(section).tables]}"
+    )
 
 
 # ---------------------------------------------------------------- structure
 
+
 def test_every_configured_section_present_and_ok(report, page, cfg):
-    assert [s.key for s in report.sections] == ["summary"] + cfg.names() == \
-        ["summary", "data", "climate", "scatter", "persistence", "campaign", "gonogo"]
+    assert (
+        [s.key for s in report.sections]
+        == ["summary"] + cfg.names()
+        == ["summary", "data", "climate", "scatter", "persistence", "campaign", "gonogo"]
+    )
     assert report.failed() == []
     for s in report.sections:
         assert f'id="sec-{s.anchor}"' in page
@@ -131,7 +157,16 @@ def test_registry_is_the_one_list_of_sections(cfg):
 
     specs = all_specs()
     assert list(specs) == list(SECTIONS) == list(builders()) == list(SECTION_KEYS)
-    assert SECTIONS == ("data", "climate", "scatter", "persistence", "campaign", "gonogo", "verify", "regional")
+    assert SECTIONS == (
+        "data",
+        "climate",
+        "scatter",
+        "persistence",
+        "campaign",
+        "gonogo",
+        "verify",
+        "regional",
+    )
     assert specs["persistence"].choices == {"mode": MODES, "weibull": METHODS}
     assert specs["campaign"].choices["by"] is BY
     for name, sp in specs.items():
@@ -157,7 +192,8 @@ def test_a_new_section_is_one_module(tmp_path, monkeypatch, rstore):
         "    s = Section('zz_hs_max', '')\n"
         "    top = ctx.series['hs'].nlargest(int(cfg['top']))\n"
         "    s.tables.append(Table('top', 'Largest Hs [m]', top.to_frame('hs_m')))\n"
-        "    return s\n")
+        "    return s\n"
+    )
     monkeypatch.setattr(pkg, "__path__", [*pkg.__path__, str(tmp_path)])
     monkeypatch.setattr(registry, "_SPECS", None)
     monkeypatch.syspath_prepend(str(tmp_path))
@@ -195,15 +231,19 @@ def test_figures_embedded_and_decode(report, page):
 
 
 def test_no_external_urls_or_scripts(page):
-    assert not re.search(r"""(?:src|href)\s*=\s*["']?\s*(?:[a-z]+:)?//""", page, flags=re.IGNORECASE)
+    assert not re.search(
+        r"""(?:src|href)\s*=\s*["']?\s*(?:[a-z]+:)?//""", page, flags=re.IGNORECASE
+    )
     assert not re.search(r"""(?:src|href)\s*=\s*["']?\s*https?:""", page, flags=re.IGNORECASE)
     assert not re.search(r"url\(\s*['\"]?\s*(?:https?:)?//", page, flags=re.IGNORECASE)
     assert "<script" not in page.lower() and "<link" not in page.lower() and "@import" not in page
     for ref in re.findall(r"""(?:src|href)\s*=\s*["']([^"']*)""", page):
         assert ref.startswith(("#", "data:image/png;base64,")), ref  # anchors, embedded images
     # no URL at all but the SVG/XLink namespace names (identifiers, never fetched)
-    assert set(re.findall(r"https?://[^\s\"'<>]*", page)) == {"http://www.w3.org/2000/svg",
-                                                            "http://www.w3.org/1999/xlink"}
+    assert set(re.findall(r"https?://[^\s\"'<>]*", page)) == {
+        "http://www.w3.org/2000/svg",
+        "http://www.w3.org/1999/xlink",
+    }
 
 
 def test_html_is_deterministic(report, page):
@@ -211,6 +251,7 @@ def test_html_is_deterministic(report, page):
 
 
 # ---------------------------------------------------------------- data
+
 
 def test_data_tables_equal_site_info(report, rstore):
     from wxops.weather.info import site_info
@@ -259,12 +300,17 @@ def test_record_length_warning_in_place(store, series, tmp_path):
 
 # ---------------------------------------------------------------- climate
 
+
 def test_climate_return_levels_equal_extremes(report, series, cfg):
     from wxops.weather.extremes import return_levels
 
     rps = cfg.section("climate")["return_periods_y"]
-    want = pd.concat([return_levels(series, "hs", by="all", return_periods=rps),
-                      return_levels(series, "hs", by="season", return_periods=rps)])
+    want = pd.concat(
+        [
+            return_levels(series, "hs", by="all", return_periods=rps),
+            return_levels(series, "hs", by="season", return_periods=rps),
+        ]
+    )
     wide = _table(report, "climate", "return_hs").frame
     for _, r in want.iterrows():
         got = wide.loc[r["period"], f"hs_{r['return_period_y']:g}y"]
@@ -275,6 +321,7 @@ def test_climate_return_levels_equal_extremes(report, series, cfg):
 
 
 # ---------------------------------------------------------------- scatter
+
 
 def test_scatter_table_8_1_equals_scatter_diagram(report, series):
     from wxops.operability.scatter import scatter_diagram
@@ -304,17 +351,33 @@ def test_table_8_2_equals_operability(report, series, cfg):
 
     tables = [cfg.loaded[str(p)] for p in cfg.section("scatter")["limits"]]
     res = operability(series, tables, by="month", method="both")
-    pd.testing.assert_frame_equal(_table(report, "scatter", "table_8_2").frame,
-                                  table_8_2(res, method="series", period="all"))
+    pd.testing.assert_frame_equal(
+        _table(report, "scatter", "table_8_2").frame, table_8_2(res, method="series", period="all")
+    )
     wide = _table(report, "scatter", "operability_by_month").frame
     for _, r in res.iterrows():
-        assert wide.loc[r["period"], f"{r['limit']}: operability % ({r['method']})"] == \
-            pytest.approx(100.0 * r["operability"])
-    assert list(wide.index) == ["Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep",
-                                "Oct", "Nov", "Dec", "all"]
+        assert wide.loc[
+            r["period"], f"{r['limit']}: operability % ({r['method']})"
+        ] == pytest.approx(100.0 * r["operability"])
+    assert list(wide.index) == [
+        "Jan",
+        "Feb",
+        "Mar",
+        "Apr",
+        "May",
+        "Jun",
+        "Jul",
+        "Aug",
+        "Sep",
+        "Oct",
+        "Nov",
+        "Dec",
+        "all",
+    ]
 
 
 # ---------------------------------------------------------------- persistence
+
 
 def test_persistence_tables_equal_analysis(report, series, cfg):
     from wxops.weather.persistence import persistence_table
@@ -333,9 +396,12 @@ def test_persistence_tables_equal_analysis(report, series, cfg):
         pw = _table(report, "persistence", f"p_window_{crit}").frame
         wait = _table(report, "persistence", f"waiting_{crit}").frame
         for _, r in w.iterrows():
-            assert pw.loc[r["period"], f"p_window_{r['duration_h']:g}h"] == pytest.approx(r["p_window"])
-            assert wait.loc[r["period"], f"wait {r['duration_h']:g}h P90 [h]"] == \
-                pytest.approx(r["wait_p90_h"], nan_ok=True)
+            assert pw.loc[r["period"], f"p_window_{r['duration_h']:g}h"] == pytest.approx(
+                r["p_window"]
+            )
+            assert wait.loc[r["period"], f"wait {r['duration_h']:g}h P90 [h]"] == pytest.approx(
+                r["wait_p90_h"], nan_ok=True
+            )
 
 
 def test_calm_histogram_uses_complete_events(series):
@@ -350,6 +416,7 @@ def test_calm_histogram_uses_complete_events(series):
 
 # ---------------------------------------------------------------- campaign
 
+
 def test_campaign_table_equals_simulation(report, series, cfg):
     from wxops.activities.aggregate import summarise
     from wxops.activities.simulate import simulate
@@ -358,20 +425,28 @@ def test_campaign_table_equals_simulation(report, series, cfg):
     cc = cfg.section("campaign")
     net = cfg.loaded[str(cc["networks"][0])]
     res = simulate(series, net, starts=select_starts(series.index, "daily"))
-    want = pd.concat([summarise(res, by="month", deadline_h=cc["deadline_h"]),
-                      summarise(res, by="all", deadline_h=cc["deadline_h"])], ignore_index=True)
+    want = pd.concat(
+        [
+            summarise(res, by="month", deadline_h=cc["deadline_h"]),
+            summarise(res, by="all", deadline_h=cc["deadline_h"]),
+        ],
+        ignore_index=True,
+    )
     got = _table(report, "campaign", f"{net.name}_by_month").frame
     pd.testing.assert_frame_equal(got, want)
     med = _table(report, "campaign", f"{net.name}_median_start")
     ok = ~res.censored
     p50 = np.percentile(res.duration_h[ok], 50)
-    dur = (med.frame["activity_end"].max() - med.frame["activity_start"].min()) / pd.Timedelta(hours=1)
+    dur = (med.frame["activity_end"].max() - med.frame["activity_start"].min()) / pd.Timedelta(
+        hours=1
+    )
     assert abs(dur - p50) <= np.min(np.abs(res.duration_h[ok] - p50)) + 1e-9
     # percentiles, exceedance, median-case Gantt and the probabilistic schedule (METHODS 8)
     assert len(report.section("campaign").figures) == 4 * len(cc["networks"])
 
 
 # ---------------------------------------------------------------- go/no-go
+
 
 def test_gonogo_equals_decide(report, rstore, cfg):
     from wxops.activities.gonogo import decide
@@ -406,6 +481,7 @@ def test_render_gonogo_page(rstore, cfg):
 
 def test_gonogo_figure_legend_beside_the_data_with_units(rstore, cfg, repo_root):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
+
     from wxops.activities.gonogo import decide
     from wxops.activities.gonogo_operation import load_operation
     from wxops.reports.plots_gonogo import forecast_figure
@@ -415,9 +491,14 @@ def test_gonogo_figure_legend_beside_the_data_with_units(rstore, cfg, repo_root)
     d = decide(op, fc, now=pd.Timestamp(NOW))
     fig = forecast_figure(d, fc, "caption")
     FigureCanvasAgg(fig).draw()
-    texts = {ax.get_ylabel(): [t.get_text() for t in ax.get_legend().get_texts()] for ax in fig.axes}
+    texts = {
+        ax.get_ylabel(): [t.get_text() for t in ax.get_legend().get_texts()] for ax in fig.axes
+    }
     assert "OP_WF 1.919 m" in texts["Hs [m]"] and "OP_LIM 2.5 m" in texts["Hs [m]"]
-    assert "OP_WF 12.75 m/s" in texts["wind speed [m/s]"] and "forecast wind speed" in texts["wind speed [m/s]"]
+    assert (
+        "OP_WF 12.75 m/s" in texts["wind speed [m/s]"]
+        and "forecast wind speed" in texts["wind speed [m/s]"]
+    )
     for ax in fig.axes:  # the legend sits right of the plotting area: it hides no forecast value
         assert ax.get_legend().get_window_extent().x0 >= ax.get_window_extent().x1
     assert fig.get_suptitle().startswith("spool lift: NO-GO for the start 1979-12-16 00:00 UTC")
@@ -436,20 +517,35 @@ def test_gonogo_figure_legend_beside_the_data_with_units(rstore, cfg, repo_root)
 
 def test_return_level_figure_names_its_band(report):
     fig = next(f for f in report.section("climate").figures if f.name == "return_hs").figure
-    assert fig.axes[0].get_title() == "Return-period Hs by season (shaded: 90 % confidence interval)"
-    assert fig.axes[0].get_xlabel() == "return period [years]" and fig.axes[0].get_ylabel() == "Hs [m]"
+    assert (
+        fig.axes[0].get_title() == "Return-period Hs by season (shaded: 90 % confidence interval)"
+    )
+    assert (
+        fig.axes[0].get_xlabel() == "return period [years]" and fig.axes[0].get_ylabel() == "Hs [m]"
+    )
 
 
 def test_caption_names_kind_and_dataset_once():
     from wxops.reports.build import caption_for
 
-    info = {"site": "nora10", "kind": "hindcast", "dataset": "hindcast", "start": "1958-01-01T00:00:00Z",
-            "end": "1979-12-31T21:00:00Z", "years": 22.0, "step_h": 3.0}
-    assert caption_for(info) == "nora10 \u00b7 hindcast \u00b7 1958-01-01 to 1979-12-31 (22.0 y) \u00b7 step 3 h"
+    info = {
+        "site": "nora10",
+        "kind": "hindcast",
+        "dataset": "hindcast",
+        "start": "1958-01-01T00:00:00Z",
+        "end": "1979-12-31T21:00:00Z",
+        "years": 22.0,
+        "step_h": 3.0,
+    }
+    assert (
+        caption_for(info)
+        == "nora10 \u00b7 hindcast \u00b7 1958-01-01 to 1979-12-31 (22.0 y) \u00b7 step 3 h"
+    )
     assert "hindcast nora10" in caption_for({**info, "dataset": "nora10"})
 
 
 # ---------------------------------------------------------------- exports
+
 
 def test_excel_workbook_has_every_table(report, workbook):
     from wxops.reports.tables import table_names
@@ -467,8 +563,9 @@ def test_excel_workbook_has_every_table(report, workbook):
             j = list(frame.columns).index(num[0])
             col = [ws.cell(row=i + 2, column=j + 1).value for i in range(len(frame))]
             want = frame[num[0]].to_numpy(dtype=float)
-            np.testing.assert_allclose(np.array([np.nan if v is None else v for v in col], float),
-                                       want, rtol=1e-12)
+            np.testing.assert_allclose(
+                np.array([np.nan if v is None else v for v in col], float), want, rtol=1e-12
+            )
     # shaded operable cells are filled in the sheet too
     t = _table(report, "scatter", "table_8_1_crane tip 1.0 m")
     ws = wb[names[[x for _, x in report.tables()].index(t)]]
@@ -489,8 +586,9 @@ def test_pdf_page_plan_matches_document(rstore):
     from wxops.reports.build import build_report
     from wxops.reports.pdf import page_plan
 
-    rep = build_report(rstore, "ndbc44007", {"data": {}, "scatter": {"period": "tz",
-                                                                     "diagrams_by": ["season"]}})
+    rep = build_report(
+        rstore, "ndbc44007", {"data": {}, "scatter": {"period": "tz", "diagrams_by": ["season"]}}
+    )
     pdf = rep.pdf()
     assert pdf.startswith(b"%PDF")
     n_pages = len(re.findall(rb"/Type\s*/Page\b(?!s)", pdf))
@@ -509,8 +607,9 @@ def test_monthly_tables_8_1_with_operable_cells(report, series, cfg):
     from wxops.reports.sections.scatter import operable_cells
 
     whole = scatter_diagram(series, period="tp")
-    by_month = scatter_diagram(series, period="tp", by="month", hs_edges=whole.hs_edges,
-                               t_edges=whole.t_edges)
+    by_month = scatter_diagram(
+        series, period="tp", by="month", hs_edges=whole.hs_edges, t_edges=whole.t_edges
+    )
     crane = cfg.loaded[str(cfg.section("scatter")["limits"][0])]
     cells = operable_cells(whole, crane)
     total = 0
@@ -534,6 +633,7 @@ def test_monthly_tables_8_1_with_operable_cells(report, series, cfg):
 
 def test_persistence_per_month_table_and_ks(report, series, cfg):
     from scipy import stats
+
     from wxops.reports.sections.persistence import calm_durations
     from wxops.weather.persistence import persistence_table
 
@@ -598,8 +698,9 @@ def test_exceedance_panels_per_season_and_wow_p50_visible(report):
     bx = perc.axes[1]
     p90, p50 = bx.containers[0], bx.containers[1]
     # the narrower P50 bar is drawn in front of the P90 one, never hidden behind it
-    assert all(b.get_width() < a.get_width() and b.get_zorder() >= a.get_zorder()
-               for a, b in zip(p90, p50))
+    assert all(
+        b.get_width() < a.get_width() and b.get_zorder() >= a.get_zorder() for a, b in zip(p90, p50)
+    )
     assert all(b.get_height() <= a.get_height() + 1e-9 for a, b in zip(p90, p50))
 
 
@@ -613,19 +714,27 @@ def test_summary_page_numbers_equal_the_sections(report, page, series, cfg):
     assert s.key == "summary"
     head = _table(report, "summary", "headlines").frame
     net = cfg.loaded[str(cfg.section("campaign")["networks"][0])]
-    best = rank_campaign(simulate(series, net, starts=select_starts(series.index, "daily")),
-                         by="month").iloc[0]
+    best = rank_campaign(
+        simulate(series, net, starts=select_starts(series.index, "daily")), by="month"
+    ).iloc[0]
     v = head.loc[f"best start month, {net.name}", "value"]
-    assert v == f"{best['period']}: P50 {best['p50_h'] / 24:.1f} days, P90 {best['p90_h'] / 24:.1f} days"
+    assert (
+        v
+        == f"{best['period']}: P50 {best['p50_h'] / 24:.1f} days, P90 {best['p90_h'] / 24:.1f} days"
+    )
     t82 = _table(report, "scatter", "table_8_2").frame
     for _, r in t82.iterrows():
-        assert head.loc[f"operability for the year, {r['criterion']}", "value"] == \
-            f"{r['operability_pct']:.1f} % of the time"
+        assert (
+            head.loc[f"operability for the year, {r['criterion']}", "value"]
+            == f"{r['operability_pct']:.1f} % of the time"
+        )
     w = window_table(series, "hs < 2", [24], by="month")
     w = w[w["period"] != "all"]
     worst, best = w.loc[w["wait_p90_h"].idxmax()], w.loc[w["wait_p90_h"].idxmin()]
-    assert head.loc["24 h window, P90 wait, hs < 2", "value"] == \
-        f"worst {worst['period']} {worst['wait_p90_h']:.0f} h, best {best['period']} {best['wait_p90_h']:.0f} h"
+    assert (
+        head.loc["24 h window, P90 wait, hs < 2", "value"]
+        == f"worst {worst['period']} {worst['wait_p90_h']:.0f} h, best {best['period']} {best['wait_p90_h']:.0f} h"
+    )
     basis = _table(report, "summary", "data_basis").frame["value"]
     assert basis["time step"] == "3 h" and basis["segments"] == "1 runs of usable steps"
     assert basis["hs missing"] == "0.0 % of the steps"
@@ -644,6 +753,7 @@ def test_hs_exceedance_reaches_the_record_maximum(report, series):
 
 # ---------------------------------------------------------------- issue 16: form
 
+
 def test_one_number_format_per_column_no_exponent(report):
     from wxops.reports.cells import frame_rows
 
@@ -657,13 +767,19 @@ def test_one_number_format_per_column_no_exponent(report):
             if f[c].dtype.kind != "f":
                 continue
             cells = [r[j + off] for r in body if r[j + off] not in ("", "\u2013", "\u221e")]
-            assert not any("e+" in x or "e-" in x or "," in x for x in cells), (t.name, c, cells[:5])
+            assert not any("e+" in x or "e-" in x or "," in x for x in cells), (
+                t.name,
+                c,
+                cells[:5],
+            )
             decimals = {len(x.split(".")[1]) if "." in x else 0 for x in cells}
             assert len(decimals) <= 1, (sec.key, t.name, c, cells[:8])
 
 
 def test_activity_times_always_show_the_hour(report, page):
-    t = next(t for s, t in report.tables() if t.name.endswith("_median_start") and not t.export_only)
+    t = next(
+        t for s, t in report.tables() if t.name.endswith("_median_start") and not t.export_only
+    )
     from wxops.reports.cells import frame_rows
 
     _, body = frame_rows(t.frame, t.floatfmt, False)

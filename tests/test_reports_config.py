@@ -15,13 +15,14 @@ EXAMPLES = REPO / "data" / "examples"
 
 def _small_db(path: Path, tmp: Path) -> Path:
     """A 2-year hourly hs/tz site 'buoy' (real NDBC 44007 values, 1996-1997)."""
+    from wxops.bundled import BUNDLED
     from wxops.weather.ingest import ingest_files
     from wxops.weather.store import Store
-    from wxops.bundled import BUNDLED
 
     ndbc = next(b for b in BUNDLED if b.site == "ndbc44007")
-    raw = pd.read_csv(ndbc.paths()[0], sep=";", skiprows=1, names=["time", "hs", "tz"],
-                      skipinitialspace=True)
+    raw = pd.read_csv(
+        ndbc.paths()[0], sep=";", skiprows=1, names=["time", "hs", "tz"], skipinitialspace=True
+    )
     raw["time"] = pd.to_datetime(raw["time"].str.strip(), format="%Y-%m-%d-%H", utc=True)
     raw = raw[raw["time"] < "1998-01-01"]
     raw.to_csv(tmp / "buoy.csv", index=False)
@@ -66,13 +67,23 @@ networks = ["missing_network.toml"]
     with pytest.raises(ConfigError) as e:
         load_config(tmp_path / "r.toml")
     msg = str(e.value)
-    for part in ["r.toml", "title: expected text", "climat: unknown section",
-                 "scatter.period: 'hz' is not one of tz, tp", "scatter.limits[0]: file",
-                 "nope.csv' not found", "scatter.limits[1]: expected a file path",
-                 "scatter.colour: unknown option", "persistence.durations_h[1]: expected a number >0",
-                 "persistence.criteria[0]:", "unknown variable 'fog'", "persistence.criteria[1]:",
-                 "campaign.networks[0]: file", "missing_network.toml' not found",
-                 "gonogo.operations: missing"]:
+    for part in [
+        "r.toml",
+        "title: expected text",
+        "climat: unknown section",
+        "scatter.period: 'hz' is not one of tz, tp",
+        "scatter.limits[0]: file",
+        "nope.csv' not found",
+        "scatter.limits[1]: expected a file path",
+        "scatter.colour: unknown option",
+        "persistence.durations_h[1]: expected a number >0",
+        "persistence.criteria[0]:",
+        "unknown variable 'fog'",
+        "persistence.criteria[1]:",
+        "campaign.networks[0]: file",
+        "missing_network.toml' not found",
+        "gonogo.operations: missing",
+    ]:
         assert part in msg, part
     assert msg.count("\n  ") == 11 and "11 problem(s)" in msg  # one line per problem
 
@@ -83,7 +94,9 @@ def test_invalid_limit_table_and_network_named(tmp_path):
 
     (tmp_path / "bad.csv").write_text("tz,hs_max\n5,1.0\n4,1.2\n")
     (tmp_path / "net.toml").write_text('name = "n"\n[[activity]]\nname = "a"\nduration_h = -1\n')
-    (tmp_path / "r.toml").write_text('[scatter]\nlimits = ["bad.csv"]\n[campaign]\nnetworks = ["net.toml"]\n')
+    (tmp_path / "r.toml").write_text(
+        '[scatter]\nlimits = ["bad.csv"]\n[campaign]\nnetworks = ["net.toml"]\n'
+    )
     with pytest.raises(ConfigError) as e:
         load_config(tmp_path / "r.toml")
     msg = str(e.value)
@@ -106,9 +119,12 @@ def test_site_lacking_variables(db):
     from wxops.weather.errors import ConfigError
     from wxops.weather.store import Store
 
-    cfg = {"data": {}, "climate": {"variables": ["hs", "wind_speed"]},
-           "campaign": {"networks": [str(EXAMPLES / "network_module_lift.toml")]},
-           "persistence": {"criteria": ["wind_speed < 10"], "thresholds_hs_m": [1.0, 2.0]}}
+    cfg = {
+        "data": {},
+        "climate": {"variables": ["hs", "wind_speed"]},
+        "campaign": {"networks": [str(EXAMPLES / "network_module_lift.toml")]},
+        "persistence": {"criteria": ["wind_speed < 10"], "thresholds_hs_m": [1.0, 2.0]},
+    }
     with Store(db, read_only=True) as s:
         with pytest.raises(ConfigError) as e:
             build_report(s, "buoy", cfg)
@@ -145,27 +161,60 @@ def test_runtime_failure_shown_in_place_with_keep_going(db):
 def test_cli_report_html_pdf_xlsx(db, tmp_path):
     from wxops.cli import cli
 
-    (tmp_path / "r.toml").write_text(f'[data]\n[scatter]\nperiod = "tz"\nlimits = ["{EXAMPLES / "limit_crane_tip.csv"}"]\n')
+    (tmp_path / "r.toml").write_text(
+        f'[data]\n[scatter]\nperiod = "tz"\nlimits = ["{EXAMPLES / "limit_crane_tip.csv"}"]\n'
+    )
     out = tmp_path / "rep.html"
-    r = CliRunner().invoke(cli, ["--db", str(db), "report", "buoy", "--config", str(tmp_path / "r.toml"),
-                                 "--out", str(out), "--out", str(tmp_path / "rep.pdf"),
-                                 "--tables", str(tmp_path / "t.xlsx")])
+    r = CliRunner().invoke(
+        cli,
+        [
+            "--db",
+            str(db),
+            "report",
+            "buoy",
+            "--config",
+            str(tmp_path / "r.toml"),
+            "--out",
+            str(out),
+            "--out",
+            str(tmp_path / "rep.pdf"),
+            "--tables",
+            str(tmp_path / "t.xlsx"),
+        ],
+    )
     assert r.exit_code == 0, r.output
     assert f"wrote {out} (3 sections)" in r.output  # the summary, data, scatter
     assert out.read_text().startswith("<!DOCTYPE html>")
     assert (tmp_path / "rep.pdf").read_bytes().startswith(b"%PDF")
     assert (tmp_path / "t.xlsx").stat().st_size > 0
-    r = CliRunner().invoke(cli, ["--db", str(db), "report", "buoy", "--config", str(tmp_path / "r.toml"),
-                                 "--out", str(out), "--tables", str(tmp_path / "csv")])
+    r = CliRunner().invoke(
+        cli,
+        [
+            "--db",
+            str(db),
+            "report",
+            "buoy",
+            "--config",
+            str(tmp_path / "r.toml"),
+            "--out",
+            str(out),
+            "--tables",
+            str(tmp_path / "csv"),
+        ],
+    )
     assert r.exit_code == 0, r.output
-    assert {p.name for p in (tmp_path / "csv").iterdir()} >= {"scatter_table_8_2.csv", "data_coverage.csv"}
+    assert {p.name for p in (tmp_path / "csv").iterdir()} >= {
+        "scatter_table_8_2.csv",
+        "data_coverage.csv",
+    }
 
 
 def test_cli_errors_exit_1(db, tmp_path):
     from wxops.cli import cli
 
     (tmp_path / "r.toml").write_text(
-        f'[data]\n[campaign]\nnetworks = ["{EXAMPLES / "network_module_lift.toml"}"]\n')
+        f'[data]\n[campaign]\nnetworks = ["{EXAMPLES / "network_module_lift.toml"}"]\n'
+    )
     args = ["--db", str(db), "report", "buoy", "--config", str(tmp_path / "r.toml")]
     r = CliRunner().invoke(cli, args + ["--out", str(tmp_path / "x.html")])
     assert r.exit_code == 1
@@ -209,9 +258,14 @@ def test_cell_formatting():
     assert excel_value(pd.Timestamp("2020-01-02T03:00Z")).tzinfo is None
     from wxops.reports.cells import frame_rows
 
-    f = pd.DataFrame({"a": [0.0, 0.001, np.nan], "b": [0, 2, 0]}, index=pd.Index(["x", "y", "z"], name="hs"))
-    assert frame_rows(f, "{:.2f}", True, zero_blank=True)[1] == [["x", "", ""], ["y", "0.00", "2"],
-                                                                 ["z", "\u2013", ""]]
+    f = pd.DataFrame(
+        {"a": [0.0, 0.001, np.nan], "b": [0, 2, 0]}, index=pd.Index(["x", "y", "z"], name="hs")
+    )
+    assert frame_rows(f, "{:.2f}", True, zero_blank=True)[1] == [
+        ["x", "", ""],
+        ["y", "0.00", "2"],
+        ["z", "\u2013", ""],
+    ]
     assert frame_rows(f, "{:.2f}", True)[1][0] == ["x", "0.00", "0"]  # default: zeros shown
 
 
@@ -223,12 +277,21 @@ def test_operable_cells_brute_force():
     rng = np.random.default_rng(5)
     for k in range(20):
         per = np.cumsum(rng.uniform(0.5, 2.0, 6)) + 3
-        table = LimitTable(name="t", period_variable=["tz", "tp"][k % 2], periods_s=per,
-                           hs_max_m=rng.uniform(0.5, 4.0, 6))
+        table = LimitTable(
+            name="t",
+            period_variable=["tz", "tp"][k % 2],
+            periods_s=per,
+            hs_max_m=rng.uniform(0.5, 4.0, 6),
+        )
         he, te = np.arange(0, 6.5, 0.5), np.arange(2.0, 20.0, 1.0)
-        diag = ScatterDiagram(period_variable="tp", hs_edges=he, t_edges=te,
-                              counts=np.zeros((1, 1, he.size - 1, te.size - 1), int), groups=["all"],
-                              by="all")
+        diag = ScatterDiagram(
+            period_variable="tp",
+            hs_edges=he,
+            t_edges=te,
+            counts=np.zeros((1, 1, he.size - 1, te.size - 1), int),
+            groups=["all"],
+            by="all",
+        )
         f = conversion_factor(table.period_variable, "tp")
         want = np.zeros((he.size - 1, te.size - 1), bool)
         for i in range(he.size - 1):
@@ -252,13 +315,26 @@ def test_keep_going_renders_past_config_problems(db, tmp_path):
 
     (tmp_path / "r.toml").write_text(
         '[data]\n[wind_rose]\n[scatter]\nperiod = "tz"\nlimits = ["no_such_table.csv"]\n'
-        '[campaign]\nnetworks = ["missing.toml"]\n')
-    args = ["--db", str(db), "report", "buoy", "--config", str(tmp_path / "r.toml"),
-            "--out", str(tmp_path / "x.html")]
+        '[campaign]\nnetworks = ["missing.toml"]\n'
+    )
+    args = [
+        "--db",
+        str(db),
+        "report",
+        "buoy",
+        "--config",
+        str(tmp_path / "r.toml"),
+        "--out",
+        str(tmp_path / "x.html"),
+    ]
     r = CliRunner().invoke(cli, args)
     assert r.exit_code == 1 and not (tmp_path / "x.html").exists()
-    for part in ("wind_rose: unknown section", "scatter.limits[0]: file", "no_such_table.csv",
-                 "campaign.networks[0]: file"):
+    for part in (
+        "wind_rose: unknown section",
+        "scatter.limits[0]: file",
+        "no_such_table.csv",
+        "campaign.networks[0]: file",
+    ):
         assert part in r.output, part
     r = CliRunner().invoke(cli, args + ["--keep-going"])
     assert r.exit_code == 1 and "3 section(s) failed" in r.output

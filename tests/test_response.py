@@ -60,7 +60,8 @@ def test_jonswap_rao_by_heading_and_convention(tmp_path):
     # wide form in the WAMIT convention (propagation direction, 180 = head seas); RAO only below 0.1 Hz
     text = "f_hz,0,90,180\n" + "\n".join(
         f"{f:.4f},{1.0 if f < 0.1 else 0.0},{2.0 if f < 0.1 else 0.0},{0.5 if f < 0.1 else 0.0}"
-        for f in np.linspace(0.005, 1.5, 400))
+        for f in np.linspace(0.005, 1.5, 400)
+    )
     rao = read_rao(_write(tmp_path, text), convention="wamit")
     np.testing.assert_allclose(rao.headings_deg, [0.0, 90.0, 180.0])  # 180 -> 0 (head), 0 -> 180
     np.testing.assert_allclose(rao.amplitude[:, 0], [0.5, 2.0, 1.0])

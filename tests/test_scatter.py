@@ -30,8 +30,13 @@ def read_a(real_data) -> pd.DataFrame:
 
 
 @settings(max_examples=50, deadline=None)
-@given(st.lists(st.tuples(st.one_of(st.floats(0, 8), st.just(float("nan"))), st.floats(2, 14)),
-                min_size=1, max_size=400))
+@given(
+    st.lists(
+        st.tuples(st.one_of(st.floats(0, 8), st.just(float("nan"))), st.floats(2, 14)),
+        min_size=1,
+        max_size=400,
+    )
+)
 def test_counts_match_plain_loop(samples):
     hs = [s[0] for s in samples]
     tz = [s[1] for s in samples]
@@ -55,7 +60,15 @@ def test_counts_match_plain_loop(samples):
 
 def test_cell_convention_left_closed():
     e = np.array([0.0, 0.5, 1.0])
-    assert bin_index(np.array([0.0, 0.4999, 0.5, 0.9999, 1.0, -0.1, np.nan]), e).tolist() == [0, 0, 1, 1, -1, -1, -1]
+    assert bin_index(np.array([0.0, 0.4999, 0.5, 0.9999, 1.0, -0.1, np.nan]), e).tolist() == [
+        0,
+        0,
+        1,
+        1,
+        -1,
+        -1,
+        -1,
+    ]
     df = frame_from([0.5, 1.0, 1.0], [4.0, 5.0, 5.999])
     sd = scatter_diagram(df)
     # Hs edges start at 0; T edges at the whole second below the minimum; 1.0 m goes to 1.0-1.5
@@ -71,7 +84,14 @@ def test_given_edges_count_outside():
 
 
 def test_sectors_north_centred():
-    assert sector_codes(np.array([350.0, 22.4, 22.5, 359.99, 180.0, np.nan]), 8).tolist() == [0, 0, 1, 0, 4, -1]
+    assert sector_codes(np.array([350.0, 22.4, 22.5, 359.99, 180.0, np.nan]), 8).tolist() == [
+        0,
+        0,
+        1,
+        0,
+        4,
+        -1,
+    ]
     df = frame_from([1.0, 1.0, 1.0], [5.0, 5.0, 5.0])
     df["wave_dir"] = [10.0, 100.0, 200.0]
     sd = scatter_diagram(df, direction_sectors=4)
@@ -86,7 +106,9 @@ def test_period_conversion_and_groups():
     df = frame_from([1.0, 2.0], [7.0, 14.049]).rename(columns={"tz": "tp"})
     sd = scatter_diagram(df, period="tz")
     assert "Tz = Tp / 1.4049" in sd.note
-    tz = np.array([7.0, 14.049]) * 0.6673 + np.array([7.0, 14.049]) * (0.05037 - 0.006230 + 0.0003341)
+    tz = np.array([7.0, 14.049]) * 0.6673 + np.array([7.0, 14.049]) * (
+        0.05037 - 0.006230 + 0.0003341
+    )
     assert sd.t_edges[0] == np.floor(tz.min()) and sd.t_edges[-2] <= tz.max() < sd.t_edges[-1]
     years = scatter_diagram(frame_from([1.0] * 3, [5.0] * 3, freq="200D"), by="year")
     # 2001-01-01, 2001-07-20, 2002-02-05
@@ -124,9 +146,21 @@ def test_report_with_limit_curve(tmp_path):
 
 def test_report_table_by_sector_and_month_against_plain_count():
     # 6 steps over two months, directions in 4 sectors; the table has one block per (group, sector)
-    df = frame_from([0.2, 0.7, 0.7, 1.2, 0.2, 0.7], [5.5, 5.5, 6.5, 5.5, 5.5, 6.5], start="2001-01-31T21")
-    df.index = pd.DatetimeIndex(["2001-01-31T21", "2001-01-31T22", "2001-01-31T23",
-                                 "2001-02-01T00", "2001-02-01T01", "2001-02-01T02"], tz="UTC", name="time")
+    df = frame_from(
+        [0.2, 0.7, 0.7, 1.2, 0.2, 0.7], [5.5, 5.5, 6.5, 5.5, 5.5, 6.5], start="2001-01-31T21"
+    )
+    df.index = pd.DatetimeIndex(
+        [
+            "2001-01-31T21",
+            "2001-01-31T22",
+            "2001-01-31T23",
+            "2001-02-01T00",
+            "2001-02-01T01",
+            "2001-02-01T02",
+        ],
+        tz="UTC",
+        name="time",
+    )
     df["wave_dir"] = [0.0, 80.0, 100.0, 275.0, 10.0, 350.0]
     data, table = scatter_report(df, by="month", sectors=4)
     assert list(table.columns[:3]) == ["group", "sector_deg", "hs"]
@@ -146,4 +180,6 @@ def test_report_table_by_sector_and_month_against_plain_count():
     # joint probabilities within a month: the month's sectors and cells sum to 1
     _, table = scatter_report(df, by="month", sectors=4, values="probability")
     for g in months:
-        assert table[table["group"] == g].iloc[:, 3:].to_numpy(dtype=float).sum() == pytest.approx(1.0)
+        assert table[table["group"] == g].iloc[:, 3:].to_numpy(dtype=float).sum() == pytest.approx(
+            1.0
+        )

@@ -12,7 +12,11 @@ from wxops.weather.seasons import DEFAULT_SEASONS, parse_season, periods_for, sp
 
 def test_default_seasons():
     assert [(p.name, p.months) for p in DEFAULT_SEASONS] == [
-        ("DJF", (12, 1, 2)), ("MAM", (3, 4, 5)), ("JJA", (6, 7, 8)), ("SON", (9, 10, 11))]
+        ("DJF", (12, 1, 2)),
+        ("MAM", (3, 4, 5)),
+        ("JJA", (6, 7, 8)),
+        ("SON", (9, 10, 11)),
+    ]
 
 
 def test_parse_season_and_wrap():
@@ -56,6 +60,7 @@ def test_periods_for():
 
 
 def test_spread():
-    assert spread([1, 2, 3, 4, np.nan]) == pytest.approx(list(np.percentile([1, 2, 3, 4],
-                                                                            [10, 50, 90])))
+    assert spread([1, 2, 3, 4, np.nan]) == pytest.approx(
+        list(np.percentile([1, 2, 3, 4], [10, 50, 90]))
+    )
     assert np.isnan(spread([np.nan])[0])

@@ -15,18 +15,24 @@ import pandas as pd
 import pytest
 from click.testing import CliRunner
 
-from wxops.weather.hindcast_forecast import hindcast_as_forecast
-from wxops.weather.store import Store
 from wxops.cli import cli
 from wxops.service import run_job
 from wxops.service_config import load_service_config
+from wxops.weather.hindcast_forecast import hindcast_as_forecast
+from wxops.weather.store import Store
 
 REPO = Path(__file__).resolve().parents[1]
 
 
 def _nora10(real_data: Path) -> pd.DataFrame:
-    raw = pd.read_csv(real_data / "nora10" / "NORA_test.txt", sep=r"\s+", skiprows=4, header=None,
-                      usecols=[0, 1, 2, 3, 8, 16, 17], names=["y", "m", "d", "h", "wind_speed", "hs", "tp"])
+    raw = pd.read_csv(
+        real_data / "nora10" / "NORA_test.txt",
+        sep=r"\s+",
+        skiprows=4,
+        header=None,
+        usecols=[0, 1, 2, 3, 8, 16, 17],
+        names=["y", "m", "d", "h", "wind_speed", "hs", "tp"],
+    )
     t = pd.to_datetime(dict(year=raw.y, month=raw.m, day=raw.d, hour=raw.h), utc=True)
     return raw[["hs", "tp", "wind_speed"]].set_index(pd.DatetimeIndex(t, name="time"))
 
@@ -41,41 +47,63 @@ def _forecast_file(h: pd.DataFrame, hind_issue: str, issued: pd.Timestamp, path:
     return path
 
 
-def _setup(tmp: Path, real_data: Path, *, planned: pd.Timestamp, interval: float | None = None,
-           extra_job: str = "", settle_s: float = 0) -> Path:
+def _setup(
+    tmp: Path,
+    real_data: Path,
+    *,
+    planned: pd.Timestamp,
+    interval: float | None = None,
+    extra_job: str = "",
+    settle_s: float = 0,
+) -> Path:
     (tmp / "incoming").mkdir()
     (tmp / "ops").mkdir()
     (tmp / "ops" / "lift.toml").write_text(
         f'name = "spool lift"\nt_pop_h = 12\nt_c_h = 6\nplanned_start = "{planned.isoformat()}"\n'
-        '[limits.hs]\nop_lim = 2.5\nalpha = "os-h101-4-1"\n[limits.wind_speed]\nop_lim = 15\nalpha = 0.85\n')
+        '[limits.hs]\nop_lim = 2.5\nalpha = "os-h101-4-1"\n[limits.wind_speed]\nop_lim = 15\nalpha = 0.85\n'
+    )
     sched = f"interval_s = {interval}\nrun_at_start = true" if interval else 'cron = "0 18 * * *"'
     cfg = tmp / "service.toml"
-    cfg.write_text(f'settle_s = {settle_s}\n[[job]]\nname = "nightly"\n{sched}\nsite = "field"\n'
-                   'ingest = { glob = "incoming/*.csv", kind = "forecast", dataset = "met" }\n'
-                   'operations = ["ops/lift.toml"]\noutput_dir = "out"\n' + extra_job)
+    cfg.write_text(
+        f'settle_s = {settle_s}\n[[job]]\nname = "nightly"\n{sched}\nsite = "field"\n'
+        'ingest = { glob = "incoming/*.csv", kind = "forecast", dataset = "met" }\n'
+        'operations = ["ops/lift.toml"]\noutput_dir = "out"\n' + extra_job
+    )
     return cfg
 
 
 def test_config_errors_listed_before_start(tmp_path):
     (tmp_path / "no_tpop.toml").write_text('name = "a"\n[limits.hs]\nop_lim = 2.0\n')
-    (tmp_path / "range.toml").write_text('name = "b"\nt_pop_h = 30\n[limits.hs]\nop_lim = 2.0\n'
-                                         'alpha = "os-h101-4-5"\n')
+    (tmp_path / "range.toml").write_text(
+        'name = "b"\nt_pop_h = 30\n[limits.hs]\nop_lim = 2.0\nalpha = "os-h101-4-5"\n'
+    )
     cfg = tmp_path / "service.toml"
-    cfg.write_text('[[job]]\nname = "nightly"\ncron = "0 25 * * *"\nsite = "field"\ncolour = "red"\n'
-                   'operations = ["no_tpop.toml", "range.toml"]\noutput_dir = "out"\n')
-    res = CliRunner().invoke(cli, ["--db", str(tmp_path / "w.duckdb"), "serve", "--config", str(cfg)])
+    cfg.write_text(
+        '[[job]]\nname = "nightly"\ncron = "0 25 * * *"\nsite = "field"\ncolour = "red"\n'
+        'operations = ["no_tpop.toml", "range.toml"]\noutput_dir = "out"\n'
+    )
+    res = CliRunner().invoke(
+        cli, ["--db", str(tmp_path / "w.duckdb"), "serve", "--config", str(cfg)]
+    )
     assert res.exit_code == 1
     msg = res.output
     assert msg.startswith("error: 4 problems in service config")
     assert "job[0] ('nightly').colour: unknown field" in msg
     assert "job[0] ('nightly').cron: bad cron expression '0 25 * * *'" in msg
     assert "\n  job[0] ('nightly').operations[0] (no_tpop.toml): t_pop_h: missing" in msg
-    assert "\n  job[0] ('nightly').operations[1] (range.toml): limits.hs.alpha: outside the alpha table's range" in msg
+    assert (
+        "\n  job[0] ('nightly').operations[1] (range.toml): limits.hs.alpha: outside the alpha table's range"
+        in msg
+    )
     assert len(msg.strip().splitlines()) == 5  # the header and one line per problem
     assert not (tmp_path / "w.duckdb").exists()  # nothing started
-    cfg.write_text('[[job]]\nname = "x"\ninterval_s = 5\ncron = "* * * * *"\nsite = "s"\n'
-                   'operations = ["missing.toml"]\noutput_dir = "o"\n')
-    res = CliRunner().invoke(cli, ["--db", str(tmp_path / "w.duckdb"), "run-job", "x", "--config", str(cfg)])
+    cfg.write_text(
+        '[[job]]\nname = "x"\ninterval_s = 5\ncron = "* * * * *"\nsite = "s"\n'
+        'operations = ["missing.toml"]\noutput_dir = "o"\n'
+    )
+    res = CliRunner().invoke(
+        cli, ["--db", str(tmp_path / "w.duckdb"), "run-job", "x", "--config", str(cfg)]
+    )
     assert res.exit_code == 1 and "exactly one of cron" in res.output and "not found" in res.output
 
 
@@ -102,7 +130,9 @@ def test_run_job_ingests_once_decides_and_records(tmp_path, real_data):
         assert s.one("SELECT count(*) FROM ingested_files")[0] == 1
         assert s.one("SELECT count(*), count(DISTINCT run_id) FROM decisions")[0] == 2
         assert s.one("SELECT list(status ORDER BY run_id) FROM runs")[0] == ["ok", "ok"]
-    res = CliRunner().invoke(cli, ["--db", str(db), "history", "--job", "nightly", "--format", "json"])
+    res = CliRunner().invoke(
+        cli, ["--db", str(db), "history", "--job", "nightly", "--format", "json"]
+    )
     rows = json.loads(res.output)
     assert res.exit_code == 0 and len(rows) == 2 and rows[0]["decision"] == "NO-GO"
     assert rows[0]["earliest_go"] == "2030-01-11T03:00:00Z"
@@ -114,17 +144,36 @@ def test_real_service_subprocess(tmp_path, real_data):
     issued_a = pd.Timestamp.now(tz="UTC").floor("h") - pd.Timedelta(hours=1)
     planned = issued_a + pd.Timedelta(hours=12)
     (tmp_path / "blocker").write_text("a file where a folder should be")
-    broken = ('[[job]]\nname = "broken"\ninterval_s = 1\nrun_at_start = true\nsite = "field"\n'
-              'operations = ["ops/lift.toml"]\noutput_dir = "blocker"\n')
+    broken = (
+        '[[job]]\nname = "broken"\ninterval_s = 1\nrun_at_start = true\nsite = "field"\n'
+        'operations = ["ops/lift.toml"]\noutput_dir = "blocker"\n'
+    )
     cfg = _setup(tmp_path, real_data, planned=planned, interval=1, extra_job=broken)
     _forecast_file(h, "1979-12-15T12:00Z", issued_a, tmp_path / "incoming" / "a.csv")
     db, log = tmp_path / "w.duckdb", tmp_path / "service.log"
     env = {**os.environ, "PYTHONPATH": str(REPO)}
-    proc = subprocess.Popen([sys.executable, "-m", "wxops.cli", "--db", str(db), "serve", "--config",
-                             str(cfg), "--log-file", str(log)], cwd=REPO, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "wxops.cli",
+            "--db",
+            str(db),
+            "serve",
+            "--config",
+            str(cfg),
+            "--log-file",
+            str(log),
+        ],
+        cwd=REPO,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     out_json = tmp_path / "out" / "spool_lift.json"
     try:
+
         def wait_for(cond, timeout=20.0):
             t0 = time.monotonic()
             while time.monotonic() - t0 < timeout:
@@ -144,25 +193,35 @@ def test_real_service_subprocess(tmp_path, real_data):
         # a newer issue dropped in (3 h later in the hindcast, 1 h later on the clock)
         issued_b = issued_a + pd.Timedelta(hours=1)
         _forecast_file(h, "1979-12-15T15:00Z", issued_b, tmp_path / "incoming" / "b.csv")
-        assert wait_for(lambda: issued_now() == issued_b.strftime("%Y-%m-%dT%H:%M:%SZ")), "b never decided"
+        assert wait_for(lambda: issued_now() == issued_b.strftime("%Y-%m-%dT%H:%M:%SZ")), (
+            "b never decided"
+        )
         n_lines = len(log.read_text().splitlines())
         assert wait_for(lambda: log.read_text().count("job nightly: done") >= 4), "too few cycles"
     finally:
         proc.send_signal(signal.SIGTERM)
-        stdout, stderr = proc.communicate(timeout=30)
+        _stdout, stderr = proc.communicate(timeout=30)
     assert proc.returncode == 0, stderr
     assert "SIGTERM received: stopping after the running job" in stderr
     assert "service stopped (SIGTERM)" in stderr
-    assert "job broken failed: FileExistsError" in stderr  # logged with its error; service carried on
+    assert (
+        "job broken failed: FileExistsError" in stderr
+    )  # logged with its error; service carried on
     assert n_lines > 0 and "INFO wxops.service: job nightly: start (schedule)" in log.read_text()
     with Store(db, read_only=True) as s:
         runs = s.con.execute("SELECT job, status, error FROM runs ORDER BY run_id").df()
-        dec = s.con.execute("SELECT issued, decision, earliest_go FROM decisions ORDER BY run_id").df()
+        dec = s.con.execute(
+            "SELECT issued, decision, earliest_go FROM decisions ORDER BY run_id"
+        ).df()
         files = s.con.execute("SELECT path, status FROM ingested_files ORDER BY path").df()
     ok = runs[runs["job"] == "nightly"]
     assert len(ok) >= 4 and (ok["status"] == "ok").all()
     bad = runs[runs["job"] == "broken"]
-    assert len(bad) >= 1 and (bad["status"] == "failed").all() and bad["error"].str.contains("FileExistsError").all()
+    assert (
+        len(bad) >= 1
+        and (bad["status"] == "failed").all()
+        and bad["error"].str.contains("FileExistsError").all()
+    )
     assert [Path(p).name for p in files["path"]] == ["a.csv", "b.csv"]  # each file ingested once
     assert (files["status"] == "ingested").all()
     assert set(dec["decision"]) == {"NO-GO"}
@@ -174,9 +233,13 @@ def test_real_service_subprocess(tmp_path, real_data):
 
 
 def test_scheduler_policy_and_triggers(tmp_path, real_data):
-    cfg = _setup(tmp_path, real_data, planned=pd.Timestamp("2030-01-01T00:00Z"),
-                 extra_job='[[job]]\nname = "fast"\ninterval_s = 600\nsite = "field"\n'
-                           'operations = ["ops/lift.toml"]\noutput_dir = "out2"\nmisfire_grace_s = 60\n')
+    cfg = _setup(
+        tmp_path,
+        real_data,
+        planned=pd.Timestamp("2030-01-01T00:00Z"),
+        extra_job='[[job]]\nname = "fast"\ninterval_s = 600\nsite = "field"\n'
+        'operations = ["ops/lift.toml"]\noutput_dir = "out2"\nmisfire_grace_s = 60\n',
+    )
     from wxops.service import build_scheduler
 
     sched = build_scheduler(load_service_config(cfg), db=tmp_path / "w.duckdb")
@@ -185,7 +248,9 @@ def test_scheduler_policy_and_triggers(tmp_path, real_data):
     for j in jobs.values():
         assert j.max_instances == 1 and j.coalesce is True
     assert jobs["nightly"].misfire_grace_time == 3600 and jobs["fast"].misfire_grace_time == 60
-    assert str(jobs["nightly"].trigger).startswith("cron[") and "hour='18'" in str(jobs["nightly"].trigger)
+    assert str(jobs["nightly"].trigger).startswith("cron[") and "hour='18'" in str(
+        jobs["nightly"].trigger
+    )
     assert jobs["fast"].trigger.interval.total_seconds() == 600
 
 
@@ -196,8 +261,15 @@ def test_run_is_all_or_nothing(tmp_path):
         good = {"decision": "GO", "now": "2030-01-01T00:00:00Z", "reason": "ok"}
         bad = {"decision": "MAYBE", "now": "2030-01-01T00:00:00Z"}  # violates the CHECK constraint
         with pytest.raises(Exception):
-            record_run(s, job="j", site="s", trigger="manual", started_at=pd.Timestamp.now(tz="UTC"),
-                       status="ok", decisions=[("a", "a.toml", good), ("b", "b.toml", bad)])
+            record_run(
+                s,
+                job="j",
+                site="s",
+                trigger="manual",
+                started_at=pd.Timestamp.now(tz="UTC"),
+                status="ok",
+                decisions=[("a", "a.toml", good), ("b", "b.toml", bad)],
+            )
         assert s.one("SELECT count(*) FROM runs")[0] == 0
         assert s.one("SELECT count(*) FROM decisions")[0] == 0
 
@@ -208,10 +280,23 @@ def test_run_job_cli_and_history_runs(tmp_path, real_data):
     cfg = _setup(tmp_path, real_data, planned=issued + pd.Timedelta(hours=15))
     _forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "incoming" / "a.csv")
     db = str(tmp_path / "w.duckdb")
-    r = CliRunner().invoke(cli, ["--db", db, "run-job", "nightly", "--config", str(cfg), "--now",
-                                 "2030-01-10T13:00Z", "--format", "json"])
+    r = CliRunner().invoke(
+        cli,
+        [
+            "--db",
+            db,
+            "run-job",
+            "nightly",
+            "--config",
+            str(cfg),
+            "--now",
+            "2030-01-10T13:00Z",
+            "--format",
+            "json",
+        ],
+    )
     assert r.exit_code == 0, r.output
-    d = json.loads(r.output[r.output.index("["):])
+    d = json.loads(r.output[r.output.index("[") :])
     assert d[0]["decision"] == "GO" and d[0]["planned_start"] == "2030-01-11T03:00:00Z"
     r = CliRunner().invoke(cli, ["--db", db, "history", "--runs", "--format", "json"])
     runs = json.loads(r.output)
@@ -225,18 +310,42 @@ def test_example_config_and_help(repo_root):
     assert [j.name for j in cfg.jobs] == ["nightly", "hourly-nrt"]
     assert cfg.jobs[0].cron == "0 18 * * *" and cfg.jobs[1].interval_s == 3600
     assert cfg.jobs[0].output_dir == (repo_root / "data" / "examples" / "out").resolve()
-    for cmd in (["serve"], ["run-job"], ["history"], ["gonogo"], ["forecasts"], ["alpha"], ["alpha", "fit"]):
+    for cmd in (
+        ["serve"],
+        ["run-job"],
+        ["history"],
+        ["gonogo"],
+        ["forecasts"],
+        ["alpha"],
+        ["alpha", "fit"],
+    ):
         r = CliRunner().invoke(cli, [*cmd, "--help"])
         assert r.exit_code == 0 and "Example" in r.output, cmd
 
 
 @pytest.mark.slow
 def test_sigint_stops_idle_service(tmp_path, real_data):
-    cfg = _setup(tmp_path, real_data, planned=pd.Timestamp("2030-01-01T00:00Z"))  # cron: never due here
+    cfg = _setup(
+        tmp_path, real_data, planned=pd.Timestamp("2030-01-01T00:00Z")
+    )  # cron: never due here
     env = {**os.environ, "PYTHONPATH": str(REPO)}
-    proc = subprocess.Popen([sys.executable, "-m", "wxops.cli", "--db", str(tmp_path / "w.duckdb"), "serve",
-                             "--config", str(cfg)], cwd=REPO, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "wxops.cli",
+            "--db",
+            str(tmp_path / "w.duckdb"),
+            "serve",
+            "--config",
+            str(cfg),
+        ],
+        cwd=REPO,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         line = ""
         t0 = time.monotonic()
@@ -294,28 +403,59 @@ main()
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("kill_at, committed_samples, remembered", [
-    (r"INSERT INTO samples", False, False),                 # mid-ingest: inside the ingest transaction
-    (r"INSERT OR REPLACE INTO ingested_files", True, False),  # ingest committed, file not yet remembered
-    (r"INSERT INTO decisions", True, True),                # mid-record: runs row written, transaction open
-])
-def test_kill_9_mid_job_leaves_the_store_consistent(tmp_path, real_data, kill_at, committed_samples,
-                                                    remembered):
+@pytest.mark.parametrize(
+    "kill_at, committed_samples, remembered",
+    [
+        (r"INSERT INTO samples", False, False),  # mid-ingest: inside the ingest transaction
+        (
+            r"INSERT OR REPLACE INTO ingested_files",
+            True,
+            False,
+        ),  # ingest committed, file not yet remembered
+        (r"INSERT INTO decisions", True, True),  # mid-record: runs row written, transaction open
+    ],
+)
+def test_kill_9_mid_job_leaves_the_store_consistent(
+    tmp_path, real_data, kill_at, committed_samples, remembered
+):
     h = _nora10(real_data)
     issued = pd.Timestamp("2030-01-10T12:00Z")
     cfg = _setup(tmp_path, real_data, planned=issued + pd.Timedelta(hours=12))
     _forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "incoming" / "a.csv")
     db, marker = tmp_path / "w.duckdb", tmp_path / "killed_here"
     (tmp_path / "driver.py").write_text(_KILL_DRIVER)
-    env = {**os.environ, "PYTHONPATH": str(REPO), "WXOPS_KILL_AT": kill_at, "WXOPS_KILL_MARKER": str(marker)}
-    proc = subprocess.Popen([sys.executable, str(tmp_path / "driver.py"), "--db", str(db), "run-job", "nightly",
-                             "--config", str(cfg), "--now", "2030-01-10T14:00Z"], cwd=REPO, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    env = {
+        **os.environ,
+        "PYTHONPATH": str(REPO),
+        "WXOPS_KILL_AT": kill_at,
+        "WXOPS_KILL_MARKER": str(marker),
+    }
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            str(tmp_path / "driver.py"),
+            "--db",
+            str(db),
+            "run-job",
+            "nightly",
+            "--config",
+            str(cfg),
+            "--now",
+            "2030-01-10T14:00Z",
+        ],
+        cwd=REPO,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         t0 = time.monotonic()
         while not marker.exists() and proc.poll() is None and time.monotonic() - t0 < 30:
             time.sleep(0.05)
-        assert marker.exists(), f"never reached {kill_at!r}: {proc.stderr.read() if proc.poll() is not None else ''}"
+        assert marker.exists(), (
+            f"never reached {kill_at!r}: {proc.stderr.read() if proc.poll() is not None else ''}"
+        )
     finally:
         proc.kill()  # SIGKILL: no handler, no rollback, no close
         proc.wait(timeout=10)
@@ -327,12 +467,18 @@ def test_kill_9_mid_job_leaves_the_store_consistent(tmp_path, real_data, kill_at
         n_issues = s.one("SELECT count(*) FROM datasets WHERE kind = 'forecast'")[0]
         assert n_issues == int(committed_samples)  # ingest is one transaction: all or nothing
         assert s.one("SELECT count(DISTINCT dataset_id) FROM samples")[0] == int(committed_samples)
-    r = run_job(load_service_config(cfg), "nightly", db=db, now="2030-01-10T14:00Z")  # the re-run succeeds
+    r = run_job(
+        load_service_config(cfg), "nightly", db=db, now="2030-01-10T14:00Z"
+    )  # the re-run succeeds
     assert r.status == "ok", r.error
     # a file ingested but not remembered is read again: the ingest sees its sha256 and changes nothing
-    assert [f["status"] for f in r.files] == ([] if remembered else
-                                              ["unchanged" if committed_samples else "ingested"])
-    assert r.decisions[0]["decision"] == "NO-GO" and r.decisions[0]["earliest_go"] == "2030-01-11T03:00:00Z"
+    assert [f["status"] for f in r.files] == (
+        [] if remembered else ["unchanged" if committed_samples else "ingested"]
+    )
+    assert (
+        r.decisions[0]["decision"] == "NO-GO"
+        and r.decisions[0]["earliest_go"] == "2030-01-11T03:00:00Z"
+    )
     with Store(db, read_only=True) as s:
         assert s.one("SELECT count(*), min(status) FROM runs") == (1, "ok")
         assert s.one("SELECT count(*) FROM decisions")[0] == 1
@@ -343,23 +489,38 @@ def _record(db: Path, job: str, started: str) -> None:
     from wxops.service_store import record_run
 
     with Store(db) as s:
-        record_run(s, job=job, site="field", trigger="schedule", started_at=pd.Timestamp(started),
-                   status="ok", decisions=[])
+        record_run(
+            s,
+            job=job,
+            site="field",
+            trigger="schedule",
+            started_at=pd.Timestamp(started),
+            status="ok",
+            decisions=[],
+        )
 
 
 def test_missed_runs_after_a_restart(tmp_path, real_data):
     from wxops.service import missed_runs
 
-    cfg = _setup(tmp_path, real_data, planned=pd.Timestamp("2030-01-01T00:00Z"),  # nightly: cron 0 18 * * *
-                 extra_job='[[job]]\nname = "fast"\ninterval_s = 600\nsite = "field"\n'
-                           'operations = ["ops/lift.toml"]\noutput_dir = "out2"\n')
+    cfg = _setup(
+        tmp_path,
+        real_data,
+        planned=pd.Timestamp("2030-01-01T00:00Z"),  # nightly: cron 0 18 * * *
+        extra_job='[[job]]\nname = "fast"\ninterval_s = 600\nsite = "field"\n'
+        'operations = ["ops/lift.toml"]\noutput_dir = "out2"\n',
+    )
     config, db = load_service_config(cfg), tmp_path / "w.duckdb"
     now = pd.Timestamp("2030-01-10T18:40Z")
     assert missed_runs(config, db=db, now=now) == {}  # no store yet: nothing was missed
     _record(db, "nightly", "2030-01-09T18:00:02Z")  # yesterday's run; today's 18:00 was missed
-    _record(db, "fast", "2030-01-01T00:00Z")  # interval jobs have no wall-clock schedule: never caught up
+    _record(
+        db, "fast", "2030-01-01T00:00Z"
+    )  # interval jobs have no wall-clock schedule: never caught up
     assert missed_runs(config, db=db, now=now) == {"nightly": pd.Timestamp("2030-01-10T18:00Z")}
-    assert missed_runs(config, db=db, now="2030-01-10T19:00Z") == {"nightly": pd.Timestamp("2030-01-10T18:00Z")}
+    assert missed_runs(config, db=db, now="2030-01-10T19:00Z") == {
+        "nightly": pd.Timestamp("2030-01-10T18:00Z")
+    }
     assert missed_runs(config, db=db, now="2030-01-10T19:00:01Z") == {}  # 3600 s grace exceeded
     assert missed_runs(config, db=db, now="2030-01-10T17:59Z") == {}  # yesterday's 18:00 ran
     _record(db, "nightly", "2030-01-10T18:30Z")  # e.g. a manual run-job after the missed time
@@ -370,12 +531,20 @@ def test_missed_runs_after_a_restart(tmp_path, real_data):
 def test_real_service_catches_up_a_run_missed_while_down(tmp_path, real_data):
     fire = pd.Timestamp.now(tz="UTC").floor("min") - pd.Timedelta(minutes=5)
     cfg = _setup(tmp_path, real_data, planned=pd.Timestamp("2030-01-01T00:00Z"))
-    cfg.write_text(cfg.read_text().replace('cron = "0 18 * * *"', f'cron = "{fire.minute} {fire.hour} * * *"'))
+    cfg.write_text(
+        cfg.read_text().replace('cron = "0 18 * * *"', f'cron = "{fire.minute} {fire.hour} * * *"')
+    )
     db = tmp_path / "w.duckdb"
     _record(db, "nightly", str(fire - pd.Timedelta(days=1)))  # the last run was the day before
     env = {**os.environ, "PYTHONPATH": str(REPO)}
-    proc = subprocess.Popen([sys.executable, "-m", "wxops.cli", "--db", str(db), "serve", "--config", str(cfg)],
-                            cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "wxops.cli", "--db", str(db), "serve", "--config", str(cfg)],
+        cwd=REPO,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         lines = []
         t0 = time.monotonic()
@@ -386,7 +555,10 @@ def test_real_service_catches_up_a_run_missed_while_down(tmp_path, real_data):
         _, rest = proc.communicate(timeout=30)
     log_text = "".join(lines) + rest
     assert proc.returncode == 0, log_text
-    assert f"the run scheduled at {fire:%Y-%m-%dT%H:%M:%SZ} was missed while the service was down" in log_text
+    assert (
+        f"the run scheduled at {fire:%Y-%m-%dT%H:%M:%SZ} was missed while the service was down"
+        in log_text
+    )
     assert "job nightly: start (catch-up)" in log_text
     with Store(db, read_only=True) as s:
         rows = s.con.execute("SELECT trigger, status FROM runs ORDER BY run_id").fetchall()
@@ -402,10 +574,29 @@ def test_sigterm_mid_job_waits_for_the_run_to_finish(tmp_path, real_data):
     _forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "incoming" / "a.csv")
     db, marker = tmp_path / "w.duckdb", tmp_path / "inside"
     (tmp_path / "driver.py").write_text(_KILL_DRIVER)
-    env = {**os.environ, "PYTHONPATH": str(REPO), "WXOPS_KILL_AT": r"INSERT INTO decisions",
-           "WXOPS_KILL_MARKER": str(marker), "WXOPS_HANG_S": "1"}
-    proc = subprocess.Popen([sys.executable, str(tmp_path / "driver.py"), "--db", str(db), "serve", "--config",
-                             str(cfg)], cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    env = {
+        **os.environ,
+        "PYTHONPATH": str(REPO),
+        "WXOPS_KILL_AT": r"INSERT INTO decisions",
+        "WXOPS_KILL_MARKER": str(marker),
+        "WXOPS_HANG_S": "1",
+    }
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            str(tmp_path / "driver.py"),
+            "--db",
+            str(db),
+            "serve",
+            "--config",
+            str(cfg),
+        ],
+        cwd=REPO,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         t0 = time.monotonic()
         while not marker.exists() and proc.poll() is None and time.monotonic() - t0 < 30:
@@ -415,16 +606,38 @@ def test_sigterm_mid_job_waits_for_the_run_to_finish(tmp_path, real_data):
         proc.send_signal(signal.SIGTERM)  # while the run's transaction is open
         _, err = proc.communicate(timeout=30)
     assert proc.returncode == 0, err
-    assert err.index("SIGTERM received") < err.index("job nightly: done, run 1") < err.index("service stopped")
+    assert (
+        err.index("SIGTERM received")
+        < err.index("job nightly: done, run 1")
+        < err.index("service stopped")
+    )
     with Store(db, read_only=True) as s:  # the running job finished and was recorded whole
-        assert s.one("SELECT count(*), min(status), min(trigger) FROM runs") == (1, "ok", "schedule")
+        assert s.one("SELECT count(*), min(status), min(trigger) FROM runs") == (
+            1,
+            "ok",
+            "schedule",
+        )
         assert s.one("SELECT count(*) FROM decisions")[0] == 1
     assert json.loads((tmp_path / "out" / "spool_lift.json").read_text())["decision"] == "NO-GO"
 
 
 def test_unwritable_log_file_is_an_error_before_start(tmp_path, real_data):
     cfg = _setup(tmp_path, real_data, planned=pd.Timestamp("2030-01-01T00:00Z"))
-    r = CliRunner().invoke(cli, ["--db", str(tmp_path / "w.duckdb"), "serve", "--config", str(cfg),
-                                 "--log-file", str(tmp_path / "no" / "such" / "dir" / "x.log")])
-    assert r.exit_code == 1 and r.output.startswith("error: log file ") and "cannot open it for writing" in r.output
+    r = CliRunner().invoke(
+        cli,
+        [
+            "--db",
+            str(tmp_path / "w.duckdb"),
+            "serve",
+            "--config",
+            str(cfg),
+            "--log-file",
+            str(tmp_path / "no" / "such" / "dir" / "x.log"),
+        ],
+    )
+    assert (
+        r.exit_code == 1
+        and r.output.startswith("error: log file ")
+        and "cannot open it for writing" in r.output
+    )
     assert not (tmp_path / "w.duckdb").exists()

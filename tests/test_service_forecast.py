@@ -12,6 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from forecast_samples import write_grib
+
 from wxops.weather.readers import read_file
 
 REPO = Path(__file__).resolve().parents[1]
@@ -26,7 +27,9 @@ def _nrt_file(path: Path) -> Path:
     decision day."""
     lines = (REPO / "data" / "ndbc46097_realtime_head.txt").read_text().splitlines()
     head, rows = lines[:2], [ln for ln in lines[2:] if ln.split()[8] != "MM"][:12]
-    t0 = pd.Timestamp(" ".join(rows[0].split()[:5]).replace(" ", "-", 2).replace(" ", "T", 1).replace(" ", ":"))
+    t0 = pd.Timestamp(
+        " ".join(rows[0].split()[:5]).replace(" ", "-", 2).replace(" ", "T", 1).replace(" ", ":")
+    )
     shift = pd.Timestamp("2026-12-14T17:00") - t0
     out = []
     for ln in rows:
@@ -46,10 +49,21 @@ def _setup(tmp: Path) -> Path:
     [r] = read_file(REPO / "data" / "ndbc44007_A.txt.gz")
     hs = r.frame["hs"]["2005-01-10":"2005-01-14"].asfreq("1h").interpolate(limit=3)
     leads = np.arange(0, 49, 3)
-    real = hs.reindex(pd.Timestamp("2005-01-11T12:00Z") + pd.to_timedelta(leads, unit="h")).to_numpy()
-    vals = (real[None, :] * (0.8 + 0.1 * np.arange(5))[:, None])[None]  # 5 members: 0.8 .. 1.2 x the real Hs
-    write_grib(tmp / "incoming" / "ens.grib2", vals, issues=pd.DatetimeIndex([ISSUED]), leads_h=leads, site=SITE,
-               members=5, what="NDBC 44007 Hs of 2005-01-11, re-stamped")
+    real = hs.reindex(
+        pd.Timestamp("2005-01-11T12:00Z") + pd.to_timedelta(leads, unit="h")
+    ).to_numpy()
+    vals = (real[None, :] * (0.8 + 0.1 * np.arange(5))[:, None])[
+        None
+    ]  # 5 members: 0.8 .. 1.2 x the real Hs
+    write_grib(
+        tmp / "incoming" / "ens.grib2",
+        vals,
+        issues=pd.DatetimeIndex([ISSUED]),
+        leads_h=leads,
+        site=SITE,
+        members=5,
+        what="NDBC 44007 Hs of 2005-01-11, re-stamped",
+    )
     _nrt_file(tmp / "incoming" / "nrt" / "46097.txt")
     csv = tmp / "site.csv"
     pd.DataFrame({"time": ["2005-01-01T00:00Z"], "hs": [1.0]}).to_csv(csv, index=False)
@@ -57,16 +71,20 @@ def _setup(tmp: Path) -> Path:
         ingest_files(st, [csv], site="maine", kind="measured", lat=SITE[0], lon=SITE[1])
     (tmp / "ops" / "lift.toml").write_text(
         'name = "spool lift"\nt_pop_h = 6\np_accept = 0.2\nstart_at = "06:00"\n'
-        '[limits.hs]\nop_lim = 2.5\nalpha = 0.8\n[nrt]\nmargin = { hs = 0.3 }\n')
+        "[limits.hs]\nop_lim = 2.5\nalpha = 0.8\n[nrt]\nmargin = { hs = 0.3 }\n"
+    )
     (tmp / "ops" / "tow.toml").write_text(
         'name = "tow"\nt_pop_h = 12\nrule = "ensemble"\np_accept = 0.5\nstart_at = "06:00"\n'
-        '[limits.hs]\nop_lim = 3.0\nalpha = 0.8\n')
+        "[limits.hs]\nop_lim = 3.0\nalpha = 0.8\n"
+    )
     cfg = tmp / "service.toml"
-    cfg.write_text('[[job]]\nname = "nightly"\ncron = "0 18 * * *"\nsite = "maine"\n'
-                   'ingest = [{ glob = "incoming/*.grib2", kind = "forecast", dataset = "ens" },\n'
-                   '          { glob = "incoming/nrt/*.txt", kind = "nrt", dataset = "46097" }]\n'
-                   'operations = ["ops/lift.toml", "ops/tow.toml"]\noutput_dir = "out"\n'
-                   'settle_s = 0\n')  # files written just now are complete
+    cfg.write_text(
+        '[[job]]\nname = "nightly"\ncron = "0 18 * * *"\nsite = "maine"\n'
+        'ingest = [{ glob = "incoming/*.grib2", kind = "forecast", dataset = "ens" },\n'
+        '          { glob = "incoming/nrt/*.txt", kind = "nrt", dataset = "46097" }]\n'
+        'operations = ["ops/lift.toml", "ops/tow.toml"]\noutput_dir = "out"\n'
+        "settle_s = 0\n"
+    )  # files written just now are complete
     return cfg
 
 
@@ -88,7 +106,9 @@ def test_service_ingests_grib_ensemble_and_nrt_then_decides(ran):
     kinds = {Path(f["file"]).name: f["status"] for f in first.files}
     assert kinds == {"ens.grib2": "ingested", "46097.txt": "ingested"}
     d = json.loads((tmp / "out" / "spool_lift.json").read_text())
-    assert d["members"] == 5 and d["rule"] == "both" and d["planned_start"] == "2026-12-15T06:00:00Z"
+    assert (
+        d["members"] == 5 and d["rule"] == "both" and d["planned_start"] == "2026-12-15T06:00:00Z"
+    )
     assert d["p_exceed"] is not None and d["issued"] == "2026-12-14T12:00:00Z"
     [row] = d["nrt"]
     assert row["parameter"] == "hs" and row["time"] == "2026-12-14T17:00:00Z"
@@ -110,10 +130,20 @@ def test_index_page_lists_operations_and_recent_decisions(ran):
 @pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (the CI image installs it)")
 def test_index_page_in_headless_chromium(ran, tmp_path):
     tmp, _, _ = ran
-    cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
-           "--disable-background-networking", f"--user-data-dir={tmp_path / 'profile'}",
-           "--host-resolver-rules=MAP * ~NOTFOUND", "--enable-logging=stderr", "--v=0",
-           "--dump-dom", (tmp / "out" / "index.html").as_uri()]
+    cmd = [
+        CHROMIUM,
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--no-first-run",
+        "--disable-background-networking",
+        f"--user-data-dir={tmp_path / 'profile'}",
+        "--host-resolver-rules=MAP * ~NOTFOUND",
+        "--enable-logging=stderr",
+        "--v=0",
+        "--dump-dom",
+        (tmp / "out" / "index.html").as_uri(),
+    ]
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=90, check=False)
     assert p.returncode == 0, p.stderr[-2000:]
     dom = p.stdout

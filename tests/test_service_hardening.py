@@ -13,12 +13,19 @@ from pathlib import Path
 import pandas as pd
 import pytest
 from click.testing import CliRunner
-
 from test_service import REPO, _forecast_file, _nora10, _setup
+
 from wxops.cli import cli
 from wxops.service import run_job
 from wxops.service_config import load_service_config
-from wxops.service_files import Candidate, output_path, redact, regular_files, settled, write_replace
+from wxops.service_files import (
+    Candidate,
+    output_path,
+    redact,
+    regular_files,
+    settled,
+    write_replace,
+)
 from wxops.weather.errors import ConfigError
 from wxops.weather.store import Store
 
@@ -41,6 +48,7 @@ def _wait(cond, timeout: float = 30.0) -> bool:
 
 # ------------------------------------------------------------------ writing: exclusive temp files, confinement
 
+
 def test_a_planted_symlink_is_never_written_through(tmp_path, real_data):
     """Symlinks at the old predictable temp name and at the report name itself: the victim stays intact."""
     h = _nora10(real_data)
@@ -53,15 +61,20 @@ def test_a_planted_symlink_is_never_written_through(tmp_path, real_data):
     victim_json.write_text("precious 2")
     (out / ".spool_lift.json.tmp").symlink_to(victim_tmp)  # where the old code wrote its temp file
     (out / ".spool_lift.html.tmp").symlink_to(victim_tmp)
-    (out / "spool_lift.json").symlink_to(victim_json)       # the report's own name
+    (out / "spool_lift.json").symlink_to(victim_json)  # the report's own name
     r = run_job(load_service_config(cfg), "nightly", db=tmp_path / "w.duckdb", now=NOW)
     assert r.status == "ok", r.error
     assert victim_tmp.read_text() == "precious 1" and victim_json.read_text() == "precious 2"
     report = out / "spool_lift.json"
     assert not report.is_symlink() and json.loads(report.read_text())["decision"] == "NO-GO"
     assert (out / ".spool_lift.json.tmp").is_symlink()  # left alone, not followed, not reused
-    assert sorted(p.name for p in out.iterdir()) == [".spool_lift.html.tmp", ".spool_lift.json.tmp", "index.html",
-                                                    "spool_lift.html", "spool_lift.json"]  # no stray temp files
+    assert sorted(p.name for p in out.iterdir()) == [
+        ".spool_lift.html.tmp",
+        ".spool_lift.json.tmp",
+        "index.html",
+        "spool_lift.html",
+        "spool_lift.json",
+    ]  # no stray temp files
 
 
 def test_an_output_dir_swapped_for_a_symlink_after_load_is_refused(tmp_path, real_data):
@@ -91,10 +104,19 @@ def test_write_replace_is_atomic_and_cleans_up(tmp_path):
     assert target.read_text() == "two" and [p.name for p in tmp_path.iterdir()] == ["r.json"]
 
 
-@pytest.mark.parametrize("name, why", [(".", "not a file name"), ("..", "not a file name"),
-                                       ("a/b", "path separator"), ("..\\x", "path separator"),
-                                       (".hidden", "starts with a dot"), ("", "is empty"),
-                                       ("bell\x07", "control character"), ("x" * 121, "longer than 120")])
+@pytest.mark.parametrize(
+    "name, why",
+    [
+        (".", "not a file name"),
+        ("..", "not a file name"),
+        ("a/b", "path separator"),
+        ("..\\x", "path separator"),
+        (".hidden", "starts with a dot"),
+        ("", "is empty"),
+        ("bell\x07", "control character"),
+        ("x" * 121, "longer than 120"),
+    ],
+)
 def test_operation_names_that_are_not_safe_file_names_are_refused(tmp_path, name, why):
     with pytest.raises(ConfigError, match=why):
         output_path(tmp_path, name, ".json")
@@ -106,7 +128,9 @@ def test_operation_name_dot_is_a_config_error(tmp_path, real_data):
     op.write_text(op.read_text().replace('name = "spool lift"', 'name = "."'))
     with pytest.raises(ConfigError) as e:
         load_service_config(cfg)
-    assert "job[0] ('nightly').operations[0] (lift.toml).name: '.' '.' is not a file name" in str(e.value)
+    assert "job[0] ('nightly').operations[0] (lift.toml).name: '.' '.' is not a file name" in str(
+        e.value
+    )
     assert output_path(tmp_path, "spool lift", ".json") == tmp_path / "spool_lift.json"
 
 
@@ -135,6 +159,7 @@ def test_output_dir_symlink_is_resolved_once_and_confined(tmp_path, real_data):
 
 # ------------------------------------------------------------------ reading: regular files, no content leaks
 
+
 def test_glob_takes_regular_files_only(tmp_path, real_data):
     h = _nora10(real_data)
     cfg = _setup(tmp_path, real_data, planned=ISSUED + pd.Timedelta(hours=12))
@@ -145,11 +170,15 @@ def test_glob_takes_regular_files_only(tmp_path, real_data):
     assert files == [] and sorted(p.name for p in skipped) == ["fifo.csv", "link.csv"]
     r = run_job(load_service_config(cfg), "nightly", db=tmp_path / "w.duckdb", now=NOW)
     assert r.status == "ok" and r.files == []
-    assert r.decisions[0]["reason"].startswith("cannot decide")  # nothing was ingested through the link
+    assert r.decisions[0]["reason"].startswith(
+        "cannot decide"
+    )  # nothing was ingested through the link
 
 
-SECRET = ("root:$6$Zq9SECRETSALT$Wv1tThisIsAHashThatMustNeverLeakIntoAnyLog0123456789:19000:0:99999:7:::\n"
-          "daemon:*:19000:0:99999:7:::\nwxops-api-token=sk_live_ABCDEF123456\n")
+SECRET = (
+    "root:$6$Zq9SECRETSALT$Wv1tThisIsAHashThatMustNeverLeakIntoAnyLog0123456789:19000:0:99999:7:::\n"
+    "daemon:*:19000:0:99999:7:::\nwxops-api-token=sk_live_ABCDEF123456\n"
+)
 
 
 def test_errors_never_quote_a_foreign_file(tmp_path, real_data, caplog):
@@ -164,10 +193,18 @@ def test_errors_never_quote_a_foreign_file(tmp_path, real_data, caplog):
         r = run_job(load_service_config(cfg), "nightly", db=db, now=NOW)
     assert r.status == "ok" and {f["status"] for f in r.files} == {"failed"} and len(r.files) == 3
     with Store(db, read_only=True) as s:
-        stored = json.dumps(s.con.execute("SELECT * FROM runs").fetchall(), default=str) + \
-            json.dumps(s.con.execute("SELECT * FROM ingested_files").fetchall(), default=str)
+        stored = json.dumps(
+            s.con.execute("SELECT * FROM runs").fetchall(), default=str
+        ) + json.dumps(s.con.execute("SELECT * FROM ingested_files").fetchall(), default=str)
     for text in (stored, caplog.text, json.dumps(r.files)):
-        for piece in ("SECRETSALT", "Wv1tThisIsAHash", "sk_live", "ABCDEF123456", "19000:0:99999", "daemon"):
+        for piece in (
+            "SECRETSALT",
+            "Wv1tThisIsAHash",
+            "sk_live",
+            "ABCDEF123456",
+            "19000:0:99999",
+            "daemon",
+        ):
             assert piece not in text, (piece, text[:2000])
     assert all(Path(f["file"]).name in f["error"] for f in r.files)  # named, with a reason
 
@@ -180,8 +217,11 @@ def test_etc_glob_stores_no_line_of_a_system_file(tmp_path, real_data):
     r = run_job(load_service_config(cfg), "nightly", db=db, now=NOW)
     assert r.status == "ok"
     with Store(db, read_only=True) as s:
-        stored = json.dumps(s.con.execute("SELECT * FROM runs").fetchall(), default=str) + \
-            json.dumps(s.con.execute("SELECT path, error FROM ingested_files").fetchall(), default=str)
+        stored = json.dumps(
+            s.con.execute("SELECT * FROM runs").fetchall(), default=str
+        ) + json.dumps(
+            s.con.execute("SELECT path, error FROM ingested_files").fetchall(), default=str
+        )
     for f in r.files:
         try:
             lines = Path(f["file"]).read_text(errors="replace").splitlines()
@@ -203,7 +243,10 @@ def test_redact_keeps_the_name_and_the_reason():
         msg = redact(f"{p}: line 2: field 'date;wave' is not a time: '2020-01-01;1.5'", p)
         assert msg.startswith(f"{p}: line 2: field") and "is not a time" in msg
         assert "2020-01-01" not in msg and "wave" not in msg
-        assert redact("no data rows (header 'date;wave;x' only)", p) == "no data rows (header '[...]' only)"
+        assert (
+            redact("no data rows (header 'date;wave;x' only)", p)
+            == "no data rows (header '[...]' only)"
+        )
         assert len(redact("x" * 5000, p)) <= 500 and "\n" not in redact("a\nb", p)
     finally:
         p.unlink()
@@ -214,9 +257,16 @@ from hypothesis import strategies as st
 
 
 @settings(max_examples=40, deadline=None)
-@given(lines=st.lists(st.text(alphabet=st.characters(min_codepoint=33, max_codepoint=126), min_size=3,
-                              max_size=40), min_size=1, max_size=5),
-       picks=st.lists(st.integers(0, 4), min_size=1, max_size=4))
+@given(
+    lines=st.lists(
+        st.text(
+            alphabet=st.characters(min_codepoint=33, max_codepoint=126), min_size=3, max_size=40
+        ),
+        min_size=1,
+        max_size=5,
+    ),
+    picks=st.lists(st.integers(0, 4), min_size=1, max_size=4),
+)
 def test_redact_leaves_no_piece_of_the_file_under_hypothesis(tmp_path_factory, lines, picks):
     """Whatever the file holds and however a message quotes it, no word of 3+ characters survives."""
     p = tmp_path_factory.mktemp("r") / "f.txt"
@@ -226,11 +276,13 @@ def test_redact_leaves_no_piece_of_the_file_under_hypothesis(tmp_path_factory, l
     out = redact(msg, p)
     assert out.startswith(f"{p}: line 3: ")
     import re as _re
-    for word in _re.findall(r"[^\s'\"`:,;=()\[\]{}<>|]{3,}", out[len(str(p)):]):
+
+    for word in _re.findall(r"[^\s'\"`:,;=()\[\]{}<>|]{3,}", out[len(str(p)) :]):
         assert word.encode() not in p.read_bytes() or word in ("[...]", "..."), (word, out)
 
 
 # ------------------------------------------------------------------ settle time and replacement
+
 
 def test_a_file_still_changing_waits_for_its_settle_time(tmp_path, real_data):
     h = _nora10(real_data)
@@ -260,7 +312,9 @@ def test_a_file_that_changes_after_ingest_replaces_its_earlier_version(tmp_path,
     f = _forecast_file(h, "1979-12-15T12:00Z", ISSUED, tmp_path / "incoming" / "a.csv")
     full = f.read_text().splitlines(keepends=True)
     cut = full[:12]
-    cut[-1] = cut[-1].rsplit(",", 2)[0] + ",9.9,9.9\n"  # the half-written last row, differing values
+    cut[-1] = (
+        cut[-1].rsplit(",", 2)[0] + ",9.9,9.9\n"
+    )  # the half-written last row, differing values
     f.write_text("".join(cut))
     config, db = load_service_config(cfg), tmp_path / "w.duckdb"
     r1 = run_job(config, "nightly", db=db, now=NOW)
@@ -270,20 +324,27 @@ def test_a_file_that_changes_after_ingest_replaces_its_earlier_version(tmp_path,
     assert r2.status == "ok" and [x["status"] for x in r2.files] == ["replaced"], r2.files
     with Store(db, read_only=True) as s:
         n = s.one("SELECT count(*) FROM samples")[0]
-        srcs = s.con.execute("SELECT file_path, sha256 FROM sources ORDER BY ingested_at").fetchall()
-        files = s.con.execute("SELECT status, error FROM ingested_files ORDER BY ingested_at").fetchall()
+        srcs = s.con.execute(
+            "SELECT file_path, sha256 FROM sources ORDER BY ingested_at"
+        ).fetchall()
+        files = s.con.execute(
+            "SELECT status, error FROM ingested_files ORDER BY ingested_at"
+        ).fetchall()
         notes = s.one("SELECT notes FROM runs ORDER BY run_id DESC LIMIT 1")[0]
     assert n == len(full) - 1  # every row of the complete file
     assert len(srcs) == 2 and srcs[0][0] == srcs[1][0] == str(f) and srcs[0][1] != srcs[1][1]
     assert [x[0] for x in files] == ["ingested", "replaced"] and srcs[0][1][:12] in files[1][1]
     assert "replaces the earlier version" in notes
     fc = r2.decisions[0]
-    assert fc["decision"] == "NO-GO" and fc["earliest_go"] == "2030-01-11T03:00:00Z"  # the complete forecast
+    assert (
+        fc["decision"] == "NO-GO" and fc["earliest_go"] == "2030-01-11T03:00:00Z"
+    )  # the complete forecast
     r3 = run_job(config, "nightly", db=db, now=NOW)
     assert r3.files == []  # and then nothing more to do
 
 
 # ------------------------------------------------------------------ the store must be explicit
+
 
 def test_run_job_and_serve_refuse_an_implicit_store(tmp_path, real_data, monkeypatch):
     cfg = _setup(tmp_path, real_data, planned=ISSUED)
@@ -292,7 +353,9 @@ def test_run_job_and_serve_refuse_an_implicit_store(tmp_path, real_data, monkeyp
     for cmd in (["run-job", "nightly"], ["serve"]):
         r = CliRunner().invoke(cli, [*cmd, "--config", str(cfg)])
         assert r.exit_code == 1, r.output
-        assert r.output.startswith(f"error: {cmd[0]} needs an explicit store: give --db FILE, set $WXOPS_DB")
+        assert r.output.startswith(
+            f"error: {cmd[0]} needs an explicit store: give --db FILE, set $WXOPS_DB"
+        )
         assert not (tmp_path / "wxops.duckdb").exists()
     monkeypatch.setenv("WXOPS_DB", str(tmp_path / "env.duckdb"))
     r = CliRunner().invoke(cli, ["run-job", "nightly", "--config", str(cfg), "--now", str(NOW)])
@@ -302,12 +365,26 @@ def test_run_job_and_serve_refuse_an_implicit_store(tmp_path, real_data, monkeyp
 
 # ------------------------------------------------------------------ signals
 
-def _serve(cfg: Path, db: Path, driver: Path | None = None, extra_env: dict | None = None,
-           log: Path | None = None) -> subprocess.Popen:
+
+def _serve(
+    cfg: Path,
+    db: Path,
+    driver: Path | None = None,
+    extra_env: dict | None = None,
+    log: Path | None = None,
+) -> subprocess.Popen:
     head = [sys.executable, str(driver)] if driver else [sys.executable, "-m", "wxops.cli"]
-    cmd = [*head, "--db", str(db), "serve", "--config", str(cfg)] + (["--log-file", str(log)] if log else [])
-    return subprocess.Popen(cmd, cwd=REPO, env={**_env(), **(extra_env or {})}, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    cmd = [*head, "--db", str(db), "serve", "--config", str(cfg)] + (
+        ["--log-file", str(log)] if log else []
+    )
+    return subprocess.Popen(
+        cmd,
+        cwd=REPO,
+        env={**_env(), **(extra_env or {})},
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 @pytest.mark.slow
@@ -320,8 +397,16 @@ def test_repeated_sigterm_while_stopping_exits_0_once(tmp_path, real_data):
     _forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "incoming" / "a.csv")
     marker = tmp_path / "inside"
     (tmp_path / "driver.py").write_text(_KILL_DRIVER)
-    proc = _serve(cfg, tmp_path / "w.duckdb", tmp_path / "driver.py",
-                  {"WXOPS_KILL_AT": r"INSERT INTO decisions", "WXOPS_KILL_MARKER": str(marker), "WXOPS_HANG_S": "2"})
+    proc = _serve(
+        cfg,
+        tmp_path / "w.duckdb",
+        tmp_path / "driver.py",
+        {
+            "WXOPS_KILL_AT": r"INSERT INTO decisions",
+            "WXOPS_KILL_MARKER": str(marker),
+            "WXOPS_HANG_S": "2",
+        },
+    )
     try:
         assert _wait(marker.exists), "the job never reached its decisions"
         for _ in range(3):  # a first SIGTERM, then more while the running job finishes
@@ -354,7 +439,9 @@ def test_sighup_reloads_the_config_or_keeps_the_old_one(tmp_path, real_data):
     db, log = tmp_path / "w.duckdb", tmp_path / "s.log"
     proc = _serve(cfg, db, log=log)
     try:
-        assert _wait(lambda: log.exists() and "job nightly: done" in log.read_text()), "no first run"
+        assert _wait(lambda: log.exists() and "job nightly: done" in log.read_text()), (
+            "no first run"
+        )
         cfg.write_text(cfg.read_text().replace('name = "nightly"', 'name = "renamed"'))
         proc.send_signal(signal.SIGHUP)
         assert _wait(lambda: "job renamed: done" in log.read_text()), log.read_text()
@@ -372,32 +459,39 @@ def test_sighup_reloads_the_config_or_keeps_the_old_one(tmp_path, real_data):
     assert "job[0] ('renamed').site: must not be empty" in text
     assert text.count("service stopped (SIGTERM)") == 1
     with Store(db, read_only=True) as s:
-        assert [r[0] for r in s.con.execute("SELECT job FROM runs ORDER BY run_id").fetchall()] == \
-            ["nightly", "renamed"]
+        assert [r[0] for r in s.con.execute("SELECT job FROM runs ORDER BY run_id").fetchall()] == [
+            "nightly",
+            "renamed",
+        ]
 
 
 # ------------------------------------------------------------------ the real service on a file being written
+
 
 @pytest.mark.slow
 def test_forecast_written_slowly_while_the_service_runs(tmp_path, real_data):
     """Rows appended over ~4 s while the service polls every second: ingested once, complete, no conflict."""
     h = _nora10(real_data)
     issued = pd.Timestamp.now(tz="UTC").floor("h") - pd.Timedelta(hours=1)
-    cfg = _setup(tmp_path, real_data, planned=issued + pd.Timedelta(hours=12), interval=1, settle_s=2)
+    cfg = _setup(
+        tmp_path, real_data, planned=issued + pd.Timedelta(hours=12), interval=1, settle_s=2
+    )
     staging = _forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "staging.csv")
     rows = staging.read_text().splitlines(keepends=True)
     db, log = tmp_path / "w.duckdb", tmp_path / "s.log"
     proc = _serve(cfg, db, log=log)
     target = tmp_path / "incoming" / "a.csv"
     try:
-        assert _wait(lambda: log.exists() and "job nightly: done" in log.read_text()), "no first run"
+        assert _wait(lambda: log.exists() and "job nightly: done" in log.read_text()), (
+            "no first run"
+        )
         with open(target, "w") as f:
-            for i, row in enumerate(rows):
+            for _i, row in enumerate(rows):
                 # half a row, a pause, the rest: the service sees partial lines, as from a slow writer
                 f.write(row[: len(row) // 2])
                 f.flush()
                 time.sleep(4.0 / len(rows) / 2)
-                f.write(row[len(row) // 2:])
+                f.write(row[len(row) // 2 :])
                 f.flush()
                 time.sleep(4.0 / len(rows) / 2)
         assert _wait(lambda: "ingested a.csv" in log.read_text(), timeout=20), log.read_text()
@@ -418,11 +512,13 @@ def test_forecast_written_slowly_while_the_service_runs(tmp_path, real_data):
 def test_service_config_problems_are_listed_at_once(tmp_path):
     (tmp_path / "op.toml").write_text('name = "lift"\nt_pop_h = 12\n[limits.hs]\nop_lim = 2.0\n')
     cfg = tmp_path / "service.toml"
-    cfg.write_text('settle_s = -1\ncolour = 1\n'
-                   '[[job]]\nname = "a"\ninterval_s = nan\nsite = "field"\n'
-                   'ingest = [{ glob = "in/*", kind = "forcast" }, { glob = "" }]\n'
-                   'operations = ["op.toml"]\noutput_dir = "out"\nmisfire_grace_s = 0\n'
-                   '[[job]]\nname = "a"\ncron = "* * *"\nsite = "field"\noperations = []\noutput_dir = "out"\n')
+    cfg.write_text(
+        "settle_s = -1\ncolour = 1\n"
+        '[[job]]\nname = "a"\ninterval_s = nan\nsite = "field"\n'
+        'ingest = [{ glob = "in/*", kind = "forcast" }, { glob = "" }]\n'
+        'operations = ["op.toml"]\noutput_dir = "out"\nmisfire_grace_s = 0\n'
+        '[[job]]\nname = "a"\ncron = "* * *"\nsite = "field"\noperations = []\noutput_dir = "out"\n'
+    )
     with pytest.raises(ConfigError) as e:
         load_service_config(cfg)
     lines = str(e.value).splitlines()
@@ -438,10 +534,16 @@ def test_service_config_problems_are_listed_at_once(tmp_path):
         "  job[1] ('a').cron: '* * *' is not a five-field cron expression (minute hour day month day-of-week)",
         "  job: duplicate job name 'a'",
     ]
-    cfg.write_text('settle_s = 12.5\n[[job]]\nname = "a"\ninterval_s = 60\nsite = "field"\n'
-                   'ingest = { glob = "in/*" }\noperations = ["op.toml"]\noutput_dir = "out"\n')
+    cfg.write_text(
+        'settle_s = 12.5\n[[job]]\nname = "a"\ninterval_s = 60\nsite = "field"\n'
+        'ingest = { glob = "in/*" }\noperations = ["op.toml"]\noutput_dir = "out"\n'
+    )
     job = load_service_config(cfg).job("a")
-    assert job.settle_s == 12.5 and job.ingest[0].kind == "forecast" and job.output_dir == tmp_path / "out"
+    assert (
+        job.settle_s == 12.5
+        and job.ingest[0].kind == "forecast"
+        and job.output_dir == tmp_path / "out"
+    )
 
 
 def test_an_operation_named_index_is_refused():

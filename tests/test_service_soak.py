@@ -16,8 +16,8 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-
 from test_service import REPO, _forecast_file, _nora10, _setup
+
 from wxops.weather.store import Store
 
 SOAK_S = float(os.environ.get("WXOPS_SOAK_S", "75"))
@@ -43,14 +43,33 @@ def test_soak_memory_and_descriptors_stay_flat(tmp_path, real_data):
     h = _nora10(real_data)
     issued = pd.Timestamp.now(tz="UTC").floor("h") - pd.Timedelta(hours=1)
     (tmp_path / "blocker").write_text("a file where the failing job's output folder should be")
-    broken = ('[[job]]\nname = "broken"\ninterval_s = 1\nrun_at_start = true\nsite = "field"\n'
-              'operations = ["ops/lift.toml"]\noutput_dir = "blocker"\n')
-    cfg = _setup(tmp_path, real_data, planned=issued + pd.Timedelta(hours=12), interval=1, extra_job=broken)
+    broken = (
+        '[[job]]\nname = "broken"\ninterval_s = 1\nrun_at_start = true\nsite = "field"\n'
+        'operations = ["ops/lift.toml"]\noutput_dir = "blocker"\n'
+    )
+    cfg = _setup(
+        tmp_path, real_data, planned=issued + pd.Timedelta(hours=12), interval=1, extra_job=broken
+    )
     _forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "incoming" / "a.csv")
     db, log = tmp_path / "w.duckdb", tmp_path / "soak.log"
-    proc = subprocess.Popen([sys.executable, "-m", "wxops.cli", "--db", str(db), "serve", "--config", str(cfg),
-                             "--log-file", str(log)], cwd=REPO, env={**os.environ, "PYTHONPATH": str(REPO)},
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "wxops.cli",
+            "--db",
+            str(db),
+            "serve",
+            "--config",
+            str(cfg),
+            "--log-file",
+            str(log),
+        ],
+        cwd=REPO,
+        env={**os.environ, "PYTHONPATH": str(REPO)},
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     samples: list[tuple[float, float, int]] = []
     t0 = time.monotonic()
     try:
@@ -60,8 +79,12 @@ def test_soak_memory_and_descriptors_stay_flat(tmp_path, real_data):
             samples.append((time.monotonic() - t0, _rss_mib(proc.pid), _fds(proc.pid)))
             if len(samples) % 10 == 5:  # a new forecast now and then: ingest stays in the loop
                 k = len(samples)
-                _forecast_file(h, "1979-12-15T15:00Z", issued + pd.Timedelta(minutes=k),
-                               tmp_path / "incoming" / f"b{k}.csv")
+                _forecast_file(
+                    h,
+                    "1979-12-15T15:00Z",
+                    issued + pd.Timedelta(minutes=k),
+                    tmp_path / "incoming" / f"b{k}.csv",
+                )
     finally:
         proc.send_signal(signal.SIGTERM)
         proc.wait(timeout=60)
@@ -71,13 +94,17 @@ def test_soak_memory_and_descriptors_stay_flat(tmp_path, real_data):
     rss_start = statistics.median(s[1] for s in warm[:third])
     rss_end = statistics.median(s[1] for s in warm[-third:])
     fd_start, fd_end = max(s[2] for s in warm[:third]), max(s[2] for s in warm[-third:])
-    print(f"soak {SOAK_S:.0f} s: RSS {rss_start:.1f} -> {rss_end:.1f} MiB (peak {max(s[1] for s in samples):.1f}), "
-          f"fds {fd_start} -> {fd_end}")
+    print(
+        f"soak {SOAK_S:.0f} s: RSS {rss_start:.1f} -> {rss_end:.1f} MiB (peak {max(s[1] for s in samples):.1f}), "
+        f"fds {fd_start} -> {fd_end}"
+    )
     assert rss_end - rss_start <= RSS_GROWTH_MIB, samples
     assert fd_end <= fd_start + 2, samples
     text = log.read_text()
     with Store(db, read_only=True) as s:
-        runs = s.con.execute("SELECT job, status, count(*) FROM runs GROUP BY ALL ORDER BY ALL").fetchall()
+        runs = s.con.execute(
+            "SELECT job, status, count(*) FROM runs GROUP BY ALL ORDER BY ALL"
+        ).fetchall()
         n_files = s.one("SELECT count(*) FROM ingested_files WHERE status = 'ingested'")[0]
     by = {(j, st): n for j, st, n in runs}
     n_failed_logged = text.count("job broken failed:")
@@ -86,6 +113,8 @@ def test_soak_memory_and_descriptors_stay_flat(tmp_path, real_data):
     assert by.get(("broken", "failed"), 0) == n_failed_logged >= 0.1 * SOAK_S
     assert ("broken", "ok") not in by and ("nightly", "failed") not in by
     assert "Error notifying listener" not in text
-    assert text.count("Traceback") == n_failed_logged  # the failing job's own tracebacks, nothing else
+    assert (
+        text.count("Traceback") == n_failed_logged
+    )  # the failing job's own tracebacks, nothing else
     assert by[("nightly", "ok")] >= 0.1 * SOAK_S
     assert n_files == 1 + sum(1 for k in range(1, len(samples) + 1) if k % 10 == 5)

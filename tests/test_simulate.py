@@ -5,12 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
+from simulate_reference import frame_of, reference
 
 from wxops.activities.network import parse_network
 from wxops.activities.simulate import simulate
 from wxops.weather.errors import DataError
-
-from simulate_reference import frame_of, reference  # noqa: E402
 
 
 def _hourly(hs: list[float]) -> pd.DataFrame:
@@ -20,8 +19,14 @@ def _hourly(hs: list[float]) -> pd.DataFrame:
 def test_continuous_hand_case():
     # hs: 0 1 2 3 4 5 6 7 8 9 -> workable (hs < 2): . . x . . . . x . .   (x = not)
     hs = [1, 1, 3, 1, 1, 1, 1, 3, 1, 1]
-    net = parse_network({"name": "n", "activity": [
-        {"name": "lift", "duration_h": 2, "contingency_h": 1, "limits": {"hs_max": 2}}]})
+    net = parse_network(
+        {
+            "name": "n",
+            "activity": [
+                {"name": "lift", "duration_h": 2, "contingency_h": 1, "limits": {"hs_max": 2}}
+            ],
+        }
+    )
     res = simulate(_hourly(hs), net, starts=_hourly(hs).index)
     # T_R = 3 steps: windows begin at 3 and 4 only; ends at s + 2.
     want = [5, 4, 3, 2, 2, np.nan, np.nan, np.nan, np.nan, np.nan]
@@ -31,8 +36,14 @@ def test_continuous_hand_case():
 
 def test_interruptible_hand_case():
     hs = [3, 1, 3, 3, 1, 1, 3, 1]
-    net = parse_network({"name": "n", "activity": [
-        {"name": "dig", "duration_h": 3, "mode": "interruptible", "limits": {"hs_max": 2}}]})
+    net = parse_network(
+        {
+            "name": "n",
+            "activity": [
+                {"name": "dig", "duration_h": 3, "mode": "interruptible", "limits": {"hs_max": 2}}
+            ],
+        }
+    )
     res = simulate(_hourly(hs), net, starts=_hourly(hs).index, per_activity=True)
     # workable: 1, 4, 5, 7. From 0 or 1: steps 1, 4, 5 -> ends 6; from 2..4: 4, 5, 7 -> ends 8;
     # from 5 on: too few workable steps left -> censored.
@@ -46,8 +57,9 @@ def test_short_gap_filled_long_gap_not_workable():
     nan = np.nan
     # one missing hour between 1.0 and 1.0 -> 1.0, workable; a 7 h gap is not filled.
     hs = [1, nan, 1, 1] + [nan] * 7 + [1, 1, 1]
-    net = parse_network({"name": "n", "activity": [
-        {"name": "a", "duration_h": 4, "limits": {"hs_max": 2}}]})
+    net = parse_network(
+        {"name": "n", "activity": [{"name": "a", "duration_h": 4, "limits": {"hs_max": 2}}]}
+    )
     res = simulate(_hourly(hs), net, starts=_hourly(hs).index[:2], gaps="unworkable")
     assert res.duration_h[0] == 4.0
     assert np.isnan(res.duration_h[1])  # needs 4 steps; 1..3 then a long gap, then only 3
@@ -64,8 +76,9 @@ def test_gap_rule_hand_cases():
     nan = np.nan
     # hs (hourly):   0   1   2   3   4   5   6   7   8   9  10  11
     hs = [1, 3, 1, 1, nan, nan, nan, nan, nan, nan, nan, 1, 1, 1, 1, 1]
-    cont = parse_network({"name": "c", "activity": [
-        {"name": "a", "duration_h": 2, "limits": {"hs_max": 2}}]})
+    cont = parse_network(
+        {"name": "c", "activity": [{"name": "a", "duration_h": 2, "limits": {"hs_max": 2}}]}
+    )
     df = _hourly(hs)
     res = simulate(df, cont, starts=df.index[[0, 1, 2, 3, 11]])
     # 0: window at 2 (steps 2,3), before any gap -> 4 h; 1: window at 2 -> 3 h;
@@ -73,8 +86,14 @@ def test_gap_rule_hand_cases():
     # 11: 2 h. Perfect weather would be 2 h, so wow = duration - 2.
     assert list(res.reason) == ["", "", "", "gap", ""]
     np.testing.assert_array_equal(res.duration_h, [4, 3, 2, nan, 2])
-    inter = parse_network({"name": "i", "activity": [
-        {"name": "a", "duration_h": 3, "mode": "interruptible", "limits": {"hs_max": 2}}]})
+    inter = parse_network(
+        {
+            "name": "i",
+            "activity": [
+                {"name": "a", "duration_h": 3, "mode": "interruptible", "limits": {"hs_max": 2}}
+            ],
+        }
+    )
     res = simulate(df, inter, starts=df.index[[0, 2, 11]])
     # 0: workable 0, 2, 3 -> ends 4 before the gap; 2: 2, 3 then the gap -> gap; 11: ends 14.
     assert list(res.reason) == ["", "gap", ""]
@@ -86,11 +105,17 @@ def test_gap_rule_hand_cases():
 
 def test_parallel_branches_and_weather_independent():
     hs = [1] * 20
-    net = parse_network({"name": "n", "activity": [
-        {"name": "a", "duration_h": 2},
-        {"name": "b", "duration_h": 5, "after": ["a"], "limits": {"hs_max": 2}},
-        {"name": "c", "duration_h": 3, "after": ["a"]},
-        {"name": "d", "duration_h": 1, "after": ["b", "c"]}]})
+    net = parse_network(
+        {
+            "name": "n",
+            "activity": [
+                {"name": "a", "duration_h": 2},
+                {"name": "b", "duration_h": 5, "after": ["a"], "limits": {"hs_max": 2}},
+                {"name": "c", "duration_h": 3, "after": ["a"]},
+                {"name": "d", "duration_h": 1, "after": ["b", "c"]},
+            ],
+        }
+    )
     res = simulate(_hourly(hs), net, starts=_hourly(hs).index[:3])
     np.testing.assert_array_equal(res.duration_h, [8, 8, 8])
     assert res.base_h == 8 and (res.wow_h == 0).all()
@@ -99,8 +124,14 @@ def test_parallel_branches_and_weather_independent():
 def test_three_hourly_rounding_up():
     # dt = 3 h: T_POP 4 h -> 2 steps = 6 h; T_R 7 h -> 3 steps.
     df = frame_of({"hs": np.array([1, 1, 3, 1, 1, 1, 1], dtype=float)}, 3.0)
-    net = parse_network({"name": "n", "activity": [
-        {"name": "a", "duration_h": 4, "contingency_h": 3, "limits": {"hs_max": 2}}]})
+    net = parse_network(
+        {
+            "name": "n",
+            "activity": [
+                {"name": "a", "duration_h": 4, "contingency_h": 3, "limits": {"hs_max": 2}}
+            ],
+        }
+    )
     res = simulate(df, net, starts=df.index[:1])
     assert res.duration_h[0] == (3 + 2) * 3.0 and res.wow_h[0] == 3 * 3.0
 
@@ -108,9 +139,13 @@ def test_three_hourly_rounding_up():
 def test_alpha_number_reduces_start_limit_only():
     hs = [1.8, 1.8, 1.8, 1.2, 1.2, 1.2, 1.8, 1.8]
     df = _hourly(hs)
-    spec = {"name": "n", "activity": [
-        {"name": "lift", "duration_h": 2, "limits": {"hs_max": 2}},
-        {"name": "dig", "duration_h": 2, "mode": "interruptible", "limits": {"hs_max": 2}}]}
+    spec = {
+        "name": "n",
+        "activity": [
+            {"name": "lift", "duration_h": 2, "limits": {"hs_max": 2}},
+            {"name": "dig", "duration_h": 2, "mode": "interruptible", "limits": {"hs_max": 2}},
+        ],
+    }
     net = parse_network(spec)
     plain = simulate(df, net, starts=df.index[:1])
     red = simulate(df, net, starts=df.index[:1], alpha=0.8)  # OP_WF = 1.6 m for the lift only
@@ -127,16 +162,21 @@ def test_alpha_table_lookup():
     # ALPHA.md example: T_POP 12 h, OP_LIM 3.5 m -> alpha 0.7825, OP_WF 2.739 m.
     hs = [2.8] * 3 + [2.7] * 14
     df = _hourly(hs)
-    net = parse_network({"name": "n", "activity": [
-        {"name": "lift", "duration_h": 12, "limits": {"hs_max": 3.5}}]})
+    net = parse_network(
+        {"name": "n", "activity": [{"name": "lift", "duration_h": 12, "limits": {"hs_max": 3.5}}]}
+    )
     res = simulate(df, net, starts=df.index[:1], alpha=table)
     assert res.duration_h[0] == 15.0
     assert any("2.739" in n for n in res.notes)
 
 
 def test_missing_variable_is_named():
-    net = parse_network({"name": "n", "activity": [
-        {"name": "a", "duration_h": 1, "limits": {"wind_speed_max": 10}}]})
+    net = parse_network(
+        {
+            "name": "n",
+            "activity": [{"name": "a", "duration_h": 1, "limits": {"wind_speed_max": 10}}],
+        }
+    )
     df = _hourly([1, 1, 1])
     df.attrs["site"] = "buoy"
     with pytest.raises(DataError, match=r"needs wind_speed, which site 'buoy' lacks; it has hs"):
@@ -167,9 +207,13 @@ def test_constant_limit_table_equals_hs_limit(tmp_path):
     cols = {"hs": np.round(rng.uniform(0, 3, n), 1), "tz": rng.uniform(3, 12, n)}
     cols["hs"][rng.integers(0, n, 30)] = np.nan
     df = frame_of(cols, 1.0)
-    spec = lambda lim: {"name": "n", "activity": [  # noqa: E731
-        {"name": "a", "duration_h": 3, "contingency_h": 2, **lim},
-        {"name": "b", "duration_h": 5, "mode": "interruptible", **lim}]}
+    spec = lambda lim: {
+        "name": "n",
+        "activity": [
+            {"name": "a", "duration_h": 3, "contingency_h": 2, **lim},
+            {"name": "b", "duration_h": 5, "mode": "interruptible", **lim},
+        ],
+    }
     from wxops.activities.network import parse_network as parse
 
     by_table = parse(spec({"limit_table": "t.csv"}), source=tmp_path / "net.toml")
@@ -186,8 +230,10 @@ def test_constant_limit_table_equals_hs_limit(tmp_path):
 def test_limit_table_outside_period_range_not_workable(tmp_path):
     _table(tmp_path, "tz,hs_max\n5,2.5\n9,2.5\n")
     df = frame_of({"hs": np.full(6, 1.0), "tz": np.array([4.0, 6, 6, 6, 10, 6])}, 1.0)
-    net = parse_network({"name": "n", "activity": [
-        {"name": "a", "duration_h": 2, "limit_table": "t.csv"}]}, source=tmp_path / "n.toml")
+    net = parse_network(
+        {"name": "n", "activity": [{"name": "a", "duration_h": 2, "limit_table": "t.csv"}]},
+        source=tmp_path / "n.toml",
+    )
     res = simulate(df, net, starts=df.index[:5])
     # steps 0 and 4 are outside 5..9 s: from 0 the window is 1..2; from 3 there is none (4 breaks it).
     np.testing.assert_array_equal(res.duration_h, [3, 2, 2, np.nan, np.nan])
@@ -200,8 +246,10 @@ def test_alpha_table_with_limit_table(tmp_path):
     _table(tmp_path, "tz,hs_max\n2,3.5\n20,3.5\n")
     hs = [2.8] * 3 + [2.7] * 14
     df = frame_of({"hs": np.array(hs), "tz": np.full(len(hs), 6.0)}, 1.0)
-    net = parse_network({"name": "n", "activity": [
-        {"name": "lift", "duration_h": 12, "limit_table": "t.csv"}]}, source=tmp_path / "n.toml")
+    net = parse_network(
+        {"name": "n", "activity": [{"name": "lift", "duration_h": 12, "limit_table": "t.csv"}]},
+        source=tmp_path / "n.toml",
+    )
     res = simulate(df, net, starts=df.index[:1], alpha=load_alpha_table("os-h101-4-1"))
     assert res.duration_h[0] == 15.0
     assert simulate(df, net, starts=df.index[:1]).duration_h[0] == 12.0
@@ -212,8 +260,9 @@ def test_unrestricted_activity_gets_no_alpha_from_a_table():
 
     # T_POP 80 h > 72 h: weather-unrestricted under OS-H101 (2011): no alpha applies.
     df = _hourly([1.9] * 100)
-    net = parse_network({"name": "n", "activity": [
-        {"name": "long", "duration_h": 80, "limits": {"hs_max": 2.0}}]})
+    net = parse_network(
+        {"name": "n", "activity": [{"name": "long", "duration_h": 80, "limits": {"hs_max": 2.0}}]}
+    )
     res = simulate(df, net, starts=df.index[:1], alpha=load_alpha_table("os-h101-4-1"))
     assert res.duration_h[0] == 80.0 and "no alpha" in res.notes[0]
 
@@ -233,14 +282,17 @@ def test_select_starts_daily_hourly_list_months():
     assert daily[1] == pd.Timestamp("2001-02-01 01:00", tz="UTC") and len(daily) == 31
     late = pd.date_range("2001-01-30 11:00", "2001-02-03 23:00", freq="h", tz="UTC")
     assert list(select_starts(late, "daily")) == list(
-        pd.date_range("2001-01-31", "2001-02-03", freq="D", tz="UTC"))
+        pd.date_range("2001-01-31", "2001-02-03", freq="D", tz="UTC")
+    )
     on = pd.date_range("2001-01-30 00:00", "2001-02-01 05:00", freq="h", tz="UTC")
     assert select_starts(on, "daily")[0] == on[0]  # a record starting at midnight starts there
     with pytest.raises(DataError, match="holds no 00:00 UTC"):
         select_starts(pd.date_range("2001-01-01 05:00", periods=10, freq="h", tz="UTC"), "daily")
     assert len(select_starts(idx, "hourly")) == len(idx)
     assert list(select_starts(idx, "2001-02-01,2001-02-03T05")) == [
-        pd.Timestamp("2001-02-01 01:00", tz="UTC"), pd.Timestamp("2001-02-03 07:00", tz="UTC")]
+        pd.Timestamp("2001-02-01 01:00", tz="UTC"),
+        pd.Timestamp("2001-02-03 07:00", tz="UTC"),
+    ]
     assert set(select_starts(idx, "daily", "Feb").month) == {2}
     assert parse_months("Nov-Feb") == [1, 2, 11, 12] and parse_months("May,jun,9") == [5, 6, 9]
     assert parse_months("apr-sept") == [4, 5, 6, 7, 8, 9]
@@ -258,8 +310,9 @@ def test_summarise_hand_values():
     # 5 hourly starts of one day with known durations; one censored.
     hs = [1, 1, 3, 1, 1, 1, 3, 1, 1, 3]
     df = _hourly(hs)
-    net = parse_network({"name": "n", "activity": [
-        {"name": "a", "duration_h": 2, "limits": {"hs_max": 2}}]})
+    net = parse_network(
+        {"name": "n", "activity": [{"name": "a", "duration_h": 2, "limits": {"hs_max": 2}}]}
+    )
     res = simulate(df, net, starts=df.index)
     # windows of 2 begin at 0, 3, 4, 7: durations from 0..8 = 2, 4, 3, 2, 2, 4, 3, 2, nan, nan
     np.testing.assert_array_equal(res.duration_h, [2, 4, 3, 2, 2, 4, 3, 2, np.nan, np.nan])
@@ -283,9 +336,15 @@ def test_perturb_without_error_reproduces_record_and_bias_shifts():
     assert parse_perturb("sd=0.3,bias=-0.1,n=7,seed=2") == PerturbSpec(0.3, -0.1, 7, 2)
     rng = np.random.default_rng(5)
     df = frame_of({"hs": np.round(rng.uniform(0, 3, 600), 2)}, 1.0)
-    net = parse_network({"name": "n", "activity": [
-        {"name": "a", "duration_h": 4, "limits": {"hs_max": 2}},
-        {"name": "b", "duration_h": 3, "mode": "interruptible", "limits": {"hs_max": 1.5}}]})
+    net = parse_network(
+        {
+            "name": "n",
+            "activity": [
+                {"name": "a", "duration_h": 4, "limits": {"hs_max": 2}},
+                {"name": "b", "duration_h": 3, "mode": "interruptible", "limits": {"hs_max": 1.5}},
+            ],
+        }
+    )
     starts = df.index[:400:5]
     rec = summarise(simulate(df, net, starts=starts), by="all").iloc[0]
     out = perturbed_spread(df, net, PerturbSpec(0.0, 0.0, 3, 1), starts=starts, by="all").iloc[0]
@@ -303,7 +362,8 @@ def test_kernel_smoke_benchmark_network():
     from pathlib import Path
 
     spec_b = importlib.util.spec_from_file_location(
-        "bench_sim", Path(__file__).resolve().parents[1] / "benchmarks" / "simulate.py")
+        "bench_sim", Path(__file__).resolve().parents[1] / "benchmarks" / "simulate.py"
+    )
     bench = importlib.util.module_from_spec(spec_b)
     spec_b.loader.exec_module(bench)
     df = bench.synthetic(years=1, seed=3)
@@ -324,20 +384,42 @@ def test_kernel_smoke_benchmark_network():
 
 def test_repeat_block_equals_written_out_network():
     rng = np.random.default_rng(11)
-    df = frame_of({"hs": np.round(rng.uniform(0, 3, 800), 1),
-                   "wind_speed": np.round(rng.uniform(0, 15, 800), 0)}, 1.0)
-    steps = [{"name": "go", "duration_h": 2, "mode": "interruptible", "limits": {"hs_max": 2.5}},
-             {"name": "fix", "duration_h": 3, "contingency_h": 1,
-              "limits": {"hs_max": 1.8, "wind_speed_max": 11}}]
-    rep = parse_network({"name": "r", "activity": [
-        {"name": "mob", "duration_h": 5},
-        {"name": "c", "repeat": 4, "steps": steps},
-        {"name": "demob", "duration_h": 3}]})
+    df = frame_of(
+        {
+            "hs": np.round(rng.uniform(0, 3, 800), 1),
+            "wind_speed": np.round(rng.uniform(0, 15, 800), 0),
+        },
+        1.0,
+    )
+    steps = [
+        {"name": "go", "duration_h": 2, "mode": "interruptible", "limits": {"hs_max": 2.5}},
+        {
+            "name": "fix",
+            "duration_h": 3,
+            "contingency_h": 1,
+            "limits": {"hs_max": 1.8, "wind_speed_max": 11},
+        },
+    ]
+    rep = parse_network(
+        {
+            "name": "r",
+            "activity": [
+                {"name": "mob", "duration_h": 5},
+                {"name": "c", "repeat": 4, "steps": steps},
+                {"name": "demob", "duration_h": 3},
+            ],
+        }
+    )
     flat = [{"name": "mob", "duration_h": 5}]
     for i in range(1, 5):
         flat += [dict(s, name=f"c[{i}].{s['name']}") for s in steps]
-    flat.append({"name": "demob", "duration_h": 3, "after": [f"c[{i}].{s['name']}" for i in range(1, 5)
-                                                              for s in steps]})
+    flat.append(
+        {
+            "name": "demob",
+            "duration_h": 3,
+            "after": [f"c[{i}].{s['name']}" for i in range(1, 5) for s in steps],
+        }
+    )
     written = parse_network({"name": "w", "activity": flat})
     a = simulate(df, rep, starts=df.index[:500])
     b = simulate(df, written, starts=df.index[:500])
@@ -358,29 +440,61 @@ def test_restart_and_group_hand_cases():
     # hs: 2 m for 10 h, 0.5 m for 3 h, 2 m for 3 h, then 0.5 m.
     hs = np.array([2] * 10 + [0.5] * 3 + [2] * 3 + [0.5] * 10, dtype=float)
     df = _hourly(list(hs))
-    net = parse_network({"name": "r", "activity": [
-        {"name": "mob", "duration_h": 1},
-        {"name": "transit", "duration_h": 2},
-        {"name": "lift", "duration_h": 2, "limits": {"hs_max": 1}, "max_wait_h": 2,
-         "on_timeout": "restart:transit", "restart_delay_h": 1}]})
+    net = parse_network(
+        {
+            "name": "r",
+            "activity": [
+                {"name": "mob", "duration_h": 1},
+                {"name": "transit", "duration_h": 2},
+                {
+                    "name": "lift",
+                    "duration_h": 2,
+                    "limits": {"hs_max": 1},
+                    "max_wait_h": 2,
+                    "on_timeout": "restart:transit",
+                    "restart_delay_h": 1,
+                },
+            ],
+        }
+    )
     res = simulate(df, net, starts=df.index[:1], per_activity=True)
     # mob 0-1, transit 1-3; lift waits 3..5 (no window), abandoned at 5, back 1 h: transit 6-8;
     # lift ready 8, window at 10 (wait 2 h, allowed) -> 12.
     assert res.duration_h[0] == 12 and res.wow_h[0] == 7
     pa = res.per_activity()
     assert list(zip(pa["activity"], pa["attempt"])) == [
-        ("mob", 1), ("transit", 1), ("transit", 2), ("lift", 1), ("lift", 2)]
+        ("mob", 1),
+        ("transit", 1),
+        ("transit", 2),
+        ("lift", 1),
+        ("lift", 2),
+    ]
     assert pd.isna(pa["activity_start"].iloc[3])  # the abandoned attempt never started
     # No on_timeout: the first timeout censors the start ("restarts").
     with pytest.raises(DataError, match=r"all 1 starts are censored \(restarts 1;"):
-        simulate(df, parse_network({"name": "r", "activity": [
-            {"name": "lift", "duration_h": 2, "limits": {"hs_max": 1}, "max_wait_h": 2}]}),
-            starts=df.index[:1])
+        simulate(
+            df,
+            parse_network(
+                {
+                    "name": "r",
+                    "activity": [
+                        {"name": "lift", "duration_h": 2, "limits": {"hs_max": 1}, "max_wait_h": 2}
+                    ],
+                }
+            ),
+            starts=df.index[:1],
+        )
     # A group: sail 2 h (hs < 3) then lift 2 h (hs < 1) without a pause. From 0: lift alone
     # could start at 10, but sail must end exactly then: sail 8-10 (hs 2 < 3), lift 10-12.
-    grp = parse_network({"name": "g", "activity": [
-        {"name": "sail", "duration_h": 2, "limits": {"hs_max": 3}, "group": "go"},
-        {"name": "lift", "duration_h": 2, "limits": {"hs_max": 1}, "group": "go"}]})
+    grp = parse_network(
+        {
+            "name": "g",
+            "activity": [
+                {"name": "sail", "duration_h": 2, "limits": {"hs_max": 3}, "group": "go"},
+                {"name": "lift", "duration_h": 2, "limits": {"hs_max": 1}, "group": "go"},
+            ],
+        }
+    )
     res = simulate(df, grp, starts=df.index[:1], per_activity=True)
     pa = res.per_activity()
     assert list(pa["activity_start"].dt.hour) == [8, 10] and res.duration_h[0] == 12
@@ -389,12 +503,25 @@ def test_restart_and_group_hand_cases():
 def test_wind_at_height_profile_or_dataset_column():
     ws = np.array([8, 8, 9, 9.5, 10, 8, 8, 8], dtype=float)
     df = frame_of({"hs": np.ones(8), "wind_speed": ws}, 1.0)
-    net = parse_network({"name": "w", "activity": [
-        {"name": "lift", "duration_h": 2, "limits": {"wind_speed_max": 11}, "wind_height_m": 100}]})
+    net = parse_network(
+        {
+            "name": "w",
+            "activity": [
+                {
+                    "name": "lift",
+                    "duration_h": 2,
+                    "limits": {"wind_speed_max": 11},
+                    "wind_height_m": 100,
+                }
+            ],
+        }
+    )
     # Power law, exponent 0.11: U100 = 10^0.11 U10 = 1.288 U10 < 11 <=> U10 < 8.54: steps 0, 1, 5-7.
     res = simulate(df, net, starts=df.index[:3])
     np.testing.assert_array_equal(res.duration_h, [2, 6, 5])
-    assert res.notes == ["wind at 100 m: power law from the 10 m wind, exponent 0.11 (U100 = 1.288 U10)"]
+    assert res.notes == [
+        "wind at 100 m: power law from the 10 m wind, exponent 0.11 (U100 = 1.288 U10)"
+    ]
     # The dataset's own 100 m wind wins (1.2 U10 < 11 <=> U10 < 9.17: steps 0-2, 5-7).
     own = df.assign(wind_speed_100m=ws * 1.2)
     res = simulate(own, net, starts=df.index[:3])
@@ -402,52 +529,117 @@ def test_wind_at_height_profile_or_dataset_column():
     want_a = np.log(1.2) / np.log(10.0)
     assert f"implies a power-law exponent {want_a:.3f}" in res.notes[0]
     # Log law with z0 = 0.0002 m: U100 = ln(100/z0)/ln(10/z0) U10 = 1.213 U10 (criterion key).
-    log = parse_network({"name": "w", "wind_profile": {"law": "log", "z0_m": 0.0002}, "activity": [
-        {"name": "lift", "duration_h": 2, "criterion": "wind_speed < 11", "wind_height_m": 100}]})
+    log = parse_network(
+        {
+            "name": "w",
+            "wind_profile": {"law": "log", "z0_m": 0.0002},
+            "activity": [
+                {
+                    "name": "lift",
+                    "duration_h": 2,
+                    "criterion": "wind_speed < 11",
+                    "wind_height_m": 100,
+                }
+            ],
+        }
+    )
     f = np.log(100 / 0.0002) / np.log(10 / 0.0002)
     res = simulate(df, log, starts=df.index[:3])
     assert f"U100 = {f:.4g} U10" in res.notes[0]
     assert list(ws * f < 11) == [True, True, True, False, False, True, True, True]
     np.testing.assert_array_equal(res.duration_h, [2, 2, 5])
     from wxops.weather.errors import ConfigError
+
     with pytest.raises(ConfigError, match="no wind_speed limit to apply it to"):
-        parse_network({"name": "w", "activity": [{"name": "a", "duration_h": 1, "wind_height_m": 50,
-                                                  "limits": {"hs_max": 2}}]})
+        parse_network(
+            {
+                "name": "w",
+                "activity": [
+                    {"name": "a", "duration_h": 1, "wind_height_m": 50, "limits": {"hs_max": 2}}
+                ],
+            }
+        )
     with pytest.raises(ConfigError, match=r"wind_profile.z0_m: missing"):
-        parse_network({"name": "w", "wind_profile": {"law": "log"}, "activity": [
-            {"name": "a", "duration_h": 1}]})
+        parse_network(
+            {
+                "name": "w",
+                "wind_profile": {"law": "log"},
+                "activity": [{"name": "a", "duration_h": 1}],
+            }
+        )
 
 
 def test_two_groups_with_equal_windows_but_other_offsets_do_not_share_masks():
     # Same conditions and T_R, other T_POP (so other member offsets): each group its own window.
     # group a (offsets 0, 1) fits at 1; group b (offsets 0, 3) meets the bad step 4, fits at 5.
-    hs = np.array([2, 0.5, 0.5, 0.5, 2, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5], float)
+    hs = np.array(
+        [2, 0.5, 0.5, 0.5, 2, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5], float
+    )
     df = _hourly(list(hs))
     acts = []
     for g, pop in (("a", 1), ("b", 3)):
-        acts += [{"name": f"{g}1", "duration_h": pop, "contingency_h": 3 - pop, "limits": {"hs_max": 1},
-                  "group": g, "after": []},
-                 {"name": f"{g}2", "duration_h": 2, "limits": {"hs_max": 1}, "group": g}]
-    res = simulate(df, parse_network({"name": "g", "activity": acts}), starts=df.index[:1],
-                   per_activity=True)
+        acts += [
+            {
+                "name": f"{g}1",
+                "duration_h": pop,
+                "contingency_h": 3 - pop,
+                "limits": {"hs_max": 1},
+                "group": g,
+                "after": [],
+            },
+            {"name": f"{g}2", "duration_h": 2, "limits": {"hs_max": 1}, "group": g},
+        ]
+    res = simulate(
+        df, parse_network({"name": "g", "activity": acts}), starts=df.index[:1], per_activity=True
+    )
     one = {}
     for g, pop in (("a", 1), ("b", 3)):
-        single = simulate(df, parse_network({"name": g, "activity": [
-            dict(a, after=a["after"]) if "after" in a else a for a in acts if a["group"] == g]}),
-            starts=df.index[:1], per_activity=True)
+        single = simulate(
+            df,
+            parse_network(
+                {
+                    "name": g,
+                    "activity": [
+                        dict(a, after=a["after"]) if "after" in a else a
+                        for a in acts
+                        if a["group"] == g
+                    ],
+                }
+            ),
+            starts=df.index[:1],
+            per_activity=True,
+        )
         one.update({r.activity: r.activity_end for r in single.per_activity().itertuples()})
     assert {r.activity: r.activity_end for r in res.per_activity().itertuples()} == one
-    assert one["b2"] == df.index[0] + pd.Timedelta(hours=10) and one["a2"] == df.index[0] + pd.Timedelta(hours=4)
+    assert one["b2"] == df.index[0] + pd.Timedelta(hours=10) and one["a2"] == df.index[
+        0
+    ] + pd.Timedelta(hours=4)
 
 
 def test_repeat_cycles_with_groups_and_local_restart_targets_equal_the_reference():
-    spec_rep = {"name": "c", "activity": [
-        {"name": "mob", "duration_h": 2},
-        {"name": "cyc", "repeat": 3, "steps": [
-            {"name": "port", "duration_h": 1},
-            {"name": "sail", "duration_h": 2, "limits": {"hs_max": 2}, "group": "g", "max_wait_h": 3,
-             "on_timeout": "restart:port", "restart_delay_h": 1},
-            {"name": "lift", "duration_h": 2, "limits": {"hs_max": 1}, "group": "g"}]}]}
+    spec_rep = {
+        "name": "c",
+        "activity": [
+            {"name": "mob", "duration_h": 2},
+            {
+                "name": "cyc",
+                "repeat": 3,
+                "steps": [
+                    {"name": "port", "duration_h": 1},
+                    {
+                        "name": "sail",
+                        "duration_h": 2,
+                        "limits": {"hs_max": 2},
+                        "group": "g",
+                        "max_wait_h": 3,
+                        "on_timeout": "restart:port",
+                        "restart_delay_h": 1,
+                    },
+                    {"name": "lift", "duration_h": 2, "limits": {"hs_max": 1}, "group": "g"},
+                ],
+            },
+        ],
+    }
     net = parse_network(spec_rep)
     assert net.activity("cyc[2].sail").on_timeout == "cyc[2].port"  # the same cycle's step
     assert net.groups() == [[f"cyc[{i}].sail", f"cyc[{i}].lift"] for i in (1, 2, 3)]
@@ -456,14 +648,24 @@ def test_repeat_cycles_with_groups_and_local_restart_targets_equal_the_reference
     res = simulate(df, net, starts=df.index[:120], per_activity=True)
     flat, prev = [{"name": "mob", "duration_h": 2}], "mob"
     for i in range(1, 4):  # written out: one group per cycle
-        flat += [{"name": f"cyc[{i}].port", "duration_h": 1, "after": [prev]},
-                 {"name": f"cyc[{i}].sail", "duration_h": 2, "limits": {"hs_max": 2}, "group": f"g{i}",
-                  "max_wait_h": 3, "on_timeout": f"restart:cyc[{i}].port", "restart_delay_h": 1},
-                 {"name": f"cyc[{i}].lift", "duration_h": 2, "limits": {"hs_max": 1}, "group": f"g{i}"}]
+        flat += [
+            {"name": f"cyc[{i}].port", "duration_h": 1, "after": [prev]},
+            {
+                "name": f"cyc[{i}].sail",
+                "duration_h": 2,
+                "limits": {"hs_max": 2},
+                "group": f"g{i}",
+                "max_wait_h": 3,
+                "on_timeout": f"restart:cyc[{i}].port",
+                "restart_delay_h": 1,
+            },
+            {"name": f"cyc[{i}].lift", "duration_h": 2, "limits": {"hs_max": 1}, "group": f"g{i}"},
+        ]
         prev = f"cyc[{i}].lift"
     reasons: list[str] = []
-    ref = reference({"name": "w", "activity": flat}, {"hs": list(hs)}, 1.0, list(range(120)),
-                    reasons=reasons)
+    ref = reference(
+        {"name": "w", "activity": flat}, {"hs": list(hs)}, 1.0, list(range(120)), reasons=reasons
+    )
     want = np.array([np.nan if r is None else r - t for t, r in enumerate(ref)], dtype=float)
     np.testing.assert_array_equal(res.duration_h, want)
     assert list(res.reason) == reasons

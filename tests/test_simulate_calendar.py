@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 from astral import Observer
 from astral.sun import SunDirection, time_of_transit
+from simulate_reference import frame_of
 
 from wxops.activities.calendar import (
     DAYLIGHT,
@@ -22,8 +23,6 @@ from wxops.activities.calendar import (
 from wxops.activities.network import parse_network
 from wxops.activities.simulate import simulate
 
-from simulate_reference import frame_of  # noqa: E402
-
 
 def test_sun_transits_equal_astral_to_the_microsecond():
     rng = np.random.default_rng(4)
@@ -34,13 +33,16 @@ def test_sun_transits_equal_astral_to_the_microsecond():
         rising = bool(k % 3)
         got = sun_transits(lat, lon, np.array([day]), DAYLIGHT[kind][0], rising)[0]
         try:
-            t = time_of_transit(Observer(lat, lon, 0.0), dt.date(1970, 1, 1) + dt.timedelta(days=day),
-                                90.0 + DAYLIGHT[kind][0],
-                                SunDirection.RISING if rising else SunDirection.SETTING)
+            t = time_of_transit(
+                Observer(lat, lon, 0.0),
+                dt.date(1970, 1, 1) + dt.timedelta(days=day),
+                90.0 + DAYLIGHT[kind][0],
+                SunDirection.RISING if rising else SunDirection.SETTING,
+            )
         except ValueError:
             assert np.isnan(got)
             continue
-        want = (t - dt.datetime(1970, 1, 1, tzinfo=dt.timezone.utc)) // dt.timedelta(microseconds=1)
+        want = (t - dt.datetime(1970, 1, 1, tzinfo=dt.UTC)) // dt.timedelta(microseconds=1)
         assert abs(got / 1000 - want) <= 1
 
 
@@ -57,10 +59,12 @@ def test_hours_across_dst_and_wrapping_and_closures():
     idx = pd.date_range("2001-03-24", periods=72, freq="h", tz="UTC")
     cal = Calendar(hours=parse_hours("06:00-18:00"), tz="Europe/Oslo")
     ok = permitted(cal, idx, 1.0)
-    hours = lambda day: [t.hour for t, v in zip(idx, ok) if v and t.day == day]  # noqa: E731
+    hours = lambda day: [t.hour for t, v in zip(idx, ok) if v and t.day == day]
     assert hours(24) == list(range(5, 17)) and hours(25) == list(range(4, 16))
     night = permitted(Calendar(hours=parse_hours("18:00-06:00")), idx, 1.0)
-    assert [t.hour for t, v in zip(idx[:24], night[:24]) if v] == [0, 1, 2, 3, 4, 5] + list(range(18, 24))
+    assert [t.hour for t, v in zip(idx[:24], night[:24]) if v] == [0, 1, 2, 3, 4, 5] + list(
+        range(18, 24)
+    )
     assert permitted(Calendar(hours=parse_hours("00:00-24:00")), idx, 1.0).all()
     shut = Calendar(closed=parse_closed(["03-25..03-25"]), tz="Europe/Oslo")
     ok = permitted(shut, idx, 1.0)
@@ -71,7 +75,10 @@ def test_hours_across_dst_and_wrapping_and_closures():
     # a 3 h step overlapping a closed day by one hour is not permitted
     idx3 = pd.date_range("2001-03-24 21:00", periods=3, freq="3h", tz="UTC")
     assert list(permitted(Calendar(closed=parse_closed(["03-25..03-25"])), idx3, 3.0)) == [
-        True, False, False]
+        True,
+        False,
+        False,
+    ]
 
 
 def test_calendar_only_activity_waits_and_wow_excludes_calendar_time():
@@ -80,9 +87,15 @@ def test_calendar_only_activity_waits_and_wow_excludes_calendar_time():
     hs = np.ones(48)
     hs[8:12] = 3.0  # bad weather 08-12 on day one
     df = frame_of({"hs": hs}, 1.0)
-    net = parse_network({"name": "c", "activity": [
-        {"name": "prep", "duration_h": 4, "hours": "06:00-18:00"},
-        {"name": "lift", "duration_h": 4, "hours": "06:00-18:00", "limits": {"hs_max": 2}}]})
+    net = parse_network(
+        {
+            "name": "c",
+            "activity": [
+                {"name": "prep", "duration_h": 4, "hours": "06:00-18:00"},
+                {"name": "lift", "duration_h": 4, "hours": "06:00-18:00", "limits": {"hs_max": 2}},
+            ],
+        }
+    )
     res = simulate(df, net, starts=df.index[[0, 20]], per_activity=True)
     # start 00:00: prep 06-10; lift: 10-11 bad, 12-16 -> completes 16:00 = 16 h.
     # perfect weather with the calendar: prep 06-10, lift 10-14 -> 14 h: wow 2 h, calendar 6 h.
@@ -105,10 +118,21 @@ def test_group_member_calendar_counts_as_calendar_time():
     # group starts at 04:00 (lift 06-08). Perfect weather with the calendar: the same, so wow 0
     # and calendar_h = 8 - 4 = 4 h.
     df = frame_of({"hs": np.ones(30)}, 1.0)
-    net = parse_network({"name": "g", "activity": [
-        {"name": "sail", "duration_h": 2, "group": "go"},
-        {"name": "lift", "duration_h": 2, "hours": "06:00-18:00", "limits": {"hs_max": 2},
-         "group": "go"}]})
+    net = parse_network(
+        {
+            "name": "g",
+            "activity": [
+                {"name": "sail", "duration_h": 2, "group": "go"},
+                {
+                    "name": "lift",
+                    "duration_h": 2,
+                    "hours": "06:00-18:00",
+                    "limits": {"hs_max": 2},
+                    "group": "go",
+                },
+            ],
+        }
+    )
     res = simulate(df, net, starts=df.index[:1])
     assert res.duration_h[0] == 8 and res.wow_h[0] == 0 and res.calendar_h[0] == 4
     assert res.has_calendar

@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from simulate_reference import (  # noqa: E402
+from simulate_reference import (
     frame_of,
     networks,
     ref_base_steps,
@@ -23,23 +23,35 @@ from simulate_reference import (  # noqa: E402
 )
 
 from wxops.activities.masks import StepMasks
-from wxops.weather.gaps import fill_frame_gaps
 from wxops.activities.network import parse_network
 from wxops.activities.simulate import simulate
 from wxops.weather.errors import ConfigError, DataError
+from wxops.weather.gaps import fill_frame_gaps
 
 
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(networks(), series(), st.sampled_from([None, None, 0.8, 0.65]),
-       st.sampled_from(["censor", "censor", "unworkable"]))
+@given(
+    networks(),
+    series(),
+    st.sampled_from([None, None, 0.8, 0.65]),
+    st.sampled_from(["censor", "censor", "unworkable"]),
+)
 def test_matches_hour_by_hour_reference(spec, ser, alpha, gaps):
     step_h, cols = ser
     df = frame_of(cols, step_h)
     net = parse_network(spec)
     trace: list[dict[str, int | None]] = []
     reasons: list[str] = []
-    ref = reference(spec, {k: list(v) for k, v in cols.items()}, step_h, list(range(len(df))),
-                    trace=trace, alpha=alpha, gaps=gaps, reasons=reasons)
+    ref = reference(
+        spec,
+        {k: list(v) for k, v in cols.items()},
+        step_h,
+        list(range(len(df))),
+        trace=trace,
+        alpha=alpha,
+        gaps=gaps,
+        reasons=reasons,
+    )
     base = ref_base_steps(spec, step_h)
     if all(r is None for r in ref):
         with pytest.raises(DataError, match="no start can complete"):
@@ -49,8 +61,11 @@ def test_matches_hour_by_hour_reference(spec, ser, alpha, gaps):
     assert list(res.reason) == reasons  # censoring reason, start by start
     pa = res.per_activity()
     t0 = df.index[0]
-    want_act = [pd.NaT if e is None else t0 + pd.Timedelta(hours=e * step_h)
-                for end in trace for e in end.values()]
+    want_act = [
+        pd.NaT if e is None else t0 + pd.Timedelta(hours=e * step_h)
+        for end in trace
+        for e in end.values()
+    ]
     assert list(pa["activity_end"]) == want_act  # per-activity ends, start by start
     want_d = np.array([np.nan if r is None else (r - t) * step_h for t, r in enumerate(ref)])
     np.testing.assert_array_equal(res.duration_h, want_d)
@@ -81,9 +96,20 @@ def _calendar_case(spec, ser, site, gaps):
     reasons: list[str] = []
     details: list[dict] = []
     tried: list[list] = []
-    ref = reference(spec, {k: list(v) for k, v in cols.items()}, step_h, list(range(len(df))),
-                    trace=trace, gaps=gaps, reasons=reasons, t_first=t_first, lat=lat, lon=lon,
-                    details=details, attempts=tried)
+    ref = reference(
+        spec,
+        {k: list(v) for k, v in cols.items()},
+        step_h,
+        list(range(len(df))),
+        trace=trace,
+        gaps=gaps,
+        reasons=reasons,
+        t_first=t_first,
+        lat=lat,
+        lon=lon,
+        details=details,
+        attempts=tried,
+    )
     if all(r is None for r in ref):
         with pytest.raises(DataError, match="no start can complete"):
             simulate(df, net, starts=df.index, gaps=gaps)
@@ -92,32 +118,44 @@ def _calendar_case(spec, ser, site, gaps):
     assert list(res.reason) == reasons
     t0 = df.index[0]
     n = len(df)
-    got_end = [None if e > n else int(e) for i in range(n) for e in
-               (res.activity_steps[nm][1][i] for nm in trace[i])]
+    got_end = [
+        None if e > n else int(e)
+        for i in range(n)
+        for e in (res.activity_steps[nm][1][i] for nm in trace[i])
+    ]
     assert got_end == [e for end in trace for e in end.values()]  # last attempts' ends
     want_d = np.array([np.nan if r is None else (r - t) * step_h for t, r in enumerate(ref)])
     np.testing.assert_array_equal(res.duration_h, want_d)
     nan = np.nan
-    np.testing.assert_array_equal(res.wow_h, [nan if d["wow"] is None else d["wow"] * step_h
-                                              for d in details])
-    np.testing.assert_array_equal(res.calendar_h, [nan if d["calendar"] is None else d["calendar"] * step_h
-                                                   for d in details])
+    np.testing.assert_array_equal(
+        res.wow_h, [nan if d["wow"] is None else d["wow"] * step_h for d in details]
+    )
+    np.testing.assert_array_equal(
+        res.calendar_h, [nan if d["calendar"] is None else d["calendar"] * step_h for d in details]
+    )
     assert np.all(res.wow_h[~res.censored] >= 0) and np.all(res.calendar_h[~res.censored] >= 0)
     # every attempt of every activity, start by start (abandoned attempts have no start or end)
     att = res.per_activity()
     got = [(r.activity, r.attempt, r.activity_start, r.activity_end) for r in att.itertuples()]
-    ts = lambda k: pd.NaT if k is None else t0 + pd.Timedelta(hours=k * step_h)  # noqa: E731
+    ts = lambda k: pd.NaT if k is None else t0 + pd.Timedelta(hours=k * step_h)
     pos = {a.name: i for i, a in enumerate(net.activities)}
-    want = [(nm, no, ts(sv), ts(ev)) for i, rows in enumerate(tried)
-            for nm, no, sv, ev in sorted(rows, key=lambda r: (pos[r[0]], r[1]))]
+    want = [
+        (nm, no, ts(sv), ts(ev))
+        for i, rows in enumerate(tried)
+        for nm, no, sv, ev in sorted(rows, key=lambda r: (pos[r[0]], r[1]))
+    ]
     starts = [df.index[i] for i, rows in enumerate(tried) for _ in rows]
     assert list(att["start"]) == starts
     assert [g[:2] for g in got] == [w[:2] for w in want]
     assert [(g[2], g[3]) for g in got] == [(w[2], w[3]) for w in want]
 
 
-_CAL = (networks(calendars=True, restarts=True), series(), sites(),
-        st.sampled_from(["censor", "censor", "unworkable"]))
+_CAL = (
+    networks(calendars=True, restarts=True),
+    series(),
+    sites(),
+    st.sampled_from(["censor", "censor", "unworkable"]),
+)
 
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -153,15 +191,13 @@ def test_next_window_and_run_lengths(w, n):
         while t + rl < N and w[t + rl]:
             rl += 1
         assert m.rl[t] == rl
-        s = next((s for s in range(t, N - n + 1) if all(w[s:s + n])), N + 1)
+        s = next((s for s in range(t, N - n + 1) if all(w[s : s + n])), N + 1)
         assert m.next_window(n)[t] == s
     assert m.next_window(n)[N] == N + 1 and m.next_window(n)[N + 1] == N + 1
     assert list(m.cw) == [sum(w[:k]) for k in range(N + 1)]
 
 
 # ---------------------------------------------------------------- hand-worked cases
-
-
 
 
 _RST = (networks(restarts=True), series(), sites(), st.sampled_from(["censor", "unworkable"]))

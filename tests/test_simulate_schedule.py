@@ -4,26 +4,31 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+from simulate_reference import frame_of
 
 from wxops.activities.aggregate import activity_summary, schedule
 from wxops.activities.network import parse_network
 from wxops.activities.simulate import simulate
-
-from simulate_reference import frame_of  # noqa: E402
 
 
 def _case():
     # hs hourly: a lift (2 h, hs < 1) after a 1 h mobilisation; starts 0, 1, 2.
     hs = np.array([2, 0.5, 0.5, 2, 2, 0.5, 0.5, 0.5, 2, 2], dtype=float)
     df = frame_of({"hs": hs}, 1.0)
-    net = parse_network({"name": "s", "activity": [
-        {"name": "mob", "duration_h": 1},
-        {"name": "lift", "duration_h": 2, "limits": {"hs_max": 1}}]})
+    net = parse_network(
+        {
+            "name": "s",
+            "activity": [
+                {"name": "mob", "duration_h": 1},
+                {"name": "lift", "duration_h": 2, "limits": {"hs_max": 1}},
+            ],
+        }
+    )
     return df, net, simulate(df, net, starts=df.index[:3], per_activity=True)
 
 
 def test_activity_summary_by_hand():
-    df, net, res = _case()
+    _df, _net, res = _case()
     # start 0: mob 0-1, lift 1-3; start 1: mob 1-2, lift window 5-7; start 2: mob 2-3, lift 5-7.
     # hours from each start: lift starts 1, 4, 3 and ends 3, 6, 5.
     t = activity_summary(res, by="all").set_index("activity")
@@ -36,7 +41,7 @@ def test_activity_summary_by_hand():
 def test_schedule_dates_and_gantt_bars():
     from wxops.reports.plots_gantt import probabilistic_gantt
 
-    df, net, res = _case()
+    _df, _net, res = _case()
     items = schedule(res, "03-01", today=pd.Timestamp("2030-02-10", tz="UTC"))
     lift = [i for i in items if i["activity"] == "lift"][0]
     assert lift["end_p50_date"] == "2030-03-01T05:00Z"  # next 03-01 plus 5 h
@@ -44,12 +49,12 @@ def test_schedule_dates_and_gantt_bars():
     assert later[1]["end_p50_date"] == "2031-03-01T05:00Z"
     fig = probabilistic_gantt(pd.DataFrame(items), "s", "caption")
     ax = fig.axes[0]
-    bars = [p for p in ax.patches]
+    bars = list(ax.patches)
     # first the P10-P90 bars (one per activity), then the P50 bars
     p90 = bars[: len(items)]
     assert np.isclose(p90[1].get_x(), lift["start_p10_h"] / 24)
     assert np.isclose(p90[1].get_x() + p90[1].get_width(), lift["end_p90_h"] / 24)
-    p50 = bars[len(items):]
+    p50 = bars[len(items) :]
     assert np.isclose(p50[1].get_width(), (lift["end_p50_h"] - lift["start_p50_h"]) / 24)
 
 
@@ -66,18 +71,34 @@ def test_campaign_report_section_keeps_each_networks_deadline(tmp_path):
     b = next(b for b in BUNDLED if b.site == "ndbc44007")
     store = Store(tmp_path / "s.duckdb")
     try:
-        ingest_files(store, b.paths(), site=b.site, kind=b.kind, provider=b.provider,
-                     lat=b.lat, lon=b.lon, progress=False)
+        ingest_files(
+            store,
+            b.paths(),
+            site=b.site,
+            kind=b.kind,
+            provider=b.provider,
+            lat=b.lat,
+            lon=b.lon,
+            progress=False,
+        )
         net_a = tmp_path / "a.toml"
-        net_a.write_text('name = "A"\ndeadline_h = 50\n[[activity]]\nname = "lift"\nduration_h = 6\n'
-                         'limits = { hs_max = 1.5 }\n', encoding="utf-8")
+        net_a.write_text(
+            'name = "A"\ndeadline_h = 50\n[[activity]]\nname = "lift"\nduration_h = 6\n'
+            "limits = { hs_max = 1.5 }\n",
+            encoding="utf-8",
+        )
         net_b = tmp_path / "b.toml"
-        net_b.write_text('name = "B"\n[[activity]]\nname = "lift"\nduration_h = 6\n'
-                         'limits = { hs_max = 1.5 }\n', encoding="utf-8")
+        net_b.write_text(
+            'name = "B"\n[[activity]]\nname = "lift"\nduration_h = 6\nlimits = { hs_max = 1.5 }\n',
+            encoding="utf-8",
+        )
         cfg = tmp_path / "r.toml"
-        cfg.write_text('title = "t"\nsections = ["campaign"]\n[campaign]\n'
-                       f'networks = ["{net_a.as_posix()}", "{net_b.as_posix()}"]\n'
-                       'by = "month"\ndeadline_h = 100\n', encoding="utf-8")
+        cfg.write_text(
+            'title = "t"\nsections = ["campaign"]\n[campaign]\n'
+            f'networks = ["{net_a.as_posix()}", "{net_b.as_posix()}"]\n'
+            'by = "month"\ndeadline_h = 100\n',
+            encoding="utf-8",
+        )
         rep = build_report(store, "ndbc44007", cfg)
         try:
             sec = rep.section("campaign")
@@ -86,12 +107,16 @@ def test_campaign_report_section_keeps_each_networks_deadline(tmp_path):
             from wxops.activities.network import load_network
 
             for name, path, deadline in (("A", net_a, 50.0), ("B", net_b, 100.0)):
-                res = simulate(series, load_network(path), starts=select_starts(series.index, "daily"))
+                res = simulate(
+                    series, load_network(path), starts=select_starts(series.index, "daily")
+                )
                 want = summarise(res, by="month", deadline_h=deadline)
                 got = tables[f"{name}_by_month"].frame.iloc[:12]
                 np.testing.assert_allclose(got["p_deadline"], want["p_deadline"])
                 assert got["n_censored_gap"].sum() == res.n_censored_by("gap") > 0
-                pd.testing.assert_frame_equal(tables[f"{name}_ranking"].frame, rank_campaign(res, by="month"))
+                pd.testing.assert_frame_equal(
+                    tables[f"{name}_ranking"].frame, rank_campaign(res, by="month")
+                )
                 assert f"{name}_schedule" in tables
             assert any(f.name == "A_schedule" for f in sec.figures)
         finally:

@@ -66,11 +66,15 @@ def test_auto_gamma_fixed_point():
 
 
 def _rayleigh_max(n):
-    cdf = lambda x: (1.0 - np.exp(-2.0 * x * x)) ** n  # noqa: E731  exact, independent heights
+    cdf = lambda x: (1.0 - np.exp(-2.0 * x * x)) ** n
     x = np.linspace(0.01, 5.0, 200001)
     pdf = np.gradient(cdf(x), x)
-    return {"mode": x[np.argmax(pdf)], "median": brentq(lambda v: cdf(v) - 0.5, 0.1, 5.0),
-            "mean": float(np.trapezoid(x * pdf, x)), "p90": brentq(lambda v: cdf(v) - 0.9, 0.1, 5.0)}
+    return {
+        "mode": x[np.argmax(pdf)],
+        "median": brentq(lambda v: cdf(v) - 0.5, 0.1, 5.0),
+        "mean": float(np.trapezoid(x * pdf, x)),
+        "p90": brentq(lambda v: cdf(v) - 0.9, 0.1, 5.0),
+    }
 
 
 @pytest.mark.parametrize("n", [1000, 10000])
@@ -110,4 +114,6 @@ def test_cos_n_spreading_integrates_to_one(n):
     d = s.cos_n_spreading(th, 30.0, n)
     assert np.trapezoid(d, np.deg2rad(th)) == pytest.approx(1.0, rel=1e-6)
     assert s.cos_n_spreading(np.array([30.0 + 91.0]), 30.0, n)[0] == 0.0
-    assert d.max() == pytest.approx(math.gamma(1 + n / 2) / (math.sqrt(math.pi) * math.gamma(0.5 + n / 2)))
+    assert d.max() == pytest.approx(
+        math.gamma(1 + n / 2) / (math.sqrt(math.pi) * math.gamma(0.5 + n / 2))
+    )

@@ -21,7 +21,7 @@ from wxops.weather.info import site_info
 from wxops.weather.ingest import ingest_files
 from wxops.weather.splice import overlap_stats, splice
 
-N_LINES = 6000          # data lines of the real file used (250 days, hourly, with its own gaps)
+N_LINES = 6000  # data lines of the real file used (250 days, hourly, with its own gaps)
 CUT = slice(2000, 2600)  # an outage cut out of the primary [data lines]
 
 
@@ -29,7 +29,7 @@ CUT = slice(2000, 2600)  # an outage cut out of the primary [data lines]
 def real_lines(repo_root):
     raw = gzip.decompress((repo_root / "data" / "ndbc44007_A.txt.gz").read_bytes())
     lines = raw.split(b"\n")
-    return lines[0], lines[1:1 + N_LINES]
+    return lines[0], lines[1 : 1 + N_LINES]
 
 
 def write(path, header, body):
@@ -48,7 +48,7 @@ def biased(body, dh):
 @pytest.fixture
 def buoy(tmp_path, store, real_lines):
     header, body = real_lines
-    primary = write(tmp_path / "primary.txt", header, body[:CUT.start] + body[CUT.stop:])
+    primary = write(tmp_path / "primary.txt", header, body[: CUT.start] + body[CUT.stop :])
     full = write(tmp_path / "full.txt", header, body)
     ingest_files(store, [primary], site="buoy", kind="measured", dataset="buoy", progress=False)
     ingest_files(store, [full], site="buoy", kind="hindcast", dataset="hc", progress=False)
@@ -69,10 +69,14 @@ def test_splice_restores_the_cut_outage_exactly(buoy):
     assert not t["systematic"].any() and res.warnings == []
     # the origin of every stored value, per step and variable
     cut_times = full.index[CUT]
-    rows = buoy.con.execute("SELECT time, variable, origin_id FROM sample_origins WHERE dataset_id = "
-                            "(SELECT dataset_id FROM datasets WHERE name = 'filled')").df()
+    rows = buoy.con.execute(
+        "SELECT time, variable, origin_id FROM sample_origins WHERE dataset_id = "
+        "(SELECT dataset_id FROM datasets WHERE name = 'filled')"
+    ).df()
     hc_id = buoy.one("SELECT dataset_id FROM datasets WHERE name = 'hc'")[0]
-    from_fill = pd.DatetimeIndex(rows.loc[(rows.variable == "hs") & (rows.origin_id == hc_id), "time"])
+    from_fill = pd.DatetimeIndex(
+        rows.loc[(rows.variable == "hs") & (rows.origin_id == hc_id), "time"]
+    )
     assert from_fill.sort_values().equals(cut_times.tz_localize(None).as_unit(from_fill.unit))
 
 
@@ -87,13 +91,19 @@ def test_info_counts_steps_per_source_and_analyses_take_the_dataset(buoy):
 
 def test_a_biased_fill_is_reported_with_its_bias(tmp_path, store, real_lines):
     header, body = real_lines
-    write(tmp_path / "p.txt", header, body[:CUT.start] + body[CUT.stop:])
+    write(tmp_path / "p.txt", header, body[: CUT.start] + body[CUT.stop :])
     write(tmp_path / "f.txt", header, biased(body, 0.3))
-    ingest_files(store, [tmp_path / "p.txt"], site="b", kind="measured", dataset="buoy", progress=False)
-    ingest_files(store, [tmp_path / "f.txt"], site="b", kind="hindcast", dataset="hc", progress=False)
+    ingest_files(
+        store, [tmp_path / "p.txt"], site="b", kind="measured", dataset="buoy", progress=False
+    )
+    ingest_files(
+        store, [tmp_path / "f.txt"], site="b", kind="hindcast", dataset="hc", progress=False
+    )
     res = splice(store, "b", primary="buoy", fill="hc", name="filled")
     t = res.table.set_index("variable")
-    assert t.loc["hs", "mean_diff"] == pytest.approx(0.3, abs=1e-4)  # the bias we put in (4 decimals)
+    assert t.loc["hs", "mean_diff"] == pytest.approx(
+        0.3, abs=1e-4
+    )  # the bias we put in (4 decimals)
     assert t.loc["hs", "systematic"] and not t.loc["tz", "systematic"]
     assert len(res.warnings) == 1 and res.warnings[0].startswith("hs: 'hc' differs systematically")
     got = store.series("b", ["hs"], dataset="filled", regular=False)["hs"]
@@ -105,7 +115,11 @@ def test_overlap_stats_against_hand_values():
     p = np.array([1.0, 2.0, 3.0, np.nan, 5.0] * 4)
     f = p + 0.5
     s = overlap_stats(p, f)
-    assert s["overlap_n"] == 16 and s["mean_diff"] == pytest.approx(0.5) and s["rmse"] == pytest.approx(0.5)
+    assert (
+        s["overlap_n"] == 16
+        and s["mean_diff"] == pytest.approx(0.5)
+        and s["rmse"] == pytest.approx(0.5)
+    )
     assert s["corr"] == pytest.approx(1.0) and s["systematic"]  # 0.5 > 0.1 * std(p) = 0.148
     # directions: 350 vs 10 degrees is a 20 degree difference, not 340
     d = overlap_stats(np.full(12, 350.0), np.full(12, 10.0), circular=True)
@@ -136,23 +150,75 @@ def test_refusals(buoy, tmp_path):
 
 def test_cli_splice_json_and_info(tmp_path, real_lines):
     header, body = real_lines
-    write(tmp_path / "p.txt", header, body[:CUT.start] + body[CUT.stop:])
+    write(tmp_path / "p.txt", header, body[: CUT.start] + body[CUT.stop :])
     write(tmp_path / "f.txt", header, body)
     db = str(tmp_path / "s.duckdb")
     runner = CliRunner()
     for f, kind, name in (("p.txt", "measured", "buoy"), ("f.txt", "hindcast", "hc")):
-        assert runner.invoke(cli, ["--db", db, "ingest", str(tmp_path / f), "--site", "s", "--kind", kind,
-                                   "--dataset", name]).exit_code == 0
-    r = runner.invoke(cli, ["--db", db, "splice", "s", "--primary", "buoy", "--fill", "hc", "--as", "filled",
-                            "--variables", "hs", "--format", "json"])
+        assert (
+            runner.invoke(
+                cli,
+                [
+                    "--db",
+                    db,
+                    "ingest",
+                    str(tmp_path / f),
+                    "--site",
+                    "s",
+                    "--kind",
+                    kind,
+                    "--dataset",
+                    name,
+                ],
+            ).exit_code
+            == 0
+        )
+    r = runner.invoke(
+        cli,
+        [
+            "--db",
+            db,
+            "splice",
+            "s",
+            "--primary",
+            "buoy",
+            "--fill",
+            "hc",
+            "--as",
+            "filled",
+            "--variables",
+            "hs",
+            "--format",
+            "json",
+        ],
+    )
     assert r.exit_code == 0, r.output
     out = json.loads(r.stdout)
     assert out["dataset"] == "filled" and [v["variable"] for v in out["variables"]] == ["hs"]
     assert out["variables"][0]["n_fill"] == CUT.stop - CUT.start
     r = runner.invoke(cli, ["--db", db, "info", "s", "--dataset", "filled"])
     assert r.exit_code == 0 and "from hc" in r.stdout
-    r = runner.invoke(cli, ["--db", db, "windows", "s", "--dataset", "filled", "--hs", "2", "--durations", "12",
-                            "--format", "json"])
+    r = runner.invoke(
+        cli,
+        [
+            "--db",
+            db,
+            "windows",
+            "s",
+            "--dataset",
+            "filled",
+            "--hs",
+            "2",
+            "--durations",
+            "12",
+            "--format",
+            "json",
+        ],
+    )
     assert r.exit_code == 0, r.output
-    r = runner.invoke(cli, ["--db", db, "splice", "s", "--primary", "buoy", "--fill", "hc", "--as", "filled"])
-    assert r.exit_code == 1 and r.stderr.startswith("error: site 's' already has a dataset 'filled'")
+    r = runner.invoke(
+        cli, ["--db", db, "splice", "s", "--primary", "buoy", "--fill", "hc", "--as", "filled"]
+    )
+    assert r.exit_code == 1 and r.stderr.startswith(
+        "error: site 's' already has a dataset 'filled'"
+    )

@@ -31,7 +31,9 @@ def hourly(start, n):
 def test_new_store_has_current_schema(tmp_path):
     with Store(tmp_path / "s.duckdb") as s:
         assert s.schema_version == SCHEMA_VERSION
-        applied = s.con.execute("SELECT version, name FROM schema_migrations ORDER BY version").fetchall()
+        applied = s.con.execute(
+            "SELECT version, name FROM schema_migrations ORDER BY version"
+        ).fetchall()
         assert [a[0] for a in applied] == [m[0] for m in MIGRATIONS]
 
 
@@ -126,9 +128,15 @@ def test_failed_ingest_leaves_store_unchanged(store, tmp_path):
 def test_qc_flags_exclude_but_keep_values(store, tmp_path):
     hs = np.array([1.0, -0.5, 31.0, 2.0])
     tp = np.array([8.0, 0.0, 41.0, 8.0])
-    f = write_csv(tmp_path / "a.csv", hourly("2020-01-01", 4), hs=hs, tp=tp, wave_dir=[10, 360, 400, -1])
+    f = write_csv(
+        tmp_path / "a.csv", hourly("2020-01-01", 4), hs=hs, tp=tp, wave_dir=[10, 360, 400, -1]
+    )
     (r,) = ingest_files(store, [f], site="x")
-    assert r.qc_flags == {"hs": 2, "tp": 2, "wave_dir": 2}  # 360 becomes 0 (north), 400 and -1 flagged
+    assert r.qc_flags == {
+        "hs": 2,
+        "tp": 2,
+        "wave_dir": 2,
+    }  # 360 becomes 0 (north), 400 and -1 flagged
     df = store.series("x")
     assert df["hs"].isna().tolist() == [False, True, True, False]
     raw = store.series("x", qc=False)
@@ -174,7 +182,7 @@ def test_forecast_issues_coexist(store, tmp_path):
         ingest_files(store, [f], site="x", kind="forecast", issued=pd.Timestamp(issued))
     issues = store.forecast_issues("x")
     assert len(issues) == 2 and issues["horizon_h"].tolist() == [11.0, 5.0]
-    assert store.series("x", kind="forecast")["hs"].iloc[0] == 2.0          # latest
+    assert store.series("x", kind="forecast")["hs"].iloc[0] == 2.0  # latest
     assert store.series("x", kind="forecast", issued="2020-01-01T03:00Z")["hs"].iloc[0] == 1.0
     arch = store.forecast_archive("x", ["hs"])
     assert len(arch) == 12 and arch["lead_h"].min() == 0.0 and arch["lead_h"].max() == 11.0
@@ -183,16 +191,27 @@ def test_forecast_issues_coexist(store, tmp_path):
 def test_second_writer_waits_then_fails_clearly(tmp_path):
     path = tmp_path / "s.duckdb"
     Store(path).close()
-    holder = subprocess.Popen([sys.executable, "-c", textwrap.dedent(f"""
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            textwrap.dedent(f"""
         import duckdb, sys, time
         con = duckdb.connect({str(path)!r})
         print("locked", flush=True)
         time.sleep(30)
-    """)], stdout=subprocess.PIPE, text=True)
+    """),
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     try:
         assert holder.stdout.readline().strip() == "locked"
-        with pytest.raises(StoreLockedError, match=rf"in use by a writer \(process {holder.pid}: python -c\)"
-                                                   r".*gave up after 0.5 s"):
+        with pytest.raises(
+            StoreLockedError,
+            match=rf"in use by a writer \(process {holder.pid}: python -c\)"
+            r".*gave up after 0.5 s",
+        ):
             Store(path, lock_timeout_s=0.5)
     finally:
         holder.kill()
@@ -203,12 +222,20 @@ def test_second_writer_waits_then_fails_clearly(tmp_path):
 def test_lock_message_names_a_reader_and_readers_let_the_writer_in(tmp_path):
     path = tmp_path / "s.duckdb"
     Store(path).close()
-    holder = subprocess.Popen([sys.executable, "-c", textwrap.dedent(f"""
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            textwrap.dedent(f"""
         import duckdb, time
         con = duckdb.connect({str(path)!r}, read_only=True)
         print("reading", flush=True)
         time.sleep(30)
-    """)], stdout=subprocess.PIPE, text=True)
+    """),
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     try:
         assert holder.stdout.readline().strip() == "reading"
         with pytest.raises(StoreLockedError, match=rf"in use by a reader \(process {holder.pid}"):
@@ -232,12 +259,14 @@ def test_lock_message_names_a_reader_and_readers_let_the_writer_in(tmp_path):
 def test_kill_9_mid_ingest_leaves_store_consistent(tmp_path):
     path = tmp_path / "s.duckdb"
     n = 400_000
-    big = write_csv(tmp_path / "big.csv", hourly("1980-01-01", n), hs=np.full(n, 1.5), tp=np.full(n, 9.0))
+    big = write_csv(
+        tmp_path / "big.csv", hourly("1980-01-01", n), hs=np.full(n, 1.5), tp=np.full(n, 9.0)
+    )
     small = write_csv(tmp_path / "small.csv", hourly("1970-01-01", 10), hs=np.ones(10))
     with Store(path) as s:
         ingest_files(s, [small], site="x")
     code = textwrap.dedent(f"""
-        import sys; sys.path.insert(0, {str(__import__('pathlib').Path(__file__).resolve().parents[1])!r})
+        import sys; sys.path.insert(0, {str(__import__("pathlib").Path(__file__).resolve().parents[1])!r})
         from wxops.weather.store import Store
         from wxops.weather.ingest import ingest_files
         import wxops.weather.ingest as ing
@@ -264,10 +293,14 @@ def test_kill_9_mid_ingest_leaves_store_consistent(tmp_path):
 
 
 def test_file_ending_half_way_through_a_line_is_refused_whole(store, tmp_path):
-    good = write_csv(tmp_path / "good.csv", hourly("2020-01-01", 5), hs=np.ones(5), tp=np.full(5, 8.0))
+    good = write_csv(
+        tmp_path / "good.csv", hourly("2020-01-01", 5), hs=np.ones(5), tp=np.full(5, 8.0)
+    )
     ingest_files(store, [good], site="x")
     cut = tmp_path / "cut.csv"
-    full = write_csv(tmp_path / "full.csv", hourly("2020-02-01", 5), hs=np.ones(5), tp=np.full(5, 8.0))
+    full = write_csv(
+        tmp_path / "full.csv", hourly("2020-02-01", 5), hs=np.ones(5), tp=np.full(5, 8.0)
+    )
     text = full.read_text()
     cut.write_text(text[: text.rindex(",")])  # the last line loses its last field, no newline
     with pytest.raises(InputError, match=r"cut.csv.*line 6"):

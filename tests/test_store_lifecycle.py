@@ -28,7 +28,9 @@ def base(tmp_path_factory):
     d = tmp_path_factory.mktemp("lifecycle")
     t = pd.date_range("2000-01-01", periods=5000, freq="h")
     csv = d / "a.csv"
-    pd.DataFrame({"time": t.strftime("%Y-%m-%dT%H:%M"), "hs": np.linspace(0.5, 3, t.size)}).to_csv(csv, index=False)
+    pd.DataFrame({"time": t.strftime("%Y-%m-%dT%H:%M"), "hs": np.linspace(0.5, 3, t.size)}).to_csv(
+        csv, index=False
+    )
     path = d / "base.duckdb"
     with Store(path) as s:
         ingest_files(s, [csv], site="x", progress=False)
@@ -50,8 +52,11 @@ def test_store_newer_than_the_code_is_refused(base, tmp_path):
     p = copy(base, tmp_path)
     sql(p, f"INSERT INTO schema_migrations VALUES ({SCHEMA_VERSION + 1}, 'future', now())")
     for ro in (False, True):
-        with pytest.raises(StoreError, match=rf"schema version {SCHEMA_VERSION + 1}, newer than this wxops knows "
-                                             rf"\(up to {SCHEMA_VERSION}\): upgrade wxops"):
+        with pytest.raises(
+            StoreError,
+            match=rf"schema version {SCHEMA_VERSION + 1}, newer than this wxops knows "
+            rf"\(up to {SCHEMA_VERSION}\): upgrade wxops",
+        ):
             Store(p, read_only=ro)
 
 
@@ -61,39 +66,59 @@ def test_lost_migration_rows_are_repaired(base, tmp_path):
     with Store(p, read_only=True) as s:  # a reader repairs it (with write access, once)
         assert s.schema_version == SCHEMA_VERSION
         assert len(s.series("x")) == 5000
-        names = [r[0] for r in s.con.execute("SELECT name FROM schema_migrations ORDER BY version").fetchall()]
+        names = [
+            r[0]
+            for r in s.con.execute("SELECT name FROM schema_migrations ORDER BY version").fetchall()
+        ]
     assert names == [f"{m[1]} (record repaired)" for m in MIGRATIONS]
 
 
 def test_half_applied_migration_without_its_row_is_refused(base, tmp_path):
     p = copy(base, tmp_path)
     sql(p, "DELETE FROM schema_migrations WHERE version = 2", "DROP TABLE decisions")
-    with pytest.raises(StoreError, match=r"lacks the record of migration 2 \(runs and decisions\) but holds part "
-                                         r"of it \(.*runs; missing decisions\): restore it from a backup"):
+    with pytest.raises(
+        StoreError,
+        match=r"lacks the record of migration 2 \(runs and decisions\) but holds part "
+        r"of it \(.*runs; missing decisions\): restore it from a backup",
+    ):
         Store(p)
 
 
 def test_duplicates_found_while_migrating_are_a_clear_error(base, tmp_path):
     p = copy(base, tmp_path)
     # the store as an older wxops left it: no key, and a repeated row
-    sql(p, "DROP INDEX samples_key", "DROP TABLE splices", "DROP TABLE sample_origins",
+    sql(
+        p,
+        "DROP INDEX samples_key",
+        "DROP TABLE splices",
+        "DROP TABLE sample_origins",
         "DELETE FROM schema_migrations WHERE version = 3",
-        "INSERT INTO samples (dataset_id, time, hs) SELECT dataset_id, time, hs FROM samples ORDER BY time LIMIT 1")
-    with pytest.raises(StoreError, match=r"cannot bring the store .* to schema version 3 \(unique sample key; "
-                                         r"splice provenance\): the samples hold 1 repeated \(dataset, time\) pairs "
-                                         r"\(first: dataset 1 at 2000-01-01T00:00:00Z\).*the store was not changed"):
+        "INSERT INTO samples (dataset_id, time, hs) SELECT dataset_id, time, hs FROM samples ORDER BY time LIMIT 1",
+    )
+    with pytest.raises(
+        StoreError,
+        match=r"cannot bring the store .* to schema version 3 \(unique sample key; "
+        r"splice provenance\): the samples hold 1 repeated \(dataset, time\) pairs "
+        r"\(first: dataset 1 at 2000-01-01T00:00:00Z\).*the store was not changed",
+    ):
         Store(p)
     con = duckdb.connect(str(p), read_only=True)
-    assert con.execute("SELECT count(*) FROM schema_migrations WHERE version = 3").fetchone()[0] == 0
+    assert (
+        con.execute("SELECT count(*) FROM schema_migrations WHERE version = 3").fetchone()[0] == 0
+    )
     con.close()
 
 
 def test_the_key_refuses_a_second_row_for_one_time(store):
     store.con.execute("INSERT INTO sites (name) VALUES ('k')")
     store.con.execute("INSERT INTO datasets (site_id, name, kind) VALUES (1, 'd', 'hindcast')")
-    store.con.execute("INSERT INTO samples (dataset_id, time, hs) VALUES (1, TIMESTAMP '2000-01-01', 1)")
+    store.con.execute(
+        "INSERT INTO samples (dataset_id, time, hs) VALUES (1, TIMESTAMP '2000-01-01', 1)"
+    )
     with pytest.raises(duckdb.ConstraintException):
-        store.con.execute("INSERT INTO samples (dataset_id, time, hs) VALUES (1, TIMESTAMP '2000-01-01', 2)")
+        store.con.execute(
+            "INSERT INTO samples (dataset_id, time, hs) VALUES (1, TIMESTAMP '2000-01-01', 2)"
+        )
 
 
 @pytest.mark.parametrize("fraction", [0.1, 0.5])
@@ -101,7 +126,9 @@ def test_cut_store_file_is_a_clear_error(base, tmp_path, fraction):
     p = tmp_path / "cut.duckdb"
     data = base.read_bytes()
     p.write_bytes(data[: int(len(data) * fraction)])
-    with pytest.raises(StoreError, match=r"(cannot (open|read) the store .*cut\.duckdb).*(damaged|backup)"):
+    with pytest.raises(
+        StoreError, match=r"(cannot (open|read) the store .*cut\.duckdb).*(damaged|backup)"
+    ):
         with Store(p, read_only=True) as s:
             s.series("x")
 
@@ -109,10 +136,16 @@ def test_cut_store_file_is_a_clear_error(base, tmp_path, fraction):
 def test_foreign_file_is_a_clear_error(tmp_path):
     p = tmp_path / "notes.duckdb"
     p.write_text("hello\n" * 1000)
-    with pytest.raises(StoreError, match=r"cannot open the store .*notes\.duckdb.*not a valid DuckDB database"):
+    with pytest.raises(
+        StoreError, match=r"cannot open the store .*notes\.duckdb.*not a valid DuckDB database"
+    ):
         Store(p)
     r = CliRunner().invoke(cli, ["--db", str(p), "sites"])
-    assert r.exit_code == 1 and r.stderr.count("\n") == 1 and r.stderr.startswith("error: cannot open the store")
+    assert (
+        r.exit_code == 1
+        and r.stderr.count("\n") == 1
+        and r.stderr.startswith("error: cannot open the store")
+    )
 
 
 class FailingCommit:
@@ -138,8 +171,11 @@ def test_disk_full_at_commit_changes_nothing(base, tmp_path):
     before = s.one("SELECT count(*) FROM samples")[0]
     real = s._con
     s._con = FailingCommit(real)
-    with pytest.raises(StoreError, match=r"could not write to the store .*No space left on device; disk full\?\): "
-                                         r"nothing was changed"):
+    with pytest.raises(
+        StoreError,
+        match=r"could not write to the store .*No space left on device; disk full\?\): "
+        r"nothing was changed",
+    ):
         ingest_files(s, [csv], site="x", progress=False)
     s._con = real
     assert s.one("SELECT count(*) FROM samples")[0] == before
@@ -157,8 +193,14 @@ def test_conflict_keeps_its_own_error(base, tmp_path):
 def test_export_to_a_missing_folder_or_a_full_disk(base, tmp_path, monkeypatch):
     p = copy(base, tmp_path)
     runner = CliRunner()
-    r = runner.invoke(cli, ["--db", str(p), "export", "x", "--to", str(tmp_path / "nope" / "x.csv")])
-    assert r.exit_code == 1 and r.stderr == f"error: {tmp_path / 'nope' / 'x.csv'}: folder {tmp_path / 'nope'} does not exist\n"
+    r = runner.invoke(
+        cli, ["--db", str(p), "export", "x", "--to", str(tmp_path / "nope" / "x.csv")]
+    )
+    assert (
+        r.exit_code == 1
+        and r.stderr
+        == f"error: {tmp_path / 'nope' / 'x.csv'}: folder {tmp_path / 'nope'} does not exist\n"
+    )
 
     def full(self, path, *a, **k):
         raise OSError(errno.ENOSPC, "No space left on device")
@@ -166,7 +208,9 @@ def test_export_to_a_missing_folder_or_a_full_disk(base, tmp_path, monkeypatch):
     monkeypatch.setattr(pd.DataFrame, "to_csv", full)
     target = tmp_path / "x.csv"
     r = runner.invoke(cli, ["--db", str(p), "export", "x", "--to", str(target)])
-    assert r.exit_code == 1 and r.stderr == f"error: {target}: cannot write: No space left on device\n"
+    assert (
+        r.exit_code == 1 and r.stderr == f"error: {target}: cannot write: No space left on device\n"
+    )
     assert list(tmp_path.glob("*x.csv*")) == []  # no half-written file, no temporary left behind
 
 
@@ -194,6 +238,9 @@ def test_unexpected_exception_is_one_line_and_debug_shows_the_traceback(tmp_path
     runner.invoke(cli, ["--db", db, "ingest", str(f), "--site", "a"])
     r = runner.invoke(cli, ["--db", db, "info", "a"])
     assert r.exit_code == 1
-    assert r.stderr == "error: unexpected ValueError in wxops.commands.data.info; run with `--debug` for the traceback\n"
+    assert (
+        r.stderr
+        == "error: unexpected ValueError in wxops.commands.data.info; run with `--debug` for the traceback\n"
+    )
     r = runner.invoke(cli, ["--db", db, "--debug", "info", "a"])
     assert isinstance(r.exception, ValueError)

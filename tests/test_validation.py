@@ -4,8 +4,15 @@ import pytest
 from pydantic import Field
 
 from wxops.weather.errors import ConfigError
-from wxops.weather.validation import (FiniteFloat, PositiveFloat, Problems, Schema, dotted,
-                                      show, validate)
+from wxops.weather.validation import (
+    FiniteFloat,
+    PositiveFloat,
+    Problems,
+    Schema,
+    dotted,
+    show,
+    validate,
+)
 
 
 class Lim(Schema):
@@ -24,9 +31,13 @@ class Net(Schema):
 
 
 def test_every_problem_at_once_with_dotted_paths():
-    data = {"activity": [{"name": "a", "duration_h": -2.0},
-                         {"name": "b", "duration_h": "x", "limits": {"hs_mx": 1.0}},
-                         {"name": "c", "duration_h": float("nan")}]}
+    data = {
+        "activity": [
+            {"name": "a", "duration_h": -2.0},
+            {"name": "b", "duration_h": "x", "limits": {"hs_mx": 1.0}},
+            {"name": "c", "duration_h": float("nan")},
+        ]
+    }
     with pytest.raises(ConfigError) as e:
         validate(Net, data, what="network", where="plan.toml")
     lines = str(e.value).splitlines()
@@ -35,7 +46,9 @@ def test_every_problem_at_once_with_dotted_paths():
     assert "  activity[0].duration_h: must be > 0 (got -2)" in lines
     assert "  activity[1].limits.hs_mx: unknown field (known: hs_max)" in lines
     assert "  activity[2].duration_h: must be a finite number (got nan)" in lines
-    assert any(s.startswith("  activity[1].duration_h: input should be a valid number") for s in lines)
+    assert any(
+        s.startswith("  activity[1].duration_h: input should be a valid number") for s in lines
+    )
 
 
 def test_integers_are_numbers_but_booleans_are_not():

@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from forecast_samples import ar1_archive, ar1_errors, ar1_variance, write_netcdf_archive
+
 from wxops.activities.gonogo import GO, decide
 from wxops.activities.gonogo_operation import parse_operation
 from wxops.activities.verify import verify
@@ -27,7 +28,11 @@ LEADS = np.arange(0, 49)
 def truth() -> pd.DataFrame:
     """NDBC 44007 hourly Hs, Jan-Mar 2004, gaps up to 3 h interpolated (longer ones stay missing)."""
     [r] = read_file(DATA / "ndbc44007_A.txt.gz")
-    s = r.frame["hs"]["2004-01-01":"2004-03-31"].asfreq("1h").interpolate(limit=3, limit_area="inside")
+    s = (
+        r.frame["hs"]["2004-01-01":"2004-03-31"]
+        .asfreq("1h")
+        .interpolate(limit=3, limit_area="inside")
+    )
     return s.to_frame("hs")
 
 
@@ -38,13 +43,24 @@ def _archive(truth, issues, values) -> pd.DataFrame:
     member = np.tile(np.repeat(np.arange(n_m), n_l), n_i)
     lead = np.tile(LEADS[:n_l], n_i * n_m)
     time = issued + lead * 3_600_000_000_000
-    return pd.DataFrame({"issued": pd.to_datetime(issued, utc=True), "member": member,
-                         "time": pd.to_datetime(time, utc=True), "hs": values.ravel()})
+    return pd.DataFrame(
+        {
+            "issued": pd.to_datetime(issued, utc=True),
+            "member": member,
+            "time": pd.to_datetime(time, utc=True),
+            "hs": values.ravel(),
+        }
+    )
 
 
 def _op(**kw):
-    d = {"name": "lift", "t_pop_h": 6, "t_c_h": 6, "start_at": "06:00",
-         "limits": {"hs": {"op_lim": 2.0, "alpha": 0.8}}}
+    d = {
+        "name": "lift",
+        "t_pop_h": 6,
+        "t_c_h": 6,
+        "start_at": "06:00",
+        "limits": {"hs": {"op_lim": 2.0, "alpha": 0.8}},
+    }
     d.update(kw)
     return parse_operation(d)
 
@@ -64,10 +80,14 @@ def test_error_model_grows_with_lead_time_as_stated():
 @pytest.mark.parametrize("members, rule", [(1, "alpha"), (6, "both"), (6, "ensemble")])
 def test_counts_equal_a_plain_loop_over_issues(truth, members, rule):
     issues = pd.date_range("2004-01-02", "2004-01-31", freq="12h", tz="UTC")
-    vals = ar1_archive(truth["hs"], issues, horizon_h=48, n_members=members, phi=0.9, sigma=0.15, seed=7)
+    vals = ar1_archive(
+        truth["hs"], issues, horizon_h=48, n_members=members, phi=0.9, sigma=0.15, seed=7
+    )
     arch = _archive(truth, issues, vals)
     truth = truth.copy()
-    truth.loc["2004-01-20 03:00":"2004-01-21 02:00", "hs"] = np.nan  # a day without truth: n_no_truth
+    truth.loc["2004-01-20 03:00":"2004-01-21 02:00", "hs"] = (
+        np.nan
+    )  # a day without truth: n_no_truth
     op = _op(p_accept=0.2, rule=rule) if rule != "alpha" else _op()
     v = verify(op, arch, truth)
     want = {"go_safe": 0, "go_exceed": 0, "nogo_safe": 0, "nogo_exceed": 0, "none": 0}
@@ -81,30 +101,42 @@ def test_counts_equal_a_plain_loop_over_issues(truth, members, rule):
         assert v.issues["go"].iloc[i] == (d.decision == GO), (t, d.reason)
         if d.p_exceed is not None:
             assert v.issues["p_exceed"].iloc[i] == pytest.approx(d.p_exceed)
-        win = truth["hs"][d.planned_start:d.planned_start + pd.Timedelta(hours=op.t_r_h)]
+        win = truth["hs"][d.planned_start : d.planned_start + pd.Timedelta(hours=op.t_r_h)]
         if len(win) != op.t_r_h + 1 or win.isna().any():
             want["none"] += 1
             continue
         safe = bool((win < 2.0).all())
         want[("go_" if d.decision == GO else "nogo_") + ("safe" if safe else "exceed")] += 1
-    got = {k: getattr(v, k) for k in ("go_safe", "go_exceed", "nogo_safe", "nogo_exceed")} | {"none": v.n_no_truth}
+    got = {k: getattr(v, k) for k in ("go_safe", "go_exceed", "nogo_safe", "nogo_exceed")} | {
+        "none": v.n_no_truth
+    }
     assert got == want
     assert v.lost_opportunity_h == 12 * want["nogo_safe"]
     assert v.n_issues + v.n_no_truth == len(issues) and want["none"] > 0
     if v.exceed_rate is not None:
-        assert v.exceed_rate == pytest.approx(want["go_exceed"] / (want["go_safe"] + want["go_exceed"]))
+        assert v.exceed_rate == pytest.approx(
+            want["go_exceed"] / (want["go_safe"] + want["go_exceed"])
+        )
 
 
 def test_perfect_forecast_closed_form_and_monotone_curve(truth):
     issues = pd.date_range("2004-01-02", "2004-03-20", freq="1D", tz="UTC")
     vals = ar1_archive(truth["hs"], issues, horizon_h=48, n_members=1, sigma=0.0, seed=1)
     arch = _archive(truth, issues, vals)
-    v = verify(_op(limits={"hs": {"op_lim": 2.0, "alpha": 1.0}}), arch, truth,
-               alpha_grid=(0.05, 0.5, 0.7, 0.9, 1.0))
+    v = verify(
+        _op(limits={"hs": {"op_lim": 2.0, "alpha": 1.0}}),
+        arch,
+        truth,
+        alpha_grid=(0.05, 0.5, 0.7, 0.9, 1.0),
+    )
     assert v.go_exceed == 0 and v.nogo_safe == 0 and v.go_safe > 0 and v.nogo_exceed > 0
     c = v.curve.set_index("alpha")
     assert c.loc[1.0, "exceed_rate"] == 0 and c.loc[1.0, "lost_rate"] == 0
-    assert c.loc[0.05, "go_safe"] == 0 and c.loc[0.05, "lost_rate"] == 1 and np.isnan(c.loc[0.05, "exceed_rate"])
+    assert (
+        c.loc[0.05, "go_safe"] == 0
+        and c.loc[0.05, "lost_rate"] == 1
+        and np.isnan(c.loc[0.05, "exceed_rate"])
+    )
     # a larger alpha only adds GO decisions
     assert c["go_safe"].is_monotonic_increasing and c["nogo_safe"].is_monotonic_decreasing
     total = c[["go_safe", "go_exceed", "nogo_safe", "nogo_exceed"]].sum(axis=1)
@@ -122,7 +154,9 @@ def test_exchangeable_ensemble_is_calibrated():
     issues = pd.date_range("2002-01-02", "2004-12-29", freq="1D", tz="UTC")
     m = 20
     e = ar1_errors(len(issues), m + 1, LEADS.size, phi=0.9, sigma=0.12, seed=5)
-    base = ar1_archive(real, issues, horizon_h=48, n_members=1, sigma=0.0)  # the real values per lead
+    base = ar1_archive(
+        real, issues, horizon_h=48, n_members=1, sigma=0.0
+    )  # the real values per lead
     vals = np.maximum(base + e[:, 1:, :], 0.0)
     truth = real.copy()
     w = slice(6, 19)  # leads of the window 06:00 .. 18:00
@@ -143,41 +177,129 @@ def test_exchangeable_ensemble_is_calibrated():
 
 def test_cli_verify_on_store_and_plot(tmp_path, truth):
     from click.testing import CliRunner
-    from wxops.reports.plots_verify import tradeoff_figure
 
     from wxops.cli import cli
+    from wxops.reports.plots_verify import tradeoff_figure
 
     issues = pd.date_range("2004-01-02", "2004-01-08", freq="12h", tz="UTC")
     vals = ar1_archive(truth["hs"], issues, horizon_h=48, n_members=3, phi=0.9, sigma=0.15, seed=3)
     nc = tmp_path / "ens.nc"
-    write_netcdf_archive(nc, vals, issues=issues, leads_h=LEADS, ensemble=True,
-                         what="NDBC 44007 Hs + AR(1) lead-time errors, seed 3")
+    write_netcdf_archive(
+        nc,
+        vals,
+        issues=issues,
+        leads_h=LEADS,
+        ensemble=True,
+        what="NDBC 44007 Hs + AR(1) lead-time errors, seed 3",
+    )
     csv = tmp_path / "truth.csv"
     truth["2004-01-01":"2004-01-12"].rename_axis("time").to_csv(csv)
     db = str(tmp_path / "s.duckdb")
     r = CliRunner()
-    assert r.invoke(cli, ["--db", db, "ingest", str(csv), "--site", "f", "--kind", "measured",
-                          "--dataset", "buoy"]).exit_code == 0
-    assert r.invoke(cli, ["--db", db, "ingest", str(nc), "--site", "f", "--kind", "forecast",
-                          "--dataset", "ens"]).exit_code == 0
+    assert (
+        r.invoke(
+            cli,
+            [
+                "--db",
+                db,
+                "ingest",
+                str(csv),
+                "--site",
+                "f",
+                "--kind",
+                "measured",
+                "--dataset",
+                "buoy",
+            ],
+        ).exit_code
+        == 0
+    )
+    assert (
+        r.invoke(
+            cli,
+            [
+                "--db",
+                db,
+                "ingest",
+                str(nc),
+                "--site",
+                "f",
+                "--kind",
+                "forecast",
+                "--dataset",
+                "ens",
+            ],
+        ).exit_code
+        == 0
+    )
     op = tmp_path / "op.toml"
-    op.write_text('name = "lift"\nt_pop_h = 6\np_accept = 0.2\nstart_at = "06:00"\n'
-                  '[limits.hs]\nop_lim = 2.0\nalpha = 0.8\n')
-    run = r.invoke(cli, ["--db", db, "verify", "f", str(op), "--forecast-dataset", "ens", "--truth-dataset",
-                         "buoy", "--format", "json", "--issues", str(tmp_path / "i.csv")])
+    op.write_text(
+        'name = "lift"\nt_pop_h = 6\np_accept = 0.2\nstart_at = "06:00"\n'
+        "[limits.hs]\nop_lim = 2.0\nalpha = 0.8\n"
+    )
+    run = r.invoke(
+        cli,
+        [
+            "--db",
+            db,
+            "verify",
+            "f",
+            str(op),
+            "--forecast-dataset",
+            "ens",
+            "--truth-dataset",
+            "buoy",
+            "--format",
+            "json",
+            "--issues",
+            str(tmp_path / "i.csv"),
+        ],
+    )
     assert run.exit_code == 0, run.output
     d = json.loads(run.stdout)
-    for k in ("n_issues", "go_safe", "go_exceed", "nogo_safe", "nogo_exceed", "lost_opportunity_h", "curve",
-              "n_no_truth"):
+    for k in (
+        "n_issues",
+        "go_safe",
+        "go_exceed",
+        "nogo_safe",
+        "nogo_exceed",
+        "lost_opportunity_h",
+        "curve",
+        "n_no_truth",
+    ):
         assert k in d
     assert {"p_accept", "exceed_rate", "lost_rate"} <= set(d["curve"][0])
     assert d["n_issues"] + d["n_no_truth"] == len(issues)
-    direct = verify(parse_operation({"name": "lift", "t_pop_h": 6, "p_accept": 0.2, "start_at": "06:00",
-                                     "limits": {"hs": {"op_lim": 2.0, "alpha": 0.8}}}),
-                    _archive(truth, issues, vals), truth["2004-01-01":"2004-01-12"])
+    direct = verify(
+        parse_operation(
+            {
+                "name": "lift",
+                "t_pop_h": 6,
+                "p_accept": 0.2,
+                "start_at": "06:00",
+                "limits": {"hs": {"op_lim": 2.0, "alpha": 0.8}},
+            }
+        ),
+        _archive(truth, issues, vals),
+        truth["2004-01-01":"2004-01-12"],
+    )
     assert d["go_safe"] == direct.go_safe and d["nogo_exceed"] == direct.nogo_exceed
-    run = r.invoke(cli, ["--db", db, "verify", "f", str(op), "--truth-dataset", "buoy", "--rule", "alpha",
-                         "--alpha", "0.6,0.8,1.0"])
+    run = r.invoke(
+        cli,
+        [
+            "--db",
+            db,
+            "verify",
+            "f",
+            str(op),
+            "--truth-dataset",
+            "buoy",
+            "--rule",
+            "alpha",
+            "--alpha",
+            "0.6,0.8,1.0",
+        ],
+    )
     assert run.exit_code == 0 and "exceed_rate" in run.output and "lost opportunity" in run.output
     fig = tradeoff_figure(direct)
     assert fig.axes[0].get_xlabel().startswith("lost opportunity")

@@ -7,16 +7,23 @@ import pytest
 from scipy import integrate, special, stats
 
 from wxops.weather.errors import DataError, InputError
-from wxops.weather.weibull import (duration_functions, fit_weibull, graham_fit, ks_statistic,
-                             lambda_fraction, tau_c_from_fhs, tau_c_graham, weibull_mean)
+from wxops.weather.weibull import (
+    duration_functions,
+    fit_weibull,
+    graham_fit,
+    ks_statistic,
+    lambda_fraction,
+    tau_c_from_fhs,
+    tau_c_graham,
+    weibull_mean,
+)
 
 
-@pytest.mark.parametrize("shape, scale, n", [(0.8, 30.0, 300), (1.3, 20.0, 1000),
-                                             (2.5, 5.0, 50)])
+@pytest.mark.parametrize("shape, scale, n", [(0.8, 30.0, 300), (1.3, 20.0, 1000), (2.5, 5.0, 50)])
 def test_mle_equals_scipy(shape, scale, n):
     t = stats.weibull_min.rvs(shape, scale=scale, size=n, random_state=7)
     f = fit_weibull(t, method="mle")
-    c, loc, s = stats.weibull_min.fit(t, floc=0)
+    c, _loc, s = stats.weibull_min.fit(t, floc=0)
     assert f.shape == pytest.approx(c, rel=1e-4)
     assert f.scale_h == pytest.approx(s, rel=1e-4)
 
@@ -31,7 +38,7 @@ def test_mle_on_tied_sample_durations_equals_scipy():
 def test_lsq_against_hand_regression():
     t = np.array([3.0, 6.0, 6.0, 9.0, 15.0, 24.0, 30.0, 51.0])
     n = t.size
-    F = (np.arange(1, n + 1) - 0.3) / (n + 0.4)          # Bernard's median ranks
+    F = (np.arange(1, n + 1) - 0.3) / (n + 0.4)  # Bernard's median ranks
     X = np.column_stack([np.log(np.sort(t)), np.ones(n)])
     y = np.log(-np.log(1 - F))
     (b, a), *_ = np.linalg.lstsq(X, y, rcond=None)
@@ -44,7 +51,7 @@ def test_censored_mle_recovers_parameters():
     rng = np.random.default_rng(42)
     shape, scale = 1.3, 20.0
     t = stats.weibull_min.rvs(shape, scale=scale, size=5000, random_state=rng)
-    c_time = rng.exponential(40.0, size=t.size)       # random right-censoring
+    c_time = rng.exponential(40.0, size=t.size)  # random right-censoring
     obs = np.minimum(t, c_time)
     cens = c_time < t
     assert 0.2 < cens.mean() < 0.5
@@ -52,7 +59,7 @@ def test_censored_mle_recovers_parameters():
     assert f.shape == pytest.approx(shape, rel=0.04)
     assert f.scale_h == pytest.approx(scale, rel=0.04)
     assert f.n_censored == cens.sum()
-    naive = fit_weibull(obs, cens, method="mle")       # drops the long censored ones
+    naive = fit_weibull(obs, cens, method="mle")  # drops the long censored ones
     assert naive.scale_h < 0.85 * scale
 
 
@@ -90,11 +97,12 @@ def test_ks_statistic_equals_scipy():
 
 def test_functions_of_8_5_2_5_against_numerical_integration():
     k, lam, tp = 1.3, 20.0, 24.0
-    pdf = lambda t: stats.weibull_min.pdf(t, k, scale=lam)  # noqa: E731
+    pdf = lambda t: stats.weibull_min.pdf(t, k, scale=lam)
     part, _ = integrate.quad(lambda t: t * pdf(t), 0, tp)
     full, _ = integrate.quad(lambda t: t * pdf(t), 0, np.inf)
     assert lambda_fraction(tp, lam, k) == pytest.approx(part / full, rel=1e-8)
     from wxops.weather.weibull import WeibullFit
+
     fit = WeibullFit(lam, k, 0.0, "mle", 10)
     durs = np.array([3.0, 6.0, 12.0, 30.0, 48.0])
     out = duration_functions(durs, tp, fit=fit, p_calm=0.6, n_calm=100)
@@ -136,8 +144,9 @@ def test_grouped_fits_equal_one_by_one(method, unit):
     rng = np.random.default_rng(4)
     ds, cs = [], []
     for n in [0, 1, 2, 7, 60, 900]:
-        ds.append((np.round(stats.weibull_min.rvs(1.1, scale=8, size=n, random_state=rng)) + 1)
-                  * 3.0)
+        ds.append(
+            (np.round(stats.weibull_min.rvs(1.1, scale=8, size=n, random_state=rng)) + 1) * 3.0
+        )
         cs.append(rng.random(n) < 0.25)
     ds.append(np.array([6.0, 6.0, 6.0]))
     cs.append(np.zeros(3, bool))
@@ -155,6 +164,7 @@ def test_grouped_fits_equal_one_by_one(method, unit):
 
 def test_duration_functions_without_fit_and_bad_t_prime():
     from wxops.weather.errors import InputError
+
     out = duration_functions(np.array([2.0, 4.0, 10.0]), 5, fit=None, p_calm=0.5, n_calm=3)
     assert np.isnan(out["lambda_fit"]) and np.isnan(out["tau_shorter_h_fit"])
     assert out["lambda_emp"] == pytest.approx(6 / 16) and out["n_shorter_emp"] == 2
@@ -176,14 +186,19 @@ def test_ks_critical_and_supported():
     assert np.isnan(ks_critical(0))
     good = stats.weibull_min.rvs(1.3, scale=20.0, size=2000, random_state=7)
     # a two-population mix (short and long calms) the Weibull cannot follow
-    bad = np.concatenate([np.full(1000, 3.0) + stats.expon.rvs(size=1000, random_state=1),
-                          stats.norm.rvs(200, 10, size=1000, random_state=2)])
+    bad = np.concatenate(
+        [
+            np.full(1000, 3.0) + stats.expon.rvs(size=1000, random_state=1),
+            stats.norm.rvs(200, 10, size=1000, random_state=2),
+        ]
+    )
     fg, fb = fit_weibull(good), fit_weibull(bad)
     assert fg.ks_critical == pytest.approx(1.36 / np.sqrt(2000)) and fg.supported
     assert fb.ks > fb.ks_critical and not fb.supported
     # scipy's one-sample KS distance is the same statistic
-    assert fb.ks == pytest.approx(stats.kstest(bad, "weibull_min",
-                                               args=(fb.shape, 0, fb.scale_h)).statistic)
+    assert fb.ks == pytest.approx(
+        stats.kstest(bad, "weibull_min", args=(fb.shape, 0, fb.scale_h)).statistic
+    )
     assert fb.as_dict()["supported"] is False and "ks_critical" in fg.as_dict()
     g = fit_weibull_groups([good, bad], [np.zeros(2000, bool), np.zeros(2000, bool)])
     assert [f.supported for f in g] == [True, False]
@@ -203,11 +218,13 @@ def test_persistence_json_and_table_flag_poor_fits(tmp_path):
     idx = pd.date_range("2001-01-01", periods=n, freq="1h")
     csv = tmp_path / "s.csv"
     pd.DataFrame({"time": idx.strftime("%Y-%m-%d %H:%M"), "hs": np.exp(0.3 + 0.5 * z)}).to_csv(
-        csv, index=False)
+        csv, index=False
+    )
     db = str(tmp_path / "wx.duckdb")
     assert CliRunner().invoke(cli, ["--db", db, "ingest", str(csv), "--site", "s"]).exit_code == 0
-    res = CliRunner().invoke(cli, ["--db", db, "persistence", "s", "--hs", "1.5", "--format",
-                                   "json"])
+    res = CliRunner().invoke(
+        cli, ["--db", db, "persistence", "s", "--hs", "1.5", "--format", "json"]
+    )
     assert res.exit_code == 0, res.output
     w = json.loads(res.stdout)[0]["weibull_calm"]
     assert w["ks_critical"] == pytest.approx(1.36 / np.sqrt(json.loads(res.stdout)[0]["Nc"]))

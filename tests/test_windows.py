@@ -30,7 +30,7 @@ def ref_windows(hs, thr, dt, d_h, months, years=None):
         while j < n and known[j]:
             j += 1
         seg_end.append(j)
-    begins = [t + k <= n and all(calm[t:t + k]) for t in range(n)]
+    begins = [t + k <= n and all(calm[t : t + k]) for t in range(n)]
     eligible = [known[t] and t + k <= seg_end[t] for t in range(n)]
     waits, censored = {}, {}
     for t in range(n):
@@ -59,7 +59,7 @@ def ref_windows(hs, thr, dt, d_h, months, years=None):
         else:
             t += 1
     out = {}
-    for m in sorted(set(months[t] for t in range(n) if known[t])):
+    for m in sorted({months[t] for t in range(n) if known[t]}):
         el = [t for t in range(n) if months[t] == m and eligible[t]]
         nb = sum(begins[t] for t in el)
         w = waits.get(m, [])
@@ -68,11 +68,14 @@ def ref_windows(hs, thr, dt, d_h, months, years=None):
             ys = {years[t] for t in range(n) if months[t] == m and known[t]}
             yw = {years[t] for t in range(n) if months[t] == m and begins[t]}
             extra["p_year_with_window"] = len(yw) / len(ys)
-        out[m] = extra | dict(p_window=nb / len(el) if el else float("nan"),
-                      wait_mean_h=np.mean(w) if w else float("nan"),
-                      wait_p50_h=np.percentile(w, 50) if w else float("nan"),
-                      wait_p90_h=np.percentile(w, 90) if w else float("nan"),
-                      n_windows=n_win.get(m, 0), censored=censored.get(m, 0))
+        out[m] = extra | dict(
+            p_window=nb / len(el) if el else float("nan"),
+            wait_mean_h=np.mean(w) if w else float("nan"),
+            wait_p50_h=np.percentile(w, 50) if w else float("nan"),
+            wait_p90_h=np.percentile(w, 90) if w else float("nan"),
+            n_windows=n_win.get(m, 0),
+            censored=censored.get(m, 0),
+        )
     return out
 
 
@@ -107,7 +110,7 @@ def test_window_does_not_cross_unfilled_gap_and_wait_is_censored():
     hs = [1, 1, np.nan, np.nan, 1, 1, 1]
     row = window_table(series(hs), "hs < 2", [3], max_gap_h=1).iloc[0]
     # segment 1 (0-1) is too short: its steps are not eligible and their waits censored
-    assert row["p_window"] == pytest.approx(1 / 1)   # only t=4 eligible, and it begins one
+    assert row["p_window"] == pytest.approx(1 / 1)  # only t=4 eligible, and it begins one
     assert row["censored"] == 4 and row["wait_mean_h"] == pytest.approx(0.0)
     row = window_table(series(hs), "hs < 2", [3], max_gap_h=2).iloc[0]  # gap filled
     assert row["p_window"] == pytest.approx(5 / 5) and row["censored"] == 2
@@ -146,20 +149,28 @@ def test_errors():
     assert window_table(series([1, 1, 1]), "hs < 2", [1], by="month")["period"].tolist() == ["Jan"]
 
 
-months_st = st.lists(st.one_of(st.just(float("nan")), st.sampled_from([1.0, 3.0]),
-                               st.floats(0, 4)), min_size=2, max_size=60)
+months_st = st.lists(
+    st.one_of(st.just(float("nan")), st.sampled_from([1.0, 3.0]), st.floats(0, 4)),
+    min_size=2,
+    max_size=60,
+)
 
 
 @settings(max_examples=150, deadline=None)
-@given(months_st, st.sampled_from([1.0, 3.0]), st.sampled_from([1.0, 3.0, 6.0, 7.0, 12.0]),
-       st.sampled_from(["2000-01-30 18:00", "2000-02-28 12:00", "2001-01-31 06:00"]))
+@given(
+    months_st,
+    st.sampled_from([1.0, 3.0]),
+    st.sampled_from([1.0, 3.0, 6.0, 7.0, 12.0]),
+    st.sampled_from(["2000-01-30 18:00", "2000-02-28 12:00", "2001-01-31 06:00"]),
+)
 def test_windows_match_plain_loop(hs, dt, d, start):
     df = series(hs, step_h=dt, start=start)
     if np.isnan(df["hs"]).all():
         return
     months = df.index.month.tolist()
-    ref = ref_windows(hs, 2.0, dt, d, [["Jan", "Feb", "Mar"][m - 1] for m in months],
-                      df.index.year.tolist())
+    ref = ref_windows(
+        hs, 2.0, dt, d, [["Jan", "Feb", "Mar"][m - 1] for m in months], df.index.year.tolist()
+    )
     got = window_table(df, "hs < 2", [d], by="month", max_gap_h=0.0).set_index("period")
     for m, r in ref.items():
         row = got.loc[m]
@@ -180,15 +191,21 @@ def test_window_arrays_smoke():
 def test_waits_equal_metocean_stats_on_era5(real_data):
     """METHODS 2.5: on a gap-free hourly record our waits equal metocean-stats' (wait + d, days)."""
     general = pytest.importorskip("metocean_stats.stats.general")
-    d = pd.read_csv(real_data / "era5-point" / "ERA5_lon109.94_lat15.51_20000101_20101231.csv",
-                    comment="#", index_col=0, parse_dates=True).loc["2003"]
-    df = pd.DataFrame({"hs": d["swh"].astype(float).to_numpy()},
-                      index=pd.DatetimeIndex(d.index, name="time").tz_localize("UTC"))
+    d = pd.read_csv(
+        real_data / "era5-point" / "ERA5_lon109.94_lat15.51_20000101_20101231.csv",
+        comment="#",
+        index_col=0,
+        parse_dates=True,
+    ).loc["2003"]
+    df = pd.DataFrame(
+        {"hs": d["swh"].astype(float).to_numpy()},
+        index=pd.DatetimeIndex(d.index, name="time").tz_localize("UTC"),
+    )
     series = pd.Series(df["hs"].to_numpy(), index=d.index)
     t = window_table(df, "hs < 1.5", [12, 24], by=("all", "month"))
     for dur in (12, 24):
         for month, period in ((None, "all"), (1, "Jan"), (8, "Aug")):
-            mean, p10, p50, p90 = general.weather_window_length(series, 1.5, dur, 1.0, month=month)
+            mean, _p10, p50, p90 = general.weather_window_length(series, 1.5, dur, 1.0, month=month)
             r = t[(t.period == period) & (t.duration_h == dur)].iloc[0]
             ours = (np.array([r["wait_mean_h"], r["wait_p50_h"], r["wait_p90_h"]]) + dur) / 24
             assert ours == pytest.approx([mean, p50, p90], rel=1e-12, abs=1e-12)
@@ -203,9 +220,9 @@ def test_histogram_path_equals_selection_path(monkeypatch):
     idx = pd.date_range("2001-01-01", periods=hs.size, freq="3h", tz="UTC", name="time")
     df = pd.DataFrame({"hs": hs}, index=idx)
     bys = ("all", "month", "season")
-    a = window_table(df, "hs < 1.2", [6, 24], by=bys)                 # 12 month atoms
-    a2 = window_table(df, "hs < 1.2", [6, 24], by=bys + ("year",))    # cell atoms
-    monkeypatch.setattr(W, "_HIST_MAX", 0)   # force the per-period selection path
+    a = window_table(df, "hs < 1.2", [6, 24], by=bys)  # 12 month atoms
+    a2 = window_table(df, "hs < 1.2", [6, 24], by=bys + ("year",))  # cell atoms
+    monkeypatch.setattr(W, "_HIST_MAX", 0)  # force the per-period selection path
     b = window_table(df, "hs < 1.2", [6, 24], by=bys + ("year",))
     pd.testing.assert_frame_equal(a2, b)
     pd.testing.assert_frame_equal(a, a2[a2.period.isin(a.period)].reset_index(drop=True))

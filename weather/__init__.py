@@ -14,15 +14,36 @@ from __future__ import annotations
 
 from typing import Any
 
-from wxops.weather.errors import (ConfigError, ConflictError, DataError, InputError, StoreError,
-                                  StoreLockedError, WxopsError, WxopsWarning)
+from wxops.weather.errors import (
+    ConfigError,
+    ConflictError,
+    DataError,
+    InputError,
+    StoreError,
+    StoreLockedError,
+    WxopsError,
+    WxopsWarning,
+)
 
 __all__ = [
-    "Store", "ingest_files", "site_info", "persistence_table", "window_table", "return_levels",
+    "Store",
+    "ingest_files",
+    "site_info",
+    "persistence_table",
+    "window_table",
+    "return_levels",
     "fit_extremes",
-    "parse_criterion", "CANONICAL", "VARIABLES",
-    "WxopsError", "InputError", "DataError", "ConfigError", "StoreError", "StoreLockedError",
-    "ConflictError", "WxopsWarning",
+    "parse_criterion",
+    "CANONICAL",
+    "VARIABLES",
+    "WxopsError",
+    "InputError",
+    "DataError",
+    "ConfigError",
+    "StoreError",
+    "StoreLockedError",
+    "ConflictError",
+    "WxopsWarning",
 ]
 
 

@@ -87,9 +87,13 @@ STANDARDS: dict[str, Standard] = {
     "os-h101-2011": Standard("os-h101-2011", "DNV-OS-H101 (2011) Sec. 4 B501", 96.0, 72.0),
     "st-n001": Standard("st-n001", "DNVGL-ST-N001", None, 72.0),
 }
-_STANDARD_ALIASES = {"rp-h103": "rp-h103-2010", "os-h101": "os-h101-2011",
-                     "dnvgl-st-n001": "st-n001", "dnv-rp-h103": "rp-h103-2010",
-                     "dnv-os-h101": "os-h101-2011"}
+_STANDARD_ALIASES = {
+    "rp-h103": "rp-h103-2010",
+    "os-h101": "os-h101-2011",
+    "dnvgl-st-n001": "st-n001",
+    "dnv-rp-h103": "rp-h103-2010",
+    "dnv-os-h101": "os-h101-2011",
+}
 
 
 def get_standard(name: str | None) -> Standard:
@@ -130,27 +134,38 @@ class AlphaTable:
         x = np.atleast_1d(np.asarray(x_h, dtype=float))
         what = "T_POP" if self.index == "t_pop_h" else "lead time"
         if np.any(~np.isfinite(x)) or np.any(x < 0):
-            raise InputError(f"alpha table {self.name}: {what} must be a finite number >= 0 h, "
-                             f"got {x_h}")
+            raise InputError(
+                f"alpha table {self.name}: {what} must be a finite number >= 0 h, got {x_h}"
+            )
         last = self.rows_h[-1]
         if np.any(x > last):
             raise InputError(
                 f"alpha table {self.name}: {what} {float(np.max(x)):g} h is beyond the table's "
                 f"last row ({what} <= {last:g} h): no alpha (weather-unrestricted operation, or "
-                "use a table that covers it)")
+                "use a table that covers it)"
+            )
         return np.searchsorted(self.rows_h, x, side="left")
 
     # ---- columns --------------------------------------------------------
-    def _row_alpha(self, row: np.ndarray, op_lim: float | np.ndarray | None,
-                   column: str | None, below_min: float | None) -> np.ndarray:
+    def _row_alpha(
+        self,
+        row: np.ndarray,
+        op_lim: float | np.ndarray | None,
+        column: str | None,
+        below_min: float | None,
+    ) -> np.ndarray:
         vals = self.values[row]  # (n, ncol)
         if self.columns_kind == "category":
             if column is None:
-                raise InputError(f"alpha table {self.name} has named columns "
-                                 f"({', '.join(self.columns)}): give alpha_column")
+                raise InputError(
+                    f"alpha table {self.name} has named columns "
+                    f"({', '.join(self.columns)}): give alpha_column"
+                )
             if column not in self.columns:
-                raise InputError(f"alpha table {self.name}: unknown column {column!r}; "
-                                 f"choose one of {', '.join(self.columns)}")
+                raise InputError(
+                    f"alpha table {self.name}: unknown column {column!r}; "
+                    f"choose one of {', '.join(self.columns)}"
+                )
             return vals[:, self.columns.index(column)]
         if op_lim is None:
             raise InputError(f"alpha table {self.name}: OP_LIM is needed for the lookup")
@@ -161,7 +176,8 @@ class AlphaTable:
             raise InputError(
                 f"alpha table {self.name}: OP_LIM {float(np.nanmin(x)):g} is below the first "
                 f"column ({cols[0]:g}); the standard says case by case: give the alpha value "
-                "yourself (a number, or alpha_below_min)")
+                "yourself (a number, or alpha_below_min)"
+            )
         # linear interpolation in OP_LIM per row; the end values hold beyond the last column
         r = np.arange(vals.shape[0])
         if cols.size == 1:
@@ -175,8 +191,14 @@ class AlphaTable:
             out = np.where(low, float(below_min), out)
         return np.where(np.isnan(x), np.nan, out)
 
-    def alpha(self, t_pop_h: float, op_lim: float | np.ndarray | None = None, *,
-              column: str | None = None, below_min: float | None = None) -> float | np.ndarray:
+    def alpha(
+        self,
+        t_pop_h: float,
+        op_lim: float | np.ndarray | None = None,
+        *,
+        column: str | None = None,
+        below_min: float | None = None,
+    ) -> float | np.ndarray:
         """Alpha for an operation of ``T_POP = t_pop_h`` [h] and ``OP_LIM = op_lim``.
 
         ``op_lim`` may be an array (e.g. a limiting Hs per forecast step); the
@@ -190,9 +212,15 @@ class AlphaTable:
         out = self._row_alpha(row, op, column, below_min)
         return float(out[0]) if scalar else out
 
-    def alpha_at_lead(self, lead_h: np.ndarray, op_lim: float | np.ndarray | None, *,
-                      t_pop_h: float, column: str | None = None,
-                      below_min: float | None = None) -> np.ndarray:
+    def alpha_at_lead(
+        self,
+        lead_h: np.ndarray,
+        op_lim: float | np.ndarray | None,
+        *,
+        t_pop_h: float,
+        column: str | None = None,
+        below_min: float | None = None,
+    ) -> np.ndarray:
         """Alpha per forecast step by lead time (ST-N001 style), the lead capped at ``T_POP`` [h].
 
         For a ``t_pop_h`` table the alpha of row ``T_POP`` is returned for every step.
@@ -212,9 +240,13 @@ class AlphaTable:
 
     def to_csv(self) -> str:
         """The table in the shipped file format (header comments + CSV)."""
-        meta = {"name": self.name, **{k: v for k, v in self.meta.items() if k != "name"},
-                "parameter": self.parameter, "index": self.index,
-                "columns": "op_lim_m" if self.columns_kind == "op_lim" else "category"}
+        meta = {
+            "name": self.name,
+            **{k: v for k, v in self.meta.items() if k != "name"},
+            "parameter": self.parameter,
+            "index": self.index,
+            "columns": "op_lim_m" if self.columns_kind == "op_lim" else "category",
+        }
         head = "".join(f"# {k}: {v}\n" for k, v in meta.items())
         body = self.to_frame().to_csv(float_format="%.4g", lineterminator="\n")
         return head + body
@@ -233,20 +265,23 @@ class AlphaSpec:
     def label(self) -> str:
         return f"{self.value:g}" if self.table is None else self.table.name
 
-    def resolve(self, t_pop_h: float, op_lim: float | np.ndarray,
-                lead_h: np.ndarray | None = None) -> float | np.ndarray:
+    def resolve(
+        self, t_pop_h: float, op_lim: float | np.ndarray, lead_h: np.ndarray | None = None
+    ) -> float | np.ndarray:
         """Alpha for ``T_POP`` and ``OP_LIM`` (per step by lead time for a ``lead_h`` table)."""
         if self.table is None:
             return float(self.value)  # type: ignore[arg-type]
         op = None if self.table.columns_kind == "category" else op_lim
         if self.table.index == "lead_h":
             lead = np.zeros(1) if lead_h is None else lead_h
-            return self.table.alpha_at_lead(lead, op, t_pop_h=t_pop_h, column=self.column,
-                                            below_min=self.below_min)
+            return self.table.alpha_at_lead(
+                lead, op, t_pop_h=t_pop_h, column=self.column, below_min=self.below_min
+            )
         if np.ndim(op_lim) == 0 or op is None:
             return self.table.alpha(t_pop_h, op, column=self.column, below_min=self.below_min)
-        return self.table.alpha(t_pop_h, np.asarray(op_lim, float), column=self.column,
-                                below_min=self.below_min)
+        return self.table.alpha(
+            t_pop_h, np.asarray(op_lim, float), column=self.column, below_min=self.below_min
+        )
 
 
 def shipped_tables() -> pd.DataFrame:
@@ -254,12 +289,18 @@ def shipped_tables() -> pd.DataFrame:
     rows = []
     for p in sorted(TABLE_DIR.glob("*.csv")):
         t = load_alpha_table(p)
-        rows.append({"name": t.name, "title": t.meta.get("title", ""),
-                     "parameter": t.parameter, "index": t.index,
-                     "rows_h": ",".join(f"{r:g}" for r in t.rows_h),
-                     "standard": t.meta.get("standard", ""),
-                     "confidence": t.meta.get("confidence", ""),
-                     "arrangement": t.meta.get("arrangement", "")})
+        rows.append(
+            {
+                "name": t.name,
+                "title": t.meta.get("title", ""),
+                "parameter": t.parameter,
+                "index": t.index,
+                "rows_h": ",".join(f"{r:g}" for r in t.rows_h),
+                "standard": t.meta.get("standard", ""),
+                "confidence": t.meta.get("confidence", ""),
+                "arrangement": t.meta.get("arrangement", ""),
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -290,8 +331,10 @@ def parse_alpha_table(text: str, *, source: str = "<text>", name: str | None = N
     except Exception as exc:  # pandas raises several types
         raise ConfigError(f"{source}: cannot read the alpha table: {exc}") from exc
     if df.shape[1] < 2 or df.empty:
-        raise ConfigError(f"{source}: an alpha table needs a row column and at least one "
-                          "alpha column, and at least one row")
+        raise ConfigError(
+            f"{source}: an alpha table needs a row column and at least one "
+            "alpha column, and at least one row"
+        )
     index = str(df.columns[0]).strip().lower()
     if index not in ("t_pop_h", "lead_h"):
         problems.append(f"first column is {df.columns[0]!r}: it must be 't_pop_h' or 'lead_h'")
@@ -306,14 +349,20 @@ def parse_alpha_table(text: str, *, source: str = "<text>", name: str | None = N
                 problems.append(f"OP_LIM column headers {headers} must be positive and increasing")
             cols = tuple(cvals)
         except ValueError:
-            problems.append(f"OP_LIM column headers {headers} must be numbers "
-                            "(or declare '# columns: category')")
+            problems.append(
+                f"OP_LIM column headers {headers} must be numbers "
+                "(or declare '# columns: category')"
+            )
             cols = tuple(headers)
     else:
         cols = tuple(headers)
     line0 = body_start + 2  # 1-based line of the first data row
     rows = pd.to_numeric(df.iloc[:, 0].str.strip(), errors="coerce").to_numpy(float)
-    vals = df.iloc[:, 1:].apply(lambda c: pd.to_numeric(c.str.strip(), errors="coerce")).to_numpy(float)
+    vals = (
+        df.iloc[:, 1:]
+        .apply(lambda c: pd.to_numeric(c.str.strip(), errors="coerce"))
+        .to_numpy(float)
+    )
     ok_alpha = np.isfinite(vals) & (vals > 0) & (vals <= 1)
     for i, (row_h, raw_row, ok) in enumerate(zip(rows, df.iloc[:, 0], ok_alpha)):
         where = f"line {line0 + i}"
@@ -327,12 +376,22 @@ def parse_alpha_table(text: str, *, source: str = "<text>", name: str | None = N
     if problems:
         raise ConfigError(f"{source}: invalid alpha table:\n  - " + "\n  - ".join(problems))
     tname = name or meta.get("name") or Path(source).stem
-    return AlphaTable(name=tname, rows_h=rows, columns=cols, values=vals, index=index,
-                      columns_kind=columns_kind, parameter=meta.get("parameter", "hs"),
-                      meta=meta, path=source)
+    return AlphaTable(
+        name=tname,
+        rows_h=rows,
+        columns=cols,
+        values=vals,
+        index=index,
+        columns_kind=columns_kind,
+        parameter=meta.get("parameter", "hs"),
+        meta=meta,
+        path=source,
+    )
 
 
-def load_alpha_table(name_or_path: str | Path | None = None, *, base_dir: Path | None = None) -> AlphaTable:
+def load_alpha_table(
+    name_or_path: str | Path | None = None, *, base_dir: Path | None = None
+) -> AlphaTable:
     """A shipped table by name (``os-h101-4-1`` .. ``os-h101-4-6``; default 4-1) or a user file.
 
     A relative file path is taken against ``base_dir`` (e.g. the operation
@@ -348,8 +407,10 @@ def load_alpha_table(name_or_path: str | Path | None = None, *, base_dir: Path |
             path = Path(base_dir) / path
         if not path.is_file():
             names = ", ".join(p.stem for p in sorted(TABLE_DIR.glob("*.csv")))
-            raise ConfigError(f"alpha table {key!r}: neither a shipped table ({names}) "
-                              f"nor a file ({path} not found)")
+            raise ConfigError(
+                f"alpha table {key!r}: neither a shipped table ({names}) "
+                f"nor a file ({path} not found)"
+            )
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
@@ -357,16 +418,30 @@ def load_alpha_table(name_or_path: str | Path | None = None, *, base_dir: Path |
     return parse_alpha_table(text, source=str(path))
 
 
-def alpha_lookup(t_pop_h: float, op_lim: float, *, table: str | Path | AlphaTable | None = None,
-                 column: str | None = None, below_min: float | None = None) -> dict:
+def alpha_lookup(
+    t_pop_h: float,
+    op_lim: float,
+    *,
+    table: str | Path | AlphaTable | None = None,
+    column: str | None = None,
+    below_min: float | None = None,
+) -> dict:
     """``{"alpha", "op_wf", "op_lim", "t_pop_h", "table"}`` for one lookup (the ``wxops alpha`` call)."""
     t = table if isinstance(table, AlphaTable) else load_alpha_table(table)
     if t.index == "lead_h":
-        a = float(t.alpha_at_lead(np.array([t_pop_h]), op_lim, t_pop_h=t_pop_h,
-                                  column=column, below_min=below_min)[0])
+        a = float(
+            t.alpha_at_lead(
+                np.array([t_pop_h]), op_lim, t_pop_h=t_pop_h, column=column, below_min=below_min
+            )[0]
+        )
     else:
         a = t.alpha(t_pop_h, op_lim, column=column, below_min=below_min)
     # 12 significant digits: drops interpolation noise (0.7675000000000001), keeps every real digit
     a = float(f"{a:.12g}")
-    return {"alpha": a, "op_wf": float(f"{a * float(op_lim):.12g}"), "op_lim": float(op_lim),
-            "t_pop_h": float(t_pop_h), "table": t.name}
+    return {
+        "alpha": a,
+        "op_wf": float(f"{a * float(op_lim):.12g}"),
+        "op_lim": float(op_lim),
+        "t_pop_h": float(t_pop_h),
+        "table": t.name,
+    }

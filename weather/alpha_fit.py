@@ -87,8 +87,9 @@ def hmax_design(h_m: float, bias_m: float, t_pop_h: float, *, p: float = _P_TARG
     return _solve(lambda x: float(hmax_exceedance(x, hs, n)) - p, 20.0 * hs)
 
 
-def hmax_forecast(h_m: float, std_m: float, t_pop_h: float, *, p: float = _P_TARGET,
-                  n_nodes: int = 4001) -> float:
+def hmax_forecast(
+    h_m: float, std_m: float, t_pop_h: float, *, p: float = _P_TARGET, n_nodes: int = 4001
+) -> float:
     """``Hmax_WF`` [m]: ``integral P(Hmax > H | Hs = x) N(x; h, s) dx = p`` (truncated at 0)."""
     if not std_m > 0:
         raise InputError(f"forecast error standard deviation must be > 0 m, got {std_m}")
@@ -96,8 +97,10 @@ def hmax_forecast(h_m: float, std_m: float, t_pop_h: float, *, p: float = _P_TAR
     w = np.exp(-0.5 * ((x - h_m) / std_m) ** 2)
     w /= np.trapezoid(w, x)  # renormalised over x > 0
     n = waves_in_operation(t_pop_h, h_m)
-    return _solve(lambda H: float(np.trapezoid(hmax_exceedance(H, x, n) * w, x)) - p,
-                  20.0 * (h_m + 9.0 * std_m))
+    return _solve(
+        lambda H: float(np.trapezoid(hmax_exceedance(H, x, n) * w, x)) - p,
+        20.0 * (h_m + 9.0 * std_m),
+    )
 
 
 def alpha_cell(h_m: float, t_pop_h: float, bias_m: float, std_m: float) -> float:
@@ -116,9 +119,15 @@ def _at(table: pd.DataFrame, band_m: float, lead_h: float) -> float:
     return float(np.interp(lead_h, leads, row.to_numpy(float)))
 
 
-def alpha_from_error_stats(bias: pd.DataFrame, std: pd.DataFrame, *,
-                           t_pop_h=DEFAULT_T_POP_H, op_lim_m=DEFAULT_OP_LIM_M,
-                           name: str = "site-fit", meta: dict | None = None) -> AlphaTable:
+def alpha_from_error_stats(
+    bias: pd.DataFrame,
+    std: pd.DataFrame,
+    *,
+    t_pop_h=DEFAULT_T_POP_H,
+    op_lim_m=DEFAULT_OP_LIM_M,
+    name: str = "site-fit",
+    meta: dict | None = None,
+) -> AlphaTable:
     """Alpha table from error statistics (index: observed-Hs band [m]; columns: lead time [h]).
 
     Each ``OP_LIM`` column uses the band equal to it; each ``T_POP`` row the
@@ -136,18 +145,33 @@ def alpha_from_error_stats(bias: pd.DataFrame, std: pd.DataFrame, *,
             b, s = _at(bias, float(h), float(tp)), _at(std, float(h), float(tp))
             if np.isfinite(b) and np.isfinite(s) and s > 0:
                 vals[i, j] = min(alpha_cell(float(h), float(tp), b, s), 1.0)  # alpha <= 1 (B701)
-    m = {"title": "site-specific alpha (ALPHA.md method)",
-         "source": "wxops.weather.alpha_fit.alpha_from_error_stats", "standard": "os-h101-2011",
-         "confidence": "site statistics", "arrangement": "as in the archived forecasts",
-         **(meta or {})}
-    return AlphaTable(name=name, rows_h=np.asarray(t_pop_h, float),
-                      columns=tuple(float(h) for h in op_lim_m), values=vals, meta=m)
+    m = {
+        "title": "site-specific alpha (ALPHA.md method)",
+        "source": "wxops.weather.alpha_fit.alpha_from_error_stats",
+        "standard": "os-h101-2011",
+        "confidence": "site statistics",
+        "arrangement": "as in the archived forecasts",
+        **(meta or {}),
+    }
+    return AlphaTable(
+        name=name,
+        rows_h=np.asarray(t_pop_h, float),
+        columns=tuple(float(h) for h in op_lim_m),
+        values=vals,
+        meta=m,
+    )
 
 
-def error_statistics(archive: pd.DataFrame, truth: pd.DataFrame | pd.Series, *,
-                     variable: str = "hs", band_m: float = 1.0,
-                     lead_bins_h=None, min_count: int = 2,
-                     tolerance_min: float = 0.0) -> pd.DataFrame:
+def error_statistics(
+    archive: pd.DataFrame,
+    truth: pd.DataFrame | pd.Series,
+    *,
+    variable: str = "hs",
+    band_m: float = 1.0,
+    lead_bins_h=None,
+    min_count: int = 2,
+    tolerance_min: float = 0.0,
+) -> pd.DataFrame:
     """Forecast error ``forecast - observed`` by observed band and lead time (ALPHA.md step 1).
 
     Parameters
@@ -171,13 +195,17 @@ def error_statistics(archive: pd.DataFrame, truth: pd.DataFrame | pd.Series, *,
     """
     for c in ("time", "lead_h", variable):
         if c not in archive.columns:
-            raise DataError(f"forecast archive has no column {c!r} (columns: {list(archive.columns)})")
+            raise DataError(
+                f"forecast archive has no column {c!r} (columns: {list(archive.columns)})"
+            )
     obs = truth[variable] if isinstance(truth, pd.DataFrame) else truth
     obs = obs.dropna()
     t = pd.DatetimeIndex(pd.to_datetime(archive["time"], utc=True))
     obs = obs[~obs.index.duplicated()].sort_index()
     if tolerance_min > 0:
-        o = obs.reindex(t, method="nearest", tolerance=pd.Timedelta(minutes=tolerance_min)).to_numpy(float)
+        o = obs.reindex(
+            t, method="nearest", tolerance=pd.Timedelta(minutes=tolerance_min)
+        ).to_numpy(float)
     else:
         o = obs.reindex(t).to_numpy(float)  # exact valid-time match
     f = archive[variable].to_numpy(float)
@@ -188,11 +216,17 @@ def error_statistics(archive: pd.DataFrame, truth: pd.DataFrame | pd.Series, *,
     o, f, lead = o[ok], f[ok], lead[ok]
     if lead_bins_h is not None:
         bins = np.sort(np.asarray(lead_bins_h, float))
-        k = np.clip(np.searchsorted(bins, lead), 1, bins.size - 1) if bins.size > 1 else np.zeros(lead.size, int)
+        k = (
+            np.clip(np.searchsorted(bins, lead), 1, bins.size - 1)
+            if bins.size > 1
+            else np.zeros(lead.size, int)
+        )
         if bins.size > 1:
             k = np.where(np.abs(lead - bins[k - 1]) <= np.abs(bins[k] - lead), k - 1, k)
         lead = bins[k]
-    df = pd.DataFrame({"hs_band_m": np.floor(o / band_m + 0.5) * band_m, "lead_h": lead, "e": f - o})
+    df = pd.DataFrame(
+        {"hs_band_m": np.floor(o / band_m + 0.5) * band_m, "lead_h": lead, "e": f - o}
+    )
     g = df.groupby(["hs_band_m", "lead_h"])["e"]
     out = pd.DataFrame({"n": g.size(), "bias_m": g.mean(), "std_m": g.std(ddof=1)}).reset_index()
     return out[out["n"] >= min_count].reset_index(drop=True)
@@ -212,14 +246,26 @@ class AlphaFit:
         return self.stats.pivot(index="hs_band_m", columns="lead_h", values="std_m")
 
 
-def fit_site_alpha(archive: pd.DataFrame, truth: pd.DataFrame | pd.Series, *,
-                   t_pop_h=DEFAULT_T_POP_H, op_lim_m=DEFAULT_OP_LIM_M,
-                   lead_bins_h=None, min_count: int = 30, name: str = "site-fit",
-                   meta: dict | None = None, tolerance_min: float = 0.0) -> AlphaFit:
+def fit_site_alpha(
+    archive: pd.DataFrame,
+    truth: pd.DataFrame | pd.Series,
+    *,
+    t_pop_h=DEFAULT_T_POP_H,
+    op_lim_m=DEFAULT_OP_LIM_M,
+    lead_bins_h=None,
+    min_count: int = 30,
+    name: str = "site-fit",
+    meta: dict | None = None,
+    tolerance_min: float = 0.0,
+) -> AlphaFit:
     """Site-specific alpha by T_POP and OP_LIM from paired forecast/truth series (ALPHA.md)."""
-    stats = error_statistics(archive, truth, lead_bins_h=lead_bins_h, min_count=min_count,
-                             tolerance_min=tolerance_min)
-    fit = AlphaFit(stats=stats, table=AlphaTable(name, np.asarray(t_pop_h, float), (), np.empty((0, 0))))
-    fit.table = alpha_from_error_stats(fit.bias_table(), fit.std_table(), t_pop_h=t_pop_h,
-                                       op_lim_m=op_lim_m, name=name, meta=meta)
+    stats = error_statistics(
+        archive, truth, lead_bins_h=lead_bins_h, min_count=min_count, tolerance_min=tolerance_min
+    )
+    fit = AlphaFit(
+        stats=stats, table=AlphaTable(name, np.asarray(t_pop_h, float), (), np.empty((0, 0)))
+    )
+    fit.table = alpha_from_error_stats(
+        fit.bias_table(), fit.std_table(), t_pop_h=t_pop_h, op_lim_m=op_lim_m, name=name, meta=meta
+    )
     return fit

@@ -24,6 +24,7 @@ from collections.abc import Iterable
 
 import numpy as np
 import pandas as pd
+
 from wxops.weather.criteria import Criterion
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.events import _check_frame, prepare
@@ -48,8 +49,13 @@ def _thresholds(thresholds: Iterable[float]) -> list[float]:
     return out
 
 
-def hours_below(df: pd.DataFrame, variable: str = "hs", thresholds: Iterable[float] = (1, 2, 3),
-                *, by: str = "month") -> pd.DataFrame:
+def hours_below(
+    df: pd.DataFrame,
+    variable: str = "hs",
+    thresholds: Iterable[float] = (1, 2, 3),
+    *,
+    by: str = "month",
+) -> pd.DataFrame:
     """Hours with ``variable < threshold`` per year (``by="year"``) or year and month.
 
     Returns
@@ -60,8 +66,10 @@ def hours_below(df: pd.DataFrame, variable: str = "hs", thresholds: Iterable[flo
     if by not in ("year", "month"):
         raise InputError(f"--by {by!r}: choose year or month")
     if variable not in df.columns:
-        raise DataError(f"variable {variable!r} is not in the series; available variables: "
-                        f"{', '.join(map(str, df.columns))}")
+        raise DataError(
+            f"variable {variable!r} is not in the series; available variables: "
+            f"{', '.join(map(str, df.columns))}"
+        )
     thr = _thresholds(thresholds)
     idx, dt_h = _check_frame(df)
     x = df[variable].to_numpy(float)
@@ -83,8 +91,9 @@ def hours_below(df: pd.DataFrame, variable: str = "hs", thresholds: Iterable[flo
         below = np.bincount(cell[ok & (x < t)], minlength=ncell) * dt_h
         with np.errstate(invalid="ignore", divide="ignore"):
             share = np.where(data_h > 0, below / data_h, np.nan)
-        parts.append(keys.assign(threshold=t, hours_below_h=below, hours_data_h=data_h,
-                                 share_below=share))
+        parts.append(
+            keys.assign(threshold=t, hours_below_h=below, hours_data_h=data_h, share_below=share)
+        )
     out = pd.concat(parts, ignore_index=True)
     out = out[out["hours_data_h"] > 0].reset_index(drop=True)
     first = ["threshold", "year"] + (["month"] if by == "month" else [])
@@ -103,29 +112,45 @@ def hours_below_summary(table: pd.DataFrame, *, min_share_of_data: float = 0.9) 
     """
     t = table.copy()
     if "month" in t.columns:
-        cal_h = [pd.Timestamp(int(y), int(m), 1).days_in_month * 24.0
-                 for y, m in zip(t["year"], t["month"])]
+        cal_h = [
+            pd.Timestamp(int(y), int(m), 1).days_in_month * 24.0
+            for y, m in zip(t["year"], t["month"])
+        ]
         keys = ["threshold", "month"]
     else:
-        cal_h = [(366.0 if pd.Timestamp(int(y), 1, 1).is_leap_year else 365.0) * 24
-                 for y in t["year"]]
+        cal_h = [
+            (366.0 if pd.Timestamp(int(y), 1, 1).is_leap_year else 365.0) * 24 for y in t["year"]
+        ]
         keys = ["threshold"]
     t = t[t["hours_data_h"] >= min_share_of_data * np.asarray(cal_h)]
     if t.empty:
         raise DataError(f"no year has data for {min_share_of_data:.0%} of its hours")
     g = t.groupby(keys)["hours_below_h"]
-    out = pd.DataFrame({
-        "n_years": g.size(), "hours_min_h": g.min(), "hours_mean_h": g.mean(),
-        "hours_max_h": g.max(), "hours_p10_h": g.quantile(0.1), "hours_p50_h": g.quantile(0.5),
-        "hours_p90_h": g.quantile(0.9),
-        "share_mean": t.groupby(keys)["share_below"].mean()}).reset_index()
+    out = pd.DataFrame(
+        {
+            "n_years": g.size(),
+            "hours_min_h": g.min(),
+            "hours_mean_h": g.mean(),
+            "hours_max_h": g.max(),
+            "hours_p10_h": g.quantile(0.1),
+            "hours_p50_h": g.quantile(0.5),
+            "hours_p90_h": g.quantile(0.9),
+            "share_mean": t.groupby(keys)["share_below"].mean(),
+        }
+    ).reset_index()
     if "month" in out.columns:
         out.insert(2, "month_name", [MONTHS[m - 1] for m in out["month"]])
     return out
 
 
-def window_start_probability(df: pd.DataFrame, criterion: str | Criterion, duration_h: float,
-                             *, by: str = "day", max_gap_h: float = 6.0) -> pd.DataFrame:
+def window_start_probability(
+    df: pd.DataFrame,
+    criterion: str | Criterion,
+    duration_h: float,
+    *,
+    by: str = "day",
+    max_gap_h: float = 6.0,
+) -> pd.DataFrame:
     """Probability that a window of ``duration_h`` begins on each day / week of the year.
 
     Parameters
@@ -171,11 +196,20 @@ def window_start_probability(df: pd.DataFrame, criterion: str | Criterion, durat
     if by == "day":
         label = [(base + pd.Timedelta(days=int(i) - 1)).strftime("%b-%d") for i in k]
     else:
-        label = [f"{(base + pd.Timedelta(days=7 * (int(i) - 1))).strftime('%b-%d')}.."
-                 f"{(base + pd.Timedelta(days=min(7 * int(i), 366) - 1)).strftime('%b-%d')}"
-                 for i in k]
-    out = pd.DataFrame({by: k, "label": label, "n_years": n_years[1:],
-                        "n_years_with_start": n_start[1:], "p_start": p})
+        label = [
+            f"{(base + pd.Timedelta(days=7 * (int(i) - 1))).strftime('%b-%d')}.."
+            f"{(base + pd.Timedelta(days=min(7 * int(i), 366) - 1)).strftime('%b-%d')}"
+            for i in k
+        ]
+    out = pd.DataFrame(
+        {
+            by: k,
+            "label": label,
+            "n_years": n_years[1:],
+            "n_years_with_start": n_start[1:],
+            "p_start": p,
+        }
+    )
     out = out[out["n_years"] > 0].reset_index(drop=True)
     out.attrs.update(criterion=str(prep.criterion), duration_h=d, n_steps=n)
     return out

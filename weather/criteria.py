@@ -35,8 +35,8 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Iterable, Union
 
 import numpy as np
 import pandas as pd
@@ -44,8 +44,18 @@ import pandas as pd
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.variables import VARIABLES
 
-__all__ = ["Limit", "And", "Or", "Criterion", "parse_criterion", "hs_criteria", "as_criterion",
-           "limits_from_keys", "map_limits", "contradiction"]
+__all__ = [
+    "Limit",
+    "And",
+    "Or",
+    "Criterion",
+    "parse_criterion",
+    "hs_criteria",
+    "as_criterion",
+    "limits_from_keys",
+    "map_limits",
+    "contradiction",
+]
 
 _OPS = ("<=", ">=", "<", ">")
 _FLIP = {"<": ">", "<=": ">=", ">": "<", ">=": "<="}
@@ -90,7 +100,7 @@ class Limit:
         """``"max"`` for an upper limit (``<``, ``<=``), ``"min"`` for a lower one."""
         return "max" if self.op in ("<", "<=") else "min"
 
-    def scaled(self, alpha: float) -> "Limit":
+    def scaled(self, alpha: float) -> Limit:
         """``OP_WF = alpha * OP_LIM`` on an upper limit (RP-H103 8.5.3.6); lower limits unchanged."""
         return Limit(self.variable, self.op, self.value * alpha) if self.bound == "max" else self
 
@@ -100,7 +110,7 @@ class Limit:
 
 @dataclass(frozen=True)
 class And:
-    parts: tuple["Node", ...]
+    parts: tuple[Node, ...]
 
     def holds(self, data):
         out = self.parts[0].holds(data)
@@ -117,7 +127,7 @@ class And:
 
 @dataclass(frozen=True)
 class Or:
-    parts: tuple["Node", ...]
+    parts: tuple[Node, ...]
 
     def holds(self, data):
         out = self.parts[0].holds(data)
@@ -132,7 +142,7 @@ class Or:
         return " or ".join(str(p) for p in self.parts)
 
 
-Node = Union[Limit, And, Or]
+Node = Limit | And | Or
 
 
 @dataclass(frozen=True)
@@ -162,8 +172,10 @@ class Criterion:
         missing = [v for v in self.variables if v not in df.columns]
         if missing:
             avail = ", ".join(str(c) for c in df.columns) or "(none)"
-            raise DataError(f"criterion {_show(self.text)} needs {', '.join(missing)}, "
-                            f"which the series does not have; available variables: {avail}")
+            raise DataError(
+                f"criterion {_show(self.text)} needs {', '.join(missing)}, "
+                f"which the series does not have; available variables: {avail}"
+            )
         return {v: df[v].to_numpy(dtype=float) for v in self.variables}
 
     def evaluate(self, df: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
@@ -209,39 +221,57 @@ def _tokenize(text: str) -> list[tuple[str, str, int]]:
             i += 1
             continue
         if c == "(":
-            toks.append(("LP", c, i)); i += 1; continue  # noqa: E702
+            toks.append(("LP", c, i))
+            i += 1
+            continue
         if c == ")":
-            toks.append(("RP", c, i)); i += 1; continue  # noqa: E702
+            toks.append(("RP", c, i))
+            i += 1
+            continue
         op = next((o for o in _OPS if text.startswith(o, i)), None)
         if op:
-            toks.append(("OP", op, i)); i += len(op); continue  # noqa: E702
+            toks.append(("OP", op, i))
+            i += len(op)
+            continue
         sign = 1 if c == "-" and i + 1 < n and (text[i + 1].isdigit() or text[i + 1] == ".") else 0
         m = _NUMBER.match(text, i + sign)
         if m and (sign or c.isdigit() or c == "."):  # a leading minus belongs to the number
             end = m.end()
             if end < n and (text[end].isalpha() or text[end] == "_"):
                 raise InputError(f"criterion {_show(text)}: malformed number at position {i}")
-            toks.append(("NUM", text[i:end], i)); i = end; continue  # noqa: E702
+            toks.append(("NUM", text[i:end], i))
+            i = end
+            continue
         m = _NAME.match(text, i)
         if m:
             name = m.group()
             if name.startswith("_"):
-                raise InputError(f"criterion {_show(text)}: name {name!r} at position {i} is not "
-                                 "allowed (only variable names, numbers, comparisons, and/or)")
+                raise InputError(
+                    f"criterion {_show(text)}: name {name!r} at position {i} is not "
+                    "allowed (only variable names, numbers, comparisons, and/or)"
+                )
             end = m.end()
             j = end
             while j < n and text[j].isspace():
                 j += 1
             if j < n and text[j] == "(":
-                raise InputError(f"criterion {_show(text)}: function calls are not allowed "
-                                 f"({name}( at position {i})")
+                raise InputError(
+                    f"criterion {_show(text)}: function calls are not allowed "
+                    f"({name}( at position {i})"
+                )
             if j < n and text[j] == ".":
-                raise InputError(f"criterion {_show(text)}: attribute access is not allowed "
-                                 f"(after {name!r} at position {j})")
-            toks.append(("NAME", name, i)); i = end; continue  # noqa: E702
+                raise InputError(
+                    f"criterion {_show(text)}: attribute access is not allowed "
+                    f"(after {name!r} at position {j})"
+                )
+            toks.append(("NAME", name, i))
+            i = end
+            continue
         if c == "=":
-            raise InputError(f"criterion {_show(text)}: '=' at position {i} is not an operator; "
-                             "use <, <=, > or >=")
+            raise InputError(
+                f"criterion {_show(text)}: '=' at position {i} is not an operator; "
+                "use <, <=, > or >="
+            )
         raise InputError(f"criterion {_show(text)}: unexpected character {c!r} at position {i}")
     toks.append(("END", "", n))
     return toks
@@ -297,7 +327,7 @@ class _Parser:
         return flat[0] if len(flat) == 1 else And(tuple(flat))
 
     def atom(self) -> Node:
-        k, v, p = self.peek()
+        k, _v, p = self.peek()
         if k == "LP":
             self.take()
             self.depth += 1
@@ -330,8 +360,10 @@ class _Parser:
             return name
         if name.lower() in known:
             return name.lower()
-        raise DataError(f"criterion {_show(self.text)}: unknown variable {name!r} at position "
-                        f"{pos}; available variables: {', '.join(known) or '(none)'}")
+        raise DataError(
+            f"criterion {_show(self.text)}: unknown variable {name!r} at position "
+            f"{pos}; available variables: {', '.join(known) or '(none)'}"
+        )
 
     def comparison(self) -> Node:
         operands = [self.operand()]
@@ -341,9 +373,12 @@ class _Parser:
             ops.append((op, p))
             operands.append(self.operand())
         if not ops:
-            k, v, p = self.peek()
-            self.fail(f"expected a comparison operator (<, <=, >, >=) after "
-                      f"{operands[0][1]!r}, found {v or 'the end'!r}", p)
+            _k, v, p = self.peek()
+            self.fail(
+                f"expected a comparison operator (<, <=, >, >=) after "
+                f"{operands[0][1]!r}, found {v or 'the end'!r}",
+                p,
+            )
         limits: list[Limit] = []
         for (op, p), a, b in zip(ops, operands[:-1], operands[1:]):
             if a[0] == "NAME" and b[0] == "NUM":
@@ -376,14 +411,14 @@ def parse_criterion(text: str, available: Iterable[str] | None = None) -> Criter
     return Criterion(text.strip(), node)
 
 
-def as_criterion(c: "str | Criterion", available: Iterable[str] | None = None) -> Criterion:
+def as_criterion(c: str | Criterion, available: Iterable[str] | None = None) -> Criterion:
     """A :class:`Criterion` from text or an already parsed one."""
     if isinstance(c, Criterion):
         return c
     return parse_criterion(c, available)
 
 
-def hs_criteria(spec: "str | Iterable[float]", variable: str = "hs") -> list[Criterion]:
+def hs_criteria(spec: str | Iterable[float], variable: str = "hs") -> list[Criterion]:
     """``--hs 1,1.5,2`` -> criteria ``hs < 1``, ``hs < 1.5``, ``hs < 2`` (8.2.2: calm is Hs < Hs').
 
     Raises :class:`InputError` for a threshold that is not a positive finite number.
@@ -404,8 +439,9 @@ def hs_criteria(spec: "str | Iterable[float]", variable: str = "hs") -> list[Cri
 
 
 # ---------------------------------------------------------------- configuration helpers
-def limits_from_keys(keys: dict, *, variables: Iterable[str] | None = None
-                     ) -> tuple[tuple[Limit, ...], list[tuple[str, str]]]:
+def limits_from_keys(
+    keys: dict, *, variables: Iterable[str] | None = None
+) -> tuple[tuple[Limit, ...], list[tuple[str, str]]]:
     """``{"hs_max": 2.5, "tp_min": 5}`` -> limits ``hs < 2.5``, ``tp >= 5`` (METHODS 6, 8).
 
     ``<variable>_max`` is strict (``x < max``), ``<variable>_min`` inclusive
@@ -420,18 +456,33 @@ def limits_from_keys(keys: dict, *, variables: Iterable[str] | None = None
     for key, value in keys.items():
         var, _, bound = str(key).rpartition("_")
         if bound not in ("max", "min") or var not in known:
-            problems.append((key, "unknown limit: use <variable>_max or <variable>_min with a "
-                                  f"variable of {', '.join(known)}"))
+            problems.append(
+                (
+                    key,
+                    "unknown limit: use <variable>_max or <variable>_min with a "
+                    f"variable of {', '.join(known)}",
+                )
+            )
             continue
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float))
+            or not math.isfinite(value)
+        ):
             problems.append((key, f"must be a finite number (got {value!r})"))
             continue
         v = VARIABLES.get(var)
-        if v is not None and ((bound == "max" and value <= v.valid_min)
-                              or (bound == "min" and value > v.valid_max)):
+        if v is not None and (
+            (bound == "max" and value <= v.valid_min) or (bound == "min" and value > v.valid_max)
+        ):
             # x < max with max <= the least valid value (or x >= min above the largest): never workable
-            problems.append((key, f"{value!r} can never hold: {var} lies in "
-                                  f"[{v.valid_min:g}, {v.valid_max:g}] {v.units}"))
+            problems.append(
+                (
+                    key,
+                    f"{value!r} can never hold: {var} lies in "
+                    f"[{v.valid_min:g}, {v.valid_max:g}] {v.units}",
+                )
+            )
             continue
         out.append(Limit(var, "<" if bound == "max" else ">=", float(value)))
     return tuple(sorted(out, key=lambda lim: (lim.variable, lim.bound))), problems
@@ -490,8 +541,10 @@ def contradiction(limits: Iterable[Limit], node: Node | None = None) -> str | No
         bounds = _tighten(bounds, lim)
     var = _empty(bounds)
     if var is not None:
-        return (" and ".join(str(lim) for lim in limits if lim.variable == var)
-                + " can never hold together")
+        return (
+            " and ".join(str(lim) for lim in limits if lim.variable == var)
+            + " can never hold together"
+        )
     if node is not None and not _feasible(node, bounds):
         extra = " with " + " and ".join(map(str, limits)) if limits else ""
         return f"criterion '{node}'{extra} can never hold"

@@ -30,13 +30,12 @@ import pandas as pd
 
 from wxops.weather.choices import MODES  # defined once, light for the CLI
 from wxops.weather.criteria import Criterion, as_criterion
-from wxops.weather.kernels import runs
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.gaps import DIRECTIONS, fill_short_gaps, max_gap_steps
+from wxops.weather.kernels import runs
 from wxops.weather.timeaxis import infer_step
 
-__all__ = ["Prepared", "Events", "prepare", "detect_events", "MODES",
-           "HOURS_PER_YEAR"]
+__all__ = ["Prepared", "Events", "prepare", "detect_events", "MODES", "HOURS_PER_YEAR"]
 
 HOURS_PER_YEAR = 8765.82  # mean Gregorian year
 
@@ -84,18 +83,29 @@ def _check_frame(df: pd.DataFrame) -> tuple[pd.DatetimeIndex, float]:
     t = idx.as_unit("ns").asi8
     d = np.diff(t)
     step_h = df.attrs.get("step_h")
-    step_ns = (int(round(float(step_h) * 3.6e12)) if step_h
-               else int(infer_step(idx) / pd.Timedelta(1, "ns")))
+    step_ns = (
+        int(round(float(step_h) * 3.6e12))
+        if step_h
+        else int(infer_step(idx) / pd.Timedelta(1, "ns"))
+    )
     if step_ns <= 0 or np.any(d != step_ns):
         bad = int(np.flatnonzero(d != step_ns)[0]) if np.any(d != step_ns) else 0
-        raise DataError(f"the series is not on a regular {step_ns / 3.6e12:g} h grid "
-                        f"(first irregular step after {idx[bad]}); regularize it first "
-                        "(wxops.weather.timeaxis.regularize)")
+        raise DataError(
+            f"the series is not on a regular {step_ns / 3.6e12:g} h grid "
+            f"(first irregular step after {idx[bad]}); regularize it first "
+            "(wxops.weather.timeaxis.regularize)"
+        )
     return idx, step_ns / 3.6e12
 
 
-def prepare(df: pd.DataFrame, criterion: str | Criterion, *, max_gap_h: float = 6.0,
-            mode: str = "samples", cache: dict | None = None) -> Prepared:
+def prepare(
+    df: pd.DataFrame,
+    criterion: str | Criterion,
+    *,
+    max_gap_h: float = 6.0,
+    mode: str = "samples",
+    cache: dict | None = None,
+) -> Prepared:
     """Fill short gaps, evaluate ``criterion`` at every step (METHODS 1.3-1.4).
 
     Parameters
@@ -139,13 +149,17 @@ def prepare(df: pd.DataFrame, criterion: str | Criterion, *, max_gap_h: float = 
         raw_known = np.ones(len(idx), dtype=bool)
         for v in crit.variables:
             raw_known &= ~cache[v][1]
-        s, ln, val = runs(known)
+        _s, _ln, val = runs(known)
         n = len(idx)
         cache[key] = {
-            "start": idx[0], "end": idx[-1], "step_h": dt_h, "n_samples": n,
+            "start": idx[0],
+            "end": idx[-1],
+            "step_h": dt_h,
+            "n_samples": n,
             "missing_pct": 100.0 * (1.0 - raw_known.mean()),
             "filled_steps": int((known & ~raw_known).sum()),
-            "n_segments": int(val.sum()), "record_years": n * dt_h / HOURS_PER_YEAR,
+            "n_segments": int(val.sum()),
+            "record_years": n * dt_h / HOURS_PER_YEAR,
             # steps the statistics can use (after filling): the length that RP-H103
             # 8.3.4 judges (a 10-min grid with hourly waves is not "83 % missing" here)
             "data_years": int(known.sum()) * dt_h / HOURS_PER_YEAR,
@@ -178,10 +192,17 @@ class Events:
         return self.start.size
 
     def to_frame(self, index: pd.DatetimeIndex | None = None) -> pd.DataFrame:
-        out = pd.DataFrame({
-            "start": self.start, "length": self.length, "calm": self.calm,
-            "censored": self.censored, "censored_start": self.censored_start,
-            "censored_end": self.censored_end, "duration_h": self.duration_h})
+        out = pd.DataFrame(
+            {
+                "start": self.start,
+                "length": self.length,
+                "calm": self.calm,
+                "censored": self.censored,
+                "censored_start": self.censored_start,
+                "censored_end": self.censored_end,
+                "duration_h": self.duration_h,
+            }
+        )
         if index is not None:
             out.insert(0, "start_time", index[self.start])
         return out

@@ -69,6 +69,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 from scipy import stats
+
 from wxops.weather.errors import (
     DataError,
     InputError,
@@ -103,14 +104,15 @@ __all__ = [
 ]
 
 METHOD_CHOICES = ("pot", "gev", "weibull3")
-MAX_BOOT = 10_000          # bootstrap resamples accepted (the CLI and hservice bound it too)
+MAX_BOOT = 10_000  # bootstrap resamples accepted (the CLI and hservice bound it too)
 MIN_BLOCK_COVERAGE = 0.90  # a block (year, season-year) needs 90 % of its steps (METHODS 10)
-_W3_RESOLUTION = 0.01      # values rounded to this for the 3-p Weibull fit [units of the variable]
+_W3_RESOLUTION = 0.01  # values rounded to this for the 3-p Weibull fit [units of the variable]
 
 
 class ExtremesWarning(WxopsWarning):
     """A finding about an extreme-value analysis an engineer must see (record maximum,
     second population, inconsistent year and seasons)."""
+
 
 DEFAULT_RETURN_PERIODS = (1.0, 3.0, 5.0, 10.0, 25.0)
 _COVER_GAP_H = 6.0  # gaps up to this long count as covered time (the METHODS 1.3 default)
@@ -132,16 +134,21 @@ def record_length_warning(years: float, what: str = "record") -> None:
             "asks for at least 5-10 years for planning and 20+ for climatic variability; "
             "these return values are extrapolation and must not be used for planning",
             RecordLengthWarning,
-            stacklevel=3)
+            stacklevel=3,
+        )
     elif years < 20:
         warnings.warn(
             f"{what} covers {years_text(years)} of data (< 20): RP-H103 8.3.4 asks for at least "
             "20 (preferably 30+) years to cover climatic variability; return values are "
-            "uncertain", RecordLengthWarning, stacklevel=3)
+            "uncertain",
+            RecordLengthWarning,
+            stacklevel=3,
+        )
 
 
-def decluster_peaks(values: np.ndarray, times_h: np.ndarray, threshold: float,
-                    min_separation_h: float) -> np.ndarray:
+def decluster_peaks(
+    values: np.ndarray, times_h: np.ndarray, threshold: float, min_separation_h: float
+) -> np.ndarray:
     """Cluster peaks of ``values > threshold`` (runs declustering; clusters > separation apart).
 
     ``times_h`` are the sample times [h]; NaN values are ignored. Returns the
@@ -156,15 +163,16 @@ def decluster_peaks(values: np.ndarray, times_h: np.ndarray, threshold: float,
     return np.maximum.reduceat(x, np.flatnonzero(new))
 
 
-def gpd_return_level(threshold: float, shape: float, scale: float, rate_per_year: float,
-                     return_period_y) -> np.ndarray:
+def gpd_return_level(
+    threshold: float, shape: float, scale: float, rate_per_year: float, return_period_y
+) -> np.ndarray:
     """``x_T = u + sigma/xi ((lambda T)^xi - 1)``; NaN where ``lambda T <= 1``."""
     m = rate_per_year * np.asarray(return_period_y, dtype=float)
     with np.errstate(invalid="ignore", divide="ignore"):
         if abs(shape) < 1e-9:
             z = scale * np.log(m)
         else:
-            z = scale / shape * (m ** shape - 1.0)
+            z = scale / shape * (m**shape - 1.0)
     return np.where(m > 1, threshold + z, np.nan)
 
 
@@ -197,11 +205,16 @@ def fit_gpd(excess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """
     x = np.atleast_2d(np.asarray(excess, dtype=float))
     xmax = x.max(axis=1)
-    grid = _PHI[None, :] / xmax[:, None]                    # (B, G)
+    grid = _PHI[None, :] / xmax[:, None]  # (B, G)
     # the grid in chunks of columns (B x chunk x n at a time: bounded memory, few numpy calls)
     chunk = max(1, min(grid.shape[1], 4_000_000 // max(x.size, 1)))
-    ll = np.concatenate([_profile_ll(x[:, None, :], grid[:, g:g + chunk])
-                         for g in range(0, grid.shape[1], chunk)], axis=1)
+    ll = np.concatenate(
+        [
+            _profile_ll(x[:, None, :], grid[:, g : g + chunk])
+            for g in range(0, grid.shape[1], chunk)
+        ],
+        axis=1,
+    )
     k = np.argmax(ll, axis=1)
     rows = np.arange(x.shape[0])
     a = grid[rows, np.maximum(k - 1, 0)]
@@ -253,8 +266,8 @@ class GroupFit:
     """
 
     name: str
-    method: str                     # pot | gev | weibull3
-    years: float                    # years of data behind the group
+    method: str  # pot | gev | weibull3
+    years: float  # years of data behind the group
     sample: np.ndarray
     params: dict = field(default_factory=dict)
     boot: dict = field(default_factory=dict)
@@ -282,16 +295,20 @@ class GroupFit:
                 xi, sig = self._p("shape", boot), self._p("scale", boot)
                 z = np.maximum(x - u, 0.0) / sig
                 t = 1.0 + xi * z
-                s = np.where(np.abs(xi) < 1e-9, np.exp(-z),
-                             np.where(t > 0, np.abs(t) ** (-1.0 / np.where(xi == 0, 1, xi)), 0.0))
+                s = np.where(
+                    np.abs(xi) < 1e-9,
+                    np.exp(-z),
+                    np.where(t > 0, np.abs(t) ** (-1.0 / np.where(xi == 0, 1, xi)), 0.0),
+                )
                 return rate * s
             if self.method == "gev":
-                c = -self._p("shape", boot)   # scipy's c = -xi
-                F = stats.genextreme.cdf(x, c, loc=self._p("location", boot),
-                                         scale=self._p("scale", boot))
+                c = -self._p("shape", boot)  # scipy's c = -xi
+                F = stats.genextreme.cdf(
+                    x, c, loc=self._p("location", boot), scale=self._p("scale", boot)
+                )
                 return -np.log(F)
             b, g, a = (self._p(k, boot) for k in ("shape", "location", "scale"))
-            return self.params["n_per_year"] * np.exp(-(np.maximum(x - g, 0.0) / a) ** b)
+            return self.params["n_per_year"] * np.exp(-((np.maximum(x - g, 0.0) / a) ** b))
 
     def lower(self) -> float:
         """A level at or below which ``Lambda`` is at its largest (the bisection's start)."""
@@ -316,8 +333,9 @@ class GroupFit:
         return s, lam
 
 
-def _solve(lam: Callable[[np.ndarray], np.ndarray], lo: float, hi0: float,
-           target: np.ndarray) -> np.ndarray:
+def _solve(
+    lam: Callable[[np.ndarray], np.ndarray], lo: float, hi0: float, target: np.ndarray
+) -> np.ndarray:
     """Level ``x`` with ``lam(x) = target`` by bisection (lam non-increasing), vectorised.
 
     ``target`` has the output's shape. NaN where even ``lam(lo) < target``
@@ -343,6 +361,7 @@ def _solve(lam: Callable[[np.ndarray], np.ndarray], lo: float, hi0: float,
 def _combined(groups: Sequence[GroupFit]) -> Callable:
     def lam(x, boot=False):
         return sum(g.lam(x, boot=boot) for g in groups)
+
     return lam
 
 
@@ -413,8 +432,9 @@ def _gev_derivatives(M, th, f, h, eye):
         for j in range(i + 1, 3):
             fpp = _gev_nll(M, th + h[i] * eye[i] + h[j] * eye[j])
             fmm = _gev_nll(M, th - h[i] * eye[i] - h[j] * eye[j])
-            H[:, i, j] = H[:, j, i] = (fpp - fp[(i, 1)] - fp[(j, 1)] + 2 * f - fp[(i, -1)]
-                                       - fp[(j, -1)] + fmm) / (2 * h[i] * h[j])
+            H[:, i, j] = H[:, j, i] = (
+                fpp - fp[(i, 1)] - fp[(j, 1)] + 2 * f - fp[(i, -1)] - fp[(j, -1)] + fmm
+            ) / (2 * h[i] * h[j])
     return g, H
 
 
@@ -436,8 +456,13 @@ def _gev_fit_rows(M: np.ndarray, th0: np.ndarray, iters: int = 60) -> np.ndarray
         good = np.isfinite(g).all(axis=1) & np.isfinite(H).all(axis=(1, 2))
         H = np.where(good[:, None, None], H, eye[None])
         g = np.where(good[:, None], g, 0.0)
-        A = H + lam[:, None, None] * np.abs(np.diagonal(H, axis1=1, axis2=2)).max(
-            axis=1)[:, None, None] * eye[None] + 1e-12 * eye[None]
+        A = (
+            H
+            + lam[:, None, None]
+            * np.abs(np.diagonal(H, axis1=1, axis2=2)).max(axis=1)[:, None, None]
+            * eye[None]
+            + 1e-12 * eye[None]
+        )
         try:
             step = -np.linalg.solve(A, g[..., None])[..., 0]
         except np.linalg.LinAlgError:
@@ -467,7 +492,7 @@ def _w3_profile(v: np.ndarray, W: np.ndarray, gamma: np.ndarray, beta0=None):
     wsum = W.sum(axis=1)
     m1 = (W * ly).sum(axis=1) / wsum
     if beta0 is None:
-        var = (W * ly * ly).sum(axis=1) / wsum - m1 ** 2
+        var = (W * ly * ly).sum(axis=1) / wsum - m1**2
         b = 1.2825 / np.sqrt(np.maximum(var, 1e-12))
     else:
         b = beta0.copy()
@@ -475,7 +500,7 @@ def _w3_profile(v: np.ndarray, W: np.ndarray, gamma: np.ndarray, beta0=None):
         e = np.exp(b[:, None] * ly) * W
         s0, s1, s2 = e.sum(axis=1), (e * ly).sum(axis=1), (e * ly * ly).sum(axis=1)
         g = 1.0 / b + m1 - s1 / s0
-        dg = -1.0 / b ** 2 - (s2 * s0 - s1 * s1) / s0 ** 2
+        dg = -1.0 / b**2 - (s2 * s0 - s1 * s1) / s0**2
         nb = b - g / dg
         nb = np.where(np.isfinite(nb) & (nb > 0), nb, b * np.where(g > 0, 2.0, 0.5))
         done = np.abs(nb - b) <= 1e-10 * b
@@ -483,9 +508,9 @@ def _w3_profile(v: np.ndarray, W: np.ndarray, gamma: np.ndarray, beta0=None):
         if done.all():
             break
     e = np.exp(b[:, None] * ly) * W
-    alpha_s = (e.sum(axis=1) / wsum) ** (1.0 / b)       # scale of y / ymax
+    alpha_s = (e.sum(axis=1) / wsum) ** (1.0 / b)  # scale of y / ymax
     alpha = alpha_s * ymax[:, 0]
-    lyr = ly + np.log(ymax)                               # ln y
+    lyr = ly + np.log(ymax)  # ln y
     ll = wsum * (np.log(b) - b * np.log(alpha)) + (b - 1) * (W * lyr).sum(axis=1) - wsum
     return b, alpha, ll
 
@@ -540,16 +565,19 @@ def fit_weibull3(values) -> tuple[float, float, float]:
 @dataclass(frozen=True)
 class _Group:
     name: str
-    period: Period          # months (for blocks and the period-year)
-    mask: np.ndarray        # steps of the group (months and direction sector)
-    frac: float             # share of the year's time (threshold quantile, POT)
-    per_record_year: bool   # rates per year of the whole record (sectors), else per period-year
+    period: Period  # months (for blocks and the period-year)
+    mask: np.ndarray  # steps of the group (months and direction sector)
+    frac: float  # share of the year's time (threshold quantile, POT)
+    per_record_year: bool  # rates per year of the whole record (sectors), else per period-year
 
 
 def sector_names(n: int) -> list[str]:
     """Sector names: compass points for 4, 8 and 16 sectors, else the centre in degrees."""
-    names = {4: "N E S W", 8: "N NE E SE S SW W NW",
-             16: "N NNE NE ENE E ESE SE SSE S SSW SW WSW W WNW NW NNW"}
+    names = {
+        4: "N E S W",
+        8: "N NE E SE S SW W NW",
+        16: "N NNE NE ENE E ESE SE SSE S SSW SW WSW W WNW NW NNW",
+    }
     if n in names:
         return names[n].split()
     return [f"{k * 360 / n:05.1f}" for k in range(n)]
@@ -572,9 +600,14 @@ def auto_quantile(p: Period | float, annual: float = 0.99) -> float:
     return max(0.5, 1.0 - (1.0 - annual) / f)
 
 
-def block_maxima(x: np.ndarray, cover: np.ndarray, idx: pd.DatetimeIndex, dt_h: float,
-                 period: Period, value_mask: np.ndarray | None = None
-                 ) -> tuple[np.ndarray, np.ndarray, int]:
+def block_maxima(
+    x: np.ndarray,
+    cover: np.ndarray,
+    idx: pd.DatetimeIndex,
+    dt_h: float,
+    period: Period,
+    value_mask: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, int]:
     """Maxima of the blocks (calendar years, or a season's months per season-year).
 
     A block counts when the steps covered by data (``cover``) make up at least
@@ -607,13 +640,32 @@ def block_maxima(x: np.ndarray, cover: np.ndarray, idx: pd.DatetimeIndex, dt_h: 
     return mx[use], (np.arange(nb) + k0)[use], int((present & ~use).sum())
 
 
-def _fit_group(g: _Group, method: str, x: np.ndarray, cover: np.ndarray, idx, dt_h: float,
-               t_h: np.ndarray, total_years: float, *, q: float | None, min_sep: float,
-               sea_state_h: float, n_boot: int, rng) -> GroupFit:
+def _fit_group(
+    g: _Group,
+    method: str,
+    x: np.ndarray,
+    cover: np.ndarray,
+    idx,
+    dt_h: float,
+    t_h: np.ndarray,
+    total_years: float,
+    *,
+    q: float | None,
+    min_sep: float,
+    sea_state_h: float,
+    n_boot: int,
+    rng,
+) -> GroupFit:
     m = g.mask & ~np.isnan(x)
-    years = total_years if g.per_record_year else \
-        float((g.period.mask(idx.month.to_numpy(), idx.year.to_numpy()) & cover).sum()
-              * dt_h / (HOURS_PER_YEAR * _year_fraction(g.period)))
+    years = (
+        total_years
+        if g.per_record_year
+        else float(
+            (g.period.mask(idx.month.to_numpy(), idx.year.to_numpy()) & cover).sum()
+            * dt_h
+            / (HOURS_PER_YEAR * _year_fraction(g.period))
+        )
+    )
     vals = x[m]
     if method == "pot":
         qq = auto_quantile(g.frac) if q is None else float(q)
@@ -621,54 +673,106 @@ def _fit_group(g: _Group, method: str, x: np.ndarray, cover: np.ndarray, idx, dt
         peaks = decluster_peaks(np.where(m, x, np.nan), t_h, u, min_sep)
         rate = peaks.size / years
         p = {"threshold": u, "threshold_quantile": qq, "rate": rate}
-        extra = {"n_peaks": int(peaks.size), "threshold": u, "threshold_quantile": qq,
-                 "rate_per_year": rate}
+        extra = {
+            "n_peaks": int(peaks.size),
+            "threshold": u,
+            "threshold_quantile": qq,
+            "rate_per_year": rate,
+        }
         if peaks.size < 10:
-            return GroupFit(g.name, method, years, peaks, p, fitted=False, extra=extra,
-                            note=f"only {peaks.size} peak(s) above the threshold: no fit "
-                                 "(10 needed); empirical rate used")
+            return GroupFit(
+                g.name,
+                method,
+                years,
+                peaks,
+                p,
+                fitted=False,
+                extra=extra,
+                note=f"only {peaks.size} peak(s) above the threshold: no fit "
+                "(10 needed); empirical rate used",
+            )
         xi, sig = _fit_gpd(peaks - u)
         boot = {}
         if n_boot:
             cb, sb = fit_gpd(rng.choice(peaks, size=(n_boot, peaks.size)) - u)
             boot = {"shape": cb, "scale": sb}
-        note = f"GPD shape {xi:.2f} < -0.5: irregular MLE, try another threshold" \
-            if xi < -0.5 else ""
-        return GroupFit(g.name, method, years, peaks, p | {"shape": xi, "scale": sig}, boot,
-                        note=note, extra=extra | {"shape": xi, "scale": sig})
+        note = (
+            f"GPD shape {xi:.2f} < -0.5: irregular MLE, try another threshold" if xi < -0.5 else ""
+        )
+        return GroupFit(
+            g.name,
+            method,
+            years,
+            peaks,
+            p | {"shape": xi, "scale": sig},
+            boot,
+            note=note,
+            extra=extra | {"shape": xi, "scale": sig},
+        )
     if method == "gev":
-        mx, _, left = block_maxima(x, cover, idx, dt_h, g.period,
-                                        None if not g.per_record_year else g.mask)
+        mx, _, left = block_maxima(
+            x, cover, idx, dt_h, g.period, None if not g.per_record_year else g.mask
+        )
         extra = {"n_blocks": int(mx.size), "blocks_left_out": left}
         years_b = float(mx.size)
         if mx.size < 5 or np.ptp(mx) == 0:
-            return GroupFit(g.name, method, max(years_b, 1e-9), mx, {}, fitted=False,
-                            extra=extra, note=f"{mx.size} complete block(s) (>= 90 % of "
-                                              "steps): no GEV fit (5 needed)")
+            return GroupFit(
+                g.name,
+                method,
+                max(years_b, 1e-9),
+                mx,
+                {},
+                fitted=False,
+                extra=extra,
+                note=f"{mx.size} complete block(s) (>= 90 % of steps): no GEV fit (5 needed)",
+            )
         xi, mu, sig = fit_gev(mx)
         boot = {}
         if n_boot:
             res = _gev_fit_rows(rng.choice(mx, size=(n_boot, mx.size)), (mu, np.log(sig), xi))
             boot = {"shape": res[:, 0], "location": res[:, 1], "scale": res[:, 2]}
         note = f"{left} block(s) with < 90 % of steps left out" if left else ""
-        return GroupFit(g.name, method, years_b, mx,
-                        {"shape": xi, "location": mu, "scale": sig}, boot, note=note,
-                        extra=extra | {"shape": xi, "location": mu, "scale": sig})
+        return GroupFit(
+            g.name,
+            method,
+            years_b,
+            mx,
+            {"shape": xi, "location": mu, "scale": sig},
+            boot,
+            note=note,
+            extra=extra | {"shape": xi, "location": mu, "scale": sig},
+        )
     # weibull3: all sea states of the group
     n_per_year = float((m & cover).sum() * dt_h / years / sea_state_h) if years > 0 else 0.0
     extra = {"n_sea_states_per_year": n_per_year}
     try:
         b, gam, a = fit_weibull3(vals)
     except DataError as e:
-        return GroupFit(g.name, method, years, vals, {"n_per_year": n_per_year}, fitted=False,
-                        extra=extra, note=str(e))
+        return GroupFit(
+            g.name,
+            method,
+            years,
+            vals,
+            {"n_per_year": n_per_year},
+            fitted=False,
+            extra=extra,
+            note=str(e),
+        )
     boot = {}
     if n_boot:
-        boot = _w3_boot(vals, g.period.period_year(idx.month.to_numpy(),
-                                                   idx.year.to_numpy())[m], n_boot, rng)
+        boot = _w3_boot(
+            vals, g.period.period_year(idx.month.to_numpy(), idx.year.to_numpy())[m], n_boot, rng
+        )
     p = {"shape": b, "location": gam, "scale": a, "n_per_year": n_per_year}
-    return GroupFit(g.name, method, years, vals, p, boot,
-                    extra=extra | {"shape": b, "location": gam, "scale": a})
+    return GroupFit(
+        g.name,
+        method,
+        years,
+        vals,
+        p,
+        boot,
+        extra=extra | {"shape": b, "location": gam, "scale": a},
+    )
 
 
 def _w3_boot(vals: np.ndarray, year_of: np.ndarray, n_boot: int, rng) -> dict:
@@ -687,8 +791,9 @@ def _w3_boot(vals: np.ndarray, year_of: np.ndarray, n_boot: int, rng) -> dict:
 
 
 # ------------------------------------------------------------------ warnings
-def _second_population(x: np.ndarray, t_h: np.ndarray, month: np.ndarray, years: float,
-                       min_sep: float) -> str | None:
+def _second_population(
+    x: np.ndarray, t_h: np.ndarray, month: np.ndarray, years: float, min_sep: float
+) -> str | None:
     """The largest storms concentrated in one 3-month window (binomial, Bonferroni x12)."""
     ok = ~np.isnan(x)
     if ok.sum() < 100:
@@ -705,8 +810,9 @@ def _second_population(x: np.ndarray, t_h: np.ndarray, month: np.ndarray, years:
     peaks = np.maximum.reduceat(vals, starts)
     # month of each storm's peak
     pos = np.flatnonzero(over)
-    arg = np.array([s + int(np.argmax(vals[s:e])) for s, e in
-                    zip(starts, np.append(starts[1:], vals.size))])  # storms, not steps
+    arg = np.array(
+        [s + int(np.argmax(vals[s:e])) for s, e in zip(starts, np.append(starts[1:], vals.size))]
+    )  # storms, not steps
     pm = month[pos[arg]]
     n_top = int(max(10, round(years)))
     if peaks.size < 2 * n_top:
@@ -723,16 +829,19 @@ def _second_population(x: np.ndarray, t_h: np.ndarray, month: np.ndarray, years:
     pval, w, k_top, p_all = best
     if pval < 0.01 and k_top >= n_top / 2:
         name = f"{MONTHS[w[0] - 1]}-{MONTHS[w[-1] - 1]}"
-        return (f"second population: {k_top} of the {n_top} largest storms fell in {name}, "
-                f"which holds {p_all:.0%} of the {peaks.size} storms above the q0.99 threshold "
-                f"(binomial p = {pval:.1g}); the largest events may come from another "
-                "population (e.g. tropical cyclones): fit them apart (--by season) before "
-                "signing a single-population value")
+        return (
+            f"second population: {k_top} of the {n_top} largest storms fell in {name}, "
+            f"which holds {p_all:.0%} of the {peaks.size} storms above the q0.99 threshold "
+            f"(binomial p = {pval:.1g}); the largest events may come from another "
+            "population (e.g. tropical cyclones): fit them apart (--by season) before "
+            "signing a single-population value"
+        )
     return None
 
 
-def _record_max_warning(lam, lo: float, hi: float, x: np.ndarray, idx, years: float,
-                        units: str) -> str | None:
+def _record_max_warning(
+    lam, lo: float, hi: float, x: np.ndarray, idx, years: float, units: str
+) -> str | None:
     ok = ~np.isnan(x)
     i = int(np.argmax(np.where(ok, x, -np.inf)))
     xmax = float(x[i])
@@ -742,17 +851,23 @@ def _record_max_warning(lam, lo: float, hi: float, x: np.ndarray, idx, years: fl
     p = float(1.0 - np.exp(-years * lam(np.array([[xmax]]), False)[0, 0]))
     u = f" {units}" if units else ""
     if np.isfinite(x_n) and xmax > x_n and p < 0.05:
-        return (f"record maximum {xmax:.2f}{u} ({idx[i]:%Y-%m-%d %H:%M}) is above the "
-                f"{years:.0f}-year estimate for the record length ({x_n:.2f}{u}); the fit "
-                f"gives such a maximum in {years:.0f} years a probability of {p:.1%} (< 5 %): "
-                "a second population (e.g. tropical cyclones) or a poor fit; check before use")
+        return (
+            f"record maximum {xmax:.2f}{u} ({idx[i]:%Y-%m-%d %H:%M}) is above the "
+            f"{years:.0f}-year estimate for the record length ({x_n:.2f}{u}); the fit "
+            f"gives such a maximum in {years:.0f} years a probability of {p:.1%} (< 5 %): "
+            "a second population (e.g. tropical cyclones) or a poor fit; check before use"
+        )
     return None
 
 
 # ------------------------------------------------------------------ diagnostics
-def threshold_diagnostics(df: pd.DataFrame, variable: str = "hs", *,
-                          quantiles: Sequence[float] | None = None,
-                          min_separation_h: float = 48.0) -> pd.DataFrame:
+def threshold_diagnostics(
+    df: pd.DataFrame,
+    variable: str = "hs",
+    *,
+    quantiles: Sequence[float] | None = None,
+    min_separation_h: float = 48.0,
+) -> pd.DataFrame:
     """Mean residual life and GPD parameter stability over thresholds (POT diagnostics).
 
     For each threshold ``u`` (quantiles of the whole record, default 0.90 to
@@ -781,10 +896,19 @@ def threshold_diagnostics(df: pd.DataFrame, variable: str = "hs", *,
             xi, sig = _fit_gpd(ex)
         else:
             xi = sig = np.nan
-        rows.append({"threshold_quantile": float(q), "threshold": u, "n_peaks": n,
-                     "mean_excess": me, "mean_excess_low": me - half,
-                     "mean_excess_high": me + half, "shape": xi, "scale": sig,
-                     "modified_scale": sig - xi * u})
+        rows.append(
+            {
+                "threshold_quantile": float(q),
+                "threshold": u,
+                "n_peaks": n,
+                "mean_excess": me,
+                "mean_excess_low": me - half,
+                "mean_excess_high": me + half,
+                "shape": xi,
+                "scale": sig,
+                "modified_scale": sig - xi * u,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -805,15 +929,16 @@ class ExtremesResult:
     def __repr__(self) -> str:
         t = self.table
         year = t[t.period == "all"][["return_period_y", "value", "ci_low", "ci_high"]]
-        lines = [f"ExtremesResult: {t.attrs.get('method', '?')}, {years_text(self.record_years)}"
-                 f" of data, year {'fitted' if self.year_from == 'fit' else 'from ' + self.year_from}"
-                 f", {t.period.nunique()} period(s), {len(self.warnings)} warning(s)",
-                 year.to_string(index=False)]
+        lines = [
+            f"ExtremesResult: {t.attrs.get('method', '?')}, {years_text(self.record_years)}"
+            f" of data, year {'fitted' if self.year_from == 'fit' else 'from ' + self.year_from}"
+            f", {t.period.nunique()} period(s), {len(self.warnings)} warning(s)",
+            year.to_string(index=False),
+        ]
         lines += [f"warning: {w[:100]}" for w in self.warnings]
         return "\n".join(lines)
 
-    def curve(self, period: str = "all", return_periods=None, *, ci: float = 0.90
-              ) -> pd.DataFrame:
+    def curve(self, period: str = "all", return_periods=None, *, ci: float = 0.90) -> pd.DataFrame:
         """Return-level curve of a period: ``return_period_y, value, ci_low, ci_high``.
 
         ``period = "all"``: the year as in the table (derived or fitted); else a
@@ -831,8 +956,9 @@ class ExtremesResult:
         lo = min(f.lower() for f in fl)
         hi = max(float(np.max(f.sample)) for f in fl if f.sample.size) + 1.0
         nb = min((len(next(iter(f.boot.values()))) for f in fl if f.boot), default=0)
-        v, a, b = _values(lam, lo, hi, rps, nb if all(f.boot or not f.fitted for f in fl)
-                          else 0, ci)
+        v, a, b = _values(
+            lam, lo, hi, rps, nb if all(f.boot or not f.fitted for f in fl) else 0, ci
+        )
         return pd.DataFrame({"return_period_y": rps, "value": v, "ci_low": a, "ci_high": b})
 
     def empirical(self, period: str = "all") -> pd.DataFrame:
@@ -853,25 +979,40 @@ class ExtremesResult:
             return pd.DataFrame({"value": v, "return_period_y": 1.0 / lam})
 
 
-def _method_text(method: str, q, min_sep: float, sea_state_h: float, ci: float, n_boot: int,
-                 what: str) -> str:
+def _method_text(
+    method: str, q, min_sep: float, sea_state_h: float, ci: float, n_boot: int, what: str
+) -> str:
     ci_t = f", bootstrap {ci:.0%} CI" if n_boot else ""
     if method == "pot":
         qt = "q0.99 scaled to the period" if q is None else f"q{q:g}"
         return f"POT/GPD (u={qt}, {min_sep:g} h declustering, MLE{ci_t})"
     if method == "gev":
-        return (f"GEV of {what} maxima (blocks with >= 90 % of steps), MLE{ci_t}")
-    return (f"Weibull-3P of all {sea_state_h:g}-h sea states (DNV-RP-C205), MLE"
-            f"{', bootstrap over years ' + format(ci, '.0%') + ' CI' if n_boot else ''}")
+        return f"GEV of {what} maxima (blocks with >= 90 % of steps), MLE{ci_t}"
+    return (
+        f"Weibull-3P of all {sea_state_h:g}-h sea states (DNV-RP-C205), MLE"
+        f"{', bootstrap over years ' + format(ci, '.0%') + ' CI' if n_boot else ''}"
+    )
 
 
-def fit_extremes(df: pd.DataFrame, variable: str = "hs", *, by: str = "all",
-                 seasons: Sequence[Period | str] | None = None, sectors: int | None = None,
-                 direction: str | None = None, method: str = "pot", annual: str = "derived",
-                 return_periods: Iterable[float] = DEFAULT_RETURN_PERIODS,
-                 threshold_quantile: float | None = None, min_separation_h: float = 48.0,
-                 sea_state_h: float = 3.0, n_boot: int = 200, ci: float = 0.90, seed: int = 0,
-                 diagnostics: bool = False) -> ExtremesResult:
+def fit_extremes(
+    df: pd.DataFrame,
+    variable: str = "hs",
+    *,
+    by: str = "all",
+    seasons: Sequence[Period | str] | None = None,
+    sectors: int | None = None,
+    direction: str | None = None,
+    method: str = "pot",
+    annual: str = "derived",
+    return_periods: Iterable[float] = DEFAULT_RETURN_PERIODS,
+    threshold_quantile: float | None = None,
+    min_separation_h: float = 48.0,
+    sea_state_h: float = 3.0,
+    n_boot: int = 200,
+    ci: float = 0.90,
+    seed: int = 0,
+    diagnostics: bool = False,
+) -> ExtremesResult:
     """Return values for the year and per season / month / direction sector (see module doc).
 
     Parameters
@@ -904,13 +1045,16 @@ def fit_extremes(df: pd.DataFrame, variable: str = "hs", *, by: str = "all",
     if annual not in ("derived", "fit"):
         raise InputError(f"annual {annual!r}: choose derived or fit")
     if by == "year":
-        raise InputError("extremes per single year are not meaningful; use --by all, month "
-                         "or season")
+        raise InputError(
+            "extremes per single year are not meaningful; use --by all, month or season"
+        )
     if by not in ("all", "season", "month"):
         raise InputError(f"--by {by!r}: choose all, season or month")
     if variable not in df.columns:
-        raise DataError(f"variable {variable!r} is not in the series; available variables: "
-                        f"{', '.join(map(str, df.columns))}")
+        raise DataError(
+            f"variable {variable!r} is not in the series; available variables: "
+            f"{', '.join(map(str, df.columns))}"
+        )
     rps = np.array([float(x) for x in return_periods])
     if not rps.size or any(not np.isfinite(x) or x <= 0 for x in rps):
         raise InputError(f"return periods {rps.tolist()} must be positive numbers of years")
@@ -947,8 +1091,10 @@ def fit_extremes(df: pd.DataFrame, variable: str = "hs", *, by: str = "all",
     if sectors is not None:
         dcol = direction or {"hs": "wave_dir", "wind_speed": "wind_dir"}.get(variable)
         if dcol is None or dcol not in df.columns:
-            raise DataError(f"--sectors needs a direction column ({dcol or 'direction'!s}) "
-                            f"in the series; available: {', '.join(map(str, df.columns))}")
+            raise DataError(
+                f"--sectors needs a direction column ({dcol or 'direction'!s}) "
+                f"in the series; available: {', '.join(map(str, df.columns))}"
+            )
         d = df[dcol].to_numpy(dtype=float)
         width = 360.0 / sectors
         sec = np.floor(((d + width / 2) % 360.0) / width)
@@ -965,11 +1111,18 @@ def fit_extremes(df: pd.DataFrame, variable: str = "hs", *, by: str = "all",
         if by == "month" or (by == "season" and _is_partition(plist)):
             parts = shown
         else:
-            parts = [_Group(p.name, p, p.mask(month, year), _year_fraction(p), False)
-                     for p in DEFAULT_SEASONS]
+            parts = [
+                _Group(p.name, p, p.mask(month, year), _year_fraction(p), False)
+                for p in DEFAULT_SEASONS
+            ]
         year_from = ", ".join(p.name for p in parts)
-    kw = {"q": threshold_quantile, "min_sep": min_separation_h, "sea_state_h": sea_state_h,
-          "n_boot": n_boot, "rng": rng}
+    kw = {
+        "q": threshold_quantile,
+        "min_sep": min_separation_h,
+        "sea_state_h": sea_state_h,
+        "n_boot": n_boot,
+        "rng": rng,
+    }
     fits: dict[str, GroupFit] = {}
     empty = []
     for g in {id(g): g for g in parts + shown}.values():  # each group once
@@ -998,55 +1151,132 @@ def fit_extremes(df: pd.DataFrame, variable: str = "hs", *, by: str = "all",
         v = x[mask & valid]
         if not v.size:
             return {k: np.nan for k in ("mean", "p50", "p90", "p99", "max")}
-        return {"mean": float(v.mean()), "p50": float(np.percentile(v, 50)),
-                "p90": float(np.percentile(v, 90)), "p99": float(np.percentile(v, 99)),
-                "max": float(v.max())}
+        return {
+            "mean": float(v.mean()),
+            "p50": float(np.percentile(v, 50)),
+            "p90": float(np.percentile(v, 90)),
+            "p99": float(np.percentile(v, 99)),
+            "max": float(v.max()),
+        }
 
     def add(name, fitobj_list, lam, method_text, extra, note, mask, years_g):
-        val, clo, chi = _values(lam, lo, hi, rps, n_boot if all(
-            f.boot or not f.fitted for f in fitobj_list) else 0, ci)
+        val, clo, chi = _values(
+            lam, lo, hi, rps, n_boot if all(f.boot or not f.fitted for f in fitobj_list) else 0, ci
+        )
         for i, T in enumerate(rps):
             n = [note] if note else []
             if not np.isfinite(val[i]):
                 n.append(f"{T:g}-year value below the modelled range")
-            if T > 3 * total_years:
+            if 3 * total_years < T:
                 n.append(f"T = {T:g} y > 3x the record ({total_years:.1f} y): extrapolation")
-            rows.append({"period": name, "return_period_y": float(T), "value": float(val[i]),
-                         "ci_low": float(clo[i]), "ci_high": float(chi[i]),
-                         "method": method_text, "method_id": method, "years": years_g}
-                        | extra | dist(mask) | {"note": "; ".join(n)})
+            rows.append(
+                {
+                    "period": name,
+                    "return_period_y": float(T),
+                    "value": float(val[i]),
+                    "ci_low": float(clo[i]),
+                    "ci_high": float(chi[i]),
+                    "method": method_text,
+                    "method_id": method,
+                    "years": years_g,
+                }
+                | extra
+                | dist(mask)
+                | {"note": "; ".join(n)}
+            )
 
     if year_fit is not None:
-        add("all", [year_fit], lam_year,
-            _method_text(method, threshold_quantile if threshold_quantile is not None else 0.99,
-                         min_separation_h, sea_state_h, ci, n_boot, "calendar-year") +
-            "; year fitted on its own", year_fit.extra, year_fit.note, np.ones(x.size, bool),
-            year_fit.years)
+        add(
+            "all",
+            [year_fit],
+            lam_year,
+            _method_text(
+                method,
+                threshold_quantile if threshold_quantile is not None else 0.99,
+                min_separation_h,
+                sea_state_h,
+                ci,
+                n_boot,
+                "calendar-year",
+            )
+            + "; year fitted on its own",
+            year_fit.extra,
+            year_fit.note,
+            np.ones(x.size, bool),
+            year_fit.years,
+        )
     else:
         extra = {}
         if method == "pot":
-            extra = {"n_peaks": int(sum(f.extra["n_peaks"] for f in used)),
-                     "rate_per_year": float(sum(f.extra["rate_per_year"] for f in used))}
-        note = f"no data in {', '.join(empty)}: the year holds only the others" if \
-            [e for e in empty if e in [g.name for g in parts]] else ""
-        add("all", used, lam_year,
-            _method_text(method, threshold_quantile, min_separation_h, sea_state_h, ci, n_boot,
-                         "period-year") + f"; year from {year_from}: F_year = prod F",
-            extra, note, np.ones(x.size, bool), total_years)
+            extra = {
+                "n_peaks": int(sum(f.extra["n_peaks"] for f in used)),
+                "rate_per_year": float(sum(f.extra["rate_per_year"] for f in used)),
+            }
+        note = (
+            f"no data in {', '.join(empty)}: the year holds only the others"
+            if [e for e in empty if e in [g.name for g in parts]]
+            else ""
+        )
+        add(
+            "all",
+            used,
+            lam_year,
+            _method_text(
+                method, threshold_quantile, min_separation_h, sea_state_h, ci, n_boot, "period-year"
+            )
+            + f"; year from {year_from}: F_year = prod F",
+            extra,
+            note,
+            np.ones(x.size, bool),
+            total_years,
+        )
     if by != "all" or sectors is not None:
         for g in shown:
             if g.name not in fits:
-                rows += [{"period": g.name, "return_period_y": float(T), "value": np.nan,
-                          "ci_low": np.nan, "ci_high": np.nan, "method": method_text_g,
-                          "method_id": method, "note": "no data in this period"}
-                         for T in rps for method_text_g in [_method_text(
-                             method, threshold_quantile, min_separation_h, sea_state_h, ci,
-                             n_boot, "season-year")]]
+                rows += [
+                    {
+                        "period": g.name,
+                        "return_period_y": float(T),
+                        "value": np.nan,
+                        "ci_low": np.nan,
+                        "ci_high": np.nan,
+                        "method": method_text_g,
+                        "method_id": method,
+                        "note": "no data in this period",
+                    }
+                    for T in rps
+                    for method_text_g in [
+                        _method_text(
+                            method,
+                            threshold_quantile,
+                            min_separation_h,
+                            sea_state_h,
+                            ci,
+                            n_boot,
+                            "season-year",
+                        )
+                    ]
+                ]
                 continue
             f = fits[g.name]
-            add(g.name, [f], _combined([f]), _method_text(
-                method, threshold_quantile, min_separation_h, sea_state_h, ci, n_boot,
-                "period-year"), f.extra, f.note, g.mask, f.years)
+            add(
+                g.name,
+                [f],
+                _combined([f]),
+                _method_text(
+                    method,
+                    threshold_quantile,
+                    min_separation_h,
+                    sea_state_h,
+                    ci,
+                    n_boot,
+                    "period-year",
+                ),
+                f.extra,
+                f.note,
+                g.mask,
+                f.years,
+            )
     out = pd.DataFrame(rows)
     first = ["period", "return_period_y", "value", "ci_low", "ci_high", "method"]
     out = out[first + [c for c in out.columns if c not in first]]
@@ -1065,35 +1295,56 @@ def fit_extremes(df: pd.DataFrame, variable: str = "hs", *, by: str = "all",
             gv = out[out.period == name]["value"].to_numpy()
         else:
             gv = _values(_combined([fits[name]]), lo, hi, rps, 0, ci)[0]
-        bad = [f"{T:g} y ({gv[i]:.2f} > {yr.loc[T]:.2f})" for i, T in enumerate(rps)
-               if np.isfinite(gv[i]) and np.isfinite(yr.loc[T]) and gv[i] > yr.loc[T] + 1e-9]
+        bad = [
+            f"{T:g} y ({gv[i]:.2f} > {yr.loc[T]:.2f})"
+            for i, T in enumerate(rps)
+            if np.isfinite(gv[i]) and np.isfinite(yr.loc[T]) and gv[i] > yr.loc[T] + 1e-9
+        ]
         if bad:
-            caught.append(f"inconsistent: {name} exceeds the year at {', '.join(bad)}; the "
-                          "annual maximum is the largest of the seasonal ones (use the "
-                          "derived year, the default)")
-    finds = [_record_max_warning(lam_year, lo, hi, x, idx, total_years, units),
-             _second_population(x, t_h, month, total_years, min_separation_h)]
+            caught.append(
+                f"inconsistent: {name} exceeds the year at {', '.join(bad)}; the "
+                "annual maximum is the largest of the seasonal ones (use the "
+                "derived year, the default)"
+            )
+    finds = [
+        _record_max_warning(lam_year, lo, hi, x, idx, total_years, units),
+        _second_population(x, t_h, month, total_years, min_separation_h),
+    ]
     caught += [w for w in finds if w]
-    for w in caught[len(rec):]:
+    for w in caught[len(rec) :]:
         warnings.warn(w, ExtremesWarning, stacklevel=2)
     for w in rec:
         warnings.warn(w.message, w.category, stacklevel=2)
-    diag = threshold_diagnostics(df, variable, min_separation_h=min_separation_h) \
-        if diagnostics else None
+    diag = (
+        threshold_diagnostics(df, variable, min_separation_h=min_separation_h)
+        if diagnostics
+        else None
+    )
     all_fits = dict(fits)
     if year_fit is not None:
         all_fits["all"] = year_fit
-    return ExtremesResult(out, all_fits, out.attrs["year_from"], caught, diag, lam_year,
-                          total_years)
+    return ExtremesResult(
+        out, all_fits, out.attrs["year_from"], caught, diag, lam_year, total_years
+    )
 
 
-def return_levels(df: pd.DataFrame, variable: str = "hs", *, by: str = "all",
-                  seasons: Sequence[Period | str] | None = None,
-                  return_periods: Iterable[float] = DEFAULT_RETURN_PERIODS,
-                  threshold_quantile: float | None = None, min_separation_h: float = 48.0,
-                  n_boot: int = 200, ci: float = 0.90, seed: int = 0, method: str = "pot",
-                  annual: str = "derived", sectors: int | None = None,
-                  sea_state_h: float = 3.0) -> pd.DataFrame:
+def return_levels(
+    df: pd.DataFrame,
+    variable: str = "hs",
+    *,
+    by: str = "all",
+    seasons: Sequence[Period | str] | None = None,
+    return_periods: Iterable[float] = DEFAULT_RETURN_PERIODS,
+    threshold_quantile: float | None = None,
+    min_separation_h: float = 48.0,
+    n_boot: int = 200,
+    ci: float = 0.90,
+    seed: int = 0,
+    method: str = "pot",
+    annual: str = "derived",
+    sectors: int | None = None,
+    sea_state_h: float = 3.0,
+) -> pd.DataFrame:
     """Return-period values of the requested periods (the table of :func:`fit_extremes`).
 
     ``by="all"``: the year's rows (derived from DJF, MAM, JJA, SON by default);
@@ -1102,10 +1353,22 @@ def return_levels(df: pd.DataFrame, variable: str = "hs", *, by: str = "all",
     from them). ``sectors``: the sectors' rows. Warnings are issued as Python
     warnings (:class:`RecordLengthWarning`, :class:`ExtremesWarning`).
     """
-    r = fit_extremes(df, variable, by=by, seasons=seasons, return_periods=return_periods,
-                     threshold_quantile=threshold_quantile, min_separation_h=min_separation_h,
-                     n_boot=n_boot, ci=ci, seed=seed, method=method, annual=annual,
-                     sectors=sectors, sea_state_h=sea_state_h)
+    r = fit_extremes(
+        df,
+        variable,
+        by=by,
+        seasons=seasons,
+        return_periods=return_periods,
+        threshold_quantile=threshold_quantile,
+        min_separation_h=min_separation_h,
+        n_boot=n_boot,
+        ci=ci,
+        seed=seed,
+        method=method,
+        annual=annual,
+        sectors=sectors,
+        sea_state_h=sea_state_h,
+    )
     t = r.table
     keep = t["period"] == "all" if by == "all" and sectors is None else t["period"] != "all"
     out = t[keep].reset_index(drop=True)

@@ -25,7 +25,9 @@ def max_gap_steps(max_gap_h: float, step_h: float) -> int:
     return int(np.floor(max_gap_h / step_h + 1e-9))
 
 
-def fill_short_gaps(x: np.ndarray, max_steps: int, *, circular: bool = False) -> tuple[np.ndarray, int]:
+def fill_short_gaps(
+    x: np.ndarray, max_steps: int, *, circular: bool = False
+) -> tuple[np.ndarray, int]:
     """Fill interior runs of at most ``max_steps`` NaN by linear interpolation (METHODS 1.3).
 
     ``y = y0 + (y1 - y0) (i - i0) / (i1 - i0)`` between the valid neighbours
@@ -59,12 +61,15 @@ def fill_short_gaps(x: np.ndarray, max_steps: int, *, circular: bool = False) ->
     return v, int(i.size)
 
 
-def fill_frame_gaps(frame: pd.DataFrame, columns: Iterable[str], step_h: float,
-                    max_gap_h: float = 6.0) -> pd.DataFrame:
+def fill_frame_gaps(
+    frame: pd.DataFrame, columns: Iterable[str], step_h: float, max_gap_h: float = 6.0
+) -> pd.DataFrame:
     """:func:`fill_short_gaps` on ``columns`` of a regular frame; a new frame (same index and attrs)."""
     steps = max_gap_steps(max_gap_h, step_h)
-    data = {c: fill_short_gaps(frame[c].to_numpy(dtype=float), steps, circular=c in DIRECTIONS)[0]
-            for c in columns}
+    data = {
+        c: fill_short_gaps(frame[c].to_numpy(dtype=float), steps, circular=c in DIRECTIONS)[0]
+        for c in columns
+    }
     out = pd.DataFrame(data, index=frame.index)
     out.attrs = dict(frame.attrs)
     return out

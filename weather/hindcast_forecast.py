@@ -22,11 +22,17 @@ __all__ = ["hindcast_as_forecast", "LABEL"]
 LABEL = "hindcast-as-forecast (NOT a real forecast)"
 
 
-def hindcast_as_forecast(series: pd.DataFrame, issued: Sequence | pd.DatetimeIndex, *,
-                         horizon_h: float = 72.0, variables: Sequence[str] | None = None,
-                         bias_by_band_m: Mapping[float, float] | None = None,
-                         std_by_lead_h: Mapping[float, float] | None = None,
-                         seed: int = 0, label: str = LABEL) -> pd.DataFrame:
+def hindcast_as_forecast(
+    series: pd.DataFrame,
+    issued: Sequence | pd.DatetimeIndex,
+    *,
+    horizon_h: float = 72.0,
+    variables: Sequence[str] | None = None,
+    bias_by_band_m: Mapping[float, float] | None = None,
+    std_by_lead_h: Mapping[float, float] | None = None,
+    seed: int = 0,
+    label: str = LABEL,
+) -> pd.DataFrame:
     """Long table ``issued, time, <variables>, source`` of forecast issues cut from ``series``.
 
     Parameters
@@ -68,7 +74,11 @@ def hindcast_as_forecast(series: pd.DataFrame, issued: Sequence | pd.DatetimeInd
         noise = np.zeros(hs.size)
         if std_by_lead_h:
             leads = np.array(sorted(std_by_lead_h), float)
-            sd = np.interp(out["lead_h"].to_numpy(float), leads, [std_by_lead_h[k] for k in sorted(std_by_lead_h)])
+            sd = np.interp(
+                out["lead_h"].to_numpy(float),
+                leads,
+                [std_by_lead_h[k] for k in sorted(std_by_lead_h)],
+            )
             noise = sd * rng.standard_normal(hs.size)
         out["hs"] = np.maximum(hs + bias + noise, 0.0)
     out["source"] = label

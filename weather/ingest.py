@@ -60,15 +60,26 @@ class IngestReport:
     def as_dict(self) -> dict[str, Any]:
         extra: dict[str, Any] = {}
         if self.kind == "forecast" and self.point:  # the grid point a forecast was taken at
-            extra["point"] = (f"{self.point['lat']:.4f},{self.point['lon']:.4f}"
-                              f" ({self.point.get('distance_km', 0):g} km)")
+            extra["point"] = (
+                f"{self.point['lat']:.4f},{self.point['lon']:.4f}"
+                f" ({self.point.get('distance_km', 0):g} km)"
+            )
         if self.member is not None:
             extra["member"] = self.member
         return {
-            "file": self.file, "site": self.site, "dataset": self.dataset, "kind": self.kind,
-            "issued": self.issued, "status": self.status, "records": self.n_records,
-            "inserted": self.n_inserted, "merged": self.n_merged, "start": self.start, "end": self.end,
-            "variables": ",".join(self.variables), "qc_flagged": sum(self.qc_flags.values()),
+            "file": self.file,
+            "site": self.site,
+            "dataset": self.dataset,
+            "kind": self.kind,
+            "issued": self.issued,
+            "status": self.status,
+            "records": self.n_records,
+            "inserted": self.n_inserted,
+            "merged": self.n_merged,
+            "start": self.start,
+            "end": self.end,
+            "variables": ",".join(self.variables),
+            "qc_flagged": sum(self.qc_flags.values()),
         } | extra
 
 
@@ -101,22 +112,36 @@ def check_name(what: str, name: Any) -> str:
     if not text.strip():
         raise InputError(f"{what} name is empty: give a name such as 'field' or 'ndbc44007'")
     if text != text.strip() or not text.isprintable() or len(text) > MAX_NAME:
-        raise InputError(f"{what} name {text[:MAX_NAME]!r} is not usable: printable characters, no leading or "
-                         f"trailing blanks, at most {MAX_NAME} characters")
+        raise InputError(
+            f"{what} name {text[:MAX_NAME]!r} is not usable: printable characters, no leading or "
+            f"trailing blanks, at most {MAX_NAME} characters"
+        )
     return text
 
 
-def check_position(source: str, lat: float | None, lon: float | None, depth_m: float | None) -> None:
+def check_position(
+    source: str, lat: float | None, lon: float | None, depth_m: float | None
+) -> None:
     """InputError unless latitude is in [-90, 90], longitude in [-180, 360] and depth finite and >= 0."""
-    for label, v, lo, hi in (("latitude", lat, -90.0, 90.0), ("longitude", lon, -180.0, 360.0),
-                             ("water depth", depth_m, 0.0, 11_000.0)):
+    for label, v, lo, hi in (
+        ("latitude", lat, -90.0, 90.0),
+        ("longitude", lon, -180.0, 360.0),
+        ("water depth", depth_m, 0.0, 11_000.0),
+    ):
         if v is not None and not (np.isfinite(v) and lo <= v <= hi):
             where = f"{source}: " if source else ""
             raise InputError(f"{where}{label} {v:g} out of range ({lo:g} .. {hi:g})")
 
 
-def _ensure_site(store: Store, name: str, lat: float | None, lon: float | None, depth_m: float | None,
-                 source: str, notes: str | None = None) -> int:
+def _ensure_site(
+    store: Store,
+    name: str,
+    lat: float | None,
+    lon: float | None,
+    depth_m: float | None,
+    source: str,
+    notes: str | None = None,
+) -> int:
     check_position(source, lat, lon, depth_m)
     row = store.one("SELECT site_id, lat, lon, depth_m FROM sites WHERE name = ?", [name])
     if row is None:
@@ -125,30 +150,50 @@ def _ensure_site(store: Store, name: str, lat: float | None, lon: float | None, 
             [name, lat, lon, depth_m, notes],
         )[0]
     site_id, old_lat, old_lon, old_depth = row
-    for label, old, new in (("lat", old_lat, lat), ("lon", old_lon, lon), ("depth", old_depth, depth_m)):
+    for label, old, new in (
+        ("lat", old_lat, lat),
+        ("lon", old_lon, lon),
+        ("depth", old_depth, depth_m),
+    ):
         if new is not None and old is not None and abs(old - new) > 1e-4:
-            raise InputError(f"{source}: site {name!r} is at {label} {old:g} in the store, the file says {new:g}; "
-                             f"use another --site name for another position")
+            raise InputError(
+                f"{source}: site {name!r} is at {label} {old:g} in the store, the file says {new:g}; "
+                f"use another --site name for another position"
+            )
     store.con.execute(
         "UPDATE sites SET lat = coalesce(lat, ?), lon = coalesce(lon, ?), depth_m = coalesce(depth_m, ?), "
-        "notes = coalesce(?, notes) WHERE site_id = ?", [lat, lon, depth_m, notes, site_id])
+        "notes = coalesce(?, notes) WHERE site_id = ?",
+        [lat, lon, depth_m, notes, site_id],
+    )
     return site_id
 
 
-def _ensure_dataset(store: Store, site_id: int, name: str, kind: str, provider: str | None,
-                    issued: pd.Timestamp | None, member: int | None = None) -> tuple[int, bool]:
+def _ensure_dataset(
+    store: Store,
+    site_id: int,
+    name: str,
+    kind: str,
+    provider: str | None,
+    issued: pd.Timestamp | None,
+    member: int | None = None,
+) -> tuple[int, bool]:
     """The dataset's id, and whether it was created just now (an ensemble member is its own row)."""
-    row = store.one("SELECT dataset_id, kind FROM datasets WHERE site_id = ? AND name = ? "
-                    "AND issued IS NOT DISTINCT FROM ? AND member IS NOT DISTINCT FROM ?",
-                    [site_id, name, issued, member])
+    row = store.one(
+        "SELECT dataset_id, kind FROM datasets WHERE site_id = ? AND name = ? "
+        "AND issued IS NOT DISTINCT FROM ? AND member IS NOT DISTINCT FROM ?",
+        [site_id, name, issued, member],
+    )
     if row is not None:
         if row[1] != kind:
-            raise InputError(f"dataset {name!r} of this site is of kind {row[1]!r}, not {kind!r}: "
-                             f"choose another --dataset name")
+            raise InputError(
+                f"dataset {name!r} of this site is of kind {row[1]!r}, not {kind!r}: "
+                f"choose another --dataset name"
+            )
         return row[0], False
     new_id = store.one(
         "INSERT INTO datasets (site_id, name, kind, provider, issued, member) VALUES (?, ?, ?, ?, ?, ?) "
-        "RETURNING dataset_id", [site_id, name, kind, provider, issued, member],
+        "RETURNING dataset_id",
+        [site_id, name, kind, provider, issued, member],
     )[0]
     return new_id, True
 
@@ -156,23 +201,38 @@ def _ensure_dataset(store: Store, site_id: int, name: str, kind: str, provider: 
 def _first_conflicts(store: Store, dataset_id: int, columns: Sequence[str], view: str) -> list[str]:
     differ = " OR ".join(
         f"(e.{v} IS NOT NULL AND s.{v} IS NOT NULL AND abs(e.{v} - s.{v}) > {_SAME} * greatest(1, abs(e.{v})))"
-        for v in columns)
-    rows = store.con.execute(f"""
-        SELECT s.time, {', '.join(f'e.{v}, s.{v}' for v in columns)}
+        for v in columns
+    )
+    rows = store.con.execute(
+        f"""
+        SELECT s.time, {", ".join(f"e.{v}, s.{v}" for v in columns)}
         FROM {view} s JOIN samples e ON e.dataset_id = ? AND e.time = s.time
         WHERE {differ} ORDER BY s.time LIMIT 3
-    """, [dataset_id]).fetchall()
+    """,
+        [dataset_id],
+    ).fetchall()
     out = []
     for r in rows:
-        diffs = [f"{v} {r[1 + 2 * i]:g} in store vs {r[2 + 2 * i]:g}" for i, v in enumerate(columns)
-                 if r[1 + 2 * i] is not None and r[2 + 2 * i] is not None
-                 and abs(r[1 + 2 * i] - r[2 + 2 * i]) > _SAME * max(1, abs(r[1 + 2 * i]))]
+        diffs = [
+            f"{v} {r[1 + 2 * i]:g} in store vs {r[2 + 2 * i]:g}"
+            for i, v in enumerate(columns)
+            if r[1 + 2 * i] is not None
+            and r[2 + 2 * i] is not None
+            and abs(r[1 + 2 * i] - r[2 + 2 * i]) > _SAME * max(1, abs(r[1 + 2 * i]))
+        ]
         out.append(f"{pd.Timestamp(r[0]).isoformat()}Z ({'; '.join(diffs)})")
     return out
 
 
-def write_samples(store: Store, dataset_id: int, frame: pd.DataFrame, *, on_conflict: OnConflict,
-                  source: str, fresh: bool = False) -> tuple[int, int]:
+def write_samples(
+    store: Store,
+    dataset_id: int,
+    frame: pd.DataFrame,
+    *,
+    on_conflict: OnConflict,
+    source: str,
+    fresh: bool = False,
+) -> tuple[int, int]:
     """Merge ``frame`` into a dataset's samples (inside the caller's transaction).
 
     ``fresh``: the dataset was created in this transaction, so nothing can
@@ -189,9 +249,14 @@ def write_samples(store: Store, dataset_id: int, frame: pd.DataFrame, *, on_conf
     store.con.register(view, staging)
     try:
         lo, hi = staging["time"].iloc[0], staging["time"].iloc[-1]
-        overlap = 0 if fresh else store.one(
-            "SELECT count(*) FROM samples WHERE dataset_id = ? AND time BETWEEN ? AND ?", [dataset_id, lo, hi]
-        )[0]
+        overlap = (
+            0
+            if fresh
+            else store.one(
+                "SELECT count(*) FROM samples WHERE dataset_id = ? AND time BETWEEN ? AND ?",
+                [dataset_id, lo, hi],
+            )[0]
+        )
         merged = 0
         if overlap:
             if on_conflict == "error":
@@ -199,30 +264,53 @@ def write_samples(store: Store, dataset_id: int, frame: pd.DataFrame, *, on_conf
                 if first:
                     raise ConflictError(
                         f"{source}: values differ from those in the store at {', '.join(first)}"
-                        f"{' ...' if len(first) == 3 else ''}; use --on-conflict replace|keep")
+                        f"{' ...' if len(first) == 3 else ''}; use --on-conflict replace|keep"
+                    )
             new_wins = on_conflict == "replace"
             changes = " OR ".join(
-                (f"(s.{v} IS NOT NULL AND (e.{v} IS NULL OR e.{v} <> s.{v}))" if new_wins
-                 else f"(e.{v} IS NULL AND s.{v} IS NOT NULL)") for v in columns)
-            merged = store.one(f"""
+                (
+                    f"(s.{v} IS NOT NULL AND (e.{v} IS NULL OR e.{v} <> s.{v}))"
+                    if new_wins
+                    else f"(e.{v} IS NULL AND s.{v} IS NOT NULL)"
+                )
+                for v in columns
+            )
+            merged = store.one(
+                f"""
                 SELECT count(*) FROM {view} s JOIN samples e ON e.dataset_id = ? AND e.time = s.time
-                WHERE {changes}""", [dataset_id])[0]
+                WHERE {changes}""",
+                [dataset_id],
+            )[0]
             if merged:
                 sets = ", ".join(
-                    (f"{v} = coalesce(s.{v}, samples.{v})" if new_wins else f"{v} = coalesce(samples.{v}, s.{v})")
-                    for v in columns)
-                store.con.execute(f"""
+                    (
+                        f"{v} = coalesce(s.{v}, samples.{v})"
+                        if new_wins
+                        else f"{v} = coalesce(samples.{v}, s.{v})"
+                    )
+                    for v in columns
+                )
+                store.con.execute(
+                    f"""
                     UPDATE samples SET {sets} FROM {view} s
-                    WHERE samples.dataset_id = ? AND samples.time = s.time""", [dataset_id])
-            inserted = store.one(f"""
-                INSERT INTO samples (dataset_id, time, {', '.join(columns)})
-                SELECT ?, s.time, {', '.join('s.' + v for v in columns)} FROM {view} s
+                    WHERE samples.dataset_id = ? AND samples.time = s.time""",
+                    [dataset_id],
+                )
+            inserted = store.one(
+                f"""
+                INSERT INTO samples (dataset_id, time, {", ".join(columns)})
+                SELECT ?, s.time, {", ".join("s." + v for v in columns)} FROM {view} s
                 WHERE NOT EXISTS (SELECT 1 FROM samples e WHERE e.dataset_id = ? AND e.time = s.time)
-            """, [dataset_id, dataset_id])[0]
+            """,
+                [dataset_id, dataset_id],
+            )[0]
         else:
-            inserted = store.one(f"""
-                INSERT INTO samples (dataset_id, time, {', '.join(columns)})
-                SELECT ?, time, {', '.join(columns)} FROM {view}""", [dataset_id])[0]
+            inserted = store.one(
+                f"""
+                INSERT INTO samples (dataset_id, time, {", ".join(columns)})
+                SELECT ?, time, {", ".join(columns)} FROM {view}""",
+                [dataset_id],
+            )[0]
     finally:
         store.con.unregister(view)
     return int(inserted), int(merged)
@@ -236,18 +324,25 @@ def _frame_step_s(frame: pd.DataFrame) -> float | None:
 def _update_step(store: Store, dataset_id: int, step_s: float | None = None) -> None:
     """Set a dataset's native step: ``step_s`` when known, else the most common spacing of its samples."""
     if step_s is not None:
-        store.con.execute("UPDATE datasets SET step_s = ? WHERE dataset_id = ?", [step_s, dataset_id])
+        store.con.execute(
+            "UPDATE datasets SET step_s = ? WHERE dataset_id = ?", [step_s, dataset_id]
+        )
         return
-    store.con.execute("""
+    store.con.execute(
+        """
         UPDATE datasets SET step_s = (
             SELECT d FROM (
                 SELECT date_diff('second', lag(time) OVER (ORDER BY time), time) AS d
                 FROM samples WHERE dataset_id = ?)
             WHERE d > 0 GROUP BY d ORDER BY count(*) DESC, d LIMIT 1)
-        WHERE dataset_id = ?""", [dataset_id, dataset_id])
+        WHERE dataset_id = ?""",
+        [dataset_id, dataset_id],
+    )
 
 
-def _split_issues(result: ReadResult, issued: pd.Timestamp | None) -> Iterable[tuple[pd.Timestamp | None, pd.DataFrame]]:
+def _split_issues(
+    result: ReadResult, issued: pd.Timestamp | None
+) -> Iterable[tuple[pd.Timestamp | None, pd.DataFrame]]:
     """Yield (issue time, frame) pairs: one per forecast issue the file holds."""
     if issued is not None:
         yield issued, result.frame
@@ -260,23 +355,63 @@ def _split_issues(result: ReadResult, issued: pd.Timestamp | None) -> Iterable[t
     yield (utc_naive(result.issued) if result.issued is not None else None), result.frame
 
 
-def _record_source(store: Store, dataset_id: int, path: Path, sha: str, result: ReadResult, frame: pd.DataFrame,
-                   inserted: int, merged: int, flags: dict[str, int]) -> None:
-    store.con.execute("""
+def _record_source(
+    store: Store,
+    dataset_id: int,
+    path: Path,
+    sha: str,
+    result: ReadResult,
+    frame: pd.DataFrame,
+    inserted: int,
+    merged: int,
+    flags: dict[str, int],
+) -> None:
+    store.con.execute(
+        """
         INSERT INTO sources (dataset_id, file_name, file_path, size_bytes, sha256, format, ingested_at,
                              n_records, n_inserted, n_merged, first_time, last_time, variables, ignored, qc_flags)
         VALUES (?, ?, ?, ?, ?, ?, now() AT TIME ZONE 'UTC', ?, ?, ?, ?, ?, ?, ?, ?)
-    """, [dataset_id, path.name, str(path.resolve()), path.stat().st_size, sha, result.format, len(frame),
-          inserted, merged, utc_naive(frame.index[0]), utc_naive(frame.index[-1]),
-          json.dumps(result.variables), json.dumps(list(result.ignored)), json.dumps(flags)])
+    """,
+        [
+            dataset_id,
+            path.name,
+            str(path.resolve()),
+            path.stat().st_size,
+            sha,
+            result.format,
+            len(frame),
+            inserted,
+            merged,
+            utc_naive(frame.index[0]),
+            utc_naive(frame.index[-1]),
+            json.dumps(result.variables),
+            json.dumps(list(result.ignored)),
+            json.dumps(flags),
+        ],
+    )
 
 
-def ingest_files(store: Store, paths: Sequence[str | Path], *, site: str, kind: str = "hindcast",
-                 dataset: str | None = None, provider: str | None = None, issued: Any = None,
-                 fmt: str = "auto", mapping: dict[str, str] | None = None, time_format: str | None = None,
-                 lat: float | None = None, lon: float | None = None, depth_m: float | None = None,
-                 all_points: bool = False, on_conflict: OnConflict = "error", tz: str | None = None,
-                 notes: str | None = None, progress: bool | None = None) -> list[IngestReport]:
+def ingest_files(
+    store: Store,
+    paths: Sequence[str | Path],
+    *,
+    site: str,
+    kind: str = "hindcast",
+    dataset: str | None = None,
+    provider: str | None = None,
+    issued: Any = None,
+    fmt: str = "auto",
+    mapping: dict[str, str] | None = None,
+    time_format: str | None = None,
+    lat: float | None = None,
+    lon: float | None = None,
+    depth_m: float | None = None,
+    all_points: bool = False,
+    on_conflict: OnConflict = "error",
+    tz: str | None = None,
+    notes: str | None = None,
+    progress: bool | None = None,
+) -> list[IngestReport]:
     """Ingest files into ``site`` in one transaction.
 
     Parameters
@@ -320,24 +455,70 @@ def ingest_files(store: Store, paths: Sequence[str | Path], *, site: str, kind: 
             if not path.is_file():
                 raise InputError(f"{path}: no such file")
             sha = sha256_of(path)
-            results = iter_read(path, format=fmt, mapping=mapping, time_format=time_format,
-                                lat=lat, lon=lon, all_points=all_points, tz=tz)
-            for result in tqdm(results, desc=path.name, unit="point", disable=not (show and all_points)):
-                site_name = f"{site}_{result.point['name']}" if all_points and result.point else site
-                plat = result.point["lat"] if result.point else (lat if lat is not None else result.lat)
-                plon = result.point["lon"] if result.point else (lon if lon is not None else result.lon)
+            results = iter_read(
+                path,
+                format=fmt,
+                mapping=mapping,
+                time_format=time_format,
+                lat=lat,
+                lon=lon,
+                all_points=all_points,
+                tz=tz,
+            )
+            for result in tqdm(
+                results, desc=path.name, unit="point", disable=not (show and all_points)
+            ):
+                site_name = (
+                    f"{site}_{result.point['name']}" if all_points and result.point else site
+                )
+                plat = (
+                    result.point["lat"]
+                    if result.point
+                    else (lat if lat is not None else result.lat)
+                )
+                plon = (
+                    result.point["lon"]
+                    if result.point
+                    else (lon if lon is not None else result.lon)
+                )
                 if kind == "forecast" and not all_points and lat is not None and lon is not None:
-                    plat, plon = lat, lon  # a forecast's grid point serves the site; the site stays put
-                site_id = _ensure_site(store, site_name, plat, plon, depth_m if depth_m is not None
-                                       else result.depth_m, str(path), notes)
+                    plat, plon = (
+                        lat,
+                        lon,
+                    )  # a forecast's grid point serves the site; the site stays put
+                site_id = _ensure_site(
+                    store,
+                    site_name,
+                    plat,
+                    plon,
+                    depth_m if depth_m is not None else result.depth_m,
+                    str(path),
+                    notes,
+                )
                 for issue, frame in _split_issues(result, issued_ts):
                     if issue is not None and kind != "forecast":
-                        raise InputError(f"{path}: the file states forecast issue times: ingest it with --kind forecast")
+                        raise InputError(
+                            f"{path}: the file states forecast issue times: ingest it with --kind forecast"
+                        )
                     if kind == "forecast" and issue is None:
-                        raise InputError(f"{path}: a forecast needs its issue time: give --issued ISO or an "
-                                         f"'issued' column")
-                    report, dataset_id, fresh = _ingest_frame(store, site_id, site_name, dataset, kind, provider,
-                                                              issue, path, sha, result, frame, on_conflict)
+                        raise InputError(
+                            f"{path}: a forecast needs its issue time: give --issued ISO or an "
+                            f"'issued' column"
+                        )
+                    report, dataset_id, fresh = _ingest_frame(
+                        store,
+                        site_id,
+                        site_name,
+                        dataset,
+                        kind,
+                        provider,
+                        issue,
+                        path,
+                        sha,
+                        result,
+                        frame,
+                        on_conflict,
+                    )
                     reports.append(report)
                     if report.status == "ingested":
                         # A new dataset's step is its frame's; a merged one's comes from all its samples.
@@ -347,28 +528,69 @@ def ingest_files(store: Store, paths: Sequence[str | Path], *, site: str, kind: 
     return reports
 
 
-def _ingest_frame(store: Store, site_id: int, site_name: str, dataset: str, kind: str, provider: str | None,
-                  issue: pd.Timestamp | None, path: Path, sha: str, result: ReadResult, frame: pd.DataFrame,
-                  on_conflict: OnConflict) -> tuple[IngestReport, int, bool]:
+def _ingest_frame(
+    store: Store,
+    site_id: int,
+    site_name: str,
+    dataset: str,
+    kind: str,
+    provider: str | None,
+    issue: pd.Timestamp | None,
+    path: Path,
+    sha: str,
+    result: ReadResult,
+    frame: pd.DataFrame,
+    on_conflict: OnConflict,
+) -> tuple[IngestReport, int, bool]:
     """Write one frame into its dataset: ``(report, dataset_id, whether the dataset is new)``."""
-    dataset_id, fresh = _ensure_dataset(store, site_id, dataset, kind, provider, issue, result.member)
-    report = IngestReport(file=str(path), site=site_name, dataset=dataset, kind=kind, status="unchanged",
-                          issued=None if issue is None else pd.Timestamp(issue).tz_localize("UTC"),
-                          n_records=len(frame), variables=dict(result.variables), ignored=list(result.ignored),
-                          member=result.member, point=result.point)
+    dataset_id, fresh = _ensure_dataset(
+        store, site_id, dataset, kind, provider, issue, result.member
+    )
+    report = IngestReport(
+        file=str(path),
+        site=site_name,
+        dataset=dataset,
+        kind=kind,
+        status="unchanged",
+        issued=None if issue is None else pd.Timestamp(issue).tz_localize("UTC"),
+        n_records=len(frame),
+        variables=dict(result.variables),
+        ignored=list(result.ignored),
+        member=result.member,
+        point=result.point,
+    )
     if len(frame):
         report.start, report.end = frame.index[0], frame.index[-1]
-    seen = not fresh and store.one("SELECT count(*) FROM sources WHERE dataset_id = ? AND sha256 = ?",
-                                   [dataset_id, sha])[0] > 0
+    seen = (
+        not fresh
+        and store.one(
+            "SELECT count(*) FROM sources WHERE dataset_id = ? AND sha256 = ?", [dataset_id, sha]
+        )[0]
+        > 0
+    )
     if seen and on_conflict != "replace":
-        return report, dataset_id, fresh  # already ingested: nothing to do (an explicit replace re-applies it)
+        return (
+            report,
+            dataset_id,
+            fresh,
+        )  # already ingested: nothing to do (an explicit replace re-applies it)
     if frame.empty:
         raise InputError(f"{path}: no data rows")
     report.qc_flags = qc_counts(frame)
-    report.n_inserted, report.n_merged = write_samples(store, dataset_id, frame, on_conflict=on_conflict,
-                                                       source=str(path), fresh=fresh)
+    report.n_inserted, report.n_merged = write_samples(
+        store, dataset_id, frame, on_conflict=on_conflict, source=str(path), fresh=fresh
+    )
     if not seen:
-        _record_source(store, dataset_id, path, sha, result, frame, report.n_inserted, report.n_merged,
-                       report.qc_flags)
+        _record_source(
+            store,
+            dataset_id,
+            path,
+            sha,
+            result,
+            frame,
+            report.n_inserted,
+            report.n_merged,
+            report.qc_flags,
+        )
     report.status = "ingested"
     return report, dataset_id, fresh

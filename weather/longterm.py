@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 from scipy import optimize, stats
+
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.extremes import fit_extremes, fit_weibull3
 from wxops.weather.seasons import MONTHS, parse_season
@@ -80,11 +81,12 @@ class JointModel:
 
     def hs_cdf(self, h):
         z = np.maximum(np.asarray(h, float) - self.hs_location, 0.0) / self.hs_scale
-        return 1.0 - np.exp(-z ** self.hs_shape)
+        return 1.0 - np.exp(-(z**self.hs_shape))
 
     def hs_ppf(self, p):
         return self.hs_location + self.hs_scale * (-np.log1p(-np.asarray(p, float))) ** (
-            1.0 / self.hs_shape)
+            1.0 / self.hs_shape
+        )
 
     def mu_of(self, h):
         return _power3(np.asarray(h, float), *self.mu)
@@ -107,24 +109,35 @@ class JointModel:
         """
         he = np.asarray(hs_edges, float)
         te = np.asarray(t_edges, float)
-        fine = np.concatenate([np.linspace(he[i], he[i + 1], sub + 1)[:-1]
-                               for i in range(he.size - 1)] + [he[-1:]])
+        fine = np.concatenate(
+            [np.linspace(he[i], he[i + 1], sub + 1)[:-1] for i in range(he.size - 1)] + [he[-1:]]
+        )
         pf = np.diff(self.hs_cdf(fine))
         mid = 0.5 * (fine[1:] + fine[:-1])
         ct = self.t_cdf(np.maximum(te[None, :], 1e-12), mid[:, None])
         cell = pf[:, None] * np.diff(ct, axis=1)
         p = cell.reshape(he.size - 1, sub, te.size - 1).sum(axis=1)
-        return pd.DataFrame(p, index=pd.Index(he[:-1], name="hs_low_m"),
-                            columns=pd.Index(te[:-1], name=f"{self.period}_low_s"))
+        return pd.DataFrame(
+            p,
+            index=pd.Index(he[:-1], name="hs_low_m"),
+            columns=pd.Index(te[:-1], name=f"{self.period}_low_s"),
+        )
 
     def as_dict(self) -> dict:
-        return {"period": self.period, "hs_shape": self.hs_shape,
-                "hs_location_m": self.hs_location, "hs_scale_m": self.hs_scale,
-                "mu": list(self.mu), "sigma": list(self.sigma), "n": self.n}
+        return {
+            "period": self.period,
+            "hs_shape": self.hs_shape,
+            "hs_location_m": self.hs_location,
+            "hs_scale_m": self.hs_scale,
+            "mu": list(self.mu),
+            "sigma": list(self.sigma),
+            "n": self.n,
+        }
 
 
-def fit_joint_model(df: pd.DataFrame, *, period: str | None = None, hs_bin_m: float = 0.5,
-                    min_per_bin: int = 50) -> JointModel:
+def fit_joint_model(
+    df: pd.DataFrame, *, period: str | None = None, hs_bin_m: float = 0.5, min_per_bin: int = 50
+) -> JointModel:
     """Fit the C205 joint model of Hs and ``period`` (``tz`` default when present, else ``tp``).
 
     Parameters
@@ -140,8 +153,9 @@ def fit_joint_model(df: pd.DataFrame, *, period: str | None = None, hs_bin_m: fl
         raise InputError(f"period must be tz or tp, got {period!r}")
     for c in ("hs", period):
         if c not in df.columns:
-            raise DataError(f"the joint model needs {c!r}; the series has "
-                            f"{', '.join(map(str, df.columns))}")
+            raise DataError(
+                f"the joint model needs {c!r}; the series has {', '.join(map(str, df.columns))}"
+            )
     if not hs_bin_m > 0 or min_per_bin < 2:
         raise InputError("hs bin width must be > 0 and min_per_bin >= 2")
     h = df["hs"].to_numpy(float)
@@ -149,8 +163,10 @@ def fit_joint_model(df: pd.DataFrame, *, period: str | None = None, hs_bin_m: fl
     ok = np.isfinite(h) & np.isfinite(t) & (h > 0) & (t > 0)
     h, t = h[ok], t[ok]
     if h.size < 10 * min_per_bin:
-        raise DataError(f"the joint model needs at least {10 * min_per_bin} sea states with hs "
-                        f"and {period}, got {h.size}")
+        raise DataError(
+            f"the joint model needs at least {10 * min_per_bin} sea states with hs "
+            f"and {period}, got {h.size}"
+        )
     b, g, a = fit_weibull3(h)
     k = np.floor(h / hs_bin_m + 1e-12).astype(np.int64)
     lt = np.log(t)
@@ -159,25 +175,27 @@ def fit_joint_model(df: pd.DataFrame, *, period: str | None = None, hs_bin_m: fl
     s2 = np.bincount(k, lt * lt)
     keep = n >= min_per_bin
     mu = s1[keep] / n[keep]
-    sd = np.sqrt(np.maximum(s2[keep] / n[keep] - mu ** 2, 0.0))
+    sd = np.sqrt(np.maximum(s2[keep] / n[keep] - mu**2, 0.0))
     centre = (np.flatnonzero(keep) + 0.5) * hs_bin_m
     if centre.size < 3:
-        raise DataError(f"only {centre.size} Hs bin(s) of {hs_bin_m:g} m hold {min_per_bin} sea "
-                        "states: too few to fit the dependence functions (3 needed)")
+        raise DataError(
+            f"only {centre.size} Hs bin(s) of {hs_bin_m:g} m hold {min_per_bin} sea "
+            "states: too few to fit the dependence functions (3 needed)"
+        )
     bounds = ([0, 0, -np.inf], [np.inf, np.inf, np.inf])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", optimize.OptimizeWarning)
-        pm, _ = optimize.curve_fit(_power3, centre, mu, p0=(1, 1, 1), bounds=bounds,
-                                   maxfev=20000)
-        ps, _ = optimize.curve_fit(_exp3, centre, sd, p0=(1, 1, 1), bounds=bounds,
-                                   maxfev=20000)
+        pm, _ = optimize.curve_fit(_power3, centre, mu, p0=(1, 1, 1), bounds=bounds, maxfev=20000)
+        ps, _ = optimize.curve_fit(_exp3, centre, sd, p0=(1, 1, 1), bounds=bounds, maxfev=20000)
     bins = pd.DataFrame({"hs_centre_m": centre, "n": n[keep], "mu": mu, "sigma": sd})
-    return JointModel(period, b, g, a, tuple(map(float, pm)), tuple(map(float, ps)), bins,
-                      int(h.size))
+    return JointModel(
+        period, b, g, a, tuple(map(float, pm)), tuple(map(float, ps)), bins, int(h.size)
+    )
 
 
-def iform_contour(model: JointModel, return_period_y: float, *, sea_state_h: float = 3.0,
-                  n_points: int = 180) -> pd.DataFrame:
+def iform_contour(
+    model: JointModel, return_period_y: float, *, sea_state_h: float = 3.0, n_points: int = 180
+) -> pd.DataFrame:
     """IFORM environmental contour (see the module doc): columns ``hs`` [m] and the period [s].
 
     ``n_points`` angles ``phi = 2 pi k / n`` from 0 (virocon's convention).
@@ -186,8 +204,10 @@ def iform_contour(model: JointModel, return_period_y: float, *, sea_state_h: flo
         raise InputError("return period and sea-state duration must be positive")
     alpha = sea_state_h / (return_period_y * HOURS_PER_YEAR_CONTOUR)
     if alpha >= 0.5:
-        raise InputError(f"return period {return_period_y:g} y is not longer than a few sea "
-                         f"states of {sea_state_h:g} h")
+        raise InputError(
+            f"return period {return_period_y:g} y is not longer than a few sea "
+            f"states of {sea_state_h:g} h"
+        )
     beta = stats.norm.ppf(1.0 - alpha)
     phi = np.linspace(0, 2 * np.pi, num=n_points, endpoint=False)
     u1, u2 = beta * np.cos(phi), beta * np.sin(phi)
@@ -205,9 +225,17 @@ def tz_bounds(hs_m: float) -> tuple[float, float]:
     return float(8.9 * np.sqrt(hs_m / G)), 13.0
 
 
-def design_criteria(df: pd.DataFrame, *, t_r_h: float, months: str = "Jan-Dec",
-                    return_period_y: float = 10.0, method: str = "pot", n_boot: int = 200,
-                    ci: float = 0.90, seed: int = 0) -> dict:
+def design_criteria(
+    df: pd.DataFrame,
+    *,
+    t_r_h: float,
+    months: str = "Jan-Dec",
+    return_period_y: float = 10.0,
+    method: str = "pot",
+    n_boot: int = 200,
+    ci: float = 0.90,
+    seed: int = 0,
+) -> dict:
     """Characteristic Hs of a weather-unrestricted operation in ``months`` (RP-H103 8.5.1.1).
 
     Parameters
@@ -228,23 +256,39 @@ def design_criteria(df: pd.DataFrame, *, t_r_h: float, months: str = "Jan-Dec",
     if not np.isfinite(t_r_h) or t_r_h <= 0:
         raise InputError(f"--t-r {t_r_h!r} must be a positive number of hours")
     if not np.isfinite(return_period_y) or return_period_y <= 0:
-        raise InputError(f"--return-period {return_period_y!r} must be a positive number of "
-                         "years")
+        raise InputError(f"--return-period {return_period_y!r} must be a positive number of years")
     try:
         p = parse_season(f"ops={months}")
     except InputError as e:
-        raise InputError(f"--months {months!r}: write Mon-Mon, e.g. Jun-Aug "
-                         f"({str(e).split(': ', 1)[-1]})") from None
+        raise InputError(
+            f"--months {months!r}: write Mon-Mon, e.g. Jun-Aug ({str(e).split(': ', 1)[-1]})"
+        ) from None
     whole = len(p.months) == 12
     with warnings.catch_warnings(record=True) as rec:
         warnings.simplefilter("always")
         if whole:
-            r = fit_extremes(df, "hs", method=method, return_periods=[return_period_y],
-                             n_boot=n_boot, ci=ci, seed=seed)
+            r = fit_extremes(
+                df,
+                "hs",
+                method=method,
+                return_periods=[return_period_y],
+                n_boot=n_boot,
+                ci=ci,
+                seed=seed,
+            )
             row = r.table[r.table.period == "all"].iloc[0]
         else:
-            r = fit_extremes(df, "hs", by="season", seasons=[p], method=method,
-                             return_periods=[return_period_y], n_boot=n_boot, ci=ci, seed=seed)
+            r = fit_extremes(
+                df,
+                "hs",
+                by="season",
+                seasons=[p],
+                method=method,
+                return_periods=[return_period_y],
+                n_boot=n_boot,
+                ci=ci,
+                seed=seed,
+            )
             row = r.table[r.table.period == "ops"].iloc[0]
     hs = float(row["value"])
     if not np.isfinite(hs):
@@ -252,22 +296,36 @@ def design_criteria(df: pd.DataFrame, *, t_r_h: float, months: str = "Jan-Dec",
     lo, hi = tz_bounds(hs)
     notes = []
     if t_r_h <= 72:
-        notes.append(f"T_R = {t_r_h:g} h <= 72 h: the operation may be planned as weather-"
-                     "restricted (RP-H103 8.4.1.1) with forecast-based limits and alpha factors; "
-                     "the extreme-value value is given for reference")
+        notes.append(
+            f"T_R = {t_r_h:g} h <= 72 h: the operation may be planned as weather-"
+            "restricted (RP-H103 8.4.1.1) with forecast-based limits and alpha factors; "
+            "the extreme-value value is given for reference"
+        )
     days = sum(pd.Timestamp(2001, m, 1).days_in_month for m in p.months)
     if t_r_h > days * 24:
-        notes.append(f"T_R = {t_r_h:g} h is longer than {months} ({days} days): the operation "
-                     "extends beyond these months; use the months it may run in")
+        notes.append(
+            f"T_R = {t_r_h:g} h is longer than {months} ({days} days): the operation "
+            "extends beyond these months; use the months it may run in"
+        )
     if lo > hi:
         notes.append(f"8.9 sqrt(Hs/g) = {lo:.1f} s exceeds 13 s: no Tz range per 4.3.2.1")
-    notes.append("the return period is the user's choice per the governing standard "
-                 "(DNV-OS-H101); wxops holds no standard's table")
+    notes.append(
+        "the return period is the user's choice per the governing standard "
+        "(DNV-OS-H101); wxops holds no standard's table"
+    )
     names = [f"{MONTHS[m - 1]}" for m in p.months]
-    return {"hs_design_m": hs, "ci_low_m": float(row["ci_low"]),
-            "ci_high_m": float(row["ci_high"]), "return_period_y": float(return_period_y),
-            "months": "-".join([names[0], names[-1]]) if not whole else "Jan-Dec",
-            "months_list": names, "t_r_h": float(t_r_h), "tz_min_s": lo, "tz_max_s": hi,
-            "method": str(row["method"]), "record_years": float(r.record_years),
-            "notes": notes, "warnings": [str(w.message) for w in rec]}
-
+    return {
+        "hs_design_m": hs,
+        "ci_low_m": float(row["ci_low"]),
+        "ci_high_m": float(row["ci_high"]),
+        "return_period_y": float(return_period_y),
+        "months": "-".join([names[0], names[-1]]) if not whole else "Jan-Dec",
+        "months_list": names,
+        "t_r_h": float(t_r_h),
+        "tz_min_s": lo,
+        "tz_max_s": hi,
+        "method": str(row["method"]),
+        "record_years": float(r.record_years),
+        "notes": notes,
+        "warnings": [str(w.message) for w in rec],
+    }

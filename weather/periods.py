@@ -22,8 +22,16 @@ from wxops.weather.seasons import Calendar, Period, periods_for
 
 __all__ = ["BASIS_KEYS", "criteria_list", "by_list", "PeriodCells", "period_cells", "year_groups"]
 
-BASIS_KEYS = ("start", "end", "step_h", "n_samples", "missing_pct", "n_segments",
-              "record_years", "data_years")
+BASIS_KEYS = (
+    "start",
+    "end",
+    "step_h",
+    "n_samples",
+    "missing_pct",
+    "n_segments",
+    "record_years",
+    "data_years",
+)
 
 
 def criteria_list(df: pd.DataFrame, criteria) -> list[Criterion]:
@@ -52,8 +60,13 @@ class PeriodCells:
     breakdown: list[str]
 
 
-def period_cells(prep: Prepared, by: str | Sequence[str], seasons, cal: Calendar | None = None,
-                 cache: dict | None = None) -> PeriodCells:
+def period_cells(
+    prep: Prepared,
+    by: str | Sequence[str],
+    seasons,
+    cal: Calendar | None = None,
+    cache: dict | None = None,
+) -> PeriodCells:
     """Periods with their cell masks, for one or several breakdowns.
 
     Calendar breakdowns (months, default seasons, years) list the periods that
@@ -69,13 +82,16 @@ def period_cells(prep: Prepared, by: str | Sequence[str], seasons, cal: Calendar
         kc = cal.sum_by_cell(prep.known)  # depends on the variables only
         periods, breakdown = [], []
         for b in bys:
-            for p in periods_for(b, None, seasons if b == "season" else None,
-                                 years=cal.cell_year[kc > 0]):
+            for p in periods_for(
+                b, None, seasons if b == "season" else None, years=cal.cell_year[kc > 0]
+            ):
                 cm = p.cell_mask(cal)
                 if not kc[cm].any():
                     if seasons and b == "season":
-                        raise DataError(f"season {p.name!r} has no data for "
-                                        f"{prep.criterion.text!r} ({_span(prep)})")
+                        raise DataError(
+                            f"season {p.name!r} has no data for "
+                            f"{prep.criterion.text!r} ({_span(prep)})"
+                        )
                     continue
                 periods.append((p, cm))
                 breakdown.append(b)
@@ -88,8 +104,9 @@ def period_cells(prep: Prepared, by: str | Sequence[str], seasons, cal: Calendar
 
 def _span(prep: Prepared) -> str:
     idx = prep.index
-    return (f"record {idx[0]:%Y-%m-%d} to {idx[-1]:%Y-%m-%d}, "
-            f"{prep.basis['missing_pct']:.1f} % missing")
+    return (
+        f"record {idx[0]:%Y-%m-%d} to {idx[-1]:%Y-%m-%d}, {prep.basis['missing_pct']:.1f} % missing"
+    )
 
 
 def year_groups(pc: PeriodCells, p: Period, cm: np.ndarray, weights: np.ndarray):

@@ -22,7 +22,7 @@ user named that has no data (an empty period) is a :class:`DataError`.
 
 from __future__ import annotations
 
-from typing import Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 import pandas as pd
@@ -30,11 +30,23 @@ import pandas as pd
 from wxops.weather.criteria import Criterion, Limit
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.events import Events, Prepared, detect_events, prepare
-from wxops.weather.periods import (BASIS_KEYS, PeriodCells, by_list, criteria_list, period_cells,
-                                   year_groups)
+from wxops.weather.periods import (
+    BASIS_KEYS,
+    PeriodCells,
+    by_list,
+    criteria_list,
+    period_cells,
+    year_groups,
+)
 from wxops.weather.seasons import Calendar, Period, spread
-from wxops.weather.weibull import (METHODS, WeibullFit, duration_functions, graham_fit, tau_c_from_fhs,
-                             tau_c_graham)
+from wxops.weather.weibull import (
+    METHODS,
+    WeibullFit,
+    duration_functions,
+    graham_fit,
+    tau_c_from_fhs,
+    tau_c_graham,
+)
 from wxops.weather.weibull_groups import fit_weibull_groups
 
 __all__ = ["persistence_table"]
@@ -47,8 +59,10 @@ def _event_cells(ev: Events, ev_cell: np.ndarray, n_cells: int):
     cens = ev.censored
     masks = (ev.calm & ~cens, ~ev.calm & ~cens, ev.calm & cens, ~ev.calm & cens)
     n = {k: np.bincount(ev_cell[m], minlength=n_cells) for k, m in zip(_CATS, masks)}
-    h = {k: np.bincount(ev_cell[m], weights=ev.duration_h[m], minlength=n_cells)
-         for k, m in zip(_CATS, masks)}
+    h = {
+        k: np.bincount(ev_cell[m], weights=ev.duration_h[m], minlength=n_cells)
+        for k, m in zip(_CATS, masks)
+    }
     return n, h
 
 
@@ -56,8 +70,9 @@ _MEAN_DAYS = np.array([31, 28.2425, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31])
 MIN_YEAR_COVER = 0.5  # a period-year enters the spread with data for >= half its time
 
 
-def _year_spread(pc: PeriodCells, en: dict, eh: dict, p: Period, cm: np.ndarray, dt_h: float
-                 ) -> dict[str, float]:
+def _year_spread(
+    pc: PeriodCells, en: dict, eh: dict, p: Period, cm: np.ndarray, dt_h: float
+) -> dict[str, float]:
     """Per-period-year tau_c, Nc and p_calm, and their P10/P50/P90 across years.
 
     Only period-years with data (after gap filling) for at least ``MIN_YEAR_COVER``
@@ -86,8 +101,14 @@ def _year_spread(pc: PeriodCells, en: dict, eh: dict, p: Period, cm: np.ndarray,
 def _as_dict(f: WeibullFit | None, method: str) -> dict | None:
     if f is None:
         return None
-    return {"scale_h": f.scale_h, "shape": f.shape, "ks": f.ks, "method": method,
-            "ks_critical": f.ks_critical, "supported": f.supported}
+    return {
+        "scale_h": f.scale_h,
+        "shape": f.shape,
+        "ks": f.ks,
+        "method": method,
+        "ks_critical": f.ks_critical,
+        "supported": f.supported,
+    }
 
 
 def _fit_periods(ev: Events, emasks: list[np.ndarray], weibull: str, unit: float | None):
@@ -105,9 +126,22 @@ def _fit_periods(ev: Events, emasks: list[np.ndarray], weibull: str, unit: float
     return fits[:k], fits[k:]
 
 
-def _row(prep: Prepared, ev: Events, pc: PeriodCells, en: dict, eh: dict, p: Period,
-         cm: np.ndarray, emask: np.ndarray, fc: WeibullFit | None, fs: WeibullFit | None, *,
-         weibull: str, t_prime_h: list[float], spread_years: bool) -> dict:
+def _row(
+    prep: Prepared,
+    ev: Events,
+    pc: PeriodCells,
+    en: dict,
+    eh: dict,
+    p: Period,
+    cm: np.ndarray,
+    emask: np.ndarray,
+    fc: WeibullFit | None,
+    fs: WeibullFit | None,
+    *,
+    weibull: str,
+    t_prime_h: list[float],
+    spread_years: bool,
+) -> dict:
     nc, ns = int(en["calm"][cm].sum()), int(en["storm"][cm].sum())
     tc_h, ts_h = float(eh["calm"][cm].sum()), float(eh["storm"][cm].sum())
     p_calm = float(pc.calm_cells[cm].sum() / pc.known_cells[cm].sum())
@@ -120,15 +154,21 @@ def _row(prep: Prepared, ev: Events, pc: PeriodCells, en: dict, eh: dict, p: Per
     if nc and wc is None:
         notes.append("too few calm events for a Weibull fit")
     row = {
-        "criterion": prep.criterion.text, "period": p.name,
-        "Ttot_h": tc_h + ts_h, "Nc": nc, "Ns": ns,
-        "tau_c_h": tc_h / nc if nc else np.nan, "tau_s_h": ts_h / ns if ns else np.nan,
-        "Tc_h": tc_h, "Ts_h": ts_h,
+        "criterion": prep.criterion.text,
+        "period": p.name,
+        "Ttot_h": tc_h + ts_h,
+        "Nc": nc,
+        "Ns": ns,
+        "tau_c_h": tc_h / nc if nc else np.nan,
+        "tau_s_h": ts_h / ns if ns else np.nan,
+        "Tc_h": tc_h,
+        "Ts_h": ts_h,
         "censored_calm": int(en["calm_x"][cm].sum()),
         "censored_storm": int(en["storm_x"][cm].sum()),
         "censored_calm_h": float(eh["calm_x"][cm].sum()),
         "censored_storm_h": float(eh["storm_x"][cm].sum()),
-        "weibull_calm": wc, "weibull_storm": ws,
+        "weibull_calm": wc,
+        "weibull_storm": ws,
         "tau_c_weibull_h": fc.mean_h if fc else np.nan,
         "tau_s_weibull_h": fs.mean_h if fs else np.nan,
         "p_calm": p_calm,
@@ -136,8 +176,7 @@ def _row(prep: Prepared, ev: Events, pc: PeriodCells, en: dict, eh: dict, p: Per
     }
     if t_prime_h:
         calm = ev.duration_h[emask & ev.calm & ~ev.censored]
-        funcs = [duration_functions(calm, tp, fit=fc, p_calm=p_calm, n_calm=nc)
-                 for tp in t_prime_h]
+        funcs = [duration_functions(calm, tp, fit=fc, p_calm=p_calm, n_calm=nc) for tp in t_prime_h]
         if len(funcs) == 1:
             row |= funcs[0]
         row["duration_functions"] = funcs
@@ -167,15 +206,24 @@ def _t_primes(t_prime_h) -> list[float]:
 def _sweep_variable(criteria: Sequence[Criterion]) -> bool:
     """True for a threshold sweep: every criterion one ``x < c`` (or ``<=``) on the same x."""
     nodes = [c.node for c in criteria]
-    return (len(nodes) >= 2 and all(isinstance(n, Limit) and n.op in ("<", "<=") for n in nodes)
-            and len({n.variable for n in nodes}) == 1)
+    return (
+        len(nodes) >= 2
+        and all(isinstance(n, Limit) and n.op in ("<", "<=") for n in nodes)
+        and len({n.variable for n in nodes}) == 1
+    )
 
 
-def persistence_table(df: pd.DataFrame, criteria: str | Criterion | Iterable[str | Criterion],
-                      *, by: str | Sequence[str] = "all",
-                      seasons: Sequence[Period | str] | None = None, mode: str = "samples",
-                      max_gap_h: float = 6.0, weibull: str = "mle",
-                      t_prime_h: float | Sequence[float] | None = None) -> pd.DataFrame:
+def persistence_table(
+    df: pd.DataFrame,
+    criteria: str | Criterion | Iterable[str | Criterion],
+    *,
+    by: str | Sequence[str] = "all",
+    seasons: Sequence[Period | str] | None = None,
+    mode: str = "samples",
+    max_gap_h: float = 6.0,
+    weibull: str = "mle",
+    t_prime_h: float | Sequence[float] | None = None,
+) -> pd.DataFrame:
     """Persistence statistics, one row per criterion x period (RP-H103 8.5.2, METHODS 2-3).
 
     Parameters
@@ -236,7 +284,8 @@ def persistence_table(df: pd.DataFrame, criteria: str | Criterion | Iterable[str
                 f"({prep.basis['start']:%Y-%m-%d} to {prep.basis['end']:%Y-%m-%d}, "
                 f"{prep.basis['n_segments']} segment(s); {n_c} censored calm and "
                 f"{len(ev) - n_c} censored storm event(s)): the state never changes "
-                "inside a segment, so there are no statistics to give")
+                "inside a segment, so there are no statistics to give"
+            )
         basis = {k: prep.basis[k] for k in BASIS_KEYS}
         bases[crit.text] = basis
         ev_cell = cal.cell[ev.start]
@@ -245,10 +294,22 @@ def persistence_table(df: pd.DataFrame, criteria: str | Criterion | Iterable[str
         en, eh = _event_cells(ev, ev_cell, cal.n_cells)
         emasks = [cm[ev_cell] for _, cm in pc.periods]
         calm_fits, storm_fits = _fit_periods(ev, emasks, weibull, unit)
-        for (p, cm), b, em, fc, fs in zip(pc.periods, pc.breakdown, emasks, calm_fits,
-                                          storm_fits):
-            r = _row(prep, ev, pc, en, eh, p, cm, em, fc, fs, weibull=weibull,
-                     t_prime_h=t_primes, spread_years=(b != "year"))
+        for (p, cm), b, em, fc, fs in zip(pc.periods, pc.breakdown, emasks, calm_fits, storm_fits):
+            r = _row(
+                prep,
+                ev,
+                pc,
+                en,
+                eh,
+                p,
+                cm,
+                em,
+                fc,
+                fs,
+                weibull=weibull,
+                t_prime_h=t_primes,
+                spread_years=(b != "year"),
+            )
             rows.append(r | basis)
     out = pd.DataFrame(rows)
     with np.errstate(divide="ignore", invalid="ignore"):  # RP's North Sea A = 20 h, beta = 1.3
@@ -258,7 +319,7 @@ def persistence_table(df: pd.DataFrame, criteria: str | Criterion | Iterable[str
     out["graham_beta"] = np.nan
     out["tau_c_graham_h"] = np.nan
     if _sweep_variable(crits):
-        for period, g in out.groupby("period", sort=False):
+        for _period, g in out.groupby("period", sort=False):
             a, b = graham_fit(g["p_calm"].to_numpy(), g["tau_c_h"].to_numpy())
             if np.isfinite(a):
                 f = g["p_calm"].to_numpy()
@@ -266,11 +327,11 @@ def persistence_table(df: pd.DataFrame, criteria: str | Criterion | Iterable[str
                 out.loc[g.index, "graham_beta"] = b
                 with np.errstate(divide="ignore", invalid="ignore"):
                     out.loc[g.index, "tau_c_graham_h"] = np.where(
-                        (f > 0) & (f < 1), tau_c_graham(f, a, b), np.nan)
+                        (f > 0) & (f < 1), tau_c_graham(f, a, b), np.nan
+                    )
     front = [c for c in out.columns if c not in BASIS_KEYS and c != "note"]
     out = out[front + list(BASIS_KEYS) + ["note"]]
     out.attrs["basis"] = bases
     out.attrs["by"] = by
     out.attrs["mode"] = mode
     return out
-

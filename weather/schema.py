@@ -19,12 +19,27 @@ __all__ = ["MIGRATIONS", "SCHEMA_VERSION"]
 
 #: the variables migration 1 created columns for (frozen: a store never re-runs an applied
 #: migration); variables added to the registry later get their columns in a later migration.
-_V1_VARIABLES = ("hs", "tp", "tz", "tm01", "wave_dir", "wind_speed", "wind_dir", "current_speed",
-                 "current_dir", "swell_hs", "swell_tp", "wind_sea_hs")
+_V1_VARIABLES = (
+    "hs",
+    "tp",
+    "tz",
+    "tm01",
+    "wave_dir",
+    "wind_speed",
+    "wind_dir",
+    "current_speed",
+    "current_dir",
+    "swell_hs",
+    "swell_tp",
+    "wind_sea_hs",
+)
 _sample_columns = ",\n    ".join(f"{name} DOUBLE" for name in _V1_VARIABLES)
 
 MIGRATIONS: list[tuple[int, str, str]] = [
-    (1, "sites, datasets, sources and samples", f"""
+    (
+        1,
+        "sites, datasets, sources and samples",
+        f"""
 CREATE SEQUENCE site_id_seq START 1;
 CREATE TABLE sites (
     site_id    INTEGER PRIMARY KEY DEFAULT nextval('site_id_seq'),
@@ -70,8 +85,12 @@ CREATE TABLE samples (
     time       TIMESTAMP NOT NULL,
     {_sample_columns}
 );
-"""),
-    (2, "runs and decisions", """
+""",
+    ),
+    (
+        2,
+        "runs and decisions",
+        """
 CREATE SEQUENCE run_id_seq START 1;
 CREATE TABLE runs (
     run_id      BIGINT PRIMARY KEY DEFAULT nextval('run_id_seq'),
@@ -113,11 +132,15 @@ CREATE TABLE ingested_files (
     ingested_at TIMESTAMP NOT NULL,
     PRIMARY KEY (path, sha256)
 );
-"""),
+""",
+    ),
 ]
 
 MIGRATIONS.append(
-    (3, "unique sample key; splice provenance", """
+    (
+        3,
+        "unique sample key; splice provenance",
+        """
 -- A store written before this key existed may hold repeated (dataset, time) rows: say so, change nothing.
 SELECT CASE WHEN count(*) > 0 THEN error(
     'the samples hold ' || count(*) || ' repeated (dataset, time) pairs (first: dataset ' || min(dataset_id)
@@ -140,18 +163,32 @@ CREATE TABLE sample_origins (
     variable     VARCHAR NOT NULL,
     origin_id    INTEGER NOT NULL
 );
-"""))
+""",
+    )
+)
 
 MIGRATIONS.append(
-    (4, "forecast ensemble members", """
+    (
+        4,
+        "forecast ensemble members",
+        """
 -- An ensemble issue is one datasets row per member (same site, name and issued), so that
 -- (dataset_id, time) stays the key of samples; NULL = a deterministic forecast.
 ALTER TABLE datasets ADD COLUMN IF NOT EXISTS member INTEGER;
-"""))
+""",
+    )
+)
 
 MIGRATIONS.append(
-    (5, "wind at 50, 80, 100 and 150 m", "\n".join(
-        f"ALTER TABLE samples ADD COLUMN IF NOT EXISTS {name} DOUBLE;"
-        for name in CANONICAL if name not in _V1_VARIABLES)))
+    (
+        5,
+        "wind at 50, 80, 100 and 150 m",
+        "\n".join(
+            f"ALTER TABLE samples ADD COLUMN IF NOT EXISTS {name} DOUBLE;"
+            for name in CANONICAL
+            if name not in _V1_VARIABLES
+        ),
+    )
+)
 
 SCHEMA_VERSION: int = MIGRATIONS[-1][0]

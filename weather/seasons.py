@@ -13,8 +13,8 @@ year, so December 2000 and January-February 2001 form the winter of 2001.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Iterable, Sequence
 
 import numpy as np
 import pandas as pd
@@ -22,8 +22,16 @@ import pandas as pd
 from wxops.weather.choices import BY_CHOICES  # defined once, light for the CLI
 from wxops.weather.errors import InputError
 
-__all__ = ["MONTHS", "DEFAULT_SEASONS", "Period", "Calendar", "parse_season", "periods_for",
-           "BY_CHOICES", "spread"]
+__all__ = [
+    "MONTHS",
+    "DEFAULT_SEASONS",
+    "Period",
+    "Calendar",
+    "parse_season",
+    "periods_for",
+    "BY_CHOICES",
+    "spread",
+]
 
 MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
 
@@ -45,11 +53,11 @@ class Period:
             return np.ones(month.shape, dtype=bool)
         return np.isin(month, self.months)
 
-    def steps(self, cal: "Calendar"):
+    def steps(self, cal: Calendar):
         """The calendar's step indices (or a slice) inside the period."""
         return cal.steps_of(self.months, self.year)
 
-    def cell_mask(self, cal: "Calendar") -> np.ndarray:
+    def cell_mask(self, cal: Calendar) -> np.ndarray:
         """Boolean mask of the calendar's cells inside the period."""
         return self.mask(cal.cell_month, cal.cell_year)
 
@@ -70,24 +78,35 @@ class Calendar:
     are ``np.bincount`` over cells, then a sum over the cells of the period.
     """
 
-    month: np.ndarray       # per step, 1..12
-    year: np.ndarray        # per step
-    cell: np.ndarray        # per step
+    month: np.ndarray  # per step, 1..12
+    year: np.ndarray  # per step
+    cell: np.ndarray  # per step
     cell_month: np.ndarray  # per cell
-    cell_year: np.ndarray   # per cell
+    cell_year: np.ndarray  # per cell
 
     @classmethod
-    def from_index(cls, index: pd.DatetimeIndex) -> "Calendar":
+    def from_index(cls, index: pd.DatetimeIndex) -> Calendar:
         # months since 1970 straight from the UTC datetime64 values (no per-field pandas calls)
-        m = pd.DatetimeIndex(index).tz_convert("UTC").tz_localize(None).values.astype(
-            "datetime64[M]").astype(np.int64) if index.tz is not None else (
-            pd.DatetimeIndex(index).values.astype("datetime64[M]").astype(np.int64))
+        m = (
+            pd.DatetimeIndex(index)
+            .tz_convert("UTC")
+            .tz_localize(None)
+            .values.astype("datetime64[M]")
+            .astype(np.int64)
+            if index.tz is not None
+            else (pd.DatetimeIndex(index).values.astype("datetime64[M]").astype(np.int64))
+        )
         m0 = int(m[0]) if m.size else 0
         cell = (m - m0).astype(np.int64)
         n_cells = int(cell[-1]) + 1 if m.size else 0
         cm = np.arange(n_cells) + m0
-        return cls(month=(m % 12 + 1).astype(np.int64), year=(m // 12 + 1970).astype(np.int64),
-                   cell=cell, cell_month=cm % 12 + 1, cell_year=cm // 12 + 1970)
+        return cls(
+            month=(m % 12 + 1).astype(np.int64),
+            year=(m // 12 + 1970).astype(np.int64),
+            cell=cell,
+            cell_month=cm % 12 + 1,
+            cell_year=cm // 12 + 1970,
+        )
 
     @property
     def cell32(self) -> np.ndarray:
@@ -117,7 +136,7 @@ class Calendar:
         if months is None or len(months) == 12:
             return slice(None)
         order, bounds = self._month_order()
-        return np.concatenate([order[bounds[m - 1]:bounds[m]] for m in months])
+        return np.concatenate([order[bounds[m - 1] : bounds[m]] for m in months])
 
     def _month_order(self):
         cache = self.__dict__.setdefault("_cache", {})
@@ -168,7 +187,11 @@ def _season(name: str, first: int, last: int) -> Period:
 
 
 DEFAULT_SEASONS: tuple[Period, ...] = (
-    _season("DJF", 12, 2), _season("MAM", 3, 5), _season("JJA", 6, 8), _season("SON", 9, 11))
+    _season("DJF", 12, 2),
+    _season("MAM", 3, 5),
+    _season("JJA", 6, 8),
+    _season("SON", 9, 11),
+)
 
 
 def parse_season(spec: str) -> Period:
@@ -186,9 +209,13 @@ def parse_season(spec: str) -> Period:
     return _season(name, _month_number(parts[0], spec), _month_number(parts[1], spec))
 
 
-def periods_for(by: str, index: pd.DatetimeIndex | None,
-                seasons: Sequence[Period | str] | None = None, *,
-                years: Iterable[int] | None = None) -> list[Period]:
+def periods_for(
+    by: str,
+    index: pd.DatetimeIndex | None,
+    seasons: Sequence[Period | str] | None = None,
+    *,
+    years: Iterable[int] | None = None,
+) -> list[Period]:
     """The periods of a breakdown ``by`` (all | month | season | year) over ``index``.
 
     ``seasons`` (Period objects or ``NAME=Mon-Mon`` strings) replace the
@@ -215,7 +242,7 @@ def periods_for(by: str, index: pd.DatetimeIndex | None,
         return out
     if years is None:
         years = np.unique(index.year) if index is not None and len(index) else []
-    return [Period(str(int(y)), year=int(y)) for y in sorted(set(int(y) for y in years))]
+    return [Period(str(int(y)), year=int(y)) for y in sorted({int(y) for y in years})]
 
 
 def spread(values: pd.Series | np.ndarray, qs: Iterable[float] = (10, 50, 90)) -> list[float]:

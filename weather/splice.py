@@ -30,7 +30,15 @@ from wxops.weather.ingest import check_name, write_samples
 from wxops.weather.store import Store
 from wxops.weather.variables import VARIABLES
 
-__all__ = ["splice", "splice_origins", "SpliceResult", "overlap_stats", "BIAS_FRACTION", "BIAS_DEG", "MIN_CORR"]
+__all__ = [
+    "splice",
+    "splice_origins",
+    "SpliceResult",
+    "overlap_stats",
+    "BIAS_FRACTION",
+    "BIAS_DEG",
+    "MIN_CORR",
+]
 
 #: a mean difference above this fraction of the primary's standard deviation is systematic
 BIAS_FRACTION = 0.1
@@ -58,7 +66,9 @@ class SpliceResult:
     warnings: list[str] = field(default_factory=list)
 
 
-def overlap_stats(primary: np.ndarray, fill: np.ndarray, *, circular: bool = False) -> dict[str, Any]:
+def overlap_stats(
+    primary: np.ndarray, fill: np.ndarray, *, circular: bool = False
+) -> dict[str, Any]:
     """Agreement of two aligned series where both are present.
 
     Returns ``overlap_n``, ``mean_diff`` (fill - primary), ``rmse``, ``corr`` (None for circular
@@ -67,7 +77,13 @@ def overlap_stats(primary: np.ndarray, fill: np.ndarray, *, circular: bool = Fal
     p, f = np.asarray(primary, dtype=float), np.asarray(fill, dtype=float)
     both = np.isfinite(p) & np.isfinite(f)
     n = int(both.sum())
-    out: dict[str, Any] = {"overlap_n": n, "mean_diff": None, "rmse": None, "corr": None, "systematic": False}
+    out: dict[str, Any] = {
+        "overlap_n": n,
+        "mean_diff": None,
+        "rmse": None,
+        "corr": None,
+        "systematic": False,
+    }
     if n == 0:
         return out
     d = f[both] - p[both]
@@ -85,8 +101,15 @@ def overlap_stats(primary: np.ndarray, fill: np.ndarray, *, circular: bool = Fal
     return out
 
 
-def splice(store: Store, site: str, *, primary: str, fill: str, name: str,
-           variables: list[str] | None = None) -> SpliceResult:
+def splice(
+    store: Store,
+    site: str,
+    *,
+    primary: str,
+    fill: str,
+    name: str,
+    variables: list[str] | None = None,
+) -> SpliceResult:
     """Store dataset ``name`` of ``site``: ``primary`` completed from ``fill`` (one transaction).
 
     Parameters
@@ -118,11 +141,15 @@ def splice(store: Store, site: str, *, primary: str, fill: str, name: str,
     f_all = store.series(site, None, dataset=fill, regular=False, qc=True)
     shared = [v for v in wanted if v in f_all.columns]
     if not shared:
-        raise DataError(f"dataset {fill!r} holds none of {', '.join(wanted)}; it has {', '.join(f_all.columns)}")
+        raise DataError(
+            f"dataset {fill!r} holds none of {', '.join(wanted)}; it has {', '.join(f_all.columns)}"
+        )
     f = f_all.reindex(index=p.index, columns=wanted)  # exact times only: no interpolation
     if not f[shared].notna().to_numpy().any() and len(f_all):
-        raise DataError(f"no time of dataset {fill!r} falls on a step of {primary!r} "
-                        f"(step {p_ds['step_s'] / 3600:g} h from {p.index[0].isoformat()})")
+        raise DataError(
+            f"no time of dataset {fill!r} falls on a step of {primary!r} "
+            f"(step {p_ds['step_s'] / 3600:g} h from {p.index[0].isoformat()})"
+        )
     pv, fv = p.to_numpy(dtype=float), f.to_numpy(dtype=float)
     have_p, have_f = np.isfinite(pv), np.isfinite(fv)
     values = np.where(have_p, pv, fv)
@@ -133,42 +160,77 @@ def splice(store: Store, site: str, *, primary: str, fill: str, name: str,
     rows, warnings = [], []
     for j, v in enumerate(wanted):
         stats = overlap_stats(pv[:, j], fv[:, j], circular=v in _DIRECTIONS)
-        rows.append({"variable": v, "n_primary": int(have_p[:, j].sum()),
-                     "n_fill": int((~have_p[:, j] & have_f[:, j]).sum()),
-                     "n_missing": int((~have_p[:, j] & ~have_f[:, j]).sum()), **stats})
+        rows.append(
+            {
+                "variable": v,
+                "n_primary": int(have_p[:, j].sum()),
+                "n_fill": int((~have_p[:, j] & have_f[:, j]).sum()),
+                "n_missing": int((~have_p[:, j] & ~have_f[:, j]).sum()),
+                **stats,
+            }
+        )
         if stats["systematic"]:
             units = "deg" if v in _DIRECTIONS else VARIABLES[v].units
             corr = "" if stats["corr"] is None else f", correlation {stats['corr']:.2f}"
-            warnings.append(f"{v}: {fill!r} differs systematically from {primary!r} on the overlap (mean "
-                            f"difference {stats['mean_diff']:+.3g} {units}{corr}, {stats['overlap_n']} steps): "
-                            f"the filled steps carry that difference")
+            warnings.append(
+                f"{v}: {fill!r} differs systematically from {primary!r} on the overlap (mean "
+                f"difference {stats['mean_diff']:+.3g} {units}{corr}, {stats['overlap_n']} steps): "
+                f"the filled steps carry that difference"
+            )
     table = pd.DataFrame(rows)
 
     with store.transaction():
         new_id = store.one(
             "INSERT INTO datasets (site_id, name, kind, provider, step_s) VALUES (?, ?, ?, ?, ?) RETURNING dataset_id",
-            [site_id, name, p_ds["kind"], f"splice of {primary} with {fill}", p_ds["step_s"]])[0]
-        write_samples(store, new_id, frame, on_conflict="error", source=f"splice {name}", fresh=True)
+            [site_id, name, p_ds["kind"], f"splice of {primary} with {fill}", p_ds["step_s"]],
+        )[0]
+        write_samples(
+            store, new_id, frame, on_conflict="error", source=f"splice {name}", fresh=True
+        )
         t = p.index[keep].tz_localize(None).as_unit("us")
         o = origin[keep]
         present = o != 0
-        long = pd.DataFrame({
-            "time": np.repeat(t.to_numpy(), len(wanted))[present.ravel()],
-            "variable": np.tile(np.array(wanted, dtype=object), len(t))[present.ravel()],
-            "origin_id": o.ravel()[present.ravel()].astype(np.int64),
-        })
+        long = pd.DataFrame(
+            {
+                "time": np.repeat(t.to_numpy(), len(wanted))[present.ravel()],
+                "variable": np.tile(np.array(wanted, dtype=object), len(t))[present.ravel()],
+                "origin_id": o.ravel()[present.ravel()].astype(np.int64),
+            }
+        )
         store.con.register("splice_origins_view", long)
         try:
-            store.con.execute("INSERT INTO sample_origins SELECT ?, time, variable, origin_id FROM splice_origins_view",
-                              [new_id])
+            store.con.execute(
+                "INSERT INTO sample_origins SELECT ?, time, variable, origin_id FROM splice_origins_view",
+                [new_id],
+            )
         finally:
             store.con.unregister("splice_origins_view")
-        overlap = {r["variable"]: {k: r[k] for k in ("overlap_n", "mean_diff", "rmse", "corr", "systematic")}
-                   for r in rows}
-        store.con.execute("INSERT INTO splices VALUES (?, ?, ?, ?, ?, now() AT TIME ZONE 'UTC')",
-                          [new_id, p_ds["dataset_id"], f_ds["dataset_id"], json.dumps(wanted), json.dumps(overlap)])
-    return SpliceResult(site=site, name=name, kind=p_ds["kind"], primary=primary, fill=fill,
-                        n_steps=int(keep.sum()), table=table, warnings=warnings)
+        overlap = {
+            r["variable"]: {
+                k: r[k] for k in ("overlap_n", "mean_diff", "rmse", "corr", "systematic")
+            }
+            for r in rows
+        }
+        store.con.execute(
+            "INSERT INTO splices VALUES (?, ?, ?, ?, ?, now() AT TIME ZONE 'UTC')",
+            [
+                new_id,
+                p_ds["dataset_id"],
+                f_ds["dataset_id"],
+                json.dumps(wanted),
+                json.dumps(overlap),
+            ],
+        )
+    return SpliceResult(
+        site=site,
+        name=name,
+        kind=p_ds["kind"],
+        primary=primary,
+        fill=fill,
+        n_steps=int(keep.sum()),
+        table=table,
+        warnings=warnings,
+    )
 
 
 def splice_origins(store: Store, dataset_id: int) -> dict[str, dict[str, int]] | None:
@@ -176,11 +238,16 @@ def splice_origins(store: Store, dataset_id: int) -> dict[str, dict[str, int]] |
     row = store.one("SELECT primary_id, fill_id FROM splices WHERE dataset_id = ?", [dataset_id])
     if row is None:
         return None
-    names = dict(store.con.execute("SELECT dataset_id, name FROM datasets WHERE dataset_id IN (?, ?)",
-                                   [row[0], row[1]]).fetchall())
+    names = dict(
+        store.con.execute(
+            "SELECT dataset_id, name FROM datasets WHERE dataset_id IN (?, ?)", [row[0], row[1]]
+        ).fetchall()
+    )
     out: dict[str, dict[str, int]] = {}
     for var, origin, n in store.con.execute(
-            "SELECT variable, origin_id, count(*) FROM sample_origins WHERE dataset_id = ? GROUP BY ALL "
-            "ORDER BY variable, origin_id", [dataset_id]).fetchall():
+        "SELECT variable, origin_id, count(*) FROM sample_origins WHERE dataset_id = ? GROUP BY ALL "
+        "ORDER BY variable, origin_id",
+        [dataset_id],
+    ).fetchall():
         out.setdefault(var, {})[names.get(origin, str(origin))] = int(n)
     return out

@@ -38,10 +38,12 @@ IDLE_RELEASE_S = 0.25
 
 def _reads(method):
     """Release a read-only connection when the outermost read returns (see :meth:`Store.release`)."""
+
     @functools.wraps(method)
     def wrapper(self, *args, **kwargs):
         with self.reading():
             return method(self, *args, **kwargs)
+
     return wrapper
 
 
@@ -60,17 +62,30 @@ def _process_name(pid: int) -> str:
         return ""
     words[0] = Path(words[0]).name
     if words[0].startswith("python") and len(words) > 1 and not words[1].startswith("-"):
-        words = [Path(words[1]).name, *words[2:]]  # python /usr/bin/wxops report ... -> wxops report ...
+        words = [
+            Path(words[1]).name,
+            *words[2:],
+        ]  # python /usr/bin/wxops report ... -> wxops report ...
     text = " ".join(w for w in words[:3] if w.isprintable())
     return text[:60]
 
 
 def _created_objects(sql: str) -> set[str]:
     """Tables, sequences, indexes and added columns (``table.column``) a migration creates (lower case)."""
-    made = {m.lower() for m in re.findall(
-        r"CREATE\s+(?:UNIQUE\s+)?(?:TABLE|SEQUENCE|INDEX)\s+(?:IF\s+NOT\s+EXISTS\s+)?(\w+)", sql, re.I)}
-    made |= {f"{t}.{c}".lower() for t, c in re.findall(
-        r"ALTER\s+TABLE\s+(\w+)\s+ADD\s+COLUMN\s+(?:IF\s+NOT\s+EXISTS\s+)?(\w+)", sql, re.I)}
+    made = {
+        m.lower()
+        for m in re.findall(
+            r"CREATE\s+(?:UNIQUE\s+)?(?:TABLE|SEQUENCE|INDEX)\s+(?:IF\s+NOT\s+EXISTS\s+)?(\w+)",
+            sql,
+            re.I,
+        )
+    }
+    made |= {
+        f"{t}.{c}".lower()
+        for t, c in re.findall(
+            r"ALTER\s+TABLE\s+(\w+)\s+ADD\s+COLUMN\s+(?:IF\s+NOT\s+EXISTS\s+)?(\w+)", sql, re.I
+        )
+    }
     return made
 
 
@@ -95,14 +110,22 @@ class Store:
         self.read_only = read_only
         self.lock_timeout_s = lock_timeout_s
         self._con: duckdb.DuckDBPyConnection | None = None
-        self._depth = 0  # nesting of public reads (a read-only connection is released after the outermost)
+        self._depth = (
+            0  # nesting of public reads (a read-only connection is released after the outermost)
+        )
         self._lock = threading.RLock()
         self._idle: threading.Timer | None = None
-        self._generation = 0  # bumped whenever the connection is used: a pending idle release is stale
+        self._generation = (
+            0  # bumped whenever the connection is used: a pending idle release is stale
+        )
         if read_only and not self.path.exists():
-            raise StoreError(f"no store at {self.path}: ingest data first (wxops ingest FILE --site NAME)")
+            raise StoreError(
+                f"no store at {self.path}: ingest data first (wxops ingest FILE --site NAME)"
+            )
         if not read_only and self.path.parent and not self.path.parent.exists():
-            raise StoreError(f"cannot create the store {self.path}: folder {self.path.parent} does not exist")
+            raise StoreError(
+                f"cannot create the store {self.path}: folder {self.path.parent} does not exist"
+            )
         if self.path.exists() and self.path.is_dir():
             raise StoreError(f"{self.path} is a directory, not a store file")
         self._con = self._connect(read_only, lock_timeout_s)
@@ -184,7 +207,9 @@ class Store:
             except duckdb.IOException as exc:
                 msg = str(exc)
                 if not _LOCK_RE.search(msg):
-                    raise StoreError(f"cannot open the store {self.path}: {_first_line(msg)}") from None
+                    raise StoreError(
+                        f"cannot open the store {self.path}: {_first_line(msg)}"
+                    ) from None
                 if time.monotonic() >= deadline:
                     raise StoreLockedError(
                         f"the store {self.path} is in use by {self._holder(msg, read_only)}; "
@@ -193,8 +218,10 @@ class Store:
                 time.sleep(delay)
                 delay = min(delay * 2, 0.5)
             except duckdb.Error as exc:
-                raise StoreError(f"cannot open the store {self.path}: {_first_line(str(exc))} (not a wxops "
-                                 f"store, or a damaged one: restore it from a backup)") from None
+                raise StoreError(
+                    f"cannot open the store {self.path}: {_first_line(str(exc))} (not a wxops "
+                    f"store, or a damaged one: restore it from a backup)"
+                ) from None
 
     def _holder(self, msg: str, read_only: bool) -> str:
         """Who holds the lock: a writer, or readers (a write lock conflicts with any; a read lock only with a writer)."""
@@ -218,20 +245,26 @@ class Store:
         try:
             return self._pending_migrations()
         except duckdb.Error as exc:
-            raise StoreError(f"cannot read the store {self.path}: {_first_line(str(exc))} (a damaged or "
-                             f"foreign file: restore it from a backup)") from None
+            raise StoreError(
+                f"cannot read the store {self.path}: {_first_line(str(exc))} (a damaged or "
+                f"foreign file: restore it from a backup)"
+            ) from None
 
     def _pending_migrations(self) -> list[tuple[int, str, str]]:
         applied: set[int] = set()
         try:  # cheaper than asking the catalog first (this runs at every open)
-            applied = {r[0] for r in self.con.execute("SELECT version FROM schema_migrations").fetchall()}
+            applied = {
+                r[0] for r in self.con.execute("SELECT version FROM schema_migrations").fetchall()
+            }
         except duckdb.CatalogException:
             pass  # a new file, or one that lost the table (see _reconcile)
         known = {m[0] for m in MIGRATIONS}
         newer = sorted(applied - known)
         if newer:
-            raise StoreError(f"the store {self.path} has schema version {max(applied)}, newer than this wxops "
-                             f"knows (up to {SCHEMA_VERSION}): upgrade wxops to use it")
+            raise StoreError(
+                f"the store {self.path} has schema version {max(applied)}, newer than this wxops "
+                f"knows (up to {SCHEMA_VERSION}): upgrade wxops to use it"
+            )
         pending = [m for m in MIGRATIONS if m[0] not in applied]
         if pending and (applied or self._objects()):
             pending = self._reconcile(pending)
@@ -263,7 +296,8 @@ class Store:
                 raise StoreError(
                     f"the store {self.path} lacks the record of migration {m[0]} ({m[1]}) but holds part of it "
                     f"({', '.join(sorted(present))}; missing {', '.join(sorted(made - present))}): "
-                    f"restore it from a backup")
+                    f"restore it from a backup"
+                )
             else:
                 todo.append(m)
         if repaired:
@@ -271,10 +305,13 @@ class Store:
                 return pending  # repaired when reopened with write access
             self.con.execute(
                 "CREATE TABLE IF NOT EXISTS schema_migrations ("
-                "version INTEGER PRIMARY KEY, name VARCHAR NOT NULL, applied_at TIMESTAMP NOT NULL)")
+                "version INTEGER PRIMARY KEY, name VARCHAR NOT NULL, applied_at TIMESTAMP NOT NULL)"
+            )
             for version, name, _ in repaired:
-                self.con.execute("INSERT INTO schema_migrations VALUES (?, ?, now() AT TIME ZONE 'UTC')",
-                                 [version, name + " (record repaired)"])
+                self.con.execute(
+                    "INSERT INTO schema_migrations VALUES (?, ?, now() AT TIME ZONE 'UTC')",
+                    [version, name + " (record repaired)"],
+                )
         return todo
 
     def _migrate(self, pending: Sequence[tuple[int, str, str]]) -> None:
@@ -288,15 +325,20 @@ class Store:
                     try:
                         self.con.execute(sql)
                     except duckdb.Error as exc:
-                        raise StoreError(f"cannot bring the store {self.path} to schema version {version} ({name}): "
-                                         f"{_first_line(str(exc)).removeprefix('Invalid Input Error: ')}; the store "
-                                         f"was not changed") from None
+                        raise StoreError(
+                            f"cannot bring the store {self.path} to schema version {version} ({name}): "
+                            f"{_first_line(str(exc)).removeprefix('Invalid Input Error: ')}; the store "
+                            f"was not changed"
+                        ) from None
                     self.con.execute(
-                        "INSERT INTO schema_migrations VALUES (?, ?, now() AT TIME ZONE 'UTC')", [version, name]
+                        "INSERT INTO schema_migrations VALUES (?, ?, now() AT TIME ZONE 'UTC')",
+                        [version, name],
                     )
         except duckdb.Error as exc:
-            raise StoreError(f"cannot bring the store {self.path} up to schema version {SCHEMA_VERSION}: "
-                             f"{_first_line(str(exc))}") from None
+            raise StoreError(
+                f"cannot bring the store {self.path} up to schema version {SCHEMA_VERSION}: "
+                f"{_first_line(str(exc))}"
+            ) from None
 
     def one(self, sql: str, params: Sequence[Any] = ()) -> tuple | None:
         """First row of a query (or ``None``), with the result fully consumed."""
@@ -325,8 +367,10 @@ class Store:
             except duckdb.Error:
                 pass  # a failed commit or a lost connection already ended the transaction
             if isinstance(exc, duckdb.Error):
-                raise StoreError(f"could not write to the store {self.path}: {_first_line(str(exc))}; "
-                                 f"nothing was changed") from exc
+                raise StoreError(
+                    f"could not write to the store {self.path}: {_first_line(str(exc))}; "
+                    f"nothing was changed"
+                ) from exc
             raise
         else:
             try:
@@ -336,8 +380,10 @@ class Store:
                     con.execute("ROLLBACK")
                 except duckdb.Error:
                     pass
-                raise StoreError(f"could not write to the store {self.path} ({_first_line(str(exc))}; disk full?): "
-                                 f"nothing was changed") from exc
+                raise StoreError(
+                    f"could not write to the store {self.path} ({_first_line(str(exc))}; disk full?): "
+                    f"nothing was changed"
+                ) from exc
 
     def close(self) -> None:
         """Close the connection (safe to call twice)."""
@@ -361,8 +407,10 @@ class Store:
         try:
             yield self
         except (duckdb.IOException, duckdb.InternalException, duckdb.SerializationException) as exc:
-            raise StoreError(f"cannot read the store {self.path}: {_first_line(str(exc))} (a damaged file, e.g. "
-                             f"cut short: restore it from a backup)") from exc
+            raise StoreError(
+                f"cannot read the store {self.path}: {_first_line(str(exc))} (a damaged file, e.g. "
+                f"cut short: restore it from a backup)"
+            ) from exc
         finally:
             with self._lock:
                 self._depth -= 1
@@ -396,8 +444,14 @@ class Store:
             "SELECT site_id, name, lat, lon, depth_m, notes FROM sites WHERE name = ?", [name]
         )
         if row is None:
-            known = [r[0] for r in self.con.execute("SELECT name FROM sites ORDER BY name").fetchall()]
-            hint = f"; sites in {self.path}: {', '.join(known)}" if known else f"; {self.path} holds no site yet"
+            known = [
+                r[0] for r in self.con.execute("SELECT name FROM sites ORDER BY name").fetchall()
+            ]
+            hint = (
+                f"; sites in {self.path}: {', '.join(known)}"
+                if known
+                else f"; {self.path} holds no site yet"
+            )
             raise DataError(f"unknown site {name!r}{hint}")
         return dict(zip(("site_id", "name", "lat", "lon", "depth_m", "notes"), row))
 
@@ -405,7 +459,8 @@ class Store:
     def datasets(self, site: str | None = None) -> pd.DataFrame:
         """Datasets (one row each, forecasts one per issue) with their span and sample count."""
         where, params = ("WHERE s.name = ?", [site]) if site else ("", [])
-        df = self.con.execute(f"""
+        df = self.con.execute(
+            f"""
             SELECT s.name AS site, d.dataset_id, d.name AS dataset, d.kind, d.provider, d.issued,
                    d.step_s / 3600.0 AS step_h, min(x.time) AS start, max(x.time) AS "end",
                    count(x.time) AS n_samples
@@ -413,14 +468,22 @@ class Store:
             LEFT JOIN samples x ON x.dataset_id = d.dataset_id
             {where}
             GROUP BY ALL ORDER BY s.name, d.kind, d.name, d.issued
-        """, params).df()
+        """,
+            params,
+        ).df()
         for col in ("issued", "start", "end"):
             df[col] = pd.to_datetime(df[col]).dt.tz_localize("UTC")
         return df
 
     @_reads
-    def resolve_dataset(self, site: str, *, kind: str | None = None, dataset: str | None = None,
-                        issued: str | pd.Timestamp | None = None) -> dict[str, Any]:
+    def resolve_dataset(
+        self,
+        site: str,
+        *,
+        kind: str | None = None,
+        dataset: str | None = None,
+        issued: str | pd.Timestamp | None = None,
+    ) -> dict[str, Any]:
         """The one dataset a request means (with its site's row under ``"site"``), or a
         :class:`DataError` that lists the choices.
 
@@ -433,15 +496,21 @@ class Store:
             raise DataError(f"unknown kind {kind!r}: one of {', '.join(KINDS)}")
         rows = self.con.execute(
             "SELECT dataset_id, name, kind, provider, issued, step_s FROM datasets WHERE site_id = ?"
-            " ORDER BY issued NULLS FIRST, member DESC NULLS LAST", [info["site_id"]]  # an ensemble: member 0 last
+            " ORDER BY issued NULLS FIRST, member DESC NULLS LAST",
+            [info["site_id"]],  # an ensemble: member 0 last
         ).fetchall()
-        cands = [dict(zip(("dataset_id", "name", "kind", "provider", "issued", "step_s"), r)) for r in rows]
+        cands = [
+            dict(zip(("dataset_id", "name", "kind", "provider", "issued", "step_s"), r))
+            for r in rows
+        ]
         if dataset is not None:
             cands = [c for c in cands if c["name"] == dataset]
         cands = [c for c in cands if (c["kind"] == kind if kind else c["kind"] in OBSERVED_KINDS)]
         if not cands:
             have = ", ".join(sorted({f"{r[2]} '{r[1]}'" for r in rows})) or "nothing"
-            want = " ".join(x for x in (kind or "hindcast/measured", f"'{dataset}'" if dataset else "") if x)
+            want = " ".join(
+                x for x in (kind or "hindcast/measured", f"'{dataset}'" if dataset else "") if x
+            )
             raise DataError(f"site {site!r} has no {want} dataset (it has: {have})")
         if any(c["kind"] == "forecast" for c in cands):
             if issued is None or str(issued) == "latest":
@@ -450,27 +519,43 @@ class Store:
                 t = utc_naive(issued)
                 older = [c for c in cands if c["issued"] is not None and c["issued"] <= t]
                 if not older:
-                    raise DataError(f"site {site!r} has no forecast issued at or before {t.isoformat()}Z")
+                    raise DataError(
+                        f"site {site!r} has no forecast issued at or before {t.isoformat()}Z"
+                    )
                 chosen = [older[-1]]
             cands = chosen
         if len(cands) > 1:
             names = ", ".join(f"{c['kind']} '{c['name']}'" for c in cands)
-            raise DataError(f"site {site!r} has several datasets ({names}): choose one with kind= or dataset=")
+            raise DataError(
+                f"site {site!r} has several datasets ({names}): choose one with kind= or dataset="
+            )
         return cands[0] | {"site": info}
 
     # -- reading ---------------------------------------------------------------------------
 
     def _present_variables(self, dataset_id: int) -> list[str]:
         counts = self.one(
-            "SELECT " + ", ".join(f"count({v})" for v in CANONICAL)
-            + " FROM samples WHERE dataset_id = ?", [dataset_id]
+            "SELECT "
+            + ", ".join(f"count({v})" for v in CANONICAL)
+            + " FROM samples WHERE dataset_id = ?",
+            [dataset_id],
         )
         return [v for v, n in zip(CANONICAL, counts) if n]
 
     @_reads
-    def series(self, site: str, variables: Sequence[str] | None = None, start: Any = None, end: Any = None,
-               *, kind: str | None = None, dataset: str | None = None, issued: Any = None,
-               regular: bool = True, qc: bool = True) -> pd.DataFrame:
+    def series(
+        self,
+        site: str,
+        variables: Sequence[str] | None = None,
+        start: Any = None,
+        end: Any = None,
+        *,
+        kind: str | None = None,
+        dataset: str | None = None,
+        issued: Any = None,
+        regular: bool = True,
+        qc: bool = True,
+    ) -> pd.DataFrame:
         """A site's series as a DataFrame on a UTC DatetimeIndex named ``time``.
 
         Parameters
@@ -491,8 +576,16 @@ class Store:
         ds = self.resolve_dataset(site, kind=kind, dataset=dataset, issued=issued)
         return self._series_of(ds, site, variables, start, end, regular, qc)
 
-    def _series_of(self, ds: dict[str, Any], site: str, variables: Sequence[str] | None, start: Any, end: Any,
-                   regular: bool, qc: bool) -> pd.DataFrame:
+    def _series_of(
+        self,
+        ds: dict[str, Any],
+        site: str,
+        variables: Sequence[str] | None,
+        start: Any,
+        end: Any,
+        regular: bool,
+        qc: bool,
+    ) -> pd.DataFrame:
         """:meth:`series` of one resolved dataset row."""
         present = self._present_variables(ds["dataset_id"])
         if variables is None:
@@ -501,13 +594,18 @@ class Store:
             variables = list(variables)
             unknown = [v for v in variables if v not in VARIABLES]
             if unknown:
-                raise DataError(f"unknown variable(s) {', '.join(unknown)}: canonical ones are {', '.join(CANONICAL)}")
+                raise DataError(
+                    f"unknown variable(s) {', '.join(unknown)}: canonical ones are {', '.join(CANONICAL)}"
+                )
             lacking = [v for v in variables if v not in present]
             if lacking:
-                raise DataError(f"site {site!r} ({ds['kind']} '{ds['name']}') has no {', '.join(lacking)}; "
-                                f"it has {', '.join(present) or 'no values'}")
+                raise DataError(
+                    f"site {site!r} ({ds['kind']} '{ds['name']}') has no {', '.join(lacking)}; "
+                    f"it has {', '.join(present) or 'no values'}"
+                )
         cols = ", ".join(
-            (f"CASE WHEN {VARIABLES[v].qc_sql(v)} THEN {v} END AS {v}" if qc else v) for v in variables
+            (f"CASE WHEN {VARIABLES[v].qc_sql(v)} THEN {v} END AS {v}" if qc else v)
+            for v in variables
         )
         sql = f"SELECT time{', ' if cols else ''}{cols} FROM samples WHERE dataset_id = ?"
         params: list[Any] = [ds["dataset_id"]]
@@ -525,18 +623,30 @@ class Store:
             df = regularize(df, pd.Timedelta(seconds=ds["step_s"]))
         info = ds["site"]
         df.attrs = {
-            "site": site, "dataset": ds["name"], "kind": ds["kind"],
-            "issued": None if ds["issued"] is None else pd.Timestamp(ds["issued"]).tz_localize("UTC"),
+            "site": site,
+            "dataset": ds["name"],
+            "kind": ds["kind"],
+            "issued": None
+            if ds["issued"] is None
+            else pd.Timestamp(ds["issued"]).tz_localize("UTC"),
             "step_h": (ds["step_s"] or np.nan) / 3600.0,
-            "start": df.index[0] if len(df) else None, "end": df.index[-1] if len(df) else None,
-            "lat": info["lat"], "lon": info["lon"],
+            "start": df.index[0] if len(df) else None,
+            "end": df.index[-1] if len(df) else None,
+            "lat": info["lat"],
+            "lon": info["lon"],
             "units": {v: VARIABLES[v].units for v in variables},
         }
         return df
 
     @_reads
-    def dataset(self, site: str, variables: Sequence[str] | None = None, start: Any = None, end: Any = None,
-                **kwargs: Any) -> "xr.Dataset":
+    def dataset(
+        self,
+        site: str,
+        variables: Sequence[str] | None = None,
+        start: Any = None,
+        end: Any = None,
+        **kwargs: Any,
+    ) -> xr.Dataset:
         """:meth:`series` as an xarray Dataset with CF attributes (time in UTC)."""
         import xarray as xr
 
@@ -547,12 +657,20 @@ class Store:
         ds = xr.Dataset.from_dataframe(frame)
         for v in ds.data_vars:
             var = VARIABLES[str(v)]
-            ds[v].attrs = {"standard_name": var.standard_name, "long_name": var.long_name, "units": var.units}
+            ds[v].attrs = {
+                "standard_name": var.standard_name,
+                "long_name": var.long_name,
+                "units": var.units,
+            }
         ds["time"].attrs = {"standard_name": "time", "long_name": "time (UTC)"}
         ds.attrs = {
-            "Conventions": "CF-1.8", "title": f"wxops series for site {attrs['site']}",
-            "site": attrs["site"], "dataset": attrs["dataset"], "kind": attrs["kind"],
-            "time_step_hours": attrs["step_h"], "source": "wxops store",
+            "Conventions": "CF-1.8",
+            "title": f"wxops series for site {attrs['site']}",
+            "site": attrs["site"],
+            "dataset": attrs["dataset"],
+            "kind": attrs["kind"],
+            "time_step_hours": attrs["step_h"],
+            "source": "wxops store",
         }
         if attrs.get("issued") is not None:
             ds.attrs["forecast_reference_time"] = attrs["issued"].strftime("%Y-%m-%dT%H:%M:%SZ")
@@ -570,49 +688,72 @@ class Store:
         df = df[df["kind"] == "forecast"]
         if dataset is not None:
             df = df[df["dataset"] == dataset]
-        out = (df.groupby(["dataset", "issued"], as_index=False, sort=False)
-               .agg(start=("start", "min"), end=("end", "max"), step_h=("step_h", "min"),
-                    n_steps=("n_samples", "max"), members=("dataset_id", "size")))
+        out = df.groupby(["dataset", "issued"], as_index=False, sort=False).agg(
+            start=("start", "min"),
+            end=("end", "max"),
+            step_h=("step_h", "min"),
+            n_steps=("n_samples", "max"),
+            members=("dataset_id", "size"),
+        )
         out = out.assign(horizon_h=(out["end"] - out["issued"]).dt.total_seconds() / 3600.0)
         return out.sort_values("issued").reset_index(drop=True)
 
     @_reads
-    def forecast_members(self, site: str, issued: Any, variables: Sequence[str] | None = None,
-                         dataset: str | None = None, qc: bool = True) -> list[pd.DataFrame]:
+    def forecast_members(
+        self,
+        site: str,
+        issued: Any,
+        variables: Sequence[str] | None = None,
+        dataset: str | None = None,
+        qc: bool = True,
+    ) -> list[pd.DataFrame]:
         """Every member of one forecast issue (the issue at or before ``issued``; ``latest``), each as
         :meth:`series` returns it, in member order (one frame for a deterministic forecast)."""
         ds = self.resolve_dataset(site, kind="forecast", dataset=dataset, issued=issued)
         rows = self.con.execute(
             "SELECT dataset_id, member FROM datasets WHERE site_id = ? AND name = ? AND issued = ? "
-            "AND kind = 'forecast' ORDER BY member NULLS FIRST", [ds["site"]["site_id"], ds["name"], ds["issued"]]
+            "AND kind = 'forecast' ORDER BY member NULLS FIRST",
+            [ds["site"]["site_id"], ds["name"], ds["issued"]],
         ).fetchall()
         out = []
         for dataset_id, member in rows:
-            f = self._series_of(ds | {"dataset_id": dataset_id}, site, variables, None, None, True, qc)
+            f = self._series_of(
+                ds | {"dataset_id": dataset_id}, site, variables, None, None, True, qc
+            )
             f.attrs["member"] = member
             out.append(f)
         return out
 
     @_reads
-    def forecast_archive(self, site: str, variables: Sequence[str] | None = None,
-                         dataset: str | None = None, qc: bool = True) -> pd.DataFrame:
+    def forecast_archive(
+        self,
+        site: str,
+        variables: Sequence[str] | None = None,
+        dataset: str | None = None,
+        qc: bool = True,
+    ) -> pd.DataFrame:
         """Every archived forecast value of a site, long by issue: ``issued``, ``time``, ``lead_h`` and variables."""
         info = self.site(site)
         asked = variables is not None
         variables = list(variables or CANONICAL)
-        cols = ", ".join((f"CASE WHEN {VARIABLES[v].qc_sql('x.' + v)} THEN x.{v} END AS {v}" if qc else f"x.{v}")
-                         for v in variables)
+        cols = ", ".join(
+            (f"CASE WHEN {VARIABLES[v].qc_sql('x.' + v)} THEN x.{v} END AS {v}" if qc else f"x.{v}")
+            for v in variables
+        )
         params: list[Any] = [info["site_id"]]
         extra = ""
         if dataset is not None:
             extra = " AND d.name = ?"
             params.append(dataset)
-        df = self.con.execute(f"""
+        df = self.con.execute(
+            f"""
             SELECT d.issued, d.member, x.time, date_diff('second', d.issued, x.time) / 3600.0 AS lead_h, {cols}
             FROM samples x JOIN datasets d USING (dataset_id)
             WHERE d.site_id = ? AND d.kind = 'forecast'{extra}
             ORDER BY d.issued, d.member NULLS FIRST, x.time
-        """, params).df()
+        """,
+            params,
+        ).df()
         for c in ("issued", "time"):
             df[c] = pd.to_datetime(df[c]).dt.tz_localize("UTC")
         return df if asked else df.dropna(axis=1, how="all")

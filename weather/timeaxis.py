@@ -21,7 +21,9 @@ def as_utc(t: Any) -> pd.Timestamp:
         ts = pd.Timestamp(t)
     except (ValueError, TypeError, OverflowError):
         shown = str(t) if len(str(t)) <= 40 else str(t)[:37] + "..."
-        raise InputError(f"{shown!r} is not a time (ISO 8601, e.g. 2020-01-31 or 2020-01-31T12:00Z)") from None
+        raise InputError(
+            f"{shown!r} is not a time (ISO 8601, e.g. 2020-01-31 or 2020-01-31T12:00Z)"
+        ) from None
 
     return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
 

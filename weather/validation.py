@@ -29,8 +29,17 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, ValidationError
 # show lives in errors: the CLI's option checks need it without loading pydantic
 from wxops.weather.errors import ConfigError, show
 
-__all__ = ["Schema", "Problems", "validate", "show", "dotted", "FiniteFloat", "PositiveFloat",
-           "NonNegativeFloat", "finite"]
+__all__ = [
+    "Schema",
+    "Problems",
+    "validate",
+    "show",
+    "dotted",
+    "FiniteFloat",
+    "PositiveFloat",
+    "NonNegativeFloat",
+    "finite",
+]
 
 M = TypeVar("M", bound=BaseModel)
 
@@ -62,8 +71,9 @@ NonNegativeFloat = Annotated[float, AfterValidator(finite), AfterValidator(_non_
 class Schema(BaseModel):
     """Base of every configuration schema: unknown keys are errors, values are not coerced."""
 
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True,
-                              arbitrary_types_allowed=True)
+    model_config = ConfigDict(
+        extra="forbid", strict=True, frozen=True, arbitrary_types_allowed=True
+    )
 
 
 def dotted(loc: tuple[Any, ...]) -> str:
@@ -86,9 +96,19 @@ def _message(err: dict[str, Any], model: type[BaseModel]) -> str:
         return "unknown field" + (f" (known: {', '.join(known)})" if known else "")
     msg = str(err["msg"])
     if msg.startswith("Value error, "):
-        msg = msg[len("Value error, "):]
-    if kind in {"float_type", "int_type", "string_type", "bool_type", "dict_type", "list_type",
-                "model_type", "float_parsing", "int_parsing", "int_from_float"}:
+        msg = msg[len("Value error, ") :]
+    if kind in {
+        "float_type",
+        "int_type",
+        "string_type",
+        "bool_type",
+        "dict_type",
+        "list_type",
+        "model_type",
+        "float_parsing",
+        "int_parsing",
+        "int_from_float",
+    }:
         msg = f"{msg.lower()} (got {show(err.get('input'))})"
     return msg
 
@@ -139,8 +159,9 @@ class Problems:
         """Record ``path: message`` (``path`` dotted, e.g. ``activity[2].after``)."""
         self.items.append(f"{path}: {message}" if path else message)
 
-    def extend_from(self, exc: ValidationError, model: type[BaseModel],
-                    prefix: tuple[Any, ...] = ()) -> None:
+    def extend_from(
+        self, exc: ValidationError, model: type[BaseModel], prefix: tuple[Any, ...] = ()
+    ) -> None:
         """Add every error of a pydantic ValidationError, with dotted paths."""
         for err in exc.errors(include_url=False):
             loc = tuple(prefix) + tuple(p for p in err["loc"] if not _is_union_tag(p))
@@ -155,8 +176,10 @@ class Problems:
     def error(self) -> ConfigError:
         """The one ConfigError: a summary line, then one problem per line."""
         n = len(self.items)
-        return ConfigError(f"{n} problem{'s' if n != 1 else ''} in {self.what} {self.where}:\n  "
-                           + "\n  ".join(self.items))
+        return ConfigError(
+            f"{n} problem{'s' if n != 1 else ''} in {self.what} {self.where}:\n  "
+            + "\n  ".join(self.items)
+        )
 
     def raise_if_any(self) -> None:
         if self.items:
@@ -168,8 +191,14 @@ def _is_union_tag(part: Any) -> bool:
     return isinstance(part, str) and ("[" in part or part in {"float", "int", "str", "bool"})
 
 
-def validate(model: type[M], data: Any, *, what: str, where: str | Path | None,
-             problems: Problems | None = None) -> M | None:
+def validate(
+    model: type[M],
+    data: Any,
+    *,
+    what: str,
+    where: str | Path | None,
+    problems: Problems | None = None,
+) -> M | None:
     """Validate parsed TOML ``data`` against ``model``.
 
     Parameters

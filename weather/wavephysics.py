@@ -112,6 +112,7 @@ def tp_from_tz_auto_gamma(tz_s, hs_m, *, iterations: int = 30):
 
 # --- largest wave in a stationary sea state (RP-H103 2.2.8.1; METHODS 4) ---
 
+
 def n_waves(duration_h: float, tz_s: float) -> float:
     """Number of wave maxima ``N = t / Tz`` in ``duration_h`` hours [-]."""
     return duration_h * 3600.0 / tz_s

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import optimize, special
+
 from wxops.weather.choices import WEIBULL_METHODS as METHODS  # defined once, light for the CLI
 from wxops.weather.errors import DataError, InputError
 
@@ -76,12 +77,19 @@ class WeibullFit:
         return weibull_mean(self.scale_h, self.shape)
 
     def cdf(self, t):
-        return 1.0 - np.exp(-(np.asarray(t, dtype=float) / self.scale_h) ** self.shape)
+        return 1.0 - np.exp(-((np.asarray(t, dtype=float) / self.scale_h) ** self.shape))
 
     def as_dict(self) -> dict:
-        return {"scale_h": self.scale_h, "shape": self.shape, "ks": self.ks,
-                "ks_critical": self.ks_critical, "supported": self.supported,
-                "method": self.method, "n": self.n, "n_censored": self.n_censored}
+        return {
+            "scale_h": self.scale_h,
+            "shape": self.shape,
+            "ks": self.ks,
+            "ks_critical": self.ks_critical,
+            "supported": self.supported,
+            "method": self.method,
+            "n": self.n,
+            "n_censored": self.n_censored,
+        }
 
 
 def weibull_mean(scale_h: float, shape: float) -> float:
@@ -103,7 +111,7 @@ def ks_statistic(t: np.ndarray, scale_h: float, shape: float) -> float:
     """Kolmogorov-Smirnov distance of the sample ``t`` to the Weibull CDF."""
     t = np.sort(np.asarray(t, dtype=float))
     n = t.size
-    F = 1.0 - np.exp(-(t / scale_h) ** shape)
+    F = 1.0 - np.exp(-((t / scale_h) ** shape))
     i = np.arange(1, n + 1)
     return float(max(np.max(i / n - F), np.max(F - (i - 1) / n)))
 
@@ -154,7 +162,7 @@ def _newton(lx: np.ndarray, r: int, s_unc: float) -> float | None:
         w = np.exp(b * lx)
         s0, s1, s2 = w.sum(), np.dot(w, lx), np.dot(w, lx2)
         g = r / b + s_unc - r * s1 / s0
-        dg = -r / b ** 2 - r * (s2 * s0 - s1 * s1) / s0 ** 2
+        dg = -r / b**2 - r * (s2 * s0 - s1 * s1) / s0**2
         step = g / dg
         nb = b - step
         if not np.isfinite(nb) or nb <= 0:
@@ -207,8 +215,9 @@ def fit_weibull(durations_h, censored=None, *, method: str = "mle") -> WeibullFi
         if np.ptp(t) == 0:
             raise DataError("all durations are equal: the Weibull shape is undefined")
         scale, shape = _mle(t, c)
-    return WeibullFit(scale, shape, ks_statistic(tu, scale, shape), method, int(tu.size),
-                      int(c.sum()))
+    return WeibullFit(
+        scale, shape, ks_statistic(tu, scale, shape), method, int(tu.size), int(c.sum())
+    )
 
 
 # ------------------------------------------------------------- 8.5.2.4 - 8.5.2.6
@@ -228,8 +237,9 @@ def lambda_fraction(t_prime, scale_h: float, shape: float):
     return special.gammainc(a, (np.asarray(t_prime, dtype=float) / scale_h) ** shape)
 
 
-def duration_functions(durations_h, t_prime_h, *, fit: WeibullFit | None, p_calm: float,
-                       n_calm: int) -> dict:
+def duration_functions(
+    durations_h, t_prime_h, *, fit: WeibullFit | None, p_calm: float, n_calm: int
+) -> dict:
     """The functions of RP-H103 8.5.2.5-8.5.2.6 at ``t'``, fitted and empirical side by side.
 
     Parameters
@@ -261,9 +271,12 @@ def duration_functions(durations_h, t_prime_h, *, fit: WeibullFit | None, p_calm
     lam_e = float(short.sum() / t.sum()) if t.size else nan
     return {
         "t_prime_h": tp,
-        "lambda_fit": lam, "lambda_emp": lam_e,
-        "p_calm_longer_fit": p_calm * (1.0 - lam), "p_calm_longer_emp": p_calm * (1.0 - lam_e),
-        "n_shorter_fit": F * n_calm, "n_shorter_emp": int(short.size),
+        "lambda_fit": lam,
+        "lambda_emp": lam_e,
+        "p_calm_longer_fit": p_calm * (1.0 - lam),
+        "p_calm_longer_emp": p_calm * (1.0 - lam_e),
+        "n_shorter_fit": F * n_calm,
+        "n_shorter_emp": int(short.size),
         "tau_shorter_h_fit": pm / F if F > 0 else nan,
         "tau_shorter_h_emp": float(short.mean()) if short.size else nan,
     }
@@ -297,4 +310,3 @@ def graham_fit(f_hs, tau_c_h) -> tuple[float, float]:
     if slope >= 0:
         return float("nan"), float("nan")
     return float(np.exp(icpt)), float(-1.0 / slope)
-

@@ -19,7 +19,7 @@ durations equal, Newton not converging) fall back to
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -32,8 +32,11 @@ __all__ = ["fit_weibull_groups"]
 def _concat(arrays: Sequence[np.ndarray], dtype) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     sizes = np.array([a.size for a in arrays], dtype=np.int64)
     starts = np.concatenate(([0], np.cumsum(sizes)[:-1]))
-    cat = np.concatenate([np.asarray(a, dtype=dtype) for a in arrays]) if len(arrays) else \
-        np.array([], dtype=dtype)
+    cat = (
+        np.concatenate([np.asarray(a, dtype=dtype) for a in arrays])
+        if len(arrays)
+        else np.array([], dtype=dtype)
+    )
     return cat, starts, sizes
 
 
@@ -53,9 +56,10 @@ def _ks_sorted(v, n_unc, grp, starts, sizes, scale, shape) -> np.ndarray:
     per-sample statistic.
     """
     N = _gsum(n_unc.astype(float), starts, sizes)
-    cum = np.cumsum(n_unc) - np.repeat(np.cumsum(n_unc)[np.maximum(starts - 1, 0)] *
-                                       (starts > 0), sizes)
-    F = 1.0 - np.exp(-(v / scale[grp]) ** shape[grp])
+    cum = np.cumsum(n_unc) - np.repeat(
+        np.cumsum(n_unc)[np.maximum(starts - 1, 0)] * (starts > 0), sizes
+    )
+    F = 1.0 - np.exp(-((v / scale[grp]) ** shape[grp]))
     Ng = np.maximum(N[grp], 1)
     d = np.maximum(cum / Ng - F, F - (cum - n_unc) / Ng)
     d = np.where(n_unc > 0, d, -np.inf)
@@ -73,7 +77,7 @@ def _newton_groups(v, n_all, n_unc, grp, starts, sizes):
     s_unc = _gsum(n_unc * lx, starts, sizes)
     n = np.maximum(_gsum(n_all, starts, sizes), 1)
     m1 = _gsum(n_all * lx, starts, sizes) / n
-    var = _gsum(n_all * lx * lx, starts, sizes) / n - m1 ** 2
+    var = _gsum(n_all * lx * lx, starts, sizes) / n - m1**2
     with np.errstate(divide="ignore", invalid="ignore"):
         b = 1.2825 / np.sqrt(np.maximum(var, 0))
     ok = np.isfinite(b) & (r >= 2)
@@ -82,11 +86,14 @@ def _newton_groups(v, n_all, n_unc, grp, starts, sizes):
     done = ~ok
     for _ in range(50):  # iterations, each over all groups at once
         w = np.exp(b[grp] * lx)
-        s0, s1, s2 = _gsum(n_all * w, starts, sizes), _gsum(a1 * w, starts, sizes), \
-            _gsum(a2 * w, starts, sizes)
+        s0, s1, s2 = (
+            _gsum(n_all * w, starts, sizes),
+            _gsum(a1 * w, starts, sizes),
+            _gsum(a2 * w, starts, sizes),
+        )
         with np.errstate(divide="ignore", invalid="ignore"):
             g = r / b + s_unc - r * s1 / s0
-            dg = -r / b ** 2 - r * (s2 * s0 - s1 * s1) / s0 ** 2
+            dg = -r / b**2 - r * (s2 * s0 - s1 * s1) / s0**2
             nb = b - g / dg
         bad = ~np.isfinite(nb) | (nb <= 0)
         nb = np.where(bad, np.where(g / dg > 0, b / 2, b * 2), nb)
@@ -138,18 +145,22 @@ def _lsq_groups(t, grp, starts, sizes):
     x, y = np.log(ts), np.log(-np.log1p(-F))
     nn = np.maximum(sizes, 1)
     mx, my = _gsum(x, starts, sizes) / nn, _gsum(y, starts, sizes) / nn
-    sxx = _gsum(x * x, starts, sizes) - nn * mx ** 2
+    sxx = _gsum(x * x, starts, sizes) - nn * mx**2
     sxy = _gsum(x * y, starts, sizes) - nn * mx * my
     with np.errstate(divide="ignore", invalid="ignore"):
         b = sxy / sxx
         scale = np.exp(-(my - b * mx) / b)
-    ok = (sizes >= 2) & (sxx > 1e-12 * np.maximum(1.0, nn * mx ** 2)) & np.isfinite(scale)
+    ok = (sizes >= 2) & (sxx > 1e-12 * np.maximum(1.0, nn * mx**2)) & np.isfinite(scale)
     return scale, b, ok
 
 
-def fit_weibull_groups(durations: Sequence[np.ndarray], censored: Sequence[np.ndarray],
-                       method: str = "mle", *, unit: float | None = None
-                       ) -> list[WeibullFit | None]:
+def fit_weibull_groups(
+    durations: Sequence[np.ndarray],
+    censored: Sequence[np.ndarray],
+    method: str = "mle",
+    *,
+    unit: float | None = None,
+) -> list[WeibullFit | None]:
     """Fit each group ``(durations[k], censored[k])`` as :func:`fit_weibull` would.
 
     ``unit`` [h]: when every duration is a whole multiple of it (samples mode:
@@ -178,13 +189,22 @@ def fit_weibull_groups(durations: Sequence[np.ndarray], censored: Sequence[np.nd
         red = np.minimum(starts, v.size - 1)
         ok &= (np.maximum.reduceat(v, red) > np.minimum.reduceat(v, red)) & (sizes > 0)
     ok &= nu >= 2
-    ks = _ks_sorted(v, n_unc, grp, starts, sizes, np.where(ok, scale, 1.0),
-                    np.where(ok, shape, 1.0))
+    ks = _ks_sorted(
+        v, n_unc, grp, starts, sizes, np.where(ok, scale, 1.0), np.where(ok, shape, 1.0)
+    )
     out: list[WeibullFit | None] = []
     for k in range(G):
         if ok[k]:
-            out.append(WeibullFit(float(scale[k]), float(shape[k]), float(ks[k]), method,
-                                  int(nu[k]), int(cs[k].sum())))
+            out.append(
+                WeibullFit(
+                    float(scale[k]),
+                    float(shape[k]),
+                    float(ks[k]),
+                    method,
+                    int(nu[k]),
+                    int(cs[k].sum()),
+                )
+            )
             continue
         try:  # the few degenerate groups: the scalar path decides (and explains)
             out.append(fit_weibull(ts[k], cs[k], method=method))

@@ -29,7 +29,7 @@ on the reversed array), so the remaining calm run at ``t`` is
 from __future__ import annotations
 
 import math
-from typing import Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 import pandas as pd
@@ -38,8 +38,14 @@ from wxops.weather.criteria import Criterion
 from wxops.weather.errors import InputError
 from wxops.weather.events import Prepared, prepare
 from wxops.weather.kernels import next_index, run_remaining, runs
-from wxops.weather.periods import (BASIS_KEYS, PeriodCells, by_list, criteria_list, period_cells,
-                                 year_groups)
+from wxops.weather.periods import (
+    BASIS_KEYS,
+    PeriodCells,
+    by_list,
+    criteria_list,
+    period_cells,
+    year_groups,
+)
 from wxops.weather.seasons import Calendar, Period, spread
 
 __all__ = ["window_table", "window_arrays", "parse_durations"]
@@ -53,8 +59,9 @@ def parse_durations(spec: str | Iterable[float]) -> list[float]:
         try:
             d = float(s)
         except (TypeError, ValueError):
-            raise InputError(f"duration {s!r} is not a number of hours "
-                             "(write e.g. --durations 6,12,24)") from None
+            raise InputError(
+                f"duration {s!r} is not a number of hours (write e.g. --durations 6,12,24)"
+            ) from None
         if not math.isfinite(d) or d <= 0:
             raise InputError(f"duration {s!r} h must be a positive number of hours")
         out.append(d)
@@ -76,8 +83,8 @@ def window_arrays(prep: Prepared, n_steps: int, base: dict | None = None) -> dic
         base = {} if base is None else base
         t = np.arange(holds.size, dtype=np.int32 if holds.size < 2**31 - 1 else np.int64)
         base["t"] = t
-        base["seg_end"] = next_index(~known)          # first unknown step at or after t
-        base["remaining"] = run_remaining(holds)      # calm run left at t (0 when not calm)
+        base["seg_end"] = next_index(~known)  # first unknown step at or after t
+        base["remaining"] = run_remaining(holds)  # calm run left at t (0 when not calm)
     t, seg_end, remaining = base["t"], base["seg_end"], base["remaining"]
     begins = remaining >= n_steps
     eligible = known & (t + n_steps <= seg_end)
@@ -85,8 +92,7 @@ def window_arrays(prep: Prepared, n_steps: int, base: dict | None = None) -> dic
     ok = known & (nb < seg_end)
     wait = nb - t
     wait[~ok] = -1
-    return {"begins": begins, "eligible": eligible, "wait_steps": wait,
-            "censored": known & ~ok}
+    return {"begins": begins, "eligible": eligible, "wait_steps": wait, "censored": known & ~ok}
 
 
 _HIST_MAX = 20_000_000  # cells x wait values above which the histogram is not worth it
@@ -131,8 +137,15 @@ def _hist_stats(h: np.ndarray) -> tuple[int, float, float, float]:
     return n, float(np.dot(h, vals) / n), out[0], out[1]
 
 
-def _period_rows(prep: Prepared, arrs: dict, n_steps: int, d_h: float, pc: PeriodCells,
-                 run_cell: np.ndarray, run_len: np.ndarray) -> list[dict]:
+def _period_rows(
+    prep: Prepared,
+    arrs: dict,
+    n_steps: int,
+    d_h: float,
+    pc: PeriodCells,
+    run_cell: np.ndarray,
+    run_len: np.ndarray,
+) -> list[dict]:
     cal = pc.cal
     dt = prep.dt_h
     begins, elig = arrs["begins"], arrs["eligible"]
@@ -170,26 +183,40 @@ def _period_rows(prep: Prepared, arrs: dict, n_steps: int, d_h: float, pc: Perio
             notes.append(f"no step of the period has {d_h:g} h of data ahead")
         if n_w == 0:
             notes.append("no uncensored wait in period")
-        rows.append({
-            "criterion": prep.criterion.text, "period": p.name, "duration_h": d_h,
-            "n_steps": n_steps,
-            "p_window": nb / ne if ne else np.nan,
-            "wait_mean_h": float(mean_s * dt),
-            "wait_p50_h": float(p50 * dt), "wait_p90_h": float(p90 * dt),
-            "n_windows": int(cm[long_cell].sum()), "censored": int(cc[cm].sum()),
-            "n_eligible": ne, "n_waits": int(n_w),
-            "p_year_with_window": float((n_b > 0).mean()) if ny else np.nan,
-            "n_years": int(ny),
-            "p_window_p10": q10, "p_window_p50": q50, "p_window_p90": q90,
-            "note": "; ".join(notes),
-        })
+        rows.append(
+            {
+                "criterion": prep.criterion.text,
+                "period": p.name,
+                "duration_h": d_h,
+                "n_steps": n_steps,
+                "p_window": nb / ne if ne else np.nan,
+                "wait_mean_h": float(mean_s * dt),
+                "wait_p50_h": float(p50 * dt),
+                "wait_p90_h": float(p90 * dt),
+                "n_windows": int(cm[long_cell].sum()),
+                "censored": int(cc[cm].sum()),
+                "n_eligible": ne,
+                "n_waits": int(n_w),
+                "p_year_with_window": float((n_b > 0).mean()) if ny else np.nan,
+                "n_years": int(ny),
+                "p_window_p10": q10,
+                "p_window_p50": q50,
+                "p_window_p90": q90,
+                "note": "; ".join(notes),
+            }
+        )
     return rows
 
 
-def window_table(df: pd.DataFrame, criteria: str | Criterion | Iterable[str | Criterion],
-                 durations_h: str | Iterable[float], *, by: str | Sequence[str] = "all",
-                 seasons: Sequence[Period | str] | None = None,
-                 max_gap_h: float = 6.0) -> pd.DataFrame:
+def window_table(
+    df: pd.DataFrame,
+    criteria: str | Criterion | Iterable[str | Criterion],
+    durations_h: str | Iterable[float],
+    *,
+    by: str | Sequence[str] = "all",
+    seasons: Sequence[Period | str] | None = None,
+    max_gap_h: float = 6.0,
+) -> pd.DataFrame:
     """Weather-window statistics, one row per criterion x duration x period (METHODS 2.5).
 
     Parameters
@@ -225,8 +252,7 @@ def window_table(df: pd.DataFrame, criteria: str | Criterion | Iterable[str | Cr
         for d in durs:
             n_steps = max(1, math.ceil(d / prep.dt_h - 1e-9))
             arrs = window_arrays(prep, n_steps, base)
-            rows += [r | basis for r in
-                     _period_rows(prep, arrs, n_steps, d, pc, run_cell, run_len)]
+            rows += [r | basis for r in _period_rows(prep, arrs, n_steps, d, pc, run_cell, run_len)]
     out = pd.DataFrame(rows)
     out = out[[c for c in out.columns if c != "note"] + ["note"]]
     out.attrs["by"] = by

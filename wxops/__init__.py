@@ -22,21 +22,41 @@ __version__ = "0.2.0.dev0"
 __all__ = [
     "__version__",
     # notebook API
-    "open", "Study", "Site", "Result",
+    "open",
+    "Study",
+    "Site",
+    "Result",
     # store and ingest
-    "Store", "ingest_files", "site_info",
+    "Store",
+    "ingest_files",
+    "site_info",
     # statistics (RP-H103 8.2, 8.5)
-    "parse_criterion", "persistence_table", "window_table", "return_levels",
+    "parse_criterion",
+    "persistence_table",
+    "window_table",
+    "return_levels",
     # operability (Tables 8-1, 8-2)
-    "LimitTable", "load_limit_table", "operability_series",
+    "LimitTable",
+    "load_limit_table",
+    "operability_series",
     # activities (8.5.3)
-    "load_network", "simulate", "summarise",
+    "load_network",
+    "simulate",
+    "summarise",
     # errors
-    "WxopsError", "InputError", "DataError", "ConfigError", "StoreError", "WxopsWarning",
+    "WxopsError",
+    "InputError",
+    "DataError",
+    "ConfigError",
+    "StoreError",
+    "WxopsWarning",
 ]
 
 _LAZY = {
-    "open": "wxops.api", "Study": "wxops.api", "Site": "wxops.api", "Result": "wxops.api",
+    "open": "wxops.api",
+    "Study": "wxops.api",
+    "Site": "wxops.api",
+    "Result": "wxops.api",
     "Store": "wxops.weather.store",
     "ingest_files": "wxops.weather.ingest",
     "site_info": "wxops.weather.info",
@@ -50,9 +70,12 @@ _LAZY = {
     "load_network": "wxops.activities.network",
     "simulate": "wxops.activities.simulate",
     "summarise": "wxops.activities.aggregate",
-    "WxopsError": "wxops.weather.errors", "InputError": "wxops.weather.errors",
-    "DataError": "wxops.weather.errors", "ConfigError": "wxops.weather.errors",
-    "StoreError": "wxops.weather.errors", "WxopsWarning": "wxops.weather.errors",
+    "WxopsError": "wxops.weather.errors",
+    "InputError": "wxops.weather.errors",
+    "DataError": "wxops.weather.errors",
+    "ConfigError": "wxops.weather.errors",
+    "StoreError": "wxops.weather.errors",
+    "WxopsWarning": "wxops.weather.errors",
 }
 
 

@@ -29,7 +29,7 @@ from typing import Any
 __all__ = ["open", "Study", "Site", "Result"]
 
 
-def open(db: str | Path) -> Study:  # noqa: A001 - the API's one entry point, as in xarray/duckdb
+def open(db: str | Path) -> Study:
     """Open a wxops store (a DuckDB file) for analysis.
 
     Parameters
@@ -94,22 +94,37 @@ class Site:
     name: str
     _cache: dict[tuple, Any] = field(default_factory=dict, repr=False)
 
-    def series(self, variables: Sequence[str] | None = None, *, dataset: str | None = None,
-               kind: str | None = None, start: Any = None, end: Any = None) -> Any:
+    def series(
+        self,
+        variables: Sequence[str] | None = None,
+        *,
+        dataset: str | None = None,
+        kind: str | None = None,
+        start: Any = None,
+        end: Any = None,
+    ) -> Any:
         """The site's regular UTC series (canonical names and units, NaN = missing)."""
         key = (tuple(variables or ()), dataset, kind, start, end)
         if key not in self._cache:
             store = self.study._store()
             try:
-                self._cache[key] = store.series(self.name, variables, start, end, kind=kind,
-                                                dataset=dataset)
+                self._cache[key] = store.series(
+                    self.name, variables, start, end, kind=kind, dataset=dataset
+                )
             finally:
                 store.close()
         return self._cache[key]
 
     # -- statistics (weather) -------------------------------------------------------------
-    def persistence(self, hs: Iterable[float] | None = None, criterion: str | Sequence[str] | None = None,
-                    *, by: str = "all", dataset: str | None = None, **options: Any) -> Result:
+    def persistence(
+        self,
+        hs: Iterable[float] | None = None,
+        criterion: str | Sequence[str] | None = None,
+        *,
+        by: str = "all",
+        dataset: str | None = None,
+        **options: Any,
+    ) -> Result:
         """Persistence statistics per criterion and period (RP-H103 8.5.2; docs/methods.md 2).
 
         ``options`` are those of :func:`wxops.weather.persistence.persistence_table`
@@ -119,33 +134,64 @@ class Site:
 
         df = self.series(dataset=dataset)
         table = persistence_table(df, _criteria(hs, criterion), by=by, **options)
-        return Result("persistence", f"persistence at {self.name}", table, df,
-                      fits=_weibull_fits(table), plots={"threshold": _threshold_plot})
+        return Result(
+            "persistence",
+            f"persistence at {self.name}",
+            table,
+            df,
+            fits=_weibull_fits(table),
+            plots={"threshold": _threshold_plot},
+        )
 
-    def windows(self, hs: Iterable[float] | None = None, criterion: str | Sequence[str] | None = None,
-                *, durations_h: Iterable[float] = (12, 24, 48), by: str = "all",
-                dataset: str | None = None, **options: Any) -> Result:
+    def windows(
+        self,
+        hs: Iterable[float] | None = None,
+        criterion: str | Sequence[str] | None = None,
+        *,
+        durations_h: Iterable[float] = (12, 24, 48),
+        by: str = "all",
+        dataset: str | None = None,
+        **options: Any,
+    ) -> Result:
         """Weather-window statistics per criterion, duration and period (docs/methods.md 2.5)."""
         from wxops.weather.windows import window_table
 
         df = self.series(dataset=dataset)
         table = window_table(df, _criteria(hs, criterion), list(durations_h), by=by, **options)
-        return Result("windows", f"weather windows at {self.name}", table, df,
-                      plots={"heatmap": _heatmap_plot})
+        return Result(
+            "windows",
+            f"weather windows at {self.name}",
+            table,
+            df,
+            plots={"heatmap": _heatmap_plot},
+        )
 
-    def extremes(self, variable: str = "hs", *, by: str = "all", dataset: str | None = None,
-                 **options: Any) -> Result:
+    def extremes(
+        self, variable: str = "hs", *, by: str = "all", dataset: str | None = None, **options: Any
+    ) -> Result:
         """Return values per period with bootstrap confidence intervals (docs/methods.md 3)."""
         from wxops.weather.extremes import return_levels
 
         df = self.series(dataset=dataset)
         table = return_levels(df, variable, by=by, **options)
-        return Result("extremes", f"{variable} return values at {self.name}", table, df,
-                      meta={"variable": variable}, plots={"return_levels": _return_level_plot})
+        return Result(
+            "extremes",
+            f"{variable} return values at {self.name}",
+            table,
+            df,
+            meta={"variable": variable},
+            plots={"return_levels": _return_level_plot},
+        )
 
     # -- operability ----------------------------------------------------------------------
-    def operability(self, limit: str | Path | Sequence[str | Path], *, by: str = "month",
-                    dataset: str | None = None, **options: Any) -> Result:
+    def operability(
+        self,
+        limit: str | Path | Sequence[str | Path],
+        *,
+        by: str = "month",
+        dataset: str | None = None,
+        **options: Any,
+    ) -> Result:
         """Operability per limit (a limiting-Hs table file or ``"wind_speed_max=15"``) and period
         (docs/methods.md 5)."""
         from wxops.operability.limits import load_limit_table
@@ -154,15 +200,25 @@ class Site:
         df = self.series(dataset=dataset)
         items = [limit] if isinstance(limit, str | Path) else list(limit)
         # a limiting-Hs table file, or a scalar limit such as "wind_speed_max=15"
-        crits = [parse_limit(str(x)) if "=" in str(x) and not Path(str(x)).exists()
-                 else load_limit_table(x) for x in items]
+        crits = [
+            parse_limit(str(x))
+            if "=" in str(x) and not Path(str(x)).exists()
+            else load_limit_table(x)
+            for x in items
+        ]
         table = operability_series(df, crits, by=by, **options)
-        return Result("operability", f"operability at {self.name}", table, df,
-                      plots={"bars": _operability_plot})
+        return Result(
+            "operability",
+            f"operability at {self.name}",
+            table,
+            df,
+            plots={"bars": _operability_plot},
+        )
 
     # -- activities -----------------------------------------------------------------------
-    def simulate(self, network: str | Path, *, by: str = "month", dataset: str | None = None,
-                 **options: Any) -> Result:
+    def simulate(
+        self, network: str | Path, *, by: str = "month", dataset: str | None = None, **options: Any
+    ) -> Result:
         """Simulate an activity network from every daily start (RP-H103 8.5.3; docs/methods.md 6).
 
         ``.table`` is the per-period summary (P10/P50/P90 of duration and waiting), ``.data``
@@ -177,9 +233,15 @@ class Site:
         result = simulate(df, net, **options)
         table = summarise(result, by=by)
         per_start = _per_start(result)
-        return Result("simulation", f"{net.name} at {self.name}", table, per_start,
-                      meta={"by": by, "network": net.name}, raw=result,
-                      plots={"percentiles": _percentiles_plot, "exceedance": _exceedance_plot})
+        return Result(
+            "simulation",
+            f"{net.name} at {self.name}",
+            table,
+            per_start,
+            meta={"by": by, "network": net.name},
+            raw=result,
+            plots={"percentiles": _percentiles_plot, "exceedance": _exceedance_plot},
+        )
 
     def __repr__(self) -> str:
         return f"<wxops.Site {self.name!r} in {self.study.path}>"
@@ -197,8 +259,10 @@ class _PlotAccessor:
     def __getattr__(self, kind: str) -> Callable[..., Any]:
         plots = self._result.plots
         if kind not in plots:
-            raise AttributeError(f"no plot {kind!r} for a {self._result.kind} result "
-                                 f"(available: {', '.join(sorted(plots)) or 'none'})")
+            raise AttributeError(
+                f"no plot {kind!r} for a {self._result.kind} result "
+                f"(available: {', '.join(sorted(plots)) or 'none'})"
+            )
         return lambda **kw: plots[kind](self._result, **kw)
 
     def __call__(self, **kw: Any) -> Any:
@@ -245,11 +309,19 @@ class Result:
         t = self.table
         if len(t) < 2:
             return {}, t
-        const = [c for c in t.columns
-                 if t[c].map(lambda v: v if isinstance(v, str | int | float) or v is None else repr(v))
-                 .nunique(dropna=False) == 1]
-        nested = [c for c in t.columns if c not in const and t[c].map(
-            lambda v: isinstance(v, dict | list)).any()]   # fits and curves: see .table / .fits
+        const = [
+            c
+            for c in t.columns
+            if t[c]
+            .map(lambda v: v if isinstance(v, str | int | float) or v is None else repr(v))
+            .nunique(dropna=False)
+            == 1
+        ]
+        nested = [
+            c
+            for c in t.columns
+            if c not in const and t[c].map(lambda v: isinstance(v, dict | list)).any()
+        ]  # fits and curves: see .table / .fits
         return {c: t[c].iloc[0] for c in const}, t.drop(columns=const + nested)
 
     def __repr__(self) -> str:
@@ -257,11 +329,22 @@ class Result:
 
         basis, varying = self._split()
         head = ", ".join(f"{k}={v}" for k, v in list(basis.items())[:8])
-        with pd.option_context("display.max_columns", 10, "display.width", 110,
-                               "display.max_colwidth", 20, "display.precision", 4):
+        with pd.option_context(
+            "display.max_columns",
+            10,
+            "display.width",
+            110,
+            "display.max_colwidth",
+            20,
+            "display.precision",
+            4,
+        ):
             body = varying.head(12).to_string(index=False)
-        more = f"\n... {len(self.table)} rows x {self.table.shape[1]} columns (.table)" \
-            if len(self.table) > 12 or varying.shape[1] > 10 else ""
+        more = (
+            f"\n... {len(self.table)} rows x {self.table.shape[1]} columns (.table)"
+            if len(self.table) > 12 or varying.shape[1] > 10
+            else ""
+        )
         return f"<wxops {self.kind}: {self.title}>\n{head}\n{body}{more}"
 
     def _repr_html_(self) -> str:
@@ -270,9 +353,12 @@ class Result:
         basis, varying = self._split()
         head = ", ".join(f"{html.escape(str(k))}={html.escape(str(v))}" for k, v in basis.items())
         more = f"<p>{len(self.table)} rows (.table)</p>" if len(self.table) > 50 else ""
-        return (f"<p><b>wxops {html.escape(self.kind)}</b>: {html.escape(self.title)}</p>"
-                f"<p><small>{head}</small></p>"
-                + varying.head(50).to_html(index=False, float_format=lambda x: f"{x:.4g}") + more)
+        return (
+            f"<p><b>wxops {html.escape(self.kind)}</b>: {html.escape(self.title)}</p>"
+            f"<p><small>{head}</small></p>"
+            + varying.head(50).to_html(index=False, float_format=lambda x: f"{x:.4g}")
+            + more
+        )
 
 
 # -- helpers ---------------------------------------------------------------------------------
@@ -296,16 +382,23 @@ def _weibull_fits(table: Any) -> dict[Any, Any]:
     for _, row in table.iterrows():
         fit = row["weibull_calm"]
         if isinstance(fit, dict) and fit.get("shape") and fit.get("scale_h"):
-            out[(row["criterion"], row["period"])] = stats.weibull_min(fit["shape"],
-                                                                       scale=fit["scale_h"])
+            out[(row["criterion"], row["period"])] = stats.weibull_min(
+                fit["shape"], scale=fit["scale_h"]
+            )
     return out
 
 
 def _per_start(result: Any) -> Any:
     import pandas as pd
 
-    return pd.DataFrame({"start": result.start, "end": result.end,
-                         "duration_h": result.duration_h, "wow_h": result.wow_h})
+    return pd.DataFrame(
+        {
+            "start": result.start,
+            "end": result.end,
+            "duration_h": result.duration_h,
+            "wow_h": result.wow_h,
+        }
+    )
 
 
 def _threshold_plot(r: Result, **kw: Any) -> Any:
@@ -317,8 +410,10 @@ def _threshold_plot(r: Result, **kw: Any) -> Any:
     t = r.table
     period = kw.pop("period", "all" if (t["period"] == "all").any() else t["period"].iloc[0])
     t = t[t["period"] == period].copy()
-    t["threshold"] = [float(m.group(1)) if (m := re.search(r"<=?\s*([0-9.]+)", str(c))) else
-                      float("nan") for c in t["criterion"]]
+    t["threshold"] = [
+        float(m.group(1)) if (m := re.search(r"<=?\s*([0-9.]+)", str(c))) else float("nan")
+        for c in t["criterion"]
+    ]
     return threshold_figure(t, kw.pop("variable", "hs"), kw.pop("caption", f"{r.title}, {period}"))
 
 

@@ -37,8 +37,19 @@ class BundledSeries:
 
 
 BUNDLED: tuple[BundledSeries, ...] = (
-    BundledSeries("nora10", ("nora10_NORA_test.txt.gz",), "hindcast", "MET Norway NORA10",
-                  mapping={"wind_sea_hs": "HS.1", "swell_hs": "HS.2", "swell_tp": "TP.2"}),
-    BundledSeries("ndbc44007", ("ndbc44007_A.txt.gz", "ndbc44007_Ar.txt.gz"), "measured", "NDBC",
-                  lat=43.525, lon=-70.141),
+    BundledSeries(
+        "nora10",
+        ("nora10_NORA_test.txt.gz",),
+        "hindcast",
+        "MET Norway NORA10",
+        mapping={"wind_sea_hs": "HS.1", "swell_hs": "HS.2", "swell_tp": "TP.2"},
+    ),
+    BundledSeries(
+        "ndbc44007",
+        ("ndbc44007_A.txt.gz", "ndbc44007_Ar.txt.gz"),
+        "measured",
+        "NDBC",
+        lat=43.525,
+        lon=-70.141,
+    ),
 )

@@ -12,8 +12,8 @@ from pathlib import Path
 
 import click
 
-from wxops.weather.errors import WxopsError
 from wxops.context import AppContext, default_db_path
+from wxops.weather.errors import WxopsError
 
 __all__ = ["cli", "main", "describe"]
 
@@ -56,7 +56,7 @@ class WxopsGroup(click.Group):
     :func:`describe`; ``--debug`` lets anything but a WxopsError through with its traceback.
     """
 
-    def invoke(self, ctx: click.Context):  # noqa: D401 - click API
+    def invoke(self, ctx: click.Context):
         try:
             return super().invoke(ctx)
         except WxopsError as exc:
@@ -79,10 +79,17 @@ class WxopsGroup(click.Group):
                 app.close()
 
 
-@click.group(cls=WxopsGroup, context_settings={"help_option_names": ["-h", "--help"],
-                                               "max_content_width": 100})
-@click.option("--db", "db", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="DuckDB store file [default: $WXOPS_DB, else ./wxops.duckdb].")
+@click.group(
+    cls=WxopsGroup,
+    context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100},
+)
+@click.option(
+    "--db",
+    "db",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="DuckDB store file [default: $WXOPS_DB, else ./wxops.duckdb].",
+)
 @click.option("--debug", is_flag=True, help="Show the traceback of an unexpected error.")
 @click.version_option(package_name="wxops")
 @click.pass_context

@@ -16,11 +16,11 @@ from pathlib import Path
 
 import pandas as pd
 
+from wxops.bundled import BUNDLED, examples_dir
+from wxops.output import to_jsonable
 from wxops.weather.info import site_info
 from wxops.weather.ingest import ingest_files
 from wxops.weather.store import Store
-from wxops.bundled import BUNDLED, examples_dir
-from wxops.output import to_jsonable
 
 __all__ = ["DemoContext", "run_demo", "STEPS"]
 
@@ -41,7 +41,9 @@ class DemoContext:
 
     def write_csv(self, name: str, frame) -> Path:
         path = self.out / name
-        frame.to_csv(path, index=not frame.index.equals(__import__("pandas").RangeIndex(len(frame))))
+        frame.to_csv(
+            path, index=not frame.index.equals(__import__("pandas").RangeIndex(len(frame)))
+        )
         self.written.append(path)
         return path
 
@@ -49,10 +51,21 @@ class DemoContext:
 def step_ingest(ctx: DemoContext) -> list[str]:
     lines = []
     for b in BUNDLED:
-        reports = ingest_files(ctx.store, b.paths(), site=b.site, kind=b.kind, provider=b.provider,
-                               mapping=b.mapping, lat=b.lat, lon=b.lon, progress=False)
+        reports = ingest_files(
+            ctx.store,
+            b.paths(),
+            site=b.site,
+            kind=b.kind,
+            provider=b.provider,
+            mapping=b.mapping,
+            lat=b.lat,
+            lon=b.lon,
+            progress=False,
+        )
         n = sum(r.n_inserted for r in reports)
-        lines.append(f"ingested {b.site}: {len(b.files)} file(s), {n} time steps ({b.kind}, {b.provider})")
+        lines.append(
+            f"ingested {b.site}: {len(b.files)} file(s), {n} time steps ({b.kind}, {b.provider})"
+        )
     return lines
 
 
@@ -62,8 +75,10 @@ def step_info(ctx: DemoContext) -> list[str]:
         info = site_info(ctx.store, b.site)
         ctx.write_json(f"info_{b.site}.json", info)
         vars_ = ", ".join(f"{v} {d['count']}" for v, d in info["variables"].items())
-        lines.append(f"{b.site}: {info['start']} .. {info['end']}, step {info['step_h']:g} h, "
-                     f"{info['n_steps']} steps; valid values: {vars_}")
+        lines.append(
+            f"{b.site}: {info['start']} .. {info['end']}, step {info['step_h']:g} h, "
+            f"{info['n_steps']} steps; valid values: {vars_}"
+        )
     return lines
 
 
@@ -76,30 +91,43 @@ def step_persistence(ctx: DemoContext) -> list[str]:
     from wxops.weather.windows import window_table
 
     df = ctx.store.series("nora10")
-    pers = persistence_table(df, ["hs < 1", "hs < 1.5", "hs < 2", "hs < 2.5", "hs < 2 and wind_speed < 12"],
-                             by=("all", "month"))
+    pers = persistence_table(
+        df,
+        ["hs < 1", "hs < 1.5", "hs < 2", "hs < 2.5", "hs < 2 and wind_speed < 12"],
+        by=("all", "month"),
+    )
     ctx.write_csv("persistence_nora10.csv", pers)
-    win = window_table(df, ["hs < 2", "hs < 2 and wind_speed < 12"], [6, 12, 24, 48, 72], by="month")
+    win = window_table(
+        df, ["hs < 2", "hs < 2 and wind_speed < 12"], [6, 12, 24, 48, 72], by="month"
+    )
     ctx.write_csv("windows_nora10.csv", win)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", RecordLengthWarning)
-        ext = pd.concat([return_levels(df, "hs", by="all"), return_levels(df, "hs", by="season")],
-                        ignore_index=True)
+        ext = pd.concat(
+            [return_levels(df, "hs", by="all"), return_levels(df, "hs", by="season")],
+            ignore_index=True,
+        )
     ctx.write_csv("extremes_nora10.csv", ext)
     lines = []
     a = pers[pers["period"] == "all"].set_index("criterion")
     for c in ("hs < 1.5", "hs < 2.5"):
         r = a.loc[c]
-        lines.append(f"{c}: {int(r['Nc'])} calms, mean {r['tau_c_h']:.1f} h (Weibull scale "
-                     f"{r['weibull_calm']['scale_h']:.1f} h, shape {r['weibull_calm']['shape']:.2f})")
+        lines.append(
+            f"{c}: {int(r['Nc'])} calms, mean {r['tau_c_h']:.1f} h (Weibull scale "
+            f"{r['weibull_calm']['scale_h']:.1f} h, shape {r['weibull_calm']['shape']:.2f})"
+        )
     w = win[(win["criterion"] == "hs < 2") & (win["duration_h"] == 24)].set_index("period")
     for m in ("Jan", "Jul"):
         r = w.loc[m]
-        lines.append(f"24 h window with hs < 2 in {m}: p_window {r['p_window']:.2f}, wait mean {r['wait_mean_h']:.0f} h,"
-                     f" P90 {r['wait_p90_h']:.0f} h")
+        lines.append(
+            f"24 h window with hs < 2 in {m}: p_window {r['p_window']:.2f}, wait mean {r['wait_mean_h']:.0f} h,"
+            f" P90 {r['wait_p90_h']:.0f} h"
+        )
     yr = ext[ext["period"] == "all"].set_index("return_period_y")
-    lines.append("return-period Hs (year): " + ", ".join(
-        f"{int(k)} y {v:.1f} m" for k, v in yr["value"].items()))
+    lines.append(
+        "return-period Hs (year): "
+        + ", ".join(f"{int(k)} y {v:.1f} m" for k, v in yr["value"].items())
+    )
     lines += [f"note: {w.message}" for w in caught]
     return lines
 
@@ -120,18 +148,24 @@ def step_simulate(ctx: DemoContext) -> list[str]:
     ctx.write_json("simulate_module_lift.json", summary)
     ctx.write_csv("simulate_module_lift_starts.csv", res.per_start())
     by = {p["period"]: p for p in summary["by_period"]}
-    lines = [f"network '{net.name}' on nora10: {summary['n_starts']} daily starts, {summary['n_censored']} censored"]
+    lines = [
+        f"network '{net.name}' on nora10: {summary['n_starts']} daily starts, {summary['n_censored']} censored"
+    ]
     for m in ("Jan", "Apr", "Jun", "Oct"):
         p = by[m]
-        lines.append(f"  start in {m}: duration P10/P50/P90 {p['p10_h']:.0f}/{p['p50_h']:.0f}/{p['p90_h']:.0f} h, "
-                     f"waiting on weather P50 {p['wow_p50_h']:.0f} h")
+        lines.append(
+            f"  start in {m}: duration P10/P50/P90 {p['p10_h']:.0f}/{p['p50_h']:.0f}/{p['p90_h']:.0f} h, "
+            f"waiting on weather P50 {p['wow_p50_h']:.0f} h"
+        )
     camp_net = load_network(examples_dir() / "network_campaign.toml")
     camp = simulate(series, camp_net, starts=select_starts(series.index, "daily", "Mar-Sep"))
     ranking = rank_campaign(camp, by="month")
     ctx.write_csv("campaign_ranking.csv", ranking)
     best = ranking.iloc[0]
-    lines.append(f"campaign '{camp_net.name}' ({len(camp_net.activities)} activities): best start month "
-                 f"{best['period']} (P50 {best['p50_h']:.0f} h, P90 {best['p90_h']:.0f} h)")
+    lines.append(
+        f"campaign '{camp_net.name}' ({len(camp_net.activities)} activities): best start month "
+        f"{best['period']} (P50 {best['p50_h']:.0f} h, P90 {best['p90_h']:.0f} h)"
+    )
     return lines
 
 
@@ -145,7 +179,10 @@ def step_operability(ctx: DemoContext) -> list[str]:
     moonpool = [load_limit_table(ex / f"limit_moonpool_zs{z}.csv") for z in ("050", "075", "100")]
     crane = load_limit_table(ex / "limit_crane_tip.csv")
     lines = []
-    for site, period, tables in (("ndbc44007", "tz", [*moonpool, crane]), ("nora10", "tp", moonpool)):
+    for site, period, tables in (
+        ("ndbc44007", "tz", [*moonpool, crane]),
+        ("nora10", "tp", moonpool),
+    ):
         df = ctx.store.series(site)
         data, table = scatter_report(df, site=site, period=period, values="ppt", limits=tables)
         ctx.write_json(f"scatter_{site}.json", data)
@@ -154,13 +191,19 @@ def step_operability(ctx: DemoContext) -> list[str]:
         ctx.write_csv(f"operability_{site}.csv", res)
         t82 = table_8_2(res)
         ctx.write_csv(f"table_8_2_{site}.csv", t82)
-        lines.append(f"{site}: Hs x {period.capitalize()} scatter of {data['n_steps']} sea states; Table 8-2 form:")
+        lines.append(
+            f"{site}: Hs x {period.capitalize()} scatter of {data['n_steps']} sea states; Table 8-2 form:"
+        )
         for _, row in t82.iterrows():
-            lines.append(f"  {row['criterion']:<26} operability {row['operability_pct']:5.1f} %  "
-                         f"downtime {row['downtime_pct']:5.1f} %")
+            lines.append(
+                f"  {row['criterion']:<26} operability {row['operability_pct']:5.1f} %  "
+                f"downtime {row['downtime_pct']:5.1f} %"
+            )
     hit = barge_hit(0.3, 7.0, 0.001)
-    lines.append(f"9.5.2 lift-off (U 0.3 m/s, Tz 7 s, P < 0.001): tau {hit.tau:.3f}, sigma_max "
-                 f"{hit.sigma_max_m:.3f} m, Hs_max {hit.hs_max_m:.2f} m")
+    lines.append(
+        f"9.5.2 lift-off (U 0.3 m/s, Tz 7 s, P < 0.001): tau {hit.tau:.3f}, sigma_max "
+        f"{hit.sigma_max_m:.3f} m, Hs_max {hit.hs_max_m:.2f} m"
+    )
     return lines
 
 
@@ -170,7 +213,9 @@ def step_gonogo(ctx: DemoContext) -> list[str]:
     from wxops.weather.hindcast_forecast import hindcast_as_forecast
 
     # No real forecast ships with wxops: two issues are cut from the hindcast, labelled as such.
-    s = ctx.store.series("nora10", ["hs", "tp", "wind_speed", "wave_dir"], "1979-12-01", "1979-12-31")
+    s = ctx.store.series(
+        "nora10", ["hs", "tp", "wind_speed", "wave_dir"], "1979-12-01", "1979-12-31"
+    )
     fc = hindcast_as_forecast(s, ["1979-12-15T00:00Z", "1979-12-15T12:00Z"], horizon_h=84)
     folder = ctx.out / "forecasts"
     folder.mkdir(exist_ok=True)
@@ -180,14 +225,18 @@ def step_gonogo(ctx: DemoContext) -> list[str]:
         g.to_csv(path, index=False)
         files.append(path)
     ingest_files(ctx.store, files, site="nora10", kind="forecast", dataset="met", progress=False)
-    lines = [f"{len(files)} forecast issues (hindcast-as-forecast, NOT real forecasts) ingested into nora10"]
+    lines = [
+        f"{len(files)} forecast issues (hindcast-as-forecast, NOT real forecasts) ingested into nora10"
+    ]
     for name in ("operation_spool_lift.toml", "operation_module_lift.toml"):
         op = load_operation(examples_dir() / name)
         res = gonogo_from_store(ctx.store, "nora10", op, now="1979-12-15T14:00Z", dataset="met")
         d = res.to_dict()
         ctx.write_json(f"gonogo_{name.removeprefix('operation_').removesuffix('.toml')}.json", d)
-        lines.append(f"{d['operation']}: {d['decision']} for {d['planned_start']} (T_R {d['t_r_h']:g} h); "
-                     f"earliest GO {d['earliest_go'] or 'none within the forecast'}")
+        lines.append(
+            f"{d['operation']}: {d['decision']} for {d['planned_start']} (T_R {d['t_r_h']:g} h); "
+            f"earliest GO {d['earliest_go'] or 'none within the forecast'}"
+        )
         reason = d["reason"]
         lines.append(f"  reason: {reason if len(reason) <= 150 else reason[:147] + '...'}")
     return lines
@@ -196,15 +245,21 @@ def step_gonogo(ctx: DemoContext) -> list[str]:
 def step_report(ctx: DemoContext) -> list[str]:
     from wxops.reports.build import build_report
 
-    rep = build_report(ctx.store, "nora10", examples_dir() / "report.toml", keep_going=True,
-                       render=("html", "pdf"))
+    rep = build_report(
+        ctx.store, "nora10", examples_dir() / "report.toml", keep_going=True, render=("html", "pdf")
+    )
     try:
-        paths = [rep.to_html(ctx.out / "report_nora10.html"), rep.to_pdf(ctx.out / "report_nora10.pdf"),
-                 rep.to_excel(ctx.out / "report_nora10_tables.xlsx")]
+        paths = [
+            rep.to_html(ctx.out / "report_nora10.html"),
+            rep.to_pdf(ctx.out / "report_nora10.pdf"),
+            rep.to_excel(ctx.out / "report_nora10_tables.xlsx"),
+        ]
     finally:
         rep.close()
     ctx.written += paths
-    return [f"wrote {p}" for p in paths] + [f"section {s.key} FAILED: {s.error}" for s in rep.failed()]
+    return [f"wrote {p}" for p in paths] + [
+        f"section {s.key} FAILED: {s.error}" for s in rep.failed()
+    ]
 
 
 def step_fleet(ctx: DemoContext) -> list[str]:
@@ -222,14 +277,18 @@ def step_fleet(ctx: DemoContext) -> list[str]:
     cmp = compare_fleets(res_one, res_two).set_index("period")
     by = fleet_summary(res_two).set_index("period")
     ctx.write_csv("fleet_one_vs_two.csv", cmp.reset_index())
-    lines = [f"fleet '{two.name}' on nora10: {res_two.n_starts} daily starts, {res_two.n_censored} censored; "
-             f"without weather {res_two.base_h:g} h, {res_two.base_cost / 1e6:.1f} M {two.currency}"]
+    lines = [
+        f"fleet '{two.name}' on nora10: {res_two.n_starts} daily starts, {res_two.n_censored} censored; "
+        f"without weather {res_two.base_h:g} h, {res_two.base_cost / 1e6:.1f} M {two.currency}"
+    ]
     for m in ("Apr", "Jul"):
         r, c = by.loc[m], cmp.loc[m]
-        lines.append(f"  start in {m}: P50 {r['p50_h']:.0f} h, cost P10/P50/P90 {r['cost_p10'] / 1e6:.1f}/"
-                     f"{r['cost_p50'] / 1e6:.1f}/{r['cost_p90'] / 1e6:.1f} M {two.currency}, CO2 P50 "
-                     f"{r['co2_p50_t']:.0f} t; jack-up alone: P50 {c['p50_h_a']:.0f} h, cost P50 "
-                     f"{c['cost_p50_a'] / 1e6:.1f} M (cheaper in {c['p_a_cheaper_years']:.0%} of the years)")
+        lines.append(
+            f"  start in {m}: P50 {r['p50_h']:.0f} h, cost P10/P50/P90 {r['cost_p10'] / 1e6:.1f}/"
+            f"{r['cost_p50'] / 1e6:.1f}/{r['cost_p90'] / 1e6:.1f} M {two.currency}, CO2 P50 "
+            f"{r['co2_p50_t']:.0f} t; jack-up alone: P50 {c['p50_h_a']:.0f} h, cost P50 "
+            f"{c['cost_p50_a'] / 1e6:.1f} M (cheaper in {c['p_a_cheaper_years']:.0%} of the years)"
+        )
     return lines
 
 
@@ -238,7 +297,9 @@ NWS_POSITION = (40.0, -70.0)
 
 
 def _latlon(lat: float, lon: float, fmt: str = "g") -> str:
-    return f"{abs(lat):{fmt}} {'N' if lat >= 0 else 'S'} {abs(lon):{fmt}} {'E' if lon >= 0 else 'W'}"
+    return (
+        f"{abs(lat):{fmt}} {'N' if lat >= 0 else 'S'} {abs(lon):{fmt}} {'E' if lon >= 0 else 'W'}"
+    )
 
 
 def step_grib(ctx: DemoContext) -> list[str]:
@@ -246,16 +307,30 @@ def step_grib(ctx: DemoContext) -> list[str]:
     from wxops.bundled import data_dir
 
     lat, lon = NWS_POSITION
-    [r] = ingest_files(ctx.store, [data_dir() / "ds.waveh.5.grib"], site="nws", kind="forecast",
-                       dataset="nws-grib", lat=lat, lon=lon, progress=False)
+    [r] = ingest_files(
+        ctx.store,
+        [data_dir() / "ds.waveh.5.grib"],
+        site="nws",
+        kind="forecast",
+        dataset="nws-grib",
+        lat=lat,
+        lon=lon,
+        progress=False,
+    )
     issued, valid = pd.Timestamp(r.issued), pd.Timestamp(r.start)
     lead_h = (valid - issued) / pd.Timedelta(hours=1)
-    p = r.point or {"lat": lat, "lon": lon, "distance_km": 0.0}  # a one-point file: the point itself
+    p = r.point or {
+        "lat": lat,
+        "lon": lon,
+        "distance_km": 0.0,
+    }  # a one-point file: the point itself
     ctx.write_json("grib_nws.json", r.as_dict() | {"lead_h": lead_h, "point": p})
-    return [f"NWS GRIB2 (real, ds.waveh.5.grib) at {_latlon(lat, lon)}: issued {issued:%Y-%m-%dT%H:%MZ}, "
-            f"lead {lead_h:g} h (valid {valid:%Y-%m-%dT%H:%MZ}), {', '.join(r.variables)}",
-            f"  nearest sea point (nearest grid point with a value) {_latlon(p['lat'], p['lon'], '.4f')}, "
-            f"{p['distance_km']:.1f} km away"]
+    return [
+        f"NWS GRIB2 (real, ds.waveh.5.grib) at {_latlon(lat, lon)}: issued {issued:%Y-%m-%dT%H:%MZ}, "
+        f"lead {lead_h:g} h (valid {valid:%Y-%m-%dT%H:%MZ}), {', '.join(r.variables)}",
+        f"  nearest sea point (nearest grid point with a value) {_latlon(p['lat'], p['lon'], '.4f')}, "
+        f"{p['distance_km']:.1f} km away",
+    ]
 
 
 STEPS: list[tuple[str, Callable[[DemoContext], list[str]]]] = [
@@ -266,7 +341,10 @@ STEPS: list[tuple[str, Callable[[DemoContext], list[str]]]] = [
     ("simulate activity networks for every start date (RP-H103 8.5.3)", step_simulate),
     ("forecast go/no-go with alpha-factor limits (RP-H103 8.6, OS-H101)", step_gonogo),
     ("write the report (HTML, PDF) and its tables (Excel)", step_report),
-    ("fleet campaign: vessels, trips, cost and CO2, one vessel against two (METHODS 9)", step_fleet),
+    (
+        "fleet campaign: vessels, trips, cost and CO2, one vessel against two (METHODS 9)",
+        step_fleet,
+    ),
     ("a real NWS GRIB2 wave forecast: issue, lead, nearest sea point", step_grib),
 ]
 

@@ -18,7 +18,10 @@ __all__ = ["given", "refuse_unused"]
 def given(name: str, ctx: click.Context | None = None) -> bool:
     """True when the parameter ``name`` was set on the command line or by an environment variable."""
     ctx = ctx or click.get_current_context()
-    return ctx.get_parameter_source(name) in (ParameterSource.COMMANDLINE, ParameterSource.ENVIRONMENT)
+    return ctx.get_parameter_source(name) in (
+        ParameterSource.COMMANDLINE,
+        ParameterSource.ENVIRONMENT,
+    )
 
 
 def _flag(ctx: click.Context, name: str) -> str:

@@ -23,17 +23,23 @@ __all__ = ["format_option", "apply_options", "emit", "to_jsonable", "FORMATS"]
 FORMATS = ("table", "json", "csv")
 
 format_option = click.option(
-    "--format", "fmt", type=click.Choice(FORMATS), default="table", show_default=True,
+    "--format",
+    "fmt",
+    type=click.Choice(FORMATS),
+    default="table",
+    show_default=True,
     help="Output format: an aligned table, JSON, or CSV.",
 )
 
 
 def apply_options(options: list[Any]):
     """Decorate a command with a shared list of click options (in the listed order)."""
+
     def deco(f):
         for opt in reversed(options):
             f = opt(f)
         return f
+
     return deco
 
 
@@ -142,7 +148,15 @@ def emit(data: Any, fmt: str, *, title: str | None = None) -> None:
     if title:
         click.echo(title)
     cells = [[_human(v) for v in row] for row in rows]
-    numeric = [bool(cells) and all(c[i][1] or c[i][0] == "" for c in cells) for i in range(len(headers))]
+    numeric = [
+        bool(cells) and all(c[i][1] or c[i][0] == "" for c in cells) for i in range(len(headers))
+    ]
     text = [[c[0] for c in row] for row in cells]
-    click.echo(tabulate(text, headers=headers, disable_numparse=True,
-                        colalign=["right" if n else "left" for n in numeric] or None))
+    click.echo(
+        tabulate(
+            text,
+            headers=headers,
+            disable_numparse=True,
+            colalign=["right" if n else "left" for n in numeric] or None,
+        )
+    )

@@ -25,8 +25,23 @@ import click
 
 from wxops.weather.errors import InputError, show
 
-__all__ = ["Float", "Int", "FloatList", "Time", "OutputFile", "HISTORY_MAX_ROWS", "MAX_HOURS", "MAX_LIST",
-           "MAX_BOOT", "MAX_SECTORS", "HS_MAX_M", "HS_STEP_MIN_M", "T_STEP_MIN_S", "TIME_MIN", "TIME_MAX"]
+__all__ = [
+    "Float",
+    "Int",
+    "FloatList",
+    "Time",
+    "OutputFile",
+    "HISTORY_MAX_ROWS",
+    "MAX_HOURS",
+    "MAX_LIST",
+    "MAX_BOOT",
+    "MAX_SECTORS",
+    "HS_MAX_M",
+    "HS_STEP_MIN_M",
+    "T_STEP_MIN_S",
+    "TIME_MIN",
+    "TIME_MAX",
+]
 
 #: longest duration, gap, separation or deadline an option accepts [h] (ten years)
 MAX_HOURS = 87_660.0
@@ -61,7 +76,9 @@ def _g(x: float) -> str:
     return str(x) if isinstance(x, int) else f"{x:g}"
 
 
-def _interval_text(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool, unit: str) -> str:
+def _interval_text(
+    lo: float | None, hi: float | None, lo_open: bool, hi_open: bool, unit: str
+) -> str:
     u = f" {unit}" if unit else ""
     if lo is not None and hi is not None:
         return f"in {'(' if lo_open else '['}{_g(lo)}, {_g(hi)}{')' if hi_open else ']'}{u}"
@@ -77,8 +94,15 @@ class Float(click.ParamType):
 
     name = "number"
 
-    def __init__(self, lo: float | None = None, hi: float | None = None, *, lo_open: bool = False,
-                 hi_open: bool = False, unit: str = "") -> None:
+    def __init__(
+        self,
+        lo: float | None = None,
+        hi: float | None = None,
+        *,
+        lo_open: bool = False,
+        hi_open: bool = False,
+        unit: str = "",
+    ) -> None:
         self.lo, self.hi, self.lo_open, self.hi_open, self.unit = lo, hi, lo_open, hi_open, unit
 
     @property
@@ -96,12 +120,15 @@ class Float(click.ParamType):
             return None, f"is not a number: must be {kind} {self.limit}"
         if not math.isfinite(x):
             return None, f"is not a finite number: must be {kind} {self.limit}"
-        if self.lo is not None and (x < self.lo or (self.lo_open and x == self.lo)) or \
-                self.hi is not None and (x > self.hi or (self.hi_open and x == self.hi)):
+        if (self.lo is not None and (x < self.lo or (self.lo_open and x == self.lo))) or (
+            self.hi is not None and (x > self.hi or (self.hi_open and x == self.hi))
+        ):
             return None, f"must be {kind} {self.limit}"
         return x, ""
 
-    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
+    def convert(
+        self, value: Any, param: click.Parameter | None, ctx: click.Context | None
+    ) -> float:
         x, why = self.why(value)
         if x is None:
             raise InputError(f"{_opt(param)}: {show(value)} {why}")
@@ -185,14 +212,21 @@ class Time(click.ParamType):
         try:
             t = pd.Timestamp(text)
         except (ValueError, TypeError, OverflowError):
-            raise _refuse(param, f"must be an ISO 8601 time such as 2020-01-31 or 2020-01-31T06:00Z, between "
-                                 f"{TIME_MIN} and {TIME_MAX}", value) from None
+            raise _refuse(
+                param,
+                f"must be an ISO 8601 time such as 2020-01-31 or 2020-01-31T06:00Z, between "
+                f"{TIME_MIN} and {TIME_MAX}",
+                value,
+            ) from None
         if t is pd.NaT or pd.isna(t):
             raise _refuse(param, "must be an ISO 8601 time, not NaT", value)
         naive = t.tz_convert("UTC").tz_localize(None) if t.tzinfo is not None else t
         if not pd.Timestamp(TIME_MIN) <= naive < pd.Timestamp(TIME_MAX):
-            raise _refuse(param, f"must be a time between {TIME_MIN} and {TIME_MAX} (what the store can hold)",
-                          value)
+            raise _refuse(
+                param,
+                f"must be a time between {TIME_MIN} and {TIME_MAX} (what the store can hold)",
+                value,
+            )
         return text
 
     def get_metavar(self, param: click.Parameter, ctx: click.Context | None = None) -> str:
@@ -213,8 +247,10 @@ class OutputFile(click.Path):
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
         path = Path(value)
         if path.suffix.lower() not in self.suffixes:
-            raise InputError(f"{_opt(param)}: must be a {' or '.join(self.suffixes)} file (got {str(value)!r}): "
-                             f"other kinds of file are refused, not written as {self.suffixes[0]}")
+            raise InputError(
+                f"{_opt(param)}: must be a {' or '.join(self.suffixes)} file (got {str(value)!r}): "
+                f"other kinds of file are refused, not written as {self.suffixes[0]}"
+            )
         if path.is_dir():
             raise _refuse(param, "is a folder, not a file", str(value))
         return path

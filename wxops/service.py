@@ -57,15 +57,22 @@ from typing import Any
 
 import pandas as pd
 
-from wxops.weather.errors import ConfigError, InputError, WxopsError
-from wxops.weather.store import Store
 from wxops.output import to_jsonable
 from wxops.service_config import JobConfig, ServiceConfig
 from wxops.service_files import output_path, redact, regular_files, settled, write_replace
 from wxops.service_store import ingested_versions, known_files, record_run, remember_file
+from wxops.weather.errors import ConfigError, InputError, WxopsError
+from wxops.weather.store import Store
 
-__all__ = ["RunResult", "run_job", "serve", "build_scheduler", "missed_runs", "setup_logging",
-           "LOG_FORMAT"]
+__all__ = [
+    "RunResult",
+    "run_job",
+    "serve",
+    "build_scheduler",
+    "missed_runs",
+    "setup_logging",
+    "LOG_FORMAT",
+]
 
 log = logging.getLogger("wxops.service")
 LOG_FORMAT = "%(asctime)s %(levelname)s %(name)s: %(message)s"
@@ -80,7 +87,9 @@ def setup_logging(log_file: Path | None = None, level: int = logging.INFO) -> No
         try:
             handlers.append(logging.FileHandler(log_file, encoding="utf-8"))
         except OSError as exc:
-            raise InputError(f"log file {log_file}: cannot open it for writing: {exc.strerror}") from None
+            raise InputError(
+                f"log file {log_file}: cannot open it for writing: {exc.strerror}"
+            ) from None
     root = logging.getLogger()
     root.handlers.clear()
     for h in handlers:
@@ -123,7 +132,9 @@ def _grid_position(store: Store, site: str, path: Path) -> dict:
         row = store.one("SELECT lat, lon FROM sites WHERE name = ?", [site])
     except WxopsError:
         return {}  # the ingest itself reports what is wrong with the file
-    return {"lat": row[0], "lon": row[1]} if row and row[0] is not None and row[1] is not None else {}
+    return (
+        {"lat": row[0], "lon": row[1]} if row and row[0] is not None and row[1] is not None else {}
+    )
 
 
 def _ingest(store: Store, job: JobConfig, base: Path, notes: list[str]) -> list[dict]:
@@ -148,17 +159,27 @@ def _ingest(store: Store, job: JobConfig, base: Path, notes: list[str]) -> list[
         for p in skipped:
             if p not in _WARNED_SKIPPED:  # once per path and process: a symlink stays a symlink
                 _WARNED_SKIPPED.add(p)
-                log.warning("job %s: skipped %s: not a regular file (symlinks are not followed)", job.name, p)
+                log.warning(
+                    "job %s: skipped %s: not a regular file (symlinks are not followed)",
+                    job.name,
+                    p,
+                )
         for cand in files:
             path = cand.path
             if not settled(cand, job.settle_s):
-                log.info("job %s: %s is still changing (settle time %g s): not ingested yet", job.name,
-                         path.name, job.settle_s)
+                log.info(
+                    "job %s: %s is still changing (settle time %g s): not ingested yet",
+                    job.name,
+                    path.name,
+                    job.settle_s,
+                )
                 continue
             try:
                 sha = sha256_of(path)
             except OSError as exc:
-                log.warning("job %s: cannot read %s: %s", job.name, path, exc.strerror or type(exc).__name__)
+                log.warning(
+                    "job %s: cannot read %s: %s", job.name, path, exc.strerror or type(exc).__name__
+                )
                 continue
             if not settled(cand, job.settle_s):  # written to while we hashed it: next run
                 continue
@@ -166,30 +187,68 @@ def _ingest(store: Store, job: JobConfig, base: Path, notes: list[str]) -> list[
                 continue
             replaces = earlier.get(str(path))
             try:
-                reps = ingest_files(store, [path], site=job.site, kind=spec.kind, dataset=spec.dataset,
-                                    provider=spec.provider, fmt=spec.format, progress=False,
-                                    on_conflict="replace" if replaces else "error",
-                                    **_grid_position(store, job.site, path))
-                status = "unchanged" if not any(r.status == "ingested" for r in reps) else \
-                    ("replaced" if replaces else "ingested")
-                note = f"replaces the earlier version (sha256 {replaces[:12]}) of the same file" if replaces \
+                reps = ingest_files(
+                    store,
+                    [path],
+                    site=job.site,
+                    kind=spec.kind,
+                    dataset=spec.dataset,
+                    provider=spec.provider,
+                    fmt=spec.format,
+                    progress=False,
+                    on_conflict="replace" if replaces else "error",
+                    **_grid_position(store, job.site, path),
+                )
+                status = (
+                    "unchanged"
+                    if not any(r.status == "ingested" for r in reps)
+                    else ("replaced" if replaces else "ingested")
+                )
+                note = (
+                    f"replaces the earlier version (sha256 {replaces[:12]}) of the same file"
+                    if replaces
                     else None
-                remember_file(store, path, sha, job=job.name, site=job.site, kind=spec.kind, status=status,
-                              error=note)
+                )
+                remember_file(
+                    store,
+                    path,
+                    sha,
+                    job=job.name,
+                    site=job.site,
+                    kind=spec.kind,
+                    status=status,
+                    error=note,
+                )
                 row = {"file": str(path), "status": status, "issues": len(reps)}
                 if replaces:
                     row["replaces_sha256"] = replaces
                     notes.append(f"{path}: {note}")
                 done.append(row)
                 earlier[str(path)] = sha
-                log.info("job %s: %s %s (%d issue/part(s))%s", job.name, status, path.name, len(reps),
-                         f": {note}" if note else "")
-            except Exception as exc:  # noqa: BLE001 - one file fails (reader, pandas, OS), the job goes on
-                why = redact(f"{type(exc).__name__}: {exc}" if not isinstance(exc, WxopsError) else str(exc),
-                             path)
+                log.info(
+                    "job %s: %s %s (%d issue/part(s))%s",
+                    job.name,
+                    status,
+                    path.name,
+                    len(reps),
+                    f": {note}" if note else "",
+                )
+            except Exception as exc:
+                why = redact(
+                    f"{type(exc).__name__}: {exc}" if not isinstance(exc, WxopsError) else str(exc),
+                    path,
+                )
                 # remembered as failed: not retried until the file changes (its sha256)
-                remember_file(store, path, sha, job=job.name, site=job.site, kind=spec.kind,
-                              status="failed", error=why)
+                remember_file(
+                    store,
+                    path,
+                    sha,
+                    job=job.name,
+                    site=job.site,
+                    kind=spec.kind,
+                    status="failed",
+                    error=why,
+                )
                 notes.append(f"ingest failed for {path}: {why}")
                 done.append({"file": str(path), "status": "failed", "error": why})
                 log.error("job %s: cannot ingest %s: %s", job.name, path, why)
@@ -197,7 +256,9 @@ def _ingest(store: Store, job: JobConfig, base: Path, notes: list[str]) -> list[
     return done
 
 
-def _decide_all(store: Store, job: JobConfig, now: pd.Timestamp | None) -> list[tuple[str, str, dict, str]]:
+def _decide_all(
+    store: Store, job: JobConfig, now: pd.Timestamp | None
+) -> list[tuple[str, str, dict, str]]:
     """``(operation, file, decision dict, HTML page)`` for each of the job's operations."""
     from wxops.activities.gonogo import decide
     from wxops.activities.gonogo_operation import load_operation
@@ -212,24 +273,48 @@ def _decide_all(store: Store, job: JobConfig, now: pd.Timestamp | None) -> list[
     out = []
     for op, op_path in ops:
         if inp is not None:
-            r = decide(op, inp.forecast, now=inp.now, issued=inp.forecast.attrs.get("issued"), nrt=inp.nrt,
-                       max_age_h=job.max_forecast_age_h, members=list(inp.members) or None)
+            r = decide(
+                op,
+                inp.forecast,
+                now=inp.now,
+                issued=inp.forecast.attrs.get("issued"),
+                nrt=inp.nrt,
+                max_age_h=job.max_forecast_age_h,
+                members=list(inp.members) or None,
+            )
             d = to_jsonable(r.to_dict())
             page = render_gonogo_page(r, inp.forecast, site=job.site)
         else:
             t = (pd.Timestamp(now) if now is not None else pd.Timestamp.now(tz="UTC")).floor("s")
-            d = {"operation": op.name, "issued": None, "now": to_jsonable(t), "t_r_h": op.t_r_h,
-                 "t_pop_h": op.t_pop_h, "standard": op.standard.name, "limits": {},
-                 "decision": "NO-GO", "planned_start": to_jsonable(op.planned_start),
-                 "reason": f"cannot decide: {why}", "earliest_go": None, "go_windows": [], "flags": []}
+            d = {
+                "operation": op.name,
+                "issued": None,
+                "now": to_jsonable(t),
+                "t_r_h": op.t_r_h,
+                "t_pop_h": op.t_pop_h,
+                "standard": op.standard.name,
+                "limits": {},
+                "decision": "NO-GO",
+                "planned_start": to_jsonable(op.planned_start),
+                "reason": f"cannot decide: {why}",
+                "earliest_go": None,
+                "go_windows": [],
+                "flags": [],
+            }
             page = render_summary_page(d)
         out.append((op.name, str(op_path), d, page))
         log.info("job %s: %s -> %s (%s)", job.name, op.name, d["decision"], d["reason"])
     return out
 
 
-def run_job(config: ServiceConfig, name: str, *, db: Path | None = None, trigger: str = "manual",
-            now: Any = None) -> RunResult:
+def run_job(
+    config: ServiceConfig,
+    name: str,
+    *,
+    db: Path | None = None,
+    trigger: str = "manual",
+    now: Any = None,
+) -> RunResult:
     """Run one job now: ingest, decide, write reports, record. Never raises for a job failure.
 
     ``db`` is used unless the config names a store; ``now`` replays the
@@ -250,31 +335,58 @@ def run_job(config: ServiceConfig, name: str, *, db: Path | None = None, trigger
         res.files = _ingest(store, job, config.base_dir, notes)
         decisions = _decide_all(store, job, now)
         job.output_dir.mkdir(parents=True, exist_ok=True)
-        if job.output_dir.resolve() != job.output_dir:  # swapped for a symlink since the config was read
-            raise ConfigError(f"output_dir {job.output_dir} now resolves to {job.output_dir.resolve()}: "
-                              f"refusing to write reports through a symlink")
+        if (
+            job.output_dir.resolve() != job.output_dir
+        ):  # swapped for a symlink since the config was read
+            raise ConfigError(
+                f"output_dir {job.output_dir} now resolves to {job.output_dir.resolve()}: "
+                f"refusing to write reports through a symlink"
+            )
         for op_name, _, d, page in decisions:
             for suffix, text in ((".json", json.dumps(d, indent=2)), (".html", page)):
                 target = output_path(job.output_dir, op_name, suffix)
                 write_replace(target, text)
                 res.outputs.append(str(target))
         res.decisions = [d for _, _, d, _ in decisions]
-        res.run_id = record_run(store, job=job.name, site=job.site, trigger=trigger, started_at=started,
-                                status="ok", decisions=[(o, f, d) for o, f, d, _ in decisions], n_files=len(res.files), notes=notes,
-                                config_path=str(config.path))
+        res.run_id = record_run(
+            store,
+            job=job.name,
+            site=job.site,
+            trigger=trigger,
+            started_at=started,
+            status="ok",
+            decisions=[(o, f, d) for o, f, d, _ in decisions],
+            n_files=len(res.files),
+            notes=notes,
+            config_path=str(config.path),
+        )
         res.outputs.append(_write_index(store, job, decisions, now))
         res.status = "ok"
-        log.info("job %s: done, run %s: %d file(s), %d decision(s)", job.name, res.run_id,
-                 len(res.files), len(decisions))
+        log.info(
+            "job %s: done, run %s: %d file(s), %d decision(s)",
+            job.name,
+            res.run_id,
+            len(res.files),
+            len(decisions),
+        )
     except Exception as exc:  # a failing job is recorded and logged; the service carries on
         res.error = f"{type(exc).__name__}: {exc}"
         log.error("job %s failed: %s\n%s", job.name, res.error, traceback.format_exc().rstrip())
         if store is not None:
             try:
-                res.run_id = record_run(store, job=job.name, site=job.site, trigger=trigger,
-                                        started_at=started, status="failed", decisions=[],
-                                        n_files=len(res.files), error=res.error, notes=notes,
-                                        config_path=str(config.path))
+                res.run_id = record_run(
+                    store,
+                    job=job.name,
+                    site=job.site,
+                    trigger=trigger,
+                    started_at=started,
+                    status="failed",
+                    decisions=[],
+                    n_files=len(res.files),
+                    error=res.error,
+                    notes=notes,
+                    config_path=str(config.path),
+                )
             except Exception as exc2:  # the store itself is the problem: logging is all we can do
                 log.error("job %s: cannot record the failed run: %s", job.name, exc2)
     finally:
@@ -284,15 +396,19 @@ def run_job(config: ServiceConfig, name: str, *, db: Path | None = None, trigger
     return res
 
 
-def _write_index(store: Store, job: JobConfig, decisions: list[tuple[str, str, dict, str]], now: Any) -> str:
+def _write_index(
+    store: Store, job: JobConfig, decisions: list[tuple[str, str, dict, str]], now: Any
+) -> str:
     """``index.html`` beside the per-operation pages: latest decisions and the last 14 days."""
     from wxops.service_index import recent_decisions, render_index
 
-    t = (pd.Timestamp(now) if now is not None else pd.Timestamp.now(tz="UTC"))
+    t = pd.Timestamp(now) if now is not None else pd.Timestamp.now(tz="UTC")
     t = t.tz_localize("UTC") if t.tzinfo is None else t.tz_convert("UTC")
     latest = [(o, d, output_path(job.output_dir, o, ".html").name) for o, _, d, _ in decisions]
     page = render_index(job.name, job.site, latest, recent_decisions(store, job.name, t), t)
-    path = job.output_dir / "index.html"  # no operation may take this name (service_files.name_problem)
+    path = (
+        job.output_dir / "index.html"
+    )  # no operation may take this name (service_files.name_problem)
     write_replace(path, page)  # exclusive temporary file, no symlink followed (as every report)
     return str(path)
 
@@ -315,7 +431,9 @@ def _last_runs(db_path: Path | None) -> dict[str, pd.Timestamp]:
     return {job: pd.Timestamp(t).tz_localize("UTC") for job, t in rows}
 
 
-def missed_runs(config: ServiceConfig, *, db: Path | None = None, now: Any = None) -> dict[str, pd.Timestamp]:
+def missed_runs(
+    config: ServiceConfig, *, db: Path | None = None, now: Any = None
+) -> dict[str, pd.Timestamp]:
     """Cron jobs whose latest scheduled time was missed while the service was not running.
 
     ``{job: missed scheduled time}`` for each ``cron`` job whose latest
@@ -326,15 +444,20 @@ def missed_runs(config: ServiceConfig, *, db: Path | None = None, now: Any = Non
     """
     from datetime import timedelta
 
-    t_now = (pd.Timestamp(now) if now is not None else pd.Timestamp.now(tz="UTC"))
-    t_now = (t_now.tz_localize("UTC") if t_now.tzinfo is None else t_now.tz_convert("UTC")).to_pydatetime()
+    t_now = pd.Timestamp(now) if now is not None else pd.Timestamp.now(tz="UTC")
+    t_now = (
+        t_now.tz_localize("UTC") if t_now.tzinfo is None else t_now.tz_convert("UTC")
+    ).to_pydatetime()
     last = _last_runs(config.db or db)
     out: dict[str, pd.Timestamp] = {}
     for job in config.jobs:
         if not job.cron or job.name not in last:
             continue
         trig = _trigger(job)
-        fire, latest = trig.get_next_fire_time(None, t_now - timedelta(seconds=job.misfire_grace_s)), None
+        fire, latest = (
+            trig.get_next_fire_time(None, t_now - timedelta(seconds=job.misfire_grace_s)),
+            None,
+        )
         while fire is not None and fire <= t_now:  # bounded: fire times within the grace period
             latest = fire
             fire = trig.get_next_fire_time(fire, fire + timedelta(microseconds=1))
@@ -375,24 +498,53 @@ def build_scheduler(config: ServiceConfig, *, db: Path | None = None, now: Any =
     for job in config.jobs:
         kw: dict[str, Any] = {}
         if job.name in missed:
-            log.warning("job %s: the run scheduled at %s was missed while the service was down: "
-                        "running it once now (catch-up)", job.name, missed[job.name].strftime("%Y-%m-%dT%H:%M:%SZ"))
+            log.warning(
+                "job %s: the run scheduled at %s was missed while the service was down: "
+                "running it once now (catch-up)",
+                job.name,
+                missed[job.name].strftime("%Y-%m-%dT%H:%M:%SZ"),
+            )
         if job.run_at_start or job.name in missed:
             kw["next_run_time"] = pd.Timestamp.now(tz="UTC").to_pydatetime()
-        sched.add_job(_Scheduled(config, job.name, db, job.name in missed and not job.run_at_start),
-                      _trigger(job), id=job.name, name=job.name, max_instances=1, coalesce=True,
-                      misfire_grace_time=job.misfire_grace_s, replace_existing=True, **kw)
-        log.info("job %s: %s, site %s, %d operation(s), misfire grace %d s", job.name, job.schedule,
-                 job.site, len(job.operations), job.misfire_grace_s)
+        sched.add_job(
+            _Scheduled(config, job.name, db, job.name in missed and not job.run_at_start),
+            _trigger(job),
+            id=job.name,
+            name=job.name,
+            max_instances=1,
+            coalesce=True,
+            misfire_grace_time=job.misfire_grace_s,
+            replace_existing=True,
+            **kw,
+        )
+        log.info(
+            "job %s: %s, site %s, %d operation(s), misfire grace %d s",
+            job.name,
+            job.schedule,
+            job.site,
+            len(job.operations),
+            job.misfire_grace_s,
+        )
 
     def on_event(ev) -> None:
-        what = "missed (beyond misfire grace)" if ev.code == EVENT_JOB_MISSED else \
-            "skipped: the previous run is still going"
+        what = (
+            "missed (beyond misfire grace)"
+            if ev.code == EVENT_JOB_MISSED
+            else "skipped: the previous run is still going"
+        )
         # a missed-run event carries one time, a max-instances (submission) event a list of them
-        times = getattr(ev, "scheduled_run_times", None) or [getattr(ev, "scheduled_run_time", None)]
-        log.warning("job %s: run at %s %s", ev.job_id,
-                    ", ".join(pd.Timestamp(t).strftime("%Y-%m-%dT%H:%M:%SZ") for t in times if t is not None)
-                    or "?", what)
+        times = getattr(ev, "scheduled_run_times", None) or [
+            getattr(ev, "scheduled_run_time", None)
+        ]
+        log.warning(
+            "job %s: run at %s %s",
+            ev.job_id,
+            ", ".join(
+                pd.Timestamp(t).strftime("%Y-%m-%dT%H:%M:%SZ") for t in times if t is not None
+            )
+            or "?",
+            what,
+        )
 
     sched.add_listener(on_event, EVENT_JOB_MISSED | EVENT_JOB_MAX_INSTANCES)
     return sched
@@ -431,8 +583,12 @@ def serve(config: ServiceConfig, *, db: Path | None = None) -> int:
 
     for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
         signal.signal(sig, on_signal)
-    log.info("service started: %d job(s), config %s, store %s", len(config.jobs), config.path,
-             config.db or db)
+    log.info(
+        "service started: %d job(s), config %s, store %s",
+        len(config.jobs),
+        config.path,
+        config.db or db,
+    )
     sched.start()
     while True:
         wake.wait(timeout=1.0)
@@ -444,8 +600,11 @@ def serve(config: ServiceConfig, *, db: Path | None = None) -> int:
             try:
                 new = load_service_config(config.path)
             except WxopsError as exc:
-                log.error("SIGHUP: config %s not reloaded, the service keeps running the previous one: %s",
-                          config.path, str(exc).replace("\n", " "))
+                log.error(
+                    "SIGHUP: config %s not reloaded, the service keeps running the previous one: %s",
+                    config.path,
+                    str(exc).replace("\n", " "),
+                )
                 continue
             log.info("SIGHUP received: reloading config %s after the running job", config.path)
             sched.shutdown(wait=True)

@@ -45,8 +45,15 @@ from wxops.weather.store import KINDS
 from wxops.weather.tomlfile import read_toml
 from wxops.weather.validation import PositiveFloat, Problems, Schema, finite, show, validate
 
-__all__ = ["IngestSpec", "JobConfig", "ServiceConfig", "load_service_config", "DEFAULT_MISFIRE_GRACE_S",
-           "DEFAULT_SETTLE_S", "MAX_SETTLE_S"]
+__all__ = [
+    "IngestSpec",
+    "JobConfig",
+    "ServiceConfig",
+    "load_service_config",
+    "DEFAULT_MISFIRE_GRACE_S",
+    "DEFAULT_SETTLE_S",
+    "MAX_SETTLE_S",
+]
 
 DEFAULT_MISFIRE_GRACE_S = 3600
 #: a matched file is ingested once its size and mtime have not changed for this long [s]
@@ -84,7 +91,9 @@ def _cron(expr: str) -> str:
     from apscheduler.triggers.cron import CronTrigger
 
     if len(expr.split()) != 5:
-        raise ValueError(f"{show(expr)} is not a five-field cron expression (minute hour day month day-of-week)")
+        raise ValueError(
+            f"{show(expr)} is not a five-field cron expression (minute hour day month day-of-week)"
+        )
     try:
         CronTrigger.from_crontab(expr, timezone="UTC")
     except (ValueError, TypeError) as exc:
@@ -186,7 +195,9 @@ class ServiceConfig:
         for j in self.jobs:
             if j.name == name:
                 return j
-        raise ConfigError(f"{self.path}: no job named {show(name)} (jobs: {', '.join(j.name for j in self.jobs)})")
+        raise ConfigError(
+            f"{self.path}: no job named {show(name)} (jobs: {', '.join(j.name for j in self.jobs)})"
+        )
 
 
 def _inside(path: Path, root: Path) -> bool:
@@ -217,20 +228,27 @@ def _operations(ops: list[str], label: str, base: Path, probs: Problems) -> tupl
             continue
         why = name_problem(op.name)
         if why:
-            probs.add(f"{where} ({op_path.name}).name",
-                      f"{show(op.name)} {why}: operation names name the report files")
+            probs.add(
+                f"{where} ({op_path.name}).name",
+                f"{show(op.name)} {why}: operation names name the report files",
+            )
     return tuple(out)
 
 
-def _job(raw: dict[str, Any], i: int, base: Path, top: _ServiceModel, out_root: Path,
-         probs: Problems) -> JobConfig | None:
+def _job(
+    raw: dict[str, Any], i: int, base: Path, top: _ServiceModel, out_root: Path, probs: Problems
+) -> JobConfig | None:
     name = raw.get("name") if isinstance(raw, dict) else None
     label = f"job[{i}] ({name!r})" if isinstance(name, str) and name else f"job[{i}]"
-    m = validate(_JobModel, raw, what="service config", where=probs.where, problems=_Prefixed(probs, label))
+    m = validate(
+        _JobModel, raw, what="service config", where=probs.where, problems=_Prefixed(probs, label)
+    )
     if (raw.get("cron") is None) == (raw.get("interval_s") is None):
-        probs.add(label, "give exactly one of cron = \"m h dom mon dow\" or interval_s = N")
+        probs.add(label, 'give exactly one of cron = "m h dom mon dow" or interval_s = N')
     raw_ops = raw.get("operations")
-    if m is None:  # still list the operation files' own problems, so the file fails once with all of them
+    if (
+        m is None
+    ):  # still list the operation files' own problems, so the file fails once with all of them
         if isinstance(raw_ops, list) and all(isinstance(o, str) and o for o in raw_ops):
             _operations(raw_ops[:MAX_OPERATIONS], label, base, probs)
         return None
@@ -238,18 +256,30 @@ def _job(raw: dict[str, Any], i: int, base: Path, top: _ServiceModel, out_root: 
     out = Path(m.output_dir) if Path(m.output_dir).is_absolute() else base / m.output_dir
     out = out.resolve()  # once: symlinks and '..' resolved here, the reports go exactly there
     if not _inside(out, out_root):
-        probs.add(f"{label}.output_dir", f"{show(m.output_dir)} resolves to {out}, outside the output root "
-                                         f"{out_root} (set output_root in the config to allow another folder)")
+        probs.add(
+            f"{label}.output_dir",
+            f"{show(m.output_dir)} resolves to {out}, outside the output root "
+            f"{out_root} (set output_root in the config to allow another folder)",
+        )
     ingest = m.ingest
     if len(ingest) > MAX_INGEST:
         probs.add(f"{label}.ingest", f"at most {MAX_INGEST} ingest tables (got {len(ingest)})")
-    return JobConfig(name=m.name, site=m.site, operations=ops, output_dir=out, cron=m.cron,
-                     interval_s=m.interval_s,
-                     ingest=tuple(IngestSpec(s.glob, s.kind, s.dataset, s.provider, s.format) for s in ingest),
-                     max_forecast_age_h=m.max_forecast_age_h, run_at_start=m.run_at_start,
-                     misfire_grace_s=int(m.misfire_grace_s if m.misfire_grace_s is not None else top.misfire_grace_s),
-                     forecast_dataset=m.forecast_dataset,
-                     settle_s=float(m.settle_s if m.settle_s is not None else top.settle_s))
+    return JobConfig(
+        name=m.name,
+        site=m.site,
+        operations=ops,
+        output_dir=out,
+        cron=m.cron,
+        interval_s=m.interval_s,
+        ingest=tuple(IngestSpec(s.glob, s.kind, s.dataset, s.provider, s.format) for s in ingest),
+        max_forecast_age_h=m.max_forecast_age_h,
+        run_at_start=m.run_at_start,
+        misfire_grace_s=int(
+            m.misfire_grace_s if m.misfire_grace_s is not None else top.misfire_grace_s
+        ),
+        forecast_dataset=m.forecast_dataset,
+        settle_s=float(m.settle_s if m.settle_s is not None else top.settle_s),
+    )
 
 
 class _Prefixed(Problems):
@@ -261,7 +291,9 @@ class _Prefixed(Problems):
         self.items = inner.items
 
     def add(self, path: str, message: str) -> None:
-        self.inner.add(f"{self.label}.{path}" if path and path != "(top level)" else self.label, message)
+        self.inner.add(
+            f"{self.label}.{path}" if path and path != "(top level)" else self.label, message
+        )
 
 
 def load_service_config(path: str | Path) -> ServiceConfig:
@@ -273,10 +305,17 @@ def load_service_config(path: str | Path) -> ServiceConfig:
     top = validate(_ServiceModel, data, what="service config", where=path, problems=probs)
     if top is None:  # the top level is broken: still check the jobs that can be read
         raw_jobs = data.get("job") if isinstance(data.get("job"), list) else []
-        top = _ServiceModel.model_construct(db=None, misfire_grace_s=DEFAULT_MISFIRE_GRACE_S,
-                                            settle_s=DEFAULT_SETTLE_S, output_root=None, job=raw_jobs)
+        top = _ServiceModel.model_construct(
+            db=None,
+            misfire_grace_s=DEFAULT_MISFIRE_GRACE_S,
+            settle_s=DEFAULT_SETTLE_S,
+            output_root=None,
+            job=raw_jobs,
+        )
     root = top.output_root
-    out_root = ((Path(root) if Path(root).is_absolute() else base / root) if root else base).resolve()
+    out_root = (
+        (Path(root) if Path(root).is_absolute() else base / root) if root else base
+    ).resolve()
     jobs = []
     for i, raw in enumerate(top.job[:MAX_JOBS]):
         if not isinstance(raw, dict):
@@ -285,10 +324,19 @@ def load_service_config(path: str | Path) -> ServiceConfig:
         j = _job(raw, i, base, top, out_root, probs)
         if j is not None:
             jobs.append(j)
-    names = [raw.get("name") for raw in top.job if isinstance(raw, dict) and isinstance(raw.get("name"), str)]
+    names = [
+        raw.get("name")
+        for raw in top.job
+        if isinstance(raw, dict) and isinstance(raw.get("name"), str)
+    ]
     for n in sorted({n for n in names if names.count(n) > 1}):
         probs.add("job", f"duplicate job name {n!r}")
     probs.raise_if_any()
     db = top.db
-    return ServiceConfig(path=path, jobs=tuple(jobs), db=(base / db) if db else None, base_dir=base,
-                         output_root=out_root)
+    return ServiceConfig(
+        path=path,
+        jobs=tuple(jobs),
+        db=(base / db) if db else None,
+        base_dir=base,
+        output_root=out_root,
+    )

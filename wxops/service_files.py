@@ -23,14 +23,24 @@ from __future__ import annotations
 import glob as globmod
 import os
 import re
-import stat
 import secrets
+import stat
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["write_replace", "output_path", "name_problem", "file_stem", "regular_files", "Candidate",
-           "settled", "redact", "MAX_NAME_CHARS", "REDACT_READ_BYTES"]
+__all__ = [
+    "write_replace",
+    "output_path",
+    "name_problem",
+    "file_stem",
+    "regular_files",
+    "Candidate",
+    "settled",
+    "redact",
+    "MAX_NAME_CHARS",
+    "REDACT_READ_BYTES",
+]
 
 #: longest operation name (a report file stem) accepted [characters]
 MAX_NAME_CHARS = 120
@@ -38,7 +48,6 @@ MAX_NAME_CHARS = 120
 REDACT_READ_BYTES = 1 << 20
 
 _SLUG = re.compile(r"[^A-Za-z0-9._-]+")
-
 
 
 def name_problem(name: str) -> str | None:
@@ -80,7 +89,9 @@ def output_path(out_dir: Path, name: str, suffix: str) -> Path:
 
     why = name_problem(name)
     if why:
-        raise ConfigError(f"operation name {name[:MAX_NAME_CHARS]!r} {why}: it cannot name a report file")
+        raise ConfigError(
+            f"operation name {name[:MAX_NAME_CHARS]!r} {why}: it cannot name a report file"
+        )
     target = out_dir / f"{file_stem(name)}{suffix}"
     if target.parent != out_dir or target.name in (".", ".."):
         raise ConfigError(f"operation name {name!r}: its report would not be inside {out_dir}")
@@ -101,7 +112,9 @@ def write_replace(path: Path, text: str) -> None:
         for _ in range(100):
             tmp = f".{path.name}.{secrets.token_hex(8)}.tmp"
             try:
-                fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o666, dir_fd=dfd)
+                fd = os.open(
+                    tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o666, dir_fd=dfd
+                )
                 break
             except FileExistsError:
                 continue
@@ -189,15 +202,17 @@ def redact(message: str, path: Path) -> str:
     out, pos = [], 0
     for m in _WORD.finditer(message):
         word = m.group(0)
-        out.append(message[pos:m.start()])
+        out.append(message[pos : m.start()])
         pos = m.end()
         if word in keep or word.rstrip(".") in keep or len(word) < 3:
             out.append(word)
         elif content is None:
             out.append(word if word.isalpha() else "[...]")
         else:
-            hit = word.encode("utf-8", "surrogateescape") in content or \
-                word.rstrip(".").encode("utf-8", "surrogateescape") in content
+            hit = (
+                word.encode("utf-8", "surrogateescape") in content
+                or word.rstrip(".").encode("utf-8", "surrogateescape") in content
+            )
             out.append("[...]" if hit else word)
     out.append(message[pos:])
     text = "".join(out)

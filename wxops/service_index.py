@@ -18,12 +18,15 @@ __all__ = ["INDEX_DAYS", "recent_decisions", "render_index"]
 INDEX_DAYS = 14
 
 
-def recent_decisions(store: Store, job: str, now: pd.Timestamp, days: int = INDEX_DAYS) -> pd.DataFrame:
+def recent_decisions(
+    store: Store, job: str, now: pd.Timestamp, days: int = INDEX_DAYS
+) -> pd.DataFrame:
     """The job's decisions decided within ``days`` before ``now`` (newest first), with ``p_exceed``."""
     df = store.con.execute(
         "SELECT run_id, operation, decided_at, issued, planned_start, decision, reason, result FROM decisions "
         "WHERE job = ? AND decided_at >= ? AND decided_at <= ? ORDER BY decided_at DESC, run_id DESC, operation",
-        [job, utc_naive(now - pd.Timedelta(days=days)), utc_naive(now)]).df()
+        [job, utc_naive(now - pd.Timedelta(days=days)), utc_naive(now)],
+    ).df()
     res = [json.loads(r) if isinstance(r, str) else {} for r in df.pop("result")]
     df["p_exceed"] = [r.get("p_exceed") for r in res]
     df["members"] = [r.get("members", 1) for r in res]
@@ -42,22 +45,31 @@ def _e(v: Any) -> str:
     return html.escape(str(v))
 
 
-def render_index(job: str, site: str, latest: list[tuple[str, dict, str]], recent: pd.DataFrame,
-                 now: pd.Timestamp) -> str:
+def render_index(
+    job: str,
+    site: str,
+    latest: list[tuple[str, dict, str]],
+    recent: pd.DataFrame,
+    now: pd.Timestamp,
+) -> str:
     """The index page. ``latest``: ``(operation, decision dict, page file name)`` of this run."""
+
     def badge(dec: str) -> str:
         cls = "go" if dec == "GO" else "nogo"
         return f'<span class="{cls}">{_e(dec)}</span>'
 
     rows = "".join(
-        f"<tr><td><a href=\"{html.escape(page)}\">{_e(name)}</a></td><td>{badge(d['decision'])}</td>"
+        f'<tr><td><a href="{html.escape(page)}">{_e(name)}</a></td><td>{badge(d["decision"])}</td>'
         f"<td>{_e(d.get('planned_start'))}</td><td>{_e(d.get('p_exceed'))}</td><td>{_e(d.get('p_accept'))}</td>"
         f"<td>{_e(d.get('rule'))}</td><td>{_e(d.get('members'))}</td><td>{_e(d.get('issued'))}</td>"
-        f"<td>{_e(d.get('reason'))}</td></tr>" for name, d, page in latest)
+        f"<td>{_e(d.get('reason'))}</td></tr>"
+        for name, d, page in latest
+    )
     hist = "".join(
         f"<tr><td>{_e(r.decided_at)}</td><td>{_e(r.operation)}</td><td>{badge(r.decision)}</td>"
         f"<td>{_e(r.planned_start)}</td><td>{_e(r.p_exceed)}</td><td>{_e(r.issued)}</td></tr>"
-        for r in recent.itertuples())
+        for r in recent.itertuples()
+    )
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{_e(job)}: go/no-go</title>
 <style>body{{font-family:sans-serif;margin:2em}}table{{border-collapse:collapse;margin-bottom:1.5em}}

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+
 from wxops.activities.aggregate import BY as CAMPAIGN_BY
 from wxops.reports.config import SectionConfig
-from wxops.weather.errors import WxopsError
 from wxops.reports.model import FigureItem, Section, Table, slug
 from wxops.reports.plots_campaign import exceedance_figure, gantt_figure, percentiles_figure
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
+from wxops.weather.errors import WxopsError
 
 __all__ = ["SPEC", "build", "median_start"]
 
@@ -26,15 +27,22 @@ def _needs(sec, config) -> list[list[str]]:
 
 
 SPEC = SectionSpec(
-    name="campaign", title="Campaign", order=50,
-    options={"networks": ("list[path]", None), "starts": ("str", "daily"),
-             "by": ("str", "month"), "deadline_h": ("num>0", None),
-             "max_gap_h": ("num>=0", 6.0)},
+    name="campaign",
+    title="Campaign",
+    order=50,
+    options={
+        "networks": ("list[path]", None),
+        "starts": ("str", "daily"),
+        "by": ("str", "month"),
+        "deadline_h": ("num>0", None),
+        "max_gap_h": ("num>=0", 6.0),
+    },
     choices={"by": CAMPAIGN_BY},
     # fleet files ([[vessel]] tables, METHODS 9) load too and are simulated as campaigns
     files={"networks": "wxops.activities.fleet_io:load_network_or_fleet"},
     required={"networks": "list at least one network file"},
-    needs=_needs)
+    needs=_needs,
+)
 
 
 def median_start(result) -> pd.Timestamp:
@@ -63,7 +71,8 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         f"{len(starts)} starts) with the discrete rules of METHODS 6: continuous activities wait for "
         "a window of their T_R, interruptible ones work whenever the limits hold. Starts that cannot "
         "finish inside the record, or whose weather-dependent activities meet a data gap longer than "
-        f"{max_gap:g} h (unknown weather, not bad weather), are censored and left out of the statistics.")
+        f"{max_gap:g} h (unknown weather, not bad weather), are censored and left out of the statistics."
+    )
     from wxops.activities.fleet_io import Fleet
 
     fleets = []
@@ -79,52 +88,103 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         overall = summarise(res, by="all", deadline_h=deadline)
         table = pd.concat([summ, overall], ignore_index=True)
         name = net.name
-        s.tables.append(Table(
-            f"{name}_by_{by}", f"{name}: duration and waiting on weather by start {by} [h]", table,
-            floatfmt="{:.0f}", formats={"p_deadline": "{:.3f}"},
-            note=f"{res.n_starts} starts, {res.n_censored} censored ({res.n_censored_by('end')} end of "
-                 f"record, {res.n_censored_by('gap')} unfilled data gap, METHODS 6); planned duration without "
-                 f"weather {res.base_h:g} h; n = completed starts; WoW = duration - planned."
-                 + (f" p_deadline: share finishing within {deadline:g} h." if deadline else "")
-                 + (" " + " ".join(res.notes) if res.notes else "")))
+        s.tables.append(
+            Table(
+                f"{name}_by_{by}",
+                f"{name}: duration and waiting on weather by start {by} [h]",
+                table,
+                floatfmt="{:.0f}",
+                formats={"p_deadline": "{:.3f}"},
+                note=f"{res.n_starts} starts, {res.n_censored} censored ({res.n_censored_by('end')} end of "
+                f"record, {res.n_censored_by('gap')} unfilled data gap, METHODS 6); planned duration without "
+                f"weather {res.base_h:g} h; n = completed starts; WoW = duration - planned."
+                + (f" p_deadline: share finishing within {deadline:g} h." if deadline else "")
+                + (" " + " ".join(res.notes) if res.notes else ""),
+            )
+        )
         if by in ("month", "week"):
             ranked = rank_campaign(res, by=by)
-            s.tables.append(Table(
-                f"{name}_ranking", f"{name}: start {by}s ranked (as wxops campaign prints them)",
-                ranked, floatfmt="{:.0f}",
-                formats={"p_deadline": "{:.3f}"},
-                note="best first: by P50, then P90 duration, then P50 waiting on weather [h]; "
-                     "n = completed starts; censored starts counted by reason."))
+            s.tables.append(
+                Table(
+                    f"{name}_ranking",
+                    f"{name}: start {by}s ranked (as wxops campaign prints them)",
+                    ranked,
+                    floatfmt="{:.0f}",
+                    formats={"p_deadline": "{:.3f}"},
+                    note="best first: by P50, then P90 duration, then P50 waiting on weather [h]; "
+                    "n = completed starts; censored starts counted by reason.",
+                )
+            )
             best = ranked.iloc[0]
             s.results.setdefault("best_start", []).append(
-                {"network": name, "period": best["period"], "p50_h": float(best["p50_h"]),
-                 "p90_h": float(best["p90_h"]), "by": by,
-                 "anchor": f"tab-campaign-{slug(name + '_ranking')}"})
-        s.figures.append(FigureItem(f"{name}_percentiles", f"{name}: P10/P50/P90 by start {by}",
-                                    percentiles_figure(summ, name, ctx.caption)))
+                {
+                    "network": name,
+                    "period": best["period"],
+                    "p50_h": float(best["p50_h"]),
+                    "p90_h": float(best["p90_h"]),
+                    "by": by,
+                    "anchor": f"tab-campaign-{slug(name + '_ranking')}",
+                }
+            )
+        s.figures.append(
+            FigureItem(
+                f"{name}_percentiles",
+                f"{name}: P10/P50/P90 by start {by}",
+                percentiles_figure(summ, name, ctx.caption),
+            )
+        )
         curves = pd.concat([exceedance(res, by="all"), exceedance(res, by=by)], ignore_index=True)
-        s.tables.append(Table(f"{name}_exceedance", f"{name}: exceedance of the duration",
-                              curves, floatfmt="{:.3g}", export_only=True,
-                              note="duration_h at the 0-100 % quantiles (5 % steps); "
-                                   "p_exceed = P(D > duration_h)."))
-        s.figures.append(FigureItem(f"{name}_exceedance", f"{name}: exceedance of the duration",
-                                    exceedance_figure(curves, name, ctx.caption)))
+        s.tables.append(
+            Table(
+                f"{name}_exceedance",
+                f"{name}: exceedance of the duration",
+                curves,
+                floatfmt="{:.3g}",
+                export_only=True,
+                note="duration_h at the 0-100 % quantiles (5 % steps); "
+                "p_exceed = P(D > duration_h).",
+            )
+        )
+        s.figures.append(
+            FigureItem(
+                f"{name}_exceedance",
+                f"{name}: exceedance of the duration",
+                exceedance_figure(curves, name, ctx.caption),
+            )
+        )
         t_med = median_start(res)
-        one = simulate(df, net, starts=pd.DatetimeIndex([t_med]), max_gap_h=max_gap,
-                       per_activity=True)
+        one = simulate(
+            df, net, starts=pd.DatetimeIndex([t_med]), max_gap_h=max_gap, per_activity=True
+        )
         acts = one.per_activity().drop_duplicates("activity", keep="last")  # last attempts
         planned = net.critical_path().table
-        s.tables.append(Table(
-            f"{name}_median_start", f"{name}: activities of the median-case start "
-            f"{t_med:%Y-%m-%d %H:%M} UTC ({one.duration_h[0]:g} h)",
-            acts[["activity", "activity_start", "activity_end"]], export_only=len(acts) > 40))
-        s.figures.append(FigureItem(
-            f"{name}_gantt", f"{name}: Gantt chart of the median-case start",
-            gantt_figure(acts, planned, t_med, name, ctx.caption,
-                         title_note=f"{t_med:%Y-%m-%d} ({one.duration_h[0] / 24:.1f} days)")))
+        s.tables.append(
+            Table(
+                f"{name}_median_start",
+                f"{name}: activities of the median-case start "
+                f"{t_med:%Y-%m-%d %H:%M} UTC ({one.duration_h[0]:g} h)",
+                acts[["activity", "activity_start", "activity_end"]],
+                export_only=len(acts) > 40,
+            )
+        )
+        s.figures.append(
+            FigureItem(
+                f"{name}_gantt",
+                f"{name}: Gantt chart of the median-case start",
+                gantt_figure(
+                    acts,
+                    planned,
+                    t_med,
+                    name,
+                    ctx.caption,
+                    title_note=f"{t_med:%Y-%m-%d} ({one.duration_h[0] / 24:.1f} days)",
+                ),
+            )
+        )
         try:
-            fig, tab = schedule_items(ctx, cfg, net, f"{t_med:%m-%d}" if f"{t_med:%m-%d}" != "02-29"
-                                      else "02-28")
+            fig, tab = schedule_items(
+                ctx, cfg, net, f"{t_med:%m-%d}" if f"{t_med:%m-%d}" != "02-29" else "02-28"
+            )
         except WxopsError:
             pass  # no year holds that day, or every such start is censored: no schedule figure
         else:
@@ -133,7 +193,9 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     if fleets:
         from wxops.reports.plots_fleet import campaign_items
 
-        tables, figures = campaign_items(df, fleets, starts, by=by, max_gap_h=max_gap, caption=ctx.caption)
+        tables, figures = campaign_items(
+            df, fleets, starts, by=by, max_gap_h=max_gap, caption=ctx.caption
+        )
         s.tables += tables
         s.figures += figures
     return s
@@ -149,17 +211,37 @@ def schedule_items(ctx: SectionContext, cfg: SectionConfig, net, res_starts_day:
 
     day = cfg.get("schedule") or res_starts_day
     st = schedule_starts(ctx.series.index, day)
-    res = simulate(ctx.series, net, starts=st, max_gap_h=float(cfg.get("max_gap_h", 6.0)),
-                   per_activity=True)
+    res = simulate(
+        ctx.series, net, starts=st, max_gap_h=float(cfg.get("max_gap_h", 6.0)), per_activity=True
+    )
     table = pd.DataFrame(schedule(res, day))
-    fig = FigureItem(f"{net.name}_schedule", f"{net.name}: probabilistic schedule of a start on {day}",
-                     probabilistic_gantt(table, net.name, ctx.caption,
-                                         title_note=f"(start {day}, {int((~res.censored).sum())} "
-                                                    f"record years)"))
-    tab = Table(f"{net.name}_schedule", f"{net.name}: P10/P50/P90 start and end per activity, start "
-                f"on {day} [h]", table[["activity", "start_p10_h", "start_p50_h", "start_p90_h",
-                                         "end_p10_h", "end_p50_h", "end_p90_h"]],
-                floatfmt="{:.0f}", export_only=len(table) > 40,
-                note=f"one start per record year at {day} 00:00 UTC; uncensored starts only "
-                     f"({res.n_censored} censored); after restarts, the last attempt.")
+    fig = FigureItem(
+        f"{net.name}_schedule",
+        f"{net.name}: probabilistic schedule of a start on {day}",
+        probabilistic_gantt(
+            table,
+            net.name,
+            ctx.caption,
+            title_note=f"(start {day}, {int((~res.censored).sum())} record years)",
+        ),
+    )
+    tab = Table(
+        f"{net.name}_schedule",
+        f"{net.name}: P10/P50/P90 start and end per activity, start on {day} [h]",
+        table[
+            [
+                "activity",
+                "start_p10_h",
+                "start_p50_h",
+                "start_p90_h",
+                "end_p10_h",
+                "end_p50_h",
+                "end_p90_h",
+            ]
+        ],
+        floatfmt="{:.0f}",
+        export_only=len(table) > 40,
+        note=f"one start per record year at {day} 00:00 UTC; uncensored starts only "
+        f"({res.n_censored} censored); after restarts, the last attempt.",
+    )
     return fig, tab

@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 
 import pandas as pd
+
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_climate import (
@@ -24,12 +25,17 @@ def _needs(sec, config) -> list[list[str]]:
 
 
 SPEC = SectionSpec(
-    name="climate", title="Climate", order=20,
-    options={"variables": ("list[str]", ["hs", "wind_speed"]),
-             "return_periods_y": ("list[num>0]", [1, 3, 5, 10, 25]),
-             "seasons": ("list[str]", None),
-             "exceedance_variable": ("str", "hs")},
-    needs=_needs)
+    name="climate",
+    title="Climate",
+    order=20,
+    options={
+        "variables": ("list[str]", ["hs", "wind_speed"]),
+        "return_periods_y": ("list[num>0]", [1, 3, 5, 10, 25]),
+        "seasons": ("list[str]", None),
+        "exceedance_variable": ("str", "hs"),
+    },
+    needs=_needs,
+)
 
 
 def return_level_tables(rl: pd.DataFrame, variable: str) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -38,8 +44,20 @@ def return_level_tables(rl: pd.DataFrame, variable: str) -> tuple[pd.DataFrame, 
     wide = wide.reindex(list(dict.fromkeys(rl["period"])))
     wide.columns = [f"{variable}_{t:g}y" for t in wide.columns]
     wide.index.name = "period"
-    cols = ["period", "return_period_y", "value", "ci_low", "ci_high", "threshold", "n_peaks",
-            "rate_per_year", "shape", "scale", "years", "note"]
+    cols = [
+        "period",
+        "return_period_y",
+        "value",
+        "ci_low",
+        "ci_high",
+        "threshold",
+        "n_peaks",
+        "rate_per_year",
+        "shape",
+        "scale",
+        "years",
+        "note",
+    ]
     return wide, rl[[c for c in cols if c in rl.columns]].reset_index(drop=True)
 
 
@@ -61,16 +79,26 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     if skipped:
         s.text.append(f"Not in this site's data, so not shown: {', '.join(skipped)}.")
     for v in variables:
-        s.figures.append(FigureItem(f"monthly_{v}", f"Monthly distribution of {LABELS.get(v, v)}",
-                                    monthly_distribution_figure(df, v, ctx.caption)))
+        s.figures.append(
+            FigureItem(
+                f"monthly_{v}",
+                f"Monthly distribution of {LABELS.get(v, v)}",
+                monthly_distribution_figure(df, v, ctx.caption),
+            )
+        )
     xv = cfg.get("exceedance_variable", "hs")
     seasons = cfg.get("seasons")
     idx = df.index
     month, year = idx.month.to_numpy(), idx.year.to_numpy()
     periods = periods_for("season", idx, seasons)
     masks = [(p.name, p.mask(month, year)) for p in periods]
-    s.figures.append(FigureItem("exceedance", f"Exceedance curve of {LABELS.get(xv, xv)}",
-                                exceedance_figure(df, xv, ctx.caption, masks)))
+    s.figures.append(
+        FigureItem(
+            "exceedance",
+            f"Exceedance curve of {LABELS.get(xv, xv)}",
+            exceedance_figure(df, xv, ctx.caption, masks),
+        )
+    )
     rps = cfg.get("return_periods_y", [1, 3, 5, 10, 25])
     with captured_warnings() as cw:
         rl_all = return_levels(df, "hs", by="all", return_periods=rps)
@@ -82,14 +110,30 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     s.text.append(
         "Return-period Hs per season and for the year (METHODS 3, RP-H103 8.3.4.2); method: "
         f"{method}. The season values are the levels exceeded on average once in T years "
-        "within that season.")
+        "within that season."
+    )
     s.tables = [
-        Table("return_hs", "Return-period Hs [m] per season", wide, floatfmt="{:.2f}",
-              note=f"Method: {method}. Seasons: {', '.join(p.name for p in periods)}."),
-        Table("return_hs_detail", "Return-period Hs: confidence intervals and fits", long,
-              floatfmt="{:.3g}", note="value, ci_low, ci_high, threshold [m]; rate_per_year = "
-                                     "declustered peaks per year of data in the period."),
+        Table(
+            "return_hs",
+            "Return-period Hs [m] per season",
+            wide,
+            floatfmt="{:.2f}",
+            note=f"Method: {method}. Seasons: {', '.join(p.name for p in periods)}.",
+        ),
+        Table(
+            "return_hs_detail",
+            "Return-period Hs: confidence intervals and fits",
+            long,
+            floatfmt="{:.3g}",
+            note="value, ci_low, ci_high, threshold [m]; rate_per_year = "
+            "declustered peaks per year of data in the period.",
+        ),
     ]
-    s.figures.append(FigureItem("return_hs", "Return-period Hs per season",
-                                return_level_figure(rl, "hs", ctx.caption, band=_band(method))))
+    s.figures.append(
+        FigureItem(
+            "return_hs",
+            "Return-period Hs per season",
+            return_level_figure(rl, "hs", ctx.caption, band=_band(method)),
+        )
+    )
     return s

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import pandas as pd
+
 from wxops.weather.errors import WxopsWarning
 
 __all__ = ["SectionContext", "captured_warnings"]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pandas as pd
+
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_data import coverage_figure, coverage_table
@@ -12,18 +13,26 @@ from wxops.reports.sections.registry import SectionSpec
 __all__ = ["SPEC", "build", "gaps_table", "sources_table", "summary_table", "variables_table"]
 
 
-SPEC = SectionSpec(
-    name="data", title="Data", order=10,
-    options={"variables": ("list[str]", None)})
+SPEC = SectionSpec(name="data", title="Data", order=10, options={"variables": ("list[str]", None)})
 
 
 def summary_table(info: dict) -> pd.DataFrame:
     """The site summary of :func:`wxops.weather.info.site_info` as a two-column table."""
-    keys = [("site", "site"), ("dataset", "dataset"), ("kind", "kind"), ("provider", "provider"),
-            ("lat", "latitude [deg N]"), ("lon", "longitude [deg E]"), ("depth_m", "depth [m]"),
-            ("start", "first time (UTC)"), ("end", "last time (UTC)"), ("step_h", "step [h]"),
-            ("n_steps", "regular steps in span"), ("n_samples", "stored time steps"),
-            ("years", "span [years]")]
+    keys = [
+        ("site", "site"),
+        ("dataset", "dataset"),
+        ("kind", "kind"),
+        ("provider", "provider"),
+        ("lat", "latitude [deg N]"),
+        ("lon", "longitude [deg E]"),
+        ("depth_m", "depth [m]"),
+        ("start", "first time (UTC)"),
+        ("end", "last time (UTC)"),
+        ("step_h", "step [h]"),
+        ("n_steps", "regular steps in span"),
+        ("n_samples", "stored time steps"),
+        ("years", "span [years]"),
+    ]
     rows = [(label, info.get(k)) for k, label in keys if info.get(k) is not None]
     return pd.DataFrame(rows, columns=["item", "value"]).astype({"value": object})
 
@@ -31,9 +40,17 @@ def summary_table(info: dict) -> pd.DataFrame:
 def variables_table(info: dict) -> pd.DataFrame:
     """Per variable: units, valid count, missing steps, QC-flagged values, % valid."""
     n = info["n_steps"] or 1
-    rows = [{"variable": v, "units": d["units"], "valid": d["count"], "missing": d["missing"],
-             "qc_flagged": d["qc_flagged"], "valid_pct": 100.0 * d["count"] / n}
-            for v, d in info["variables"].items()]
+    rows = [
+        {
+            "variable": v,
+            "units": d["units"],
+            "valid": d["count"],
+            "missing": d["missing"],
+            "qc_flagged": d["qc_flagged"],
+            "valid_pct": 100.0 * d["count"] / n,
+        }
+        for v, d in info["variables"].items()
+    ]
     return pd.DataFrame(rows)
 
 
@@ -41,14 +58,24 @@ def sources_table(info: dict) -> pd.DataFrame:
     """Provenance of every ingested file (name, format, sha256, records, span, QC flags)."""
     rows = []
     for s in info["sources"]:
-        rows.append({"file": s["file"], "format": s["format"], "sha256": (s["sha256"] or "")[:16],
-                     "size_bytes": s["size_bytes"], "records": s["records"],
-                     "inserted": s["inserted"], "merged": s["merged"],
-                     "first": s["first"], "last": s["last"],
-                     "variables": ", ".join(f"{k} <- {v.get('source', k)}"
-                                            for k, v in (s["variables"] or {}).items()),
-                     "qc_flags": sum((s["qc_flags"] or {}).values()),
-                     "ingested_at": s["ingested_at"]})
+        rows.append(
+            {
+                "file": s["file"],
+                "format": s["format"],
+                "sha256": (s["sha256"] or "")[:16],
+                "size_bytes": s["size_bytes"],
+                "records": s["records"],
+                "inserted": s["inserted"],
+                "merged": s["merged"],
+                "first": s["first"],
+                "last": s["last"],
+                "variables": ", ".join(
+                    f"{k} <- {v.get('source', k)}" for k, v in (s["variables"] or {}).items()
+                ),
+                "qc_flags": sum((s["qc_flags"] or {}).values()),
+                "ingested_at": s["ingested_at"],
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -83,24 +110,51 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         f"{info['step_h']:g} h, {info['n_steps']} regular steps of which {info['n_samples']} stored; "
         f"{valid_years:.1f} years of valid {'hs' if 'hs' in counts else 'data'} (the basis of the "
         "record-length rule of METHODS 3 / RP-H103 8.3.4.1: warn below 20 years, loudly below 5).",
-        ("Values outside the QC ranges of the variable registry are flagged at ingest and treated "
-         "as missing in every analysis; coverage counts a step as valid when all listed variables "
-         "are valid."),
+        (
+            "Values outside the QC ranges of the variable registry are flagged at ingest and treated "
+            "as missing in every analysis; coverage counts a step as valid when all listed variables "
+            "are valid."
+        ),
     ]
     s.tables = [
         Table("summary", "Record summary", summary_table(info)),
-        Table("variables", "Variables: valid, missing and QC-flagged values", variables_table(info),
-              note="missing = regular steps in the span without a valid value (absent or flagged); "
-                   "valid_pct of the regular steps.", floatfmt="{:.2f}"),
-        Table("sources", "Sources and provenance", sources_table(info),
-              note="sha256 shortened to 16 hex digits; variables: canonical <- source column."),
-        Table("gaps", "Largest gaps", gaps_table(info),
-              note="Runs of absent time steps, longest first [h]." if info["gaps"] else
-                   "None: every time step of the regular grid is present (gaps within values "
-                   "show as missing in the table above)."),
-        Table("coverage", "Coverage per year", cov, floatfmt="{:.1f}",
-              note="coverage_pct: steps with all variables valid / regular steps of the year [%]."),
+        Table(
+            "variables",
+            "Variables: valid, missing and QC-flagged values",
+            variables_table(info),
+            note="missing = regular steps in the span without a valid value (absent or flagged); "
+            "valid_pct of the regular steps.",
+            floatfmt="{:.2f}",
+        ),
+        Table(
+            "sources",
+            "Sources and provenance",
+            sources_table(info),
+            note="sha256 shortened to 16 hex digits; variables: canonical <- source column.",
+        ),
+        Table(
+            "gaps",
+            "Largest gaps",
+            gaps_table(info),
+            note="Runs of absent time steps, longest first [h]."
+            if info["gaps"]
+            else "None: every time step of the regular grid is present (gaps within values "
+            "show as missing in the table above).",
+        ),
+        Table(
+            "coverage",
+            "Coverage per year",
+            cov,
+            floatfmt="{:.1f}",
+            note="coverage_pct: steps with all variables valid / regular steps of the year [%].",
+        ),
     ]
-    s.figures = [FigureItem("coverage", "Coverage per year and month", coverage_figure(frame, ctx.caption),
-                            note="pale cells are gaps")]
+    s.figures = [
+        FigureItem(
+            "coverage",
+            "Coverage per year and month",
+            coverage_figure(frame, ctx.caption),
+            note="pale cells are gaps",
+        )
+    ]
     return s

@@ -10,6 +10,7 @@ import html
 from typing import Any
 
 import pandas as pd
+
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_gonogo import forecast_figure
@@ -20,12 +21,20 @@ __all__ = ["SPEC", "build", "decision_section", "render_gonogo_page", "render_su
 
 
 SPEC = SectionSpec(
-    name="gonogo", title="Go/no-go", order=60,
-    options={"operations": ("list[path]", None), "issued": ("str", "latest"),
-             "start": ("str", None), "now": ("str", None),
-             "forecast_dataset": ("str", None), "nrt": ("bool", True)},
+    name="gonogo",
+    title="Go/no-go",
+    order=60,
+    options={
+        "operations": ("list[path]", None),
+        "issued": ("str", "latest"),
+        "start": ("str", None),
+        "now": ("str", None),
+        "forecast_dataset": ("str", None),
+        "nrt": ("bool", True),
+    },
     files={"operations": "wxops.activities.gonogo_operation:load_operation"},
-    required={"operations": "list at least one operation file"})
+    required={"operations": "list at least one operation file"},
+)
 
 
 def _iso(t: Any) -> str:
@@ -33,57 +42,100 @@ def _iso(t: Any) -> str:
 
 
 def _limits_frame(decision) -> pd.DataFrame:
-    rows = [{"parameter": k, "op_lim": v.get("op_lim", v.get("min")), "alpha": v.get("alpha"),
-             "op_wf": v.get("op_wf"), "alpha_source": v.get("alpha_source")}
-            for k, v in decision.limits.items()]
-    return pd.DataFrame(rows, columns=["parameter", "op_lim", "alpha", "op_wf", "alpha_source"]
-                        ).astype({"op_lim": object})
+    rows = [
+        {
+            "parameter": k,
+            "op_lim": v.get("op_lim", v.get("min")),
+            "alpha": v.get("alpha"),
+            "op_wf": v.get("op_wf"),
+            "alpha_source": v.get("alpha_source"),
+        }
+        for k, v in decision.limits.items()
+    ]
+    return pd.DataFrame(
+        rows, columns=["parameter", "op_lim", "alpha", "op_wf", "alpha_source"]
+    ).astype({"op_lim": object})
 
 
-def decision_section(decision, forecast: pd.DataFrame, caption: str, *,
-                     key: str = "gonogo", title: str | None = None) -> Section:
+def decision_section(
+    decision, forecast: pd.DataFrame, caption: str, *, key: str = "gonogo", title: str | None = None
+) -> Section:
     """A Section for one decision (:class:`wxops.activities.gonogo.GoNoGo`) and its forecast."""
     ok = decision.decision == "GO"
     s = Section(key, title or f"Go/no-go: {decision.operation}")
-    s.html_extra = (f'<p><span class="decision {"go" if ok else "nogo"}">'
-                    f"{html.escape(decision.decision)}</span></p>")
+    s.html_extra = (
+        f'<p><span class="decision {"go" if ok else "nogo"}">'
+        f"{html.escape(decision.decision)}</span></p>"
+    )
     s.text = [
         f"Decision: {decision.decision} for {decision.operation} starting {_iso(decision.planned_start)}.",
         f"Reason: {decision.reason}",
         f"T_POP {decision.t_pop_h:g} h, T_R {decision.t_r_h:g} h (window {_iso(decision.planned_start)} "
         f"to {_iso(decision.window_end)}, both ends included); standard {decision.standard}; forecast "
         f"issued {_iso(decision.issued)}"
-        + (f" ({decision.forecast_age_h:.1f} h before the decision at {_iso(decision.now)})"
-           if decision.forecast_age_h is not None else "")
+        + (
+            f" ({decision.forecast_age_h:.1f} h before the decision at {_iso(decision.now)})"
+            if decision.forecast_age_h is not None
+            else ""
+        )
         + f", valid to {_iso(decision.forecast_end)}.",
-        "Earliest GO start: " + (_iso(decision.earliest_go) if decision.earliest_go is not None
-                                 else "none within the forecast horizon") + ".",
+        "Earliest GO start: "
+        + (
+            _iso(decision.earliest_go)
+            if decision.earliest_go is not None
+            else "none within the forecast horizon"
+        )
+        + ".",
     ]
     s.warnings = list(decision.flags)
-    s.tables.append(Table("limits", "Limits: OP_WF = alpha x OP_LIM", _limits_frame(decision),
-                          floatfmt="{:.4g}"))
+    s.tables.append(
+        Table(
+            "limits", "Limits: OP_WF = alpha x OP_LIM", _limits_frame(decision), floatfmt="{:.4g}"
+        )
+    )
     wins = pd.DataFrame(decision.go_windows, columns=["start", "latest_start", "end", "length_h"])
-    s.tables.append(Table("go_windows", "GO windows within the forecast", wins, floatfmt="{:.1f}",
-                          note="first start, latest start that is still GO, and the end of the "
-                               "latest start's T_R window."))
+    s.tables.append(
+        Table(
+            "go_windows",
+            "GO windows within the forecast",
+            wins,
+            floatfmt="{:.1f}",
+            note="first start, latest start that is still GO, and the end of the "
+            "latest start's T_R window.",
+        )
+    )
     if decision.activities:
-        acts = pd.DataFrame([{k: a.get(k) for k in ("name", "mode", "checked", "start", "t_pop_h",
-                                                    "t_r_h", "window_end")}
-                             for a in decision.activities])
+        acts = pd.DataFrame(
+            [
+                {
+                    k: a.get(k)
+                    for k in ("name", "mode", "checked", "start", "t_pop_h", "t_r_h", "window_end")
+                }
+                for a in decision.activities
+            ]
+        )
         s.tables.append(Table("activities", "Activities checked in sequence", acts))
     if decision.nrt:
-        s.tables.append(Table("nrt", "Near-real-time observation against the forecast",
-                              pd.DataFrame(decision.nrt)))
-    s.figures.append(FigureItem("forecast", f"Forecast against the limits: {decision.operation}",
-                                forecast_figure(decision, forecast, caption),
-                                note="shaded: the T_R window of the planned start"
-                                     + (" (each continuous activity's own, in sequence)"
-                                        if decision.activities else "")))
+        s.tables.append(
+            Table(
+                "nrt", "Near-real-time observation against the forecast", pd.DataFrame(decision.nrt)
+            )
+        )
+    s.figures.append(
+        FigureItem(
+            "forecast",
+            f"Forecast against the limits: {decision.operation}",
+            forecast_figure(decision, forecast, caption),
+            note="shaded: the T_R window of the planned start"
+            + (" (each continuous activity's own, in sequence)" if decision.activities else ""),
+        )
+    )
     return s
 
 
-def render_gonogo_page(decision, forecast_frame: pd.DataFrame, *, site: str | None = None,
-                       title: str | None = None) -> str:
+def render_gonogo_page(
+    decision, forecast_frame: pd.DataFrame, *, site: str | None = None, title: str | None = None
+) -> str:
     """The go/no-go page of one decision as a self-contained HTML document (str).
 
     Parameters
@@ -96,11 +148,15 @@ def render_gonogo_page(decision, forecast_frame: pd.DataFrame, *, site: str | No
 
     fc = forecast_frame
     span = f"{_iso(fc.index.min())} to {_iso(fc.index.max())}" if len(fc) else "empty"
-    caption = f"{site + ' · ' if site else ''}forecast issued {_iso(decision.issued)} · valid {span}"
+    caption = (
+        f"{site + ' · ' if site else ''}forecast issued {_iso(decision.issued)} · valid {span}"
+    )
     sec = decision_section(decision, fc, caption, title=title)
     try:
-        body = (f"<header><h1>{html.escape(sec.title)}</h1><p class=\"meta\">{html.escape(caption)}"
-                f"</p></header>\n" + section_html(sec, 1))
+        body = (
+            f'<header><h1>{html.escape(sec.title)}</h1><p class="meta">{html.escape(caption)}'
+            f"</p></header>\n" + section_html(sec, 1)
+        )
         return page(sec.title, body)
     finally:
         for f in sec.figures:
@@ -112,11 +168,19 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     from wxops.activities.gonogo import decide
     from wxops.activities.gonogo_store import decision_inputs
 
-    inp = decision_inputs(ctx.store, ctx.site, issued=cfg.get("issued", "latest"), now=cfg.get("now"),
-                          dataset=cfg.get("forecast_dataset"), nrt=cfg.get("nrt", True))
+    inp = decision_inputs(
+        ctx.store,
+        ctx.site,
+        issued=cfg.get("issued", "latest"),
+        now=cfg.get("now"),
+        dataset=cfg.get("forecast_dataset"),
+        nrt=cfg.get("nrt", True),
+    )
     now, t_issue, fc, nrt = inp.now, inp.issued, inp.forecast, inp.nrt
-    caption = (f"{ctx.site} · forecast issued {_iso(t_issue)} · valid {_iso(fc.index.min())} to "
-               f"{_iso(fc.index.max())}")
+    caption = (
+        f"{ctx.site} · forecast issued {_iso(t_issue)} · valid {_iso(fc.index.min())} to "
+        f"{_iso(fc.index.max())}"
+    )
     s = Section("gonogo", "Go/no-go")
     s.text.append(f"Decisions as of {_iso(now)} on the forecast issued {_iso(t_issue)}.")
     summary = []
@@ -124,12 +188,21 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         op = ctx.extra["loaded"][str(path)]
         d = decide(op, fc, start=cfg.get("start"), now=now, issued=fc.attrs.get("issued"), nrt=nrt)
         sub = decision_section(d, fc, caption)
-        summary.append({"operation": d.operation, "decision": d.decision,
-                        "planned_start": d.planned_start, "t_r_h": d.t_r_h,
-                        "earliest_go": d.earliest_go, "reason": d.reason})
+        summary.append(
+            {
+                "operation": d.operation,
+                "decision": d.decision,
+                "planned_start": d.planned_start,
+                "t_r_h": d.t_r_h,
+                "earliest_go": d.earliest_go,
+                "reason": d.reason,
+            }
+        )
         ok = d.decision == "GO"
-        s.html_extra += (f'<h3>{html.escape(d.operation)}: <span class="decision '
-                         f'{"go" if ok else "nogo"}">{html.escape(d.decision)}</span></h3>')
+        s.html_extra += (
+            f'<h3>{html.escape(d.operation)}: <span class="decision '
+            f'{"go" if ok else "nogo"}">{html.escape(d.decision)}</span></h3>'
+        )
         s.text += sub.text
         s.warnings += sub.warnings
         for t in sub.tables:
@@ -149,32 +222,39 @@ def render_summary_page(d: dict) -> str:
     :func:`render_gonogo_page`, plots included; both go/no-go pages live here, in the report
     layer, so the service renders nothing of its own.
     """
+
     def e(v: Any) -> str:
         if isinstance(v, float):
             v = f"{v:.4g}"
         return html.escape("" if v is None else str(v))
 
     color = "#1a7f37" if d["decision"] == "GO" else "#b42318"
-    lim = "".join(f"<tr><td>{e(k)}</td><td>{e(v.get('op_lim', v.get('min')))}</td><td>{e(v.get('alpha'))}"
-                  f"</td><td>{e(v.get('op_wf'))}</td></tr>" for k, v in d.get("limits", {}).items())
-    win = "".join(f"<tr><td>{e(w['start'])}</td><td>{e(w['latest_start'])}</td><td>{e(w['end'])}</td>"
-                  f"<td>{e(w['length_h'])}</td></tr>" for w in d.get("go_windows", []))
+    lim = "".join(
+        f"<tr><td>{e(k)}</td><td>{e(v.get('op_lim', v.get('min')))}</td><td>{e(v.get('alpha'))}"
+        f"</td><td>{e(v.get('op_wf'))}</td></tr>"
+        for k, v in d.get("limits", {}).items()
+    )
+    win = "".join(
+        f"<tr><td>{e(w['start'])}</td><td>{e(w['latest_start'])}</td><td>{e(w['end'])}</td>"
+        f"<td>{e(w['length_h'])}</td></tr>"
+        for w in d.get("go_windows", [])
+    )
     flags = "".join(f"<li>{e(f)}</li>" for f in d.get("flags", []))
     return f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>{e(d['operation'])}: {e(d['decision'])}</title>
+<html lang="en"><head><meta charset="utf-8"><title>{e(d["operation"])}: {e(d["decision"])}</title>
 <style>body{{font-family:sans-serif;margin:2em}}table{{border-collapse:collapse}}
 td,th{{border:1px solid #ccc;padding:4px 8px}}</style></head><body>
-<h1>{e(d['operation'])}: <span style="color:{color}">{e(d['decision'])}</span></h1>
-<p><b>Planned start</b> {e(d['planned_start'])} &middot; <b>T_R</b> {e(d['t_r_h'])} h &middot;
-<b>forecast issued</b> {e(d['issued'])} &middot; <b>decided</b> {e(d['now'])} &middot;
-<b>standard</b> {e(d['standard'])}</p>
-<p><b>Reason:</b> {e(d['reason'])}</p>
-<p><b>Earliest GO start:</b> {e(d['earliest_go'] or 'none within the forecast')}</p>
+<h1>{e(d["operation"])}: <span style="color:{color}">{e(d["decision"])}</span></h1>
+<p><b>Planned start</b> {e(d["planned_start"])} &middot; <b>T_R</b> {e(d["t_r_h"])} h &middot;
+<b>forecast issued</b> {e(d["issued"])} &middot; <b>decided</b> {e(d["now"])} &middot;
+<b>standard</b> {e(d["standard"])}</p>
+<p><b>Reason:</b> {e(d["reason"])}</p>
+<p><b>Earliest GO start:</b> {e(d["earliest_go"] or "none within the forecast")}</p>
 <h2>Limits (OP_WF = alpha &times; OP_LIM)</h2>
 <table><tr><th>parameter</th><th>OP_LIM</th><th>alpha</th><th>OP_WF</th></tr>{lim}</table>
 <h2>GO windows</h2>
 <table><tr><th>first start</th><th>latest start</th><th>clear until</th><th>length [h]</th></tr>{win}</table>
-{f'<h2>Flags</h2><ul>{flags}</ul>' if flags else ''}
+{f"<h2>Flags</h2><ul>{flags}</ul>" if flags else ""}
 <p style="color:#666">wxops go/no-go (DNV-RP-H103 8.4, DNV-OS-H101 alpha factors)</p>
 </body></html>
 """

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pandas as pd
+
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table, slug
 from wxops.reports.plots_persistence import (
@@ -16,12 +17,39 @@ from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.events import MODES
 from wxops.weather.weibull import METHODS as WEIBULL_METHODS
 
-__all__ = ["SPEC", "build", "calm_durations", "monthly_table", "persistence_display",
-           "waiting_table", "waiting_wide"]
+__all__ = [
+    "SPEC",
+    "build",
+    "calm_durations",
+    "monthly_table",
+    "persistence_display",
+    "waiting_table",
+    "waiting_wide",
+]
 
-_PCOLS = ["criterion", "Ttot_h", "Nc", "Ns", "tau_c_h", "tau_s_h", "Tc_h", "Ts_h",
-          "censored_calm", "censored_storm", "tc_h", "beta", "ks", "tau_c_weibull_h", "p_calm",
-          "tau_c_fhs_h", "tau_c_graham_h", "tau_c_h_p10", "tau_c_h_p50", "tau_c_h_p90", "note"]
+_PCOLS = [
+    "criterion",
+    "Ttot_h",
+    "Nc",
+    "Ns",
+    "tau_c_h",
+    "tau_s_h",
+    "Tc_h",
+    "Ts_h",
+    "censored_calm",
+    "censored_storm",
+    "tc_h",
+    "beta",
+    "ks",
+    "tau_c_weibull_h",
+    "p_calm",
+    "tau_c_fhs_h",
+    "tau_c_graham_h",
+    "tau_c_h_p10",
+    "tau_c_h_p50",
+    "tau_c_h_p90",
+    "note",
+]
 
 
 def _check(opts: dict, problems: list[str]) -> None:
@@ -46,15 +74,22 @@ def _needs(sec, config) -> list[list[str]]:
 
 
 SPEC = SectionSpec(
-    name="persistence", title="Persistence and weather windows", order=40,
-    options={"thresholds_hs_m": ("list[num>0]", [1.0, 1.5, 2.0, 2.5, 3.0]),
-             "criteria": ("list[str]", []),
-             "durations_h": ("list[num>0]", [6, 12, 24, 48, 72]),
-             "detail": ("list[str]", None),
-             "max_gap_h": ("num>=0", 6.0), "mode": ("str", "samples"),
-             "weibull": ("str", "mle")},
+    name="persistence",
+    title="Persistence and weather windows",
+    order=40,
+    options={
+        "thresholds_hs_m": ("list[num>0]", [1.0, 1.5, 2.0, 2.5, 3.0]),
+        "criteria": ("list[str]", []),
+        "durations_h": ("list[num>0]", [6, 12, 24, 48, 72]),
+        "detail": ("list[str]", None),
+        "max_gap_h": ("num>=0", 6.0),
+        "mode": ("str", "samples"),
+        "weibull": ("str", "mle"),
+    },
     choices={"mode": MODES, "weibull": WEIBULL_METHODS},
-    check=_check, needs=_needs)
+    check=_check,
+    needs=_needs,
+)
 
 
 def persistence_display(p: pd.DataFrame) -> pd.DataFrame:
@@ -69,8 +104,14 @@ def persistence_display(p: pd.DataFrame) -> pd.DataFrame:
 
 def monthly_table(p: pd.DataFrame) -> pd.DataFrame:
     """Per month: Nc, tau_c, tau_s, p_calm (and the censored calms) from a ``by="month"`` table."""
-    cols = {"period": "month", "Nc": "Nc", "censored_calm": "censored_calm", "tau_c_h": "tau_c_h",
-            "tau_s_h": "tau_s_h", "p_calm": "p_calm"}
+    cols = {
+        "period": "month",
+        "Nc": "Nc",
+        "censored_calm": "censored_calm",
+        "tau_c_h": "tau_c_h",
+        "tau_s_h": "tau_s_h",
+        "p_calm": "p_calm",
+    }
     return p[list(cols)].rename(columns=cols).set_index("month")
 
 
@@ -83,17 +124,38 @@ def ks_table(p: pd.DataFrame) -> pd.DataFrame:
             continue
         n = int(f.get("n", r["Nc"]))  # complete calm durations the fit saw
         crit = ks_critical(n)
-        rows.append({"criterion": r["criterion"], "n": n, "tc_h": f["scale_h"],
-                     "beta": f["shape"], "ks_D": f["ks"], "ks_crit_5pct": crit,
-                     "ks_passes": bool(f["ks"] <= crit)})
+        rows.append(
+            {
+                "criterion": r["criterion"],
+                "n": n,
+                "tc_h": f["scale_h"],
+                "beta": f["shape"],
+                "ks_D": f["ks"],
+                "ks_crit_5pct": crit,
+                "ks_passes": bool(f["ks"] <= crit),
+            }
+        )
     return pd.DataFrame(rows)
 
 
 def waiting_table(w: pd.DataFrame) -> pd.DataFrame:
     """Waiting time for a window per period and length: mean, P50, P90 [h], censored waits."""
-    cols = ["period", "duration_h", "p_window", "wait_mean_h", "wait_p50_h", "wait_p90_h",
-            "n_windows", "censored", "p_year_with_window"]
-    return w[[c for c in cols if c in w.columns]].rename(columns={"censored": "censored_waits"}).reset_index(drop=True)
+    cols = [
+        "period",
+        "duration_h",
+        "p_window",
+        "wait_mean_h",
+        "wait_p50_h",
+        "wait_p90_h",
+        "n_windows",
+        "censored",
+        "p_year_with_window",
+    ]
+    return (
+        w[[c for c in cols if c in w.columns]]
+        .rename(columns={"censored": "censored_waits"})
+        .reset_index(drop=True)
+    )
 
 
 def waiting_wide(w: pd.DataFrame) -> pd.DataFrame:
@@ -124,82 +186,151 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     from wxops.weather.windows import window_table
 
     df = ctx.series
-    mode, max_gap, weibull = cfg.get("mode", "samples"), float(cfg.get("max_gap_h", 6.0)), \
-        cfg.get("weibull", "mle")
+    mode, max_gap, weibull = (
+        cfg.get("mode", "samples"),
+        float(cfg.get("max_gap_h", 6.0)),
+        cfg.get("weibull", "mle"),
+    )
     thresholds = [float(x) for x in cfg.get("thresholds_hs_m", [])]
     sweep = [f"hs < {x:g}" for x in thresholds]
     extra = list(cfg.get("criteria", []))
     s = Section("persistence", "Persistence and weather windows")
     with captured_warnings() as cw:
-        p = persistence_table(df, sweep + extra, by="all", mode=mode, max_gap_h=max_gap,
-                              weibull=weibull)
+        p = persistence_table(
+            df, sweep + extra, by="all", mode=mode, max_gap_h=max_gap, weibull=weibull
+        )
     s.warnings = cw.messages
     s.text.append(
         f"Calm = the criterion holds; durations in {mode} mode, gaps up to {max_gap:g} h filled "
         "(METHODS 1.3); events touching the record's ends or an unfilled gap are censored: "
         "counted, not in the means. tau_c = Tc / Nc (RP-H103 8.5.2.3); Weibull fit of the "
         f"complete calm durations by {weibull}; tau_c_fhs = Ttot F / Nc and the Graham form "
-        "A (-ln F)^(-1/beta) of 8.5.2.4.")
-    s.tables.append(Table("calm_statistics", "Calm and storm statistics per criterion (whole record)",
-                          persistence_display(p), floatfmt="{:.3g}",
-                          note="durations [h]; tc_h, beta, ks: Weibull fit of calm durations; "
-                               "p_calm = fraction of known steps where the criterion holds; "
-                               "P10-P90: spread of the per-year tau_c."))
+        "A (-ln F)^(-1/beta) of 8.5.2.4."
+    )
+    s.tables.append(
+        Table(
+            "calm_statistics",
+            "Calm and storm statistics per criterion (whole record)",
+            persistence_display(p),
+            floatfmt="{:.3g}",
+            note="durations [h]; tc_h, beta, ks: Weibull fit of calm durations; "
+            "p_calm = fraction of known steps where the criterion holds; "
+            "P10-P90: spread of the per-year tau_c.",
+        )
+    )
     if len(sweep) >= 2:
         t = p.iloc[: len(sweep)].copy()
         t["threshold"] = thresholds
-        s.figures.append(FigureItem("tau_c_nc", "tau_c and Nc against the Hs threshold",
-                                    threshold_figure(t, "Hs", ctx.caption)))
-    detail = cfg.get("detail") or (extra[:1] or sweep[len(sweep) // 2: len(sweep) // 2 + 1])
+        s.figures.append(
+            FigureItem(
+                "tau_c_nc",
+                "tau_c and Nc against the Hs threshold",
+                threshold_figure(t, "Hs", ctx.caption),
+            )
+        )
+    detail = cfg.get("detail") or (extra[:1] or sweep[len(sweep) // 2 : len(sweep) // 2 + 1])
     durations = cfg.get("durations_h", [6, 12, 24, 48, 72])
     for crit in detail:
         row = p[p["criterion"] == crit]
         if row.empty:
             with captured_warnings():
-                row = persistence_table(df, crit, by="all", mode=mode, max_gap_h=max_gap,
-                                        weibull=weibull)
+                row = persistence_table(
+                    df, crit, by="all", mode=mode, max_gap_h=max_gap, weibull=weibull
+                )
         d, n_cens, _ = calm_durations(df, crit, max_gap_h=max_gap, mode=mode)
         fit = row["weibull_calm"].iloc[0]
-        s.figures.append(FigureItem(f"calm_weibull_{crit}", f"Calm durations on Weibull paper, {crit}",
-                                    calm_weibull_figure(d, fit, n_cens, crit, ctx.caption)))
+        s.figures.append(
+            FigureItem(
+                f"calm_weibull_{crit}",
+                f"Calm durations on Weibull paper, {crit}",
+                calm_weibull_figure(d, fit, n_cens, crit, ctx.caption),
+            )
+        )
         with captured_warnings():
-            pm = persistence_table(df, crit, by="month", mode=mode, max_gap_h=max_gap,
-                                   weibull=weibull)
-        s.tables.append(Table(f"monthly_{crit}", f"Calm statistics per month, {crit}",
-                              monthly_table(pm), floatfmt="{:.3g}",
-                              formats={"p_calm": "{:.3f}"},
-                              note="Nc: complete calm periods (censored ones apart); tau_c, tau_s: "
-                                   "mean calm and storm durations [h] (RP-H103 8.5.2.3); p_calm: "
-                                   "fraction of known steps where the criterion holds."))
+            pm = persistence_table(
+                df, crit, by="month", mode=mode, max_gap_h=max_gap, weibull=weibull
+            )
+        s.tables.append(
+            Table(
+                f"monthly_{crit}",
+                f"Calm statistics per month, {crit}",
+                monthly_table(pm),
+                floatfmt="{:.3g}",
+                formats={"p_calm": "{:.3f}"},
+                note="Nc: complete calm periods (censored ones apart); tau_c, tau_s: "
+                "mean calm and storm durations [h] (RP-H103 8.5.2.3); p_calm: "
+                "fraction of known steps where the criterion holds.",
+            )
+        )
         w = window_table(df, crit, durations, by="month", max_gap_h=max_gap)
         if 24 in [float(x) for x in durations]:
             w24 = w[(w["duration_h"] == 24) & (w["period"] != "all")].dropna(subset=["wait_p90_h"])
             if len(w24):
-                worst, best = w24.loc[w24["wait_p90_h"].idxmax()], w24.loc[w24["wait_p90_h"].idxmin()]
+                worst, best = (
+                    w24.loc[w24["wait_p90_h"].idxmax()],
+                    w24.loc[w24["wait_p90_h"].idxmin()],
+                )
                 s.results.setdefault("wait_24h", []).append(
-                    {"criterion": crit, "worst_month": worst["period"], "worst_p90_h": worst["wait_p90_h"],
-                     "best_month": best["period"], "best_p90_h": best["wait_p90_h"],
-                     "anchor": f"tab-persistence-{slug('waiting_' + crit)}"})
-        s.figures.append(FigureItem(f"windows_{crit}", f"Window probability by month, {crit}",
-                                    window_heatmap_figure(w, crit, ctx.caption)))
+                    {
+                        "criterion": crit,
+                        "worst_month": worst["period"],
+                        "worst_p90_h": worst["wait_p90_h"],
+                        "best_month": best["period"],
+                        "best_p90_h": best["wait_p90_h"],
+                        "anchor": f"tab-persistence-{slug('waiting_' + crit)}",
+                    }
+                )
+        s.figures.append(
+            FigureItem(
+                f"windows_{crit}",
+                f"Window probability by month, {crit}",
+                window_heatmap_figure(w, crit, ctx.caption),
+            )
+        )
         pw = w.pivot(index="period", columns="duration_h", values="p_window")
         pw = pw.reindex(list(dict.fromkeys(w["period"])))
         pw.columns = [f"p_window_{c:g}h" for c in pw.columns]
-        s.tables.append(Table(f"p_window_{crit}", f"Window probability by month, {crit}", pw,
-                              floatfmt="{:.3f}",
-                              note="fraction of the month's start steps at which a window of "
-                                   "that length begins (METHODS 2.5)."))
-        s.tables.append(Table(f"waiting_{crit}", f"Waiting time for a window [h], {crit}",
-                              waiting_wide(w), floatfmt="{:.0f}",
-                              note="mean / P50 / P90 of the wait from each step of the month to "
-                                   "the start of the next window of that length [h] (METHODS 2.5)."))
-        s.tables.append(Table(f"waiting_long_{crit}", f"Waiting time for a window, {crit}",
-                              waiting_table(w), floatfmt="{:.3g}", export_only=True,
-                              note="waits [h] from each step to the start of the next window; "
-                                   "censored = waits running past the data, not averaged."))
-    s.tables.insert(1, Table("weibull_ks", "Weibull fit of the calm durations: KS test",
-                             ks_table(p), floatfmt="{:.3g}",
-                             note="ks_D: Kolmogorov-Smirnov distance between the fitted Weibull and "
-                                  "the complete calm durations; ks_crit_5pct = 1.36/sqrt(n), the "
-                                  "5 % critical value (large-sample, parameters fitted: conservative)."))
+        s.tables.append(
+            Table(
+                f"p_window_{crit}",
+                f"Window probability by month, {crit}",
+                pw,
+                floatfmt="{:.3f}",
+                note="fraction of the month's start steps at which a window of "
+                "that length begins (METHODS 2.5).",
+            )
+        )
+        s.tables.append(
+            Table(
+                f"waiting_{crit}",
+                f"Waiting time for a window [h], {crit}",
+                waiting_wide(w),
+                floatfmt="{:.0f}",
+                note="mean / P50 / P90 of the wait from each step of the month to "
+                "the start of the next window of that length [h] (METHODS 2.5).",
+            )
+        )
+        s.tables.append(
+            Table(
+                f"waiting_long_{crit}",
+                f"Waiting time for a window, {crit}",
+                waiting_table(w),
+                floatfmt="{:.3g}",
+                export_only=True,
+                note="waits [h] from each step to the start of the next window; "
+                "censored = waits running past the data, not averaged.",
+            )
+        )
+    s.tables.insert(
+        1,
+        Table(
+            "weibull_ks",
+            "Weibull fit of the calm durations: KS test",
+            ks_table(p),
+            floatfmt="{:.3g}",
+            note="ks_D: Kolmogorov-Smirnov distance between the fitted Weibull and "
+            "the complete calm durations; ks_crit_5pct = 1.36/sqrt(n), the "
+            "5 % critical value (large-sample, parameters fitted: conservative).",
+        ),
+    )
     return s

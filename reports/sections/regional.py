@@ -21,6 +21,7 @@ import json
 
 import numpy as np
 import pandas as pd
+
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_regional import map_figure
@@ -31,26 +32,44 @@ from wxops.weather.errors import ConfigError, InputError
 __all__ = ["SPEC", "build", "MAIN"]
 
 #: the variable shown by default per analysis
-MAIN = {"windows": "wait_mean_h", "persistence": "tau_c_h", "operability": "operability",
-        "simulate": "p50_h"}
+MAIN = {
+    "windows": "wait_mean_h",
+    "persistence": "tau_c_h",
+    "operability": "operability",
+    "simulate": "p50_h",
+}
 _HIGHER_IS_BETTER = ("p_", "operability", "tau_c", "Nc", "n_windows")
 
 
 SPEC = SectionSpec(
-    name="regional", title="Regional screening", order=70,
-    options={"result": ("path", None), "variables": ("list[str]", None),
-             "periods": ("list[str]", None), "select": ("list[str]", None), "best": ("num>0", 10)},
-    required={"result": "name a grid result file (wxops grid windows ... --out FILE.nc)"})
+    name="regional",
+    title="Regional screening",
+    order=70,
+    options={
+        "result": ("path", None),
+        "variables": ("list[str]", None),
+        "periods": ("list[str]", None),
+        "select": ("list[str]", None),
+        "best": ("num>0", 10),
+    },
+    required={"result": "name a grid result file (wxops grid windows ... --out FILE.nc)"},
+)
+
 
 def _open(path):
     import xarray as xr
 
     try:
-        with (xr.open_zarr(path, consolidated=False) if str(path).endswith(".zarr") else xr.open_dataset(path)) as ds:
+        with (
+            xr.open_zarr(path, consolidated=False)
+            if str(path).endswith(".zarr")
+            else xr.open_dataset(path)
+        ) as ds:
             return ds.load()
     except (OSError, ValueError) as exc:
-        raise InputError(f"regional.result: {path}: not a readable grid result "
-                         f"({str(exc).splitlines()[0]})") from None
+        raise InputError(
+            f"regional.result: {path}: not a readable grid result ({str(exc).splitlines()[0]})"
+        ) from None
 
 
 def _select(ds, var: str, period: str, chosen: dict[str, str]):
@@ -61,7 +80,9 @@ def _select(ds, var: str, period: str, chosen: dict[str, str]):
         want = period if axis == "period" else chosen.get(axis)
         hit = [v for v in values if want is not None and (str(v) == want or _num_eq(v, want))]
         if want is not None and not hit:
-            raise ConfigError(f"regional: {axis} {want!r} is not in the result ({', '.join(map(str, values))})")
+            raise ConfigError(
+                f"regional: {axis} {want!r} is not in the result ({', '.join(map(str, values))})"
+            )
         value = hit[0] if hit else values[0]
         labels[axis] = value.item() if hasattr(value, "item") else value
         da = da.sel({axis: value})
@@ -91,52 +112,101 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     variables = list(cfg.get("variables") or [MAIN.get(analysis, "")])
     unknown = [v for v in variables if v not in ds.data_vars]
     if unknown:
-        raise ConfigError(f"regional.variables: {', '.join(unknown)} not in {path.name} "
-                          f"(it has {', '.join(v for v in ds.data_vars if ds[v].ndim > 2)})")
+        raise ConfigError(
+            f"regional.variables: {', '.join(unknown)} not in {path.name} "
+            f"(it has {', '.join(v for v in ds.data_vars if ds[v].ndim > 2)})"
+        )
     periods = list(cfg.get("periods") or [str(p) for p in ds["period"].values][:4])
     chosen = dict(x.split("=", 1) for x in (cfg.get("select") or []) if "=" in x)
     best_n = int(cfg.get("best", 10))
     status = ds["point_status"].values
     land = status == 1
-    counts = {m: int((status == k).sum()) for k, m in zip(ds["point_status"].attrs.get("flag_values", []),
-                                                           str(ds["point_status"].attrs.get("flag_meanings", "")).split())}
+    counts = {
+        m: int((status == k).sum())
+        for k, m in zip(
+            ds["point_status"].attrs.get("flag_values", []),
+            str(ds["point_status"].attrs.get("flag_meanings", "")).split(),
+        )
+    }
     params = json.loads(ds.attrs.get("parameters", "{}") or "{}")
     s.text.append(
         f"{ds.attrs.get('title', 'grid result')} on grid '{ds.attrs.get('grid', '?')}', "
         f"{ds.attrs.get('time_coverage_start', '?')} to {ds.attrs.get('time_coverage_end', '?')} "
         f"(step {ds.attrs.get('time_step_hours', '?')} h), {ds.sizes['latitude']} x {ds.sizes['longitude']} "
         f"points: " + ", ".join(f"{v} {k.replace('_', ' ')}" for k, v in counts.items()) + ". "
-        "Every point's numbers are the site command's on that point's series (METHODS 12).")
+        "Every point's numbers are the site command's on that point's series (METHODS 12)."
+    )
     if params:
-        s.text.append("Parameters: " + "; ".join(f"{k} = {v}" for k, v in params.items() if v is not None) + ".")
+        s.text.append(
+            "Parameters: "
+            + "; ".join(f"{k} = {v}" for k, v in params.items() if v is not None)
+            + "."
+        )
     if counts.get("short_record"):
-        s.warnings.append(f"{counts['short_record']} points have fewer than 5 years of usable data: "
-                          "too short for planning statistics (RP-H103 8.3.4, METHODS 3).")
+        s.warnings.append(
+            f"{counts['short_record']} points have fewer than 5 years of usable data: "
+            "too short for planning statistics (RP-H103 8.3.4, METHODS 3)."
+        )
     spread_rows = []
     best_rows = []
     for var in variables:
         for period in periods:
             da, labels = _select(ds, var, period, chosen)
-            fig, how = map_figure(da, labels, land=land, title=f"{var} ({analysis})", caption=ctx.caption)
+            fig, how = map_figure(
+                da, labels, land=land, title=f"{var} ({analysis})", caption=ctx.caption
+            )
             tag = "_".join(str(v) for v in labels.values())
-            s.figures.append(FigureItem(f"map_{var}_{tag}", f"{var}: {', '.join(f'{k} {v}' for k, v in labels.items())}",
-                                        fig, note=how))
+            s.figures.append(
+                FigureItem(
+                    f"map_{var}_{tag}",
+                    f"{var}: {', '.join(f'{k} {v}' for k, v in labels.items())}",
+                    fig,
+                    note=how,
+                )
+            )
             x = da.values
             ok = np.isfinite(x)
             q = np.percentile(x[ok], [10, 50, 90]) if ok.any() else [np.nan] * 3
-            spread_rows.append({"variable": var, **labels, "points": int(ok.sum()),
-                                "mean": float(x[ok].mean()) if ok.any() else np.nan,
-                                "p10": q[0], "p50": q[1], "p90": q[2]})
+            spread_rows.append(
+                {
+                    "variable": var,
+                    **labels,
+                    "points": int(ok.sum()),
+                    "mean": float(x[ok].mean()) if ok.any() else np.nan,
+                    "p10": q[0],
+                    "p50": q[1],
+                    "p90": q[2],
+                }
+            )
             higher = var.startswith(_HIGHER_IS_BETTER)
             iy, ix = np.nonzero(ok)
             order = np.argsort(-x[ok] if higher else x[ok], kind="stable")[:best_n]
             for rank, k in enumerate(order, 1):
-                best_rows.append({"variable": var, **labels, "rank": rank,
-                                  "latitude": float(ds["latitude"][iy[k]]),
-                                  "longitude": float(ds["longitude"][ix[k]]), "value": float(x[ok][k])})
-    s.tables.append(Table("spread", "Across sea points: mean and P10/P50/P90", pd.DataFrame(spread_rows),
-                          note="Over the points with a value (land and points without a result left out)."))
-    s.tables.append(Table("best", f"Best {best_n} points per variable and period", pd.DataFrame(best_rows),
-                          note="Lowest value for waits and durations, highest for probabilities, "
-                               "operability, calm durations and counts."))
+                best_rows.append(
+                    {
+                        "variable": var,
+                        **labels,
+                        "rank": rank,
+                        "latitude": float(ds["latitude"][iy[k]]),
+                        "longitude": float(ds["longitude"][ix[k]]),
+                        "value": float(x[ok][k]),
+                    }
+                )
+    s.tables.append(
+        Table(
+            "spread",
+            "Across sea points: mean and P10/P50/P90",
+            pd.DataFrame(spread_rows),
+            note="Over the points with a value (land and points without a result left out).",
+        )
+    )
+    s.tables.append(
+        Table(
+            "best",
+            f"Best {best_n} points per variable and period",
+            pd.DataFrame(best_rows),
+            note="Lowest value for waits and durations, highest for probabilities, "
+            "operability, calm durations and counts.",
+        )
+    )
     return s

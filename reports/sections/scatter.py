@@ -6,6 +6,7 @@ from typing import get_args
 
 import numpy as np
 import pandas as pd
+
 from wxops.operability.limits import PeriodVar
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
@@ -27,15 +28,27 @@ def _needs(sec, config) -> list[list[str]]:
 
 
 SPEC = SectionSpec(
-    name="scatter", title="Scatter diagram and operability", order=30,
-    options={"period": ("str", "tp"), "hs_bin_m": ("num>0", 0.5), "t_bin_s": ("num>0", 1.0),
-             "limits": ("list[path]", []), "heading_deg": ("num", None),
-             "by": ("str", "month"), "diagrams_by": ("list[str]", ["month", "season"]),
-             "table_8_1_by": ("str", "all")},
-    choices={"period": PERIOD_VARIABLES, "by": ("month", "all"),
-             "table_8_1_by": ("all", "month", "season")},
+    name="scatter",
+    title="Scatter diagram and operability",
+    order=30,
+    options={
+        "period": ("str", "tp"),
+        "hs_bin_m": ("num>0", 0.5),
+        "t_bin_s": ("num>0", 1.0),
+        "limits": ("list[path]", []),
+        "heading_deg": ("num", None),
+        "by": ("str", "month"),
+        "diagrams_by": ("list[str]", ["month", "season"]),
+        "table_8_1_by": ("str", "all"),
+    },
+    choices={
+        "period": PERIOD_VARIABLES,
+        "by": ("month", "all"),
+        "table_8_1_by": ("all", "month", "season"),
+    },
     files={"limits": "wxops.operability.limits:load_limit_table"},
-    needs=_needs)
+    needs=_needs,
+)
 
 
 def operable_cells(diagram, table) -> np.ndarray:
@@ -61,8 +74,12 @@ def operability_wide(result: pd.DataFrame) -> pd.DataFrame:
     r = result.copy()
     r["operability_pct"] = 100.0 * r["operability"]
     r["downtime_pct"] = 100.0 * r["downtime"]
-    wide = r.pivot_table(index="period", columns=["limit", "method"],
-                         values=["operability_pct", "downtime_pct"], sort=False)
+    wide = r.pivot_table(
+        index="period",
+        columns=["limit", "method"],
+        values=["operability_pct", "downtime_pct"],
+        sort=False,
+    )
     cols = []
     for lim in dict.fromkeys(r["limit"]):
         for m in dict.fromkeys(r["method"]):
@@ -91,67 +108,140 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         f"Scatter diagram of Hs against {pv.capitalize()} (RP-H103 Table 8-1 form) over {n} sea "
         f"states with both values ({diag.n_missing} steps with a missing value left out); bins "
         f"{hs_step:g} m x {t_step:g} s, a cell is [h0, h1) x [t0, t1). Values in parts per thousand."
-        + (f" {diag.note}." if diag.note else ""))
+        + (f" {diag.note}." if diag.note else "")
+    )
     ppt = diag.to_frame(values="ppt")
     if not tables:
-        s.tables.append(Table("table_8_1", f"Table 8-1: Hs x {pv.capitalize()} [1/1000]", ppt,
-                              floatfmt="{:.2f}", zero_blank=True,
-                              note="blank: no sea state in the cell; 0.00: fewer than 0.005 per thousand."))
+        s.tables.append(
+            Table(
+                "table_8_1",
+                f"Table 8-1: Hs x {pv.capitalize()} [1/1000]",
+                ppt,
+                floatfmt="{:.2f}",
+                zero_blank=True,
+                note="blank: no sea state in the cell; 0.00: fewer than 0.005 per thousand.",
+            )
+        )
     for t in tables:
         shade = pd.DataFrame(operable_cells(diag, t), index=ppt.index, columns=ppt.columns)
-        s.tables.append(Table(
-            f"table_8_1_{t.name}", f"Table 8-1: Hs x {pv.capitalize()} [1/1000], operable cells "
-            f"for {t.name} shaded", ppt, shade=shade, floatfmt="{:.2f}", zero_blank=True,
-            note=f"Blank: no sea state in the cell. Shaded: cell centre below the {t.name} limit "
-                 f"(the scatter method's centre "
-                 f"convention); operable share of the diagram "
-                 f"{100.0 * float((diag.total * shade.to_numpy()).sum()) / max(n, 1):.1f} %."))
-    s.figures.append(FigureItem("scatter", f"Scatter diagram Hs x {pv.capitalize()}",
-                                scatter_limits_figure(diag, tables, ctx.caption)))
+        s.tables.append(
+            Table(
+                f"table_8_1_{t.name}",
+                f"Table 8-1: Hs x {pv.capitalize()} [1/1000], operable cells for {t.name} shaded",
+                ppt,
+                shade=shade,
+                floatfmt="{:.2f}",
+                zero_blank=True,
+                note=f"Blank: no sea state in the cell. Shaded: cell centre below the {t.name} limit "
+                f"(the scatter method's centre "
+                f"convention); operable share of the diagram "
+                f"{100.0 * float((diag.total * shade.to_numpy()).sum()) / max(n, 1):.1f} %.",
+            )
+        )
+    s.figures.append(
+        FigureItem(
+            "scatter",
+            f"Scatter diagram Hs x {pv.capitalize()}",
+            scatter_limits_figure(diag, tables, ctx.caption),
+        )
+    )
     first_op = operable_cells(diag, tables[0]) if tables else None
     groups = {}
-    for by in dict.fromkeys(list(cfg.get("diagrams_by", ["month", "season"]))
-                            + ([cfg["table_8_1_by"]] if cfg.get("table_8_1_by", "all") != "all" else [])):
+    for by in dict.fromkeys(
+        list(cfg.get("diagrams_by", ["month", "season"]))
+        + ([cfg["table_8_1_by"]] if cfg.get("table_8_1_by", "all") != "all" else [])
+    ):
         # same bins as the whole-record diagram, so the panels and tables line up with it
-        groups[by] = scatter_diagram(df, period=pv, hs_edges=diag.hs_edges, t_edges=diag.t_edges,
-                                     by=by)
+        groups[by] = scatter_diagram(
+            df, period=pv, hs_edges=diag.hs_edges, t_edges=diag.t_edges, by=by
+        )
     for by in cfg.get("diagrams_by", ["month", "season"]):
-        s.figures.append(FigureItem(f"scatter_by_{by}", f"Scatter diagrams per {by}",
-                                    scatter_grid_figure(groups[by], first_op, tables, ctx.caption,
-                                                        what=by)))
+        s.figures.append(
+            FigureItem(
+                f"scatter_by_{by}",
+                f"Scatter diagrams per {by}",
+                scatter_grid_figure(groups[by], first_op, tables, ctx.caption, what=by),
+            )
+        )
     t81 = cfg.get("table_8_1_by", "all")
     if t81 != "all":
         g = groups[t81]
         for name in g.groups:
             f = g.to_frame(values="ppt", group=name)
-            shade = (pd.DataFrame(first_op, index=f.index, columns=f.columns)
-                     if first_op is not None else None)
-            s.tables.append(Table(
-                f"table_8_1_{name}", f"Table 8-1, {name}: Hs x {pv.capitalize()} [1/1000]"
-                + (f", operable cells for {tables[0].name} shaded" if tables else ""), f,
-                shade=shade, floatfmt="{:.2f}", zero_blank=True,
-                note=f"{int(g.counts[g.groups.index(name)].sum())} sea states in {name}; "
-                     "blank: none in the cell."))
+            shade = (
+                pd.DataFrame(first_op, index=f.index, columns=f.columns)
+                if first_op is not None
+                else None
+            )
+            s.tables.append(
+                Table(
+                    f"table_8_1_{name}",
+                    f"Table 8-1, {name}: Hs x {pv.capitalize()} [1/1000]"
+                    + (f", operable cells for {tables[0].name} shaded" if tables else ""),
+                    f,
+                    shade=shade,
+                    floatfmt="{:.2f}",
+                    zero_blank=True,
+                    note=f"{int(g.counts[g.groups.index(name)].sum())} sea states in {name}; "
+                    "blank: none in the cell.",
+                )
+            )
     if tables:
-        res = operability(df, tables, by=cfg.get("by", "month"), method="both",
-                          hs_step=hs_step, t_step=t_step, heading_deg=cfg.get("heading_deg"))
+        res = operability(
+            df,
+            tables,
+            by=cfg.get("by", "month"),
+            method="both",
+            hs_step=hs_step,
+            t_step=t_step,
+            heading_deg=cfg.get("heading_deg"),
+        )
         notes = sorted({x for x in res["note"] if isinstance(x, str) and x})
         year = table_8_2(res, method="series", period="all")
         s.results["operability_year"] = [
-            {"limit": r["criterion"], "operability_pct": float(r["operability_pct"]),
-             "anchor": "tab-scatter-table_8_2"} for _, r in year.iterrows()]
-        s.tables.append(Table("table_8_2", "Table 8-2: downtime and operability for the year "
-                              "(series method)", year, floatfmt="{:.1f}"))
-        s.tables.append(Table(
-            "operability_by_month", "Operability and downtime per month [% of time]",
-            operability_wide(res), floatfmt="{:.1f}",
-            note="series: each step judged against the limit; scatter: whole cells of the "
-                 "diagram (centre convention), the difference comes from the binning. "
-                 + " ".join(notes)))
-        s.tables.append(Table("operability_long", "Operability result (all rows)", res,
-                              floatfmt="{:.4g}", export_only=True, note="fractions 0-1; hours = valid steps x step."))
-        s.figures.append(FigureItem("operability_bars", "Monthly operability per limit",
-                                    operability_bars_figure(res, ctx.caption)))
+            {
+                "limit": r["criterion"],
+                "operability_pct": float(r["operability_pct"]),
+                "anchor": "tab-scatter-table_8_2",
+            }
+            for _, r in year.iterrows()
+        ]
+        s.tables.append(
+            Table(
+                "table_8_2",
+                "Table 8-2: downtime and operability for the year (series method)",
+                year,
+                floatfmt="{:.1f}",
+            )
+        )
+        s.tables.append(
+            Table(
+                "operability_by_month",
+                "Operability and downtime per month [% of time]",
+                operability_wide(res),
+                floatfmt="{:.1f}",
+                note="series: each step judged against the limit; scatter: whole cells of the "
+                "diagram (centre convention), the difference comes from the binning. "
+                + " ".join(notes),
+            )
+        )
+        s.tables.append(
+            Table(
+                "operability_long",
+                "Operability result (all rows)",
+                res,
+                floatfmt="{:.4g}",
+                export_only=True,
+                note="fractions 0-1; hours = valid steps x step.",
+            )
+        )
+        s.figures.append(
+            FigureItem(
+                "operability_bars",
+                "Monthly operability per limit",
+                operability_bars_figure(res, ctx.caption),
+            )
+        )
     else:
         s.text.append("No limiting-Hs tables configured (scatter.limits): no operability table.")
     return s

@@ -47,25 +47,38 @@ def _check(opts: dict, problems: list[str]) -> None:
 
 
 SPEC = SectionSpec(
-    name="verify", title="Decision verification", order=65,
-    options={"operations": ("list[path]", None), "forecast_dataset": ("str", None),
-             "truth_dataset": ("str", None), "truth_kind": ("str", None), "rule": ("str", None),
-             "alpha": ("list[num]", None), "p_accept": ("list[num]", None)},
+    name="verify",
+    title="Decision verification",
+    order=65,
+    options={
+        "operations": ("list[path]", None),
+        "forecast_dataset": ("str", None),
+        "truth_dataset": ("str", None),
+        "truth_kind": ("str", None),
+        "rule": ("str", None),
+        "alpha": ("list[num]", None),
+        "p_accept": ("list[num]", None),
+    },
     choices={"rule": RULES, "truth_kind": TRUTH_KINDS},
     files={"operations": "wxops.activities.gonogo_operation:load_operation"},
-    required={"operations": "list at least one operation file",
-              "truth_dataset": "name the measured/hindcast dataset that says what happened"},
-    check=_check)
+    required={
+        "operations": "list at least one operation file",
+        "truth_dataset": "name the measured/hindcast dataset that says what happened",
+    },
+    check=_check,
+)
 
 
 def sweeps(cfg: SectionConfig) -> dict:
     """The keywords of :func:`verify_from_store` from the section's options (as ``wxops verify`` maps them)."""
     alpha = cfg.get("alpha")
     p = cfg.get("p_accept")
-    return {"rule": cfg.get("rule"),
-            "alpha_grid": tuple(float(a) for a in alpha) if alpha else None,
-            "p_grid": tuple(float(x) for x in p) if p and len(p) > 1 else None,
-            "p_accept": float(p[0]) if p and len(p) == 1 else None}
+    return {
+        "rule": cfg.get("rule"),
+        "alpha_grid": tuple(float(a) for a in alpha) if alpha else None,
+        "p_grid": tuple(float(x) for x in p) if p and len(p) > 1 else None,
+        "p_accept": float(p[0]) if p and len(p) == 1 else None,
+    }
 
 
 def _nan(x) -> float:
@@ -89,31 +102,77 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         "(METHODS 11). A window is safe when every true value in the closed window [t, t + T_R] stays below "
         "OP_LIM. exceed_rate = GO into an exceedance / all GO; lost_rate = NO-GO on a safe window / all "
         "safe windows; each such NO-GO loses T_R hours. Issues without truth over their whole window are "
-        "left out (n_no_truth).")
+        "left out (n_no_truth)."
+    )
     rows = []
     for path in cfg.get("operations", []):
         op = ctx.extra["loaded"][str(path)]
-        v = verify_from_store(ctx.store, ctx.site, op, truth_dataset=cfg["truth_dataset"], forecast_dataset=fc,
-                              truth_kind=cfg.get("truth_kind"), **sweeps(cfg))
+        v = verify_from_store(
+            ctx.store,
+            ctx.site,
+            op,
+            truth_dataset=cfg["truth_dataset"],
+            forecast_dataset=fc,
+            truth_kind=cfg.get("truth_kind"),
+            **sweeps(cfg),
+        )
         name = v.operation
-        rows.append({"operation": name, "rule": v.rule, "t_r_h": v.t_r_h, "n_issues": v.n_issues,
-                     "n_no_truth": v.n_no_truth, "exceed_rate": _nan(v.exceed_rate), "lost_rate": _nan(v.lost_rate),
-                     "lost_opportunity_h": v.lost_opportunity_h})
+        rows.append(
+            {
+                "operation": name,
+                "rule": v.rule,
+                "t_r_h": v.t_r_h,
+                "n_issues": v.n_issues,
+                "n_no_truth": v.n_no_truth,
+                "exceed_rate": _nan(v.exceed_rate),
+                "lost_rate": _nan(v.lost_rate),
+                "lost_opportunity_h": v.lost_opportunity_h,
+            }
+        )
         s.text.append(f"{name} (rule {v.rule}, T_R {v.t_r_h:g} h): {describe(v)}.")
-        s.tables.append(Table(f"{name}_contingency", f"{name}: decisions against what happened",
-                              v.table(), floatfmt="{:g}",
-                              note="rows: the decision; columns: the truth over the T_R window."))
-        s.tables.append(Table(f"{name}_curve", f"{name}: trade-off over {v.swept}", v.curve, floatfmt="{:g}",
-                              formats={"exceed_rate": "{:.1%}", "lost_rate": "{:.1%}"},
-                              note="exceed_rate: GO into an exceedance / all GO; lost_rate: NO-GO on a safe "
-                                   "window / all safe windows; a dash: no GO (or no safe window)."))
-        s.figures.append(FigureItem(f"{name}_tradeoff", f"{name}: exceedance risk against lost opportunity",
-                                    tradeoff_figure(v, f"{ctx.site} · {v.n_issues} archived issues · rule "
-                                                       f"{v.rule} · T_R {v.t_r_h:g} h"),
-                                    note=f"one point per {v.swept}; square: the operation as configured "
-                                         f"(exceed_rate {_pct(v.exceed_rate)}, lost_rate {_pct(v.lost_rate)})."))
-    s.tables.insert(0, Table("rates", "Rates and lost opportunity", pd.DataFrame(rows),
-                             formats={"exceed_rate": "{:.1%}", "lost_rate": "{:.1%}"}, floatfmt="{:g}",
-                             note="a dash: rate undefined (no GO, or no safe window); lost_opportunity_h = "
-                                  "T_R x NO-GO on a safe window."))
+        s.tables.append(
+            Table(
+                f"{name}_contingency",
+                f"{name}: decisions against what happened",
+                v.table(),
+                floatfmt="{:g}",
+                note="rows: the decision; columns: the truth over the T_R window.",
+            )
+        )
+        s.tables.append(
+            Table(
+                f"{name}_curve",
+                f"{name}: trade-off over {v.swept}",
+                v.curve,
+                floatfmt="{:g}",
+                formats={"exceed_rate": "{:.1%}", "lost_rate": "{:.1%}"},
+                note="exceed_rate: GO into an exceedance / all GO; lost_rate: NO-GO on a safe "
+                "window / all safe windows; a dash: no GO (or no safe window).",
+            )
+        )
+        s.figures.append(
+            FigureItem(
+                f"{name}_tradeoff",
+                f"{name}: exceedance risk against lost opportunity",
+                tradeoff_figure(
+                    v,
+                    f"{ctx.site} · {v.n_issues} archived issues · rule "
+                    f"{v.rule} · T_R {v.t_r_h:g} h",
+                ),
+                note=f"one point per {v.swept}; square: the operation as configured "
+                f"(exceed_rate {_pct(v.exceed_rate)}, lost_rate {_pct(v.lost_rate)}).",
+            )
+        )
+    s.tables.insert(
+        0,
+        Table(
+            "rates",
+            "Rates and lost opportunity",
+            pd.DataFrame(rows),
+            formats={"exceed_rate": "{:.1%}", "lost_rate": "{:.1%}"},
+            floatfmt="{:g}",
+            note="a dash: rate undefined (no GO, or no safe window); lost_opportunity_h = "
+            "T_R x NO-GO on a safe window.",
+        ),
+    )
     return s

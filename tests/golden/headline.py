@@ -42,10 +42,18 @@ def headline(db: str | Path) -> dict[str, dict[str, Any]]:
     put("nora10.persistence.hs2.tau_c_h", p["tau_c_h"], "exact", "mean calm below 2 m [h]")
     w = nora.windows(hs=[2.0], durations_h=[24], by="month").table.set_index("period")
     for month in ("Jan", "Jul"):
-        put(f"nora10.windows.hs2.24h.{month}.p_window", w.loc[month, "p_window"], "exact",
-            f"share of {month} steps where a 24 h window below 2 m begins")
-        put(f"nora10.windows.hs2.24h.{month}.wait_p90_h", w.loc[month, "wait_p90_h"], "exact",
-            f"P90 wait for a 24 h window below 2 m in {month} [h]")
+        put(
+            f"nora10.windows.hs2.24h.{month}.p_window",
+            w.loc[month, "p_window"],
+            "exact",
+            f"share of {month} steps where a 24 h window below 2 m begins",
+        )
+        put(
+            f"nora10.windows.hs2.24h.{month}.wait_p90_h",
+            w.loc[month, "wait_p90_h"],
+            "exact",
+            f"P90 wait for a 24 h window below 2 m in {month} [h]",
+        )
     e = nora.extremes("hs", by="all").table.set_index("return_period_y")
     for t in (10.0, 25.0):
         put(f"nora10.extremes.hs.{int(t)}y", e.loc[t, "value"], "fitted", f"{int(t)}-year Hs [m]")
@@ -54,21 +62,41 @@ def headline(db: str | Path) -> dict[str, dict[str, Any]]:
     o = ndbc.operability(limits, by="all").table
     o = o[o["period"] == "all"].set_index("limit")
     for name, row in o.iterrows():
-        put(f"ndbc44007.operability.{name}", row["operability"], "exact",
-            f"Table 8-2 form: operability of {name} (series)")
+        put(
+            f"ndbc44007.operability.{name}",
+            row["operability"],
+            "exact",
+            f"Table 8-2 form: operability of {name} (series)",
+        )
     s = nora.simulate(ex / "network_module_lift.toml", by="month").table.set_index("period")
     for month in ("May", "Dec"):
-        put(f"nora10.simulate.module_lift.{month}.p50_h", s.loc[month, "p50_h"], "exact",
-            f"module lift from a {month} start: P50 duration [h]")
-        put(f"nora10.simulate.module_lift.{month}.p90_h", s.loc[month, "p90_h"], "exact",
-            f"module lift from a {month} start: P90 duration [h]")
+        put(
+            f"nora10.simulate.module_lift.{month}.p50_h",
+            s.loc[month, "p50_h"],
+            "exact",
+            f"module lift from a {month} start: P50 duration [h]",
+        )
+        put(
+            f"nora10.simulate.module_lift.{month}.p90_h",
+            s.loc[month, "p90_h"],
+            "exact",
+            f"module lift from a {month} start: P90 duration [h]",
+        )
     # METHODS 6 gap rule on the gappy buoy record: starts that meet missing data are censored
     sim = ndbc.simulate(ex / "network_buoy_lift.toml", by="month")
     t = sim.table.set_index("period")
-    put("ndbc44007.simulate.buoy_lift.Jan.p90_h", t.loc["Jan", "p90_h"], "exact",
-        "buoy lift from a January start: P90 duration over the starts with data [h]")
-    put("ndbc44007.simulate.buoy_lift.n_censored_gap", int((sim.raw.reason == "gap").sum()), "exact",
-        "buoy lift: daily starts censored because they met an unfilled data gap")
+    put(
+        "ndbc44007.simulate.buoy_lift.Jan.p90_h",
+        t.loc["Jan", "p90_h"],
+        "exact",
+        "buoy lift from a January start: P90 duration over the starts with data [h]",
+    )
+    put(
+        "ndbc44007.simulate.buoy_lift.n_censored_gap",
+        int((sim.raw.reason == "gap").sum()),
+        "exact",
+        "buoy lift: daily starts censored because they met an unfilled data gap",
+    )
     return out
 
 
@@ -81,8 +109,17 @@ def build_store(path: Path) -> Path:
     store = Store(path)
     try:
         for b in BUNDLED:
-            ingest_files(store, b.paths(), site=b.site, kind=b.kind, provider=b.provider,
-                         mapping=b.mapping, lat=b.lat, lon=b.lon, progress=False)
+            ingest_files(
+                store,
+                b.paths(),
+                site=b.site,
+                kind=b.kind,
+                provider=b.provider,
+                mapping=b.mapping,
+                lat=b.lat,
+                lon=b.lon,
+                progress=False,
+            )
     finally:
         store.close()
     return path

@@ -36,8 +36,18 @@ from wxops.weather.errors import InputError, WxopsError
 if TYPE_CHECKING:  # pandas and numpy load with the first read, not with the CLI's choice list
     from wxops.weather.readers.common import ReadResult
 
-__all__ = ["read_file", "iter_read", "detect_format", "ReadResult", "FORMATS", "Reader", "ReadOptions",
-           "READERS", "register_reader", "input_formats"]
+__all__ = [
+    "read_file",
+    "iter_read",
+    "detect_format",
+    "ReadResult",
+    "FORMATS",
+    "Reader",
+    "ReadOptions",
+    "READERS",
+    "register_reader",
+    "input_formats",
+]
 
 
 @dataclass(frozen=True)
@@ -109,8 +119,9 @@ def _read_netcdf(path: Path, data: bytes | None, o: ReadOptions) -> Iterator[Rea
     # a forecast archive (issues x leads [x members]) gives one forecast series per issue/member
     gen = open_forecast_archive(path, mapping=o.mapping, lat=o.lat, lon=o.lon)
     if gen is None:
-        gen = iter_netcdf(path, mapping=o.mapping, lat=o.lat, lon=o.lon, all_points=o.all_points,
-                          tz=o.tz)
+        gen = iter_netcdf(
+            path, mapping=o.mapping, lat=o.lat, lon=o.lon, all_points=o.all_points, tz=o.tz
+        )
     first = next(gen, None)  # fail now (bad variables, no point), not half-way through a consumer
     if first is None:
         raise InputError(f"{path}: no grid point holds data (all values missing)")
@@ -137,8 +148,18 @@ def _read_csv(path: Path, data: bytes | None, o: ReadOptions) -> Iterator[ReadRe
     yield read_csv_file(path, data, mapping=o.mapping, time_format=o.time_format, tz=o.tz)
 
 
-register_reader(Reader("netcdf", lambda path, head: head[:4] in _NC_MAGIC, _read_netcdf, binary=True,
-                       suffixes=(".nc", ".nc4", ".cdf", ".netcdf", ".h5"), label="NetCDF"))
+register_reader(
+    Reader(
+        "netcdf",
+        lambda path, head: head[:4] in _NC_MAGIC,
+        _read_netcdf,
+        binary=True,
+        suffixes=(".nc", ".nc4", ".cdf", ".netcdf", ".h5"),
+        label="NetCDF",
+    )
+)
+
+
 def _read_grib(path: Path, data: bytes | None, o: ReadOptions) -> Iterator[ReadResult]:
     from wxops.weather.readers.grib import iter_grib
 
@@ -150,8 +171,16 @@ def _read_grib(path: Path, data: bytes | None, o: ReadOptions) -> Iterator[ReadR
     yield from gen
 
 
-register_reader(Reader("grib", lambda path, head: head[:4] == b"GRIB", _read_grib, binary=True,
-                       suffixes=(".grib", ".grib2", ".grb", ".grb2"), label="GRIB"))
+register_reader(
+    Reader(
+        "grib",
+        lambda path, head: head[:4] == b"GRIB",
+        _read_grib,
+        binary=True,
+        suffixes=(".grib", ".grib2", ".grb", ".grb2"),
+        label="GRIB",
+    )
+)
 register_reader(Reader("ndbc", _is_ndbc, _read_ndbc, label="NDBC stdmet"))
 register_reader(Reader("csv", lambda path, head: True, _read_csv, label="csv"))
 
@@ -183,8 +212,10 @@ def _sniff(path: Path) -> tuple[str, bytes | None]:
         if path.suffix.lower() in r.suffixes:
             if not magic:
                 raise InputError(f"{source}: empty file")
-            raise InputError(f"{source}: not a {r.title} file (no {r.title} signature) although named "
-                             f"{path.suffix}")
+            raise InputError(
+                f"{source}: not a {r.title} file (no {r.title} signature) although named "
+                f"{path.suffix}"
+            )
     raw = load_bytes(path)
     if raw[:4] in _NC_MAGIC:
         raise InputError(f"{source}: gzip-compressed NetCDF: decompress it first (gunzip)")
@@ -204,9 +235,17 @@ def detect_format(path: str | Path) -> str:
     return _sniff(Path(path))[0]
 
 
-def iter_read(path: str | Path, *, format: str = "auto", mapping: dict[str, str] | None = None,
-              time_format: str | None = None, lat: float | None = None, lon: float | None = None,
-              all_points: bool = False, tz: str | None = None) -> Iterator[ReadResult]:
+def iter_read(
+    path: str | Path,
+    *,
+    format: str = "auto",
+    mapping: dict[str, str] | None = None,
+    time_format: str | None = None,
+    lat: float | None = None,
+    lon: float | None = None,
+    all_points: bool = False,
+    tz: str | None = None,
+) -> Iterator[ReadResult]:
     """Read a file lazily: one :class:`ReadResult` per series (grid point with ``all_points``).
 
     Parameters
@@ -225,16 +264,22 @@ def iter_read(path: str | Path, *, format: str = "auto", mapping: dict[str, str]
     """
     path = Path(path)
     if format not in READERS and format != "auto":
-        raise InputError(f"{path}: unknown input format {format!r}: one of {', '.join(input_formats())}")
+        raise InputError(
+            f"{path}: unknown input format {format!r}: one of {', '.join(input_formats())}"
+        )
     detected, raw = _guarded(path, lambda: _sniff(path))
     fmt = detected if format == "auto" else format
     reader = READERS[fmt]
     if fmt != detected and READERS[detected].binary:
-        raise InputError(f"{path}: is a {READERS[detected].title} file, not {fmt}: use --input-format "
-                         f"{detected} or auto")
+        raise InputError(
+            f"{path}: is a {READERS[detected].title} file, not {fmt}: use --input-format "
+            f"{detected} or auto"
+        )
     if reader.binary and fmt != detected:
         raise InputError(f"{path}: not a {reader.title} file (no {reader.title} signature)")
-    options = ReadOptions(mapping=mapping, time_format=time_format, lat=lat, lon=lon, all_points=all_points, tz=tz)
+    options = ReadOptions(
+        mapping=mapping, time_format=time_format, lat=lat, lon=lon, all_points=all_points, tz=tz
+    )
     gen = reader.read(path, raw, options)
     first = _guarded(path, lambda: next(gen, None))
     return _guarded_iter(path, first, gen)
@@ -249,11 +294,15 @@ def _guarded(path: Path, call: Callable[[], Any]) -> Any:
     except MemoryError:
         raise InputError(f"{path}: too large to read into memory") from None
     except Exception as exc:  # the boundary: whatever pandas/numpy/xarray raise on odd input
-        raise InputError(f"{path}: cannot read this file ({type(exc).__name__} from the "
-                         f"{type(exc).__module__.split('.')[0]} library); run with --debug for the details") from exc
+        raise InputError(
+            f"{path}: cannot read this file ({type(exc).__name__} from the "
+            f"{type(exc).__module__.split('.')[0]} library); run with --debug for the details"
+        ) from exc
 
 
-def _guarded_iter(path: Path, first: ReadResult | None, rest: Iterator[ReadResult]) -> Iterator[ReadResult]:
+def _guarded_iter(
+    path: Path, first: ReadResult | None, rest: Iterator[ReadResult]
+) -> Iterator[ReadResult]:
     if first is None:
         return
     yield first

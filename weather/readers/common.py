@@ -33,8 +33,8 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from functools import lru_cache
 from datetime import timedelta, timezone
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -82,6 +82,7 @@ def list_names(names: Sequence[Any], limit: int = 30) -> str:
     shown = [safe_name(n) for n in list(names)[:limit]]
     more = len(names) - len(shown)
     return ", ".join(shown) + (f", ... ({more} more)" if more > 0 else "")
+
 
 _DIRECTIONS = ("wave_dir", "wind_dir", "current_dir")
 
@@ -139,7 +140,7 @@ class ReadResult:
 class Resolved:
     """Outcome of :func:`resolve_columns`: which source column is what."""
 
-    variables: dict[str, str]   # canonical -> column
+    variables: dict[str, str]  # canonical -> column
     components: dict[str, str]  # wind_u/... -> column
     time: str | None
     issued: str | None
@@ -173,13 +174,21 @@ def _find_column(source: str, columns: Sequence[str], wanted: str, key: str) -> 
     hits = [c for c in columns if normalise_header(c) == norm]
     if len(hits) == 1:
         return hits[0]
-    raise InputError(f"{source}: --map {key}={safe_name(wanted)}: no such column; "
-                     f"columns: {list_names(columns)}")
+    raise InputError(
+        f"{source}: --map {key}={safe_name(wanted)}: no such column; columns: {list_names(columns)}"
+    )
 
 
-def resolve_columns(source: str, columns: Sequence[str], mapping: dict[str, str] | None, *,
-                    time_candidates: Sequence[str] = (), issued_candidates: Sequence[str] = (),
-                    exclude: Sequence[str] = (), alt_names: dict[str, str] | None = None) -> Resolved:
+def resolve_columns(
+    source: str,
+    columns: Sequence[str],
+    mapping: dict[str, str] | None,
+    *,
+    time_candidates: Sequence[str] = (),
+    issued_candidates: Sequence[str] = (),
+    exclude: Sequence[str] = (),
+    alt_names: dict[str, str] | None = None,
+) -> Resolved:
     """Assign source columns to canonical variables, components, time and issue time.
 
     Parameters
@@ -199,8 +208,10 @@ def resolve_columns(source: str, columns: Sequence[str], mapping: dict[str, str]
     used: set[str] = set()
     for key, wanted in mapping.items():
         if key not in VARIABLES and key not in EXTRA_KEYS:
-            raise InputError(f"{source}: --map {key}={wanted}: unknown variable {key!r}; one of "
-                             f"{', '.join([*VARIABLES, *EXTRA_KEYS])}")
+            raise InputError(
+                f"{source}: --map {key}={wanted}: unknown variable {key!r}; one of "
+                f"{', '.join([*VARIABLES, *EXTRA_KEYS])}"
+            )
         col = _find_column(source, columns, str(wanted), key)
         if key in VARIABLES:
             variables[key] = col
@@ -208,10 +219,17 @@ def resolve_columns(source: str, columns: Sequence[str], mapping: dict[str, str]
             components[key] = col
         used.add(col)
     time = mapping.get("time")
-    time = _find_column(source, columns, time, "time") if time else (time_candidates[0] if time_candidates else None)
+    time = (
+        _find_column(source, columns, time, "time")
+        if time
+        else (time_candidates[0] if time_candidates else None)
+    )
     issued = mapping.get("issued")
-    issued = (_find_column(source, columns, issued, "issued") if issued
-              else next((c for c in issued_candidates if c not in used), None))
+    issued = (
+        _find_column(source, columns, issued, "issued")
+        if issued
+        else next((c for c in issued_candidates if c not in used), None)
+    )
     used.update(c for c in (time, issued) if c)
     used.update(exclude)
     ignored: list[str] = []
@@ -220,8 +238,14 @@ def resolve_columns(source: str, columns: Sequence[str], mapping: dict[str, str]
             continue
         names = [col, alt_names.get(col)]
         canon = next((c for c in (canonical_name(n) for n in names if n) if c), None)
-        comp = next((_COMPONENT_ALIASES[normalise_header(n)] for n in names
-                     if n and normalise_header(n) in _COMPONENT_ALIASES), None)
+        comp = next(
+            (
+                _COMPONENT_ALIASES[normalise_header(n)]
+                for n in names
+                if n and normalise_header(n) in _COMPONENT_ALIASES
+            ),
+            None,
+        )
         if canon and canon not in variables:
             variables[canon] = col
         elif comp and comp not in components and not canon:
@@ -239,18 +263,24 @@ def resolve_columns(source: str, columns: Sequence[str], mapping: dict[str, str]
     return Resolved(ordered, components, time, issued, ignored)
 
 
-def convert(source: str, var: str, values: np.ndarray, units: str | None, column: str) -> np.ndarray:
+def convert(
+    source: str, var: str, values: np.ndarray, units: str | None, column: str
+) -> np.ndarray:
     """``values`` in ``units`` -> canonical units of ``var`` (float64); InputError when not convertible."""
     try:
         factor = unit_factor(var, units)
     except KeyError:
-        raise InputError(f"{source}: column {column!r}: cannot convert units {units!r} to "
-                         f"{VARIABLES[var].units!r} for {var}") from None
+        raise InputError(
+            f"{source}: column {column!r}: cannot convert units {units!r} to "
+            f"{VARIABLES[var].units!r} for {var}"
+        ) from None
     out = np.asarray(values, dtype=np.float64)
     return out * factor if factor != 1.0 else out
 
 
-def uv_to_speed_dir(u: np.ndarray, v: np.ndarray, *, towards: bool) -> tuple[np.ndarray, np.ndarray]:
+def uv_to_speed_dir(
+    u: np.ndarray, v: np.ndarray, *, towards: bool
+) -> tuple[np.ndarray, np.ndarray]:
     """Speed and direction [deg, clockwise from north] of a vector from its east/north components.
 
     ``towards=False`` (wind): the direction the flow comes FROM, ``atan2(-u, -v)``;
@@ -284,14 +314,18 @@ def tzinfo_of(source: str, tz: str | None) -> Any:
         hours, minutes = int(m.group(2)), int(m.group(3) or 0)
         offset = sign * timedelta(hours=hours, minutes=minutes)
         if minutes >= 60 or not (_MAX_OFFSET[0] <= offset <= _MAX_OFFSET[1]):
-            raise InputError(f"{source}: time zone offset {text!r} out of range (UTC-12:00 .. UTC+14:00)")
+            raise InputError(
+                f"{source}: time zone offset {text!r} out of range (UTC-12:00 .. UTC+14:00)"
+            )
         return timezone(offset)
     if len(text) > 64 or not re.fullmatch(r"[A-Za-z0-9_+\-/]+", text):
         raise InputError(f"{source}: unknown time zone (e.g. UTC, +01:00, Europe/Oslo)")
     try:
         pd.Timestamp("2000-01-01").tz_localize(text)
     except Exception:
-        raise InputError(f"{source}: unknown time zone {text!r} (e.g. UTC, +01:00, Europe/Oslo)") from None
+        raise InputError(
+            f"{source}: unknown time zone {text!r} (e.g. UTC, +01:00, Europe/Oslo)"
+        ) from None
     return text
 
 
@@ -307,8 +341,10 @@ def localize(source: str, times: pd.DatetimeIndex, tz: str | None) -> pd.Datetim
             # a repeated hour at the end of summer time is resolved from the order of the rows
             times = times.tz_localize(zone, ambiguous="infer", nonexistent="raise")
         except Exception as exc:  # DST gaps, or repeats that the order cannot resolve
-            raise InputError(f"{source}: times in {tz} are ambiguous or do not exist ({exc}); "
-                             f"give the file's times in UTC or with offsets") from None
+            raise InputError(
+                f"{source}: times in {tz} are ambiguous or do not exist ({exc}); "
+                f"give the file's times in UTC or with offsets"
+            ) from None
     check_time_range(source, times)
     return times.tz_convert("UTC")
 
@@ -328,12 +364,17 @@ def check_time_range(source: str, times: pd.DatetimeIndex) -> None:
     if bad.any():
         raise InputError(f"{source}: time #{first_bad(bad) + 1}: missing time (NaT/NaN)")
     lo, hi = times.min(), times.max()
-    lo_, hi_ = (TIME_MIN, TIME_MAX) if times.tz is not None else (TIME_MIN.tz_localize(None),
-                                                                   TIME_MAX.tz_localize(None))
+    lo_, hi_ = (
+        (TIME_MIN, TIME_MAX)
+        if times.tz is not None
+        else (TIME_MIN.tz_localize(None), TIME_MAX.tz_localize(None))
+    )
     if lo < lo_ or hi > hi_:
         i = first_bad(np.asarray((times < lo_) | (times > hi_)))
-        raise InputError(f"{source}: time #{i + 1}: year {times[i].year} outside what the store holds "
-                         f"({YEAR_RANGE[0]}-{YEAR_RANGE[1]})")
+        raise InputError(
+            f"{source}: time #{i + 1}: year {times[i].year} outside what the store holds "
+            f"({YEAR_RANGE[0]}-{YEAR_RANGE[1]})"
+        )
 
 
 #: resolution of stored times (the store keeps whole seconds)
@@ -353,16 +394,32 @@ def round_times(source: str, times: pd.DatetimeIndex, issued: Any = None) -> pd.
         r, o = rounded.asi8[order], i8[order]
         clash = np.flatnonzero((r[1:] == r[:-1]) & (o[1:] != o[:-1]))
         k = int(order[clash[0] + 1])
-        raise InputError(f"{source}: time #{k + 1}: distinct times fall on the same second "
-                         f"({rounded[k].isoformat()}); the store keeps times to 1 s")
+        raise InputError(
+            f"{source}: time #{k + 1}: distinct times fall on the same second "
+            f"({rounded[k].isoformat()}); the store keeps times to 1 s"
+        )
     return rounded
 
 
 _OFFSET = re.compile(r"(Z|[+-]\d{2}:?\d{2})$")
 # Formats tried when ISO 8601 does not parse (first value decides).
-_FORMATS = ("%Y-%m-%d-%H", "%Y%m%d%H%M", "%Y%m%d%H", "%Y%m%d %H%M", "%Y%m%d %H:%M", "%Y-%m-%dT%H%M",
-            "%d.%m.%Y %H:%M", "%d.%m.%Y %H:%M:%S", "%d/%m/%Y %H:%M", "%d/%m/%Y %H:%M:%S",
-            "%Y/%m/%d %H:%M", "%Y/%m/%d %H:%M:%S", "%d-%m-%Y %H:%M", "%Y%m%d", "%Y-%m-%d")
+_FORMATS = (
+    "%Y-%m-%d-%H",
+    "%Y%m%d%H%M",
+    "%Y%m%d%H",
+    "%Y%m%d %H%M",
+    "%Y%m%d %H:%M",
+    "%Y-%m-%dT%H%M",
+    "%d.%m.%Y %H:%M",
+    "%d.%m.%Y %H:%M:%S",
+    "%d/%m/%Y %H:%M",
+    "%d/%m/%Y %H:%M:%S",
+    "%Y/%m/%d %H:%M",
+    "%Y/%m/%d %H:%M:%S",
+    "%d-%m-%Y %H:%M",
+    "%Y%m%d",
+    "%Y-%m-%d",
+)
 
 
 def first_bad(mask: np.ndarray) -> int:
@@ -370,8 +427,15 @@ def first_bad(mask: np.ndarray) -> int:
     return int(np.flatnonzero(mask)[0])
 
 
-def parse_times(source: str, values: pd.Series, *, time_format: str | None, tz: str | None,
-                line_of: Any, column: str) -> pd.DatetimeIndex:
+def parse_times(
+    source: str,
+    values: pd.Series,
+    *,
+    time_format: str | None,
+    tz: str | None,
+    line_of: Any,
+    column: str,
+) -> pd.DatetimeIndex:
     """Parse a column of time strings (vectorised) into a UTC DatetimeIndex.
 
     ``line_of(row)`` gives the 1-based file line of a data row, for messages.
@@ -406,21 +470,33 @@ def parse_times(source: str, values: pd.Series, *, time_format: str | None, tz: 
     bad = parsed.isna().to_numpy()
     if bad.any():
         i = first_bad(bad)
-        hint = f"format {time_format!r}" if time_format else "give --time-format, e.g. %Y-%m-%d %H:%M"
+        hint = (
+            f"format {time_format!r}" if time_format else "give --time-format, e.g. %Y-%m-%d %H:%M"
+        )
         year = re.match(r"\s*(\d{4,})", s.iloc[i])
         if year and not (YEAR_RANGE[0] <= int(year.group(1)) <= YEAR_RANGE[1]):
-            raise InputError(f"{source}: line {line_of(i)}: column {column!r}: year {int(year.group(1))} outside "
-                             f"what the store holds ({YEAR_RANGE[0]}-{YEAR_RANGE[1]})")
+            raise InputError(
+                f"{source}: line {line_of(i)}: column {column!r}: year {int(year.group(1))} outside "
+                f"what the store holds ({YEAR_RANGE[0]}-{YEAR_RANGE[1]})"
+            )
         # the value itself is not quoted: error messages never echo a file's content
-        raise InputError(f"{source}: line {line_of(i)}: column {column!r}: cannot parse the time "
-                         f"({len(s.iloc[i])} characters; {hint})")
+        raise InputError(
+            f"{source}: line {line_of(i)}: column {column!r}: cannot parse the time "
+            f"({len(s.iloc[i])} characters; {hint})"
+        )
     idx = pd.DatetimeIndex(parsed)
-    lo, hi = (TIME_MIN, TIME_MAX) if idx.tz is not None else (TIME_MIN.tz_localize(None), TIME_MAX.tz_localize(None))
+    lo, hi = (
+        (TIME_MIN, TIME_MAX)
+        if idx.tz is not None
+        else (TIME_MIN.tz_localize(None), TIME_MAX.tz_localize(None))
+    )
     outside = np.asarray((idx < lo) | (idx > hi))
     if outside.any():
         i = first_bad(outside)
-        raise InputError(f"{source}: line {line_of(i)}: column {column!r}: year {idx[i].year} outside what the "
-                         f"store holds ({YEAR_RANGE[0]}-{YEAR_RANGE[1]})")
+        raise InputError(
+            f"{source}: line {line_of(i)}: column {column!r}: year {idx[i].year} outside what the "
+            f"store holds ({YEAR_RANGE[0]}-{YEAR_RANGE[1]})"
+        )
     return localize(source, pd.DatetimeIndex(parsed), tz)
 
 
@@ -430,8 +506,12 @@ def _columns(names: tuple[str, ...]) -> pd.Index:
     return pd.Index(names)
 
 
-def finish(source: str, index: pd.DatetimeIndex, data: dict[str, np.ndarray],
-           issued: pd.Series | pd.Timestamp | None) -> tuple[pd.DataFrame, pd.Series | pd.Timestamp | None]:
+def finish(
+    source: str,
+    index: pd.DatetimeIndex,
+    data: dict[str, np.ndarray],
+    issued: pd.Series | pd.Timestamp | None,
+) -> tuple[pd.DataFrame, pd.Series | pd.Timestamp | None]:
     """Build the canonical frame: sorted UTC index, 360 -> 0, identical duplicates dropped.
 
     Duplicate times with different values raise InputError naming the first
@@ -454,7 +534,9 @@ def finish(source: str, index: pd.DatetimeIndex, data: dict[str, np.ndarray],
     iss = None
     if not isinstance(issued, pd.Series):
         i8 = index.asi8
-        if i8.size < 2 or bool((i8[1:] > i8[:-1]).all()):  # already sorted, no repeats: the usual case
+        if i8.size < 2 or bool(
+            (i8[1:] > i8[:-1]).all()
+        ):  # already sorted, no repeats: the usual case
             return frame, issued
     if isinstance(issued, pd.Series):
         iss = pd.DatetimeIndex(issued).as_unit("ns")
@@ -480,13 +562,18 @@ def finish(source: str, index: pd.DatetimeIndex, data: dict[str, np.ndarray],
         if key.has_duplicates:
             dup = key.duplicated(keep=False)
             first = pd.unique(frame.index[dup])[:3]
-            raise InputError(f"{source}: duplicate times with different values at "
-                             f"{', '.join(t.isoformat() for t in first)}"
-                             f"{' ...' if len(pd.unique(frame.index[dup])) > 3 else ''}")
+            raise InputError(
+                f"{source}: duplicate times with different values at "
+                f"{', '.join(t.isoformat() for t in first)}"
+                f"{' ...' if len(pd.unique(frame.index[dup])) > 3 else ''}"
+            )
     out_issued: pd.Series | pd.Timestamp | None
     if iss is not None:
-        out_issued = pd.Series(iss.tz_convert("UTC") if iss.tz is not None else iss.tz_localize("UTC"),
-                               index=frame.index, name="issued")
+        out_issued = pd.Series(
+            iss.tz_convert("UTC") if iss.tz is not None else iss.tz_localize("UTC"),
+            index=frame.index,
+            name="issued",
+        )
     else:
         out_issued = issued
     return frame, out_issued

@@ -37,12 +37,34 @@ import numpy as np
 import pandas as pd
 
 from wxops.weather.errors import InputError
-from wxops.weather.readers.common import (MISSING_TOKENS, ReadResult, Resolved, convert, dedupe_names, finish, first_bad,
-                                    list_names, safe_name,
-                                    localize, parse_times, resolve_columns, uv_to_speed_dir)
+from wxops.weather.readers.common import (
+    MISSING_TOKENS,
+    ReadResult,
+    Resolved,
+    convert,
+    dedupe_names,
+    finish,
+    first_bad,
+    list_names,
+    localize,
+    parse_times,
+    resolve_columns,
+    safe_name,
+    uv_to_speed_dir,
+)
 from wxops.weather.readers.fast import fast_table, fast_times
-from wxops.weather.readers.text import (LineMap, check_field_counts, check_last_line, encoding_of, head_lines,
-                                  is_comment, line_offset, split_date_times, split_fields, year_parts)
+from wxops.weather.readers.text import (
+    LineMap,
+    check_field_counts,
+    check_last_line,
+    encoding_of,
+    head_lines,
+    is_comment,
+    line_offset,
+    split_date_times,
+    split_fields,
+    year_parts,
+)
 from wxops.weather.variables import header_units, normalise_header
 
 __all__ = ["read_csv_file", "NA_VALUES", "build_data", "numeric_column", "MAX_COLUMNS"]
@@ -51,11 +73,35 @@ __all__ = ["read_csv_file", "NA_VALUES", "build_data", "numeric_column", "MAX_CO
 MAX_COLUMNS = 1000
 
 NA_VALUES = MISSING_TOKENS
-_TIME_NAMES = {"time", "date", "datetime", "date_time", "date/time", "timestamp", "time_index", "valid_time",
-               "time_utc", "datetime_utc", "utc"}
-_ISSUED_NAMES = {"issued", "issue_time", "forecast_reference_time", "issue", "issuetime", "analysis_time",
-                 "reference_time", "run_time", "forecast_time_issued"}
-_LAT, _LON, _DEPTH = {"lat", "latitude"}, {"lon", "longitude", "long"}, {"water_depth", "depth_m", "water depth"}
+_TIME_NAMES = {
+    "time",
+    "date",
+    "datetime",
+    "date_time",
+    "date/time",
+    "timestamp",
+    "time_index",
+    "valid_time",
+    "time_utc",
+    "datetime_utc",
+    "utc",
+}
+_ISSUED_NAMES = {
+    "issued",
+    "issue_time",
+    "forecast_reference_time",
+    "issue",
+    "issuetime",
+    "analysis_time",
+    "reference_time",
+    "run_time",
+    "forecast_time_issued",
+}
+_LAT, _LON, _DEPTH = (
+    {"lat", "latitude"},
+    {"lon", "longitude", "long"},
+    {"water_depth", "depth_m", "water depth"},
+)
 _DATA_START = re.compile(r'^\s*"?[+-]?\.?\d')
 _SEPS = ("\t", ";", ",", "|")
 
@@ -75,14 +121,20 @@ def _find_header(source: str, head: list[str]) -> tuple[int, int]:
             continue
         # A data line starts a run of lines that mostly look like it (a bad value or a
         # truncated last line does not move the header; a preamble line "3-hourly" does not start data).
-        after = [head[j] for j in content[k + 1: k + 6]]
+        after = [head[j] for j in content[k + 1 : k + 6]]
         datalike = [a for a in after if _DATA_START.match(a)]
-        if not after or (2 * len(datalike) >= len(after) and any(shape(d) == shape(head[i]) for d in datalike)):
+        if not after or (
+            2 * len(datalike) >= len(after) and any(shape(d) == shape(head[i]) for d in datalike)
+        ):
             if k == 0:
-                raise InputError(f"{source}: line {i + 1}: no header line with column names before the data")
+                raise InputError(
+                    f"{source}: line {i + 1}: no header line with column names before the data"
+                )
             return content[k - 1], i
     if len(head) < 400:
-        raise InputError(f"{source}: no data rows (no run of lines starting with a number after a header line)")
+        raise InputError(
+            f"{source}: no data rows (no run of lines starting with a number after a header line)"
+        )
     raise InputError(f"{source}: cannot find where the data start in the first 400 lines")
 
 
@@ -90,13 +142,15 @@ _DATE = re.compile(r"\d{4}-\d{2}-\d{2}|\d{4}/\d{2}/\d{2}|\d{2}[./-]\d{2}[./-]\d{
 _CLOCK = re.compile(r"\d{1,2}:\d{2}(:\d{2}(\.\d+)?)?")
 
 
-def _sniff(source: str, head: list[str], header: int, data: int) -> tuple[str | None, str, str | None]:
+def _sniff(
+    source: str, head: list[str], header: int, data: int
+) -> tuple[str | None, str, str | None]:
     """(delimiter or None for whitespace, decimal mark, layout quirk).
 
     Quirks: ``"trailing"`` (data lines end with a delimiter the header lacks),
     ``"clock"`` (whitespace-separated, the time ``2000-01-01 00:00`` splits in two).
     """
-    sample = [line for line in head[data: data + 30] if line.strip() and not is_comment(line)]
+    sample = [line for line in head[data : data + 30] if line.strip() and not is_comment(line)]
     hline = head[header]
 
     def fits(counts: list[int], n: int) -> bool:
@@ -110,7 +164,10 @@ def _sniff(source: str, head: list[str], header: int, data: int) -> tuple[str | 
         fields = [split_fields(line, sep) for line in sample]
         quirk = None
         if not fits([len(f) for f in fields], n):
-            if not (fits([len(f) for f in fields], n + 1) and all(f[-1] == "" for f in fields if len(f) == n + 1)):
+            if not (
+                fits([len(f) for f in fields], n + 1)
+                and all(f[-1] == "" for f in fields if len(f) == n + 1)
+            ):
                 continue
             quirk = "trailing"
         decimal = "."
@@ -123,8 +180,10 @@ def _sniff(source: str, head: list[str], header: int, data: int) -> tuple[str | 
     first = sample[0].split()
     if fits(counts, n + 1) and _DATE.fullmatch(first[0]) and _CLOCK.fullmatch(first[1]):
         return None, ".", "clock"
-    raise InputError(f"{source}: line {header + 1}: cannot find the delimiter: the header and the data lines "
-                     f"after it do not split into the same number of fields with tab, ';', ',', '|' or spaces")
+    raise InputError(
+        f"{source}: line {header + 1}: cannot find the delimiter: the header and the data lines "
+        f"after it do not split into the same number of fields with tab, ';', ',', '|' or spaces"
+    )
 
 
 def _implied_format(units: str | None) -> str | None:
@@ -133,8 +192,17 @@ def _implied_format(units: str | None) -> str | None:
         return None
     out, prev = [], ""
     for tok in re.findall(r"YYYY|YY|MM|DD|HH|hh|mm|MI|SS|ss|.", units):
-        code = {"YYYY": "%Y", "YY": "%y", "DD": "%d", "HH": "%H", "hh": "%H", "mm": "%M", "MI": "%M",
-                "SS": "%S", "ss": "%S"}.get(tok)
+        code = {
+            "YYYY": "%Y",
+            "YY": "%y",
+            "DD": "%d",
+            "HH": "%H",
+            "hh": "%H",
+            "mm": "%M",
+            "MI": "%M",
+            "SS": "%S",
+            "ss": "%S",
+        }.get(tok)
         if tok == "MM":
             code = "%M" if prev in ("HH", "hh") else "%m"
         out.append(code or tok.replace("%", "%%"))
@@ -143,7 +211,9 @@ def _implied_format(units: str | None) -> str | None:
     return "".join(out)
 
 
-def _comment_info(lines: list[str], names: list[str]) -> tuple[float | None, float | None, dict[str, str]]:
+def _comment_info(
+    lines: list[str], names: list[str]
+) -> tuple[float | None, float | None, dict[str, str]]:
     """Position from ``LATITUDE:``/``LONGITUDE:`` and units from a ``#name,...,units`` table."""
     lat = lon = None
     units: dict[str, str] = {}
@@ -171,11 +241,16 @@ def _clock_column(names: list[str], first_row: list[str]) -> tuple[str, str] | N
     """(date column, clock column) when the date and the time of day are separate columns."""
     norm = [normalise_header(n) for n in names]
     date = next((n for n, m in zip(names, norm) if m in {"date", "dato", "day", "yyyymmdd"}), None)
-    clock = next((n for n, m in zip(names, norm) if m in {"time", "hour", "clock", "time_of_day", "hhmm"}), None)
+    clock = next(
+        (n for n, m in zip(names, norm) if m in {"time", "hour", "clock", "time_of_day", "hhmm"}),
+        None,
+    )
     if not (date and clock):
         return None
     value = first_row[names.index(clock)] if names.index(clock) < len(first_row) else ""
-    return (date, clock) if re.fullmatch(r"\d{1,2}:\d{2}(:\d{2})?", value.strip().strip('"')) else None
+    return (
+        (date, clock) if re.fullmatch(r"\d{1,2}:\d{2}(:\d{2})?", value.strip().strip('"')) else None
+    )
 
 
 def _header_tz(units: str | None) -> str | None:
@@ -185,7 +260,9 @@ def _header_tz(units: str | None) -> str | None:
     u = units.strip()
     if u.upper() in {"UTC", "GMT", "Z"}:
         return "UTC"
-    if re.fullmatch(r"(?:UTC|GMT)?\s*[+-]\d{1,2}(?::?\d{2})?", u, re.I) or re.fullmatch(r"[A-Za-z]+/[A-Za-z_]+", u):
+    if re.fullmatch(r"(?:UTC|GMT)?\s*[+-]\d{1,2}(?::?\d{2})?", u, re.I) or re.fullmatch(
+        r"[A-Za-z]+/[A-Za-z_]+", u
+    ):
         return u
     return None
 
@@ -199,13 +276,21 @@ def numeric_column(source: str, df: pd.DataFrame, col: str, line_of) -> np.ndarr
     bad = (v.isna() & stripped.notna() & ~stripped.isin(NA_VALUES)).to_numpy()
     if bad.any():
         i = first_bad(bad)
-        raise InputError(f"{source}: line {line_of(i)}: column {safe_name(col)!r}: not a number "
-                         f"({len(str(s.iloc[i]))} characters)")
+        raise InputError(
+            f"{source}: line {line_of(i)}: column {safe_name(col)!r}: not a number "
+            f"({len(str(s.iloc[i]))} characters)"
+        )
     return v.to_numpy(dtype=np.float64, na_value=np.nan)
 
 
-def build_data(source: str, df: pd.DataFrame, res: Resolved, units: dict[str, str | None], line_of,
-               numeric=numeric_column) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
+def build_data(
+    source: str,
+    df: pd.DataFrame,
+    res: Resolved,
+    units: dict[str, str | None],
+    line_of,
+    numeric=numeric_column,
+) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
     """Canonical arrays (converted) and the ``variables`` provenance for a parsed table."""
     data, info = {}, {}
     for var, col in res.variables.items():
@@ -226,31 +311,38 @@ def build_data(source: str, df: pd.DataFrame, res: Resolved, units: dict[str, st
 
 
 def _no_variables(source: str, names: list[str]) -> InputError:
-    return InputError(f"{source}: no column maps to a known variable; columns: {list_names(names)}; "
-                      f"use --map canonical=column (e.g. --map hs={safe_name(names[-1])!r})")
+    return InputError(
+        f"{source}: no column maps to a known variable; columns: {list_names(names)}; "
+        f"use --map canonical=column (e.g. --map hs={safe_name(names[-1])!r})"
+    )
 
 
 @dataclass
 class _Layout:
     """What the first lines say: where the data start, how to split them, which column is what."""
 
-    first: int                      # 0-based index of the first data line
-    sep: str | None                 # None: whitespace
+    first: int  # 0-based index of the first data line
+    sep: str | None  # None: whitespace
     decimal: str
     names: list[str]
     units: dict[str, str | None]
     lat: float | None
     lon: float | None
     res: Resolved
-    parts: dict[str, str] | None    # split date columns
-    clock: str | None               # time-of-day column beside a date column
+    parts: dict[str, str] | None  # split date columns
+    clock: str | None  # time-of-day column beside a date column
     pos_cols: dict[str, str | None]  # lat / lon / depth columns
 
     @property
     def wanted(self) -> list[str]:
         r = self.res
-        keep = {*(self.parts.values() if self.parts else ()), *(c for c in (r.time, r.issued, self.clock) if c),
-                *r.variables.values(), *r.components.values(), *(c for c in self.pos_cols.values() if c)}
+        keep = {
+            *(self.parts.values() if self.parts else ()),
+            *(c for c in (r.time, r.issued, self.clock) if c),
+            *r.variables.values(),
+            *r.components.values(),
+            *(c for c in self.pos_cols.values() if c),
+        }
         return [n for n in self.names if n in keep]
 
 
@@ -259,8 +351,10 @@ def _layout(source: str, head: list[str], mapping: dict[str, str] | None) -> _La
     sep, decimal, quirk = _sniff(source, head, header, first)
     header_names = split_fields(head[header], sep)
     if len(header_names) > MAX_COLUMNS:
-        raise InputError(f"{source}: line {header + 1}: {len(header_names)} columns, over the limit of "
-                         f"{MAX_COLUMNS}")
+        raise InputError(
+            f"{source}: line {header + 1}: {len(header_names)} columns, over the limit of "
+            f"{MAX_COLUMNS}"
+        )
     if quirk == "trailing":
         header_names.append("")  # the empty field after the last delimiter
     elif quirk == "clock":
@@ -278,26 +372,47 @@ def _layout(source: str, head: list[str], mapping: dict[str, str] | None) -> _La
         tcol, clock = both
     parts = None if tcol or mapped_time else year_parts(names)
     by_norm = {n: normalise_header(n) for n in names}
-    pos_cols = {k: next((n for n in names if by_norm[n] in s), None)
-                for k, s in (("lat", _LAT), ("lon", _LON), ("depth", _DEPTH))}
-    excl = [*(parts.values() if parts else ()), *(c for c in pos_cols.values() if c), *([clock] if clock else []),
-            *([names[-1]] if quirk == "trailing" else [])]
+    pos_cols = {
+        k: next((n for n in names if by_norm[n] in s), None)
+        for k, s in (("lat", _LAT), ("lon", _LON), ("depth", _DEPTH))
+    }
+    excl = [
+        *(parts.values() if parts else ()),
+        *(c for c in pos_cols.values() if c),
+        *([clock] if clock else []),
+        *([names[-1]] if quirk == "trailing" else []),
+    ]
     if tcol is None and parts is None and not mapped_time:
         value = pd.Series(split_fields(head[first], sep)[:1])
         if pd.to_datetime(value, format="ISO8601", errors="coerce").notna()[0]:
             tcol = names[0]  # an unnamed index column of times (pandas' to_csv)
-    res = resolve_columns(source, names, mapping, time_candidates=[tcol] if tcol else [],
-                          issued_candidates=issued_cands, exclude=excl)
+    res = resolve_columns(
+        source,
+        names,
+        mapping,
+        time_candidates=[tcol] if tcol else [],
+        issued_candidates=issued_cands,
+        exclude=excl,
+    )
     if res.time is None and parts is None:
-        raise InputError(f"{source}: no time column found; columns: {list_names(names)}; "
-                         f"use --map time=COLUMN (and --time-format)")
+        raise InputError(
+            f"{source}: no time column found; columns: {list_names(names)}; "
+            f"use --map time=COLUMN (and --time-format)"
+        )
     if not res.variables and not res.components:
         raise _no_variables(source, [n for n in names if n not in excl and n != res.time])
     return _Layout(first, sep, decimal, names, units, lat, lon, res, parts, clock, pos_cols)
 
 
-def _times(source: str, lay: _Layout, df: pd.DataFrame, table, time_format: str | None, tz: str | None,
-           line_of) -> pd.DatetimeIndex:
+def _times(
+    source: str,
+    lay: _Layout,
+    df: pd.DataFrame,
+    table,
+    time_format: str | None,
+    tz: str | None,
+    line_of,
+) -> pd.DatetimeIndex:
     res = lay.res
     if lay.parts is not None:
         return localize(source, split_date_times(source, df, lay.parts, line_of), tz)
@@ -305,15 +420,30 @@ def _times(source: str, lay: _Layout, df: pd.DataFrame, table, time_format: str 
     tz = tz or _header_tz(header_units(res.time))
     if lay.clock:  # separate date and clock columns
         values = df[res.time].str.strip() + " " + df[lay.clock].str.strip()
-        return parse_times(source, values, time_format=fmt, tz=tz, line_of=line_of, column=f"{res.time} {lay.clock}")
+        return parse_times(
+            source,
+            values,
+            time_format=fmt,
+            tz=tz,
+            line_of=line_of,
+            column=f"{res.time} {lay.clock}",
+        )
     times = fast_times(table.column(res.time), fmt) if table is not None else None
     if times is not None:
         return localize(source, times, tz)
-    return parse_times(source, df[res.time], time_format=fmt, tz=tz, line_of=line_of, column=res.time)
+    return parse_times(
+        source, df[res.time], time_format=fmt, tz=tz, line_of=line_of, column=res.time
+    )
 
 
-def read_csv_file(path: Path, raw: bytes, *, mapping: dict[str, str] | None = None,
-                  time_format: str | None = None, tz: str | None = None) -> ReadResult:
+def read_csv_file(
+    path: Path,
+    raw: bytes,
+    *,
+    mapping: dict[str, str] | None = None,
+    time_format: str | None = None,
+    tz: str | None = None,
+) -> ReadResult:
     """Read a delimited or fixed-width text series (see the module docstring for the rules)."""
     source = str(path)
     enc = encoding_of(raw)
@@ -327,8 +457,12 @@ def read_csv_file(path: Path, raw: bytes, *, mapping: dict[str, str] | None = No
     if lay.sep is not None and lay.decimal == "." and enc == "utf-8" and raw.find(b"#", offset) < 0:
         table = fast_table(source, raw, offset, names, lay.wanted, set(str_cols), lay.sep)
     if table is None:
-        check_field_counts(source, raw, offset, lay.sep, len(names))  # pandas fills short rows silently
-        df = _parse(source, raw, offset, lay.first, names, lay.wanted, str_cols, lay.sep, lay.decimal, enc)
+        check_field_counts(
+            source, raw, offset, lay.sep, len(names)
+        )  # pandas fills short rows silently
+        df = _parse(
+            source, raw, offset, lay.first, names, lay.wanted, str_cols, lay.sep, lay.decimal, enc
+        )
     else:
         df = table.to_pandas()
     if df.empty:
@@ -337,7 +471,9 @@ def read_csv_file(path: Path, raw: bytes, *, mapping: dict[str, str] | None = No
     data, info = build_data(source, df, res, lay.units, line_of)
     issued = None
     if res.issued:
-        iss = parse_times(source, df[res.issued], time_format=None, tz=tz, line_of=line_of, column=res.issued)
+        iss = parse_times(
+            source, df[res.issued], time_format=None, tz=tz, line_of=line_of, column=res.issued
+        )
         issued = iss[0] if (iss == iss[0]).all() else pd.Series(iss)
     frame, issued = finish(source, times, data, issued)
     ignored = list(res.ignored)
@@ -349,20 +485,57 @@ def read_csv_file(path: Path, raw: bytes, *, mapping: dict[str, str] | None = No
                 meta[k] = float(v[0])
             else:
                 ignored.append(col)
-    return ReadResult(frame=frame, variables=info, ignored=ignored, issued=issued, lat=meta["lat"],
-                      lon=meta["lon"], depth_m=meta["depth"], format="csv", source=source, n_records=len(df))
+    return ReadResult(
+        frame=frame,
+        variables=info,
+        ignored=ignored,
+        issued=issued,
+        lat=meta["lat"],
+        lon=meta["lon"],
+        depth_m=meta["depth"],
+        format="csv",
+        source=source,
+        n_records=len(df),
+    )
 
 
-def _parse(source: str, raw: bytes, offset: int, first: int, names: list[str], usecols: list[str],
-           dtype: dict[str, str], sep: str | None, decimal: str, enc: str) -> pd.DataFrame:
+def _parse(
+    source: str,
+    raw: bytes,
+    offset: int,
+    first: int,
+    names: list[str],
+    usecols: list[str],
+    dtype: dict[str, str],
+    sep: str | None,
+    decimal: str,
+    enc: str,
+) -> pd.DataFrame:
     try:
-        return pd.read_csv(io.BytesIO(raw[offset:]), sep=sep or r"\s+", header=None, names=names,
-                           usecols=usecols, dtype=dtype, comment="#", skipinitialspace=True,
-                           na_values=NA_VALUES, keep_default_na=True, decimal=decimal, encoding=enc,
-                           encoding_errors="replace", engine="c", low_memory=False)
+        return pd.read_csv(
+            io.BytesIO(raw[offset:]),
+            sep=sep or r"\s+",
+            header=None,
+            names=names,
+            usecols=usecols,
+            dtype=dtype,
+            comment="#",
+            skipinitialspace=True,
+            na_values=NA_VALUES,
+            keep_default_na=True,
+            decimal=decimal,
+            encoding=enc,
+            encoding_errors="replace",
+            engine="c",
+            low_memory=False,
+        )
     except pd.errors.ParserError as exc:
         m = re.search(r"Expected (\d+) fields in line (\d+), saw (\d+)", str(exc))
         if m:
-            raise InputError(f"{source}: line {first + int(m.group(2))}: {m.group(3)} fields, "
-                             f"the header has {m.group(1)}") from None
-        raise InputError(f"{source}: cannot parse the data lines as a table ({type(exc).__name__})") from None
+            raise InputError(
+                f"{source}: line {first + int(m.group(2))}: {m.group(3)} fields, "
+                f"the header has {m.group(1)}"
+            ) from None
+        raise InputError(
+            f"{source}: cannot parse the data lines as a table ({type(exc).__name__})"
+        ) from None

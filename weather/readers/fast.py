@@ -34,8 +34,15 @@ _SHAPES = [
 _OFFSET = re.compile(r"[+-]\d{2}:?\d{2}")
 
 
-def fast_table(source: str, raw: bytes, offset: int, names: list[str], usecols: list[str], str_cols: set[str],
-               sep: str) -> pa.Table | None:
+def fast_table(
+    source: str,
+    raw: bytes,
+    offset: int,
+    names: list[str],
+    usecols: list[str],
+    str_cols: set[str],
+    sep: str,
+) -> pa.Table | None:
     """The data part of ``raw`` (from byte ``offset``) as an Arrow table, or None when pyarrow rejects it.
 
     A row with the wrong number of fields is an InputError naming its line.
@@ -52,8 +59,12 @@ def fast_table(source: str, raw: bytes, offset: int, names: list[str], usecols: 
             pa.py_buffer(memoryview(raw)[offset:]),
             read_options=pacsv.ReadOptions(column_names=names),
             parse_options=pacsv.ParseOptions(delimiter=sep, invalid_row_handler=on_invalid),
-            convert_options=pacsv.ConvertOptions(include_columns=usecols, column_types=types,
-                                                 null_values=MISSING_TOKENS, strings_can_be_null=True),
+            convert_options=pacsv.ConvertOptions(
+                include_columns=usecols,
+                column_types=types,
+                null_values=MISSING_TOKENS,
+                strings_can_be_null=True,
+            ),
         )
     except (pa.ArrowInvalid, pa.ArrowNotImplementedError, pa.ArrowTypeError):
         return None
@@ -69,7 +80,7 @@ def _guess(first: str) -> str | None:
     for pat, fmt in _SHAPES:
         m = pat.match(first)
         if m:
-            rest = first[m.end():]
+            rest = first[m.end() :]
             if not rest:
                 return fmt
             if _OFFSET.fullmatch(rest):

@@ -30,16 +30,25 @@ from wxops.weather.readers.common import ReadResult
 __all__ = ["GRIB_MAGIC", "iter_grib", "open_grib"]
 
 GRIB_MAGIC = b"GRIB"
-_DROP = ("surface", "meanSea", "heightAboveGround", "depthBelowSea", "isobaricInhPa", "level",
-         "orderedSequenceData")
+_DROP = (
+    "surface",
+    "meanSea",
+    "heightAboveGround",
+    "depthBelowSea",
+    "isobaricInhPa",
+    "level",
+    "orderedSequenceData",
+)
 
 
 def _import_cfgrib():
     try:
-        import cfgrib  # noqa: F401
+        import cfgrib  # noqa: F401 - imported to check it is there, before xarray's engine needs it
         import eccodes  # noqa: F401
     except (ImportError, RuntimeError) as exc:  # RuntimeError: ecCodes library not found
-        raise InputError(f"reading GRIB needs cfgrib and eccodes (pip install cfgrib eccodes): {exc}") from None
+        raise InputError(
+            f"reading GRIB needs cfgrib and eccodes (pip install cfgrib eccodes): {exc}"
+        ) from None
 
 
 def open_grib(path: Path):
@@ -51,7 +60,7 @@ def open_grib(path: Path):
     source = str(path)
     try:
         parts = cfgrib.open_datasets(str(path), backend_kwargs={"indexpath": ""}, errors="ignore")
-    except Exception as exc:  # noqa: BLE001 - eccodes/cfgrib raise their own types on a corrupt file
+    except Exception as exc:
         raise InputError(f"{source}: unreadable GRIB file ({type(exc).__name__}: {exc})") from None
     if not parts:
         raise InputError(f"{source}: no GRIB message could be read")
@@ -68,18 +77,33 @@ def open_grib(path: Path):
     merged = []
     for dss in groups.values():
         if len(dss) > 1 and all("number" in d.dims for d in dss):
-            merged.append(xr.concat(dss, dim="number", data_vars="all", coords="minimal", compat="override",
-                                    join="outer").sortby("number"))
+            merged.append(
+                xr.concat(
+                    dss,
+                    dim="number",
+                    data_vars="all",
+                    coords="minimal",
+                    compat="override",
+                    join="outer",
+                ).sortby("number")
+            )
         else:
             merged.extend(dss)
     try:
         return xr.merge(merged, compat="override", join="outer", combine_attrs="drop_conflicts")
     except (ValueError, KeyError) as exc:
-        raise InputError(f"{source}: GRIB messages on incompatible grids or times ({exc})") from None
+        raise InputError(
+            f"{source}: GRIB messages on incompatible grids or times ({exc})"
+        ) from None
 
 
-def iter_grib(path: Path, *, mapping: dict[str, str] | None = None, lat: float | None = None,
-              lon: float | None = None) -> Iterator[ReadResult]:
+def iter_grib(
+    path: Path,
+    *,
+    mapping: dict[str, str] | None = None,
+    lat: float | None = None,
+    lon: float | None = None,
+) -> Iterator[ReadResult]:
     """One :class:`ReadResult` per (issue, member) at the sea point nearest ``lat``/``lon`` [deg]."""
     from wxops.weather.readers.forecast_archive import iter_forecast_dataset
 

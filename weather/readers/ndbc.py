@@ -33,8 +33,15 @@ import pandas as pd
 from wxops.weather.errors import InputError
 from wxops.weather.readers.common import ReadResult, finish, list_names, localize, resolve_columns
 from wxops.weather.readers.csv_reader import build_data, numeric_column
-from wxops.weather.readers.text import (LineMap, check_field_counts, check_last_line, encoding_of, head_lines, line_offset,
-                                  split_date_times)
+from wxops.weather.readers.text import (
+    LineMap,
+    check_field_counts,
+    check_last_line,
+    encoding_of,
+    head_lines,
+    line_offset,
+    split_date_times,
+)
 
 __all__ = ["read_ndbc_file", "is_ndbc_header", "MARKERS"]
 
@@ -44,8 +51,16 @@ MARKERS: dict[str, float] = {
     **{c: 999.0 for c in ("WDIR", "WD", "MWD", "DEWP", "ATMP", "WTMP")},
     **{c: 9999.0 for c in ("PRES", "BAR")},
 }
-_UNITS_DEFAULT = {"WVHT": "m", "DPD": "s", "APD": "s", "WSPD": "m/s", "GST": "m/s", "WDIR": "degT",
-                  "WD": "degT", "MWD": "degT"}
+_UNITS_DEFAULT = {
+    "WVHT": "m",
+    "DPD": "s",
+    "APD": "s",
+    "WSPD": "m/s",
+    "GST": "m/s",
+    "WDIR": "degT",
+    "WD": "degT",
+    "MWD": "degT",
+}
 _HEADER = re.compile(r"^\s*#?\s*(YY|YYYY|YR)\s+MM\s+DD\s+hh\b")
 
 
@@ -54,14 +69,17 @@ def is_ndbc_header(line: str) -> bool:
     return bool(_HEADER.match(line))
 
 
-def read_ndbc_file(path: Path, raw: bytes, *, mapping: dict[str, str] | None = None,
-                   tz: str | None = None) -> ReadResult:
+def read_ndbc_file(
+    path: Path, raw: bytes, *, mapping: dict[str, str] | None = None, tz: str | None = None
+) -> ReadResult:
     """Read an NDBC stdmet file (see the module docstring)."""
     source = str(path)
     enc = encoding_of(raw)
     head = head_lines(raw, enc, 3)
     if not head or not is_ndbc_header(head[0]):
-        raise InputError(f"{source}: line 1: not an NDBC stdmet header (expected '#YY  MM DD hh ...')")
+        raise InputError(
+            f"{source}: line 1: not an NDBC stdmet header (expected '#YY  MM DD hh ...')"
+        )
     names = head[0].lstrip().lstrip("#").split()
     n_header = 2 if len(head) > 1 and head[1].lstrip().startswith("#") else 1
     units = dict(_UNITS_DEFAULT)
@@ -75,21 +93,35 @@ def read_ndbc_file(path: Path, raw: bytes, *, mapping: dict[str, str] | None = N
         parts["minute"] = "mm"
     res = resolve_columns(source, names, mapping, exclude=list(parts.values()))
     if not res.variables and not res.components:
-        raise InputError(f"{source}: no column maps to a known variable; columns: {list_names(names)}; "
-                         f"use --map canonical=column")
+        raise InputError(
+            f"{source}: no column maps to a known variable; columns: {list_names(names)}; "
+            f"use --map canonical=column"
+        )
     check_last_line(source, raw, enc, None, len(names))
     offset = line_offset(raw, n_header)
     line_of = LineMap(raw, n_header + 1, offset)
     check_field_counts(source, raw, offset, None, len(names))
     wanted = {*parts.values(), *res.variables.values(), *res.components.values()}
     try:
-        df = pd.read_csv(io.BytesIO(raw[offset:]), sep=r"\s+", header=None, names=names,
-                         usecols=[n for n in names if n in wanted], na_values=["MM"], comment="#",
-                         encoding=enc, encoding_errors="replace", engine="c")
+        df = pd.read_csv(
+            io.BytesIO(raw[offset:]),
+            sep=r"\s+",
+            header=None,
+            names=names,
+            usecols=[n for n in names if n in wanted],
+            na_values=["MM"],
+            comment="#",
+            encoding=enc,
+            encoding_errors="replace",
+            engine="c",
+        )
     except pd.errors.ParserError as exc:
         m = re.search(r"Expected (\d+) fields in line (\d+), saw (\d+)", str(exc))
-        where = (f"line {n_header + int(m.group(2))}: {m.group(3)} fields, the header has {m.group(1)}" if m
-                 else "cannot parse the data lines as a table")
+        where = (
+            f"line {n_header + int(m.group(2))}: {m.group(3)} fields, the header has {m.group(1)}"
+            if m
+            else "cannot parse the data lines as a table"
+        )
         raise InputError(f"{source}: {where}") from None
     if df.empty:
         raise InputError(f"{source}: no data rows")
@@ -102,5 +134,11 @@ def read_ndbc_file(path: Path, raw: bytes, *, mapping: dict[str, str] | None = N
 
     data, info = build_data(source, df, res, units, line_of, numeric=numeric)
     frame, _ = finish(source, times, data, None)
-    return ReadResult(frame=frame, variables=info, ignored=list(res.ignored), format="ndbc", source=source,
-                      n_records=len(df))
+    return ReadResult(
+        frame=frame,
+        variables=info,
+        ignored=list(res.ignored),
+        format="ndbc",
+        source=source,
+        n_records=len(df),
+    )

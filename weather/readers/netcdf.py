@@ -30,8 +30,16 @@ import numpy as np
 import pandas as pd
 
 from wxops.weather.errors import InputError
-from wxops.weather.readers.common import (YEAR_RANGE, ReadResult, convert, finish, localize, resolve_columns,
-                                          safe_name, uv_to_speed_dir)
+from wxops.weather.readers.common import (
+    YEAR_RANGE,
+    ReadResult,
+    convert,
+    finish,
+    localize,
+    resolve_columns,
+    safe_name,
+    uv_to_speed_dir,
+)
 
 __all__ = ["iter_netcdf", "BLOCK_BYTES", "MAX_VALUES", "MAX_GRID_POINTS"]
 
@@ -56,7 +64,9 @@ def _check_classic(source: str, path: Path) -> None:
         with netcdf_file(path, mmap=True):
             pass
     except Exception as exc:  # scipy maps every variable: a short file cannot hold them
-        raise InputError(f"{source}: truncated or corrupt NetCDF-3 file ({safe_name(exc, 120)})") from None
+        raise InputError(
+            f"{source}: truncated or corrupt NetCDF-3 file ({safe_name(exc, 120)})"
+        ) from None
 
 
 def _open(source: str, path: Path):
@@ -73,14 +83,18 @@ def _open(source: str, path: Path):
             xr.open_dataset(path, decode_times=False).close()
         except Exception:
             raise InputError(f"{source}: unreadable NetCDF file ({safe_name(exc, 120)})") from None
-        raise InputError(f"{source}: cannot decode the time coordinate ({safe_name(exc, 120)})") from None
+        raise InputError(
+            f"{source}: cannot decode the time coordinate ({safe_name(exc, 120)})"
+        ) from None
 
 
 def _coord(ds, names: tuple[str, ...], standard: str) -> str | None:
     for n in list(ds.coords) + list(ds.data_vars):
         if ds[n].attrs.get("standard_name") == standard:
             return str(n)
-    return next((str(n) for n in list(ds.coords) + list(ds.data_vars) if str(n).lower() in names), None)
+    return next(
+        (str(n) for n in list(ds.coords) + list(ds.data_vars) if str(n).lower() in names), None
+    )
 
 
 def _time_name(ds) -> str | None:
@@ -91,8 +105,16 @@ def _time_name(ds) -> str | None:
     for n in list(ds.coords) + list(ds.dims):
         if str(n).lower() in _TIME:
             return str(n)
-    return next((str(n) for n in ds.coords if np.issubdtype(ds[n].dtype, np.datetime64) and ds[n].ndim == 1
-                 and str(n) not in _ISSUED), None)
+    return next(
+        (
+            str(n)
+            for n in ds.coords
+            if np.issubdtype(ds[n].dtype, np.datetime64)
+            and ds[n].ndim == 1
+            and str(n) not in _ISSUED
+        ),
+        None,
+    )
 
 
 #: calendars whose dates are all real (Gregorian) dates; 360-day, Julian and all-leap ones are not
@@ -106,26 +128,36 @@ MAX_GRID_POINTS = 5_000_000
 
 def _utc_index(values: Any, source: str = "", name: str = "time") -> pd.DatetimeIndex:
     idx = values if isinstance(values, pd.Index) else pd.Index(np.asarray(values).ravel())
-    if hasattr(idx, "to_datetimeindex"):  # CFTimeIndex (non-standard calendar, or years pandas cannot hold)
+    if hasattr(
+        idx, "to_datetimeindex"
+    ):  # CFTimeIndex (non-standard calendar, or years pandas cannot hold)
         calendar = str(getattr(idx, "calendar", "") or "")
         if calendar and calendar not in _REAL_CALENDARS:
-            raise InputError(f"{source}: variable {name!r}: calendar {calendar!r} has dates that are not real "
-                             f"dates (e.g. 30 February): wxops needs a standard (Gregorian) time axis")
+            raise InputError(
+                f"{source}: variable {name!r}: calendar {calendar!r} has dates that are not real "
+                f"dates (e.g. 30 February): wxops needs a standard (Gregorian) time axis"
+            )
         years = [t.year for t in idx if t is not None]
         if years and (min(years) < YEAR_RANGE[0] or max(years) > YEAR_RANGE[1]):
-            raise InputError(f"{source}: variable {name!r}: years {min(years)}..{max(years)} outside what the "
-                             f"store holds ({YEAR_RANGE[0]}-{YEAR_RANGE[1]})")
+            raise InputError(
+                f"{source}: variable {name!r}: years {min(years)}..{max(years)} outside what the "
+                f"store holds ({YEAR_RANGE[0]}-{YEAR_RANGE[1]})"
+            )
         try:
             try:
                 idx = idx.to_datetimeindex(time_unit="ns", unsafe=True)
             except TypeError:  # older xarray
                 idx = idx.to_datetimeindex(unsafe=True)
         except ValueError:
-            raise InputError(f"{source}: variable {name!r}: times cannot be read as real dates") from None
+            raise InputError(
+                f"{source}: variable {name!r}: times cannot be read as real dates"
+            ) from None
     elif not (np.issubdtype(idx.dtype, np.datetime64) or isinstance(idx, pd.DatetimeIndex)):
         if np.issubdtype(idx.dtype, np.number):
-            raise InputError(f"{source}: variable {name!r} holds numbers without CF time units (e.g. "
-                             f"units = 'hours since 1970-01-01 00:00:00'): the times cannot be known")
+            raise InputError(
+                f"{source}: variable {name!r} holds numbers without CF time units (e.g. "
+                f"units = 'hours since 1970-01-01 00:00:00'): the times cannot be known"
+            )
         raise InputError(f"{source}: variable {name!r} does not hold times")
     return pd.DatetimeIndex(idx)
 
@@ -177,16 +209,26 @@ class _Grid:
 
     def __init__(self, source: str, ds, tname: str, mapping: dict[str, str] | None):
         self.source = source
-        cands = [str(n) for n in ds.data_vars if tname in ds[n].dims and np.issubdtype(ds[n].dtype, np.number)]
+        cands = [
+            str(n)
+            for n in ds.data_vars
+            if tname in ds[n].dims and np.issubdtype(ds[n].dtype, np.number)
+        ]
         if not cands:
-            raise InputError(f"{source}: no numeric variable along {tname!r}; variables: "
-                             f"{', '.join(map(str, ds.data_vars))}")
+            raise InputError(
+                f"{source}: no numeric variable along {tname!r}; variables: "
+                f"{', '.join(map(str, ds.data_vars))}"
+            )
         alt = {n: ds[n].attrs.get("standard_name") for n in cands}
-        self.res = resolve_columns(source, cands, mapping, alt_names={k: v for k, v in alt.items() if v})
+        self.res = resolve_columns(
+            source, cands, mapping, alt_names={k: v for k, v in alt.items() if v}
+        )
         if not self.res.variables and not self.res.components:
-            raise InputError(f"{source}: no variable maps to a known variable; variables: "
-                             f"{', '.join(f'{n} ({alt[n]})' if alt[n] else n for n in cands)}; "
-                             f"use --map canonical=variable")
+            raise InputError(
+                f"{source}: no variable maps to a known variable; variables: "
+                f"{', '.join(f'{n} ({alt[n]})' if alt[n] else n for n in cands)}; "
+                f"use --map canonical=variable"
+            )
         self.depth_level: float | None = None
         self.arrays: dict[str, Any] = {}
         self.units: dict[str, str | None] = {}
@@ -195,7 +237,9 @@ class _Grid:
             for d in [d for d in da.dims if d != tname]:
                 if da.sizes[d] == 1:
                     da = da.isel({d: 0})
-                elif str(d).lower() in _DEPTH or (d in ds.coords and ds[d].attrs.get("standard_name") == "depth"):
+                elif str(d).lower() in _DEPTH or (
+                    d in ds.coords and ds[d].attrs.get("standard_name") == "depth"
+                ):
                     # a profile: the level nearest the surface
                     k = int(np.argmin(np.abs(ds[d].values))) if d in ds.coords else 0
                     self.depth_level = float(ds[d].values[k]) if d in ds.coords else None
@@ -204,23 +248,31 @@ class _Grid:
             self.units[col] = da.attrs.get("units")
         shapes = {a.dims[1:] for a in self.arrays.values()}
         if len(shapes) != 1:
-            raise InputError(f"{source}: mapped variables lie on different grids: "
-                             f"{', '.join(f'{c}{a.dims}' for c, a in self.arrays.items())}")
+            raise InputError(
+                f"{source}: mapped variables lie on different grids: "
+                f"{', '.join(f'{c}{a.dims}' for c, a in self.arrays.items())}"
+            )
         self.dims = shapes.pop()
         first = next(iter(self.arrays.values()))
         self.shape = tuple(first.sizes[d] for d in self.dims)
         if int(np.prod(self.shape, dtype=np.float64)) > MAX_GRID_POINTS:
-            raise InputError(f"{source}: a grid of {int(np.prod(self.shape, dtype=np.float64))} points, over the limit of "
-                             f"{MAX_GRID_POINTS}; cut the area first (e.g. ncks -d)")
+            raise InputError(
+                f"{source}: a grid of {int(np.prod(self.shape, dtype=np.float64))} points, over the limit of "
+                f"{MAX_GRID_POINTS}; cut the area first (e.g. ncks -d)"
+            )
         if self.dims:
             lat_n, lon_n = _coord(ds, _LAT, "latitude"), _coord(ds, _LON, "longitude")
             if lat_n is None or lon_n is None:
-                raise InputError(f"{source}: a grid over {self.dims} without latitude/longitude coordinates")
+                raise InputError(
+                    f"{source}: a grid over {self.dims} without latitude/longitude coordinates"
+                )
             spanned = set(ds[lat_n].dims) | set(ds[lon_n].dims)
             extra = [f"{d} ({first.sizes[d]})" for d in self.dims if d not in spanned]
             if extra:  # e.g. ensemble members: which one is meant is not ours to guess
-                raise InputError(f"{source}: dimension {', '.join(extra)} is neither time, depth nor the "
-                                 f"latitude/longitude grid; select one value of it first (e.g. ncks -d)")
+                raise InputError(
+                    f"{source}: dimension {', '.join(extra)} is neither time, depth nor the "
+                    f"latitude/longitude grid; select one value of it first (e.g. ncks -d)"
+                )
             tmpl = first.isel({tname: 0}, drop=True)
             self.lats, self.lons = (self._on_grid(ds, first, n, tmpl) for n in (lat_n, lon_n))
 
@@ -233,7 +285,10 @@ class _Grid:
     def block(self, sl: tuple) -> dict[str, np.ndarray]:
         """Canonical arrays (time, *block) for the grid slice ``sl`` (values read here)."""
         src = self.source
-        raw = {c: np.asarray(a[(slice(None), *sl)].values, dtype=np.float64) for c, a in self.arrays.items()}
+        raw = {
+            c: np.asarray(a[(slice(None), *sl)].values, dtype=np.float64)
+            for c, a in self.arrays.items()
+        }
         out = {v: convert(src, v, raw[c], self.units[c], c) for v, c in self.res.variables.items()}
         for kind, towards in (("wind", False), ("current", True)):
             u, v = self.res.components.get(f"{kind}_u"), self.res.components.get(f"{kind}_v")
@@ -255,42 +310,68 @@ class _Grid:
         return info
 
 
-def iter_netcdf(path: Path, *, mapping: dict[str, str] | None = None, lat: float | None = None,
-                lon: float | None = None, all_points: bool = False, tz: str | None = None) -> Iterator[ReadResult]:
+def iter_netcdf(
+    path: Path,
+    *,
+    mapping: dict[str, str] | None = None,
+    lat: float | None = None,
+    lon: float | None = None,
+    all_points: bool = False,
+    tz: str | None = None,
+) -> Iterator[ReadResult]:
     """Yield one :class:`ReadResult` for a point file / the nearest sea point, or one per sea point."""
     source = str(path)
     ds = _open(source, path)
     try:
         tname = _time_name(ds)
         if tname is None:
-            raise InputError(f"{source}: no time coordinate found; coordinates: {', '.join(map(str, ds.coords))}; "
-                             f"variables: {', '.join(map(str, ds.data_vars))}")
-        times = localize(source, _utc_index(ds.indexes[tname] if tname in ds.indexes else ds[tname].values,
-                                            source, tname), tz)
+            raise InputError(
+                f"{source}: no time coordinate found; coordinates: {', '.join(map(str, ds.coords))}; "
+                f"variables: {', '.join(map(str, ds.data_vars))}"
+            )
+        times = localize(
+            source,
+            _utc_index(
+                ds.indexes[tname] if tname in ds.indexes else ds[tname].values, source, tname
+            ),
+            tz,
+        )
         times = times.as_unit("ns").rename("time")  # shared by every point's frame
         grid = _Grid(source, ds, tname, mapping)
         if len(times) * len(grid.arrays) > MAX_VALUES:
-            raise InputError(f"{source}: {len(times)} time steps x {len(grid.arrays)} variables per point, over the "
-                             f"limit of {MAX_VALUES} values for one series; split the file in time")
+            raise InputError(
+                f"{source}: {len(times)} time steps x {len(grid.arrays)} variables per point, over the "
+                f"limit of {MAX_VALUES} values for one series; split the file in time"
+            )
         issued = _issued(ds, tname, tz, source)
         depth = _scalar(ds, ("water_depth", "sea_floor_depth"), "sea_floor_depth_below_sea_surface")
-        common = dict(variables=grid.info(), ignored=list(grid.res.ignored), format="netcdf", source=source,
-                      n_records=len(times), depth_m=depth)
+        common = dict(
+            variables=grid.info(),
+            ignored=list(grid.res.ignored),
+            format="netcdf",
+            source=source,
+            n_records=len(times),
+            depth_m=depth,
+        )
 
         def make(data: dict[str, np.ndarray], point: dict | None, plat, plon) -> ReadResult:
             frame, iss = finish(source, times, data, issued)
             return ReadResult(frame=frame, issued=iss, point=point, lat=plat, lon=plon, **common)
 
         if not grid.dims:
-            yield make(grid.block(()), None, _scalar(ds, _LAT, "latitude"), _scalar(ds, _LON, "longitude"))
+            yield make(
+                grid.block(()), None, _scalar(ds, _LAT, "latitude"), _scalar(ds, _LON, "longitude")
+            )
             return
         if all_points:
             yield from _all_points(grid, make)
             return
         if lat is None or lon is None:
             size = dict(zip(grid.dims, grid.shape))
-            raise InputError(f"{source}: a grid of {int(np.prod(grid.shape))} points {size}: "
-                             f"give --lat and --lon (nearest sea point) or --all-points")
+            raise InputError(
+                f"{source}: a grid of {int(np.prod(grid.shape))} points {size}: "
+                f"give --lat and --lon (nearest sea point) or --all-points"
+            )
         yield _nearest(grid, make, float(lat), float(lon))
     finally:
         ds.close()
@@ -303,10 +384,16 @@ def _nearest(grid: _Grid, make, lat: float, lon: float) -> ReadResult:
         data = grid.block(tuple(int(i) for i in ij))
         if any(np.isfinite(a).any() for a in data.values()):
             plat, plon = float(grid.lats[ij]), float(grid.lons[ij])
-            point = {"name": _point_name(plat, plon), "lat": plat, "lon": plon,
-                     "distance_km": round(float(dist[ij]), 3)}
+            point = {
+                "name": _point_name(plat, plon),
+                "lat": plat,
+                "lon": plon,
+                "distance_km": round(float(dist[ij]), 3),
+            }
             return make(data, point, plat, plon)
-    raise InputError(f"{grid.source}: no sea point (a point with data) near lat {lat:g}, lon {lon:g}")
+    raise InputError(
+        f"{grid.source}: no sea point (a point with data) near lat {lat:g}, lon {lon:g}"
+    )
 
 
 def _all_points(grid: _Grid, make) -> Iterator[ReadResult]:
@@ -314,7 +401,9 @@ def _all_points(grid: _Grid, make) -> Iterator[ReadResult]:
     row_bytes = nt * int(np.prod(grid.shape[1:])) * 8 * (len(grid.arrays) + 2)
     step = max(1, BLOCK_BYTES // max(row_bytes, 1))
     for i0 in range(0, grid.shape[0], step):
-        sl = (slice(i0, min(i0 + step, grid.shape[0])),) + tuple(slice(None) for _ in grid.shape[1:])
+        sl = (slice(i0, min(i0 + step, grid.shape[0])),) + tuple(
+            slice(None) for _ in grid.shape[1:]
+        )
         data = grid.block(sl)
         sea = np.zeros(next(iter(data.values())).shape[1:], dtype=bool)
         for a in data.values():
@@ -323,5 +412,10 @@ def _all_points(grid: _Grid, make) -> Iterator[ReadResult]:
             g = (i0 + int(ij[0]), *map(int, ij[1:]))
             plat, plon = float(grid.lats[g]), float(grid.lons[g])
             point = {"name": _point_name(plat, plon), "lat": plat, "lon": plon}
-            yield make({k: np.ascontiguousarray(a[(slice(None), *ij)]) for k, a in data.items()}, point, plat, plon)
+            yield make(
+                {k: np.ascontiguousarray(a[(slice(None), *ij)]) for k, a in data.items()},
+                point,
+                plat,
+                plon,
+            )
         del data

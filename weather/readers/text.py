@@ -18,9 +18,24 @@ import pandas as pd
 
 from wxops.weather.errors import InputError
 
-__all__ = ["load_bytes", "head_lines", "line_offset", "LineMap", "split_fields", "check_last_line",
-           "split_date_times", "year_parts", "encoding_of", "is_comment", "check_field_counts", "line_number_of",
-           "check_line_lengths", "MAX_TEXT_BYTES", "MAX_LINE_BYTES", "MAX_LINES"]
+__all__ = [
+    "load_bytes",
+    "head_lines",
+    "line_offset",
+    "LineMap",
+    "split_fields",
+    "check_last_line",
+    "split_date_times",
+    "year_parts",
+    "encoding_of",
+    "is_comment",
+    "check_field_counts",
+    "line_number_of",
+    "check_line_lengths",
+    "MAX_TEXT_BYTES",
+    "MAX_LINE_BYTES",
+    "MAX_LINES",
+]
 
 _GZIP = b"\x1f\x8b"
 
@@ -50,8 +65,10 @@ def load_bytes(path: Path) -> bytes:
             else:
                 raw = f.read(MAX_TEXT_BYTES + 1)
                 if len(raw) > MAX_TEXT_BYTES:
-                    raise InputError(f"{source}: larger than the limit of {MAX_TEXT_BYTES // 2**20} MiB for a "
-                                     f"text file; split it")
+                    raise InputError(
+                        f"{source}: larger than the limit of {MAX_TEXT_BYTES // 2**20} MiB for a "
+                        f"text file; split it"
+                    )
     except FileNotFoundError:
         raise InputError(f"{source}: no such file") from None
     except IsADirectoryError:
@@ -65,11 +82,14 @@ def load_bytes(path: Path) -> bytes:
             raw = raw.decode("utf-16").encode("utf-8")
         except UnicodeDecodeError as exc:
             why = "an odd number of bytes" if len(raw) % 2 else "invalid UTF-16"
-            raise InputError(f"{source}: not valid UTF-16 text ({why}, at byte {exc.start}); "
-                             f"save it as UTF-8") from None
+            raise InputError(
+                f"{source}: not valid UTF-16 text ({why}, at byte {exc.start}); save it as UTF-8"
+            ) from None
     n_lines = raw.count(b"\n")
     if n_lines > MAX_LINES:
-        raise InputError(f"{source}: {n_lines} lines, over the limit of {MAX_LINES} for a text input; split it in time")
+        raise InputError(
+            f"{source}: {n_lines} lines, over the limit of {MAX_LINES} for a text input; split it in time"
+        )
     check_line_lengths(source, raw)
     return raw
 
@@ -80,10 +100,14 @@ def _gunzip(source: str, f) -> bytes:
         with gzip.GzipFile(fileobj=f) as z:
             raw = z.read(MAX_TEXT_BYTES + 1)
     except (OSError, EOFError, zlib.error) as exc:
-        raise InputError(f"{source}: corrupt or truncated gzip file ({type(exc).__name__})") from None
+        raise InputError(
+            f"{source}: corrupt or truncated gzip file ({type(exc).__name__})"
+        ) from None
     if len(raw) > MAX_TEXT_BYTES:
-        raise InputError(f"{source}: inflates to more than {MAX_TEXT_BYTES // 2**20} MiB, the limit for a text "
-                         f"input; decompress and split it")
+        raise InputError(
+            f"{source}: inflates to more than {MAX_TEXT_BYTES // 2**20} MiB, the limit for a text "
+            f"input; decompress and split it"
+        )
     return raw
 
 
@@ -97,8 +121,10 @@ def check_line_lengths(source: str, raw: bytes) -> None:
     long = np.flatnonzero(lengths > MAX_LINE_BYTES)
     if long.size:
         i = int(long[0])
-        raise InputError(f"{source}: line {i + 1}: {int(lengths[i])} bytes long, over the limit of "
-                         f"{MAX_LINE_BYTES // 2**10} KiB per line")
+        raise InputError(
+            f"{source}: line {i + 1}: {int(lengths[i])} bytes long, over the limit of "
+            f"{MAX_LINE_BYTES // 2**10} KiB per line"
+        )
 
 
 def encoding_of(raw: bytes) -> str:
@@ -144,7 +170,12 @@ class LineMap:
     """
 
     def __init__(self, raw: bytes, first_line: int, offset: int, *, skip_comments: bool = True):
-        self.raw, self.first_line, self.offset, self.skip_comments = raw, first_line, offset, skip_comments
+        self.raw, self.first_line, self.offset, self.skip_comments = (
+            raw,
+            first_line,
+            offset,
+            skip_comments,
+        )
 
     def __call__(self, row: int) -> int:
         pos, line, seen = self.offset, self.first_line, -1
@@ -167,7 +198,9 @@ def split_fields(line: str, sep: str | None) -> list[str]:
     if sep is None:
         return line.split()
     try:
-        return [f.strip() for f in next(_csv.reader([line], delimiter=sep, skipinitialspace=True), [])]
+        return [
+            f.strip() for f in next(_csv.reader([line], delimiter=sep, skipinitialspace=True), [])
+        ]
     except _csv.Error:  # a stray carriage return or quote: split plainly; the parser names the line
         return [f.strip() for f in line.split(sep)]
 
@@ -194,8 +227,10 @@ def check_last_line(source: str, raw: bytes, encoding: str, sep: str | None, n_f
     fields = split_fields(line, sep)
     if len(fields) < n_fields:
         lineno = body.count(b"\n") + 1
-        raise InputError(f"{source}: line {lineno}: truncated last line ({len(fields)} of {n_fields} "
-                         f"fields); the file ends half-way through a line")
+        raise InputError(
+            f"{source}: line {lineno}: truncated last line ({len(fields)} of {n_fields} "
+            f"fields); the file ends half-way through a line"
+        )
 
 
 def _check_line_end(source: str, raw: bytes, sep: str | None) -> None:
@@ -212,8 +247,10 @@ def _check_line_end(source: str, raw: bytes, sep: str | None) -> None:
         prev = raw[prev_start:prev_end].rstrip(b"\r")
         if sep is None and len(prev) == len(last) and _same_layout(prev, last):
             return  # fixed-width: the last line is as long as the one before it
-    raise InputError(f"{source}: line {lineno}: the last line has no line end, so it may be cut short (a file "
-                     f"truncated or still being written); if the file is complete, end it with a newline")
+    raise InputError(
+        f"{source}: line {lineno}: the last line has no line end, so it may be cut short (a file "
+        f"truncated or still being written); if the file is complete, end it with a newline"
+    )
 
 
 def _same_layout(a: bytes, b: bytes) -> bool:
@@ -229,7 +266,9 @@ def line_number_of(raw: bytes, pos: int) -> int:
     return raw.count(b"\n", 0, pos) + 1
 
 
-def check_field_counts(source: str, raw: bytes, offset: int, sep: str | None, n_fields: int) -> None:
+def check_field_counts(
+    source: str, raw: bytes, offset: int, sep: str | None, n_fields: int
+) -> None:
     """InputError naming the first data line (from byte ``offset``) with other than ``n_fields`` fields.
 
     Vectorised (numpy over the bytes): separators (or whitespace-separated
@@ -255,11 +294,13 @@ def check_field_counts(source: str, raw: bytes, offset: int, sep: str | None, n_
     filled = np.logical_or.reduceat(~space, starts)  # each segment holds its line's '\n' (a space)
     bad = np.flatnonzero(filled & (counts != n_fields))
     for i in bad:
-        line = raw[offset + starts[i]: offset + (nl[i] if i < nl.size else a.size)]
+        line = raw[offset + starts[i] : offset + (nl[i] if i < nl.size else a.size)]
         if line.lstrip().startswith(b"#"):
             continue
-        raise InputError(f"{source}: line {line_number_of(raw, offset + starts[i])}: {counts[i]} fields, "
-                         f"the header has {n_fields}")
+        raise InputError(
+            f"{source}: line {line_number_of(raw, offset + starts[i])}: {counts[i]} fields, "
+            f"the header has {n_fields}"
+        )
 
 
 def _int_part(source: str, df: pd.DataFrame, col: str, line_of) -> np.ndarray:
@@ -268,7 +309,9 @@ def _int_part(source: str, df: pd.DataFrame, col: str, line_of) -> np.ndarray:
     bad = np.isnan(v) | (v != np.round(v))
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise InputError(f"{source}: line {line_of(i)}: column {col!r}: time part is not a whole number")
+        raise InputError(
+            f"{source}: line {line_of(i)}: column {col!r}: time part is not a whole number"
+        )
     if (np.abs(v) > 1e6).any():
         i = int(np.flatnonzero(np.abs(v) > 1e6)[0])
         raise InputError(f"{source}: line {line_of(i)}: column {col!r}: time part out of range")
@@ -276,11 +319,18 @@ def _int_part(source: str, df: pd.DataFrame, col: str, line_of) -> np.ndarray:
 
 
 #: valid range of each split date part (no rollover: hour 25 is an error, not the next day)
-_PART_RANGE = {"month": (1, 12), "day": (1, 31), "hour": (0, 23), "minute": (0, 59), "second": (0, 59)}
+_PART_RANGE = {
+    "month": (1, 12),
+    "day": (1, 31),
+    "hour": (0, 23),
+    "minute": (0, 59),
+    "second": (0, 59),
+}
 
 
-def split_date_times(source: str, df: pd.DataFrame, parts: dict[str, str], line_of, *,
-                     century: str = "pivot") -> pd.DatetimeIndex:
+def split_date_times(
+    source: str, df: pd.DataFrame, parts: dict[str, str], line_of, *, century: str = "pivot"
+) -> pd.DatetimeIndex:
     """Naive times from split columns ``parts`` = {"year": col, "month": col, "day": col[, "hour", "minute"]}.
 
     Two-digit years: ``century="pivot"`` reads 69-99 as 19xx and 00-68 as 20xx
@@ -298,8 +348,10 @@ def split_date_times(source: str, df: pd.DataFrame, parts: dict[str, str], line_
         out = (v < lo) | (v > hi)
         if out.any():
             i = int(np.flatnonzero(out)[0])
-            raise InputError(f"{source}: line {line_of(i)}: column {parts[k]!r}: {k} {int(v[i])} out of range "
-                             f"({lo}-{hi})")
+            raise InputError(
+                f"{source}: line {line_of(i)}: column {parts[k]!r}: {k} {int(v[i])} out of range "
+                f"({lo}-{hi})"
+            )
     times = pd.to_datetime(pd.DataFrame(values), errors="coerce")
     bad = times.isna().to_numpy()
     if bad.any():
@@ -314,6 +366,7 @@ def year_parts(names: Sequence[str]) -> dict[str, str] | None:
 
     Case matters for ``MM`` (month) versus ``mm`` (minute), as NDBC writes them.
     """
+
     def find(pred) -> str | None:
         return next((n for n in names if pred(n.lstrip("#").strip())), None)
 
@@ -330,4 +383,3 @@ def year_parts(names: Sequence[str]) -> dict[str, str] | None:
         if minute:
             parts["minute"] = minute
     return parts
-

@@ -4,15 +4,15 @@ from __future__ import annotations
 
 import click
 
-from wxops.commands import data, demo
-from wxops.commands import persistence as persistence_cmds
 from wxops.commands import activities as activities_cmds
+from wxops.commands import data, demo
 from wxops.commands import forecast as forecast_cmds
-from wxops.commands import service as service_cmds
-from wxops.commands import report as report_cmds
-from wxops.commands import operability as operability_cmds
-from wxops.commands import verify as verify_cmds
 from wxops.commands import longterm as longterm_cmds
+from wxops.commands import operability as operability_cmds
+from wxops.commands import persistence as persistence_cmds
+from wxops.commands import report as report_cmds
+from wxops.commands import service as service_cmds
+from wxops.commands import verify as verify_cmds
 
 COMMANDS: list[click.Command] = [
     *data.COMMANDS,

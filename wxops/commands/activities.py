@@ -8,10 +8,10 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
-from wxops.weather.errors import InputError
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
 from wxops.params import MAX_HOURS, Float, OutputFile
+from wxops.weather.errors import InputError
 
 if TYPE_CHECKING:  # pandas loads inside the commands (`wxops --help` stays fast)
     import pandas as pd
@@ -113,8 +113,10 @@ def calendar_warnings(net, lat: float | None, lon: float | None) -> list[str]:
     law, par = net.wind_profile
     for z in sorted({a.wind_height_m for a in net.activities if a.wind_height_m is not None}):
         prof = f"power law, exponent {par:g}" if law == "power" else f"log law, z0 {par:g} m"
-        out.append(f"wind limits at {z:g} m: the dataset's own wind_speed_{z:g}m where it has one, "
-                   f"else the 10 m wind by the {prof} (the simulation says which)")
+        out.append(
+            f"wind limits at {z:g} m: the dataset's own wind_speed_{z:g}m where it has one, "
+            f"else the 10 m wind by the {prof} (the simulation says which)"
+        )
     seen: dict[tuple, list[int]] = {}
     for a in net.activities:
         cal = a.calendar
@@ -131,20 +133,25 @@ def calendar_warnings(net, lat: float | None, lon: float | None) -> list[str]:
             seen[key] = months_without_window(cal, key[1])
         bad = seen[key]
         if bad:
-            out.append(f"{a.name}: its {a.reference_h:g} h window (T_R) never fits its calendar "
-                       f"({cal.describe()}) in {', '.join(MONTHS[m - 1] for m in bad)}")
+            out.append(
+                f"{a.name}: its {a.reference_h:g} h window (T_R) never fits its calendar "
+                f"({cal.describe()}) in {', '.join(MONTHS[m - 1] for m in bad)}"
+            )
     return out
 
 
 @network.command("check")
 @click.argument("file", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--site", default=None, help="Take the latitude/longitude for daylight from this site.")
+@click.option(
+    "--site", default=None, help="Take the latitude/longitude for daylight from this site."
+)
 @click.option("--lat", type=float, default=None, help="Latitude [deg N] for daylight calendars.")
 @click.option("--lon", type=float, default=None, help="Longitude [deg E] for daylight calendars.")
 @format_option
 @pass_app
-def check_cmd(app: AppContext, file: Path, site: str | None, lat: float | None, lon: float | None,
-              fmt: str) -> None:
+def check_cmd(
+    app: AppContext, file: Path, site: str | None, lat: float | None, lon: float | None, fmt: str
+) -> None:
     """Validate FILE (every problem at once) and print its critical path without weather.
 
     The schedule uses planned durations T_POP only (every step workable). It
@@ -171,19 +178,31 @@ def check_cmd(app: AppContext, file: Path, site: str | None, lat: float | None, 
     cp = net.critical_path()
     warnings = calendar_warnings(net, lat, lon)
     if fmt == "json":
-        emit({"network": net.name, "n_activities": len(net), "total_h": cp.total_h,
-              "critical_path": cp.path, "deadline_h": net.deadline_h, "tz": net.tz,
-              "calendar_warnings": [w for w in warnings if not w.startswith("wind limits")],
-              "wind": [w for w in warnings if w.startswith("wind limits")],
-              "activities": cp.table}, fmt)
+        emit(
+            {
+                "network": net.name,
+                "n_activities": len(net),
+                "total_h": cp.total_h,
+                "critical_path": cp.path,
+                "deadline_h": net.deadline_h,
+                "tz": net.tz,
+                "calendar_warnings": [w for w in warnings if not w.startswith("wind limits")],
+                "wind": [w for w in warnings if w.startswith("wind limits")],
+                "activities": cp.table,
+            },
+            fmt,
+        )
         return
     table = cp.table.copy()
-    modes = {a.name: (a.mode if a.weather_dependent or a.calendar.active else "independent")
-             for a in net.activities}
+    modes = {
+        a.name: (a.mode if a.weather_dependent or a.calendar.active else "independent")
+        for a in net.activities
+    }
     table.insert(1, "mode", table["activity"].map(modes))
     if fmt == "table":
-        click.echo(f"network {net.name!r}: {len(net)} activities, OK; without weather "
-                   f"{cp.total_h:g} h")
+        click.echo(
+            f"network {net.name!r}: {len(net)} activities, OK; without weather {cp.total_h:g} h"
+        )
         path = cp.path
         if len(path) > 12:  # a campaign: the head and tail of the chain say enough
             path = [*path[:5], f"... ({len(cp.path) - 8} more) ...", *path[-3:]]
@@ -196,35 +215,60 @@ def check_cmd(app: AppContext, file: Path, site: str | None, lat: float | None, 
 # ---------------------------------------------------------------- simulate
 
 _site_options = [
-    click.option("--kind", default=None, help="Dataset kind of the site (hindcast, measured, ...)."),
+    click.option(
+        "--kind", default=None, help="Dataset kind of the site (hindcast, measured, ...)."
+    ),
     click.option("--dataset", default=None, help="Dataset name within the site."),
-    click.option("--start-months", default=None, metavar="MONTHS",
-                 help="Only starts in these months: Apr-Sep, Nov-Feb, May,Jun or 5-9."),
-    click.option("--max-gap-h", type=Float(0, MAX_HOURS, unit="h"), default=6.0, show_default=True,
-                 help="Fill gaps up to this length [h] by linear interpolation (METHODS 1.3)."),
-    click.option("--gaps", type=click.Choice(["censor", "unworkable"]), default="censor",
-                 show_default=True,
-                 help="A longer gap is unknown weather: censor the starts that meet it (METHODS 6), "
-                      "or count missing data as bad weather (unworkable)."),
+    click.option(
+        "--start-months",
+        default=None,
+        metavar="MONTHS",
+        help="Only starts in these months: Apr-Sep, Nov-Feb, May,Jun or 5-9.",
+    ),
+    click.option(
+        "--max-gap-h",
+        type=Float(0, MAX_HOURS, unit="h"),
+        default=6.0,
+        show_default=True,
+        help="Fill gaps up to this length [h] by linear interpolation (METHODS 1.3).",
+    ),
+    click.option(
+        "--gaps",
+        type=click.Choice(["censor", "unworkable"]),
+        default="censor",
+        show_default=True,
+        help="A longer gap is unknown weather: censor the starts that meet it (METHODS 6), "
+        "or count missing data as bad weather (unworkable).",
+    ),
 ]
 
 
 def _censored_text(res) -> str:
     """``"12 censored (3 end, 9 gap)"``: how many starts each reason removed (METHODS 6, 8)."""
     c = res.censored_counts()
-    parts = [f"{c[f'n_censored_{r}']} {r}" for r in ("end", "gap", "restarts")
-             if c[f"n_censored_{r}"] or r == "end"]
+    parts = [
+        f"{c[f'n_censored_{r}']} {r}"
+        for r in ("end", "gap", "restarts")
+        if c[f"n_censored_{r}"] or r == "end"
+    ]
     return f"{c['n_censored']} censored ({', '.join(parts)})"
 
 
 _standard_option = click.option(
-    "--standard", default=None, metavar="NAME",
+    "--standard",
+    default=None,
+    metavar="NAME",
     help="Which operations an alpha TABLE applies to (weather-restricted by T_R/T_POP): "
-         "os-h101-2011 (default: T_R < 96 h and T_POP < 72 h), rp-h103-2010 (T_R < 72 h) or st-n001 "
-         "(T_POP < 72 h). A single --alpha number applies to every continuous activity.")
+    "os-h101-2011 (default: T_R < 96 h and T_POP < 72 h), rp-h103-2010 (T_R < 72 h) or st-n001 "
+    "(T_POP < 72 h). A single --alpha number applies to every continuous activity.",
+)
 _perturb_option = click.option(
-    "--perturb", "perturb_text", default=None, metavar="sd=M,bias=M,n=N,seed=S",
-    help="Also repeat on the record plus N(bias, sd) error on hs [m]; report the spread.")
+    "--perturb",
+    "perturb_text",
+    default=None,
+    metavar="sd=M,bias=M,n=N,seed=S",
+    help="Also repeat on the record plus N(bias, sd) error on hs [m]; report the spread.",
+)
 
 
 def _check_standard(standard: str | None) -> None:
@@ -235,47 +279,102 @@ def _check_standard(standard: str | None) -> None:
         get_standard(standard)
 
 
-
-
 @click.command("simulate")
 @click.argument("site")
-@click.argument("network_file", metavar="NETWORK.toml", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--starts", default="daily", show_default=True,
-              help="daily (00:00 UTC), hourly (every step), or dates: 2000-05-01,2001-05-01T06.")
-@click.option("--by", type=click.Choice(["month", "week", "all"]), default="month", show_default=True,
-              help="Start period the statistics are grouped by.")
-@click.option("--deadline-h", type=Float(0, MAX_HOURS, lo_open=True, unit="h"), default=None,
-              help="Also give the probability of completing within this many hours (the network "
-                   "file's own deadline_h overrides it).")
-@click.option("--alpha", "alpha_text", default=None, metavar="TABLE|NUMBER",
-              help="Alpha factor on the start decision of continuous activities: a table "
-                   "(os-h101-4-1 .. 4-5, or a file) or a number such as 0.8.")
+@click.argument(
+    "network_file", metavar="NETWORK.toml", type=click.Path(dir_okay=False, path_type=Path)
+)
+@click.option(
+    "--starts",
+    default="daily",
+    show_default=True,
+    help="daily (00:00 UTC), hourly (every step), or dates: 2000-05-01,2001-05-01T06.",
+)
+@click.option(
+    "--by",
+    type=click.Choice(["month", "week", "all"]),
+    default="month",
+    show_default=True,
+    help="Start period the statistics are grouped by.",
+)
+@click.option(
+    "--deadline-h",
+    type=Float(0, MAX_HOURS, lo_open=True, unit="h"),
+    default=None,
+    help="Also give the probability of completing within this many hours (the network "
+    "file's own deadline_h overrides it).",
+)
+@click.option(
+    "--alpha",
+    "alpha_text",
+    default=None,
+    metavar="TABLE|NUMBER",
+    help="Alpha factor on the start decision of continuous activities: a table "
+    "(os-h101-4-1 .. 4-5, or a file) or a number such as 0.8.",
+)
 @_standard_option
 @_perturb_option
-@click.option("--per-start", type=OutputFile([".csv", ".parquet"]), default=None,
-              help="Write one row per start to this .csv or .parquet file.")
-@click.option("--per-activity", type=OutputFile([".csv", ".parquet"]), default=None,
-              help="Write every activity's start and end per start to this .csv or .parquet file.")
-@click.option("--schedule", "schedule_day", default=None, metavar="MM-DD",
-              help="Probabilistic schedule: one start per record year on this day (00:00 UTC); "
-                   "per activity P10/P50/P90 start and end, as hours and as dates of the next "
-                   "such day (replaces --starts).")
-@click.option("--activity-summary", type=OutputFile([".csv", ".parquet"]), default=None,
-              help="Write per start period and activity the P10/P50/P90 start and end [h] to this "
-                   ".csv or .parquet file.")
-@click.option("--exceedance", "exceedance_file", type=OutputFile([".csv", ".parquet"]),
-              default=None, help="Write the exceedance curves P(duration > d) per start period to this "
-                                 ".csv or .parquet file (columns period, duration_h, p_exceed).")
+@click.option(
+    "--per-start",
+    type=OutputFile([".csv", ".parquet"]),
+    default=None,
+    help="Write one row per start to this .csv or .parquet file.",
+)
+@click.option(
+    "--per-activity",
+    type=OutputFile([".csv", ".parquet"]),
+    default=None,
+    help="Write every activity's start and end per start to this .csv or .parquet file.",
+)
+@click.option(
+    "--schedule",
+    "schedule_day",
+    default=None,
+    metavar="MM-DD",
+    help="Probabilistic schedule: one start per record year on this day (00:00 UTC); "
+    "per activity P10/P50/P90 start and end, as hours and as dates of the next "
+    "such day (replaces --starts).",
+)
+@click.option(
+    "--activity-summary",
+    type=OutputFile([".csv", ".parquet"]),
+    default=None,
+    help="Write per start period and activity the P10/P50/P90 start and end [h] to this "
+    ".csv or .parquet file.",
+)
+@click.option(
+    "--exceedance",
+    "exceedance_file",
+    type=OutputFile([".csv", ".parquet"]),
+    default=None,
+    help="Write the exceedance curves P(duration > d) per start period to this "
+    ".csv or .parquet file (columns period, duration_h, p_exceed).",
+)
 @apply_options(_site_options)
 @format_option
 @pass_app
-def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by: str,
-                 deadline_h: float | None, alpha_text: str | None, standard: str | None,
-                 perturb_text: str | None, per_start: Path | None, per_activity: Path | None,
-                 schedule_day: str | None, activity_summary: Path | None,
-                 exceedance_file: Path | None, kind: str | None,
-                 dataset: str | None, start_months: str | None, max_gap_h: float, gaps: str,
-                 fmt: str) -> None:
+def simulate_cmd(
+    app: AppContext,
+    site: str,
+    network_file: Path,
+    starts: str,
+    by: str,
+    deadline_h: float | None,
+    alpha_text: str | None,
+    standard: str | None,
+    perturb_text: str | None,
+    per_start: Path | None,
+    per_activity: Path | None,
+    schedule_day: str | None,
+    activity_summary: Path | None,
+    exceedance_file: Path | None,
+    kind: str | None,
+    dataset: str | None,
+    start_months: str | None,
+    max_gap_h: float,
+    gaps: str,
+    fmt: str,
+) -> None:
     """Simulate NETWORK.toml on SITE's series from every start (RP-H103 8.5.3, METHODS 6).
 
     Per start: completion, duration and waiting on weather (duration minus the
@@ -317,13 +416,29 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
     if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (METHODS 9)
         from wxops.commands import fleet
 
-        fleet.refuse_network_options(alpha=alpha_text, perturb=perturb_text, per_activity=per_activity,
-                                     exceedance=exceedance_file)
+        fleet.refuse_network_options(
+            alpha=alpha_text,
+            perturb=perturb_text,
+            per_activity=per_activity,
+            exceedance=exceedance_file,
+        )
         _check_writable(per_start)
-        return fleet.simulate(app, site, network_file, starts=starts, by=by, deadline_h=deadline_h,
-                              per_start=per_start, kind=kind, dataset=dataset,
-                              start_months=start_months, max_gap_h=max_gap_h, fmt=fmt,
-                              write_table=_write_table, gaps=gaps)
+        return fleet.simulate(
+            app,
+            site,
+            network_file,
+            starts=starts,
+            by=by,
+            deadline_h=deadline_h,
+            per_start=per_start,
+            kind=kind,
+            dataset=dataset,
+            start_months=start_months,
+            max_gap_h=max_gap_h,
+            fmt=fmt,
+            write_table=_write_table,
+            gaps=gaps,
+        )
     net = load_network(network_file)
     if net.deadline_h is not None:  # the network file's own deadline wins (METHODS 8)
         deadline_h = net.deadline_h
@@ -339,8 +454,16 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
     else:
         st = select_starts(series.index, starts, start_months)
     keep = per_activity is not None or activity_summary is not None or schedule_day is not None
-    res = simulate(series, net, starts=st, alpha=alpha, max_gap_h=max_gap_h,
-                   per_activity=keep, standard=standard, gaps=gaps)
+    res = simulate(
+        series,
+        net,
+        starts=st,
+        alpha=alpha,
+        max_gap_h=max_gap_h,
+        per_activity=keep,
+        standard=standard,
+        gaps=gaps,
+    )
     out = summary_dict(res, by=by, deadline_h=deadline_h, site=site, with_exceedance=fmt == "json")
     if schedule_day is not None:
         from wxops.activities.aggregate import schedule
@@ -352,11 +475,25 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
 
         _write_table(act_summary(res, by=by), activity_summary, [])
     if spec is not None:
-        spread = perturbed_spread(series, net, spec, starts=st, by=by, alpha=alpha, max_gap_h=max_gap_h,
-                                  standard=standard, gaps=gaps,
-                                  progress=lambda it: _progress(it, desc="realisations", total=spec.n))
-        out["perturbation"] = {"sd_m": spec.sd_m, "bias_m": spec.bias_m, "n": spec.n,
-                               "seed": spec.seed, "by_period": spread.to_dict(orient="records")}
+        spread = perturbed_spread(
+            series,
+            net,
+            spec,
+            starts=st,
+            by=by,
+            alpha=alpha,
+            max_gap_h=max_gap_h,
+            standard=standard,
+            gaps=gaps,
+            progress=lambda it: _progress(it, desc="realisations", total=spec.n),
+        )
+        out["perturbation"] = {
+            "sd_m": spec.sd_m,
+            "bias_m": spec.bias_m,
+            "n": spec.n,
+            "seed": spec.seed,
+            "by_period": spread.to_dict(orient="records"),
+        }
     if per_start is not None:
         _write_table(res.per_start(), per_start, ["start", "end"])
     if per_activity is not None:
@@ -367,51 +504,104 @@ def simulate_cmd(app: AppContext, site: str, network_file: Path, starts: str, by
         emit(out, fmt)
         return
     if schedule_day is not None and fmt == "table":
-        click.echo(f"schedule for a start on {schedule_day} 00:00 UTC ({res.n_starts} record years, "
-                   f"{_censored_text(res)}); dates for the next {schedule_day}:")
+        click.echo(
+            f"schedule for a start on {schedule_day} 00:00 UTC ({res.n_starts} record years, "
+            f"{_censored_text(res)}); dates for the next {schedule_day}:"
+        )
         sched = pd.DataFrame(out["schedule"])
-        cols = ["activity", "start_p10_date", "start_p50_date", "start_p90_date",
-                "end_p10_date", "end_p50_date", "end_p90_date"]
+        cols = [
+            "activity",
+            "start_p10_date",
+            "start_p50_date",
+            "start_p90_date",
+            "end_p10_date",
+            "end_p50_date",
+            "end_p90_date",
+        ]
         emit(sched[cols], fmt)
         return
     if fmt == "table":
-        click.echo(f"network {net.name!r} on {site}: {res.n_starts} starts, {_censored_text(res)}; "
-                   f"{'no forecast uncertainty' if res.method == 'record' else res.method}; "
-                   f"without weather {res.base_h:g} h (step {res.step_h:g} h)")
+        click.echo(
+            f"network {net.name!r} on {site}: {res.n_starts} starts, {_censored_text(res)}; "
+            f"{'no forecast uncertainty' if res.method == 'record' else res.method}; "
+            f"without weather {res.base_h:g} h (step {res.step_h:g} h)"
+        )
         for note in res.notes:
             click.echo(f"  {note}")
         empty = [r["period"] for r in out["by_period"] if r["n"] == 0]
         if empty:  # say why their statistics are blank
-            click.echo(f"  no start in {', '.join(empty)} completes inside the record (all censored)")
+            click.echo(
+                f"  no start in {', '.join(empty)} completes inside the record (all censored)"
+            )
     emit(pd.DataFrame(out["by_period"]), fmt)
     if spec is not None:
         if fmt == "table":
-            click.echo(f"\nperturbed: hs + N({spec.bias_m:g}, {spec.sd_m:g}) m, {spec.n} realisations "
-                       "(P10/P50/P90 across realisations)")
+            click.echo(
+                f"\nperturbed: hs + N({spec.bias_m:g}, {spec.sd_m:g}) m, {spec.n} realisations "
+                "(P10/P50/P90 across realisations)"
+            )
         emit(pd.DataFrame(out["perturbation"]["by_period"]), fmt)
 
 
 @click.command("campaign")
 @click.argument("site")
-@click.argument("network_file", metavar="NETWORK.toml", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--by", type=click.Choice(["week", "month"]), default="month", show_default=True,
-              help="Rank start weeks or start months.")
-@click.option("--starts", default="daily", show_default=True, help="daily, hourly, or a list of dates.")
-@click.option("--alpha", "alpha_text", default=None, metavar="TABLE|NUMBER",
-              help="Alpha factor on the start decision of continuous activities.")
+@click.argument(
+    "network_file", metavar="NETWORK.toml", type=click.Path(dir_okay=False, path_type=Path)
+)
+@click.option(
+    "--by",
+    type=click.Choice(["week", "month"]),
+    default="month",
+    show_default=True,
+    help="Rank start weeks or start months.",
+)
+@click.option(
+    "--starts", default="daily", show_default=True, help="daily, hourly, or a list of dates."
+)
+@click.option(
+    "--alpha",
+    "alpha_text",
+    default=None,
+    metavar="TABLE|NUMBER",
+    help="Alpha factor on the start decision of continuous activities.",
+)
 @_standard_option
 @_perturb_option
-@click.option("--rank-by", type=click.Choice(["p50", "p90", "cost_p50", "cost_p90"]), default="p50",
-              show_default=True, help="Rank by P50 or P90 duration, or (fleet files) P50/P90 cost.")
-@click.option("--compare", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              metavar="B.toml", help="Fleet files: NETWORK.toml (A) and B side by side per start period.")
+@click.option(
+    "--rank-by",
+    type=click.Choice(["p50", "p90", "cost_p50", "cost_p90"]),
+    default="p50",
+    show_default=True,
+    help="Rank by P50 or P90 duration, or (fleet files) P50/P90 cost.",
+)
+@click.option(
+    "--compare",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="B.toml",
+    help="Fleet files: NETWORK.toml (A) and B side by side per start period.",
+)
 @apply_options(_site_options)
 @format_option
 @pass_app
-def campaign_cmd(app: AppContext, site: str, network_file: Path, by: str, starts: str,
-                 alpha_text: str | None, standard: str | None, perturb_text: str | None,
-                 rank_by: str, compare: Path | None, kind: str | None, dataset: str | None,
-                 start_months: str | None, max_gap_h: float, gaps: str, fmt: str) -> None:
+def campaign_cmd(
+    app: AppContext,
+    site: str,
+    network_file: Path,
+    by: str,
+    starts: str,
+    alpha_text: str | None,
+    standard: str | None,
+    perturb_text: str | None,
+    rank_by: str,
+    compare: Path | None,
+    kind: str | None,
+    dataset: str | None,
+    start_months: str | None,
+    max_gap_h: float,
+    gaps: str,
+    fmt: str,
+) -> None:
     """Rank start months (or weeks) of a campaign by P50, then P90 duration, then P50 waiting.
 
     \b
@@ -433,9 +623,20 @@ def campaign_cmd(app: AppContext, site: str, network_file: Path, by: str, starts
         from wxops.commands import fleet
 
         fleet.refuse_network_options(alpha=alpha_text, perturb=perturb_text)
-        return fleet.campaign(app, site, network_file, by=by, starts=starts, rank_by=rank_by,
-                              compare=compare, kind=kind, dataset=dataset, start_months=start_months,
-                              max_gap_h=max_gap_h, fmt=fmt)
+        return fleet.campaign(
+            app,
+            site,
+            network_file,
+            by=by,
+            starts=starts,
+            rank_by=rank_by,
+            compare=compare,
+            kind=kind,
+            dataset=dataset,
+            start_months=start_months,
+            max_gap_h=max_gap_h,
+            fmt=fmt,
+        )
     if compare is not None or rank_by.startswith("cost"):
         raise InputError("--compare and --rank-by cost_*: for fleet files ([[vessel]] tables)")
     net = load_network(network_file)
@@ -444,37 +645,64 @@ def campaign_cmd(app: AppContext, site: str, network_file: Path, by: str, starts
     spec = parse_perturb(perturb_text) if perturb_text else None
     series = _series(app, site, kind, dataset)
     st = select_starts(series.index, starts, start_months)
-    res = simulate(series, net, starts=st, alpha=alpha, max_gap_h=max_gap_h, standard=standard,
-                   gaps=gaps)
+    res = simulate(
+        series, net, starts=st, alpha=alpha, max_gap_h=max_gap_h, standard=standard, gaps=gaps
+    )
     ranked = rank_campaign(res, by=by)
     if rank_by == "p90":
         ranked = ranked.sort_values(["p90_h", "p50_h"], kind="stable", na_position="last")
         ranked["rank"] = range(1, len(ranked) + 1)
         ranked = ranked.reset_index(drop=True)
     if spec is not None:
-        spread = perturbed_spread(series, net, spec, starts=st, by=by, alpha=alpha, max_gap_h=max_gap_h,
-                                  standard=standard, gaps=gaps,
-                                  progress=lambda it: _progress(it, desc="realisations", total=spec.n))
+        spread = perturbed_spread(
+            series,
+            net,
+            spec,
+            starts=st,
+            by=by,
+            alpha=alpha,
+            max_gap_h=max_gap_h,
+            standard=standard,
+            gaps=gaps,
+            progress=lambda it: _progress(it, desc="realisations", total=spec.n),
+        )
         keep = ["period", "p50_h_p10", "p50_h_p90", "p90_h_p10", "p90_h_p90"]
         ranked = ranked.merge(spread[keep], on="period", how="left")
     if fmt == "json":
-        out = {"network": net.name, "site": site, "method": res.method, "gaps": res.gaps,
-               "n_starts": res.n_starts, **res.censored_counts(), "base_duration_h": res.base_h,
-               "by": by, "ranking": ranked}
+        out = {
+            "network": net.name,
+            "site": site,
+            "method": res.method,
+            "gaps": res.gaps,
+            "n_starts": res.n_starts,
+            **res.censored_counts(),
+            "base_duration_h": res.base_h,
+            "by": by,
+            "ranking": ranked,
+        }
         if res.notes:
             out["notes"] = list(res.notes)
         if spec is not None:
-            out["perturbation"] = {"sd_m": spec.sd_m, "bias_m": spec.bias_m, "n": spec.n, "seed": spec.seed}
+            out["perturbation"] = {
+                "sd_m": spec.sd_m,
+                "bias_m": spec.bias_m,
+                "n": spec.n,
+                "seed": spec.seed,
+            }
         emit(out, fmt)
         return
     if fmt == "table":
-        click.echo(f"campaign {net.name!r} ({len(net)} activities) on {site}: {res.n_starts} starts, "
-                   f"{_censored_text(res)}; without weather {res.base_h:g} h; best start first")
+        click.echo(
+            f"campaign {net.name!r} ({len(net)} activities) on {site}: {res.n_starts} starts, "
+            f"{_censored_text(res)}; without weather {res.base_h:g} h; best start first"
+        )
         for note in res.notes:
             click.echo(f"  {note}")
         if spec is not None:
-            click.echo(f"  perturbed: hs + N({spec.bias_m:g}, {spec.sd_m:g}) m, {spec.n} realisations; "
-                       "p50_h_p10/p90 = P10/P90 of the period's P50 across realisations")
+            click.echo(
+                f"  perturbed: hs + N({spec.bias_m:g}, {spec.sd_m:g}) m, {spec.n} realisations; "
+                "p50_h_p10/p90 = P10/P90 of the period's P50 across realisations"
+            )
     emit(ranked, fmt)
 
 

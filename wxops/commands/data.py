@@ -6,12 +6,12 @@ from pathlib import Path
 
 import click
 
-from wxops.weather.errors import InputError
-from wxops.weather.readers import input_formats
-from wxops.weather.choices import KINDS
 from wxops.context import AppContext, pass_app
 from wxops.output import FORMATS, emit, format_option
 from wxops.params import Float, OutputFile, Time
+from wxops.weather.choices import KINDS
+from wxops.weather.errors import InputError
+from wxops.weather.readers import input_formats
 
 __all__ = ["COMMANDS", "parse_mapping"]
 
@@ -29,8 +29,10 @@ def parse_mapping(items: tuple[str, ...]) -> dict[str, str]:
                 raise click.BadParameter(f"{part!r}: expected canonical=column", param_hint="--map")
             key, col = (x.strip() for x in part.split("=", 1))
             if key not in allowed:
-                raise click.BadParameter(f"{key!r} is not a canonical variable ({', '.join(allowed)})",
-                                         param_hint="--map")
+                raise click.BadParameter(
+                    f"{key!r} is not a canonical variable ({', '.join(allowed)})",
+                    param_hint="--map",
+                )
             out[key] = col
     return out
 
@@ -40,41 +42,121 @@ def _output_format(ctx: click.Context, param: click.Parameter, value: str) -> st
     if value in FORMATS:
         return value
     if value in input_formats():
-        raise click.BadParameter(f"{value!r} is an input format: use --input-format {value} "
-                                 f"(--format is the output format: {', '.join(FORMATS)})")
+        raise click.BadParameter(
+            f"{value!r} is an input format: use --input-format {value} "
+            f"(--format is the output format: {', '.join(FORMATS)})"
+        )
     raise click.BadParameter(f"{value!r} is not one of {', '.join(FORMATS)}")
 
 
 @click.command()
 @click.argument("files", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("--site", required=True, help="Site name (created on first use).")
-@click.option("--input-format", "fmt_in", type=click.Choice(input_formats()), default="auto",
-              show_default=True, help="Input format (auto: detected from the file).")
-@click.option("--kind", type=click.Choice(KINDS), default="hindcast", show_default=True,
-              help="What the data are.")
-@click.option("--dataset", default=None, help="Dataset name within the site [default: the kind]; "
-              "files of one dataset merge into one series.")
+@click.option(
+    "--input-format",
+    "fmt_in",
+    type=click.Choice(input_formats()),
+    default="auto",
+    show_default=True,
+    help="Input format (auto: detected from the file).",
+)
+@click.option(
+    "--kind",
+    type=click.Choice(KINDS),
+    default="hindcast",
+    show_default=True,
+    help="What the data are.",
+)
+@click.option(
+    "--dataset",
+    default=None,
+    help="Dataset name within the site [default: the kind]; "
+    "files of one dataset merge into one series.",
+)
 @click.option("--provider", default=None, help="Who produced the data (e.g. 'ECMWF ERA5', 'NDBC').")
-@click.option("--issued", type=Time(), default=None, help="Forecast issue time (ISO 8601; UTC unless an offset is given).")
-@click.option("--lat", type=Float(-90, 90, unit="deg"), default=None, help="Site latitude [deg N]; for a NetCDF grid: the point to take.")
-@click.option("--lon", type=Float(-180, 360, unit="deg"), default=None, help="Site longitude [deg E].")
-@click.option("--depth", "depth_m", type=Float(0, 12_000, lo_open=True, unit="m"), default=None, help="Water depth [m].")
-@click.option("--notes", default=None, help="Free-text notes on the site (replace the stored ones).")
-@click.option("--all-points", is_flag=True, help="NetCDF grid: every sea point as its own site SITE_latX_lonY.")
-@click.option("--map", "mapping", multiple=True, metavar="CANONICAL=COLUMN",
-              help="Map a column to a canonical variable, e.g. --map hs=Hm0 (repeatable).")
-@click.option("--time-format", default=None, help="strftime format of the time column, e.g. %Y-%m-%d-%H.")
-@click.option("--tz", default=None, help="Time zone of times without an offset, e.g. Europe/Oslo [default: UTC].")
-@click.option("--on-conflict", type=click.Choice(["error", "replace", "keep"]), default="error",
-              show_default=True, help="Different values for a time already stored: fail, take the new, keep the old.")
-@click.option("--format", "--report", "fmt", default="table", show_default=True, callback=_output_format,
-              metavar="[table|json|csv]", help="How to print what was ingested (--report is an alias).")
+@click.option(
+    "--issued",
+    type=Time(),
+    default=None,
+    help="Forecast issue time (ISO 8601; UTC unless an offset is given).",
+)
+@click.option(
+    "--lat",
+    type=Float(-90, 90, unit="deg"),
+    default=None,
+    help="Site latitude [deg N]; for a NetCDF grid: the point to take.",
+)
+@click.option(
+    "--lon", type=Float(-180, 360, unit="deg"), default=None, help="Site longitude [deg E]."
+)
+@click.option(
+    "--depth",
+    "depth_m",
+    type=Float(0, 12_000, lo_open=True, unit="m"),
+    default=None,
+    help="Water depth [m].",
+)
+@click.option(
+    "--notes", default=None, help="Free-text notes on the site (replace the stored ones)."
+)
+@click.option(
+    "--all-points",
+    is_flag=True,
+    help="NetCDF grid: every sea point as its own site SITE_latX_lonY.",
+)
+@click.option(
+    "--map",
+    "mapping",
+    multiple=True,
+    metavar="CANONICAL=COLUMN",
+    help="Map a column to a canonical variable, e.g. --map hs=Hm0 (repeatable).",
+)
+@click.option(
+    "--time-format", default=None, help="strftime format of the time column, e.g. %Y-%m-%d-%H."
+)
+@click.option(
+    "--tz",
+    default=None,
+    help="Time zone of times without an offset, e.g. Europe/Oslo [default: UTC].",
+)
+@click.option(
+    "--on-conflict",
+    type=click.Choice(["error", "replace", "keep"]),
+    default="error",
+    show_default=True,
+    help="Different values for a time already stored: fail, take the new, keep the old.",
+)
+@click.option(
+    "--format",
+    "--report",
+    "fmt",
+    default="table",
+    show_default=True,
+    callback=_output_format,
+    metavar="[table|json|csv]",
+    help="How to print what was ingested (--report is an alias).",
+)
 @pass_app
-def ingest(app: AppContext, files: tuple[Path, ...], site: str, fmt_in: str, kind: str, dataset: str | None,
-           provider: str | None, issued: str | None, lat: float | None, lon: float | None, depth_m: float | None,
-           notes: str | None,
-           all_points: bool, mapping: tuple[str, ...], time_format: str | None, tz: str | None, on_conflict: str,
-           fmt: str) -> None:
+def ingest(
+    app: AppContext,
+    files: tuple[Path, ...],
+    site: str,
+    fmt_in: str,
+    kind: str,
+    dataset: str | None,
+    provider: str | None,
+    issued: str | None,
+    lat: float | None,
+    lon: float | None,
+    depth_m: float | None,
+    notes: str | None,
+    all_points: bool,
+    mapping: tuple[str, ...],
+    time_format: str | None,
+    tz: str | None,
+    on_conflict: str,
+    fmt: str,
+) -> None:
     """Load metocean files (CSV, NetCDF, NDBC, GRIB) into the store, in one transaction.
 
     \b
@@ -100,9 +182,23 @@ def ingest(app: AppContext, files: tuple[Path, ...], site: str, fmt_in: str, kin
     except ValueError:
         raise InputError(f"--issued {issued!r}: not an ISO 8601 time") from None
     reports = ingest_files(
-        app.store(), list(files), site=site, kind=kind, dataset=dataset, provider=provider, issued=issued_ts,
-        fmt=fmt_in, mapping=parse_mapping(mapping), time_format=time_format, lat=lat, lon=lon,
-        depth_m=depth_m, all_points=all_points, on_conflict=on_conflict, tz=tz, notes=notes,  # type: ignore[arg-type]
+        app.store(),
+        list(files),
+        site=site,
+        kind=kind,
+        dataset=dataset,
+        provider=provider,
+        issued=issued_ts,
+        fmt=fmt_in,
+        mapping=parse_mapping(mapping),
+        time_format=time_format,
+        lat=lat,
+        lon=lon,
+        depth_m=depth_m,
+        all_points=all_points,
+        on_conflict=on_conflict,
+        tz=tz,
+        notes=notes,  # type: ignore[arg-type]
     )
     emit([r.as_dict() for r in reports], fmt)
 
@@ -122,12 +218,21 @@ def sites(app: AppContext, fmt: str) -> None:
 
 @click.command()
 @click.argument("site")
-@click.option("--kind", type=click.Choice(KINDS), default=None, help="Dataset kind [default: the hindcast/measured one].")
+@click.option(
+    "--kind",
+    type=click.Choice(KINDS),
+    default=None,
+    help="Dataset kind [default: the hindcast/measured one].",
+)
 @click.option("--dataset", default=None, help="Dataset name.")
-@click.option("--issued", default=None, help="Forecast issue ('latest' or ISO time) with --kind forecast.")
+@click.option(
+    "--issued", default=None, help="Forecast issue ('latest' or ISO time) with --kind forecast."
+)
 @format_option
 @pass_app
-def info(app: AppContext, site: str, kind: str | None, dataset: str | None, issued: str | None, fmt: str) -> None:
+def info(
+    app: AppContext, site: str, kind: str | None, dataset: str | None, issued: str | None, fmt: str
+) -> None:
     """What a site holds: span, step, counts and missing per variable, gaps, QC flags, provenance.
 
     \b
@@ -149,11 +254,15 @@ def info(app: AppContext, site: str, kind: str | None, dataset: str | None, issu
     if fmt == "csv":
         emit(rows, fmt)
         return
-    click.echo(f"site {summary['site']}  ({summary['kind']} '{summary['dataset']}')"
-               + (f"  lat {summary['lat']:g} lon {summary['lon']:g}" if summary["lat"] is not None else ""))
+    click.echo(
+        f"site {summary['site']}  ({summary['kind']} '{summary['dataset']}')"
+        + (f"  lat {summary['lat']:g} lon {summary['lon']:g}" if summary["lat"] is not None else "")
+    )
     step = "unknown (one sample)" if summary["step_h"] is None else f"{summary['step_h']:g} h"
-    click.echo(f"span {summary['start']} .. {summary['end']}  ({summary['years']:.2f} years)  step "
-               f"{step}  steps {summary['n_steps']}  stored {summary['n_samples']}")
+    click.echo(
+        f"span {summary['start']} .. {summary['end']}  ({summary['years']:.2f} years)  step "
+        f"{step}  steps {summary['n_steps']}  stored {summary['n_samples']}"
+    )
     emit(rows, "table")
     if summary["gaps"]:
         click.echo("\nlargest gaps")
@@ -162,22 +271,53 @@ def info(app: AppContext, site: str, kind: str | None, dataset: str | None, issu
         click.echo("\ndatasets of the site")
         emit(summary["datasets"], "table")
     click.echo("\nsources")
-    emit([{k: s[k] for k in ("file", "format", "records", "inserted", "merged", "first", "last", "sha256")}
-          | {"sha256": s["sha256"][:12]} for s in summary["sources"]], "table")
+    emit(
+        [
+            {
+                k: s[k]
+                for k in (
+                    "file",
+                    "format",
+                    "records",
+                    "inserted",
+                    "merged",
+                    "first",
+                    "last",
+                    "sha256",
+                )
+            }
+            | {"sha256": s["sha256"][:12]}
+            for s in summary["sources"]
+        ],
+        "table",
+    )
 
 
 @click.command()
 @click.argument("site")
-@click.option("--to", "target", required=True, type=OutputFile([".csv", ".parquet", ".nc"]),
-              help="Output file: .csv, .parquet or .nc (CF NetCDF).")
+@click.option(
+    "--to",
+    "target",
+    required=True,
+    type=OutputFile([".csv", ".parquet", ".nc"]),
+    help="Output file: .csv, .parquet or .nc (CF NetCDF).",
+)
 @click.option("--kind", type=click.Choice(KINDS), default=None, help="Dataset kind.")
 @click.option("--dataset", default=None, help="Dataset name.")
 @click.option("--start", type=Time(), default=None, help="First time (ISO, UTC).")
 @click.option("--end", type=Time(), default=None, help="Last time (ISO, UTC).")
 @click.option("--no-qc", is_flag=True, help="Keep values outside the QC ranges.")
 @pass_app
-def export(app: AppContext, site: str, target: Path, kind: str | None, dataset: str | None,
-           start: str | None, end: str | None, no_qc: bool) -> None:
+def export(
+    app: AppContext,
+    site: str,
+    target: Path,
+    kind: str | None,
+    dataset: str | None,
+    start: str | None,
+    end: str | None,
+    no_qc: bool,
+) -> None:
     """Write a site's series to CSV, Parquet or NetCDF (stored steps only, UTC).
 
     \b
@@ -186,7 +326,9 @@ def export(app: AppContext, site: str, target: Path, kind: str | None, dataset: 
     """
     suffix = target.suffix.lower()
     if suffix not in (".csv", ".parquet", ".nc"):
-        raise InputError(f"{target}: unknown export format {suffix or '(none)'}: use .csv, .parquet or .nc")
+        raise InputError(
+            f"{target}: unknown export format {suffix or '(none)'}: use .csv, .parquet or .nc"
+        )
     if not target.parent.is_dir():
         raise InputError(f"{target}: folder {target.parent} does not exist")
     store = app.store(read_only=True)
@@ -234,13 +376,25 @@ def write_atomically(target: Path, write) -> None:
 
 @click.command()
 @click.argument("site")
-@click.option("--primary", required=True, help="The dataset to complete (e.g. the measured one); its grid and span are kept.")
-@click.option("--fill", required=True, help="The dataset its missing values come from (a hindcast of the same site).")
+@click.option(
+    "--primary",
+    required=True,
+    help="The dataset to complete (e.g. the measured one); its grid and span are kept.",
+)
+@click.option(
+    "--fill",
+    required=True,
+    help="The dataset its missing values come from (a hindcast of the same site).",
+)
 @click.option("--as", "name", required=True, help="Name of the new, derived dataset.")
-@click.option("--variables", default=None, help="Comma-separated variables [default: all of the primary's].")
+@click.option(
+    "--variables", default=None, help="Comma-separated variables [default: all of the primary's]."
+)
 @format_option
 @pass_app
-def splice(app: AppContext, site: str, primary: str, fill: str, name: str, variables: str | None, fmt: str) -> None:
+def splice(
+    app: AppContext, site: str, primary: str, fill: str, name: str, variables: str | None, fmt: str
+) -> None:
     """Complete a measured series from a hindcast of the same site, as a new dataset.
 
     Each step and variable takes the primary's value when present (and within QC), else the
@@ -261,12 +415,26 @@ def splice(app: AppContext, site: str, primary: str, fill: str, name: str, varia
     for w in result.warnings:
         click.echo(f"warning: {w}", err=True)
     if fmt == "json":
-        emit({"site": result.site, "dataset": result.name, "kind": result.kind, "primary": result.primary,
-              "fill": result.fill, "n_steps": result.n_steps, "variables": result.table,
-              "warnings": result.warnings}, fmt)
+        emit(
+            {
+                "site": result.site,
+                "dataset": result.name,
+                "kind": result.kind,
+                "primary": result.primary,
+                "fill": result.fill,
+                "n_steps": result.n_steps,
+                "variables": result.table,
+                "warnings": result.warnings,
+            },
+            fmt,
+        )
         return
-    emit(result.table, fmt, title=f"site {site}: dataset '{name}' ({result.kind}, {result.n_steps} steps) = "
-                                  f"'{primary}' completed from '{fill}'")
+    emit(
+        result.table,
+        fmt,
+        title=f"site {site}: dataset '{name}' ({result.kind}, {result.n_steps} steps) = "
+        f"'{primary}' completed from '{fill}'",
+    )
 
 
 COMMANDS: list[click.Command] = [ingest, sites, info, export, splice]

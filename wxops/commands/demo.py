@@ -10,8 +10,13 @@ __all__ = ["COMMANDS"]
 
 
 @click.command()
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("wxops-demo"),
-              show_default=True, help="Folder for the demo store and its results.")
+@click.option(
+    "--out",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=Path("wxops-demo"),
+    show_default=True,
+    help="Folder for the demo store and its results.",
+)
 def demo(out: Path) -> None:
     """Run every analysis on the bundled real data (NORA10 hindcast, NDBC 44007 buoy), offline.
 

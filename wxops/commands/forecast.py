@@ -6,10 +6,10 @@ from pathlib import Path
 
 import click
 
-from wxops.weather.errors import DataError
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option, to_jsonable
 from wxops.params import MAX_HOURS, Float, FloatList, Int, OutputFile, Time
+from wxops.weather.errors import DataError
 
 __all__ = ["COMMANDS", "EXIT_NO_GO", "iso_time"]
 
@@ -25,7 +25,9 @@ def iso_time(ctx: click.Context, param: click.Parameter, value: str | None) -> s
     try:
         pd.Timestamp(value)
     except (ValueError, TypeError):
-        raise click.BadParameter(f"{value!r} is not an ISO 8601 time (e.g. 2026-12-14T18:00Z)")
+        raise click.BadParameter(
+            f"{value!r} is not an ISO 8601 time (e.g. 2026-12-14T18:00Z)"
+        ) from None
     return value
 
 
@@ -43,23 +45,56 @@ def forecasts(app: AppContext, site: str, dataset: str | None, fmt: str) -> None
     """
     df = app.store(read_only=True).forecast_issues(site, dataset=dataset)
     if df.empty:
-        raise DataError(f"site {site!r} has no forecast issues (wxops ingest FILE --site {site} --kind forecast)")
-    emit(df[["dataset", "issued", "start", "end", "horizon_h", "step_h", "n_steps", "members"]], fmt)
+        raise DataError(
+            f"site {site!r} has no forecast issues (wxops ingest FILE --site {site} --kind forecast)"
+        )
+    emit(
+        df[["dataset", "issued", "start", "end", "horizon_h", "step_h", "n_steps", "members"]], fmt
+    )
 
 
 @click.group(invoke_without_command=True)
-@click.option("--t-pop", "t_pop_h", type=Float(0, MAX_HOURS, lo_open=True, unit="h"), default=None,
-              help="Planned operation period T_POP [h].")
-@click.option("--op-lim", type=Float(0, 1000, lo_open=True), default=None,
-              help="Operational limit OP_LIM (Hs [m] for wave tables).")
-@click.option("--table", default=None, metavar="NAME|FILE",
-              help="Shipped table (os-h101-4-1 .. 4-6) or a table file [default: os-h101-4-1].")
-@click.option("--column", default=None, help="Column of a named-column table (os-h101-4-6: lt_0.5_10yr, gt_0.5_10yr).")
-@click.option("--below-min", type=Float(0, 1, lo_open=True), default=None, help="Alpha to use below the table's first OP_LIM column.")
+@click.option(
+    "--t-pop",
+    "t_pop_h",
+    type=Float(0, MAX_HOURS, lo_open=True, unit="h"),
+    default=None,
+    help="Planned operation period T_POP [h].",
+)
+@click.option(
+    "--op-lim",
+    type=Float(0, 1000, lo_open=True),
+    default=None,
+    help="Operational limit OP_LIM (Hs [m] for wave tables).",
+)
+@click.option(
+    "--table",
+    default=None,
+    metavar="NAME|FILE",
+    help="Shipped table (os-h101-4-1 .. 4-6) or a table file [default: os-h101-4-1].",
+)
+@click.option(
+    "--column",
+    default=None,
+    help="Column of a named-column table (os-h101-4-6: lt_0.5_10yr, gt_0.5_10yr).",
+)
+@click.option(
+    "--below-min",
+    type=Float(0, 1, lo_open=True),
+    default=None,
+    help="Alpha to use below the table's first OP_LIM column.",
+)
 @format_option
 @click.pass_context
-def alpha(ctx: click.Context, t_pop_h: float | None, op_lim: float | None, table: str | None,
-          column: str | None, below_min: float | None, fmt: str) -> None:
+def alpha(
+    ctx: click.Context,
+    t_pop_h: float | None,
+    op_lim: float | None,
+    table: str | None,
+    column: str | None,
+    below_min: float | None,
+    fmt: str,
+) -> None:
     """Alpha factor and forecast limit OP_WF = alpha x OP_LIM (DNV-OS-H101 2011 Sec. 4 B700).
 
     \b
@@ -95,28 +130,72 @@ def alpha_tables(fmt: str) -> None:
 
 @alpha.command("fit")
 @click.argument("site")
-@click.option("--forecast-dataset", default=None, help="Forecast dataset name [default: every forecast].")
+@click.option(
+    "--forecast-dataset", default=None, help="Forecast dataset name [default: every forecast]."
+)
 @click.option("--truth-dataset", required=True, help="Measured/hindcast dataset to pair with.")
-@click.option("--truth-kind", type=click.Choice(["hindcast", "measured", "nrt"]), default=None,
-              help="Kind of the truth dataset (when the name is ambiguous).")
-@click.option("--min-count", type=Int(1, 1_000_000), default=30, show_default=True, help="Pairs needed per band x lead group.")
-@click.option("--t-pop", "t_pops", type=FloatList(Float(0, MAX_HOURS, lo_open=True, unit="h")),
-              default="12,24,36,48,72", show_default=True,
-              help="T_POP rows [h], comma-separated (each uses the statistics at lead time T_POP).")
-@click.option("--op-lim", "op_lims", type=FloatList(Float(0, 1000, lo_open=True)), default="1,2,4,6",
-              show_default=True,
-              help="OP_LIM Hs columns [m], comma-separated (each uses its 1 m observed-Hs band).")
-@click.option("--tolerance-min", type=Float(0, 1440, unit="min"), default=0.0, show_default=True,
-              help="Pair each forecast with the nearest observation within this many minutes (0 = same time).")
-@click.option("--out", "out", type=OutputFile([".csv"]), default=None,
-              help="Write the derived table as a user alpha table (CSV) usable with --table.")
-@click.option("--stats", "show_stats", is_flag=True, help="Print the error statistics instead of the table.")
+@click.option(
+    "--truth-kind",
+    type=click.Choice(["hindcast", "measured", "nrt"]),
+    default=None,
+    help="Kind of the truth dataset (when the name is ambiguous).",
+)
+@click.option(
+    "--min-count",
+    type=Int(1, 1_000_000),
+    default=30,
+    show_default=True,
+    help="Pairs needed per band x lead group.",
+)
+@click.option(
+    "--t-pop",
+    "t_pops",
+    type=FloatList(Float(0, MAX_HOURS, lo_open=True, unit="h")),
+    default="12,24,36,48,72",
+    show_default=True,
+    help="T_POP rows [h], comma-separated (each uses the statistics at lead time T_POP).",
+)
+@click.option(
+    "--op-lim",
+    "op_lims",
+    type=FloatList(Float(0, 1000, lo_open=True)),
+    default="1,2,4,6",
+    show_default=True,
+    help="OP_LIM Hs columns [m], comma-separated (each uses its 1 m observed-Hs band).",
+)
+@click.option(
+    "--tolerance-min",
+    type=Float(0, 1440, unit="min"),
+    default=0.0,
+    show_default=True,
+    help="Pair each forecast with the nearest observation within this many minutes (0 = same time).",
+)
+@click.option(
+    "--out",
+    "out",
+    type=OutputFile([".csv"]),
+    default=None,
+    help="Write the derived table as a user alpha table (CSV) usable with --table.",
+)
+@click.option(
+    "--stats", "show_stats", is_flag=True, help="Print the error statistics instead of the table."
+)
 @format_option
 @pass_app
-def alpha_fit(app: AppContext, site: str, forecast_dataset: str | None, truth_dataset: str,
-              truth_kind: str | None, min_count: int, t_pops: str, op_lims: str, tolerance_min: float,
-              out: Path | None,
-              show_stats: bool, fmt: str) -> None:
+def alpha_fit(
+    app: AppContext,
+    site: str,
+    forecast_dataset: str | None,
+    truth_dataset: str,
+    truth_kind: str | None,
+    min_count: int,
+    t_pops: str,
+    op_lims: str,
+    tolerance_min: float,
+    out: Path | None,
+    show_stats: bool,
+    fmt: str,
+) -> None:
     """Site-specific alpha from archived forecasts paired with measured/hindcast Hs (ALPHA.md method).
 
     Prints the derived table beside OS-H101 Table 4-1.
@@ -136,23 +215,44 @@ def alpha_fit(app: AppContext, site: str, forecast_dataset: str | None, truth_da
         rows_h = tuple(float(x) for x in t_pops.split(","))
         cols_m = tuple(float(x) for x in op_lims.split(","))
     except ValueError:
-        raise click.BadParameter("comma-separated numbers expected", param_hint="--t-pop/--op-lim")
+        raise click.BadParameter(
+            "comma-separated numbers expected", param_hint="--t-pop/--op-lim"
+        ) from None
     store = app.store(read_only=True)
     archive = store.forecast_archive(site, variables=["hs"], dataset=forecast_dataset)
     if archive.empty:
-        raise DataError(f"site {site!r} has no archived forecasts"
-                        + (f" in dataset {forecast_dataset!r}" if forecast_dataset else ""))
-    truth = store.series(site, ["hs"], archive["time"].min(), archive["time"].max(),
-                         kind=truth_kind, dataset=truth_dataset, regular=False)
-    fit = fit_site_alpha(archive, truth, t_pop_h=rows_h, op_lim_m=cols_m, min_count=min_count,
-                         tolerance_min=tolerance_min,
-                         name=f"{site}-site-alpha",
-                         meta={"source": f"wxops alpha fit: site {site}, forecasts "
-                                         f"{forecast_dataset or 'all'} vs {truth_dataset}"})
+        raise DataError(
+            f"site {site!r} has no archived forecasts"
+            + (f" in dataset {forecast_dataset!r}" if forecast_dataset else "")
+        )
+    truth = store.series(
+        site,
+        ["hs"],
+        archive["time"].min(),
+        archive["time"].max(),
+        kind=truth_kind,
+        dataset=truth_dataset,
+        regular=False,
+    )
+    fit = fit_site_alpha(
+        archive,
+        truth,
+        t_pop_h=rows_h,
+        op_lim_m=cols_m,
+        min_count=min_count,
+        tolerance_min=tolerance_min,
+        name=f"{site}-site-alpha",
+        meta={
+            "source": f"wxops alpha fit: site {site}, forecasts "
+            f"{forecast_dataset or 'all'} vs {truth_dataset}"
+        },
+    )
     if out is not None:
         if np.isnan(fit.table.values).any():
-            raise DataError(f"not enough pairs (< {min_count}) for some cells of the table; "
-                            "lower --min-count or archive more forecasts before writing it")
+            raise DataError(
+                f"not enough pairs (< {min_count}) for some cells of the table; "
+                "lower --min-count or archive more forecasts before writing it"
+            )
         out.write_text(fit.table.to_csv(), encoding="utf-8")
         click.echo(f"wrote {out}", err=True)
     if show_stats:
@@ -165,7 +265,9 @@ def alpha_fit(app: AppContext, site: str, forecast_dataset: str | None, truth_da
         row = {"t_pop_h": t_pop}
         for c in site_t.columns:
             row[f"{c} m site"] = site_t.loc[t_pop, c]
-            row[f"{c} m 4-1"] = std.loc[t_pop, c] if t_pop in std.index and c in std.columns else None
+            row[f"{c} m 4-1"] = (
+                std.loc[t_pop, c] if t_pop in std.index and c in std.columns else None
+            )
             # the standard's value by its own lookup rule when T_POP/OP_LIM are not tabulated there
             if row[f"{c} m 4-1"] is None and t_pop <= std.index.max() and float(c) >= 1:
                 row[f"{c} m 4-1"] = load_alpha_table().alpha(t_pop, float(c))
@@ -176,22 +278,57 @@ def alpha_fit(app: AppContext, site: str, forecast_dataset: str | None, truth_da
 @click.command()
 @click.argument("site")
 @click.argument("operation", type=click.Path(exists=True, dir_okay=False, path_type=Path))
-@click.option("--issued", default="latest", show_default=True, type=Time(words=("latest",)),
-              help="Forecast issue: 'latest' (at or before --now) or an ISO time (the latest issue at or before it).")
-@click.option("--start", default=None, type=Time(),
-              help="Planned start (ISO, UTC) [default: the file's planned_start, else now].")
-@click.option("--now", default=None, type=Time(),
-              help="Decision time (ISO, UTC) to replay a past decision [default: the clock].")
-@click.option("--max-age-h", type=Float(0, MAX_HOURS, lo_open=True, unit="h"), default=None, help="Refuse forecasts older than this [h; default: the file's, 12].")
-@click.option("--dataset", default=None, help="Forecast dataset (provider) when the site has several.")
+@click.option(
+    "--issued",
+    default="latest",
+    show_default=True,
+    type=Time(words=("latest",)),
+    help="Forecast issue: 'latest' (at or before --now) or an ISO time (the latest issue at or before it).",
+)
+@click.option(
+    "--start",
+    default=None,
+    type=Time(),
+    help="Planned start (ISO, UTC) [default: the file's planned_start, else now].",
+)
+@click.option(
+    "--now",
+    default=None,
+    type=Time(),
+    help="Decision time (ISO, UTC) to replay a past decision [default: the clock].",
+)
+@click.option(
+    "--max-age-h",
+    type=Float(0, MAX_HOURS, lo_open=True, unit="h"),
+    default=None,
+    help="Refuse forecasts older than this [h; default: the file's, 12].",
+)
+@click.option(
+    "--dataset", default=None, help="Forecast dataset (provider) when the site has several."
+)
 @click.option("--exit-code", is_flag=True, help=f"Exit 0 for GO, {EXIT_NO_GO} for NO-GO.")
-@click.option("--candidates", "candidates_csv", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="Write every candidate start (alpha_go, p_exceed, ensemble_go, go) to this CSV file.")
+@click.option(
+    "--candidates",
+    "candidates_csv",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Write every candidate start (alpha_go, p_exceed, ensemble_go, go) to this CSV file.",
+)
 @format_option
 @pass_app
-def gonogo(app: AppContext, site: str, operation: Path, issued: str, start: str | None, now: str | None,
-           max_age_h: float | None, dataset: str | None, exit_code: bool, candidates_csv: Path | None,
-           fmt: str) -> None:
+def gonogo(
+    app: AppContext,
+    site: str,
+    operation: Path,
+    issued: str,
+    start: str | None,
+    now: str | None,
+    max_age_h: float | None,
+    dataset: str | None,
+    exit_code: bool,
+    candidates_csv: Path | None,
+    fmt: str,
+) -> None:
     """GO / NO-GO for an operation on a forecast: every forecast value in [start, start + T_R] below OP_WF.
 
     Also gives the reason, the earliest GO start within the forecast and the GO windows. On an
@@ -211,8 +348,16 @@ def gonogo(app: AppContext, site: str, operation: Path, issued: str, start: str 
     from wxops.activities.gonogo_store import gonogo_from_store
 
     op = load_operation(operation)
-    res = gonogo_from_store(app.store(read_only=True), site, op, issued=issued, start=start, now=now,
-                            max_age_h=max_age_h, dataset=dataset)
+    res = gonogo_from_store(
+        app.store(read_only=True),
+        site,
+        op,
+        issued=issued,
+        start=start,
+        now=now,
+        max_age_h=max_age_h,
+        dataset=dataset,
+    )
     d = to_jsonable(res.to_dict())
     if candidates_csv is not None and res.candidates is not None:
         c = res.candidates.assign(start=res.candidates["start"].dt.strftime("%Y-%m-%dT%H:%M:%SZ"))
@@ -221,15 +366,45 @@ def gonogo(app: AppContext, site: str, operation: Path, issued: str, start: str 
     if fmt == "json":
         emit(d, fmt)
     else:
-        keys = ("operation", "decision", "planned_start", "start_rule", "reason", "earliest_go", "issued",
-                "now", "t_pop_h", "t_r_h", "standard", "forecast_end", "forecast_age_h", "rule", "members",
-                "p_exceed", "p_accept", "alpha_decision", "ensemble_decision")
+        keys = (
+            "operation",
+            "decision",
+            "planned_start",
+            "start_rule",
+            "reason",
+            "earliest_go",
+            "issued",
+            "now",
+            "t_pop_h",
+            "t_r_h",
+            "standard",
+            "forecast_end",
+            "forecast_age_h",
+            "rule",
+            "members",
+            "p_exceed",
+            "p_accept",
+            "alpha_decision",
+            "ensemble_decision",
+        )
         rows = [{"field": k, "value": d[k]} for k in keys]
-        g = lambda x: "?" if x is None else f"{x:.4g}" if isinstance(x, float) else str(x)  # noqa: E731
-        rows += [{"field": f"limit {p}", "value": f"OP_LIM {g(v.get('op_lim'))} x alpha {g(v.get('alpha'))} "
-                  f"= OP_WF {g(v.get('op_wf'))}"} for p, v in d["limits"].items()]
-        rows += [{"field": "GO window", "value": f"start {w['start']} .. {w['latest_start']}, clear until "
-                  f"{w['end']} ({w['length_h']:g} h)"} for w in d["go_windows"]]
+        g = lambda x: "?" if x is None else f"{x:.4g}" if isinstance(x, float) else str(x)
+        rows += [
+            {
+                "field": f"limit {p}",
+                "value": f"OP_LIM {g(v.get('op_lim'))} x alpha {g(v.get('alpha'))} "
+                f"= OP_WF {g(v.get('op_wf'))}",
+            }
+            for p, v in d["limits"].items()
+        ]
+        rows += [
+            {
+                "field": "GO window",
+                "value": f"start {w['start']} .. {w['latest_start']}, clear until "
+                f"{w['end']} ({w['length_h']:g} h)",
+            }
+            for w in d["go_windows"]
+        ]
         rows += [{"field": "flag", "value": f} for f in d["flags"]]
         emit(pd.DataFrame(rows) if fmt == "csv" else rows, fmt)
     if exit_code and d["decision"] != "GO":

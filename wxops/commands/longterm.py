@@ -25,24 +25,56 @@ __all__ = ["COMMANDS", "climate", "contours", "design"]
 
 @click.command()
 @click.argument("site")
-@click.option("--return-periods", default="1,10,100", show_default=True, metavar="T1,T2,...",
-              help="Return periods [years].")
-@click.option("--period", type=click.Choice(["tz", "tp"]), default=None,
-              help="Wave period of the joint model [default: tz when the series has it, else "
-                   "tp].")
-@click.option("--sea-state-h", type=float, default=3.0, show_default=True,
-              help="Sea-state duration [h]: the exceedance probability per sea state is "
-                   "d / (T 365.25 24).")
-@click.option("--n-points", type=click.IntRange(8, 3600), default=180, show_default=True,
-              help="Points on each contour.")
-@click.option("--scatter", is_flag=True,
-              help="Also the scatter diagram generated from the model beside the record's own "
-                   "(0.5 m x 1 s, probabilities).")
+@click.option(
+    "--return-periods",
+    default="1,10,100",
+    show_default=True,
+    metavar="T1,T2,...",
+    help="Return periods [years].",
+)
+@click.option(
+    "--period",
+    type=click.Choice(["tz", "tp"]),
+    default=None,
+    help="Wave period of the joint model [default: tz when the series has it, else tp].",
+)
+@click.option(
+    "--sea-state-h",
+    type=float,
+    default=3.0,
+    show_default=True,
+    help="Sea-state duration [h]: the exceedance probability per sea state is d / (T 365.25 24).",
+)
+@click.option(
+    "--n-points",
+    type=click.IntRange(8, 3600),
+    default=180,
+    show_default=True,
+    help="Points on each contour.",
+)
+@click.option(
+    "--scatter",
+    is_flag=True,
+    help="Also the scatter diagram generated from the model beside the record's own "
+    "(0.5 m x 1 s, probabilities).",
+)
 @_series_options
 @format_option
 @pass_app
-def contours(app: AppContext, site: str, return_periods, period, sea_state_h, n_points, scatter,
-             kind, dataset, start, end, fmt) -> None:
+def contours(
+    app: AppContext,
+    site: str,
+    return_periods,
+    period,
+    sea_state_h,
+    n_points,
+    scatter,
+    kind,
+    dataset,
+    start,
+    end,
+    fmt,
+) -> None:
     """IFORM environmental contours of Hs and Tz (or Tp) from the DNV-RP-C205 joint model (METHODS 10).
 
     \b
@@ -67,36 +99,59 @@ def contours(app: AppContext, site: str, return_periods, period, sea_state_h, n_
     cs = [(T, iform_contour(model, T, sea_state_h=sea_state_h, n_points=n_points)) for T in rps]
     sc = _scatter_pair(df, model) if scatter else None
     if fmt == "json":
-        out = {"model": model.as_dict() | {"sea_state_h": sea_state_h},
-               "contours": [{"return_period_y": T, "points": c.to_dict(orient="records")}
-                            for T, c in cs]}
+        out = {
+            "model": model.as_dict() | {"sea_state_h": sea_state_h},
+            "contours": [
+                {"return_period_y": T, "points": c.to_dict(orient="records")} for T, c in cs
+            ],
+        }
         if sc is not None:
             out["scatter"] = {"model": sc[0], "record": sc[1]}
         emit(out, fmt)
         return
     if fmt == "csv":
-        emit(pd.concat([c.assign(return_period_y=T)[["return_period_y", "hs", p]]
-                        for T, c in cs], ignore_index=True), fmt)
+        emit(
+            pd.concat(
+                [c.assign(return_period_y=T)[["return_period_y", "hs", p]] for T, c in cs],
+                ignore_index=True,
+            ),
+            fmt,
+        )
         return
     rows = []
     for T, c in cs:
         i = int(c["hs"].idxmax())
-        rows.append({"return_period_y": T, "hs_max_m": c["hs"].iloc[i],
-                     f"{p}_at_hs_max_s": c[p].iloc[i], f"{p}_min_s": c[p].min(),
-                     f"{p}_max_s": c[p].max(), "n_points": len(c)})
+        rows.append(
+            {
+                "return_period_y": T,
+                "hs_max_m": c["hs"].iloc[i],
+                f"{p}_at_hs_max_s": c[p].iloc[i],
+                f"{p}_min_s": c[p].min(),
+                f"{p}_max_s": c[p].max(),
+                "n_points": len(c),
+            }
+        )
     m = model
-    emit(pd.DataFrame(rows), fmt, title=(
-        f"{site}: IFORM contours, {sea_state_h:g}-h sea states; joint model (DNV-RP-C205 3.6.3) "
-        f"from {m.n} sea states: Hs Weibull-3P shape {m.hs_shape:.3f}, location "
-        f"{m.hs_location:.3f} m, scale {m.hs_scale:.3f} m; ln {p} | Hs: mu = {m.mu[0]:.3f} + "
-        f"{m.mu[1]:.3f} Hs^{m.mu[2]:.3f}, sigma = {m.sigma[0]:.3g} + {m.sigma[1]:.3f} "
-        f"exp({m.sigma[2]:.3f} Hs)  (points: --format csv or json)"))
+    emit(
+        pd.DataFrame(rows),
+        fmt,
+        title=(
+            f"{site}: IFORM contours, {sea_state_h:g}-h sea states; joint model (DNV-RP-C205 3.6.3) "
+            f"from {m.n} sea states: Hs Weibull-3P shape {m.hs_shape:.3f}, location "
+            f"{m.hs_location:.3f} m, scale {m.hs_scale:.3f} m; ln {p} | Hs: mu = {m.mu[0]:.3f} + "
+            f"{m.mu[1]:.3f} Hs^{m.mu[2]:.3f}, sigma = {m.sigma[0]:.3g} + {m.sigma[1]:.3f} "
+            f"exp({m.sigma[2]:.3f} Hs)  (points: --format csv or json)"
+        ),
+    )
     if sc is not None:
         click.echo()
         diff = (sc[0] - sc[1]).abs().to_numpy().max()
-        emit(sc[0].mul(1000).round(2).reset_index(), fmt,
-             title=f"scatter diagram from the model [per mille]; the record's own differs by at "
-                   f"most {1000 * diff:.2f} per mille in a cell")
+        emit(
+            sc[0].mul(1000).round(2).reset_index(),
+            fmt,
+            title=f"scatter diagram from the model [per mille]; the record's own differs by at "
+            f"most {1000 * diff:.2f} per mille in a cell",
+        )
 
 
 def _scatter_pair(df: pd.DataFrame, model) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -111,29 +166,69 @@ def _scatter_pair(df: pd.DataFrame, model) -> tuple[pd.DataFrame, pd.DataFrame]:
     te = np.arange(0.0, np.nanmax(df[model.period].to_numpy(float)) + 1.0 + 1e-9, 1.0)
     rec = scatter_diagram(df, period=model.period, hs_edges=he, t_edges=te)
     tot = rec.total
-    record = pd.DataFrame(tot / tot.sum(), index=pd.Index(he[:-1], name="hs_low_m"),
-                          columns=pd.Index(te[:-1], name=f"{model.period}_low_s"))
+    record = pd.DataFrame(
+        tot / tot.sum(),
+        index=pd.Index(he[:-1], name="hs_low_m"),
+        columns=pd.Index(te[:-1], name=f"{model.period}_low_s"),
+    )
     return model.scatter(he, te), record
 
 
 @click.command()
 @click.argument("site")
-@click.option("--t-r", "t_r_h", type=float, required=True,
-              help="Reference period T_R of the operation [h] (planned duration + contingency).")
-@click.option("--months", default="Jan-Dec", show_default=True, metavar="Mon-Mon",
-              help="The months the operation may run in, e.g. Jun-Aug (may wrap: Nov-Feb).")
-@click.option("--return-period", "return_period_y", type=float, required=True,
-              help="Return period [years] per the governing standard (the user's choice; wxops "
-                   "holds no standard's table).")
-@click.option("--method", type=click.Choice(["pot", "gev", "weibull3"]), default="pot",
-              show_default=True, help="Extreme-value method (see wxops extremes --help).")
-@click.option("--n-boot", type=click.IntRange(0, 10_000), default=200, show_default=True,
-              help="Bootstrap resamples for the confidence interval.")
+@click.option(
+    "--t-r",
+    "t_r_h",
+    type=float,
+    required=True,
+    help="Reference period T_R of the operation [h] (planned duration + contingency).",
+)
+@click.option(
+    "--months",
+    default="Jan-Dec",
+    show_default=True,
+    metavar="Mon-Mon",
+    help="The months the operation may run in, e.g. Jun-Aug (may wrap: Nov-Feb).",
+)
+@click.option(
+    "--return-period",
+    "return_period_y",
+    type=float,
+    required=True,
+    help="Return period [years] per the governing standard (the user's choice; wxops "
+    "holds no standard's table).",
+)
+@click.option(
+    "--method",
+    type=click.Choice(["pot", "gev", "weibull3"]),
+    default="pot",
+    show_default=True,
+    help="Extreme-value method (see wxops extremes --help).",
+)
+@click.option(
+    "--n-boot",
+    type=click.IntRange(0, 10_000),
+    default=200,
+    show_default=True,
+    help="Bootstrap resamples for the confidence interval.",
+)
 @_series_options
 @format_option
 @pass_app
-def design(app: AppContext, site: str, t_r_h, months, return_period_y, method, n_boot, kind,
-           dataset, start, end, fmt) -> None:
+def design(
+    app: AppContext,
+    site: str,
+    t_r_h,
+    months,
+    return_period_y,
+    method,
+    n_boot,
+    kind,
+    dataset,
+    start,
+    end,
+    fmt,
+) -> None:
     """Design Hs and Tz range of a weather-unrestricted operation (RP-H103 8.5.1.1, 4.3.2.1).
 
     \b
@@ -148,17 +243,37 @@ def design(app: AppContext, site: str, t_r_h, months, return_period_y, method, n
     from wxops.weather.longterm import design_criteria
 
     df = _load(app, site, kind, dataset, start, end)
-    out = design_criteria(df, t_r_h=t_r_h, months=months, return_period_y=return_period_y,
-                          method=method, n_boot=n_boot)
+    out = design_criteria(
+        df,
+        t_r_h=t_r_h,
+        months=months,
+        return_period_y=return_period_y,
+        method=method,
+        n_boot=n_boot,
+    )
     for w in out["warnings"]:
         click.echo(f"warning: {w}", err=True)
     if fmt == "json":
         emit(out, fmt)
         return
-    row = {k: out[k] for k in ("hs_design_m", "ci_low_m", "ci_high_m", "return_period_y",
-                                "months", "t_r_h", "tz_min_s", "tz_max_s")}
-    emit([row], fmt, title=f"{site}: design sea state for a weather-unrestricted operation; "
-                           f"{out['method']}")
+    row = {
+        k: out[k]
+        for k in (
+            "hs_design_m",
+            "ci_low_m",
+            "ci_high_m",
+            "return_period_y",
+            "months",
+            "t_r_h",
+            "tz_min_s",
+            "tz_max_s",
+        )
+    }
+    emit(
+        [row],
+        fmt,
+        title=f"{site}: design sea state for a weather-unrestricted operation; {out['method']}",
+    )
     if fmt == "table":
         for n in out["notes"]:
             click.echo(f"note: {n}")
@@ -178,17 +293,31 @@ def climate() -> None:
 @climate.command("hours-below")
 @click.argument("site")
 @click.option("--variable", default="hs", show_default=True, help="Canonical variable.")
-@click.option("--thresholds", default="0.5,1,1.5,2,2.5,3,4,5", show_default=True,
-              metavar="X1,X2,...", help="Thresholds (units of the variable): hours with x < X.")
-@click.option("--by", type=click.Choice(["year", "month"]), default="month", show_default=True,
-              help="Per calendar year, or per year and month.")
-@click.option("--per-year", is_flag=True,
-              help="Every year (or year-month) as its own row instead of the spread across years.")
+@click.option(
+    "--thresholds",
+    default="0.5,1,1.5,2,2.5,3,4,5",
+    show_default=True,
+    metavar="X1,X2,...",
+    help="Thresholds (units of the variable): hours with x < X.",
+)
+@click.option(
+    "--by",
+    type=click.Choice(["year", "month"]),
+    default="month",
+    show_default=True,
+    help="Per calendar year, or per year and month.",
+)
+@click.option(
+    "--per-year",
+    is_flag=True,
+    help="Every year (or year-month) as its own row instead of the spread across years.",
+)
 @_series_options
 @format_option
 @pass_app
-def hours_below_cmd(app: AppContext, site: str, variable, thresholds, by, per_year, kind,
-                    dataset, start, end, fmt) -> None:
+def hours_below_cmd(
+    app: AppContext, site: str, variable, thresholds, by, per_year, kind, dataset, start, end, fmt
+) -> None:
     """Hours (and share of time) below each threshold per year or month.
 
     \b
@@ -205,25 +334,44 @@ def hours_below_cmd(app: AppContext, site: str, variable, thresholds, by, per_ye
     df = _load(app, site, kind, dataset, start, end)
     t = hours_below(df, variable, _numbers(thresholds, "threshold", ""), by=by)
     out = t if per_year else hours_below_summary(t)
-    emit(out, fmt, title=f"{site}: hours with {variable} below each threshold "
-                         f"({'per year' if by == 'year' else 'per month'}; steps with data only)")
+    emit(
+        out,
+        fmt,
+        title=f"{site}: hours with {variable} below each threshold "
+        f"({'per year' if by == 'year' else 'per month'}; steps with data only)",
+    )
 
 
 @climate.command("window-starts")
 @click.argument("site")
-@click.option("--criterion", required=True, metavar="EXPR",
-              help="The window's criterion, e.g. 'hs < 2' or 'hs < 2 and wind_speed < 12'.")
-@click.option("--duration", "duration_h", type=float, required=True,
-              help="Window length [h].")
-@click.option("--by", type=click.Choice(["day", "week"]), default="week", show_default=True,
-              help="Day of year (1-366) or 7-day week of the year (1-53).")
-@click.option("--max-gap", "max_gap_h", type=float, default=6.0, show_default=True,
-              help="Fill gaps up to this many hours [h].")
+@click.option(
+    "--criterion",
+    required=True,
+    metavar="EXPR",
+    help="The window's criterion, e.g. 'hs < 2' or 'hs < 2 and wind_speed < 12'.",
+)
+@click.option("--duration", "duration_h", type=float, required=True, help="Window length [h].")
+@click.option(
+    "--by",
+    type=click.Choice(["day", "week"]),
+    default="week",
+    show_default=True,
+    help="Day of year (1-366) or 7-day week of the year (1-53).",
+)
+@click.option(
+    "--max-gap",
+    "max_gap_h",
+    type=float,
+    default=6.0,
+    show_default=True,
+    help="Fill gaps up to this many hours [h].",
+)
 @_series_options
 @format_option
 @pass_app
-def window_starts_cmd(app: AppContext, site: str, criterion, duration_h, by, max_gap_h, kind,
-                      dataset, start, end, fmt) -> None:
+def window_starts_cmd(
+    app: AppContext, site: str, criterion, duration_h, by, max_gap_h, kind, dataset, start, end, fmt
+) -> None:
     """Probability that a weather window starts on each day or week of the year.
 
     \b
@@ -243,8 +391,12 @@ def window_starts_cmd(app: AppContext, site: str, criterion, duration_h, by, max
     for w in caught:
         if issubclass(w.category, WxopsWarning):
             click.echo(f"warning: {w.message}", err=True)
-    emit(out, fmt, title=f"{site}: probability that a {duration_h:g}-h window with "
-                         f"{out.attrs['criterion']} starts in each {by} of the year")
+    emit(
+        out,
+        fmt,
+        title=f"{site}: probability that a {duration_h:g}-h window with "
+        f"{out.attrs['criterion']} starts in each {by} of the year",
+    )
 
 
 COMMANDS = [contours, design, climate]

@@ -13,12 +13,12 @@ from typing import TYPE_CHECKING
 
 import click
 
-from wxops.weather.choices import BY_CHOICES, MODES, WEIBULL_METHODS
-from wxops.weather.errors import InputError, WxopsWarning
 from wxops.context import AliasOption, AppContext, pass_app
 from wxops.options import refuse_unused
 from wxops.output import emit, format_option
 from wxops.params import HS_MAX_M, MAX_BOOT, MAX_HOURS, MAX_SECTORS, Float, FloatList, Int, Time
+from wxops.weather.choices import BY_CHOICES, MODES, WEIBULL_METHODS
+from wxops.weather.errors import InputError, WxopsWarning
 
 if TYPE_CHECKING:  # pandas, numpy and scipy load inside the commands (`wxops --help` stays fast)
     import pandas as pd
@@ -27,62 +27,213 @@ __all__ = ["COMMANDS", "persistence", "windows", "extremes"]
 
 # column sets of `persistence --view` (table and CSV; JSON always has every key)
 _VIEWS = {
-    "main": ["criterion", "period", "Ttot_h", "Nc", "Ns", "tau_c_h", "tau_s_h", "Tc_h", "Ts_h",
-             "censored_calm", "censored_storm", "wc_scale_h", "wc_shape", "wc_ks", "wc_supported",
-             "note"],
-    "fits": ["criterion", "period", "Nc", "censored_calm", "wc_method", "wc_scale_h", "wc_shape",
-             "wc_ks", "wc_ks_critical", "wc_supported", "tau_c_h", "tau_c_weibull_h", "Ns", "censored_storm", "ws_scale_h",
-             "ws_shape", "ws_ks", "tau_s_h", "tau_s_weibull_h"],
-    "approx": ["criterion", "period", "p_calm", "Nc", "tau_c_h", "tau_c_weibull_h", "tau_c_fhs_h",
-               "tau_c_graham_ns_h", "graham_A_h", "graham_beta", "tau_c_graham_h"],
-    "spread": ["criterion", "period", "n_years", "tau_c_h", "tau_c_h_p10", "tau_c_h_p50",
-               "tau_c_h_p90", "Nc", "Nc_p10", "Nc_p50", "Nc_p90", "p_calm", "p_calm_p10",
-               "p_calm_p50", "p_calm_p90"],
-    "functions": ["criterion", "period", "Nc", "p_calm", "wc_scale_h", "wc_shape", "t_prime_h",
-                  "lambda_fit", "lambda_emp", "p_calm_longer_fit", "p_calm_longer_emp",
-                  "n_shorter_fit", "n_shorter_emp", "tau_shorter_h_fit", "tau_shorter_h_emp"],
+    "main": [
+        "criterion",
+        "period",
+        "Ttot_h",
+        "Nc",
+        "Ns",
+        "tau_c_h",
+        "tau_s_h",
+        "Tc_h",
+        "Ts_h",
+        "censored_calm",
+        "censored_storm",
+        "wc_scale_h",
+        "wc_shape",
+        "wc_ks",
+        "wc_supported",
+        "note",
+    ],
+    "fits": [
+        "criterion",
+        "period",
+        "Nc",
+        "censored_calm",
+        "wc_method",
+        "wc_scale_h",
+        "wc_shape",
+        "wc_ks",
+        "wc_ks_critical",
+        "wc_supported",
+        "tau_c_h",
+        "tau_c_weibull_h",
+        "Ns",
+        "censored_storm",
+        "ws_scale_h",
+        "ws_shape",
+        "ws_ks",
+        "tau_s_h",
+        "tau_s_weibull_h",
+    ],
+    "approx": [
+        "criterion",
+        "period",
+        "p_calm",
+        "Nc",
+        "tau_c_h",
+        "tau_c_weibull_h",
+        "tau_c_fhs_h",
+        "tau_c_graham_ns_h",
+        "graham_A_h",
+        "graham_beta",
+        "tau_c_graham_h",
+    ],
+    "spread": [
+        "criterion",
+        "period",
+        "n_years",
+        "tau_c_h",
+        "tau_c_h_p10",
+        "tau_c_h_p50",
+        "tau_c_h_p90",
+        "Nc",
+        "Nc_p10",
+        "Nc_p50",
+        "Nc_p90",
+        "p_calm",
+        "p_calm_p10",
+        "p_calm_p50",
+        "p_calm_p90",
+    ],
+    "functions": [
+        "criterion",
+        "period",
+        "Nc",
+        "p_calm",
+        "wc_scale_h",
+        "wc_shape",
+        "t_prime_h",
+        "lambda_fit",
+        "lambda_emp",
+        "p_calm_longer_fit",
+        "p_calm_longer_emp",
+        "n_shorter_fit",
+        "n_shorter_emp",
+        "tau_shorter_h_fit",
+        "tau_shorter_h_emp",
+    ],
 }
-_VIEW_HELP = {"main": "the statistics of RP-H103 8.5.2", "fits": "calm and storm Weibull fits",
-              "approx": "the 8.5.2.4 approximations (Graham's site A, beta over an --hs sweep)",
-              "spread": "P10/P50/P90 across years", "functions": "8.5.2.5-6 at --t-prime"}
+_VIEW_HELP = {
+    "main": "the statistics of RP-H103 8.5.2",
+    "fits": "calm and storm Weibull fits",
+    "approx": "the 8.5.2.4 approximations (Graham's site A, beta over an --hs sweep)",
+    "spread": "P10/P50/P90 across years",
+    "functions": "8.5.2.5-6 at --t-prime",
+}
 # table headers: p10/p50/p90 before the unit suffix, as wait_p50_h (JSON/CSV keys unchanged)
 _SPREAD_TABLE_NAMES = {f"tau_c_h_p{q}": f"tau_c_p{q}_h" for q in (10, 50, 90)}
-_FUNC_KEYS = [k for k in _VIEWS["functions"] if k not in ("criterion", "period", "Nc", "p_calm",
-                                                          "wc_scale_h", "wc_shape")]
-_TABLE_WINDOWS = ["criterion", "period", "duration_h", "p_window", "wait_mean_h", "wait_p50_h",
-                  "wait_p90_h", "n_windows", "censored", "p_year_with_window", "p_window_p10",
-                  "p_window_p90", "note"]
+_FUNC_KEYS = [
+    k
+    for k in _VIEWS["functions"]
+    if k not in ("criterion", "period", "Nc", "p_calm", "wc_scale_h", "wc_shape")
+]
+_TABLE_WINDOWS = [
+    "criterion",
+    "period",
+    "duration_h",
+    "p_window",
+    "wait_mean_h",
+    "wait_p50_h",
+    "wait_p90_h",
+    "n_windows",
+    "censored",
+    "p_year_with_window",
+    "p_window_p10",
+    "p_window_p90",
+    "note",
+]
 _TABLE_EXTREMES = {
-    "pot": ["period", "return_period_y", "value", "ci_low", "ci_high", "threshold", "n_peaks",
-            "rate_per_year", "shape", "scale", "p50", "p99", "max", "note"],
-    "gev": ["period", "return_period_y", "value", "ci_low", "ci_high", "n_blocks",
-            "blocks_left_out", "shape", "location", "scale", "max", "note"],
-    "weibull3": ["period", "return_period_y", "value", "ci_low", "ci_high", "shape", "location",
-                 "scale", "n_sea_states_per_year", "p99", "max", "note"],
+    "pot": [
+        "period",
+        "return_period_y",
+        "value",
+        "ci_low",
+        "ci_high",
+        "threshold",
+        "n_peaks",
+        "rate_per_year",
+        "shape",
+        "scale",
+        "p50",
+        "p99",
+        "max",
+        "note",
+    ],
+    "gev": [
+        "period",
+        "return_period_y",
+        "value",
+        "ci_low",
+        "ci_high",
+        "n_blocks",
+        "blocks_left_out",
+        "shape",
+        "location",
+        "scale",
+        "max",
+        "note",
+    ],
+    "weibull3": [
+        "period",
+        "return_period_y",
+        "value",
+        "ci_low",
+        "ci_high",
+        "shape",
+        "location",
+        "scale",
+        "n_sea_states_per_year",
+        "p99",
+        "max",
+        "note",
+    ],
 }
 
 
 def _series_options(f):
-    for opt in reversed([
-        click.option("--kind", default=None,
-                     help="Dataset kind (hindcast, measured, nrt) [default: the site's one "
-                          "hindcast or measured dataset]."),
-        click.option("--dataset", default=None, help="Dataset name within the site."),
-        click.option("--start", type=Time(), default=None, help="First time to use (UTC, e.g. 1990-01-01)."),
-        click.option("--end", type=Time(), default=None, help="Last time to use (UTC)."),
-    ]):
+    for opt in reversed(
+        [
+            click.option(
+                "--kind",
+                default=None,
+                help="Dataset kind (hindcast, measured, nrt) [default: the site's one "
+                "hindcast or measured dataset].",
+            ),
+            click.option("--dataset", default=None, help="Dataset name within the site."),
+            click.option(
+                "--start",
+                type=Time(),
+                default=None,
+                help="First time to use (UTC, e.g. 1990-01-01).",
+            ),
+            click.option("--end", type=Time(), default=None, help="Last time to use (UTC)."),
+        ]
+    ):
         f = opt(f)
     return f
 
 
 def _period_options(f):
-    for opt in reversed([
-        click.option("--by", type=click.Choice(BY_CHOICES), default="all", show_default=True,
-                     help="Periods: the whole record, calendar months, seasons or years."),
-        click.option("--season", "seasons", multiple=True, metavar="NAME=Mon-Mon",
-                     help="A season for --by season, e.g. --season summer=Apr-Sep "
-                          "(repeatable; default DJF, MAM, JJA, SON)."),
-    ]):
+    for opt in reversed(
+        [
+            click.option(
+                "--by",
+                type=click.Choice(BY_CHOICES),
+                default="all",
+                show_default=True,
+                help="Periods: the whole record, calendar months, seasons or years.",
+            ),
+            click.option(
+                "--season",
+                "seasons",
+                multiple=True,
+                metavar="NAME=Mon-Mon",
+                help="A season for --by season, e.g. --season summer=Apr-Sep "
+                "(repeatable; default DJF, MAM, JJA, SON).",
+            ),
+        ]
+    ):
         f = opt(f)
     return f
 
@@ -105,12 +256,15 @@ def _criteria(hs: str | None, criterion: tuple[str, ...]):
     return hs_criteria(hs) if hs is not None else list(criterion)
 
 
-def _title(site: str, df: pd.DataFrame, row: pd.Series, extra: str,
-           max_gap_h: float | None = None) -> str:
-    return (f"{site} ({df.attrs.get('kind', '?')} '{df.attrs.get('dataset', '?')}'): "
-            f"{row['start']:%Y-%m-%d %H:%M} to {row['end']:%Y-%m-%d %H:%M} UTC, "
-            f"step {_step(float(row['step_h']))}, {int(row['n_samples'])} samples, "
-            f"{_coverage(row, max_gap_h)}, {int(row['n_segments'])} segment(s); {extra}")
+def _title(
+    site: str, df: pd.DataFrame, row: pd.Series, extra: str, max_gap_h: float | None = None
+) -> str:
+    return (
+        f"{site} ({df.attrs.get('kind', '?')} '{df.attrs.get('dataset', '?')}'): "
+        f"{row['start']:%Y-%m-%d %H:%M} to {row['end']:%Y-%m-%d %H:%M} UTC, "
+        f"step {_step(float(row['step_h']))}, {int(row['n_samples'])} samples, "
+        f"{_coverage(row, max_gap_h)}, {int(row['n_segments'])} segment(s); {extra}"
+    )
 
 
 def _coverage(row: pd.Series, max_gap_h: float | None = None) -> str:
@@ -118,8 +272,10 @@ def _coverage(row: pd.Series, max_gap_h: float | None = None) -> str:
     missing, usable = float(row["missing_pct"]), _usable(row)
     filled = max(0.0, usable - (100.0 - missing))  # usable = present + filled
     within = f" (gaps <= {max_gap_h:g} h)" if max_gap_h is not None else ""
-    return (f"{missing:.1f} % missing, {filled:.1f} % filled{within}: {usable:.1f} % usable "
-            f"= {100.0 - missing:.1f} % present + {filled:.1f} % filled")
+    return (
+        f"{missing:.1f} % missing, {filled:.1f} % filled{within}: {usable:.1f} % usable "
+        f"= {100.0 - missing:.1f} % present + {filled:.1f} % filled"
+    )
 
 
 def _step(step_h: float) -> str:
@@ -136,12 +292,18 @@ def _length_note(years: float) -> None:
     from wxops.weather.extremes import years_text
 
     if years < 5:
-        click.echo(f"warning: THE RECORD HOLDS ONLY {years_text(years).upper()} OF DATA (< 5): "
-                   "too short for planning statistics; RP-H103 8.3.4 asks for 5-10 years for "
-                   "planning, 20+ for climatic variability (METHODS 3)", err=True)
+        click.echo(
+            f"warning: THE RECORD HOLDS ONLY {years_text(years).upper()} OF DATA (< 5): "
+            "too short for planning statistics; RP-H103 8.3.4 asks for 5-10 years for "
+            "planning, 20+ for climatic variability (METHODS 3)",
+            err=True,
+        )
     elif years < 20:
-        click.echo(f"warning: the record holds {years_text(years)} of data (< 20): RP-H103 "
-                   "8.3.4 asks for 20+ years to cover climatic variability", err=True)
+        click.echo(
+            f"warning: the record holds {years_text(years)} of data (< 20): RP-H103 "
+            "8.3.4 asks for 20+ years to cover climatic variability",
+            err=True,
+        )
 
 
 def _flat(table: pd.DataFrame) -> pd.DataFrame:
@@ -172,36 +334,89 @@ def _drop_empty_note(df: pd.DataFrame) -> pd.DataFrame:
 
 @click.command()
 @click.argument("site")
-@click.option("--hs", type=FloatList(Float(0, HS_MAX_M, lo_open=True, unit="m")), default=None, metavar="H1,H2,...",
-              help="Hs thresholds [m]: calm is hs < H (RP-H103 8.2.2), e.g. --hs 1,1.5,2.")
-@click.option("--criterion", multiple=True, metavar="EXPR",
-              help="A criterion, e.g. 'hs < 2.5 and wind_speed < 15 and 6 <= tp <= 12' "
-                   "(repeatable).")
+@click.option(
+    "--hs",
+    type=FloatList(Float(0, HS_MAX_M, lo_open=True, unit="m")),
+    default=None,
+    metavar="H1,H2,...",
+    help="Hs thresholds [m]: calm is hs < H (RP-H103 8.2.2), e.g. --hs 1,1.5,2.",
+)
+@click.option(
+    "--criterion",
+    multiple=True,
+    metavar="EXPR",
+    help="A criterion, e.g. 'hs < 2.5 and wind_speed < 15 and 6 <= tp <= 12' (repeatable).",
+)
 @_period_options
-@click.option("--mode", type=click.Choice(MODES), default="samples",
-              show_default=True, help="Durations as n samples x dt, or between interpolated "
-                                      "crossing times.")
-@click.option("--max-gap-h", "--max-gap", "max_gap_h", cls=AliasOption, type=Float(0, MAX_HOURS, unit="h"),
-              default=6.0, show_default=True,
-              help="Fill gaps up to this many hours by linear interpolation [h].")
-@click.option("--weibull", type=click.Choice(WEIBULL_METHODS), default="mle",
-              show_default=True, help="Weibull fit of durations: MLE (loc 0), least squares on "
-                                      "the Weibull plot, or right-censored MLE.")
-@click.option("--t-prime", "t_prime", type=FloatList(Float(0, MAX_HOURS, lo_open=True, unit="h")), default=None,
-              metavar="T1,T2,...",
-              help="Also give the RP-H103 8.5.2.5-6 functions at t' [h], fitted and empirical "
-                   "side by side (a second table; --view functions for CSV).")
-@click.option("--view", type=click.Choice(list(_VIEWS)), default=None,
-              help="Columns of the table/CSV: " + "; ".join(f"{k}: {v}" for k, v in
-                                                           _VIEW_HELP.items())
-                   + " [default: main for tables, every column for CSV].")
-@click.option("--all-columns", is_flag=True,
-              help="Table: every column (CSV has all unless --view; JSON always has all).")
+@click.option(
+    "--mode",
+    type=click.Choice(MODES),
+    default="samples",
+    show_default=True,
+    help="Durations as n samples x dt, or between interpolated crossing times.",
+)
+@click.option(
+    "--max-gap-h",
+    "--max-gap",
+    "max_gap_h",
+    cls=AliasOption,
+    type=Float(0, MAX_HOURS, unit="h"),
+    default=6.0,
+    show_default=True,
+    help="Fill gaps up to this many hours by linear interpolation [h].",
+)
+@click.option(
+    "--weibull",
+    type=click.Choice(WEIBULL_METHODS),
+    default="mle",
+    show_default=True,
+    help="Weibull fit of durations: MLE (loc 0), least squares on "
+    "the Weibull plot, or right-censored MLE.",
+)
+@click.option(
+    "--t-prime",
+    "t_prime",
+    type=FloatList(Float(0, MAX_HOURS, lo_open=True, unit="h")),
+    default=None,
+    metavar="T1,T2,...",
+    help="Also give the RP-H103 8.5.2.5-6 functions at t' [h], fitted and empirical "
+    "side by side (a second table; --view functions for CSV).",
+)
+@click.option(
+    "--view",
+    type=click.Choice(list(_VIEWS)),
+    default=None,
+    help="Columns of the table/CSV: "
+    + "; ".join(f"{k}: {v}" for k, v in _VIEW_HELP.items())
+    + " [default: main for tables, every column for CSV].",
+)
+@click.option(
+    "--all-columns",
+    is_flag=True,
+    help="Table: every column (CSV has all unless --view; JSON always has all).",
+)
 @_series_options
 @format_option
 @pass_app
-def persistence(app: AppContext, site: str, hs, criterion, by, seasons, mode, max_gap_h, weibull,
-                t_prime, view, all_columns, kind, dataset, start, end, fmt) -> None:
+def persistence(
+    app: AppContext,
+    site: str,
+    hs,
+    criterion,
+    by,
+    seasons,
+    mode,
+    max_gap_h,
+    weibull,
+    t_prime,
+    view,
+    all_columns,
+    kind,
+    dataset,
+    start,
+    end,
+    fmt,
+) -> None:
     """Persistence statistics of calm and storm periods (RP-H103 8.5.2, METHODS 1-3).
 
     \b
@@ -219,12 +434,19 @@ def persistence(app: AppContext, site: str, hs, criterion, by, seasons, mode, ma
     """
     from wxops.weather.persistence import persistence_table
 
-    refuse_unused({
-        "seasons": None if by == "season" else "only applies with --by season",
-        "view": "chooses table/CSV columns; JSON always has every key" if fmt == "json" else None,
-        "all_columns": ("is for the table; JSON always has every key, CSV every column"
-                        if fmt != "table" else None),
-    })
+    refuse_unused(
+        {
+            "seasons": None if by == "season" else "only applies with --by season",
+            "view": "chooses table/CSV columns; JSON always has every key"
+            if fmt == "json"
+            else None,
+            "all_columns": (
+                "is for the table; JSON always has every key, CSV every column"
+                if fmt != "table"
+                else None
+            ),
+        }
+    )
     crits = _criteria(hs, criterion)
     t_primes = None if t_prime is None else _numbers(t_prime, "t'")
     if view == "functions" and not t_primes:
@@ -232,9 +454,16 @@ def persistence(app: AppContext, site: str, hs, criterion, by, seasons, mode, ma
     df = _load(app, site, kind, dataset, start, end)
     # a table of years also gets their spread (the "all" rows' P10/P50/P90), events found once
     with_spread = by == "year" and fmt == "table" and view is None and not all_columns
-    table = persistence_table(df, crits, by=("year", "all") if with_spread else by,
-                              seasons=list(seasons) or None, mode=mode, max_gap_h=max_gap_h,
-                              weibull=weibull, t_prime_h=t_primes)
+    table = persistence_table(
+        df,
+        crits,
+        by=("year", "all") if with_spread else by,
+        seasons=list(seasons) or None,
+        mode=mode,
+        max_gap_h=max_gap_h,
+        weibull=weibull,
+        t_prime_h=t_primes,
+    )
     spread_rows = None
     if with_spread:
         spread_rows = table[table["period"] == "all"]
@@ -248,8 +477,11 @@ def persistence(app: AppContext, site: str, hs, criterion, by, seasons, mode, ma
     if view == "functions":
         out = _functions_long(flat)
     elif all_columns or (fmt == "csv" and view is None):
-        out = flat if "duration_functions" not in flat or len(t_primes) > 1 else \
-            flat.drop(columns=["duration_functions"])
+        out = (
+            flat
+            if "duration_functions" not in flat or len(t_primes) > 1
+            else flat.drop(columns=["duration_functions"])
+        )
     else:
         out = flat[[c for c in _VIEWS[view or "main"] if c in flat.columns]]
     if fmt == "csv":
@@ -257,21 +489,33 @@ def persistence(app: AppContext, site: str, hs, criterion, by, seasons, mode, ma
         return
     more = ", ".join(k for k in _VIEWS if k != (view or "main"))
     title = _title(site, df, first, f"{mode} mode, Weibull {weibull} (wc_*: calm)", max_gap_h)
-    emit(_drop_empty_note(out), fmt, title=f"{title}\n(other columns: --view {more}; "
-                                           "--all-columns; --format json)")
+    emit(
+        _drop_empty_note(out),
+        fmt,
+        title=f"{title}\n(other columns: --view {more}; --all-columns; --format json)",
+    )
     poor = flat[flat["wc_supported"].eq(False)]  # None = no fit
     if len(poor):
-        click.echo(f"note: {len(poor)} calm-duration Weibull fit(s) with KS above the 5 % "
-                   "critical value 1.36/sqrt(n) (wc_supported False): the data indicate another "
-                   "distribution (RP-H103 8.5.2.3); see the Weibull plot in the report")
+        click.echo(
+            f"note: {len(poor)} calm-duration Weibull fit(s) with KS above the 5 % "
+            "critical value 1.36/sqrt(n) (wc_supported False): the data indicate another "
+            "distribution (RP-H103 8.5.2.3); see the Weibull plot in the report"
+        )
     if spread_rows is not None:
         click.echo()
-        emit(spread_rows[_VIEWS["spread"]].rename(columns=_SPREAD_TABLE_NAMES), fmt,
-             title="across the years (those with data for at least half the year): P10/P50/P90")
+        emit(
+            spread_rows[_VIEWS["spread"]].rename(columns=_SPREAD_TABLE_NAMES),
+            fmt,
+            title="across the years (those with data for at least half the year): P10/P50/P90",
+        )
     if t_primes and view != "functions":
         click.echo()
-        emit(_functions_long(flat), fmt, title="RP-H103 8.5.2.5-6 at t' [h]: *_fit from the "
-                                               "Weibull, *_emp from the calm events (t < t')")
+        emit(
+            _functions_long(flat),
+            fmt,
+            title="RP-H103 8.5.2.5-6 at t' [h]: *_fit from the "
+            "Weibull, *_emp from the calm events (t < t')",
+        )
 
 
 def _numbers(spec: str | list[float], what: str, unit: str = "hours") -> list[float]:
@@ -293,24 +537,59 @@ def _numbers(spec: str | list[float], what: str, unit: str = "hours") -> list[fl
 
 @click.command()
 @click.argument("site")
-@click.option("--hs", type=FloatList(Float(0, HS_MAX_M, lo_open=True, unit="m")), default=None,
-              metavar="H1,H2,...", help="Hs limits [m]: the criteria hs < H, e.g. --hs 1,1.5,2,2.5.")
-@click.option("--criterion", multiple=True, metavar="EXPR",
-              help="A criterion, e.g. 'hs < 2 and wind_speed < 12' (repeatable).")
-@click.option("--durations", type=FloatList(Float(0, MAX_HOURS, lo_open=True, unit="h")), required=True,
-              metavar="D1,D2,...",
-              help="Window lengths [h], e.g. --durations 6,12,24,48.")
+@click.option(
+    "--hs",
+    type=FloatList(Float(0, HS_MAX_M, lo_open=True, unit="m")),
+    default=None,
+    metavar="H1,H2,...",
+    help="Hs limits [m]: the criteria hs < H, e.g. --hs 1,1.5,2,2.5.",
+)
+@click.option(
+    "--criterion",
+    multiple=True,
+    metavar="EXPR",
+    help="A criterion, e.g. 'hs < 2 and wind_speed < 12' (repeatable).",
+)
+@click.option(
+    "--durations",
+    type=FloatList(Float(0, MAX_HOURS, lo_open=True, unit="h")),
+    required=True,
+    metavar="D1,D2,...",
+    help="Window lengths [h], e.g. --durations 6,12,24,48.",
+)
 @_period_options
-@click.option("--max-gap-h", "--max-gap", "max_gap_h", cls=AliasOption, type=Float(0, MAX_HOURS, unit="h"),
-              default=6.0, show_default=True,
-              help="Fill gaps up to this many hours by linear interpolation [h].")
-@click.option("--all-columns", is_flag=True,
-              help="Table: every column (CSV and JSON always have all).")
+@click.option(
+    "--max-gap-h",
+    "--max-gap",
+    "max_gap_h",
+    cls=AliasOption,
+    type=Float(0, MAX_HOURS, unit="h"),
+    default=6.0,
+    show_default=True,
+    help="Fill gaps up to this many hours by linear interpolation [h].",
+)
+@click.option(
+    "--all-columns", is_flag=True, help="Table: every column (CSV and JSON always have all)."
+)
 @_series_options
 @format_option
 @pass_app
-def windows(app: AppContext, site: str, hs, criterion, durations, by, seasons, max_gap_h,
-            all_columns, kind, dataset, start, end, fmt) -> None:
+def windows(
+    app: AppContext,
+    site: str,
+    hs,
+    criterion,
+    durations,
+    by,
+    seasons,
+    max_gap_h,
+    all_columns,
+    kind,
+    dataset,
+    start,
+    end,
+    fmt,
+) -> None:
     """Weather windows: probability, waiting time and count per period (METHODS 2.5).
 
     \b
@@ -326,15 +605,21 @@ def windows(app: AppContext, site: str, hs, criterion, durations, by, seasons, m
     """
     from wxops.weather.windows import window_table
 
-    refuse_unused({
-        "seasons": None if by == "season" else "only applies with --by season",
-        "all_columns": ("is for the table; JSON and CSV always have every column"
-                        if fmt != "table" else None),
-    })
+    refuse_unused(
+        {
+            "seasons": None if by == "season" else "only applies with --by season",
+            "all_columns": (
+                "is for the table; JSON and CSV always have every column"
+                if fmt != "table"
+                else None
+            ),
+        }
+    )
     crits = _criteria(hs, criterion)
     df = _load(app, site, kind, dataset, start, end)
-    table = window_table(df, crits, durations, by=by, seasons=list(seasons) or None,
-                         max_gap_h=max_gap_h)
+    table = window_table(
+        df, crits, durations, by=by, seasons=list(seasons) or None, max_gap_h=max_gap_h
+    )
     first = table.iloc[0]
     _length_note(float(first["data_years"]))
     if fmt == "table":
@@ -342,58 +627,147 @@ def windows(app: AppContext, site: str, hs, criterion, durations, by, seasons, m
             table = _drop_empty_note(table[[c for c in _TABLE_WINDOWS if c in table.columns]])
         # the count is of waits that run past the data (JSON/CSV keep the key `censored`)
         table = table.rename(columns={"censored": "censored_waits"})
-    emit(table, fmt, title=_title(site, df, first, "waits [h]; censored_waits: waits running "
-                                                   "past the end of the data or an unfilled gap",
-                                  max_gap_h))
+    emit(
+        table,
+        fmt,
+        title=_title(
+            site,
+            df,
+            first,
+            "waits [h]; censored_waits: waits running past the end of the data or an unfilled gap",
+            max_gap_h,
+        ),
+    )
 
 
 @click.command()
 @click.argument("site")
 @click.option("--variable", default="hs", show_default=True, help="Canonical variable.")
-@click.option("--by", type=click.Choice(["all", "month", "season"]), default="all",
-              show_default=True, help="Periods: the year, calendar months or seasons.")
-@click.option("--season", "seasons", multiple=True, metavar="NAME=Mon-Mon",
-              help="A season for --by season (repeatable; default DJF, MAM, JJA, SON).")
-@click.option("--sectors", type=Int(1, MAX_SECTORS), default=None, metavar="N",
-              help="Directional extremes in N equal sectors (e.g. 8), sector 0 centred on "
-                   "north; the year is derived from the sectors.")
-@click.option("--direction", default=None, metavar="VARIABLE",
-              help="Direction column for --sectors [default: wave_dir for hs, wind_dir for "
-                   "wind_speed].")
-@click.option("--method", type=click.Choice(["pot", "gev", "weibull3"]), default="pot",
-              show_default=True,
-              help="pot: peaks over threshold, GPD; gev: annual (season-year) maxima, GEV; "
-                   "weibull3: 3-parameter Weibull of all sea states (DNV-RP-C205).")
-@click.option("--annual", type=click.Choice(["derived", "fit"]), default="derived",
-              show_default=True,
-              help="The year's value: derived from the seasons/months/sectors (F_year = prod "
-                   "F), or fitted on its own with any x_T(year) < x_T(season) flagged.")
-@click.option("--return-periods", type=FloatList(Float(0, 10_000, lo_open=True, unit="years")),
-              default="1,3,5,10,25", show_default=True, metavar="T1,T2,...",
-              help="Return periods [years].")
-@click.option("--threshold-quantile", type=Float(0, 1, lo_open=True, hi_open=True), default=None,
-              help="POT threshold as a quantile of each period's values [default: 0.99 for "
-                   "the year; for a season or month 1 - 0.01/(its fraction of the year), "
-                   "e.g. 0.96 and 0.88: the same exceedance time per year].")
-@click.option("--separation", "separation_h", type=Float(0, MAX_HOURS, unit="h"), default=48.0, show_default=True,
-              help="Declustering: storms closer than this are one [h].")
-@click.option("--sea-state-h", type=Float(0, MAX_HOURS, lo_open=True, unit="h"), default=3.0,
-              show_default=True, help="Sea-state duration for --method weibull3 [h].")
-@click.option("--n-boot", type=Int(0, MAX_BOOT), default=200, show_default=True,
-              help=f"Bootstrap resamples for the confidence interval (0 .. {MAX_BOOT}).")
-@click.option("--ci", type=Float(0, 1, lo_open=True, hi_open=True), default=0.90, show_default=True,
-              help="Confidence level.")
-@click.option("--diagnostics", is_flag=True,
-              help="Also the threshold diagnostics: mean residual life and GPD parameter "
-                   "stability over thresholds q0.90-q0.995.")
-@click.option("--all-columns", is_flag=True,
-              help="Table: every column (CSV and JSON always have all).")
+@click.option(
+    "--by",
+    type=click.Choice(["all", "month", "season"]),
+    default="all",
+    show_default=True,
+    help="Periods: the year, calendar months or seasons.",
+)
+@click.option(
+    "--season",
+    "seasons",
+    multiple=True,
+    metavar="NAME=Mon-Mon",
+    help="A season for --by season (repeatable; default DJF, MAM, JJA, SON).",
+)
+@click.option(
+    "--sectors",
+    type=Int(1, MAX_SECTORS),
+    default=None,
+    metavar="N",
+    help="Directional extremes in N equal sectors (e.g. 8), sector 0 centred on "
+    "north; the year is derived from the sectors.",
+)
+@click.option(
+    "--direction",
+    default=None,
+    metavar="VARIABLE",
+    help="Direction column for --sectors [default: wave_dir for hs, wind_dir for wind_speed].",
+)
+@click.option(
+    "--method",
+    type=click.Choice(["pot", "gev", "weibull3"]),
+    default="pot",
+    show_default=True,
+    help="pot: peaks over threshold, GPD; gev: annual (season-year) maxima, GEV; "
+    "weibull3: 3-parameter Weibull of all sea states (DNV-RP-C205).",
+)
+@click.option(
+    "--annual",
+    type=click.Choice(["derived", "fit"]),
+    default="derived",
+    show_default=True,
+    help="The year's value: derived from the seasons/months/sectors (F_year = prod "
+    "F), or fitted on its own with any x_T(year) < x_T(season) flagged.",
+)
+@click.option(
+    "--return-periods",
+    type=FloatList(Float(0, 10_000, lo_open=True, unit="years")),
+    default="1,3,5,10,25",
+    show_default=True,
+    metavar="T1,T2,...",
+    help="Return periods [years].",
+)
+@click.option(
+    "--threshold-quantile",
+    type=Float(0, 1, lo_open=True, hi_open=True),
+    default=None,
+    help="POT threshold as a quantile of each period's values [default: 0.99 for "
+    "the year; for a season or month 1 - 0.01/(its fraction of the year), "
+    "e.g. 0.96 and 0.88: the same exceedance time per year].",
+)
+@click.option(
+    "--separation",
+    "separation_h",
+    type=Float(0, MAX_HOURS, unit="h"),
+    default=48.0,
+    show_default=True,
+    help="Declustering: storms closer than this are one [h].",
+)
+@click.option(
+    "--sea-state-h",
+    type=Float(0, MAX_HOURS, lo_open=True, unit="h"),
+    default=3.0,
+    show_default=True,
+    help="Sea-state duration for --method weibull3 [h].",
+)
+@click.option(
+    "--n-boot",
+    type=Int(0, MAX_BOOT),
+    default=200,
+    show_default=True,
+    help=f"Bootstrap resamples for the confidence interval (0 .. {MAX_BOOT}).",
+)
+@click.option(
+    "--ci",
+    type=Float(0, 1, lo_open=True, hi_open=True),
+    default=0.90,
+    show_default=True,
+    help="Confidence level.",
+)
+@click.option(
+    "--diagnostics",
+    is_flag=True,
+    help="Also the threshold diagnostics: mean residual life and GPD parameter "
+    "stability over thresholds q0.90-q0.995.",
+)
+@click.option(
+    "--all-columns", is_flag=True, help="Table: every column (CSV and JSON always have all)."
+)
 @_series_options
 @format_option
 @pass_app
-def extremes(app: AppContext, site: str, variable, by, seasons, sectors, direction, method,
-             annual, return_periods, threshold_quantile, separation_h, sea_state_h, n_boot, ci,
-             diagnostics, all_columns, kind, dataset, start, end, fmt) -> None:
+def extremes(
+    app: AppContext,
+    site: str,
+    variable,
+    by,
+    seasons,
+    sectors,
+    direction,
+    method,
+    annual,
+    return_periods,
+    threshold_quantile,
+    separation_h,
+    sea_state_h,
+    n_boot,
+    ci,
+    diagnostics,
+    all_columns,
+    kind,
+    dataset,
+    start,
+    end,
+    fmt,
+) -> None:
     """Return-period values (1, 3, 5, 10, 25 years) for the year and per season, month or sector (METHODS 3, 10).
 
     \b
@@ -415,11 +789,16 @@ def extremes(app: AppContext, site: str, variable, by, seasons, sectors, directi
     from wxops.weather.extremes import check_n_boot, fit_extremes, years_text
 
     rps = _numbers(return_periods, "return period", "years")
-    refuse_unused({
-        "seasons": None if by == "season" else "only applies with --by season",
-        "all_columns": ("is for the table; JSON and CSV always have every column"
-                        if fmt != "table" else None),
-    })
+    refuse_unused(
+        {
+            "seasons": None if by == "season" else "only applies with --by season",
+            "all_columns": (
+                "is for the table; JSON and CSV always have every column"
+                if fmt != "table"
+                else None
+            ),
+        }
+    )
     if not 0 < ci < 1:
         raise InputError(f"--ci {ci} must be between 0 and 1")
     try:
@@ -429,11 +808,23 @@ def extremes(app: AppContext, site: str, variable, by, seasons, sectors, directi
     df = _load(app, site, kind, dataset, start, end)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", WxopsWarning)
-        res = fit_extremes(df, variable, by=by, seasons=list(seasons) or None, sectors=sectors,
-                           direction=direction, method=method, annual=annual,
-                           return_periods=rps, threshold_quantile=threshold_quantile,
-                           min_separation_h=separation_h, sea_state_h=sea_state_h,
-                           n_boot=n_boot, ci=ci, diagnostics=diagnostics)
+        res = fit_extremes(
+            df,
+            variable,
+            by=by,
+            seasons=list(seasons) or None,
+            sectors=sectors,
+            direction=direction,
+            method=method,
+            annual=annual,
+            return_periods=rps,
+            threshold_quantile=threshold_quantile,
+            min_separation_h=separation_h,
+            sea_state_h=sea_state_h,
+            n_boot=n_boot,
+            ci=ci,
+            diagnostics=diagnostics,
+        )
     texts = [str(w.message) for w in caught if issubclass(w.category, WxopsWarning)]
     for t in texts:
         click.echo(f"warning: {t}", err=True)
@@ -448,12 +839,28 @@ def extremes(app: AppContext, site: str, variable, by, seasons, sectors, directi
     years = years_text(res.record_years)
     if fmt == "table":
         if not all_columns:
-            table = _drop_empty_note(table[[c for c in _TABLE_EXTREMES.get(method) if c in
-                                            table.columns]])
-        if units:  # table headers carry the unit as a suffix, as elsewhere (JSON/CSV keys unchanged)
-            table = table.rename(columns={c: f"{c}_{units.replace(' ', '')}" for c in
-                                          ("value", "ci_low", "ci_high", "threshold", "scale",
-                                           "p50", "p99", "max") if c in table.columns})
+            table = _drop_empty_note(
+                table[[c for c in _TABLE_EXTREMES.get(method) if c in table.columns]]
+            )
+        if (
+            units
+        ):  # table headers carry the unit as a suffix, as elsewhere (JSON/CSV keys unchanged)
+            table = table.rename(
+                columns={
+                    c: f"{c}_{units.replace(' ', '')}"
+                    for c in (
+                        "value",
+                        "ci_low",
+                        "ci_high",
+                        "threshold",
+                        "scale",
+                        "p50",
+                        "p99",
+                        "max",
+                    )
+                    if c in table.columns
+                }
+            )
     how = res.table["method"].iloc[0]
     if method == "pot":
         if by == "all" and threshold_quantile is None:
@@ -461,14 +868,24 @@ def extremes(app: AppContext, site: str, variable, by, seasons, sectors, directi
         elif threshold_quantile is not None:
             how += f"; threshold: the {threshold_quantile:g} quantile of each period's values"
         elif by != "all":
-            how += (f"; threshold: the year's 0.99 quantile, for each {by} 1 - 0.01/(its share of "
-                    "the year): the same exceedance time per year")
-    emit(table, fmt, title=f"{site}: {variable} return values [{units}] from {years} of data, "
-                           f"{how}; {n_boot} resamples")
+            how += (
+                f"; threshold: the year's 0.99 quantile, for each {by} 1 - 0.01/(its share of "
+                "the year): the same exceedance time per year"
+            )
+    emit(
+        table,
+        fmt,
+        title=f"{site}: {variable} return values [{units}] from {years} of data, "
+        f"{how}; {n_boot} resamples",
+    )
     if diagnostics and fmt == "table":
         click.echo()
-        emit(res.diagnostics, fmt, title="threshold diagnostics (whole record): mean residual "
-                                         "life and GPD parameter stability")
+        emit(
+            res.diagnostics,
+            fmt,
+            title="threshold diagnostics (whole record): mean residual "
+            "life and GPD parameter stability",
+        )
 
 
 COMMANDS = [persistence, windows, extremes]

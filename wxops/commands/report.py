@@ -7,8 +7,8 @@ from pathlib import Path
 
 import click
 
-from wxops.weather.errors import InputError, WxopsError
 from wxops.context import AppContext, pass_app
+from wxops.weather.errors import InputError, WxopsError
 
 __all__ = ["COMMANDS"]
 
@@ -17,21 +17,45 @@ _OUT_SUFFIXES = (".html", ".htm", ".pdf")
 
 @click.command("report")
 @click.argument("site")
-@click.option("--config", "config_path", required=True,
-              type=click.Path(dir_okay=False, path_type=Path),
-              help="REPORT.toml naming the sections and their analyses.")
-@click.option("--out", "outs", required=True, multiple=True,
-              type=click.Path(dir_okay=False, path_type=Path),
-              help="Output file, .html or .pdf (repeat for both).")
-@click.option("--tables", "tables", type=click.Path(path_type=Path), default=None,
-              help="Also export every table: FILE.xlsx (one workbook) or a folder (one CSV each).")
-@click.option("--keep-going", is_flag=True,
-              help="Render the other sections when one fails (its error shown in place); "
-                   "the exit status is still 1.")
+@click.option(
+    "--config",
+    "config_path",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="REPORT.toml naming the sections and their analyses.",
+)
+@click.option(
+    "--out",
+    "outs",
+    required=True,
+    multiple=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Output file, .html or .pdf (repeat for both).",
+)
+@click.option(
+    "--tables",
+    "tables",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="Also export every table: FILE.xlsx (one workbook) or a folder (one CSV each).",
+)
+@click.option(
+    "--keep-going",
+    is_flag=True,
+    help="Render the other sections when one fails (its error shown in place); "
+    "the exit status is still 1.",
+)
 @click.option("--title", default=None, help="Report title [default: the config's, else the site].")
 @pass_app
-def report(app: AppContext, site: str, config_path: Path, outs: tuple[Path, ...],
-           tables: Path | None, keep_going: bool, title: str | None) -> None:
+def report(
+    app: AppContext,
+    site: str,
+    config_path: Path,
+    outs: tuple[Path, ...],
+    tables: Path | None,
+    keep_going: bool,
+    title: str | None,
+) -> None:
     """Write the report of SITE: data, climate, scatter/operability, persistence, campaign, go/no-go.
 
     The HTML is one self-contained file (inline CSS and SVG plots, no network
@@ -58,12 +82,23 @@ def report(app: AppContext, site: str, config_path: Path, outs: tuple[Path, ...]
     cfg = load_config(config_path, strict=not keep_going)
     from tqdm import tqdm
 
-    with tqdm(total=len(cfg.sections), desc="report sections", unit="section",
-              disable=not sys.stderr.isatty(), leave=False) as bar:
+    with tqdm(
+        total=len(cfg.sections),
+        desc="report sections",
+        unit="section",
+        disable=not sys.stderr.isatty(),
+        leave=False,
+    ) as bar:
         kinds = tuple(dict.fromkeys("pdf" if o.suffix.lower() == ".pdf" else "html" for o in outs))
-        rep = build_report(app.store(read_only=True), site, cfg, keep_going=keep_going, title=title,
-                           render=kinds,
-                           on_section=lambda name, s: (bar.set_postfix_str(name), bar.update(1)))
+        rep = build_report(
+            app.store(read_only=True),
+            site,
+            cfg,
+            keep_going=keep_going,
+            title=title,
+            render=kinds,
+            on_section=lambda name, s: (bar.set_postfix_str(name), bar.update(1)),
+        )
     try:
         for out in outs:
             path = rep.to_pdf(out) if out.suffix.lower() == ".pdf" else rep.to_html(out)
@@ -79,8 +114,10 @@ def report(app: AppContext, site: str, config_path: Path, outs: tuple[Path, ...]
         rep.close()
     failed = rep.failed()
     if failed:
-        raise WxopsError(f"{len(failed)} section(s) failed and are shown with their error: "
-                          + "; ".join(f"{s.key}: {s.error.splitlines()[0]}" for s in failed))
+        raise WxopsError(
+            f"{len(failed)} section(s) failed and are shown with their error: "
+            + "; ".join(f"{s.key}: {s.error.splitlines()[0]}" for s in failed)
+        )
 
 
 COMMANDS: list[click.Command] = [report]

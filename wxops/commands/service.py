@@ -28,18 +28,29 @@ def _explicit_store(command: str, app: AppContext, config_db: Path | None) -> Pa
         return app.db_path
     from wxops.weather.errors import InputError
 
-    raise InputError(f"{command} needs an explicit store: give --db FILE, set $WXOPS_DB, or name db in the "
-                     f"service config (it does not fall back to ./{app.db_path.name})")
+    raise InputError(
+        f"{command} needs an explicit store: give --db FILE, set $WXOPS_DB, or name db in the "
+        f"service config (it does not fall back to ./{app.db_path.name})"
+    )
 
-_config_option = click.option("--config", "config_path", required=True,
-                              type=click.Path(exists=True, dir_okay=False, path_type=Path),
-                              help="Service config (TOML with [[job]] tables).")
+
+_config_option = click.option(
+    "--config",
+    "config_path",
+    required=True,
+    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    help="Service config (TOML with [[job]] tables).",
+)
 
 
 @click.command()
 @_config_option
-@click.option("--log-file", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="Also write the log to this file.")
+@click.option(
+    "--log-file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Also write the log to this file.",
+)
 @pass_app
 def serve(app: AppContext, config_path: Path, log_file: Path | None) -> None:
     """Run the go/no-go jobs of a service config on their schedules until SIGTERM/SIGINT.
@@ -73,7 +84,9 @@ def serve(app: AppContext, config_path: Path, log_file: Path | None) -> None:
 @click.command("run-job")
 @click.argument("name")
 @_config_option
-@click.option("--now", default=None, type=Time(), help="Decision time (ISO, UTC) [default: the clock].")
+@click.option(
+    "--now", default=None, type=Time(), help="Decision time (ISO, UTC) [default: the clock]."
+)
 @format_option
 @pass_app
 def run_job_cmd(app: AppContext, name: str, config_path: Path, now: str | None, fmt: str) -> None:
@@ -91,9 +104,20 @@ def run_job_cmd(app: AppContext, name: str, config_path: Path, now: str | None, 
     config.job(name)  # an unknown job is an error before anything is logged or opened
     setup_logging()
     res = run_job(config, name, db=db, trigger="manual", now=now)
-    emit([{"operation": d["operation"], "decision": d["decision"], "planned_start": d["planned_start"],
-           "earliest_go": d["earliest_go"], "reason": d["reason"]} for d in res.decisions]
-         or [{"job": res.job, "status": res.status, "error": res.error}], fmt)
+    emit(
+        [
+            {
+                "operation": d["operation"],
+                "decision": d["decision"],
+                "planned_start": d["planned_start"],
+                "earliest_go": d["earliest_go"],
+                "reason": d["reason"],
+            }
+            for d in res.decisions
+        ]
+        or [{"job": res.job, "status": res.status, "error": res.error}],
+        fmt,
+    )
     if res.status != "ok":
         raise SystemExit(1)
 
@@ -102,11 +126,18 @@ def run_job_cmd(app: AppContext, name: str, config_path: Path, now: str | None, 
 @click.option("--job", default=None, help="Only this job.")
 @click.option("--operation", default=None, help="Only this operation (by name).")
 @click.option("--runs", is_flag=True, help="List runs instead of decisions.")
-@click.option("--limit", type=Int(1, HISTORY_MAX_ROWS), default=50, show_default=True,
-              help=f"Newest N rows (1 .. {HISTORY_MAX_ROWS}).")
+@click.option(
+    "--limit",
+    type=Int(1, HISTORY_MAX_ROWS),
+    default=50,
+    show_default=True,
+    help=f"Newest N rows (1 .. {HISTORY_MAX_ROWS}).",
+)
 @format_option
 @pass_app
-def history(app: AppContext, job: str | None, operation: str | None, runs: bool, limit: int, fmt: str) -> None:
+def history(
+    app: AppContext, job: str | None, operation: str | None, runs: bool, limit: int, fmt: str
+) -> None:
     """Past go/no-go decisions (or runs) the service and run-job recorded.
 
     \b
@@ -117,7 +148,12 @@ def history(app: AppContext, job: str | None, operation: str | None, runs: bool,
     """
     from wxops.service_store import history as get_history
 
-    emit(get_history(app.store(read_only=True), job=job, operation=operation, runs=runs, limit=limit), fmt)
+    emit(
+        get_history(
+            app.store(read_only=True), job=job, operation=operation, runs=runs, limit=limit
+        ),
+        fmt,
+    )
 
 
 COMMANDS: list[click.Command] = [serve, run_job_cmd, history]

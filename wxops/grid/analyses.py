@@ -41,38 +41,85 @@ class Analysis:
     name: str
     keys: tuple[str, ...]
     run: Callable[..., pd.DataFrame]
-    main: str                 # the variable a summary or map shows by default
+    main: str  # the variable a summary or map shows by default
     long_name: str
 
 
-def _windows(frame: pd.DataFrame, *, criteria, durations_h, by="all", seasons=None,
-             max_gap_h=6.0) -> pd.DataFrame:
+def _windows(
+    frame: pd.DataFrame, *, criteria, durations_h, by="all", seasons=None, max_gap_h=6.0
+) -> pd.DataFrame:
     from wxops.weather.windows import window_table
 
     return window_table(frame, criteria, durations_h, by=by, seasons=seasons, max_gap_h=max_gap_h)
 
 
-def _persistence(frame: pd.DataFrame, *, criteria, by="all", seasons=None, mode="samples",
-                 max_gap_h=6.0, weibull="mle", t_prime_h=None) -> pd.DataFrame:
+def _persistence(
+    frame: pd.DataFrame,
+    *,
+    criteria,
+    by="all",
+    seasons=None,
+    mode="samples",
+    max_gap_h=6.0,
+    weibull="mle",
+    t_prime_h=None,
+) -> pd.DataFrame:
     from wxops.commands.persistence import _flat
     from wxops.weather.persistence import persistence_table
 
-    table = persistence_table(frame, criteria, by=by, seasons=seasons, mode=mode, max_gap_h=max_gap_h,
-                              weibull=weibull, t_prime_h=t_prime_h)
+    table = persistence_table(
+        frame,
+        criteria,
+        by=by,
+        seasons=seasons,
+        mode=mode,
+        max_gap_h=max_gap_h,
+        weibull=weibull,
+        t_prime_h=t_prime_h,
+    )
     # the CSV form of the site command: Weibull fits as wc_*/ws_* columns
     return _flat(table).drop(columns=["duration_functions"], errors="ignore")
 
 
-def _operability(frame: pd.DataFrame, *, limits, by="month", method="series", hs_step=0.5,
-                 t_step=1.0, cell="centre", heading_deg=None, gamma=None) -> pd.DataFrame:
+def _operability(
+    frame: pd.DataFrame,
+    *,
+    limits,
+    by="month",
+    method="series",
+    hs_step=0.5,
+    t_step=1.0,
+    cell="centre",
+    heading_deg=None,
+    gamma=None,
+) -> pd.DataFrame:
     from wxops.operability.operability import operability
 
-    return operability(frame, limits, by=by, method=method, hs_step=hs_step, t_step=t_step, cell=cell,
-                       heading_deg=heading_deg, gamma=gamma)
+    return operability(
+        frame,
+        limits,
+        by=by,
+        method=method,
+        hs_step=hs_step,
+        t_step=t_step,
+        cell=cell,
+        heading_deg=heading_deg,
+        gamma=gamma,
+    )
 
 
-def _simulate(frame: pd.DataFrame, *, network, starts="daily", start_months=None, by="month",
-              deadline_h=None, alpha=None, max_gap_h=6.0, standard=None) -> pd.DataFrame:
+def _simulate(
+    frame: pd.DataFrame,
+    *,
+    network,
+    starts="daily",
+    start_months=None,
+    by="month",
+    deadline_h=None,
+    alpha=None,
+    max_gap_h=6.0,
+    standard=None,
+) -> pd.DataFrame:
     from wxops.activities import select_starts, simulate, summary_dict
 
     st = select_starts(frame.index, starts, start_months)
@@ -84,16 +131,39 @@ def _simulate(frame: pd.DataFrame, *, network, starts="daily", start_months=None
     return table
 
 
-ANALYSES: dict[str, Analysis] = {a.name: a for a in [
-    Analysis("windows", ("criterion", "duration_h", "period"), _windows, "wait_mean_h",
-             "weather windows (METHODS 2.5)"),
-    Analysis("persistence", ("criterion", "period"), _persistence, "tau_c_h",
-             "persistence of calm and storm periods (RP-H103 8.5.2, METHODS 2)"),
-    Analysis("operability", ("limit", "method", "period"), _operability, "operability",
-             "operability for limiting-Hs tables (METHODS 5)"),
-    Analysis("simulate", ("period",), _simulate, "p50_h",
-             "activity network simulated from every start (RP-H103 8.5.3, METHODS 6)"),
-]}
+ANALYSES: dict[str, Analysis] = {
+    a.name: a
+    for a in [
+        Analysis(
+            "windows",
+            ("criterion", "duration_h", "period"),
+            _windows,
+            "wait_mean_h",
+            "weather windows (METHODS 2.5)",
+        ),
+        Analysis(
+            "persistence",
+            ("criterion", "period"),
+            _persistence,
+            "tau_c_h",
+            "persistence of calm and storm periods (RP-H103 8.5.2, METHODS 2)",
+        ),
+        Analysis(
+            "operability",
+            ("limit", "method", "period"),
+            _operability,
+            "operability",
+            "operability for limiting-Hs tables (METHODS 5)",
+        ),
+        Analysis(
+            "simulate",
+            ("period",),
+            _simulate,
+            "p50_h",
+            "activity network simulated from every start (RP-H103 8.5.3, METHODS 6)",
+        ),
+    ]
+}
 
 
 def numeric_columns(table: pd.DataFrame, keys: tuple[str, ...]) -> list[str]:

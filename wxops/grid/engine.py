@@ -105,9 +105,15 @@ class RunStats:
 
 def job_key(source: GridSource, analysis: str, params: dict[str, Any]) -> str:
     """A short hash of everything that determines a run's blocks (so stale parts are never reused)."""
-    spec = {"grid": source.name, "analysis": analysis, "params": params, "chunks": source.chunks,
-            "shape": source.shape, "times": [str(source.times[0]), str(source.times[-1]), source.times.size],
-            "variables": source.variables}
+    spec = {
+        "grid": source.name,
+        "analysis": analysis,
+        "params": params,
+        "chunks": source.chunks,
+        "shape": source.shape,
+        "times": [str(source.times[0]), str(source.times[-1]), source.times.size],
+        "variables": source.variables,
+    }
     text = json.dumps(spec, sort_keys=True, default=_jsonable)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -140,8 +146,10 @@ def _run_block(raw: dict[str, np.ndarray], ctx: _Context, block: _Block) -> dict
     t0, c0 = time.perf_counter(), time.process_time()
     analysis = ANALYSES[ctx.analysis]
     # (time, y, x) -> (y, x, time) once per block: each point's series is then one contiguous row
-    canon = {v: np.ascontiguousarray(np.moveaxis(a, 0, -1))
-             for v, a in ctx.converter.canonical(raw).items()}
+    canon = {
+        v: np.ascontiguousarray(np.moveaxis(a, 0, -1))
+        for v, a in ctx.converter.canonical(raw).items()
+    }
     ny, nx = block.lats.size, block.lons.size
     tables, heads = [], []
     kernel_s = 0.0
@@ -149,11 +157,18 @@ def _run_block(raw: dict[str, np.ndarray], ctx: _Context, block: _Block) -> dict
     for i in range(ny):
         for j in range(nx):
             data = {v: a[i, j] for v, a in canon.items()}
-            attrs = {"site": f"{ctx.name}[{block.i0 + i},{block.j0 + j}]", "dataset": ctx.name,
-                     "kind": "hindcast", "issued": None, "lat": float(block.lats[i]),
-                     "lon": float(block.lons[j])}
+            attrs = {
+                "site": f"{ctx.name}[{block.i0 + i},{block.j0 + j}]",
+                "dataset": ctx.name,
+                "kind": "hindcast",
+                "issued": None,
+                "lat": float(block.lats[i]),
+                "lon": float(block.lons[j]),
+            }
             head = {"iy": block.i0 + i, "ix": block.j0 + j, "status": 1, "message": ""}
-            frame = point_frame(ctx.times, data, step=ctx.step, source=ctx.converter.source, attrs=attrs)
+            frame = point_frame(
+                ctx.times, data, step=ctx.step, source=ctx.converter.source, attrs=attrs
+            )
             if frame is not None:
                 n_sea += 1
                 k0 = time.perf_counter()
@@ -172,14 +187,27 @@ def _run_block(raw: dict[str, np.ndarray], ctx: _Context, block: _Block) -> dict
     status = pd.DataFrame(heads)
     if tables:
         res = pd.concat(tables, ignore_index=True)
-        res = res.drop(columns=[c for c in res.columns if c not in analysis.keys and c not in ("iy", "ix")
-                                and c not in numeric_columns(res, analysis.keys)])
+        res = res.drop(
+            columns=[
+                c
+                for c in res.columns
+                if c not in analysis.keys
+                and c not in ("iy", "ix")
+                and c not in numeric_columns(res, analysis.keys)
+            ]
+        )
         out = status.merge(res, on=["iy", "ix"], how="left")
     else:
         out = status
     _write_atomic(out, Path(block.path))
-    return {"block": (block.by, block.bx), "n_points": ny * nx, "n_sea": n_sea, "kernel_s": kernel_s,
-            "task_s": time.perf_counter() - t0, "task_cpu_s": time.process_time() - c0}
+    return {
+        "block": (block.by, block.bx),
+        "n_points": ny * nx,
+        "n_sea": n_sea,
+        "kernel_s": kernel_s,
+        "task_s": time.perf_counter() - t0,
+        "task_cpu_s": time.process_time() - c0,
+    }
 
 
 def check_params(source: GridSource, analysis: str, params: dict[str, Any]) -> None:
@@ -194,11 +222,21 @@ def check_params(source: GridSource, analysis: str, params: dict[str, Any]) -> N
         try:
             criteria_list(probe, crits)
         except DataError as exc:
-            raise InputError(f"grid {source.name!r} (variables {', '.join(source.variables)}): {exc}") from None
+            raise InputError(
+                f"grid {source.name!r} (variables {', '.join(source.variables)}): {exc}"
+            ) from None
 
 
-def run_grid(source: GridSource, analysis: str, params: dict[str, Any], parts_root: Path, client, *,
-             progress: bool = False, key_params: dict[str, Any] | None = None) -> RunStats:
+def run_grid(
+    source: GridSource,
+    analysis: str,
+    params: dict[str, Any],
+    parts_root: Path,
+    client,
+    *,
+    progress: bool = False,
+    key_params: dict[str, Any] | None = None,
+) -> RunStats:
     """Run ``analysis`` over every point of ``source``, one task per block, on ``client``.
 
     Parameters
@@ -220,12 +258,22 @@ def run_grid(source: GridSource, analysis: str, params: dict[str, Any], parts_ro
     from distributed import KilledWorker, wait
 
     check_params(source, analysis, params)
-    parts_dir = Path(parts_root) / job_key(source, analysis, params if key_params is None else key_params)
+    parts_dir = Path(parts_root) / job_key(
+        source, analysis, params if key_params is None else key_params
+    )
     parts_dir.mkdir(parents=True, exist_ok=True)
-    (parts_dir / "job.json").write_text(json.dumps(
-        {"grid": source.name, "analysis": analysis, "params": key_params or params,
-         "chunks": source.chunks},
-        default=_jsonable, indent=1))
+    (parts_dir / "job.json").write_text(
+        json.dumps(
+            {
+                "grid": source.name,
+                "analysis": analysis,
+                "params": key_params or params,
+                "chunks": source.chunks,
+            },
+            default=_jsonable,
+            indent=1,
+        )
+    )
     cy, cx = source.chunks
     y0 = np.concatenate([[0], np.cumsum(cy)])
     x0 = np.concatenate([[0], np.cumsum(cx)])
@@ -241,18 +289,30 @@ def run_grid(source: GridSource, analysis: str, params: dict[str, Any], parts_ro
             if path.exists():
                 stats.n_reused += 1
                 continue
-            block = _Block(by, bx, int(y0[by]), int(x0[bx]), source.latitude[y0[by]:y0[by + 1]],
-                           source.longitude[x0[bx]:x0[bx + 1]], str(path))
+            block = _Block(
+                by,
+                bx,
+                int(y0[by]),
+                int(x0[bx]),
+                source.latitude[y0[by] : y0[by + 1]],
+                source.longitude[x0[bx] : x0[bx + 1]],
+                str(path),
+            )
             raw = {c: p[0, by, bx] for c, p in pieces.items()}
-            tasks.append(dask.delayed(_run_block, pure=False)(raw, ctx_d, block,
-                                                               dask_key_name=f"grid-block-{by}-{bx}-{uuid.uuid4().hex[:8]}"))
+            tasks.append(
+                dask.delayed(_run_block, pure=False)(
+                    raw, ctx_d, block, dask_key_name=f"grid-block-{by}-{bx}-{uuid.uuid4().hex[:8]}"
+                )
+            )
     if tasks:
         futures = client.compute(tasks)
         try:
             if progress:
                 from distributed import progress as dask_progress
 
-                with contextlib.redirect_stdout(sys.stderr):  # the bar must not mix into --format csv
+                with contextlib.redirect_stdout(
+                    sys.stderr
+                ):  # the bar must not mix into --format csv
                     dask_progress(futures, notebook=False)
             wait(futures)
             done = client.gather(futures, errors="skip")
@@ -263,8 +323,10 @@ def run_grid(source: GridSource, analysis: str, params: dict[str, Any], parts_ro
         except KilledWorker as exc:
             raise GridRunError(_failure_text(exc, None, len(futures), parts_dir)) from None
         except (OSError, TimeoutError) as exc:
-            raise GridRunError(f"the cluster was lost during the grid run ({exc}); finished blocks "
-                               f"are kept in {parts_dir}: run the command again to compute the rest") from None
+            raise GridRunError(
+                f"the cluster was lost during the grid run ({exc}); finished blocks "
+                f"are kept in {parts_dir}: run the command again to compute the rest"
+            ) from None
         finally:
             # release every key of this run, erred ones included: a re-run with the same input
             # keys must not inherit a "lost" state from this one
@@ -284,19 +346,22 @@ def run_grid(source: GridSource, analysis: str, params: dict[str, Any], parts_ro
 def _failure_text(exc: BaseException | None, n_failed: int | None, n: int, parts_dir: Path) -> str:
     from distributed import KilledWorker
 
-    what = (f"{n_failed} of {n} blocks failed" if n_failed else f"blocks of {n} failed")
+    what = f"{n_failed} of {n} blocks failed" if n_failed else f"blocks of {n} failed"
     if isinstance(exc, KilledWorker):
         why = "workers died while computing them (out of memory? killed?)"
     elif isinstance(exc, WxopsError):
         return str(exc)
     else:
         why = f"{type(exc).__name__}: {exc}"
-    return (f"grid run stopped: {what}: {why}; finished blocks are kept in {parts_dir}: "
-            "run the command again to compute only the missing ones")
+    return (
+        f"grid run stopped: {what}: {why}; finished blocks are kept in {parts_dir}: "
+        "run the command again to compute only the missing ones"
+    )
 
 
 def _period_order(labels: list[str]) -> list[str]:
     """Periods as the site commands print them: Jan..Dec, seasons, years, then ``all``."""
+
     def rank(p: str) -> tuple:
         if p in MONTHS:
             return (0, MONTHS.index(p), "")
@@ -304,7 +369,8 @@ def _period_order(labels: list[str]) -> list[str]:
             return (2, int(p), "")
         if p == "all":
             return (3, 0, "")
-        return (1, 0, "")   # seasons keep their order of appearance (stable sort)
+        return (1, 0, "")  # seasons keep their order of appearance (stable sort)
+
     return sorted(labels, key=rank)
 
 
@@ -349,16 +415,22 @@ def assemble(source: GridSource, analysis: str, params: dict[str, Any], parts_di
     codes = []
     for k in an.keys:
         col = have[k] if k in have else pd.Series([], dtype=object)  # no point computed: empty axes
-        codes.append(pd.Categorical(col.astype(str) if k == "period" else col,
-                                    categories=coords[k]).codes)
+        codes.append(
+            pd.Categorical(col.astype(str) if k == "period" else col, categories=coords[k]).codes
+        )
     iy = have["iy"].to_numpy(dtype=np.int64)
     ix = have["ix"].to_numpy(dtype=np.int64)
     dims = (*an.keys, "latitude", "longitude")
     shape = (*(len(coords[k]) for k in an.keys), ny, nx)
-    values = [c for c in numeric_columns(have, an.keys) if c not in ("iy", "ix", "status")
-              and c not in BASIS]
-    ds = xr.Dataset(coords={k: (k, np.asarray(v)) for k, v in coords.items()}
-                    | {"latitude": ("latitude", source.latitude), "longitude": ("longitude", source.longitude)})
+    values = [
+        c
+        for c in numeric_columns(have, an.keys)
+        if c not in ("iy", "ix", "status") and c not in BASIS
+    ]
+    ds = xr.Dataset(
+        coords={k: (k, np.asarray(v)) for k, v in coords.items()}
+        | {"latitude": ("latitude", source.latitude), "longitude": ("longitude", source.longitude)}
+    )
     idx = (*codes, iy, ix)
     for v in values:
         arr = np.full(shape, np.nan)
@@ -367,36 +439,54 @@ def assemble(source: GridSource, analysis: str, params: dict[str, Any], parts_di
     status = np.full((ny, nx), 1, dtype=np.int8)
     heads = long.drop_duplicates(["iy", "ix"])
     status[heads["iy"].to_numpy(), heads["ix"].to_numpy()] = heads["status"].to_numpy(dtype=np.int8)
-    ds["point_status"] = (("latitude", "longitude"), status, {
-        "long_name": "per-point result flag", "flag_values": np.array(list(STATUS), dtype=np.int8),
-        "flag_meanings": " ".join(STATUS.values()),
-        "comment": f"no_data: land or every value missing; no_result: the site kernel refused the "
-                   f"series (see the points table's message); short_record: computed from fewer than "
-                   f"{SHORT_YEARS:g} years of usable data (RP-H103 8.3.4)"})
+    ds["point_status"] = (
+        ("latitude", "longitude"),
+        status,
+        {
+            "long_name": "per-point result flag",
+            "flag_values": np.array(list(STATUS), dtype=np.int8),
+            "flag_meanings": " ".join(STATUS.values()),
+            "comment": f"no_data: land or every value missing; no_result: the site kernel refused the "
+            f"series (see the points table's message); short_record: computed from fewer than "
+            f"{SHORT_YEARS:g} years of usable data (RP-H103 8.3.4)",
+        },
+    )
     first = have.drop_duplicates(["iy", "ix"])
     for b in BASIS:
         if b in first:
             arr = np.full((ny, nx), np.nan)
-            arr[first["iy"].to_numpy(), first["ix"].to_numpy()] = first[b].to_numpy(dtype=np.float64)
-            ds[b] = (("latitude", "longitude"), arr, {"long_name": b.replace("_", " "),
-                                                      "units": "%" if b.endswith("pct") else _units(b)})
+            arr[first["iy"].to_numpy(), first["ix"].to_numpy()] = first[b].to_numpy(
+                dtype=np.float64
+            )
+            ds[b] = (
+                ("latitude", "longitude"),
+                arr,
+                {
+                    "long_name": b.replace("_", " "),
+                    "units": "%" if b.endswith("pct") else _units(b),
+                },
+            )
     ds["latitude"].attrs = {"standard_name": "latitude", "units": "degrees_north"}
     ds["longitude"].attrs = {"standard_name": "longitude", "units": "degrees_east"}
     if "duration_h" in ds.coords:
         ds["duration_h"].attrs = {"long_name": "window length", "units": "h"}
     ds["period"].attrs = {"long_name": "calendar period (Jan..Dec, seasons, years, all)"}
     ds.attrs = {
-        "Conventions": "CF-1.8", "title": f"wxops grid {analysis}: {an.long_name}",
+        "Conventions": "CF-1.8",
+        "title": f"wxops grid {analysis}: {an.long_name}",
         "source": f"wxops grid {analysis} on grid {source.name!r}",
-        "grid": source.name, "analysis": analysis,
+        "grid": source.name,
+        "analysis": analysis,
         "parameters": json.dumps(params, default=_jsonable),
         "time_coverage_start": source.times[0].strftime("%Y-%m-%dT%H:%M:%SZ"),
         "time_coverage_end": source.times[-1].strftime("%Y-%m-%dT%H:%M:%SZ"),
         "time_step_hours": source.step / pd.Timedelta(hours=1),
         "references": "DNV-RP-H103 (2010) Section 8; wxops METHODS 12",
     }
-    points = long.assign(latitude=source.latitude[long["iy"].to_numpy()],
-                         longitude=source.longitude[long["ix"].to_numpy()])
+    points = long.assign(
+        latitude=source.latitude[long["iy"].to_numpy()],
+        longitude=source.longitude[long["ix"].to_numpy()],
+    )
     points["status"] = points["status"].map(STATUS)
     lead = ["latitude", "longitude", "iy", "ix", "status", "message"]
     points = points[lead + [c for c in points.columns if c not in lead]]
@@ -404,8 +494,13 @@ def assemble(source: GridSource, analysis: str, params: dict[str, Any], parts_di
 
 
 @contextlib.contextmanager
-def make_client(workers: int | None = None, scheduler: str | None = None, *,
-                memory_limit: str | None = None, processes: bool = True) -> Iterator[Any]:
+def make_client(
+    workers: int | None = None,
+    scheduler: str | None = None,
+    *,
+    memory_limit: str | None = None,
+    processes: bool = True,
+) -> Iterator[Any]:
     """A :class:`distributed.Client`: to ``scheduler`` when given, else a LocalCluster sized to the machine.
 
     The local cluster has one single-threaded worker per core (the kernels
@@ -430,7 +525,15 @@ def make_client(workers: int | None = None, scheduler: str | None = None, *,
     if n < 1:
         raise InputError(f"--workers {n}: at least 1")
     logging.getLogger("distributed").setLevel(logging.ERROR)
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=":0",
-                      memory_limit=memory_limit or "auto", silence_logs=logging.ERROR) as cluster, \
-            Client(cluster) as client:
+    with (
+        LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=processes,
+            dashboard_address=":0",
+            memory_limit=memory_limit or "auto",
+            silence_logs=logging.ERROR,
+        ) as cluster,
+        Client(cluster) as client,
+    ):
         yield client

@@ -21,10 +21,16 @@ def open_result(path: Path):
     import xarray as xr
 
     try:
-        ds = xr.open_zarr(path, consolidated=False) if Path(path).suffix == ".zarr" else xr.open_dataset(path)
+        ds = (
+            xr.open_zarr(path, consolidated=False)
+            if Path(path).suffix == ".zarr"
+            else xr.open_dataset(path)
+        )
         ds = ds.load()
     except (OSError, ValueError) as exc:
-        raise InputError(f"{path}: not a readable grid result ({str(exc).splitlines()[0]})") from None
+        raise InputError(
+            f"{path}: not a readable grid result ({str(exc).splitlines()[0]})"
+        ) from None
     if "latitude" not in ds.dims or "longitude" not in ds.dims:
         raise InputError(f"{path}: not a grid result (no latitude/longitude dimensions)")
     return ds
@@ -43,8 +49,9 @@ def select_field(ds, var: str, chosen: dict[str, str]):
             text = chosen[axis]
             hit = [v for v in values if str(v) == text or _same_number(v, text)]
             if not hit:
-                raise InputError(f"{axis} {text!r} is not in the result; {axis}: "
-                                 f"{', '.join(map(str, values))}")
+                raise InputError(
+                    f"{axis} {text!r} is not in the result; {axis}: {', '.join(map(str, values))}"
+                )
             value = hit[0]
         else:
             value = values[0]
@@ -52,8 +59,10 @@ def select_field(ds, var: str, chosen: dict[str, str]):
         da = da.sel({axis: value})
     unknown = sorted(set(chosen) - set(labels))
     if unknown:
-        raise InputError(f"{var} has no axis {', '.join(unknown)} (its axes: "
-                         f"{', '.join(d for d in ds[var].dims)})")
+        raise InputError(
+            f"{var} has no axis {', '.join(unknown)} (its axes: "
+            f"{', '.join(d for d in ds[var].dims)})"
+        )
     return da, labels
 
 
@@ -64,8 +73,9 @@ def _same_number(v: Any, text: str) -> bool:
         return False
 
 
-def plot_map(field, labels: dict[str, Any], png: Path, *, title: str = "", coastlines: bool = True,
-             land=None) -> str:
+def plot_map(
+    field, labels: dict[str, Any], png: Path, *, title: str = "", coastlines: bool = True, land=None
+) -> str:
     """Draw ``field`` (latitude x longitude) to ``png`` with the report's map figure; returns how
     the coast was drawn (:func:`wxops.reports.plots_regional.map_figure`)."""
     from wxops.reports.plots_regional import map_figure

@@ -63,12 +63,21 @@ def ensure_tables(store: Store) -> None:
 
 
 def _has_tables(store: Store) -> bool:
-    return bool(store.one("SELECT count(*) FROM information_schema.tables WHERE table_name = 'grids'")[0])
+    return bool(
+        store.one("SELECT count(*) FROM information_schema.tables WHERE table_name = 'grids'")[0]
+    )
 
 
-def register_grid(store: Store, name: str, paths: Sequence[str | Path], *,
-                  chunks: tuple[int, int] | None = None, mapping: dict[str, str] | None = None,
-                  replace: bool = False, sources: Sequence[str | Path] | None = None) -> dict[str, Any]:
+def register_grid(
+    store: Store,
+    name: str,
+    paths: Sequence[str | Path],
+    *,
+    chunks: tuple[int, int] | None = None,
+    mapping: dict[str, str] | None = None,
+    replace: bool = False,
+    sources: Sequence[str | Path] | None = None,
+) -> dict[str, Any]:
     """Open ``paths`` as one grid (checks it reads) and record it under ``name``.
 
     ``sources``: the files a Zarr store was made from (their size and sha256 are the
@@ -84,28 +93,49 @@ def register_grid(store: Store, name: str, paths: Sequence[str | Path], *,
     sea = int(sea_mask(src).sum())
     ensure_tables(store)
     if store.one("SELECT count(*) FROM grids WHERE name = ?", [name])[0] and not replace:
-        raise InputError(f"grid {name!r} is already registered in {store.path}: choose another name "
-                         "or give --replace")
-    fmt = "zarr" if len(paths) == 1 and (paths[0].suffix == ".zarr" or paths[0].is_dir()) else "netcdf"
+        raise InputError(
+            f"grid {name!r} is already registered in {store.path}: choose another name "
+            "or give --replace"
+        )
+    fmt = (
+        "zarr"
+        if len(paths) == 1 and (paths[0].suffix == ".zarr" or paths[0].is_dir())
+        else "netcdf"
+    )
     files = [Path(p).resolve() for p in (sources or paths) if Path(p).is_file()]
     cy, cx = src.chunks[0][0], src.chunks[1][0]
     with store.transaction() as con:
         con.execute("DELETE FROM grids WHERE name = ?", [name])
         con.execute("DELETE FROM grid_files WHERE grid = ?", [name])
-        con.execute("""INSERT INTO grids (name, data_format, location, chunks, variables, mapping, n_times,
+        con.execute(
+            """INSERT INTO grids (name, data_format, location, chunks, variables, mapping, n_times,
                        n_latitude, n_longitude, n_sea, lat_min, lat_max, lon_min, lon_max, start_time,
                        end_time, step_h) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)""",
-                    [name, fmt, json.dumps([str(p) for p in paths]),
-                     json.dumps({"latitude": cy, "longitude": cx}),
-                     json.dumps(src.attrs.get("source_variables", {})), json.dumps(mapping or {}),
-                     src.times.size, src.latitude.size, src.longitude.size, sea,
-                     float(src.latitude.min()), float(src.latitude.max()),
-                     float(src.longitude.min()), float(src.longitude.max()),
-                     src.times[0].tz_localize(None), src.times[-1].tz_localize(None),
-                     src.step / pd.Timedelta(hours=1)])
+            [
+                name,
+                fmt,
+                json.dumps([str(p) for p in paths]),
+                json.dumps({"latitude": cy, "longitude": cx}),
+                json.dumps(src.attrs.get("source_variables", {})),
+                json.dumps(mapping or {}),
+                src.times.size,
+                src.latitude.size,
+                src.longitude.size,
+                sea,
+                float(src.latitude.min()),
+                float(src.latitude.max()),
+                float(src.longitude.min()),
+                float(src.longitude.max()),
+                src.times[0].tz_localize(None),
+                src.times[-1].tz_localize(None),
+                src.step / pd.Timedelta(hours=1),
+            ],
+        )
         for p in files:
-            con.execute("INSERT INTO grid_files VALUES (?, ?, ?, ?)",
-                        [name, str(p), p.stat().st_size, sha256_of(p)])
+            con.execute(
+                "INSERT INTO grid_files VALUES (?, ?, ?, ?)",
+                [name, str(p), p.stat().st_size, sha256_of(p)],
+            )
     return grid_row(store, name)
 
 
@@ -120,8 +150,19 @@ def sea_mask(src: GridSource) -> np.ndarray:
 def list_grids(store: Store) -> pd.DataFrame:
     """Registered grids, one row each."""
     if not _has_tables(store):
-        return pd.DataFrame(columns=["grid", "data_format", "n_latitude", "n_longitude", "n_sea",
-                                     "start", "end", "step_h", "variables"])
+        return pd.DataFrame(
+            columns=[
+                "grid",
+                "data_format",
+                "n_latitude",
+                "n_longitude",
+                "n_sea",
+                "start",
+                "end",
+                "step_h",
+                "variables",
+            ]
+        )
     df = store.con.execute("""SELECT name AS grid, data_format, n_latitude, n_longitude, n_sea,
                               start_time AS start, end_time AS "end", step_h, variables
                               FROM grids ORDER BY name""").df()
@@ -139,18 +180,24 @@ def grid_row(store: Store, name: str) -> dict[str, Any]:
         row = dict(zip(cols, vals)) if vals else None
     if row is None:
         known = list_grids(store)["grid"].tolist()
-        hint = f"; registered: {', '.join(known)}" if known else "; register one with wxops grid add NAME FILES"
+        hint = (
+            f"; registered: {', '.join(known)}"
+            if known
+            else "; register one with wxops grid add NAME FILES"
+        )
         raise DataError(f"unknown grid {name!r} in {store.path}{hint}")
     for k in ("location", "chunks", "variables", "mapping"):
         row[k] = json.loads(row[k]) if row[k] else None
-    files = store.con.execute("SELECT path, size_bytes, sha256 FROM grid_files WHERE grid = ? ORDER BY path",
-                              [name]).df()
+    files = store.con.execute(
+        "SELECT path, size_bytes, sha256 FROM grid_files WHERE grid = ? ORDER BY path", [name]
+    ).df()
     row["files"] = files.to_dict(orient="records")
     return row
 
 
-def load_grid(store: Store, name: str, *, chunks: tuple[int, int] | None = None,
-              check: bool = False) -> GridSource:
+def load_grid(
+    store: Store, name: str, *, chunks: tuple[int, int] | None = None, check: bool = False
+) -> GridSource:
     """Open a registered grid lazily (its stored chunking unless ``chunks``).
 
     ``check``: verify each file's size and sha256 against the registration
@@ -162,9 +209,13 @@ def load_grid(store: Store, name: str, *, chunks: tuple[int, int] | None = None,
     for f in row["files"] if row["data_format"] == "netcdf" else []:
         p = Path(f["path"])
         if not p.exists():
-            raise DataError(f"grid {name!r}: file {p} is gone (registered {row['created_at']:%Y-%m-%d})")
+            raise DataError(
+                f"grid {name!r}: file {p} is gone (registered {row['created_at']:%Y-%m-%d})"
+            )
         if p.stat().st_size != f["size_bytes"] or (check and sha256_of(p) != f["sha256"]):
-            raise DataError(f"grid {name!r}: file {p} changed since it was registered; "
-                            "register it again (wxops grid add --replace)")
+            raise DataError(
+                f"grid {name!r}: file {p} changed since it was registered; "
+                "register it again (wxops grid add --replace)"
+            )
     ch = chunks or (row["chunks"]["latitude"], row["chunks"]["longitude"])
     return open_grid(row["location"], name=name, chunks=ch, mapping=row["mapping"] or None)

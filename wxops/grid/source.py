@@ -52,6 +52,7 @@ __all__ = [
 BLOCK_BYTES = 64 * 2**20
 _SPACE = ("latitude", "longitude")
 
+
 class _Plain:
     """A numpy array behind the ``a[sl].values`` interface the reader's grid uses."""
 
@@ -61,20 +62,26 @@ class _Plain:
     def __getitem__(self, key):
         return _Plain(self.values[key])
 
+
 @dataclass
 class Converter:
     """Raw mapped columns of one block -> canonical variables (the reader's own conversion)."""
 
     source: str
-    res: Any = None                      # the reader's column resolution (None: already canonical)
+    res: Any = None  # the reader's column resolution (None: already canonical)
     units: dict[str, str | None] = field(default_factory=dict)
 
     def canonical(self, raw: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         if self.res is None:
             return {k: np.asarray(v, dtype=np.float64) for k, v in raw.items()}
-        shim = SimpleNamespace(source=self.source, res=self.res, units=self.units,
-                               arrays={c: _Plain(a) for c, a in raw.items()})
+        shim = SimpleNamespace(
+            source=self.source,
+            res=self.res,
+            units=self.units,
+            arrays={c: _Plain(a) for c, a in raw.items()},
+        )
         return _Grid.block(shim, ())  # type: ignore[arg-type]
+
 
 @dataclass
 class GridSource:
@@ -122,12 +129,23 @@ class GridSource:
         if end is not None:
             keep &= self.times <= pd.Timestamp(utc_naive(end)).tz_localize("UTC")
         if keep.sum() < 2:
-            raise InputError(f"grid {self.name!r} has no data between {start or 'the start'} and "
-                             f"{end or 'the end'} (empty period)")
+            raise InputError(
+                f"grid {self.name!r} has no data between {start or 'the start'} and "
+                f"{end or 'the end'} (empty period)"
+            )
         idx = np.flatnonzero(keep)
-        raw = {c: a[idx[0]:idx[-1] + 1] for c, a in self.raw.items()}
-        return GridSource(self.name, raw, self.converter, self.times[idx[0]:idx[-1] + 1],
-                          self.latitude, self.longitude, self.variables, dict(self.attrs))
+        raw = {c: a[idx[0] : idx[-1] + 1] for c, a in self.raw.items()}
+        return GridSource(
+            self.name,
+            raw,
+            self.converter,
+            self.times[idx[0] : idx[-1] + 1],
+            self.latitude,
+            self.longitude,
+            self.variables,
+            dict(self.attrs),
+        )
+
 
 def parse_chunks(text: str | None) -> tuple[int, int] | None:
     """``"10,20"`` or ``"latitude=10,longitude=20"`` -> (10, 20) points per block; None -> None."""
@@ -144,14 +162,18 @@ def parse_chunks(text: str | None) -> tuple[int, int] | None:
                 raise ValueError
             vals[name] = int(v)
     except (ValueError, IndexError):
-        raise InputError(f"--chunks {text!r}: write points per block as LAT,LON (e.g. 10,10) or "
-                         "latitude=10,longitude=10") from None
+        raise InputError(
+            f"--chunks {text!r}: write points per block as LAT,LON (e.g. 10,10) or "
+            "latitude=10,longitude=10"
+        ) from None
     if len(vals) != 2 or min(vals.values()) < 1:
         raise InputError(f"--chunks {text!r}: give both latitude and longitude, each >= 1")
     return vals["latitude"], vals["longitude"]
 
-def default_chunks(n_times: int, n_vars: int, shape: tuple[int, int], *,
-                   min_blocks: int = 32) -> tuple[int, int]:
+
+def default_chunks(
+    n_times: int, n_vars: int, shape: tuple[int, int], *, min_blocks: int = 32
+) -> tuple[int, int]:
     """Points per block: about :data:`BLOCK_BYTES` of raw values, and at least ``min_blocks`` blocks.
 
     Memory per task is one block (times x points x variables x 8 bytes) plus
@@ -164,8 +186,15 @@ def default_chunks(n_times: int, n_vars: int, shape: tuple[int, int], *,
     cy = min(ny, max(1, pts // cx))
     return cy, cx
 
-def open_grid(paths: Sequence[str | Path], *, name: str = "grid", chunks: tuple[int, int] | None = None,
-              mapping: dict[str, str] | None = None, tz: str | None = None) -> GridSource:
+
+def open_grid(
+    paths: Sequence[str | Path],
+    *,
+    name: str = "grid",
+    chunks: tuple[int, int] | None = None,
+    mapping: dict[str, str] | None = None,
+    tz: str | None = None,
+) -> GridSource:
     """Open NetCDF files (one grid, split along time) or one Zarr store, lazily with dask.
 
     Raises :class:`InputError` naming the file for what the reader would reject,
@@ -182,18 +211,27 @@ def open_grid(paths: Sequence[str | Path], *, name: str = "grid", chunks: tuple[
         if len(paths) == 1 and (paths[0].suffix == ".zarr" or paths[0].is_dir()):
             ds = xr.open_zarr(paths[0], chunks={}, consolidated=False)
         else:
-            ds = xr.open_mfdataset([str(p) for p in paths], combine="by_coords", chunks={},
-                                   data_vars="minimal", coords="minimal", compat="override",
-                                   join="outer")
+            ds = xr.open_mfdataset(
+                [str(p) for p in paths],
+                combine="by_coords",
+                chunks={},
+                data_vars="minimal",
+                coords="minimal",
+                compat="override",
+                join="outer",
+            )
     except (ValueError, OSError, TypeError) as exc:
-        raise InputError(f"{source}: cannot open as one grid ({str(exc).splitlines()[0]})") from None
+        raise InputError(
+            f"{source}: cannot open as one grid ({str(exc).splitlines()[0]})"
+        ) from None
     tname = _time_name(ds)
     if tname is None:
         raise InputError(f"{source}: no time coordinate found")
     grid = _Grid(source, ds, tname, mapping)
     if len(grid.dims) != 2 or any(ds[d].ndim != 1 for d in grid.dims if d in ds.coords):
-        raise InputError(f"{source}: a grid over {grid.dims}: wxops grid needs 1-D latitude and "
-                         "longitude axes")
+        raise InputError(
+            f"{source}: a grid over {grid.dims}: wxops grid needs 1-D latitude and longitude axes"
+        )
     times = localize(source, _utc_index(ds.indexes[tname]), tz).as_unit("ns").rename("time")
     if times.size < 2:
         raise InputError(f"{source}: fewer than two time steps")
@@ -201,20 +239,40 @@ def open_grid(paths: Sequence[str | Path], *, name: str = "grid", chunks: tuple[
     lons = np.asarray(grid.lons[0, :], dtype=float)
     nvars = len(grid.arrays)
     cy, cx = chunks or default_chunks(times.size, nvars, grid.shape)
-    raw = {c: a.data.rechunk({0: -1, 1: cy, 2: cx}) if hasattr(a.data, "rechunk")
-           else _as_dask(a.values).rechunk({0: -1, 1: cy, 2: cx}) for c, a in grid.arrays.items()}
+    raw = {
+        c: a.data.rechunk({0: -1, 1: cy, 2: cx})
+        if hasattr(a.data, "rechunk")
+        else _as_dask(a.values).rechunk({0: -1, 1: cy, 2: cx})
+        for c, a in grid.arrays.items()
+    }
     variables = [v for v in CANONICAL if v in grid.info()]
     conv = Converter(source, grid.res, dict(grid.units))
-    return GridSource(name, raw, conv, times, lats, lons, variables,
-                      {"source_variables": grid.info(), "files": [str(p) for p in paths]})
+    return GridSource(
+        name,
+        raw,
+        conv,
+        times,
+        lats,
+        lons,
+        variables,
+        {"source_variables": grid.info(), "files": [str(p) for p in paths]},
+    )
+
 
 def _as_dask(values: np.ndarray):
     import dask.array as da
 
     return da.from_array(values)
 
-def point_frame(times: pd.DatetimeIndex, data: dict[str, np.ndarray], *, step: pd.Timedelta,
-                source: str, attrs: dict[str, Any]) -> pd.DataFrame | None:
+
+def point_frame(
+    times: pd.DatetimeIndex,
+    data: dict[str, np.ndarray],
+    *,
+    step: pd.Timedelta,
+    source: str,
+    attrs: dict[str, Any],
+) -> pd.DataFrame | None:
     """One point's canonical series, as ``Store.series`` returns a site ingested from it.
 
     ``data``: canonical variable -> values along ``times``. Variables without
@@ -232,13 +290,23 @@ def point_frame(times: pd.DatetimeIndex, data: dict[str, np.ndarray], *, step: p
     if len(frame) > 1:
         frame = regularize(frame, step)
     frame.attrs = dict(attrs) | {
-        "step_h": step_hours(step), "start": frame.index[0], "end": frame.index[-1],
-        "units": {str(v): VARIABLES[str(v)].units for v in frame.columns}}
+        "step_h": step_hours(step),
+        "start": frame.index[0],
+        "end": frame.index[-1],
+        "units": {str(v): VARIABLES[str(v)].units for v in frame.columns},
+    }
     return frame
 
-def synthetic_grid(base: pd.DataFrame, shape: tuple[int, int], *, seed: int = 1,
-                   chunks: tuple[int, int] | None = None, scale: tuple[float, float] = (0.7, 1.3),
-                   name: str = "synthetic") -> GridSource:
+
+def synthetic_grid(
+    base: pd.DataFrame,
+    shape: tuple[int, int],
+    *,
+    seed: int = 1,
+    chunks: tuple[int, int] | None = None,
+    scale: tuple[float, float] = (0.7, 1.3),
+    name: str = "synthetic",
+) -> GridSource:
     """A lazily generated grid from one real series, with seeded variation between points.
 
     Point ``p`` holds ``a_p * x(t + s_p)`` for every variable that scales
@@ -261,20 +329,37 @@ def synthetic_grid(base: pd.DataFrame, shape: tuple[int, int], *, seed: int = 1,
     for v in base.columns:
         x = base[v].to_numpy(dtype=np.float64)
         scales = VARIABLES[str(v)].units in ("m", "m s-1")
-        raw[str(v)] = da.map_blocks(_synthetic_block, x=x, a=a, s=s, scales=scales,
-                                    chunks=((nt,), _split(ny, cy), _split(nx, cx)), dtype=np.float64,
-                                    name=f"synthetic-{v}-{seed}")
+        raw[str(v)] = da.map_blocks(
+            _synthetic_block,
+            x=x,
+            a=a,
+            s=s,
+            scales=scales,
+            chunks=((nt,), _split(ny, cy), _split(nx, cx)),
+            dtype=np.float64,
+            name=f"synthetic-{v}-{seed}",
+        )
     lats = np.linspace(50.0, 60.0, ny)
     lons = np.linspace(0.0, 10.0, nx)
-    return GridSource(name, raw, Converter(name), pd.DatetimeIndex(base.index).rename("time"), lats,
-                      lons, [str(v) for v in base.columns],
-                      {"synthetic": f"seed {seed}, scale {scale}, shift 0-364 d"})
+    return GridSource(
+        name,
+        raw,
+        Converter(name),
+        pd.DatetimeIndex(base.index).rename("time"),
+        lats,
+        lons,
+        [str(v) for v in base.columns],
+        {"synthetic": f"seed {seed}, scale {scale}, shift 0-364 d"},
+    )
+
 
 def _split(n: int, c: int) -> tuple[int, ...]:
     return tuple(min(c, n - i) for i in range(0, n, c))
 
-def _synthetic_block(x: np.ndarray, a: np.ndarray, s: np.ndarray, scales: bool,
-                     block_info: dict | None = None) -> np.ndarray:
+
+def _synthetic_block(
+    x: np.ndarray, a: np.ndarray, s: np.ndarray, scales: bool, block_info: dict | None = None
+) -> np.ndarray:
     (_, _), (y0, y1), (x0, x1) = block_info[None]["array-location"]
     idx = (np.arange(x.size)[:, None, None] + s[None, y0:y1, x0:x1]) % x.size
     out = x[idx]
