@@ -321,7 +321,11 @@ def netcdf_cases(tmp: Path) -> list[Case]:
             "nc-gzipped", "t.txt", gzip.compress(NC), r"gzip-compressed NetCDF: decompress it first"
         ),
         Case(
-            "nc-far-point", "g.nc", NC, r"latitude 95 out of range", ["--lat", "95", "--lon", "0"]
+            "nc-far-point",
+            "g.nc",
+            NC,
+            r"--lat: '95' must be a number in \[-90, 90\] deg",
+            ["--lat", "95", "--lon", "0"],
         ),
     ]
     for cal in ("360_day", "julian", "all_leap", "366_day"):
@@ -432,11 +436,11 @@ def option_cases() -> list[Case]:
         (["--tz", "+05:75"], r"time zone offset '\+05:75' out of range"),
         (["--tz", "Mars/Olympus"], r"unknown time zone 'Mars/Olympus'"),
         (["--tz", "../../etc/passwd"], r"unknown time zone \(e\.g\."),
-        (["--lat", "1000", "--lon", "0"], r"^latitude 1000 out of range \(-90 .. 90\)"),
+        (["--lat", "1000", "--lon", "0"], r"^--lat: '1000' must be a number in \[-90, 90\] deg"),
         (["--lat", "0", "--lon", "500"], r"^--lon: '500' must be a number in \[-180, 360\] deg"),
-        (["--lat", "nan", "--lon", "0"], r"^latitude nan out of range"),
-        (["--depth", "-5"], r"^water depth -5 out of range"),
-        (["--depth", "inf"], r"^water depth inf out of range"),
+        (["--lat", "nan", "--lon", "0"], r"^--lat: 'nan' is not a finite number"),
+        (["--depth", "-5"], r"^--depth: '-5' must be a positive number in \(0, 12000\] m"),
+        (["--depth", "inf"], r"^--depth: 'inf' is not a finite number"),
         (["--site", ""], r"^site name is empty"),
         (["--site", "   "], r"^site name is empty"),
         (["--site", " x"], r"^site name ' x' is not usable"),
@@ -445,7 +449,7 @@ def option_cases() -> list[Case]:
         (["--dataset", ""], r"^dataset name is empty"),
         (
             ["--issued", "garbage", "--kind", "forecast"],
-            r"--issued 'garbage': not an ISO 8601 time",
+            r"--issued: must be an ISO 8601 time such as 2020-01-31 .*\(got 'garbage'\)",
         ),
         (["--kind", "forecast"], r"a forecast needs its issue time"),
         (["--map", "hs=nope"], r"--map hs=nope: no such column"),
