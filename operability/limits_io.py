@@ -37,12 +37,14 @@ from __future__ import annotations
 import csv
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
+from pydantic import AfterValidator, BeforeValidator
 
 from wxops.weather.errors import ConfigError
-from wxops.weather.tomlfile import read_toml
+from wxops.weather.tomlfile import read_text, read_toml
+from wxops.weather.validation import FiniteFloat, Problems, Schema, show, validate
 
 __all__ = [
     "validate_arrays",
@@ -55,68 +57,139 @@ __all__ = [
     "format_csv",
 ]
 
+WHAT = "limit table"  # the file kind in "N problems in limit table FILE:"
 PERIOD_COLUMNS = {"tz": "tz", "tz_s": "tz", "tp": "tp", "tp_s": "tp"}
 HS_COLUMNS = ("hs_max", "hs_max_m", "hsmax")
 DIRECTION_COLUMNS = ("direction_deg", "direction", "dir", "rel_dir_deg", "dir_deg")
 _KNOWN_OTHER_PERIODS = ("t1", "tm01", "tm02", "t02", "te", "tm", "period", "t", "tpeak", "t_s")
 _META_KEYS = ("name", "extrapolate", "direction_method", "symmetric")
+_TRUE, _FALSE = ("true", "yes", "1"), ("false", "no", "0")
 
 
-def _bool(value: Any, where: str, problems: list[str]) -> bool:
+def _flag(value: Any) -> Any:
+    """``true``/``yes``/``1`` and ``false``/``no``/``0`` (CSV metadata and TOML alike)."""
     if isinstance(value, bool):
         return value
     s = str(value).strip().lower()
-    if s in ("true", "yes", "1"):
+    if s in _TRUE:
         return True
-    if s in ("false", "no", "0"):
+    if s in _FALSE:
         return False
-    problems.append(f"{where}: expected true/false, got {value!r}")
-    return False
+    raise ValueError(f"expected true/false (got {show(value)})")
+
+
+def _period(value: str) -> str:
+    if value not in ("tz", "tp"):
+        raise ValueError(f"unknown period {show(value)} (use 'tz' or 'tp')")
+    return value
+
+
+Flag = Annotated[bool, BeforeValidator(_flag)]
+
+
+class TomlLimitTable(Schema):
+    """A TOML limit table (a file, or an inline ``limit`` mapping); see the module docstring.
+
+    The period list may be given under ``periods_s`` or the period's own name (``tz = [...]``),
+    Hs_max under ``hs_max_m`` or ``hs_max``; which one is present is checked in
+    :func:`table_from_mapping`. Hs_max may be 2-D (per direction), so its values are checked
+    there too, with their index in the dotted path.
+    """
+
+    name: str | None = None
+    description: str | None = None
+    file: str | None = None
+    period: Annotated[str, AfterValidator(_period)] | None = None
+    periods_s: list[FiniteFloat] | None = None
+    tz: list[FiniteFloat] | None = None
+    tp: list[FiniteFloat] | None = None
+    tz_s: list[FiniteFloat] | None = None
+    tp_s: list[FiniteFloat] | None = None
+    hs_max_m: list[Any] | None = None
+    hs_max: list[Any] | None = None
+    directions_deg: list[FiniteFloat] | None = None
+    extrapolate: Flag = False
+    symmetric: Flag = False
+    direction_method: Literal["nearest", "interpolate"] = "nearest"
+
+
+def _join(prefix: str, key: str) -> str:
+    return f"{prefix}.{key}" if prefix else key
+
+
+def _check_arrays(
+    probs: Problems,
+    prefix: str,
+    pvar: Any,
+    p: np.ndarray,
+    h: np.ndarray,
+    d: np.ndarray | None,
+    method: Any,
+    pkey: str = "periods_s",
+    hkey: str = "hs_max_m",
+) -> None:
+    """Every value check of a limit table, added to ``probs`` (shared by TOML and the constructor)."""
+    if pvar not in ("tz", "tp"):
+        probs.add(_join(prefix, "period"), f"must be 'tz' or 'tp' (got {show(pvar)})")
+    if p.ndim != 1 or p.size == 0:
+        probs.add(_join(prefix, pkey), "must be a non-empty list of periods [s]")
+    else:
+        if np.any(~np.isfinite(p)) or np.any(p <= 0):
+            probs.add(_join(prefix, pkey), "periods must be finite and > 0 s")
+        if p.size > 1 and np.any(np.diff(p) <= 0):
+            probs.add(
+                _join(prefix, pkey), f"periods must be strictly increasing (got {show(p.tolist())})"
+            )
+    if d is not None:
+        if np.any(~np.isfinite(d)) or np.any((d < 0) | (d >= 360)):
+            probs.add(_join(prefix, "directions_deg"), "directions must be in [0, 360) deg")
+        if d.size > 1 and np.any(np.diff(d) <= 0):
+            probs.add(
+                _join(prefix, "directions_deg"),
+                f"directions must be strictly increasing (got {show(d.tolist())})",
+            )
+        expect: tuple[int, ...] = (d.size, p.size)
+    else:
+        expect = (p.size,)
+    if h.shape != expect:
+        probs.add(_join(prefix, hkey), f"has shape {h.shape}, expected {expect}")
+    elif np.any(np.isnan(h)):
+        probs.add(_join(prefix, hkey), "has missing values")
+    elif np.any(np.isinf(h)):  # inf would silently mean "no limit": say so instead
+        probs.add(
+            _join(prefix, hkey),
+            "must be finite (an infinite Hs_max would mean no limit; leave the period out)",
+        )
+    elif np.any(h < 0):
+        probs.add(
+            _join(prefix, hkey), f"values must be numbers >= 0 m (got {show(h[h < 0].tolist())})"
+        )
+    if method not in ("nearest", "interpolate"):
+        probs.add(
+            _join(prefix, "direction_method"),
+            f"must be 'nearest' or 'interpolate' (got {show(method)})",
+        )
 
 
 def validate_arrays(t: Any) -> None:
     """Check a :class:`~wxops.operability.limits.LimitTable`'s arrays (called by its constructor)."""
-    where = t.source or f"limit table {t.name!r}"
-    problems: list[str] = []
-    if t.period_variable not in ("tz", "tp"):
-        problems.append(f"period variable must be 'tz' or 'tp', got {t.period_variable!r}")
+    probs = Problems(WHAT, t.source or repr(t.name))
     p = np.asarray(t.periods_s, dtype=float)
     h = np.asarray(t.hs_max_m, dtype=float)
     object.__setattr__(t, "periods_s", p)
     object.__setattr__(t, "hs_max_m", h)
-    if p.ndim != 1 or p.size == 0:
-        problems.append("periods must be a non-empty list")
-    else:
-        if np.any(~np.isfinite(p)) or np.any(p <= 0):
-            problems.append("periods must be finite and > 0 s")
-        if p.size > 1 and np.any(np.diff(p) <= 0):
-            problems.append(f"periods must be strictly increasing, got {p.tolist()}")
+    d = None
     if t.directions_deg is not None:
         d = np.asarray(t.directions_deg, dtype=float).ravel()
         object.__setattr__(t, "directions_deg", d)
-        if np.any(~np.isfinite(d)) or np.any((d < 0) | (d >= 360)):
-            problems.append("directions must be in [0, 360) deg")
-        if d.size > 1 and np.any(np.diff(d) <= 0):
-            problems.append(f"directions must be strictly increasing, got {d.tolist()}")
-        expect = (d.size, p.size)
-    else:
-        expect = (p.size,)
-    if h.shape != expect:
-        problems.append(f"hs_max has shape {h.shape}, expected {expect}")
-    elif np.any(np.isnan(h)):
-        problems.append("hs_max has missing values")
-    elif np.any(np.isinf(h)):  # inf would silently mean "no limit": say so instead
-        problems.append(
-            "hs_max must be finite (an infinite Hs_max would mean no limit; leave the period out)"
-        )
-    elif np.any(h < 0):
-        problems.append(f"hs_max must be >= 0 m, got {h[h < 0].tolist()}")
-    if t.direction_method not in ("nearest", "interpolate"):
-        problems.append(
-            f"direction_method must be 'nearest' or 'interpolate', got {t.direction_method!r}"
-        )
-    if problems:
-        raise ConfigError(f"{where}: invalid limit table: " + "; ".join(problems))
+    _check_arrays(probs, "", t.period_variable, p, h, d, t.direction_method)
+    probs.raise_if_any()
+
+
+def _line_order(problem: str) -> int:
+    """Sort key of a CSV problem: its line number (problems without one go last)."""
+    head = problem.split(",", 1)[0].split(":", 1)[0]
+    return int(head[5:]) if head.startswith("line ") and head[5:].isdigit() else 1 << 30
 
 
 def _num(text: str) -> float | None:
@@ -134,14 +207,17 @@ def read_csv_table(
 
     ``value_columns`` names the accepted value column (default ``hs_max``);
     :mod:`wxops.operability.response` reads response-per-unit-Hs tables with it.
+
+    Raises
+    ------
+    ConfigError : "N problems in limit table FILE:" then one ``line N, column: message`` per
+        problem, all at once; or one line naming the file when it is not UTF-8 text.
     """
     from wxops.operability.limits import LimitTable
 
     path = Path(path)
-    try:
-        lines = path.read_text(encoding="utf-8-sig").splitlines()
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read limit table: {exc}") from exc
+    lines = read_text(path, WHAT, encoding="utf-8-sig").splitlines()
+    probs = Problems(WHAT, path)
     meta: dict[str, str] = {}
     rows: list[tuple[int, list[str]]] = []
     for lineno, line in enumerate(lines, start=1):
@@ -159,10 +235,11 @@ def read_csv_table(
             continue
         rows.append((lineno, next(csv.reader([line]))))
     if not rows:
-        raise ConfigError(f"{path}: empty limit table (no header)")
+        probs.add("", "empty limit table (no header)")
+        probs.raise_if_any()
     header_line, header = rows[0]
     cols = [c.strip().lower() for c in header]
-    problems: list[str] = []
+    shown_cols = show(cols, 80)
     pcols = [c for c in cols if c in PERIOD_COLUMNS]
     if len(pcols) != 1:
         others = [c for c in cols if c in _KNOWN_OTHER_PERIODS]
@@ -172,10 +249,11 @@ def read_csv_table(
             what = f"several period columns {pcols}"
         else:
             what = "no period column"
-        raise ConfigError(
-            f"{path}, line {header_line}: {what}: the table needs exactly one of "
-            f"'tz' or 'tp' [s] (columns: {cols})"
+        probs.add(
+            f"line {header_line}",
+            f"{what}: the table needs exactly one of 'tz' or 'tp' [s] (columns: {shown_cols})",
         )
+        probs.raise_if_any()
     pcol = pcols[0]
     pvar = PERIOD_COLUMNS[pcol]
     ip = cols.index(pcol)
@@ -183,18 +261,17 @@ def read_csv_table(
     dcol = next((c for c in cols if c in DIRECTION_COLUMNS), None)
     wide = [c for c in cols if c != pcol and _num(c) is not None]
     if hcol is None and not wide:
-        raise ConfigError(
-            f"{path}, line {header_line}: no {value_columns[0]!r} column (columns: {cols})"
-        )
+        probs.add(f"line {header_line}", f"no {value_columns[0]!r} column (columns: {shown_cols})")
+        probs.raise_if_any()
     data: dict[float, list[tuple[int, float, float]]] = {}
     for lineno, rec in rows[1:]:
         rec = [r.strip() for r in rec]
         if len(rec) != len(cols):
-            problems.append(f"line {lineno}: {len(rec)} fields, header has {len(cols)}")
+            probs.add(f"line {lineno}", f"{len(rec)} fields, header has {len(cols)}")
             continue
         per = _num(rec[ip])
         if per is None or not np.isfinite(per):
-            problems.append(f"line {lineno}: {pcol} {rec[ip]!r} is not a number")
+            probs.add(f"line {lineno}, {pcol}", f"{show(rec[ip])} is not a finite number")
             continue
         if hcol is not None:
             dirs = [(_num(rec[cols.index(dcol)]) if dcol else None, rec[cols.index(hcol)], hcol)]
@@ -202,14 +279,19 @@ def read_csv_table(
             dirs = [(float(c), rec[cols.index(c)], c) for c in wide]
         for d, htext, hname in dirs:
             if dcol and d is None:
-                problems.append(f"line {lineno}: {dcol} {rec[cols.index(dcol)]!r} is not a number")
+                probs.add(
+                    f"line {lineno}, {dcol}", f"{show(rec[cols.index(dcol)])} is not a number"
+                )
                 continue
             hv = _num(htext)
             if htext == "" or hv is None or np.isnan(hv):
-                problems.append(f"line {lineno}: {hname} is missing or not a number ({htext!r})")
+                probs.add(f"line {lineno}, {hname}", f"missing or not a number (got {show(htext)})")
+                continue
+            if np.isinf(hv):  # inf would silently mean "no limit"
+                probs.add(f"line {lineno}, {hname}", f"must be a finite number (got {hv})")
                 continue
             if hv < 0:
-                problems.append(f"line {lineno}: {hname} = {hv:g} is negative")
+                probs.add(f"line {lineno}, {hname}", f"{hv:g} is negative")
                 continue
             key = -1.0 if d is None else d
             data.setdefault(key, []).append((lineno, per, hv))
@@ -217,31 +299,41 @@ def read_csv_table(
     periods_ref: list[float] | None = None
     for key in sorted(data):
         recs = data[key]
-        per = [r[1] for r in recs]
+        pers = [r[1] for r in recs]
         for a, b in zip(recs[:-1], recs[1:]):
             if b[1] <= a[1]:
-                problems.append(
-                    f"line {b[0]}: {pcol} {b[1]:g} does not increase (previous {a[1]:g}"
+                probs.add(
+                    f"line {b[0]}, {pcol}",
+                    f"{b[1]:g} does not increase (previous {a[1]:g}"
                     f"{'' if key < 0 else f', direction {key:g}'}); periods must be "
-                    "strictly increasing"
+                    "strictly increasing",
                 )
         if periods_ref is None:
-            periods_ref = per
-        elif per != periods_ref:
-            problems.append(
-                f"direction {key:g} lists periods {per}, direction {directions[0]:g} "
-                f"lists {periods_ref}: every direction needs the same periods"
+            periods_ref = pers
+        elif directions is not None and pers != periods_ref:
+            probs.add(
+                f"direction {key:g}",
+                f"lists periods {show(pers, 60)}, direction "
+                f"{directions[0]:g} lists {show(periods_ref, 60)}: every direction needs "
+                "the same periods",
             )
     if directions is not None:
         bad = [d for d in directions if not 0 <= d < 360]
         if bad:
-            problems.append(f"directions {bad} outside [0, 360) deg")
-    if not data and not problems:
-        problems.append("no data rows")
-    extrapolate = _bool(meta.get("extrapolate", False), "extrapolate", problems)
-    symmetric = _bool(meta.get("symmetric", False), "symmetric", problems)
-    if problems:
-        raise ConfigError(f"{path}: invalid limit table: " + "; ".join(problems))
+            probs.add(dcol or "directions", f"directions {show(bad)} outside [0, 360) deg")
+    if not data and not probs:
+        probs.add("", "no data rows")
+    flags: dict[str, bool] = {}
+    for flag in ("extrapolate", "symmetric"):
+        try:
+            flags[flag] = _flag(meta.get(flag, "false"))
+        except ValueError as exc:
+            probs.add(f"# {flag}", str(exc))
+    method = meta.get("direction_method", "nearest")
+    if method not in ("nearest", "interpolate"):
+        probs.add("# direction_method", f"must be 'nearest' or 'interpolate' (got {show(method)})")
+    probs.items.sort(key=_line_order)  # read top to bottom, whichever check found them
+    probs.raise_if_any()
     hs = np.array([[r[2] for r in data[k]] for k in sorted(data)])
     return LimitTable(
         name=name or meta.get("name") or path.stem,
@@ -249,9 +341,9 @@ def read_csv_table(
         periods_s=np.array(periods_ref),
         hs_max_m=hs if directions is not None else hs[0],
         directions_deg=None if directions is None else np.array(directions, dtype=float),
-        extrapolate=extrapolate,
-        symmetric=symmetric,
-        direction_method=meta.get("direction_method", "nearest"),
+        extrapolate=flags["extrapolate"],
+        symmetric=flags["symmetric"],
+        direction_method=method,
         source=str(path),
     )
 
@@ -259,13 +351,38 @@ def read_csv_table(
 def read_toml_table(
     source: str | Path | Mapping[str, Any], *, name: str | None = None, where: str | None = None
 ):
-    """Parse a TOML limiting-Hs table from a file, or from an already-parsed mapping."""
+    """Parse a TOML limiting-Hs table from a file, or from an already-parsed mapping.
+
+    For a mapping, ``where`` is its dotted place in the file that holds it and prefixes every
+    problem's path (``network.activity.limit.period``); for a file, paths start at its top
+    (``limit.period`` when the table sits under ``[limit]``).
+    """
     if isinstance(source, Mapping):
-        return table_from_mapping(source, where=where or "limit table", name=name)
+        return table_from_mapping(source, where=where or "(inline)", name=name, prefix=where or "")
     path = Path(source)
-    doc = read_toml(path, "limit table")
-    body = doc.get("limit", doc) if isinstance(doc.get("limit"), Mapping) else doc
-    return table_from_mapping(body, where=str(path), name=name or path.stem, base_dir=path.parent)
+    doc = read_toml(path, WHAT)
+    nested = isinstance(doc.get("limit"), Mapping)
+    body = doc["limit"] if nested else doc
+    return table_from_mapping(
+        body,
+        where=str(path),
+        name=name or path.stem,
+        base_dir=path.parent,
+        prefix="limit" if nested else "",
+    )
+
+
+def _hs_problems(probs: Problems, path: str, values: list[Any]) -> None:
+    """Element checks of a 1-D or 2-D Hs_max list, each with its index in the path."""
+    for i, v in enumerate(values):
+        if isinstance(v, list):
+            _hs_problems(probs, f"{path}[{i}]", v)
+        elif isinstance(v, bool) or not isinstance(v, (int, float)):
+            probs.add(f"{path}[{i}]", f"must be a number (got {show(v)})")
+        elif not np.isfinite(v):  # inf would silently mean "no limit"
+            probs.add(f"{path}[{i}]", f"must be a finite number (got {v})")
+        elif v < 0:
+            probs.add(f"{path}[{i}]", f"values must be numbers >= 0 m (got {v:g})")
 
 
 def table_from_mapping(
@@ -274,86 +391,85 @@ def table_from_mapping(
     where: str = "limit table",
     name: str | None = None,
     base_dir: Path | None = None,
+    prefix: str | None = None,
 ):
-    """Build a table from a mapping; ``where`` prefixes messages (file or dotted path)."""
+    """Build a table from a mapping, listing every problem at once.
+
+    Parameters
+    ----------
+    where : the file (or label) for the summary line "N problems in limit table WHERE:".
+    prefix : dotted path of the mapping, prepended to each problem's path (default ``where``).
+    """
     from wxops.operability.limits import LimitTable
 
+    pre = where if prefix is None else prefix
     if "file" in m:
         f = Path(str(m["file"]))
         if base_dir is not None and not f.is_absolute():
             f = base_dir / f
         if not f.is_file():
-            raise ConfigError(f"{where}.file: limit table file {f} not found")
+            raise ConfigError(
+                f"{_join(pre, 'file')}: limit table file {show(str(f), 200)} not found"
+            )
         t = (
             read_csv_table(f, name=m.get("name") or name)
             if f.suffix.lower() != ".toml"
             else read_toml_table(f, name=m.get("name") or name)
         )
         return t
-    problems: list[str] = []
-    pvar = m.get("period")
-    pkey = (
-        "periods_s"
-        if "periods_s" in m
-        else next((k for k in ("tz", "tp", "tz_s", "tp_s") if k in m), None)
+    probs = Problems(WHAT, where)
+    spec = validate(
+        TomlLimitTable,
+        dict(m),
+        what=WHAT,
+        where=where,
+        problems=probs,
+        prefix=tuple(p for p in pre.split(".") if p),
     )
+    keys = [k for k in ("periods_s", "tz", "tp", "tz_s", "tp_s") if k in m]
+    pkey = keys[0] if keys else None
+    pvar = m.get("period")
     if pvar is None and pkey in PERIOD_COLUMNS:
         pvar = PERIOD_COLUMNS[pkey]
     if pvar is None:
-        problems.append(f"{where}.period: missing ('tz' or 'tp')")
-    elif pvar not in ("tz", "tp"):
-        problems.append(f"{where}.period: unknown period {pvar!r} (use 'tz' or 'tp')")
+        probs.add(_join(pre, "period"), "missing ('tz' or 'tp')")
     if pkey is None:
-        problems.append(f"{where}.periods_s: missing")
+        probs.add(_join(pre, "periods_s"), "missing")
     hkey = next((k for k in ("hs_max_m", "hs_max") if k in m), None)
     if hkey is None:
-        problems.append(f"{where}.hs_max_m: missing")
-    unknown = set(m) - {
-        "name",
-        "period",
-        "periods_s",
-        "tz",
-        "tp",
-        "tz_s",
-        "tp_s",
-        "hs_max_m",
-        "hs_max",
-        "directions_deg",
-        "extrapolate",
-        "direction_method",
-        "symmetric",
-        "description",
-    }
-    for k in sorted(unknown):
-        problems.append(f"{where}.{k}: unknown key")
-    extrapolate = _bool(m.get("extrapolate", False), f"{where}.extrapolate", problems)
-    symmetric = _bool(m.get("symmetric", False), f"{where}.symmetric", problems)
-    arrays = {}
-    for key in (pkey, hkey, "directions_deg"):
-        if key is None or key not in m:
-            continue
-        try:
-            arrays[key] = np.asarray(m[key], dtype=float)
-        except (TypeError, ValueError):
-            problems.append(f"{where}.{key}: not a list of numbers ({m[key]!r})")
-    if problems:
+        probs.add(_join(pre, "hs_max_m"), "missing")
+    elif isinstance(m[hkey], list):
+        _hs_problems(probs, _join(pre, hkey), m[hkey])
+    if spec is None or probs:
         # the value checks LimitTable would make, so that every problem is listed at once
-        per = arrays.get(pkey) if pkey is not None else None
-        if per is not None and per.ndim == 1 and per.size > 1 and np.any(np.diff(per) <= 0):
-            problems.append(f"{where}.{pkey}: periods must be strictly increasing")
-        hs = arrays.get(hkey) if hkey is not None else None
-        if hs is not None and (np.any(~np.isfinite(hs)) or np.any(hs < 0)):
-            problems.append(f"{where}.{hkey}: values must be numbers >= 0 m")
-        raise ConfigError("; ".join(problems))
+        try:
+            per = np.asarray(m[pkey], dtype=float) if pkey is not None else None
+        except (TypeError, ValueError):
+            per = None
+        if (
+            pkey is not None
+            and per is not None
+            and per.ndim == 1
+            and per.size > 1
+            and np.any(np.diff(per) <= 0)
+        ):
+            probs.add(_join(pre, pkey), "periods must be strictly increasing")
+        probs.raise_if_any()
+    assert spec is not None and pkey is not None and hkey is not None
+    p = np.asarray(m[pkey], dtype=float)
+    h = np.asarray(m[hkey], dtype=float)
+    d = None if spec.directions_deg is None else np.asarray(spec.directions_deg, dtype=float)
+    _check_arrays(probs, pre, pvar, p, h, d, spec.direction_method, pkey, hkey)
+    probs.raise_if_any()
     return LimitTable(
-        name=str(m.get("name") or name or "limit"),
+        name=str(spec.name or name or "limit"),
         period_variable=pvar,
-        periods_s=arrays[pkey],
-        hs_max_m=arrays[hkey],
-        directions_deg=arrays.get("directions_deg"),
-        extrapolate=extrapolate,
-        symmetric=symmetric,
-        direction_method=str(m.get("direction_method", "nearest")),
+        periods_s=p,
+        hs_max_m=h,
+        directions_deg=d,
+        extrapolate=spec.extrapolate,
+        symmetric=spec.symmetric,
+        direction_method=spec.direction_method,
         source=where,
     )
 

@@ -39,12 +39,20 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
+from pydantic import Field
 
-from wxops.weather.errors import ConfigError
 from wxops.weather.tomlfile import read_toml
+from wxops.weather.validation import (
+    FiniteFloat,
+    NonNegativeFloat,
+    PositiveFloat,
+    Problems,
+    Schema,
+    validate,
+)
 
 __all__ = ["Item", "Stage", "ObjectSpec", "load_object", "object_from_mapping"]
 
@@ -57,29 +65,6 @@ _ITEM_FIELDS = (
     "depth_m",
 )
 _STAGE_ITEM_FIELDS = ("added_mass_kg", "drag_area_m2", "drag_coefficient", "depth_m")
-_CRANE_FIELDS = ("tz_s", "motion_m", "velocity_mps", "acceleration_mps2")
-_TOP = {
-    "name",
-    "mass_kg",
-    "lowering_speed_mps",
-    "rho_kg_m3",
-    "kinematics",
-    "duration_min",
-    "tz_s",
-    "extrapolate",
-    "crane_tip",
-    "stages",
-    "description",
-}
-_STAGE = {
-    "name",
-    "volume_m3",
-    "slam_area_m2",
-    "slam_coefficient",
-    "waterline_area_m2",
-    "items",
-    *_STAGE_ITEM_FIELDS,
-}
 
 
 @dataclass(frozen=True)
@@ -122,161 +107,165 @@ class ObjectSpec:
     source: str = "object"
 
 
-class _Checker:
-    def __init__(self, where: str):
-        self.where = where
-        self.problems: list[str] = []
+# every physical input here is finite and >= 0 (NonNegativeFloat refuses inf and NaN)
 
-    def num(
-        self,
-        m: Mapping,
-        key: str,
-        path: str,
-        *,
-        required: bool = True,
-        default: float = 0.0,
-        positive: bool = False,
-    ) -> float:
-        if key not in m:
-            if required:
-                self.problems.append(f"{path}: missing")
-            return default
-        v = m[key]
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
-            self.problems.append(f"{path}: expected a number, got {v!r}")
-            return default
-        if v < 0 or (positive and v == 0):
-            self.problems.append(f"{path}: must be {'>' if positive else '>='} 0, got {v!r}")
-        return float(v)
 
-    def array(self, m: Mapping, key: str, path: str) -> np.ndarray:
-        if key not in m:
-            self.problems.append(f"{path}: missing")
-            return np.array([])
-        try:
-            a = np.asarray(m[key], dtype=float)
-        except (TypeError, ValueError):
-            self.problems.append(f"{path}: expected a list of numbers")
-            return np.array([])
-        if a.ndim != 1 or a.size == 0 or not np.all(np.isfinite(a)) or np.any(a < 0):
-            self.problems.append(f"{path}: expected a non-empty list of numbers >= 0")
-        return a
+class _ItemSchema(Schema):
+    name: str | None = None
+    mass_kg: NonNegativeFloat
+    added_mass_kg: NonNegativeFloat
+    volume_m3: NonNegativeFloat
+    drag_area_m2: NonNegativeFloat
+    drag_coefficient: NonNegativeFloat
+    depth_m: NonNegativeFloat
 
-    def unknown(self, m: Mapping, allowed: set[str], path: str) -> None:
-        for k in sorted(set(m) - allowed):
-            self.problems.append(f"{path + '.' if path else ''}{k}: unknown key")
+
+class _StageSchema(Schema):
+    name: str | None = None
+    volume_m3: NonNegativeFloat
+    slam_area_m2: NonNegativeFloat = 0.0
+    slam_coefficient: NonNegativeFloat | None = (
+        None  # required when slam_area_m2 > 0 (checked below)
+    )
+    waterline_area_m2: NonNegativeFloat = 0.0
+    items: Annotated[list[_ItemSchema], Field(min_length=1)] | None = None
+    # a stage without items is one item: these four are then required (checked below)
+    added_mass_kg: NonNegativeFloat | None = None
+    drag_area_m2: NonNegativeFloat | None = None
+    drag_coefficient: NonNegativeFloat | None = None
+    depth_m: NonNegativeFloat | None = None
+
+
+class _CraneTipSchema(Schema):
+    basis: Literal["characteristic", "significant"] = "characteristic"
+    tz_s: Annotated[list[NonNegativeFloat], Field(min_length=1)]
+    motion_m: Annotated[list[NonNegativeFloat], Field(min_length=1)]
+    velocity_mps: Annotated[list[NonNegativeFloat], Field(min_length=1)]
+    acceleration_mps2: Annotated[list[NonNegativeFloat], Field(min_length=1)]
+
+
+class ObjectSchema(Schema):
+    """The object TOML file (module docstring); cross-field rules are in :func:`object_from_mapping`."""
+
+    name: str | None = None
+    description: str | None = None
+    mass_kg: PositiveFloat
+    lowering_speed_mps: NonNegativeFloat
+    rho_kg_m3: PositiveFloat = 1025.0
+    kinematics: Literal["period", "period-independent"] = "period"
+    duration_min: PositiveFloat = 30.0
+    tz_s: list[FiniteFloat] | None = None
+    extrapolate: bool = False
+    crane_tip: _CraneTipSchema
+    stages: Annotated[list[_StageSchema], Field(min_length=1)]
+
+
+def _raw_requirements(doc: Mapping[str, Any], probs: Problems) -> None:
+    """Fields required by another field's value, checked on the raw mapping so that they are
+    listed together with the schema's problems even when other parts of the file are wrong."""
+    stages = doc.get("stages")
+    if not isinstance(stages, list):
+        return
+    for i, st in enumerate(stages):
+        if not isinstance(st, Mapping):
+            continue
+        area = st.get("slam_area_m2", 0.0)
+        if (
+            isinstance(area, (int, float))
+            and not isinstance(area, bool)
+            and area > 0
+            and "slam_coefficient" not in st
+        ):
+            probs.add(f"stages[{i}].slam_coefficient", "missing (required when slam_area_m2 > 0)")
+        if "items" not in st:
+            for f in _STAGE_ITEM_FIELDS:
+                if f not in st:
+                    probs.add(f"stages[{i}].{f}", "missing (required when the stage has no items)")
+
+
+def _model_requirements(spec: ObjectSchema, probs: Problems) -> None:
+    """Rules across validated fields (lengths, order, item masses)."""
+    ct = spec.crane_tip
+    if len({len(ct.tz_s), len(ct.motion_m), len(ct.velocity_mps), len(ct.acceleration_mps2)}) > 1:
+        probs.add(
+            "crane_tip", "tz_s, motion_m, velocity_mps and acceleration_mps2 need equal lengths"
+        )
+    if len(ct.tz_s) > 1 and np.any(np.diff(ct.tz_s) <= 0):
+        probs.add("crane_tip.tz_s", "must be strictly increasing")
+    for i, st in enumerate(spec.stages):
+        if st.items is not None:
+            total = sum(it.mass_kg for it in st.items)
+            if abs(total - spec.mass_kg) > 0.01 * spec.mass_kg:
+                probs.add(
+                    f"stages[{i}].items",
+                    f"item masses sum to {total:g} kg but mass_kg is "
+                    f"{spec.mass_kg:g} kg (the items make up the object)",
+                )
 
 
 def object_from_mapping(
     doc: Mapping[str, Any], *, where: str = "object", name: str | None = None
 ) -> ObjectSpec:
-    """Validate a parsed object description; one ConfigError lists every problem (dotted paths)."""
-    c = _Checker(where)
-    c.unknown(doc, _TOP, "")
-    mass = c.num(doc, "mass_kg", "mass_kg", positive=True)
-    vc = c.num(doc, "lowering_speed_mps", "lowering_speed_mps")
-    rho = c.num(doc, "rho_kg_m3", "rho_kg_m3", required=False, default=1025.0, positive=True)
-    duration = c.num(
-        doc, "duration_min", "duration_min", required=False, default=30.0, positive=True
-    )
-    kin = doc.get("kinematics", "period")
-    if kin not in ("period", "period-independent"):
-        c.problems.append(f"kinematics: 'period' or 'period-independent', got {kin!r}")
-    ct = doc.get("crane_tip")
-    arrays = {}
-    basis = "characteristic"
-    if not isinstance(ct, Mapping):
-        for f in _CRANE_FIELDS:
-            c.problems.append(f"crane_tip.{f}: missing")
-    else:
-        c.unknown(ct, {*_CRANE_FIELDS, "basis"}, "crane_tip")
-        basis = ct.get("basis", "characteristic")
-        if basis not in ("characteristic", "significant"):
-            c.problems.append(f"crane_tip.basis: 'characteristic' or 'significant', got {basis!r}")
-        for f in _CRANE_FIELDS:
-            arrays[f] = c.array(ct, f, f"crane_tip.{f}")
-        sizes = {a.size for a in arrays.values() if a.size}
-        if len(sizes) > 1:
-            c.problems.append(
-                "crane_tip: tz_s, motion_m, velocity_mps and acceleration_mps2 need equal lengths"
-            )
-        t = arrays["tz_s"]
-        if t.size > 1 and np.any(np.diff(t) <= 0):
-            c.problems.append("crane_tip.tz_s: must be strictly increasing")
-    stages_raw = doc.get("stages")
+    """Validate a parsed object description.
+
+    Raises
+    ------
+    ConfigError : "N problems in object description WHERE:" then one ``dotted.path: message``
+        per line, every problem at once.
+    """
+    probs = Problems("object description", where)
+    spec = validate(ObjectSchema, dict(doc), what="object description", where=where, problems=probs)
+    _raw_requirements(doc, probs)
+    if spec is not None:
+        _model_requirements(spec, probs)
+    probs.raise_if_any()
+    assert spec is not None
     stages: list[Stage] = []
-    if not isinstance(stages_raw, list) or not stages_raw:
-        c.problems.append("stages: missing (at least one [[stages]] table)")
-        stages_raw = []
-    for i, st in enumerate(stages_raw):
-        p = f"stages[{i}]"
-        if not isinstance(st, Mapping):
-            c.problems.append(f"{p}: expected a table")
-            continue
-        c.unknown(st, _STAGE, p)
-        vol = c.num(st, "volume_m3", f"{p}.volume_m3")
-        slam_a = c.num(st, "slam_area_m2", f"{p}.slam_area_m2", required=False)
-        slam_c = c.num(st, "slam_coefficient", f"{p}.slam_coefficient", required=slam_a > 0)
-        aw = c.num(st, "waterline_area_m2", f"{p}.waterline_area_m2", required=False)
-        items: list[Item] = []
-        raw_items = st.get("items")
-        if raw_items is None:
-            vals = {f: c.num(st, f, f"{p}.{f}") for f in _STAGE_ITEM_FIELDS}
-            items.append(
-                Item(name=str(st.get("name", f"stage {i}")), mass_kg=mass, volume_m3=vol, **vals)
-            )
-        elif not isinstance(raw_items, list) or not raw_items:
-            c.problems.append(f"{p}.items: expected at least one [[stages.items]] table")
-        else:
-            for j, it in enumerate(raw_items):
-                q = f"{p}.items[{j}]"
-                if not isinstance(it, Mapping):
-                    c.problems.append(f"{q}: expected a table")
-                    continue
-                c.unknown(it, {*_ITEM_FIELDS, "name"}, q)
-                vals = {f: c.num(it, f, f"{q}.{f}") for f in _ITEM_FIELDS}
-                items.append(Item(name=str(it.get("name", f"item {j}")), **vals))
-            total = sum(it.mass_kg for it in items)
-            if mass > 0 and items and abs(total - mass) > 0.01 * mass:
-                c.problems.append(
-                    f"{p}.items: item masses sum to {total:g} kg but mass_kg is {mass:g} kg "
-                    "(the items make up the object)"
+    for i, st in enumerate(spec.stages):
+        if st.items is None:
+            items = [
+                Item(
+                    name=str(st.name or f"stage {i}"),
+                    mass_kg=spec.mass_kg,
+                    volume_m3=st.volume_m3,
+                    **{f: float(getattr(st, f)) for f in _STAGE_ITEM_FIELDS},
                 )
+            ]
+        else:
+            items = [
+                Item(
+                    name=str(it.name or f"item {j}"),
+                    **{f: float(getattr(it, f)) for f in _ITEM_FIELDS},
+                )
+                for j, it in enumerate(st.items)
+            ]
         stages.append(
             Stage(
-                name=str(st.get("name", f"stage {i}")),
-                volume_m3=vol,
+                name=str(st.name or f"stage {i}"),
+                volume_m3=st.volume_m3,
                 items=tuple(items),
-                slam_area_m2=slam_a,
-                slam_coefficient=slam_c,
-                waterline_area_m2=aw,
+                slam_area_m2=st.slam_area_m2,
+                slam_coefficient=st.slam_coefficient or 0.0,
+                waterline_area_m2=st.waterline_area_m2,
             )
         )
-    tz = (
-        np.asarray(doc.get("tz_s", np.arange(3.0, 14.0)), dtype=float)
-        if "tz_s" in doc
-        else np.arange(3.0, 14.0)
-    )
-    extrapolate = doc.get("extrapolate", False)
-    if not isinstance(extrapolate, bool):
-        c.problems.append(f"extrapolate: expected true/false, got {extrapolate!r}")
-    if c.problems:
-        raise ConfigError(f"{where}: invalid object description: " + "; ".join(c.problems))
+    ct = spec.crane_tip
+    tz = np.arange(3.0, 14.0) if spec.tz_s is None else np.asarray(spec.tz_s, dtype=float)
     return ObjectSpec(
-        name=str(doc.get("name") or name or "object"),
-        mass_kg=mass,
-        lowering_speed_mps=vc,
-        crane_tz_s=arrays["tz_s"],
-        crane_motion=arrays["motion_m"],
-        crane_velocity=arrays["velocity_mps"],
-        crane_acceleration=arrays["acceleration_mps2"],
+        name=str(spec.name or name or "object"),
+        mass_kg=spec.mass_kg,
+        lowering_speed_mps=spec.lowering_speed_mps,
+        crane_tz_s=np.asarray(ct.tz_s, dtype=float),
+        crane_motion=np.asarray(ct.motion_m, dtype=float),
+        crane_velocity=np.asarray(ct.velocity_mps, dtype=float),
+        crane_acceleration=np.asarray(ct.acceleration_mps2, dtype=float),
         stages=tuple(stages),
-        crane_basis=basis,
-        rho_kg_m3=rho,
-        kinematics=kin,
-        duration_min=duration,
+        crane_basis=ct.basis,
+        rho_kg_m3=spec.rho_kg_m3,
+        kinematics=spec.kinematics,
+        duration_min=spec.duration_min,
         tz_s=tz,
-        extrapolate=bool(extrapolate),
+        extrapolate=spec.extrapolate,
         source=where,
     )
 

@@ -20,7 +20,13 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from wxops.reports.config import ReportConfig, load_config, parse_config, site_problems
+from wxops.reports.config import (
+    ReportConfig,
+    load_config,
+    parse_config,
+    report_problems,
+    site_problems,
+)
 from wxops.reports.model import Report, Section
 from wxops.reports.sections import SectionContext, builders
 from wxops.weather.errors import ConfigError, WxopsError
@@ -125,10 +131,7 @@ def build_report(
 
     cfg = _as_config(config, strict=not keep_going)
     if cfg.problems and not keep_going:
-        raise ConfigError(
-            "problems in the report config:\n  "
-            + "\n  ".join(m for ms in cfg.problems.values() for m in ms)
-        )
+        raise report_problems([m for ms in cfg.problems.values() for m in ms], cfg.source).error()
     series = store.series(site, kind=cfg.kind, dataset=cfg.dataset, start=cfg.start, end=cfg.end)
     info = site_info(store, site, kind=cfg.kind, dataset=cfg.dataset)
     ctx = SectionContext(

@@ -39,7 +39,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from wxops.weather.errors import ConfigError, WxopsError
+from wxops.weather.errors import WxopsError
+from wxops.weather.validation import Problems, show
 
 # SECTIONS and SECTION_KEYS are module attributes computed on first use (__getattr__)
 __all__ = [
@@ -136,15 +137,15 @@ def _check(kind: str, v: Any, where: str, base: Path | None, problems: list[str]
         return [_check(inner, x, f"{where}[{i}]", base, problems) for i, x in enumerate(v)]
     if kind == "str":
         if not isinstance(v, str):
-            problems.append(f"{where}: expected text, got {v!r}")
+            problems.append(f"{where}: expected text (got {show(v)})")
         return v
     if kind == "bool":
         if not isinstance(v, bool):
-            problems.append(f"{where}: expected true or false, got {v!r}")
+            problems.append(f"{where}: expected true or false (got {show(v)})")
         return v
     if kind == "path":
         if not isinstance(v, str):
-            problems.append(f"{where}: expected a file path, got {v!r}")
+            problems.append(f"{where}: expected a file path (got {show(v)})")
             return v
         p = Path(v) if base is None or Path(v).is_absolute() else base / v
         if not p.is_file():
@@ -154,7 +155,7 @@ def _check(kind: str, v: Any, where: str, base: Path | None, problems: list[str]
         (kind == "num") or (kind == "num>0" and v > 0) or (kind == "num>=0" and v >= 0)
     )
     if not ok:
-        problems.append(f"{where}: expected a number{kind[3:] and ' ' + kind[3:]}, got {v!r}")
+        problems.append(f"{where}: expected a number{kind[3:] and ' ' + kind[3:]} (got {show(v)})")
     return v
 
 
@@ -171,7 +172,8 @@ def _load_files(
             try:
                 loaded[str(p)] = loader(p)
             except WxopsError as exc:
-                problems.append(f"{name}.{key}[{i}]: {exc}")
+                # a nested file's own "N problems in ..." block, indented under this path
+                problems.append(f"{name}.{key}[{i}]: " + str(exc).replace("\n", "\n    "))
 
 
 def check_criteria(opts: dict[str, Any], problems: list[str]) -> None:
@@ -185,6 +187,18 @@ def check_criteria(opts: dict[str, Any], problems: list[str]) -> None:
                     parse_criterion(c)
                 except WxopsError as exc:
                     problems.append(f"persistence.{key}[{i}]: {exc}")
+
+
+def report_problems(messages: list[str], source: str | Path | None) -> Problems:
+    """The "N problems in report config FILE:" collector holding ``path: message`` lines.
+
+    Section checks (``SPEC.check``) append whole ``"name.key: message"`` strings to a list,
+    so the registry's interface stays a plain list; they are moved into :class:`Problems` here.
+    """
+    probs = Problems("report config", source)
+    for msg in messages:
+        probs.add("", msg)
+    return probs
 
 
 def _owner(problem: str) -> str:
@@ -214,14 +228,14 @@ def parse_config(
     order = top.get("sections") or present
     for i, s in enumerate(order or []):
         if s not in specs:
-            problems.append(f"sections[{i}]: unknown section {s!r} (known sections: {known})")
+            problems.append(f"sections[{i}]: unknown section {show(s)} (known sections: {known})")
     sections: list[SectionConfig] = []
     loaded: dict[str, Any] = {}
     for name in [s for s in (order or []) if s in specs]:
         sp = specs[name]
         raw = data.get(name, {})
         if not isinstance(raw, dict):
-            problems.append(f"{name}: expected a table of options ([{name}]), got {raw!r}")
+            problems.append(f"{name}: expected a table of options ([{name}]) (got {show(raw)})")
             continue
         opts: dict[str, Any] = {}
         for k, v in raw.items():
@@ -233,7 +247,7 @@ def parse_config(
             opts[k] = _check(sp.options[k][0], v, f"{name}.{k}", base, problems)
             choices = sp.choices.get(k)
             if choices and isinstance(v, str) and v not in choices:
-                problems.append(f"{name}.{k}: {v!r} is not one of {', '.join(choices)}")
+                problems.append(f"{name}.{k}: {show(v)} is not one of {', '.join(choices)}")
         for k, (_, default) in sp.options.items():
             opts.setdefault(k, default)
         for k, msg in sp.required.items():
@@ -247,10 +261,7 @@ def parse_config(
         problems.append(f"no sections configured: add at least one of {known}")
     unknown = [k for k in data if k not in specs and k not in _TOP_KEYS]
     if problems and (strict or not sections):
-        where = f"{source}: " if source else ""
-        raise ConfigError(
-            f"{where}{len(problems)} problem(s) in the report config:\n  " + "\n  ".join(problems)
-        )
+        raise report_problems(problems, source).error()
     by_section: dict[str, list[str]] = {}
     for msg in problems:
         by_section.setdefault(_owner(msg), []).append(msg)

@@ -190,9 +190,9 @@ def test_workable_matches_plain_loop(samples, hsmax):
 @pytest.mark.parametrize(
     "text,match",
     [
-        ("tz,hs_max\n4,1\n4,2\n", r"line 3: tz 4 does not increase"),
-        ("tz,hs_max\n4,1\n5,-1\n", r"line 3: hs_max = -1 is negative"),
-        ("tz,hs_max\n4,1\n5,\n", r"line 3: hs_max is missing"),
+        ("tz,hs_max\n4,1\n4,2\n", r"line 3, tz: 4 does not increase"),
+        ("tz,hs_max\n4,1\n5,-1\n", r"line 3, hs_max: -1 is negative"),
+        ("tz,hs_max\n4,1\n5,\n", r"line 3, hs_max: missing"),
         ("period,hs_max\n4,1\n", r"unknown period column 'period'"),
         ("tz,limit\n4,1\n", r"no 'hs_max' column"),
         ("tz,tp,hs_max\n4,5,1\n", r"several period columns"),
@@ -244,7 +244,7 @@ def test_toml_errors_dotted(tmp_path):
         "network.activity.limit.period: unknown period 't1'",
         "network.activity.limit.periods_s: missing",
         "network.activity.limit.hs_max_m: missing",
-        "network.activity.limit.bogus: unknown key",
+        "network.activity.limit.bogus: unknown field",
     ):
         assert part in msg
     with pytest.raises(ConfigError, match="strictly increasing"):
@@ -258,7 +258,7 @@ def test_toml_errors_dotted(tmp_path):
     for part in (
         "t.toml.period: unknown period 'tq'",
         "t.toml.periods_s: periods must be strictly increasing",
-        "t.toml.hs_max_m: values must be numbers >= 0 m",
+        "t.toml.hs_max_m[1]: values must be numbers >= 0 m",
     ):
         assert part in msg
     with pytest.raises(ConfigError, match="not found"):
@@ -271,3 +271,79 @@ def test_example_tables_load(repo_root):
     for f in files:
         t = load_limit_table(f)
         assert np.all(np.isfinite(t.hs_max_m)) and np.all(t.hs_max_m >= 0)
+
+
+# ------------------------------------------------- the one validation layer (issue 11)
+
+
+def test_csv_every_problem_in_common_form(tmp_path):
+    p = _write(tmp_path, "# extrapolate: maybe\ntz,hs_max\n4,1\n3,2\n5,inf\n6,x\n7\n")
+    with pytest.raises(ConfigError) as exc:
+        load_limit_table(p)
+    lines = str(exc.value).splitlines()
+    assert lines[0] == f"5 problems in limit table {p}:"
+    assert set(lines[1:]) == {
+        "  line 4, tz: 3 does not increase (previous 4); periods must be strictly increasing",
+        "  line 5, hs_max: must be a finite number (got inf)",
+        "  line 6, hs_max: missing or not a number (got 'x')",
+        "  line 7: 1 fields, header has 2",
+        "  # extrapolate: expected true/false (got 'maybe')",
+    }
+
+
+def test_toml_every_problem_dotted_and_inf_refused(tmp_path):
+    p = _write(
+        tmp_path,
+        '[limit]\nperiod = "tz"\ntz = [4, 5, inf]\nhs_max_m = [[1, inf], [2, -1]]\n'
+        'directions_deg = [0, 90]\nextrapolate = "perhaps"\ndirection_method = "near"\n'
+        "hs_mx = 1\n",
+        "bad.toml",
+    )
+    with pytest.raises(ConfigError) as exc:
+        load_limit_table(p)
+    lines = str(exc.value).splitlines()
+    assert lines[0] == f"6 problems in limit table {p}:"
+    body = "\n".join(lines[1:])
+    for part in (
+        "limit.tz[2]: must be a finite number (got inf)",
+        "limit.hs_max_m[0][1]: must be a finite number (got inf)",
+        "limit.hs_max_m[1][1]: values must be numbers >= 0 m (got -1)",
+        "limit.extrapolate: expected true/false (got 'perhaps')",
+        "limit.direction_method: Input should be 'nearest' or 'interpolate'",
+        "limit.hs_mx: unknown field (known: ",
+    ):
+        assert part in body
+
+
+@pytest.mark.parametrize("kind", ["toml", "csv"])
+def test_hs_max_inf_refused_everywhere(tmp_path, kind):
+    if kind == "toml":
+        p = _write(tmp_path, 'period = "tz"\nperiods_s = [4, 5]\nhs_max = [1, inf]\n', "t.toml")
+        where = "hs_max[1]: must be a finite number (got inf)"
+    else:
+        p = _write(tmp_path, "tz,hs_max\n4,1\n5,inf\n")
+        where = "line 3, hs_max: must be a finite number (got inf)"
+    with pytest.raises(ConfigError) as exc:
+        load_limit_table(p)
+    assert where in str(exc.value)
+    with pytest.raises(
+        ConfigError, match=r"1 problem in limit table 'x':\n  hs_max_m: must be finite"
+    ):
+        LimitTable("x", "tz", np.array([4.0, 5.0]), np.array([1.0, np.inf]))
+
+
+@pytest.mark.parametrize("suffix", ["csv", "toml"])
+@pytest.mark.parametrize("encoding,why", [("latin-1", "byte 0xea at offset"), ("utf-16", "UTF-16")])
+def test_non_utf8_limit_table_one_clear_error(tmp_path, suffix, encoding, why):
+    text = (
+        "# name: crête\ntz,hs_max\n4,1\n5,2\n"
+        if suffix == "csv"
+        else 'name = "crête"\nperiod = "tz"\nperiods_s = [4, 5]\nhs_max_m = [1, 2]\n'
+    )
+    p = tmp_path / f"t.{suffix}"
+    p.write_bytes(text.encode(encoding))
+    with pytest.raises(ConfigError) as exc:
+        load_limit_table(p)
+    msg = str(exc.value)
+    assert len(msg.splitlines()) == 1 and msg.startswith(f"{p}: cannot read the limit table")
+    assert why in msg and "save the file as UTF-8" in msg and "cr" not in msg.split(":", 1)[1]

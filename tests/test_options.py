@@ -162,9 +162,9 @@ def test_operation_file_periods_and_limit_tables_are_bounded(tmp_path):
         load_operation(op)
     csv = tmp_path / "lim.csv"
     csv.write_text("tz,hs_max\n4,1.5\n6,inf\n")
-    with pytest.raises(ConfigError, match="hs_max must be finite"):
+    with pytest.raises(ConfigError, match=r"line 3, hs_max: must be a finite number \(got inf\)"):
         load_limit_table(csv)
     toml = tmp_path / "lim.toml"
     toml.write_text('name = "x"\ntz_s = [4.0, 6.0]\nhs_max_m = [1.5, inf]\n')
-    with pytest.raises(ConfigError, match="hs_max must be finite"):
+    with pytest.raises(ConfigError, match=r"hs_max_m\[1\]: must be a finite number \(got inf\)"):
         load_limit_table(toml)

@@ -171,7 +171,7 @@ def test_config_problems_listed_at_once(vstore):
         "verify.truth_kind: 'guess' is not one of",
     ):
         assert part in msg, msg
-    assert "5 problem(s)" in msg
+    assert "5 problems in report config" in msg
 
 
 def test_unknown_truth_dataset_is_one_clear_error(vstore):

@@ -85,7 +85,7 @@ networks = ["missing_network.toml"]
         "gonogo.operations: missing",
     ]:
         assert part in msg, part
-    assert msg.count("\n  ") == 11 and "11 problem(s)" in msg  # one line per problem
+    assert msg.count("\n  ") == 11 and "11 problems in report config" in msg  # one line per problem
 
 
 def test_invalid_limit_table_and_network_named(tmp_path):
@@ -353,3 +353,24 @@ def test_unreadable_config_named(tmp_path):
         load_config(tmp_path / "r.toml")
     with pytest.raises(ConfigError, match="cannot read the report config"):
         load_config(tmp_path / "absent.toml")
+
+
+def test_common_form_every_problem_nested_and_inf(tmp_path):
+    """Issue 11: "N problems in report config FILE:", dotted paths, inf refused, a nested
+    limit table's own problems indented under the option that names it."""
+    from wxops.reports.config import load_config
+    from wxops.weather.errors import ConfigError
+
+    (tmp_path / "bad.csv").write_text("tz,hs_max\n5,1.0\n4,2\n6,inf\n")
+    (tmp_path / "r.toml").write_text(
+        'title = 3\n[scatter]\nlimits = ["bad.csv"]\n[persistence]\nthresholds_hs_m = [1.0, inf]\n'
+    )
+    with pytest.raises(ConfigError) as e:
+        load_config(tmp_path / "r.toml")
+    lines = str(e.value).splitlines()
+    assert lines[0] == f"3 problems in report config {tmp_path / 'r.toml'}:"
+    assert "  title: expected text (got 3)" in lines
+    assert "  persistence.thresholds_hs_m[1]: expected a number >0 (got inf)" in lines
+    assert f"  scatter.limits[0]: 2 problems in limit table {tmp_path / 'bad.csv'}:" in lines
+    assert "      line 4, hs_max: must be a finite number (got inf)" in lines
+    assert any(ln.startswith("      line 3, tz: 4 does not increase") for ln in lines)

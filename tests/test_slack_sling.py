@@ -157,7 +157,7 @@ def test_missing_fields_listed_at_once(tmp_path):
     for path in (
         "mass_kg: missing",
         "lowering_speed_mps: missing",
-        "lowering_speed: unknown key",
+        "lowering_speed: unknown field",
         "crane_tip.velocity_mps: missing",
         "crane_tip.acceleration_mps2: missing",
         "stages[0].slam_coefficient: missing",
@@ -177,3 +177,30 @@ def test_floating_object_and_short_crane_table():
         object_from_mapping({**DOC, "mass_kg": 30000.0})
     with pytest.raises(ConfigError, match="crane_tip.tz_s covers"):
         slack_sling_table(object_from_mapping(DOC), tz_s=np.array([2.0, 8.0]))
+
+
+def test_object_common_form_dotted_and_inf(tmp_path):
+    """Issue 11: one "N problems in object description FILE:" block, dotted paths, inf refused."""
+    p = tmp_path / "obj.toml"
+    p.write_text(
+        'mass_kg = inf\nlowering_speed_mps = -0.5\nkinematics = "fast"\n'
+        "[crane_tip]\ntz_s = [3, 5]\nmotion_m = [0.1, inf]\nvelocity_mps = [0.1, 0.2]\n"
+        "acceleration_mps2 = [0.1, 0.2]\n[[stages]]\nvolume_m3 = 1.0\nslam_area_m2 = 2.0\n"
+        "added_mass_kg = 1.0\ndrag_area_m2 = 1.0\ndrag_coefficient = 1.0\n"
+    )
+    with pytest.raises(ConfigError) as e:
+        load_object(p)
+    lines = str(e.value).splitlines()
+    assert lines[0] == f"6 problems in object description {p}:"
+    for part in (
+        "  mass_kg: must be a finite number (got inf)",
+        "  lowering_speed_mps: must be >= 0 (got -0.5)",
+        "  crane_tip.motion_m[1]: must be a finite number (got inf)",
+        "  stages[0].depth_m: missing (required when the stage has no items)",
+        "  stages[0].slam_coefficient: missing (required when slam_area_m2 > 0)",
+    ):
+        assert part in lines, (part, lines)
+    assert any(
+        ln.startswith("  kinematics: Input should be 'period' or 'period-independent'")
+        for ln in lines
+    )

@@ -198,6 +198,7 @@ def validate(
     what: str,
     where: str | Path | None,
     problems: Problems | None = None,
+    prefix: tuple[Any, ...] = (),
 ) -> M | None:
     """Validate parsed TOML ``data`` against ``model``.
 
@@ -208,6 +209,8 @@ def validate(
     what, where : for the message (``"network"``, the file path).
     problems : an existing collector; when given, errors are added to it and ``None`` is
         returned on failure (so cross-field checks can add theirs before raising once).
+    prefix : the dotted location of ``data`` inside its file (an inline table), prepended
+        to every path.
 
     Returns
     -------
@@ -223,7 +226,7 @@ def validate(
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        probs.extend_from(exc, model)
+        probs.extend_from(exc, model, prefix)
         if own:
             raise probs.error() from None
         return None
