@@ -302,15 +302,10 @@ def test_record_length_warning_in_place(store, series, tmp_path):
 
 
 def test_climate_return_levels_equal_extremes(report, series, cfg):
-    from wxops.weather.extremes import return_levels
+    from wxops.weather.extremes import fit_extremes
 
     rps = cfg.section("climate")["return_periods_y"]
-    want = pd.concat(
-        [
-            return_levels(series, "hs", by="all", return_periods=rps),
-            return_levels(series, "hs", by="season", return_periods=rps),
-        ]
-    )
+    want = fit_extremes(series, "hs", by="season", return_periods=rps).table
     wide = _table(report, "climate", "return_hs").frame
     for _, r in want.iterrows():
         got = wide.loc[r["period"], f"hs_{r['return_period_y']:g}y"]

@@ -167,20 +167,135 @@ class Site:
         )
 
     def extremes(
-        self, variable: str = "hs", *, by: str = "all", dataset: str | None = None, **options: Any
+        self,
+        variable: str = "hs",
+        *,
+        by: str = "all",
+        method: str = "pot",
+        diagnostics: bool = False,
+        dataset: str | None = None,
+        **options: Any,
     ) -> Result:
-        """Return values per period with bootstrap confidence intervals (docs/methods.md 3)."""
-        from wxops.weather.extremes import return_levels
+        """Return values for the year and per period (docs/methods.md 3; METHODS 10).
+
+        One :func:`wxops.weather.extremes.fit_extremes` call (``by`` = ``all`` | ``season`` |
+        ``month``, ``method`` = ``pot`` | ``gev`` | ``weibull3``; ``options`` are its other
+        keywords: ``seasons``, ``sectors``, ``annual``, ``return_periods``, ``n_boot``, ...).
+        ``.table``: the rows of ``wxops extremes`` (the year first, derived from the
+        periods); ``.meta["warnings"]``: the warning texts (record length, ``record maximum``,
+        ``second population``, ``inconsistent``); ``.diagnostics``: the threshold
+        diagnostics (mean residual life, parameter stability) when ``diagnostics=True``;
+        ``.raw``: the :class:`~wxops.weather.extremes.ExtremesResult`. Plots:
+        ``return_levels``, ``fit`` (goodness of fit), ``diagnostics``.
+        """
+        import warnings
+
+        from wxops.weather.errors import WxopsWarning
+        from wxops.weather.extremes import fit_extremes
 
         df = self.series(dataset=dataset)
-        table = return_levels(df, variable, by=by, **options)
+        with warnings.catch_warnings():  # they are in .meta["warnings"]
+            warnings.simplefilter("ignore", WxopsWarning)
+            res = fit_extremes(
+                df, variable, by=by, method=method, diagnostics=diagnostics, **options
+            )
         return Result(
             "extremes",
             f"{variable} return values at {self.name}",
+            res.table,
+            df,
+            meta={"variable": variable, "by": by, "method": method, "warnings": list(res.warnings)},
+            raw=res,
+            diagnostics=res.diagnostics,
+            plots={
+                "return_levels": _return_level_plot,
+                "fit": _fit_plot,
+                "diagnostics": _diagnostics_plot,
+            },
+        )
+
+    def contours(
+        self,
+        return_periods: Iterable[float] = (1, 10, 100),
+        *,
+        period: str | None = None,
+        sea_state_h: float = 3.0,
+        n_points: int = 180,
+        dataset: str | None = None,
+    ) -> Result:
+        """IFORM environmental contours of the DNV-RP-C205 joint model (METHODS 10).
+
+        :func:`wxops.weather.longterm.fit_joint_model` (``period`` = ``tz`` | ``tp``, default
+        ``tz`` when present) and :func:`~wxops.weather.longterm.iform_contour` per return
+        period [years] for sea states of ``sea_state_h`` [h]. ``.table``: one row per point
+        (``return_period_y``, ``hs`` [m], ``tz`` or ``tp`` [s]); ``.raw``: the
+        :class:`~wxops.weather.longterm.JointModel`; ``.meta["model"]`` its parameters.
+        Plot: ``contours`` (over the record's sea states).
+        """
+        import pandas as pd
+
+        from wxops.weather.longterm import fit_joint_model, iform_contour
+
+        df = self.series(dataset=dataset)
+        model = fit_joint_model(df, period=period)
+        parts = [
+            iform_contour(model, float(t), sea_state_h=sea_state_h, n_points=n_points).assign(
+                return_period_y=float(t)
+            )
+            for t in return_periods
+        ]
+        table = pd.concat(parts, ignore_index=True)[["return_period_y", "hs", model.period]]
+        return Result(
+            "contours",
+            f"IFORM contours at {self.name}",
             table,
             df,
-            meta={"variable": variable},
-            plots={"return_levels": _return_level_plot},
+            meta={"model": model.as_dict(), "sea_state_h": sea_state_h, "period": model.period},
+            raw=model,
+            plots={"contours": _contour_plot},
+        )
+
+    def design(
+        self,
+        *,
+        t_r_h: float,
+        months: str = "Jan-Dec",
+        return_period_y: float = 10.0,
+        method: str = "pot",
+        n_boot: int = 200,
+        dataset: str | None = None,
+        **options: Any,
+    ) -> Result:
+        """Design sea state of a weather-unrestricted operation (RP-H103 8.5.1.1, 4.3.2.1).
+
+        :func:`wxops.weather.longterm.design_criteria`: the ``return_period_y``-year Hs of
+        ``months`` (``Mon-Mon``) for an operation of reference period ``t_r_h`` [h], with the
+        Tz range. ``.table``: one row (``hs_design_m``, ``ci_low_m``, ``ci_high_m``,
+        ``tz_min_s``, ``tz_max_s``, ...); ``.meta``: the whole dict (``notes``,
+        ``warnings``). Plot: ``fit`` (the goodness of fit of the months' extremes).
+        """
+        import pandas as pd
+
+        from wxops.weather.longterm import design_criteria
+
+        df = self.series(dataset=dataset)
+        d = design_criteria(
+            df,
+            t_r_h=t_r_h,
+            months=months,
+            return_period_y=return_period_y,
+            method=method,
+            n_boot=n_boot,
+            **options,
+        )
+        table = pd.DataFrame([{k: v for k, v in d.items() if not isinstance(v, list | dict)}])
+        return Result(
+            "design",
+            f"design sea state at {self.name}, {months}",
+            table,
+            df,
+            meta={**d, "method_id": method, "months_arg": months, "n_boot": n_boot, **options},
+            plots={"fit": _design_plot},
         )
 
     # -- operability ----------------------------------------------------------------------
@@ -279,13 +394,15 @@ class Result:
 
     Attributes
     ----------
-    kind : ``persistence``, ``windows``, ``extremes``, ``operability`` or ``simulation``.
+    kind : ``persistence``, ``windows``, ``extremes``, ``contours``, ``design``,
+        ``operability`` or ``simulation``.
     title : one line saying what and where.
     table : the tidy table (the columns the CLI's ``--format csv`` and the report use).
     data : what the table was computed from (the series, or the per-start frame).
     fits : fitted distributions, ``{(criterion, period): scipy frozen distribution}``.
     meta : small facts about the run (variable, breakdown, network name).
     raw : the library's own result object, where it has one.
+    diagnostics : extra tables of the analysis (the threshold diagnostics of ``extremes``).
     """
 
     kind: str
@@ -295,6 +412,7 @@ class Result:
     fits: dict[Any, Any] = field(default_factory=dict)
     meta: dict[str, Any] = field(default_factory=dict)
     raw: Any = None
+    diagnostics: Any = None
     plots: dict[str, Callable[..., Any]] = field(default_factory=dict, repr=False)
 
     @property
@@ -449,3 +567,55 @@ def _exceedance_plot(r: Result, **kw: Any) -> Any:
 
     curves = exceedance(r.raw, by=r.meta.get("by", "month"))
     return exceedance_figure(curves, r.meta.get("network", ""), kw.pop("caption", r.title))
+
+
+def _fit_plot(r: Result, **kw: Any) -> Any:
+    """Goodness of fit of the year and (``periods=[...]``) of the periods."""
+    from wxops.reports.plots_extremes import extremes_fit_figure
+
+    return extremes_fit_figure(
+        r.raw, kw.pop("periods", None), caption=kw.pop("caption", r.title), **kw
+    )
+
+
+def _diagnostics_plot(r: Result, **kw: Any) -> Any:
+    from wxops.reports.plots_extremes import threshold_diagnostics_figure
+
+    if r.diagnostics is None:
+        raise ValueError("no threshold diagnostics: call extremes(..., diagnostics=True)")
+    return threshold_diagnostics_figure(r.diagnostics, caption=kw.pop("caption", r.title), **kw)
+
+
+def _contour_plot(r: Result, **kw: Any) -> Any:
+    from wxops.reports.plots_extremes import contour_figure
+
+    p = r.meta["period"]
+    cs = [(t, g[["hs", p]].reset_index(drop=True)) for t, g in r.table.groupby("return_period_y")]
+    return contour_figure(cs, r.data, caption=kw.pop("caption", r.title))
+
+
+def _design_plot(r: Result, **kw: Any) -> Any:
+    """The fit behind the design value: the fit_extremes call design_criteria makes, with the
+    same inputs (drawn on request only)."""
+    import warnings
+
+    from wxops.reports.plots_extremes import extremes_fit_figure
+    from wxops.weather.errors import WxopsWarning
+    from wxops.weather.extremes import fit_extremes
+
+    m = r.meta
+    whole = len(m["months_list"]) == 12
+    opts = {k: m[k] for k in ("ci", "seed") if k in m}
+    season = {} if whole else {"by": "season", "seasons": [f"ops={m['months_arg']}"]}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", WxopsWarning)
+        res = fit_extremes(
+            r.data,
+            "hs",
+            method=m["method_id"],
+            return_periods=[m["return_period_y"]],
+            n_boot=m["n_boot"],
+            **season,
+            **opts,
+        )
+    return extremes_fit_figure(res, ["all" if whole else "ops"], caption=kw.pop("caption", r.title))

@@ -1,4 +1,6 @@
-"""Climate section: monthly Hs/wind distributions, the Hs exceedance curve, return-period Hs."""
+"""Climate section: monthly Hs/wind distributions, the Hs exceedance curve, return-period Hs
+(one :func:`wxops.weather.extremes.fit_extremes` call, the year derived from the section's
+seasons), its goodness of fit, threshold diagnostics and IFORM contours (METHODS 3, 10)."""
 
 from __future__ import annotations
 
@@ -13,6 +15,11 @@ from wxops.reports.plots_climate import (
     exceedance_figure,
     monthly_distribution_figure,
     return_level_figure,
+)
+from wxops.reports.plots_extremes import (
+    contour_figure,
+    extremes_fit_figure,
+    threshold_diagnostics_figure,
 )
 from wxops.reports.sections.context import SectionContext, captured_warnings
 from wxops.reports.sections.registry import SectionSpec
@@ -33,7 +40,11 @@ SPEC = SectionSpec(
         "return_periods_y": ("list[num>0]", [1, 3, 5, 10, 25]),
         "seasons": ("list[str]", None),
         "exceedance_variable": ("str", "hs"),
+        "method": ("str", "pot"),
+        "diagnostics": ("bool", True),
+        "contours_return_periods": ("list[num>0]", [1, 10, 100]),
     },
+    choices={"method": ("pot", "gev", "weibull3")},  # weather.extremes.METHOD_CHOICES
     needs=_needs,
 )
 
@@ -69,7 +80,7 @@ def _band(method: str) -> str:
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     """The Climate section (RP-H103 8.3.4, METHODS 3): what the site's weather is like, by month."""
-    from wxops.weather.extremes import return_levels
+    from wxops.weather.extremes import fit_extremes
     from wxops.weather.seasons import periods_for
 
     df = ctx.series
@@ -100,17 +111,30 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         )
     )
     rps = cfg.get("return_periods_y", [1, 3, 5, 10, 25])
+    method_id = cfg.get("method", "pot")
+    want_diag = bool(cfg.get("diagnostics", True)) and method_id == "pot"
     with captured_warnings() as cw:
-        rl_all = return_levels(df, "hs", by="all", return_periods=rps)
-        rl_season = return_levels(df, "hs", by="season", seasons=seasons, return_periods=rps)
-    s.warnings = cw.messages
-    rl = pd.concat([rl_all, rl_season], ignore_index=True)
+        # one fit: the year is derived from these seasons (F_year = prod F_season)
+        res = fit_extremes(
+            df,
+            "hs",
+            by="season",
+            seasons=seasons,
+            method=method_id,
+            return_periods=rps,
+            diagnostics=want_diag,
+        )
+    s.warnings = list(dict.fromkeys(cw.messages + list(res.warnings)))
+    rl = res.table
     wide, long = return_level_tables(rl, "hs")
     method = str(rl["method"].iloc[0]) if len(rl) else ""
     s.text.append(
-        "Return-period Hs per season and for the year (METHODS 3, RP-H103 8.3.4.2); method: "
-        f"{method}. The season values are the levels exceeded on average once in T years "
-        "within that season."
+        "Return-period Hs per season and for the year (METHODS 3 and 10, RP-H103 8.3.4.2); "
+        f"method: {method}"
+        + ("" if res.year_from == "fit" else " (so the year is never below a season)")
+        + ". "
+        "The season values are the levels exceeded on average once in T years within that "
+        "season."
     )
     s.tables = [
         Table(
@@ -136,4 +160,71 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             return_level_figure(rl, "hs", ctx.caption, band=_band(method)),
         )
     )
+    names = ["all"] + [p.name for p in periods if p.name in res.fits]
+    s.figures.append(
+        FigureItem(
+            "extremes_fit",
+            "Goodness of fit of the return-period Hs (return-level and quantile plot)",
+            extremes_fit_figure(res, names, caption=ctx.caption),
+        )
+    )
+    if res.diagnostics is not None:
+        s.tables.append(
+            Table(
+                "threshold_diagnostics",
+                "POT threshold diagnostics: mean residual life and parameter stability",
+                res.diagnostics,
+                floatfmt="{:.3g}",
+                note="threshold, mean excess [m]; above a threshold where the GPD holds the mean "
+                "excess is linear in the threshold and shape and modified scale are constant.",
+            )
+        )
+        s.figures.append(
+            FigureItem(
+                "threshold_diagnostics",
+                "Threshold diagnostics (mean residual life, shape, modified scale)",
+                threshold_diagnostics_figure(res.diagnostics, caption=ctx.caption),
+            )
+        )
+    _contours(s, ctx, cfg.get("contours_return_periods", [1, 10, 100]))
     return s
+
+
+def _contours(s: Section, ctx: SectionContext, rps) -> None:
+    """IFORM contours of the DNV-RP-C205 joint model (METHODS 10), when the site has Tz or Tp."""
+    from wxops.weather.longterm import fit_joint_model, iform_contour
+
+    df = ctx.series
+    if not rps:
+        return
+    if "hs" not in ctx.variables or not ({"tz", "tp"} & ctx.variables):
+        s.text.append("No Tz or Tp in this site's data: no environmental contours.")
+        return
+    model = fit_joint_model(df)
+    contours = [(float(t), iform_contour(model, float(t))) for t in rps]
+    p = model.period
+    rows = [
+        {
+            "return_period_y": t,
+            "hs_max_m": float(c["hs"].max()),
+            f"{p}_at_hs_max_s": float(c[p].iloc[int(c["hs"].to_numpy().argmax())]),
+        }
+        for t, c in contours
+    ]
+    s.tables.append(
+        Table(
+            "contours",
+            f"IFORM environmental contours (Hs, {p.capitalize()}), 3-h sea states",
+            pd.DataFrame(rows),
+            floatfmt="{:.3g}",
+            note=f"Joint model of DNV-RP-C205: 3-parameter Weibull Hs, log-normal {p}|Hs; "
+            f"{model.n} sea states.",
+        )
+    )
+    s.figures.append(
+        FigureItem(
+            "contours",
+            "IFORM environmental contours",
+            contour_figure(contours, df, caption=ctx.caption),
+        )
+    )
