@@ -4,10 +4,10 @@ A planner's operation (load-out, transit, lift, set-down, return; or 60
 repeated foundation installs) is a network of activities with durations,
 contingencies, weather limits and predecessors, read from TOML
 (:func:`load_network`). :func:`simulate` scans the record from every start of
-interest with the discrete rules of METHODS 6 (continuous activities need a
+interest with the discrete rules of docs/methods.md 6 (continuous activities need a
 window of ``T_R = T_POP + T_C``; interruptible ones accumulate workable
-steps; calendars, back-to-back groups, maximum waits and restarts of METHODS 8;
-a start that meets unknown weather is censored ``gap``, METHODS 6), vectorised
+steps; calendars, back-to-back groups, maximum waits and restarts of docs/methods.md 8;
+a start that meets unknown weather is censored ``gap``, docs/methods.md 6), vectorised
 over all starts; :func:`summarise`, :func:`activity_summary`, :func:`schedule` and
 :func:`rank_campaign` give P10/P50/P90 of duration and waiting on weather per
 start month or week. Forecast uncertainty: an alpha factor on the start

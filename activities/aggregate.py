@@ -1,10 +1,10 @@
-"""Statistics of simulated networks per start period (METHODS 6, RP-H103 8.5.3, 8.5.4).
+"""Statistics of simulated networks per start period (docs/methods.md 6, RP-H103 8.5.3, 8.5.4).
 
 Per start period (calendar month of the start, week of the year, or all):
 the number of starts, of censored starts (excluded from every statistic), the
 mean and P10/P50/P90 of total duration and of waiting on weather, the
 probability of completing within a deadline, and exceedance curves.
-Percentiles interpolate linearly (numpy's default, as METHODS 2.5).
+Percentiles interpolate linearly (numpy's default, as docs/methods.md 2.5).
 Weeks are 7-day blocks of the year from 1 January (``W01`` .. ``W53``), so
 every year has the same weeks.
 """
@@ -83,7 +83,7 @@ def summarise(
     """One row per start period with ``n`` (completed starts), ``n_censored`` and the statistics [h].
 
     Columns: ``period, n_starts, n, n_censored, n_censored_end, n_censored_gap,
-    n_censored_restarts`` (METHODS 6, 8: censored starts by reason, never in the
+    n_censored_restarts`` (docs/methods.md 6, 8: censored starts by reason, never in the
     statistics), ``mean_h, p10_h, p50_h, p90_h,
     wow_mean_h, wow_p50_h, wow_p90_h`` (+ ``calendar_mean_h, calendar_p50_h`` when
     an activity has a calendar; + ``p_deadline``: the fraction of the
@@ -98,7 +98,7 @@ def summarise(
         d = result.duration_h[sel & ok]
         w = result.wow_h[sel & ok]
         extra = {}
-        if result.has_calendar:  # the calendar's own share (METHODS 8), beside the waiting
+        if result.has_calendar:  # the calendar's own share (docs/methods.md 8), beside the waiting
             c = result.calendar_h[sel & ok]
             extra = {
                 "calendar_mean_h": float(c.mean()) if c.size else float("nan"),
@@ -200,7 +200,7 @@ def activity_summary(result: SimulationResult, *, by: str = "month") -> pd.DataF
     """Per start period and activity: P10/P50/P90 of its start and end [h from the start date].
 
     Uncensored starts only; after restarts, an activity's start and end are
-    those of its last attempt (METHODS 8 Schedules). Columns ``period,
+    those of its last attempt (docs/methods.md 8 Schedules). Columns ``period,
     activity, n, start_p10_h, start_p50_h, start_p90_h, end_p10_h, end_p50_h,
     end_p90_h``. Needs ``simulate(..., per_activity=True)``.
     """
@@ -229,7 +229,7 @@ def activity_summary(result: SimulationResult, *, by: str = "month") -> pd.DataF
 def schedule(
     result: SimulationResult, day: str, *, today: pd.Timestamp | None = None
 ) -> list[dict]:
-    """The probabilistic schedule of starts on ``MM-DD`` (METHODS 8): per activity P10/P50/P90
+    """The probabilistic schedule of starts on ``MM-DD`` (docs/methods.md 8): per activity P10/P50/P90
     of start and end in hours, and as dates for the next ``MM-DD`` on or after ``today`` (UTC).
     """
     table = activity_summary(result, by="all")

@@ -1,4 +1,4 @@
-"""Activity calendars: daylight, working hours and closures as step masks (METHODS 8).
+"""Activity calendars: daylight, working hours and closures as step masks (docs/methods.md 8).
 
 A step ``[t, t + dt)`` is *permitted* by an activity's calendar when
 
@@ -324,7 +324,7 @@ def _closed_days(cal: Calendar, ords: np.ndarray) -> np.ndarray:
 
 
 def permitted(cal: Calendar, index: pd.DatetimeIndex, step_h: float) -> np.ndarray:
-    """Per step of ``index``: the step ``[t, t + dt)`` is permitted by ``cal`` (METHODS 8)."""
+    """Per step of ``index``: the step ``[t, t + dt)`` is permitted by ``cal`` (docs/methods.md 8)."""
     t0 = pd.DatetimeIndex(index).as_unit("ns").asi8
     n = t0.size
     ok = np.ones(n, dtype=bool)
@@ -368,7 +368,7 @@ def months_without_window(
     """Months (1-12) of ``year`` in which no ``n_steps`` consecutive permitted steps begin.
 
     A continuous activity with this calendar can never start in those months
-    (METHODS 8: a 16 h window with daylight only, in December at 60 N).
+    (docs/methods.md 8: a 16 h window with daylight only, in December at 60 N).
     Vectorised: one permitted mask over the year (plus the days a window
     begun late in December may run into), remaining-run lengths by a reverse
     running minimum.

@@ -1,6 +1,6 @@
-"""Vessels, trips and cost: a fleet campaign simulated for every start at once (METHODS 9).
+"""Vessels, trips and cost: a fleet campaign simulated for every start at once (docs/methods.md 9).
 
-Rules (METHODS 9, on the discrete rules of METHODS 6 and the usable masks of 8):
+Rules (docs/methods.md 9, on the discrete rules of docs/methods.md 6 and the usable masks of 8):
 
 * a **trip** of a carrier vessel: the load activity in port, the transit out
   (``ceil(distance_nm / speed_kn / dt)`` steps, interruptible under the transit limits
@@ -19,7 +19,7 @@ Rules (METHODS 9, on the discrete rules of METHODS 6 and the usable masks of 8):
   ``with`` activity) and ``end - ready - n_pop`` steps to ``waiting`` (not started yet, or
   paused when interruptible); a feeder at site waits whenever it is not working;
 * **censoring**: ``gap`` when a weather-dependent activity meets a missing step between its
-  ready time and its end (METHODS 6), ``end`` when the record ends first; gap wins;
+  ready time and its end (docs/methods.md 6), ``end`` when the record ends first; gap wins;
 * cost = sum over vessels and states of hours x day rate / 24 + mobilisation; fuel the same
   way, CO2 = fuel x ``co2_per_t_fuel``; ``wow`` = duration - the same campaign's duration
   with every step workable.
@@ -80,8 +80,8 @@ class _Masks:
     """Per (condition, calendar), once: the usable-step indices and the missing-step counts.
 
     The same masks the network simulation uses (:class:`~wxops.activities.masks.StepMasks`:
-    usable = workable and permitted by the calendar, METHODS 8; missing steps from
-    :func:`~wxops.activities.masks.known`, the METHODS 6 gap rule), so a fleet's item network
+    usable = workable and permitted by the calendar, docs/methods.md 8; missing steps from
+    :func:`~wxops.activities.masks.known`, the docs/methods.md 6 gap rule), so a fleet's item network
     and the same network simulated alone agree step for step.
     """
 
@@ -170,7 +170,7 @@ def _kernel(
     start_idx: np.ndarray,
     trace: dict[int, list[Segment]] | None = None,
 ) -> dict[str, np.ndarray]:
-    """Vectorised METHODS 9 over all starts: completion, state steps, trips, censor flags."""
+    """Vectorised docs/methods.md 9 over all starts: completion, state steps, trips, censor flags."""
     n, sent = mk.n, sentinel(mk.n)
     V, S = len(fleet.vessels), start_idx.size
     ar = np.arange(S)
@@ -300,7 +300,7 @@ def _kernel(
 
 @dataclass
 class FleetResult:
-    """Per-start outcome of a fleet campaign (METHODS 9).
+    """Per-start outcome of a fleet campaign (docs/methods.md 9).
 
     Attributes
     ----------
@@ -338,7 +338,7 @@ class FleetResult:
     method: str = "record"
     notes: list[str] = field(default_factory=list)
     segments: dict[int, list[Segment]] = field(default_factory=dict)  # traced starts (timeline)
-    calendar_h: np.ndarray | None = None  # the calendar's own share [h] (METHODS 8)
+    calendar_h: np.ndarray | None = None  # the calendar's own share [h] (docs/methods.md 8)
     has_calendar: bool = False
 
     @property
@@ -455,15 +455,15 @@ def simulate_fleet(
     gaps: str = "censor",
     trace_starts: list[int] | None = None,
 ) -> FleetResult:
-    """Simulate a fleet campaign on ``series`` from every start (METHODS 9 on 6 and 8).
+    """Simulate a fleet campaign on ``series`` from every start (docs/methods.md 9 on 6 and 8).
 
     Parameters
     ----------
     series : regular UTC record with canonical columns (``Store.series``), ``attrs["step_h"]``.
     fleet : a validated :class:`~wxops.activities.fleet_io.Fleet`.
     starts : start times on the record's grid (default daily at 00:00 UTC).
-    max_gap_h : gaps up to this length [h] are filled (METHODS 1.3).
-    gaps : ``censor`` (METHODS 6: a start meeting a missing step is censored ``gap``) or
+    max_gap_h : gaps up to this length [h] are filled (docs/methods.md 1.3).
+    gaps : ``censor`` (docs/methods.md 6: a start meeting a missing step is censored ``gap``) or
         ``unworkable`` (missing = not workable, the old reading; the notes say so).
     trace_starts : positions (in ``starts``) whose per-vessel segments to keep, in
         ``result.segments`` (for the timeline plot).
@@ -500,7 +500,7 @@ def simulate_fleet(
     base = nominal(fleet, step_h)
     dur = (k["completion"] - start_idx).astype(float) * step_h
     dur[cens] = np.nan
-    # wow excludes calendar time (METHODS 8): the reference is the same campaign with every step
+    # wow excludes calendar time (docs/methods.md 8): the reference is the same campaign with every step
     # workable and the calendars kept; calendar_h is that run's excess over the plain nominal.
     has_cal = any(st.calendar is not None for st in [plan.load, *plan.transit, *plan.items])
     if has_cal:

@@ -1,4 +1,4 @@
-"""Fleet campaign files (TOML): port, vessels, items and the per-item network (METHODS 9).
+"""Fleet campaign files (TOML): port, vessels, items and the per-item network (docs/methods.md 9).
 
 A fleet file is recognised by its ``[[vessel]]`` tables (:func:`is_fleet_file`)::
 
@@ -64,7 +64,7 @@ __all__ = [
     "parse_fleet",
 ]
 
-#: Vessel states of METHODS 9, in the order columns and plots use.
+#: Vessel states of docs/methods.md 9, in the order columns and plots use.
 STATES = ("port", "transit", "working", "waiting")
 #: t CO2 per t of marine gas oil (IMO default emission factor).
 CO2_PER_T_FUEL = 3.206
@@ -123,7 +123,7 @@ class _FleetFile(Schema):
 
 @dataclass(frozen=True)
 class Vessel:
-    """One vessel of a fleet (METHODS 9).
+    """One vessel of a fleet (docs/methods.md 9).
 
     Attributes
     ----------

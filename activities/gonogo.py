@@ -1,4 +1,4 @@
-"""Forecast go/no-go for weather-restricted operations (RP-H103 8.1.2.3, 8.4, 8.6.4; METHODS 7).
+"""Forecast go/no-go for weather-restricted operations (RP-H103 8.1.2.3, 8.4, 8.6.4; docs/methods.md 7).
 
 An operation may start at ``t`` when every forecast value of every limited
 parameter over ``[t, t + T_R]`` (both ends included) is below
@@ -22,8 +22,8 @@ parameter over ``[t, t + T_R]`` (both ends included) is below
 * NRT check: the latest near-real-time observation at or before ``now`` is
   compared with the forecast at that time (linear in time); a disagreement
   beyond the margin (the stated tolerance, ``[nrt] margin``) is flagged; an
-  underestimation beyond it is NO-GO with ``action = "no-go"`` (METHODS 7).
-* Ensembles (METHODS 11): ``p_exceed(t)`` is the share of members with any
+  underestimation beyond it is NO-GO with ``action = "no-go"`` (docs/methods.md 7).
+* Ensembles (docs/methods.md 11): ``p_exceed(t)`` is the share of members with any
   value in ``[t, t + T_R]`` (the same bracketing) at or above ``OP_LIM`` (a
   minimum limit: below it; a missing value or a window the member does not
   cover counts as reaching it), over every limited parameter and checked
@@ -138,7 +138,7 @@ class _Eval:
 def _eval_limit(step: Step, lim: LimitSpec, fc: pd.DataFrame, lead_h: np.ndarray) -> _Eval:
     n = len(fc)
     x = fc[lim.parameter].to_numpy(float)
-    if lim.table is not None:  # limiting-Hs table at the forecast's period (METHODS 5)
+    if lim.table is not None:  # limiting-Hs table at the forecast's period (docs/methods.md 5)
         from wxops.operability.limits import period_source, relative_direction
 
         period, _ = period_source(lim.table, fc)
@@ -370,7 +370,7 @@ def member_reach(
     """(members, candidates) bool: any value of the member in each checked window at or above OP_LIM.
 
     A minimum limit is reached below its value; a missing value, or a window the
-    member does not cover, counts as reaching (METHODS 11, module docstring).
+    member does not cover, counts as reaching (docs/methods.md 11, module docstring).
     """
     out = np.zeros((len(members), cand.size), bool)
     for m, frame in enumerate(members):

@@ -11,7 +11,7 @@ hs), ``alpha_column`` (named-column tables such as 4-6), ``alpha_below_min``
 (the "case by case" alpha below the table's first OP_LIM) and ``heading_deg``.
 ``[nrt]``: ``margin`` per variable, ``action`` (``flag``/``no-go``), ``max_age_h``.
 
-Ensembles and daily starts (METHODS 11): ``p_accept`` (acceptable probability
+Ensembles and daily starts (docs/methods.md 11): ``p_accept`` (acceptable probability
 that a member reaches OP_LIM in the window, 0..1), ``rule`` (``ensemble``,
 ``alpha`` or ``both``, default ``both``: GO only when both allow), ``start_at``
 (``"HH:MM"``: the planned start is the next such time after the forecast issue,
@@ -176,7 +176,7 @@ class OperationFile(Schema):
 
 
 def next_start_at(issued: pd.DatetimeIndex | pd.Timestamp, start_at: str, tz: str = "UTC"):
-    """The next ``HH:MM`` in ``tz`` strictly after each issue time (METHODS 11), in UTC.
+    """The next ``HH:MM`` in ``tz`` strictly after each issue time (docs/methods.md 11), in UTC.
 
     A local time that does not exist (spring DST gap) moves forward; an ambiguous one takes
     the first (summer-time) instant.

@@ -1,4 +1,4 @@
-"""Workable masks and the window indices the simulation gathers from (METHODS 1.3, 1.4, 6).
+"""Workable masks and the window indices the simulation gathers from (docs/methods.md 1.3, 1.4, 6).
 
 Per distinct criterion the simulation precomputes once, over the whole record
 of ``N`` steps:
@@ -73,7 +73,7 @@ def _table_workable(table: Any, frame: pd.DataFrame, heading_deg: float | None) 
 @dataclass(frozen=True)
 class Condition:
     """What makes a step workable for an activity: limits (``x < max``, ``x >= min``), a
-    criterion expression (METHODS 1.4, 8; ``node`` of :class:`wxops.weather.criteria.Criterion`)
+    criterion expression (docs/methods.md 1.4, 8; ``node`` of :class:`wxops.weather.criteria.Criterion`)
     and optionally a limiting-Hs table, all ANDed.
 
     For a start decision under forecast uncertainty the table's limit is
@@ -129,7 +129,7 @@ def _table_limit(table: Any, frame: pd.DataFrame, heading_deg: float | None) -> 
 def workable(
     criterion: Condition, frame: pd.DataFrame, *, table_hook: TableHook = _table_workable
 ) -> np.ndarray:
-    """Workable mask of ``criterion`` at every row of ``frame`` (METHODS 6, discrete rules).
+    """Workable mask of ``criterion`` at every row of ``frame`` (docs/methods.md 6, discrete rules).
 
     A step is workable when every limit holds (``x < max``, ``x >= min``) and
     every limited value is present: NaN compares false, so a missing value is
@@ -169,7 +169,7 @@ def _table_only(criterion: Condition) -> set[str]:
 
 
 def known(criterion: Condition, frame: pd.DataFrame) -> np.ndarray:
-    """True where every value ``criterion`` limits is present (METHODS 6 Gaps: unknown weather).
+    """True where every value ``criterion`` limits is present (docs/methods.md 6 Gaps: unknown weather).
 
     For a limiting-Hs table: ``hs``, the period it is evaluated at (converted
     when the record lacks it) and, for a directional table, ``wave_dir``.
@@ -258,7 +258,7 @@ class StepMasks:
         return self._begins_sent[n_steps][k]
 
     def any_unknown(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-        """True where ``[lo, hi)`` holds a missing step (indices clipped to ``0 .. N``; METHODS 6 Gaps)."""
+        """True where ``[lo, hi)`` holds a missing step (indices clipped to ``0 .. N``; docs/methods.md 6 Gaps)."""
         lo = np.asarray(lo, dtype=np.int64)
         if self.cu is None:
             return np.zeros(lo.shape, dtype=bool)
@@ -267,13 +267,13 @@ class StepMasks:
         return (hi > lo) & (self.cu[hi] - self.cu[np.minimum(lo, hi)] > 0)
 
     def continuous(self, ready: np.ndarray, n_pop: int, n_r: int) -> tuple[np.ndarray, np.ndarray]:
-        """Start and end of a continuous activity (METHODS 6): window of ``n_r`` steps, runs ``n_pop``."""
+        """Start and end of a continuous activity (docs/methods.md 6): window of ``n_r`` steps, runs ``n_pop``."""
         s = self.next_window_at(ready, n_r)
         e = np.where(s == self.sent, self.sent, s + n_pop)
         return s, e
 
     def interruptible(self, ready: np.ndarray, n_pop: int) -> tuple[np.ndarray, np.ndarray]:
-        """Interruptible activity (METHODS 6): ends one step after the ``n_pop``-th workable step
+        """Interruptible activity (docs/methods.md 6): ends one step after the ``n_pop``-th workable step
         at or after ``ready``; starts at its first workable step."""
         s = self.next_window_at(ready, 1)
         # searchsorted in cw: the first j with cw[j] >= cw[ready] + n_pop is the end;

@@ -22,7 +22,7 @@ A network file holds a ``name``, optional network-wide defaults
 Weather conditions: ``limits`` keys (``<variable>_max`` strict ``x < max``,
 ``<variable>_min`` ``x >= min``) and/or ``criterion = "hs <= 1.5 and
 wind_speed < 12"`` (the language of :mod:`wxops.weather.criteria`), ANDed.
-Calendars (METHODS 8): ``daylight = true | "civil"``, ``hours =
+Calendars (docs/methods.md 8): ``daylight = true | "civil"``, ``hours =
 "06:00-18:00"``, ``closed = ["06-01..08-31", "2027-12-24..2027-12-26"]``, in
 the network's ``tz`` (IANA, default UTC). A network's ``deadline_h`` overrides
 the command line's.
@@ -128,11 +128,11 @@ class Activity:
     name : unique name (expanded names for repeats: ``pile[3]``, ``found[2].lift``).
     duration_h : planned operation period ``T_POP`` [h], > 0.
     contingency_h : contingency ``T_C`` [h], >= 0; ``T_R = T_POP + T_C``.
-    mode : ``continuous`` or ``interruptible`` (METHODS 6).
+    mode : ``continuous`` or ``interruptible`` (docs/methods.md 6).
     limits : limits, all of which must hold (with ``criterion`` and ``limit_table``, if any).
-    criterion : a parsed criterion string (METHODS 8 Criteria), or None.
-    calendar : the activity's calendar (daylight, hours, closures; METHODS 8).
-    limit_table : path of a limiting-Hs table (METHODS 5), or None.
+    criterion : a parsed criterion string (docs/methods.md 8 Criteria), or None.
+    calendar : the activity's calendar (daylight, hours, closures; docs/methods.md 8).
+    limit_table : path of a limiting-Hs table (docs/methods.md 5), or None.
     heading_deg : vessel heading for direction-dependent tables [deg], or None.
     after : predecessor names.
     """
@@ -197,7 +197,7 @@ class Network:
         return out
 
     def groups(self) -> list[list[str]]:
-        """Back-to-back groups (METHODS 8) as lists of member names, in order (one per cycle)."""
+        """Back-to-back groups (docs/methods.md 8) as lists of member names, in order (one per cycle)."""
         out: dict[str, list[str]] = {}
         for a in self.activities:
             if a.group is not None:
@@ -648,7 +648,7 @@ def ancestors(preds: dict[str, list[str]], name: str) -> set[str]:
 
 
 def rerun_set(preds: dict[str, list[str]], target: str, name: str) -> set[str]:
-    """METHODS 8: the activities on the paths from ``target`` to ``name``, both ends included."""
+    """docs/methods.md 8: the activities on the paths from ``target`` to ``name``, both ends included."""
     anc = ancestors(preds, name)
     return {a for a in anc | {name} if a == target or target in ancestors(preds, a)} | {
         target,

@@ -5,7 +5,7 @@ its period (``tz`` or ``tp``; the other one or ``tm01`` converted with the
 RP-H103 2.2.6.8 Pierson-Moskowitz relation when absent, as
 :func:`wxops.operability.limits.period_source` does) and ``wave_dir`` when
 directional. :func:`record_frame` takes those columns, fills short gaps
-(METHODS 1.3) and names what is missing; :func:`conversion_notes` states the
+(docs/methods.md 1.3) and names what is missing; :func:`conversion_notes` states the
 period conversions the simulation will make, for its output.
 """
 
@@ -44,7 +44,7 @@ def _needs(network: Network, have: set[str]) -> tuple[list[str], list[str]]:
 
 
 def record_frame(series: pd.DataFrame, network: Network, *, max_gap_h: float = 6.0) -> pd.DataFrame:
-    """The columns the network limits, with short gaps filled (METHODS 1.3); checks they exist.
+    """The columns the network limits, with short gaps filled (docs/methods.md 1.3); checks they exist.
 
     Raises
     ------

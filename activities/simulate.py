@@ -1,6 +1,6 @@
 """Simulate an activity network against a weather record for every start at once (RP-H103 8.5.3).
 
-Discrete rules (METHODS 6, series of regular step ``dt``, all times on steps):
+Discrete rules (docs/methods.md 6, series of regular step ``dt``, all times on steps):
 
 * ``n_pop = ceil(T_POP / dt)``, ``n_r = ceil((T_POP + T_C) / dt)``;
 * an activity is ready at the latest end of its predecessors (the start date
@@ -15,7 +15,7 @@ Discrete rules (METHODS 6, series of regular step ``dt``, all times on steps):
 * a start whose network needs a window or workable steps past the last step
   (or ends past it) is censored: counted, never in the statistics;
 * a step is workable when every limit holds and every limited value is
-  present after filling gaps up to ``max_gap_h`` (METHODS 1.3): a longer gap
+  present after filling gaps up to ``max_gap_h`` (docs/methods.md 1.3): a longer gap
   is simply not workable (weather-independent activities go on through it).
 
 Forecast uncertainty by alpha factor (RP-H103 8.5.3.6, OS-H101 B701):
@@ -64,9 +64,9 @@ __all__ = [
     "REASONS",
 ]
 
-#: how a missing step (after filling short gaps) counts (METHODS 6 Gaps)
+#: how a missing step (after filling short gaps) counts (docs/methods.md 6 Gaps)
 GAPS = ("censor", "unworkable")
-#: censoring reasons, in increasing precedence (METHODS 8 "Several reasons")
+#: censoring reasons, in increasing precedence (docs/methods.md 8 "Several reasons")
 REASONS = ("end", "restarts", "gap")
 
 
@@ -84,7 +84,7 @@ def wind_column(z_m: float) -> str:
 def add_wind_heights(
     frame: pd.DataFrame, series: pd.DataFrame, network: Network, notes: list[str]
 ) -> pd.DataFrame:
-    """Columns ``wind_speed_<z>m`` for every ``wind_height_m`` of the network (METHODS 8).
+    """Columns ``wind_speed_<z>m`` for every ``wind_height_m`` of the network (docs/methods.md 8).
 
     The dataset's own wind at that height where it holds one; otherwise the
     10 m wind extrapolated with the network's profile: power law
@@ -149,7 +149,7 @@ class PlanStep:
 
     ``preds`` are activity names. A ``group`` step holds its members (each a
     continuous or independent PlanStep); ``n_wait`` is ``ceil(max_wait_h/dt)``;
-    ``restart`` is ``(target, n_delay, max_restarts, rerun names)`` (METHODS 8).
+    ``restart`` is ``(target, n_delay, max_restarts, rerun names)`` (docs/methods.md 8).
     """
 
     name: str
@@ -158,7 +158,7 @@ class PlanStep:
     n_r: int
     preds: tuple[str, ...]
     criterion: Condition | None  # what decides the start (alpha-reduced for continuous)
-    calendar: Calendar | None = None  # METHODS 8: usable = workable & permitted
+    calendar: Calendar | None = None  # docs/methods.md 8: usable = workable & permitted
     members: tuple[PlanStep, ...] = ()
     n_wait: int | None = None
     restart: tuple[str, int, int, frozenset[str]] | None = None
@@ -190,7 +190,7 @@ def _start_criterion(
     heading = a.heading_deg if a.limit_table is not None else None  # only tables use it
     node = a.criterion.node if a.criterion is not None else None
     lims0 = a.limits
-    if a.wind_height_m is not None:  # METHODS 8: the wind limit holds at the stated height
+    if a.wind_height_m is not None:  # docs/methods.md 8: the wind limit holds at the stated height
         col = wind_column(a.wind_height_m)
 
         def at_height(lim):
@@ -271,7 +271,7 @@ def compile_plan(
     single: dict[str, PlanStep] = {}
     for a in network.activities:
         cal = a.calendar if a.calendar.active else None
-        # A calendar without weather limits still waits: for permitted steps (METHODS 8).
+        # A calendar without weather limits still waits: for permitted steps (docs/methods.md 8).
         kind = a.mode if (a.weather_dependent or cal is not None) else "independent"
         restart = None
         if a.on_timeout is not None:
@@ -326,8 +326,8 @@ class PlanRun:
     Attributes
     ----------
     completion : completion step index (``N + 1`` when past the record).
-    gap : a weather-dependent activity met a missing step (METHODS 6 Gaps).
-    restarts : the start ran out of restarts, or timed out without ``on_timeout`` (METHODS 8).
+    gap : a weather-dependent activity met a missing step (docs/methods.md 6 Gaps).
+    restarts : the start ran out of restarts, or timed out without ``on_timeout`` (docs/methods.md 8).
     activities : per activity ``(start, end)`` step indices of its last attempt (when kept).
     attempts : per activity, the attempts as ``(start positions, attempt no., start, end)``.
     """
@@ -342,7 +342,7 @@ class PlanRun:
 
 
 class _GroupMasks:
-    """Joint window of a back-to-back group (METHODS 8): ``s`` begins it when every member ``i``
+    """Joint window of a back-to-back group (docs/methods.md 8): ``s`` begins it when every member ``i``
     has its own ``n_r,i`` usable steps from ``s + o_i``; one mask, so the same next-window lookup."""
 
     def __init__(self, members: list[tuple[StepMasks | None, int, int]], n: int):
@@ -356,7 +356,7 @@ class _GroupMasks:
                 b = np.zeros(n, dtype=bool)
                 b[m.begins(n_r)] = True
                 if m.known is not None:
-                    k &= m.known  # METHODS 8 Gaps in groups: at the candidate start steps
+                    k &= m.known  # docs/methods.md 8 Gaps in groups: at the candidate start steps
             sh = np.zeros(n, dtype=bool)
             if o < n:
                 sh[: n - o] = b[o:]
@@ -396,14 +396,14 @@ def run_plan(
     n_record : ``N``, the number of steps of the record.
     keep_activities : also return each activity's ``(start, end)`` step indices and attempts.
     perfect : every step workable, the calendar kept and no maximum wait (the reference run
-        of ``wow``, METHODS 8).
+        of ``wow``, docs/methods.md 8).
 
-    Gaps (METHODS 6): an interruptible activity meets a missing step when one
+    Gaps (docs/methods.md 6): an interruptible activity meets a missing step when one
     lies in ``[ready, end)``; a continuous one (or group) when one lies in
     ``[ready, s)`` (``[ready, N)`` when no window is found; ``[ready, ready + n_w]``
     for a wait that times out).
 
-    Restarts (METHODS 8) are a bounded fixed-point iteration: a round computes,
+    Restarts (docs/methods.md 8) are a bounded fixed-point iteration: a round computes,
     over all starts at once, every step whose predecessors are final for that
     start; a timeout makes the activities on the paths from its target to it
     non-final again, the target ready at the abandon time plus the delay. Each
@@ -572,13 +572,13 @@ class SimulationResult:
     end : completion times (UTC; NaT when censored).
     duration_h : ``completion - start`` [h] (NaN when censored).
     wow_h : waiting on weather [h] (NaN when censored): duration minus the duration with
-        every step workable and the calendar kept (METHODS 8).
+        every step workable and the calendar kept (docs/methods.md 8).
     calendar_h : the calendar's own share [h]: that perfect-weather duration minus ``base_h``.
     reason : per start, why it is censored: ``""`` (completed), ``"end"`` (the
         network cannot finish inside the record), ``"gap"`` (it met a missing
-        step, METHODS 6) or ``"restarts"`` (METHODS 8); ``gap`` wins over
+        step, docs/methods.md 6) or ``"restarts"`` (docs/methods.md 8); ``gap`` wins over
         ``restarts``, which wins over ``end``.
-    gaps : ``censor`` (default, METHODS 6) or ``unworkable`` (missing = bad weather).
+    gaps : ``censor`` (default, docs/methods.md 6) or ``unworkable`` (missing = bad weather).
     base_h : network duration with every step workable [h].
     record_start, record_end : first and last step of the record.
     activity_steps : per activity ``(start, end)`` step indices, when asked for.
@@ -653,7 +653,7 @@ class SimulationResult:
 
     def per_activity(self) -> pd.DataFrame:
         """Long table, one row per attempt: ``start``, ``activity``, ``attempt`` (1, 2, ... after
-        restarts, METHODS 8), ``activity_start``, ``activity_end`` (NaT past the record, and for
+        restarts, docs/methods.md 8), ``activity_start``, ``activity_end`` (NaT past the record, and for
         an abandoned attempt, which never started). Ordered by start, activity, attempt."""
         if not self.activity_steps:
             raise ValueError("simulate(..., per_activity=True) keeps the per-activity times")
@@ -693,7 +693,7 @@ def simulate(
     standard: str | None = None,
     gaps: str = "censor",
 ) -> SimulationResult:
-    """Simulate ``network`` on ``series`` from every start (METHODS 6; RP-H103 8.5.3).
+    """Simulate ``network`` on ``series`` from every start (docs/methods.md 6; RP-H103 8.5.3).
 
     Parameters
     ----------
@@ -710,7 +710,7 @@ def simulate(
         applies to every continuous weather-dependent activity.
     max_gap_h : gaps up to this length [h] are filled by interpolation.
     gaps : ``censor`` (default): a start whose weather-dependent activity meets
-        a missing step (after filling) is censored ``gap`` (METHODS 6 Gaps);
+        a missing step (after filling) is censored ``gap`` (docs/methods.md 6 Gaps);
         ``unworkable``: a missing step counts as bad weather (the old reading).
     per_activity : keep each activity's start and end.
     frame, mask_cache : a prepared :func:`record_frame` and a criterion -> masks

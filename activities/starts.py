@@ -129,7 +129,7 @@ def select_starts(
 
 
 def schedule_starts(index: pd.DatetimeIndex, day: str) -> pd.DatetimeIndex:
-    """``--schedule MM-DD``: one start per record year on that day at 00:00 UTC (METHODS 8).
+    """``--schedule MM-DD``: one start per record year on that day at 00:00 UTC (docs/methods.md 8).
 
     Years whose ``MM-DD`` 00:00 is not a step of the record are left out.
 

@@ -17,7 +17,7 @@ wind_profile = { law = "power", exponent = 0.11 }   # wind at height from the 10
 
 # Each [[activity]]: name, duration_h (planned T_POP [h], > 0), optional
 # contingency_h (T_C), limits, criterion, limit_table, mode, after, and the
-# campaign keys below (METHODS 8).
+# campaign keys below (docs/methods.md 8).
 # - limits: on canonical variables (hs, tp, tz, wind_speed, current_speed, ...):
 #   <var>_max means x < max, <var>_min means x >= min; all must hold.
 # - criterion = "hs <= 1.5 and wind_speed < 12": the language of

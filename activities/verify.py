@@ -1,4 +1,4 @@
-"""Decision verification: replay archived forecasts against what happened (METHODS 11; RP-H103 8.4, 8.6.4).
+"""Decision verification: replay archived forecasts against what happened (docs/methods.md 11; RP-H103 8.4, 8.6.4).
 
 For every archived issue the planned start is the operation's ``start_at``
 rule after the issue (else the first forecast step at or after the issue); the

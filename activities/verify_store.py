@@ -1,7 +1,7 @@
 """Decision verification on what the store holds: the forecast archive and the truth, then :func:`verify`.
 
 One function shared by ``wxops verify`` and the report's verification section, so
-both replay the same issues against the same truth (METHODS 11).
+both replay the same issues against the same truth (docs/methods.md 11).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Peer comparison: our waiting times vs metocean-stats' ``weather_window_length`` on real records.
 
-METHODS 2.5 says that on a gap-free hourly record our waits equal those of
+docs/methods.md 2.5 says that on a gap-free hourly record our waits equal those of
 metocean-stats 1.2 (``metocean_stats.stats.general.weather_window_length``),
 which reports ``wait + duration`` in days. This script checks it on
 
@@ -190,7 +190,7 @@ def main() -> None:
         print("metocean-stats is not installed: pip install metocean-stats")
         return
     w1, s1 = compare(
-        "ERA5 point (hourly): METHODS 2.5 says equal",
+        "ERA5 point (hourly): docs/methods.md 2.5 says equal",
         era5(),
         [1.0, 1.5, 2.0],
         [6, 12, 24, 48],
@@ -204,7 +204,7 @@ def main() -> None:
         [None, 1, 7],
     )
     print(
-        f"\nERA5 hourly: max difference {w1:.3g} days: equal (rounding only), as METHODS 2.5 says."
+        f"\nERA5 hourly: max difference {w1:.3g} days: equal (rounding only), as docs/methods.md 2.5 says."
     )
     print(
         f"NORA10 3-hourly: max difference {w2:.3g} days, all of it from one value: "

@@ -327,7 +327,7 @@ DIFFERENCES = """differences in semantics (each one changes the numbers above):
   * ORBIT has one day rate for every state; wxops is given the same rate for all four states and no
     mobilisation, so the costs compare directly (ORBIT's cost: the WTIV's action costs, port excluded).
   * ORBIT's campaign ends when the last monopile is installed, with the WTIV at site; a wxops
-    vessel is released when it is back in port (METHODS 9): wxops adds the last transit back
+    vessel is released when it is back in port (docs/methods.md 9): wxops adds the last transit back
     (6 h without weather, more when it waits).
   * a start ORBIT cannot finish inside the record raises (censored here); wxops censors it (end).
 """

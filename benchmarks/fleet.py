@@ -1,4 +1,4 @@
-"""Benchmark of the fleet campaign simulation (METHODS 9) against the hour-by-hour reference.
+"""Benchmark of the fleet campaign simulation (docs/methods.md 9) against the hour-by-hour reference.
 
 Run: ``python benchmarks/fleet.py`` from the repository root. Prints, on 40 years of
 synthetic hourly data with gaps (benchmarks/simulate.py's record):

@@ -10,7 +10,7 @@ Run: ``python benchmarks/simulate.py`` from the repository root. Prints:
   starts, scaled to all starts, the ratio (goal >= 100x), and a check that
   both give identical durations on that subset;
 * a 60-repeat campaign (302 activities), daily starts (goal < 5 s);
-* METHODS 8: the same 20 activities with daylight, working hours, a back-to-back
+* docs/methods.md 8: the same 20 activities with daylight, working hours, a back-to-back
   group and one restart rule, every hourly start: < 2 s, within 3x the plain
   network, >= 100x the hour-by-hour reference (tests/simulate_reference.py), and
   identical to it on a subset of starts.
@@ -158,7 +158,7 @@ def network_20() -> dict:
 
 
 def network_20_calendar() -> dict:
-    """network_20 with METHODS 8 constraints: lift 2 in civil daylight and back to back with
+    """network_20 with docs/methods.md 8 constraints: lift 2 in civil daylight and back to back with
     set-down 2, the ROV check in daylight, a 06:00-18:00 shift (Europe/Oslo) for the hook-up
     crew, and lift 1 giving up after 48 h (back to port, 12 h, then transit again)."""
     spec = network_20()
@@ -228,7 +228,7 @@ def main() -> None:
         f"ratio {scaled / t_h:,.0f}x (goal >= 100x); identical on the subset: {same}"
     )
 
-    # METHODS 8: calendars, a group and a restart rule.
+    # docs/methods.md 8: calendars, a group and a restart rule.
     df.attrs.update(lat=56.5, lon=3.2)
     cspec = network_20_calendar()
     cnet = parse_network(cspec)

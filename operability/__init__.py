@@ -1,6 +1,6 @@
 """Operability: wave spectra, limiting-Hs tables, response limits, scatter diagrams.
 
-RP-H103 2.2.6-2.2.8, 4.3, 8.2.2, 9.5.2 and Tables 8-1/8-2, as METHODS 4-5 define them.
+RP-H103 2.2.6-2.2.8, 4.3, 8.2.2, 9.5.2 and Tables 8-1/8-2, as docs/methods.md 4-5 define them.
 
 * :mod:`wxops.operability.spectra` - PM/JONSWAP spectra, moments, period relations,
   largest-wave statistics, the Tz range of 4.3.2.1, cos^n spreading.

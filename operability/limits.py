@@ -1,13 +1,13 @@
 """Limiting-Hs tables: ``Hs_max`` by wave period (and direction), and their evaluation.
 
-METHODS 5 / RP-H103 8.2.2 guidance. A table is data (CSV or TOML, see
+docs/methods.md 5 / RP-H103 8.2.2 guidance. A table is data (CSV or TOML, see
 :mod:`wxops.operability.limits_io`); this module evaluates it.
 
 Conventions (decided here, relied on by activities and forecasts)
 -----------------------------------------------------------------
 Strictness
     A time step is workable when ``hs < hs_max`` (strict), as "calm" in
-    METHODS 1 (``Hs < Hs'``). ``hs_max = 0`` therefore means never workable.
+    docs/methods.md 1 (``Hs < Hs'``). ``hs_max = 0`` therefore means never workable.
 Period
     ``period_variable`` is ``"tz"`` or ``"tp"`` [s]. Between table points:
     linear interpolation. Outside ``[periods_s[0], periods_s[-1]]``: not
@@ -15,9 +15,9 @@ Period
     end value holds (constant extension).
 Period conversion
     When a frame lacks the table's period but has the other one (or ``tm01``),
-    it is converted with the RP-H103 2.2.6.8 relations (METHODS 4). Default
+    it is converted with the RP-H103 2.2.6.8 relations (docs/methods.md 4). Default
     spectrum: Pierson-Moskowitz, ``Tp = 1.4049 Tz`` (``T1 = 1.0867 Tz``), the
-    spectrum METHODS 5 and RP 4.3.2 build limiting-Hs tables with.
+    spectrum docs/methods.md 5 and RP 4.3.2 build limiting-Hs tables with.
     ``gamma=3.3`` gives ``Tp = 1.2859 Tz``; ``gamma="auto"`` applies the
     default gamma rule of 2.2.6.9 step by step. The conversion used is
     reported as a note string by :func:`period_source` and

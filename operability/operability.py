@@ -1,13 +1,13 @@
 """Operability and downtime of limiting-Hs criteria, from the series and from the scatter diagram.
 
-METHODS 5 / RP-H103 8.2.2 guidance, Tables 8-1 and 8-2. A *criterion* is one
+docs/methods.md 5 / RP-H103 8.2.2 guidance, Tables 8-1 and 8-2. A *criterion* is one
 limit table, or several combined as the most restrictive (all must hold).
 
 Series method
     A step is operable when ``hs < hs_max(period, direction)``
     (:func:`wxops.operability.limits.table_workable`) and every :class:`~wxops.weather.criteria.Limit`
     of the criterion holds (``x < max``, ``x >= min``, e.g. a wind limit,
-    METHODS 1.4). Steps with a missing ``hs``, period, (directional criterion)
+    docs/methods.md 1.4). Steps with a missing ``hs``, period, (directional criterion)
     direction or limited variable are left out; operability = operable steps /
     valid steps; downtime = 1 - operability.
 Scatter method
@@ -63,7 +63,7 @@ METHODS = ("series", "scatter", "both")
 
 
 def parse_limit(text: str) -> Limit:
-    """``"wind_speed_max=15"`` -> the limit ``wind_speed < 15`` (METHODS 1.4: ``_max`` strict, ``_min``
+    """``"wind_speed_max=15"`` -> the limit ``wind_speed < 15`` (docs/methods.md 1.4: ``_max`` strict, ``_min``
     inclusive), through the one key parser :func:`wxops.weather.criteria.limits_from_keys`.
 
     For limits that are not limiting-Hs curves, such as a crane's wind limit [m/s]; combined with

@@ -1,4 +1,4 @@
-"""Limiting-Hs tables from a linear response, RP-H103 8.2.2 guidance (METHODS 5).
+"""Limiting-Hs tables from a linear response, RP-H103 8.2.2 guidance (docs/methods.md 5).
 
 With the response ``X(Tz)`` for ``Hs = 1 m`` (PM spectrum unless stated,
 constant Tz and direction) the response scales with Hs, so
@@ -259,7 +259,7 @@ def hs_max_from_rao(
     """Limiting-Hs table ``Hs_max(Tz) = X_max / X(Tz)|Hs=1``, per heading (RP-H103 8.2.2).
 
     ``tz_s`` default: 3 to 15 s in 0.5 s steps. ``gamma`` None = the PM
-    spectrum of METHODS 5, else JONSWAP with that gamma (``Tp`` from ``Tz``
+    spectrum of docs/methods.md 5, else JONSWAP with that gamma (``Tp`` from ``Tz``
     by the 2.2.6.8 relation). The default name states the statistic and the
     spectrum. Zero response gives no limit from this response: ``Hs_max`` is
     capped at 99 m.

@@ -1,6 +1,6 @@
 """Wave spectra, spectral moments, period relations and largest-wave statistics.
 
-RP-H103 2.2.6-2.2.8 and 4.3.2, as restated in METHODS 4. Frequencies are
+RP-H103 2.2.6-2.2.8 and 4.3.2, as restated in docs/methods.md 4. Frequencies are
 angular ``w`` [rad/s], spectral densities ``S(w)`` [m^2 s/rad], heights [m],
 periods [s].
 """

@@ -98,7 +98,7 @@ class Section:
 
     ``error`` is set (and the content may be empty) when the section failed
     and the report was built with ``keep_going``; ``warnings`` are shown in a
-    box at the top (e.g. the record-length warnings of METHODS 3).
+    box at the top (e.g. the record-length warnings of docs/methods.md 3).
     """
 
     key: str

@@ -1,4 +1,4 @@
-"""Plots of the long-term statistics (METHODS 10): return levels with their fit, threshold
+"""Plots of the long-term statistics (docs/methods.md 10): return levels with their fit, threshold
 diagnostics, environmental contours and the planner tables.
 
 Each function takes the result of one library function and returns a Figure; nothing is

@@ -1,4 +1,4 @@
-"""Fleet campaign figures (METHODS 9): cost by start month, fleet comparison, vessel timeline.
+"""Fleet campaign figures (docs/methods.md 9): cost by start month, fleet comparison, vessel timeline.
 
 Figures render results of :mod:`wxops.activities.fleet` (a ``fleet_summary`` table, a
 ``timeline`` of one start); :func:`campaign_items` is the campaign section's glue for a fleet
@@ -23,7 +23,7 @@ __all__ = [
     "timeline_figure",
 ]
 
-#: One colour per vessel state (METHODS 9).
+#: One colour per vessel state (docs/methods.md 9).
 STATE_COLOURS = {
     "working": PALETTE[2],
     "waiting": "#BBBBBB",

@@ -1,4 +1,4 @@
-"""Probabilistic Gantt chart (METHODS 8 Schedules): per activity the P10-P90 spread, P50 marked."""
+"""Probabilistic Gantt chart (docs/methods.md 8 Schedules): per activity the P10-P90 spread, P50 marked."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Plots of the Regional section: a map of one grid-result variable (METHODS 12).
+"""Plots of the Regional section: a map of one grid-result variable (docs/methods.md 12).
 
 Coastlines come from cartopy only when its Natural Earth files are already on
 disk (never downloaded while a report is built); otherwise the map has plain

@@ -1,4 +1,4 @@
-"""Plot of decision verification (METHODS 11): the trade-off between exceedance risk and lost opportunity."""
+"""Plot of decision verification (docs/methods.md 11): the trade-off between exceedance risk and lost opportunity."""
 
 from __future__ import annotations
 

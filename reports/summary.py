@@ -20,7 +20,7 @@ __all__ = ["data_basis", "summary_section"]
 def data_basis(
     series: pd.DataFrame, info: dict[str, Any], *, max_gap_h: float = 6.0
 ) -> dict[str, Any]:
-    """Span, step, % missing, % filled, segments of the Hs record (METHODS 1.3)."""
+    """Span, step, % missing, % filled, segments of the Hs record (docs/methods.md 1.3)."""
     from wxops.weather.events import prepare
 
     var = "hs" if "hs" in series.columns else next(iter(series.columns))

@@ -1,8 +1,8 @@
-"""The plain hour-by-hour reference of METHODS 9 (vessels, trips, dispatch, states) and strategies.
+"""The plain hour-by-hour reference of docs/methods.md 9 (vessels, trips, dispatch, states) and strategies.
 
 Every vessel steps through time one step at a time: at each step it either takes the next
 trip (when free, in file order), waits, or progresses its current activity; every step from
-its mobilisation to its release gets one state label. Written from METHODS 6/9 directly, on
+its mobilisation to its release gets one state label. Written from docs/methods.md 6/9 directly, on
 the raw fleet mapping (not on the parsed Fleet), so that tests/test_fleet_reference.py
 compares two independent readings.
 """

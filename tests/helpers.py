@@ -1,6 +1,6 @@
 """Plain helpers shared by the tests: a regular series builder and the plain-loop gap filler.
 
-The gap filler is the step-by-step oracle of METHODS 1.3 that the vectorised
+The gap filler is the step-by-step oracle of docs/methods.md 1.3 that the vectorised
 ``wxops.weather.gaps`` (used by events, windows and the simulation) is tested against.
 """
 
@@ -29,7 +29,7 @@ def series(hs, step_h: float = 1.0, start: str = "2000-01-01", **other) -> pd.Da
 
 
 def ref_fill(values, max_steps: int) -> list[float]:
-    """METHODS 1.3 with a plain loop: interior NaN runs of at most ``max_steps`` steps, filled linearly."""
+    """docs/methods.md 1.3 with a plain loop: interior NaN runs of at most ``max_steps`` steps, filled linearly."""
     v = list(values)
     n = len(v)
     i = 0

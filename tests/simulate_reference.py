@@ -1,4 +1,4 @@
-"""The plain hour-by-hour reference of the network simulation (METHODS 6) and hypothesis strategies.
+"""The plain hour-by-hour reference of the network simulation (docs/methods.md 6) and hypothesis strategies.
 
 Kept apart from the tests that use it: tests/test_simulate_reference.py compares the fast path
 with it on random networks and series; tests/test_simulate.py uses it on hand cases.
@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 
 def ref_fill_h(values: list[float], step_h: float, max_gap_h: float) -> list[float]:
-    """METHODS 1.3: gaps of k steps with k*dt <= max_gap filled (the plain loop of tests/helpers.py)."""
+    """docs/methods.md 1.3: gaps of k steps with k*dt <= max_gap filled (the plain loop of tests/helpers.py)."""
     return ref_fill(values, math.floor(max_gap_h / step_h + 1e-9))
 
 
@@ -58,7 +58,7 @@ def ref_workable(rows: dict[str, list[float]], conds, t: int) -> bool:
 
 
 def ref_known(rows: dict[str, list[float]], conds, t: int) -> bool:
-    """Every limited value present at step t (METHODS 6 Gaps)."""
+    """Every limited value present at step t (docs/methods.md 6 Gaps)."""
     return all(not math.isnan(rows[var][t]) for var, _, _ in conds)
 
 
@@ -184,7 +184,7 @@ def _ancestors(preds, name):
 def _scan(spec, rows, n, step_h, t0, alpha, gaps, perfect, permit, attempts=None):
     """One start: each activity's end (None past the record), gap met, restarts exhausted.
 
-    Plain event loop (METHODS 6, 8): an activity is computed once all its
+    Plain event loop (docs/methods.md 6, 8): an activity is computed once all its
     predecessors are final; a back-to-back group is computed as one; a wait
     that times out makes the paths from the restart target to it run again.
     """
@@ -362,7 +362,7 @@ def reference(
     ``max_gap_h=None``: the columns are already filled (the benchmark fills once).
     ``trace``: receives, per start, each activity's end step (None past the record).
     ``alpha``: continuous activities decide their start on ``alpha * max`` limits.
-    ``gaps``: ``censor`` (METHODS 6: a weather-dependent activity that meets a
+    ``gaps``: ``censor`` (docs/methods.md 6: a weather-dependent activity that meets a
     missing step censors the start, reason ``gap``) or ``unworkable``.
     ``reasons``: receives, per start, ``""``, ``"end"`` or ``"gap"``.
     ``t_first``, ``lat``, ``lon``: the first step's UTC time and the site (calendars).

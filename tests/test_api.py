@@ -1,4 +1,4 @@
-"""The Python API's long-term analyses equal the library functions (issue #14, METHODS 10)."""
+"""The Python API's long-term analyses equal the library functions (issue #14, docs/methods.md 10)."""
 
 from __future__ import annotations
 

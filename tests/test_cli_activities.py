@@ -464,7 +464,7 @@ def ndbc(tmp_path_factory) -> Path:
 
 
 def test_gap_rule_on_the_bundled_buoy(ndbc, tmp_path):
-    """METHODS 6 Gaps on real data: the 2015-02-07 start waits 4,718 h through the outage when
+    """docs/methods.md 6 Gaps on real data: the 2015-02-07 start waits 4,718 h through the outage when
     missing data count as bad weather; by default it is censored `gap`, and every other start
     gives the same duration either way, so the statistics are those of the starts with data."""
     net = EXAMPLES / "network_buoy_lift.toml"

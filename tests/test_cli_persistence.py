@@ -255,7 +255,7 @@ def test_default_table_is_compact_csv_has_everything(db):
 
 def test_views_show_graham_fit_and_spread(db):
     js = json.loads(run(db, "persistence", "n3", "--hs", "1,1.5,2,3", "--format", "json").stdout)
-    # independent regression of ln tau_c on ln(-ln F) over the four thresholds (METHODS 2.3)
+    # independent regression of ln tau_c on ln(-ln F) over the four thresholds (docs/methods.md 2.3)
     import numpy as np
 
     x = np.log(-np.log([r["p_calm"] for r in js]))

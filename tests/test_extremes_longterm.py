@@ -1,4 +1,4 @@
-"""Long-term extremes (METHODS 10): the year consistent with its parts, GEV blocks, Weibull-3P,
+"""Long-term extremes (docs/methods.md 10): the year consistent with its parts, GEV blocks, Weibull-3P,
 warnings, diagnostics and the peers (pyextremes, metocean-stats) on real data."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Fleet campaigns (METHODS 9): hand cases, cost, dispatch, gaps, summaries, validation."""
+"""Fleet campaigns (docs/methods.md 9): hand cases, cost, dispatch, gaps, summaries, validation."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The vectorised fleet simulation equals the hour-by-hour reference of METHODS 9, exactly."""
+"""The vectorised fleet simulation equals the hour-by-hour reference of docs/methods.md 9, exactly."""
 
 from __future__ import annotations
 

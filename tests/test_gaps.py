@@ -1,4 +1,4 @@
-"""Short-gap filling (METHODS 1.3): hand cases, directions through north, a plain-loop reference."""
+"""Short-gap filling (docs/methods.md 1.3): hand cases, directions through north, a plain-loop reference."""
 
 from __future__ import annotations
 

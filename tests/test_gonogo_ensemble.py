@@ -1,4 +1,4 @@
-"""Probabilistic go/no-go on ensembles (METHODS 11), daily start rules, planned-start defaults, and the
+"""Probabilistic go/no-go on ensembles (docs/methods.md 11), daily start rules, planned-start defaults, and the
 operation file's validation. Oracles: hand-counted members, a plain loop over members and windows."""
 
 from __future__ import annotations

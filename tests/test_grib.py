@@ -56,6 +56,7 @@ def test_real_nws_file_nearest_sea_point(nws_arrays, pos):
     assert r.format == "grib" and r.member is None
 
 
+@pytest.mark.slow  # a few seconds: the slow tier (CI runs it)
 def test_real_nws_file_ingests_with_issue_lead_and_point(tmp_path):
     from click.testing import CliRunner
 

@@ -1,4 +1,4 @@
-"""wxops grid: registration, lazy reading, and exact agreement with the site commands (METHODS 12).
+"""wxops grid: registration, lazy reading, and exact agreement with the site commands (docs/methods.md 12).
 
 The oracle is the site path itself: points drawn at random from a grid are
 ingested with the normal ``wxops ingest FILES --lat --lon`` (the NetCDF

@@ -1,4 +1,4 @@
-"""Faults: a worker killed mid-run loses and corrupts nothing (METHODS 12, issue 17).
+"""Faults: a worker killed mid-run loses and corrupts nothing (docs/methods.md 12, issue 17).
 
 A synthetic grid (one seeded series, lazily varied per point) is run on a
 LocalCluster of two worker processes; one worker is killed with SIGKILL

@@ -1,4 +1,4 @@
-"""Persistence table (METHODS 2-3): hand-built statistics, the period rule, fits, empty cases."""
+"""Persistence table (docs/methods.md 2-3): hand-built statistics, the period rule, fits, empty cases."""
 
 from __future__ import annotations
 

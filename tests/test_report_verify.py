@@ -1,4 +1,4 @@
-"""The report's verification section (METHODS 11) on a small store: a NetCDF ensemble archive built from a
+"""The report's verification section (docs/methods.md 11) on a small store: a NetCDF ensemble archive built from a
 REAL series (NDBC 44007 Hs, bundled) with the seeded AR(1)-in-lead-time error model of
 tests/forecast_samples.py, and that real series as the truth.
 

@@ -293,7 +293,7 @@ def test_record_length_warning_in_place(store, series, tmp_path):
     ingest_files(store, [tmp_path / "short.csv"], site="short", kind="hindcast", progress=False)
     rep = build_report(store, "short", {"data": {}})
     w = rep.section("data").warnings
-    assert len(w) == 1 and "COVERS ONLY 3.0 YEARS" in w[0]  # loud below 5 years (METHODS 3)
+    assert len(w) == 1 and "COVERS ONLY 3.0 YEARS" in w[0]  # loud below 5 years (docs/methods.md 3)
     assert "COVERS ONLY 3.0 YEARS" in rep.html()
     rep.close()
 
@@ -436,7 +436,7 @@ def test_campaign_table_equals_simulation(report, series, cfg):
         hours=1
     )
     assert abs(dur - p50) <= np.min(np.abs(res.duration_h[ok] - p50)) + 1e-9
-    # percentiles, exceedance, median-case Gantt and the probabilistic schedule (METHODS 8)
+    # percentiles, exceedance, median-case Gantt and the probabilistic schedule (docs/methods.md 8)
     assert len(report.section("campaign").figures) == 4 * len(cc["networks"])
 
 

@@ -114,6 +114,7 @@ def test_unknown_section_in_order(tmp_path):
         parse_config({"title": "x"})
 
 
+@pytest.mark.slow  # a few seconds: the slow tier (CI runs it)
 def test_site_lacking_variables(db):
     from wxops.reports.build import build_report
     from wxops.weather.errors import ConfigError

@@ -1,4 +1,4 @@
-"""The climate section's long-term content is the library's (METHODS 3, 10; issue #14).
+"""The climate section's long-term content is the library's (docs/methods.md 3, 10; issue #14).
 
 One :func:`fit_extremes` call with the section's seasons: the section's numbers equal the
 library's for the same inputs, its warnings are the library's, the diagnostics and the IFORM

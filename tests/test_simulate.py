@@ -1,4 +1,4 @@
-"""Network simulation (METHODS 6): hand-built cases, alpha, limit tables, starts, statistics."""
+"""Network simulation (docs/methods.md 6): hand-built cases, alpha, limit tables, starts, statistics."""
 
 from __future__ import annotations
 
@@ -67,7 +67,7 @@ def test_short_gap_filled_long_gap_not_workable():
     assert any("missing data counted as bad weather" in n for n in res.notes)
     with pytest.raises(DataError, match=r"all 1 starts are censored \(end 1;"):
         simulate(_hourly(hs), net, starts=_hourly(hs).index[1:2], gaps="unworkable")
-    # METHODS 6 Gaps (default): the window search from 1 runs into the 7 h gap: censored gap.
+    # docs/methods.md 6 Gaps (default): the window search from 1 runs into the 7 h gap: censored gap.
     res = simulate(_hourly(hs), net, starts=_hourly(hs).index[:2])
     assert list(res.reason) == ["", "gap"] and res.n_censored_by("gap") == 1
 

@@ -1,4 +1,4 @@
-"""Calendars (METHODS 8): the vectorised sun against astral, polar days, hours across DST, closures."""
+"""Calendars (docs/methods.md 8): the vectorised sun against astral, polar days, hours across DST, closures."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Network simulation (METHODS 6) against the plain hour-by-hour reference of tests/simulate_reference.py.
+"""Network simulation (docs/methods.md 6) against the plain hour-by-hour reference of tests/simulate_reference.py.
 
 The reference reads the network from the raw TOML mapping (its own default
 predecessors), fills gaps with its own loop and scans step by step; the fast
@@ -81,7 +81,7 @@ def test_matches_hour_by_hour_reference(spec, ser, alpha, gaps):
 
 
 def _calendar_case(spec, ser, site, gaps):
-    """METHODS 8: criteria with <=, daylight (astral), hours and closures in a time zone, gaps,
+    """docs/methods.md 8: criteria with <=, daylight (astral), hours and closures in a time zone, gaps,
     back-to-back groups, maximum waits and restarts: per start and per activity (every
     attempt), duration, wow and calendar_h exactly as the step-by-step scan."""
     step_h, cols = ser

@@ -1,4 +1,4 @@
-"""Schedules (METHODS 8): activity_summary by hand, schedule dates, the probabilistic Gantt chart."""
+"""Schedules (docs/methods.md 8): activity_summary by hand, schedule dates, the probabilistic Gantt chart."""
 
 from __future__ import annotations
 
@@ -59,7 +59,7 @@ def test_schedule_dates_and_gantt_bars():
 
 
 def test_campaign_report_section_keeps_each_networks_deadline(tmp_path):
-    """The report's campaign section: per-network deadline_h (METHODS 8), the ranking as
+    """The report's campaign section: per-network deadline_h (docs/methods.md 8), the ranking as
     `wxops campaign` gives it, gap-censored counts, and the probabilistic schedule."""
     from wxops.activities.aggregate import rank_campaign, summarise
     from wxops.activities.starts import select_starts

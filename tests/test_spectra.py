@@ -24,7 +24,9 @@ def test_period_relations_match_numerical_moments(gamma):
     m = _moments(2.0, tp, gamma)
     tz = s.tz_from_moments(m[0], m[2])
     t1 = s.t1_from_moments(m[0], m[1])
-    assert tz / tp == pytest.approx(s.tz_over_tp(gamma), rel=5e-3)  # METHODS 4: within 0.5 %
+    assert tz / tp == pytest.approx(
+        s.tz_over_tp(gamma), rel=5e-3
+    )  # docs/methods.md 4: within 0.5 %
     assert t1 / tp == pytest.approx(s.t1_over_tp(gamma), rel=5e-3)
 
 
@@ -85,7 +87,7 @@ def test_largest_wave_against_exact_rayleigh_maximum(n):
     assert s.hmax_median(n) == pytest.approx(ex["median"], rel=1e-3)
     assert s.hmax_expected(n) == pytest.approx(ex["mean"], rel=4e-3)
     assert s.hmax_fractile(n, 0.9) == pytest.approx(ex["p90"], rel=1e-4)
-    # the METHODS 4 restatement of the median, sqrt(ln N/2) (1 + 0.367/ln N), is off by > 1.5 %
+    # the docs/methods.md 4 restatement of the median, sqrt(ln N/2) (1 + 0.367/ln N), is off by > 1.5 %
     ln = math.log(n)
     assert abs(math.sqrt(ln / 2) * (1 + 0.367 / ln) / ex["median"] - 1) > 0.015
 

@@ -1,4 +1,4 @@
-"""wxops splice: a measured series completed from a hindcast of the same site (METHODS 6), on real data.
+"""wxops splice: a measured series completed from a hindcast of the same site (docs/methods.md 6), on real data.
 
 The oracle: NDBC 44007 (the bundled OMAE benchmark file A) with an outage cut out, completed from
 the whole file, must give the whole file back, value for value, with the cut steps recorded as

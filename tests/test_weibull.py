@@ -174,7 +174,7 @@ def test_duration_functions_without_fit_and_bad_t_prime():
             duration_functions(np.array([2.0, 4.0]), bad, fit=None, p_calm=0.5, n_calm=2)
 
 
-# ------------------------------------------------------------ KS critical value (METHODS 10)
+# ------------------------------------------------------------ KS critical value (docs/methods.md 10)
 def test_ks_critical_and_supported():
     from scipy import stats
 

@@ -1,4 +1,4 @@
-"""Weather windows (METHODS 2.5): hand cases and a plain-loop reference on random series."""
+"""Weather windows (docs/methods.md 2.5): hand cases and a plain-loop reference on random series."""
 
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ from wxops.weather.windows import parse_durations, window_arrays, window_table
 
 # ------------------------------------------------------------------ plain-loop reference
 def ref_windows(hs, thr, dt, d_h, months, years=None):
-    """METHODS 2.5 step by step (no gap filling: max_gap_h = 0), per calendar month."""
+    """docs/methods.md 2.5 step by step (no gap filling: max_gap_h = 0), per calendar month."""
     n = len(hs)
     k = max(1, math.ceil(d_h / dt - 1e-9))
     known = [not math.isnan(v) for v in hs]
@@ -189,7 +189,7 @@ def test_window_arrays_smoke():
 
 
 def test_waits_equal_metocean_stats_on_era5(real_data):
-    """METHODS 2.5: on a gap-free hourly record our waits equal metocean-stats' (wait + d, days)."""
+    """docs/methods.md 2.5: on a gap-free hourly record our waits equal metocean-stats' (wait + d, days)."""
     general = pytest.importorskip("metocean_stats.stats.general")
     d = pd.read_csv(
         real_data / "era5-point" / "ERA5_lon109.94_lat15.51_20000101_20101231.csv",

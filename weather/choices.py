@@ -14,7 +14,7 @@ __all__ = ["KINDS", "OBSERVED_KINDS", "MODES", "BY_CHOICES", "WEIBULL_METHODS"]
 KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast")
 #: kinds a plain ``series(site)`` chooses among (forecasts and NRT are asked for by name)
 OBSERVED_KINDS: tuple[str, ...] = ("hindcast", "measured")
-#: how an event's duration is counted: whole samples, or interpolated crossings (METHODS 3)
+#: how an event's duration is counted: whole samples, or interpolated crossings (docs/methods.md 3)
 MODES: tuple[str, ...] = ("samples", "interpolate")
 #: how a record is split into periods (``--by``)
 BY_CHOICES: tuple[str, ...] = ("all", "month", "season", "year")

@@ -1,4 +1,4 @@
-"""Planner tables: hours below thresholds, and when in the year windows start (METHODS 2.5, 3).
+"""Planner tables: hours below thresholds, and when in the year windows start (docs/methods.md 2.5, 3).
 
 - :func:`hours_below`: hours (and share of the hours with data) with the
   variable strictly below each threshold, per calendar year or per year and
@@ -8,7 +8,7 @@
   missing step is neither below nor above (the share says how much is known).
 - :func:`window_start_probability`: for each day (or 7-day week) of the
   year, the fraction of the years in which a weather window of the given
-  duration begins on that day (METHODS 2.5's "begins": the criterion holds
+  duration begins on that day (docs/methods.md 2.5's "begins": the criterion holds
   at ``t .. t+n-1``, all in one segment after filling gaps up to
   ``max_gap_h``). A year counts for a day when a window starting that day
   could be judged (at least one eligible step). On a gap-free record this is
@@ -156,9 +156,9 @@ def window_start_probability(
     Parameters
     ----------
     criterion : e.g. ``"hs < 2"`` or ``"hs < 2 and wind_speed < 12"``.
-    duration_h : window length [h]; ``n = ceil(d/dt)`` steps (METHODS 2.5).
+    duration_h : window length [h]; ``n = ceil(d/dt)`` steps (docs/methods.md 2.5).
     by : ``day`` (day of year 1-366) or ``week`` (7-day blocks of the year, 1-53).
-    max_gap_h : gaps filled up to this [h] (METHODS 1.3).
+    max_gap_h : gaps filled up to this [h] (docs/methods.md 1.3).
 
     Returns
     -------

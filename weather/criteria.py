@@ -1,4 +1,4 @@
-"""Operating criteria such as ``hs < 2.5 and wind_speed < 15 and 6 <= tp <= 12`` (METHODS 1.4).
+"""Operating criteria such as ``hs < 2.5 and wind_speed < 15 and 6 <= tp <= 12`` (docs/methods.md 1.4).
 
 A criterion is parsed by a small tokenizer and recursive-descent parser; no
 ``eval`` is ever used, so nothing but comparisons of canonical variables with
@@ -12,7 +12,7 @@ numbers can run. Grammar (keywords case-insensitive)::
     OP         := "<" | "<=" | ">" | ">="
 
 Each adjacent pair of a (chained) comparison must be one variable and one
-number. METHODS 1.4 defines a criterion as a conjunction; ``or`` and
+number. docs/methods.md 1.4 defines a criterion as a conjunction; ``or`` and
 parentheses are supported too, with the usual precedence (``and`` binds
 tighter).
 
@@ -442,7 +442,7 @@ def hs_criteria(spec: str | Iterable[float], variable: str = "hs") -> list[Crite
 def limits_from_keys(
     keys: dict, *, variables: Iterable[str] | None = None
 ) -> tuple[tuple[Limit, ...], list[tuple[str, str]]]:
-    """``{"hs_max": 2.5, "tp_min": 5}`` -> limits ``hs < 2.5``, ``tp >= 5`` (METHODS 6, 8).
+    """``{"hs_max": 2.5, "tp_min": 5}`` -> limits ``hs < 2.5``, ``tp >= 5`` (docs/methods.md 6, 8).
 
     ``<variable>_max`` is strict (``x < max``), ``<variable>_min`` inclusive
     (``x >= min``). Returns the limits (sorted by variable, then bound) and the

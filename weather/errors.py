@@ -62,4 +62,4 @@ class WxopsWarning(UserWarning):
 
 
 class RecordLengthWarning(WxopsWarning):
-    """The record is shorter than METHODS 3 asks for (20 years; loudly below 5)."""
+    """The record is shorter than docs/methods.md 3 asks for (20 years; loudly below 5)."""

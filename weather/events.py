@@ -1,10 +1,10 @@
-"""Calm and storm events of a criterion on a regular series (RP-H103 8.2.2, METHODS 1).
+"""Calm and storm events of a criterion on a regular series (RP-H103 8.2.2, docs/methods.md 1).
 
 Pipeline (all vectorised, no loop over time steps):
 
 1. :func:`prepare` checks the series (regular UTC grid), fills short gaps of
    each variable the criterion reads by linear interpolation in time
-   (METHODS 1.3: a run of ``k`` missing steps with ``k*dt <= max_gap_h`` and a
+   (docs/methods.md 1.3: a run of ``k`` missing steps with ``k*dt <= max_gap_h`` and a
    valid sample on both sides), evaluates the criterion, and splits the record
    into *segments* (maximal runs of steps where the criterion is known).
 2. :func:`detect_events` run-length encodes the calm/storm state within
@@ -51,7 +51,7 @@ class Prepared:
     holds : criterion holds (calm) at the step (False where unknown).
     known : the criterion can be evaluated at the step (after gap filling).
     margin : normalised margin (interpolate mode only), else None.
-    basis : the data the statistics rest on (METHODS 1.3).
+    basis : the data the statistics rest on (docs/methods.md 1.3).
     """
 
     criterion: Criterion
@@ -106,7 +106,7 @@ def prepare(
     mode: str = "samples",
     cache: dict | None = None,
 ) -> Prepared:
-    """Fill short gaps, evaluate ``criterion`` at every step (METHODS 1.3-1.4).
+    """Fill short gaps, evaluate ``criterion`` at every step (docs/methods.md 1.3-1.4).
 
     Parameters
     ----------
@@ -209,7 +209,7 @@ class Events:
 
 
 def detect_events(prep: Prepared) -> Events:
-    """Run-length encode calm/storm within segments; flag censored events (METHODS 1)."""
+    """Run-length encode calm/storm within segments; flag censored events (docs/methods.md 1)."""
     state = np.where(prep.known, prep.holds.astype(np.int8), np.int8(-1))
     starts, lengths, vals = runs(state)
     ends = starts + lengths

@@ -1,6 +1,6 @@
 """Return-period values of Hs (or another variable) per season, month, sector and for the year.
 
-METHODS 3 and 10, RP-H103 8.3.4.2, 8.5.1.1, 8.5.4.1.
+docs/methods.md 3 and 10, RP-H103 8.3.4.2, 8.5.1.1, 8.5.4.1.
 
 **One definition for every method.** Each group ``g`` (a season, a month, a
 direction sector) gets ``Lambda_g(x)``, the mean number of independent
@@ -31,7 +31,7 @@ Methods (``method``):
 - ``gev``: block maxima with a GEV (MLE, scipy): calendar years (or the
   season's months of each season-year; DJF counts to the year of its
   January) with at least 90 % of their steps present; the others are left
-  out and counted (METHODS 10). ``Lambda = -ln F_GEV``. Bootstrap: maxima
+  out and counted (docs/methods.md 10). ``Lambda = -ln F_GEV``. Bootstrap: maxima
   resampled.
 - ``weibull3``: the 3-parameter Weibull of all sea states (DNV-RP-C205's
   long-term Hs model), ``F(h) = 1 - exp(-((h-gamma)/alpha)^beta)`` by MLE
@@ -105,7 +105,9 @@ __all__ = [
 
 METHOD_CHOICES = ("pot", "gev", "weibull3")
 MAX_BOOT = 10_000  # bootstrap resamples accepted (the CLI and hservice bound it too)
-MIN_BLOCK_COVERAGE = 0.90  # a block (year, season-year) needs 90 % of its steps (METHODS 10)
+MIN_BLOCK_COVERAGE = (
+    0.90  # a block (year, season-year) needs 90 % of its steps (docs/methods.md 10)
+)
 _W3_RESOLUTION = 0.01  # values rounded to this for the 3-p Weibull fit [units of the variable]
 
 
@@ -115,7 +117,7 @@ class ExtremesWarning(WxopsWarning):
 
 
 DEFAULT_RETURN_PERIODS = (1.0, 3.0, 5.0, 10.0, 25.0)
-_COVER_GAP_H = 6.0  # gaps up to this long count as covered time (the METHODS 1.3 default)
+_COVER_GAP_H = 6.0  # gaps up to this long count as covered time (the docs/methods.md 1.3 default)
 _DAYS_IN_MONTH = np.array([31, 28.2425, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31])
 
 
@@ -127,7 +129,7 @@ def years_text(years: float) -> str:
 
 
 def record_length_warning(years: float, what: str = "record") -> None:
-    """Warn below 20 years, loudly below 5 (RP-H103 8.3.4.1, METHODS 3)."""
+    """Warn below 20 years, loudly below 5 (RP-H103 8.3.4.1, docs/methods.md 3)."""
     if years < 5:
         warnings.warn(
             f"{what.upper()} COVERS ONLY {years_text(years).upper()} OF DATA (< 5): RP-H103 "
@@ -611,7 +613,7 @@ def block_maxima(
     """Maxima of the blocks (calendar years, or a season's months per season-year).
 
     A block counts when the steps covered by data (``cover``) make up at least
-    90 % of its calendar hours (METHODS 10). ``value_mask`` restricts the values
+    90 % of its calendar hours (docs/methods.md 10). ``value_mask`` restricts the values
     (a direction sector) but not the coverage. Returns ``(maxima, block years,
     number of blocks left out)``.
     """

@@ -1,4 +1,4 @@
-"""Filling short gaps before event detection and simulation (METHODS 1.3).
+"""Filling short gaps before event detection and simulation (docs/methods.md 1.3).
 
 A gap of ``k`` consecutive missing steps with ``k * dt <= max_gap`` (default
 6 h) is filled by linear interpolation in time between the valid samples on
@@ -28,7 +28,7 @@ def max_gap_steps(max_gap_h: float, step_h: float) -> int:
 def fill_short_gaps(
     x: np.ndarray, max_steps: int, *, circular: bool = False
 ) -> tuple[np.ndarray, int]:
-    """Fill interior runs of at most ``max_steps`` NaN by linear interpolation (METHODS 1.3).
+    """Fill interior runs of at most ``max_steps`` NaN by linear interpolation (docs/methods.md 1.3).
 
     ``y = y0 + (y1 - y0) (i - i0) / (i1 - i0)`` between the valid neighbours
     ``i0``, ``i1``; with ``circular`` the difference is taken along the shorter

@@ -1,7 +1,7 @@
 """The long-term joint model of Hs and wave period, its scatter diagram, IFORM contours and the
 design criteria of weather-unrestricted operations.
 
-METHODS 10; DNV-RP-C205 (2010) 3.6.3 (the conditional model); RP-H103 8.5.1.1,
+docs/methods.md 10; DNV-RP-C205 (2010) 3.6.3 (the conditional model); RP-H103 8.5.1.1,
 8.5.4.1 and 4.3.2.1.
 
 Joint model (C205 3.6.3, as virocon's ``get_DNVGL_Hs_Tz``):

@@ -1,4 +1,4 @@
-"""Persistence statistics per criterion and period (RP-H103 8.5.2, 8.5.1.4, METHODS 2-3).
+"""Persistence statistics per criterion and period (RP-H103 8.5.2, 8.5.1.4, docs/methods.md 2-3).
 
 One row per criterion x period with ``Ttot_h``, ``Nc``, ``Ns``, ``tau_c_h``,
 ``tau_s_h``, ``Tc_h``, ``Ts_h`` over the complete events, the censored counts
@@ -224,7 +224,7 @@ def persistence_table(
     weibull: str = "mle",
     t_prime_h: float | Sequence[float] | None = None,
 ) -> pd.DataFrame:
-    """Persistence statistics, one row per criterion x period (RP-H103 8.5.2, METHODS 2-3).
+    """Persistence statistics, one row per criterion x period (RP-H103 8.5.2, docs/methods.md 2-3).
 
     Parameters
     ----------
@@ -235,7 +235,7 @@ def persistence_table(
         ``("all", "month")``: the rows of each, events detected once).
     seasons : user seasons (``"summer=Apr-Sep"``) for ``by="season"``.
     mode : ``samples`` (duration = n samples x dt) or ``interpolate`` (crossing times).
-    max_gap_h : gaps up to this many hours are filled (METHODS 1.3).
+    max_gap_h : gaps up to this many hours are filled (docs/methods.md 1.3).
     weibull : ``mle`` | ``lsq`` | ``censored`` fit of calm and storm durations.
     t_prime_h : ``t'`` [h] (one or several, > 0): add the 8.5.2.5-6 functions, fitted
         and empirical (``duration_functions``: a list of dicts, one per ``t'``; with

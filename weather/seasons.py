@@ -1,4 +1,4 @@
-"""Calendar periods for statistics: the whole record, months, seasons, years (METHODS 3, 8.5.4).
+"""Calendar periods for statistics: the whole record, months, seasons, years (docs/methods.md 3, 8.5.4).
 
 A step (or an event, by its first step) belongs to the calendar month,
 season or year of its own UTC time. Seasons default to DJF, MAM, JJA, SON;

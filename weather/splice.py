@@ -1,4 +1,4 @@
-"""Complete a measured series from a hindcast of the same site: a derived, spliced dataset (METHODS 6).
+"""Complete a measured series from a hindcast of the same site: a derived, spliced dataset (docs/methods.md 6).
 
 The spliced dataset lies on the primary's regular grid over the primary's span. At each step
 and for each variable it holds the primary's value when that value is present and passes QC,

@@ -201,7 +201,7 @@ VARIABLES: dict[str, Variable] = {
                 "si10",
             ),
         ),  # GRIB short names (NWS wind, ECMWF 10si)
-        # wind at other heights (METHODS 8 wind at height): NORA10's W50..W150, ERA5's 100 m wind
+        # wind at other heights (docs/methods.md 8 wind at height): NORA10's W50..W150, ERA5's 100 m wind
         *(
             Variable(
                 f"wind_speed_{z}m",

@@ -110,7 +110,7 @@ def tp_from_tz_auto_gamma(tz_s, hs_m, *, iterations: int = 30):
     return tp
 
 
-# --- largest wave in a stationary sea state (RP-H103 2.2.8.1; METHODS 4) ---
+# --- largest wave in a stationary sea state (RP-H103 2.2.8.1; docs/methods.md 4) ---
 
 
 def n_waves(duration_h: float, tz_s: float) -> float:
@@ -128,7 +128,7 @@ def hmax_median(n: float | np.ndarray) -> float | np.ndarray:
 
     The RP's table puts the exponent 1/2 over the whole product (as in its
     p-fractile row; with ``p = 0.5``, ``-ln(-ln 0.5) = 0.367`` gives this
-    value). METHODS 4 restates it as ``sqrt(ln(N)/2) (1 + 0.367/ln N)``, which
+    value). docs/methods.md 4 restates it as ``sqrt(ln(N)/2) (1 + 0.367/ln N)``, which
     doubles the correction term and is 2-4 % above the exact Rayleigh maximum
     for N = 100-10,000; the RP's form is used here (tests check both against
     the exact distribution ``(1 - exp(-2 x^2))^N``).

@@ -1,7 +1,7 @@
 """2-parameter Weibull fits of event durations and the RP's derived quantities.
 
 ``F(t) = 1 - exp(-(t/tc)^beta)``, scale ``tc`` [h], shape ``beta``
-(RP-H103 8.5.2.2, METHODS 2.1). Fits:
+(RP-H103 8.5.2.2, docs/methods.md 2.1). Fits:
 
 - ``mle``: maximum likelihood, location fixed at 0 (the RP default). The shape
   solves the profile equation ``1/b + mean(ln t) - sum(t^b ln t)/sum(t^b) = 0``
@@ -9,7 +9,7 @@
   ``tc = (mean t^b)^(1/b)``.
 - ``lsq``: least squares of ``ln(-ln(1-F_i))`` on ``ln t_i`` with Bernard's
   median ranks ``F_i = (i - 0.3)/(n + 0.4)`` (the Weibull plot).
-- ``censored``: right-censored MLE (METHODS 2.2): complete durations
+- ``censored``: right-censored MLE (docs/methods.md 2.2): complete durations
   contribute the density, censored ones the survival ``exp(-(t/tc)^b)``
   ("at least this long"). Profile: ``tc^b = sum_all t^b / r`` with ``r`` the
   number of complete events, and
@@ -17,7 +17,7 @@
 
 Goodness of fit: the Kolmogorov-Smirnov statistic of the complete durations
 against the fitted CDF, judged against the 5 % critical value
-``ks_critical = 1.36/sqrt(n)`` (large-n asymptote; METHODS 10): a fit with
+``ks_critical = 1.36/sqrt(n)`` (large-n asymptote; docs/methods.md 10): a fit with
 ``ks > ks_critical`` is ``supported = False``, the case of RP-H103 8.5.2.3's
 "unless data indicate otherwise". Durations in samples mode are multiples of
 ``dt``, so KS is inflated by the ties; the critical value ignores that, and
@@ -98,7 +98,7 @@ def weibull_mean(scale_h: float, shape: float) -> float:
 
 
 def ks_critical(n: int) -> float:
-    """5 % Kolmogorov-Smirnov critical value, large-n form ``1.36/sqrt(n)`` (METHODS 10).
+    """5 % Kolmogorov-Smirnov critical value, large-n form ``1.36/sqrt(n)`` (docs/methods.md 10).
 
     (``1.36 ~ sqrt(-ln(0.025)/2)``.) NaN for ``n < 1``.
     """
@@ -185,7 +185,7 @@ def _lsq(t: np.ndarray) -> tuple[float, float]:
 
 
 def fit_weibull(durations_h, censored=None, *, method: str = "mle") -> WeibullFit:
-    """Fit a 2-parameter Weibull (location 0) to durations [h] (RP-H103 8.5.2.2, METHODS 2.1-2.2).
+    """Fit a 2-parameter Weibull (location 0) to durations [h] (RP-H103 8.5.2.2, docs/methods.md 2.1-2.2).
 
     Parameters
     ----------
@@ -296,7 +296,7 @@ def tau_c_graham(f_hs, a_h: float = 20.0, beta: float = 1.3):
 
 
 def graham_fit(f_hs, tau_c_h) -> tuple[float, float]:
-    """Site ``A`` [h] and ``beta`` by regressing ``ln tau_c`` on ``ln(-ln F_Hs)`` (METHODS 2.3).
+    """Site ``A`` [h] and ``beta`` by regressing ``ln tau_c`` on ``ln(-ln F_Hs)`` (docs/methods.md 2.3).
 
     ``ln tau_c = ln A - (1/beta) ln(-ln F)``; needs >= 2 thresholds with
     ``0 < F < 1`` and finite ``tau_c``. Returns ``(nan, nan)`` otherwise.

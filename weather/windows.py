@@ -1,9 +1,9 @@
-"""Weather windows: probability, waiting time, number of windows (METHODS 2.5).
+"""Weather windows: probability, waiting time, number of windows (docs/methods.md 2.5).
 
 For a criterion and a window length ``d`` (``n = ceil(d/dt)`` steps):
 
 - a **segment** is a maximal run of steps where the criterion is known, after
-  filling gaps up to ``max_gap_h`` (METHODS 1.3);
+  filling gaps up to ``max_gap_h`` (docs/methods.md 1.3);
 - a window **begins** at step ``t`` when ``t .. t+n-1`` lie in the same
   segment and the criterion holds at all of them;
 - ``p_window`` = among the period's steps ``t`` with ``t+n-1`` in the same
@@ -169,7 +169,7 @@ def _period_rows(
             mean_s = w.mean() if n_w else np.nan
             p50, p90 = np.percentile(w, [50, 90]) if n_w else (np.nan, np.nan)
         # per period-year: years with eligible steps, and with at least one window start
-        # per period-year (years with data in the period, METHODS 2.5): any window start?
+        # per period-year (years with data in the period, docs/methods.md 2.5): any window start?
         years, code = year_groups(pc, p, cm, pc.known_cells)
         ok = code >= 0
         ny = years.size
@@ -217,7 +217,7 @@ def window_table(
     seasons: Sequence[Period | str] | None = None,
     max_gap_h: float = 6.0,
 ) -> pd.DataFrame:
-    """Weather-window statistics, one row per criterion x duration x period (METHODS 2.5).
+    """Weather-window statistics, one row per criterion x duration x period (docs/methods.md 2.5).
 
     Parameters
     ----------
@@ -226,7 +226,7 @@ def window_table(
     durations_h : window lengths d [h] (list or ``"6,12,24"``); ``n = ceil(d/dt)`` steps.
     by, seasons : periods (see :func:`wxops.weather.seasons.periods_for`); ``by`` may be a
         sequence of breakdowns, as in :func:`wxops.weather.persistence.persistence_table`.
-    max_gap_h : gaps up to this many hours are filled (METHODS 1.3).
+    max_gap_h : gaps up to this many hours are filled (docs/methods.md 1.3).
 
     Returns
     -------

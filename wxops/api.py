@@ -176,7 +176,7 @@ class Site:
         dataset: str | None = None,
         **options: Any,
     ) -> Result:
-        """Return values for the year and per period (docs/methods.md 3; METHODS 10).
+        """Return values for the year and per period (docs/methods.md 3; docs/methods.md 10).
 
         One :func:`wxops.weather.extremes.fit_extremes` call (``by`` = ``all`` | ``season`` |
         ``month``, ``method`` = ``pot`` | ``gev`` | ``weibull3``; ``options`` are its other
@@ -223,7 +223,7 @@ class Site:
         n_points: int = 180,
         dataset: str | None = None,
     ) -> Result:
-        """IFORM environmental contours of the DNV-RP-C205 joint model (METHODS 10).
+        """IFORM environmental contours of the DNV-RP-C205 joint model (docs/methods.md 10).
 
         :func:`wxops.weather.longterm.fit_joint_model` (``period`` = ``tz`` | ``tp``, default
         ``tz`` when present) and :func:`~wxops.weather.longterm.iform_contour` per return
@@ -605,8 +605,8 @@ def _design_plot(r: Result, **kw: Any) -> Any:
 
     m = r.meta
     whole = len(m["months_list"]) == 12
-    opts = {k: m[k] for k in ("ci", "seed") if k in m}
-    season = {} if whole else {"by": "season", "seasons": [f"ops={m['months_arg']}"]}
+    opts: dict[str, Any] = {k: m[k] for k in ("ci", "seed") if k in m}
+    season: dict[str, Any] = {} if whole else {"by": "season", "seasons": [f"ops={m['months_arg']}"]}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", WxopsWarning)
         res = fit_extremes(

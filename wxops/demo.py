@@ -263,7 +263,7 @@ def step_report(ctx: DemoContext) -> list[str]:
 
 
 def step_fleet(ctx: DemoContext) -> list[str]:
-    """The 60-monopile campaign with a jack-up and a feeder against the jack-up alone (METHODS 9)."""
+    """The 60-monopile campaign with a jack-up and a feeder against the jack-up alone (docs/methods.md 9)."""
     from wxops.activities.fleet import compare_fleets, fleet_summary, simulate_fleet
     from wxops.activities.fleet_io import load_fleet
 
@@ -303,7 +303,7 @@ def _latlon(lat: float, lon: float, fmt: str = "g") -> str:
 
 
 def step_grib(ctx: DemoContext) -> list[str]:
-    """The bundled REAL NWS GRIB2 wave forecast (data/README.md) ingested at a stated position (METHODS 7)."""
+    """The bundled REAL NWS GRIB2 wave forecast (data/README.md) ingested at a stated position (docs/methods.md 7)."""
     from wxops.bundled import data_dir
 
     lat, lon = NWS_POSITION
@@ -342,7 +342,7 @@ STEPS: list[tuple[str, Callable[[DemoContext], list[str]]]] = [
     ("forecast go/no-go with alpha-factor limits (RP-H103 8.6, OS-H101)", step_gonogo),
     ("write the report (HTML, PDF) and its tables (Excel)", step_report),
     (
-        "fleet campaign: vessels, trips, cost and CO2, one vessel against two (METHODS 9)",
+        "fleet campaign: vessels, trips, cost and CO2, one vessel against two (docs/methods.md 9)",
         step_fleet,
     ),
     ("a real NWS GRIB2 wave forecast: issue, lead, nearest sea point", step_grib),

@@ -1,5 +1,5 @@
 """The per-service index page: every operation of a job, its latest decision and p_exceed, and the
-last 14 days of decisions (METHODS 11). Escaped HTML, no scripts, no external resources."""
+last 14 days of decisions (docs/methods.md 11). Escaped HTML, no scripts, no external resources."""
 
 from __future__ import annotations
 
@@ -77,7 +77,7 @@ td,th{{border:1px solid #ccc;padding:4px 8px;text-align:left}}.go{{color:#1a7f37
 .nogo{{color:#b42318;font-weight:bold}}</style></head><body>
 <h1>{_e(job)} &middot; site {_e(site)}</h1>
 <p>Updated {_e(now)}. Latest decision per operation; p_exceed is the share of ensemble members
-reaching OP_LIM in the window (METHODS 11), blank for a deterministic forecast without p_accept.</p>
+reaching OP_LIM in the window (docs/methods.md 11), blank for a deterministic forecast without p_accept.</p>
 <table id="latest"><tr><th>operation</th><th>decision</th><th>planned start</th><th>p_exceed</th>
 <th>p_accept</th><th>rule</th><th>members</th><th>forecast issued</th><th>reason</th></tr>{rows}</table>
 <h2>Decisions of the last {INDEX_DAYS} days</h2>

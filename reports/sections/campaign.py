@@ -38,7 +38,7 @@ SPEC = SectionSpec(
         "max_gap_h": ("num>=0", 6.0),
     },
     choices={"by": CAMPAIGN_BY},
-    # fleet files ([[vessel]] tables, METHODS 9) load too and are simulated as campaigns
+    # fleet files ([[vessel]] tables, docs/methods.md 9) load too and are simulated as campaigns
     files={"networks": "wxops.activities.fleet_io:load_network_or_fleet"},
     required={"networks": "list at least one network file"},
     needs=_needs,
@@ -55,7 +55,7 @@ def median_start(result) -> pd.Timestamp:
 
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
-    """The campaign section (RP-H103 8.5.3, METHODS 6): networks simulated from every start."""
+    """The campaign section (RP-H103 8.5.3, docs/methods.md 6): networks simulated from every start."""
     from wxops.activities.aggregate import exceedance, rank_campaign, summarise
     from wxops.activities.simulate import simulate
     from wxops.activities.starts import select_starts
@@ -68,7 +68,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     s = Section("campaign", "Campaign")
     s.text.append(
         f"Each network is simulated against the record from every start ({cfg.get('starts', 'daily')}: "
-        f"{len(starts)} starts) with the discrete rules of METHODS 6: continuous activities wait for "
+        f"{len(starts)} starts) with the discrete rules of docs/methods.md 6: continuous activities wait for "
         "a window of their T_R, interruptible ones work whenever the limits hold. Starts that cannot "
         "finish inside the record, or whose weather-dependent activities meet a data gap longer than "
         f"{max_gap:g} h (unknown weather, not bad weather), are censored and left out of the statistics."
@@ -81,7 +81,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         if isinstance(net, Fleet):  # fleet files: after the networks (wxops.reports.plots_fleet)
             fleets.append(net)
             continue
-        # each network keeps its own deadline_h (METHODS 8), else the section's
+        # each network keeps its own deadline_h (docs/methods.md 8), else the section's
         deadline = net.deadline_h if net.deadline_h is not None else cfg.get("deadline_h")
         res = simulate(df, net, starts=starts, max_gap_h=max_gap)
         summ = summarise(res, by=by, deadline_h=deadline)
@@ -96,7 +96,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
                 floatfmt="{:.0f}",
                 formats={"p_deadline": "{:.3f}"},
                 note=f"{res.n_starts} starts, {res.n_censored} censored ({res.n_censored_by('end')} end of "
-                f"record, {res.n_censored_by('gap')} unfilled data gap, METHODS 6); planned duration without "
+                f"record, {res.n_censored_by('gap')} unfilled data gap, docs/methods.md 6); planned duration without "
                 f"weather {res.base_h:g} h; n = completed starts; WoW = duration - planned."
                 + (f" p_deadline: share finishing within {deadline:g} h." if deadline else "")
                 + (" " + " ".join(res.notes) if res.notes else ""),
@@ -202,7 +202,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
 
 
 def schedule_items(ctx: SectionContext, cfg: SectionConfig, net, res_starts_day: str | None = None):
-    """The probabilistic Gantt chart (METHODS 8) of one start day: ``schedule = "MM-DD"`` in the
+    """The probabilistic Gantt chart (docs/methods.md 8) of one start day: ``schedule = "MM-DD"`` in the
     section's configuration, else the month-day of the median-case start."""
     from wxops.activities.aggregate import schedule
     from wxops.activities.simulate import simulate

@@ -1,6 +1,6 @@
 """Climate section: monthly Hs/wind distributions, the Hs exceedance curve, return-period Hs
 (one :func:`wxops.weather.extremes.fit_extremes` call, the year derived from the section's
-seasons), its goodness of fit, threshold diagnostics and IFORM contours (METHODS 3, 10)."""
+seasons), its goodness of fit, threshold diagnostics and IFORM contours (docs/methods.md 3, 10)."""
 
 from __future__ import annotations
 
@@ -79,7 +79,7 @@ def _band(method: str) -> str:
 
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
-    """The Climate section (RP-H103 8.3.4, METHODS 3): what the site's weather is like, by month."""
+    """The Climate section (RP-H103 8.3.4, docs/methods.md 3): what the site's weather is like, by month."""
     from wxops.weather.extremes import fit_extremes
     from wxops.weather.seasons import periods_for
 
@@ -129,7 +129,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     wide, long = return_level_tables(rl, "hs")
     method = str(rl["method"].iloc[0]) if len(rl) else ""
     s.text.append(
-        "Return-period Hs per season and for the year (METHODS 3 and 10, RP-H103 8.3.4.2); "
+        "Return-period Hs per season and for the year (docs/methods.md 3 and 10, RP-H103 8.3.4.2); "
         f"method: {method}"
         + ("" if res.year_from == "fit" else " (so the year is never below a season)")
         + ". "
@@ -191,7 +191,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
 
 
 def _contours(s: Section, ctx: SectionContext, rps) -> None:
-    """IFORM contours of the DNV-RP-C205 joint model (METHODS 10), when the site has Tz or Tp."""
+    """IFORM contours of the DNV-RP-C205 joint model (docs/methods.md 10), when the site has Tz or Tp."""
     from wxops.weather.longterm import fit_joint_model, iform_contour
 
     df = ctx.series

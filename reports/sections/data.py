@@ -85,7 +85,7 @@ def gaps_table(info: dict) -> pd.DataFrame:
 
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
-    """The Data section of a report (RP-H103 8.3.4.1 record length, METHODS 1.3 gaps, 3 length)."""
+    """The Data section of a report (RP-H103 8.3.4.1 record length, docs/methods.md 1.3 gaps, 3 length)."""
     from wxops.weather.events import HOURS_PER_YEAR
     from wxops.weather.extremes import record_length_warning
 
@@ -109,7 +109,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         + f", {info['start']} to {info['end']} ({info['years']:.1f} years), native step "
         f"{info['step_h']:g} h, {info['n_steps']} regular steps of which {info['n_samples']} stored; "
         f"{valid_years:.1f} years of valid {'hs' if 'hs' in counts else 'data'} (the basis of the "
-        "record-length rule of METHODS 3 / RP-H103 8.3.4.1: warn below 20 years, loudly below 5).",
+        "record-length rule of docs/methods.md 3 / RP-H103 8.3.4.1: warn below 20 years, loudly below 5).",
         (
             "Values outside the QC ranges of the variable registry are flagged at ingest and treated "
             "as missing in every analysis; coverage counts a step as valid when all listed variables "

@@ -164,7 +164,7 @@ def render_gonogo_page(
 
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
-    """The Go/no-go section: one decision per configured operation (METHODS 7, RP-H103 8.4)."""
+    """The Go/no-go section: one decision per configured operation (docs/methods.md 7, RP-H103 8.4)."""
     from wxops.activities.gonogo import decide
     from wxops.activities.gonogo_store import decision_inputs
 

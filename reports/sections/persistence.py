@@ -171,7 +171,7 @@ def waiting_wide(w: pd.DataFrame) -> pd.DataFrame:
 
 
 def calm_durations(df: pd.DataFrame, criterion: str, *, max_gap_h: float, mode: str):
-    """Durations of the complete calm events [h] and the censored-calm count (METHODS 1)."""
+    """Durations of the complete calm events [h] and the censored-calm count (docs/methods.md 1)."""
     from wxops.weather.events import detect_events, prepare
 
     prep = prepare(df, criterion, max_gap_h=max_gap_h, mode=mode)
@@ -181,7 +181,7 @@ def calm_durations(df: pd.DataFrame, criterion: str, *, max_gap_h: float, mode: 
 
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
-    """The persistence section (RP-H103 8.5.2, METHODS 1-3 and 2.5)."""
+    """The persistence section (RP-H103 8.5.2, docs/methods.md 1-3 and 2.5)."""
     from wxops.weather.persistence import persistence_table
     from wxops.weather.windows import window_table
 
@@ -202,7 +202,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     s.warnings = cw.messages
     s.text.append(
         f"Calm = the criterion holds; durations in {mode} mode, gaps up to {max_gap:g} h filled "
-        "(METHODS 1.3); events touching the record's ends or an unfilled gap are censored: "
+        "(docs/methods.md 1.3); events touching the record's ends or an unfilled gap are censored: "
         "counted, not in the means. tau_c = Tc / Nc (RP-H103 8.5.2.3); Weibull fit of the "
         f"complete calm durations by {weibull}; tau_c_fhs = Ttot F / Nc and the Graham form "
         "A (-ln F)^(-1/beta) of 8.5.2.4."
@@ -297,7 +297,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
                 pw,
                 floatfmt="{:.3f}",
                 note="fraction of the month's start steps at which a window of "
-                "that length begins (METHODS 2.5).",
+                "that length begins (docs/methods.md 2.5).",
             )
         )
         s.tables.append(
@@ -307,7 +307,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
                 waiting_wide(w),
                 floatfmt="{:.0f}",
                 note="mean / P50 / P90 of the wait from each step of the month to "
-                "the start of the next window of that length [h] (METHODS 2.5).",
+                "the start of the next window of that length [h] (docs/methods.md 2.5).",
             )
         )
         s.tables.append(

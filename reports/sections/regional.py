@@ -1,4 +1,4 @@
-"""Regional section: a grid result (``wxops grid ...``) as maps and tables (METHODS 12).
+"""Regional section: a grid result (``wxops grid ...``) as maps and tables (docs/methods.md 12).
 
 Config (REPORT.toml)::
 
@@ -134,7 +134,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         f"{ds.attrs.get('time_coverage_start', '?')} to {ds.attrs.get('time_coverage_end', '?')} "
         f"(step {ds.attrs.get('time_step_hours', '?')} h), {ds.sizes['latitude']} x {ds.sizes['longitude']} "
         f"points: " + ", ".join(f"{v} {k.replace('_', ' ')}" for k, v in counts.items()) + ". "
-        "Every point's numbers are the site command's on that point's series (METHODS 12)."
+        "Every point's numbers are the site command's on that point's series (docs/methods.md 12)."
     )
     if params:
         s.text.append(
@@ -145,7 +145,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     if counts.get("short_record"):
         s.warnings.append(
             f"{counts['short_record']} points have fewer than 5 years of usable data: "
-            "too short for planning statistics (RP-H103 8.3.4, METHODS 3)."
+            "too short for planning statistics (RP-H103 8.3.4, docs/methods.md 3)."
         )
     spread_rows = []
     best_rows = []

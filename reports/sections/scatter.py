@@ -93,7 +93,7 @@ def operability_wide(result: pd.DataFrame) -> pd.DataFrame:
 
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
-    """The scatter-diagram section (RP-H103 8.2.2, Tables 8-1 and 8-2; METHODS 5)."""
+    """The scatter-diagram section (RP-H103 8.2.2, Tables 8-1 and 8-2; docs/methods.md 5)."""
     from wxops.operability.operability import operability, table_8_2
     from wxops.operability.scatter import scatter_diagram
 

@@ -1,4 +1,4 @@
-"""Verification section: archived forecast decisions replayed against what happened (METHODS 11; RP-H103 8.4).
+"""Verification section: archived forecast decisions replayed against what happened (docs/methods.md 11; RP-H103 8.4).
 
 Config (REPORT.toml)::
 
@@ -90,7 +90,7 @@ def _pct(x) -> str:
 
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
-    """The verification section: one replay of the forecast archive per configured operation (METHODS 11)."""
+    """The verification section: one replay of the forecast archive per configured operation (docs/methods.md 11)."""
     from wxops.activities.verify import describe
     from wxops.activities.verify_store import verify_from_store
 
@@ -99,7 +99,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     s.text.append(
         f"Every archived forecast issue of {ctx.site} ({'dataset ' + repr(fc) if fc else 'every forecast dataset'}) "
         f"decided as the go/no-go would have, against what dataset {cfg['truth_dataset']!r} says happened "
-        "(METHODS 11). A window is safe when every true value in the closed window [t, t + T_R] stays below "
+        "(docs/methods.md 11). A window is safe when every true value in the closed window [t, t + T_R] stays below "
         "OP_LIM. exceed_rate = GO into an exceedance / all GO; lost_rate = NO-GO on a safe window / all "
         "safe windows; each such NO-GO loses T_R hours. Issues without truth over their whole window are "
         "left out (n_no_truth)."

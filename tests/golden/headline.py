@@ -82,7 +82,7 @@ def headline(db: str | Path) -> dict[str, dict[str, Any]]:
             "exact",
             f"module lift from a {month} start: P90 duration [h]",
         )
-    # METHODS 6 gap rule on the gappy buoy record: starts that meet missing data are censored
+    # docs/methods.md 6 gap rule on the gappy buoy record: starts that meet missing data are censored
     sim = ndbc.simulate(ex / "network_buoy_lift.toml", by="month")
     t = sim.table.set_index("period")
     put(

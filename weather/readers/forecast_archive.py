@@ -1,4 +1,4 @@
-"""Forecast files: many issues, lead times and ensemble members in one file (METHODS 7 and 11).
+"""Forecast files: many issues, lead times and ensemble members in one file (docs/methods.md 7 and 11).
 
 One :class:`~wxops.weather.readers.common.ReadResult` per (issue, member) at one
 point, each a valid-time series with its issue time (``issued``) and member

@@ -104,7 +104,7 @@ def template_cmd() -> None:
 
 
 def calendar_warnings(net, lat: float | None, lon: float | None) -> list[str]:
-    """Continuous activities whose window can never fit their calendar, per month (METHODS 8)."""
+    """Continuous activities whose window can never fit their calendar, per month (docs/methods.md 8)."""
     from wxops.activities.calendar import months_without_window
     from wxops.activities.simulate import n_steps
     from wxops.activities.starts import MONTHS
@@ -156,7 +156,7 @@ def check_cmd(
 
     The schedule uses planned durations T_POP only (every step workable). It
     also names the months in which a continuous activity's window (T_R) can
-    never fit its calendar (daylight, hours, closures; METHODS 8), checked on
+    never fit its calendar (daylight, hours, closures; docs/methods.md 8), checked on
     the hourly steps of 2001.
 
     \b
@@ -167,7 +167,7 @@ def check_cmd(
     from wxops.activities.fleet_io import is_fleet_file
     from wxops.activities.network import load_network
 
-    if is_fleet_file(file):  # [[vessel]] tables: a fleet campaign (METHODS 9)
+    if is_fleet_file(file):  # [[vessel]] tables: a fleet campaign (docs/methods.md 9)
         from wxops.commands import fleet
 
         return fleet.check(file, fmt)
@@ -230,21 +230,21 @@ _site_options = [
         type=Float(0, MAX_HOURS, unit="h"),
         default=6.0,
         show_default=True,
-        help="Fill gaps up to this length [h] by linear interpolation (METHODS 1.3).",
+        help="Fill gaps up to this length [h] by linear interpolation (docs/methods.md 1.3).",
     ),
     click.option(
         "--gaps",
         type=click.Choice(["censor", "unworkable"]),
         default="censor",
         show_default=True,
-        help="A longer gap is unknown weather: censor the starts that meet it (METHODS 6), "
+        help="A longer gap is unknown weather: censor the starts that meet it (docs/methods.md 6), "
         "or count missing data as bad weather (unworkable).",
     ),
 ]
 
 
 def _censored_text(res) -> str:
-    """``"12 censored (3 end, 9 gap)"``: how many starts each reason removed (METHODS 6, 8)."""
+    """``"12 censored (3 end, 9 gap)"``: how many starts each reason removed (docs/methods.md 6, 8)."""
     c = res.censored_counts()
     parts = [
         f"{c[f'n_censored_{r}']} {r}"
@@ -375,14 +375,14 @@ def simulate_cmd(
     gaps: str,
     fmt: str,
 ) -> None:
-    """Simulate NETWORK.toml on SITE's series from every start (RP-H103 8.5.3, METHODS 6).
+    """Simulate NETWORK.toml on SITE's series from every start (RP-H103 8.5.3, docs/methods.md 6).
 
     Per start: completion, duration and waiting on weather (duration minus the
     network's duration with every step workable). Per start period: n, mean,
     P10/P50/P90 of duration and waiting. Censored starts are counted by reason
     and left out of the statistics: ``end`` (the network cannot finish inside
     the record), ``gap`` (a weather-dependent activity met a missing step
-    longer than --max-gap-h, METHODS 6; --gaps unworkable counts missing data
+    longer than --max-gap-h, docs/methods.md 6; --gaps unworkable counts missing data
     as bad weather instead).
 
     Forecast uncertainty (RP-H103 8.5.3.6): --alpha reduces the upper limits
@@ -413,7 +413,7 @@ def simulate_cmd(
     from wxops.activities.fleet_io import is_fleet_file
     from wxops.activities.perturb import parse_perturb, perturbed_spread
 
-    if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (METHODS 9)
+    if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (docs/methods.md 9)
         from wxops.commands import fleet
 
         fleet.refuse_network_options(
@@ -440,7 +440,7 @@ def simulate_cmd(
             gaps=gaps,
         )
     net = load_network(network_file)
-    if net.deadline_h is not None:  # the network file's own deadline wins (METHODS 8)
+    if net.deadline_h is not None:  # the network file's own deadline wins (docs/methods.md 8)
         deadline_h = net.deadline_h
     alpha = parse_alpha(alpha_text)
     _check_standard(standard)
@@ -619,7 +619,7 @@ def campaign_cmd(
     from wxops.activities.fleet_io import is_fleet_file
     from wxops.activities.perturb import parse_perturb, perturbed_spread
 
-    if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (METHODS 9)
+    if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (docs/methods.md 9)
         from wxops.commands import fleet
 
         fleet.refuse_network_options(alpha=alpha_text, perturb=perturb_text)

@@ -1,4 +1,4 @@
-"""CLI glue for fleet campaigns (METHODS 9): ``network check``, ``simulate`` and ``campaign``
+"""CLI glue for fleet campaigns (docs/methods.md 9): ``network check``, ``simulate`` and ``campaign``
 on a file with ``[[vessel]]`` tables. :mod:`wxops.commands.activities` dispatches here."""
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Regional screening commands: ``wxops grid add|list|info|windows|persistence|operability|simulate|map``.
 
-Every site statistic over every point of a gridded hindcast (METHODS 12), on
+Every site statistic over every point of a gridded hindcast (docs/methods.md 12), on
 dask.distributed: the same options and the same kernels as the site commands,
 results as a CF NetCDF/Zarr Dataset (``--out``) and a long table of the points
 (``--points``, or ``--format csv`` on stdout).
@@ -30,7 +30,7 @@ __all__ = ["COMMANDS", "grid"]
 
 @click.group()
 def grid() -> None:
-    """Regional screening: site statistics at every point of a gridded hindcast (METHODS 12).
+    """Regional screening: site statistics at every point of a gridded hindcast (docs/methods.md 12).
 
     \b
     Examples:
@@ -463,7 +463,7 @@ def windows(
     progress,
     fmt,
 ) -> None:
-    """Weather windows at every point (METHODS 2.5): p_window, waits, n_windows per period.
+    """Weather windows at every point (docs/methods.md 2.5): p_window, waits, n_windows per period.
 
     Same options and kernel as `wxops windows SITE`.
 
@@ -570,7 +570,7 @@ def persistence(
     progress,
     fmt,
 ) -> None:
-    """Persistence statistics at every point (RP-H103 8.5.2, METHODS 2): tau_c_h, Nc, Weibull fits.
+    """Persistence statistics at every point (RP-H103 8.5.2, docs/methods.md 2): tau_c_h, Nc, Weibull fits.
 
     Same options and kernel as `wxops persistence SITE` (its CSV columns: wc_*/ws_* fits).
 
@@ -672,7 +672,7 @@ def operability(
     progress,
     fmt,
 ) -> None:
-    """Operability (fraction 0-1) at every point for limiting-Hs tables (METHODS 5).
+    """Operability (fraction 0-1) at every point for limiting-Hs tables (docs/methods.md 5).
 
     Same options and kernel as `wxops operability SITE` (default --method series here).
 
@@ -771,7 +771,7 @@ def simulate(
     progress,
     fmt,
 ) -> None:
-    """An activity network simulated from every start at every point (RP-H103 8.5.3, METHODS 6).
+    """An activity network simulated from every start at every point (RP-H103 8.5.3, docs/methods.md 6).
 
     Same options and kernel as `wxops simulate SITE NETWORK.toml`: per start
     period n, mean_h, p10_h .. p90_h, wow_*.

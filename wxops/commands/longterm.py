@@ -1,6 +1,6 @@
 """Long-term commands: ``contours``, ``design`` and the planner tables under ``climate``.
 
-METHODS 10 and 2.5; RP-H103 8.5.1.1, 4.3.2.1; DNV-RP-C205 3.6.3. Each command
+docs/methods.md 10 and 2.5; RP-H103 8.5.1.1, 4.3.2.1; DNV-RP-C205 3.6.3. Each command
 reads the site's series, calls one library function and prints with
 :func:`wxops.output.emit`.
 """
@@ -75,7 +75,7 @@ def contours(
     end,
     fmt,
 ) -> None:
-    """IFORM environmental contours of Hs and Tz (or Tp) from the DNV-RP-C205 joint model (METHODS 10).
+    """IFORM environmental contours of Hs and Tz (or Tp) from the DNV-RP-C205 joint model (docs/methods.md 10).
 
     \b
     Examples:
@@ -281,7 +281,7 @@ def design(
 
 @click.group()
 def climate() -> None:
-    """Planner tables: hours below thresholds, window starts through the year (METHODS 2.5, 3).
+    """Planner tables: hours below thresholds, window starts through the year (docs/methods.md 2.5, 3).
 
     \b
     Examples:
@@ -380,7 +380,7 @@ def window_starts_cmd(
       wxops climate window-starts field --criterion 'hs < 1.5' --duration 12 --by day --format csv
 
     p_start = fraction of the years in which a window of the duration begins in
-    that day / week (METHODS 2.5 "begins").
+    that day / week (docs/methods.md 2.5 "begins").
     """
     from wxops.weather.climate_tables import window_start_probability
 

@@ -141,7 +141,7 @@ def limits() -> None:
     "--gamma",
     default=None,
     metavar="pm|G",
-    help="Wave spectrum of the response: pm (default, Pierson-Moskowitz as METHODS 5) or a "
+    help="Wave spectrum of the response: pm (default, Pierson-Moskowitz as docs/methods.md 5) or a "
     "JONSWAP gamma in [1, 7) (Tp = Tz / (Tz/Tp)(gamma), RP-H103 2.2.6.8).",
 )
 @out_option

@@ -1,6 +1,6 @@
 """Persistence, weather-window and extreme-value commands.
 
-``persistence``, ``windows`` and ``extremes`` (RP-H103 8.5, METHODS 1-3).
+``persistence``, ``windows`` and ``extremes`` (RP-H103 8.5, docs/methods.md 1-3).
 
 Each command reads the site's series from the store, calls one library
 function of :mod:`weather` and prints the result with :func:`wxops.output.emit`.
@@ -288,14 +288,14 @@ def _usable(row: pd.Series) -> float:
 
 
 def _length_note(years: float) -> None:
-    """Years of usable data (after gap filling) against RP-H103 8.3.4 / METHODS 3."""
+    """Years of usable data (after gap filling) against RP-H103 8.3.4 / docs/methods.md 3."""
     from wxops.weather.extremes import years_text
 
     if years < 5:
         click.echo(
             f"warning: THE RECORD HOLDS ONLY {years_text(years).upper()} OF DATA (< 5): "
             "too short for planning statistics; RP-H103 8.3.4 asks for 5-10 years for "
-            "planning, 20+ for climatic variability (METHODS 3)",
+            "planning, 20+ for climatic variability (docs/methods.md 3)",
             err=True,
         )
     elif years < 20:
@@ -417,7 +417,7 @@ def persistence(
     end,
     fmt,
 ) -> None:
-    """Persistence statistics of calm and storm periods (RP-H103 8.5.2, METHODS 1-3).
+    """Persistence statistics of calm and storm periods (RP-H103 8.5.2, docs/methods.md 1-3).
 
     \b
     Examples:
@@ -590,7 +590,7 @@ def windows(
     end,
     fmt,
 ) -> None:
-    """Weather windows: probability, waiting time and count per period (METHODS 2.5).
+    """Weather windows: probability, waiting time and count per period (docs/methods.md 2.5).
 
     \b
     Examples:
@@ -768,7 +768,7 @@ def extremes(
     end,
     fmt,
 ) -> None:
-    """Return-period values (1, 3, 5, 10, 25 years) for the year and per season, month or sector (METHODS 3, 10).
+    """Return-period values (1, 3, 5, 10, 25 years) for the year and per season, month or sector (docs/methods.md 3, 10).
 
     \b
     Examples:

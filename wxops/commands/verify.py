@@ -1,4 +1,4 @@
-"""``wxops verify``: replay archived forecast issues against what happened (METHODS 11)."""
+"""``wxops verify``: replay archived forecast issues against what happened (docs/methods.md 11)."""
 
 from __future__ import annotations
 

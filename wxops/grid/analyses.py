@@ -26,7 +26,7 @@ import pandas as pd
 
 __all__ = ["ANALYSES", "BASIS", "Analysis"]
 
-#: per-point data basis (METHODS 1.3), one value per point, from the table's first row
+#: per-point data basis (docs/methods.md 1.3), one value per point, from the table's first row
 BASIS = ("n_samples", "missing_pct", "n_segments", "record_years", "data_years")
 
 
@@ -139,28 +139,28 @@ ANALYSES: dict[str, Analysis] = {
             ("criterion", "duration_h", "period"),
             _windows,
             "wait_mean_h",
-            "weather windows (METHODS 2.5)",
+            "weather windows (docs/methods.md 2.5)",
         ),
         Analysis(
             "persistence",
             ("criterion", "period"),
             _persistence,
             "tau_c_h",
-            "persistence of calm and storm periods (RP-H103 8.5.2, METHODS 2)",
+            "persistence of calm and storm periods (RP-H103 8.5.2, docs/methods.md 2)",
         ),
         Analysis(
             "operability",
             ("limit", "method", "period"),
             _operability,
             "operability",
-            "operability for limiting-Hs tables (METHODS 5)",
+            "operability for limiting-Hs tables (docs/methods.md 5)",
         ),
         Analysis(
             "simulate",
             ("period",),
             _simulate,
             "p50_h",
-            "activity network simulated from every start (RP-H103 8.5.3, METHODS 6)",
+            "activity network simulated from every start (RP-H103 8.5.3, docs/methods.md 6)",
         ),
     ]
 }

@@ -1,4 +1,4 @@
-"""The grid engine: the site kernels per block of points on dask.distributed (METHODS 12).
+"""The grid engine: the site kernels per block of points on dask.distributed (docs/methods.md 12).
 
 One task per spatial block (the whole time axis of its points): it reads the
 block through the lazy graph (xarray/dask, or a synthetic generator), builds
@@ -481,7 +481,7 @@ def assemble(source: GridSource, analysis: str, params: dict[str, Any], parts_di
         "time_coverage_start": source.times[0].strftime("%Y-%m-%dT%H:%M:%SZ"),
         "time_coverage_end": source.times[-1].strftime("%Y-%m-%dT%H:%M:%SZ"),
         "time_step_hours": source.step / pd.Timedelta(hours=1),
-        "references": "DNV-RP-H103 (2010) Section 8; wxops METHODS 12",
+        "references": "DNV-RP-H103 (2010) Section 8; wxops docs/methods.md 12",
     }
     points = long.assign(
         latitude=source.latitude[long["iy"].to_numpy()],

@@ -2,7 +2,7 @@
 
 A :class:`GridSource` holds the mapped variables of a gridded hindcast as dask
 arrays ``(time, latitude, longitude)`` chunked by space with the whole time
-axis in one chunk (METHODS 12), plus what is needed to turn one block of them
+axis in one chunk (docs/methods.md 12), plus what is needed to turn one block of them
 into canonical per-point series:
 
 - variable mapping and unit conversion come from the NetCDF reader's grid
@@ -13,7 +13,7 @@ into canonical per-point series:
   for a site (``finish``: float64, 360 -> 0, sorted; QC ranges on read;
   regular native step), so that the series handed to a kernel at a grid
   point is the series a site ingested from that point would give. The
-  short-gap rule (METHODS 1.3) is applied by the kernels themselves, as for a
+  short-gap rule (docs/methods.md 1.3) is applied by the kernels themselves, as for a
   site.
 
 Synthetic grids (:func:`synthetic_grid`) are built lazily from a real series.
