@@ -303,6 +303,7 @@ def test_year_never_below_a_part_on_bundled_series():
             _check_year_is_max(r, f"{b.site} {case}")
 
 
+@pytest.mark.slow  # a few seconds: the slow tier (CI runs it)
 def test_gev_against_metocean_stats_and_pyextremes(real_data):
     ms = pytest.importorskip("metocean_stats.stats.extreme")
     pyextremes = pytest.importorskip("pyextremes")

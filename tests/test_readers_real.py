@@ -283,6 +283,7 @@ def test_era_interim_nearest_sea_point(real_data, name, mean, mx):
     assert r.variables["hs"] == {"source": "swh", "units": "m"}
 
 
+@pytest.mark.slow  # a few seconds: the slow tier (CI runs it)
 def test_era_interim_all_points(real_data):
     path = real_data / "era-interim" / "ecmwf.nc"
     data, _lats, _lons = _sea_mask(path)

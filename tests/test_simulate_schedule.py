@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+import pytest
 from simulate_reference import frame_of
 
 from wxops.activities.aggregate import activity_summary, schedule
@@ -58,6 +59,7 @@ def test_schedule_dates_and_gantt_bars():
     assert np.isclose(p50[1].get_width(), (lift["end_p50_h"] - lift["start_p50_h"]) / 24)
 
 
+@pytest.mark.slow  # a few seconds: the slow tier (CI runs it)
 def test_campaign_report_section_keeps_each_networks_deadline(tmp_path):
     """The report's campaign section: per-network deadline_h (docs/methods.md 8), the ranking as
     `wxops campaign` gives it, gap-censored counts, and the probabilistic schedule."""

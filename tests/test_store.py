@@ -188,6 +188,7 @@ def test_forecast_issues_coexist(store, tmp_path):
     assert len(arch) == 12 and arch["lead_h"].min() == 0.0 and arch["lead_h"].max() == 11.0
 
 
+@pytest.mark.slow  # a few seconds: the slow tier (CI runs it)
 def test_second_writer_waits_then_fails_clearly(tmp_path):
     path = tmp_path / "s.duckdb"
     Store(path).close()
@@ -219,6 +220,7 @@ def test_second_writer_waits_then_fails_clearly(tmp_path):
     Store(path).close()  # free again
 
 
+@pytest.mark.slow  # a few seconds: the slow tier (CI runs it)
 def test_lock_message_names_a_reader_and_readers_let_the_writer_in(tmp_path):
     path = tmp_path / "s.duckdb"
     Store(path).close()
