@@ -85,8 +85,21 @@ def read_rao(path: str | Path, *, convention: str = "wxops") -> Rao:
         raise InputError(f"RAO heading convention must be 'wxops' or 'wamit', got {convention!r}")
     try:
         df = pd.read_csv(path, comment="#", skipinitialspace=True)
-    except (OSError, pd.errors.ParserError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: cannot read RAO file: {exc}") from exc
+    except pd.errors.EmptyDataError:
+        raise ConfigError(
+            f"{path}: empty RAO file (expected a header and rows of period/frequency, "
+            "heading and amplitude)"
+        ) from None
+    except OSError as exc:
+        raise ConfigError(
+            f"{path}: cannot read RAO file: {exc.strerror or type(exc).__name__}"
+        ) from None
+    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
+        # the parser's message may quote a line of the file: name the file and the kind of problem only
+        raise ConfigError(
+            f"{path}: cannot read RAO file ({type(exc).__name__}): not a CSV table "
+            "of period/frequency, heading and amplitude in UTF-8"
+        ) from None
     df.columns = [str(c).strip().lower() for c in df.columns]
     cols = list(df.columns)
     fcol = next((c for c in cols if c in _OMEGA or c in _HZ or c in _PERIOD), None)

@@ -110,3 +110,15 @@ def test_example_rao_loads(repo_root):
     assert t.directional and np.all(t.hs_max_m > 0)
     # beam seas (90 deg) respond most, so they limit most
     assert np.all(t.hs_max_m[2] <= t.hs_max_m[0])
+
+
+def test_an_empty_rao_file_is_one_clear_error(tmp_path):
+    import pytest
+
+    from wxops.operability.response import read_rao
+    from wxops.weather.errors import ConfigError
+
+    p = tmp_path / "rao.csv"
+    p.write_text("")
+    with pytest.raises(ConfigError, match=r"rao.csv: empty RAO file"):
+        read_rao(p)
