@@ -606,7 +606,9 @@ def _design_plot(r: Result, **kw: Any) -> Any:
     m = r.meta
     whole = len(m["months_list"]) == 12
     opts: dict[str, Any] = {k: m[k] for k in ("ci", "seed") if k in m}
-    season: dict[str, Any] = {} if whole else {"by": "season", "seasons": [f"ops={m['months_arg']}"]}
+    season: dict[str, Any] = (
+        {} if whole else {"by": "season", "seasons": [f"ops={m['months_arg']}"]}
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", WxopsWarning)
         res = fit_extremes(
