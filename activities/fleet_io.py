@@ -179,8 +179,7 @@ class Fleet:
 
     @property
     def installers(self) -> tuple[int, ...]:
-        f = set(self.feeders)
-        return tuple(i for i in range(len(self.vessels)) if i not in f)
+        return tuple(sorted(set(range(len(self.vessels))) - set(self.feeders)))
 
     @property
     def carriers(self) -> tuple[int, ...]:
@@ -369,9 +368,9 @@ def parse_fleet(data: dict[str, Any], *, source: str | Path | None = None) -> Fl
                 f"vessel no 'with' names); it has {len(installers)}",
             )
         carriers = (
-            [j for j in range(len(model.vessel)) if j not in installers]
+            sorted(set(range(len(model.vessel))) - set(installers))
             if with_
-            else list(range(len(model.vessel)))
+            else range(len(model.vessel))
         )
         for j in carriers:
             if model.vessel[j].capacity is None:
