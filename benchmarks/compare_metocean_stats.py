@@ -38,7 +38,6 @@ Run: ``python benchmarks/compare_metocean_stats.py`` (needs metocean-stats).
 
 from __future__ import annotations
 
-import sys
 import time
 from pathlib import Path
 
@@ -46,7 +45,6 @@ import numpy as np
 import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
 from wxops.weather.windows import window_table
 

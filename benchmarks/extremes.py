@@ -19,16 +19,12 @@ Run: ``python benchmarks/extremes.py``
 
 from __future__ import annotations
 
-import sys
 import time
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 from scipy import stats
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from wxops.bundled import data_dir
 from wxops.weather.climate_tables import hours_below, window_start_probability

@@ -15,7 +15,6 @@ Run: ``python benchmarks/gonogo.py``
 
 from __future__ import annotations
 
-import sys
 import time
 from pathlib import Path
 
@@ -23,7 +22,6 @@ import numpy as np
 import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
 from wxops.activities.gonogo import decide
 from wxops.activities.gonogo_operation import parse_operation

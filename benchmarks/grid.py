@@ -39,7 +39,6 @@ import numpy as np
 import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
 from wxops.grid.engine import assemble, run_grid
 from wxops.grid.source import point_frame, synthetic_grid

@@ -26,7 +26,6 @@ import numpy as np
 import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
 from wxops.weather.info import site_info
 from wxops.weather.ingest import ingest_files
@@ -142,7 +141,7 @@ def bench_grid(tmp: Path, n_time: int, ny: int, nx: int) -> None:
     make_grid(nc, n_time, ny, nx)
     db = tmp / "grid.duckdb"
     code = (
-        f"import sys, time, resource; sys.path.insert(0, {str(ROOT)!r})\n"
+        "import sys, time, resource\n"
         "from wxops.weather.store import Store\nfrom wxops.weather.ingest import ingest_files\n"
         "t0 = time.perf_counter()\n"
         f"with Store({str(db)!r}) as s:\n"

@@ -10,14 +10,10 @@ Run: ``python benchmarks/operability.py [--loop-tables N]`` (default: loop over 
 from __future__ import annotations
 
 import argparse
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from wxops.operability.limits import LimitTable
 from wxops.operability.operability import operability_scatter, operability_series

@@ -15,15 +15,11 @@ the slow loop references). Run: ``python benchmarks/persistence.py``
 from __future__ import annotations
 
 import math
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 from scipy.signal import lfilter
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from wxops.weather.persistence import persistence_table
 from wxops.weather.seasons import MONTHS

@@ -3,14 +3,12 @@
 
 import os
 import resource
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]) if len(sys.argv) < 2 else sys.argv[1])
 from wxops.weather.readers import iter_read, read_file
 
 TMP = Path(os.environ.get("TMPDIR", "/tmp")) / "wxops-bench-readers"

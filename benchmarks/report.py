@@ -22,7 +22,6 @@ Run: ``python benchmarks/report.py`` (about 1-2 minutes including the set-up).
 from __future__ import annotations
 
 import os
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -31,7 +30,6 @@ import numpy as np
 import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
 from wxops.bundled import BUNDLED
 from wxops.reports.build import build_report

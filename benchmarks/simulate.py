@@ -28,7 +28,6 @@ import numpy as np
 import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
 from wxops.activities.network import load_network, parse_network
 from wxops.activities.simulate import simulate

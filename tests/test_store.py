@@ -268,7 +268,7 @@ def test_kill_9_mid_ingest_leaves_store_consistent(tmp_path):
     with Store(path) as s:
         ingest_files(s, [small], site="x")
     code = textwrap.dedent(f"""
-        import sys; sys.path.insert(0, {str(__import__("pathlib").Path(__file__).resolve().parents[1])!r})
+        import sys
         from wxops.weather.store import Store
         from wxops.weather.ingest import ingest_files
         import wxops.weather.ingest as ing
