@@ -40,7 +40,7 @@ import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
 
-from wxops.grid.engine import assemble, run_grid
+from wxops.grid.engine import MMAP_THRESHOLD_BYTES, assemble, run_grid, worker_environ
 from wxops.grid.source import point_frame, synthetic_grid
 from wxops.weather.windows import window_table
 
@@ -80,6 +80,14 @@ def peak_rss_mb() -> float:
 
 
 def cluster(n: int):
+    import dask
+
+    # the workers' environment of `wxops grid` (make_client): glibc's mmap threshold raised
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": worker_environ()}):
+        return _cluster(n)
+
+
+def _cluster(n: int):
     from distributed import Client, LocalCluster
 
     c = LocalCluster(
@@ -93,8 +101,8 @@ def cluster(n: int):
     return c, Client(c)
 
 
-def timed_run(src, n_workers: int, root: Path, label: str):
-    c, client = cluster(n_workers)
+def timed_run(src, n_workers: int, root: Path, label: str, dask_default_env: bool = False):
+    c, client = _cluster(n_workers) if dask_default_env else cluster(n_workers)
     try:
         client.run(lambda: None)
         t0 = time.perf_counter()
@@ -210,6 +218,16 @@ def main() -> None:
         print(
             f"\nscaling on {sside * sside} points: 1 worker {w1:.1f} s, 2 workers {w2:.1f} s: speed-up "
             f"{w1 / w2:.2f} (ideal 2 on 2 cores)"
+        )
+
+        msrc = synthetic_grid(base, (20, 20), seed=1)
+        md, wd, _ = timed_run(msrc, 1, tmp, "m_default", dask_default_env=True)
+        mo, wo, _ = timed_run(msrc, 1, tmp, "m_ours")
+        print(
+            f"\nworker memory allocator on 400 points, 1 worker: dask's default environment "
+            f"{1000 * md.kernel_s / md.n_sea:.1f} ms kernel per point ({wd:.1f} s wall), with "
+            f"MALLOC_MMAP_THRESHOLD_={MMAP_THRESHOLD_BYTES} (as `wxops grid` starts its workers) "
+            f"{1000 * mo.kernel_s / mo.n_sea:.1f} ms ({wo:.1f} s): ratio {wd / wo:.2f}"
         )
 
         plain, tables = plain_site_loop(frames, tmp)

@@ -138,3 +138,20 @@ def test_killed_worker_without_retries_fails_clearly_and_rerun_computes_the_rest
             again = run_grid(src, "windows", PARAMS, tmp_path, client)
     assert again.n_reused == len(kept) and again.n_computed == 64 - len(kept)
     assert len(_parts_valid(tmp_path)) == 64
+
+
+def test_local_cluster_workers_get_the_raised_mmap_threshold():
+    """make_client's workers keep dask's environment and add MALLOC_MMAP_THRESHOLD_ (engine docs)."""
+    import dask
+    import distributed  # noqa: F401  (its defaults into dask.config)
+
+    from wxops.grid.engine import MMAP_THRESHOLD_BYTES, make_client
+
+    defaults = dask.config.get("distributed.nanny.pre-spawn-environ")
+    with make_client(workers=1, memory_limit="1GB") as client:
+        (env,) = client.run(lambda: dict(os.environ)).values()
+    assert env["MALLOC_MMAP_THRESHOLD_"] == str(MMAP_THRESHOLD_BYTES)
+    for key, value in defaults.items():  # dask's own settings are kept
+        assert env[key] == str(value)
+    # and the setting does not leak into this process's dask config
+    assert "MALLOC_MMAP_THRESHOLD_" not in dask.config.get("distributed.nanny.pre-spawn-environ")

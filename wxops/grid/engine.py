@@ -43,6 +43,7 @@ from wxops.weather.errors import DataError, InputError, WxopsError, WxopsWarning
 from wxops.weather.seasons import MONTHS
 
 __all__ = [
+    "MMAP_THRESHOLD_BYTES",
     "SHORT_YEARS",
     "STATUS",
     "GridRunError",
@@ -50,6 +51,7 @@ __all__ = [
     "assemble",
     "job_key",
     "make_client",
+    "worker_environ",
     "run_grid",
 ]
 
@@ -493,6 +495,31 @@ def assemble(source: GridSource, analysis: str, params: dict[str, Any], parts_di
     return ds, points
 
 
+#: glibc's mmap threshold in the workers [bytes]. distributed starts its workers with
+#: ``MALLOC_TRIM_THRESHOLD_`` set (to hand freed memory back to the system), which also freezes
+#: glibc's adaptive mmap threshold at 128 kB: every array of a point's series (87,672 hourly
+#: float64 values are 700 kB) is then mmapped, page-faulted in and unmapped again, and the kernels
+#: ran 2.2x slower in a worker than in a plain process (42 against 19 ms per point, 10 years
+#: hourly). Arrays under 64 MB come from the heap instead; the trim threshold still returns the
+#: heap's free top to the system.
+MMAP_THRESHOLD_BYTES = 64 * 2**20
+
+
+def worker_environ() -> dict[str, Any]:
+    """Environment of the local cluster's worker processes: dask's defaults plus the mmap threshold.
+
+    For a cluster of your own (``--scheduler``), give the workers the same variable
+    (``MALLOC_MMAP_THRESHOLD_=67108864``) or the same dask config key,
+    ``distributed.nanny.pre-spawn-environ``.
+    """
+    import dask
+    import distributed  # noqa: F401  (loads distributed's defaults into dask.config)
+
+    env = dict(dask.config.get("distributed.nanny.pre-spawn-environ", default={}) or {})
+    env.setdefault("MALLOC_MMAP_THRESHOLD_", MMAP_THRESHOLD_BYTES)
+    return env
+
+
 @contextlib.contextmanager
 def make_client(
     workers: int | None = None,
@@ -509,6 +536,7 @@ def make_client(
     """
     import logging
 
+    import dask
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
@@ -526,6 +554,7 @@ def make_client(
         raise InputError(f"--workers {n}: at least 1")
     logging.getLogger("distributed").setLevel(logging.ERROR)
     with (
+        dask.config.set({"distributed.nanny.pre-spawn-environ": worker_environ()}),
         LocalCluster(
             n_workers=n,
             threads_per_worker=1,
