@@ -6,11 +6,12 @@ hourly and extended to 40 years (1958-1997, 350,640 steps) by repeating its
 first 18 years, with hs, tp, wind_speed, wave_dir; two hindcast-as-forecast
 issues for the go/no-go section. Every section of data/examples/report.toml
 is built, then rendered to HTML, PDF and the Excel workbook as ``wxops report`` does
-it (figures drawn in forked workers while the next sections build,
-:mod:`wxops.reports.render`); the figures are printed per stage, with the total
-against the 15 s goal. The same report is then made the serial way (every figure
-drawn by the writer that needs it, ``WXOPS_REPORT_WORKERS=0``), in the same run, with
-the ratio.
+it (figures drawn once, in forked workers while the next sections build, and shared by
+the HTML's PNGs and the PDF, :mod:`wxops.reports.render`); the figures are printed per
+stage, with the total against the 15 s goal. In the same run, with the ratios: the
+report with inline SVG figures (``--html-figures svg``, the form before: every figure
+drawn twice), and the serial way (every figure drawn by the writer that needs it,
+``WXOPS_REPORT_WORKERS=0``).
 
 Reference: the two pieces of computation the report does itself (coverage per
 year and the operable-cell shading of the scatter table) against plain loops
@@ -121,12 +122,19 @@ def main() -> None:
             kids = resource.getrusage(resource.RUSAGE_CHILDREN)
             return me.ru_utime + me.ru_stime, kids.ru_utime + kids.ru_stime
 
-        def make(render: tuple[str, ...]) -> tuple[dict[str, float], object, int]:
+        def make(
+            render: tuple[str, ...], html_figures: str = "png"
+        ) -> tuple[dict[str, float], object, int]:
             times: dict[str, float] = {}
             c0 = cpu()
             t = time.perf_counter()
             rep = build_report(
-                store, "nora10", cfg, render=render, on_section=lambda n, s: times.__setitem__(n, s)
+                store,
+                "nora10",
+                cfg,
+                render=render,
+                html_figures=html_figures,
+                on_section=lambda n, s: times.__setitem__(n, s),
             )
             times["build"] = time.perf_counter() - t
             t = time.perf_counter()
@@ -181,6 +189,15 @@ def main() -> None:
             print("FAILED sections:", [(s.key, s.error) for s in failed])
         html_a = rep.html()
         rep.close()
+
+        svg, rep_svg, _ = make(("html", "pdf"), html_figures="svg")
+        rep_svg.close()
+        print(
+            f"with --html-figures svg (inline vector figures, the form before this change: each "
+            f"figure drawn twice): build {svg['build']:.2f} s, HTML {svg['html']:.2f} s "
+            f"({svg['sizes'][0] / 1e6:.1f} MB), PDF {svg['pdf']:.2f} s, TOTAL {svg['total']:.2f} s "
+            f"(CPU {svg['cpu_self'] + svg['cpu_workers']:.2f} s); ratio {svg['total'] / total:.2f}x"
+        )
 
         os.environ["WXOPS_REPORT_WORKERS"] = "0"
         try:

@@ -29,6 +29,7 @@ from wxops.reports.config import (
 )
 from wxops.reports.model import Report, Section
 from wxops.reports.sections import SectionContext, builders
+from wxops.weather.choices import HTML_FIGURES
 from wxops.weather.errors import ConfigError, WxopsError
 
 __all__ = ["build_report", "caption_for", "section_title"]
@@ -108,6 +109,7 @@ def build_report(
     title: str | None = None,
     on_section: Callable[[str, float], None] | None = None,
     render: tuple[str, ...] = (),
+    html_figures: str = "png",
 ) -> Report:
     """Build the report of ``site`` for ``config`` (a ReportConfig, a REPORT.toml path or a dict).
 
@@ -119,6 +121,9 @@ def build_report(
     render : outputs to draw the figures for while the next sections are built
         (``"html"``, ``"pdf"``; :mod:`wxops.reports.render`); the default draws them when
         a writer first asks.
+    html_figures : the HTML's figures: ``"png"``, the PDF's 150 dpi raster (each figure is
+        drawn once for both outputs), or ``"svg"``, inline vector drawings (sharp at any
+        zoom, a second drawing of every figure: the report takes about 40 % longer).
 
     Raises
     ------
@@ -129,6 +134,8 @@ def build_report(
     """
     from wxops.weather.info import site_info
 
+    if html_figures not in HTML_FIGURES:
+        raise ConfigError(f"html_figures {html_figures!r}: one of {', '.join(HTML_FIGURES)}")
     cfg = _as_config(config, strict=not keep_going)
     if cfg.problems and not keep_going:
         raise report_problems([m for ms in cfg.problems.values() for m in ms], cfg.source).error()
@@ -160,10 +167,11 @@ def build_report(
         caption=ctx.caption,
         meta={"sections": ", ".join(cfg.names())}
         | ({"config": cfg.source.name} if cfg.source else {}),
+        html_figures=html_figures,
     )
-    from wxops.reports.render import FigureRenderer
+    from wxops.reports.render import FigureRenderer, formats_for
 
-    renderer = FigureRenderer(tuple({"html": "svg", "pdf": "rgba"}[r] for r in render))
+    renderer = FigureRenderer(formats_for(render, html_figures))
     report.renderer = renderer
     table = builders()
     if cfg.problems.get(""):

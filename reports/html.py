@@ -1,18 +1,23 @@
-"""One self-contained HTML page: CSS inline, figures as inline SVG, no network requests.
+"""One self-contained HTML page: CSS inline, figures embedded, no network requests.
 
 Nothing in the page points outside it: no scripts, no fonts, no stylesheets,
-no images by URL; links are in-page anchors only. Figures are inline SVG
-with their element ids prefixed per figure (matplotlib reuses glyph and clip
-ids across figures; duplicate ids would be invalid HTML).
+no images by URL; links are in-page anchors only. Figures are the PDF's
+150 dpi rasters as ``data:`` PNGs (one drawing per figure for both outputs),
+or with ``html_figures="svg"`` inline SVG with their element ids prefixed per
+figure (matplotlib reuses glyph and clip ids across figures; duplicate ids
+would be invalid HTML).
 """
 
 from __future__ import annotations
 
+import base64
 import html
 import re
+import struct
 
 from wxops.reports.cells import frame_rows
 from wxops.reports.model import FigureItem, Report, Section, Table, slug
+from wxops.reports.render import FIG_DPI
 
 __all__ = ["CSS", "figure_html", "page", "render_html", "table_html"]
 
@@ -35,7 +40,7 @@ td.shade { background: var(--shade); }
 .tablewrap { overflow-x: auto; max-width: 100%; }
 .note { color: var(--muted); font-size: 8pt; margin: .1em 0 .8em 0; }
 figure { margin: .6em 0 1em 0; page-break-inside: avoid; break-inside: avoid; }
-figure svg { max-width: 100%; height: auto; }
+figure svg, figure img { max-width: 100%; height: auto; }
 figcaption { font-size: 8.5pt; color: var(--muted); }
 .warnings { background: var(--warn); border-left: 4px solid #d9a400; padding: .4em .8em; margin: .5em 0; }
 .error { background: var(--bad); border-left: 4px solid #b00020; padding: .4em .8em; margin: .5em 0;
@@ -126,14 +131,31 @@ def table_html(table: Table, anchor: str = "", known: set[str] | None = None) ->
     return "\n".join(out)
 
 
-def figure_html(item: FigureItem, prefix: str) -> str:
-    """A figure as an inline SVG with its title and note."""
-    svg = _scoped_svg(item.svg(), prefix)
+def figure_html(item: FigureItem, prefix: str, kind: str = "png") -> str:
+    """A figure with its title and note: an embedded PNG (``kind="png"``) or inline SVG."""
     cap = _esc(item.title) + (f" \u2014 {_esc(item.note)}" if item.note else "")
-    return f'<figure id="{_esc(prefix.rstrip("-"))}">{svg}<figcaption>{cap}</figcaption></figure>'
+    if kind == "svg":
+        body = _scoped_svg(item.svg(), prefix)
+    else:
+        h, w = item.rgba().shape[:2] if "rgba" in item.rendered else _png_size(item.png())
+        # shown at the figure's size in inches (CSS px = 1/96 in), shrunk to fit narrow screens
+        scale = 96.0 / FIG_DPI
+        body = (
+            f'<img src="data:image/png;base64,{base64.b64encode(item.png()).decode("ascii")}" '
+            f'width="{round(w * scale)}" height="{round(h * scale)}" alt="{_esc(item.title)}">'
+        )
+    return f'<figure id="{_esc(prefix.rstrip("-"))}">{body}<figcaption>{cap}</figcaption></figure>'
 
 
-def section_html(section: Section, number: int, known: set[str] | None = None) -> str:
+def _png_size(png: bytes) -> tuple[int, int]:
+    """(height, width) [px] from a PNG's IHDR chunk."""
+    w, h = struct.unpack(">II", png[16:24])
+    return h, w
+
+
+def section_html(
+    section: Section, number: int, known: set[str] | None = None, figures: str = "png"
+) -> str:
     """One section: heading, warnings, error (if it failed), text, extra, tables, figures."""
     a = section.anchor
     out = [
@@ -158,7 +180,7 @@ def section_html(section: Section, number: int, known: set[str] | None = None) -
             continue
         out.append(table_html(t, f"tab-{a}-{slug(t.name)}", known))
     for k, f in enumerate(section.figures):
-        out.append(figure_html(f, f"fig-{a}-{k}-"))
+        out.append(figure_html(f, f"fig-{a}-{k}-", figures))
     out.append("</section>")
     return "\n".join(out)
 
@@ -191,5 +213,7 @@ def render_html(report: Report) -> str:
         for t in s.tables
         if not t.export_only
     }
-    sections = [section_html(s, i + 1, known) for i, s in enumerate(report.sections)]
+    sections = [
+        section_html(s, i + 1, known, report.html_figures) for i, s in enumerate(report.sections)
+    ]
     return page(report.title, "\n".join(head + toc + sections))

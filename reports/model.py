@@ -72,7 +72,8 @@ class FigureItem:
     title: str
     figure: Figure
     note: str = ""
-    #: drawings made ahead (:mod:`wxops.reports.render`): ``"svg"`` text, ``"rgba"`` array
+    #: drawings made ahead (:mod:`wxops.reports.render`): ``"svg"`` text, ``"rgba"`` array,
+    #: ``"png"`` bytes
     rendered: dict[str, Any] = field(default_factory=dict, repr=False)
 
     def svg(self) -> str:
@@ -90,6 +91,14 @@ class FigureItem:
 
             self.rendered.update(render_item(self, ("rgba",)))
         return self.rendered["rgba"]
+
+    def png(self) -> bytes:
+        """The figure as PNG bytes: the PDF's raster, encoded (drawn ahead, or now)."""
+        if "png" not in self.rendered:
+            from wxops.reports.render import render_item
+
+            self.rendered.update(render_item(self, ("png",)))
+        return self.rendered["png"]
 
 
 @dataclass
@@ -127,6 +136,8 @@ class Report:
     sections: list[Section] = field(default_factory=list)
     meta: dict[str, Any] = field(default_factory=dict)
     renderer: Any = field(default=None, repr=False)  # FigureRenderer drawing ahead, if any
+    #: figures in the HTML: ``"png"`` (the PDF's raster, 150 dpi) or ``"svg"`` (inline vector)
+    html_figures: str = "png"
 
     def _collect(self) -> None:
         if self.renderer is not None:

@@ -21,20 +21,45 @@ import warnings
 from typing import Any
 
 from wxops.reports.model import FigureItem
-from wxops.reports.style import rgba_array, svg_text
+from wxops.reports.style import png_from_rgba, rgba_array, svg_text
 
-__all__ = ["FIG_DPI", "FigureRenderer", "render_item"]
+__all__ = ["FIG_DPI", "FORMATS", "FigureRenderer", "formats_for", "render_item"]
 
 FIG_DPI = 150  # raster of a figure on the PDF page (full text width ~ 6.9 in)
 
 
+#: what each writer asks of a figure: the HTML an inline SVG (vector) or a PNG of the raster the
+#: PDF uses (one drawing serves both: the default, and half the CPU), the PDF the raster
+FORMATS = {"html": {"svg": "svg", "png": "png"}, "pdf": "rgba"}
+
+
+def formats_for(render: tuple[str, ...], html_figures: str = "png") -> tuple[str, ...]:
+    """The drawings ``render`` (``"html"``, ``"pdf"``) needs, with HTML figures as ``html_figures``."""
+    out = []
+    for r in render:
+        f = FORMATS[r]
+        out.append(f[html_figures] if isinstance(f, dict) else f)
+    return tuple(dict.fromkeys(out))
+
+
 def render_item(item: FigureItem, formats: tuple[str, ...]) -> dict[str, Any]:
-    """Draw one figure in the requested formats (``"svg"``, ``"rgba"``)."""
+    """Draw one figure in the requested formats (``"svg"``, ``"rgba"``, ``"png"``).
+
+    The raster is drawn first: its draw also computes the figure's constrained layout
+    (about half the cost of a figure), which the SVG then reuses; the PNG is the same
+    raster, encoded.
+    """
     out: dict[str, Any] = {}
+    if "rgba" in formats or "png" in formats:
+        rgba = item.rendered.get("rgba")
+        if rgba is None:
+            rgba = rgba_array(item.figure, dpi=FIG_DPI)
+        if "rgba" in formats:
+            out["rgba"] = rgba
+        if "png" in formats:
+            out["png"] = png_from_rgba(rgba, dpi=FIG_DPI)
     if "svg" in formats:
         out["svg"] = svg_text(item.figure)
-    if "rgba" in formats:
-        out["rgba"] = rgba_array(item.figure, dpi=FIG_DPI)
     return out
 
 
@@ -66,7 +91,7 @@ class FigureRenderer:
     """
 
     def __init__(self, formats: tuple[str, ...]) -> None:
-        self.formats = tuple(f for f in formats if f in ("svg", "rgba"))
+        self.formats = tuple(f for f in formats if f in ("svg", "rgba", "png"))
         self.max_workers = _workers()
         # fork only on Linux: macOS lists it but forking a process that has used system
         # frameworks is unsafe there

@@ -29,6 +29,7 @@ __all__ = [
     "pdf_metadata",
     "png_base64",
     "png_bytes",
+    "png_from_rgba",
     "rgba_array",
     "styled",
     "svg_text",
@@ -147,6 +148,19 @@ def rgba_array(fig: Figure, *, dpi: float = 110):
             fig.set_dpi(old)
     _freeze_layout(fig)
     return arr
+
+
+def png_from_rgba(rgba: Any, *, dpi: float = 110) -> bytes:
+    """An Agg raster (``(h, w, 4)`` uint8, opaque white background) as PNG bytes.
+
+    Stored as RGB (the report's figures are opaque), with the resolution in the
+    file and no other metadata: deterministic, and a quarter smaller than RGBA.
+    """
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(rgba[..., :3]).save(buf, format="png", dpi=(dpi, dpi))
+    return buf.getvalue()
 
 
 def png_base64(fig: Figure, *, dpi: float = 110) -> str:

@@ -87,4 +87,4 @@ def test_demo_results_match_the_bundled_data(demo_dir):
     assert not re.search(
         r"""(?:src|href)\s*=\s*["']?(?:https?:)?//""", html
     )  # nothing fetched from outside
-    assert "<svg" in html and "Go/no-go" in html
+    assert '<img src="data:image/png;base64,' in html and "Go/no-go" in html

@@ -111,7 +111,8 @@ def test_html_loads_without_console_errors_and_screenshots(small_report, tmp_pat
     assert console_messages(r.stderr) == []
     dom = r.stdout
     assert "<h1>Browser check</h1>" in dom
-    assert len(re.findall(r"<svg\b", dom)) == sum(len(s.figures) for s in rep.sections)
+    n_fig = sum(len(s.figures) for s in rep.sections)
+    assert len(re.findall(r'<figure id="[^"]+"><img src="data:image/png', dom)) == n_fig
     for s in rep.sections:
         assert f'id="sec-{s.anchor}"' in dom
     shot = tmp_path / "shot.png"

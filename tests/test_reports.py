@@ -212,22 +212,55 @@ def test_a_new_section_is_one_module(tmp_path, monkeypatch, rstore):
 
 
 def test_figures_embedded_and_decode(report, page):
-    svgs = re.findall(r"<svg\b.*?</svg>", page, flags=re.DOTALL)
+    from matplotlib.image import imread
+
+    from wxops.reports.render import FIG_DPI
+
+    imgs = re.findall(
+        r'<figure id="[^"]+"><img src="data:image/png;base64,([A-Za-z0-9+/=]+)" '
+        r'width="(\d+)" height="(\d+)"',
+        page,
+    )
     shown = sum(len(s.figures) for s in report.sections)
-    assert len(svgs) == shown >= 15
+    assert len(imgs) == shown >= 15  # one embedded PNG per figure (html_figures="png")
+    rasters = [f.rgba() for s in report.sections for f in s.figures]
+    for (b64, w, h), rgba in zip(imgs, rasters, strict=True):
+        img = imread(io.BytesIO(base64.b64decode(b64)), format="png")
+        # the PDF's raster, pixel for pixel, shown at the figure's size in inches (96 px/in)
+        assert img.shape[:2] == rgba.shape[:2]
+        np.testing.assert_array_equal((img[..., :3] * 255).round().astype(np.uint8), rgba[..., :3])
+        assert abs(int(w) - rgba.shape[1] * 96 / FIG_DPI) <= 1
+        assert abs(int(h) - rgba.shape[0] * 96 / FIG_DPI) <= 1
+        assert img[..., :3].std() > 0.02  # drawn content, not an empty frame
+    ids = re.findall(r'\bid="([^"]+)"', page)
+    assert len(ids) == len(set(ids))
+
+
+def test_svg_figures_are_well_formed_with_unique_ids(report, page, rstore):
+    """html_figures="svg": inline vector figures, valid XML, ids unique across figures."""
+    from wxops.reports.build import build_report
+    from wxops.weather.errors import ConfigError
+
+    report.html_figures = "svg"
+    try:
+        svg_page = report.html()
+    finally:
+        report.html_figures = "png"
+        for s in report.sections:
+            for f in s.figures:
+                f.rendered.pop("svg", None)
+    assert report.html() == page  # the default page is unchanged
+    svgs = re.findall(r"<svg\b.*?</svg>", svg_page, flags=re.DOTALL)
+    assert len(svgs) == sum(len(s.figures) for s in report.sections) >= 15
     for svg in svgs:
         root = ET.fromstring(svg)  # well-formed XML
         assert root.tag.endswith("svg")
         assert len(list(root.iter())) > 20  # drawn content, not an empty frame
-    from matplotlib.image import imread
-
-    pngs = re.findall(r"data:image/png;base64,\s*([A-Za-z0-9+/=\s]+)", page)
-    assert pngs  # colour bars are embedded raster images inside the SVG
-    for b64 in pngs:
-        assert imread(io.BytesIO(base64.b64decode(b64)), format="png").size > 0
-    # ids are unique across the inline SVGs (prefixed per figure)
-    ids = re.findall(r'\bid="([^"]+)"', page)
+    assert "<figure" in svg_page and not re.search(r"<figure[^>]*><img", svg_page)
+    ids = re.findall(r'\bid="([^"]+)"', svg_page)
     assert len(ids) == len(set(ids))
+    with pytest.raises(ConfigError, match="html_figures 'gif'"):
+        build_report(rstore, "nora10", {"data": {}}, html_figures="gif")
 
 
 def test_no_external_urls_or_scripts(page):
@@ -240,7 +273,7 @@ def test_no_external_urls_or_scripts(page):
     for ref in re.findall(r"""(?:src|href)\s*=\s*["']([^"']*)""", page):
         assert ref.startswith(("#", "data:image/png;base64,")), ref  # anchors, embedded images
     # no URL at all but the SVG/XLink namespace names (identifiers, never fetched)
-    assert set(re.findall(r"https?://[^\s\"'<>]*", page)) == {
+    assert set(re.findall(r"https?://[^\s\"'<>]*", page)) <= {
         "http://www.w3.org/2000/svg",
         "http://www.w3.org/1999/xlink",
     }
@@ -469,8 +502,8 @@ def test_render_gonogo_page(rstore, cfg):
     html = render_gonogo_page(d, fc, site="nora10")
     assert html.startswith("<!DOCTYPE html>") and html.rstrip().endswith("</html>")
     assert '<span class="decision go">GO</span>' in html and d.reason in html.replace("&#x27;", "'")
-    svg = re.findall(r"<svg\b.*?</svg>", html, flags=re.DOTALL)
-    assert len(svg) == 1 and ET.fromstring(svg[0]) is not None
+    (b64,) = re.findall(r'<img src="data:image/png;base64,([A-Za-z0-9+/=]+)"', html)
+    assert base64.b64decode(b64).startswith(b"\x89PNG\r\n\x1a\n")
     assert not re.search(r"""(?:src|href)\s*=\s*["']?\s*(?:https?:)?//""", html)
 
 

@@ -228,6 +228,12 @@ def test_cli_errors_exit_1(db, tmp_path):
     assert r.exit_code == 1 and "must end in .html or .pdf" in r.output
     r = CliRunner().invoke(cli, ["report", "--help"])
     assert r.exit_code == 0 and "Example:" in r.output
+    # an option the chosen outputs do not use is refused, not ignored
+    r = CliRunner().invoke(cli, args + ["--out", str(tmp_path / "x.pdf"), "--html-figures", "svg"])
+    assert r.exit_code != 0 and "--html-figures applies to an .html --out" in r.output
+    assert not (tmp_path / "x.pdf").exists()
+    r = CliRunner().invoke(cli, args + ["--out", str(tmp_path / "y.html"), "--html-figures", "gif"])
+    assert r.exit_code != 0 and "'gif' is not one of 'png', 'svg'" in r.output
 
 
 def test_figures_are_deterministic():

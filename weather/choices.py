@@ -8,7 +8,7 @@ others are the same objects).
 
 from __future__ import annotations
 
-__all__ = ["KINDS", "OBSERVED_KINDS", "MODES", "BY_CHOICES", "WEIBULL_METHODS"]
+__all__ = ["KINDS", "OBSERVED_KINDS", "MODES", "BY_CHOICES", "WEIBULL_METHODS", "HTML_FIGURES"]
 
 #: dataset kinds the store knows
 KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast")
@@ -20,3 +20,5 @@ MODES: tuple[str, ...] = ("samples", "interpolate")
 BY_CHOICES: tuple[str, ...] = ("all", "month", "season", "year")
 #: how the Weibull distribution of event durations is fitted (``--weibull``)
 WEIBULL_METHODS: tuple[str, ...] = ("mle", "lsq", "censored")
+#: how the HTML report embeds its figures: the PDF's raster as PNG, or inline vector SVG
+HTML_FIGURES: tuple[str, ...] = ("png", "svg")

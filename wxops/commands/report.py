@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from wxops.context import AppContext, pass_app
+from wxops.weather.choices import HTML_FIGURES
 from wxops.weather.errors import InputError, WxopsError
 
 __all__ = ["COMMANDS"]
@@ -46,6 +47,13 @@ _OUT_SUFFIXES = (".html", ".htm", ".pdf")
     "the exit status is still 1.",
 )
 @click.option("--title", default=None, help="Report title [default: the config's, else the site].")
+@click.option(
+    "--html-figures",
+    type=click.Choice(HTML_FIGURES),
+    default=None,
+    help="HTML figures: png (the PDF's 150 dpi raster, each figure drawn once) or svg "
+    "(inline vector, sharp at any zoom; the report takes about 40 % longer) [default: png].",
+)
 @pass_app
 def report(
     app: AppContext,
@@ -55,11 +63,12 @@ def report(
     tables: Path | None,
     keep_going: bool,
     title: str | None,
+    html_figures: str | None,
 ) -> None:
     """Write the report of SITE: data, climate, scatter/operability, persistence, campaign, go/no-go.
 
-    The HTML is one self-contained file (inline CSS and SVG plots, no network
-    requests); the PDF has the same content on A4 pages (matplotlib's PDF
+    The HTML is one self-contained file (inline CSS, embedded PNG or SVG plots, no
+    network requests); the PDF has the same content on A4 pages (matplotlib's PDF
     backend). A config problem, a missing limit table/network/operation or a
     site lacking a section's variables: exit 1 naming the section and what is
     missing (with --keep-going the other sections are still written).
@@ -79,6 +88,8 @@ def report(
             raise InputError(f"--out {out}: the file must end in .html or .pdf")
         if not out.parent.is_dir():
             raise InputError(f"--out {out}: folder {out.parent} does not exist")
+    if html_figures is not None and not any(o.suffix.lower() in (".html", ".htm") for o in outs):
+        raise click.UsageError("--html-figures applies to an .html --out; none is given")
     cfg = load_config(config_path, strict=not keep_going)
     from tqdm import tqdm
 
@@ -97,6 +108,7 @@ def report(
             keep_going=keep_going,
             title=title,
             render=kinds,
+            html_figures=html_figures or "png",
             on_section=lambda name, s: (bar.set_postfix_str(name), bar.update(1)),
         )
     try:
