@@ -32,7 +32,7 @@ def test_new_store_has_current_schema(tmp_path):
     with Store(tmp_path / "s.duckdb") as s:
         assert s.schema_version == SCHEMA_VERSION
         applied = s.con.execute(
-            "SELECT version, name FROM schema_migrations ORDER BY version"
+            "SELECT version, name FROM schema_migrations WHERE namespace = 'data' ORDER BY version"
         ).fetchall()
         assert [a[0] for a in applied] == [m[0] for m in MIGRATIONS]
 

@@ -50,11 +50,11 @@ def sql(path, *statements):
 
 def test_store_newer_than_the_code_is_refused(base, tmp_path):
     p = copy(base, tmp_path)
-    sql(p, f"INSERT INTO schema_migrations VALUES ({SCHEMA_VERSION + 1}, 'future', now())")
+    sql(p, f"INSERT INTO schema_migrations VALUES ('data', {SCHEMA_VERSION + 1}, 'future', now())")
     for ro in (False, True):
         with pytest.raises(
             StoreError,
-            match=rf"schema version {SCHEMA_VERSION + 1}, newer than this wxops knows "
+            match=rf"has data schema version {SCHEMA_VERSION + 1}, newer than this wxops knows "
             rf"\(up to {SCHEMA_VERSION}\): upgrade wxops",
         ):
             Store(p, read_only=ro)
@@ -68,18 +68,23 @@ def test_lost_migration_rows_are_repaired(base, tmp_path):
         assert len(s.series("x")) == 5000
         names = [
             r[0]
-            for r in s.con.execute("SELECT name FROM schema_migrations ORDER BY version").fetchall()
+            for r in s.con.execute(
+                "SELECT name FROM schema_migrations WHERE namespace = 'data' ORDER BY version"
+            ).fetchall()
         ]
-    assert names == [f"{m[1]} (record repaired)" for m in MIGRATIONS]
+    # data migration 2 creates nothing (its tables moved to the service namespace): re-applied
+    assert names == [
+        m[1] if m[0] == 2 else f"{m[1]} (record repaired)" for m in MIGRATIONS
+    ]
 
 
 def test_half_applied_migration_without_its_row_is_refused(base, tmp_path):
     p = copy(base, tmp_path)
-    sql(p, "DELETE FROM schema_migrations WHERE version = 2", "DROP TABLE decisions")
+    sql(p, "DELETE FROM schema_migrations WHERE version = 3", "DROP TABLE splices")
     with pytest.raises(
         StoreError,
-        match=r"lacks the record of migration 2 \(runs and decisions\) but holds part "
-        r"of it \(.*runs; missing decisions\): restore it from a backup",
+        match=r"lacks the record of data migration 3 \(unique sample key; splice provenance\) but "
+        r"holds part of it \(.*samples_key; missing splices\): restore it from a backup",
     ):
         Store(p)
 
@@ -92,12 +97,12 @@ def test_duplicates_found_while_migrating_are_a_clear_error(base, tmp_path):
         "DROP INDEX samples_key",
         "DROP TABLE splices",
         "DROP TABLE sample_origins",
-        "DELETE FROM schema_migrations WHERE version = 3",
+        "DELETE FROM schema_migrations WHERE namespace = 'data' AND version = 3",
         "INSERT INTO samples (dataset_id, time, hs) SELECT dataset_id, time, hs FROM samples ORDER BY time LIMIT 1",
     )
     with pytest.raises(
         StoreError,
-        match=r"cannot bring the store .* to schema version 3 \(unique sample key; "
+        match=r"cannot bring the store .* to data schema version 3 \(unique sample key; "
         r"splice provenance\): the samples hold 1 repeated \(dataset, time\) pairs "
         r"\(first: dataset 1 at 2000-01-01T00:00:00Z\).*the store was not changed",
     ):

@@ -3,7 +3,9 @@
 Each entry of :data:`MIGRATIONS` is ``(version, name, sql)``; a store records
 what it has applied in ``schema_migrations`` and applies the rest, each in its
 own transaction, when it is opened for writing. Append new steps; never edit
-an applied one.
+an applied one. These are the data layer's steps (namespace ``"data"`` in
+``schema_migrations``); a layer above keeps its own tables under its own namespace
+(:func:`wxops.weather.store.register_migrations`), so this file names none of them.
 
 Times are stored as ``TIMESTAMP`` holding UTC (naive in DuckDB, made tz-aware
 UTC on the way out). Sample values are stored as delivered (in canonical
@@ -89,50 +91,13 @@ CREATE TABLE samples (
     ),
     (
         2,
-        "runs and decisions",
-        """
-CREATE SEQUENCE run_id_seq START 1;
-CREATE TABLE runs (
-    run_id      BIGINT PRIMARY KEY DEFAULT nextval('run_id_seq'),
-    job         VARCHAR NOT NULL,
-    site        VARCHAR,
-    trigger     VARCHAR NOT NULL,      -- 'schedule', 'manual' or 'catch-up'
-    started_at  TIMESTAMP NOT NULL,
-    finished_at TIMESTAMP NOT NULL,
-    status      VARCHAR NOT NULL CHECK (status IN ('ok', 'failed')),
-    n_files     INTEGER NOT NULL DEFAULT 0,
-    n_decisions INTEGER NOT NULL DEFAULT 0,
-    error       VARCHAR,
-    notes       JSON,
-    config_path VARCHAR
-);
-CREATE TABLE decisions (
-    run_id         BIGINT NOT NULL,
-    job            VARCHAR NOT NULL,
-    site           VARCHAR,
-    operation      VARCHAR NOT NULL,
-    operation_file VARCHAR,
-    decided_at     TIMESTAMP NOT NULL,  -- the decision's 'now' (UTC)
-    issued         TIMESTAMP,
-    planned_start  TIMESTAMP,
-    decision       VARCHAR NOT NULL CHECK (decision IN ('GO', 'NO-GO')),
-    reason         VARCHAR,
-    earliest_go    TIMESTAMP,
-    t_r_h          DOUBLE,
-    result         JSON                 -- the whole decision as written to the JSON report
-);
-CREATE TABLE ingested_files (
-    path        VARCHAR NOT NULL,
-    sha256      VARCHAR NOT NULL,
-    job         VARCHAR,
-    site        VARCHAR,
-    kind        VARCHAR,
-    status      VARCHAR NOT NULL,       -- 'ingested', 'unchanged' or 'failed'
-    error       VARCHAR,
-    ingested_at TIMESTAMP NOT NULL,
-    PRIMARY KEY (path, sha256)
-);
-""",
+        "runs and decisions (moved to the service namespace)",
+        # The go/no-go service's tables moved to the service layer's own namespace
+        # (wxops.service_store, service migration 1, the same SQL): a new store gets them only
+        # when the service uses it. The step stays, a no-op, so that stores written before
+        # keep it recorded and versions 3.. keep their numbers; such stores already hold the
+        # tables, and the service namespace records them as present instead of re-creating them.
+        "-- moved to the service namespace (wxops.service_store)\n",
     ),
 ]
 

@@ -13,6 +13,7 @@ import threading
 import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -22,14 +23,14 @@ import pandas as pd
 
 from wxops.weather.choices import KINDS, OBSERVED_KINDS  # the dataset kinds, light for the CLI
 from wxops.weather.errors import DataError, StoreError, StoreLockedError
-from wxops.weather.schema import MIGRATIONS, SCHEMA_VERSION
+from wxops.weather.schema import MIGRATIONS
 from wxops.weather.timeaxis import regularize, utc_naive
 from wxops.weather.variables import CANONICAL, VARIABLES
 
 if TYPE_CHECKING:
     import xarray as xr
 
-__all__ = ["Store", "KINDS", "OBSERVED_KINDS"]
+__all__ = ["Store", "KINDS", "OBSERVED_KINDS", "register_migrations", "DATA_NAMESPACE"]
 
 _LOCK_RE = re.compile(r"lock", re.IGNORECASE)
 #: a read-only store drops its connection (and its shared lock) after this long without a read [s]
@@ -89,6 +90,84 @@ def _created_objects(sql: str) -> set[str]:
     return made
 
 
+#: one migration: ``(version, name, sql)``; versions run 1..n within a namespace
+Migration = tuple[int, str, str]
+
+#: the store's own bookkeeping (the shape of ``schema_migrations``)
+STORE_NAMESPACE = "store"
+#: the data layer's migrations, :data:`wxops.weather.schema.MIGRATIONS`
+DATA_NAMESPACE = "data"
+
+_BOOKKEEPING_TABLE = (
+    "CREATE TABLE {table} (namespace VARCHAR NOT NULL, version INTEGER NOT NULL, "
+    "name VARCHAR NOT NULL, applied_at TIMESTAMP NOT NULL, PRIMARY KEY (namespace, version))"
+)
+_STORE_MIGRATIONS: tuple[Migration, ...] = (
+    (1, "schema_migrations keyed by (namespace, version)", _BOOKKEEPING_TABLE),
+)
+#: the SQL of store migration 1 by the shape the file's ``schema_migrations`` has (Store._applied)
+_BOOKKEEPING_SQL = {
+    "none": _BOOKKEEPING_TABLE.format(table="schema_migrations"),
+    # one transaction: copy the rows (all the data layer's) into the keyed table, then swap
+    "single": _BOOKKEEPING_TABLE.format(table="schema_migrations_keyed")
+    + f""";
+INSERT INTO schema_migrations_keyed SELECT '{DATA_NAMESPACE}', version, name, applied_at FROM schema_migrations;
+DROP TABLE schema_migrations;
+ALTER TABLE schema_migrations_keyed RENAME TO schema_migrations;""",
+}
+
+#: the migrations other layers registered, by namespace (the data layer's are MIGRATIONS)
+_REGISTRY: dict[str, tuple[Migration, ...]] = {}
+
+
+def register_migrations(namespace: str, migrations: Sequence[Migration]) -> None:
+    """Make a layer's own migrations known to the store, under its own namespace.
+
+    The data layer never imports the layers above it: a layer that keeps tables in the store
+    (the go/no-go service: ``"service"``) registers them here and calls :meth:`Store.require`
+    before using them, so a store gets those tables only when that layer uses it. Versions are
+    1..n per namespace and recorded in ``schema_migrations`` with the namespace. Registering the
+    same list again is a no-op.
+
+    Raises
+    ------
+    ValueError : a reserved or malformed namespace, versions not 1..n, or a namespace already
+        registered with other migrations.
+    """
+    if namespace in (STORE_NAMESPACE, DATA_NAMESPACE) or not re.fullmatch(
+        r"[a-z][a-z0-9_]*", namespace
+    ):
+        raise ValueError(f"cannot register migrations under the namespace {namespace!r}")
+    steps = tuple((int(v), str(name), str(sql)) for v, name, sql in migrations)
+    if [m[0] for m in steps] != list(range(1, len(steps) + 1)):
+        raise ValueError(f"the migrations of namespace {namespace!r} must be numbered 1..n in order")
+    if _REGISTRY.get(namespace, steps) != steps:
+        raise ValueError(f"the namespace {namespace!r} is already registered with other migrations")
+    _REGISTRY[namespace] = steps
+
+
+def _migrations_of(namespace: str) -> Sequence[Migration]:
+    if namespace == DATA_NAMESPACE:
+        return MIGRATIONS  # looked up at call time (tests substitute the list)
+    if namespace == STORE_NAMESPACE:
+        return _STORE_MIGRATIONS
+    try:
+        return _REGISTRY[namespace]
+    except KeyError:
+        raise ValueError(f"no migrations are registered under the namespace {namespace!r}") from None
+
+
+@dataclass(frozen=True)
+class _Step:
+    """A pending migration: applied, or only recorded when its objects already exist."""
+
+    namespace: str
+    version: int
+    name: str
+    sql: str
+    record_only: bool = False
+
+
 class Store:
     """A DuckDB metocean store.
 
@@ -129,20 +208,9 @@ class Store:
         if self.path.exists() and self.path.is_dir():
             raise StoreError(f"{self.path} is a directory, not a store file")
         self._con = self._connect(read_only, lock_timeout_s)
-        pending = self._checked_pending()
-        if pending and read_only:
-            # Migrate once with write access, then return to read-only.
-            self._con.close()
-            self._con = self._connect(False, lock_timeout_s)
-            self.read_only = False
-            try:
-                self._migrate(self._checked_pending())
-            finally:
-                self.read_only = True
-                self._con.close()
-            self._con = self._connect(True, lock_timeout_s)
-        elif pending:
-            self._migrate(pending)
+        #: namespaces known to be up to date on this store (the data layer's at every open)
+        self._current: set[str] = set()
+        self._bring_up_to_date((DATA_NAMESPACE,))
 
     # -- connection, locking, migrations ---------------------------------------------------
 
@@ -241,34 +309,85 @@ class Store:
             who += f" (process {pid.group(1)}{f': {name}' if name else ''})"
         return who
 
-    def _checked_pending(self) -> list[tuple[int, str, str]]:
+    def require(self, namespace: str) -> None:
+        """Bring a registered namespace's tables up to date on this store (see :func:`register_migrations`).
+
+        Cheap after the first call on a store. A read-only store migrates once with write access,
+        as at open. Call it before starting a transaction.
+        """
+        if namespace in self._current:
+            return
+        _migrations_of(namespace)  # an unregistered namespace is a programming error
+        with self._lock:
+            self._cancel_idle()
+            self._bring_up_to_date((namespace,))
+
+    def _bring_up_to_date(self, namespaces: Sequence[str]) -> None:
+        """Apply the pending migrations of the bookkeeping table and of ``namespaces``."""
+        pending = self._checked_pending(namespaces)
+        if pending and self.read_only:
+            # Migrate once with write access, then return to read-only.
+            if self._con is not None:
+                self._con.close()
+            self._con = self._connect(False, self.lock_timeout_s)
+            self.read_only = False
+            try:
+                self._migrate(self._checked_pending(namespaces))
+            finally:
+                self.read_only = True
+                self._con.close()
+            self._con = self._connect(True, self.lock_timeout_s)
+        elif pending:
+            self._migrate(pending)
+        self._current.update((STORE_NAMESPACE, *namespaces))
+
+    def _checked_pending(self, namespaces: Sequence[str]) -> list[_Step]:
         try:
-            return self._pending_migrations()
+            return self._pending_migrations(namespaces)
         except duckdb.Error as exc:
             raise StoreError(
                 f"cannot read the store {self.path}: {_first_line(str(exc))} (a damaged or "
                 f"foreign file: restore it from a backup)"
             ) from None
 
-    def _pending_migrations(self) -> list[tuple[int, str, str]]:
-        applied: set[int] = set()
+    def _applied(self) -> tuple[str, set[tuple[str, int]]]:
+        """The shape of ``schema_migrations`` and its ``(namespace, version)`` rows.
+
+        Shapes: ``"namespaced"`` (current), ``"single"`` (before namespaces: every row is the data
+        layer's) or ``"none"`` (a new file, or one that lost the table, see :meth:`_reconcile`).
+        """
         try:  # cheaper than asking the catalog first (this runs at every open)
-            applied = {
-                r[0] for r in self.con.execute("SELECT version FROM schema_migrations").fetchall()
-            }
+            rows = self.con.execute("SELECT namespace, version FROM schema_migrations").fetchall()
+            return "namespaced", {(str(n), int(v)) for n, v in rows}
         except duckdb.CatalogException:
-            pass  # a new file, or one that lost the table (see _reconcile)
-        known = {m[0] for m in MIGRATIONS}
-        newer = sorted(applied - known)
-        if newer:
-            raise StoreError(
-                f"the store {self.path} has schema version {max(applied)}, newer than this wxops "
-                f"knows (up to {SCHEMA_VERSION}): upgrade wxops to use it"
-            )
-        pending = [m for m in MIGRATIONS if m[0] not in applied]
-        if pending and (applied or self._objects()):
-            pending = self._reconcile(pending)
-        return pending
+            return "none", set()
+        except duckdb.BinderException:  # no namespace column: written by wxops before namespaces
+            rows = self.con.execute("SELECT version FROM schema_migrations").fetchall()
+            return "single", {(DATA_NAMESPACE, int(v)) for (v,) in rows}
+
+    def _pending_migrations(self, namespaces: Sequence[str]) -> list[_Step]:
+        shape, applied = self._applied()
+        steps: list[_Step] = []
+        have: set[str] | None = None  # the file's objects, read once when something is pending
+        for ns in (STORE_NAMESPACE, *namespaces):
+            known = _migrations_of(ns)
+            done = {v for n, v in applied if n == ns}
+            if newer := done - {m[0] for m in known}:
+                raise StoreError(
+                    f"the store {self.path} has {ns} schema version {max(newer)}, newer than this "
+                    f"wxops knows (up to {max((m[0] for m in known), default=0)}): upgrade wxops "
+                    f"to use it"
+                )
+            todo = [m for m in known if m[0] not in done]
+            if not todo:
+                continue
+            if ns == STORE_NAMESPACE:  # the bookkeeping table itself: create, convert or re-record
+                steps.append(_Step(ns, *todo[0], record_only=shape == "namespaced"))
+                continue
+            if have is None:  # a file that lost schema_migrations still holds its tables
+                have = self._objects()
+            steps += self._reconcile(ns, todo, have)
+        return steps
 
     def _objects(self) -> set[str]:
         """Names of the tables, sequences, indexes and columns (``table.column``) the file holds (lower case)."""
@@ -279,65 +398,62 @@ class Store:
         ).fetchall()
         return {str(r[0]).lower() for r in rows}
 
-    def _reconcile(self, pending: list[tuple[int, str, str]]) -> list[tuple[int, str, str]]:
-        """Pending migrations whose objects the store already holds (rows of ``schema_migrations`` lost).
+    def _reconcile(
+        self, namespace: str, pending: Sequence[tuple[int, str, str]], have: set[str]
+    ) -> list[_Step]:
+        """Pending migrations of ``namespace`` as steps: to apply, or only to record.
 
-        A migration whose every object exists is recorded as applied (repaired); one with only some
-        of them is refused (a damaged store); one with none is left to apply.
+        A migration whose every object the store already holds is only recorded (its row of
+        ``schema_migrations`` was lost, or, for the service tables of a store written before
+        namespaces, made by data migration 2); one with only some of them is refused (a damaged
+        store); one with none (or creating nothing) is applied.
         """
-        have = self._objects()
-        todo, repaired = [], []
-        for m in pending:
-            made = _created_objects(m[2])
+        steps = []
+        for version, name, sql in pending:
+            made = _created_objects(sql)
             present = made & have
             if made and present == made:
-                repaired.append(m)
+                steps.append(_Step(namespace, version, name, sql, record_only=True))
             elif present:
                 raise StoreError(
-                    f"the store {self.path} lacks the record of migration {m[0]} ({m[1]}) but holds part of it "
-                    f"({', '.join(sorted(present))}; missing {', '.join(sorted(made - present))}): "
-                    f"restore it from a backup"
+                    f"the store {self.path} lacks the record of {namespace} migration {version} "
+                    f"({name}) but holds part of it ({', '.join(sorted(present))}; missing "
+                    f"{', '.join(sorted(made - present))}): restore it from a backup"
                 )
             else:
-                todo.append(m)
-        if repaired:
-            if self.read_only:
-                return pending  # repaired when reopened with write access
-            self.con.execute(
-                "CREATE TABLE IF NOT EXISTS schema_migrations ("
-                "version INTEGER PRIMARY KEY, name VARCHAR NOT NULL, applied_at TIMESTAMP NOT NULL)"
-            )
-            for version, name, _ in repaired:
-                self.con.execute(
-                    "INSERT INTO schema_migrations VALUES (?, ?, now() AT TIME ZONE 'UTC')",
-                    [version, name + " (record repaired)"],
-                )
-        return todo
+                steps.append(_Step(namespace, version, name, sql))
+        return steps
 
-    def _migrate(self, pending: Sequence[tuple[int, str, str]]) -> None:
+    def _migrate(self, pending: Sequence[_Step]) -> None:
+        """Apply (or only record) each step in its own transaction, the record with it."""
+        shape = self._applied()[0] if pending else "namespaced"
         try:
-            self.con.execute(
-                "CREATE TABLE IF NOT EXISTS schema_migrations ("
-                "version INTEGER PRIMARY KEY, name VARCHAR NOT NULL, applied_at TIMESTAMP NOT NULL)"
-            )
-            for version, name, sql in pending:
+            for step in pending:
                 with self.transaction():
+                    sql = step.sql
+                    if step.namespace == STORE_NAMESPACE and not step.record_only:
+                        sql = _BOOKKEEPING_SQL[shape]
                     try:
-                        self.con.execute(sql)
+                        if not step.record_only:
+                            self.con.execute(sql)
                     except duckdb.Error as exc:
                         raise StoreError(
-                            f"cannot bring the store {self.path} to schema version {version} ({name}): "
+                            f"cannot bring the store {self.path} to {step.namespace} schema version "
+                            f"{step.version} ({step.name}): "
                             f"{_first_line(str(exc)).removeprefix('Invalid Input Error: ')}; the store "
                             f"was not changed"
                         ) from None
                     self.con.execute(
-                        "INSERT INTO schema_migrations VALUES (?, ?, now() AT TIME ZONE 'UTC')",
-                        [version, name],
+                        "INSERT INTO schema_migrations VALUES (?, ?, ?, now() AT TIME ZONE 'UTC')",
+                        [
+                            step.namespace,
+                            step.version,
+                            step.name + (" (record repaired)" if step.record_only else ""),
+                        ],
                     )
         except duckdb.Error as exc:
             raise StoreError(
-                f"cannot bring the store {self.path} up to schema version {SCHEMA_VERSION}: "
-                f"{_first_line(str(exc))}"
+                f"cannot bring the store {self.path} up to date: {_first_line(str(exc))}"
             ) from None
 
     def one(self, sql: str, params: Sequence[Any] = ()) -> tuple | None:
@@ -347,8 +463,16 @@ class Store:
 
     @property
     def schema_version(self) -> int:
-        """Highest applied migration."""
-        return int(self.one("SELECT max(version) FROM schema_migrations")[0])
+        """Highest applied migration of the data layer (:data:`wxops.weather.schema.MIGRATIONS`)."""
+        return self.schema_versions[DATA_NAMESPACE]
+
+    @property
+    def schema_versions(self) -> dict[str, int]:
+        """Highest applied migration per namespace (``store``, ``data``, ``service``, ...)."""
+        rows = self.con.execute(
+            "SELECT namespace, max(version) FROM schema_migrations GROUP BY namespace ORDER BY 1"
+        ).fetchall()
+        return {str(n): int(v) for n, v in rows}
 
     @contextmanager
     def transaction(self) -> Iterator[duckdb.DuckDBPyConnection]:

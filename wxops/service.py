@@ -60,7 +60,14 @@ import pandas as pd
 from wxops.output import to_jsonable
 from wxops.service_config import JobConfig, ServiceConfig
 from wxops.service_files import output_path, redact, regular_files, settled, write_replace
-from wxops.service_store import ingested_versions, known_files, record_run, remember_file
+from wxops.service_store import (
+    ingested_versions,
+    known_files,
+    last_runs,
+    ready,
+    record_run,
+    remember_file,
+)
 from wxops.weather.errors import ConfigError, InputError, WxopsError
 from wxops.weather.store import Store
 
@@ -331,7 +338,7 @@ def run_job(
     store = None
     _RUN_LOCK.acquire()  # one job at a time per process: concurrent DuckDB writers of one file conflict
     try:
-        store = Store(db_path, lock_timeout_s=60.0)
+        store = ready(Store(db_path, lock_timeout_s=60.0))  # the service's tables, once
         res.files = _ingest(store, job, config.base_dir, notes)
         decisions = _decide_all(store, job, now)
         job.output_dir.mkdir(parents=True, exist_ok=True)
@@ -427,8 +434,7 @@ def _last_runs(db_path: Path | None) -> dict[str, pd.Timestamp]:
     if db_path is None or not Path(db_path).exists():
         return {}
     with Store(db_path, read_only=True, lock_timeout_s=30.0) as store:
-        rows = store.con.execute("SELECT job, max(started_at) FROM runs GROUP BY job").fetchall()
-    return {job: pd.Timestamp(t).tz_localize("UTC") for job, t in rows}
+        return last_runs(store)
 
 
 def missed_runs(

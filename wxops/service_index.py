@@ -10,6 +10,7 @@ from typing import Any
 
 import pandas as pd
 
+from wxops.service_store import ready
 from wxops.weather.store import Store
 from wxops.weather.timeaxis import utc_naive
 
@@ -22,6 +23,7 @@ def recent_decisions(
     store: Store, job: str, now: pd.Timestamp, days: int = INDEX_DAYS
 ) -> pd.DataFrame:
     """The job's decisions decided within ``days`` before ``now`` (newest first), with ``p_exceed``."""
+    ready(store)
     df = store.con.execute(
         "SELECT run_id, operation, decided_at, issued, planned_start, decision, reason, result FROM decisions "
         "WHERE job = ? AND decided_at >= ? AND decided_at <= ? ORDER BY decided_at DESC, run_id DESC, operation",
