@@ -73,9 +73,7 @@ def test_lost_migration_rows_are_repaired(base, tmp_path):
             ).fetchall()
         ]
     # data migration 2 creates nothing (its tables moved to the service namespace): re-applied
-    assert names == [
-        m[1] if m[0] == 2 else f"{m[1]} (record repaired)" for m in MIGRATIONS
-    ]
+    assert names == [m[1] if m[0] == 2 else f"{m[1]} (record repaired)" for m in MIGRATIONS]
 
 
 def test_half_applied_migration_without_its_row_is_refused(base, tmp_path):

@@ -140,7 +140,9 @@ def register_migrations(namespace: str, migrations: Sequence[Migration]) -> None
         raise ValueError(f"cannot register migrations under the namespace {namespace!r}")
     steps = tuple((int(v), str(name), str(sql)) for v, name, sql in migrations)
     if [m[0] for m in steps] != list(range(1, len(steps) + 1)):
-        raise ValueError(f"the migrations of namespace {namespace!r} must be numbered 1..n in order")
+        raise ValueError(
+            f"the migrations of namespace {namespace!r} must be numbered 1..n in order"
+        )
     if _REGISTRY.get(namespace, steps) != steps:
         raise ValueError(f"the namespace {namespace!r} is already registered with other migrations")
     _REGISTRY[namespace] = steps
@@ -154,7 +156,9 @@ def _migrations_of(namespace: str) -> Sequence[Migration]:
     try:
         return _REGISTRY[namespace]
     except KeyError:
-        raise ValueError(f"no migrations are registered under the namespace {namespace!r}") from None
+        raise ValueError(
+            f"no migrations are registered under the namespace {namespace!r}"
+        ) from None
 
 
 @dataclass(frozen=True)
