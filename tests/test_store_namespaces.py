@@ -75,6 +75,19 @@ def dump(path) -> dict[str, list[tuple]]:
         con.close()
 
 
+def one_run(store: Store, job: str = "j") -> int:
+    """Record a run with one GO decision; its run_id."""
+    return record_run(
+        store,
+        job=job,
+        site="old",
+        trigger="manual",
+        started_at=pd.Timestamp.now(tz="UTC"),
+        status="ok",
+        decisions=[("lift", "lift.toml", GO)],
+    )
+
+
 def old_store_from_sql(path: Path) -> Path:
     """A store as wxops wrote it before namespaces, made from the SQL of the migrations.
 
@@ -126,26 +139,14 @@ def test_new_data_store_has_no_service_tables(tmp_path):
 def test_service_use_adds_its_tables_once(tmp_path):
     path = tmp_path / "s.duckdb"
     Store(path).close()
-    with Store(
-        path, read_only=True
-    ) as s:  # a reader (wxops history) migrates once, with write access
+    # a reader (wxops history) migrates once, with write access
+    with Store(path, read_only=True) as s:
         assert history(s).empty
         assert s.read_only
     assert objects(path) >= SERVICE_OBJECTS
     assert ("service", 1, "runs and decisions") in records(path)
     with Store(path) as s:
-        assert (
-            record_run(
-                s,
-                job="j",
-                site="x",
-                trigger="manual",
-                started_at=pd.Timestamp.now(tz="UTC"),
-                status="ok",
-                decisions=[("lift", "lift.toml", GO)],
-            )
-            == 1
-        )
+        assert one_run(s) == 1
         assert s.schema_versions == {"data": SCHEMA_VERSION, "service": 1, "store": 1}
         assert list(history(s).decision) == ["GO"]
     assert [r for r in records(path) if r[0] == "service"] == [("service", 1, "runs and decisions")]
@@ -166,9 +167,8 @@ def test_history_on_a_store_without_the_service_is_empty_not_a_traceback(tmp_pat
 def test_old_store_opens_without_loss(old_store):
     before = dump(old_store)
     assert {len(r) for r in before["schema_migrations"]} == {3}  # the old shape: no namespace
-    with Store(
-        old_store
-    ) as s:  # data-only code: converts the bookkeeping, leaves the service tables
+    # data-only code: converts the bookkeeping, leaves the service tables alone
+    with Store(old_store) as s:
         assert s.schema_versions == {"data": SCHEMA_VERSION, "store": 1}
     after = dump(old_store)
     # every table but the bookkeeping is untouched, row for row
@@ -180,23 +180,13 @@ def test_old_store_opens_without_loss(old_store):
         "schema_migrations"
     ]
     with Store(old_store, read_only=True) as s:
-        ready(
-            s
-        )  # the service recognises its tables (made by data migration 2): recorded, not re-run
+        # the service recognises its tables (made by data migration 2): recorded, not re-run
+        ready(s)
         old_runs = history(s, runs=True)
     assert ("service", 1, "runs and decisions (record repaired)") in records(old_store)
     assert len(old_runs) == 1
     with Store(old_store) as s:
-        run_id = record_run(
-            s,
-            job="nightly",
-            site="old",
-            trigger="manual",
-            started_at=pd.Timestamp.now(tz="UTC"),
-            status="ok",
-            decisions=[("lift", "lift.toml", GO)],
-        )
-        assert run_id == 2  # the old sequence continues
+        assert one_run(s, job="nightly") == 2  # the old sequence continues
         remember_file(
             s,
             Path("/in/new.csv"),
