@@ -3,6 +3,12 @@
 Other packages read data only through :class:`Store` (``series`` for pandas,
 ``dataset`` for xarray). Writes go through :mod:`wxops.weather.ingest`, inside one
 transaction per ingest, so a failing or killed ingest leaves the store as it was.
+
+Migrations are kept per namespace in ``schema_migrations (namespace, version, ...)``:
+``store`` (this table's own shape), ``data`` (:data:`wxops.weather.schema.MIGRATIONS`, applied
+at every open) and those a layer above registers with :func:`register_migrations` and applies
+with :meth:`Store.require` (the go/no-go service's ``service``), so this package names none of
+their tables.
 """
 
 from __future__ import annotations
@@ -102,9 +108,6 @@ _BOOKKEEPING_TABLE = (
     "CREATE TABLE {table} (namespace VARCHAR NOT NULL, version INTEGER NOT NULL, "
     "name VARCHAR NOT NULL, applied_at TIMESTAMP NOT NULL, PRIMARY KEY (namespace, version))"
 )
-_STORE_MIGRATIONS: tuple[Migration, ...] = (
-    (1, "schema_migrations keyed by (namespace, version)", _BOOKKEEPING_TABLE),
-)
 #: the SQL of store migration 1 by the shape the file's ``schema_migrations`` has (Store._applied)
 _BOOKKEEPING_SQL = {
     "none": _BOOKKEEPING_TABLE.format(table="schema_migrations"),
@@ -115,6 +118,10 @@ INSERT INTO schema_migrations_keyed SELECT '{DATA_NAMESPACE}', version, name, ap
 DROP TABLE schema_migrations;
 ALTER TABLE schema_migrations_keyed RENAME TO schema_migrations;""",
 }
+#: the bookkeeping table's own steps (Store._migrate picks version 1's SQL by the shape found)
+_STORE_MIGRATIONS: tuple[Migration, ...] = (
+    (1, "schema_migrations keyed by (namespace, version)", _BOOKKEEPING_SQL["none"]),
+)
 
 #: the migrations other layers registered, by namespace (the data layer's are MIGRATIONS)
 _REGISTRY: dict[str, tuple[Migration, ...]] = {}
