@@ -143,7 +143,7 @@ def test_killed_worker_without_retries_fails_clearly_and_rerun_computes_the_rest
 def test_local_cluster_workers_get_the_raised_mmap_threshold():
     """make_client's workers keep dask's environment and add MALLOC_MMAP_THRESHOLD_ (engine docs)."""
     import dask
-    import distributed  # noqa: F401  (its defaults into dask.config)
+    import distributed  # loads its defaults into dask.config
 
     from wxops.grid.engine import MMAP_THRESHOLD_BYTES, make_client
 
