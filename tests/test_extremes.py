@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy import stats
 
 from wxops.weather.errors import DataError, InputError, RecordLengthWarning
@@ -202,3 +204,64 @@ def test_auto_threshold_scales_with_the_period(real_data):
     assert (fixed["threshold_quantile"] == 0.99).all()
     a = return_levels(df, n_boot=0, return_periods=[1], annual="fit")
     assert a["threshold_quantile"].iloc[0] == 0.99
+
+
+@given(
+    xi=st.floats(-0.45, 0.45),
+    scale=st.floats(0.2, 3.0),
+    shape_w=st.floats(0.7, 3.0),
+    rate=st.floats(0.5, 20.0),
+)
+@settings(max_examples=15, deadline=None)
+def test_closed_form_levels_equal_the_bisection(xi, scale, shape_w, rate):
+    """GroupFit.level (closed form) inverts GroupFit.lam as the bisection does, all three models."""
+    from wxops.weather.extremes import GroupFit, _combined, _values
+
+    rps = np.array([0.05, 0.5, 1.0, 10.0, 100.0, 1000.0])
+    target = (1.0 / rps)[None, :]
+    boot = {"shape": np.array([xi, xi / 2]), "scale": np.array([scale, 1.5 * scale])}
+    fits = [
+        GroupFit(
+            "p",
+            "pot",
+            10.0,
+            np.array([3.0, 4.0]),
+            {"threshold": 2.0, "rate": rate, "shape": xi, "scale": scale},
+            boot,
+        ),
+        GroupFit(
+            "g",
+            "gev",
+            10.0,
+            np.array([3.0, 4.0, 5.0]),
+            {"shape": xi, "location": 4.0, "scale": scale},
+            boot | {"location": np.array([4.0, 4.5])},
+        ),
+        GroupFit(
+            "w",
+            "weibull3",
+            10.0,
+            np.array([1.0, 2.0]),
+            {"shape": shape_w, "location": 0.3, "scale": scale, "n_per_year": 2920.0},
+            {
+                "shape": np.array([shape_w, 1.1 * shape_w]),
+                "location": np.array([0.3, 0.2]),
+                "scale": np.array([scale, 0.9 * scale]),
+            },
+        ),
+    ]
+    for f in fits:
+        fast = _combined([f])
+        assert hasattr(fast, "level")  # one fitted group: closed form
+
+        def slow(x, boot=False, f=f):  # the same Lambda, inverted by bisection
+            return f.lam(x, boot=boot)
+
+        got = _values(fast, f.lower(), 10.0, rps, 2, 0.9)
+        ref = _values(slow, f.lower(), 10.0, rps, 2, 0.9)
+        for g, r in zip(got, ref, strict=True):  # point values, CI low, CI high
+            assert np.array_equal(np.isnan(g), np.isnan(r)), (f.method, g, r)
+            np.testing.assert_allclose(g, r, rtol=1e-9, atol=1e-9, equal_nan=True)
+        lv = f.level(target)  # and the inverse really inverts Lambda where defined
+        ok = ~np.isnan(lv)
+        np.testing.assert_allclose(f.lam(lv[ok]), target[ok], rtol=1e-9)

@@ -297,10 +297,11 @@ class GroupFit:
                 xi, sig = self._p("shape", boot), self._p("scale", boot)
                 z = np.maximum(x - u, 0.0) / sig
                 t = 1.0 + xi * z
+                # (1 + xi z)^(-1/xi) through log1p: exact to rounding for small xi too
                 s = np.where(
                     np.abs(xi) < 1e-9,
                     np.exp(-z),
-                    np.where(t > 0, np.abs(t) ** (-1.0 / np.where(xi == 0, 1, xi)), 0.0),
+                    np.where(t > 0, np.exp(-np.log1p(xi * z) / np.where(xi == 0, 1, xi)), 0.0),
                 )
                 return rate * s
             if self.method == "gev":
@@ -311,6 +312,36 @@ class GroupFit:
                 return -np.log(F)
             b, g, a = (self._p(k, boot) for k in ("shape", "location", "scale"))
             return self.params["n_per_year"] * np.exp(-((np.maximum(x - g, 0.0) / a) ** b))
+
+    def level(self, target, *, boot: bool = False) -> np.ndarray:
+        """The level ``x`` with ``Lambda(x) = target`` [1/year], in closed form (fitted groups).
+
+        The inverse of :meth:`lam` for one fitted model, so that a group's return levels
+        need no bisection: POT ``x = u + sigma ((t/rate)^-xi - 1)/xi`` (``-sigma ln(t/rate)``
+        at ``xi = 0``), GEV ``x = F^-1(exp(-t))``, Weibull-3P
+        ``x = gamma + alpha ln(n/t)^(1/beta)``. NaN where ``target`` exceeds ``Lambda``'s
+        largest value (a level below the modelled range).
+        """
+        tgt = np.asarray(target, dtype=float)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            if self.method == "pot":
+                u, rate = self.params["threshold"], self.params["rate"]
+                xi, sig = self._p("shape", boot), self._p("scale", boot)
+                r = tgt / rate
+                z = np.where(  # expm1: no cancellation for small xi
+                    np.abs(xi) < 1e-9,
+                    -np.log(r),
+                    np.expm1(-xi * np.log(r)) / np.where(xi == 0, 1, xi),
+                )
+                return np.where(r <= 1.0, u + sig * z, np.nan)
+            if self.method == "gev":
+                c = -self._p("shape", boot)
+                return stats.genextreme.ppf(
+                    np.exp(-tgt), c, loc=self._p("location", boot), scale=self._p("scale", boot)
+                )
+            b, g, a = (self._p(k, boot) for k in ("shape", "location", "scale"))
+            n = self.params["n_per_year"]
+            return np.where(tgt <= n, g + a * np.log(n / tgt) ** (1.0 / b), np.nan)
 
     def lower(self) -> float:
         """A level at or below which ``Lambda`` is at its largest (the bisection's start)."""
@@ -364,17 +395,32 @@ def _combined(groups: Sequence[GroupFit]) -> Callable:
     def lam(x, boot=False):
         return sum(g.lam(x, boot=boot) for g in groups)
 
+    if len(groups) == 1 and groups[0].fitted:  # one model: its levels in closed form
+        lam.level = groups[0].level  # type: ignore[attr-defined]
     return lam
 
 
 def _values(lam, lo: float, hi: float, rps: np.ndarray, n_boot: int, ci: float):
-    """Point values and percentile CI at the return periods for a Lambda function."""
-    point = _solve(lambda x: lam(x, False), lo, hi, (1.0 / rps)[None, :])[0]
+    """Point values and percentile CI at the return periods for a Lambda function.
+
+    A sum of several groups' ``Lambda`` is inverted by bisection (:func:`_solve`); one
+    fitted group by its closed form (``lam.level``), the same levels to rounding.
+    """
+    level = getattr(lam, "level", None)
+
+    def solve(boot: bool, target: np.ndarray) -> np.ndarray:
+        if level is None:
+            return _solve(lambda x: lam(x, boot), lo, hi, target)
+        # the bisection's range too: NaN where even lam(lo) < target (below the modelled range)
+        ok = lam(np.full(target.shape, lo), boot) >= target
+        return np.where(ok, level(target, boot=boot), np.nan)
+
+    point = solve(False, (1.0 / rps)[None, :])[0]
     if not n_boot:
         nan = np.full(rps.size, np.nan)
         return point, nan, nan
     tgt = np.broadcast_to(1.0 / rps, (n_boot, rps.size))
-    boot = _solve(lambda x: lam(x, True), lo, hi, np.ascontiguousarray(tgt))
+    boot = solve(True, np.ascontiguousarray(tgt))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         lo_ci = np.nanpercentile(boot, 100 * (1 - ci) / 2, axis=0)
