@@ -12,7 +12,7 @@ from __future__ import annotations
 import click
 from click.core import ParameterSource
 
-__all__ = ["given", "refuse_unused"]
+__all__ = ["given", "options_of", "refuse_unused"]
 
 
 def given(name: str, ctx: click.Context | None = None) -> bool:
@@ -37,3 +37,54 @@ def refuse_unused(rules: dict[str, str | None], ctx: click.Context | None = None
     for name, why in rules.items():
         if why and given(name, ctx):
             raise click.UsageError(f"{_flag(ctx, name)} {why}", ctx=ctx)
+
+
+def options_of(command: click.Command, *, refuse: dict[str, str] | None = None, only=None):
+    """Decorate a command with the options of ``command`` itself: one definition, shared.
+
+    Every option of ``command`` (not its arguments) is attached to the decorated
+    command as a copy of the same :class:`click.Option` (same names, help, type and
+    so validation, default), in ``command``'s order; ``only`` keeps the named ones.
+    The options named in ``refuse`` (parameter name -> why) are attached hidden and
+    refused when given: ``--kind does not apply here: <why>`` (exit 2), rather than
+    click's bare "no such option". Used by the grid commands to offer exactly the
+    site command's options (docs/methods.md 12).
+    """
+    import copy
+
+    refuse = refuse or {}
+    params = [
+        p
+        for p in command.params
+        if isinstance(p, click.Option) and (only is None or p.name in only)
+    ]
+    if only is not None:
+        params.sort(key=lambda p: list(only).index(p.name))
+    unknown = set(refuse) - {p.name for p in params}
+    if unknown:  # a rule for an option the site command no longer has: say so at import
+        raise ValueError(f"{command.name}: no options {sorted(unknown)} to refuse")
+    copies = []
+    for p in params:
+        c = copy.copy(p)
+        if p.name in refuse:
+            c.hidden, c.expose_value = True, False
+            c.callback = _refuser(refuse[p.name])
+        copies.append(c)
+
+    def deco(f):
+        for c in reversed(copies):
+            click.decorators._param_memo(f, c)
+        return f
+
+    return deco
+
+
+def _refuser(why: str):
+    def callback(ctx: click.Context, param: click.Parameter, value):
+        if given(param.name or "", ctx):
+            raise click.UsageError(
+                f"{_flag(ctx, param.name or '')} does not apply here: {why}", ctx=ctx
+            )
+        return value
+
+    return callback

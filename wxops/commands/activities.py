@@ -16,7 +16,7 @@ from wxops.weather.errors import InputError
 if TYPE_CHECKING:  # pandas loads inside the commands (`wxops --help` stays fast)
     import pandas as pd
 
-__all__ = ["COMMANDS", "network", "simulate_cmd", "campaign_cmd", "parse_alpha"]
+__all__ = ["COMMANDS", "network", "simulate_cmd", "campaign_cmd", "parse_alpha", "network_params"]
 
 
 def _progress(iterable, **kw):
@@ -262,6 +262,20 @@ _standard_option = click.option(
     "os-h101-2011 (default: T_R < 96 h and T_POP < 72 h), rp-h103-2010 (T_R < 72 h) or st-n001 "
     "(T_POP < 72 h). A single --alpha number applies to every continuous activity.",
 )
+_starts_option = click.option(
+    "--starts",
+    default="daily",
+    show_default=True,
+    help="daily (00:00 UTC), hourly (every step), or dates: 2000-05-01,2001-05-01T06.",
+)
+_alpha_option = click.option(
+    "--alpha",
+    "alpha_text",
+    default=None,
+    metavar="TABLE|NUMBER",
+    help="Alpha factor on the start decision of continuous activities: a table "
+    "(os-h101-4-1 .. 4-5, or a file) or a number such as 0.8.",
+)
 _perturb_option = click.option(
     "--perturb",
     "perturb_text",
@@ -279,17 +293,47 @@ def _check_standard(standard: str | None) -> None:
         get_standard(standard)
 
 
+def network_params(
+    network_file: Path, alpha_text: str | None, standard: str | None, deadline_h: float | None
+):
+    """``(network, alpha, deadline_h)`` as ``simulate`` reads its options (site and grid alike).
+
+    The network file's own ``deadline_h`` overrides ``--deadline-h`` (docs/methods.md 8).
+    """
+    from wxops.activities import load_network
+
+    net = load_network(network_file)
+    if net.deadline_h is not None:
+        deadline_h = net.deadline_h
+    alpha = parse_alpha(alpha_text)
+    _check_standard(standard)
+    return net, alpha, deadline_h
+
+
+def _spread(series, net, spec, starts, by, alpha, max_gap_h, standard, gaps):
+    """``--perturb``: the run repeated on the record plus Hs error, P10/P50/P90 across realisations."""
+    from wxops.activities.perturb import perturbed_spread
+
+    return perturbed_spread(
+        series,
+        net,
+        spec,
+        starts=starts,
+        by=by,
+        alpha=alpha,
+        max_gap_h=max_gap_h,
+        standard=standard,
+        gaps=gaps,
+        progress=lambda it: _progress(it, desc="realisations", total=spec.n),
+    )
+
+
 @click.command("simulate")
 @click.argument("site")
 @click.argument(
     "network_file", metavar="NETWORK.toml", type=click.Path(dir_okay=False, path_type=Path)
 )
-@click.option(
-    "--starts",
-    default="daily",
-    show_default=True,
-    help="daily (00:00 UTC), hourly (every step), or dates: 2000-05-01,2001-05-01T06.",
-)
+@_starts_option
 @click.option(
     "--by",
     type=click.Choice(["month", "week", "all"]),
@@ -304,14 +348,7 @@ def _check_standard(standard: str | None) -> None:
     help="Also give the probability of completing within this many hours (the network "
     "file's own deadline_h overrides it).",
 )
-@click.option(
-    "--alpha",
-    "alpha_text",
-    default=None,
-    metavar="TABLE|NUMBER",
-    help="Alpha factor on the start decision of continuous activities: a table "
-    "(os-h101-4-1 .. 4-5, or a file) or a number such as 0.8.",
-)
+@_alpha_option
 @_standard_option
 @_perturb_option
 @click.option(
@@ -403,15 +440,9 @@ def simulate_cmd(
     """
     import pandas as pd
 
-    from wxops.activities import (
-        exceedance,
-        load_network,
-        select_starts,
-        simulate,
-        summary_dict,
-    )
+    from wxops.activities import exceedance, select_starts, simulate, summary_dict
     from wxops.activities.fleet_io import is_fleet_file
-    from wxops.activities.perturb import parse_perturb, perturbed_spread
+    from wxops.activities.perturb import parse_perturb
 
     if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (docs/methods.md 9)
         from wxops.commands import fleet
@@ -439,11 +470,7 @@ def simulate_cmd(
             write_table=_write_table,
             gaps=gaps,
         )
-    net = load_network(network_file)
-    if net.deadline_h is not None:  # the network file's own deadline wins (docs/methods.md 8)
-        deadline_h = net.deadline_h
-    alpha = parse_alpha(alpha_text)
-    _check_standard(standard)
+    net, alpha, deadline_h = network_params(network_file, alpha_text, standard, deadline_h)
     _check_writable(per_start, per_activity, exceedance_file, activity_summary)
     spec = parse_perturb(perturb_text) if perturb_text else None
     series = _series(app, site, kind, dataset)
@@ -475,18 +502,7 @@ def simulate_cmd(
 
         _write_table(act_summary(res, by=by), activity_summary, [])
     if spec is not None:
-        spread = perturbed_spread(
-            series,
-            net,
-            spec,
-            starts=st,
-            by=by,
-            alpha=alpha,
-            max_gap_h=max_gap_h,
-            standard=standard,
-            gaps=gaps,
-            progress=lambda it: _progress(it, desc="realisations", total=spec.n),
-        )
+        spread = _spread(series, net, spec, st, by, alpha, max_gap_h, standard, gaps)
         out["perturbation"] = {
             "sd_m": spec.sd_m,
             "bias_m": spec.bias_m,
@@ -555,16 +571,8 @@ def simulate_cmd(
     show_default=True,
     help="Rank start weeks or start months.",
 )
-@click.option(
-    "--starts", default="daily", show_default=True, help="daily, hourly, or a list of dates."
-)
-@click.option(
-    "--alpha",
-    "alpha_text",
-    default=None,
-    metavar="TABLE|NUMBER",
-    help="Alpha factor on the start decision of continuous activities.",
-)
+@_starts_option
+@_alpha_option
 @_standard_option
 @_perturb_option
 @click.option(
@@ -615,9 +623,9 @@ def campaign_cmd(
     With --perturb the ranking (on the record) gains the spread of each
     period's P50 and P90 across realisations of the record plus Hs error.
     """
-    from wxops.activities import load_network, rank_campaign, select_starts, simulate
+    from wxops.activities import rank_campaign, select_starts, simulate
     from wxops.activities.fleet_io import is_fleet_file
-    from wxops.activities.perturb import parse_perturb, perturbed_spread
+    from wxops.activities.perturb import parse_perturb
 
     if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (docs/methods.md 9)
         from wxops.commands import fleet
@@ -639,9 +647,7 @@ def campaign_cmd(
         )
     if compare is not None or rank_by.startswith("cost"):
         raise InputError("--compare and --rank-by cost_*: for fleet files ([[vessel]] tables)")
-    net = load_network(network_file)
-    alpha = parse_alpha(alpha_text)
-    _check_standard(standard)
+    net, alpha, _ = network_params(network_file, alpha_text, standard, None)
     spec = parse_perturb(perturb_text) if perturb_text else None
     series = _series(app, site, kind, dataset)
     st = select_starts(series.index, starts, start_months)
@@ -654,18 +660,7 @@ def campaign_cmd(
         ranked["rank"] = range(1, len(ranked) + 1)
         ranked = ranked.reset_index(drop=True)
     if spec is not None:
-        spread = perturbed_spread(
-            series,
-            net,
-            spec,
-            starts=st,
-            by=by,
-            alpha=alpha,
-            max_gap_h=max_gap_h,
-            standard=standard,
-            gaps=gaps,
-            progress=lambda it: _progress(it, desc="realisations", total=spec.n),
-        )
+        spread = _spread(series, net, spec, st, by, alpha, max_gap_h, standard, gaps)
         keep = ["period", "p50_h_p10", "p50_h_p90", "p90_h_p10", "p90_h_p90"]
         ranked = ranked.merge(spread[keep], on="period", how="left")
     if fmt == "json":

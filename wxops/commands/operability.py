@@ -16,7 +16,16 @@ from wxops.weather.errors import InputError
 if TYPE_CHECKING:  # numpy loads inside the commands (`wxops --help` stays fast)
     import numpy as np
 
-__all__ = ["COMMANDS", "limits", "scatter", "operability_cmd", "parse_periods", "parse_gamma"]
+__all__ = [
+    "COMMANDS",
+    "limits",
+    "scatter",
+    "operability_cmd",
+    "parse_periods",
+    "parse_gamma",
+    "operability_criteria",
+    "bin_options",
+]
 
 
 def parse_periods(text: str | None, default: np.ndarray) -> np.ndarray:
@@ -67,6 +76,25 @@ out_option = click.option(
     default=None,
     help="Write the limiting-Hs table CSV here (readable by --limit).",
 )
+
+
+#: the scatter diagram's bins, one definition for `scatter` and `operability` (and the grid's)
+bin_options = [
+    click.option(
+        "--hs-step",
+        type=Float(HS_STEP_MIN_M, 20, unit="m"),
+        default=0.5,
+        show_default=True,
+        help=f"Scatter Hs bin width [m] ({HS_STEP_MIN_M:g} .. 20).",
+    ),
+    click.option(
+        "--t-step",
+        type=Float(T_STEP_MIN_S, 60, unit="s"),
+        default=1.0,
+        show_default=True,
+        help=f"Scatter period bin width [s] ({T_STEP_MIN_S:g} .. 60).",
+    ),
+]
 
 
 def _write_or_emit(table, out: Path | None, fmt: str, extra=None) -> None:
@@ -320,6 +348,24 @@ def _load_criteria(items: tuple[str, ...]):
     return out
 
 
+def operability_criteria(limit_files: tuple[str, ...], combine: bool, method: str) -> list:
+    """The criteria of ``--limit``/``--combine`` after the option rules (site and grid alike).
+
+    Options with no effect in the chosen method are refused (exit 2), never ignored.
+    """
+    scatter_only = "only applies to the scatter method (--method scatter or both)"
+    refuse_unused(
+        {
+            "cell": scatter_only if method == "series" else None,
+            "hs_step": scatter_only if method == "series" else None,
+            "t_step": scatter_only if method == "series" else None,
+            "combine": "needs two or more --limit" if len(limit_files) < 2 else None,
+        }
+    )
+    tables = _load_criteria(limit_files)
+    return list(tables) + ([tables] if combine and len(tables) > 1 else [])
+
+
 site_options = [
     click.option(
         "--kind",
@@ -345,20 +391,7 @@ site_options = [
     show_default=True,
     help="One diagram for the record, per calendar month, season or year.",
 )
-@click.option(
-    "--hs-step",
-    type=Float(HS_STEP_MIN_M, 20, unit="m"),
-    default=0.5,
-    show_default=True,
-    help=f"Hs bin width [m] ({HS_STEP_MIN_M:g} .. 20).",
-)
-@click.option(
-    "--t-step",
-    type=Float(T_STEP_MIN_S, 60, unit="s"),
-    default=1.0,
-    show_default=True,
-    help=f"Period bin width [s] ({T_STEP_MIN_S:g} .. 60).",
-)
+@apply_options(bin_options)
 @click.option(
     "--sectors",
     type=Int(1, MAX_SECTORS),
@@ -476,20 +509,7 @@ def scatter(
     show_default=True,
     help="Scatter cell convention: centre below the curve, or whole cell below it.",
 )
-@click.option(
-    "--hs-step",
-    type=Float(HS_STEP_MIN_M, 20, unit="m"),
-    default=0.5,
-    show_default=True,
-    help="Scatter Hs bin [m].",
-)
-@click.option(
-    "--t-step",
-    type=Float(T_STEP_MIN_S, 60, unit="s"),
-    default=1.0,
-    show_default=True,
-    help="Scatter period bin [s].",
-)
+@apply_options(bin_options)
 @click.option(
     "--heading",
     "heading_deg",
@@ -542,13 +562,8 @@ def operability_cmd(
     """
     from wxops.operability.operability import operability, table_8_2
 
-    scatter_only = "only applies to the scatter method (--method scatter or both)"
     refuse_unused(
         {
-            "cell": scatter_only if method == "series" else None,
-            "hs_step": scatter_only if method == "series" else None,
-            "t_step": scatter_only if method == "series" else None,
-            "combine": "needs two or more --limit" if len(limit_files) < 2 else None,
             "method": (
                 "both: Table 8-2 is from one method; give --method series or --method scatter"
                 if form == "8-2" and method == "both"
@@ -556,9 +571,8 @@ def operability_cmd(
             ),
         }
     )
+    crit = operability_criteria(limit_files, combine, method)
     frame = _series(app, site, kind, dataset)
-    tables = _load_criteria(limit_files)
-    crit = list(tables) + ([tables] if combine and len(tables) > 1 else [])
     res = operability(
         frame,
         crit,

@@ -119,11 +119,14 @@ def _simulate(
     alpha=None,
     max_gap_h=6.0,
     standard=None,
+    gaps="censor",
 ) -> pd.DataFrame:
     from wxops.activities import select_starts, simulate, summary_dict
 
     st = select_starts(frame.index, starts, start_months)
-    res = simulate(frame, network, starts=st, alpha=alpha, max_gap_h=max_gap_h, standard=standard)
+    res = simulate(
+        frame, network, starts=st, alpha=alpha, max_gap_h=max_gap_h, standard=standard, gaps=gaps
+    )
     out = summary_dict(res, by=by, deadline_h=deadline_h, with_exceedance=False)
     table = pd.DataFrame(out["by_period"])
     table["base_duration_h"] = out["base_duration_h"]
