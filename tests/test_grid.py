@@ -276,10 +276,28 @@ def test_windows_equal_the_site_command_at_random_points(grid, cluster):
     assert {"latitude", "longitude", "status", "p_window", "wait_p90_h"} <= set(pts.columns)
 
 
+@pytest.mark.slow  # a few seconds: a grid run and a site ingest
+def test_windows_with_several_hs_and_own_seasons_equal_the_site_command(grid, cluster):
+    out = grid["folder"] / "w2.nc"
+    # several --hs values (the grid took one) and --season definitions, as the site takes them
+    opts = ["--hs", "1,2.5", "--durations", "12", "--by", "season"]
+    opts += ["--season", "summer=Apr-Sep", "--season", "winter=Oct-Mar", "--max-gap-h", "2"]
+    run(grid["db"], "grid", "windows", "g", *opts, "--out", str(out), "--scheduler", cluster)
+    ds = _xr(out)
+    assert list(ds["period"].values) == ["summer", "winter"] and ds["criterion"].size == 2
+    n = 0
+    for iy, ix in _points(ds, k=1, seed=11):
+        site = _site(grid, iy, ix, ds)
+        rows = json.loads(run(grid["db"], "windows", site, *opts, "--format", "json").stdout)
+        n += _compare(ds, iy, ix, rows, ("criterion", "duration_h", "period"))
+    assert n > 2 * 2 * 8
+
+
 @pytest.mark.slow  # a few seconds: several grid runs and site ingests
 def test_persistence_equal_the_site_command(grid, cluster):
     out = grid["folder"] / "p.nc"
-    opts = ["--hs", "1,2", "--by", "season"]
+    # --max-gap-h (the site's name; the grid had only --max-gap) and --mode interpolate
+    opts = ["--hs", "1,2", "--by", "season", "--max-gap-h", "3", "--mode", "interpolate"]
     run(grid["db"], "grid", "persistence", "g", *opts, "--out", str(out), "--scheduler", cluster)
     ds = _xr(out)
     assert list(ds["period"].values) == ["DJF", "MAM", "JJA", "SON"]
@@ -308,12 +326,15 @@ def test_operability_equal_the_site_command(grid, cluster):
         "--combine",
         "--by",
         "month",
-        "--method",
-        "both",
+        "--cell",  # and the site's default --method (both; the grid's was series)
+        "conservative",
+        "--hs-step",
+        "0.25",
     ]
     run(grid["db"], "grid", "operability", "g", *opts, "--out", str(out), "--scheduler", cluster)
     ds = _xr(out)
     assert ds["operability"].dims[:3] == ("limit", "method", "period")
+    assert set(ds["method"].values) == {"series", "scatter"}
     n = 0
     for iy, ix in _points(ds, k=2, seed=3):
         site = _site(grid, iy, ix, ds)
@@ -326,6 +347,8 @@ def test_operability_equal_the_site_command(grid, cluster):
 def test_simulate_equal_the_site_command(grid, cluster):
     out = grid["folder"] / "s.nc"
     opts = [str(EXAMPLES / "network_module_lift.toml"), "--by", "month", "--deadline-h", "120"]
+    # --gaps and --standard: offered on the grid since it takes the site command's options
+    opts += ["--gaps", "unworkable", "--alpha", "os-h101-4-1", "--standard", "rp-h103-2010"]
     run(grid["db"], "grid", "simulate", "g", *opts, "--out", str(out), "--scheduler", cluster)
     ds = _xr(out)
     n = 0

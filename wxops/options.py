@@ -63,13 +63,7 @@ def options_of(command: click.Command, *, refuse: dict[str, str] | None = None, 
     unknown = set(refuse) - {p.name for p in params}
     if unknown:  # a rule for an option the site command no longer has: say so at import
         raise ValueError(f"{command.name}: no options {sorted(unknown)} to refuse")
-    copies = []
-    for p in params:
-        c = copy.copy(p)
-        if p.name in refuse:
-            c.hidden, c.expose_value = True, False
-            c.callback = _refuser(refuse[p.name])
-        copies.append(c)
+    copies = [_Refused(p, refuse[p.name]) if p.name in refuse else copy.copy(p) for p in params]
 
     def deco(f):
         for c in reversed(copies):
@@ -79,12 +73,19 @@ def options_of(command: click.Command, *, refuse: dict[str, str] | None = None, 
     return deco
 
 
-def _refuser(why: str):
-    def callback(ctx: click.Context, param: click.Parameter, value):
-        if given(param.name or "", ctx):
-            raise click.UsageError(
-                f"{_flag(ctx, param.name or '')} does not apply here: {why}", ctx=ctx
-            )
-        return value
+class _Refused(click.Option):
+    """A hidden stand-in for ``option`` that refuses it when given: ``--x does not apply here: why``."""
 
-    return callback
+    def __init__(self, option: click.Option, why: str) -> None:
+        decls = [option.name or "", *option.opts]
+        super().__init__(
+            decls, is_flag=option.is_flag, multiple=option.multiple, hidden=True, expose_value=False
+        )
+        self.why = why
+
+    def handle_parse_result(self, ctx: click.Context, opts, args):
+        if self.name in opts:  # given on the command line (the parser keys what it saw by name)
+            raise click.UsageError(
+                f"{max(self.opts, key=len)} does not apply here: {self.why}", ctx=ctx
+            )
+        return super().handle_parse_result(ctx, opts, args)
