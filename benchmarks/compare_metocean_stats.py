@@ -38,6 +38,7 @@ Run: ``python benchmarks/compare_metocean_stats.py`` (needs metocean-stats).
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from pathlib import Path
@@ -47,39 +48,14 @@ import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tests"))  # the tests' independent NORA10 read (helpers.py)
+
+from helpers import nora10_hs
 
 from wxops.weather.windows import window_table
 
-REAL = ROOT.parent / "shared" / "data" / "real"
-NORA_NAMES = [
-    "year",
-    "month",
-    "day",
-    "hour",
-    "mslp",
-    "t2m",
-    "rh2m",
-    "rr",
-    "wind_speed",
-    "w50",
-    "w80",
-    "w100",
-    "w150",
-    "wind_dir",
-    "d100",
-    "d150",
-    "hs",
-    "tp",
-    "tm01",
-    "dirp",
-    "wave_dir",
-    "wshs",
-    "wstp",
-    "wsdirp",
-    "swhs",
-    "swtp",
-    "swdirp",
-]
+# the real data beside the repository, or where WXOPS_REAL_DATA says (a worktree)
+REAL = Path(os.environ.get("WXOPS_REAL_DATA") or ROOT.parent / "shared" / "data" / "real")
 
 
 def era5() -> pd.DataFrame:
@@ -96,13 +72,7 @@ def era5() -> pd.DataFrame:
 
 
 def nora10() -> pd.DataFrame:
-    d = pd.read_csv(
-        REAL / "nora10" / "NORA_test.txt", sep=r"\s+", skiprows=4, header=None, names=NORA_NAMES
-    )
-    t = pd.to_datetime(d[["year", "month", "day", "hour"]])
-    df = pd.DataFrame(
-        {"hs": d["hs"].to_numpy(float)}, index=pd.DatetimeIndex(t, name="time").tz_localize("UTC")
-    )
+    df = nora10_hs(REAL / "nora10" / "NORA_test.txt")
     df.attrs["step_h"] = 3.0
     return df
 

@@ -47,3 +47,48 @@ def ref_fill(values, max_steps: int) -> list[float]:
         else:
             i += 1
     return v
+
+
+# the columns of the NORA10 test file (real data: nora10/NORA_test.txt, 3-hourly, 4 header lines)
+NORA_NAMES = [
+    "year",
+    "month",
+    "day",
+    "hour",
+    "mslp",
+    "t2m",
+    "rh2m",
+    "rr",
+    "wind_speed",
+    "w50",
+    "w80",
+    "w100",
+    "w150",
+    "wind_dir",
+    "d100",
+    "d150",
+    "hs",
+    "tp",
+    "tm01",
+    "dirp",
+    "wave_dir",
+    "wshs",
+    "wstp",
+    "wsdirp",
+    "swhs",
+    "swtp",
+    "swdirp",
+]
+
+
+def nora10_hs(path) -> pd.DataFrame:
+    """The NORA10 test file's Hs as a UTC series, read with pandas alone (not wxops' reader).
+
+    An independent read for peer comparisons (pyextremes, metocean-stats), so the
+    project's reader is not part of the oracle.
+    """
+    d = pd.read_csv(path, sep=r"\s+", skiprows=4, header=None, names=NORA_NAMES)
+    t = pd.to_datetime(d[["year", "month", "day", "hour"]])
+    return pd.DataFrame(
+        {"hs": d["hs"].to_numpy(float)}, index=pd.DatetimeIndex(t, name="time").tz_localize("UTC")
+    )

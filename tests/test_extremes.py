@@ -5,40 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
+from helpers import nora10_hs
 from scipy import stats
 
 from wxops.weather.errors import DataError, InputError, RecordLengthWarning
 from wxops.weather.extremes import decluster_peaks, fit_gpd, gpd_return_level, return_levels
-
-NORA_NAMES = [
-    "year",
-    "month",
-    "day",
-    "hour",
-    "mslp",
-    "t2m",
-    "rh2m",
-    "rr",
-    "wind_speed",
-    "w50",
-    "w80",
-    "w100",
-    "w150",
-    "wind_dir",
-    "d100",
-    "d150",
-    "hs",
-    "tp",
-    "tm01",
-    "dirp",
-    "wave_dir",
-    "wshs",
-    "wstp",
-    "wsdirp",
-    "swhs",
-    "swtp",
-    "swdirp",
-]
 
 
 def synthetic(years: float, step_h: float = 3.0, seed: int = 0) -> pd.DataFrame:
@@ -103,19 +74,9 @@ def test_return_level_formula_against_scipy_isf():
 
 def test_nora10_against_pyextremes(real_data):
     pyextremes = pytest.importorskip("pyextremes")
-    d = pd.read_csv(
-        real_data / "nora10" / "NORA_test.txt",
-        sep=r"\s+",
-        skiprows=4,
-        header=None,
-        names=NORA_NAMES,
-    )
-    t = pd.to_datetime(d[["year", "month", "day", "hour"]])
-    df = pd.DataFrame(
-        {"hs": d["hs"].to_numpy(float)}, index=pd.DatetimeIndex(t, name="time").tz_localize("UTC")
-    )
+    df = nora10_hs(real_data / "nora10" / "NORA_test.txt")
     r = return_levels(df, n_boot=0, annual="fit")  # the year on its own, as pyextremes fits it
-    eva = pyextremes.EVA(pd.Series(df["hs"].to_numpy(), index=t))
+    eva = pyextremes.EVA(pd.Series(df["hs"].to_numpy(), index=df.index.tz_localize(None)))
     eva.get_extremes("POT", threshold=r["threshold"].iloc[0], r="48h")
     eva.fit_model("MLE", distribution="genpareto")
     assert len(eva.extremes) == r["n_peaks"].iloc[0]
@@ -173,17 +134,7 @@ def test_short_record_warning_gives_days():
 def test_auto_threshold_scales_with_the_period(real_data):
     from wxops.weather.seasons import MONTHS
 
-    d = pd.read_csv(
-        real_data / "nora10" / "NORA_test.txt",
-        sep=r"\s+",
-        skiprows=4,
-        header=None,
-        names=NORA_NAMES,
-    )
-    t = pd.to_datetime(d[["year", "month", "day", "hour"]])
-    df = pd.DataFrame(
-        {"hs": d["hs"].to_numpy(float)}, index=pd.DatetimeIndex(t, name="time").tz_localize("UTC")
-    )
+    df = nora10_hs(real_data / "nora10" / "NORA_test.txt")
     r = return_levels(df, by="month", n_boot=0, return_periods=[1, 25])
     days = [31, 28.2425, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31]
     for m, name in enumerate(MONTHS):
