@@ -97,6 +97,24 @@ bin_options = [
 ]
 
 
+_x_max_option = click.option(
+    "--x-max",
+    type=Float(0, 1e6, lo_open=True),
+    required=True,
+    help="Response limit X_max [response unit].",
+)
+
+
+def _duration_option(used_by: str):
+    """``--duration-h`` [h], the duration of a most probable maximum, for the option ``used_by``."""
+    return click.option(
+        "--duration-h",
+        type=Float(0, MAX_HOURS, lo_open=True, unit="h"),
+        default=None,
+        help=f"Duration for {used_by} [h].",
+    )
+
+
 def _write_or_emit(table, out: Path | None, fmt: str, extra=None) -> None:
     from wxops.operability.limits_io import format_csv
 
@@ -132,12 +150,7 @@ def limits() -> None:
 
 @limits.command("from-rao")
 @click.argument("rao_file", type=click.Path(path_type=Path))
-@click.option(
-    "--x-max",
-    type=Float(0, 1e6, lo_open=True),
-    required=True,
-    help="Response limit X_max [response unit].",
-)
+@_x_max_option
 @click.option(
     "--statistic",
     type=click.Choice(["significant", "mpm", "std"]),
@@ -145,12 +158,7 @@ def limits() -> None:
     show_default=True,
     help="X: significant amplitude 2 sqrt(m0), most probable maximum, or sqrt(m0).",
 )
-@click.option(
-    "--duration-h",
-    type=Float(0, MAX_HOURS, lo_open=True, unit="h"),
-    default=None,
-    help="Duration for --statistic mpm [h].",
-)
+@_duration_option("--statistic mpm")
 @click.option(
     "--tz", "tz_text", default=None, help="Tz grid, start:stop:step or list [default 3:15:0.5]."
 )
@@ -210,24 +218,14 @@ def from_rao(
 
 @limits.command("from-response")
 @click.argument("response_file", type=click.Path(path_type=Path))
-@click.option(
-    "--x-max",
-    type=Float(0, 1e6, lo_open=True),
-    required=True,
-    help="Response limit X_max [response unit].",
-)
+@_x_max_option
 @click.option(
     "--convert",
     type=click.Choice(["significant-to-mpm"]),
     default=None,
     help="Turn significant amplitudes into most probable maxima over --duration-h.",
 )
-@click.option(
-    "--duration-h",
-    type=Float(0, MAX_HOURS, lo_open=True, unit="h"),
-    default=None,
-    help="Duration for --convert [h].",
-)
+@_duration_option("--convert")
 @click.option("--name", default=None, help="Table name.")
 @out_option
 @format_option
