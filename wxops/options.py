@@ -9,8 +9,13 @@ usage error (exit 2) naming the option and the reason::
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, TypeVar
+
 import click
 from click.core import ParameterSource
+
+F = TypeVar("F", bound=Callable[..., Any])
 
 __all__ = ["given", "options_of", "refuse_unused"]
 
@@ -39,7 +44,12 @@ def refuse_unused(rules: dict[str, str | None], ctx: click.Context | None = None
             raise click.UsageError(f"{_flag(ctx, name)} {why}", ctx=ctx)
 
 
-def options_of(command: click.Command, *, refuse: dict[str, str] | None = None, only=None):
+def options_of(
+    command: click.Command,
+    *,
+    refuse: dict[str, str] | None = None,
+    only: Sequence[str] | None = None,
+) -> Callable[[F], F]:
     """Decorate a command with the options of ``command`` itself: one definition, shared.
 
     Every option of ``command`` (not its arguments) is attached to the decorated
@@ -59,13 +69,14 @@ def options_of(command: click.Command, *, refuse: dict[str, str] | None = None, 
         if isinstance(p, click.Option) and (only is None or p.name in only)
     ]
     if only is not None:
-        params.sort(key=lambda p: list(only).index(p.name))
-    unknown = set(refuse) - {p.name for p in params}
+        order = list(only)
+        params.sort(key=lambda p: order.index(p.name or ""))
+    unknown = (set(refuse) | set(only or ())) - {p.name for p in params}
     if unknown:  # a rule for an option the site command no longer has: say so at import
-        raise ValueError(f"{command.name}: no options {sorted(unknown)} to refuse")
+        raise ValueError(f"{command.name}: no options {sorted(unknown)} to copy or refuse")
     copies = [_Refused(p, refuse[p.name]) if p.name in refuse else copy.copy(p) for p in params]
 
-    def deco(f):
+    def deco(f: F) -> F:
         for c in reversed(copies):
             click.decorators._param_memo(f, c)
         return f
@@ -83,7 +94,9 @@ class _Refused(click.Option):
         )
         self.why = why
 
-    def handle_parse_result(self, ctx: click.Context, opts, args):
+    def handle_parse_result(
+        self, ctx: click.Context, opts: Mapping[str, Any], args: list[str]
+    ) -> tuple[Any, list[str]]:
         if self.name in opts:  # given on the command line (the parser keys what it saw by name)
             raise click.UsageError(
                 f"{max(self.opts, key=len)} does not apply here: {self.why}", ctx=ctx
