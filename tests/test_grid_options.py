@@ -149,3 +149,11 @@ def test_the_same_validation_and_rules(site_args, grid_args, tmp_path):
         assert a.exit_code == b.exit_code != 0, (a.output, b.output)
         last = [line for line in a.output.splitlines() if line.strip()][-1]
         assert last in b.output
+
+
+def test_a_site_option_no_kernel_takes_is_a_loud_error():
+    """A site option added later and neither passed on nor refused is never silently ignored."""
+    from wxops.commands.grid_run import run
+
+    with pytest.raises(RuntimeError, match=r"grid windows: options \['new_option'\] reach no"):
+        run(None, "g", "windows", {}, {}, {"new_option": 1, "out": None})

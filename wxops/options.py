@@ -54,7 +54,7 @@ def options_of(
 
     Every option of ``command`` (not its arguments) is attached to the decorated
     command as a copy of the same :class:`click.Option` (same names, help, type and
-    so validation, default), in ``command``'s order; ``only`` keeps the named ones.
+    so validation, default), in ``command``'s order; ``only`` keeps the named ones (in its order).
     The options named in ``refuse`` (parameter name -> why) are attached hidden and
     refused when given: ``--kind does not apply here: <why>`` (exit 2), rather than
     click's bare "no such option". Used by the grid commands to offer exactly the

@@ -68,6 +68,20 @@ RUN_OPTIONS = [
 ]
 
 
+#: what :func:`run` takes from a command's option values (the rest go to the kernel)
+_RUN_KEYS = {
+    "out",
+    "points_file",
+    "workers",
+    "scheduler",
+    "chunks",
+    "progress",
+    "start",
+    "end",
+    "fmt",
+}
+
+
 def _check_out(out: Path, points: Path | None) -> None:
     if out.suffix not in (".nc", ".zarr"):
         raise InputError(f"--out {out}: write a .nc or .zarr file")
@@ -98,6 +112,12 @@ def run(
     from wxops.grid.registry import load_grid
     from wxops.grid.source import parse_chunks
 
+    unused = set(opts) - _RUN_KEYS
+    if unused:  # a site option the grid command neither passes to the kernel nor refuses
+        raise RuntimeError(
+            f"grid {analysis}: options {sorted(unused)} reach no kernel parameter; pass them "
+            "on or list them in wxops.commands.grid_analyses.REFUSED"
+        )
     out, points_file, fmt = opts["out"], opts["points_file"], opts["fmt"]
     start, end, progress = opts.get("start"), opts.get("end"), opts["progress"]
     _check_out(out, points_file)
