@@ -118,9 +118,7 @@ REQUIRED = {
 }
 
 
-@pytest.mark.parametrize(
-    "analysis,name", [(a, n) for a in SITE_ONLY for n in sorted(SITE_ONLY[a])]
-)
+@pytest.mark.parametrize("analysis,name", [(a, n) for a in SITE_ONLY for n in sorted(SITE_ONLY[a])])
 def test_site_only_options_are_refused_with_the_reason(analysis, name, tmp_path):
     p = _options(GRID[analysis])[name]
     args = ["--db", str(tmp_path / "w.duckdb"), "grid", analysis, *REQUIRED[analysis]]
