@@ -16,7 +16,16 @@ from wxops.weather.errors import InputError
 if TYPE_CHECKING:  # numpy loads inside the commands (`wxops --help` stays fast)
     import numpy as np
 
-__all__ = ["COMMANDS", "limits", "scatter", "operability_cmd", "parse_periods", "parse_gamma"]
+__all__ = [
+    "COMMANDS",
+    "limits",
+    "scatter",
+    "operability_cmd",
+    "parse_periods",
+    "parse_gamma",
+    "operability_criteria",
+    "bin_options",
+]
 
 
 def parse_periods(text: str | None, default: np.ndarray) -> np.ndarray:
@@ -69,6 +78,43 @@ out_option = click.option(
 )
 
 
+#: the scatter diagram's bins, one definition for `scatter` and `operability` (and the grid's)
+bin_options = [
+    click.option(
+        "--hs-step",
+        type=Float(HS_STEP_MIN_M, 20, unit="m"),
+        default=0.5,
+        show_default=True,
+        help=f"Scatter Hs bin width [m] ({HS_STEP_MIN_M:g} .. 20).",
+    ),
+    click.option(
+        "--t-step",
+        type=Float(T_STEP_MIN_S, 60, unit="s"),
+        default=1.0,
+        show_default=True,
+        help=f"Scatter period bin width [s] ({T_STEP_MIN_S:g} .. 60).",
+    ),
+]
+
+
+_x_max_option = click.option(
+    "--x-max",
+    type=Float(0, 1e6, lo_open=True),
+    required=True,
+    help="Response limit X_max [response unit].",
+)
+
+
+def _duration_option(used_by: str):
+    """``--duration-h`` [h], the duration of a most probable maximum, for the option ``used_by``."""
+    return click.option(
+        "--duration-h",
+        type=Float(0, MAX_HOURS, lo_open=True, unit="h"),
+        default=None,
+        help=f"Duration for {used_by} [h].",
+    )
+
+
 def _write_or_emit(table, out: Path | None, fmt: str, extra=None) -> None:
     from wxops.operability.limits_io import format_csv
 
@@ -104,12 +150,7 @@ def limits() -> None:
 
 @limits.command("from-rao")
 @click.argument("rao_file", type=click.Path(path_type=Path))
-@click.option(
-    "--x-max",
-    type=Float(0, 1e6, lo_open=True),
-    required=True,
-    help="Response limit X_max [response unit].",
-)
+@_x_max_option
 @click.option(
     "--statistic",
     type=click.Choice(["significant", "mpm", "std"]),
@@ -117,12 +158,7 @@ def limits() -> None:
     show_default=True,
     help="X: significant amplitude 2 sqrt(m0), most probable maximum, or sqrt(m0).",
 )
-@click.option(
-    "--duration-h",
-    type=Float(0, MAX_HOURS, lo_open=True, unit="h"),
-    default=None,
-    help="Duration for --statistic mpm [h].",
-)
+@_duration_option("--statistic mpm")
 @click.option(
     "--tz", "tz_text", default=None, help="Tz grid, start:stop:step or list [default 3:15:0.5]."
 )
@@ -182,24 +218,14 @@ def from_rao(
 
 @limits.command("from-response")
 @click.argument("response_file", type=click.Path(path_type=Path))
-@click.option(
-    "--x-max",
-    type=Float(0, 1e6, lo_open=True),
-    required=True,
-    help="Response limit X_max [response unit].",
-)
+@_x_max_option
 @click.option(
     "--convert",
     type=click.Choice(["significant-to-mpm"]),
     default=None,
     help="Turn significant amplitudes into most probable maxima over --duration-h.",
 )
-@click.option(
-    "--duration-h",
-    type=Float(0, MAX_HOURS, lo_open=True, unit="h"),
-    default=None,
-    help="Duration for --convert [h].",
-)
+@_duration_option("--convert")
 @click.option("--name", default=None, help="Table name.")
 @out_option
 @format_option
@@ -320,6 +346,24 @@ def _load_criteria(items: tuple[str, ...]):
     return out
 
 
+def operability_criteria(limit_files: tuple[str, ...], combine: bool, method: str) -> list:
+    """The criteria of ``--limit``/``--combine`` after the option rules (site and grid alike).
+
+    Options with no effect in the chosen method are refused (exit 2), never ignored.
+    """
+    scatter_only = "only applies to the scatter method (--method scatter or both)"
+    refuse_unused(
+        {
+            "cell": scatter_only if method == "series" else None,
+            "hs_step": scatter_only if method == "series" else None,
+            "t_step": scatter_only if method == "series" else None,
+            "combine": "needs two or more --limit" if len(limit_files) < 2 else None,
+        }
+    )
+    tables = _load_criteria(limit_files)
+    return list(tables) + ([tables] if combine and len(tables) > 1 else [])
+
+
 site_options = [
     click.option(
         "--kind",
@@ -345,20 +389,7 @@ site_options = [
     show_default=True,
     help="One diagram for the record, per calendar month, season or year.",
 )
-@click.option(
-    "--hs-step",
-    type=Float(HS_STEP_MIN_M, 20, unit="m"),
-    default=0.5,
-    show_default=True,
-    help=f"Hs bin width [m] ({HS_STEP_MIN_M:g} .. 20).",
-)
-@click.option(
-    "--t-step",
-    type=Float(T_STEP_MIN_S, 60, unit="s"),
-    default=1.0,
-    show_default=True,
-    help=f"Period bin width [s] ({T_STEP_MIN_S:g} .. 60).",
-)
+@apply_options(bin_options)
 @click.option(
     "--sectors",
     type=Int(1, MAX_SECTORS),
@@ -476,20 +507,7 @@ def scatter(
     show_default=True,
     help="Scatter cell convention: centre below the curve, or whole cell below it.",
 )
-@click.option(
-    "--hs-step",
-    type=Float(HS_STEP_MIN_M, 20, unit="m"),
-    default=0.5,
-    show_default=True,
-    help="Scatter Hs bin [m].",
-)
-@click.option(
-    "--t-step",
-    type=Float(T_STEP_MIN_S, 60, unit="s"),
-    default=1.0,
-    show_default=True,
-    help="Scatter period bin [s].",
-)
+@apply_options(bin_options)
 @click.option(
     "--heading",
     "heading_deg",
@@ -542,13 +560,8 @@ def operability_cmd(
     """
     from wxops.operability.operability import operability, table_8_2
 
-    scatter_only = "only applies to the scatter method (--method scatter or both)"
     refuse_unused(
         {
-            "cell": scatter_only if method == "series" else None,
-            "hs_step": scatter_only if method == "series" else None,
-            "t_step": scatter_only if method == "series" else None,
-            "combine": "needs two or more --limit" if len(limit_files) < 2 else None,
             "method": (
                 "both: Table 8-2 is from one method; give --method series or --method scatter"
                 if form == "8-2" and method == "both"
@@ -556,9 +569,8 @@ def operability_cmd(
             ),
         }
     )
+    crit = operability_criteria(limit_files, combine, method)
     frame = _series(app, site, kind, dataset)
-    tables = _load_criteria(limit_files)
-    crit = list(tables) + ([tables] if combine and len(tables) > 1 else [])
     res = operability(
         frame,
         crit,
