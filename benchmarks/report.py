@@ -23,6 +23,8 @@ Run: ``python benchmarks/report.py`` (about 1-2 minutes including the set-up).
 from __future__ import annotations
 
 import os
+import shutil
+import subprocess
 import tempfile
 import time
 from pathlib import Path
@@ -212,6 +214,36 @@ def main() -> None:
             "(same HTML)"
         )
         rep0.close()
+
+        # the user's view: the whole `wxops report` process (imports, store, report, files)
+        store.close()
+        out = tmp / "cli"
+        out.mkdir()
+        cmd = [
+            shutil.which("wxops") or "wxops",
+            "--db",
+            str(tmp / "bench.duckdb"),
+            "report",
+            "nora10",
+            "--config",
+            str(ROOT / "data" / "examples" / "report.toml"),
+            "--out",
+            str(out / "r.html"),
+            "--out",
+            str(out / "r.pdf"),
+            "--tables",
+            str(out / "r.xlsx"),
+        ]
+        t = time.perf_counter()
+        proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        t_cli = time.perf_counter() - t
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        print(
+            f"whole process `wxops report ... --out r.html --out r.pdf --tables r.xlsx`: "
+            f"{t_cli:.2f} s wall (goal < {GOAL_S:.0f} s: {'PASS' if t_cli < GOAL_S else 'FAIL'}; "
+            f"imports and the store's opening included)"
+        )
+        store = Store(tmp / "bench.duckdb", read_only=True)
 
         # reference: the report's own computations against plain loops
         t = time.perf_counter()
