@@ -49,7 +49,23 @@ from wxops.weather.weibull import (
 )
 from wxops.weather.weibull_groups import fit_weibull_groups
 
-__all__ = ["persistence_table"]
+__all__ = ["persistence_table", "tidy", "tidy_functions", "fit_of", "FIT_KEYS", "FUNCTION_KEYS"]
+
+#: keys of a Weibull fit dict (``weibull_calm``), the ``wc_*`` / ``ws_*`` columns of :func:`tidy`
+FIT_KEYS = ("method", "scale_h", "shape", "ks", "ks_critical", "supported")
+#: keys of one ``duration_functions`` entry (RP-H103 8.5.2.5-6 at one ``t'``)
+FUNCTION_KEYS = (
+    "t_prime_h",
+    "lambda_fit",
+    "lambda_emp",
+    "p_calm_longer_fit",
+    "p_calm_longer_emp",
+    "n_shorter_fit",
+    "n_shorter_emp",
+    "tau_shorter_h_fit",
+    "tau_shorter_h_emp",
+)
+_FIT_PREFIX = {"weibull_calm": "wc", "weibull_storm": "ws"}
 
 _CATS = ("calm", "storm", "calm_x", "storm_x")  # complete calm/storm, censored calm/storm
 
@@ -335,3 +351,65 @@ def persistence_table(
     out.attrs["by"] = by
     out.attrs["mode"] = mode
     return out
+
+
+def tidy(table: pd.DataFrame) -> pd.DataFrame:
+    """The flat form of a :func:`persistence_table`: one scalar per cell (docs/methods.md 2).
+
+    The one flattening the CLI's table and CSV, ``wxops.Site.persistence().table`` and the
+    report's tables read: the Weibull dicts ``weibull_calm`` / ``weibull_storm`` become
+    ``wc_method, wc_scale_h, wc_shape, wc_ks, wc_ks_critical, wc_supported`` and the same
+    ``ws_*`` (None where there is no fit), appended after the other columns. With one ``t'``
+    the 8.5.2.5-6 functions are already flat columns and ``duration_functions`` is dropped;
+    with several it stays (a list per row: :func:`tidy_functions` gives them one row each).
+    A table that is already tidy is returned as it is.
+    """
+    if not any(c in table.columns for c in _FIT_PREFIX):
+        return table
+    out = table.copy()
+    for col, pre in _FIT_PREFIX.items():
+        fits = list(out[col]) if col in out.columns else [None] * len(out)
+        for key in FIT_KEYS:
+            out[f"{pre}_{key}"] = [f[key] if isinstance(f, dict) else None for f in fits]
+    out = out.drop(columns=[c for c in _FIT_PREFIX if c in out.columns])
+    if "duration_functions" in out.columns and "lambda_fit" in out.columns:  # one t'
+        out = out.drop(columns=["duration_functions"])
+    out.attrs = dict(table.attrs)
+    return out
+
+
+_FUNCTION_HEAD = ("criterion", "period", "Nc", "p_calm", "wc_scale_h", "wc_shape")
+
+
+def tidy_functions(table: pd.DataFrame) -> pd.DataFrame:
+    """The 8.5.2.5-6 functions as one row per criterion x period x ``t'`` (RP-H103 8.5.2.5-6).
+
+    Columns ``criterion, period, Nc, p_calm, wc_scale_h, wc_shape`` and
+    :data:`FUNCTION_KEYS`; ``table`` is a :func:`persistence_table` made with ``t_prime_h``
+    (nested or :func:`tidy`).
+    """
+    if "duration_functions" not in table.columns:
+        if "lambda_fit" not in table.columns:
+            raise ValueError("no 8.5.2.5-6 functions: make the table with t_prime_h=...")
+        lists = [[f] for f in table[list(FUNCTION_KEYS)].to_dict(orient="records")]
+    else:
+        lists = list(table["duration_functions"])
+    flat = tidy(table)
+    counts = np.array([len(f) for f in lists], dtype=int)
+    head = flat.loc[:, list(_FUNCTION_HEAD)].iloc[np.repeat(np.arange(len(flat)), counts)]
+    funcs = pd.DataFrame([f for fs in lists for f in fs], columns=list(FUNCTION_KEYS))
+    return pd.concat([head.reset_index(drop=True), funcs], axis=1)
+
+
+def fit_of(row: pd.Series, kind: str = "calm") -> dict | None:
+    """The Weibull fit of one :func:`tidy` row as the dict of ``weibull_calm`` (or None).
+
+    ``kind``: ``calm`` (the ``wc_*`` columns) or ``storm`` (``ws_*``).
+    """
+    pre = {"calm": "wc", "storm": "ws"}[kind]
+    nested = row.get(f"weibull_{kind}")
+    if isinstance(nested, dict):
+        return nested
+    if row.get(f"{pre}_scale_h") is None or pd.isna(row.get(f"{pre}_scale_h")):
+        return None
+    return {key: row[f"{pre}_{key}"] for key in FIT_KEYS}

@@ -123,11 +123,6 @@ _VIEW_HELP = {
 }
 # table headers: p10/p50/p90 before the unit suffix, as wait_p50_h (JSON/CSV keys unchanged)
 _SPREAD_TABLE_NAMES = {f"tau_c_h_p{q}": f"tau_c_p{q}_h" for q in (10, 50, 90)}
-_FUNC_KEYS = [
-    k
-    for k in _VIEWS["functions"]
-    if k not in ("criterion", "period", "Nc", "p_calm", "wc_scale_h", "wc_shape")
-]
 _TABLE_WINDOWS = [
     "criterion",
     "period",
@@ -307,23 +302,17 @@ def _length_note(years: float) -> None:
 
 
 def _flat(table: pd.DataFrame) -> pd.DataFrame:
-    """Weibull dicts as ``wc_*`` / ``ws_*`` columns (for table and CSV)."""
-    out = table.copy()
-    for col, pre in (("weibull_calm", "wc"), ("weibull_storm", "ws")):
-        for key in ("method", "scale_h", "shape", "ks", "ks_critical", "supported"):
-            out[f"{pre}_{key}"] = [w[key] if isinstance(w, dict) else None for w in out[col]]
-    return out.drop(columns=["weibull_calm", "weibull_storm"])
+    """The library's tidy form (:func:`wxops.weather.persistence.tidy`); kept for importers."""
+    from wxops.weather.persistence import tidy
+
+    return tidy(table)
 
 
-def _functions_long(flat: pd.DataFrame) -> pd.DataFrame:
-    """One row per criterion x period x t' with the 8.5.2.5-6 functions."""
-    import pandas as pd
+def _functions_long(table: pd.DataFrame) -> pd.DataFrame:
+    """One row per criterion x period x t' (:func:`wxops.weather.persistence.tidy_functions`)."""
+    from wxops.weather.persistence import tidy_functions
 
-    rows = []
-    for _, r in flat.iterrows():  # criteria x periods: a few rows, not time steps
-        head = {k: r[k] for k in _VIEWS["functions"] if k not in _FUNC_KEYS}
-        rows += [head | {k: f[k] for k in _FUNC_KEYS} for f in r["duration_functions"]]
-    return pd.DataFrame(rows, columns=_VIEWS["functions"])
+    return tidy_functions(table)
 
 
 def _drop_empty_note(df: pd.DataFrame) -> pd.DataFrame:
@@ -432,7 +421,7 @@ def persistence(
     Events are followed to the next crossing; events touching the record's ends
     or an unfilled gap are censored (counted apart, used by --weibull censored).
     """
-    from wxops.weather.persistence import persistence_table
+    from wxops.weather.persistence import persistence_table, tidy, tidy_functions
 
     refuse_unused(
         {
@@ -473,15 +462,11 @@ def persistence(
     if fmt == "json":
         emit(table, fmt)
         return
-    flat = _flat(table)
+    flat = tidy(table)
     if view == "functions":
-        out = _functions_long(flat)
+        out = tidy_functions(table)
     elif all_columns or (fmt == "csv" and view is None):
-        out = (
-            flat
-            if "duration_functions" not in flat or len(t_primes) > 1
-            else flat.drop(columns=["duration_functions"])
-        )
+        out = flat
     else:
         out = flat[[c for c in _VIEWS[view or "main"] if c in flat.columns]]
     if fmt == "csv":
@@ -511,7 +496,7 @@ def persistence(
     if t_primes and view != "functions":
         click.echo()
         emit(
-            _functions_long(flat),
+            tidy_functions(table),
             fmt,
             title="RP-H103 8.5.2.5-6 at t' [h]: *_fit from the "
             "Weibull, *_emp from the calm events (t < t')",
