@@ -18,6 +18,7 @@ import pandas as pd
 
 from wxops.activities.simulate import SimulationResult
 from wxops.activities.starts import MONTHS
+from wxops.weather.choices import SIMULATION_BY
 from wxops.weather.errors import InputError
 
 __all__ = [
@@ -31,7 +32,7 @@ __all__ = [
     "schedule",
 ]
 
-BY = ("month", "week", "all")
+BY = SIMULATION_BY  # one list: wxops.weather.choices
 _QUANTS = np.linspace(0.0, 1.0, 21)
 
 

@@ -40,6 +40,7 @@ import pandas as pd
 from pydantic import AfterValidator, Field
 
 from wxops.weather.alpha import AlphaSpec, Standard, get_standard, load_alpha_table
+from wxops.weather.choices import GONOGO_RULES
 from wxops.weather.errors import ConfigError, WxopsError
 from wxops.weather.tomlfile import read_toml
 from wxops.weather.validation import (
@@ -89,7 +90,7 @@ _TOP = {
 MAX_HOURS = (
     8760.0  # durations beyond a year are typing errors, not operations (1e300 would overflow times)
 )
-RULES = ("ensemble", "alpha", "both")
+RULES = GONOGO_RULES  # one list: wxops.weather.choices
 _LIMIT = {"op_lim", "alpha", "alpha_column", "alpha_below_min", "heading_deg"}
 _NRT = {"margin", "action", "max_age_h"}
 

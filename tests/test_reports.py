@@ -385,7 +385,10 @@ def test_persistence_tables_equal_analysis(report, series, cfg):
     assert list(got["criterion"]) == crits
     for col in ("Ttot_h", "Nc", "Ns", "tau_c_h", "tau_s_h", "censored_calm", "tau_c_weibull_h"):
         np.testing.assert_allclose(got[col].astype(float), want[col].astype(float), rtol=1e-12)
-    np.testing.assert_allclose(got["beta"], [f["shape"] for f in want["weibull_calm"]], rtol=1e-12)
+    # the calm fit in the CLI's tidy columns (wc_*), equal to the nested fit dicts
+    np.testing.assert_allclose(
+        got["wc_shape"], [f["shape"] for f in want["weibull_calm"]], rtol=1e-12
+    )
     for crit in pc["detail"]:
         w = window_table(series, crit, pc["durations_h"], by="month")
         pw = _table(report, "persistence", f"p_window_{crit}").frame
@@ -644,7 +647,7 @@ def test_persistence_per_month_table_and_ks(report, series, cfg):
     row = ks.loc["hs < 2"]
     assert row["n"] == d.size and row["ks_crit_5pct"] == pytest.approx(1.36 / np.sqrt(d.size))
     # the KS distance against an independent computation (scipy) of the same fit
-    ref = stats.kstest(d, stats.weibull_min(row["beta"], scale=row["tc_h"]).cdf).statistic
+    ref = stats.kstest(d, stats.weibull_min(row["wc_shape"], scale=row["wc_scale_h"]).cdf).statistic
     assert row["ks_D"] == pytest.approx(ref, abs=0.02)
     assert row["ks_passes"] == (row["ks_D"] <= row["ks_crit_5pct"])
 

@@ -8,7 +8,18 @@ others are the same objects).
 
 from __future__ import annotations
 
-__all__ = ["KINDS", "OBSERVED_KINDS", "MODES", "BY_CHOICES", "WEIBULL_METHODS"]
+__all__ = [
+    "KINDS",
+    "OBSERVED_KINDS",
+    "MODES",
+    "BY_CHOICES",
+    "WEIBULL_METHODS",
+    "EXTREMES_METHODS",
+    "PERIOD_VARIABLES",
+    "SIMULATION_BY",
+    "GONOGO_RULES",
+    "TRUTH_KINDS",
+]
 
 #: dataset kinds the store knows
 KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast")
@@ -20,3 +31,13 @@ MODES: tuple[str, ...] = ("samples", "interpolate")
 BY_CHOICES: tuple[str, ...] = ("all", "month", "season", "year")
 #: how the Weibull distribution of event durations is fitted (``--weibull``)
 WEIBULL_METHODS: tuple[str, ...] = ("mle", "lsq", "censored")
+#: how return values are fitted (``wxops extremes --method``, ``[climate] method``)
+EXTREMES_METHODS: tuple[str, ...] = ("pot", "gev", "weibull3")
+#: the period variable of a scatter diagram and of a limiting-Hs table (``[scatter] period``)
+PERIOD_VARIABLES: tuple[str, ...] = ("tz", "tp")
+#: how simulated starts are grouped (``wxops simulate --by``, ``[campaign] by``)
+SIMULATION_BY: tuple[str, ...] = ("month", "week", "all")
+#: the go/no-go decision rules of an operation (``rule``, ``[verify] rule``)
+GONOGO_RULES: tuple[str, ...] = ("ensemble", "alpha", "both")
+#: dataset kinds that can say what happened (``wxops verify --truth-kind``, ``[verify] truth_kind``)
+TRUTH_KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt")

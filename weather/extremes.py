@@ -77,12 +77,14 @@ from wxops.weather.errors import (
     WxopsWarning,
 )
 from wxops.weather.events import HOURS_PER_YEAR, _check_frame
+from wxops.weather.choices import EXTREMES_METHODS
 from wxops.weather.gaps import fill_short_gaps
 from wxops.weather.seasons import DEFAULT_SEASONS, MONTHS, Period, periods_for
 
 __all__ = [
     "DEFAULT_RETURN_PERIODS",
     "MAX_BOOT",
+    "MAIN_COLUMNS",
     "METHOD_CHOICES",
     "ExtremesResult",
     "ExtremesWarning",
@@ -103,7 +105,56 @@ __all__ = [
     "years_text",
 ]
 
-METHOD_CHOICES = ("pot", "gev", "weibull3")
+METHOD_CHOICES = EXTREMES_METHODS
+#: the main columns of a :attr:`ExtremesResult.table` per method (the CLI's table, the report's
+#: detail table); every column is in the CLI's CSV and JSON and in ``wxops.Site.extremes().table``
+MAIN_COLUMNS: dict[str, list[str]] = {
+    "pot": [
+        "period",
+        "return_period_y",
+        "value",
+        "ci_low",
+        "ci_high",
+        "threshold",
+        "n_peaks",
+        "rate_per_year",
+        "shape",
+        "scale",
+        "p50",
+        "p99",
+        "max",
+        "note",
+    ],
+    "gev": [
+        "period",
+        "return_period_y",
+        "value",
+        "ci_low",
+        "ci_high",
+        "n_blocks",
+        "blocks_left_out",
+        "shape",
+        "location",
+        "scale",
+        "max",
+        "note",
+    ],
+    "weibull3": [
+        "period",
+        "return_period_y",
+        "value",
+        "ci_low",
+        "ci_high",
+        "shape",
+        "location",
+        "scale",
+        "n_sea_states_per_year",
+        "p99",
+        "max",
+        "note",
+    ],
+}
+
 MAX_BOOT = 10_000  # bootstrap resamples accepted (the CLI and hservice bound it too)
 MIN_BLOCK_COVERAGE = (
     0.90  # a block (year, season-year) needs 90 % of its steps (docs/methods.md 10)

@@ -48,7 +48,28 @@ from wxops.weather.periods import (
 )
 from wxops.weather.seasons import Calendar, Period, spread
 
-__all__ = ["window_table", "window_arrays", "parse_durations"]
+__all__ = ["window_table", "window_arrays", "parse_durations", "MAIN_COLUMNS", "HEADERS"]
+
+#: the main columns of a :func:`window_table` (the CLI's table, the report's waiting tables);
+#: every column is in the CLI's CSV and JSON and in ``wxops.Site.windows().table``
+MAIN_COLUMNS: tuple[str, ...] = (
+    "criterion",
+    "period",
+    "duration_h",
+    "p_window",
+    "wait_mean_h",
+    "wait_p50_h",
+    "wait_p90_h",
+    "n_windows",
+    "censored",
+    "p_year_with_window",
+    "p_window_p10",
+    "p_window_p90",
+    "note",
+)
+#: headers of the tables people read: ``censored`` counts waits running past the data, not
+#: windows (the key stays ``censored`` in CSV, JSON and ``.table``)
+HEADERS: dict[str, str] = {"censored": "censored_waits"}
 
 
 def parse_durations(spec: str | Iterable[float]) -> list[float]:

@@ -128,18 +128,23 @@ class Site:
         """Persistence statistics per criterion and period (RP-H103 8.5.2; docs/methods.md 2).
 
         ``options`` are those of :func:`wxops.weather.persistence.persistence_table`
-        (``mode``, ``max_gap_h``, ``weibull``, ``t_prime_h``, ``seasons``).
+        (``mode``, ``max_gap_h``, ``weibull``, ``t_prime_h``, ``seasons``). ``.table``: its
+        :func:`~wxops.weather.persistence.tidy` form (Weibull fits as ``wc_*`` / ``ws_*``
+        columns, as ``wxops persistence --format csv``); ``.raw``: the nested table (the
+        JSON form); ``.fits``: the calm fits as scipy distributions.
         """
-        from wxops.weather.persistence import persistence_table
+        from wxops.weather.persistence import persistence_table, tidy
 
         df = self.series(dataset=dataset)
-        table = persistence_table(df, _criteria(hs, criterion), by=by, **options)
+        nested = persistence_table(df, _criteria(hs, criterion), by=by, **options)
+        table = tidy(nested)  # the columns of `wxops persistence --format csv`
         return Result(
             "persistence",
             f"persistence at {self.name}",
             table,
             df,
             fits=_weibull_fits(table),
+            raw=nested,
             plots={"threshold": _threshold_plot},
         )
 
@@ -494,12 +499,12 @@ def _weibull_fits(table: Any) -> dict[Any, Any]:
     """The calm-duration Weibull fits as scipy ``weibull_min`` frozen distributions [h]."""
     from scipy import stats
 
+    from wxops.weather.persistence import fit_of
+
     out: dict[Any, Any] = {}
-    if "weibull_calm" not in table.columns:
-        return out
-    for _, row in table.iterrows():
-        fit = row["weibull_calm"]
-        if isinstance(fit, dict) and fit.get("shape") and fit.get("scale_h"):
+    for _, row in table.iterrows():  # criteria x periods: a few rows
+        fit = fit_of(row, "calm")
+        if fit is not None and fit.get("shape") and fit.get("scale_h"):
             out[(row["criterion"], row["period"])] = stats.weibull_min(
                 fit["shape"], scale=fit["scale_h"]
             )

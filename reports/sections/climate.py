@@ -23,6 +23,7 @@ from wxops.reports.plots_extremes import (
 )
 from wxops.reports.sections.context import SectionContext, captured_warnings
 from wxops.reports.sections.registry import SectionSpec
+from wxops.weather.choices import EXTREMES_METHODS
 
 __all__ = ["SPEC", "build", "return_level_tables"]
 
@@ -44,31 +45,26 @@ SPEC = SectionSpec(
         "diagnostics": ("bool", True),
         "contours_return_periods": ("list[num>0]", [1, 10, 100]),
     },
-    choices={"method": ("pot", "gev", "weibull3")},  # weather.extremes.METHOD_CHOICES
+    choices={"method": EXTREMES_METHODS},
     needs=_needs,
 )
 
 
-def return_level_tables(rl: pd.DataFrame, variable: str) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """(wide table period x T of the return values, long table with CI and fit details)."""
+def return_level_tables(
+    rl: pd.DataFrame, variable: str, method: str = "pot"
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(wide table period x T of the return values, long table with CI and fit details).
+
+    The long table has the main columns of ``wxops extremes --method METHOD``
+    (:data:`wxops.weather.extremes.MAIN_COLUMNS`).
+    """
+    from wxops.weather.extremes import MAIN_COLUMNS
+
     wide = rl.pivot(index="period", columns="return_period_y", values="value")
     wide = wide.reindex(list(dict.fromkeys(rl["period"])))
     wide.columns = [f"{variable}_{t:g}y" for t in wide.columns]
     wide.index.name = "period"
-    cols = [
-        "period",
-        "return_period_y",
-        "value",
-        "ci_low",
-        "ci_high",
-        "threshold",
-        "n_peaks",
-        "rate_per_year",
-        "shape",
-        "scale",
-        "years",
-        "note",
-    ]
+    cols = MAIN_COLUMNS.get(method, MAIN_COLUMNS["pot"])
     return wide, rl[[c for c in cols if c in rl.columns]].reset_index(drop=True)
 
 
@@ -126,7 +122,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         )
     s.warnings = list(dict.fromkeys(cw.messages + list(res.warnings)))
     rl = res.table
-    wide, long = return_level_tables(rl, "hs")
+    wide, long = return_level_tables(rl, "hs", method_id)
     method = str(rl["method"].iloc[0]) if len(rl) else ""
     s.text.append(
         "Return-period Hs per season and for the year (docs/methods.md 3 and 10, RP-H103 8.3.4.2); "

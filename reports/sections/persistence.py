@@ -8,7 +8,6 @@ from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table, slug
 from wxops.reports.plots_persistence import (
     calm_weibull_figure,
-    ks_critical,
     threshold_figure,
     window_heatmap_figure,
 )
@@ -38,9 +37,9 @@ _PCOLS = [
     "Ts_h",
     "censored_calm",
     "censored_storm",
-    "tc_h",
-    "beta",
-    "ks",
+    "wc_scale_h",
+    "wc_shape",
+    "wc_ks",
     "tau_c_weibull_h",
     "p_calm",
     "tau_c_fhs_h",
@@ -93,12 +92,13 @@ SPEC = SectionSpec(
 
 
 def persistence_display(p: pd.DataFrame) -> pd.DataFrame:
-    """The persistence table with the calm Weibull fit spread into ``tc_h, beta, ks`` columns."""
-    out = p.copy()
-    fit = out["weibull_calm"]
-    out["tc_h"] = fit.map(lambda f: f["scale_h"] if isinstance(f, dict) else float("nan"))
-    out["beta"] = fit.map(lambda f: f["shape"] if isinstance(f, dict) else float("nan"))
-    out["ks"] = fit.map(lambda f: f["ks"] if isinstance(f, dict) else float("nan"))
+    """The calm-statistics columns of the tidy persistence table (:func:`~wxops.weather.persistence.tidy`).
+
+    The calm Weibull fit is read from the ``wc_*`` columns the CLI's table and CSV show.
+    """
+    from wxops.weather.persistence import tidy
+
+    out = tidy(p)
     return out[[c for c in _PCOLS if c in out.columns]].reset_index(drop=True)
 
 
@@ -116,46 +116,41 @@ def monthly_table(p: pd.DataFrame) -> pd.DataFrame:
 
 
 def ks_table(p: pd.DataFrame) -> pd.DataFrame:
-    """Per criterion: Weibull fit of the calm durations with its KS statistic and 5 % critical value."""
-    rows = []
-    for _, r in p.iterrows():
-        f = r["weibull_calm"]
-        if not isinstance(f, dict):
-            continue
-        n = int(f.get("n", r["Nc"]))  # complete calm durations the fit saw
-        crit = ks_critical(n)
-        rows.append(
-            {
-                "criterion": r["criterion"],
-                "n": n,
-                "tc_h": f["scale_h"],
-                "beta": f["shape"],
-                "ks_D": f["ks"],
-                "ks_crit_5pct": crit,
-                "ks_passes": bool(f["ks"] <= crit),
-            }
-        )
-    return pd.DataFrame(rows)
+    """Per criterion: the calm-duration Weibull fit, its KS statistic and 5 % critical value.
+
+    The ``wc_*`` columns of the tidy persistence table (``wc_ks_critical`` = 1.36/sqrt(n),
+    ``n`` the durations fitted: the complete calms ``Nc`` unless ``weibull = "censored"``).
+    """
+    from wxops.weather.persistence import tidy
+
+    t = tidy(p)
+    t = t[t["wc_scale_h"].notna()]
+    crit = t["wc_ks_critical"].astype(float)
+    # the durations fitted: complete calms, and the censored ones too for the censored MLE
+    n = t["Nc"] + t["censored_calm"].where(t["wc_method"] == "censored", 0)
+    return pd.DataFrame(
+        {
+            "criterion": t["criterion"],
+            "n": n.astype(int),
+            "wc_scale_h": t["wc_scale_h"].astype(float),
+            "wc_shape": t["wc_shape"].astype(float),
+            "ks_D": t["wc_ks"].astype(float),
+            "ks_crit_5pct": crit,
+            "ks_passes": t["wc_supported"].astype(bool),
+        }
+    ).reset_index(drop=True)
 
 
 def waiting_table(w: pd.DataFrame) -> pd.DataFrame:
-    """Waiting time for a window per period and length: mean, P50, P90 [h], censored waits."""
-    cols = [
-        "period",
-        "duration_h",
-        "p_window",
-        "wait_mean_h",
-        "wait_p50_h",
-        "wait_p90_h",
-        "n_windows",
-        "censored",
-        "p_year_with_window",
-    ]
-    return (
-        w[[c for c in cols if c in w.columns]]
-        .rename(columns={"censored": "censored_waits"})
-        .reset_index(drop=True)
-    )
+    """Waiting time for a window per period and length: the main columns of ``wxops windows``.
+
+    :data:`wxops.weather.windows.MAIN_COLUMNS` (but the criterion, the table's title) under
+    the CLI table's headers (``censored_waits``).
+    """
+    from wxops.weather.windows import HEADERS, MAIN_COLUMNS
+
+    cols = [c for c in MAIN_COLUMNS if c in w.columns and c not in ("criterion", "note")]
+    return w[cols].rename(columns=HEADERS).reset_index(drop=True)
 
 
 def waiting_wide(w: pd.DataFrame) -> pd.DataFrame:
@@ -182,7 +177,7 @@ def calm_durations(df: pd.DataFrame, criterion: str, *, max_gap_h: float, mode: 
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     """The persistence section (RP-H103 8.5.2, docs/methods.md 1-3 and 2.5)."""
-    from wxops.weather.persistence import persistence_table
+    from wxops.weather.persistence import fit_of, persistence_table, tidy
     from wxops.weather.windows import window_table
 
     df = ctx.series
@@ -196,8 +191,10 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     extra = list(cfg.get("criteria", []))
     s = Section("persistence", "Persistence and weather windows")
     with captured_warnings() as cw:
-        p = persistence_table(
-            df, sweep + extra, by="all", mode=mode, max_gap_h=max_gap, weibull=weibull
+        p = tidy(  # the columns of `wxops persistence --format csv`
+            persistence_table(
+                df, sweep + extra, by="all", mode=mode, max_gap_h=max_gap, weibull=weibull
+            )
         )
     s.warnings = cw.messages
     s.text.append(
@@ -213,7 +210,8 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             "Calm and storm statistics per criterion (whole record)",
             persistence_display(p),
             floatfmt="{:.3g}",
-            note="durations [h]; tc_h, beta, ks: Weibull fit of calm durations; "
+            note="durations [h]; wc_scale_h (tc), wc_shape (beta), wc_ks: Weibull fit of "
+            "the calm durations (the wc_* columns of wxops persistence); "
             "p_calm = fraction of known steps where the criterion holds; "
             "P10-P90: spread of the per-year tau_c.",
         )
@@ -234,11 +232,13 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         row = p[p["criterion"] == crit]
         if row.empty:
             with captured_warnings():
-                row = persistence_table(
-                    df, crit, by="all", mode=mode, max_gap_h=max_gap, weibull=weibull
+                row = tidy(
+                    persistence_table(
+                        df, crit, by="all", mode=mode, max_gap_h=max_gap, weibull=weibull
+                    )
                 )
         d, n_cens, _ = calm_durations(df, crit, max_gap_h=max_gap, mode=mode)
-        fit = row["weibull_calm"].iloc[0]
+        fit = fit_of(row.iloc[0], "calm")
         s.figures.append(
             FigureItem(
                 f"calm_weibull_{crit}",

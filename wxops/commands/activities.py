@@ -11,6 +11,7 @@ import click
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
 from wxops.params import MAX_HOURS, Float, OutputFile
+from wxops.weather.choices import SIMULATION_BY
 from wxops.weather.errors import InputError
 
 if TYPE_CHECKING:  # pandas loads inside the commands (`wxops --help` stays fast)
@@ -292,7 +293,7 @@ def _check_standard(standard: str | None) -> None:
 )
 @click.option(
     "--by",
-    type=click.Choice(["month", "week", "all"]),
+    type=click.Choice(SIMULATION_BY),
     default="month",
     show_default=True,
     help="Start period the statistics are grouped by.",

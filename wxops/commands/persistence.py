@@ -17,7 +17,7 @@ from wxops.context import AliasOption, AppContext, pass_app
 from wxops.options import refuse_unused
 from wxops.output import emit, format_option
 from wxops.params import HS_MAX_M, MAX_BOOT, MAX_HOURS, MAX_SECTORS, Float, FloatList, Int, Time
-from wxops.weather.choices import BY_CHOICES, MODES, WEIBULL_METHODS
+from wxops.weather.choices import BY_CHOICES, EXTREMES_METHODS, MODES, WEIBULL_METHODS
 from wxops.weather.errors import InputError, WxopsWarning
 
 if TYPE_CHECKING:  # pandas, numpy and scipy load inside the commands (`wxops --help` stays fast)
@@ -123,67 +123,6 @@ _VIEW_HELP = {
 }
 # table headers: p10/p50/p90 before the unit suffix, as wait_p50_h (JSON/CSV keys unchanged)
 _SPREAD_TABLE_NAMES = {f"tau_c_h_p{q}": f"tau_c_p{q}_h" for q in (10, 50, 90)}
-_TABLE_WINDOWS = [
-    "criterion",
-    "period",
-    "duration_h",
-    "p_window",
-    "wait_mean_h",
-    "wait_p50_h",
-    "wait_p90_h",
-    "n_windows",
-    "censored",
-    "p_year_with_window",
-    "p_window_p10",
-    "p_window_p90",
-    "note",
-]
-_TABLE_EXTREMES = {
-    "pot": [
-        "period",
-        "return_period_y",
-        "value",
-        "ci_low",
-        "ci_high",
-        "threshold",
-        "n_peaks",
-        "rate_per_year",
-        "shape",
-        "scale",
-        "p50",
-        "p99",
-        "max",
-        "note",
-    ],
-    "gev": [
-        "period",
-        "return_period_y",
-        "value",
-        "ci_low",
-        "ci_high",
-        "n_blocks",
-        "blocks_left_out",
-        "shape",
-        "location",
-        "scale",
-        "max",
-        "note",
-    ],
-    "weibull3": [
-        "period",
-        "return_period_y",
-        "value",
-        "ci_low",
-        "ci_high",
-        "shape",
-        "location",
-        "scale",
-        "n_sea_states_per_year",
-        "p99",
-        "max",
-        "note",
-    ],
-}
 
 
 def _series_options(f):
@@ -588,7 +527,7 @@ def windows(
     from each step to the next window start (censored when the data end first);
     p_year_with_window: fraction of years with at least one window in the period.
     """
-    from wxops.weather.windows import window_table
+    from wxops.weather.windows import HEADERS, MAIN_COLUMNS, window_table
 
     refuse_unused(
         {
@@ -609,9 +548,9 @@ def windows(
     _length_note(float(first["data_years"]))
     if fmt == "table":
         if not all_columns:
-            table = _drop_empty_note(table[[c for c in _TABLE_WINDOWS if c in table.columns]])
+            table = _drop_empty_note(table[[c for c in MAIN_COLUMNS if c in table.columns]])
         # the count is of waits that run past the data (JSON/CSV keep the key `censored`)
-        table = table.rename(columns={"censored": "censored_waits"})
+        table = table.rename(columns=HEADERS)
     emit(
         table,
         fmt,
@@ -658,7 +597,7 @@ def windows(
 )
 @click.option(
     "--method",
-    type=click.Choice(["pot", "gev", "weibull3"]),
+    type=click.Choice(EXTREMES_METHODS),
     default="pot",
     show_default=True,
     help="pot: peaks over threshold, GPD; gev: annual (season-year) maxima, GEV; "
@@ -771,7 +710,7 @@ def extremes(
     storms concentrated in a few months (a second population). JSON: an object
     with rows, warnings and (with --diagnostics) diagnostics.
     """
-    from wxops.weather.extremes import check_n_boot, fit_extremes, years_text
+    from wxops.weather.extremes import MAIN_COLUMNS, check_n_boot, fit_extremes, years_text
 
     rps = _numbers(return_periods, "return period", "years")
     refuse_unused(
@@ -825,7 +764,7 @@ def extremes(
     if fmt == "table":
         if not all_columns:
             table = _drop_empty_note(
-                table[[c for c in _TABLE_EXTREMES.get(method) if c in table.columns]]
+                table[[c for c in MAIN_COLUMNS[method] if c in table.columns]]
             )
         if (
             units

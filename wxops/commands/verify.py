@@ -8,6 +8,7 @@ import click
 
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option, to_jsonable
+from wxops.weather.choices import GONOGO_RULES, TRUTH_KINDS
 
 __all__ = ["COMMANDS"]
 
@@ -39,13 +40,13 @@ def _grid(
 )
 @click.option(
     "--truth-kind",
-    type=click.Choice(["hindcast", "measured", "nrt"]),
+    type=click.Choice(TRUTH_KINDS),
     default=None,
     help="Kind of the truth dataset (when the name is ambiguous).",
 )
 @click.option(
     "--rule",
-    type=click.Choice(["ensemble", "alpha", "both"]),
+    type=click.Choice(GONOGO_RULES),
     default=None,
     help="Decision rule [default: the operation's; alpha without p_accept].",
 )
