@@ -28,19 +28,20 @@ operation files, files that do not validate. :func:`site_problems` checks a
 site's variables against what each section needs.
 
 The sections, their options, defaults and choice lists are not listed here: each
-section module declares them in its ``SPEC`` (:mod:`wxops.reports.sections.registry`).
+section module declares them as a pydantic model in its ``SPEC``
+(:mod:`wxops.reports.sections.registry`), validated here through the one validation layer
+(:func:`wxops.weather.validation.validate`), as the network, fleet and service configs are.
 """
 
 from __future__ import annotations
 
 import importlib
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from wxops.weather.errors import WxopsError
-from wxops.weather.validation import Problems, show
+from wxops.weather.validation import Problems, Schema, show, validate
 
 # SECTIONS and SECTION_KEYS are module attributes computed on first use (__getattr__)
 __all__ = [
@@ -53,16 +54,19 @@ __all__ = [
     "site_problems",
 ]
 
-_TOP_KEYS = {
-    "title": "str",
-    "sections": "list[str]",
-    "dataset": "str",
-    "kind": "str",
-    "start": "str",
-    "end": "str",
-    "summary": "bool",
-}
+class TopOptions(Schema):
+    """The report-level keys of REPORT.toml (beside the section tables)."""
 
+    title: str | None = None
+    sections: list[str] | None = None  # the order (default: the tables' order)
+    dataset: str | None = None
+    kind: str | None = None
+    start: str | None = None
+    end: str | None = None
+    summary: bool = True  # the one-page summary in front
+
+
+_TOP_KEYS = tuple(TopOptions.model_fields)
 
 def _specs():
     from wxops.reports.sections.registry import all_specs
@@ -74,7 +78,7 @@ def __getattr__(name: str) -> Any:
     # SECTION_KEYS / SECTIONS come from the section registry (each section module's SPEC),
     # computed when first asked for: the registry imports the section modules.
     if name == "SECTION_KEYS":
-        return {n: dict(sp.options) for n, sp in _specs().items()}
+        return {n: sp.defaults() for n, sp in _specs().items()}
     if name == "SECTIONS":
         return tuple(_specs())
     raise AttributeError(name)
@@ -123,42 +127,6 @@ class ReportConfig:
         return [s.name for s in self.sections]
 
 
-def _num(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-
-
-def _check(kind: str, v: Any, where: str, base: Path | None, problems: list[str]) -> Any:
-    """Validate one value against a type description; returns it (paths resolved)."""
-    if kind.startswith("list["):
-        inner = kind[5:-1]
-        if not isinstance(v, list):
-            problems.append(f"{where}: expected a list of {inner}, got {type(v).__name__}")
-            return None
-        return [_check(inner, x, f"{where}[{i}]", base, problems) for i, x in enumerate(v)]
-    if kind == "str":
-        if not isinstance(v, str):
-            problems.append(f"{where}: expected text (got {show(v)})")
-        return v
-    if kind == "bool":
-        if not isinstance(v, bool):
-            problems.append(f"{where}: expected true or false (got {show(v)})")
-        return v
-    if kind == "path":
-        if not isinstance(v, str):
-            problems.append(f"{where}: expected a file path (got {show(v)})")
-            return v
-        p = Path(v) if base is None or Path(v).is_absolute() else base / v
-        if not p.is_file():
-            problems.append(f"{where}: file {str(p)!r} not found")
-        return p
-    ok = _num(v) and (
-        (kind == "num") or (kind == "num>0" and v > 0) or (kind == "num>=0" and v >= 0)
-    )
-    if not ok:
-        problems.append(f"{where}: expected a number{kind[3:] and ' ' + kind[3:]} (got {show(v)})")
-    return v
-
-
 def _load_files(
     name: str, opts: dict[str, Any], loaded: dict[str, Any], problems: list[str]
 ) -> None:
@@ -176,24 +144,10 @@ def _load_files(
                 problems.append(f"{name}.{key}[{i}]: " + str(exc).replace("\n", "\n    "))
 
 
-def check_criteria(opts: dict[str, Any], problems: list[str]) -> None:
-    """Criteria that do not parse or name an unknown variable (the parser's message, dotted path)."""
-    from wxops.weather.criteria import parse_criterion
-
-    for key in ("criteria", "detail"):
-        for i, c in enumerate(opts.get(key) or []):
-            if isinstance(c, str):
-                try:
-                    parse_criterion(c)
-                except WxopsError as exc:
-                    problems.append(f"persistence.{key}[{i}]: {exc}")
-
-
 def report_problems(messages: list[str], source: str | Path | None) -> Problems:
     """The "N problems in report config FILE:" collector holding ``path: message`` lines.
 
-    Section checks (``SPEC.check``) append whole ``"name.key: message"`` strings to a list,
-    so the registry's interface stays a plain list; they are moved into :class:`Problems` here.
+    (The build adds the site's problems to the config's, so they travel as plain lines.)
     """
     probs = Problems("report config", source)
     for msg in messages:
@@ -207,10 +161,63 @@ def _owner(problem: str) -> str:
     return head if head in _specs() else ""
 
 
+def _section_options(
+    name: str, raw: Any, base: Path | None, probs: Problems
+) -> dict[str, Any] | None:
+    """One section's table validated by its options model; None when it is not a table."""
+    sp = _specs()[name]
+    if not isinstance(raw, dict):
+        probs.add(name, f"expected a table of options ([{name}]) (got {show(raw)})")
+        return None
+    if sp.options is None:
+        for k in raw:
+            probs.add(f"{name}.{k}", "unknown option (known: none)")
+        return {}
+    context = {"base": base}
+    model = validate(
+        sp.options, raw, what="", where=None, problems=probs, prefix=(name,), context=context
+    )
+    given = {k: v for k, v in raw.items() if k in sp.options.model_fields}
+    values = (
+        {k: getattr(model, k) for k in sp.options.model_fields}
+        if model is not None
+        else {**sp.defaults(), **given}
+    )
+    cross = getattr(sp.options, "cross_check", None)
+    for sub, msg in cross(values) if cross is not None else []:
+        probs.add(f"{name}.{sub}" if sub else name, msg)
+    if model is None:  # problems recorded; its valid options are kept (files still checked)
+        return {**sp.defaults(), **_valid_fields(sp.options, raw, context)}
+    return values
+
+
+def _valid_fields(model: type[Schema], raw: dict[str, Any], context: dict) -> dict[str, Any]:
+    """The options of ``raw`` that are valid on their own (the model as a whole is not)."""
+    from typing import Annotated
+
+    from pydantic import TypeAdapter, ValidationError
+
+    out: dict[str, Any] = {}
+    for k, v in raw.items():
+        f = model.model_fields.get(k)
+        if f is None:
+            continue
+        ann = Annotated[f.annotation, *f.metadata] if f.metadata else f.annotation
+        try:
+            out[k] = TypeAdapter(ann).validate_python(v, strict=True, context=context)
+        except ValidationError:
+            pass
+    return out
+
+
 def parse_config(
     data: dict[str, Any], *, source: str | Path | None = None, strict: bool = True
 ) -> ReportConfig:
     """Validate a parsed REPORT.toml (dict); ConfigError lists every problem with dotted paths.
+
+    Each section's table is validated by its options model (``SPEC.options``) through
+    :func:`wxops.weather.validation.validate`: "N problems in report config FILE:" then one
+    ``dotted.path: message`` line per problem, every problem of the file at once.
 
     With ``strict=False`` (``--keep-going``) the problems are kept in
     ``config.problems`` by section instead, so that the sections without any
@@ -219,64 +226,52 @@ def parse_config(
     base = Path(source).resolve().parent if source else None
     specs = _specs()
     known = ", ".join(specs)
-    problems: list[str] = []
+    probs = report_problems([], source)
     for key in data:
         if key not in specs and key not in _TOP_KEYS:
-            problems.append(f"{key}: unknown section (known sections: {known})")
-    top = {k: _check(t, data[k], k, base, problems) for k, t in _TOP_KEYS.items() if k in data}
+            probs.add(key, f"unknown section (known sections: {known})")
+    top_raw = {k: data[k] for k in _TOP_KEYS if k in data}
+    top = validate(TopOptions, top_raw, what="", where=None, problems=probs)
+    if top is None:  # keep what is valid of the top level (the others are reported)
+        valid = {}
+        for k, v in top_raw.items():
+            one = validate(TopOptions, {k: v}, what="", where=None, problems=Problems("", None))
+            if one is not None:
+                valid[k] = v
+        top = TopOptions.model_validate(valid)
     present = [k for k in data if k in specs]
-    order = top.get("sections") or present
-    for i, s in enumerate(order or []):
+    order = top.sections or present
+    for i, s in enumerate(order):
         if s not in specs:
-            problems.append(f"sections[{i}]: unknown section {show(s)} (known sections: {known})")
+            probs.add(f"sections[{i}]", f"unknown section {show(s)} (known sections: {known})")
     sections: list[SectionConfig] = []
     loaded: dict[str, Any] = {}
-    for name in [s for s in (order or []) if s in specs]:
-        sp = specs[name]
-        raw = data.get(name, {})
-        if not isinstance(raw, dict):
-            problems.append(f"{name}: expected a table of options ([{name}]) (got {show(raw)})")
+    for name in [s for s in order if s in specs]:
+        opts = _section_options(name, data.get(name, {}), base, probs)
+        if opts is None:
             continue
-        opts: dict[str, Any] = {}
-        for k, v in raw.items():
-            if k not in sp.options:
-                problems.append(
-                    f"{name}.{k}: unknown option (known: {', '.join(sp.options) or 'none'})"
-                )
-                continue
-            opts[k] = _check(sp.options[k][0], v, f"{name}.{k}", base, problems)
-            choices = sp.choices.get(k)
-            if choices and isinstance(v, str) and v not in choices:
-                problems.append(f"{name}.{k}: {show(v)} is not one of {', '.join(choices)}")
-        for k, (_, default) in sp.options.items():
-            opts.setdefault(k, default)
-        for k, msg in sp.required.items():
-            if not opts.get(k):
-                problems.append(f"{name}.{k}: missing: {msg}")
-        if sp.check is not None:
-            sp.check(opts, problems)
-        _load_files(name, opts, loaded, problems)
+        _load_files(name, opts, loaded, probs.items)
         sections.append(SectionConfig(name, opts))
-    if not sections and not problems:
-        problems.append(f"no sections configured: add at least one of {known}")
+    if not sections and not probs:
+        probs.add("", f"no sections configured: add at least one of {known}")
     unknown = [k for k in data if k not in specs and k not in _TOP_KEYS]
-    if problems and (strict or not sections):
-        raise report_problems(problems, source).error()
+    if probs and (strict or not sections):
+        raise probs.error()
     by_section: dict[str, list[str]] = {}
-    for msg in problems:
+    for msg in probs.items:
         by_section.setdefault(_owner(msg), []).append(msg)
     return ReportConfig(
-        title=top.get("title") if isinstance(top.get("title"), str) else None,
+        title=top.title,
         sections=sections,
         source=Path(source) if source else None,
-        dataset=top.get("dataset"),
-        kind=top.get("kind"),
-        start=top.get("start"),
-        end=top.get("end"),
+        dataset=top.dataset,
+        kind=top.kind,
+        start=top.start,
+        end=top.end,
         loaded=loaded,
         problems=by_section,
         unknown=unknown,
-        summary=top.get("summary", True) is not False,
+        summary=top.summary,
     )
 
 

@@ -170,7 +170,8 @@ def test_registry_is_the_one_list_of_sections(cfg):
     assert specs["persistence"].choices == {"mode": MODES, "weibull": METHODS}
     assert specs["campaign"].choices["by"] is BY
     for name, sp in specs.items():
-        assert SECTION_KEYS[name] == sp.options and callable(sp.builder())
+        assert SECTION_KEYS[name] == sp.defaults() and callable(sp.builder())
+        assert list(SECTION_KEYS[name]) == sp.fields() == list(sp.options.model_fields)
 
 
 def test_a_new_section_is_one_module(tmp_path, monkeypatch, rstore):
@@ -186,8 +187,11 @@ def test_a_new_section_is_one_module(tmp_path, monkeypatch, rstore):
         "import pandas as pd\n"
         "from wxops.reports.model import Section, Table\n"
         "from wxops.reports.sections.registry import SectionSpec\n"
+        "from wxops.weather.validation import PositiveFloat, Schema\n"
+        "class Options(Schema):\n"
+        "    top: PositiveFloat = 3\n"
         "SPEC = SectionSpec(name='zz_hs_max', title='Largest Hs', order=99,\n"
-        "                   options={'top': ('num>0', 3)}, needs=lambda sec, cfg: [['hs']])\n"
+        "                   options=Options, needs=lambda sec, cfg: [['hs']])\n"
         "def build(ctx, cfg):\n"
         "    s = Section('zz_hs_max', '')\n"
         "    top = ctx.series['hs'].nlargest(int(cfg['top']))\n"
@@ -198,7 +202,7 @@ def test_a_new_section_is_one_module(tmp_path, monkeypatch, rstore):
     monkeypatch.setattr(registry, "_SPECS", None)
     monkeypatch.syspath_prepend(str(tmp_path))
     try:
-        with pytest.raises(ConfigError, match=r"zz_hs_max.colour: unknown option \(known: top\)"):
+        with pytest.raises(ConfigError, match=r"zz_hs_max.colour: unknown field \(known: top\)"):
             parse_config({"zz_hs_max": {"colour": 1}})
         rep = build_report(rstore, "nora10", {"zz_hs_max": {"top": 2}, "summary": False})
         sec = rep.section("zz_hs_max")

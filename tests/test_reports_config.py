@@ -69,20 +69,20 @@ networks = ["missing_network.toml"]
     msg = str(e.value)
     for part in [
         "r.toml",
-        "title: expected text",
+        "title: input should be a valid string (got 3)",  # the common form (issue 11)
         "climat: unknown section",
         "scatter.period: 'hz' is not one of tz, tp",
         "scatter.limits[0]: file",
         "nope.csv' not found",
         "scatter.limits[1]: expected a file path",
-        "scatter.colour: unknown option",
-        "persistence.durations_h[1]: expected a number >0",
+        "scatter.colour: unknown field (known: by, diagrams_by,",
+        "persistence.durations_h[1]: must be > 0 (got -12)",
         "persistence.criteria[0]:",
         "unknown variable 'fog'",
         "persistence.criteria[1]:",
         "campaign.networks[0]: file",
         "missing_network.toml' not found",
-        "gonogo.operations: missing",
+        "gonogo.operations: missing: list at least one operation file",
     ]:
         assert part in msg, part
     assert msg.count("\n  ") == 11 and "11 problems in report config" in msg  # one line per problem
@@ -370,8 +370,8 @@ def test_common_form_every_problem_nested_and_inf(tmp_path):
         load_config(tmp_path / "r.toml")
     lines = str(e.value).splitlines()
     assert lines[0] == f"3 problems in report config {tmp_path / 'r.toml'}:"
-    assert "  title: expected text (got 3)" in lines
-    assert "  persistence.thresholds_hs_m[1]: expected a number >0 (got inf)" in lines
+    assert "  title: input should be a valid string (got 3)" in lines
+    assert "  persistence.thresholds_hs_m[1]: must be a finite number (got inf)" in lines
     assert f"  scatter.limits[0]: 2 problems in limit table {tmp_path / 'bad.csv'}:" in lines
     assert "      line 4, hs_max: must be a finite number (got inf)" in lines
     assert any(ln.startswith("      line 3, tz: 4 does not increase") for ln in lines)

@@ -34,7 +34,7 @@ def short(real_data):
 
 
 def _section(df, **options):
-    opts = {k: v for k, (_, v) in climate.SPEC.options.items()}
+    opts = climate.SPEC.defaults()
     opts.update(variables=["hs"], **options)
     ctx = SectionContext(store=None, site="n", series=df, info={}, caption="NORA10, 8 years")
     return climate.build(ctx, SectionConfig("climate", opts))

@@ -19,6 +19,8 @@ __all__ = [
     "SIMULATION_BY",
     "GONOGO_RULES",
     "TRUTH_KINDS",
+    "SCATTER_BY",
+    "TABLE_BY",
 ]
 
 #: dataset kinds the store knows
@@ -41,3 +43,7 @@ SIMULATION_BY: tuple[str, ...] = ("month", "week", "all")
 GONOGO_RULES: tuple[str, ...] = ("ensemble", "alpha", "both")
 #: dataset kinds that can say what happened (``wxops verify --truth-kind``, ``[verify] truth_kind``)
 TRUTH_KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt")
+#: periods of the operability bars of a scatter report section (``[scatter] by``)
+SCATTER_BY: tuple[str, ...] = ("month", "all")
+#: periods of one table per period (``[scatter] table_8_1_by``): the record, months or seasons
+TABLE_BY: tuple[str, ...] = ("all", "month", "season")

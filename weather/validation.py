@@ -24,7 +24,14 @@ import math
 from pathlib import Path
 from typing import Annotated, Any, TypeVar
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, ValidationError
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    ValidationError,
+    ValidationInfo,
+)
 
 # show lives in errors: the CLI's option checks need it without loading pydantic
 from wxops.weather.errors import ConfigError, show
@@ -39,6 +46,9 @@ __all__ = [
     "PositiveFloat",
     "NonNegativeFloat",
     "finite",
+    "OneOf",
+    "choice",
+    "ConfigPath",
 ]
 
 M = TypeVar("M", bound=BaseModel)
@@ -62,6 +72,42 @@ def _non_negative(x: float) -> float:
         raise ValueError(f"must be >= 0 (got {x:g})")
     return x
 
+
+class OneOf:
+    """A choice check: ``Annotated[str, AfterValidator(OneOf(MODES))]``.
+
+    The message is ``'hz' is not one of tz, tp`` and :attr:`choices` is the tuple it was
+    given (the constant of :mod:`wxops.weather.choices`), so a schema's choice lists can be
+    read back (``wxops.reports.sections.registry.SectionSpec.choices``).
+    """
+
+    def __init__(self, choices: tuple[str, ...]):
+        self.choices = choices
+
+    def __call__(self, v: str) -> str:
+        if v not in self.choices:
+            raise ValueError(f"{show(v)} is not one of {', '.join(self.choices)}")
+        return v
+
+
+def choice(choices: tuple[str, ...]) -> Any:
+    """The type of a text field that must be one of ``choices`` (``'hz' is not one of tz, tp``)."""
+    return Annotated[str, AfterValidator(OneOf(choices))]
+
+
+def _config_path(v: Any, info: ValidationInfo) -> Path:
+    if not isinstance(v, str | Path):
+        raise ValueError(f"expected a file path (got {show(v)})")
+    base = (info.context or {}).get("base")
+    p = Path(v) if base is None or Path(v).is_absolute() else Path(base) / v
+    if not p.is_file():
+        raise ValueError(f"file {str(p)!r} not found")
+    return p
+
+
+#: a file named in a configuration file: relative to ``context={"base": folder}`` of
+#: :func:`validate` (the file's own folder), and it must exist
+ConfigPath = Annotated[Path, BeforeValidator(_config_path)]
 
 FiniteFloat = Annotated[float, AfterValidator(finite)]
 PositiveFloat = Annotated[float, AfterValidator(finite), AfterValidator(_positive)]
@@ -90,7 +136,8 @@ def dotted(loc: tuple[Any, ...]) -> str:
 def _message(err: dict[str, Any], model: type[BaseModel]) -> str:
     kind = err["type"]
     if kind == "missing":
-        return "missing"
+        hint = _field_description(model, err["loc"])
+        return f"missing: {hint}" if hint else "missing"
     if kind == "extra_forbidden":
         known = _known_fields(model, err["loc"])
         return "unknown field" + (f" (known: {', '.join(known)})" if known else "")
@@ -128,6 +175,21 @@ def _known_fields(model: type[BaseModel], loc: tuple[Any, ...]) -> list[str]:
     if not fields:
         return []
     return sorted(f.alias or name for name, f in fields.items())
+
+
+def _field_description(model: type[BaseModel], loc: tuple[Any, ...]) -> str | None:
+    """The ``Field(description=...)`` of the field at ``loc`` (what to give when it is missing)."""
+    current: Any = model
+    for part in loc[:-1]:
+        if isinstance(part, int) or current is None:
+            continue
+        fields = getattr(current, "model_fields", None)
+        if not fields or part not in fields:
+            return None
+        current = _model_in(fields[part].annotation)
+    fields = getattr(current, "model_fields", None) or {}
+    f = fields.get(loc[-1]) if loc else None
+    return f.description if f is not None else None
 
 
 def _model_in(ann: Any) -> Any:
@@ -199,6 +261,7 @@ def validate(
     where: str | Path | None,
     problems: Problems | None = None,
     prefix: tuple[Any, ...] = (),
+    context: dict[str, Any] | None = None,
 ) -> M | None:
     """Validate parsed TOML ``data`` against ``model``.
 
@@ -211,6 +274,7 @@ def validate(
         returned on failure (so cross-field checks can add theirs before raising once).
     prefix : the dotted location of ``data`` inside its file (an inline table), prepended
         to every path.
+    context : passed to the validators (``{"base": folder}`` for :data:`ConfigPath`).
 
     Returns
     -------
@@ -224,7 +288,7 @@ def validate(
     own = problems is None
     probs = problems if problems is not None else Problems(what, where)
     try:
-        return model.model_validate(data)
+        return model.model_validate(data, context=context)
     except ValidationError as exc:
         probs.extend_from(exc, model, prefix)
         if own:

@@ -4,14 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+from pydantic import Field, field_validator
 
-from wxops.activities.aggregate import BY as CAMPAIGN_BY
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table, slug
 from wxops.reports.plots_campaign import exceedance_figure, gantt_figure, percentiles_figure
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
+from wxops.weather.choices import SIMULATION_BY as CAMPAIGN_BY
 from wxops.weather.errors import WxopsError
+from wxops.weather.validation import ConfigPath, NonNegativeFloat, PositiveFloat, Schema, choice
 
 __all__ = ["SPEC", "build", "median_start"]
 
@@ -26,21 +28,30 @@ def _needs(sec, config) -> list[list[str]]:
     return out
 
 
+class CampaignOptions(Schema):
+    """``[campaign]`` of REPORT.toml (docs/reports.md)."""
+
+    networks: list[ConfigPath] = Field(description="list at least one network file")
+    starts: str = "daily"
+    by: choice(CAMPAIGN_BY) = "month"  # type: ignore[valid-type]
+    deadline_h: PositiveFloat | None = None
+    max_gap_h: NonNegativeFloat = 6.0
+
+    @field_validator("networks")
+    @classmethod
+    def _some_network(cls, v: list) -> list:
+        if not v:
+            raise ValueError("list at least one network file")
+        return v
+
+
 SPEC = SectionSpec(
     name="campaign",
     title="Campaign",
     order=50,
-    options={
-        "networks": ("list[path]", None),
-        "starts": ("str", "daily"),
-        "by": ("str", "month"),
-        "deadline_h": ("num>0", None),
-        "max_gap_h": ("num>=0", 6.0),
-    },
-    choices={"by": CAMPAIGN_BY},
+    options=CampaignOptions,
     # fleet files ([[vessel]] tables, docs/methods.md 9) load too and are simulated as campaigns
     files={"networks": "wxops.activities.fleet_io:load_network_or_fleet"},
-    required={"networks": "list at least one network file"},
     needs=_needs,
 )
 

@@ -24,6 +24,7 @@ from wxops.reports.plots_extremes import (
 from wxops.reports.sections.context import SectionContext, captured_warnings
 from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.choices import EXTREMES_METHODS
+from wxops.weather.validation import PositiveFloat, Schema, choice
 
 __all__ = ["SPEC", "build", "return_level_tables"]
 
@@ -32,20 +33,23 @@ def _needs(sec, config) -> list[list[str]]:
     return [["hs"]]  # the other variables are shown when the site has them
 
 
+class ClimateOptions(Schema):
+    """``[climate]`` of REPORT.toml (docs/reports.md)."""
+
+    variables: list[str] = ["hs", "wind_speed"]
+    return_periods_y: list[PositiveFloat] = [1, 3, 5, 10, 25]
+    seasons: list[str] | None = None
+    exceedance_variable: str = "hs"
+    method: choice(EXTREMES_METHODS) = "pot"  # type: ignore[valid-type]
+    diagnostics: bool = True
+    contours_return_periods: list[PositiveFloat] = [1, 10, 100]
+
+
 SPEC = SectionSpec(
     name="climate",
     title="Climate",
     order=20,
-    options={
-        "variables": ("list[str]", ["hs", "wind_speed"]),
-        "return_periods_y": ("list[num>0]", [1, 3, 5, 10, 25]),
-        "seasons": ("list[str]", None),
-        "exceedance_variable": ("str", "hs"),
-        "method": ("str", "pot"),
-        "diagnostics": ("bool", True),
-        "contours_return_periods": ("list[num>0]", [1, 10, 100]),
-    },
-    choices={"method": EXTREMES_METHODS},
+    options=ClimateOptions,
     needs=_needs,
 )
 

@@ -9,11 +9,18 @@ from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_data import coverage_figure, coverage_table
 from wxops.reports.sections.context import SectionContext, captured_warnings
 from wxops.reports.sections.registry import SectionSpec
+from wxops.weather.validation import Schema
 
 __all__ = ["SPEC", "build", "gaps_table", "sources_table", "summary_table", "variables_table"]
 
 
-SPEC = SectionSpec(name="data", title="Data", order=10, options={"variables": ("list[str]", None)})
+class DataOptions(Schema):
+    """``[data]`` of REPORT.toml: the variables to show (default: every one the site has)."""
+
+    variables: list[str] | None = None
+
+
+SPEC = SectionSpec(name="data", title="Data", order=10, options=DataOptions)
 
 
 def summary_table(info: dict) -> pd.DataFrame:

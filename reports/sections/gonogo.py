@@ -10,30 +10,42 @@ import html
 from typing import Any
 
 import pandas as pd
+from pydantic import Field, field_validator
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_gonogo import forecast_figure
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
+from wxops.weather.validation import ConfigPath, Schema
 
 __all__ = ["SPEC", "build", "decision_section", "render_gonogo_page", "render_summary_page"]
+
+
+class GonogoOptions(Schema):
+    """``[gonogo]`` of REPORT.toml (docs/reports.md)."""
+
+    operations: list[ConfigPath] = Field(description="list at least one operation file")
+    issued: str = "latest"
+    start: str | None = None
+    now: str | None = None
+    forecast_dataset: str | None = None
+    nrt: bool = True
+
+    @field_validator("operations")
+    @classmethod
+    def _some_operation(cls, v: list) -> list:
+        if not v:
+            raise ValueError("list at least one operation file")
+        return v
 
 
 SPEC = SectionSpec(
     name="gonogo",
     title="Go/no-go",
     order=60,
-    options={
-        "operations": ("list[path]", None),
-        "issued": ("str", "latest"),
-        "start": ("str", None),
-        "now": ("str", None),
-        "forecast_dataset": ("str", None),
-        "nrt": ("bool", True),
-    },
+    options=GonogoOptions,
     files={"operations": "wxops.activities.gonogo_operation:load_operation"},
-    required={"operations": "list at least one operation file"},
 )
 
 

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from typing import Annotated
+
 import pandas as pd
+from pydantic import AfterValidator
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table, slug
@@ -13,11 +16,12 @@ from wxops.reports.plots_persistence import (
 )
 from wxops.reports.sections.context import SectionContext, captured_warnings
 from wxops.reports.sections.registry import SectionSpec
-from wxops.weather.events import MODES
-from wxops.weather.weibull import METHODS as WEIBULL_METHODS
+from wxops.weather.choices import MODES, WEIBULL_METHODS
+from wxops.weather.validation import NonNegativeFloat, PositiveFloat, Schema, choice
 
 __all__ = [
     "SPEC",
+    "PersistenceOptions",
     "build",
     "calm_durations",
     "monthly_table",
@@ -51,12 +55,38 @@ _PCOLS = [
 ]
 
 
-def _check(opts: dict, problems: list[str]) -> None:
-    from wxops.reports.config import check_criteria
+def _criterion(text: str) -> str:
+    """A criterion that parses and names known variables (the parser's message otherwise)."""
+    from wxops.weather.criteria import parse_criterion
+    from wxops.weather.errors import WxopsError
 
-    if opts.get("thresholds_hs_m") == [] and not opts.get("criteria"):
-        problems.append("persistence: give thresholds_hs_m or criteria")
-    check_criteria(opts, problems)
+    try:
+        parse_criterion(text)
+    except WxopsError as exc:
+        raise ValueError(str(exc)) from None
+    return text
+
+
+CriterionText = Annotated[str, AfterValidator(_criterion)]
+
+
+class PersistenceOptions(Schema):
+    """``[persistence]`` of REPORT.toml (docs/reports.md)."""
+
+    thresholds_hs_m: list[PositiveFloat] = [1.0, 1.5, 2.0, 2.5, 3.0]
+    criteria: list[CriterionText] = []
+    durations_h: list[PositiveFloat] = [6, 12, 24, 48, 72]
+    detail: list[CriterionText] | None = None
+    max_gap_h: NonNegativeFloat = 6.0
+    mode: choice(MODES) = "samples"  # type: ignore[valid-type]
+    weibull: choice(WEIBULL_METHODS) = "mle"  # type: ignore[valid-type]
+
+    @classmethod
+    def cross_check(cls, values: dict) -> list[tuple[str, str]]:
+        """Checks across options, run on every table (see ``SectionSpec``)."""
+        if values.get("thresholds_hs_m") == [] and not values.get("criteria"):
+            return [("", "give thresholds_hs_m or criteria")]
+        return []
 
 
 def _needs(sec, config) -> list[list[str]]:
@@ -76,17 +106,7 @@ SPEC = SectionSpec(
     name="persistence",
     title="Persistence and weather windows",
     order=40,
-    options={
-        "thresholds_hs_m": ("list[num>0]", [1.0, 1.5, 2.0, 2.5, 3.0]),
-        "criteria": ("list[str]", []),
-        "durations_h": ("list[num>0]", [6, 12, 24, 48, 72]),
-        "detail": ("list[str]", None),
-        "max_gap_h": ("num>=0", 6.0),
-        "mode": ("str", "samples"),
-        "weibull": ("str", "mle"),
-    },
-    choices={"mode": MODES, "weibull": WEIBULL_METHODS},
-    check=_check,
+    options=PersistenceOptions,
     needs=_needs,
 )
 

@@ -21,6 +21,7 @@ import json
 
 import numpy as np
 import pandas as pd
+from pydantic import Field
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
@@ -28,6 +29,7 @@ from wxops.reports.plots_regional import map_figure
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.errors import ConfigError, InputError
+from wxops.weather.validation import ConfigPath, PositiveFloat, Schema
 
 __all__ = ["SPEC", "build", "MAIN"]
 
@@ -41,18 +43,23 @@ MAIN = {
 _HIGHER_IS_BETTER = ("p_", "operability", "tau_c", "Nc", "n_windows")
 
 
+class RegionalOptions(Schema):
+    """``[regional]`` of REPORT.toml (docs/reports.md)."""
+
+    result: ConfigPath = Field(
+        description="name a grid result file (wxops grid windows ... --out FILE.nc)"
+    )
+    variables: list[str] | None = None
+    periods: list[str] | None = None
+    select: list[str] | None = None
+    best: PositiveFloat = 10
+
+
 SPEC = SectionSpec(
     name="regional",
     title="Regional screening",
     order=70,
-    options={
-        "result": ("path", None),
-        "variables": ("list[str]", None),
-        "periods": ("list[str]", None),
-        "select": ("list[str]", None),
-        "best": ("num>0", 10),
-    },
-    required={"result": "name a grid result file (wxops grid windows ... --out FILE.nc)"},
+    options=RegionalOptions,
 )
 
 

@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-from typing import get_args
-
 import numpy as np
 import pandas as pd
 
-from wxops.operability.limits import PeriodVar
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_scatter import (
@@ -17,8 +14,9 @@ from wxops.reports.plots_scatter import (
 )
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
+from wxops.weather.choices import PERIOD_VARIABLES, SCATTER_BY, TABLE_BY
+from wxops.weather.validation import ConfigPath, FiniteFloat, PositiveFloat, Schema, choice
 
-PERIOD_VARIABLES: tuple[str, ...] = get_args(PeriodVar)  # ("tz", "tp")
 
 __all__ = ["SPEC", "build", "operability_wide", "operable_cells"]
 
@@ -27,25 +25,24 @@ def _needs(sec, config) -> list[list[str]]:
     return [["hs"], list(PERIOD_VARIABLES)]
 
 
+class ScatterOptions(Schema):
+    """``[scatter]`` of REPORT.toml (docs/reports.md)."""
+
+    period: choice(PERIOD_VARIABLES) = "tp"  # type: ignore[valid-type]
+    hs_bin_m: PositiveFloat = 0.5
+    t_bin_s: PositiveFloat = 1.0
+    limits: list[ConfigPath] = []
+    heading_deg: FiniteFloat | None = None
+    by: choice(SCATTER_BY) = "month"  # type: ignore[valid-type]
+    diagrams_by: list[str] = ["month", "season"]
+    table_8_1_by: choice(TABLE_BY) = "all"  # type: ignore[valid-type]
+
+
 SPEC = SectionSpec(
     name="scatter",
     title="Scatter diagram and operability",
     order=30,
-    options={
-        "period": ("str", "tp"),
-        "hs_bin_m": ("num>0", 0.5),
-        "t_bin_s": ("num>0", 1.0),
-        "limits": ("list[path]", []),
-        "heading_deg": ("num", None),
-        "by": ("str", "month"),
-        "diagrams_by": ("list[str]", ["month", "season"]),
-        "table_8_1_by": ("str", "all"),
-    },
-    choices={
-        "period": PERIOD_VARIABLES,
-        "by": ("month", "all"),
-        "table_8_1_by": ("all", "month", "season"),
-    },
+    options=ScatterOptions,
     files={"limits": "wxops.operability.limits:load_limit_table"},
     needs=_needs,
 )

@@ -19,53 +19,72 @@ trade-off curve as a table and a figure. Every number is
 
 from __future__ import annotations
 
-import pandas as pd
+from typing import Annotated
 
-from wxops.activities.gonogo_operation import RULES
+import pandas as pd
+from pydantic import AfterValidator, Field, field_validator
+
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_verify import tradeoff_figure
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
+from wxops.weather.choices import GONOGO_RULES as RULES
+from wxops.weather.choices import TRUTH_KINDS
+from wxops.weather.validation import ConfigPath, FiniteFloat, Schema, choice
 
-__all__ = ["SPEC", "build", "sweeps"]
+__all__ = ["SPEC", "VerifyOptions", "build", "sweeps"]
 
-TRUTH_KINDS = ("hindcast", "measured", "nrt")
+def _unit(v: float) -> float:
+    if not 0 <= v <= 1:
+        raise ValueError(f"{v!r} is not in [0, 1]")
+    return v
 
 
-def _check(opts: dict, problems: list[str]) -> None:
-    for key in ("alpha", "p_accept"):
-        vals = opts.get(key)
-        if isinstance(vals, list):
-            for i, v in enumerate(vals):
-                if isinstance(v, (int, float)) and not isinstance(v, bool) and not 0 <= v <= 1:
-                    problems.append(f"verify.{key}[{i}]: {v!r} is not in [0, 1]")
-            if not vals:
-                problems.append(f"verify.{key}: give at least one value, or leave it out")
-    if opts.get("alpha") and opts.get("p_accept"):
-        problems.append("verify: sweep alpha or p_accept, not both (the curve has one swept value)")
+UnitFloat = Annotated[FiniteFloat, AfterValidator(_unit)]
+
+
+class VerifyOptions(Schema):
+    """``[verify]`` of REPORT.toml (docs/reports.md)."""
+
+    operations: list[ConfigPath] = Field(description="list at least one operation file")
+    forecast_dataset: str | None = None
+    truth_dataset: str = Field(
+        description="name the measured/hindcast dataset that says what happened"
+    )
+    truth_kind: choice(TRUTH_KINDS) | None = None  # type: ignore[valid-type]
+    rule: choice(RULES) | None = None  # type: ignore[valid-type]
+    alpha: list[UnitFloat] | None = None
+    p_accept: list[UnitFloat] | None = None
+
+    @field_validator("operations")
+    @classmethod
+    def _some_operation(cls, v: list) -> list:
+        if not v:
+            raise ValueError("list at least one operation file")
+        return v
+
+    @field_validator("alpha", "p_accept")
+    @classmethod
+    def _some_value(cls, v: list | None) -> list | None:
+        if v is not None and not v:
+            raise ValueError("give at least one value, or leave it out")
+        return v
+
+    @classmethod
+    def cross_check(cls, values: dict) -> list[tuple[str, str]]:
+        """Checks across options, run on every table (see ``SectionSpec``)."""
+        if values.get("alpha") and values.get("p_accept"):
+            return [("", "sweep alpha or p_accept, not both (the curve has one swept value)")]
+        return []
 
 
 SPEC = SectionSpec(
     name="verify",
     title="Decision verification",
     order=65,
-    options={
-        "operations": ("list[path]", None),
-        "forecast_dataset": ("str", None),
-        "truth_dataset": ("str", None),
-        "truth_kind": ("str", None),
-        "rule": ("str", None),
-        "alpha": ("list[num]", None),
-        "p_accept": ("list[num]", None),
-    },
-    choices={"rule": RULES, "truth_kind": TRUTH_KINDS},
+    options=VerifyOptions,
     files={"operations": "wxops.activities.gonogo_operation:load_operation"},
-    required={
-        "operations": "list at least one operation file",
-        "truth_dataset": "name the measured/hindcast dataset that says what happened",
-    },
-    check=_check,
 )
 
 
