@@ -54,6 +54,7 @@ __all__ = [
     "site_problems",
 ]
 
+
 class TopOptions(Schema):
     """The report-level keys of REPORT.toml (beside the section tables)."""
 
@@ -67,6 +68,7 @@ class TopOptions(Schema):
 
 
 _TOP_KEYS = tuple(TopOptions.model_fields)
+
 
 def _specs():
     from wxops.reports.sections.registry import all_specs

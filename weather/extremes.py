@@ -70,6 +70,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from wxops.weather.choices import EXTREMES_METHODS
 from wxops.weather.errors import (
     DataError,
     InputError,
@@ -77,7 +78,6 @@ from wxops.weather.errors import (
     WxopsWarning,
 )
 from wxops.weather.events import HOURS_PER_YEAR, _check_frame
-from wxops.weather.choices import EXTREMES_METHODS
 from wxops.weather.gaps import fill_short_gaps
 from wxops.weather.seasons import DEFAULT_SEASONS, MONTHS, Period, periods_for
 

@@ -17,7 +17,6 @@ from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.choices import PERIOD_VARIABLES, SCATTER_BY, TABLE_BY
 from wxops.weather.validation import ConfigPath, FiniteFloat, PositiveFloat, Schema, choice
 
-
 __all__ = ["SPEC", "build", "operability_wide", "operable_cells"]
 
 

@@ -35,6 +35,7 @@ from wxops.weather.validation import ConfigPath, FiniteFloat, Schema, choice
 
 __all__ = ["SPEC", "VerifyOptions", "build", "sweeps"]
 
+
 def _unit(v: float) -> float:
     if not 0 <= v <= 1:
         raise ValueError(f"{v!r} is not in [0, 1]")

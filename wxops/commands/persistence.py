@@ -763,9 +763,7 @@ def extremes(
     years = years_text(res.record_years)
     if fmt == "table":
         if not all_columns:
-            table = _drop_empty_note(
-                table[[c for c in MAIN_COLUMNS[method] if c in table.columns]]
-            )
+            table = _drop_empty_note(table[[c for c in MAIN_COLUMNS[method] if c in table.columns]])
         if (
             units
         ):  # table headers carry the unit as a suffix, as elsewhere (JSON/CSV keys unchanged)
