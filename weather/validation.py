@@ -29,6 +29,7 @@ from pydantic import (
     BaseModel,
     BeforeValidator,
     ConfigDict,
+    Field,
     ValidationError,
     ValidationInfo,
 )
@@ -49,6 +50,7 @@ __all__ = [
     "OneOf",
     "choice",
     "ConfigPath",
+    "files",
 ]
 
 M = TypeVar("M", bound=BaseModel)
@@ -109,6 +111,19 @@ def _config_path(v: Any, info: ValidationInfo) -> Path:
 #: :func:`validate` (the file's own folder), and it must exist
 ConfigPath = Annotated[Path, BeforeValidator(_config_path)]
 
+
+def files(what: str) -> Any:
+    """A required, non-empty list of :data:`ConfigPath` (``list at least one WHAT file``)."""
+    message = f"list at least one {what} file"
+
+    def non_empty(v: list[Path]) -> list[Path]:
+        if not v:
+            raise ValueError(message)
+        return v
+
+    return Annotated[list[ConfigPath], AfterValidator(non_empty), Field(description=message)]
+
+
 FiniteFloat = Annotated[float, AfterValidator(finite)]
 PositiveFloat = Annotated[float, AfterValidator(finite), AfterValidator(_positive)]
 NonNegativeFloat = Annotated[float, AfterValidator(finite), AfterValidator(_non_negative)]
@@ -160,35 +175,27 @@ def _message(err: dict[str, Any], model: type[BaseModel]) -> str:
     return msg
 
 
-def _known_fields(model: type[BaseModel], loc: tuple[Any, ...]) -> list[str]:
-    """Field names of the (sub)model that holds the unknown key at ``loc``, for the message."""
+def _fields_at(model: type[BaseModel], loc: tuple[Any, ...]) -> dict[str, Any]:
+    """The fields of the (sub)model that holds the key at ``loc`` ({} when there is none)."""
     current: Any = model
     for part in loc[:-1]:
         if isinstance(part, int) or current is None:
             continue
         fields = getattr(current, "model_fields", None)
         if not fields or part not in fields:
-            return []
-        ann = fields[part].annotation
-        current = _model_in(ann)
-    fields = getattr(current, "model_fields", None)
-    if not fields:
-        return []
-    return sorted(f.alias or name for name, f in fields.items())
+            return {}
+        current = _model_in(fields[part].annotation)
+    return dict(getattr(current, "model_fields", None) or {})
+
+
+def _known_fields(model: type[BaseModel], loc: tuple[Any, ...]) -> list[str]:
+    """Field names of the (sub)model that holds the unknown key at ``loc``, for the message."""
+    return sorted(f.alias or name for name, f in _fields_at(model, loc).items())
 
 
 def _field_description(model: type[BaseModel], loc: tuple[Any, ...]) -> str | None:
     """The ``Field(description=...)`` of the field at ``loc`` (what to give when it is missing)."""
-    current: Any = model
-    for part in loc[:-1]:
-        if isinstance(part, int) or current is None:
-            continue
-        fields = getattr(current, "model_fields", None)
-        if not fields or part not in fields:
-            return None
-        current = _model_in(fields[part].annotation)
-    fields = getattr(current, "model_fields", None) or {}
-    f = fields.get(loc[-1]) if loc else None
+    f = _fields_at(model, loc).get(loc[-1]) if loc else None
     return f.description if f is not None else None
 
 

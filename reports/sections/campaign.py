@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from pydantic import Field, field_validator
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table, slug
@@ -13,7 +12,7 @@ from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.choices import SIMULATION_BY as CAMPAIGN_BY
 from wxops.weather.errors import WxopsError
-from wxops.weather.validation import ConfigPath, NonNegativeFloat, PositiveFloat, Schema, choice
+from wxops.weather.validation import NonNegativeFloat, PositiveFloat, Schema, choice, files
 
 __all__ = ["SPEC", "build", "median_start"]
 
@@ -31,18 +30,11 @@ def _needs(sec, config) -> list[list[str]]:
 class CampaignOptions(Schema):
     """``[campaign]`` of REPORT.toml (docs/reports.md)."""
 
-    networks: list[ConfigPath] = Field(description="list at least one network file")
+    networks: files("network")  # type: ignore[valid-type]
     starts: str = "daily"
     by: choice(CAMPAIGN_BY) = "month"  # type: ignore[valid-type]
     deadline_h: PositiveFloat | None = None
     max_gap_h: NonNegativeFloat = 6.0
-
-    @field_validator("networks")
-    @classmethod
-    def _some_network(cls, v: list) -> list:
-        if not v:
-            raise ValueError("list at least one network file")
-        return v
 
 
 SPEC = SectionSpec(

@@ -10,14 +10,13 @@ import html
 from typing import Any
 
 import pandas as pd
-from pydantic import Field, field_validator
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_gonogo import forecast_figure
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
-from wxops.weather.validation import ConfigPath, Schema
+from wxops.weather.validation import Schema, files
 
 __all__ = ["SPEC", "build", "decision_section", "render_gonogo_page", "render_summary_page"]
 
@@ -25,19 +24,12 @@ __all__ = ["SPEC", "build", "decision_section", "render_gonogo_page", "render_su
 class GonogoOptions(Schema):
     """``[gonogo]`` of REPORT.toml (docs/reports.md)."""
 
-    operations: list[ConfigPath] = Field(description="list at least one operation file")
+    operations: files("operation")  # type: ignore[valid-type]
     issued: str = "latest"
     start: str | None = None
     now: str | None = None
     forecast_dataset: str | None = None
     nrt: bool = True
-
-    @field_validator("operations")
-    @classmethod
-    def _some_operation(cls, v: list) -> list:
-        if not v:
-            raise ValueError("list at least one operation file")
-        return v
 
 
 SPEC = SectionSpec(

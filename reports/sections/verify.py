@@ -31,7 +31,7 @@ from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.choices import GONOGO_RULES as RULES
 from wxops.weather.choices import TRUTH_KINDS
-from wxops.weather.validation import ConfigPath, FiniteFloat, Schema, choice
+from wxops.weather.validation import FiniteFloat, Schema, choice, files
 
 __all__ = ["SPEC", "VerifyOptions", "build", "sweeps"]
 
@@ -48,7 +48,7 @@ UnitFloat = Annotated[FiniteFloat, AfterValidator(_unit)]
 class VerifyOptions(Schema):
     """``[verify]`` of REPORT.toml (docs/reports.md)."""
 
-    operations: list[ConfigPath] = Field(description="list at least one operation file")
+    operations: files("operation")  # type: ignore[valid-type]
     forecast_dataset: str | None = None
     truth_dataset: str = Field(
         description="name the measured/hindcast dataset that says what happened"
@@ -57,13 +57,6 @@ class VerifyOptions(Schema):
     rule: choice(RULES) | None = None  # type: ignore[valid-type]
     alpha: list[UnitFloat] | None = None
     p_accept: list[UnitFloat] | None = None
-
-    @field_validator("operations")
-    @classmethod
-    def _some_operation(cls, v: list) -> list:
-        if not v:
-            raise ValueError("list at least one operation file")
-        return v
 
     @field_validator("alpha", "p_accept")
     @classmethod

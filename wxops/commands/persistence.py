@@ -96,23 +96,7 @@ _VIEWS = {
         "p_calm_p50",
         "p_calm_p90",
     ],
-    "functions": [
-        "criterion",
-        "period",
-        "Nc",
-        "p_calm",
-        "wc_scale_h",
-        "wc_shape",
-        "t_prime_h",
-        "lambda_fit",
-        "lambda_emp",
-        "p_calm_longer_fit",
-        "p_calm_longer_emp",
-        "n_shorter_fit",
-        "n_shorter_emp",
-        "tau_shorter_h_fit",
-        "tau_shorter_h_emp",
-    ],
+    "functions": [],  # a table of its own: wxops.weather.persistence.tidy_functions
 }
 _VIEW_HELP = {
     "main": "the statistics of RP-H103 8.5.2",
