@@ -170,7 +170,8 @@ def test_registry_is_the_one_list_of_sections(cfg):
     assert specs["persistence"].choices == {"mode": MODES, "weibull": METHODS}
     assert specs["campaign"].choices["by"] is BY
     for name, sp in specs.items():
-        assert SECTION_KEYS[name] == sp.options and callable(sp.builder())
+        assert SECTION_KEYS[name] == sp.defaults() and callable(sp.builder())
+        assert list(SECTION_KEYS[name]) == sp.fields() == list(sp.options.model_fields)
 
 
 def test_a_new_section_is_one_module(tmp_path, monkeypatch, rstore):
@@ -186,8 +187,11 @@ def test_a_new_section_is_one_module(tmp_path, monkeypatch, rstore):
         "import pandas as pd\n"
         "from wxops.reports.model import Section, Table\n"
         "from wxops.reports.sections.registry import SectionSpec\n"
+        "from wxops.weather.validation import PositiveFloat, Schema\n"
+        "class Options(Schema):\n"
+        "    top: PositiveFloat = 3\n"
         "SPEC = SectionSpec(name='zz_hs_max', title='Largest Hs', order=99,\n"
-        "                   options={'top': ('num>0', 3)}, needs=lambda sec, cfg: [['hs']])\n"
+        "                   options=Options, needs=lambda sec, cfg: [['hs']])\n"
         "def build(ctx, cfg):\n"
         "    s = Section('zz_hs_max', '')\n"
         "    top = ctx.series['hs'].nlargest(int(cfg['top']))\n"
@@ -198,7 +202,7 @@ def test_a_new_section_is_one_module(tmp_path, monkeypatch, rstore):
     monkeypatch.setattr(registry, "_SPECS", None)
     monkeypatch.syspath_prepend(str(tmp_path))
     try:
-        with pytest.raises(ConfigError, match=r"zz_hs_max.colour: unknown option \(known: top\)"):
+        with pytest.raises(ConfigError, match=r"zz_hs_max.colour: unknown field \(known: top\)"):
             parse_config({"zz_hs_max": {"colour": 1}})
         rep = build_report(rstore, "nora10", {"zz_hs_max": {"top": 2}, "summary": False})
         sec = rep.section("zz_hs_max")
@@ -418,7 +422,10 @@ def test_persistence_tables_equal_analysis(report, series, cfg):
     assert list(got["criterion"]) == crits
     for col in ("Ttot_h", "Nc", "Ns", "tau_c_h", "tau_s_h", "censored_calm", "tau_c_weibull_h"):
         np.testing.assert_allclose(got[col].astype(float), want[col].astype(float), rtol=1e-12)
-    np.testing.assert_allclose(got["beta"], [f["shape"] for f in want["weibull_calm"]], rtol=1e-12)
+    # the calm fit in the CLI's tidy columns (wc_*), equal to the nested fit dicts
+    np.testing.assert_allclose(
+        got["wc_shape"], [f["shape"] for f in want["weibull_calm"]], rtol=1e-12
+    )
     for crit in pc["detail"]:
         w = window_table(series, crit, pc["durations_h"], by="month")
         pw = _table(report, "persistence", f"p_window_{crit}").frame
@@ -677,7 +684,7 @@ def test_persistence_per_month_table_and_ks(report, series, cfg):
     row = ks.loc["hs < 2"]
     assert row["n"] == d.size and row["ks_crit_5pct"] == pytest.approx(1.36 / np.sqrt(d.size))
     # the KS distance against an independent computation (scipy) of the same fit
-    ref = stats.kstest(d, stats.weibull_min(row["beta"], scale=row["tc_h"]).cdf).statistic
+    ref = stats.kstest(d, stats.weibull_min(row["wc_shape"], scale=row["wc_scale_h"]).cdf).statistic
     assert row["ks_D"] == pytest.approx(ref, abs=0.02)
     assert row["ks_passes"] == (row["ks_D"] <= row["ks_crit_5pct"])
 

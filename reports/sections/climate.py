@@ -23,6 +23,8 @@ from wxops.reports.plots_extremes import (
 )
 from wxops.reports.sections.context import SectionContext, captured_warnings
 from wxops.reports.sections.registry import SectionSpec
+from wxops.weather.choices import EXTREMES_METHODS
+from wxops.weather.validation import PositiveFloat, Schema, choice
 
 __all__ = ["SPEC", "build", "return_level_tables"]
 
@@ -31,44 +33,42 @@ def _needs(sec, config) -> list[list[str]]:
     return [["hs"]]  # the other variables are shown when the site has them
 
 
+class ClimateOptions(Schema):
+    """``[climate]`` of REPORT.toml (docs/reports.md)."""
+
+    variables: list[str] = ["hs", "wind_speed"]
+    return_periods_y: list[PositiveFloat] = [1, 3, 5, 10, 25]
+    seasons: list[str] | None = None
+    exceedance_variable: str = "hs"
+    method: choice(EXTREMES_METHODS) = "pot"  # type: ignore[valid-type]
+    diagnostics: bool = True
+    contours_return_periods: list[PositiveFloat] = [1, 10, 100]
+
+
 SPEC = SectionSpec(
     name="climate",
     title="Climate",
     order=20,
-    options={
-        "variables": ("list[str]", ["hs", "wind_speed"]),
-        "return_periods_y": ("list[num>0]", [1, 3, 5, 10, 25]),
-        "seasons": ("list[str]", None),
-        "exceedance_variable": ("str", "hs"),
-        "method": ("str", "pot"),
-        "diagnostics": ("bool", True),
-        "contours_return_periods": ("list[num>0]", [1, 10, 100]),
-    },
-    choices={"method": ("pot", "gev", "weibull3")},  # weather.extremes.METHOD_CHOICES
+    options=ClimateOptions,
     needs=_needs,
 )
 
 
-def return_level_tables(rl: pd.DataFrame, variable: str) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """(wide table period x T of the return values, long table with CI and fit details)."""
+def return_level_tables(
+    rl: pd.DataFrame, variable: str, method: str = "pot"
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(wide table period x T of the return values, long table with CI and fit details).
+
+    The long table has the main columns of ``wxops extremes --method METHOD``
+    (:data:`wxops.weather.extremes.MAIN_COLUMNS`).
+    """
+    from wxops.weather.extremes import MAIN_COLUMNS
+
     wide = rl.pivot(index="period", columns="return_period_y", values="value")
     wide = wide.reindex(list(dict.fromkeys(rl["period"])))
     wide.columns = [f"{variable}_{t:g}y" for t in wide.columns]
     wide.index.name = "period"
-    cols = [
-        "period",
-        "return_period_y",
-        "value",
-        "ci_low",
-        "ci_high",
-        "threshold",
-        "n_peaks",
-        "rate_per_year",
-        "shape",
-        "scale",
-        "years",
-        "note",
-    ]
+    cols = MAIN_COLUMNS.get(method, MAIN_COLUMNS["pot"])
     return wide, rl[[c for c in cols if c in rl.columns]].reset_index(drop=True)
 
 
@@ -126,7 +126,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         )
     s.warnings = list(dict.fromkeys(cw.messages + list(res.warnings)))
     rl = res.table
-    wide, long = return_level_tables(rl, "hs")
+    wide, long = return_level_tables(rl, "hs", method_id)
     method = str(rl["method"].iloc[0]) if len(rl) else ""
     s.text.append(
         "Return-period Hs per season and for the year (docs/methods.md 3 and 10, RP-H103 8.3.4.2); "

@@ -11,6 +11,7 @@ import click
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
 from wxops.params import MAX_HOURS, Float, OutputFile
+from wxops.weather.choices import SIMULATION_BY
 from wxops.weather.errors import InputError
 
 if TYPE_CHECKING:  # pandas loads inside the commands (`wxops --help` stays fast)
@@ -336,7 +337,7 @@ def _spread(series, net, spec, starts, by, alpha, max_gap_h, standard, gaps):
 @_starts_option
 @click.option(
     "--by",
-    type=click.Choice(["month", "week", "all"]),
+    type=click.Choice(SIMULATION_BY),
     default="month",
     show_default=True,
     help="Start period the statistics are grouped by.",
