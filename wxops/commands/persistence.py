@@ -12,8 +12,6 @@ function of :mod:`weather` and prints the result with :func:`wxops.output.emit`.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import click
 
 from wxops.commands.extremes import extremes
@@ -36,9 +34,6 @@ from wxops.options import refuse_unused
 from wxops.output import emit, format_option
 from wxops.params import HS_MAX_M, MAX_HOURS, Float, FloatList
 from wxops.weather.choices import MODES, WEIBULL_METHODS
-
-if TYPE_CHECKING:  # pandas, numpy and scipy load inside the commands (`wxops --help` stays fast)
-    import pandas as pd
 
 __all__ = ["COMMANDS", "persistence", "windows", "extremes"]
 
@@ -124,20 +119,6 @@ _VIEW_HELP = {
 }
 # table headers: p10/p50/p90 before the unit suffix, as wait_p50_h (JSON/CSV keys unchanged)
 _SPREAD_TABLE_NAMES = {f"tau_c_h_p{q}": f"tau_c_p{q}_h" for q in (10, 50, 90)}
-
-
-def _flat(table: pd.DataFrame) -> pd.DataFrame:
-    """The library's tidy form (:func:`wxops.weather.persistence.tidy`); kept for importers."""
-    from wxops.weather.persistence import tidy
-
-    return tidy(table)
-
-
-def _functions_long(table: pd.DataFrame) -> pd.DataFrame:
-    """One row per criterion x period x t' (:func:`wxops.weather.persistence.tidy_functions`)."""
-    from wxops.weather.persistence import tidy_functions
-
-    return tidy_functions(table)
 
 
 @click.command()

@@ -64,8 +64,7 @@ def _persistence(
     weibull="mle",
     t_prime_h=None,
 ) -> pd.DataFrame:
-    from wxops.commands.persistence import _flat
-    from wxops.weather.persistence import persistence_table
+    from wxops.weather.persistence import persistence_table, tidy
 
     table = persistence_table(
         frame,
@@ -78,7 +77,7 @@ def _persistence(
         t_prime_h=t_prime_h,
     )
     # the CSV form of the site command: Weibull fits as wc_*/ws_* columns
-    return _flat(table).drop(columns=["duration_functions"], errors="ignore")
+    return tidy(table).drop(columns=["duration_functions"], errors="ignore")
 
 
 def _operability(
