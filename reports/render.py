@@ -30,16 +30,15 @@ FIG_DPI = 150  # raster of a figure on the PDF page (full text width ~ 6.9 in)
 
 #: what each writer asks of a figure: the HTML an inline SVG (vector) or a PNG of the raster the
 #: PDF uses (one drawing serves both: the default, and half the CPU), the PDF the raster
-FORMATS = {"html": {"svg": "svg", "png": "png"}, "pdf": "rgba"}
+FORMATS: dict[str, dict[str, str]] = {
+    "html": {"svg": "svg", "png": "png"},
+    "pdf": {"svg": "rgba", "png": "rgba"},
+}
 
 
 def formats_for(render: tuple[str, ...], html_figures: str = "png") -> tuple[str, ...]:
     """The drawings ``render`` (``"html"``, ``"pdf"``) needs, with HTML figures as ``html_figures``."""
-    out = []
-    for r in render:
-        f = FORMATS[r]
-        out.append(f[html_figures] if isinstance(f, dict) else f)
-    return tuple(dict.fromkeys(out))
+    return tuple(dict.fromkeys(FORMATS[r][html_figures] for r in render))
 
 
 def render_item(item: FigureItem, formats: tuple[str, ...]) -> dict[str, Any]:
