@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from wxops.activities.simulate import SimulationResult
+from wxops.activities.simulate_result import SimulationResult
 from wxops.activities.starts import MONTHS
 from wxops.weather.errors import InputError
 

@@ -42,8 +42,9 @@ from wxops.activities.calendar import Calendar, permitted
 from wxops.activities.fleet_io import STATES, Fleet
 from wxops.activities.masks import StepMasks, known, sentinel, workable
 from wxops.activities.network import Network
+from wxops.activities.plan import PlanStep, compile_plan, n_steps
 from wxops.activities.record import conversion_notes, record_frame, step_h_of
-from wxops.activities.simulate import PlanStep, _start_indices, compile_plan, n_steps
+from wxops.activities.starts import start_indices
 from wxops.weather.errors import DataError
 
 __all__ = [
@@ -484,7 +485,7 @@ def simulate_fleet(
         from wxops.activities.starts import select_starts
 
         starts = select_starts(series.index)
-    start_idx = _start_indices(series.index, starts, step_h)
+    start_idx = start_indices(series.index, starts, step_h)
     mk = _Masks(frame, n, step_h, index=series.index, gaps=gaps)
     notes = conversion_notes(net, frame)
     if gaps == "unworkable":

@@ -34,7 +34,16 @@ from wxops.weather.errors import ConfigError
 from wxops.weather.gaps import DIRECTIONS
 from wxops.weather.kernels import next_index, run_remaining, window_begins
 
-__all__ = ["Condition", "StepMasks", "workable", "known", "load_table", "sentinel", "DIRECTIONS"]
+__all__ = [
+    "Condition",
+    "StepMasks",
+    "workable",
+    "known",
+    "usable_masks",
+    "load_table",
+    "sentinel",
+    "DIRECTIONS",
+]
 
 
 #: ``(table, frame, heading_deg) -> bool mask``: the one hook limit tables go through.
@@ -282,3 +291,26 @@ class StepMasks:
         e = np.searchsorted(self.cw, self.cw[np.minimum(ready, self.n)] + n_pop, side="left")
         e = np.where(ready >= self.sent, self.sent, e)
         return s, e
+
+
+def usable_masks(
+    cond: Condition | None,
+    frame: pd.DataFrame | None,
+    n: int,
+    *,
+    permitted: np.ndarray | None = None,
+    gaps: str = "censor",
+) -> StepMasks:
+    """The :class:`StepMasks` of one (condition, calendar): usable = workable & permitted.
+
+    ``cond`` None (or no ``frame``: a perfect-weather run) is every step workable;
+    ``permitted`` is the calendar's mask (docs/methods.md 8), None without a calendar.
+    Missing steps are tracked (docs/methods.md 6 Gaps) only for ``gaps = "censor"``.
+    The network simulation and the fleet campaign both build their masks here, so an
+    item network and the same network simulated alone agree step for step.
+    """
+    w = workable(cond, frame) if cond is not None and frame is not None else np.ones(n, dtype=bool)
+    if permitted is not None:
+        w = w & permitted
+    k = known(cond, frame) if cond is not None and frame is not None and gaps == "censor" else None
+    return StepMasks(w, k)

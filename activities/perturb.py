@@ -19,7 +19,9 @@ import pandas as pd
 from wxops.activities.aggregate import summarise
 from wxops.activities.masks import StepMasks
 from wxops.activities.network import Network
-from wxops.activities.simulate import AlphaSource, record_frame, simulate
+from wxops.activities.plan import AlphaSource
+from wxops.activities.record import record_frame
+from wxops.activities.simulate import simulate
 from wxops.weather.errors import DataError, InputError
 
 __all__ = ["PerturbSpec", "parse_perturb", "perturbed_spread", "MAX_REALISATIONS"]

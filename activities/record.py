@@ -6,11 +6,15 @@ RP-H103 2.2.6.8 Pierson-Moskowitz relation when absent, as
 :func:`wxops.operability.limits.period_source` does) and ``wave_dir`` when
 directional. :func:`record_frame` takes those columns, fills short gaps
 (docs/methods.md 1.3) and names what is missing; :func:`conversion_notes` states the
-period conversions the simulation will make, for its output.
+period conversions the simulation will make, for its output; :func:`add_wind_heights`
+adds the wind at the heights the activities' limits hold at (docs/methods.md 8).
 """
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 import pandas as pd
 
 from wxops.activities.masks import load_table
@@ -18,7 +22,7 @@ from wxops.activities.network import Network
 from wxops.weather.errors import DataError
 from wxops.weather.gaps import fill_frame_gaps
 
-__all__ = ["record_frame", "conversion_notes", "step_h_of"]
+__all__ = ["record_frame", "conversion_notes", "step_h_of", "wind_column", "add_wind_heights"]
 
 
 def _needs(network: Network, have: set[str]) -> tuple[list[str], list[str]]:
@@ -27,7 +31,7 @@ def _needs(network: Network, have: set[str]) -> tuple[list[str], list[str]]:
     cols |= {
         v for a in network.activities if a.criterion is not None for v in a.criterion.variables
     }
-    # wind at a height comes from wind_speed_<z>m or the 10 m wind (simulate.add_wind_heights)
+    # wind at a height comes from wind_speed_<z>m or the 10 m wind (add_wind_heights)
     missing = sorted(cols - have)
     for path in sorted({a.limit_table for a in network.activities if a.limit_table is not None}):
         table, _ = load_table(path)
@@ -90,3 +94,63 @@ def step_h_of(series: pd.DataFrame) -> float:
 
         step_h = step_hours(infer_step(series.index))
     return float(step_h)
+
+
+def wind_column(z_m: float) -> str:
+    """Canonical name of the wind speed at ``z`` m: ``wind_speed_100m`` (``wind_speed`` is 10 m)."""
+    return f"wind_speed_{z_m:g}m".replace(".", "p")
+
+
+def add_wind_heights(
+    frame: pd.DataFrame, series: pd.DataFrame, network: Network, notes: list[str]
+) -> pd.DataFrame:
+    """Columns ``wind_speed_<z>m`` for every ``wind_height_m`` of the network (docs/methods.md 8).
+
+    The dataset's own wind at that height where it holds one; otherwise the
+    10 m wind extrapolated with the network's profile: power law
+    ``U(z) = U10 (z/10)^a`` or log law ``U(z) = U10 ln(z/z0) / ln(10/z0)``.
+    Each choice is stated in ``notes``; where the dataset holds both heights,
+    the exponent they imply (median of ``ln(Uz/U10)/ln(z/10)``) is stated too.
+    """
+    heights = sorted({a.wind_height_m for a in network.activities if a.wind_height_m is not None})
+    if not heights:
+        return frame
+    out = frame.copy()
+    out.attrs = dict(frame.attrs)
+    law, par = network.wind_profile
+    for z in heights:
+        col = wind_column(z)
+        if col in out.columns:
+            continue
+        if col in series.columns and series[col].notna().any():
+            max_gap_h = float(frame.attrs.get("max_gap_h", 6.0))
+            out[col] = fill_frame_gaps(series[[col]], [col], step_h_of(series), max_gap_h)[
+                col
+            ].to_numpy()
+            msg = f"wind at {z:g} m: the dataset's own {col}"
+            if "wind_speed" in series.columns:
+                u10 = series["wind_speed"].to_numpy(dtype=float)
+                uz = series[col].to_numpy(dtype=float)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    a = np.log(uz / u10) / np.log(z / 10.0)
+                a = a[np.isfinite(a)]
+                if a.size and z != 10:
+                    msg += (
+                        f" (with the 10 m wind it implies a power-law exponent {np.median(a):.3f})"
+                    )
+            notes.append(msg)
+            continue
+        u10 = out["wind_speed"].to_numpy(dtype=float)
+        if law == "power":
+            f = (z / 10.0) ** par
+            notes.append(
+                f"wind at {z:g} m: power law from the 10 m wind, exponent {par:g} "
+                f"(U{z:g} = {f:.4g} U10)"
+            )
+        else:
+            f = math.log(z / par) / math.log(10.0 / par)
+            notes.append(
+                f"wind at {z:g} m: log law from the 10 m wind, z0 {par:g} m (U{z:g} = {f:.4g} U10)"
+            )
+        out[col] = u10 * f
+    return out

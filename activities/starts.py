@@ -14,7 +14,7 @@ import pandas as pd
 
 from wxops.weather.errors import DataError, InputError
 
-__all__ = ["select_starts", "parse_months", "schedule_starts", "MONTHS"]
+__all__ = ["select_starts", "parse_months", "schedule_starts", "start_indices", "MONTHS"]
 
 MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
 _MONTH_NO = {m.lower(): i + 1 for i, m in enumerate(MONTHS)}
@@ -161,3 +161,24 @@ def schedule_starts(index: pd.DatetimeIndex, day: str) -> pd.DatetimeIndex:
             f"{idx[-1]:%Y-%m-%d}) has a step at {day} 00:00 UTC"
         )
     return out
+
+
+def start_indices(index: pd.DatetimeIndex, starts: pd.DatetimeIndex, step_h: float) -> np.ndarray:
+    """Step index of every start in a regular record of step ``dt`` [h].
+
+    Raises
+    ------
+    DataError : a start is not a step of the record (off the grid, or outside it).
+    """
+    t0 = index[0]
+    rel = (pd.DatetimeIndex(starts) - t0) / pd.Timedelta(hours=step_h)
+    rel = np.asarray(rel, dtype=float)
+    k = np.rint(rel).astype(np.int64)
+    bad = (np.abs(rel - k) > 1e-9) | (k < 0) | (k >= len(index))
+    if bad.any():
+        first = pd.DatetimeIndex(starts)[np.flatnonzero(bad)[0]]
+        raise DataError(
+            f"start {first} is not a step of the record "
+            f"({index[0]} to {index[-1]}, step {step_h:g} h)"
+        )
+    return k

@@ -1,0 +1,151 @@
+"""The result of a network simulation: per-start durations, waiting on weather and censoring.
+
+:class:`SimulationResult` is what :func:`wxops.activities.simulate.simulate` returns; the
+aggregates (:mod:`wxops.activities.aggregate`) and the reports read its arrays and its tidy
+tables (:meth:`SimulationResult.per_start`, :meth:`SimulationResult.per_activity`).
+:class:`StartOutcomes` holds the censoring counts it shares with the fleet campaign's result
+(:class:`wxops.activities.fleet_result.FleetResult`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["REASONS", "SimulationResult", "StartOutcomes"]
+
+#: censoring reasons, in increasing precedence (docs/methods.md 8 "Several reasons")
+REASONS = ("end", "restarts", "gap")
+
+
+class StartOutcomes:
+    """Counts over the starts of a result with ``start`` and a censoring ``reason`` per start.
+
+    Shared by :class:`SimulationResult` and the fleet campaign's result, so both count
+    censored starts the same way (``""`` = completed, else the reason).
+    """
+
+    start: pd.DatetimeIndex
+    reason: np.ndarray | None
+
+    @property
+    def censored(self) -> np.ndarray:
+        return self.reason != ""
+
+    def n_censored_by(self, reason: str) -> int:
+        """Number of starts censored for ``reason`` (one of :data:`REASONS`)."""
+        return int((self.reason == reason).sum())
+
+    @property
+    def n_starts(self) -> int:
+        return len(self.start)
+
+    @property
+    def n_censored(self) -> int:
+        return int(self.censored.sum())
+
+
+@dataclass
+class SimulationResult(StartOutcomes):
+    """Per-start outcome of a network simulation.
+
+    Attributes
+    ----------
+    network : network name.
+    method : how forecast uncertainty was treated (``record``, ``alpha ...``, ``perturbed ...``).
+    step_h : record step ``dt`` [h].
+    start : start times (UTC).
+    end : completion times (UTC; NaT when censored).
+    duration_h : ``completion - start`` [h] (NaN when censored).
+    wow_h : waiting on weather [h] (NaN when censored): duration minus the duration with
+        every step workable and the calendar kept (docs/methods.md 8).
+    calendar_h : the calendar's own share [h]: that perfect-weather duration minus ``base_h``.
+    reason : per start, why it is censored: ``""`` (completed), ``"end"`` (the
+        network cannot finish inside the record), ``"gap"`` (it met a missing
+        step, docs/methods.md 6) or ``"restarts"`` (docs/methods.md 8); ``gap`` wins over
+        ``restarts``, which wins over ``end``.
+    gaps : ``censor`` (default, docs/methods.md 6) or ``unworkable`` (missing = bad weather).
+    base_h : network duration with every step workable [h].
+    record_start, record_end : first and last step of the record.
+    activity_steps : per activity ``(start, end)`` step indices, when asked for.
+    """
+
+    network: str
+    method: str
+    step_h: float
+    start: pd.DatetimeIndex
+    end: pd.DatetimeIndex
+    duration_h: np.ndarray
+    wow_h: np.ndarray
+    base_h: float
+    record_start: pd.Timestamp
+    record_end: pd.Timestamp
+    n_record: int
+    activity_steps: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+    reason: np.ndarray | None = None
+    gaps: str = "censor"
+    calendar_h: np.ndarray | None = None
+    has_calendar: bool = False
+    activity_attempts: dict[str, list] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.reason is None:
+            self.reason = np.where(np.isnan(self.duration_h), "end", "")
+        if self.calendar_h is None:
+            self.calendar_h = np.where(np.isnan(self.duration_h), np.nan, 0.0)
+
+    def censored_counts(self) -> dict[str, int]:
+        """``n_censored`` and ``n_censored_end|gap|restarts`` (the JSON keys)."""
+        out = {"n_censored": self.n_censored}
+        out.update({f"n_censored_{r}": self.n_censored_by(r) for r in ("end", "gap", "restarts")})
+        return out
+
+    def _times(self, idx: np.ndarray) -> pd.DatetimeIndex:
+        t0 = self.record_start.as_unit("ns").value
+        step_ns = int(round(self.step_h * 3.6e12))
+        ns = np.where(idx > self.n_record, np.iinfo(np.int64).min, t0 + idx * step_ns)
+        return pd.DatetimeIndex(ns.astype("datetime64[ns]")).tz_localize("UTC")
+
+    def per_start(self) -> pd.DataFrame:
+        """One row per start: ``start``, ``end`` (NaT censored), ``duration_h``, ``wow_h``,
+        ``censored`` (the reason, ``end``/``gap``/``restarts``, empty when the start completed)."""
+        return pd.DataFrame(
+            {
+                "start": self.start,
+                "end": self.end,
+                "duration_h": self.duration_h,
+                "wow_h": self.wow_h,
+                "calendar_h": self.calendar_h,
+                "censored": self.reason,
+            }
+        )
+
+    def per_activity(self) -> pd.DataFrame:
+        """Long table, one row per attempt: ``start``, ``activity``, ``attempt`` (1, 2, ... after
+        restarts, docs/methods.md 8), ``activity_start``, ``activity_end`` (NaT past the record, and for
+        an abandoned attempt, which never started). Ordered by start, activity, attempt."""
+        if not self.activity_steps:
+            raise ValueError("simulate(..., per_activity=True) keeps the per-activity times")
+        frames = []
+        order = {name: k for k, name in enumerate(self.activity_steps)}
+        for name, parts in self.activity_attempts.items():
+            for idx, no, s, e in parts:
+                frames.append(
+                    pd.DataFrame(
+                        {
+                            "pos": idx,
+                            "act": order[name],
+                            "activity": name,
+                            "attempt": no,
+                            "activity_start": self._times(s),
+                            "activity_end": self._times(e),
+                        }
+                    )
+                )
+        out = pd.concat(frames, ignore_index=True)
+        out = out.sort_values(["pos", "act", "attempt"], kind="stable").reset_index(drop=True)
+        out.insert(0, "start", self.start[out["pos"].to_numpy()])
+        return out.drop(columns=["pos", "act"])
