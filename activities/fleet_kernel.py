@@ -1,0 +1,264 @@
+"""The fleet campaign kernel: trips, vessels and states advanced for every start at once.
+
+Holds what :func:`wxops.activities.fleet.simulate_fleet` runs (docs/methods.md 9): the
+masks of the compiled activities (:class:`FleetMasks`, shared with the network simulation
+through :func:`wxops.activities.masks.usable_masks`), the compiled load, transit and item
+steps (:class:`FleetPlan`), the vectorised :func:`kernel` and the :func:`costs` per start.
+The only Python loops are over trips, the items of a trip and the activities of the item
+chain; in each, every start advances at once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from wxops.activities.calendar import Calendar, permitted
+from wxops.activities.fleet_io import STATES, Fleet
+from wxops.activities.masks import StepMasks, sentinel, usable_masks
+from wxops.activities.network import Network
+from wxops.activities.plan import PlanStep, compile_plan, n_steps
+
+__all__ = ["FleetMasks", "FleetPlan", "STATE_INDEX", "Segment", "costs", "kernel", "one_step"]
+
+#: position of each state (:data:`~wxops.activities.fleet_io.STATES`) on the state axis
+STATE_INDEX = {s: i for i, s in enumerate(STATES)}
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One activity of one vessel for a traced start: waiting ``[ready, begin)``, the state
+    ``[begin, end)`` (interruptible pauses are drawn before the work), step indices."""
+
+    vessel: str
+    state: str
+    activity: str
+    ready: int
+    begin: int
+    end: int
+
+
+class FleetMasks:
+    """Per (condition, calendar), once: the usable-step indices and the missing-step counts.
+
+    The same masks the network simulation uses (:func:`~wxops.activities.masks.usable_masks`:
+    usable = workable and permitted by the calendar, docs/methods.md 8; missing steps from
+    :func:`~wxops.activities.masks.known`, the docs/methods.md 6 gap rule), so a fleet's item
+    network and the same network simulated alone agree step for step.
+    """
+
+    def __init__(
+        self,
+        frame: pd.DataFrame | None,
+        n: int,
+        step_h: float,
+        *,
+        index: pd.DatetimeIndex | None = None,
+        gaps: str = "censor",
+    ):
+        self.frame = frame
+        self.n = n
+        self.step_h = step_h
+        self.index = index
+        self.gaps = gaps
+        self._m: dict[tuple, StepMasks] = {}
+        self._perm: dict[Calendar, np.ndarray] = {}
+
+    def masks(self, step: PlanStep) -> StepMasks:
+        key = step.key()
+        m = self._m.get(key)
+        if m is None:
+            cond, cal = key
+            p = None
+            if cal is not None and self.index is not None:
+                p = self._perm.get(cal)
+                if p is None:
+                    p = self._perm[cal] = permitted(cal, self.index, self.step_h)
+            m = self._m[key] = usable_masks(cond, self.frame, self.n, permitted=p, gaps=self.gaps)
+        return m
+
+    def run(self, step: PlanStep, ready: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """End step of ``step`` ready at ``ready`` (sentinel past the record) and the gap flag."""
+        n, sent = self.n, sentinel(self.n)
+        if step.kind == "independent":
+            e = ready + step.n_pop
+            return np.where(e > n, sent, e), np.zeros(ready.shape, bool)
+        m = self.masks(step)
+        if step.kind == "continuous":
+            s, e = m.continuous(ready, step.n_pop, step.n_r)
+            gap = m.any_unknown(ready, s)  # candidate starts [ready, s), or to the end
+        else:
+            _, e = m.interruptible(ready, step.n_pop)
+            gap = m.any_unknown(ready, e)
+        return e, gap & (ready < sent)
+
+
+def one_step(activity: Any, step_h: float) -> PlanStep:
+    return compile_plan(Network(activity.name, (activity,)), step_h)[0]
+
+
+@dataclass
+class FleetPlan:
+    load: PlanStep
+    transit: list[PlanStep]
+    items: list[PlanStep]
+    with_: list[bool]
+
+    @classmethod
+    def of(cls, fleet: Fleet, step_h: float) -> FleetPlan:
+        items = compile_plan(fleet.items, step_h)
+        return cls(
+            load=one_step(fleet.load, step_h),
+            transit=[one_step(v.transit, step_h) for v in fleet.vessels],
+            items=items,
+            with_=[s.name in fleet.with_ for s in items],
+        )
+
+
+def kernel(
+    fleet: Fleet,
+    plan: FleetPlan,
+    mk: FleetMasks,
+    start_idx: np.ndarray,
+    trace: dict[int, list[Segment]] | None = None,
+) -> dict[str, np.ndarray]:
+    """Vectorised docs/methods.md 9 over all starts: completion, state steps, trips, censor flags."""
+    n, sent = mk.n, sentinel(mk.n)
+    V, S = len(fleet.vessels), start_idx.size
+    ar = np.arange(S)
+    steps = np.zeros((V, len(STATES), S), dtype=np.int64)
+    trips = np.zeros((V, S), dtype=np.int64)
+    gap = np.zeros(S, bool)
+    mob = np.array([n_steps(v.mobilisation_h, mk.step_h) for v in fleet.vessels])
+    caps = np.array([v.capacity or 0 for v in fleet.vessels], dtype=np.int64)
+
+    def add(vi: Any, state: str, x: Any, on: np.ndarray) -> None:
+        steps[vi, STATE_INDEX[state], ar] += np.where(on, x, 0)
+
+    def note(
+        vi: Any, state: str, name: str, ready: np.ndarray, e: np.ndarray, n_pop: int, on: np.ndarray
+    ) -> None:
+        if trace is None:
+            return
+        vv = np.broadcast_to(np.asarray(vi), (S,))
+        for j in trace:
+            if on[j] and e[j] <= n:
+                trace[j].append(
+                    Segment(
+                        fleet.vessels[vv[j]].name,
+                        state,
+                        name,
+                        int(ready[j]),
+                        int(e[j] - n_pop),
+                        int(e[j]),
+                    )
+                )
+
+    def activity(
+        vi: Any,
+        step: PlanStep,
+        state: str,
+        ready: np.ndarray,
+        on: np.ndarray,
+        wait_from: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Run one activity on vessel(s) ``vi`` for the starts ``on``; waiting from ``wait_from``."""
+        e, g = mk.run(step, ready)
+        gap[:] |= g & on
+        add(vi, state, step.n_pop, on)
+        w0 = ready if wait_from is None else wait_from
+        add(vi, "waiting", e - w0 - step.n_pop, on)
+        note(vi, state, step.name, w0, e, step.n_pop, on)
+        return np.where(on, e, ready)
+
+    def transit(vi: np.ndarray, ready: np.ndarray, on: np.ndarray) -> np.ndarray:
+        out = ready.copy()
+        for v in np.unique(vi[on]):
+            sel = on & (vi == v)
+            out = np.where(sel, activity(int(v), plan.transit[v], "transit", ready, sel), out)
+        return out
+
+    def start_at(v: int) -> np.ndarray:
+        t = start_idx + mob[v]
+        return np.where(t > n, sent, t)
+
+    remaining = np.full(S, fleet.n_items, dtype=np.int64)
+    carriers = np.array(fleet.carriers)
+    free = np.stack([start_at(v) for v in carriers])  # (carriers, S)
+    kmax = int(caps[carriers].max())
+    feeder_mode = bool(fleet.with_)
+    if feeder_mode:
+        inst = fleet.installers[0]
+        ones = np.ones(S, bool)
+        ti = activity(inst, plan.transit[inst], "transit", start_at(inst), ones)
+        with_pop = sum(s.n_pop for s, w in zip(plan.items, plan.with_) if w)
+    while True:
+        act = remaining > 0
+        c = np.argmin(free, axis=0)  # first-free carrier; ties: file order
+        t = free[c, ar]
+        act &= t < sent
+        if not act.any():
+            break
+        vi = carriers[c]
+        k = np.minimum(caps[vi], remaining)
+        trips[vi, ar] += act
+        r = activity(vi, plan.load, "port", t, act)
+        r = transit(vi, r, act)
+        if feeder_mode:
+            arrive = r
+            last_with = arrive.copy()
+            for i in range(kmax):
+                on = act & (i < k)
+                if not on.any():
+                    break
+                ri = ti
+                for step, w in zip(plan.items, plan.with_):
+                    rd = np.maximum(ri, arrive) if w else ri
+                    e = activity(inst, step, "working", rd, on, wait_from=ri)
+                    if w:
+                        last_with = np.where(on, e, last_with)
+                    ri = e
+                ti = np.where(on, ri, ti)
+            add(vi, "working", k * with_pop, act)
+            add(vi, "waiting", last_with - arrive - k * with_pop, act)
+            if trace is not None:
+                note(vi, "working", "alongside", arrive, last_with, 0, act)
+            r = last_with
+        else:
+            for i in range(kmax):
+                on = act & (i < k)
+                if not on.any():
+                    break
+                for step in plan.items:
+                    r = activity(vi, step, "working", r, on)
+        r = transit(vi, r, act)
+        free[c, ar] = np.where(act, r, t)
+        remaining = np.where(act, remaining - k, remaining)
+    release = np.full((V, S), -1, dtype=np.int64)
+    release[carriers] = free
+    if feeder_mode:
+        release[inst] = activity(inst, plan.transit[inst], "transit", ti, np.ones(S, bool))
+    completion = release.max(axis=0)
+    end = (remaining > 0) | (completion > n)
+    return {
+        "completion": np.where(end, sent, completion),
+        "release": release,
+        "steps": steps,
+        "trips": trips,
+        "gap": gap,
+        "end": end & ~gap,
+    }
+
+
+def costs(fleet: Fleet, state_h: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cost [currency], fuel [t] and CO2 [t] per start from hours per vessel and state."""
+    rate = np.array([[v.rates[s] for s in STATES] for v in fleet.vessels]) / 24.0
+    fuel = np.array([[v.fuel_t_per_day[s] for s in STATES] for v in fleet.vessels]) / 24.0
+    co2 = np.array([v.co2_per_t_fuel for v in fleet.vessels])
+    mob = sum(v.mobilisation for v in fleet.vessels)
+    cost = np.einsum("vs,vsn->n", rate, state_h) + mob
+    fuel_v = np.einsum("vs,vsn->vn", fuel, state_h)
+    return cost, fuel_v.sum(axis=0), (fuel_v * co2[:, None]).sum(axis=0)
