@@ -12,7 +12,14 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-__all__ = ["topological_order", "find_cycle", "CriticalPath", "critical_path"]
+__all__ = [
+    "topological_order",
+    "find_cycle",
+    "ancestors",
+    "rerun_set",
+    "CriticalPath",
+    "critical_path",
+]
 
 
 def topological_order(preds: Mapping[str, Sequence[str]]) -> tuple[list[str], list[str]]:
@@ -149,3 +156,24 @@ def critical_path(
     )
     table["critical"] = table["float_h"].abs() <= tol
     return CriticalPath(total_h=total, path=path, table=table)
+
+
+def ancestors(preds: dict[str, list[str]], name: str) -> set[str]:
+    """Every activity that must finish before ``name`` (transitively)."""
+    out: set[str] = set()
+    todo = list(preds[name])
+    while todo:
+        a = todo.pop()
+        if a not in out:
+            out.add(a)
+            todo.extend(preds[a])
+    return out
+
+
+def rerun_set(preds: dict[str, list[str]], target: str, name: str) -> set[str]:
+    """docs/methods.md 8: the activities on the paths from ``target`` to ``name``, both ends included."""
+    anc = ancestors(preds, name)
+    return {a for a in anc | {name} if a == target or target in ancestors(preds, a)} | {
+        target,
+        name,
+    }
