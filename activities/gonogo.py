@@ -43,20 +43,25 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import pandas as pd
 
-from wxops.activities.gonogo_operation import (
-    DEFAULT_NRT_MARGIN_FRACTION,
-    LimitSpec,
-    Operation,
-    Step,
+from wxops.activities.gonogo_ensemble import apply_rule, ensemble_mean, member_reach, utc_index
+from wxops.activities.gonogo_eval import (
+    NS_PER_H,
+    eval_limit,
+    first_exceedances,
+    limits_report,
+    missing_parameters,
+    window_bounds,
 )
+from wxops.activities.gonogo_nrt import nrt_check
+from wxops.activities.gonogo_operation import Operation
 from wxops.weather.errors import DataError, WxopsError
 from wxops.weather.timeaxis import as_utc, iso_utc
-from wxops.weather.variables import VARIABLES
 
+# The per-limit evaluation (gonogo_eval), the NRT check (gonogo_nrt) and the ensemble rule
+# (gonogo_ensemble) live apart; ensemble_mean, member_reach and nrt_check stay importable here.
 __all__ = ["GO", "NO_GO", "GoNoGo", "decide", "ensemble_mean", "member_reach", "nrt_check"]
 
 GO, NO_GO = "GO", "NO-GO"
-_H = np.int64(3_600_000_000_000)  # ns per hour
 
 
 def _tidy(v):
@@ -123,274 +128,6 @@ class GoNoGo:
         return _tidy(d)
 
 
-@dataclass
-class _Eval:
-    """Per limit of a step: forecast values, OP_WF per time, and the bad mask."""
-
-    lim: LimitSpec
-    x: np.ndarray
-    op_lim: np.ndarray
-    alpha: np.ndarray
-    op_wf: np.ndarray
-    bad: np.ndarray
-
-
-def _eval_limit(step: Step, lim: LimitSpec, fc: pd.DataFrame, lead_h: np.ndarray) -> _Eval:
-    n = len(fc)
-    x = fc[lim.parameter].to_numpy(float)
-    if lim.table is not None:  # limiting-Hs table at the forecast's period (docs/methods.md 5)
-        from wxops.operability.limits import period_source, relative_direction
-
-        period, _ = period_source(lim.table, fc)
-        direction = None
-        if lim.table.directional:
-            direction = relative_direction(fc["wave_dir"].to_numpy(float), lim.heading_deg)
-        op = np.asarray(lim.table.hs_max(period, direction), float)
-    else:
-        op = np.full(n, float(lim.op_lim))
-    if lim.bound == "min":  # x >= value, unscaled
-        a = np.ones(n)
-        with np.errstate(invalid="ignore"):
-            bad = ~(x >= op)
-        return _Eval(lim, x, op, a, op, bad)
-    spec, low = lim.alpha, np.zeros(n, bool)
-    t = spec.table
-    if t is not None and t.columns_kind == "op_lim" and spec.below_min is None:
-        low = op < float(t.columns[0])  # "case by case": no alpha, so not workable here
-    op_for = np.where(
-        low | np.isnan(op),
-        float(t.columns[0]) if t is not None and t.columns_kind == "op_lim" else 1.0,
-        op,
-    )
-    a = np.broadcast_to(
-        np.asarray(
-            spec.resolve(
-                step.t_pop_h, op_for if lim.table is not None else float(lim.op_lim), lead_h
-            ),
-            float,
-        ),
-        (n,),
-    ).copy()
-    op_wf = np.where(low | np.isnan(op), np.nan, a * op)
-    with np.errstate(invalid="ignore"):
-        bad = ~(x < op_wf)  # NaN value or NaN limit: not below OP_WF
-    return _Eval(lim, x, op, a, op_wf, bad)
-
-
-def _needs(lim: LimitSpec) -> list[str]:
-    if lim.table is None:
-        return [lim.parameter]
-    need = ["hs"]
-    per = lim.table.period_variable
-    other = "tp" if per == "tz" else "tz"
-    need.append(f"{per}|{other}|tm01")
-    if lim.table.directional:
-        need.append("wave_dir")
-    return need
-
-
-def _missing(op: Operation, fc: pd.DataFrame) -> list[str]:
-    have = {c for c in fc.columns if fc[c].notna().any()}
-    out: list[str] = []
-    for s in op.steps:
-        if not s.checked:
-            continue
-        for lim in s.limits:
-            for need in _needs(lim):
-                if not any(n in have for n in need.split("|")) and need not in out:
-                    out.append(need.replace("|", " or "))
-    return out
-
-
-def _windows(t_ns: np.ndarray, starts: np.ndarray, off_h: float, t_r_h: float):
-    """Index bounds ``[lo, hi)`` of forecast values covering each window, and coverage."""
-    a = starts + np.int64(round(off_h * _H))
-    b = a + np.int64(round(t_r_h * _H))
-    lo = np.maximum(np.searchsorted(t_ns, a, side="right") - 1, 0)
-    hi = np.minimum(np.searchsorted(t_ns, b, side="left") + 1, t_ns.size)
-    covered = (a >= t_ns[0]) & (b <= t_ns[-1])
-    return lo, hi, covered
-
-
-def _fmt(v: float) -> str:
-    return "missing" if not np.isfinite(v) else f"{v:.4g}"
-
-
-def _unit(param: str) -> str:
-    """`` m``, `` m/s``, `` s`` for a registry variable (its CF units, written for people)."""
-    units = getattr(VARIABLES.get(param), "units", "")
-    return {"m": " m", "m s-1": " m/s", "s": " s", "degree": " deg"}.get(
-        units, f" {units}" if units else ""
-    )
-
-
-def _first_exceedances(
-    ev: list[_Eval], lo: int, hi: int, t: pd.DatetimeIndex, step: Step, multi: bool
-) -> list[str]:
-    out = []
-    for e in ev:
-        idx = np.flatnonzero(e.bad[lo:hi])
-        if idx.size == 0:
-            continue
-        i = lo + idx[0]
-        who = f"{step.name}: " if multi else ""
-        u = _unit(e.lim.parameter)
-        if e.lim.bound == "min":
-            out.append(
-                f"{who}{e.lim.parameter} {_fmt(e.x[i])} at {iso_utc(t[i])} below the minimum "
-                f"{e.op_lim[i]:g}"
-            )
-        elif not np.isfinite(e.x[i]):
-            out.append(
-                f"{who}{e.lim.parameter} at {iso_utc(t[i])}: missing value (a missing forecast "
-                f"value is not below OP_WF); {idx.size} value(s) of {hi - lo} in the window"
-            )
-        elif not np.isfinite(e.op_wf[i]):
-            why = "no OP_LIM/alpha here"
-            out.append(
-                f"{who}{e.lim.parameter} at {iso_utc(t[i])}: {why} (OP_LIM "
-                f"{_fmt(e.op_lim[i])} from {e.lim.op_lim_label})"
-            )
-        else:
-            out.append(
-                f"{who}{e.lim.parameter} forecast {_fmt(e.x[i])}{u} at {iso_utc(t[i])} "
-                f">= OP_WF {e.op_wf[i]:.4g}{u} (alpha {e.alpha[i]:.4g} x OP_LIM "
-                f"{e.op_lim[i]:.4g}{u}); {idx.size} value(s) of {hi - lo} in the window"
-            )
-    return out
-
-
-def _limits_report(step: Step, ev: list[_Eval], lo: int, hi: int) -> dict:
-    out = {}
-    for e in ev:
-        sl = slice(lo, max(hi, lo + 1))
-        scalar = e.lim.table is None and np.allclose(e.alpha[sl], e.alpha[sl][0])
-        r = {
-            "op_lim": e.lim.op_lim_label,
-            "alpha": float(e.alpha[sl][0]) if scalar else e.lim.alpha.label,
-            "op_wf": float(e.op_wf[sl][0])
-            if scalar
-            else float(np.nanmin(e.op_wf[sl]))
-            if np.isfinite(e.op_wf[sl]).any()
-            else None,
-            "alpha_source": e.lim.alpha.label,
-        }
-        if not scalar:
-            r["op_wf_is"] = "minimum over the planned window (OP_WF varies per forecast step)"
-        if e.lim.bound == "min":
-            r = {"min": e.lim.op_lim_label}
-        out[e.lim.parameter] = r
-    return out
-
-
-def nrt_check(
-    op: Operation, forecast: pd.DataFrame, nrt: pd.DataFrame | None, now: pd.Timestamp
-) -> tuple[list[dict], list[str]]:
-    """Compare the latest NRT observation (<= now) with the forecast at that time (8.1.2.3).
-
-    Returns the per-parameter comparison rows and the flags raised. The margin
-    is ``[nrt] margin`` per parameter, default 10 % of the scalar OP_LIM.
-    """
-    rows: list[dict] = []
-    flags: list[str] = []
-    if nrt is None or nrt.empty:
-        return rows, flags
-    t_ns = forecast.index.as_unit("ns").asi8
-    obs = nrt[nrt.index <= now]
-    for prm in op.parameters():
-        if prm not in obs.columns or prm not in forecast.columns:
-            continue
-        s = obs[prm].dropna()
-        if s.empty:
-            continue
-        t_obs, v_obs = s.index[-1], float(s.iloc[-1])
-        age = (now - t_obs) / pd.Timedelta(hours=1)
-        f = forecast[prm].to_numpy(float)
-        tn = t_obs.as_unit("ns").value
-        fc_v = float(np.interp(tn, t_ns, f)) if t_ns[0] <= tn <= t_ns[-1] else float("nan")
-        ops = [
-            lim.op_lim
-            for st in op.steps
-            for lim in st.limits
-            if lim.parameter == prm and lim.op_lim is not None
-        ]
-        margin = op.nrt_margin.get(prm, DEFAULT_NRT_MARGIN_FRACTION * min(ops) if ops else 0.0)
-        under = bool(np.isfinite(fc_v) and v_obs - fc_v > margin)
-        over = bool(np.isfinite(fc_v) and fc_v - v_obs > margin)
-        rows.append(
-            {
-                "parameter": prm,
-                "time": iso_utc(t_obs),
-                "age_h": age,
-                "observed": v_obs,
-                "forecast": fc_v if np.isfinite(fc_v) else None,
-                "difference": v_obs - fc_v if np.isfinite(fc_v) else None,
-                "margin": margin,
-                "underestimated": under,
-                "disagree": under or over,
-            }
-        )
-        u = _unit(prm)
-        if under:
-            flags.append(
-                f"forecast underestimates present {prm}: observed {v_obs:.3g}{u} at "
-                f"{iso_utc(t_obs)} vs forecast {fc_v:.3g}{u} (margin {margin:.3g}{u})"
-            )
-        elif over:
-            flags.append(
-                f"forecast and NRT disagree on {prm}: observed {v_obs:.3g}{u} at {iso_utc(t_obs)} "
-                f"vs forecast {fc_v:.3g}{u}, more than the margin {margin:.3g}{u} (overestimate)"
-            )
-        if not np.isfinite(fc_v):
-            flags.append(f"NRT {prm} at {iso_utc(t_obs)} lies outside the forecast: not compared")
-        if age > op.nrt_max_age_h:
-            flags.append(f"NRT {prm} is {age:.1f} h old (more than {op.nrt_max_age_h:g} h)")
-    return rows, flags
-
-
-def ensemble_mean(members: Sequence[pd.DataFrame]) -> pd.DataFrame:
-    """Mean of the members per valid time (a value missing in any member: missing), attrs of the first."""
-    if len(members) == 1:
-        return members[0]
-    mean = pd.concat(list(members)).groupby(level=0).mean()
-    counts = pd.concat([m.notna() for m in members]).groupby(level=0).sum()
-    mean = mean.where(counts == len(members))
-    mean.attrs = dict(members[0].attrs)
-    return mean
-
-
-def _utc_index(frame: pd.DataFrame) -> pd.DatetimeIndex:
-    t = pd.DatetimeIndex(frame.index)
-    return t.tz_convert("UTC") if t.tz else t.tz_localize("UTC")
-
-
-def member_reach(
-    op: Operation, members: Sequence[pd.DataFrame], cand: np.ndarray, issued: pd.Timestamp | None
-) -> np.ndarray:
-    """(members, candidates) bool: any value of the member in each checked window at or above OP_LIM.
-
-    A minimum limit is reached below its value; a missing value, or a window the
-    member does not cover, counts as reaching (docs/methods.md 11, module docstring).
-    """
-    out = np.zeros((len(members), cand.size), bool)
-    for m, frame in enumerate(members):
-        fm = frame.sort_index()
-        t_ns = _utc_index(fm).as_unit("ns").asi8
-        lead_h = (t_ns - (issued.value if issued is not None else t_ns[0])) / _H
-        for step in op.steps:
-            if not step.checked:
-                continue
-            reach = np.zeros(t_ns.size, bool)
-            for lim in step.limits:
-                e = _eval_limit(step, lim, fm, lead_h)
-                with np.errstate(invalid="ignore"):
-                    reach |= e.bad if lim.bound == "min" else ~(e.x < e.op_lim)
-            cs = np.concatenate([[0], np.cumsum(reach)])
-            lo, hi, cov = _windows(t_ns, cand, step.offset_h, step.t_r_h)
-            out[m] |= ~cov | (cs[hi] - cs[lo] > 0)
-    return out
-
-
 def decide(
     op: Operation,
     forecast: pd.DataFrame | None = None,
@@ -426,7 +163,7 @@ def decide(
     fc = forecast.sort_index()
     if fc.empty:
         raise DataError("the forecast has no values")
-    t = _utc_index(fc)
+    t = utc_index(fc)
     t_ns = t.as_unit("ns").asi8
     start_rule = "given"
     if start is not None:
@@ -484,7 +221,7 @@ def decide(
             refuse.append(
                 f"forecast issued {iso_utc(issued)} after the decision time {iso_utc(now)}"
             )
-    missing = _missing(op, fc)
+    missing = missing_parameters(op, fc)
     if missing:
         refuse.append(f"the forecast lacks limited parameter(s): {', '.join(missing)}")
     if refuse and (unres or missing):
@@ -495,7 +232,7 @@ def decide(
             for lim in s.limits
         }
         return res
-    lead_h = (t_ns - (issued.value if issued is not None else t_ns[0])) / _H
+    lead_h = (t_ns - (issued.value if issued is not None else t_ns[0])) / NS_PER_H
     cand = np.concatenate([[start.value], t_ns[t_ns > start.value]]).astype(np.int64)
     go = np.ones(cand.size, bool)
     planned: list[str] = []
@@ -515,16 +252,16 @@ def decide(
             )
             continue
         try:
-            ev = [_eval_limit(step, lim, fc, lead_h) for lim in step.limits]
+            ev = [eval_limit(step, lim, fc, lead_h) for lim in step.limits]
         except WxopsError as exc:
             raise DataError(f"operation {op.name!r}, {step.name}: {exc}") from exc
         bad = np.zeros(len(t), bool)
         for e in ev:
             bad |= e.bad
         cs = np.concatenate([[0], np.cumsum(bad)])
-        lo, hi, cov = _windows(t_ns, cand, step.offset_h, step.t_r_h)
+        lo, hi, cov = window_bounds(t_ns, cand, step.offset_h, step.t_r_h)
         go &= cov & (cs[hi] - cs[lo] == 0)
-        rep = _limits_report(step, ev, int(lo[0]), int(hi[0]))
+        rep = limits_report(step, ev, int(lo[0]), int(hi[0]))
         if multi:
             res.limits.update({f"{step.name}:{k}": v for k, v in rep.items()})
         else:
@@ -549,7 +286,7 @@ def decide(
                 f"{iso_utc(s0 + pd.Timedelta(hours=step.t_r_h))}"
             )
         else:
-            planned += _first_exceedances(ev, int(lo[0]), int(hi[0]), t, step, multi)
+            planned += first_exceedances(ev, int(lo[0]), int(hi[0]), t, step, multi)
     if not multi:
         res.activities = []
     alpha_go = go.copy()
@@ -557,10 +294,7 @@ def decide(
     if p is not None:
         res.p_exceed = float(p[0])
     ens_go = p <= op.p_accept if p is not None and op.p_accept is not None else None
-    if res.rule == "ensemble" and ens_go is not None:
-        go = ens_go.copy()
-    elif res.rule == "both" and ens_go is not None:
-        go = alpha_go & ens_go
+    go = apply_rule(res.rule, alpha_go, ens_go)
     res.alpha_decision = GO if alpha_go[0] else NO_GO
     if ens_go is not None:
         res.ensemble_decision = GO if ens_go[0] else NO_GO

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from wxops.activities.gonogo import _H, _eval_limit, _missing
+from wxops.activities.gonogo_eval import NS_PER_H, eval_limit, missing_parameters
 from wxops.activities.gonogo_operation import Operation, next_start_at
 from wxops.weather.errors import ConfigError, DataError
 
@@ -119,7 +119,7 @@ def _windows(
     b_h: np.ndarray,
 ):
     """Row bounds ``[lo, hi)`` per group of the values covering ``[a, b]`` (hours after the group's issue),
-    with the bracketing values outside the window (as :func:`wxops.activities.gonogo._windows`), and coverage."""
+    with the bracketing values outside the window (as :func:`wxops.activities.gonogo_eval.window_bounds`), and coverage."""
     lo = np.searchsorted(key, g * _K + a_h, side="right") - 1
     hi = np.searchsorted(key, g * _K + b_h, side="left") + 1
     lo = np.clip(lo, group_lo, group_hi - 1)
@@ -146,7 +146,7 @@ def _reach_rows(
             continue
         bad = np.zeros(len(frame), bool)
         for lim in step.limits:
-            e = _eval_limit(step, lim, frame, lead_h)
+            e = eval_limit(step, lim, frame, lead_h)
             with np.errstate(invalid="ignore"):
                 if lim.bound == "min":
                     bad |= e.bad
@@ -200,7 +200,7 @@ def verify(
         raise ConfigError(f"rule {rule!r}: one of alpha, ensemble, both")
     if rule != "alpha" and p_acc is None and p_grid is None:
         raise ConfigError(f"rule {rule!r} needs p_accept (in the operation file or --p-accept)")
-    lacking = _missing(op, archive)
+    lacking = missing_parameters(op, archive)
     if lacking:
         raise DataError(f"the forecast archive lacks limited parameter(s): {', '.join(lacking)}")
     cols_in = [c for c in archive.columns if c not in ("issued", "time", "member", "lead_h")]
@@ -222,7 +222,7 @@ def verify(
     new_issue = np.concatenate([[True], iss_ns[1:] != iss_ns[:-1]])
     icode = np.cumsum(new_issue) - 1
     issues = pd.DatetimeIndex(pd.to_datetime(iss_ns[new_issue], utc=True))
-    a_lead = (tim_ns - iss_ns) / _H
+    a_lead = (tim_ns - iss_ns) / NS_PER_H
     new_pair = new_issue | np.concatenate([[True], mem[1:] != mem[:-1]])
     pcode = np.cumsum(new_pair) - 1
     p_issue = icode[new_pair]
@@ -230,7 +230,7 @@ def verify(
     # first forecast step of each issue (rows of an issue's first member are sorted by time)
     first_step = pd.to_datetime(np.minimum.reduceat(tim_ns, np.flatnonzero(new_issue)), utc=True)
     starts = planned_starts(op, issues, pd.DatetimeIndex(first_step))
-    start_h = (starts.as_unit("ns").asi8 - issues.as_unit("ns").asi8) / _H
+    start_h = (starts.as_unit("ns").asi8 - issues.as_unit("ns").asi8) / NS_PER_H
     params = [c for c in op.parameters() if c in arch.columns]
     others = [c for c in ("tp", "tz", "tm01", "wave_dir") if c in arch.columns and c not in params]
     cols = [c for c in params + others if c in cols_in]
@@ -291,8 +291,8 @@ def verify(
     s_ns = starts.as_unit("ns").asi8
     cs_present = np.concatenate([[0], np.cumsum(t_present)])
     for step, bad in t_reach:
-        a = s_ns + np.int64(round(step.offset_h * _H))
-        b = a + np.int64(round(step.t_r_h * _H))
+        a = s_ns + np.int64(round(step.offset_h * NS_PER_H))
+        b = a + np.int64(round(step.t_r_h * NS_PER_H))
         lo = np.searchsorted(t_ns, a, side="left")
         hi = np.searchsorted(t_ns, b, side="right")
         n_in = hi - lo
