@@ -53,7 +53,7 @@ from wxops.activities.gonogo_eval import (
     window_bounds,
 )
 from wxops.activities.gonogo_nrt import nrt_check
-from wxops.activities.gonogo_operation import Operation
+from wxops.activities.operation_model import Operation
 from wxops.weather.errors import DataError, WxopsError
 from wxops.weather.timeaxis import as_utc, iso_utc
 

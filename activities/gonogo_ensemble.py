@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from wxops.activities.gonogo_eval import NS_PER_H, eval_limit, window_bounds
-from wxops.activities.gonogo_operation import Operation
+from wxops.activities.operation_model import Operation
 
 __all__ = ["apply_rule", "ensemble_mean", "member_reach", "utc_index"]
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from wxops.activities.gonogo_operation import LimitSpec, Operation, Step
+from wxops.activities.operation_model import LimitSpec, Operation, Step
 from wxops.weather.timeaxis import iso_utc
 from wxops.weather.variables import VARIABLES
 

@@ -12,7 +12,8 @@ import numpy as np
 import pandas as pd
 
 from wxops.activities.gonogo_eval import unit_text
-from wxops.activities.gonogo_operation import DEFAULT_NRT_MARGIN_FRACTION, Operation
+from wxops.activities.operation_model import Operation
+from wxops.activities.operation_schema import DEFAULT_NRT_MARGIN_FRACTION
 from wxops.weather.timeaxis import iso_utc
 
 __all__ = ["nrt_check"]

@@ -8,7 +8,7 @@ from typing import Any
 import pandas as pd
 
 from wxops.activities.gonogo import GoNoGo, decide, ensemble_mean
-from wxops.activities.gonogo_operation import Operation
+from wxops.activities.operation_model import Operation
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.store import Store
 from wxops.weather.timeaxis import as_utc

@@ -32,7 +32,7 @@ import numpy as np
 import pandas as pd
 
 from wxops.activities.gonogo_eval import NS_PER_H, eval_limit, missing_parameters
-from wxops.activities.gonogo_operation import Operation, next_start_at
+from wxops.activities.operation_model import Operation, next_start_at
 from wxops.weather.errors import ConfigError, DataError
 
 __all__ = ["DEFAULT_ALPHA_GRID", "DEFAULT_P_GRID", "Verification", "planned_starts", "verify"]

@@ -6,7 +6,7 @@ both replay the same issues against the same truth (docs/methods.md 11).
 
 from __future__ import annotations
 
-from wxops.activities.gonogo_operation import Operation
+from wxops.activities.operation_model import Operation
 from wxops.activities.verify import Verification, verify
 from wxops.weather.errors import DataError
 from wxops.weather.store import Store
