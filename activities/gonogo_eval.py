@@ -13,6 +13,7 @@ shows. The go/no-go (:mod:`wxops.activities.gonogo`) and the forecast verificati
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 import pandas as pd
@@ -59,7 +60,7 @@ def eval_limit(step: Step, lim: LimitSpec, fc: pd.DataFrame, lead_h: np.ndarray)
             direction = relative_direction(fc["wave_dir"].to_numpy(float), lim.heading_deg)
         op = np.asarray(lim.table.hs_max(period, direction), float)
     else:
-        op = np.full(n, float(lim.op_lim))
+        op = np.full(n, float(cast(float, lim.op_lim)))  # a number when there is no table
     if lim.bound == "min":  # x >= value, unscaled
         a = np.ones(n)
         with np.errstate(invalid="ignore"):
@@ -77,7 +78,9 @@ def eval_limit(step: Step, lim: LimitSpec, fc: pd.DataFrame, lead_h: np.ndarray)
     a = np.broadcast_to(
         np.asarray(
             spec.resolve(
-                step.t_pop_h, op_for if lim.table is not None else float(lim.op_lim), lead_h
+                step.t_pop_h,
+                op_for if lim.table is not None else float(cast(float, lim.op_lim)),
+                lead_h,
             ),
             float,
         ),

@@ -8,6 +8,8 @@ makes the decision NO-GO when the operation says ``action = "no-go"`` (docs/meth
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 import pandas as pd
 
@@ -31,7 +33,7 @@ def nrt_check(
     flags: list[str] = []
     if nrt is None or nrt.empty:
         return rows, flags
-    t_ns = forecast.index.as_unit("ns").asi8
+    t_ns = cast(pd.DatetimeIndex, forecast.index).as_unit("ns").asi8
     obs = nrt[nrt.index <= now]
     for prm in op.parameters():
         if prm not in obs.columns or prm not in forecast.columns:

@@ -102,7 +102,7 @@ class NetworkParser:
         who = f" ({label!r})" if label else ""
         self.problems.add(f"{path}{who}", msg)
 
-    def schema(self, model: type, raw: Any, path: str, label: str | None) -> Any:
+    def schema(self, model: type[Schema], raw: Any, path: str, label: str | None) -> Any:
         """Validate ``raw`` against ``model`` (wxops.weather.validation); problems get ``path``."""
         try:
             return model.model_validate(raw)
@@ -332,10 +332,10 @@ class NetworkParser:
             )
             return [block]
         else:
-            steps = [
+            parsed = [
                 self.fields(s, f"{path}.steps[{j + 1}]", defaults) for j, s in enumerate(steps_raw)
             ]
-            steps = [s for s in steps if s is not None]
+            steps = [s for s in parsed if s is not None]
         local = {s["name"] for s in steps if s["name"]}
         names: list[str] = []
         last_of_prev: list[str] = []

@@ -29,7 +29,7 @@ def next_start_at(issued: pd.DatetimeIndex | pd.Timestamp, start_at: str, tz: st
     the first (summer-time) instant.
     """
     one = isinstance(issued, pd.Timestamp)
-    t = pd.DatetimeIndex([issued] if one else issued)
+    t = pd.DatetimeIndex([issued]) if isinstance(issued, pd.Timestamp) else pd.DatetimeIndex(issued)
     t = t.tz_localize("UTC") if t.tz is None else t.tz_convert("UTC")
     hh, mm = (int(x) for x in start_at.split(":"))
     local = t.tz_convert(tz).tz_localize(None)

@@ -90,7 +90,7 @@ def _limit(param: str, raw: Any, path: str, base: Path | None, p: Problems) -> L
         return None
     for k in sorted(set(raw) - LIMIT_KEYS):
         p.add(f"{path}.{k}", f"unknown field (known: {', '.join(sorted(LIMIT_KEYS))})")
-    op = raw.get("op_lim")
+    op: Any = raw.get("op_lim")
     table = tpath = None
     if isinstance(op, str):
         if param != "hs":
@@ -223,10 +223,14 @@ def network_steps(
             a.mode,
         )
         if checked and standard.is_weather_restricted(step.t_pop_h, step.t_r_h):
-            for lim in step.limits:
-                if lim.bound == "max":
+            for spec_lim in step.limits:
+                if spec_lim.bound == "max":
                     _check_alpha(
-                        lim.alpha, lim, step.t_pop_h, f"alpha.{lim.parameter} ({a.name})", p
+                        spec_lim.alpha,
+                        spec_lim,
+                        step.t_pop_h,
+                        f"alpha.{spec_lim.parameter} ({a.name})",
+                        p,
                     )
         steps.append(step)
     return steps, net

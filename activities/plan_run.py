@@ -202,8 +202,8 @@ def run_plan(
     gap = np.zeros(n_s, dtype=bool)
     dead = np.zeros(n_s, dtype=bool)  # censored `restarts`
     group_cache: dict[tuple, _GroupMasks] = {}
-    restart_steps = [st for st in plan if st.restart is not None and not perfect]
-    max_rounds = 1 + sum(st.restart[2] + 1 for st in restart_steps)
+    restarts = [st.restart for st in plan if st.restart is not None and not perfect]
+    max_rounds = 1 + sum(r[2] + 1 for r in restarts)  # r[2]: that step's max_restarts
     for _round in range(max_rounds + 1):
         progressed = False
         for st in plan:
@@ -246,6 +246,7 @@ def run_plan(
             else:
                 final[st.name][idx[~timed]] = True
             if timed.any():
+                assert not isinstance(idx, slice)  # made an index array above when timed.any()
                 tidx = idx[timed]
                 abandon = ready[timed] + n_wait
                 if st.restart is None:

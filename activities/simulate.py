@@ -34,11 +34,13 @@ starts. There is no Python loop over time steps or starts.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pandas as pd
 
 from wxops.activities.calendar import Calendar, permitted
-from wxops.activities.masks import Condition, StepMasks, sentinel, usable_masks
+from wxops.activities.masks import StepMasks, sentinel, usable_masks
 from wxops.activities.network import Network
 from wxops.activities.plan import (
     AlphaSource,
@@ -83,7 +85,7 @@ def simulate(
     max_gap_h: float = 6.0,
     per_activity: bool = False,
     frame: pd.DataFrame | None = None,
-    mask_cache: dict[Condition, StepMasks] | None = None,
+    mask_cache: dict[tuple, Any] | None = None,
     method: str | None = None,
     standard: str | None = None,
     gaps: str = "censor",
@@ -138,7 +140,8 @@ def simulate(
 
         starts = select_starts(idx)
     start_idx = start_indices(idx, starts, step_h)
-    cache = mask_cache if mask_cache is not None else {}
+    # (condition, calendar) -> StepMasks, and ("permitted", calendar) -> the calendar's mask
+    cache: dict[tuple, Any] = mask_cache if mask_cache is not None else {}
 
     def masks(key: tuple) -> StepMasks:
         m = cache.get(key)

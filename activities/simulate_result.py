@@ -10,6 +10,7 @@ tables (:meth:`SimulationResult.per_start`, :meth:`SimulationResult.per_activity
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 import pandas as pd
@@ -32,11 +33,11 @@ class StartOutcomes:
 
     @property
     def censored(self) -> np.ndarray:
-        return self.reason != ""
+        return cast(np.ndarray, np.asarray(self.reason) != "")
 
     def n_censored_by(self, reason: str) -> int:
         """Number of starts censored for ``reason`` (one of :data:`REASONS`)."""
-        return int((self.reason == reason).sum())
+        return int(cast(np.ndarray, np.asarray(self.reason) == reason).sum())
 
     @property
     def n_starts(self) -> int:

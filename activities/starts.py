@@ -171,8 +171,7 @@ def start_indices(index: pd.DatetimeIndex, starts: pd.DatetimeIndex, step_h: flo
     DataError : a start is not a step of the record (off the grid, or outside it).
     """
     t0 = index[0]
-    rel = (pd.DatetimeIndex(starts) - t0) / pd.Timedelta(hours=step_h)
-    rel = np.asarray(rel, dtype=float)
+    rel = np.asarray((pd.DatetimeIndex(starts) - t0) / pd.Timedelta(hours=step_h), dtype=float)
     k = np.rint(rel).astype(np.int64)
     bad = (np.abs(rel - k) > 1e-9) | (k < 0) | (k >= len(index))
     if bad.any():
