@@ -117,7 +117,9 @@ def missing_parameters(op: Operation, fc: pd.DataFrame) -> list[str]:
     return out
 
 
-def window_bounds(t_ns: np.ndarray, starts: np.ndarray, off_h: float, t_r_h: float):
+def window_bounds(
+    t_ns: np.ndarray, starts: np.ndarray, off_h: float, t_r_h: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Index bounds ``[lo, hi)`` of forecast values covering each window, and coverage."""
     a = starts + np.int64(round(off_h * NS_PER_H))
     b = a + np.int64(round(t_r_h * NS_PER_H))

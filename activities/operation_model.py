@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 import pandas as pd
@@ -22,7 +22,13 @@ from wxops.weather.alpha import AlphaSpec, Standard
 __all__ = ["LimitSpec", "Operation", "Step", "next_start_at"]
 
 
-def next_start_at(issued: pd.DatetimeIndex | pd.Timestamp, start_at: str, tz: str = "UTC"):
+@overload
+def next_start_at(issued: pd.Timestamp, start_at: str, tz: str = "UTC") -> pd.Timestamp: ...
+@overload
+def next_start_at(issued: pd.DatetimeIndex, start_at: str, tz: str = "UTC") -> pd.DatetimeIndex: ...
+def next_start_at(
+    issued: pd.DatetimeIndex | pd.Timestamp, start_at: str, tz: str = "UTC"
+) -> pd.DatetimeIndex | pd.Timestamp:
     """The next ``HH:MM`` in ``tz`` strictly after each issue time (docs/methods.md 11), in UTC.
 
     A local time that does not exist (spring DST gap) moves forward; an ambiguous one takes

@@ -12,6 +12,7 @@ discrete rules.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Protocol
 
@@ -102,7 +103,7 @@ def _start_criterion(
     if alpha is None or a.mode != "continuous":
         return plain
 
-    def scaled(fn) -> tuple:
+    def scaled(fn: Callable[[Limit], Limit]) -> tuple:
         return tuple(fn(lim) for lim in a.limits), (None if node is None else map_limits(node, fn))
 
     if isinstance(alpha, (int, float)):
