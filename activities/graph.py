@@ -1,7 +1,9 @@
-"""Graph helpers for activity networks: topological order, cycles, critical path without weather.
+"""Graph helpers for activity networks: topological order, cycles, ancestors, critical path.
 
 Pure functions on ``{name: predecessors}`` mappings, so the TOML layer
-(:mod:`wxops.activities.network`) and the simulation share one ordering.
+(:mod:`wxops.activities.network`, :mod:`wxops.activities.network_checks`) and the
+simulation share one ordering; :func:`ancestors` and :func:`rerun_set` give what a restart
+runs again (docs/methods.md 8).
 """
 
 from __future__ import annotations
