@@ -88,12 +88,12 @@ def _advance(
     n_wait: int | None,
     group_cache: dict[tuple, _GroupMasks],
     n_record: int,
-) -> tuple[dict[str, tuple[np.ndarray, np.ndarray]], np.ndarray, np.ndarray]:
+) -> tuple[dict[str, tuple[np.ndarray, np.ndarray]], np.ndarray, np.ndarray | None]:
     """One plan step for the starts ready at ``ready`` (docs/methods.md 6 and 8).
 
     Returns ``{activity: (start, end)}`` step indices (the group's members each), the
     starts whose wait timed out, and the starts that met a missing step (the gap rule of
-    :func:`run_plan`).
+    :func:`run_plan`; None for a weather-independent step, which meets none).
     """
     sent = sentinel(n_record)
     timed = np.zeros(ready.size, dtype=bool)
@@ -102,7 +102,7 @@ def _advance(
         sv = ready
         ev = np.where(ready + st.n_pop > n_record, sent, ready + st.n_pop)
         out = {st.name: (sv, ev)}
-        met_gap = np.zeros(ready.size, dtype=bool)  # it goes on through missing weather
+        met_gap = None  # it goes on through missing weather
     elif st.kind == "interruptible":
         m = masks(st.key(perfect))
         sv, ev = m.interruptible(ready, st.n_pop)
@@ -224,7 +224,8 @@ def run_plan(
                 ready = np.where(ov >= 0, ov, ready)
             n_wait = None if perfect else st.n_wait
             out, timed, met_gap = _advance(st, ready, masks, perfect, n_wait, group_cache, n_record)
-            gap[idx] |= met_gap
+            if met_gap is not None:
+                gap[idx] |= met_gap
             attempt_no[st.name][idx] += 1
             for nm, (sv, ev) in out.items():
                 begins[nm][idx] = sv
