@@ -39,6 +39,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -165,22 +166,7 @@ def decide(
         raise DataError("the forecast has no values")
     t = utc_index(fc)
     t_ns = t.as_unit("ns").asi8
-    start_rule = "given"
-    if start is not None:
-        start = as_utc(start)
-    elif op.planned_start is not None:
-        start, start_rule = op.planned_start, "planned_start"
-    elif op.start_at is not None:
-        start = op.start_for(issued, now)
-        start_rule = f"start_at {op.start_at} {op.tz}: the next such time after the issue"
-    else:  # issue #16: decide for the first forecast step at or after now, and say so
-        later = t_ns[t_ns >= now.value]
-        start = pd.Timestamp(int(later[0]), tz="UTC") if later.size else now.floor("s")
-        start_rule = (
-            "no planned start: the first forecast step at or after now"
-            if later.size
-            else "no planned start and no forecast step after now: now"
-        )
+    start, start_rule = _planned_start(op, start, issued, now, t_ns)
     res = GoNoGo(
         op.name,
         issued,
@@ -348,6 +334,35 @@ def decide(
     else:
         res.reason = f"rule both: alpha {res.alpha_decision} ({alpha_text}); ensemble {res.ensemble_decision} ({ens_text})"
     return res
+
+
+def _planned_start(
+    op: Operation,
+    start: Any,
+    issued: pd.Timestamp | None,
+    now: pd.Timestamp,
+    t_ns: np.ndarray,
+) -> tuple[pd.Timestamp, str]:
+    """The planned start and how it was chosen (module docstring, "Planned start"):
+    ``start``, else the operation's ``planned_start``, else its ``start_at`` rule after the
+    issue, else the first forecast step at or after ``now`` (``t_ns``: forecast times [ns])."""
+    start_rule = "given"
+    if start is not None:
+        start = as_utc(start)
+    elif op.planned_start is not None:
+        start, start_rule = op.planned_start, "planned_start"
+    elif op.start_at is not None:
+        start = op.start_for(issued, now)
+        start_rule = f"start_at {op.start_at} {op.tz}: the next such time after the issue"
+    else:  # issue #16: decide for the first forecast step at or after now, and say so
+        later = t_ns[t_ns >= now.value]
+        start = pd.Timestamp(int(later[0]), tz="UTC") if later.size else now.floor("s")
+        start_rule = (
+            "no planned start: the first forecast step at or after now"
+            if later.size
+            else "no planned start and no forecast step after now: now"
+        )
+    return start, start_rule
 
 
 def _go_windows(cand: np.ndarray, go: np.ndarray, t_r_h: float) -> list[dict]:
