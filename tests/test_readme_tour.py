@@ -1,0 +1,100 @@
+"""The README's tour: its parser and elision rules (fast), and the whole tour (slow)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import readme_tour as rt
+
+SAMPLE = """# t
+
+Into a fresh store:
+
+```text
+$ wxops info x | head -2
+line one
+line two
+
+$ wxops ingest y --site z
+...
+```
+
+```sh
+wxops not-a-tour-command
+```
+
+```text
+$ wxops windows x
+header
+a 1
+...
+
+footer
+b 2
+...
+```
+"""
+
+
+def test_parse_splits_commands_outputs_and_skips_other_fences():
+    blocks = rt.parse(SAMPLE)
+    assert [len(b.commands) for b in blocks] == [2, 1]
+    first, second = blocks[0].commands
+    assert first.text == "wxops info x | head -2"
+    assert first.shown == ["line one", "line two"]
+    assert first.trailing_blank == 1
+    assert second.shown == ["..."]
+    assert "fresh store" in blocks[0].prose
+    assert "fresh store" not in blocks[1].prose
+
+
+def test_project_keeps_each_elided_segment_and_its_length():
+    shown = ["header", "a 1", "...", "", "footer", "b 2", "..."]
+    real = ["header", "a 9", "a 2", "x", "", "footer", "b 3", "b 4", "tail"]
+    assert rt.project(shown, real) == ["header", "a 9", "...", "", "footer", "b 3", "..."]
+    # an anchor that is gone is reported, never guessed
+    assert isinstance(rt.project(shown, ["header", "a 1"]), str)
+    # without an elision the whole real output is the projection
+    assert rt.project(["a"], ["a", "b"]) == ["a", "b"]
+
+
+def test_normalise_is_the_documented_short_list():
+    wd = "/tmp/readme-tour-abc"
+    got = rt.normalise(
+        [
+            "== step (12.3 s)",
+            f"wrote {wd}/x.csv",
+            " 40%|####      | 4/10\r",
+            "Tz 7 s, hs 2.5 m  ",
+            "issued 2023-11-30T16:00Z",
+            "",
+        ],
+        wd,
+    )
+    assert got == ["== step (<t> s)", "wrote x.csv", "Tz 7 s, hs 2.5 m", "issued 2023-11-30T16:00Z"]
+    year = rt.datetime.now(rt.UTC).year + 1
+    assert rt.normalise([f"{year}-06-01T11:00Z"]) == ["<year>-06-01T11:00Z"]
+
+
+def test_readme_parses_into_the_tour():
+    blocks = rt.parse(rt.README.read_text(encoding="utf-8"))
+    cmds = [c.text for b in blocks for c in b.commands]
+    assert cmds[0] == "wxops demo"
+    assert len(cmds) >= 60
+    assert all(c.startswith(("wxops ", "head ")) for c in cmds)
+
+
+@pytest.mark.slow
+def test_readme_tour_matches_the_program():
+    p = subprocess.run(
+        [sys.executable, str(Path(rt.__file__)), "--check"],
+        capture_output=True,
+        text=True,
+        timeout=1800,
+    )
+    assert p.returncode == 0, p.stdout[-5000:] + p.stderr[-2000:]
