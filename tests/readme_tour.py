@@ -250,9 +250,9 @@ class Runner:
         return DEMO_DB
 
     def run(self, cmd: Command, db: str | None) -> None:
-        env = {k: v for k, v in os.environ.items() if k != "WXOPS_DB"}
+        # no terminal size from the caller's shell: output is a pipe, as the README's was
+        env = {k: v for k, v in os.environ.items() if k not in ("WXOPS_DB", "COLUMNS", "LINES")}
         env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
-        env.setdefault("COLUMNS", "200")
         if db and not cmd.text.startswith(NO_STORE_COMMANDS) and cmd.text != "wxops demo":
             env["WXOPS_DB"] = db
         t0 = time.perf_counter()
