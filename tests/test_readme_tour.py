@@ -98,3 +98,30 @@ def test_readme_tour_matches_the_program():
         timeout=1800,
     )
     assert p.returncode == 0, p.stdout[-5000:] + p.stderr[-2000:]
+
+
+def _block(shown: list[str], real: list[str], rc: int = 0) -> rt.Block:
+    block = rt.Block(0, 0, "", "")
+    block.commands.append(rt.Command("wxops x", 1, shown, 0, real=real, rc=rc))
+    return block
+
+
+def test_compare_finds_a_changed_number_and_ignores_a_timing():
+    wd = "/tmp/w"
+    same = _block(["== step (8.3 s)", "n 5"], ["== step (1.2 s)", "n 5"])
+    assert rt.compare(same, wd)[0] == rt.compare(same, wd)[1]
+    changed = _block(["== step (8.3 s)", "n 5"], ["== step (1.2 s)", "n 6"])
+    shown, real, problems = rt.compare(changed, wd)
+    assert shown != real and real[-1] == "n 6" and not problems
+
+
+def test_update_keeps_equal_lines_as_shown_and_takes_changed_ones():
+    cmd = rt.Command(
+        "wxops x",
+        1,
+        ["== a (8.3 s)", "n 5", "..."],
+        0,
+        real=["== a (1.2 s)", "n 6", "more", "rows"],
+        rc=0,
+    )
+    assert rt.merged_output(cmd, "/tmp/w") == ["== a (8.3 s)", "n 6", "..."]
