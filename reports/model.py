@@ -8,6 +8,7 @@ objects, so HTML, PDF and the workbook always show the same numbers.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -66,39 +67,60 @@ class Table:
 
 @dataclass
 class FigureItem:
-    """One figure of a section: a matplotlib Figure with a title and a caption line."""
+    """One figure of a section: a matplotlib Figure with a title and a caption line.
+
+    ``source`` is the Figure, or a function of no arguments that makes it (for example
+    ``functools.partial(monthly_distribution_figure, df, "hs", caption)``). A function is
+    called once, where the figure is first needed: with the figure workers of
+    :mod:`wxops.reports.render` that is in a worker, so the figure's construction (its axes,
+    artists and any computation of the plot function) runs there too, beside the drawing,
+    while the report process builds the next sections. The function's inputs must not be
+    changed after the item is made.
+    """
 
     name: str
     title: str
-    figure: Figure
+    source: Figure | Callable[[], Figure]
     note: str = ""
     #: drawings made ahead (:mod:`wxops.reports.render`): ``"svg"`` text, ``"rgba"`` array,
     #: ``"png"`` bytes
     rendered: dict[str, Any] = field(default_factory=dict, repr=False)
+    #: the FigureRenderer drawing this figure ahead, until it has delivered the drawings
+    renderer: Any = field(default=None, repr=False, compare=False)
+
+    @property
+    def figure(self) -> Figure:
+        """The matplotlib Figure (made now when ``source`` is a function)."""
+        if not isinstance(self.source, Figure):
+            self.source = self.source()
+        return self.source
+
+    @property
+    def made(self) -> bool:
+        """Whether the Figure exists in this process."""
+        return isinstance(self.source, Figure)
+
+    def _drawing(self, fmt: str) -> Any:
+        """One drawing: made ahead by a figure worker (waited for if still being drawn), or now."""
+        if fmt not in self.rendered and self.renderer is not None:
+            self.renderer.wait_for(self)
+        if fmt not in self.rendered:
+            from wxops.reports.render import render_item
+
+            self.rendered.update(render_item(self, (fmt,)))
+        return self.rendered[fmt]
 
     def svg(self) -> str:
         """The figure as SVG text (drawn ahead, or now)."""
-        if "svg" not in self.rendered:
-            from wxops.reports.render import render_item
-
-            self.rendered.update(render_item(self, ("svg",)))
-        return self.rendered["svg"]
+        return self._drawing("svg")
 
     def rgba(self):
         """The figure as an RGBA array at the PDF's resolution (drawn ahead, or now)."""
-        if "rgba" not in self.rendered:
-            from wxops.reports.render import render_item
-
-            self.rendered.update(render_item(self, ("rgba",)))
-        return self.rendered["rgba"]
+        return self._drawing("rgba")
 
     def png(self) -> bytes:
         """The figure as PNG bytes: the PDF's raster, encoded (drawn ahead, or now)."""
-        if "png" not in self.rendered:
-            from wxops.reports.render import render_item
-
-            self.rendered.update(render_item(self, ("png",)))
-        return self.rendered["png"]
+        return self._drawing("png")
 
 
 @dataclass
@@ -216,5 +238,6 @@ class Report:
         self._collect()
         for s in self.sections:
             for f in s.figures:
-                f.figure.clear()
+                if f.made:
+                    f.figure.clear()
                 f.rendered.clear()

@@ -7,6 +7,7 @@ file (it runs the simulation through the activities package, as the section does
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -195,7 +196,7 @@ def campaign_items(
             FigureItem(
                 f"{fleet.name}_cost",
                 f"{fleet.name}: cost by start {by}",
-                cost_band_figure(summ, fleet.name, fleet.currency, caption),
+                partial(cost_band_figure, summ, fleet.name, fleet.currency, caption),
             )
         )
         t_med = res.start[median_start(res)]
@@ -205,8 +206,13 @@ def campaign_items(
             FigureItem(
                 f"{fleet.name}_timeline",
                 f"{fleet.name}: vessel states of the median start",
-                timeline_figure(
-                    segs, t_med, fleet.name, caption, f"{t_med:%Y-%m-%d} ({d / 24:.1f} days)"
+                partial(
+                    timeline_figure,
+                    segs,
+                    t_med,
+                    fleet.name,
+                    caption,
+                    f"{t_med:%Y-%m-%d} ({d / 24:.1f} days)",
                 ),
             )
         )
@@ -215,7 +221,7 @@ def campaign_items(
             FigureItem(
                 "fleet_comparison",
                 "fleet options compared",
-                fleet_comparison_figure(summaries, currency, caption),
+                partial(fleet_comparison_figure, summaries, currency, caption),
             )
         )
     return tables, figures

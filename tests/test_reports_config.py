@@ -381,3 +381,31 @@ def test_common_form_every_problem_nested_and_inf(tmp_path):
     assert f"  scatter.limits[0]: 2 problems in limit table {tmp_path / 'bad.csv'}:" in lines
     assert "      line 4, hs_max: must be a finite number (got inf)" in lines
     assert any(ln.startswith("      line 3, tz: 4 does not increase") for ln in lines)
+
+
+@pytest.mark.slow
+def test_figure_workers_give_the_drawings_made_in_process(db, tmp_path, monkeypatch):
+    """Figures drawn ahead by forked workers (queued, through files) equal the on-demand ones."""
+    import glob
+    import tempfile
+
+    from wxops.reports.build import build_report
+    from wxops.weather.store import Store
+
+    cfg = {"data": {}, "summary": False}  # the fast tier: one section (the slow tier has them all)
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # the workers' folder goes here
+    with Store(db, read_only=True) as store:
+        ahead = build_report(store, "buoy", cfg, render=("html", "pdf"))
+        r = ahead.renderer
+        assert r is not None and r.enabled and r._started + len(r._queue) == 1  # one per section
+        items = [f for s in ahead.sections for f in s.figures]
+        assert items and all(f.renderer is r for f in items if not f.rendered)
+        html_a, pdf_a = ahead.html(), ahead.pdf()
+        assert all(f.renderer is None and {"png", "rgba"} <= set(f.rendered) for f in items)
+        assert not glob.glob(str(tmp_path / "wxops-figures-*"))  # the folder is gone
+        monkeypatch.setenv("WXOPS_REPORT_WORKERS", "0")
+        serial = build_report(store, "buoy", cfg, render=("html", "pdf"))
+        assert serial.renderer is None or not serial.renderer.enabled
+        assert not any(f.made for s in serial.sections for f in s.figures)  # made when drawn
+        assert serial.html() == html_a and serial.pdf() == pdf_a
+        ahead.close(), serial.close()

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 import pandas as pd
 
@@ -133,7 +135,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             FigureItem(
                 f"{name}_percentiles",
                 f"{name}: P10/P50/P90 by start {by}",
-                percentiles_figure(summ, name, ctx.caption),
+                partial(percentiles_figure, summ, name, ctx.caption),
             )
         )
         curves = pd.concat([exceedance(res, by="all"), exceedance(res, by=by)], ignore_index=True)
@@ -152,7 +154,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             FigureItem(
                 f"{name}_exceedance",
                 f"{name}: exceedance of the duration",
-                exceedance_figure(curves, name, ctx.caption),
+                partial(exceedance_figure, curves, name, ctx.caption),
             )
         )
         t_med = median_start(res)
@@ -174,7 +176,8 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             FigureItem(
                 f"{name}_gantt",
                 f"{name}: Gantt chart of the median-case start",
-                gantt_figure(
+                partial(
+                    gantt_figure,
                     acts,
                     planned,
                     t_med,
@@ -221,7 +224,8 @@ def schedule_items(ctx: SectionContext, cfg: SectionConfig, net, res_starts_day:
     fig = FigureItem(
         f"{net.name}_schedule",
         f"{net.name}: probabilistic schedule of a start on {day}",
-        probabilistic_gantt(
+        partial(
+            probabilistic_gantt,
             table,
             net.name,
             ctx.caption,

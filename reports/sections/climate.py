@@ -5,6 +5,7 @@ seasons), its goodness of fit, threshold diagnostics and IFORM contours (docs/me
 from __future__ import annotations
 
 import re
+from functools import partial
 
 import pandas as pd
 
@@ -94,7 +95,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             FigureItem(
                 f"monthly_{v}",
                 f"Monthly distribution of {LABELS.get(v, v)}",
-                monthly_distribution_figure(df, v, ctx.caption),
+                partial(monthly_distribution_figure, df, v, ctx.caption),
             )
         )
     xv = cfg.get("exceedance_variable", "hs")
@@ -107,7 +108,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         FigureItem(
             "exceedance",
             f"Exceedance curve of {LABELS.get(xv, xv)}",
-            exceedance_figure(df, xv, ctx.caption, masks),
+            partial(exceedance_figure, df, xv, ctx.caption, masks),
         )
     )
     rps = cfg.get("return_periods_y", [1, 3, 5, 10, 25])
@@ -157,7 +158,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         FigureItem(
             "return_hs",
             "Return-period Hs per season",
-            return_level_figure(rl, "hs", ctx.caption, band=_band(method)),
+            partial(return_level_figure, rl, "hs", ctx.caption, band=_band(method)),
         )
     )
     names = ["all"] + [p.name for p in periods if p.name in res.fits]
@@ -165,7 +166,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         FigureItem(
             "extremes_fit",
             "Goodness of fit of the return-period Hs (return-level and quantile plot)",
-            extremes_fit_figure(res, names, caption=ctx.caption),
+            partial(extremes_fit_figure, res, names, caption=ctx.caption),
         )
     )
     if res.diagnostics is not None:
@@ -183,7 +184,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             FigureItem(
                 "threshold_diagnostics",
                 "Threshold diagnostics (mean residual life, shape, modified scale)",
-                threshold_diagnostics_figure(res.diagnostics, caption=ctx.caption),
+                partial(threshold_diagnostics_figure, res.diagnostics, caption=ctx.caption),
             )
         )
     _contours(s, ctx, cfg.get("contours_return_periods", [1, 10, 100]))
@@ -225,6 +226,6 @@ def _contours(s: Section, ctx: SectionContext, rps) -> None:
         FigureItem(
             "contours",
             "IFORM environmental contours",
-            contour_figure(contours, df, caption=ctx.caption),
+            partial(contour_figure, contours, df, caption=ctx.caption),
         )
     )

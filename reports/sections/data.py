@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from functools import partial
+
 import pandas as pd
 
 from wxops.reports.config import SectionConfig
@@ -160,7 +162,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         FigureItem(
             "coverage",
             "Coverage per year and month",
-            coverage_figure(frame, ctx.caption),
+            partial(coverage_figure, frame, ctx.caption),
             note="pale cells are gaps",
         )
     ]

@@ -164,7 +164,8 @@ def render_gonogo_page(
         return page(sec.title, body)
     finally:
         for f in sec.figures:
-            f.figure.clear()
+            if f.made:
+                f.figure.clear()
 
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Annotated
 
 import pandas as pd
@@ -243,7 +244,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             FigureItem(
                 "tau_c_nc",
                 "tau_c and Nc against the Hs threshold",
-                threshold_figure(t, "Hs", ctx.caption),
+                partial(threshold_figure, t, "Hs", ctx.caption),
             )
         )
     detail = cfg.get("detail") or (extra[:1] or sweep[len(sweep) // 2 : len(sweep) // 2 + 1])
@@ -263,7 +264,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             FigureItem(
                 f"calm_weibull_{crit}",
                 f"Calm durations on Weibull paper, {crit}",
-                calm_weibull_figure(d, fit, n_cens, crit, ctx.caption),
+                partial(calm_weibull_figure, d, fit, n_cens, crit, ctx.caption),
             )
         )
         with captured_warnings():
@@ -304,7 +305,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             FigureItem(
                 f"windows_{crit}",
                 f"Window probability by month, {crit}",
-                window_heatmap_figure(w, crit, ctx.caption),
+                partial(window_heatmap_figure, w, crit, ctx.caption),
             )
         )
         pw = w.pivot(index="period", columns="duration_h", values="p_window")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 import pandas as pd
 
@@ -138,7 +140,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         FigureItem(
             "scatter",
             f"Scatter diagram Hs x {pv.capitalize()}",
-            scatter_limits_figure(diag, tables, ctx.caption),
+            partial(scatter_limits_figure, diag, tables, ctx.caption),
         )
     )
     first_op = operable_cells(diag, tables[0]) if tables else None
@@ -156,7 +158,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             FigureItem(
                 f"scatter_by_{by}",
                 f"Scatter diagrams per {by}",
-                scatter_grid_figure(groups[by], first_op, tables, ctx.caption, what=by),
+                partial(scatter_grid_figure, groups[by], first_op, tables, ctx.caption, what=by),
             )
         )
     t81 = cfg.get("table_8_1_by", "all")
@@ -235,7 +237,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             FigureItem(
                 "operability_bars",
                 "Monthly operability per limit",
-                operability_bars_figure(res, ctx.caption),
+                partial(operability_bars_figure, res, ctx.caption),
             )
         )
     else:
