@@ -90,6 +90,8 @@ def cluster(n: int):
 def _cluster(n: int):
     from distributed import Client, LocalCluster
 
+    os.environ.pop("MALLOC_MMAP_THRESHOLD_", None)  # dask's own worker environment here
+
     c = LocalCluster(
         n_workers=n,
         threads_per_worker=1,

@@ -153,5 +153,6 @@ def test_local_cluster_workers_get_the_raised_mmap_threshold():
     assert env["MALLOC_MMAP_THRESHOLD_"] == str(MMAP_THRESHOLD_BYTES)
     for key, value in defaults.items():  # dask's own settings are kept
         assert env[key] == str(value)
-    # and the setting does not leak into this process's dask config
+    # and the setting does not leak into this process's dask config or environment
     assert "MALLOC_MMAP_THRESHOLD_" not in dask.config.get("distributed.nanny.pre-spawn-environ")
+    assert os.environ.get("MALLOC_MMAP_THRESHOLD_") is None

@@ -521,6 +521,25 @@ def worker_environ() -> dict[str, Any]:
 
 
 @contextlib.contextmanager
+def _environ_restored(keys: Any) -> Iterator[None]:
+    """Give ``os.environ``'s ``keys`` back their values afterwards.
+
+    A local cluster's nannies apply ``pre-spawn-environ`` to this process's own environment
+    before they start the workers, and leave it there: every later subprocess would inherit
+    the workers' allocator settings.
+    """
+    before = {k: os.environ.get(k) for k in keys}
+    try:
+        yield
+    finally:
+        for k, v in before.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+@contextlib.contextmanager
 def make_client(
     workers: int | None = None,
     scheduler: str | None = None,
@@ -553,8 +572,10 @@ def make_client(
     if n < 1:
         raise InputError(f"--workers {n}: at least 1")
     logging.getLogger("distributed").setLevel(logging.ERROR)
+    env = worker_environ()
     with (
-        dask.config.set({"distributed.nanny.pre-spawn-environ": worker_environ()}),
+        _environ_restored(env),
+        dask.config.set({"distributed.nanny.pre-spawn-environ": env}),
         LocalCluster(
             n_workers=n,
             threads_per_worker=1,
