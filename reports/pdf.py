@@ -19,7 +19,10 @@ count is known (tests compare it with the pages pdftoppm renders).
 from __future__ import annotations
 
 import io
+import logging
 import textwrap
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -39,10 +42,12 @@ _MARGIN_PT = 50.0
 _W_PT = PAGE_W_IN * 72 - 2 * _MARGIN_PT
 _H_PT = PAGE_H_IN * 72 - 2 * _MARGIN_PT - 14  # room for the footer
 _TEXT_PT, _LINE_PT = 8.5, 11.5
-# table rows: the font's own line pitch (DejaVu Sans: 1.2 em), so that a whole column can be
-# one multi-line text artist with linespacing "normal" (lines on the row grid whatever glyphs)
+#: The PDF's text is set in the standard Helvetica of every PDF reader (matplotlib's
+#: ``pdf.use14corefonts``): no font is embedded and text is laid out from the font's AFM
+#: metrics, 2.6x faster than laying out and subsetting DejaVu Sans (5.0 s against 1.9 s for
+#: the 27 pages of 40 years of data). The figures are rasters, so they keep DejaVu Sans.
+PDF_RC = {"pdf.use14corefonts": True, "font.family": "Helvetica"}
 _TAB_PT = 6.8
-_ROW_PT = 1.2 * _TAB_PT
 _PART_PT = 8.0  # height of the "columns i/n" line above a column chunk of a wide table [pt]
 _CHAR_W = 0.56  # average glyph width of DejaVu Sans [em]
 _WRAP = int(_W_PT / (_TEXT_PT * _CHAR_W))
@@ -285,23 +290,44 @@ _STYLE = {
 }
 
 
+@contextmanager
+def _quiet_font_lookup() -> Iterator[None]:
+    # Helvetica's regular face is "Medium" in its AFM file: matplotlib finds it for
+    # weight "normal" but logs "Failed to find font weight normal ..." to stderr each time
+    log = logging.getLogger("matplotlib.font_manager")
+    level = log.level
+    log.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        log.setLevel(level)
+
+
 def _column_metrics(size_pt: float) -> tuple[float, float]:
     """(line pitch, first-baseline drop below the top) [pt] of multi-line text, va="top".
 
-    Measured once from matplotlib's own layout (linespacing "normal": every line takes the
-    font's ascent + descent + gap whatever its glyphs), so a table column drawn as one text
-    has its lines on the row grid.
+    Measured from matplotlib's own layout by the PDF renderer with the PDF's font
+    (linespacing "normal": every line takes the font's ascent + descent + gap whatever its
+    glyphs); the table rows are that pitch apart, so a column drawn as one text has its
+    lines on the row grid.
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    import matplotlib
+    from matplotlib.backends.backend_pdf import PdfFile, RendererPdf
 
-    fig = Figure(figsize=(2, 2), dpi=72)
-    r = FigureCanvasAgg(fig).get_renderer()
-    t = fig.text(0, 1, "8\n8", fontsize=size_pt, linespacing="normal", va="top")
-    (_, info, _) = t._get_layout(r)
+    from wxops.reports.style import RC
+
+    with matplotlib.rc_context(RC | PDF_RC), _quiet_font_lookup():
+        fig = Figure(figsize=(2, 2), dpi=72)
+        r = RendererPdf(PdfFile(io.BytesIO()), 72, 144, 144)
+        t = fig.text(0, 1, "8\n8", fontsize=size_pt, linespacing="normal", va="top")
+        (_, info, _) = t._get_layout(r)
     return info[0][2][1] - info[1][2][1], -info[0][2][1]
 
 
-_COL_METRICS: dict[float, tuple[float, float]] = {}
+# table rows: the PDF font's own line pitch, so that a whole column can be one multi-line
+# text artist (lines on the row grid whatever glyphs)
+_ROW_PT, _ROW_DROP = _column_metrics(_TAB_PT)
+_COL_METRICS: dict[float, tuple[float, float]] = {_TAB_PT: (_ROW_PT, _ROW_DROP)}
 _PLAIN = set("\u2013\u2014\u00b7\u00b0\u00d7\u00b1\u2264\u2265\u2026\u221e")
 
 
@@ -446,7 +472,12 @@ def _draw_page(page: Page, footer: str) -> Figure:
 
 def render_pdf(report: Report) -> bytes:
     """The report as a PDF document (bytes); deterministic for the same content."""
-    with styled():
+    import matplotlib
+
+    for s in report.sections:  # every raster first, in the figures' own style (not PDF_RC)
+        for f in s.figures:
+            f.rgba()
+    with styled(), matplotlib.rc_context(PDF_RC), _quiet_font_lookup():
         pages = page_plan(report)
         buf = io.BytesIO()
         with PdfPages(buf, metadata=pdf_metadata(report.title)) as pdf:
