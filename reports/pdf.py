@@ -3,7 +3,7 @@
 Why this and not an HTML-to-PDF renderer: it needs nothing beyond matplotlib
 (no pango/cairo system libraries, no browser), so a PDF can be made wherever
 the HTML can, and the output is deterministic (no dates in the metadata,
-embedded DejaVu fonts).
+text in the standard Helvetica every PDF reader has, figures as rasters in DejaVu Sans).
 
 Layout: a title page with the contents (page numbers) and the summary; every other
 section starts a new page and
@@ -49,7 +49,7 @@ _TEXT_PT, _LINE_PT = 8.5, 11.5
 PDF_RC = {"pdf.use14corefonts": True, "font.family": "Helvetica"}
 _TAB_PT = 6.8
 _PART_PT = 8.0  # height of the "columns i/n" line above a column chunk of a wide table [pt]
-_CHAR_W = 0.56  # average glyph width of DejaVu Sans [em]
+_CHAR_W = 0.56  # average glyph width [em] (DejaVu Sans; Helvetica's is a little less: wraps early)
 _WRAP = int(_W_PT / (_TEXT_PT * _CHAR_W))
 _MAX_CELL = 60  # characters of a text cell on paper
 
