@@ -46,7 +46,7 @@ _TEXT_PT, _LINE_PT = 8.5, 11.5
 #: ``pdf.use14corefonts``): no font is embedded and text is laid out from the font's AFM
 #: metrics, 2.6x faster than laying out and subsetting DejaVu Sans (5.0 s against 1.9 s for
 #: the 27 pages of 40 years of data). The figures are rasters, so they keep DejaVu Sans.
-PDF_RC = {"pdf.use14corefonts": True, "font.family": "Helvetica"}
+PDF_RC: Any = {"pdf.use14corefonts": True, "font.family": "Helvetica"}
 _TAB_PT = 6.8
 _PART_PT = 8.0  # height of the "columns i/n" line above a column chunk of a wide table [pt]
 _CHAR_W = 0.56  # average glyph width [em] (DejaVu Sans; Helvetica's is a little less: wraps early)
@@ -316,7 +316,8 @@ def _column_metrics(size_pt: float) -> tuple[float, float]:
 
     from wxops.reports.style import RC
 
-    with matplotlib.rc_context(RC | PDF_RC), _quiet_font_lookup():
+    rc: Any = RC | PDF_RC
+    with matplotlib.rc_context(rc), _quiet_font_lookup():
         fig = Figure(figsize=(2, 2), dpi=72)
         r = RendererPdf(PdfFile(io.BytesIO()), 72, 144, 144)
         t = fig.text(0, 1, "8\n8", fontsize=size_pt, linespacing="normal", va="top")
