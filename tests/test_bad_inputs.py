@@ -763,3 +763,18 @@ def test_fuzz_text_readers_long(kind, data, tmp_path):
 @given(data=st.data())
 def test_fuzz_netcdf_reader_long(data, tmp_path):
     fuzz_netcdf(data, tmp_path)
+
+
+def test_ndbc_header_naming_a_column_twice_reads_as_csv_does(tmp_path):
+    """Found by the long fuzz run: a repeated NDBC header name was an 'unforeseen ValueError'.
+
+    It is renamed as in CSV files (WDIR, WDIR.1), so the first column is the variable.
+    """
+    f = tmp_path / "twice.txt"
+    f.write_text(
+        "#YY  MM DD hh mm WDIR WDIR WVHT\n#yr  mo dy hr mn degT degT m\n"
+        "2020 01 01 00 00 100 110 1.5\n2020 01 01 01 00 120 130 1.6\n"
+    )
+    (r,) = read_file(f)
+    assert r.frame["wind_dir"].tolist() == [100.0, 120.0]
+    assert r.frame["hs"].tolist() == [1.5, 1.6]

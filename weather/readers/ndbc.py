@@ -31,7 +31,14 @@ import numpy as np
 import pandas as pd
 
 from wxops.weather.errors import InputError
-from wxops.weather.readers.common import ReadResult, finish, list_names, localize, resolve_columns
+from wxops.weather.readers.common import (
+    ReadResult,
+    dedupe_names,
+    finish,
+    list_names,
+    localize,
+    resolve_columns,
+)
 from wxops.weather.readers.csv_reader import build_data, numeric_column
 from wxops.weather.readers.text import (
     LineMap,
@@ -80,7 +87,8 @@ def read_ndbc_file(
         raise InputError(
             f"{source}: line 1: not an NDBC stdmet header (expected '#YY  MM DD hh ...')"
         )
-    names = head[0].lstrip().lstrip("#").split()
+    # a repeated name is renamed as in CSV files (WDIR, WDIR.1): pandas refuses duplicates
+    names = dedupe_names(head[0].lstrip().lstrip("#").split())
     n_header = 2 if len(head) > 1 and head[1].lstrip().startswith("#") else 1
     units = dict(_UNITS_DEFAULT)
     if n_header == 2:
