@@ -18,6 +18,7 @@ from wxops.commands.extremes import extremes
 from wxops.commands.series import (  # noqa: F401  (re-exported: other command modules use them)
     _coverage,
     _criteria,
+    _criteria_options,
     _drop_empty_note,
     _length_note,
     _load,
@@ -32,7 +33,7 @@ from wxops.commands.windows import windows
 from wxops.context import AliasOption, AppContext, pass_app
 from wxops.options import refuse_unused
 from wxops.output import emit, format_option
-from wxops.params import HS_MAX_M, MAX_HOURS, Float, FloatList
+from wxops.params import MAX_HOURS, Float, FloatList
 from wxops.weather.choices import MODES, WEIBULL_METHODS
 
 __all__ = ["COMMANDS", "persistence", "windows", "extremes"]
@@ -123,18 +124,9 @@ _SPREAD_TABLE_NAMES = {f"tau_c_h_p{q}": f"tau_c_p{q}_h" for q in (10, 50, 90)}
 
 @click.command()
 @click.argument("site")
-@click.option(
-    "--hs",
-    type=FloatList(Float(0, HS_MAX_M, lo_open=True, unit="m")),
-    default=None,
-    metavar="H1,H2,...",
-    help="Hs thresholds [m]: calm is hs < H (RP-H103 8.2.2), e.g. --hs 1,1.5,2.",
-)
-@click.option(
-    "--criterion",
-    multiple=True,
-    metavar="EXPR",
-    help="A criterion, e.g. 'hs < 2.5 and wind_speed < 15 and 6 <= tp <= 12' (repeatable).",
+@_criteria_options(
+    "Hs thresholds [m]: calm is hs < H (RP-H103 8.2.2), e.g. --hs 1,1.5,2.",
+    "hs < 2.5 and wind_speed < 15 and 6 <= tp <= 12",
 )
 @_period_options
 @click.option(

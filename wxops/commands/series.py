@@ -25,6 +25,7 @@ __all__ = [
     "_period_options",
     "_load",
     "_criteria",
+    "_criteria_options",
     "_numbers",
     "_title",
     "_coverage",
@@ -88,6 +89,28 @@ def _load(app: AppContext, site: str, kind, dataset, start, end) -> pd.DataFrame
         span = f" between {start or 'the start'} and {end or 'the end'}" if (start or end) else ""
         raise InputError(f"site {site!r} has no data{span} (empty period)")
     return df
+
+
+def _criteria_options(hs_help: str, criterion_example: str):
+    """``--hs H1,H2,...`` and ``--criterion EXPR`` (repeatable), read by :func:`_criteria`."""
+    from wxops.params import HS_MAX_M, Float, FloatList
+
+    def deco(f):
+        f = click.option(
+            "--criterion",
+            multiple=True,
+            metavar="EXPR",
+            help=f"A criterion, e.g. '{criterion_example}' (repeatable).",
+        )(f)
+        return click.option(
+            "--hs",
+            type=FloatList(Float(0, HS_MAX_M, lo_open=True, unit="m")),
+            default=None,
+            metavar="H1,H2,...",
+            help=hs_help,
+        )(f)
+
+    return deco
 
 
 def _criteria(hs: str | None, criterion: tuple[str, ...]):

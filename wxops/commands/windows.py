@@ -6,6 +6,7 @@ import click
 
 from wxops.commands.series import (
     _criteria,
+    _criteria_options,
     _drop_empty_note,
     _length_note,
     _load,
@@ -16,25 +17,16 @@ from wxops.commands.series import (
 from wxops.context import AliasOption, AppContext, pass_app
 from wxops.options import refuse_unused
 from wxops.output import emit, format_option
-from wxops.params import HS_MAX_M, MAX_HOURS, Float, FloatList
+from wxops.params import MAX_HOURS, Float, FloatList
 
 __all__ = ["windows"]
 
 
 @click.command()
 @click.argument("site")
-@click.option(
-    "--hs",
-    type=FloatList(Float(0, HS_MAX_M, lo_open=True, unit="m")),
-    default=None,
-    metavar="H1,H2,...",
-    help="Hs limits [m]: the criteria hs < H, e.g. --hs 1,1.5,2,2.5.",
-)
-@click.option(
-    "--criterion",
-    multiple=True,
-    metavar="EXPR",
-    help="A criterion, e.g. 'hs < 2 and wind_speed < 12' (repeatable).",
+@_criteria_options(
+    "Hs limits [m]: the criteria hs < H, e.g. --hs 1,1.5,2,2.5.",
+    "hs < 2 and wind_speed < 12",
 )
 @click.option(
     "--durations",
