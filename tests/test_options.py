@@ -168,3 +168,21 @@ def test_operation_file_periods_and_limit_tables_are_bounded(tmp_path):
     toml.write_text('name = "x"\ntz_s = [4.0, 6.0]\nhs_max_m = [1.5, inf]\n')
     with pytest.raises(ConfigError, match=r"hs_max_m\[1\]: must be a finite number \(got inf\)"):
         load_limit_table(toml)
+
+
+def test_max_gap_is_one_option_everywhere():
+    """--max-gap-h (hidden alias --max-gap) is the same bounded option on every command using it."""
+    from click.testing import CliRunner
+
+    from wxops.cli import cli
+
+    for args in (
+        ["persistence", "x", "--hs", "2"],
+        ["windows", "x", "--hs", "2", "--durations", "24"],
+        ["climate", "window-starts", "x", "--criterion", "hs < 2", "--duration", "24"],
+    ):
+        r = CliRunner().invoke(cli, [*args, "--max-gap", "-1"])  # the old name, same bounds
+        assert r.exit_code == 1, (args, r.output)
+        assert r.output.startswith("error: --max-gap-h: '-1' must be a number in [0, 87660] h")
+        r = CliRunner().invoke(cli, [*args, "--max-gap-h", "nan"])
+        assert r.exit_code == 1 and r.output.startswith("error: --max-gap-h:"), (args, r.output)

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
+from wxops.commands.series import _max_gap_option
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
 from wxops.params import MAX_HOURS, Float, OutputFile
@@ -226,13 +227,7 @@ _site_options = [
         metavar="MONTHS",
         help="Only starts in these months: Apr-Sep, Nov-Feb, May,Jun or 5-9.",
     ),
-    click.option(
-        "--max-gap-h",
-        type=Float(0, MAX_HOURS, unit="h"),
-        default=6.0,
-        show_default=True,
-        help="Fill gaps up to this length [h] by linear interpolation (docs/methods.md 1.3).",
-    ),
+    _max_gap_option,
     click.option(
         "--gaps",
         type=click.Choice(["censor", "unworkable"]),

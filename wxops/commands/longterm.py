@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 import click
 
-from wxops.commands.persistence import _load, _numbers, _series_options
+from wxops.commands.series import _load, _max_gap_option, _numbers, _series_options
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option
 from wxops.weather.errors import WxopsWarning
@@ -358,14 +358,7 @@ def hours_below_cmd(
     show_default=True,
     help="Day of year (1-366) or 7-day week of the year (1-53).",
 )
-@click.option(
-    "--max-gap",
-    "max_gap_h",
-    type=float,
-    default=6.0,
-    show_default=True,
-    help="Fill gaps up to this many hours [h].",
-)
+@_max_gap_option
 @_series_options
 @format_option
 @pass_app

@@ -22,6 +22,7 @@ from wxops.commands.series import (  # noqa: F401  (re-exported: other command m
     _drop_empty_note,
     _length_note,
     _load,
+    _max_gap_option,
     _numbers,
     _period_options,
     _series_options,
@@ -30,7 +31,7 @@ from wxops.commands.series import (  # noqa: F401  (re-exported: other command m
     _usable,
 )
 from wxops.commands.windows import windows
-from wxops.context import AliasOption, AppContext, pass_app
+from wxops.context import AppContext, pass_app
 from wxops.options import refuse_unused
 from wxops.output import emit, format_option
 from wxops.params import MAX_HOURS, Float, FloatList
@@ -136,16 +137,7 @@ _SPREAD_TABLE_NAMES = {f"tau_c_h_p{q}": f"tau_c_p{q}_h" for q in (10, 50, 90)}
     show_default=True,
     help="Durations as n samples x dt, or between interpolated crossing times.",
 )
-@click.option(
-    "--max-gap-h",
-    "--max-gap",
-    "max_gap_h",
-    cls=AliasOption,
-    type=Float(0, MAX_HOURS, unit="h"),
-    default=6.0,
-    show_default=True,
-    help="Fill gaps up to this many hours by linear interpolation [h].",
-)
+@_max_gap_option
 @click.option(
     "--weibull",
     type=click.Choice(WEIBULL_METHODS),

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 import click
 
-from wxops.context import AppContext
+from wxops.context import AliasOption, AppContext
 from wxops.params import Time
 from wxops.weather.choices import BY_CHOICES
 from wxops.weather.errors import InputError
@@ -26,6 +26,7 @@ __all__ = [
     "_load",
     "_criteria",
     "_criteria_options",
+    "_max_gap_option",
     "_numbers",
     "_title",
     "_coverage",
@@ -89,6 +90,22 @@ def _load(app: AppContext, site: str, kind, dataset, start, end) -> pd.DataFrame
         span = f" between {start or 'the start'} and {end or 'the end'}" if (start or end) else ""
         raise InputError(f"site {site!r} has no data{span} (empty period)")
     return df
+
+
+def _max_gap_option(f):
+    """``--max-gap-h`` (old name ``--max-gap``, hidden): the short-gap fill of docs/methods.md 1.3."""
+    from wxops.params import MAX_HOURS, Float
+
+    return click.option(
+        "--max-gap-h",
+        "--max-gap",
+        "max_gap_h",
+        cls=AliasOption,
+        type=Float(0, MAX_HOURS, unit="h"),
+        default=6.0,
+        show_default=True,
+        help="Fill gaps up to this many hours by linear interpolation [h] (docs/methods.md 1.3).",
+    )(f)
 
 
 def _criteria_options(hs_help: str, criterion_example: str):

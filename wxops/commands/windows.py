@@ -10,11 +10,12 @@ from wxops.commands.series import (
     _drop_empty_note,
     _length_note,
     _load,
+    _max_gap_option,
     _period_options,
     _series_options,
     _title,
 )
-from wxops.context import AliasOption, AppContext, pass_app
+from wxops.context import AppContext, pass_app
 from wxops.options import refuse_unused
 from wxops.output import emit, format_option
 from wxops.params import MAX_HOURS, Float, FloatList
@@ -36,16 +37,7 @@ __all__ = ["windows"]
     help="Window lengths [h], e.g. --durations 6,12,24,48.",
 )
 @_period_options
-@click.option(
-    "--max-gap-h",
-    "--max-gap",
-    "max_gap_h",
-    cls=AliasOption,
-    type=Float(0, MAX_HOURS, unit="h"),
-    default=6.0,
-    show_default=True,
-    help="Fill gaps up to this many hours by linear interpolation [h].",
-)
+@_max_gap_option
 @click.option(
     "--all-columns", is_flag=True, help="Table: every column (CSV and JSON always have all)."
 )
