@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from helpers import nora10_hs
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy import stats
 
@@ -163,6 +163,8 @@ def test_auto_threshold_scales_with_the_period(real_data):
     shape_w=st.floats(0.7, 3.0),
     rate=st.floats(0.5, 20.0),
 )
+@example(xi=5e-324, scale=1.0, shape_w=1.0, rate=1.0)  # the Gumbel limit (found in CI)
+@example(xi=0.0, scale=1.0, shape_w=1.0, rate=1.0)
 @settings(max_examples=15, deadline=None)
 def test_closed_form_levels_equal_the_bisection(xi, scale, shape_w, rate):
     """GroupFit.level (closed form) inverts GroupFit.lam as the bisection does, all three models."""

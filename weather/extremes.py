@@ -357,10 +357,12 @@ class GroupFit:
                 return rate * s
             if self.method == "gev":
                 c = -self._p("shape", boot)  # scipy's c = -xi
-                F = stats.genextreme.cdf(
-                    x, c, loc=self._p("location", boot), scale=self._p("scale", boot)
-                )
-                return -np.log(F)
+                loc, scale = self._p("location", boot), self._p("scale", boot)
+                # |xi| ~ 0: the Gumbel limit, -ln F = exp(-(x - mu)/sigma) (scipy's cdf rounds
+                # x to a multiple of 1/c's reciprocal when c is denormal)
+                tiny = np.abs(c) < 1e-9
+                F = stats.genextreme.cdf(x, np.where(tiny, 0.5, c), loc=loc, scale=scale)
+                return np.where(tiny, np.exp(-(x - loc) / scale), -np.log(F))
             b, g, a = (self._p(k, boot) for k in ("shape", "location", "scale"))
             return self.params["n_per_year"] * np.exp(-((np.maximum(x - g, 0.0) / a) ** b))
 
@@ -387,9 +389,15 @@ class GroupFit:
                 return np.where(r <= 1.0, u + sig * z, np.nan)
             if self.method == "gev":
                 c = -self._p("shape", boot)
-                return stats.genextreme.ppf(
-                    np.exp(-tgt), c, loc=self._p("location", boot), scale=self._p("scale", boot)
+                loc, scale = self._p("location", boot), self._p("scale", boot)
+                # |xi| ~ 0: the Gumbel limit, as in lam (scipy's ppf and cdf lose their digits
+                # for a denormal c)
+                gumbel = loc - scale * np.log(tgt)
+                tiny = np.abs(c) < 1e-9
+                general = stats.genextreme.ppf(
+                    np.exp(-tgt), np.where(tiny, 0.5, c), loc=loc, scale=scale
                 )
+                return np.where(tiny, gumbel, general)
             b, g, a = (self._p(k, boot) for k in ("shape", "location", "scale"))
             n = self.params["n_per_year"]
             return np.where(tgt <= n, g + a * np.log(n / tgt) ** (1.0 / b), np.nan)
