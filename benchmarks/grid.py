@@ -26,6 +26,7 @@ Prints, in the same run:
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import os
 import resource
@@ -40,7 +41,7 @@ import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
 
-from wxops.grid.engine import MMAP_THRESHOLD_BYTES, assemble, run_grid, worker_environ
+from wxops.grid.engine import MMAP_THRESHOLD_BYTES, assemble, make_client, run_grid
 from wxops.grid.source import point_frame, synthetic_grid
 from wxops.weather.windows import window_table
 
@@ -79,41 +80,34 @@ def peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: KiB
 
 
-def cluster(n: int):
-    import dask
-
-    # the workers' environment of `wxops grid` (make_client): glibc's mmap threshold raised
-    with dask.config.set({"distributed.nanny.pre-spawn-environ": worker_environ()}):
-        return _cluster(n)
-
-
-def _cluster(n: int):
+@contextlib.contextmanager
+def dask_default_client(n: int):
+    """A local cluster in dask's own worker environment (the allocator comparison only)."""
     from distributed import Client, LocalCluster
 
-    os.environ.pop("MALLOC_MMAP_THRESHOLD_", None)  # dask's own worker environment here
-
-    c = LocalCluster(
-        n_workers=n,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=":0",
-        memory_limit="4GB",
-        silence_logs=logging.ERROR,
-    )
-    return c, Client(c)
+    with (
+        LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            memory_limit="4GB",
+            silence_logs=logging.ERROR,
+        ) as c,
+        Client(c) as client,
+    ):
+        yield client
 
 
 def timed_run(src, n_workers: int, root: Path, label: str, dask_default_env: bool = False):
-    c, client = _cluster(n_workers) if dask_default_env else cluster(n_workers)
-    try:
+    # `wxops grid`'s own cluster (make_client: the workers' mmap threshold raised), or dask's
+    clients = dask_default_client if dask_default_env else make_client
+    with clients(n_workers, **({} if dask_default_env else {"memory_limit": "4GB"})) as client:
         client.run(lambda: None)
         t0 = time.perf_counter()
         stats = run_grid(src, "windows", PARAMS, root / label, client, progress=sys.stderr.isatty())
         wall = time.perf_counter() - t0
         peaks = sorted(client.run(peak_rss_mb).values())
-    finally:
-        client.close()
-        c.close()
     return stats, wall, peaks
 
 
