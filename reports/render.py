@@ -126,7 +126,7 @@ class FigureRenderer:
 
     Parameters
     ----------
-    formats : which drawings to make: ``"svg"`` (HTML), ``"rgba"`` (PDF).
+    formats : which drawings to make: ``"png"`` or ``"svg"`` (HTML), ``"rgba"`` (PDF).
     """
 
     def __init__(self, formats: tuple[str, ...]) -> None:
@@ -202,13 +202,12 @@ class FigureRenderer:
                     break
                 k, files = msg
                 items[k].rendered.update(_load(files))
-                items[k].renderer = None
         except EOFError:
             pass  # the worker died: the figures left are drawn on demand
         proc.join()
         recv.close()
         self._jobs.remove(job)
-        for i in items:  # a worker that died: what it did not deliver is drawn on demand
+        for i in items:  # delivered; from a worker that died, the rest is drawn on demand
             i.renderer = None
 
     def abort(self) -> None:
