@@ -29,7 +29,6 @@ import argparse
 import contextlib
 import logging
 import os
-import resource
 import shutil
 import sys
 import tempfile
@@ -77,7 +76,12 @@ def base_series(years: int, tmp: Path) -> pd.DataFrame:
 
 
 def peak_rss_mb() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: KiB
+    """This process's own peak RSS [MB] (VmHWM; ru_maxrss would carry the parent's peak).
+
+    Defined here, not imported from tests/helpers.py: the workers unpickle it by value.
+    """
+    with open("/proc/self/status") as f:
+        return next(int(x.split()[1]) for x in f if x.startswith("VmHWM:")) / 1024
 
 
 @contextlib.contextmanager

@@ -14,7 +14,6 @@ Run: ``python benchmarks/ingest.py [--quick]`` (``--quick`` shrinks both cases).
 from __future__ import annotations
 
 import argparse
-import resource
 import subprocess
 import sys
 import tempfile
@@ -26,6 +25,10 @@ import numpy as np
 import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
+TESTS = ROOT / "tests"
+sys.path.insert(0, str(TESTS))  # the tests' peak_rss_mb (helpers.py)
+
+from helpers import peak_rss_mb
 
 from wxops.weather.info import site_info
 from wxops.weather.ingest import ingest_files
@@ -141,13 +144,13 @@ def bench_grid(tmp: Path, n_time: int, ny: int, nx: int) -> None:
     make_grid(nc, n_time, ny, nx)
     db = tmp / "grid.duckdb"
     code = (
-        "import sys, time, resource\n"
+        f"import sys, time\nsys.path.insert(0, {str(TESTS)!r})\nfrom helpers import peak_rss_mb\n"
         "from wxops.weather.store import Store\nfrom wxops.weather.ingest import ingest_files\n"
         "t0 = time.perf_counter()\n"
         f"with Store({str(db)!r}) as s:\n"
         f"    reps = ingest_files(s, [{str(nc)!r}], site='g', all_points=True, progress=False)\n"
         "print(time.perf_counter() - t0, sum(r.n_inserted for r in reps), len(reps),"
-        " resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)\n"
+        " peak_rss_mb())\n"
     )
     out = subprocess.run(
         [sys.executable, "-c", code], check=True, capture_output=True, text=True
@@ -170,9 +173,7 @@ def main() -> None:
         tmp = Path(d)
         bench_csv(tmp, 35_064 if args.quick else 350_640)
         bench_grid(tmp, 8_760 if args.quick else 87_600, 10, 10)
-    print(
-        f"(this process peak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB)"
-    )
+    print(f"(this process peak RSS {peak_rss_mb():.0f} MB)")
 
 
 if __name__ == "__main__":

@@ -31,8 +31,9 @@ ROOT = Path(__file__).resolve().parents[1]
 def peak(code: str) -> tuple[float, str]:
     """Run ``code`` in a child; (peak RSS [MB], its last stdout line)."""
     full = (
-        code
-        + "\nimport resource\nprint(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)\n"
+        f"import sys\nsys.path.insert(0, {str(ROOT / 'tests')!r})\nfrom helpers import peak_rss_mb\n"
+        + code
+        + "\nprint(peak_rss_mb())\n"
     )
     out = subprocess.run(
         [sys.executable, "-c", full], capture_output=True, text=True, timeout=900, cwd=ROOT

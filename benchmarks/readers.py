@@ -2,7 +2,7 @@
 100-point x 10-year hourly NetCDF grid read with all_points (time, peak RSS)."""
 
 import os
-import resource
+import sys
 import time
 from pathlib import Path
 
@@ -10,6 +10,9 @@ import numpy as np
 import pandas as pd
 
 from wxops.weather.readers import iter_read, read_file
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from helpers import peak_rss_mb  # the tests' own-peak RSS (VmHWM)
 
 TMP = Path(os.environ.get("TMPDIR", "/tmp")) / "wxops-bench-readers"
 TMP.mkdir(exist_ok=True)
@@ -90,14 +93,14 @@ if __name__ == "__main__":
         f"plain pd.read_csv(parse_dates) {t_ref:.3f} s; ratio reader/plain {t_fast / t_ref:.2f}"
     )
     grid = make_grid()
-    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    rss0 = peak_rss_mb()
     t = time.perf_counter()
     n = rows = 0
     for r in iter_read(grid, all_points=True):
         n += 1
         rows += len(r.frame)
     dt = time.perf_counter() - t
-    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    rss = peak_rss_mb()
     print(
         f"NetCDF grid 100 points x {rows // max(n, 1):,} h x 6 variables: {n} points, {rows:,} rows in {dt:.2f} s; "
         f"peak RSS {rss:.0f} MB (before the grid: {rss0:.0f} MB)"

@@ -12,6 +12,20 @@ import numpy as np
 import pandas as pd
 
 
+def peak_rss_mb() -> float:
+    """This process's own peak resident memory [MB]: ``VmHWM`` of /proc/self/status.
+
+    Not ``getrusage(RUSAGE_SELF).ru_maxrss``: Linux carries the parent's peak across fork/vfork +
+    exec, so a child started by a 1 GB pytest worker would report at least 1 GB. Children that
+    measure themselves import this (``sys.path.insert(0, "tests")``).
+    """
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024  # kB
+    raise OSError("no VmHWM in /proc/self/status (Linux only)")
+
+
 def series(hs, step_h: float = 1.0, start: str = "2000-01-01", **other) -> pd.DataFrame:
     """A regular UTC series of ``hs`` (and any other canonical columns) at ``step_h`` hours."""
     idx = pd.date_range(

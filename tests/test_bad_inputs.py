@@ -623,7 +623,6 @@ def test_netcdf_size_limits(monkeypatch):
 
 @pytest.mark.slow
 def test_the_745_kB_gzip_that_inflates_to_300_MB(tmp_path):
-    import resource
     import subprocess
     import sys
     import zlib
@@ -638,13 +637,13 @@ def test_the_745_kB_gzip_that_inflates_to_300_MB(tmp_path):
         f.write(comp.flush())
     assert p.stat().st_size < 2 * 2**20
     code = (
-        "import resource, sys\nfrom wxops.weather.readers import read_file\nfrom wxops.weather.errors import WxopsError\n"
+        f"import sys\nsys.path.insert(0, {str(Path(__file__).parent)!r})\nfrom helpers import peak_rss_mb\n"
+        "from wxops.weather.readers import read_file\nfrom wxops.weather.errors import WxopsError\n"
         f"try:\n    read_file({str(p)!r})\nexcept WxopsError as e:\n    print(e)\n"
-        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
+        "print(peak_rss_mb())"
     )
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, timeout=300
     ).stdout.splitlines()
     assert "inflates to more than 128 MiB" in out[0]
-    assert int(out[1]) * 1024 < 1e9  # peak RSS under 1 GB
-    del resource
+    assert float(out[1]) < 1000  # the child's own peak RSS [MB] under 1 GB
