@@ -18,7 +18,7 @@ import pandas as pd
 
 from wxops.activities.simulate_result import SimulationResult
 from wxops.activities.starts import MONTHS
-from wxops.weather.choices import SIMULATION_BY
+from wxops.weather.choices import CAMPAIGN_BY, SIMULATION_BY, check_choice
 from wxops.weather.errors import InputError
 
 __all__ = [
@@ -150,8 +150,7 @@ def rank_campaign(result: SimulationResult, *, by: str = "week") -> pd.DataFrame
 
     Periods with no completed start rank last (their statistics are NaN).
     """
-    if by not in ("week", "month"):
-        raise InputError(f"--by {by!r}: a campaign ranks start weeks or months (week|month)")
+    check_choice("--by", by, CAMPAIGN_BY)
     s = summarise(result, by=by)
     s = s.sort_values(["p50_h", "p90_h", "wow_p50_h"], kind="stable", na_position="last")
     s.insert(0, "rank", np.arange(1, len(s) + 1))

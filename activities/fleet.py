@@ -51,6 +51,7 @@ from wxops.activities.fleet_summaries import (
 from wxops.activities.plan import n_steps
 from wxops.activities.record import conversion_notes, record_frame, step_h_of
 from wxops.activities.starts import start_indices
+from wxops.weather.choices import GAP_RULES, check_choice
 from wxops.weather.errors import DataError
 
 # The kernel, the result and the summaries live in fleet_kernel, fleet_result and
@@ -129,8 +130,7 @@ def simulate_fleet(
     """
     if len(series) == 0:
         raise DataError("the series is empty")
-    if gaps not in ("censor", "unworkable"):
-        raise DataError(f"gaps={gaps!r}: use censor or unworkable")
+    check_choice("--gaps", gaps, GAP_RULES)
     step_h = step_h_of(series)
     net = fleet.network()
     frame = record_frame(series, net, max_gap_h=max_gap_h)

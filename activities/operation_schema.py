@@ -18,7 +18,7 @@ import pandas as pd
 from pydantic import AfterValidator, Field
 
 from wxops.weather.choices import GONOGO_RULES
-from wxops.weather.validation import NonNegativeFloat, Schema, finite
+from wxops.weather.validation import NonNegativeFloat, Schema, choice, finite
 
 __all__ = [
     "DEFAULT_MAX_AGE_H",
@@ -103,7 +103,7 @@ class OperationFile(Schema):
     standard: str | None = None
     max_forecast_age_h: Hours = DEFAULT_MAX_AGE_H
     p_accept: Probability | None = None
-    rule: Literal["ensemble", "alpha", "both"] | None = None
+    rule: choice(GONOGO_RULES) | None = None  # type: ignore[valid-type]
     limits: dict[str, Any] | None = None
     nrt: _NrtFile | None = None
     network: str | None = None

@@ -54,7 +54,8 @@ from wxops.activities.plan_run import PlanRun, run_plan
 from wxops.activities.record import add_wind_heights, conversion_notes, record_frame, step_h_of
 from wxops.activities.simulate_result import REASONS, SimulationResult
 from wxops.activities.starts import start_indices
-from wxops.weather.errors import DataError, InputError
+from wxops.weather.choices import GAP_RULES, check_choice
+from wxops.weather.errors import DataError
 
 # The plan, the kernel and the result live in their own modules (plan, plan_run,
 # simulate_result); their names stay importable from here, where users met them first.
@@ -68,12 +69,10 @@ __all__ = [
     "PlanRun",
     "AlphaSource",
     "record_frame",
-    "GAPS",
     "REASONS",
 ]
 
 #: how a missing step (after filling short gaps) counts (docs/methods.md 6 Gaps)
-GAPS = ("censor", "unworkable")
 
 
 def simulate(
@@ -120,8 +119,7 @@ def simulate(
     """
     if len(series) == 0:
         raise DataError("the series is empty")
-    if gaps not in GAPS:
-        raise InputError(f"--gaps {gaps!r}: use one of {', '.join(GAPS)}")
+    check_choice("--gaps", gaps, GAP_RULES)
     step_h = step_h_of(series)
     network = network.with_site(
         series.attrs.get("lat"), series.attrs.get("lon"), series.attrs.get("site")

@@ -42,6 +42,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import AfterValidator, BeforeValidator
 
+from wxops.weather.choices import PERIOD_VARIABLES
 from wxops.weather.errors import ConfigError
 from wxops.weather.tomlfile import read_text, read_toml
 from wxops.weather.validation import FiniteFloat, Problems, Schema, show, validate
@@ -79,8 +80,10 @@ def _flag(value: Any) -> Any:
 
 
 def _period(value: str) -> str:
-    if value not in ("tz", "tp"):
-        raise ValueError(f"unknown period {show(value)} (use 'tz' or 'tp')")
+    if value not in PERIOD_VARIABLES:
+        raise ValueError(
+            f"unknown period {show(value)} (use {' or '.join(map(repr, PERIOD_VARIABLES))})"
+        )
     return value
 
 
@@ -129,8 +132,11 @@ def _check_arrays(
     hkey: str = "hs_max_m",
 ) -> None:
     """Every value check of a limit table, added to ``probs`` (shared by TOML and the constructor)."""
-    if pvar not in ("tz", "tp"):
-        probs.add(_join(prefix, "period"), f"must be 'tz' or 'tp' (got {show(pvar)})")
+    if pvar not in PERIOD_VARIABLES:
+        probs.add(
+            _join(prefix, "period"),
+            f"must be {' or '.join(map(repr, PERIOD_VARIABLES))} (got {show(pvar)})",
+        )
     if p.ndim != 1 or p.size == 0:
         probs.add(_join(prefix, pkey), "must be a non-empty list of periods [s]")
     else:

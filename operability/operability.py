@@ -45,6 +45,7 @@ from wxops.operability.limits import (
     workable_with_note,
 )
 from wxops.operability.scatter import bin_index, default_edges, group_codes
+from wxops.weather.choices import OPERABILITY_METHODS, SCATTER_CELLS, check_choice
 from wxops.weather.criteria import Limit, limits_from_keys
 from wxops.weather.errors import ConfigError, DataError, InputError
 
@@ -56,10 +57,7 @@ __all__ = [
     "operability_scatter",
     "operability",
     "table_8_2",
-    "METHODS",
 ]
-
-METHODS = ("series", "scatter", "both")
 
 
 def parse_limit(text: str) -> Limit:
@@ -266,8 +264,7 @@ def operability_scatter(
     plus ``binning_bound`` (probability mass of the cells the curve crosses,
     the bound on ``|scatter - series|``) and ``cell`` (the convention).
     """
-    if cell not in ("centre", "conservative"):
-        raise InputError(f"cell must be 'centre' or 'conservative', got {cell!r}")
+    check_choice("cell", cell, SCATTER_CELLS)
     if not limits:
         raise ConfigError("no limit table given")
     codes, labels = group_codes(frame.index, by)
@@ -385,8 +382,7 @@ def operability(
     Columns: ``limit, period, method, operability, downtime, n_steps, hours,
     note[, binning_bound, cell, difference]``; fractions between 0 and 1.
     """
-    if method not in METHODS:
-        raise InputError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+    check_choice("method", method, OPERABILITY_METHODS)
     parts = []
     if method in ("series", "both"):
         parts.append(operability_series(frame, limits, by=by, heading_deg=heading_deg, gamma=gamma))

@@ -38,6 +38,12 @@ import pandas as pd
 
 from wxops.operability import spectra
 from wxops.operability.limits import LimitTable
+from wxops.weather.choices import (
+    RAO_CONVENTIONS,
+    RESPONSE_CONVERSIONS,
+    RESPONSE_STATISTICS,
+    check_choice,
+)
 from wxops.weather.errors import ConfigError, InputError, WxopsWarning
 
 __all__ = [
@@ -48,11 +54,9 @@ __all__ = [
     "hs_max_from_rao",
     "hs_max_from_response",
     "read_response_table",
-    "STATISTICS",
     "mpm_factor",
 ]
 
-STATISTICS = ("significant", "mpm", "std")
 _OMEGA = {"omega": 1.0, "omega_rad_s": 1.0, "w": 1.0, "w_rad_s": 1.0}
 _HZ = ("f_hz", "freq_hz", "frequency_hz", "f", "freq", "frequency")
 _PERIOD = ("period_s", "t_s", "period")
@@ -81,8 +85,7 @@ class Rao:
 def read_rao(path: str | Path, *, convention: str = "wxops") -> Rao:
     """Read an RAO CSV (module docstring); ConfigError naming the file and line on bad input."""
     path = Path(path)
-    if convention not in ("wxops", "wamit"):
-        raise InputError(f"RAO heading convention must be 'wxops' or 'wamit', got {convention!r}")
+    check_choice("RAO heading convention", convention, RAO_CONVENTIONS)
     try:
         df = pd.read_csv(path, comment="#", skipinitialspace=True)
     except pd.errors.EmptyDataError:
@@ -199,7 +202,8 @@ def _statistic(
         tz_r = 2.0 * np.pi * np.sqrt(m0 / m2)
         n = duration_h * 3600.0 / tz_r
         return np.sqrt(2.0 * m0 * np.log(np.maximum(n, np.e)))
-    raise InputError(f"statistic must be one of {', '.join(STATISTICS)}, got {statistic!r}")
+    check_choice("statistic", statistic, RESPONSE_STATISTICS)
+    raise AssertionError(f"statistic {statistic!r} has no branch")  # a new choice without code
 
 
 def response_per_unit_hs(
@@ -324,6 +328,8 @@ def hs_max_from_response(
     table = read_response_table(response) if not isinstance(response, LimitTable) else response
     if x_max <= 0:
         raise InputError(f"the response limit must be > 0, got {x_max:g}")
+    if convert is not None:
+        check_choice("convert", convert, RESPONSE_CONVERSIONS)
     x = table.hs_max_2d.copy()
     if convert == "significant-to-mpm":
         if table.period_variable != "tz":
@@ -331,8 +337,6 @@ def hs_max_from_response(
         if not duration_h or duration_h <= 0:
             raise InputError("significant-to-mpm needs a duration > 0 h")
         x = x * mpm_factor(duration_h * 3600.0 / table.periods_s)[None, :]
-    elif convert is not None:
-        raise InputError(f"unknown conversion {convert!r} (significant-to-mpm)")
     with np.errstate(divide="ignore"):
         hs = np.minimum(np.where(x > 0, x_max / x, np.inf), 99.0)
     return LimitTable(

@@ -32,7 +32,12 @@ import numpy as np
 import pandas as pd
 
 from wxops.operability.limits import GammaArg, frame_period, relative_direction
-from wxops.weather.choices import BY_CHOICES  # defined once, light for the CLI
+from wxops.weather.choices import (  # defined once, light for the CLI
+    BY_CHOICES,
+    PERIOD_VARIABLES,
+    SCATTER_VALUES,
+    check_choice,
+)
 from wxops.weather.errors import DataError, InputError
 
 __all__ = [
@@ -167,6 +172,7 @@ class ScatterDiagram:
         ``values`` is ``"counts"``, ``"probability"`` or ``"ppt"``; ``group``
         defaults to the sum over groups (probabilities then over the whole record).
         """
+        check_choice("values", values, SCATTER_VALUES)
         if group is None:
             c = self.total[None, None]
         else:
@@ -179,8 +185,6 @@ class ScatterDiagram:
             c2 = c2 / tot if tot else c2
             if values == "ppt":
                 c2 = c2 * 1000.0
-        elif values != "counts":
-            raise InputError(f"values must be counts, probability or ppt, got {values!r}")
         rows = [f"{a:g}-{b:g}" for a, b in zip(self.hs_edges[:-1], self.hs_edges[1:])]
         cols = [f"{a:g}-{b:g}" for a, b in zip(self.t_edges[:-1], self.t_edges[1:])]
         df = pd.DataFrame(
@@ -221,8 +225,7 @@ def scatter_diagram(
         )
     if period is None:
         period = "tz" if "tz" in frame.columns else "tp"
-    if period not in ("tz", "tp"):
-        raise InputError(f"period must be 'tz' or 'tp', got {period!r}")
+    check_choice("period", period, PERIOD_VARIABLES)
     if hs_step <= 0 or t_step <= 0:
         raise InputError("bin widths must be > 0")
     hs = frame["hs"].to_numpy(dtype=float)

@@ -160,7 +160,7 @@ def test_no_planned_start_decides_for_first_step_at_or_after_now():
         ("t_pop_h", float("nan"), "t_pop_h: must be a finite number"),
         ("t_c_h", float("inf"), "t_c_h: must be a finite number"),
         ("p_accept", 1.5, "p_accept: must be a probability in [0, 1]"),
-        ("rule", "majority", "rule: Input should be 'ensemble', 'alpha' or 'both'"),
+        ("rule", "majority", "rule: 'majority' is not one of ensemble, alpha, both"),
         ("start_at", "6am", "start_at: must be a time of day"),
         ("tz", "Mars/Olympus", "tz: unknown time zone"),
     ],

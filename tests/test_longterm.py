@@ -122,7 +122,7 @@ def test_joint_model_errors():
     df = synthetic_joint(2000)
     with pytest.raises(DataError, match="needs 'tz'|needs at least"):
         fit_joint_model(df.drop(columns=["tz"]), period="tz")
-    with pytest.raises(InputError, match="tz or tp"):
+    with pytest.raises(InputError, match="period .tm02.: choose one of tz, tp"):
         fit_joint_model(df, period="tm02")
 
 

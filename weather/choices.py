@@ -8,7 +8,10 @@ others are the same objects).
 
 from __future__ import annotations
 
+from wxops.weather.errors import InputError
+
 __all__ = [
+    "check_choice",
     "KINDS",
     "OBSERVED_KINDS",
     "MODES",
@@ -20,8 +23,22 @@ __all__ = [
     "GONOGO_RULES",
     "TRUTH_KINDS",
     "SCATTER_BY",
-    "TABLE_BY",
+    "SEASONAL_BY",
     "HTML_FIGURES",
+    "ANNUAL_METHODS",
+    "GAP_RULES",
+    "ON_CONFLICT",
+    "OPERABILITY_METHODS",
+    "OPERABILITY_FORMS",
+    "SCATTER_CELLS",
+    "SCATTER_VALUES",
+    "RESPONSE_STATISTICS",
+    "RAO_CONVENTIONS",
+    "RESPONSE_CONVERSIONS",
+    "EXCEEDANCE_BY",
+    "CALENDAR_BY",
+    "CAMPAIGN_BY",
+    "RANK_BY",
 ]
 
 #: dataset kinds the store knows
@@ -46,7 +63,50 @@ GONOGO_RULES: tuple[str, ...] = ("ensemble", "alpha", "both")
 TRUTH_KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt")
 #: periods of the operability bars of a scatter report section (``[scatter] by``)
 SCATTER_BY: tuple[str, ...] = ("month", "all")
-#: periods of one table per period (``[scatter] table_8_1_by``): the record, months or seasons
-TABLE_BY: tuple[str, ...] = ("all", "month", "season")
+#: periods that recur every year: the record, calendar months or seasons (``wxops extremes --by``,
+#: ``[scatter] table_8_1_by``)
+SEASONAL_BY: tuple[str, ...] = ("all", "month", "season")
 #: how the HTML report embeds its figures: the PDF's raster as PNG, or inline vector SVG
 HTML_FIGURES: tuple[str, ...] = ("png", "svg")
+#: the year's return value: derived from the seasons/months/sectors, or fitted on its own
+#: (``wxops extremes --annual``)
+ANNUAL_METHODS: tuple[str, ...] = ("derived", "fit")
+#: what a gap longer than the filling limit means to a simulated start (``--gaps``, docs/methods.md 6)
+GAP_RULES: tuple[str, ...] = ("censor", "unworkable")
+#: a stored time given other values by a new ingest: fail, take the new, keep the old
+#: (``wxops ingest --on-conflict``)
+ON_CONFLICT: tuple[str, ...] = ("error", "replace", "keep")
+#: how operability is computed: from the time series, from the scatter diagram, or both
+#: (``wxops operability --method``)
+OPERABILITY_METHODS: tuple[str, ...] = ("series", "scatter", "both")
+#: the operability table's layout: long, or the RP-H103 Table 8-2 form (``--form``)
+OPERABILITY_FORMS: tuple[str, ...] = ("long", "8-2")
+#: which scatter cells count as operable: centre below the curve, or the whole cell (``--cell``)
+SCATTER_CELLS: tuple[str, ...] = ("centre", "conservative")
+#: what a scatter table's cells hold (``wxops scatter --values``)
+SCATTER_VALUES: tuple[str, ...] = ("counts", "probability", "ppt")
+#: the response statistic a limiting-Hs table is derived for (``wxops limits from-rao --statistic``)
+RESPONSE_STATISTICS: tuple[str, ...] = ("significant", "mpm", "std")
+#: how an RAO file's headings are measured (``--rao-convention``)
+RAO_CONVENTIONS: tuple[str, ...] = ("wxops", "wamit")
+#: how a response table's amplitudes are converted before the limit applies (``--convert``)
+RESPONSE_CONVERSIONS: tuple[str, ...] = ("significant-to-mpm",)
+#: periods of the hours-below-threshold table (``wxops climate hours-below --by``)
+EXCEEDANCE_BY: tuple[str, ...] = ("year", "month")
+#: the calendar unit of window-start probabilities (``wxops climate window-starts --by``)
+CALENDAR_BY: tuple[str, ...] = ("day", "week")
+#: the start periods a campaign ranks (``wxops campaign --by``)
+CAMPAIGN_BY: tuple[str, ...] = ("week", "month")
+#: what a campaign ranks its start periods by (``wxops campaign --rank-by``; cost from fleet files)
+RANK_BY: tuple[str, ...] = ("p50", "p90", "cost_p50", "cost_p90")
+
+
+def check_choice(what: str, value: object, choices: tuple[str, ...]) -> str:
+    """``value`` when it is one of ``choices``, else an InputError naming ``what`` and the choices.
+
+    The one wording of a bad choice given to the library: ``--by 'x': choose one of week,
+    month`` (``what`` is the option or argument name as the user wrote it).
+    """
+    if value not in choices:
+        raise InputError(f"{what} {value!r}: choose one of {', '.join(choices)}")
+    return str(value)

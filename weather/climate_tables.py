@@ -25,6 +25,7 @@ from collections.abc import Iterable
 import numpy as np
 import pandas as pd
 
+from wxops.weather.choices import CALENDAR_BY, EXCEEDANCE_BY, check_choice
 from wxops.weather.criteria import Criterion
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.events import _check_frame, prepare
@@ -63,8 +64,7 @@ def hours_below(
     DataFrame with ``threshold, year`` (and ``month``, 1-12), ``hours_below_h``,
     ``hours_data_h`` (hours with data), ``share_below`` = below / data (NaN without data).
     """
-    if by not in ("year", "month"):
-        raise InputError(f"--by {by!r}: choose year or month")
+    check_choice("--by", by, EXCEEDANCE_BY)
     if variable not in df.columns:
         raise DataError(
             f"variable {variable!r} is not in the series; available variables: "
@@ -166,8 +166,7 @@ def window_start_probability(
     ``n_years`` (years in which the day could be judged), ``n_years_with_start``,
     ``p_start`` (their ratio).
     """
-    if by not in ("day", "week"):
-        raise InputError(f"--by {by!r}: choose day or week")
+    check_choice("--by", by, CALENDAR_BY)
     try:
         d = float(duration_h)
     except (TypeError, ValueError):

@@ -70,7 +70,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from wxops.weather.choices import EXTREMES_METHODS
+from wxops.weather.choices import ANNUAL_METHODS, EXTREMES_METHODS, SEASONAL_BY, check_choice
 from wxops.weather.errors import (
     DataError,
     InputError,
@@ -1149,14 +1149,12 @@ def fit_extremes(
     """
     if method not in METHOD_CHOICES:
         raise InputError(f"method {method!r}: choose one of {', '.join(METHOD_CHOICES)}")
-    if annual not in ("derived", "fit"):
-        raise InputError(f"annual {annual!r}: choose derived or fit")
+    check_choice("annual", annual, ANNUAL_METHODS)
     if by == "year":
         raise InputError(
             "extremes per single year are not meaningful; use --by all, month or season"
         )
-    if by not in ("all", "season", "month"):
-        raise InputError(f"--by {by!r}: choose all, season or month")
+    check_choice("--by", by, SEASONAL_BY)
     if variable not in df.columns:
         raise DataError(
             f"variable {variable!r} is not in the series; available variables: "

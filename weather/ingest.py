@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
+from wxops.weather.choices import ON_CONFLICT, check_choice
 from wxops.weather.errors import ConflictError, InputError
 from wxops.weather.readers import ReadResult, iter_read
 from wxops.weather.store import KINDS, Store
@@ -440,8 +441,7 @@ def ingest_files(
     if dataset is not None:
         dataset = check_name("dataset", dataset)
     check_position("", lat, lon, depth_m)
-    if on_conflict not in ("error", "replace", "keep"):
-        raise InputError(f"unknown on_conflict {on_conflict!r}: error, replace or keep")
+    check_choice("on_conflict", on_conflict, ON_CONFLICT)
     issued_ts = utc_naive(issued) if issued is not None else None
     if issued_ts is not None and kind != "forecast":
         raise InputError("an issue time only applies to --kind forecast")

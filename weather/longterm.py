@@ -36,6 +36,7 @@ import numpy as np
 import pandas as pd
 from scipy import optimize, stats
 
+from wxops.weather.choices import PERIOD_VARIABLES, check_choice
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.extremes import fit_extremes, fit_weibull3
 from wxops.weather.seasons import MONTHS, parse_season
@@ -149,8 +150,7 @@ def fit_joint_model(
     """
     if period is None:
         period = "tz" if "tz" in df.columns else "tp"
-    if period not in ("tz", "tp"):
-        raise InputError(f"period must be tz or tp, got {period!r}")
+    check_choice("period", period, PERIOD_VARIABLES)
     for c in ("hs", period):
         if c not in df.columns:
             raise DataError(

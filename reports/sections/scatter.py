@@ -16,7 +16,7 @@ from wxops.reports.plots_scatter import (
 )
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
-from wxops.weather.choices import PERIOD_VARIABLES, SCATTER_BY, TABLE_BY
+from wxops.weather.choices import PERIOD_VARIABLES, SCATTER_BY, SEASONAL_BY
 from wxops.weather.validation import ConfigPath, FiniteFloat, PositiveFloat, Schema, choice
 
 __all__ = ["SPEC", "build", "operability_wide", "operable_cells"]
@@ -36,7 +36,7 @@ class ScatterOptions(Schema):
     heading_deg: FiniteFloat | None = None
     by: choice(SCATTER_BY) = "month"  # type: ignore[valid-type]
     diagrams_by: list[str] = ["month", "season"]
-    table_8_1_by: choice(TABLE_BY) = "all"  # type: ignore[valid-type]
+    table_8_1_by: choice(SEASONAL_BY) = "all"  # type: ignore[valid-type]
 
 
 SPEC = SectionSpec(

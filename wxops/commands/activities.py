@@ -12,7 +12,7 @@ from wxops.commands.series import _max_gap_option
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
 from wxops.params import MAX_HOURS, Float, OutputFile
-from wxops.weather.choices import SIMULATION_BY
+from wxops.weather.choices import CAMPAIGN_BY, GAP_RULES, RANK_BY, SIMULATION_BY
 from wxops.weather.errors import InputError
 
 if TYPE_CHECKING:  # pandas loads inside the commands (`wxops --help` stays fast)
@@ -230,7 +230,7 @@ _site_options = [
     _max_gap_option,
     click.option(
         "--gaps",
-        type=click.Choice(["censor", "unworkable"]),
+        type=click.Choice(GAP_RULES),
         default="censor",
         show_default=True,
         help="A longer gap is unknown weather: censor the starts that meet it (docs/methods.md 6), "
@@ -562,7 +562,7 @@ def simulate_cmd(
 )
 @click.option(
     "--by",
-    type=click.Choice(["week", "month"]),
+    type=click.Choice(CAMPAIGN_BY),
     default="month",
     show_default=True,
     help="Rank start weeks or start months.",
@@ -573,7 +573,7 @@ def simulate_cmd(
 @_perturb_option
 @click.option(
     "--rank-by",
-    type=click.Choice(["p50", "p90", "cost_p50", "cost_p90"]),
+    type=click.Choice(RANK_BY),
     default="p50",
     show_default=True,
     help="Rank by P50 or P90 duration, or (fleet files) P50/P90 cost.",

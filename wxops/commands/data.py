@@ -9,7 +9,7 @@ import click
 from wxops.context import AppContext, pass_app
 from wxops.output import FORMATS, emit, format_option
 from wxops.params import Float, OutputFile, Time
-from wxops.weather.choices import KINDS
+from wxops.weather.choices import KINDS, ON_CONFLICT
 from wxops.weather.errors import InputError
 from wxops.weather.readers import input_formats
 
@@ -121,7 +121,7 @@ def _output_format(ctx: click.Context, param: click.Parameter, value: str) -> st
 )
 @click.option(
     "--on-conflict",
-    type=click.Choice(["error", "replace", "keep"]),
+    type=click.Choice(ON_CONFLICT),
     default="error",
     show_default=True,
     help="Different values for a time already stored: fail, take the new, keep the old.",

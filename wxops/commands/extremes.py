@@ -11,7 +11,7 @@ from wxops.context import AppContext, pass_app
 from wxops.options import refuse_unused
 from wxops.output import emit, format_option
 from wxops.params import MAX_BOOT, MAX_HOURS, MAX_SECTORS, Float, FloatList, Int
-from wxops.weather.choices import EXTREMES_METHODS
+from wxops.weather.choices import ANNUAL_METHODS, EXTREMES_METHODS, SEASONAL_BY
 from wxops.weather.errors import InputError, WxopsWarning
 
 __all__ = ["extremes"]
@@ -22,7 +22,7 @@ __all__ = ["extremes"]
 @click.option("--variable", default="hs", show_default=True, help="Canonical variable.")
 @click.option(
     "--by",
-    type=click.Choice(["all", "month", "season"]),
+    type=click.Choice(SEASONAL_BY),
     default="all",
     show_default=True,
     help="Periods: the year, calendar months or seasons.",
@@ -58,7 +58,7 @@ __all__ = ["extremes"]
 )
 @click.option(
     "--annual",
-    type=click.Choice(["derived", "fit"]),
+    type=click.Choice(ANNUAL_METHODS),
     default="derived",
     show_default=True,
     help="The year's value: derived from the seasons/months/sectors (F_year = prod "

@@ -11,6 +11,7 @@ import pandas as pd
 
 from wxops.context import AppContext
 from wxops.output import emit
+from wxops.weather.choices import RANK_BY, check_choice
 from wxops.weather.errors import InputError
 
 __all__ = ["campaign", "check", "refuse_network_options", "simulate"]
@@ -213,8 +214,7 @@ def campaign(
             )
         emit(table, fmt)
         return
-    if rank_by not in ("p50", "p90", "cost_p50", "cost_p90"):
-        raise InputError(f"--rank-by {rank_by!r}: use p50, p90, cost_p50 or cost_p90")
+    check_choice("--rank-by", rank_by, RANK_BY)
     ranked = rank_fleet(res, by=by, rank_by=rank_by)
     if fmt == "json":
         emit(

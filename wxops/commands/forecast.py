@@ -9,6 +9,7 @@ import click
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option, to_jsonable
 from wxops.params import MAX_HOURS, Float, FloatList, Int, OutputFile, Time
+from wxops.weather.choices import TRUTH_KINDS
 from wxops.weather.errors import DataError
 
 __all__ = ["COMMANDS", "EXIT_NO_GO", "iso_time"]
@@ -136,7 +137,7 @@ def alpha_tables(fmt: str) -> None:
 @click.option("--truth-dataset", required=True, help="Measured/hindcast dataset to pair with.")
 @click.option(
     "--truth-kind",
-    type=click.Choice(["hindcast", "measured", "nrt"]),
+    type=click.Choice(TRUTH_KINDS),
     default=None,
     help="Kind of the truth dataset (when the name is ambiguous).",
 )

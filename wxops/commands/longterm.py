@@ -15,6 +15,7 @@ import click
 from wxops.commands.series import _load, _max_gap_option, _numbers, _series_options
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option
+from wxops.weather.choices import CALENDAR_BY, EXCEEDANCE_BY, EXTREMES_METHODS, PERIOD_VARIABLES
 from wxops.weather.errors import WxopsWarning
 
 if TYPE_CHECKING:  # pandas and numpy load inside the commands (`wxops --help` stays fast)
@@ -34,7 +35,7 @@ __all__ = ["COMMANDS", "climate", "contours", "design"]
 )
 @click.option(
     "--period",
-    type=click.Choice(["tz", "tp"]),
+    type=click.Choice(PERIOD_VARIABLES),
     default=None,
     help="Wave period of the joint model [default: tz when the series has it, else tp].",
 )
@@ -200,7 +201,7 @@ def _scatter_pair(df: pd.DataFrame, model) -> tuple[pd.DataFrame, pd.DataFrame]:
 )
 @click.option(
     "--method",
-    type=click.Choice(["pot", "gev", "weibull3"]),
+    type=click.Choice(EXTREMES_METHODS),
     default="pot",
     show_default=True,
     help="Extreme-value method (see wxops extremes --help).",
@@ -302,7 +303,7 @@ def climate() -> None:
 )
 @click.option(
     "--by",
-    type=click.Choice(["year", "month"]),
+    type=click.Choice(EXCEEDANCE_BY),
     default="month",
     show_default=True,
     help="Per calendar year, or per year and month.",
@@ -353,7 +354,7 @@ def hours_below_cmd(
 @click.option("--duration", "duration_h", type=float, required=True, help="Window length [h].")
 @click.option(
     "--by",
-    type=click.Choice(["day", "week"]),
+    type=click.Choice(CALENDAR_BY),
     default="week",
     show_default=True,
     help="Day of year (1-366) or 7-day week of the year (1-53).",

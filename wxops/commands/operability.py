@@ -11,6 +11,17 @@ from wxops.context import AppContext, pass_app
 from wxops.options import given, refuse_unused
 from wxops.output import apply_options, emit, format_option
 from wxops.params import HS_STEP_MIN_M, MAX_HOURS, MAX_SECTORS, T_STEP_MIN_S, Float, Int, OutputFile
+from wxops.weather.choices import (
+    BY_CHOICES,
+    OPERABILITY_FORMS,
+    OPERABILITY_METHODS,
+    PERIOD_VARIABLES,
+    RAO_CONVENTIONS,
+    RESPONSE_CONVERSIONS,
+    RESPONSE_STATISTICS,
+    SCATTER_CELLS,
+    SCATTER_VALUES,
+)
 from wxops.weather.errors import InputError
 
 if TYPE_CHECKING:  # numpy loads inside the commands (`wxops --help` stays fast)
@@ -153,7 +164,7 @@ def limits() -> None:
 @_x_max_option
 @click.option(
     "--statistic",
-    type=click.Choice(["significant", "mpm", "std"]),
+    type=click.Choice(RESPONSE_STATISTICS),
     default="significant",
     show_default=True,
     help="X: significant amplitude 2 sqrt(m0), most probable maximum, or sqrt(m0).",
@@ -164,7 +175,7 @@ def limits() -> None:
 )
 @click.option(
     "--rao-convention",
-    type=click.Choice(["wxops", "wamit"]),
+    type=click.Choice(RAO_CONVENTIONS),
     default="wxops",
     show_default=True,
     help="RAO headings: wxops = waves coming from, clockwise from the bow, 0 = head seas; "
@@ -221,7 +232,7 @@ def from_rao(
 @_x_max_option
 @click.option(
     "--convert",
-    type=click.Choice(["significant-to-mpm"]),
+    type=click.Choice(RESPONSE_CONVERSIONS),
     default=None,
     help="Turn significant amplitudes into most probable maxima over --duration-h.",
 )
@@ -378,13 +389,13 @@ site_options = [
 @click.argument("site")
 @click.option(
     "--period",
-    type=click.Choice(["tz", "tp"]),
+    type=click.Choice(PERIOD_VARIABLES),
     default=None,
     help="Period axis [default: tz if the series has it, else tp].",
 )
 @click.option(
     "--by",
-    type=click.Choice(["all", "month", "season", "year"]),
+    type=click.Choice(BY_CHOICES),
     default="all",
     show_default=True,
     help="One diagram for the record, per calendar month, season or year.",
@@ -406,7 +417,7 @@ site_options = [
 )
 @click.option(
     "--values",
-    type=click.Choice(["counts", "probability", "ppt"]),
+    type=click.Choice(SCATTER_VALUES),
     default="counts",
     show_default=True,
     help="Table cells: counts, probabilities or parts per thousand.",
@@ -488,21 +499,21 @@ def scatter(
 @click.option("--combine", is_flag=True, help="Also report all limits together (most restrictive).")
 @click.option(
     "--by",
-    type=click.Choice(["all", "month", "season", "year"]),
+    type=click.Choice(BY_CHOICES),
     default="month",
     show_default=True,
     help="Per calendar month, season or year (plus 'all'), or the record only.",
 )
 @click.option(
     "--method",
-    type=click.Choice(["series", "scatter", "both"]),
+    type=click.Choice(OPERABILITY_METHODS),
     default="both",
     show_default=True,
     help="From the time series, from the scatter diagram, or both side by side.",
 )
 @click.option(
     "--cell",
-    type=click.Choice(["centre", "conservative"]),
+    type=click.Choice(SCATTER_CELLS),
     default="centre",
     show_default=True,
     help="Scatter cell convention: centre below the curve, or whole cell below it.",
@@ -517,7 +528,7 @@ def scatter(
 )
 @click.option(
     "--form",
-    type=click.Choice(["long", "8-2"]),
+    type=click.Choice(OPERABILITY_FORMS),
     default="long",
     show_default=True,
     help="Long table, or the RP-H103 Table 8-2 form (criterion, downtime %, operability %; "
