@@ -41,7 +41,8 @@ from wxops.activities.fleet_io import STATES, Fleet
 from wxops.activities.fleet_kernel import FleetMasks, FleetPlan, Segment, costs, kernel
 from wxops.activities.fleet_result import FleetResult
 from wxops.activities.fleet_summaries import (
-    RANK_BY,
+    RANK_KEYS,
+    SUMMARY_COLUMNS,
     compare_fleets,
     fleet_summary,
     median_start,
@@ -57,7 +58,8 @@ from wxops.weather.errors import DataError
 # The kernel, the result and the summaries live in fleet_kernel, fleet_result and
 # fleet_summaries; their public names stay importable from here (the CLI, the reports).
 __all__ = [
-    "RANK_BY",
+    "RANK_KEYS",
+    "SUMMARY_COLUMNS",
     "FleetResult",
     "Segment",
     "compare_fleets",

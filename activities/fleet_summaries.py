@@ -15,10 +15,12 @@ import pandas as pd
 
 from wxops.activities.fleet_kernel import STATE_INDEX
 from wxops.activities.fleet_result import FleetResult
+from wxops.weather.choices import RANK_BY, check_choice
 from wxops.weather.errors import DataError
 
 __all__ = [
-    "RANK_BY",
+    "RANK_KEYS",
+    "SUMMARY_COLUMNS",
     "compare_fleets",
     "fleet_summary",
     "median_start",
@@ -29,6 +31,23 @@ __all__ = [
 
 def _pct(x: np.ndarray, q: float) -> float:
     return float(np.percentile(x, q)) if x.size else float("nan")
+
+
+#: the columns of a fleet summary that people read (the CLI's table, the report's table);
+#: every column of :func:`fleet_summary` is in the CLI's CSV and JSON
+SUMMARY_COLUMNS: tuple[str, ...] = (
+    "period",
+    "n",
+    "n_censored",
+    "p10_h",
+    "p50_h",
+    "p90_h",
+    "wow_p50_h",
+    "cost_p10",
+    "cost_p50",
+    "cost_p90",
+    "co2_p50_t",
+)
 
 
 def fleet_summary(
@@ -73,8 +92,9 @@ def fleet_summary(
     )
 
 
-#: What ``campaign --rank-by`` accepts and the summary column each sorts on first.
-RANK_BY: dict[str, list[str]] = {
+#: The summary columns each ``campaign --rank-by`` choice (:data:`~wxops.weather.choices.RANK_BY`)
+#: sorts on, first key first.
+RANK_KEYS: dict[str, list[str]] = {
     "p50": ["p50_h", "p90_h", "cost_p50"],
     "p90": ["p90_h", "p50_h", "cost_p50"],
     "cost_p50": ["cost_p50", "cost_p90", "p50_h"],
@@ -83,9 +103,11 @@ RANK_BY: dict[str, list[str]] = {
 
 
 def rank_fleet(result: FleetResult, *, by: str = "month", rank_by: str = "p50") -> pd.DataFrame:
-    """Start periods ranked by ``rank_by`` (:data:`RANK_BY`), best first, ``rank`` from 1."""
+    """Start periods ranked by ``rank_by`` (one of :data:`~wxops.weather.choices.RANK_BY`, sorted
+    on :data:`RANK_KEYS`), best first, ``rank`` from 1."""
+    check_choice("--rank-by", rank_by, RANK_BY)
     s = fleet_summary(result, by=by)
-    s = s.sort_values(RANK_BY[rank_by], kind="stable", na_position="last")
+    s = s.sort_values(RANK_KEYS[rank_by], kind="stable", na_position="last")
     s.insert(0, "rank", np.arange(1, len(s) + 1))
     return s.reset_index(drop=True)
 

@@ -152,6 +152,7 @@ def campaign_items(
     """Tables and figures of the campaign section for fleet files: per fleet its summary, cost
     band and median-start timeline; with two or more fleets, their comparison."""
     from wxops.activities.fleet import (
+        SUMMARY_COLUMNS,
         fleet_summary,
         median_start,
         simulate_fleet,
@@ -167,24 +168,11 @@ def campaign_items(
         res = simulate_fleet(series, fleet, starts=starts, max_gap_h=max_gap_h)
         summ = fleet_summary(res, by=by)
         summaries[fleet.name] = summ
-        keep = [
-            "period",
-            "n",
-            "n_censored",
-            "p10_h",
-            "p50_h",
-            "p90_h",
-            "wow_p50_h",
-            "cost_p10",
-            "cost_p50",
-            "cost_p90",
-            "co2_p50_t",
-        ]
         tables.append(
             Table(
                 f"{fleet.name}_cost_by_{by}",
                 f"{fleet.name}: duration [h], cost [{fleet.currency}] and CO2 [t] by start {by}",
-                summ[keep],
+                summ[list(SUMMARY_COLUMNS)],
                 floatfmt="{:.0f}",
                 note=f"{res.n_starts} starts, {res.n_censored} censored ({res.n_censored_gap} by data gaps); "
                 f"without weather {res.base_h:g} h and {res.base_cost:,.0f} {fleet.currency}; utilisation "

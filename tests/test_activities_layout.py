@@ -37,7 +37,8 @@ MOVED = {
         "compare_fleets": "fleet_summaries",
         "summary_json": "fleet_summaries",
         "median_start": "fleet_summaries",
-        "RANK_BY": "fleet_summaries",
+        "RANK_KEYS": "fleet_summaries",
+        "SUMMARY_COLUMNS": "fleet_summaries",
     },
     "gonogo": {
         "ensemble_mean": "gonogo_ensemble",

@@ -31,30 +31,6 @@ __all__ = [
     "waiting_wide",
 ]
 
-_PCOLS = [
-    "criterion",
-    "Ttot_h",
-    "Nc",
-    "Ns",
-    "tau_c_h",
-    "tau_s_h",
-    "Tc_h",
-    "Ts_h",
-    "censored_calm",
-    "censored_storm",
-    "wc_scale_h",
-    "wc_shape",
-    "wc_ks",
-    "tau_c_weibull_h",
-    "p_calm",
-    "tau_c_fhs_h",
-    "tau_c_graham_h",
-    "tau_c_h_p10",
-    "tau_c_h_p50",
-    "tau_c_h_p90",
-    "note",
-]
-
 
 def _criterion(text: str) -> str:
     """A criterion that parses and names known variables (the parser's message otherwise)."""
@@ -115,12 +91,14 @@ SPEC = SectionSpec(
 def persistence_display(p: pd.DataFrame) -> pd.DataFrame:
     """The calm-statistics columns of the tidy persistence table (:func:`~wxops.weather.persistence.tidy`).
 
-    The calm Weibull fit is read from the ``wc_*`` columns the CLI's table and CSV show.
+    The columns are :data:`~wxops.weather.persistence_columns.REPORT_COLUMNS`; the calm Weibull
+    fit is read from the ``wc_*`` columns the CLI's table and CSV show.
     """
     from wxops.weather.persistence import tidy
+    from wxops.weather.persistence_columns import REPORT_COLUMNS
 
     out = tidy(p)
-    return out[[c for c in _PCOLS if c in out.columns]].reset_index(drop=True)
+    return out[[c for c in REPORT_COLUMNS if c in out.columns]].reset_index(drop=True)
 
 
 def monthly_table(p: pd.DataFrame) -> pd.DataFrame:

@@ -11,7 +11,6 @@ import pandas as pd
 
 from wxops.context import AppContext
 from wxops.output import emit
-from wxops.weather.choices import RANK_BY, check_choice
 from wxops.weather.errors import InputError
 
 __all__ = ["campaign", "check", "refuse_network_options", "simulate"]
@@ -151,20 +150,9 @@ def simulate(
             "  utilisation (share of hours working): "
             + ", ".join(f"{v} {u:.0%}" for v, u in out["utilisation"].items())
         )
-        keep = [
-            "period",
-            "n",
-            "n_censored",
-            "p10_h",
-            "p50_h",
-            "p90_h",
-            "wow_p50_h",
-            "cost_p10",
-            "cost_p50",
-            "cost_p90",
-            "co2_p50_t",
-        ]
-        table = table[keep + [c for c in table.columns if c == "p_deadline"]]
+        from wxops.activities.fleet import SUMMARY_COLUMNS
+
+        table = table[[*SUMMARY_COLUMNS, *(c for c in table.columns if c == "p_deadline")]]
     emit(table, fmt)
 
 
@@ -214,7 +202,6 @@ def campaign(
             )
         emit(table, fmt)
         return
-    check_choice("--rank-by", rank_by, RANK_BY)
     ranked = rank_fleet(res, by=by, rank_by=rank_by)
     if fmt == "json":
         emit(

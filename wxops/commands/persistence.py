@@ -36,82 +36,10 @@ from wxops.options import refuse_unused
 from wxops.output import emit, format_option
 from wxops.params import MAX_HOURS, Float, FloatList
 from wxops.weather.choices import MODES, WEIBULL_METHODS
+from wxops.weather.persistence_columns import VIEWS
 
 __all__ = ["COMMANDS", "persistence", "windows", "extremes"]
 
-# column sets of `persistence --view` (table and CSV; JSON always has every key)
-_VIEWS = {
-    "main": [
-        "criterion",
-        "period",
-        "Ttot_h",
-        "Nc",
-        "Ns",
-        "tau_c_h",
-        "tau_s_h",
-        "Tc_h",
-        "Ts_h",
-        "censored_calm",
-        "censored_storm",
-        "wc_scale_h",
-        "wc_shape",
-        "wc_ks",
-        "wc_supported",
-        "note",
-    ],
-    "fits": [
-        "criterion",
-        "period",
-        "Nc",
-        "censored_calm",
-        "wc_method",
-        "wc_scale_h",
-        "wc_shape",
-        "wc_ks",
-        "wc_ks_critical",
-        "wc_supported",
-        "tau_c_h",
-        "tau_c_weibull_h",
-        "Ns",
-        "censored_storm",
-        "ws_scale_h",
-        "ws_shape",
-        "ws_ks",
-        "tau_s_h",
-        "tau_s_weibull_h",
-    ],
-    "approx": [
-        "criterion",
-        "period",
-        "p_calm",
-        "Nc",
-        "tau_c_h",
-        "tau_c_weibull_h",
-        "tau_c_fhs_h",
-        "tau_c_graham_ns_h",
-        "graham_A_h",
-        "graham_beta",
-        "tau_c_graham_h",
-    ],
-    "spread": [
-        "criterion",
-        "period",
-        "n_years",
-        "tau_c_h",
-        "tau_c_h_p10",
-        "tau_c_h_p50",
-        "tau_c_h_p90",
-        "Nc",
-        "Nc_p10",
-        "Nc_p50",
-        "Nc_p90",
-        "p_calm",
-        "p_calm_p10",
-        "p_calm_p50",
-        "p_calm_p90",
-    ],
-    "functions": [],  # a table of its own: wxops.weather.persistence.tidy_functions
-}
 _VIEW_HELP = {
     "main": "the statistics of RP-H103 8.5.2",
     "fits": "calm and storm Weibull fits",
@@ -157,7 +85,7 @@ _SPREAD_TABLE_NAMES = {f"tau_c_h_p{q}": f"tau_c_p{q}_h" for q in (10, 50, 90)}
 )
 @click.option(
     "--view",
-    type=click.Choice(list(_VIEWS)),
+    type=click.Choice(list(VIEWS)),
     default=None,
     help="Columns of the table/CSV: "
     + "; ".join(f"{k}: {v}" for k, v in _VIEW_HELP.items())
@@ -252,11 +180,11 @@ def persistence(
     elif all_columns or (fmt == "csv" and view is None):
         out = flat
     else:
-        out = flat[[c for c in _VIEWS[view or "main"] if c in flat.columns]]
+        out = flat[[c for c in VIEWS[view or "main"] if c in flat.columns]]
     if fmt == "csv":
         emit(out, fmt)
         return
-    more = ", ".join(k for k in _VIEWS if k != (view or "main"))
+    more = ", ".join(k for k in VIEWS if k != (view or "main"))
     title = _title(site, df, first, f"{mode} mode, Weibull {weibull} (wc_*: calm)", max_gap_h)
     emit(
         _drop_empty_note(out),
@@ -273,7 +201,7 @@ def persistence(
     if spread_rows is not None:
         click.echo()
         emit(
-            spread_rows[_VIEWS["spread"]].rename(columns=_SPREAD_TABLE_NAMES),
+            spread_rows[list(VIEWS["spread"])].rename(columns=_SPREAD_TABLE_NAMES),
             fmt,
             title="across the years (those with data for at least half the year): P10/P50/P90",
         )
