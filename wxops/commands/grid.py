@@ -116,19 +116,11 @@ def add(
 
 def _rechunk_to_zarr(src, paths: list[Path], target: Path) -> Path:
     """The source files' mapped variables, rechunked (time whole, space as the grid's), as Zarr."""
-    import xarray as xr
+    from wxops.grid.source import open_netcdf_files
 
     if target.exists():
         raise InputError(f"{target}: exists; remove it or choose another --zarr path")
-    ds = xr.open_mfdataset(
-        [str(p) for p in paths],
-        combine="by_coords",
-        chunks={},
-        data_vars="minimal",
-        coords="minimal",
-        compat="override",
-        join="outer",
-    )
+    ds = open_netcdf_files(paths)
     keep = list(src.raw)
     cy, cx = src.chunks[0][0], src.chunks[1][0]
     out = ds[keep]

@@ -1,9 +1,14 @@
 """Registered grids in the DuckDB store: metadata and provenance; the values stay in their files.
 
-The tables ``grids`` and ``grid_files`` are created by this module at first
-use (``CREATE TABLE IF NOT EXISTS``), so the data layer's migrations stay
-untouched: a store without grids is unchanged, and opening it read-only for
-a grid lookup needs no write.
+The tables ``grids`` and ``grid_files`` belong to this module: their migrations are
+:data:`GRID_MIGRATIONS`, registered under the store namespace ``"grid"`` and applied by
+:func:`ensure_tables` (:meth:`Store.require <wxops.weather.store.Store.require>`) before any
+use, so the data layer names none of them and a store where no grid was ever registered gets
+none. Stores written before the namespace hold the tables made by ``CREATE TABLE IF NOT
+EXISTS`` at first registration: grid migration 1 is those tables, so the store only records it
+(see ``docs/grid.md``). The readers (:func:`list_grids`, :func:`grid_row`) bring a store that
+holds the tables up to date (once, with write access on a read-only store, as at open) and
+answer "no grids" from one that does not, without writing.
 
 ``grids`` keeps one row per grid: the location of its data (NetCDF files or a
 Zarr store), chunking, canonical variables with their source names and
@@ -24,12 +29,30 @@ import pandas as pd
 from wxops.grid.source import GridSource, open_grid
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.ingest import sha256_of
-from wxops.weather.store import Store
+from wxops.weather.store import Store, register_migrations
 
-__all__ = ["ensure_tables", "grid_row", "list_grids", "load_grid", "register_grid"]
+__all__ = [
+    "GRID",
+    "GRID_MIGRATIONS",
+    "ensure_tables",
+    "grid_row",
+    "list_grids",
+    "load_grid",
+    "register_grid",
+]
 
-_DDL = """
-CREATE TABLE IF NOT EXISTS grids (
+#: the grid registry's namespace in the store's ``schema_migrations``
+GRID = "grid"
+
+#: the grid tables, versions 1..n of their own namespace (append; never edit an applied one).
+#: Version 1 is the tables this module made with ``CREATE TABLE IF NOT EXISTS`` before the
+#: namespace, column for column, so a store that has them only records it.
+GRID_MIGRATIONS: list[tuple[int, str, str]] = [
+    (
+        1,
+        "grids and grid_files",
+        """
+CREATE TABLE grids (
     name         VARCHAR PRIMARY KEY,
     data_format  VARCHAR NOT NULL,      -- 'netcdf' or 'zarr'
     location     JSON NOT NULL,         -- the files (absolute paths), in order
@@ -46,26 +69,42 @@ CREATE TABLE IF NOT EXISTS grids (
     step_h       DOUBLE NOT NULL,
     created_at   TIMESTAMP NOT NULL DEFAULT (now() AT TIME ZONE 'UTC')
 );
-CREATE TABLE IF NOT EXISTS grid_files (
+CREATE TABLE grid_files (
     grid        VARCHAR NOT NULL,
     path        VARCHAR NOT NULL,
     size_bytes  BIGINT,
     sha256      VARCHAR,
     PRIMARY KEY (grid, path)
 );
-"""
+""",
+    ),
+]
+
+register_migrations(GRID, GRID_MIGRATIONS)
 
 
 def ensure_tables(store: Store) -> None:
-    """Create the grid tables if this store has none yet (writable store)."""
-    with store.transaction() as con:
-        con.execute(_DDL)
+    """Create the grid tables or bring them up to date (cheap once done on a store).
+
+    The one place this module makes sure of its tables: a writer calls it before its
+    transaction; a reader through :func:`_ready`, only when the store holds grid tables.
+    """
+    store.require(GRID)
 
 
-def _has_tables(store: Store) -> bool:
-    return bool(
+def _ready(store: Store) -> bool:
+    """Whether the store holds grid tables; if so they are brought up to date first.
+
+    A store where no grid was ever registered has none and gets none (a lookup on it,
+    read-only or not, writes nothing); one with the tables, recorded or made before the
+    namespace (``CREATE TABLE IF NOT EXISTS``), is brought up to date as a writer would.
+    """
+    found = bool(
         store.one("SELECT count(*) FROM information_schema.tables WHERE table_name = 'grids'")[0]
     )
+    if found:
+        ensure_tables(store)
+    return found
 
 
 def register_grid(
@@ -149,7 +188,7 @@ def sea_mask(src: GridSource) -> np.ndarray:
 
 def list_grids(store: Store) -> pd.DataFrame:
     """Registered grids, one row each."""
-    if not _has_tables(store):
+    if not _ready(store):
         return pd.DataFrame(
             columns=[
                 "grid",
@@ -173,7 +212,7 @@ def list_grids(store: Store) -> pd.DataFrame:
 def grid_row(store: Store, name: str) -> dict[str, Any]:
     """A registered grid's row, JSON columns decoded, with its files; DataError if unknown."""
     row = None
-    if _has_tables(store):
+    if _ready(store):
         cur = store.con.execute("SELECT * FROM grids WHERE name = ?", [name])
         cols = [d[0] for d in cur.description]
         vals = cur.fetchone()

@@ -26,7 +26,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
@@ -37,12 +37,16 @@ from wxops.weather.readers.netcdf import _Grid, _time_name, _utc_index
 from wxops.weather.timeaxis import infer_step, regularize, step_hours, utc_naive
 from wxops.weather.variables import CANONICAL, VARIABLES
 
+if TYPE_CHECKING:
+    import xarray as xr
+
 __all__ = [
     "BLOCK_BYTES",
     "Converter",
     "GridSource",
     "default_chunks",
     "open_grid",
+    "open_netcdf_files",
     "parse_chunks",
     "point_frame",
     "synthetic_grid",
@@ -187,6 +191,27 @@ def default_chunks(
     return cy, cx
 
 
+def open_netcdf_files(paths: Sequence[str | Path]) -> xr.Dataset:
+    """NetCDF files of one grid, split along time, as one lazy Dataset (dask, the files' chunks).
+
+    The one way wxops opens a grid's files (:func:`open_grid`, and ``wxops grid add --zarr``
+    rechunking them): combined by their coordinates, what does not vary along the
+    concatenated axis taken from the first file (``minimal``/``override``), the other
+    indexes joined outer. Errors are xarray's (``ValueError``, ``OSError``, ``TypeError``).
+    """
+    import xarray as xr
+
+    return xr.open_mfdataset(
+        [str(p) for p in paths],
+        combine="by_coords",
+        chunks={},
+        data_vars="minimal",
+        coords="minimal",
+        compat="override",
+        join="outer",
+    )
+
+
 def open_grid(
     paths: Sequence[str | Path],
     *,
@@ -211,15 +236,7 @@ def open_grid(
         if len(paths) == 1 and (paths[0].suffix == ".zarr" or paths[0].is_dir()):
             ds = xr.open_zarr(paths[0], chunks={}, consolidated=False)
         else:
-            ds = xr.open_mfdataset(
-                [str(p) for p in paths],
-                combine="by_coords",
-                chunks={},
-                data_vars="minimal",
-                coords="minimal",
-                compat="override",
-                join="outer",
-            )
+            ds = open_netcdf_files(paths)
     except (ValueError, OSError, TypeError) as exc:
         raise InputError(
             f"{source}: cannot open as one grid ({str(exc).splitlines()[0]})"
