@@ -37,8 +37,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from wxops.activities.fleet_io import STATES, Fleet
 from wxops.activities.fleet_kernel import FleetMasks, FleetPlan, Segment, costs, kernel
+from wxops.activities.fleet_model import STATES, Fleet
 from wxops.activities.fleet_result import FleetResult
 from wxops.activities.fleet_summaries import (
     RANK_BY,
@@ -115,7 +115,7 @@ def simulate_fleet(
     Parameters
     ----------
     series : regular UTC record with canonical columns (``Store.series``), ``attrs["step_h"]``.
-    fleet : a validated :class:`~wxops.activities.fleet_io.Fleet`.
+    fleet : a validated :class:`~wxops.activities.fleet_model.Fleet`.
     starts : start times on the record's grid (default daily at 00:00 UTC).
     max_gap_h : gaps up to this length [h] are filled (docs/methods.md 1.3).
     gaps : ``censor`` (docs/methods.md 6: a start meeting a missing step is censored ``gap``) or

@@ -17,14 +17,14 @@ import numpy as np
 import pandas as pd
 
 from wxops.activities.calendar import Calendar, permitted
-from wxops.activities.fleet_io import STATES, Fleet
+from wxops.activities.fleet_model import STATES, Fleet
 from wxops.activities.masks import StepMasks, sentinel, usable_masks
 from wxops.activities.network import Network
 from wxops.activities.plan import PlanStep, compile_plan, n_steps
 
 __all__ = ["FleetMasks", "FleetPlan", "STATE_INDEX", "Segment", "costs", "kernel", "one_step"]
 
-#: position of each state (:data:`~wxops.activities.fleet_io.STATES`) on the state axis
+#: position of each state (:data:`~wxops.activities.fleet_model.STATES`) on the state axis
 STATE_INDEX = {s: i for i, s in enumerate(STATES)}
 
 

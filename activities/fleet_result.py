@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from wxops.activities.fleet_io import STATES
 from wxops.activities.fleet_kernel import STATE_INDEX, Segment
+from wxops.activities.fleet_model import STATES
 from wxops.activities.simulate_result import StartOutcomes
 
 __all__ = ["FleetResult"]

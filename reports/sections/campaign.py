@@ -78,7 +78,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         "finish inside the record, or whose weather-dependent activities meet a data gap longer than "
         f"{max_gap:g} h (unknown weather, not bad weather), are censored and left out of the statistics."
     )
-    from wxops.activities.fleet_io import Fleet
+    from wxops.activities.fleet_model import Fleet
 
     fleets = []
     for path in cfg.get("networks", []):

@@ -1,0 +1,158 @@
+"""What a fleet campaign is: the fleet file's schema and the objects it is validated into.
+
+:class:`FleetFile` is the one validation layer's schema (:mod:`wxops.weather.validation`) of a
+fleet TOML file (:mod:`wxops.activities.fleet_io` describes the keys and parses it): types,
+unknown fields, bounds, defaults. :class:`Fleet` and :class:`Vessel` are what the parser builds
+from a valid file and what the kernel (:mod:`wxops.activities.fleet_kernel`), its result and the
+reports use (docs/methods.md 9); they know nothing of TOML.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import Field
+
+from wxops.activities.network import Activity, Network
+from wxops.weather.validation import FiniteFloat, NonNegativeFloat, PositiveFloat, Schema
+
+__all__ = ["CO2_PER_T_FUEL", "STATES", "Fleet", "FleetFile", "Vessel"]
+
+#: Vessel states of docs/methods.md 9, in the order columns and plots use.
+STATES = ("port", "transit", "working", "waiting")
+#: t CO2 per t of marine gas oil (IMO default emission factor).
+CO2_PER_T_FUEL = 3.206
+
+
+class _PerState(Schema):
+    working: NonNegativeFloat = 0.0
+    waiting: NonNegativeFloat = 0.0
+    transit: NonNegativeFloat = 0.0
+    port: NonNegativeFloat = 0.0
+
+
+class _Port(Schema):
+    name: str = "port"
+    distance_nm: PositiveFloat
+
+
+class _Vessel(Schema):
+    name: str = Field(min_length=1)
+    role: str | None = None
+    speed_kn: PositiveFloat
+    capacity: int | None = Field(default=None, ge=1)
+    transit_limits: dict[str, FiniteFloat] | None = None
+    transit_criterion: str | None = None
+    transit_mode: Literal["interruptible", "continuous"] = "interruptible"
+    transit_contingency_h: NonNegativeFloat = 0.0
+    rates: _PerState = _PerState()
+    fuel_t_per_day: _PerState = _PerState()
+    mobilisation: NonNegativeFloat = 0.0
+    mobilisation_h: NonNegativeFloat = 0.0
+    co2_per_t_fuel: PositiveFloat | None = None
+
+
+class _Items(Schema):
+    count: int = Field(ge=1)
+    load: dict[str, Any] = Field(default_factory=lambda: {"duration_h": 1.0})
+    activity: list[dict[str, Any]] = Field(min_length=1)
+
+
+class FleetFile(Schema):
+    """A fleet file's top level: campaign, ``[port]``, ``[[vessel]]`` and ``[items]``."""
+
+    name: str = Field(min_length=1)
+    description: str | None = None
+    currency: str = "EUR"
+    tz: str | None = None
+    contingency_h: NonNegativeFloat | None = None
+    mode: str | None = None
+    wind_profile: dict[str, Any] | None = None
+    deadline_h: PositiveFloat | None = None
+    co2_per_t_fuel: PositiveFloat = CO2_PER_T_FUEL
+    port: _Port
+    vessel: list[_Vessel] = Field(min_length=1)
+    items: _Items
+
+
+@dataclass(frozen=True)
+class Vessel:
+    """One vessel of a fleet (docs/methods.md 9).
+
+    Attributes
+    ----------
+    name, role : the vessel's name and optional role (``with`` matches either).
+    speed_kn : transit speed [kn].
+    capacity : items per trip (None for an installation vessel fed by feeders).
+    transit : the one-way transit as an activity, ``duration_h = distance_nm / speed_kn``
+        (so ``ceil(distance / speed / dt)`` steps), interruptible by default.
+    rates, fuel_t_per_day : per state (:data:`STATES`), per day [currency/day], [t/day].
+    mobilisation : cost [currency]; mobilisation_h : delay from the start date [h].
+    co2_per_t_fuel : emission factor [t CO2 / t fuel].
+    """
+
+    name: str
+    role: str | None
+    speed_kn: float
+    capacity: int | None
+    transit: Activity
+    rates: dict[str, float]
+    fuel_t_per_day: dict[str, float]
+    mobilisation: float
+    mobilisation_h: float
+    co2_per_t_fuel: float
+
+
+@dataclass(frozen=True)
+class Fleet:
+    """A validated fleet campaign: vessels, port, ``n_items`` items, load activity, item network.
+
+    ``items`` is a chain (a vessel does one activity at a time); ``with_`` maps item
+    activity names to the vessel name/role that must be alongside. ``feeders`` are the
+    indices of vessels some ``with`` names (they carry the items to an installation vessel
+    that stays at site); ``installers`` the others.
+    """
+
+    name: str
+    currency: str
+    port_name: str
+    distance_nm: float
+    vessels: tuple[Vessel, ...]
+    n_items: int
+    load: Activity
+    items: Network
+    with_: dict[str, str] = field(default_factory=dict)
+    tz: str | None = None
+    deadline_h: float | None = None
+    source: Path | None = None
+
+    @property
+    def feeders(self) -> tuple[int, ...]:
+        groups = set(self.with_.values())
+        return tuple(i for i, v in enumerate(self.vessels) if v.name in groups or v.role in groups)
+
+    @property
+    def installers(self) -> tuple[int, ...]:
+        return tuple(sorted(set(range(len(self.vessels))) - set(self.feeders)))
+
+    @property
+    def carriers(self) -> tuple[int, ...]:
+        """Vessels that load items in port: the feeders if any, else every vessel."""
+        return self.feeders or tuple(range(len(self.vessels)))
+
+    def variables(self) -> set[str]:
+        """Canonical variables the fleet's limits need (load, transits, item network)."""
+        return self.network().variables()
+
+    def network(self) -> Network:
+        """Every activity of the fleet (load, transits, item network) as one network, for the
+        columns it needs from the record (:func:`wxops.activities.record.record_frame`)."""
+        acts = (self.load, *(v.transit for v in self.vessels), *self.items.activities)
+        return Network(
+            name=self.name,
+            activities=acts,
+            source=self.source,
+            table_variables=dict(self.items.table_variables),
+        )
