@@ -29,6 +29,12 @@ MOVED = {
         "record_frame": "record",
     },
     "network": {"MODES": "network_parse", "MAX_ACTIVITIES": "network_parse"},
+    "fleet_io": {
+        "Fleet": "fleet_model",
+        "Vessel": "fleet_model",
+        "STATES": "fleet_model",
+        "CO2_PER_T_FUEL": "fleet_model",
+    },
     "fleet": {
         "Segment": "fleet_kernel",
         "FleetResult": "fleet_result",
