@@ -1,5 +1,6 @@
 """CLI glue for fleet campaigns (docs/methods.md 9): ``network check``, ``simulate`` and ``campaign``
-on a file with ``[[vessel]]`` tables. :mod:`wxops.commands.activities` dispatches here."""
+on a file with ``[[vessel]]`` tables. The activity commands (:mod:`wxops.commands.activities`)
+dispatch here."""
 
 from __future__ import annotations
 

@@ -14,10 +14,12 @@ from pathlib import Path
 
 import click
 
-from wxops.commands import activities as site_activities
-from wxops.commands import operability as site_operability
 from wxops.commands import persistence as site_persistence
+from wxops.commands.activities_options import network_params
+from wxops.commands.activities_simulate import simulate_cmd
 from wxops.commands.grid_run import RUN_OPTIONS, file_key, run
+from wxops.commands.operability_options import parse_gamma
+from wxops.commands.operability_site import operability_cmd, operability_criteria
 from wxops.context import AppContext, pass_app
 from wxops.options import options_of, refuse_unused
 from wxops.output import apply_options
@@ -67,8 +69,8 @@ REFUSED: dict[str, dict[str, str]] = {
 SITE_COMMANDS: dict[str, click.Command] = {
     "windows": site_persistence.windows,
     "persistence": site_persistence.persistence,
-    "operability": site_operability.operability_cmd,
-    "simulate": site_activities.simulate_cmd,
+    "operability": operability_cmd,
+    "simulate": simulate_cmd,
 }
 
 # the time span of the run, as `wxops windows SITE --start/--end` takes it (every analysis)
@@ -160,14 +162,14 @@ def operability(app: AppContext, name: str, **opts) -> None:
     """
     limit_files, combine = opts.pop("limit_files"), opts.pop("combine")
     params = {
-        "limits": site_operability.operability_criteria(limit_files, combine, opts["method"]),
+        "limits": operability_criteria(limit_files, combine, opts["method"]),
         "by": opts.pop("by"),
         "method": opts.pop("method"),
         "hs_step": opts.pop("hs_step"),
         "t_step": opts.pop("t_step"),
         "cell": opts.pop("cell"),
         "heading_deg": opts.pop("heading_deg"),
-        "gamma": site_operability.parse_gamma(opts.pop("gamma")),
+        "gamma": parse_gamma(opts.pop("gamma")),
     }
     key = params | {"limits": file_key(limit_files), "combine": combine}
     run(app, name, "operability", params, key, opts)
@@ -201,7 +203,7 @@ def simulate(app: AppContext, name: str, network_file: Path, **opts) -> None:
             "`wxops grid simulate` takes an activity network"
         )
     alpha_text, standard = opts.pop("alpha_text"), opts.pop("standard")
-    net, alpha, deadline_h = site_activities.network_params(
+    net, alpha, deadline_h = network_params(
         network_file, alpha_text, standard, opts.pop("deadline_h")
     )
     params = {

@@ -1,0 +1,284 @@
+"""``wxops limits from-rao|from-response|barge-hit|slack-sling``: limiting-Hs tables by Tz.
+
+From responses (RP-H103 8.2.2), lift-off from a barge (9.5.2) and the slack-sling criterion
+(4.3-4.4), written as CSV for ``--limit``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import click
+
+from wxops.commands.operability_options import parse_gamma
+from wxops.output import emit, format_option
+from wxops.params import MAX_HOURS, Float, OutputFile
+from wxops.weather.choices import RAO_CONVENTIONS, RESPONSE_CONVERSIONS, RESPONSE_STATISTICS
+from wxops.weather.errors import InputError
+
+if TYPE_CHECKING:  # numpy loads inside the commands (`wxops --help` stays fast)
+    import numpy as np
+
+__all__ = [
+    "limits",
+    "from_rao",
+    "from_response",
+    "barge_hit_cmd",
+    "slack_sling_cmd",
+    "parse_periods",
+    "out_option",
+]
+
+
+def parse_periods(text: str | None, default: np.ndarray) -> np.ndarray:
+    """``"3:13:1"`` (start:stop:step, inclusive) or ``"4,5,6"`` -> array [s]; None -> ``default``."""
+    import numpy as np
+
+    if text is None:
+        return default
+    try:
+        if ":" in text:
+            a, b, *s = (float(x) for x in text.split(":"))
+            step = s[0] if s else 1.0
+            if step <= 0:
+                raise ValueError
+            return np.arange(a, b + step * 1e-6, step)
+        return np.array([float(x) for x in text.split(",") if x.strip()])
+    except ValueError:
+        raise click.BadParameter(
+            f"{text!r}: expected start:stop:step or a comma list of periods in s"
+        ) from None
+
+
+out_option = click.option(
+    "--out",
+    type=OutputFile([".csv"]),
+    default=None,
+    help="Write the limiting-Hs table CSV here (readable by --limit).",
+)
+
+
+_x_max_option = click.option(
+    "--x-max",
+    type=Float(0, 1e6, lo_open=True),
+    required=True,
+    help="Response limit X_max [response unit].",
+)
+
+
+def _duration_option(used_by: str):
+    """``--duration-h`` [h], the duration of a most probable maximum, for the option ``used_by``."""
+    return click.option(
+        "--duration-h",
+        type=Float(0, MAX_HOURS, lo_open=True, unit="h"),
+        default=None,
+        help=f"Duration for {used_by} [h].",
+    )
+
+
+def _write_or_emit(table, out: Path | None, fmt: str, extra=None) -> None:
+    from wxops.operability.limits_io import format_csv
+
+    if out is not None:
+        try:
+            out.write_text(format_csv(table), encoding="utf-8")
+        except OSError as exc:
+            raise InputError(
+                f"{out}: cannot write the limiting-Hs table: {exc.strerror or exc}"
+            ) from exc
+        click.echo(
+            f"wrote {out} ({table.name}, {table.periods_s.size} periods"
+            f"{'' if not table.directional else f', {table.directions_deg.size} directions'})",
+            err=True,
+        )
+    data = extra if extra is not None else table.to_frame()
+    if out is None or extra is not None:
+        emit(data, fmt, title=table.name)
+
+
+@click.group()
+def limits() -> None:
+    """Build limiting-Hs tables (Hs_max by Tz) from responses, lift-off and slack-sling criteria.
+
+    \b
+    Examples:
+      wxops limits from-rao rao.csv --x-max 1.0 --out limit_crane.csv
+      wxops limits from-response response.csv --x-max 0.75
+      wxops limits barge-hit --hoist-speed 0.3 --tz 7 --probability 0.001
+      wxops limits slack-sling object.toml --out limit_anchor.csv
+    """
+
+
+@limits.command("from-rao")
+@click.argument("rao_file", type=click.Path(path_type=Path))
+@_x_max_option
+@click.option(
+    "--statistic",
+    type=click.Choice(RESPONSE_STATISTICS),
+    default="significant",
+    show_default=True,
+    help="X: significant amplitude 2 sqrt(m0), most probable maximum, or sqrt(m0).",
+)
+@_duration_option("--statistic mpm")
+@click.option(
+    "--tz", "tz_text", default=None, help="Tz grid, start:stop:step or list [default 3:15:0.5]."
+)
+@click.option(
+    "--rao-convention",
+    type=click.Choice(RAO_CONVENTIONS),
+    default="wxops",
+    show_default=True,
+    help="RAO headings: wxops = waves coming from, clockwise from the bow, 0 = head seas; "
+    "wamit = propagation direction anticlockwise, 180 = head seas.",
+)
+@click.option(
+    "--name", default=None, help="Table name [default: RAO file, statistic, limit, spectrum]."
+)
+@click.option(
+    "--gamma",
+    default=None,
+    metavar="pm|G",
+    help="Wave spectrum of the response: pm (default, Pierson-Moskowitz as docs/methods.md 5) or a "
+    "JONSWAP gamma in [1, 7) (Tp = Tz / (Tz/Tp)(gamma), RP-H103 2.2.6.8).",
+)
+@out_option
+@format_option
+def from_rao(
+    rao_file, x_max, statistic, duration_h, tz_text, rao_convention, name, gamma, out, fmt
+):
+    """Hs_max(Tz) = X_max / X(Tz)|Hs=1 from an RAO and a PM/JONSWAP spectrum (RP-H103 8.2.2).
+
+    \b
+    X is the significant response 2 sqrt(m0) (default), sqrt(m0), or the most
+    probable maximum over --duration-h; m0 = integral |H(w)|^2 S(w) dw for Hs = 1 m.
+
+    \b
+    Examples:
+      wxops limits from-rao data/examples/rao_heave_crane_tip.csv --x-max 1.0 --out limit_heave.csv
+      wxops limits from-rao rao.csv --x-max 1.5 --statistic mpm --duration-h 3 --gamma 3.3
+    """
+    import numpy as np
+
+    from wxops.operability.response import hs_max_from_rao, read_rao
+
+    g = parse_gamma(gamma)
+    if g == "auto":
+        raise click.BadParameter("auto needs Hs; give pm or a number", param_hint="--gamma")
+    rao = read_rao(rao_file, convention=rao_convention)
+    table = hs_max_from_rao(
+        rao,
+        x_max,
+        tz_s=parse_periods(tz_text, np.arange(3.0, 15.01, 0.5)),
+        gamma=g,
+        statistic=statistic,
+        duration_h=duration_h,
+        name=name,
+    )
+    _write_or_emit(table, out, fmt)
+
+
+@limits.command("from-response")
+@click.argument("response_file", type=click.Path(path_type=Path))
+@_x_max_option
+@click.option(
+    "--convert",
+    type=click.Choice(RESPONSE_CONVERSIONS),
+    default=None,
+    help="Turn significant amplitudes into most probable maxima over --duration-h.",
+)
+@_duration_option("--convert")
+@click.option("--name", default=None, help="Table name.")
+@out_option
+@format_option
+def from_response(response_file, x_max, convert, duration_h, name, out, fmt):
+    """Hs_max = X_max / X|Hs=1 from a response-per-unit-Hs table (columns tz|tp[, direction_deg], x_per_hs).
+
+    \b
+    Example:
+      wxops limits from-response moonpool_response.csv --x-max 0.5 --out limit_moonpool_050.csv
+    """
+    from wxops.operability.response import hs_max_from_response
+
+    if not Path(response_file).is_file():
+        raise InputError(f"{response_file}: response table not found")
+    table = hs_max_from_response(
+        response_file, x_max, convert=convert, duration_h=duration_h, name=name
+    )
+    _write_or_emit(table, out, fmt)
+
+
+@limits.command("barge-hit")
+@click.option(
+    "--hoist-speed",
+    type=Float(0, 20, lo_open=True, unit="m/s"),
+    required=True,
+    help="Hoisting speed U [m/s].",
+)
+@click.option(
+    "--tz",
+    "tz_text",
+    default=None,
+    help="Tz of the relative motion [s]: one value, a list or start:stop:step [default 3:13:1].",
+)
+@click.option(
+    "--probability",
+    type=Float(0, 1, lo_open=True, hi_open=True),
+    default=0.001,
+    show_default=True,
+    help="Acceptable probability of a re-hit per lift.",
+)
+@click.option(
+    "--sigma-per-hs",
+    type=Float(0, 10, lo_open=True, unit="m/m"),
+    default=0.25,
+    show_default=True,
+    help="Std. dev. of the relative motion for Hs = 1 m [m/m]; 0.25 = relative motion = wave motion.",
+)
+@out_option
+@format_option
+def barge_hit_cmd(hoist_speed, tz_text, probability, sigma_per_hs, out, fmt):
+    """Lift-off from a barge, RP-H103 9.5.2: tau = U Tz / sigma for P(tau) < probability, sigma_max, Hs_max.
+
+    \b
+    Example (the RP's: tau > 2.9, sigma < 0.72 m, Hs_max = 2.9 m):
+      wxops limits barge-hit --hoist-speed 0.3 --tz 7 --probability 0.001 --format json
+    """
+    import numpy as np
+
+    from wxops.operability.liftoff import barge_hit, barge_hit_table
+
+    tz = parse_periods(tz_text, np.arange(3.0, 13.01, 1.0))
+    rows = [
+        barge_hit(hoist_speed, float(t), probability, sigma_per_hs=sigma_per_hs).as_dict()
+        for t in tz
+    ]
+    table = barge_hit_table(hoist_speed, probability, tz, sigma_per_hs=sigma_per_hs)
+    if out is not None:
+        _write_or_emit(table, out, fmt, extra=rows[0] if len(rows) == 1 else rows)
+    else:
+        emit(rows[0] if len(rows) == 1 else rows, fmt)
+
+
+@limits.command("slack-sling")
+@click.argument("object_file", type=click.Path(path_type=Path))
+@click.option(
+    "--tz", "tz_text", default=None, help="Tz grid [default: the file's tz_s, else 3:13:1]."
+)
+@click.option(
+    "--details", is_flag=True, help="Print the forces per stage and Tz instead of the table."
+)
+@out_option
+@format_option
+def slack_sling_cmd(object_file, tz_text, details, out, fmt):
+    """Limiting Hs by Tz from the slack-sling criterion F_hyd <= 0.9 F_static_min (RP-H103 4.3-4.4).
+
+    \b
+    Example:
+      wxops limits slack-sling data/examples/object_suction_anchor.toml --out limit_anchor.csv
+    """
+    from wxops.operability.slack_sling import load_object, slack_sling_table
+
+    obj = load_object(object_file)
+    res = slack_sling_table(obj, tz_s=parse_periods(tz_text, obj.tz_s))
+    _write_or_emit(res.table, out, fmt, extra=res.details if details else None)
