@@ -18,23 +18,7 @@ from wxops.commands.activities_network import (  # noqa: F401  (re-exported: the
     network,
     template_cmd,
 )
-from wxops.commands.activities_options import (  # noqa: F401  (re-exported: they lived here)
-    _alpha_option,
-    _censored_text,
-    _check_standard,
-    _check_writable,
-    _iso,
-    _perturb_option,
-    _progress,
-    _series,
-    _site_options,
-    _spread,
-    _standard_option,
-    _starts_option,
-    _write_table,
-    network_params,
-    parse_alpha,
-)
+from wxops.commands.activities_options import network_params, parse_alpha
 from wxops.commands.activities_simulate import simulate_cmd
 
 __all__ = ["COMMANDS", "network", "simulate_cmd", "campaign_cmd", "parse_alpha", "network_params"]

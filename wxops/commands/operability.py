@@ -11,9 +11,6 @@ from __future__ import annotations
 import click
 
 from wxops.commands.operability_limits import (  # noqa: F401  (re-exported: they lived here)
-    _duration_option,
-    _write_or_emit,
-    _x_max_option,
     barge_hit_cmd,
     from_rao,
     from_response,
@@ -23,15 +20,12 @@ from wxops.commands.operability_limits import (  # noqa: F401  (re-exported: the
     slack_sling_cmd,
 )
 from wxops.commands.operability_options import (  # noqa: F401  (re-exported: they lived here)
-    _series,
     bin_options,
     gamma_option,
     parse_gamma,
     site_options,
 )
-from wxops.commands.operability_site import (  # noqa: F401  (re-exported: they lived here)
-    _load_criteria,
-    _load_limits,
+from wxops.commands.operability_site import (
     operability_cmd,
     operability_criteria,
     scatter,

@@ -1,0 +1,130 @@
+"""The result object of the Python API (:mod:`wxops.api`): its table, data, fits and plots.
+
+:class:`Result` is what every analysis of :class:`wxops.api.Site` returns; ``.plot.<kind>()``
+draws the report's figures through the functions in :mod:`wxops.api_plots`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+__all__ = ["Result"]
+
+
+class _PlotAccessor:
+    """``result.plot.<kind>()``: the report's figures for this result."""
+
+    def __init__(self, result: Result):
+        self._result = result
+
+    def __dir__(self) -> list[str]:
+        return sorted(self._result.plots)
+
+    def __getattr__(self, kind: str) -> Callable[..., Any]:
+        plots = self._result.plots
+        if kind not in plots:
+            raise AttributeError(
+                f"no plot {kind!r} for a {self._result.kind} result "
+                f"(available: {', '.join(sorted(plots)) or 'none'})"
+            )
+        return lambda **kw: plots[kind](self._result, **kw)
+
+    def __call__(self, **kw: Any) -> Any:
+        """The first (main) plot of the result."""
+        first = next(iter(self._result.plots), None)
+        if first is None:
+            raise TypeError(f"a {self._result.kind} result has no plot")
+        return getattr(self, first)(**kw)
+
+
+@dataclass
+class Result:
+    """An analysis result.
+
+    Attributes
+    ----------
+    kind : ``persistence``, ``windows``, ``extremes``, ``contours``, ``design``,
+        ``operability`` or ``simulation``.
+    title : one line saying what and where.
+    table : the tidy table (the columns the CLI's ``--format csv`` and the report use).
+    data : what the table was computed from (the series, or the per-start frame).
+    fits : fitted distributions, ``{(criterion, period): scipy frozen distribution}``.
+    meta : small facts about the run (variable, breakdown, network name).
+    raw : the library's own result object, where it has one.
+    diagnostics : extra tables of the analysis (the threshold diagnostics of ``extremes``).
+    """
+
+    kind: str
+    title: str
+    table: Any
+    data: Any = None
+    fits: dict[Any, Any] = field(default_factory=dict)
+    meta: dict[str, Any] = field(default_factory=dict)
+    raw: Any = None
+    diagnostics: Any = None
+    plots: dict[str, Callable[..., Any]] = field(default_factory=dict, repr=False)
+
+    @property
+    def plot(self) -> _PlotAccessor:
+        return _PlotAccessor(self)
+
+    def to_frame(self) -> Any:
+        return self.table
+
+    def _split(self) -> tuple[dict[str, Any], Any]:
+        """Columns with one value in every row (the data basis) apart from the varying ones."""
+        t = self.table
+        if len(t) < 2:
+            return {}, t
+        const = [
+            c
+            for c in t.columns
+            if t[c]
+            .map(lambda v: v if isinstance(v, str | int | float) or v is None else repr(v))
+            .nunique(dropna=False)
+            == 1
+        ]
+        nested = [
+            c
+            for c in t.columns
+            if c not in const and t[c].map(lambda v: isinstance(v, dict | list)).any()
+        ]  # fits and curves: see .table / .fits
+        return {c: t[c].iloc[0] for c in const}, t.drop(columns=const + nested)
+
+    def __repr__(self) -> str:
+        import pandas as pd
+
+        basis, varying = self._split()
+        head = ", ".join(f"{k}={v}" for k, v in list(basis.items())[:8])
+        with pd.option_context(
+            "display.max_columns",
+            10,
+            "display.width",
+            110,
+            "display.max_colwidth",
+            20,
+            "display.precision",
+            4,
+        ):
+            body = varying.head(12).to_string(index=False)
+        more = (
+            f"\n... {len(self.table)} rows x {self.table.shape[1]} columns (.table)"
+            if len(self.table) > 12 or varying.shape[1] > 10
+            else ""
+        )
+        return f"<wxops {self.kind}: {self.title}>\n{head}\n{body}{more}"
+
+    def _repr_html_(self) -> str:
+        import html
+
+        basis, varying = self._split()
+        head = ", ".join(f"{html.escape(str(k))}={html.escape(str(v))}" for k, v in basis.items())
+        more = f"<p>{len(self.table)} rows (.table)</p>" if len(self.table) > 50 else ""
+        return (
+            f"<p><b>wxops {html.escape(self.kind)}</b>: {html.escape(self.title)}</p>"
+            f"<p><small>{head}</small></p>"
+            + varying.head(50).to_html(index=False, float_format=lambda x: f"{x:.4g}")
+            + more
+        )
