@@ -39,10 +39,8 @@ from wxops.activities.operation_schema import (
     DEFAULT_NRT_MARGIN_FRACTION,
     DEFAULT_NRT_MAX_AGE_H,
     MAX_PERIOD_H,
-    NRT_KEYS,
-    RULES,
+    NrtFile,
     OperationFile,
-    num,
 )
 from wxops.activities.operation_steps import network_steps, single_step
 from wxops.weather.alpha import AlphaSpec, get_standard
@@ -52,7 +50,7 @@ from wxops.weather.validation import Problems, validate
 
 # The file's shape (operation_schema), the operation's types (operation_model) and the
 # steps built from the file (operation_steps) live apart; every name users import from
-# here (AlphaSpec, LimitSpec, Step, Operation, RULES, the defaults) still is.
+# here (AlphaSpec, LimitSpec, Step, Operation, the defaults) still is.
 __all__ = [
     "AlphaSpec",
     "LimitSpec",
@@ -66,7 +64,6 @@ __all__ = [
     "DEFAULT_NRT_MAX_AGE_H",
     "DEFAULT_NRT_MARGIN_FRACTION",
     "MAX_PERIOD_H",
-    "RULES",
 ]
 
 
@@ -113,32 +110,10 @@ def parse_operation(data: dict, *, source: str | Path | None = None) -> Operatio
     except ConfigError as exc:
         p.add("standard", str(exc))
         standard = get_standard(None)
-    age = data.get("max_forecast_age_h", DEFAULT_MAX_AGE_H)
-    if not (num(age) and 0 < age <= MAX_PERIOD_H):
-        p.add("max_forecast_age_h", f"must be a number in (0, {MAX_PERIOD_H:g}] h (got {age!r})")
-        age = DEFAULT_MAX_AGE_H
     start = _time(data.get("planned_start"), "planned_start", p)
-    nrt = data.get("nrt", {})
-    margin: dict = {}
-    action, nrt_age = "flag", DEFAULT_NRT_MAX_AGE_H
-    if not isinstance(nrt, dict):
-        p.add("nrt", "must be a table")
-    else:
-        for k in sorted(set(nrt) - NRT_KEYS):
-            p.add(f"nrt.{k}", f"unknown field (known: {', '.join(sorted(NRT_KEYS))})")
-        m = nrt.get("margin", {})
-        if not isinstance(m, dict) or not all(num(v) and v >= 0 for v in m.values()):
-            p.add("nrt.margin", f"must be a table of numbers >= 0 per parameter (got {m!r})")
-        else:
-            margin = {str(k): float(v) for k, v in m.items()}
-        action = nrt.get("action", "flag")
-        if action not in ("flag", "no-go"):
-            p.add("nrt.action", f"must be 'flag' or 'no-go' (got {action!r})")
-            action = "flag"
-        nrt_age = nrt.get("max_age_h", DEFAULT_NRT_MAX_AGE_H)
-        if not (num(nrt_age) and nrt_age > 0):
-            p.add("nrt.max_age_h", f"must be a number > 0 h (got {nrt_age!r})")
-            nrt_age = DEFAULT_NRT_MAX_AGE_H
+    # types and bounds of max_forecast_age_h and [nrt] are the schema's (reported above); a file
+    # with a problem elsewhere reaches here with the defaults and is refused at the end
+    nrt = shape.nrt or NrtFile()
     network = None
     if "network" in data:
         steps, network = network_steps(data, base, p, standard)
@@ -154,10 +129,10 @@ def parse_operation(data: dict, *, source: str | Path | None = None) -> Operatio
         steps=tuple(steps),
         standard=standard,
         planned_start=start,
-        max_forecast_age_h=float(age),
-        nrt_margin=margin,
-        nrt_action=action,
-        nrt_max_age_h=float(nrt_age),
+        max_forecast_age_h=float(shape.max_forecast_age_h),
+        nrt_margin={str(k): float(v) for k, v in nrt.margin.items()},
+        nrt_action=nrt.action,
+        nrt_max_age_h=float(nrt.max_age_h),
         network=network,
         source=src,
         p_accept=shape.p_accept,

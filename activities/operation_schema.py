@@ -12,12 +12,12 @@ from __future__ import annotations
 import datetime as _dt
 import math
 import re
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any
 
 import pandas as pd
 from pydantic import AfterValidator, Field
 
-from wxops.weather.choices import GONOGO_RULES
+from wxops.weather.choices import GONOGO_RULES, NRT_ACTIONS
 from wxops.weather.validation import NonNegativeFloat, Schema, choice, finite
 
 __all__ = [
@@ -26,15 +26,13 @@ __all__ = [
     "DEFAULT_NRT_MAX_AGE_H",
     "MAX_PERIOD_H",
     "OperationFile",
-    "RULES",
+    "NrtFile",
 ]
 
 DEFAULT_MAX_AGE_H = 12.0
 DEFAULT_NRT_MAX_AGE_H = 5.0  # NRT data have a time history of 1-5 h (RP-H103 8.1.2.3)
 DEFAULT_NRT_MARGIN_FRACTION = 0.1  # default margin: 10 % of OP_LIM
-RULES = GONOGO_RULES  # one list: wxops.weather.choices
 LIMIT_KEYS = {"op_lim", "alpha", "alpha_column", "alpha_below_min", "heading_deg"}
-NRT_KEYS = {"margin", "action", "max_age_h"}
 
 #: longest T_POP, T_C or forecast age an operation file may state [h] (one year: a forecast
 #: go/no-go is about hours or days; 1e300 h is a typo, not a plan, and would overflow times)
@@ -84,9 +82,11 @@ Hours0 = Annotated[float, AfterValidator(finite), AfterValidator(_hours0)]
 Probability = Annotated[float, AfterValidator(finite), AfterValidator(_probability)]
 
 
-class _NrtFile(Schema):
+class NrtFile(Schema):
+    """The ``[nrt]`` table: margins per parameter, what a breach does, the data's maximum age."""
+
     margin: dict[str, NonNegativeFloat] = Field(default_factory=dict)
-    action: Literal["flag", "no-go"] = "flag"
+    action: choice(NRT_ACTIONS) = "flag"  # type: ignore[valid-type]
     max_age_h: Hours = DEFAULT_NRT_MAX_AGE_H
 
 
@@ -105,6 +105,6 @@ class OperationFile(Schema):
     p_accept: Probability | None = None
     rule: choice(GONOGO_RULES) | None = None  # type: ignore[valid-type]
     limits: dict[str, Any] | None = None
-    nrt: _NrtFile | None = None
+    nrt: NrtFile | None = None
     network: str | None = None
     alpha: dict[str, Any] | None = None

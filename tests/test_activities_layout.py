@@ -57,7 +57,6 @@ MOVED = {
         "Operation": "operation_model",
         "next_start_at": "operation_model",
         "OperationFile": "operation_schema",
-        "RULES": "operation_schema",
         "DEFAULT_MAX_AGE_H": "operation_schema",
         "DEFAULT_NRT_MAX_AGE_H": "operation_schema",
         "DEFAULT_NRT_MARGIN_FRACTION": "operation_schema",

@@ -163,6 +163,13 @@ def test_no_planned_start_decides_for_first_step_at_or_after_now():
         ("rule", "majority", "rule: 'majority' is not one of ensemble, alpha, both"),
         ("start_at", "6am", "start_at: must be a time of day"),
         ("tz", "Mars/Olympus", "tz: unknown time zone"),
+        ("max_forecast_age_h", 0, "max_forecast_age_h: must be a number in (0, 8760] h (got 0)"),
+        ("max_forecast_age_h", "12", "max_forecast_age_h: input should be a valid number"),
+        ("nrt", {"action": "stop"}, "nrt.action: 'stop' is not one of flag, no-go"),
+        ("nrt", {"max_age_h": -1}, "nrt.max_age_h: must be a number in (0, 8760] h (got -1)"),
+        ("nrt", {"margin": {"hs": -0.1}}, "nrt.margin.hs: must be"),
+        ("nrt", {"margins": {"hs": 0.1}}, "nrt.margins: unknown field"),
+        ("nrt", [1, 2], "nrt: "),
     ],
 )
 def test_operation_file_refuses_bad_values(field, value, msg):
@@ -170,6 +177,15 @@ def test_operation_file_refuses_bad_values(field, value, msg):
         _op(**{field: value})
     text = str(e.value)
     assert text.startswith("1 problem in operation") and msg in text, text
+
+
+def test_operation_nrt_table_reaches_the_operation():
+    op = _op(nrt={"margin": {"hs": 0.25}, "action": "no-go", "max_age_h": 3}, max_forecast_age_h=6)
+    assert (op.nrt_margin, op.nrt_action, op.nrt_max_age_h) == ({"hs": 0.25}, "no-go", 3.0)
+    assert op.max_forecast_age_h == 6.0
+    default = _op()
+    assert (default.nrt_margin, default.nrt_action, default.nrt_max_age_h) == ({}, "flag", 5.0)
+    assert default.max_forecast_age_h == 12.0
 
 
 def test_rule_needs_p_accept_and_every_problem_at_once():

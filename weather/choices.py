@@ -21,6 +21,7 @@ __all__ = [
     "PERIOD_VARIABLES",
     "SIMULATION_BY",
     "GONOGO_RULES",
+    "NRT_ACTIONS",
     "TRUTH_KINDS",
     "SCATTER_BY",
     "SEASONAL_BY",
@@ -59,6 +60,8 @@ PERIOD_VARIABLES: tuple[str, ...] = ("tz", "tp")
 SIMULATION_BY: tuple[str, ...] = ("month", "week", "all")
 #: the go/no-go decision rules of an operation (``rule``, ``[verify] rule``)
 GONOGO_RULES: tuple[str, ...] = ("ensemble", "alpha", "both")
+#: what a near-real-time reading beyond its margin does to a go decision (``[nrt] action``)
+NRT_ACTIONS: tuple[str, ...] = ("flag", "no-go")
 #: dataset kinds that can say what happened (``wxops verify --truth-kind``, ``[verify] truth_kind``)
 TRUTH_KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt")
 #: periods of the operability bars of a scatter report section (``[scatter] by``)

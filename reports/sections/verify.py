@@ -29,8 +29,7 @@ from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_verify import tradeoff_figure
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
-from wxops.weather.choices import GONOGO_RULES as RULES
-from wxops.weather.choices import TRUTH_KINDS
+from wxops.weather.choices import GONOGO_RULES, TRUTH_KINDS
 from wxops.weather.validation import FiniteFloat, Schema, choice, files
 
 __all__ = ["SPEC", "VerifyOptions", "build", "sweeps"]
@@ -54,7 +53,7 @@ class VerifyOptions(Schema):
         description="name the measured/hindcast dataset that says what happened"
     )
     truth_kind: choice(TRUTH_KINDS) | None = None  # type: ignore[valid-type]
-    rule: choice(RULES) | None = None  # type: ignore[valid-type]
+    rule: choice(GONOGO_RULES) | None = None  # type: ignore[valid-type]
     alpha: list[UnitFloat] | None = None
     p_accept: list[UnitFloat] | None = None
 
