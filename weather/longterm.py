@@ -38,7 +38,8 @@ from scipy import optimize, stats
 
 from wxops.weather.choices import PERIOD_VARIABLES, check_choice
 from wxops.weather.errors import DataError, InputError
-from wxops.weather.extremes import fit_extremes, fit_weibull3
+from wxops.weather.extremes import fit_extremes
+from wxops.weather.extremes_weibull3 import fit_weibull3
 from wxops.weather.seasons import MONTHS, parse_season
 
 __all__ = [

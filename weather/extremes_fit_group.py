@@ -1,0 +1,158 @@
+"""One group fitted by the chosen method, with its bootstrap (docs/methods.md 10).
+
+:func:`_fit_group` turns a group's steps (:mod:`wxops.weather.extremes_periods`) into a
+:class:`~wxops.weather.extremes_groups.GroupFit`: POT (declustered peaks and the GPD,
+:mod:`~wxops.weather.extremes_gpd`), GEV of block maxima (:mod:`~wxops.weather.extremes_gev`)
+or the 3-parameter Weibull of all sea states (:mod:`~wxops.weather.extremes_weibull3`), or an
+unfitted group with its empirical rate and a note when there is too little to fit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from wxops.weather.errors import DataError
+from wxops.weather.events import HOURS_PER_YEAR
+from wxops.weather.extremes_gev import _gev_fit_rows, fit_gev
+from wxops.weather.extremes_gpd import _fit_gpd, decluster_peaks, fit_gpd
+from wxops.weather.extremes_groups import GroupFit
+from wxops.weather.extremes_periods import _Group, _year_fraction, auto_quantile, block_maxima
+from wxops.weather.extremes_weibull3 import _w3_boot, fit_weibull3
+
+__all__: list[str] = []
+
+
+def _fit_group(
+    g: _Group,
+    method: str,
+    x: np.ndarray,
+    cover: np.ndarray,
+    idx: pd.DatetimeIndex,
+    dt_h: float,
+    t_h: np.ndarray,
+    total_years: float,
+    *,
+    q: float | None,
+    min_sep: float,
+    sea_state_h: float,
+    n_boot: int,
+    rng: np.random.Generator,
+) -> GroupFit:
+    m = g.mask & ~np.isnan(x)
+    years = (
+        total_years
+        if g.per_record_year
+        else float(
+            (g.period.mask(idx.month.to_numpy(), idx.year.to_numpy()) & cover).sum()
+            * dt_h
+            / (HOURS_PER_YEAR * _year_fraction(g.period))
+        )
+    )
+    vals = x[m]
+    if method == "pot":
+        qq = auto_quantile(g.frac) if q is None else float(q)
+        u = float(np.quantile(vals, qq))
+        peaks = decluster_peaks(np.where(m, x, np.nan), t_h, u, min_sep)
+        rate = peaks.size / years
+        p = {"threshold": u, "threshold_quantile": qq, "rate": rate}
+        extra = {
+            "n_peaks": int(peaks.size),
+            "threshold": u,
+            "threshold_quantile": qq,
+            "rate_per_year": rate,
+        }
+        if peaks.size < 10:
+            return GroupFit(
+                g.name,
+                method,
+                years,
+                peaks,
+                p,
+                fitted=False,
+                extra=extra,
+                note=f"only {peaks.size} peak(s) above the threshold: no fit "
+                "(10 needed); empirical rate used",
+            )
+        xi, sig = _fit_gpd(peaks - u)
+        boot = {}
+        if n_boot:
+            cb, sb = fit_gpd(rng.choice(peaks, size=(n_boot, peaks.size)) - u)
+            boot = {"shape": cb, "scale": sb}
+        note = (
+            f"GPD shape {xi:.2f} < -0.5: irregular MLE, try another threshold" if xi < -0.5 else ""
+        )
+        return GroupFit(
+            g.name,
+            method,
+            years,
+            peaks,
+            p | {"shape": xi, "scale": sig},
+            boot,
+            note=note,
+            extra=extra | {"shape": xi, "scale": sig},
+        )
+    if method == "gev":
+        mx, _, left = block_maxima(
+            x, cover, idx, dt_h, g.period, None if not g.per_record_year else g.mask
+        )
+        extra = {"n_blocks": int(mx.size), "blocks_left_out": left}
+        years_b = float(mx.size)
+        if mx.size < 5 or np.ptp(mx) == 0:
+            return GroupFit(
+                g.name,
+                method,
+                max(years_b, 1e-9),
+                mx,
+                {},
+                fitted=False,
+                extra=extra,
+                note=f"{mx.size} complete block(s) (>= 90 % of steps): no GEV fit (5 needed)",
+            )
+        xi, mu, sig = fit_gev(mx)
+        boot = {}
+        if n_boot:
+            res = _gev_fit_rows(rng.choice(mx, size=(n_boot, mx.size)), (mu, np.log(sig), xi))
+            boot = {"shape": res[:, 0], "location": res[:, 1], "scale": res[:, 2]}
+        note = f"{left} block(s) with < 90 % of steps left out" if left else ""
+        return GroupFit(
+            g.name,
+            method,
+            years_b,
+            mx,
+            {"shape": xi, "location": mu, "scale": sig},
+            boot,
+            note=note,
+            extra=extra | {"shape": xi, "location": mu, "scale": sig},
+        )
+    # weibull3: all sea states of the group
+    n_per_year = float((m & cover).sum() * dt_h / years / sea_state_h) if years > 0 else 0.0
+    extra = {"n_sea_states_per_year": n_per_year}
+    try:
+        b, gam, a = fit_weibull3(vals)
+    except DataError as e:
+        return GroupFit(
+            g.name,
+            method,
+            years,
+            vals,
+            {"n_per_year": n_per_year},
+            fitted=False,
+            extra=extra,
+            note=str(e),
+        )
+    boot = {}
+    if n_boot:
+        boot = _w3_boot(
+            vals, g.period.period_year(idx.month.to_numpy(), idx.year.to_numpy())[m], n_boot, rng
+        )
+    p = {"shape": b, "location": gam, "scale": a, "n_per_year": n_per_year}
+    return GroupFit(
+        g.name,
+        method,
+        years,
+        vals,
+        p,
+        boot,
+        extra=extra | {"shape": b, "location": gam, "scale": a},
+    )

@@ -1,0 +1,105 @@
+"""What an extreme-value group is: periods, direction sectors, block maxima (docs/methods.md 10).
+
+A group (:class:`_Group`) is a season, a month, a direction sector or the year: its steps, its
+share of the year (the POT threshold quantile, :func:`auto_quantile`) and whether its rates are
+per year of record (sectors) or per period-year. :func:`block_maxima` gives the GEV's blocks
+(calendar years or season-years with at least 90 % of their steps). Re-exported by
+:mod:`wxops.weather.extremes`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from wxops.weather.seasons import Period
+
+__all__ = ["auto_quantile", "block_maxima", "sector_names"]
+
+MIN_BLOCK_COVERAGE = (
+    0.90  # a block (year, season-year) needs 90 % of its steps (docs/methods.md 10)
+)
+
+
+_DAYS_IN_MONTH = np.array([31, 28.2425, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31])
+
+
+@dataclass(frozen=True)
+class _Group:
+    name: str
+    period: Period  # months (for blocks and the period-year)
+    mask: np.ndarray  # steps of the group (months and direction sector)
+    frac: float  # share of the year's time (threshold quantile, POT)
+    per_record_year: bool  # rates per year of the whole record (sectors), else per period-year
+
+
+def sector_names(n: int) -> list[str]:
+    """Sector names: compass points for 4, 8 and 16 sectors, else the centre in degrees."""
+    names = {
+        4: "N E S W",
+        8: "N NE E SE S SW W NW",
+        16: "N NNE NE ENE E ESE SE SSE S SSW SW WSW W WNW NW NNW",
+    }
+    if n in names:
+        return names[n].split()
+    return [f"{k * 360 / n:05.1f}" for k in range(n)]
+
+
+def _is_partition(periods: Sequence[Period]) -> bool:
+    months = sorted(m for p in periods for m in p.months)
+    return months == list(range(1, 13))
+
+
+def _year_fraction(p: Period) -> float:
+    if len(p.months) == 12:
+        return 1.0
+    return float(_DAYS_IN_MONTH[np.asarray(p.months) - 1].sum() / 365.2425)
+
+
+def auto_quantile(p: Period | float, annual: float = 0.99) -> float:
+    """Threshold quantile of a group holding fraction ``f`` of the time: ``1 - (1 - q)/f``."""
+    f = p if isinstance(p, float) else _year_fraction(p)
+    return max(0.5, 1.0 - (1.0 - annual) / f)
+
+
+def block_maxima(
+    x: np.ndarray,
+    cover: np.ndarray,
+    idx: pd.DatetimeIndex,
+    dt_h: float,
+    period: Period,
+    value_mask: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """Maxima of the blocks (calendar years, or a season's months per season-year).
+
+    A block counts when the steps covered by data (``cover``) make up at least
+    90 % of its calendar hours (docs/methods.md 10). ``value_mask`` restricts the values
+    (a direction sector) but not the coverage. Returns ``(maxima, block years,
+    number of blocks left out)``.
+    """
+    month, year = idx.month.to_numpy(), idx.year.to_numpy()
+    inp = period.mask(month, year)
+    py = period.period_year(month, year)
+    keys = np.unique(py[inp])
+    if keys.size == 0:
+        return np.array([]), np.array([], dtype=int), 0
+    k0 = int(keys[0])
+    pos = py - k0
+    nb = int(keys[-1]) - k0 + 1
+    covered = np.bincount(pos[inp & cover], minlength=nb) * dt_h
+    vm = inp & ~np.isnan(x) if value_mask is None else inp & ~np.isnan(x) & value_mask
+    mx = np.full(nb, -np.inf)
+    np.maximum.at(mx, pos[vm], x[vm])
+    wraps = len(period.months) < 12 and period.months[-1] < period.months[0]
+    hours = np.zeros(nb)
+    for b in range(nb):  # blocks (years), not time steps
+        y = k0 + b
+        for m in period.months:
+            yy = y - 1 if wraps and m >= period.start_month else y
+            hours[b] += pd.Timestamp(year=yy, month=m, day=1).days_in_month * 24.0
+    use = (covered >= MIN_BLOCK_COVERAGE * hours) & np.isfinite(mx)
+    present = np.isin(np.arange(nb) + k0, keys)
+    return mx[use], (np.arange(nb) + k0)[use], int((present & ~use).sum())

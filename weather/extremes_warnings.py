@@ -1,0 +1,102 @@
+"""The findings of an extreme-value analysis an engineer must see (docs/methods.md 10).
+
+:class:`ExtremesWarning` (re-exported by :mod:`wxops.weather.extremes`) and the two tests
+behind it besides the year-and-seasons consistency: a **record maximum** the fitted model makes
+improbable (:func:`_record_max_warning`) and a **second population** of the largest storms in
+one 3-month window (:func:`_second_population`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+from wxops.weather.errors import WxopsWarning
+from wxops.weather.extremes_groups import _solve
+from wxops.weather.seasons import MONTHS
+
+__all__ = ["ExtremesWarning"]
+
+
+class ExtremesWarning(WxopsWarning):
+    """A finding about an extreme-value analysis an engineer must see (record maximum,
+    second population, inconsistent year and seasons)."""
+
+
+def _second_population(
+    x: np.ndarray, t_h: np.ndarray, month: np.ndarray, years: float, min_sep: float
+) -> str | None:
+    """The largest storms concentrated in one 3-month window (binomial, Bonferroni x12)."""
+    ok = ~np.isnan(x)
+    if ok.sum() < 100:
+        return None
+    u = float(np.quantile(x[ok], 0.99))
+    xv = np.where(ok, x, np.nan)
+    over = ok & (xv > u)
+    if not over.any():
+        return None
+    t = t_h[over]
+    new = np.concatenate(([True], np.diff(t) > min_sep))
+    starts = np.flatnonzero(new)
+    vals = xv[over]
+    peaks = np.maximum.reduceat(vals, starts)
+    # month of each storm's peak
+    pos = np.flatnonzero(over)
+    arg = np.array(
+        [s + int(np.argmax(vals[s:e])) for s, e in zip(starts, np.append(starts[1:], vals.size))]
+    )  # storms, not steps
+    pm = month[pos[arg]]
+    n_top = int(max(10, round(years)))
+    if peaks.size < 2 * n_top:
+        return None
+    top = pm[np.argsort(peaks)[::-1][:n_top]]
+    best: tuple[float, list[int], int, float] | None = None
+    for m0 in range(1, 13):  # the 12 windows of 3 consecutive months
+        w = [(m0 - 1 + k) % 12 + 1 for k in range(3)]
+        k_top = int(np.isin(top, w).sum())
+        p_all = float(np.isin(pm, w).mean())
+        pval = min(1.0, 12 * float(stats.binom.sf(k_top - 1, n_top, p_all)))
+        if best is None or pval < best[0]:
+            best = (pval, w, k_top, p_all)
+    assert best is not None  # for mypy: the loop above sets it on its first pass
+    pval, w, k_top, p_all = best
+    if pval < 0.01 and k_top >= n_top / 2:
+        name = f"{MONTHS[w[0] - 1]}-{MONTHS[w[-1] - 1]}"
+        return (
+            f"second population: {k_top} of the {n_top} largest storms fell in {name}, "
+            f"which holds {p_all:.0%} of the {peaks.size} storms above the q0.99 threshold "
+            f"(binomial p = {pval:.1g}); the largest events may come from another "
+            "population (e.g. tropical cyclones): fit them apart (--by season) before "
+            "signing a single-population value"
+        )
+    return None
+
+
+def _record_max_warning(
+    lam: Callable[..., np.ndarray],
+    lo: float,
+    hi: float,
+    x: np.ndarray,
+    idx: pd.DatetimeIndex,
+    years: float,
+    units: str,
+) -> str | None:
+    ok = ~np.isnan(x)
+    i = int(np.argmax(np.where(ok, x, -np.inf)))
+    xmax = float(x[i])
+    if years < 1:
+        return None
+    x_n = float(_solve(lambda v: lam(v, False), lo, hi, np.array([[1.0 / years]]))[0, 0])
+    p = float(1.0 - np.exp(-years * lam(np.array([[xmax]]), False)[0, 0]))
+    u = f" {units}" if units else ""
+    if np.isfinite(x_n) and xmax > x_n and p < 0.05:
+        return (
+            f"record maximum {xmax:.2f}{u} ({idx[i]:%Y-%m-%d %H:%M}) is above the "
+            f"{years:.0f}-year estimate for the record length ({x_n:.2f}{u}); the fit "
+            f"gives such a maximum in {years:.0f} years a probability of {p:.1%} (< 5 %): "
+            "a second population (e.g. tropical cyclones) or a poor fit; check before use"
+        )
+    return None
