@@ -64,6 +64,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Iterable, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -277,7 +278,7 @@ def fit_extremes(
                 for p in DEFAULT_SEASONS
             ]
         year_from = ", ".join(p.name for p in parts)
-    kw = {
+    kw: dict[str, Any] = {  # typed for mypy: the keywords of _fit_group
         "q": threshold_quantile,
         "min_sep": min_separation_h,
         "sea_state_h": sea_state_h,
