@@ -20,6 +20,7 @@ from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
 from tqdm import tqdm
 
 from wxops.weather.errors import ConflictError, InputError
@@ -242,13 +243,20 @@ def write_samples(
     or (with ``replace``) changed values.
     """
     columns = [c for c in frame.columns if c in VARIABLES]
-    staging = pd.DataFrame({"time": frame.index.tz_convert("UTC").tz_localize(None).as_unit("us")})
-    for c in columns:
-        staging[c] = frame[c].to_numpy(dtype=float)
+    times = frame.index.tz_convert("UTC").tz_localize(None).as_unit("us")
+    # An Arrow table, not a pandas frame: DuckDB scans it without converting it (a pandas scan of
+    # 2 million rows cost ~100 MB more peak memory). ``from_pandas``: NaN is a missing value (NULL),
+    # as DuckDB reads NaN of a pandas float column; the values are not copied.
+    staging = pa.table(
+        {
+            "time": pa.array(times.to_numpy()),
+            **{c: pa.array(frame[c].to_numpy(dtype=float), from_pandas=True) for c in columns},
+        }
+    )
     view = f"staging_{dataset_id}"
     store.con.register(view, staging)
     try:
-        lo, hi = staging["time"].iloc[0], staging["time"].iloc[-1]
+        lo, hi = times[0], times[-1]
         overlap = (
             0
             if fresh
@@ -317,8 +325,19 @@ def write_samples(
 
 
 def _frame_step_s(frame: pd.DataFrame) -> float | None:
-    """Native step of a frame [s] (the most common spacing), None for a single row."""
-    return infer_step(frame.index).total_seconds() if len(frame) > 1 else None
+    """Native step of a frame [s] (the most common spacing), None for a single row.
+
+    A regular series (the usual input: sorted, one spacing) costs one array of differences;
+    :func:`~wxops.weather.timeaxis.infer_step` sorts copies of the times and of their
+    differences (~100 MB at 2 million rows, kept by the C allocator while DuckDB commits).
+    """
+    if len(frame) < 2:
+        return None
+    gaps = np.diff(frame.index.as_unit("ns").asi8)
+    if gaps[0] > 0 and gaps.min() == gaps.max():
+        return pd.Timedelta(int(gaps[0]), unit="ns").total_seconds()
+    del gaps
+    return infer_step(frame.index).total_seconds()
 
 
 def _update_step(store: Store, dataset_id: int, step_s: float | None = None) -> None:

@@ -139,13 +139,17 @@ def _is_ndbc(path: Path, head: list[str]) -> bool:
 def _read_ndbc(path: Path, data: bytes | None, o: ReadOptions) -> Iterator[ReadResult]:
     from wxops.weather.readers.ndbc import read_ndbc_file
 
-    yield read_ndbc_file(path, data, mapping=o.mapping, tz=o.tz)
+    result = read_ndbc_file(path, data, mapping=o.mapping, tz=o.tz)
+    del data  # parsed: the text goes before the consumer stores the rows (bounded memory)
+    yield result
 
 
 def _read_csv(path: Path, data: bytes | None, o: ReadOptions) -> Iterator[ReadResult]:
     from wxops.weather.readers.csv_reader import read_csv_file
 
-    yield read_csv_file(path, data, mapping=o.mapping, time_format=o.time_format, tz=o.tz)
+    result = read_csv_file(path, data, mapping=o.mapping, time_format=o.time_format, tz=o.tz)
+    del data  # parsed: the text goes before the consumer stores the rows (bounded memory)
+    yield result
 
 
 register_reader(

@@ -28,7 +28,6 @@ Layout found from the file itself
 
 from __future__ import annotations
 
-import io
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -52,7 +51,7 @@ from wxops.weather.readers.common import (
     safe_name,
     uv_to_speed_dir,
 )
-from wxops.weather.readers.fast import fast_table, fast_times
+from wxops.weather.readers.fast import fast_table, fast_times, release_arrow_memory
 from wxops.weather.readers.text import (
     LineMap,
     check_field_counts,
@@ -63,6 +62,7 @@ from wxops.weather.readers.text import (
     line_offset,
     split_date_times,
     split_fields,
+    stream_from,
     year_parts,
 )
 from wxops.weather.variables import header_units, normalise_header
@@ -404,20 +404,38 @@ def _layout(source: str, head: list[str], mapping: dict[str, str] | None) -> _La
     return _Layout(first, sep, decimal, names, units, lat, lon, res, parts, clock, pos_cols)
 
 
+def _time_format(
+    lay: _Layout, time_format: str | None, tz: str | None
+) -> tuple[str | None, str | None]:
+    """(strftime format, zone) of the time column: the options, else what its header states."""
+    units = header_units(lay.res.time)
+    return time_format or _implied_format(units), tz or _header_tz(units)
+
+
+def _arrow_times(
+    source: str, lay: _Layout, table, time_format: str | None, tz: str | None
+) -> pd.DatetimeIndex | None:
+    """The times of a one-column time parsed by Arrow (fast path), or None: pandas parses them."""
+    if lay.parts is not None or lay.clock:
+        return None
+    fmt, tz = _time_format(lay, time_format, tz)
+    times = fast_times(table.column(lay.res.time), fmt)
+    return None if times is None else localize(source, times, tz)
+
+
 def _times(
     source: str,
     lay: _Layout,
     df: pd.DataFrame,
-    table,
     time_format: str | None,
     tz: str | None,
     line_of,
 ) -> pd.DatetimeIndex:
+    """The times parsed in pandas (split date columns, date and clock columns, any format)."""
     res = lay.res
     if lay.parts is not None:
         return localize(source, split_date_times(source, df, lay.parts, line_of), tz)
-    fmt = time_format or _implied_format(header_units(res.time))
-    tz = tz or _header_tz(header_units(res.time))
+    fmt, tz = _time_format(lay, time_format, tz)
     if lay.clock:  # separate date and clock columns
         values = df[res.time].str.strip() + " " + df[lay.clock].str.strip()
         return parse_times(
@@ -428,9 +446,6 @@ def _times(
             line_of=line_of,
             column=f"{res.time} {lay.clock}",
         )
-    times = fast_times(table.column(res.time), fmt) if table is not None else None
-    if times is not None:
-        return localize(source, times, tz)
     return parse_times(
         source, df[res.time], time_format=fmt, tz=tz, line_of=line_of, column=res.time
     )
@@ -456,6 +471,7 @@ def read_csv_file(
     table = None
     if lay.sep is not None and lay.decimal == "." and enc == "utf-8" and raw.find(b"#", offset) < 0:
         table = fast_table(source, raw, offset, names, lay.wanted, set(str_cols), lay.sep)
+    times = None
     if table is None:
         check_field_counts(
             source, raw, offset, lay.sep, len(names)
@@ -464,10 +480,15 @@ def read_csv_file(
             source, raw, offset, lay.first, names, lay.wanted, str_cols, lay.sep, lay.decimal, enc
         )
     else:
-        df = table.to_pandas()
+        times = _arrow_times(source, lay, table, time_format, tz)  # None for an empty table
+        # Times Arrow parsed leave their strings out of the frame (pandas copies them: 30 MB at
+        # 2 million rows); the Arrow table goes once converted (its memory is handed back below).
+        df = (table if times is None else table.drop_columns([res.time])).to_pandas()
+        del table
     if df.empty:
         raise InputError(f"{source}: no data rows")
-    times = _times(source, lay, df, table, time_format, tz, line_of)
+    if times is None:
+        times = _times(source, lay, df, time_format, tz, line_of)
     data, info = build_data(source, df, res, lay.units, line_of)
     issued = None
     if res.issued:
@@ -485,6 +506,9 @@ def read_csv_file(
                 meta[k] = float(v[0])
             else:
                 ignored.append(col)
+    n_records = len(df)
+    del df
+    release_arrow_memory()
     return ReadResult(
         frame=frame,
         variables=info,
@@ -495,7 +519,7 @@ def read_csv_file(
         depth_m=meta["depth"],
         format="csv",
         source=source,
-        n_records=len(df),
+        n_records=n_records,
     )
 
 
@@ -513,7 +537,7 @@ def _parse(
 ) -> pd.DataFrame:
     try:
         return pd.read_csv(
-            io.BytesIO(raw[offset:]),
+            stream_from(raw, offset),
             sep=sep or r"\s+",
             header=None,
             names=names,

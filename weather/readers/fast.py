@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import re
 
+import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.compute as pc
@@ -22,7 +23,7 @@ from wxops.weather.errors import InputError
 from wxops.weather.readers.common import MISSING_TOKENS, YEAR_RANGE
 from wxops.weather.readers.text import line_number_of
 
-__all__ = ["fast_table", "fast_times"]
+__all__ = ["fast_table", "fast_times", "release_arrow_memory"]
 
 # ISO-like shapes of the first value -> strptime format (offset appended as %z).
 _SHAPES = [
@@ -32,6 +33,15 @@ _SHAPES = [
     (re.compile(r"\d{4}-\d{2}-\d{2}T\d{2}:\d{2}"), "%Y-%m-%dT%H:%M"),
 ]
 _OFFSET = re.compile(r"[+-]\d{2}:?\d{2}")
+
+
+def release_arrow_memory() -> None:
+    """Hand the memory Arrow's allocator keeps after a read back to the system.
+
+    Arrow's pool (mimalloc) holds on to freed blocks: after parsing 2 million rows it kept
+    ~200 MB that nothing used while the store (DuckDB, its own allocator) inserted the rows.
+    """
+    pa.default_memory_pool().release_unused()
 
 
 def fast_table(
@@ -90,15 +100,38 @@ def _guess(first: str) -> str | None:
 
 
 def fast_times(column: pa.ChunkedArray, fmt: str | None) -> pd.DatetimeIndex | None:
-    """Times of a string column with ``fmt`` (or an ISO shape guessed from the first value), or None."""
+    """Times of a string column with ``fmt`` (or an ISO shape guessed from the first value), or None.
+
+    Parsed one chunk (CSV block) at a time into one array of seconds: the whole-column
+    temporaries (trimmed strings, day strings, day numbers) cost ~100 MB at 2 million rows.
+    """
     if column.null_count or len(column) == 0:
         return None
-    stripped = pc.utf8_trim_whitespace(column)
-    fmt = fmt or _guess(stripped[0].as_py())
+    fmt = fmt or _guess(pc.utf8_trim_whitespace(column.slice(0, 1))[0].as_py())
     # Only formats that start with the date at fixed positions, so the day can be
     # checked: Arrow's strptime rolls 2000-02-30 over to 2000-03-01 where pandas refuses.
     if fmt is None or not fmt.startswith("%Y-%m-%d") or "%f" in fmt:
         return None
+    out = np.empty(len(column), dtype="datetime64[s]")
+    pos, tz = 0, None
+    for chunk in column.chunks:
+        parsed = _chunk_seconds(chunk, fmt)
+        if parsed is None:
+            return None
+        seconds, tz = parsed
+        out[pos : pos + len(seconds)] = seconds
+        pos += len(seconds)
+    lo = np.datetime64(f"{YEAR_RANGE[0]:04d}-01-01")
+    hi = np.datetime64(f"{YEAR_RANGE[1] + 1:04d}-01-01")
+    if out.min() < lo or out.max() >= hi:
+        return None  # the slow path names the line
+    times = pd.DatetimeIndex(out)
+    return times.tz_localize(tz) if tz else times  # ``%z``: Arrow gives UTC
+
+
+def _chunk_seconds(chunk: pa.Array, fmt: str) -> tuple[np.ndarray, str | None] | None:
+    """One chunk's times (``datetime64[s]``, their zone), or None when one does not parse or rolls over."""
+    stripped = pc.utf8_trim_whitespace(chunk)
     try:
         ts = pc.strptime(stripped, format=fmt, unit="s", error_is_null=True)
         if ts.null_count:
@@ -108,7 +141,4 @@ def fast_times(column: pa.ChunkedArray, fmt: str | None) -> pd.DatetimeIndex | N
         return None
     if not pc.all(pc.equal(day, pc.day(ts))).as_py():
         return None
-    years = pc.year(ts)
-    if pc.min(years).as_py() < YEAR_RANGE[0] or pc.max(years).as_py() > YEAR_RANGE[1]:
-        return None  # the slow path names the line
-    return pd.DatetimeIndex(ts.to_pandas())
+    return ts.to_numpy(zero_copy_only=False), ts.type.tz

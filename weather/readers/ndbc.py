@@ -23,7 +23,6 @@ if needed. Times are UTC.
 
 from __future__ import annotations
 
-import io
 import re
 from pathlib import Path
 
@@ -48,6 +47,7 @@ from wxops.weather.readers.text import (
     head_lines,
     line_offset,
     split_date_times,
+    stream_from,
 )
 
 __all__ = ["read_ndbc_file", "is_ndbc_header", "MARKERS"]
@@ -112,7 +112,7 @@ def read_ndbc_file(
     wanted = {*parts.values(), *res.variables.values(), *res.components.values()}
     try:
         df = pd.read_csv(
-            io.BytesIO(raw[offset:]),
+            stream_from(raw, offset),
             sep=r"\s+",
             header=None,
             names=names,

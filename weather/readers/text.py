@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv as _csv
 import gzip
+import io
 import zlib
 from collections.abc import Sequence
 from pathlib import Path
@@ -22,6 +23,7 @@ __all__ = [
     "load_bytes",
     "head_lines",
     "line_offset",
+    "stream_from",
     "LineMap",
     "split_fields",
     "check_last_line",
@@ -157,6 +159,17 @@ def line_offset(raw: bytes, k: int) -> int:
             return len(raw)
         pos = nl + 1
     return pos
+
+
+def stream_from(raw: bytes, offset: int) -> io.BytesIO:
+    """A binary stream of ``raw`` from byte ``offset`` on, for a parser: not a copy of the text.
+
+    ``BytesIO`` shares a ``bytes`` object until written to, where ``raw[offset:]`` copies it
+    (128 MiB at the text limit).
+    """
+    stream = io.BytesIO(raw)
+    stream.seek(offset)
+    return stream
 
 
 def is_comment(line: str) -> bool:
