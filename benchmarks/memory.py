@@ -8,10 +8,12 @@ Each case runs in a child process, so its peak RSS is its own:
    decompression alone is measured).
 2. The worst plain text under 10 MB for memory: 10 MB of the shortest possible lines
    (``time,hs``), ingested into a store.
-3. A text input at the line limit (``MAX_LINES``, 2.5 million rows, from a gzip under 10 MB),
-   ingested into a store.
+3. A CSV at the line limit (``MAX_LINES``, 2 million rows, from a gzip under 10 MB), ingested
+   into a store (Arrow's parser).
+4. The same lines whitespace-separated (pandas' C parser, the path of NORA10 / NDBC text).
 
-Goal: every wxops figure under 1 GB. Run: ``python benchmarks/memory.py``.
+Goal: every wxops figure under 1 GB; case 3 under 700 MB (``tests/test_ingest_memory.py``
+asserts 3 and 4). Run: ``python benchmarks/memory.py``.
 """
 
 from __future__ import annotations
@@ -98,12 +100,21 @@ def main() -> None:
         print(f"   wxops ingest       peak {mb:7.0f} MB   {msg}   (goal < 1024 MB)")
         print(f"   reference          peak {ref:7.0f} MB   (pandas read_csv alone)")
 
-        gz = tmp / "limit.csv.gz"
-        comp = zlib.compressobj(9, zlib.DEFLATED, 31)
-        gz.write_bytes(comp.compress(short_lines(MAX_LINES - 1)) + comp.flush())
-        mb, msg = peak(INGEST.format(db=str(tmp / "c.duckdb"), src=str(gz)))
-        print(f"3. gzip {gz.stat().st_size / 1e6:.1f} MB at the line limit ({MAX_LINES:,} lines)")
-        print(f"   wxops ingest       peak {mb:7.0f} MB   {msg}   (goal < 1024 MB)")
+        text = short_lines(MAX_LINES - 1)
+        for case, name, sep, goal in (
+            (3, "limit.csv.gz", b",", 700),
+            (4, "limit.txt.gz", b" ", 1024),
+        ):
+            gz = tmp / name
+            comp = zlib.compressobj(9, zlib.DEFLATED, 31)
+            gz.write_bytes(comp.compress(text.replace(b",", sep)) + comp.flush())
+            mb, msg = peak(INGEST.format(db=str(tmp / f"{case}.duckdb"), src=str(gz)))
+            what = "CSV" if sep == b"," else "whitespace-separated text"
+            print(
+                f"{case}. gzip {gz.stat().st_size / 1e6:.1f} MB, {what} at the line limit "
+                f"({MAX_LINES:,} lines)"
+            )
+            print(f"   wxops ingest       peak {mb:7.0f} MB   {msg}   (goal < {goal} MB)")
 
 
 if __name__ == "__main__":

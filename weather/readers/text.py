@@ -43,8 +43,11 @@ _GZIP = b"\x1f\x8b"
 
 #: most bytes a text input may hold once decompressed (bounds memory for a small gzip that inflates)
 MAX_TEXT_BYTES = 128 * 2**20
-#: most lines a text input may hold: peak memory of an ingest grows with rows (about 400 B a row),
-#: so that 2 million rows (38 years at 10 minutes) stay well under 1 GB
+#: most lines a text input may hold: peak memory of an ingest grows with rows, so that 2 million
+#: rows (38 years at 10 minutes) stay well under 1 GB: measured at the limit (benchmarks/memory.py),
+#: ~470 MB for a CSV (~150 B a row over the ~160 MB of a bare ingest process) and ~620 MB for
+#: whitespace-separated text (pandas' parser); tests/test_ingest_memory.py holds them under 700
+#: and 850 MB
 MAX_LINES = 2_000_000
 #: longest line a text input may have [bytes] (a field cannot be longer than its line)
 MAX_LINE_BYTES = 64 * 2**10
