@@ -333,7 +333,7 @@ def _frame_step_s(frame: pd.DataFrame) -> float | None:
     """
     if len(frame) < 2:
         return None
-    gaps = np.diff(frame.index.as_unit("ns").asi8)
+    gaps = np.diff(pd.DatetimeIndex(frame.index).as_unit("ns").asi8)
     if gaps[0] > 0 and gaps.min() == gaps.max():
         return pd.Timedelta(int(gaps[0]), unit="ns").total_seconds()
     del gaps
