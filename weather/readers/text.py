@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv as _csv
 import gzip
+import io
 import zlib
 from collections.abc import Sequence
 from pathlib import Path
@@ -22,6 +23,7 @@ __all__ = [
     "load_bytes",
     "head_lines",
     "line_offset",
+    "stream_from",
     "LineMap",
     "split_fields",
     "check_last_line",
@@ -41,8 +43,11 @@ _GZIP = b"\x1f\x8b"
 
 #: most bytes a text input may hold once decompressed (bounds memory for a small gzip that inflates)
 MAX_TEXT_BYTES = 128 * 2**20
-#: most lines a text input may hold: peak memory of an ingest grows with rows (about 400 B a row),
-#: so that 2 million rows (38 years at 10 minutes) stay well under 1 GB
+#: most lines a text input may hold: peak memory of an ingest grows with rows, so that 2 million
+#: rows (38 years at 10 minutes) stay well under 1 GB: measured at the limit (benchmarks/memory.py),
+#: ~470 MB for a CSV (~150 B a row over the ~160 MB of a bare ingest process) and ~620 MB for
+#: whitespace-separated text (pandas' parser); tests/test_ingest_memory.py holds them under 700
+#: and 850 MB
 MAX_LINES = 2_000_000
 #: longest line a text input may have [bytes] (a field cannot be longer than its line)
 MAX_LINE_BYTES = 64 * 2**10
@@ -157,6 +162,17 @@ def line_offset(raw: bytes, k: int) -> int:
             return len(raw)
         pos = nl + 1
     return pos
+
+
+def stream_from(raw: bytes, offset: int) -> io.BytesIO:
+    """A binary stream of ``raw`` from byte ``offset`` on, for a parser: not a copy of the text.
+
+    ``BytesIO`` shares a ``bytes`` object until written to, where ``raw[offset:]`` copies it
+    (128 MiB at the text limit).
+    """
+    stream = io.BytesIO(raw)
+    stream.seek(offset)
+    return stream
 
 
 def is_comment(line: str) -> bool:
