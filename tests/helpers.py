@@ -1,4 +1,5 @@
-"""Plain helpers shared by the tests: a regular series builder and the plain-loop gap filler.
+"""Plain helpers shared by the tests: a regular series builder, the plain-loop gap filler and a
+store holding the bundled series.
 
 The gap filler is the step-by-step oracle of docs/methods.md 1.3 that the vectorised
 ``wxops.weather.gaps`` (used by events, windows and the simulation) is tested against.
@@ -7,6 +8,7 @@ The gap filler is the step-by-step oracle of docs/methods.md 1.3 that the vector
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -40,6 +42,47 @@ def series(hs, step_h: float = 1.0, start: str = "2000-01-01", **other) -> pd.Da
     )
     df.attrs["step_h"] = step_h
     return df
+
+
+def ingest_bundled(store, sites: tuple[str, ...] = ()) -> None:
+    """Ingest the bundled series into an open ``store`` as ``wxops demo`` does.
+
+    Parameters
+    ----------
+    store : wxops.weather.store.Store
+        An open, writable store.
+    sites : tuple of str
+        The bundled sites to ingest (``"nora10"``, ``"ndbc44007"``); empty: all of them.
+    """
+    from wxops.bundled import BUNDLED
+    from wxops.weather.ingest import ingest_files
+
+    for b in BUNDLED:
+        if sites and b.site not in sites:
+            continue
+        ingest_files(
+            store,
+            b.paths(),
+            site=b.site,
+            kind=b.kind,
+            provider=b.provider,
+            mapping=b.mapping,
+            lat=b.lat,
+            lon=b.lon,
+            progress=False,
+        )
+
+
+def bundled_store(path: Path, *sites: str) -> Path:
+    """A new store at ``path`` holding the bundled series (all, or ``sites``), closed; returns ``path``."""
+    from wxops.weather.store import Store
+
+    store = Store(path)
+    try:
+        ingest_bundled(store, sites)
+    finally:
+        store.close()
+    return path
 
 
 def ref_fill(values, max_steps: int) -> list[float]:

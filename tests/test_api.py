@@ -7,6 +7,7 @@ import warnings
 import numpy as np
 import pandas as pd
 import pytest
+from helpers import bundled_store
 from matplotlib.figure import Figure
 
 pytestmark = pytest.mark.filterwarnings("ignore::wxops.weather.errors.WxopsWarning")
@@ -15,27 +16,8 @@ pytestmark = pytest.mark.filterwarnings("ignore::wxops.weather.errors.WxopsWarni
 @pytest.fixture(scope="module")
 def site(tmp_path_factory):
     import wxops.api as api
-    from wxops.bundled import BUNDLED
-    from wxops.weather.ingest import ingest_files
-    from wxops.weather.store import Store
 
-    db = tmp_path_factory.mktemp("api") / "wxops.duckdb"
-    store = Store(db)
-    try:
-        b = next(b for b in BUNDLED if b.site == "nora10")
-        ingest_files(
-            store,
-            b.paths(),
-            site=b.site,
-            kind=b.kind,
-            provider=b.provider,
-            mapping=b.mapping,
-            lat=b.lat,
-            lon=b.lon,
-            progress=False,
-        )
-    finally:
-        store.close()
+    db = bundled_store(tmp_path_factory.mktemp("api") / "wxops.duckdb", "nora10")
     return api.open(db).site("nora10")
 
 

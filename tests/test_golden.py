@@ -12,6 +12,7 @@ import math
 from pathlib import Path
 
 import pytest
+from helpers import bundled_store
 
 HERE = Path(__file__).resolve().parent / "golden"
 _spec = importlib.util.spec_from_file_location("golden_headline", HERE / "headline.py")
@@ -21,7 +22,7 @@ _spec.loader.exec_module(golden)
 
 @pytest.fixture(scope="module")
 def numbers(tmp_path_factory):
-    db = golden.build_store(tmp_path_factory.mktemp("golden") / "golden.duckdb")
+    db = bundled_store(tmp_path_factory.mktemp("golden") / "golden.duckdb")
     return golden.headline(db)
 
 

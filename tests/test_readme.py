@@ -13,6 +13,7 @@ from pathlib import Path
 
 import click
 import pytest
+from helpers import bundled_store
 
 REPO = Path(__file__).resolve().parents[1]
 README = (REPO / "README.md").read_text(encoding="utf-8")
@@ -27,28 +28,9 @@ def _python_api_block() -> str:
 
 @pytest.fixture(scope="module")
 def demo_store(tmp_path_factory):
-    from wxops.bundled import BUNDLED
-    from wxops.weather.ingest import ingest_files
-    from wxops.weather.store import Store
-
     root = tmp_path_factory.mktemp("readme")
     (root / "wxops-demo").mkdir()
-    store = Store(root / "wxops-demo" / "wxops.duckdb")
-    try:
-        b = next(b for b in BUNDLED if b.site == "nora10")
-        ingest_files(
-            store,
-            b.paths(),
-            site=b.site,
-            kind=b.kind,
-            provider=b.provider,
-            mapping=b.mapping,
-            lat=b.lat,
-            lon=b.lon,
-            progress=False,
-        )
-    finally:
-        store.close()
+    bundled_store(root / "wxops-demo" / "wxops.duckdb", "nora10")
     return root
 
 

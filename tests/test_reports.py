@@ -16,28 +16,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from helpers import ingest_bundled
 
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLES = REPO / "data" / "examples"
 NOW = "1979-12-15T14:00:00Z"
-
-
-def _ingest_bundled(store) -> None:
-    from wxops.bundled import BUNDLED
-    from wxops.weather.ingest import ingest_files
-
-    for b in BUNDLED:
-        ingest_files(
-            store,
-            b.paths(),
-            site=b.site,
-            kind=b.kind,
-            provider=b.provider,
-            mapping=b.mapping,
-            lat=b.lat,
-            lon=b.lon,
-            progress=False,
-        )
 
 
 @pytest.fixture(scope="session")
@@ -49,7 +32,7 @@ def rstore(tmp_path_factory):
 
     d = tmp_path_factory.mktemp("reports")
     store = Store(d / "r.duckdb")
-    _ingest_bundled(store)
+    ingest_bundled(store)
     fc = hindcast_as_forecast(
         store.series("nora10"),
         ["1979-12-15T06:00Z", "1979-12-15T12:00Z"],

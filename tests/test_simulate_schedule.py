@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
+from helpers import ingest_bundled
 from simulate_reference import frame_of
 
 from wxops.activities.aggregate import activity_summary, schedule
@@ -65,24 +66,12 @@ def test_campaign_report_section_keeps_each_networks_deadline(tmp_path):
     `wxops campaign` gives it, gap-censored counts, and the probabilistic schedule."""
     from wxops.activities.aggregate import rank_campaign, summarise
     from wxops.activities.starts import select_starts
-    from wxops.bundled import BUNDLED
     from wxops.reports.build import build_report
-    from wxops.weather.ingest import ingest_files
     from wxops.weather.store import Store
 
-    b = next(b for b in BUNDLED if b.site == "ndbc44007")
     store = Store(tmp_path / "s.duckdb")
     try:
-        ingest_files(
-            store,
-            b.paths(),
-            site=b.site,
-            kind=b.kind,
-            provider=b.provider,
-            lat=b.lat,
-            lon=b.lon,
-            progress=False,
-        )
+        ingest_bundled(store, ("ndbc44007",))
         net_a = tmp_path / "a.toml"
         net_a.write_text(
             'name = "A"\ndeadline_h = 50\n[[activity]]\nname = "lift"\nduration_h = 6\n'

@@ -100,37 +100,15 @@ def headline(db: str | Path) -> dict[str, dict[str, Any]]:
     return out
 
 
-def build_store(path: Path) -> Path:
-    """A store holding the bundled series, as ``wxops demo`` ingests them."""
-    from wxops.bundled import BUNDLED
-    from wxops.weather.ingest import ingest_files
-    from wxops.weather.store import Store
-
-    store = Store(path)
-    try:
-        for b in BUNDLED:
-            ingest_files(
-                store,
-                b.paths(),
-                site=b.site,
-                kind=b.kind,
-                provider=b.provider,
-                mapping=b.mapping,
-                lat=b.lat,
-                lon=b.lon,
-                progress=False,
-            )
-    finally:
-        store.close()
-    return path
-
-
 if __name__ == "__main__":
     import tempfile
+
+    sys.path.insert(0, str(HERE.parent))  # tests/, for helpers.py
+    from helpers import bundled_store
 
     if "--regenerate" not in sys.argv[1:]:
         sys.exit("usage: python tests/golden/headline.py --regenerate")
     with tempfile.TemporaryDirectory() as tmp:
-        db = build_store(Path(tmp) / "golden.duckdb")
+        db = bundled_store(Path(tmp) / "golden.duckdb")
         GOLDEN.write_text(json.dumps(headline(db), indent=1, sort_keys=True) + "\n")
     print(f"wrote {GOLDEN}")
