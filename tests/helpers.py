@@ -13,6 +13,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+#: the month periods as the commands name them, spelled out here (not the library's list)
+MONTH_ABBR = ["Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec"]
+
 
 def peak_rss_mb() -> float:
     """This process's own peak resident memory [MB]: ``VmHWM`` of /proc/self/status.

@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from click.testing import CliRunner
+from helpers import MONTH_ABBR
 
 from wxops.cli import cli
 
@@ -64,21 +65,7 @@ def test_table_8_2_by_month_one_table_per_period(db):
     )
     assert r.exit_code == 0, r.output
     got = pd.read_csv(io.StringIO(r.stdout))
-    assert list(got["period"]) == [
-        "Jan",
-        "Feb",
-        "Mar",
-        "Apr",
-        "May",
-        "Jun",
-        "Jul",
-        "Aug",
-        "Sep",
-        "Oct",
-        "Nov",
-        "Dec",
-        "all",
-    ]
+    assert list(got["period"]) == [*MONTH_ABBR, "all"]
     with Store(path, read_only=True) as st:
         frame = st.series("s")
     res = operability(frame, [load_limit_table(lim)], by="month", method="series")

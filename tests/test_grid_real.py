@@ -11,7 +11,7 @@ import json
 
 import numpy as np
 import pytest
-from test_grid import _compare, _same, _xr, real_data, run
+from grid_helpers import _compare, _xr, run
 
 pytestmark = pytest.mark.slow
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from helpers import ingest_bundled
+from helpers import MONTH_ABBR, ingest_bundled
 
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLES = REPO / "data" / "examples"
@@ -374,21 +374,7 @@ def test_table_8_2_equals_operability(report, series, cfg):
         assert wide.loc[
             r["period"], f"{r['limit']}: operability % ({r['method']})"
         ] == pytest.approx(100.0 * r["operability"])
-    assert list(wide.index) == [
-        "Jan",
-        "Feb",
-        "Mar",
-        "Apr",
-        "May",
-        "Jun",
-        "Jul",
-        "Aug",
-        "Sep",
-        "Oct",
-        "Nov",
-        "Dec",
-        "all",
-    ]
+    assert list(wide.index) == [*MONTH_ABBR, "all"]
 
 
 # ---------------------------------------------------------------- persistence
