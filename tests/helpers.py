@@ -88,6 +88,26 @@ def bundled_store(path: Path, *sites: str) -> Path:
     return path
 
 
+def write_input(folder: Path, text: str, name: str = "f.csv", newline: str = "\n") -> Path:
+    """``text`` written to ``folder / name`` as UTF-8 bytes, each line end as ``newline``."""
+    p = folder / name
+    p.write_bytes(text.replace("\n", newline).encode())
+    return p
+
+
+def read_one(path: Path, **kw):
+    """The one result of ``read_file(path, **kw)`` (a file of one series)."""
+    from wxops.weather.readers import read_file
+
+    [r] = read_file(path, **kw)
+    return r
+
+
+def utc(*stamps: str) -> pd.DatetimeIndex:
+    """Naive time stamps as a UTC index."""
+    return pd.DatetimeIndex(list(stamps)).tz_localize("UTC")
+
+
 def ref_fill(values, max_steps: int) -> list[float]:
     """docs/methods.md 1.3 with a plain loop: interior NaN runs of at most ``max_steps`` steps, filled linearly."""
     v = list(values)

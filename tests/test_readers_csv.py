@@ -1,4 +1,9 @@
-"""CSV reader on hand-made edge cases: layouts, time handling, units, errors (with line numbers)."""
+"""CSV reader on hand-made edge cases: layouts, units and columns, errors (with line numbers), and
+the fast (arrow) path against the pandas path.
+
+Times (date and clock columns, time zones, issue times, duplicate times, unparseable times) are in
+``tests/test_readers_csv_times.py``.
+"""
 
 from __future__ import annotations
 
@@ -7,27 +12,12 @@ import gzip
 import numpy as np
 import pandas as pd
 import pytest
+from helpers import read_one, utc, write_input
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from wxops.weather.errors import InputError
 from wxops.weather.readers import read_file
-
-
-def write(tmp_path, text, name="f.csv", newline="\n"):
-    p = tmp_path / name
-    p.write_bytes(text.replace("\n", newline).encode())
-    return p
-
-
-def frame(path, **kw):
-    [r] = read_file(path, **kw)
-    return r
-
-
-def utc(*stamps):
-    return pd.DatetimeIndex(list(stamps)).tz_localize("UTC")
-
 
 # ---------------------------------------------------------------- layouts
 
@@ -40,7 +30,7 @@ def test_delimiters_and_line_endings(tmp_path, sep, newline):
         if sep.strip()
         else "time hs tp\n2020-01-01T00:00 1.5 8.0\n2020-01-01T01:00 1.25 9.0\n"
     )
-    r = frame(write(tmp_path, text, newline=newline))
+    r = read_one(write_input(tmp_path, text, newline=newline))
     assert list(r.frame.columns) == ["hs", "tp"]
     assert (r.frame.index == utc("2020-01-01 00:00", "2020-01-01 01:00")).all()
     np.testing.assert_array_equal(r.frame["hs"], [1.5, 1.25])
@@ -49,27 +39,29 @@ def test_delimiters_and_line_endings(tmp_path, sep, newline):
 
 def test_whitespace_file_with_date_and_clock_tokens(tmp_path):
     text = "time        Hs    Tp\n2020-01-01 00:00  1.5  8.0\n2020-01-01 03:00  2.0  9.0\n"
-    r = frame(write(tmp_path, text, "f.txt"))
+    r = read_one(write_input(tmp_path, text, "f.txt"))
     assert (r.frame.index == utc("2020-01-01 00:00", "2020-01-01 03:00")).all()
     np.testing.assert_array_equal(r.frame["tp"], [8, 9])
     assert r.ignored == []
 
 
 def test_trailing_delimiter_on_data_lines(tmp_path):
-    r = frame(write(tmp_path, "time,hs,tp\n2020-01-01 00:00,1.5,8,\n2020-01-01 01:00,2,9,\n"))
+    r = read_one(
+        write_input(tmp_path, "time,hs,tp\n2020-01-01 00:00,1.5,8,\n2020-01-01 01:00,2,9,\n")
+    )
     np.testing.assert_array_equal(r.frame["tp"], [8, 9])
     assert r.ignored == []
 
 
 def test_decimal_comma_with_semicolons(tmp_path):
-    r = frame(write(tmp_path, "time;hs\n2020-01-01 00:00;1,5\n2020-01-01 01:00;2,25\n"))
+    r = read_one(write_input(tmp_path, "time;hs\n2020-01-01 00:00;1,5\n2020-01-01 01:00;2,25\n"))
     np.testing.assert_array_equal(r.frame["hs"], [1.5, 2.25])
 
 
 def test_gzip(tmp_path):
     p = tmp_path / "f.csv.gz"
     p.write_bytes(gzip.compress(b"time,hs\r\n2020-01-01 00:00,1.5\r\n2020-01-01 01:00,2.0\r\n"))
-    r = frame(p)
+    r = read_one(p)
     np.testing.assert_array_equal(r.frame["hs"], [1.5, 2.0])
 
 
@@ -81,15 +73,15 @@ def test_encodings(tmp_path, encoding):
             encoding
         )
     )
-    r = frame(p, mapping={"wave_dir": "Dir (°)"})
+    r = read_one(p, mapping={"wave_dir": "Dir (°)"})
     np.testing.assert_array_equal(r.frame["hs"], [1.5, 2.0])
     np.testing.assert_array_equal(r.frame["wave_dir"], [270, 0])
     assert r.variables["wave_dir"] == {"source": "Dir (°)", "units": "°"}
 
 
 def test_trailing_spaces_before_delimiter(tmp_path):
-    r = frame(
-        write(
+    r = read_one(
+        write_input(
             tmp_path, "time ; hs ; tp \n2020-01-01 00:00 ; 1.5 ; 8 \n2020-01-01 01:00 ; 2.5 ; 9 \n"
         )
     )
@@ -109,127 +101,9 @@ def test_preamble_and_comments_and_position(tmp_path):
         "Some model output\n LATITUDE: 54.5, LONGITUDE: -3.25\n\n# a comment\n"
         "time,Hs,Tp\n2020-01-01 00:00,1,5\n# mid comment\n\n2020-01-01 01:00,2,6\n2020-01-01 02:00,3,7\n"
     )
-    r = frame(write(tmp_path, text))
+    r = read_one(write_input(tmp_path, text))
     np.testing.assert_array_equal(r.frame["hs"], [1, 2, 3])
     assert (r.lat, r.lon) == (54.5, -3.25)
-
-
-def test_split_date_columns_year_m_d_h(tmp_path):
-    text = "YEAR  M  D  H   HS   TP\n2001  2 28 21  1.0  5.0\n2001  3  1  0  2.0  6.0\n"
-    r = frame(write(tmp_path, text, "f.txt"))
-    assert (r.frame.index == utc("2001-02-28 21:00", "2001-03-01 00:00")).all()
-    assert "YEAR" not in r.ignored and r.ignored == []
-
-
-def test_split_date_columns_yy_mm_dd_hh_mm_two_digit_years(tmp_path):
-    text = "YY,MM,DD,hh,mm,WVHT\n98,12,31,23,30,1.0\n99,01,01,00,30,2.0\n05,06,07,08,09,3.0\n"
-    r = frame(write(tmp_path, text))
-    assert (r.frame.index == utc("1998-12-31 23:30", "1999-01-01 00:30", "2005-06-07 08:09")).all()
-
-
-def test_invalid_split_date(tmp_path):
-    p = write(tmp_path, "YEAR M D H HS\n2001 1 1 0 1.0\n2001 2 30 0 1.0\n2001 3 1 0 1.0\n")
-    with pytest.raises(
-        InputError, match=r"f\.csv: line 3: invalid date/time \(YEAR=2001 M=2 D=30 H=0\)"
-    ):
-        read_file(p)
-
-
-def test_header_implies_time_format(tmp_path):
-    r = frame(
-        write(tmp_path, "time (YYYY-MM-DD-HH); hs (m)\n1996-01-01-00; 1.0\n1996-01-01-23; 2.0\n")
-    )
-    assert (r.frame.index == utc("1996-01-01 00:00", "1996-01-01 23:00")).all()
-
-
-def test_explicit_time_format(tmp_path):
-    p = write(tmp_path, "date,hs\n31.12.2020 23:00,1\n01.01.2021 00:00,2\n")
-    r = frame(p, time_format="%d.%m.%Y %H:%M")
-    assert (r.frame.index == utc("2020-12-31 23:00", "2021-01-01 00:00")).all()
-
-
-def test_unnamed_first_column_times(tmp_path):
-    r = frame(write(tmp_path, ",hs\n2020-01-01 00:00:00,1\n2020-01-01 03:00:00,2\n"))
-    assert (r.frame.index == utc("2020-01-01 00:00", "2020-01-01 03:00")).all()
-
-
-def test_separate_date_and_clock_columns(tmp_path):
-    r = frame(write(tmp_path, "Date,Time,Hs\n2020-01-31,23:00,1\n2020-02-01,00:30,2\n"))
-    assert (r.frame.index == utc("2020-01-31 23:00", "2020-02-01 00:30")).all()
-    assert r.ignored == []
-    with pytest.raises(
-        InputError, match=r"line 3: column 'Date Time': cannot parse the time \(16 characters"
-    ):
-        read_file(write(tmp_path, "Date,Time,Hs\n2020-01-31,23:00,1\n2020-02-31,00:30,2\n"))
-
-
-# ---------------------------------------------------------------- time zones
-
-
-@pytest.mark.parametrize(
-    "label,first",
-    [
-        ("UTC", "2020-07-01 00:00"),
-        ("UTC+02:00", "2020-06-30 22:00"),
-        ("Europe/Oslo", "2020-06-30 22:00"),
-    ],
-)
-def test_time_zone_in_header(tmp_path, label, first):
-    r = frame(write(tmp_path, f"time ({label}),hs\n2020-07-01 00:00,1\n2020-07-01 01:00,2\n"))
-    assert r.frame.index[0] == pd.Timestamp(first, tz="UTC")
-
-
-def test_offsets_in_strings_converted_to_utc(tmp_path):
-    text = "time,hs\n2020-03-29 00:30+01:00,1\n2020-03-29 03:30+02:00,2\n2020-03-29 02:00Z,3\n"
-    r = frame(write(tmp_path, text))
-    np.testing.assert_array_equal(r.frame["hs"], [1, 2, 3])
-    assert (r.frame.index == utc("2020-03-28 23:30", "2020-03-29 01:30", "2020-03-29 02:00")).all()
-
-
-def test_offsets_fast_path(tmp_path):
-    r = frame(
-        write(tmp_path, "time,hs\n1995-01-01 01:00:00+02:00,1\n1995-01-01 02:00:00+02:00,2\n")
-    )
-    assert (r.frame.index == utc("1994-12-31 23:00", "1995-01-01 00:00")).all()
-
-
-@pytest.mark.parametrize(
-    "tz,first",
-    [
-        ("Europe/Oslo", "2020-06-30 22:00"),
-        ("+01:00", "2020-06-30 23:00"),
-        ("UTC-03:30", "2020-07-01 03:30"),
-        (None, "2020-07-01 00:00"),
-    ],
-)
-def test_tz_of_naive_times(tmp_path, tz, first):
-    r = frame(write(tmp_path, "time,hs\n2020-07-01 00:00,1\n2020-07-01 01:00,2\n"), tz=tz)
-    assert r.frame.index[0] == pd.Timestamp(first, tz="UTC")
-
-
-def test_local_time_across_dst(tmp_path):
-    # Europe/Oslo, autumn 2020: 02:00-02:59 happens twice (CEST then CET)
-    text = (
-        "time,hs\n2020-10-25 01:00,1\n2020-10-25 02:00,2\n2020-10-25 02:00,3\n2020-10-25 03:00,4\n"
-    )
-    r = frame(write(tmp_path, text), tz="Europe/Oslo")
-    assert (
-        r.frame.index
-        == utc("2020-10-24 23:00", "2020-10-25 00:00", "2020-10-25 01:00", "2020-10-25 02:00")
-    ).all()
-    with pytest.raises(
-        InputError, match=r"f\.csv: times in Europe/Oslo are ambiguous or do not exist"
-    ):
-        read_file(
-            write(tmp_path, "time,hs\n2020-03-29 01:00,1\n2020-03-29 02:30,2\n"), tz="Europe/Oslo"
-        )
-
-
-def test_unknown_tz(tmp_path):
-    with pytest.raises(InputError, match="unknown time zone 'Mars/Olympus'"):
-        read_file(
-            write(tmp_path, "time,hs\n2020-07-01 00:00,1\n2020-07-01 01:00,2\n"), tz="Mars/Olympus"
-        )
 
 
 # ---------------------------------------------------------------- units, mapping, directions
@@ -240,18 +114,18 @@ def test_units_from_headers_converted(tmp_path):
         "time,Hs (cm),wind speed (knots),current speed [km/h],Tp(s),H_s (ft)\n"
         "2020-01-01 00:00,150,10,3.6,8,10\n2020-01-01 01:00,200,20,7.2,9,20\n"
     )
-    r = frame(write(tmp_path, text))
+    r = read_one(write_input(tmp_path, text))
     np.testing.assert_allclose(r.frame["hs"], [1.5, 2.0])
     np.testing.assert_allclose(r.frame["wind_speed"], [5.14444, 10.28888])
     np.testing.assert_allclose(r.frame["current_speed"], [1.0, 2.0])
     assert r.variables["wind_speed"] == {"source": "wind speed (knots)", "units": "knots"}
     assert r.ignored == ["H_s (ft)"]  # hs already taken by the first Hs column
-    r2 = frame(write(tmp_path, text), mapping={"hs": "H_s (ft)"})
+    r2 = read_one(write_input(tmp_path, text), mapping={"hs": "H_s (ft)"})
     np.testing.assert_allclose(r2.frame["hs"], [3.048, 6.096])
 
 
 def test_unconvertible_units(tmp_path):
-    p = write(tmp_path, "time,Hs (furlong)\n2020-01-01 00:00,1\n2020-01-01 01:00,2\n")
+    p = write_input(tmp_path, "time,Hs (furlong)\n2020-01-01 00:00,1\n2020-01-01 01:00,2\n")
     with pytest.raises(
         InputError, match=r"f\.csv: column 'Hs \(furlong\)': cannot convert units 'furlong'"
     ):
@@ -259,8 +133,8 @@ def test_unconvertible_units(tmp_path):
 
 
 def test_direction_360_becomes_0(tmp_path):
-    r = frame(
-        write(tmp_path, "time,mwd,wdir\n2020-01-01 00:00,360,359.5\n2020-01-01 01:00,0,360\n")
+    r = read_one(
+        write_input(tmp_path, "time,mwd,wdir\n2020-01-01 00:00,360,359.5\n2020-01-01 01:00,0,360\n")
     )
     np.testing.assert_array_equal(r.frame["wave_dir"], [0, 0])
     np.testing.assert_array_equal(r.frame["wind_dir"], [359.5, 0])
@@ -273,7 +147,7 @@ def test_u10_v10_to_speed_and_from_direction(tmp_path):
         "time,u10,v10\n2020-01-01 00:00,-1,0\n2020-01-01 01:00,0,-2\n2020-01-01 02:00,3,4\n"
         "2020-01-01 03:00,0,0\n2020-01-01 04:00,1,0\n"
     )
-    r = frame(write(tmp_path, text))
+    r = read_one(write_input(tmp_path, text))
     np.testing.assert_allclose(r.frame["wind_speed"], [1, 2, 5, 0, 1])
     np.testing.assert_allclose(
         r.frame["wind_dir"], [90, 0, 180 + np.degrees(np.arctan(3 / 4)), 0, 270]
@@ -283,75 +157,33 @@ def test_u10_v10_to_speed_and_from_direction(tmp_path):
 
 def test_current_components_towards(tmp_path):
     text = "time,uo (cm/s),vo (cm/s)\n2020-01-01 00:00,100,0\n2020-01-01 01:00,0,-50\n"
-    r = frame(write(tmp_path, text))
+    r = read_one(write_input(tmp_path, text))
     np.testing.assert_allclose(r.frame["current_speed"], [1.0, 0.5])
     np.testing.assert_allclose(r.frame["current_dir"], [90, 180])  # towards east, towards south
 
 
 def test_direct_speed_wins_over_components(tmp_path):
     text = "time,u10,v10,wind_speed\n2020-01-01 00:00,-1,0,7\n2020-01-01 01:00,0,-2,8\n"
-    r = frame(write(tmp_path, text))
+    r = read_one(write_input(tmp_path, text))
     np.testing.assert_allclose(r.frame["wind_speed"], [7, 8])
     np.testing.assert_allclose(r.frame["wind_dir"], [90, 0])
 
 
 def test_mapping_by_normalised_name_and_extra_keys(tmp_path):
     text = "when,height (m),foo\n2020-01-01 00:00,1,2\n2020-01-01 01:00,3,4\n"
-    r = frame(write(tmp_path, text), mapping={"time": "when", "hs": "Height", "tp": "foo"})
+    r = read_one(write_input(tmp_path, text), mapping={"time": "when", "hs": "Height", "tp": "foo"})
     np.testing.assert_array_equal(r.frame["hs"], [1, 3])
     np.testing.assert_array_equal(r.frame["tp"], [2, 4])
 
 
 def test_missing_markers(tmp_path):
-    r = frame(
-        write(
+    r = read_one(
+        write_input(
             tmp_path,
             "time,hs,tp\n2020-01-01 00:00,,NaN\n2020-01-01 01:00,MM,9\n2020-01-01 02:00,NA,-\n",
         )
     )
     assert r.frame["hs"].isna().all() and r.frame["tp"].isna().sum() == 2
-
-
-def test_issued_column(tmp_path):
-    text = (
-        "issued,time,hs\n2020-01-01 00:00,2020-01-01 06:00,1\n2020-01-01 00:00,2020-01-01 12:00,2\n"
-        "2020-01-01 12:00,2020-01-01 12:00,3\n2020-01-01 12:00,2020-01-01 18:00,4\n"
-    )
-    r = frame(write(tmp_path, text))
-    assert isinstance(r.issued, pd.Series) and len(r.issued) == 4
-    assert (r.issued.index == r.frame.index).all()
-    assert list(r.issued) == list(
-        utc("2020-01-01 00:00", "2020-01-01 00:00", "2020-01-01 12:00", "2020-01-01 12:00")
-    )
-    # same valid time 12:00 in two issues: not a duplicate
-    np.testing.assert_array_equal(r.frame["hs"], [1, 2, 3, 4])
-    r1 = frame(
-        write(
-            tmp_path,
-            "time,hs,forecast_reference_time\n2020-01-01 06:00,1,2020-01-01 00:00\n"
-            "2020-01-01 07:00,1,2020-01-01 00:00\n",
-        )
-    )
-    assert r1.issued == pd.Timestamp("2020-01-01", tz="UTC")
-
-
-# ---------------------------------------------------------------- duplicates
-
-
-def test_identical_duplicate_rows_dropped(tmp_path):
-    text = "time,hs\n2020-01-01 01:00,2\n2020-01-01 00:00,1\n2020-01-01 01:00,2\n2020-01-01 02:00,\n2020-01-01 02:00,\n"
-    r = frame(write(tmp_path, text))
-    assert len(r.frame) == 3 and r.n_records == 5
-    np.testing.assert_array_equal(r.frame["hs"].to_numpy()[:2], [1, 2])
-
-
-def test_conflicting_duplicates(tmp_path):
-    text = "time,hs\n2020-01-01 00:00,1\n2020-01-01 01:00,2\n2020-01-01 01:00,2.5\n"
-    with pytest.raises(
-        InputError,
-        match=r"f\.csv: duplicate times with different values at 2020-01-01T01:00:00\+00:00",
-    ):
-        read_file(write(tmp_path, text))
 
 
 # ---------------------------------------------------------------- errors
@@ -372,7 +204,7 @@ def test_empty_file(tmp_path, content):
 
 def test_header_only(tmp_path):
     with pytest.raises(InputError, match=r"f\.csv: no data rows"):
-        read_file(write(tmp_path, "time,hs\n"))
+        read_file(write_input(tmp_path, "time,hs\n"))
 
 
 def test_binary_file(tmp_path):
@@ -386,7 +218,7 @@ def test_no_time_column(tmp_path):
     with pytest.raises(
         InputError, match=r"f\.csv: no time column found; columns: a, hs; use --map time=COLUMN"
     ):
-        read_file(write(tmp_path, "a,hs\n1,2\n3,4\n"))
+        read_file(write_input(tmp_path, "a,hs\n1,2\n3,4\n"))
 
 
 def test_no_mapped_columns(tmp_path):
@@ -395,45 +227,17 @@ def test_no_mapped_columns(tmp_path):
         match=r"f\.csv: no column maps to a known variable; columns: foo, bar; "
         r"use --map canonical=column",
     ):
-        read_file(write(tmp_path, "time,foo,bar\n2020-01-01 00:00,1,2\n2020-01-01 01:00,1,2\n"))
+        read_file(
+            write_input(tmp_path, "time,foo,bar\n2020-01-01 00:00,1,2\n2020-01-01 01:00,1,2\n")
+        )
 
 
 def test_mapping_unknown_column_and_variable(tmp_path):
-    p = write(tmp_path, "time,hs\n2020-01-01 00:00,1\n2020-01-01 01:00,1\n")
+    p = write_input(tmp_path, "time,hs\n2020-01-01 00:00,1\n2020-01-01 01:00,1\n")
     with pytest.raises(InputError, match=r"--map tp=period: no such column; columns: time, hs"):
         read_file(p, mapping={"tp": "period"})
     with pytest.raises(InputError, match=r"--map height=hs: unknown variable 'height'"):
         read_file(p, mapping={"height": "hs"})
-
-
-@pytest.mark.parametrize(
-    "body,line,value",
-    [
-        ("2020-01-01 00:00,1\n2020-01-01 01:00,1\n2020-13-01 02:00,1\n", 4, "2020-13-01 02:00"),
-        (
-            "2020-01-01 00:00,1\n2020-02-30 01:00,1\n2020-03-01 02:00,1\n",
-            3,
-            "2020-02-30 01:00",
-        ),  # no roll-over
-        ("2020-01-01 00:00,1\n# c\n\nyesterday,1\n2020-01-01 02:00,1\n", 5, "yesterday"),
-    ],
-)
-def test_unparseable_dates(tmp_path, body, line, value):
-    with pytest.raises(
-        InputError,
-        match=rf"f\.csv: line {line}: column 'time': cannot parse the time \({len(value)} characters",
-    ):
-        read_file(write(tmp_path, "time,hs\n" + body))
-
-
-def test_unparseable_with_time_format(tmp_path):
-    p = write(tmp_path, "time,hs\n2020-01-01-00,1\n2020-01-01 01,1\n")
-    with pytest.raises(
-        InputError,
-        match=r"line 3: column 'time': cannot parse the time \(13 characters; "
-        r"format '%Y-%m-%d-%H'\)",
-    ):
-        read_file(p, time_format="%Y-%m-%d-%H")
 
 
 @pytest.mark.parametrize("sep", [",", " "])
@@ -444,11 +248,13 @@ def test_non_numeric_value(tmp_path, sep):
     with pytest.raises(
         InputError, match=r"f\.csv: line 6: column 'hs': not a number \(3 characters\)"
     ):
-        read_file(write(tmp_path, text))
+        read_file(write_input(tmp_path, text))
 
 
 def test_non_numeric_in_ignored_column_is_fine(tmp_path):
-    r = frame(write(tmp_path, "time,hs,station\n2020-01-01 00:00,1,A\n2020-01-01 01:00,2,B\n"))
+    r = read_one(
+        write_input(tmp_path, "time,hs,station\n2020-01-01 00:00,1,A\n2020-01-01 01:00,2,B\n")
+    )
     assert r.ignored == ["station"]
 
 
@@ -462,21 +268,21 @@ def test_truncated_last_line(tmp_path, tail):
             InputError,
             match=r"f\.csv: line 4: the last line has no line end, so it may be cut short",
         ):
-            read_file(write(tmp_path, text))
+            read_file(write_input(tmp_path, text))
         text += "\n"
     with pytest.raises(InputError, match=r"f\.csv: line 4: truncated last line \(\d of 3 fields"):
-        read_file(write(tmp_path, text))
+        read_file(write_input(tmp_path, text))
 
 
 def test_no_final_newline_is_refused_unless_fixed_width(tmp_path):
     # a file cut inside its last number keeps its field count: "1,6" may have been "1,65"
     with pytest.raises(InputError, match=r"line 3: the last line has no line end"):
-        read_file(write(tmp_path, "time,hs,tp\n2020-01-01 00:00,1,5\n2020-01-01 01:00,1,6"))
+        read_file(write_input(tmp_path, "time,hs,tp\n2020-01-01 00:00,1,5\n2020-01-01 01:00,1,6"))
     # fixed width (NORA10 ends so): a last line as long as the one before, fields in the same columns
     fixed = "YEAR  M  D  H   HS   TP\n2000  1  1  0  1.5 10.0\n2000  1  1  3  1.6  9.5"
-    np.testing.assert_array_equal(frame(write(tmp_path, fixed)).frame["tp"], [10.0, 9.5])
+    np.testing.assert_array_equal(read_one(write_input(tmp_path, fixed)).frame["tp"], [10.0, 9.5])
     with pytest.raises(InputError, match=r"line 3: the last line has no line end"):
-        read_file(write(tmp_path, fixed[:-1]))
+        read_file(write_input(tmp_path, fixed[:-1]))
 
 
 @pytest.mark.parametrize("bad,n", [("2020-01-01 02:00,1,7", 3), ("2020-01-01 02:00", 1)])
@@ -484,18 +290,18 @@ def test_no_final_newline_is_refused_unless_fixed_width(tmp_path):
 def test_wrong_field_count_in_a_line(tmp_path, bad, n, comment):
     text = f"time,hs\n2020-01-01 00:00,1\n2020-01-01 01:00,1\n{bad}\n2020-01-01 03:00,1\n{comment}"
     with pytest.raises(InputError, match=rf"f\.csv: line 4: {n} fields, the header has 2"):
-        read_file(write(tmp_path, text))
+        read_file(write_input(tmp_path, text))
 
 
 def test_wrong_field_count_whitespace(tmp_path):
     text = "YEAR M D H HS TP\n2001 1 1 0 1.0 5\n\n2001 1 1 3 1.0\n2001 1 1 6 1.0 5\n"
     with pytest.raises(InputError, match=r"f\.txt: line 4: 5 fields, the header has 6"):
-        read_file(write(tmp_path, text, "f.txt"))
+        read_file(write_input(tmp_path, text, "f.txt"))
 
 
 def test_no_header(tmp_path):
     with pytest.raises(InputError, match=r"f\.csv: line 1: no header line"):
-        read_file(write(tmp_path, "2020-01-01 00:00,1\n2020-01-01 01:00,2\n"))
+        read_file(write_input(tmp_path, "2020-01-01 00:00,1\n2020-01-01 01:00,2\n"))
 
 
 # ---------------------------------------------------------------- fast path == pandas path
@@ -520,9 +326,9 @@ def test_fast_path_equals_pandas_path(tmp_path_factory, rows, sep, fmt):
     ]
     header = f"time{sep}hs{sep}mwd"
     kw = {"time_format": fmt} if fmt == "%Y-%m-%d-%H" else {}
-    fast = frame(write(d, "\n".join([header, *lines]) + "\n", "a.csv"), **kw).frame
-    slow = frame(
-        write(
+    fast = read_one(write_input(d, "\n".join([header, *lines]) + "\n", "a.csv"), **kw).frame
+    slow = read_one(
+        write_input(
             d,
             "\n".join([header, *lines, "# trailing comment disables the arrow path"]) + "\n",
             "b.csv",
@@ -551,6 +357,6 @@ def test_plain_csv_takes_the_arrow_path(tmp_path, monkeypatch):
     pd.DataFrame({"time": t.strftime("%Y-%m-%d %H:%M:%S"), "hs": hs}).to_csv(
         tmp_path / "big.csv", index=False
     )
-    r = frame(tmp_path / "big.csv")
+    r = read_one(tmp_path / "big.csv")
     np.testing.assert_array_equal(r.frame["hs"].to_numpy(), hs)
     assert (r.frame.index == t.tz_localize("UTC")).all()
