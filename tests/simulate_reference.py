@@ -1,7 +1,9 @@
-"""The plain hour-by-hour reference of the network simulation (docs/methods.md 6) and hypothesis strategies.
+"""The plain hour-by-hour reference of the network simulation (docs/methods.md 6).
 
 Kept apart from the tests that use it: tests/test_simulate_reference.py compares the fast path
-with it on random networks and series; tests/test_simulate.py uses it on hand cases.
+with it on random networks and series (the strategies of tests/simulate_strategies.py);
+tests/test_simulate.py uses it on hand cases. Whether a step is permitted by an activity's
+calendar (daylight, working hours, closed days) is decided by tests/calendar_reference.py.
 """
 
 from __future__ import annotations
@@ -9,10 +11,9 @@ from __future__ import annotations
 import datetime as dt
 import math
 
-import numpy as np
 import pandas as pd
+from calendar_reference import ref_permitted
 from helpers import ref_fill
-from hypothesis import strategies as st
 
 # ---------------------------------------------------------------- reference
 
@@ -60,102 +61,6 @@ def ref_workable(rows: dict[str, list[float]], conds, t: int) -> bool:
 def ref_known(rows: dict[str, list[float]], conds, t: int) -> bool:
     """Every limited value present at step t (docs/methods.md 6 Gaps)."""
     return all(not math.isnan(rows[var][t]) for var, _, _ in conds)
-
-
-# ---------------------------------------------------------------- calendars, step by step
-
-
-def _utc(t: dt.datetime) -> dt.datetime:
-    return t.astimezone(dt.UTC)
-
-
-def ref_daylight(t0: dt.datetime, t1: dt.datetime, lat: float, lon: float, civil: bool) -> bool:
-    """``[t0, t1)`` wholly between sunrise and sunset of one local solar date (astral's API)."""
-    from astral import Observer
-    from astral.sun import dawn, dusk, elevation, sunrise, sunset
-
-    obs = Observer(lat, lon, 0.0)
-    solar = dt.timezone(dt.timedelta(minutes=round(lon * 4)))  # local solar time zone
-    day = t0.astimezone(solar).date()
-    for d in (day - dt.timedelta(days=1), day, day + dt.timedelta(days=1)):
-        try:
-            r = dawn(obs, d, tzinfo=solar) if civil else sunrise(obs, d, tzinfo=solar)
-            s = dusk(obs, d, tzinfo=solar) if civil else sunset(obs, d, tzinfo=solar)
-        except ValueError:
-            continue
-        if r <= t0 and t1 <= s:
-            return True
-    # polar day: the step within a UTC date on which astral finds no rise or set
-    d = t0.date()
-    if t1 > dt.datetime(d.year, d.month, d.day, tzinfo=dt.UTC) + dt.timedelta(days=1):
-        return False
-    try:
-        (dawn if civil else sunrise)(obs, d)
-        (dusk if civil else sunset)(obs, d)
-        return False
-    except ValueError:
-        noon = dt.datetime(d.year, d.month, d.day, tzinfo=dt.UTC) + dt.timedelta(
-            hours=12 - lon / 15
-        )
-        return elevation(obs, noon) > (-6.0 if civil else -0.833)
-
-
-def _wall(d: dt.date, minutes: int, zone) -> dt.datetime:
-    d = d + dt.timedelta(days=minutes // 1440)
-    m = minutes % 1440
-    return dt.datetime(d.year, d.month, d.day, m // 60, m % 60, tzinfo=zone, fold=0)
-
-
-def ref_hours(t0: dt.datetime, t1: dt.datetime, text: str, tz: str) -> bool:
-    """``[t0, t1)`` wholly inside ``HH:MM-HH:MM`` of one local date (fold=0)."""
-    from zoneinfo import ZoneInfo
-
-    zone = ZoneInfo(tz)
-    a_txt, b_txt = text.split("-")
-    a = int(a_txt[:2]) * 60 + int(a_txt[3:])
-    b = int(b_txt[:2]) * 60 + int(b_txt[3:])
-    if a % 1440 == b % 1440:
-        return True
-    if b < a:
-        b += 1440
-    day = t0.astimezone(zone).date()
-    for d in (day - dt.timedelta(days=2), day - dt.timedelta(days=1), day):
-        if _utc(_wall(d, a, zone)) <= t0 and t1 <= _utc(_wall(d, b, zone)):
-            return True
-    return False
-
-
-def ref_closed(t0: dt.datetime, t1: dt.datetime, ranges: list[str], tz: str) -> bool:
-    """``[t0, t1)`` overlaps a closed local day."""
-    from zoneinfo import ZoneInfo
-
-    zone = ZoneInfo(tz)
-    d = t0.astimezone(zone).date() - dt.timedelta(days=1)
-    while _utc(_wall(d, 0, zone)) < t1:
-        if _utc(_wall(d, 1440, zone)) > t0:  # the step overlaps local day d
-            for r in ranges:
-                lo, hi = r.split("..")
-                if len(lo) == 5:
-                    md, a_, b_ = (
-                        (d.month, d.day),
-                        tuple(map(int, lo.split("-"))),
-                        tuple(map(int, hi.split("-"))),
-                    )
-                    if (a_ <= md <= b_) if a_ <= b_ else (md >= a_ or md <= b_):
-                        return True
-                elif dt.date.fromisoformat(lo) <= d <= dt.date.fromisoformat(hi):
-                    return True
-        d += dt.timedelta(days=1)
-    return False
-
-
-def ref_permitted(a: dict, t0: dt.datetime, step_h: float, tz: str, lat, lon) -> bool:
-    t1 = t0 + dt.timedelta(hours=step_h)
-    if a.get("daylight") and not ref_daylight(t0, t1, lat, lon, a["daylight"] == "civil"):
-        return False
-    if a.get("hours") and not ref_hours(t0, t1, a["hours"], tz):
-        return False
-    return not (a.get("closed") and ref_closed(t0, t1, a["closed"], tz))
 
 
 def _has_calendar(a: dict) -> bool:
@@ -427,156 +332,3 @@ def ref_base_steps(spec: dict, step_h: float) -> int:
             round(a["duration_h"] / step_h, 9)
         )
     return max(ef.values())
-
-
-# ---------------------------------------------------------------- strategies
-
-
-CRITERIA = [
-    "hs <= 1.5",
-    "hs <= 1.5 and wind_speed < 10",
-    "tp >= 4 and hs < 2",
-    "wind_speed <= 7.5",
-    "hs > 0.5 and hs <= 2",
-]
-HOURS = ["06:00-18:00", "18:00-06:00", "00:00-00:00", "07:30-19:15", "22:00-02:30", "01:00-03:00"]
-CLOSED = [
-    ["03-02..03-03"],
-    ["12-20..01-05", "03-25..03-25"],
-    ["2001-03-04..2001-03-04"],
-    ["06-21..06-22"],
-    ["10-28..10-28"],
-]
-ZONES = ["UTC", "Europe/Oslo", "America/New_York", "Australia/Lord_Howe"]
-
-
-@st.composite
-def networks(draw, calendars: bool = False, restarts: bool = False):
-    """Random networks; with ``calendars``: criteria strings, daylight, hours, closures, a tz;
-    with ``restarts``: back-to-back groups, maximum waits and restart targets."""
-    n = draw(st.integers(2 if restarts else 1, 6))
-    acts = []
-    for k in range(n):
-        a = {"name": f"a{k}", "duration_h": draw(st.sampled_from([1, 2, 3, 4.5, 6, 7, 10]))}
-        if draw(st.booleans()):
-            a["contingency_h"] = draw(st.sampled_from([0, 1, 2.5, 6]))
-        lim = {}
-        if draw(st.integers(0, 3)):
-            lim["hs_max"] = draw(st.sampled_from([0.5, 1.0, 1.5, 2.0, 2.5]))
-        if draw(st.integers(0, 3)) == 0:
-            lim["wind_speed_max"] = draw(st.sampled_from([5.0, 10.0]))
-        if draw(st.integers(0, 3)) == 0:
-            lim["tp_min"] = draw(st.sampled_from([4.0, 6.0]))
-        if lim:
-            a["limits"] = lim
-        a["mode"] = draw(st.sampled_from(["continuous", "interruptible"]))
-        if calendars:
-            if draw(st.integers(0, 2)) == 0:
-                a["criterion"] = draw(st.sampled_from(CRITERIA))
-            if draw(st.integers(0, 3)) == 0:
-                a["daylight"] = draw(st.sampled_from([True, "civil"]))
-            if draw(st.integers(0, 2)) == 0:
-                a["hours"] = draw(st.sampled_from(HOURS))
-            if draw(st.integers(0, 3)) == 0:
-                a["closed"] = draw(st.sampled_from(CLOSED))
-        if k > 0 and draw(st.booleans()):
-            a["after"] = sorted(
-                draw(st.sets(st.sampled_from([f"a{j}" for j in range(k)]), max_size=3))
-            )
-        acts.append(a)
-    out = {"name": "random", "activity": acts}
-    if calendars:
-        out["tz"] = draw(st.sampled_from(ZONES))
-    if restarts:
-        _groups_and_restarts(draw, acts)
-    return out
-
-
-def _groups_and_restarts(draw, acts: list[dict]) -> None:
-    """Back-to-back groups on consecutive continuous pairs; max waits with restart targets."""
-    names = [a["name"] for a in acts]
-    preds = {
-        a["name"]: list(a.get("after", [names[k - 1]] if k > 0 else [])) for k, a in enumerate(acts)
-    }
-    succ = {n: [m for m in names if n in preds[m]] for n in names}
-    grouped: set[str] = set()
-    for k in range(1, len(acts)):
-        a, b = acts[k - 1], acts[k]
-        if (
-            preds[b["name"]] == [a["name"]]
-            and succ[a["name"]] == [b["name"]]
-            and a["mode"] == b["mode"] == "continuous"
-            and a["name"] not in grouped
-            and draw(st.booleans())
-        ):
-            a["group"] = b["group"] = f"g{k}"
-            grouped |= {a["name"], b["name"]}
-    for k, a in enumerate(acts):
-        first_of_group = a.get("group") is None or acts[k - 1].get("group") != a["group"] or k == 0
-        if a["mode"] != "continuous" or not first_of_group or draw(st.integers(0, 2)) == 0:
-            continue
-        a["max_wait_h"] = draw(st.sampled_from([0, 1, 2, 5]))
-        anc = sorted(_ancestors(preds, a["name"]))
-        if anc and draw(st.integers(0, 3)):
-            a["on_timeout"] = "restart:" + draw(st.sampled_from(anc))
-            a["restart_delay_h"] = draw(st.sampled_from([0, 1, 3]))
-            a["max_restarts"] = draw(st.sampled_from([0, 1, 3, 10]))
-
-
-@st.composite
-def sites(draw):
-    """First step (UTC; some near DST changes and solstices) and a site (lat within +-60 deg)."""
-    t = draw(
-        st.sampled_from(
-            [
-                "2001-03-01",
-                "2001-03-24 18:00",
-                "2001-10-27 20:00",
-                "2001-06-20 03:00",
-                "2001-12-31 12:00",
-                "2001-04-01 01:30",
-            ]
-        )
-    )
-    lat = draw(st.floats(-60, 60))
-    lon = draw(st.floats(-180, 180))
-    return t, lat, lon
-
-
-@st.composite
-def series(draw):
-    n = draw(st.integers(5, 160))
-    step_h = draw(st.sampled_from([1.0, 3.0, 0.5]))
-    cols = {}
-    for var, scale in (("hs", 0.25), ("wind_speed", 2.5), ("tp", 1.0)):
-        k = draw(st.lists(st.integers(0, 12), min_size=n, max_size=n))
-        v = np.array(k, dtype=float) * scale
-        # Gaps: a few runs of NaN of random length (short ones get filled, long ones stay).
-        for _ in range(draw(st.integers(0, 4))):
-            i0 = draw(st.integers(0, n - 1))
-            v[i0 : i0 + draw(st.integers(1, 10))] = np.nan
-        if draw(st.integers(0, 9)) == 0:
-            v[:] = v + 0.1 * draw(st.floats(0, 1))  # non-grid values now and then
-        if np.isnan(v).all():
-            v[-1] = 0.0  # an all-missing column is "the site lacks it": tested apart
-        cols[var] = v
-    return step_h, cols
-
-
-def frame_of(
-    cols: dict[str, np.ndarray],
-    step_h: float,
-    t_first: str = "2001-03-01",
-    lat: float | None = None,
-    lon: float | None = None,
-) -> pd.DataFrame:
-    n = len(cols["hs"])
-    idx = pd.date_range(t_first, periods=n, freq=pd.Timedelta(hours=step_h), tz="UTC", name="time")
-    df = pd.DataFrame(cols, index=idx)
-    df.attrs["step_h"] = step_h
-    if lat is not None:
-        df.attrs.update(lat=lat, lon=lon)
-    return df
-
-
-# ---------------------------------------------------------------- property tests

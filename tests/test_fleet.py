@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from simulate_reference import frame_of
+from simulate_strategies import frame_of
 
 from wxops.activities.fleet import (
     compare_fleets,

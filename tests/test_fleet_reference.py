@@ -7,7 +7,7 @@ import pytest
 from fleet_reference import STATES, fleets, reference
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from simulate_reference import frame_of
+from simulate_strategies import frame_of
 
 from wxops.activities.fleet import simulate_fleet
 from wxops.activities.fleet_io import parse_fleet

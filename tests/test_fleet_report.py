@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
-from simulate_reference import frame_of
+from simulate_strategies import frame_of
 
 from wxops.activities.fleet import simulate_fleet, timeline
 from wxops.activities.fleet_io import load_fleet, load_network_or_fleet

@@ -1,7 +1,7 @@
 """Reader fuzzing (issue 15): mutated real files through every reader.
 
 Hypothesis mutates the real excerpts of ``tests/data/`` (the corpus's bases in
-:mod:`test_bad_inputs`) and asserts that every reader either returns a clean result or raises
+:mod:`bad_inputs_corpus`) and asserts that every reader either returns a clean result or raises
 a foreseen :class:`WxopsError` (not the catch-all "cannot read this file").
 """
 
@@ -10,9 +10,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from bad_inputs_corpus import CSV, NC, NDBC, NORA
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_bad_inputs import CSV, NC, NDBC, NORA
 
 from wxops.weather.errors import WxopsError
 from wxops.weather.readers import read_file

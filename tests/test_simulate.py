@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
-from simulate_reference import frame_of, reference
+from simulate_reference import reference
+from simulate_strategies import frame_of
 
 from wxops.activities.network import parse_network
 from wxops.activities.simulate import simulate

@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 from astral import Observer
 from astral.sun import SunDirection, time_of_transit
-from simulate_reference import frame_of
+from simulate_strategies import frame_of
 
 from wxops.activities.calendar import (
     DAYLIGHT,

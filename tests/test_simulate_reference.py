@@ -12,15 +12,8 @@ import pandas as pd
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from simulate_reference import (
-    frame_of,
-    networks,
-    ref_base_steps,
-    ref_fill_h,
-    reference,
-    series,
-    sites,
-)
+from simulate_reference import ref_base_steps, ref_fill_h, reference
+from simulate_strategies import frame_of, networks, series, sites
 
 from wxops.activities.masks import StepMasks
 from wxops.activities.network import parse_network

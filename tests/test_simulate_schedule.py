@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from helpers import ingest_bundled
-from simulate_reference import frame_of
+from simulate_strategies import frame_of
 
 from wxops.activities.aggregate import activity_summary, schedule
 from wxops.activities.network import parse_network
