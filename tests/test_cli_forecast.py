@@ -228,24 +228,22 @@ def test_gonogo_network_operation(db, repo_root):
     assert checked["set-down"]["start"] == "1979-12-18T04:00:00Z"  # 12+8+30+6+8 h after the start
 
 
+#: `wxops alpha fit` of the archive 'arch' against the NORA10 hindcast of site 'field'
+ALPHA_FIT = [
+    "alpha",
+    "fit",
+    "field",
+    "--forecast-dataset",
+    "arch",
+    "--truth-dataset",
+    "nora10",
+    "--min-count",
+    "10",
+]
+
+
 def test_alpha_fit_matches_library(db):
-    r = _run(
-        [
-            "--db",
-            str(db),
-            "alpha",
-            "fit",
-            "field",
-            "--forecast-dataset",
-            "arch",
-            "--truth-dataset",
-            "nora10",
-            "--min-count",
-            "10",
-            "--format",
-            "json",
-        ]
-    )
+    r = _run(["--db", str(db), *ALPHA_FIT, "--format", "json"])
     assert r.exit_code == 0, r.output
     rows = json.loads(r.output)
     with Store(db, read_only=True) as s:
@@ -272,15 +270,7 @@ def test_alpha_fit_writes_a_user_table(db, tmp_path):
         [
             "--db",
             str(db),
-            "alpha",
-            "fit",
-            "field",
-            "--forecast-dataset",
-            "arch",
-            "--truth-dataset",
-            "nora10",
-            "--min-count",
-            "10",
+            *ALPHA_FIT,
             "--t-pop",
             "12,24",
             "--op-lim",

@@ -24,6 +24,33 @@ from wxops.weather.store import Store
 REPO = Path(__file__).resolve().parents[1]
 
 
+def _serve(
+    cfg: Path,
+    db: Path,
+    driver: Path | None = None,
+    extra_env: dict | None = None,
+    log: Path | None = None,
+    output: int = subprocess.PIPE,
+) -> subprocess.Popen:
+    """``wxops --db DB serve --config CFG`` in a child process (the real service, its own pid).
+
+    ``driver``: a script run instead of ``-m wxops.cli`` (the kill driver); ``output``: where its
+    stdout and stderr go (``subprocess.DEVNULL`` for a long run nobody reads).
+    """
+    head = [sys.executable, str(driver)] if driver else [sys.executable, "-m", "wxops.cli"]
+    cmd = [*head, "--db", str(db), "serve", "--config", str(cfg)] + (
+        ["--log-file", str(log)] if log else []
+    )
+    return subprocess.Popen(
+        cmd,
+        cwd=REPO,
+        env={**os.environ, "PYTHONPATH": str(REPO), **(extra_env or {})},
+        stdout=output,
+        stderr=output,
+        text=True,
+    )
+
+
 def _nora10(real_data: Path) -> pd.DataFrame:
     raw = pd.read_csv(
         real_data / "nora10" / "NORA_test.txt",
@@ -138,39 +165,31 @@ def test_run_job_ingests_once_decides_and_records(tmp_path, real_data):
     assert rows[0]["earliest_go"] == "2030-01-11T03:00:00Z"
 
 
-@pytest.mark.slow
-def test_real_service_subprocess(tmp_path, real_data):
+def _with_a_failing_job(tmp_path: Path, real_data: Path) -> tuple[pd.DataFrame, pd.Timestamp, Path]:
+    """The set-up of :func:`_setup` with its job every second, on a forecast issued an hour ago,
+    beside a job ``broken`` that fails every second (its output folder is a file).
+
+    Returns the NORA10 series, the issue time and the config file.
+    """
     h = _nora10(real_data)
-    issued_a = pd.Timestamp.now(tz="UTC").floor("h") - pd.Timedelta(hours=1)
-    planned = issued_a + pd.Timedelta(hours=12)
-    (tmp_path / "blocker").write_text("a file where a folder should be")
+    issued = pd.Timestamp.now(tz="UTC").floor("h") - pd.Timedelta(hours=1)
+    (tmp_path / "blocker").write_text("a file where the failing job's output folder should be")
     broken = (
         '[[job]]\nname = "broken"\ninterval_s = 1\nrun_at_start = true\nsite = "field"\n'
         'operations = ["ops/lift.toml"]\noutput_dir = "blocker"\n'
     )
-    cfg = _setup(tmp_path, real_data, planned=planned, interval=1, extra_job=broken)
-    _forecast_file(h, "1979-12-15T12:00Z", issued_a, tmp_path / "incoming" / "a.csv")
-    db, log = tmp_path / "w.duckdb", tmp_path / "service.log"
-    env = {**os.environ, "PYTHONPATH": str(REPO)}
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "wxops.cli",
-            "--db",
-            str(db),
-            "serve",
-            "--config",
-            str(cfg),
-            "--log-file",
-            str(log),
-        ],
-        cwd=REPO,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
+    cfg = _setup(
+        tmp_path, real_data, planned=issued + pd.Timedelta(hours=12), interval=1, extra_job=broken
     )
+    _forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "incoming" / "a.csv")
+    return h, issued, cfg
+
+
+@pytest.mark.slow
+def test_real_service_subprocess(tmp_path, real_data):
+    h, issued_a, cfg = _with_a_failing_job(tmp_path, real_data)
+    db, log = tmp_path / "w.duckdb", tmp_path / "service.log"
+    proc = _serve(cfg, db, log=log)
     out_json = tmp_path / "out" / "spool_lift.json"
     try:
 
@@ -328,24 +347,7 @@ def test_sigint_stops_idle_service(tmp_path, real_data):
     cfg = _setup(
         tmp_path, real_data, planned=pd.Timestamp("2030-01-01T00:00Z")
     )  # cron: never due here
-    env = {**os.environ, "PYTHONPATH": str(REPO)}
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "wxops.cli",
-            "--db",
-            str(tmp_path / "w.duckdb"),
-            "serve",
-            "--config",
-            str(cfg),
-        ],
-        cwd=REPO,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    proc = _serve(cfg, tmp_path / "w.duckdb")
     try:
         line = ""
         t0 = time.monotonic()
@@ -536,15 +538,7 @@ def test_real_service_catches_up_a_run_missed_while_down(tmp_path, real_data):
     )
     db = tmp_path / "w.duckdb"
     _record(db, "nightly", str(fire - pd.Timedelta(days=1)))  # the last run was the day before
-    env = {**os.environ, "PYTHONPATH": str(REPO)}
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "wxops.cli", "--db", str(db), "serve", "--config", str(cfg)],
-        cwd=REPO,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    proc = _serve(cfg, db)
     try:
         lines = []
         t0 = time.monotonic()
@@ -574,29 +568,12 @@ def test_sigterm_mid_job_waits_for_the_run_to_finish(tmp_path, real_data):
     _forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "incoming" / "a.csv")
     db, marker = tmp_path / "w.duckdb", tmp_path / "inside"
     (tmp_path / "driver.py").write_text(_KILL_DRIVER)
-    env = {
-        **os.environ,
-        "PYTHONPATH": str(REPO),
+    kill = {
         "WXOPS_KILL_AT": r"INSERT INTO decisions",
         "WXOPS_KILL_MARKER": str(marker),
         "WXOPS_HANG_S": "1",
     }
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            str(tmp_path / "driver.py"),
-            "--db",
-            str(db),
-            "serve",
-            "--config",
-            str(cfg),
-        ],
-        cwd=REPO,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    proc = _serve(cfg, db, driver=tmp_path / "driver.py", extra_env=kill)
     try:
         t0 = time.monotonic()
         while not marker.exists() and proc.poll() is None and time.monotonic() - t0 < 30:

@@ -5,15 +5,13 @@ from __future__ import annotations
 import json
 import os
 import signal
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pandas as pd
 import pytest
 from click.testing import CliRunner
-from test_service import REPO, _forecast_file, _nora10, _setup
+from test_service import _forecast_file, _nora10, _serve, _setup
 
 from wxops.cli import cli
 from wxops.service import run_job
@@ -31,10 +29,6 @@ from wxops.weather.store import Store
 
 ISSUED = pd.Timestamp("2030-01-10T12:00Z")
 NOW = ISSUED + pd.Timedelta(hours=2)
-
-
-def _env() -> dict[str, str]:
-    return {**os.environ, "PYTHONPATH": str(REPO)}
 
 
 def _wait(cond, timeout: float = 30.0) -> bool:
@@ -364,27 +358,6 @@ def test_run_job_and_serve_refuse_an_implicit_store(tmp_path, real_data, monkeyp
 
 
 # ------------------------------------------------------------------ signals
-
-
-def _serve(
-    cfg: Path,
-    db: Path,
-    driver: Path | None = None,
-    extra_env: dict | None = None,
-    log: Path | None = None,
-) -> subprocess.Popen:
-    head = [sys.executable, str(driver)] if driver else [sys.executable, "-m", "wxops.cli"]
-    cmd = [*head, "--db", str(db), "serve", "--config", str(cfg)] + (
-        ["--log-file", str(log)] if log else []
-    )
-    return subprocess.Popen(
-        cmd,
-        cwd=REPO,
-        env={**_env(), **(extra_env or {})},
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
 
 
 @pytest.mark.slow

@@ -10,13 +10,12 @@ import os
 import signal
 import statistics
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pandas as pd
 import pytest
-from test_service import REPO, _forecast_file, _nora10, _setup
+from test_service import _forecast_file, _serve, _with_a_failing_job
 
 from wxops.weather.store import Store
 
@@ -40,36 +39,9 @@ def _fds(pid: int) -> int:
 @pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="needs /proc (Linux)")
 def test_soak_memory_and_descriptors_stay_flat(tmp_path, real_data):
-    h = _nora10(real_data)
-    issued = pd.Timestamp.now(tz="UTC").floor("h") - pd.Timedelta(hours=1)
-    (tmp_path / "blocker").write_text("a file where the failing job's output folder should be")
-    broken = (
-        '[[job]]\nname = "broken"\ninterval_s = 1\nrun_at_start = true\nsite = "field"\n'
-        'operations = ["ops/lift.toml"]\noutput_dir = "blocker"\n'
-    )
-    cfg = _setup(
-        tmp_path, real_data, planned=issued + pd.Timedelta(hours=12), interval=1, extra_job=broken
-    )
-    _forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "incoming" / "a.csv")
+    h, issued, cfg = _with_a_failing_job(tmp_path, real_data)
     db, log = tmp_path / "w.duckdb", tmp_path / "soak.log"
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "wxops.cli",
-            "--db",
-            str(db),
-            "serve",
-            "--config",
-            str(cfg),
-            "--log-file",
-            str(log),
-        ],
-        cwd=REPO,
-        env={**os.environ, "PYTHONPATH": str(REPO)},
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
+    proc = _serve(cfg, db, log=log, output=subprocess.DEVNULL)
     samples: list[tuple[float, float, int]] = []
     t0 = time.monotonic()
     try:
