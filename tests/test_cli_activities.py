@@ -183,19 +183,9 @@ def test_table_csv_and_parquet_outputs(db, net, tmp_path):
 
 
 def test_alpha_and_perturb(db, net):
-    code, plain = run(db, "simulate", "buoy", str(net), "--by", "all", "--format", "json")
-    code_a, red = run(
-        db,
-        "simulate",
-        "buoy",
-        str(net),
-        "--by",
-        "all",
-        "--format",
-        "json",
-        "--alpha",
-        "os-h101-4-1",
-    )
+    whole = ["simulate", "buoy", str(net), "--by", "all", "--format", "json"]
+    code, plain = run(db, *whole)
+    code_a, red = run(db, *whole, "--alpha", "os-h101-4-1")
     assert code == 0 and code_a == 0, red
     p, r = json.loads(plain), json.loads(red)
     # the reduced start limit can only delay: every percentile at least as long
@@ -204,13 +194,7 @@ def test_alpha_and_perturb(db, net):
     assert any("OP_WF" in n for n in r["notes"])
     code, text = run(
         db,
-        "simulate",
-        "buoy",
-        str(net),
-        "--by",
-        "all",
-        "--format",
-        "json",
+        *whole,
         "--starts",
         "2000-05-01,2001-05-01,2002-05-01",
         "--perturb",

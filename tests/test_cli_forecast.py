@@ -113,20 +113,8 @@ def test_forecasts_lists_issues(db):
 
 def test_gonogo_json_and_exit_codes(db, repo_root):
     op = str(repo_root / "data" / "examples" / "operation_spool_lift.toml")
-    r = _run(
-        [
-            "--db",
-            str(db),
-            "gonogo",
-            "field",
-            op,
-            "--now",
-            "1979-12-15T14:00Z",
-            "--format",
-            "json",
-            "--exit-code",
-        ]
-    )
+    gonogo = ["--db", str(db), "gonogo", "field", op, "--now", "1979-12-15T14:00Z"]
+    r = _run([*gonogo, "--format", "json", "--exit-code"])
     assert r.exit_code == 10
     d = json.loads(r.output)
     for k in (
@@ -146,22 +134,7 @@ def test_gonogo_json_and_exit_codes(db, repo_root):
     assert d["limits"]["wind_speed"]["op_wf"] == pytest.approx(12.75)
     assert d["decision"] == "NO-GO" and d["earliest_go"] == "1979-12-16T03:00:00Z"
     # the earliest GO start is GO; the whole window 03:00 .. 21:00 is below OP_WF
-    r = _run(
-        [
-            "--db",
-            str(db),
-            "gonogo",
-            "field",
-            op,
-            "--now",
-            "1979-12-15T14:00Z",
-            "--start",
-            "1979-12-16T03:00Z",
-            "--format",
-            "json",
-            "--exit-code",
-        ]
-    )
+    r = _run([*gonogo, "--start", "1979-12-16T03:00Z", "--format", "json", "--exit-code"])
     assert r.exit_code == 0 and json.loads(r.output)["decision"] == "GO"
     # replay as of 10:00: the 12:00 issue did not exist yet -> the 00:00 issue is used
     d = json.loads(

@@ -12,11 +12,13 @@ while blocks are being computed.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import os
 import signal
 import threading
 import time
+from collections.abc import Iterator
 
 import numpy as np
 import pandas as pd
@@ -35,6 +37,24 @@ def _grid():
     hs = 1.5 + np.sin(np.arange(idx.size) / 40.0) + rng.normal(0, 0.2, idx.size)
     base = pd.DataFrame({"hs": np.clip(hs, 0.05, None)}, index=idx)
     return synthetic_grid(base, (16, 16), seed=4, chunks=(2, 2))  # 64 blocks of 4 points
+
+
+@contextlib.contextmanager
+def _two_worker_processes() -> Iterator:
+    """A client on a LocalCluster of two worker processes (one of which a test kills)."""
+    from distributed import Client, LocalCluster
+
+    with (
+        LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=logging.CRITICAL,
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        yield client
 
 
 def _kill_one_worker_when(client, parts_root, n_parts: int, done: threading.Event) -> dict:
@@ -84,21 +104,10 @@ def _parts_valid(root):
 
 
 def test_killed_worker_run_finishes_and_equals_an_undisturbed_run(tmp_path):
-    from distributed import Client, LocalCluster
-
     from wxops.grid.engine import assemble, run_grid
 
     src = _grid()
-    with (
-        LocalCluster(
-            n_workers=2,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",
-            silence_logs=logging.CRITICAL,
-        ) as cluster,
-        Client(cluster) as client,
-    ):
+    with _two_worker_processes() as client:
         box = _run_with_kill(client, src, tmp_path / "a")
         assert "error" not in box, box.get("error")
         stats = box["stats"]
@@ -112,22 +121,12 @@ def test_killed_worker_run_finishes_and_equals_an_undisturbed_run(tmp_path):
 
 def test_killed_worker_without_retries_fails_clearly_and_rerun_computes_the_rest(tmp_path):
     import dask
-    from distributed import Client, LocalCluster
 
     from wxops.grid.engine import GridRunError, run_grid
 
     src = _grid()
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
-        with (
-            LocalCluster(
-                n_workers=2,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=":0",
-                silence_logs=logging.CRITICAL,
-            ) as cluster,
-            Client(cluster) as client,
-        ):
+        with _two_worker_processes() as client:
             box = _run_with_kill(client, src, tmp_path)
             err = box.get("error")
             assert isinstance(err, GridRunError), box
