@@ -119,41 +119,21 @@ def test_ingest_option_names(tmp_path):
     runner = CliRunner()
     r = runner.invoke(cli, ["--db", db, "ingest", src, "--site", "b", "--format", "ndbc"])
     assert r.exit_code == 2 and "'ndbc' is an input format: use --input-format ndbc" in r.stderr
-    r = runner.invoke(
-        cli,
-        [
-            "--db",
-            db,
-            "ingest",
-            src,
-            "--site",
-            "b",
-            "--input-format",
-            "ndbc",
-            "--kind",
-            "measured",
-            "--format",
-            "json",
-        ],
-    )
+    ndbc = [
+        "--db",
+        db,
+        "ingest",
+        src,
+        "--site",
+        "b",
+        "--input-format",
+        "ndbc",
+        "--kind",
+        "measured",
+    ]
+    r = runner.invoke(cli, [*ndbc, "--format", "json"])
     assert r.exit_code == 0 and json.loads(r.stdout)[0]["records"] == 200
-    r = runner.invoke(
-        cli,
-        [
-            "--db",
-            db,
-            "ingest",
-            src,
-            "--site",
-            "b",
-            "--input-format",
-            "ndbc",
-            "--kind",
-            "measured",
-            "--report",
-            "csv",
-        ],
-    )
+    r = runner.invoke(cli, [*ndbc, "--report", "csv"])
     assert (
         r.exit_code == 0 and r.stdout.startswith("file,site,dataset") and ",unchanged," in r.stdout
     )

@@ -166,15 +166,11 @@ def test_cli_report_html_pdf_xlsx(db, tmp_path):
         f'[data]\n[scatter]\nperiod = "tz"\nlimits = ["{EXAMPLES / "limit_crane_tip.csv"}"]\n'
     )
     out = tmp_path / "rep.html"
+    report = ["--db", str(db), "report", "buoy", "--config", str(tmp_path / "r.toml")]
     r = CliRunner().invoke(
         cli,
         [
-            "--db",
-            str(db),
-            "report",
-            "buoy",
-            "--config",
-            str(tmp_path / "r.toml"),
+            *report,
             "--out",
             str(out),
             "--out",
@@ -188,21 +184,7 @@ def test_cli_report_html_pdf_xlsx(db, tmp_path):
     assert out.read_text().startswith("<!DOCTYPE html>")
     assert (tmp_path / "rep.pdf").read_bytes().startswith(b"%PDF")
     assert (tmp_path / "t.xlsx").stat().st_size > 0
-    r = CliRunner().invoke(
-        cli,
-        [
-            "--db",
-            str(db),
-            "report",
-            "buoy",
-            "--config",
-            str(tmp_path / "r.toml"),
-            "--out",
-            str(out),
-            "--tables",
-            str(tmp_path / "csv"),
-        ],
-    )
+    r = CliRunner().invoke(cli, [*report, "--out", str(out), "--tables", str(tmp_path / "csv")])
     assert r.exit_code == 0, r.output
     assert {p.name for p in (tmp_path / "csv").iterdir()} >= {
         "scatter_table_8_2.csv",
