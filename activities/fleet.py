@@ -37,11 +37,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from wxops.activities.fleet_io import STATES, Fleet
 from wxops.activities.fleet_kernel import FleetMasks, FleetPlan, Segment, costs, kernel
+from wxops.activities.fleet_model import STATES, Fleet
 from wxops.activities.fleet_result import FleetResult
 from wxops.activities.fleet_summaries import (
-    RANK_BY,
+    RANK_KEYS,
+    SUMMARY_COLUMNS,
     compare_fleets,
     fleet_summary,
     median_start,
@@ -51,12 +52,14 @@ from wxops.activities.fleet_summaries import (
 from wxops.activities.plan import n_steps
 from wxops.activities.record import conversion_notes, record_frame, step_h_of
 from wxops.activities.starts import start_indices
+from wxops.weather.choices import GAP_RULES, check_choice
 from wxops.weather.errors import DataError
 
 # The kernel, the result and the summaries live in fleet_kernel, fleet_result and
 # fleet_summaries; their public names stay importable from here (the CLI, the reports).
 __all__ = [
-    "RANK_BY",
+    "RANK_KEYS",
+    "SUMMARY_COLUMNS",
     "FleetResult",
     "Segment",
     "compare_fleets",
@@ -115,7 +118,7 @@ def simulate_fleet(
     Parameters
     ----------
     series : regular UTC record with canonical columns (``Store.series``), ``attrs["step_h"]``.
-    fleet : a validated :class:`~wxops.activities.fleet_io.Fleet`.
+    fleet : a validated :class:`~wxops.activities.fleet_model.Fleet`.
     starts : start times on the record's grid (default daily at 00:00 UTC).
     max_gap_h : gaps up to this length [h] are filled (docs/methods.md 1.3).
     gaps : ``censor`` (docs/methods.md 6: a start meeting a missing step is censored ``gap``) or
@@ -129,8 +132,7 @@ def simulate_fleet(
     """
     if len(series) == 0:
         raise DataError("the series is empty")
-    if gaps not in ("censor", "unworkable"):
-        raise DataError(f"gaps={gaps!r}: use censor or unworkable")
+    check_choice("--gaps", gaps, GAP_RULES)
     step_h = step_h_of(series)
     net = fleet.network()
     frame = record_frame(series, net, max_gap_h=max_gap_h)

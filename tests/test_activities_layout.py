@@ -29,6 +29,12 @@ MOVED = {
         "record_frame": "record",
     },
     "network": {"MODES": "network_parse", "MAX_ACTIVITIES": "network_parse"},
+    "fleet_io": {
+        "Fleet": "fleet_model",
+        "Vessel": "fleet_model",
+        "STATES": "fleet_model",
+        "CO2_PER_T_FUEL": "fleet_model",
+    },
     "fleet": {
         "Segment": "fleet_kernel",
         "FleetResult": "fleet_result",
@@ -37,7 +43,8 @@ MOVED = {
         "compare_fleets": "fleet_summaries",
         "summary_json": "fleet_summaries",
         "median_start": "fleet_summaries",
-        "RANK_BY": "fleet_summaries",
+        "RANK_KEYS": "fleet_summaries",
+        "SUMMARY_COLUMNS": "fleet_summaries",
     },
     "gonogo": {
         "ensemble_mean": "gonogo_ensemble",
@@ -50,7 +57,6 @@ MOVED = {
         "Operation": "operation_model",
         "next_start_at": "operation_model",
         "OperationFile": "operation_schema",
-        "RULES": "operation_schema",
         "DEFAULT_MAX_AGE_H": "operation_schema",
         "DEFAULT_NRT_MAX_AGE_H": "operation_schema",
         "DEFAULT_NRT_MARGIN_FRACTION": "operation_schema",
