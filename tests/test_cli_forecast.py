@@ -113,20 +113,8 @@ def test_forecasts_lists_issues(db):
 
 def test_gonogo_json_and_exit_codes(db, repo_root):
     op = str(repo_root / "data" / "examples" / "operation_spool_lift.toml")
-    r = _run(
-        [
-            "--db",
-            str(db),
-            "gonogo",
-            "field",
-            op,
-            "--now",
-            "1979-12-15T14:00Z",
-            "--format",
-            "json",
-            "--exit-code",
-        ]
-    )
+    gonogo = ["--db", str(db), "gonogo", "field", op, "--now", "1979-12-15T14:00Z"]
+    r = _run([*gonogo, "--format", "json", "--exit-code"])
     assert r.exit_code == 10
     d = json.loads(r.output)
     for k in (
@@ -146,22 +134,7 @@ def test_gonogo_json_and_exit_codes(db, repo_root):
     assert d["limits"]["wind_speed"]["op_wf"] == pytest.approx(12.75)
     assert d["decision"] == "NO-GO" and d["earliest_go"] == "1979-12-16T03:00:00Z"
     # the earliest GO start is GO; the whole window 03:00 .. 21:00 is below OP_WF
-    r = _run(
-        [
-            "--db",
-            str(db),
-            "gonogo",
-            "field",
-            op,
-            "--now",
-            "1979-12-15T14:00Z",
-            "--start",
-            "1979-12-16T03:00Z",
-            "--format",
-            "json",
-            "--exit-code",
-        ]
-    )
+    r = _run([*gonogo, "--start", "1979-12-16T03:00Z", "--format", "json", "--exit-code"])
     assert r.exit_code == 0 and json.loads(r.output)["decision"] == "GO"
     # replay as of 10:00: the 12:00 issue did not exist yet -> the 00:00 issue is used
     d = json.loads(
@@ -228,24 +201,22 @@ def test_gonogo_network_operation(db, repo_root):
     assert checked["set-down"]["start"] == "1979-12-18T04:00:00Z"  # 12+8+30+6+8 h after the start
 
 
+#: `wxops alpha fit` of the archive 'arch' against the NORA10 hindcast of site 'field'
+ALPHA_FIT = [
+    "alpha",
+    "fit",
+    "field",
+    "--forecast-dataset",
+    "arch",
+    "--truth-dataset",
+    "nora10",
+    "--min-count",
+    "10",
+]
+
+
 def test_alpha_fit_matches_library(db):
-    r = _run(
-        [
-            "--db",
-            str(db),
-            "alpha",
-            "fit",
-            "field",
-            "--forecast-dataset",
-            "arch",
-            "--truth-dataset",
-            "nora10",
-            "--min-count",
-            "10",
-            "--format",
-            "json",
-        ]
-    )
+    r = _run(["--db", str(db), *ALPHA_FIT, "--format", "json"])
     assert r.exit_code == 0, r.output
     rows = json.loads(r.output)
     with Store(db, read_only=True) as s:
@@ -272,15 +243,7 @@ def test_alpha_fit_writes_a_user_table(db, tmp_path):
         [
             "--db",
             str(db),
-            "alpha",
-            "fit",
-            "field",
-            "--forecast-dataset",
-            "arch",
-            "--truth-dataset",
-            "nora10",
-            "--min-count",
-            "10",
+            *ALPHA_FIT,
             "--t-pop",
             "12,24",
             "--op-lim",
