@@ -262,7 +262,8 @@ def run_plan(
                 for nm in rerun:  # the paths from the target to this step run again
                     final[step_of[nm]][again] = False
                 ov = override.setdefault(step_of[target], np.full(n_s, -1, dtype=np.int64))
-                ov[again] = abandon[~over] + n_delay
+                # a target ready past the record's end is censored `end` (the sentinel), not an index
+                ov[again] = np.minimum(abandon[~over] + n_delay, sent)
         if not progressed:
             break
     sinks = set(step_of) - {p for st in plan for p in st.preds}

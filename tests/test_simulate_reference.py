@@ -196,6 +196,35 @@ def test_next_window_and_run_lengths(w, n):
 _RST = (networks(restarts=True), series(), sites(), st.sampled_from(["censor", "unworkable"]))
 
 
+def _restart_past_the_end(hs_at_end: float):
+    """A timeout whose restart delay puts the restart target past the record's end."""
+    hs = np.zeros(113)
+    hs[[8, 25, 39]] = 3.0
+    hs[[10, 31, 40, 48, 58]] = 2.75
+    hs[-1] = hs_at_end
+    tp = np.zeros(113)
+    tp[-2] = 9.0
+    spec = {
+        "name": "random",
+        "activity": [
+            {"name": "a0", "duration_h": 1, "contingency_h": 0, "limits": {"tp_min": 4.0},
+             "mode": "interruptible"},
+            {"name": "a1", "duration_h": 1, "limits": {"hs_max": 0.5}, "mode": "continuous",
+             "max_wait_h": 0, "on_timeout": "restart:a0", "restart_delay_h": 3,
+             "max_restarts": 10},
+        ],
+    }  # fmt: skip
+    return spec, (1.0, {"hs": hs, "wind_speed": np.zeros(113), "tp": tp})
+
+
+def test_a_restart_target_past_the_record_end_is_censored_end():
+    # hypothesis found it: the target's ready step (abandon + delay) lay beyond the sentinel and
+    # indexed past the next-window array (IndexError); it is censored `end`, as the reference says
+    for hs_at_end in (0.75, 0.25):
+        spec, ser = _restart_past_the_end(hs_at_end)
+        _calendar_case(spec, ser, ("2001-03-01", 0.0, 0.0), "censor")
+
+
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(*_RST)
 def test_groups_waits_and_restarts_match_reference(spec, ser, site, gaps):
