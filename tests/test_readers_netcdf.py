@@ -292,3 +292,29 @@ def test_unknown_extra_dimension(tmp_path):
         InputError, match=r"ens\.nc: dimension number \(3\) is neither time, depth nor"
     ):
         read_file(tmp_path / "ens.nc", lat=1, lon=3)
+
+
+def test_library_runtime_errors_on_a_damaged_file_name_the_file(tmp_path, monkeypatch):
+    # netCDF4 reports its C library's errors ("NetCDF: Invalid argument") as RuntimeError: a
+    # damaged file is a clear InputError, never the reader's catch-all "cannot read this file"
+    p = tmp_path / "damaged.nc"
+    point_ds(hs=([1.0, 1.5, 2.0, 2.5], {"units": "m"})).to_netcdf(p, format="NETCDF4")
+    real_open = xr.open_dataset
+
+    def failing_open(path, *a, **kw):
+        if kw.get("decode_timedelta") is False:  # the forecast-archive sniff: let it see it
+            return real_open(path, *a, **kw)
+        raise RuntimeError("NetCDF: Invalid argument")
+
+    monkeypatch.setattr(xr, "open_dataset", failing_open)
+    with pytest.raises(InputError, match=r"damaged\.nc: unreadable NetCDF file") as e:
+        read_file(p)
+    assert "cannot read this file" not in str(e.value)
+
+    class Unreadable:
+        @property
+        def values(self):
+            raise RuntimeError("NetCDF: HDF error")
+
+    with pytest.raises(InputError, match=r"f\.nc: cannot read the values of variable 'hs'"):
+        ncmod._values("f.nc", "hs", Unreadable())

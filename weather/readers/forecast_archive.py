@@ -293,13 +293,13 @@ def open_forecast_archive(
     """
     import xarray as xr
 
-    from wxops.weather.readers.netcdf import _check_classic
+    from wxops.weather.readers.netcdf import _LIBRARY_ERRORS, _check_classic
 
     source = str(path)
     _check_classic(source, path)
     try:
         ds = xr.open_dataset(path, decode_timedelta=False)
-    except (ValueError, OSError):
+    except _LIBRARY_ERRORS:
         return None  # not ours to judge: the NetCDF reader gives the precise message
     if not is_forecast_archive(ds):
         ds.close()

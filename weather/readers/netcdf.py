@@ -69,6 +69,22 @@ def _check_classic(source: str, path: Path) -> None:
         ) from None
 
 
+#: what the NetCDF/HDF5 libraries raise on a damaged file: netCDF4 reports its C library's
+#: errors ("NetCDF: Invalid argument", "NetCDF: HDF error") as RuntimeError
+_LIBRARY_ERRORS = (ValueError, OSError, RuntimeError)
+
+
+def _values(source: str, name: str, a: Any) -> np.ndarray:
+    """The values of a variable, read now: a damaged file's read error is an InputError naming it."""
+    try:
+        return np.asarray(a.values)
+    except _LIBRARY_ERRORS as exc:
+        raise InputError(
+            f"{source}: cannot read the values of variable {name!r}; the file is damaged "
+            f"({safe_name(exc, 120)})"
+        ) from None
+
+
 def _open(source: str, path: Path):
     import xarray as xr
 
@@ -78,7 +94,7 @@ def _open(source: str, path: Path):
             # times pandas cannot hold come back as cftime objects; _utc_index names the problem
             warnings.simplefilter("ignore", xr.SerializationWarning)
             return xr.open_dataset(path)
-    except (ValueError, OSError) as exc:
+    except _LIBRARY_ERRORS as exc:
         try:
             xr.open_dataset(path, decode_times=False).close()
         except Exception:
@@ -286,7 +302,7 @@ class _Grid:
         """Canonical arrays (time, *block) for the grid slice ``sl`` (values read here)."""
         src = self.source
         raw = {
-            c: np.asarray(a[(slice(None), *sl)].values, dtype=np.float64)
+            c: _values(src, c, a[(slice(None), *sl)]).astype(np.float64, copy=False)
             for c, a in self.arrays.items()
         }
         out = {v: convert(src, v, raw[c], self.units[c], c) for v, c in self.res.variables.items()}
@@ -332,7 +348,9 @@ def iter_netcdf(
         times = localize(
             source,
             _utc_index(
-                ds.indexes[tname] if tname in ds.indexes else ds[tname].values, source, tname
+                ds.indexes[tname] if tname in ds.indexes else _values(source, tname, ds[tname]),
+                source,
+                tname,
             ),
             tz,
         )
