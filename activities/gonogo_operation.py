@@ -91,7 +91,7 @@ def parse_operation(data: dict, *, source: str | Path | None = None) -> Operatio
     p = Problems("operation", str(src) if src else "<operation>")
     # the shape (types, bounds) through the one validation layer; the meaning checks below still
     # run on what they can read, so every problem is listed at once (one message per field)
-    shape = validate(OperationFile, data, what="operation", where=p.where, problems=p)
+    shape = validate(OperationFile, data, what="operation", where=p.where, problems=p, salvage=True)
     if shape is None:
         shape = OperationFile()
     if data.get("start_at") is not None and data.get("planned_start") is not None:
@@ -118,7 +118,7 @@ def parse_operation(data: dict, *, source: str | Path | None = None) -> Operatio
     if "network" in data:
         steps, network = network_steps(data, base, p, standard)
     else:
-        steps = single_step(data, name, base, p, standard)
+        steps = single_step(data, shape, name, base, p, standard)
     seen: set[str] = set()
     p.items = [
         x for x in p.items if not (x.split(": ", 1)[0] in seen or seen.add(x.split(": ", 1)[0]))

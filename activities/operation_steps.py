@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from wxops.activities.operation_model import LimitSpec, Step
-from wxops.activities.operation_schema import LIMIT_KEYS, MAX_PERIOD_H, num
+from wxops.activities.operation_schema import LIMIT_KEYS, OperationFile, num
 from wxops.weather.alpha import AlphaSpec, Standard, load_alpha_table
 from wxops.weather.errors import WxopsError
 from wxops.weather.validation import Problems
@@ -122,19 +122,18 @@ def _limit(param: str, raw: Any, path: str, base: Path | None, p: Problems) -> L
 
 
 def single_step(
-    data: dict, name: str, base: Path | None, p: Problems, standard: Standard
+    data: dict, shape: OperationFile, name: str, base: Path | None, p: Problems, standard: Standard
 ) -> list[Step]:
-    t_pop = data.get("t_pop_h")
-    if t_pop is None:
+    """The one step of an operation without a network: T_POP, T_C and the limits.
+
+    ``shape`` holds the fields the schema accepted (a field it refused is already reported and
+    reads as its default here, so it is not reported twice).
+    """
+    if data.get("t_pop_h") is None:
         p.add("t_pop_h", "missing (planned operation period T_POP in hours)")
-        t_pop = 1.0
-    elif not (num(t_pop) and 0 < t_pop <= MAX_PERIOD_H):
-        p.add("t_pop_h", f"must be a number in (0, {MAX_PERIOD_H:g}] h (got {t_pop!r})")
-        t_pop = 1.0
-    t_c = data.get("t_c_h", t_pop)  # OS-H101 B402: T_R >= 2 T_POP when T_C is not assessed
-    if not (num(t_c) and 0 <= t_c <= MAX_PERIOD_H):
-        p.add("t_c_h", f"must be a number in [0, {MAX_PERIOD_H:g}] h (got {t_c!r})")
-        t_c = t_pop
+    t_pop = shape.t_pop_h if shape.t_pop_h is not None else 1.0
+    # OS-H101 B402: T_C = T_POP (so T_R >= 2 T_POP) when T_C is not assessed
+    t_c = shape.t_c_h if shape.t_c_h is not None else t_pop
     if "alpha" in data:
         p.add("alpha", "a top-level [alpha] table is for network operations; give alpha per limit")
     limits_raw = data.get("limits")

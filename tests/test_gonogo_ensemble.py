@@ -211,6 +211,42 @@ def test_rule_needs_p_accept_and_every_problem_at_once():
         assert m in text
 
 
+def test_each_problem_once_and_good_fields_read_beside_a_bad_one():
+    # a field the schema refuses is reported once (never also as "missing"); the good fields
+    # beside it are still read, so their meaning checks run and report nothing spurious
+    cases = [
+        ({"t_pop_h": 1e300}, ["t_pop_h: must be a number in (0, 8760] h (got 1e+300)"]),
+        ({"t_pop_h": "six"}, ["t_pop_h: input should be a valid number"]),
+        ({"t_c_h": -1}, ["t_c_h: must be a number in [0, 8760] h (got -1)"]),
+        ({"tz": "Mars/Olympus"}, ["tz: unknown time zone"]),
+        ({"tz": "Mars/Olympus", "t_pop_h": None}, ["tz: unknown time zone", "t_pop_h: missing"]),
+    ]
+    for change, want in cases:
+        d = {"name": "lift", "t_pop_h": 6, "limits": {"hs": {"op_lim": 2.0, "alpha": 0.8}}}
+        d.update(change)
+        d = {k: v for k, v in d.items() if v is not None}
+        with pytest.raises(ConfigError) as e:
+            parse_operation(d)
+        lines = str(e.value).splitlines()[1:]
+        assert len(lines) == len(want), (change, lines)
+        for line, w in zip(sorted(lines), sorted(want)):
+            assert line.strip().startswith(w), (change, line)
+
+
+def test_validate_salvage_returns_the_good_fields():
+    from wxops.activities.operation_schema import OperationFile
+    from wxops.weather.validation import Problems, validate
+
+    p = Problems("operation", "x.toml")
+    got = validate(OperationFile, {"t_pop_h": 6, "tz": "Nowhere"}, what="operation",
+                   where="x.toml", problems=p, salvage=True)  # fmt: skip
+    assert got is not None and got.t_pop_h == 6 and got.tz == "UTC"
+    assert len(p) == 1 and p.items[0].startswith("tz: unknown time zone")
+    p2 = Problems("operation", "x.toml")
+    assert validate(OperationFile, {"tz": "Nowhere"}, what="operation", where="x.toml",
+                    problems=p2) is None  # fmt: skip
+
+
 def test_gonogo_cli_on_an_ensemble_archive(tmp_path):
     from click.testing import CliRunner
     from forecast_samples import write_netcdf_archive

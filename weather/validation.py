@@ -269,6 +269,7 @@ def validate(
     problems: Problems | None = None,
     prefix: tuple[Any, ...] = (),
     context: dict[str, Any] | None = None,
+    salvage: bool = False,
 ) -> M | None:
     """Validate parsed TOML ``data`` against ``model``.
 
@@ -282,10 +283,14 @@ def validate(
     prefix : the dotted location of ``data`` inside its file (an inline table), prepended
         to every path.
     context : passed to the validators (``{"base": folder}`` for :data:`ConfigPath`).
+    salvage : with ``problems``, on failure return the model validated without the top-level
+        fields that failed (their defaults instead), so that meaning checks can run on every
+        field that is good and each problem is reported once; ``None`` if even that fails.
 
     Returns
     -------
-    The validated model (or ``None`` when ``problems`` was given and validation failed).
+    The validated model (or, when ``problems`` was given and validation failed, ``None`` or
+    with ``salvage`` the model of the good fields).
 
     Raises
     ------
@@ -300,4 +305,12 @@ def validate(
         probs.extend_from(exc, model, prefix)
         if own:
             raise probs.error() from None
+        if not (salvage and isinstance(data, dict)):
+            return None
+        bad = {e["loc"][0] for e in exc.errors() if e["loc"]}
+    try:
+        return model.model_validate(
+            {k: v for k, v in data.items() if k not in bad}, context=context
+        )
+    except ValidationError:
         return None
