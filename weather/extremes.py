@@ -63,8 +63,8 @@ range of thresholds.
 from __future__ import annotations
 
 import warnings
-from collections.abc import Iterable, Sequence
-from typing import Any
+from collections.abc import Callable, Iterable, Sequence
+from typing import Any, NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -75,7 +75,7 @@ from wxops.weather.choices import ANNUAL_METHODS, EXTREMES_METHODS, SEASONAL_BY,
 from wxops.weather.errors import DataError, InputError, RecordLengthWarning
 from wxops.weather.events import HOURS_PER_YEAR, _check_frame
 from wxops.weather.extremes_diagnostics import threshold_diagnostics
-from wxops.weather.extremes_fit_group import _fit_group
+from wxops.weather.extremes_fit_group import _fit_group, _fit_groups
 from wxops.weather.extremes_gev import _gev_derivatives as _gev_derivatives
 from wxops.weather.extremes_gev import _gev_fit_rows as _gev_fit_rows
 from wxops.weather.extremes_gev import _gev_nll as _gev_nll
@@ -84,22 +84,33 @@ from wxops.weather.extremes_gpd import _PHI as _PHI
 from wxops.weather.extremes_gpd import _fit_gpd as _fit_gpd
 from wxops.weather.extremes_gpd import _profile_ll as _profile_ll
 from wxops.weather.extremes_gpd import decluster_peaks, fit_gpd, gpd_return_level
-from wxops.weather.extremes_groups import GroupFit, _combined, _values
+from wxops.weather.extremes_groups import GroupFit, _combined
 from wxops.weather.extremes_groups import _solve as _solve
+from wxops.weather.extremes_groups import _values as _values
 from wxops.weather.extremes_periods import _DAYS_IN_MONTH as _DAYS_IN_MONTH
 from wxops.weather.extremes_periods import MIN_BLOCK_COVERAGE as MIN_BLOCK_COVERAGE
 from wxops.weather.extremes_periods import (
     _Group,
-    _is_partition,
-    _year_fraction,
+    _groups,
     auto_quantile,
     block_maxima,
     sector_names,
 )
+from wxops.weather.extremes_periods import _is_partition as _is_partition
+from wxops.weather.extremes_periods import _year_fraction as _year_fraction
 from wxops.weather.extremes_record import record_length_warning, years_text
-from wxops.weather.extremes_result import MAIN_COLUMNS, ExtremesResult, _method_text
+from wxops.weather.extremes_result import (
+    MAIN_COLUMNS,
+    ExtremesResult,
+    _Rows,
+    _shown_rows,
+    _table,
+    _year_rows,
+)
+from wxops.weather.extremes_result import _method_text as _method_text
 from wxops.weather.extremes_warnings import (
     ExtremesWarning,
+    _inconsistent,
     _record_max_warning,
     _second_population,
 )
@@ -109,7 +120,7 @@ from wxops.weather.extremes_weibull3 import _w3_boot as _w3_boot
 from wxops.weather.extremes_weibull3 import _w3_profile as _w3_profile
 from wxops.weather.extremes_weibull3 import fit_weibull3
 from wxops.weather.gaps import fill_short_gaps
-from wxops.weather.seasons import DEFAULT_SEASONS, Period, periods_for
+from wxops.weather.seasons import Period
 
 __all__ = [
     "DEFAULT_RETURN_PERIODS",
@@ -158,6 +169,126 @@ def check_n_boot(n_boot: int) -> int:
     return n
 
 
+class _Series(NamedTuple):
+    """The analysed variable on its time axis (in the order :func:`_fit_group` takes it)."""
+
+    x: np.ndarray  # the variable at every step [its units], NaN = missing
+    cover: np.ndarray  # steps covered: valid, or in a gap of at most _COVER_GAP_H
+    idx: pd.DatetimeIndex  # the steps (UTC, regular)
+    dt_h: float  # the step [h]
+    t_h: np.ndarray  # each step's time from the first [h]
+    total_years: float  # the covered record [years]
+
+    @property
+    def valid(self) -> np.ndarray:
+        """Steps with a value (bool)."""
+        return ~np.isnan(self.x)
+
+
+def _check_arguments(
+    df: pd.DataFrame,
+    variable: str,
+    by: str,
+    method: str,
+    annual: str,
+    return_periods: Iterable[float],
+    threshold_quantile: float | None,
+    n_boot: int,
+    ci: float,
+    sea_state_h: float,
+    sectors: int | None,
+) -> tuple[np.ndarray, int]:
+    """The arguments of :func:`fit_extremes` checked (InputError, DataError otherwise).
+
+    Returns
+    -------
+    rps : the return periods [years] as floats.
+    n_boot : the bootstrap resamples as an int (:func:`check_n_boot`).
+    """
+    if method not in METHOD_CHOICES:
+        raise InputError(f"method {method!r}: choose one of {', '.join(METHOD_CHOICES)}")
+    check_choice("annual", annual, ANNUAL_METHODS)
+    if by == "year":
+        raise InputError(
+            "extremes per single year are not meaningful; use --by all, month or season"
+        )
+    check_choice("--by", by, SEASONAL_BY)
+    if variable not in df.columns:
+        raise DataError(
+            f"variable {variable!r} is not in the series; available variables: "
+            f"{', '.join(map(str, df.columns))}"
+        )
+    rps = np.array([float(x) for x in return_periods])
+    if not rps.size or any(not np.isfinite(x) or x <= 0 for x in rps):
+        raise InputError(f"return periods {rps.tolist()} must be positive numbers of years")
+    if threshold_quantile is not None and not 0.5 <= threshold_quantile < 1:
+        raise InputError(f"threshold quantile {threshold_quantile} must be in [0.5, 1)")
+    n_boot = check_n_boot(n_boot)
+    if not 0 < ci < 1:
+        raise InputError(f"ci {ci} must be between 0 and 1")
+    if not np.isfinite(sea_state_h) or sea_state_h <= 0:
+        raise InputError(f"sea-state duration {sea_state_h} h must be positive")
+    if sectors is not None:
+        if by != "all":
+            raise InputError("--sectors works with --by all (sectors of the whole year)")
+        if not isinstance(sectors, (int, np.integer)) or not 2 <= sectors <= 36:
+            raise InputError(f"--sectors {sectors!r} must be a whole number from 2 to 36")
+    return rps, n_boot
+
+
+def _series(df: pd.DataFrame, variable: str) -> tuple[_Series, list[warnings.WarningMessage]]:
+    """The variable's steps, its covered time and record length (docs/methods.md 1.3, 3).
+
+    Returns
+    -------
+    series : the variable on its time axis (:class:`_Series`).
+    rec : the record-length warnings (:func:`record_length_warning`), caught to be issued
+        after the analysis' own.
+    """
+    idx, dt_h = _check_frame(df)
+    x = df[variable].to_numpy(dtype=float)
+    valid = ~np.isnan(x)
+    if not valid.any():
+        raise DataError(f"variable {variable!r} has no valid values")
+    cover = ~np.isnan(fill_short_gaps(x, int(np.floor(_COVER_GAP_H / dt_h + 1e-9)))[0])
+    total_years = cover.sum() * dt_h / HOURS_PER_YEAR
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always", RecordLengthWarning)
+        record_length_warning(total_years)
+    t_h = (idx.as_unit("ns").asi8 - idx.as_unit("ns").asi8[0]) / 3.6e12
+    return _Series(x, cover, idx, dt_h, t_h, total_years), rec
+
+
+def _the_year(
+    annual: str, used: list[GroupFit], method: str, s: _Series, kw: dict[str, Any]
+) -> tuple[GroupFit | None, Callable[..., np.ndarray], float, float]:
+    """The year's ``Lambda``: the sum of its parts' (``derived``) or its own fit (``fit``).
+
+    Parameters
+    ----------
+    annual : ``derived`` or ``fit``.
+    used : the fits of the year's parts with data.
+    method, s, kw : the method, the series and the keywords of :func:`_fit_group`.
+
+    Returns
+    -------
+    year_fit : the year's own fit (``fit``), else None.
+    lam_year : the year's ``Lambda(x)`` [1/year].
+    lo, hi : the levels' range [variable's units]: at or below every fit's modelled range, and
+        the bisection's first upper bound (the record's maximum + 1).
+    """
+    year_fit = None
+    if annual == "fit":
+        yg = _Group("all", Period("all"), np.ones(s.x.size, bool), 1.0, False)
+        year_fit = _fit_group(yg, method, *s, **kw)
+        lam_year = _combined([year_fit])
+    else:
+        lam_year = _combined(used)
+    lo = min(f.lower() for f in used + ([year_fit] if year_fit else []))
+    hi = float(np.nanmax(s.x)) + 1.0
+    return year_fit, lam_year, lo, hi
+
+
 def fit_extremes(
     df: pd.DataFrame,
     variable: str = "hs",
@@ -204,80 +335,23 @@ def fit_extremes(
     groups, each with ``period, return_period_y, value, ci_low, ci_high, method,
     method_id`` and the fit's parameters, the period's distribution and ``note``.
     """
-    if method not in METHOD_CHOICES:
-        raise InputError(f"method {method!r}: choose one of {', '.join(METHOD_CHOICES)}")
-    check_choice("annual", annual, ANNUAL_METHODS)
-    if by == "year":
-        raise InputError(
-            "extremes per single year are not meaningful; use --by all, month or season"
-        )
-    check_choice("--by", by, SEASONAL_BY)
-    if variable not in df.columns:
-        raise DataError(
-            f"variable {variable!r} is not in the series; available variables: "
-            f"{', '.join(map(str, df.columns))}"
-        )
-    rps = np.array([float(x) for x in return_periods])
-    if not rps.size or any(not np.isfinite(x) or x <= 0 for x in rps):
-        raise InputError(f"return periods {rps.tolist()} must be positive numbers of years")
-    if threshold_quantile is not None and not 0.5 <= threshold_quantile < 1:
-        raise InputError(f"threshold quantile {threshold_quantile} must be in [0.5, 1)")
-    n_boot = check_n_boot(n_boot)
-    if not 0 < ci < 1:
-        raise InputError(f"ci {ci} must be between 0 and 1")
-    if not np.isfinite(sea_state_h) or sea_state_h <= 0:
-        raise InputError(f"sea-state duration {sea_state_h} h must be positive")
-    if sectors is not None:
-        if by != "all":
-            raise InputError("--sectors works with --by all (sectors of the whole year)")
-        if not isinstance(sectors, (int, np.integer)) or not 2 <= sectors <= 36:
-            raise InputError(f"--sectors {sectors!r} must be a whole number from 2 to 36")
-    idx, dt_h = _check_frame(df)
-    x = df[variable].to_numpy(dtype=float)
-    valid = ~np.isnan(x)
-    if not valid.any():
-        raise DataError(f"variable {variable!r} has no valid values")
-    cover = ~np.isnan(fill_short_gaps(x, int(np.floor(_COVER_GAP_H / dt_h + 1e-9)))[0])
-    total_years = cover.sum() * dt_h / HOURS_PER_YEAR
-    caught: list[str] = []
-    with warnings.catch_warnings(record=True) as rec:
-        warnings.simplefilter("always", RecordLengthWarning)
-        record_length_warning(total_years)
-    caught += [str(w.message) for w in rec]
-    t_h = (idx.as_unit("ns").asi8 - idx.as_unit("ns").asi8[0]) / 3.6e12
-    month, year = idx.month.to_numpy(), idx.year.to_numpy()
+    rps, n_boot = _check_arguments(
+        df,
+        variable,
+        by,
+        method,
+        annual,
+        return_periods,
+        threshold_quantile,
+        n_boot,
+        ci,
+        sea_state_h,
+        sectors,
+    )
+    s, rec = _series(df, variable)
+    caught = [str(w.message) for w in rec]
     rng = np.random.default_rng(seed)
-
-    # the groups the year is made of, and the ones shown
-    shown: list[_Group]
-    if sectors is not None:
-        dcol = direction or {"hs": "wave_dir", "wind_speed": "wind_dir"}.get(variable)
-        if dcol is None or dcol not in df.columns:
-            raise DataError(
-                f"--sectors needs a direction column ({dcol or 'direction'!s}) "
-                f"in the series; available: {', '.join(map(str, df.columns))}"
-            )
-        d = df[dcol].to_numpy(dtype=float)
-        width = 360.0 / sectors
-        sec = np.floor(((d + width / 2) % 360.0) / width)
-        parts = []
-        for k, name in enumerate(sector_names(sectors)):
-            mk = sec == k
-            frac = float((mk & valid).sum() / max(valid.sum(), 1))
-            parts.append(_Group(name, Period("all"), mk, max(frac, 1e-9), True))
-        year_from = f"{sectors} direction sectors ({dcol})"
-        shown = parts
-    else:
-        plist = periods_for(by, idx[valid], seasons if by == "season" else None)
-        shown = [_Group(p.name, p, p.mask(month, year), _year_fraction(p), False) for p in plist]
-        if by == "month" or (by == "season" and _is_partition(plist)):
-            parts = shown
-        else:
-            parts = [
-                _Group(p.name, p, p.mask(month, year), _year_fraction(p), False)
-                for p in DEFAULT_SEASONS
-            ]
-        year_from = ", ".join(p.name for p in parts)
+    parts, shown, year_from = _groups(df, variable, by, seasons, sectors, direction, s.idx, s.valid)
     kw: dict[str, Any] = {  # typed for mypy: the keywords of _fit_group
         "q": threshold_quantile,
         "min_sep": min_separation_h,
@@ -285,194 +359,41 @@ def fit_extremes(
         "n_boot": n_boot,
         "rng": rng,
     }
-    fits: dict[str, GroupFit] = {}
-    empty = []
-    for g in {id(g): g for g in parts + shown}.values():  # each group once
-        if not (g.mask & valid).any():
-            empty.append(g.name)
-            continue
-        fits[g.name] = _fit_group(g, method, x, cover, idx, dt_h, t_h, total_years, **kw)
+    fits, empty = _fit_groups(parts + shown, method, *s, **kw)
     used = [fits[g.name] for g in parts if g.name in fits]
     if not used:
         raise DataError(f"no {variable} data in any of {year_from}")
-    lam_parts = _combined(used)
-    year_fit = None
-    if annual == "fit":
-        yg = _Group("all", Period("all"), np.ones(x.size, bool), 1.0, False)
-        year_fit = _fit_group(yg, method, x, cover, idx, dt_h, t_h, total_years, **kw)
-        lam_year = _combined([year_fit])
-    else:
-        lam_year = lam_parts
-    lo = min(f.lower() for f in used + ([year_fit] if year_fit else []))
-    hi = float(np.nanmax(x)) + 1.0
+    year_fit, lam_year, lo, hi = _the_year(annual, used, method, s, kw)
 
+    r = _Rows(
+        method,
+        threshold_quantile,
+        min_separation_h,
+        sea_state_h,
+        ci,
+        n_boot,
+        rps,
+        lo,
+        hi,
+        s.total_years,
+    )
+    rows = _year_rows(r, year_fit, used, lam_year, year_from, empty, parts, s.x[s.valid])
+    listed = by != "all" or sectors is not None  # the groups have rows of their own
+    if listed:
+        rows += _shown_rows(r, shown, fits, s.x)
+    out = _table(rows, variable, s.total_years, method, "fit" if year_fit else year_from)
+
+    # the findings: consistency (always true when derived; flagged when the year is fitted on
+    # its own), an improbable record maximum, a second population
+    names = [g.name for g in (shown if listed else parts)]
+    caught += _inconsistent(out, names, fits, listed, lo, hi, rps, ci)
     units = (df.attrs.get("units") or {}).get(variable, "")
-    rows = []
-
-    def dist(mask):
-        v = x[mask & valid]
-        if not v.size:
-            return {k: np.nan for k in ("mean", "p50", "p90", "p99", "max")}
-        return {
-            "mean": float(v.mean()),
-            "p50": float(np.percentile(v, 50)),
-            "p90": float(np.percentile(v, 90)),
-            "p99": float(np.percentile(v, 99)),
-            "max": float(v.max()),
-        }
-
-    def add(name, fitobj_list, lam, method_text, extra, note, mask, years_g):
-        val, clo, chi = _values(
-            lam, lo, hi, rps, n_boot if all(f.boot or not f.fitted for f in fitobj_list) else 0, ci
-        )
-        for i, T in enumerate(rps):
-            n = [note] if note else []
-            if not np.isfinite(val[i]):
-                n.append(f"{T:g}-year value below the modelled range")
-            if 3 * total_years < T:
-                n.append(f"T = {T:g} y > 3x the record ({total_years:.1f} y): extrapolation")
-            rows.append(
-                {
-                    "period": name,
-                    "return_period_y": float(T),
-                    "value": float(val[i]),
-                    "ci_low": float(clo[i]),
-                    "ci_high": float(chi[i]),
-                    "method": method_text,
-                    "method_id": method,
-                    "years": years_g,
-                }
-                | extra
-                | dist(mask)
-                | {"note": "; ".join(n)}
-            )
-
-    if year_fit is not None:
-        add(
-            "all",
-            [year_fit],
-            lam_year,
-            _method_text(
-                method,
-                threshold_quantile if threshold_quantile is not None else 0.99,
-                min_separation_h,
-                sea_state_h,
-                ci,
-                n_boot,
-                "calendar-year",
-            )
-            + "; year fitted on its own",
-            year_fit.extra,
-            year_fit.note,
-            np.ones(x.size, bool),
-            year_fit.years,
-        )
-    else:
-        extra = {}
-        if method == "pot":
-            extra = {
-                "n_peaks": int(sum(f.extra["n_peaks"] for f in used)),
-                "rate_per_year": float(sum(f.extra["rate_per_year"] for f in used)),
-            }
-        note = (
-            f"no data in {', '.join(empty)}: the year holds only the others"
-            if [e for e in empty if e in [g.name for g in parts]]
-            else ""
-        )
-        add(
-            "all",
-            used,
-            lam_year,
-            _method_text(
-                method, threshold_quantile, min_separation_h, sea_state_h, ci, n_boot, "period-year"
-            )
-            + f"; year from {year_from}: F_year = prod F",
-            extra,
-            note,
-            np.ones(x.size, bool),
-            total_years,
-        )
-    if by != "all" or sectors is not None:
-        for g in shown:
-            if g.name not in fits:
-                rows += [
-                    {
-                        "period": g.name,
-                        "return_period_y": float(T),
-                        "value": np.nan,
-                        "ci_low": np.nan,
-                        "ci_high": np.nan,
-                        "method": method_text_g,
-                        "method_id": method,
-                        "note": "no data in this period",
-                    }
-                    for T in rps
-                    for method_text_g in [
-                        _method_text(
-                            method,
-                            threshold_quantile,
-                            min_separation_h,
-                            sea_state_h,
-                            ci,
-                            n_boot,
-                            "season-year",
-                        )
-                    ]
-                ]
-                continue
-            f = fits[g.name]
-            add(
-                g.name,
-                [f],
-                _combined([f]),
-                _method_text(
-                    method,
-                    threshold_quantile,
-                    min_separation_h,
-                    sea_state_h,
-                    ci,
-                    n_boot,
-                    "period-year",
-                ),
-                f.extra,
-                f.note,
-                g.mask,
-                f.years,
-            )
-    out = pd.DataFrame(rows)
-    first = ["period", "return_period_y", "value", "ci_low", "ci_high", "method"]
-    out = out[first + [c for c in out.columns if c not in first]]
-    out.attrs["variable"] = variable
-    out.attrs["record_years"] = total_years
-    out.attrs["method"] = method
-    out.attrs["year_from"] = "fit" if year_fit is not None else year_from
-
-    # consistency (always true when derived; flagged when the year is fitted on its own)
-    yr = out[out.period == "all"].set_index("return_period_y")["value"]
-    listed = by != "all" or sectors is not None
-    for name in [g.name for g in shown] if listed else [g.name for g in parts]:
-        if name not in fits:
-            continue
-        if listed:  # the group's own rows hold its values
-            gv = out[out.period == name]["value"].to_numpy()
-        else:
-            gv = _values(_combined([fits[name]]), lo, hi, rps, 0, ci)[0]
-        bad = [
-            f"{T:g} y ({gv[i]:.2f} > {yr.loc[T]:.2f})"
-            for i, T in enumerate(rps)
-            if np.isfinite(gv[i]) and np.isfinite(yr.loc[T]) and gv[i] > yr.loc[T] + 1e-9
-        ]
-        if bad:
-            caught.append(
-                f"inconsistent: {name} exceeds the year at {', '.join(bad)}; the "
-                "annual maximum is the largest of the seasonal ones (use the "
-                "derived year, the default)"
-            )
     finds = [
-        _record_max_warning(lam_year, lo, hi, x, idx, total_years, units),
-        _second_population(x, t_h, month, total_years, min_separation_h),
+        _record_max_warning(lam_year, lo, hi, s.x, s.idx, s.total_years, units),
+        _second_population(s.x, s.t_h, s.idx.month.to_numpy(), s.total_years, min_separation_h),
     ]
     caught += [w for w in finds if w]
+    # issued here, not in a helper: the warnings point at fit_extremes' caller
     for w in caught[len(rec) :]:
         warnings.warn(w, ExtremesWarning, stacklevel=2)
     for w in rec:
@@ -482,11 +403,9 @@ def fit_extremes(
         if diagnostics
         else None
     )
-    all_fits = dict(fits)
-    if year_fit is not None:
-        all_fits["all"] = year_fit
+    all_fits = dict(fits) | ({"all": year_fit} if year_fit else {})
     return ExtremesResult(
-        out, all_fits, out.attrs["year_from"], caught, diag, lam_year, total_years
+        out, all_fits, out.attrs["year_from"], caught, diag, lam_year, s.total_years
     )
 
 

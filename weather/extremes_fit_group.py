@@ -9,6 +9,9 @@ unfitted group with its empirical rate and a note when there is too little to fi
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any
+
 import numpy as np
 import pandas as pd
 
@@ -156,3 +159,41 @@ def _fit_group(
         boot,
         extra=extra | {"shape": b, "location": gam, "scale": a},
     )
+
+
+def _fit_groups(
+    groups: Sequence[_Group],
+    method: str,
+    x: np.ndarray,
+    cover: np.ndarray,
+    idx: pd.DatetimeIndex,
+    dt_h: float,
+    t_h: np.ndarray,
+    total_years: float,
+    **kw: Any,
+) -> tuple[dict[str, GroupFit], list[str]]:
+    """Each group fitted once (:func:`_fit_group`), in order; the groups without data left out.
+
+    Parameters
+    ----------
+    groups : the groups (a group listed twice, the same object, is fitted once: the year's
+        parts that are also shown).
+    method, x, cover, idx, dt_h, t_h, total_years, kw : as :func:`_fit_group` (``x`` the
+        variable [its units], ``dt_h`` the step [h], ``t_h`` the steps' times [h],
+        ``total_years`` the covered record [years]).
+
+    Returns
+    -------
+    fits : the fit of each group with data, by name (in the groups' order: the bootstrap's
+        random stream is drawn in that order).
+    empty : the names of the groups without a valid value.
+    """
+    valid = ~np.isnan(x)
+    fits: dict[str, GroupFit] = {}
+    empty = []
+    for g in {id(g): g for g in groups}.values():  # each group once
+        if not (g.mask & valid).any():
+            empty.append(g.name)
+            continue
+        fits[g.name] = _fit_group(g, method, x, cover, idx, dt_h, t_h, total_years, **kw)
+    return fits, empty

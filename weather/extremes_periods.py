@@ -15,7 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from wxops.weather.seasons import Period
+from wxops.weather.errors import DataError
+from wxops.weather.seasons import DEFAULT_SEASONS, Period, periods_for
 
 __all__ = ["auto_quantile", "block_maxima", "sector_names"]
 
@@ -46,6 +47,65 @@ def sector_names(n: int) -> list[str]:
     if n in names:
         return names[n].split()
     return [f"{k * 360 / n:05.1f}" for k in range(n)]
+
+
+def _groups(
+    df: pd.DataFrame,
+    variable: str,
+    by: str,
+    seasons: Sequence[Period | str] | None,
+    sectors: int | None,
+    direction: str | None,
+    idx: pd.DatetimeIndex,
+    valid: np.ndarray,
+) -> tuple[list[_Group], list[_Group], str]:
+    """The groups the year is made of, the groups shown, and the text of what the year is from.
+
+    Parameters
+    ----------
+    df : the series (regular UTC index); its direction column for ``sectors``.
+    variable : the analysed column (its default direction column: ``wave_dir`` for ``hs``,
+        ``wind_dir`` for ``wind_speed``).
+    by, seasons, sectors, direction : as :func:`wxops.weather.extremes.fit_extremes`.
+    idx : the series' time steps (``df.index``, checked regular).
+    valid : steps where ``variable`` is present (bool, one per step).
+
+    Returns
+    -------
+    parts : the groups whose ``Lambda`` sum to the year's: the sectors (``sectors``), the
+        months (``by="month"``), the seasons when they cover each month once, else the
+        default seasons DJF, MAM, JJA, SON.
+    shown : the groups with their own rows (the sectors, months or seasons asked for).
+    year_from : e.g. ``DJF, MAM, JJA, SON`` or ``8 direction sectors (wave_dir)``.
+    """
+    month, year = idx.month.to_numpy(), idx.year.to_numpy()
+    if sectors is not None:
+        dcol = direction or {"hs": "wave_dir", "wind_speed": "wind_dir"}.get(variable)
+        if dcol is None or dcol not in df.columns:
+            raise DataError(
+                f"--sectors needs a direction column ({dcol or 'direction'!s}) "
+                f"in the series; available: {', '.join(map(str, df.columns))}"
+            )
+        d = df[dcol].to_numpy(dtype=float)
+        width = 360.0 / sectors
+        sec = np.floor(((d + width / 2) % 360.0) / width)
+        parts: list[_Group] = []
+        for k, name in enumerate(sector_names(sectors)):
+            mk = sec == k
+            # the sector's share of the valid steps (its POT threshold quantile); never 0
+            frac = float((mk & valid).sum() / max(valid.sum(), 1))
+            parts.append(_Group(name, Period("all"), mk, max(frac, 1e-9), True))
+        return parts, parts, f"{sectors} direction sectors ({dcol})"
+    plist = periods_for(by, idx[valid], seasons if by == "season" else None)
+    shown = [_Group(p.name, p, p.mask(month, year), _year_fraction(p), False) for p in plist]
+    if by == "month" or (by == "season" and _is_partition(plist)):
+        parts = shown
+    else:
+        parts = [
+            _Group(p.name, p, p.mask(month, year), _year_fraction(p), False)
+            for p in DEFAULT_SEASONS
+        ]
+    return parts, shown, ", ".join(p.name for p in parts)
 
 
 def _is_partition(periods: Sequence[Period]) -> bool:

@@ -1,21 +1,23 @@
 """The result of :func:`wxops.weather.extremes.fit_extremes`: its table's columns and methods.
 
 :class:`ExtremesResult` (the table, the fits per group, the warnings, curves and plotting
-positions), :data:`MAIN_COLUMNS` (the table's main columns per method) and the text of its
-``method`` column. Re-exported by :mod:`wxops.weather.extremes`.
+positions), :data:`MAIN_COLUMNS` (the table's main columns per method), the text of its
+``method`` column and its rows (:func:`_year_rows`, :func:`_shown_rows`, :func:`_table`).
+Re-exported by :mod:`wxops.weather.extremes`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
 
 from wxops.weather.errors import InputError
-from wxops.weather.extremes_groups import _combined, _values
+from wxops.weather.extremes_groups import GroupFit, _combined, _values
+from wxops.weather.extremes_periods import _Group
 from wxops.weather.extremes_record import years_text
 
 if TYPE_CHECKING:
@@ -160,3 +162,224 @@ def _method_text(
         f"Weibull-3P of all {sea_state_h:g}-h sea states (DNV-RP-C205), MLE"
         f"{', bootstrap over years ' + format(ci, '.0%') + ' CI' if n_boot else ''}"
     )
+
+
+@dataclass(frozen=True)
+class _Rows:
+    """What every row of the table shares: the analysis' options and the levels' range."""
+
+    method: str  # pot | gev | weibull3
+    q: float | None  # the POT threshold quantile asked for (None: 0.99 scaled to the group)
+    min_sep: float  # POT declustering separation [h]
+    sea_state_h: float  # weibull3 sea-state duration [h]
+    ci: float  # bootstrap interval level (0..1)
+    n_boot: int  # bootstrap resamples
+    rps: np.ndarray  # return periods T [years]
+    lo: float  # a level at or below every group's modelled range [variable's units]
+    hi: float  # the bisection's first upper bound [variable's units]
+    total_years: float  # years of covered record
+
+    def text(self, what: str) -> str:
+        """The ``method`` column for blocks of ``what`` (``period-year``, ...)."""
+        return _method_text(
+            self.method, self.q, self.min_sep, self.sea_state_h, self.ci, self.n_boot, what
+        )
+
+
+def _distribution(v: np.ndarray) -> dict[str, float]:
+    """The period's values ``v`` [variable's units]: mean, p50, p90, p99, max (NaN if none)."""
+    if not v.size:
+        return {k: np.nan for k in ("mean", "p50", "p90", "p99", "max")}
+    return {
+        "mean": float(v.mean()),
+        "p50": float(np.percentile(v, 50)),
+        "p90": float(np.percentile(v, 90)),
+        "p99": float(np.percentile(v, 99)),
+        "max": float(v.max()),
+    }
+
+
+def _period_rows(
+    r: _Rows,
+    name: str,
+    fits: Sequence[GroupFit],
+    lam: Callable[..., np.ndarray],
+    method_text: str,
+    extra: dict[str, Any],
+    note: str,
+    values: np.ndarray,
+    years: float,
+) -> list[dict[str, Any]]:
+    """One period's rows, one per return period.
+
+    Parameters
+    ----------
+    r : the options and range shared by the table's rows.
+    name : the period (``all`` for the year).
+    fits : the fits behind ``lam`` (the interval only when each fitted one has its bootstrap).
+    lam : ``Lambda(x)`` [1/year] of the period (:func:`~wxops.weather.extremes_groups._combined`).
+    method_text, extra, note : the ``method`` column, the fit's columns, the fit's note.
+    values : the period's valid values [variable's units] (its distribution columns).
+    years : years of data behind the period (the ``years`` column).
+
+    Returns
+    -------
+    Rows ``period, return_period_y, value, ci_low, ci_high, method, method_id, years``, then
+    ``extra``, the distribution and ``note`` (the fit's note, a value below the modelled range,
+    a T beyond 3 times the record).
+    """
+    nb = r.n_boot if all(f.boot or not f.fitted for f in fits) else 0
+    val, clo, chi = _values(lam, r.lo, r.hi, r.rps, nb, r.ci)
+    dist = _distribution(values)
+    rows = []
+    for i, T in enumerate(r.rps):
+        n = [note] if note else []
+        if not np.isfinite(val[i]):
+            n.append(f"{T:g}-year value below the modelled range")
+        if 3 * r.total_years < T:
+            n.append(f"T = {T:g} y > 3x the record ({r.total_years:.1f} y): extrapolation")
+        rows.append(
+            {
+                "period": name,
+                "return_period_y": float(T),
+                "value": float(val[i]),
+                "ci_low": float(clo[i]),
+                "ci_high": float(chi[i]),
+                "method": method_text,
+                "method_id": r.method,
+                "years": years,
+            }
+            | extra
+            | dist
+            | {"note": "; ".join(n)}
+        )
+    return rows
+
+
+def _year_rows(
+    r: _Rows,
+    year_fit: GroupFit | None,
+    used: Sequence[GroupFit],
+    lam_year: Callable[..., np.ndarray],
+    year_from: str,
+    empty: Sequence[str],
+    parts: Sequence[_Group],
+    values: np.ndarray,
+) -> list[dict[str, Any]]:
+    """The year's rows (``period = "all"``): fitted on its own, or derived from its parts.
+
+    Parameters
+    ----------
+    r : the options and range shared by the table's rows.
+    year_fit : the year's own fit (``annual="fit"``), or None for the derived year.
+    used : the fits of the parts with data; ``lam_year`` the year's ``Lambda`` [1/year].
+    year_from : what the derived year is from (the ``method`` column).
+    empty, parts : the groups without data, the year's parts (the note when a part is empty).
+    values : every valid value of the record [variable's units].
+    """
+    if year_fit is not None:
+        text = _method_text(
+            r.method,
+            r.q if r.q is not None else 0.99,
+            r.min_sep,
+            r.sea_state_h,
+            r.ci,
+            r.n_boot,
+            "calendar-year",
+        )
+        return _period_rows(
+            r,
+            "all",
+            [year_fit],
+            lam_year,
+            text + "; year fitted on its own",
+            year_fit.extra,
+            year_fit.note,
+            values,
+            year_fit.years,
+        )
+    extra: dict[str, Any] = {}
+    if r.method == "pot":
+        extra = {
+            "n_peaks": int(sum(f.extra["n_peaks"] for f in used)),
+            "rate_per_year": float(sum(f.extra["rate_per_year"] for f in used)),
+        }
+    note = (
+        f"no data in {', '.join(empty)}: the year holds only the others"
+        if [e for e in empty if e in [g.name for g in parts]]
+        else ""
+    )
+    return _period_rows(
+        r,
+        "all",
+        used,
+        lam_year,
+        r.text("period-year") + f"; year from {year_from}: F_year = prod F",
+        extra,
+        note,
+        values,
+        r.total_years,
+    )
+
+
+def _shown_rows(
+    r: _Rows, shown: Sequence[_Group], fits: dict[str, GroupFit], x: np.ndarray
+) -> list[dict[str, Any]]:
+    """The rows of the groups shown (seasons, months, sectors), each from its own fit.
+
+    Parameters
+    ----------
+    r : the options and range shared by the table's rows.
+    shown : the groups, in the table's order; ``fits`` their fits by name (a group without
+        data has none: NaN rows noted ``no data in this period``).
+    x : the variable at every step [its units], NaN = missing.
+    """
+    valid = ~np.isnan(x)
+    rows: list[dict[str, Any]] = []
+    for g in shown:
+        if g.name not in fits:
+            rows += [
+                {
+                    "period": g.name,
+                    "return_period_y": float(T),
+                    "value": np.nan,
+                    "ci_low": np.nan,
+                    "ci_high": np.nan,
+                    "method": r.text("season-year"),
+                    "method_id": r.method,
+                    "note": "no data in this period",
+                }
+                for T in r.rps
+            ]
+            continue
+        f = fits[g.name]
+        rows += _period_rows(
+            r,
+            g.name,
+            [f],
+            _combined([f]),
+            r.text("period-year"),
+            f.extra,
+            f.note,
+            x[g.mask & valid],
+            f.years,
+        )
+    return rows
+
+
+def _table(
+    rows: list[dict[str, Any]], variable: str, record_years: float, method: str, year_from: str
+) -> pd.DataFrame:
+    """The rows as the result's table, main columns first, with its ``attrs``.
+
+    ``attrs``: ``variable``, ``record_years`` [years], ``method`` and ``year_from`` (``fit``
+    for a year fitted on its own).
+    """
+    out = pd.DataFrame(rows)
+    first = ["period", "return_period_y", "value", "ci_low", "ci_high", "method"]
+    out = out[first + [c for c in out.columns if c not in first]]
+    out.attrs["variable"] = variable
+    out.attrs["record_years"] = record_years
+    out.attrs["method"] = method
+    out.attrs["year_from"] = year_from
+    return out

@@ -1,21 +1,21 @@
 """The findings of an extreme-value analysis an engineer must see (docs/methods.md 10).
 
-:class:`ExtremesWarning` (re-exported by :mod:`wxops.weather.extremes`) and the two tests
-behind it besides the year-and-seasons consistency: a **record maximum** the fitted model makes
-improbable (:func:`_record_max_warning`) and a **second population** of the largest storms in
-one 3-month window (:func:`_second_population`).
+:class:`ExtremesWarning` (re-exported by :mod:`wxops.weather.extremes`) and the tests behind
+it: a group **inconsistent** with the year (:func:`_inconsistent`), a **record maximum** the
+fitted model makes improbable (:func:`_record_max_warning`) and a **second population** of the
+largest storms in one 3-month window (:func:`_second_population`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 import pandas as pd
 from scipy import stats
 
 from wxops.weather.errors import WxopsWarning
-from wxops.weather.extremes_groups import _solve
+from wxops.weather.extremes_groups import GroupFit, _combined, _solve, _values
 from wxops.weather.seasons import MONTHS
 
 __all__ = ["ExtremesWarning"]
@@ -24,6 +24,54 @@ __all__ = ["ExtremesWarning"]
 class ExtremesWarning(WxopsWarning):
     """A finding about an extreme-value analysis an engineer must see (record maximum,
     second population, inconsistent year and seasons)."""
+
+
+def _inconsistent(
+    table: pd.DataFrame,
+    names: Sequence[str],
+    fits: dict[str, GroupFit],
+    listed: bool,
+    lo: float,
+    hi: float,
+    rps: np.ndarray,
+    ci: float,
+) -> list[str]:
+    """The groups whose T-year value exceeds the year's (``inconsistent: ...`` texts).
+
+    Never when the year is derived (``Lambda_year >= Lambda_g``); flagged when the year is
+    fitted on its own.
+
+    Parameters
+    ----------
+    table : the result's table (the year's rows, ``period = "all"``; the groups' when listed).
+    names : the groups to check (the shown ones when listed, else the year's parts); those
+        without a fit are skipped.
+    fits : the groups' fits by name.
+    listed : the groups have their own rows (their values are read there, else computed).
+    lo, hi : the levels' range [variable's units]; ``rps`` the return periods [years].
+    ci : the interval level (unused for the point values, passed through).
+    """
+    yr = table[table.period == "all"].set_index("return_period_y")["value"]
+    out = []
+    for name in names:
+        if name not in fits:
+            continue
+        if listed:  # the group's own rows hold its values
+            gv = table[table.period == name]["value"].to_numpy()
+        else:
+            gv = _values(_combined([fits[name]]), lo, hi, rps, 0, ci)[0]
+        bad = [
+            f"{T:g} y ({gv[i]:.2f} > {yr.loc[T]:.2f})"
+            for i, T in enumerate(rps)
+            if np.isfinite(gv[i]) and np.isfinite(yr.loc[T]) and gv[i] > yr.loc[T] + 1e-9
+        ]
+        if bad:
+            out.append(
+                f"inconsistent: {name} exceeds the year at {', '.join(bad)}; the "
+                "annual maximum is the largest of the seasonal ones (use the "
+                "derived year, the default)"
+            )
+    return out
 
 
 def _second_population(
