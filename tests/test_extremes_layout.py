@@ -2,8 +2,9 @@
 
 The extreme-value code was split by concept (GPD, GEV, Weibull-3P, the group's fitted model,
 periods and blocks, one group's fit, warnings, record length, diagnostics, the result);
-``wxops.weather.extremes`` keeps the orchestration and stays the public façade: every name it
-had is importable there and is the very object of its new home (a re-export, not a copy).
+``wxops.weather.extremes`` keeps the orchestration (under 400 lines too) and stays the public
+façade: every name it had is importable there and is the very object of its new home (a
+re-export, not a copy).
 """
 
 from __future__ import annotations
@@ -125,7 +126,7 @@ def test_moved_helpers_stay_importable_from_the_old_path(name: str):
     assert getattr(ex, name) is getattr(new, name)
 
 
-@pytest.mark.parametrize("stem", NEW_MODULES)
+@pytest.mark.parametrize("stem", ["extremes", *NEW_MODULES])
 def test_new_modules_are_small(stem: str):
     n = len((WEATHER / f"{stem}.py").read_text().splitlines())
     assert n < MAX_LINES, f"weather/{stem}.py has {n} lines"

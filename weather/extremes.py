@@ -63,8 +63,8 @@ range of thresholds.
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable, Iterable, Sequence
-from typing import Any, NamedTuple
+from collections.abc import Iterable, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -75,7 +75,8 @@ from wxops.weather.choices import ANNUAL_METHODS, EXTREMES_METHODS, SEASONAL_BY,
 from wxops.weather.errors import DataError, InputError, RecordLengthWarning
 from wxops.weather.events import HOURS_PER_YEAR, _check_frame
 from wxops.weather.extremes_diagnostics import threshold_diagnostics
-from wxops.weather.extremes_fit_group import _fit_group, _fit_groups
+from wxops.weather.extremes_fit_group import _fit_group as _fit_group
+from wxops.weather.extremes_fit_group import _fit_groups, _Series, _the_year
 from wxops.weather.extremes_gev import _gev_derivatives as _gev_derivatives
 from wxops.weather.extremes_gev import _gev_fit_rows as _gev_fit_rows
 from wxops.weather.extremes_gev import _gev_nll as _gev_nll
@@ -84,18 +85,14 @@ from wxops.weather.extremes_gpd import _PHI as _PHI
 from wxops.weather.extremes_gpd import _fit_gpd as _fit_gpd
 from wxops.weather.extremes_gpd import _profile_ll as _profile_ll
 from wxops.weather.extremes_gpd import decluster_peaks, fit_gpd, gpd_return_level
-from wxops.weather.extremes_groups import GroupFit, _combined
+from wxops.weather.extremes_groups import GroupFit
+from wxops.weather.extremes_groups import _combined as _combined
 from wxops.weather.extremes_groups import _solve as _solve
 from wxops.weather.extremes_groups import _values as _values
 from wxops.weather.extremes_periods import _DAYS_IN_MONTH as _DAYS_IN_MONTH
 from wxops.weather.extremes_periods import MIN_BLOCK_COVERAGE as MIN_BLOCK_COVERAGE
-from wxops.weather.extremes_periods import (
-    _Group,
-    _groups,
-    auto_quantile,
-    block_maxima,
-    sector_names,
-)
+from wxops.weather.extremes_periods import _Group as _Group
+from wxops.weather.extremes_periods import _groups, auto_quantile, block_maxima, sector_names
 from wxops.weather.extremes_periods import _is_partition as _is_partition
 from wxops.weather.extremes_periods import _year_fraction as _year_fraction
 from wxops.weather.extremes_record import record_length_warning, years_text
@@ -169,22 +166,6 @@ def check_n_boot(n_boot: int) -> int:
     return n
 
 
-class _Series(NamedTuple):
-    """The analysed variable on its time axis (in the order :func:`_fit_group` takes it)."""
-
-    x: np.ndarray  # the variable at every step [its units], NaN = missing
-    cover: np.ndarray  # steps covered: valid, or in a gap of at most _COVER_GAP_H
-    idx: pd.DatetimeIndex  # the steps (UTC, regular)
-    dt_h: float  # the step [h]
-    t_h: np.ndarray  # each step's time from the first [h]
-    total_years: float  # the covered record [years]
-
-    @property
-    def valid(self) -> np.ndarray:
-        """Steps with a value (bool)."""
-        return ~np.isnan(self.x)
-
-
 def _check_arguments(
     df: pd.DataFrame,
     variable: str,
@@ -195,10 +176,10 @@ def _check_arguments(
     threshold_quantile: float | None,
     n_boot: int,
     ci: float,
-    sea_state_h: float,
-    sectors: int | None,
 ) -> tuple[np.ndarray, int]:
     """The arguments of :func:`fit_extremes` checked (InputError, DataError otherwise).
+
+    The sea-state duration and the sectors next (:func:`_check_sea_state_sectors`).
 
     Returns
     -------
@@ -226,6 +207,11 @@ def _check_arguments(
     n_boot = check_n_boot(n_boot)
     if not 0 < ci < 1:
         raise InputError(f"ci {ci} must be between 0 and 1")
+    return rps, n_boot
+
+
+def _check_sea_state_sectors(sea_state_h: float, sectors: int | None, by: str) -> None:
+    """The ``weibull3`` sea-state duration [h] and the number of sectors checked (InputError)."""
     if not np.isfinite(sea_state_h) or sea_state_h <= 0:
         raise InputError(f"sea-state duration {sea_state_h} h must be positive")
     if sectors is not None:
@@ -233,7 +219,6 @@ def _check_arguments(
             raise InputError("--sectors works with --by all (sectors of the whole year)")
         if not isinstance(sectors, (int, np.integer)) or not 2 <= sectors <= 36:
             raise InputError(f"--sectors {sectors!r} must be a whole number from 2 to 36")
-    return rps, n_boot
 
 
 def _series(df: pd.DataFrame, variable: str) -> tuple[_Series, list[warnings.WarningMessage]]:
@@ -257,36 +242,6 @@ def _series(df: pd.DataFrame, variable: str) -> tuple[_Series, list[warnings.War
         record_length_warning(total_years)
     t_h = (idx.as_unit("ns").asi8 - idx.as_unit("ns").asi8[0]) / 3.6e12
     return _Series(x, cover, idx, dt_h, t_h, total_years), rec
-
-
-def _the_year(
-    annual: str, used: list[GroupFit], method: str, s: _Series, kw: dict[str, Any]
-) -> tuple[GroupFit | None, Callable[..., np.ndarray], float, float]:
-    """The year's ``Lambda``: the sum of its parts' (``derived``) or its own fit (``fit``).
-
-    Parameters
-    ----------
-    annual : ``derived`` or ``fit``.
-    used : the fits of the year's parts with data.
-    method, s, kw : the method, the series and the keywords of :func:`_fit_group`.
-
-    Returns
-    -------
-    year_fit : the year's own fit (``fit``), else None.
-    lam_year : the year's ``Lambda(x)`` [1/year].
-    lo, hi : the levels' range [variable's units]: at or below every fit's modelled range, and
-        the bisection's first upper bound (the record's maximum + 1).
-    """
-    year_fit = None
-    if annual == "fit":
-        yg = _Group("all", Period("all"), np.ones(s.x.size, bool), 1.0, False)
-        year_fit = _fit_group(yg, method, *s, **kw)
-        lam_year = _combined([year_fit])
-    else:
-        lam_year = _combined(used)
-    lo = min(f.lower() for f in used + ([year_fit] if year_fit else []))
-    hi = float(np.nanmax(s.x)) + 1.0
-    return year_fit, lam_year, lo, hi
 
 
 def fit_extremes(
@@ -336,19 +291,11 @@ def fit_extremes(
     method_id`` and the fit's parameters, the period's distribution and ``note``.
     """
     rps, n_boot = _check_arguments(
-        df,
-        variable,
-        by,
-        method,
-        annual,
-        return_periods,
-        threshold_quantile,
-        n_boot,
-        ci,
-        sea_state_h,
-        sectors,
+        df, variable, by, method, annual, return_periods, threshold_quantile, n_boot, ci
     )
+    _check_sea_state_sectors(sea_state_h, sectors, by)
     s, rec = _series(df, variable)
+    years = s.total_years  # the covered record [years]
     caught = [str(w.message) for w in rec]
     rng = np.random.default_rng(seed)
     parts, shown, year_from = _groups(df, variable, by, seasons, sectors, direction, s.idx, s.valid)
@@ -359,29 +306,20 @@ def fit_extremes(
         "n_boot": n_boot,
         "rng": rng,
     }
-    fits, empty = _fit_groups(parts + shown, method, *s, **kw)
+    fits, empty = _fit_groups(parts + shown, method, s, **kw)
     used = [fits[g.name] for g in parts if g.name in fits]
     if not used:
         raise DataError(f"no {variable} data in any of {year_from}")
     year_fit, lam_year, lo, hi = _the_year(annual, used, method, s, kw)
 
     r = _Rows(
-        method,
-        threshold_quantile,
-        min_separation_h,
-        sea_state_h,
-        ci,
-        n_boot,
-        rps,
-        lo,
-        hi,
-        s.total_years,
+        method, threshold_quantile, min_separation_h, sea_state_h, ci, n_boot, rps, lo, hi, years
     )
     rows = _year_rows(r, year_fit, used, lam_year, year_from, empty, parts, s.x[s.valid])
     listed = by != "all" or sectors is not None  # the groups have rows of their own
     if listed:
         rows += _shown_rows(r, shown, fits, s.x)
-    out = _table(rows, variable, s.total_years, method, "fit" if year_fit else year_from)
+    out = _table(rows, variable, years, method, "fit" if year_fit else year_from)
 
     # the findings: consistency (always true when derived; flagged when the year is fitted on
     # its own), an improbable record maximum, a second population
@@ -389,8 +327,8 @@ def fit_extremes(
     caught += _inconsistent(out, names, fits, listed, lo, hi, rps, ci)
     units = (df.attrs.get("units") or {}).get(variable, "")
     finds = [
-        _record_max_warning(lam_year, lo, hi, s.x, s.idx, s.total_years, units),
-        _second_population(s.x, s.t_h, s.idx.month.to_numpy(), s.total_years, min_separation_h),
+        _record_max_warning(lam_year, lo, hi, s.x, s.idx, years, units),
+        _second_population(s.x, s.t_h, s.idx.month.to_numpy(), years, min_separation_h),
     ]
     caught += [w for w in finds if w]
     # issued here, not in a helper: the warnings point at fit_extremes' caller
@@ -398,15 +336,11 @@ def fit_extremes(
         warnings.warn(w, ExtremesWarning, stacklevel=2)
     for w in rec:
         warnings.warn(w.message, w.category, stacklevel=2)
-    diag = (
-        threshold_diagnostics(df, variable, min_separation_h=min_separation_h)
-        if diagnostics
-        else None
-    )
+    diag = None
+    if diagnostics:
+        diag = threshold_diagnostics(df, variable, min_separation_h=min_separation_h)
     all_fits = dict(fits) | ({"all": year_fit} if year_fit else {})
-    return ExtremesResult(
-        out, all_fits, out.attrs["year_from"], caught, diag, lam_year, s.total_years
-    )
+    return ExtremesResult(out, all_fits, out.attrs["year_from"], caught, diag, lam_year, years)
 
 
 def return_levels(

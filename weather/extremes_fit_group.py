@@ -9,8 +9,8 @@ unfitted group with its empirical rate and a note when there is too little to fi
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Callable, Sequence
+from typing import Any, NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -19,11 +19,28 @@ from wxops.weather.errors import DataError
 from wxops.weather.events import HOURS_PER_YEAR
 from wxops.weather.extremes_gev import _gev_fit_rows, fit_gev
 from wxops.weather.extremes_gpd import _fit_gpd, decluster_peaks, fit_gpd
-from wxops.weather.extremes_groups import GroupFit
+from wxops.weather.extremes_groups import GroupFit, _combined
 from wxops.weather.extremes_periods import _Group, _year_fraction, auto_quantile, block_maxima
 from wxops.weather.extremes_weibull3 import _w3_boot, fit_weibull3
+from wxops.weather.seasons import Period
 
 __all__: list[str] = []
+
+
+class _Series(NamedTuple):
+    """The analysed variable on its time axis (in the order :func:`_fit_group` takes it)."""
+
+    x: np.ndarray  # the variable at every step [its units], NaN = missing
+    cover: np.ndarray  # steps covered: valid, or in a short gap (extremes._COVER_GAP_H)
+    idx: pd.DatetimeIndex  # the steps (UTC, regular)
+    dt_h: float  # the step [h]
+    t_h: np.ndarray  # each step's time from the first [h]
+    total_years: float  # the covered record [years]
+
+    @property
+    def valid(self) -> np.ndarray:
+        """Steps with a value (bool)."""
+        return ~np.isnan(self.x)
 
 
 def _fit_group(
@@ -162,15 +179,7 @@ def _fit_group(
 
 
 def _fit_groups(
-    groups: Sequence[_Group],
-    method: str,
-    x: np.ndarray,
-    cover: np.ndarray,
-    idx: pd.DatetimeIndex,
-    dt_h: float,
-    t_h: np.ndarray,
-    total_years: float,
-    **kw: Any,
+    groups: Sequence[_Group], method: str, s: _Series, **kw: Any
 ) -> tuple[dict[str, GroupFit], list[str]]:
     """Each group fitted once (:func:`_fit_group`), in order; the groups without data left out.
 
@@ -178,9 +187,7 @@ def _fit_groups(
     ----------
     groups : the groups (a group listed twice, the same object, is fitted once: the year's
         parts that are also shown).
-    method, x, cover, idx, dt_h, t_h, total_years, kw : as :func:`_fit_group` (``x`` the
-        variable [its units], ``dt_h`` the step [h], ``t_h`` the steps' times [h],
-        ``total_years`` the covered record [years]).
+    method, s, kw : the method, the series and the keywords of :func:`_fit_group`.
 
     Returns
     -------
@@ -188,12 +195,41 @@ def _fit_groups(
         random stream is drawn in that order).
     empty : the names of the groups without a valid value.
     """
-    valid = ~np.isnan(x)
     fits: dict[str, GroupFit] = {}
     empty = []
     for g in {id(g): g for g in groups}.values():  # each group once
-        if not (g.mask & valid).any():
+        if not (g.mask & s.valid).any():
             empty.append(g.name)
             continue
-        fits[g.name] = _fit_group(g, method, x, cover, idx, dt_h, t_h, total_years, **kw)
+        fits[g.name] = _fit_group(g, method, *s, **kw)
     return fits, empty
+
+
+def _the_year(
+    annual: str, used: list[GroupFit], method: str, s: _Series, kw: dict[str, Any]
+) -> tuple[GroupFit | None, Callable[..., np.ndarray], float, float]:
+    """The year's ``Lambda``: the sum of its parts' (``derived``) or its own fit (``fit``).
+
+    Parameters
+    ----------
+    annual : ``derived`` or ``fit``.
+    used : the fits of the year's parts with data.
+    method, s, kw : the method, the series and the keywords of :func:`_fit_group`.
+
+    Returns
+    -------
+    year_fit : the year's own fit (``fit``), else None.
+    lam_year : the year's ``Lambda(x)`` [1/year].
+    lo, hi : the levels' range [variable's units]: at or below every fit's modelled range, and
+        the bisection's first upper bound (the record's maximum + 1).
+    """
+    year_fit = None
+    if annual == "fit":
+        yg = _Group("all", Period("all"), np.ones(s.x.size, bool), 1.0, False)
+        year_fit = _fit_group(yg, method, *s, **kw)
+        lam_year = _combined([year_fit])
+    else:
+        lam_year = _combined(used)
+    lo = min(f.lower() for f in used + ([year_fit] if year_fit else []))
+    hi = float(np.nanmax(s.x)) + 1.0
+    return year_fit, lam_year, lo, hi
