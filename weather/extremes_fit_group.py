@@ -5,6 +5,9 @@
 :mod:`~wxops.weather.extremes_gpd`), GEV of block maxima (:mod:`~wxops.weather.extremes_gev`)
 or the 3-parameter Weibull of all sea states (:mod:`~wxops.weather.extremes_weibull3`), or an
 unfitted group with its empirical rate and a note when there is too little to fit.
+:func:`_fit_groups` fits each group of an analysis once, :func:`_the_year` gives the year's
+``Lambda`` (the sum of its parts', or the year fitted on its own), both on the series as
+:class:`_Series` holds it.
 """
 
 from __future__ import annotations

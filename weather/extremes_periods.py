@@ -2,7 +2,8 @@
 
 A group (:class:`_Group`) is a season, a month, a direction sector or the year: its steps, its
 share of the year (the POT threshold quantile, :func:`auto_quantile`) and whether its rates are
-per year of record (sectors) or per period-year. :func:`block_maxima` gives the GEV's blocks
+per year of record (sectors) or per period-year; :func:`_groups` builds an analysis' groups
+(those the year is made of, those shown). :func:`block_maxima` gives the GEV's blocks
 (calendar years or season-years with at least 90 % of their steps). Re-exported by
 :mod:`wxops.weather.extremes`.
 """

@@ -49,7 +49,7 @@ def _inconsistent(
     fits : the groups' fits by name.
     listed : the groups have their own rows (their values are read there, else computed).
     lo, hi : the levels' range [variable's units]; ``rps`` the return periods [years].
-    ci : the interval level (unused for the point values, passed through).
+    ci : the interval level [0..1] (no interval is computed here: point values only).
     """
     yr = table[table.period == "all"].set_index("return_period_y")["value"]
     out = []
