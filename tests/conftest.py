@@ -1,4 +1,5 @@
-"""Shared fixtures: the real data folder and a fresh store."""
+"""Shared fixtures: the real data folder, a fresh store, the test grid, and the report store and
+report shared by the report modules (test_reports*.py)."""
 
 from __future__ import annotations
 
@@ -76,6 +77,101 @@ def grid(real_data, tmp_path_factory):
     db = folder / "w.duckdb"
     run(db, "grid", "add", "g", *map(str, files), "--chunks", "2,2")
     return {"db": db, "files": files, "folder": folder}
+
+
+# ---------------------------------------------------------------- the report tests
+
+
+@pytest.fixture(scope="session")
+def rstore(tmp_path_factory):
+    """Store with the bundled series and two forecast issues for nora10 (hindcast-as-forecast).
+
+    Session scope, as the report below: the report modules (test_reports*.py) share one build
+    per test process.
+    """
+    from helpers import ingest_bundled
+
+    from wxops.weather.hindcast_forecast import hindcast_as_forecast
+    from wxops.weather.ingest import ingest_files
+    from wxops.weather.store import Store
+
+    d = tmp_path_factory.mktemp("reports")
+    store = Store(d / "r.duckdb")
+    ingest_bundled(store)
+    fc = hindcast_as_forecast(
+        store.series("nora10"),
+        ["1979-12-15T06:00Z", "1979-12-15T12:00Z"],
+        horizon_h=72,
+        variables=["hs", "tp", "wind_speed"],
+    )
+    fc.drop(columns=["source", "lead_h"], errors="ignore").to_csv(d / "fc.csv", index=False)
+    ingest_files(store, [d / "fc.csv"], site="nora10", kind="forecast", progress=False)
+    yield store
+    store.close()
+
+
+@pytest.fixture(scope="session")
+def config_path(tmp_path_factory) -> Path:
+    """The example config with absolute paths and a second (Tp) limit table."""
+    d = tmp_path_factory.mktemp("cfg")
+    (d / "rov.csv").write_text(
+        "# name: ROV launch\ntp,hs_max\n4,1.2\n6,1.8\n8,2.2\n12,2.4\n16,2.0\n"
+    )
+    examples = REPO / "data" / "examples"
+    text = (examples / "report.toml").read_text()
+    for f in (
+        "limit_crane_tip.csv",
+        "network_module_lift.toml",
+        "network_campaign.toml",
+        "operation_spool_lift.toml",
+    ):
+        text = text.replace(f'"{f}"', f'"{(examples / f).as_posix()}"')
+    text = text.replace(
+        f'"{(examples / "limit_crane_tip.csv").as_posix()}"]',
+        f'"{(examples / "limit_crane_tip.csv").as_posix()}", "{(d / "rov.csv").as_posix()}"]',
+    )
+    text = text.replace('# table_8_1_by = "month"', 'table_8_1_by = "month"')  # on request
+    assert '\ntable_8_1_by = "month"' in text
+    p = d / "report.toml"
+    p.write_text(text)
+    return p
+
+
+@pytest.fixture(scope="session")
+def report(rstore, config_path):
+    from wxops.reports.build import build_report
+
+    # figures drawn in forked workers while the next sections build (as `wxops report` does)
+    rep = build_report(rstore, "nora10", config_path, render=("html", "pdf"))
+    yield rep
+    rep.close()
+
+
+@pytest.fixture(scope="session")
+def page(report) -> str:
+    return report.html()
+
+
+@pytest.fixture(scope="session")
+def workbook(report):
+    import io
+
+    from openpyxl import load_workbook
+
+    return load_workbook(io.BytesIO(report.excel()))
+
+
+@pytest.fixture(scope="session")
+def cfg(config_path):
+    from wxops.reports.config import load_config
+
+    return load_config(config_path)
+
+
+@pytest.fixture(scope="session")
+def series(rstore):
+    """The nora10 hindcast of ``rstore`` (the report's site)."""
+    return rstore.series("nora10")
 
 
 # The default tier (`python -m pytest`) stays under 120 s on a 2-core machine. Tests that need a
