@@ -1,7 +1,8 @@
 """Hypothesis strategies for the simulation against its reference, and the frame the fast path takes.
 
 Random networks (with calendars, groups and restarts on request), sites and series with gaps;
-``frame_of`` turns the reference's columns into the series frame of ``simulate``.
+``frame_of`` turns the reference's columns into the series frame of ``simulate`` (``hourly``: of an
+hs list).
 """
 
 from __future__ import annotations
@@ -156,3 +157,8 @@ def frame_of(
     if lat is not None:
         df.attrs.update(lat=lat, lon=lon)
     return df
+
+
+def hourly(hs: list[float]) -> pd.DataFrame:
+    """An hourly series of ``hs`` [m] only, from 2001-03-01 (the simulation's hand cases)."""
+    return frame_of({"hs": np.array(hs, dtype=float)}, 1.0)
