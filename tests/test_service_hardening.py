@@ -11,7 +11,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 from click.testing import CliRunner
-from test_service import _forecast_file, _nora10, _serve, _setup
+from service_helpers import forecast_file, nora10, serve, service_setup
 
 from wxops.cli import cli
 from wxops.service import run_job
@@ -45,9 +45,9 @@ def _wait(cond, timeout: float = 30.0) -> bool:
 
 def test_a_planted_symlink_is_never_written_through(tmp_path, real_data):
     """Symlinks at the old predictable temp name and at the report name itself: the victim stays intact."""
-    h = _nora10(real_data)
-    cfg = _setup(tmp_path, real_data, planned=ISSUED + pd.Timedelta(hours=12))
-    _forecast_file(h, "1979-12-15T12:00Z", ISSUED, tmp_path / "incoming" / "a.csv")
+    h = nora10(real_data)
+    cfg = service_setup(tmp_path, real_data, planned=ISSUED + pd.Timedelta(hours=12))
+    forecast_file(h, "1979-12-15T12:00Z", ISSUED, tmp_path / "incoming" / "a.csv")
     out = tmp_path / "out"
     out.mkdir()
     victim_tmp, victim_json = tmp_path / "victim_tmp.txt", tmp_path / "victim_json.txt"
@@ -72,7 +72,7 @@ def test_a_planted_symlink_is_never_written_through(tmp_path, real_data):
 
 
 def test_an_output_dir_swapped_for_a_symlink_after_load_is_refused(tmp_path, real_data):
-    cfg = _setup(tmp_path, real_data, planned=ISSUED)
+    cfg = service_setup(tmp_path, real_data, planned=ISSUED)
     config = load_service_config(cfg)  # out/ resolved here (it does not exist yet)
     outside = tmp_path.parent / f"{tmp_path.name}-victim"
     outside.mkdir()
@@ -117,7 +117,7 @@ def test_operation_names_that_are_not_safe_file_names_are_refused(tmp_path, name
 
 
 def test_operation_name_dot_is_a_config_error(tmp_path, real_data):
-    cfg = _setup(tmp_path, real_data, planned=ISSUED)
+    cfg = service_setup(tmp_path, real_data, planned=ISSUED)
     op = tmp_path / "ops" / "lift.toml"
     op.write_text(op.read_text().replace('name = "spool lift"', 'name = "."'))
     with pytest.raises(ConfigError) as e:
@@ -130,7 +130,7 @@ def test_operation_name_dot_is_a_config_error(tmp_path, real_data):
 
 @pytest.mark.parametrize("out_dir", ["../elsewhere", "/tmp/wxops-outside", "out/../../x"])
 def test_output_dir_outside_the_output_root_is_refused(tmp_path, real_data, out_dir):
-    cfg = _setup(tmp_path, real_data, planned=ISSUED)
+    cfg = service_setup(tmp_path, real_data, planned=ISSUED)
     cfg.write_text(cfg.read_text().replace('output_dir = "out"', f'output_dir = "{out_dir}"'))
     with pytest.raises(ConfigError) as e:
         load_service_config(cfg)
@@ -140,7 +140,7 @@ def test_output_dir_outside_the_output_root_is_refused(tmp_path, real_data, out_
 
 
 def test_output_dir_symlink_is_resolved_once_and_confined(tmp_path, real_data):
-    cfg = _setup(tmp_path, real_data, planned=ISSUED)
+    cfg = service_setup(tmp_path, real_data, planned=ISSUED)
     outside = tmp_path.parent / f"{tmp_path.name}-outside"
     outside.mkdir()
     (tmp_path / "out").symlink_to(outside)  # "out" looks inside, points outside
@@ -155,9 +155,9 @@ def test_output_dir_symlink_is_resolved_once_and_confined(tmp_path, real_data):
 
 
 def test_glob_takes_regular_files_only(tmp_path, real_data):
-    h = _nora10(real_data)
-    cfg = _setup(tmp_path, real_data, planned=ISSUED + pd.Timedelta(hours=12))
-    real = _forecast_file(h, "1979-12-15T12:00Z", ISSUED, tmp_path / "elsewhere.csv")
+    h = nora10(real_data)
+    cfg = service_setup(tmp_path, real_data, planned=ISSUED + pd.Timedelta(hours=12))
+    real = forecast_file(h, "1979-12-15T12:00Z", ISSUED, tmp_path / "elsewhere.csv")
     (tmp_path / "incoming" / "link.csv").symlink_to(real)
     os.mkfifo(tmp_path / "incoming" / "fifo.csv")  # opening it would block the job for ever
     files, skipped = regular_files(str(tmp_path / "incoming" / "*.csv"))
@@ -177,7 +177,7 @@ SECRET = (
 
 def test_errors_never_quote_a_foreign_file(tmp_path, real_data, caplog):
     """A glob matching files that are not forecasts: each is named, with a reason, never quoted."""
-    cfg = _setup(tmp_path, real_data, planned=ISSUED)
+    cfg = service_setup(tmp_path, real_data, planned=ISSUED)
     cfg.write_text(cfg.read_text().replace('glob = "incoming/*.csv"', 'glob = "incoming/*"'))
     (tmp_path / "incoming" / "shadow").write_text(SECRET)
     (tmp_path / "incoming" / "shadow.csv").write_text("time,hs\n" + SECRET)
@@ -205,7 +205,7 @@ def test_errors_never_quote_a_foreign_file(tmp_path, real_data, caplog):
 
 def test_etc_glob_stores_no_line_of_a_system_file(tmp_path, real_data):
     """The issue's case: ingest.glob = "/etc/*" (whatever /etc holds here), history holds no line of it."""
-    cfg = _setup(tmp_path, real_data, planned=ISSUED)
+    cfg = service_setup(tmp_path, real_data, planned=ISSUED)
     cfg.write_text(cfg.read_text().replace('glob = "incoming/*.csv"', 'glob = "/etc/*"'))
     db = tmp_path / "w.duckdb"
     r = run_job(load_service_config(cfg), "nightly", db=db, now=NOW)
@@ -279,9 +279,9 @@ def test_redact_leaves_no_piece_of_the_file_under_hypothesis(tmp_path_factory, l
 
 
 def test_a_file_still_changing_waits_for_its_settle_time(tmp_path, real_data):
-    h = _nora10(real_data)
-    cfg = _setup(tmp_path, real_data, planned=ISSUED + pd.Timedelta(hours=12), settle_s=30)
-    f = _forecast_file(h, "1979-12-15T12:00Z", ISSUED, tmp_path / "incoming" / "a.csv")
+    h = nora10(real_data)
+    cfg = service_setup(tmp_path, real_data, planned=ISSUED + pd.Timedelta(hours=12), settle_s=30)
+    f = forecast_file(h, "1979-12-15T12:00Z", ISSUED, tmp_path / "incoming" / "a.csv")
     config, db = load_service_config(cfg), tmp_path / "w.duckdb"
     assert config.job("nightly").settle_s == 30
     r = run_job(config, "nightly", db=db, now=NOW)
@@ -301,9 +301,9 @@ def test_a_file_still_changing_waits_for_its_settle_time(tmp_path, real_data):
 @pytest.mark.slow
 def test_a_file_that_changes_after_ingest_replaces_its_earlier_version(tmp_path, real_data):
     """The truncated-then-complete forecast: re-ingested as a replacement, both versions in provenance."""
-    h = _nora10(real_data)
-    cfg = _setup(tmp_path, real_data, planned=ISSUED + pd.Timedelta(hours=12))
-    f = _forecast_file(h, "1979-12-15T12:00Z", ISSUED, tmp_path / "incoming" / "a.csv")
+    h = nora10(real_data)
+    cfg = service_setup(tmp_path, real_data, planned=ISSUED + pd.Timedelta(hours=12))
+    f = forecast_file(h, "1979-12-15T12:00Z", ISSUED, tmp_path / "incoming" / "a.csv")
     full = f.read_text().splitlines(keepends=True)
     cut = full[:12]
     cut[-1] = (
@@ -341,7 +341,7 @@ def test_a_file_that_changes_after_ingest_replaces_its_earlier_version(tmp_path,
 
 
 def test_run_job_and_serve_refuse_an_implicit_store(tmp_path, real_data, monkeypatch):
-    cfg = _setup(tmp_path, real_data, planned=ISSUED)
+    cfg = service_setup(tmp_path, real_data, planned=ISSUED)
     monkeypatch.delenv("WXOPS_DB", raising=False)
     monkeypatch.chdir(tmp_path)
     for cmd in (["run-job", "nightly"], ["serve"]):
@@ -362,15 +362,15 @@ def test_run_job_and_serve_refuse_an_implicit_store(tmp_path, real_data, monkeyp
 
 @pytest.mark.slow
 def test_repeated_sigterm_while_stopping_exits_0_once(tmp_path, real_data):
-    from test_service import _KILL_DRIVER
+    from service_helpers import KILL_DRIVER
 
-    h = _nora10(real_data)
+    h = nora10(real_data)
     issued = pd.Timestamp.now(tz="UTC").floor("h") - pd.Timedelta(hours=1)
-    cfg = _setup(tmp_path, real_data, planned=issued + pd.Timedelta(hours=12), interval=3600)
-    _forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "incoming" / "a.csv")
+    cfg = service_setup(tmp_path, real_data, planned=issued + pd.Timedelta(hours=12), interval=3600)
+    forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "incoming" / "a.csv")
     marker = tmp_path / "inside"
-    (tmp_path / "driver.py").write_text(_KILL_DRIVER)
-    proc = _serve(
+    (tmp_path / "driver.py").write_text(KILL_DRIVER)
+    proc = serve(
         cfg,
         tmp_path / "w.duckdb",
         tmp_path / "driver.py",
@@ -408,9 +408,11 @@ def test_repeated_sigterm_while_stopping_exits_0_once(tmp_path, real_data):
 
 @pytest.mark.slow
 def test_sighup_reloads_the_config_or_keeps_the_old_one(tmp_path, real_data):
-    cfg = _setup(tmp_path, real_data, planned=pd.Timestamp("2030-01-01T00:00Z"), interval=3600)
+    cfg = service_setup(
+        tmp_path, real_data, planned=pd.Timestamp("2030-01-01T00:00Z"), interval=3600
+    )
     db, log = tmp_path / "w.duckdb", tmp_path / "s.log"
-    proc = _serve(cfg, db, log=log)
+    proc = serve(cfg, db, log=log)
     try:
         assert _wait(lambda: log.exists() and "job nightly: done" in log.read_text()), (
             "no first run"
@@ -444,15 +446,15 @@ def test_sighup_reloads_the_config_or_keeps_the_old_one(tmp_path, real_data):
 @pytest.mark.slow
 def test_forecast_written_slowly_while_the_service_runs(tmp_path, real_data):
     """Rows appended over ~4 s while the service polls every second: ingested once, complete, no conflict."""
-    h = _nora10(real_data)
+    h = nora10(real_data)
     issued = pd.Timestamp.now(tz="UTC").floor("h") - pd.Timedelta(hours=1)
-    cfg = _setup(
+    cfg = service_setup(
         tmp_path, real_data, planned=issued + pd.Timedelta(hours=12), interval=1, settle_s=2
     )
-    staging = _forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "staging.csv")
+    staging = forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "staging.csv")
     rows = staging.read_text().splitlines(keepends=True)
     db, log = tmp_path / "w.duckdb", tmp_path / "s.log"
-    proc = _serve(cfg, db, log=log)
+    proc = serve(cfg, db, log=log)
     target = tmp_path / "incoming" / "a.csv"
     try:
         assert _wait(lambda: log.exists() and "job nightly: done" in log.read_text()), (

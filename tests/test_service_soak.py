@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from test_service import _forecast_file, _serve, _with_a_failing_job
+from service_helpers import forecast_file, serve, with_a_failing_job
 
 from wxops.weather.store import Store
 
@@ -39,9 +39,9 @@ def _fds(pid: int) -> int:
 @pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="needs /proc (Linux)")
 def test_soak_memory_and_descriptors_stay_flat(tmp_path, real_data):
-    h, issued, cfg = _with_a_failing_job(tmp_path, real_data)
+    h, issued, cfg = with_a_failing_job(tmp_path, real_data)
     db, log = tmp_path / "w.duckdb", tmp_path / "soak.log"
-    proc = _serve(cfg, db, log=log, output=subprocess.DEVNULL)
+    proc = serve(cfg, db, log=log, output=subprocess.DEVNULL)
     samples: list[tuple[float, float, int]] = []
     t0 = time.monotonic()
     try:
@@ -51,7 +51,7 @@ def test_soak_memory_and_descriptors_stay_flat(tmp_path, real_data):
             samples.append((time.monotonic() - t0, _rss_mib(proc.pid), _fds(proc.pid)))
             if len(samples) % 10 == 5:  # a new forecast now and then: ingest stays in the loop
                 k = len(samples)
-                _forecast_file(
+                forecast_file(
                     h,
                     "1979-12-15T15:00Z",
                     issued + pd.Timedelta(minutes=k),
