@@ -18,10 +18,7 @@ from service_helpers import ISSUED, NOW, forecast_file, nora10, service_setup
 from wxops.cli import cli
 from wxops.service import run_job
 from wxops.service_config import load_service_config
-from wxops.service_files import (
-    output_path,
-    write_replace,
-)
+from wxops.service_files import output_path, write_replace
 from wxops.weather.errors import ConfigError
 
 

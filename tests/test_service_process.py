@@ -1,6 +1,8 @@
 """The REAL scheduler service as a subprocess: runs, signals (SIGINT, SIGTERM mid-job), kill -9
-mid-job, and the runs missed while it was down (which, and
-caught up by the real service)."""
+mid-job, and the runs missed while it was down (which ones, and caught up by the real service).
+
+Config, run-job and the scheduler's policy in-process: test_service.py.
+"""
 
 from __future__ import annotations
 
