@@ -6,7 +6,7 @@ Run: ``python benchmarks/simulate.py`` from the repository root. Prints:
   branches), every hourly start over 40 years of synthetic hourly data with
   gaps (~350,000 starts): seconds, and peak traced memory (goal < 1 s, < 2 GB);
 * the same with daily starts (goal < 0.1 s);
-* the hour-by-hour reference (tests/test_simulate.py) timed on a subset of
+* the hour-by-hour reference (tests/simulate_reference.py) timed on a subset of
   starts, scaled to all starts, the ratio (goal >= 100x), and a check that
   both give identical durations on that subset;
 * a 60-repeat campaign (302 activities), daily starts (goal < 5 s);
