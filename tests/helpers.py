@@ -58,22 +58,10 @@ def ingest_bundled(store, sites: tuple[str, ...] = ()) -> None:
         The bundled sites to ingest (``"nora10"``, ``"ndbc44007"``); empty: all of them.
     """
     from wxops.bundled import BUNDLED
-    from wxops.weather.ingest import ingest_files
 
     for b in BUNDLED:
-        if sites and b.site not in sites:
-            continue
-        ingest_files(
-            store,
-            b.paths(),
-            site=b.site,
-            kind=b.kind,
-            provider=b.provider,
-            mapping=b.mapping,
-            lat=b.lat,
-            lon=b.lon,
-            progress=False,
-        )
+        if not sites or b.site in sites:
+            b.ingest(store)
 
 
 def bundled_store(path: Path, *sites: str) -> Path:

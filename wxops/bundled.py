@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 __all__ = ["data_dir", "examples_dir", "BundledSeries", "BUNDLED"]
 
@@ -34,6 +35,22 @@ class BundledSeries:
 
     def paths(self) -> list[Path]:
         return [data_dir() / f for f in self.files]
+
+    def ingest(self, store: Any) -> list[Any]:
+        """Ingest this series into ``store`` with its own options; the ingest reports."""
+        from wxops.weather.ingest import ingest_files
+
+        return ingest_files(
+            store,
+            self.paths(),
+            site=self.site,
+            kind=self.kind,
+            provider=self.provider,
+            mapping=self.mapping,
+            lat=self.lat,
+            lon=self.lon,
+            progress=False,
+        )
 
 
 BUNDLED: tuple[BundledSeries, ...] = (

@@ -51,17 +51,7 @@ class DemoContext:
 def step_ingest(ctx: DemoContext) -> list[str]:
     lines = []
     for b in BUNDLED:
-        reports = ingest_files(
-            ctx.store,
-            b.paths(),
-            site=b.site,
-            kind=b.kind,
-            provider=b.provider,
-            mapping=b.mapping,
-            lat=b.lat,
-            lon=b.lon,
-            progress=False,
-        )
+        reports = b.ingest(ctx.store)
         n = sum(r.n_inserted for r in reports)
         lines.append(
             f"ingested {b.site}: {len(b.files)} file(s), {n} time steps ({b.kind}, {b.provider})"
