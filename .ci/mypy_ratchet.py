@@ -26,6 +26,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = ROOT / ".ci" / "mypy-baseline.json"
+#: every package whose types or rules the checkers read, pinned (CI installs with ``-c``)
+PINS = ROOT / ".ci" / "checkers.txt"
 MAPPED = ["weather", "operability", "activities", "reports", "data"]
 
 
@@ -72,8 +74,34 @@ def run() -> dict[str, int]:
     return dict(sorted(counts.items()))
 
 
+def unpinned() -> list[str]:
+    """Installed packages whose version differs from ``.ci/checkers.txt`` (counts may differ)."""
+    from importlib import metadata
+
+    off = []
+    for line in PINS.read_text().splitlines() if PINS.exists() else []:
+        name, sep, version = line.partition("==")
+        if not sep or line.startswith("#"):
+            continue
+        try:
+            have = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            continue
+        if have != version.strip():
+            off.append(f"{name} {have} (pinned {version.strip()})")
+    return off
+
+
 def main() -> int:
     update = "--update" in sys.argv[1:]
+    off = unpinned()
+    if off:
+        print(
+            "warning: not the pinned checker set, counts may differ from CI: "
+            + ", ".join(off)
+            + ' (pip install -c .ci/checkers.txt -e ".[test,dev]")',
+            file=sys.stderr,
+        )
     now = run()
     base: dict[str, int] = json.loads(BASELINE.read_text()) if BASELINE.exists() else {}
     worse = {m: (base.get(m, 0), n) for m, n in now.items() if n > base.get(m, 0)}

@@ -204,7 +204,8 @@ def _valid_fields(model: type[Schema], raw: dict[str, Any], context: dict) -> di
         f = model.model_fields.get(k)
         if f is None:
             continue
-        ann = Annotated[f.annotation, *f.metadata] if f.metadata else f.annotation
+        # a runtime-built annotation: typed Any, as pydantic's own stubs cannot describe it
+        ann: Any = Annotated[f.annotation, *f.metadata] if f.metadata else f.annotation
         try:
             out[k] = TypeAdapter(ann).validate_python(v, strict=True, context=context)
         except ValidationError:

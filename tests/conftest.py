@@ -3,7 +3,9 @@ report shared by the report modules (test_reports*.py)."""
 
 from __future__ import annotations
 
+import inspect
 import os
+import re
 from pathlib import Path
 
 import pytest
@@ -179,9 +181,26 @@ def series(rstore):
 # processes mid-write belong to the slow tier (`python -m pytest -m slow`, which CI runs too).
 _SLOW_FIXTURES = {"demo_dir", "report", "page", "workbook"}
 
+# The peer libraries of the `compare` extra: a test that imports one (always through
+# `pytest.importorskip`, so the README's test command passes with only the `test` extra) is a
+# peer comparison, marked `peer` so that CI can run them as their own step once the extra is in.
+PEERS = ("metocean_stats", "pyextremes", "virocon", "ORBIT")
+_PEER_IMPORT = re.compile(r"importorskip\(\s*[\"'](" + "|".join(PEERS) + r")\b")
+
+
+def _imports_a_peer(item: pytest.Item) -> bool:
+    fn = getattr(item, "function", None)
+    try:
+        source = inspect.getsource(fn) if fn is not None else ""
+    except (OSError, TypeError):
+        return False
+    return _PEER_IMPORT.search(source) is not None
+
 
 @pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(config, items):
     for item in items:
         if _SLOW_FIXTURES & set(getattr(item, "fixturenames", ())):
             item.add_marker(pytest.mark.slow)
+        if _imports_a_peer(item):
+            item.add_marker(pytest.mark.peer)

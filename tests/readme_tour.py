@@ -1,16 +1,17 @@
-"""Run the README's CLI tour and compare (or rewrite) the output it shows.
+"""Run the CLI tour (the README and ``docs/tour/``) and compare (or rewrite) the output shown.
 
-``python tests/readme_tour.py`` (``--check``, the default) parses README.md's ```text blocks
-into commands (each ``$ `` line, pipes and all) and the output shown under them, runs every
-command in order through ``bash -c`` in a fresh temporary folder prepared like a user's, and
-prints a unified diff for each block whose real output differs from the README's (exit 1).
-``--update`` rewrites the output text in README.md in place; commands and prose are untouched.
+The tour is README.md followed by the parts of ``docs/tour/`` in the order the README links
+them (``tour_files``). ``python tests/readme_tour.py`` (``--check``, the default) parses their
+```text blocks into commands (each ``$ `` line, pipes and all) and the output shown under them,
+runs every command in order through ``bash -c`` in a fresh temporary folder prepared like a
+user's, and prints a unified diff for each block whose real output differs from the shown one
+(exit 1). ``--update`` rewrites the output text in place; commands and prose are untouched.
 
 The folder: ``data/`` is a symlink to the repository's ``data/`` (so ``data/examples/...``
 resolves), ``docs/img/`` is an empty folder of its own (``grid map`` writes there), and
 ``wxops demo`` runs first, as the tour's first block, building ``wxops-demo/``.
 
-Which store a block uses (``$WXOPS_DB``), read from the README's own prose:
+Which store a block uses (``$WXOPS_DB``), read from the tour's own prose:
 
 - by default the demo's store, ``wxops-demo/wxops.duckdb`` ("Unless a section says otherwise
   the commands run against the store `wxops demo` builds");
@@ -18,8 +19,8 @@ Which store a block uses (``$WXOPS_DB``), read from the README's own prose:
 - a block whose preceding prose says "fresh store" gets a new empty store; the sites it
   ingests (``--site NAME``) that are not in the demo's store stay in that store, and a later
   block naming such a site (``wxops CMD SITE``) runs against it (``demo``, ``gulf``, ``buoy``);
-- ``export WXOPS_DB=PATH`` in the prose before a block holds for the rest of its ``###``
-  section (the grid's ``grid.duckdb``);
+- ``export WXOPS_DB=PATH`` in the prose before a block holds for the rest of its ``##``
+  section of its file (the grid's ``grid.duckdb``);
 - ``wxops run-job``/``wxops serve`` run with ``$WXOPS_DB`` unset: the README shows them
   refusing to fall back to ``./wxops.duckdb``.
 
@@ -68,6 +69,8 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 README = REPO / "README.md"
+TOUR_DIR = REPO / "docs" / "tour"
+_TOUR_LINK = re.compile(r"\]\((docs/tour/[\w-]+\.md)\)")
 DEMO_DB = "wxops-demo/wxops.duckdb"
 #: Commands documented as refusing to run without an explicit store.
 NO_STORE_COMMANDS = ("wxops run-job", "wxops serve")
@@ -84,7 +87,7 @@ class Command:
     """One ``$ `` line of a block and the output the README shows under it."""
 
     text: str
-    line: int  # 0-based index of the ``$`` line in README.md
+    line: int  # 0-based index of the ``$`` line in its file
     shown: list[str]  # output lines, trailing blank lines removed
     trailing_blank: int  # blank lines kept between this output and the next ``$``
     real: list[str] | None = None
@@ -99,12 +102,19 @@ class Block:
     start: int  # index of the ```text line
     end: int  # index of the closing ``` line
     prose: str  # text between the previous fence and this block
-    section: str  # the ``###`` heading the block sits under
+    section: str  # the ``##`` heading the block sits under
     commands: list[Command] = field(default_factory=list)
+    path: Path = README  # the file it is in
 
 
-def parse(text: str) -> list[Block]:
-    """Split README text into its ```text blocks of commands and shown output."""
+def tour_files(readme: Path = README) -> list[Path]:
+    """README.md, then the parts of ``docs/tour/`` in the order the README links them."""
+    links = _TOUR_LINK.findall(readme.read_text(encoding="utf-8"))
+    return [readme, *dict.fromkeys(REPO / link for link in links)]
+
+
+def parse(text: str, path: Path = README) -> list[Block]:
+    """Split a tour file's text into its ```text blocks of commands and shown output."""
     lines = text.split("\n")
     blocks: list[Block] = []
     section = ""
@@ -113,8 +123,8 @@ def parse(text: str) -> list[Block]:
     while i < len(lines):
         line = lines[i]
         if line.startswith("#"):
-            if line.startswith("### ") or line.startswith("## "):
-                section = line
+            if line.startswith("## "):
+                section = f"{path.name}: {line}"
             prose.append(line)
         elif line.startswith("```"):
             lang = line[3:].strip()
@@ -122,7 +132,7 @@ def parse(text: str) -> list[Block]:
             while j < len(lines) and not lines[j].startswith("```"):
                 j += 1
             if lang == "text":
-                block = Block(i, j, "\n".join(prose), section)
+                block = Block(i, j, "\n".join(prose), section, path=path)
                 body = lines[i + 1 : j]
                 cmd_idx = [k for k, b in enumerate(body) if b.startswith("$ ")]
                 for n, k in enumerate(cmd_idx):
@@ -358,15 +368,15 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     mode = ap.add_mutually_exclusive_group()
     mode.add_argument("--check", action="store_true", help="compare (default)")
-    mode.add_argument("--update", action="store_true", help="rewrite README.md's output text")
-    ap.add_argument("--readme", type=Path, default=README)
+    mode.add_argument("--update", action="store_true", help="rewrite the shown output text")
+    ap.add_argument("--readme", type=Path, default=README, help="the README linking the tour")
     ap.add_argument("--timeout", type=float, default=600.0, help="seconds per command")
     ap.add_argument("--keep", type=Path, help="run in this (new) folder and keep it")
     ap.add_argument("-v", "--verbose", action="store_true", help="time each command")
     args = ap.parse_args(argv)
 
-    text = args.readme.read_text(encoding="utf-8")
-    blocks = parse(text)
+    texts = {path: path.read_text(encoding="utf-8") for path in tour_files(args.readme)}
+    blocks = [b for path, text in texts.items() for b in parse(text, path)]
     if args.keep:
         args.keep.mkdir(parents=True)
         workdir = args.keep.resolve()
@@ -378,11 +388,11 @@ def main(argv: list[str] | None = None) -> int:
         wd = str(workdir)
         n_diff = 0
         problems: list[str] = []
-        lines = text.split("\n")
-        replacements: list[tuple[int, int, list[str]]] = []
+        replacements: dict[Path, list[tuple[int, int, list[str]]]] = {}
         for block in blocks:
+            where = f"{_shown_name(block.path)} line {block.start + 1}"
             shown, real, probs = compare(block, wd)
-            problems += [f"README line {block.start + 1}: {p}" for p in probs]
+            problems += [f"{where}: {p}" for p in probs]
             if shown != real:
                 n_diff += 1
                 print(
@@ -390,7 +400,7 @@ def main(argv: list[str] | None = None) -> int:
                         difflib.unified_diff(
                             [s + "\n" for s in shown],
                             [r + "\n" for r in real],
-                            f"README.md line {block.start + 1} (shown)",
+                            f"{where} (shown)",
                             "real output",
                         )
                     )
@@ -402,15 +412,19 @@ def main(argv: list[str] | None = None) -> int:
                         new.append("$ " + cmd.text)
                         new += out if out is not None else cmd.shown
                         new += [""] * cmd.trailing_blank
-                    replacements.append((block.start + 1, block.end, new))
-        for a, b, new in reversed(replacements):
-            lines[a:b] = new
-        if args.update and replacements:
-            args.readme.write_text("\n".join(lines), encoding="utf-8")
+                    replacements.setdefault(block.path, []).append(
+                        (block.start + 1, block.end, new)
+                    )
+        for path, reps in replacements.items():
+            lines = texts[path].split("\n")
+            for a, b, new in reversed(reps):
+                lines[a:b] = new
+            path.write_text("\n".join(lines), encoding="utf-8")
         n_cmd = sum(len(b.commands) for b in blocks)
+        n_rep = sum(len(r) for r in replacements.values())
         print(
-            f"{len(blocks)} blocks, {n_cmd} commands, {n_diff} block(s) differ"
-            + (f", {len(replacements)} rewritten" if args.update else "")
+            f"{len(texts)} files, {len(blocks)} blocks, {n_cmd} commands, {n_diff} block(s) differ"
+            + (f", {n_rep} rewritten" if args.update else "")
             + f"; {time.perf_counter() - t0:.0f} s",
         )
         for p in problems:
@@ -421,6 +435,13 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         if not args.keep:
             shutil.rmtree(workdir, ignore_errors=True)
+
+
+def _shown_name(path: Path) -> str:
+    try:
+        return path.relative_to(REPO).as_posix()
+    except ValueError:
+        return str(path)
 
 
 if __name__ == "__main__":

@@ -19,7 +19,7 @@ def _defs() -> dict[str, set[str]]:
 
 def test_every_named_test_exists_in_the_file_named():
     defs = _defs()
-    docs = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+    docs = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
     seen, broken = 0, []
     for doc in docs:
         last = None  # a bare ``::test_x`` continues the last file named (a table row's list)

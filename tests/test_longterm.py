@@ -233,8 +233,8 @@ def test_hours_below_summary_against_metocean_stats(nora10):
 
 
 def test_window_starts_against_metocean_stats(nora10):
-    pytest.importorskip("matplotlib")
-    from metocean_stats.plots.general import _weather_window_simulator
+    general = pytest.importorskip("metocean_stats.plots.general")
+    _weather_window_simulator = general._weather_window_simulator
 
     w = window_start_probability(nora10, "hs <= 2", 24, by="day")
     naive = nora10[["hs"]].copy()

@@ -17,6 +17,13 @@ from helpers import bundled_store
 
 REPO = Path(__file__).resolve().parents[1]
 README = (REPO / "README.md").read_text(encoding="utf-8")
+#: the README and the tour it links (docs/tour/): where a newcomer looks a command up
+TOUR = "\n".join(
+    [
+        README,
+        *(p.read_text(encoding="utf-8") for p in sorted((REPO / "docs" / "tour").glob("*.md"))),
+    ]
+)
 
 
 def _python_api_block() -> str:
@@ -84,12 +91,12 @@ def test_every_command_has_a_runnable_example_in_its_help():
     assert not missing, f"commands without an example in --help: {missing}"
 
 
-def test_every_command_is_in_the_readme():
+def test_every_command_is_in_the_readme_or_its_tour():
     missing = [
         " ".join(path)
         for path, _ in _all_commands()
         if not re.search(
-            r"wxops(\s+--db\s+\S+)?\s+" + r"\s+".join(map(re.escape, path)) + r"\b", README
+            r"wxops(\s+--db\s+\S+)?\s+" + r"\s+".join(map(re.escape, path)) + r"\b", TOUR
         )
     ]
-    assert not missing, f"commands the README does not mention: {missing}"
+    assert not missing, f"commands neither the README nor docs/tour/ mentions: {missing}"

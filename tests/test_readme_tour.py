@@ -1,4 +1,4 @@
-"""The README's tour: its parser and elision rules (fast), and the whole tour (slow)."""
+"""The CLI tour (README and docs/tour/): its parser and elision rules (fast), the whole tour (slow)."""
 
 from __future__ import annotations
 
@@ -82,11 +82,19 @@ def test_normalise_is_the_documented_short_list():
 
 
 def test_readme_parses_into_the_tour():
-    blocks = rt.parse(rt.README.read_text(encoding="utf-8"))
+    files = rt.tour_files()
+    assert files[0] == rt.README
+    # every part of docs/tour/ is linked from the README, so every part is run
+    assert set(files[1:]) == set(rt.TOUR_DIR.glob("*.md"))
+    blocks = [b for f in files for b in rt.parse(f.read_text(encoding="utf-8"), f)]
     cmds = [c.text for b in blocks for c in b.commands]
     assert cmds[0] == "wxops demo"
     assert len(cmds) >= 60
     assert all(c.startswith(("wxops ", "head ")) for c in cmds)
+
+
+def test_the_readme_is_a_front_door():
+    assert len(rt.README.read_text(encoding="utf-8").splitlines()) <= 250
 
 
 @pytest.mark.slow

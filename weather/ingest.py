@@ -30,7 +30,15 @@ from wxops.weather.store import KINDS, Store
 from wxops.weather.timeaxis import infer_step, utc_naive
 from wxops.weather.variables import VARIABLES
 
-__all__ = ["ingest_files", "IngestReport", "qc_counts", "check_name", "check_position"]
+__all__ = [
+    "ingest_files",
+    "IngestReport",
+    "qc_counts",
+    "qc_advice",
+    "ingest_advice",
+    "check_name",
+    "check_position",
+]
 
 OnConflict = Literal["error", "replace", "keep"]
 
@@ -58,6 +66,8 @@ class IngestReport:
     qc_flags: dict[str, int] = field(default_factory=dict)
     member: int | None = None
     point: dict[str, Any] | None = None
+    #: QC findings worth a warning (:func:`qc_advice`), one sentence each
+    qc_notes: list[str] = field(default_factory=list)
 
     def as_dict(self) -> dict[str, Any]:
         extra: dict[str, Any] = {}
@@ -101,6 +111,93 @@ def qc_counts(frame: pd.DataFrame) -> dict[str, int]:
         values = frame[v].to_numpy(dtype=float)
         present = ~np.isnan(values)
         out[v] = int(np.count_nonzero(present & ~VARIABLES[v].valid(values)))
+    return out
+
+
+#: share of a variable's present values flagged by QC above which ingest warns [-]
+QC_WARN_SHARE = 0.01
+#: share of values that must fall in the QC range once converted for a unit to be suggested [-]
+UNIT_HINT_SHARE = 0.99
+#: units a file may have used instead of the canonical ones, most likely first: (name, the
+#: spelling a header takes in brackets, factor to canonical)
+_UNIT_SUSPECTS: dict[str, tuple[tuple[str, str, float], ...]] = {
+    "m": (("centimetres", "cm", 0.01), ("feet", "ft", 0.3048), ("millimetres", "mm", 0.001)),
+    "m s-1": (
+        ("knots", "kn", 0.514444),
+        ("km/h", "km/h", 1 / 3.6),
+        ("cm/s", "cm/s", 0.01),
+    ),
+    "s": (("tenths of a second", "ds", 0.1),),
+}
+
+
+def qc_advice(frame: pd.DataFrame, flags: dict[str, int]) -> list[str]:
+    """A sentence for each variable with more than :data:`QC_WARN_SHARE` of its values flagged.
+
+    Flagged values stay in the store and are left out of the analyses, which would then call
+    them missing; a share this large usually means a unit, so the sentence names the unit that
+    brings at least :data:`UNIT_HINT_SHARE` of the values into the QC range, if one does, and how
+    to state it (a header ``hs [cm]`` is converted on reading).
+    """
+    notes = []
+    for v, n in flags.items():
+        values = frame[v].to_numpy(dtype=float)
+        present = values[~np.isnan(values)]
+        if not present.size or n <= QC_WARN_SHARE * present.size:
+            continue
+        var = VARIABLES[v]
+        note = (
+            f"{v}: {n} of {present.size} values ({100.0 * n / present.size:.1f} %) lie outside "
+            f"the QC range {var.valid_min:g}..{var.valid_max:g} {var.units}; they are flagged "
+            "(kept in the store, left out of the analyses)"
+        )
+        for name, spelling, factor in _UNIT_SUSPECTS.get(var.units, ()):
+            if np.count_nonzero(var.valid(present * factor)) >= UNIT_HINT_SHARE * present.size:
+                note += (
+                    f"; the values look like {name}: state the unit in the header "
+                    f"('{v} [{spelling}]') or convert them"
+                )
+                break
+        notes.append(note)
+    return notes
+
+
+#: the variables that are a wave height (the analyses need one)
+WAVE_HEIGHTS = ("hs", "swell_hs", "wind_sea_hs")
+
+
+def ingest_advice(reports: Sequence[IngestReport]) -> list[str]:
+    """What a newcomer should be told after an ingest: unmapped columns, no wave height, QC.
+
+    One sentence per finding (the CLI prints them as warnings): the columns of each file that
+    mapped to no variable, with the ``--map`` that takes one; a dataset that ends up with no
+    wave height at all; and the QC findings of :func:`qc_advice`. Column names are shown
+    sanitised (:func:`wxops.weather.readers.common.safe_name`); values never are.
+    """
+    from wxops.weather.readers.common import list_names, safe_name
+
+    out: list[str] = []
+    seen_files: set[str] = set()
+    for r in reports:
+        if r.ignored and r.file not in seen_files:
+            seen_files.add(r.file)
+            example = safe_name(r.ignored[0])
+            out.append(
+                f"{r.file}: {len(r.ignored)} column(s) mapped to no variable and not stored: "
+                f"{list_names(r.ignored)}; if one holds a variable, name it: "
+                f"--map hs={example!r} (canonical name = column)"
+            )
+        out += [f"{r.file}: {note}" for note in r.qc_notes]
+    by_dataset: dict[tuple[str, str], set[str]] = {}
+    for r in reports:
+        by_dataset.setdefault((r.site, r.dataset), set()).update(r.variables)
+    for (site, dataset), variables in by_dataset.items():
+        if variables and not variables & set(WAVE_HEIGHTS):
+            out.append(
+                f"the files ingested into site {site!r} dataset {dataset!r} hold no wave height "
+                f"({', '.join(WAVE_HEIGHTS)}): analyses of hs will find no data there; if a "
+                "column holds it, re-ingest with --map hs=COLUMN"
+            )
     return out
 
 
@@ -596,6 +693,7 @@ def _ingest_frame(
     if frame.empty:
         raise InputError(f"{path}: no data rows")
     report.qc_flags = qc_counts(frame)
+    report.qc_notes = qc_advice(frame, report.qc_flags)
     report.n_inserted, report.n_merged = write_samples(
         store, dataset_id, frame, on_conflict=on_conflict, source=str(path), fresh=fresh
     )

@@ -706,7 +706,8 @@ class Store:
         -------
         DataFrame with canonical float64 columns in canonical units; ``attrs``
         holds ``site``, ``dataset``, ``kind``, ``issued``, ``step_h`` [h],
-        ``start``, ``end``, ``lat``, ``lon``, ``units``.
+        ``start``, ``end``, ``lat``, ``lon``, ``units`` and ``qc_flagged`` (per variable, the
+        number of stored values outside the QC range, now NaN; only non-zero counts).
         """
         ds = self.resolve_dataset(site, kind=kind, dataset=dataset, issued=issued)
         return self._series_of(ds, site, variables, start, end, regular, qc)
@@ -750,6 +751,17 @@ class Store:
         if end is not None:
             sql += " AND time <= ?"
             params.append(utc_naive(end))
+        flagged: dict[str, int] = {}
+        if qc and variables:
+            # values present in the store but outside the QC range: the analyses count them
+            # as missing, and say so (a unit mistake shows up here first)
+            counts = ", ".join(
+                f"count(*) FILTER (WHERE {v} IS NOT NULL AND NOT ({VARIABLES[v].qc_sql(v)}))"
+                for v in variables
+            )
+            where = sql[sql.index(" FROM samples") :]
+            row = self.con.execute(f"SELECT {counts}{where}", params).fetchone() or ()
+            flagged = {v: int(n) for v, n in zip(variables, row) if n}
         df = self.con.execute(sql + " ORDER BY time", params).df()
         idx = pd.DatetimeIndex(df.pop("time")).tz_localize("UTC").as_unit("ns")
         df.index = idx.rename("time")
@@ -770,6 +782,7 @@ class Store:
             "lat": info["lat"],
             "lon": info["lon"],
             "units": {v: VARIABLES[v].units for v in variables},
+            "qc_flagged": flagged,
         }
         return df
 

@@ -13,6 +13,16 @@ from typing import Any
 __all__ = ["Result"]
 
 
+def _short(value: Any) -> str:
+    """A number to 4 significant digits for a repr (a float within 1e-12 of 0 is 0; from
+    10,000 on, the whole number: a cost of 1,444,167 is not 1.444e+06)."""
+    if isinstance(value, float):
+        if value != value or abs(value) < 1e-12:
+            return "nan" if value != value else "0"
+        return f"{value:.0f}" if abs(value) >= 1e4 else f"{value:.4g}"
+    return str(value)
+
+
 class _PlotAccessor:
     """``result.plot.<kind>()``: the report's figures for this result."""
 
@@ -30,6 +40,24 @@ class _PlotAccessor:
                 f"(available: {', '.join(sorted(plots)) or 'none'})"
             )
         return lambda **kw: plots[kind](self._result, **kw)
+
+    def __repr__(self) -> str:
+        import inspect
+
+        plots = self._result.plots
+        if not plots:
+            return f"<no plots for a {self._result.kind} result>"
+        lines = [f"<plots of a {self._result.kind} result: call .plot.<name>(...)>"]
+        for name, fn in plots.items():
+            params = list(inspect.signature(fn).parameters.values())[1:]  # after the result
+            args = ", ".join(
+                p.name if p.default is p.empty else f"{p.name}={p.default!r}"
+                for p in params
+                if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)
+            )
+            doc = (inspect.getdoc(fn) or "").split("\n", 1)[0]
+            lines.append(f"  .plot.{name}({args})" + (f": {doc}" if doc else ""))
+        return "\n".join(lines)
 
     def __call__(self, **kw: Any) -> Any:
         """The first (main) plot of the result."""
@@ -97,18 +125,12 @@ class Result:
         import pandas as pd
 
         basis, varying = self._split()
-        head = ", ".join(f"{k}={v}" for k, v in list(basis.items())[:8])
+        head = ", ".join(f"{k}={_short(v)}" for k, v in list(basis.items())[:8])
         with pd.option_context(
-            "display.max_columns",
-            10,
-            "display.width",
-            110,
-            "display.max_colwidth",
-            20,
-            "display.precision",
-            4,
+            "display.max_columns", 10, "display.width", 110, "display.max_colwidth", 20
         ):
-            body = varying.head(12).to_string(index=False)
+            # 4 significant digits, as the report's tables (not 4 decimals: 1.58e-21 is 0)
+            body = varying.head(12).to_string(index=False, float_format=_short)
         more = (
             f"\n... {len(self.table)} rows x {self.table.shape[1]} columns (.table)"
             if len(self.table) > 12 or varying.shape[1] > 10

@@ -6,10 +6,14 @@ Each analysis calls the library function the CLI command calls and returns a
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+import functools
+import importlib
+import inspect
+import re
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from wxops.api_plots import (
     _contour_plot,
@@ -29,6 +33,81 @@ if TYPE_CHECKING:
     from wxops.api import Study
 
 __all__ = ["Site"]
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+_CLI_OPTION = re.compile(r"(?<![\w-])--([a-z][a-z0-9-]*)")
+
+
+def _keywords(own: list[str], library: Sequence[str]) -> list[str] | None:
+    """The keywords a method takes: its own, then its library functions' (None: any).
+
+    A library function's required positional parameters (the series, the criteria) are the
+    method's to fill, so they are not offered.
+    """
+    names = list(own)
+    for ref in library:
+        module, _, name = ref.partition(":")
+        params = inspect.signature(getattr(importlib.import_module(module), name)).parameters
+        if any(p.kind is p.VAR_KEYWORD for p in params.values()):
+            return None
+        names += [
+            p.name
+            for p in params.values()
+            if (
+                p.kind is p.KEYWORD_ONLY
+                or (p.kind is p.POSITIONAL_OR_KEYWORD and p.default is not p.empty)
+            )
+            and p.name not in names
+        ]
+    return names
+
+
+def _in_api_words(exc: Exception) -> Exception | None:
+    """The same error naming keywords (``by='day'``) where it named CLI options (``--by``)."""
+    text = str(exc)
+    api = _CLI_OPTION.sub(lambda m: m.group(1).replace("-", "_") + "=", text)
+    return None if api == text else type(exc)(api.replace("= ", "="))
+
+
+def _api(*library: str) -> Callable[[_F], _F]:
+    """An analysis of the API: its errors in the API's words.
+
+    ``library`` names the functions (``"module:function"``) that take the method's
+    ``**options``. A keyword that neither the method nor those functions take is a TypeError
+    that lists the keywords there are (instead of the library function's "unexpected keyword
+    argument"); a :class:`~wxops.weather.errors.WxopsError` that names a CLI option
+    (``--by 'day': ...``) names the keyword (``by='day': ...``), as the caller wrote it.
+    """
+
+    def wrap(method: _F) -> _F:
+        own = [
+            p.name
+            for p in inspect.signature(method).parameters.values()
+            if p.name != "self" and p.kind is not p.VAR_KEYWORD
+        ]
+
+        @functools.wraps(method)
+        def call(self: Any, *args: Any, **kwargs: Any) -> Any:
+            from wxops.weather.errors import WxopsError
+
+            allowed = _keywords(own, library) if library else None
+            wrong = [k for k in kwargs if allowed is not None and k not in allowed]
+            if wrong:
+                raise TypeError(
+                    f"Site.{method.__name__}() got unexpected keyword(s) "
+                    f"{', '.join(map(repr, wrong))}; its keywords are {', '.join(allowed or ())}"
+                )
+            try:
+                return method(self, *args, **kwargs)
+            except WxopsError as exc:
+                reworded = _in_api_words(exc)
+                if reworded is None:
+                    raise
+                raise reworded from None
+
+        return call  # type: ignore[return-value]
+
+    return wrap
 
 
 @dataclass
@@ -61,6 +140,7 @@ class Site:
         return self._cache[key]
 
     # -- statistics (weather) -------------------------------------------------------------
+    @_api("wxops.weather.persistence:persistence_table")
     def persistence(
         self,
         hs: Iterable[float] | None = None,
@@ -93,6 +173,7 @@ class Site:
             plots={"threshold": _threshold_plot},
         )
 
+    @_api("wxops.weather.windows:window_table")
     def windows(
         self,
         hs: Iterable[float] | None = None,
@@ -116,6 +197,7 @@ class Site:
             plots={"heatmap": _heatmap_plot},
         )
 
+    @_api("wxops.weather.extremes:fit_extremes")
     def extremes(
         self,
         variable: str = "hs",
@@ -164,6 +246,7 @@ class Site:
             },
         )
 
+    @_api()
     def contours(
         self,
         return_periods: Iterable[float] = (1, 10, 100),
@@ -205,6 +288,7 @@ class Site:
             plots={"contours": _contour_plot},
         )
 
+    @_api("wxops.weather.longterm:design_criteria")
     def design(
         self,
         *,
@@ -249,6 +333,7 @@ class Site:
         )
 
     # -- operability ----------------------------------------------------------------------
+    @_api("wxops.operability.operability:operability_series")
     def operability(
         self,
         limit: str | Path | Sequence[str | Path],
@@ -281,6 +366,7 @@ class Site:
         )
 
     # -- activities -----------------------------------------------------------------------
+    @_api("wxops.activities.simulate:simulate")
     def simulate(
         self, network: str | Path, *, by: str = "month", dataset: str | None = None, **options: Any
     ) -> Result:

@@ -169,7 +169,7 @@ def ingest(
 
     Re-ingesting a file changes nothing; overlapping files merge.
     """
-    from wxops.weather.ingest import ingest_files
+    from wxops.weather.ingest import ingest_advice, ingest_files
 
     if (lat is None) != (lon is None):
         raise click.UsageError("give both --lat and --lon, or neither")
@@ -201,6 +201,8 @@ def ingest(
         notes=notes,  # type: ignore[arg-type]
     )
     emit([r.as_dict() for r in reports], fmt)
+    for advice in ingest_advice(reports):
+        click.echo(f"warning: {advice}", err=True)
 
 
 @click.command()

@@ -143,11 +143,17 @@ def _criteria(hs: str | None, criterion: tuple[str, ...]):
 def _title(
     site: str, df: pd.DataFrame, row: pd.Series, extra: str, max_gap_h: float | None = None
 ) -> str:
+    flagged = df.attrs.get("qc_flagged") or {}
+    qc = "".join(
+        f" ({n} {v} values flagged by QC, outside its range, count as missing)"
+        for v, n in flagged.items()
+        if v in df.columns
+    )
     return (
         f"{site} ({df.attrs.get('kind', '?')} '{df.attrs.get('dataset', '?')}'): "
         f"{row['start']:%Y-%m-%d %H:%M} to {row['end']:%Y-%m-%d %H:%M} UTC, "
         f"step {_step(float(row['step_h']))}, {int(row['n_samples'])} samples, "
-        f"{_coverage(row, max_gap_h)}, {int(row['n_segments'])} segment(s); {extra}"
+        f"{_coverage(row, max_gap_h)}{qc}, {int(row['n_segments'])} segment(s); {extra}"
     )
 
 
