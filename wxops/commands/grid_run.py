@@ -63,7 +63,8 @@ RUN_OPTIONS = [
     click.option(
         "--progress/--no-progress",
         default=None,
-        help="dask's progress bar on stderr [default: when stderr is a terminal].",
+        help="Progress on stderr: dask's bar on a terminal, else a line every 10 % or 30 s "
+        "[default: on; --no-progress: none].",
     ),
 ]
 
@@ -124,10 +125,14 @@ def run(
     store = app.store(read_only=True)
     src = load_grid(store, name, chunks=parse_chunks(opts["chunks"])).select_time(start, end)
     app.close()  # the run can take long: do not hold the store open
-    show = sys.stderr.isatty() if progress is None else progress
+    # a terminal gets dask's bar, a log a line every 10 % or 30 s; --no-progress neither
+    show = ("lines" if not sys.stderr.isatty() else True) if progress is None else progress
     parts_root = out.with_name(out.name + ".parts")
-    with make_client(opts["workers"], opts["scheduler"]) as client:
-        stats = run_grid(src, analysis, params, parts_root, client, progress=show, key_params=key)
+
+    def cluster():  # started by run_grid only if a block is left to compute
+        return make_client(opts["workers"], opts["scheduler"])
+
+    stats = run_grid(src, analysis, params, parts_root, cluster, progress=show, key_params=key)
     ds, points = assemble(src, analysis, key, stats.parts_dir)
     _write_dataset(ds, out)
     if points_file is not None:

@@ -32,7 +32,7 @@ import warnings
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
@@ -236,7 +236,7 @@ def run_grid(
     parts_root: Path,
     client,
     *,
-    progress: bool = False,
+    progress: bool | Literal["lines"] = False,
     key_params: dict[str, Any] | None = None,
 ) -> RunStats:
     """Run ``analysis`` over every point of ``source``, one task per block, on ``client``.
@@ -247,8 +247,12 @@ def run_grid(
     analysis : a key of :data:`wxops.grid.analyses.ANALYSES`.
     params : the kernel's keyword arguments (the site command's options).
     parts_root : folder for the per-block results; the run uses ``parts_root/<job key>``.
-    client : a :class:`distributed.Client`.
-    progress : show dask's progress bar on stderr.
+    client : a :class:`distributed.Client`, or a function of no arguments returning a context
+        manager that gives one (:func:`make_client`): then the cluster starts only when a
+        block is left to compute (a re-run whose blocks are all present starts none).
+    progress : ``True``: dask's progress bar on stderr (for a terminal); ``"lines"``: a line
+        on stderr at every further 10 % of the blocks or after 30 s, whichever comes first
+        (for a log: a long run is never silent); ``False``: nothing.
     key_params : what identifies the parameters in the job key when ``params``
         holds objects (loaded tables): the option texts and file hashes.
 
@@ -257,7 +261,6 @@ def run_grid(
     :class:`RunStats`; the blocks are in ``stats.parts_dir`` (see :func:`assemble`).
     """
     import dask
-    from distributed import KilledWorker, wait
 
     check_params(source, analysis, params)
     parts_dir = Path(parts_root) / job_key(
@@ -307,9 +310,53 @@ def run_grid(
                 )
             )
     if tasks:
+        with contextlib.ExitStack() as stack:
+            if not hasattr(client, "compute"):  # a factory: start the cluster now, not before
+                client = stack.enter_context(client())
+            _compute(client, tasks, stats, parts_dir, progress)
+    stats.wall_s = time.perf_counter() - t0
+    stats.n_points = int(np.prod(source.shape))
+    return stats
+
+
+#: progress lines (``progress="lines"``): one at every further share of the blocks [-] ...
+PROGRESS_SHARE = 0.10
+#: ... or after this many seconds without one [s]
+PROGRESS_EVERY_S = 30.0
+
+
+def _progress_lines(futures: list[Any], t0: float) -> None:
+    """A line on stderr at every further :data:`PROGRESS_SHARE` or :data:`PROGRESS_EVERY_S`."""
+    from distributed import as_completed
+
+    n, shown, last = len(futures), 0.0, time.perf_counter()
+    for done, _ in enumerate(as_completed(futures), 1):
+        now = time.perf_counter()
+        if done == n or done / n >= shown + PROGRESS_SHARE or now - last >= PROGRESS_EVERY_S:
+            shown, last = done / n, now
+            print(
+                f"grid: {done}/{n} blocks ({100 * done / n:.0f} %), {now - t0:.0f} s",
+                file=sys.stderr,
+                flush=True,
+            )
+
+
+def _compute(
+    client: Any,
+    tasks: list[Any],
+    stats: RunStats,
+    parts_dir: Path,
+    progress: bool | Literal["lines"],
+) -> None:
+    """Compute the blocks' tasks on ``client``; their figures into ``stats``."""
+    from distributed import KilledWorker, wait
+
+    if tasks:
         futures = client.compute(tasks)
         try:
-            if progress:
+            if progress == "lines":
+                _progress_lines(futures, time.perf_counter())
+            elif progress:
                 from distributed import progress as dask_progress
 
                 with contextlib.redirect_stdout(
@@ -340,9 +387,6 @@ def run_grid(
             stats.n_sea += r["n_sea"]
             stats.task_s += r["task_s"]
             stats.task_cpu_s += r["task_cpu_s"]
-    stats.wall_s = time.perf_counter() - t0
-    stats.n_points = int(np.prod(source.shape))
-    return stats
 
 
 def _failure_text(exc: BaseException | None, n_failed: int | None, n: int, parts_dir: Path) -> str:
@@ -571,7 +615,10 @@ def make_client(
     n = workers or os.cpu_count() or 1
     if n < 1:
         raise InputError(f"--workers {n}: at least 1")
-    logging.getLogger("distributed").setLevel(logging.ERROR)
+    # A successful run prints nothing of dask's: its workers log a heartbeat traceback when the
+    # cluster shuts down, and any real failure reaches the user as GridRunError from the
+    # futures. CRITICAL keeps only what would abort the process.
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
     env = worker_environ()
     with (
         _environ_restored(env),
@@ -582,7 +629,7 @@ def make_client(
             processes=processes,
             dashboard_address=":0",
             memory_limit=memory_limit or "auto",
-            silence_logs=logging.ERROR,
+            silence_logs=logging.CRITICAL,
         ) as cluster,
         Client(cluster) as client,
     ):
