@@ -100,3 +100,30 @@ def test_qc_advice_threshold_and_units_by_hand():
     wind = pd.DataFrame({"wind_speed": np.full(10, 1e5)})  # no unit brings 1e5 m/s into range
     (note,) = qc_advice(wind, qc_counts(wind))
     assert "look like" not in note and note.startswith("wind_speed: 10 of 10 values")
+
+
+def test_an_ensemble_archive_ingest_is_one_summary_row(tmp_path):
+    import xarray as xr
+
+    from wxops.bundled import examples_dir
+
+    archive = examples_dir() / "ndbc44007_ens_archive.nc"
+    ds = xr.open_dataset(archive)
+    r = CliRunner().invoke(
+        cli,
+        ["--db", str(tmp_path / "e.duckdb"), "ingest", str(archive), "--site", "buoy"]
+        + ["--kind", "forecast", "--dataset", "ens"],
+        catch_exceptions=False,
+    )
+    assert r.exit_code == 0, r.output
+    rows = r.stdout.strip().splitlines()
+    assert len(rows) == 3  # header, rule, one row (not one per issue and member)
+    cells = rows[2].split()
+    head = rows[0].split()
+    row = dict(zip(head, cells))
+    # the archive's own dimensions (xarray) are the oracle
+    assert int(row["issues"]) == ds.sizes["forecast_reference_time"]
+    assert int(row["members"]) == ds.sizes["number"]
+    assert row["lead_h"] == f"{ds['step'].values.min():g}..{ds['step'].values.max():g}"
+    assert int(row["records"]) == ds["swh"].size
+    assert "wxops forecasts buoy --dataset ens" in r.stderr

@@ -200,9 +200,62 @@ def ingest(
         tz=tz,
         notes=notes,  # type: ignore[arg-type]
     )
-    emit([r.as_dict() for r in reports], fmt)
+    if fmt == "table" and any(r.kind == "forecast" for r in reports):
+        # an archive is one row per issue and member (1,790 for one ensemble file): the table
+        # summarises each file's forecasts; --format json/csv and `wxops forecasts` list them
+        emit(_forecast_summary(reports), fmt)
+    else:
+        emit([r.as_dict() for r in reports], fmt)
     for advice in ingest_advice(reports):
         click.echo(f"warning: {advice}", err=True)
+
+
+def _forecast_summary(reports: list) -> list[dict]:
+    """One row per file and dataset of the forecasts ingested (others as they are)."""
+    rows: list[dict] = []
+    groups: dict[tuple[str, str, str], list] = {}
+    for r in reports:
+        if r.kind == "forecast":
+            groups.setdefault((r.file, r.site, r.dataset), []).append(r)
+        else:
+            rows.append(r.as_dict())
+    for (file, site, dataset), rs in groups.items():
+        issues = sorted({r.issued for r in rs if r.issued is not None})
+        members = {r.member for r in rs if r.member is not None}
+        leads = [
+            (t - r.issued).total_seconds() / 3600.0
+            for r in rs
+            if r.issued is not None
+            for t in (r.start, r.end)
+            if t is not None
+        ]
+        status = sorted({r.status for r in rs})
+        rows.append(
+            {
+                "file": file,
+                "site": site,
+                "dataset": dataset,
+                "kind": "forecast",
+                "status": ",".join(status),
+                "issues": len(issues),
+                "first_issue": issues[0] if issues else None,
+                "last_issue": issues[-1] if issues else None,
+                "members": len(members) or 1,
+                "lead_h": f"{min(leads):g}..{max(leads):g}" if leads else "",
+                "records": sum(r.n_records for r in rs),
+                "inserted": sum(r.n_inserted for r in rs),
+                "merged": sum(r.n_merged for r in rs),
+                "variables": ",".join(sorted({v for r in rs for v in r.variables})),
+                "qc_flagged": sum(sum(r.qc_flags.values()) for r in rs),
+            }
+        )
+    if groups:
+        click.echo(
+            "forecasts summarised per file (each issue and member: "
+            f"wxops forecasts {next(iter(groups))[1]} --dataset {next(iter(groups))[2]})",
+            err=True,
+        )
+    return rows
 
 
 @click.command()
