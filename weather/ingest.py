@@ -342,6 +342,7 @@ def write_samples(
     """
     columns = [c for c in frame.columns if c in VARIABLES]
     times = frame.index.tz_convert("UTC").tz_localize(None).as_unit("us")
+    _check_unique_times(times, source)
     # An Arrow table, not a pandas frame: DuckDB scans it without converting it (a pandas scan of
     # 2 million rows cost ~100 MB more peak memory). ``from_pandas``: NaN is a missing value (NULL),
     # as DuckDB reads NaN of a pandas float column; the values are not copied.
@@ -420,6 +421,22 @@ def write_samples(
     finally:
         store.con.unregister(view)
     return int(inserted), int(merged)
+
+
+def _check_unique_times(times: pd.DatetimeIndex, source: str) -> None:
+    """One row per time: the samples' (dataset, time) key, checked before the insert.
+
+    The readers sort and merge repeated times already; this is the store's own guarantee,
+    kept here in one pass over the times (a unique index on the samples would check it row by
+    row in the insert, several times slower on millions of rows). Rows already in the store
+    are never repeated: :func:`write_samples` inserts only times it does not hold.
+    """
+    t = times.asi8
+    if len(t) > 1 and not bool((np.diff(t) > 0).all()):
+        if not times.is_monotonic_increasing:
+            raise InputError(f"{source}: times are not in order (internal: sort before writing)")
+        first = times[np.flatnonzero(np.diff(t) == 0)[0]]
+        raise InputError(f"{source}: time {first:%Y-%m-%dT%H:%M:%SZ} appears twice")
 
 
 def _frame_step_s(frame: pd.DataFrame) -> float | None:
