@@ -30,6 +30,10 @@ parameter over ``[t, t + T_R]`` (both ends included) is below
   activity. The alpha rule runs on the ensemble mean. ``rule``: ``ensemble``
   (GO when ``p_exceed <= p_accept``), ``alpha``, or ``both`` (default: GO only
   when both allow); without ``p_accept`` the alpha rule governs alone.
+* Which forecast (docs/methods.md 11): every decision names its forecast dataset
+  (``forecast_dataset``) and issue (``issued``). A rule that needs members (``ensemble``,
+  or ``both`` with a ``p_accept``) on a forecast without members (deterministic) is an
+  error, never a quiet fall-back to the alpha rule.
 * Planned start: ``start``, else the operation's ``planned_start``, else its
   ``start_at`` rule (the next ``HH:MM`` in ``tz`` after the issue), else the
   first forecast step at or after ``now`` (and the decision says so).
@@ -105,6 +109,7 @@ class GoNoGo:
     alpha_decision: str | None = None
     ensemble_decision: str | None = None
     start_rule: str = "given"
+    forecast_dataset: str | None = None
     candidates: pd.DataFrame | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
@@ -139,6 +144,7 @@ def decide(
     nrt: pd.DataFrame | None = None,
     max_age_h: float | None = None,
     members: Sequence[pd.DataFrame] | None = None,
+    dataset: str | None = None,
 ) -> GoNoGo:
     """Go/no-go for ``op`` on one forecast issue (module docstring for the rules).
 
@@ -152,6 +158,13 @@ def decide(
     now : decision time (default: the clock), for the forecast age and the NRT check.
     max_age_h : forecast age beyond which GO is refused [h] (default: the operation's, 12 h).
     members : the ensemble's members (frames like ``forecast``) for ``p_exceed``.
+    dataset : the forecast dataset's name, recorded in the decision (default:
+        ``forecast.attrs["dataset"]``).
+
+    Raises
+    ------
+    DataError : the operation's rule needs members (``ensemble``, ``both``) and the forecast
+        has none (module docstring, "Which forecast").
     """
     if forecast is None:
         if not members:
@@ -160,6 +173,20 @@ def decide(
     now = as_utc(now) if now is not None else pd.Timestamp.now(tz="UTC")
     issued = issued if issued is not None else forecast.attrs.get("issued")
     issued = as_utc(issued) if issued is not None else None
+    if dataset is None:
+        dataset = forecast.attrs.get("dataset") or (
+            members[0].attrs.get("dataset") if members else None
+        )
+    n_members = len(members) if members else 1
+    if op.needs_members and not members:
+        what = f"forecast {dataset!r}" if dataset else "the forecast"
+        when = f" issued {iso_utc(issued)}" if issued is not None else ""
+        raise DataError(
+            f"operation {op.name!r}: rule {op.governing_rule!r} needs ensemble members "
+            f"(p_exceed against p_accept {op.p_accept:g}), but {what}{when} has none "
+            '(deterministic): decide on an ensemble dataset, or set rule = "alpha" in the '
+            "operation file (no quiet fall-back to the alpha rule)"
+        )
     max_age = float(max_age_h if max_age_h is not None else op.max_forecast_age_h)
     fc = forecast.sort_index()
     if fc.empty:
@@ -183,8 +210,9 @@ def decide(
         forecast_end=t[-1],
     )
     res.start_rule = start_rule
+    res.forecast_dataset = dataset
     res.rule, res.p_accept = op.governing_rule, op.p_accept
-    res.members = len(members) if members else 1
+    res.members = n_members
     refuse: list[str] = []
     unres = op.unrestricted_steps()
     if unres:

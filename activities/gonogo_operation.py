@@ -15,7 +15,9 @@ Ensembles and daily starts (docs/methods.md 11): ``p_accept`` (acceptable probab
 that a member reaches OP_LIM in the window, 0..1), ``rule`` (``ensemble``,
 ``alpha`` or ``both``, default ``both``: GO only when both allow), ``start_at``
 (``"HH:MM"``: the planned start is the next such time after the forecast issue,
-in ``tz``, default ``UTC``; instead of ``planned_start``).
+in ``tz``, default ``UTC``; instead of ``planned_start``), ``forecast_dataset`` (the
+forecast dataset to decide on where the site holds several; a command's ``--dataset``
+wins; docs/methods.md 11, "Which forecast a decision used").
 
 The file's shape (types, unknown fields, finite numbers, hours at most one
 year) is checked by the one validation layer (:mod:`wxops.weather.validation`),
@@ -139,4 +141,5 @@ def parse_operation(data: dict, *, source: str | Path | None = None) -> Operatio
         rule=shape.rule or "both",
         start_at=shape.start_at,
         tz=shape.tz,
+        forecast_dataset=shape.forecast_dataset,
     )

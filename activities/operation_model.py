@@ -118,6 +118,12 @@ class Operation:
     rule: str = "both"
     start_at: str | None = None
     tz: str = "UTC"
+    forecast_dataset: str | None = None
+
+    @property
+    def needs_members(self) -> bool:
+        """The governing rule reads ensemble members (``ensemble`` or ``both`` with a p_accept)."""
+        return self.governing_rule in ("ensemble", "both")
 
     @property
     def governing_rule(self) -> str:

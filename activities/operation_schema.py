@@ -77,6 +77,12 @@ def _zone(v: str) -> str:
     return v
 
 
+def _name(v: str) -> str:
+    if not v.strip():
+        raise ValueError("must name a forecast dataset (got an empty string)")
+    return v.strip()
+
+
 Hours = Annotated[float, AfterValidator(finite), AfterValidator(_hours)]
 Hours0 = Annotated[float, AfterValidator(finite), AfterValidator(_hours0)]
 Probability = Annotated[float, AfterValidator(finite), AfterValidator(_probability)]
@@ -108,3 +114,4 @@ class OperationFile(Schema):
     nrt: NrtFile | None = None
     network: str | None = None
     alpha: dict[str, Any] | None = None
+    forecast_dataset: Annotated[str, AfterValidator(_name)] | None = None

@@ -1,7 +1,12 @@
 """Render analysis results as ``table``, ``json`` or ``csv`` on stdout.
 
 Every analysis command takes ``--format table|json|csv`` through
-:data:`format_option` and prints with :func:`emit`.
+:data:`format_option` and prints with :func:`emit`; a table written to a file (``--per-start``,
+``--issues``, ``--candidates``, ...) goes through :func:`write_table`.
+
+Precision: CSV output, printed or written, keeps every float exactly: the shortest decimal
+text that reads back to the same binary64 value (Python's ``repr``; ``1444166.6666666667``,
+never ``1.44417e+06``); Parquet keeps the binary values. Only ``table`` rounds, for people.
 """
 
 from __future__ import annotations
@@ -18,9 +23,20 @@ import click
 # numpy, pandas and tabulate load when something is printed, not when the CLI starts
 # (`wxops --help` and `--version` stay under 0.3 s of CPU; benchmarks/startup.py).
 
-__all__ = ["format_option", "apply_options", "emit", "to_jsonable", "FORMATS"]
+__all__ = [
+    "format_option",
+    "apply_options",
+    "emit",
+    "to_jsonable",
+    "write_table",
+    "FORMATS",
+    "TABLE_SUFFIXES",
+]
 
 FORMATS = ("table", "json", "csv")
+
+#: the file kinds :func:`write_table` writes, by suffix
+TABLE_SUFFIXES = (".csv", ".parquet")
 
 format_option = click.option(
     "--format",
@@ -160,3 +176,59 @@ def emit(data: Any, fmt: str, *, title: str | None = None) -> None:
             colalign=["right" if n else "left" for n in numeric] or None,
         )
     )
+
+
+def write_table(df: Any, path: Any, *, time_cols: Any = ()) -> None:
+    """Write a DataFrame as CSV or Parquet by ``path``'s suffix (:data:`TABLE_SUFFIXES`), exactly.
+
+    CSV: the index is not written, ``time_cols`` as ISO 8601 UTC text (empty when missing),
+    floats in the shortest text that reads back to the same value (module docstring), missing
+    values empty. Parquet: the values as they are (UTC timestamps). The file is written through
+    a temporary file beside it and renamed when complete, so a failed write (a full disk) leaves
+    no partial file; errors name the file.
+
+    Raises
+    ------
+    InputError : another suffix (nothing is written in a format the name does not say), or
+        the file cannot be written.
+    """
+    import os
+    import tempfile
+    from pathlib import Path
+
+    import pandas as pd
+
+    from wxops.weather.errors import InputError
+
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in TABLE_SUFFIXES:
+        raise InputError(
+            f"{path}: a table is written as {' or '.join(TABLE_SUFFIXES)} (got {suffix or 'no'} "
+            "suffix): other kinds of file are refused, not written as CSV"
+        )
+    out = df.copy()
+    for c in time_cols:
+        t = pd.DatetimeIndex(out[c])
+        t = t.tz_localize("UTC") if t.tz is None else t.tz_convert("UTC")
+        if suffix == ".csv":
+            out[c] = pd.Series(t.strftime("%Y-%m-%dT%H:%M:%SZ"), index=out.index).fillna("")
+        else:
+            out[c] = t
+    try:
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise InputError(f"{path}: cannot write: {exc.strerror or type(exc).__name__}") from None
+    os.close(fd)
+    tmp = Path(tmp_name)
+    try:
+        if suffix == ".parquet":
+            out.to_parquet(tmp, index=False)
+        else:
+            # pandas writes a float as numpy's shortest round-trip repr when no float_format is set
+            out.to_csv(tmp, index=False, float_format=None, na_rep="", lineterminator="\n")
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise InputError(f"{path}: cannot write: {exc.strerror or type(exc).__name__}") from None
+    finally:
+        tmp.unlink(missing_ok=True)

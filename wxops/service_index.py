@@ -32,6 +32,7 @@ def recent_decisions(
     res = [json.loads(r) if isinstance(r, str) else {} for r in df.pop("result")]
     df["p_exceed"] = [r.get("p_exceed") for r in res]
     df["members"] = [r.get("members", 1) for r in res]
+    df["forecast_dataset"] = [r.get("forecast_dataset") for r in res]
     for c in ("decided_at", "issued", "planned_start"):
         df[c] = pd.to_datetime(df[c]).dt.tz_localize("UTC")
     return df
@@ -63,13 +64,15 @@ def render_index(
     rows = "".join(
         f'<tr><td><a href="{html.escape(page)}">{_e(name)}</a></td><td>{badge(d["decision"])}</td>'
         f"<td>{_e(d.get('planned_start'))}</td><td>{_e(d.get('p_exceed'))}</td><td>{_e(d.get('p_accept'))}</td>"
-        f"<td>{_e(d.get('rule'))}</td><td>{_e(d.get('members'))}</td><td>{_e(d.get('issued'))}</td>"
+        f"<td>{_e(d.get('rule'))}</td><td>{_e(d.get('members'))}</td>"
+        f"<td>{_e(d.get('forecast_dataset'))}</td><td>{_e(d.get('issued'))}</td>"
         f"<td>{_e(d.get('reason'))}</td></tr>"
         for name, d, page in latest
     )
     hist = "".join(
         f"<tr><td>{_e(r.decided_at)}</td><td>{_e(r.operation)}</td><td>{badge(r.decision)}</td>"
-        f"<td>{_e(r.planned_start)}</td><td>{_e(r.p_exceed)}</td><td>{_e(r.issued)}</td></tr>"
+        f"<td>{_e(r.planned_start)}</td><td>{_e(r.p_exceed)}</td><td>{_e(r.forecast_dataset)}</td>"
+        f"<td>{_e(r.issued)}</td></tr>"
         for r in recent.itertuples()
     )
     return f"""<!DOCTYPE html>
@@ -81,10 +84,10 @@ td,th{{border:1px solid #ccc;padding:4px 8px;text-align:left}}.go{{color:#1a7f37
 <p>Updated {_e(now)}. Latest decision per operation; p_exceed is the share of ensemble members
 reaching OP_LIM in the window (docs/methods.md 11), blank for a deterministic forecast without p_accept.</p>
 <table id="latest"><tr><th>operation</th><th>decision</th><th>planned start</th><th>p_exceed</th>
-<th>p_accept</th><th>rule</th><th>members</th><th>forecast issued</th><th>reason</th></tr>{rows}</table>
+<th>p_accept</th><th>rule</th><th>members</th><th>forecast</th><th>forecast issued</th><th>reason</th></tr>{rows}</table>
 <h2>Decisions of the last {INDEX_DAYS} days</h2>
 <table id="history"><tr><th>decided</th><th>operation</th><th>decision</th><th>planned start</th>
-<th>p_exceed</th><th>forecast issued</th></tr>{hist}</table>
+<th>p_exceed</th><th>forecast</th><th>forecast issued</th></tr>{hist}</table>
 <p style="color:#666">wxops go/no-go service (DNV-RP-H103 8.4, DNV-OS-H101 alpha factors)</p>
 </body></html>
 """

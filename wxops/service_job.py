@@ -202,29 +202,49 @@ def _decide_all(
     from wxops.reports.sections.gonogo import render_gonogo_page, render_summary_page
 
     ops = [(load_operation(p), p) for p in job.operations]
-    try:
-        inp = decision_inputs(store, job.site, now=now, dataset=job.forecast_dataset)
-    except WxopsError as exc:  # e.g. no forecast yet: cannot say GO for anything
-        inp, why = None, exc
+    inputs: dict = {}  # one fetch per forecast dataset (the job's, else each operation's)
+
+    def inputs_for(name: str | None):
+        if name not in inputs:
+            try:
+                inputs[name] = decision_inputs(
+                    store,
+                    job.site,
+                    now=now,
+                    dataset=name,
+                    name_with="forecast_dataset in the job (or the operation file)",
+                )
+            except WxopsError as exc:  # e.g. no forecast yet: cannot say GO for anything
+                inputs[name] = exc
+        return inputs[name]
+
     out = []
     for op, op_path in ops:
-        if inp is not None:
-            r = decide(
-                op,
-                inp.forecast,
-                now=inp.now,
-                issued=inp.forecast.attrs.get("issued"),
-                nrt=inp.nrt,
-                max_age_h=job.max_forecast_age_h,
-                members=list(inp.members) or None,
-            )
-            d = to_jsonable(r.to_dict())
-            page = render_gonogo_page(r, inp.forecast, site=job.site)
-        else:
+        inp = inputs_for(job.forecast_dataset or op.forecast_dataset)
+        why: WxopsError | None = inp if isinstance(inp, WxopsError) else None
+        if why is None:
+            try:
+                r = decide(
+                    op,
+                    inp.forecast,
+                    now=inp.now,
+                    issued=inp.forecast.attrs.get("issued"),
+                    nrt=inp.nrt,
+                    max_age_h=job.max_forecast_age_h,
+                    members=list(inp.members) or None,
+                    dataset=inp.dataset,
+                )
+            except WxopsError as exc:  # e.g. a rule that needs members on a deterministic run
+                why = exc
+            else:
+                d = to_jsonable(r.to_dict())
+                page = render_gonogo_page(r, inp.forecast, site=job.site)
+        if why is not None:
             t = (pd.Timestamp(now) if now is not None else pd.Timestamp.now(tz="UTC")).floor("s")
             d = {
                 "operation": op.name,
-                "issued": None,
+                "issued": None if isinstance(inp, WxopsError) else to_jsonable(inp.issued),
+                "forecast_dataset": None if isinstance(inp, WxopsError) else inp.dataset,
                 "now": to_jsonable(t),
                 "t_r_h": op.t_r_h,
                 "t_pop_h": op.t_pop_h,

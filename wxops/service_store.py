@@ -225,9 +225,12 @@ def history(
     else:
         sql = (
             "SELECT run_id, job, operation, decided_at, issued, planned_start, decision, earliest_go,"
-            f" reason FROM decisions{w} ORDER BY run_id DESC, operation LIMIT {int(limit)}"
+            f" reason, result FROM decisions{w} ORDER BY run_id DESC, operation LIMIT {int(limit)}"
         )
     df = store.con.execute(sql, params).df()
+    if "result" in df.columns:  # the forecast each decision used (docs/methods.md 11)
+        res = [json.loads(r) if isinstance(r, str) else {} for r in df.pop("result")]
+        df.insert(4, "forecast_dataset", [r.get("forecast_dataset") for r in res])
     for c in df.columns:
         if pd.api.types.is_datetime64_any_dtype(df[c]):
             df[c] = pd.to_datetime(df[c]).dt.tz_localize("UTC")

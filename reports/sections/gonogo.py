@@ -45,6 +45,17 @@ def _iso(t: Any) -> str:
     return "" if t is None or pd.isna(t) else pd.Timestamp(t).strftime("%Y-%m-%d %H:%M UTC")
 
 
+def _forecast_name(decision) -> str:
+    """``forecast 'ens' (ensemble of 10 members)``: the dataset a decision used (docs/methods.md 11)."""
+    ds = getattr(decision, "forecast_dataset", None)
+    kind = (
+        f"ensemble of {decision.members} members"
+        if decision.members > 1 or decision.p_exceed is not None
+        else "deterministic"
+    )
+    return f"forecast {ds!r} ({kind})" if ds else f"forecast ({kind})"
+
+
 def _limits_frame(decision) -> pd.DataFrame:
     rows = [
         {
@@ -75,8 +86,8 @@ def decision_section(
         f"Decision: {decision.decision} for {decision.operation} starting {_iso(decision.planned_start)}.",
         f"Reason: {decision.reason}",
         f"T_POP {decision.t_pop_h:g} h, T_R {decision.t_r_h:g} h (window {_iso(decision.planned_start)} "
-        f"to {_iso(decision.window_end)}, both ends included); standard {decision.standard}; forecast "
-        f"issued {_iso(decision.issued)}"
+        f"to {_iso(decision.window_end)}, both ends included); standard {decision.standard}; "
+        f"{_forecast_name(decision)} issued {_iso(decision.issued)}"
         + (
             f" ({decision.forecast_age_h:.1f} h before the decision at {_iso(decision.now)})"
             if decision.forecast_age_h is not None
@@ -153,7 +164,8 @@ def render_gonogo_page(
     fc = forecast_frame
     span = f"{_iso(fc.index.min())} to {_iso(fc.index.max())}" if len(fc) else "empty"
     caption = (
-        f"{site + ' · ' if site else ''}forecast issued {_iso(decision.issued)} · valid {span}"
+        f"{site + ' · ' if site else ''}{_forecast_name(decision)} issued "
+        f"{_iso(decision.issued)} · valid {span}"
     )
     sec = decision_section(decision, fc, caption, title=title)
     try:
@@ -169,29 +181,54 @@ def render_gonogo_page(
 
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
-    """The Go/no-go section: one decision per configured operation (docs/methods.md 7, RP-H103 8.4)."""
+    """The Go/no-go section: one decision per configured operation (docs/methods.md 7, 11; RP-H103 8.4).
+
+    Each operation is decided on ``forecast_dataset`` of the section, else its own
+    ``forecast_dataset``, else the site's only forecast dataset that could serve
+    (:func:`wxops.activities.gonogo_store.choose_dataset`: several are refused with their names).
+    """
     from wxops.activities.gonogo import decide
     from wxops.activities.gonogo_store import decision_inputs
 
-    inp = decision_inputs(
-        ctx.store,
-        ctx.site,
-        issued=cfg.get("issued", "latest"),
-        now=cfg.get("now"),
-        dataset=cfg.get("forecast_dataset"),
-        nrt=cfg.get("nrt", True),
-    )
-    now, t_issue, fc, nrt = inp.now, inp.issued, inp.forecast, inp.nrt
-    caption = (
-        f"{ctx.site} · forecast issued {_iso(t_issue)} · valid {_iso(fc.index.min())} to "
-        f"{_iso(fc.index.max())}"
-    )
+    inputs: dict = {}  # one fetch per forecast dataset asked for
+
+    def inputs_for(name: str | None):
+        if name not in inputs:
+            inputs[name] = decision_inputs(
+                ctx.store,
+                ctx.site,
+                issued=cfg.get("issued", "latest"),
+                now=cfg.get("now"),
+                dataset=name,
+                nrt=cfg.get("nrt", True),
+                name_with="forecast_dataset in [gonogo] of the report config",
+            )
+        return inputs[name]
+
     s = Section("gonogo", "Go/no-go")
-    s.text.append(f"Decisions as of {_iso(now)} on the forecast issued {_iso(t_issue)}.")
     summary = []
+    used: list[str] = []
     for path in cfg.get("operations", []):
         op = ctx.extra["loaded"][str(path)]
-        d = decide(op, fc, start=cfg.get("start"), now=now, issued=fc.attrs.get("issued"), nrt=nrt)
+        inp = inputs_for(cfg.get("forecast_dataset") or op.forecast_dataset)
+        fc = inp.forecast
+        d = decide(
+            op,
+            fc,
+            start=cfg.get("start"),
+            now=inp.now,
+            issued=fc.attrs.get("issued"),
+            nrt=inp.nrt,
+            members=list(inp.members) or None,
+            dataset=inp.dataset,
+        )
+        caption = (
+            f"{ctx.site} · {_forecast_name(d)} issued {_iso(inp.issued)} · valid "
+            f"{_iso(fc.index.min())} to {_iso(fc.index.max())}"
+        )
+        line = f"{_forecast_name(d)} issued {_iso(inp.issued)}"
+        if line not in used:
+            used.append(line)
         sub = decision_section(d, fc, caption)
         summary.append(
             {
@@ -200,6 +237,11 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
                 "planned_start": d.planned_start,
                 "t_r_h": d.t_r_h,
                 "earliest_go": d.earliest_go,
+                "forecast_dataset": d.forecast_dataset,
+                "issued": d.issued,
+                "rule": d.rule,
+                "members": d.members,
+                "p_exceed": d.p_exceed,
                 "reason": d.reason,
             }
         )
@@ -215,6 +257,8 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             t.title = f"{d.operation}: {t.title}"
         s.tables += sub.tables
         s.figures += sub.figures
+    now = next(iter(inputs.values())).now if inputs else None
+    s.text.insert(0, f"Decisions as of {_iso(now)} on the {'; '.join(used) or 'forecast'}.")
     s.tables.insert(0, Table("decisions", "Decisions", pd.DataFrame(summary), floatfmt="{:g}"))
     return s
 
@@ -251,7 +295,8 @@ def render_summary_page(d: dict) -> str:
 td,th{{border:1px solid #ccc;padding:4px 8px}}</style></head><body>
 <h1>{e(d["operation"])}: <span style="color:{color}">{e(d["decision"])}</span></h1>
 <p><b>Planned start</b> {e(d["planned_start"])} &middot; <b>T_R</b> {e(d["t_r_h"])} h &middot;
-<b>forecast issued</b> {e(d["issued"])} &middot; <b>decided</b> {e(d["now"])} &middot;
+<b>forecast</b> {e(d.get("forecast_dataset") or "none")} &middot;
+<b>issued</b> {e(d["issued"])} &middot; <b>decided</b> {e(d["now"])} &middot;
 <b>standard</b> {e(d["standard"])}</p>
 <p><b>Reason:</b> {e(d["reason"])}</p>
 <p><b>Earliest GO start:</b> {e(d["earliest_go"] or "none within the forecast")}</p>

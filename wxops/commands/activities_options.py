@@ -79,19 +79,11 @@ def _check_writable(*paths: Path | None) -> None:
 
 
 def _write_table(df: pd.DataFrame, path: Path, time_cols: list[str]) -> None:
-    """CSV (times as ISO 8601 UTC, empty when censored) or Parquet (UTC timestamps, null) by suffix."""
-    import pandas as pd
+    """CSV (times as ISO 8601 UTC, empty when censored; floats exact) or Parquet (UTC
+    timestamps, null) by suffix: :func:`wxops.output.write_table`."""
+    from wxops.output import write_table
 
-    try:
-        if path.suffix.lower() == ".parquet":
-            df.to_parquet(path, index=False)
-            return
-        out = df.copy()
-        for c in time_cols:
-            out[c] = _iso(pd.DatetimeIndex(out[c]))
-        out.to_csv(path, index=False, float_format="%.6g")
-    except OSError as exc:
-        raise InputError(f"{path}: cannot write: {exc.strerror or exc}") from exc
+    write_table(df, path, time_cols=time_cols)
 
 
 _site_options = [

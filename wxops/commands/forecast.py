@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from wxops.context import AppContext, pass_app
-from wxops.output import emit, format_option, to_jsonable
+from wxops.output import TABLE_SUFFIXES, emit, format_option, to_jsonable
 from wxops.params import MAX_HOURS, Float, FloatList, Int, OutputFile, Time
 from wxops.weather.choices import TRUTH_KINDS
 from wxops.weather.errors import DataError
@@ -305,15 +305,19 @@ def alpha_fit(
     help="Refuse forecasts older than this [h; default: the file's, 12].",
 )
 @click.option(
-    "--dataset", default=None, help="Forecast dataset (provider) when the site has several."
+    "--dataset",
+    default=None,
+    help="Forecast dataset (provider) to decide on [default: the operation's forecast_dataset, "
+    "else the only one that could serve; several: refused with their names].",
 )
 @click.option("--exit-code", is_flag=True, help=f"Exit 0 for GO, {EXIT_NO_GO} for NO-GO.")
 @click.option(
     "--candidates",
     "candidates_csv",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=OutputFile(TABLE_SUFFIXES),
     default=None,
-    help="Write every candidate start (alpha_go, p_exceed, ensemble_go, go) to this CSV file.",
+    help="Write every candidate start (alpha_go, p_exceed, ensemble_go, go) to this CSV or "
+    "Parquet file.",
 )
 @format_option
 @pass_app
@@ -335,6 +339,9 @@ def gonogo(
     Also gives the reason, the earliest GO start within the forecast and the GO windows. On an
     ensemble, p_exceed (share of members reaching OP_LIM in the window) against the file's
     p_accept, with the alpha rule on the ensemble mean beside it (rule = ensemble|alpha|both).
+    The decision names the forecast dataset and issue it used; a site with several forecast
+    datasets that could serve needs --dataset (or forecast_dataset in the operation file), and
+    a rule that needs members on a deterministic forecast is an error (docs/methods.md 11).
 
     \b
     Examples:
@@ -361,9 +368,10 @@ def gonogo(
     )
     d = to_jsonable(res.to_dict())
     if candidates_csv is not None and res.candidates is not None:
-        c = res.candidates.assign(start=res.candidates["start"].dt.strftime("%Y-%m-%dT%H:%M:%SZ"))
-        c.to_csv(candidates_csv, index=False)
-        click.echo(f"wrote {candidates_csv} ({len(c)} candidate starts)", err=True)
+        from wxops.output import write_table
+
+        write_table(res.candidates, candidates_csv, time_cols=["start"])
+        click.echo(f"wrote {candidates_csv} ({len(res.candidates)} candidate starts)", err=True)
     if fmt == "json":
         emit(d, fmt)
     else:
@@ -374,6 +382,7 @@ def gonogo(
             "start_rule",
             "reason",
             "earliest_go",
+            "forecast_dataset",
             "issued",
             "now",
             "t_pop_h",
