@@ -25,6 +25,7 @@ from wxops.weather.timeaxis import as_utc
 __all__ = [
     "select_issue",
     "choose_dataset",
+    "describe_dataset",
     "DecisionInputs",
     "decision_inputs",
     "gonogo_from_store",
@@ -58,7 +59,8 @@ def select_issue(
         raise InputError(f"issued {issued!r}: neither 'latest' nor an ISO time") from exc
 
 
-def _describe(row: Any) -> str:
+def describe_dataset(row: Any) -> str:
+    """``'ens' (ensemble of 10 members, latest issue ...)``: a row of ``Store.forecast_issues``."""
     kind = "deterministic" if row.members <= 1 else f"ensemble of {row.members} members"
     return f"{row.dataset!r} ({kind}, latest issue {row.issued:%Y-%m-%dT%H:%MZ})"
 
@@ -96,7 +98,7 @@ def choose_dataset(
     if len(serving) == 1:
         return str(serving["dataset"].iloc[0])
     if len(serving) > 1:
-        which = ", ".join(_describe(r) for r in serving.sort_values("dataset").itertuples())
+        which = ", ".join(describe_dataset(r) for r in serving.sort_values("dataset").itertuples())
         raise DataError(
             f"site {site!r} holds {len(serving)} forecast datasets that could serve a decision at "
             f"{at:%Y-%m-%dT%H:%MZ}: {which}; name one with {name_with} (or forecast_dataset in "

@@ -1,15 +1,22 @@
 """Decision verification: replay archived forecasts against what happened (docs/methods.md 11; RP-H103 8.4, 8.6.4).
 
 For every archived issue the planned start is the operation's ``start_at``
-rule after the issue (else the first forecast step at or after the issue); the
-decision is the go/no-go rule of :mod:`wxops.activities.gonogo` (the same
+rule after the issue (else the first forecast step at or after the issue: a fixed
+``planned_start`` is one time and is not replayed, which :attr:`Verification.start_rule`
+says); its lead time (planned start minus issue time [h]) is in the per-issue table
+(``lead_h``). The decision is the go/no-go rule of :mod:`wxops.activities.gonogo` (the same
 windows, the same bracketing of window ends, the alpha rule on the ensemble
 mean, ``p_exceed`` over members; the forecast's age is not an issue here).
 The truth is ``safe`` when every true value of every limited parameter in the
 closed window ``[t, t + T_R]`` (each checked activity at its offset) stays
-below ``OP_LIM`` (a minimum limit: at or above it); an issue whose windows the
-truth does not cover completely at its native step is counted in
-``n_no_truth`` and left out.
+below ``OP_LIM`` (a minimum limit: at or above it). The truth gets the short-gap
+fill of docs/methods.md 1.3 first (gaps up to ``max_gap_h`` interpolated,
+:mod:`wxops.weather.gaps`), as everywhere; an issue whose windows the filled truth
+still does not cover completely at its native step is counted in ``n_no_truth``
+and left out.
+
+A rule that needs members (``ensemble``, ``both``, or a ``p_accept`` sweep) on an
+archive without members (deterministic) is an error, not a fall-back to alpha.
 
 Counts: ``go_safe`` (correct GO), ``go_exceed`` (GO into an exceedance: the
 risk), ``nogo_safe`` (NO-GO on a safe window: lost opportunity, ``T_R`` hours
@@ -33,9 +40,20 @@ import pandas as pd
 
 from wxops.activities.gonogo_eval import NS_PER_H, eval_limit, missing_parameters
 from wxops.activities.operation_model import Operation, next_start_at
+from wxops.activities.record import step_h_of
 from wxops.weather.errors import ConfigError, DataError
+from wxops.weather.gaps import DIRECTIONS, fill_short_gaps, max_gap_steps
+from wxops.weather.timeaxis import iso_utc
 
-__all__ = ["DEFAULT_ALPHA_GRID", "DEFAULT_P_GRID", "Verification", "planned_starts", "verify"]
+__all__ = [
+    "DEFAULT_ALPHA_GRID",
+    "DEFAULT_P_GRID",
+    "Verification",
+    "fill_truth",
+    "planned_starts",
+    "start_rule_text",
+    "verify",
+]
 
 DEFAULT_ALPHA_GRID = tuple(np.round(np.arange(0.5, 1.0001, 0.05), 2))
 DEFAULT_P_GRID = tuple(np.round(np.arange(0.0, 1.0001, 0.05), 2))
@@ -61,10 +79,26 @@ class Verification:
     swept: str
     curve: pd.DataFrame = field(repr=False)
     issues: pd.DataFrame = field(repr=False)
+    forecast_dataset: str | None = None
+    start_rule: str = ""
+    max_gap_h: float = 6.0
+    truth_filled_steps: int = 0
+
+    def lead_summary(self) -> dict[str, float | None]:
+        """Lead time of the decisions with truth, planned start minus issue [h]: min, median, max."""
+        lead = self.issues.loc[self.issues["truth"] != "none", "lead_h"].to_numpy(float)
+        if not lead.size:
+            return {"min": None, "median": None, "max": None}
+        return {
+            "min": float(lead.min()),
+            "median": float(np.median(lead)),
+            "max": float(lead.max()),
+        }
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (the issue's keys); ``issues`` (per issue) is left out."""
-        d = {
+        d: dict[str, Any] = {"forecast_dataset": self.forecast_dataset}
+        d |= {
             k: getattr(self, k)
             for k in (
                 "operation",
@@ -80,8 +114,12 @@ class Verification:
                 "exceed_rate",
                 "lost_rate",
                 "swept",
+                "start_rule",
+                "max_gap_h",
+                "truth_filled_steps",
             )
         }
+        d["lead_h"] = self.lead_summary()
         d["curve"] = [
             {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in r.items()}
             for r in self.curve.to_dict(orient="records")
@@ -97,6 +135,37 @@ class Verification:
             },
             index=pd.Index(["GO", "NO-GO"], name="decision"),
         )
+
+
+def start_rule_text(op: Operation) -> str:
+    """How :func:`planned_starts` chose each issue's planned start, in words (with the lead it implies)."""
+    if op.start_at is not None:
+        return f"start_at {op.start_at} {op.tz}: the next such time after each issue"
+    text = "the first forecast step of each issue (lead 0 h where the forecast starts at its issue)"
+    if op.planned_start is not None:
+        text += (
+            f"; the operation's planned_start {iso_utc(op.planned_start)} is one time and is "
+            "not replayed (use start_at for a daily start)"
+        )
+    return text
+
+
+def fill_truth(
+    truth: pd.DataFrame, columns: list[str], max_gap_h: float
+) -> tuple[pd.DataFrame, int]:
+    """The truth with its short gaps filled (docs/methods.md 1.3) in ``columns``, and the number
+    of values filled. ``truth`` is on its native regular step (``attrs["step_h"]`` or inferred)."""
+    if len(truth) < 3:
+        return truth, 0
+    steps = max_gap_steps(max_gap_h, step_h_of(truth))
+    out = truth.copy()
+    filled = 0
+    for c in columns:
+        if c in out.columns:
+            x, n = fill_short_gaps(out[c].to_numpy(float), steps, circular=c in DIRECTIONS)
+            out[c] = x
+            filled += n
+    return out, filled
 
 
 def planned_starts(
@@ -174,6 +243,8 @@ def verify(
     alpha_grid: tuple[float, ...] | None = None,
     p_grid: tuple[float, ...] | None = None,
     p_accept: float | None = None,
+    max_gap_h: float = 6.0,
+    dataset: str | None = None,
 ) -> Verification:
     """Replay every issue of ``archive`` against ``truth`` (module docstring).
 
@@ -186,6 +257,13 @@ def verify(
     p_accept : the acceptable probability (default: the operation's).
     alpha_grid, p_grid : the swept values of the trade-off curve (the first one given is swept;
         default: p_accept 0..1 by 0.05 for the ensemble rule, else alpha 0.5..1 by 0.05).
+    max_gap_h : the truth's gaps up to this length are filled (docs/methods.md 1.3) [h].
+    dataset : the forecast dataset's name, recorded in the result.
+
+    Raises
+    ------
+    DataError : an empty archive, a limited parameter it lacks, or a rule that needs members
+        on an archive without them.
     """
     if op.unrestricted_steps():
         raise ConfigError(
@@ -219,6 +297,16 @@ def verify(
         arch = archive.iloc[order].reset_index(drop=True)
     else:
         arch = archive.reset_index(drop=True)
+    if (rule != "alpha" or p_grid is not None) and (mem < 0).any():
+        n_det = len(np.unique(iss_ns[mem < 0]))
+        raise DataError(
+            f"operation {op.name!r}: rule {rule!r}"
+            + (" with a p_accept sweep" if rule == "alpha" else "")
+            + " needs ensemble members (p_exceed), but "
+            + (f"forecast {dataset!r}" if dataset else "the forecast archive")
+            + f" has {n_det} deterministic issue(s) without members: verify an ensemble, or "
+            "--rule alpha (no quiet fall-back to the alpha rule)"
+        )
     new_issue = np.concatenate([[True], iss_ns[1:] != iss_ns[:-1]])
     icode = np.cumsum(new_issue) - 1
     issues = pd.DatetimeIndex(pd.to_datetime(iss_ns[new_issue], utc=True))
@@ -257,7 +345,7 @@ def verify(
     m_groups = _groups(m_code, m_lead)
     p_groups = _groups(pcode, a_lead)
 
-    truth = truth.sort_index()
+    truth, n_filled = fill_truth(truth.sort_index(), list(truth.columns), max_gap_h)
     t_ns = pd.DatetimeIndex(truth.index).as_unit("ns").asi8
     t_present = np.ones(len(truth), bool)
     for c in params:
@@ -350,6 +438,7 @@ def verify(
         {
             "issued": issues,
             "start": starts,
+            "lead_h": start_h,
             "members": n_mem,
             "alpha_go": base_alpha,
             "p_exceed": p_exceed,
@@ -367,6 +456,10 @@ def verify(
         swept=swept,
         curve=pd.DataFrame(rows),
         issues=per_issue,
+        forecast_dataset=dataset,
+        start_rule=start_rule_text(op),
+        max_gap_h=float(max_gap_h),
+        truth_filled_steps=n_filled,
         **{
             k: head[k]
             for k in (
@@ -382,13 +475,20 @@ def verify(
 
 
 def describe(v: Verification) -> str:
-    """One line: counts and rates, for a report or a log."""
+    """One line: counts, rates and the lead time of the decisions, for a report or a log."""
 
     def pct(x):
         return "n/a" if x is None else f"{100 * x:.1f} %"
 
+    lead = v.lead_summary()
+    if lead["min"] is None:
+        lead_text = "no decision with truth"
+    elif lead["min"] == lead["max"]:
+        lead_text = f"lead time {lead['min']:g} h"
+    else:
+        lead_text = f"lead time {lead['min']:g} .. {lead['max']:g} h (median {lead['median']:g} h)"
     return (
         f"{v.n_issues} issues with truth ({v.n_no_truth} without): GO {v.go_safe} safe / {v.go_exceed} into an "
         f"exceedance ({pct(v.exceed_rate)}); NO-GO {v.nogo_safe} on safe windows ({pct(v.lost_rate)}, "
-        f"{v.lost_opportunity_h:g} h lost) / {v.nogo_exceed} correct"
+        f"{v.lost_opportunity_h:g} h lost) / {v.nogo_exceed} correct; {lead_text}"
     )

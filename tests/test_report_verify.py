@@ -87,7 +87,7 @@ def test_section_shows_the_library_numbers(vstore):
             p_grid=(0.0, 0.2, 0.5, 1.0),
         )
         # the library on the store = verify on the archive as built in memory (test_verify's oracle)
-        mem = verify(op, archive, t, rule="ensemble", p_grid=(0.0, 0.2, 0.5, 1.0))
+        mem = verify(op, archive, t, rule="ensemble", p_grid=(0.0, 0.2, 0.5, 1.0), dataset="ens")
         assert lib.to_dict() == mem.to_dict()
         pd.testing.assert_frame_equal(_table(sec, "lift_contingency").frame, lib.table())
         pd.testing.assert_frame_equal(_table(sec, "lift_curve").frame, lib.curve)

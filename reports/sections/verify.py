@@ -109,12 +109,13 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     s = Section("verify", "Decision verification")
     fc = cfg.get("forecast_dataset")
     s.text.append(
-        f"Every archived forecast issue of {ctx.site} ({'dataset ' + repr(fc) if fc else 'every forecast dataset'}) "
+        f"Every archived forecast issue of {ctx.site} ({'dataset ' + repr(fc) if fc else 'the forecast dataset each operation names, else the only one'}) "
         f"decided as the go/no-go would have, against what dataset {cfg['truth_dataset']!r} says happened "
         "(docs/methods.md 11). A window is safe when every true value in the closed window [t, t + T_R] stays below "
         "OP_LIM. exceed_rate = GO into an exceedance / all GO; lost_rate = NO-GO on a safe window / all "
-        "safe windows; each such NO-GO loses T_R hours. Issues without truth over their whole window are "
-        "left out (n_no_truth)."
+        "safe windows; each such NO-GO loses T_R hours. The truth's short gaps are filled as everywhere "
+        "(docs/methods.md 1.3); issues whose window the filled truth still misses are left out "
+        "(n_no_truth)."
     )
     rows = []
     for path in cfg.get("operations", []):
@@ -126,6 +127,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             truth_dataset=cfg["truth_dataset"],
             forecast_dataset=fc,
             truth_kind=cfg.get("truth_kind"),
+            name_with="forecast_dataset in [verify] of the report config",
             **sweeps(cfg),
         )
         name = v.operation
@@ -141,7 +143,10 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
                 "lost_opportunity_h": v.lost_opportunity_h,
             }
         )
-        s.text.append(f"{name} (rule {v.rule}, T_R {v.t_r_h:g} h): {describe(v)}.")
+        s.text.append(
+            f"{name} (forecast {v.forecast_dataset!r}, rule {v.rule}, T_R {v.t_r_h:g} h): "
+            f"{describe(v)}."
+        )
         s.tables.append(
             Table(
                 f"{name}_contingency",

@@ -3,37 +3,89 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
+from wxops.commands.series import _max_gap_option
 from wxops.context import AppContext, pass_app
-from wxops.output import emit, format_option, to_jsonable
+from wxops.output import TABLE_SUFFIXES, emit, format_option, to_jsonable
+from wxops.params import Float, FloatList, OutputFile
 from wxops.weather.choices import GONOGO_RULES, TRUTH_KINDS
+
+if TYPE_CHECKING:  # the result type only; the library loads inside the command
+    from wxops.activities.verify import Verification
 
 __all__ = ["COMMANDS"]
 
 
-def _grid(
-    ctx: click.Context, param: click.Parameter, value: str | None
-) -> tuple[float, ...] | None:
-    if value is None:
-        return None
-    try:
-        out = tuple(float(x) for x in value.split(",") if x.strip())
-    except ValueError:
-        raise click.BadParameter(
-            f"{value!r}: comma-separated numbers expected (e.g. 0.6,0.7,0.8)"
-        ) from None
-    if not out or not all(0 <= x <= 1 for x in out):
-        raise click.BadParameter(f"{value!r}: values in [0, 1] expected")
-    return out
+def _floats(text: str | None) -> tuple[float, ...] | None:
+    """``"0.6,0.8"`` (already checked by its FloatList type) as numbers."""
+    return None if text is None else tuple(float(x) for x in text.split(","))
+
+
+def _pct(x: float | None) -> str:
+    return "n/a" if x is None else f"{100 * x:.1f} %"
+
+
+def _g(x: float | None) -> str:
+    return "?" if x is None else f"{x:g}"
+
+
+def _lead_text(res: Verification) -> str:
+    """The lead time of the decisions (planned start minus issue) and how the start was chosen."""
+    lead = res.lead_summary()
+    if lead["min"] is None:
+        span = "no decision with truth"
+    elif lead["min"] == lead["max"]:
+        span = f"{_g(lead['min'])} h for every issue"
+    else:
+        span = f"{_g(lead['min'])} .. {_g(lead['max'])} h (median {_g(lead['median'])} h)"
+    return f"planned start: {res.start_rule}; lead time (planned start - issue): {span}"
+
+
+def _print_table(res: Verification, d: dict) -> None:
+    """The table format: the headline, the contingency table, the rates and the curve."""
+    import pandas as pd
+
+    click.echo(
+        f"{res.operation}: forecast {res.forecast_dataset!r}, rule {res.rule}, T_R {res.t_r_h:g} h; "
+        f"{res.n_issues} issues with truth, {res.n_no_truth} without (truth gaps up to "
+        f"{res.max_gap_h:g} h filled: {res.truth_filled_steps} values)"
+    )
+    click.echo(_lead_text(res))
+    head = [
+        {"": "GO", "safe": res.go_safe, "exceeded": res.go_exceed},
+        {"": "NO-GO", "safe": res.nogo_safe, "exceeded": res.nogo_exceed},
+    ]
+    emit(head, "table")
+    click.echo(
+        f"exceed_rate {_pct(res.exceed_rate)} (GO into an exceedance), lost_rate "
+        f"{_pct(res.lost_rate)} (NO-GO on a safe window), lost opportunity "
+        f"{res.lost_opportunity_h:g} h\n"
+    )
+    curve = pd.DataFrame(d["curve"])
+    for c in ("exceed_rate", "lost_rate"):
+        curve[c] = [_pct(x) for x in curve[c]]
+    emit(curve, "table")
+
+
+def _write_issues(res: Verification, path: Path) -> None:
+    """The per-issue decisions and outcomes (with ``lead_h``), CSV or Parquet by suffix."""
+    from wxops.output import write_table
+
+    write_table(res.issues, path, time_cols=["issued", "start"])
+    click.echo(f"wrote {path} ({len(res.issues)} issues)", err=True)
 
 
 @click.command()
 @click.argument("site")
 @click.argument("operation", type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option(
-    "--forecast-dataset", default=None, help="Forecast dataset name [default: every forecast]."
+    "--forecast-dataset",
+    default=None,
+    help="Forecast dataset to verify [default: the operation's forecast_dataset, else the "
+    "site's only one; several: refused with their names].",
 )
 @click.option(
     "--truth-dataset", required=True, help="Measured/hindcast dataset that says what happened."
@@ -53,26 +105,29 @@ def _grid(
 @click.option(
     "--alpha",
     "alpha_grid",
-    callback=_grid,
+    type=FloatList(Float(0, 1, lo_open=True)),
     default=None,
     metavar="A1,A2,...",
-    help="Sweep these alpha values (OP_WF = alpha x OP_LIM for every limit) for the curve.",
+    help="Sweep these alpha values, each in (0, 1] (OP_WF = alpha x OP_LIM for every limit), "
+    "for the curve.",
 )
 @click.option(
     "--p-accept",
     "p_grid",
-    callback=_grid,
+    type=FloatList(Float(0, 1)),
     default=None,
     metavar="P1,P2,...",
-    help="Sweep these p_accept values for the curve (one value: also the headline p_accept).",
+    help="Sweep these p_accept values in [0, 1] for the curve (one value: also the headline "
+    "p_accept).",
 )
 @click.option(
     "--issues",
     "issues_csv",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=OutputFile(TABLE_SUFFIXES),
     default=None,
-    help="Write the per-issue decisions and outcomes to this CSV file.",
+    help="Write the per-issue decisions, lead times and outcomes to this CSV or Parquet file.",
 )
+@_max_gap_option
 @format_option
 @pass_app
 def verify(
@@ -83,16 +138,19 @@ def verify(
     truth_dataset: str,
     truth_kind: str | None,
     rule: str | None,
-    alpha_grid,
-    p_grid,
+    alpha_grid: str | None,
+    p_grid: str | None,
     issues_csv: Path | None,
+    max_gap_h: float,
     fmt: str,
 ) -> None:
     """Replay every archived forecast issue against the truth: contingency table, rates, lost hours,
     and the trade-off curve between exceedance risk and lost opportunity.
 
     The planned start of each issue follows the operation's start_at rule (else the issue's first
-    step); an issue without truth over its whole window counts in n_no_truth.
+    step); its lead time (planned start - issue) is printed and in --issues. The truth's gaps up
+    to --max-gap-h are filled (docs/methods.md 1.3); an issue whose window the filled truth still
+    misses counts in n_no_truth.
 
     \b
     Examples:
@@ -105,51 +163,29 @@ def verify(
     from wxops.activities.verify_store import verify_from_store
 
     op = load_operation(operation)
-    store = app.store(read_only=True)
-    p_accept = p_grid[0] if p_grid is not None and len(p_grid) == 1 else None
+    alphas, ps = _floats(alpha_grid), _floats(p_grid)
     res = verify_from_store(
-        store,
+        app.store(read_only=True),
         site,
         op,
         truth_dataset=truth_dataset,
         forecast_dataset=forecast_dataset,
         truth_kind=truth_kind,
         rule=rule,
-        alpha_grid=alpha_grid,
-        p_grid=p_grid if p_grid is not None and len(p_grid) > 1 else None,
-        p_accept=p_accept,
+        alpha_grid=alphas,
+        p_grid=ps if ps is not None and len(ps) > 1 else None,
+        p_accept=ps[0] if ps is not None and len(ps) == 1 else None,
+        max_gap_h=max_gap_h,
     )
     if issues_csv is not None:
-        res.issues.assign(
-            issued=res.issues["issued"].dt.strftime("%Y-%m-%dT%H:%M:%SZ"),
-            start=res.issues["start"].dt.strftime("%Y-%m-%dT%H:%M:%SZ"),
-        ).to_csv(issues_csv, index=False)
-        click.echo(f"wrote {issues_csv} ({len(res.issues)} issues)", err=True)
+        _write_issues(res, issues_csv)
     d = to_jsonable(res.to_dict())
     if fmt == "json":
         emit(d, fmt)
-        return
-    pct = lambda x: "n/a" if x is None else f"{100 * x:.1f} %"
-    head = [
-        {"": "GO", "safe": res.go_safe, "exceeded": res.go_exceed},
-        {"": "NO-GO", "safe": res.nogo_safe, "exceeded": res.nogo_exceed},
-    ]
-    if fmt == "csv":
+    elif fmt == "csv":
         emit(pd.DataFrame(d["curve"]), fmt)
-        return
-    click.echo(
-        f"{res.operation}: rule {res.rule}, T_R {res.t_r_h:g} h; {res.n_issues} issues with truth, "
-        f"{res.n_no_truth} without"
-    )
-    emit(head, "table")
-    click.echo(
-        f"exceed_rate {pct(res.exceed_rate)} (GO into an exceedance), lost_rate {pct(res.lost_rate)} "
-        f"(NO-GO on a safe window), lost opportunity {res.lost_opportunity_h:g} h\n"
-    )
-    curve = pd.DataFrame(d["curve"])
-    for c in ("exceed_rate", "lost_rate"):
-        curve[c] = [pct(x) for x in curve[c]]
-    emit(curve, "table")
+    else:
+        _print_table(res, d)
 
 
 COMMANDS: list[click.Command] = [verify]
