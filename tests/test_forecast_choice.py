@@ -224,3 +224,25 @@ def test_service_records_the_forecast_and_refuses_ambiguity(both, tmp_path):
     with Store(tmp_path / "w.duckdb", read_only=True) as st:
         h = history(st, job="nightly").set_index("operation")
     assert h.loc["lift ens", "forecast_dataset"] == "ens"
+
+
+def test_candidates_file_exact_and_suffix_checked(both):
+    import csv
+
+    tmp, db = both
+    out = tmp / "cands.csv"
+    r = _gonogo(db, _op(tmp), "--dataset", "ens", "--candidates", str(out))
+    assert r.exit_code == 0, r.output
+    with open(out, newline="") as f:
+        rows = list(csv.DictReader(f))
+    # candidates: the planned start 06:00 and every forecast step after it (to 18Z + 48 h)
+    assert rows[0]["start"] == "2026-12-15T06:00:00Z" and len(rows) == 37
+    # members 0-2 reach 2.5 m at 09:00: every start whose window [t, t + 12 h] holds 09:00
+    for row in rows:
+        t = pd.Timestamp(row["start"])
+        hit = t <= pd.Timestamp("2026-12-15T09:00Z") <= t + pd.Timedelta(hours=12)
+        covered = t + pd.Timedelta(hours=12) <= pd.Timestamp("2026-12-16T18:00Z")
+        want = 1.0 if not covered else 0.3 if hit else 0.0
+        assert float(row["p_exceed"]) == want and repr(want) == row["p_exceed"]
+    r = _gonogo(db, _op(tmp), "--dataset", "ens", "--candidates", str(tmp / "c.docx"))
+    assert r.exit_code == 1 and "c.docx" in r.output and not (tmp / "c.docx").exists()
