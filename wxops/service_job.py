@@ -198,13 +198,13 @@ def _decide_all(
     """``(operation, file, decision dict, HTML page)`` for each of the job's operations."""
     from wxops.activities.gonogo import decide
     from wxops.activities.gonogo_operation import load_operation
-    from wxops.activities.gonogo_store import decision_inputs
+    from wxops.activities.gonogo_store import DecisionInputs, decision_inputs
     from wxops.reports.sections.gonogo import render_gonogo_page, render_summary_page
 
     ops = [(load_operation(p), p) for p in job.operations]
-    inputs: dict = {}  # one fetch per forecast dataset (the job's, else each operation's)
+    inputs: dict[str | None, DecisionInputs | WxopsError] = {}  # one fetch per forecast dataset
 
-    def inputs_for(name: str | None):
+    def inputs_for(name: str | None) -> DecisionInputs | WxopsError:
         if name not in inputs:
             try:
                 inputs[name] = decision_inputs(
@@ -220,9 +220,9 @@ def _decide_all(
 
     out = []
     for op, op_path in ops:
-        inp = inputs_for(job.forecast_dataset or op.forecast_dataset)
+        inp = inputs_for(job.forecast_dataset or op.forecast_dataset)  # the job's, else the op's
         why: WxopsError | None = inp if isinstance(inp, WxopsError) else None
-        if why is None:
+        if not isinstance(inp, WxopsError):
             try:
                 r = decide(
                     op,
