@@ -124,7 +124,7 @@ def test_user_table_and_lead_time_table(tmp_path):
     assert load_alpha_table("mine.csv", base_dir=tmp_path).name == "my-edition"
     # round trip through the file format
     again = parse_alpha_table(t.to_csv())
-    np.testing.assert_allclose(again.values, t.values)
+    np.testing.assert_array_equal(again.values, t.values)
     assert again.index == "lead_h"
 
 

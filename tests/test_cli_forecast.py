@@ -258,9 +258,9 @@ def test_alpha_fit_writes_a_user_table(db, tmp_path):
     rows = json.loads(r.output[r.output.index("[") :])
     t = load_alpha_table(out)
     assert t.rows_h.tolist() == [12.0, 24.0] and t.columns == (2.0, 3.0)
-    np.testing.assert_allclose(
-        t.values[:, 0], [rows[0]["2 m site"], rows[1]["2 m site"]], atol=1e-4
-    )
+    # the file keeps every digit of the fit (shortest exact text), as the JSON does
+    np.testing.assert_array_equal(t.values[:, 0], [rows[0]["2 m site"], rows[1]["2 m site"]])
+    np.testing.assert_array_equal(t.values[:, 1], [rows[0]["3 m site"], rows[1]["3 m site"]])
     assert rows[0]["3 m 4-1"] == pytest.approx(0.775)  # Table 4-1 by its own rule at 3 m
     d = json.loads(
         _run(

@@ -239,7 +239,8 @@ class AlphaTable:
         return pd.DataFrame(self.values, index=pd.Index(self.rows_h, name=self.index), columns=cols)
 
     def to_csv(self) -> str:
-        """The table in the shipped file format (header comments + CSV)."""
+        """The table in the shipped file format (header comments + CSV); each alpha in the shortest
+        text that reads back to the same value (a fitted table is written exactly)."""
         meta = {
             "name": self.name,
             **{k: v for k, v in self.meta.items() if k != "name"},
@@ -248,7 +249,7 @@ class AlphaTable:
             "columns": "op_lim_m" if self.columns_kind == "op_lim" else "category",
         }
         head = "".join(f"# {k}: {v}\n" for k, v in meta.items())
-        body = self.to_frame().to_csv(float_format="%.4g", lineterminator="\n")
+        body = self.to_frame().to_csv(lineterminator="\n")
         return head + body
 
 
