@@ -93,6 +93,10 @@ def test_section_shows_the_library_numbers(vstore):
         pd.testing.assert_frame_equal(_table(sec, "lift_curve").frame, lib.curve)
         rates = _table(sec, "rates").frame.iloc[0]
         assert rates["n_issues"] == lib.n_issues and rates["n_no_truth"] == lib.n_no_truth
+        assert rates["forecast_dataset"] == "ens"
+        assert rates["lead_h_median"] == np.median(
+            lib.issues.loc[lib.issues["truth"] != "none", "lead_h"]
+        )
         assert rates["lost_opportunity_h"] == lib.lost_opportunity_h == lib.nogo_safe * op.t_r_h
         for k in ("exceed_rate", "lost_rate"):
             want = getattr(lib, k)

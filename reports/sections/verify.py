@@ -134,6 +134,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         rows.append(
             {
                 "operation": name,
+                "forecast_dataset": v.forecast_dataset,
                 "rule": v.rule,
                 "t_r_h": v.t_r_h,
                 "n_issues": v.n_issues,
@@ -141,6 +142,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
                 "exceed_rate": _nan(v.exceed_rate),
                 "lost_rate": _nan(v.lost_rate),
                 "lost_opportunity_h": v.lost_opportunity_h,
+                "lead_h_median": _nan(v.lead_summary()["median"]),
             }
         )
         s.text.append(
