@@ -198,33 +198,53 @@ def _decide_all(
     """``(operation, file, decision dict, HTML page)`` for each of the job's operations."""
     from wxops.activities.gonogo import decide
     from wxops.activities.gonogo_operation import load_operation
-    from wxops.activities.gonogo_store import decision_inputs
+    from wxops.activities.gonogo_store import DecisionInputs, decision_inputs
     from wxops.reports.sections.gonogo import render_gonogo_page, render_summary_page
 
     ops = [(load_operation(p), p) for p in job.operations]
-    try:
-        inp = decision_inputs(store, job.site, now=now, dataset=job.forecast_dataset)
-    except WxopsError as exc:  # e.g. no forecast yet: cannot say GO for anything
-        inp, why = None, exc
+    inputs: dict[str | None, DecisionInputs | WxopsError] = {}  # one fetch per forecast dataset
+
+    def inputs_for(name: str | None) -> DecisionInputs | WxopsError:
+        if name not in inputs:
+            try:
+                inputs[name] = decision_inputs(
+                    store,
+                    job.site,
+                    now=now,
+                    dataset=name,
+                    name_with="forecast_dataset in the job (or the operation file)",
+                )
+            except WxopsError as exc:  # e.g. no forecast yet: cannot say GO for anything
+                inputs[name] = exc
+        return inputs[name]
+
     out = []
     for op, op_path in ops:
-        if inp is not None:
-            r = decide(
-                op,
-                inp.forecast,
-                now=inp.now,
-                issued=inp.forecast.attrs.get("issued"),
-                nrt=inp.nrt,
-                max_age_h=job.max_forecast_age_h,
-                members=list(inp.members) or None,
-            )
-            d = to_jsonable(r.to_dict())
-            page = render_gonogo_page(r, inp.forecast, site=job.site)
-        else:
+        inp = inputs_for(job.forecast_dataset or op.forecast_dataset)  # the job's, else the op's
+        why: WxopsError | None = inp if isinstance(inp, WxopsError) else None
+        if not isinstance(inp, WxopsError):
+            try:
+                r = decide(
+                    op,
+                    inp.forecast,
+                    now=inp.now,
+                    issued=inp.forecast.attrs.get("issued"),
+                    nrt=inp.nrt,
+                    max_age_h=job.max_forecast_age_h,
+                    members=list(inp.members) or None,
+                    dataset=inp.dataset,
+                )
+            except WxopsError as exc:  # e.g. a rule that needs members on a deterministic run
+                why = exc
+            else:
+                d = to_jsonable(r.to_dict())
+                page = render_gonogo_page(r, inp.forecast, site=job.site)
+        if why is not None:
             t = (pd.Timestamp(now) if now is not None else pd.Timestamp.now(tz="UTC")).floor("s")
             d = {
                 "operation": op.name,
-                "issued": None,
+                "issued": None if isinstance(inp, WxopsError) else to_jsonable(inp.issued),
+                "forecast_dataset": None if isinstance(inp, WxopsError) else inp.dataset,
                 "now": to_jsonable(t),
                 "t_r_h": op.t_r_h,
                 "t_pop_h": op.t_pop_h,
