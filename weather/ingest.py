@@ -178,8 +178,13 @@ def _ensure_dataset(
     provider: str | None,
     issued: pd.Timestamp | None,
     member: int | None = None,
+    point: dict[str, Any] | None = None,
 ) -> tuple[int, bool]:
-    """The dataset's id, and whether it was created just now (an ensemble member is its own row)."""
+    """The dataset's id, and whether it was created just now (an ensemble member is its own row).
+
+    ``point``: the grid point a series was taken at (``lat``, ``lon``, ``distance_km``), recorded
+    on the dataset beside the site's own position.
+    """
     row = store.one(
         "SELECT dataset_id, kind FROM datasets WHERE site_id = ? AND name = ? "
         "AND issued IS NOT DISTINCT FROM ? AND member IS NOT DISTINCT FROM ?",
@@ -191,11 +196,28 @@ def _ensure_dataset(
                 f"dataset {name!r} of this site is of kind {row[1]!r}, not {kind!r}: "
                 f"choose another --dataset name"
             )
+        if point is not None:
+            store.con.execute(
+                "UPDATE datasets SET grid_lat = coalesce(grid_lat, ?), grid_lon = coalesce(grid_lon, ?), "
+                "grid_distance_km = coalesce(grid_distance_km, ?) WHERE dataset_id = ?",
+                [point["lat"], point["lon"], point.get("distance_km"), row[0]],
+            )
         return row[0], False
+    g = point or {}
     new_id = store.one(
-        "INSERT INTO datasets (site_id, name, kind, provider, issued, member) VALUES (?, ?, ?, ?, ?, ?) "
-        "RETURNING dataset_id",
-        [site_id, name, kind, provider, issued, member],
+        "INSERT INTO datasets (site_id, name, kind, provider, issued, member, grid_lat, grid_lon, "
+        "grid_distance_km) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING dataset_id",
+        [
+            site_id,
+            name,
+            kind,
+            provider,
+            issued,
+            member,
+            g.get("lat"),
+            g.get("lon"),
+            g.get("distance_km"),
+        ],
     )[0]
     return new_id, True
 
@@ -375,6 +397,35 @@ def _split_issues(
     yield (utc_naive(result.issued) if result.issued is not None else None), result.frame
 
 
+def _series_label(issue: pd.Timestamp | None, member: int | None) -> str:
+    """How a message names one series of a file (``issue 2020-01-01T00:00Z member 3``)."""
+    parts = []
+    if issue is not None:
+        parts.append(f"issue {pd.Timestamp(issue).strftime('%Y-%m-%dT%H:%MZ')}")
+    if member is not None:
+        parts.append(f"member {member}")
+    return " ".join(parts) or "one series"
+
+
+def _check_issued(path: Path, result: ReadResult, issued: pd.Timestamp | None) -> None:
+    """``--issued`` must not relabel the issue times a file states (its series would collapse)."""
+    if issued is None or result.issued is None:
+        return
+    stated = (
+        pd.DatetimeIndex(result.issued).unique()
+        if isinstance(result.issued, pd.Series)
+        else pd.DatetimeIndex([result.issued])
+    )
+    stated = stated.tz_convert("UTC").tz_localize(None) if stated.tz is not None else stated
+    if len(stated) > 1 or stated[0] != issued:
+        raise InputError(
+            f"{path}: the file states {len(stated)} issue time(s) (first "
+            f"{stated[0].strftime('%Y-%m-%dT%H:%MZ')}) and --issued gives "
+            f"{pd.Timestamp(issued).strftime('%Y-%m-%dT%H:%MZ')}: leave --issued out for a file "
+            f"that states its issue times"
+        )
+
+
 def _record_source(
     store: Store,
     dataset_id: int,
@@ -431,6 +482,7 @@ def ingest_files(
     tz: str | None = None,
     notes: str | None = None,
     progress: bool | None = None,
+    max_distance_km: float | None = None,
 ) -> list[IngestReport]:
     """Ingest files into ``site`` in one transaction.
 
@@ -449,6 +501,12 @@ def ingest_files(
     tz : time zone of naive timestamps in the files (default UTC).
     notes : free-text notes on the site (replace the stored notes when given).
     progress : show a progress bar (default: when stderr is a terminal).
+    max_distance_km : grids: farthest the nearest sea point may be from ``lat``/``lon`` [km]
+        (default one grid cell's diagonal there); the point taken is recorded on the dataset.
+
+    A file whose series map twice onto one dataset (one forecast issue and member stated twice)
+    is a :class:`~wxops.weather.errors.ConflictError`: the second would otherwise be skipped as
+    "already ingested". ``issued`` must agree with the issue times a file states.
 
     Returns
     -------
@@ -483,7 +541,9 @@ def ingest_files(
                 lon=lon,
                 all_points=all_points,
                 tz=tz,
+                max_distance_km=max_distance_km,
             )
+            written: dict[int, str] = {}  # dataset id -> the series of this file written to it
             for result in tqdm(
                 results, desc=path.name, unit="point", disable=not (show and all_points)
             ):
@@ -514,6 +574,7 @@ def ingest_files(
                     str(path),
                     notes,
                 )
+                _check_issued(path, result, issued_ts)
                 for issue, frame in _split_issues(result, issued_ts):
                     if issue is not None and kind != "forecast":
                         raise InputError(
@@ -538,6 +599,13 @@ def ingest_files(
                         frame,
                         on_conflict,
                     )
+                    what = _series_label(issue, result.member)
+                    if dataset_id in written:
+                        raise ConflictError(
+                            f"{path}: the file holds {what} twice (as {written[dataset_id]} "
+                            f"before); each forecast issue and member must appear once"
+                        )
+                    written[dataset_id] = what
                     reports.append(report)
                     if report.status == "ingested":
                         # A new dataset's step is its frame's; a merged one's comes from all its samples.
@@ -563,7 +631,7 @@ def _ingest_frame(
 ) -> tuple[IngestReport, int, bool]:
     """Write one frame into its dataset: ``(report, dataset_id, whether the dataset is new)``."""
     dataset_id, fresh = _ensure_dataset(
-        store, site_id, dataset, kind, provider, issue, result.member
+        store, site_id, dataset, kind, provider, issue, result.member, result.point
     )
     report = IngestReport(
         file=str(path),

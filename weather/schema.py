@@ -156,4 +156,19 @@ MIGRATIONS.append(
     )
 )
 
+MIGRATIONS.append(
+    (
+        6,
+        "grid point of a dataset",
+        """
+-- A series taken from a grid (nearest sea point) records the grid point it came from and its
+-- distance from the site's position (the site keeps the requested position); NULL for a series
+-- of a point file.
+ALTER TABLE datasets ADD COLUMN IF NOT EXISTS grid_lat DOUBLE;
+ALTER TABLE datasets ADD COLUMN IF NOT EXISTS grid_lon DOUBLE;
+ALTER TABLE datasets ADD COLUMN IF NOT EXISTS grid_distance_km DOUBLE;
+""",
+    )
+)
+
 SCHEMA_VERSION: int = MIGRATIONS[-1][0]

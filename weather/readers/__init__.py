@@ -60,6 +60,7 @@ class ReadOptions:
     lon: float | None = None
     all_points: bool = False
     tz: str | None = None
+    max_distance_km: float | None = None
 
 
 @dataclass(frozen=True)
@@ -117,10 +118,18 @@ def _read_netcdf(path: Path, data: bytes | None, o: ReadOptions) -> Iterator[Rea
     from wxops.weather.readers.netcdf import iter_netcdf
 
     # a forecast archive (issues x leads [x members]) gives one forecast series per issue/member
-    gen = open_forecast_archive(path, mapping=o.mapping, lat=o.lat, lon=o.lon)
+    gen = open_forecast_archive(
+        path, mapping=o.mapping, lat=o.lat, lon=o.lon, max_distance_km=o.max_distance_km
+    )
     if gen is None:
         gen = iter_netcdf(
-            path, mapping=o.mapping, lat=o.lat, lon=o.lon, all_points=o.all_points, tz=o.tz
+            path,
+            mapping=o.mapping,
+            lat=o.lat,
+            lon=o.lon,
+            all_points=o.all_points,
+            tz=o.tz,
+            max_distance_km=o.max_distance_km,
         )
     first = next(gen, None)  # fail now (bad variables, no point), not half-way through a consumer
     if first is None:
@@ -167,7 +176,9 @@ register_reader(
 def _read_grib(path: Path, data: bytes | None, o: ReadOptions) -> Iterator[ReadResult]:
     from wxops.weather.readers.grib import iter_grib
 
-    gen = iter_grib(path, mapping=o.mapping, lat=o.lat, lon=o.lon)
+    gen = iter_grib(
+        path, mapping=o.mapping, lat=o.lat, lon=o.lon, max_distance_km=o.max_distance_km
+    )
     first = next(gen, None)
     if first is None:
         raise InputError(f"{path}: no GRIB message holds data at a sea point")
@@ -249,6 +260,7 @@ def iter_read(
     lon: float | None = None,
     all_points: bool = False,
     tz: str | None = None,
+    max_distance_km: float | None = None,
 ) -> Iterator[ReadResult]:
     """Read a file lazily: one :class:`ReadResult` per series (grid point with ``all_points``).
 
@@ -262,6 +274,8 @@ def iter_read(
     lat, lon : NetCDF grid: take the nearest sea point [deg].
     all_points : NetCDF grid: every sea point, read in blocks (bounded memory).
     tz : time zone of naive timestamps (``UTC`` default, ``+01:00``, ``Europe/Oslo``).
+    max_distance_km : grids: farthest the nearest sea point may be from ``lat``/``lon`` [km];
+        default one grid cell's diagonal there (:mod:`wxops.weather.readers.gridpoint`).
 
     The file is checked (existence, format) and its first series read when this is
     called; the rest are read as the iterator is consumed.
@@ -282,7 +296,13 @@ def iter_read(
     if reader.binary and fmt != detected:
         raise InputError(f"{path}: not a {reader.title} file (no {reader.title} signature)")
     options = ReadOptions(
-        mapping=mapping, time_format=time_format, lat=lat, lon=lon, all_points=all_points, tz=tz
+        mapping=mapping,
+        time_format=time_format,
+        lat=lat,
+        lon=lon,
+        all_points=all_points,
+        tz=tz,
+        max_distance_km=max_distance_km,
     )
     gen = reader.read(path, raw, options)
     first = _guarded(path, lambda: next(gen, None))
@@ -290,9 +310,16 @@ def iter_read(
 
 
 def _guarded(path: Path, call: Callable[[], Any]) -> Any:
-    """Run one reading step; an exception that is not a WxopsError becomes an InputError naming the file."""
+    """Run one reading step; an exception that is not a WxopsError becomes an InputError naming the file.
+
+    The step runs with the file libraries' logging, warnings and C-level stderr sent to the log
+    (:func:`wxops.weather.readers.quiet.quiet_libraries`): the user sees our one error line only.
+    """
+    from wxops.weather.readers.quiet import quiet_libraries
+
     try:
-        return call()
+        with quiet_libraries():
+            return call()
     except WxopsError:
         raise
     except MemoryError:

@@ -23,6 +23,17 @@ Layouts recognised (xarray names; any order of dimensions):
   variable) by great-circle distance.
 
 Times are UTC (CF and GRIB both are).
+
+What is refused (docs/reliability.md, "Forecast archives and GRIB"), each naming the file, the
+variable and why: issue or valid times that are numbers without CF time units (they would all
+become 1970-01-01), missing (NaT) issue times, a lead time that is missing; an issue time or a
+member number that appears twice (:class:`~wxops.weather.errors.ConflictError`: one of the
+series would be lost), member numbers that are not whole numbers; latitudes outside [-90, 90]
+and longitudes outside [-180, 360]; more than :data:`MAX_SERIES` (issue x member) series or
+more than :data:`MAX_VALUES` values read; a nearest sea point farther from the request than
+the maximum distance (:mod:`wxops.weather.readers.gridpoint`); and, in an ensemble, a member
+without any value at the point while other members of its issue have values. An issue none of
+whose members has a value at the point (a missing run) is not a forecast and yields nothing.
 """
 
 from __future__ import annotations
@@ -33,18 +44,27 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from wxops.weather.errors import InputError
+from wxops.weather.errors import ConflictError, InputError
 from wxops.weather.readers.common import (
     ReadResult,
     convert,
     finish,
     resolve_columns,
+    safe_name,
     uv_to_speed_dir,
+)
+from wxops.weather.readers.gridpoint import (
+    cell_diagonal_km,
+    check_coordinates,
+    check_distance,
+    haversine_km,
 )
 
 __all__ = [
     "ISSUE_NAMES",
     "LEAD_NAMES",
+    "MAX_SERIES",
+    "MAX_VALUES",
     "MEMBER_NAMES",
     "is_forecast_archive",
     "iter_forecast_dataset",
@@ -56,7 +76,12 @@ MEMBER_NAMES = ("number", "member", "realization", "ensemble_member")
 _VALID = ("valid_time", "time")
 _LAT = ("latitude", "lat", "nav_lat")
 _LON = ("longitude", "lon", "nav_lon")
-_EARTH_KM = 6371.0
+#: most (issue x member) series one archive may hold: each is a dataset of the store, and the
+#: ingest costs a few milliseconds per series (docs/reliability.md states the time at the limit)
+MAX_SERIES = 2_000
+#: most values read from one archive (issues x members x leads x grid points x mapped
+#: variables, 8 bytes each): bounds what a small, well-compressed file can make us allocate
+MAX_VALUES = 20_000_000
 _LEAD_UNITS = {
     "h": 1.0,
     "hour": 1.0,
@@ -104,28 +129,76 @@ def is_forecast_archive(ds) -> bool:
 def _lead_hours(ds, lead: str, source: str) -> np.ndarray:
     v = ds[lead]
     if np.issubdtype(v.dtype, np.timedelta64):
-        return np.atleast_1d(v.values.astype("timedelta64[ns]").astype(np.int64) / 3.6e12)
-    units = str(v.attrs.get("units", "hours")).strip().lower()
-    if units not in _LEAD_UNITS:
+        td = np.atleast_1d(v.values.astype("timedelta64[ns]"))
+        hours = np.where(np.isnat(td), np.nan, td.astype(np.int64) / 3.6e12)
+    elif not np.issubdtype(v.dtype, np.number):
+        raise InputError(f"{source}: lead time {lead!r} does not hold numbers or durations")
+    else:
+        units = str(v.attrs.get("units", "hours")).strip().lower()
+        if units not in _LEAD_UNITS:
+            raise InputError(
+                f"{source}: lead time {lead!r} has units {safe_name(units)!r}: hours, minutes, "
+                f"seconds or days expected"
+            )
+        hours = np.atleast_1d(np.asarray(v.values, float) * _LEAD_UNITS[units])
+    bad = np.flatnonzero(~np.isfinite(hours) | (np.abs(hours) > 24 * 366 * 10))
+    if bad.size:
         raise InputError(
-            f"{source}: lead time {lead!r} has units {units!r}: hours, minutes, seconds or days expected"
+            f"{source}: lead time {lead!r}: lead #{bad[0] + 1} is missing or beyond 10 years"
         )
-    return np.atleast_1d(np.asarray(v.values, float) * _LEAD_UNITS[units])
+    return hours
 
 
-def _utc(values: Any) -> pd.DatetimeIndex:
-    idx = pd.DatetimeIndex(np.atleast_1d(np.asarray(values)).ravel())
+def _utc(ds, name: str, source: str, what: str) -> pd.DatetimeIndex:
+    """A time coordinate as UTC: numbers without CF units, unreal calendars and NaT are refused."""
+    from wxops.weather.readers.netcdf import _utc_index
+
+    v = ds[name]
+    values = ds.indexes[name] if name in ds.indexes else np.atleast_1d(np.asarray(v.values))
+    idx = _utc_index(values, source, name)
+    missing = np.flatnonzero(idx.isna())
+    if missing.size:
+        raise InputError(
+            f"{source}: variable {name!r}: {what} #{missing[0] + 1} is missing (NaT)"
+            f"{f', and {missing.size - 1} more' if missing.size > 1 else ''}"
+        )
     return idx.tz_localize("UTC") if idx.tz is None else idx.tz_convert("UTC")
 
 
-def _haversine_km(lat1: float, lon1: float, lat2: np.ndarray, lon2: np.ndarray) -> np.ndarray:
-    p1, p2 = np.radians(lat1), np.radians(lat2)
-    dlat, dlon = (
-        p2 - p1,
-        np.radians(np.asarray(lon2) - lon1),
-    )  # sin^2(dlon/2): 0..360 and -180..180 alike
-    h = np.sin(dlat / 2) ** 2 + np.cos(p1) * np.cos(p2) * np.sin(dlon / 2) ** 2
-    return 2 * _EARTH_KM * np.arcsin(np.sqrt(np.clip(h, 0, 1)))
+def _check_unique_issues(source: str, name: str, issues: pd.DatetimeIndex) -> None:
+    dup = issues.duplicated(keep=False)
+    if dup.any():
+        first = issues[dup][0]
+        at = np.flatnonzero(issues == first)[:2] + 1
+        raise ConflictError(
+            f"{source}: variable {name!r}: issue time {first.isoformat()} appears "
+            f"{int((issues == first).sum())} times (issues #{at[0]} and #{at[1]}; "
+            f"{int(dup.sum())} repeated in all): each (issue, member) series must appear once"
+        )
+
+
+def _members(ds, name: str, source: str) -> np.ndarray:
+    """Member numbers as integers: whole, finite and each once."""
+    raw = np.atleast_1d(np.asarray(ds[name].values)).ravel()
+    if not np.issubdtype(raw.dtype, np.number):
+        raise InputError(f"{source}: variable {name!r} (ensemble member) does not hold numbers")
+    vals = raw.astype(float)
+    bad = np.flatnonzero(~np.isfinite(vals) | (vals != np.round(vals)) | (np.abs(vals) > 1e6))
+    if bad.size:
+        raise InputError(
+            f"{source}: variable {name!r}: member #{bad[0] + 1} is not a whole number "
+            f"(member numbers count 0, 1, 2, ...)"
+        )
+    members = vals.astype(np.int64)
+    uniq, counts = np.unique(members, return_counts=True)
+    if (counts > 1).any():
+        m = int(uniq[counts > 1][0])
+        raise ConflictError(
+            f"{source}: variable {name!r}: member number {m} appears {int(counts.max())} times "
+            f"({int((counts > 1).sum())} numbers repeated): each (issue, member) series must "
+            f"appear once"
+        )
+    return members
 
 
 def _variables(ds, source: str, mapping: dict[str, str] | None, keep: set[str]):
@@ -152,6 +225,7 @@ def iter_forecast_dataset(
     mapping: dict[str, str] | None = None,
     lat: float | None = None,
     lon: float | None = None,
+    max_distance_km: float | None = None,
 ) -> Iterator[ReadResult]:
     """Yield one :class:`ReadResult` per (issue, member) of an open forecast dataset at the nearest sea point.
 
@@ -160,11 +234,28 @@ def iter_forecast_dataset(
     ds : xarray Dataset in one of the module's layouts.
     source : file name for messages; fmt : ``netcdf`` or ``grib`` (the results' ``format``).
     lat, lon : site position [deg]; required when the file holds more than one point.
+    max_distance_km : farthest the sea point taken may be from ``lat``/``lon`` [km]; default one
+        grid cell's diagonal there (:mod:`wxops.weather.readers.gridpoint`).
+
+    Everything is checked (times, members, coordinates, limits, the point) before the first
+    series is yielded.
     """
     issue, lead, valid, member = _roles(ds)
     if issue is None:
         raise InputError(
             f"{source}: no forecast issue time ({', '.join(ISSUE_NAMES)} or time + step)"
+        )
+    issues = _utc(ds, issue, source, "issue time")
+    _check_unique_issues(source, issue, issues)
+    members: list[int | None] = (
+        [int(m) for m in _members(ds, member, source)] if member is not None else [None]
+    )
+    n_series = len(issues) * len(members)
+    if n_series > MAX_SERIES:
+        raise InputError(
+            f"{source}: {len(issues)} issues x {len(members)} members = {n_series} forecast "
+            f"series, over the limit of {MAX_SERIES} series for one archive; split the file "
+            f"by issue time (e.g. ncks -d {issue},0,{MAX_SERIES // max(len(members), 1) - 1})"
         )
     keep = {d for d in (issue, lead, valid, member) if d is not None}
     res = _variables(ds, source, mapping, keep)
@@ -178,12 +269,20 @@ def iter_forecast_dataset(
                 f"{', '.join(f'{c}{ds[c].dims}' for c in cols)}"
             )
     order = [d for d in (issue, member, lead, valid) if d is not None and d in first.dims]
-    raw = {c: np.asarray(ds[c].transpose(*order, *space).values, dtype=np.float64) for c in cols}
     nsp = int(np.prod([first.sizes[d] for d in space])) if space else 1
     head = tuple(first.sizes[d] for d in order)
-    flat = {c: a.reshape(int(np.prod(head)) if head else 1, nsp) for c, a in raw.items()}
+    n_values = int(np.prod(head, dtype=np.float64)) * nsp * len(cols)
+    if n_values > MAX_VALUES:
+        raise InputError(
+            f"{source}: {n_values} values ({' x '.join(f'{d} {first.sizes[d]}' for d in order)}"
+            f"{f' x {nsp} grid points' if space else ''} x {len(cols)} variables), over the "
+            f"limit of {MAX_VALUES} values for one archive; cut the area or split the file"
+        )
+    lead_h = _lead_hours(ds, lead, source) if lead is not None else None
+    valid_times = _utc(ds, valid, source, "valid time") if valid is not None else None
     point, plat, plon = None, None, None
     j = 0
+    lats = lons = None
     if space:
         lat_n, lon_n = _first(ds, _LAT), _first(ds, _LON)
         if lat_n is None or lon_n is None:
@@ -191,27 +290,43 @@ def iter_forecast_dataset(
                 f"{source}: a grid over {tuple(space)} without latitude/longitude coordinates"
             )
         tmpl = first.isel({d: 0 for d in order}, drop=True)
-        lats = ds[lat_n].broadcast_like(tmpl).transpose(*space).values.astype(float).ravel()
-        lons = ds[lon_n].broadcast_like(tmpl).transpose(*space).values.astype(float).ravel()
-        sea = np.zeros(nsp, bool)
+        lats = ds[lat_n].broadcast_like(tmpl).transpose(*space).values.astype(float)
+        lons = ds[lon_n].broadcast_like(tmpl).transpose(*space).values.astype(float)
+        check_coordinates(source, lat_n, lats, "latitude")
+        check_coordinates(source, lon_n, lons, "longitude")
+    raw = {c: np.asarray(ds[c].transpose(*order, *space).values, dtype=np.float64) for c in cols}
+    flat = {c: a.reshape(int(np.prod(head)) if head else 1, nsp) for c, a in raw.items()}
+    del raw
+    if lats is not None and lons is not None:
+        flat_lat, flat_lon = lats.ravel(), lons.ravel()
+        sea = np.isfinite(flat_lat) & np.isfinite(flat_lon)
+        has = np.zeros(nsp, bool)
         for a in flat.values():
-            sea |= np.isfinite(a).any(axis=0)
+            has |= np.isfinite(a).any(axis=0)
+        sea &= has
         if nsp > 1:
             if lat is None or lon is None:
                 raise InputError(
                     f"{source}: a grid of {nsp} points: give --lat and --lon (nearest sea point)"
                 )
-            dist = np.full(
-                nsp, np.inf
-            )  # land and outside the domain are never the nearest sea point
-            dist[sea] = _haversine_km(
-                float(lat), float(lon), lats[sea], lons[sea]
-            )  # a quarter of the NWS grid
+            dist = np.full(nsp, np.inf)  # land and outside the domain are never the nearest
+            dist[sea] = haversine_km(float(lat), float(lon), flat_lat[sea], flat_lon[sea])
             j = int(np.argmin(dist))
             if not np.isfinite(dist[j]):
                 raise InputError(f"{source}: no sea point (a point with data) in the file")
-        plat, plon = float(lats[j]), float(((lons[j] + 180.0) % 360.0) - 180.0)  # -180..180
+        plat, plon = float(flat_lat[j]), float(((flat_lon[j] + 180.0) % 360.0) - 180.0)
         if nsp > 1:
+            index = tuple(int(i) for i in np.unravel_index(j, lats.shape))
+            check_distance(
+                source,
+                float(lat),  # type: ignore[arg-type]
+                float(lon),  # type: ignore[arg-type]
+                plat,
+                plon,
+                float(dist[j]),
+                cell_diagonal_km(lats, lons, index),
+                max_distance_km,
+            )
             point = {
                 "name": f"lat{plat:.3f}_lon{plon:.3f}",
                 "lat": plat,
@@ -220,6 +335,7 @@ def iter_forecast_dataset(
             }
     units = {c: ds[c].attrs.get("units") for c in cols}
     at = {c: flat[c][:, j].reshape(head) for c in cols}
+    del flat
     data = {v: convert(source, v, at[c], units[c], c) for v, c in res.variables.items()}
     for kind, towards in (("wind", False), ("current", True)):
         u, v = res.components.get(f"{kind}_u"), res.components.get(f"{kind}_v")
@@ -237,10 +353,8 @@ def iter_forecast_dataset(
         if u and v:
             for var in (f"{kind}_speed", f"{kind}_dir"):
                 info.setdefault(var, {"source": f"{u},{v}", "units": units[u]})
-    issues = _utc(ds[issue].values)
-    members = np.atleast_1d(ds[member].values).astype(int) if member is not None else [None]
-    if lead is not None:
-        offsets = pd.to_timedelta(_lead_hours(ds, lead, source) * 3600.0, unit="s").round("s")
+    if lead_h is not None:
+        offsets = pd.to_timedelta(lead_h * 3600.0, unit="s").round("s")
     n_time = (
         first.sizes[lead]
         if lead in first.dims
@@ -248,21 +362,36 @@ def iter_forecast_dataset(
         if valid in first.dims
         else 1
     )
+    # which (issue, member) series hold a value at the point: (issues, members)
+    shape_im = (len(issues), len(members))
+    present_im = np.zeros(shape_im, bool)
+    for a in data.values():
+        ni = len(issues) if issue in order else 1
+        full = np.asarray(a).reshape(ni, len(members) if member in order else 1, -1)
+        present_im |= np.broadcast_to(np.isfinite(full).any(axis=-1), shape_im)
+    if member is not None and len(members) > 1:
+        partial = present_im.any(axis=1) & ~present_im.all(axis=1)
+        if partial.any():
+            i = int(np.flatnonzero(partial)[0])
+            k = int(np.flatnonzero(~present_im[i])[0])
+            raise InputError(
+                f"{source}: issue {issues[i].isoformat()}: member {members[k]} has no value at "
+                f"the point while {int(present_im[i].sum())} other members have: the ensemble "
+                f"is incomplete ({int((~present_im[partial]).sum())} member series missing)"
+            )
     for i, t_issue in enumerate(issues):
         for k, m in enumerate(members):
+            if not present_im[i, k]:
+                continue  # a missing run: no value at the point in any lead
             idx = tuple(x for x, d in ((i, issue), (k, member)) if d in order)
             series = {v: np.atleast_1d(a[idx]).reshape(n_time) for v, a in data.items()}
-            times = (t_issue + offsets) if lead is not None else _utc(ds[valid].values)
+            times = (t_issue + offsets) if lead_h is not None else valid_times
             present = np.zeros(n_time, bool)
             for a in series.values():
                 present |= np.isfinite(a)
-            if (
-                valid is not None
-            ):  # an archive on a shared valid-time axis: this issue's horizon only
+            if valid is not None:  # a shared valid-time axis: this issue's horizon only
                 series = {v: a[present] for v, a in series.items()}
                 times = times[present]
-            if not len(times) or not present.any():
-                continue
             frame, _ = finish(source, pd.DatetimeIndex(times), series, t_issue)
             yield ReadResult(
                 frame=frame,
@@ -275,7 +404,7 @@ def iter_forecast_dataset(
                 format=fmt,
                 source=source,
                 n_records=len(frame),
-                member=None if m is None else int(m),
+                member=m,
             )
 
 
@@ -285,6 +414,7 @@ def open_forecast_archive(
     mapping: dict[str, str] | None = None,
     lat: float | None = None,
     lon: float | None = None,
+    max_distance_km: float | None = None,
 ) -> Iterator[ReadResult] | None:
     """The (issue, member) series of a NetCDF forecast archive, or None when the file is not one.
 
@@ -308,7 +438,13 @@ def open_forecast_archive(
     def gen() -> Iterator[ReadResult]:
         try:
             yield from iter_forecast_dataset(
-                ds, source, "netcdf", mapping=mapping, lat=lat, lon=lon
+                ds,
+                source,
+                "netcdf",
+                mapping=mapping,
+                lat=lat,
+                lon=lon,
+                max_distance_km=max_distance_km,
             )
         finally:
             ds.close()

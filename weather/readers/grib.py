@@ -17,17 +17,25 @@ maps to nothing by default (as for NetCDF).
 
 No index file is written beside the GRIB file (``indexpath=""``): the reader
 never writes.
+
+A damaged file is refused before cfgrib reads it: the messages' framing is checked
+(:func:`check_messages`: each message's stated length fits in the file and it ends with
+``7777``), and a message the library skips as corrupted is an error, not a silent gap. The
+library's own logging and ecCodes' C-level messages go to the log, never to the user's
+terminal (:mod:`wxops.weather.readers.quiet`).
 """
 
 from __future__ import annotations
 
+import logging
+import mmap
 from collections.abc import Iterator
 from pathlib import Path
 
 from wxops.weather.errors import InputError
 from wxops.weather.readers.common import ReadResult
 
-__all__ = ["GRIB_MAGIC", "iter_grib", "open_grib"]
+__all__ = ["GRIB_MAGIC", "check_messages", "iter_grib", "open_grib"]
 
 GRIB_MAGIC = b"GRIB"
 _DROP = (
@@ -51,6 +59,55 @@ def _import_cfgrib():
         ) from None
 
 
+def check_messages(source: str, path: Path) -> int:
+    """The number of GRIB messages in the file; InputError when one is cut short or damaged.
+
+    Each message starts with ``GRIB``, states its total length (edition 2: 8 bytes at offset 8;
+    edition 1: 3 bytes at offset 4) and ends with ``7777``. Bytes between messages are skipped
+    (as ecCodes does). Only the framing is read (memory-mapped), not the values.
+    """
+    size = path.stat().st_size
+    with open(path, "rb") as f, mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as m:
+        pos, n = m.find(GRIB_MAGIC), 0
+        while pos != -1:
+            n += 1
+            where = f"GRIB message {n} (at byte {pos})"
+            if pos + 16 > size:
+                raise InputError(f"{source}: {where} is cut short: the file is truncated")
+            edition = m[pos + 7]
+            if edition == 2:
+                length = int.from_bytes(m[pos + 8 : pos + 16], "big")
+            elif edition == 1:
+                length = int.from_bytes(m[pos + 4 : pos + 7], "big")
+                if length & 0x800000:  # ECMWF's large GRIB1 message: the library knows its length
+                    return n
+            else:
+                raise InputError(f"{source}: {where} states edition {edition}: 1 or 2 expected")
+            if length < 16 or pos + length > size:
+                raise InputError(
+                    f"{source}: {where} is cut short: it states {length} bytes, the file holds "
+                    f"{size - pos} from its start; the file is truncated"
+                )
+            if m[pos + length - 4 : pos + length] != b"7777":
+                raise InputError(
+                    f"{source}: {where} is damaged: it does not end with '7777' where its stated "
+                    f"length of {length} bytes ends"
+                )
+            pos = m.find(GRIB_MAGIC, pos + length)
+    return n
+
+
+class _Skipped(logging.Handler):
+    """Counts the messages cfgrib skips as corrupted (``errors="ignore"`` logs each one)."""
+
+    def __init__(self) -> None:
+        super().__init__(logging.ERROR)
+        self.count = 0
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.count += 1
+
+
 def open_grib(path: Path):
     """The file's hypercubes merged into one xarray Dataset (values read lazily)."""
     _import_cfgrib()
@@ -58,10 +115,31 @@ def open_grib(path: Path):
     import xarray as xr
 
     source = str(path)
+    n = check_messages(source, path)
+    skipped = _Skipped()
+    logger = logging.getLogger("cfgrib")
+    logger.addHandler(skipped)
+    failed: Exception | None = None
     try:
         parts = cfgrib.open_datasets(str(path), backend_kwargs={"indexpath": ""}, errors="ignore")
-    except Exception as exc:
-        raise InputError(f"{source}: unreadable GRIB file ({type(exc).__name__}: {exc})") from None
+    except Exception as exc:  # EOFError when no message decodes, and whatever ecCodes raises
+        failed = exc
+    finally:
+        logger.removeHandler(skipped)
+    if skipped.count:
+        raise InputError(
+            f"{source}: {min(skipped.count, n)} of {n} GRIB messages are damaged (the GRIB "
+            f"library cannot decode them); the file is corrupt"
+        )
+    if isinstance(failed, EOFError):  # cfgrib: "No valid message found"
+        raise InputError(
+            f"{source}: none of its {n} GRIB messages can be decoded; the file is corrupt"
+        )
+    if failed is not None:
+        raise InputError(
+            f"{source}: unreadable GRIB file ({type(failed).__name__} from the "
+            f"{type(failed).__module__.split('.')[0]} library)"
+        )
     if not parts:
         raise InputError(f"{source}: no GRIB message could be read")
     cleaned = []
@@ -103,12 +181,24 @@ def iter_grib(
     mapping: dict[str, str] | None = None,
     lat: float | None = None,
     lon: float | None = None,
+    max_distance_km: float | None = None,
 ) -> Iterator[ReadResult]:
-    """One :class:`ReadResult` per (issue, member) at the sea point nearest ``lat``/``lon`` [deg]."""
+    """One :class:`ReadResult` per (issue, member) at the sea point nearest ``lat``/``lon`` [deg].
+
+    ``max_distance_km``: farthest that point may be [km] (default one grid cell's diagonal).
+    """
     from wxops.weather.readers.forecast_archive import iter_forecast_dataset
 
     ds = open_grib(path)
     try:
-        yield from iter_forecast_dataset(ds, str(path), "grib", mapping=mapping, lat=lat, lon=lon)
+        yield from iter_forecast_dataset(
+            ds,
+            str(path),
+            "grib",
+            mapping=mapping,
+            lat=lat,
+            lon=lon,
+            max_distance_km=max_distance_km,
+        )
     finally:
         ds.close()

@@ -40,6 +40,7 @@ from wxops.weather.readers.common import (
     safe_name,
     uv_to_speed_dir,
 )
+from wxops.weather.readers.gridpoint import cell_diagonal_km, check_coordinates, check_distance
 
 __all__ = ["iter_netcdf", "BLOCK_BYTES", "MAX_VALUES", "MAX_GRID_POINTS"]
 
@@ -291,6 +292,8 @@ class _Grid:
                 )
             tmpl = first.isel({tname: 0}, drop=True)
             self.lats, self.lons = (self._on_grid(ds, first, n, tmpl) for n in (lat_n, lon_n))
+            check_coordinates(source, lat_n, self.lats, "latitude")
+            check_coordinates(source, lon_n, self.lons, "longitude")
 
     def _on_grid(self, ds, first, name: str, tmpl) -> np.ndarray:
         """A coordinate as an array over the grid dimensions (dropped size-1 dimensions taken at 0)."""
@@ -334,8 +337,13 @@ def iter_netcdf(
     lon: float | None = None,
     all_points: bool = False,
     tz: str | None = None,
+    max_distance_km: float | None = None,
 ) -> Iterator[ReadResult]:
-    """Yield one :class:`ReadResult` for a point file / the nearest sea point, or one per sea point."""
+    """Yield one :class:`ReadResult` for a point file / the nearest sea point, or one per sea point.
+
+    ``max_distance_km``: farthest the nearest sea point may be from ``lat``/``lon`` [km]; default
+    one grid cell's diagonal there (:mod:`wxops.weather.readers.gridpoint`).
+    """
     source = str(path)
     ds = _open(source, path)
     try:
@@ -390,18 +398,31 @@ def iter_netcdf(
                 f"{source}: a grid of {int(np.prod(grid.shape))} points {size}: "
                 f"give --lat and --lon (nearest sea point) or --all-points"
             )
-        yield _nearest(grid, make, float(lat), float(lon))
+        yield _nearest(grid, make, float(lat), float(lon), max_distance_km)
     finally:
         ds.close()
 
 
-def _nearest(grid: _Grid, make, lat: float, lon: float) -> ReadResult:
+def _nearest(
+    grid: _Grid, make, lat: float, lon: float, max_distance_km: float | None = None
+) -> ReadResult:
     dist = _haversine_km(lat, lon, grid.lats, grid.lons)
+    dist = np.where(np.isfinite(dist), dist, np.inf)  # points without coordinates: never nearest
     for flat in np.argsort(dist, axis=None, kind="stable")[:5000]:
         ij = np.unravel_index(flat, grid.shape)
         data = grid.block(tuple(int(i) for i in ij))
         if any(np.isfinite(a).any() for a in data.values()):
             plat, plon = float(grid.lats[ij]), float(grid.lons[ij])
+            check_distance(
+                grid.source,
+                lat,
+                lon,
+                plat,
+                plon,
+                float(dist[ij]),
+                cell_diagonal_km(grid.lats, grid.lons, tuple(int(i) for i in ij)),
+                max_distance_km,
+            )
             point = {
                 "name": _point_name(plat, plon),
                 "lat": plat,

@@ -90,6 +90,13 @@ def _output_format(ctx: click.Context, param: click.Parameter, value: str) -> st
     "--lon", type=Float(-180, 360, unit="deg"), default=None, help="Site longitude [deg E]."
 )
 @click.option(
+    "--max-distance-km",
+    type=Float(0, 20_040, lo_open=True, unit="km"),
+    default=None,
+    help="Grids: the farthest the nearest sea point may be from --lat/--lon [km] "
+    "[default: one grid cell's diagonal there].",
+)
+@click.option(
     "--depth",
     "depth_m",
     type=Float(0, 12_000, lo_open=True, unit="m"),
@@ -148,6 +155,7 @@ def ingest(
     issued: str | None,
     lat: float | None,
     lon: float | None,
+    max_distance_km: float | None,
     depth_m: float | None,
     notes: str | None,
     all_points: bool,
@@ -166,6 +174,7 @@ def ingest(
       wxops ingest 44005.txt --site 44005 --input-format ndbc --kind measured
       wxops ingest fc.csv --site field --kind forecast --issued 2026-12-14T12:00Z
       wxops ingest data/ds.waveh.5.grib --site gulf --kind forecast --lat 40 --lon -70
+      wxops ingest era5.nc --site coast --lat 56.5 --lon 3.2 --max-distance-km 60
 
     Re-ingesting a file changes nothing; overlapping files merge.
     """
@@ -194,6 +203,7 @@ def ingest(
         time_format=time_format,
         lat=lat,
         lon=lon,
+        max_distance_km=max_distance_km,
         depth_m=depth_m,
         all_points=all_points,
         on_conflict=on_conflict,
