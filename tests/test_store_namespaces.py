@@ -205,7 +205,7 @@ def test_old_store_opens_without_loss(old_store):
         assert s.one("SELECT count(*) FROM ingested_files")[0] == 2
     final = dump(old_store)
     for t in ("sites", "datasets", "sources", "samples", "runs", "decisions", "ingested_files"):
-        assert set(before[t]) <= set(final[t]), t
+        assert set(before[t]) <= {r[: width.get(t, len(r))] for r in final[t]}, t
 
 
 def test_bookkeeping_conversion_is_one_transaction(tmp_path, monkeypatch):
