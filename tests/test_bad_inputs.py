@@ -31,6 +31,7 @@ from bad_inputs_corpus import (
     static_cases,
     text_cases,
 )
+from bad_inputs_archive import archive_cases, grib_cases
 from bad_inputs_netcdf import netcdf_cases
 from click.testing import CliRunner
 
@@ -48,7 +49,13 @@ def corpus(tmp: Path) -> list[Case]:
         *text_cases(),
         *option_cases(),
         *static_cases(),
+        *new_surface_cases(tmp),
     ]
+
+
+def new_surface_cases(tmp: Path) -> list[Case]:
+    """The surfaces of issue 23 (forecast archives, GRIB): every case runs in the default tier."""
+    return [*archive_cases(tmp), *grib_cases()]
 
 
 def test_the_corpus_is_large_enough(tmp_path):
@@ -135,6 +142,12 @@ def test_every_case_of_the_corpus(base_store, tmp_path, monkeypatch):
 def test_a_sample_of_the_corpus(base_store, tmp_path, monkeypatch):
     cases = corpus(tmp_path)
     for case in cases[::8]:
+        run_case(case, base_store, tmp_path, monkeypatch)
+
+
+def test_every_case_of_the_new_surfaces(base_store, tmp_path, monkeypatch):
+    pytest.importorskip("cfgrib")
+    for case in new_surface_cases(tmp_path):
         run_case(case, base_store, tmp_path, monkeypatch)
 
 

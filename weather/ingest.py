@@ -419,8 +419,9 @@ def _check_issued(path: Path, result: ReadResult, issued: pd.Timestamp | None) -
     stated = stated.tz_convert("UTC").tz_localize(None) if stated.tz is not None else stated
     if len(stated) > 1 or stated[0] != issued:
         raise InputError(
-            f"{path}: the file states {len(stated)} issue time(s) (first "
-            f"{stated[0].strftime('%Y-%m-%dT%H:%MZ')}) and --issued gives "
+            f"{path}: the file states its own issue time{'s' if len(stated) > 1 else ''} "
+            f"({stated[0].strftime('%Y-%m-%dT%H:%MZ')}{', ...' if len(stated) > 1 else ''}) "
+            f"and --issued gives "
             f"{pd.Timestamp(issued).strftime('%Y-%m-%dT%H:%MZ')}: leave --issued out for a file "
             f"that states its issue times"
         )
