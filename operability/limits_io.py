@@ -43,7 +43,7 @@ import numpy as np
 from pydantic import AfterValidator, BeforeValidator
 
 from wxops.weather.choices import PERIOD_VARIABLES
-from wxops.weather.errors import ConfigError
+from wxops.weather.errors import ConfigError, header_summary
 from wxops.weather.tomlfile import read_text, read_toml
 from wxops.weather.validation import FiniteFloat, Problems, Schema, show, validate
 
@@ -245,7 +245,7 @@ def read_csv_table(
         probs.raise_if_any()
     header_line, header = rows[0]
     cols = [c.strip().lower() for c in header]
-    shown_cols = show(cols, 80)
+    shown_cols = header_summary(cols)  # the names of a table not recognised are its content
     pcols = [c for c in cols if c in PERIOD_COLUMNS]
     if len(pcols) != 1:
         others = [c for c in cols if c in _KNOWN_OTHER_PERIODS]
@@ -257,7 +257,7 @@ def read_csv_table(
             what = "no period column"
         probs.add(
             f"line {header_line}",
-            f"{what}: the table needs exactly one of 'tz' or 'tp' [s] (columns: {shown_cols})",
+            f"{what}: the table needs exactly one of 'tz' or 'tp' [s] ({shown_cols})",
         )
         probs.raise_if_any()
     pcol = pcols[0]
@@ -267,7 +267,7 @@ def read_csv_table(
     dcol = next((c for c in cols if c in DIRECTION_COLUMNS), None)
     wide = [c for c in cols if c != pcol and _num(c) is not None]
     if hcol is None and not wide:
-        probs.add(f"line {header_line}", f"no {value_columns[0]!r} column (columns: {shown_cols})")
+        probs.add(f"line {header_line}", f"no {value_columns[0]!r} column ({shown_cols})")
         probs.raise_if_any()
     data: dict[float, list[tuple[int, float, float]]] = {}
     for lineno, rec in rows[1:]:

@@ -44,7 +44,7 @@ from wxops.weather.choices import (
     RESPONSE_STATISTICS,
     check_choice,
 )
-from wxops.weather.errors import ConfigError, InputError, WxopsWarning
+from wxops.weather.errors import ConfigError, InputError, WxopsWarning, header_summary, size_of
 
 __all__ = [
     "Rao",
@@ -109,12 +109,14 @@ def read_rao(path: str | Path, *, convention: str = "wxops") -> Rao:
     if fcol is None:
         raise ConfigError(
             f"{path}: no frequency column: need one of omega [rad/s], f_hz [Hz] or "
-            f"period_s [s] (columns: {cols})"
+            f"period_s [s] ({header_summary(cols)})"
         )
     problems: list[str] = []
     f = pd.to_numeric(df[fcol], errors="coerce").to_numpy(dtype=float)
     for k in np.nonzero(~np.isfinite(f) | (f <= 0))[0]:
-        problems.append(f"line {k + 2}: {fcol} {df[fcol].iloc[k]!r} is not a positive number")
+        problems.append(
+            f"line {k + 2}: {fcol}: not a positive number ({size_of(df[fcol].iloc[k])})"
+        )
     omega = (
         f
         if fcol in _OMEGA
@@ -125,7 +127,8 @@ def read_rao(path: str | Path, *, convention: str = "wxops") -> Rao:
     wide = [c for c in cols if c != fcol and _is_number(c)]
     if acol is None and not wide:
         raise ConfigError(
-            f"{path}: no amplitude column ('rao', or one column per heading; columns: {cols})"
+            f"{path}: no amplitude column ('rao', or one column per heading in deg; "
+            f"{header_summary(cols)})"
         )
     groups: dict[float | None, tuple[np.ndarray, np.ndarray]] = {}
     if acol is not None:
@@ -136,7 +139,7 @@ def read_rao(path: str | Path, *, convention: str = "wxops") -> Rao:
         else:
             hd = pd.to_numeric(df[hcol], errors="coerce").to_numpy(dtype=float)
             for k in np.nonzero(~np.isfinite(hd))[0]:
-                problems.append(f"line {k + 2}: {hcol} {df[hcol].iloc[k]!r} is not a number")
+                problems.append(f"line {k + 2}: {hcol}: not a number ({size_of(df[hcol].iloc[k])})")
             for key in np.unique(hd[np.isfinite(hd)]):
                 sel = hd == key
                 groups[float(key)] = (omega[sel], a[sel])

@@ -178,19 +178,19 @@ def archive_cases(tmp: Path) -> list[Case]:
         r"1996-01-01T00:00Z: leave --issued out",
         ["--issued", "1996-01-01T00:00Z"],
     )
-    # more series than the limit (a small file: 2,001 issues x 1 member x 1 lead)
+    # more series than the limit (a small file: 5,001 issues x 1 member x 1 lead)
     big = archive(n_issues=2, n_members=None, n_leads=1)
     many = xr.Dataset(
-        {"swh": (("forecast_reference_time", "step"), np.ones((2001, 1)), {"units": "m"})},
+        {"swh": (("forecast_reference_time", "step"), np.ones((5001, 1)), {"units": "m"})},
         coords={
-            "forecast_reference_time": pd.date_range("1996-01-01", periods=2001, freq="6h"),
+            "forecast_reference_time": pd.date_range("1996-01-01", periods=5001, freq="6h"),
             "step": big["step"],
         },
     )
     add(
         "arch-too-many-series",
         many,
-        r"2001 issues x 1 members = 2001 forecast series, over the limit of 2000 series",
+        r"5001 issues x 1 members = 5001 forecast series, over the limit of 5000 series",
     )
     # a shared valid-time axis whose times are numbers without units
     valid = xr.Dataset(

@@ -284,7 +284,10 @@ def text_cases() -> list[Case]:
         ),
         Case("no-such-file", "missing.csv", None, r"^no such file"),
         Case(
-            "no-time-column", "n.csv", b"a,hs\n1,1\n2,2\n", r"no time column found; columns: a, hs"
+            "no-time-column",
+            "n.csv",
+            b"a,hs\n1,1\n2,2\n",
+            r"no time column found \(.*the header has 2 columns\)",
         ),
         Case(
             "no-variable",

@@ -53,7 +53,9 @@ def test_issue_times_with_units_decode_to_the_stated_times(tmp_path):
     )
     for r in rs:  # the real values, at their valid times, member k + 0.1 k m
         i = int((r.issued - pd.Timestamp("1996-01-01", tz="UTC")) / pd.Timedelta(hours=6))
-        np.testing.assert_allclose(r.frame["hs"].to_numpy(), hs[6 * i : 6 * i + 13] + 0.1 * r.member)
+        np.testing.assert_allclose(
+            r.frame["hs"].to_numpy(), hs[6 * i : 6 * i + 13] + 0.1 * r.member
+        )
         assert r.frame.index[0] == r.issued
 
 
@@ -159,7 +161,9 @@ def test_maximum_distance_default_option_and_the_recorded_grid_point(tmp_path, s
         "SELECT DISTINCT s.lat, s.lon, d.grid_lat, d.grid_lon, d.grid_distance_km "
         "FROM datasets d JOIN sites s USING (site_id)"
     ).fetchall()
-    assert ds == [(43.45, -70.02, 43.5, -70.0, pytest.approx(_hav(43.45, -70.02, 43.5, -70), abs=1e-3))]
+    assert ds == [
+        (43.45, -70.02, 43.5, -70.0, pytest.approx(_hav(43.45, -70.02, 43.5, -70), abs=1e-3))
+    ]
 
 
 def test_archive_limits_are_refused_before_reading(tmp_path, monkeypatch):
@@ -200,7 +204,7 @@ def test_ten_thousand_series_are_refused_at_once(tmp_path, store):
     p = tmp_path / "many.nc"
     _many_series(p, 100, 100)
     t0 = time.perf_counter()
-    with pytest.raises(InputError, match=r"10000 forecast series, over the limit of 2000"):
+    with pytest.raises(InputError, match=r"10000 forecast series, over the limit of 5000"):
         ingest_files(store, [p], site="s", kind="forecast")
     assert time.perf_counter() - t0 < 5.0
     assert store.one("SELECT count(*) FROM datasets")[0] == 0
@@ -208,16 +212,16 @@ def test_ten_thousand_series_are_refused_at_once(tmp_path, store):
 
 @pytest.mark.slow
 def test_an_archive_at_the_series_limit_is_stored_exactly_within_the_stated_time(tmp_path, store):
-    """docs/reliability.md: 2,000 series (40 issues x 50 members x 10 leads) in under 120 s."""
+    """docs/reliability.md: 5,000 series (100 issues x 50 members x 10 leads) in under 120 s."""
     from wxops.weather.ingest import ingest_files
 
     p = tmp_path / "limit.nc"
-    _many_series(p, 40, 50)
+    _many_series(p, 100, 50)
     t0 = time.perf_counter()
     reps = ingest_files(store, [p], site="s", kind="forecast")
     took = time.perf_counter() - t0
-    assert len(reps) == 2000 and took < 120, took
-    assert store.one("SELECT count(*) FROM samples")[0] == 20_000
+    assert len(reps) == 5000 and took < 120, took
+    assert store.one("SELECT count(*) FROM samples")[0] == 50_000
     want = xr.open_dataset(p)["swh"].values
     got = store.con.execute(
         "SELECT d.issued, d.member, s.time, s.hs FROM samples s JOIN datasets d USING (dataset_id) "

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import duckdb
 import pytest
+from bad_inputs_archive import archive_cases, grib_cases
 from bad_inputs_corpus import (
     CSV,
     DATA,
@@ -31,7 +32,6 @@ from bad_inputs_corpus import (
     static_cases,
     text_cases,
 )
-from bad_inputs_archive import archive_cases, grib_cases
 from bad_inputs_netcdf import netcdf_cases
 from click.testing import CliRunner
 

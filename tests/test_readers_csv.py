@@ -216,7 +216,8 @@ def test_binary_file(tmp_path):
 
 def test_no_time_column(tmp_path):
     with pytest.raises(
-        InputError, match=r"f\.csv: no time column found; columns: a, hs; use --map time=COLUMN"
+        InputError,
+        match=r"f\.csv: no time column found \(.*; the header has 2 columns\); use --map time=COLUMN",
     ):
         read_file(write_input(tmp_path, "a,hs\n1,2\n3,4\n"))
 
@@ -224,7 +225,7 @@ def test_no_time_column(tmp_path):
 def test_no_mapped_columns(tmp_path):
     with pytest.raises(
         InputError,
-        match=r"f\.csv: no column maps to a known variable; columns: foo, bar; "
+        match=r"f\.csv: no column maps to a known variable \(.*; the header has 3 columns\); "
         r"use --map canonical=column",
     ):
         read_file(
@@ -234,7 +235,9 @@ def test_no_mapped_columns(tmp_path):
 
 def test_mapping_unknown_column_and_variable(tmp_path):
     p = write_input(tmp_path, "time,hs\n2020-01-01 00:00,1\n2020-01-01 01:00,1\n")
-    with pytest.raises(InputError, match=r"--map tp=period: no such column; columns: time, hs"):
+    with pytest.raises(
+        InputError, match=r"--map tp=period: no such column \(the header has 2 columns\)"
+    ):
         read_file(p, mapping={"tp": "period"})
     with pytest.raises(InputError, match=r"--map height=hs: unknown variable 'height'"):
         read_file(p, mapping={"height": "hs"})

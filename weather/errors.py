@@ -10,6 +10,8 @@ from typing import Any
 
 __all__ = [
     "show",
+    "header_summary",
+    "size_of",
     "WxopsError",
     "InputError",
     "DataError",
@@ -27,6 +29,22 @@ def show(value: Any, limit: int = 40) -> str:
     text = repr(value)
     text = "".join(ch if ch.isprintable() else "?" for ch in text)
     return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def header_summary(names: Any) -> str:
+    """How a message describes the columns of a file it does not recognise: how many, never which.
+
+    The names of such a file are its first line (``/etc/shadow`` read as a table has one column,
+    ``root:*:...``): a message says what was expected and how many columns were found.
+    """
+    n = len(names)
+    return f"the header has {n} column{'s' if n != 1 else ''}"
+
+
+def size_of(value: Any) -> str:
+    """A file's value described by its length (``3 characters``), never shown."""
+    n = len(str(value))
+    return f"{n} character{'s' if n != 1 else ''}"
 
 
 class WxopsError(Exception):

@@ -528,6 +528,9 @@ def ingest_files(
     reports: list[IngestReport] = []
     steps: dict[int, float | None] = {}
     with store.transaction():
+        # forecast datasets of this name that exist: (site_id, issued, member) -> dataset id
+        known = _known_datasets(store, dataset) if kind == "forecast" else {}
+        sites: dict[tuple, int] = {}  # one check of a site per position, not one per series
         for raw in tqdm(paths, desc="ingest", unit="file", disable=not show or len(paths) < 2):
             path = Path(raw)
             if not path.is_file():
@@ -544,7 +547,8 @@ def ingest_files(
                 tz=tz,
                 max_distance_km=max_distance_km,
             )
-            written: dict[int, str] = {}  # dataset id -> the series of this file written to it
+            written: dict[tuple, int] = {}  # (site, issue, member) -> its index in this file
+            batch = _NewForecasts(path, sha, dataset, kind, provider)
             for result in tqdm(
                 results, desc=path.name, unit="point", disable=not (show and all_points)
             ):
@@ -566,15 +570,13 @@ def ingest_files(
                         lat,
                         lon,
                     )  # a forecast's grid point serves the site; the site stays put
-                site_id = _ensure_site(
-                    store,
-                    site_name,
-                    plat,
-                    plon,
-                    depth_m if depth_m is not None else result.depth_m,
-                    str(path),
-                    notes,
-                )
+                depth = depth_m if depth_m is not None else result.depth_m
+                where = (site_name, plat, plon, depth)
+                if where not in sites:
+                    sites[where] = _ensure_site(
+                        store, site_name, plat, plon, depth, str(path), notes
+                    )
+                site_id = sites[where]
                 _check_issued(path, result, issued_ts)
                 for issue, frame in _split_issues(result, issued_ts):
                     if issue is not None and kind != "forecast":
@@ -586,6 +588,19 @@ def ingest_files(
                             f"{path}: a forecast needs its issue time: give --issued ISO or an "
                             f"'issued' column"
                         )
+                    key = (site_id, issue, result.member)
+                    if key in written:
+                        raise ConflictError(
+                            f"{path}: the file holds {_series_label(issue, result.member)} "
+                            f"twice (series #{written[key] + 1} of the file and a later one); "
+                            f"each forecast issue and member must appear once"
+                        )
+                    written[key] = len(written)
+                    if kind == "forecast" and key not in known:
+                        reports.append(batch.add(site_id, site_name, issue, result, frame))
+                        if batch.n_rows >= _BATCH_ROWS:
+                            known.update(batch.flush(store))
+                        continue
                     report, dataset_id, fresh = _ingest_frame(
                         store,
                         site_id,
@@ -600,20 +615,184 @@ def ingest_files(
                         frame,
                         on_conflict,
                     )
-                    what = _series_label(issue, result.member)
-                    if dataset_id in written:
-                        raise ConflictError(
-                            f"{path}: the file holds {what} twice (as {written[dataset_id]} "
-                            f"before); each forecast issue and member must appear once"
-                        )
-                    written[dataset_id] = what
                     reports.append(report)
                     if report.status == "ingested":
                         # A new dataset's step is its frame's; a merged one's comes from all its samples.
                         steps[dataset_id] = _frame_step_s(frame) if fresh else None
+            known.update(batch.flush(store))
         for dataset_id, step_s in steps.items():
             _update_step(store, dataset_id, step_s)
     return reports
+
+
+#: rows of new forecast series gathered before they are written in one statement per table
+_BATCH_ROWS = 1_000_000
+
+
+def _known_datasets(store: Store, name: str) -> dict[tuple, int]:
+    """``(site_id, issued, member) -> dataset_id`` of the datasets named ``name``."""
+    rows = store.con.execute(
+        "SELECT site_id, issued, member, dataset_id FROM datasets WHERE name = ?", [name]
+    ).fetchall()
+    return {(r[0], None if r[1] is None else pd.Timestamp(r[1]), r[2]): r[3] for r in rows}
+
+
+def _us(times: Sequence[pd.Timestamp | None]) -> np.ndarray:
+    """Naive UTC times as ``datetime64[us]`` (None: NaT), as the store's TIMESTAMP columns hold."""
+    return np.array(
+        [np.datetime64("NaT") if t is None else pd.Timestamp(t).to_datetime64() for t in times],
+        dtype="datetime64[us]",
+    )
+
+
+class _NewForecasts:
+    """Forecast series of one file for datasets that do not exist yet, written together.
+
+    A forecast archive holds up to thousands of (issue, member) series, each its own dataset:
+    written one by one they cost several statements each (most of the time of an archive's
+    ingest). Gathered here, they are written with one statement per table (datasets, samples,
+    sources) in the caller's transaction; the result is row for row what one
+    :func:`_ingest_frame` per series writes (a new dataset: every row inserted, nothing merged).
+    """
+
+    def __init__(self, path: Path, sha: str, name: str, kind: str, provider: str | None):
+        self.path, self.sha, self.name, self.kind, self.provider = path, sha, name, kind, provider
+        self.items: list[tuple[int, pd.Timestamp | None, ReadResult, pd.DataFrame]] = []
+        self.reports: list[IngestReport] = []
+        self.n_rows = 0
+
+    def add(
+        self,
+        site_id: int,
+        site_name: str,
+        issue: pd.Timestamp | None,
+        result: ReadResult,
+        frame: pd.DataFrame,
+    ) -> IngestReport:
+        if frame.empty:
+            raise InputError(f"{self.path}: no data rows")
+        report = IngestReport(
+            file=str(self.path),
+            site=site_name,
+            dataset=self.name,
+            kind=self.kind,
+            status="ingested",
+            issued=None if issue is None else pd.Timestamp(issue).tz_localize("UTC"),
+            n_records=len(frame),
+            n_inserted=len(frame),
+            variables=dict(result.variables),
+            ignored=list(result.ignored),
+            member=result.member,
+            point=result.point,
+            start=frame.index[0],
+            end=frame.index[-1],
+            qc_flags=qc_counts(frame),
+        )
+        self.items.append((site_id, issue, result, frame))
+        self.reports.append(report)
+        self.n_rows += len(frame)
+        return report
+
+    def flush(self, store: Store) -> dict[tuple, int]:
+        """Write what was gathered; the new datasets' keys and ids."""
+        if not self.items:
+            return {}
+        n = len(self.items)
+        ids = [
+            int(r[0])
+            for r in store.con.execute(
+                "SELECT nextval('dataset_id_seq') FROM range(?)", [n]
+            ).fetchall()
+        ]
+        pts = [it[2].point or {} for it in self.items]
+        datasets = pa.table(
+            {
+                "dataset_id": pa.array(ids, pa.int32()),
+                "site_id": pa.array([it[0] for it in self.items], pa.int32()),
+                "issued": pa.array(
+                    _us([None if it[1] is None else pd.Timestamp(it[1]) for it in self.items]),
+                    from_pandas=True,
+                ),
+                "member": pa.array([it[2].member for it in self.items], pa.int32()),
+                "step_s": pa.array([_frame_step_s(it[3]) for it in self.items], pa.float64()),
+                "grid_lat": pa.array([p.get("lat") for p in pts], pa.float64()),
+                "grid_lon": pa.array([p.get("lon") for p in pts], pa.float64()),
+                "grid_distance_km": pa.array([p.get("distance_km") for p in pts], pa.float64()),
+            }
+        )
+        columns = [v for v in VARIABLES if any(v in it[3].columns for it in self.items)]
+        lengths = np.array([len(it[3]) for it in self.items])
+        times = np.concatenate(
+            [
+                it[3].index.tz_convert("UTC").tz_localize(None).as_unit("us").to_numpy()
+                for it in self.items
+            ]
+        )
+        values = {
+            v: np.concatenate(
+                [
+                    it[3][v].to_numpy(dtype=float)
+                    if v in it[3].columns
+                    else np.full(len(it[3]), np.nan)
+                    for it in self.items
+                ]
+            )
+            for v in columns
+        }
+        samples = pa.table(
+            {
+                "dataset_id": pa.array(np.repeat(np.array(ids, np.int32), lengths)),
+                "time": pa.array(times),
+                **{v: pa.array(values[v], from_pandas=True) for v in columns},
+            }
+        )
+        stat = self.path.stat()
+        sources = pa.table(
+            {
+                "dataset_id": pa.array(ids, pa.int32()),
+                "n_records": pa.array(lengths, pa.int64()),
+                "first_time": pa.array(_us([utc_naive(it[3].index[0]) for it in self.items])),
+                "last_time": pa.array(_us([utc_naive(it[3].index[-1]) for it in self.items])),
+                "format": pa.array([it[2].format for it in self.items], pa.string()),
+                "variables": pa.array([json.dumps(it[2].variables) for it in self.items]),
+                "ignored": pa.array([json.dumps(list(it[2].ignored)) for it in self.items]),
+                "qc_flags": pa.array([json.dumps(r.qc_flags) for r in self.reports]),
+            }
+        )
+        con = store.con
+        for view, table in (
+            ("new_datasets", datasets),
+            ("new_samples", samples),
+            ("new_sources", sources),
+        ):
+            con.register(view, table)
+        try:
+            con.execute(
+                "INSERT INTO datasets (dataset_id, site_id, name, kind, provider, issued, member, "
+                "step_s, grid_lat, grid_lon, grid_distance_km) SELECT dataset_id, site_id, ?, ?, ?, "
+                "issued, member, step_s, grid_lat, grid_lon, grid_distance_km FROM new_datasets",
+                [self.name, self.kind, self.provider],
+            )
+            con.execute(
+                f"INSERT INTO samples (dataset_id, time, {', '.join(columns)}) "
+                f"SELECT dataset_id, time, {', '.join(columns)} FROM new_samples"
+            )
+            con.execute(
+                """
+                INSERT INTO sources (dataset_id, file_name, file_path, size_bytes, sha256, format,
+                    ingested_at, n_records, n_inserted, n_merged, first_time, last_time, variables,
+                    ignored, qc_flags)
+                SELECT dataset_id, ?, ?, ?, ?, format, now() AT TIME ZONE 'UTC', n_records,
+                    n_records, 0, first_time, last_time, variables, ignored, qc_flags
+                FROM new_sources""",
+                [self.path.name, str(self.path.resolve()), stat.st_size, self.sha],
+            )
+        finally:
+            for view in ("new_datasets", "new_samples", "new_sources"):
+                con.unregister(view)
+        keys = {(it[0], it[1], it[2].member): i for it, i in zip(self.items, ids)}
+        self.items, self.reports, self.n_rows = [], [], 0
+        return keys
 
 
 def _ingest_frame(

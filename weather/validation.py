@@ -143,8 +143,9 @@ def dotted(loc: tuple[Any, ...]) -> str:
     for part in loc:
         if isinstance(part, int):
             out += f"[{part}]"
-        else:
-            out += ("." if out else "") + str(part)
+        else:  # a key of the file: printable, at most 40 characters (it is shown, not its value)
+            text = "".join(ch if ch.isprintable() else "?" for ch in str(part))
+            out += ("." if out else "") + (text if len(text) <= 40 else text[:37] + "...")
     return out or "(top level)"
 
 
@@ -299,6 +300,18 @@ def validate(
     """
     own = problems is None
     probs = problems if problems is not None else Problems(what, where)
+    known = {f.alias or name for name, f in model.model_fields.items()} | set(model.model_fields)
+    if isinstance(data, dict) and data and not prefix and not (set(map(str, data)) & known):
+        # not a file of this kind at all (e.g. /etc/shadow read as TOML): its keys are its
+        # content, so they are counted, not shown
+        probs.add(
+            "(top level)",
+            f"none of its {len(data)} keys is a field of a {what} (expected: "
+            f"{', '.join(sorted(known)[:20])}): not a {what} file",
+        )
+        if own:
+            raise probs.error() from None
+        return None
     try:
         return model.model_validate(data, context=context)
     except ValidationError as exc:

@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from wxops.weather.errors import InputError
+from wxops.weather.errors import InputError, header_summary
 from wxops.weather.variables import VARIABLES, canonical_name, normalise_header, unit_factor
 
 __all__ = [
@@ -175,7 +175,7 @@ def _find_column(source: str, columns: Sequence[str], wanted: str, key: str) -> 
     if len(hits) == 1:
         return hits[0]
     raise InputError(
-        f"{source}: --map {key}={safe_name(wanted)}: no such column; columns: {list_names(columns)}"
+        f"{source}: --map {key}={safe_name(wanted)}: no such column ({header_summary(columns)})"
     )
 
 

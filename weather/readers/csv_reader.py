@@ -44,7 +44,7 @@ from wxops.weather.readers.common import (
     dedupe_names,
     finish,
     first_bad,
-    list_names,
+    header_summary,
     localize,
     parse_times,
     resolve_columns,
@@ -312,8 +312,9 @@ def build_data(
 
 def _no_variables(source: str, names: list[str]) -> InputError:
     return InputError(
-        f"{source}: no column maps to a known variable; columns: {list_names(names)}; "
-        f"use --map canonical=column (e.g. --map hs={safe_name(names[-1])!r})"
+        f"{source}: no column maps to a known variable (hs, tp, tz, wave_dir, wind_speed, ... "
+        f"or an alias of one; {header_summary(names)}); use --map canonical=column "
+        f"(e.g. --map hs=COLUMN)"
     )
 
 
@@ -396,11 +397,12 @@ def _layout(source: str, head: list[str], mapping: dict[str, str] | None) -> _La
     )
     if res.time is None and parts is None:
         raise InputError(
-            f"{source}: no time column found; columns: {list_names(names)}; "
-            f"use --map time=COLUMN (and --time-format)"
+            f"{source}: no time column found (a column named time, date or datetime, or "
+            f"year/month/day/hour columns; {header_summary(names)}); use --map time=COLUMN "
+            f"(and --time-format)"
         )
     if not res.variables and not res.components:
-        raise _no_variables(source, [n for n in names if n not in excl and n != res.time])
+        raise _no_variables(source, names)
     return _Layout(first, sep, decimal, names, units, lat, lon, res, parts, clock, pos_cols)
 
 

@@ -39,7 +39,6 @@ whose members has a value at the point (a missing run) is not a forecast and yie
 from __future__ import annotations
 
 from collections.abc import Iterator
-from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -78,7 +77,7 @@ _LAT = ("latitude", "lat", "nav_lat")
 _LON = ("longitude", "lon", "nav_lon")
 #: most (issue x member) series one archive may hold: each is a dataset of the store, and the
 #: ingest costs a few milliseconds per series (docs/reliability.md states the time at the limit)
-MAX_SERIES = 2_000
+MAX_SERIES = 5_000
 #: most values read from one archive (issues x members x leads x grid points x mapped
 #: variables, 8 bytes each): bounds what a small, well-compressed file can make us allocate
 MAX_VALUES = 20_000_000

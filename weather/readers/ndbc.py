@@ -34,7 +34,7 @@ from wxops.weather.readers.common import (
     ReadResult,
     dedupe_names,
     finish,
-    list_names,
+    header_summary,
     localize,
     resolve_columns,
 )
@@ -102,8 +102,8 @@ def read_ndbc_file(
     res = resolve_columns(source, names, mapping, exclude=list(parts.values()))
     if not res.variables and not res.components:
         raise InputError(
-            f"{source}: no column maps to a known variable; columns: {list_names(names)}; "
-            f"use --map canonical=column"
+            f"{source}: no column maps to a known variable (WVHT, DPD, APD, MWD, WSPD, ...; "
+            f"{header_summary(names)}); use --map canonical=column"
         )
     check_last_line(source, raw, enc, None, len(names))
     offset = line_offset(raw, n_header)

@@ -44,6 +44,16 @@ def _silence_loggers() -> None:
             logger.addHandler(logging.NullHandler())
 
 
+_SINK: list = []  # one temporary file per process receives fd 2 during the steps
+
+
+def _sink():
+    if not _SINK:
+        # unbuffered: tell() is the descriptor's; kept open for the process (one per process)
+        _SINK.append(tempfile.TemporaryFile(buffering=0))  # noqa: SIM115
+    return _SINK[0]
+
+
 @contextmanager
 def _fd2_to_log() -> Iterator[None]:
     """Send what is written to file descriptor 2 meanwhile (C libraries) to the log."""
@@ -53,15 +63,18 @@ def _fd2_to_log() -> Iterator[None]:
     except (OSError, ValueError, AttributeError):  # no fd 2 (embedded interpreter): nothing to do
         yield
         return
-    with tempfile.TemporaryFile() as sink:
-        os.dup2(sink.fileno(), 2)
-        try:
-            yield
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
+    sink = _sink()
+    os.dup2(sink.fileno(), 2)
+    try:
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        if sink.tell():
             sink.seek(0)
             text = sink.read(64 * 1024).decode("utf-8", errors="replace").strip()
+            sink.seek(0)
+            sink.truncate()
             if text:
                 LOG.debug("library output on stderr: %s", text)
 
