@@ -19,6 +19,7 @@ file must give our one ``error: ...`` line and nothing before it, so every readi
 
 from __future__ import annotations
 
+import atexit
 import logging
 import os
 import sys
@@ -51,6 +52,7 @@ def _sink():
     if not _SINK:
         # unbuffered: tell() is the descriptor's; kept open for the process (one per process)
         _SINK.append(tempfile.TemporaryFile(buffering=0))  # noqa: SIM115
+        atexit.register(_SINK[0].close)
     return _SINK[0]
 
 
