@@ -151,7 +151,7 @@ def test_service_config_problems_are_listed_at_once(tmp_path):
     with pytest.raises(ConfigError) as e:
         load_service_config(cfg)
     lines = str(e.value).splitlines()
-    assert lines[0] == f"9 problems in service config {cfg}:"
+    assert lines[0] == f"10 problems in service config {cfg}:"
     assert lines[1:] == [
         "  settle_s: must be a number of seconds in [0, 3600] (got -1)",
         "  colour: unknown field (known: db, job, misfire_grace_s, output_root, settle_s)",
@@ -162,6 +162,8 @@ def test_service_config_problems_are_listed_at_once(tmp_path):
         "  job[1] ('a').operations: must list 1 to 100 operation files (got 0)",
         "  job[1] ('a').cron: '* * *' is not a five-field cron expression (minute hour day month day-of-week)",
         "  job: duplicate job name 'a'",
+        f"  job[1] ('a').output_dir: {tmp_path / 'out'} is also the output folder of job[0] ('a'): "
+        "both jobs would write index.html there; give each job its own output_dir",
     ]
     cfg.write_text(
         'settle_s = 12.5\n[[job]]\nname = "a"\ninterval_s = 60\nsite = "field"\n'

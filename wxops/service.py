@@ -2,7 +2,7 @@
 
 Behaviour
 ---------
-* Schedules: ``cron`` (five fields, UTC, ``CronTrigger.from_crontab``) or
+* Schedules: ``cron`` (five fields, UTC, cron's meanings: day-of-week 0 or 7 = Sunday; :func:`wxops.service_config.cron_trigger`) or
   ``interval_s`` (``IntervalTrigger``); ``run_at_start`` runs a job once at start.
 * One instance of a job at a time (``max_instances=1``): a run due while the
   previous one is still going is skipped and logged.
@@ -54,7 +54,7 @@ from typing import Any
 
 import pandas as pd
 
-from wxops.service_config import JobConfig, ServiceConfig
+from wxops.service_config import JobConfig, ServiceConfig, cron_trigger
 from wxops.service_job import RunResult, run_job
 from wxops.service_store import last_runs
 from wxops.weather.errors import InputError, WxopsError
@@ -97,11 +97,10 @@ def setup_logging(log_file: Path | None = None, level: int = logging.INFO) -> No
 
 
 def _trigger(job: JobConfig):
-    from apscheduler.triggers.cron import CronTrigger
     from apscheduler.triggers.interval import IntervalTrigger
 
     if job.cron:
-        return CronTrigger.from_crontab(job.cron, timezone="UTC")
+        return cron_trigger(job.cron)
     return IntervalTrigger(seconds=job.interval_s, timezone="UTC")
 
 

@@ -40,6 +40,7 @@ from typing import Annotated, Any, Literal
 from pydantic import AfterValidator, BeforeValidator, Field
 
 from wxops.weather.errors import ConfigError, WxopsError
+from wxops.weather.paths import resolved
 from wxops.weather.readers import FORMATS
 from wxops.weather.store import KINDS
 from wxops.weather.tomlfile import read_toml
@@ -53,6 +54,8 @@ __all__ = [
     "DEFAULT_MISFIRE_GRACE_S",
     "DEFAULT_SETTLE_S",
     "MAX_SETTLE_S",
+    "CRON_HORIZON_Y",
+    "cron_trigger",
 ]
 
 DEFAULT_MISFIRE_GRACE_S = 3600
@@ -87,17 +90,96 @@ def _interval(x: float) -> float:
     return x
 
 
-def _cron(expr: str) -> str:
+#: a cron expression must fire within this many years of the config's load (``0 0 30 2 *`` never does)
+CRON_HORIZON_Y = 8
+_DOW_NAMES = ("sun", "mon", "tue", "wed", "thu", "fri", "sat")
+
+
+def _cron_days(field: str) -> str:
+    """A cron day-of-week field (0 or 7 = Sunday, names, ranges, steps) as APScheduler day names.
+
+    APScheduler 3's ``CronTrigger.from_crontab`` reads the numbers with 0 = Monday, so
+    ``* * * * 1`` would run on Tuesdays; the field is expanded to the named days here instead.
+    """
+    if field == "*":
+        return "*"
+    days: set[int] = set()
+    for part in field.split(","):
+        rng, _, step_s = part.partition("/")
+        step = int(step_s) if step_s else 1
+        if not step_s and not rng:
+            raise ValueError(f"day-of-week {show(field)}: empty list item")
+        if step < 1:
+            raise ValueError(f"day-of-week {show(field)}: the step must be at least 1")
+        if rng == "*":
+            lo, hi = 0, 6
+        else:
+            a, dash, b = rng.partition("-")
+            lo = _cron_day(a, field)
+            hi = _cron_day(b, field) if dash else (6 if step_s else lo)
+            if hi < lo:
+                raise ValueError(f"day-of-week {show(field)}: range {show(rng)} runs backwards")
+        days.update(d % 7 for d in range(lo, hi + 1, step))
+    return ",".join(_DOW_NAMES[d] for d in sorted(days))
+
+
+def _cron_day(tok: str, field: str) -> int:
+    t = tok.strip().lower()
+    if t.isdigit() and 0 <= int(t) <= 7:
+        return int(t)
+    if t in _DOW_NAMES:
+        return _DOW_NAMES.index(t)
+    raise ValueError(
+        f"day-of-week {show(field)}: {show(tok)} is not a day (0-7, 0 and 7 are Sunday, or sun..sat)"
+    )
+
+
+def cron_trigger(expr: str, **kw: Any):
+    """The APScheduler trigger of a five-field cron expression (UTC), with cron's own meanings.
+
+    Day-of-week numbers are cron's (0 or 7 = Sunday, :func:`_cron_days`); ``kw`` go to
+    ``CronTrigger`` (``start_date``, ``end_date``).
+    """
     from apscheduler.triggers.cron import CronTrigger
 
-    if len(expr.split()) != 5:
+    minute, hour, day, month, dow = expr.split()
+    return CronTrigger(
+        minute=minute,
+        hour=hour,
+        day=day,
+        month=month,
+        day_of_week=_cron_days(dow),
+        timezone="UTC",
+        **kw,
+    )
+
+
+def _cron(expr: str) -> str:
+    from datetime import datetime, timedelta, timezone
+
+    fields = expr.split()
+    if len(fields) != 5:
         raise ValueError(
             f"{show(expr)} is not a five-field cron expression (minute hour day month day-of-week)"
         )
+    if fields[2] != "*" and fields[4] != "*":
+        raise ValueError(
+            f"{show(expr)} restricts both day-of-month ({show(fields[2])}) and day-of-week "
+            f"({show(fields[4])}): cron runs on a day when either matches, this service only when "
+            f"both do; give one of them and * for the other"
+        )
     try:
-        CronTrigger.from_crontab(expr, timezone="UTC")
+        now = datetime.now(timezone.utc)
+        trig = cron_trigger(
+            expr, start_date=now, end_date=now + timedelta(days=round(365.25 * CRON_HORIZON_Y))
+        )
     except (ValueError, TypeError) as exc:
         raise ValueError(f"bad cron expression {show(expr)}: {exc}") from None
+    if trig.get_next_fire_time(None, now) is None:
+        raise ValueError(
+            f"{show(expr)} never fires in the next {CRON_HORIZON_Y} years: no date has "
+            f"day-of-month {show(fields[2])} in month {show(fields[3])}"
+        )
     return expr
 
 
@@ -204,8 +286,13 @@ def _inside(path: Path, root: Path) -> bool:
     return path == root or root in path.parents
 
 
-def _operations(ops: list[str], label: str, base: Path, probs: Problems) -> tuple[Path, ...]:
-    """Each operation file, loaded once to list its own problems and to check its name."""
+def _operations(
+    ops: list[str], label: str, base: Path, probs: Problems, names: list[tuple[str, str]] | None = None
+) -> tuple[Path, ...]:
+    """Each operation file, loaded once to list its own problems and to check its name.
+
+    ``names`` collects ``(operation name, dotted path of its file)`` of each loaded operation.
+    """
     from wxops.activities.gonogo_operation import load_operation
     from wxops.service_files import name_problem
 
@@ -226,6 +313,8 @@ def _operations(ops: list[str], label: str, base: Path, probs: Problems) -> tupl
             for item in items:
                 probs.add(f"{where} ({op_path.name})", item)
             continue
+        if names is not None:
+            names.append((op.name, f"{where} ({op_path.name})"))
         why = name_problem(op.name)
         if why:
             probs.add(
@@ -236,7 +325,13 @@ def _operations(ops: list[str], label: str, base: Path, probs: Problems) -> tupl
 
 
 def _job(
-    raw: dict[str, Any], i: int, base: Path, top: _ServiceModel, out_root: Path, probs: Problems
+    raw: dict[str, Any],
+    i: int,
+    base: Path,
+    top: _ServiceModel,
+    out_root: Path,
+    probs: Problems,
+    outputs: dict[Path, list[tuple[str, list[tuple[str, str]]]]],
 ) -> JobConfig | None:
     name = raw.get("name") if isinstance(raw, dict) else None
     label = f"job[{i}] ({name!r})" if isinstance(name, str) and name else f"job[{i}]"
@@ -249,12 +344,25 @@ def _job(
     if (
         m is None
     ):  # still list the operation files' own problems, so the file fails once with all of them
+        names: list[tuple[str, str]] = []
         if isinstance(raw_ops, list) and all(isinstance(o, str) and o for o in raw_ops):
-            _operations(raw_ops[:MAX_OPERATIONS], label, base, probs)
+            _operations(raw_ops[:MAX_OPERATIONS], label, base, probs, names)
+        raw_out = raw.get("output_dir")
+        if isinstance(raw_out, str) and raw_out.strip():  # its report names collide or not
+            try:
+                outputs.setdefault(resolved(base / raw_out), []).append((label, names))
+            except WxopsError:
+                pass  # reported by the job's own check once the rest is valid
         return None
-    ops = _operations(m.operations, label, base, probs)
+    op_names: list[tuple[str, str]] = []
+    ops = _operations(m.operations, label, base, probs, op_names)
     out = Path(m.output_dir) if Path(m.output_dir).is_absolute() else base / m.output_dir
-    out = out.resolve()  # once: symlinks and '..' resolved here, the reports go exactly there
+    try:  # once: symlinks and '..' resolved here, the reports go exactly there
+        out = resolved(out, f"{label}.output_dir")
+    except WxopsError as exc:
+        probs.add(f"{label}.output_dir", str(exc).split(": ", 1)[-1])
+        return None
+    outputs.setdefault(out, []).append((label, op_names))
     if not _inside(out, out_root):
         probs.add(
             f"{label}.output_dir",
@@ -296,6 +404,42 @@ class _Prefixed(Problems):
         )
 
 
+def _collisions(
+    outputs: dict[Path, list[tuple[str, list[tuple[str, str]]]]], probs: Problems
+) -> None:
+    """Refuse two reports that would be one file: per output folder, operation names whose file
+    names are equal (``spool lift`` and ``spool_lift`` are both ``spool_lift.json``; compared
+    without case, since a case-insensitive file system makes ``Lift`` and ``lift`` one file), and
+    two jobs writing their ``index.html`` into one folder."""
+    from wxops.service_files import file_stem
+
+    for folder, jobs in outputs.items():
+        if len(jobs) > 1:
+            probs.add(
+                f"{jobs[1][0]}.output_dir",
+                f"{folder} is also the output folder of {jobs[0][0]}: both jobs would write "
+                f"index.html there; give each job its own output_dir",
+            )
+        seen: dict[str, tuple[str, str]] = {}
+        for _label, ops in jobs:
+            for name, where in ops:
+                key = file_stem(name).lower()
+                if key not in seen:
+                    seen[key] = (name, where)
+                    continue
+                first, first_where = seen[key]
+                names = (
+                    f"operation names {show(first)} ({first_where}) and {show(name)}"
+                    if first != name
+                    else f"operation name {show(name)}, also of {first_where},"
+                )
+                probs.add(
+                    f"{where}.name",
+                    f"{names} both name the report file {file_stem(name)}.json/.html in "
+                    f"{folder}: rename one",
+                )
+
+
 def load_service_config(path: str | Path) -> ServiceConfig:
     """Read and validate a service config; one ConfigError lists every problem."""
     path = Path(path)
@@ -313,15 +457,21 @@ def load_service_config(path: str | Path) -> ServiceConfig:
             job=raw_jobs,
         )
     root = top.output_root
-    out_root = (
-        (Path(root) if Path(root).is_absolute() else base / root) if root else base
-    ).resolve()
+    try:
+        out_root = resolved(
+            (Path(root) if Path(root).is_absolute() else base / root) if root else base,
+            "output_root",
+        )
+    except WxopsError as exc:
+        probs.add("output_root", str(exc).split(": ", 1)[-1])
+        probs.raise_if_any()
     jobs = []
+    outputs: dict[Path, list[tuple[str, list[tuple[str, str]]]]] = {}
     for i, raw in enumerate(top.job[:MAX_JOBS]):
         if not isinstance(raw, dict):
             probs.add(f"job[{i}]", "must be a table")
             continue
-        j = _job(raw, i, base, top, out_root, probs)
+        j = _job(raw, i, base, top, out_root, probs, outputs)
         if j is not None:
             jobs.append(j)
     names = [
@@ -331,6 +481,7 @@ def load_service_config(path: str | Path) -> ServiceConfig:
     ]
     for n in sorted({n for n in names if names.count(n) > 1}):
         probs.add("job", f"duplicate job name {n!r}")
+    _collisions(outputs, probs)
     probs.raise_if_any()
     db = top.db
     return ServiceConfig(

@@ -29,6 +29,7 @@ from wxops.service_store import (
     remember_file,
 )
 from wxops.weather.errors import ConfigError, WxopsError
+from wxops.weather.paths import resolved
 from wxops.weather.store import Store
 
 __all__ = ["RunResult", "run_job"]
@@ -271,11 +272,10 @@ def run_job(
         res.files = _ingest(store, job, config.base_dir, notes)
         decisions = _decide_all(store, job, now)
         job.output_dir.mkdir(parents=True, exist_ok=True)
-        if (
-            job.output_dir.resolve() != job.output_dir
-        ):  # swapped for a symlink since the config was read
+        now_at = resolved(job.output_dir, f"job {job.name}: output_dir")
+        if now_at != job.output_dir:  # swapped for a symlink since the config was read
             raise ConfigError(
-                f"output_dir {job.output_dir} now resolves to {job.output_dir.resolve()}: "
+                f"output_dir {job.output_dir} now resolves to {now_at}: "
                 f"refusing to write reports through a symlink"
             )
         for op_name, _, d, page in decisions:
