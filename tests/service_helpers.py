@@ -22,7 +22,7 @@ NOW = ISSUED + pd.Timedelta(hours=2)
 #: a driver run instead of ``python -m wxops.cli`` (``serve(driver=...)``): it hangs where the test
 #: kills it (kill -9 or SIGTERM mid-job)
 KILL_DRIVER = r'''
-"""Run the wxops CLI with the store's connection wrapped: after the first statement matching
+"""Run the wxops CLI with the store's connections wrapped: after the first statement matching
 $WXOPS_KILL_AT, touch $WXOPS_KILL_MARKER and hang ($WXOPS_HANG_S, default 120 s), so the test can
 kill -9 (or SIGTERM) the process there."""
 import os, re, sys, time
@@ -48,15 +48,14 @@ class Con:
         return r
 
 
-_init = st.Store.__init__
+_connect = st.Store._connect
 
 
-def init(self, *a, **k):
-    _init(self, *a, **k)
-    self.con = Con(self.con)
+def connect(self, *a, **k):  # every connection (a job reconnects between its write sessions)
+    return Con(_connect(self, *a, **k))
 
 
-st.Store.__init__ = init
+st.Store._connect = connect
 from wxops.cli import main
 sys.argv = ["wxops", *sys.argv[1:]]
 main()

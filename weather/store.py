@@ -39,6 +39,9 @@ if TYPE_CHECKING:
 __all__ = ["Store", "KINDS", "OBSERVED_KINDS", "register_migrations", "DATA_NAMESPACE"]
 
 _LOCK_RE = re.compile(r"lock", re.IGNORECASE)
+#: a reader that finds the store write-locked tries again this often [s]: a writer's gaps between
+#: its write sessions (the service's, docs/reliability.md) are seen within this time
+READ_RETRY_S = 0.02
 #: a read-only store drops its connection (and its shared lock) after this long without a read [s]
 IDLE_RELEASE_S = 0.25
 
@@ -294,7 +297,7 @@ class Store:
                         f"the store {self.path} is in use by {self._holder(msg, read_only)}; "
                         f"gave up after {lock_timeout_s:g} s: try again when it has finished"
                     ) from None
-                time.sleep(delay)
+                time.sleep(READ_RETRY_S if read_only else delay)
                 delay = min(delay * 2, 0.5)
             except duckdb.Error as exc:
                 raise StoreError(

@@ -32,7 +32,7 @@ from wxops.weather.errors import ConfigError, WxopsError
 from wxops.weather.paths import resolved
 from wxops.weather.store import Store
 
-__all__ = ["RunResult", "run_job"]
+__all__ = ["RunResult", "run_job", "STOP", "Stopped", "WRITE_LOCK_TIMEOUT_S"]
 
 log = logging.getLogger("wxops.service")
 
@@ -50,10 +50,27 @@ class RunResult:
     error: str | None = None
 
 
+#: how long a job waits for readers to let go of the store before its write fails [s]
+WRITE_LOCK_TIMEOUT_S = 60.0
+
 #: held by a job run for its whole use of the store. Jobs of one service run in the scheduler's
 #: threads; two of them writing one DuckDB file at once conflict ("write-write conflict", even on
 #: the first migration), and a failed run that cannot open the store cannot be recorded.
 _RUN_LOCK = threading.Lock()
+
+#: set by the service when it is told to stop (SIGTERM, SIGINT, SIGQUIT): a running job ends at its
+#: next step (before the next file, after deciding, before recording) and is recorded as failed
+STOP = threading.Event()
+
+
+class Stopped(Exception):
+    """A job run ended early because the service is stopping."""
+
+
+def _check_stop(job: JobConfig, where: str) -> None:
+    if STOP.is_set():
+        raise Stopped(f"the service is stopping: run ended {where}")
+
 
 #: paths already reported as skipped (not regular files), so a symlink is logged once, not every run
 _WARNED_SKIPPED: set[Path] = set()
@@ -103,6 +120,7 @@ def _ingest(store: Store, job: JobConfig, base: Path, notes: list[str]) -> list[
                 )
         for cand in files:
             path = cand.path
+            _check_stop(job, f"before ingesting {path.name}")
             if not settled(cand, job.settle_s):
                 log.info(
                     "job %s: %s is still changing (settle time %g s): not ingested yet",
@@ -190,6 +208,7 @@ def _ingest(store: Store, job: JobConfig, base: Path, notes: list[str]) -> list[
                 done.append({"file": str(path), "status": "failed", "error": why})
                 log.error("job %s: cannot ingest %s: %s", job.name, path, why)
             seen.add((str(path), sha))
+            store.close()  # the write lock is held per file: readers get in between files
     return done
 
 
@@ -207,6 +226,7 @@ def _decide_all(
         inp = decision_inputs(store, job.site, now=now, dataset=job.forecast_dataset)
     except WxopsError as exc:  # e.g. no forecast yet: cannot say GO for anything
         inp, why = None, exc
+    store.close()  # not held while deciding and rendering: readers get in (it reopens to record)
     out = []
     for op, op_path in ops:
         if inp is not None:
@@ -268,9 +288,14 @@ def run_job(
     store = None
     _RUN_LOCK.acquire()  # one job at a time per process: concurrent DuckDB writers of one file conflict
     try:
-        store = ready(Store(db_path, lock_timeout_s=60.0))  # the service's tables, once
+        _check_stop(job, "before it started")
+        # Opened for writing, but closed between its short write sessions (each file's ingest, the
+        # decision inputs, the record): `store.con` reopens it on demand, so readers are not kept
+        # out while the run decides and renders (docs/reliability.md, readers and the service).
+        store = ready(Store(db_path, lock_timeout_s=WRITE_LOCK_TIMEOUT_S))
         res.files = _ingest(store, job, config.base_dir, notes)
         decisions = _decide_all(store, job, now)
+        _check_stop(job, "after deciding, before writing its reports")
         job.output_dir.mkdir(parents=True, exist_ok=True)
         now_at = resolved(job.output_dir, f"job {job.name}: output_dir")
         if now_at != job.output_dir:  # swapped for a symlink since the config was read
@@ -305,31 +330,49 @@ def run_job(
             len(res.files),
             len(decisions),
         )
+    except Stopped as exc:
+        res.error = f"Stopped: {exc}"
+        log.warning("job %s: %s", job.name, exc)
+        if store is not None:
+            _record_failed(store, res, job, config, trigger, started, notes)
     except Exception as exc:  # a failing job is recorded and logged; the service carries on
         res.error = f"{type(exc).__name__}: {exc}"
         log.error("job %s failed: %s\n%s", job.name, res.error, traceback.format_exc().rstrip())
         if store is not None:
-            try:
-                res.run_id = record_run(
-                    store,
-                    job=job.name,
-                    site=job.site,
-                    trigger=trigger,
-                    started_at=started,
-                    status="failed",
-                    decisions=[],
-                    n_files=len(res.files),
-                    error=res.error,
-                    notes=notes,
-                    config_path=str(config.path),
-                )
-            except Exception as exc2:  # the store itself is the problem: logging is all we can do
-                log.error("job %s: cannot record the failed run: %s", job.name, exc2)
+            _record_failed(store, res, job, config, trigger, started, notes)
     finally:
         if store is not None:
             store.close()
         _RUN_LOCK.release()
     return res
+
+
+def _record_failed(
+    store: Store,
+    res: RunResult,
+    job: JobConfig,
+    config: ServiceConfig,
+    trigger: str,
+    started: pd.Timestamp,
+    notes: list[str],
+) -> None:
+    """Record a failed (or stopped) run; when the store itself is the problem, only log it."""
+    try:
+        res.run_id = record_run(
+            store,
+            job=job.name,
+            site=job.site,
+            trigger=trigger,
+            started_at=started,
+            status="failed",
+            decisions=[],
+            n_files=len(res.files),
+            error=res.error,
+            notes=notes,
+            config_path=str(config.path),
+        )
+    except Exception as exc2:  # the store itself is the problem: logging is all we can do
+        log.error("job %s: cannot record the failed run: %s", job.name, exc2)
 
 
 def _write_index(
@@ -341,7 +384,9 @@ def _write_index(
     t = pd.Timestamp(now) if now is not None else pd.Timestamp.now(tz="UTC")
     t = t.tz_localize("UTC") if t.tzinfo is None else t.tz_convert("UTC")
     latest = [(o, d, output_path(job.output_dir, o, ".html").name) for o, _, d, _ in decisions]
-    page = render_index(job.name, job.site, latest, recent_decisions(store, job.name, t), t)
+    recent = recent_decisions(store, job.name, t)
+    store.close()  # the run is recorded: the store is not held while the page renders
+    page = render_index(job.name, job.site, latest, recent, t)
     path = (
         job.output_dir / "index.html"
     )  # no operation may take this name (service_files.name_problem)
