@@ -159,3 +159,53 @@ def with_a_failing_job(tmp_path: Path, real_data: Path) -> tuple[pd.DataFrame, p
     )
     forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "incoming" / "a.csv")
     return h, issued, cfg
+
+
+#: a reader process for the soak tests: for $WXOPS_READ_S seconds, open the store read-only and read
+#: the service's history (as `wxops history` does), every $WXOPS_READ_EVERY_S; prints one JSON line
+#: {"calls", "failures", "max_s", "errors"} (the first three error messages)
+READER = r'''
+import json, os, sys, time
+from wxops.service_store import history
+from wxops.weather.store import Store
+
+db, until = sys.argv[1], time.monotonic() + float(os.environ.get("WXOPS_READ_S", "10"))
+every = float(os.environ.get("WXOPS_READ_EVERY_S", "0.2"))
+calls = failures = 0
+worst, errors = 0.0, []
+while time.monotonic() < until:
+    t0 = time.monotonic()
+    try:
+        with Store(db, read_only=True) as s:
+            history(s, runs=True, limit=5)
+            history(s, limit=5)
+    except Exception as exc:
+        failures += 1
+        errors.append(f"{type(exc).__name__}: {exc}"[:300])
+    calls += 1
+    worst = max(worst, time.monotonic() - t0)
+    time.sleep(every)
+print(json.dumps({"calls": calls, "failures": failures, "max_s": round(worst, 3), "errors": errors[:3]}))
+'''
+
+
+def readers(db: Path, n: int, seconds: float, script: Path, every_s: float = 0.2) -> list:
+    """``n`` reader processes (:data:`READER`) started now, each reading for ``seconds``."""
+    script.write_text(READER)
+    env = {
+        **os.environ,
+        "PYTHONPATH": str(REPO),
+        "WXOPS_READ_S": str(seconds),
+        "WXOPS_READ_EVERY_S": str(every_s),
+    }
+    return [
+        subprocess.Popen(
+            [sys.executable, str(script), str(db)],
+            cwd=REPO,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for _ in range(n)
+    ]

@@ -3,7 +3,7 @@ fire or mean something else than in cron, output folders that cannot be resolved
 
 from __future__ import annotations
 
-from datetime import datetime, timedelta, timezone
+from datetime import UTC, datetime, timedelta, timezone
 
 import pytest
 
@@ -19,7 +19,7 @@ def _config(tmp_path, jobs: str):
     return cfg
 
 
-def _job(name, ops, out="out", sched='interval_s = 60'):
+def _job(name, ops, out="out", sched="interval_s = 60"):
     return (
         f'[[job]]\nname = "{name}"\n{sched}\nsite = "field"\noperations = {ops!r}\n'
         f'output_dir = "{out}"\n'.replace("'", '"')
@@ -49,9 +49,9 @@ def test_operation_names_that_map_to_one_file_are_a_collision(tmp_path):
     ]
     # the same file listed twice is the same collision; distinct names are fine
     cfg.write_text(_job("nightly", ["a.toml", "a.toml"]))
-    assert "operation name 'spool lift', also of job[0] ('nightly').operations[0]" in _problems(
-        cfg
-    )[0]
+    assert (
+        "operation name 'spool lift', also of job[0] ('nightly').operations[0]" in _problems(cfg)[0]
+    )
     cfg.write_text(_job("nightly", ["a.toml", "d.toml"]))
     assert [j.name for j in load_service_config(cfg).jobs] == ["nightly"]
 
@@ -71,7 +71,10 @@ def test_two_jobs_writing_one_folder_are_a_collision(tmp_path):
 @pytest.mark.parametrize(
     ("cron", "why"),
     [
-        ("0 0 30 2 *", "never fires in the next 8 years: no date has day-of-month '30' in month '2'"),
+        (
+            "0 0 30 2 *",
+            "never fires in the next 8 years: no date has day-of-month '30' in month '2'",
+        ),
         ("0 0 31 4,6,9,11 *", "never fires in the next 8 years: no date has day-of-month '31'"),
         ("0 0 1 * 1", "restricts both day-of-month ('1') and day-of-week ('1')"),
         ("0 0 * * 8", "'8' is not a day (0-7, 0 and 7 are Sunday, or sun..sat)"),
@@ -104,7 +107,7 @@ def test_cron_day_of_week_means_what_it_means_in_cron(dow, days):
     """Oracle: cron(5) numbers days 0 (or 7) = Sunday .. 6 = Saturday; the fire days over three
     weeks are compared with a plain day-by-day loop over that rule (APScheduler's own
     ``from_crontab`` reads 1 as Tuesday)."""
-    start = datetime(2026, 12, 20, tzinfo=timezone.utc)  # a Sunday
+    start = datetime(2026, 12, 20, tzinfo=UTC)  # a Sunday
     trig = cron_trigger(f"0 18 * * {dow}")
     fired, t = [], start
     while True:

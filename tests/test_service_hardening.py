@@ -19,7 +19,7 @@ from wxops.cli import cli
 from wxops.service import run_job
 from wxops.service_config import load_service_config
 from wxops.service_files import output_path, write_replace
-from wxops.weather.errors import ConfigError
+from wxops.weather.errors import ConfigError, InputError
 
 
 def test_a_planted_symlink_is_never_written_through(tmp_path, real_data):
@@ -59,7 +59,7 @@ def test_an_output_dir_swapped_for_a_symlink_after_load_is_refused(tmp_path, rea
     r = run_job(config, "nightly", db=tmp_path / "w.duckdb", now=NOW)
     assert r.status == "failed" and "refusing to write reports through a symlink" in r.error
     assert list(outside.iterdir()) == []
-    with pytest.raises(OSError):  # and the writer itself refuses a symlinked folder
+    with pytest.raises(InputError, match="x.json: cannot write: "):  # the writer refuses it too
         write_replace(tmp_path / "out" / "x.json", "{}")
     assert list(outside.iterdir()) == []
 

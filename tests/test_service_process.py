@@ -134,6 +134,28 @@ def test_sigint_stops_idle_service(tmp_path, real_data):
 
 
 @pytest.mark.slow
+def test_sigusr1_logs_the_status_and_sigquit_stops_like_sigterm(tmp_path, real_data):
+    """SIGUSR1 logs one status line per job and the service goes on; SIGQUIT stops it as SIGTERM
+    does (exit 0, no core dump)."""
+    cfg = service_setup(tmp_path, real_data, planned=pd.Timestamp("2030-01-01T00:00Z"))
+    proc = serve(cfg, tmp_path / "w.duckdb")
+    try:
+        line, t0 = "", time.monotonic()
+        while "service started" not in line and time.monotonic() - t0 < 20:
+            line = proc.stderr.readline()
+        proc.send_signal(signal.SIGUSR1)
+        while "status: job" not in line and time.monotonic() - t0 < 20:
+            line = proc.stderr.readline()
+        assert re.search(r"status: job nightly next run \d{4}-\d\d-\d\dT18:00:00Z", line), line
+        assert proc.poll() is None  # still serving
+    finally:
+        proc.send_signal(signal.SIGQUIT)
+        _, rest = proc.communicate(timeout=20)
+    assert proc.returncode == 0, rest
+    assert "SIGQUIT received" in rest and "service stopped (SIGQUIT)" in rest
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "kill_at, committed_samples, remembered",
     [
@@ -310,3 +332,91 @@ def test_sigterm_mid_job_waits_for_the_run_to_finish(tmp_path, real_data):
         )
         assert s.one("SELECT count(*) FROM decisions")[0] == 1
     assert json.loads((tmp_path / "out" / "spool_lift.json").read_text())["decision"] == "NO-GO"
+
+
+@pytest.mark.parametrize(
+    ("stuck_at", "committed_samples", "remembered"),
+    [
+        # stuck inside the ingest transaction
+        pytest.param(r"INSERT INTO samples", False, False, marks=pytest.mark.slow),
+        # stuck inside the record's transaction
+        pytest.param(r"INSERT INTO decisions", True, True, marks=pytest.mark.slow),
+    ],
+)
+def test_sigterm_stops_within_10_s_even_with_a_job_stuck_mid_transaction(
+    tmp_path, real_data, stuck_at, committed_samples, remembered
+):
+    """A job stuck for 120 s inside a write (the kill driver's hang): SIGTERM still stops the
+    service within 10 s (STOP_TIMEOUT_S = 8 s, then exit without the job), exit 0, and the store
+    holds what was committed before: no run, no decision, the ingest all or nothing. A later run
+    succeeds."""
+    from wxops.service import STOP_TIMEOUT_S
+
+    h = nora10(real_data)
+    issued = pd.Timestamp.now(tz="UTC").floor("h") - pd.Timedelta(hours=1)
+    cfg = service_setup(tmp_path, real_data, planned=issued + pd.Timedelta(hours=12), interval=3600)
+    forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "incoming" / "a.csv")
+    db, marker = tmp_path / "w.duckdb", tmp_path / "inside"
+    (tmp_path / "driver.py").write_text(KILL_DRIVER)
+    kill = {"WXOPS_KILL_AT": stuck_at, "WXOPS_KILL_MARKER": str(marker), "WXOPS_HANG_S": "120"}
+    proc = serve(cfg, db, driver=tmp_path / "driver.py", extra_env=kill)
+    try:
+        t0 = time.monotonic()
+        while not marker.exists() and proc.poll() is None and time.monotonic() - t0 < 30:
+            time.sleep(0.05)
+        assert marker.exists(), "the job never got stuck"
+        t_sig = time.monotonic()
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=30)
+        stop_s = time.monotonic() - t_sig
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    print(f"SIGTERM with a job stuck at {stuck_at!r}: stopped in {stop_s:.2f} s")
+    assert proc.returncode == 0, err
+    assert STOP_TIMEOUT_S <= stop_s < 10.0
+    assert "job nightly did not reach a step within 8 s: stopping without it" in err
+    assert err.count("service stopped (SIGTERM)") == 1
+    with Store(db, read_only=True) as s:
+        assert s.one("SELECT count(*) FROM runs")[0] == 0
+        assert s.one("SELECT count(*) FROM decisions")[0] == 0
+        assert s.one("SELECT count(*) FROM ingested_files")[0] == int(remembered)
+        assert s.one("SELECT count(DISTINCT dataset_id) FROM samples")[0] == int(committed_samples)
+    r = run_job(load_service_config(cfg), "nightly", db=db)
+    assert r.status == "ok", r.error
+    with Store(db, read_only=True) as s:
+        assert s.one("SELECT count(*), min(status) FROM runs") == (1, "ok")
+        assert len(s.forecast_issues("field")) == 1
+
+
+@pytest.mark.slow
+def test_sigterm_between_steps_ends_the_run_at_its_next_step(tmp_path, real_data):
+    """A job slowed (2 s) at its decision inputs: SIGTERM there ends the run at its next step
+    (before deciding the operation), recorded as failed with the reason, before the hard stop;
+    exit 0."""
+    h = nora10(real_data)
+    issued = pd.Timestamp.now(tz="UTC").floor("h") - pd.Timedelta(hours=1)
+    cfg = service_setup(tmp_path, real_data, planned=issued + pd.Timedelta(hours=12), interval=3600)
+    forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "incoming" / "a.csv")
+    db, marker = tmp_path / "w.duckdb", tmp_path / "inside"
+    (tmp_path / "driver.py").write_text(KILL_DRIVER)
+    slow = {"WXOPS_KILL_AT": r"SELECT dataset_id, member FROM datasets", "WXOPS_KILL_MARKER": str(marker)}
+    proc = serve(cfg, db, driver=tmp_path / "driver.py", extra_env={**slow, "WXOPS_HANG_S": "2"})
+    try:
+        t0 = time.monotonic()
+        while not marker.exists() and proc.poll() is None and time.monotonic() - t0 < 30:
+            time.sleep(0.05)
+        assert marker.exists()
+        t_sig = time.monotonic()
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=30)
+        stop_s = time.monotonic() - t_sig
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, err
+    assert stop_s < 8.0, err  # the job's own stop, before the hard one
+    assert "did not reach a step" not in err
+    with Store(db, read_only=True) as s:
+        status, error = s.one("SELECT status, error FROM runs")
+    assert status == "failed" and error.startswith("Stopped: the service is stopping: run ended")

@@ -17,6 +17,7 @@ from pathlib import Path
 import pandas as pd
 
 from wxops.bundled import BUNDLED, examples_dir
+from wxops.files import write_file
 from wxops.output import to_jsonable
 from wxops.weather.info import site_info
 from wxops.weather.ingest import ingest_files
@@ -34,15 +35,14 @@ class DemoContext:
     written: list[Path] = field(default_factory=list)
 
     def write_json(self, name: str, data: object) -> Path:
-        path = self.out / name
-        path.write_text(json.dumps(to_jsonable(data), indent=2) + "\n")
+        path = write_file(self.out / name, json.dumps(to_jsonable(data), indent=2) + "\n")
         self.written.append(path)
         return path
 
     def write_csv(self, name: str, frame) -> Path:
-        path = self.out / name
-        frame.to_csv(
-            path, index=not frame.index.equals(__import__("pandas").RangeIndex(len(frame)))
+        path = write_file(
+            self.out / name,
+            frame.to_csv(index=not frame.index.equals(__import__("pandas").RangeIndex(len(frame)))),
         )
         self.written.append(path)
         return path
@@ -212,7 +212,7 @@ def step_gonogo(ctx: DemoContext) -> list[str]:
     files = []
     for issued, g in fc.groupby("issued"):
         path = folder / f"nora10_hindcast_as_forecast_{pd.Timestamp(issued):%Y%m%dT%H%MZ}.csv"
-        g.to_csv(path, index=False)
+        write_file(path, g.to_csv(index=False))
         files.append(path)
     ingest_files(ctx.store, files, site="nora10", kind="forecast", dataset="met", progress=False)
     lines = [
@@ -240,9 +240,9 @@ def step_report(ctx: DemoContext) -> list[str]:
     )
     try:
         paths = [
-            rep.to_html(ctx.out / "report_nora10.html"),
-            rep.to_pdf(ctx.out / "report_nora10.pdf"),
-            rep.to_excel(ctx.out / "report_nora10_tables.xlsx"),
+            write_file(ctx.out / "report_nora10.html", rep.html()),
+            write_file(ctx.out / "report_nora10.pdf", rep.pdf()),
+            write_file(ctx.out / "report_nora10_tables.xlsx", rep.excel()),
         ]
     finally:
         rep.close()

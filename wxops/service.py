@@ -46,6 +46,7 @@ Behaviour
 from __future__ import annotations
 
 import logging
+import os
 import signal
 import threading
 import time
@@ -54,6 +55,7 @@ from typing import Any
 
 import pandas as pd
 
+from wxops import service_job
 from wxops.service_config import JobConfig, ServiceConfig, cron_trigger
 from wxops.service_job import RunResult, run_job
 from wxops.service_store import last_runs
@@ -68,6 +70,7 @@ __all__ = [
     "missed_runs",
     "setup_logging",
     "LOG_FORMAT",
+    "STOP_TIMEOUT_S",
 ]
 
 log = logging.getLogger("wxops.service")
@@ -247,35 +250,44 @@ def serve(config: ServiceConfig, *, db: Path | None = None) -> int:
         raise WxopsError("no store: give --db, set $WXOPS_DB, or name db in the service config")
     with Store(config.db or db, lock_timeout_s=60.0):
         pass  # create and migrate the store once, before any job thread can race to do it
+    service_job.STOP.clear()
     sched = build_scheduler(config, db=db)
     wake = threading.Event()
-    state: dict[str, Any] = {"stop": None, "reload": False, "extra": 0}
+    state: dict[str, Any] = {"stop": None, "reload": False, "extra": 0, "status": 0}
 
     def on_signal(signum, _frame) -> None:
         # Only set flags here (no logging: a handler may run inside a logging call); the
         # main loop below acts on them, so a signal at any moment is handled cleanly.
         if signum == signal.SIGHUP:
             state["reload"] = True
+        elif signum == signal.SIGUSR1:
+            state["status"] += 1
         elif state["stop"] is None:
             state["stop"] = signal.Signals(signum).name
+            service_job.STOP.set()  # a running job ends at its next step
         else:
             state["extra"] += 1
         wake.set()
 
-    for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
+    for sig in _HANDLED:
         signal.signal(sig, on_signal)
     log.info(
-        "service started: %d job(s), config %s, store %s",
+        "service started: %d job(s), config %s, store %s (pid %d)",
         len(config.jobs),
         config.path,
         config.db or db,
+        os.getpid(),
     )
+    started = time.monotonic()
     sched.start()
     while True:
         wake.wait(timeout=1.0)
         wake.clear()
         if state["stop"] is not None:
             break
+        if state["status"]:
+            state["status"] = 0
+            _log_status(sched, config, started)
         if state["reload"]:
             state["reload"] = False
             try:
@@ -288,17 +300,61 @@ def serve(config: ServiceConfig, *, db: Path | None = None) -> int:
                 )
                 continue
             log.info("SIGHUP received: reloading config %s after the running job", config.path)
-            sched.shutdown(wait=True)
+            sched.shutdown(wait=False)
+            while not service_job.idle(timeout=0.2) and state["stop"] is None:
+                pass  # the running job finishes; a stop signal meanwhile stops at once
+            if state["stop"] is not None:
+                break
             config = new
             sched = build_scheduler(config, db=db)
             sched.start()
             log.info("config reloaded: %d job(s), store %s", len(config.jobs), config.db or db)
-    log.info("%s received: stopping after the running job", state["stop"])
-    sched.shutdown(wait=True)
-    for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
+    log.info(
+        "%s received: stopping (a running job ends at its next step, within %g s)",
+        state["stop"],
+        STOP_TIMEOUT_S,
+    )
+    t_stop = time.monotonic()
+    sched.shutdown(wait=False)  # no new runs; the running one sees the stop flag
+    finished = service_job.idle(timeout=STOP_TIMEOUT_S)
+    for sig in _HANDLED:
         # from here on the process only exits: a late signal must not turn exit 0 into -15
         signal.signal(sig, signal.SIG_IGN)
     if state["extra"]:
         log.info("%d more stop signal(s) received while stopping: ignored", state["extra"])
-    log.info("service stopped (%s)", state["stop"])
+    if not finished:
+        log.warning(
+            "job %s did not reach a step within %g s: stopping without it; its open "
+            "transaction is discarded (the store keeps its last committed state, as after a "
+            "power cut)",
+            service_job.running() or "?",
+            STOP_TIMEOUT_S,
+        )
+        log.info("service stopped (%s) after %.1f s", state["stop"], time.monotonic() - t_stop)
+        logging.shutdown()  # flush the log: os._exit skips the interpreter's own clean-up
+        os._exit(0)  # a thread stuck in a query or a file cannot be joined; exit is bounded
+    log.info("service stopped (%s) after %.1f s", state["stop"], time.monotonic() - t_stop)
     return 0
+
+
+#: SIGTERM, SIGINT or SIGQUIT: the service stops within this many seconds, mid-job included [s]
+STOP_TIMEOUT_S = 8.0
+#: the signals ``serve`` handles (the rest keep their default action; docs/reliability.md)
+_HANDLED = (signal.SIGTERM, signal.SIGINT, signal.SIGQUIT, signal.SIGHUP, signal.SIGUSR1)
+
+
+def _log_status(sched, config: ServiceConfig, started: float) -> None:
+    """SIGUSR1: one log line per job (next run, running or not) and the service's uptime."""
+    log.info(
+        "status (SIGUSR1): up %.0f s, %d job(s), running: %s",
+        time.monotonic() - started,
+        len(config.jobs),
+        service_job.running() or "none",
+    )
+    for j in sched.get_jobs():
+        nxt = j.next_run_time
+        log.info(
+            "status: job %s next run %s",
+            j.id,
+            pd.Timestamp(nxt).strftime("%Y-%m-%dT%H:%M:%SZ") if nxt is not None else "none",
+        )

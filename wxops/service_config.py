@@ -34,6 +34,7 @@ file names (:func:`wxops.service_files.name_problem`), because they name the rep
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from datetime import UTC
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -155,7 +156,7 @@ def cron_trigger(expr: str, **kw: Any):
 
 
 def _cron(expr: str) -> str:
-    from datetime import datetime, timedelta, timezone
+    from datetime import datetime, timedelta
 
     fields = expr.split()
     if len(fields) != 5:
@@ -169,7 +170,7 @@ def _cron(expr: str) -> str:
             f"both do; give one of them and * for the other"
         )
     try:
-        now = datetime.now(timezone.utc)
+        now = datetime.now(UTC)
         trig = cron_trigger(
             expr, start_date=now, end_date=now + timedelta(days=round(365.25 * CRON_HORIZON_Y))
         )
@@ -287,7 +288,11 @@ def _inside(path: Path, root: Path) -> bool:
 
 
 def _operations(
-    ops: list[str], label: str, base: Path, probs: Problems, names: list[tuple[str, str]] | None = None
+    ops: list[str],
+    label: str,
+    base: Path,
+    probs: Problems,
+    names: list[tuple[str, str]] | None = None,
 ) -> tuple[Path, ...]:
     """Each operation file, loaded once to list its own problems and to check its name.
 

@@ -23,7 +23,6 @@ from __future__ import annotations
 import glob as globmod
 import os
 import re
-import secrets
 import stat
 import time
 from dataclasses import dataclass
@@ -101,39 +100,17 @@ def output_path(out_dir: Path, name: str, suffix: str) -> Path:
 def write_replace(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` atomically, through an exclusively created temporary file.
 
-    The folder is opened once (``O_DIRECTORY | O_NOFOLLOW``: a folder swapped for a symlink
-    is refused) and everything happens relative to that handle: the temporary file gets a
-    random name and is created with ``O_CREAT | O_EXCL | O_NOFOLLOW`` (a file or symlink
-    planted at any name cannot be written through), then renamed over ``path`` (a symlink at
-    ``path`` is replaced, not followed). On any failure the temporary file is removed.
+    The one writer of the CLI and the service, :func:`wxops.files.write_file`: the folder is
+    opened once (``O_DIRECTORY | O_NOFOLLOW``: a folder swapped for a symlink is refused) and
+    everything happens relative to that handle: the temporary file gets a random name and is
+    created with ``O_CREAT | O_EXCL | O_NOFOLLOW`` (a file or symlink planted at any name cannot
+    be written through), fsynced, then renamed over ``path`` (a symlink at ``path`` is replaced,
+    not followed). On any failure the temporary file is removed; an OS error is an
+    :class:`~wxops.weather.errors.InputError` naming ``path``.
     """
-    dfd = os.open(path.parent, os.O_RDONLY | os.O_DIRECTORY | os.O_NOFOLLOW)
-    try:
-        for _ in range(100):
-            tmp = f".{path.name}.{secrets.token_hex(8)}.tmp"
-            try:
-                fd = os.open(
-                    tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o666, dir_fd=dfd
-                )
-                break
-            except FileExistsError:
-                continue
-        else:  # pragma: no cover - 100 random 64-bit names all taken
-            raise FileExistsError(f"{path.parent}: cannot create a temporary file")
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as f:
-                f.write(text)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, path.name, src_dir_fd=dfd, dst_dir_fd=dfd)
-        except BaseException:
-            try:
-                os.unlink(tmp, dir_fd=dfd)
-            except OSError:
-                pass
-            raise
-    finally:
-        os.close(dfd)
+    from wxops.files import write_file
+
+    write_file(path, text)
 
 
 @dataclass(frozen=True)

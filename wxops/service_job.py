@@ -67,6 +67,22 @@ class Stopped(Exception):
     """A job run ended early because the service is stopping."""
 
 
+_RUNNING: list[str] = []  # the job holding _RUN_LOCK (for the status line and the stop message)
+
+
+def running() -> str | None:
+    """The name of the job running now, if any."""
+    return _RUNNING[0] if _RUNNING else None
+
+
+def idle(timeout: float) -> bool:
+    """Wait up to ``timeout`` seconds for no job to be running; True when none is."""
+    if not _RUN_LOCK.acquire(timeout=timeout):
+        return False
+    _RUN_LOCK.release()
+    return True
+
+
 def _check_stop(job: JobConfig, where: str) -> None:
     if STOP.is_set():
         raise Stopped(f"the service is stopping: run ended {where}")
@@ -229,6 +245,7 @@ def _decide_all(
     store.close()  # not held while deciding and rendering: readers get in (it reopens to record)
     out = []
     for op, op_path in ops:
+        _check_stop(job, f"before deciding {op.name}")
         if inp is not None:
             r = decide(
                 op,
@@ -287,6 +304,7 @@ def run_job(
     log.info("job %s: start (%s)", job.name, trigger)
     store = None
     _RUN_LOCK.acquire()  # one job at a time per process: concurrent DuckDB writers of one file conflict
+    _RUNNING.append(job.name)
     try:
         _check_stop(job, "before it started")
         # Opened for writing, but closed between its short write sessions (each file's ingest, the
@@ -343,6 +361,7 @@ def run_job(
     finally:
         if store is not None:
             store.close()
+        _RUNNING.clear()
         _RUN_LOCK.release()
     return res
 

@@ -82,16 +82,15 @@ def _write_table(df: pd.DataFrame, path: Path, time_cols: list[str]) -> None:
     """CSV (times as ISO 8601 UTC, empty when censored) or Parquet (UTC timestamps, null) by suffix."""
     import pandas as pd
 
-    try:
-        if path.suffix.lower() == ".parquet":
-            df.to_parquet(path, index=False)
-            return
-        out = df.copy()
-        for c in time_cols:
-            out[c] = _iso(pd.DatetimeIndex(out[c]))
-        out.to_csv(path, index=False, float_format="%.6g")
-    except OSError as exc:
-        raise InputError(f"{path}: cannot write: {exc.strerror or exc}") from exc
+    from wxops.files import write_file, write_with
+
+    if path.suffix.lower() == ".parquet":
+        write_with(path, lambda tmp: df.to_parquet(tmp, index=False))
+        return
+    out = df.copy()
+    for c in time_cols:
+        out[c] = _iso(pd.DatetimeIndex(out[c]))
+    write_file(path, out.to_csv(index=False, float_format="%.6g"))
 
 
 _site_options = [

@@ -356,22 +356,12 @@ def _write_export(data, suffix: str, path: Path) -> None:
 def write_atomically(target: Path, write) -> None:
     """Write through a temporary file beside ``target``, renamed over it when complete.
 
-    A full disk or any OS error leaves no half-written ``target`` and becomes an InputError
-    naming the file.
+    :func:`wxops.files.write_with`: a full disk or any OS error leaves no half-written
+    ``target`` and becomes an InputError naming the file.
     """
-    import os
-    import tempfile
+    from wxops.files import write_with
 
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    os.close(fd)
-    tmp = Path(tmp_name)
-    try:
-        write(tmp)
-        os.replace(tmp, target)
-    except OSError as exc:
-        raise InputError(f"{target}: cannot write: {exc.strerror or type(exc).__name__}") from None
-    finally:
-        tmp.unlink(missing_ok=True)
+    write_with(target, write)
 
 
 @click.command()

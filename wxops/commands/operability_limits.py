@@ -81,12 +81,9 @@ def _write_or_emit(table, out: Path | None, fmt: str, extra=None) -> None:
     from wxops.operability.limits_io import format_csv
 
     if out is not None:
-        try:
-            out.write_text(format_csv(table), encoding="utf-8")
-        except OSError as exc:
-            raise InputError(
-                f"{out}: cannot write the limiting-Hs table: {exc.strerror or exc}"
-            ) from exc
+        from wxops.files import write_file
+
+        write_file(out, format_csv(table))
         click.echo(
             f"wrote {out} ({table.name}, {table.periods_s.size} periods"
             f"{'' if not table.directional else f', {table.directions_deg.size} directions'})",

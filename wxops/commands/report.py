@@ -111,16 +111,18 @@ def report(
             html_figures=html_figures or "png",
             on_section=lambda name, s: (bar.set_postfix_str(name), bar.update(1)),
         )
-    try:
+    from wxops.files import write_file
+
+    try:  # every file through a temporary file renamed into place (wxops.files)
         for out in outs:
-            path = rep.to_pdf(out) if out.suffix.lower() == ".pdf" else rep.to_html(out)
+            path = write_file(out, rep.pdf() if out.suffix.lower() == ".pdf" else rep.html())
             click.echo(f"wrote {path} ({len(rep.sections)} sections)")
         if tables is not None:
             if tables.suffix.lower() == ".xlsx":
-                rep.to_excel(tables)
+                write_file(tables, rep.excel())
                 click.echo(f"wrote {tables} ({len(rep.tables())} tables)")
             else:
-                files = rep.to_csv(tables)
+                files = _write_csv_folder(tables, rep.csv())
                 click.echo(f"wrote {len(files)} CSV files into {tables}")
     finally:
         rep.close()
@@ -130,6 +132,21 @@ def report(
             f"{len(failed)} section(s) failed and are shown with their error: "
             + "; ".join(f"{s.key}: {s.error.splitlines()[0]}" for s in failed)
         )
+
+
+def _write_csv_folder(folder: Path, texts: dict[str, str]) -> list[Path]:
+    """Each table's CSV into ``folder`` (created), each file written atomically."""
+    from wxops.files import cannot_write, write_file
+    from wxops.weather.paths import resolved
+
+    resolved(folder, "--tables")  # a symlink loop is named, not "File exists"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise cannot_write(folder, exc) from None
+    if not folder.is_dir():
+        raise InputError(f"--tables {folder}: not a folder (give a folder or a .xlsx file)")
+    return [write_file(folder / name, text) for name, text in texts.items()]
 
 
 COMMANDS: list[click.Command] = [report]
