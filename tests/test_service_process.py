@@ -83,7 +83,7 @@ def test_real_service_subprocess(tmp_path, real_data):
         proc.send_signal(signal.SIGTERM)
         _stdout, stderr = proc.communicate(timeout=30)
     assert proc.returncode == 0, stderr
-    assert "SIGTERM received: stopping after the running job" in stderr
+    assert "SIGTERM received: stopping (a running job ends at its next step, within 8 s)" in stderr
     assert "service stopped (SIGTERM)" in stderr
     assert (
         "job broken failed: FileExistsError" in stderr
@@ -91,6 +91,10 @@ def test_real_service_subprocess(tmp_path, real_data):
     assert n_lines > 0 and "INFO wxops.service: job nightly: start (schedule)" in log.read_text()
     with Store(db, read_only=True) as s:
         runs = s.con.execute("SELECT job, status, error FROM runs ORDER BY run_id").df()
+        # the run the SIGTERM ended at its next step (if one was going) is recorded as stopped
+        stopped = runs["error"].fillna("").str.startswith("Stopped: the service is stopping")
+        assert stopped.sum() <= 1 and not stopped.iloc[:-1].any()
+        runs = runs[~stopped]
         dec = s.con.execute(
             "SELECT issued, decision, earliest_go FROM decisions ORDER BY run_id"
         ).df()

@@ -20,8 +20,12 @@ Behaviour
     never run is not caught up (nothing was missed yet; ``run_at_start`` runs
     a job at start regardless); ``interval_s`` jobs have no wall-clock schedule
     and simply start their interval at service start.
-* A job opens the store for its run only (so ``wxops history`` works between
-  runs), ingests the regular files matching its globs (symlinks are not
+* A job holds the store's write lock only in short write sessions: each file's
+  ingest, reading the decision inputs, recording the run (it closes the store
+  while it decides, renders and writes its pages), so ``wxops history`` and
+  every read-only command get in between them (readers retry every 20 ms,
+  ``wxops.weather.store.READ_RETRY_S``, for up to their 10 s lock timeout).
+  It ingests the regular files matching its globs (symlinks are not
   followed) that it has not handled before (path + sha256 in
   ``ingested_files``; ingest itself is idempotent by sha256) and whose size
   and mtime have not changed for ``settle_s`` (default 5 s: a forecast still
@@ -34,11 +38,21 @@ Behaviour
   its decisions in one transaction. Errors about a file never quote its
   content (:func:`wxops.service_files.redact`).
 * A failing job is logged with its traceback and recorded as ``failed``; the
-  service carries on. SIGTERM/SIGINT: ``scheduler.shutdown(wait=True)`` lets
-  the running job finish, then the process exits 0; further stop signals
-  while stopping are ignored (one "service stopped", exit 0). SIGHUP reloads
-  the config: validated whole first, then the scheduler is rebuilt from it
-  after the running job; an invalid config is logged and the old one kept.
+  service carries on.
+* Signals. SIGTERM, SIGINT and SIGQUIT stop the service within
+  :data:`STOP_TIMEOUT_S` (8 s), mid-job included: no new run starts, the
+  running job ends at its next step (before each file, before each
+  operation's decision, before writing its reports) and is recorded as failed
+  (``Stopped: ...``); a job stuck longer (inside a query, waiting for a lock)
+  is left behind: the process exits 0 without it, and its open transaction
+  is discarded as after a power cut (the store keeps its last committed
+  state; every write is one transaction). Further stop signals while stopping
+  are ignored (one "service stopped", exit 0). SIGHUP reloads the config:
+  validated whole first, then the scheduler is rebuilt from it after the
+  running job; an invalid config is logged and the old one kept. SIGUSR1
+  logs the status (uptime, the running job, each job's next run). Other
+  signals keep their default action (SIGKILL cannot be caught: the store is
+  still consistent, ``test_kill_9_mid_job_leaves_the_store_consistent``).
 * Logs: stderr, ``%(asctime)s %(levelname)s %(name)s: %(message)s`` in UTC;
   ``--log-file`` adds a file.
 """
@@ -235,14 +249,15 @@ def build_scheduler(config: ServiceConfig, *, db: Path | None = None, now: Any =
 
 
 def serve(config: ServiceConfig, *, db: Path | None = None) -> int:
-    """Run the scheduler until SIGTERM/SIGINT; returns the exit status (0 after a clean stop).
+    """Run the scheduler until SIGTERM/SIGINT/SIGQUIT; returns the exit status (0 after a stop).
 
-    Signals (module docstring): SIGTERM/SIGINT stop after the running job, once; more of
-    them while stopping are ignored (and so are any that arrive after "service stopped",
-    while the interpreter exits), so the exit status stays 0. SIGHUP reloads the config
-    file: the new config is validated whole first; when it is valid the scheduler is
-    stopped (after its running job) and rebuilt from it, otherwise the service keeps the
-    config it runs and logs the problems.
+    Signals (module docstring): SIGTERM/SIGINT/SIGQUIT stop within :data:`STOP_TIMEOUT_S`,
+    once, the running job ending at its next step; more of them while stopping are ignored
+    (and so are any that arrive after "service stopped", while the interpreter exits), so
+    the exit status stays 0. SIGHUP reloads the config file: the new config is validated
+    whole first; when it is valid the scheduler is stopped (after its running job) and
+    rebuilt from it, otherwise the service keeps the config it runs and logs the problems.
+    SIGUSR1 logs the status.
     """
     from wxops.service_config import load_service_config
 

@@ -53,16 +53,22 @@ _config_option = click.option(
 )
 @pass_app
 def serve(app: AppContext, config_path: Path, log_file: Path | None) -> None:
-    """Run the go/no-go jobs of a service config on their schedules until SIGTERM/SIGINT.
+    """Run the go/no-go jobs of a service config on their schedules until SIGTERM/SIGINT/SIGQUIT.
 
     The whole config (and every operation file) is validated first: any
     problem stops it with exit 1 before the service starts. Misfire policy: a
     run missed by at most misfire_grace_s (machine asleep, or a cron job's run
     while the service was down) runs once, as soon as possible; older misses
     are skipped and logged. One run of a job at a time; a failing run is
-    recorded as failed and the service carries on; SIGTERM/SIGINT stop it
-    after the running job (exit 0; repeated signals are ignored); SIGHUP
-    reloads the config (kept as it was when the new one is invalid). Files are
+    recorded as failed and the service carries on. Signals: SIGTERM, SIGINT
+    and SIGQUIT stop it within 8 s, mid-job included (the running job ends
+    at its next step, recorded as failed; one stuck longer is left and its
+    open transaction discarded; exit 0; repeated signals are ignored); SIGHUP
+    reloads the config (kept as it was when the new one is invalid); SIGUSR1
+    logs the status (each job's next run, the running job); SIGKILL cannot
+    be caught (the store stays consistent); others are the default. Readers
+    (history, any read-only command) are never locked out for long: a job
+    holds the store only while it writes. Files are
     ingested once unchanged for settle_s (default 5 s); reports stay inside
     output_dir. The store must be explicit (--db, $WXOPS_DB or db in the
     config). Logs go to stderr (and --log-file).
