@@ -164,7 +164,7 @@ def with_a_failing_job(tmp_path: Path, real_data: Path) -> tuple[pd.DataFrame, p
 #: a reader process for the soak tests: for $WXOPS_READ_S seconds, open the store read-only and read
 #: the service's history (as `wxops history` does), every $WXOPS_READ_EVERY_S; prints one JSON line
 #: {"calls", "failures", "max_s", "errors"} (the first three error messages)
-READER = r'''
+READER = r"""
 import json, os, sys, time
 from wxops.service_store import history
 from wxops.weather.store import Store
@@ -186,7 +186,7 @@ while time.monotonic() < until:
     worst = max(worst, time.monotonic() - t0)
     time.sleep(every)
 print(json.dumps({"calls": calls, "failures": failures, "max_s": round(worst, 3), "errors": errors[:3]}))
-'''
+"""
 
 
 def readers(db: Path, n: int, seconds: float, script: Path, every_s: float = 0.2) -> list:

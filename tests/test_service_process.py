@@ -404,7 +404,10 @@ def test_sigterm_between_steps_ends_the_run_at_its_next_step(tmp_path, real_data
     forecast_file(h, "1979-12-15T12:00Z", issued, tmp_path / "incoming" / "a.csv")
     db, marker = tmp_path / "w.duckdb", tmp_path / "inside"
     (tmp_path / "driver.py").write_text(KILL_DRIVER)
-    slow = {"WXOPS_KILL_AT": r"SELECT dataset_id, member FROM datasets", "WXOPS_KILL_MARKER": str(marker)}
+    slow = {
+        "WXOPS_KILL_AT": r"SELECT dataset_id, member FROM datasets",
+        "WXOPS_KILL_MARKER": str(marker),
+    }
     proc = serve(cfg, db, driver=tmp_path / "driver.py", extra_env={**slow, "WXOPS_HANG_S": "2"})
     try:
         t0 = time.monotonic()
