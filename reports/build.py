@@ -79,7 +79,11 @@ def _build_sections(
             section = Section(sec.name, section_title(sec.name), error=missing[sec.name])
         else:
             try:
-                section = table[sec.name]()(ctx, sec)
+                try:
+                    section = table[sec.name]()(ctx, sec)
+                except ArithmeticError as exc:  # overflow from finite but huge inputs
+                    raise _overflow(sec, exc) from exc
+                _refuse_infinite_costs(section, sec)
             except WxopsError as exc:
                 if not keep_going:
                     raise
@@ -98,6 +102,61 @@ def _build_sections(
         renderer.submit(section.figures)
         if on_section is not None:
             on_section(sec.name, time.perf_counter() - t0)
+
+
+def _inputs(sec: Any) -> str:
+    """The files a section read, as ``section.key[i] (name)``, for a message."""
+    from wxops.reports.sections.registry import all_specs
+
+    sp = all_specs().get(sec.name)
+    out = []
+    for key in sp.files if sp is not None else {}:
+        for i, p in enumerate(sec.get(key) or []):
+            out.append(f"{sec.name}.{key}[{i}] ({Path(p).name})")
+    return ", ".join(out)
+
+
+def _overflow(sec: Any, exc: ArithmeticError) -> WxopsError:
+    """An overflow inside a section's analysis, as an error naming the section and its files."""
+    from wxops.weather.errors import DataError
+
+    files = _inputs(sec)
+    return DataError(
+        f"section {sec.name!r}: a number overflowed ({type(exc).__name__}) in the analysis"
+        + (
+            f" of {files}: a value in that file is too large (a duration, distance, speed, rate or "
+            "count far beyond any real operation)"
+            if files
+            else ""
+        )
+    )
+
+
+def _refuse_infinite_costs(section: Section, sec: Any) -> None:
+    """Costs are sums of finite inputs: an infinite one is an overflow, refused naming its file."""
+    import numpy as np
+
+    from wxops.weather.errors import DataError
+
+    for t in section.tables:
+        frame = getattr(t, "frame", None)
+        if frame is None:
+            continue
+        for col in frame.columns:
+            if "cost" not in str(col).lower() or not np.issubdtype(frame[col].dtype, np.number):
+                continue
+            bad = ~np.isfinite(frame[col].to_numpy(dtype=float)) & frame[col].notna().to_numpy()
+            if bad.any():
+                files = _inputs(sec)
+                raise DataError(
+                    f"section {sec.name!r}: table {t.name!r} column {col!r} is infinite: the "
+                    f"costs overflow (past 1.8e308)"
+                    + (
+                        f"; a rate, fuel or mobilisation value of {files} is too large"
+                        if files
+                        else ""
+                    )
+                )
 
 
 def build_report(
@@ -150,7 +209,7 @@ def build_report(
         base_dir=cfg.source.parent if cfg.source else None,
         extra={"loaded": cfg.loaded, "config": cfg},
     )
-    missing = site_problems(cfg, ctx.variables)
+    missing = site_problems(cfg, ctx.variables, n_steps=len(series), site=site)
     # with keep_going, config problems of a section are shown in its place
     for name, msgs in cfg.problems.items():
         if name:
@@ -180,7 +239,14 @@ def build_report(
         )
     try:
         _build_sections(report, cfg, ctx, table, missing, keep_going, on_section, renderer)
-        if cfg.summary:
+        if cfg.summary and len(series) < 2:  # no step, no span: nothing to summarise
+            for sec in report.sections:
+                if sec.key == "data":
+                    sec.warnings.append(
+                        f"no summary page: the series has {len(series)} time step(s) (at least 2 "
+                        "are needed for a span, a step and the statistics)"
+                    )
+        elif cfg.summary:
             from wxops.reports.summary import data_basis, summary_section
 
             max_gap = next(

@@ -291,15 +291,26 @@ def _section_needs(sec: SectionConfig, config: ReportConfig) -> list[list[str]]:
     return sp.needs(sec, config) if sp.needs is not None else []
 
 
-def site_problems(config: ReportConfig, available: set[str]) -> dict[str, str]:
+def site_problems(
+    config: ReportConfig, available: set[str], n_steps: int | None = None, site: str = ""
+) -> dict[str, str]:
     """Per section, what a site lacks: ``{"scatter": "needs tz or tp; the site has hs, wind_speed"}``.
 
     What counts as a need is the section's ``SPEC.needs`` (climate's optional variables
-    beyond ``hs`` are not needs: the section shows what the site has).
+    beyond ``hs`` are not needs: the section shows what the site has) and, when ``n_steps``
+    (the time steps of the site's series) is given, its ``SPEC.min_steps`` (a one-sample site
+    has no step, no run and no statistics).
     """
     out: dict[str, str] = {}
     have = ", ".join(sorted(available)) or "no variables"
     for sec in config.sections:
+        least = _specs()[sec.name].min_steps
+        if n_steps is not None and n_steps < least:
+            out[sec.name] = (
+                f"section {sec.name!r} needs a series of at least {least} time step(s); site "
+                f"{site!r} has {n_steps} (in the report's period and dataset)"
+            )
+            continue
         needs = _section_needs(sec, config)
         missing = [" or ".join(g) for g in needs if not set(g) & available]
         missing = list(dict.fromkeys(missing))

@@ -33,6 +33,22 @@ STATE_COLOURS = {
 }
 
 
+def _refuse_overflow(fleet: Any, res: Any) -> None:
+    """Costs, fuel and CO2 are sums of finite inputs: a non-finite one (beyond 1.8e308) is an
+    overflow from a huge rate, fuel or mobilisation value, refused naming the fleet file."""
+    from wxops.weather.errors import DataError
+
+    names = {"base_cost": "planned cost", "cost": "cost", "fuel_t": "fuel", "co2_t": "CO2"}
+    for what, label in names.items():
+        v = np.asarray(getattr(res, what, np.nan), dtype=float)
+        if np.isinf(v).any() or (what == "base_cost" and not np.isfinite(v).all()):
+            where = f"{fleet.source}" if getattr(fleet, "source", None) else f"fleet {fleet.name!r}"
+            raise DataError(
+                f"{where}: the {label} overflows (beyond 1.8e308): a rate, fuel_t_per_day, mobilisation or "
+                f"co2_per_t_fuel value is far too large"
+            )
+
+
 def cost_band_figure(summary: pd.DataFrame, fleet: str, currency: str, caption: str) -> Figure:
     """Cost per start period: the P10-P90 band and P50 [million currency], CO2 P50 beneath."""
     x = np.arange(len(summary))
@@ -165,8 +181,11 @@ def campaign_items(
     summaries: dict[str, pd.DataFrame] = {}
     currency = fleets[0].currency if fleets else ""
     for fleet in fleets:
-        res = simulate_fleet(series, fleet, starts=starts, max_gap_h=max_gap_h)
-        summ = fleet_summary(res, by=by)
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused below
+            res = simulate_fleet(series, fleet, starts=starts, max_gap_h=max_gap_h)
+        _refuse_overflow(fleet, res)
+        with np.errstate(over="ignore", invalid="ignore"):
+            summ = fleet_summary(res, by=by)
         summaries[fleet.name] = summ
         tables.append(
             Table(

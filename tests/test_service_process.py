@@ -83,7 +83,7 @@ def test_real_service_subprocess(tmp_path, real_data):
         proc.send_signal(signal.SIGTERM)
         _stdout, stderr = proc.communicate(timeout=30)
     assert proc.returncode == 0, stderr
-    assert "SIGTERM received: stopping (a running job ends at its next step, within 8 s)" in stderr
+    assert "SIGTERM received: stopping (a running job ends at its next step, within 6 s)" in stderr
     assert "service stopped (SIGTERM)" in stderr
     assert (
         "job broken failed: FileExistsError" in stderr
@@ -351,7 +351,7 @@ def test_sigterm_stops_within_10_s_even_with_a_job_stuck_mid_transaction(
     tmp_path, real_data, stuck_at, committed_samples, remembered
 ):
     """A job stuck for 120 s inside a write (the kill driver's hang): SIGTERM still stops the
-    service within 10 s (STOP_TIMEOUT_S = 8 s, then exit without the job), exit 0, and the store
+    service within 10 s (STOP_TIMEOUT_S = 6 s, then exit without the job), exit 0, and the store
     holds what was committed before: no run, no decision, the ingest all or nothing. A later run
     succeeds."""
     from wxops.service import STOP_TIMEOUT_S
@@ -379,7 +379,7 @@ def test_sigterm_stops_within_10_s_even_with_a_job_stuck_mid_transaction(
     print(f"SIGTERM with a job stuck at {stuck_at!r}: stopped in {stop_s:.2f} s")
     assert proc.returncode == 0, err
     assert STOP_TIMEOUT_S <= stop_s < 10.0
-    assert "job nightly did not reach a step within 8 s: stopping without it" in err
+    assert "job nightly did not reach a step within 6 s: stopping without it" in err
     assert err.count("service stopped (SIGTERM)") == 1
     with Store(db, read_only=True) as s:
         assert s.one("SELECT count(*) FROM runs")[0] == 0
@@ -422,7 +422,7 @@ def test_sigterm_between_steps_ends_the_run_at_its_next_step(tmp_path, real_data
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 0, err
-    assert stop_s < 8.0, err  # the job's own stop, before the hard one
+    assert stop_s < 6.0, err  # the job's own stop, before the hard one
     assert "did not reach a step" not in err
     with Store(db, read_only=True) as s:
         status, error = s.one("SELECT status, error FROM runs")

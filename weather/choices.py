@@ -12,6 +12,7 @@ from wxops.weather.errors import InputError
 
 __all__ = [
     "check_choice",
+    "START_WORDS",
     "KINDS",
     "OBSERVED_KINDS",
     "MODES",
@@ -113,3 +114,9 @@ def check_choice(what: str, value: object, choices: tuple[str, ...]) -> str:
     if value not in choices:
         raise InputError(f"{what} {value!r}: choose one of {', '.join(choices)}")
     return str(value)
+
+
+#: the named start rules of a campaign (``[campaign] starts``; a list of dates is the other form):
+#: ``daily`` 00:00 UTC each day, ``hourly`` each hour (a record with another step is refused:
+#: use ``step``), ``step`` every step of the record
+START_WORDS: tuple[str, ...] = ("daily", "hourly", "step")

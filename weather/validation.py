@@ -51,6 +51,7 @@ __all__ = [
     "choice",
     "ConfigPath",
     "files",
+    "VariableName",
 ]
 
 M = TypeVar("M", bound=BaseModel)
@@ -123,6 +124,20 @@ def files(what: str) -> Any:
 
     return Annotated[list[ConfigPath], AfterValidator(non_empty), Field(description=message)]
 
+
+def _variable(v: str) -> str:
+    from wxops.weather.variables import CANONICAL
+
+    if v not in CANONICAL:
+        raise ValueError(
+            f"{show(v)} is not a known variable (known: {', '.join(CANONICAL)}; "
+            "the names of wxops.weather.variables)"
+        )
+    return v
+
+
+#: a canonical variable name of the registry (``hs``, ``tp``, ...); anything else is refused
+VariableName = Annotated[str, AfterValidator(_variable)]
 
 FiniteFloat = Annotated[float, AfterValidator(finite)]
 PositiveFloat = Annotated[float, AfterValidator(finite), AfterValidator(_positive)]

@@ -40,7 +40,7 @@ Behaviour
 * A failing job is logged with its traceback and recorded as ``failed``; the
   service carries on.
 * Signals. SIGTERM, SIGINT and SIGQUIT stop the service within
-  :data:`STOP_TIMEOUT_S` (8 s), mid-job included: no new run starts, the
+  :data:`STOP_TIMEOUT_S` (6 s; 10 s at most with the exit), mid-job included: no new run starts, the
   running job ends at its next step (before each file, before each
   operation's decision, before writing its reports) and is recorded as failed
   (``Stopped: ...``); a job stuck longer (inside a query, waiting for a lock)
@@ -353,7 +353,7 @@ def serve(config: ServiceConfig, *, db: Path | None = None) -> int:
 
 
 #: SIGTERM, SIGINT or SIGQUIT: the service stops within this many seconds, mid-job included [s]
-STOP_TIMEOUT_S = 8.0
+STOP_TIMEOUT_S = 6.0
 #: the signals ``serve`` handles (the rest keep their default action; docs/reliability.md)
 _HANDLED = (signal.SIGTERM, signal.SIGINT, signal.SIGQUIT, signal.SIGHUP, signal.SIGUSR1)
 

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 from functools import partial
+from typing import Annotated
 
 import numpy as np
 import pandas as pd
+from pydantic import AfterValidator
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table, slug
@@ -29,11 +31,37 @@ def _needs(sec, config) -> list[list[str]]:
     return out
 
 
+def _starts(text: str) -> str:
+    """``daily``, ``hourly``, ``step`` or a comma list of dates/times (each an ISO time)."""
+    from wxops.weather.choices import START_WORDS
+    from wxops.weather.validation import show
+
+    key = text.strip().lower()
+    if key in START_WORDS:
+        return key
+    items = [t.strip() for t in text.split(",")]
+    for i, item in enumerate(items):
+        try:
+            ok = bool(item) and not pd.isna(pd.Timestamp(item))
+        except (ValueError, TypeError, OverflowError):
+            ok = False
+        if not ok:
+            what = f"item {i + 1} ({show(item)})" if len(items) > 1 else show(item)
+            raise ValueError(
+                f"{what} is not one of {', '.join(START_WORDS)} nor a date or time "
+                "(a list: 2000-05-01,2001-05-01T06)"
+            )
+    return text
+
+
+StartsText = Annotated[str, AfterValidator(_starts)]
+
+
 class CampaignOptions(Schema):
     """``[campaign]`` of REPORT.toml (docs/reports.md)."""
 
     networks: files("network")  # type: ignore[valid-type]
-    starts: str = "daily"
+    starts: StartsText = "daily"
     by: choice(CAMPAIGN_BY) = "month"  # type: ignore[valid-type]
     deadline_h: PositiveFloat | None = None
     max_gap_h: NonNegativeFloat = 6.0
@@ -59,17 +87,37 @@ def median_start(result) -> pd.Timestamp:
     return result.start[np.flatnonzero(ok)[k]]
 
 
+def _section_starts(index: pd.DatetimeIndex, spec: str, step_h: float | None) -> pd.DatetimeIndex:
+    """The starts of ``[campaign] starts``; problems named as ``campaign.starts``.
+
+    ``hourly`` on a record whose step is not 1 h is refused (it would start every step, not
+    every hour); ``step`` is every step of the record.
+    """
+    from wxops.activities.starts import select_starts
+    from wxops.weather.errors import ConfigError
+
+    if spec == "hourly" and step_h is not None and abs(float(step_h) - 1.0) > 1e-9:
+        raise ConfigError(
+            f"campaign.starts: 'hourly' asks for a start every hour, but the record's step is "
+            f'{float(step_h):g} h: give starts = "step" (a start at every {float(step_h):g} h step) '
+            'or "daily"'
+        )
+    try:
+        return select_starts(index, "hourly" if spec == "step" else spec)
+    except WxopsError as exc:
+        raise type(exc)(f"campaign.starts: {str(exc).removeprefix('--starts: ')}") from None
+
+
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     """The campaign section (RP-H103 8.5.3, docs/methods.md 6): networks simulated from every start."""
     from wxops.activities.aggregate import exceedance, rank_campaign, summarise
     from wxops.activities.simulate import simulate
-    from wxops.activities.starts import select_starts
 
     df = ctx.series
     by = cfg.get("by", "month")
     deadline = cfg.get("deadline_h")
     max_gap = float(cfg.get("max_gap_h", 6.0))
-    starts = select_starts(df.index, cfg.get("starts", "daily"))
+    starts = _section_starts(df.index, cfg.get("starts", "daily"), ctx.info.get("step_h"))
     s = Section("campaign", "Campaign")
     s.text.append(
         f"Each network is simulated against the record from every start ({cfg.get('starts', 'daily')}: "

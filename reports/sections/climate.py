@@ -25,7 +25,7 @@ from wxops.reports.plots_extremes import (
 from wxops.reports.sections.context import SectionContext, captured_warnings
 from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.choices import EXTREMES_METHODS
-from wxops.weather.validation import PositiveFloat, Schema, choice
+from wxops.weather.validation import PositiveFloat, Schema, VariableName, choice
 
 __all__ = ["SPEC", "build", "return_level_tables"]
 
@@ -37,10 +37,10 @@ def _needs(sec, config) -> list[list[str]]:
 class ClimateOptions(Schema):
     """``[climate]`` of REPORT.toml (docs/reports.md)."""
 
-    variables: list[str] = ["hs", "wind_speed"]
+    variables: list[VariableName] = ["hs", "wind_speed"]
     return_periods_y: list[PositiveFloat] = [1, 3, 5, 10, 25]
     seasons: list[str] | None = None
-    exceedance_variable: str = "hs"
+    exceedance_variable: VariableName = "hs"
     method: choice(EXTREMES_METHODS) = "pot"  # type: ignore[valid-type]
     diagnostics: bool = True
     contours_return_periods: list[PositiveFloat] = [1, 10, 100]

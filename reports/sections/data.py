@@ -11,7 +11,7 @@ from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_data import coverage_figure, coverage_table
 from wxops.reports.sections.context import SectionContext, captured_warnings
 from wxops.reports.sections.registry import SectionSpec
-from wxops.weather.validation import Schema
+from wxops.weather.validation import Schema, VariableName
 
 __all__ = ["SPEC", "build", "gaps_table", "sources_table", "summary_table", "variables_table"]
 
@@ -19,10 +19,10 @@ __all__ = ["SPEC", "build", "gaps_table", "sources_table", "summary_table", "var
 class DataOptions(Schema):
     """``[data]`` of REPORT.toml: the variables to show (default: every one the site has)."""
 
-    variables: list[str] | None = None
+    variables: list[VariableName] | None = None
 
 
-SPEC = SectionSpec(name="data", title="Data", order=10, options=DataOptions)
+SPEC = SectionSpec(name="data", title="Data", order=10, options=DataOptions, min_steps=1)
 
 
 def summary_table(info: dict) -> pd.DataFrame:
@@ -115,8 +115,13 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     s.text = [
         f"Site {ctx.site}: {info['kind']} dataset {info['dataset']!r}"
         + (f" from {info['provider']}" if info.get("provider") else "")
-        + f", {info['start']} to {info['end']} ({info['years']:.1f} years), native step "
-        f"{info['step_h']:g} h, {info['n_steps']} regular steps of which {info['n_samples']} stored; "
+        + f", {info['start']} to {info['end']} ("
+        + (
+            f"{info['years']:.1f} years), native step {info['step_h']:g} h"
+            if info.get("step_h")
+            else "one sample: no span), step unknown"
+        )
+        + f", {info['n_steps']} regular steps of which {info['n_samples']} stored; "
         f"{valid_years:.1f} years of valid {'hs' if 'hs' in counts else 'data'} (the basis of the "
         "record-length rule of docs/methods.md 3 / RP-H103 8.3.4.1: warn below 20 years, loudly below 5).",
         (

@@ -38,6 +38,7 @@ SPEC = SectionSpec(
     order=60,
     options=GonogoOptions,
     files={"operations": "wxops.activities.gonogo_operation:load_operation"},
+    min_steps=0,  # reads forecasts / a grid result, not the site series
 )
 
 

@@ -60,6 +60,7 @@ SPEC = SectionSpec(
     title="Regional screening",
     order=70,
     options=RegionalOptions,
+    min_steps=0,  # reads forecasts / a grid result, not the site series
 )
 
 

@@ -53,6 +53,9 @@ class SectionSpec:
         the option's dotted path; the parsed object is in ``ctx.extra["loaded"][str(path)]``).
     needs : ``(section_config, report_config) -> [[var, alternative...], ...]``: variables
         the site must have (one of each group).
+    min_steps : the fewest time steps of the site's series the section can work on (2 for
+        the statistics: a step and a run need two; 1 for the data summary; 0 for the sections
+        that read forecasts or a grid result instead); fewer is a site problem of the section.
     """
 
     name: str
@@ -61,6 +64,7 @@ class SectionSpec:
     options: type[Any] | None = None
     files: dict[str, str] = field(default_factory=dict)
     needs: Callable[[Any, Any], list[list[str]]] | None = None
+    min_steps: int = 2
     module: str = ""  # filled in by the registry: the module holding ``build``
 
     def builder(self) -> Callable:

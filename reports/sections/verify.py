@@ -78,6 +78,7 @@ SPEC = SectionSpec(
     order=65,
     options=VerifyOptions,
     files={"operations": "wxops.activities.gonogo_operation:load_operation"},
+    min_steps=0,  # reads forecasts / a grid result, not the site series
 )
 
 

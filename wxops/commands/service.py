@@ -61,7 +61,7 @@ def serve(app: AppContext, config_path: Path, log_file: Path | None) -> None:
     while the service was down) runs once, as soon as possible; older misses
     are skipped and logged. One run of a job at a time; a failing run is
     recorded as failed and the service carries on. Signals: SIGTERM, SIGINT
-    and SIGQUIT stop it within 8 s, mid-job included (the running job ends
+    and SIGQUIT stop it within 10 s, mid-job included (the running job ends
     at its next step, recorded as failed; one stuck longer is left and its
     open transaction discarded; exit 0; repeated signals are ignored); SIGHUP
     reloads the config (kept as it was when the new one is invalid); SIGUSR1
