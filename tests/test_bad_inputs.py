@@ -201,3 +201,94 @@ def test_the_745_kB_gzip_that_inflates_to_300_MB(tmp_path):
     ).stdout.splitlines()
     assert "inflates to more than 128 MiB" in out[0]
     assert float(out[1]) < 1000  # the child's own peak RSS [MB] under 1 GB
+
+
+# ---------------------------------------------------------------- the surfaces of issue 23
+
+
+@pytest.fixture(scope="module")
+def surface_store(tmp_path_factory):
+    """The corpus store with three sites: 'buoy' (the real hourly excerpt), 'three' (its first
+    four days every third hour) and 'one' (a single time step)."""
+    d = tmp_path_factory.mktemp("surfaces")
+    lines = CSV.decode().splitlines()
+    (d / "A.txt").write_text("\n".join(lines) + "\n")
+    (d / "three.txt").write_text("\n".join([lines[0], *lines[1:97:3]]) + "\n")
+    (d / "one.txt").write_text("\n".join(lines[:2]) + "\n")
+    db = d / "s.duckdb"
+    for f, site in (("A.txt", "buoy"), ("three.txt", "three"), ("one.txt", "one")):
+        r = CliRunner().invoke(
+            cli, ["--db", str(db), "ingest", str(d / f), "--site", site, "--kind", "measured"]
+        )
+        assert r.exit_code == 0, r.output
+    yield db, None
+
+
+def _fingerprint_of(db: Path) -> tuple:
+    # a connection per look: the commands open the store read-only, which DuckDB refuses in a
+    # process that holds it open for writing
+    con = duckdb.connect(str(db), read_only=True)
+    try:
+        return fingerprint(con)
+    finally:
+        con.close()
+
+
+def run_command_case(case, base: tuple, tmp: Path, monkeypatch) -> None:
+    """One command case: exit 1, one ``error:`` line (a config error's problems indented below
+    it), its pattern, no traceback, nothing written where a file was to be kept, store unchanged."""
+    import errno
+    import os
+
+    from wxops import files as wfiles
+
+    db, _ = base
+    for name, text in case.files.items():
+        (tmp / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp / name).write_text(text)
+    for name, target in case.links.items():
+        (tmp / name).symlink_to(target)
+    if case.full_disk:
+
+        def full(*a, **k):
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+        monkeypatch.setattr(wfiles.os, "fsync", full)
+    before = _fingerprint_of(db)
+    argv = [a.format(tmp=tmp, db=db) for a in case.argv]
+    try:
+        r = CliRunner().invoke(cli, ["--db", str(db), *argv])
+    finally:
+        monkeypatch.undo()
+    err = r.stderr
+    assert r.exit_code == 1, (case.id, r.exit_code, r.output)
+    assert "Traceback" not in r.output, (case.id, r.output)
+    lines = err.rstrip("\n").split("\n")
+    assert lines[0].startswith("error: ") and all(ln.startswith("  ") for ln in lines[1:]), (
+        case.id,
+        err,
+    )
+    assert re.search(case.pattern, err[len("error: ") :].rstrip("\n"), re.MULTILINE), (case.id, err)
+    for name, text in case.keep.items():
+        assert (tmp / name).read_text() == text, case.id
+    left = [p.name for p in tmp.iterdir() if p.name.endswith(".tmp")]
+    assert not left, (case.id, left)  # no temporary file left behind
+    assert _fingerprint_of(db) == before, case.id
+
+
+def test_every_case_of_the_new_surfaces(surface_store, tmp_path, monkeypatch):
+    """Report configs, service configs and full disks (tests/bad_inputs_surfaces.py): every case
+    in the default tier (each is one short command)."""
+    from bad_inputs_surfaces import surface_cases
+
+    cases = surface_cases()
+    assert len(cases) >= 30 and len({c.id for c in cases}) == len(cases)
+    failures = []
+    for case in cases:
+        folder = tmp_path / case.id
+        folder.mkdir()
+        try:
+            run_command_case(case, surface_store, folder, monkeypatch)
+        except AssertionError as exc:
+            failures.append(str(exc).splitlines()[0][:600])
+    assert not failures, "\n".join(failures)

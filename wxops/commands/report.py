@@ -82,11 +82,12 @@ def report(
     """
     from wxops.reports.build import build_report
     from wxops.reports.config import load_config
+    from wxops.weather.paths import resolved
 
     for out in outs:
         if out.suffix.lower() not in _OUT_SUFFIXES:
             raise InputError(f"--out {out}: the file must end in .html or .pdf")
-        if not out.parent.is_dir():
+        if not resolved(out.parent, f"--out {out}: folder").is_dir():  # a symlink loop is named
             raise InputError(f"--out {out}: folder {out.parent} does not exist")
     if html_figures is not None and not any(o.suffix.lower() in (".html", ".htm") for o in outs):
         raise click.UsageError("--html-figures applies to an .html --out; none is given")
