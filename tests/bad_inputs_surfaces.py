@@ -39,6 +39,7 @@ class CommandCase:
     links: dict[str, str] = field(default_factory=dict)  # relative path -> symlink target
     full_disk: bool = False  # every write of wxops.files fails with ENOSPC
     keep: dict[str, str] = field(default_factory=dict)  # files that must still hold this text
+    slow: bool = False  # renders a whole report: the slow tier only
 
 
 def _report(site: str, toml: str, **files: str) -> dict:
@@ -161,6 +162,7 @@ def report_cases() -> list[CommandCase]:
             r"--tables: .*loop: cannot be resolved: a symlink loop",
             files={"r.toml": "[data]\n"},
             links=loop,
+            slow=True,
         ),
         CommandCase(
             "disk-full-report-html",
@@ -186,6 +188,7 @@ def report_cases() -> list[CommandCase]:
             r"^.*/r\.pdf: cannot write: no space left on device \(disk full\); nothing was written$",
             files={"r.toml": "[data]\n"},
             full_disk=True,
+            slow=True,
         ),
         CommandCase(
             "disk-full-limits",
@@ -195,6 +198,7 @@ def report_cases() -> list[CommandCase]:
             files={"l.csv": "previous"},
             full_disk=True,
             keep={"l.csv": "previous"},
+            slow=True,
         ),
     ]
     return out

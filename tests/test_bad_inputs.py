@@ -276,13 +276,12 @@ def run_command_case(case, base: tuple, tmp: Path, monkeypatch) -> None:
     assert _fingerprint_of(db) == before, case.id
 
 
-def test_every_case_of_the_new_surfaces(surface_store, tmp_path, monkeypatch):
-    """Report configs, service configs and full disks (tests/bad_inputs_surfaces.py): every case
-    in the default tier (each is one short command)."""
+def _surface_cases(tmp_path, monkeypatch, surface_store, *, slow: bool) -> None:
     from bad_inputs_surfaces import surface_cases
 
     cases = surface_cases()
     assert len(cases) >= 30 and len({c.id for c in cases}) == len(cases)
+    cases = [c for c in cases if slow or not c.slow]
     failures = []
     for case in cases:
         folder = tmp_path / case.id
@@ -292,3 +291,14 @@ def test_every_case_of_the_new_surfaces(surface_store, tmp_path, monkeypatch):
         except AssertionError as exc:
             failures.append(str(exc).splitlines()[0][:600])
     assert not failures, "\n".join(failures)
+
+
+def test_the_new_surfaces(surface_store, tmp_path, monkeypatch):
+    """Report configs, service configs, a full disk (tests/bad_inputs_surfaces.py): every case but
+    the three that render a whole report."""
+    _surface_cases(tmp_path, monkeypatch, surface_store, slow=False)
+
+
+@pytest.mark.slow
+def test_every_case_of_the_new_surfaces(surface_store, tmp_path, monkeypatch):
+    _surface_cases(tmp_path, monkeypatch, surface_store, slow=True)
