@@ -19,7 +19,7 @@ from wxops.cli import cli
 from wxops.service import run_job
 from wxops.service_config import load_service_config
 from wxops.service_files import output_path, write_replace
-from wxops.weather.errors import ConfigError
+from wxops.weather.errors import ConfigError, InputError
 
 
 def test_a_planted_symlink_is_never_written_through(tmp_path, real_data):
@@ -59,7 +59,7 @@ def test_an_output_dir_swapped_for_a_symlink_after_load_is_refused(tmp_path, rea
     r = run_job(config, "nightly", db=tmp_path / "w.duckdb", now=NOW)
     assert r.status == "failed" and "refusing to write reports through a symlink" in r.error
     assert list(outside.iterdir()) == []
-    with pytest.raises(OSError):  # and the writer itself refuses a symlinked folder
+    with pytest.raises(InputError, match="x.json: cannot write: "):  # the writer refuses it too
         write_replace(tmp_path / "out" / "x.json", "{}")
     assert list(outside.iterdir()) == []
 
@@ -151,7 +151,7 @@ def test_service_config_problems_are_listed_at_once(tmp_path):
     with pytest.raises(ConfigError) as e:
         load_service_config(cfg)
     lines = str(e.value).splitlines()
-    assert lines[0] == f"9 problems in service config {cfg}:"
+    assert lines[0] == f"10 problems in service config {cfg}:"
     assert lines[1:] == [
         "  settle_s: must be a number of seconds in [0, 3600] (got -1)",
         "  colour: unknown field (known: db, job, misfire_grace_s, output_root, settle_s)",
@@ -162,6 +162,8 @@ def test_service_config_problems_are_listed_at_once(tmp_path):
         "  job[1] ('a').operations: must list 1 to 100 operation files (got 0)",
         "  job[1] ('a').cron: '* * *' is not a five-field cron expression (minute hour day month day-of-week)",
         "  job: duplicate job name 'a'",
+        f"  job[1] ('a').output_dir: {tmp_path / 'out'} is also the output folder of job[0] ('a'): "
+        "both jobs would write index.html there; give each job its own output_dir",
     ]
     cfg.write_text(
         'settle_s = 12.5\n[[job]]\nname = "a"\ninterval_s = 60\nsite = "field"\n'

@@ -192,8 +192,6 @@ def write_table(df: Any, path: Any, *, time_cols: Any = ()) -> None:
     InputError : another suffix (nothing is written in a format the name does not say), or
         the file cannot be written.
     """
-    import os
-    import tempfile
     from pathlib import Path
 
     import pandas as pd
@@ -215,20 +213,13 @@ def write_table(df: Any, path: Any, *, time_cols: Any = ()) -> None:
             out[c] = pd.Series(t.strftime("%Y-%m-%dT%H:%M:%SZ"), index=out.index).fillna("")
         else:
             out[c] = t
-    try:
-        fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    except OSError as exc:
-        raise InputError(f"{path}: cannot write: {exc.strerror or type(exc).__name__}") from None
-    os.close(fd)
-    tmp = Path(tmp_name)
-    try:
+    from wxops.files import write_with
+
+    def write(tmp: Path) -> None:
         if suffix == ".parquet":
             out.to_parquet(tmp, index=False)
         else:
             # pandas writes a float as numpy's shortest round-trip repr when no float_format is set
             out.to_csv(tmp, index=False, float_format=None, na_rep="", lineterminator="\n")
-        os.replace(tmp, path)
-    except OSError as exc:
-        raise InputError(f"{path}: cannot write: {exc.strerror or type(exc).__name__}") from None
-    finally:
-        tmp.unlink(missing_ok=True)
+
+    write_with(path, write)  # atomic: a failed write leaves the previous file; errors name it

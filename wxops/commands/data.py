@@ -403,7 +403,9 @@ def export(
     else:
         data = store.series(site, None, start, end, **kw)
         data.attrs = {}
-    write_atomically(target, lambda tmp: _write_export(data, suffix, tmp))
+    from wxops.files import write_with
+
+    write_with(target, lambda tmp: _write_export(data, suffix, tmp))
     click.echo(f"wrote {target}", err=True)
 
 
@@ -416,27 +418,6 @@ def _write_export(data, suffix: str, path: Path) -> None:
         df.to_csv(path)
     else:
         data.reset_index().to_parquet(path, index=False)
-
-
-def write_atomically(target: Path, write) -> None:
-    """Write through a temporary file beside ``target``, renamed over it when complete.
-
-    A full disk or any OS error leaves no half-written ``target`` and becomes an InputError
-    naming the file.
-    """
-    import os
-    import tempfile
-
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    os.close(fd)
-    tmp = Path(tmp_name)
-    try:
-        write(tmp)
-        os.replace(tmp, target)
-    except OSError as exc:
-        raise InputError(f"{target}: cannot write: {exc.strerror or type(exc).__name__}") from None
-    finally:
-        tmp.unlink(missing_ok=True)
 
 
 @click.command()
