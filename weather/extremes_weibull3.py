@@ -58,28 +58,36 @@ def _w3_profile(
     ymax = y.max(axis=1, keepdims=True)
     ly = np.log(y / ymax)
     wsum = W.sum(axis=1)
-    m1 = (W * ly).sum(axis=1) / wsum
+    wl = W * ly
+    wl2 = wl * ly
+    m1 = wl.sum(axis=1) / wsum
     if beta0 is None:
-        var = (W * ly * ly).sum(axis=1) / wsum - m1**2
+        var = wl2.sum(axis=1) / wsum - m1**2
         b = 1.2825 / np.sqrt(np.maximum(var, 1e-12))
     else:
         b = beta0.copy()
     for _ in range(60):  # Newton iterations, all rows at once
-        e = np.exp(b[:, None] * ly) * W
-        s0, s1, s2 = e.sum(axis=1), (e * ly).sum(axis=1), (e * ly * ly).sum(axis=1)
+        e = np.exp(b[:, None] * ly)
+        s0 = np.einsum("ij,ij->i", e, W)
+        s1 = np.einsum("ij,ij->i", e, wl)
+        s2 = np.einsum("ij,ij->i", e, wl2)
         g = 1.0 / b + m1 - s1 / s0
         dg = -1.0 / b**2 - (s2 * s0 - s1 * s1) / s0**2
         nb = b - g / dg
         nb = np.where(np.isfinite(nb) & (nb > 0), nb, b * np.where(g > 0, 2.0, 0.5))
-        done = np.abs(nb - b) <= 1e-12 * b
+        done = np.abs(nb - b) <= 1e-11 * b
         b = nb
         if done.all():
             break
-    e = np.exp(b[:, None] * ly) * W
-    alpha_s = (e.sum(axis=1) / wsum) ** (1.0 / b)  # scale of y / ymax
+    s0 = np.einsum("ij,ij->i", np.exp(b[:, None] * ly), W)
+    alpha_s = (s0 / wsum) ** (1.0 / b)  # scale of y / ymax
     alpha = alpha_s * ymax[:, 0]
-    lyr = ly + np.log(ymax)  # ln y
-    ll = wsum * (np.log(b) - b * np.log(alpha)) + (b - 1) * (W * lyr).sum(axis=1) - wsum
+    # sum W ln y = sum W ly + wsum ln ymax
+    ll = (
+        wsum * (np.log(b) - b * np.log(alpha))
+        + (b - 1) * (wl.sum(axis=1) + wsum * np.log(ymax[:, 0]))
+        - wsum
+    )
     return b, alpha, ll
 
 
@@ -140,26 +148,98 @@ def _fit_w3_rows(
     return b, g, a, ll, side
 
 
+def _distinct(x: np.ndarray, resolution: float | None) -> tuple[np.ndarray, np.ndarray]:
+    """Distinct values of ``x`` (> 0) and their counts; ``resolution``: rounded to it first."""
+    if resolution is not None:
+        k = np.maximum(np.rint(x / resolution).astype(np.int64), 1)
+        c = np.bincount(k - k.min())
+        nz = np.flatnonzero(c)
+        return (nz + k.min()) * resolution, c[nz].astype(float)
+    u, cnt = np.unique(x, return_counts=True)
+    return u, cnt.astype(float)
+
+
+def _refine(
+    v: np.ndarray, w: np.ndarray, g_lo: float, g_hi: float, beta0: float
+) -> tuple[float, float, float, float, float]:
+    """The profile's maximum in gamma on ``[g_lo, g_hi]`` (Brent in ``ln(min v - gamma)``).
+
+    Returns (beta, gamma, alpha, loglik, s) with ``s = ln(min v - gamma)``.
+    """
+    from scipy import optimize
+
+    vmin = float(v.min())
+    W = w[None, :]
+    s_lo = np.log(max(vmin - g_hi, _W3_D_MIN * float(v.max())))
+    s_hi = np.log(vmin - max(g_lo, 0.0))
+    b0 = np.array([beta0])
+
+    def nll(s: float) -> float:
+        b, _, ll = _w3_profile(v, W, np.array([vmin - np.exp(s)]), b0)
+        b0[:] = b
+        return -float(ll[0]) if np.isfinite(ll[0]) else np.inf
+
+    r = optimize.minimize_scalar(
+        nll, bounds=(s_lo, s_hi), method="bounded", options={"xatol": 1e-8}
+    )
+    s = float(r.x)
+    for end in (s_lo, s_hi):  # Brent never evaluates the ends: compare them
+        if nll(end) <= nll(s):
+            s = end
+    g = 0.0 if s >= np.log(vmin) else vmin - np.exp(s)
+    b, a, ll = _w3_profile(v, W, np.array([g]), b0)
+    return float(b[0]), g, float(a[0]), float(ll[0]), s
+
+
 def fit_weibull3_full(values: ArrayLike) -> Weibull3Fit:
     """3-parameter Weibull MLE with its log-likelihood and boundary flag (:class:`Weibull3Fit`).
 
     ``F(h) = 1 - exp(-((h - gamma)/alpha)^beta)``, ``0 <= gamma < min(h)``, fitted to the
     values as given (each distinct value with its count: the exact likelihood of the data).
-    The profile likelihood in gamma is searched in ``ln(min(h) - gamma)`` down to
+    The profile likelihood in gamma is searched in ``s = ln(min(h) - gamma)`` down to
     ``1e-9 max(h)``, so an optimum a hair below the smallest value (common: Hs records
-    whose smallest values are few) is found, and one on a boundary is reported. Compare
-    ``scipy.stats.weibull_min.fit`` (docs/methods.md 10).
+    whose smallest values are few) is found, and one on a boundary is reported: the scan
+    (25 points of ``s``) runs on the values rounded to 0.01 when they hold many distinct
+    values, then Brent's method on the exact values between the scan's neighbours of its
+    best point (the whole range again when the optimum lands on an end of that bracket).
+    Compare ``scipy.stats.weibull_min.fit`` (docs/methods.md 10).
     """
     x = np.asarray(values, dtype=float)
     x = x[np.isfinite(x) & (x > 0)]
     if x.size < 10:
         raise DataError(f"a 3-parameter Weibull fit needs at least 10 values, got {x.size}")
-    u, cnt = np.unique(x, return_counts=True)
+    u, cnt = _distinct(x, None)
     if u.size < 3:
         raise DataError("a 3-parameter Weibull fit needs values that are not (nearly) all equal")
-    b, g, a, ll, side = _fit_w3_rows(u, cnt[None, :].astype(float))
-    where = {-1.0: "min", 1.0: "zero"}.get(float(side[0]), "")
-    return Weibull3Fit(float(b[0]), float(g[0]), float(a[0]), float(ll[0]), where, int(x.size))
+    vmin, vmax = float(u[0]), float(u[-1])
+    coarse = u.size > 4000 and vmax > 100 * _W3_RESOLUTION
+    cu, cc = _distinct(x, _W3_RESOLUTION) if coarse else (u, cnt)
+    cmin = float(cu[0])
+    s_lo, s_hi = np.log(_W3_D_MIN * float(cu[-1])), np.log(cmin)
+    if s_lo >= s_hi:  # min is tiny: no room for a location
+        b, a, ll = _w3_profile(u, cnt[None, :], np.zeros(1))
+        return Weibull3Fit(float(b[0]), 0.0, float(a[0]), float(ll[0]), "zero", int(x.size))
+    grid = np.linspace(s_lo, s_hi, _W3_GRID)
+    b, _, ll = _w3_profile(cu, np.broadcast_to(cc, (grid.size, cc.size)), cmin - np.exp(grid))
+    ll = np.where(np.isfinite(ll), ll, -np.inf)
+    k = int(np.argmax(ll))
+    # the bracket in gamma between the scan's neighbours of its best point
+    g_lo = 0.0 if k == grid.size - 1 else cmin - np.exp(grid[k + 1])
+    g_hi = vmin if k == 0 else cmin - np.exp(grid[k - 1])
+    if coarse and g_hi > vmin - _W3_RESOLUTION:  # within the rounding of the minimum
+        g_hi = vmin
+    fit = _refine(u, cnt, g_lo, g_hi, float(b[k]))
+    inner = (g_lo > 0 and abs(fit[1] - g_lo) < 1e-9 * vmax) or (
+        g_hi < vmin and abs(fit[1] - g_hi) < 1e-9 * vmax
+    )
+    if inner:  # landed on a bracket end that is not a boundary: search the whole range
+        fit = _refine(u, cnt, 0.0, vmin, fit[0])
+    where = ""
+    if fit[4] <= np.log(_W3_D_MIN * vmax) + 1e-6:
+        where = "min"
+    elif fit[1] == 0.0:
+        where = "zero"
+    return Weibull3Fit(fit[0], fit[1], fit[2], fit[3], where, int(x.size))
 
 
 def fit_weibull3(values: ArrayLike) -> tuple[float, float, float]:
