@@ -149,9 +149,10 @@ def _fit_w3_rows(
 
 
 def _distinct(x: np.ndarray, resolution: float | None) -> tuple[np.ndarray, np.ndarray]:
-    """Distinct values of ``x`` (> 0) and their counts; ``resolution``: rounded to it first."""
+    """Distinct values of ``x`` (> 0) and their counts; ``resolution``: rounded down to it
+    first (never above the smallest value), at least one ``resolution``."""
     if resolution is not None:
-        k = np.maximum(np.rint(x / resolution).astype(np.int64), 1)
+        k = np.maximum(np.floor(x / resolution + 1e-9).astype(np.int64), 1)
         c = np.bincount(k - k.min())
         nz = np.flatnonzero(c)
         return (nz + k.min()) * resolution, c[nz].astype(float)
@@ -171,7 +172,7 @@ def _refine(
     vmin = float(v.min())
     W = w[None, :]
     s_lo = np.log(max(vmin - g_hi, _W3_D_MIN * float(v.max())))
-    s_hi = np.log(vmin - max(g_lo, 0.0))
+    s_hi = max(np.log(max(vmin - max(g_lo, 0.0), 0.0) or np.nextafter(0, 1)), s_lo + 1e-9)
     b0 = np.array([beta0])
 
     def nll(s: float) -> float:
