@@ -113,8 +113,14 @@ def contour_figure(
     data: pd.DataFrame | None = None,
     *,
     caption: str = "",
+    checks: pd.DataFrame | None = None,
 ) -> Figure:
-    """IFORM contours ``[(T, frame with hs and tz|tp)]`` over the record's sea states."""
+    """IFORM contours ``[(T, frame with hs and tz|tp)]`` over the record's sea states.
+
+    ``checks`` (:func:`wxops.weather.longterm.contour_checks`' table): each contour's POT/GPD
+    estimate of the same return period as a dashed line with its interval as a band, and the
+    record maximum as a dotted line.
+    """
     with styled():
         fig, ax = new_figure()
         p = next(c for c in contours[0][1].columns if c != "hs")
@@ -132,6 +138,18 @@ def contour_figure(
                 color=_COLORS[k % len(_COLORS)],
                 lw=1.4,
                 label=f"{T:g}-year contour",
+            )
+        if checks is not None and len(checks):
+            ck = checks.set_index("return_period_y")
+            for k, (T, _) in enumerate(contours):
+                if T not in ck.index:
+                    continue
+                col = _COLORS[k % len(_COLORS)]
+                r = ck.loc[T]
+                ax.axhline(r["pot_hs_m"], color=col, ls="--", lw=0.9, label=f"{T:g}-year POT/GPD")
+                ax.axhspan(r["pot_ci_low_m"], r["pot_ci_high_m"], color=col, alpha=0.08, lw=0)
+            ax.axhline(
+                float(ck["record_max_m"].iloc[0]), color="k", ls=":", lw=0.9, label="record maximum"
             )
         ax.set_xlabel(f"{p.capitalize()} [s]")
         ax.set_ylabel("Hs [m]")

@@ -19,6 +19,7 @@ __all__ = [
     "WEIBULL_METHODS",
     "EXTREMES_METHODS",
     "PERIOD_VARIABLES",
+    "CONTOUR_MARGINALS",
     "SIMULATION_BY",
     "GONOGO_RULES",
     "NRT_ACTIONS",
@@ -56,6 +57,8 @@ WEIBULL_METHODS: tuple[str, ...] = ("mle", "lsq", "censored")
 EXTREMES_METHODS: tuple[str, ...] = ("pot", "gev", "weibull3")
 #: the period variable of a scatter diagram and of a limiting-Hs table (``[scatter] period``)
 PERIOD_VARIABLES: tuple[str, ...] = ("tz", "tp")
+#: the Hs marginal of the contours' joint model (``wxops contours --marginal``, docs/methods.md 10)
+CONTOUR_MARGINALS: tuple[str, ...] = ("weibull", "tail")
 #: how simulated starts are grouped (``wxops simulate --by``, ``[campaign] by``)
 SIMULATION_BY: tuple[str, ...] = ("month", "week", "all")
 #: the go/no-go decision rules of an operation (``rule``, ``[verify] rule``)

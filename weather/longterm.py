@@ -7,7 +7,12 @@ docs/methods.md 10; DNV-RP-C205 (2010) 3.6.3 (the conditional model); RP-H103 8.
 Joint model (C205 3.6.3, as virocon's ``get_DNVGL_Hs_Tz``):
 
 - ``Hs``: 3-parameter Weibull ``F(h) = 1 - exp(-((h-gamma)/alpha)^beta)``
-  (MLE, :func:`wxops.weather.extremes.fit_weibull3`).
+  (maximum likelihood, :func:`wxops.weather.extremes.fit_weibull3`; ``hs_fit = "mle"``), or
+  (``marginal="tail"``) the tail-consistent marginal: above ``u`` (default the 0.99 quantile
+  of the sea states) ``P(Hs > h) = P(Hs > u) S_GPD(h - u)`` with the GPD fitted by maximum
+  likelihood to all sea states above ``u`` (not declustered) and ``P(Hs > u)`` their share;
+  below ``u`` the Weibull scaled to meet it, ``F(h) = F_W(h) (1 - P(Hs > u)) / F_W(u)``, so
+  the marginal is continuous at ``u``. The conditional period model is the same.
 - ``T | Hs`` (``tz`` or ``tp``): log-normal, ``ln T ~ N(mu(h), sigma(h)^2)`` with
   ``mu(h) = a0 + a1 h^a2`` and ``sigma(h) = b0 + b1 exp(b2 h)``. The dependence
   functions are fitted by least squares (a0, a1, b0, b1 >= 0) to the
@@ -18,6 +23,15 @@ Joint model (C205 3.6.3, as virocon's ``get_DNVGL_Hs_Tz``):
 IFORM contour for a return period T [y] and sea-state duration d [h]:
 ``beta = Phi^-1(1 - d / (T 365.25 24))``; the circle ``u = beta (cos phi,
 sin phi)`` maps to ``hs = F^-1(Phi(u1))``, ``t = exp(mu(hs) + sigma(hs) u2)``.
+
+Agreement with the extremes (:func:`contour_checks`, docs/methods.md 10 "Contours must agree
+with the extremes"): per return period N the marginal's N-year Hs (the contour's largest Hs,
+``F^-1(1 - d/(N 365.25 24))``), the POT/GPD estimate of the same N with its bootstrap interval
+(:func:`wxops.weather.extremes.fit_extremes`, the defaults of ``wxops extremes``) and the
+record maximum; the recorded sea states outside the contour (``|u| > beta`` in standard normal
+space, counted in steps of the record) against the number expected, ``Y/N`` sea states of
+``d`` hours in a record of ``Y`` years (so for ``N >= Y`` any one is too many). A warning when
+the marginal lies below the POT interval's lower bound or more sea states lie outside.
 
 Design criteria (:func:`design_criteria`): operations with a reference
 period above 72 h are weather-unrestricted and designed on extreme-value
@@ -36,15 +50,19 @@ import numpy as np
 import pandas as pd
 from scipy import optimize, stats
 
-from wxops.weather.choices import PERIOD_VARIABLES, check_choice
+from wxops.weather.choices import CONTOUR_MARGINALS, PERIOD_VARIABLES, check_choice
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.extremes import fit_extremes
+from wxops.weather.extremes_gpd import _fit_gpd
 from wxops.weather.extremes_weibull3 import fit_weibull3
 from wxops.weather.seasons import MONTHS, parse_season
 
 __all__ = [
     "G",
+    "ContourChecks",
     "JointModel",
+    "contour_checks",
+    "outside_contour",
     "design_criteria",
     "fit_joint_model",
     "iform_contour",
@@ -65,11 +83,14 @@ def _exp3(x, a, b, c):
 
 @dataclass(frozen=True)
 class JointModel:
-    """Hs (3-p Weibull) and T | Hs (log-normal) of DNV-RP-C205 3.6.3.
+    """Hs (3-p Weibull, or its tail-consistent form) and T | Hs (log-normal) of DNV-RP-C205 3.6.3.
 
-    ``hs_shape``, ``hs_location`` [m], ``hs_scale`` [m]; ``mu`` = (a0, a1, a2) and
-    ``sigma`` = (b0, b1, b2) of the dependence functions; ``period`` is ``tz`` or
-    ``tp``; ``bins`` the per-bin fits behind them (``hs_centre_m, n, mu, sigma``).
+    ``hs_shape``, ``hs_location`` [m], ``hs_scale`` [m] of the Weibull; ``mu`` = (a0, a1, a2)
+    and ``sigma`` = (b0, b1, b2) of the dependence functions; ``period`` is ``tz`` or ``tp``;
+    ``bins`` the per-bin fits behind them (``hs_centre_m, n, mu, sigma``); ``hs_fit`` how the
+    Weibull was fitted (``mle``); ``marginal`` ``weibull`` or ``tail``, with ``tail`` the GPD
+    above the threshold (``threshold_m``, ``quantile``, ``p_exceed`` = P(Hs > u), ``shape``,
+    ``scale_m``, ``n``) for ``tail``.
     """
 
     period: str
@@ -80,15 +101,56 @@ class JointModel:
     sigma: tuple[float, float, float]
     bins: pd.DataFrame
     n: int
+    hs_fit: str = "mle"
+    marginal: str = "weibull"
+    tail: dict | None = None
 
-    def hs_cdf(self, h):
+    def _w_sf(self, h):
         z = np.maximum(np.asarray(h, float) - self.hs_location, 0.0) / self.hs_scale
-        return 1.0 - np.exp(-(z**self.hs_shape))
+        return np.exp(-(z**self.hs_shape))
 
-    def hs_ppf(self, p):
-        return self.hs_location + self.hs_scale * (-np.log1p(-np.asarray(p, float))) ** (
+    def _w_isf(self, q):
+        return self.hs_location + self.hs_scale * (-np.log(np.asarray(q, float))) ** (
             1.0 / self.hs_shape
         )
+
+    def hs_sf(self, h):
+        """``P(Hs > h)`` of the marginal."""
+        h = np.asarray(h, float)
+        if self.tail is None:
+            return self._w_sf(h)
+        u, pu = self.tail["threshold_m"], self.tail["p_exceed"]
+        xi, sg = self.tail["shape"], self.tail["scale_m"]
+        body = 1.0 - (1.0 - self._w_sf(h)) * (1.0 - pu) / (1.0 - self._w_sf(u))
+        z = np.maximum(h - u, 0.0) / sg
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            t = 1.0 + xi * z
+            gpd = (
+                np.exp(-z)
+                if abs(xi) < 1e-9
+                else np.where(t > 0, np.exp(-np.log1p(xi * z) / xi), 0.0)
+            )
+        return np.where(h <= u, body, pu * gpd)
+
+    def hs_cdf(self, h):
+        return 1.0 - self.hs_sf(h)
+
+    def hs_isf(self, q):
+        """The Hs exceeded with probability ``q`` (the inverse of :meth:`hs_sf`) [m]."""
+        q = np.asarray(q, float)
+        if self.tail is None:
+            return self._w_isf(q)
+        u, pu = self.tail["threshold_m"], self.tail["p_exceed"]
+        xi, sg = self.tail["shape"], self.tail["scale_m"]
+        fu = 1.0 - self._w_sf(u)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            body = self._w_isf(np.clip(1.0 - (1.0 - q) * fu / (1.0 - pu), 0.0, 1.0))
+            r = np.clip(q / pu, 0.0, 1.0)
+            z = -np.log(r) if abs(xi) < 1e-9 else np.expm1(-xi * np.log(r)) / xi
+        return np.where(q >= pu, body, u + sg * z)
+
+    def hs_ppf(self, p):
+        return self.hs_isf(1.0 - np.asarray(p, float))
 
     def mu_of(self, h):
         return _power3(np.asarray(h, float), *self.mu)
@@ -134,11 +196,35 @@ class JointModel:
             "mu": list(self.mu),
             "sigma": list(self.sigma),
             "n": self.n,
+            "hs_fit": self.hs_fit,
+            "marginal": self.marginal,
+            "tail": dict(self.tail) if self.tail else None,
         }
+
+    def describe_marginal(self) -> str:
+        """One line: the Hs marginal and how it was fitted (the outputs state it)."""
+        w = (
+            f"Hs Weibull-3P ({self.hs_fit.upper()}) shape {self.hs_shape:.3f}, location "
+            f"{self.hs_location:.3f} m, scale {self.hs_scale:.3f} m"
+        )
+        if self.tail is None:
+            return w
+        t = self.tail
+        return (
+            f"{w}; above u = {t['threshold_m']:.2f} m (q{t['quantile']:g}) the tail-consistent "
+            f"GPD of all {t['n']} sea states above u (MLE, not declustered): shape "
+            f"{t['shape']:.3f}, scale {t['scale_m']:.3f} m, P(Hs > u) = {t['p_exceed']:.4f}"
+        )
 
 
 def fit_joint_model(
-    df: pd.DataFrame, *, period: str | None = None, hs_bin_m: float = 0.5, min_per_bin: int = 50
+    df: pd.DataFrame,
+    *,
+    period: str | None = None,
+    hs_bin_m: float = 0.5,
+    min_per_bin: int = 50,
+    marginal: str = "weibull",
+    tail_quantile: float = 0.99,
 ) -> JointModel:
     """Fit the C205 joint model of Hs and ``period`` (``tz`` default when present, else ``tp``).
 
@@ -148,7 +234,13 @@ def fit_joint_model(
     period : ``tz`` | ``tp`` | None.
     hs_bin_m : Hs bin width for the conditional fits [m].
     min_per_bin : bins with fewer sea states are left out of the dependence fits.
+    marginal : ``weibull`` (the C205 model) or ``tail`` (the tail-consistent marginal, see
+        the module doc).
+    tail_quantile : the threshold ``u`` of ``tail`` as a quantile of the sea states' Hs.
     """
+    check_choice("marginal", marginal, CONTOUR_MARGINALS)
+    if not 0.5 <= tail_quantile < 1:
+        raise InputError(f"tail quantile {tail_quantile!r} must be in [0.5, 1)")
     if period is None:
         period = "tz" if "tz" in df.columns else "tp"
     check_choice("period", period, PERIOD_VARIABLES)
@@ -189,9 +281,40 @@ def fit_joint_model(
         pm, _ = optimize.curve_fit(_power3, centre, mu, p0=(1, 1, 1), bounds=bounds, maxfev=20000)
         ps, _ = optimize.curve_fit(_exp3, centre, sd, p0=(1, 1, 1), bounds=bounds, maxfev=20000)
     bins = pd.DataFrame({"hs_centre_m": centre, "n": n[keep], "mu": mu, "sigma": sd})
+    tail = _tail(h, tail_quantile) if marginal == "tail" else None
     return JointModel(
-        period, b, g, a, tuple(map(float, pm)), tuple(map(float, ps)), bins, int(h.size)
+        period,
+        b,
+        g,
+        a,
+        tuple(map(float, pm)),
+        tuple(map(float, ps)),
+        bins,
+        int(h.size),
+        "mle",
+        marginal,
+        tail,
     )
+
+
+def _tail(h: np.ndarray, q: float) -> dict:
+    """The GPD of all sea states above the ``q`` quantile of ``h`` [m] (not declustered)."""
+    u = float(np.quantile(h, q))
+    over = h[h > u]
+    if over.size < 10 or np.ptp(over) == 0:
+        raise DataError(
+            f"the tail-consistent marginal needs at least 10 distinct sea states above the "
+            f"q{q:g} threshold {u:.2f} m, got {over.size}"
+        )
+    xi, sg = _fit_gpd(over - u)
+    return {
+        "threshold_m": u,
+        "quantile": float(q),
+        "p_exceed": float(over.size / h.size),
+        "shape": float(xi),
+        "scale_m": float(sg),
+        "n": int(over.size),
+    }
 
 
 def iform_contour(
@@ -212,9 +335,144 @@ def iform_contour(
     beta = stats.norm.ppf(1.0 - alpha)
     phi = np.linspace(0, 2 * np.pi, num=n_points, endpoint=False)
     u1, u2 = beta * np.cos(phi), beta * np.sin(phi)
-    hs = model.hs_ppf(stats.norm.cdf(u1))
+    hs = model.hs_isf(stats.norm.sf(u1))
     t = np.exp(model.mu_of(hs) + model.sigma_of(hs) * u2)
     return pd.DataFrame({"hs": hs, model.period: t})
+
+
+def _beta(return_period_y: float, sea_state_h: float) -> float:
+    """The IFORM reliability index of a return period [y] and sea-state duration [h]."""
+    return float(stats.norm.isf(sea_state_h / (return_period_y * HOURS_PER_YEAR_CONTOUR)))
+
+
+def outside_contour(
+    model: JointModel, hs: np.ndarray, t: np.ndarray, return_period_y: float, sea_state_h: float
+) -> np.ndarray:
+    """Which sea states ``(hs [m], t [s])`` lie outside the IFORM contour of ``return_period_y``.
+
+    Outside means ``|u| > beta`` with ``u = (Phi^-1(F(hs)), (ln t - mu(hs))/sigma(hs))`` (the
+    Rosenblatt transform of the joint model; the contour is the image of the circle of
+    radius beta, so this is the region beyond the contour line). NaN sea states are inside.
+    """
+    h = np.asarray(hs, float)
+    tt = np.asarray(t, float)
+    ok = np.isfinite(h) & np.isfinite(tt) & (tt > 0)
+    hh = np.where(ok, h, model.hs_location + model.hs_scale)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u1 = stats.norm.isf(model.hs_sf(hh))
+        u2 = (np.log(np.where(ok, tt, 1.0)) - model.mu_of(hh)) / model.sigma_of(hh)
+    return ok & (np.hypot(u1, u2) > _beta(return_period_y, sea_state_h))
+
+
+@dataclass(frozen=True)
+class ContourChecks:
+    """The contours held against the extremes and the record (:func:`contour_checks`).
+
+    ``table``: one row per return period with ``return_period_y``, ``hs_marginal_m`` (the
+    marginal's N-year Hs, the contour's largest Hs), ``pot_hs_m``, ``pot_ci_low_m``,
+    ``pot_ci_high_m`` (POT/GPD, the defaults of ``wxops extremes``), ``record_max_m``,
+    ``n_outside`` (recorded steps outside the contour), ``n_outside_above_hs`` (those with Hs
+    above the contour's largest) and ``n_outside_expected``;
+    ``warnings`` the findings (texts); ``record_years`` the covered record [y]; ``ci`` the
+    interval level; ``pot_method`` how the POT estimate was made.
+    """
+
+    table: pd.DataFrame
+    warnings: list[str]
+    record_years: float
+    ci: float
+    pot_method: str
+
+
+def contour_checks(
+    df: pd.DataFrame,
+    model: JointModel,
+    return_periods,
+    *,
+    sea_state_h: float = 3.0,
+    n_boot: int = 200,
+    ci: float = 0.90,
+    seed: int = 0,
+    annual: str = "fit",
+) -> ContourChecks:
+    """The contours of ``model`` against the POT/GPD extremes and the record (module doc).
+
+    Parameters
+    ----------
+    df : the series the model was fitted to (``hs`` [m] and the model's period [s]).
+    model : the joint model (:func:`fit_joint_model`).
+    return_periods : N [years].
+    sea_state_h : the contours' sea-state duration d [h].
+    n_boot, ci, seed : the POT bootstrap (see :func:`wxops.weather.extremes.fit_extremes`).
+    annual : the POT year: ``fit`` (default: the year fitted on its own, one population like
+        the contour's marginal) or ``derived`` (from the seasons, the ``wxops extremes``
+        default; at or above ``fit`` at long return periods).
+    """
+    rps = np.array([float(x) for x in return_periods])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the extremes' own findings belong to `extremes`
+        r = fit_extremes(
+            df,
+            "hs",
+            method="pot",
+            annual=annual,
+            return_periods=rps,
+            n_boot=n_boot,
+            ci=ci,
+            seed=seed,
+        )
+    yr = r.table[r.table.period == "all"].set_index("return_period_y")
+    years = float(r.record_years)
+    h = df["hs"].to_numpy(float)
+    t = df[model.period].to_numpy(float)
+    record_max = float(np.nanmax(h))
+    step_h = float(df.attrs.get("step_h") or _step_h(df))
+    rows, found = [], []
+    for T in rps:
+        hs_n = float(model.hs_isf(sea_state_h / (T * HOURS_PER_YEAR_CONTOUR)))
+        out = outside_contour(model, h, t, T, sea_state_h)
+        n_out = int(out.sum())
+        n_hs = int((out & (h > hs_n)).sum())
+        expected = 0.0 if years <= T else years / T * sea_state_h / step_h
+        pot, lo, hi = (float(yr.loc[T, c]) for c in ("value", "ci_low", "ci_high"))
+        rows.append(
+            {
+                "return_period_y": T,
+                "hs_marginal_m": hs_n,
+                "pot_hs_m": pot,
+                "pot_ci_low_m": lo,
+                "pot_ci_high_m": hi,
+                "record_max_m": record_max,
+                "n_outside": n_out,
+                "n_outside_above_hs": n_hs,
+                "n_outside_expected": expected,
+            }
+        )
+        if np.isfinite(lo) and hs_n < lo:
+            found.append(
+                f"the {T:g}-year contour's marginal Hs {hs_n:.2f} m ({model.marginal}) is below "
+                f"the POT/GPD interval [{lo:.2f}, {hi:.2f}] m ({ci:.0%}; estimate {pot:.2f} m) "
+                f"for the same return period: the joint model misses the tail (record maximum "
+                f"{record_max:.2f} m); use the tail-consistent marginal (--marginal tail)"
+            )
+        if n_out > expected:
+            exp_txt = (
+                f"none expected for a {T:g}-year contour from {years:.1f} years"
+                if expected == 0
+                else f"about {expected:.0f} expected in {years:.1f} years"
+            )
+            found.append(
+                f"{n_out} recorded sea states ({n_out * step_h:g} h) lie outside the {T:g}-year "
+                f"contour ({exp_txt}), {n_hs} of them above its largest Hs: the contour is "
+                "exceeded by the record itself"
+            )
+    how = "the year fitted on its own" if annual == "fit" else "the year from its seasons"
+    return ContourChecks(pd.DataFrame(rows), found, years, ci, f"POT/GPD (declustered), {how}")
+
+
+def _step_h(df: pd.DataFrame) -> float:
+    d = np.diff(df.index.as_unit("ns").asi8)
+    return float(np.median(d) / 3.6e12) if d.size else 1.0
 
 
 def tz_bounds(hs_m: float) -> tuple[float, float]:

@@ -84,7 +84,7 @@ def _contour_plot(r: Result, **kw: Any) -> Any:
 
     p = r.meta["period"]
     cs = [(t, g[["hs", p]].reset_index(drop=True)) for t, g in r.table.groupby("return_period_y")]
-    return contour_figure(cs, r.data, caption=kw.pop("caption", r.title))
+    return contour_figure(cs, r.data, caption=kw.pop("caption", r.title), checks=r.diagnostics)
 
 
 def _design_plot(r: Result, **kw: Any) -> Any:

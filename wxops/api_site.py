@@ -172,36 +172,54 @@ class Site:
         sea_state_h: float = 3.0,
         n_points: int = 180,
         dataset: str | None = None,
+        marginal: str = "weibull",
+        tail_quantile: float = 0.99,
+        n_boot: int = 200,
     ) -> Result:
         """IFORM environmental contours of the DNV-RP-C205 joint model (docs/methods.md 10).
 
         :func:`wxops.weather.longterm.fit_joint_model` (``period`` = ``tz`` | ``tp``, default
-        ``tz`` when present) and :func:`~wxops.weather.longterm.iform_contour` per return
-        period [years] for sea states of ``sea_state_h`` [h]. ``.table``: one row per point
-        (``return_period_y``, ``hs`` [m], ``tz`` or ``tp`` [s]); ``.raw``: the
+        ``tz`` when present; ``marginal`` ``weibull`` or ``tail``, the tail-consistent Hs
+        marginal above the ``tail_quantile`` threshold) and
+        :func:`~wxops.weather.longterm.iform_contour` per return period [years] for sea states
+        of ``sea_state_h`` [h]. ``.table``: one row per point (``return_period_y``, ``hs``
+        [m], ``tz`` or ``tp`` [s]); ``.diagnostics``: the contours against the extremes
+        (:func:`~wxops.weather.longterm.contour_checks`: the marginal's N-year Hs, the POT/GPD
+        estimate with its interval, the record maximum, the sea states outside);
+        ``.meta["warnings"]`` its findings; ``.raw``: the
         :class:`~wxops.weather.longterm.JointModel`; ``.meta["model"]`` its parameters.
         Plot: ``contours`` (over the record's sea states).
         """
         import pandas as pd
 
-        from wxops.weather.longterm import fit_joint_model, iform_contour
+        from wxops.weather.longterm import contour_checks, fit_joint_model, iform_contour
 
         df = self.series(dataset=dataset)
-        model = fit_joint_model(df, period=period)
+        model = fit_joint_model(df, period=period, marginal=marginal, tail_quantile=tail_quantile)
+        rps = [float(t) for t in return_periods]
         parts = [
-            iform_contour(model, float(t), sea_state_h=sea_state_h, n_points=n_points).assign(
-                return_period_y=float(t)
+            iform_contour(model, t, sea_state_h=sea_state_h, n_points=n_points).assign(
+                return_period_y=t
             )
-            for t in return_periods
+            for t in rps
         ]
         table = pd.concat(parts, ignore_index=True)[["return_period_y", "hs", model.period]]
+        chk = contour_checks(df, model, rps, sea_state_h=sea_state_h, n_boot=n_boot)
         return Result(
             "contours",
             f"IFORM contours at {self.name}",
             table,
             df,
-            meta={"model": model.as_dict(), "sea_state_h": sea_state_h, "period": model.period},
+            meta={
+                "model": model.as_dict(),
+                "sea_state_h": sea_state_h,
+                "period": model.period,
+                "marginal": model.describe_marginal(),
+                "pot_method": chk.pot_method,
+                "warnings": chk.warnings,
+            },
             raw=model,
+            diagnostics=chk.table,
             plots={"contours": _contour_plot},
         )
 

@@ -193,7 +193,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
 
 def _contours(s: Section, ctx: SectionContext, rps) -> None:
     """IFORM contours of the DNV-RP-C205 joint model (docs/methods.md 10), when the site has Tz or Tp."""
-    from wxops.weather.longterm import fit_joint_model, iform_contour
+    from wxops.weather.longterm import contour_checks, fit_joint_model, iform_contour
 
     df = ctx.series
     if not rps:
@@ -203,6 +203,7 @@ def _contours(s: Section, ctx: SectionContext, rps) -> None:
         return
     model = fit_joint_model(df)
     contours = [(float(t), iform_contour(model, float(t))) for t in rps]
+    chk = contour_checks(df, model, [t for t, _ in contours])
     p = model.period
     rows = [
         {
@@ -210,7 +211,12 @@ def _contours(s: Section, ctx: SectionContext, rps) -> None:
             "hs_max_m": float(c["hs"].max()),
             f"{p}_at_hs_max_s": float(c[p].iloc[int(c["hs"].to_numpy().argmax())]),
         }
-        for t, c in contours
+        | {
+            k: v
+            for k, v in r.items()
+            if k in ("pot_hs_m", "pot_ci_low_m", "pot_ci_high_m", "record_max_m", "n_outside")
+        }
+        for (t, c), r in zip(contours, chk.table.to_dict(orient="records"))
     ]
     s.tables.append(
         Table(
@@ -218,14 +224,16 @@ def _contours(s: Section, ctx: SectionContext, rps) -> None:
             f"IFORM environmental contours (Hs, {p.capitalize()}), 3-h sea states",
             pd.DataFrame(rows),
             floatfmt="{:.3g}",
-            note=f"Joint model of DNV-RP-C205: 3-parameter Weibull Hs, log-normal {p}|Hs; "
-            f"{model.n} sea states.",
+            note=f"Joint model of DNV-RP-C205: {model.describe_marginal()}, log-normal "
+            f"{p}|Hs; {model.n} sea states. hs_max_m is the marginal's N-year Hs; pot_* the "
+            f"{chk.pot_method} with its {chk.ci:.0%} interval; n_outside the recorded sea "
+            f"states outside the contour." + "".join(f" Warning: {w}." for w in chk.warnings),
         )
     )
     s.figures.append(
         FigureItem(
             "contours",
             "IFORM environmental contours",
-            partial(contour_figure, contours, df, caption=ctx.caption),
+            partial(contour_figure, contours, df, caption=ctx.caption, checks=chk.table),
         )
     )

@@ -15,7 +15,14 @@ import click
 from wxops.commands.series import _load, _max_gap_option, _numbers, _series_options
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option
-from wxops.weather.choices import CALENDAR_BY, EXCEEDANCE_BY, EXTREMES_METHODS, PERIOD_VARIABLES
+from wxops.params import MAX_BOOT, Float, Int
+from wxops.weather.choices import (
+    CALENDAR_BY,
+    CONTOUR_MARGINALS,
+    EXCEEDANCE_BY,
+    EXTREMES_METHODS,
+    PERIOD_VARIABLES,
+)
 from wxops.weather.errors import WxopsWarning
 
 if TYPE_CHECKING:  # pandas and numpy load inside the commands (`wxops --help` stays fast)
@@ -59,6 +66,28 @@ __all__ = ["COMMANDS", "climate", "contours", "design"]
     help="Also the scatter diagram generated from the model beside the record's own "
     "(0.5 m x 1 s, probabilities).",
 )
+@click.option(
+    "--marginal",
+    type=click.Choice(CONTOUR_MARGINALS),
+    default="weibull",
+    show_default=True,
+    help="Hs marginal: the Weibull-3P of all sea states (C205), or 'tail': above the "
+    "--tail-quantile threshold the GPD of all sea states above it (continuous at it).",
+)
+@click.option(
+    "--tail-quantile",
+    type=Float(0.5, 1, hi_open=True),
+    default=0.99,
+    show_default=True,
+    help="Threshold of --marginal tail, as a quantile of the sea states' Hs.",
+)
+@click.option(
+    "--n-boot",
+    type=Int(0, MAX_BOOT),
+    default=200,
+    show_default=True,
+    help="Bootstrap resamples of the POT/GPD interval the contours are checked against.",
+)
 @_series_options
 @format_option
 @pass_app
@@ -70,6 +99,9 @@ def contours(
     sea_state_h,
     n_points,
     scatter,
+    marginal,
+    tail_quantile,
+    n_boot,
     kind,
     dataset,
     start,
@@ -81,27 +113,43 @@ def contours(
     \b
     Examples:
       wxops contours field --return-periods 1,10,100
+      wxops contours field --marginal tail
       wxops contours field --period tp --format json
       wxops contours field --return-periods 50 --sea-state-h 1 --format csv
       wxops contours field --scatter
 
-    Joint model: 3-parameter Weibull Hs (MLE); log-normal T | Hs with
+    Joint model: 3-parameter Weibull Hs (maximum likelihood), or with --marginal tail its
+    tail-consistent form (GPD above the 0.99 quantile); log-normal T | Hs with
     mu = a0 + a1 Hs^a2 and sigma = b0 + b1 exp(b2 Hs) fitted to 0.5 m Hs bins.
-    JSON: {"model": ..., "contours": [{"return_period_y", "points": [{"hs", "tz"}]}]}.
+    Beside each contour: the marginal's N-year Hs, the POT/GPD estimate of the same N
+    (the year fitted on its own) with its interval, the record maximum and the recorded
+    sea states outside the contour; a warning when the marginal is below the interval or
+    more sea states lie outside than expected (any, for N at least the record's years).
+    JSON: {"model": ..., "checks": [...], "warnings": [...],
+    "contours": [{"return_period_y", "points": [{"hs", "tz"}]}]}.
     """
     import pandas as pd
 
-    from wxops.weather.longterm import fit_joint_model, iform_contour
+    from wxops.weather.longterm import contour_checks, fit_joint_model, iform_contour
 
     rps = _numbers(return_periods, "return period", "years")
     df = _load(app, site, kind, dataset, start, end)
-    model = fit_joint_model(df, period=period)
+    model = fit_joint_model(df, period=period, marginal=marginal, tail_quantile=tail_quantile)
     p = model.period
     cs = [(T, iform_contour(model, T, sea_state_h=sea_state_h, n_points=n_points)) for T in rps]
+    chk = contour_checks(df, model, rps, sea_state_h=sea_state_h, n_boot=n_boot)
     sc = _scatter_pair(df, model) if scatter else None
+    for w in chk.warnings:
+        click.echo(f"warning: {w}", err=True)
+    checks = chk.table.set_index("return_period_y")
     if fmt == "json":
         out = {
             "model": model.as_dict() | {"sea_state_h": sea_state_h},
+            "checks": chk.table.to_dict(orient="records"),
+            "pot_method": chk.pot_method,
+            "ci": chk.ci,
+            "record_years": chk.record_years,
+            "warnings": chk.warnings,
             "contours": [
                 {"return_period_y": T, "points": c.to_dict(orient="records")} for T, c in cs
             ],
@@ -111,9 +159,15 @@ def contours(
         emit(out, fmt)
         return
     if fmt == "csv":
+        cols = ["hs_marginal_m", "pot_hs_m", "pot_ci_low_m", "pot_ci_high_m", "record_max_m"]
         emit(
             pd.concat(
-                [c.assign(return_period_y=T)[["return_period_y", "hs", p]] for T, c in cs],
+                [
+                    c.assign(return_period_y=T, **checks.loc[T, cols].to_dict())[
+                        ["return_period_y", "hs", p, *cols]
+                    ]
+                    for T, c in cs
+                ],
                 ignore_index=True,
             ),
             fmt,
@@ -122,6 +176,7 @@ def contours(
     rows = []
     for T, c in cs:
         i = int(c["hs"].idxmax())
+        k = checks.loc[T]
         rows.append(
             {
                 "return_period_y": T,
@@ -129,6 +184,11 @@ def contours(
                 f"{p}_at_hs_max_s": c[p].iloc[i],
                 f"{p}_min_s": c[p].min(),
                 f"{p}_max_s": c[p].max(),
+                "pot_hs_m": k["pot_hs_m"],
+                "pot_ci_low_m": k["pot_ci_low_m"],
+                "pot_ci_high_m": k["pot_ci_high_m"],
+                "record_max_m": k["record_max_m"],
+                "n_outside": int(k["n_outside"]),
                 "n_points": len(c),
             }
         )
@@ -138,10 +198,11 @@ def contours(
         fmt,
         title=(
             f"{site}: IFORM contours, {sea_state_h:g}-h sea states; joint model (DNV-RP-C205 3.6.3) "
-            f"from {m.n} sea states: Hs Weibull-3P shape {m.hs_shape:.3f}, location "
-            f"{m.hs_location:.3f} m, scale {m.hs_scale:.3f} m; ln {p} | Hs: mu = {m.mu[0]:.3f} + "
+            f"from {m.n} sea states: {m.describe_marginal()}; ln {p} | Hs: mu = {m.mu[0]:.3f} + "
             f"{m.mu[1]:.3f} Hs^{m.mu[2]:.3f}, sigma = {m.sigma[0]:.3g} + {m.sigma[1]:.3f} "
-            f"exp({m.sigma[2]:.3f} Hs)  (points: --format csv or json)"
+            f"exp({m.sigma[2]:.3f} Hs); hs_max_m is the marginal's N-year Hs, pot_* the "
+            f"{chk.pot_method} ({chk.ci:.0%} interval), n_outside the recorded sea states "
+            f"outside the contour ({chk.record_years:.1f} years)  (points: --format csv or json)"
         ),
     )
     if sc is not None:
