@@ -39,8 +39,10 @@ def test_fit_gpd_vectorised_rows():
     x = stats.genpareto.rvs(0.1, scale=1.0, size=(5, 60), random_state=2)
     xi, sigma = fit_gpd(x)
     for i in range(5):
+        # one row: Brent's method; many rows: the vectorised golden section. Both stop at the
+        # optimum to the precision a flat likelihood allows (~sqrt(machine epsilon))
         a, b = fit_gpd(x[i])
-        assert (xi[i], sigma[i]) == pytest.approx((a[0], b[0]), rel=1e-9)
+        assert (xi[i], sigma[i]) == pytest.approx((a[0], b[0]), rel=1e-6)
 
 
 def test_decluster_against_loop():

@@ -92,7 +92,13 @@ from wxops.weather.extremes_groups import _values as _values
 from wxops.weather.extremes_periods import _DAYS_IN_MONTH as _DAYS_IN_MONTH
 from wxops.weather.extremes_periods import MIN_BLOCK_COVERAGE as MIN_BLOCK_COVERAGE
 from wxops.weather.extremes_periods import _Group as _Group
-from wxops.weather.extremes_periods import _groups, auto_quantile, block_maxima, sector_names
+from wxops.weather.extremes_periods import (
+    _groups,
+    auto_quantile,
+    block_maxima,
+    month_year,
+    sector_names,
+)
 from wxops.weather.extremes_periods import _is_partition as _is_partition
 from wxops.weather.extremes_periods import _year_fraction as _year_fraction
 from wxops.weather.extremes_record import record_length_warning, years_text
@@ -328,7 +334,7 @@ def fit_extremes(
     units = (df.attrs.get("units") or {}).get(variable, "")
     finds = [
         _record_max_warning(lam_year, lo, hi, s.x, s.idx, years, units),
-        _second_population(s.x, s.t_h, s.idx.month.to_numpy(), years, min_separation_h),
+        _second_population(s.x, s.t_h, month_year(s.idx)[0], years, min_separation_h),
     ]
     caught += [w for w in finds if w]
     # issued here, not in a helper: the warnings point at fit_extremes' caller

@@ -23,7 +23,13 @@ from wxops.weather.events import HOURS_PER_YEAR
 from wxops.weather.extremes_gev import _gev_fit_rows, fit_gev
 from wxops.weather.extremes_gpd import _fit_gpd, decluster_peaks, fit_gpd
 from wxops.weather.extremes_groups import GroupFit, _combined
-from wxops.weather.extremes_periods import _Group, _year_fraction, auto_quantile, block_maxima
+from wxops.weather.extremes_periods import (
+    _Group,
+    _year_fraction,
+    auto_quantile,
+    block_maxima,
+    month_year,
+)
 from wxops.weather.extremes_weibull3 import _w3_boot, fit_weibull3
 from wxops.weather.seasons import Period
 
@@ -67,7 +73,7 @@ def _fit_group(
         total_years
         if g.per_record_year
         else float(
-            (g.period.mask(idx.month.to_numpy(), idx.year.to_numpy()) & cover).sum()
+            (g.period.mask(*month_year(idx)) & cover).sum()
             * dt_h
             / (HOURS_PER_YEAR * _year_fraction(g.period))
         )
@@ -166,9 +172,7 @@ def _fit_group(
         )
     boot = {}
     if n_boot:
-        boot = _w3_boot(
-            vals, g.period.period_year(idx.month.to_numpy(), idx.year.to_numpy())[m], n_boot, rng
-        )
+        boot = _w3_boot(vals, g.period.period_year(*month_year(idx))[m], n_boot, rng)
     p = {"shape": b, "location": gam, "scale": a, "n_per_year": n_per_year}
     return GroupFit(
         g.name,

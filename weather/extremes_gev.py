@@ -87,6 +87,7 @@ def _gev_fit_rows(M: np.ndarray, th0: ArrayLike, iters: int = 60) -> np.ndarray:
     lam = np.full(B, 1e-3)
     h = np.array([1e-4, 1e-4, 1e-4])
     eye = np.eye(3)
+    done = np.zeros(B, bool)
     for _ in range(iters):  # iterations, all resamples at once
         with np.errstate(invalid="ignore"):  # inf - inf at the support's edge: row not "good"
             g, H = _gev_derivatives(M, th, f, h, eye)
@@ -112,6 +113,9 @@ def _gev_fit_rows(M: np.ndarray, th0: ArrayLike, iters: int = 60) -> np.ndarray:
         conv = better & (f - fn < 1e-10 * np.maximum(1.0, np.abs(f)))
         f = np.where(better, fn, f)
         lam = np.where(better, lam / 3, lam * 4)
-        if (conv | (lam > 1e8)).all():
+        # a row is done once a step gains less than 1e-10 of its likelihood with the damping
+        # at or below its start (a small gain under heavy damping is not convergence)
+        done |= conv & (lam <= 1e-3)
+        if (done | conv | (lam > 1e8)).all():
             break
     return np.column_stack([th[:, 2], th[:, 0], np.exp(th[:, 1])])

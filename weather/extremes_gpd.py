@@ -91,16 +91,19 @@ def fit_gpd(excess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     rows = np.arange(x.shape[0])
     a = grid[rows, np.maximum(k - 1, 0)]
     b = grid[rows, np.minimum(k + 1, grid.shape[1] - 1)]
-    gr = (np.sqrt(5) - 1) / 2
-    c, d = b - gr * (b - a), a + gr * (b - a)
-    fc, fd = _profile_ll(x, c), _profile_ll(x, d)
-    for _ in range(60):  # iterations of the search, each over all rows at once
-        left = fc > fd
-        b = np.where(left, d, b)
-        a = np.where(left, a, c)
+    if x.shape[0] == 1:  # one sample: Brent's method in the bracket (a few profiles)
+        theta = np.array([_brent_theta(x, float(a[0]), float(b[0]))])
+    else:
+        gr = (np.sqrt(5) - 1) / 2
         c, d = b - gr * (b - a), a + gr * (b - a)
         fc, fd = _profile_ll(x, c), _profile_ll(x, d)
-    theta = (a + b) / 2
+        for _ in range(60):  # iterations of the search, each over all rows at once
+            left = fc > fd
+            b = np.where(left, d, b)
+            a = np.where(left, a, c)
+            c, d = b - gr * (b - a), a + gr * (b - a)
+            fc, fd = _profile_ll(x, c), _profile_ll(x, d)
+        theta = (a + b) / 2
     with np.errstate(divide="ignore", invalid="ignore"):
         xi = np.log1p(theta[:, None] * x).mean(axis=1)
         sigma = np.where(theta == 0, x.mean(axis=1), xi / theta)
@@ -108,6 +111,27 @@ def fit_gpd(excess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     sigma = np.where(small, x.mean(axis=1), sigma)
     xi = np.where(small, 0.0, xi)
     return xi, sigma
+
+
+def _brent_theta(x: np.ndarray, a: float, b: float) -> float:
+    """The profile likelihood's maximum in ``theta`` on ``[a, b]`` for one sample (row of x)."""
+    from scipy import optimize
+
+    if not b > a:
+        return 0.5 * (a + b)
+
+    def nll(t: float) -> float:
+        v = float(_profile_ll(x, np.array([t]))[0])
+        return -v if np.isfinite(v) else np.inf
+
+    r = optimize.minimize_scalar(
+        nll, bounds=(a, b), method="bounded", options={"xatol": 1e-13 * (b - a) + 1e-300}
+    )
+    t = float(r.x)
+    for end in (a, b):  # the ends themselves (Brent never evaluates them)
+        if nll(end) < nll(t):
+            t = end
+    return t
 
 
 def _fit_gpd(excess: np.ndarray) -> tuple[float, float]:

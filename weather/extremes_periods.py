@@ -38,6 +38,17 @@ class _Group:
     per_record_year: bool  # rates per year of the whole record (sectors), else per period-year
 
 
+def month_year(idx: pd.DatetimeIndex) -> tuple[np.ndarray, np.ndarray]:
+    """The UTC calendar month (1-12) and year of each step, from the integer time axis.
+
+    The same as ``idx.month``, ``idx.year`` of a UTC (or naive) index, without pandas' field
+    accessors (which convert through the zone: 10x slower on a long record).
+    """
+    ns = idx.as_unit("ns").asi8 if idx.tz is None else idx.tz_convert("UTC").as_unit("ns").asi8
+    m = ns.astype("datetime64[ns]").astype("datetime64[M]").astype(np.int64)
+    return m % 12 + 1, m // 12 + 1970
+
+
 def sector_names(n: int) -> list[str]:
     """Sector names: compass points for 4, 8 and 16 sectors, else the centre in degrees."""
     names = {
@@ -79,7 +90,7 @@ def _groups(
     shown : the groups with their own rows (the sectors, months or seasons asked for).
     year_from : e.g. ``DJF, MAM, JJA, SON`` or ``8 direction sectors (wave_dir)``.
     """
-    month, year = idx.month.to_numpy(), idx.year.to_numpy()
+    month, year = month_year(idx)
     if sectors is not None:
         dcol = direction or {"hs": "wave_dir", "wind_speed": "wind_dir"}.get(variable)
         if dcol is None or dcol not in df.columns:
@@ -141,7 +152,7 @@ def block_maxima(
     (a direction sector) but not the coverage. Returns ``(maxima, block years,
     number of blocks left out)``.
     """
-    month, year = idx.month.to_numpy(), idx.year.to_numpy()
+    month, year = month_year(idx)
     inp = period.mask(month, year)
     py = period.period_year(month, year)
     keys = np.unique(py[inp])
@@ -153,7 +164,12 @@ def block_maxima(
     covered = np.bincount(pos[inp & cover], minlength=nb) * dt_h
     vm = inp & ~np.isnan(x) if value_mask is None else inp & ~np.isnan(x) & value_mask
     mx = np.full(nb, -np.inf)
-    np.maximum.at(mx, pos[vm], x[vm])
+    pv, xv = pos[vm], x[vm]
+    if pv.size and (np.diff(pv) >= 0).all():  # blocks in time order: one reduceat
+        starts = np.flatnonzero(np.concatenate(([True], pv[1:] != pv[:-1])))
+        mx[pv[starts]] = np.maximum.reduceat(xv, starts)
+    else:
+        np.maximum.at(mx, pv, xv)
     wraps = len(period.months) < 12 and period.months[-1] < period.months[0]
     hours = np.zeros(nb)
     for b in range(nb):  # blocks (years), not time steps
