@@ -27,6 +27,7 @@ MOVED = {
     "auto_quantile": "extremes_periods",
     "block_maxima": "extremes_periods",
     "sector_names": "extremes_periods",
+    "read_event_list": "extremes_populations",
     "decluster_peaks": "extremes_gpd",
     "fit_gpd": "extremes_gpd",
     "gpd_return_level": "extremes_gpd",

@@ -64,6 +64,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Iterable, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -92,15 +93,11 @@ from wxops.weather.extremes_groups import _values as _values
 from wxops.weather.extremes_periods import _DAYS_IN_MONTH as _DAYS_IN_MONTH
 from wxops.weather.extremes_periods import MIN_BLOCK_COVERAGE as MIN_BLOCK_COVERAGE
 from wxops.weather.extremes_periods import _Group as _Group
-from wxops.weather.extremes_periods import (
-    _groups,
-    auto_quantile,
-    block_maxima,
-    month_year,
-    sector_names,
-)
+from wxops.weather.extremes_periods import _groups, auto_quantile, block_maxima, sector_names
 from wxops.weather.extremes_periods import _is_partition as _is_partition
 from wxops.weather.extremes_periods import _year_fraction as _year_fraction
+from wxops.weather.extremes_populations import apart_advice as advice
+from wxops.weather.extremes_populations import checked_populations, read_event_list
 from wxops.weather.extremes_record import record_length_warning, years_text
 from wxops.weather.extremes_result import (
     MAIN_COLUMNS,
@@ -142,6 +139,7 @@ __all__ = [
     "fit_gpd",
     "fit_weibull3",
     "gpd_return_level",
+    "read_event_list",
     "record_length_warning",
     "return_levels",
     "sector_names",
@@ -268,6 +266,7 @@ def fit_extremes(
     ci: float = 0.90,
     seed: int = 0,
     diagnostics: bool = False,
+    populations: pd.DataFrame | str | Path | None = None,
 ) -> ExtremesResult:
     """Return values for the year and per season / month / direction sector (see module doc).
 
@@ -289,6 +288,7 @@ def fit_extremes(
     sea_state_h : sea-state duration for ``weibull3`` [h] (C205: 3 h).
     n_boot, ci, seed : bootstrap resamples (0..10000), interval level, RNG seed.
     diagnostics : also compute :func:`threshold_diagnostics` (whole record).
+    populations : an event list (a CSV or :func:`read_event_list`'s frame; by "all"): its populations.
 
     Returns
     -------
@@ -300,11 +300,13 @@ def fit_extremes(
         df, variable, by, method, annual, return_periods, threshold_quantile, n_boot, ci
     )
     _check_sea_state_sectors(sea_state_h, sectors, by)
+    populations = checked_populations(populations, by, sectors)
     s, rec = _series(df, variable)
     years = s.total_years  # the covered record [years]
     caught = [str(w.message) for w in rec]
     rng = np.random.default_rng(seed)
-    parts, shown, year_from = _groups(df, variable, by, seasons, sectors, direction, s.idx, s.valid)
+    grouping = (by, seasons, sectors, direction)
+    parts, shown, year_from = _groups(df, variable, *grouping, s.idx, s.valid, populations)
     kw: dict[str, Any] = {  # typed for mypy: the keywords of _fit_group
         "q": threshold_quantile,
         "min_sep": min_separation_h,
@@ -322,7 +324,7 @@ def fit_extremes(
         method, threshold_quantile, min_separation_h, sea_state_h, ci, n_boot, rps, lo, hi, years
     )
     rows = _year_rows(r, year_fit, used, lam_year, year_from, empty, parts, s.x[s.valid])
-    listed = by != "all" or sectors is not None  # the groups have rows of their own
+    listed = by != "all" or sectors is not None or populations is not None  # rows of their own
     if listed:
         rows += _shown_rows(r, shown, fits, s.x)
     out = _table(rows, variable, years, method, "fit" if year_fit else year_from)
@@ -334,7 +336,7 @@ def fit_extremes(
     units = (df.attrs.get("units") or {}).get(variable, "")
     finds = [
         _record_max_warning(lam_year, lo, hi, s.x, s.idx, years, units),
-        _second_population(s.x, s.t_h, month_year(s.idx)[0], years, min_separation_h),
+        _second_population(s.x, s.t_h, s.month, years, min_separation_h, advice(by, year_from)),
     ]
     caught += [w for w in finds if w]
     # issued here, not in a helper: the warnings point at fit_extremes' caller

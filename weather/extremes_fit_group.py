@@ -51,6 +51,11 @@ class _Series(NamedTuple):
         """Steps with a value (bool)."""
         return ~np.isnan(self.x)
 
+    @property
+    def month(self) -> np.ndarray:
+        """Each step's calendar month (1-12, UTC)."""
+        return month_year(self.idx)[0]
+
 
 def _fit_group(
     g: _Group,
@@ -80,8 +85,12 @@ def _fit_group(
     )
     vals = x[m]
     if method == "pot":
-        qq = auto_quantile(g.frac) if q is None else float(q)
-        u = float(np.quantile(vals, qq))
+        if g.record_threshold:  # one level for every population: the record's quantile
+            qq = 0.99 if q is None else float(q)
+            u = float(np.quantile(x[~np.isnan(x)], qq))
+        else:
+            qq = auto_quantile(g.frac) if q is None else float(q)
+            u = float(np.quantile(vals, qq))
         peaks = decluster_peaks(np.where(m, x, np.nan), t_h, u, min_sep)
         rate = peaks.size / years
         p = {"threshold": u, "threshold_quantile": qq, "rate": rate}

@@ -36,6 +36,9 @@ class _Group:
     mask: np.ndarray  # steps of the group (months and direction sector)
     frac: float  # share of the year's time (threshold quantile, POT)
     per_record_year: bool  # rates per year of the whole record (sectors), else per period-year
+    # POT: the threshold is the whole record's quantile (populations: storms of every type
+    # above one level, so that their rates add up to the year's), else the group's own
+    record_threshold: bool = False
 
 
 def month_year(idx: pd.DatetimeIndex) -> tuple[np.ndarray, np.ndarray]:
@@ -70,6 +73,7 @@ def _groups(
     direction: str | None,
     idx: pd.DatetimeIndex,
     valid: np.ndarray,
+    populations: pd.DataFrame | None = None,
 ) -> tuple[list[_Group], list[_Group], str]:
     """The groups the year is made of, the groups shown, and the text of what the year is from.
 
@@ -79,6 +83,8 @@ def _groups(
     variable : the analysed column (its default direction column: ``wave_dir`` for ``hs``,
         ``wind_dir`` for ``wind_speed``).
     by, seasons, sectors, direction : as :func:`wxops.weather.extremes.fit_extremes`.
+    populations : an event list (:func:`wxops.weather.extremes_populations.read_event_list`):
+        the groups are its populations and ``other``.
     idx : the series' time steps (``df.index``, checked regular).
     valid : steps where ``variable`` is present (bool, one per step).
 
@@ -91,6 +97,15 @@ def _groups(
     year_from : e.g. ``DJF, MAM, JJA, SON`` or ``8 direction sectors (wave_dir)``.
     """
     month, year = month_year(idx)
+    if populations is not None:  # the user's populations (an event list), like sectors
+        from wxops.weather.extremes_populations import population_masks
+
+        pops: list[_Group] = []
+        for name, mk in population_masks(idx, populations).items():
+            frac = float((mk & valid).sum() / max(valid.sum(), 1))
+            pops.append(_Group(name, Period("all"), mk, max(frac, 1e-9), True, True))
+        names = ", ".join(g.name for g in pops)
+        return pops, pops, f"populations {names} (event list)"
     if sectors is not None:
         dcol = direction or {"hs": "wave_dir", "wind_speed": "wind_dir"}.get(variable)
         if dcol is None or dcol not in df.columns:

@@ -75,9 +75,18 @@ def _inconsistent(
 
 
 def _second_population(
-    x: np.ndarray, t_h: np.ndarray, month: np.ndarray, years: float, min_sep: float
+    x: np.ndarray,
+    t_h: np.ndarray,
+    month: np.ndarray,
+    years: float,
+    min_sep: float,
+    advice: str = "fit them apart (--by season)",
 ) -> str | None:
-    """The largest storms concentrated in one 3-month window (binomial, Bonferroni x12)."""
+    """The largest storms concentrated in one 3-month window (binomial, Bonferroni x12).
+
+    ``advice``: what the user can do (it depends on what the analysis already did: seasons,
+    populations from an event list; ``extremes._apart_advice``).
+    """
     ok = ~np.isnan(x)
     if ok.sum() < 100:
         return None
@@ -117,8 +126,8 @@ def _second_population(
             f"second population: {k_top} of the {n_top} largest storms fell in {name}, "
             f"which holds {p_all:.0%} of the {peaks.size} storms above the q0.99 threshold "
             f"(binomial p = {pval:.1g}); the largest events may come from another "
-            "population (e.g. tropical cyclones): fit them apart (--by season) before "
-            "signing a single-population value"
+            f"population (e.g. tropical cyclones): {advice} before signing a "
+            "single-population value"
         )
     return None
 

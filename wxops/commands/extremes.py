@@ -110,6 +110,15 @@ __all__ = ["extremes"]
     help="Confidence level.",
 )
 @click.option(
+    "--populations",
+    type=click.Path(dir_okay=False),
+    default=None,
+    metavar="FILE",
+    help="An event list (CSV: start,end,type, e.g. tropical / extratropical storms): each "
+    "population fitted apart, the steps outside every event as 'other', the year derived "
+    "from them (F = prod F_i) as from seasons. With --by all.",
+)
+@click.option(
     "--diagnostics",
     is_flag=True,
     help="Also the threshold diagnostics: mean residual life and GPD parameter "
@@ -137,6 +146,7 @@ def extremes(
     sea_state_h,
     n_boot,
     ci,
+    populations,
     diagnostics,
     all_columns,
     kind,
@@ -154,6 +164,7 @@ def extremes(
       wxops extremes field --method gev --by season
       wxops extremes field --method weibull3 --return-periods 1,10,100
       wxops extremes field --sectors 8
+      wxops extremes field --populations storms.csv
       wxops extremes field --diagnostics
       wxops extremes field --variable wind_speed --return-periods 1,10,50
 
@@ -201,6 +212,7 @@ def extremes(
             n_boot=n_boot,
             ci=ci,
             diagnostics=diagnostics,
+            populations=populations,
         )
     texts = [str(w.message) for w in caught if issubclass(w.category, WxopsWarning)]
     for t in texts:
