@@ -134,6 +134,9 @@ def simulate_fleet(
         raise DataError("the series is empty")
     check_choice("--gaps", gaps, GAP_RULES)
     step_h = step_h_of(series)
+    fleet = fleet.with_site(
+        series.attrs.get("lat"), series.attrs.get("lon"), series.attrs.get("site")
+    )
     net = fleet.network()
     frame = record_frame(series, net, max_gap_h=max_gap_h)
     n = len(frame)

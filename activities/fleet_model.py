@@ -146,6 +146,25 @@ class Fleet:
         """Canonical variables the fleet's limits need (load, transits, item network)."""
         return self.network().variables()
 
+    def with_site(self, lat: float | None, lon: float | None, site: str | None = None) -> Fleet:
+        """The fleet with the site's coordinates in every daylight calendar (load, transits,
+        item network), as :meth:`Network.with_site` does for a network (docs/methods.md 8, 9).
+
+        Raises
+        ------
+        ConfigError : an activity works in daylight and the site has no coordinates.
+        """
+        from dataclasses import replace
+
+        if not self.network().needs_coordinates():
+            return self
+        # network() lists load, the transits in vessel order, then the item network
+        acts = self.network().with_site(lat, lon, site).activities  # raises, naming them
+        nv = len(self.vessels)
+        items = replace(self.items, activities=tuple(acts[1 + nv :]))
+        vessels = tuple(replace(v, transit=t) for v, t in zip(self.vessels, acts[1 : 1 + nv]))
+        return replace(self, load=acts[0], items=items, vessels=vessels)
+
     def network(self) -> Network:
         """Every activity of the fleet (load, transits, item network) as one network, for the
         columns it needs from the record (:func:`wxops.activities.record.record_frame`)."""

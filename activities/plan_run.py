@@ -33,6 +33,8 @@ class PlanRun:
     restarts : the start ran out of restarts, or timed out without ``on_timeout`` (docs/methods.md 8).
     activities : per activity ``(start, end)`` step indices of its last attempt (when kept).
     attempts : per activity, the attempts as ``(start positions, attempt no., start, end)``.
+    gap_step, gap_activity : per gap-censored start, the earliest missing step met and the
+        plan step (activity, or a group's first member) that met it (``-1`` / ``""`` else).
     """
 
     completion: np.ndarray
@@ -42,6 +44,8 @@ class PlanRun:
     attempts: dict[str, list[tuple[np.ndarray, int, np.ndarray, np.ndarray]]] = field(
         default_factory=dict
     )
+    gap_step: np.ndarray | None = None
+    gap_activity: np.ndarray | None = None
 
 
 class _GroupMasks:
@@ -92,8 +96,9 @@ def _advance(
     """One plan step for the starts ready at ``ready`` (docs/methods.md 6 and 8).
 
     Returns ``{activity: (start, end)}`` step indices (the group's members each), the
-    starts whose wait timed out, and the starts that met a missing step (the gap rule of
-    :func:`run_plan`; None for a weather-independent step, which meets none).
+    starts whose wait timed out, and per start the first missing step met (the gap rule of
+    :func:`run_plan`; ``-1`` where none; None for a weather-independent step, which meets
+    none).
     """
     sent = sentinel(n_record)
     timed = np.zeros(ready.size, dtype=bool)
@@ -106,7 +111,7 @@ def _advance(
     elif st.kind == "interruptible":
         m = masks(st.key(perfect))
         sv, ev = m.interruptible(ready, st.n_pop)
-        met_gap = m.any_unknown(ready, ev)
+        met_gap = m.first_unknown(ready, ev)
         out = {st.name: (sv, ev)}
     else:
         if st.kind == "group":
@@ -142,7 +147,7 @@ def _advance(
             last = np.where(timed, ready + n_wait + 1, s0)
         else:
             last = s0
-        met_gap = m.any_unknown(ready, last)
+        met_gap = m.first_unknown(ready, last)
         ok = s0 != sent
         mem = st.members if st.kind == "group" else (st,)
         out = {}
@@ -200,6 +205,8 @@ def run_plan(
     attempt_no: dict[str, np.ndarray] = {st.name: np.zeros(n_s, dtype=np.int64) for st in plan}
     attempts: dict[str, list] = {nm: [] for st in plan for nm in st.names}
     gap = np.zeros(n_s, dtype=bool)
+    gap_step = np.full(n_s, -1, dtype=np.int64)
+    gap_act = np.full(n_s, "", dtype=object)
     dead = np.zeros(n_s, dtype=bool)  # censored `restarts`
     group_cache: dict[tuple, _GroupMasks] = {}
     restarts = [st.restart for st in plan if st.restart is not None and not perfect]
@@ -224,8 +231,8 @@ def run_plan(
                 ready = np.where(ov >= 0, ov, ready)
             n_wait = None if perfect else st.n_wait
             out, timed, met_gap = _advance(st, ready, masks, perfect, n_wait, group_cache, n_record)
-            if met_gap is not None:
-                gap[idx] |= met_gap
+            if met_gap is not None and (met_gap >= 0).any():
+                _note_gap(met_gap, idx, st.name, gap, gap_step, gap_act)
             attempt_no[st.name][idx] += 1
             for nm, (sv, ev) in out.items():
                 begins[nm][idx] = sv
@@ -274,4 +281,25 @@ def run_plan(
         if keep_activities
         else {}
     )
-    return PlanRun(completion, gap, acts, dead, attempts if keep_activities else {})
+    return PlanRun(
+        completion, gap, acts, dead, attempts if keep_activities else {}, gap_step, gap_act
+    )
+
+
+def _note_gap(
+    met: np.ndarray,
+    idx: slice | np.ndarray,
+    name: str,
+    gap: np.ndarray,
+    gap_step: np.ndarray,
+    gap_act: np.ndarray,
+) -> None:
+    """Flag the starts ``idx`` whose step ``name`` met a missing step ``met`` (>= 0); keep the
+    earliest such step and the activity that met it (docs/methods.md 6 Gaps)."""
+    pos = np.arange(gap.size)[idx]
+    hit = met >= 0
+    p, m = pos[hit], met[hit]
+    earlier = (gap_step[p] < 0) | (m < gap_step[p])
+    gap[p] = True
+    gap_step[p[earlier]] = m[earlier]
+    gap_act[p[earlier]] = name

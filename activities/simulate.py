@@ -216,6 +216,8 @@ def simulate(
         calendar_h=np.where(cens, np.nan, cal_steps - base) * step_h,
         has_calendar=bool(calendars),
         activity_attempts=run.attempts,
+        gap_activity=np.where(reason == "gap", run.gap_activity, ""),
+        gap_step=np.where(reason == "gap", run.gap_step, -1),
     )
     res.end = res._times(np.where(cens, sentinel(n), completion))
     if cens.all():

@@ -30,6 +30,8 @@ class StartOutcomes:
 
     start: pd.DatetimeIndex
     reason: np.ndarray | None
+    record_start: pd.Timestamp
+    step_h: float
 
     @property
     def censored(self) -> np.ndarray:
@@ -38,6 +40,24 @@ class StartOutcomes:
     def n_censored_by(self, reason: str) -> int:
         """Number of starts censored for ``reason`` (one of :data:`REASONS`)."""
         return int(cast(np.ndarray, np.asarray(self.reason) == reason).sum())
+
+    def censor_detail(self) -> np.ndarray:
+        """Per start, why it is censored in words: for ``gap``, the activity and the step
+        (UTC) of the missing value it met (docs/methods.md 6 Gaps); ``""`` when it completed."""
+        reason = np.asarray(self.reason, dtype=object)
+        out = reason.copy()
+        acts = getattr(self, "gap_activity", None)
+        steps = getattr(self, "gap_step", None)
+        if acts is None or steps is None:
+            return out
+        hit = np.flatnonzero((reason == "gap") & (np.asarray(steps) >= 0))
+        if hit.size:
+            t = self.record_start + pd.to_timedelta(np.asarray(steps)[hit] * self.step_h, unit="h")
+            out[hit] = [
+                f"gap: {a!r} met a missing step at {ti:%Y-%m-%d %H:%M}Z"
+                for a, ti in zip(np.asarray(acts)[hit], t)
+            ]  # one string per censored start, not a loop over time steps
+        return out
 
     @property
     def n_starts(self) -> int:
@@ -71,6 +91,8 @@ class SimulationResult(StartOutcomes):
     base_h : network duration with every step workable [h].
     record_start, record_end : first and last step of the record.
     activity_steps : per activity ``(start, end)`` step indices, when asked for.
+    gap_activity, gap_step : per gap-censored start, the activity that met the missing step
+        and that step's index (``""`` / ``-1`` otherwise); :meth:`censor_detail` in words.
     """
 
     network: str
@@ -91,6 +113,8 @@ class SimulationResult(StartOutcomes):
     calendar_h: np.ndarray | None = None
     has_calendar: bool = False
     activity_attempts: dict[str, list] = field(default_factory=dict)
+    gap_activity: np.ndarray | None = None
+    gap_step: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.reason is None:
@@ -112,7 +136,8 @@ class SimulationResult(StartOutcomes):
 
     def per_start(self) -> pd.DataFrame:
         """One row per start: ``start``, ``end`` (NaT censored), ``duration_h``, ``wow_h``,
-        ``censored`` (the reason, ``end``/``gap``/``restarts``, empty when the start completed)."""
+        ``censored`` (the reason, ``end``/``gap``/``restarts``, empty when the start completed)
+        and ``censor_detail`` (for ``gap``: the activity and the step that met it)."""
         return pd.DataFrame(
             {
                 "start": self.start,
@@ -121,6 +146,7 @@ class SimulationResult(StartOutcomes):
                 "wow_h": self.wow_h,
                 "calendar_h": self.calendar_h,
                 "censored": self.reason,
+                "censor_detail": self.censor_detail(),
             }
         )
 

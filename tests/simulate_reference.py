@@ -86,10 +86,11 @@ def _ancestors(preds, name):
     return out
 
 
-def _scan(spec, rows, n, step_h, t0, alpha, gaps, perfect, permit, attempts=None):
+def _scan(spec, rows, n, step_h, t0, alpha, gaps, perfect, permit, attempts=None, hits=None):
     """One start: each activity's end (None past the record), gap met, restarts exhausted.
 
-    Plain event loop (docs/methods.md 6, 8): an activity is computed once all its
+    ``hits`` receives ``(step, activity)`` for each missing step an activity met (the first
+    of each evaluation). Plain event loop (docs/methods.md 6, 8): an activity is computed once all its
     predecessors are final; a back-to-back group is computed as one; a wait
     that times out makes the paths from the restart target to it run again.
     """
@@ -159,9 +160,13 @@ def _scan(spec, rows, n, step_h, t0, alpha, gaps, perfect, permit, attempts=None
             if len(mem) == 1 and mode == "interruptible":
                 count_w, u, e, first = 0, ready, None, None
                 n_pop, _ = steps(a)
+                met = False
                 while u < n:
                     if unknown(a, u):
                         gap = True
+                        if hits is not None and not met:
+                            hits.append((u, name))
+                        met = True
                     if usable(k, a, u):
                         first = u if first is None else first
                         count_w += 1
@@ -209,8 +214,12 @@ def _scan(spec, rows, n, step_h, t0, alpha, gaps, perfect, permit, attempts=None
                 else:
                     found = None
             last = (ready + n_w + 1) if timeout else (found if found is not None else n)
-            if any(unknown(by[m][1], u) for m in mem for u in range(ready, last)):
-                gap = True
+            for u in range(ready, last):
+                if any(unknown(by[m][1], u) for m in mem):
+                    gap = True
+                    if hits is not None:
+                        hits.append((u, name))
+                    break
             if timeout:
                 if attempts is not None:  # abandoned: never started
                     for m in mem:
@@ -261,6 +270,7 @@ def reference(
     lon: float | None = None,
     details: list[dict] | None = None,
     attempts: list[list] | None = None,
+    met_gap: list[tuple[int, set[str]] | None] | None = None,
 ) -> list[int | None]:
     """Completion step of each start, or None when censored (hour-by-hour scan).
 
@@ -272,6 +282,8 @@ def reference(
     ``reasons``: receives, per start, ``""``, ``"end"`` or ``"gap"``.
     ``t_first``, ``lat``, ``lon``: the first step's UTC time and the site (calendars).
     ``details``: receives, per start, ``wow`` and ``calendar`` in steps (None when censored).
+    ``met_gap``: receives, per start, ``(earliest missing step met, the activities that met
+    it)``, or None when it met none.
     """
     rows = (
         columns
@@ -296,7 +308,11 @@ def reference(
     out: list[int | None] = []
     for t0 in starts:
         tried: list = []
-        end, gap, dead = _scan(spec, rows, n, step_h, t0, alpha, gaps, False, permit, tried)
+        hits: list[tuple[int, str]] = []
+        end, gap, dead = _scan(spec, rows, n, step_h, t0, alpha, gaps, False, permit, tried, hits)
+        if met_gap is not None:
+            u0 = min((u for u, _ in hits), default=None)
+            met_gap.append(None if u0 is None else (u0, {nm for u, nm in hits if u == u0}))
         p_end, _, _ = _scan(spec, rows, n, step_h, t0, None, gaps, True, permit)
         vals = list(end.values())
         pvals = list(p_end.values())

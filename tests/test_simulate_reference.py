@@ -35,6 +35,7 @@ def test_matches_hour_by_hour_reference(spec, ser, alpha, gaps):
     net = parse_network(spec)
     trace: list[dict[str, int | None]] = []
     reasons: list[str] = []
+    met: list = []
     ref = reference(
         spec,
         {k: list(v) for k, v in cols.items()},
@@ -44,6 +45,7 @@ def test_matches_hour_by_hour_reference(spec, ser, alpha, gaps):
         alpha=alpha,
         gaps=gaps,
         reasons=reasons,
+        met_gap=met,
     )
     base = ref_base_steps(spec, step_h)
     if all(r is None for r in ref):
@@ -52,6 +54,7 @@ def test_matches_hour_by_hour_reference(spec, ser, alpha, gaps):
         return
     res = simulate(df, net, starts=df.index, per_activity=True, alpha=alpha, gaps=gaps)
     assert list(res.reason) == reasons  # censoring reason, start by start
+    _check_gap_detail(res, reasons, met)
     pa = res.per_activity()
     t0 = df.index[0]
     want_act = [
@@ -73,6 +76,22 @@ def test_matches_hour_by_hour_reference(spec, ser, alpha, gaps):
         np.testing.assert_array_equal(part.duration_h, want_d[sub])
 
 
+def _check_gap_detail(res, reasons, met):
+    """A gap-censored start names the earliest missing step it met and an activity that met it
+    (the reference's scan), in ``censor_detail`` as in the arrays (docs/methods.md 6 Gaps)."""
+    detail = res.censor_detail()
+    for i, r in enumerate(reasons):
+        if r != "gap":
+            assert res.gap_step[i] == -1 and detail[i] == r
+            continue
+        u0, names = met[i]
+        assert res.gap_step[i] == u0 and res.gap_activity[i] in names, (i, met[i])
+        t = res.record_start + pd.Timedelta(hours=u0 * res.step_h)
+        assert (
+            detail[i] == f"gap: {res.gap_activity[i]!r} met a missing step at {t:%Y-%m-%d %H:%M}Z"
+        )
+
+
 def _calendar_case(spec, ser, site, gaps):
     """docs/methods.md 8: criteria with <=, daylight (astral), hours and closures in a time zone, gaps,
     back-to-back groups, maximum waits and restarts: per start and per activity (every
@@ -89,6 +108,7 @@ def _calendar_case(spec, ser, site, gaps):
     reasons: list[str] = []
     details: list[dict] = []
     tried: list[list] = []
+    met: list = []
     ref = reference(
         spec,
         {k: list(v) for k, v in cols.items()},
@@ -102,6 +122,7 @@ def _calendar_case(spec, ser, site, gaps):
         lon=lon,
         details=details,
         attempts=tried,
+        met_gap=met,
     )
     if all(r is None for r in ref):
         with pytest.raises(DataError, match="no start can complete"):
@@ -109,6 +130,7 @@ def _calendar_case(spec, ser, site, gaps):
         return
     res = simulate(df, net, starts=df.index, per_activity=True, gaps=gaps)
     assert list(res.reason) == reasons
+    _check_gap_detail(res, reasons, met)
     t0 = df.index[0]
     n = len(df)
     got_end = [
