@@ -196,13 +196,18 @@ def summary_dict(
 _SCHED = ("start_p10_h", "start_p50_h", "start_p90_h", "end_p10_h", "end_p50_h", "end_p90_h")
 
 
-def activity_summary(result: SimulationResult, *, by: str = "month") -> pd.DataFrame:
+def activity_summary(
+    result: SimulationResult, *, by: str = "month", method: str = "linear"
+) -> pd.DataFrame:
     """Per start period and activity: P10/P50/P90 of its start and end [h from the start date].
 
     Uncensored starts only; after restarts, an activity's start and end are
     those of its last attempt (docs/methods.md 8 Schedules). Columns ``period,
     activity, n, start_p10_h, start_p50_h, start_p90_h, end_p10_h, end_p50_h,
-    end_p90_h``. Needs ``simulate(..., per_activity=True)``.
+    end_p90_h``. Needs ``simulate(..., per_activity=True)``. ``method`` is numpy's
+    percentile method: ``linear`` (docs/methods.md 8 Percentiles) or ``inverted_cdf`` (the
+    schedule's dates: every value one a start reached). An activity some starts do not
+    have (a fleet's later trips, start step ``-1``) counts over the starts that have it.
     """
     if not result.activity_steps:
         raise ValueError("activity_summary needs simulate(..., per_activity=True)")
@@ -214,11 +219,13 @@ def activity_summary(result: SimulationResult, *, by: str = "month") -> pd.DataF
     for k in np.unique(keys):
         sel = (keys == k) & ok
         for name, (s, e) in result.activity_steps.items():  # a loop over activities
-            row: dict[str, Any] = {"period": labels[k], "activity": name, "n": int(sel.sum())}
-            if sel.any():
-                hs = (s[sel] - t0[sel]) * result.step_h
-                he = (e[sel] - t0[sel]) * result.step_h
-                qs, qe = np.percentile(hs, [10, 50, 90]), np.percentile(he, [10, 50, 90])
+            has = sel & (s >= 0)
+            row: dict[str, Any] = {"period": labels[k], "activity": name, "n": int(has.sum())}
+            if has.any():
+                hs = (s[has] - t0[has]) * result.step_h
+                he = (e[has] - t0[has]) * result.step_h
+                qs = np.percentile(hs, [10, 50, 90], method=method)
+                qe = np.percentile(he, [10, 50, 90], method=method)
                 row.update(zip(_SCHED, [*map(float, qs), *map(float, qe)]))
             else:
                 row.update({c: float("nan") for c in _SCHED})
@@ -231,8 +238,13 @@ def schedule(
 ) -> list[dict]:
     """The probabilistic schedule of starts on ``MM-DD`` (docs/methods.md 8): per activity P10/P50/P90
     of start and end in hours, and as dates for the next ``MM-DD`` on or after ``today`` (UTC).
+
+    The hours interpolate linearly (docs/methods.md 8 Percentiles); the dates take numpy's
+    ``inverted_cdf``, so every date is one a start reached and falls on the record's step
+    (docs/methods.md 8 Schedule dates).
     """
     table = activity_summary(result, by="all")
+    on_step = activity_summary(result, by="all", method="inverted_cdf")
     now = pd.Timestamp.now(tz="UTC") if today is None else pd.Timestamp(today)
     now = now.tz_localize("UTC") if now.tzinfo is None else now
     month, dd = (int(x) for x in day.split("-"))
@@ -240,10 +252,10 @@ def schedule(
     if nxt < now.normalize():
         nxt = pd.Timestamp(now.year + 1, month, dd, tz="UTC")
     out = []
-    for r in table.itertuples(index=False):
+    for r, q in zip(table.itertuples(index=False), on_step.itertuples(index=False)):
         item = {"activity": r.activity, **{c: getattr(r, c) for c in _SCHED}}
         for c in _SCHED:
-            v = getattr(r, c)
+            v = getattr(q, c)
             item[c[:-2] + "_date"] = (
                 None
                 if not np.isfinite(v)

@@ -60,6 +60,19 @@ def test_schedule_dates_and_gantt_bars():
     assert np.isclose(p50[1].get_width(), (lift["end_p50_h"] - lift["start_p50_h"]) / 24)
 
 
+def test_schedule_dates_are_reached_values_on_the_record_step():
+    """docs/methods.md 8 Schedule dates: numpy's inverted_cdf, so a date is one a start
+    reached (by hand: lift starts 1, 4, 3 h after the start date; P10 linear 1.4 h, on the
+    step 1 h; ends 3, 6, 5 h: P90 linear 5.8 h, on the step 6 h), the hours stay linear."""
+    _df, _net, res = _case()
+    lift = [i for i in schedule(res, "03-01", today=pd.Timestamp("2030-02-10", tz="UTC"))][1]
+    assert lift["start_p10_h"] == pytest.approx(1.4) and lift["end_p90_h"] == pytest.approx(5.8)
+    assert lift["start_p10_date"] == "2030-03-01T01:00Z"
+    assert lift["end_p90_date"] == "2030-03-01T06:00Z"
+    reached = {f"2030-03-01T{h:02d}:00Z" for h in (1, 3, 4, 5, 6)}
+    assert {lift[c] for c in lift if c.endswith("_date")} <= reached
+
+
 @pytest.mark.slow  # a few seconds: the slow tier (CI runs it)
 def test_campaign_report_section_keeps_each_networks_deadline(tmp_path):
     """The report's campaign section: per-network deadline_h (docs/methods.md 8), the ranking as
