@@ -30,7 +30,14 @@ __all__ = [
     "summary_dict",
     "activity_summary",
     "schedule",
+    "censoring_warnings",
+    "CENSORED_SHARE",
 ]
+
+#: docs/methods.md 8 "Censoring is reported where it may bias": a period with more than this
+#: share of its starts censored is flagged (and a start month censored more than twice as
+#: often as another)
+CENSORED_SHARE = 0.10
 
 BY = SIMULATION_BY  # one list: wxops.weather.choices
 _QUANTS = np.linspace(0.0, 1.0, 21)
@@ -122,6 +129,46 @@ def summarise(
     return pd.DataFrame(rows)
 
 
+def censoring_warnings(result: Any, *, by: str = "month") -> list[str]:
+    """Where censoring may bias the percentiles (docs/methods.md 8), in words.
+
+    One line per start period (``by``) with more than :data:`CENSORED_SHARE` of its starts
+    censored (``gap``, ``end``, ``restarts``), and one when the censored share of one start
+    month is more than twice that of another (start months with starts only). ``result`` is
+    a network or fleet result (``start``, ``reason``). Empty when nothing may bias.
+    """
+    reason = np.asarray(result.reason, dtype=object)
+    cens = reason != ""
+    if not cens.any():
+        return []
+    out = []
+    keys, labels = period_labels(result.start, by)
+    for k in np.unique(keys):
+        sel = keys == k
+        n, c = int(sel.sum()), int((sel & cens).sum())
+        if c > CENSORED_SHARE * n:
+            why = ", ".join(
+                f"{int((sel & (reason == r)).sum())} {r}"
+                for r in ("gap", "end", "restarts")
+                if (sel & (reason == r)).any()
+            )
+            out.append(
+                f"{labels[k]}: {c} of {n} starts censored ({c / n:.0%}; {why}): its "
+                "percentiles describe only the starts that completed and may be biased"
+            )
+    m = np.asarray(result.start.month) - 1
+    months = np.unique(m)
+    share = np.array([cens[m == k].mean() for k in months])  # a loop over months
+    hi, lo = int(np.argmax(share)), int(np.argmin(share))
+    if len(months) > 1 and share[hi] > 2 * share[lo]:
+        out.append(
+            f"censoring is uneven by start month: {MONTHS[months[hi]]} {share[hi]:.0%} of its "
+            f"starts against {MONTHS[months[lo]]} {share[lo]:.0%} (buoys fail in storms: the "
+            "starts that survive may be the benign ones)"
+        )
+    return out
+
+
 def exceedance(result: SimulationResult, *, by: str = "month") -> pd.DataFrame:
     """Exceedance curves: per period, ``duration_h`` at 21 levels and ``p_exceed = P(D > d)``.
 
@@ -182,6 +229,7 @@ def summary_dict(
     if deadline_h is not None:
         out["deadline_h"] = float(deadline_h)
     out["by_period"] = summarise(result, by=by, deadline_h=deadline_h).to_dict(orient="records")
+    out["censoring_warnings"] = censoring_warnings(result, by=by)
     if result.notes:
         out["notes"] = list(result.notes)
     if with_exceedance:

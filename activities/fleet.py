@@ -37,7 +37,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from wxops.activities.fleet_kernel import FleetMasks, FleetPlan, Segment, costs, kernel
+from wxops.activities.fleet_kernel import (
+    ActivityRun,
+    FleetMasks,
+    FleetPlan,
+    Segment,
+    costs,
+    kernel,
+)
 from wxops.activities.fleet_model import STATES, Fleet
 from wxops.activities.fleet_result import FleetResult
 from wxops.activities.fleet_summaries import (
@@ -112,6 +119,7 @@ def simulate_fleet(
     max_gap_h: float = 6.0,
     gaps: str = "censor",
     trace_starts: list[int] | None = None,
+    per_activity: bool = False,
 ) -> FleetResult:
     """Simulate a fleet campaign on ``series`` from every start (docs/methods.md 9 on 6 and 8).
 
@@ -125,6 +133,8 @@ def simulate_fleet(
         ``unworkable`` (missing = not workable, the old reading; the notes say so).
     trace_starts : positions (in ``starts``) whose per-vessel segments to keep, in
         ``result.segments`` (for the timeline plot).
+    per_activity : keep every activity's start and end per start (``result.per_activity()``,
+        the schedule: docs/methods.md 8, 9).
 
     Raises
     ------
@@ -151,7 +161,8 @@ def simulate_fleet(
         notes.append("missing data counted as bad weather (--gaps unworkable)")
     plan = FleetPlan.of(fleet, step_h)
     trace = {j: [] for j in trace_starts} if trace_starts else None
-    k = kernel(fleet, plan, mk, start_idx, trace)
+    record: list[ActivityRun] | None = [] if per_activity else None
+    k = kernel(fleet, plan, mk, start_idx, trace, record)
     reason = np.where(k["gap"], "gap", np.where(k["end"], "end", "")).astype(object)
     cens = reason != ""
     state_h = k["steps"].astype(float) * step_h
@@ -164,6 +175,12 @@ def simulate_fleet(
     # workable and the calendars kept; calendar_h is that run's excess over the plain nominal.
     has_cal = any(st.calendar is not None for st in [plan.load, *plan.transit, *plan.items])
     if has_cal:
+        cals = [st.calendar for st in [plan.load, *plan.transit, *plan.items] if st.calendar]
+        for cal in dict.fromkeys(cals):
+            notes.append(
+                f"calendar: {cal.describe()} (wow excludes calendar time; calendar_h "
+                "reported apart)"
+            )
         perfect = kernel(fleet, plan, FleetMasks(None, n, step_h, index=series.index), start_idx)
         ref = (perfect["completion"] - start_idx).astype(float) * step_h
         ref[perfect["end"] | cens] = np.nan
@@ -191,6 +208,12 @@ def simulate_fleet(
         notes=notes,
         calendar_h=ref - base["duration_h"],
         has_calendar=has_cal,
+        activity_runs=record or [],
+        gap_step=np.where(reason == "gap", k["gap_step"], -1),
+        gap_activity=np.where(reason == "gap", k["gap_activity"], ""),
+        gap_item=k["gap_item"],
+        gap_trip=k["gap_trip"],
+        gap_vessel=k["gap_vessel"],
     )
     if trace is not None:
         res.segments = trace

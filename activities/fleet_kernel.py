@@ -22,7 +22,7 @@ from wxops.activities.masks import StepMasks, sentinel, usable_masks
 from wxops.activities.network import Network
 from wxops.activities.plan import PlanStep, compile_plan, n_steps
 
-__all__ = ["FleetMasks", "FleetPlan", "STATE_INDEX", "Segment", "costs", "kernel", "one_step"]
+__all__ = ["ActivityRun", "FleetMasks", "FleetPlan", "STATE_INDEX", "Segment", "costs", "kernel", "one_step"]
 
 #: position of each state (:data:`~wxops.activities.fleet_model.STATES`) on the state axis
 STATE_INDEX = {s: i for i, s in enumerate(STATES)}
@@ -80,24 +80,48 @@ class FleetMasks:
             m = self._m[key] = usable_masks(cond, self.frame, self.n, permitted=p, gaps=self.gaps)
         return m
 
-    def run(self, step: PlanStep, ready: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """End step of ``step`` ready at ``ready`` (sentinel past the record) and the gap flag."""
+    def run(
+        self, step: PlanStep, ready: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Start and end step of ``step`` ready at ``ready`` (sentinel past the record) and the
+        first missing step it met (``-1`` where none; docs/methods.md 6 Gaps)."""
         n, sent = self.n, sentinel(self.n)
         if step.kind == "independent":
             e = ready + step.n_pop
-            return np.where(e > n, sent, e), np.zeros(ready.shape, bool)
+            return ready, np.where(e > n, sent, e), np.full(ready.shape, -1, dtype=np.int64)
         m = self.masks(step)
         if step.kind == "continuous":
             s, e = m.continuous(ready, step.n_pop, step.n_r)
-            gap = m.any_unknown(ready, s)  # candidate starts [ready, s), or to the end
+            gap = m.first_unknown(ready, s)  # candidate starts [ready, s), or to the end
         else:
-            _, e = m.interruptible(ready, step.n_pop)
-            gap = m.any_unknown(ready, e)
-        return e, gap & (ready < sent)
+            s, e = m.interruptible(ready, step.n_pop)
+            gap = m.first_unknown(ready, e)
+        return s, e, np.where(ready < sent, gap, -1)
 
 
 def one_step(activity: Any, step_h: float) -> PlanStep:
     return compile_plan(Network(activity.name, (activity,)), step_h)[0]
+
+
+@dataclass(frozen=True)
+class ActivityRun:
+    """One activity of the campaign as the kernel ran it, for the starts ``on``
+    (docs/methods.md 9: per-activity rows name the vessel and the trip).
+
+    ``activity`` is the activity's name (``load``, ``transit out``, ``transit back`` or an
+    item activity); ``trip`` the campaign's trip number (1, 2, ... in dispatch order; 0 for
+    the installation vessel's own transits); ``item`` the item number per start (1-based;
+    None for load and transits); ``vessel`` the vessel index per start; ``start``/``end``
+    step indices per start.
+    """
+
+    activity: str
+    trip: int
+    item: np.ndarray | None
+    vessel: np.ndarray
+    on: np.ndarray
+    start: np.ndarray
+    end: np.ndarray
 
 
 @dataclass
@@ -124,14 +148,28 @@ def kernel(
     mk: FleetMasks,
     start_idx: np.ndarray,
     trace: dict[int, list[Segment]] | None = None,
+    record: list[ActivityRun] | None = None,
 ) -> dict[str, np.ndarray]:
-    """Vectorised docs/methods.md 9 over all starts: completion, state steps, trips, censor flags."""
+    """Vectorised docs/methods.md 9 over all starts: completion, state steps, trips, censor flags.
+
+    Returns ``completion``, ``release``, ``steps`` (vessel, state, start), ``trips``,
+    ``gap``, ``end`` and, for the gap rule's message, per start the first missing step met
+    (``gap_step``, ``-1`` none) and the activity, item (0 none), trip and vessel that met it
+    (``gap_activity``, ``gap_item``, ``gap_trip``, ``gap_vessel``). ``record`` (if given)
+    receives every :class:`ActivityRun`.
+    """
     n, sent = mk.n, sentinel(mk.n)
     V, S = len(fleet.vessels), start_idx.size
     ar = np.arange(S)
     steps = np.zeros((V, len(STATES), S), dtype=np.int64)
     trips = np.zeros((V, S), dtype=np.int64)
     gap = np.zeros(S, bool)
+    gap_step = np.full(S, -1, dtype=np.int64)
+    gap_act = np.full(S, "", dtype=object)
+    gap_item = np.zeros(S, dtype=np.int64)
+    gap_trip = np.zeros(S, dtype=np.int64)
+    gap_vessel = np.full(S, -1, dtype=np.int64)
+    trip_no = 0
     mob = np.array([n_steps(v.mobilisation_h, mk.step_h) for v in fleet.vessels])
     caps = np.array([v.capacity or 0 for v in fleet.vessels], dtype=np.int64)
 
@@ -164,21 +202,45 @@ def kernel(
         ready: np.ndarray,
         on: np.ndarray,
         wait_from: np.ndarray | None = None,
+        label: str | None = None,
+        item: np.ndarray | None = None,
+        trip: int | None = None,
     ) -> np.ndarray:
         """Run one activity on vessel(s) ``vi`` for the starts ``on``; waiting from ``wait_from``."""
-        e, g = mk.run(step, ready)
-        gap[:] |= g & on
+        s, e, g = mk.run(step, ready)
+        met = on & (g >= 0)
+        if met.any():
+            gap[:] |= met
+            first = met & ((gap_step < 0) | (g < gap_step))
+            gap_step[first] = g[first]
+            gap_act[first] = label or step.name
+            gap_item[first] = 0 if item is None else item[first]
+            gap_trip[first] = trip_no if trip is None else trip
+            gap_vessel[first] = np.broadcast_to(np.asarray(vi), (S,))[first]
+        if record is not None:
+            record.append(
+                ActivityRun(
+                    label or step.name,
+                    trip_no if trip is None else trip,
+                    None if item is None else item.copy(),
+                    np.broadcast_to(np.asarray(vi), (S,)).copy(),
+                    on.copy(),
+                    s,
+                    e,
+                )
+            )
         add(vi, state, step.n_pop, on)
         w0 = ready if wait_from is None else wait_from
         add(vi, "waiting", e - w0 - step.n_pop, on)
         note(vi, state, step.name, w0, e, step.n_pop, on)
         return np.where(on, e, ready)
 
-    def transit(vi: np.ndarray, ready: np.ndarray, on: np.ndarray) -> np.ndarray:
+    def transit(vi: np.ndarray, ready: np.ndarray, on: np.ndarray, label: str) -> np.ndarray:
         out = ready.copy()
         for v in np.unique(vi[on]):
             sel = on & (vi == v)
-            out = np.where(sel, activity(int(v), plan.transit[v], "transit", ready, sel), out)
+            e = activity(int(v), plan.transit[v], "transit", ready, sel, label=label)
+            out = np.where(sel, e, out)
         return out
 
     def start_at(v: int) -> np.ndarray:
@@ -193,7 +255,9 @@ def kernel(
     if feeder_mode:
         inst = fleet.installers[0]
         ones = np.ones(S, bool)
-        ti = activity(inst, plan.transit[inst], "transit", start_at(inst), ones)
+        ti = activity(
+            inst, plan.transit[inst], "transit", start_at(inst), ones, label="transit out", trip=0
+        )
         with_pop = sum(s.n_pop for s, w in zip(plan.items, plan.with_) if w)
     while True:
         act = remaining > 0
@@ -205,8 +269,10 @@ def kernel(
         vi = carriers[c]
         k = np.minimum(caps[vi], remaining)
         trips[vi, ar] += act
-        r = activity(vi, plan.load, "port", t, act)
-        r = transit(vi, r, act)
+        trip_no += 1
+        done = fleet.n_items - remaining  # items installed before this trip
+        r = activity(vi, plan.load, "port", t, act, label="load")
+        r = transit(vi, r, act, "transit out")
         if feeder_mode:
             arrive = r
             last_with = arrive.copy()
@@ -217,7 +283,7 @@ def kernel(
                 ri = ti
                 for step, w in zip(plan.items, plan.with_):
                     rd = np.maximum(ri, arrive) if w else ri
-                    e = activity(inst, step, "working", rd, on, wait_from=ri)
+                    e = activity(inst, step, "working", rd, on, wait_from=ri, item=done + i + 1)
                     if w:
                         last_with = np.where(on, e, last_with)
                     ri = e
@@ -233,14 +299,16 @@ def kernel(
                 if not on.any():
                     break
                 for step in plan.items:
-                    r = activity(vi, step, "working", r, on)
-        r = transit(vi, r, act)
+                    r = activity(vi, step, "working", r, on, item=done + i + 1)
+        r = transit(vi, r, act, "transit back")
         free[c, ar] = np.where(act, r, t)
         remaining = np.where(act, remaining - k, remaining)
     release = np.full((V, S), -1, dtype=np.int64)
     release[carriers] = free
     if feeder_mode:
-        release[inst] = activity(inst, plan.transit[inst], "transit", ti, np.ones(S, bool))
+        release[inst] = activity(
+            inst, plan.transit[inst], "transit", ti, np.ones(S, bool), label="transit back", trip=0
+        )
     completion = release.max(axis=0)
     end = (remaining > 0) | (completion > n)
     return {
@@ -250,6 +318,11 @@ def kernel(
         "trips": trips,
         "gap": gap,
         "end": end & ~gap,
+        "gap_step": gap_step,
+        "gap_activity": gap_act,
+        "gap_item": gap_item,
+        "gap_trip": gap_trip,
+        "gap_vessel": gap_vessel,
     }
 
 

@@ -16,7 +16,6 @@ import pandas as pd
 from wxops.activities.fleet_kernel import STATE_INDEX
 from wxops.activities.fleet_result import FleetResult
 from wxops.weather.choices import RANK_BY, check_choice
-from wxops.weather.errors import DataError
 
 __all__ = [
     "RANK_KEYS",
@@ -113,31 +112,13 @@ def rank_fleet(result: FleetResult, *, by: str = "month", rank_by: str = "p50") 
 
 
 def compare_fleets(a: FleetResult, b: FleetResult, *, by: str = "month") -> pd.DataFrame:
-    """Two fleet options side by side per start period (same starts): P50/P90 duration and cost
-    of each, their differences (A - B), and the share of start years in which A is cheaper
-    (per period, the mean cost of A's completed starts in a year below B's)."""
-    from wxops.activities.aggregate import period_labels
+    """Two fleet options compared start by start (docs/methods.md 9 "Comparing two
+    campaigns"): :func:`wxops.activities.compare.compare_paired` (only the starts uncensored
+    in both; percentiles of the per-start differences A - B, shares where A is cheaper and
+    faster). Raises DataError when the two were simulated on different starts."""
+    from wxops.activities.compare import compare_paired
 
-    if not a.start.equals(b.start):
-        raise DataError("the two fleet options were simulated on different start dates")
-    sa, sb = fleet_summary(a, by=by), fleet_summary(b, by=by)
-    keep = ["period", "n", "p50_h", "p90_h", "cost_p50", "cost_p90", "co2_p50_t"]
-    out = sa[keep].merge(sb[keep], on="period", suffixes=("_a", "_b"))
-    for c in ("p50_h", "p90_h", "cost_p50", "cost_p90"):
-        out[f"d_{c}"] = out[f"{c}_a"] - out[f"{c}_b"]
-    keys, labels = period_labels(a.start, by)
-    both = ~a.censored & ~b.censored
-    share = {}
-    years = np.asarray(a.start.year)
-    for kk in np.unique(keys):
-        sel = (keys == kk) & both
-        if not sel.any():
-            share[labels[kk]] = float("nan")
-            continue
-        df = pd.DataFrame({"y": years[sel], "a": a.cost[sel], "b": b.cost[sel]}).groupby("y").mean()
-        share[labels[kk]] = float((df["a"] < df["b"]).mean())
-    out["p_a_cheaper_years"] = out["period"].map(share)
-    return out
+    return compare_paired(a, b, by=by)
 
 
 def summary_json(
@@ -166,6 +147,7 @@ def summary_json(
         "vessels": list(result.vessels),
         "utilisation": result.utilisation(),
         "by_period": fleet_summary(result, by=by, deadline_h=deadline_h).to_dict(orient="records"),
+        "censoring_warnings": result.censoring_warnings(by),
         **({"notes": list(result.notes)} if result.notes else {}),
     }
 

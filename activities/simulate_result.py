@@ -59,6 +59,13 @@ class StartOutcomes:
             ]  # one string per censored start, not a loop over time steps
         return out
 
+    def censoring_warnings(self, by: str = "month") -> list[str]:
+        """Where censoring may bias the percentiles (docs/methods.md 8), one line each:
+        :func:`wxops.activities.aggregate.censoring_warnings` (the CLI and the report read it)."""
+        from wxops.activities.aggregate import censoring_warnings
+
+        return censoring_warnings(self, by=by)
+
     @property
     def n_starts(self) -> int:
         return len(self.start)

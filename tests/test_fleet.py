@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import pytest
 from simulate_strategies import frame_of
 
@@ -135,8 +136,56 @@ def test_summary_rank_and_compare_columns():
     r = rank_fleet(ra, rank_by="cost_p90")
     assert list(r["cost_p90"]) == sorted(r["cost_p90"])
     cmp = compare_fleets(ra, rb)
-    assert (cmp["d_p50_h"] == cmp["p50_h_a"] - cmp["p50_h_b"]).all()
     assert cmp["p_a_cheaper_years"].between(0, 1).all()
+    assert "d_p50_h" not in cmp.columns  # never a difference of marginal percentiles
+
+
+def test_comparison_is_paired_by_hand():
+    """docs/methods.md 9: only starts uncensored in both; percentiles of the per-start
+    differences; shares of paired starts where A is cheaper / faster. By hand on six starts
+    where B's marginal P50 over its own uncensored starts says the opposite."""
+    from types import SimpleNamespace
+
+    start = pd.date_range("2001-06-01", periods=6, freq="D", tz="UTC")
+    a = SimpleNamespace(
+        start=start,
+        duration_h=np.array([10.0, 20, 30, 40, np.nan, 60]),
+        reason=np.array(["", "", "", "", "gap", ""], dtype=object),
+        cost=np.array([100.0, 210, 290, 420, np.nan, 500]),
+        co2_t=np.array([1.0, 2, 3, 4, np.nan, 6]),
+    )
+    b = SimpleNamespace(
+        start=start,
+        duration_h=np.array([12.0, 18, 33, np.nan, 5, 61]),
+        reason=np.array(["", "", "", "end", "", ""], dtype=object),
+        cost=np.array([110.0, 200, 300, np.nan, 50, 520]),
+        co2_t=np.array([1.5, 2, 2.5, np.nan, 1, 6]),
+    )
+    row = compare_fleets(a, b, by="all").iloc[0]
+    # paired starts: 0, 1, 2, 5; differences A - B
+    dd, dc, dco2 = [-2, 2, -3, -1], [-10, 10, -10, -20], [-0.5, 0, 0.5, 0]
+    assert row["n_paired"] == 4 and row["n_censored_a"] == 1 and row["n_censored_b"] == 1
+    assert row["d_duration_p50_h"] == pytest.approx(np.median(dd))  # -1.5
+    assert row["d_duration_p10_h"] == pytest.approx(np.percentile(dd, 10))
+    assert row["d_cost_p90"] == pytest.approx(np.percentile(dc, 90))
+    assert row["d_co2_p50_t"] == pytest.approx(0.0)
+    assert row["p_a_faster"] == 0.75 and row["p_a_cheaper"] == 0.75
+    assert row["p_a_dearer"] == 0.25
+    # The marginal P50s over each option's own starts would say B is cheaper by 90:
+    marg = np.median([100, 210, 290, 420, 500]) - np.median([110, 200, 300, 50, 520])
+    assert marg == 90 and row["d_cost_p50"] == -10
+
+
+def test_comparison_needs_the_same_starts():
+    from types import SimpleNamespace
+
+    from wxops.weather.errors import DataError
+
+    st = pd.date_range("2001-06-01", periods=2, freq="D", tz="UTC")
+    a = SimpleNamespace(start=st, duration_h=np.ones(2), reason=np.array(["", ""]))
+    b = SimpleNamespace(start=st + pd.Timedelta(days=1), duration_h=np.ones(2), reason=a.reason)
+    with pytest.raises(DataError, match="different start dates"):
+        compare_fleets(a, b)
 
 
 def test_every_problem_at_once_with_file_and_field(tmp_path):

@@ -139,6 +139,7 @@ def campaign_cmd(
             **res.censored_counts(),
             "base_duration_h": res.base_h,
             "by": by,
+            "censoring_warnings": res.censoring_warnings(by),
             "ranking": ranked,
         }
         if res.notes:
@@ -159,6 +160,8 @@ def campaign_cmd(
         )
         for note in res.notes:
             click.echo(f"  {note}")
+        for w in res.censoring_warnings(by):
+            click.echo(f"  warning: {w}")
         if spec is not None:
             click.echo(
                 f"  perturbed: hs + N({spec.bias_m:g}, {spec.sd_m:g}) m, {spec.n} realisations; "

@@ -223,6 +223,8 @@ def simulate_cmd(
             f"schedule for a start on {schedule_day} 00:00 UTC ({res.n_starts} record years, "
             f"{_censored_text(res)}); dates for the next {schedule_day}:"
         )
+        for w in out["censoring_warnings"]:
+            click.echo(f"  warning: {w}")
         sched = pd.DataFrame(out["schedule"])
         cols = [
             "activity",
@@ -243,6 +245,8 @@ def simulate_cmd(
         )
         for note in res.notes:
             click.echo(f"  {note}")
+        for w in out["censoring_warnings"]:
+            click.echo(f"  warning: {w}")
         empty = [r["period"] for r in out["by_period"] if r["n"] == 0]
         if empty:  # say why their statistics are blank
             click.echo(
