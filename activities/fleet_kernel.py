@@ -22,7 +22,16 @@ from wxops.activities.masks import StepMasks, sentinel, usable_masks
 from wxops.activities.network import Network
 from wxops.activities.plan import PlanStep, compile_plan, n_steps
 
-__all__ = ["ActivityRun", "FleetMasks", "FleetPlan", "STATE_INDEX", "Segment", "costs", "kernel", "one_step"]
+__all__ = [
+    "ActivityRun",
+    "FleetMasks",
+    "FleetPlan",
+    "STATE_INDEX",
+    "Segment",
+    "costs",
+    "kernel",
+    "one_step",
+]
 
 #: position of each state (:data:`~wxops.activities.fleet_model.STATES`) on the state axis
 STATE_INDEX = {s: i for i, s in enumerate(STATES)}
@@ -80,9 +89,7 @@ class FleetMasks:
             m = self._m[key] = usable_masks(cond, self.frame, self.n, permitted=p, gaps=self.gaps)
         return m
 
-    def run(
-        self, step: PlanStep, ready: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def run(self, step: PlanStep, ready: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Start and end step of ``step`` ready at ``ready`` (sentinel past the record) and the
         first missing step it met (``-1`` where none; docs/methods.md 6 Gaps)."""
         n, sent = self.n, sentinel(self.n)

@@ -36,6 +36,7 @@ def _pct(x: np.ndarray, q: float) -> float:
 #: every column of :func:`fleet_summary` is in the CLI's CSV and JSON
 SUMMARY_COLUMNS: tuple[str, ...] = (
     "period",
+    "n_starts",
     "n",
     "n_censored",
     "p10_h",

@@ -108,7 +108,51 @@ def test_campaign_rank_by_and_compare(db):
         db, "campaign", "syn", str(ONE), "--start-months", "May", "--compare", str(FLEET)
     )
     assert code == 0, out
-    assert "p_a_cheaper_years" in out and "d_cost_p50" in out
+    assert "uncensored in both (paired)" in out and "d_cost_p50" in out and "p_a_cheaper" in out
+
+
+def test_compare_is_paired_against_the_per_start_rows(db, tmp_path):
+    """docs/methods.md 9: the comparison's numbers by hand from the two per-start files: the
+    starts uncensored in both, percentiles of A - B, shares where A is cheaper and faster."""
+    rows = {}
+    for name, f in (("a", ONE), ("b", FLEET)):
+        path = tmp_path / f"{name}.parquet"  # full precision (the CSV's is another matter)
+        code, out = run(
+            db, "simulate", "syn", str(f), "--start-months", "Jun-Aug", "--per-start", str(path)
+        )
+        assert code == 0, out
+        rows[name] = pd.read_parquet(path)
+    a, b = rows["a"], rows["b"]
+    assert (a["start"] == b["start"]).all()
+    both = (a["censored"] == "") & (b["censored"] == "")
+    month = pd.to_datetime(a["start"]).dt.month
+    code, out = run(
+        db,
+        "campaign",
+        "syn",
+        str(ONE),
+        "--start-months",
+        "Jun-Aug",
+        "--compare",
+        str(FLEET),
+        "--format",
+        "json",
+    )
+    assert code == 0, out
+    got = {r["period"]: r for r in json.loads(out)["comparison"]}
+    for m, label in ((6, "Jun"), (7, "Jul"), (8, "Aug")):
+        sel = both & (month == m)
+        dd = (a["duration_h"] - b["duration_h"])[sel].to_numpy()
+        dc = (a["cost"] - b["cost"])[sel].to_numpy()
+        dco2 = (a["co2_t"] - b["co2_t"])[sel].to_numpy()
+        r = got[label]
+        assert r["n_paired"] == sel.sum() > 0
+        for q in (10, 50, 90):
+            assert r[f"d_duration_p{q}_h"] == pytest.approx(np.percentile(dd, q))
+            assert r[f"d_cost_p{q}"] == pytest.approx(np.percentile(dc, q))
+            assert r[f"d_co2_p{q}_t"] == pytest.approx(np.percentile(dco2, q), abs=1e-6)
+        assert r["p_a_cheaper"] == pytest.approx((dc < 0).mean())
+        assert r["p_a_faster"] == pytest.approx((dd < 0).mean())
 
 
 def test_fleet_errors_exit_1_with_every_problem(db, tmp_path):

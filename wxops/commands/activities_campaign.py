@@ -53,7 +53,9 @@ __all__ = ["campaign_cmd"]
     type=click.Path(dir_okay=False, path_type=Path),
     default=None,
     metavar="B.toml",
-    help="Fleet files: NETWORK.toml (A) and B side by side per start period.",
+    help="Compare NETWORK.toml (A) with B (fleets or networks) start by start: only starts "
+    "uncensored in both; percentiles of the per-start differences A - B and the share of "
+    "starts where A is faster / cheaper.",
 )
 @apply_options(_site_options)
 @format_option
@@ -93,6 +95,26 @@ def campaign_cmd(
     from wxops.activities.fleet_io import is_fleet_file
     from wxops.activities.perturb import parse_perturb
 
+    if compare is not None:  # docs/methods.md 9: a paired comparison, fleets or networks
+        from wxops.commands import fleet
+
+        fleet.refuse_network_options(alpha=alpha_text, perturb=perturb_text)
+        if rank_by != "p50":
+            raise InputError("--rank-by: not used with --compare (the comparison is paired)")
+        return fleet.compare_campaigns(
+            app,
+            site,
+            network_file,
+            compare,
+            by=by,
+            starts=starts,
+            kind=kind,
+            dataset=dataset,
+            start_months=start_months,
+            max_gap_h=max_gap_h,
+            gaps=gaps,
+            fmt=fmt,
+        )
     if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (docs/methods.md 9)
         from wxops.commands import fleet
 
@@ -110,9 +132,10 @@ def campaign_cmd(
             start_months=start_months,
             max_gap_h=max_gap_h,
             fmt=fmt,
+            gaps=gaps,
         )
-    if compare is not None or rank_by.startswith("cost"):
-        raise InputError("--compare and --rank-by cost_*: for fleet files ([[vessel]] tables)")
+    if rank_by.startswith("cost"):
+        raise InputError("--rank-by cost_*: for fleet files ([[vessel]] tables)")
     net, alpha, _ = network_params(network_file, alpha_text, standard, None)
     spec = parse_perturb(perturb_text) if perturb_text else None
     series = _series(app, site, kind, dataset)

@@ -136,6 +136,7 @@ def simulate_cmd(
       wxops simulate nora10 lift.toml --by month --exceedance curves.csv
       wxops simulate nora10 lift.toml --schedule 05-01 --activity-summary acts.csv
       wxops simulate nora10 data/examples/campaign_fleet.toml --per-start fleet.csv
+      wxops simulate nora10 data/examples/campaign_fleet.toml --per-activity trips.csv
     """
     import pandas as pd
 
@@ -146,13 +147,8 @@ def simulate_cmd(
     if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (docs/methods.md 9)
         from wxops.commands import fleet
 
-        fleet.refuse_network_options(
-            alpha=alpha_text,
-            perturb=perturb_text,
-            per_activity=per_activity,
-            exceedance=exceedance_file,
-        )
-        _check_writable(per_start)
+        fleet.refuse_network_options(alpha=alpha_text, perturb=perturb_text)
+        _check_writable(per_start, per_activity, exceedance_file, activity_summary)
         return fleet.simulate(
             app,
             site,
@@ -168,6 +164,10 @@ def simulate_cmd(
             fmt=fmt,
             write_table=_write_table,
             gaps=gaps,
+            per_activity=per_activity,
+            schedule_day=schedule_day,
+            activity_summary=activity_summary,
+            exceedance_file=exceedance_file,
         )
     net, alpha, deadline_h = network_params(network_file, alpha_text, standard, deadline_h)
     _check_writable(per_start, per_activity, exceedance_file, activity_summary)

@@ -14,7 +14,7 @@ from wxops.context import AppContext
 from wxops.output import emit
 from wxops.weather.errors import InputError
 
-__all__ = ["campaign", "check", "refuse_network_options", "simulate"]
+__all__ = ["campaign", "check", "compare_campaigns", "refuse_network_options", "simulate"]
 
 
 def refuse_network_options(**given: Any) -> None:
@@ -94,15 +94,24 @@ def _run(
     dataset: str | None,
     max_gap_h: float,
     gaps: str = "censor",
+    *,
+    per_activity: bool = False,
+    schedule_day: str | None = None,
 ):
     from wxops.activities.fleet import simulate_fleet
     from wxops.activities.fleet_io import load_fleet
-    from wxops.activities.starts import select_starts
+    from wxops.activities.starts import schedule_starts, select_starts
 
     fleet = load_fleet(file)
     series = app.store(read_only=True).series(site, kind=kind, dataset=dataset)
-    st = select_starts(series.index, starts, start_months)
-    return fleet, series, simulate_fleet(series, fleet, starts=st, max_gap_h=max_gap_h, gaps=gaps)
+    if schedule_day is not None:
+        st = schedule_starts(series.index, schedule_day)
+    else:
+        st = select_starts(series.index, starts, start_months)
+    res = simulate_fleet(
+        series, fleet, starts=st, max_gap_h=max_gap_h, gaps=gaps, per_activity=per_activity
+    )
+    return fleet, series, res
 
 
 def _header(res: Any, site: str) -> str:
@@ -129,31 +138,151 @@ def simulate(
     fmt: str,
     write_table: Any,
     gaps: str = "censor",
+    per_activity: Path | None = None,
+    schedule_day: str | None = None,
+    activity_summary: Path | None = None,
+    exceedance_file: Path | None = None,
 ) -> None:
-    """``wxops simulate SITE FLEET.toml``: per-period duration, waiting, cost and CO2."""
+    """``wxops simulate SITE FLEET.toml``: per-period duration, waiting, cost and CO2, and
+    every output a network has (docs/methods.md 9): per-activity rows naming the vessel and
+    the trip, the schedule, the activity summary, exceedance curves, ``p_deadline``."""
+    from wxops.activities.aggregate import exceedance
     from wxops.activities.fleet import summary_json
 
-    fleet, _, res = _run(app, site, file, starts, start_months, kind, dataset, max_gap_h, gaps)
-    out = summary_json(
-        res, by=by, deadline_h=deadline_h if deadline_h is not None else fleet.deadline_h, site=site
+    keep = per_activity is not None or activity_summary is not None or schedule_day is not None
+    fleet, _, res = _run(
+        app,
+        site,
+        file,
+        starts,
+        start_months,
+        kind,
+        dataset,
+        max_gap_h,
+        gaps,
+        per_activity=keep,
+        schedule_day=schedule_day,
     )
+    # the file's own deadline_h overrides --deadline-h (docs/methods.md 8), as for a network
+    if fleet.deadline_h is not None:
+        deadline_h = fleet.deadline_h
+    out = summary_json(res, by=by, deadline_h=deadline_h, site=site)
+    if deadline_h is not None:
+        out["deadline_h"] = float(deadline_h)
+    if schedule_day is not None:
+        from wxops.activities.aggregate import schedule
+
+        out["schedule_day"] = schedule_day
+        out["schedule"] = schedule(res, schedule_day)  # type: ignore[arg-type]
     if per_start is not None:
         write_table(res.per_start(), per_start, ["start", "end"])
+    if per_activity is not None:
+        write_table(res.per_activity(), per_activity, ["start", "activity_start", "activity_end"])
+    if activity_summary is not None:
+        from wxops.activities.aggregate import activity_summary as act_summary
+
+        write_table(act_summary(res, by=by), activity_summary, [])  # type: ignore[arg-type]
+    if exceedance_file is not None:
+        write_table(exceedance(res, by=by), exceedance_file, [])  # type: ignore[arg-type]
     if fmt == "json":
         emit(out, fmt)
         return
-    table = pd.DataFrame(out["by_period"])
     if fmt == "table":
         click.echo(_header(res, site))
         for note in res.notes:
             click.echo(f"  {note}")
+        for w in out["censoring_warnings"]:
+            click.echo(f"  warning: {w}")
         click.echo(
             "  utilisation (share of hours working): "
             + ", ".join(f"{v} {u:.0%}" for v, u in out["utilisation"].items())
         )
+    if schedule_day is not None and fmt == "table":
+        click.echo(
+            f"schedule for a start on {schedule_day} 00:00 UTC ({res.n_starts} record years, "
+            f"{res.n_censored} censored); dates for the next {schedule_day}:"
+        )
+        sched = pd.DataFrame(out["schedule"])
+        cols = ["activity", *(c for c in sched.columns if c.endswith("_date"))]
+        emit(sched[cols], fmt)
+        return
+    table = pd.DataFrame(out["by_period"])
+    if fmt == "table":
         from wxops.activities.fleet import SUMMARY_COLUMNS
 
-        table = table[[*SUMMARY_COLUMNS, *(c for c in table.columns if c == "p_deadline")]]
+        extra = ("calendar_p50_h", "p_deadline")
+        table = table[[*SUMMARY_COLUMNS, *(c for c in extra if c in table.columns)]]
+    emit(table, fmt)
+
+
+def compare_campaigns(
+    app: AppContext,
+    site: str,
+    file_a: Path,
+    file_b: Path,
+    *,
+    by: str,
+    starts: str,
+    kind: str | None,
+    dataset: str | None,
+    start_months: str | None,
+    max_gap_h: float,
+    gaps: str,
+    fmt: str,
+) -> None:
+    """``wxops campaign SITE A.toml --compare B.toml``: A against B start by start
+    (docs/methods.md 9 "Comparing two campaigns"; fleets or networks, same starts)."""
+    from wxops.activities.compare import PAIRED_COLUMNS, compare_paired
+    from wxops.activities.fleet import simulate_fleet
+    from wxops.activities.fleet_io import load_network_or_fleet
+    from wxops.activities.simulate import simulate as simulate_network
+    from wxops.activities.starts import select_starts
+
+    series = app.store(read_only=True).series(site, kind=kind, dataset=dataset)
+    st = select_starts(series.index, starts, start_months)
+    results = []
+    for f in (file_a, file_b):
+        obj = load_network_or_fleet(f)
+        if hasattr(obj, "vessels"):
+            results.append(simulate_fleet(series, obj, starts=st, max_gap_h=max_gap_h, gaps=gaps))
+        else:
+            results.append(simulate_network(series, obj, starts=st, max_gap_h=max_gap_h, gaps=gaps))
+    ra, rb = results
+    table = compare_paired(ra, rb, by=by)
+    name_a, name_b = ra.network, rb.network
+    warn = {name_a: ra.censoring_warnings(by), name_b: rb.censoring_warnings(by)}
+    if fmt == "json":
+        emit(
+            {
+                "a": name_a,
+                "b": name_b,
+                "site": site,
+                "currency": getattr(ra, "currency", None),
+                "by": by,
+                "paired": True,
+                "n_starts": ra.n_starts,
+                "n_paired": int((~ra.censored & ~rb.censored).sum()),
+                "n_censored_a": ra.n_censored,
+                "n_censored_b": rb.n_censored,
+                "censoring_warnings": warn,
+                "comparison": table,
+            },
+            fmt,
+        )
+        return
+    if fmt == "table":
+        n_p = int((~ra.censored & ~rb.censored).sum())
+        click.echo(
+            f"A = {name_a!r} ({ra.n_censored} censored) against B = {name_b!r} "
+            f"({rb.n_censored} censored) on {site}: {ra.n_starts} starts, {n_p} uncensored in "
+            "both (paired); d_ = percentiles of the per-start differences A - B over the paired "
+            "starts; p_a_faster / p_a_cheaper = share of paired starts where A is faster / "
+            "cheaper"
+        )
+        for nm, ws in warn.items():
+            for w in ws:
+                click.echo(f"  warning ({nm}): {w}")
+        table = table[[c for c in PAIRED_COLUMNS if c in table.columns]]
     emit(table, fmt)
 
 
@@ -171,38 +300,27 @@ def campaign(
     start_months: str | None,
     max_gap_h: float,
     fmt: str,
+    gaps: str = "censor",
 ) -> None:
-    """``wxops campaign SITE FLEET.toml``: start periods ranked; ``--compare B.toml`` side by side."""
-    from wxops.activities.fleet import compare_fleets, rank_fleet, simulate_fleet
-    from wxops.activities.fleet_io import load_fleet
+    """``wxops campaign SITE FLEET.toml``: start periods ranked; ``--compare B.toml`` paired."""
+    from wxops.activities.fleet import rank_fleet
 
-    _, series, res = _run(app, site, file, starts, start_months, kind, dataset, max_gap_h)
     if compare is not None:
-        other = load_fleet(compare)
-        res_b = simulate_fleet(series, other, starts=res.start, max_gap_h=max_gap_h)
-        table = compare_fleets(res, res_b, by=by)
-        if fmt == "json":
-            emit(
-                {
-                    "a": res.fleet,
-                    "b": res_b.fleet,
-                    "site": site,
-                    "currency": res.currency,
-                    "by": by,
-                    "n_starts": res.n_starts,
-                    "comparison": table,
-                },
-                fmt,
-            )
-            return
-        if fmt == "table":
-            click.echo(
-                f"A = {res.fleet!r} ({res.n_censored} censored) against B = {res_b.fleet!r} "
-                f"({res_b.n_censored} censored) on {site}, {res.n_starts} starts; d_ = A - B; "
-                "p_a_cheaper_years = share of start years in which A costs less"
-            )
-        emit(table, fmt)
-        return
+        return compare_campaigns(
+            app,
+            site,
+            file,
+            compare,
+            by=by,
+            starts=starts,
+            kind=kind,
+            dataset=dataset,
+            start_months=start_months,
+            max_gap_h=max_gap_h,
+            gaps=gaps,
+            fmt=fmt,
+        )
+    _, series, res = _run(app, site, file, starts, start_months, kind, dataset, max_gap_h, gaps)
     ranked = rank_fleet(res, by=by, rank_by=rank_by)
     if fmt == "json":
         emit(
@@ -218,6 +336,7 @@ def campaign(
                 "base_cost": res.base_cost,
                 "by": by,
                 "rank_by": rank_by,
+                "censoring_warnings": res.censoring_warnings(by),
                 "ranking": ranked,
             },
             fmt,
@@ -225,6 +344,8 @@ def campaign(
         return
     if fmt == "table":
         click.echo(_header(res, site) + f"; ranked by {rank_by}, best first")
+        for w in res.censoring_warnings(by):
+            click.echo(f"  warning: {w}")
         keep = [
             "rank",
             "period",
