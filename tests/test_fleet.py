@@ -168,7 +168,7 @@ def test_comparison_is_paired_by_hand():
     assert row["d_duration_p50_h"] == pytest.approx(np.median(dd))  # -1.5
     assert row["d_duration_p10_h"] == pytest.approx(np.percentile(dd, 10))
     assert row["d_cost_p90"] == pytest.approx(np.percentile(dc, 90))
-    assert row["d_co2_p50_t"] == pytest.approx(0.0)
+    assert row["d_co2_p50_t"] == pytest.approx(np.median(dco2))  # 0
     assert row["p_a_faster"] == 0.75 and row["p_a_cheaper"] == 0.75
     assert row["p_a_dearer"] == 0.25
     # The marginal P50s over each option's own starts would say B is cheaper by 90:

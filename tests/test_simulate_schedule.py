@@ -65,7 +65,7 @@ def test_schedule_dates_are_reached_values_on_the_record_step():
     reached (by hand: lift starts 1, 4, 3 h after the start date; P10 linear 1.4 h, on the
     step 1 h; ends 3, 6, 5 h: P90 linear 5.8 h, on the step 6 h), the hours stay linear."""
     _df, _net, res = _case()
-    lift = [i for i in schedule(res, "03-01", today=pd.Timestamp("2030-02-10", tz="UTC"))][1]
+    lift = schedule(res, "03-01", today=pd.Timestamp("2030-02-10", tz="UTC"))[1]
     assert lift["start_p10_h"] == pytest.approx(1.4) and lift["end_p90_h"] == pytest.approx(5.8)
     assert lift["start_p10_date"] == "2030-03-01T01:00Z"
     assert lift["end_p90_date"] == "2030-03-01T06:00Z"

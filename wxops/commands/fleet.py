@@ -320,7 +320,7 @@ def campaign(
             gaps=gaps,
             fmt=fmt,
         )
-    _, series, res = _run(app, site, file, starts, start_months, kind, dataset, max_gap_h, gaps)
+    res = _run(app, site, file, starts, start_months, kind, dataset, max_gap_h, gaps)[2]
     ranked = rank_fleet(res, by=by, rank_by=rank_by)
     if fmt == "json":
         emit(
