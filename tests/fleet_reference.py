@@ -11,8 +11,13 @@ from __future__ import annotations
 
 import math
 
+import datetime as dt
+
+import pandas as pd
+from calendar_reference import ref_permitted
 from hypothesis import strategies as st
 from simulate_reference import ref_conditions, ref_fill_h, ref_workable
+from simulate_strategies import CLOSED, HOURS
 
 STATES = ("port", "transit", "working", "waiting")
 
@@ -27,6 +32,8 @@ class _Task:
     def __init__(self, name, state, spec, step_h, item=None, with_=None):
         self.name, self.state, self.item, self.with_ = name, state, item, with_
         self.limits = spec.get("limits", {})
+        self.cal = {k: spec[k] for k in ("daylight", "hours", "closed") if spec.get(k)}
+        self.first: int | None = None  # the step it first progressed (its start)
         self.mode = spec.get("mode", "continuous")
         self.n_pop = _steps(spec["duration_h"], step_h)
         self.n_r = _steps(spec["duration_h"] + spec.get("contingency_h", 0), step_h)
@@ -35,15 +42,32 @@ class _Task:
         self.alongside = False  # a feeder waiting at site for its items' ``with`` activities
 
 
+def _label(task: _Task) -> str:
+    """The kernel's name of a task: transits are ``transit out`` and ``transit back``."""
+    return {"out": "transit out", "back": "transit back"}.get(task.name, task.name)
+
+
 def reference(
     spec: dict,
     columns: dict[str, list[float]],
     step_h: float,
     starts: list[int],
     max_gap_h: float = 6.0,
+    t_first: str = "2001-03-01",
+    lat: float | None = None,
+    lon: float | None = None,
 ) -> list[dict]:
     """Per start: ``completion`` (step or None), ``reason`` ('', 'gap', 'end'),
-    ``state`` {vessel: {state: steps}}, ``trips`` {vessel: n}."""
+    ``state`` {vessel: {state: steps}}, ``trips`` {vessel: n}, ``activities`` (sorted
+    ``(vessel, activity, item, start step, end step)`` of every activity that ended inside
+    the record; item 1-based, 0 for load and transits) and ``met_gap`` (None, or the
+    earliest missing step met and the ``(activity, item)`` that met it there).
+
+    Calendars (docs/methods.md 8: ``daylight``, ``hours``, ``closed`` on the load and the item
+    activities, in the file's ``tz``) are decided by tests/calendar_reference.py per step:
+    a step is usable when it is workable and permitted; an activity with a calendar and no
+    limits waits for permitted steps as its mode says. ``t_first``, ``lat``, ``lon``: the
+    first step's UTC time and the site."""
     rows = {k: ref_fill_h(v, step_h, max_gap_h) for k, v in columns.items()}
     n = len(next(iter(rows.values())))
     vessels = spec["vessel"]
@@ -56,6 +80,23 @@ def reference(
     load = spec["items"].get("load", {"duration_h": 1.0})
     last_with = [a["name"] for a in acts if "with" in a][-1:] or [None]
     out = []
+    tz = spec.get("tz", "UTC")
+    t_base = pd.Timestamp(t_first, tz="UTC").to_pydatetime()
+    memo: dict[tuple, bool] = {}
+
+    def permit(task, u: int) -> bool:
+        key = (repr(sorted(task.cal.items())), u)
+        if key not in memo:
+            memo[key] = ref_permitted(
+                task.cal, t_base + dt.timedelta(hours=u * step_h), step_h, tz, lat, lon
+            )
+        return memo[key]
+
+    def usable(task, u: int) -> bool:
+        lim = task.limits
+        if lim and not ref_workable(rows, ref_conditions({"limits": lim}), u):
+            return False
+        return not task.cal or permit(task, u)
 
     def missing(limits, t):
         return any(math.isnan(rows[k.rsplit("_", 1)[0]][t]) for k in limits)
@@ -84,6 +125,8 @@ def reference(
         with_done: dict[int, int] = {}  # item -> step its last ``with`` activity ended
         busy: dict[int, int] = {}  # item -> last step a ``with`` activity of it was worked
         gap = False
+        hits: list[tuple[int, str, int]] = []
+        done_acts: list[tuple] = []
         started_inst = [False] * len(vessels)
         order = [j for j in range(len(vessels)) if not feeder[j]] + [
             j for j in range(len(vessels)) if feeder[j]
@@ -146,31 +189,36 @@ def reference(
                         break
                     lim = task.limits
                     progress = False
-                    if not lim:
+                    item_no = 0 if task.item is None or task.alongside else task.item + 1
+                    if not lim and not task.cal:
                         progress = True
                     elif task.mode == "continuous":
                         if task.started:
                             progress = True
                         elif t + task.n_r <= n and all(
-                            ref_workable(rows, ref_conditions({"limits": lim}), u)
-                            for u in range(t, t + task.n_r)
+                            usable(task, u) for u in range(t, t + task.n_r)
                         ):
                             task.started = progress = True
                         elif missing(lim, t):
                             gap = True
+                            hits.append((t, _label(task), item_no))
                     else:
                         if missing(lim, t):
                             gap = True
-                        progress = ref_workable(rows, ref_conditions({"limits": lim}), t)
+                            hits.append((t, _label(task), item_no))
+                        progress = usable(task, t)
                     if not progress:
                         state[j]["waiting"] += 1
                         break
                     state[j][task.state] += 1
+                    if task.first is None:
+                        task.first = t
                     if task.with_ is not None:
                         busy[task.item] = t
                     task.done_steps += 1
                     if task.done_steps == task.n_pop:
                         queue[j].pop(0)
+                        done_acts.append((names[j], _label(task), item_no, task.first, t + 1))
                         if task.name == "out" and feeder_mode and feeder[j]:
                             for i in queue[j][0].item:
                                 arrived[i] = t + 1
@@ -188,6 +236,10 @@ def reference(
                 "reason": reason,
                 "state": {names[j]: state[j] for j in range(len(vessels))},
                 "trips": {names[j]: trips[j] for j in range(len(vessels))},
+                "activities": sorted(done_acts),
+                "met_gap": None
+                if not hits
+                else (hits[0][0], {(a, i) for u, a, i in hits if u == hits[0][0]}),
             }
         )
     return out
@@ -197,7 +249,7 @@ def reference(
 
 
 @st.composite
-def activity_specs(draw, prefix="a", with_=None):
+def activity_specs(draw, prefix="a", with_=None, calendars=False):
     k = draw(st.integers(1, 3))
     acts = []
     for i in range(k):
@@ -208,6 +260,15 @@ def activity_specs(draw, prefix="a", with_=None):
             a["limits"] = {"hs_max": draw(st.sampled_from([1.0, 1.5, 2.0, 2.5]))}
             if draw(st.booleans()):
                 a["mode"] = "interruptible"
+        if calendars:
+            if draw(st.integers(0, 2)) == 0:
+                a["daylight"] = draw(st.sampled_from([True, "civil"]))
+            if draw(st.integers(0, 2)) == 0:
+                a["hours"] = draw(st.sampled_from(HOURS))
+            if draw(st.integers(0, 3)) == 0:
+                a["closed"] = draw(st.sampled_from(CLOSED))
+            if "limits" not in a and draw(st.booleans()):
+                a["mode"] = "interruptible"
         acts.append(a)
     if with_ is not None:
         for i in sorted(draw(st.sets(st.integers(0, k - 1), min_size=1))):
@@ -216,8 +277,9 @@ def activity_specs(draw, prefix="a", with_=None):
 
 
 @st.composite
-def fleets(draw, feeder: bool | None = None):
-    """A random fleet mapping: 1-3 vessels (or one installer and 1-2 feeders), few items."""
+def fleets(draw, feeder: bool | None = None, calendars: bool = False):
+    """A random fleet mapping: 1-3 vessels (or one installer and 1-2 feeders), few items;
+    ``calendars``: daylight, working hours and closures on the load and item activities, a tz."""
     feeder = draw(st.booleans()) if feeder is None else feeder
     nv = draw(st.integers(1, 3)) if not feeder else draw(st.integers(2, 3))
     vessels = []
@@ -243,13 +305,20 @@ def fleets(draw, feeder: bool | None = None):
     load = {"duration_h": draw(st.sampled_from([1, 2, 3]))}
     if draw(st.integers(0, 2)) == 0:
         load["limits"] = {"hs_max": 2.5}
-    return {
+    if calendars and draw(st.integers(0, 2)) == 0:
+        load["hours"] = draw(st.sampled_from(HOURS))
+    out = {
         "name": "f",
         "port": {"distance_nm": draw(st.sampled_from([5, 10, 20]))},
         "vessel": vessels,
         "items": {
             "count": draw(st.integers(1, 6)),
             "load": load,
-            "activity": draw(activity_specs(with_="feeder" if feeder else None)),
+            "activity": draw(
+                activity_specs(with_="feeder" if feeder else None, calendars=calendars)
+            ),
         },
     }
+    if calendars:
+        out["tz"] = draw(st.sampled_from(["UTC", "Europe/Oslo", "America/New_York"]))
+    return out
