@@ -40,6 +40,7 @@ __all__ = [
     "parse_hours",
     "parse_closed",
     "check_tz",
+    "closes_every_day",
     "permitted",
     "sun_transits",
     "months_without_window",
@@ -87,7 +88,10 @@ class Calendar:
             parts.append("daylight" if self.daylight == "sunrise" else "civil daylight")
         if self.hours is not None:
             (a, b) = self.hours
-            parts.append(f"hours {a // 60:02d}:{a % 60:02d}-{b // 60:02d}:{b % 60:02d} {self.tz}")
+            text = f"hours {a // 60:02d}:{a % 60:02d}-{b // 60:02d}:{b % 60:02d} {self.tz}"
+            if a % 1440 == b % 1440:  # docs/methods.md 8: equal ends mean the whole day
+                text += " (equal ends: the whole day)"
+            parts.append(text)
         if self.closed:
             parts.append(f"{len(self.closed)} closure(s)")
         return ", ".join(parts)
@@ -137,6 +141,14 @@ def parse_closed(items: list[str]) -> tuple[tuple, ...]:
                 f'{text!r}: use "MM-DD..MM-DD" (every year) or "YYYY-MM-DD..YYYY-MM-DD"'
             )
     return tuple(out)
+
+
+def closes_every_day(closed: tuple[tuple, ...]) -> bool:
+    """True when the ``MM-DD..MM-DD`` closures shut every day of a common year (docs/methods.md
+    8): an activity with that calendar can never run (``02-29`` alone open is no calendar to
+    plan on either)."""
+    days = np.arange(dt.date(2001, 1, 1).toordinal(), dt.date(2002, 1, 1).toordinal())
+    return bool(_closed_days(Calendar(closed=closed), days).all())
 
 
 def check_tz(name: str) -> str:

@@ -73,6 +73,7 @@ __all__ = [
     "fleet_summary",
     "median_start",
     "nominal",
+    "nominal_calendar",
     "rank_fleet",
     "simulate_fleet",
     "summary_json",
@@ -109,6 +110,38 @@ def nominal(fleet: Fleet, step_h: float = 1.0) -> dict[str, Any]:
             for i, v in enumerate(fleet.vessels)
         },
     }
+
+
+def nominal_calendar(
+    fleet: Fleet,
+    lat: float | None = None,
+    lon: float | None = None,
+    *,
+    step_h: float = 1.0,
+    year: int = 2001,
+) -> dict[str, float | None]:
+    """The campaign without weather but with its calendars (docs/methods.md 8, 9): per start
+    month, the duration [h] of a start on its 1st (00:00 UTC) of ``year`` with every step
+    workable and daylight, working hours and closures kept (what ``network check`` prints).
+
+    None for a month whose start cannot complete within ten times the plain nominal duration
+    plus a year (a calendar that hardly ever permits the work). Daylight needs ``lat``/``lon``
+    (ConfigError otherwise, from :meth:`Fleet.with_site`).
+    """
+    from wxops.activities.starts import MONTHS
+
+    fleet = fleet.with_site(lat, lon)
+    plan = FleetPlan.of(fleet, step_h)
+    base = n_steps(nominal(fleet, step_h)["duration_h"], step_h)
+    n = n_steps(366 * 24, step_h) + 10 * base
+    idx = pd.date_range(
+        f"{year}-01-01", periods=n, freq=pd.Timedelta(hours=step_h), tz="UTC", name="time"
+    )
+    firsts = pd.DatetimeIndex([pd.Timestamp(year, m, 1, tz="UTC") for m in range(1, 13)])
+    start_idx = start_indices(idx, firsts, step_h)
+    k = kernel(fleet, plan, FleetMasks(None, n, step_h, index=idx), start_idx)
+    dur = (k["completion"] - start_idx).astype(float) * step_h
+    return {MONTHS[m]: (None if k["end"][m] else float(dur[m])) for m in range(12)}
 
 
 def simulate_fleet(

@@ -220,7 +220,8 @@ def parse_fleet(data: dict[str, Any], *, source: str | Path | None = None) -> Fl
             for j, v in enumerate(model.vessel)
             if not any(w in (v.name, v.role) for w in with_.values())
         ]
-        if with_ and len(installers) != 1:
+        named = {v.name for v in model.vessel} | {v.role for v in model.vessel if v.role}
+        if with_ and len(installers) != 1 and set(with_.values()) <= named:
             probs.add(
                 "vessel",
                 f"a campaign with feeders needs exactly one installation vessel (a "
@@ -232,7 +233,7 @@ def parse_fleet(data: dict[str, Any], *, source: str | Path | None = None) -> Fl
             else range(len(model.vessel))
         )
         for j in carriers:
-            if model.vessel[j].capacity is None:
+            if model.vessel[j].capacity is None and set(with_.values()) <= named:
                 probs.add(f"vessel[{j}].capacity", "missing (items per trip, >= 1)")
     # ``with`` names a vessel or a role: checked on the raw tables, so it is reported even
     # when other fields of the file are wrong.
@@ -250,6 +251,20 @@ def parse_fleet(data: dict[str, Any], *, source: str | Path | None = None) -> Fl
                 f"no vessel named (or with role) {w!r} (vessels: "
                 f"{', '.join(str(v.get('name')) for v in raw_v)})",
             )
+    # docs/methods.md 8 waits, restarts and back-to-back groups are not in the fleet kernel
+    # yet: refused by name rather than ignored.
+    later = ("group", "max_wait_h", "on_timeout", "restart_delay_h", "max_restarts")
+    raw_load = data.get("items", {}).get("load") if isinstance(data.get("items"), dict) else None
+    for where, raw in [("items.load", raw_load)] + [
+        (f"items.activity[{i + 1}]", a) for i, a in enumerate(raw_acts or [])
+    ]:
+        for key in later if isinstance(raw, dict) else ():
+            if key in raw:
+                probs.add(
+                    f"{where}.{key}",
+                    "not available in fleet files yet (waits, restarts and back-to-back "
+                    "groups run in network files only)",
+                )
     probs.raise_if_any()
     assert model is not None and items is not None and load is not None
     return Fleet(

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import Field
 
@@ -24,38 +24,59 @@ __all__ = ["CO2_PER_T_FUEL", "STATES", "Fleet", "FleetFile", "Vessel"]
 STATES = ("port", "transit", "working", "waiting")
 #: t CO2 per t of marine gas oil (IMO default emission factor).
 CO2_PER_T_FUEL = 3.206
+#: Bounds of a fleet file's money and fuel (docs/reliability.md): far above any vessel (the
+#: dearest heavy-lift vessels cost a few million a day), low enough that a campaign's sums
+#: stay finite and exact to the cent.
+MAX_DAY_RATE = 1e9  # currency per day
+MAX_MOBILISATION = 1e12  # currency
+MAX_FUEL_T_PER_DAY = 1e5  # t per day
+MAX_CO2_PER_T_FUEL = 10.0  # t CO2 per t fuel (marine fuels: about 3.1-3.2)
+MAX_SPEED_KN = 100.0
+MAX_DISTANCE_NM = 25_000.0  # beyond half the Earth's circumference is no port of this site
+MAX_HOURS = 87_660.0  # ten years, the bound of every duration the CLI takes
+MAX_ITEMS = 10_000  # items of one campaign
+
+DayRate = Annotated[NonNegativeFloat, Field(le=MAX_DAY_RATE)]
+FuelRate = Annotated[NonNegativeFloat, Field(le=MAX_FUEL_T_PER_DAY)]
 
 
 class _PerState(Schema):
-    working: NonNegativeFloat = 0.0
-    waiting: NonNegativeFloat = 0.0
-    transit: NonNegativeFloat = 0.0
-    port: NonNegativeFloat = 0.0
+    working: DayRate = 0.0
+    waiting: DayRate = 0.0
+    transit: DayRate = 0.0
+    port: DayRate = 0.0
+
+
+class _FuelPerState(Schema):
+    working: FuelRate = 0.0
+    waiting: FuelRate = 0.0
+    transit: FuelRate = 0.0
+    port: FuelRate = 0.0
 
 
 class _Port(Schema):
     name: str = "port"
-    distance_nm: PositiveFloat
+    distance_nm: Annotated[PositiveFloat, Field(le=MAX_DISTANCE_NM)]
 
 
 class _Vessel(Schema):
     name: str = Field(min_length=1)
     role: str | None = None
-    speed_kn: PositiveFloat
+    speed_kn: Annotated[PositiveFloat, Field(le=MAX_SPEED_KN)]
     capacity: int | None = Field(default=None, ge=1)
     transit_limits: dict[str, FiniteFloat] | None = None
     transit_criterion: str | None = None
     transit_mode: Literal["interruptible", "continuous"] = "interruptible"
     transit_contingency_h: NonNegativeFloat = 0.0
     rates: _PerState = _PerState()
-    fuel_t_per_day: _PerState = _PerState()
-    mobilisation: NonNegativeFloat = 0.0
-    mobilisation_h: NonNegativeFloat = 0.0
-    co2_per_t_fuel: PositiveFloat | None = None
+    fuel_t_per_day: _FuelPerState = _FuelPerState()
+    mobilisation: Annotated[NonNegativeFloat, Field(le=MAX_MOBILISATION)] = 0.0
+    mobilisation_h: Annotated[NonNegativeFloat, Field(le=MAX_HOURS)] = 0.0
+    co2_per_t_fuel: Annotated[PositiveFloat, Field(le=MAX_CO2_PER_T_FUEL)] | None = None
 
 
 class _Items(Schema):
-    count: int = Field(ge=1)
+    count: int = Field(ge=1, le=MAX_ITEMS)
     load: dict[str, Any] = Field(default_factory=lambda: {"duration_h": 1.0})
     activity: list[dict[str, Any]] = Field(min_length=1)
 
@@ -70,8 +91,8 @@ class FleetFile(Schema):
     contingency_h: NonNegativeFloat | None = None
     mode: str | None = None
     wind_profile: dict[str, Any] | None = None
-    deadline_h: PositiveFloat | None = None
-    co2_per_t_fuel: PositiveFloat = CO2_PER_T_FUEL
+    deadline_h: Annotated[PositiveFloat, Field(le=MAX_HOURS)] | None = None
+    co2_per_t_fuel: Annotated[PositiveFloat, Field(le=MAX_CO2_PER_T_FUEL)] = CO2_PER_T_FUEL
     port: _Port
     vessel: list[_Vessel] = Field(min_length=1)
     items: _Items

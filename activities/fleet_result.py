@@ -241,15 +241,18 @@ class FleetResult(StartOutcomes):
         return self.start + pd.to_timedelta(self.duration_h, unit="h")
 
     def per_start(self) -> pd.DataFrame:
-        """One row per start: ``start, end, duration_h, wow_h, censored`` (reason or empty),
-        ``cost, fuel_t, co2_t`` and ``<vessel>_<state>_h`` per vessel and state."""
+        """One row per start: ``start, end, duration_h, wow_h, calendar_h, censored`` (reason
+        or empty), ``censor_detail`` (for ``gap``: the activity, item, trip, vessel and step
+        that met it), ``cost, fuel_t, co2_t`` and ``<vessel>_<state>_h`` per vessel and state."""
         out = pd.DataFrame(
             {
                 "start": self.start,
                 "end": self.end,
                 "duration_h": self.duration_h,
                 "wow_h": self.wow_h,
+                "calendar_h": self.calendar_h,
                 "censored": self.reason,
+                "censor_detail": self.censor_detail(),
                 "cost": self.cost,
                 "fuel_t": self.fuel_t,
                 "co2_t": self.co2_t,

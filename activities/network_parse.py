@@ -17,7 +17,13 @@ from typing import Any, Literal
 
 from pydantic import ValidationError
 
-from wxops.activities.calendar import Calendar, check_tz, parse_closed, parse_hours
+from wxops.activities.calendar import (
+    Calendar,
+    check_tz,
+    closes_every_day,
+    parse_closed,
+    parse_hours,
+)
 from wxops.weather.criteria import contradiction, limits_from_keys, parse_criterion
 from wxops.weather.errors import WxopsError
 from wxops.weather.validation import FiniteFloat, NonNegativeFloat, PositiveFloat, Problems, Schema
@@ -238,6 +244,14 @@ class NetworkParser:
                 kw["closed"] = parse_closed(closed)
             except ValueError as exc:
                 self.err(f"{path}.closed", label, str(exc))
+            else:
+                if closes_every_day(kw["closed"]):
+                    self.err(
+                        f"{path}.closed",
+                        label,
+                        "closes every day of the year: the activity can never run, whatever "
+                        "the weather",
+                    )
         return Calendar(**kw)
 
     def run(self) -> None:

@@ -9,7 +9,7 @@ import click
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option
 
-__all__ = ["network", "template_cmd", "check_cmd", "calendar_warnings"]
+__all__ = ["network", "template_cmd", "check_cmd", "calendar_warnings", "calendar_notes"]
 
 
 @click.group()
@@ -36,8 +36,24 @@ def template_cmd() -> None:
     click.echo(TEMPLATE, nl=False)
 
 
+def calendar_notes(net) -> list[str]:
+    """What a calendar means where a user may have meant something else (docs/methods.md 8):
+    working hours with equal ends are the whole day."""
+    out = []
+    for a in net.activities:
+        h = a.calendar.hours
+        if h is not None and h[0] % 1440 == h[1] % 1440:
+            t = f"{h[0] // 60:02d}:{h[0] % 60:02d}"
+            out.append(
+                f"{a.name}: hours {t}-{t} have equal ends, which means the whole day "
+                "(docs/methods.md 8); give the shift's end for working hours"
+            )
+    return out
+
+
 def calendar_warnings(net, lat: float | None, lon: float | None) -> list[str]:
-    """Continuous activities whose window can never fit their calendar, per month (docs/methods.md 8)."""
+    """Activities whose calendar never lets them run in a month (docs/methods.md 8): a continuous
+    one whose window (T_R) never fits, an interruptible one with no permitted step."""
     from wxops.activities.calendar import months_without_window
     from wxops.activities.simulate import n_steps
     from wxops.activities.starts import MONTHS
@@ -53,7 +69,7 @@ def calendar_warnings(net, lat: float | None, lon: float | None) -> list[str]:
     seen: dict[tuple, list[int]] = {}
     for a in net.activities:
         cal = a.calendar
-        if not cal.active or a.mode != "continuous":
+        if not cal.active:
             continue
         if cal.daylight is not None and (lat is None or lon is None):
             out.append(f"{a.name}: daylight not checked (give --site or --lat/--lon)")
@@ -61,15 +77,19 @@ def calendar_warnings(net, lat: float | None, lon: float | None) -> list[str]:
         from dataclasses import replace
 
         cal = replace(cal, lat=lat, lon=lon) if cal.daylight is not None else cal
-        key = (cal, n_steps(a.reference_h, 1.0))
+        cont = a.mode == "continuous"
+        key = (cal, n_steps(a.reference_h, 1.0) if cont else 1)
         if key not in seen:
             seen[key] = months_without_window(cal, key[1])
         bad = seen[key]
-        if bad:
+        months = "every month" if len(bad) == 12 else ", ".join(MONTHS[m - 1] for m in bad)
+        if bad and cont:
             out.append(
                 f"{a.name}: its {a.reference_h:g} h window (T_R) never fits its calendar "
-                f"({cal.describe()}) in {', '.join(MONTHS[m - 1] for m in bad)}"
+                f"({cal.describe()}) in {months}"
             )
+        elif bad:
+            out.append(f"{a.name}: its calendar ({cal.describe()}) permits no 1 h step in {months}")
     return out
 
 
@@ -100,16 +120,17 @@ def check_cmd(
     from wxops.activities.fleet_io import is_fleet_file
     from wxops.activities.network import load_network
 
-    if is_fleet_file(file):  # [[vessel]] tables: a fleet campaign (docs/methods.md 9)
-        from wxops.commands import fleet
-
-        return fleet.check(file, fmt)
-    net = load_network(file)
     if site is not None:
         info = app.store(read_only=True).site(site)
         lat, lon = info.get("lat"), info.get("lon")
+    if is_fleet_file(file):  # [[vessel]] tables: a fleet campaign (docs/methods.md 9)
+        from wxops.commands import fleet
+
+        return fleet.check(file, fmt, lat=lat, lon=lon)
+    net = load_network(file)
     cp = net.critical_path()
     warnings = calendar_warnings(net, lat, lon)
+    notes = calendar_notes(net)
     if fmt == "json":
         emit(
             {
@@ -120,6 +141,7 @@ def check_cmd(
                 "deadline_h": net.deadline_h,
                 "tz": net.tz,
                 "calendar_warnings": [w for w in warnings if not w.startswith("wind limits")],
+                "calendar_notes": notes,
                 "wind": [w for w in warnings if w.startswith("wind limits")],
                 "activities": cp.table,
             },
@@ -142,4 +164,6 @@ def check_cmd(
         click.echo("critical path: " + " -> ".join(path))
         for w in warnings:
             click.echo(w if w.startswith("wind limits") else f"warning: {w}")
+        for note in notes:
+            click.echo(f"note: {note}")
     emit(table, fmt)

@@ -24,14 +24,36 @@ def refuse_network_options(**given: Any) -> None:
         raise InputError(f"{', '.join(bad)}: not available for fleet files ([[vessel]] tables) yet")
 
 
-def check(file: Path, fmt: str) -> None:
+def check(file: Path, fmt: str, *, lat: float | None = None, lon: float | None = None) -> None:
     """Validate a fleet file and print its trips without weather: trips per vessel, nominal
-    duration and cost (every step workable)."""
-    from wxops.activities.fleet import nominal
+    duration and cost (every step workable), and with calendars the duration per start
+    month with the calendars kept, the months a window never fits (as for a network) and
+    what a calendar means where a user may have meant something else."""
+    import math
+
+    from wxops.activities.fleet import nominal, nominal_calendar
     from wxops.activities.fleet_io import load_fleet
+    from wxops.commands.activities_network import calendar_notes, calendar_warnings
+    from wxops.weather.errors import ConfigError
 
     fleet = load_fleet(file)
     nom = nominal(fleet)
+    if not all(math.isfinite(nom[k]) for k in ("cost", "fuel_t", "co2_t")):
+        raise ConfigError(
+            f"fleet file {file}: the nominal cost, fuel or CO2 is not a finite number (rates, "
+            "fuel per day and mobilisation too large together): give values within the bounds"
+        )
+    net = fleet.network()
+    warnings = [w for w in calendar_warnings(net, lat, lon) if not w.startswith("wind limits")]
+    notes = calendar_notes(net)
+    has_cal = any(a.calendar.active for a in net.activities)
+    by_month: dict[str, float | None] | None = None
+    if has_cal and (not net.needs_coordinates() or (lat is not None and lon is not None)):
+        by_month = nominal_calendar(fleet, lat, lon)
+    elif has_cal:
+        notes.append(
+            "daylight not applied to the duration without weather (give --site or --lat/--lon)"
+        )
     rows = []
     for v in fleet.vessels:
         sh = nom["state_h"][v.name]
@@ -60,8 +82,12 @@ def check(file: Path, fmt: str) -> None:
                 "nominal_cost": nom["cost"],
                 "nominal_fuel_t": nom["fuel_t"],
                 "nominal_co2_t": nom["co2_t"],
+                "nominal_calendar_h": by_month,
+                "deadline_h": fleet.deadline_h,
                 "item_network": [a.name for a in fleet.items.activities],
                 "with": fleet.with_,
+                "calendar_warnings": warnings,
+                "calendar_notes": notes,
                 "vessels": rows,
             },
             fmt,
@@ -81,6 +107,15 @@ def check(file: Path, fmt: str) -> None:
             f"without weather (1 h steps): {nom['duration_h']:g} h, cost {nom['cost']:,.0f} {fleet.currency}, "
             f"fuel {nom['fuel_t']:,.1f} t, CO2 {nom['co2_t']:,.1f} t"
         )
+        if by_month is not None:
+            click.echo(
+                "without weather, calendars kept (a start on the 1st of each month): "
+                + ", ".join(f"{m} {'-' if h is None else f'{h:g}'} h" for m, h in by_month.items())
+            )
+        for w in warnings:
+            click.echo(f"warning: {w}")
+        for note in notes:
+            click.echo(f"note: {note}")
     emit(table, fmt)
 
 
