@@ -9,9 +9,8 @@ compares two independent readings.
 
 from __future__ import annotations
 
-import math
-
 import datetime as dt
+import math
 
 import pandas as pd
 from calendar_reference import ref_permitted
