@@ -11,7 +11,7 @@ every year has the same weeks.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
@@ -141,7 +141,7 @@ def censoring_warnings(result: Any, *, by: str = "month") -> list[str]:
     cens = reason != ""
     if not cens.any():
         return []
-    out = []
+    out: list[str] = []
     keys, labels = period_labels(result.start, by)
     for k in np.unique(keys):
         sel = keys == k
@@ -245,7 +245,10 @@ _SCHED = ("start_p10_h", "start_p50_h", "start_p90_h", "end_p10_h", "end_p50_h",
 
 
 def activity_summary(
-    result: SimulationResult, *, by: str = "month", method: str = "linear"
+    result: SimulationResult,
+    *,
+    by: str = "month",
+    method: Literal["linear", "inverted_cdf"] = "linear",
 ) -> pd.DataFrame:
     """Per start period and activity: P10/P50/P90 of its start and end [h from the start date].
 

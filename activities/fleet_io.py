@@ -255,10 +255,12 @@ def parse_fleet(data: dict[str, Any], *, source: str | Path | None = None) -> Fl
     # yet: refused by name rather than ignored.
     later = ("group", "max_wait_h", "on_timeout", "restart_delay_h", "max_restarts")
     raw_load = data.get("items", {}).get("load") if isinstance(data.get("items"), dict) else None
-    for where, raw in [("items.load", raw_load)] + [
-        (f"items.activity[{i + 1}]", a) for i, a in enumerate(raw_acts or [])
-    ]:
-        for key in later if isinstance(raw, dict) else ():
+    tables: list[tuple[str, Any]] = [("items.load", raw_load)]
+    tables += [(f"items.activity[{i + 1}]", a) for i, a in enumerate(raw_acts or [])]
+    for where, raw in tables:
+        if not isinstance(raw, dict):
+            continue
+        for key in later:
             if key in raw:
                 probs.add(
                     f"{where}.{key}",

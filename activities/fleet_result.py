@@ -153,12 +153,9 @@ class FleetResult(StartOutcomes):
         by_id = {v: key for key, v in labels.items()}
         keys = []
         for u in uniq[order]:  # a loop over the campaign's activities, not starts
-            (act, trip), item = (
-                by_id[int(u // base)],
-                int(u % base),
-            )
+            (act, trip), no = by_id[int(u // base)], int(u % base)
             keys.append(
-                f"item {item} {act}"
+                f"item {no} {act}"
                 if trip < 0
                 else (f"trip {trip} {act}" if trip else f"installer {act}")
             )

@@ -165,6 +165,7 @@ def simulate(
             "through a gap is not censored"
         )
     run = run_plan(plan, masks, start_idx, n, keep_activities=per_activity)
+    assert run.gap_step is not None and run.gap_activity is not None  # run_plan gives both
     completion = run.completion
     base = base_steps(plan)
     # wow excludes calendar time: the reference is the run with every step workable and the

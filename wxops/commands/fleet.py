@@ -275,10 +275,12 @@ def compare_campaigns(
 
     series = app.store(read_only=True).series(site, kind=kind, dataset=dataset)
     st = select_starts(series.index, starts, start_months)
-    results = []
+    from wxops.activities.fleet_model import Fleet
+
+    results: list[Any] = []
     for f in (file_a, file_b):
         obj = load_network_or_fleet(f)
-        if hasattr(obj, "vessels"):
+        if isinstance(obj, Fleet):
             results.append(simulate_fleet(series, obj, starts=st, max_gap_h=max_gap_h, gaps=gaps))
         else:
             results.append(simulate_network(series, obj, starts=st, max_gap_h=max_gap_h, gaps=gaps))
