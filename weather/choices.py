@@ -28,6 +28,7 @@ __all__ = [
     "HTML_FIGURES",
     "ANNUAL_METHODS",
     "GAP_RULES",
+    "ON_EXCEED",
     "ON_CONFLICT",
     "OPERABILITY_METHODS",
     "OPERABILITY_FORMS",
@@ -102,6 +103,9 @@ CALENDAR_BY: tuple[str, ...] = ("day", "week")
 CAMPAIGN_BY: tuple[str, ...] = ("week", "month")
 #: what a campaign ranks its start periods by (``wxops campaign --rank-by``; cost from fleet files)
 RANK_BY: tuple[str, ...] = ("p50", "p90", "cost_p50", "cost_p90")
+
+#: what an exceedance after a GO does (``--on-exceed``, docs/methods.md 13)
+ON_EXCEED: tuple[str, ...] = ("abort", "continue")
 
 
 def check_choice(what: str, value: object, choices: tuple[str, ...]) -> str:
