@@ -403,10 +403,13 @@ def _window_step(
             timed = late & decided
             s = np.where(late & ~decided, sent, s)
             last = np.where(timed, rr + n_wait + 1, s)
+            examined = np.where(late, rr + n_wait + 1, s)  # candidates looked at, in order
         else:
             timed = np.zeros(idx.size, dtype=bool)
-            last = s
-        nf = nxt_nf[rr] < np.minimum(last, n)
+            last = examined = s
+        f = nxt_nf[rr]
+        nf = f < np.minimum(examined, n)
+        last = np.where(nf, f + 1, last)  # a candidate without a forecast ends the search
         acc.lost[idx] += c_lost[np.minimum(last, n)] - c_lost[rr]
         acc.gap[idx] |= tr.cand.any_unknown(rr, last)
         acc.dead[idx[timed & ~nf]] = True
@@ -473,7 +476,9 @@ def _interruptible_step(
             hit = np.zeros(idx.size, dtype=bool)
             stop = end
             acc.n_exc[idx] += c_e[np.minimum(end, n)] - c_e[rr]
-        nf = nxt_nf[rr] < np.minimum(stop, n)
+        f = nxt_nf[rr]
+        nf = f < np.minimum(stop, n)
+        stop = np.where(nf, f + 1, stop)  # a step without a forecast ends the work
         acc.nf[idx[nf]] = True
         acc.lost[idx] += c_lost[np.minimum(stop, n)] - c_lost[rr]
         acc.gap[idx] |= tr.cand.any_unknown(rr, stop)

@@ -27,7 +27,7 @@ from wxops.activities.decide.kernel import (
     step_truths,
 )
 from wxops.activities.decide.result import DecideResult
-from wxops.activities.masks import StepMasks, sentinel, usable_masks
+from wxops.activities.masks import StepMasks, usable_masks
 from wxops.activities.network import Network
 from wxops.activities.plan import AlphaSource, PlanStep, alpha_name, base_steps, compile_plan
 from wxops.activities.plan import n_steps as steps_of
@@ -38,7 +38,7 @@ from wxops.activities.simulate_result import SimulationResult
 from wxops.activities.starts import start_indices
 from wxops.weather.errors import DataError
 
-__all__ = ["decide", "Forecasts", "DecideContext", "prepare", "realisation"]
+__all__ = ["decide", "sweep", "parse_sweep", "Forecasts", "DecideContext", "prepare", "realisation"]
 
 
 class Forecasts(Protocol):
@@ -100,25 +100,33 @@ def prepare(
     max_gap_h: float = 6.0,
     gaps: str = "censor",
     standard: str | None = None,
+    reuse: tuple[SimulationResult, dict[tuple, Any]] | None = None,
 ) -> tuple[DecideContext, SimulationResult, list[str]]:
-    """The context of :func:`realisation`, the perfect-foresight result and the run's notes."""
+    """The context of :func:`realisation`, the perfect-foresight result and the run's notes.
+
+    ``reuse``: the perfect-foresight result and mask cache of an earlier call on the same
+    series, network and starts (a sweep over alpha or ``p_accept``).
+    """
     rule = rule or DecisionRule()
     step_h = step_h_of(series)
     network = network.with_site(
         series.attrs.get("lat"), series.attrs.get("lon"), series.attrs.get("site")
     )
     frame0 = record_frame(series, network, max_gap_h=max_gap_h)
-    cache: dict[tuple, Any] = {}
-    perfect = simulate(
-        series,
-        network,
-        starts=starts,
-        max_gap_h=max_gap_h,
-        frame=frame0,
-        mask_cache=cache,
-        standard=standard,
-        gaps=gaps,
-    )
+    if reuse is not None:
+        perfect, cache = reuse
+    else:
+        cache = {}
+        perfect = simulate(
+            series,
+            network,
+            starts=starts,
+            max_gap_h=max_gap_h,
+            frame=frame0,
+            mask_cache=cache,
+            standard=standard,
+            gaps=gaps,
+        )
     notes: list[str] = conversion_notes(network, frame0)
     frame = add_wind_heights(frame0, series, network, notes)
     n = len(frame)
@@ -282,4 +290,79 @@ def decide(
     )
 
 
-_ = sentinel  # the sentinel convention (N + 1 = censored) is the kernel's
+def parse_sweep(text: str) -> tuple[str, list[float]]:
+    """``"alpha=0.6:1.0:0.05"`` (start:stop:step, both ends included) or ``"p_accept=0,0.1,0.2"``.
+
+    Raises
+    ------
+    InputError : not ``alpha=`` or ``p_accept=``, values outside (0, 1] (alpha) or [0, 1].
+    """
+    from wxops.weather.errors import InputError
+
+    key, eq, rest = text.partition("=")
+    key = key.strip().replace("-", "_")
+    if key not in ("alpha", "p_accept") or not eq:
+        raise InputError(f"--sweep {text!r}: use alpha=START:STOP:STEP or p_accept=A,B,C")
+    try:
+        if ":" in rest:
+            a, b, c = (float(x) for x in rest.split(":"))
+            if c <= 0 or b < a:
+                raise ValueError
+            k = int(np.floor((b - a) / c + 1e-9))
+            values = [round(a + i * c, 10) for i in range(k + 1)]
+        else:
+            values = [float(x) for x in rest.split(",") if x.strip()]
+    except ValueError:
+        raise InputError(
+            f"--sweep {text!r}: START:STOP:STEP with STEP > 0 and STOP >= START, or a list"
+        ) from None
+    lo_ok = (lambda v: 0 < v <= 1) if key == "alpha" else (lambda v: 0 <= v <= 1)
+    bad = [v for v in values if not lo_ok(v)]
+    if not values or bad or len(values) > 200:
+        raise InputError(
+            f"--sweep {text!r}: 1 to 200 values, "
+            + ("alpha in (0, 1]" if key == "alpha" else "p_accept in [0, 1]")
+        )
+    return key, values
+
+
+def sweep(
+    series: pd.DataFrame,
+    network: Network,
+    forecasts: Forecasts,
+    param: str,
+    values: list[float],
+    *,
+    by: str = "month",
+    rule: DecisionRule | None = None,
+    alpha: float | AlphaSource | None = None,
+    **kw: Any,
+) -> tuple[pd.DataFrame, list[DecideResult]]:
+    """The trade-off of risk against duration (docs/methods.md 13): one run per value of
+    ``alpha`` (one number for every activity) or ``p_accept``, on the same forecasts
+    (the same seeds) and the same perfect-foresight reference.
+
+    Returns the table (``param, value, period`` and the summary columns of
+    :meth:`DecideResult.summary`, plus ``by = all`` rows) and the results.
+    """
+    from dataclasses import replace
+
+    rule = rule or DecisionRule()
+    rows, results = [], []
+    reuse: tuple[SimulationResult, dict[tuple, Any]] | None = None
+    keys = ("starts", "max_gap_h", "gaps", "standard")
+    prep_kw = {k: kw[k] for k in keys if k in kw}
+    run_kw = {k: v for k, v in kw.items() if k not in keys}
+    for v in values:
+        r = replace(rule, p_accept=v) if param == "p_accept" else rule
+        a = v if param == "alpha" else alpha
+        prepared = prepare(series, network, forecasts, rule=r, alpha=a, reuse=reuse, **prep_kw)
+        reuse = (prepared[1], prepared[0].cache)
+        res = decide(series, network, forecasts, rule=r, prepared=prepared, **run_kw)
+        results.append(res)
+        for b in dict.fromkeys(["all", by]):
+            t = res.summary(by=b)
+            t.insert(0, "value", v)
+            t.insert(0, "param", param)
+            rows.append(t)
+    return pd.concat(rows, ignore_index=True), results

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import click
 
+from wxops.commands.activities_decide import decide_options
 from wxops.commands.activities_options import (
     _alpha_option,
     _censored_text,
@@ -28,6 +29,7 @@ __all__ = ["simulate_cmd"]
 
 
 @click.command("simulate")
+@decide_options
 @click.argument("site")
 @click.argument(
     "network_file", metavar="NETWORK.toml", type=click.Path(dir_okay=False, path_type=Path)
