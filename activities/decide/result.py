@@ -21,10 +21,12 @@ from wxops.activities.aggregate import period_labels
 from wxops.activities.decide.kernel import DecisionRule
 from wxops.activities.simulate_result import SimulationResult
 
-__all__ = ["DecideResult", "DECIDE_REASONS"]
+__all__ = ["DecideResult", "DECIDE_REASONS", "REASON_CODES"]
 
 #: censoring reasons with decisions, in increasing precedence (``gap`` wins)
 DECIDE_REASONS = ("end", "no_forecast", "restarts", "gap")
+#: ``reason_code`` values: 0 completed, then :data:`DECIDE_REASONS` in order
+REASON_CODES = ("", *DECIDE_REASONS)
 
 
 def _pct(x: np.ndarray, q: float) -> float:
@@ -48,8 +50,8 @@ class DecideResult:
     step_h : record step [h].
     start : the starts (UTC), ``n_s`` of them.
     duration_h, wow_h : ``(R, n_s)`` with decisions [h], NaN when censored.
-    reason : ``(R, n_s)`` censoring reason (``""``, ``end``, ``no_forecast``, ``restarts``,
-        ``gap``).
+    reason_code : ``(R, n_s)`` censoring reason as a code into :data:`REASON_CODES`
+        (``""``, ``end``, ``no_forecast``, ``restarts``, ``gap``); :attr:`reason` decodes it.
     n_exceed, n_abort : ``(R, n_s)`` exceedances and aborts per start.
     lost_h : ``(R, n_s)`` lost-opportunity hours (NO-GO on a truly workable window) [h].
     perfect : the perfect-foresight simulation of the same starts.
@@ -63,12 +65,22 @@ class DecideResult:
     start: pd.DatetimeIndex
     duration_h: np.ndarray
     wow_h: np.ndarray
-    reason: np.ndarray
+    reason_code: np.ndarray
     n_exceed: np.ndarray
     n_abort: np.ndarray
     lost_h: np.ndarray
     perfect: SimulationResult
     notes: list[str] = field(default_factory=list)
+
+    @property
+    def reason(self) -> np.ndarray:
+        """``(R, n_s)`` censoring reasons as text (``""`` for a completed start)."""
+        return np.asarray(REASON_CODES, dtype=object)[self.reason_code].astype(str)
+
+    @property
+    def ok(self) -> np.ndarray:
+        """``(R, n_s)``: the (realisation, start) pair completed."""
+        return self.reason_code == 0
 
     @property
     def realisations(self) -> int:
@@ -80,8 +92,13 @@ class DecideResult:
 
     def censored_counts(self) -> dict[str, int]:
         """Censored (realisation, start) pairs by reason (``n_censored_<reason>``)."""
-        out = {"n_censored": int((self.reason != "").sum())}
-        out.update({f"n_censored_{r}": int((self.reason == r).sum()) for r in DECIDE_REASONS})
+        out = {"n_censored": int((self.reason_code != 0).sum())}
+        out.update(
+            {
+                f"n_censored_{r}": int((self.reason_code == k + 1).sum())
+                for k, r in enumerate(DECIDE_REASONS)
+            }
+        )
         return out
 
     def per_start(self) -> pd.DataFrame:
@@ -107,7 +124,7 @@ class DecideResult:
     def per_start_summary(self) -> pd.DataFrame:
         """One row per start: the probability of at least one exceedance over realisations,
         mean exceedances, aborts, lost hours and the decided P50 beside the perfect duration."""
-        ok = self.reason == ""
+        ok = self.ok
         with np.errstate(invalid="ignore"):
             nr = ok.sum(axis=0)
             p_ex = np.where(
@@ -130,7 +147,7 @@ class DecideResult:
         """One row per start period (docs/methods.md 13 Output); the statistics of the decided
         runs are over the uncensored (realisation, start) pairs of the period."""
         keys, labels = period_labels(self.start, by)
-        ok = self.reason == ""
+        ok = self.ok
         pok = np.asarray(self.perfect.reason) == ""
         pd_h = self.perfect.duration_h
         rows = []
@@ -151,8 +168,8 @@ class DecideResult:
                     "n": int(d.size),
                     "n_censored": int((~okp).sum()),
                     **{
-                        f"n_censored_{r}": int((self.reason[:, sel] == r).sum())
-                        for r in DECIDE_REASONS
+                        f"n_censored_{r}": int((self.reason_code[:, sel] == c + 1).sum())
+                        for c, r in enumerate(DECIDE_REASONS)
                     },
                     "mean_h": _mean(d),
                     "p10_h": _pct(d, 10),

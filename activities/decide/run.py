@@ -26,7 +26,7 @@ from wxops.activities.decide.kernel import (
     run_decided,
     step_truths,
 )
-from wxops.activities.decide.result import DecideResult
+from wxops.activities.decide.result import REASON_CODES, DecideResult
 from wxops.activities.masks import StepMasks, usable_masks
 from wxops.activities.network import Network
 from wxops.activities.plan import AlphaSource, PlanStep, alpha_name, base_steps, compile_plan
@@ -174,11 +174,10 @@ class Outcome:
     """One realisation's per-start outcome (what :class:`DecideResult` stacks)."""
 
     completion: np.ndarray
-    reason: np.ndarray
+    reason_code: np.ndarray  # into REASON_CODES
     n_exceed: np.ndarray
     n_abort: np.ndarray
     lost_steps: np.ndarray
-    p_exceed_go: float
 
 
 def realisation(ctx: DecideContext, k: int) -> Outcome:
@@ -191,16 +190,17 @@ def realisation(ctx: DecideContext, k: int) -> Outcome:
     n = ctx.n
     comp = run.completion
     end = (comp > n) | (ctx.cal_steps + ctx.start_idx > n)
-    reason = np.where(
-        run.gap,
-        "gap",
-        np.where(
-            run.restarts,
-            "restarts",
-            np.where(run.no_forecast, "no_forecast", np.where(end, "end", "")),
-        ),
+    # codes of REASON_CODES: the last that holds wins (gap over restarts over no_forecast over end)
+    code = np.zeros(comp.size, dtype=np.uint8)
+    for c, flag in enumerate((end, run.no_forecast, run.restarts, run.gap), start=1):
+        code[flag] = c
+    return Outcome(
+        comp.astype(np.int64),
+        code,
+        run.n_exceed.astype(np.int32),
+        run.n_abort.astype(np.int32),
+        run.lost_steps.astype(np.int32),
     )
-    return Outcome(comp, reason, run.n_exceed, run.n_abort, run.lost_steps, float("nan"))
 
 
 def decide(
@@ -259,19 +259,19 @@ def decide(
         outs = client.gather(futs)
     else:
         outs = [realisation(ctx, k) for k in range(realisations)]
-    n = ctx.n
+    code = np.stack([o.reason_code for o in outs])
+    cens = code != 0
     comp = np.stack([o.completion for o in outs])
-    reason = np.stack([o.reason for o in outs])
-    cens = reason != ""
     dur = np.where(cens, np.nan, (comp - ctx.start_idx[None, :]).astype(float)) * ctx.step_h
+    del comp
     wow = dur - ctx.cal_steps[None, :] * ctx.step_h
     if cens.all():
+        why = sorted({REASON_CODES[c] for c in np.unique(code)})
         raise DataError(
             f"no start can complete network {network.name!r} inside the record with decisions "
             f"on {forecasts.name} forecasts: all {cens.size} (start, realisation) pairs are "
-            f"censored ({', '.join(sorted(set(reason.ravel())))})"
+            f"censored ({', '.join(why)})"
         )
-    del n
     return DecideResult(
         network=network.name,
         forecast=forecasts.describe(),
@@ -281,7 +281,7 @@ def decide(
         start=perfect.start,
         duration_h=dur,
         wow_h=wow,
-        reason=reason,
+        reason_code=code,
         n_exceed=np.stack([o.n_exceed for o in outs]),
         n_abort=np.stack([o.n_abort for o in outs]),
         lost_h=np.stack([o.lost_steps for o in outs]) * ctx.step_h,
