@@ -147,8 +147,8 @@ class ErrorFit:
 def fit_errors(forecast: np.ndarray, truth: np.ndarray, step_h: float) -> ErrorFit:
     """Fit ``(s0, s1, rho, bias)`` to forecasts ``F[i, l]`` and truths ``X[i, l]`` (same shape).
 
-    ``r = ln(F / X)``: ``bias`` is its mean over every pair; ``rho`` the lag-one
-    correlation in lead of ``r - bias`` (pairs at leads ``l`` and ``l + 1`` of one issue);
+    ``r = ln(F / X)``: ``bias`` is its mean over every pair; ``rho`` the least-squares
+    slope of ``r(l + 1) - bias`` on ``r(l) - bias`` (pairs of one issue, the AR(1) coefficient);
     the per-lead variance ``v(l)`` then gives ``s(l)`` by inverting the recursion
     (``s(0)^2 = v(0)``, ``s(l)^2 = (v(l) - rho^2 v(l - 1)) / (1 - rho^2)``) and ``s0``,
     ``s1`` are the least-squares line of ``s(l)`` on ``l dt / 24 h``, weighted by the
@@ -178,7 +178,11 @@ def fit_errors(forecast: np.ndarray, truth: np.ndarray, step_h: float) -> ErrorF
     d = np.where(ok, r - bias, np.nan)
     both = ok[:, 1:] & ok[:, :-1]
     a, b = d[:, :-1][both], d[:, 1:][both]
-    rho = float(np.clip(np.sum(a * b) / np.sqrt(np.sum(a * a) * np.sum(b * b)), 0.0, 0.999))
+    # the AR(1) slope: e(l + 1) = rho e(l) + innovation, whatever s(l) does
+    rho_hat = float(np.sum(a * b) / np.sum(a * a))
+    rho = float(np.clip(rho_hat, 0.0, 0.999))
+    resid_ar = b - rho_hat * a
+    rho_se = float(np.sqrt(np.sum(resid_ar**2) / max(a.size - 1, 1) / np.sum(a * a)))
     cnt = ok.sum(axis=0)
     with np.errstate(invalid="ignore", divide="ignore"):
         v = np.nansum(d * d, axis=0) / cnt
@@ -207,7 +211,7 @@ def fit_errors(forecast: np.ndarray, truth: np.ndarray, step_h: float) -> ErrorF
     se = {
         "s0": float(math.sqrt(max(cov[0, 0], 0.0))),
         "s1": float(math.sqrt(max(cov[1, 1], 0.0))),
-        "rho": float((1 - rho**2) / math.sqrt(max(int(both.sum()), 1))),
+        "rho": rho_se,
         "bias": float(math.sqrt(var0 / n_eff)),
     }
     model = ErrorModel(s0=max(s0, 0.0), s1=max(s1, 0.0), rho=rho, bias=bias)
