@@ -11,6 +11,7 @@ set of issues with values per (issue, lead), deterministic or members.
 
 from __future__ import annotations
 
+import bisect
 import datetime as dt
 import math
 
@@ -53,13 +54,15 @@ def reference_decide(
     t_first: str = "2001-03-01",
     lat: float | None = None,
     lon: float | None = None,
+    issue_lookup: str = "scan",
 ) -> list[dict]:
     """Per start: ``completion`` (None when censored), ``reason``, ``n_exceed``, ``n_abort``,
     ``lost`` (steps) and ``ends`` (per activity, None past the record).
 
     ``forecast[var][j][l]`` (deterministic) or ``forecast[var][m][j][l]`` (members) is the
     forecast of issue ``issues[j]`` for step ``issues[j] + l``; issue ``j`` covers
-    ``cover[j]`` leads.
+    ``cover[j]`` leads. ``issue_lookup``: ``scan`` (every issue, the plain loop) or
+    ``bisect`` (the benchmark's faster baseline on long records).
     """
     rows = {k: ref_fill_h(v, step_h, max_gap_h) for k, v in columns.items()}
     n = len(next(iter(rows.values())))
@@ -103,6 +106,9 @@ def reference_decide(
         return bool(c) and gaps == "censor" and not ref_known(rows, c, u)
 
     def issue_of(s: int) -> int | None:
+        if issue_lookup == "bisect":
+            j = bisect.bisect_right(issues, s - lead) - 1
+            return j if j >= 0 else None
         best = None
         for j, i in enumerate(issues):  # a plain scan of the issues
             if i <= s - lead:

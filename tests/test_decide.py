@@ -196,3 +196,27 @@ def test_restart_networks_are_refused():
     fset = _forecast({"hs": np.full(50, 0.5)}, 50, 1, 0, 2, 0, 10)
     with pytest.raises(ConfigError, match="on_timeout restarts are not supported"):
         decide(df, parse_network(spec), FixedForecasts(fset), starts=df.index, alpha=1.0)
+
+
+def test_archive_on_the_record_grid():
+    """Issues count from the first step at or after their issue time; values are interpolated
+    linearly between the forecast's own valid times, never extrapolated; members kept."""
+    import pandas as pd
+
+    from wxops.activities.decide.archive import archive_set
+
+    idx = pd.date_range("2000-01-01", periods=24, freq="h", tz="UTC")
+    t = pd.Timestamp("2000-01-01 01:30", tz="UTC")
+    rows = []
+    for m in (0, 1):
+        for k, hours in enumerate((1.5, 4.5, 7.5)):  # valid times 01:30, 04:30, 07:30
+            rows.append({"issued": t, "member": m, "time": t + pd.Timedelta(hours=hours - 1.5),
+                         "hs": 1.0 + k + 10 * m})  # fmt: skip
+    fs = archive_set(pd.DataFrame(rows), idx, 1.0, ["hs"])
+    assert list(fs.issues) == [2]  # 01:30 -> the step at 02:00
+    assert fs.members == 2 and fs.cover[0] == fs.horizon == 6  # leads 02:00 .. 07:00
+    # step 02:00 lies 1/6 of the way from 01:30 (1.0) to 04:30 (2.0)
+    np.testing.assert_allclose(
+        fs.values["hs"][0, 0, :], [1 + 1 / 6, 1.5, 1 + 5 / 6, 2 + 1 / 6, 2.5, 2 + 5 / 6]
+    )
+    np.testing.assert_allclose(fs.values["hs"][1, 0, 0], 11 + 1 / 6)

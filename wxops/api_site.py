@@ -308,6 +308,18 @@ class Site:
             plots={"percentiles": _percentiles_plot, "exceedance": _exceedance_plot},
         )
 
+    def decide(self, network: str | Path, **options: Any) -> Result:
+        """A network with its start decisions taken on forecasts (docs/methods.md 13).
+
+        ``forecasts="synthetic"`` with ``error="s0=0.15,s1=0.05,rho=0.8"``, or a forecast
+        dataset's name; ``realisations``, ``alpha``/``p_accept``, ``sweep="alpha=0.6:1.0:0.05"``
+        and the rest as :func:`wxops.api_decide.decide_site`. ``.table``: per period the decided
+        and perfect-foresight P50/P90, paired differences and exceedance probability.
+        """
+        from wxops.api_decide import decide_site
+
+        return decide_site(self, network, **options)
+
     def __repr__(self) -> str:
         return f"<wxops.Site {self.name!r} in {self.study.path}>"
 

@@ -36,46 +36,52 @@ def archive_set(
     """
     if archive.empty:
         raise DataError(f"forecast dataset {name!r} holds no values")
-    t0 = record_index[0].value
+    t0 = pd.Timestamp(record_index[0]).as_unit("ns").value
     dt_ns = int(round(step_h * 3.6e12))
-    a = archive.copy()
-    a["member"] = a["member"].fillna(-1).astype(int) if "member" in a else -1
-    iss_ns = pd.DatetimeIndex(a["issued"]).as_unit("ns").asi8
-    val_ns = pd.DatetimeIndex(a["time"]).as_unit("ns").asi8
-    a["i_step"] = -((t0 - iss_ns) // dt_ns)  # ceil((issued - t0) / dt)
-    a["t_frac"] = (val_ns - t0) / dt_ns
-    issues_t = np.sort(a["issued"].unique())
-    members = sorted(a["member"].unique())
-    m_count = a.groupby("issued")["member"].nunique()
-    if m_count.nunique() > 1:
+    mem = archive["member"] if "member" in archive else pd.Series(-1, index=archive.index)
+    mem_codes, members = pd.factorize(mem.fillna(-1).astype(int), sort=True)
+    iss_ns = pd.DatetimeIndex(archive["issued"]).as_unit("ns").asi8
+    iss_codes, iss_unique = pd.factorize(iss_ns, sort=True)
+    per_issue = pd.Series(mem_codes).groupby(iss_codes).nunique()
+    if per_issue.nunique() > 1:
         raise DataError(
             f"forecast dataset {name!r}: issues with different numbers of members "
-            f"({', '.join(str(x) for x in sorted(m_count.unique()))})"
+            f"({', '.join(str(x) for x in sorted(per_issue.unique()))})"
         )
-    n_m = len(members)
-    issue_steps = -((t0 - pd.DatetimeIndex(issues_t).as_unit("ns").asi8) // dt_ns)
-    last = a.groupby("issued")["t_frac"].max().reindex(issues_t).to_numpy()
-    cover = (
-        np.floor(last + 1e-9).astype(np.int64) + 1 - issue_steps
-    )  # leads up to the last valid step
-    cover = np.maximum(cover, 0)
+    n_m, n_i = len(members), len(iss_unique)
+    # an issue counts from the first record step at or after its issue time
+    issue_steps = -((t0 - np.asarray(iss_unique, dtype=np.int64)) // dt_ns)
+    tf = (pd.DatetimeIndex(archive["time"]).as_unit("ns").asi8 - t0) / dt_ns
+    last = pd.Series(tf).groupby(iss_codes).max().to_numpy()
+    cover = np.maximum(np.floor(last + 1e-9).astype(np.int64) + 1 - issue_steps, 0)
     h = int(cover.max()) if horizon is None else int(horizon)
     cover = np.minimum(cover, h)
-    shape = (n_m, issue_steps.size, h)
-    vals = {v: np.full(shape, np.nan) for v in variables}
-    leads = np.arange(h)
-    for (iss, mem), g in a.groupby(["issued", "member"], sort=True):  # one issue at a time
-        j = int(np.searchsorted(issues_t, np.datetime64(iss)))
-        m = members.index(mem)
-        tx = g["t_frac"].to_numpy(dtype=float)
-        order = np.argsort(tx)
-        tgt = issue_steps[j] + leads
-        inside = (tgt >= tx[order][0] - 1e-9) & (tgt <= tx[order][-1] + 1e-9)
-        for v in variables:
-            if v not in g:
-                continue
-            y = g[v].to_numpy(dtype=float)[order]
-            vals[v][m, j] = np.where(inside, np.interp(tgt, tx[order], y), np.nan)
+    # every (issue, member) series on the record's steps by linear interpolation in time,
+    # all at once: one sorted key per row (group, time), a searchsorted per target step
+    g = iss_codes.astype(np.int64) * n_m + mem_codes
+    tmin = float(min(tf.min(), issue_steps.min()))
+    span = float(max(tf.max(), issue_steps.max() + h) - tmin) + 10.0
+    order = np.lexsort((tf, g))
+    g, tf_s = g[order], tf[order]
+    key = g * span + (tf_s - tmin)
+    gt = (np.arange(n_i)[:, None] * n_m + np.arange(n_m)[None, :]).T[:, :, None]  # (m, i, 1)
+    tt = (issue_steps[None, :, None] + np.arange(h)[None, None, :]).astype(float)
+    kt = (gt * span + (tt - tmin)).ravel()
+    gt_f = np.broadcast_to(gt, (n_m, n_i, h)).ravel()
+    r = np.clip(np.searchsorted(key, kt - 1e-6, side="left"), 0, key.size - 1)
+    lft = np.clip(r - 1, 0, key.size - 1)
+    exact = (g[r] == gt_f) & (np.abs(key[r] - kt) < 1e-6)
+    between = ~exact & (g[r] == gt_f) & (g[lft] == gt_f) & (r > 0)
+    t_t = tt.ravel() if n_m == 1 else np.broadcast_to(tt, (n_m, n_i, h)).ravel()
+    with np.errstate(invalid="ignore", divide="ignore"):
+        w = np.where(between, (t_t - tf_s[lft]) / (tf_s[r] - tf_s[lft]), 0.0)
+    vals = {}
+    for v in variables:
+        if v not in archive:
+            continue
+        y = archive[v].to_numpy(dtype=float)[order]
+        out = np.where(exact, y[r], np.where(between, y[lft] + w * (y[r] - y[lft]), np.nan))
+        vals[v] = out.reshape(n_m, n_i, h)
     if n_m == 1:
         vals = {v: x[0] for v, x in vals.items()}
     return ForecastSet(name, issue_steps.astype(np.int64), h, cover, vals, 0 if n_m == 1 else n_m)
