@@ -17,6 +17,7 @@ from click.testing import CliRunner
 
 from wxops.cli import cli
 from wxops.commands import activities, grid_analyses, operability, persistence
+from wxops.commands.activities_decide import DECIDE_ONLY
 from wxops.params import Float, FloatList, OutputFile
 
 SITE = {
@@ -45,8 +46,12 @@ SITE_ONLY = {
         "schedule_day",
         "activity_summary",
         "exceedance_file",
+        "decide_on",
     },
 }
+# the rest of the --decide-on group (docs/methods.md 13) is not copied at all: a site's own
+# (its --workers/--scheduler run realisations, not grid blocks)
+NOT_COPIED = {"simulate": set(DECIDE_ONLY)}
 RUN = {"out", "points_file", "workers", "scheduler", "chunks", "progress"}
 GRID_ONLY = {
     "windows": RUN,
@@ -84,6 +89,8 @@ def _options(cmd: click.Command) -> dict[str, click.Option]:
 @pytest.mark.parametrize("analysis", list(SITE))
 def test_grid_offers_every_site_option_with_the_same_definition(analysis):
     site, grid = _options(SITE[analysis]), _options(GRID[analysis])
+    for name in NOT_COPIED.get(analysis, ()):
+        site.pop(name)
     offered = set(site) - SITE_ONLY[analysis]
     assert SITE_ONLY[analysis] <= set(site), "a listed site-only option is gone from the site"
     for name in sorted(offered):

@@ -18,7 +18,7 @@ from wxops.params import MAX_HOURS, Float, Int, OutputFile
 from wxops.weather.choices import GONOGO_RULES, ON_EXCEED
 from wxops.weather.errors import InputError
 
-__all__ = ["decide_options", "DECIDE_EXAMPLES"]
+__all__ = ["decide_options", "DECIDE_EXAMPLES", "DECIDE_ONLY"]
 
 DECIDE_EXAMPLES = """
     \b
@@ -157,6 +157,9 @@ _DEFAULTS = {
     "workers": None,
     "scheduler": None,
 }
+
+#: the group's options that only mean something with --decide-on (a grid copies none of them)
+DECIDE_ONLY = frozenset(_DEFAULTS)
 
 
 def decide_options(f: Callable[..., Any]) -> Callable[..., Any]:

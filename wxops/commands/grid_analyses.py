@@ -15,6 +15,7 @@ from pathlib import Path
 import click
 
 from wxops.commands import persistence as site_persistence
+from wxops.commands.activities_decide import DECIDE_ONLY
 from wxops.commands.activities_options import network_params
 from wxops.commands.activities_simulate import simulate_cmd
 from wxops.commands.grid_run import RUN_OPTIONS, file_key, run
@@ -62,6 +63,8 @@ REFUSED: dict[str, dict[str, str]] = {
         "point; run `wxops simulate SITE --schedule` at a point",
         "kind": _ONE_DATASET,
         "dataset": _ONE_DATASET,
+        "decide_on": "decisions on forecasts run per site: `wxops simulate SITE --decide-on` "
+        "at the points you want",
     },
 }
 
@@ -79,7 +82,15 @@ _time_span = options_of(site_persistence.windows, only=("start", "end"))
 
 def _site_options(analysis: str):
     """The site command's options (those in :data:`REFUSED` hidden and refused when given)."""
-    return options_of(SITE_COMMANDS[analysis], refuse=REFUSED[analysis])
+    cmd = SITE_COMMANDS[analysis]
+    # the --decide-on group stays with the site command (its other options, --workers
+    # among them, are not copied: only --decide-on itself, refused)
+    only = [
+        p.name
+        for p in cmd.params
+        if isinstance(p, click.Option) and p.name and p.name not in DECIDE_ONLY
+    ]
+    return options_of(cmd, refuse=REFUSED[analysis], only=only)
 
 
 def _refuse_seasons(by: str) -> None:
