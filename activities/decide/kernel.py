@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from wxops.activities.calendar import Calendar
 from wxops.activities.decide.forecasts import ForecastSet
 from wxops.activities.masks import Condition, StepMasks, sentinel, workable
 from wxops.activities.plan import PlanStep
@@ -115,7 +116,7 @@ class StepTruth:
 
     st: PlanStep
     kind: str  # "window" (continuous, group) | "interruptible"
-    members: list[tuple[str, int, int, int, Condition | None, Condition | None, object]]
+    members: list[tuple[str, int, int, int, Condition | None, Condition | None, Calendar | None]]
     span: int
     n: int
     cand: StepMasks  # candidate-step unknowns (any_unknown)

@@ -12,7 +12,7 @@ worker with ``client``); what is kept of each is its per-start outcomes.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, Protocol, cast
 
 import numpy as np
 import pandas as pd
@@ -85,7 +85,8 @@ class DecideContext:
     def _permitted(self, cal: Calendar) -> np.ndarray:
         p = self.cache.get(("permitted", cal))
         if p is None:
-            p = self.cache[("permitted", cal)] = permitted(cal, self.frame.index, self.step_h)
+            idx = pd.DatetimeIndex(self.frame.index)
+            p = self.cache[("permitted", cal)] = permitted(cal, idx, self.step_h)
         return p
 
 
@@ -130,11 +131,11 @@ def prepare(
     notes: list[str] = conversion_notes(network, frame0)
     frame = add_wind_heights(frame0, series, network, notes)
     n = len(frame)
-    start_idx = start_indices(series.index, perfect.start, step_h)
+    start_idx = start_indices(pd.DatetimeIndex(series.index), perfect.start, step_h)
     if rule.rule in ("alpha", "both") and alpha is None:
         from wxops.weather.alpha import DEFAULT_TABLE, load_alpha_table
 
-        alpha = load_alpha_table(DEFAULT_TABLE)
+        alpha = cast(AlphaSource, load_alpha_table(DEFAULT_TABLE))
     go_plan = compile_plan(
         network, step_h, alpha if rule.rule in ("alpha", "both") else None, notes, standard
     )

@@ -292,7 +292,7 @@ def run_decided(
     )
     forecasts = _forecasts(app, site, decide_on, opts, dataset)
     series = _series(app, site, kind, dataset)
-    st = select_starts(series.index, starts, start_months)
+    st = select_starts(pd.DatetimeIndex(series.index), starts, start_months)
     with _client(opts["workers"], opts["scheduler"]) as client:
         if opts["sweep_text"]:
             param, values = parse_sweep(opts["sweep_text"])
