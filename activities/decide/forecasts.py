@@ -107,6 +107,8 @@ class SyntheticForecasts:
         realisation does not depend on how the run is split.
     variables : the variables that get errors (default: every one the decision reads
         except directions, which stay the truth); each draws its own errors.
+    by_variable : ``(variable, model)`` pairs that replace ``error`` for those variables
+        (fitted per variable by ``verify --fit-errors``).
     """
 
     error: ErrorModel
@@ -115,6 +117,7 @@ class SyntheticForecasts:
     member_error: ErrorModel | None = None
     seed: int = 0
     variables: tuple[str, ...] | None = None
+    by_variable: tuple[tuple[str, ErrorModel], ...] = ()
 
     @property
     def name(self) -> str:
@@ -125,9 +128,14 @@ class SyntheticForecasts:
         if self.members:
             me = self.member_error or self.error
             ens = f", {self.members} members (member error {me.describe()})"
+        err = (
+            "; ".join(f"{v}: {m.describe()}" for v, m in self.by_variable)
+            if self.by_variable
+            else self.error.describe()
+        )
         return (
             f"synthetic forecasts from the record, issued every {self.issue_every_h:g} h, "
-            f"log error {self.error.describe()}{ens}, seed {self.seed}"
+            f"log error {err}{ens}, seed {self.seed}"
         )
 
     def realise(
@@ -158,13 +166,14 @@ class SyntheticForecasts:
                     truth if not self.members else np.broadcast_to(truth, (self.members, *shape2))
                 )
                 continue
-            e = draw_errors(rng, shape2, self.error, step_h) + self.error.bias
+            model = dict(self.by_variable).get(c, self.error)
+            e = draw_errors(rng, shape2, model, step_h) + model.bias
             if self.members:
-                me = self.member_error or self.error
+                me = self.member_error or model
                 em = draw_errors(rng, (self.members, *shape2), me, step_h)
                 values[c] = truth * np.exp(e + em)
             else:
-                values[c] = truth if self.error.zero else truth * np.exp(e)
+                values[c] = truth if model.zero else truth * np.exp(e)
         return ForecastSet(
             name="synthetic",
             issues=issues,

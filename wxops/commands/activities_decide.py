@@ -42,9 +42,10 @@ _OPTIONS = [
         "--error",
         "error_text",
         default=None,
-        metavar="s0=S,s1=S,rho=R,bias=B",
+        metavar="s0=S,s1=S,rho=R,bias=B|fitted[:DATASET]",
         help="Synthetic forecast log error: sd s0 + s1 per day of lead, AR(1) rho in lead, "
-        "bias (required with --decide-on synthetic; none is invented).",
+        "bias; or 'fitted' (stored by wxops verify --fit-errors). Required with --decide-on "
+        "synthetic: none is invented.",
     ),
     click.option(
         "--member-error",
@@ -195,7 +196,19 @@ def _forecasts(app, site, decide_on, opts, dataset):
                 "--decide-on synthetic needs --error s0=S,s1=S,rho=R,bias=B (given, or fitted "
                 "by wxops verify --fit-errors on an archive; none is invented)"
             )
-        err = parse_error(opts["error_text"])
+        text = opts["error_text"]
+        by_variable: tuple = ()
+        if text == "fitted" or text.startswith("fitted:"):
+            from wxops.activities.decide import ErrorModel
+            from wxops.decide_store import load_fits
+
+            fits = load_fits(app.store(), site, text.partition(":")[2] or None)
+            by_variable = tuple(
+                (r.variable, ErrorModel(r.s0, r.s1, r.rho, r.bias)) for r in fits.itertuples()
+            )
+            err = ErrorModel()
+        else:
+            err = parse_error(text)
         mem = (
             parse_error(opts["member_error_text"], option="--member-error")
             if opts["member_error_text"]
@@ -207,6 +220,8 @@ def _forecasts(app, site, decide_on, opts, dataset):
             members=opts["members"],
             member_error=mem,
             seed=opts["seed"],
+            variables=tuple(v for v, _ in by_variable) if by_variable else None,
+            by_variable=by_variable,
         )
     from wxops.activities.decide.archive import ArchiveForecasts
 

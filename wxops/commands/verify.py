@@ -6,6 +6,7 @@ from pathlib import Path
 
 import click
 
+from wxops.commands.verify_fit import fit_errors_option
 from wxops.context import AppContext, pass_app
 from wxops.output import emit, format_option, to_jsonable
 from wxops.weather.choices import GONOGO_RULES, TRUTH_KINDS
@@ -30,6 +31,7 @@ def _grid(
 
 
 @click.command()
+@fit_errors_option
 @click.argument("site")
 @click.argument("operation", type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option(
@@ -98,6 +100,7 @@ def verify(
     Examples:
       wxops verify field data/examples/operation_ensemble_lift.toml --forecast-dataset ens --truth-dataset buoy
       wxops verify field lift.toml --truth-dataset buoy --rule alpha --alpha 0.6,0.7,0.8,0.9,1 --format json
+      wxops verify field lift.toml --forecast-dataset ens --truth-dataset buoy --fit-errors
     """
     import pandas as pd
 
