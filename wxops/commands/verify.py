@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 import click
 
 from wxops.commands.series import _max_gap_option
+from wxops.commands.verify_fit import fit_errors_option
 from wxops.context import AppContext, pass_app
 from wxops.output import TABLE_SUFFIXES, emit, format_option, to_jsonable
 from wxops.params import Float, FloatList, OutputFile
@@ -79,6 +80,7 @@ def _write_issues(res: Verification, path: Path) -> None:
 
 
 @click.command()
+@fit_errors_option
 @click.argument("site")
 @click.argument("operation", type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option(
@@ -156,6 +158,7 @@ def verify(
     Examples:
       wxops verify field data/examples/operation_ensemble_lift.toml --forecast-dataset ens --truth-dataset buoy
       wxops verify field lift.toml --truth-dataset buoy --rule alpha --alpha 0.6,0.7,0.8,0.9,1 --format json
+      wxops verify field lift.toml --forecast-dataset ens --truth-dataset buoy --fit-errors
     """
     import pandas as pd
 
