@@ -40,7 +40,17 @@ def test_modern_two_header_lines_markers(tmp_path):
     np.testing.assert_array_equal(f["wind_dir"], [231, np.nan, 0])
     np.testing.assert_array_equal(f["wind_speed"], [1.6, np.nan, 2.5])
     assert r.variables["tp"] == {"source": "DPD", "units": "sec"}
-    assert r.ignored == ["GST", "PRES", "ATMP", "WTMP", "DEWP", "VIS", "TIDE"]
+    assert r.ignored == ["GST", "PRES", "ATMP", "WTMP", "DEWP", "VIS"]
+    # TIDE is NDBC's water level above MLLW [ft]: 99.00 is its marker
+    assert f["water_level"].isna().all()
+    assert r.variables["water_level"] == {"source": "TIDE", "units": "ft", "datum": "MLLW"}
+
+
+def test_tide_column_is_the_water_level_above_mllw_in_feet(tmp_path):
+    text = MODERN.replace("99.0 99.00\n2019 08 01 01", "99.0  3.50\n2019 08 01 01")
+    [r] = read_file(write(tmp_path, text))
+    np.testing.assert_allclose(r.frame["water_level"], [3.5 * 0.3048, np.nan, np.nan])
+    assert "tide" not in r.frame
 
 
 def test_pre_2005_no_minutes_and_old_names(tmp_path):

@@ -171,14 +171,22 @@ def test_old_store_opens_without_loss(old_store):
     with Store(old_store) as s:
         assert s.schema_versions == {"data": SCHEMA_VERSION, "store": 1}
     after = dump(old_store)
-    # every table but the bookkeeping is untouched, row for row
-    assert {t: v for t, v in after.items() if t != "schema_migrations"} == {
-        t: v for t, v in before.items() if t != "schema_migrations"
-    }
+    # every table but the bookkeeping is untouched, row for row; columns a later data migration
+    # added (samples' water level, tide, surge) are appended, and empty
+    width = {t: len(v[0]) for t, v in before.items() if v}
+    assert {
+        t: [r[: width.get(t, len(r))] for r in v]
+        for t, v in after.items()
+        if t != "schema_migrations"
+    } == {t: v for t, v in before.items() if t != "schema_migrations"}
+    assert all(
+        x is None for t, v in after.items() for r in v if t == "samples" for x in r[width[t] :]
+    )
     # the old records are kept as the data layer's (version, name, applied_at as they were)
-    assert [r[1:] for r in after["schema_migrations"] if r[0] == "data"] == before[
-        "schema_migrations"
-    ]
+    # (and the data migrations written since the fixture are applied after them)
+    data_records = [r[1:] for r in after["schema_migrations"] if r[0] == "data"]
+    assert data_records[: len(before["schema_migrations"])] == before["schema_migrations"]
+    assert [r[0] for r in data_records] == list(range(1, SCHEMA_VERSION + 1))
     with Store(old_store, read_only=True) as s:
         # the service recognises its tables (made by data migration 2): recorded, not re-run
         ready(s)
@@ -200,7 +208,7 @@ def test_old_store_opens_without_loss(old_store):
         assert s.one("SELECT count(*) FROM ingested_files")[0] == 2
     final = dump(old_store)
     for t in ("sites", "datasets", "sources", "samples", "runs", "decisions", "ingested_files"):
-        assert set(before[t]) <= set(final[t]), t
+        assert set(before[t]) <= {r[: width.get(t, len(r))] for r in final[t]}, t
 
 
 def test_bookkeeping_conversion_is_one_transaction(tmp_path, monkeypatch):

@@ -35,6 +35,8 @@ _V1_VARIABLES = (
     "swell_tp",
     "wind_sea_hs",
 )
+#: the variables migration 5 added (frozen likewise)
+_V5_VARIABLES = ("wind_speed_50m", "wind_speed_80m", "wind_speed_100m", "wind_speed_150m")
 _sample_columns = ",\n    ".join(f"{name} DOUBLE" for name in _V1_VARIABLES)
 
 MIGRATIONS: list[tuple[int, str, str]] = [
@@ -150,8 +152,19 @@ MIGRATIONS.append(
         "wind at 50, 80, 100 and 150 m",
         "\n".join(
             f"ALTER TABLE samples ADD COLUMN IF NOT EXISTS {name} DOUBLE;"
+            for name in _V5_VARIABLES
+        ),
+    )
+)
+
+MIGRATIONS.append(
+    (
+        6,
+        "water level, tide and surge",
+        "\n".join(
+            f"ALTER TABLE samples ADD COLUMN IF NOT EXISTS {name} DOUBLE;"
             for name in CANONICAL
-            if name not in _V1_VARIABLES
+            if name not in _V1_VARIABLES + _V5_VARIABLES
         ),
     )
 )

@@ -281,6 +281,66 @@ VARIABLES: dict[str, Variable] = {
             30.0,
             aliases=("wind_sea_hs", "shww", "hs_sea", "vhm0_ww", "wind sea significant height"),
         ),
+        # water levels (docs/tides.md, METHODS 15): heights above the datum the file or the user
+        # states (recorded with the source and with each tidal fit). ``tide`` is the astronomical
+        # part above the same datum (its mean level included), ``surge = water_level - tide``.
+        Variable(
+            "water_level",
+            "m",
+            "water_surface_height_above_reference_datum",
+            "water level above the stated datum",
+            -30.0,
+            30.0,
+            aliases=(
+                "water_level",
+                "water level",
+                "wl",
+                "sea_level",
+                "sea level",
+                "slev",
+                "sea_surface_height",
+                "sea_surface_height_above_reference_datum",
+                "sea_surface_height_above_chart_datum",
+                "water_surface_height_above_reference_datum",
+                "water_surface_height",
+            ),
+        ),
+        # CF has tidal_sea_surface_height_above_<datum> for named datums only; this follows the
+        # pattern for the stated datum
+        Variable(
+            "tide",
+            "m",
+            "tidal_sea_surface_height_above_reference_datum",
+            "astronomical tide above the stated datum",
+            -30.0,
+            30.0,
+            aliases=(
+                "tide",
+                "astronomical_tide",
+                "astronomical tide",
+                "tidal_elevation",
+                "tide_prediction",
+                "prediction",
+                "predicted",
+            ),
+        ),
+        Variable(
+            "surge",
+            "m",
+            "non_tidal_elevation_of_sea_surface_height",
+            "non-tidal residual (surge)",
+            -10.0,
+            10.0,
+            aliases=(
+                "surge",
+                "storm_surge",
+                "storm surge",
+                "non_tidal_residual",
+                "non-tidal residual",
+                "ntr",
+                "residual",
+            ),
+        ),
     ]
 }
 

@@ -186,6 +186,22 @@ register_reader(
     )
 )
 register_reader(Reader("ndbc", _is_ndbc, _read_ndbc, label="NDBC stdmet"))
+
+
+def _is_coops(path: Path, head: list[str]) -> bool:
+    from wxops.weather.readers.coops import is_coops_header
+
+    first = next((line for line in head if line.strip()), "")
+    return is_coops_header(first)
+
+
+def _read_coops(path: Path, data: bytes | None, o: ReadOptions) -> Iterator[ReadResult]:
+    from wxops.weather.readers.coops import read_coops_file
+
+    yield read_coops_file(path, data or b"", tz=o.tz)
+
+
+register_reader(Reader("coops", _is_coops, _read_coops, label="NOAA CO-OPS"))
 register_reader(Reader("csv", lambda path, head: True, _read_csv, label="csv"))
 
 #: kept for callers that list the choices; :func:`input_formats` sees later registrations too

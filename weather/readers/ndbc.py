@@ -14,7 +14,8 @@ GST, VIS, TIDE; ``999`` in WDIR/WD, MWD; ``999.0`` in ATMP, WTMP, DEWP;
 ``9999.0`` in PRES/BAR; ``MM`` anywhere.
 
 Mapping (through :mod:`wxops.weather.variables` aliases): WVHT -> hs, DPD -> tp,
-APD -> tz, MWD -> wave_dir, WSPD -> wind_speed, WDIR/WD -> wind_dir; the rest
+APD -> tz, MWD -> wave_dir, WSPD -> wind_speed, WDIR/WD -> wind_dir, TIDE -> water_level
+(NDBC: "the water level in feet above or below Mean Lower Low Water", datum MLLW); the rest
 (GST, PRES, ATMP, ...) is reported as ignored. NDBC WSPD is the wind speed at
 the buoy's anemometer height (about 4-5 m on 3 m discus buoys), NOT at 10 m:
 it is kept as the source states it ("wind speed"); adjust to 10 m downstream
@@ -99,6 +100,8 @@ def read_ndbc_file(
     parts = {"year": names[0], "month": names[1], "day": names[2], "hour": names[3]}
     if len(names) > 4 and names[4] == "mm":
         parts["minute"] = "mm"
+    if "TIDE" in names and "TIDE" not in (mapping or {}).values():  # a level, not the tide
+        mapping = {"water_level": "TIDE", **(mapping or {})}
     res = resolve_columns(source, names, mapping, exclude=list(parts.values()))
     if not res.variables and not res.components:
         raise InputError(
@@ -141,6 +144,8 @@ def read_ndbc_file(
         return np.where(v == marker, np.nan, v) if marker is not None else v
 
     data, info = build_data(source, df, res, units, line_of, numeric=numeric)
+    if info.get("water_level", {}).get("source") == "TIDE":
+        info["water_level"]["datum"] = "MLLW"
     frame, _ = finish(source, times, data, None)
     return ReadResult(
         frame=frame,
