@@ -151,8 +151,7 @@ MIGRATIONS.append(
         5,
         "wind at 50, 80, 100 and 150 m",
         "\n".join(
-            f"ALTER TABLE samples ADD COLUMN IF NOT EXISTS {name} DOUBLE;"
-            for name in _V5_VARIABLES
+            f"ALTER TABLE samples ADD COLUMN IF NOT EXISTS {name} DOUBLE;" for name in _V5_VARIABLES
         ),
     )
 )

@@ -104,7 +104,7 @@ def read_coops_file(path: Path, raw: bytes, *, tz: str | None = None) -> ReadRes
         variables={
             variable: {"source": value_col, "units": None, "datum": DATUM_NOT_STATED},
         },
-        ignored=[c for c in names[2:]],
+        ignored=list(names[2:]),
         format="coops",
         source=source,
         n_records=len(df),
