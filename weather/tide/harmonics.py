@@ -260,7 +260,7 @@ def fit_tide(
         },
         columns=list(CONSTITUENT_COLUMNS),
     )
-    steps = np.diff(idx.asi8)
+    steps = np.diff(idx.as_unit("ns").asi8)
     step_h = float(np.median(steps)) / 3.6e12 if len(steps) else float("nan")
     fit = TideFit(
         constituents=table,

@@ -22,12 +22,20 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
+from wxops.weather.errors import DataError
 from wxops.weather.tide.harmonics import MIN_SNR, TideFit, datenum
 
 if TYPE_CHECKING:
-    from collections.abc import Sequence
+    from collections.abc import Iterator, Sequence
 
-__all__ = ["predict_tide", "reconstruct_utide", "tide_frame", "NODAL_STEP_D", "prediction_times"]
+__all__ = [
+    "constituent_angles",
+    "predict_tide",
+    "reconstruct_utide",
+    "tide_frame",
+    "NODAL_STEP_D",
+    "prediction_times",
+]
 
 #: spacing of the nodal-correction nodes [d] (cubic spline: error ~1e-10 of f for 8.85-year terms)
 NODAL_STEP_D = 10.0
@@ -93,6 +101,61 @@ def _nodal_grid(t0: float, t1: float, fit: TideFit, lind: np.ndarray) -> tuple[f
     return float(g0), np.ascontiguousarray(spline(grid))
 
 
+def _terms(
+    fit: TideFit, t: np.ndarray, c: pd.DataFrame
+) -> Iterator[tuple[slice, np.ndarray, np.ndarray]]:
+    """Per block of times: ``(slice, 2 pi (V + u) - g [rad], f A [m])``, each (nb, nc)."""
+    from utide.astronomy import ut_astron
+
+    lind = c["lind"].to_numpy(dtype=int)
+    amp = c["amplitude_m"].to_numpy(dtype=float)
+    g = np.deg2rad(c["phase_deg"].to_numpy(dtype=float))
+    D, c0 = _argument_matrix(lind)
+    g0, grid = _nodal_grid(float(t.min()), float(t.max()), fit, lind)
+    nc = len(lind)
+    grid[:, :nc] *= amp  # f A [m]
+    grid[:, nc:] *= 2 * np.pi  # u [rad]
+    step = np.diff(grid, axis=0)
+    Dt = np.ascontiguousarray(2 * np.pi * D.T)  # V [rad] = astro @ Dt + phase0
+    phase0 = 2 * np.pi * c0 - g
+    for a in range(0, len(t), _BLOCK):
+        tb = t[a : a + _BLOCK]
+        astro, _ = ut_astron(tb)
+        x = (tb - g0) / GRID_STEP_D
+        i = np.minimum(x.astype(np.int64), len(step) - 1)
+        fu = grid[i]
+        fu += (x - i)[:, None] * step[i]  # f A, then u, linearly between grid points
+        arg = astro.T @ Dt
+        arg += phase0
+        arg += fu[:, nc:]
+        yield slice(a, a + len(tb)), arg, np.ascontiguousarray(fu[:, :nc])
+
+
+def constituent_angles(
+    fit: TideFit, times: pd.DatetimeIndex | Sequence[Any], names: Sequence[str]
+) -> tuple[np.ndarray, np.ndarray]:
+    """Phase ``2 pi (V + u) - g`` [rad] and amplitude ``f A`` [m] of named constituents: (nt, k).
+
+    Each constituent's contribution to the tide is ``f A cos(phase)``; two constituents are in
+    phase when their phases are equal (modulo 2 pi).
+    """
+    c = fit.constituents.set_index("name")
+    missing = [n for n in names if n not in c.index]
+    if missing:
+        raise DataError(
+            f"the fit of {fit.site or 'this record'} has no {', '.join(missing)} (a longer record "
+            f"resolves more constituents)"
+        )
+    c = c.loc[list(names)].reset_index()
+    t = datenum(times)
+    phase = np.zeros((len(t), len(names)))
+    amp = np.zeros((len(t), len(names)))
+    if len(t):
+        for sl, arg, fa in _terms(fit, t, c):
+            phase[sl], amp[sl] = arg, fa
+    return phase, amp
+
+
 def predict_tide(
     fit: TideFit,
     times: pd.DatetimeIndex | Sequence[Any],
@@ -121,32 +184,10 @@ def predict_tide(
         c = c[c["name"].isin(list(constituents))]
     if not len(t) or not len(c):
         return out
-    from utide.astronomy import ut_astron
-
-    lind = c["lind"].to_numpy(dtype=int)
-    amp = c["amplitude_m"].to_numpy(dtype=float)
-    g = np.deg2rad(c["phase_deg"].to_numpy(dtype=float))
-    D, c0 = _argument_matrix(lind)
-    g0, grid = _nodal_grid(float(t.min()), float(t.max()), fit, lind)
-    nc = len(lind)
-    grid[:, :nc] *= amp  # f A [m]
-    grid[:, nc:] *= 2 * np.pi  # u [rad]
-    step = np.diff(grid, axis=0)
-    Dt = np.ascontiguousarray(2 * np.pi * D.T)  # V [rad] = astro @ Dt + phase0
-    phase0 = 2 * np.pi * c0 - g
-    for a in range(0, len(t), _BLOCK):
-        tb = t[a : a + _BLOCK]
-        astro, _ = ut_astron(tb)
-        x = (tb - g0) / GRID_STEP_D
-        i = np.minimum(x.astype(np.int64), len(step) - 1)
-        fu = grid[i]
-        fu += (x - i)[:, None] * step[i]  # f A, then u, linearly between grid points
-        arg = astro.T @ Dt
-        arg += phase0
-        arg += fu[:, nc:]
+    for sl, arg, fa in _terms(fit, t, c):
         np.cos(arg, out=arg)
-        arg *= fu[:, :nc]
-        out[a : a + _BLOCK] += arg.sum(axis=1)
+        arg *= fa
+        out[sl] += arg.sum(axis=1)
     return out
 
 
