@@ -40,6 +40,7 @@ __all__ = [
     "CALENDAR_BY",
     "CAMPAIGN_BY",
     "RANK_BY",
+    "TIDE_VARIABLES",
 ]
 
 #: dataset kinds the store knows
@@ -113,3 +114,7 @@ def check_choice(what: str, value: object, choices: tuple[str, ...]) -> str:
     if value not in choices:
         raise InputError(f"{what} {value!r}: choose one of {', '.join(choices)}")
     return str(value)
+
+
+#: the variables a tidal fit takes (``wxops tide fit --variable``, docs/tides.md)
+TIDE_VARIABLES: tuple[str, ...] = ("water_level", "current_speed")

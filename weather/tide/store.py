@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from wxops.weather.choices import TIDE_VARIABLES
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.ingest import check_name, write_samples
 from wxops.weather.store import Store, register_migrations
@@ -52,7 +53,7 @@ __all__ = [
 #: the tide layer's namespace in the store's ``schema_migrations``
 TIDE = "tide"
 #: variables a tidal fit takes (``wxops tide fit --variable``)
-FITTED_VARIABLES = ("water_level", "current_speed")
+FITTED_VARIABLES = TIDE_VARIABLES
 
 TIDE_MIGRATIONS: list[tuple[int, str, str]] = [
     (
@@ -164,8 +165,16 @@ def fit_site(
         raise InputError(
             f"site {site!r} has no latitude: give the gauge's with --lat (nodal corrections)"
         )
-    if datum is None:
-        datum = _stated_datum(store, ds["dataset_id"], variable) or "not stated"
+    if datum is None:  # the datum a user stated for an earlier fit of this record, else the file's
+        before = None
+        if TIDE in store.schema_versions:
+            before = store.one(
+                "SELECT datum FROM tide_fits WHERE dataset_id = ? AND variable = ? "
+                "ORDER BY fit_id DESC LIMIT 1",
+                [ds["dataset_id"], variable],
+            )
+        datum = (before[0] if before else None) or _stated_datum(store, ds["dataset_id"], variable)
+        datum = datum or "not stated"
     fit = fit_tide(s[variable], lat=float(lat), variable=variable, datum=datum, site=site)
     if save:
         ready(store)
