@@ -26,8 +26,8 @@ from wxops.weather.tide.phase import (
     SPRING_NEAP_D,
     phase_of,
     same_phase_periods,
-    spring_neap_ranges,
     spring_neap_phase,
+    spring_neap_ranges,
 )
 from wxops.weather.tide.predict import constituent_angles, tide_frame
 from wxops.weather.tide.windows import tidal_windows
@@ -115,9 +115,7 @@ def test_known_constituents_recovered_within_1_mm_and_0_1_deg():
         "K1": (0.35, 200.0),
         "O1": (0.28, 160.0),
     }
-    lind = {
-        n: int(i) for n, i in zip(*_utide_names_lind(list(given_)), strict=True)
-    }
+    lind = {n: int(i) for n, i in zip(*_utide_names_lind(list(given_)), strict=True)}
     t = pd.date_range("2010-01-01", periods=24 * 370, freq="h", tz="UTC")
     fit = TideFit(
         constituents=pd.DataFrame(
@@ -175,7 +173,9 @@ def test_real_record_fit_main_constituents_and_residual_equal_utide(cg, record, 
     own = utide.reconstruct(t, coef, verbose=False)["h"]
     std_utide = float(np.std(record.to_numpy() - own))
     with capsys.disabled():
-        print(f"\nCO-OPS 9454460 residual std: wxops {cg.residual_std:.6f} m, UTide {std_utide:.6f} m")
+        print(
+            f"\nCO-OPS 9454460 residual std: wxops {cg.residual_std:.6f} m, UTide {std_utide:.6f} m"
+        )
     assert cg.residual_std == pytest.approx(std_utide, abs=1e-9)
     assert 0.05 < cg.residual_std < 0.2
     np.testing.assert_allclose(c.loc[list(coef["name"]), "amplitude_m"], coef["A"], atol=1e-12)
@@ -321,7 +321,7 @@ def test_spring_is_where_the_m2_s2_tide_has_its_largest_range(cg):
     ok = day_range.notna().to_numpy()
     k_max = int(np.nanargmax(np.where(ok, day_range, np.nan)))
     k_min = int(np.nanargmin(np.where(ok, day_range, np.nan)))
-    dist = lambda a, b: abs((a - b + 0.5) % 1.0 - 0.5)  # noqa: E731
+    dist = lambda a, b: abs((a - b + 0.5) % 1.0 - 0.5)
     assert dist(p[k_max], 0.0) * SPRING_NEAP_D < 0.5
     assert dist(p[k_min], 0.5) * SPRING_NEAP_D < 0.5
     angles, _ = constituent_angles(cg, t[[k_max]], ["M2", "S2"])

@@ -431,6 +431,26 @@ def pair_tide(
     fit = load_fit(store, tide_site, fit_id=fit_id)
     if fit.variable != "water_level":
         raise DataError(f"fit {fit.fit_id} of {tide_site!r} is of {fit.variable}, not water_level")
+    ready(store)
+    info_w = store.site(onto)
+    if store.one(
+        "SELECT 1 FROM datasets WHERE site_id = ? AND name = ?", [info_w["site_id"], name]
+    ):
+        raise DataError(f"site {onto!r} already has a dataset {name!r}: choose another name")
+    if waves is None:  # the site's one observed dataset that is not itself a tide prediction
+        own = [
+            r[0]
+            for r in store.con.execute(
+                "SELECT name FROM datasets WHERE site_id = ? AND kind IN ('hindcast', 'measured') "
+                "AND dataset_id NOT IN (SELECT dataset_id FROM tide_predictions) ORDER BY name",
+                [info_w["site_id"]],
+            ).fetchall()
+        ]
+        if len(own) > 1:
+            raise DataError(
+                f"site {onto!r} has several wave datasets ({', '.join(own)}): choose one with --waves"
+            )
+        waves = own[0] if own else None
     w_ds = store.resolve_dataset(onto, dataset=waves)
     w = store.series(onto, None, dataset=w_ds["name"], kind=w_ds["kind"], regular=False, qc=False)
     if w.empty:
@@ -467,10 +487,8 @@ def pair_tide(
             f"{n_t} of {len(w)} steps have no measured level and no surge of the record: their "
             f"water level is the predicted tide alone (surge taken as zero)"
         )
-    info_w = store.site(onto)
     info_t = store.site(tide_site)
     dist = _distance_km(info_w, info_t) if onto != tide_site else 0.0
-    ready(store)
     with store.transaction():
         new_id = _new_dataset(
             store,
