@@ -304,3 +304,48 @@ def test_cli_pair_and_simulate_a_water_level_limited_pullin(tmp_path):
     assert r.exit_code == 0, r.output
     r = run(db, "tide", "pair", "buoy", "--tide-site", "cg", "--dataset", "buoy+tide")
     assert r.exit_code == 1 and "already has a dataset" in r.output
+
+
+# ------------------------------------------------------------------ API and report
+
+
+def test_api_tide_results_and_plots(tmp_path):
+    import wxops.api as wx
+
+    path = tmp_path / "a.duckdb"
+    with Store(path) as s:
+        ingest_files(s, [COOPS], site="cg", kind="measured", lat=61.0233, lon=-147.085)
+    site = wx.open(path).site("cg")
+    r = site.tide_fit(datum="station datum")
+    assert r.kind == "tide_fit" and {"M2", "S2"} <= set(r.table["name"])
+    assert r.meta["datum"] == "station datum" and r.raw.fit_id == 1
+    np.testing.assert_allclose(
+        r.data["water_level"] - r.data["tide"], site.series(dataset="measured")["surge"]
+    )
+    p = site.tide_predict("2030-01-01", "2030-01-03")
+    np.testing.assert_allclose(p.table["tide"], predict_tide(r.raw, p.table.index), atol=1e-12)
+    w = site.tide_windows("water_level >= 2.5", "2030-01-01", "2030-01-08", duration_h=2)
+    assert len(w.table) >= 7 and (w.table["duration_h"] >= 2).all()
+    for res in (r, p, w):
+        fig = res.plot()
+        assert fig.axes and fig.axes[0].get_lines()
+
+
+def test_report_tide_section(tide_store):
+    from report_helpers import section_table
+
+    from wxops.reports.build import build_report
+
+    cfg = {"tide": {"criterion": "water_level >= 2.5", "duration_h": 2, "days": 10}}
+    with Store(tide_store, read_only=True) as s:
+        rep = build_report(s, "cg", cfg)
+        f = load_fit(s, "cg")
+    cons = section_table(rep, "tide", "constituents").frame
+    np.testing.assert_allclose(
+        cons.set_index("constituent").loc["M2", "amplitude_m"],
+        f.constituents.set_index("name").loc["M2", "amplitude_m"],
+    )
+    win = section_table(rep, "tide", "windows").frame
+    assert len(win) > 12 and (win["duration_h"] >= 2).all()
+    sec = rep.section("tide")
+    assert sec.figures[0].name == "prediction" and "spring range" in " ".join(sec.text)

@@ -114,3 +114,22 @@ def _design_plot(r: Result, **kw: Any) -> Any:
             **opts,
         )
     return extremes_fit_figure(res, ["all" if whole else "ops"], caption=kw.pop("caption", r.title))
+
+
+def _tide_plot(r: Result, **kw: Any) -> Any:
+    """The predicted tide (with the measured record of a fit, the windows of a window result)."""
+    import pandas as pd
+
+    from wxops.reports.plots_tide import tide_prediction_figure
+
+    data = r.data
+    windows = r.table if r.kind == "tide_windows" else pd.DataFrame(columns=["start", "end"])
+    measured = data["water_level"] if r.kind == "tide_fit" and "water_level" in data else None
+    return tide_prediction_figure(
+        data[["tide"]],
+        windows,
+        kw.pop("criterion", r.meta.get("criterion", "")),
+        kw.pop("caption", r.title),
+        measured=measured,
+        datum=getattr(r.raw, "datum", ""),
+    )

@@ -46,7 +46,7 @@ class Result:
     Attributes
     ----------
     kind : ``persistence``, ``windows``, ``extremes``, ``contours``, ``design``,
-        ``operability`` or ``simulation``.
+        ``operability``, ``simulation``, ``tide_fit``, ``tide_predict`` or ``tide_windows``.
     title : one line saying what and where.
     table : the tidy table (the columns the CLI's ``--format csv`` and the report use).
     data : what the table was computed from (the series, or the per-start frame).

@@ -22,6 +22,7 @@ from wxops.api_plots import (
     _percentiles_plot,
     _return_level_plot,
     _threshold_plot,
+    _tide_plot,
 )
 from wxops.api_result import Result
 
@@ -307,6 +308,103 @@ class Site:
             raw=result,
             plots={"percentiles": _percentiles_plot, "exceedance": _exceedance_plot},
         )
+
+    # -- tides (METHODS 15, docs/tides.md) -------------------------------------------------
+    def tide_fit(
+        self,
+        *,
+        variable: str = "water_level",
+        dataset: str | None = None,
+        datum: str | None = None,
+        lat: float | None = None,
+        save: bool = True,
+    ) -> Result:
+        """Fit tidal constituents with UTide (as ``wxops tide fit``); stored unless ``save=False``.
+
+        ``.table``: the constituents (amplitude [m], Greenwich phase [deg], 95 % intervals);
+        ``.raw``: the :class:`~wxops.weather.tide.harmonics.TideFit`; ``.data``: the record with
+        the predicted ``tide``; ``.plot()``: the record and its prediction.
+        """
+        from wxops.weather.tide.predict import predict_tide
+        from wxops.weather.tide.store import fit_site
+
+        store = self.study._store(write=save)
+        try:
+            fit = fit_site(
+                store,
+                self.name,
+                variable=variable,
+                dataset=dataset,
+                datum=datum,
+                lat=lat,
+                save=save,
+            )
+            rec = store.series(self.name, [variable], dataset=dataset)
+        finally:
+            store.close()
+        self._cache.clear()  # the record gained its tide and surge
+        data = rec.assign(tide=predict_tide(fit, rec.index))
+        return Result(
+            "tide_fit",
+            f"tidal constituents at {self.name}",
+            fit.constituents.drop(columns=["lind"]),
+            data,
+            meta=fit.record(),
+            raw=fit,
+            plots={"prediction": _tide_plot},
+        )
+
+    def tide_predict(self, start: Any, end: Any, *, step_min: float = 60.0) -> Result:
+        """The tide predicted from the site's stored constituents (as ``wxops tide predict``)."""
+        from wxops.weather.tide.predict import prediction_times, tide_frame
+
+        fit = self._tide_fit()
+        table = tide_frame(fit, prediction_times(start, end, step_min))[["tide"]]
+        return Result(
+            "tide_predict",
+            f"predicted tide at {self.name}",
+            table,
+            table,
+            meta={"fit_id": fit.fit_id, "datum": fit.datum},
+            raw=fit,
+            plots={"prediction": _tide_plot},
+        )
+
+    def tide_windows(
+        self,
+        criterion: str,
+        start: Any,
+        end: Any,
+        *,
+        duration_h: float = 0.0,
+        tz: str = "UTC",
+        step_min: float = 10.0,
+    ) -> Result:
+        """Tidal windows of the predicted tide per day (as ``wxops tide windows``)."""
+        from wxops.weather.tide.predict import prediction_times, tide_frame
+        from wxops.weather.tide.windows import tidal_windows
+
+        fit = self._tide_fit()
+        pred = tide_frame(fit, prediction_times(start, end, step_min))
+        table = tidal_windows(pred, criterion, duration_h, tz=tz)
+        return Result(
+            "tide_windows",
+            f"tidal windows at {self.name}: {criterion} for >= {duration_h:g} h",
+            table,
+            pred,
+            meta={"criterion": criterion, "duration_h": duration_h, "tz": tz, "fit_id": fit.fit_id},
+            raw=fit,
+            plots={"prediction": _tide_plot},
+        )
+
+    def _tide_fit(self) -> Any:
+        from wxops.weather.tide.store import load_fit
+
+        store = self.study._store(write=True)  # the tide tables are made on first use
+        try:
+            return load_fit(store, self.name)
+        finally:
+            store.close()
 
     def __repr__(self) -> str:
         return f"<wxops.Site {self.name!r} in {self.study.path}>"
