@@ -340,7 +340,11 @@ def pair(
     r = pair_tide(app.store(), tide_site, onto=site, name=name, waves=waves)
     for w in r.warnings:
         click.echo(f"warning: {w}", err=True)
-    emit(r.as_dict(), fmt)
+    out = r.as_dict()
+    if fmt != "json":  # the warnings went to stderr; the variables as one cell
+        del out["warnings"]
+        out["variables"] = " ".join(out["variables"])
+    emit(out, fmt)
 
 
 COMMANDS: list[click.Command] = [tide]
