@@ -171,19 +171,22 @@ def test_old_store_opens_without_loss(old_store):
     with Store(old_store) as s:
         assert s.schema_versions == {"data": SCHEMA_VERSION, "store": 1}
     after = dump(old_store)
-    # every table but the bookkeeping is untouched, row for row (later migrations may add
-    # columns, NULL in old rows: the old columns are compared)
+    # every table but the bookkeeping is untouched, row for row; columns a later data migration
+    # added (samples' water level, tide, surge) are appended, and empty
     width = {t: len(v[0]) for t, v in before.items() if v}
     assert {
         t: [r[: width.get(t, len(r))] for r in v]
         for t, v in after.items()
         if t != "schema_migrations"
     } == {t: v for t, v in before.items() if t != "schema_migrations"}
+    assert all(
+        x is None for t, v in after.items() for r in v if t == "samples" for x in r[width[t] :]
+    )
     # the old records are kept as the data layer's (version, name, applied_at as they were)
-    # (and migrations newer than the old store are applied after them)
-    data_rows = [r[1:] for r in after["schema_migrations"] if r[0] == "data"]
-    assert data_rows[: len(before["schema_migrations"])] == before["schema_migrations"]
-    assert [r[0] for r in data_rows] == list(range(1, SCHEMA_VERSION + 1))
+    # (and the data migrations written since the fixture are applied after them)
+    data_records = [r[1:] for r in after["schema_migrations"] if r[0] == "data"]
+    assert data_records[: len(before["schema_migrations"])] == before["schema_migrations"]
+    assert [r[0] for r in data_records] == list(range(1, SCHEMA_VERSION + 1))
     with Store(old_store, read_only=True) as s:
         # the service recognises its tables (made by data migration 2): recorded, not re-run
         ready(s)

@@ -43,6 +43,7 @@ __all__ = [
     "CALENDAR_BY",
     "CAMPAIGN_BY",
     "RANK_BY",
+    "TIDE_VARIABLES",
 ]
 
 #: dataset kinds the store knows
@@ -127,3 +128,5 @@ def check_choice(what: str, value: object, choices: tuple[str, ...]) -> str:
 #: ``daily`` 00:00 UTC each day, ``hourly`` each hour (a record with another step is refused:
 #: use ``step``), ``step`` every step of the record
 START_WORDS: tuple[str, ...] = ("daily", "hourly", "step")
+#: the variables a tidal fit takes (``wxops tide fit --variable``, docs/tides.md)
+TIDE_VARIABLES: tuple[str, ...] = ("water_level", "current_speed")

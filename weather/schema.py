@@ -15,8 +15,6 @@ flagged value is excluded from statistics but never lost.
 
 from __future__ import annotations
 
-from wxops.weather.variables import CANONICAL
-
 __all__ = ["MIGRATIONS", "SCHEMA_VERSION"]
 
 #: the variables migration 1 created columns for (frozen: a store never re-runs an applied
@@ -35,6 +33,8 @@ _V1_VARIABLES = (
     "swell_tp",
     "wind_sea_hs",
 )
+#: the variables migration 5 added (frozen likewise)
+_V5_VARIABLES = ("wind_speed_50m", "wind_speed_80m", "wind_speed_100m", "wind_speed_150m")
 _sample_columns = ",\n    ".join(f"{name} DOUBLE" for name in _V1_VARIABLES)
 
 MIGRATIONS: list[tuple[int, str, str]] = [
@@ -149,9 +149,7 @@ MIGRATIONS.append(
         5,
         "wind at 50, 80, 100 and 150 m",
         "\n".join(
-            f"ALTER TABLE samples ADD COLUMN IF NOT EXISTS {name} DOUBLE;"
-            for name in CANONICAL
-            if name not in _V1_VARIABLES
+            f"ALTER TABLE samples ADD COLUMN IF NOT EXISTS {name} DOUBLE;" for name in _V5_VARIABLES
         ),
     )
 )
@@ -170,5 +168,20 @@ ALTER TABLE datasets ADD COLUMN IF NOT EXISTS grid_distance_km DOUBLE;
 """,
     )
 )
+
+#: the variables migration 7 added (frozen: a variable registered later gets its column in a
+#: later migration of its own)
+_V7_VARIABLES = ("water_level", "tide", "surge")
+MIGRATIONS.append(
+    (
+        7,
+        "water level, tide and surge",
+        "\n".join(
+            f"ALTER TABLE samples ADD COLUMN IF NOT EXISTS {name} DOUBLE;" for name in _V7_VARIABLES
+        ),
+    )
+)
+#: every variable a migration gave a column (tests/test_schema_columns.py: all of the registry)
+MIGRATED_VARIABLES = _V1_VARIABLES + _V5_VARIABLES + _V7_VARIABLES
 
 SCHEMA_VERSION: int = MIGRATIONS[-1][0]
