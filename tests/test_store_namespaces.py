@@ -171,14 +171,15 @@ def test_old_store_opens_without_loss(old_store):
     with Store(old_store) as s:
         assert s.schema_versions == {"data": SCHEMA_VERSION, "store": 1}
     after = dump(old_store)
-    # every table but the bookkeeping is untouched, row for row
-    assert {t: v for t, v in after.items() if t != "schema_migrations"} == {
+    # every table but the bookkeeping is untouched, row for row (newer data migrations may add
+    # tables)
+    assert {t: v for t, v in after.items() if t in before and t != "schema_migrations"} == {
         t: v for t, v in before.items() if t != "schema_migrations"
     }
-    # the old records are kept as the data layer's (version, name, applied_at as they were)
-    assert [r[1:] for r in after["schema_migrations"] if r[0] == "data"] == before[
-        "schema_migrations"
-    ]
+    # the old records are kept as the data layer's (version, name, applied_at as they were),
+    # followed by those of the data migrations newer than the fixture
+    data_rows = [r[1:] for r in after["schema_migrations"] if r[0] == "data"]
+    assert data_rows[: len(before["schema_migrations"])] == before["schema_migrations"]
     with Store(old_store, read_only=True) as s:
         # the service recognises its tables (made by data migration 2): recorded, not re-run
         ready(s)

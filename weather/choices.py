@@ -43,7 +43,7 @@ __all__ = [
 ]
 
 #: dataset kinds the store knows
-KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast")
+KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast", "synthetic")
 #: kinds a plain ``series(site)`` chooses among (forecasts and NRT are asked for by name)
 OBSERVED_KINDS: tuple[str, ...] = ("hindcast", "measured")
 #: how an event's duration is counted: whole samples, or interpolated crossings (docs/methods.md 3)

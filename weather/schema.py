@@ -156,4 +156,60 @@ MIGRATIONS.append(
     )
 )
 
+MIGRATIONS.append(
+    (
+        6,
+        "dataset kind synthetic",
+        # DuckDB can neither drop nor alter a CHECK constraint, nor a table another references:
+        # the kind check is widened by rebuilding datasets (and sources, which references it) with
+        # their rows, ids and the id sequence unchanged. CREATE OR REPLACE and TEMP: the
+        # store's reconciliation of lost records (Store._reconcile) reads only plain CREATE
+        # TABLE, which here is dataset_kinds alone.
+        """
+CREATE TEMP TABLE datasets_v6 AS SELECT * FROM datasets;
+CREATE TEMP TABLE sources_v6 AS SELECT * FROM sources;
+DROP TABLE sources;
+DROP TABLE datasets;
+CREATE OR REPLACE TABLE datasets (
+    dataset_id INTEGER PRIMARY KEY DEFAULT nextval('dataset_id_seq'),
+    site_id    INTEGER NOT NULL REFERENCES sites (site_id),
+    name       VARCHAR NOT NULL,
+    kind       VARCHAR NOT NULL CHECK (kind IN ('hindcast', 'measured', 'nrt', 'forecast', 'synthetic')),
+    provider   VARCHAR,
+    issued     TIMESTAMP,
+    step_s     DOUBLE,
+    created_at TIMESTAMP NOT NULL DEFAULT (now() AT TIME ZONE 'UTC'),
+    member     INTEGER
+);
+INSERT INTO datasets SELECT * FROM datasets_v6;
+CREATE OR REPLACE TABLE sources (
+    source_id   INTEGER PRIMARY KEY DEFAULT nextval('source_id_seq'),
+    dataset_id  INTEGER NOT NULL REFERENCES datasets (dataset_id),
+    file_name   VARCHAR NOT NULL,
+    file_path   VARCHAR,
+    size_bytes  BIGINT,
+    sha256      VARCHAR NOT NULL,
+    format      VARCHAR,
+    ingested_at TIMESTAMP NOT NULL,
+    n_records   BIGINT,
+    n_inserted  BIGINT,
+    n_merged    BIGINT,
+    first_time  TIMESTAMP,
+    last_time   TIMESTAMP,
+    variables   JSON,
+    ignored     JSON,
+    qc_flags    JSON
+);
+INSERT INTO sources SELECT * FROM sources_v6;
+DROP TABLE datasets_v6;
+DROP TABLE sources_v6;
+-- the kinds the check allows, as data (and the object that tells a store whose record of this
+-- step was lost that it has been applied)
+CREATE TABLE dataset_kinds (kind VARCHAR PRIMARY KEY, since INTEGER NOT NULL);
+INSERT INTO dataset_kinds VALUES ('hindcast', 1), ('measured', 1), ('nrt', 1), ('forecast', 1),
+    ('synthetic', 6);
+""",
+    )
+)
+
 SCHEMA_VERSION: int = MIGRATIONS[-1][0]

@@ -640,7 +640,9 @@ class Store:
         ]
         if dataset is not None:
             cands = [c for c in cands if c["name"] == dataset]
-        cands = [c for c in cands if (c["kind"] == kind if kind else c["kind"] in OBSERVED_KINDS)]
+        # a synthetic record (docs/methods.md 14) is chosen by its name, like an observed one
+        named = OBSERVED_KINDS + (("synthetic",) if dataset is not None else ())
+        cands = [c for c in cands if (c["kind"] == kind if kind else c["kind"] in named)]
         if not cands:
             have = ", ".join(sorted({f"{r[2]} '{r[1]}'" for r in rows})) or "nothing"
             want = " ".join(
