@@ -40,6 +40,8 @@ __all__ = [
     "CALENDAR_BY",
     "CAMPAIGN_BY",
     "RANK_BY",
+    "SYNTH_RESIDUALS",
+    "SYNTH_GROUPS",
 ]
 
 #: dataset kinds the store knows
@@ -113,3 +115,8 @@ def check_choice(what: str, value: object, choices: tuple[str, ...]) -> str:
     if value not in choices:
         raise InputError(f"{what} {value!r}: choose one of {', '.join(choices)}")
     return str(value)
+#: how a synthetic record draws its VAR innovations (``wxops synth run --residuals``,
+#: docs/methods.md 14)
+SYNTH_RESIDUALS: tuple[str, ...] = ("gaussian", "resample")
+#: the groups of statistics of the synthetic-record check (``wxops synth check``)
+SYNTH_GROUPS: tuple[str, ...] = ("marginals", "persistence", "windows", "correlations", "extremes")

@@ -114,6 +114,7 @@ def _register() -> None:
     for command in COMMANDS:
         cli.add_command(command)
     cli.add_command(__import__("wxops.commands.grid", fromlist=["grid"]).grid)  # wxops grid ...
+    cli.add_command(__import__("wxops.commands.synth", fromlist=["synth"]).synth)  # wxops synth ...
 
 
 _register()

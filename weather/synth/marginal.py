@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from scipy.special import ndtri
 
-__all__ = ["SeasonalMarginal", "fourier_design", "fit_marginal", "YEAR_DAYS"]
+__all__ = ["Seasons", "SeasonalMarginal", "fourier_design", "fit_marginal", "YEAR_DAYS"]
 
 #: length of the seasonal cycle [days] (the tropical year)
 YEAR_DAYS = 365.2425
@@ -51,6 +51,17 @@ def _fit_fourier(day: np.ndarray, y: np.ndarray, max_order: int) -> np.ndarray:
 
 def _eval_fourier(coef: np.ndarray, day: np.ndarray) -> np.ndarray:
     return np.asarray(fourier_design(day, (len(coef) - 1) // 2) @ coef)
+
+
+class Seasons:
+    """The Fourier design of the days of year ``day`` up to order 3, formed once and shared by
+    the marginals of every variable."""
+
+    def __init__(self, day: np.ndarray):
+        self.design = fourier_design(day, 3)
+
+    def eval(self, coef: np.ndarray) -> np.ndarray:
+        return np.asarray(self.design[:, : len(coef)] @ coef)
 
 
 @dataclass(frozen=True)
@@ -88,10 +99,12 @@ class SeasonalMarginal:
             return np.asarray(np.exp(u) - self.offset)
         return u
 
-    def mu_sigma(self, day: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Seasonal mean and standard deviation of ``h(x)`` at day of year ``day``."""
-        mu = _eval_fourier(self.mean_coef, day)
-        var = _eval_fourier(self.sd_coef, day)
+    def mu_sigma(self, day: np.ndarray | Seasons) -> tuple[np.ndarray, np.ndarray]:
+        """Seasonal mean and standard deviation of ``h(x)`` at day of year ``day`` (days, or
+        their :class:`Seasons` design, computed once for every variable)."""
+        design = day if isinstance(day, Seasons) else Seasons(day)
+        mu = design.eval(self.mean_coef)
+        var = design.eval(self.sd_coef)
         floor = 0.05 * float(self.sd_coef[0])
         return mu, np.sqrt(np.maximum(var, floor))
 
@@ -105,19 +118,19 @@ class SeasonalMarginal:
         out[hi] = fp[-1] + (x[hi] - xp[-1]) * s_hi
         return out
 
-    def to_scores(self, x: np.ndarray, day: np.ndarray) -> np.ndarray:
+    def to_scores(self, x: np.ndarray, day: np.ndarray | Seasons) -> np.ndarray:
         """Normal scores of values ``x`` at days of year ``day`` (NaN stays NaN)."""
         mu, sd = self.mu_sigma(day)
         y = (self._h(np.asarray(x, dtype=float)) - mu) / sd
         return self._interp(y, self.y_nodes, self.z_nodes)
 
-    def to_values(self, z: np.ndarray, day: np.ndarray) -> np.ndarray:
+    def to_values(self, z: np.ndarray, day: np.ndarray | Seasons) -> np.ndarray:
         """Values of normal scores ``z`` at days of year ``day`` (the inverse of :meth:`to_scores`)."""
         mu, sd = self.mu_sigma(day)
         y = self._interp(np.asarray(z, dtype=float), self.z_nodes, self.y_nodes)
         return self._h_inv(mu + sd * y)
 
-    def simulate_values(self, z: np.ndarray, day: np.ndarray) -> np.ndarray:
+    def simulate_values(self, z: np.ndarray, day: np.ndarray | Seasons) -> np.ndarray:
         """:meth:`to_values`, clipped into the variable's range (simulation only)."""
         return np.clip(self.to_values(z, day), self.lower, self.upper)
 
@@ -137,7 +150,9 @@ class SeasonalMarginal:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> SeasonalMarginal:
-        arr = {k: np.asarray(d[k], dtype=float) for k in ("mean_coef", "sd_coef", "y_nodes", "z_nodes")}
+        arr = {
+            k: np.asarray(d[k], dtype=float) for k in ("mean_coef", "sd_coef", "y_nodes", "z_nodes")
+        }
         return cls(
             name=str(d["name"]),
             transform=str(d["transform"]),
@@ -173,8 +188,15 @@ def fit_marginal(
     r2 = (u - _eval_fourier(mean_coef, day)) ** 2
     sd_coef = _fit_fourier(day, r2, max_order)
     probe = SeasonalMarginal(
-        name, transform, offset, mean_coef, sd_coef, np.array([0.0, 1.0]), np.array([0.0, 1.0]),
-        lower, upper,
+        name,
+        transform,
+        offset,
+        mean_coef,
+        sd_coef,
+        np.array([0.0, 1.0]),
+        np.array([0.0, 1.0]),
+        lower,
+        upper,
     )
     mu, sd = probe.mu_sigma(day)
     y = (u - mu) / sd

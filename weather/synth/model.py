@@ -17,7 +17,7 @@ import pandas as pd
 
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.gaps import DIRECTIONS, fill_frame_gaps
-from wxops.weather.synth.marginal import SeasonalMarginal, fit_marginal
+from wxops.weather.synth.marginal import SeasonalMarginal, Seasons, fit_marginal
 from wxops.weather.synth.var import VarFit, fit_var
 from wxops.weather.variables import VARIABLES
 
@@ -94,8 +94,9 @@ class SynthModel:
         """Normal scores ``(n, k)`` of a frame's values (NaN where missing)."""
         day = day_of_year(frame.index.tz_convert("UTC").tz_localize(None).to_numpy())
         cols = _columns_of(frame, self.variables)
+        seasons = Seasons(day)
         return np.column_stack(
-            [m.to_scores(cols[c], day) for m, c in zip(self.marginals, self.columns)]
+            [m.to_scores(cols[c], seasons) for m, c in zip(self.marginals, self.columns)]
         )
 
     def values(self, z: np.ndarray, day: np.ndarray, *, clip: bool = True) -> dict[str, np.ndarray]:
@@ -105,8 +106,9 @@ class SynthModel:
         steepness limit; without it the exact inverse of :meth:`scores`.
         """
         cols = {}
+        seasons = Seasons(day)
         for j, (m, c) in enumerate(zip(self.marginals, self.columns)):
-            cols[c] = m.simulate_values(z[:, j], day) if clip else m.to_values(z[:, j], day)
+            cols[c] = m.simulate_values(z[:, j], seasons) if clip else m.to_values(z[:, j], seasons)
         out: dict[str, np.ndarray] = {}
         for v in self.variables:
             if v in DIRECTIONS:
@@ -248,7 +250,9 @@ def fit_model(
         positive = base not in DIRECTIONS
         lo, hi = (-1.0, 1.0) if not positive else _qc_range(base)
         marginals.append(
-            fit_marginal(c, cols[c], day, positive=positive, max_order=fourier_max, lower=lo, upper=hi)
+            fit_marginal(
+                c, cols[c], day, positive=positive, max_order=fourier_max, lower=lo, upper=hi
+            )
         )
     z = np.column_stack([m.to_scores(cols[c], day) for m, c in zip(marginals, columns)])
     ok = np.isfinite(z).all(axis=1)

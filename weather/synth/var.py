@@ -3,9 +3,9 @@
 ``z_t = c + A_1 z_{t-1} + ... + A_p z_{t-p} + e_t``, ``e_t`` with covariance ``Sigma``. Fitted
 by least squares (statsmodels' ``VAR`` on one stretch; the same normal equations pooled over
 several gap-free stretches), the order by BIC up to a stated maximum on a common sample (as
-``VAR.select_order``). Simulation diagonalises the companion matrix, so that each of its ``k p``
-modes is a first-order recursion run by :func:`scipy.signal.lfilter` (compiled code, no Python
-loop over time steps), carried from block to block by its state.
+``VAR.select_order``). Simulation sums the process's moving average by FFT convolution
+(compiled code, no Python loop over time steps), carried from block to block by the last
+innovations.
 """
 
 from __future__ import annotations
@@ -172,37 +172,81 @@ def fit_var(stretches: Sequence[np.ndarray], max_order: int, order: int | None =
 
 
 class VarSimulator:
-    """Runs a VAR from innovations, block after block, through its companion matrix's modes.
+    """Runs a VAR from innovations, block after block, as its moving average (an FFT convolution).
 
-    ``s_t = C s_{t-1} + B e_t`` with ``C = V diag(lambda) V^-1``: the modes
-    ``w = V^-1 s`` follow ``w_t = lambda w_{t-1} + (V^-1 B) e_t``, one
-    :func:`scipy.signal.lfilter` each, and ``z_t = mean + (V w_t)[:k]``.
+    ``z_t = mean + sum_j Psi_j e_{t-j}`` with ``Psi_0 = I``, ``Psi_j = sum_i A_i Psi_{j-i}``
+    (Lutkepohl 2005, 2.1.2), summed up to the lag ``J`` where the largest root's power
+    ``|lambda|^J`` is below ``1e-13`` (so the truncation is below rounding). Each block is one
+    real FFT per variable and one product per pair of variables (no Python loop over time
+    steps); the last ``J - 1`` innovations carry the process into the next block, so blocks join
+    into one continuous realisation. Starts from zero deviations (the process mean), as
+    :func:`simulate_loop`.
     """
 
-    def __init__(self, fit: VarFit):
-        c = fit.companion()
-        lam, v = np.linalg.eig(c)
-        if np.any(np.abs(lam) >= 1.0):
+    def __init__(self, fit: VarFit, *, tol: float = 1e-13, max_lags: int = 400_000):
+        lam = np.linalg.eigvals(fit.companion())
+        rho = float(np.abs(lam).max()) if lam.size else 0.0
+        if rho >= 1.0:
+            raise DataError(f"the fitted VAR({fit.order}) is not stable (largest root {rho:.4f})")
+        lags = int(np.ceil(np.log(tol) / np.log(max(rho, 1e-3)))) + fit.order + 1
+        if lags > max_lags:
             raise DataError(
-                f"the fitted VAR({fit.order}) is not stable (largest root {np.abs(lam).max():.4f})"
+                f"the fitted VAR({fit.order}) has a root of {rho:.6f}: its memory ({lags} steps) "
+                f"is too long to simulate (at most {max_lags})"
             )
         self.k = fit.k
-        self.lam = lam
-        self.v_top = v[: fit.k, :]  # (k, kp)
-        self.b_in = np.linalg.inv(v)[:, : fit.k]  # (kp, k)
         self.mean = fit.mean()
-        self.state = np.zeros(lam.shape[0], dtype=complex)
+        self.psi = _ma_coefficients(fit.coefs, lags)  # (J, k, k)
+        self.history = np.zeros((lags - 1, fit.k))
+        self._fft: dict[int, np.ndarray] = {}
+
+    @property
+    def lags(self) -> int:
+        return int(self.psi.shape[0])
+
+    def _psi_fft(self, nfft: int) -> np.ndarray:
+        if nfft not in self._fft:
+            from scipy import fft
+
+            self._fft = {nfft: fft.rfft(self.psi, n=nfft, axis=0)}  # (nfft/2+1, k, k)
+        return self._fft[nfft]
 
     def run(self, e: np.ndarray) -> np.ndarray:
         """The next ``len(e)`` steps driven by innovations ``e`` (``(n, k)``)."""
-        from scipy.signal import lfilter
+        from scipy import fft
 
-        u = e @ self.b_in.T  # (n, kp) complex
-        w = np.empty_like(u)
-        for i, lam in enumerate(self.lam):  # a loop over the k p modes, not over time steps
-            w[:, i], _ = lfilter([1.0], [1.0, -lam], u[:, i], zi=[lam * self.state[i]])
-        self.state = w[-1].copy()
-        return np.asarray((w @ self.v_top.T).real + self.mean)
+        m = e.shape[0]
+        ext = np.concatenate([self.history, e])  # (J - 1 + m, k)
+        nfft = fft.next_fast_len(ext.shape[0], real=True)
+        ef = fft.rfft(ext, n=nfft, axis=0)  # (f, k)
+        zf = np.einsum("fil,fl->fi", self._psi_fft(nfft), ef)
+        z = fft.irfft(zf, n=nfft, axis=0)[self.lags - 1 : self.lags - 1 + m]
+        self.history = ext[ext.shape[0] - (self.lags - 1) :].copy()
+        return np.asarray(z + self.mean)
+
+
+def _ma_coefficients(coefs: np.ndarray, lags: int) -> np.ndarray:
+    """``Psi_0 .. Psi_{lags-1}`` of a VAR: the companion matrix's powers, top-left block.
+
+    ``Psi_j = J C^j J'`` (Lutkepohl 2005, 2.1.2), computed by doubling: the powers ``C^1 .. C^L``
+    are filled in blocks ``C^{L+1..2L} = C^{1..L} C^L`` (about ``log2(lags)`` matrix products of
+    the stack), never a Python loop over the lags.
+    """
+    p, k, _ = coefs.shape
+    c = np.zeros((k * p, k * p))
+    c[:k, :] = np.concatenate(list(coefs), axis=1)
+    if p > 1:
+        c[k:, :-k] = np.eye(k * (p - 1))
+    top = np.zeros((lags, k, k * p))  # J C^j
+    top[0, :, :k] = np.eye(k)
+    have = 1
+    power = c.copy()  # C^have
+    while have < lags:
+        n = min(have, lags - have)
+        top[have : have + n] = top[:n] @ power
+        power = power @ power
+        have += n
+    return np.ascontiguousarray(top[:, :, :k])
 
 
 def simulate_loop(fit: VarFit, e: np.ndarray) -> np.ndarray:

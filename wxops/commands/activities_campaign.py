@@ -17,6 +17,7 @@ from wxops.commands.activities_options import (
     _starts_option,
     network_params,
 )
+from wxops.commands.synth import campaign_bands
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
 from wxops.weather.choices import CAMPAIGN_BY, RANK_BY
@@ -125,6 +126,7 @@ def campaign_cmd(
         ranked = ranked.sort_values(["p90_h", "p50_h"], kind="stable", na_position="last")
         ranked["rank"] = range(1, len(ranked) + 1)
         ranked = ranked.reset_index(drop=True)
+    ranked = campaign_bands(app, series, res, by, ranked)  # a synthetic record: P50/P90 bands
     if spec is not None:
         spread = _spread(series, net, spec, st, by, alpha, max_gap_h, standard, gaps)
         keep = ["period", "p50_h_p10", "p50_h_p90", "p90_h_p10", "p90_h_p90"]

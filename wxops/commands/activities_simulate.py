@@ -19,6 +19,7 @@ from wxops.commands.activities_options import (
     _write_table,
     network_params,
 )
+from wxops.commands.synth import campaign_bands
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
 from wxops.params import MAX_HOURS, Float, OutputFile
@@ -191,6 +192,10 @@ def simulate_cmd(
         gaps=gaps,
     )
     out = summary_dict(res, by=by, deadline_h=deadline_h, site=site, with_exceedance=fmt == "json")
+    # a synthetic record: each period's P50/P90 with its 90 % band across record-length blocks
+    out["by_period"] = campaign_bands(
+        app, series, res, by, pd.DataFrame(out["by_period"])
+    ).to_dict(orient="records")
     if schedule_day is not None:
         from wxops.activities.aggregate import schedule
 
