@@ -8,7 +8,7 @@ from matplotlib.figure import Figure
 
 from wxops.reports.style import PALETTE, add_caption, new_figure, styled
 
-__all__ = ["check_group_figure", "real_percentiles"]
+__all__ = ["check_group_figure", "real_percentiles", "bic_figure", "synthetic_year_figure"]
 
 
 def real_percentiles(table: pd.DataFrame, blocks: np.ndarray) -> np.ndarray:
@@ -54,5 +54,43 @@ def check_group_figure(
         share = ok.mean() if len(ok) else float("nan")
         ax.set_title(f"synthetic-record check: {group}, {ok.sum()} of {len(ok)} pass ({share:.0%})")
         ax.legend(loc="upper right", fontsize=7, framealpha=0.9)
+        add_caption(fig, caption)
+    return fig
+
+
+def bic_figure(bic: dict[str, float], order: int, caption: str = "") -> Figure:
+    """BIC of the VAR per order (the chosen order marked)."""
+    p = np.array(sorted(int(k) for k in bic))
+    v = np.array([bic[str(k)] for k in p])
+    with styled():
+        fig, ax = new_figure()
+        ax.plot(p, v, marker="o", ms=3, color=PALETTE[0])
+        if order in p:
+            ax.scatter([order], [bic[str(order)]], s=40, color=PALETTE[1], zorder=3,
+                       label=f"chosen order {order}")
+            ax.legend(fontsize=7)
+        ax.set_xlabel("VAR order p [steps]")
+        ax.set_ylabel("BIC")
+        ax.set_title("synthetic-record model: order by BIC")
+        add_caption(fig, caption)
+    return fig
+
+
+def synthetic_year_figure(
+    record: pd.DataFrame, synthetic: pd.DataFrame, variable: str = "hs", caption: str = ""
+) -> Figure:
+    """The first year of the record above the first year of a synthetic record (one variable)."""
+    with styled():
+        fig, axes = new_figure(2, 1, sharey=True)
+        for ax, frame, label, colour in (
+            (axes[0], record, "record", PALETTE[0]),
+            (axes[1], synthetic, "synthetic", PALETTE[1]),
+        ):
+            if variable in frame.columns and len(frame):
+                one = frame[variable][frame.index < frame.index[0] + pd.Timedelta(days=365)]
+                ax.plot(np.arange(one.size), one.to_numpy(), lw=0.6, color=colour)
+            ax.set_ylabel(f"{variable} ({label})")
+        axes[1].set_xlabel("step from the start of the year")
+        axes[0].set_title(f"{variable}: the first year of the record and of the synthetic record")
         add_caption(fig, caption)
     return fig

@@ -114,3 +114,26 @@ def _design_plot(r: Result, **kw: Any) -> Any:
             **opts,
         )
     return extremes_fit_figure(res, ["all" if whole else "ops"], caption=kw.pop("caption", r.title))
+
+
+def _synth_bic_plot(r: Result, **kw: Any) -> Any:
+    from wxops.reports.plots_synth import bic_figure
+
+    return bic_figure(r.meta["bic"], int(r.meta["order"]), kw.pop("caption", r.title))
+
+
+def _synth_year_plot(r: Result, **kw: Any) -> Any:
+    from wxops.reports.plots_synth import synthetic_year_figure
+
+    return synthetic_year_figure(
+        r.meta["record"], r.data, kw.pop("variable", "hs"), kw.pop("caption", r.title)
+    )
+
+
+def _synth_check_plot(group: str) -> Any:
+    def plot(r: Result, **kw: Any) -> Any:
+        from wxops.reports.plots_synth import check_group_figure
+
+        return check_group_figure(r.table, r.raw.blocks, group, kw.pop("caption", r.title))
+
+    return plot

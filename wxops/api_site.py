@@ -21,6 +21,9 @@ from wxops.api_plots import (
     _operability_plot,
     _percentiles_plot,
     _return_level_plot,
+    _synth_bic_plot,
+    _synth_check_plot,
+    _synth_year_plot,
     _threshold_plot,
 )
 from wxops.api_result import Result
@@ -297,6 +300,14 @@ class Site:
         df = self.series(dataset=dataset)
         result = simulate(df, net, **options)
         table = summarise(result, by=by)
+        if df.attrs.get("kind") == "synthetic":  # P50/P90 with their band across blocks
+            from wxops.commands.synth import campaign_bands
+
+            store = self.study._store()
+            try:
+                table = campaign_bands(store, df, result, by, table)
+            finally:
+                store.close()
         per_start = _per_start(result)
         return Result(
             "simulation",
@@ -306,6 +317,121 @@ class Site:
             meta={"by": by, "network": net.name},
             raw=result,
             plots={"percentiles": _percentiles_plot, "exceedance": _exceedance_plot},
+        )
+
+    # -- synthetic long records (docs/methods.md 14) ---------------------------------------
+    def synth_fit(
+        self,
+        variables: Sequence[str] | None = None,
+        *,
+        order_max: int = 24,
+        order: int | None = None,
+        dataset: str | None = None,
+        max_gap_h: float = 6.0,
+    ) -> Result:
+        """Fit the synthetic-record model and store it with the site (``wxops synth fit``).
+
+        ``.table``: the fit's facts (key, value); ``.raw``: the
+        :class:`~wxops.weather.synth.SynthModel`; ``.meta``: ``model_id``, ``order``, ``bic``.
+        """
+        import pandas as pd
+
+        from wxops.weather.synth.site import fit_site, fit_summary
+
+        store = self.study._store(write=True)
+        try:
+            model_id, model = fit_site(
+                store,
+                self.name,
+                variables=variables,
+                order_max=order_max,
+                order=order,
+                dataset=dataset,
+                max_gap_h=max_gap_h,
+            )
+        finally:
+            store.close()
+        out = fit_summary(model_id, model)
+        table = pd.DataFrame(
+            [{"key": k, "value": v} for k, v in out.items() if k not in ("bic", "columns")]
+        )
+        return Result(
+            "synth_fit",
+            f"synthetic-record model {model_id} of {self.name}",
+            table,
+            meta={"model_id": model_id, "order": model.var.order, "bic": out["bic"]},
+            raw=model,
+            plots={"bic": _synth_bic_plot},
+        )
+
+    def synth_run(
+        self,
+        *,
+        years: int,
+        seed: int,
+        dataset: str,
+        model_id: int | None = None,
+        residuals: str = "gaussian",
+    ) -> Result:
+        """Write ``years`` synthetic years as dataset ``dataset`` (``wxops synth run``).
+
+        ``.table``: the run's facts; ``.data``: the synthetic series (when pandas' calendar
+        holds it, up to 584 years), ``.meta["record"]``: the record it imitates.
+        """
+        import pandas as pd
+
+        from wxops.weather.synth.site import run_site
+        from wxops.weather.synth.storage import load_model
+
+        store = self.study._store(write=True)
+        try:
+            rep = run_site(
+                store,
+                self.name,
+                years=years,
+                seed=seed,
+                dataset=dataset,
+                model_id=model_id,
+                residuals=residuals,
+            )
+            _, model = load_model(store, self.name, rep.model_id)
+        finally:
+            store.close()
+        data = self.series(dataset=dataset) if years <= 584 else None
+        record = self.series(dataset=model.record.get("dataset"))
+        table = pd.DataFrame([{"key": k, "value": v} for k, v in rep.to_dict().items()])
+        return Result(
+            "synth_run",
+            f"synthetic dataset {dataset!r} of {self.name}",
+            table,
+            data,
+            meta={**rep.to_dict(), "record": record},
+            plots={"year": _synth_year_plot},
+        )
+
+    def synth_check(self, dataset: str) -> Result:
+        """The Monte Carlo check of a synthetic dataset (``wxops synth check``).
+
+        ``.table``: one row per statistic (real value, block quantiles, passed);
+        ``.diagnostics``: per group ``passed``, ``of``, ``share``; ``.meta["score"]``;
+        ``.plot.<group>()`` for each group.
+        """
+        from wxops.weather.choices import SYNTH_GROUPS
+        from wxops.weather.synth.site import check_site
+
+        store = self.study._store()
+        try:
+            res = check_site(store, self.name, dataset)
+        finally:
+            store.close()
+        return Result(
+            "synth_check",
+            f"check of synthetic dataset {dataset!r} of {self.name}",
+            res.table,
+            meta=res.to_dict(),
+            raw=res,
+            diagnostics=res.groups,
+            plots={g: _synth_check_plot(g) for g in SYNTH_GROUPS},
         )
 
     def __repr__(self) -> str:

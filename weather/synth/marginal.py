@@ -11,6 +11,7 @@ to values to rounding), extrapolated linearly beyond the record's extreme nodes.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any
 
@@ -59,12 +60,13 @@ class Seasons:
 
     def __init__(self, day: np.ndarray):
         self.design = fourier_design(day, 3)
+        self.day_index = np.clip(np.floor(np.asarray(day, dtype=float)).astype(np.int64), 0, 365)
 
     def eval(self, coef: np.ndarray) -> np.ndarray:
         return np.asarray(self.design[:, : len(coef)] @ coef)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SeasonalMarginal:
     """One variable's seasonal marginal (docs/methods.md 14).
 
@@ -75,6 +77,10 @@ class SeasonalMarginal:
     offset : ``c`` of the log transform [units of the variable].
     mean_coef, sd_coef : Fourier coefficients of ``mu(d)`` and ``sigma(d)^2`` of ``h(x)``.
     y_nodes, z_nodes : quantile nodes of the standardised values and their normal scores.
+    node_coef : per node, the Fourier coefficients (order 2) of its seasonal deviation from
+        ``y_nodes`` (the shape of the distribution changing with the season), ``(nodes, 5)``;
+        evaluated once per day of year into the table the maps read (strictly increasing
+        along the nodes on every day).
     lower, upper : bounds simulated values are clipped into (the variable's physical range).
     """
 
@@ -87,6 +93,18 @@ class SeasonalMarginal:
     z_nodes: np.ndarray
     lower: float
     upper: float
+    node_coef: np.ndarray | None = None
+
+    @functools.cached_property
+    def table(self) -> np.ndarray:
+        """The quantile nodes of every day of year 0..365, ``(366, nodes)``."""
+        base = np.broadcast_to(self.y_nodes, (366, self.y_nodes.size))
+        if self.node_coef is None:
+            return np.ascontiguousarray(base)
+        days = np.arange(366) + 0.5
+        t = base + fourier_design(days, 2) @ self.node_coef.T
+        span = float(self.y_nodes[-1] - self.y_nodes[0]) or 1.0
+        return np.maximum.accumulate(t + np.arange(t.shape[1]) * span * 1e-9, axis=1)
 
     # -- the maps ------------------------------------------------------------------------
     def _h(self, x: np.ndarray) -> np.ndarray:
@@ -120,14 +138,29 @@ class SeasonalMarginal:
 
     def to_scores(self, x: np.ndarray, day: np.ndarray | Seasons) -> np.ndarray:
         """Normal scores of values ``x`` at days of year ``day`` (NaN stays NaN)."""
-        mu, sd = self.mu_sigma(day)
+        seasons = day if isinstance(day, Seasons) else Seasons(day)
+        mu, sd = self.mu_sigma(seasons)
         y = (self._h(np.asarray(x, dtype=float)) - mu) / sd
-        return self._interp(y, self.y_nodes, self.z_nodes)
+        tab, d = self.table, seasons.day_index
+        i = np.empty(y.shape, dtype=np.int64)
+        for dd in np.unique(d):  # one search per day of year, vectorised over its steps
+            rows = d == dd
+            i[rows] = np.searchsorted(tab[dd], y[rows]) - 1
+        i = np.clip(i, 0, tab.shape[1] - 2)
+        y0, y1 = tab[d, i], tab[d, i + 1]
+        z0, z1 = self.z_nodes[i], self.z_nodes[i + 1]
+        return np.asarray(z0 + (y - y0) * (z1 - z0) / (y1 - y0))
 
     def to_values(self, z: np.ndarray, day: np.ndarray | Seasons) -> np.ndarray:
         """Values of normal scores ``z`` at days of year ``day`` (the inverse of :meth:`to_scores`)."""
-        mu, sd = self.mu_sigma(day)
-        y = self._interp(np.asarray(z, dtype=float), self.z_nodes, self.y_nodes)
+        seasons = day if isinstance(day, Seasons) else Seasons(day)
+        mu, sd = self.mu_sigma(seasons)
+        z = np.asarray(z, dtype=float)
+        tab, d = self.table, seasons.day_index
+        i = np.clip(np.searchsorted(self.z_nodes, z) - 1, 0, tab.shape[1] - 2)
+        y0, y1 = tab[d, i], tab[d, i + 1]
+        z0, z1 = self.z_nodes[i], self.z_nodes[i + 1]
+        y = y0 + (z - z0) * (y1 - y0) / (z1 - z0)
         return self._h_inv(mu + sd * y)
 
     def simulate_values(self, z: np.ndarray, day: np.ndarray | Seasons) -> np.ndarray:
@@ -146,6 +179,7 @@ class SeasonalMarginal:
             "z_nodes": self.z_nodes.tolist(),
             "lower": self.lower,
             "upper": self.upper,
+            "node_coef": None if self.node_coef is None else self.node_coef.tolist(),
         }
 
     @classmethod
@@ -159,6 +193,7 @@ class SeasonalMarginal:
             offset=float(d["offset"]),
             lower=float(d["lower"]),
             upper=float(d["upper"]),
+            node_coef=None if d.get("node_coef") is None else np.asarray(d["node_coef"], dtype=float),
             **arr,
         )
 
@@ -172,12 +207,14 @@ def fit_marginal(
     max_order: int = 3,
     lower: float = -np.inf,
     upper: float = np.inf,
+    seasonal_shape: bool = True,
 ) -> SeasonalMarginal:
     """Fit a seasonal marginal on the valid values ``x`` at days of year ``day`` [days].
 
     ``positive``: use ``h(x) = log(x + c)`` with ``c`` a twentieth of the median (a value at 0,
     calm wind, stays finite). The Fourier orders of the mean and the variance are chosen by BIC
-    (1..``max_order``).
+    (1..``max_order``). ``seasonal_shape``: the quantile nodes change with the season too
+    (:func:`_seasonal_nodes`), not only the mean and the spread.
     """
     ok = np.isfinite(x)
     x, day = np.asarray(x, dtype=float)[ok], np.asarray(day, dtype=float)[ok]
@@ -206,9 +243,40 @@ def fit_marginal(
     # strictly increasing nodes (ties of a quantised variable): the smallest step that keeps order
     span = float(y_nodes[-1] - y_nodes[0]) or 1.0
     y_nodes = np.maximum.accumulate(y_nodes + np.arange(N_NODES) * span * 1e-9)
+    node_coef = _seasonal_nodes(y, day, y_nodes, z_nodes) if seasonal_shape else None
     return SeasonalMarginal(
-        name, transform, offset, mean_coef, sd_coef, y_nodes, z_nodes, lower, upper
+        name, transform, offset, mean_coef, sd_coef, y_nodes, z_nodes, lower, upper, node_coef
     )
+
+
+def _seasonal_nodes(
+    y: np.ndarray, day: np.ndarray, y_nodes: np.ndarray, z_nodes: np.ndarray
+) -> np.ndarray:
+    """Fourier coefficients (order 2) of each node's monthly deviation from the year's node.
+
+    Per twelfth of the year the standardised values' quantiles at the nodes' probabilities
+    are taken where that twelfth has data enough (at least 5 values beyond the probability on
+    either side); beyond, a node keeps the deviation of the last such node (the year's tail
+    shape, shifted). The twelve deviations of each node are fitted by least squares.
+    """
+    month = np.clip(np.floor(day / (YEAR_DAYS / 12.0)).astype(np.int64), 0, 11)
+    p = _ndtr(z_nodes)
+    dev = np.zeros((12, z_nodes.size))
+    for m in range(12):  # twelve samples, vectorised over the nodes
+        ym = y[month == m]
+        n = ym.size
+        if n < 50:
+            continue
+        inner = np.flatnonzero((p * n >= 5) & ((1 - p) * n >= 5))
+        q = np.quantile(ym, p[inner])
+        d = np.zeros(z_nodes.size)
+        d[inner] = q - y_nodes[inner]
+        d[: inner[0]] = d[inner[0]]
+        d[inner[-1] + 1 :] = d[inner[-1]]
+        dev[m] = d
+    centres = (np.arange(12) + 0.5) * YEAR_DAYS / 12.0
+    coef, *_ = np.linalg.lstsq(fourier_design(centres, 2), dev, rcond=None)  # (5, nodes)
+    return np.asarray(coef.T)
 
 
 def _ndtr(z: np.ndarray) -> np.ndarray:

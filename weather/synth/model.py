@@ -38,6 +38,8 @@ PERIODS = ("tp", "tm01", "tz")
 DEFAULT_VARIABLES = ("hs", "tp", "wind_speed", "wave_dir")
 #: Hs classes of the steepness limit
 _STEEP_BINS = 20
+#: a variable with at most this many distinct values in the record keeps them (snapped)
+MAX_LEVELS = 2000
 
 
 def day_of_year(times: np.ndarray) -> np.ndarray:
@@ -78,6 +80,9 @@ class SynthModel:
     steepness : ``{"period": name, "hs_edges": [...], "s_max": [...]}``: the steepest sea
         state of the record per Hs class (``s = 2 pi Hs / (g T^2)``), or None.
     fit : the fit record (stretches, equations, BIC per order, max order, Fourier orders).
+    levels : per variable the record's distinct values, when it has at most
+        :data:`MAX_LEVELS` (a record given to 0.1 m, a hindcast's Tp bins): simulated values
+        are snapped to the nearest, so that the synthetic record has the record's resolution.
     """
 
     variables: list[str]
@@ -88,6 +93,7 @@ class SynthModel:
     record: dict[str, Any]
     steepness: dict[str, Any] | None = None
     fit: dict[str, Any] = field(default_factory=dict)
+    levels: dict[str, list[float]] = field(default_factory=dict)
 
     # -- scores ------------------------------------------------------------------------------
     def scores(self, frame: pd.DataFrame) -> np.ndarray:
@@ -119,6 +125,9 @@ class SynthModel:
         if clip and self.steepness is not None:
             per = self.steepness["period"]
             out[per] = steepness_limited(out["hs"], out[per], self.steepness)
+        if clip:
+            for v, lv in self.levels.items():
+                out[v] = snap_to_levels(out[v], np.asarray(lv), circular=v in DIRECTIONS)
         return out
 
     # -- storage ---------------------------------------------------------------------------
@@ -131,6 +140,7 @@ class SynthModel:
             "step_h": self.step_h,
             "record": self.record,
             "steepness": self.steepness,
+            "levels": self.levels,
         }
 
     def params_json(self) -> str:
@@ -149,6 +159,7 @@ class SynthModel:
             record=dict(params["record"]),
             steepness=params.get("steepness"),
             fit=dict(fit),
+            levels={k: list(v) for k, v in (params.get("levels") or {}).items()},
         )
 
 
@@ -162,6 +173,22 @@ def _columns_of(frame: pd.DataFrame, variables: Sequence[str]) -> dict[str, np.n
         else:
             out[v] = x
     return out
+
+
+def record_levels(x: np.ndarray) -> list[float] | None:
+    """The record's distinct values when there are at most :data:`MAX_LEVELS` of them."""
+    u = np.unique(x[np.isfinite(x)])
+    return u.tolist() if 1 < u.size <= MAX_LEVELS else None
+
+
+def snap_to_levels(x: np.ndarray, levels: np.ndarray, *, circular: bool = False) -> np.ndarray:
+    """Each value replaced by the nearest of the sorted ``levels`` (directions: on the circle)."""
+    if circular:
+        ext = np.concatenate([levels - 360.0, levels, levels + 360.0])
+        return snap_to_levels(x, ext) % 360.0
+    i = np.clip(np.searchsorted(levels, x), 1, levels.size - 1)
+    lo, hi = levels[i - 1], levels[i]
+    return np.where(x - lo <= hi - x, lo, hi)
 
 
 def steepness_table(hs: np.ndarray, period: np.ndarray, name: str) -> dict[str, Any]:
@@ -291,7 +318,13 @@ def fit_model(
         },
         "stable": var.is_stable(),
     }
-    return SynthModel(variables, columns, marginals, var, step_h, record, steep, fit)
+    levels = {}
+    for v in variables:
+        lv = record_levels(filled[v].to_numpy(dtype=float) if v in DIRECTIONS else frame[v].to_numpy(dtype=float))
+        if lv is not None:
+            levels[v] = lv
+    fit["levels"] = {v: len(lv) for v, lv in levels.items()}
+    return SynthModel(variables, columns, marginals, var, step_h, record, steep, fit, levels)
 
 
 def _qc_range(variable: str) -> tuple[float, float]:

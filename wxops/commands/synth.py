@@ -16,6 +16,8 @@ from wxops.weather.errors import InputError
 if TYPE_CHECKING:
     import pandas as pd
 
+    from wxops.weather.store import Store
+
 __all__ = ["synth", "COMMANDS", "campaign_bands"]
 
 #: the most synthetic years one run writes
@@ -285,7 +287,7 @@ def _caption(res: Any) -> str:
 
 
 def campaign_bands(
-    app: AppContext, series: pd.DataFrame, result: Any, by: str, table: pd.DataFrame
+    app: AppContext | Store, series: pd.DataFrame, result: Any, by: str, table: pd.DataFrame
 ) -> pd.DataFrame:
     """``table`` (one row per start period with ``p50_h``/``p90_h``) with the 90 % band of each
     across record-length blocks beside it, when ``series`` is a synthetic dataset
@@ -298,9 +300,8 @@ def campaign_bands(
     from wxops.weather.synth.bands import block_bands
     from wxops.weather.synth.storage import synthetic_run
 
-    run = synthetic_run(
-        app.store(read_only=True), str(series.attrs["site"]), str(series.attrs["dataset"])
-    )
+    store = app.store(read_only=True) if isinstance(app, AppContext) else app
+    run = synthetic_run(store, str(series.attrs["site"]), str(series.attrs["dataset"]))
     keys, labels = period_labels(result.start, by)
     bands = block_bands(
         result.start,
