@@ -66,8 +66,14 @@ def bic_figure(bic: dict[str, float], order: int, caption: str = "") -> Figure:
         fig, ax = new_figure()
         ax.plot(p, v, marker="o", ms=3, color=PALETTE[0])
         if order in p:
-            ax.scatter([order], [bic[str(order)]], s=40, color=PALETTE[1], zorder=3,
-                       label=f"chosen order {order}")
+            ax.scatter(
+                [order],
+                [bic[str(order)]],
+                s=40,
+                color=PALETTE[1],
+                zorder=3,
+                label=f"chosen order {order}",
+            )
             ax.legend(fontsize=7)
         ax.set_xlabel("VAR order p [steps]")
         ax.set_ylabel("BIC")

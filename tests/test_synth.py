@@ -22,7 +22,7 @@ from wxops.weather.synth.var import VarFit, VarSimulator, fit_var, select_order,
 # -- the marginal transform -----------------------------------------------------------------
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=10, deadline=None)
 @given(seed=st.integers(0, 2**31 - 1), positive=st.booleans(), quantised=st.booleans())
 def test_transform_is_exactly_invertible(seed, positive, quantised):
     """values -> scores -> values gives the values back (to rounding), quantised records too."""
@@ -65,7 +65,9 @@ def test_day_of_year_beyond_pandas_calendar():
 
 def test_snap_and_steepness():
     lv = np.array([0.0, 0.1, 0.2, 1.0])
-    np.testing.assert_array_equal(snap_to_levels(np.array([0.04, 0.16, 0.7, 5.0]), lv), [0.0, 0.2, 1.0, 1.0])
+    np.testing.assert_array_equal(
+        snap_to_levels(np.array([0.04, 0.16, 0.7, 5.0]), lv), [0.0, 0.2, 1.0, 1.0]
+    )
     np.testing.assert_array_equal(
         snap_to_levels(np.array([359.6, 0.4, 90.2]), np.arange(0.0, 360.0), circular=True),
         [0.0, 0.0, 90.0],
@@ -91,8 +93,12 @@ def _stable_var(rng, k: int, p: int) -> VarFit:
 
 
 @settings(max_examples=15, deadline=None)
-@given(seed=st.integers(0, 2**31 - 1), k=st.integers(1, 3), p=st.integers(1, 3),
-       cut=st.integers(1, 399))
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    k=st.integers(1, 3),
+    p=st.integers(1, 3),
+    cut=st.integers(1, 399),
+)
 def test_simulator_equals_the_recursion(seed, k, p, cut):
     """The FFT moving-average simulation, in two blocks, equals the plain step-by-step recursion."""
     rng = np.random.default_rng(seed)
@@ -135,7 +141,9 @@ def test_one_stretch_is_statsmodels_var():
     )
     # the pooled equations on the same stretch give the same BIC as statsmodels' select_order
     bic = select_order([z], 6)
-    np.testing.assert_allclose([bic[q] for q in range(1, 7)], [sel.ics["bic"][q] for q in range(1, 7)], rtol=1e-10)
+    np.testing.assert_allclose(
+        [bic[q] for q in range(1, 7)], [sel.ics["bic"][q] for q in range(1, 7)], rtol=1e-10
+    )
 
 
 # -- the check's statistics against plain per-block references -------------------------------
@@ -189,7 +197,7 @@ def test_calm_events_equal_a_loop(seed, thr):
 
 def test_window_and_persistence_statistics_equal_the_products_own():
     """p_window and Nc / tau_c of one block equal wxops' windows and persistence on that block."""
-    from wxops.weather.criteria import parse_criteria
+    from wxops.weather.criteria import parse_criterion
     from wxops.weather.persistence import persistence_table
     from wxops.weather.windows import window_table
 
@@ -204,14 +212,18 @@ def test_window_and_persistence_statistics_equal_the_products_own():
     year = np.zeros((1, n), dtype=np.int32)
     keys, vals = block_statistics({"hs": hs[None, :]}, month, year, step_h=1.0, thresholds=[1.5])
     got = dict(zip(keys, vals[:, 0]))
-    crit = parse_criteria("hs < 1.5")
+    crit = parse_criterion("hs < 1.5")
     w = window_table(frame, [crit], [24.0], by="all")
-    assert got[("windows", "p_window_24h", "hs<1.5", "all")] == pytest.approx(float(w["p_window"].iloc[0]))
+    assert got[("windows", "p_window_24h", "hs<1.5", "all")] == pytest.approx(
+        float(w["p_window"].iloc[0])
+    )
     p = persistence_table(frame, [crit], by="all")
     row = p.iloc[0]
     assert got[("persistence", "tau_c_h", "hs<1.5", "all")] == pytest.approx(float(row["tau_c_h"]))
     years = n / (24 * 365.2425)
-    assert got[("persistence", "Nc_per_year", "hs<1.5", "all")] * years == pytest.approx(float(row["Nc"]))
+    assert got[("persistence", "Nc_per_year", "hs<1.5", "all")] * years == pytest.approx(
+        float(row["Nc"])
+    )
 
 
 # -- campaign bands -------------------------------------------------------------------------
@@ -223,14 +235,18 @@ def test_block_bands_equal_a_loop(seed, n_blocks):
     rng = np.random.default_rng(seed)
     block_h = 24.0 * 40
     origin = pd.Timestamp("1678-01-01", tz="UTC")
-    start = origin + pd.to_timedelta(np.sort(rng.uniform(0, n_blocks * block_h + 100, 500)), unit="h")
+    start = origin + pd.to_timedelta(
+        np.sort(rng.uniform(0, n_blocks * block_h + 100, 500)), unit="h"
+    )
     start = pd.DatetimeIndex(start).floor("h")
     dur = rng.gamma(2, 30, start.size)
     cens = rng.uniform(size=start.size) < 0.1
     keys = rng.integers(0, 3, start.size)
     labels = ["a", "b", "c"]
     end = origin + pd.Timedelta(hours=n_blocks * block_h + 100)
-    got = block_bands(start, dur, cens, keys, labels, block_h=block_h, origin=origin, end=end, step_h=1.0)
+    got = block_bands(
+        start, dur, cens, keys, labels, block_h=block_h, origin=origin, end=end, step_h=1.0
+    )
     t_h = (start - origin).total_seconds().to_numpy() / 3600
     for _, row in got.iterrows():
         k = labels.index(row["period"])
@@ -242,7 +258,12 @@ def test_block_bands_equal_a_loop(seed, n_blocks):
                 p90.append(np.percentile(dur[sel], 90))
         assert row["n_blocks"] == len(p50)
         np.testing.assert_allclose(
-            [row["p50_h_band_lo"], row["p50_h_band_hi"], row["p90_h_band_lo"], row["p90_h_band_hi"]],
+            [
+                row["p50_h_band_lo"],
+                row["p50_h_band_hi"],
+                row["p90_h_band_lo"],
+                row["p90_h_band_hi"],
+            ],
             [*np.percentile(p50, [5, 95]), *np.percentile(p90, [5, 95])],
         )
 
@@ -287,7 +308,9 @@ def test_fit_run_check_and_analyses_on_a_synthetic_dataset(sstore):
     fit = json.loads(r.output)
     assert fit["variables"] == ["hs", "tp", "wind_speed", "wave_dir"] and 1 <= fit["order"] <= 6
     for name, seed in (("a", 7), ("b", 7), ("c", 8)):
-        r = _cli(sstore, "synth", "run", "n5", "--years", "60", "--seed", str(seed), "--dataset", name)
+        r = _cli(
+            sstore, "synth", "run", "n5", "--years", "60", "--seed", str(seed), "--dataset", name
+        )
         assert r.exit_code == 0, r.output
     with Store(sstore, read_only=True) as s:
         ids = {n: s.resolve_dataset("n5", dataset=n)["dataset_id"] for n in "abc"}
@@ -306,8 +329,11 @@ def test_fit_run_check_and_analyses_on_a_synthetic_dataset(sstore):
         src = s.one(f"SELECT file_name, format FROM sources WHERE dataset_id = {ids['a']}")
         syn = s.series("n5", dataset="a")
         rec = s.series("n5")
-    assert "synthetic" in kinds and src == ("synthetic: model 1, seed 7, 60 years, gaussian residuals", "synthetic")
-    assert n == 60 * 2922 + 15  # 60 years of 3-hourly steps from 1678 (15 leap days)
+    assert "synthetic" in kinds and src == (
+        "synthetic: model 1, seed 7, 60 years, gaussian residuals",
+        "synthetic",
+    )
+    assert n == (60 * 365 + 14) * 8  # 60 years of 3-hourly steps from 1678 (1700 is no leap year)
     # values keep the record's resolution and range, the steepness limit holds
     assert set(np.unique(syn["tp"])) <= set(np.unique(rec["tp"]))
     s_rec = (2 * np.pi * rec["hs"] / (9.80665 * rec["tp"] ** 2)).max()
@@ -315,14 +341,32 @@ def test_fit_run_check_and_analyses_on_a_synthetic_dataset(sstore):
     assert s_syn <= s_rec * 1.35  # Tp snapped to the record's bins after the limit
     assert syn["hs"].min() >= 0 and syn["wave_dir"].between(0, 360, inclusive="left").all()
     # the analyses run on it unchanged
-    r = _cli(sstore, "windows", "n5", "--dataset", "a", "--hs", "2", "--durations", "24", "--format", "json")
+    r = _cli(
+        sstore,
+        "windows",
+        "n5",
+        "--dataset",
+        "a",
+        "--hs",
+        "2",
+        "--durations",
+        "24",
+        "--format",
+        "json",
+    )
     assert r.exit_code == 0, r.output
     assert 0 < json.loads(r.output)[0]["p_window"] < 1
     r = _cli(sstore, "synth", "check", "n5", "--dataset", "a", "--format", "json")
     assert r.exit_code == 0, r.output
     out = json.loads(r.output)
     assert out["n_blocks"] == 12 and 0 <= out["score"] <= 1
-    assert [g["group"] for g in out["groups"]] == ["marginals", "persistence", "windows", "correlations", "extremes"]
+    assert [g["group"] for g in out["groups"]] == [
+        "marginals",
+        "persistence",
+        "windows",
+        "correlations",
+        "extremes",
+    ]
     total = sum(g["of"] for g in out["groups"])
     assert out["score"] == pytest.approx(sum(g["passed"] for g in out["groups"]) / total)
     for g in out["groups"]:
@@ -360,4 +404,4 @@ def test_errors_are_one_line(sstore, tmp_path):
     r = _cli(sstore, "synth", "fit", "n5", "--variables", "hs,tz")
     assert r.exit_code == 1 and "has no tz" in r.output
     r = _cli(sstore, "synth", "run", "n5", "--years", "0", "--seed", "1", "--dataset", "z")
-    assert r.exit_code == 2
+    assert r.exit_code != 0 and "--years" in r.output

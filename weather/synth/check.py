@@ -81,7 +81,10 @@ def _month_year(time: np.ndarray, block_steps: int, step_h: float) -> tuple[np.n
 def _grouped_quantiles(x: np.ndarray, month: np.ndarray, qs: Sequence[float]) -> np.ndarray:
     """Quantiles (linear, numpy's default) of each block's values per month: ``(12, len(qs), B)``."""
     b = x.shape[0]
-    key = np.where(np.isfinite(x), month * 1e7 + x, np.inf)
+    fin = np.isfinite(x)
+    lo = float(x[fin].min()) if fin.any() else 0.0
+    width = (float(x[fin].max()) - lo if fin.any() else 0.0) * 1.5 + 1.0  # months apart
+    key = np.where(fin, month * width + (x - lo), np.inf)
     key.sort(axis=1)
     cnt = np.stack([((month == m) & np.isfinite(x)).sum(axis=1) for m in range(12)])  # (12, B)
     off = np.vstack([np.zeros((1, b), dtype=np.int64), np.cumsum(cnt, axis=0)[:-1]])
@@ -89,13 +92,13 @@ def _grouped_quantiles(x: np.ndarray, month: np.ndarray, qs: Sequence[float]) ->
     rows = np.arange(b)
     for j, q in enumerate(qs):
         pos = off + q * np.maximum(cnt - 1, 0)
-        lo = np.floor(pos).astype(np.int64)
-        hi = np.minimum(lo + 1, off + np.maximum(cnt - 1, 0))
-        frac = pos - lo
+        i0 = np.floor(pos).astype(np.int64)
+        i1 = np.minimum(i0 + 1, off + np.maximum(cnt - 1, 0))
+        frac = pos - i0
         for m in range(12):  # 12 months, vectorised over the blocks
             ok = cnt[m] > 0
-            a = key[rows, np.clip(lo[m], 0, x.shape[1] - 1)] - m * 1e7
-            c = key[rows, np.clip(hi[m], 0, x.shape[1] - 1)] - m * 1e7
+            a = key[rows, np.clip(i0[m], 0, x.shape[1] - 1)] - m * width + lo
+            c = key[rows, np.clip(i1[m], 0, x.shape[1] - 1)] - m * width + lo
             out[m, j] = np.where(ok, a + frac[m] * (c - a), np.nan)
     return out
 

@@ -103,8 +103,9 @@ class SeasonalMarginal:
             return np.ascontiguousarray(base)
         days = np.arange(366) + 0.5
         t = base + fourier_design(days, 2) @ self.node_coef.T
-        span = float(self.y_nodes[-1] - self.y_nodes[0]) or 1.0
-        return np.maximum.accumulate(t + np.arange(t.shape[1]) * span * 1e-9, axis=1)
+        # strictly increasing on every day: each step at least a millionth of the year's mean step
+        step = np.maximum(np.diff(t, axis=1), 1e-6 * float(np.mean(np.diff(self.y_nodes))))
+        return np.concatenate([t[:, :1], t[:, :1] + np.cumsum(step, axis=1)], axis=1)
 
     # -- the maps ------------------------------------------------------------------------
     def _h(self, x: np.ndarray) -> np.ndarray:
@@ -193,7 +194,9 @@ class SeasonalMarginal:
             offset=float(d["offset"]),
             lower=float(d["lower"]),
             upper=float(d["upper"]),
-            node_coef=None if d.get("node_coef") is None else np.asarray(d["node_coef"], dtype=float),
+            node_coef=None
+            if d.get("node_coef") is None
+            else np.asarray(d["node_coef"], dtype=float),
             **arr,
         )
 

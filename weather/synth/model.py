@@ -320,7 +320,9 @@ def fit_model(
     }
     levels = {}
     for v in variables:
-        lv = record_levels(filled[v].to_numpy(dtype=float) if v in DIRECTIONS else frame[v].to_numpy(dtype=float))
+        lv = record_levels(
+            filled[v].to_numpy(dtype=float) if v in DIRECTIONS else frame[v].to_numpy(dtype=float)
+        )
         if lv is not None:
             levels[v] = lv
     fit["levels"] = {v: len(lv) for v, lv in levels.items()}

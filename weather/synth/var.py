@@ -118,7 +118,7 @@ def _ols(y: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarr
 def select_order(stretches: Sequence[np.ndarray], max_order: int) -> dict[int, float]:
     """BIC of VAR(p), p = 1..max_order, on the common sample (each stretch from step max_order).
 
-    ``BIC = ln det Sigma_mle + ln(n) / n * p k^2`` (statsmodels' ``VAR.select_order``). The
+    ``BIC = ln det Sigma_mle + ln(n) / n * (p k^2 + k)`` (statsmodels' ``VAR.select_order``). The
     normal equations of every order are the leading blocks of the largest order's, formed once.
     """
     out: dict[int, float] = {}
@@ -130,7 +130,7 @@ def select_order(stretches: Sequence[np.ndarray], max_order: int) -> dict[int, f
         m = 1 + k * p
         b = np.linalg.solve(zz[:m, :m], zy[:m])
         _, logdet = np.linalg.slogdet((yy - zy[:m].T @ b) / n)
-        out[p] = float(logdet + np.log(n) / n * p * k * k)
+        out[p] = float(logdet + np.log(n) / n * (p * k * k + k))
     return out
 
 
