@@ -54,6 +54,19 @@ def _eval_fourier(coef: np.ndarray, day: np.ndarray) -> np.ndarray:
     return np.asarray(fourier_design(day, (len(coef) - 1) // 2) @ coef)
 
 
+def _increasing(t: np.ndarray) -> np.ndarray:
+    """Node rows made strictly increasing: each step at least a millionth of the row's mean step,
+    and the two end steps at least the mean step (values beyond the record's range extend
+    linearly from them: a record whose largest values tie, cosines at 1, must not extend with a
+    near-flat end segment into enormous scores)."""
+    step = np.diff(t, axis=1)
+    mean = np.maximum((t[:, -1] - t[:, 0]) / step.shape[1], 1e-12)[:, None]
+    step = np.maximum(step, 1e-6 * mean)
+    step[:, :1] = np.maximum(step[:, :1], mean)
+    step[:, -1:] = np.maximum(step[:, -1:], mean)
+    return np.concatenate([t[:, :1], t[:, :1] + np.cumsum(step, axis=1)], axis=1)
+
+
 class Seasons:
     """The Fourier design of the days of year ``day`` up to order 3, formed once and shared by
     the marginals of every variable."""
@@ -100,12 +113,10 @@ class SeasonalMarginal:
         """The quantile nodes of every day of year 0..365, ``(366, nodes)``."""
         base = np.broadcast_to(self.y_nodes, (366, self.y_nodes.size))
         if self.node_coef is None:
-            return np.ascontiguousarray(base)
+            return _increasing(np.ascontiguousarray(base))
         days = np.arange(366) + 0.5
         t = base + fourier_design(days, 2) @ self.node_coef.T
-        # strictly increasing on every day: each step at least a millionth of the year's mean step
-        step = np.maximum(np.diff(t, axis=1), 1e-6 * float(np.mean(np.diff(self.y_nodes))))
-        return np.concatenate([t[:, :1], t[:, :1] + np.cumsum(step, axis=1)], axis=1)
+        return _increasing(t)
 
     # -- the maps ------------------------------------------------------------------------
     def _h(self, x: np.ndarray) -> np.ndarray:

@@ -278,7 +278,16 @@ def fit_model(
         lo, hi = (-1.0, 1.0) if not positive else _qc_range(base)
         marginals.append(
             fit_marginal(
-                c, cols[c], day, positive=positive, max_order=fourier_max, lower=lo, upper=hi
+                c,
+                cols[c],
+                day,
+                positive=positive,
+                max_order=fourier_max,
+                lower=lo,
+                upper=hi,
+                # a direction's cosine and sine pile up at -1 and 1: their seasonal change is in
+                # the mean and spread only (seasonal tail nodes would map the piles far out)
+                seasonal_shape=positive,
             )
         )
     z = np.column_stack([m.to_scores(cols[c], day) for m, c in zip(marginals, columns)])

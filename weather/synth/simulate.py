@@ -31,7 +31,7 @@ _DEFAULT_DECIMALS = 3
 #: up to 584 synthetic years read back as a pandas series
 FIRST_YEAR = 1678
 #: innovations drawn per block [steps] (memory: about 100 bytes per step and VAR mode)
-BLOCK_STEPS = 50_000
+BLOCK_STEPS = 200_000
 
 
 @dataclass(frozen=True)

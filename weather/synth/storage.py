@@ -16,6 +16,7 @@ import json
 from dataclasses import dataclass
 from typing import Any
 
+import duckdb
 import numpy as np
 import pyarrow as pa
 
@@ -37,6 +38,8 @@ __all__ = [
 ]
 
 SYNTH = "synth"
+#: steps written per transaction of a run (DuckDB keeps a transaction's rows in memory)
+COMMIT_STEPS = 1_000_000
 SYNTH_MIGRATIONS = [
     (
         1,
@@ -148,7 +151,11 @@ def run_synthetic(
     block_steps: int | None = None,
 ) -> RunReport:
     """Simulate ``years`` synthetic years and store them as dataset ``dataset`` of kind
-    ``synthetic`` (one transaction; written block by block, memory bounded)."""
+    ``synthetic``, block by block (memory bounded: a commit every :data:`COMMIT_STEPS` steps).
+
+    A run that fails removes what it wrote; the run's record (``synth_runs``, the ``sources``
+    row) is written last, with the last block, so a dataset without it is not a finished run.
+    """
     check_name("--dataset", dataset)
     if not 0 <= seed < 2**63:
         raise InputError(f"--seed {seed}: between 0 and 2^63 - 1")
@@ -170,9 +177,12 @@ def run_synthetic(
             "VALUES (?, ?, 'synthetic', ?, ?) RETURNING dataset_id",
             [info["site_id"], dataset, f"wxops synth model {mid}, seed {seed}", step_s],
         )
-        assert row is not None
-        did = int(row[0])
-        last = None
+    assert row is not None
+    did = int(row[0])
+    last = None
+    try:
+        pending = 0
+        store.con.execute("BEGIN TRANSACTION")
         for block in simulate_blocks(model, years, seed, residuals=residuals, **kw):
             table = pa.table(
                 {"time": pa.array(block.time), **{c: pa.array(block.values[c]) for c in cols}}
@@ -187,8 +197,12 @@ def run_synthetic(
             finally:
                 store.con.unregister("synth_block")
             last = block.time[-1]
+            pending += block.time.size
+            if pending >= COMMIT_STEPS:  # bounded memory: DuckDB holds a transaction's rows
+                store.con.execute("COMMIT")
+                store.con.execute("BEGIN TRANSACTION")
+                pending = 0
         sha = hashlib.sha256(model.params_json().encode()).hexdigest()
-        t0, t1 = _iso(start), _iso(last)
         store.con.execute(
             "INSERT INTO sources (dataset_id, file_name, sha256, format, ingested_at, n_records, "
             "n_inserted, n_merged, first_time, last_time, variables, ignored, qc_flags) "
@@ -208,7 +222,23 @@ def run_synthetic(
             "INSERT INTO synth_runs VALUES (?, ?, ?, ?, ?, ?, now() AT TIME ZONE 'UTC')",
             [did, mid, seed, years, residuals, int(model.record["n_steps"])],
         )
+        store.con.execute("COMMIT")
+    except BaseException:
+        _discard(store, did)
+        raise
+    t0, t1 = _iso(start), _iso(last)
     return RunReport(site, dataset, did, mid, seed, years, residuals, n, t0, t1, model.step_h, cols)
+
+
+def _discard(store: Store, dataset_id: int) -> None:
+    """Remove a synthetic dataset that could not be written whole (its committed parts too)."""
+    try:
+        store.con.execute("ROLLBACK")
+    except duckdb.Error:
+        pass  # no transaction open
+    with store.transaction():
+        for table in ("synth_runs", "sources", "samples", "datasets"):
+            store.con.execute(f"DELETE FROM {table} WHERE dataset_id = ?", [dataset_id])
 
 
 def _iso(t: np.datetime64 | None) -> str:
