@@ -174,10 +174,11 @@ def test_old_store_opens_without_loss(old_store):
     # every table but the bookkeeping is untouched, row for row; columns a later data migration
     # added (samples' water level, tide, surge) are appended, and empty
     width = {t: len(v[0]) for t, v in before.items() if v}
+    # (newer data migrations may also add tables: only the old ones are compared)
     assert {
         t: [r[: width.get(t, len(r))] for r in v]
         for t, v in after.items()
-        if t != "schema_migrations"
+        if t in before and t != "schema_migrations"
     } == {t: v for t, v in before.items() if t != "schema_migrations"}
     assert all(
         x is None for t, v in after.items() for r in v if t == "samples" for x in r[width[t] :]

@@ -44,10 +44,12 @@ __all__ = [
     "CAMPAIGN_BY",
     "RANK_BY",
     "TIDE_VARIABLES",
+    "SYNTH_RESIDUALS",
+    "SYNTH_GROUPS",
 ]
 
 #: dataset kinds the store knows
-KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast")
+KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast", "synthetic")
 #: kinds a plain ``series(site)`` chooses among (forecasts and NRT are asked for by name)
 OBSERVED_KINDS: tuple[str, ...] = ("hindcast", "measured")
 #: how an event's duration is counted: whole samples, or interpolated crossings (docs/methods.md 3)
@@ -130,3 +132,9 @@ def check_choice(what: str, value: object, choices: tuple[str, ...]) -> str:
 START_WORDS: tuple[str, ...] = ("daily", "hourly", "step")
 #: the variables a tidal fit takes (``wxops tide fit --variable``, docs/tides.md)
 TIDE_VARIABLES: tuple[str, ...] = ("water_level", "current_speed")
+
+#: how a synthetic record draws its VAR innovations (``wxops synth run --residuals``,
+#: docs/methods.md 14)
+SYNTH_RESIDUALS: tuple[str, ...] = ("gaussian", "resample")
+#: the groups of statistics of the synthetic-record check (``wxops synth check``)
+SYNTH_GROUPS: tuple[str, ...] = ("marginals", "persistence", "windows", "correlations", "extremes")
