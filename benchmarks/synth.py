@@ -23,14 +23,14 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from helpers import peak_rss_mb  # noqa: E402
+from helpers import peak_rss_mb
 
-from wxops.weather.ingest import ingest_files  # noqa: E402
-from wxops.weather.store import Store  # noqa: E402
-from wxops.weather.synth.simulate import simulate_blocks  # noqa: E402
-from wxops.weather.synth.site import check_site, fit_site  # noqa: E402
-from wxops.weather.synth.storage import run_synthetic  # noqa: E402
-from wxops.weather.synth.var import simulate_loop  # noqa: E402
+from wxops.weather.ingest import ingest_files
+from wxops.weather.store import Store
+from wxops.weather.synth.simulate import simulate_blocks
+from wxops.weather.synth.site import check_site, fit_site
+from wxops.weather.synth.storage import run_synthetic
+from wxops.weather.synth.var import simulate_loop
 
 REAL = Path(__file__).resolve().parents[2] / "shared" / "data" / "real"
 ERA5 = "era5-point/ERA5_lon109.94_lat15.51_20000101_20101231.csv"
