@@ -4,7 +4,7 @@ Config (REPORT.toml)::
 
     [verify]
     operations = ["operation_ensemble_lift.toml"]   # one verification per operation file
-    forecast_dataset = "ens"                        # the archive (default: every forecast of the site)
+    forecast_dataset = "ens"                        # the archive (default: the operation's, else the only one)
     truth_dataset = "buoy"                          # measured/hindcast: what happened
     truth_kind = "measured"                         # only when the name is ambiguous
     rule = "ensemble"                               # alpha | ensemble | both (default: the operation's)
