@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv as csv_module
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -262,3 +263,46 @@ def test_verify_issues_file_round_trips_exactly(db):
     assert list(back["issued"]) == ["2026-12-14T06:00:00Z", "2026-12-14T18:00:00Z"]
     np.testing.assert_array_equal(back["p_exceed"].to_numpy(), par["p_exceed"].to_numpy())
     assert list(par["truth"]) == ["exceeded", "exceeded"]
+
+
+BAD_ARGS = [  # (command, extra arguments, pattern of the one error line)
+    ("verify", ["--alpha", "0"], r"--alpha: .*\(0, 1\]"),
+    ("verify", ["--alpha", "0.7,1.01"], r"--alpha: .*\(0, 1\]"),
+    ("verify", ["--alpha", "inf"], r"--alpha: .*finite"),
+    ("verify", ["--alpha", "0.5,,0.7"], r"--alpha: .*comma-separated"),
+    ("verify", ["--p-accept", "-0.1"], r"--p-accept: .*\[0, 1\]"),
+    ("verify", ["--issues", "{tmp}/x.docx"], r"--issues: .*\.csv or \.parquet.*x\.docx"),
+    ("verify", ["--issues", "{tmp}/dir.csv"], r"--issues: .*folder"),
+    ("verify", ["--max-gap-h", "-1"], r"--max-gap-h: "),
+    ("verify", ["--forecast-dataset", "nope"], r"no archived forecasts in dataset 'nope'.*'det'"),
+    ("gonogo", ["--dataset", "nope"], r"no forecast dataset 'nope'.*'det'.*'ens'"),
+    ("gonogo", ["--candidates", "{tmp}/c.xlsx"], r"--candidates: .*\.csv or \.parquet"),
+]
+
+
+@pytest.mark.parametrize("command, extra, pattern", BAD_ARGS)
+def test_bad_arguments_give_one_error_line(db, command, extra, pattern):
+    tmp, path = db
+    op = _op_file(tmp, 'start_at = "06:00"\n')
+    args = ["--db", path, command, "f", str(op)]
+    args += ["--truth-dataset", "buoy"] if command == "verify" else ["--now", "2026-12-14T20:00Z"]
+    if command == "verify" and "--forecast-dataset" not in extra:
+        args += ["--forecast-dataset", "det"]
+    if command == "gonogo" and "--dataset" not in extra:
+        args += ["--dataset", "det"]
+    (tmp / "dir.csv").mkdir(exist_ok=True)
+    r = CliRunner().invoke(cli, args + [x.replace("{tmp}", str(tmp)) for x in extra])
+    err = r.stderr
+    assert r.exit_code == 1 and "Traceback" not in r.output, (r.exit_code, r.output)
+    assert err.startswith("error: ") and err.count("\n") == 1, err
+    assert re.search(pattern, err), err
+    assert not (tmp / "x.docx").exists() and not (tmp / "c.xlsx").exists()
+
+
+def test_an_empty_forecast_dataset_in_the_operation_file_is_refused(tmp_path):
+    from wxops.activities.gonogo_operation import load_operation
+    from wxops.weather.errors import ConfigError
+
+    p = _op_file(tmp_path, 'forecast_dataset = " "\nstart_at = "06:00"\n')
+    with pytest.raises(ConfigError, match="forecast_dataset: must name a forecast dataset"):
+        load_operation(p)
