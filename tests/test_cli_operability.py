@@ -232,8 +232,9 @@ def test_out_in_a_missing_folder_is_one_error_line(tmp_path):
         ["limits", "barge-hit", "--hoist-speed", "0.3", "--out", str(tmp_path / "nope" / "t.csv")]
     )
     assert r.exit_code == 1
-    assert r.output.startswith(
-        f"error: {tmp_path / 'nope' / 't.csv'}: cannot write the limiting-Hs table"
+    assert r.output == (
+        f"error: {tmp_path / 'nope' / 't.csv'}: cannot write: folder {tmp_path / 'nope'} "
+        "does not exist\n"
     )
 
 

@@ -260,7 +260,13 @@ def test_era_interim_nearest_sea_point(real_data, name, mean, mx):
     # by great-circle distance (brute force below)
     qlat, qlon = 61.0, 9.25
     assert not np.isfinite(data[:, list(lats).index(qlat), list(lons).index(qlon)]).any()
-    r = one(path, lat=qlat, lon=qlon)
+    # the nearest sea point is 204.5 km away, over one grid cell's diagonal (the default
+    # maximum): refused with the distance, taken when the user allows it
+    from wxops.weather.errors import InputError
+
+    with pytest.raises(InputError, match=r"is 204\.5 km from the requested lat 61, lon 9\.25"):
+        one(path, lat=qlat, lon=qlon)
+    r = one(path, lat=qlat, lon=qlon, max_distance_km=250)
     i, j = list(lats).index(r.point["lat"]), list(lons).index(r.point["lon"])
     assert np.isfinite(data[:, i, j]).any()
     sea = np.isfinite(data).any(axis=0)

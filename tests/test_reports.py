@@ -46,11 +46,13 @@ def test_registry_is_the_one_list_of_sections(cfg):
         "data",
         "climate",
         "scatter",
+        "tide",
         "persistence",
         "campaign",
         "gonogo",
         "verify",
         "regional",
+        "synth",
     )
     assert specs["persistence"].choices == {"mode": MODES, "weibull": METHODS}
     assert specs["campaign"].choices["by"] is BY
