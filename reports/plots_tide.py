@@ -39,10 +39,13 @@ def tide_prediction_figure(
             lw=1.0,
             label="predicted tide",
         )
-        for i, row in enumerate(windows.itertuples()):
+        spans = zip(
+            pd.DatetimeIndex(windows["start"]), pd.DatetimeIndex(windows["end"]), strict=True
+        )
+        for i, (t0, t1) in enumerate(spans):
             ax.axvspan(
-                pd.Timestamp(row.start).tz_convert("UTC"),
-                pd.Timestamp(row.end).tz_convert("UTC"),
+                t0,
+                t1,
                 color="#fdb863",
                 alpha=0.45,
                 lw=0,

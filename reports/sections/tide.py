@@ -62,7 +62,8 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
 
     site = cfg.get("tide_site") or ctx.site
     fit = load_fit(ctx.store, site)
-    start = pd.Timestamp(cfg.get("start")) if cfg.get("start") else fit.end + pd.Timedelta(hours=1)
+    first = fit.end if fit.end is not None else pd.Timestamp.now(tz="UTC").normalize()
+    start = pd.Timestamp(cfg.get("start")) if cfg.get("start") else first + pd.Timedelta(hours=1)
     end = (
         pd.Timestamp(cfg.get("end"))
         if cfg.get("end")

@@ -73,7 +73,7 @@ def datenum(times: pd.DatetimeIndex | Sequence[Any]) -> np.ndarray:
 
     The same arithmetic as UTide's own conversion of ``datetime64`` (milliseconds, then days).
     """
-    idx = pd.DatetimeIndex(times)
+    idx = pd.DatetimeIndex(times)  # type: ignore[arg-type]
     if idx.tz is not None:
         idx = idx.tz_convert("UTC").tz_localize(None)
     ms = idx.as_unit("ms").asi8.astype(float)
@@ -138,7 +138,7 @@ class TideFit:
         from utide.utilities import Bunch
 
         c = self.constituents
-        opt = {k: False for k in _RECONSTRUCT_OPT}
+        opt: dict[str, Any] = {k: False for k in _RECONSTRUCT_OPT}
         opt.update(notrend=True, prefilt=[])
         return Bunch(
             name=np.asarray(c["name"].to_numpy(), dtype=object),

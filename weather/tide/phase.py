@@ -138,14 +138,16 @@ def same_phase_periods(
 
 def spring_neap_ranges(fit: TideFit) -> dict[str, float]:
     """Mean spring range ``2 (A_M2 + A_S2)`` and mean neap range ``2 (A_M2 - A_S2)`` [m], with 95 % intervals."""
-    c = fit.constituents.set_index("name")
+    c = fit.constituents
+    amp = dict(zip(c["name"].astype(str), c["amplitude_m"].to_numpy(dtype=float), strict=True))
+    ci_of = dict(zip(c["name"].astype(str), c["amplitude_ci_m"].to_numpy(dtype=float), strict=True))
     for k in ("M2", "S2"):
-        if k not in c.index:
+        if k not in amp:
             raise InputError(f"the fit has no {k}: the spring-neap ranges need M2 and S2")
-    a2, s2 = c.loc["M2", "amplitude_m"], c.loc["S2", "amplitude_m"]
-    ci = 2 * (c.loc["M2", "amplitude_ci_m"] + c.loc["S2", "amplitude_ci_m"])
+    a2, s2 = float(amp["M2"]), float(amp["S2"])
+    ci = 2.0 * (float(ci_of["M2"]) + float(ci_of["S2"]))
     return {
-        "spring_range_m": float(2 * (a2 + s2)),
-        "neap_range_m": float(2 * (a2 - s2)),
+        "spring_range_m": 2.0 * (a2 + s2),
+        "neap_range_m": 2.0 * (a2 - s2),
         "range_ci_m": float(ci),
     }
