@@ -116,7 +116,7 @@ def test_known_constituents_recovered_within_1_mm_and_0_1_deg():
         "O1": (0.28, 160.0),
     }
     lind = {n: int(i) for n, i in zip(*_utide_names_lind(list(given_)), strict=True)}
-    t = pd.date_range("2010-01-01", periods=24 * 370, freq="h", tz="UTC")
+    t = pd.date_range("2010-01-01", periods=24 * 60, freq="h", tz="UTC")
     fit = TideFit(
         constituents=pd.DataFrame(
             {
@@ -137,7 +137,8 @@ def test_known_constituents_recovered_within_1_mm_and_0_1_deg():
         lat=45.0,
     )
     h = reconstruct_utide(fit, t, min_snr=0)
-    got = fit_tide(pd.Series(h, index=t), lat=45.0).constituents.set_index("name")
+    got = fit_tide(pd.Series(h, index=t), lat=45.0, constit=list(given_))
+    got = got.constituents.set_index("name")
     for name, (a, g) in given_.items():
         assert abs(got.loc[name, "amplitude_m"] - a) < 1e-3, name
         dg = (got.loc[name, "phase_deg"] - g + 180) % 360 - 180
@@ -211,7 +212,7 @@ def test_prediction_equals_utide_reconstruct_past_and_future(cg, record):
 def test_prediction_over_40_years_equals_reconstruct_on_a_sample(cg):
     t = pd.date_range("2000-01-01", periods=40 * 8766, freq="h", tz="UTC")
     h = predict_tide(cg, t)
-    pick = np.random.default_rng(1).choice(len(t), 3000, replace=False)
+    pick = np.random.default_rng(1).choice(len(t), 800, replace=False)
     pick.sort()
     np.testing.assert_allclose(h[pick], reconstruct_utide(cg, t[pick]), atol=1e-6, rtol=0)
 

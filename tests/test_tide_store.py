@@ -30,17 +30,29 @@ from wxops.weather.windows import window_table
 pytest.importorskip("utide")
 
 COOPS = data_dir() / "coops_9454460_hourly_height_2005-09.csv.gz"
-WAVES = data_dir() / "ndbc44007_A.txt.gz"
+WAVES_ALL = data_dir() / "ndbc44007_A.txt.gz"
 PULLIN = examples_dir() / "network_cable_pullin.toml"
 
 
 @pytest.fixture(scope="module")
-def tide_store(tmp_path_factory):
+def waves(tmp_path_factory):
+    """NDBC 44007 from 2004-07 to 2005-12: the bundled file's header and its last 13,000 rows."""
+    import gzip
+
+    with gzip.open(WAVES_ALL, "rt", newline="") as f:
+        lines = f.read().splitlines(keepends=True)
+    p = tmp_path_factory.mktemp("waves") / "ndbc44007_2004_2005.txt"
+    p.write_text("".join(lines[:1] + lines[-13000:]), newline="")
+    return p
+
+
+@pytest.fixture(scope="module")
+def tide_store(tmp_path_factory, waves):
     """A store with the CO-OPS record (site cg, fitted) and NDBC 44007 waves paired with its tide."""
     path = tmp_path_factory.mktemp("tide") / "t.duckdb"
     with Store(path) as s:
         ingest_files(s, [COOPS], site="cg", kind="measured", lat=61.0233, lon=-147.085)
-        ingest_files(s, [WAVES], site="buoy", kind="measured", lat=43.525, lon=-70.141)
+        ingest_files(s, [waves], site="buoy", kind="measured", lat=43.525, lon=-70.141)
         fit_site(s, "cg", datum="station datum")
         pair_tide(s, "cg", onto="buoy", name="buoy+tide")
     return path
@@ -110,7 +122,7 @@ def test_pairing_puts_the_tide_beside_the_waves(tide_store):
 def test_water_level_pullin_matches_the_hour_by_hour_reference(tide_store):
     with Store(tide_store, read_only=True) as s:
         df = s.series(
-            "buoy", ["hs", "water_level"], "2004-04-01", "2004-05-15", dataset="buoy+tide"
+            "buoy", ["hs", "water_level"], "2005-06-01", "2005-07-15", dataset="buoy+tide"
         )
     net = load_network(PULLIN)
     import tomllib
@@ -265,7 +277,7 @@ def test_cli_real_record_fit_predict_next_month_and_windows(tmp_path):
     assert r.exit_code == 1 and r.output.startswith("error: ")
 
 
-def test_cli_pair_and_simulate_a_water_level_limited_pullin(tmp_path):
+def test_cli_pair_and_simulate_a_water_level_limited_pullin(tmp_path, waves):
     db = tmp_path / "n.duckdb"
     for args in (
         (
@@ -280,7 +292,7 @@ def test_cli_pair_and_simulate_a_water_level_limited_pullin(tmp_path):
             "--lon",
             "-147.085",
         ),
-        ("ingest", str(WAVES), "--site", "buoy", "--kind", "measured"),
+        ("ingest", str(waves), "--site", "buoy", "--kind", "measured"),
         ("tide", "fit", "cg"),
     ):
         r = run(db, *args)

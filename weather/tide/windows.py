@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from wxops.weather.criteria import Criterion, as_criterion
+from wxops.weather.criteria import And, Criterion, Limit, Node, as_criterion
 from wxops.weather.errors import InputError
 from wxops.weather.kernels import runs
 from wxops.weather.readers.common import tzinfo_of
@@ -23,6 +23,16 @@ __all__ = ["tidal_windows", "WINDOW_COLUMNS"]
 
 #: the columns of a tidal window table
 WINDOW_COLUMNS = ("date", "start", "end", "duration_h", "peak_m", "censored")
+
+
+def _margin(node: Node, data: dict[str, np.ndarray]) -> np.ndarray:
+    """Signed distance to the limits in the variables' units (>= 0 inside): the criteria's own
+    margin is scaled by each limit, which a limit near 0 would blow up."""
+    if isinstance(node, Limit):
+        x = data[node.variable]
+        return node.value - x if node.op in ("<", "<=") else x - node.value
+    parts = [_margin(p, data) for p in node.parts]
+    return np.minimum.reduce(parts) if isinstance(node, And) else np.maximum.reduce(parts)
 
 
 def tidal_windows(
@@ -59,7 +69,7 @@ def tidal_windows(
     data = {v: frame[v].to_numpy(dtype=float) for v in crit.variables}
     holds, _ = crit.evaluate_arrays(data)
     with np.errstate(invalid="ignore"):
-        margin = crit.margin_arrays(data)
+        margin = _margin(crit.node, data)
     t_ns = idx.asi8.astype(float)
     starts, lengths, values = runs(holds)
     s = starts[values]
