@@ -47,6 +47,7 @@ def test_registry_is_the_one_list_of_sections(cfg):
         "climate",
         "scatter",
         "persistence",
+        "tide",
         "campaign",
         "gonogo",
         "verify",

@@ -41,8 +41,9 @@ def test_example_config_is_valid():
     from wxops.reports.config import SECTIONS, load_config
 
     cfg = load_config(EXAMPLES / "report.toml")
-    # every section but the two that need a product of their own (a grid result, a forecast archive)
-    assert cfg.names() == [s for s in SECTIONS if s not in ("verify", "regional")]
+    # every section but those that need a product of their own (a grid result, a forecast
+    # archive, a tidal fit)
+    assert cfg.names() == [s for s in SECTIONS if s not in ("verify", "regional", "tide")]
     assert len(cfg.loaded) == 4  # limit table, two networks, one operation, all parsed
 
 

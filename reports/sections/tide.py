@@ -34,7 +34,7 @@ class TideOptions(Schema):
     step_min: PositiveFloat = 10.0
 
 
-SPEC = SectionSpec(name="tide", title="Tides", order=35, options=TideOptions)
+SPEC = SectionSpec(name="tide", title="Tides", order=45, options=TideOptions)
 
 
 def constituents_table(constituents: pd.DataFrame) -> pd.DataFrame:
