@@ -11,7 +11,7 @@ every year has the same weeks.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
@@ -30,7 +30,14 @@ __all__ = [
     "summary_dict",
     "activity_summary",
     "schedule",
+    "censoring_warnings",
+    "CENSORED_SHARE",
 ]
+
+#: docs/methods.md 8 "Censoring is reported where it may bias": a period with more than this
+#: share of its starts censored is flagged (and a start month censored more than twice as
+#: often as another)
+CENSORED_SHARE = 0.10
 
 BY = SIMULATION_BY  # one list: wxops.weather.choices
 _QUANTS = np.linspace(0.0, 1.0, 21)
@@ -122,6 +129,46 @@ def summarise(
     return pd.DataFrame(rows)
 
 
+def censoring_warnings(result: Any, *, by: str = "month") -> list[str]:
+    """Where censoring may bias the percentiles (docs/methods.md 8), in words.
+
+    One line per start period (``by``) with more than :data:`CENSORED_SHARE` of its starts
+    censored (``gap``, ``end``, ``restarts``), and one when the censored share of one start
+    month is more than twice that of another (start months with starts only). ``result`` is
+    a network or fleet result (``start``, ``reason``). Empty when nothing may bias.
+    """
+    reason = np.asarray(result.reason, dtype=object)
+    cens = reason != ""
+    if not cens.any():
+        return []
+    out: list[str] = []
+    keys, labels = period_labels(result.start, by)
+    for k in np.unique(keys):
+        sel = keys == k
+        n, c = int(sel.sum()), int((sel & cens).sum())
+        if c > CENSORED_SHARE * n:
+            why = ", ".join(
+                f"{int((sel & (reason == r)).sum())} {r}"
+                for r in ("gap", "end", "restarts")
+                if (sel & (reason == r)).any()
+            )
+            out.append(
+                f"{labels[k]}: {c} of {n} starts censored ({c / n:.0%}; {why}): its "
+                "percentiles describe only the starts that completed and may be biased"
+            )
+    m = np.asarray(result.start.month) - 1
+    months = np.unique(m)
+    share = np.array([cens[m == k].mean() for k in months])  # a loop over months
+    hi, lo = int(np.argmax(share)), int(np.argmin(share))
+    if len(months) > 1 and share[hi] > 2 * share[lo]:
+        out.append(
+            f"censoring is uneven by start month: {MONTHS[months[hi]]} {share[hi]:.0%} of its "
+            f"starts against {MONTHS[months[lo]]} {share[lo]:.0%} (buoys fail in storms: the "
+            "starts that survive may be the benign ones)"
+        )
+    return out
+
+
 def exceedance(result: SimulationResult, *, by: str = "month") -> pd.DataFrame:
     """Exceedance curves: per period, ``duration_h`` at 21 levels and ``p_exceed = P(D > d)``.
 
@@ -182,6 +229,7 @@ def summary_dict(
     if deadline_h is not None:
         out["deadline_h"] = float(deadline_h)
     out["by_period"] = summarise(result, by=by, deadline_h=deadline_h).to_dict(orient="records")
+    out["censoring_warnings"] = censoring_warnings(result, by=by)
     if result.notes:
         out["notes"] = list(result.notes)
     if with_exceedance:
@@ -196,13 +244,21 @@ def summary_dict(
 _SCHED = ("start_p10_h", "start_p50_h", "start_p90_h", "end_p10_h", "end_p50_h", "end_p90_h")
 
 
-def activity_summary(result: SimulationResult, *, by: str = "month") -> pd.DataFrame:
+def activity_summary(
+    result: SimulationResult,
+    *,
+    by: str = "month",
+    method: Literal["linear", "inverted_cdf"] = "linear",
+) -> pd.DataFrame:
     """Per start period and activity: P10/P50/P90 of its start and end [h from the start date].
 
     Uncensored starts only; after restarts, an activity's start and end are
     those of its last attempt (docs/methods.md 8 Schedules). Columns ``period,
     activity, n, start_p10_h, start_p50_h, start_p90_h, end_p10_h, end_p50_h,
-    end_p90_h``. Needs ``simulate(..., per_activity=True)``.
+    end_p90_h``. Needs ``simulate(..., per_activity=True)``. ``method`` is numpy's
+    percentile method: ``linear`` (docs/methods.md 8 Percentiles) or ``inverted_cdf`` (the
+    schedule's dates: every value one a start reached). An activity some starts do not
+    have (a fleet's later trips, start step ``-1``) counts over the starts that have it.
     """
     if not result.activity_steps:
         raise ValueError("activity_summary needs simulate(..., per_activity=True)")
@@ -214,11 +270,13 @@ def activity_summary(result: SimulationResult, *, by: str = "month") -> pd.DataF
     for k in np.unique(keys):
         sel = (keys == k) & ok
         for name, (s, e) in result.activity_steps.items():  # a loop over activities
-            row: dict[str, Any] = {"period": labels[k], "activity": name, "n": int(sel.sum())}
-            if sel.any():
-                hs = (s[sel] - t0[sel]) * result.step_h
-                he = (e[sel] - t0[sel]) * result.step_h
-                qs, qe = np.percentile(hs, [10, 50, 90]), np.percentile(he, [10, 50, 90])
+            has = sel & (s >= 0)
+            row: dict[str, Any] = {"period": labels[k], "activity": name, "n": int(has.sum())}
+            if has.any():
+                hs = (s[has] - t0[has]) * result.step_h
+                he = (e[has] - t0[has]) * result.step_h
+                qs = np.percentile(hs, [10, 50, 90], method=method)
+                qe = np.percentile(he, [10, 50, 90], method=method)
                 row.update(zip(_SCHED, [*map(float, qs), *map(float, qe)]))
             else:
                 row.update({c: float("nan") for c in _SCHED})
@@ -231,8 +289,13 @@ def schedule(
 ) -> list[dict]:
     """The probabilistic schedule of starts on ``MM-DD`` (docs/methods.md 8): per activity P10/P50/P90
     of start and end in hours, and as dates for the next ``MM-DD`` on or after ``today`` (UTC).
+
+    The hours interpolate linearly (docs/methods.md 8 Percentiles); the dates take numpy's
+    ``inverted_cdf``, so every date is one a start reached and falls on the record's step
+    (docs/methods.md 8 Schedule dates).
     """
     table = activity_summary(result, by="all")
+    on_step = activity_summary(result, by="all", method="inverted_cdf")
     now = pd.Timestamp.now(tz="UTC") if today is None else pd.Timestamp(today)
     now = now.tz_localize("UTC") if now.tzinfo is None else now
     month, dd = (int(x) for x in day.split("-"))
@@ -240,10 +303,10 @@ def schedule(
     if nxt < now.normalize():
         nxt = pd.Timestamp(now.year + 1, month, dd, tz="UTC")
     out = []
-    for r in table.itertuples(index=False):
+    for r, q in zip(table.itertuples(index=False), on_step.itertuples(index=False)):
         item = {"activity": r.activity, **{c: getattr(r, c) for c in _SCHED}}
         for c in _SCHED:
-            v = getattr(r, c)
+            v = getattr(q, c)
             item[c[:-2] + "_date"] = (
                 None
                 if not np.isfinite(v)

@@ -12,6 +12,7 @@ from wxops.weather.errors import InputError
 
 __all__ = [
     "check_choice",
+    "START_WORDS",
     "KINDS",
     "OBSERVED_KINDS",
     "MODES",
@@ -19,6 +20,7 @@ __all__ = [
     "WEIBULL_METHODS",
     "EXTREMES_METHODS",
     "PERIOD_VARIABLES",
+    "CONTOUR_MARGINALS",
     "SIMULATION_BY",
     "GONOGO_RULES",
     "NRT_ACTIONS",
@@ -28,6 +30,7 @@ __all__ = [
     "HTML_FIGURES",
     "ANNUAL_METHODS",
     "GAP_RULES",
+    "ON_EXCEED",
     "ON_CONFLICT",
     "OPERABILITY_METHODS",
     "OPERABILITY_FORMS",
@@ -41,10 +44,12 @@ __all__ = [
     "CAMPAIGN_BY",
     "RANK_BY",
     "TIDE_VARIABLES",
+    "SYNTH_RESIDUALS",
+    "SYNTH_GROUPS",
 ]
 
 #: dataset kinds the store knows
-KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast")
+KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast", "synthetic")
 #: kinds a plain ``series(site)`` chooses among (forecasts and NRT are asked for by name)
 OBSERVED_KINDS: tuple[str, ...] = ("hindcast", "measured")
 #: how an event's duration is counted: whole samples, or interpolated crossings (docs/methods.md 3)
@@ -57,6 +62,8 @@ WEIBULL_METHODS: tuple[str, ...] = ("mle", "lsq", "censored")
 EXTREMES_METHODS: tuple[str, ...] = ("pot", "gev", "weibull3")
 #: the period variable of a scatter diagram and of a limiting-Hs table (``[scatter] period``)
 PERIOD_VARIABLES: tuple[str, ...] = ("tz", "tp")
+#: the Hs marginal of the contours' joint model (``wxops contours --marginal``, docs/methods.md 10)
+CONTOUR_MARGINALS: tuple[str, ...] = ("weibull", "tail")
 #: how simulated starts are grouped (``wxops simulate --by``, ``[campaign] by``)
 SIMULATION_BY: tuple[str, ...] = ("month", "week", "all")
 #: the go/no-go decision rules of an operation (``rule``, ``[verify] rule``)
@@ -104,6 +111,9 @@ CAMPAIGN_BY: tuple[str, ...] = ("week", "month")
 #: what a campaign ranks its start periods by (``wxops campaign --rank-by``; cost from fleet files)
 RANK_BY: tuple[str, ...] = ("p50", "p90", "cost_p50", "cost_p90")
 
+#: what an exceedance after a GO does (``--on-exceed``, docs/methods.md 13)
+ON_EXCEED: tuple[str, ...] = ("abort", "continue")
+
 
 def check_choice(what: str, value: object, choices: tuple[str, ...]) -> str:
     """``value`` when it is one of ``choices``, else an InputError naming ``what`` and the choices.
@@ -116,5 +126,15 @@ def check_choice(what: str, value: object, choices: tuple[str, ...]) -> str:
     return str(value)
 
 
+#: the named start rules of a campaign (``[campaign] starts``; a list of dates is the other form):
+#: ``daily`` 00:00 UTC each day, ``hourly`` each hour (a record with another step is refused:
+#: use ``step``), ``step`` every step of the record
+START_WORDS: tuple[str, ...] = ("daily", "hourly", "step")
 #: the variables a tidal fit takes (``wxops tide fit --variable``, docs/tides.md)
 TIDE_VARIABLES: tuple[str, ...] = ("water_level", "current_speed")
+
+#: how a synthetic record draws its VAR innovations (``wxops synth run --residuals``,
+#: docs/methods.md 14)
+SYNTH_RESIDUALS: tuple[str, ...] = ("gaussian", "resample")
+#: the groups of statistics of the synthetic-record check (``wxops synth check``)
+SYNTH_GROUPS: tuple[str, ...] = ("marginals", "persistence", "windows", "correlations", "extremes")

@@ -15,8 +15,6 @@ flagged value is excluded from statistics but never lost.
 
 from __future__ import annotations
 
-from wxops.weather.variables import CANONICAL
-
 __all__ = ["MIGRATIONS", "SCHEMA_VERSION"]
 
 #: the variables migration 1 created columns for (frozen: a store never re-runs an applied
@@ -159,12 +157,89 @@ MIGRATIONS.append(
 MIGRATIONS.append(
     (
         6,
+        "grid point of a dataset",
+        """
+-- A series taken from a grid (nearest sea point) records the grid point it came from and its
+-- distance from the site's position (the site keeps the requested position); NULL for a series
+-- of a point file.
+ALTER TABLE datasets ADD COLUMN IF NOT EXISTS grid_lat DOUBLE;
+ALTER TABLE datasets ADD COLUMN IF NOT EXISTS grid_lon DOUBLE;
+ALTER TABLE datasets ADD COLUMN IF NOT EXISTS grid_distance_km DOUBLE;
+""",
+    )
+)
+
+#: the variables migration 7 added (frozen: a variable registered later gets its column in a
+#: later migration of its own)
+_V7_VARIABLES = ("water_level", "tide", "surge")
+MIGRATIONS.append(
+    (
+        7,
         "water level, tide and surge",
         "\n".join(
-            f"ALTER TABLE samples ADD COLUMN IF NOT EXISTS {name} DOUBLE;"
-            for name in CANONICAL
-            if name not in _V1_VARIABLES + _V5_VARIABLES
+            f"ALTER TABLE samples ADD COLUMN IF NOT EXISTS {name} DOUBLE;" for name in _V7_VARIABLES
         ),
+    )
+)
+#: every variable a migration gave a column (tests/test_schema_columns.py: all of the registry)
+MIGRATED_VARIABLES = _V1_VARIABLES + _V5_VARIABLES + _V7_VARIABLES
+
+MIGRATIONS.append(
+    (
+        8,
+        "dataset kind synthetic",
+        # DuckDB can neither drop nor alter a CHECK constraint, nor a table another references:
+        # the kind check is widened by rebuilding datasets (and sources, which references it) with
+        # their rows, ids and the id sequence unchanged. CREATE OR REPLACE and TEMP: the
+        # store's reconciliation of lost records (Store._reconcile) reads only plain CREATE
+        # TABLE, which here is dataset_kinds alone.
+        """
+CREATE TEMP TABLE datasets_v8 AS SELECT * FROM datasets;
+CREATE TEMP TABLE sources_v8 AS SELECT * FROM sources;
+DROP TABLE sources;
+DROP TABLE datasets;
+CREATE OR REPLACE TABLE datasets (
+    dataset_id INTEGER PRIMARY KEY DEFAULT nextval('dataset_id_seq'),
+    site_id    INTEGER NOT NULL REFERENCES sites (site_id),
+    name       VARCHAR NOT NULL,
+    kind       VARCHAR NOT NULL CHECK (kind IN ('hindcast', 'measured', 'nrt', 'forecast', 'synthetic')),
+    provider   VARCHAR,
+    issued     TIMESTAMP,
+    step_s     DOUBLE,
+    created_at TIMESTAMP NOT NULL DEFAULT (now() AT TIME ZONE 'UTC'),
+    member     INTEGER,
+    grid_lat   DOUBLE,
+    grid_lon   DOUBLE,
+    grid_distance_km DOUBLE
+);
+INSERT INTO datasets SELECT * FROM datasets_v8;
+CREATE OR REPLACE TABLE sources (
+    source_id   INTEGER PRIMARY KEY DEFAULT nextval('source_id_seq'),
+    dataset_id  INTEGER NOT NULL REFERENCES datasets (dataset_id),
+    file_name   VARCHAR NOT NULL,
+    file_path   VARCHAR,
+    size_bytes  BIGINT,
+    sha256      VARCHAR NOT NULL,
+    format      VARCHAR,
+    ingested_at TIMESTAMP NOT NULL,
+    n_records   BIGINT,
+    n_inserted  BIGINT,
+    n_merged    BIGINT,
+    first_time  TIMESTAMP,
+    last_time   TIMESTAMP,
+    variables   JSON,
+    ignored     JSON,
+    qc_flags    JSON
+);
+INSERT INTO sources SELECT * FROM sources_v8;
+DROP TABLE datasets_v8;
+DROP TABLE sources_v8;
+-- the kinds the check allows, as data (and the object that tells a store whose record of this
+-- step was lost that it has been applied)
+CREATE TABLE dataset_kinds (kind VARCHAR PRIMARY KEY, since INTEGER NOT NULL);
+INSERT INTO dataset_kinds VALUES ('hindcast', 1), ('measured', 1), ('nrt', 1), ('forecast', 1),
+    ('synthetic', 8);
+""",
     )
 )
 

@@ -6,10 +6,14 @@ Each analysis calls the library function the CLI command calls and returns a
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+import functools
+import importlib
+import inspect
+import re
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from wxops.api_plots import (
     _contour_plot,
@@ -21,6 +25,9 @@ from wxops.api_plots import (
     _operability_plot,
     _percentiles_plot,
     _return_level_plot,
+    _synth_bic_plot,
+    _synth_check_plot,
+    _synth_year_plot,
     _threshold_plot,
     _tide_plot,
 )
@@ -30,6 +37,81 @@ if TYPE_CHECKING:
     from wxops.api import Study
 
 __all__ = ["Site"]
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+_CLI_OPTION = re.compile(r"(?<![\w-])--([a-z][a-z0-9-]*)")
+
+
+def _keywords(own: list[str], library: Sequence[str]) -> list[str] | None:
+    """The keywords a method takes: its own, then its library functions' (None: any).
+
+    A library function's required positional parameters (the series, the criteria) are the
+    method's to fill, so they are not offered.
+    """
+    names = list(own)
+    for ref in library:
+        module, _, name = ref.partition(":")
+        params = inspect.signature(getattr(importlib.import_module(module), name)).parameters
+        if any(p.kind is p.VAR_KEYWORD for p in params.values()):
+            return None
+        names += [
+            p.name
+            for p in params.values()
+            if (
+                p.kind is p.KEYWORD_ONLY
+                or (p.kind is p.POSITIONAL_OR_KEYWORD and p.default is not p.empty)
+            )
+            and p.name not in names
+        ]
+    return names
+
+
+def _in_api_words(exc: Exception) -> Exception | None:
+    """The same error naming keywords (``by='day'``) where it named CLI options (``--by``)."""
+    text = str(exc)
+    api = _CLI_OPTION.sub(lambda m: m.group(1).replace("-", "_") + "=", text)
+    return None if api == text else type(exc)(api.replace("= ", "="))
+
+
+def _api(*library: str) -> Callable[[_F], _F]:
+    """An analysis of the API: its errors in the API's words.
+
+    ``library`` names the functions (``"module:function"``) that take the method's
+    ``**options``. A keyword that neither the method nor those functions take is a TypeError
+    that lists the keywords there are (instead of the library function's "unexpected keyword
+    argument"); a :class:`~wxops.weather.errors.WxopsError` that names a CLI option
+    (``--by 'day': ...``) names the keyword (``by='day': ...``), as the caller wrote it.
+    """
+
+    def wrap(method: _F) -> _F:
+        own = [
+            p.name
+            for p in inspect.signature(method).parameters.values()
+            if p.name != "self" and p.kind is not p.VAR_KEYWORD
+        ]
+
+        @functools.wraps(method)
+        def call(self: Any, *args: Any, **kwargs: Any) -> Any:
+            from wxops.weather.errors import WxopsError
+
+            allowed = _keywords(own, library) if library else None
+            wrong = [k for k in kwargs if allowed is not None and k not in allowed]
+            if wrong:
+                raise TypeError(
+                    f"Site.{method.__name__}() got unexpected keyword(s) "
+                    f"{', '.join(map(repr, wrong))}; its keywords are {', '.join(allowed or ())}"
+                )
+            try:
+                return method(self, *args, **kwargs)
+            except WxopsError as exc:
+                reworded = _in_api_words(exc)
+                if reworded is None:
+                    raise
+                raise reworded from None
+
+        return call  # type: ignore[return-value]
+
+    return wrap
 
 
 @dataclass
@@ -62,6 +144,7 @@ class Site:
         return self._cache[key]
 
     # -- statistics (weather) -------------------------------------------------------------
+    @_api("wxops.weather.persistence:persistence_table")
     def persistence(
         self,
         hs: Iterable[float] | None = None,
@@ -94,6 +177,7 @@ class Site:
             plots={"threshold": _threshold_plot},
         )
 
+    @_api("wxops.weather.windows:window_table")
     def windows(
         self,
         hs: Iterable[float] | None = None,
@@ -117,6 +201,7 @@ class Site:
             plots={"heatmap": _heatmap_plot},
         )
 
+    @_api("wxops.weather.extremes:fit_extremes")
     def extremes(
         self,
         variable: str = "hs",
@@ -165,6 +250,7 @@ class Site:
             },
         )
 
+    @_api()
     def contours(
         self,
         return_periods: Iterable[float] = (1, 10, 100),
@@ -173,39 +259,58 @@ class Site:
         sea_state_h: float = 3.0,
         n_points: int = 180,
         dataset: str | None = None,
+        marginal: str = "weibull",
+        tail_quantile: float = 0.99,
+        n_boot: int = 200,
     ) -> Result:
         """IFORM environmental contours of the DNV-RP-C205 joint model (docs/methods.md 10).
 
         :func:`wxops.weather.longterm.fit_joint_model` (``period`` = ``tz`` | ``tp``, default
-        ``tz`` when present) and :func:`~wxops.weather.longterm.iform_contour` per return
-        period [years] for sea states of ``sea_state_h`` [h]. ``.table``: one row per point
-        (``return_period_y``, ``hs`` [m], ``tz`` or ``tp`` [s]); ``.raw``: the
+        ``tz`` when present; ``marginal`` ``weibull`` or ``tail``, the tail-consistent Hs
+        marginal above the ``tail_quantile`` threshold) and
+        :func:`~wxops.weather.longterm.iform_contour` per return period [years] for sea states
+        of ``sea_state_h`` [h]. ``.table``: one row per point (``return_period_y``, ``hs``
+        [m], ``tz`` or ``tp`` [s]); ``.diagnostics``: the contours against the extremes
+        (:func:`~wxops.weather.longterm.contour_checks`: the marginal's N-year Hs, the POT/GPD
+        estimate with its interval, the record maximum, the sea states outside);
+        ``.meta["warnings"]`` its findings; ``.raw``: the
         :class:`~wxops.weather.longterm.JointModel`; ``.meta["model"]`` its parameters.
         Plot: ``contours`` (over the record's sea states).
         """
         import pandas as pd
 
-        from wxops.weather.longterm import fit_joint_model, iform_contour
+        from wxops.weather.longterm import contour_checks, fit_joint_model, iform_contour
 
         df = self.series(dataset=dataset)
-        model = fit_joint_model(df, period=period)
+        model = fit_joint_model(df, period=period, marginal=marginal, tail_quantile=tail_quantile)
+        rps = [float(t) for t in return_periods]
         parts = [
-            iform_contour(model, float(t), sea_state_h=sea_state_h, n_points=n_points).assign(
-                return_period_y=float(t)
+            iform_contour(model, t, sea_state_h=sea_state_h, n_points=n_points).assign(
+                return_period_y=t
             )
-            for t in return_periods
+            for t in rps
         ]
         table = pd.concat(parts, ignore_index=True)[["return_period_y", "hs", model.period]]
+        chk = contour_checks(df, model, rps, sea_state_h=sea_state_h, n_boot=n_boot)
         return Result(
             "contours",
             f"IFORM contours at {self.name}",
             table,
             df,
-            meta={"model": model.as_dict(), "sea_state_h": sea_state_h, "period": model.period},
+            meta={
+                "model": model.as_dict(),
+                "sea_state_h": sea_state_h,
+                "period": model.period,
+                "marginal": model.describe_marginal(),
+                "pot_method": chk.pot_method,
+                "warnings": chk.warnings,
+            },
             raw=model,
+            diagnostics=chk.table,
             plots={"contours": _contour_plot},
         )
 
+    @_api("wxops.weather.longterm:design_criteria")
     def design(
         self,
         *,
@@ -250,6 +355,7 @@ class Site:
         )
 
     # -- operability ----------------------------------------------------------------------
+    @_api("wxops.operability.operability:operability_series")
     def operability(
         self,
         limit: str | Path | Sequence[str | Path],
@@ -282,6 +388,7 @@ class Site:
         )
 
     # -- activities -----------------------------------------------------------------------
+    @_api("wxops.activities.simulate:simulate")
     def simulate(
         self, network: str | Path, *, by: str = "month", dataset: str | None = None, **options: Any
     ) -> Result:
@@ -298,6 +405,14 @@ class Site:
         df = self.series(dataset=dataset)
         result = simulate(df, net, **options)
         table = summarise(result, by=by)
+        if df.attrs.get("kind") == "synthetic":  # P50/P90 with their band across blocks
+            from wxops.commands.synth import campaign_bands
+
+            store = self.study._store()
+            try:
+                table = campaign_bands(store, df, result, by, table)
+            finally:
+                store.close()
         per_start = _per_start(result)
         return Result(
             "simulation",
@@ -308,6 +423,18 @@ class Site:
             raw=result,
             plots={"percentiles": _percentiles_plot, "exceedance": _exceedance_plot},
         )
+
+    def decide(self, network: str | Path, **options: Any) -> Result:
+        """A network with its start decisions taken on forecasts (docs/methods.md 13).
+
+        ``forecasts="synthetic"`` with ``error="s0=0.15,s1=0.05,rho=0.8"``, or a forecast
+        dataset's name; ``realisations``, ``alpha``/``p_accept``, ``sweep="alpha=0.6:1.0:0.05"``
+        and the rest as :func:`wxops.api_decide.decide_site`. ``.table``: per period the decided
+        and perfect-foresight P50/P90, paired differences and exceedance probability.
+        """
+        from wxops.api_decide import decide_site
+
+        return decide_site(self, network, **options)
 
     # -- tides (METHODS 15, docs/tides.md) -------------------------------------------------
     def tide_fit(
@@ -405,6 +532,121 @@ class Site:
             return load_fit(store, self.name)
         finally:
             store.close()
+
+    # -- synthetic long records (docs/methods.md 14) ---------------------------------------
+    def synth_fit(
+        self,
+        variables: Sequence[str] | None = None,
+        *,
+        order_max: int = 24,
+        order: int | None = None,
+        dataset: str | None = None,
+        max_gap_h: float = 6.0,
+    ) -> Result:
+        """Fit the synthetic-record model and store it with the site (``wxops synth fit``).
+
+        ``.table``: the fit's facts (key, value); ``.raw``: the
+        :class:`~wxops.weather.synth.SynthModel`; ``.meta``: ``model_id``, ``order``, ``bic``.
+        """
+        import pandas as pd
+
+        from wxops.weather.synth.site import fit_site, fit_summary
+
+        store = self.study._store(write=True)
+        try:
+            model_id, model = fit_site(
+                store,
+                self.name,
+                variables=variables,
+                order_max=order_max,
+                order=order,
+                dataset=dataset,
+                max_gap_h=max_gap_h,
+            )
+        finally:
+            store.close()
+        out = fit_summary(model_id, model)
+        table = pd.DataFrame(
+            [{"key": k, "value": v} for k, v in out.items() if k not in ("bic", "columns")]
+        )
+        return Result(
+            "synth_fit",
+            f"synthetic-record model {model_id} of {self.name}",
+            table,
+            meta={"model_id": model_id, "order": model.var.order, "bic": out["bic"]},
+            raw=model,
+            plots={"bic": _synth_bic_plot},
+        )
+
+    def synth_run(
+        self,
+        *,
+        years: int,
+        seed: int,
+        dataset: str,
+        model_id: int | None = None,
+        residuals: str = "gaussian",
+    ) -> Result:
+        """Write ``years`` synthetic years as dataset ``dataset`` (``wxops synth run``).
+
+        ``.table``: the run's facts; ``.data``: the synthetic series (when pandas' calendar
+        holds it, up to 584 years), ``.meta["record"]``: the record it imitates.
+        """
+        import pandas as pd
+
+        from wxops.weather.synth.site import run_site
+        from wxops.weather.synth.storage import load_model
+
+        store = self.study._store(write=True)
+        try:
+            rep = run_site(
+                store,
+                self.name,
+                years=years,
+                seed=seed,
+                dataset=dataset,
+                model_id=model_id,
+                residuals=residuals,
+            )
+            _, model = load_model(store, self.name, rep.model_id)
+        finally:
+            store.close()
+        data = self.series(dataset=dataset) if years <= 584 else None
+        record = self.series(dataset=model.record.get("dataset"))
+        table = pd.DataFrame([{"key": k, "value": v} for k, v in rep.to_dict().items()])
+        return Result(
+            "synth_run",
+            f"synthetic dataset {dataset!r} of {self.name}",
+            table,
+            data,
+            meta={**rep.to_dict(), "record": record},
+            plots={"year": _synth_year_plot},
+        )
+
+    def synth_check(self, dataset: str) -> Result:
+        """The Monte Carlo check of a synthetic dataset (``wxops synth check``).
+
+        ``.table``: one row per statistic (real value, block quantiles, passed);
+        ``.diagnostics``: per group ``passed``, ``of``, ``share``; ``.meta["score"]``;
+        ``.plot.<group>()`` for each group.
+        """
+        from wxops.weather.choices import SYNTH_GROUPS
+        from wxops.weather.synth.site import check_site
+
+        store = self.study._store()
+        try:
+            res = check_site(store, self.name, dataset)
+        finally:
+            store.close()
+        return Result(
+            "synth_check",
+            f"check of synthetic dataset {dataset!r} of {self.name}",
+            res.table,
+            meta=res.to_dict(),
+            raw=res,
+            diagnostics=res.groups,
+            plots={g: _synth_check_plot(g) for g in SYNTH_GROUPS},
+        )
 
     def __repr__(self) -> str:
         return f"<wxops.Site {self.name!r} in {self.study.path}>"
