@@ -48,6 +48,7 @@ def test_registry_is_the_one_list_of_sections(cfg):
         "scatter",
         "tide",
         "persistence",
+        "tide",
         "campaign",
         "gonogo",
         "verify",
