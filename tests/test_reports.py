@@ -48,7 +48,6 @@ def test_registry_is_the_one_list_of_sections(cfg):
         "scatter",
         "tide",
         "persistence",
-        "tide",
         "campaign",
         "gonogo",
         "verify",
