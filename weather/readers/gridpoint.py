@@ -52,8 +52,9 @@ def check_coordinates(source: str, name: str, values: np.ndarray, what: str) -> 
     if out.any():
         bad = v[out]
         raise InputError(
-            f"{source}: variable {name!r}: {int(out.sum())} of {v.size} {what}s outside "
-            f"[{lo:g}, {hi:g}] deg (from {bad.min():g} to {bad.max():g}): not a {what}"
+            f"{source}: variable {name!r}: {what}s outside [{lo:g}, {hi:g}] deg at "
+            f"{int(out.sum())} of {v.size} grid points (from {bad.min():g} to {bad.max():g}): "
+            f"not a {what}"
         )
 
 

@@ -61,13 +61,22 @@ def _check_classic(source: str, path: Path) -> None:
             return
     from scipy.io import netcdf_file
 
+    why = None
     try:
-        with netcdf_file(path, mmap=True):
-            pass
+        f = netcdf_file(path, mmap=True)
+        # drop the variables (views of the map) before closing, or scipy warns at close
+        f.variables.clear()
+        f.close()
     except Exception as exc:  # scipy maps every variable: a short file cannot hold them
-        raise InputError(
-            f"{source}: truncated or corrupt NetCDF-3 file ({safe_name(exc, 120)})"
-        ) from None
+        why = safe_name(exc, 120)
+    if why is not None:
+        # the half-built file object warns when it is collected: collect it here, quietly
+        import gc
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            gc.collect()
+        raise InputError(f"{source}: truncated or corrupt NetCDF-3 file ({why})")
 
 
 #: what the NetCDF/HDF5 libraries raise on a damaged file: netCDF4 reports its C library's

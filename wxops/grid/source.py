@@ -33,7 +33,8 @@ import pandas as pd
 
 from wxops.weather.errors import InputError
 from wxops.weather.readers.common import finish, localize
-from wxops.weather.readers.netcdf import _Grid, _time_name, _utc_index
+from wxops.weather.readers.netcdf import _check_classic, _Grid, _time_name, _utc_index
+from wxops.weather.readers.quiet import quiet_libraries
 from wxops.weather.timeaxis import infer_step, regularize, step_hours, utc_naive
 from wxops.weather.variables import CANONICAL, VARIABLES
 
@@ -222,8 +223,9 @@ def open_grid(
 ) -> GridSource:
     """Open NetCDF files (one grid, split along time) or one Zarr store, lazily with dask.
 
-    Raises :class:`InputError` naming the file for what the reader would reject,
-    and for grids whose latitude/longitude are not 1-D axes.
+    Raises :class:`InputError` naming the file for what the reader would reject (a NetCDF file
+    cut short, latitudes outside [-90, 90], longitudes outside [-180, 360]), for times that
+    repeat or go backwards, and for grids whose latitude/longitude are not 1-D axes.
     """
     import xarray as xr
 
@@ -232,15 +234,18 @@ def open_grid(
         if not p.exists():
             raise InputError(f"{p}: no such file")
     source = str(paths[0]) if len(paths) == 1 else f"{paths[0]} (+{len(paths) - 1} files)"
-    try:
-        if len(paths) == 1 and (paths[0].suffix == ".zarr" or paths[0].is_dir()):
-            ds = xr.open_zarr(paths[0], chunks={}, consolidated=False)
-        else:
-            ds = open_netcdf_files(paths)
-    except (ValueError, OSError, TypeError) as exc:
-        raise InputError(
-            f"{source}: cannot open as one grid ({str(exc).splitlines()[0]})"
-        ) from None
+    zarr = len(paths) == 1 and (paths[0].suffix == ".zarr" or paths[0].is_dir())
+    with quiet_libraries():  # the libraries' warnings and logging go to the log
+        if not zarr:
+            for p in paths:  # a NetCDF-3 file cut short reads as zeros: check each file's layout
+                _check_classic(str(p), p)
+        try:
+            if zarr:
+                ds = xr.open_zarr(paths[0], chunks={}, consolidated=False)
+            else:
+                ds = open_netcdf_files(paths)
+        except (ValueError, OSError, TypeError, RuntimeError) as exc:
+            raise InputError(f"{_failing_file(paths, source)}: {_open_problem(exc)}") from None
     tname = _time_name(ds)
     if tname is None:
         raise InputError(f"{source}: no time coordinate found")
@@ -249,9 +254,11 @@ def open_grid(
         raise InputError(
             f"{source}: a grid over {grid.dims}: wxops grid needs 1-D latitude and longitude axes"
         )
-    times = localize(source, _utc_index(ds.indexes[tname]), tz).as_unit("ns").rename("time")
+    times = localize(source, _utc_index(ds.indexes[tname], source, tname), tz)
+    times = times.as_unit("ns").rename("time")
     if times.size < 2:
         raise InputError(f"{source}: fewer than two time steps")
+    _check_increasing(source, tname, times)
     lats = np.asarray(grid.lats[:, 0], dtype=float)
     lons = np.asarray(grid.lons[0, :], dtype=float)
     nvars = len(grid.arrays)
@@ -274,6 +281,49 @@ def open_grid(
         variables,
         {"source_variables": grid.info(), "files": [str(p) for p in paths]},
     )
+
+
+def _failing_file(paths: Sequence[Path], source: str) -> str:
+    """The first of ``paths`` that does not open on its own (the whole set when each does)."""
+    import xarray as xr
+
+    if len(paths) == 1:
+        return str(paths[0])
+    for p in paths:
+        try:
+            xr.open_dataset(p).close()
+        except Exception:
+            return str(p)
+    return source
+
+
+def _open_problem(exc: Exception) -> str:
+    """What went wrong opening a grid's files, without the library's text (which may quote them)."""
+    text = str(exc)
+    if "HDF error" in text or "NetCDF: " in text or isinstance(exc, OSError):
+        return (
+            "unreadable NetCDF file: truncated or corrupt (the NetCDF/HDF5 library cannot open it)"
+        )
+    if "dimension coordinates" in text or "monotonic" in text or "concatenat" in text:
+        return (
+            "cannot combine the files into one grid along time: each must hold its own span of "
+            "the same grid, with a time coordinate"
+        )
+    return f"cannot open as one grid ({type(exc).__name__} from the xarray library)"
+
+
+def _check_increasing(source: str, name: str, times: pd.DatetimeIndex) -> None:
+    """InputError unless the grid's times strictly increase (no repeat, nothing backwards)."""
+    i8 = times.asi8
+    bad = np.flatnonzero(i8[1:] <= i8[:-1])
+    if bad.size:
+        k = int(bad[0]) + 1  # 0-based position of the first time not after the one before
+        how = "repeats" if i8[k] == i8[k - 1] else "goes back before"
+        raise InputError(
+            f"{source}: variable {name!r}: time #{k + 1} ({times[k]:%Y-%m-%dT%H:%MZ}) {how} "
+            f"time #{k} ({times[k - 1]:%Y-%m-%dT%H:%MZ}); {bad.size} such step(s): a grid's "
+            f"times must increase (split or overlapping files?)"
+        )
 
 
 def _as_dask(values: np.ndarray):
