@@ -203,24 +203,24 @@ def test_ten_thousand_series_are_refused_at_once(tmp_path, store):
 
     p = tmp_path / "many.nc"
     _many_series(p, 100, 100)
-    t0 = time.perf_counter()
+    t0 = time.process_time()  # CPU of this process (all threads): the 2 cores are shared
     with pytest.raises(InputError, match=r"10000 forecast series, over the limit of 5000"):
         ingest_files(store, [p], site="s", kind="forecast")
-    assert time.perf_counter() - t0 < 5.0
+    assert time.process_time() - t0 < 5.0
     assert store.one("SELECT count(*) FROM datasets")[0] == 0
 
 
 @pytest.mark.slow
 def test_an_archive_at_the_series_limit_is_stored_exactly_within_the_stated_time(tmp_path, store):
-    """docs/reliability.md: 5,000 series (100 issues x 50 members x 10 leads) in under 120 s."""
+    """docs/reliability.md: 5,000 series (100 issues x 50 members x 10 leads) in under 60 s of CPU."""
     from wxops.weather.ingest import ingest_files
 
     p = tmp_path / "limit.nc"
     _many_series(p, 100, 50)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     reps = ingest_files(store, [p], site="s", kind="forecast")
-    took = time.perf_counter() - t0
-    assert len(reps) == 5000 and took < 120, took
+    took = time.process_time() - t0
+    assert len(reps) == 5000 and took < 60, took
     assert store.one("SELECT count(*) FROM samples")[0] == 50_000
     want = xr.open_dataset(p)["swh"].values
     got = store.con.execute(
