@@ -141,14 +141,14 @@ def archive_cases(tmp: Path) -> list[Case]:
         add(
             f"arch-{what}-out-{k}",
             archive(grid=(la, lo)),
-            rf"variable '{what}': \d of \d+ {what}s outside",
+            rf"variable '{what}': {what}s outside \[-?\d+, \d+\] deg at \d of \d+ grid points",
             ["--lat", "43", "--lon", "-70"],
         )
     # a point-file archive whose scalar position is 100 N
     add(
         "arch-point-latitude-100",
         ds.assign_coords(latitude=100.0, longitude=-70.0).expand_dims(["latitude", "longitude"]),
-        r"variable 'latitude': 1 of 1 latitudes outside \[-90, 90\]",
+        r"variable 'latitude': latitudes outside \[-90, 90\] deg at 1 of 1 grid points",
     )
     # the nearest sea point far from the request (a request off the grid)
     for k, (qlat, qlon) in enumerate(((-40.0, 110.0), (45.0, -70.0), (43.0, -60.0))):
@@ -239,6 +239,16 @@ def grib_cases() -> list[Case]:
             "flip.grib2",
             data[:100] + bytes(200) + data[300:],
             r"none of its 1 GRIB messages can be decoded; the file is corrupt",
+            at,
+        )
+    )
+    # the same message twice (the same field, maybe other values): a conflict, not the first kept
+    out.append(
+        Case(
+            "grib-message-twice",
+            "twice.grib2",
+            data + data,
+            r"2 GRIB messages but only 1 distinct fields .*1 message\(s\) repeat another's keys",
             at,
         )
     )

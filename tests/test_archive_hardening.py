@@ -294,3 +294,26 @@ def test_real_grib_request_far_off_the_grid_is_refused_with_the_distance(tmp_pat
     assert f"lat {lat[best]:.4f}" in msg and "one grid cell's diagonal" in msg
     [r] = read_file(GRIB, lat=-40, lon=110, max_distance_km=5000)
     assert r.point["distance_km"] == pytest.approx(d, abs=0.01)
+
+
+def test_grib_messages_with_the_same_keys_are_a_conflict(tmp_path):
+    """Two files of one ensemble concatenated, the second 1 m higher: cfgrib would keep the first."""
+    pytest.importorskip("cfgrib")
+    from forecast_samples import write_grib
+
+    issues = pd.date_range("1996-01-01", periods=2, freq="12h", tz="UTC")
+    leads = np.arange(0, 13, 6)
+    hs = real_hs()
+    vals = np.stack([[hs[12 * i : 12 * i + 13 : 6] + 0.1 * k for k in range(3)] for i in range(2)])
+    a, b = tmp_path / "a.grib2", tmp_path / "b.grib2"
+    for p, v in ((a, vals), (b, vals + 1.0)):
+        write_grib(p, v, issues=issues, leads_h=leads, site=(43.5, -70.1), members=3, what="44007")
+    rs = read_file(a, lat=43.5, lon=-70.1)
+    assert len(rs) == 6
+    for r in rs:  # the real values, member k + 0.1 k m (GRIB packing: 2 mm)
+        i = issues.get_loc(r.issued)
+        np.testing.assert_allclose(r.frame["hs"].to_numpy(), vals[i, r.member], atol=2e-3)
+    both = tmp_path / "both.grib2"
+    both.write_bytes(a.read_bytes() + b.read_bytes())
+    with pytest.raises(ConflictError, match=r"36 GRIB messages but only 18 distinct fields"):
+        read_file(both, lat=43.5, lon=-70.1)

@@ -724,7 +724,11 @@ class _NewForecasts:
         lengths = np.array([len(it[3]) for it in self.items])
         times = np.concatenate(
             [
-                it[3].index.tz_convert("UTC").tz_localize(None).as_unit("us").to_numpy()
+                pd.DatetimeIndex(it[3].index)
+                .tz_convert("UTC")
+                .tz_localize(None)
+                .as_unit("us")
+                .to_numpy()
                 for it in self.items
             ]
         )

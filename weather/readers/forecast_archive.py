@@ -385,9 +385,10 @@ def iter_forecast_dataset(
             idx = tuple(x for x, d in ((i, issue), (k, member)) if d in order)
             series = {v: np.atleast_1d(a[idx]).reshape(n_time) for v, a in data.items()}
             times = (t_issue + offsets) if lead_h is not None else valid_times
+            assert times is not None  # a lead or a valid-time axis: _roles gives one
             present = np.zeros(n_time, bool)
-            for a in series.values():
-                present |= np.isfinite(a)
+            for values in series.values():
+                present |= np.isfinite(values)
             if valid is not None:  # a shared valid-time axis: this issue's horizon only
                 series = {v: a[present] for v, a in series.items()}
                 times = times[present]

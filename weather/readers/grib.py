@@ -32,7 +32,9 @@ import mmap
 from collections.abc import Iterator
 from pathlib import Path
 
-from wxops.weather.errors import InputError
+import numpy as np
+
+from wxops.weather.errors import ConflictError, InputError
 from wxops.weather.readers.common import ReadResult
 
 __all__ = ["GRIB_MAGIC", "check_messages", "iter_grib", "open_grib"]
@@ -97,6 +99,19 @@ def check_messages(source: str, path: Path) -> int:
     return n
 
 
+def _fields(ds) -> int:
+    """Number of 2-D fields (one per GRIB message) a cfgrib hypercube holds."""
+    space: set = set()
+    for c in ("latitude", "longitude"):
+        if c in ds.coords:
+            space |= set(ds[c].dims)
+    total = 0
+    for v in ds.data_vars.values():
+        n_space = int(np.prod([v.sizes[d] for d in v.dims if d in space])) if space else 1
+        total += int(v.size // max(n_space, 1))
+    return total
+
+
 class _Skipped(logging.Handler):
     """Counts the messages cfgrib skips as corrupted (``errors="ignore"`` logs each one)."""
 
@@ -142,6 +157,13 @@ def open_grib(path: Path):
         )
     if not parts:
         raise InputError(f"{source}: no GRIB message could be read")
+    fields = sum(_fields(ds) for ds in parts)
+    if fields < n:  # cfgrib keeps the first of messages with the same keys, silently
+        raise ConflictError(
+            f"{source}: {n} GRIB messages but only {fields} distinct fields (parameter, issue, "
+            f"step, member, level): {n - fields} message(s) repeat another's keys; each field "
+            f"must appear once"
+        )
     cleaned = []
     for ds in parts:
         ds = ds.drop_vars([c for c in _DROP if c in ds.coords and ds[c].ndim == 0])

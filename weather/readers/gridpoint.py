@@ -70,17 +70,17 @@ def cell_diagonal_km(lats: np.ndarray, lons: np.ndarray, index: tuple[int, ...])
     axes = [a for a, n in enumerate(shape) if n > 1]
     here_lat, here_lon = float(lats[index]), float(lons[index])
     if len(axes) >= 2:
-        sides = []
+        sides: list[float] = []
         for a in axes[:2]:
-            d = []
+            near: list[float] = []
             for step in (-1, 1):
                 k = index[a] + step
                 if 0 <= k < shape[a]:
                     nb = tuple(k if i == a else x for i, x in enumerate(index))
-                    d.append(float(haversine_km(here_lat, here_lon, lats[nb], lons[nb])))
-            d = [x for x in d if np.isfinite(x)]
-            sides.append(float(np.mean(d)) if d else np.nan)
-        return float(np.hypot(*sides))
+                    near.append(float(haversine_km(here_lat, here_lon, lats[nb], lons[nb])))
+            near = [x for x in near if np.isfinite(x)]
+            sides.append(float(np.mean(near)) if near else float("nan"))
+        return float(np.hypot(sides[0], sides[1]))
     flat_lat, flat_lon = np.ravel(lats), np.ravel(lons)
     if flat_lat.size < 2:
         return float("nan")

@@ -238,14 +238,15 @@ def open_grid(
     with quiet_libraries():  # the libraries' warnings and logging go to the log
         if not zarr:
             for p in paths:  # a NetCDF-3 file cut short reads as zeros: check each file's layout
-                _check_classic(str(p), p)
+                _check_classic(str(p), Path(p))
         try:
             if zarr:
                 ds = xr.open_zarr(paths[0], chunks={}, consolidated=False)
             else:
                 ds = open_netcdf_files(paths)
         except (ValueError, OSError, TypeError, RuntimeError) as exc:
-            raise InputError(f"{_failing_file(paths, source)}: {_open_problem(exc)}") from None
+            failing = _failing_file([Path(p) for p in paths], source)
+            raise InputError(f"{failing}: {_open_problem(exc)}") from None
     tname = _time_name(ds)
     if tname is None:
         raise InputError(f"{source}: no time coordinate found")
