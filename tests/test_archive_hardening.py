@@ -122,7 +122,10 @@ def test_every_issue_and_member_is_stored_exactly(tmp_path, store):
 def test_coordinate_ranges_are_checked_with_counts():
     check_coordinates("f", "lat", np.array([-90.0, 0.0, 90.0, np.nan]), "latitude")
     check_coordinates("f", "lon", np.array([-180.0, 359.9]), "longitude")
-    with pytest.raises(InputError, match=r"'lat': 2 of 3 latitudes outside \[-90, 90\] deg "):
+    with pytest.raises(
+        InputError,
+        match=r"'lat': latitudes outside \[-90, 90\] deg at 2 of 3 grid points \(from 100 to 200\)",
+    ):
         check_coordinates("f", "lat", np.array([100.0, 0.0, 200.0]), "latitude")
     with pytest.raises(InputError, match=r"from 360.5 to 360.5"):
         check_coordinates("f", "lon", np.array([360.5]), "longitude")
@@ -317,3 +320,17 @@ def test_grib_messages_with_the_same_keys_are_a_conflict(tmp_path):
     both.write_bytes(a.read_bytes() + b.read_bytes())
     with pytest.raises(ConflictError, match=r"36 GRIB messages but only 18 distinct fields"):
         read_file(both, lat=43.5, lon=-70.1)
+
+
+def test_the_grid_point_is_listed_with_the_datasets(tmp_path, store):
+    from wxops.weather.ingest import ingest_files
+
+    lat, lon = np.array([43.0, 43.5]), np.array([-70.5, -70.0])
+    p = tmp_path / "fc.nc"
+    archive(n_issues=2, n_members=None, grid=(lat, lon)).to_netcdf(p)
+    ingest_files(store, [p], site="s", kind="forecast", lat=43.1, lon=-70.45)
+    df = store.datasets("s")
+    assert len(df) == 2
+    assert (df["grid_lat"] == 43.0).all() and (df["grid_lon"] == -70.5).all()
+    np.testing.assert_allclose(df["grid_distance_km"], _hav(43.1, -70.45, 43.0, -70.5), atol=1e-3)
+    assert store.site("s")["lat"] == 43.1  # the site keeps the requested position

@@ -592,13 +592,17 @@ class Store:
 
     @_reads
     def datasets(self, site: str | None = None) -> pd.DataFrame:
-        """Datasets (one row each, forecasts one per issue) with their span and sample count."""
+        """Datasets (one row each, forecasts one per issue) with their span and sample count.
+
+        ``grid_lat``, ``grid_lon``, ``grid_distance_km``: the grid point a dataset was taken at
+        (nearest sea point) and its distance from the site's position; NaN for a point file.
+        """
         where, params = ("WHERE s.name = ?", [site]) if site else ("", [])
         df = self.con.execute(
             f"""
             SELECT s.name AS site, d.dataset_id, d.name AS dataset, d.kind, d.provider, d.issued,
                    d.step_s / 3600.0 AS step_h, min(x.time) AS start, max(x.time) AS "end",
-                   count(x.time) AS n_samples
+                   count(x.time) AS n_samples, d.grid_lat, d.grid_lon, d.grid_distance_km
             FROM datasets d JOIN sites s USING (site_id)
             LEFT JOIN samples x ON x.dataset_id = d.dataset_id
             {where}
