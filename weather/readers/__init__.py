@@ -312,8 +312,9 @@ def iter_read(
 def _guarded(path: Path, call: Callable[[], Any]) -> Any:
     """Run one reading step; an exception that is not a WxopsError becomes an InputError naming the file.
 
-    The step runs with the file libraries' logging, warnings and C-level stderr sent to the log
-    (:func:`wxops.weather.readers.quiet.quiet_libraries`): the user sees our one error line only.
+    The step runs with the file libraries' logging and warnings sent to the log
+    (:func:`wxops.weather.readers.quiet.quiet_libraries`; ecCodes' C-level stderr too, by the
+    GRIB reader): the user sees our one error line only.
     """
     from wxops.weather.readers.quiet import quiet_libraries
 

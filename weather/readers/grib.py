@@ -36,6 +36,7 @@ import numpy as np
 
 from wxops.weather.errors import ConflictError, InputError
 from wxops.weather.readers.common import ReadResult
+from wxops.weather.readers.quiet import fd2_to_log
 
 __all__ = ["GRIB_MAGIC", "check_messages", "iter_grib", "open_grib"]
 
@@ -136,7 +137,10 @@ def open_grib(path: Path):
     logger.addHandler(skipped)
     failed: Exception | None = None
     try:
-        parts = cfgrib.open_datasets(str(path), backend_kwargs={"indexpath": ""}, errors="ignore")
+        with fd2_to_log():  # ecCodes' C library prints its errors on stderr
+            parts = cfgrib.open_datasets(
+                str(path), backend_kwargs={"indexpath": ""}, errors="ignore"
+            )
     except Exception as exc:  # EOFError when no message decodes, and whatever ecCodes raises
         failed = exc
     finally:
@@ -213,7 +217,7 @@ def iter_grib(
 
     ds = open_grib(path)
     try:
-        yield from iter_forecast_dataset(
+        gen = iter_forecast_dataset(
             ds,
             str(path),
             "grib",
@@ -222,5 +226,11 @@ def iter_grib(
             lon=lon,
             max_distance_km=max_distance_km,
         )
+        with fd2_to_log():  # every value is decoded before the first series is yielded
+            first = next(gen, None)
+        if first is None:
+            return
+        yield first
+        yield from gen
     finally:
         ds.close()

@@ -13,8 +13,10 @@ file must give our one ``error: ...`` line and nothing before it, so every readi
 - Python warnings raised inside the step are recorded and logged at DEBUG on
   ``wxops.weather.readers`` (wxops' own :class:`~wxops.weather.errors.WxopsWarning` is issued
   again, unchanged);
-- what C code writes to file descriptor 2 during the step goes to a temporary file and is
-  logged at DEBUG on ``wxops.weather.readers`` (``--debug`` and the service's log show it).
+- what C code writes to file descriptor 2 while ecCodes decodes a GRIB file
+  (:func:`fd2_to_log`, used by :mod:`wxops.weather.readers.grib` around the library's calls
+  only, as the redirection holds for the whole process) goes to a temporary file and is
+  logged at DEBUG on ``wxops.weather.readers``.
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from contextlib import contextmanager
 
 from wxops.weather.errors import WxopsWarning
 
-__all__ = ["LIBRARY_LOGGERS", "LOG", "quiet_libraries"]
+__all__ = ["LIBRARY_LOGGERS", "LOG", "fd2_to_log", "quiet_libraries"]
 
 #: the loggers of the libraries the readers call (each gets a NullHandler)
 LIBRARY_LOGGERS = ("cfgrib", "eccodes", "gribapi", "xarray", "netCDF4", "h5netcdf", "h5py")
@@ -57,8 +59,12 @@ def _sink():
 
 
 @contextmanager
-def _fd2_to_log() -> Iterator[None]:
-    """Send what is written to file descriptor 2 meanwhile (C libraries) to the log."""
+def fd2_to_log() -> Iterator[None]:
+    """Send what is written to file descriptor 2 meanwhile (C libraries) to the log.
+
+    File descriptor 2 is the process's: keep the block to the library call (another thread's
+    stderr output meanwhile goes to the log too).
+    """
     try:
         sys.stderr.flush()
         saved = os.dup(2)
@@ -83,9 +89,9 @@ def _fd2_to_log() -> Iterator[None]:
 
 @contextmanager
 def quiet_libraries() -> Iterator[None]:
-    """Run a reading step with the libraries' logging, warnings and C stderr sent to the log."""
+    """Run a reading step with the libraries' logging and warnings sent to the log."""
     _silence_loggers()
-    with warnings.catch_warnings(record=True) as caught, _fd2_to_log():
+    with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         yield
     for w in caught:
