@@ -7,6 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from wxops.weather.errors import InputError
 from wxops.weather.readers import detect_format, iter_read, read_file
 
 
@@ -260,7 +261,11 @@ def test_era_interim_nearest_sea_point(real_data, name, mean, mx):
     # by great-circle distance (brute force below)
     qlat, qlon = 61.0, 9.25
     assert not np.isfinite(data[:, list(lats).index(qlat), list(lons).index(qlon)]).any()
-    r = one(path, lat=qlat, lon=qlon)
+    # 204.5 km away: farther than one 0.75 deg cell's diagonal (91.9 km at 62.5N), so refused by
+    # default with the distance (docs/reliability.md), and taken with a larger maximum
+    with pytest.raises(InputError, match=r"is 204\.5 km from the requested lat 61, lon 9\.25, "):
+        one(path, lat=qlat, lon=qlon)
+    r = one(path, lat=qlat, lon=qlon, max_distance_km=250)
     i, j = list(lats).index(r.point["lat"]), list(lons).index(r.point["lon"])
     assert np.isfinite(data[:, i, j]).any()
     sea = np.isfinite(data).any(axis=0)

@@ -93,8 +93,7 @@ def _output_format(ctx: click.Context, param: click.Parameter, value: str) -> st
     "--max-distance-km",
     type=Float(0, 20_040, lo_open=True, unit="km"),
     default=None,
-    help="Grids: the farthest the nearest sea point may be from --lat/--lon [km] "
-    "[default: one grid cell's diagonal there].",
+    help="Grids: farthest sea point from --lat/--lon [km] [default: one cell's diagonal].",
 )
 @click.option(
     "--depth",
@@ -170,11 +169,10 @@ def ingest(
     \b
     Examples:
       wxops ingest A.txt Ar.txt --site ndbc44007 --kind measured
-      wxops ingest era5.nc --site field --lat 56.5 --lon 3.2
+      wxops ingest era5.nc --site field --lat 56.5 --lon 3.2 --max-distance-km 60
       wxops ingest 44005.txt --site 44005 --input-format ndbc --kind measured
       wxops ingest fc.csv --site field --kind forecast --issued 2026-12-14T12:00Z
       wxops ingest data/ds.waveh.5.grib --site gulf --kind forecast --lat 40 --lon -70
-      wxops ingest era5.nc --site coast --lat 56.5 --lon 3.2 --max-distance-km 60
 
     Re-ingesting a file changes nothing; overlapping files merge.
     """
