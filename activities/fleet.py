@@ -37,7 +37,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from wxops.activities.fleet_kernel import FleetMasks, FleetPlan, Segment, costs, kernel
+from wxops.activities.fleet_kernel import (
+    ActivityRun,
+    FleetMasks,
+    FleetPlan,
+    Segment,
+    costs,
+    kernel,
+)
 from wxops.activities.fleet_model import STATES, Fleet
 from wxops.activities.fleet_result import FleetResult
 from wxops.activities.fleet_summaries import (
@@ -66,6 +73,7 @@ __all__ = [
     "fleet_summary",
     "median_start",
     "nominal",
+    "nominal_calendar",
     "rank_fleet",
     "simulate_fleet",
     "summary_json",
@@ -104,6 +112,38 @@ def nominal(fleet: Fleet, step_h: float = 1.0) -> dict[str, Any]:
     }
 
 
+def nominal_calendar(
+    fleet: Fleet,
+    lat: float | None = None,
+    lon: float | None = None,
+    *,
+    step_h: float = 1.0,
+    year: int = 2001,
+) -> dict[str, float | None]:
+    """The campaign without weather but with its calendars (docs/methods.md 8, 9): per start
+    month, the duration [h] of a start on its 1st (00:00 UTC) of ``year`` with every step
+    workable and daylight, working hours and closures kept (what ``network check`` prints).
+
+    None for a month whose start cannot complete within ten times the plain nominal duration
+    plus a year (a calendar that hardly ever permits the work). Daylight needs ``lat``/``lon``
+    (ConfigError otherwise, from :meth:`Fleet.with_site`).
+    """
+    from wxops.activities.starts import MONTHS
+
+    fleet = fleet.with_site(lat, lon)
+    plan = FleetPlan.of(fleet, step_h)
+    base = n_steps(nominal(fleet, step_h)["duration_h"], step_h)
+    n = n_steps(366 * 24, step_h) + 10 * base
+    idx = pd.date_range(
+        f"{year}-01-01", periods=n, freq=pd.Timedelta(hours=step_h), tz="UTC", name="time"
+    )
+    firsts = pd.DatetimeIndex([pd.Timestamp(year, m, 1, tz="UTC") for m in range(1, 13)])
+    start_idx = start_indices(idx, firsts, step_h)
+    k = kernel(fleet, plan, FleetMasks(None, n, step_h, index=idx), start_idx)
+    dur = (k["completion"] - start_idx).astype(float) * step_h
+    return {MONTHS[m]: (None if k["end"][m] else float(dur[m])) for m in range(12)}
+
+
 def simulate_fleet(
     series: pd.DataFrame,
     fleet: Fleet,
@@ -112,6 +152,7 @@ def simulate_fleet(
     max_gap_h: float = 6.0,
     gaps: str = "censor",
     trace_starts: list[int] | None = None,
+    per_activity: bool = False,
 ) -> FleetResult:
     """Simulate a fleet campaign on ``series`` from every start (docs/methods.md 9 on 6 and 8).
 
@@ -125,6 +166,8 @@ def simulate_fleet(
         ``unworkable`` (missing = not workable, the old reading; the notes say so).
     trace_starts : positions (in ``starts``) whose per-vessel segments to keep, in
         ``result.segments`` (for the timeline plot).
+    per_activity : keep every activity's start and end per start (``result.per_activity()``,
+        the schedule: docs/methods.md 8, 9).
 
     Raises
     ------
@@ -134,6 +177,9 @@ def simulate_fleet(
         raise DataError("the series is empty")
     check_choice("--gaps", gaps, GAP_RULES)
     step_h = step_h_of(series)
+    fleet = fleet.with_site(
+        series.attrs.get("lat"), series.attrs.get("lon"), series.attrs.get("site")
+    )
     net = fleet.network()
     frame = record_frame(series, net, max_gap_h=max_gap_h)
     n = len(frame)
@@ -148,7 +194,8 @@ def simulate_fleet(
         notes.append("missing data counted as bad weather (--gaps unworkable)")
     plan = FleetPlan.of(fleet, step_h)
     trace = {j: [] for j in trace_starts} if trace_starts else None
-    k = kernel(fleet, plan, mk, start_idx, trace)
+    record: list[ActivityRun] | None = [] if per_activity else None
+    k = kernel(fleet, plan, mk, start_idx, trace, record)
     reason = np.where(k["gap"], "gap", np.where(k["end"], "end", "")).astype(object)
     cens = reason != ""
     state_h = k["steps"].astype(float) * step_h
@@ -161,6 +208,12 @@ def simulate_fleet(
     # workable and the calendars kept; calendar_h is that run's excess over the plain nominal.
     has_cal = any(st.calendar is not None for st in [plan.load, *plan.transit, *plan.items])
     if has_cal:
+        cals = [st.calendar for st in [plan.load, *plan.transit, *plan.items] if st.calendar]
+        for cal in dict.fromkeys(cals):
+            notes.append(
+                f"calendar: {cal.describe()} (wow excludes calendar time; calendar_h "
+                "reported apart)"
+            )
         perfect = kernel(fleet, plan, FleetMasks(None, n, step_h, index=series.index), start_idx)
         ref = (perfect["completion"] - start_idx).astype(float) * step_h
         ref[perfect["end"] | cens] = np.nan
@@ -188,6 +241,12 @@ def simulate_fleet(
         notes=notes,
         calendar_h=ref - base["duration_h"],
         has_calendar=has_cal,
+        activity_runs=record or [],
+        gap_step=np.where(reason == "gap", k["gap_step"], -1),
+        gap_activity=np.where(reason == "gap", k["gap_activity"], ""),
+        gap_item=k["gap_item"],
+        gap_trip=k["gap_trip"],
+        gap_vessel=k["gap_vessel"],
     )
     if trace is not None:
         res.segments = trace

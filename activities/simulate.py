@@ -165,6 +165,7 @@ def simulate(
             "through a gap is not censored"
         )
     run = run_plan(plan, masks, start_idx, n, keep_activities=per_activity)
+    assert run.gap_step is not None and run.gap_activity is not None  # run_plan gives both
     completion = run.completion
     base = base_steps(plan)
     # wow excludes calendar time: the reference is the run with every step workable and the
@@ -216,6 +217,8 @@ def simulate(
         calendar_h=np.where(cens, np.nan, cal_steps - base) * step_h,
         has_calendar=bool(calendars),
         activity_attempts=run.attempts,
+        gap_activity=np.where(reason == "gap", run.gap_activity, ""),
+        gap_step=np.where(reason == "gap", run.gap_step, -1),
     )
     res.end = res._times(np.where(cens, sentinel(n), completion))
     if cens.all():

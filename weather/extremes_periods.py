@@ -36,6 +36,20 @@ class _Group:
     mask: np.ndarray  # steps of the group (months and direction sector)
     frac: float  # share of the year's time (threshold quantile, POT)
     per_record_year: bool  # rates per year of the whole record (sectors), else per period-year
+    # POT: the threshold is the whole record's quantile (populations: storms of every type
+    # above one level, so that their rates add up to the year's), else the group's own
+    record_threshold: bool = False
+
+
+def month_year(idx: pd.DatetimeIndex) -> tuple[np.ndarray, np.ndarray]:
+    """The UTC calendar month (1-12) and year of each step, from the integer time axis.
+
+    The same as ``idx.month``, ``idx.year`` of a UTC (or naive) index, without pandas' field
+    accessors (which convert through the zone: 10x slower on a long record).
+    """
+    ns = idx.as_unit("ns").asi8 if idx.tz is None else idx.tz_convert("UTC").as_unit("ns").asi8
+    m = ns.astype("datetime64[ns]").astype("datetime64[M]").astype(np.int64)
+    return m % 12 + 1, m // 12 + 1970
 
 
 def sector_names(n: int) -> list[str]:
@@ -59,6 +73,7 @@ def _groups(
     direction: str | None,
     idx: pd.DatetimeIndex,
     valid: np.ndarray,
+    populations: pd.DataFrame | None = None,
 ) -> tuple[list[_Group], list[_Group], str]:
     """The groups the year is made of, the groups shown, and the text of what the year is from.
 
@@ -68,6 +83,8 @@ def _groups(
     variable : the analysed column (its default direction column: ``wave_dir`` for ``hs``,
         ``wind_dir`` for ``wind_speed``).
     by, seasons, sectors, direction : as :func:`wxops.weather.extremes.fit_extremes`.
+    populations : an event list (:func:`wxops.weather.extremes_populations.read_event_list`):
+        the groups are its populations and ``other``.
     idx : the series' time steps (``df.index``, checked regular).
     valid : steps where ``variable`` is present (bool, one per step).
 
@@ -79,7 +96,16 @@ def _groups(
     shown : the groups with their own rows (the sectors, months or seasons asked for).
     year_from : e.g. ``DJF, MAM, JJA, SON`` or ``8 direction sectors (wave_dir)``.
     """
-    month, year = idx.month.to_numpy(), idx.year.to_numpy()
+    month, year = month_year(idx)
+    if populations is not None:  # the user's populations (an event list), like sectors
+        from wxops.weather.extremes_populations import population_masks
+
+        pops: list[_Group] = []
+        for name, mk in population_masks(idx, populations).items():
+            frac = float((mk & valid).sum() / max(valid.sum(), 1))
+            pops.append(_Group(name, Period("all"), mk, max(frac, 1e-9), True, True))
+        names = ", ".join(g.name for g in pops)
+        return pops, pops, f"populations {names} (event list)"
     if sectors is not None:
         dcol = direction or {"hs": "wave_dir", "wind_speed": "wind_dir"}.get(variable)
         if dcol is None or dcol not in df.columns:
@@ -141,7 +167,7 @@ def block_maxima(
     (a direction sector) but not the coverage. Returns ``(maxima, block years,
     number of blocks left out)``.
     """
-    month, year = idx.month.to_numpy(), idx.year.to_numpy()
+    month, year = month_year(idx)
     inp = period.mask(month, year)
     py = period.period_year(month, year)
     keys = np.unique(py[inp])
@@ -153,7 +179,12 @@ def block_maxima(
     covered = np.bincount(pos[inp & cover], minlength=nb) * dt_h
     vm = inp & ~np.isnan(x) if value_mask is None else inp & ~np.isnan(x) & value_mask
     mx = np.full(nb, -np.inf)
-    np.maximum.at(mx, pos[vm], x[vm])
+    pv, xv = pos[vm], x[vm]
+    if pv.size and (np.diff(pv) >= 0).all():  # blocks in time order: one reduceat
+        starts = np.flatnonzero(np.concatenate(([True], pv[1:] != pv[:-1])))
+        mx[pv[starts]] = np.maximum.reduceat(xv, starts)
+    else:
+        np.maximum.at(mx, pv, xv)
     wraps = len(period.months) < 12 and period.months[-1] < period.months[0]
     hours = np.zeros(nb)
     for b in range(nb):  # blocks (years), not time steps

@@ -17,6 +17,7 @@ from wxops.commands.activities_options import (
     _starts_option,
     network_params,
 )
+from wxops.commands.synth import campaign_bands
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
 from wxops.weather.choices import CAMPAIGN_BY, RANK_BY
@@ -53,7 +54,9 @@ __all__ = ["campaign_cmd"]
     type=click.Path(dir_okay=False, path_type=Path),
     default=None,
     metavar="B.toml",
-    help="Fleet files: NETWORK.toml (A) and B side by side per start period.",
+    help="Compare NETWORK.toml (A) with B (fleets or networks) start by start: only starts "
+    "uncensored in both; percentiles of the per-start differences A - B and the share of "
+    "starts where A is faster / cheaper.",
 )
 @apply_options(_site_options)
 @format_option
@@ -93,6 +96,26 @@ def campaign_cmd(
     from wxops.activities.fleet_io import is_fleet_file
     from wxops.activities.perturb import parse_perturb
 
+    if compare is not None:  # docs/methods.md 9: a paired comparison, fleets or networks
+        from wxops.commands import fleet
+
+        fleet.refuse_network_options(alpha=alpha_text, perturb=perturb_text)
+        if rank_by != "p50":
+            raise InputError("--rank-by: not used with --compare (the comparison is paired)")
+        return fleet.compare_campaigns(
+            app,
+            site,
+            network_file,
+            compare,
+            by=by,
+            starts=starts,
+            kind=kind,
+            dataset=dataset,
+            start_months=start_months,
+            max_gap_h=max_gap_h,
+            gaps=gaps,
+            fmt=fmt,
+        )
     if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (docs/methods.md 9)
         from wxops.commands import fleet
 
@@ -110,9 +133,10 @@ def campaign_cmd(
             start_months=start_months,
             max_gap_h=max_gap_h,
             fmt=fmt,
+            gaps=gaps,
         )
-    if compare is not None or rank_by.startswith("cost"):
-        raise InputError("--compare and --rank-by cost_*: for fleet files ([[vessel]] tables)")
+    if rank_by.startswith("cost"):
+        raise InputError("--rank-by cost_*: for fleet files ([[vessel]] tables)")
     net, alpha, _ = network_params(network_file, alpha_text, standard, None)
     spec = parse_perturb(perturb_text) if perturb_text else None
     series = _series(app, site, kind, dataset)
@@ -125,6 +149,7 @@ def campaign_cmd(
         ranked = ranked.sort_values(["p90_h", "p50_h"], kind="stable", na_position="last")
         ranked["rank"] = range(1, len(ranked) + 1)
         ranked = ranked.reset_index(drop=True)
+    ranked = campaign_bands(app, series, res, by, ranked)  # a synthetic record: P50/P90 bands
     if spec is not None:
         spread = _spread(series, net, spec, st, by, alpha, max_gap_h, standard, gaps)
         keep = ["period", "p50_h_p10", "p50_h_p90", "p90_h_p10", "p90_h_p90"]
@@ -139,6 +164,7 @@ def campaign_cmd(
             **res.censored_counts(),
             "base_duration_h": res.base_h,
             "by": by,
+            "censoring_warnings": res.censoring_warnings(by),
             "ranking": ranked,
         }
         if res.notes:
@@ -159,6 +185,8 @@ def campaign_cmd(
         )
         for note in res.notes:
             click.echo(f"  {note}")
+        for w in res.censoring_warnings(by):
+            click.echo(f"  warning: {w}")
         if spec is not None:
             click.echo(
                 f"  perturbed: hs + N({spec.bias_m:g}, {spec.sd_m:g}) m, {spec.n} realisations; "

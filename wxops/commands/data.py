@@ -176,7 +176,7 @@ def ingest(
 
     Re-ingesting a file changes nothing; overlapping files merge.
     """
-    from wxops.weather.ingest import ingest_files
+    from wxops.weather.ingest import ingest_advice, ingest_files
 
     if (lat is None) != (lon is None):
         raise click.UsageError("give both --lat and --lon, or neither")
@@ -208,7 +208,62 @@ def ingest(
         tz=tz,
         notes=notes,  # type: ignore[arg-type]
     )
-    emit([r.as_dict() for r in reports], fmt)
+    if fmt == "table" and any(r.kind == "forecast" for r in reports):
+        # an archive is one row per issue and member (1,790 for one ensemble file): the table
+        # summarises each file's forecasts; --format json/csv and `wxops forecasts` list them
+        emit(_forecast_summary(reports), fmt)
+    else:
+        emit([r.as_dict() for r in reports], fmt)
+    for advice in ingest_advice(reports):
+        click.echo(f"warning: {advice}", err=True)
+
+
+def _forecast_summary(reports: list) -> list[dict]:
+    """One row per file and dataset of the forecasts ingested (others as they are)."""
+    rows: list[dict] = []
+    groups: dict[tuple[str, str, str], list] = {}
+    for r in reports:
+        if r.kind == "forecast":
+            groups.setdefault((r.file, r.site, r.dataset), []).append(r)
+        else:
+            rows.append(r.as_dict())
+    for (file, site, dataset), rs in groups.items():
+        issues = sorted({r.issued for r in rs if r.issued is not None})
+        members = {r.member for r in rs if r.member is not None}
+        leads = [
+            (t - r.issued).total_seconds() / 3600.0
+            for r in rs
+            if r.issued is not None
+            for t in (r.start, r.end)
+            if t is not None
+        ]
+        status = sorted({r.status for r in rs})
+        rows.append(
+            {
+                "file": file,
+                "site": site,
+                "dataset": dataset,
+                "kind": "forecast",
+                "status": ",".join(status),
+                "issues": len(issues),
+                "first_issue": issues[0] if issues else None,
+                "last_issue": issues[-1] if issues else None,
+                "members": len(members) or 1,
+                "lead_h": f"{min(leads):g}..{max(leads):g}" if leads else "",
+                "records": sum(r.n_records for r in rs),
+                "inserted": sum(r.n_inserted for r in rs),
+                "merged": sum(r.n_merged for r in rs),
+                "variables": ",".join(sorted({v for r in rs for v in r.variables})),
+                "qc_flagged": sum(sum(r.qc_flags.values()) for r in rs),
+            }
+        )
+    if groups:
+        click.echo(
+            "forecasts summarised per file (each issue and member: "
+            f"wxops forecasts {next(iter(groups))[1]} --dataset {next(iter(groups))[2]})",
+            err=True,
+        )
+    return rows
 
 
 @click.command()
@@ -346,7 +401,9 @@ def export(
     else:
         data = store.series(site, None, start, end, **kw)
         data.attrs = {}
-    write_atomically(target, lambda tmp: _write_export(data, suffix, tmp))
+    from wxops.files import write_with
+
+    write_with(target, lambda tmp: _write_export(data, suffix, tmp))
     click.echo(f"wrote {target}", err=True)
 
 
@@ -359,27 +416,6 @@ def _write_export(data, suffix: str, path: Path) -> None:
         df.to_csv(path)
     else:
         data.reset_index().to_parquet(path, index=False)
-
-
-def write_atomically(target: Path, write) -> None:
-    """Write through a temporary file beside ``target``, renamed over it when complete.
-
-    A full disk or any OS error leaves no half-written ``target`` and becomes an InputError
-    naming the file.
-    """
-    import os
-    import tempfile
-
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    os.close(fd)
-    tmp = Path(tmp_name)
-    try:
-        write(tmp)
-        os.replace(tmp, target)
-    except OSError as exc:
-        raise InputError(f"{target}: cannot write: {exc.strerror or type(exc).__name__}") from None
-    finally:
-        tmp.unlink(missing_ok=True)
 
 
 @click.command()
