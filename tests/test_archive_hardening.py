@@ -122,7 +122,10 @@ def test_every_issue_and_member_is_stored_exactly(tmp_path, store):
 def test_coordinate_ranges_are_checked_with_counts():
     check_coordinates("f", "lat", np.array([-90.0, 0.0, 90.0, np.nan]), "latitude")
     check_coordinates("f", "lon", np.array([-180.0, 359.9]), "longitude")
-    with pytest.raises(InputError, match=r"'lat': 2 of 3 latitudes outside \[-90, 90\] deg "):
+    with pytest.raises(
+        InputError,
+        match=r"'lat': latitudes outside \[-90, 90\] deg at 2 of 3 grid points \(from 100 to 200\)",
+    ):
         check_coordinates("f", "lat", np.array([100.0, 0.0, 200.0]), "latitude")
     with pytest.raises(InputError, match=r"from 360.5 to 360.5"):
         check_coordinates("f", "lon", np.array([360.5]), "longitude")
@@ -203,24 +206,24 @@ def test_ten_thousand_series_are_refused_at_once(tmp_path, store):
 
     p = tmp_path / "many.nc"
     _many_series(p, 100, 100)
-    t0 = time.perf_counter()
+    t0 = time.process_time()  # CPU of this process (all threads): the 2 cores are shared
     with pytest.raises(InputError, match=r"10000 forecast series, over the limit of 5000"):
         ingest_files(store, [p], site="s", kind="forecast")
-    assert time.perf_counter() - t0 < 5.0
+    assert time.process_time() - t0 < 5.0
     assert store.one("SELECT count(*) FROM datasets")[0] == 0
 
 
 @pytest.mark.slow
 def test_an_archive_at_the_series_limit_is_stored_exactly_within_the_stated_time(tmp_path, store):
-    """docs/reliability.md: 5,000 series (100 issues x 50 members x 10 leads) in under 120 s."""
+    """docs/reliability.md: 5,000 series (100 issues x 50 members x 10 leads) in under 60 s of CPU."""
     from wxops.weather.ingest import ingest_files
 
     p = tmp_path / "limit.nc"
     _many_series(p, 100, 50)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     reps = ingest_files(store, [p], site="s", kind="forecast")
-    took = time.perf_counter() - t0
-    assert len(reps) == 5000 and took < 120, took
+    took = time.process_time() - t0
+    assert len(reps) == 5000 and took < 60, took
     assert store.one("SELECT count(*) FROM samples")[0] == 50_000
     want = xr.open_dataset(p)["swh"].values
     got = store.con.execute(
@@ -294,3 +297,40 @@ def test_real_grib_request_far_off_the_grid_is_refused_with_the_distance(tmp_pat
     assert f"lat {lat[best]:.4f}" in msg and "one grid cell's diagonal" in msg
     [r] = read_file(GRIB, lat=-40, lon=110, max_distance_km=5000)
     assert r.point["distance_km"] == pytest.approx(d, abs=0.01)
+
+
+def test_grib_messages_with_the_same_keys_are_a_conflict(tmp_path):
+    """Two files of one ensemble concatenated, the second 1 m higher: cfgrib would keep the first."""
+    pytest.importorskip("cfgrib")
+    from forecast_samples import write_grib
+
+    issues = pd.date_range("1996-01-01", periods=2, freq="12h", tz="UTC")
+    leads = np.arange(0, 13, 6)
+    hs = real_hs()
+    vals = np.stack([[hs[12 * i : 12 * i + 13 : 6] + 0.1 * k for k in range(3)] for i in range(2)])
+    a, b = tmp_path / "a.grib2", tmp_path / "b.grib2"
+    for p, v in ((a, vals), (b, vals + 1.0)):
+        write_grib(p, v, issues=issues, leads_h=leads, site=(43.5, -70.1), members=3, what="44007")
+    rs = read_file(a, lat=43.5, lon=-70.1)
+    assert len(rs) == 6
+    for r in rs:  # the real values, member k + 0.1 k m (GRIB packing: 2 mm)
+        i = issues.get_loc(r.issued)
+        np.testing.assert_allclose(r.frame["hs"].to_numpy(), vals[i, r.member], atol=2e-3)
+    both = tmp_path / "both.grib2"
+    both.write_bytes(a.read_bytes() + b.read_bytes())
+    with pytest.raises(ConflictError, match=r"36 GRIB messages but only 18 distinct fields"):
+        read_file(both, lat=43.5, lon=-70.1)
+
+
+def test_the_grid_point_is_listed_with_the_datasets(tmp_path, store):
+    from wxops.weather.ingest import ingest_files
+
+    lat, lon = np.array([43.0, 43.5]), np.array([-70.5, -70.0])
+    p = tmp_path / "fc.nc"
+    archive(n_issues=2, n_members=None, grid=(lat, lon)).to_netcdf(p)
+    ingest_files(store, [p], site="s", kind="forecast", lat=43.1, lon=-70.45)
+    df = store.datasets("s")
+    assert len(df) == 2
+    assert (df["grid_lat"] == 43.0).all() and (df["grid_lon"] == -70.5).all()
+    np.testing.assert_allclose(df["grid_distance_km"], _hav(43.1, -70.45, 43.0, -70.5), atol=1e-3)
+    assert store.site("s")["lat"] == 43.1  # the site keeps the requested position

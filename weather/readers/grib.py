@@ -32,8 +32,11 @@ import mmap
 from collections.abc import Iterator
 from pathlib import Path
 
-from wxops.weather.errors import InputError
+import numpy as np
+
+from wxops.weather.errors import ConflictError, InputError
 from wxops.weather.readers.common import ReadResult
+from wxops.weather.readers.quiet import fd2_to_log
 
 __all__ = ["GRIB_MAGIC", "check_messages", "iter_grib", "open_grib"]
 
@@ -97,6 +100,19 @@ def check_messages(source: str, path: Path) -> int:
     return n
 
 
+def _fields(ds) -> int:
+    """Number of 2-D fields (one per GRIB message) a cfgrib hypercube holds."""
+    space: set = set()
+    for c in ("latitude", "longitude"):
+        if c in ds.coords:
+            space |= set(ds[c].dims)
+    total = 0
+    for v in ds.data_vars.values():
+        n_space = int(np.prod([v.sizes[d] for d in v.dims if d in space])) if space else 1
+        total += int(v.size // max(n_space, 1))
+    return total
+
+
 class _Skipped(logging.Handler):
     """Counts the messages cfgrib skips as corrupted (``errors="ignore"`` logs each one)."""
 
@@ -121,7 +137,10 @@ def open_grib(path: Path):
     logger.addHandler(skipped)
     failed: Exception | None = None
     try:
-        parts = cfgrib.open_datasets(str(path), backend_kwargs={"indexpath": ""}, errors="ignore")
+        with fd2_to_log():  # ecCodes' C library prints its errors on stderr
+            parts = cfgrib.open_datasets(
+                str(path), backend_kwargs={"indexpath": ""}, errors="ignore"
+            )
     except Exception as exc:  # EOFError when no message decodes, and whatever ecCodes raises
         failed = exc
     finally:
@@ -142,6 +161,13 @@ def open_grib(path: Path):
         )
     if not parts:
         raise InputError(f"{source}: no GRIB message could be read")
+    fields = sum(_fields(ds) for ds in parts)
+    if fields < n:  # cfgrib keeps the first of messages with the same keys, silently
+        raise ConflictError(
+            f"{source}: {n} GRIB messages but only {fields} distinct fields (parameter, issue, "
+            f"step, member, level): {n - fields} message(s) repeat another's keys; each field "
+            f"must appear once"
+        )
     cleaned = []
     for ds in parts:
         ds = ds.drop_vars([c for c in _DROP if c in ds.coords and ds[c].ndim == 0])
@@ -191,7 +217,7 @@ def iter_grib(
 
     ds = open_grib(path)
     try:
-        yield from iter_forecast_dataset(
+        gen = iter_forecast_dataset(
             ds,
             str(path),
             "grib",
@@ -200,5 +226,11 @@ def iter_grib(
             lon=lon,
             max_distance_km=max_distance_km,
         )
+        with fd2_to_log():  # every value is decoded before the first series is yielded
+            first = next(gen, None)
+        if first is None:
+            return
+        yield first
+        yield from gen
     finally:
         ds.close()
