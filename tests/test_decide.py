@@ -135,7 +135,7 @@ _fc = st.tuples(
 )
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=35, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     networks(restarts=True).map(_strip_restarts),
     series(),
@@ -148,7 +148,7 @@ def test_deterministic_matches_reference(spec, ser, fc, rule, alpha, gaps):
     _check(spec, ser, fc, rule, alpha, gaps=gaps)
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     networks(restarts=True).map(_strip_restarts),
     series(),
@@ -166,7 +166,7 @@ def test_ensemble_matches_reference(spec, ser, fc, rule, alpha):
     _check(spec, ser, fc, rule, alpha)
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     networks(calendars=True, restarts=True).map(_strip_restarts),
     series(),

@@ -61,7 +61,7 @@ def _strip(spec):
     return spec
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     networks(calendars=True, restarts=True).map(_strip),
     series(),

@@ -390,11 +390,11 @@ def run_decided(
         return
     if fmt == "table":
         c = res.censored_counts()
+        why = ", ".join(f"{c[k]} {k[11:]}" for k in c if k != "n_censored" and c[k])
         click.echo(
             f"network {net.name!r} on {site}: {res.n_starts} starts x {res.realisations} "
             f"realisations decided on {res.forecast}; {res.rule.describe()}; "
-            f"{c['n_censored']} censored pairs "
-            f"({', '.join(f'{c[k]} {k[11:]}' for k in c if k != 'n_censored' and c[k])})"
+            f"{c['n_censored']} censored (start, realisation) pairs" + (f" ({why})" if why else "")
         )
         for note in res.notes:
             click.echo(f"  {note}")
