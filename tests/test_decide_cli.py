@@ -181,3 +181,31 @@ def test_refusals(db, net, args, code, msg):
     assert c == code, out
     assert msg in out
     assert "Traceback" not in out
+
+
+def test_realisations_on_the_dask_engine(db, net, cluster):
+    """--scheduler: the same realisations on the grid's Dask engine (and the context a worker
+    receives survives pickling, as it must for worker processes)."""
+    import pickle
+
+    from wxops.activities.decide import ErrorModel, SyntheticForecasts, prepare
+    from wxops.activities.decide.run import realisation
+    from wxops.activities.network import load_network
+    from wxops.weather.store import Store
+
+    args = ["simulate", "nora10", str(net), "--start-months", "Jul", "--decide-on", "synthetic",
+            "--error", "s0=0.2,s1=0.05,rho=0.8", "--realisations", "3", "--format", "json"]  # fmt: skip
+    code, local = run(db, *args)
+    assert code == 0, local
+    code, remote = run(db, *args, "--scheduler", cluster)
+    assert code == 0, remote
+    assert json.loads(local)["by_period"] == json.loads(remote)["by_period"]
+    store = Store(db, read_only=True)
+    s = store.series("nora10")
+    store.close()
+    ctx, _, _ = prepare(
+        s, load_network(net), SyntheticForecasts(ErrorModel(0.2)), starts=s.index[:200:8]
+    )
+    a, b = realisation(ctx, 1), realisation(pickle.loads(pickle.dumps(ctx)), 1)
+    np.testing.assert_array_equal(a.completion, b.completion)
+    np.testing.assert_array_equal(a.n_exceed, b.n_exceed)
