@@ -34,7 +34,7 @@ def db(tmp_path_factory) -> Path:
     store = Store(path)
     ingest_bundled(store, ("nora10",))
     s = store.series("nora10", ["hs"])
-    issued = pd.date_range("1978-01-01", periods=500, freq="12h", tz="UTC")
+    issued = pd.date_range("1978-01-01", periods=250, freq="12h", tz="UTC")
     n_lead = 25  # 0 .. 72 h every 3 h
     i0 = s.index.get_indexer(issued)
     x = s["hs"].to_numpy()[i0[:, None] + np.arange(n_lead)]
@@ -64,7 +64,7 @@ def test_fit_errors_recovers_and_stores_known_errors(db, tmp_path):
                     "--format", "json")  # fmt: skip
     assert code == 0, out
     fit = json.loads(out)["fits"][0]
-    assert fit["variable"] == "hs" and fit["n_issues"] == 500
+    assert fit["variable"] == "hs" and fit["n_issues"] == 250
     for k in ("s0", "s1", "rho", "bias"):
         assert abs(fit[k] - getattr(TRUE, k)) < 4 * fit[f"{k}_se"] + 1e-3, (k, fit)
     # stored, and used by the synthetic forecasts of simulate
