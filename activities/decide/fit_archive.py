@@ -33,8 +33,8 @@ def fit_archive(
     """
     if variable not in archive.columns or variable not in truth.columns:
         raise DataError(f"--fit-errors: {variable} is not in both the archive and the truth")
-    a = archive[["issued", "time", "lead_h", variable]].dropna()
-    a = a.groupby(["issued", "time", "lead_h"], as_index=False)[variable].mean()  # members
+    rows = archive[["issued", "time", "lead_h", variable]].dropna()
+    a = pd.DataFrame(rows.groupby(["issued", "time", "lead_h"], as_index=False)[variable].mean())
     if a.empty:
         raise DataError(f"--fit-errors: the archive holds no {variable} values")
     leads = np.sort(a["lead_h"].unique())

@@ -204,7 +204,11 @@ def _forecasts(app, site, decide_on, opts, dataset):
 
             fits = load_fits(app.store(), site, text.partition(":")[2] or None)
             by_variable = tuple(
-                (r.variable, ErrorModel(r.s0, r.s1, r.rho, r.bias)) for r in fits.itertuples()
+                (
+                    str(r["variable"]),
+                    ErrorModel(*(float(r[k]) for k in ("s0", "s1", "rho", "bias"))),
+                )
+                for r in fits.to_dict(orient="records")
             )
             err = ErrorModel()
         else:
