@@ -30,7 +30,15 @@ from wxops.weather.store import KINDS, Store
 from wxops.weather.timeaxis import infer_step, utc_naive
 from wxops.weather.variables import VARIABLES
 
-__all__ = ["ingest_files", "IngestReport", "qc_counts", "check_name", "check_position"]
+__all__ = [
+    "ingest_files",
+    "IngestReport",
+    "qc_counts",
+    "qc_advice",
+    "ingest_advice",
+    "check_name",
+    "check_position",
+]
 
 OnConflict = Literal["error", "replace", "keep"]
 
@@ -58,6 +66,8 @@ class IngestReport:
     qc_flags: dict[str, int] = field(default_factory=dict)
     member: int | None = None
     point: dict[str, Any] | None = None
+    #: QC findings worth a warning (:func:`qc_advice`), one sentence each
+    qc_notes: list[str] = field(default_factory=list)
 
     def as_dict(self) -> dict[str, Any]:
         extra: dict[str, Any] = {}
@@ -101,6 +111,93 @@ def qc_counts(frame: pd.DataFrame) -> dict[str, int]:
         values = frame[v].to_numpy(dtype=float)
         present = ~np.isnan(values)
         out[v] = int(np.count_nonzero(present & ~VARIABLES[v].valid(values)))
+    return out
+
+
+#: share of a variable's present values flagged by QC above which ingest warns [-]
+QC_WARN_SHARE = 0.01
+#: share of values that must fall in the QC range once converted for a unit to be suggested [-]
+UNIT_HINT_SHARE = 0.99
+#: units a file may have used instead of the canonical ones, most likely first: (name, the
+#: spelling a header takes in brackets, factor to canonical)
+_UNIT_SUSPECTS: dict[str, tuple[tuple[str, str, float], ...]] = {
+    "m": (("centimetres", "cm", 0.01), ("feet", "ft", 0.3048), ("millimetres", "mm", 0.001)),
+    "m s-1": (
+        ("knots", "kn", 0.514444),
+        ("km/h", "km/h", 1 / 3.6),
+        ("cm/s", "cm/s", 0.01),
+    ),
+    "s": (("tenths of a second", "ds", 0.1),),
+}
+
+
+def qc_advice(frame: pd.DataFrame, flags: dict[str, int]) -> list[str]:
+    """A sentence for each variable with more than :data:`QC_WARN_SHARE` of its values flagged.
+
+    Flagged values stay in the store and are left out of the analyses, which would then call
+    them missing; a share this large usually means a unit, so the sentence names the unit that
+    brings at least :data:`UNIT_HINT_SHARE` of the values into the QC range, if one does, and how
+    to state it (a header ``hs [cm]`` is converted on reading).
+    """
+    notes = []
+    for v, n in flags.items():
+        values = frame[v].to_numpy(dtype=float)
+        present = values[~np.isnan(values)]
+        if not present.size or n <= QC_WARN_SHARE * present.size:
+            continue
+        var = VARIABLES[v]
+        note = (
+            f"{v}: {n} of {present.size} values ({100.0 * n / present.size:.1f} %) lie outside "
+            f"the QC range {var.valid_min:g}..{var.valid_max:g} {var.units}; they are flagged "
+            "(kept in the store, left out of the analyses)"
+        )
+        for name, spelling, factor in _UNIT_SUSPECTS.get(var.units, ()):
+            if np.count_nonzero(var.valid(present * factor)) >= UNIT_HINT_SHARE * present.size:
+                note += (
+                    f"; the values look like {name}: state the unit in the header "
+                    f"('{v} [{spelling}]') or convert them"
+                )
+                break
+        notes.append(note)
+    return notes
+
+
+#: the variables that are a wave height (the analyses need one)
+WAVE_HEIGHTS = ("hs", "swell_hs", "wind_sea_hs")
+
+
+def ingest_advice(reports: Sequence[IngestReport]) -> list[str]:
+    """What a newcomer should be told after an ingest: unmapped columns, no wave height, QC.
+
+    One sentence per finding (the CLI prints them as warnings): the columns of each file that
+    mapped to no variable, with the ``--map`` that takes one; a dataset that ends up with no
+    wave height at all; and the QC findings of :func:`qc_advice`. Column names are shown
+    sanitised (:func:`wxops.weather.readers.common.safe_name`); values never are.
+    """
+    from wxops.weather.readers.common import list_names, safe_name
+
+    out: list[str] = []
+    seen_files: set[str] = set()
+    for r in reports:
+        if r.ignored and r.file not in seen_files:
+            seen_files.add(r.file)
+            example = safe_name(r.ignored[0])
+            out.append(
+                f"{r.file}: {len(r.ignored)} column(s) mapped to no variable and not stored: "
+                f"{list_names(r.ignored)}; if one holds a variable, name it: "
+                f"--map hs={example!r} (canonical name = column)"
+            )
+        out += [f"{r.file}: {note}" for note in r.qc_notes]
+    by_dataset: dict[tuple[str, str], set[str]] = {}
+    for r in reports:
+        by_dataset.setdefault((r.site, r.dataset), set()).update(r.variables)
+    for (site, dataset), variables in by_dataset.items():
+        if variables and not variables & set(WAVE_HEIGHTS):
+            out.append(
+                f"the files ingested into site {site!r} dataset {dataset!r} hold no wave height "
+                f"({', '.join(WAVE_HEIGHTS)}): analyses of hs will find no data there; if a "
+                "column holds it, re-ingest with --map hs=COLUMN"
+            )
     return out
 
 
@@ -178,8 +275,13 @@ def _ensure_dataset(
     provider: str | None,
     issued: pd.Timestamp | None,
     member: int | None = None,
+    point: dict[str, Any] | None = None,
 ) -> tuple[int, bool]:
-    """The dataset's id, and whether it was created just now (an ensemble member is its own row)."""
+    """The dataset's id, and whether it was created just now (an ensemble member is its own row).
+
+    ``point``: the grid point a series was taken at (``lat``, ``lon``, ``distance_km``), recorded
+    on the dataset beside the site's own position.
+    """
     row = store.one(
         "SELECT dataset_id, kind FROM datasets WHERE site_id = ? AND name = ? "
         "AND issued IS NOT DISTINCT FROM ? AND member IS NOT DISTINCT FROM ?",
@@ -191,11 +293,28 @@ def _ensure_dataset(
                 f"dataset {name!r} of this site is of kind {row[1]!r}, not {kind!r}: "
                 f"choose another --dataset name"
             )
+        if point is not None:
+            store.con.execute(
+                "UPDATE datasets SET grid_lat = coalesce(grid_lat, ?), grid_lon = coalesce(grid_lon, ?), "
+                "grid_distance_km = coalesce(grid_distance_km, ?) WHERE dataset_id = ?",
+                [point["lat"], point["lon"], point.get("distance_km"), row[0]],
+            )
         return row[0], False
+    g = point or {}
     new_id = store.one(
-        "INSERT INTO datasets (site_id, name, kind, provider, issued, member) VALUES (?, ?, ?, ?, ?, ?) "
-        "RETURNING dataset_id",
-        [site_id, name, kind, provider, issued, member],
+        "INSERT INTO datasets (site_id, name, kind, provider, issued, member, grid_lat, grid_lon, "
+        "grid_distance_km) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING dataset_id",
+        [
+            site_id,
+            name,
+            kind,
+            provider,
+            issued,
+            member,
+            g.get("lat"),
+            g.get("lon"),
+            g.get("distance_km"),
+        ],
     )[0]
     return new_id, True
 
@@ -245,6 +364,7 @@ def write_samples(
     """
     columns = [c for c in frame.columns if c in VARIABLES]
     times = frame.index.tz_convert("UTC").tz_localize(None).as_unit("us")
+    _check_unique_times(times, source)
     # An Arrow table, not a pandas frame: DuckDB scans it without converting it (a pandas scan of
     # 2 million rows cost ~100 MB more peak memory). ``from_pandas``: NaN is a missing value (NULL),
     # as DuckDB reads NaN of a pandas float column; the values are not copied.
@@ -325,6 +445,22 @@ def write_samples(
     return int(inserted), int(merged)
 
 
+def _check_unique_times(times: pd.DatetimeIndex, source: str) -> None:
+    """One row per time: the samples' (dataset, time) key, checked before the insert.
+
+    The readers sort and merge repeated times already; this is the store's own guarantee,
+    kept here in one pass over the times (a unique index on the samples would check it row by
+    row in the insert, several times slower on millions of rows). Rows already in the store
+    are never repeated: :func:`write_samples` inserts only times it does not hold.
+    """
+    t = times.asi8
+    if len(t) > 1 and not bool((np.diff(t) > 0).all()):
+        if not times.is_monotonic_increasing:
+            raise InputError(f"{source}: times are not in order (internal: sort before writing)")
+        first = times[np.flatnonzero(np.diff(t) == 0)[0]]
+        raise InputError(f"{source}: time {first:%Y-%m-%dT%H:%M:%SZ} appears twice")
+
+
 def _frame_step_s(frame: pd.DataFrame) -> float | None:
     """Native step of a frame [s] (the most common spacing), None for a single row.
 
@@ -373,6 +509,36 @@ def _split_issues(
             yield utc_naive(t), result.frame[np.asarray(keys == t)]
         return
     yield (utc_naive(result.issued) if result.issued is not None else None), result.frame
+
+
+def _series_label(issue: pd.Timestamp | None, member: int | None) -> str:
+    """How a message names one series of a file (``issue 2020-01-01T00:00Z member 3``)."""
+    parts = []
+    if issue is not None:
+        parts.append(f"issue {pd.Timestamp(issue).strftime('%Y-%m-%dT%H:%MZ')}")
+    if member is not None:
+        parts.append(f"member {member}")
+    return " ".join(parts) or "one series"
+
+
+def _check_issued(path: Path, result: ReadResult, issued: pd.Timestamp | None) -> None:
+    """``--issued`` must not relabel the issue times a file states (its series would collapse)."""
+    if issued is None or result.issued is None:
+        return
+    stated = (
+        pd.DatetimeIndex(result.issued).unique()
+        if isinstance(result.issued, pd.Series)
+        else pd.DatetimeIndex([result.issued])
+    )
+    stated = stated.tz_convert("UTC").tz_localize(None) if stated.tz is not None else stated
+    if len(stated) > 1 or stated[0] != issued:
+        raise InputError(
+            f"{path}: the file states its own issue time{'s' if len(stated) > 1 else ''} "
+            f"({stated[0].strftime('%Y-%m-%dT%H:%MZ')}{', ...' if len(stated) > 1 else ''}) "
+            f"and --issued gives "
+            f"{pd.Timestamp(issued).strftime('%Y-%m-%dT%H:%MZ')}: leave --issued out for a file "
+            f"that states its issue times"
+        )
 
 
 def _record_source(
@@ -431,6 +597,7 @@ def ingest_files(
     tz: str | None = None,
     notes: str | None = None,
     progress: bool | None = None,
+    max_distance_km: float | None = None,
 ) -> list[IngestReport]:
     """Ingest files into ``site`` in one transaction.
 
@@ -449,6 +616,12 @@ def ingest_files(
     tz : time zone of naive timestamps in the files (default UTC).
     notes : free-text notes on the site (replace the stored notes when given).
     progress : show a progress bar (default: when stderr is a terminal).
+    max_distance_km : grids: farthest the nearest sea point may be from ``lat``/``lon`` [km]
+        (default one grid cell's diagonal there); the point taken is recorded on the dataset.
+
+    A file whose series map twice onto one dataset (one forecast issue and member stated twice)
+    is a :class:`~wxops.weather.errors.ConflictError`: the second would otherwise be skipped as
+    "already ingested". ``issued`` must agree with the issue times a file states.
 
     Returns
     -------
@@ -469,6 +642,9 @@ def ingest_files(
     reports: list[IngestReport] = []
     steps: dict[int, float | None] = {}
     with store.transaction():
+        # forecast datasets of this name that exist: (site_id, issued, member) -> dataset id
+        known = _known_datasets(store, dataset) if kind == "forecast" else {}
+        sites: dict[tuple, int] = {}  # one check of a site per position, not one per series
         for raw in tqdm(paths, desc="ingest", unit="file", disable=not show or len(paths) < 2):
             path = Path(raw)
             if not path.is_file():
@@ -483,7 +659,10 @@ def ingest_files(
                 lon=lon,
                 all_points=all_points,
                 tz=tz,
+                max_distance_km=max_distance_km,
             )
+            written: dict[tuple, int] = {}  # (site, issue, member) -> its index in this file
+            batch = _NewForecasts(path, sha, dataset, kind, provider)
             for result in tqdm(
                 results, desc=path.name, unit="point", disable=not (show and all_points)
             ):
@@ -505,15 +684,14 @@ def ingest_files(
                         lat,
                         lon,
                     )  # a forecast's grid point serves the site; the site stays put
-                site_id = _ensure_site(
-                    store,
-                    site_name,
-                    plat,
-                    plon,
-                    depth_m if depth_m is not None else result.depth_m,
-                    str(path),
-                    notes,
-                )
+                depth = depth_m if depth_m is not None else result.depth_m
+                where = (site_name, plat, plon, depth)
+                if where not in sites:
+                    sites[where] = _ensure_site(
+                        store, site_name, plat, plon, depth, str(path), notes
+                    )
+                site_id = sites[where]
+                _check_issued(path, result, issued_ts)
                 for issue, frame in _split_issues(result, issued_ts):
                     if issue is not None and kind != "forecast":
                         raise InputError(
@@ -524,6 +702,19 @@ def ingest_files(
                             f"{path}: a forecast needs its issue time: give --issued ISO or an "
                             f"'issued' column"
                         )
+                    key = (site_id, issue, result.member)
+                    if key in written:
+                        raise ConflictError(
+                            f"{path}: the file holds {_series_label(issue, result.member)} "
+                            f"twice (series #{written[key] + 1} of the file and a later one); "
+                            f"each forecast issue and member must appear once"
+                        )
+                    written[key] = len(written)
+                    if kind == "forecast" and key not in known:
+                        reports.append(batch.add(site_id, site_name, issue, result, frame))
+                        if batch.n_rows >= _BATCH_ROWS:
+                            known.update(batch.flush(store))
+                        continue
                     report, dataset_id, fresh = _ingest_frame(
                         store,
                         site_id,
@@ -542,9 +733,180 @@ def ingest_files(
                     if report.status == "ingested":
                         # A new dataset's step is its frame's; a merged one's comes from all its samples.
                         steps[dataset_id] = _frame_step_s(frame) if fresh else None
+            known.update(batch.flush(store))
         for dataset_id, step_s in steps.items():
             _update_step(store, dataset_id, step_s)
     return reports
+
+
+#: rows of new forecast series gathered before they are written in one statement per table
+_BATCH_ROWS = 1_000_000
+
+
+def _known_datasets(store: Store, name: str) -> dict[tuple, int]:
+    """``(site_id, issued, member) -> dataset_id`` of the datasets named ``name``."""
+    rows = store.con.execute(
+        "SELECT site_id, issued, member, dataset_id FROM datasets WHERE name = ?", [name]
+    ).fetchall()
+    return {(r[0], None if r[1] is None else pd.Timestamp(r[1]), r[2]): r[3] for r in rows}
+
+
+def _us(times: Sequence[pd.Timestamp | None]) -> np.ndarray:
+    """Naive UTC times as ``datetime64[us]`` (None: NaT), as the store's TIMESTAMP columns hold."""
+    return np.array(
+        [np.datetime64("NaT") if t is None else pd.Timestamp(t).to_datetime64() for t in times],
+        dtype="datetime64[us]",
+    )
+
+
+class _NewForecasts:
+    """Forecast series of one file for datasets that do not exist yet, written together.
+
+    A forecast archive holds up to thousands of (issue, member) series, each its own dataset:
+    written one by one they cost several statements each (most of the time of an archive's
+    ingest). Gathered here, they are written with one statement per table (datasets, samples,
+    sources) in the caller's transaction; the result is row for row what one
+    :func:`_ingest_frame` per series writes (a new dataset: every row inserted, nothing merged).
+    """
+
+    def __init__(self, path: Path, sha: str, name: str, kind: str, provider: str | None):
+        self.path, self.sha, self.name, self.kind, self.provider = path, sha, name, kind, provider
+        self.items: list[tuple[int, pd.Timestamp | None, ReadResult, pd.DataFrame]] = []
+        self.reports: list[IngestReport] = []
+        self.n_rows = 0
+
+    def add(
+        self,
+        site_id: int,
+        site_name: str,
+        issue: pd.Timestamp | None,
+        result: ReadResult,
+        frame: pd.DataFrame,
+    ) -> IngestReport:
+        if frame.empty:
+            raise InputError(f"{self.path}: no data rows")
+        report = IngestReport(
+            file=str(self.path),
+            site=site_name,
+            dataset=self.name,
+            kind=self.kind,
+            status="ingested",
+            issued=None if issue is None else pd.Timestamp(issue).tz_localize("UTC"),
+            n_records=len(frame),
+            n_inserted=len(frame),
+            variables=dict(result.variables),
+            ignored=list(result.ignored),
+            member=result.member,
+            point=result.point,
+            start=frame.index[0],
+            end=frame.index[-1],
+            qc_flags=qc_counts(frame),
+        )
+        self.items.append((site_id, issue, result, frame))
+        self.reports.append(report)
+        self.n_rows += len(frame)
+        return report
+
+    def flush(self, store: Store) -> dict[tuple, int]:
+        """Write what was gathered; the new datasets' keys and ids."""
+        if not self.items:
+            return {}
+        n = len(self.items)
+        ids = [
+            int(r[0])
+            for r in store.con.execute(
+                "SELECT nextval('dataset_id_seq') FROM range(?)", [n]
+            ).fetchall()
+        ]
+        pts = [it[2].point or {} for it in self.items]
+        datasets = pa.table(
+            {
+                "dataset_id": pa.array(ids, pa.int32()),
+                "site_id": pa.array([it[0] for it in self.items], pa.int32()),
+                "issued": pa.array(
+                    _us([None if it[1] is None else pd.Timestamp(it[1]) for it in self.items]),
+                    from_pandas=True,
+                ),
+                "member": pa.array([it[2].member for it in self.items], pa.int32()),
+                "step_s": pa.array([_frame_step_s(it[3]) for it in self.items], pa.float64()),
+                "grid_lat": pa.array([p.get("lat") for p in pts], pa.float64()),
+                "grid_lon": pa.array([p.get("lon") for p in pts], pa.float64()),
+                "grid_distance_km": pa.array([p.get("distance_km") for p in pts], pa.float64()),
+            }
+        )
+        columns = [v for v in VARIABLES if any(v in it[3].columns for it in self.items)]
+        lengths = np.array([len(it[3]) for it in self.items])
+        times = np.concatenate(
+            [
+                it[3].index.tz_convert("UTC").tz_localize(None).as_unit("us").to_numpy()
+                for it in self.items
+            ]
+        )
+        values = {
+            v: np.concatenate(
+                [
+                    it[3][v].to_numpy(dtype=float)
+                    if v in it[3].columns
+                    else np.full(len(it[3]), np.nan)
+                    for it in self.items
+                ]
+            )
+            for v in columns
+        }
+        samples = pa.table(
+            {
+                "dataset_id": pa.array(np.repeat(np.array(ids, np.int32), lengths)),
+                "time": pa.array(times),
+                **{v: pa.array(values[v], from_pandas=True) for v in columns},
+            }
+        )
+        stat = self.path.stat()
+        sources = pa.table(
+            {
+                "dataset_id": pa.array(ids, pa.int32()),
+                "n_records": pa.array(lengths, pa.int64()),
+                "first_time": pa.array(_us([utc_naive(it[3].index[0]) for it in self.items])),
+                "last_time": pa.array(_us([utc_naive(it[3].index[-1]) for it in self.items])),
+                "format": pa.array([it[2].format for it in self.items], pa.string()),
+                "variables": pa.array([json.dumps(it[2].variables) for it in self.items]),
+                "ignored": pa.array([json.dumps(list(it[2].ignored)) for it in self.items]),
+                "qc_flags": pa.array([json.dumps(r.qc_flags) for r in self.reports]),
+            }
+        )
+        con = store.con
+        for view, table in (
+            ("new_datasets", datasets),
+            ("new_samples", samples),
+            ("new_sources", sources),
+        ):
+            con.register(view, table)
+        try:
+            con.execute(
+                "INSERT INTO datasets (dataset_id, site_id, name, kind, provider, issued, member, "
+                "step_s, grid_lat, grid_lon, grid_distance_km) SELECT dataset_id, site_id, ?, ?, ?, "
+                "issued, member, step_s, grid_lat, grid_lon, grid_distance_km FROM new_datasets",
+                [self.name, self.kind, self.provider],
+            )
+            con.execute(
+                f"INSERT INTO samples (dataset_id, time, {', '.join(columns)}) "
+                f"SELECT dataset_id, time, {', '.join(columns)} FROM new_samples"
+            )
+            con.execute(
+                """
+                INSERT INTO sources (dataset_id, file_name, file_path, size_bytes, sha256, format,
+                    ingested_at, n_records, n_inserted, n_merged, first_time, last_time, variables,
+                    ignored, qc_flags)
+                SELECT dataset_id, ?, ?, ?, ?, format, now() AT TIME ZONE 'UTC', n_records,
+                    n_records, 0, first_time, last_time, variables, ignored, qc_flags
+                FROM new_sources""",
+                [self.path.name, str(self.path.resolve()), stat.st_size, self.sha],
+            )
+        finally:
+            for view in ("new_datasets", "new_samples", "new_sources"):
+                con.unregister(view)
+        keys = {(it[0], it[1], it[2].member): i for it, i in zip(self.items, ids)}
+        self.items, self.reports, self.n_rows = [], [], 0
+        return keys
 
 
 def _ingest_frame(
@@ -563,7 +925,7 @@ def _ingest_frame(
 ) -> tuple[IngestReport, int, bool]:
     """Write one frame into its dataset: ``(report, dataset_id, whether the dataset is new)``."""
     dataset_id, fresh = _ensure_dataset(
-        store, site_id, dataset, kind, provider, issue, result.member
+        store, site_id, dataset, kind, provider, issue, result.member, result.point
     )
     report = IngestReport(
         file=str(path),
@@ -596,6 +958,7 @@ def _ingest_frame(
     if frame.empty:
         raise InputError(f"{path}: no data rows")
     report.qc_flags = qc_counts(frame)
+    report.qc_notes = qc_advice(frame, report.qc_flags)
     report.n_inserted, report.n_merged = write_samples(
         store, dataset_id, frame, on_conflict=on_conflict, source=str(path), fresh=fresh
     )

@@ -84,7 +84,7 @@ def _contour_plot(r: Result, **kw: Any) -> Any:
 
     p = r.meta["period"]
     cs = [(t, g[["hs", p]].reset_index(drop=True)) for t, g in r.table.groupby("return_period_y")]
-    return contour_figure(cs, r.data, caption=kw.pop("caption", r.title))
+    return contour_figure(cs, r.data, caption=kw.pop("caption", r.title), checks=r.diagnostics)
 
 
 def _design_plot(r: Result, **kw: Any) -> Any:
@@ -114,3 +114,45 @@ def _design_plot(r: Result, **kw: Any) -> Any:
             **opts,
         )
     return extremes_fit_figure(res, ["all" if whole else "ops"], caption=kw.pop("caption", r.title))
+
+
+def _tide_plot(r: Result, **kw: Any) -> Any:
+    """The predicted tide (with the measured record of a fit, the windows of a window result)."""
+    import pandas as pd
+
+    from wxops.reports.plots_tide import tide_prediction_figure
+
+    data = r.data
+    windows = r.table if r.kind == "tide_windows" else pd.DataFrame(columns=["start", "end"])
+    measured = data["water_level"] if r.kind == "tide_fit" and "water_level" in data else None
+    return tide_prediction_figure(
+        data[["tide"]],
+        windows,
+        kw.pop("criterion", r.meta.get("criterion", "")),
+        kw.pop("caption", r.title),
+        measured=measured,
+        datum=getattr(r.raw, "datum", ""),
+    )
+
+
+def _synth_bic_plot(r: Result, **kw: Any) -> Any:
+    from wxops.reports.plots_synth import bic_figure
+
+    return bic_figure(r.meta["bic"], int(r.meta["order"]), kw.pop("caption", r.title))
+
+
+def _synth_year_plot(r: Result, **kw: Any) -> Any:
+    from wxops.reports.plots_synth import synthetic_year_figure
+
+    return synthetic_year_figure(
+        r.meta["record"], r.data, kw.pop("variable", "hs"), kw.pop("caption", r.title)
+    )
+
+
+def _synth_check_plot(group: str) -> Any:
+    def plot(r: Result, **kw: Any) -> Any:
+        from wxops.reports.plots_synth import check_group_figure
+
+        return check_group_figure(r.table, r.raw.blocks, group, kw.pop("caption", r.title))
+
+    return plot

@@ -2,7 +2,7 @@
 
 Behaviour
 ---------
-* Schedules: ``cron`` (five fields, UTC, ``CronTrigger.from_crontab``) or
+* Schedules: ``cron`` (five fields, UTC, cron's meanings: day-of-week 0 or 7 = Sunday; :func:`wxops.service_config.cron_trigger`) or
   ``interval_s`` (``IntervalTrigger``); ``run_at_start`` runs a job once at start.
 * One instance of a job at a time (``max_instances=1``): a run due while the
   previous one is still going is skipped and logged.
@@ -20,8 +20,12 @@ Behaviour
     never run is not caught up (nothing was missed yet; ``run_at_start`` runs
     a job at start regardless); ``interval_s`` jobs have no wall-clock schedule
     and simply start their interval at service start.
-* A job opens the store for its run only (so ``wxops history`` works between
-  runs), ingests the regular files matching its globs (symlinks are not
+* A job holds the store's write lock only in short write sessions: each file's
+  ingest, reading the decision inputs, recording the run (it closes the store
+  while it decides, renders and writes its pages), so ``wxops history`` and
+  every read-only command get in between them (readers retry every 20 ms,
+  ``wxops.weather.store.READ_RETRY_S``, for up to their 10 s lock timeout).
+  It ingests the regular files matching its globs (symlinks are not
   followed) that it has not handled before (path + sha256 in
   ``ingested_files``; ingest itself is idempotent by sha256) and whose size
   and mtime have not changed for ``settle_s`` (default 5 s: a forecast still
@@ -34,11 +38,21 @@ Behaviour
   its decisions in one transaction. Errors about a file never quote its
   content (:func:`wxops.service_files.redact`).
 * A failing job is logged with its traceback and recorded as ``failed``; the
-  service carries on. SIGTERM/SIGINT: ``scheduler.shutdown(wait=True)`` lets
-  the running job finish, then the process exits 0; further stop signals
-  while stopping are ignored (one "service stopped", exit 0). SIGHUP reloads
-  the config: validated whole first, then the scheduler is rebuilt from it
-  after the running job; an invalid config is logged and the old one kept.
+  service carries on.
+* Signals. SIGTERM, SIGINT and SIGQUIT stop the service within
+  :data:`STOP_TIMEOUT_S` (6 s; 10 s at most with the exit), mid-job included: no new run starts, the
+  running job ends at its next step (before each file, before each
+  operation's decision, before writing its reports) and is recorded as failed
+  (``Stopped: ...``); a job stuck longer (inside a query, waiting for a lock)
+  is left behind: the process exits 0 without it, and its open transaction
+  is discarded as after a power cut (the store keeps its last committed
+  state; every write is one transaction). Further stop signals while stopping
+  are ignored (one "service stopped", exit 0). SIGHUP reloads the config:
+  validated whole first, then the scheduler is rebuilt from it after the
+  running job; an invalid config is logged and the old one kept. SIGUSR1
+  logs the status (uptime, the running job, each job's next run). Other
+  signals keep their default action (SIGKILL cannot be caught: the store is
+  still consistent, ``test_kill_9_mid_job_leaves_the_store_consistent``).
 * Logs: stderr, ``%(asctime)s %(levelname)s %(name)s: %(message)s`` in UTC;
   ``--log-file`` adds a file.
 """
@@ -46,6 +60,7 @@ Behaviour
 from __future__ import annotations
 
 import logging
+import os
 import signal
 import threading
 import time
@@ -54,7 +69,8 @@ from typing import Any
 
 import pandas as pd
 
-from wxops.service_config import JobConfig, ServiceConfig
+from wxops import service_job
+from wxops.service_config import JobConfig, ServiceConfig, cron_trigger
 from wxops.service_job import RunResult, run_job
 from wxops.service_store import last_runs
 from wxops.weather.errors import InputError, WxopsError
@@ -68,6 +84,7 @@ __all__ = [
     "missed_runs",
     "setup_logging",
     "LOG_FORMAT",
+    "STOP_TIMEOUT_S",
 ]
 
 log = logging.getLogger("wxops.service")
@@ -97,11 +114,10 @@ def setup_logging(log_file: Path | None = None, level: int = logging.INFO) -> No
 
 
 def _trigger(job: JobConfig):
-    from apscheduler.triggers.cron import CronTrigger
     from apscheduler.triggers.interval import IntervalTrigger
 
     if job.cron:
-        return CronTrigger.from_crontab(job.cron, timezone="UTC")
+        return cron_trigger(job.cron)
     return IntervalTrigger(seconds=job.interval_s, timezone="UTC")
 
 
@@ -233,14 +249,15 @@ def build_scheduler(config: ServiceConfig, *, db: Path | None = None, now: Any =
 
 
 def serve(config: ServiceConfig, *, db: Path | None = None) -> int:
-    """Run the scheduler until SIGTERM/SIGINT; returns the exit status (0 after a clean stop).
+    """Run the scheduler until SIGTERM/SIGINT/SIGQUIT; returns the exit status (0 after a stop).
 
-    Signals (module docstring): SIGTERM/SIGINT stop after the running job, once; more of
-    them while stopping are ignored (and so are any that arrive after "service stopped",
-    while the interpreter exits), so the exit status stays 0. SIGHUP reloads the config
-    file: the new config is validated whole first; when it is valid the scheduler is
-    stopped (after its running job) and rebuilt from it, otherwise the service keeps the
-    config it runs and logs the problems.
+    Signals (module docstring): SIGTERM/SIGINT/SIGQUIT stop within :data:`STOP_TIMEOUT_S`,
+    once, the running job ending at its next step; more of them while stopping are ignored
+    (and so are any that arrive after "service stopped", while the interpreter exits), so
+    the exit status stays 0. SIGHUP reloads the config file: the new config is validated
+    whole first; when it is valid the scheduler is stopped (after its running job) and
+    rebuilt from it, otherwise the service keeps the config it runs and logs the problems.
+    SIGUSR1 logs the status.
     """
     from wxops.service_config import load_service_config
 
@@ -248,35 +265,44 @@ def serve(config: ServiceConfig, *, db: Path | None = None) -> int:
         raise WxopsError("no store: give --db, set $WXOPS_DB, or name db in the service config")
     with Store(config.db or db, lock_timeout_s=60.0):
         pass  # create and migrate the store once, before any job thread can race to do it
+    service_job.STOP.clear()
     sched = build_scheduler(config, db=db)
     wake = threading.Event()
-    state: dict[str, Any] = {"stop": None, "reload": False, "extra": 0}
+    state: dict[str, Any] = {"stop": None, "reload": False, "extra": 0, "status": 0}
 
     def on_signal(signum, _frame) -> None:
         # Only set flags here (no logging: a handler may run inside a logging call); the
         # main loop below acts on them, so a signal at any moment is handled cleanly.
         if signum == signal.SIGHUP:
             state["reload"] = True
+        elif signum == signal.SIGUSR1:
+            state["status"] += 1
         elif state["stop"] is None:
             state["stop"] = signal.Signals(signum).name
+            service_job.STOP.set()  # a running job ends at its next step
         else:
             state["extra"] += 1
         wake.set()
 
-    for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
+    for sig in _HANDLED:
         signal.signal(sig, on_signal)
     log.info(
-        "service started: %d job(s), config %s, store %s",
+        "service started: %d job(s), config %s, store %s (pid %d)",
         len(config.jobs),
         config.path,
         config.db or db,
+        os.getpid(),
     )
+    started = time.monotonic()
     sched.start()
     while True:
         wake.wait(timeout=1.0)
         wake.clear()
         if state["stop"] is not None:
             break
+        if state["status"]:
+            state["status"] = 0
+            _log_status(sched, config, started)
         if state["reload"]:
             state["reload"] = False
             try:
@@ -289,17 +315,61 @@ def serve(config: ServiceConfig, *, db: Path | None = None) -> int:
                 )
                 continue
             log.info("SIGHUP received: reloading config %s after the running job", config.path)
-            sched.shutdown(wait=True)
+            sched.shutdown(wait=False)
+            while not service_job.idle(timeout=0.2) and state["stop"] is None:
+                pass  # the running job finishes; a stop signal meanwhile stops at once
+            if state["stop"] is not None:
+                break
             config = new
             sched = build_scheduler(config, db=db)
             sched.start()
             log.info("config reloaded: %d job(s), store %s", len(config.jobs), config.db or db)
-    log.info("%s received: stopping after the running job", state["stop"])
-    sched.shutdown(wait=True)
-    for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
+    log.info(
+        "%s received: stopping (a running job ends at its next step, within %g s)",
+        state["stop"],
+        STOP_TIMEOUT_S,
+    )
+    t_stop = time.monotonic()
+    sched.shutdown(wait=False)  # no new runs; the running one sees the stop flag
+    finished = service_job.idle(timeout=STOP_TIMEOUT_S)
+    for sig in _HANDLED:
         # from here on the process only exits: a late signal must not turn exit 0 into -15
         signal.signal(sig, signal.SIG_IGN)
     if state["extra"]:
         log.info("%d more stop signal(s) received while stopping: ignored", state["extra"])
-    log.info("service stopped (%s)", state["stop"])
+    if not finished:
+        log.warning(
+            "job %s did not reach a step within %g s: stopping without it; its open "
+            "transaction is discarded (the store keeps its last committed state, as after a "
+            "power cut)",
+            service_job.running() or "?",
+            STOP_TIMEOUT_S,
+        )
+        log.info("service stopped (%s) after %.1f s", state["stop"], time.monotonic() - t_stop)
+        logging.shutdown()  # flush the log: os._exit skips the interpreter's own clean-up
+        os._exit(0)  # a thread stuck in a query or a file cannot be joined; exit is bounded
+    log.info("service stopped (%s) after %.1f s", state["stop"], time.monotonic() - t_stop)
     return 0
+
+
+#: SIGTERM, SIGINT or SIGQUIT: the service stops within this many seconds, mid-job included [s]
+STOP_TIMEOUT_S = 6.0
+#: the signals ``serve`` handles (the rest keep their default action; docs/reliability.md)
+_HANDLED = (signal.SIGTERM, signal.SIGINT, signal.SIGQUIT, signal.SIGHUP, signal.SIGUSR1)
+
+
+def _log_status(sched, config: ServiceConfig, started: float) -> None:
+    """SIGUSR1: one log line per job (next run, running or not) and the service's uptime."""
+    log.info(
+        "status (SIGUSR1): up %.0f s, %d job(s), running: %s",
+        time.monotonic() - started,
+        len(config.jobs),
+        service_job.running() or "none",
+    )
+    for j in sched.get_jobs():
+        nxt = j.next_run_time
+        log.info(
+            "status: job %s next run %s",
+            j.id,
+            pd.Timestamp(nxt).strftime("%Y-%m-%dT%H:%M:%SZ") if nxt is not None else "none",
+        )

@@ -20,6 +20,7 @@ from wxops.commands.activities_options import (
     _write_table,
     network_params,
 )
+from wxops.commands.synth import campaign_bands
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
 from wxops.params import MAX_HOURS, Float, OutputFile
@@ -138,6 +139,7 @@ def simulate_cmd(
       wxops simulate nora10 lift.toml --by month --exceedance curves.csv
       wxops simulate nora10 lift.toml --schedule 05-01 --activity-summary acts.csv
       wxops simulate nora10 data/examples/campaign_fleet.toml --per-start fleet.csv
+      wxops simulate nora10 data/examples/campaign_fleet.toml --per-activity trips.csv
     """
     import pandas as pd
 
@@ -148,13 +150,8 @@ def simulate_cmd(
     if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (docs/methods.md 9)
         from wxops.commands import fleet
 
-        fleet.refuse_network_options(
-            alpha=alpha_text,
-            perturb=perturb_text,
-            per_activity=per_activity,
-            exceedance=exceedance_file,
-        )
-        _check_writable(per_start)
+        fleet.refuse_network_options(alpha=alpha_text, perturb=perturb_text)
+        _check_writable(per_start, per_activity, exceedance_file, activity_summary)
         return fleet.simulate(
             app,
             site,
@@ -170,6 +167,10 @@ def simulate_cmd(
             fmt=fmt,
             write_table=_write_table,
             gaps=gaps,
+            per_activity=per_activity,
+            schedule_day=schedule_day,
+            activity_summary=activity_summary,
+            exceedance_file=exceedance_file,
         )
     net, alpha, deadline_h = network_params(network_file, alpha_text, standard, deadline_h)
     _check_writable(per_start, per_activity, exceedance_file, activity_summary)
@@ -193,6 +194,10 @@ def simulate_cmd(
         gaps=gaps,
     )
     out = summary_dict(res, by=by, deadline_h=deadline_h, site=site, with_exceedance=fmt == "json")
+    # a synthetic record: each period's P50/P90 with its 90 % band across record-length blocks
+    out["by_period"] = campaign_bands(app, series, res, by, pd.DataFrame(out["by_period"])).to_dict(
+        orient="records"
+    )
     if schedule_day is not None:
         from wxops.activities.aggregate import schedule
 
@@ -225,6 +230,8 @@ def simulate_cmd(
             f"schedule for a start on {schedule_day} 00:00 UTC ({res.n_starts} record years, "
             f"{_censored_text(res)}); dates for the next {schedule_day}:"
         )
+        for w in out["censoring_warnings"]:
+            click.echo(f"  warning: {w}")
         sched = pd.DataFrame(out["schedule"])
         cols = [
             "activity",
@@ -245,6 +252,8 @@ def simulate_cmd(
         )
         for note in res.notes:
             click.echo(f"  {note}")
+        for w in out["censoring_warnings"]:
+            click.echo(f"  warning: {w}")
         empty = [r["period"] for r in out["by_period"] if r["n"] == 0]
         if empty:  # say why their statistics are blank
             click.echo(

@@ -90,6 +90,13 @@ def _output_format(ctx: click.Context, param: click.Parameter, value: str) -> st
     "--lon", type=Float(-180, 360, unit="deg"), default=None, help="Site longitude [deg E]."
 )
 @click.option(
+    "--max-distance-km",
+    type=Float(0, 20_040, lo_open=True, unit="km"),
+    default=None,
+    help="Grids: the farthest the nearest sea point may be from --lat/--lon [km] "
+    "[default: one grid cell's diagonal there].",
+)
+@click.option(
     "--depth",
     "depth_m",
     type=Float(0, 12_000, lo_open=True, unit="m"),
@@ -148,6 +155,7 @@ def ingest(
     issued: str | None,
     lat: float | None,
     lon: float | None,
+    max_distance_km: float | None,
     depth_m: float | None,
     notes: str | None,
     all_points: bool,
@@ -166,10 +174,11 @@ def ingest(
       wxops ingest 44005.txt --site 44005 --input-format ndbc --kind measured
       wxops ingest fc.csv --site field --kind forecast --issued 2026-12-14T12:00Z
       wxops ingest data/ds.waveh.5.grib --site gulf --kind forecast --lat 40 --lon -70
+      wxops ingest era5.nc --site coast --lat 56.5 --lon 3.2 --max-distance-km 60
 
     Re-ingesting a file changes nothing; overlapping files merge.
     """
-    from wxops.weather.ingest import ingest_files
+    from wxops.weather.ingest import ingest_advice, ingest_files
 
     if (lat is None) != (lon is None):
         raise click.UsageError("give both --lat and --lon, or neither")
@@ -194,13 +203,69 @@ def ingest(
         time_format=time_format,
         lat=lat,
         lon=lon,
+        max_distance_km=max_distance_km,
         depth_m=depth_m,
         all_points=all_points,
         on_conflict=on_conflict,
         tz=tz,
         notes=notes,  # type: ignore[arg-type]
     )
-    emit([r.as_dict() for r in reports], fmt)
+    if fmt == "table" and any(r.kind == "forecast" for r in reports):
+        # an archive is one row per issue and member (1,790 for one ensemble file): the table
+        # summarises each file's forecasts; --format json/csv and `wxops forecasts` list them
+        emit(_forecast_summary(reports), fmt)
+    else:
+        emit([r.as_dict() for r in reports], fmt)
+    for advice in ingest_advice(reports):
+        click.echo(f"warning: {advice}", err=True)
+
+
+def _forecast_summary(reports: list) -> list[dict]:
+    """One row per file and dataset of the forecasts ingested (others as they are)."""
+    rows: list[dict] = []
+    groups: dict[tuple[str, str, str], list] = {}
+    for r in reports:
+        if r.kind == "forecast":
+            groups.setdefault((r.file, r.site, r.dataset), []).append(r)
+        else:
+            rows.append(r.as_dict())
+    for (file, site, dataset), rs in groups.items():
+        issues = sorted({r.issued for r in rs if r.issued is not None})
+        members = {r.member for r in rs if r.member is not None}
+        leads = [
+            (t - r.issued).total_seconds() / 3600.0
+            for r in rs
+            if r.issued is not None
+            for t in (r.start, r.end)
+            if t is not None
+        ]
+        status = sorted({r.status for r in rs})
+        rows.append(
+            {
+                "file": file,
+                "site": site,
+                "dataset": dataset,
+                "kind": "forecast",
+                "status": ",".join(status),
+                "issues": len(issues),
+                "first_issue": issues[0] if issues else None,
+                "last_issue": issues[-1] if issues else None,
+                "members": len(members) or 1,
+                "lead_h": f"{min(leads):g}..{max(leads):g}" if leads else "",
+                "records": sum(r.n_records for r in rs),
+                "inserted": sum(r.n_inserted for r in rs),
+                "merged": sum(r.n_merged for r in rs),
+                "variables": ",".join(sorted({v for r in rs for v in r.variables})),
+                "qc_flagged": sum(sum(r.qc_flags.values()) for r in rs),
+            }
+        )
+    if groups:
+        click.echo(
+            "forecasts summarised per file (each issue and member: "
+            f"wxops forecasts {next(iter(groups))[1]} --dataset {next(iter(groups))[2]})",
+            err=True,
+        )
+    return rows
 
 
 @click.command()
@@ -338,7 +403,9 @@ def export(
     else:
         data = store.series(site, None, start, end, **kw)
         data.attrs = {}
-    write_atomically(target, lambda tmp: _write_export(data, suffix, tmp))
+    from wxops.files import write_with
+
+    write_with(target, lambda tmp: _write_export(data, suffix, tmp))
     click.echo(f"wrote {target}", err=True)
 
 
@@ -351,27 +418,6 @@ def _write_export(data, suffix: str, path: Path) -> None:
         df.to_csv(path)
     else:
         data.reset_index().to_parquet(path, index=False)
-
-
-def write_atomically(target: Path, write) -> None:
-    """Write through a temporary file beside ``target``, renamed over it when complete.
-
-    A full disk or any OS error leaves no half-written ``target`` and becomes an InputError
-    naming the file.
-    """
-    import os
-    import tempfile
-
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    os.close(fd)
-    tmp = Path(tmp_name)
-    try:
-        write(tmp)
-        os.replace(tmp, target)
-    except OSError as exc:
-        raise InputError(f"{target}: cannot write: {exc.strerror or type(exc).__name__}") from None
-    finally:
-        tmp.unlink(missing_ok=True)
 
 
 @click.command()
