@@ -266,6 +266,7 @@ def run_decided(
 ) -> None:
     """``simulate --decide-on``: decide, summarise per period, write and print."""
     import pandas as pd
+    from click.core import ParameterSource
 
     from wxops.activities import select_starts
     from wxops.activities.decide import DecisionRule, decide
@@ -281,7 +282,8 @@ def run_decided(
     from wxops.output import emit
 
     opts = {k: rest.pop(k) for k in _DEFAULTS}
-    unsupported = [k for k, v in rest.items() if v not in (None, False)]
+    cctx = click.get_current_context()
+    unsupported = [k for k in rest if cctx.get_parameter_source(k) == ParameterSource.COMMANDLINE]
     if unsupported:
         names = ", ".join("--" + k.removesuffix("_text").replace("_", "-") for k in unsupported)
         raise click.UsageError(f"{names}: not available with --decide-on")

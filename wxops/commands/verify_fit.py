@@ -49,6 +49,7 @@ def _fit(
     **rest: Any,
 ) -> None:
     import pandas as pd
+    from click.core import ParameterSource
 
     from wxops.activities.decide.fit_archive import fit_archive
     from wxops.activities.gonogo_operation import load_operation
@@ -59,10 +60,12 @@ def _fit(
     from wxops.output import emit
     from wxops.weather.gaps import DIRECTIONS
 
-    if any(v not in (None, False) for v in rest.values()):
-        given = [k for k, v in rest.items() if v not in (None, False)]
-        raise click.UsageError(f"--fit-errors takes none of: {', '.join(sorted(given))}")
-    app = click.get_current_context().find_object(AppContext)
+    ctx = click.get_current_context()
+    given = [k for k in rest if ctx.get_parameter_source(k) == ParameterSource.COMMANDLINE]
+    if given:
+        names = ", ".join("--" + k.replace("_", "-") for k in sorted(given))
+        raise click.UsageError(f"--fit-errors takes none of: {names}")
+    app = ctx.find_object(AppContext)
     assert app is not None
     op = load_operation(operation)
     store = app.store()
