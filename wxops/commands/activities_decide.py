@@ -204,7 +204,11 @@ def _forecasts(app, site, decide_on, opts, dataset):
 
             fits = load_fits(app.store(), site, text.partition(":")[2] or None)
             by_variable = tuple(
-                (r.variable, ErrorModel(r.s0, r.s1, r.rho, r.bias)) for r in fits.itertuples()
+                (
+                    str(r["variable"]),
+                    ErrorModel(*(float(r[k]) for k in ("s0", "s1", "rho", "bias"))),
+                )
+                for r in fits.to_dict(orient="records")
             )
             err = ErrorModel()
         else:
@@ -262,6 +266,7 @@ def run_decided(
 ) -> None:
     """``simulate --decide-on``: decide, summarise per period, write and print."""
     import pandas as pd
+    from click.core import ParameterSource
 
     from wxops.activities import select_starts
     from wxops.activities.decide import DecisionRule, decide
@@ -277,7 +282,8 @@ def run_decided(
     from wxops.output import emit
 
     opts = {k: rest.pop(k) for k in _DEFAULTS}
-    unsupported = [k for k, v in rest.items() if v not in (None, False)]
+    cctx = click.get_current_context()
+    unsupported = [k for k in rest if cctx.get_parameter_source(k) == ParameterSource.COMMANDLINE]
     if unsupported:
         names = ", ".join("--" + k.removesuffix("_text").replace("_", "-") for k in unsupported)
         raise click.UsageError(f"{names}: not available with --decide-on")
@@ -390,11 +396,11 @@ def run_decided(
         return
     if fmt == "table":
         c = res.censored_counts()
+        why = ", ".join(f"{c[k]} {k[11:]}" for k in c if k != "n_censored" and c[k])
         click.echo(
             f"network {net.name!r} on {site}: {res.n_starts} starts x {res.realisations} "
             f"realisations decided on {res.forecast}; {res.rule.describe()}; "
-            f"{c['n_censored']} censored pairs "
-            f"({', '.join(f'{c[k]} {k[11:]}' for k in c if k != 'n_censored' and c[k])})"
+            f"{c['n_censored']} censored (start, realisation) pairs" + (f" ({why})" if why else "")
         )
         for note in res.notes:
             click.echo(f"  {note}")
