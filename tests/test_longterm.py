@@ -138,12 +138,17 @@ def test_contours_agree_with_virocon(ndbc):
     ghm.fit(d.to_numpy(), fd)
     ours = fit_joint_model(ndbc)
     vt = ghm.distributions[1]
-    assert ours.mu == pytest.approx(
-        tuple(vt.conditional_parameters["mu"].parameters.values()), rel=1e-5
-    )
-    assert ours.sigma[1:] == pytest.approx(
-        tuple(vt.conditional_parameters["sigma"].parameters.values())[1:], rel=1e-5
-    )
+    vmu = tuple(vt.conditional_parameters["mu"].parameters.values())
+    vsig = tuple(vt.conditional_parameters["sigma"].parameters.values())
+    # the same least-squares optimum (ours separable, virocon's curve_fit iterations): equal to
+    # 1e-4, with a sum of squares at most virocon's
+    assert ours.mu == pytest.approx(vmu, rel=1e-4)
+    assert ours.sigma[1:] == pytest.approx(vsig[1:], rel=1e-4)
+    x = ours.bins["hs_centre_m"].to_numpy()
+    sse_mu = lambda p: ((ours.bins["mu"] - (p[0] + p[1] * x ** p[2])) ** 2).sum()
+    sse_sd = lambda p: ((ours.bins["sigma"] - (p[0] + p[1] * np.exp(p[2] * x))) ** 2).sum()
+    assert sse_mu(ours.mu) <= sse_mu(vmu) * (1 + 1e-9)
+    assert sse_sd(ours.sigma) <= sse_sd(vsig) * (1 + 1e-9)
     vh = ghm.distributions[0]
     same = JointModel("tz", vh.beta, vh.gamma, vh.alpha, ours.mu, ours.sigma, ours.bins, ours.n)
     vc = virocon.IFORMContour(ghm, virocon.calculate_alpha(1.0, 50)).coordinates

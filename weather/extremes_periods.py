@@ -10,6 +10,7 @@ per year of record (sectors) or per period-year; :func:`_groups` builds an analy
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -41,15 +42,35 @@ class _Group:
     record_threshold: bool = False
 
 
+_MONTH_YEAR: dict[int, tuple[weakref.ref, np.ndarray, np.ndarray]] = {}
+
+
 def month_year(idx: pd.DatetimeIndex) -> tuple[np.ndarray, np.ndarray]:
     """The UTC calendar month (1-12) and year of each step, from the integer time axis.
 
-    The same as ``idx.month``, ``idx.year`` of a UTC (or naive) index, without pandas' field
-    accessors (which convert through the zone: 10x slower on a long record).
+    The same as ``idx.month``, ``idx.year`` of a UTC (or naive) index, by integer arithmetic on
+    the days since 1970 (the proleptic Gregorian calendar, H. Hinnant's ``civil_from_days``)
+    instead of pandas' field accessors; remembered for the index object (an analysis asks for
+    them once per group), read only.
     """
+    hit = _MONTH_YEAR.get(id(idx))
+    if hit is not None and hit[0]() is idx:
+        return hit[1], hit[2]
     ns = idx.as_unit("ns").asi8 if idx.tz is None else idx.tz_convert("UTC").as_unit("ns").asi8
-    m = ns.astype("datetime64[ns]").astype("datetime64[M]").astype(np.int64)
-    return m % 12 + 1, m // 12 + 1970
+    z = ns // 86_400_000_000_000 + 719_468
+    era = z // 146_097
+    doe = z - era * 146_097
+    yoe = (doe - doe // 1460 + doe // 36_524 - doe // 146_096) // 365
+    doy = doe - (365 * yoe + yoe // 4 - yoe // 100)
+    mp = (5 * doy + 2) // 153
+    month = np.where(mp < 10, mp + 3, mp - 9)
+    year = yoe + era * 400 + (month <= 2)
+    month.flags.writeable = False
+    year.flags.writeable = False
+    if len(_MONTH_YEAR) > 8:  # a few analyses' indexes at most
+        _MONTH_YEAR.clear()
+    _MONTH_YEAR[id(idx)] = (weakref.ref(idx), month, year)
+    return month, year
 
 
 def sector_names(n: int) -> list[str]:

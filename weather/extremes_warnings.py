@@ -100,12 +100,12 @@ def _second_population(
     starts = np.flatnonzero(new)
     vals = xv[over]
     peaks = np.maximum.reduceat(vals, starts)
-    # month of each storm's peak
+    # month of each storm's peak: the first step of each storm at its maximum (vectorised)
     pos = np.flatnonzero(over)
-    arg = np.array(
-        [s + int(np.argmax(vals[s:e])) for s, e in zip(starts, np.append(starts[1:], vals.size))]
-    )  # storms, not steps
-    pm = month[pos[arg]]
+    storm = np.cumsum(new) - 1
+    at_max = np.flatnonzero(vals == peaks[storm])
+    first = np.unique(storm[at_max], return_index=True)[1]
+    pm = month[pos[at_max[first]]]
     n_top = int(max(10, round(years)))
     if peaks.size < 2 * n_top:
         return None

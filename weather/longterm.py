@@ -81,6 +81,66 @@ def _exp3(x, a, b, c):
     return a + b * np.exp(c * x)
 
 
+def _ls2(z: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Least squares of ``y ~ p0 + p1 z`` with ``p0, p1 >= 0``, for each row of ``z``.
+
+    Closed form: the unconstrained solution where it is feasible, else the better of the two
+    edges (``p0 = 0``: ``p1 = max(z.y / z.z, 0)``; ``p1 = 0``: ``p0 = max(mean y, 0)``).
+    Returns (p0, p1, sum of squared residuals) per row.
+    """
+    n = y.size
+    zb = z.mean(axis=1)
+    yb = y.mean()
+    szz = ((z - zb[:, None]) ** 2).sum(axis=1)
+    szy = ((z - zb[:, None]) * (y - yb)).sum(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p1 = np.where(szz > 0, szy / szz, 0.0)
+        p0 = yb - p1 * zb
+        e1 = np.maximum(np.where((z * z).sum(axis=1) > 0, (z @ y) / (z * z).sum(axis=1), 0.0), 0)
+    ok = (p0 >= 0) & (p1 >= 0) & np.isfinite(p0) & np.isfinite(p1)
+
+    def sse(a, b):
+        r = y[None, :] - a[:, None] - b[:, None] * z
+        return np.where(np.isfinite(r).all(axis=1), (r * r).sum(axis=1), np.inf)
+
+    c0 = np.zeros(z.shape[0])
+    a_edge, b_edge = c0, np.where(np.isfinite(e1), e1, 0.0)  # p0 = 0
+    s_edge0 = sse(a_edge, b_edge)
+    s_edge1 = sse(np.full(z.shape[0], max(yb, 0.0)), c0) if n else s_edge0  # p1 = 0
+    use0 = s_edge0 <= s_edge1
+    pa = np.where(ok, p0, np.where(use0, a_edge, max(yb, 0.0)))
+    pb = np.where(ok, p1, np.where(use0, b_edge, 0.0))
+    return pa, pb, sse(pa, pb)
+
+
+def _fit_dependence(x: np.ndarray, y: np.ndarray, basis) -> tuple[float, float, float]:
+    """Least squares of ``y ~ p0 + p1 basis(x, c)`` (``p0, p1 >= 0``, c free): the dependence
+    functions of the joint model (``mu``: ``x^c``, ``sigma``: ``exp(c x)``).
+
+    Separable least squares: for each c the linear pair in closed form (:func:`_ls2`), c by a
+    scan of [-10, 10] and Brent's method between the best point's neighbours (the same
+    least-squares optimum ``scipy.optimize.curve_fit`` reaches from (1, 1, 1), without its
+    iterations).
+    """
+
+    grid = np.linspace(-10.0, 10.0, 401)
+    with np.errstate(over="ignore", invalid="ignore"):
+        z = basis(x[None, :], grid[:, None])
+        _, _, sse = _ls2(z, y)
+    k = int(np.argmin(np.where(np.isfinite(sse), sse, np.inf)))
+    lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]
+
+    def f(c: float) -> float:
+        with np.errstate(over="ignore", invalid="ignore"):
+            v = float(_ls2(basis(x, c)[None, :], y)[2][0])
+        return v if np.isfinite(v) else np.inf
+
+    r = optimize.minimize_scalar(f, bounds=(lo, hi), method="bounded", options={"xatol": 1e-12})
+    c = float(r.x)
+    p0, p1, _ = _ls2(basis(x, c)[None, :], y)
+    return float(p0[0]), float(p1[0]), c
+
+
 @dataclass(frozen=True)
 class JointModel:
     """Hs (3-p Weibull, or its tail-consistent form) and T | Hs (log-normal) of DNV-RP-C205 3.6.3.
@@ -275,11 +335,8 @@ def fit_joint_model(
             f"only {centre.size} Hs bin(s) of {hs_bin_m:g} m hold {min_per_bin} sea "
             "states: too few to fit the dependence functions (3 needed)"
         )
-    bounds = ([0, 0, -np.inf], [np.inf, np.inf, np.inf])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", optimize.OptimizeWarning)
-        pm, _ = optimize.curve_fit(_power3, centre, mu, p0=(1, 1, 1), bounds=bounds, maxfev=20000)
-        ps, _ = optimize.curve_fit(_exp3, centre, sd, p0=(1, 1, 1), bounds=bounds, maxfev=20000)
+    pm = _fit_dependence(centre, mu, np.power)
+    ps = _fit_dependence(centre, sd, lambda x, c: np.exp(c * x))
     bins = pd.DataFrame({"hs_centre_m": centre, "n": n[keep], "mu": mu, "sigma": sd})
     tail = _tail(h, tail_quantile) if marginal == "tail" else None
     return JointModel(
