@@ -181,7 +181,7 @@ def _refine(
         return -float(ll[0]) if np.isfinite(ll[0]) else np.inf
 
     r = optimize.minimize_scalar(
-        nll, bounds=(s_lo, s_hi), method="bounded", options={"xatol": 1e-8}
+        nll, bounds=(s_lo, s_hi), method="bounded", options={"xatol": 1e-6}
     )
     s = float(r.x)
     for end in (s_lo, s_hi):  # Brent never evaluates the ends: compare them
