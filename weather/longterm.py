@@ -344,8 +344,8 @@ def fit_joint_model(
         b,
         g,
         a,
-        tuple(map(float, pm)),
-        tuple(map(float, ps)),
+        pm,
+        ps,
         bins,
         int(h.size),
         "mle",
@@ -528,7 +528,7 @@ def contour_checks(
 
 
 def _step_h(df: pd.DataFrame) -> float:
-    d = np.diff(df.index.as_unit("ns").asi8)
+    d = np.diff(pd.DatetimeIndex(df.index).as_unit("ns").asi8)
     return float(np.median(d) / 3.6e12) if d.size else 1.0
 
 

@@ -141,7 +141,7 @@ def contours(
     sc = _scatter_pair(df, model) if scatter else None
     for w in chk.warnings:
         click.echo(f"warning: {w}", err=True)
-    checks = chk.table.set_index("return_period_y")
+    checks = chk.table.set_index("return_period_y").to_dict(orient="index")
     if fmt == "json":
         out = {
             "model": model.as_dict() | {"sea_state_h": sea_state_h},
@@ -160,23 +160,16 @@ def contours(
         return
     if fmt == "csv":
         cols = ["hs_marginal_m", "pot_hs_m", "pot_ci_low_m", "pot_ci_high_m", "record_max_m"]
-        emit(
-            pd.concat(
-                [
-                    c.assign(return_period_y=T, **checks.loc[T, cols].to_dict())[
-                        ["return_period_y", "hs", p, *cols]
-                    ]
-                    for T, c in cs
-                ],
-                ignore_index=True,
-            ),
-            fmt,
-        )
+        parts: list[pd.DataFrame] = []
+        for T, c in cs:
+            extra = {col: checks[T][col] for col in cols}
+            parts.append(c.assign(return_period_y=T, **extra)[["return_period_y", "hs", p, *cols]])
+        emit(pd.concat(parts, ignore_index=True), fmt)
         return
     rows = []
     for T, c in cs:
         i = int(c["hs"].idxmax())
-        k = checks.loc[T]
+        k = checks[T]
         rows.append(
             {
                 "return_period_y": T,
