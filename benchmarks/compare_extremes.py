@@ -106,11 +106,17 @@ def report(title: str, res: dict[str, tuple[float, object]], ll: dict[str, float
         print(f"  {k:34s} {res[k][0] * 1000:9.1f} ms   ll {lk:14.3f}")
     for k in ours:
         r = res[fastest][0] / res[k][0]
-        ok = ll.get(k, np.nan) >= ll.get(fastest, np.nan) - 1e-6 * abs(ll.get(k, 1.0))
+        mine = ll.get(k, np.nan)
+        ok = mine >= ll.get(fastest, np.nan) - 1e-6 * abs(mine)
         print(
             f"  -> {k}: {r:5.2f}x the fastest peer ({fastest}); ll "
             f"{'>=' if ok else '<'} the peer's; goal 3x: {'met' if r >= 3 and ok else 'NOT met'}"
         )
+        # the fastest peer that reaches wxops' likelihood (the same fit, not a cruder one)
+        same = [p for p in peers if ll.get(p, -np.inf) >= mine - 1e-6 * abs(mine)]
+        if same and min(same, key=lambda p: res[p][0]) != fastest:
+            f2 = min(same, key=lambda p: res[p][0])
+            print(f"     {res[f2][0] / res[k][0]:5.2f}x the fastest peer at wxops' ll ({f2})")
 
 
 def gpd_ll(exc: np.ndarray, xi: float, sigma: float) -> float:

@@ -121,10 +121,10 @@ def contours(
     Joint model: 3-parameter Weibull Hs (maximum likelihood), or with --marginal tail its
     tail-consistent form (GPD above the 0.99 quantile); log-normal T | Hs with
     mu = a0 + a1 Hs^a2 and sigma = b0 + b1 exp(b2 Hs) fitted to 0.5 m Hs bins.
-    Beside each contour: the marginal's N-year Hs, the POT/GPD estimate of the same N
-    (the year fitted on its own) with its interval, the record maximum and the recorded
-    sea states outside the contour; a warning when the marginal is below the interval or
-    more sea states lie outside than expected (any, for N at least the record's years).
+    Beside each contour: the marginal's N-year Hs, the POT/GPD estimate of the same N (the
+    year fitted on its own) with its interval, the record maximum and the sea states outside
+    it; a warning when the marginal is below the interval or more sea states lie outside
+    than expected (any, for N at least the record's years).
     JSON: {"model": ..., "checks": [...], "warnings": [...],
     "contours": [{"return_period_y", "points": [{"hs", "tz"}]}]}.
     """
@@ -177,10 +177,7 @@ def contours(
                 f"{p}_at_hs_max_s": c[p].iloc[i],
                 f"{p}_min_s": c[p].min(),
                 f"{p}_max_s": c[p].max(),
-                "pot_hs_m": k["pot_hs_m"],
-                "pot_ci_low_m": k["pot_ci_low_m"],
-                "pot_ci_high_m": k["pot_ci_high_m"],
-                "record_max_m": k["record_max_m"],
+                **{c: k[c] for c in ("pot_hs_m", "pot_ci_low_m", "pot_ci_high_m", "record_max_m")},
                 "n_outside": int(k["n_outside"]),
                 "n_points": len(c),
             }
