@@ -121,10 +121,10 @@ def contours(
     Joint model: 3-parameter Weibull Hs (maximum likelihood), or with --marginal tail its
     tail-consistent form (GPD above the 0.99 quantile); log-normal T | Hs with
     mu = a0 + a1 Hs^a2 and sigma = b0 + b1 exp(b2 Hs) fitted to 0.5 m Hs bins.
-    Beside each contour: the marginal's N-year Hs, the POT/GPD estimate of the same N
-    (the year fitted on its own) with its interval, the record maximum and the recorded
-    sea states outside the contour; a warning when the marginal is below the interval or
-    more sea states lie outside than expected (any, for N at least the record's years).
+    Beside each contour: the marginal's N-year Hs, the POT/GPD estimate of the same N (the
+    year fitted on its own) with its interval, the record maximum and the sea states outside
+    it; a warning when the marginal is below the interval or more sea states lie outside
+    than expected (any, for N at least the record's years).
     JSON: {"model": ..., "checks": [...], "warnings": [...],
     "contours": [{"return_period_y", "points": [{"hs", "tz"}]}]}.
     """
@@ -141,7 +141,7 @@ def contours(
     sc = _scatter_pair(df, model) if scatter else None
     for w in chk.warnings:
         click.echo(f"warning: {w}", err=True)
-    checks = chk.table.set_index("return_period_y")
+    checks = chk.table.set_index("return_period_y").to_dict(orient="index")
     if fmt == "json":
         out = {
             "model": model.as_dict() | {"sea_state_h": sea_state_h},
@@ -160,23 +160,16 @@ def contours(
         return
     if fmt == "csv":
         cols = ["hs_marginal_m", "pot_hs_m", "pot_ci_low_m", "pot_ci_high_m", "record_max_m"]
-        emit(
-            pd.concat(
-                [
-                    c.assign(return_period_y=T, **checks.loc[T, cols].to_dict())[
-                        ["return_period_y", "hs", p, *cols]
-                    ]
-                    for T, c in cs
-                ],
-                ignore_index=True,
-            ),
-            fmt,
-        )
+        parts: list[pd.DataFrame] = []
+        for T, c in cs:
+            extra = {col: checks[T][col] for col in cols}
+            parts.append(c.assign(return_period_y=T, **extra)[["return_period_y", "hs", p, *cols]])
+        emit(pd.concat(parts, ignore_index=True), fmt)
         return
     rows = []
     for T, c in cs:
         i = int(c["hs"].idxmax())
-        k = checks.loc[T]
+        k = checks[T]
         rows.append(
             {
                 "return_period_y": T,
@@ -184,10 +177,7 @@ def contours(
                 f"{p}_at_hs_max_s": c[p].iloc[i],
                 f"{p}_min_s": c[p].min(),
                 f"{p}_max_s": c[p].max(),
-                "pot_hs_m": k["pot_hs_m"],
-                "pot_ci_low_m": k["pot_ci_low_m"],
-                "pot_ci_high_m": k["pot_ci_high_m"],
-                "record_max_m": k["record_max_m"],
+                **{c: k[c] for c in ("pot_hs_m", "pot_ci_low_m", "pot_ci_high_m", "record_max_m")},
                 "n_outside": int(k["n_outside"]),
                 "n_points": len(c),
             }
