@@ -89,9 +89,12 @@ class FleetMasks:
             m = self._m[key] = usable_masks(cond, self.frame, self.n, permitted=p, gaps=self.gaps)
         return m
 
-    def run(self, step: PlanStep, ready: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def run(
+        self, step: PlanStep, ready: np.ndarray, need: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Start and end step of ``step`` ready at ``ready`` (sentinel past the record) and the
-        first missing step it met (``-1`` where none; docs/methods.md 6 Gaps)."""
+        first missing step it met (``-1`` where none; docs/methods.md 6 Gaps; only where
+        ``need``, elsewhere some step of the range, see :meth:`StepMasks.first_unknown`)."""
         n, sent = self.n, sentinel(self.n)
         if step.kind == "independent":
             e = ready + step.n_pop
@@ -99,10 +102,10 @@ class FleetMasks:
         m = self.masks(step)
         if step.kind == "continuous":
             s, e = m.continuous(ready, step.n_pop, step.n_r)
-            gap = m.first_unknown(ready, s)  # candidate starts [ready, s), or to the end
+            gap = m.first_unknown(ready, s, need)  # candidate starts [ready, s), or to the end
         else:
             s, e = m.interruptible(ready, step.n_pop)
-            gap = m.first_unknown(ready, e)
+            gap = m.first_unknown(ready, e, need)
         return s, e, np.where(ready < sent, gap, -1)
 
 
@@ -214,7 +217,8 @@ def kernel(
         trip: int | None = None,
     ) -> np.ndarray:
         """Run one activity on vessel(s) ``vi`` for the starts ``on``; waiting from ``wait_from``."""
-        s, e, g = mk.run(step, ready)
+        # the first missing step is searched only where it could be earlier than the one known
+        s, e, g = mk.run(step, ready, (gap_step < 0) | (ready < gap_step))
         met = on & (g >= 0)
         if met.any():
             gap[:] |= met

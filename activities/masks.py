@@ -275,11 +275,15 @@ class StepMasks:
         hi = np.minimum(np.asarray(hi, dtype=np.int64), self.n)
         return (hi > lo) & (self.cu[hi] - self.cu[np.minimum(lo, hi)] > 0)
 
-    def first_unknown(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    def first_unknown(
+        self, lo: np.ndarray, hi: np.ndarray, need: np.ndarray | None = None
+    ) -> np.ndarray:
         """The first missing step in ``[lo, hi)``, ``-1`` where none (docs/methods.md 6 Gaps).
 
         ``any_unknown(lo, hi)`` is ``first_unknown(lo, hi) >= 0``; the step names where a
-        start met the gap that censors it.
+        start met the gap that censors it. ``need`` (optional): the starts whose step is
+        wanted; elsewhere a range with a missing step gives ``lo`` (a step of the range, so
+        the caller can skip the search where an earlier step is already known).
         """
         lo = np.asarray(lo, dtype=np.int64)
         if self.cu is None:
@@ -287,9 +291,14 @@ class StepMasks:
         lo = np.minimum(lo, self.n)
         hi = np.minimum(np.asarray(hi, dtype=np.int64), self.n)
         c0 = self.cu[np.minimum(lo, hi)]
-        # cu[j + 1] - c0 >= 1 first at j = (first index with cu >= c0 + 1) - 1
-        j = np.searchsorted(self.cu, c0 + 1, side="left") - 1
-        return np.where((hi > lo) & (self.cu[hi] - c0 > 0), j, -1)
+        hit = (hi > lo) & (self.cu[hi] - c0 > 0)
+        out = np.full(lo.shape, -1, dtype=np.int64)
+        if need is not None:
+            out[hit & ~need] = lo[hit & ~need]
+            hit &= need
+        if hit.any():  # cu[j + 1] - c0 >= 1 first at j = (first index with cu >= c0 + 1) - 1
+            out[hit] = np.searchsorted(self.cu, c0[hit] + 1, side="left") - 1
+        return out
 
     def continuous(self, ready: np.ndarray, n_pop: int, n_r: int) -> tuple[np.ndarray, np.ndarray]:
         """Start and end of a continuous activity (docs/methods.md 6): window of ``n_r`` steps, runs ``n_pop``."""
