@@ -160,7 +160,9 @@ class SimulationResult(StartOutcomes):
     def per_activity(self) -> pd.DataFrame:
         """Long table, one row per attempt: ``start``, ``activity``, ``attempt`` (1, 2, ... after
         restarts, docs/methods.md 8), ``activity_start``, ``activity_end`` (NaT past the record, and for
-        an abandoned attempt, which never started). Ordered by start, activity, attempt."""
+        an abandoned attempt, which never started), ``censored`` (the start's reason, empty when
+        it completed) and ``met_gap`` (this activity, or the group it begins, met the missing
+        step that censors the start; docs/methods.md 6 Gaps). Ordered by start, activity, attempt."""
         if not self.activity_steps:
             raise ValueError("simulate(..., per_activity=True) keeps the per-activity times")
         frames = []
@@ -181,5 +183,14 @@ class SimulationResult(StartOutcomes):
                 )
         out = pd.concat(frames, ignore_index=True)
         out = out.sort_values(["pos", "act", "attempt"], kind="stable").reset_index(drop=True)
-        out.insert(0, "start", self.start[out["pos"].to_numpy()])
+        pos = out["pos"].to_numpy()
+        out.insert(0, "start", self.start[pos])
+        reason = np.asarray(self.reason, dtype=object)
+        out["censored"] = reason[pos]
+        met = np.zeros(len(out), dtype=bool)
+        if self.gap_activity is not None:
+            met = (reason[pos] == "gap") & (
+                out["activity"].to_numpy() == np.asarray(self.gap_activity, dtype=object)[pos]
+            )
+        out["met_gap"] = met
         return out.drop(columns=["pos", "act"])

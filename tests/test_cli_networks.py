@@ -265,7 +265,9 @@ def test_schedule_and_activity_summary_equal_the_per_activity_file(ndbc, tmp_pat
     ps = pd.read_csv(tmp_path / "ps.csv", keep_default_na=False)
     assert set(pd.to_datetime(ps["start"]).dt.strftime("%m-%d %H:%M")) == {"05-01 00:00"}
     pa = pd.read_csv(pa_f, keep_default_na=False)
-    assert list(pa.columns) == ["start", "activity", "attempt", "activity_start", "activity_end"]
+    assert list(pa.columns) == [
+        "start", "activity", "attempt", "activity_start", "activity_end", "censored", "met_gap",
+    ]  # fmt: skip
     ok = set(ps.loc[ps["censored"] == "", "start"])
     pa = pa[pa["start"].isin(ok)]
     summ = pd.read_csv(summ_f)
@@ -278,10 +280,11 @@ def test_schedule_and_activity_summary_equal_the_per_activity_file(ndbc, tmp_pat
         assert item["end_p50_h"] == pytest.approx(np.percentile(h_e, 50))
         got = summ[summ["activity"] == item["activity"]].iloc[0]
         assert got["end_p10_h"] == pytest.approx(np.percentile(h_e, 10)) and got["period"] == "May"
+        # the dates take inverted_cdf (docs/methods.md 8 Schedule dates): a value a start reached
         d = pd.Timestamp(item["end_p50_date"])
-        assert (d.month, d.day) >= (5, 1) and d.hour * 60 + d.minute == round(
-            item["end_p50_h"] * 60
-        ) % 1440
+        reached = np.percentile(h_e, 50, method="inverted_cdf")
+        assert reached in set(h_e)
+        assert (d.month, d.day) >= (5, 1) and d.hour * 60 + d.minute == round(reached * 60) % 1440
     code, text = run(ndbc, "simulate", "ndbc44007", str(net), "--schedule", "05-01")
     assert code == 0 and "schedule for a start on 05-01 00:00 UTC (22 record years" in text
     code, text = run(ndbc, "simulate", "ndbc44007", str(net), "--schedule", "02-29")

@@ -80,6 +80,13 @@ def _check_gap_detail(res, reasons, met):
     """A gap-censored start names the earliest missing step it met and an activity that met it
     (the reference's scan), in ``censor_detail`` as in the arrays (docs/methods.md 6 Gaps)."""
     detail = res.censor_detail()
+    pa = res.per_activity()
+    flagged = pa[pa["met_gap"]]
+    assert set(flagged["start"]) == set(res.start[np.asarray(reasons) == "gap"])
+    assert (
+        pa["censored"].to_numpy()
+        == np.asarray(reasons, dtype=object)[res.start.get_indexer(pa["start"])]
+    ).all()
     for i, r in enumerate(reasons):
         if r != "gap":
             assert res.gap_step[i] == -1 and detail[i] == r
