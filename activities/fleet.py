@@ -56,7 +56,7 @@ from wxops.activities.fleet_summaries import (
     rank_fleet,
     summary_json,
 )
-from wxops.activities.plan import n_steps
+from wxops.activities.plan import alpha_name, n_steps
 from wxops.activities.record import conversion_notes, record_frame, step_h_of
 from wxops.activities.starts import start_indices
 from wxops.weather.choices import GAP_RULES, check_choice
@@ -153,6 +153,8 @@ def simulate_fleet(
     gaps: str = "censor",
     trace_starts: list[int] | None = None,
     per_activity: bool = False,
+    alpha: Any = None,
+    standard: str | None = None,
 ) -> FleetResult:
     """Simulate a fleet campaign on ``series`` from every start (docs/methods.md 9 on 6 and 8).
 
@@ -168,6 +170,9 @@ def simulate_fleet(
         ``result.segments`` (for the timeline plot).
     per_activity : keep every activity's start and end per start (``result.per_activity()``,
         the schedule: docs/methods.md 8, 9).
+    alpha, standard : forecast uncertainty as in :func:`wxops.activities.simulate.simulate`:
+        ``OP_WF = alpha OP_LIM`` on the start decision of continuous activities (load,
+        transits, item activities; RP-H103 8.5.3.6); the record stays the truth.
 
     Raises
     ------
@@ -192,8 +197,8 @@ def simulate_fleet(
     notes = conversion_notes(net, frame)
     if gaps == "unworkable":
         notes.append("missing data counted as bad weather (--gaps unworkable)")
-    plan = FleetPlan.of(fleet, step_h)
-    trace = {j: [] for j in trace_starts} if trace_starts else None
+    plan = FleetPlan.of(fleet, step_h, alpha, notes, standard)
+    trace: dict[int, list[Segment]] | None = {j: [] for j in trace_starts} if trace_starts else None
     record: list[ActivityRun] | None = [] if per_activity else None
     k = kernel(fleet, plan, mk, start_idx, trace, record)
     reason = np.where(k["gap"], "gap", np.where(k["end"], "end", "")).astype(object)
@@ -239,6 +244,9 @@ def simulate_fleet(
         record_end=series.index[-1],
         n_record=n,
         notes=notes,
+        method="record"
+        if alpha is None
+        else f"alpha {alpha_name(alpha)} on the start decision of continuous activities",
         calendar_h=ref - base["duration_h"],
         has_calendar=has_cal,
         activity_runs=record or [],

@@ -109,8 +109,14 @@ class FleetMasks:
         return s, e, np.where(ready < sent, gap, -1)
 
 
-def one_step(activity: Any, step_h: float) -> PlanStep:
-    return compile_plan(Network(activity.name, (activity,)), step_h)[0]
+def one_step(
+    activity: Any,
+    step_h: float,
+    alpha: Any = None,
+    notes: list[str] | None = None,
+    standard: str | None = None,
+) -> PlanStep:
+    return compile_plan(Network(activity.name, (activity,)), step_h, alpha, notes, standard)[0]
 
 
 @dataclass(frozen=True)
@@ -142,11 +148,21 @@ class FleetPlan:
     with_: list[bool]
 
     @classmethod
-    def of(cls, fleet: Fleet, step_h: float) -> FleetPlan:
-        items = compile_plan(fleet.items, step_h)
+    def of(
+        cls,
+        fleet: Fleet,
+        step_h: float,
+        alpha: Any = None,
+        notes: list[str] | None = None,
+        standard: str | None = None,
+    ) -> FleetPlan:
+        """The fleet's activities compiled for a step ``dt`` [h]; ``alpha`` (one number or a
+        table) reduces the start decisions of continuous activities as in a network
+        (RP-H103 8.5.3.6, :func:`~wxops.activities.plan.compile_plan`), ``notes`` says so."""
+        items = compile_plan(fleet.items, step_h, alpha, notes, standard)
         return cls(
-            load=one_step(fleet.load, step_h),
-            transit=[one_step(v.transit, step_h) for v in fleet.vessels],
+            load=one_step(fleet.load, step_h, alpha, notes, standard),
+            transit=[one_step(v.transit, step_h, alpha, notes, standard) for v in fleet.vessels],
             items=items,
             with_=[s.name in fleet.with_ for s in items],
         )

@@ -265,3 +265,30 @@ def test_hours_with_equal_ends_are_said_to_be_the_whole_day(db, tmp_path):
         "a: hours 07:00-07:00 have equal ends, which means the whole day (docs/methods.md 8); "
         "give the shift's end for working hours"
     ]
+
+
+def test_alpha_on_a_fleet_scales_the_start_decisions_of_continuous_activities():
+    """RP-H103 8.5.3.6 on a fleet: with one alpha the continuous activities decide on
+    ``alpha * hs_max``; interruptible ones (the transits here) keep their limits. Oracle: the
+    same fleet file with those limits scaled by hand, simulated without alpha."""
+    from simulate_strategies import frame_of
+
+    from wxops.activities.fleet import simulate_fleet
+
+    rng = np.random.default_rng(4)
+    df = frame_of({"hs": np.clip(1.5 + 0.6 * rng.standard_normal(24 * 90), 0.05, None)}, 1.0)
+    spec = _spec(duration_h=5)
+    spec["vessel"][0]["transit_limits"] = {"hs_max": 2.5}
+    spec["items"]["load"] = {"duration_h": 2, "limits": {"hs_max": 2.2}}
+    hand = _spec(duration_h=5, limits={"hs_max": 2.0 * 0.8})
+    hand["vessel"][0]["transit_limits"] = {"hs_max": 2.5}
+    hand["items"]["load"] = {"duration_h": 2, "limits": {"hs_max": 2.2 * 0.8}}
+    st = df.index[::24][:60]
+    a = simulate_fleet(df, parse_fleet(spec), starts=st, alpha=0.8)
+    b = simulate_fleet(df, parse_fleet(hand), starts=st)
+    np.testing.assert_array_equal(a.duration_h, b.duration_h)
+    np.testing.assert_array_equal(a.cost, b.cost)
+    assert a.method.startswith("alpha 0.8") and b.method == "record"
+    assert np.nanmedian(a.duration_h) >= np.nanmedian(
+        simulate_fleet(df, parse_fleet(spec), starts=st).duration_h
+    )

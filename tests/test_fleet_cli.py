@@ -166,8 +166,8 @@ def test_fleet_errors_exit_1_with_every_problem(db, tmp_path):
     assert "3 problems in fleet file" in out and "port.distance_nm: missing" in out
     assert "vessel[0].speed_kn" in out and "vessel[0].capacity" in out
     assert "Traceback" not in out
-    code, out = run(db, "simulate", "syn", str(FLEET), "--alpha", "0.8")
-    assert code == 1 and "--alpha: not available for fleet files" in out
+    code, out = run(db, "simulate", "syn", str(FLEET), "--perturb", "sd=0.2,n=2,seed=1")
+    assert code == 1 and "--perturb: not available for fleet files" in out
 
 
 @pytest.mark.slow

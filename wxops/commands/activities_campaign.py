@@ -9,6 +9,7 @@ import click
 from wxops.commands.activities_options import (
     _alpha_option,
     _censored_text,
+    _check_standard,
     _perturb_option,
     _series,
     _site_options,
@@ -16,6 +17,7 @@ from wxops.commands.activities_options import (
     _standard_option,
     _starts_option,
     network_params,
+    parse_alpha,
 )
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
@@ -98,7 +100,8 @@ def campaign_cmd(
     if compare is not None:  # docs/methods.md 9: a paired comparison, fleets or networks
         from wxops.commands import fleet
 
-        fleet.refuse_network_options(alpha=alpha_text, perturb=perturb_text)
+        fleet.refuse_network_options(perturb=perturb_text)
+        _check_standard(standard)
         if rank_by != "p50":
             raise InputError("--rank-by: not used with --compare (the comparison is paired)")
         return fleet.compare_campaigns(
@@ -114,11 +117,14 @@ def campaign_cmd(
             max_gap_h=max_gap_h,
             gaps=gaps,
             fmt=fmt,
+            alpha=parse_alpha(alpha_text),
+            standard=standard,
         )
     if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (docs/methods.md 9)
         from wxops.commands import fleet
 
-        fleet.refuse_network_options(alpha=alpha_text, perturb=perturb_text)
+        fleet.refuse_network_options(perturb=perturb_text)
+        _check_standard(standard)
         return fleet.campaign(
             app,
             site,
@@ -133,6 +139,8 @@ def campaign_cmd(
             max_gap_h=max_gap_h,
             fmt=fmt,
             gaps=gaps,
+            alpha=parse_alpha(alpha_text),
+            standard=standard,
         )
     if rank_by.startswith("cost"):
         raise InputError("--rank-by cost_*: for fleet files ([[vessel]] tables)")

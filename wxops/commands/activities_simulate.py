@@ -9,6 +9,7 @@ import click
 from wxops.commands.activities_options import (
     _alpha_option,
     _censored_text,
+    _check_standard,
     _check_writable,
     _perturb_option,
     _series,
@@ -18,6 +19,7 @@ from wxops.commands.activities_options import (
     _starts_option,
     _write_table,
     network_params,
+    parse_alpha,
 )
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
@@ -147,8 +149,9 @@ def simulate_cmd(
     if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (docs/methods.md 9)
         from wxops.commands import fleet
 
-        fleet.refuse_network_options(alpha=alpha_text, perturb=perturb_text)
+        fleet.refuse_network_options(perturb=perturb_text)
         _check_writable(per_start, per_activity, exceedance_file, activity_summary)
+        _check_standard(standard)
         return fleet.simulate(
             app,
             site,
@@ -168,6 +171,8 @@ def simulate_cmd(
             schedule_day=schedule_day,
             activity_summary=activity_summary,
             exceedance_file=exceedance_file,
+            alpha=parse_alpha(alpha_text),
+            standard=standard,
         )
     net, alpha, deadline_h = network_params(network_file, alpha_text, standard, deadline_h)
     _check_writable(per_start, per_activity, exceedance_file, activity_summary)

@@ -132,6 +132,8 @@ def _run(
     *,
     per_activity: bool = False,
     schedule_day: str | None = None,
+    alpha: Any = None,
+    standard: str | None = None,
 ):
     from wxops.activities.fleet import simulate_fleet
     from wxops.activities.fleet_io import load_fleet
@@ -144,7 +146,14 @@ def _run(
     else:
         st = select_starts(series.index, starts, start_months)
     res = simulate_fleet(
-        series, fleet, starts=st, max_gap_h=max_gap_h, gaps=gaps, per_activity=per_activity
+        series,
+        fleet,
+        starts=st,
+        max_gap_h=max_gap_h,
+        gaps=gaps,
+        per_activity=per_activity,
+        alpha=alpha,
+        standard=standard,
     )
     return fleet, series, res
 
@@ -177,6 +186,8 @@ def simulate(
     schedule_day: str | None = None,
     activity_summary: Path | None = None,
     exceedance_file: Path | None = None,
+    alpha: Any = None,
+    standard: str | None = None,
 ) -> None:
     """``wxops simulate SITE FLEET.toml``: per-period duration, waiting, cost and CO2, and
     every output a network has (docs/methods.md 9): per-activity rows naming the vessel and
@@ -197,6 +208,8 @@ def simulate(
         gaps,
         per_activity=keep,
         schedule_day=schedule_day,
+        alpha=alpha,
+        standard=standard,
     )
     # the file's own deadline_h overrides --deadline-h (docs/methods.md 8), as for a network
     if fleet.deadline_h is not None:
@@ -224,6 +237,8 @@ def simulate(
         return
     if fmt == "table":
         click.echo(_header(res, site))
+        if res.method != "record":
+            click.echo(f"  {res.method}")
         for note in res.notes:
             click.echo(f"  {note}")
         for w in out["censoring_warnings"]:
@@ -264,6 +279,8 @@ def compare_campaigns(
     max_gap_h: float,
     gaps: str,
     fmt: str,
+    alpha: Any = None,
+    standard: str | None = None,
 ) -> None:
     """``wxops campaign SITE A.toml --compare B.toml``: A against B start by start
     (docs/methods.md 9 "Comparing two campaigns"; fleets or networks, same starts)."""
@@ -281,9 +298,29 @@ def compare_campaigns(
     for f in (file_a, file_b):
         obj = load_network_or_fleet(f)
         if isinstance(obj, Fleet):
-            results.append(simulate_fleet(series, obj, starts=st, max_gap_h=max_gap_h, gaps=gaps))
+            results.append(
+                simulate_fleet(
+                    series,
+                    obj,
+                    starts=st,
+                    max_gap_h=max_gap_h,
+                    gaps=gaps,
+                    alpha=alpha,
+                    standard=standard,
+                )
+            )
         else:
-            results.append(simulate_network(series, obj, starts=st, max_gap_h=max_gap_h, gaps=gaps))
+            results.append(
+                simulate_network(
+                    series,
+                    obj,
+                    starts=st,
+                    max_gap_h=max_gap_h,
+                    gaps=gaps,
+                    alpha=alpha,
+                    standard=standard,
+                )
+            )
     ra, rb = results
     table = compare_paired(ra, rb, by=by)
     name_a, name_b = ra.network, rb.network
@@ -338,6 +375,8 @@ def campaign(
     max_gap_h: float,
     fmt: str,
     gaps: str = "censor",
+    alpha: Any = None,
+    standard: str | None = None,
 ) -> None:
     """``wxops campaign SITE FLEET.toml``: start periods ranked; ``--compare B.toml`` paired."""
     from wxops.activities.fleet import rank_fleet
@@ -356,8 +395,22 @@ def campaign(
             max_gap_h=max_gap_h,
             gaps=gaps,
             fmt=fmt,
+            alpha=alpha,
+            standard=standard,
         )
-    res = _run(app, site, file, starts, start_months, kind, dataset, max_gap_h, gaps)[2]
+    res = _run(
+        app,
+        site,
+        file,
+        starts,
+        start_months,
+        kind,
+        dataset,
+        max_gap_h,
+        gaps,
+        alpha=alpha,
+        standard=standard,
+    )[2]
     ranked = rank_fleet(res, by=by, rank_by=rank_by)
     if fmt == "json":
         emit(
