@@ -23,7 +23,13 @@ from wxops.weather.events import HOURS_PER_YEAR
 from wxops.weather.extremes_gev import _gev_fit_rows, fit_gev
 from wxops.weather.extremes_gpd import _fit_gpd, decluster_peaks, fit_gpd
 from wxops.weather.extremes_groups import GroupFit, _combined
-from wxops.weather.extremes_periods import _Group, _year_fraction, auto_quantile, block_maxima
+from wxops.weather.extremes_periods import (
+    _Group,
+    _year_fraction,
+    auto_quantile,
+    block_maxima,
+    month_year,
+)
 from wxops.weather.extremes_weibull3 import _w3_boot, fit_weibull3
 from wxops.weather.seasons import Period
 
@@ -44,6 +50,11 @@ class _Series(NamedTuple):
     def valid(self) -> np.ndarray:
         """Steps with a value (bool)."""
         return ~np.isnan(self.x)
+
+    @property
+    def month(self) -> np.ndarray:
+        """Each step's calendar month (1-12, UTC)."""
+        return month_year(self.idx)[0]
 
 
 def _fit_group(
@@ -67,15 +78,19 @@ def _fit_group(
         total_years
         if g.per_record_year
         else float(
-            (g.period.mask(idx.month.to_numpy(), idx.year.to_numpy()) & cover).sum()
+            (g.period.mask(*month_year(idx)) & cover).sum()
             * dt_h
             / (HOURS_PER_YEAR * _year_fraction(g.period))
         )
     )
     vals = x[m]
     if method == "pot":
-        qq = auto_quantile(g.frac) if q is None else float(q)
-        u = float(np.quantile(vals, qq))
+        if g.record_threshold:  # one level for every population: the record's quantile
+            qq = 0.99 if q is None else float(q)
+            u = float(np.quantile(x[~np.isnan(x)], qq))
+        else:
+            qq = auto_quantile(g.frac) if q is None else float(q)
+            u = float(np.quantile(vals, qq))
         peaks = decluster_peaks(np.where(m, x, np.nan), t_h, u, min_sep)
         rate = peaks.size / years
         p = {"threshold": u, "threshold_quantile": qq, "rate": rate}
@@ -166,9 +181,7 @@ def _fit_group(
         )
     boot = {}
     if n_boot:
-        boot = _w3_boot(
-            vals, g.period.period_year(idx.month.to_numpy(), idx.year.to_numpy())[m], n_boot, rng
-        )
+        boot = _w3_boot(vals, g.period.period_year(*month_year(idx))[m], n_boot, rng)
     p = {"shape": b, "location": gam, "scale": a, "n_per_year": n_per_year}
     return GroupFit(
         g.name,

@@ -39,6 +39,9 @@ if TYPE_CHECKING:
 __all__ = ["Store", "KINDS", "OBSERVED_KINDS", "register_migrations", "DATA_NAMESPACE"]
 
 _LOCK_RE = re.compile(r"lock", re.IGNORECASE)
+#: a reader that finds the store write-locked tries again this often [s]: a writer's gaps between
+#: its write sessions (the service's, docs/reliability.md) are seen within this time
+READ_RETRY_S = 0.02
 #: a read-only store drops its connection (and its shared lock) after this long without a read [s]
 IDLE_RELEASE_S = 0.25
 
@@ -294,7 +297,7 @@ class Store:
                         f"the store {self.path} is in use by {self._holder(msg, read_only)}; "
                         f"gave up after {lock_timeout_s:g} s: try again when it has finished"
                     ) from None
-                time.sleep(delay)
+                time.sleep(READ_RETRY_S if read_only else delay)
                 delay = min(delay * 2, 0.5)
             except duckdb.Error as exc:
                 raise StoreError(
@@ -640,7 +643,9 @@ class Store:
         ]
         if dataset is not None:
             cands = [c for c in cands if c["name"] == dataset]
-        cands = [c for c in cands if (c["kind"] == kind if kind else c["kind"] in OBSERVED_KINDS)]
+        # a synthetic record (docs/methods.md 14) is chosen by its name, like an observed one
+        named = OBSERVED_KINDS + (("synthetic",) if dataset is not None else ())
+        cands = [c for c in cands if (c["kind"] == kind if kind else c["kind"] in named)]
         if not cands:
             have = ", ".join(sorted({f"{r[2]} '{r[1]}'" for r in rows})) or "nothing"
             want = " ".join(
@@ -706,7 +711,8 @@ class Store:
         -------
         DataFrame with canonical float64 columns in canonical units; ``attrs``
         holds ``site``, ``dataset``, ``kind``, ``issued``, ``step_h`` [h],
-        ``start``, ``end``, ``lat``, ``lon``, ``units``.
+        ``start``, ``end``, ``lat``, ``lon``, ``units`` and ``qc_flagged`` (per variable, the
+        number of stored values outside the QC range, now NaN; only non-zero counts).
         """
         ds = self.resolve_dataset(site, kind=kind, dataset=dataset, issued=issued)
         return self._series_of(ds, site, variables, start, end, regular, qc)
@@ -750,6 +756,17 @@ class Store:
         if end is not None:
             sql += " AND time <= ?"
             params.append(utc_naive(end))
+        flagged: dict[str, int] = {}
+        if qc and variables:
+            # values present in the store but outside the QC range: the analyses count them
+            # as missing, and say so (a unit mistake shows up here first)
+            counts = ", ".join(
+                f"count(*) FILTER (WHERE {v} IS NOT NULL AND NOT ({VARIABLES[v].qc_sql(v)}))"
+                for v in variables
+            )
+            where = sql[sql.index(" FROM samples") :]
+            row = self.con.execute(f"SELECT {counts}{where}", params).fetchone() or ()
+            flagged = {v: int(n) for v, n in zip(variables, row) if n}
         df = self.con.execute(sql + " ORDER BY time", params).df()
         idx = pd.DatetimeIndex(df.pop("time")).tz_localize("UTC").as_unit("ns")
         df.index = idx.rename("time")
@@ -770,6 +787,7 @@ class Store:
             "lat": info["lat"],
             "lon": info["lon"],
             "units": {v: VARIABLES[v].units for v in variables},
+            "qc_flagged": flagged,
         }
         return df
 

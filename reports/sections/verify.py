@@ -4,7 +4,7 @@ Config (REPORT.toml)::
 
     [verify]
     operations = ["operation_ensemble_lift.toml"]   # one verification per operation file
-    forecast_dataset = "ens"                        # the archive (default: every forecast of the site)
+    forecast_dataset = "ens"                        # the archive (default: the operation's, else the only one)
     truth_dataset = "buoy"                          # measured/hindcast: what happened
     truth_kind = "measured"                         # only when the name is ambiguous
     rule = "ensemble"                               # alpha | ensemble | both (default: the operation's)
@@ -78,6 +78,7 @@ SPEC = SectionSpec(
     order=65,
     options=VerifyOptions,
     files={"operations": "wxops.activities.gonogo_operation:load_operation"},
+    min_steps=0,  # reads forecasts / a grid result, not the site series
 )
 
 
@@ -109,12 +110,13 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     s = Section("verify", "Decision verification")
     fc = cfg.get("forecast_dataset")
     s.text.append(
-        f"Every archived forecast issue of {ctx.site} ({'dataset ' + repr(fc) if fc else 'every forecast dataset'}) "
+        f"Every archived forecast issue of {ctx.site} ({'dataset ' + repr(fc) if fc else 'the forecast dataset each operation names, else the only one'}) "
         f"decided as the go/no-go would have, against what dataset {cfg['truth_dataset']!r} says happened "
         "(docs/methods.md 11). A window is safe when every true value in the closed window [t, t + T_R] stays below "
         "OP_LIM. exceed_rate = GO into an exceedance / all GO; lost_rate = NO-GO on a safe window / all "
-        "safe windows; each such NO-GO loses T_R hours. Issues without truth over their whole window are "
-        "left out (n_no_truth)."
+        "safe windows; each such NO-GO loses T_R hours. The truth's short gaps are filled as everywhere "
+        "(docs/methods.md 1.3); issues whose window the filled truth still misses are left out "
+        "(n_no_truth)."
     )
     rows = []
     for path in cfg.get("operations", []):
@@ -126,12 +128,14 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             truth_dataset=cfg["truth_dataset"],
             forecast_dataset=fc,
             truth_kind=cfg.get("truth_kind"),
+            name_with="forecast_dataset in [verify] of the report config",
             **sweeps(cfg),
         )
         name = v.operation
         rows.append(
             {
                 "operation": name,
+                "forecast_dataset": v.forecast_dataset,
                 "rule": v.rule,
                 "t_r_h": v.t_r_h,
                 "n_issues": v.n_issues,
@@ -139,9 +143,13 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
                 "exceed_rate": _nan(v.exceed_rate),
                 "lost_rate": _nan(v.lost_rate),
                 "lost_opportunity_h": v.lost_opportunity_h,
+                "lead_h_median": _nan(v.lead_summary()["median"]),
             }
         )
-        s.text.append(f"{name} (rule {v.rule}, T_R {v.t_r_h:g} h): {describe(v)}.")
+        s.text.append(
+            f"{name} (forecast {v.forecast_dataset!r}, rule {v.rule}, T_R {v.t_r_h:g} h): "
+            f"{describe(v)}."
+        )
         s.tables.append(
             Table(
                 f"{name}_contingency",

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import click
 
+from wxops.commands.activities_decide import decide_options
 from wxops.commands.activities_options import (
     _alpha_option,
     _censored_text,
@@ -21,6 +22,7 @@ from wxops.commands.activities_options import (
     network_params,
     parse_alpha,
 )
+from wxops.commands.synth import campaign_bands
 from wxops.context import AppContext, pass_app
 from wxops.output import apply_options, emit, format_option
 from wxops.params import MAX_HOURS, Float, OutputFile
@@ -30,6 +32,7 @@ __all__ = ["simulate_cmd"]
 
 
 @click.command("simulate")
+@decide_options
 @click.argument("site")
 @click.argument(
     "network_file", metavar="NETWORK.toml", type=click.Path(dir_okay=False, path_type=Path)
@@ -196,6 +199,10 @@ def simulate_cmd(
         gaps=gaps,
     )
     out = summary_dict(res, by=by, deadline_h=deadline_h, site=site, with_exceedance=fmt == "json")
+    # a synthetic record: each period's P50/P90 with its 90 % band across record-length blocks
+    out["by_period"] = campaign_bands(app, series, res, by, pd.DataFrame(out["by_period"])).to_dict(
+        orient="records"
+    )
     if schedule_day is not None:
         from wxops.activities.aggregate import schedule
 
