@@ -537,8 +537,8 @@ def run_decided(
             out, timed, met_gap = _advance(
                 st, ready, masks, False, st.n_wait, group_cache, n_record
             )
-            if met_gap is not None:
-                acc.gap |= met_gap
+            if met_gap is not None:  # the first missing step met, -1 where none
+                acc.gap |= met_gap >= 0
             if timed.any():
                 acc.dead |= timed
                 out = {
