@@ -158,13 +158,20 @@ def censoring_warnings(result: Any, *, by: str = "month") -> list[str]:
             )
     m = np.asarray(result.start.month) - 1
     months = np.unique(m)
-    share = np.array([cens[m == k].mean() for k in months])  # a loop over months
+    n_m = np.array([(m == k).sum() for k in months])  # a loop over months
+    c_m = np.array([cens[m == k].sum() for k in months])
+    share = c_m / n_m
     hi, lo = int(np.argmax(share)), int(np.argmin(share))
     if len(months) > 1 and share[hi] > 2 * share[lo]:
+
+        def pct(x: float) -> str:
+            return f"{x:.0%}" if x == 0 or x >= 0.095 else f"{x:.1%}"
+
         out.append(
-            f"censoring is uneven by start month: {MONTHS[months[hi]]} {share[hi]:.0%} of its "
-            f"starts against {MONTHS[months[lo]]} {share[lo]:.0%} (buoys fail in storms: the "
-            "starts that survive may be the benign ones)"
+            f"censoring is uneven by start month: {MONTHS[months[hi]]} {c_m[hi]} of "
+            f"{n_m[hi]} starts ({pct(share[hi])}) against {MONTHS[months[lo]]} {c_m[lo]} of "
+            f"{n_m[lo]} ({pct(share[lo])}) (buoys fail in storms: the starts that survive may "
+            "be the benign ones)"
         )
     return out
 

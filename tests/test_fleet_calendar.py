@@ -221,7 +221,10 @@ def test_censoring_is_said_where_it_may_bias():
     res = SimpleNamespace(start=start, reason=reason)
     w = censoring_warnings(res)
     assert w[0].startswith("Jan: 4 of 20 starts censored (20%; 4 gap)")
-    assert len(w) == 2 and "uneven by start month: Jan 20% of its starts against Aug 5%" in w[1]
+    assert (
+        len(w) == 2
+        and "uneven by start month: Jan 4 of 20 starts (20%) against Aug 1 of 20 (5.0%)" in w[1]
+    )
     reason[20] = "gap"
     reason[21] = "gap"  # Aug 10 %: not more than 10 %, and 20 % is not more than twice 10 %
     assert censoring_warnings(res) == [w[0]]
