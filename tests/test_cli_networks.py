@@ -123,6 +123,14 @@ def test_gap_rule_on_the_bundled_buoy(ndbc, tmp_path):
     camp = json.loads(text)
     assert camp["n_censored_gap"] == d["n_censored_gap"]
     assert all("n_censored_gap" in r for r in camp["ranking"])
+    # docs/methods.md 8: censoring said where it may bias, from the per-start file's own counts
+    share = (c["censored"] != "").groupby(months).mean()
+    over = [MONTHS[m - 1] for m, x in share.items() if x > 0.10]
+    assert over and [w.split(":")[0] for w in d["censoring_warnings"] if ":" in w[:4]] == over
+    assert (share.max() > 2 * share.min()) == any("uneven" in w for w in d["censoring_warnings"])
+    assert camp["censoring_warnings"] == d["censoring_warnings"]
+    gap_rows = c[c["censored"] == "gap"]
+    assert gap_rows["censor_detail"].str.match(r"gap: '.+' met a missing step at \d{4}-").all()
 
 
 CAL_NET = """
