@@ -9,6 +9,7 @@ import click
 from wxops.commands.activities_options import (
     _alpha_option,
     _censored_text,
+    _check_standard,
     _perturb_option,
     _series,
     _site_options,
@@ -16,6 +17,7 @@ from wxops.commands.activities_options import (
     _standard_option,
     _starts_option,
     network_params,
+    parse_alpha,
 )
 from wxops.commands.synth import campaign_bands
 from wxops.context import AppContext, pass_app
@@ -99,7 +101,8 @@ def campaign_cmd(
     if compare is not None:  # docs/methods.md 9: a paired comparison, fleets or networks
         from wxops.commands import fleet
 
-        fleet.refuse_network_options(alpha=alpha_text, perturb=perturb_text)
+        fleet.refuse_network_options(perturb=perturb_text)
+        _check_standard(standard)
         if rank_by != "p50":
             raise InputError("--rank-by: not used with --compare (the comparison is paired)")
         return fleet.compare_campaigns(
@@ -115,11 +118,14 @@ def campaign_cmd(
             max_gap_h=max_gap_h,
             gaps=gaps,
             fmt=fmt,
+            alpha=parse_alpha(alpha_text),
+            standard=standard,
         )
     if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (docs/methods.md 9)
         from wxops.commands import fleet
 
-        fleet.refuse_network_options(alpha=alpha_text, perturb=perturb_text)
+        fleet.refuse_network_options(perturb=perturb_text)
+        _check_standard(standard)
         return fleet.campaign(
             app,
             site,
@@ -134,6 +140,8 @@ def campaign_cmd(
             max_gap_h=max_gap_h,
             fmt=fmt,
             gaps=gaps,
+            alpha=parse_alpha(alpha_text),
+            standard=standard,
         )
     if rank_by.startswith("cost"):
         raise InputError("--rank-by cost_*: for fleet files ([[vessel]] tables)")
