@@ -100,6 +100,34 @@ def report_cases() -> list[CommandCase]:
             pattern=r"climate\.exceedance_variable: 'hss' is not a known variable",
         )
     )
+    for k, (toml, pat) in enumerate(
+        [
+            (
+                "[scatter]\nhs_bin_m = 1e-300\n",
+                r"scatter\.hs_bin_m: must be a number in \[0\.01, 20\] m",
+            ),
+            (
+                "[scatter]\nt_bin_s = 1e300\n",
+                r"scatter\.t_bin_s: must be a number in \[0\.1, 60\] s",
+            ),
+            (
+                "[persistence]\ndurations_h = [6, 1e300]\n",
+                r"persistence\.durations_h\[1\]: must be a "
+                r"number in \(0, 87660\] h \(got 1e\+300\)",
+            ),
+            ("[persistence]\nthresholds_hs_m = [1e300]\n", r"thresholds_hs_m\[0\]: .*\(0, 30\] m"),
+            ("[persistence]\nmax_gap_h = 1e300\n", r"persistence\.max_gap_h: .*\[0, 87660\] h"),
+            (
+                "[climate]\nreturn_periods_y = [1e300]\n",
+                r"return_periods_y\[0\]: .*\(0, 10000\] years",
+            ),
+            (
+                "[persistence]\ndurations_h = [" + ", ".join(["6"] * 101) + "]\n",
+                r"persistence\.durations_h: List should have at most 100 items",
+            ),
+        ]
+    ):
+        out.append(CommandCase(f"report-bound-{k}", **_report("buoy", toml), pattern=pat))
     for sec in ("climate", "scatter", "persistence"):
         out.append(
             CommandCase(

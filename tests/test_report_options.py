@@ -72,12 +72,20 @@ def test_wrong_type(tmp_path, section, options, line):
 @pytest.mark.parametrize(
     "section, options, line",
     [
-        ("persistence", {"durations_h": [6, 0]}, "persistence.durations_h[1]: must be > 0 (got 0)"),
-        ("persistence", {"max_gap_h": -1}, "persistence.max_gap_h: must be >= 0 (got -1)"),
+        (
+            "persistence",
+            {"durations_h": [6, 0]},
+            "persistence.durations_h[1]: must be a number in (0, 87660] h (got 0)",
+        ),
+        (
+            "persistence",
+            {"max_gap_h": -1},
+            "persistence.max_gap_h: must be a number in [0, 87660] h (got -1)",
+        ),
         (
             "climate",
             {"return_periods_y": [-10]},
-            "climate.return_periods_y[0]: must be > 0 (got -10)",
+            "climate.return_periods_y[0]: must be a number in (0, 10000] years (got -10)",
         ),
         ("scatter", {"period": "hz"}, "scatter.period: 'hz' is not one of tz, tp"),
         (
@@ -198,6 +206,8 @@ def test_keep_going_keeps_the_valid_options_of_a_section_with_problems(tmp_path)
         source=tmp_path / "r.toml",
         strict=False,
     )
-    assert cfg.problems == {"persistence": ["persistence.durations_h[1]: must be > 0 (got -1)"]}
+    assert cfg.problems == {
+        "persistence": ["persistence.durations_h[1]: must be a number in (0, 87660] h (got -1)"]
+    }
     assert cfg.section("persistence")["mode"] == "interpolate"  # the valid one kept
     assert cfg.section("persistence")["durations_h"] == [6, 12, 24, 48, 72]  # the default

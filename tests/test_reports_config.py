@@ -76,7 +76,7 @@ networks = ["missing_network.toml"]
         "nope.csv' not found",
         "scatter.limits[1]: expected a file path",
         "scatter.colour: unknown field (known: by, diagrams_by,",
-        "persistence.durations_h[1]: must be > 0 (got -12)",
+        "persistence.durations_h[1]: must be a number in (0, 87660] h (got -12)",
         "persistence.criteria[0]:",
         "unknown variable 'fog'",
         "persistence.criteria[1]:",

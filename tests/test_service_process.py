@@ -91,10 +91,6 @@ def test_real_service_subprocess(tmp_path, real_data):
     assert n_lines > 0 and "INFO wxops.service: job nightly: start (schedule)" in log.read_text()
     with Store(db, read_only=True) as s:
         runs = s.con.execute("SELECT job, status, error FROM runs ORDER BY run_id").df()
-        # the run the SIGTERM ended at its next step (if one was going) is recorded as stopped
-        stopped = runs["error"].fillna("").str.startswith("Stopped: the service is stopping")
-        assert stopped.sum() <= 1 and not stopped.iloc[:-1].any()
-        runs = runs[~stopped]
         dec = s.con.execute(
             "SELECT issued, decision, earliest_go FROM decisions ORDER BY run_id"
         ).df()
@@ -396,8 +392,8 @@ def test_sigterm_stops_within_10_s_even_with_a_job_stuck_mid_transaction(
 @pytest.mark.slow
 def test_sigterm_between_steps_ends_the_run_at_its_next_step(tmp_path, real_data):
     """A job slowed (2 s) at its decision inputs: SIGTERM there ends the run at its next step
-    (before deciding the operation), recorded as failed with the reason, before the hard stop;
-    exit 0."""
+    (before deciding the operation), before the hard stop; the run is not recorded, its ingest
+    is; exit 0."""
     h = nora10(real_data)
     issued = pd.Timestamp.now(tz="UTC").floor("h") - pd.Timedelta(hours=1)
     cfg = service_setup(tmp_path, real_data, planned=issued + pd.Timedelta(hours=12), interval=3600)
@@ -422,8 +418,9 @@ def test_sigterm_between_steps_ends_the_run_at_its_next_step(tmp_path, real_data
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 0, err
-    assert stop_s < 6.0, err  # the job's own stop, before the hard one
-    assert "did not reach a step" not in err
+    assert "did not reach a step" not in err  # the job's own stop, before the hard one
+    assert "job nightly: the service is stopping: run ended before deciding spool lift" in err
+    assert stop_s < 10.0, err
     with Store(db, read_only=True) as s:
-        status, error = s.one("SELECT status, error FROM runs")
-    assert status == "failed" and error.startswith("Stopped: the service is stopping: run ended")
+        assert s.one("SELECT count(*) FROM runs")[0] == 0
+        assert s.one("SELECT count(*), min(status) FROM ingested_files") == (1, "ingested")

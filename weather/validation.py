@@ -52,7 +52,17 @@ __all__ = [
     "ConfigPath",
     "files",
     "VariableName",
+    "between",
+    "MAX_HOURS",
+    "MAX_RETURN_PERIOD_Y",
+    "MAX_ITEMS",
 ]
+
+#: the bounds a configuration file shares with the command-line options (wxops/params.py):
+#: durations, gaps, deadlines [h] (ten years); return periods [years]; items of a list
+MAX_HOURS = 87_660.0
+MAX_RETURN_PERIOD_Y = 10_000.0
+MAX_ITEMS = 100
 
 M = TypeVar("M", bound=BaseModel)
 
@@ -134,6 +144,24 @@ def _variable(v: str) -> str:
             "the names of wxops.weather.variables)"
         )
     return v
+
+
+def between(lo: float, hi: float, unit: str = "", *, lo_open: bool = False) -> Any:
+    """A finite number in ``[lo, hi]`` (``(lo, hi]`` with ``lo_open``), its limit in the message.
+
+    Finite but huge values (``1e300``) are refused here, with the limit named, instead of
+    overflowing to ``inf`` (or asking for 1e300 bins) in the analysis behind the field.
+    """
+    left = "(" if lo_open else "["
+    span = f"{left}{lo:g}, {hi:g}]" + (f" {unit}" if unit else "")
+
+    def check(x: float) -> float:
+        ok = (lo < x if lo_open else lo <= x) and x <= hi
+        if not ok:
+            raise ValueError(f"must be a number in {span} (got {x:g})")
+        return x
+
+    return Annotated[float, AfterValidator(finite), AfterValidator(check)]
 
 
 #: a canonical variable name of the registry (``hs``, ``tp``, ...); anything else is refused

@@ -39,12 +39,12 @@ Behaviour
   content (:func:`wxops.service_files.redact`).
 * A failing job is logged with its traceback and recorded as ``failed``; the
   service carries on.
-* Signals. SIGTERM, SIGINT and SIGQUIT stop the service within
-  :data:`STOP_TIMEOUT_S` (6 s; 10 s at most with the exit), mid-job included: no new run starts, the
-  running job ends at its next step (before each file, before each
-  operation's decision, before writing its reports) and is recorded as failed
-  (``Stopped: ...``); a job stuck longer (inside a query, waiting for a lock)
-  is left behind: the process exits 0 without it, and its open transaction
+* Signals. SIGTERM, SIGINT and SIGQUIT stop the service within 10 s, mid-job
+  included: no new run starts, the running job ends at its next step (before
+  each file, before each operation's decision, before writing its reports),
+  logged; the interrupted run is not recorded (what it ingested is); a job
+  stuck longer than :data:`STOP_TIMEOUT_S` (6 s: inside a query, waiting for
+  a lock) is left behind: the process exits 0 without it, and its open transaction
   is discarded as after a power cut (the store keeps its last committed
   state; every write is one transaction). Further stop signals while stopping
   are ignored (one "service stopped", exit 0). SIGHUP reloads the config:

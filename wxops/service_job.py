@@ -59,7 +59,7 @@ WRITE_LOCK_TIMEOUT_S = 60.0
 _RUN_LOCK = threading.Lock()
 
 #: set by the service when it is told to stop (SIGTERM, SIGINT, SIGQUIT): a running job ends at its
-#: next step (before the next file, after deciding, before recording) and is recorded as failed
+#: next step (before the next file, before each decision, before writing) and is not recorded
 STOP = threading.Event()
 
 
@@ -348,11 +348,9 @@ def run_job(
             len(res.files),
             len(decisions),
         )
-    except Stopped as exc:
+    except Stopped as exc:  # not a failure and not a run: nothing is recorded but its ingests
         res.error = f"Stopped: {exc}"
-        log.warning("job %s: %s", job.name, exc)
-        if store is not None:
-            _record_failed(store, res, job, config, trigger, started, notes)
+        log.warning("job %s: %s (not recorded as a run)", job.name, exc)
     except Exception as exc:  # a failing job is recorded and logged; the service carries on
         res.error = f"{type(exc).__name__}: {exc}"
         log.error("job %s failed: %s\n%s", job.name, res.error, traceback.format_exc().rstrip())

@@ -16,7 +16,7 @@ from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.choices import SIMULATION_BY as CAMPAIGN_BY
 from wxops.weather.errors import WxopsError
-from wxops.weather.validation import NonNegativeFloat, PositiveFloat, Schema, choice, files
+from wxops.weather.validation import MAX_HOURS, Schema, between, choice, files
 
 __all__ = ["SPEC", "build", "median_start"]
 
@@ -63,8 +63,8 @@ class CampaignOptions(Schema):
     networks: files("network")  # type: ignore[valid-type]
     starts: StartsText = "daily"
     by: choice(CAMPAIGN_BY) = "month"  # type: ignore[valid-type]
-    deadline_h: PositiveFloat | None = None
-    max_gap_h: NonNegativeFloat = 6.0
+    deadline_h: between(0, MAX_HOURS, "h", lo_open=True) | None = None  # type: ignore[valid-type]
+    max_gap_h: between(0, MAX_HOURS, "h") = 6.0  # type: ignore[valid-type]
 
 
 SPEC = SectionSpec(

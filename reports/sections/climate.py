@@ -6,8 +6,10 @@ from __future__ import annotations
 
 import re
 from functools import partial
+from typing import Annotated
 
 import pandas as pd
+from pydantic import Field
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
@@ -25,7 +27,17 @@ from wxops.reports.plots_extremes import (
 from wxops.reports.sections.context import SectionContext, captured_warnings
 from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.choices import EXTREMES_METHODS
-from wxops.weather.validation import PositiveFloat, Schema, VariableName, choice
+from wxops.weather.validation import (
+    MAX_ITEMS,
+    MAX_RETURN_PERIOD_Y,
+    Schema,
+    VariableName,
+    between,
+    choice,
+)
+
+#: a return period [years] (as ``extremes --return-periods``)
+ReturnPeriod = between(0, MAX_RETURN_PERIOD_Y, "years", lo_open=True)
 
 __all__ = ["SPEC", "build", "return_level_tables"]
 
@@ -38,12 +50,16 @@ class ClimateOptions(Schema):
     """``[climate]`` of REPORT.toml (docs/reports.md)."""
 
     variables: list[VariableName] = ["hs", "wind_speed"]
-    return_periods_y: list[PositiveFloat] = [1, 3, 5, 10, 25]
+    return_periods_y: Annotated[list[ReturnPeriod], Field(max_length=MAX_ITEMS)] = [1, 3, 5, 10, 25]
     seasons: list[str] | None = None
     exceedance_variable: VariableName = "hs"
     method: choice(EXTREMES_METHODS) = "pot"  # type: ignore[valid-type]
     diagnostics: bool = True
-    contours_return_periods: list[PositiveFloat] = [1, 10, 100]
+    contours_return_periods: Annotated[list[ReturnPeriod], Field(max_length=MAX_ITEMS)] = [
+        1,
+        10,
+        100,
+    ]
 
 
 SPEC = SectionSpec(

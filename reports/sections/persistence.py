@@ -6,7 +6,7 @@ from functools import partial
 from typing import Annotated
 
 import pandas as pd
-from pydantic import AfterValidator
+from pydantic import AfterValidator, Field
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table, slug
@@ -18,7 +18,11 @@ from wxops.reports.plots_persistence import (
 from wxops.reports.sections.context import SectionContext, captured_warnings
 from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.choices import MODES, WEIBULL_METHODS
-from wxops.weather.validation import NonNegativeFloat, PositiveFloat, Schema, choice
+from wxops.weather.validation import MAX_HOURS, MAX_ITEMS, Schema, between, choice
+
+#: an Hs threshold [m] and a duration [h], bounded as the CLI's --hs and --durations
+HsM = between(0, 30, "m", lo_open=True)
+Hours = between(0, MAX_HOURS, "h", lo_open=True)
 
 __all__ = [
     "SPEC",
@@ -50,11 +54,11 @@ CriterionText = Annotated[str, AfterValidator(_criterion)]
 class PersistenceOptions(Schema):
     """``[persistence]`` of REPORT.toml (docs/reports.md)."""
 
-    thresholds_hs_m: list[PositiveFloat] = [1.0, 1.5, 2.0, 2.5, 3.0]
-    criteria: list[CriterionText] = []
-    durations_h: list[PositiveFloat] = [6, 12, 24, 48, 72]
-    detail: list[CriterionText] | None = None
-    max_gap_h: NonNegativeFloat = 6.0
+    thresholds_hs_m: Annotated[list[HsM], Field(max_length=MAX_ITEMS)] = [1.0, 1.5, 2.0, 2.5, 3.0]
+    criteria: Annotated[list[CriterionText], Field(max_length=MAX_ITEMS)] = []
+    durations_h: Annotated[list[Hours], Field(max_length=MAX_ITEMS)] = [6, 12, 24, 48, 72]
+    detail: Annotated[list[CriterionText], Field(max_length=MAX_ITEMS)] | None = None
+    max_gap_h: between(0, MAX_HOURS, "h") = 6.0  # type: ignore[valid-type]
     mode: choice(MODES) = "samples"  # type: ignore[valid-type]
     weibull: choice(WEIBULL_METHODS) = "mle"  # type: ignore[valid-type]
 

@@ -17,7 +17,7 @@ from wxops.reports.plots_scatter import (
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.choices import PERIOD_VARIABLES, SCATTER_BY, SEASONAL_BY
-from wxops.weather.validation import ConfigPath, FiniteFloat, PositiveFloat, Schema, choice
+from wxops.weather.validation import ConfigPath, Schema, between, choice
 
 __all__ = ["SPEC", "build", "operability_wide", "operable_cells"]
 
@@ -30,10 +30,10 @@ class ScatterOptions(Schema):
     """``[scatter]`` of REPORT.toml (docs/reports.md)."""
 
     period: choice(PERIOD_VARIABLES) = "tp"  # type: ignore[valid-type]
-    hs_bin_m: PositiveFloat = 0.5
-    t_bin_s: PositiveFloat = 1.0
+    hs_bin_m: between(0.01, 20, "m") = 0.5  # type: ignore[valid-type]  # as --hs-step
+    t_bin_s: between(0.1, 60, "s") = 1.0  # type: ignore[valid-type]  # as --t-step
     limits: list[ConfigPath] = []
-    heading_deg: FiniteFloat | None = None
+    heading_deg: between(-360, 360, "deg") | None = None  # type: ignore[valid-type]
     by: choice(SCATTER_BY) = "month"  # type: ignore[valid-type]
     diagrams_by: list[str] = ["month", "season"]
     table_8_1_by: choice(SEASONAL_BY) = "all"  # type: ignore[valid-type]

@@ -62,7 +62,7 @@ def serve(app: AppContext, config_path: Path, log_file: Path | None) -> None:
     are skipped and logged. One run of a job at a time; a failing run is
     recorded as failed and the service carries on. Signals: SIGTERM, SIGINT
     and SIGQUIT stop it within 10 s, mid-job included (the running job ends
-    at its next step, recorded as failed; one stuck longer is left and its
+    at its next step and is not recorded; one stuck longer is left and its
     open transaction discarded; exit 0; repeated signals are ignored); SIGHUP
     reloads the config (kept as it was when the new one is invalid); SIGUSR1
     logs the status (each job's next run, the running job); SIGKILL cannot
@@ -77,6 +77,9 @@ def serve(app: AppContext, config_path: Path, log_file: Path | None) -> None:
     Example:
       wxops --db field.duckdb serve --config data/examples/service.toml --log-file wxops.log
     """
+    import logging
+    import os
+
     from wxops.service import serve as run_service
     from wxops.service import setup_logging
     from wxops.service_config import load_service_config
@@ -84,7 +87,11 @@ def serve(app: AppContext, config_path: Path, log_file: Path | None) -> None:
     config = load_service_config(config_path)
     db = _explicit_store("serve", app, config.db)
     setup_logging(log_file)
-    raise SystemExit(run_service(config, db=db))
+    code = run_service(config, db=db)
+    # Every store is closed and every job has ended or been left: exit now, bounded, instead of
+    # the interpreter's teardown (seconds on a loaded machine; the stop must take < 10 s).
+    logging.shutdown()
+    os._exit(code)
 
 
 @click.command("run-job")
