@@ -225,7 +225,9 @@ def parse_config(
     ``config.problems`` by section instead, so that the sections without any
     can still render (the others show their problems in place).
     """
-    base = Path(source).resolve().parent if source else None
+    from wxops.weather.paths import resolved
+
+    base = resolved(source, "report config").parent if source else None
     specs = _specs()
     known = ", ".join(specs)
     probs = report_problems([], source)

@@ -152,3 +152,13 @@ def test_export_and_tables_on_a_full_disk_name_the_file(small_db, tmp_path, monk
     )
     assert r.exit_code == 1
     assert f"error: --tables: {tmp_path / 'loop'}: cannot be resolved: a symlink loop" in r.output
+
+
+def test_config_bounds_are_the_option_bounds():
+    """A configuration file and the command line accept the same numbers (one limit, two faces)."""
+    from wxops import params
+    from wxops.weather import validation
+
+    assert validation.MAX_HOURS == params.MAX_HOURS
+    assert validation.MAX_ITEMS == params.MAX_LIST
+    assert validation.MAX_RETURN_PERIOD_Y == 10_000.0  # extremes --return-periods (0, 10000]

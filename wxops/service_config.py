@@ -449,7 +449,7 @@ def load_service_config(path: str | Path) -> ServiceConfig:
     """Read and validate a service config; one ConfigError lists every problem."""
     path = Path(path)
     data = read_toml(path, "service config")
-    base = path.resolve().parent
+    base = resolved(path, "service config").parent
     probs = Problems("service config", path)
     top = validate(_ServiceModel, data, what="service config", where=path, problems=probs)
     if top is None:  # the top level is broken: still check the jobs that can be read
