@@ -233,7 +233,8 @@ def test_out_in_a_missing_folder_is_one_error_line(tmp_path):
     )
     assert r.exit_code == 1
     assert r.output.startswith(
-        f"error: {tmp_path / 'nope' / 't.csv'}: cannot write the limiting-Hs table"
+        f"error: {tmp_path / 'nope' / 't.csv'}: cannot write: folder {tmp_path / 'nope'} does not "
+        "exist"
     )
 
 
