@@ -23,14 +23,14 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from helpers import peak_rss_mb  # noqa: E402
+from helpers import peak_rss_mb
 
-from wxops.weather.ingest import ingest_files  # noqa: E402
-from wxops.weather.store import Store  # noqa: E402
-from wxops.weather.synth.simulate import simulate_blocks  # noqa: E402
-from wxops.weather.synth.site import check_site, fit_site  # noqa: E402
-from wxops.weather.synth.storage import run_synthetic  # noqa: E402
-from wxops.weather.synth.var import simulate_loop  # noqa: E402
+from wxops.weather.ingest import ingest_files
+from wxops.weather.store import Store
+from wxops.weather.synth.simulate import simulate_blocks
+from wxops.weather.synth.site import check_site, fit_site
+from wxops.weather.synth.storage import run_synthetic
+from wxops.weather.synth.var import simulate_loop
 
 REAL = Path(__file__).resolve().parents[2] / "shared" / "data" / "real"
 ERA5 = "era5-point/ERA5_lon109.94_lat15.51_20000101_20101231.csv"
@@ -45,7 +45,7 @@ def main() -> None:
             real = next(p for p in (REAL, Path("/work/shared/data/real")) if p.is_dir())
             ingest_files(store, [real / ERA5], site="era5", kind="hindcast", progress=False)
         t0 = time.perf_counter()
-        mid, model = fit_site(store, "era5", variables=["hs", "tp", "wave_dir"], order_max=24)
+        _, model = fit_site(store, "era5", variables=["hs", "tp", "wave_dir"], order_max=24)
         t_fit = time.perf_counter() - t0
         print(
             f"fit: VAR({model.var.order}) on {', '.join(model.columns)}, "

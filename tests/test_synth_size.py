@@ -26,13 +26,13 @@ def _record(model, years: int, seed: int):
 
 
 def test_synthetic_from_synthetic_fails_about_ten_percent():
+    import tempfile
+    from pathlib import Path
+
     from helpers import ingest_bundled
 
     from wxops.weather.store import Store
     from wxops.weather.synth import fit_model
-
-    import tempfile
-    from pathlib import Path
 
     with tempfile.TemporaryDirectory() as d:
         store = Store(Path(d) / "s.duckdb")

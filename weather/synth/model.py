@@ -98,7 +98,8 @@ class SynthModel:
     # -- scores ------------------------------------------------------------------------------
     def scores(self, frame: pd.DataFrame) -> np.ndarray:
         """Normal scores ``(n, k)`` of a frame's values (NaN where missing)."""
-        day = day_of_year(frame.index.tz_convert("UTC").tz_localize(None).to_numpy())
+        index = pd.DatetimeIndex(frame.index)
+        day = day_of_year(index.tz_convert("UTC").tz_localize(None).to_numpy())
         cols = _columns_of(frame, self.variables)
         seasons = Seasons(day)
         return np.column_stack(
