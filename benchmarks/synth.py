@@ -5,8 +5,9 @@ record of 3 variables (the ERA5 point record of the real-data folder: Hs, Tp, wa
 11 years; or STORE's site ``era5``), then generates and stores 1,000 synthetic years hourly
 (``run_synthetic``, one transaction, block by block), and prints:
 
-* the time to generate and store them [s] (goal: under 60 s on 2 cores) and the process's
-  peak resident memory [MB] (goal: under 1 GB);
+* the time to generate and store them [s] (goal: under 60 s on 2 cores; wall time, and the CPU
+  time of all the process's threads, which is what a shared machine cannot inflate) and the
+  process's peak resident memory [MB] (goal: under 1 GB);
 * the generation alone against the plain step-by-step VAR recursion of the tests
   (``simulate_loop``, timed on 20,000 steps and scaled): the ratio;
 * the check's score and its groups (the Monte Carlo test of docs/methods.md 14).
@@ -51,12 +52,13 @@ def main() -> None:
             f"fit: VAR({model.var.order}) on {', '.join(model.columns)}, "
             f"{model.record['years']:.1f} years hourly, {t_fit:.1f} s"
         )
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         rep = run_synthetic(store, "era5", years=YEARS, seed=1, dataset="bench1000")
-        t_run = time.perf_counter() - t0
+        t_run, c_run = time.perf_counter() - t0, time.process_time() - c0
         print(
             f"generate and store {YEARS} synthetic years hourly of 3 variables: {t_run:.1f} s "
-            f"({rep.n_steps:,} steps; goal < 60 s); peak RSS {peak_rss_mb():.0f} MB (goal < 1024)"
+            f"wall, {c_run:.1f} s CPU of all threads ({rep.n_steps:,} steps; goal < 60 s on 2 "
+            f"cores); peak RSS {peak_rss_mb():.0f} MB (goal < 1024)"
         )
         # generation alone against the plain recursion (same innovations per step)
         t0 = time.perf_counter()
