@@ -405,3 +405,28 @@ def test_errors_are_one_line(sstore, tmp_path):
     assert r.exit_code == 1 and "has no tz" in r.output
     r = _cli(sstore, "synth", "run", "n5", "--years", "0", "--seed", "1", "--dataset", "z")
     assert r.exit_code != 0 and "--years" in r.output
+
+
+def test_api_fit_run_check_with_plots(sstore, tmp_path):
+    """Site.synth_fit / synth_run / synth_check return Results whose tables and plots agree with
+    the CLI's JSON (the same library calls) and draw."""
+    import shutil
+
+    from wxops import api
+
+    db = tmp_path / "api.duckdb"
+    shutil.copy(sstore, db)
+    site = api.open(db).site("n5")
+    fit = site.synth_fit(order_max=4)
+    assert fit.kind == "synth_fit" and 1 <= fit.meta["order"] <= 4
+    assert dict(zip(fit.table["key"], fit.table["value"]))["order"] == fit.meta["order"]
+    assert fit.plot.bic() is not None
+    run = site.synth_run(years=50, seed=3, dataset="api50")
+    assert len(run.data) == (50 * 365 + 11) * 8 and run.plot.year() is not None  # 1700: no leap
+    chk = site.synth_check("api50")
+    r = _cli(db, "synth", "check", "n5", "--dataset", "api50", "--format", "json")
+    out = json.loads(r.output)
+    assert chk.meta["score"] == pytest.approx(out["score"])
+    assert list(chk.diagnostics["of"]) == [g["of"] for g in out["groups"]]
+    for g in ("marginals", "persistence", "windows", "correlations", "extremes"):
+        assert getattr(chk.plot, g)() is not None
