@@ -375,6 +375,7 @@ def test_fit_run_check_and_analyses_on_a_synthetic_dataset(sstore):
 
 def test_simulate_on_a_synthetic_dataset_gives_bands(sstore, repo_root):
     net = repo_root / "data" / "examples" / "network_module_lift.toml"
+    assert _cli(sstore, "synth", "fit", "n5", "--order-max", "4").exit_code == 0
     r = _cli(sstore, "synth", "run", "n5", "--years", "30", "--seed", "1", "--dataset", "sim")
     assert r.exit_code in (0,), r.output
     r = _cli(sstore, "simulate", "n5", str(net), "--dataset", "sim", "--format", "json")

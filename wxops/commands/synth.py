@@ -172,8 +172,9 @@ def run_cmd(
 
     Written block by block in one transaction (memory bounded); the provenance names the
     model and the seed. Every analysis reads the dataset as it reads a record
-    (``--dataset NAME``); pandas' calendar holds 584 years from 1678, so longer runs are for
-    ``synth check`` (which reads blocks itself).
+    (``--dataset NAME``): pandas' calendar holds 584 years from 1678 and its time spans 292, so
+    runs for ``simulate`` and ``campaign`` stay below 292 years (run several with other seeds);
+    longer runs are for ``synth check`` and the statistics (which read blocks themselves).
 
     \b
     Examples:
