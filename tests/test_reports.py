@@ -51,6 +51,7 @@ def test_registry_is_the_one_list_of_sections(cfg):
         "gonogo",
         "verify",
         "regional",
+        "synth",
     )
     assert specs["persistence"].choices == {"mode": MODES, "weibull": METHODS}
     assert specs["campaign"].choices["by"] is BY
