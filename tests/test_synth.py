@@ -431,3 +431,29 @@ def test_api_fit_run_check_with_plots(sstore, tmp_path):
     assert list(chk.diagnostics["of"]) == [g["of"] for g in out["groups"]]
     for g in ("marginals", "persistence", "windows", "correlations", "extremes"):
         assert getattr(chk.plot, g)() is not None
+
+
+def test_report_section(sstore):
+    """The report section shows the check's groups and failing statistics and a figure per group."""
+    from wxops.reports.config import SectionConfig
+    from wxops.reports.sections.context import SectionContext
+    from wxops.reports.sections.synth import build
+    from wxops.weather.store import Store
+
+    assert _cli(sstore, "synth", "fit", "n5", "--order-max", "4").exit_code == 0
+    assert (
+        _cli(
+            sstore, "synth", "run", "n5", "--years", "55", "--seed", "4", "--dataset", "rep"
+        ).exit_code
+        == 0
+    )
+    r = _cli(sstore, "synth", "check", "n5", "--dataset", "rep", "--format", "json")
+    want = json.loads(r.output)
+    with Store(sstore, read_only=True) as s:
+        ctx = SectionContext(s, "n5", s.series("n5"), {}, "n5")
+        sec = build(ctx, SectionConfig("synth", {"dataset": "rep"}))
+    groups = sec.tables[0].frame
+    assert list(groups["passed"]) == [g["passed"] for g in want["groups"]]
+    assert len(sec.tables[1].frame) == sum(g["of"] - g["passed"] for g in want["groups"])
+    assert [f.name for f in sec.figures] == [f"check_{g['group']}" for g in want["groups"]]
+    assert sec.results["synth_score"] == pytest.approx(want["score"])
