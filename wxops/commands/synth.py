@@ -31,9 +31,9 @@ def synth() -> None:
     \b
     Examples:
       wxops synth fit nora10
-      wxops synth run nora10 --years 500 --seed 1 --dataset synth500
-      wxops synth check nora10 --dataset synth500
-      wxops campaign nora10 data/examples/network_module_lift.toml --dataset synth500
+      wxops synth run nora10 --years 250 --seed 1 --dataset synth250
+      wxops synth check nora10 --dataset synth250
+      wxops campaign nora10 data/examples/network_module_lift.toml --dataset synth250
     """
 
 
@@ -178,8 +178,8 @@ def run_cmd(
 
     \b
     Examples:
-      wxops synth run nora10 --years 500 --seed 1 --dataset synth500
-      wxops windows nora10 --dataset synth500 --hs 2 --durations 24
+      wxops synth run nora10 --years 250 --seed 1 --dataset synth250
+      wxops windows nora10 --dataset synth250 --hs 2 --durations 24
     """
     from wxops.weather.synth.site import run_site
 
@@ -242,10 +242,10 @@ def check_cmd(
 
     \b
     Examples:
-      wxops synth check nora10 --dataset synth500
-      wxops synth check nora10 --dataset synth500 --format json
-      wxops synth check nora10 --dataset synth500 --group persistence --failed
-      wxops synth check nora10 --dataset synth500 --plots figures/
+      wxops synth check nora10 --dataset synth250
+      wxops synth check nora10 --dataset synth250 --format json
+      wxops synth check nora10 --dataset synth250 --group persistence --failed
+      wxops synth check nora10 --dataset synth250 --plots figures/
     """
     from wxops.weather.synth.site import check_site
 
