@@ -42,7 +42,7 @@ def test_example_config_is_valid():
 
     cfg = load_config(EXAMPLES / "report.toml")
     # every section but the two that need a product of their own (a grid result, a forecast archive)
-    assert cfg.names() == [s for s in SECTIONS if s not in ("verify", "regional")]
+    assert cfg.names() == [s for s in SECTIONS if s not in ("verify", "regional", "synth")]
     assert len(cfg.loaded) == 4  # limit table, two networks, one operation, all parsed
 
 

@@ -13,6 +13,7 @@ from wxops.weather.errors import InputError
 __all__ = [
     "check_choice",
     "KINDS",
+    "DATASET_KINDS",
     "OBSERVED_KINDS",
     "MODES",
     "BY_CHOICES",
@@ -44,8 +45,11 @@ __all__ = [
     "SYNTH_GROUPS",
 ]
 
-#: dataset kinds the store knows
-KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast", "synthetic")
+#: dataset kinds a file is ingested as
+KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast")
+#: every dataset kind the store holds: those ingested and those wxops derives itself
+#: (``synthetic``: ``wxops synth run``, docs/methods.md 14)
+DATASET_KINDS: tuple[str, ...] = (*KINDS, "synthetic")
 #: kinds a plain ``series(site)`` chooses among (forecasts and NRT are asked for by name)
 OBSERVED_KINDS: tuple[str, ...] = ("hindcast", "measured")
 #: how an event's duration is counted: whole samples, or interpolated crossings (docs/methods.md 3)
@@ -115,6 +119,8 @@ def check_choice(what: str, value: object, choices: tuple[str, ...]) -> str:
     if value not in choices:
         raise InputError(f"{what} {value!r}: choose one of {', '.join(choices)}")
     return str(value)
+
+
 #: how a synthetic record draws its VAR innovations (``wxops synth run --residuals``,
 #: docs/methods.md 14)
 SYNTH_RESIDUALS: tuple[str, ...] = ("gaussian", "resample")

@@ -27,7 +27,11 @@ import duckdb
 import numpy as np
 import pandas as pd
 
-from wxops.weather.choices import KINDS, OBSERVED_KINDS  # the dataset kinds, light for the CLI
+from wxops.weather.choices import (  # the dataset kinds, light for the CLI
+    DATASET_KINDS,
+    KINDS,
+    OBSERVED_KINDS,
+)
 from wxops.weather.errors import DataError, StoreError, StoreLockedError
 from wxops.weather.schema import MIGRATIONS
 from wxops.weather.timeaxis import regularize, utc_naive
@@ -627,8 +631,8 @@ class Store:
         (default), or an issue time (the latest issue at or before it).
         """
         info = self.site(site)
-        if kind is not None and kind not in KINDS:
-            raise DataError(f"unknown kind {kind!r}: one of {', '.join(KINDS)}")
+        if kind is not None and kind not in DATASET_KINDS:
+            raise DataError(f"unknown kind {kind!r}: one of {', '.join(DATASET_KINDS)}")
         rows = self.con.execute(
             "SELECT dataset_id, name, kind, provider, issued, step_s FROM datasets WHERE site_id = ?"
             " ORDER BY issued NULLS FIRST, member DESC NULLS LAST",
