@@ -375,6 +375,7 @@ def test_fit_run_check_and_analyses_on_a_synthetic_dataset(sstore):
 
 def test_simulate_on_a_synthetic_dataset_gives_bands(sstore, repo_root):
     net = repo_root / "data" / "examples" / "network_module_lift.toml"
+    assert _cli(sstore, "synth", "fit", "n5", "--order-max", "4").exit_code == 0
     r = _cli(sstore, "synth", "run", "n5", "--years", "30", "--seed", "1", "--dataset", "sim")
     assert r.exit_code in (0,), r.output
     r = _cli(sstore, "simulate", "n5", str(net), "--dataset", "sim", "--format", "json")
@@ -405,3 +406,54 @@ def test_errors_are_one_line(sstore, tmp_path):
     assert r.exit_code == 1 and "has no tz" in r.output
     r = _cli(sstore, "synth", "run", "n5", "--years", "0", "--seed", "1", "--dataset", "z")
     assert r.exit_code != 0 and "--years" in r.output
+
+
+def test_api_fit_run_check_with_plots(sstore, tmp_path):
+    """Site.synth_fit / synth_run / synth_check return Results whose tables and plots agree with
+    the CLI's JSON (the same library calls) and draw."""
+    import shutil
+
+    from wxops import api
+
+    db = tmp_path / "api.duckdb"
+    shutil.copy(sstore, db)
+    site = api.open(db).site("n5")
+    fit = site.synth_fit(order_max=4)
+    assert fit.kind == "synth_fit" and 1 <= fit.meta["order"] <= 4
+    assert dict(zip(fit.table["key"], fit.table["value"]))["order"] == fit.meta["order"]
+    assert fit.plot.bic() is not None
+    run = site.synth_run(years=50, seed=3, dataset="api50")
+    assert len(run.data) == (50 * 365 + 11) * 8 and run.plot.year() is not None  # 1700: no leap
+    chk = site.synth_check("api50")
+    r = _cli(db, "synth", "check", "n5", "--dataset", "api50", "--format", "json")
+    out = json.loads(r.output)
+    assert chk.meta["score"] == pytest.approx(out["score"])
+    assert list(chk.diagnostics["of"]) == [g["of"] for g in out["groups"]]
+    for g in ("marginals", "persistence", "windows", "correlations", "extremes"):
+        assert getattr(chk.plot, g)() is not None
+
+
+def test_report_section(sstore):
+    """The report section shows the check's groups and failing statistics and a figure per group."""
+    from wxops.reports.config import SectionConfig
+    from wxops.reports.sections.context import SectionContext
+    from wxops.reports.sections.synth import build
+    from wxops.weather.store import Store
+
+    assert _cli(sstore, "synth", "fit", "n5", "--order-max", "4").exit_code == 0
+    assert (
+        _cli(
+            sstore, "synth", "run", "n5", "--years", "55", "--seed", "4", "--dataset", "rep"
+        ).exit_code
+        == 0
+    )
+    r = _cli(sstore, "synth", "check", "n5", "--dataset", "rep", "--format", "json")
+    want = json.loads(r.output)
+    with Store(sstore, read_only=True) as s:
+        ctx = SectionContext(s, "n5", s.series("n5"), {}, "n5")
+        sec = build(ctx, SectionConfig("synth", {"dataset": "rep"}))
+    groups = sec.tables[0].frame
+    assert list(groups["passed"]) == [g["passed"] for g in want["groups"]]
+    assert len(sec.tables[1].frame) == sum(g["of"] - g["passed"] for g in want["groups"])
+    assert [f.name for f in sec.figures] == [f"check_{g['group']}" for g in want["groups"]]
+    assert sec.results["synth_score"] == pytest.approx(want["score"])

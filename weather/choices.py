@@ -14,6 +14,7 @@ __all__ = [
     "check_choice",
     "START_WORDS",
     "KINDS",
+    "DATASET_KINDS",
     "OBSERVED_KINDS",
     "MODES",
     "BY_CHOICES",
@@ -48,8 +49,11 @@ __all__ = [
     "SYNTH_GROUPS",
 ]
 
-#: dataset kinds the store knows
-KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast", "synthetic")
+#: dataset kinds a file is ingested as
+KINDS: tuple[str, ...] = ("hindcast", "measured", "nrt", "forecast")
+#: every dataset kind the store holds: those ingested and those wxops derives itself
+#: (``synthetic``: ``wxops synth run``, docs/methods.md 14)
+DATASET_KINDS: tuple[str, ...] = (*KINDS, "synthetic")
 #: kinds a plain ``series(site)`` chooses among (forecasts and NRT are asked for by name)
 OBSERVED_KINDS: tuple[str, ...] = ("hindcast", "measured")
 #: how an event's duration is counted: whole samples, or interpolated crossings (docs/methods.md 3)
