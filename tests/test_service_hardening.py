@@ -156,7 +156,7 @@ def test_service_config_problems_are_listed_at_once(tmp_path):
         "  settle_s: must be a number of seconds in [0, 3600] (got -1)",
         "  colour: unknown field (known: db, job, misfire_grace_s, output_root, settle_s)",
         "  job[0] ('a').interval_s: must be a finite number (got nan)",
-        "  job[0] ('a').ingest[0].kind: Input should be 'hindcast', 'measured', 'nrt', 'forecast' or 'synthetic'",
+        "  job[0] ('a').ingest[0].kind: Input should be 'hindcast', 'measured', 'nrt' or 'forecast'",
         "  job[0] ('a').ingest[1].glob: must not be empty",
         "  job[0] ('a').misfire_grace_s: must be a number of seconds in [1, 604800] (got 0)",
         "  job[1] ('a').operations: must list 1 to 100 operation files (got 0)",

@@ -212,7 +212,8 @@ def test_export_to_a_missing_folder_or_a_full_disk(base, tmp_path, monkeypatch):
     target = tmp_path / "x.csv"
     r = runner.invoke(cli, ["--db", str(p), "export", "x", "--to", str(target)])
     assert (
-        r.exit_code == 1 and r.stderr
+        r.exit_code == 1
+        and r.stderr
         == f"error: {target}: cannot write: no space left on device (disk full); nothing was written\n"
     )
     assert list(tmp_path.glob("*x.csv*")) == []  # no half-written file, no temporary left behind

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import re
 from functools import partial
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import pandas as pd
 from pydantic import Field
@@ -37,7 +37,10 @@ from wxops.weather.validation import (
 )
 
 #: a return period [years] (as ``extremes --return-periods``)
-ReturnPeriod = between(0, MAX_RETURN_PERIOD_Y, "years", lo_open=True)
+if TYPE_CHECKING:  # mypy reads a number; pydantic the bounded type
+    ReturnPeriod = float
+else:
+    ReturnPeriod = between(0, MAX_RETURN_PERIOD_Y, "years", lo_open=True)
 
 __all__ = ["SPEC", "build", "return_level_tables"]
 
@@ -116,7 +119,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         )
     xv = cfg.get("exceedance_variable", "hs")
     seasons = cfg.get("seasons")
-    idx = df.index
+    idx = pd.DatetimeIndex(df.index)
     month, year = idx.month.to_numpy(), idx.year.to_numpy()
     periods = periods_for("season", idx, seasons)
     masks = [(p.name, p.mask(month, year)) for p in periods]

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from functools import partial
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import pandas as pd
 from pydantic import AfterValidator, Field
@@ -21,8 +21,12 @@ from wxops.weather.choices import MODES, WEIBULL_METHODS
 from wxops.weather.validation import MAX_HOURS, MAX_ITEMS, Schema, between, choice
 
 #: an Hs threshold [m] and a duration [h], bounded as the CLI's --hs and --durations
-HsM = between(0, 30, "m", lo_open=True)
-Hours = between(0, MAX_HOURS, "h", lo_open=True)
+if TYPE_CHECKING:  # mypy reads a number; pydantic the bounded type
+    HsM = float
+    Hours = float
+else:
+    HsM = between(0, 30, "m", lo_open=True)
+    Hours = between(0, MAX_HOURS, "h", lo_open=True)
 
 __all__ = [
     "SPEC",
@@ -270,8 +274,8 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             w24 = w[(w["duration_h"] == 24) & (w["period"] != "all")].dropna(subset=["wait_p90_h"])
             if len(w24):
                 worst, best = (
-                    w24.loc[w24["wait_p90_h"].idxmax()],
-                    w24.loc[w24["wait_p90_h"].idxmin()],
+                    w24.iloc[int(w24["wait_p90_h"].to_numpy().argmax())],
+                    w24.iloc[int(w24["wait_p90_h"].to_numpy().argmin())],
                 )
                 s.results.setdefault("wait_24h", []).append(
                     {

@@ -268,7 +268,7 @@ def fit_model(
         raise InputError(f"fourier order {fourier_max}: 1 to 3")
 
     filled = fill_frame_gaps(frame, variables, step_h, max_gap_h)
-    times = filled.index.tz_convert("UTC").tz_localize(None).to_numpy()
+    times = pd.DatetimeIndex(filled.index).tz_convert("UTC").tz_localize(None).to_numpy()
     day = day_of_year(times)
     cols = _columns_of(filled, variables)
     columns = model_columns(variables)
@@ -313,7 +313,7 @@ def fit_model(
         "n_steps": int(len(frame)),
         "years": float(len(frame) * step_h / (24 * 365.2425)),
     }
-    fit = {
+    fit: dict[str, Any] = {
         "order": var.order,
         "order_max": order_max,
         "order_by": "fixed" if order is not None else "bic",

@@ -7,6 +7,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+import pandas as pd
 
 from wxops.weather.gaps import fill_frame_gaps
 from wxops.weather.store import Store
@@ -94,7 +95,7 @@ def check_site(store: Store, site: str, dataset: str) -> CheckResult:
     rec = store.series(site, dataset=model.record["dataset"], kind=model.record.get("kind"))
     filled = fill_frame_gaps(rec, model.variables, model.step_h, model.fit.get("max_gap_h", 6.0))
     real = {v: filled[v].to_numpy(dtype=float) for v in model.variables}
-    times = filled.index.tz_convert("UTC").tz_localize(None).to_numpy()
+    times = pd.DatetimeIndex(filled.index).tz_convert("UTC").tz_localize(None).to_numpy()
     chunks = read_blocks(
         store, int(run["dataset_id"]), model.variables, block_steps=int(run["block_steps"])
     )

@@ -13,7 +13,7 @@ import shutil
 import sys
 import uuid
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import click
 
@@ -126,7 +126,9 @@ def run(
     src = load_grid(store, name, chunks=parse_chunks(opts["chunks"])).select_time(start, end)
     app.close()  # the run can take long: do not hold the store open
     # a terminal gets dask's bar, a log a line every 10 % or 30 s; --no-progress neither
-    show = ("lines" if not sys.stderr.isatty() else True) if progress is None else progress
+    show: bool | Literal["lines"] = (
+        ("lines" if not sys.stderr.isatty() else True) if progress is None else bool(progress)
+    )
     parts_root = out.with_name(out.name + ".parts")
 
     def cluster():  # started by run_grid only if a block is left to compute

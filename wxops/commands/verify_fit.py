@@ -63,8 +63,8 @@ def _fit(
     ctx = click.get_current_context()
     given = [k for k in rest if ctx.get_parameter_source(k) == ParameterSource.COMMANDLINE]
     if given:
-        names = ", ".join("--" + k.replace("_", "-") for k in sorted(given))
-        raise click.UsageError(f"--fit-errors takes none of: {names}")
+        given_names = ", ".join("--" + k.replace("_", "-") for k in sorted(given))
+        raise click.UsageError(f"--fit-errors takes none of: {given_names}")
     app = ctx.find_object(AppContext)
     assert app is not None
     op = load_operation(operation)
