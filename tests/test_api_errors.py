@@ -30,13 +30,14 @@ def test_a_wrong_keyword_lists_the_keywords_there_are(site):
     text = str(exc.value)
     assert text.startswith("Site.windows() got unexpected keyword(s) 'durations';")
     listed = text.split("its keywords are ", 1)[1].split(", ")
+    # the declared parameters (the CLI's options, named as the API spells them), then dataset
+    assert listed == ["hs", "criterion", "durations_h", "by", "seasons", "max_gap_h", "dataset"]
     lib = [
         p.name
         for p in inspect.signature(window_table).parameters.values()
-        if p.default is not p.empty or p.kind is p.KEYWORD_ONLY
+        if p.kind is p.KEYWORD_ONLY
     ]
-    assert listed[:5] == ["hs", "criterion", "durations_h", "by", "dataset"]
-    assert set(listed) == {"hs", "criterion", "durations_h", "by", "dataset", *lib}
+    assert set(lib) <= set(listed)  # every keyword of the kernel is offered
     # a keyword there is still works
     assert len(site.windows(hs=[2.0], durations_h=[24], max_gap_h=6).table) == 1
 

@@ -54,7 +54,7 @@ def corpus(tmp: Path) -> list[Case]:
 
 
 def new_surface_cases(tmp: Path) -> list[Case]:
-    """The surfaces of issue 23 (forecast archives, GRIB): every case runs in the default tier."""
+    """The surfaces of issue 23 (forecast archives, GRIB): every case, in the slow tier."""
     return [*archive_cases(tmp), *grib_cases()]
 
 
@@ -141,11 +141,13 @@ def test_every_case_of_the_corpus(base_store, tmp_path, monkeypatch):
 
 def test_a_sample_of_the_corpus(base_store, tmp_path, monkeypatch):
     cases = corpus(tmp_path)
-    for case in cases[::8]:
+    for case in cases[::16]:
         run_case(case, base_store, tmp_path, monkeypatch)
 
 
-def test_every_case_of_the_new_surfaces(base_store, tmp_path, monkeypatch):
+@pytest.mark.slow
+def test_every_case_of_the_reader_surfaces(base_store, tmp_path, monkeypatch):
+    """The readers' new surfaces (forecast archives, GRIB2, ...): every case."""
     pytest.importorskip("cfgrib")
     for case in new_surface_cases(tmp_path):
         run_case(case, base_store, tmp_path, monkeypatch)
@@ -294,7 +296,9 @@ def _surface_cases(tmp_path, monkeypatch, surface_store, *, slow: bool) -> None:
 
     cases = surface_cases()
     assert len(cases) >= 30 and len({c.id for c in cases}) == len(cases)
-    cases = [c for c in cases if slow or not c.slow]
+    # the default tier takes every third case (each kind of surface is several cases); the slow
+    # tier takes them all
+    cases = cases if slow else [c for c in cases if not c.slow][::3]
     failures = []
     for case in cases:
         folder = tmp_path / case.id

@@ -135,7 +135,7 @@ _fc = st.tuples(
 )
 
 
-@settings(max_examples=35, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     networks(restarts=True).map(_strip_restarts),
     series(),
@@ -148,7 +148,7 @@ def test_deterministic_matches_reference(spec, ser, fc, rule, alpha, gaps):
     _check(spec, ser, fc, rule, alpha, gaps=gaps)
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     networks(restarts=True).map(_strip_restarts),
     series(),

@@ -114,7 +114,9 @@ def test_fuzz_text_readers(kind, data, tmp_path):
     fuzz_text(kind, data, tmp_path)
 
 
-@_FAST
+@settings(
+    max_examples=10, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
 @given(data=st.data())
 def test_fuzz_netcdf_reader(data, tmp_path):
     fuzz_netcdf(data, tmp_path)

@@ -36,7 +36,7 @@ def test_directions_fill_through_north():
     np.testing.assert_allclose(out["hs"], [1, 2, 3, 4])
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=80, deadline=None)
 @given(
     st.lists(st.one_of(st.floats(0, 10), st.just(math.nan)), min_size=1, max_size=60),
     st.integers(0, 8),

@@ -91,9 +91,9 @@ def db(tmp_path_factory) -> str:
     return str(tmp_path_factory.mktemp("g") / "s.duckdb")
 
 
-def test_grid_add_refuses_impossible_files(db, tmp_path):
+def _refused(db, tmp_path, every: int) -> None:
     failures = []
-    for case_id, files, pattern in cases(tmp_path):
+    for case_id, files, pattern in cases(tmp_path)[::every]:
         r = CliRunner().invoke(cli, ["--db", db, "grid", "add", case_id, *map(str, files)])
         err = r.stderr
         ok = (
@@ -108,6 +108,15 @@ def test_grid_add_refuses_impossible_files(db, tmp_path):
     assert not failures, "\n".join(failures)
     r = CliRunner().invoke(cli, ["--db", db, "grid", "list", "--format", "json"])
     assert r.exit_code == 0 and r.stdout.strip() in ("[]", ""), r.output
+
+
+def test_grid_add_refuses_impossible_files(db, tmp_path):
+    _refused(db, tmp_path, every=3)  # every third case; the slow tier takes them all
+
+
+@pytest.mark.slow
+def test_grid_add_refuses_every_impossible_file(db, tmp_path):
+    _refused(db, tmp_path, every=1)
 
 
 def test_the_real_files_still_register(tmp_path):

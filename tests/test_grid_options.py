@@ -34,7 +34,7 @@ SITE_ONLY = {
     # table layout of the site's printed table; the grid result holds every variable
     "windows": ONE_DATASET | {"all_columns"},
     # --t-prime: a second table per criterion x period x t', not a value per point
-    "persistence": ONE_DATASET | {"all_columns", "view", "t_prime"},
+    "persistence": ONE_DATASET | {"all_columns", "view", "t_prime_h"},
     # --form 8-2: a per-site table (the grid has operability and downtime per point)
     "operability": ONE_DATASET | {"form"},
     # per-start / per-activity files, schedules and perturbed re-runs are per-site outputs
@@ -64,6 +64,8 @@ GRID_ONLY = {
 
 def _state(obj: Any) -> Any:
     """A comparable picture of a value: classes by name, objects by their attributes."""
+    if isinstance(obj, click.ParamType):  # equal types, not the same object
+        return {"class": type(obj).__name__, **{k: _state(v) for k, v in vars(obj).items()}}
     if isinstance(obj, (list, tuple)):
         return [_state(x) for x in obj]
     if isinstance(obj, dict):
@@ -100,8 +102,20 @@ def test_grid_offers_every_site_option_with_the_same_definition(analysis):
     assert set(grid) - set(site) == GRID_ONLY[analysis]
     for name in SITE_ONLY[analysis]:  # known, hidden, refused when given (next test)
         assert grid[name].hidden and not grid[name].expose_value
-    # the module's own list of refusals is this one
-    assert set(grid_analyses.REFUSED[analysis]) == SITE_ONLY[analysis]
+    # the refusals the grid states are this list
+    assert set(_refused(analysis)) == SITE_ONLY[analysis]
+
+
+def _refused(analysis: str) -> dict[str, str]:
+    """Option -> the reason the grid gives: a declared analysis' spec and the site command's own
+    options (``FACE_REFUSED``), else the module's table."""
+    from wxops.weather import analyses
+
+    spec = getattr(analyses, analysis.upper(), None)
+    if spec is None:
+        return grid_analyses.REFUSED[analysis]
+    own = {n: r for n, r in grid_analyses.FACE_REFUSED.items() if n in _options(SITE[analysis])}
+    return spec.grid_refused() | own
 
 
 def _value(p: click.Option) -> list[str]:
@@ -132,7 +146,7 @@ def test_site_only_options_are_refused_with_the_reason(analysis, name, tmp_path)
     res = CliRunner().invoke(cli, [*args, "--out", str(tmp_path / "x.nc"), *_value(p)])
     assert res.exit_code == 2, res.output
     assert f"{max(p.opts, key=len)} does not apply here: " in res.output
-    assert grid_analyses.REFUSED[analysis][name] in " ".join(res.output.split())
+    assert _refused(analysis)[name] in " ".join(res.output.split())
     assert not (tmp_path / "w.duckdb").exists()  # refused while parsing, before any work
 
 

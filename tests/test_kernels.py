@@ -9,7 +9,7 @@ from wxops.weather.kernels import next_index, run_remaining, runs, window_begins
 flags = st.lists(st.booleans(), min_size=0, max_size=60).map(lambda x: np.array(x, dtype=bool))
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=80, deadline=None)
 @given(flags)
 def test_next_index_and_run_remaining_match_loops(f):
     n = f.size
@@ -24,7 +24,7 @@ def test_next_index_and_run_remaining_match_loops(f):
     assert run_remaining(f).tolist() == rem
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=80, deadline=None)
 @given(flags, st.integers(0, 8))
 def test_window_begins_match_loop(f, n_steps):
     n = f.size

@@ -102,7 +102,7 @@ def test_the_shape_of_the_command_line_stays_a_usage_error():
     """The one rule: bad VALUES are `error:` exit 1; unknown/missing options and choices are click's exit 2."""
     for args in (
         ["scatter", "s", "--values", "bogus"],
-        ["windows", "s", "--hs", "2"],
+        ["windows", "s", "--durations", "24"],  # neither --hs nor --criterion
         ["history", "--nope"],
     ):
         r = CliRunner().invoke(cli, args)

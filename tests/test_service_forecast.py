@@ -88,6 +88,10 @@ def _setup(tmp: Path) -> Path:
     return cfg
 
 
+# the whole service on a GRIB ensemble and a near-real-time buoy (about 10 s): the slow tier
+pytestmark = pytest.mark.slow
+
+
 @pytest.fixture(scope="module")
 def ran(tmp_path_factory):
     from wxops.service import run_job

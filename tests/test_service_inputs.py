@@ -70,6 +70,7 @@ def test_errors_never_quote_a_foreign_file(tmp_path, real_data, caplog):
     assert all(Path(f["file"]).name in f["error"] for f in r.files)  # named, with a reason
 
 
+@pytest.mark.slow  # reads all of /etc (10-20 s); tests/test_content_echo.py is the fast check
 def test_etc_glob_stores_no_line_of_a_system_file(tmp_path, real_data):
     """The issue's case: ingest.glob = "/etc/*" (whatever /etc holds here), history holds no line of it."""
     cfg = service_setup(tmp_path, real_data, planned=ISSUED)

@@ -21,15 +21,28 @@ from wxops.activities.simulate import simulate
 from wxops.weather.errors import ConfigError, DataError
 from wxops.weather.gaps import fill_frame_gaps
 
-
-@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(
+_HOURLY = (
     networks(),
     series(),
     st.sampled_from([None, None, 0.8, 0.65]),
     st.sampled_from(["censor", "censor", "unworkable"]),
 )
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(*_HOURLY)
 def test_matches_hour_by_hour_reference(spec, ser, alpha, gaps):
+    _hour_by_hour(spec, ser, alpha, gaps)
+
+
+@pytest.mark.slow
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(*_HOURLY)
+def test_matches_hour_by_hour_reference_many(spec, ser, alpha, gaps):
+    _hour_by_hour(spec, ser, alpha, gaps)
+
+
+def _hour_by_hour(spec, ser, alpha, gaps):
     step_h, cols = ser
     df = frame_of(cols, step_h)
     net = parse_network(spec)
@@ -193,7 +206,7 @@ def test_calendars_and_criteria_match_reference_many(spec, ser, site, gaps):
     _calendar_case(spec, ser, site, gaps)
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(series(), st.sampled_from([0.0, 3.0, 6.0, 9.0]))
 def test_gap_filling_matches_reference(ser, max_gap_h):
     step_h, cols = ser

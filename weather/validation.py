@@ -35,6 +35,7 @@ from pydantic import (
 )
 
 # show lives in errors: the CLI's option checks need it without loading pydantic
+from wxops.weather.analysis import MAX_HOURS, MAX_ITEMS
 from wxops.weather.errors import ConfigError, show
 
 __all__ = [
@@ -58,11 +59,9 @@ __all__ = [
     "MAX_ITEMS",
 ]
 
-#: the bounds a configuration file shares with the command-line options (wxops/params.py):
-#: durations, gaps, deadlines [h] (ten years); return periods [years]; items of a list
-MAX_HOURS = 87_660.0
+#: return periods [years] (the durations' and lists' bounds are wxops.weather.analysis's, shared
+#: with the command-line options and the API)
 MAX_RETURN_PERIOD_Y = 10_000.0
-MAX_ITEMS = 100
 
 M = TypeVar("M", bound=BaseModel)
 

@@ -21,14 +21,12 @@ from wxops.api_plots import (
     _diagnostics_plot,
     _exceedance_plot,
     _fit_plot,
-    _heatmap_plot,
     _operability_plot,
     _percentiles_plot,
     _return_level_plot,
     _synth_bic_plot,
     _synth_check_plot,
     _synth_year_plot,
-    _threshold_plot,
     _tide_plot,
 )
 from wxops.api_result import Result
@@ -144,28 +142,46 @@ class Site:
         return self._cache[key]
 
     # -- statistics (weather) -------------------------------------------------------------
-    @_api("wxops.weather.persistence:persistence_table")
+    def _declared(self, spec: Any, given: dict[str, Any], dataset: str | None) -> Any:
+        """``(series, checked parameters, the kernel's keywords)`` of a declared analysis.
+
+        Unknown keywords are a TypeError listing the spec's (and ``dataset``); a refused
+        combination a ValueError, a bad value an InputError, each naming the keywords.
+        """
+        from wxops.weather.analysis import ParamError
+        from wxops.weather.errors import InputError
+
+        try:
+            checked = spec.bind(given, where=f"Site.{spec.name}()", also=("dataset",))
+            kernel = spec.kernel_params(checked)
+        except ParamError as exc:
+            text = exc.text(lambda n: f"{n}=", api=True)
+            raise (ValueError if exc.usage else InputError)(text) from None
+        return self.series(dataset=dataset), checked, kernel
+
+    @_api()
     def persistence(
         self,
         hs: Iterable[float] | None = None,
         criterion: str | Sequence[str] | None = None,
         *,
-        by: str = "all",
         dataset: str | None = None,
-        **options: Any,
+        **params: Any,
     ) -> Result:
         """Persistence statistics per criterion and period (RP-H103 8.5.2; docs/methods.md 2).
 
-        ``options`` are those of :func:`wxops.weather.persistence.persistence_table`
-        (``mode``, ``max_gap_h``, ``weibull``, ``t_prime_h``, ``seasons``). ``.table``: its
-        :func:`~wxops.weather.persistence.tidy` form (Weibull fits as ``wc_*`` / ``ws_*``
-        columns, as ``wxops persistence --format csv``); ``.raw``: the nested table (the
-        JSON form); ``.fits``: the calm fits as scipy distributions.
+        The parameters of :data:`wxops.weather.analyses.PERSISTENCE` (those of
+        ``wxops persistence``: ``by``, ``seasons``, ``mode``, ``max_gap_h``, ``weibull``,
+        ``t_prime_h``). ``.table``: its :func:`~wxops.weather.persistence.tidy` form (Weibull
+        fits as ``wc_*`` / ``ws_*`` columns, as ``wxops persistence --format csv``); ``.raw``:
+        the nested table (the JSON form); ``.fits``: the calm fits as scipy distributions.
         """
+        from wxops.weather.analyses import PERSISTENCE
         from wxops.weather.persistence import persistence_table, tidy
 
-        df = self.series(dataset=dataset)
-        nested = persistence_table(df, _criteria(hs, criterion), by=by, **options)
+        given = {"hs": hs, "criterion": criterion or (), **params}
+        df, _checked, kernel = self._declared(PERSISTENCE, given, dataset)
+        nested = persistence_table(df, **kernel)
         table = tidy(nested)  # the columns of `wxops persistence --format csv`
         return Result(
             "persistence",
@@ -174,31 +190,33 @@ class Site:
             df,
             fits=_weibull_fits(table),
             raw=nested,
-            plots={"threshold": _threshold_plot},
+            plots=PERSISTENCE.plot_functions(),
         )
 
-    @_api("wxops.weather.windows:window_table")
+    @_api()
     def windows(
         self,
         hs: Iterable[float] | None = None,
         criterion: str | Sequence[str] | None = None,
         *,
-        durations_h: Iterable[float] = (12, 24, 48),
-        by: str = "all",
         dataset: str | None = None,
-        **options: Any,
+        **params: Any,
     ) -> Result:
-        """Weather-window statistics per criterion, duration and period (docs/methods.md 2.5)."""
-        from wxops.weather.windows import window_table
+        """Weather-window statistics per criterion, duration and period (docs/methods.md 2.5).
 
-        df = self.series(dataset=dataset)
-        table = window_table(df, _criteria(hs, criterion), list(durations_h), by=by, **options)
+        The parameters of :data:`wxops.weather.analyses.WINDOWS` (those of ``wxops windows``:
+        ``durations_h``, ``by``, ``seasons``, ``max_gap_h``).
+        """
+        from wxops.weather.analyses import WINDOWS
+
+        given = {"hs": hs, "criterion": criterion or (), **params}
+        df, _checked, kernel = self._declared(WINDOWS, given, dataset)
         return Result(
             "windows",
             f"weather windows at {self.name}",
-            table,
+            WINDOWS.run(df, **kernel),
             df,
-            plots={"heatmap": _heatmap_plot},
+            plots=WINDOWS.plot_functions(),
         )
 
     @_api("wxops.weather.extremes:fit_extremes")
@@ -653,16 +671,6 @@ class Site:
 
 
 # -- helpers ---------------------------------------------------------------------------------
-def _criteria(hs: Iterable[float] | None, criterion: str | Sequence[str] | None) -> list[Any]:
-    from wxops.weather.criteria import hs_criteria
-
-    if (hs is None) == (criterion is None):
-        raise ValueError("give either hs=[...] thresholds or criterion='hs < 2 and ...'")
-    if hs is not None:
-        return hs_criteria([float(h) for h in hs])
-    return [criterion] if isinstance(criterion, str) else list(criterion or [])
-
-
 def _weibull_fits(table: Any) -> dict[Any, Any]:
     """The calm-duration Weibull fits as scipy ``weibull_min`` frozen distributions [h]."""
     from scipy import stats

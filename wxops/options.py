@@ -1,4 +1,12 @@
-"""Refusing options a command does not use in the mode chosen (never ignore one silently).
+"""Options from an analysis' declaration, and refusing those a command does not use.
+
+:func:`spec_options` builds a command's options from the parameters of its
+:class:`~wxops.weather.analysis.AnalysisSpec` (the same names, bounds, defaults and help
+on the site command and its grid analysis; the grid refuses the parameters the spec says
+cannot apply per point, with the spec's reason); :func:`spec_params` checks the values
+and turns them into the kernel's keywords, a spec's :class:`ParamError` in the CLI's words.
+
+Refusing options a command does not use in the mode chosen (never ignore one silently):
 
 A command states, for the mode it was called in, which of its options would have no
 effect and why; any of them given on the command line (not left at its default) is a
@@ -10,14 +18,24 @@ usage error (exit 2) naming the option and the reason::
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import click
 from click.core import ParameterSource
 
+if TYPE_CHECKING:
+    from wxops.weather.analysis import AnalysisSpec, Param
+
 F = TypeVar("F", bound=Callable[..., Any])
 
-__all__ = ["given", "options_of", "refuse_unused"]
+__all__ = [
+    "given",
+    "options_of",
+    "param_option",
+    "refuse_unused",
+    "spec_options",
+    "spec_params",
+]
 
 
 def given(name: str, ctx: click.Context | None = None) -> bool:
@@ -102,3 +120,86 @@ class _Refused(click.Option):
                 f"{max(self.opts, key=len)} does not apply here: {self.why}", ctx=ctx
             )
         return super().handle_parse_result(ctx, opts, args)
+
+
+def _click_option(p: Param) -> click.Option:
+    """The click option of one declared parameter (the validated types of wxops.params)."""
+    from wxops.context import AliasOption
+    from wxops.params import Float, FloatList, Int
+
+    decls = [p.option, *p.aliases, p.name]
+    kw: dict[str, Any] = {"help": p.help, "show_default": p.show_default}
+    if p.metavar:
+        kw["metavar"] = p.metavar
+    number = Float(p.lo, p.hi, lo_open=p.lo_open, hi_open=p.hi_open, unit=p.unit)
+    if p.kind == "float":
+        kw |= {"type": number, "default": p.default}
+    elif p.kind == "int":
+        lo, hi = (None if b is None else int(b) for b in (p.lo, p.hi))
+        kw |= {"type": Int(lo, hi, p.unit), "default": p.default}
+    elif p.kind == "floats":
+        kw |= {"type": FloatList(number, p.max_items), "default": p.default}
+    elif p.kind == "choice":
+        kw |= {"type": click.Choice(p.choices), "default": p.default}
+    elif p.kind == "flag":
+        kw |= {"is_flag": True}
+    elif p.kind == "texts":
+        kw |= {"multiple": True}
+    else:
+        kw |= {"default": p.default}
+    kw["required"] = p.required
+    return (AliasOption if p.aliases else click.Option)(decls, **kw)
+
+
+def param_option(p: Param) -> Callable[[F], F]:
+    """Decorate a command with the option of one declared parameter."""
+    option = _click_option(p)
+
+    def deco(f: F) -> F:
+        click.decorators._param_memo(f, option)
+        return f
+
+    return deco
+
+
+def spec_options(spec: AnalysisSpec, *, grid: bool = False) -> Callable[[F], F]:
+    """Decorate a command with the options of ``spec``'s parameters, in its order.
+
+    ``grid``: the grid's analysis; a parameter with a :attr:`Param.grid` reason is attached
+    hidden and refused when given (``--t-prime does not apply here: <why>``, exit 2).
+    """
+    options = []
+    for p in spec.params:
+        opt = _click_option(p)
+        options.append(_Refused(opt, p.grid) if grid and p.grid else opt)
+
+    def deco(f: F) -> F:
+        for o in reversed(options):
+            click.decorators._param_memo(f, o)
+        return f
+
+    return deco
+
+
+def spec_params(
+    spec: AnalysisSpec, values: dict[str, Any], ctx: click.Context | None = None
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``(checked parameters, the kernel's keywords)`` from a command's values.
+
+    Pops the spec's parameters from ``values`` (what is left is the command's own: views,
+    series selection, output). A combination the spec refuses is a usage error (exit 2), a
+    bad value an input error (exit 1), each naming the options as given on the command line.
+    """
+    from wxops.weather.analysis import ParamError
+    from wxops.weather.errors import InputError
+
+    flags = {p.name: p.option for p in spec.params}
+    given = {n: values.pop(n) for n in spec.names if n in values}
+    try:
+        checked = spec.bind(given, where=f"wxops {spec.name}")
+        return checked, spec.kernel_params(checked)
+    except ParamError as exc:
+        text = exc.text(lambda n: flags.get(n, n))  # the names as the command line spells them
+        if exc.usage:
+            raise click.UsageError(text, ctx=ctx or click.get_current_context()) from None
+        raise InputError(text) from None

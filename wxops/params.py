@@ -23,6 +23,7 @@ from typing import Any
 
 import click
 
+from wxops.weather.analysis import HS_MAX_M, MAX_HOURS, MAX_ITEMS
 from wxops.weather.errors import InputError, show
 
 __all__ = [
@@ -43,18 +44,16 @@ __all__ = [
     "TIME_MAX",
 ]
 
-#: longest duration, gap, separation or deadline an option accepts [h] (ten years)
-MAX_HOURS = 87_660.0
-#: most items in a comma-separated list option
-MAX_LIST = 100
+#: longest duration, gap, separation or deadline an option accepts [h] (ten years); most items
+#: in a comma-separated list option; largest Hs threshold or limit [m] (wxops.weather.analysis:
+#: the bounds every face shares)
+MAX_LIST = MAX_ITEMS
 #: most bootstrap resamples (``extremes --n-boot``)
 MAX_BOOT = 10_000
 #: most direction sectors (``scatter --sectors``: 5 degree sectors)
 MAX_SECTORS = 72
 #: smallest scatter bin widths: Hs [m] and period [s] (at most ~3000 x 600 cells over 30 m x 60 s)
 HS_STEP_MIN_M, T_STEP_MIN_S = 0.01, 0.1
-#: largest Hs threshold or limit an option accepts [m]
-HS_MAX_M = 30.0
 #: most rows ``history --limit`` returns
 HISTORY_MAX_ROWS = 100_000
 #: times the store can hold (pandas' nanosecond range, to the day)

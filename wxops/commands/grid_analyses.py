@@ -11,6 +11,7 @@ is still known here and refused with the reason (:data:`REFUSED`), never silentl
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
@@ -22,11 +23,15 @@ from wxops.commands.grid_run import RUN_OPTIONS, file_key, run
 from wxops.commands.operability_options import parse_gamma
 from wxops.commands.operability_site import operability_cmd, operability_criteria
 from wxops.context import AppContext, pass_app
-from wxops.options import options_of, refuse_unused
+from wxops.options import options_of, spec_options, spec_params
 from wxops.output import apply_options
+from wxops.weather.analyses import PERSISTENCE, WINDOWS
 from wxops.weather.errors import InputError
 
-__all__ = ["ANALYSIS_COMMANDS", "REFUSED", "SITE_COMMANDS"]
+if TYPE_CHECKING:
+    from wxops.weather.analysis import AnalysisSpec
+
+__all__ = ["ANALYSIS_COMMANDS", "FACE_REFUSED", "REFUSED", "SITE_COMMANDS"]
 
 _ONE_DATASET = "a grid is one dataset, chosen by NAME (register another grid for another one)"
 _COLUMNS = "chooses the site table's columns; the grid result (--out) holds every variable"
@@ -35,17 +40,16 @@ _PER_START = (
     "`wxops simulate SITE` on the points you want (`wxops ingest FILES --lat --lon`)"
 )
 
-#: per analysis, the site command's options a grid run refuses, and why
+#: the site commands' own options (not an analysis' parameters) a grid run refuses, and why
+FACE_REFUSED: dict[str, str] = {
+    "kind": _ONE_DATASET,
+    "dataset": _ONE_DATASET,
+    "all_columns": _COLUMNS,
+    "view": _COLUMNS,
+}
+
+#: per analysis not yet declared as a spec, the site command's options a grid run refuses
 REFUSED: dict[str, dict[str, str]] = {
-    "windows": {"all_columns": _COLUMNS, "kind": _ONE_DATASET, "dataset": _ONE_DATASET},
-    "persistence": {
-        "t_prime": "the RP-H103 8.5.2.5-6 functions at t' are a second table per criterion and "
-        "period, not a value per point; run `wxops persistence SITE --t-prime` at a point",
-        "view": _COLUMNS,
-        "all_columns": _COLUMNS,
-        "kind": _ONE_DATASET,
-        "dataset": _ONE_DATASET,
-    },
     "operability": {
         "form": "Table 8-2 is a table per site; the result holds operability and downtime "
         "(fractions) per limit, method and period at every point",
@@ -93,15 +97,31 @@ def _site_options(analysis: str):
     return options_of(cmd, refuse=REFUSED[analysis], only=only)
 
 
-def _refuse_seasons(by: str) -> None:
-    # the site commands' rule for --season (windows, persistence)
-    refuse_unused({"seasons": None if by == "season" else "only applies with --by season"})
+def _declared(spec: AnalysisSpec):
+    """The grid face of a declared analysis: the spec's options (those that cannot apply per
+    point refused with the spec's reason), the site command's own options refused
+    (:data:`FACE_REFUSED`), then where the run goes."""
+    site = SITE_COMMANDS[spec.name]
+    # the site command's own options (its time span, its output format) apply to the grid
+    # run too, but those of FACE_REFUSED
+    face = [
+        p.name
+        for p in site.params
+        if isinstance(p, click.Option) and p.name and p.name not in spec.names
+    ]
+    refuse = options_of(
+        site, refuse={n: FACE_REFUSED[n] for n in face if n in FACE_REFUSED}, only=face
+    )
+
+    def deco(f):
+        return spec_options(spec, grid=True)(refuse(apply_options(RUN_OPTIONS)(f)))
+
+    return deco
 
 
 @click.command("windows")
 @click.argument("name")
-@_site_options("windows")
-@apply_options(RUN_OPTIONS)
+@_declared(WINDOWS)
 @pass_app
 def windows(app: AppContext, name: str, **opts) -> None:
     """Weather windows at every point (docs/methods.md 2.5): p_window, waits, n_windows per period.
@@ -114,23 +134,13 @@ def windows(app: AppContext, name: str, **opts) -> None:
       wxops grid windows nsea --hs 1,1.5,2 --durations 24 --by season --season summer=Apr-Sep \\
           --season winter=Oct-Mar --out w.nc --points w.parquet --workers 8
     """
-    from wxops.weather.windows import parse_durations
-
-    _refuse_seasons(opts["by"])
-    params = {
-        "criteria": site_persistence._criteria(opts.pop("hs"), opts.pop("criterion")),
-        "durations_h": parse_durations(opts.pop("durations")),
-        "by": opts.pop("by"),
-        "seasons": list(opts.pop("seasons")) or None,
-        "max_gap_h": opts.pop("max_gap_h"),
-    }
-    run(app, name, "windows", params, params, opts)
+    _params, kernel = spec_params(WINDOWS, opts)
+    run(app, name, "windows", kernel, kernel, opts)
 
 
 @click.command("persistence")
 @click.argument("name")
-@_site_options("persistence")
-@apply_options(RUN_OPTIONS)
+@_declared(PERSISTENCE)
 @pass_app
 def persistence(app: AppContext, name: str, **opts) -> None:
     """Persistence statistics at every point (RP-H103 8.5.2, docs/methods.md 2): tau_c_h, Nc, Weibull fits.
@@ -142,16 +152,9 @@ def persistence(app: AppContext, name: str, **opts) -> None:
       wxops grid persistence erai --hs 1.5,2 --out p.nc
       wxops grid persistence erai --hs 2 --by month --mode interpolate --weibull censored --out p.nc
     """
-    _refuse_seasons(opts["by"])
-    params = {
-        "criteria": site_persistence._criteria(opts.pop("hs"), opts.pop("criterion")),
-        "by": opts.pop("by"),
-        "seasons": list(opts.pop("seasons")) or None,
-        "mode": opts.pop("mode"),
-        "max_gap_h": opts.pop("max_gap_h"),
-        "weibull": opts.pop("weibull"),
-    }
-    run(app, name, "persistence", params, params, opts)
+    _params, kernel = spec_params(PERSISTENCE, opts)
+    kernel.pop("t_prime_h")  # refused above: a per-site table
+    run(app, name, "persistence", kernel, kernel, opts)
 
 
 @click.command("operability")

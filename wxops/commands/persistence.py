@@ -2,9 +2,8 @@
 
 ``persistence`` here, ``windows`` (:mod:`wxops.commands.windows`) and ``extremes``
 (:mod:`wxops.commands.extremes`) (RP-H103 8.5, docs/methods.md 1-3): :data:`COMMANDS` lists
-the three. The options and helpers they share live in :mod:`wxops.commands.series` and are
-re-exported here under their names (``_series_options``, ``_period_options``, ``_criteria``,
-``_numbers``, ``_load``, ...), which other command modules import.
+the three. Their parameters are declared once (:mod:`wxops.weather.analyses`); the series
+options and helpers they share live in :mod:`wxops.commands.series`.
 
 Each command reads the site's series from the store, calls one library
 function of :mod:`weather` and prints the result with :func:`wxops.output.emit`.
@@ -15,27 +14,12 @@ from __future__ import annotations
 import click
 
 from wxops.commands.extremes import extremes
-from wxops.commands.series import (  # noqa: F401  (re-exported: other command modules use them)
-    _coverage,
-    _criteria,
-    _criteria_options,
-    _drop_empty_note,
-    _length_note,
-    _load,
-    _max_gap_option,
-    _numbers,
-    _period_options,
-    _series_options,
-    _step,
-    _title,
-    _usable,
-)
+from wxops.commands.series import _drop_empty_note, _length_note, _load, _series_options, _title
 from wxops.commands.windows import windows
 from wxops.context import AppContext, pass_app
-from wxops.options import refuse_unused
+from wxops.options import refuse_unused, spec_options, spec_params
 from wxops.output import emit, format_option
-from wxops.params import MAX_HOURS, Float, FloatList
-from wxops.weather.choices import MODES, WEIBULL_METHODS
+from wxops.weather.analyses import PERSISTENCE
 from wxops.weather.persistence_columns import VIEWS
 
 __all__ = ["COMMANDS", "persistence", "windows", "extremes"]
@@ -53,36 +37,7 @@ _SPREAD_TABLE_NAMES = {f"tau_c_h_p{q}": f"tau_c_p{q}_h" for q in (10, 50, 90)}
 
 @click.command()
 @click.argument("site")
-@_criteria_options(
-    "Hs thresholds [m]: calm is hs < H (RP-H103 8.2.2), e.g. --hs 1,1.5,2.",
-    "hs < 2.5 and wind_speed < 15 and 6 <= tp <= 12",
-)
-@_period_options
-@click.option(
-    "--mode",
-    type=click.Choice(MODES),
-    default="samples",
-    show_default=True,
-    help="Durations as n samples x dt, or between interpolated crossing times.",
-)
-@_max_gap_option
-@click.option(
-    "--weibull",
-    type=click.Choice(WEIBULL_METHODS),
-    default="mle",
-    show_default=True,
-    help="Weibull fit of durations: MLE (loc 0), least squares on "
-    "the Weibull plot, or right-censored MLE.",
-)
-@click.option(
-    "--t-prime",
-    "t_prime",
-    type=FloatList(Float(0, MAX_HOURS, lo_open=True, unit="h")),
-    default=None,
-    metavar="T1,T2,...",
-    help="Also give the RP-H103 8.5.2.5-6 functions at t' [h], fitted and empirical "
-    "side by side (a second table; --view functions for CSV).",
-)
+@spec_options(PERSISTENCE)
 @click.option(
     "--view",
     type=click.Choice(list(VIEWS)),
@@ -100,23 +55,7 @@ _SPREAD_TABLE_NAMES = {f"tau_c_h_p{q}": f"tau_c_p{q}_h" for q in (10, 50, 90)}
 @format_option
 @pass_app
 def persistence(
-    app: AppContext,
-    site: str,
-    hs,
-    criterion,
-    by,
-    seasons,
-    mode,
-    max_gap_h,
-    weibull,
-    t_prime,
-    view,
-    all_columns,
-    kind,
-    dataset,
-    start,
-    end,
-    fmt,
+    app: AppContext, site: str, view, all_columns, kind, dataset, start, end, fmt, **values
 ) -> None:
     """Persistence statistics of calm and storm periods (RP-H103 8.5.2, docs/methods.md 1-3).
 
@@ -137,7 +76,6 @@ def persistence(
 
     refuse_unused(
         {
-            "seasons": None if by == "season" else "only applies with --by season",
             "view": "chooses table/CSV columns; JSON always has every key"
             if fmt == "json"
             else None,
@@ -148,23 +86,14 @@ def persistence(
             ),
         }
     )
-    crits = _criteria(hs, criterion)
-    t_primes = None if t_prime is None else _numbers(t_prime, "t'")
+    params, kernel = spec_params(PERSISTENCE, values)
+    t_primes, by, mode, weibull = (kernel[k] for k in ("t_prime_h", "by", "mode", "weibull"))
     if view == "functions" and not t_primes:
         raise click.UsageError("--view functions needs --t-prime, e.g. --t-prime 12,24,48")
     df = _load(app, site, kind, dataset, start, end)
     # a table of years also gets their spread (the "all" rows' P10/P50/P90), events found once
     with_spread = by == "year" and fmt == "table" and view is None and not all_columns
-    table = persistence_table(
-        df,
-        crits,
-        by=("year", "all") if with_spread else by,
-        seasons=list(seasons) or None,
-        mode=mode,
-        max_gap_h=max_gap_h,
-        weibull=weibull,
-        t_prime_h=t_primes,
-    )
+    table = persistence_table(df, **(kernel | {"by": ("year", "all") if with_spread else by}))
     spread_rows = None
     if with_spread:
         spread_rows = table[table["period"] == "all"]
@@ -185,7 +114,9 @@ def persistence(
         emit(out, fmt)
         return
     more = ", ".join(k for k in VIEWS if k != (view or "main"))
-    title = _title(site, df, first, f"{mode} mode, Weibull {weibull} (wc_*: calm)", max_gap_h)
+    title = _title(
+        site, df, first, f"{mode} mode, Weibull {weibull} (wc_*: calm)", params["max_gap_h"]
+    )
     emit(
         _drop_empty_note(out),
         fmt,

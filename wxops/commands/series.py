@@ -1,9 +1,9 @@
 """What the site commands share: series and period options, loading, titles, notes.
 
 ``persistence``, ``windows``, ``extremes`` and the long-term commands read a site's series
-from the store with the same options (``--kind``, ``--dataset``, ``--start``, ``--end``,
-``--by``, ``--season``) and title their tables the same way. The names are re-exported by
-:mod:`wxops.commands.persistence`, where they lived first.
+from the store with the same options (``--kind``, ``--dataset``, ``--start``, ``--end``) and
+title their tables the same way (their analysis parameters are declared in
+:mod:`wxops.weather.analyses`).
 """
 
 from __future__ import annotations
@@ -12,9 +12,8 @@ from typing import TYPE_CHECKING
 
 import click
 
-from wxops.context import AliasOption, AppContext
+from wxops.context import AppContext
 from wxops.params import Time
-from wxops.weather.choices import BY_CHOICES
 from wxops.weather.errors import InputError
 
 if TYPE_CHECKING:  # pandas loads inside the commands (`wxops --help` stays fast)
@@ -22,10 +21,7 @@ if TYPE_CHECKING:  # pandas loads inside the commands (`wxops --help` stays fast
 
 __all__ = [
     "_series_options",
-    "_period_options",
     "_load",
-    "_criteria",
-    "_criteria_options",
     "_max_gap_option",
     "_numbers",
     "_title",
@@ -60,30 +56,6 @@ def _series_options(f):
     return f
 
 
-def _period_options(f):
-    for opt in reversed(
-        [
-            click.option(
-                "--by",
-                type=click.Choice(BY_CHOICES),
-                default="all",
-                show_default=True,
-                help="Periods: the whole record, calendar months, seasons or years.",
-            ),
-            click.option(
-                "--season",
-                "seasons",
-                multiple=True,
-                metavar="NAME=Mon-Mon",
-                help="A season for --by season, e.g. --season summer=Apr-Sep "
-                "(repeatable; default DJF, MAM, JJA, SON).",
-            ),
-        ]
-    ):
-        f = opt(f)
-    return f
-
-
 def _load(app: AppContext, site: str, kind, dataset, start, end) -> pd.DataFrame:
     df = app.store(read_only=True).series(site, kind=kind, dataset=dataset, start=start, end=end)
     if len(df) < 2:
@@ -94,50 +66,10 @@ def _load(app: AppContext, site: str, kind, dataset, start, end) -> pd.DataFrame
 
 def _max_gap_option(f):
     """``--max-gap-h`` (old name ``--max-gap``, hidden): the short-gap fill of docs/methods.md 1.3."""
-    from wxops.params import MAX_HOURS, Float
+    from wxops.options import param_option
+    from wxops.weather.analyses import MAX_GAP
 
-    return click.option(
-        "--max-gap-h",
-        "--max-gap",
-        "max_gap_h",
-        cls=AliasOption,
-        type=Float(0, MAX_HOURS, unit="h"),
-        default=6.0,
-        show_default=True,
-        help="Fill gaps up to this many hours by linear interpolation [h] (docs/methods.md 1.3).",
-    )(f)
-
-
-def _criteria_options(hs_help: str, criterion_example: str):
-    """``--hs H1,H2,...`` and ``--criterion EXPR`` (repeatable), read by :func:`_criteria`."""
-    from wxops.params import HS_MAX_M, Float, FloatList
-
-    def deco(f):
-        f = click.option(
-            "--criterion",
-            multiple=True,
-            metavar="EXPR",
-            help=f"A criterion, e.g. '{criterion_example}' (repeatable).",
-        )(f)
-        return click.option(
-            "--hs",
-            type=FloatList(Float(0, HS_MAX_M, lo_open=True, unit="m")),
-            default=None,
-            metavar="H1,H2,...",
-            help=hs_help,
-        )(f)
-
-    return deco
-
-
-def _criteria(hs: str | None, criterion: tuple[str, ...]):
-    if hs is not None and criterion:
-        raise click.UsageError("give either --hs or --criterion, not both")
-    if hs is None and not criterion:
-        raise click.UsageError("give --hs 1,1.5,2 or --criterion 'hs < 2 and wind_speed < 15'")
-    from wxops.weather.criteria import hs_criteria
-
-    return hs_criteria(hs) if hs is not None else list(criterion)
+    return param_option(MAX_GAP)(f)
 
 
 def _title(

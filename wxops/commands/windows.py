@@ -4,40 +4,18 @@ from __future__ import annotations
 
 import click
 
-from wxops.commands.series import (
-    _criteria,
-    _criteria_options,
-    _drop_empty_note,
-    _length_note,
-    _load,
-    _max_gap_option,
-    _period_options,
-    _series_options,
-    _title,
-)
+from wxops.commands.series import _drop_empty_note, _length_note, _load, _series_options, _title
 from wxops.context import AppContext, pass_app
-from wxops.options import refuse_unused
+from wxops.options import refuse_unused, spec_options, spec_params
 from wxops.output import emit, format_option
-from wxops.params import MAX_HOURS, Float, FloatList
+from wxops.weather.analyses import WINDOWS
 
 __all__ = ["windows"]
 
 
 @click.command()
 @click.argument("site")
-@_criteria_options(
-    "Hs limits [m]: the criteria hs < H, e.g. --hs 1,1.5,2,2.5.",
-    "hs < 2 and wind_speed < 12",
-)
-@click.option(
-    "--durations",
-    type=FloatList(Float(0, MAX_HOURS, lo_open=True, unit="h")),
-    required=True,
-    metavar="D1,D2,...",
-    help="Window lengths [h], e.g. --durations 6,12,24,48.",
-)
-@_period_options
-@_max_gap_option
+@spec_options(WINDOWS)
 @click.option(
     "--all-columns", is_flag=True, help="Table: every column (CSV and JSON always have all)."
 )
@@ -45,20 +23,7 @@ __all__ = ["windows"]
 @format_option
 @pass_app
 def windows(
-    app: AppContext,
-    site: str,
-    hs,
-    criterion,
-    durations,
-    by,
-    seasons,
-    max_gap_h,
-    all_columns,
-    kind,
-    dataset,
-    start,
-    end,
-    fmt,
+    app: AppContext, site: str, all_columns, kind, dataset, start, end, fmt, **values
 ) -> None:
     """Weather windows: probability, waiting time and count per period (docs/methods.md 2.5).
 
@@ -73,11 +38,10 @@ def windows(
     from each step to the next window start (censored when the data end first);
     p_year_with_window: fraction of years with at least one window in the period.
     """
-    from wxops.weather.windows import HEADERS, MAIN_COLUMNS, window_table
+    from wxops.weather.windows import HEADERS, MAIN_COLUMNS
 
     refuse_unused(
         {
-            "seasons": None if by == "season" else "only applies with --by season",
             "all_columns": (
                 "is for the table; JSON and CSV always have every column"
                 if fmt != "table"
@@ -85,11 +49,9 @@ def windows(
             ),
         }
     )
-    crits = _criteria(hs, criterion)
+    params, kernel = spec_params(WINDOWS, values)
     df = _load(app, site, kind, dataset, start, end)
-    table = window_table(
-        df, crits, durations, by=by, seasons=list(seasons) or None, max_gap_h=max_gap_h
-    )
+    table = WINDOWS.run(df, **kernel)
     first = table.iloc[0]
     _length_note(float(first["data_years"]))
     if fmt == "table":
@@ -105,6 +67,6 @@ def windows(
             df,
             first,
             "waits [h]; censored_waits: waits running past the end of the data or an unfilled gap",
-            max_gap_h,
+            params["max_gap_h"],
         ),
     )

@@ -9,8 +9,8 @@ durations, loaded limit tables, a loaded network), so a block task can carry the
 
 | analysis | kernel (as the site command calls it) | METHODS |
 |---|---|---|
-| windows | :func:`wxops.weather.windows.window_table` | 2.5 |
-| persistence | :func:`wxops.weather.persistence.persistence_table` | 2 |
+| windows | declared: :data:`wxops.weather.analyses.WINDOWS` | 2.5 |
+| persistence | declared: :data:`wxops.weather.analyses.PERSISTENCE` | 2 |
 | operability | :func:`wxops.operability.operability.operability` | 5 |
 | simulate | :func:`wxops.activities.simulate` + ``summary_dict`` | 6 |
 """
@@ -23,6 +23,9 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+
+from wxops.weather.analyses import PERSISTENCE, WINDOWS
+from wxops.weather.analysis import AnalysisSpec
 
 __all__ = ["ANALYSES", "BASIS", "Analysis"]
 
@@ -44,40 +47,10 @@ class Analysis:
     main: str  # the variable a summary or map shows by default
     long_name: str
 
-
-def _windows(
-    frame: pd.DataFrame, *, criteria, durations_h, by="all", seasons=None, max_gap_h=6.0
-) -> pd.DataFrame:
-    from wxops.weather.windows import window_table
-
-    return window_table(frame, criteria, durations_h, by=by, seasons=seasons, max_gap_h=max_gap_h)
-
-
-def _persistence(
-    frame: pd.DataFrame,
-    *,
-    criteria,
-    by="all",
-    seasons=None,
-    mode="samples",
-    max_gap_h=6.0,
-    weibull="mle",
-    t_prime_h=None,
-) -> pd.DataFrame:
-    from wxops.weather.persistence import persistence_table, tidy
-
-    table = persistence_table(
-        frame,
-        criteria,
-        by=by,
-        seasons=seasons,
-        mode=mode,
-        max_gap_h=max_gap_h,
-        weibull=weibull,
-        t_prime_h=t_prime_h,
-    )
-    # the CSV form of the site command: Weibull fits as wc_*/ws_* columns
-    return tidy(table).drop(columns=["duration_functions"], errors="ignore")
+    @classmethod
+    def of(cls, spec: AnalysisSpec) -> Analysis:
+        """A declared analysis, per point: its kernel, keys and main variable."""
+        return cls(spec.name, spec.keys, spec.run, spec.main, spec.title)
 
 
 def _operability(
@@ -136,20 +109,8 @@ def _simulate(
 ANALYSES: dict[str, Analysis] = {
     a.name: a
     for a in [
-        Analysis(
-            "windows",
-            ("criterion", "duration_h", "period"),
-            _windows,
-            "wait_mean_h",
-            "weather windows (docs/methods.md 2.5)",
-        ),
-        Analysis(
-            "persistence",
-            ("criterion", "period"),
-            _persistence,
-            "tau_c_h",
-            "persistence of calm and storm periods (RP-H103 8.5.2, docs/methods.md 2)",
-        ),
+        Analysis.of(WINDOWS),
+        Analysis.of(PERSISTENCE),
         Analysis(
             "operability",
             ("limit", "method", "period"),

@@ -1,0 +1,190 @@
+"""The weather statistics declared once (:class:`~wxops.weather.analysis.AnalysisSpec`).
+
+Each spec names its kernel; the CLI command, ``Site.<name>()``, the grid analysis and the
+report section are built from it (docs/methods.md gives each section). The parameters several
+statistics share (the criteria, the periods, the gap fill) are declared here once.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from wxops.weather.analysis import HS_MAX_M, MAX_HOURS, AnalysisSpec, Param, ParamError
+from wxops.weather.choices import BY_CHOICES, MODES, WEIBULL_METHODS
+
+__all__ = ["PERSISTENCE", "WINDOWS", "criteria_params", "period_params"]
+
+_GRID_T_PRIME = (
+    "the RP-H103 8.5.2.5-6 functions at t' are a second table per criterion and "
+    "period, not a value per point; run `wxops persistence SITE --t-prime` at a point"
+)
+
+
+def criteria_params(hs_help: str, example: str) -> tuple[Param, Param]:
+    """``hs`` (Hs thresholds [m]: the criteria ``hs < H``) and ``criterion`` (texts)."""
+    return (
+        Param(
+            "hs",
+            "floats",
+            hs_help,
+            unit="m",
+            lo=0,
+            hi=HS_MAX_M,
+            lo_open=True,
+            metavar="H1,H2,...",
+        ),
+        Param(
+            "criterion",
+            "texts",
+            f"A criterion, e.g. '{example}' (repeatable).",
+            default=(),
+            metavar="EXPR",
+        ),
+    )
+
+
+def period_params() -> tuple[Param, Param]:
+    """``by`` (periods) and ``seasons`` (``NAME=Mon-Mon`` for ``by = season``)."""
+    return (
+        Param(
+            "by",
+            "choice",
+            "Periods: the whole record, calendar months, seasons or years.",
+            default="all",
+            choices=BY_CHOICES,
+            show_default=True,
+        ),
+        Param(
+            "seasons",
+            "texts",
+            "A season for --by season, e.g. --season summer=Apr-Sep "
+            "(repeatable; default DJF, MAM, JJA, SON).",
+            default=(),
+            flag="--season",
+            metavar="NAME=Mon-Mon",
+        ),
+    )
+
+
+MAX_GAP = Param(
+    "max_gap_h",
+    "float",
+    "Fill gaps up to this many hours by linear interpolation [h] (docs/methods.md 1.3).",
+    default=6.0,
+    unit="h",
+    lo=0,
+    hi=MAX_HOURS,
+    aliases=("--max-gap",),
+    show_default=True,
+)
+
+
+def criteria(params: dict[str, Any]) -> dict[str, Any]:
+    """``hs`` / ``criterion`` -> ``criteria`` (exactly one of them); ``seasons`` only with
+    ``by = season`` (an empty list is None: the default seasons)."""
+    from wxops.weather.criteria import hs_criteria
+
+    hs, criterion = params.pop("hs"), params.pop("criterion")
+    if hs is not None and criterion:
+        raise ParamError("give either {hs} or {criterion}, not both", usage=True)
+    if hs is None and not criterion:
+        raise ParamError(
+            "give {hs} 1,1.5,2 or {criterion} 'hs < 2 and wind_speed < 15'", usage=True
+        )
+    seasons = list(params.get("seasons") or ())
+    if seasons and params.get("by") != "season":
+        raise ParamError("{seasons} only applies with {by} season", usage=True)
+    params["seasons"] = seasons or None
+    params["criteria"] = hs_criteria(hs) if hs is not None else list(criterion)
+    return params
+
+
+WINDOWS = AnalysisSpec(
+    name="windows",
+    title="weather windows (docs/methods.md 2.5)",
+    params=(
+        *criteria_params(
+            "Hs limits [m]: the criteria hs < H, e.g. --hs 1,1.5,2,2.5.",
+            "hs < 2 and wind_speed < 12",
+        ),
+        Param(
+            "durations_h",
+            "floats",
+            "Window lengths [h], e.g. --durations 6,12,24,48.",
+            default=(12.0, 24.0, 48.0),
+            show_default=True,
+            unit="h",
+            lo=0,
+            hi=MAX_HOURS,
+            lo_open=True,
+            flag="--durations",
+            metavar="D1,D2,...",
+        ),
+        *period_params(),
+        MAX_GAP,
+    ),
+    kernel="wxops.weather.windows:window_table",
+    keys=("criterion", "duration_h", "period"),
+    main="wait_mean_h",
+    plots={"heatmap": "wxops.api_plots:_heatmap_plot"},
+    prepare="wxops.weather.analyses:criteria",
+)
+
+
+def persistence_kernel(frame: Any, **params: Any) -> Any:
+    """:func:`~wxops.weather.persistence.persistence_table` in its flat form (the CSV's
+    columns: Weibull fits as ``wc_*`` / ``ws_*``), the table of every face but the JSON's."""
+    from wxops.weather.persistence import persistence_table, tidy
+
+    return tidy(persistence_table(frame, **params)).drop(
+        columns=["duration_functions"], errors="ignore"
+    )
+
+
+PERSISTENCE = AnalysisSpec(
+    name="persistence",
+    title="persistence of calm and storm periods (RP-H103 8.5.2, docs/methods.md 2)",
+    params=(
+        *criteria_params(
+            "Hs thresholds [m]: calm is hs < H (RP-H103 8.2.2), e.g. --hs 1,1.5,2.",
+            "hs < 2.5 and wind_speed < 15 and 6 <= tp <= 12",
+        ),
+        *period_params(),
+        Param(
+            "mode",
+            "choice",
+            "Durations as n samples x dt, or between interpolated crossing times.",
+            default="samples",
+            choices=MODES,
+            show_default=True,
+        ),
+        MAX_GAP,
+        Param(
+            "weibull",
+            "choice",
+            "Weibull fit of durations: MLE (loc 0), least squares on "
+            "the Weibull plot, or right-censored MLE.",
+            default="mle",
+            choices=WEIBULL_METHODS,
+            show_default=True,
+        ),
+        Param(
+            "t_prime_h",
+            "floats",
+            "Also give the RP-H103 8.5.2.5-6 functions at t' [h], fitted and empirical "
+            "side by side (a second table; --view functions for CSV).",
+            unit="h",
+            lo=0,
+            hi=MAX_HOURS,
+            lo_open=True,
+            flag="--t-prime",
+            metavar="T1,T2,...",
+            grid=_GRID_T_PRIME,
+        ),
+    ),
+    kernel="wxops.weather.analyses:persistence_kernel",
+    keys=("criterion", "period"),
+    main="tau_c_h",
+    plots={"threshold": "wxops.api_plots:_threshold_plot"},
+    prepare="wxops.weather.analyses:criteria",
+)

@@ -1,0 +1,314 @@
+"""One declaration per analysis: its parameters, kernel, keys, main variable and plots.
+
+An :class:`AnalysisSpec` is what the four faces of an analysis are built from:
+
+* the CLI's options and help (:func:`wxops.options.spec_options`: each :class:`Param` becomes
+  a click option with the validated types of :mod:`wxops.params`); a command module keeps
+  only what is really CLI (its views, titles and notes);
+* ``Site.<name>(**params)`` of the Python API (:meth:`AnalysisSpec.bind`: the same names,
+  defaults and bounds, a wrong keyword answered with the keywords there are);
+* the grid's analysis (``wxops grid <name>``): the same options, those whose
+  :attr:`Param.grid` gives a reason refused with it;
+* a report section, which reads its options' bounds and descriptions from here.
+
+Declaring a parameter once means its name, unit, bounds, choice words, default and help are
+written once. Specs import nothing heavy (``wxops --help`` builds every command's options
+from them): the kernel and the plots are ``"module:function"`` strings, imported when run.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+__all__ = [
+    "HS_MAX_M",
+    "MAX_HOURS",
+    "MAX_ITEMS",
+    "AnalysisSpec",
+    "Param",
+    "ParamError",
+    "floats",
+    "resolve",
+]
+
+#: the bounds every face shares (the CLI's options, the API, configuration files):
+#: most items in a list (the CLI's comma-separated lists, the API's sequences)
+MAX_ITEMS = 100
+#: longest duration, gap, separation or deadline [h] (ten years)
+MAX_HOURS = 87_660.0
+#: largest Hs threshold or limit [m]
+HS_MAX_M = 30.0
+
+Kind = Literal["float", "int", "floats", "choice", "flag", "text", "texts"]
+
+
+class ParamError(ValueError):
+    """A parameter value or combination the analysis refuses, in the face's words.
+
+    A bad value names its parameter (``name``, ``value``, ``why``): the CLI says
+    ``--by 'day': choose one of ...``, the API ``by='day': choose one of ...``. A refused
+    combination (``usage``) is a ``template`` naming parameters as ``{name}``, spelled as the
+    face does (``--hs`` on the command line, ``hs=`` in the API).
+    """
+
+    def __init__(
+        self, template: str, *, usage: bool = False, name: str = "", value: Any = None
+    ) -> None:
+        super().__init__(template)
+        self.template, self.usage, self.name, self.value = template, usage, name, value
+
+    def text(self, spell: Callable[[str], str], *, api: bool = False) -> str:
+        """The message with the parameters spelled by ``spell`` (and a value as given)."""
+        import re
+
+        from wxops.weather.errors import show
+
+        if self.name:  # a bad value: "--by 'day': why" / "by='day': why"
+            value = repr(self.value) if api else show(self.value)
+            lead = f"{spell(self.name)}{value}" if api else f"{spell(self.name)} {value}"
+            return f"{lead}: {self.template}"
+        return re.sub(r"\{(\w+)\}", lambda m: spell(m.group(1)), self.template)
+
+
+def resolve(ref: str) -> Any:
+    """The object a ``"module:name"`` string names (imported now)."""
+    module, _, name = ref.partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
+def _g(x: float) -> str:
+    return str(x) if isinstance(x, int) else f"{x:g}"
+
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter of an analysis, as every face offers it.
+
+    Attributes
+    ----------
+    name : the API keyword and the kernel's keyword (units in the name: ``durations_h``).
+    kind : ``float``, ``int``, ``floats`` (a list of numbers; comma-separated on the command
+        line), ``choice`` (one of ``choices``), ``flag``, ``text`` or ``texts`` (repeatable).
+    help : one sentence for ``--help`` and the docs, with the unit in brackets.
+    default : the value when not given (None: no value).
+    required : the analysis cannot run without it.
+    unit : the unit of a number (``h``, ``m``), named in limits and messages.
+    lo, hi, lo_open, hi_open : the bounds of a number (each item of a list).
+    choices : the words of a choice (from :mod:`wxops.weather.choices`).
+    flag : the CLI's option (default ``--`` + the name with dashes); ``aliases`` the hidden
+        old spellings still accepted.
+    metavar : the CLI's placeholder.
+    max_items : most items of a list.
+    grid : why it cannot apply per grid point (None: the grid offers it).
+    show_default : ``--help`` shows the default.
+    """
+
+    name: str
+    kind: Kind
+    help: str
+    default: Any = None
+    required: bool = False
+    unit: str = ""
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False
+    hi_open: bool = False
+    choices: tuple[str, ...] = ()
+    flag: str = ""
+    aliases: tuple[str, ...] = ()
+    metavar: str = ""
+    max_items: int = MAX_ITEMS
+    grid: str | None = None
+    show_default: bool = False
+
+    @property
+    def option(self) -> str:
+        """The CLI's spelling (``--durations``)."""
+        return self.flag or "--" + self.name.replace("_", "-")
+
+    @property
+    def limit(self) -> str:
+        """The bounds in words (``in (0, 87660] h``), as the CLI's messages give them."""
+        u = f" {self.unit}" if self.unit else ""
+        lo, hi = self.lo, self.hi
+        if lo is not None and hi is not None:
+            left, right = "(" if self.lo_open else "[", ")" if self.hi_open else "]"
+            return f"in {left}{_g(lo)}, {_g(hi)}{right}{u}"
+        if lo is not None:
+            return f"{'>' if self.lo_open else '>='} {_g(lo)}{u}"
+        if hi is not None:
+            return f"{'<' if self.hi_open else '<='} {_g(hi)}{u}"
+        return "finite"
+
+    def number_why(self, value: Any) -> tuple[float | None, str]:
+        """``(x, "")`` for a valid number, else ``(None, why not)``."""
+        kind = "a positive number" if self.lo == 0 and self.lo_open else "a number"
+        if isinstance(value, bool):
+            return None, f"is not a number: must be {kind} {self.limit}"
+        try:
+            x = float(value)
+        except (TypeError, ValueError):
+            return None, f"is not a number: must be {kind} {self.limit}"
+        if not math.isfinite(x):
+            return None, f"is not a finite number: must be {kind} {self.limit}"
+        lo, hi = self.lo, self.hi
+        if (lo is not None and (x < lo or (self.lo_open and x == lo))) or (
+            hi is not None and (x > hi or (self.hi_open and x == hi))
+        ):
+            return None, f"must be {kind} {self.limit}"
+        return x, ""
+
+    def check(self, value: Any) -> Any:
+        """The value as the kernel takes it, or a :class:`ParamError` naming the parameter.
+
+        What the API passes goes through here (the CLI's click types apply the same bounds
+        while parsing). None stands for "not given" wherever the default is None.
+        """
+        if value is None and (self.default is None or self.kind == "float"):
+            if self.required:
+                raise ParamError(f"{{{self.name}}} is required: {self.help}", usage=True)
+            return None
+
+        def bad(why: str) -> ParamError:
+            return ParamError(why, name=self.name, value=value)
+
+        if self.kind == "float":
+            x, why = self.number_why(value)
+            if x is None:
+                raise bad(why)
+            return x
+        if self.kind == "int":
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise bad("must be a whole number")
+            return value
+        if self.kind == "floats":
+            try:
+                items = floats(value)
+            except ValueError as exc:
+                raise bad(str(exc)) from None
+            if len(items) > self.max_items:
+                raise bad(f"at most {self.max_items} values (got {len(items)})")
+            for v in items:
+                _x, why = self.number_why(v)
+                if why:
+                    raise bad(f"{v!r} {why}")
+            return items
+        if self.kind == "choice":
+            if value not in self.choices:
+                raise bad(f"choose one of {', '.join(self.choices)}")
+            return value
+        if self.kind == "flag":
+            return bool(value)
+        if self.kind == "texts":
+            items = [value] if isinstance(value, str) else list(value or ())
+            if not all(isinstance(t, str) for t in items):
+                raise bad("must be text or a list of texts")
+            return items
+        if not isinstance(value, str):
+            raise bad("must be text")
+        return value
+
+
+def floats(value: Any) -> list[float]:
+    """A list of numbers from ``"1,1.5,2"`` (the CLI's text), one number or a sequence.
+
+    Raises ValueError saying what is wrong (an empty item, an item that is not a number).
+    """
+    if isinstance(value, str):
+        parts = [p.strip() for p in value.split(",")]
+        if any(p == "" for p in parts):
+            raise ValueError("must be a comma-separated list of numbers, e.g. 6,12,24")
+        value = parts
+    elif not isinstance(value, Iterable):
+        value = [value]
+    out = []
+    for v in value:
+        try:
+            out.append(float(v))
+        except (TypeError, ValueError):
+            raise ValueError(f"{v!r} is not a number") from None
+    if not out:
+        raise ValueError("give at least one number")
+    return out
+
+
+@dataclass(frozen=True)
+class AnalysisSpec:
+    """Everything the faces need to know about one analysis.
+
+    Attributes
+    ----------
+    name : the command, the API method and the grid analysis (``windows``).
+    title : what it computes, with its docs/methods.md section (the grid's ``long_name``).
+    params : its parameters, in the order ``--help`` lists them.
+    kernel : ``"module:function"`` called as ``kernel(frame, **kernel_params)`` returning the
+        long table (one row per key combination; the site command's JSON/CSV rows).
+    keys : the table's key columns (the grid's dimensions), in order.
+    main : the variable a summary or a map shows by default.
+    plots : plot name -> ``"module:function"`` drawing a result (``fn(result, **kw)``).
+    prepare : ``"module:function"`` turning the checked parameters into the kernel's keywords
+        (e.g. ``hs`` / ``criterion`` into criteria); None: passed as they are. It may raise
+        :class:`ParamError` for a combination of parameters.
+    """
+
+    name: str
+    title: str
+    params: tuple[Param, ...]
+    kernel: str
+    keys: tuple[str, ...]
+    main: str
+    plots: Mapping[str, str] = field(default_factory=dict)
+    prepare: str | None = None
+
+    def param(self, name: str) -> Param:
+        for p in self.params:
+            if p.name == name:
+                return p
+        raise KeyError(f"{self.name} has no parameter {name!r}")
+
+    @property
+    def names(self) -> list[str]:
+        return [p.name for p in self.params]
+
+    def defaults(self) -> dict[str, Any]:
+        return {p.name: p.default for p in self.params}
+
+    def grid_refused(self) -> dict[str, str]:
+        """Parameter -> why it cannot apply per grid point."""
+        return {p.name: p.grid for p in self.params if p.grid}
+
+    def bind(
+        self, given: Mapping[str, Any], *, where: str, also: tuple[str, ...] = ()
+    ) -> dict[str, Any]:
+        """Every parameter checked, defaults filled in; unknown keywords refused.
+
+        ``where`` names the caller in the message of an unknown keyword (``Site.windows()``);
+        ``also`` are the keywords the face adds (the API's ``dataset``), listed with the
+        spec's. Raises TypeError for an unknown keyword (listing the keywords there are) and
+        :class:`ParamError` for a bad value.
+        """
+        wrong = [k for k in given if k not in self.names]
+        if wrong:
+            raise TypeError(
+                f"{where} got unexpected keyword(s) {', '.join(map(repr, wrong))}; "
+                f"its keywords are {', '.join([*self.names, *also])}"
+            )
+        return {p.name: p.check(given.get(p.name, p.default)) for p in self.params}
+
+    def kernel_params(self, params: Mapping[str, Any]) -> dict[str, Any]:
+        """The kernel's keywords from checked parameters (through :attr:`prepare`)."""
+        if self.prepare is None:
+            return dict(params)
+        return resolve(self.prepare)(dict(params))
+
+    def run(self, frame: Any, **kernel_params: Any) -> Any:
+        """The kernel on one series (``kernel_params`` as :meth:`kernel_params` gives them)."""
+        return resolve(self.kernel)(frame, **kernel_params)
+
+    def plot_functions(self) -> dict[str, Callable[..., Any]]:
+        """Plot name -> function (imported now; the functions import matplotlib when they draw)."""
+        return {name: resolve(ref) for name, ref in self.plots.items()}
