@@ -17,28 +17,6 @@ RP-H103 2.2.6-2.2.8, 4.3, 8.2.2, 9.5.2 and Tables 8-1/8-2, as docs/methods.md 4-
 * :mod:`wxops.operability.operability` - operability/downtime from the series and from the
   scatter diagram side by side, and the Table 8-2 form.
 
-Only :mod:`wxops.operability.limits` is imported with the package (activities and
-forecasts need it cheaply); import the other modules by name.
+Nothing is imported with the package (``wxops --help`` reads the declarations of
+:mod:`wxops.operability.analyses` cheaply); import the modules by name.
 """
-
-from __future__ import annotations
-
-from wxops.operability.limits import (
-    LimitTable,
-    combine,
-    limit_variables,
-    load_limit_table,
-    period_source,
-    table_workable,
-    workable_with_note,
-)
-
-__all__ = [
-    "LimitTable",
-    "combine",
-    "limit_variables",
-    "load_limit_table",
-    "period_source",
-    "table_workable",
-    "workable_with_note",
-]

@@ -109,9 +109,12 @@ def test_grid_offers_every_site_option_with_the_same_definition(analysis):
 def _refused(analysis: str) -> dict[str, str]:
     """Option -> the reason the grid gives: a declared analysis' spec and the site command's own
     options (``FACE_REFUSED``), else the module's table."""
-    from wxops.weather import analyses
+    from wxops.operability import analyses as operability_specs
+    from wxops.weather import analyses as weather_specs
 
-    spec = getattr(analyses, analysis.upper(), None)
+    spec = getattr(weather_specs, analysis.upper(), None) or getattr(
+        operability_specs, analysis.upper(), None
+    )
     if spec is None:
         return grid_analyses.REFUSED[analysis]
     own = {n: r for n, r in grid_analyses.FACE_REFUSED.items() if n in _options(SITE[analysis])}

@@ -22,6 +22,7 @@ import importlib
 import math
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
+from pathlib import PurePath
 from typing import Any, Literal
 
 __all__ = [
@@ -204,10 +205,12 @@ class Param:
         if self.kind == "flag":
             return bool(value)
         if self.kind == "texts":
-            items = [value] if isinstance(value, str) else list(value or ())
-            if not all(isinstance(t, str) for t in items):
+            items = [value] if isinstance(value, str | PurePath) else list(value or ())
+            if not all(isinstance(t, str | PurePath) for t in items):
                 raise bad("must be text or a list of texts")
-            return items
+            if self.required and not items:
+                raise ParamError(f"{{{self.name}}} is required: {self.help}", usage=True)
+            return [str(t) for t in items]
         if not isinstance(value, str):
             raise bad("must be text")
         return value

@@ -21,7 +21,6 @@ from wxops.api_plots import (
     _diagnostics_plot,
     _exceedance_plot,
     _fit_plot,
-    _operability_plot,
     _percentiles_plot,
     _return_level_plot,
     _synth_bic_plot,
@@ -373,37 +372,46 @@ class Site:
         )
 
     # -- operability ----------------------------------------------------------------------
-    @_api("wxops.operability.operability:operability_series")
+    @_api()
     def operability(
         self,
         limit: str | Path | Sequence[str | Path],
         *,
-        by: str = "month",
         dataset: str | None = None,
-        **options: Any,
+        **params: Any,
     ) -> Result:
-        """Operability per limit (a limiting-Hs table file or ``"wind_speed_max=15"``) and period
-        (docs/methods.md 5)."""
-        from wxops.operability.limits import load_limit_table
-        from wxops.operability.operability import operability_series, parse_limit
+        """Operability per limit (a limiting-Hs table file or ``"wind_speed_max=15"``), method and
+        period (docs/methods.md 5).
 
-        df = self.series(dataset=dataset)
-        items = [limit] if isinstance(limit, str | Path) else list(limit)
-        # a limiting-Hs table file, or a scalar limit such as "wind_speed_max=15"
-        crits = [
-            parse_limit(str(x))
-            if "=" in str(x) and not Path(str(x)).exists()
-            else load_limit_table(x)
-            for x in items
-        ]
-        table = operability_series(df, crits, by=by, **options)
+        The parameters of :data:`wxops.operability.analyses.OPERABILITY` (those of
+        ``wxops operability``: ``combine``, ``by``, ``method`` = ``series`` | ``scatter`` |
+        ``both``, ``cell``, ``hs_step``, ``t_step``, ``heading_deg``, ``gamma``).
+        """
+        from wxops.operability.analyses import OPERABILITY
+
+        df, _checked, kernel = self._declared(OPERABILITY, {"limit": limit, **params}, dataset)
         return Result(
             "operability",
             f"operability at {self.name}",
-            table,
+            OPERABILITY.run(df, **kernel),
             df,
-            plots={"bars": _operability_plot},
+            plots=OPERABILITY.plot_functions(),
         )
+
+    @_api()
+    def scatter(self, *, dataset: str | None = None, **params: Any) -> Result:
+        """The Hs x Tz (or Tp) scatter diagram, with limit curves (RP-H103 8.3, docs/methods.md 4).
+
+        The parameters of :data:`wxops.operability.analyses.SCATTER` (those of
+        ``wxops scatter``: ``period``, ``by``, ``hs_step``, ``t_step``, ``sectors``,
+        ``heading_deg``, ``values``, ``limit``, ``gamma``). ``.table``: the rows of
+        ``wxops scatter --format csv``; ``.raw``: the diagram as ``--format json`` gives it.
+        """
+        from wxops.operability.analyses import SCATTER
+
+        df, _checked, kernel = self._declared(SCATTER, params, dataset)
+        data, rows = SCATTER.run(df, site=self.name, **kernel)
+        return Result("scatter", f"scatter diagram at {self.name}", rows, df, raw=data)
 
     # -- activities -----------------------------------------------------------------------
     @_api("wxops.activities.simulate:simulate")

@@ -160,8 +160,8 @@ def step_simulate(ctx: DemoContext) -> list[str]:
 
 
 def step_operability(ctx: DemoContext) -> list[str]:
-    from wxops.operability import load_limit_table
     from wxops.operability.liftoff import barge_hit
+    from wxops.operability.limits import load_limit_table
     from wxops.operability.operability import operability, table_8_2
     from wxops.operability.scatter_summary import scatter_report
 

@@ -23,6 +23,7 @@ from typing import Any
 
 import click
 
+from wxops.operability.analyses import HS_STEP_MIN_M, MAX_SECTORS, T_STEP_MIN_S
 from wxops.weather.analysis import HS_MAX_M, MAX_HOURS, MAX_ITEMS
 from wxops.weather.errors import InputError, show
 
@@ -50,10 +51,6 @@ __all__ = [
 MAX_LIST = MAX_ITEMS
 #: most bootstrap resamples (``extremes --n-boot``)
 MAX_BOOT = 10_000
-#: most direction sectors (``scatter --sectors``: 5 degree sectors)
-MAX_SECTORS = 72
-#: smallest scatter bin widths: Hs [m] and period [s] (at most ~3000 x 600 cells over 30 m x 60 s)
-HS_STEP_MIN_M, T_STEP_MIN_S = 0.01, 0.1
 #: most rows ``history --limit`` returns
 HISTORY_MAX_ROWS = 100_000
 #: times the store can hold (pandas' nanosecond range, to the day)

@@ -60,7 +60,7 @@ def headline(db: str | Path) -> dict[str, dict[str, Any]]:
     ex = examples_dir()
     limits = [ex / f"limit_moonpool_zs{z}.csv" for z in ("050", "075", "100")]
     o = ndbc.operability(limits, by="all").table
-    o = o[o["period"] == "all"].set_index("limit")
+    o = o[(o["period"] == "all") & (o["method"] == "series")].set_index("limit")
     for name, row in o.iterrows():
         put(
             f"ndbc44007.operability.{name}",

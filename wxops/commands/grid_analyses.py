@@ -20,9 +20,9 @@ from wxops.commands.activities_decide import DECIDE_ONLY
 from wxops.commands.activities_options import network_params
 from wxops.commands.activities_simulate import simulate_cmd
 from wxops.commands.grid_run import RUN_OPTIONS, file_key, run
-from wxops.commands.operability_options import parse_gamma
-from wxops.commands.operability_site import operability_cmd, operability_criteria
+from wxops.commands.operability_site import operability_cmd
 from wxops.context import AppContext, pass_app
+from wxops.operability.analyses import OPERABILITY
 from wxops.options import options_of, spec_options, spec_params
 from wxops.output import apply_options
 from wxops.weather.analyses import PERSISTENCE, WINDOWS
@@ -46,16 +46,12 @@ FACE_REFUSED: dict[str, str] = {
     "dataset": _ONE_DATASET,
     "all_columns": _COLUMNS,
     "view": _COLUMNS,
+    "form": "Table 8-2 is a table per site; the result holds operability and downtime "
+    "(fractions) per limit, method and period at every point",
 }
 
 #: per analysis not yet declared as a spec, the site command's options a grid run refuses
 REFUSED: dict[str, dict[str, str]] = {
-    "operability": {
-        "form": "Table 8-2 is a table per site; the result holds operability and downtime "
-        "(fractions) per limit, method and period at every point",
-        "kind": _ONE_DATASET,
-        "dataset": _ONE_DATASET,
-    },
     "simulate": {
         "perturb_text": "repeats the whole simulation N times; run `wxops simulate SITE "
         "--perturb` on the points you want",
@@ -159,9 +155,8 @@ def persistence(app: AppContext, name: str, **opts) -> None:
 
 @click.command("operability")
 @click.argument("name")
-@_site_options("operability")
+@_declared(OPERABILITY)
 @_time_span
-@apply_options(RUN_OPTIONS)
 @pass_app
 def operability(app: AppContext, name: str, **opts) -> None:
     """Operability (fraction 0-1) at every point for limiting-Hs tables (docs/methods.md 5).
@@ -174,19 +169,9 @@ def operability(app: AppContext, name: str, **opts) -> None:
       wxops grid operability erai --limit crane.csv --limit wind_speed_max=15 --combine \\
           --method series --out op.nc
     """
-    limit_files, combine = opts.pop("limit_files"), opts.pop("combine")
-    params = {
-        "limits": operability_criteria(limit_files, combine, opts["method"]),
-        "by": opts.pop("by"),
-        "method": opts.pop("method"),
-        "hs_step": opts.pop("hs_step"),
-        "t_step": opts.pop("t_step"),
-        "cell": opts.pop("cell"),
-        "heading_deg": opts.pop("heading_deg"),
-        "gamma": parse_gamma(opts.pop("gamma")),
-    }
-    key = params | {"limits": file_key(limit_files), "combine": combine}
-    run(app, name, "operability", params, key, opts)
+    params, kernel = spec_params(OPERABILITY, opts)
+    key = kernel | {"limits": file_key(params["limit"]), "combine": params["combine"]}
+    run(app, name, "operability", kernel, key, opts)
 
 
 @click.command("simulate")

@@ -11,7 +11,6 @@ from typing import TYPE_CHECKING
 
 import click
 
-from wxops.commands.operability_options import parse_gamma
 from wxops.output import emit, format_option
 from wxops.params import MAX_HOURS, Float, OutputFile
 from wxops.weather.choices import RAO_CONVENTIONS, RESPONSE_CONVERSIONS, RESPONSE_STATISTICS
@@ -157,9 +156,14 @@ def from_rao(
     """
     import numpy as np
 
+    from wxops.operability.analyses import parse_gamma
     from wxops.operability.response import hs_max_from_rao, read_rao
+    from wxops.weather.analysis import ParamError
 
-    g = parse_gamma(gamma)
+    try:
+        g = parse_gamma(gamma)
+    except ParamError as exc:
+        raise click.BadParameter(exc.text(lambda n: "", api=True), param_hint="--gamma") from None
     if g == "auto":
         raise click.BadParameter("auto needs Hs; give pm or a number", param_hint="--gamma")
     rao = read_rao(rao_file, convention=rao_convention)

@@ -2,135 +2,25 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import click
 
-from wxops.commands.operability_options import (
-    _series,
-    bin_options,
-    gamma_option,
-    parse_gamma,
-    site_options,
-)
+from wxops.commands.operability_options import _series, site_options
 from wxops.context import pass_app
-from wxops.options import given, refuse_unused
+from wxops.operability.analyses import OPERABILITY, SCATTER
+from wxops.options import given, refuse_unused, spec_options, spec_params
 from wxops.output import apply_options, emit, format_option
-from wxops.params import MAX_SECTORS, Float, Int
-from wxops.weather.choices import (
-    BY_CHOICES,
-    OPERABILITY_FORMS,
-    OPERABILITY_METHODS,
-    PERIOD_VARIABLES,
-    SCATTER_CELLS,
-    SCATTER_VALUES,
-)
+from wxops.weather.choices import OPERABILITY_FORMS
 
-__all__ = ["scatter", "operability_cmd", "operability_criteria"]
-
-
-def _load_limits(files: tuple[Path, ...]):
-    from wxops.operability.limits import load_limit_table
-
-    return [load_limit_table(f) for f in files]
-
-
-def _load_criteria(items: tuple[str, ...]):
-    """Each ``--limit``: a limiting-Hs table file, or ``<variable>_max=V`` / ``_min=V`` (e.g. wind)."""
-    from wxops.operability.limits import load_limit_table
-    from wxops.operability.operability import parse_limit
-
-    out = []
-    for text in items:
-        if "=" in text and not Path(text).exists():
-            out.append(parse_limit(text))
-        else:
-            out.append(load_limit_table(text))
-    return out
-
-
-def operability_criteria(limit_files: tuple[str, ...], combine: bool, method: str) -> list:
-    """The criteria of ``--limit``/``--combine`` after the option rules (site and grid alike).
-
-    Options with no effect in the chosen method are refused (exit 2), never ignored.
-    """
-    scatter_only = "only applies to the scatter method (--method scatter or both)"
-    refuse_unused(
-        {
-            "cell": scatter_only if method == "series" else None,
-            "hs_step": scatter_only if method == "series" else None,
-            "t_step": scatter_only if method == "series" else None,
-            "combine": "needs two or more --limit" if len(limit_files) < 2 else None,
-        }
-    )
-    tables = _load_criteria(limit_files)
-    return list(tables) + ([tables] if combine and len(tables) > 1 else [])
+__all__ = ["scatter", "operability_cmd"]
 
 
 @click.command()
 @click.argument("site")
-@click.option(
-    "--period",
-    type=click.Choice(PERIOD_VARIABLES),
-    default=None,
-    help="Period axis [default: tz if the series has it, else tp].",
-)
-@click.option(
-    "--by",
-    type=click.Choice(BY_CHOICES),
-    default="all",
-    show_default=True,
-    help="One diagram for the record, per calendar month, season or year.",
-)
-@apply_options(bin_options)
-@click.option(
-    "--sectors",
-    type=Int(1, MAX_SECTORS),
-    default=None,
-    help=f"Split by N (1 .. {MAX_SECTORS}) wave-direction sectors (sector 0 centred on N; a sector_deg column, "
-    "probabilities joint over the sectors).",
-)
-@click.option(
-    "--heading",
-    "heading_deg",
-    type=Float(-360, 360, unit="deg"),
-    default=None,
-    help="With --sectors: directions relative to this vessel heading [deg from N] (0 = head seas).",
-)
-@click.option(
-    "--values",
-    type=click.Choice(SCATTER_VALUES),
-    default="counts",
-    show_default=True,
-    help="Table cells: counts, probabilities or parts per thousand.",
-)
-@click.option(
-    "--limit",
-    "limit_files",
-    multiple=True,
-    type=click.Path(path_type=Path),
-    help="Limiting-Hs table to draw as a curve (repeatable).",
-)
+@spec_options(SCATTER)
 @apply_options(site_options)
-@gamma_option
 @format_option
 @pass_app
-def scatter(
-    app,
-    site,
-    period,
-    by,
-    hs_step,
-    t_step,
-    sectors,
-    heading_deg,
-    values,
-    limit_files,
-    kind,
-    dataset,
-    gamma,
-    fmt,
-):
+def scatter(app, site, kind, dataset, fmt, **values):
     """Scatter diagram of Hs against Tz or Tp (cells [lo, hi), 0.5 m x 1 s by default), with limit curves.
 
     \b
@@ -139,23 +29,9 @@ def scatter(
       wxops scatter nora10 --period tp --by month --format json
       wxops scatter nora10 --sectors 8 --values ppt --format csv
     """
-    from wxops.operability.scatter_summary import scatter_report
-
-    refuse_unused({"heading_deg": None if sectors else "only applies with --sectors"})
+    params, kernel = spec_params(SCATTER, values)
     frame = _series(app, site, kind, dataset)
-    data, table_rows = scatter_report(
-        frame,
-        site=site,
-        period=period,
-        by=by,
-        hs_step=hs_step,
-        t_step=t_step,
-        sectors=sectors,
-        heading_deg=heading_deg,
-        values=values,
-        limits=_load_limits(limit_files),
-        gamma=parse_gamma(gamma),
-    )
+    data, table_rows = SCATTER.run(frame, site=site, **kernel)
     if fmt == "json":
         emit(data, fmt)
         return
@@ -163,51 +39,15 @@ def scatter(
         if note:  # the period conversions used (RP-H103 2.2.6.8), stated with the table
             click.echo(f"note: {note}", err=True)
     emit(
-        table_rows, fmt, title=f"{site}: Hs x {data['period']} ({values}, {data['n_steps']} steps)"
+        table_rows,
+        fmt,
+        title=f"{site}: Hs x {data['period']} ({params['values']}, {data['n_steps']} steps)",
     )
 
 
 @click.command("operability")
 @click.argument("site")
-@click.option(
-    "--limit",
-    "limit_files",
-    multiple=True,
-    required=True,
-    metavar="FILE|VAR_max=V",
-    help="Limiting-Hs table (CSV/TOML), or a limit on one variable such as "
-    "wind_speed_max=15 (x < 15) or tp_min=5 (x >= 5); repeatable, each is one criterion.",
-)
-@click.option("--combine", is_flag=True, help="Also report all limits together (most restrictive).")
-@click.option(
-    "--by",
-    type=click.Choice(BY_CHOICES),
-    default="month",
-    show_default=True,
-    help="Per calendar month, season or year (plus 'all'), or the record only.",
-)
-@click.option(
-    "--method",
-    type=click.Choice(OPERABILITY_METHODS),
-    default="both",
-    show_default=True,
-    help="From the time series, from the scatter diagram, or both side by side.",
-)
-@click.option(
-    "--cell",
-    type=click.Choice(SCATTER_CELLS),
-    default="centre",
-    show_default=True,
-    help="Scatter cell convention: centre below the curve, or whole cell below it.",
-)
-@apply_options(bin_options)
-@click.option(
-    "--heading",
-    "heading_deg",
-    type=Float(-360, 360, unit="deg"),
-    default=None,
-    help="Vessel heading [deg from N] for directional tables (relative = wave_dir - heading).",
-)
+@spec_options(OPERABILITY)
 @click.option(
     "--form",
     type=click.Choice(OPERABILITY_FORMS),
@@ -218,26 +58,9 @@ def scatter(
     "period when --by is given.",
 )
 @apply_options(site_options)
-@gamma_option
 @format_option
 @pass_app
-def operability_cmd(
-    app,
-    site,
-    limit_files,
-    combine,
-    by,
-    method,
-    cell,
-    hs_step,
-    t_step,
-    heading_deg,
-    form,
-    kind,
-    dataset,
-    gamma,
-    fmt,
-):
+def operability_cmd(app, site, form, kind, dataset, fmt, **values):
     """Operability and downtime (fractions 0-1) per month and for the record, for each limit table.
 
     A step is operable when hs < hs_max(period[, direction]); missing steps are left out.
@@ -251,8 +74,9 @@ def operability_cmd(
     A limit on another variable (wind) has no curve in the Hs x period plane:
     its scatter rows are empty and say so; the series method handles it.
     """
-    from wxops.operability.operability import operability, table_8_2
+    from wxops.operability.operability import table_8_2
 
+    method, by = values["method"], values["by"]
     refuse_unused(
         {
             "method": (
@@ -262,19 +86,9 @@ def operability_cmd(
             ),
         }
     )
-    crit = operability_criteria(limit_files, combine, method)
+    _params, kernel = spec_params(OPERABILITY, values)
     frame = _series(app, site, kind, dataset)
-    res = operability(
-        frame,
-        crit,
-        by=by,
-        method=method,
-        hs_step=hs_step,
-        t_step=t_step,
-        cell=cell,
-        heading_deg=heading_deg,
-        gamma=parse_gamma(gamma),
-    )
+    res = OPERABILITY.run(frame, **kernel)
     notes = sorted({n for n in res["note"] if n})
     for n in notes:
         click.echo(f"note: {n}", err=True)

@@ -11,7 +11,7 @@ durations, loaded limit tables, a loaded network), so a block task can carry the
 |---|---|---|
 | windows | declared: :data:`wxops.weather.analyses.WINDOWS` | 2.5 |
 | persistence | declared: :data:`wxops.weather.analyses.PERSISTENCE` | 2 |
-| operability | :func:`wxops.operability.operability.operability` | 5 |
+| operability | declared: :data:`wxops.operability.analyses.OPERABILITY` | 5 |
 | simulate | :func:`wxops.activities.simulate` + ``summary_dict`` | 6 |
 """
 
@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from wxops.operability.analyses import OPERABILITY
 from wxops.weather.analyses import PERSISTENCE, WINDOWS
 from wxops.weather.analysis import AnalysisSpec
 
@@ -51,33 +52,6 @@ class Analysis:
     def of(cls, spec: AnalysisSpec) -> Analysis:
         """A declared analysis, per point: its kernel, keys and main variable."""
         return cls(spec.name, spec.keys, spec.run, spec.main, spec.title)
-
-
-def _operability(
-    frame: pd.DataFrame,
-    *,
-    limits,
-    by="month",
-    method="series",
-    hs_step=0.5,
-    t_step=1.0,
-    cell="centre",
-    heading_deg=None,
-    gamma=None,
-) -> pd.DataFrame:
-    from wxops.operability.operability import operability
-
-    return operability(
-        frame,
-        limits,
-        by=by,
-        method=method,
-        hs_step=hs_step,
-        t_step=t_step,
-        cell=cell,
-        heading_deg=heading_deg,
-        gamma=gamma,
-    )
 
 
 def _simulate(
@@ -111,13 +85,7 @@ ANALYSES: dict[str, Analysis] = {
     for a in [
         Analysis.of(WINDOWS),
         Analysis.of(PERSISTENCE),
-        Analysis(
-            "operability",
-            ("limit", "method", "period"),
-            _operability,
-            "operability",
-            "operability for limiting-Hs tables (docs/methods.md 5)",
-        ),
+        Analysis.of(OPERABILITY),
         Analysis(
             "simulate",
             ("period",),
