@@ -10,9 +10,17 @@ from __future__ import annotations
 from typing import Any
 
 from wxops.weather.analysis import HS_MAX_M, MAX_HOURS, AnalysisSpec, Param, ParamError
-from wxops.weather.choices import BY_CHOICES, MODES, WEIBULL_METHODS
+from wxops.weather.choices import BY_CHOICES, CALENDAR_BY, EXCEEDANCE_BY, MODES, WEIBULL_METHODS
 
-__all__ = ["PERSISTENCE", "WINDOWS", "criteria_params", "period_params"]
+__all__ = [
+    "HOURS_BELOW",
+    "MAX_GAP",
+    "PERSISTENCE",
+    "WINDOWS",
+    "WINDOW_STARTS",
+    "criteria_params",
+    "period_params",
+]
 
 _GRID_T_PRIME = (
     "the RP-H103 8.5.2.5-6 functions at t' are a second table per criterion and "
@@ -187,4 +195,87 @@ PERSISTENCE = AnalysisSpec(
     main="tau_c_h",
     plots={"threshold": "wxops.api_plots:_threshold_plot"},
     prepare="wxops.weather.analyses:criteria",
+)
+
+
+def hours_below_kernel(
+    frame: Any, *, variable: str, thresholds: list[float], by: str, per_year: bool
+) -> Any:
+    """:func:`~wxops.weather.climate_tables.hours_below` per year (``per_year``) or its spread
+    across years (:func:`~wxops.weather.climate_tables.hours_below_summary`)."""
+    from wxops.weather.climate_tables import hours_below, hours_below_summary
+
+    table = hours_below(frame, variable, thresholds, by=by)
+    return table if per_year else hours_below_summary(table)
+
+
+HOURS_BELOW = AnalysisSpec(
+    name="hours_below",
+    title="hours below thresholds per year or month (docs/methods.md 2.5, 3)",
+    params=(
+        Param("variable", "text", "Canonical variable.", default="hs", show_default=True),
+        Param(
+            "thresholds",
+            "floats",
+            "Thresholds (units of the variable): hours with x < X.",
+            default=(0.5, 1, 1.5, 2, 2.5, 3, 4, 5),
+            show_default=True,
+            metavar="X1,X2,...",
+        ),
+        Param(
+            "by",
+            "choice",
+            "Per calendar year, or per year and month.",
+            default="month",
+            choices=EXCEEDANCE_BY,
+            show_default=True,
+        ),
+        Param(
+            "per_year",
+            "flag",
+            "Every year (or year-month) as its own row instead of the spread across years.",
+            default=False,
+        ),
+    ),
+    kernel="wxops.weather.analyses:hours_below_kernel",
+    keys=("threshold", "month"),  # by year: threshold; per_year adds the year
+    main="hours_p50_h",
+)
+
+WINDOW_STARTS = AnalysisSpec(
+    name="window_starts",
+    title="probability that a weather window starts on each day or week of the year "
+    "(docs/methods.md 2.5)",
+    params=(
+        Param(
+            "criterion",
+            "text",
+            "The window's criterion, e.g. 'hs < 2' or 'hs < 2 and wind_speed < 12'.",
+            required=True,
+            metavar="EXPR",
+        ),
+        Param(
+            "duration_h",
+            "float",
+            "Window length [h].",
+            required=True,
+            unit="h",
+            lo=0,
+            hi=MAX_HOURS,
+            lo_open=True,
+            flag="--duration",
+        ),
+        Param(
+            "by",
+            "choice",
+            "Day of year (1-366) or 7-day week of the year (1-53).",
+            default="week",
+            choices=CALENDAR_BY,
+            show_default=True,
+        ),
+        MAX_GAP,
+    ),
+    kernel="wxops.weather.climate_tables:window_start_probability",
+    keys=("week",),  # by day: day
+    main="p_start",
 )

@@ -154,7 +154,8 @@ class Site:
             checked = spec.bind(given, where=f"Site.{spec.name}()", also=("dataset",))
             kernel = spec.kernel_params(checked)
         except ParamError as exc:
-            text = exc.text(lambda n: f"{n}=", api=True)
+            # a value as the caller wrote it (by='day'), a combination by the keywords' names
+            text = exc.text(lambda n: f"{n}=" if exc.name else n, api=True)
             raise (ValueError if exc.usage else InputError)(text) from None
         return self.series(dataset=dataset), checked, kernel
 
@@ -217,6 +218,34 @@ class Site:
             df,
             plots=WINDOWS.plot_functions(),
         )
+
+    @_api()
+    def hours_below(
+        self, variable: str = "hs", *, dataset: str | None = None, **params: Any
+    ) -> Result:
+        """Hours below thresholds per year or month, or their spread across years
+        (docs/methods.md 3): the parameters of :data:`wxops.weather.analyses.HOURS_BELOW`
+        (``wxops climate hours-below``: ``thresholds``, ``by``, ``per_year``)."""
+        from wxops.weather.analyses import HOURS_BELOW
+
+        given = {"variable": variable, **params}
+        df, _checked, kernel = self._declared(HOURS_BELOW, given, dataset)
+        table = HOURS_BELOW.run(df, **kernel)
+        return Result(
+            "hours_below", f"hours with {variable} below thresholds at {self.name}", table, df
+        )
+
+    @_api()
+    def window_starts(self, criterion: str, *, dataset: str | None = None, **params: Any) -> Result:
+        """Probability that a window starts on each day or week of the year (docs/methods.md
+        2.5): the parameters of :data:`wxops.weather.analyses.WINDOW_STARTS`
+        (``wxops climate window-starts``: ``duration_h``, ``by``, ``max_gap_h``)."""
+        from wxops.weather.analyses import WINDOW_STARTS
+
+        given = {"criterion": criterion, **params}
+        df, _checked, kernel = self._declared(WINDOW_STARTS, given, dataset)
+        table = WINDOW_STARTS.run(df, **kernel)
+        return Result("window_starts", f"window starts ({criterion}) at {self.name}", table, df)
 
     @_api("wxops.weather.extremes:fit_extremes")
     def extremes(

@@ -138,7 +138,11 @@ def _click_option(p: Param) -> click.Option:
         lo, hi = (None if b is None else int(b) for b in (p.lo, p.hi))
         kw |= {"type": Int(lo, hi, p.unit), "default": p.default}
     elif p.kind == "floats":
-        kw |= {"type": FloatList(number, p.max_items), "default": p.default}
+        # a default list as the command line writes it ("12,24,48"), also in --help
+        default = p.default
+        if isinstance(default, tuple | list):
+            default = ",".join(f"{x:g}" for x in default)
+        kw |= {"type": FloatList(number, p.max_items), "default": default}
     elif p.kind == "choice":
         kw |= {"type": click.Choice(p.choices), "default": p.default}
     elif p.kind == "flag":

@@ -12,14 +12,14 @@ from typing import TYPE_CHECKING
 
 import click
 
-from wxops.commands.series import _load, _max_gap_option, _numbers, _series_options
+from wxops.commands.series import _load, _numbers, _series_options
 from wxops.context import AppContext, pass_app
+from wxops.options import spec_options, spec_params
 from wxops.output import emit, format_option
 from wxops.params import MAX_BOOT, Float, Int
+from wxops.weather.analyses import HOURS_BELOW, WINDOW_STARTS
 from wxops.weather.choices import (
-    CALENDAR_BY,
     CONTOUR_MARGINALS,
-    EXCEEDANCE_BY,
     EXTREMES_METHODS,
     PERIOD_VARIABLES,
 )
@@ -344,32 +344,11 @@ def climate() -> None:
 
 @climate.command("hours-below")
 @click.argument("site")
-@click.option("--variable", default="hs", show_default=True, help="Canonical variable.")
-@click.option(
-    "--thresholds",
-    default="0.5,1,1.5,2,2.5,3,4,5",
-    show_default=True,
-    metavar="X1,X2,...",
-    help="Thresholds (units of the variable): hours with x < X.",
-)
-@click.option(
-    "--by",
-    type=click.Choice(EXCEEDANCE_BY),
-    default="month",
-    show_default=True,
-    help="Per calendar year, or per year and month.",
-)
-@click.option(
-    "--per-year",
-    is_flag=True,
-    help="Every year (or year-month) as its own row instead of the spread across years.",
-)
+@spec_options(HOURS_BELOW)
 @_series_options
 @format_option
 @pass_app
-def hours_below_cmd(
-    app: AppContext, site: str, variable, thresholds, by, per_year, kind, dataset, start, end, fmt
-) -> None:
+def hours_below_cmd(app: AppContext, site: str, kind, dataset, start, end, fmt, **values) -> None:
     """Hours (and share of time) below each threshold per year or month.
 
     \b
@@ -381,42 +360,25 @@ def hours_below_cmd(
     Default: per threshold (and month) the min / mean / max and P10 / P50 / P90 of
     the hours across years with data for at least 90 % of the period.
     """
-    from wxops.weather.climate_tables import hours_below, hours_below_summary
-
+    params, kernel = spec_params(HOURS_BELOW, values)
     df = _load(app, site, kind, dataset, start, end)
-    t = hours_below(df, variable, _numbers(thresholds, "threshold", ""), by=by)
-    out = t if per_year else hours_below_summary(t)
+    out = HOURS_BELOW.run(df, **kernel)
+    by = params["by"]
     emit(
         out,
         fmt,
-        title=f"{site}: hours with {variable} below each threshold "
+        title=f"{site}: hours with {params['variable']} below each threshold "
         f"({'per year' if by == 'year' else 'per month'}; steps with data only)",
     )
 
 
 @climate.command("window-starts")
 @click.argument("site")
-@click.option(
-    "--criterion",
-    required=True,
-    metavar="EXPR",
-    help="The window's criterion, e.g. 'hs < 2' or 'hs < 2 and wind_speed < 12'.",
-)
-@click.option("--duration", "duration_h", type=float, required=True, help="Window length [h].")
-@click.option(
-    "--by",
-    type=click.Choice(CALENDAR_BY),
-    default="week",
-    show_default=True,
-    help="Day of year (1-366) or 7-day week of the year (1-53).",
-)
-@_max_gap_option
+@spec_options(WINDOW_STARTS)
 @_series_options
 @format_option
 @pass_app
-def window_starts_cmd(
-    app: AppContext, site: str, criterion, duration_h, by, max_gap_h, kind, dataset, start, end, fmt
-) -> None:
+def window_starts_cmd(app: AppContext, site: str, kind, dataset, start, end, fmt, **values) -> None:
     """Probability that a weather window starts on each day or week of the year.
 
     \b
@@ -427,20 +389,19 @@ def window_starts_cmd(
     p_start = fraction of the years in which a window of the duration begins in
     that day / week (docs/methods.md 2.5 "begins").
     """
-    from wxops.weather.climate_tables import window_start_probability
-
+    params, kernel = spec_params(WINDOW_STARTS, values)
     df = _load(app, site, kind, dataset, start, end)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", WxopsWarning)
-        out = window_start_probability(df, criterion, duration_h, by=by, max_gap_h=max_gap_h)
+        out = WINDOW_STARTS.run(df, **kernel)
     for w in caught:
         if issubclass(w.category, WxopsWarning):
             click.echo(f"warning: {w.message}", err=True)
     emit(
         out,
         fmt,
-        title=f"{site}: probability that a {duration_h:g}-h window with "
-        f"{out.attrs['criterion']} starts in each {by} of the year",
+        title=f"{site}: probability that a {params['duration_h']:g}-h window with "
+        f"{out.attrs['criterion']} starts in each {params['by']} of the year",
     )
 
 
