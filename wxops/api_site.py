@@ -155,7 +155,8 @@ class Site:
             kernel = spec.kernel_params(checked)
         except ParamError as exc:
             # a value as the caller wrote it (by='day'), a combination by the keywords' names
-            text = exc.text(lambda n: f"{n}=" if exc.name else n, api=True)
+            named = bool(exc.name)
+            text = exc.text(lambda n: f"{n}=" if named else n, api=True)
             raise (ValueError if exc.usage else InputError)(text) from None
         return self.series(dataset=dataset), checked, kernel
 
