@@ -39,9 +39,9 @@ import pandas as pd
 from scipy import stats
 
 from wxops.bundled import data_dir
-from wxops.weather.extremes import fit_extremes
-from wxops.weather.extremes_periods import block_maxima
-from wxops.weather.extremes_weibull3 import fit_weibull3
+from wxops.weather.extremes.analysis import fit_extremes
+from wxops.weather.extremes.periods import block_maxima
+from wxops.weather.extremes.weibull3 import fit_weibull3
 from wxops.weather.longterm import contour_checks, fit_joint_model, iform_contour
 from wxops.weather.readers import read_file
 from wxops.weather.seasons import Period

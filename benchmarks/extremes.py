@@ -28,9 +28,9 @@ from scipy import stats
 
 from wxops.bundled import data_dir
 from wxops.weather.climate_tables import hours_below, window_start_probability
-from wxops.weather.extremes import fit_extremes
-from wxops.weather.extremes_gev import _gev_fit_rows, fit_gev
-from wxops.weather.extremes_weibull3 import fit_weibull3
+from wxops.weather.extremes.analysis import fit_extremes
+from wxops.weather.extremes.gev import _gev_fit_rows, fit_gev
+from wxops.weather.extremes.weibull3 import fit_weibull3
 from wxops.weather.longterm import fit_joint_model, iform_contour
 from wxops.weather.readers import read_file
 
@@ -85,7 +85,7 @@ def main() -> None:
         f"least scipy's (-1e-6) in {(ours <= theirs + 1e-6).mean():.0%}"
     )
 
-    from wxops.weather.extremes_weibull3 import _w3_boot
+    from wxops.weather.extremes.weibull3 import _w3_boot
 
     v = df["hs"].to_numpy()
     years = df.index.year.to_numpy()

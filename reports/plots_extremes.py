@@ -31,7 +31,7 @@ _COLORS = ("#2166ac", "#b2182b", "#1b7837", "#762a83", "#e08214", "#35978f", "#8
 def extremes_fit_figure(
     result, periods: Sequence[str] | None = None, *, label: str = "Hs [m]", caption: str = ""
 ) -> Figure:
-    """Goodness of fit of an :class:`~wxops.weather.extremes.ExtremesResult`.
+    """Goodness of fit of an :class:`~wxops.weather.extremes.result.ExtremesResult`.
 
     Left: return-level plot (value against T on a log axis): the fitted curve
     with its bootstrap band and the sample's plotting positions (declustered
@@ -88,7 +88,7 @@ def threshold_diagnostics_figure(
     diag: pd.DataFrame, *, label: str = "Hs [m]", caption: str = ""
 ) -> Figure:
     """Mean residual life (with its 95 % band), GPD shape and modified scale against the
-    threshold (:func:`wxops.weather.extremes.threshold_diagnostics`)."""
+    threshold (:func:`wxops.weather.extremes.diagnostics.threshold_diagnostics`)."""
     with styled():
         fig, axes = new_figure(1, 3)
         u = diag["threshold"]

@@ -28,7 +28,7 @@ def _quiet(f, *a, **k):
 
 
 def test_extremes_is_fit_extremes(site):
-    from wxops.weather.extremes import fit_extremes
+    from wxops.weather.extremes.analysis import fit_extremes
 
     r = site.extremes(
         "hs", by="season", method="pot", diagnostics=True, n_boot=20, return_periods=[1, 10]
@@ -53,7 +53,7 @@ def test_extremes_is_fit_extremes(site):
 
 @pytest.mark.slow  # ~3 s: the goodness-of-fit figure draws bootstrap curves
 def test_extremes_plots_are_the_report_figures(site):
-    from wxops.weather.extremes import fit_extremes
+    from wxops.weather.extremes.analysis import fit_extremes
 
     r = site.extremes("hs", by="season", diagnostics=True, n_boot=20, return_periods=[1, 10])
     want = _quiet(
@@ -75,7 +75,7 @@ def test_extremes_plots_are_the_report_figures(site):
 
 
 def test_extremes_methods_and_no_diagnostics(site):
-    from wxops.weather.extremes import fit_extremes
+    from wxops.weather.extremes.analysis import fit_extremes
 
     r = site.extremes("hs", method="gev", n_boot=0, return_periods=[10])
     want = _quiet(fit_extremes, site.series(), "hs", method="gev", n_boot=0, return_periods=[10])
@@ -103,7 +103,7 @@ def test_contours_are_iform_contour(site):
 
 
 def test_design_is_design_criteria(site):
-    from wxops.weather.extremes import fit_extremes
+    from wxops.weather.extremes.analysis import fit_extremes
     from wxops.weather.longterm import design_criteria
 
     r = site.design(t_r_h=120, months="Jun-Aug", return_period_y=10, n_boot=20)

@@ -126,7 +126,7 @@ def test_the_library_refuses_a_value_outside_each_list():
     from wxops.operability.response import read_rao
     from wxops.operability.scatter import scatter_diagram
     from wxops.weather.climate_tables import hours_below, window_start_probability
-    from wxops.weather.extremes import fit_extremes
+    from wxops.weather.extremes.analysis import fit_extremes
     from wxops.weather.longterm import fit_joint_model
 
     df = _frame()

@@ -133,7 +133,7 @@ def test_extremes_by_season_includes_the_year(db):
     assert [r["period"] for r in rows[:2]] == ["all", "all"]
     assert {r["period"] for r in rows} == {"all", "DJF", "MAM", "JJA", "SON"}
     from wxops.weather.errors import RecordLengthWarning
-    from wxops.weather.extremes import return_levels
+    from wxops.weather.extremes.analysis import return_levels
     from wxops.weather.store import Store
 
     with Store(db, read_only=True) as store, pytest.warns(RecordLengthWarning):

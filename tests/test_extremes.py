@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 from scipy import stats
 
 from wxops.weather.errors import DataError, InputError, RecordLengthWarning
-from wxops.weather.extremes import decluster_peaks, fit_gpd, gpd_return_level, return_levels
+from wxops.weather.extremes.analysis import return_levels
+from wxops.weather.extremes.gpd import decluster_peaks, fit_gpd, gpd_return_level
 
 
 def synthetic(years: float, step_h: float = 3.0, seed: int = 0) -> pd.DataFrame:
@@ -134,7 +135,7 @@ def test_short_record_warning_gives_days():
         return_levels(synthetic(31 / 365.2425, step_h=1.0), n_boot=0)
 
 
-@pytest.mark.filterwarnings("ignore::wxops.weather.extremes.ExtremesWarning")
+@pytest.mark.filterwarnings("ignore::wxops.weather.extremes.warnings.ExtremesWarning")
 def test_auto_threshold_scales_with_the_period(real_data):
     from wxops.weather.seasons import MONTHS
 
@@ -170,7 +171,7 @@ def test_auto_threshold_scales_with_the_period(real_data):
 @settings(max_examples=15, deadline=None)
 def test_closed_form_levels_equal_the_bisection(xi, scale, shape_w, rate):
     """GroupFit.level (closed form) inverts GroupFit.lam as the bisection does, all three models."""
-    from wxops.weather.extremes import GroupFit, _combined, _values
+    from wxops.weather.extremes.groups import GroupFit, _combined, _values
 
     rps = np.array([0.05, 0.5, 1.0, 10.0, 100.0, 1000.0])
     target = (1.0 / rps)[None, :]

@@ -15,16 +15,11 @@ from hypothesis import strategies as st
 from scipy import stats
 
 from wxops.weather.errors import InputError, RecordLengthWarning
-from wxops.weather.extremes import (
-    MAX_BOOT,
-    ExtremesWarning,
-    block_maxima,
-    check_n_boot,
-    fit_extremes,
-    fit_weibull3,
-    return_levels,
-    threshold_diagnostics,
-)
+from wxops.weather.extremes.analysis import MAX_BOOT, check_n_boot, fit_extremes, return_levels
+from wxops.weather.extremes.diagnostics import threshold_diagnostics
+from wxops.weather.extremes.periods import block_maxima
+from wxops.weather.extremes.warnings import ExtremesWarning
+from wxops.weather.extremes.weibull3 import fit_weibull3
 
 pytestmark = pytest.mark.filterwarnings("ignore::wxops.weather.errors.WxopsWarning")
 

@@ -15,8 +15,9 @@ from click.testing import CliRunner
 from scipy import stats
 
 from wxops.weather.errors import DataError, InputError
-from wxops.weather.extremes import decluster_peaks, fit_extremes
-from wxops.weather.extremes_populations import OTHER, population_masks, read_event_list
+from wxops.weather.extremes.analysis import fit_extremes
+from wxops.weather.extremes.gpd import decluster_peaks
+from wxops.weather.extremes.populations import OTHER, population_masks, read_event_list
 
 pytestmark = pytest.mark.filterwarnings("ignore::wxops.weather.errors.WxopsWarning")
 

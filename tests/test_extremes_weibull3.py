@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from wxops.weather.extremes_weibull3 import fit_weibull3, fit_weibull3_full
+from wxops.weather.extremes.weibull3 import fit_weibull3, fit_weibull3_full
 
 pytestmark = pytest.mark.filterwarnings("ignore::wxops.weather.errors.WxopsWarning")
 

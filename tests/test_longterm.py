@@ -176,7 +176,7 @@ def test_tz_range_rp_h103_4_3_2_1():
 
 def test_design_criteria(nora10):
     out = design_criteria(nora10, t_r_h=120, months="Jun-Aug", return_period_y=10, n_boot=0)
-    from wxops.weather.extremes import return_levels
+    from wxops.weather.extremes.analysis import return_levels
 
     jja = return_levels(nora10, by="season", return_periods=[10], n_boot=0)
     assert out["hs_design_m"] == pytest.approx(

@@ -14,7 +14,7 @@ from click.testing import CliRunner
 from scipy import stats
 
 from wxops.weather.errors import InputError
-from wxops.weather.extremes import fit_extremes
+from wxops.weather.extremes.analysis import fit_extremes
 from wxops.weather.longterm import (
     JointModel,
     contour_checks,

@@ -18,7 +18,7 @@ from wxops.weather.climate_tables import (
     hours_below_summary,
     window_start_probability,
 )
-from wxops.weather.extremes import fit_extremes
+from wxops.weather.extremes.analysis import fit_extremes
 
 pytestmark = pytest.mark.filterwarnings("ignore::wxops.weather.errors.WxopsWarning")
 

@@ -17,7 +17,7 @@ import pytest
 from wxops.reports.config import SectionConfig
 from wxops.reports.sections import climate
 from wxops.reports.sections.context import SectionContext
-from wxops.weather.extremes import fit_extremes
+from wxops.weather.extremes.analysis import fit_extremes
 from wxops.weather.longterm import fit_joint_model, iform_contour
 
 pytestmark = pytest.mark.filterwarnings("ignore::wxops.weather.errors.WxopsWarning")

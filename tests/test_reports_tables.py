@@ -61,7 +61,7 @@ def test_record_length_warning_in_place(store, series, tmp_path):
 
 
 def test_climate_return_levels_equal_extremes(report, series, cfg):
-    from wxops.weather.extremes import fit_extremes
+    from wxops.weather.extremes.analysis import fit_extremes
 
     rps = cfg.section("climate")["return_periods_y"]
     want = fit_extremes(series, "hs", by="season", return_periods=rps).table

@@ -55,8 +55,8 @@ _LAZY = {
     "site_info": "wxops.weather.info",
     "persistence_table": "wxops.weather.persistence",
     "window_table": "wxops.weather.windows",
-    "return_levels": "wxops.weather.extremes",
-    "fit_extremes": "wxops.weather.extremes",
+    "return_levels": "wxops.weather.extremes.analysis",
+    "fit_extremes": "wxops.weather.extremes.analysis",
     "parse_criterion": "wxops.weather.criteria",
 }
 

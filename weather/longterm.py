@@ -7,7 +7,7 @@ docs/methods.md 10; DNV-RP-C205 (2010) 3.6.3 (the conditional model); RP-H103 8.
 Joint model (C205 3.6.3, as virocon's ``get_DNVGL_Hs_Tz``):
 
 - ``Hs``: 3-parameter Weibull ``F(h) = 1 - exp(-((h-gamma)/alpha)^beta)``
-  (maximum likelihood, :func:`wxops.weather.extremes.fit_weibull3`; ``hs_fit = "mle"``), or
+  (maximum likelihood, :func:`wxops.weather.extremes.weibull3.fit_weibull3`; ``hs_fit = "mle"``), or
   (``marginal="tail"``) the tail-consistent marginal: above ``u`` (default the 0.99 quantile
   of the sea states) ``P(Hs > h) = P(Hs > u) S_GPD(h - u)`` with the GPD fitted by maximum
   likelihood to all sea states above ``u`` (not declustered) and ``P(Hs > u)`` their share;
@@ -27,7 +27,7 @@ sin phi)`` maps to ``hs = F^-1(Phi(u1))``, ``t = exp(mu(hs) + sigma(hs) u2)``.
 Agreement with the extremes (:func:`contour_checks`, docs/methods.md 10 "Contours must agree
 with the extremes"): per return period N the marginal's N-year Hs (the contour's largest Hs,
 ``F^-1(1 - d/(N 365.25 24))``), the POT/GPD estimate of the same N with its bootstrap interval
-(:func:`wxops.weather.extremes.fit_extremes`, the defaults of ``wxops extremes``) and the
+(:func:`wxops.weather.extremes.analysis.fit_extremes`, the defaults of ``wxops extremes``) and the
 record maximum; the recorded sea states outside the contour (``|u| > beta`` in standard normal
 space, counted in steps of the record) against the number expected, ``Y/N`` sea states of
 ``d`` hours in a record of ``Y`` years (so for ``N >= Y`` any one is too many). A warning when
@@ -52,9 +52,9 @@ from scipy import optimize, stats
 
 from wxops.weather.choices import CONTOUR_MARGINALS, PERIOD_VARIABLES, check_choice
 from wxops.weather.errors import DataError, InputError
-from wxops.weather.extremes import fit_extremes
-from wxops.weather.extremes_gpd import _fit_gpd
-from wxops.weather.extremes_weibull3 import fit_weibull3
+from wxops.weather.extremes.analysis import fit_extremes
+from wxops.weather.extremes.gpd import _fit_gpd
+from wxops.weather.extremes.weibull3 import fit_weibull3
 from wxops.weather.seasons import MONTHS, parse_season
 
 __all__ = [
@@ -460,7 +460,7 @@ def contour_checks(
     model : the joint model (:func:`fit_joint_model`).
     return_periods : N [years].
     sea_state_h : the contours' sea-state duration d [h].
-    n_boot, ci, seed : the POT bootstrap (see :func:`wxops.weather.extremes.fit_extremes`).
+    n_boot, ci, seed : the POT bootstrap (see :func:`wxops.weather.extremes.analysis.fit_extremes`).
     annual : the POT year: ``fit`` (default: the year fitted on its own, one population like
         the contour's marginal) or ``derived`` (from the seasons, the ``wxops extremes``
         default; at or above ``fit`` at long return periods).
@@ -561,7 +561,7 @@ def design_criteria(
         contingency); above 72 h the operation is weather-unrestricted (8.4.1.1).
     months : ``Mon-Mon`` (inclusive, may wrap), e.g. ``Jun-Aug``; ``Jan-Dec`` = the year.
     return_period_y : T [y], chosen by the user per the governing standard.
-    method : extreme-value method, see :func:`wxops.weather.extremes.fit_extremes`.
+    method : extreme-value method, see :func:`wxops.weather.extremes.analysis.fit_extremes`.
 
     Returns
     -------

@@ -63,7 +63,7 @@ _LAZY = {
     "parse_criterion": "wxops.weather.criteria",
     "persistence_table": "wxops.weather.persistence",
     "window_table": "wxops.weather.windows",
-    "return_levels": "wxops.weather.extremes",
+    "return_levels": "wxops.weather.extremes.analysis",
     "LimitTable": "wxops.operability.limits",
     "load_limit_table": "wxops.operability.limits",
     "operability_series": "wxops.operability.operability",

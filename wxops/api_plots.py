@@ -94,7 +94,7 @@ def _design_plot(r: Result, **kw: Any) -> Any:
 
     from wxops.reports.plots_extremes import extremes_fit_figure
     from wxops.weather.errors import WxopsWarning
-    from wxops.weather.extremes import fit_extremes
+    from wxops.weather.extremes.analysis import fit_extremes
 
     m = r.meta
     whole = len(m["months_list"]) == 12

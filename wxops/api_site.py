@@ -201,7 +201,7 @@ class Site:
             plots={"heatmap": _heatmap_plot},
         )
 
-    @_api("wxops.weather.extremes:fit_extremes")
+    @_api("wxops.weather.extremes.analysis:fit_extremes")
     def extremes(
         self,
         variable: str = "hs",
@@ -214,20 +214,20 @@ class Site:
     ) -> Result:
         """Return values for the year and per period (docs/methods.md 3; docs/methods.md 10).
 
-        One :func:`wxops.weather.extremes.fit_extremes` call (``by`` = ``all`` | ``season`` |
+        One :func:`wxops.weather.extremes.analysis.fit_extremes` call (``by`` = ``all`` | ``season`` |
         ``month``, ``method`` = ``pot`` | ``gev`` | ``weibull3``; ``options`` are its other
         keywords: ``seasons``, ``sectors``, ``annual``, ``return_periods``, ``n_boot``, ...).
         ``.table``: the rows of ``wxops extremes`` (the year first, derived from the
         periods); ``.meta["warnings"]``: the warning texts (record length, ``record maximum``,
         ``second population``, ``inconsistent``); ``.diagnostics``: the threshold
         diagnostics (mean residual life, parameter stability) when ``diagnostics=True``;
-        ``.raw``: the :class:`~wxops.weather.extremes.ExtremesResult`. Plots:
+        ``.raw``: the :class:`~wxops.weather.extremes.result.ExtremesResult`. Plots:
         ``return_levels``, ``fit`` (goodness of fit), ``diagnostics``.
         """
         import warnings
 
         from wxops.weather.errors import WxopsWarning
-        from wxops.weather.extremes import fit_extremes
+        from wxops.weather.extremes.analysis import fit_extremes
 
         df = self.series(dataset=dataset)
         with warnings.catch_warnings():  # they are in .meta["warnings"]

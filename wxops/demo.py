@@ -76,7 +76,7 @@ def step_persistence(ctx: DemoContext) -> list[str]:
     import warnings
 
     from wxops.weather.errors import RecordLengthWarning
-    from wxops.weather.extremes import return_levels
+    from wxops.weather.extremes.analysis import return_levels
     from wxops.weather.persistence import persistence_table
     from wxops.weather.windows import window_table
 

@@ -1,5 +1,5 @@
 """Climate section: monthly Hs/wind distributions, the Hs exceedance curve, return-period Hs
-(one :func:`wxops.weather.extremes.fit_extremes` call, the year derived from the section's
+(one :func:`wxops.weather.extremes.analysis.fit_extremes` call, the year derived from the section's
 seasons), its goodness of fit, threshold diagnostics and IFORM contours (docs/methods.md 3, 10)."""
 
 from __future__ import annotations
@@ -80,9 +80,9 @@ def return_level_tables(
     """(wide table period x T of the return values, long table with CI and fit details).
 
     The long table has the main columns of ``wxops extremes --method METHOD``
-    (:data:`wxops.weather.extremes.MAIN_COLUMNS`).
+    (:data:`wxops.weather.extremes.result.MAIN_COLUMNS`).
     """
-    from wxops.weather.extremes import MAIN_COLUMNS
+    from wxops.weather.extremes.result import MAIN_COLUMNS
 
     wide = rl.pivot(index="period", columns="return_period_y", values="value")
     wide = wide.reindex(list(dict.fromkeys(rl["period"])))
@@ -100,7 +100,7 @@ def _band(method: str) -> str:
 
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     """The Climate section (RP-H103 8.3.4, docs/methods.md 3): what the site's weather is like, by month."""
-    from wxops.weather.extremes import fit_extremes
+    from wxops.weather.extremes.analysis import fit_extremes
     from wxops.weather.seasons import periods_for
 
     df = ctx.series

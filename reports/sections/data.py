@@ -96,7 +96,7 @@ def gaps_table(info: dict) -> pd.DataFrame:
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     """The Data section of a report (RP-H103 8.3.4.1 record length, docs/methods.md 1.3 gaps, 3 length)."""
     from wxops.weather.events import HOURS_PER_YEAR
-    from wxops.weather.extremes_record import record_length_warning
+    from wxops.weather.extremes.record import record_length_warning
 
     info = ctx.info
     frame = ctx.series

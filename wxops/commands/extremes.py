@@ -174,7 +174,9 @@ def extremes(
     storms concentrated in a few months (a second population). JSON: an object
     with rows, warnings and (with --diagnostics) diagnostics.
     """
-    from wxops.weather.extremes import MAIN_COLUMNS, check_n_boot, fit_extremes, years_text
+    from wxops.weather.extremes.analysis import check_n_boot, fit_extremes
+    from wxops.weather.extremes.record import years_text
+    from wxops.weather.extremes.result import MAIN_COLUMNS
 
     rps = _numbers(return_periods, "return period", "years")
     refuse_unused(

@@ -179,7 +179,7 @@ def _usable(row: pd.Series) -> float:
 
 def _length_note(years: float) -> None:
     """Years of usable data (after gap filling) against RP-H103 8.3.4 / docs/methods.md 3."""
-    from wxops.weather.extremes_record import years_text
+    from wxops.weather.extremes.record import years_text
 
     if years < 5:
         click.echo(

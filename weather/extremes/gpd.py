@@ -1,6 +1,6 @@
 """Peaks over threshold: runs declustering and the GPD by profile likelihood (docs/methods.md 10).
 
-The ``pot`` method of :mod:`wxops.weather.extremes` (which re-exports these names): the
+The ``pot`` method of :mod:`wxops.weather.extremes.analysis`: the
 cluster peaks above a threshold (:func:`decluster_peaks`), the GPD of their excesses by maximum
 likelihood (:func:`fit_gpd`, Grimshaw's profile likelihood, vectorised over bootstrap rows) and
 the closed-form return level (:func:`gpd_return_level`).

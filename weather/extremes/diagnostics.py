@@ -1,6 +1,6 @@
 """POT threshold diagnostics: mean residual life and GPD parameter stability (docs/methods.md 10).
 
-Re-exported by :mod:`wxops.weather.extremes` (``fit_extremes(..., diagnostics=True)``).
+Run by :mod:`wxops.weather.extremes.analysis` (``fit_extremes(..., diagnostics=True)``).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import pandas as pd
 
 from wxops.weather.errors import DataError
 from wxops.weather.events import _check_frame
-from wxops.weather.extremes_gpd import _fit_gpd, decluster_peaks
+from wxops.weather.extremes.gpd import _fit_gpd, decluster_peaks
 
 __all__ = ["threshold_diagnostics"]
 

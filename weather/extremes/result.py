@@ -1,9 +1,9 @@
-"""The result of :func:`wxops.weather.extremes.fit_extremes`: its table's columns and methods.
+"""The result of :func:`wxops.weather.extremes.analysis.fit_extremes`: its table's columns and methods.
 
 :class:`ExtremesResult` (the table, the fits per group, the warnings, curves and plotting
 positions), :data:`MAIN_COLUMNS` (the table's main columns per method), the text of its
 ``method`` column and its rows (:func:`_year_rows`, :func:`_shown_rows`, :func:`_table`).
-Re-exported by :mod:`wxops.weather.extremes`.
+Built by :mod:`wxops.weather.extremes.analysis`.
 """
 
 from __future__ import annotations
@@ -16,9 +16,9 @@ import numpy as np
 import pandas as pd
 
 from wxops.weather.errors import InputError
-from wxops.weather.extremes_groups import GroupFit, _combined, _values
-from wxops.weather.extremes_periods import _Group
-from wxops.weather.extremes_record import years_text
+from wxops.weather.extremes.groups import GroupFit, _combined, _values
+from wxops.weather.extremes.periods import _Group
+from wxops.weather.extremes.record import years_text
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -217,7 +217,7 @@ def _period_rows(
     r : the options and range shared by the table's rows.
     name : the period (``all`` for the year).
     fits : the fits behind ``lam`` (the interval only when each fitted one has its bootstrap).
-    lam : ``Lambda(x)`` [1/year] of the period (:func:`~wxops.weather.extremes_groups._combined`).
+    lam : ``Lambda(x)`` [1/year] of the period (:func:`~wxops.weather.extremes.groups._combined`).
     method_text, extra, note : the ``method`` column, the fit's columns, the fit's note.
     values : the period's valid values [variable's units] (its distribution columns).
     years : years of data behind the period (the ``years`` column).

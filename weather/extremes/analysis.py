@@ -70,81 +70,38 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-# `from M import _x as _x`: a helper that moved to its own module, re-exported here for code
-# written against the old path (the library imports it from its home).
 from wxops.weather.choices import ANNUAL_METHODS, EXTREMES_METHODS, SEASONAL_BY, check_choice
 from wxops.weather.errors import DataError, InputError, RecordLengthWarning
 from wxops.weather.events import HOURS_PER_YEAR, _check_frame
-from wxops.weather.extremes_diagnostics import threshold_diagnostics
-from wxops.weather.extremes_fit_group import _fit_group as _fit_group
-from wxops.weather.extremes_fit_group import _fit_groups, _Series, _the_year
-from wxops.weather.extremes_gev import _gev_derivatives as _gev_derivatives
-from wxops.weather.extremes_gev import _gev_fit_rows as _gev_fit_rows
-from wxops.weather.extremes_gev import _gev_nll as _gev_nll
-from wxops.weather.extremes_gev import fit_gev
-from wxops.weather.extremes_gpd import _PHI as _PHI
-from wxops.weather.extremes_gpd import _fit_gpd as _fit_gpd
-from wxops.weather.extremes_gpd import _profile_ll as _profile_ll
-from wxops.weather.extremes_gpd import decluster_peaks, fit_gpd, gpd_return_level
-from wxops.weather.extremes_groups import GroupFit
-from wxops.weather.extremes_groups import _combined as _combined
-from wxops.weather.extremes_groups import _solve as _solve
-from wxops.weather.extremes_groups import _values as _values
-from wxops.weather.extremes_periods import _DAYS_IN_MONTH as _DAYS_IN_MONTH
-from wxops.weather.extremes_periods import MIN_BLOCK_COVERAGE as MIN_BLOCK_COVERAGE
-from wxops.weather.extremes_periods import _Group as _Group
-from wxops.weather.extremes_periods import _groups, auto_quantile, block_maxima, sector_names
-from wxops.weather.extremes_periods import _is_partition as _is_partition
-from wxops.weather.extremes_periods import _year_fraction as _year_fraction
-from wxops.weather.extremes_populations import apart_advice as advice
-from wxops.weather.extremes_populations import checked_populations, read_event_list
-from wxops.weather.extremes_record import record_length_warning, years_text
-from wxops.weather.extremes_result import (
-    MAIN_COLUMNS,
+from wxops.weather.extremes.diagnostics import threshold_diagnostics
+from wxops.weather.extremes.fit_group import _fit_groups, _Series, _the_year
+from wxops.weather.extremes.periods import _groups
+from wxops.weather.extremes.populations import apart_advice as advice
+from wxops.weather.extremes.populations import checked_populations
+from wxops.weather.extremes.record import record_length_warning
+from wxops.weather.extremes.result import (
     ExtremesResult,
     _Rows,
     _shown_rows,
     _table,
     _year_rows,
 )
-from wxops.weather.extremes_result import _method_text as _method_text
-from wxops.weather.extremes_warnings import (
+from wxops.weather.extremes.warnings import (
     ExtremesWarning,
     _inconsistent,
     _record_max_warning,
     _second_population,
 )
-from wxops.weather.extremes_weibull3 import _W3_RESOLUTION as _W3_RESOLUTION
-from wxops.weather.extremes_weibull3 import _fit_w3_rows as _fit_w3_rows
-from wxops.weather.extremes_weibull3 import _w3_boot as _w3_boot
-from wxops.weather.extremes_weibull3 import _w3_profile as _w3_profile
-from wxops.weather.extremes_weibull3 import fit_weibull3
 from wxops.weather.gaps import fill_short_gaps
 from wxops.weather.seasons import Period
 
 __all__ = [
     "DEFAULT_RETURN_PERIODS",
     "MAX_BOOT",
-    "MAIN_COLUMNS",
     "METHOD_CHOICES",
-    "ExtremesResult",
-    "ExtremesWarning",
-    "GroupFit",
-    "auto_quantile",
-    "block_maxima",
     "check_n_boot",
-    "decluster_peaks",
     "fit_extremes",
-    "fit_gev",
-    "fit_gpd",
-    "fit_weibull3",
-    "gpd_return_level",
-    "read_event_list",
-    "record_length_warning",
     "return_levels",
-    "sector_names",
-    "threshold_diagnostics",
-    "years_text",
 ]
 
 METHOD_CHOICES = EXTREMES_METHODS

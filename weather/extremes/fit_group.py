@@ -1,9 +1,9 @@
 """One group fitted by the chosen method, with its bootstrap (docs/methods.md 10).
 
-:func:`_fit_group` turns a group's steps (:mod:`wxops.weather.extremes_periods`) into a
-:class:`~wxops.weather.extremes_groups.GroupFit`: POT (declustered peaks and the GPD,
-:mod:`~wxops.weather.extremes_gpd`), GEV of block maxima (:mod:`~wxops.weather.extremes_gev`)
-or the 3-parameter Weibull of all sea states (:mod:`~wxops.weather.extremes_weibull3`), or an
+:func:`_fit_group` turns a group's steps (:mod:`wxops.weather.extremes.periods`) into a
+:class:`~wxops.weather.extremes.groups.GroupFit`: POT (declustered peaks and the GPD,
+:mod:`~wxops.weather.extremes.gpd`), GEV of block maxima (:mod:`~wxops.weather.extremes.gev`)
+or the 3-parameter Weibull of all sea states (:mod:`~wxops.weather.extremes.weibull3`), or an
 unfitted group with its empirical rate and a note when there is too little to fit.
 :func:`_fit_groups` fits each group of an analysis once, :func:`_the_year` gives the year's
 ``Lambda`` (the sum of its parts', or the year fitted on its own), both on the series as
@@ -20,17 +20,17 @@ import pandas as pd
 
 from wxops.weather.errors import DataError
 from wxops.weather.events import HOURS_PER_YEAR
-from wxops.weather.extremes_gev import _gev_fit_rows, fit_gev
-from wxops.weather.extremes_gpd import _fit_gpd, decluster_peaks, fit_gpd
-from wxops.weather.extremes_groups import GroupFit, _combined
-from wxops.weather.extremes_periods import (
+from wxops.weather.extremes.gev import _gev_fit_rows, fit_gev
+from wxops.weather.extremes.gpd import _fit_gpd, decluster_peaks, fit_gpd
+from wxops.weather.extremes.groups import GroupFit, _combined
+from wxops.weather.extremes.periods import (
     _Group,
     _year_fraction,
     auto_quantile,
     block_maxima,
     month_year,
 )
-from wxops.weather.extremes_weibull3 import _w3_boot, fit_weibull3
+from wxops.weather.extremes.weibull3 import _w3_boot, fit_weibull3
 from wxops.weather.seasons import Period
 
 __all__: list[str] = []

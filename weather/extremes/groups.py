@@ -1,7 +1,7 @@
 """A group's fitted extreme-value model and its return levels (docs/methods.md 10).
 
 :class:`GroupFit` holds one group's model as ``Lambda(x)``, the mean number of exceedances of
-``x`` per year (see :mod:`wxops.weather.extremes`, which re-exports it), and its inverse in
+``x`` per year (see :mod:`wxops.weather.extremes.analysis`), and its inverse in
 closed form. :func:`_values` turns a ``Lambda`` (one group's, or the sum of several groups' from
 :func:`_combined`: the derived year) into return levels with their bootstrap interval, by
 bisection (:func:`_solve`) where no closed form exists.

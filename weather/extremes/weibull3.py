@@ -5,8 +5,8 @@ counts): a profile likelihood in the location ``gamma``, searched in ``ln(min(x)
 that the boundary ``gamma -> min(x)`` is reached explicitly, Newton in the shape;
 :func:`fit_weibull3_full` gives the log-likelihood and whether the optimum lies on a boundary.
 :func:`_w3_boot` the bootstrap over whole years on the values rounded to ``_W3_RESOLUTION``
-(all resamples fitted at once). docs/methods.md 10; re-exported by
-:mod:`wxops.weather.extremes`.
+(all resamples fitted at once). docs/methods.md 10; used by
+:mod:`wxops.weather.extremes.analysis`.
 """
 
 from __future__ import annotations

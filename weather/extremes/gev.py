@@ -1,8 +1,8 @@
 """The GEV of block maxima by maximum likelihood (the ``gev`` method, docs/methods.md 10).
 
 :func:`fit_gev` for one sample; :func:`_gev_fit_rows` fits many rows at once (the bootstrap
-resamples) by a vectorised Levenberg-Marquardt on the negative log-likelihood. Re-exported by
-:mod:`wxops.weather.extremes`.
+resamples) by a vectorised Levenberg-Marquardt on the negative log-likelihood. Used by
+:mod:`wxops.weather.extremes.analysis`.
 """
 
 from __future__ import annotations

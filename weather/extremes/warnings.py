@@ -1,6 +1,6 @@
 """The findings of an extreme-value analysis an engineer must see (docs/methods.md 10).
 
-:class:`ExtremesWarning` (re-exported by :mod:`wxops.weather.extremes`) and the tests behind
+:class:`ExtremesWarning` (issued by :mod:`wxops.weather.extremes.analysis`) and the tests behind
 it: a group **inconsistent** with the year (:func:`_inconsistent`), a **record maximum** the
 fitted model makes improbable (:func:`_record_max_warning`) and a **second population** of the
 largest storms in one 3-month window (:func:`_second_population`).
@@ -15,7 +15,7 @@ import pandas as pd
 from scipy import stats
 
 from wxops.weather.errors import WxopsWarning
-from wxops.weather.extremes_groups import GroupFit, _combined, _solve, _values
+from wxops.weather.extremes.groups import GroupFit, _combined, _solve, _values
 from wxops.weather.seasons import MONTHS
 
 __all__ = ["ExtremesWarning"]

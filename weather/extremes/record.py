@@ -1,7 +1,7 @@
 """Record length: its text and the RP-H103 8.3.4.1 warning (docs/methods.md 3).
 
 Light on purpose (no numpy, no scipy): the series command and the report's data section use it
-without loading the extreme-value fits. Re-exported by :mod:`wxops.weather.extremes`.
+without loading the extreme-value fits. Used by :mod:`wxops.weather.extremes.analysis`.
 """
 
 from __future__ import annotations

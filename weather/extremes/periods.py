@@ -4,8 +4,8 @@ A group (:class:`_Group`) is a season, a month, a direction sector or the year: 
 share of the year (the POT threshold quantile, :func:`auto_quantile`) and whether its rates are
 per year of record (sectors) or per period-year; :func:`_groups` builds an analysis' groups
 (those the year is made of, those shown). :func:`block_maxima` gives the GEV's blocks
-(calendar years or season-years with at least 90 % of their steps). Re-exported by
-:mod:`wxops.weather.extremes`.
+(calendar years or season-years with at least 90 % of their steps). Used by
+:mod:`wxops.weather.extremes.analysis`.
 """
 
 from __future__ import annotations
@@ -103,8 +103,8 @@ def _groups(
     df : the series (regular UTC index); its direction column for ``sectors``.
     variable : the analysed column (its default direction column: ``wave_dir`` for ``hs``,
         ``wind_dir`` for ``wind_speed``).
-    by, seasons, sectors, direction : as :func:`wxops.weather.extremes.fit_extremes`.
-    populations : an event list (:func:`wxops.weather.extremes_populations.read_event_list`):
+    by, seasons, sectors, direction : as :func:`wxops.weather.extremes.analysis.fit_extremes`.
+    populations : an event list (:func:`wxops.weather.extremes.populations.read_event_list`):
         the groups are its populations and ``other``.
     idx : the series' time steps (``df.index``, checked regular).
     valid : steps where ``variable`` is present (bool, one per step).
@@ -119,7 +119,7 @@ def _groups(
     """
     month, year = month_year(idx)
     if populations is not None:  # the user's populations (an event list), like sectors
-        from wxops.weather.extremes_populations import population_masks
+        from wxops.weather.extremes.populations import population_masks
 
         pops: list[_Group] = []
         for name, mk in population_masks(idx, populations).items():
