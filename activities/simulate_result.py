@@ -4,7 +4,7 @@
 aggregates (:mod:`wxops.activities.aggregate`) and the reports read its arrays and its tidy
 tables (:meth:`SimulationResult.per_start`, :meth:`SimulationResult.per_activity`).
 :class:`StartOutcomes` holds the censoring counts it shares with the fleet campaign's result
-(:class:`wxops.activities.fleet_result.FleetResult`).
+(:class:`wxops.activities.fleet.result.FleetResult`).
 """
 
 from __future__ import annotations

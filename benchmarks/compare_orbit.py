@@ -334,8 +334,8 @@ DIFFERENCES = """differences in semantics (each one changes the numbers above):
 
 
 def part2(df: pd.DataFrame) -> None:
-    from wxops.activities.fleet import nominal, simulate_fleet
-    from wxops.activities.fleet_io import parse_fleet
+    from wxops.activities.fleet.io import parse_fleet
+    from wxops.activities.fleet.simulate import nominal, simulate_fleet
 
     print(
         "\n== part 2 (#12): a 60-monopile campaign, ORBIT MonopileInstallation against wxops fleet =="

@@ -28,8 +28,8 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from fleet_reference import STATES, reference
 from simulate import synthetic
 
-from wxops.activities.fleet import simulate_fleet
-from wxops.activities.fleet_io import load_fleet, parse_fleet
+from wxops.activities.fleet.io import load_fleet, parse_fleet
+from wxops.activities.fleet.simulate import simulate_fleet
 from wxops.activities.starts import select_starts
 
 SPEC = {

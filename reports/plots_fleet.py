@@ -114,7 +114,7 @@ def fleet_comparison_figure(
 def timeline_figure(
     segments: pd.DataFrame, start: pd.Timestamp, fleet: str, caption: str, title_note: str = ""
 ) -> Figure:
-    """Per-vessel state timeline of one start (``wxops.activities.fleet.timeline``): waiting
+    """Per-vessel state timeline of one start (``wxops.activities.fleet.simulate.timeline``): waiting
     ``[ready, begin)`` in grey, then the activity's state ``[begin, end)`` (an interruptible
     activity's pauses are drawn before its work)."""
     t0 = pd.Timestamp(start)
@@ -167,13 +167,8 @@ def campaign_items(
 ) -> tuple[list[Any], list[Any]]:
     """Tables and figures of the campaign section for fleet files: per fleet its summary, cost
     band and median-start timeline; with two or more fleets, their comparison."""
-    from wxops.activities.fleet import (
-        SUMMARY_COLUMNS,
-        fleet_summary,
-        median_start,
-        simulate_fleet,
-        timeline,
-    )
+    from wxops.activities.fleet.simulate import simulate_fleet, timeline
+    from wxops.activities.fleet.summaries import SUMMARY_COLUMNS, fleet_summary, median_start
     from wxops.reports.model import FigureItem, Table
 
     tables: list[Any] = []

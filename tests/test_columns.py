@@ -1,7 +1,7 @@
 """Column sets defined once in the library and read by both the CLI and the report.
 
 The persistence views (:mod:`wxops.weather.persistence_columns`) and the fleet summary columns
-(:data:`wxops.activities.fleet.SUMMARY_COLUMNS`): each set names columns the tidy table really
+(:data:`wxops.activities.fleet.summaries.SUMMARY_COLUMNS`): each set names columns the tidy table really
 has, and the report's persistence table is the CLI's main view plus its headline extras.
 """
 
@@ -44,8 +44,9 @@ def test_the_report_table_is_the_main_view_plus_its_extras():
 
 
 def test_fleet_summary_columns_are_columns_of_the_summary_and_rank_keys_too():
-    from wxops.activities.fleet import RANK_KEYS, SUMMARY_COLUMNS, fleet_summary, simulate_fleet
-    from wxops.activities.fleet_io import load_fleet
+    from wxops.activities.fleet.io import load_fleet
+    from wxops.activities.fleet.simulate import simulate_fleet
+    from wxops.activities.fleet.summaries import RANK_KEYS, SUMMARY_COLUMNS, fleet_summary
     from wxops.bundled import examples_dir
     from wxops.weather.choices import RANK_BY
 

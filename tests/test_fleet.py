@@ -7,14 +7,9 @@ import pandas as pd
 import pytest
 from simulate_strategies import frame_of
 
-from wxops.activities.fleet import (
-    compare_fleets,
-    fleet_summary,
-    nominal,
-    rank_fleet,
-    simulate_fleet,
-)
-from wxops.activities.fleet_io import load_fleet, parse_fleet
+from wxops.activities.fleet.io import load_fleet, parse_fleet
+from wxops.activities.fleet.simulate import nominal, simulate_fleet
+from wxops.activities.fleet.summaries import compare_fleets, fleet_summary, rank_fleet
 from wxops.bundled import examples_dir
 from wxops.weather.errors import ConfigError
 

@@ -15,8 +15,8 @@ from click.testing import CliRunner
 from fleet_reference import reference
 
 from wxops.activities.aggregate import censoring_warnings
-from wxops.activities.fleet import nominal_calendar
-from wxops.activities.fleet_io import parse_fleet
+from wxops.activities.fleet.io import parse_fleet
+from wxops.activities.fleet.simulate import nominal_calendar
 from wxops.cli import cli
 from wxops.weather.errors import ConfigError
 
@@ -276,7 +276,7 @@ def test_alpha_on_a_fleet_scales_the_start_decisions_of_continuous_activities():
     same fleet file with those limits scaled by hand, simulated without alpha."""
     from simulate_strategies import frame_of
 
-    from wxops.activities.fleet import simulate_fleet
+    from wxops.activities.fleet.simulate import simulate_fleet
 
     rng = np.random.default_rng(4)
     df = frame_of({"hs": np.clip(1.5 + 0.6 * rng.standard_normal(24 * 90), 0.05, None)}, 1.0)

@@ -10,8 +10,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from simulate_strategies import frame_of, sites
 
-from wxops.activities.fleet import simulate_fleet
-from wxops.activities.fleet_io import parse_fleet
+from wxops.activities.fleet.io import parse_fleet
+from wxops.activities.fleet.simulate import simulate_fleet
 from wxops.weather.errors import DataError
 
 

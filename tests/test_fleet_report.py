@@ -7,8 +7,8 @@ import pandas as pd
 import pytest
 from simulate_strategies import frame_of
 
-from wxops.activities.fleet import simulate_fleet, timeline
-from wxops.activities.fleet_io import load_fleet, load_network_or_fleet
+from wxops.activities.fleet.io import load_fleet, load_network_or_fleet
+from wxops.activities.fleet.simulate import simulate_fleet, timeline
 from wxops.activities.network import Network
 from wxops.bundled import examples_dir
 from wxops.reports.plots_fleet import campaign_items

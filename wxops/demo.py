@@ -254,8 +254,9 @@ def step_report(ctx: DemoContext) -> list[str]:
 
 def step_fleet(ctx: DemoContext) -> list[str]:
     """The 60-monopile campaign with a jack-up and a feeder against the jack-up alone (docs/methods.md 9)."""
-    from wxops.activities.fleet import compare_fleets, fleet_summary, simulate_fleet
-    from wxops.activities.fleet_io import load_fleet
+    from wxops.activities.fleet.io import load_fleet
+    from wxops.activities.fleet.simulate import simulate_fleet
+    from wxops.activities.fleet.summaries import compare_fleets, fleet_summary
 
     series = ctx.store.series("nora10")
     two = load_fleet(examples_dir() / "campaign_fleet.toml")

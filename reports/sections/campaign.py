@@ -73,7 +73,7 @@ SPEC = SectionSpec(
     order=50,
     options=CampaignOptions,
     # fleet files ([[vessel]] tables, docs/methods.md 9) load too and are simulated as campaigns
-    files={"networks": "wxops.activities.fleet_io:load_network_or_fleet"},
+    files={"networks": "wxops.activities.fleet.io:load_network_or_fleet"},
     needs=_needs,
 )
 
@@ -126,7 +126,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         "finish inside the record, or whose weather-dependent activities meet a data gap longer than "
         f"{max_gap:g} h (unknown weather, not bad weather), are censored and left out of the statistics."
     )
-    from wxops.activities.fleet_model import Fleet
+    from wxops.activities.fleet.model import Fleet
 
     fleets = []
     for path in cfg.get("networks", []):

@@ -95,7 +95,7 @@ def campaign_cmd(
     period's P50 and P90 across realisations of the record plus Hs error.
     """
     from wxops.activities import rank_campaign, select_starts, simulate
-    from wxops.activities.fleet_io import is_fleet_file
+    from wxops.activities.fleet.io import is_fleet_file
     from wxops.activities.perturb import parse_perturb
 
     if compare is not None:  # docs/methods.md 9: a paired comparison, fleets or networks

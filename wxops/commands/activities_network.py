@@ -117,7 +117,7 @@ def check_cmd(
       wxops network check data/examples/network_module_lift.toml
       wxops network check lift.toml --site nora10
     """
-    from wxops.activities.fleet_io import is_fleet_file
+    from wxops.activities.fleet.io import is_fleet_file
     from wxops.activities.network import load_network
 
     if site is not None:

@@ -146,7 +146,7 @@ def simulate_cmd(
     import pandas as pd
 
     from wxops.activities import exceedance, select_starts, simulate, summary_dict
-    from wxops.activities.fleet_io import is_fleet_file
+    from wxops.activities.fleet.io import is_fleet_file
     from wxops.activities.perturb import parse_perturb
 
     if is_fleet_file(network_file):  # [[vessel]] tables: a fleet campaign (docs/methods.md 9)

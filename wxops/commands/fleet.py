@@ -31,8 +31,8 @@ def check(file: Path, fmt: str, *, lat: float | None = None, lon: float | None =
     what a calendar means where a user may have meant something else."""
     import math
 
-    from wxops.activities.fleet import nominal, nominal_calendar
-    from wxops.activities.fleet_io import load_fleet
+    from wxops.activities.fleet.io import load_fleet
+    from wxops.activities.fleet.simulate import nominal, nominal_calendar
     from wxops.commands.activities_network import calendar_notes, calendar_warnings
     from wxops.weather.errors import ConfigError
 
@@ -135,8 +135,8 @@ def _run(
     alpha: Any = None,
     standard: str | None = None,
 ):
-    from wxops.activities.fleet import simulate_fleet
-    from wxops.activities.fleet_io import load_fleet
+    from wxops.activities.fleet.io import load_fleet
+    from wxops.activities.fleet.simulate import simulate_fleet
     from wxops.activities.starts import schedule_starts, select_starts
 
     fleet = load_fleet(file)
@@ -193,7 +193,7 @@ def simulate(
     every output a network has (docs/methods.md 9): per-activity rows naming the vessel and
     the trip, the schedule, the activity summary, exceedance curves, ``p_deadline``."""
     from wxops.activities.aggregate import exceedance
-    from wxops.activities.fleet import summary_json
+    from wxops.activities.fleet.summaries import summary_json
 
     keep = per_activity is not None or activity_summary is not None or schedule_day is not None
     fleet, _, res = _run(
@@ -258,7 +258,7 @@ def simulate(
         return
     table = pd.DataFrame(out["by_period"])
     if fmt == "table":
-        from wxops.activities.fleet import SUMMARY_COLUMNS
+        from wxops.activities.fleet.summaries import SUMMARY_COLUMNS
 
         extra = ("calendar_p50_h", "p_deadline")
         table = table[[*SUMMARY_COLUMNS, *(c for c in extra if c in table.columns)]]
@@ -285,14 +285,14 @@ def compare_campaigns(
     """``wxops campaign SITE A.toml --compare B.toml``: A against B start by start
     (docs/methods.md 9 "Comparing two campaigns"; fleets or networks, same starts)."""
     from wxops.activities.compare import PAIRED_COLUMNS, compare_paired
-    from wxops.activities.fleet import simulate_fleet
-    from wxops.activities.fleet_io import load_network_or_fleet
+    from wxops.activities.fleet.io import load_network_or_fleet
+    from wxops.activities.fleet.simulate import simulate_fleet
     from wxops.activities.simulate import simulate as simulate_network
     from wxops.activities.starts import select_starts
 
     series = app.store(read_only=True).series(site, kind=kind, dataset=dataset)
     st = select_starts(series.index, starts, start_months)
-    from wxops.activities.fleet_model import Fleet
+    from wxops.activities.fleet.model import Fleet
 
     results: list[Any] = []
     for f in (file_a, file_b):
@@ -379,7 +379,7 @@ def campaign(
     standard: str | None = None,
 ) -> None:
     """``wxops campaign SITE FLEET.toml``: start periods ranked; ``--compare B.toml`` paired."""
-    from wxops.activities.fleet import rank_fleet
+    from wxops.activities.fleet.summaries import rank_fleet
 
     if compare is not None:
         return compare_campaigns(

@@ -206,7 +206,7 @@ def simulate(app: AppContext, name: str, network_file: Path, **opts) -> None:
       wxops grid simulate erai data/examples/network_module_lift.toml --by month --out s.nc
       wxops grid simulate erai lift.toml --alpha os-h101-4-1 --gaps unworkable --out s.nc
     """
-    from wxops.activities.fleet_io import is_fleet_file
+    from wxops.activities.fleet.io import is_fleet_file
 
     if is_fleet_file(network_file):
         raise InputError(

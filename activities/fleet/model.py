@@ -1,9 +1,9 @@
 """What a fleet campaign is: the fleet file's schema and the objects it is validated into.
 
 :class:`FleetFile` is the one validation layer's schema (:mod:`wxops.weather.validation`) of a
-fleet TOML file (:mod:`wxops.activities.fleet_io` describes the keys and parses it): types,
+fleet TOML file (:mod:`wxops.activities.fleet.io` describes the keys and parses it): types,
 unknown fields, bounds, defaults. :class:`Fleet` and :class:`Vessel` are what the parser builds
-from a valid file and what the kernel (:mod:`wxops.activities.fleet_kernel`), its result and the
+from a valid file and what the kernel (:mod:`wxops.activities.fleet.kernel`), its result and the
 reports use (docs/methods.md 9); they know nothing of TOML.
 """
 

@@ -3,7 +3,7 @@
 What ``wxops simulate`` prints for a fleet file and ``wxops campaign`` ranks: the network
 statistics of :func:`wxops.activities.aggregate.summarise` with cost, CO2 and vessel
 utilisation beside them (docs/methods.md 9), computed from a
-:class:`~wxops.activities.fleet_result.FleetResult`.
+:class:`~wxops.activities.fleet.result.FleetResult`.
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from wxops.activities.fleet_kernel import STATE_INDEX
-from wxops.activities.fleet_result import FleetResult
+from wxops.activities.fleet.kernel import STATE_INDEX
+from wxops.activities.fleet.result import FleetResult
 from wxops.weather.choices import RANK_BY, check_choice
 
 __all__ = [

@@ -1,6 +1,6 @@
 """The fleet campaign kernel: trips, vessels and states advanced for every start at once.
 
-Holds what :func:`wxops.activities.fleet.simulate_fleet` runs (docs/methods.md 9): the
+Holds what :func:`wxops.activities.fleet.simulate.simulate_fleet` runs (docs/methods.md 9): the
 masks of the compiled activities (:class:`FleetMasks`, shared with the network simulation
 through :func:`wxops.activities.masks.usable_masks`), the compiled load, transit and item
 steps (:class:`FleetPlan`), the vectorised :func:`kernel` and the :func:`costs` per start.
@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from wxops.activities.calendar import Calendar, permitted
-from wxops.activities.fleet_model import STATES, Fleet
+from wxops.activities.fleet.model import STATES, Fleet
 from wxops.activities.masks import StepMasks, sentinel, usable_masks
 from wxops.activities.network import Network
 from wxops.activities.plan import PlanStep, compile_plan, n_steps
@@ -33,7 +33,7 @@ __all__ = [
     "one_step",
 ]
 
-#: position of each state (:data:`~wxops.activities.fleet_model.STATES`) on the state axis
+#: position of each state (:data:`~wxops.activities.fleet.model.STATES`) on the state axis
 STATE_INDEX = {s: i for i, s in enumerate(STATES)}
 
 

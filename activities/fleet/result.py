@@ -1,7 +1,7 @@
 """The result of a fleet campaign: per-start duration, waiting, vessel states, trips and cost.
 
-:class:`FleetResult` is what :func:`wxops.activities.fleet.simulate_fleet` returns
-(docs/methods.md 9); the summaries (:mod:`wxops.activities.fleet_summaries`) and the
+:class:`FleetResult` is what :func:`wxops.activities.fleet.simulate.simulate_fleet` returns
+(docs/methods.md 9); the summaries (:mod:`wxops.activities.fleet.summaries`) and the
 report's fleet figures read it. It counts censored starts as the network simulation's
 result does (:class:`~wxops.activities.simulate_result.StartOutcomes`).
 """
@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from wxops.activities.fleet_kernel import STATE_INDEX, ActivityRun, Segment
-from wxops.activities.fleet_model import STATES
+from wxops.activities.fleet.kernel import STATE_INDEX, ActivityRun, Segment
+from wxops.activities.fleet.model import STATES
 from wxops.activities.simulate_result import StartOutcomes
 
 __all__ = ["FleetResult"]

@@ -29,7 +29,7 @@ item network, the load activity and each transit are parsed by the network parse
 (:func:`wxops.activities.network.parse_network`, called on a mapping), so every network key
 (limits, criteria, calendars once supported) means the same here. Every problem of the file
 is listed at once, with the file and the dotted field. The schema and the objects it builds
-(:class:`Fleet`, :class:`Vessel`) are :mod:`wxops.activities.fleet_model`'s, re-exported here.
+(:class:`Fleet`, :class:`Vessel`) are :mod:`wxops.activities.fleet.model`'s.
 """
 
 from __future__ import annotations
@@ -38,18 +38,13 @@ import re
 from pathlib import Path
 from typing import Any
 
-# CO2_PER_T_FUEL and STATES only re-exported: the names this module had before fleet_model
-from wxops.activities.fleet_model import CO2_PER_T_FUEL, STATES, Fleet, FleetFile, Vessel
+from wxops.activities.fleet.model import Fleet, FleetFile, Vessel
 from wxops.activities.network import Activity, Network, parse_network
 from wxops.weather.errors import ConfigError
 from wxops.weather.tomlfile import read_toml
 from wxops.weather.validation import Problems, validate
 
 __all__ = [
-    "CO2_PER_T_FUEL",
-    "STATES",
-    "Fleet",
-    "Vessel",
     "is_fleet_file",
     "is_fleet_mapping",
     "load_fleet",

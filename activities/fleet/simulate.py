@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from wxops.activities.fleet_kernel import (
+from wxops.activities.fleet.kernel import (
     ActivityRun,
     FleetMasks,
     FleetPlan,
@@ -45,38 +45,20 @@ from wxops.activities.fleet_kernel import (
     costs,
     kernel,
 )
-from wxops.activities.fleet_model import STATES, Fleet
-from wxops.activities.fleet_result import FleetResult
-from wxops.activities.fleet_summaries import (
-    RANK_KEYS,
-    SUMMARY_COLUMNS,
-    compare_fleets,
-    fleet_summary,
-    median_start,
-    rank_fleet,
-    summary_json,
-)
+from wxops.activities.fleet.model import STATES, Fleet
+from wxops.activities.fleet.result import FleetResult
 from wxops.activities.plan import alpha_name, n_steps
 from wxops.activities.record import conversion_notes, record_frame, step_h_of
 from wxops.activities.starts import start_indices
 from wxops.weather.choices import GAP_RULES, check_choice
 from wxops.weather.errors import DataError
 
-# The kernel, the result and the summaries live in fleet_kernel, fleet_result and
-# fleet_summaries; their public names stay importable from here (the CLI, the reports).
+# The kernel, the result and the summaries live in fleet.kernel, fleet.result and
+# fleet.summaries; import their names from there.
 __all__ = [
-    "RANK_KEYS",
-    "SUMMARY_COLUMNS",
-    "FleetResult",
-    "Segment",
-    "compare_fleets",
-    "fleet_summary",
-    "median_start",
     "nominal",
     "nominal_calendar",
-    "rank_fleet",
     "simulate_fleet",
-    "summary_json",
     "timeline",
 ]
 
@@ -161,7 +143,7 @@ def simulate_fleet(
     Parameters
     ----------
     series : regular UTC record with canonical columns (``Store.series``), ``attrs["step_h"]``.
-    fleet : a validated :class:`~wxops.activities.fleet_model.Fleet`.
+    fleet : a validated :class:`~wxops.activities.fleet.model.Fleet`.
     starts : start times on the record's grid (default daily at 00:00 UTC).
     max_gap_h : gaps up to this length [h] are filled (docs/methods.md 1.3).
     gaps : ``censor`` (docs/methods.md 6: a start meeting a missing step is censored ``gap``) or
