@@ -38,8 +38,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from wxops.activities.gonogo_eval import NS_PER_H, eval_limit, missing_parameters
-from wxops.activities.operation_model import Operation, next_start_at
+from wxops.activities.gonogo.evaluate import NS_PER_H, eval_limit, missing_parameters
+from wxops.activities.gonogo.model import Operation, next_start_at
 from wxops.activities.record import step_h_of
 from wxops.weather.errors import ConfigError, DataError
 from wxops.weather.gaps import DIRECTIONS, fill_short_gaps, max_gap_steps
@@ -188,7 +188,7 @@ def _windows(
     b_h: np.ndarray,
 ):
     """Row bounds ``[lo, hi)`` per group of the values covering ``[a, b]`` (hours after the group's issue),
-    with the bracketing values outside the window (as :func:`wxops.activities.gonogo_eval.window_bounds`), and coverage."""
+    with the bracketing values outside the window (as :func:`wxops.activities.gonogo.evaluate.window_bounds`), and coverage."""
     lo = np.searchsorted(key, g * _K + a_h, side="right") - 1
     hi = np.searchsorted(key, g * _K + b_h, side="left") + 1
     lo = np.clip(lo, group_lo, group_hi - 1)

@@ -9,8 +9,8 @@ one forecast dataset: the one named (the command's, else the operation's
 
 from __future__ import annotations
 
-from wxops.activities.gonogo_store import describe_dataset
-from wxops.activities.operation_model import Operation
+from wxops.activities.gonogo.model import Operation
+from wxops.activities.gonogo.store import describe_dataset
 from wxops.activities.verify import Verification, verify
 from wxops.weather.errors import DataError
 from wxops.weather.store import Store

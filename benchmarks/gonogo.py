@@ -1,6 +1,6 @@
 """Go/no-go and alpha-fit benchmarks (issue 6): vectorised kernels against plain loops.
 
-1. ``wxops.activities.gonogo.decide`` on the whole NORA10 record (22 years, 3-hourly,
+1. ``wxops.activities.gonogo.decision.decide`` on the whole NORA10 record (22 years, 3-hourly,
    64,280 steps) taken as one long "forecast": every step is a candidate start,
    so the earliest GO and the GO windows need the window check at 64,280
    starts. Reference: a plain loop over candidate starts checking each
@@ -23,8 +23,8 @@ import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
 
-from wxops.activities.gonogo import decide
-from wxops.activities.gonogo_operation import parse_operation
+from wxops.activities.gonogo.decision import decide
+from wxops.activities.gonogo.operation import parse_operation
 from wxops.weather.alpha_fit import alpha_from_error_stats, error_statistics
 
 NORA = ROOT.parent / "shared" / "data" / "real" / "nora10" / "NORA_test.txt"

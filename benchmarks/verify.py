@@ -25,8 +25,8 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from forecast_samples import ar1_archive
 
-from wxops.activities.gonogo import GO, decide
-from wxops.activities.gonogo_operation import parse_operation
+from wxops.activities.gonogo.decision import GO, decide
+from wxops.activities.gonogo.operation import parse_operation
 from wxops.activities.verify import verify
 from wxops.weather.readers import read_file
 

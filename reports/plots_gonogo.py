@@ -34,7 +34,7 @@ def limit_lines(limits: dict) -> dict[str, list[tuple[str, float | None, float |
 
     Network operations key their limits ``"activity:parameter"``; a limit given
     as a table has no single OP_LIM (``None``) and its OP_WF is the minimum over
-    the window, as :func:`wxops.activities.gonogo.decide` reports it.
+    the window, as :func:`wxops.activities.gonogo.decision.decide` reports it.
     """
     out: dict[str, list] = {}
     for key, v in limits.items():

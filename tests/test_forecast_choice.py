@@ -149,7 +149,7 @@ def test_unknown_dataset_named(both):
 
 
 def test_a_dataset_that_cannot_serve_is_no_candidate(tmp_path):
-    from wxops.activities.gonogo_store import choose_dataset
+    from wxops.activities.gonogo.store import choose_dataset
     from wxops.weather.errors import DataError
     from wxops.weather.store import Store
 
@@ -168,7 +168,7 @@ def test_a_dataset_that_cannot_serve_is_no_candidate(tmp_path):
 
 
 def test_report_section_names_the_forecast_and_refuses_ambiguity(both):
-    from wxops.activities.gonogo_operation import load_operation
+    from wxops.activities.gonogo.operation import load_operation
     from wxops.reports.config import SectionConfig
     from wxops.reports.sections.context import SectionContext
     from wxops.reports.sections.gonogo import build

@@ -8,8 +8,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wxops.activities.gonogo import GO, NO_GO, decide
-from wxops.activities.gonogo_operation import load_operation, parse_operation
+from wxops.activities.gonogo.decision import GO, NO_GO, decide
+from wxops.activities.gonogo.operation import load_operation, parse_operation
 from wxops.weather.errors import ConfigError
 
 ISSUED = pd.Timestamp("2026-12-14T18:00Z")

@@ -11,8 +11,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wxops.activities.gonogo import GO, NO_GO, decide, ensemble_mean
-from wxops.activities.gonogo_operation import next_start_at, parse_operation
+from wxops.activities.gonogo.decision import GO, NO_GO, decide
+from wxops.activities.gonogo.ensemble import ensemble_mean
+from wxops.activities.gonogo.model import next_start_at
+from wxops.activities.gonogo.operation import parse_operation
 from wxops.weather.errors import ConfigError
 
 ISSUED = pd.Timestamp("2026-12-14T18:00Z")
@@ -234,7 +236,7 @@ def test_each_problem_once_and_good_fields_read_beside_a_bad_one():
 
 
 def test_validate_salvage_returns_the_good_fields():
-    from wxops.activities.operation_schema import OperationFile
+    from wxops.activities.gonogo.schema import OperationFile
     from wxops.weather.validation import Problems, validate
 
     p = Problems("operation", "x.toml")

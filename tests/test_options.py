@@ -147,7 +147,7 @@ def test_each_type_names_its_limit(ptype, value, piece):
 
 
 def test_operation_file_periods_and_limit_tables_are_bounded(tmp_path):
-    from wxops.activities.gonogo_operation import load_operation
+    from wxops.activities.gonogo.operation import load_operation
     from wxops.operability.limits import load_limit_table
     from wxops.weather.errors import ConfigError
 

@@ -14,7 +14,7 @@ import pytest
 from forecast_samples import ar1_archive, write_netcdf_archive
 from test_verify import LEADS, _archive, truth
 
-from wxops.activities.gonogo_operation import load_operation
+from wxops.activities.gonogo.operation import load_operation
 from wxops.activities.verify import verify
 from wxops.activities.verify_store import verify_from_store
 from wxops.weather.errors import ConfigError

@@ -19,7 +19,7 @@ NOW = "1979-12-15T14:00:00Z"
 
 
 def test_gonogo_equals_decide(report, rstore, cfg):
-    from wxops.activities.gonogo import decide
+    from wxops.activities.gonogo.decision import decide
 
     op = cfg.loaded[str(cfg.section("gonogo")["operations"][0])]
     fc = rstore.series("nora10", kind="forecast", issued="1979-12-15T12:00Z")
@@ -34,7 +34,7 @@ def test_gonogo_equals_decide(report, rstore, cfg):
 
 
 def test_render_gonogo_page(rstore, cfg):
-    from wxops.activities.gonogo import decide
+    from wxops.activities.gonogo.decision import decide
     from wxops.reports.sections.gonogo import render_gonogo_page
 
     op = cfg.loaded[str(cfg.section("gonogo")["operations"][0])]
@@ -52,8 +52,8 @@ def test_render_gonogo_page(rstore, cfg):
 def test_gonogo_figure_legend_beside_the_data_with_units(rstore, cfg, repo_root):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    from wxops.activities.gonogo import decide
-    from wxops.activities.gonogo_operation import load_operation
+    from wxops.activities.gonogo.decision import decide
+    from wxops.activities.gonogo.operation import load_operation
     from wxops.reports.plots_gonogo import forecast_figure
 
     fc = rstore.series("nora10", kind="forecast", issued="1979-12-15T12:00Z")

@@ -15,8 +15,8 @@ import pandas as pd
 import pytest
 from forecast_samples import ar1_archive, ar1_errors, ar1_variance, write_netcdf_archive
 
-from wxops.activities.gonogo import GO, decide
-from wxops.activities.gonogo_operation import parse_operation
+from wxops.activities.gonogo.decision import GO, decide
+from wxops.activities.gonogo.operation import parse_operation
 from wxops.activities.verify import verify
 from wxops.weather.readers import read_file
 

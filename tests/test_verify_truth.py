@@ -20,7 +20,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_forecast_choice import _store
 
-from wxops.activities.gonogo_operation import parse_operation
+from wxops.activities.gonogo.operation import parse_operation
 from wxops.activities.verify import verify
 from wxops.cli import cli
 from wxops.weather.readers import read_file
@@ -300,7 +300,7 @@ def test_bad_arguments_give_one_error_line(db, command, extra, pattern):
 
 
 def test_an_empty_forecast_dataset_in_the_operation_file_is_refused(tmp_path):
-    from wxops.activities.gonogo_operation import load_operation
+    from wxops.activities.gonogo.operation import load_operation
     from wxops.weather.errors import ConfigError
 
     p = _op_file(tmp_path, 'forecast_dataset = " "\nstart_at = "06:00"\n')

@@ -198,8 +198,8 @@ def step_operability(ctx: DemoContext) -> list[str]:
 
 
 def step_gonogo(ctx: DemoContext) -> list[str]:
-    from wxops.activities.gonogo_operation import load_operation
-    from wxops.activities.gonogo_store import gonogo_from_store
+    from wxops.activities.gonogo.operation import load_operation
+    from wxops.activities.gonogo.store import gonogo_from_store
     from wxops.weather.hindcast_forecast import hindcast_as_forecast
 
     # No real forecast ships with wxops: two issues are cut from the hindcast, labelled as such.

@@ -298,7 +298,7 @@ def _operations(
 
     ``names`` collects ``(operation name, dotted path of its file)`` of each loaded operation.
     """
-    from wxops.activities.gonogo_operation import load_operation
+    from wxops.activities.gonogo.operation import load_operation
     from wxops.service_files import name_problem
 
     out = []

@@ -232,9 +232,9 @@ def _decide_all(
     store: Store, job: JobConfig, now: pd.Timestamp | None
 ) -> list[tuple[str, str, dict, str]]:
     """``(operation, file, decision dict, HTML page)`` for each of the job's operations."""
-    from wxops.activities.gonogo import decide
-    from wxops.activities.gonogo_operation import load_operation
-    from wxops.activities.gonogo_store import DecisionInputs, decision_inputs
+    from wxops.activities.gonogo.decision import decide
+    from wxops.activities.gonogo.operation import load_operation
+    from wxops.activities.gonogo.store import DecisionInputs, decision_inputs
     from wxops.reports.sections.gonogo import render_gonogo_page, render_summary_page
 
     ops = [(load_operation(p), p) for p in job.operations]

@@ -37,7 +37,7 @@ SPEC = SectionSpec(
     title="Go/no-go",
     order=60,
     options=GonogoOptions,
-    files={"operations": "wxops.activities.gonogo_operation:load_operation"},
+    files={"operations": "wxops.activities.gonogo.operation:load_operation"},
     min_steps=0,  # reads forecasts / a grid result, not the site series
 )
 
@@ -76,7 +76,7 @@ def _limits_frame(decision) -> pd.DataFrame:
 def decision_section(
     decision, forecast: pd.DataFrame, caption: str, *, key: str = "gonogo", title: str | None = None
 ) -> Section:
-    """A Section for one decision (:class:`wxops.activities.gonogo.GoNoGo`) and its forecast."""
+    """A Section for one decision (:class:`wxops.activities.gonogo.decision.GoNoGo`) and its forecast."""
     ok = decision.decision == "GO"
     s = Section(key, title or f"Go/no-go: {decision.operation}")
     s.html_extra = (
@@ -156,7 +156,7 @@ def render_gonogo_page(
 
     Parameters
     ----------
-    decision : :class:`wxops.activities.gonogo.GoNoGo` from :func:`wxops.activities.gonogo.decide`.
+    decision : :class:`wxops.activities.gonogo.decision.GoNoGo` from :func:`wxops.activities.gonogo.decision.decide`.
     forecast_frame : the forecast issue it was decided on (valid-time index, canonical columns).
     site : shown in the caption.
     """
@@ -186,10 +186,10 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
 
     Each operation is decided on ``forecast_dataset`` of the section, else its own
     ``forecast_dataset``, else the site's only forecast dataset that could serve
-    (:func:`wxops.activities.gonogo_store.choose_dataset`: several are refused with their names).
+    (:func:`wxops.activities.gonogo.store.choose_dataset`: several are refused with their names).
     """
-    from wxops.activities.gonogo import decide
-    from wxops.activities.gonogo_store import decision_inputs
+    from wxops.activities.gonogo.decision import decide
+    from wxops.activities.gonogo.store import decision_inputs
 
     inputs: dict = {}  # one fetch per forecast dataset asked for
 

@@ -77,7 +77,7 @@ SPEC = SectionSpec(
     title="Decision verification",
     order=65,
     options=VerifyOptions,
-    files={"operations": "wxops.activities.gonogo_operation:load_operation"},
+    files={"operations": "wxops.activities.gonogo.operation:load_operation"},
     min_steps=0,  # reads forecasts / a grid result, not the site series
 )
 

@@ -352,8 +352,8 @@ def gonogo(
     """
     import pandas as pd
 
-    from wxops.activities.gonogo_operation import load_operation
-    from wxops.activities.gonogo_store import gonogo_from_store
+    from wxops.activities.gonogo.operation import load_operation
+    from wxops.activities.gonogo.store import gonogo_from_store
 
     op = load_operation(operation)
     res = gonogo_from_store(

@@ -162,7 +162,7 @@ def verify(
     """
     import pandas as pd
 
-    from wxops.activities.gonogo_operation import load_operation
+    from wxops.activities.gonogo.operation import load_operation
     from wxops.activities.verify_store import verify_from_store
 
     op = load_operation(operation)

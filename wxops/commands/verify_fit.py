@@ -52,7 +52,7 @@ def _fit(
     from click.core import ParameterSource
 
     from wxops.activities.decide.fit_archive import fit_archive
-    from wxops.activities.gonogo_operation import load_operation
+    from wxops.activities.gonogo.operation import load_operation
     from wxops.activities.record import step_h_of
     from wxops.activities.verify_store import truth_variables
     from wxops.context import AppContext

@@ -48,8 +48,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from wxops.activities.gonogo_ensemble import apply_rule, ensemble_mean, member_reach, utc_index
-from wxops.activities.gonogo_eval import (
+from wxops.activities.gonogo.ensemble import apply_rule, ensemble_mean, member_reach, utc_index
+from wxops.activities.gonogo.evaluate import (
     NS_PER_H,
     eval_limit,
     first_exceedances,
@@ -57,14 +57,14 @@ from wxops.activities.gonogo_eval import (
     missing_parameters,
     window_bounds,
 )
-from wxops.activities.gonogo_nrt import nrt_check
-from wxops.activities.operation_model import Operation
+from wxops.activities.gonogo.model import Operation
+from wxops.activities.gonogo.nrt import nrt_check
 from wxops.weather.errors import DataError, WxopsError
 from wxops.weather.timeaxis import as_utc, iso_utc
 
-# The per-limit evaluation (gonogo_eval), the NRT check (gonogo_nrt) and the ensemble rule
-# (gonogo_ensemble) live apart; ensemble_mean, member_reach and nrt_check stay importable here.
-__all__ = ["GO", "NO_GO", "GoNoGo", "decide", "ensemble_mean", "member_reach", "nrt_check"]
+# The per-limit evaluation (gonogo.evaluate), the NRT check (gonogo.nrt) and the ensemble rule
+# (gonogo.ensemble) live apart: import their names from there.
+__all__ = ["GO", "NO_GO", "GoNoGo", "decide"]
 
 GO, NO_GO = "GO", "NO-GO"
 

@@ -35,38 +35,17 @@ from typing import Any
 
 import pandas as pd
 
-from wxops.activities.operation_model import LimitSpec, Operation, Step, next_start_at
-from wxops.activities.operation_schema import (
-    DEFAULT_MAX_AGE_H,
-    DEFAULT_NRT_MARGIN_FRACTION,
-    DEFAULT_NRT_MAX_AGE_H,
-    MAX_PERIOD_H,
-    NrtFile,
-    OperationFile,
-)
-from wxops.activities.operation_steps import network_steps, single_step
-from wxops.weather.alpha import AlphaSpec, get_standard
+from wxops.activities.gonogo.model import Operation
+from wxops.activities.gonogo.schema import NrtFile, OperationFile
+from wxops.activities.gonogo.steps import network_steps, single_step
+from wxops.weather.alpha import get_standard
 from wxops.weather.errors import ConfigError
 from wxops.weather.tomlfile import read_toml
 from wxops.weather.validation import Problems, validate
 
-# The file's shape (operation_schema), the operation's types (operation_model) and the
-# steps built from the file (operation_steps) live apart; every name users import from
-# here (AlphaSpec, LimitSpec, Step, Operation, the defaults) still is.
-__all__ = [
-    "AlphaSpec",
-    "LimitSpec",
-    "Step",
-    "Operation",
-    "OperationFile",
-    "load_operation",
-    "parse_operation",
-    "next_start_at",
-    "DEFAULT_MAX_AGE_H",
-    "DEFAULT_NRT_MAX_AGE_H",
-    "DEFAULT_NRT_MARGIN_FRACTION",
-    "MAX_PERIOD_H",
-]
+# The file's shape (gonogo.schema), the operation's types (gonogo.model) and the steps built
+# from the file (gonogo.steps) live apart: import their names from there.
+__all__ = ["load_operation", "parse_operation"]
 
 
 def load_operation(path: str | Path) -> Operation:

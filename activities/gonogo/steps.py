@@ -1,7 +1,7 @@
 """The meaning of an operation file: its limits, alpha tables and steps, checked.
 
-After the file's shape (:mod:`wxops.activities.operation_schema`), these build the
-checked steps of :func:`wxops.activities.gonogo_operation.parse_operation`: one step with
+After the file's shape (:mod:`wxops.activities.gonogo.schema`), these build the
+checked steps of :func:`wxops.activities.gonogo.operation.parse_operation`: one step with
 its ``[limits.<variable>]`` tables (:func:`single_step`), or the continuous activities of a
 network file at their planned offsets with ``[alpha]`` per variable
 (:func:`network_steps`). An alpha table must cover the step's T_POP (and OP_LIM) when the
@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from wxops.activities.operation_model import LimitSpec, Step
-from wxops.activities.operation_schema import LIMIT_KEYS, OperationFile, num
+from wxops.activities.gonogo.model import LimitSpec, Step
+from wxops.activities.gonogo.schema import LIMIT_KEYS, OperationFile, num
 from wxops.weather.alpha import AlphaSpec, Standard, load_alpha_table
 from wxops.weather.errors import WxopsError
 from wxops.weather.validation import Problems

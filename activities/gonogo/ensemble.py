@@ -1,7 +1,7 @@
 """Ensemble forecasts in a go/no-go: the mean the alpha rule reads, the members' reach.
 
 docs/methods.md 11: ``p_exceed(t)`` is the share of members with any value in
-``[t, t + T_R]`` (with the bracketing values, as :func:`~wxops.activities.gonogo_eval.window_bounds`)
+``[t, t + T_R]`` (with the bracketing values, as :func:`~wxops.activities.gonogo.evaluate.window_bounds`)
 at or above ``OP_LIM`` (a minimum limit: below it; a missing value or a window the member
 does not cover counts as reaching it), over every limited parameter and checked activity.
 The alpha rule runs on :func:`ensemble_mean`; :func:`apply_rule` combines the two under
@@ -15,8 +15,8 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from wxops.activities.gonogo_eval import NS_PER_H, eval_limit, window_bounds
-from wxops.activities.operation_model import Operation
+from wxops.activities.gonogo.evaluate import NS_PER_H, eval_limit, window_bounds
+from wxops.activities.gonogo.model import Operation
 
 __all__ = ["apply_rule", "ensemble_mean", "member_reach", "utc_index"]
 

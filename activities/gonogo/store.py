@@ -16,8 +16,9 @@ from typing import Any
 
 import pandas as pd
 
-from wxops.activities.gonogo import GoNoGo, decide, ensemble_mean
-from wxops.activities.operation_model import Operation
+from wxops.activities.gonogo.decision import GoNoGo, decide
+from wxops.activities.gonogo.ensemble import ensemble_mean
+from wxops.activities.gonogo.model import Operation
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.store import Store
 from wxops.weather.timeaxis import as_utc

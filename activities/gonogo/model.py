@@ -3,7 +3,7 @@
 :class:`Operation` (one operation, or a network's activities as :class:`Step` s at their
 planned offsets) and :class:`LimitSpec` (one limited parameter: OP_LIM, a number or a
 limiting-Hs table, and its alpha, RP-H103 8.4 / OS-H101 B701) are what
-:func:`wxops.activities.gonogo.decide` reads; :func:`next_start_at` is the daily
+:func:`wxops.activities.gonogo.decision.decide` reads; :func:`next_start_at` is the daily
 ``start_at`` rule (docs/methods.md 11).
 """
 
@@ -16,7 +16,7 @@ from typing import Any, overload
 import numpy as np
 import pandas as pd
 
-from wxops.activities.operation_schema import DEFAULT_MAX_AGE_H, DEFAULT_NRT_MAX_AGE_H
+from wxops.activities.gonogo.schema import DEFAULT_MAX_AGE_H, DEFAULT_NRT_MAX_AGE_H
 from wxops.weather.alpha import AlphaSpec, Standard
 
 __all__ = ["LimitSpec", "Operation", "Step", "next_start_at"]

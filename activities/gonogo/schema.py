@@ -1,7 +1,7 @@
 """The shape of an operation file for forecast go/no-go: its fields, types and bounds.
 
 :class:`OperationFile` is the one validation layer's schema (:mod:`wxops.weather.validation`)
-of an operation TOML file (:mod:`wxops.activities.gonogo_operation` describes the keys):
+of an operation TOML file (:mod:`wxops.activities.gonogo.operation` describes the keys):
 types, unknown fields, finite numbers, hours in ``(0, MAX_PERIOD_H]``, probabilities in
 ``[0, 1]``, ``HH:MM`` times and IANA zones. The defaults of the file live here too, so the
 parser and the decision read the same numbers.

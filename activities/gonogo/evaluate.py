@@ -18,7 +18,7 @@ from typing import cast
 import numpy as np
 import pandas as pd
 
-from wxops.activities.operation_model import LimitSpec, Operation, Step
+from wxops.activities.gonogo.model import LimitSpec, Operation, Step
 from wxops.weather.timeaxis import iso_utc
 from wxops.weather.variables import VARIABLES
 

@@ -13,9 +13,9 @@ from typing import cast
 import numpy as np
 import pandas as pd
 
-from wxops.activities.gonogo_eval import unit_text
-from wxops.activities.operation_model import Operation
-from wxops.activities.operation_schema import DEFAULT_NRT_MARGIN_FRACTION
+from wxops.activities.gonogo.evaluate import unit_text
+from wxops.activities.gonogo.model import Operation
+from wxops.activities.gonogo.schema import DEFAULT_NRT_MARGIN_FRACTION
 from wxops.weather.timeaxis import iso_utc
 
 __all__ = ["nrt_check"]
