@@ -37,7 +37,7 @@ ROOT = Path(__file__).resolve().parents[1]
 from wxops.bundled import BUNDLED
 from wxops.reports.build import build_report
 from wxops.reports.config import load_config
-from wxops.reports.plots_data import coverage_table
+from wxops.reports.plots.data import coverage_table
 from wxops.reports.sections.scatter import operable_cells
 from wxops.weather.hindcast_forecast import hindcast_as_forecast
 from wxops.weather.ingest import ingest_files

@@ -11,7 +11,7 @@ from wxops.activities.fleet.io import load_fleet, load_network_or_fleet
 from wxops.activities.fleet.simulate import simulate_fleet, timeline
 from wxops.activities.network import Network
 from wxops.bundled import examples_dir
-from wxops.reports.plots_fleet import campaign_items
+from wxops.reports.plots.fleet import campaign_items
 
 
 def _record(days: int = 400) -> pd.DataFrame:

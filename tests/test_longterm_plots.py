@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from test_extremes_longterm import holdout_like
 
-from wxops.reports.plots_extremes import (
+from wxops.reports.plots.extremes import (
     contour_figure,
     extremes_fit_figure,
     hours_below_figure,

@@ -220,7 +220,7 @@ def test_cli_errors_exit_1(db, tmp_path):
 
 
 def test_figures_are_deterministic():
-    from wxops.reports.plots_climate import exceedance_figure
+    from wxops.reports.plots.climate import exceedance_figure
     from wxops.reports.style import png_bytes, svg_text
 
     idx = pd.date_range("2000-01-01", periods=500, freq="h", tz="UTC")

@@ -31,7 +31,7 @@ def test_hs_exceedance_reaches_the_record_maximum(report, series):
 
 
 def test_calm_durations_on_weibull_paper():
-    from wxops.reports.plots_persistence import calm_weibull_figure
+    from wxops.reports.plots.persistence import calm_weibull_figure
 
     d = np.array([3.0, 6.0, 6.0, 9.0, 15.0, 30.0, 60.0])
     fit = {"scale_h": 20.0, "shape": 1.1, "ks": 0.2, "method": "mle"}

@@ -54,7 +54,7 @@ def test_gonogo_figure_legend_beside_the_data_with_units(rstore, cfg, repo_root)
 
     from wxops.activities.gonogo.decision import decide
     from wxops.activities.gonogo.operation import load_operation
-    from wxops.reports.plots_gonogo import forecast_figure
+    from wxops.reports.plots.gonogo import forecast_figure
 
     fc = rstore.series("nora10", kind="forecast", issued="1979-12-15T12:00Z")
     op = cfg.loaded[str(cfg.section("gonogo")["operations"][0])]  # spool lift: OP_WF 0.7675 x 2.5 m

@@ -41,7 +41,7 @@ def test_activity_summary_by_hand():
 
 
 def test_schedule_dates_and_gantt_bars():
-    from wxops.reports.plots_gantt import probabilistic_gantt
+    from wxops.reports.plots.gantt import probabilistic_gantt
 
     _df, _net, res = _case()
     items = schedule(res, "03-01", today=pd.Timestamp("2030-02-10", tz="UTC"))

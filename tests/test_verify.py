@@ -179,7 +179,7 @@ def test_cli_verify_on_store_and_plot(tmp_path, truth):
     from click.testing import CliRunner
 
     from wxops.cli import cli
-    from wxops.reports.plots_verify import tradeoff_figure
+    from wxops.reports.plots.verify import tradeoff_figure
 
     issues = pd.date_range("2004-01-02", "2004-01-08", freq="12h", tz="UTC")
     vals = ar1_archive(truth["hs"], issues, horizon_h=48, n_members=3, phi=0.9, sigma=0.15, seed=3)

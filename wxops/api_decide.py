@@ -20,13 +20,13 @@ __all__ = ["decide_site"]
 
 
 def _decided_plot(r: Result, **kw: Any) -> Any:
-    from wxops.reports.plots_decide import decided_figure
+    from wxops.reports.plots.decide import decided_figure
 
     return decided_figure(r.table, r.meta.get("network", ""), kw.pop("caption", r.title))
 
 
 def _tradeoff_plot(r: Result, **kw: Any) -> Any:
-    from wxops.reports.plots_decide import tradeoff_figure
+    from wxops.reports.plots.decide import tradeoff_figure
 
     t = r.diagnostics
     if t is None:

@@ -16,7 +16,7 @@ def _threshold_plot(r: Result, **kw: Any) -> Any:
     """tau_c and Nc against the threshold of a sweep (``hs=[1, 1.5, 2]``), for one period."""
     import re
 
-    from wxops.reports.plots_persistence import threshold_figure
+    from wxops.reports.plots.persistence import threshold_figure
 
     t = r.table
     period = kw.pop("period", "all" if (t["period"] == "all").any() else t["period"].iloc[0])
@@ -29,7 +29,7 @@ def _threshold_plot(r: Result, **kw: Any) -> Any:
 
 
 def _heatmap_plot(r: Result, **kw: Any) -> Any:
-    from wxops.reports.plots_persistence import window_heatmap_figure
+    from wxops.reports.plots.persistence import window_heatmap_figure
 
     crit = kw.pop("criterion", str(r.table["criterion"].iloc[0]))
     one = r.table[r.table["criterion"].astype(str) == crit]
@@ -37,26 +37,26 @@ def _heatmap_plot(r: Result, **kw: Any) -> Any:
 
 
 def _return_level_plot(r: Result, **kw: Any) -> Any:
-    from wxops.reports.plots_climate import return_level_figure
+    from wxops.reports.plots.climate import return_level_figure
 
     return return_level_figure(r.table, r.meta.get("variable", "hs"), kw.pop("caption", r.title))
 
 
 def _operability_plot(r: Result, **kw: Any) -> Any:
-    from wxops.reports.plots_scatter import operability_bars_figure
+    from wxops.reports.plots.scatter import operability_bars_figure
 
     return operability_bars_figure(r.table, kw.pop("caption", r.title))
 
 
 def _percentiles_plot(r: Result, **kw: Any) -> Any:
-    from wxops.reports.plots_campaign import percentiles_figure
+    from wxops.reports.plots.campaign import percentiles_figure
 
     return percentiles_figure(r.table, r.meta.get("network", ""), kw.pop("caption", r.title))
 
 
 def _exceedance_plot(r: Result, **kw: Any) -> Any:
     from wxops.activities.aggregate import exceedance
-    from wxops.reports.plots_campaign import exceedance_figure
+    from wxops.reports.plots.campaign import exceedance_figure
 
     curves = exceedance(r.raw, by=r.meta.get("by", "month"))
     return exceedance_figure(curves, r.meta.get("network", ""), kw.pop("caption", r.title))
@@ -64,7 +64,7 @@ def _exceedance_plot(r: Result, **kw: Any) -> Any:
 
 def _fit_plot(r: Result, **kw: Any) -> Any:
     """Goodness of fit of the year and (``periods=[...]``) of the periods."""
-    from wxops.reports.plots_extremes import extremes_fit_figure
+    from wxops.reports.plots.extremes import extremes_fit_figure
 
     return extremes_fit_figure(
         r.raw, kw.pop("periods", None), caption=kw.pop("caption", r.title), **kw
@@ -72,7 +72,7 @@ def _fit_plot(r: Result, **kw: Any) -> Any:
 
 
 def _diagnostics_plot(r: Result, **kw: Any) -> Any:
-    from wxops.reports.plots_extremes import threshold_diagnostics_figure
+    from wxops.reports.plots.extremes import threshold_diagnostics_figure
 
     if r.diagnostics is None:
         raise ValueError("no threshold diagnostics: call extremes(..., diagnostics=True)")
@@ -80,7 +80,7 @@ def _diagnostics_plot(r: Result, **kw: Any) -> Any:
 
 
 def _contour_plot(r: Result, **kw: Any) -> Any:
-    from wxops.reports.plots_extremes import contour_figure
+    from wxops.reports.plots.extremes import contour_figure
 
     p = r.meta["period"]
     cs = [(t, g[["hs", p]].reset_index(drop=True)) for t, g in r.table.groupby("return_period_y")]
@@ -92,7 +92,7 @@ def _design_plot(r: Result, **kw: Any) -> Any:
     same inputs (drawn on request only)."""
     import warnings
 
-    from wxops.reports.plots_extremes import extremes_fit_figure
+    from wxops.reports.plots.extremes import extremes_fit_figure
     from wxops.weather.errors import WxopsWarning
     from wxops.weather.extremes.analysis import fit_extremes
 
@@ -120,7 +120,7 @@ def _tide_plot(r: Result, **kw: Any) -> Any:
     """The predicted tide (with the measured record of a fit, the windows of a window result)."""
     import pandas as pd
 
-    from wxops.reports.plots_tide import tide_prediction_figure
+    from wxops.reports.plots.tide import tide_prediction_figure
 
     data = r.data
     windows = r.table if r.kind == "tide_windows" else pd.DataFrame(columns=["start", "end"])
@@ -136,13 +136,13 @@ def _tide_plot(r: Result, **kw: Any) -> Any:
 
 
 def _synth_bic_plot(r: Result, **kw: Any) -> Any:
-    from wxops.reports.plots_synth import bic_figure
+    from wxops.reports.plots.synth import bic_figure
 
     return bic_figure(r.meta["bic"], int(r.meta["order"]), kw.pop("caption", r.title))
 
 
 def _synth_year_plot(r: Result, **kw: Any) -> Any:
-    from wxops.reports.plots_synth import synthetic_year_figure
+    from wxops.reports.plots.synth import synthetic_year_figure
 
     return synthetic_year_figure(
         r.meta["record"], r.data, kw.pop("variable", "hs"), kw.pop("caption", r.title)
@@ -151,7 +151,7 @@ def _synth_year_plot(r: Result, **kw: Any) -> Any:
 
 def _synth_check_plot(group: str) -> Any:
     def plot(r: Result, **kw: Any) -> Any:
-        from wxops.reports.plots_synth import check_group_figure
+        from wxops.reports.plots.synth import check_group_figure
 
         return check_group_figure(r.table, r.raw.blocks, group, kw.pop("caption", r.title))
 

@@ -11,7 +11,7 @@ from pydantic import AfterValidator
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table, slug
-from wxops.reports.plots_campaign import exceedance_figure, gantt_figure, percentiles_figure
+from wxops.reports.plots.campaign import exceedance_figure, gantt_figure, percentiles_figure
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.choices import SIMULATION_BY as CAMPAIGN_BY
@@ -131,7 +131,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     fleets = []
     for path in cfg.get("networks", []):
         net = ctx.extra["loaded"][str(path)]
-        if isinstance(net, Fleet):  # fleet files: after the networks (wxops.reports.plots_fleet)
+        if isinstance(net, Fleet):  # fleet files: after the networks (wxops.reports.plots.fleet)
             fleets.append(net)
             continue
         # each network keeps its own deadline_h (docs/methods.md 8), else the section's
@@ -245,7 +245,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             s.figures.append(fig)
             s.tables.append(tab)
     if fleets:
-        from wxops.reports.plots_fleet import campaign_items
+        from wxops.reports.plots.fleet import campaign_items
 
         tables, figures = campaign_items(
             df, fleets, starts, by=by, max_gap_h=max_gap, caption=ctx.caption
@@ -261,7 +261,7 @@ def schedule_items(ctx: SectionContext, cfg: SectionConfig, net, res_starts_day:
     from wxops.activities.aggregate import schedule
     from wxops.activities.simulate import simulate
     from wxops.activities.starts import schedule_starts
-    from wxops.reports.plots_gantt import probabilistic_gantt
+    from wxops.reports.plots.gantt import probabilistic_gantt
 
     day = cfg.get("schedule") or res_starts_day
     st = schedule_starts(ctx.series.index, day)

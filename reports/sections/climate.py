@@ -13,13 +13,13 @@ from pydantic import Field
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
-from wxops.reports.plots_climate import (
+from wxops.reports.plots.climate import (
     LABELS,
     exceedance_figure,
     monthly_distribution_figure,
     return_level_figure,
 )
-from wxops.reports.plots_extremes import (
+from wxops.reports.plots.extremes import (
     contour_figure,
     extremes_fit_figure,
     threshold_diagnostics_figure,

@@ -8,7 +8,7 @@ import pandas as pd
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
-from wxops.reports.plots_data import coverage_figure, coverage_table
+from wxops.reports.plots.data import coverage_figure, coverage_table
 from wxops.reports.sections.context import SectionContext, captured_warnings
 from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.validation import Schema, VariableName

@@ -13,7 +13,7 @@ import pandas as pd
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
-from wxops.reports.plots_gonogo import forecast_figure
+from wxops.reports.plots.gonogo import forecast_figure
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.validation import Schema, files

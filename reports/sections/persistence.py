@@ -10,7 +10,7 @@ from pydantic import AfterValidator, Field
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table, slug
-from wxops.reports.plots_persistence import (
+from wxops.reports.plots.persistence import (
     calm_weibull_figure,
     threshold_figure,
     window_heatmap_figure,

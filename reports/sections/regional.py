@@ -25,7 +25,7 @@ from pydantic import Field
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
-from wxops.reports.plots_regional import map_figure
+from wxops.reports.plots.regional import map_figure
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.errors import ConfigError, InputError

@@ -9,7 +9,7 @@ import pandas as pd
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
-from wxops.reports.plots_scatter import (
+from wxops.reports.plots.scatter import (
     operability_bars_figure,
     scatter_grid_figure,
     scatter_limits_figure,

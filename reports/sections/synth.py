@@ -12,7 +12,7 @@ from pydantic import Field
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
-from wxops.reports.plots_synth import check_group_figure
+from wxops.reports.plots.synth import check_group_figure
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.choices import SYNTH_GROUPS

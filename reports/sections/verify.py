@@ -26,7 +26,7 @@ from pydantic import AfterValidator, Field, field_validator
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
-from wxops.reports.plots_verify import tradeoff_figure
+from wxops.reports.plots.verify import tradeoff_figure
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.choices import GONOGO_RULES, TRUTH_KINDS

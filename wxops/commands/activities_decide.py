@@ -369,7 +369,7 @@ def run_decided(
             "d_p90_h",
         ]
         if opts["sweep_plot"] is not None:
-            from wxops.reports.plots_decide import tradeoff_figure
+            from wxops.reports.plots.decide import tradeoff_figure
 
             fig = tradeoff_figure(table[table["period"] == "all"], net.name, res.forecast)
             try:

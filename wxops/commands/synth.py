@@ -253,7 +253,7 @@ def check_cmd(
         raise InputError(f"--plots {plots}: no such folder")
     res = check_site(app.store(read_only=True), site, dataset)
     if plots is not None:
-        from wxops.reports.plots_synth import check_group_figure
+        from wxops.reports.plots.synth import check_group_figure
 
         for g in SYNTH_GROUPS:
             fig = check_group_figure(res.table, res.blocks, g, caption=_caption(res))

@@ -1,6 +1,6 @@
 """Maps of grid results: open a result, pick a 2-D field, save the report's map figure as PNG.
 
-The figure itself is :func:`wxops.reports.plots_regional.map_figure` (one
+The figure itself is :func:`wxops.reports.plots.regional.map_figure` (one
 drawing for the command and the report's Regional section): coastlines from
 cartopy when its Natural Earth files are on disk, else plain lat/lon axes with
 the points without data shaded.
@@ -77,8 +77,8 @@ def plot_map(
     field, labels: dict[str, Any], png: Path, *, title: str = "", coastlines: bool = True, land=None
 ) -> str:
     """Draw ``field`` (latitude x longitude) to ``png`` with the report's map figure; returns how
-    the coast was drawn (:func:`wxops.reports.plots_regional.map_figure`)."""
-    from wxops.reports.plots_regional import map_figure
+    the coast was drawn (:func:`wxops.reports.plots.regional.map_figure`)."""
+    from wxops.reports.plots.regional import map_figure
 
     fig, how = map_figure(field, labels, land=land, title=title, coastlines=coastlines)
     fig.savefig(png)

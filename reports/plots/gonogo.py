@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from wxops.reports.plots_climate import LABELS
+from wxops.reports.plots.climate import LABELS
 from wxops.reports.style import PALETTE, add_caption, new_figure, styled
 
 __all__ = ["forecast_figure", "limit_lines"]
