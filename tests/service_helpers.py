@@ -166,7 +166,7 @@ def with_a_failing_job(tmp_path: Path, real_data: Path) -> tuple[pd.DataFrame, p
 #: {"calls", "failures", "max_s", "errors"} (the first three error messages)
 READER = r"""
 import json, os, sys, time
-from wxops.service_store import history
+from wxops.service.store import history
 from wxops.weather.store import Store
 
 db, until = sys.argv[1], time.monotonic() + float(os.environ.get("WXOPS_READ_S", "10"))

@@ -192,9 +192,9 @@ def test_report_section_names_the_forecast_and_refuses_ambiguity(both):
 
 
 def test_service_records_the_forecast_and_refuses_ambiguity(both, tmp_path):
-    from wxops.service import run_job
-    from wxops.service_config import load_service_config
-    from wxops.service_store import history
+    from wxops.service.config import load_service_config
+    from wxops.service.job import run_job
+    from wxops.service.store import history
     from wxops.weather.store import Store
 
     _, db = both

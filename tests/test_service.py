@@ -13,8 +13,8 @@ from click.testing import CliRunner
 from service_helpers import forecast_file, nora10, service_setup
 
 from wxops.cli import cli
-from wxops.service import run_job
-from wxops.service_config import load_service_config
+from wxops.service.config import load_service_config
+from wxops.service.job import run_job
 from wxops.weather.store import Store
 
 
@@ -125,7 +125,7 @@ def test_run_job_ingests_once_decides_and_records(tmp_path, real_data):
 
 
 def test_run_is_all_or_nothing(tmp_path):
-    from wxops.service_store import record_run
+    from wxops.service.store import record_run
 
     with Store(tmp_path / "w.duckdb") as s:
         good = {"decision": "GO", "now": "2030-01-01T00:00:00Z", "reason": "ok"}
@@ -183,7 +183,7 @@ def test_scheduler_policy_and_triggers(tmp_path, real_data):
         extra_job='[[job]]\nname = "fast"\ninterval_s = 600\nsite = "field"\n'
         'operations = ["ops/lift.toml"]\noutput_dir = "out2"\nmisfire_grace_s = 60\n',
     )
-    from wxops.service import build_scheduler
+    from wxops.service.scheduler import build_scheduler
 
     sched = build_scheduler(load_service_config(cfg), db=tmp_path / "w.duckdb")
     jobs = {j.id: j for j in sched.get_jobs()}

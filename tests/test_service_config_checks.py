@@ -7,7 +7,7 @@ from datetime import UTC, datetime, timedelta, timezone
 
 import pytest
 
-from wxops.service_config import cron_trigger, load_service_config
+from wxops.service.config import cron_trigger, load_service_config
 from wxops.weather.errors import ConfigError
 
 OP = 'name = "{name}"\nt_pop_h = 12\n[limits.hs]\nop_lim = 2.0\nalpha = 0.8\n'

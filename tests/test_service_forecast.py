@@ -90,8 +90,8 @@ def _setup(tmp: Path) -> Path:
 
 @pytest.fixture(scope="module")
 def ran(tmp_path_factory):
-    from wxops.service import run_job
-    from wxops.service_config import load_service_config
+    from wxops.service.config import load_service_config
+    from wxops.service.job import run_job
 
     tmp = tmp_path_factory.mktemp("svc")
     cfg = load_service_config(_setup(tmp))

@@ -16,9 +16,9 @@ from click.testing import CliRunner
 from service_helpers import ISSUED, NOW, forecast_file, nora10, service_setup
 
 from wxops.cli import cli
-from wxops.service import run_job
-from wxops.service_config import load_service_config
-from wxops.service_files import output_path, write_replace
+from wxops.service.config import load_service_config
+from wxops.service.files import output_path, write_replace
+from wxops.service.job import run_job
 from wxops.weather.errors import ConfigError, InputError
 
 
@@ -108,7 +108,7 @@ def test_operation_name_dot_is_a_config_error(tmp_path, real_data):
 
 
 def test_an_operation_named_index_is_refused():
-    from wxops.service_files import name_problem
+    from wxops.service.files import name_problem
 
     assert "index page" in name_problem("index")
     assert "index page" in name_problem("Index!")

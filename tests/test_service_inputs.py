@@ -16,9 +16,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from service_helpers import ISSUED, NOW, forecast_file, nora10, service_setup
 
-from wxops.service import run_job
-from wxops.service_config import load_service_config
-from wxops.service_files import Candidate, redact, regular_files, settled
+from wxops.service.config import load_service_config
+from wxops.service.files import Candidate, redact, regular_files, settled
+from wxops.service.job import run_job
 from wxops.weather.store import Store
 
 SECRET = (

@@ -27,13 +27,13 @@ from service_helpers import (
     with_a_failing_job,
 )
 
-from wxops.service import run_job
-from wxops.service_config import load_service_config
+from wxops.service.config import load_service_config
+from wxops.service.job import run_job
 from wxops.weather.store import Store
 
 
 def _record(db: Path, job: str, started: str) -> None:
-    from wxops.service_store import record_run
+    from wxops.service.store import record_run
 
     with Store(db) as s:
         record_run(
@@ -239,7 +239,7 @@ def test_kill_9_mid_job_leaves_the_store_consistent(
 
 
 def test_missed_runs_after_a_restart(tmp_path, real_data):
-    from wxops.service import missed_runs
+    from wxops.service.scheduler import missed_runs
 
     cfg = service_setup(
         tmp_path,
@@ -350,7 +350,7 @@ def test_sigterm_stops_within_10_s_even_with_a_job_stuck_mid_transaction(
     service within 10 s (STOP_TIMEOUT_S = 6 s, then exit without the job), exit 0, and the store
     holds what was committed before: no run, no decision, the ingest all or nothing. A later run
     succeeds."""
-    from wxops.service import STOP_TIMEOUT_S
+    from wxops.service.scheduler import STOP_TIMEOUT_S
 
     h = nora10(real_data)
     issued = pd.Timestamp.now(tz="UTC").floor("h") - pd.Timedelta(hours=1)

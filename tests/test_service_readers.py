@@ -29,8 +29,8 @@ from service_helpers import (
     with_a_failing_job,
 )
 
-from wxops.service_config import load_service_config
-from wxops.service_job import run_job
+from wxops.service.config import load_service_config
+from wxops.service.job import run_job
 from wxops.weather.store import Store
 
 SOAK_S = float(os.environ.get("WXOPS_READER_SOAK_S", "120"))
@@ -71,7 +71,7 @@ def test_a_run_holds_no_store_connection_while_it_decides_and_renders(
         held.append(any(s._con is not None for s in alive))
         return render(*a, **k)
 
-    import wxops.service_index as index_mod
+    import wxops.service.index as index_mod
 
     index = index_mod.render_index
 

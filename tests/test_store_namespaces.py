@@ -1,7 +1,7 @@
 """Migration namespaces (issue 11): the data layer's, the store's bookkeeping and the service's.
 
 A new data store holds no service tables; the service adds them through
-:func:`wxops.service_store.ready`; a store written before the namespaces (data migrations 1-5,
+:func:`wxops.service.store.ready`; a store written before the namespaces (data migrations 1-5,
 the service tables from data migration 2) opens without loss; lost records are repaired per
 namespace; a namespace newer than the code is refused by name; two processes opening one store
 at once are safe.
@@ -21,7 +21,7 @@ import pandas as pd
 import pytest
 
 import wxops.weather.store as store_mod
-from wxops.service_store import SERVICE_MIGRATIONS, history, ready, record_run, remember_file
+from wxops.service.store import SERVICE_MIGRATIONS, history, ready, record_run, remember_file
 from wxops.weather.errors import StoreError
 from wxops.weather.schema import MIGRATIONS, SCHEMA_VERSION
 from wxops.weather.store import Store, register_migrations
@@ -344,7 +344,7 @@ def test_a_registered_namespace_migrates_in_order(tmp_path, monkeypatch):
 _OPENER = textwrap.dedent("""
     import sys, time
     import pandas as pd
-    from wxops.service_store import ready, record_run
+    from wxops.service.store import ready, record_run
     from wxops.weather.store import Store
     path, start = sys.argv[1], float(sys.argv[2])
     time.sleep(max(0.0, start - time.time()))

@@ -93,7 +93,7 @@ CREATE TABLE samples (
         2,
         "runs and decisions (moved to the service namespace)",
         # The go/no-go service's tables moved to the service layer's own namespace
-        # (wxops.service_store, service migration 1, the same SQL): a new store gets them only
+        # (wxops.service.store, service migration 1, the same SQL): a new store gets them only
         # when the service uses it. The step stays, a no-op, so that stores written before
         # keep it recorded and versions 3.. keep their numbers; such stores already hold the
         # tables, and the service namespace records them as present instead of re-creating them.

@@ -1,7 +1,7 @@
 """Go/no-go section: the forecast against OP_WF and OP_LIM, the T_R window, decision and reason.
 
 :func:`render_gonogo_page` renders the same content as a stand-alone HTML
-page, for the nightly service (``wxops/service.py``) to write per decision.
+page, for the nightly service (``wxops/service/scheduler.py``) to write per decision.
 """
 
 from __future__ import annotations

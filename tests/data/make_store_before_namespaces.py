@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from wxops.service_store import record_run, remember_file
+from wxops.service.store import record_run, remember_file
 from wxops.weather.ingest import ingest_files
 from wxops.weather.store import Store
 

@@ -80,9 +80,9 @@ def serve(app: AppContext, config_path: Path, log_file: Path | None) -> None:
     import logging
     import os
 
-    from wxops.service import serve as run_service
-    from wxops.service import setup_logging
-    from wxops.service_config import load_service_config
+    from wxops.service.config import load_service_config
+    from wxops.service.scheduler import serve as run_service
+    from wxops.service.scheduler import setup_logging
 
     config = load_service_config(config_path)
     db = _explicit_store("serve", app, config.db)
@@ -109,8 +109,9 @@ def run_job_cmd(app: AppContext, name: str, config_path: Path, now: str | None, 
     Example:
       wxops --db field.duckdb run-job nightly --config data/examples/service.toml
     """
-    from wxops.service import run_job, setup_logging
-    from wxops.service_config import load_service_config
+    from wxops.service.config import load_service_config
+    from wxops.service.job import run_job
+    from wxops.service.scheduler import setup_logging
 
     config = load_service_config(config_path)
     db = _explicit_store("run-job", app, config.db)
@@ -159,7 +160,7 @@ def history(
       wxops history --operation "spool lift" --format json
       wxops history --runs
     """
-    from wxops.service_store import history as get_history
+    from wxops.service.store import history as get_history
 
     emit(
         get_history(

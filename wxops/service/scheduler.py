@@ -2,7 +2,7 @@
 
 Behaviour
 ---------
-* Schedules: ``cron`` (five fields, UTC, cron's meanings: day-of-week 0 or 7 = Sunday; :func:`wxops.service_config.cron_trigger`) or
+* Schedules: ``cron`` (five fields, UTC, cron's meanings: day-of-week 0 or 7 = Sunday; :func:`wxops.service.config.cron_trigger`) or
   ``interval_s`` (``IntervalTrigger``); ``run_at_start`` runs a job once at start.
 * One instance of a job at a time (``max_instances=1``): a run due while the
   previous one is still going is skipped and logged.
@@ -36,7 +36,7 @@ Behaviour
   ``<operation>.html`` into ``output_dir`` (confined there; written through an
   exclusively created temporary file, then renamed), and records the run and
   its decisions in one transaction. Errors about a file never quote its
-  content (:func:`wxops.service_files.redact`).
+  content (:func:`wxops.service.files.redact`).
 * A failing job is logged with its traceback and recorded as ``failed``; the
   service carries on.
 * Signals. SIGTERM, SIGINT and SIGQUIT stop the service within 10 s, mid-job
@@ -69,16 +69,14 @@ from typing import Any
 
 import pandas as pd
 
-from wxops import service_job
-from wxops.service_config import JobConfig, ServiceConfig, cron_trigger
-from wxops.service_job import RunResult, run_job
-from wxops.service_store import last_runs
+from wxops.service import job as service_job
+from wxops.service.config import JobConfig, ServiceConfig, cron_trigger
+from wxops.service.job import RunResult, run_job
+from wxops.service.store import last_runs
 from wxops.weather.errors import InputError, WxopsError
 from wxops.weather.store import Store
 
 __all__ = [
-    "RunResult",
-    "run_job",
     "serve",
     "build_scheduler",
     "missed_runs",
@@ -259,7 +257,7 @@ def serve(config: ServiceConfig, *, db: Path | None = None) -> int:
     rebuilt from it, otherwise the service keeps the config it runs and logs the problems.
     SIGUSR1 logs the status.
     """
-    from wxops.service_config import load_service_config
+    from wxops.service.config import load_service_config
 
     if (config.db or db) is None:
         raise WxopsError("no store: give --db, set $WXOPS_DB, or name db in the service config")

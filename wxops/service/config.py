@@ -28,7 +28,7 @@ paths such as ``job[0] ('nightly').cron``, including each operation file's own p
 
 Confinement: each job's ``output_dir`` is resolved once, here (symlinks included), and must
 lie inside ``output_root`` (default: the config file's folder); operation names must be safe
-file names (:func:`wxops.service_files.name_problem`), because they name the reports.
+file names (:func:`wxops.service.files.name_problem`), because they name the reports.
 """
 
 from __future__ import annotations
@@ -299,7 +299,7 @@ def _operations(
     ``names`` collects ``(operation name, dotted path of its file)`` of each loaded operation.
     """
     from wxops.activities.gonogo.operation import load_operation
-    from wxops.service_files import name_problem
+    from wxops.service.files import name_problem
 
     out = []
     for k, o in enumerate(ops):
@@ -416,7 +416,7 @@ def _collisions(
     names are equal (``spool lift`` and ``spool_lift`` are both ``spool_lift.json``; compared
     without case, since a case-insensitive file system makes ``Lift`` and ``lift`` one file), and
     two jobs writing their ``index.html`` into one folder."""
-    from wxops.service_files import file_stem
+    from wxops.service.files import file_stem
 
     for folder, jobs in outputs.items():
         if len(jobs) > 1:

@@ -10,7 +10,7 @@ from typing import Any
 
 import pandas as pd
 
-from wxops.service_store import ready
+from wxops.service.store import ready
 from wxops.weather.store import Store
 from wxops.weather.timeaxis import utc_naive
 

@@ -1,8 +1,8 @@
 """One run of a service job: ingest new forecasts, decide every operation, write, record.
 
-:func:`run_job` is what the scheduler of :mod:`wxops.service` calls per job (and ``wxops run
+:func:`run_job` is what the scheduler of :mod:`wxops.service.scheduler` calls per job (and ``wxops run
 JOB`` once); the behaviour (settled files, replacements, confined outputs, one transaction per
-run, redacted errors) is described in :mod:`wxops.service`'s docstring. It logs as
+run, redacted errors) is described in :mod:`wxops.service.scheduler`'s docstring. It logs as
 ``wxops.service``, as the scheduler does: one service, one logger.
 """
 
@@ -19,9 +19,9 @@ from typing import Any
 import pandas as pd
 
 from wxops.output import to_jsonable
-from wxops.service_config import JobConfig, ServiceConfig
-from wxops.service_files import output_path, redact, regular_files, settled, write_replace
-from wxops.service_store import (
+from wxops.service.config import JobConfig, ServiceConfig
+from wxops.service.files import output_path, redact, regular_files, settled, write_replace
+from wxops.service.store import (
     ingested_versions,
     known_files,
     ready,
@@ -414,7 +414,7 @@ def _write_index(
     store: Store, job: JobConfig, decisions: list[tuple[str, str, dict, str]], now: Any
 ) -> str:
     """``index.html`` beside the per-operation pages: latest decisions and the last 14 days."""
-    from wxops.service_index import recent_decisions, render_index
+    from wxops.service.index import recent_decisions, render_index
 
     t = pd.Timestamp(now) if now is not None else pd.Timestamp.now(tz="UTC")
     t = t.tz_localize("UTC") if t.tzinfo is None else t.tz_convert("UTC")
@@ -424,6 +424,6 @@ def _write_index(
     page = render_index(job.name, job.site, latest, recent, t)
     path = (
         job.output_dir / "index.html"
-    )  # no operation may take this name (service_files.name_problem)
+    )  # no operation may take this name (wxops.service.files.name_problem)
     write_replace(path, page)  # exclusive temporary file, no symlink followed (as every report)
     return str(path)
