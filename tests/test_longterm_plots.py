@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from test_extremes_longterm import holdout_like
 
-from wxops.reports.plots_extremes import (
+from wxops.reports.plots.extremes import (
     contour_figure,
     extremes_fit_figure,
     hours_below_figure,
@@ -18,7 +18,7 @@ from wxops.weather.climate_tables import (
     hours_below_summary,
     window_start_probability,
 )
-from wxops.weather.extremes import fit_extremes
+from wxops.weather.extremes.analysis import fit_extremes
 
 pytestmark = pytest.mark.filterwarnings("ignore::wxops.weather.errors.WxopsWarning")
 

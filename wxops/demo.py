@@ -76,7 +76,7 @@ def step_persistence(ctx: DemoContext) -> list[str]:
     import warnings
 
     from wxops.weather.errors import RecordLengthWarning
-    from wxops.weather.extremes import return_levels
+    from wxops.weather.extremes.analysis import return_levels
     from wxops.weather.persistence import persistence_table
     from wxops.weather.windows import window_table
 
@@ -198,8 +198,8 @@ def step_operability(ctx: DemoContext) -> list[str]:
 
 
 def step_gonogo(ctx: DemoContext) -> list[str]:
-    from wxops.activities.gonogo_operation import load_operation
-    from wxops.activities.gonogo_store import gonogo_from_store
+    from wxops.activities.gonogo.operation import load_operation
+    from wxops.activities.gonogo.store import gonogo_from_store
     from wxops.weather.hindcast_forecast import hindcast_as_forecast
 
     # No real forecast ships with wxops: two issues are cut from the hindcast, labelled as such.
@@ -254,8 +254,9 @@ def step_report(ctx: DemoContext) -> list[str]:
 
 def step_fleet(ctx: DemoContext) -> list[str]:
     """The 60-monopile campaign with a jack-up and a feeder against the jack-up alone (docs/methods.md 9)."""
-    from wxops.activities.fleet import compare_fleets, fleet_summary, simulate_fleet
-    from wxops.activities.fleet_io import load_fleet
+    from wxops.activities.fleet.io import load_fleet
+    from wxops.activities.fleet.simulate import simulate_fleet
+    from wxops.activities.fleet.summaries import compare_fleets, fleet_summary
 
     series = ctx.store.series("nora10")
     two = load_fleet(examples_dir() / "campaign_fleet.toml")

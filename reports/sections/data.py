@@ -8,7 +8,7 @@ import pandas as pd
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
-from wxops.reports.plots_data import coverage_figure, coverage_table
+from wxops.reports.plots.data import coverage_figure, coverage_table
 from wxops.reports.sections.context import SectionContext, captured_warnings
 from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.validation import Schema, VariableName
@@ -96,7 +96,7 @@ def gaps_table(info: dict) -> pd.DataFrame:
 def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     """The Data section of a report (RP-H103 8.3.4.1 record length, docs/methods.md 1.3 gaps, 3 length)."""
     from wxops.weather.events import HOURS_PER_YEAR
-    from wxops.weather.extremes_record import record_length_warning
+    from wxops.weather.extremes.record import record_length_warning
 
     info = ctx.info
     frame = ctx.series

@@ -26,7 +26,7 @@ from pydantic import AfterValidator, Field, field_validator
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
-from wxops.reports.plots_verify import tradeoff_figure
+from wxops.reports.plots.verify import tradeoff_figure
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.choices import GONOGO_RULES, TRUTH_KINDS
@@ -77,7 +77,7 @@ SPEC = SectionSpec(
     title="Decision verification",
     order=65,
     options=VerifyOptions,
-    files={"operations": "wxops.activities.gonogo_operation:load_operation"},
+    files={"operations": "wxops.activities.gonogo.operation:load_operation"},
     min_steps=0,  # reads forecasts / a grid result, not the site series
 )
 
