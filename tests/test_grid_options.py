@@ -16,15 +16,17 @@ import pytest
 from click.testing import CliRunner
 
 from wxops.cli import cli
-from wxops.commands import activities, grid_analyses, operability, persistence
+from wxops.commands import grid_analyses, persistence
 from wxops.commands.activities_decide import DECIDE_ONLY
+from wxops.commands.activities_simulate import simulate_cmd
+from wxops.commands.operability_site import operability_cmd
 from wxops.params import Float, FloatList, OutputFile
 
 SITE = {
     "windows": persistence.windows,
     "persistence": persistence.persistence,
-    "operability": operability.operability_cmd,
-    "simulate": activities.simulate_cmd,
+    "operability": operability_cmd,
+    "simulate": simulate_cmd,
 }
 GRID = {c.name: c for c in grid_analyses.ANALYSIS_COMMANDS}
 
