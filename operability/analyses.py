@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from wxops.weather.analysis import AnalysisSpec, Param, ParamError
+from wxops.weather.analysis import MAX_SECTORS, AnalysisSpec, Param, ParamError
 from wxops.weather.choices import (
     BY_CHOICES,
     OPERABILITY_METHODS,
@@ -21,8 +21,6 @@ __all__ = ["OPERABILITY", "SCATTER", "parse_gamma"]
 
 #: smallest scatter bin widths: Hs [m] and period [s] (at most ~3000 x 600 cells over 30 m x 60 s)
 HS_STEP_MIN_M, T_STEP_MIN_S = 0.01, 0.1
-#: most direction sectors (5 degree sectors)
-MAX_SECTORS = 72
 
 GAMMA = Param(
     "gamma",

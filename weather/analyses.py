@@ -9,10 +9,28 @@ from __future__ import annotations
 
 from typing import Any
 
-from wxops.weather.analysis import HS_MAX_M, MAX_HOURS, AnalysisSpec, Param, ParamError
-from wxops.weather.choices import BY_CHOICES, CALENDAR_BY, EXCEEDANCE_BY, MODES, WEIBULL_METHODS
+from wxops.weather.analysis import (
+    HS_MAX_M,
+    MAX_BOOT,
+    MAX_HOURS,
+    MAX_SECTORS,
+    AnalysisSpec,
+    Param,
+    ParamError,
+)
+from wxops.weather.choices import (
+    ANNUAL_METHODS,
+    BY_CHOICES,
+    CALENDAR_BY,
+    EXCEEDANCE_BY,
+    EXTREMES_METHODS,
+    MODES,
+    SEASONAL_BY,
+    WEIBULL_METHODS,
+)
 
 __all__ = [
+    "EXTREMES",
     "HOURS_BELOW",
     "MAX_GAP",
     "PERSISTENCE",
@@ -88,8 +106,7 @@ MAX_GAP = Param(
 
 
 def criteria(params: dict[str, Any]) -> dict[str, Any]:
-    """``hs`` / ``criterion`` -> ``criteria`` (exactly one of them); ``seasons`` only with
-    ``by = season`` (an empty list is None: the default seasons)."""
+    """``hs`` / ``criterion`` -> ``criteria`` (exactly one of them), then :func:`periods`."""
     from wxops.weather.criteria import hs_criteria
 
     hs, criterion = params.pop("hs"), params.pop("criterion")
@@ -99,11 +116,16 @@ def criteria(params: dict[str, Any]) -> dict[str, Any]:
         raise ParamError(
             "give {hs} 1,1.5,2 or {criterion} 'hs < 2 and wind_speed < 15'", usage=True
         )
+    params["criteria"] = hs_criteria(hs) if hs is not None else list(criterion)
+    return periods(params)
+
+
+def periods(params: dict[str, Any]) -> dict[str, Any]:
+    """``seasons`` only with ``by = season`` (an empty list is None: the default seasons)."""
     seasons = list(params.get("seasons") or ())
     if seasons and params.get("by") != "season":
         raise ParamError("{seasons} only applies with {by} season", usage=True)
     params["seasons"] = seasons or None
-    params["criteria"] = hs_criteria(hs) if hs is not None else list(criterion)
     return params
 
 
@@ -278,4 +300,160 @@ WINDOW_STARTS = AnalysisSpec(
     kernel="wxops.weather.climate_tables:window_start_probability",
     keys=("week",),  # by day: day
     main="p_start",
+)
+
+
+EXTREMES = AnalysisSpec(
+    name="extremes",
+    title="return values for the year and per season, month or sector (docs/methods.md 3, 10)",
+    params=(
+        Param("variable", "text", "Canonical variable.", default="hs", show_default=True),
+        Param(
+            "by",
+            "choice",
+            "Periods: the year, calendar months or seasons.",
+            default="all",
+            choices=SEASONAL_BY,
+            show_default=True,
+        ),
+        Param(
+            "seasons",
+            "texts",
+            "A season for --by season (repeatable; default DJF, MAM, JJA, SON).",
+            default=(),
+            flag="--season",
+            metavar="NAME=Mon-Mon",
+        ),
+        Param(
+            "sectors",
+            "int",
+            "Directional extremes in N equal sectors (e.g. 8), sector 0 centred on "
+            "north; the year is derived from the sectors.",
+            lo=1,
+            hi=MAX_SECTORS,
+            metavar="N",
+        ),
+        Param(
+            "direction",
+            "text",
+            "Direction column for --sectors [default: wave_dir for hs, wind_dir for wind_speed].",
+            metavar="VARIABLE",
+        ),
+        Param(
+            "method",
+            "choice",
+            "pot: peaks over threshold, GPD; gev: annual (season-year) maxima, GEV; "
+            "weibull3: 3-parameter Weibull of all sea states (DNV-RP-C205).",
+            default="pot",
+            choices=EXTREMES_METHODS,
+            show_default=True,
+        ),
+        Param(
+            "annual",
+            "choice",
+            "The year's value: derived from the seasons/months/sectors (F_year = prod "
+            "F), or fitted on its own with any x_T(year) < x_T(season) flagged.",
+            default="derived",
+            choices=ANNUAL_METHODS,
+            show_default=True,
+        ),
+        Param(
+            "return_periods",
+            "floats",
+            "Return periods [years].",
+            default=(1, 3, 5, 10, 25),
+            unit="years",
+            lo=0,
+            hi=10_000,
+            lo_open=True,
+            metavar="T1,T2,...",
+            show_default=True,
+        ),
+        Param(
+            "threshold_quantile",
+            "float",
+            "POT threshold as a quantile of each period's values [default: 0.99 for "
+            "the year; for a season or month 1 - 0.01/(its fraction of the year), "
+            "e.g. 0.96 and 0.88: the same exceedance time per year].",
+            lo=0,
+            hi=1,
+            lo_open=True,
+            hi_open=True,
+        ),
+        Param(
+            "min_separation_h",
+            "float",
+            "Declustering: storms closer than this are one [h].",
+            default=48.0,
+            unit="h",
+            lo=0,
+            hi=MAX_HOURS,
+            flag="--separation",
+            show_default=True,
+        ),
+        Param(
+            "sea_state_h",
+            "float",
+            "Sea-state duration for --method weibull3 [h].",
+            default=3.0,
+            unit="h",
+            lo=0,
+            hi=MAX_HOURS,
+            lo_open=True,
+            show_default=True,
+        ),
+        Param(
+            "n_boot",
+            "int",
+            f"Bootstrap resamples for the confidence interval (0 .. {MAX_BOOT}).",
+            default=200,
+            lo=0,
+            hi=MAX_BOOT,
+            show_default=True,
+        ),
+        Param(
+            "ci",
+            "float",
+            "Confidence level.",
+            default=0.90,
+            lo=0,
+            hi=1,
+            lo_open=True,
+            hi_open=True,
+            show_default=True,
+        ),
+        Param(
+            "seed",
+            "int",
+            "Seed of the bootstrap's random numbers (the same seed, the same interval).",
+            default=0,
+            lo=0,
+            hi=2**32 - 1,
+            show_default=True,
+        ),
+        Param(
+            "populations",
+            "text",
+            "An event list (CSV: start,end,type, e.g. tropical / extratropical storms): each "
+            "population fitted apart, the steps outside every event as 'other', the year "
+            "derived from them (F = prod F_i) as from seasons. With --by all.",
+            metavar="FILE",
+        ),
+        Param(
+            "diagnostics",
+            "flag",
+            "Also the threshold diagnostics: mean residual life and GPD parameter "
+            "stability over thresholds q0.90-q0.995.",
+            default=False,
+        ),
+    ),
+    kernel="wxops.weather.extremes.analysis:fit_extremes",
+    keys=("period", "return_period_y"),
+    main="value",
+    plots={
+        "return_levels": "wxops.api_plots:_return_level_plot",
+        "fit": "wxops.api_plots:_fit_plot",
+        "diagnostics": "wxops.api_plots:_diagnostics_plot",
+    },
+    prepare="wxops.weather.analyses:periods",
 )

@@ -27,8 +27,10 @@ from typing import Any, Literal
 
 __all__ = [
     "HS_MAX_M",
+    "MAX_BOOT",
     "MAX_HOURS",
     "MAX_ITEMS",
+    "MAX_SECTORS",
     "AnalysisSpec",
     "Param",
     "ParamError",
@@ -43,6 +45,10 @@ MAX_ITEMS = 100
 MAX_HOURS = 87_660.0
 #: largest Hs threshold or limit [m]
 HS_MAX_M = 30.0
+#: most direction sectors (5 degree sectors)
+MAX_SECTORS = 72
+#: most bootstrap resamples
+MAX_BOOT = 10_000
 
 Kind = Literal["float", "int", "floats", "choice", "flag", "text", "texts"]
 

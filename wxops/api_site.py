@@ -18,11 +18,8 @@ from typing import TYPE_CHECKING, Any, TypeVar
 from wxops.api_plots import (
     _contour_plot,
     _design_plot,
-    _diagnostics_plot,
     _exceedance_plot,
-    _fit_plot,
     _percentiles_plot,
-    _return_level_plot,
     _synth_bic_plot,
     _synth_check_plot,
     _synth_year_plot,
@@ -248,53 +245,46 @@ class Site:
         table = WINDOW_STARTS.run(df, **kernel)
         return Result("window_starts", f"window starts ({criterion}) at {self.name}", table, df)
 
-    @_api("wxops.weather.extremes.analysis:fit_extremes")
+    @_api()
     def extremes(
-        self,
-        variable: str = "hs",
-        *,
-        by: str = "all",
-        method: str = "pot",
-        diagnostics: bool = False,
-        dataset: str | None = None,
-        **options: Any,
+        self, variable: str = "hs", *, dataset: str | None = None, **params: Any
     ) -> Result:
         """Return values for the year and per period (docs/methods.md 3; docs/methods.md 10).
 
-        One :func:`wxops.weather.extremes.analysis.fit_extremes` call (``by`` = ``all`` | ``season`` |
-        ``month``, ``method`` = ``pot`` | ``gev`` | ``weibull3``; ``options`` are its other
-        keywords: ``seasons``, ``sectors``, ``annual``, ``return_periods``, ``n_boot``, ...).
-        ``.table``: the rows of ``wxops extremes`` (the year first, derived from the
-        periods); ``.meta["warnings"]``: the warning texts (record length, ``record maximum``,
-        ``second population``, ``inconsistent``); ``.diagnostics``: the threshold
-        diagnostics (mean residual life, parameter stability) when ``diagnostics=True``;
-        ``.raw``: the :class:`~wxops.weather.extremes.result.ExtremesResult`. Plots:
-        ``return_levels``, ``fit`` (goodness of fit), ``diagnostics``.
+        The parameters of :data:`wxops.weather.analyses.EXTREMES` (those of
+        ``wxops extremes``: ``by`` = ``all`` | ``season`` | ``month``, ``method`` = ``pot`` |
+        ``gev`` | ``weibull3``, ``seasons``, ``sectors``, ``annual``, ``return_periods``,
+        ``n_boot``, ``seed``, ``diagnostics``, ...). ``.table``: the rows of ``wxops extremes``
+        (the year first, derived from the periods); ``.meta["warnings"]``: the warning texts
+        (record length, ``record maximum``, ``second population``, ``inconsistent``);
+        ``.diagnostics``: the threshold diagnostics (mean residual life, parameter stability)
+        when ``diagnostics=True``; ``.raw``: the
+        :class:`~wxops.weather.extremes.result.ExtremesResult`. Plots: ``return_levels``,
+        ``fit`` (goodness of fit), ``diagnostics``.
         """
         import warnings
 
+        from wxops.weather.analyses import EXTREMES
         from wxops.weather.errors import WxopsWarning
-        from wxops.weather.extremes.analysis import fit_extremes
 
-        df = self.series(dataset=dataset)
+        df, checked, kernel = self._declared(EXTREMES, {"variable": variable, **params}, dataset)
         with warnings.catch_warnings():  # they are in .meta["warnings"]
             warnings.simplefilter("ignore", WxopsWarning)
-            res = fit_extremes(
-                df, variable, by=by, method=method, diagnostics=diagnostics, **options
-            )
+            res = EXTREMES.run(df, **kernel)
         return Result(
             "extremes",
             f"{variable} return values at {self.name}",
             res.table,
             df,
-            meta={"variable": variable, "by": by, "method": method, "warnings": list(res.warnings)},
+            meta={
+                "variable": variable,
+                "by": checked["by"],
+                "method": checked["method"],
+                "warnings": list(res.warnings),
+            },
             raw=res,
             diagnostics=res.diagnostics,
-            plots={
-                "return_levels": _return_level_plot,
-                "fit": _fit_plot,
-                "diagnostics": _diagnostics_plot,
-            },
+            plots=EXTREMES.plot_functions(),
         )
 
     @_api()

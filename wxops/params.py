@@ -23,8 +23,8 @@ from typing import Any
 
 import click
 
-from wxops.operability.analyses import HS_STEP_MIN_M, MAX_SECTORS, T_STEP_MIN_S
-from wxops.weather.analysis import HS_MAX_M, MAX_HOURS, MAX_ITEMS
+from wxops.operability.analyses import HS_STEP_MIN_M, T_STEP_MIN_S
+from wxops.weather.analysis import HS_MAX_M, MAX_BOOT, MAX_HOURS, MAX_ITEMS, MAX_SECTORS
 from wxops.weather.errors import InputError, show
 
 __all__ = [
@@ -49,8 +49,6 @@ __all__ = [
 #: in a comma-separated list option; largest Hs threshold or limit [m] (wxops.weather.analysis:
 #: the bounds every face shares)
 MAX_LIST = MAX_ITEMS
-#: most bootstrap resamples (``extremes --n-boot``)
-MAX_BOOT = 10_000
 #: most rows ``history --limit`` returns
 HISTORY_MAX_ROWS = 100_000
 #: times the store can hold (pandas' nanosecond range, to the day)
