@@ -19,15 +19,35 @@ from hypothesis import strategies as st
 
 from wxops.cli import cli
 from wxops.operability.analyses import OPERABILITY, SCATTER
-from wxops.weather.analyses import EXTREMES, HOURS_BELOW, PERSISTENCE, WINDOW_STARTS, WINDOWS
+from wxops.weather.analyses import (
+    CONTOURS,
+    DESIGN,
+    EXTREMES,
+    HOURS_BELOW,
+    PERSISTENCE,
+    WINDOW_STARTS,
+    WINDOWS,
+)
 from wxops.weather.analysis import Param, ParamError
 
 #: spec -> the command path that shows it
-SPECS = [WINDOWS, PERSISTENCE, EXTREMES, OPERABILITY, SCATTER, HOURS_BELOW, WINDOW_STARTS]
+SPECS = [
+    WINDOWS,
+    PERSISTENCE,
+    EXTREMES,
+    CONTOURS,
+    DESIGN,
+    OPERABILITY,
+    SCATTER,
+    HOURS_BELOW,
+    WINDOW_STARTS,
+]
 COMMANDS = {
     "windows": ["windows"],
     "persistence": ["persistence"],
     "extremes": ["extremes"],
+    "contours": ["contours"],
+    "design": ["design"],
     "operability": ["operability"],
     "scatter": ["scatter"],
     "hours_below": ["climate", "hours-below"],

@@ -307,8 +307,8 @@ def test_cli_contours_design_climate(tmp_path, nora10):
     assert r.exit_code == 0 and len(json.loads(r.stdout)) == 24
     r = run("climate", "window-starts", "n", "--criterion", "hs < 2", "--duration", "24")
     assert r.exit_code == 0 and "p_start" in r.stdout
-    r = run("design", "n", "--t-r", "x", "--return-period", "10")
-    assert r.exit_code == 2
+    r = run("design", "n", "--t-r", "x", "--return-period", "10")  # a bad value: one error line
+    assert r.exit_code == 1 and r.stderr.startswith("error: --t-r: 'x' is not a number")
     r = run("climate", "hours-below", "n", "--thresholds", "1,a")
     assert r.exit_code == 1 and r.stderr.startswith("error:")
     for cmd in (["contours"], ["design"], ["climate", "hours-below"], ["climate", "window-starts"]):

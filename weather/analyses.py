@@ -7,12 +7,14 @@ statistics share (the criteria, the periods, the gap fill) are declared here onc
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 from wxops.weather.analysis import (
     HS_MAX_M,
     MAX_BOOT,
     MAX_HOURS,
+    MAX_RETURN_PERIOD_Y,
     MAX_SECTORS,
     AnalysisSpec,
     Param,
@@ -22,14 +24,18 @@ from wxops.weather.choices import (
     ANNUAL_METHODS,
     BY_CHOICES,
     CALENDAR_BY,
+    CONTOUR_MARGINALS,
     EXCEEDANCE_BY,
     EXTREMES_METHODS,
     MODES,
+    PERIOD_VARIABLES,
     SEASONAL_BY,
     WEIBULL_METHODS,
 )
 
 __all__ = [
+    "CONTOURS",
+    "DESIGN",
     "EXTREMES",
     "HOURS_BELOW",
     "MAX_GAP",
@@ -103,6 +109,10 @@ MAX_GAP = Param(
     aliases=("--max-gap",),
     show_default=True,
 )
+
+#: the bounds of a return period [years] and of the bootstrap resamples, as parameters share them
+RETURN_PERIODS: dict[str, Any] = dict(unit="years", lo=0, hi=MAX_RETURN_PERIOD_Y, lo_open=True)
+N_BOOT: dict[str, Any] = dict(lo=0, hi=MAX_BOOT, show_default=True)
 
 
 def criteria(params: dict[str, Any]) -> dict[str, Any]:
@@ -362,11 +372,8 @@ EXTREMES = AnalysisSpec(
             "floats",
             "Return periods [years].",
             default=(1, 3, 5, 10, 25),
-            unit="years",
-            lo=0,
-            hi=10_000,
-            lo_open=True,
             metavar="T1,T2,...",
+            **RETURN_PERIODS,
             show_default=True,
         ),
         Param(
@@ -456,4 +463,193 @@ EXTREMES = AnalysisSpec(
         "diagnostics": "wxops.api_plots:_diagnostics_plot",
     },
     prepare="wxops.weather.analyses:periods",
+)
+
+
+@dataclass(frozen=True)
+class ContourAnalysis:
+    """IFORM contours with their checks: ``model`` (the joint model), ``contours`` (return
+    period [years] -> the points' frame), ``checks`` (against the extremes and the record)."""
+
+    model: Any
+    contours: dict[float, Any]
+    checks: Any
+
+    def table(self) -> Any:
+        """One row per point: ``return_period_y``, ``hs`` [m], ``tz`` or ``tp`` [s]."""
+        import pandas as pd
+
+        p = self.model.period
+        parts = [c.assign(return_period_y=t) for t, c in self.contours.items()]
+        return pd.concat(parts, ignore_index=True)[["return_period_y", "hs", p]]
+
+
+def contours_kernel(
+    frame: Any,
+    *,
+    return_periods: list[float],
+    period: str | None,
+    sea_state_h: float,
+    n_points: int,
+    marginal: str,
+    tail_quantile: float,
+    n_boot: int,
+) -> ContourAnalysis:
+    """The joint model fitted, a contour per return period, the checks against the extremes."""
+    from wxops.weather.longterm import contour_checks, fit_joint_model, iform_contour
+
+    model = fit_joint_model(frame, period=period, marginal=marginal, tail_quantile=tail_quantile)
+    contours = {
+        t: iform_contour(model, t, sea_state_h=sea_state_h, n_points=n_points)
+        for t in return_periods
+    }
+    checks = contour_checks(frame, model, return_periods, sea_state_h=sea_state_h, n_boot=n_boot)
+    return ContourAnalysis(model, contours, checks)
+
+
+CONTOURS = AnalysisSpec(
+    name="contours",
+    title="IFORM environmental contours of the DNV-RP-C205 joint model (docs/methods.md 10)",
+    params=(
+        Param(
+            "return_periods",
+            "floats",
+            "Return periods [years].",
+            default=(1, 10, 100),
+            metavar="T1,T2,...",
+            show_default=True,
+            **RETURN_PERIODS,
+        ),
+        Param(
+            "period",
+            "choice",
+            "Wave period of the joint model [default: tz when the series has it, else tp].",
+            choices=PERIOD_VARIABLES,
+        ),
+        Param(
+            "sea_state_h",
+            "float",
+            "Sea-state duration [h]: the exceedance probability per sea state is "
+            "d / (T 365.25 24).",
+            default=3.0,
+            unit="h",
+            lo=0,
+            hi=MAX_HOURS,
+            lo_open=True,
+            show_default=True,
+        ),
+        Param(
+            "n_points",
+            "int",
+            "Points on each contour.",
+            default=180,
+            lo=8,
+            hi=3600,
+            show_default=True,
+        ),
+        Param(
+            "marginal",
+            "choice",
+            "Hs marginal: the Weibull-3P of all sea states (C205), or 'tail': above the "
+            "--tail-quantile threshold the GPD of all sea states above it (continuous at it).",
+            default="weibull",
+            choices=CONTOUR_MARGINALS,
+            show_default=True,
+        ),
+        Param(
+            "tail_quantile",
+            "float",
+            "Threshold of --marginal tail, as a quantile of the sea states' Hs.",
+            default=0.99,
+            lo=0.5,
+            hi=1,
+            hi_open=True,
+            show_default=True,
+        ),
+        Param(
+            "n_boot",
+            "int",
+            "Bootstrap resamples of the POT/GPD interval the contours are checked against.",
+            default=200,
+            **N_BOOT,
+        ),
+    ),
+    kernel="wxops.weather.analyses:contours_kernel",
+    keys=("return_period_y",),
+    main="hs",
+    plots={"contours": "wxops.api_plots:_contour_plot"},
+)
+
+DESIGN = AnalysisSpec(
+    name="design",
+    title="design sea state of a weather-unrestricted operation (RP-H103 8.5.1.1, 4.3.2.1)",
+    params=(
+        Param(
+            "t_r_h",
+            "float",
+            "Reference period T_R of the operation [h] (planned duration + contingency).",
+            required=True,
+            unit="h",
+            lo=0,
+            hi=MAX_HOURS,
+            lo_open=True,
+            flag="--t-r",
+        ),
+        Param(
+            "months",
+            "text",
+            "The months the operation may run in, e.g. Jun-Aug (may wrap: Nov-Feb).",
+            default="Jan-Dec",
+            metavar="Mon-Mon",
+            show_default=True,
+        ),
+        Param(
+            "return_period_y",
+            "float",
+            "Return period [years] per the governing standard (the user's choice; wxops "
+            "holds no standard's table).",
+            required=True,
+            flag="--return-period",
+            **RETURN_PERIODS,
+        ),
+        Param(
+            "method",
+            "choice",
+            "Extreme-value method (see wxops extremes --help).",
+            default="pot",
+            choices=EXTREMES_METHODS,
+            show_default=True,
+        ),
+        Param(
+            "n_boot",
+            "int",
+            "Bootstrap resamples for the confidence interval.",
+            default=200,
+            **N_BOOT,
+        ),
+        Param(
+            "ci",
+            "float",
+            "Confidence level.",
+            default=0.90,
+            lo=0,
+            hi=1,
+            lo_open=True,
+            hi_open=True,
+            show_default=True,
+        ),
+        Param(
+            "seed",
+            "int",
+            "Seed of the bootstrap's random numbers (the same seed, the same interval).",
+            default=0,
+            lo=0,
+            hi=2**32 - 1,
+            show_default=True,
+        ),
+    ),
+    kernel="wxops.weather.longterm:design_criteria",
+    keys=(),
+    main="hs_design_m",
+    plots={"fit": "wxops.api_plots:_design_plot"},
 )

@@ -30,6 +30,7 @@ __all__ = [
     "MAX_BOOT",
     "MAX_HOURS",
     "MAX_ITEMS",
+    "MAX_RETURN_PERIOD_Y",
     "MAX_SECTORS",
     "AnalysisSpec",
     "Param",
@@ -49,6 +50,8 @@ HS_MAX_M = 30.0
 MAX_SECTORS = 72
 #: most bootstrap resamples
 MAX_BOOT = 10_000
+#: longest return period [years]
+MAX_RETURN_PERIOD_Y = 10_000.0
 
 Kind = Literal["float", "int", "floats", "choice", "flag", "text", "texts"]
 

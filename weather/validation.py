@@ -35,7 +35,8 @@ from pydantic import (
 )
 
 # show lives in errors: the CLI's option checks need it without loading pydantic
-from wxops.weather.analysis import MAX_HOURS, MAX_ITEMS
+# the bounds every face shares (the command line, the API, configuration files)
+from wxops.weather.analysis import MAX_HOURS, MAX_ITEMS, MAX_RETURN_PERIOD_Y
 from wxops.weather.errors import ConfigError, show
 
 __all__ = [
@@ -59,9 +60,6 @@ __all__ = [
     "MAX_ITEMS",
 ]
 
-#: return periods [years] (the durations' and lists' bounds are wxops.weather.analysis's, shared
-#: with the command-line options and the API)
-MAX_RETURN_PERIOD_Y = 10_000.0
 
 M = TypeVar("M", bound=BaseModel)
 

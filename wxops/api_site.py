@@ -16,8 +16,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
 from wxops.api_plots import (
-    _contour_plot,
-    _design_plot,
     _exceedance_plot,
     _percentiles_plot,
     _synth_bic_plot,
@@ -288,55 +286,34 @@ class Site:
         )
 
     @_api()
-    def contours(
-        self,
-        return_periods: Iterable[float] = (1, 10, 100),
-        *,
-        period: str | None = None,
-        sea_state_h: float = 3.0,
-        n_points: int = 180,
-        dataset: str | None = None,
-        marginal: str = "weibull",
-        tail_quantile: float = 0.99,
-        n_boot: int = 200,
-    ) -> Result:
+    def contours(self, *, dataset: str | None = None, **params: Any) -> Result:
         """IFORM environmental contours of the DNV-RP-C205 joint model (docs/methods.md 10).
 
-        :func:`wxops.weather.longterm.fit_joint_model` (``period`` = ``tz`` | ``tp``, default
-        ``tz`` when present; ``marginal`` ``weibull`` or ``tail``, the tail-consistent Hs
-        marginal above the ``tail_quantile`` threshold) and
-        :func:`~wxops.weather.longterm.iform_contour` per return period [years] for sea states
-        of ``sea_state_h`` [h]. ``.table``: one row per point (``return_period_y``, ``hs``
-        [m], ``tz`` or ``tp`` [s]); ``.diagnostics``: the contours against the extremes
+        The parameters of :data:`wxops.weather.analyses.CONTOURS` (those of
+        ``wxops contours``: ``return_periods`` [years], ``period`` = ``tz`` | ``tp`` (default
+        ``tz`` when present), ``sea_state_h`` [h], ``n_points``, ``marginal`` ``weibull`` or
+        ``tail`` (the tail-consistent Hs marginal above ``tail_quantile``), ``n_boot``).
+        ``.table``: one row per point (``return_period_y``, ``hs`` [m], ``tz`` or ``tp`` [s]);
+        ``.diagnostics``: the contours against the extremes
         (:func:`~wxops.weather.longterm.contour_checks`: the marginal's N-year Hs, the POT/GPD
         estimate with its interval, the record maximum, the sea states outside);
         ``.meta["warnings"]`` its findings; ``.raw``: the
         :class:`~wxops.weather.longterm.JointModel`; ``.meta["model"]`` its parameters.
         Plot: ``contours`` (over the record's sea states).
         """
-        import pandas as pd
+        from wxops.weather.analyses import CONTOURS
 
-        from wxops.weather.longterm import contour_checks, fit_joint_model, iform_contour
-
-        df = self.series(dataset=dataset)
-        model = fit_joint_model(df, period=period, marginal=marginal, tail_quantile=tail_quantile)
-        rps = [float(t) for t in return_periods]
-        parts = [
-            iform_contour(model, t, sea_state_h=sea_state_h, n_points=n_points).assign(
-                return_period_y=t
-            )
-            for t in rps
-        ]
-        table = pd.concat(parts, ignore_index=True)[["return_period_y", "hs", model.period]]
-        chk = contour_checks(df, model, rps, sea_state_h=sea_state_h, n_boot=n_boot)
+        df, checked, kernel = self._declared(CONTOURS, params, dataset)
+        res = CONTOURS.run(df, **kernel)
+        model, chk = res.model, res.checks
         return Result(
             "contours",
             f"IFORM contours at {self.name}",
-            table,
+            res.table(),
             df,
             meta={
                 "model": model.as_dict(),
-                "sea_state_h": sea_state_h,
+                "sea_state_h": checked["sea_state_h"],
                 "period": model.period,
                 "marginal": model.describe_marginal(),
                 "pot_method": chk.pot_method,
@@ -344,51 +321,35 @@ class Site:
             },
             raw=model,
             diagnostics=chk.table,
-            plots={"contours": _contour_plot},
+            plots=CONTOURS.plot_functions(),
         )
 
-    @_api("wxops.weather.longterm:design_criteria")
-    def design(
-        self,
-        *,
-        t_r_h: float,
-        months: str = "Jan-Dec",
-        return_period_y: float = 10.0,
-        method: str = "pot",
-        n_boot: int = 200,
-        dataset: str | None = None,
-        **options: Any,
-    ) -> Result:
+    @_api()
+    def design(self, *, dataset: str | None = None, **params: Any) -> Result:
         """Design sea state of a weather-unrestricted operation (RP-H103 8.5.1.1, 4.3.2.1).
 
-        :func:`wxops.weather.longterm.design_criteria`: the ``return_period_y``-year Hs of
-        ``months`` (``Mon-Mon``) for an operation of reference period ``t_r_h`` [h], with the
-        Tz range. ``.table``: one row (``hs_design_m``, ``ci_low_m``, ``ci_high_m``,
-        ``tz_min_s``, ``tz_max_s``, ...); ``.meta``: the whole dict (``notes``,
-        ``warnings``). Plot: ``fit`` (the goodness of fit of the months' extremes).
+        The parameters of :data:`wxops.weather.analyses.DESIGN` (those of ``wxops design``):
+        the ``return_period_y``-year Hs of ``months`` (``Mon-Mon``) for an operation of
+        reference period ``t_r_h`` [h], with the Tz range. ``.table``: one row
+        (``hs_design_m``, ``ci_low_m``, ``ci_high_m``, ``tz_min_s``, ``tz_max_s``, ...);
+        ``.meta``: the whole dict (``notes``, ``warnings``). Plot: ``fit`` (the goodness of
+        fit of the months' extremes).
         """
         import pandas as pd
 
-        from wxops.weather.longterm import design_criteria
+        from wxops.weather.analyses import DESIGN
 
-        df = self.series(dataset=dataset)
-        d = design_criteria(
-            df,
-            t_r_h=t_r_h,
-            months=months,
-            return_period_y=return_period_y,
-            method=method,
-            n_boot=n_boot,
-            **options,
-        )
+        df, checked, kernel = self._declared(DESIGN, params, dataset)
+        d = DESIGN.run(df, **kernel)
         table = pd.DataFrame([{k: v for k, v in d.items() if not isinstance(v, list | dict)}])
         return Result(
             "design",
-            f"design sea state at {self.name}, {months}",
+            f"design sea state at {self.name}, {checked['months']}",
             table,
             df,
-            meta={**d, "method_id": method, "months_arg": months, "n_boot": n_boot, **options},
-            plots={"fit": _design_plot},
+            meta={**d, "method_id": checked["method"], "months_arg": checked["months"]}
+            | {k: checked[k] for k in ("n_boot", "ci", "seed")},
+            plots=DESIGN.plot_functions(),
         )
 
     # -- operability ----------------------------------------------------------------------

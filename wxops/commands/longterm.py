@@ -12,17 +12,11 @@ from typing import TYPE_CHECKING
 
 import click
 
-from wxops.commands.series import _load, _numbers, _series_options
+from wxops.commands.series import _load, _series_options
 from wxops.context import AppContext, pass_app
 from wxops.options import spec_options, spec_params
 from wxops.output import emit, format_option
-from wxops.params import MAX_BOOT, Float, Int
-from wxops.weather.analyses import HOURS_BELOW, WINDOW_STARTS
-from wxops.weather.choices import (
-    CONTOUR_MARGINALS,
-    EXTREMES_METHODS,
-    PERIOD_VARIABLES,
-)
+from wxops.weather.analyses import CONTOURS, DESIGN, HOURS_BELOW, WINDOW_STARTS
 from wxops.weather.errors import WxopsWarning
 
 if TYPE_CHECKING:  # pandas and numpy load inside the commands (`wxops --help` stays fast)
@@ -33,81 +27,17 @@ __all__ = ["COMMANDS", "climate", "contours", "design"]
 
 @click.command()
 @click.argument("site")
-@click.option(
-    "--return-periods",
-    default="1,10,100",
-    show_default=True,
-    metavar="T1,T2,...",
-    help="Return periods [years].",
-)
-@click.option(
-    "--period",
-    type=click.Choice(PERIOD_VARIABLES),
-    default=None,
-    help="Wave period of the joint model [default: tz when the series has it, else tp].",
-)
-@click.option(
-    "--sea-state-h",
-    type=float,
-    default=3.0,
-    show_default=True,
-    help="Sea-state duration [h]: the exceedance probability per sea state is d / (T 365.25 24).",
-)
-@click.option(
-    "--n-points",
-    type=click.IntRange(8, 3600),
-    default=180,
-    show_default=True,
-    help="Points on each contour.",
-)
+@spec_options(CONTOURS)
 @click.option(
     "--scatter",
     is_flag=True,
     help="Also the scatter diagram generated from the model beside the record's own "
     "(0.5 m x 1 s, probabilities).",
 )
-@click.option(
-    "--marginal",
-    type=click.Choice(CONTOUR_MARGINALS),
-    default="weibull",
-    show_default=True,
-    help="Hs marginal: the Weibull-3P of all sea states (C205), or 'tail': above the "
-    "--tail-quantile threshold the GPD of all sea states above it (continuous at it).",
-)
-@click.option(
-    "--tail-quantile",
-    type=Float(0.5, 1, hi_open=True),
-    default=0.99,
-    show_default=True,
-    help="Threshold of --marginal tail, as a quantile of the sea states' Hs.",
-)
-@click.option(
-    "--n-boot",
-    type=Int(0, MAX_BOOT),
-    default=200,
-    show_default=True,
-    help="Bootstrap resamples of the POT/GPD interval the contours are checked against.",
-)
 @_series_options
 @format_option
 @pass_app
-def contours(
-    app: AppContext,
-    site: str,
-    return_periods,
-    period,
-    sea_state_h,
-    n_points,
-    scatter,
-    marginal,
-    tail_quantile,
-    n_boot,
-    kind,
-    dataset,
-    start,
-    end,
-    fmt,
-) -> None:
+def contours(app: AppContext, site: str, scatter, kind, dataset, start, end, fmt, **values) -> None:
     """IFORM environmental contours of Hs and Tz (or Tp) from the DNV-RP-C205 joint model (docs/methods.md 10).
 
     \b
@@ -130,14 +60,13 @@ def contours(
     """
     import pandas as pd
 
-    from wxops.weather.longterm import contour_checks, fit_joint_model, iform_contour
-
-    rps = _numbers(return_periods, "return period", "years")
+    params, kernel = spec_params(CONTOURS, values)
+    sea_state_h = params["sea_state_h"]
     df = _load(app, site, kind, dataset, start, end)
-    model = fit_joint_model(df, period=period, marginal=marginal, tail_quantile=tail_quantile)
+    res = CONTOURS.run(df, **kernel)
+    model, chk = res.model, res.checks
     p = model.period
-    cs = [(T, iform_contour(model, T, sea_state_h=sea_state_h, n_points=n_points)) for T in rps]
-    chk = contour_checks(df, model, rps, sea_state_h=sea_state_h, n_boot=n_boot)
+    cs = list(res.contours.items())
     sc = _scatter_pair(df, model) if scatter else None
     for w in chk.warnings:
         click.echo(f"warning: {w}", err=True)
@@ -228,59 +157,11 @@ def _scatter_pair(df: pd.DataFrame, model) -> tuple[pd.DataFrame, pd.DataFrame]:
 
 @click.command()
 @click.argument("site")
-@click.option(
-    "--t-r",
-    "t_r_h",
-    type=float,
-    required=True,
-    help="Reference period T_R of the operation [h] (planned duration + contingency).",
-)
-@click.option(
-    "--months",
-    default="Jan-Dec",
-    show_default=True,
-    metavar="Mon-Mon",
-    help="The months the operation may run in, e.g. Jun-Aug (may wrap: Nov-Feb).",
-)
-@click.option(
-    "--return-period",
-    "return_period_y",
-    type=float,
-    required=True,
-    help="Return period [years] per the governing standard (the user's choice; wxops "
-    "holds no standard's table).",
-)
-@click.option(
-    "--method",
-    type=click.Choice(EXTREMES_METHODS),
-    default="pot",
-    show_default=True,
-    help="Extreme-value method (see wxops extremes --help).",
-)
-@click.option(
-    "--n-boot",
-    type=click.IntRange(0, 10_000),
-    default=200,
-    show_default=True,
-    help="Bootstrap resamples for the confidence interval.",
-)
+@spec_options(DESIGN)
 @_series_options
 @format_option
 @pass_app
-def design(
-    app: AppContext,
-    site: str,
-    t_r_h,
-    months,
-    return_period_y,
-    method,
-    n_boot,
-    kind,
-    dataset,
-    start,
-    end,
-    fmt,
-) -> None:
+def design(app: AppContext, site: str, kind, dataset, start, end, fmt, **values) -> None:
     """Design Hs and Tz range of a weather-unrestricted operation (RP-H103 8.5.1.1, 4.3.2.1).
 
     \b
@@ -292,17 +173,9 @@ def design(
     The characteristic Hs is the T-year value of the months (extremes of that
     period); the Tz range is 8.9 sqrt(Hs/g) <= Tz <= 13 s (4.3.2.1).
     """
-    from wxops.weather.longterm import design_criteria
-
+    _params, kernel = spec_params(DESIGN, values)
     df = _load(app, site, kind, dataset, start, end)
-    out = design_criteria(
-        df,
-        t_r_h=t_r_h,
-        months=months,
-        return_period_y=return_period_y,
-        method=method,
-        n_boot=n_boot,
-    )
+    out = DESIGN.run(df, **kernel)
     for w in out["warnings"]:
         click.echo(f"warning: {w}", err=True)
     if fmt == "json":
