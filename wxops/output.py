@@ -29,11 +29,19 @@ __all__ = [
     "emit",
     "to_jsonable",
     "write_table",
+    "snap_zeros",
     "FORMATS",
     "TABLE_SUFFIXES",
 ]
 
 FORMATS = ("table", "json", "csv")
+
+#: A value at most this share of its column's (or expression's) largest magnitude is floating
+#: noise around 0 -- a fit stopped at its bound of 0 (the contour's ``sigma = 1.58e-21 + ...``),
+#: a difference of equal sums -- and prints as 0 for people. 1e-9 is far above binary64's
+#: rounding (1e-16 relative) and optimiser tolerances (1e-8 of the parameter, seen 1e-21),
+#: and far below anything a 4-5 significant-digit table can show beside the column's scale.
+ZERO_REL = 1e-9
 
 #: the file kinds :func:`write_table` writes, by suffix
 TABLE_SUFFIXES = (".csv", ".parquet")
@@ -127,6 +135,29 @@ def _cell(v: Any) -> Any:
     return "" if v is None else v
 
 
+def snap_zeros(values: Any, rel: float = ZERO_REL) -> list[Any]:
+    """``values`` with every float within ``rel`` of 0 relative to their largest magnitude set to 0.0.
+
+    For display only (``table`` output, titles): CSV and JSON keep the exact values. Non-float
+    items (text, ints, None) pass unchanged and do not count towards the scale; NaN and inf
+    are kept and ignored for the scale. A column of only tiny values (all of one size) is kept:
+    its scale is its own.
+    """
+    vals = list(values)
+    floats = [
+        abs(v)
+        for v in vals
+        if isinstance(v, float) and not isinstance(v, bool) and math.isfinite(v)
+    ]
+    scale = max(floats, default=0.0)
+    if scale == 0.0:
+        return vals
+    return [
+        0.0 if isinstance(v, float) and math.isfinite(v) and 0 < abs(v) <= rel * scale else v
+        for v in vals
+    ]
+
+
 def _human(v: Any) -> tuple[Any, bool]:
     """A table cell for people: 5 significant digits, whole numbers without decimals; (text, is_number)."""
     if isinstance(v, bool) or v is None or v == "":
@@ -163,6 +194,9 @@ def emit(data: Any, fmt: str, *, title: str | None = None) -> None:
         return
     if title:
         click.echo(title)
+    # per column: floating noise around 0 beside the column's scale prints 0 (ZERO_REL)
+    cols = [snap_zeros([row[i] for row in rows]) for i in range(len(headers))]
+    rows = [[col[k] for col in cols] for k in range(len(rows))]
     cells = [[_human(v) for v in row] for row in rows]
     numeric = [
         bool(cells) and all(c[i][1] or c[i][0] == "" for c in cells) for i in range(len(headers))

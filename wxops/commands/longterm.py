@@ -14,7 +14,7 @@ import click
 
 from wxops.commands.series import _load, _max_gap_option, _numbers, _series_options
 from wxops.context import AppContext, pass_app
-from wxops.output import emit, format_option
+from wxops.output import emit, format_option, snap_zeros
 from wxops.params import MAX_BOOT, Float, Int
 from wxops.weather.choices import (
     CALENDAR_BY,
@@ -183,13 +183,15 @@ def contours(
             }
         )
     m = model
+    # sigma's b0 often ends at its bound 0 (1.58e-21 on NDBC 44007): noise beside b1 prints 0
+    b0, b1 = snap_zeros([float(m.sigma[0]), float(m.sigma[1])])
     emit(
         pd.DataFrame(rows),
         fmt,
         title=(
             f"{site}: IFORM contours, {sea_state_h:g}-h sea states; joint model (DNV-RP-C205 3.6.3) "
             f"from {m.n} sea states: {m.describe_marginal()}; ln {p} | Hs: mu = {m.mu[0]:.3f} + "
-            f"{m.mu[1]:.3f} Hs^{m.mu[2]:.3f}, sigma = {m.sigma[0]:.3g} + {m.sigma[1]:.3f} "
+            f"{m.mu[1]:.3f} Hs^{m.mu[2]:.3f}, sigma = {b0:.3g} + {b1:.3f} "
             f"exp({m.sigma[2]:.3f} Hs); hs_max_m is the marginal's N-year Hs, pot_* the "
             f"{chk.pot_method} ({chk.ci:.0%} interval), n_outside the recorded sea states "
             f"outside the contour ({chk.record_years:.1f} years)  (points: --format csv or json)"
