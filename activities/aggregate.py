@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from wxops.activities.simulate_result import SimulationResult
-from wxops.activities.starts import MONTHS
+from wxops.activities.starts import MONTHS, parse_schedule_day
 from wxops.weather.choices import CAMPAIGN_BY, SIMULATION_BY, check_choice
 from wxops.weather.errors import InputError
 
@@ -295,7 +295,8 @@ def schedule(
     result: SimulationResult, day: str, *, today: pd.Timestamp | None = None
 ) -> list[dict]:
     """The probabilistic schedule of starts on ``MM-DD`` (docs/methods.md 8): per activity P10/P50/P90
-    of start and end in hours, and as dates for the next ``MM-DD`` on or after ``today`` (UTC).
+    of start and end in hours, and as dates for the next ``MM-DD`` on or after ``today`` (UTC), or,
+    when ``day`` is ``YYYY-MM-DD``, for that day (``today`` is then not read).
 
     The hours interpolate linearly (docs/methods.md 8 Percentiles); the dates take numpy's
     ``inverted_cdf``, so every date is one a start reached and falls on the record's step
@@ -303,12 +304,15 @@ def schedule(
     """
     table = activity_summary(result, by="all")
     on_step = activity_summary(result, by="all", method="inverted_cdf")
-    now = pd.Timestamp.now(tz="UTC") if today is None else pd.Timestamp(today)
-    now = now.tz_localize("UTC") if now.tzinfo is None else now
-    month, dd = (int(x) for x in day.split("-"))
-    nxt = pd.Timestamp(now.year, month, dd, tz="UTC")
-    if nxt < now.normalize():
-        nxt = pd.Timestamp(now.year + 1, month, dd, tz="UTC")
+    month, dd, year = parse_schedule_day(day)
+    if year is not None:  # a planned start day: dates for it, whatever today is
+        nxt = pd.Timestamp(year, month, dd, tz="UTC")
+    else:
+        now = pd.Timestamp.now(tz="UTC") if today is None else pd.Timestamp(today)
+        now = now.tz_localize("UTC") if now.tzinfo is None else now
+        nxt = pd.Timestamp(now.year, month, dd, tz="UTC")
+        if nxt < now.normalize():
+            nxt = pd.Timestamp(now.year + 1, month, dd, tz="UTC")
     out = []
     for r, q in zip(table.itertuples(index=False), on_step.itertuples(index=False)):
         item = {"activity": r.activity, **{c: getattr(r, c) for c in _SCHED}}

@@ -14,7 +14,15 @@ import pandas as pd
 
 from wxops.weather.errors import DataError, InputError
 
-__all__ = ["select_starts", "parse_months", "schedule_starts", "start_indices", "MONTHS"]
+__all__ = [
+    "select_starts",
+    "parse_months",
+    "parse_schedule_day",
+    "schedule_starts",
+    "schedule_dates_text",
+    "start_indices",
+    "MONTHS",
+]
 
 MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
 _MONTH_NO = {m.lower(): i + 1 for i, m in enumerate(MONTHS)}
@@ -128,28 +136,46 @@ def select_starts(
     return out
 
 
+def parse_schedule_day(day: str) -> tuple[int, int, int | None]:
+    """``--schedule``'s day: ``MM-DD`` (dates for the next such day) or ``YYYY-MM-DD`` (that day).
+
+    Returns ``(month, day, year or None)``. The year only says which calendar day the schedule's
+    dates are given for (a planned start on 2027-06-01); the starts are the record years' ``MM-DD``
+    either way, so a pinned year gives the same hours and dates that never depend on today.
+
+    Raises
+    ------
+    InputError : neither form, not a day of the year, or ``02-29`` (it is not in every year).
+    """
+    import re
+
+    m = re.fullmatch(r"(?:(\d{4})-)?(\d{2})-(\d{2})", day.strip()) if isinstance(day, str) else None
+    if m is None or (m.group(2), m.group(3)) == ("02", "29"):
+        raise InputError(
+            f"--schedule {day!r}: give a day of the year as MM-DD (e.g. 05-01; not 02-29), or a "
+            "planned start day as YYYY-MM-DD (e.g. 2027-05-01)"
+        )
+    year = int(m.group(1)) if m.group(1) else None
+    month, dd = int(m.group(2)), int(m.group(3))
+    try:
+        pd.Timestamp(year or 2001, month, dd)
+    except ValueError:
+        raise InputError(f"--schedule {day!r}: not a day of the year") from None
+    return month, dd, year
+
+
 def schedule_starts(index: pd.DatetimeIndex, day: str) -> pd.DatetimeIndex:
-    """``--schedule MM-DD``: one start per record year on that day at 00:00 UTC (docs/methods.md 8).
+    """``--schedule MM-DD`` (or ``YYYY-MM-DD``): one start per record year on that day at 00:00 UTC
+    (docs/methods.md 8).
 
     Years whose ``MM-DD`` 00:00 is not a step of the record are left out.
 
     Raises
     ------
-    InputError : not ``MM-DD`` (``02-29`` is refused: it is not in every year).
+    InputError : not ``MM-DD`` or ``YYYY-MM-DD`` (:func:`parse_schedule_day`).
     DataError : no year of the record holds that day.
     """
-    import re
-
-    m = re.fullmatch(r"(\d{2})-(\d{2})", day.strip()) if isinstance(day, str) else None
-    if m is None or (m.group(1), m.group(2)) == ("02", "29"):
-        raise InputError(
-            f"--schedule {day!r}: give a day of the year as MM-DD (e.g. 05-01; not 02-29)"
-        )
-    month, dd = int(m.group(1)), int(m.group(2))
-    try:
-        pd.Timestamp(2001, month, dd)
-    except ValueError:
-        raise InputError(f"--schedule {day!r}: not a day of the year") from None
+    month, dd, _ = parse_schedule_day(day)
     idx = pd.DatetimeIndex(index)
     want = pd.DatetimeIndex(
         [pd.Timestamp(y, month, dd, tz="UTC") for y in range(idx[0].year, idx[-1].year + 1)]
@@ -158,9 +184,15 @@ def schedule_starts(index: pd.DatetimeIndex, day: str) -> pd.DatetimeIndex:
     if len(out) == 0:
         raise DataError(
             f"--schedule {day}: no year of the record ({idx[0]:%Y-%m-%d} to "
-            f"{idx[-1]:%Y-%m-%d}) has a step at {day} 00:00 UTC"
+            f"{idx[-1]:%Y-%m-%d}) has a step at {month:02d}-{dd:02d} 00:00 UTC"
         )
     return out
+
+
+def schedule_dates_text(day: str) -> str:
+    """How the schedule's header names its dates: "for 2027-06-01" or "for the next 06-01"."""
+    month, dd, year = parse_schedule_day(day)
+    return f"for {year:04d}-{month:02d}-{dd:02d}" if year else f"for the next {month:02d}-{dd:02d}"
 
 
 def start_indices(index: pd.DatetimeIndex, starts: pd.DatetimeIndex, step_h: float) -> np.ndarray:

@@ -6,6 +6,7 @@ them (``tour_files``). ``python tests/readme_tour.py`` (``--check``, the default
 runs every command in order through ``bash -c`` in a fresh temporary folder prepared like a
 user's, and prints a unified diff for each block whose real output differs from the shown one
 (exit 1). ``--update`` rewrites the output text in place; commands and prose are untouched.
+``--only PAGE`` (repeatable) runs the README's ``wxops demo`` block and those pages alone.
 
 The folder: ``data/`` is a symlink to the repository's ``data/`` (so ``data/examples/...``
 resolves), ``docs/img/`` is an empty folder of its own (``grid map`` writes there), and
@@ -27,6 +28,14 @@ Which store a block uses (``$WXOPS_DB``), read from the tour's own prose:
 Output is stdout and stderr together (warnings and notes are part of what the README shows).
 When the shown output ends with ``(exit status N)`` the runner appends the real exit status the
 same way (the README's annotation of ``--exit-code``).
+
+Images: every file the tour writes under its ``docs/img/`` (``--sweep-plot docs/img/...``,
+``--plots docs/img``, ``grid map --out docs/img/...``) is compared with the committed
+``docs/img/`` file of the same name by its size in pixels and its words (titles, labels,
+legends, captions: the PNG ``Description`` that ``wxops.figures.save_figure`` writes), not by
+its pixels; a committed image that is missing, of another size or with other words is a
+problem (drift), and ``--update`` copies the tour's image over it. An image whose file holds no
+words (written by a plain ``savefig``) is compared by size only.
 
 Normalisation before comparing (``normalise``), and nothing else:
 
@@ -313,6 +322,32 @@ class Runner:
         return [r.split(",")[0] for r in rows if r]
 
 
+def image_signature(path: Path) -> tuple[tuple[int, int], str | None]:
+    """(width, height) and the words of an image (``None`` when its file holds none)."""
+    from PIL import Image
+
+    with Image.open(path) as im:
+        return im.size, getattr(im, "text", {}).get("Description")
+
+
+def image_drift(workdir: Path, repo_img: Path = REPO / "docs" / "img") -> list[tuple[Path, str]]:
+    """(tour image, why) for each image the tour wrote that differs from the committed one."""
+    out = []
+    for made in sorted((workdir / "docs" / "img").glob("*.png")):
+        committed = repo_img / made.name
+        if not committed.is_file():
+            out.append((made, "not committed"))
+            continue
+        (size_m, words_m), (size_c, words_c) = image_signature(made), image_signature(committed)
+        if size_m != size_c:
+            out.append(
+                (made, f"size {size_c[0]}x{size_c[1]} committed, {size_m[0]}x{size_m[1]} drawn")
+            )
+        elif words_m is not None and words_m != words_c:
+            out.append((made, f"words {words_c!r} committed, {words_m!r} drawn"))
+    return out
+
+
 def compare(block: Block, workdir: str) -> tuple[list[str], list[str], list[str]]:
     """(shown, real projected, problems) of a block, both sides normalised, commands included."""
     shown_all: list[str] = []
@@ -372,11 +407,27 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--readme", type=Path, default=README, help="the README linking the tour")
     ap.add_argument("--timeout", type=float, default=600.0, help="seconds per command")
     ap.add_argument("--keep", type=Path, help="run in this (new) folder and keep it")
+    ap.add_argument(
+        "--only",
+        metavar="PAGE",
+        action="append",
+        help="run only the README's demo block and this tour page (docs/tour/PAGE.md; "
+        "repeatable): for checking or updating the pages one changed",
+    )
     ap.add_argument("-v", "--verbose", action="store_true", help="time each command")
     args = ap.parse_args(argv)
 
-    texts = {path: path.read_text(encoding="utf-8") for path in tour_files(args.readme)}
+    files = tour_files(args.readme)
+    if args.only:
+        want = {TOUR_DIR / (p.removesuffix(".md").split("/")[-1] + ".md") for p in args.only}
+        unknown = want - set(files)
+        if unknown:
+            ap.error(f"--only: not a tour page the README links: {sorted(map(str, unknown))}")
+        files = [files[0], *(f for f in files[1:] if f in want)]
+    texts = {path: path.read_text(encoding="utf-8") for path in files}
     blocks = [b for path, text in texts.items() for b in parse(text, path)]
+    if args.only:  # the README's demo builds the store the pages use; its other blocks are skipped
+        blocks = [b for b in blocks if b.path != files[0] or b.commands[0].text == "wxops demo"]
     if args.keep:
         args.keep.mkdir(parents=True)
         workdir = args.keep.resolve()
@@ -415,6 +466,12 @@ def main(argv: list[str] | None = None) -> int:
                     replacements.setdefault(block.path, []).append(
                         (block.start + 1, block.end, new)
                     )
+        for made, why in image_drift(workdir):
+            if args.update:
+                shutil.copyfile(made, REPO / "docs" / "img" / made.name)
+                print(f"updated docs/img/{made.name} ({why})")
+            else:
+                problems.append(f"docs/img/{made.name}: {why} (run --update to redraw it)")
         for path, reps in replacements.items():
             lines = texts[path].split("\n")
             for a, b, new in reversed(reps):

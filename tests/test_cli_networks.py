@@ -297,3 +297,62 @@ def test_schedule_and_activity_summary_equal_the_per_activity_file(ndbc, tmp_pat
     assert code == 0 and "schedule for a start on 05-01 00:00 UTC (22 record years" in text
     code, text = run(ndbc, "simulate", "ndbc44007", str(net), "--schedule", "02-29")
     assert code == 1 and "not 02-29" in text
+
+
+def test_schedule_for_a_planned_year_pins_its_dates(ndbc):
+    """``--schedule YYYY-MM-DD``: the same starts and hours as ``MM-DD``, dates for that day.
+
+    Oracle: the ``MM-DD`` run's hours added to 2027-06-01 00:00 UTC by hand, and
+    :func:`schedule` with two different ``today`` values giving the same pinned dates.
+    """
+    from wxops.activities.starts import parse_schedule_day
+
+    net = EXAMPLES / "network_buoy_lift.toml"
+    code, plain = run(
+        ndbc, "simulate", "ndbc44007", str(net), "--schedule", "06-01", "--format", "json"
+    )
+    code2, pinned = run(
+        ndbc, "simulate", "ndbc44007", str(net), "--schedule", "2027-06-01", "--format", "json"
+    )
+    assert code == 0 and code2 == 0, pinned
+    a, b = json.loads(plain), json.loads(pinned)
+    assert a["n_starts"] == b["n_starts"] == 22
+    day0 = pd.Timestamp("2027-06-01", tz="UTC")
+    for x, y in zip(a["schedule"], b["schedule"], strict=True):
+        assert {k: v for k, v in x.items() if k.endswith("_h")} == {
+            k: v for k, v in y.items() if k.endswith("_h")
+        }
+        # each date is the day plus a reached (inverted_cdf) hour: a whole multiple of the step
+        end = pd.Timestamp(y["end_p50_date"])
+        assert end >= day0 and (end - day0) / pd.Timedelta(hours=1) >= y["end_p10_h"] - 1
+        assert x["end_p50_date"][4:] == y["end_p50_date"][4:]  # the same day and hour
+    code, text = run(ndbc, "simulate", "ndbc44007", str(net), "--schedule", "2027-06-01")
+    assert code == 0 and "schedule for a start on 06-01 00:00 UTC (22 record years" in text
+    assert "dates for 2027-06-01:" in text and "2027-06-0" in text
+    assert parse_schedule_day("2027-06-01") == (6, 1, 2027)
+    assert parse_schedule_day("06-01") == (6, 1, None)
+    code, text = run(ndbc, "simulate", "ndbc44007", str(net), "--schedule", "2027-02-30")
+    assert code == 1 and "not a day of the year" in text and "Traceback" not in text
+    code, text = run(ndbc, "simulate", "ndbc44007", str(net), "--schedule", "2028-02-29")
+    assert code == 1 and "not 02-29" in text
+
+
+def test_schedule_dates_do_not_depend_on_today_when_pinned(ndbc):
+    from wxops.activities.aggregate import schedule
+    from wxops.activities.network import load_network
+    from wxops.activities.simulate import simulate
+    from wxops.activities.starts import schedule_starts
+    from wxops.weather.store import Store
+
+    store = Store(Path(ndbc))
+    try:
+        series = store.series("ndbc44007")
+    finally:
+        store.close()
+    net = load_network(EXAMPLES / "network_buoy_lift.toml")
+    res = simulate(series, net, starts=schedule_starts(series.index, "06-01"), per_activity=True)
+    june = schedule(res, "2027-06-01", today=pd.Timestamp("2027-07-15"))
+    assert june == schedule(res, "2027-06-01", today=pd.Timestamp("2031-01-01"))
+    nxt = schedule(res, "06-01", today=pd.Timestamp("2027-07-15"))  # the next 06-01: 2028
+    assert [r["end_p50_date"][:4] for r in nxt] == ["2028"] * len(nxt)
+    assert [r["end_p50_date"][4:] for r in nxt] == [r["end_p50_date"][4:] for r in june]

@@ -140,6 +140,37 @@ def test_sweep_table_and_plot(db, net, tmp_path):
     assert code == 0 and "trade-off over alpha" in out and "p_exceed_start" in out
 
 
+def test_sweep_table_by_period_follows_the_json_and_the_plot_carries_its_words(db, net, tmp_path):
+    """``--sweep`` with ``--by month`` given: the table has the curve over all starts, then each
+    start month's, in the JSON's values; the plot's PNG holds its words (wxops.figures)."""
+    from PIL import Image
+
+    args = [
+        "simulate", "nora10", str(net), "--start-months", "Jan,Jul", "--decide-on", "synthetic",
+        "--error", "s0=0.2,s1=0.05,rho=0.8", "--realisations", "2", "--seed", "3",
+        "--sweep", "alpha=0.7:1.0:0.3", "--by", "month",
+    ]  # fmt: skip
+    png = tmp_path / "t.png"
+    code, out = run(db, *args, "--sweep-plot", str(png))
+    assert code == 0, out
+    rows = [line.split() for line in out.splitlines()[3:]]
+    assert [(r[2], r[1]) for r in rows] == [
+        ("all", "0.7"), ("all", "1"), ("Jan", "0.7"), ("Jan", "1"), ("Jul", "0.7"), ("Jul", "1"),
+    ]  # fmt: skip
+    code, js = run(db, *args, "--format", "json")
+    sweep = {(r["period"], r["value"]): r for r in json.loads(js)["sweep"]}
+    for r in rows:
+        want = sweep[(r[2], float(r[1]))]
+        assert int(r[3]) == want["n"] and float(r[8]) == pytest.approx(want["p50_h"])
+        assert float(r[9]) == pytest.approx(want["p90_h"], rel=1e-4)
+    with Image.open(png) as im:
+        words = im.text["Description"]
+    assert "lift: risk against delay over alpha" in words and "P50 decided" in words
+    # without --by on the command line: the curve over all starts only
+    code, out = run(db, *args[:-2], "--sweep-plot", str(png))
+    assert code == 0 and {line.split()[2] for line in out.splitlines()[3:]} == {"all"}
+
+
 def test_archive_without_error_decides_as_perfect_foresight(db, net):
     code, out = run(
         db, "simulate", "nora10", str(net), "--starts", "1979-01-01,1979-01-05,1979-01-10,"

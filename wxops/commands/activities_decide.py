@@ -369,11 +369,12 @@ def run_decided(
             "d_p90_h",
         ]
         if opts["sweep_plot"] is not None:
+            from wxops.figures import save_figure
             from wxops.reports.plots_decide import tradeoff_figure
 
             fig = tradeoff_figure(table[table["period"] == "all"], net.name, res.forecast)
             try:
-                fig.savefig(opts["sweep_plot"])
+                save_figure(fig, opts["sweep_plot"])
             except OSError as exc:
                 raise InputError(f"{opts['sweep_plot']}: cannot write: {exc}") from exc
         if fmt == "json":
@@ -387,7 +388,16 @@ def run_decided(
                 f"network {net.name!r} on {site}: trade-off over {param} "
                 f"({res.realisations} realisations, {res.n_starts} starts; {res.forecast})"
             )
-            table = table[table["period"] == "all"]
+            # the curve over all starts; with --by given, each start period's curve after it
+            if cctx.get_parameter_source("by") == ParameterSource.COMMANDLINE and by != "all":
+                order = {p: i for i, p in enumerate(dict.fromkeys(["all", *table["period"]]))}
+                table = (
+                    table.assign(_rank=table["period"].map(order))
+                    .sort_values(["_rank", "value"], kind="stable")
+                    .reset_index(drop=True)
+                )
+            else:
+                table = table[table["period"] == "all"]
         emit(table[cols] if fmt == "table" else table, fmt)
         return
     out = res.summary_dict(by=by, site=site)

@@ -71,10 +71,10 @@ __all__ = ["simulate_cmd"]
     "--schedule",
     "schedule_day",
     default=None,
-    metavar="MM-DD",
+    metavar="[YYYY-]MM-DD",
     help="Probabilistic schedule: one start per record year on this day (00:00 UTC); "
-    "per activity P10/P50/P90 start and end, as hours and as dates of the next "
-    "such day (replaces --starts).",
+    "per activity P10/P50/P90 start and end, as hours and as dates for YYYY-MM-DD "
+    "(a planned start), or for the next MM-DD (replaces --starts).",
 )
 @click.option(
     "--activity-summary",
@@ -231,9 +231,12 @@ def simulate_cmd(
         emit(out, fmt)
         return
     if schedule_day is not None and fmt == "table":
+        from wxops.activities.starts import schedule_dates_text
+
+        mmdd = schedule_day.strip()[-5:]  # the record years' day, with or without a planned year
         click.echo(
-            f"schedule for a start on {schedule_day} 00:00 UTC ({res.n_starts} record years, "
-            f"{_censored_text(res)}); dates for the next {schedule_day}:"
+            f"schedule for a start on {mmdd} 00:00 UTC ({res.n_starts} record years, "
+            f"{_censored_text(res)}); dates {schedule_dates_text(schedule_day)}:"
         )
         for w in out["censoring_warnings"]:
             click.echo(f"  warning: {w}")

@@ -253,11 +253,12 @@ def check_cmd(
         raise InputError(f"--plots {plots}: no such folder")
     res = check_site(app.store(read_only=True), site, dataset)
     if plots is not None:
+        from wxops.figures import save_figure
         from wxops.reports.plots_synth import check_group_figure
 
         for g in SYNTH_GROUPS:
             fig = check_group_figure(res.table, res.blocks, g, caption=_caption(res))
-            fig.savefig(plots / f"check_{g}.png", dpi=120)
+            save_figure(fig, plots / f"check_{g}.png", dpi=120)
     if fmt == "json":
         emit({**res.to_dict(), "statistics": res.table}, fmt)
         return
