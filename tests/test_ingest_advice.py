@@ -127,3 +127,23 @@ def test_an_ensemble_archive_ingest_is_one_summary_row(tmp_path):
     assert row["lead_h"] == f"{ds['step'].values.min():g}..{ds['step'].values.max():g}"
     assert int(row["records"]) == ds["swh"].size
     assert "wxops forecasts buoy --dataset ens" in r.stderr
+
+
+def test_every_hs_in_centimetres_the_analyses_error_says_flagged_by_qc(tmp_path):
+    """Issue 21: Hs in cm under a plain 'hs' header, every value above 30 m: ``windows`` and
+    ``persistence`` fail with their one-line error, which says the values were flagged by QC
+    (not only "100.0 % missing")."""
+    rng = np.random.default_rng(4)
+    hs_cm = 100 + rng.random(60) * 300  # every value above the 30 m QC limit
+    r = _ingest(tmp_path, _csv(tmp_path / "cm.csv", hs=hs_cm, tp=6 + rng.random(60)))
+    assert r.exit_code == 0, r.output
+    db = str(tmp_path / "s.duckdb")
+    for args in (
+        ["windows", "x", "--hs", "2", "--durations", "6"],
+        ["persistence", "x", "--hs", "2"],
+    ):
+        out = CliRunner().invoke(cli, ["--db", db, *args])
+        assert out.exit_code == 1, out.output
+        (line,) = [ln for ln in out.output.splitlines() if ln.startswith("error:")]
+        assert "60 hs values flagged by QC (outside its range), read as missing" in line, line
+        assert "Traceback" not in out.output

@@ -52,6 +52,8 @@ class Prepared:
     known : the criterion can be evaluated at the step (after gap filling).
     margin : normalised margin (interpolate mode only), else None.
     basis : the data the statistics rest on (docs/methods.md 1.3).
+    qc_flagged : per variable of the criterion, values the store's QC flagged (outside the
+        variable's range; stored, read as missing), so that "missing" can say why.
     """
 
     criterion: Criterion
@@ -61,6 +63,7 @@ class Prepared:
     known: np.ndarray
     margin: np.ndarray | None
     basis: dict = field(default_factory=dict)
+    qc_flagged: dict = field(default_factory=dict)
 
     @property
     def n(self) -> int:
@@ -165,7 +168,9 @@ def prepare(
             "data_years": int(known.sum()) * dt_h / HOURS_PER_YEAR,
         }
     basis = dict(cache[key], max_gap_h=max_gap_h, mode=mode)
-    return Prepared(crit, idx, dt_h, holds, known, margin, basis)
+    flagged = df.attrs.get("qc_flagged") or {}
+    qc = {v: int(flagged[v]) for v in crit.variables if flagged.get(v)}
+    return Prepared(crit, idx, dt_h, holds, known, margin, basis, qc)
 
 
 @dataclass

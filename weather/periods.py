@@ -104,8 +104,14 @@ def period_cells(
 
 def _span(prep: Prepared) -> str:
     idx = prep.index
+    # "missing" alone misleads when QC flagged the values (Hs in cm under a plain 'hs' header)
+    qc = "".join(
+        f"; {n} {v} values flagged by QC (outside its range), read as missing"
+        for v, n in prep.qc_flagged.items()
+    )
     return (
-        f"record {idx[0]:%Y-%m-%d} to {idx[-1]:%Y-%m-%d}, {prep.basis['missing_pct']:.1f} % missing"
+        f"record {idx[0]:%Y-%m-%d} to {idx[-1]:%Y-%m-%d}, "
+        f"{prep.basis['missing_pct']:.1f} % missing{qc}"
     )
 
 

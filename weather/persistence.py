@@ -299,8 +299,13 @@ def persistence_table(
                 f"criterion {crit.text!r}: no complete calm or storm event in the record "
                 f"({prep.basis['start']:%Y-%m-%d} to {prep.basis['end']:%Y-%m-%d}, "
                 f"{prep.basis['n_segments']} segment(s); {n_c} censored calm and "
-                f"{len(ev) - n_c} censored storm event(s)): the state never changes "
-                "inside a segment, so there are no statistics to give"
+                f"{len(ev) - n_c} censored storm event(s)"
+                + "".join(
+                    f"; {n} {v} values flagged by QC (outside its range), read as missing"
+                    for v, n in prep.qc_flagged.items()
+                )
+                + "): the state never changes inside a segment, so there are no statistics "
+                "to give"
             )
         basis = {k: prep.basis[k] for k in BASIS_KEYS}
         bases[crit.text] = basis
