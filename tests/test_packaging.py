@@ -55,3 +55,25 @@ def test_setup_lists_every_package_under_the_mapping():
             walked.add(".".join((name, *rel)))
     assert listed == walked
     assert "wxops.weather.readers" in listed
+
+
+def test_every_bundled_data_file_is_package_data():
+    """What ``wxops demo`` and the tour read without naming it (``wxops.bundled``): every file
+    of ``data/`` is in the wheel. Checked on a built wheel too (``python -m build --wheel``
+    listed 31 data files, none of ``data/`` missing, 2026-12-25)."""
+    config = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]
+    patterns = config["package-data"]["wxops.data"]
+    files = [
+        p.relative_to(REPO / "data").as_posix()
+        for p in (REPO / "data").rglob("*")
+        if p.is_file() and p.suffix not in (".py", ".pyc") and "__pycache__" not in p.parts
+    ]
+    assert "nora10_NORA_test.txt.gz" in files and "examples/ndbc44007_ens_archive.nc" in files
+    # setuptools globs each pattern in the package folder (``*`` does not cross a ``/``)
+    covered = {
+        q.relative_to(REPO / "data").as_posix()
+        for pat in patterns
+        for q in (REPO / "data").glob(pat)
+    }
+    missing = sorted(set(files) - covered)
+    assert not missing, f"bundled files the wheel leaves out: {missing}"
