@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -133,3 +134,49 @@ def test_update_keeps_equal_lines_as_shown_and_takes_changed_ones():
         rc=0,
     )
     assert rt.merged_output(cmd, "/tmp/w") == ["== a (8.3 s)", "n 6", "..."]
+
+
+def test_set_up_says_fresh_venv_and_how_before_its_two_commands():
+    """Issue 21: before the set-up commands the README says they run in a fresh virtual
+    environment and gives the one line that makes one."""
+    text = rt.README.read_text(encoding="utf-8")
+    setup = text.split("## Set up", 1)[1].split("\n## ", 1)[0]
+    before = setup.split("```sh", 1)[0]
+    assert "fresh virtual environment" in before and "python -m venv" in before
+    cmds = re.findall(r"```sh\n(.*?)```", setup, re.S)
+    assert [c.strip() for c in cmds] == [
+        "pip install -e . && wxops demo",
+        'pip install -e ".[test]" && python -m pytest',
+    ]
+
+
+def _png(path: Path, title: str, size: tuple[int, int] = (400, 300)) -> Path:
+    """A PNG as ``wxops.figures.save_figure`` writes one: its words in ``Description``."""
+    from PIL import Image, PngImagePlugin
+
+    info = PngImagePlugin.PngInfo()
+    info.add_text("Description", f"{title} | P50 decided")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    Image.new("RGB", size, "white").save(path, pnginfo=info)
+    return path
+
+
+def test_image_drift_compares_size_and_words_not_pixels(tmp_path):
+    """The image check of the tour: a committed image whose title the code no longer draws
+    (the grid map's "METHODS 2.5") is drift; the same words and size are not."""
+    repo_img, work = tmp_path / "repo_img", tmp_path / "work"
+    _png(repo_img / "a.png", "weather windows (METHODS 2.5)")
+    _png(repo_img / "b.png", "same words")
+    _png(repo_img / "c.png", "same words", size=(500, 300))
+    _png(work / "docs" / "img" / "a.png", "weather windows (docs/methods.md 2.5)")
+    _png(work / "docs" / "img" / "b.png", "same words")
+    _png(work / "docs" / "img" / "c.png", "same words")
+    _png(work / "docs" / "img" / "d.png", "new")
+    assert rt.image_signature(repo_img / "a.png")[1] == (
+        "weather windows (METHODS 2.5) | P50 decided"
+    )
+    drift = {p.name: why for p, why in rt.image_drift(work, repo_img)}
+    assert set(drift) == {"a.png", "c.png", "d.png"}
+    assert "METHODS 2.5" in drift["a.png"] and "docs/methods.md 2.5" in drift["a.png"]
+    assert drift["c.png"].startswith("size 500x300 committed, 400x300 drawn")
+    assert drift["d.png"] == "not committed"
