@@ -90,3 +90,14 @@ def test_contours_title_prints_sigma_b0_as_zero(tmp_path):
     )
     sigma = json.loads(js.stdout)["model"]["sigma"]
     assert 0 <= sigma[0] < 1e-12 and sigma[1] > 0.3  # the exact fit is still in JSON
+
+
+def test_api_repr_prints_noise_as_zero_and_table_keeps_it():
+    from wxops.api_result import Result
+
+    t = pd.DataFrame({"site": ["x", "x"], "b": [1.58e-21, 0.315], "n": [1, 2]})
+    r = Result("contours", "test", t)
+    body = repr(r).splitlines()[2:]
+    assert [line.split() for line in body] == [["b", "n"], ["0", "1"], ["0.315", "2"]]
+    assert "e-21" not in r._repr_html_()
+    assert r.table["b"].iloc[0] == 1.58e-21  # the data are untouched

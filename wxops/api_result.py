@@ -10,6 +10,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
+from wxops.output import snap_zeros
+
 __all__ = ["Result"]
 
 
@@ -119,7 +121,12 @@ class Result:
             for c in t.columns
             if c not in const and t[c].map(lambda v: isinstance(v, dict | list)).any()
         ]  # fits and curves: see .table / .fits
-        return {c: t[c].iloc[0] for c in const}, t.drop(columns=const + nested)
+        varying = t.drop(columns=const + nested)
+        # floating noise around 0 beside its column's scale shows as 0 (wxops.output.ZERO_REL)
+        for c in varying.columns:
+            if varying[c].dtype.kind == "f":
+                varying[c] = snap_zeros([float(v) for v in varying[c]])
+        return {c: t[c].iloc[0] for c in const}, varying
 
     def __repr__(self) -> str:
         import pandas as pd
