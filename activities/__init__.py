@@ -33,7 +33,7 @@ from wxops.activities.masks import Condition, StepMasks, workable
 from wxops.activities.network import Activity, Limit, Network, load_network, parse_network
 from wxops.activities.perturb import PerturbSpec, parse_perturb, perturbed_spread
 from wxops.activities.simulate import SimulationResult, simulate
-from wxops.activities.starts import parse_months, schedule_starts, select_starts
+from wxops.activities.starts import parse_months, schedule_header, schedule_starts, select_starts
 from wxops.activities.template import TEMPLATE
 
 __all__ = [
@@ -57,6 +57,7 @@ __all__ = [
     "activity_summary",
     "schedule",
     "schedule_starts",
+    "schedule_header",
     "Calendar",
     "permitted",
     "months_without_window",

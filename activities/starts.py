@@ -19,7 +19,7 @@ __all__ = [
     "parse_months",
     "parse_schedule_day",
     "schedule_starts",
-    "schedule_dates_text",
+    "schedule_header",
     "start_indices",
     "MONTHS",
 ]
@@ -189,10 +189,15 @@ def schedule_starts(index: pd.DatetimeIndex, day: str) -> pd.DatetimeIndex:
     return out
 
 
-def schedule_dates_text(day: str) -> str:
-    """How the schedule's header names its dates: "for 2027-06-01" or "for the next 06-01"."""
+def schedule_header(day: str, n_years: int, censored: str) -> str:
+    """The schedule's first line: the record years' day, and the day its dates are given for
+    ("for 2027-06-01", or "for the next 06-01")."""
     month, dd, year = parse_schedule_day(day)
-    return f"for {year:04d}-{month:02d}-{dd:02d}" if year else f"for the next {month:02d}-{dd:02d}"
+    when = f"{year:04d}-{month:02d}-{dd:02d}" if year else f"the next {month:02d}-{dd:02d}"
+    return (
+        f"schedule for a start on {month:02d}-{dd:02d} 00:00 UTC ({n_years} record years, "
+        f"{censored}); dates for {when}:"
+    )
 
 
 def start_indices(index: pd.DatetimeIndex, starts: pd.DatetimeIndex, step_h: float) -> np.ndarray:

@@ -246,6 +246,31 @@ def _client(workers: int | None, scheduler: str | None):
     return make_client(workers=workers, scheduler=scheduler)
 
 
+def _sweep_plot(table: Any, name: str, forecast: str, path: Path) -> None:
+    """``--sweep-plot``: the trade-off curve over all starts, saved with its words."""
+    from wxops.figures import save_figure
+    from wxops.reports.plots_decide import tradeoff_figure
+
+    fig = tradeoff_figure(table[table["period"] == "all"], name, forecast)
+    try:
+        save_figure(fig, path)
+    except OSError as exc:
+        raise InputError(f"{path}: cannot write: {exc}") from exc
+
+
+def _sweep_rows(table: Any, per_period: bool) -> Any:
+    """The sweep's printed rows: the curve over all starts; with ``per_period`` (``--by`` given)
+    each start period's curve after it, in the table's period order."""
+    if not per_period:
+        return table[table["period"] == "all"]
+    order = {p: i for i, p in enumerate(dict.fromkeys(["all", *table["period"]]))}
+    return (
+        table.assign(_rank=table["period"].map(order))
+        .sort_values(["_rank", "value"], kind="stable")
+        .reset_index(drop=True)
+    )
+
+
 def run_decided(
     *,
     site: str,
@@ -369,14 +394,7 @@ def run_decided(
             "d_p90_h",
         ]
         if opts["sweep_plot"] is not None:
-            from wxops.figures import save_figure
-            from wxops.reports.plots_decide import tradeoff_figure
-
-            fig = tradeoff_figure(table[table["period"] == "all"], net.name, res.forecast)
-            try:
-                save_figure(fig, opts["sweep_plot"])
-            except OSError as exc:
-                raise InputError(f"{opts['sweep_plot']}: cannot write: {exc}") from exc
+            _sweep_plot(table, net.name, res.forecast, opts["sweep_plot"])
         if fmt == "json":
             out = res.summary_dict(by=by, site=site)
             out.pop("by_period")
@@ -388,16 +406,8 @@ def run_decided(
                 f"network {net.name!r} on {site}: trade-off over {param} "
                 f"({res.realisations} realisations, {res.n_starts} starts; {res.forecast})"
             )
-            # the curve over all starts; with --by given, each start period's curve after it
-            if cctx.get_parameter_source("by") == ParameterSource.COMMANDLINE and by != "all":
-                order = {p: i for i, p in enumerate(dict.fromkeys(["all", *table["period"]]))}
-                table = (
-                    table.assign(_rank=table["period"].map(order))
-                    .sort_values(["_rank", "value"], kind="stable")
-                    .reset_index(drop=True)
-                )
-            else:
-                table = table[table["period"] == "all"]
+            by_given = cctx.get_parameter_source("by") == ParameterSource.COMMANDLINE
+            table = _sweep_rows(table, by_given and by != "all")
         emit(table[cols] if fmt == "table" else table, fmt)
         return
     out = res.summary_dict(by=by, site=site)

@@ -145,7 +145,13 @@ def simulate_cmd(
     """
     import pandas as pd
 
-    from wxops.activities import exceedance, select_starts, simulate, summary_dict
+    from wxops.activities import (
+        exceedance,
+        schedule_header,
+        select_starts,
+        simulate,
+        summary_dict,
+    )
     from wxops.activities.fleet_io import is_fleet_file
     from wxops.activities.perturb import parse_perturb
 
@@ -231,13 +237,7 @@ def simulate_cmd(
         emit(out, fmt)
         return
     if schedule_day is not None and fmt == "table":
-        from wxops.activities.starts import schedule_dates_text
-
-        mmdd = schedule_day.strip()[-5:]  # the record years' day, with or without a planned year
-        click.echo(
-            f"schedule for a start on {mmdd} 00:00 UTC ({res.n_starts} record years, "
-            f"{_censored_text(res)}); dates {schedule_dates_text(schedule_day)}:"
-        )
+        click.echo(schedule_header(schedule_day, res.n_starts, _censored_text(res)))
         for w in out["censoring_warnings"]:
             click.echo(f"  warning: {w}")
         sched = pd.DataFrame(out["schedule"])

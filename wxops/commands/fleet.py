@@ -248,13 +248,9 @@ def simulate(
             + ", ".join(f"{v} {u:.0%}" for v, u in out["utilisation"].items())
         )
     if schedule_day is not None and fmt == "table":
-        from wxops.activities.starts import schedule_dates_text
+        from wxops.activities.starts import schedule_header
 
-        mmdd = schedule_day.strip()[-5:]  # the record years' day, with or without a planned year
-        click.echo(
-            f"schedule for a start on {mmdd} 00:00 UTC ({res.n_starts} record years, "
-            f"{res.n_censored} censored); dates {schedule_dates_text(schedule_day)}:"
-        )
+        click.echo(schedule_header(schedule_day, res.n_starts, f"{res.n_censored} censored"))
         sched = pd.DataFrame(out["schedule"])
         cols = ["activity", *(c for c in sched.columns if c.endswith("_date"))]
         emit(sched[cols], fmt)
