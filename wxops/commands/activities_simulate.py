@@ -71,10 +71,10 @@ __all__ = ["simulate_cmd"]
     "--schedule",
     "schedule_day",
     default=None,
-    metavar="MM-DD",
+    metavar="[YYYY-]MM-DD",
     help="Probabilistic schedule: one start per record year on this day (00:00 UTC); "
-    "per activity P10/P50/P90 start and end, as hours and as dates of the next "
-    "such day (replaces --starts).",
+    "per activity P10/P50/P90 start and end, as hours and as dates for YYYY-MM-DD "
+    "(a planned start), or for the next MM-DD (replaces --starts).",
 )
 @click.option(
     "--activity-summary",
@@ -145,7 +145,13 @@ def simulate_cmd(
     """
     import pandas as pd
 
-    from wxops.activities import exceedance, select_starts, simulate, summary_dict
+    from wxops.activities import (
+        exceedance,
+        schedule_header,
+        select_starts,
+        simulate,
+        summary_dict,
+    )
     from wxops.activities.fleet.io import is_fleet_file
     from wxops.activities.perturb import parse_perturb
 
@@ -231,10 +237,7 @@ def simulate_cmd(
         emit(out, fmt)
         return
     if schedule_day is not None and fmt == "table":
-        click.echo(
-            f"schedule for a start on {schedule_day} 00:00 UTC ({res.n_starts} record years, "
-            f"{_censored_text(res)}); dates for the next {schedule_day}:"
-        )
+        click.echo(schedule_header(schedule_day, res.n_starts, _censored_text(res)))
         for w in out["censoring_warnings"]:
             click.echo(f"  warning: {w}")
         sched = pd.DataFrame(out["schedule"])
