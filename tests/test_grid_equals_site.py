@@ -142,3 +142,19 @@ def test_simulate_equal_the_site_command(grid, cluster):
             == res["base_duration_h"]
         )
     assert n > 12 * 5
+
+
+def test_a_generic_analysis_equals_its_site_command(grid, cluster):
+    """``statistics``, added through its spec alone, has its grid face too: equal to the site."""
+    out = grid["folder"] / "stats.nc"
+    opts = ["--by", "season"]
+    run(grid["db"], "grid", "statistics", "g", *opts, "--out", str(out), "--scheduler", cluster)
+    ds = _xr(out)
+    assert ds["mean"].dims == ("period", "latitude", "longitude")
+    assert list(ds["period"].values) == ["DJF", "MAM", "JJA", "SON"]
+    n = 0
+    for iy, ix in _points(ds, k=1):
+        site = _site(grid, iy, ix, ds)
+        rows = json.loads(run(grid["db"], "statistics", site, *opts, "--format", "json").stdout)
+        n += _compare(ds, iy, ix, rows, ("period",))
+    assert n > 2 * 4 * 8  # two points, four seasons, every statistic

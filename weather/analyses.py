@@ -40,6 +40,7 @@ __all__ = [
     "HOURS_BELOW",
     "MAX_GAP",
     "PERSISTENCE",
+    "STATISTICS",
     "WINDOWS",
     "WINDOW_STARTS",
     "criteria_params",
@@ -75,14 +76,14 @@ def criteria_params(hs_help: str, example: str) -> tuple[Param, Param]:
     )
 
 
-def period_params() -> tuple[Param, Param]:
-    """``by`` (periods) and ``seasons`` (``NAME=Mon-Mon`` for ``by = season``)."""
+def period_params(default: str = "all") -> tuple[Param, Param]:
+    """``by`` (periods; ``default``) and ``seasons`` (``NAME=Mon-Mon`` for ``by = season``)."""
     return (
         Param(
             "by",
             "choice",
             "Periods: the whole record, calendar months, seasons or years.",
-            default="all",
+            default=default,
             choices=BY_CHOICES,
             show_default=True,
         ),
@@ -652,4 +653,42 @@ DESIGN = AnalysisSpec(
     keys=(),
     main="hs_design_m",
     plots={"fit": "wxops.api_plots:_design_plot"},
+)
+
+
+STATISTICS = AnalysisSpec(
+    name="statistics",
+    title="statistics of a variable per period: mean, spread, quantiles (docs/methods.md 1)",
+    params=(
+        Param("variable", "text", "Canonical variable.", default="hs", show_default=True),
+        *period_params("month"),
+        Param(
+            "quantiles",
+            "floats",
+            "Quantiles (probabilities in (0, 1)), each a column p<percent>.",
+            default=(0.1, 0.5, 0.9, 0.99),
+            lo=0,
+            hi=1,
+            lo_open=True,
+            hi_open=True,
+            metavar="Q1,Q2,...",
+            show_default=True,
+        ),
+    ),
+    kernel="wxops.weather.statistics:variable_statistics",
+    keys=("period",),
+    main="mean",
+    prepare="wxops.weather.analyses:periods",
+    help="""Statistics of one variable per period: n, mean, std, min, quantiles, max (docs/methods.md 1).
+
+    \b
+    Examples:
+      wxops statistics field
+      wxops statistics field --variable wind_speed --by season --format json
+      wxops statistics field --by year --quantiles 0.5,0.9,0.99
+
+    Missing steps are left out (n_values counts the steps with data); no gap is filled.
+    """,
+    generic=True,
+    grid=True,
 )

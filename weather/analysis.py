@@ -265,6 +265,12 @@ class AnalysisSpec:
     prepare : ``"module:function"`` turning the checked parameters into the kernel's keywords
         (e.g. ``hs`` / ``criterion`` into criteria); None: passed as they are. It may raise
         :class:`ParamError` for a combination of parameters.
+    help : the command's help (what it computes, ``Examples:``), for a generic analysis.
+    generic : every face is derived (:mod:`wxops.declared`): the command ``wxops <name>
+        SITE`` prints the kernel's table, ``Site.<name>()`` returns it; False: a command
+        module of its own shows it (views, titles, notes).
+    grid : a generic analysis also runs per grid point (``wxops grid <name>``); its table
+        has one row per combination of ``keys`` and numeric value columns.
     """
 
     name: str
@@ -275,6 +281,9 @@ class AnalysisSpec:
     main: str
     plots: Mapping[str, str] = field(default_factory=dict)
     prepare: str | None = None
+    help: str = ""
+    generic: bool = False
+    grid: bool = False
 
     def param(self, name: str) -> Param:
         for p in self.params:
@@ -320,6 +329,14 @@ class AnalysisSpec:
     def run(self, frame: Any, **kernel_params: Any) -> Any:
         """The kernel on one series (``kernel_params`` as :meth:`kernel_params` gives them)."""
         return resolve(self.kernel)(frame, **kernel_params)
+
+    def doc(self) -> str:
+        """A numpy-style docstring: the title, then every parameter with its default and help."""
+        lines = [self.title[:1].upper() + self.title[1:] + ".", "", "Parameters", "----------"]
+        for p in self.params:
+            default = "required" if p.required else f"default {p.default!r}"
+            lines += [f"{p.name} : {p.kind}, {default}", f"    {p.help}"]
+        return "\n".join(lines)
 
     def plot_functions(self) -> dict[str, Callable[..., Any]]:
         """Plot name -> function (imported now; the functions import matplotlib when they draw)."""

@@ -135,6 +135,39 @@ class Site:
                 store.close()
         return self._cache[key]
 
+    def __getattr__(self, name: str) -> Any:
+        """``Site.<name>(**params)`` of a generic analysis (:mod:`wxops.declared`)."""
+        from wxops.declared import specs
+
+        spec = specs().get(name)
+        if spec is None or not spec.generic or name.startswith("_"):
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+        def method(*, dataset: str | None = None, **params: Any) -> Result:
+            return self._generic(spec, dataset=dataset, **params)
+
+        method.__name__ = method.__qualname__ = name
+        method.__doc__ = (
+            spec.doc() + "\ndataset : str, default None\n    Dataset name within the site."
+        )
+        return method
+
+    def __dir__(self) -> list[str]:
+        from wxops.declared import generic_specs
+
+        return sorted({*super().__dir__(), *(s.name for s in generic_specs())})
+
+    @_api()
+    def _generic(self, spec: Any, *, dataset: str | None = None, **params: Any) -> Result:
+        df, _checked, kernel = self._declared(spec, params, dataset)
+        return Result(
+            spec.name,
+            f"{spec.title} at {self.name}",
+            spec.run(df, **kernel),
+            df,
+            plots=spec.plot_functions(),
+        )
+
     # -- statistics (weather) -------------------------------------------------------------
     def _declared(self, spec: Any, given: dict[str, Any], dataset: str | None) -> Any:
         """``(series, checked parameters, the kernel's keywords)`` of a declared analysis.

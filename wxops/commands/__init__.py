@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from wxops.commands import activities as activities_cmds
-from wxops.commands import data, demo
+from wxops.commands import data, declared, demo
 from wxops.commands import forecast as forecast_cmds
 from wxops.commands import longterm as longterm_cmds
 from wxops.commands import operability as operability_cmds
@@ -25,4 +25,5 @@ COMMANDS: list[click.Command] = [
     *operability_cmds.COMMANDS,
     *verify_cmds.COMMANDS,
     *longterm_cmds.COMMANDS,
+    *declared.COMMANDS,  # the generic analyses, each from its spec alone
 ]

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 
 import click
 
+from wxops.commands import declared
 from wxops.commands import persistence as site_persistence
 from wxops.commands.activities_decide import DECIDE_ONLY
 from wxops.commands.activities_options import network_params
@@ -74,6 +75,8 @@ SITE_COMMANDS: dict[str, click.Command] = {
     "persistence": site_persistence.persistence,
     "operability": operability_cmd,
     "simulate": simulate_cmd,
+    # the generic analyses' commands (wxops.commands.declared), each from its spec alone
+    **{c.name.replace("-", "_"): c for c in declared.COMMANDS if c.name},
 }
 
 # the time span of the run, as `wxops windows SITE --start/--end` takes it (every analysis)
@@ -220,4 +223,34 @@ def simulate(app: AppContext, name: str, network_file: Path, **opts) -> None:
     run(app, name, "simulate", params, key, opts)
 
 
-ANALYSIS_COMMANDS: list[click.Command] = [windows, persistence, operability, simulate]
+def _generic(spec: AnalysisSpec) -> click.Command:
+    """The grid analysis of a generic spec (``grid = True``): its options, its kernel per point."""
+
+    @pass_app
+    def cmd(app: AppContext, name: str, **opts) -> None:
+        _params, kernel = spec_params(spec, opts)
+        run(app, name, spec.name, kernel, kernel, opts)
+
+    f = _declared(spec)(cmd)
+    f = click.argument("name")(f)
+    help_text = (
+        f"{spec.title[:1].upper()}{spec.title[1:]}, at every point.\n\n"
+        f"The options and kernel of `wxops {spec.name.replace('_', '-')} SITE`, plus where the "
+        "run goes (--out, --workers ...)."
+    )
+    return click.command(spec.name.replace("_", "-"), help=help_text)(f)
+
+
+def _generic_commands() -> list[click.Command]:
+    from wxops.declared import generic_specs
+
+    return [_generic(s) for s in generic_specs() if s.grid]
+
+
+ANALYSIS_COMMANDS: list[click.Command] = [
+    windows,
+    persistence,
+    operability,
+    simulate,
+    *_generic_commands(),
+]

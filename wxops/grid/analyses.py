@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from wxops.declared import generic_specs
 from wxops.operability.analyses import OPERABILITY
 from wxops.weather.analyses import PERSISTENCE, WINDOWS
 from wxops.weather.analysis import AnalysisSpec
@@ -86,6 +87,7 @@ ANALYSES: dict[str, Analysis] = {
         Analysis.of(WINDOWS),
         Analysis.of(PERSISTENCE),
         Analysis.of(OPERABILITY),
+        *(Analysis.of(s) for s in generic_specs() if s.grid),
         Analysis(
             "simulate",
             ("period",),
