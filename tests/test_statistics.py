@@ -98,7 +98,9 @@ def test_cli_and_api_give_the_kernel_numbers(db):
     # a bad value: one error line naming the option; the API names the keyword
     r = CliRunner().invoke(cli, ["--db", str(db), "statistics", "nora10", "--quantiles", "1.5"])
     assert r.exit_code == 1 and r.stderr.startswith("error: --quantiles")
-    with pytest.raises(Exception, match=r"quantiles=\[1.5\]: 1.5 must be a positive number in \(0, 1\)"):
+    with pytest.raises(
+        Exception, match=r"quantiles=\[1.5\]: 1.5 must be a positive number in \(0, 1\)"
+    ):
         site.statistics(quantiles=[1.5])
     with pytest.raises(TypeError, match="its keywords are variable, by, seasons, quantiles"):
         site.statistics(quantile=[0.5])
