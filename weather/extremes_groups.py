@@ -15,7 +15,6 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy import stats
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -71,6 +70,8 @@ class GroupFit:
                 )
                 return rate * s
             if self.method == "gev":
+                from scipy import stats  # only GEV needs it (scipy.stats costs 0.6 s to import)
+
                 c = -self._p("shape", boot)  # scipy's c = -xi
                 loc, scale = self._p("location", boot), self._p("scale", boot)
                 # |xi| ~ 0: the Gumbel limit, -ln F = exp(-(x - mu)/sigma) (scipy's cdf rounds
@@ -103,6 +104,8 @@ class GroupFit:
                 )
                 return np.where(r <= 1.0, u + sig * z, np.nan)
             if self.method == "gev":
+                from scipy import stats
+
                 c = -self._p("shape", boot)
                 loc, scale = self._p("location", boot), self._p("scale", boot)
                 # |xi| ~ 0: the Gumbel limit, as in lam (scipy's ppf and cdf lose their digits

@@ -12,7 +12,6 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from wxops.weather.errors import WxopsWarning
 from wxops.weather.extremes_groups import GroupFit, _combined, _solve, _values
@@ -87,6 +86,10 @@ def _second_population(
     ``advice``: what the user can do (it depends on what the analysis already did: seasons,
     populations from an event list; ``extremes._apart_advice``).
     """
+    # scipy.special, not scipy.stats (0.6 s more to import for one binomial tail): the same
+    # Boost incomplete beta, so the p-value is bit for bit binom.sf's (tests/test_startup.py)
+    from scipy.special import betainc
+
     ok = ~np.isnan(x)
     if ok.sum() < 100:
         return None
@@ -115,7 +118,9 @@ def _second_population(
         w = [(m0 - 1 + k) % 12 + 1 for k in range(3)]
         k_top = int(np.isin(top, w).sum())
         p_all = float(np.isin(pm, w).mean())
-        pval = min(1.0, 12 * float(stats.binom.sf(k_top - 1, n_top, p_all)))
+        # P(K >= k_top), K ~ Bin(n_top, p_all): I_p(k_top, n_top - k_top + 1); 1 for k_top = 0
+        sf = float(betainc(k_top, n_top - k_top + 1, p_all)) if k_top > 0 else 1.0
+        pval = min(1.0, 12 * sf)
         if best is None or pval < best[0]:
             best = (pval, w, k_top, p_all)
     assert best is not None  # for mypy: the loop above sets it on its first pass

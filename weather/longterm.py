@@ -48,7 +48,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from scipy import optimize, stats
+from scipy import optimize
+from scipy.special import ndtr, ndtri  # Phi and Phi^-1: scipy.stats.norm's own kernels
 
 from wxops.weather.choices import CONTOUR_MARGINALS, PERIOD_VARIABLES, check_choice
 from wxops.weather.errors import DataError, InputError
@@ -221,7 +222,7 @@ class JointModel:
     def t_cdf(self, t, h):
         """``P(T <= t | Hs = h)``."""
         with np.errstate(divide="ignore"):
-            return stats.norm.cdf((np.log(t) - self.mu_of(h)) / self.sigma_of(h))
+            return ndtr((np.log(t) - self.mu_of(h)) / self.sigma_of(h))
 
     def scatter(self, hs_edges, t_edges, *, sub: int = 20) -> pd.DataFrame:
         """Cell probabilities of an Hs x T scatter diagram generated from the model.
@@ -389,17 +390,17 @@ def iform_contour(
             f"return period {return_period_y:g} y is not longer than a few sea "
             f"states of {sea_state_h:g} h"
         )
-    beta = stats.norm.ppf(1.0 - alpha)
+    beta = ndtri(1.0 - alpha)
     phi = np.linspace(0, 2 * np.pi, num=n_points, endpoint=False)
     u1, u2 = beta * np.cos(phi), beta * np.sin(phi)
-    hs = model.hs_isf(stats.norm.sf(u1))
+    hs = model.hs_isf(ndtr(-u1))
     t = np.exp(model.mu_of(hs) + model.sigma_of(hs) * u2)
     return pd.DataFrame({"hs": hs, model.period: t})
 
 
 def _beta(return_period_y: float, sea_state_h: float) -> float:
     """The IFORM reliability index of a return period [y] and sea-state duration [h]."""
-    return float(stats.norm.isf(sea_state_h / (return_period_y * HOURS_PER_YEAR_CONTOUR)))
+    return float(-ndtri(sea_state_h / (return_period_y * HOURS_PER_YEAR_CONTOUR)))
 
 
 def outside_contour(
@@ -416,7 +417,7 @@ def outside_contour(
     ok = np.isfinite(h) & np.isfinite(tt) & (tt > 0)
     hh = np.where(ok, h, model.hs_location + model.hs_scale)
     with np.errstate(divide="ignore", invalid="ignore"):
-        u1 = stats.norm.isf(model.hs_sf(hh))
+        u1 = -ndtri(model.hs_sf(hh))
         u2 = (np.log(np.where(ok, tt, 1.0)) - model.mu_of(hh)) / model.sigma_of(hh)
     return ok & (np.hypot(u1, u2) > _beta(return_period_y, sea_state_h))
 
