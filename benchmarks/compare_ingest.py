@@ -24,6 +24,7 @@ import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import duckdb
 import numpy as np
@@ -68,7 +69,9 @@ def plain_db(path: Path, index: bool = False) -> duckdb.DuckDBPyConnection:
     """A samples table of the store's shape (every variable a column), no key unless ``index``."""
     con = duckdb.connect(str(path))
     cols = ", ".join(f"{v} DOUBLE" for v in CANONICAL)
-    con.execute(f"CREATE TABLE samples (dataset_id INTEGER NOT NULL, time TIMESTAMP NOT NULL, {cols})")
+    con.execute(
+        f"CREATE TABLE samples (dataset_id INTEGER NOT NULL, time TIMESTAMP NOT NULL, {cols})"
+    )
     if index:
         con.execute("CREATE UNIQUE INDEX samples_key ON samples (dataset_id, time)")
     return con
@@ -108,14 +111,17 @@ def wxops_write(store: Store, ids: list[int], batch: list[pd.DataFrame], fresh: 
     n = 0
     with store.transaction():
         for dataset_id, frame in zip(ids, batch):
-            n += write_samples(store, dataset_id, frame, on_conflict="error", source="bench", fresh=fresh)[0]
+            n += write_samples(
+                store, dataset_id, frame, on_conflict="error", source="bench", fresh=fresh
+            )[0]
     return n
 
 
-def timed(fn: Callable[[], object]) -> tuple[float, float]:
+def timed(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> tuple[float, float, Any]:
+    """``(wall [s], CPU [s], result)`` of one call."""
     w0, c0 = time.perf_counter(), time.process_time()
-    fn()
-    return time.perf_counter() - w0, time.process_time() - c0
+    out = fn(*args, **kwargs)
+    return time.perf_counter() - w0, time.process_time() - c0, out
 
 
 def run(n_datasets: int, steps: int, repeat: int, tmp: Path) -> None:
@@ -124,26 +130,29 @@ def run(n_datasets: int, steps: int, repeat: int, tmp: Path) -> None:
     more = frames(n_datasets, 8_760, start=str(batch[0].index[-1] + pd.Timedelta(hours=1)))
     best: dict[str, tuple[float, float]] = {}
 
-    def keep(name: str, t: tuple[float, float]) -> None:
-        old = best.get(name)
-        best[name] = t if old is None else (min(old[0], t[0]), min(old[1], t[1]))
+    def keep(name: str, t: tuple[float, float, Any]) -> Any:
+        old = best.get(name, (np.inf, np.inf))
+        best[name] = (min(old[0], t[0]), min(old[1], t[1]))
+        return t[2]
 
     for r in range(repeat):
         d = tmp / f"r{r}"
         d.mkdir()
         con = plain_db(d / "plain.duckdb")
-        keep("plain", timed(lambda: plain_insert(con, batch, 1)))
-        keep("plain append", timed(lambda: plain_insert(con, more, 1)))
+        keep("plain", timed(plain_insert, con, batch, 1))
+        keep("plain append", timed(plain_insert, con, more, 1))
         con.close()
         with Store(d / "wxops.duckdb") as store:
             ids = new_datasets(store, n_datasets)
-            got: list[int] = []
-            keep("wxops", timed(lambda: got.append(wxops_write(store, ids, batch, fresh=True))))
-            keep("wxops append", timed(lambda: got.append(wxops_write(store, ids, more, fresh=False))))
-            (n_stored, n_keys) = store.one("SELECT count(*), count(DISTINCT (dataset_id, time)) FROM samples")
-        assert got == [rows, n_datasets * 8_760] and n_stored == n_keys == rows + n_datasets * 8_760
+            n_new = keep("wxops", timed(wxops_write, store, ids, batch, fresh=True))
+            n_more = keep("wxops append", timed(wxops_write, store, ids, more, fresh=False))
+            n_stored, n_keys = store.one(
+                "SELECT count(*), count(DISTINCT (dataset_id, time)) FROM samples"
+            )
+        assert (n_new, n_more) == (rows, n_datasets * 8_760)
+        assert n_stored == n_keys == rows + n_datasets * 8_760
         con = plain_db(d / "index.duckdb", index=True)
-        keep("unique index", timed(lambda: plain_insert(con, batch, 1)))
+        keep("unique index", timed(plain_insert, con, batch, 1))
         con.close()
         shutil.rmtree(d)
 
@@ -164,7 +173,9 @@ def run(n_datasets: int, steps: int, repeat: int, tmp: Path) -> None:
     line("plain INSERT, no key (reference)", "plain")
     line("wxops write_samples, (dataset, time) kept", "wxops", "plain", GOAL)
     line("plain INSERT into a UNIQUE INDEX (for the record)", "unique index", "plain")
-    print(f"append of {n_datasets * 8_760:,} rows (one more year per dataset, checked against the store)")
+    print(
+        f"append of {n_datasets * 8_760:,} rows (one more year per dataset, checked against the store)"
+    )
     line("plain INSERT, no key (reference)", "plain append")
     line("wxops write_samples", "wxops append", "plain append", GOAL)
 

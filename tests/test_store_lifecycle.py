@@ -82,20 +82,21 @@ def test_half_applied_migration_without_its_row_is_refused(base, tmp_path):
     with pytest.raises(
         StoreError,
         match=r"lacks the record of data migration 3 \(unique sample key; splice provenance\) but "
-        r"holds part of it \(.*samples_key; missing splices\): restore it from a backup",
+        # data migration 9 dropped 3's index: not looked for
+        r"holds part of it \(sample_origins; missing splices\): restore it from a backup",
     ):
         Store(p)
 
 
 def test_duplicates_found_while_migrating_are_a_clear_error(base, tmp_path):
     p = copy(base, tmp_path)
-    # the store as an older wxops left it: no key, and a repeated row
+    # the store as a wxops before data migration 3 left it, with a repeated row
     sql(
         p,
-        "DROP INDEX samples_key",
+        "DROP TABLE sample_writes",
         "DROP TABLE splices",
         "DROP TABLE sample_origins",
-        "DELETE FROM schema_migrations WHERE namespace = 'data' AND version = 3",
+        "DELETE FROM schema_migrations WHERE namespace = 'data' AND version IN (3, 9)",
         "INSERT INTO samples (dataset_id, time, hs) SELECT dataset_id, time, hs FROM samples ORDER BY time LIMIT 1",
     )
     with pytest.raises(
@@ -110,18 +111,6 @@ def test_duplicates_found_while_migrating_are_a_clear_error(base, tmp_path):
         con.execute("SELECT count(*) FROM schema_migrations WHERE version = 3").fetchone()[0] == 0
     )
     con.close()
-
-
-def test_the_key_refuses_a_second_row_for_one_time(store):
-    store.con.execute("INSERT INTO sites (name) VALUES ('k')")
-    store.con.execute("INSERT INTO datasets (site_id, name, kind) VALUES (1, 'd', 'hindcast')")
-    store.con.execute(
-        "INSERT INTO samples (dataset_id, time, hs) VALUES (1, TIMESTAMP '2000-01-01', 1)"
-    )
-    with pytest.raises(duckdb.ConstraintException):
-        store.con.execute(
-            "INSERT INTO samples (dataset_id, time, hs) VALUES (1, TIMESTAMP '2000-01-01', 2)"
-        )
 
 
 @pytest.mark.parametrize("fraction", [0.1, 0.5])

@@ -356,15 +356,17 @@ def write_samples(
 ) -> tuple[int, int]:
     """Merge ``frame`` into a dataset's samples (inside the caller's transaction).
 
-    ``fresh``: the dataset was created in this transaction, so nothing can
-    overlap (saves a scan of the samples per forecast issue).
+    ``fresh``: the dataset was created in this transaction, so nothing can overlap (saves the
+    merge's queries; the rows are still checked against the store by
+    :meth:`~wxops.weather.store.Store.insert_samples`, which keeps the (dataset, time) key).
 
     Returns ``(inserted, merged)``: new time steps, and existing steps that gained
     or (with ``replace``) changed values.
     """
     columns = [c for c in frame.columns if c in VARIABLES]
     times = frame.index.tz_convert("UTC").tz_localize(None).as_unit("us")
-    _check_unique_times(times, source)
+    if not times.is_monotonic_increasing:
+        raise InputError(f"{source}: times are not in order (internal: sort before writing)")
     # An Arrow table, not a pandas frame: DuckDB scans it without converting it (a pandas scan of
     # 2 million rows cost ~100 MB more peak memory). ``from_pandas``: NaN is a missing value (NULL),
     # as DuckDB reads NaN of a pandas float column; the values are not copied.
@@ -374,89 +376,87 @@ def write_samples(
             **{c: pa.array(frame[c].to_numpy(dtype=float), from_pandas=True) for c in columns},
         }
     )
+    if fresh:
+        return store.insert_samples(staging, dataset_id, source=source), 0
     view = f"staging_{dataset_id}"
     store.con.register(view, staging)
     try:
+        _check_unique_times(
+            times, source
+        )  # before the merge: an UPDATE from a repeated time is ambiguous
         lo, hi = times[0], times[-1]
-        overlap = (
-            0
-            if fresh
-            else store.one(
-                "SELECT count(*) FROM samples WHERE dataset_id = ? AND time BETWEEN ? AND ?",
-                [dataset_id, lo, hi],
-            )[0]
-        )
+        overlap = store.one(
+            "SELECT count(*) FROM samples WHERE dataset_id = ? AND time BETWEEN ? AND ?",
+            [dataset_id, lo, hi],
+        )[0]
         merged = 0
         if overlap:
-            if on_conflict == "error":
-                first = _first_conflicts(store, dataset_id, columns, view)
-                if first:
-                    raise ConflictError(
-                        f"{source}: values differ from those in the store at {', '.join(first)}"
-                        f"{' ...' if len(first) == 3 else ''}; use --on-conflict replace|keep"
-                    )
-            new_wins = on_conflict == "replace"
-            changes = " OR ".join(
-                (
-                    f"(s.{v} IS NOT NULL AND (e.{v} IS NULL OR e.{v} <> s.{v}))"
-                    if new_wins
-                    else f"(e.{v} IS NULL AND s.{v} IS NOT NULL)"
-                )
-                for v in columns
-            )
-            merged = store.one(
-                f"""
-                SELECT count(*) FROM {view} s JOIN samples e ON e.dataset_id = ? AND e.time = s.time
-                WHERE {changes}""",
-                [dataset_id],
-            )[0]
-            if merged:
-                sets = ", ".join(
-                    (
-                        f"{v} = coalesce(s.{v}, samples.{v})"
-                        if new_wins
-                        else f"{v} = coalesce(samples.{v}, s.{v})"
-                    )
-                    for v in columns
-                )
-                store.con.execute(
-                    f"""
-                    UPDATE samples SET {sets} FROM {view} s
-                    WHERE samples.dataset_id = ? AND samples.time = s.time""",
-                    [dataset_id],
-                )
-            inserted = store.one(
-                f"""
-                INSERT INTO samples (dataset_id, time, {", ".join(columns)})
-                SELECT ?, s.time, {", ".join("s." + v for v in columns)} FROM {view} s
-                WHERE NOT EXISTS (SELECT 1 FROM samples e WHERE e.dataset_id = ? AND e.time = s.time)
-            """,
-                [dataset_id, dataset_id],
-            )[0]
-        else:
-            inserted = store.one(
-                f"""
-                INSERT INTO samples (dataset_id, time, {", ".join(columns)})
-                SELECT ?, time, {", ".join(columns)} FROM {view}""",
-                [dataset_id],
-            )[0]
+            merged = _merge(store, dataset_id, columns, view, on_conflict, source)
     finally:
         store.con.unregister(view)
-    return int(inserted), int(merged)
+    # the rows of times the store holds were merged above: insert the others
+    inserted = store.insert_samples(staging, dataset_id, source=source, existing="skip")
+    return inserted, merged
+
+
+def _merge(
+    store: Store,
+    dataset_id: int,
+    columns: Sequence[str],
+    view: str,
+    on_conflict: OnConflict,
+    source: str,
+) -> int:
+    """Merge the values of ``view`` into the stored rows of the same times; how many changed."""
+    if on_conflict == "error":
+        first = _first_conflicts(store, dataset_id, columns, view)
+        if first:
+            raise ConflictError(
+                f"{source}: values differ from those in the store at {', '.join(first)}"
+                f"{' ...' if len(first) == 3 else ''}; use --on-conflict replace|keep"
+            )
+    new_wins = on_conflict == "replace"
+    changes = " OR ".join(
+        (
+            f"(s.{v} IS NOT NULL AND (e.{v} IS NULL OR e.{v} <> s.{v}))"
+            if new_wins
+            else f"(e.{v} IS NULL AND s.{v} IS NOT NULL)"
+        )
+        for v in columns
+    )
+    merged = store.one(
+        f"""
+        SELECT count(*) FROM {view} s JOIN samples e ON e.dataset_id = ? AND e.time = s.time
+        WHERE {changes}""",
+        [dataset_id],
+    )[0]
+    if merged:
+        sets = ", ".join(
+            (
+                f"{v} = coalesce(s.{v}, samples.{v})"
+                if new_wins
+                else f"{v} = coalesce(samples.{v}, s.{v})"
+            )
+            for v in columns
+        )
+        store.con.execute(
+            f"""
+            UPDATE samples SET {sets} FROM {view} s
+            WHERE samples.dataset_id = ? AND samples.time = s.time""",
+            [dataset_id],
+        )
+    return int(merged)
 
 
 def _check_unique_times(times: pd.DatetimeIndex, source: str) -> None:
-    """One row per time: the samples' (dataset, time) key, checked before the insert.
+    """One row per time, checked before a merge (in one pass over the sorted times).
 
-    The readers sort and merge repeated times already; this is the store's own guarantee,
-    kept here in one pass over the times (a unique index on the samples would check it row by
-    row in the insert, several times slower on millions of rows). Rows already in the store
-    are never repeated: :func:`write_samples` inserts only times it does not hold.
+    :meth:`~wxops.weather.store.Store.insert_samples` checks the key again for the rows it
+    inserts (every writer's path); a merge updates stored rows from the frame first, and an
+    update from two rows of one time would be ambiguous.
     """
     t = times.asi8
     if len(t) > 1 and not bool((np.diff(t) > 0).all()):
-        if not times.is_monotonic_increasing:
-            raise InputError(f"{source}: times are not in order (internal: sort before writing)")
         first = times[np.flatnonzero(np.diff(t) == 0)[0]]
         raise InputError(f"{source}: time {first:%Y-%m-%dT%H:%M:%SZ} appears twice")
 
@@ -878,11 +878,7 @@ class _NewForecasts:
             }
         )
         con = store.con
-        for view, table in (
-            ("new_datasets", datasets),
-            ("new_samples", samples),
-            ("new_sources", sources),
-        ):
+        for view, table in (("new_datasets", datasets), ("new_sources", sources)):
             con.register(view, table)
         try:
             con.execute(
@@ -891,10 +887,7 @@ class _NewForecasts:
                 "issued, member, step_s, grid_lat, grid_lon, grid_distance_km FROM new_datasets",
                 [self.name, self.kind, self.provider],
             )
-            con.execute(
-                f"INSERT INTO samples (dataset_id, time, {', '.join(columns)}) "
-                f"SELECT dataset_id, time, {', '.join(columns)} FROM new_samples"
-            )
+            store.insert_samples(samples, source=str(self.path))
             con.execute(
                 """
                 INSERT INTO sources (dataset_id, file_name, file_path, size_bytes, sha256, format,
@@ -906,7 +899,7 @@ class _NewForecasts:
                 [self.path.name, str(self.path.resolve()), stat.st_size, self.sha],
             )
         finally:
-            for view in ("new_datasets", "new_samples", "new_sources"):
+            for view in ("new_datasets", "new_sources"):
                 con.unregister(view)
         keys = {(it[0], it[1], it[2].member): i for it, i in zip(self.items, ids)}
         self.items, self.reports, self.n_rows = [], [], 0

@@ -243,4 +243,23 @@ INSERT INTO dataset_kinds VALUES ('hindcast', 1), ('measured', 1), ('nrt', 1), (
     )
 )
 
+MIGRATIONS.append(
+    (
+        9,
+        "sample key kept by the writers",
+        # DuckDB's unique index checked the (dataset, time) key row by row in every insert (bulk
+        # inserts of millions of rows 2-8x slower than without it, issue 25). The key is kept by
+        # the one path every writer takes instead (Store.insert_samples): a vectorised check of
+        # the batch and of the stored rows in its time range, before the insert, under a claim on
+        # the dataset's row here, which makes two transactions writing one dataset at once
+        # conflict (an update or a repeated primary key), so one of them fails and changes nothing.
+        """
+DROP INDEX IF EXISTS samples_key;
+-- one row per dataset whose samples were written: how many transactions wrote them
+CREATE TABLE sample_writes (dataset_id INTEGER PRIMARY KEY, writes BIGINT NOT NULL);
+INSERT INTO sample_writes SELECT DISTINCT dataset_id, 0 FROM samples;
+""",
+    )
+)
+
 SCHEMA_VERSION: int = MIGRATIONS[-1][0]

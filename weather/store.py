@@ -21,18 +21,25 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import duckdb
 import numpy as np
 import pandas as pd
+import pyarrow as pa
 
 from wxops.weather.choices import (  # the dataset kinds, light for the CLI
     DATASET_KINDS,
     KINDS,
     OBSERVED_KINDS,
 )
-from wxops.weather.errors import DataError, StoreError, StoreLockedError
+from wxops.weather.errors import (
+    ConflictError,
+    DataError,
+    InputError,
+    StoreError,
+    StoreLockedError,
+)
 from wxops.weather.schema import MIGRATIONS
 from wxops.weather.timeaxis import regularize, utc_naive
 from wxops.weather.variables import CANONICAL, VARIABLES
@@ -59,6 +66,40 @@ def _reads(method):
             return method(self, *args, **kwargs)
 
     return wrapper
+
+
+def _check_unique_keys(ids: np.ndarray, times: np.ndarray, source: str) -> pd.DataFrame:
+    """InputError naming the first ``(dataset_id, time)`` that ``ids``/``times`` hold twice; else
+    each dataset's first and last time (columns ``lo``, ``hi``, indexed by dataset id).
+
+    Rows in key order (what the readers and writers produce) cost one pass of differences; any
+    other order is sorted first.
+    """
+    t = times.astype("datetime64[us]").view(np.int64)
+    step_id, step_t = np.diff(ids), np.diff(t)
+    ordered = bool(((step_id > 0) | ((step_id == 0) & (step_t > 0))).all())
+    if not ordered:
+        order = np.lexsort((t, ids))
+        ids, t = ids[order], t[order]
+        step_id, step_t = np.diff(ids), np.diff(t)
+        twice = np.flatnonzero((step_id == 0) & (step_t == 0))
+        if twice.size:
+            i = twice[0]
+            when = pd.Timestamp(int(t[i]), unit="us")
+            raise InputError(
+                f"{source}: time {when:%Y-%m-%dT%H:%M:%SZ} appears twice"
+                f"{'' if ids.min() == ids.max() else f' for dataset {ids[i]}'}: one row per dataset "
+                "and time"
+            )
+    starts = np.flatnonzero(np.r_[True, step_id != 0])
+    ends = np.r_[starts[1:] - 1, len(t) - 1]
+    return pd.DataFrame(
+        {
+            "lo": t[starts].astype("datetime64[us]"),
+            "hi": t[ends].astype("datetime64[us]"),
+        },
+        index=pd.Index(ids[starts], name="dataset_id"),
+    )
 
 
 def _first_line(msg: str) -> str:
@@ -101,6 +142,25 @@ def _created_objects(sql: str) -> set[str]:
         )
     }
     return made
+
+
+_OBJECT_RE = re.compile(
+    r"\b(CREATE|DROP)\s+(?:OR\s+REPLACE\s+)?(?:UNIQUE\s+)?(?:TABLE|SEQUENCE|INDEX)\s+"
+    r"(?:IF\s+(?:NOT\s+)?EXISTS\s+)?(\w+)",
+    re.I,
+)
+
+
+def _dropped_after(migrations: Sequence[tuple[int, str, str]], version: int) -> set[str]:
+    """Tables, sequences and indexes (lower case) that the steps after ``version`` drop and do
+    not create again, in statement order (data migration 8 drops and re-creates ``datasets``)."""
+    gone: set[str] = set()
+    for v, _, sql in migrations:
+        if v <= version:
+            continue
+        for verb, name in _OBJECT_RE.findall(sql):
+            (gone.add if verb.upper() == "DROP" else gone.discard)(name.lower())
+    return gone
 
 
 #: one migration: ``(version, name, sql)``; versions run 1..n within a namespace
@@ -427,8 +487,10 @@ class Store:
         store); one with none (or creating nothing) is applied.
         """
         steps = []
+        known = _migrations_of(namespace)
         for version, name, sql in pending:
-            made = _created_objects(sql)
+            # what a later step dropped is not looked for (data migration 9 drops 3's index)
+            made = _created_objects(sql) - _dropped_after(known, version)
             present = made & have
             if made and present == made:
                 steps.append(_Step(namespace, version, name, sql, record_only=True))
@@ -479,6 +541,154 @@ class Store:
         rows = self.con.execute(sql, list(params)).fetchall()
         return rows[0] if rows else None
 
+    # -- writing samples -------------------------------------------------------------------
+
+    def insert_samples(
+        self,
+        rows: pa.Table,
+        dataset_id: int | None = None,
+        *,
+        source: str,
+        existing: Literal["refuse", "skip"] = "refuse",
+    ) -> int:
+        """Append sample rows, keeping ``(dataset_id, time)`` unique: the path every writer takes.
+
+        Inside the caller's transaction. The key has no index (data migration 9: DuckDB's checked
+        it row by row in the insert, several times slower than the insert itself); it is kept
+        here, before the insert, by
+
+        1. the batch: one row per ``(dataset_id, time)``, one vectorised pass (a sort only when the
+           rows are not in key order);
+        2. a claim on each dataset's row of ``sample_writes``: two transactions writing one dataset
+           at once conflict (one fails and changes nothing), so neither misses the other's rows;
+        3. the stored rows: counted in the batch's time range of each dataset (zero for a new
+           dataset or an appended period); only if some lie there, their times are matched.
+
+        Parameters
+        ----------
+        rows : ``time`` (naive UTC) and variable columns, with a ``dataset_id`` column unless
+            ``dataset_id`` is given (then every row is that dataset's).
+        dataset_id : the one dataset of every row.
+        source : how an error names what was written (a file, ``tide fit 3``).
+        existing : ``"refuse"``: a time the store holds is a :class:`ConflictError` naming it;
+            ``"skip"``: such rows are left out (the caller merged their values).
+
+        Returns
+        -------
+        The number of rows inserted.
+
+        Raises
+        ------
+        InputError : the batch holds one ``(dataset_id, time)`` twice (named).
+        ConflictError : with ``existing="refuse"``, the store holds one of its keys (named).
+        StoreError : another transaction is writing one of the datasets at the same time.
+        """
+        if rows.num_rows == 0:
+            return 0
+        times = rows.column("time").to_numpy().astype("datetime64[us]")
+        if dataset_id is None:
+            ids = rows.column("dataset_id").to_numpy().astype(np.int64)
+        else:
+            ids = np.full(len(times), int(dataset_id), np.int64)
+        ranges = _check_unique_keys(ids, times, source)
+        columns = [c for c in rows.column_names if c not in ("dataset_id", "time")]
+        view = f"insert_samples_{id(rows)}"
+        with self.registered(view, rows):
+            self._claim(ranges.index.to_numpy(), source)
+            key = "?" if dataset_id is not None else "s.dataset_id"
+            params: list[Any] = [] if dataset_id is None else [int(dataset_id)]
+            where = ""
+            if self._stored_in(ranges):
+                if existing == "refuse":
+                    self._refuse_stored(view, key, params, source)
+                where = (
+                    f" WHERE NOT EXISTS (SELECT 1 FROM samples e WHERE e.dataset_id = {key} "
+                    "AND e.time = s.time)"
+                )
+                params = params * 2
+            names = ", ".join(columns)
+            row = self.one(
+                f"INSERT INTO samples (dataset_id, time{', ' if columns else ''}{names}) "
+                f"SELECT {key}, s.time{''.join(', s.' + c for c in columns)} FROM {view} s{where}",
+                params,
+            )
+        return int(row[0]) if row else 0
+
+    @contextmanager
+    def registered(self, name: str, table: pa.Table) -> Iterator[str]:
+        """``with store.registered("view", table):`` an Arrow table readable as ``view`` inside.
+
+        Unregistered on the way out; when a DuckDB error has aborted the transaction (DuckDB
+        then refuses even that until the rollback), the error that did is the one raised.
+        """
+        self.con.register(name, table)
+        failed = False
+        try:
+            yield name
+        except BaseException:
+            failed = True
+            raise
+        finally:
+            try:
+                self.con.unregister(name)
+            except duckdb.Error:
+                if not failed:
+                    raise
+
+    def _claim(self, dataset_ids: np.ndarray, source: str) -> None:
+        """Mark the datasets as written by this transaction (see :meth:`insert_samples`)."""
+        try:
+            self.con.execute(
+                "INSERT INTO sample_writes SELECT unnest(?::INTEGER[]), 1 "
+                "ON CONFLICT (dataset_id) DO UPDATE SET writes = sample_writes.writes + 1",
+                [dataset_ids.tolist()],
+            )
+        except (duckdb.TransactionException, duckdb.ConstraintException):
+            which = ", ".join(str(i) for i in dataset_ids[:3]) + (
+                " ..." if len(dataset_ids) > 3 else ""
+            )
+            raise StoreError(
+                f"{source}: another writer is writing the samples of dataset {which} of the store "
+                f"{self.path} at the same time; nothing was changed: try again when it has finished"
+            ) from None
+
+    def _stored_in(self, ranges: pd.DataFrame) -> bool:
+        """Whether the store holds samples of a dataset in that dataset's time range of ``ranges``."""
+        if len(ranges) == 1:
+            sql = "SELECT count(*) FROM samples WHERE dataset_id = ? AND time BETWEEN ? AND ?"
+            lo, hi = ranges["lo"].to_numpy()[0], ranges["hi"].to_numpy()[0]
+            row = self.one(sql, [int(ranges.index[0]), lo, hi])
+            return bool(row and row[0])
+        spans = pa.table(
+            {
+                "dataset_id": pa.array(ranges.index.to_numpy(), pa.int32()),
+                "lo": pa.array(ranges["lo"].to_numpy()),
+                "hi": pa.array(ranges["hi"].to_numpy()),
+            }
+        )
+        with self.registered("sample_spans", spans):
+            row = self.one(
+                "SELECT count(*) FROM samples e JOIN sample_spans r ON e.dataset_id = r.dataset_id "
+                "AND e.time BETWEEN r.lo AND r.hi"
+            )
+        return bool(row and row[0])
+
+    def _refuse_stored(self, view: str, key: str, params: list[Any], source: str) -> None:
+        """ConflictError naming the first rows of ``view`` whose key the store holds (if any)."""
+        rows = self.con.execute(
+            f"SELECT {key} AS dataset_id, s.time FROM {view} s JOIN samples e "
+            f"ON e.dataset_id = {key} AND e.time = s.time ORDER BY 1, 2 LIMIT 3",
+            params * 2 if key == "?" else params,
+        ).fetchall()
+        if rows:
+            first = ", ".join(
+                f"dataset {d} at {pd.Timestamp(t):%Y-%m-%dT%H:%M:%SZ}" for d, t in rows
+            )
+            raise ConflictError(
+                f"{source}: the store already holds samples for {first}"
+                f"{' ...' if len(rows) == 3 else ''}: one row per dataset and time"
+            )
+
     @property
     def schema_version(self) -> int:
         """Highest applied migration of the data layer (:data:`wxops.weather.schema.MIGRATIONS`)."""
@@ -522,6 +732,14 @@ class Store:
                     con.execute("ROLLBACK")
                 except duckdb.Error:
                     pass
+                if isinstance(exc, duckdb.TransactionException) and re.search(
+                    r"conflict|constraint", str(exc), re.I
+                ):  # another transaction of this process committed the same rows first
+                    raise StoreError(
+                        f"could not write to the store {self.path}: another writer wrote the same "
+                        f"rows at the same time ({_first_line(str(exc))}); nothing was changed: "
+                        f"try again"
+                    ) from exc
                 raise StoreError(
                     f"could not write to the store {self.path} ({_first_line(str(exc))}; disk full?): "
                     f"nothing was changed"

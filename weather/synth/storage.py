@@ -187,15 +187,7 @@ def run_synthetic(
             table = pa.table(
                 {"time": pa.array(block.time), **{c: pa.array(block.values[c]) for c in cols}}
             )
-            store.con.register("synth_block", table)
-            try:
-                store.con.execute(
-                    f"INSERT INTO samples (dataset_id, time, {', '.join(cols)}) "
-                    f"SELECT ?, time, {', '.join(cols)} FROM synth_block",
-                    [did],
-                )
-            finally:
-                store.con.unregister("synth_block")
+            store.insert_samples(table, did, source=f"synthetic dataset {dataset!r}")
             last = block.time[-1]
             pending += block.time.size
             if pending >= COMMIT_STEPS:  # bounded memory: DuckDB holds a transaction's rows
@@ -237,7 +229,7 @@ def _discard(store: Store, dataset_id: int) -> None:
     except duckdb.Error:
         pass  # no transaction open
     with store.transaction():
-        for table in ("synth_runs", "sources", "samples", "datasets"):
+        for table in ("synth_runs", "sources", "samples", "sample_writes", "datasets"):
             store.con.execute(f"DELETE FROM {table} WHERE dataset_id = ?", [dataset_id])
 
 
