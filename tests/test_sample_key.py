@@ -24,7 +24,8 @@ from wxops.weather.ingest import ingest_files, write_samples
 from wxops.weather.schema import SCHEMA_VERSION
 from wxops.weather.store import Store
 
-FIXTURE = Path(__file__).parent / "data" / "store_before_namespaces.duckdb.gz"
+ROOT = Path(__file__).resolve().parents[1]
+FIXTURE = ROOT / "tests" / "data" / "store_before_namespaces.duckdb.gz"
 
 
 def samples_of(path: Path) -> pd.DataFrame:
@@ -318,3 +319,18 @@ def test_the_store_before_namespaces_upgrades_and_keeps_the_key(tmp_path):
         assert (r.n_inserted, r.n_merged) == (24, 0)
     got = samples_of(path)
     assert len(got) == n_old + 24 and repeats(got) == 0
+
+
+def test_only_the_store_inserts_samples():
+    """Every writer takes Store.insert_samples: no other code inserts into (or copies to) samples."""
+    import re
+
+    writes = re.compile(r"(INSERT\s+(OR\s+\w+\s+)?INTO|COPY)\s+samples\b", re.I)
+    packages = ("weather", "operability", "activities", "reports", "data", "wxops")
+    found = [
+        str(f.relative_to(ROOT))
+        for top in packages
+        for f in sorted((ROOT / top).rglob("*.py"))
+        if writes.search(f.read_text(errors="replace"))
+    ]
+    assert found == ["weather/store.py"]

@@ -378,25 +378,15 @@ def write_samples(
     )
     if fresh:
         return store.insert_samples(staging, dataset_id, source=source), 0
-    view = f"staging_{dataset_id}"
-    store.con.register(view, staging)
-    try:
-        _check_unique_times(
-            times, source
-        )  # before the merge: an UPDATE from a repeated time is ambiguous
-        lo, hi = times[0], times[-1]
-        overlap = store.one(
-            "SELECT count(*) FROM samples WHERE dataset_id = ? AND time BETWEEN ? AND ?",
-            [dataset_id, lo, hi],
-        )[0]
-        merged = 0
-        if overlap:
-            merged = _merge(store, dataset_id, columns, view, on_conflict, source)
-    finally:
-        store.con.unregister(view)
-    # the rows of times the store holds were merged above: insert the others
-    inserted = store.insert_samples(staging, dataset_id, source=source, existing="skip")
-    return inserted, merged
+    merged: list[int] = []
+
+    def merge(view: str) -> None:  # the rows of times the store holds: merged, not inserted
+        merged.append(_merge(store, dataset_id, columns, view, on_conflict, source))
+
+    inserted = store.insert_samples(
+        staging, dataset_id, source=source, existing="skip", on_stored=merge
+    )
+    return inserted, sum(merged)
 
 
 def _merge(
@@ -446,19 +436,6 @@ def _merge(
             [dataset_id],
         )
     return int(merged)
-
-
-def _check_unique_times(times: pd.DatetimeIndex, source: str) -> None:
-    """One row per time, checked before a merge (in one pass over the sorted times).
-
-    :meth:`~wxops.weather.store.Store.insert_samples` checks the key again for the rows it
-    inserts (every writer's path); a merge updates stored rows from the frame first, and an
-    update from two rows of one time would be ambiguous.
-    """
-    t = times.asi8
-    if len(t) > 1 and not bool((np.diff(t) > 0).all()):
-        first = times[np.flatnonzero(np.diff(t) == 0)[0]]
-        raise InputError(f"{source}: time {first:%Y-%m-%dT%H:%M:%SZ} appears twice")
 
 
 def _frame_step_s(frame: pd.DataFrame) -> float | None:

@@ -2,7 +2,9 @@
 
 Other packages read data only through :class:`Store` (``series`` for pandas,
 ``dataset`` for xarray). Writes go through :mod:`wxops.weather.ingest`, inside one
-transaction per ingest, so a failing or killed ingest leaves the store as it was.
+transaction per ingest, so a failing or killed ingest leaves the store as it was; every row of
+``samples`` goes in through :meth:`Store.insert_samples`, which keeps ``(dataset_id, time)``
+unique (the table has no index: data migration 9).
 
 Migrations are kept per namespace in ``schema_migrations (namespace, version, ...)``:
 ``store`` (this table's own shape), ``data`` (:data:`wxops.weather.schema.MIGRATIONS`, applied
@@ -17,7 +19,7 @@ import functools
 import re
 import threading
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -550,6 +552,7 @@ class Store:
         *,
         source: str,
         existing: Literal["refuse", "skip"] = "refuse",
+        on_stored: Callable[[str], None] | None = None,
     ) -> int:
         """Append sample rows, keeping ``(dataset_id, time)`` unique: the path every writer takes.
 
@@ -572,6 +575,9 @@ class Store:
         source : how an error names what was written (a file, ``tide fit 3``).
         existing : ``"refuse"``: a time the store holds is a :class:`ConflictError` naming it;
             ``"skip"``: such rows are left out (the caller merged their values).
+        on_stored : with ``"skip"``, called before the insert when the store holds rows in the
+            batch's time range, with the name ``rows`` are readable under (a merge of their
+            values into the stored rows: :func:`wxops.weather.ingest.write_samples`).
 
         Returns
         -------
@@ -601,6 +607,8 @@ class Store:
             if self._stored_in(ranges):
                 if existing == "refuse":
                     self._refuse_stored(view, key, params, source)
+                elif on_stored is not None:
+                    on_stored(view)
                 where = (
                     f" WHERE NOT EXISTS (SELECT 1 FROM samples e WHERE e.dataset_id = {key} "
                     "AND e.time = s.time)"
@@ -637,11 +645,25 @@ class Store:
 
     def _claim(self, dataset_ids: np.ndarray, source: str) -> None:
         """Mark the datasets as written by this transaction (see :meth:`insert_samples`)."""
+        ids = dataset_ids.tolist()
         try:
+            # an update, then an insert of the rows it did not find: half the time of an upsert
+            if len(ids) == 1:
+                row = self.one(
+                    "UPDATE sample_writes SET writes = writes + 1 WHERE dataset_id = ?", ids
+                )
+                if not (row and row[0]):
+                    self.con.execute("INSERT INTO sample_writes VALUES (?, 1)", ids)
+                return
             self.con.execute(
-                "INSERT INTO sample_writes SELECT unnest(?::INTEGER[]), 1 "
-                "ON CONFLICT (dataset_id) DO UPDATE SET writes = sample_writes.writes + 1",
-                [dataset_ids.tolist()],
+                "UPDATE sample_writes SET writes = writes + 1 "
+                "WHERE dataset_id IN (SELECT unnest(?::INTEGER[]))",
+                [ids],
+            )
+            self.con.execute(
+                "INSERT INTO sample_writes SELECT id, 1 FROM unnest(?::INTEGER[]) t(id) "
+                "ANTI JOIN sample_writes w ON w.dataset_id = t.id",
+                [ids],
             )
         except (duckdb.TransactionException, duckdb.ConstraintException):
             which = ", ".join(str(i) for i in dataset_ids[:3]) + (
