@@ -334,3 +334,28 @@ def test_only_the_store_inserts_samples():
         if writes.search(f.read_text(errors="replace"))
     ]
     assert found == ["weather/store.py"]
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_the_batch_check_against_pandas(seed):
+    """``_check_unique_keys`` refuses exactly the batches pandas finds a repeated key in, and
+    otherwise gives each dataset's first and last time (sorted or not, one dataset or several)."""
+    from wxops.weather.store import _check_unique_keys
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(1, 60))
+    one = seed % 3 == 0
+    ids = np.full(n, 7, np.int64) if one else rng.integers(1, 4, n).astype(np.int64)
+    hours = rng.choice(200 if seed % 2 else n, size=n, replace=bool(seed % 2))
+    if seed % 5 == 0:
+        order = np.lexsort((hours, ids))
+        ids, hours = ids[order], hours[order]
+    times = np.datetime64("2000-01-01T00:00", "us") + hours.astype("timedelta64[h]")
+    frame = pd.DataFrame({"dataset_id": ids, "time": times})
+    if frame.duplicated().any():
+        with pytest.raises(InputError, match="appears twice"):
+            _check_unique_keys(7 if one else ids, times, "b")
+        return
+    got = _check_unique_keys(7 if one else ids, times, "b")
+    want = frame.groupby("dataset_id")["time"].agg(lo="min", hi="max")
+    pd.testing.assert_frame_equal(got, want, check_dtype=False, check_index_type=False)

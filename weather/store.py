@@ -70,36 +70,43 @@ def _reads(method):
     return wrapper
 
 
-def _check_unique_keys(ids: np.ndarray, times: np.ndarray, source: str) -> pd.DataFrame:
+def _check_unique_keys(ids: np.ndarray | int, times: np.ndarray, source: str) -> pd.DataFrame:
     """InputError naming the first ``(dataset_id, time)`` that ``ids``/``times`` hold twice; else
     each dataset's first and last time (columns ``lo``, ``hi``, indexed by dataset id).
 
-    Rows in key order (what the readers and writers produce) cost one pass of differences; any
-    other order is sorted first.
+    ``ids``: the dataset of each row, or one dataset's id for all. Rows in key order (what the
+    readers and writers produce) cost one pass of differences; any other order is sorted first.
     """
-    t = times.astype("datetime64[us]").view(np.int64)
-    step_id, step_t = np.diff(ids), np.diff(t)
-    ordered = bool(((step_id > 0) | ((step_id == 0) & (step_t > 0))).all())
-    if not ordered:
-        order = np.lexsort((t, ids))
-        ids, t = ids[order], t[order]
+    t = times.astype("datetime64[us]", copy=False).view(np.int64)
+    if isinstance(ids, (int, np.integer)):  # one dataset: the times alone
+        if len(t) > 1 and not bool((np.diff(t) > 0).all()):
+            t = np.sort(t)
+            twice = np.flatnonzero(np.diff(t) == 0)
+            if twice.size:
+                when = pd.Timestamp(int(t[twice[0]]), unit="us")
+                raise InputError(
+                    f"{source}: time {when:%Y-%m-%dT%H:%M:%SZ} appears twice: one row per "
+                    "dataset and time"
+                )
+        ids, starts, ends = np.array([ids]), np.array([0]), np.array([len(t) - 1])
+    else:
         step_id, step_t = np.diff(ids), np.diff(t)
-        twice = np.flatnonzero((step_id == 0) & (step_t == 0))
-        if twice.size:
-            i = twice[0]
-            when = pd.Timestamp(int(t[i]), unit="us")
-            raise InputError(
-                f"{source}: time {when:%Y-%m-%dT%H:%M:%SZ} appears twice"
-                f"{'' if ids.min() == ids.max() else f' for dataset {ids[i]}'}: one row per dataset "
-                "and time"
-            )
-    starts = np.flatnonzero(np.r_[True, step_id != 0])
-    ends = np.r_[starts[1:] - 1, len(t) - 1]
+        if not bool(((step_id > 0) | ((step_id == 0) & (step_t > 0))).all()):
+            order = np.lexsort((t, ids))
+            ids, t = ids[order], t[order]
+            step_id, step_t = np.diff(ids), np.diff(t)
+            twice = np.flatnonzero((step_id == 0) & (step_t == 0))
+            if twice.size:
+                i = twice[0]
+                when = pd.Timestamp(int(t[i]), unit="us")
+                raise InputError(
+                    f"{source}: time {when:%Y-%m-%dT%H:%M:%SZ} appears twice for dataset "
+                    f"{ids[i]}: one row per dataset and time"
+                )
+        starts = np.flatnonzero(np.r_[True, step_id != 0])
+        ends = np.r_[starts[1:] - 1, len(t) - 1]
     return pd.DataFrame(
-        {
-            "lo": t[starts].astype("datetime64[us]"),
-            "hi": t[ends].astype("datetime64[us]"),
-        },
+        {"lo": t[starts].astype("datetime64[us]"), "hi": t[ends].astype("datetime64[us]")},
         index=pd.Index(ids[starts], name="dataset_id"),
     )
 
@@ -591,11 +598,12 @@ class Store:
         """
         if rows.num_rows == 0:
             return 0
-        times = rows.column("time").to_numpy().astype("datetime64[us]")
-        if dataset_id is None:
-            ids = rows.column("dataset_id").to_numpy().astype(np.int64)
-        else:
-            ids = np.full(len(times), int(dataset_id), np.int64)
+        times = rows.column("time").to_numpy()
+        ids: np.ndarray | int = (
+            int(dataset_id)
+            if dataset_id is not None
+            else rows.column("dataset_id").to_numpy().astype(np.int64)
+        )
         ranges = _check_unique_keys(ids, times, source)
         columns = [c for c in rows.column_names if c not in ("dataset_id", "time")]
         view = f"insert_samples_{id(rows)}"
