@@ -218,19 +218,13 @@ def test_a_concurrent_writer_of_one_dataset_fails_and_changes_nothing(two_datase
 def test_ingests_in_threads_never_repeat_a_time(tmp_path):
     path = tmp_path / "t.duckdb"
     t = hourly("2000-01-01", 3000)
-    files = [
-        csv(
-            tmp_path / f"{i}.csv",
-            t[i * 500 : i * 500 + 2000],
-            hs=hs_at(t[i * 500 : i * 500 + 2000]),
-        )
-        for i in range(3)
-    ]
+    spans = {tmp_path / f"{i}.csv": t[i * 500 : i * 500 + 2000] for i in range(3)}
+    files = [csv(f, span, hs=hs_at(span)) for f, span in spans.items()]
     with Store(path) as s:
         ingest_files(
             s, [csv(tmp_path / "seed.csv", t[:1], hs=hs_at(t[:1]))], site="x", progress=False
         )
-    outcome: list[str] = []
+    outcome: dict[Path, str] = {}
     go = threading.Barrier(len(files))
 
     def ingest(f: Path) -> None:
@@ -238,23 +232,23 @@ def test_ingests_in_threads_never_repeat_a_time(tmp_path):
             go.wait()
             try:
                 ingest_files(s, [f], site="x", progress=False)
-                outcome.append("ok")
+                outcome[f] = "ok"
             except StoreError as exc:
-                outcome.append(str(exc))
+                outcome[f] = str(exc)
 
     threads = [threading.Thread(target=ingest, args=(f,)) for f in files]
     for th in threads:
         th.start()
     for th in threads:
         th.join()
-    assert "ok" in outcome and all(o == "ok" or "another writer" in o for o in outcome), outcome
+    said = list(outcome.values())
+    assert "ok" in said and all(o == "ok" or "another writer" in o for o in said), said
     got = samples_of(path)
     assert repeats(got) == 0
-    done = [f for f, o in zip(files, outcome) if o == "ok"]
-    assert len(got) == len(
-        set().union(*(set(pd.read_csv(f)["time"]) for f in done))
-        | {t[0].strftime("%Y-%m-%dT%H:%M:%SZ")}
-    )
+    # the oracle: the union of the seed's time and those of the files that went in
+    want = {t[0]}.union(*(set(spans[f]) for f in files if outcome[f] == "ok"))
+    assert set(pd.DatetimeIndex(got["time"]).tz_localize("UTC")) == want
+    assert len(got) == len(want)
 
 
 def _as_version_8(path: Path) -> None:
