@@ -658,7 +658,7 @@ DESIGN = AnalysisSpec(
 
 STATISTICS = AnalysisSpec(
     name="statistics",
-    title="statistics of a variable per period: mean, spread, quantiles (docs/methods.md 1)",
+    title="statistics of a variable per period: mean, spread, quantiles (docs/methods.md 1.5)",
     params=(
         Param("variable", "text", "Canonical variable.", default="hs", show_default=True),
         *period_params("month"),
@@ -679,7 +679,7 @@ STATISTICS = AnalysisSpec(
     keys=("period",),
     main="mean",
     prepare="wxops.weather.analyses:periods",
-    help="""Statistics of one variable per period: n, mean, std, min, quantiles, max (docs/methods.md 1).
+    help="""Statistics of one variable per period: n, mean, std, min, quantiles, max (docs/methods.md 1.5).
 
     \b
     Examples:

@@ -1,4 +1,4 @@
-"""Statistics of one variable per period: the planner's first table of a site (docs/methods.md 1).
+"""Statistics of one variable per period: the planner's first table of a site (docs/methods.md 1.5).
 
 Per period (the record, calendar months, seasons or years) the number of steps with data,
 the mean, standard deviation, minimum, the requested quantiles and the maximum of one
