@@ -11,9 +11,32 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-__all__ = ["cell_text", "column_format", "excel_value", "frame_rows"]
+__all__ = ["cell_text", "column_format", "count_text", "excel_value", "frame_rows", "latlon_text"]
 
 _DASH = "\u2013"
+
+
+def count_text(n: int | float, noun: str, plural: str | None = None) -> str:
+    """``n`` and the noun that agrees with it: ``1 run``, ``2 runs``, ``0 runs``, ``1,234 steps``.
+
+    ``plural``: the plural when it is not ``noun + "s"`` (``count_text(2, "year with a window",
+    "years with a window")``).
+    """
+    k = int(n)
+    return f"{k:,} {noun if k == 1 else (plural or noun + 's')}"
+
+
+def latlon_text(lat: float | None, lon: float | None, fmt: str = ".3f") -> str:
+    """A position as a reader writes it: ``44.567 N 124.229 W`` (hemisphere letters, no signs).
+
+    Either coordinate may be None (left out).
+    """
+    parts = []
+    if lat is not None:
+        parts.append(f"{abs(float(lat)):{fmt}} {'N' if float(lat) >= 0 else 'S'}")
+    if lon is not None:
+        parts.append(f"{abs(float(lon)):{fmt}} {'E' if float(lon) >= 0 else 'W'}")
+    return " ".join(parts)
 
 
 def cell_text(v: Any, floatfmt: str = "{:.4g}") -> str:
@@ -23,7 +46,7 @@ def cell_text(v: Any, floatfmt: str = "{:.4g}") -> str:
     if isinstance(v, (bool, np.bool_)):
         return "yes" if v else "no"
     if isinstance(v, (int, np.integer)):
-        return str(int(v))
+        return f"{int(v):,}" if "{:," in floatfmt else str(int(v))
     if isinstance(v, (float, np.floating)):
         f = float(v)
         if math.isnan(f):
@@ -83,10 +106,15 @@ def frame_rows(
 ) -> tuple[list[str], list[list[str]]]:
     """Header and body text of a DataFrame for display (``formats``: per-column float formats).
 
+    The header is the columns' labels (:func:`wxops.reports.labels.header_label`: words and
+    units, ``Wait P90 [h]``), not their field names; money columns
+    (:func:`wxops.reports.labels.is_money`) get thousands separators.
     ``zero_blank``: exact zeros become empty cells (a value that rounds to zero still shows).
     """
-    cols = [str(c) for c in frame.columns]
-    idx_name = [str(frame.index.name or "")] if show_index else []
+    from wxops.reports.labels import header_label, is_money
+
+    cols = [header_label(c) for c in frame.columns]
+    idx_name = [header_label(frame.index.name or "")] if show_index else []
     header = idx_name + cols
     body = []
     fmts = []
@@ -94,6 +122,8 @@ def frame_rows(
         f = (formats or {}).get(str(c), floatfmt)
         if frame[c].dtype.kind == "f":
             f = column_format(frame[c].to_numpy(), f)
+        if is_money(c) and frame[c].dtype.kind in "fiu":
+            f = f.replace("{:.", "{:,.").replace("{:g", "{:,g")  # 26,800,000 EUR
         fmts.append(f)
     values = frame.to_numpy(dtype=object)
     for i, label in enumerate(frame.index):

@@ -108,8 +108,13 @@ def table_html(table: Table, anchor: str = "", known: set[str] | None = None) ->
         '<div class="tablewrap"><table>',
         "<thead><tr>",
     ]
+    # each header says its field name on hover: the name of the column in the CSV
+    fields = ([str(frame.index.name or "")] if show_index else []) + [str(c) for c in frame.columns]
     out += [
-        f'<th class="{"" if numeric[k] else "txt"}">{_esc(h)}</th>' for k, h in enumerate(header)
+        f'<th class="{"" if numeric[k] else "txt"}"'
+        + (f' title="{_esc(f)}"' if f and f != h else "")
+        + f">{_esc(h)}</th>"
+        for k, (h, f) in enumerate(zip(header, fields))
     ]
     out.append("</tr></thead><tbody>")
     for i, row in enumerate(body):

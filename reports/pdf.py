@@ -217,14 +217,49 @@ def _section_blocks(s: Section, number: int) -> list[Block]:
     return blocks
 
 
+_MIN_SPLIT_ROWS = 4  # a table split at a page end leaves at least this many rows on each side
+
+
+def _split_table(b: Block, room: float) -> tuple[Block, Block] | None:
+    """A table chunk cut into the rows that fit ``room`` [pt] and the rest (header repeated on
+    both), or None when fewer than :data:`_MIN_SPLIT_ROWS` rows would be on either side."""
+    d = b.data
+    fixed = b.height - _ROW_PT * len(d["rows"])  # header lines, "columns i/n" line, margin
+    k = int((room - fixed) // _ROW_PT)
+    if k < _MIN_SPLIT_ROWS or len(d["rows"]) - k < _MIN_SPLIT_ROWS:
+        return None
+    head = dict(d, rows=d["rows"][:k], shade=d["shade"][:k] if d["shade"] else d["shade"])
+    tail = dict(d, rows=d["rows"][k:], shade=d["shade"][k:] if d["shade"] else d["shade"])
+    return (
+        Block("table", fixed + _ROW_PT * k, head),
+        Block("table", fixed + _ROW_PT * (len(d["rows"]) - k), tail),
+    )
+
+
 def _paginate(blocks: list[Block]) -> list[Page]:
+    """Blocks flowed onto pages: a heading stays with what follows it, a table that does not
+    fit the rest of a page fills it and goes on (header repeated) on the next, a figure that
+    does not fit starts the next page."""
     pages = [Page()]
-    for k, b in enumerate(blocks):
+    queue = list(blocks)
+    while queue:
+        b = queue.pop(0)
         need = b.height
-        if b.kind in ("h2", "h3") and k + 1 < len(blocks):
-            need += blocks[k + 1].height  # keep a heading with what follows it
+        if b.kind in ("h2", "h3") and queue:
+            nxt = queue[0]
+            # keep a heading with what follows it (with the first rows of a table)
+            need += (
+                nxt.height
+                if nxt.kind != "table"
+                else min(nxt.height, nxt.height - _ROW_PT * (len(nxt.data["rows"]) - 4))
+            )
         if pages[-1].used + need > _H_PT and pages[-1].blocks:
-            pages.append(Page())
+            parts = _split_table(b, _H_PT - pages[-1].used) if b.kind == "table" else None
+            if parts is not None:
+                b, rest = parts
+                queue.insert(0, rest)
+            else:
+                pages.append(Page())
         pages[-1].blocks.append(b)
         pages[-1].used += b.height
     return pages

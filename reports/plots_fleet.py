@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
+from wxops.reports.cells import count_text
 from wxops.reports.style import PALETTE, add_caption, new_figure, styled
 
 __all__ = [
@@ -193,7 +194,7 @@ def campaign_items(
                 f"{fleet.name}: duration [h], cost [{fleet.currency}] and CO2 [t] by start {by}",
                 summ[list(SUMMARY_COLUMNS)],
                 floatfmt="{:.0f}",
-                note=f"{res.n_starts} starts, {res.n_censored} censored ({res.n_censored_gap} by data gaps); "
+                note=f"{count_text(res.n_starts, 'start')}, {res.n_censored} censored ({res.n_censored_gap} by data gaps); "
                 f"without weather {res.base_h:g} h and {res.base_cost:,.0f} {fleet.currency}; utilisation "
                 + ", ".join(f"{v} {u:.0%}" for v, u in res.utilisation().items())
                 + ".",

@@ -25,7 +25,7 @@ import weakref
 from typing import Any
 
 from wxops.reports.model import FigureItem
-from wxops.reports.style import png_from_rgba, rgba_array, svg_text
+from wxops.reports.style import fit_titles, png_from_rgba, rgba_array, svg_text
 
 __all__ = ["FIG_DPI", "FORMATS", "FigureRenderer", "formats_for", "render_item"]
 
@@ -53,6 +53,8 @@ def render_item(item: FigureItem, formats: tuple[str, ...]) -> dict[str, Any]:
     raster, encoded.
     """
     out: dict[str, Any] = {}
+    if not item.rendered:
+        fit_titles(item.figure)  # long titles wrap, not cut at the figure's edge
     if "rgba" in formats or "png" in formats:
         rgba = item.rendered.get("rgba")
         if rgba is None:

@@ -100,6 +100,46 @@ def add_caption(fig: Figure, caption: str) -> None:
         fig.supxlabel(caption, fontsize=7.0, color="#555555", x=0.99, ha="right")
 
 
+def fit_titles(fig: Figure) -> None:
+    """Wrap every figure and axes title that is wider than the room it has onto more lines.
+
+    Titles name the network, the start and the record ("Foundation campaign (60 monopiles):
+    probabilistic schedule (start 07-15, 21 record years)"): on one line they run past the
+    figure's edge and are cut. The width is measured with the Agg renderer (text layout
+    only, nothing drawn); the room of an axes title is its grid columns' share of the
+    figure's width, of a suptitle the figure's width. Idempotent.
+    """
+    import textwrap
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    renderer = None
+    fig_w = fig.get_figwidth() * fig.dpi
+    texts = []
+    for ax in fig.axes:
+        spec = ax.get_subplotspec()
+        share = 1.0
+        if spec is not None:
+            ncols = spec.get_gridspec().ncols
+            share = (spec.colspan.stop - spec.colspan.start) / ncols
+        for t in (ax.title, ax._left_title, ax._right_title):
+            texts.append((t, 0.94 * share * fig_w))
+    sup = getattr(fig, "_suptitle", None)
+    if sup is not None:
+        texts.append((sup, 0.96 * fig_w))
+    for t, room in texts:
+        text = t.get_text()
+        if not text or "\n" in text:
+            continue
+        if renderer is None:
+            canvas = fig.canvas if hasattr(fig.canvas, "get_renderer") else FigureCanvasAgg(fig)
+            renderer = canvas.get_renderer()
+        width = t.get_window_extent(renderer).width
+        if width > room:
+            chars = max(12, int(len(text) * room / width))
+            t.set_text("\n".join(textwrap.wrap(text, chars)))
+
+
 def _freeze_layout(fig: Figure) -> None:
     # The constrained layout is computed on the first save; later saves (HTML then PDF)
     # reuse those positions instead of paying for the layout again.

@@ -12,6 +12,7 @@ from typing import Any
 
 import pandas as pd
 
+from wxops.reports.cells import count_text, latlon_text
 from wxops.reports.model import Section, Table
 
 __all__ = ["data_basis", "summary_section"]
@@ -54,7 +55,7 @@ def summary_section(
         f"Site {site} ({what}"
         + (f", {info['provider']}" if info.get("provider") else "")
         + (
-            f", {info['lat']:.3f} N {info['lon']:.3f} E"
+            f", {latlon_text(info['lat'], info['lon'])}"
             if info.get("lat") is not None and info.get("lon") is not None
             else ""
         )
@@ -80,7 +81,7 @@ def summary_section(
             "sec-data",
         ),
         ("usable", f"{basis['usable_pct']:.1f} % = present + filled", "sec-data"),
-        ("segments", f"{basis['n_segments']} runs of usable steps", "sec-data"),
+        ("segments", f"{count_text(basis['n_segments'], 'run')} of usable steps", "sec-data"),
     ]
     s.tables.append(
         Table(
@@ -98,7 +99,8 @@ def summary_section(
         head.append(
             {
                 "headline": f"best start {r['by']}, {r['network']}",
-                "value": f"{r['period']}: P50 {r['p50_h'] / 24:.1f} days, P90 {r['p90_h'] / 24:.1f} days",
+                # hours, as the campaign tables it comes from
+                "value": f"{r['period']}: P50 {r['p50_h']:,.0f} h, P90 {r['p90_h']:,.0f} h",
                 "link": r["anchor"],
             }
         )

@@ -18,6 +18,7 @@ from openpyxl.utils import get_column_letter
 from openpyxl.worksheet.hyperlink import Hyperlink
 
 from wxops.reports.cells import excel_value
+from wxops.reports.labels import header_label
 from wxops.reports.model import Report, slug
 
 __all__ = ["csv_texts", "excel_bytes", "sheet_name", "table_names"]
@@ -57,10 +58,16 @@ _SECTION_SHORT = {
 }
 
 
-def sheet_name(section: str, table: str) -> str:
-    """A readable sheet name: short section prefix, the table name with long words shortened.
+def sheet_name(section: str, table: str, limit: int = 31) -> str:
+    """A readable sheet name of at most ``limit`` characters (Excel's 31).
 
+    A short section prefix, then the table name with long words shortened:
     ``persistence`` / ``waiting_hs < 2.5 and wind_speed < 15`` -> ``pers_wait_hs2.5+ws15``.
+    A name still too long keeps its first and last words whole (the last one says which
+    table of a network it is: ``month``, ``ranking``, ``exc``, ``schedule``) and shortens
+    the words between them, then cuts them: ``campaign`` / ``array cable campaign
+    (12 cables)_by_month`` -> ``camp_array_cabl_camp_12_cabl_month``, not a truncation that
+    leaves four sheets ``..._2`` to ``..._5`` apart.
     """
     import re
 
@@ -72,14 +79,28 @@ def sheet_name(section: str, table: str) -> str:
     for a, b in _SHORT:
         t = re.sub(a, b, t)
     t = re.sub(r"_?\+_?", "+", t).replace("(", "").replace(")", "")
-    return f"{_SECTION_SHORT.get(section, slug(section)[:5])}_{t}"
+    prefix = _SECTION_SHORT.get(section, slug(section)[:5])
+    words = [w for w in t.split("_") if w]
+    name = "_".join([prefix, *words])
+    if len(name) <= limit or len(words) < 3:
+        return name[:limit]
+    first, mid, last = words[0], words[1:-1], words[-1]
+    # the room of the middle words does not depend on the last word (up to 8 characters):
+    # the tables of one network share the same shortened network name
+    room = limit - len(prefix) - len(first) - max(len(last), 8) - 3
+    for width in (5, 4, 3):
+        if len("_".join(mid)) <= room:
+            break
+        mid = [w[:width] for w in mid]
+    middle = "_".join(mid)[: max(room, 0)].strip("_")
+    return "_".join(x for x in (prefix, first, middle, last) if x)[:limit]
 
 
 def table_names(report: Report, *, limit: int | None = None) -> list[str]:
     """Unique sheet/file names for every table (truncated to ``limit`` characters)."""
     names, seen = [], set()
     for s, t in report.tables():
-        base = sheet_name(s.key, t.name) if limit else f"{slug(s.key)}_{slug(t.name)}"
+        base = sheet_name(s.key, t.name, limit) if limit else f"{slug(s.key)}_{slug(t.name)}"
         base = "".join(c for c in base if c not in _BAD_SHEET)
         name = base[:limit] if limit else base
         k = 2
@@ -129,7 +150,7 @@ def excel_bytes(report: Report) -> bytes:
         ws = wb.create_sheet(name)
         show_index = t.show_index()
         frame = _export_frame(t.display_frame(), show_index)
-        ws.append(list(frame.columns))
+        ws.append([header_label(c) for c in frame.columns])  # the CSV keeps the field names
         for c in ws[1]:
             c.font = bold
         for row in frame.itertuples(index=False, name=None):
@@ -140,7 +161,9 @@ def excel_bytes(report: Report) -> bytes:
             for i, j in zip(*shade.nonzero()):
                 ws.cell(row=i + 2, column=j + 1 + off).fill = _FILL
         for j, col in enumerate(frame.columns, 1):
-            ws.column_dimensions[get_column_letter(j)].width = max(8, min(40, len(str(col)) + 2))
+            ws.column_dimensions[get_column_letter(j)].width = max(
+                8, min(40, len(header_label(col)) + 2)
+            )
         ws.freeze_panes = "B2" if show_index else "A2"
     buf = io.BytesIO()
     wb.save(buf)

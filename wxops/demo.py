@@ -19,6 +19,7 @@ import pandas as pd
 from wxops.bundled import BUNDLED, examples_dir
 from wxops.files import write_file
 from wxops.output import to_jsonable
+from wxops.reports.cells import latlon_text
 from wxops.weather.info import site_info
 from wxops.weather.ingest import ingest_files
 from wxops.weather.store import Store
@@ -286,12 +287,6 @@ def step_fleet(ctx: DemoContext) -> list[str]:
 NWS_POSITION = (40.0, -70.0)
 
 
-def _latlon(lat: float, lon: float, fmt: str = "g") -> str:
-    return (
-        f"{abs(lat):{fmt}} {'N' if lat >= 0 else 'S'} {abs(lon):{fmt}} {'E' if lon >= 0 else 'W'}"
-    )
-
-
 def step_grib(ctx: DemoContext) -> list[str]:
     """The bundled REAL NWS GRIB2 wave forecast (data/README.md) ingested at a stated position (docs/methods.md 7)."""
     from wxops.bundled import data_dir
@@ -316,9 +311,9 @@ def step_grib(ctx: DemoContext) -> list[str]:
     }  # a one-point file: the point itself
     ctx.write_json("grib_nws.json", r.as_dict() | {"lead_h": lead_h, "point": p})
     return [
-        f"NWS GRIB2 (real, ds.waveh.5.grib) at {_latlon(lat, lon)}: issued {issued:%Y-%m-%dT%H:%MZ}, "
+        f"NWS GRIB2 (real, ds.waveh.5.grib) at {latlon_text(lat, lon, 'g')}: issued {issued:%Y-%m-%dT%H:%MZ}, "
         f"lead {lead_h:g} h (valid {valid:%Y-%m-%dT%H:%MZ}), {', '.join(r.variables)}",
-        f"  nearest sea point (nearest grid point with a value) {_latlon(p['lat'], p['lon'], '.4f')}, "
+        f"  nearest sea point (nearest grid point with a value) {latlon_text(p['lat'], p['lon'], '.4f')}, "
         f"{p['distance_km']:.1f} km away",
     ]
 

@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 from pydantic import AfterValidator
 
+from wxops.reports.cells import count_text
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table, slug
 from wxops.reports.plots_campaign import exceedance_figure, gantt_figure, percentiles_figure
@@ -57,6 +58,25 @@ def _starts(text: str) -> str:
 StartsText = Annotated[str, AfterValidator(_starts)]
 
 
+def _month_day(text: str) -> str:
+    """``MM-DD``, a day of every year (not 02-29)."""
+    import re
+
+    m = re.fullmatch(r"(\d{2})-(\d{2})", text.strip())
+    ok = m is not None and (m.group(1), m.group(2)) != ("02", "29")
+    if ok:
+        try:
+            pd.Timestamp(2001, int(m.group(1)), int(m.group(2)))
+        except ValueError:
+            ok = False
+    if not ok:
+        raise ValueError(f"{text!r} is not a day of the year as MM-DD (e.g. 05-01; not 02-29)")
+    return text.strip()
+
+
+MonthDay = Annotated[str, AfterValidator(_month_day)]
+
+
 class CampaignOptions(Schema):
     """``[campaign]`` of REPORT.toml (docs/reports.md)."""
 
@@ -65,6 +85,9 @@ class CampaignOptions(Schema):
     by: choice(CAMPAIGN_BY) = "month"  # type: ignore[valid-type]
     deadline_h: between(0, MAX_HOURS, "h", lo_open=True) | None = None  # type: ignore[valid-type]
     max_gap_h: between(0, MAX_HOURS, "h") = 6.0  # type: ignore[valid-type]
+    #: start day of the probabilistic schedule (docs/methods.md 8), MM-DD; default: the middle
+    #: of the best start month
+    schedule: MonthDay | None = None
 
 
 SPEC = SectionSpec(
@@ -76,6 +99,26 @@ SPEC = SectionSpec(
     files={"networks": "wxops.activities.fleet_io:load_network_or_fleet"},
     needs=_needs,
 )
+
+
+_MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
+
+
+def schedule_day(result, named: str | None) -> tuple[str, str]:
+    """The start day (``MM-DD``) of the probabilistic schedule and the reason for it.
+
+    The day the configuration names (``[campaign] schedule``), else the 15th of the best
+    start month: the month whose starts have the lowest P50 duration (then P90, then P50
+    waiting on weather: :func:`wxops.activities.aggregate.rank_campaign`).
+    """
+    from wxops.activities.aggregate import rank_campaign
+
+    if named:
+        return named, "the day [campaign] schedule names"
+    ranked = rank_campaign(result, by="month")
+    best = str(ranked.iloc[0]["period"])
+    month = _MONTHS.index(best) + 1 if best in _MONTHS else int(best)
+    return f"{month:02d}-15", f"the middle of the best start month ({best}, lowest P50 duration)"
 
 
 def median_start(result) -> pd.Timestamp:
@@ -121,7 +164,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     s = Section("campaign", "Campaign")
     s.text.append(
         f"Each network is simulated against the record from every start ({cfg.get('starts', 'daily')}: "
-        f"{len(starts)} starts) with the discrete rules of docs/methods.md 6: continuous activities wait for "
+        f"{count_text(len(starts), 'start')}) with the discrete rules of docs/methods.md 6: continuous activities wait for "
         "a window of their T_R, interruptible ones work whenever the limits hold. Starts that cannot "
         "finish inside the record, or whose weather-dependent activities meet a data gap longer than "
         f"{max_gap:g} h (unknown weather, not bad weather), are censored and left out of the statistics."
@@ -148,7 +191,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
                 table,
                 floatfmt="{:.0f}",
                 formats={"p_deadline": "{:.3f}"},
-                note=f"{res.n_starts} starts, {res.n_censored} censored ({res.n_censored_by('end')} end of "
+                note=f"{count_text(res.n_starts, 'start')}, {res.n_censored} censored ({res.n_censored_by('end')} end of "
                 f"record, {res.n_censored_by('gap')} unfilled data gap, docs/methods.md 6); planned duration without "
                 f"weather {res.base_h:g} h; n = completed starts; WoW = duration - planned."
                 + (f" p_deadline: share finishing within {deadline:g} h." if deadline else "")
@@ -236,9 +279,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
             )
         )
         try:
-            fig, tab = schedule_items(
-                ctx, cfg, net, f"{t_med:%m-%d}" if f"{t_med:%m-%d}" != "02-29" else "02-28"
-            )
+            fig, tab = schedule_items(ctx, cfg, net, *schedule_day(res, cfg.get("schedule")))
         except WxopsError:
             pass  # no year holds that day, or every such start is censored: no schedule figure
         else:
@@ -255,15 +296,14 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     return s
 
 
-def schedule_items(ctx: SectionContext, cfg: SectionConfig, net, res_starts_day: str | None = None):
-    """The probabilistic Gantt chart (docs/methods.md 8) of one start day: ``schedule = "MM-DD"`` in the
-    section's configuration, else the month-day of the median-case start."""
+def schedule_items(ctx: SectionContext, cfg: SectionConfig, net, day: str, why: str):
+    """The probabilistic Gantt chart (docs/methods.md 8) and its table for starts on ``day``
+    (``MM-DD``, one per record year); ``why`` says how the day was chosen (:func:`schedule_day`)."""
     from wxops.activities.aggregate import schedule
     from wxops.activities.simulate import simulate
     from wxops.activities.starts import schedule_starts
     from wxops.reports.plots_gantt import probabilistic_gantt
 
-    day = cfg.get("schedule") or res_starts_day
     st = schedule_starts(ctx.series.index, day)
     res = simulate(
         ctx.series, net, starts=st, max_gap_h=float(cfg.get("max_gap_h", 6.0)), per_activity=True
@@ -277,8 +317,9 @@ def schedule_items(ctx: SectionContext, cfg: SectionConfig, net, res_starts_day:
             table,
             net.name,
             ctx.caption,
-            title_note=f"(start {day}, {int((~res.censored).sum())} record years)",
+            title_note=f"(start {day}, {count_text((~res.censored).sum(), 'record year')})",
         ),
+        note=f"start day {day}: {why}",
     )
     tab = Table(
         f"{net.name}_schedule",
@@ -296,7 +337,7 @@ def schedule_items(ctx: SectionContext, cfg: SectionConfig, net, res_starts_day:
         ],
         floatfmt="{:.0f}",
         export_only=len(table) > 40,
-        note=f"one start per record year at {day} 00:00 UTC; uncensored starts only "
+        note=f"one start per record year at {day} 00:00 UTC, {why}; uncensored starts only "
         f"({res.n_censored} censored); after restarts, the last attempt.",
     )
     return fig, tab

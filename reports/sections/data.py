@@ -32,8 +32,8 @@ def summary_table(info: dict) -> pd.DataFrame:
         ("dataset", "dataset"),
         ("kind", "kind"),
         ("provider", "provider"),
-        ("lat", "latitude [deg N]"),
-        ("lon", "longitude [deg E]"),
+        ("lat", "latitude"),
+        ("lon", "longitude"),
         ("depth_m", "depth [m]"),
         ("start", "first time (UTC)"),
         ("end", "last time (UTC)"),
@@ -42,7 +42,15 @@ def summary_table(info: dict) -> pd.DataFrame:
         ("n_samples", "stored time steps"),
         ("years", "span [years]"),
     ]
-    rows = [(label, info.get(k)) for k, label in keys if info.get(k) is not None]
+    from wxops.reports.cells import latlon_text
+
+    # a position reads 44.567 N 124.229 W, not -124.229 (deg E)
+    shown = {"lat": lambda v: latlon_text(v, None), "lon": lambda v: latlon_text(None, v)}
+    rows = [
+        (label, shown[k](info[k]) if k in shown else info.get(k))
+        for k, label in keys
+        if info.get(k) is not None
+    ]
     return pd.DataFrame(rows, columns=["item", "value"]).astype({"value": object})
 
 

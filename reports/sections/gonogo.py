@@ -11,6 +11,7 @@ from typing import Any
 
 import pandas as pd
 
+from wxops.reports.cells import count_text
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_gonogo import forecast_figure
@@ -50,7 +51,7 @@ def _forecast_name(decision) -> str:
     """``forecast 'ens' (ensemble of 10 members)``: the dataset a decision used (docs/methods.md 11)."""
     ds = getattr(decision, "forecast_dataset", None)
     kind = (
-        f"ensemble of {decision.members} members"
+        f"ensemble of {count_text(decision.members, 'member')}"
         if decision.members > 1 or decision.p_exceed is not None
         else "deterministic"
     )

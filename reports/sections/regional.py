@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 from pydantic import Field
 
+from wxops.reports.cells import count_text
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_regional import map_figure
@@ -152,7 +153,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         )
     if counts.get("short_record"):
         s.warnings.append(
-            f"{counts['short_record']} points have fewer than 5 years of usable data: "
+            f"{count_text(counts['short_record'], 'point')} have fewer than 5 years of usable data: "
             "too short for planning statistics (RP-H103 8.3.4, docs/methods.md 3)."
         )
     spread_rows = []
@@ -211,7 +212,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     s.tables.append(
         Table(
             "best",
-            f"Best {best_n} points per variable and period",
+            f"Best {count_text(best_n, 'point')} per variable and period",
             pd.DataFrame(best_rows),
             note="Lowest value for waits and durations, highest for probabilities, "
             "operability, calm durations and counts.",

@@ -7,6 +7,7 @@ from functools import partial
 import numpy as np
 import pandas as pd
 
+from wxops.reports.cells import count_text
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_scatter import (
@@ -104,7 +105,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     n = int(diag.total.sum())
     s.text.append(
         f"Scatter diagram of Hs against {pv.capitalize()} (RP-H103 Table 8-1 form) over {n} sea "
-        f"states with both values ({diag.n_missing} steps with a missing value left out); bins "
+        f"states with both values ({count_text(diag.n_missing, 'step')} with a missing value left out); bins "
         f"{hs_step:g} m x {t_step:g} s, a cell is [h0, h1) x [t0, t1). Values in parts per thousand."
         + (f" {diag.note}." if diag.note else "")
     )

@@ -10,6 +10,7 @@ from functools import partial
 
 from pydantic import Field
 
+from wxops.reports.cells import count_text
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_synth import check_group_figure
@@ -40,7 +41,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     s.text = [
         f"Synthetic dataset {m['dataset']!r}: {m['years']} years from model {m['model_id']} "
         f"(seed {m['seed']}), checked against {m['record']} ({m['record_years']} years) by the "
-        f"Monte Carlo test of docs/methods.md 14: {res.n_blocks} blocks of the record's length; a "
+        f"Monte Carlo test of docs/methods.md 14: {count_text(res.n_blocks, 'block')} of the record's length; a "
         "statistic passes when the record's value lies between the 5 % and 95 % quantiles of "
         f"the blocks' values. Score: {res.score:.1%} of {len(res.table)} statistics pass.",
         f"Hs thresholds of the persistence and window statistics: "
@@ -59,7 +60,9 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         ),
         Table("statistics", "Every statistic", res.table, floatfmt="{:.4g}", export_only=True),
     ]
-    caption = f"{ctx.site}: {m['dataset']} against {m['record']}; {res.n_blocks} blocks"
+    caption = (
+        f"{ctx.site}: {m['dataset']} against {m['record']}; {count_text(res.n_blocks, 'block')}"
+    )
     s.figures = [
         FigureItem(
             f"check_{g}",

@@ -11,6 +11,7 @@ from functools import partial
 
 import pandas as pd
 
+from wxops.reports.cells import count_text
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots_tide import tide_prediction_figure
@@ -84,7 +85,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     s.text = [
         f"Tidal constituents of {site} (UTide, Rayleigh criterion) from its {fit.variable} record "
         f"{fit.start:%Y-%m-%d %H:%M} to {fit.end:%Y-%m-%d %H:%M} UTC ({fit.span_days:.1f} days, "
-        f"{fit.n} values) above {fit.datum}, latitude {fit.lat:g}: mean level {fit.mean:.3f} m, "
+        f"{count_text(fit.n, 'value')}) above {fit.datum}, latitude {fit.lat:g}: mean level {fit.mean:.3f} m, "
         f"residual standard deviation {fit.residual_std:.3f} m.",
         f"Tide predicted {times[0]:%Y-%m-%d %H:%M} to {times[-1]:%Y-%m-%d %H:%M} UTC every "
         f"{float(cfg.get('step_min')):g} min from the constituents with SNR >= 2; {len(win)} "
