@@ -105,7 +105,7 @@ def _col_widths(header: list[str], body: list[list[str]]) -> tuple[list[float], 
     widths, heads = [], []
     for j, h in enumerate(header):
         body_chars = max((len(r[j]) for r in body), default=0)
-        lines = wrap_header(h, max(body_chars, 7)) if len(h) > max(body_chars, 7) else [h]
+        lines = wrap_header(h, max(body_chars, 7), 4) if len(h) > max(body_chars, 7) else [h]
         # headers are bold (wider glyphs)
         chars = max(body_chars, 1.12 * max(len(x) for x in lines))
         widths.append(chars * _TAB_PT * _CHAR_W + 6)
@@ -236,10 +236,25 @@ def _split_table(b: Block, room: float) -> tuple[Block, Block] | None:
     )
 
 
+_MIN_FIG_SCALE = 0.75  # a figure is shrunk to this share of its height at most to fit a page
+
+
+def _shrink_figure(b: Block, room: float) -> Block | None:
+    """The figure made smaller (aspect kept) to fit ``room`` [pt], or None when it would lose
+    more than a quarter of its height (it then starts the next page)."""
+    d = b.data
+    scale = (room - _FIG_CAP_PT) / d["h"]
+    if scale < _MIN_FIG_SCALE:
+        return None
+    return Block(
+        "figure", d["h"] * scale + _FIG_CAP_PT, dict(d, h=d["h"] * scale, w=d["w"] * scale)
+    )
+
+
 def _paginate(blocks: list[Block]) -> list[Page]:
     """Blocks flowed onto pages: a heading stays with what follows it, a table that does not
     fit the rest of a page fills it and goes on (header repeated) on the next, a figure that
-    does not fit starts the next page."""
+    does not fit is shrunk a little to fit (at most by a quarter), else starts the next page."""
     pages = [Page()]
     queue = list(blocks)
     while queue:
@@ -254,10 +269,14 @@ def _paginate(blocks: list[Block]) -> list[Page]:
                 else min(nxt.height, nxt.height - _ROW_PT * (len(nxt.data["rows"]) - 4))
             )
         if pages[-1].used + need > _H_PT and pages[-1].blocks:
-            parts = _split_table(b, _H_PT - pages[-1].used) if b.kind == "table" else None
+            room = _H_PT - pages[-1].used
+            parts = _split_table(b, room) if b.kind == "table" else None
+            small = _shrink_figure(b, room) if b.kind == "figure" else None
             if parts is not None:
                 b, rest = parts
                 queue.insert(0, rest)
+            elif small is not None:
+                b = small
             else:
                 pages.append(Page())
         pages[-1].blocks.append(b)

@@ -106,8 +106,9 @@ def fit_titles(fig: Figure) -> None:
     Titles name the network, the start and the record ("Foundation campaign (60 monopiles):
     probabilistic schedule (start 07-15, 21 record years)"): on one line they run past the
     figure's edge and are cut. The width is measured with the Agg renderer (text layout
-    only, nothing drawn); the room of an axes title is its grid columns' share of the
-    figure's width, of a suptitle the figure's width. Idempotent.
+    only, nothing drawn); the room of an axes title is 72 % of its grid columns' share of
+    the figure's width (the axes' final place is known only once the constrained layout
+    has run), of a suptitle the figure's width. Idempotent.
     """
     import textwrap
 
@@ -123,7 +124,9 @@ def fit_titles(fig: Figure) -> None:
             ncols = spec.get_gridspec().ncols
             share = (spec.colspan.stop - spec.colspan.start) / ncols
         for t in (ax.title, ax._left_title, ax._right_title):
-            texts.append((t, 0.94 * share * fig_w))
+            # centred over its axes, which leave room for tick labels on the left: a title
+            # within 72 % of the columns' width stays on the figure
+            texts.append((t, 0.72 * share * fig_w))
     sup = getattr(fig, "_suptitle", None)
     if sup is not None:
         texts.append((sup, 0.96 * fig_w))

@@ -280,8 +280,9 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         )
         try:
             fig, tab = schedule_items(ctx, cfg, net, *schedule_day(res, cfg.get("schedule")))
-        except WxopsError:
-            pass  # no year holds that day, or every such start is censored: no schedule figure
+        except WxopsError as exc:
+            # no year holds that day, or every such start is censored: said, not left out silently
+            s.text.append(f"{name}: no probabilistic schedule: {exc}.".replace("..", "."))
         else:
             s.figures.append(fig)
             s.tables.append(tab)
