@@ -254,7 +254,8 @@ def _shrink_figure(b: Block, room: float) -> Block | None:
 def _paginate(blocks: list[Block]) -> list[Page]:
     """Blocks flowed onto pages: a heading stays with what follows it, a table that does not
     fit the rest of a page fills it and goes on (header repeated) on the next, a figure that
-    does not fit is shrunk a little to fit (at most by a quarter), else starts the next page."""
+    does not fit is shrunk a little to fit (at most by a quarter), else starts the next page;
+    then pages left less than half full take figures from the page before (:func:`_balance`)."""
     pages = [Page()]
     queue = list(blocks)
     while queue:
@@ -281,7 +282,25 @@ def _paginate(blocks: list[Block]) -> list[Page]:
                 pages.append(Page())
         pages[-1].blocks.append(b)
         pages[-1].used += b.height
+    _balance(pages)
     return pages
+
+
+def _balance(pages: list[Page]) -> None:
+    """Fill a page left less than half full (the next figure needs a page of its own) with
+    the last figures of the page before, while that one stays at least half full: the order
+    is kept. The last page (the end of the chapter) may stay short."""
+    half = 0.5 * _H_PT
+    for i in range(1, len(pages) - 1):
+        prev, page = pages[i - 1], pages[i]
+        while page.used < half and prev.blocks and prev.blocks[-1].kind == "figure":
+            b = prev.blocks[-1]
+            if prev.used - b.height < half or page.used + b.height > _H_PT:
+                break
+            prev.blocks.pop()
+            prev.used -= b.height
+            page.blocks.insert(0, b)
+            page.used += b.height
 
 
 def _title_blocks(report: Report, page_of: list[int] | None) -> list[Block]:
