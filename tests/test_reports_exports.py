@@ -19,6 +19,7 @@ from report_helpers import section_table
 
 
 def test_excel_workbook_has_every_table(report, workbook):
+    from wxops.reports.labels import header_label
     from wxops.reports.tables import table_names
 
     wb = workbook
@@ -28,7 +29,8 @@ def test_excel_workbook_has_every_table(report, workbook):
         ws = wb[name]
         frame = t.display_frame().reset_index() if t.show_index() else t.display_frame()
         assert ws.max_row == len(frame) + 1
-        assert [c.value for c in ws[1]] == [str(c) for c in frame.columns]
+        # the sheet's headers read as words with units; the CSV keeps the field names
+        assert [c.value for c in ws[1]] == [header_label(c) for c in frame.columns]
         num = [c for c in frame.columns if frame[c].dtype.kind in "if"]
         if num and len(frame):
             j = list(frame.columns).index(num[0])

@@ -261,7 +261,7 @@ def test_summary_page_numbers_equal_the_sections(report, page, series, cfg):
     v = head.loc[f"best start month, {net.name}", "value"]
     assert (
         v
-        == f"{best['period']}: P50 {best['p50_h'] / 24:.1f} days, P90 {best['p90_h'] / 24:.1f} days"
+        == f"{best['period']}: P50 {best['p50_h']:,.0f} h, P90 {best['p90_h']:,.0f} h"  # as the table
     )
     t82 = section_table(report, "scatter", "table_8_2").frame
     for _, r in t82.iterrows():
