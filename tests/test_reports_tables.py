@@ -277,7 +277,7 @@ def test_summary_page_numbers_equal_the_sections(report, page, series, cfg):
         == f"worst {worst['period']} {worst['wait_p90_h']:.0f} h, best {best['period']} {best['wait_p90_h']:.0f} h"
     )
     basis = section_table(report, "summary", "data_basis").frame["value"]
-    assert basis["time step"] == "3 h" and basis["segments"] == "1 runs of usable steps"
+    assert basis["time step"] == "3 h" and basis["segments"] == "1 run of usable steps"
     assert basis["hs missing"] == "0.0 % of the steps"
     # every headline links to a table that is on the page
     for anchor in head["link"]:
