@@ -123,7 +123,10 @@ def fit_titles(fig: Figure) -> None:
         if spec is not None:
             ncols = spec.get_gridspec().ncols
             share = (spec.colspan.stop - spec.colspan.start) / ncols
-        for t in (ax.title, ax._left_title, ax._right_title):
+        # the centre title and matplotlib's left and right ones (loc="left"/"right")
+        for t in (ax.title, getattr(ax, "_left_title", None), getattr(ax, "_right_title", None)):
+            if t is None:
+                continue
             # centred over its axes, which leave room for tick labels on the left: a title
             # within 72 % of the columns' width stays on the figure
             texts.append((t, 0.72 * share * fig_w))

@@ -63,12 +63,13 @@ def _month_day(text: str) -> str:
     import re
 
     m = re.fullmatch(r"(\d{2})-(\d{2})", text.strip())
-    ok = m is not None and (m.group(1), m.group(2)) != ("02", "29")
-    if ok:
+    ok = False
+    if m is not None and (m.group(1), m.group(2)) != ("02", "29"):
         try:
             pd.Timestamp(2001, int(m.group(1)), int(m.group(2)))
+            ok = True
         except ValueError:
-            ok = False
+            pass
     if not ok:
         raise ValueError(f"{text!r} is not a day of the year as MM-DD (e.g. 05-01; not 02-29)")
     return text.strip()
