@@ -175,6 +175,8 @@ def _table_blocks(t: Table) -> list[Block]:
 
 
 _FIG_CAP_PT = 18.0  # caption line under a figure [pt]
+_CAP_LINE_PT = 9.0  # each further caption line [pt]
+_CAP_SIZE_PT = 7.5
 _HALF_PT = (_H_PT - 26.0) / 2 - _FIG_CAP_PT  # a figure this high pairs with another on a page
 
 
@@ -195,10 +197,14 @@ def figure_size_pt(h_px: int, w_px: int) -> tuple[float, float]:
 def _figure_block(item) -> Block:
     img = item.rgba()
     w, h = figure_size_pt(*img.shape[:2])
+    cap = item.title + (f" \u2014 {item.note}" if item.note else "")
+    # the whole caption, wrapped (up to 3 lines), not shortened
+    lines = _lines(cap, int(_W_PT / (_CAP_SIZE_PT * _CHAR_W)))[:3]
+    extra = _CAP_LINE_PT * (len(lines) - 1)
     return Block(
         "figure",
-        h + _FIG_CAP_PT,
-        {"img": img, "h": h, "w": w, "title": item.title, "note": item.note},
+        h + _FIG_CAP_PT + extra,
+        {"img": img, "h": h, "w": w, "caption": lines, "extra": extra},
     )
 
 
@@ -243,11 +249,13 @@ def _shrink_figure(b: Block, room: float) -> Block | None:
     """The figure made smaller (aspect kept) to fit ``room`` [pt], or None when it would lose
     more than a quarter of its height (it then starts the next page)."""
     d = b.data
-    scale = (room - _FIG_CAP_PT) / d["h"]
+    scale = (room - _FIG_CAP_PT - d["extra"]) / d["h"]
     if scale < _MIN_FIG_SCALE:
         return None
     return Block(
-        "figure", d["h"] * scale + _FIG_CAP_PT, dict(d, h=d["h"] * scale, w=d["w"] * scale)
+        "figure",
+        d["h"] * scale + _FIG_CAP_PT + d["extra"],
+        dict(d, h=d["h"] * scale, w=d["w"] * scale),
     )
 
 
@@ -531,14 +539,14 @@ def _draw_page(page: Page, footer: str) -> Figure:
             ax = fig.add_axes((x0 / W, (y - d["h"]) / H, d["w"] / W, d["h"] / H))
             ax.imshow(d["img"], interpolation="none", aspect="auto")  # embedded as rendered
             ax.set_axis_off()
-            cap = d["title"] + (f" \u2014 {d['note']}" if d["note"] else "")
-            fig.text(
-                _MARGIN_PT / W,
-                (y - d["h"] - 11) / H,
-                textwrap.shorten(cap, 150),
-                fontsize=7.5,
-                color="#555",
-            )
+            for i, line in enumerate(d["caption"]):
+                fig.text(
+                    _MARGIN_PT / W,
+                    (y - d["h"] - 11 - i * _CAP_LINE_PT) / H,
+                    line,
+                    fontsize=_CAP_SIZE_PT,
+                    color="#555",
+                )
         y -= b.height
     fig.text(0.5, 22 / H, footer, fontsize=7, color="#777", ha="center")
     return fig
