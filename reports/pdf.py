@@ -105,7 +105,7 @@ def _col_widths(header: list[str], body: list[list[str]]) -> tuple[list[float], 
     widths, heads = [], []
     for j, h in enumerate(header):
         body_chars = max((len(r[j]) for r in body), default=0)
-        lines = wrap_header(h, max(body_chars, 7)) if len(h) > max(body_chars, 7) else [h]
+        lines = wrap_header(h, max(body_chars, 7), 4) if len(h) > max(body_chars, 7) else [h]
         # headers are bold (wider glyphs)
         chars = max(body_chars, 1.12 * max(len(x) for x in lines))
         widths.append(chars * _TAB_PT * _CHAR_W + 6)
@@ -175,6 +175,8 @@ def _table_blocks(t: Table) -> list[Block]:
 
 
 _FIG_CAP_PT = 18.0  # caption line under a figure [pt]
+_CAP_LINE_PT = 9.0  # each further caption line [pt]
+_CAP_SIZE_PT = 7.5
 _HALF_PT = (_H_PT - 26.0) / 2 - _FIG_CAP_PT  # a figure this high pairs with another on a page
 
 
@@ -195,10 +197,14 @@ def figure_size_pt(h_px: int, w_px: int) -> tuple[float, float]:
 def _figure_block(item) -> Block:
     img = item.rgba()
     w, h = figure_size_pt(*img.shape[:2])
+    cap = item.title + (f" \u2014 {item.note}" if item.note else "")
+    # the whole caption, wrapped (up to 3 lines), not shortened
+    lines = _lines(cap, int(_W_PT / (_CAP_SIZE_PT * _CHAR_W)))[:3]
+    extra = _CAP_LINE_PT * (len(lines) - 1)
     return Block(
         "figure",
-        h + _FIG_CAP_PT,
-        {"img": img, "h": h, "w": w, "title": item.title, "note": item.note},
+        h + _FIG_CAP_PT + extra,
+        {"img": img, "h": h, "w": w, "caption": lines, "extra": extra},
     )
 
 
@@ -217,17 +223,92 @@ def _section_blocks(s: Section, number: int) -> list[Block]:
     return blocks
 
 
+_MIN_SPLIT_ROWS = 4  # a table split at a page end leaves at least this many rows on each side
+
+
+def _split_table(b: Block, room: float) -> tuple[Block, Block] | None:
+    """A table chunk cut into the rows that fit ``room`` [pt] and the rest (header repeated on
+    both), or None when fewer than :data:`_MIN_SPLIT_ROWS` rows would be on either side."""
+    d = b.data
+    fixed = b.height - _ROW_PT * len(d["rows"])  # header lines, "columns i/n" line, margin
+    k = int((room - fixed) // _ROW_PT)
+    if k < _MIN_SPLIT_ROWS or len(d["rows"]) - k < _MIN_SPLIT_ROWS:
+        return None
+    head = dict(d, rows=d["rows"][:k], shade=d["shade"][:k] if d["shade"] else d["shade"])
+    tail = dict(d, rows=d["rows"][k:], shade=d["shade"][k:] if d["shade"] else d["shade"])
+    return (
+        Block("table", fixed + _ROW_PT * k, head),
+        Block("table", fixed + _ROW_PT * (len(d["rows"]) - k), tail),
+    )
+
+
+_MIN_FIG_SCALE = 0.75  # a figure is shrunk to this share of its height at most to fit a page
+
+
+def _shrink_figure(b: Block, room: float) -> Block | None:
+    """The figure made smaller (aspect kept) to fit ``room`` [pt], or None when it would lose
+    more than a quarter of its height (it then starts the next page)."""
+    d = b.data
+    scale = (room - _FIG_CAP_PT - d["extra"]) / d["h"]
+    if scale < _MIN_FIG_SCALE:
+        return None
+    return Block(
+        "figure",
+        d["h"] * scale + _FIG_CAP_PT + d["extra"],
+        dict(d, h=d["h"] * scale, w=d["w"] * scale),
+    )
+
+
 def _paginate(blocks: list[Block]) -> list[Page]:
+    """Blocks flowed onto pages: a heading stays with what follows it, a table that does not
+    fit the rest of a page fills it and goes on (header repeated) on the next, a figure that
+    does not fit is shrunk a little to fit (at most by a quarter), else starts the next page;
+    then pages left less than half full take figures from the page before (:func:`_balance`)."""
     pages = [Page()]
-    for k, b in enumerate(blocks):
+    queue = list(blocks)
+    while queue:
+        b = queue.pop(0)
         need = b.height
-        if b.kind in ("h2", "h3") and k + 1 < len(blocks):
-            need += blocks[k + 1].height  # keep a heading with what follows it
+        if b.kind in ("h2", "h3") and queue:
+            nxt = queue[0]
+            # keep a heading with what follows it (with the first rows of a table)
+            need += (
+                nxt.height
+                if nxt.kind != "table"
+                else min(nxt.height, nxt.height - _ROW_PT * (len(nxt.data["rows"]) - 4))
+            )
         if pages[-1].used + need > _H_PT and pages[-1].blocks:
-            pages.append(Page())
+            room = _H_PT - pages[-1].used
+            parts = _split_table(b, room) if b.kind == "table" else None
+            small = _shrink_figure(b, room) if b.kind == "figure" else None
+            if parts is not None:
+                b, rest = parts
+                queue.insert(0, rest)
+            elif small is not None:
+                b = small
+            else:
+                pages.append(Page())
         pages[-1].blocks.append(b)
         pages[-1].used += b.height
+    _balance(pages)
     return pages
+
+
+def _balance(pages: list[Page]) -> None:
+    """Fill a page left less than half full (the next figure needs a page of its own) with
+    the last figures of the page before, while that one stays at least half full: the order
+    is kept. The last page (the end of the chapter) may stay short."""
+    half = 0.5 * _H_PT
+    for i in range(1, len(pages) - 1):
+        prev, page = pages[i - 1], pages[i]
+        while page.used < half and prev.blocks and prev.blocks[-1].kind == "figure":
+            b = prev.blocks[-1]
+            if prev.used - b.height < half or page.used + b.height > _H_PT:
+                break
+            prev.blocks.pop()
+            prev.used -= b.height
+            page.blocks.insert(0, b)
+            page.used += b.height
 
 
 def _title_blocks(report: Report, page_of: list[int] | None) -> list[Block]:
@@ -458,14 +539,14 @@ def _draw_page(page: Page, footer: str) -> Figure:
             ax = fig.add_axes((x0 / W, (y - d["h"]) / H, d["w"] / W, d["h"] / H))
             ax.imshow(d["img"], interpolation="none", aspect="auto")  # embedded as rendered
             ax.set_axis_off()
-            cap = d["title"] + (f" \u2014 {d['note']}" if d["note"] else "")
-            fig.text(
-                _MARGIN_PT / W,
-                (y - d["h"] - 11) / H,
-                textwrap.shorten(cap, 150),
-                fontsize=7.5,
-                color="#555",
-            )
+            for i, line in enumerate(d["caption"]):
+                fig.text(
+                    _MARGIN_PT / W,
+                    (y - d["h"] - 11 - i * _CAP_LINE_PT) / H,
+                    line,
+                    fontsize=_CAP_SIZE_PT,
+                    color="#555",
+                )
         y -= b.height
     fig.text(0.5, 22 / H, footer, fontsize=7, color="#777", ha="center")
     return fig
