@@ -30,6 +30,7 @@ def test_demo_runs_every_step(demo_dir):
         "forecast go/no-go",
         "write the report",
         "a real NWS GRIB2 wave forecast",
+        "a campaign decided on forecasts",
     ):
         assert f"== {title}" in stdout
     assert "FAILED" not in stdout
@@ -47,6 +48,8 @@ def test_demo_runs_every_step(demo_dir):
         "report_nora10.html",
         "report_nora10.pdf",
         "report_nora10_tables.xlsx",
+        "decide_by_month.csv",
+        "decide_tradeoff.csv",
     ):
         assert (out / name).stat().st_size > 0, name
 
@@ -88,3 +91,20 @@ def test_demo_results_match_the_bundled_data(demo_dir):
         r"""(?:src|href)\s*=\s*["']?(?:https?:)?//""", html
     )  # nothing fetched from outside
     assert '<img src="data:image/png;base64,' in html and "Go/no-go" in html
+
+
+def test_the_decided_campaign_is_worse_than_perfect_foresight(demo_dir):
+    """Issue 26: January and July decided on forecasts beside perfect foresight; paired, the
+    forecast never helps (a decision on the truth is perfect foresight), and risk grows with alpha."""
+    out, stdout = demo_dir
+    t = pd.read_csv(out / "decide_by_month.csv").set_index("period")
+    for m in ("Jan", "Jul"):
+        assert t.loc[m, "p50_h"] >= t.loc[m, "p50_h_perfect"]
+        assert t.loc[m, "p90_h"] >= t.loc[m, "p90_h_perfect"]
+        assert t.loc[m, "d_p50_h"] >= 0 and 0 <= t.loc[m, "p_exceed_start"] <= 1
+        assert f"start in {m}: P50/P90 {t.loc[m, 'p50_h']:.0f}/" in stdout
+    assert t.loc["Jan", "p_exceed_start"] > t.loc["Jul", "p_exceed_start"]  # winter is riskier
+    curve = pd.read_csv(out / "decide_tradeoff.csv")
+    assert list(curve["value"]) == [0.6, 0.8, 1.0]
+    assert curve["p_exceed_start"].is_monotonic_increasing  # a higher alpha risks more
+    assert curve["p90_h"].is_monotonic_decreasing  # and waits less

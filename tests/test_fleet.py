@@ -240,3 +240,15 @@ def test_item_network_must_be_a_chain():
     ]
     with pytest.raises(ConfigError, match="chain"):
         parse_fleet(spec)
+
+
+def test_a_vessel_field_is_declared_once():
+    """Issue 24: the validated [[vessel]] table is turned into a Vessel by name, so the schema's
+    fields and the dataclass's must match (but the transit_* fields, which build the transit)."""
+    import dataclasses
+
+    from wxops.activities.fleet.io import TRANSIT_FIELDS
+    from wxops.activities.fleet.model import Vessel, _Vessel
+
+    schema = set(_Vessel.model_fields) - set(TRANSIT_FIELDS)
+    assert schema == {f.name for f in dataclasses.fields(Vessel)} - {"transit"}

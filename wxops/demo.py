@@ -284,6 +284,55 @@ def step_fleet(ctx: DemoContext) -> list[str]:
     return lines
 
 
+def step_decide(ctx: DemoContext) -> list[str]:
+    """January and July starts decided on forecasts beside perfect foresight, and the alpha
+    trade-off (docs/methods.md 13): synthetic forecasts drawn from the record, 20 realisations."""
+    from wxops.activities.decide import DecisionRule, SyntheticForecasts, decide, parse_error
+    from wxops.activities.decide.run import sweep
+    from wxops.activities.network import load_network
+    from wxops.activities.starts import select_starts
+
+    series = ctx.store.series("nora10")
+    net = load_network(examples_dir() / "network_module_lift.toml")
+    starts = select_starts(series.index, "daily", "Jan,Jul")
+    forecasts = SyntheticForecasts(
+        parse_error("s0=0.15,s1=0.05,rho=0.8,bias=0"), issue_every_h=12.0, seed=1
+    )
+    rule = DecisionRule(rule="alpha")
+    res = decide(series, net, forecasts, starts=starts, rule=rule, realisations=20)
+    table = res.summary(by="month").set_index("period")
+    ctx.write_csv("decide_by_month.csv", table.reset_index())
+    curve, _ = sweep(
+        series,
+        net,
+        forecasts,
+        "alpha",
+        [0.6, 0.8, 1.0],
+        by="all",
+        rule=rule,
+        starts=starts,
+        realisations=20,
+    )
+    ctx.write_csv("decide_tradeoff.csv", curve)
+    lines = [
+        f"network '{net.name}' on nora10: {res.n_starts} starts x {res.realisations} "
+        f"realisations decided on {res.forecast}"
+    ]
+    for m in ("Jan", "Jul"):
+        r = table.loc[m]
+        lines.append(
+            f"  start in {m}: P50/P90 {r['p50_h']:.0f}/{r['p90_h']:.0f} h decided on forecasts, "
+            f"{r['p50_h_perfect']:.0f}/{r['p90_h_perfect']:.0f} h with perfect foresight; "
+            f"P(a start meets an exceedance) {r['p_exceed_start']:.2f}"
+        )
+    points = ", ".join(
+        f"alpha {a:g}: P(exceedance) {p:.2f}, P90 {h:.0f} h"
+        for a, p, h in zip(curve["value"], curve["p_exceed_start"], curve["p90_h"])
+    )
+    lines.append(f"  alpha trade-off over all starts: {points}")
+    return lines
+
+
 #: the position the bundled NWS GRIB2 forecast is read at (open sea south of New England) [deg N, deg E]
 NWS_POSITION = (40.0, -70.0)
 
@@ -332,6 +381,11 @@ STEPS: list[tuple[str, Callable[[DemoContext], list[str]]]] = [
         step_fleet,
     ),
     ("a real NWS GRIB2 wave forecast: issue, lead, nearest sea point", step_grib),
+    (
+        "a campaign decided on forecasts: January and July, against perfect foresight "
+        "(docs/methods.md 13)",
+        step_decide,
+    ),
 ]
 
 

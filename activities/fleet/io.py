@@ -76,6 +76,30 @@ def is_fleet_file(path: str | Path) -> bool:
         return False  # the network loader reports the file's problem
 
 
+#: the validated vessel's fields the transit activity is built from (not fields of a Vessel)
+TRANSIT_FIELDS = ("transit_limits", "transit_criterion", "transit_mode", "transit_contingency_h")
+
+
+def vessel_of(v: Any, transit: Activity, co2_default: float) -> Vessel:
+    """The :class:`Vessel` of a validated ``[[vessel]]`` table: every field taken by name (a
+    field added to the schema reaches the vessel, or ``tests/test_fleet.py`` says it does not),
+    the transit built from the ``transit_*`` fields, the per-state tables as dicts."""
+    import dataclasses
+
+    derived: dict[str, Any] = {
+        "transit": transit,
+        "rates": v.rates.model_dump(),
+        "fuel_t_per_day": v.fuel_t_per_day.model_dump(),
+        "co2_per_t_fuel": v.co2_per_t_fuel or co2_default,
+    }
+    return Vessel(
+        **{
+            f.name: derived[f.name] if f.name in derived else getattr(v, f.name)
+            for f in dataclasses.fields(Vessel)
+        }
+    )
+
+
 def load_fleet(path: str | Path) -> Fleet:
     """Read and validate a fleet TOML file (module docstring); ConfigError lists every problem."""
     path = Path(path)
@@ -196,20 +220,7 @@ def parse_fleet(data: dict[str, Any], *, source: str | Path | None = None) -> Fl
                 rename={"limits": "transit_limits", "criterion": "transit_criterion"},
             )
             if tr is not None:
-                vessels.append(
-                    Vessel(
-                        name=v.name,
-                        role=v.role,
-                        speed_kn=v.speed_kn,
-                        capacity=v.capacity,
-                        transit=tr,
-                        rates=v.rates.model_dump(),
-                        fuel_t_per_day=v.fuel_t_per_day.model_dump(),
-                        mobilisation=v.mobilisation,
-                        mobilisation_h=v.mobilisation_h,
-                        co2_per_t_fuel=v.co2_per_t_fuel or model.co2_per_t_fuel,
-                    )
-                )
+                vessels.append(vessel_of(v, tr, model.co2_per_t_fuel))
         installers = [
             j
             for j, v in enumerate(model.vessel)
