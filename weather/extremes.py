@@ -306,7 +306,8 @@ def fit_extremes(
     caught = [str(w.message) for w in rec]
     rng = np.random.default_rng(seed)
     grouping = (by, seasons, sectors, direction)
-    parts, shown, year_from = _groups(df, variable, *grouping, s.idx, s.valid, populations)
+    valid = s.valid
+    parts, shown, year_from = _groups(df, variable, *grouping, s.idx, valid, populations)
     kw: dict[str, Any] = {  # typed for mypy: the keywords of _fit_group
         "q": threshold_quantile,
         "min_sep": min_separation_h,
@@ -323,7 +324,7 @@ def fit_extremes(
     r = _Rows(
         method, threshold_quantile, min_separation_h, sea_state_h, ci, n_boot, rps, lo, hi, years
     )
-    rows = _year_rows(r, year_fit, used, lam_year, year_from, empty, parts, s.x[s.valid])
+    rows = _year_rows(r, year_fit, used, lam_year, year_from, empty, parts, s.x[valid])
     listed = by != "all" or sectors is not None or populations is not None  # rows of their own
     if listed:
         rows += _shown_rows(r, shown, fits, s.x)
@@ -332,7 +333,8 @@ def fit_extremes(
     # the findings: consistency (always true when derived; flagged when the year is fitted on
     # its own), an improbable record maximum, a second population
     names = [g.name for g in (shown if listed else parts)]
-    caught += _inconsistent(out, names, fits, listed, lo, hi, rps, ci)
+    if year_fit is not None:  # a derived year is never below its parts (Lambda_year >= Lambda_g)
+        caught += _inconsistent(out, names, fits, listed, lo, hi, rps, ci)
     units = (df.attrs.get("units") or {}).get(variable, "")
     finds = [
         _record_max_warning(lam_year, lo, hi, s.x, s.idx, years, units),

@@ -74,14 +74,12 @@ def _fit_group(
     rng: np.random.Generator,
 ) -> GroupFit:
     m = g.mask & ~np.isnan(x)
+    # a period's group holds its period's steps (g.mask is g.period.mask, _groups): its
+    # covered time from the mask at hand
     years = (
         total_years
         if g.per_record_year
-        else float(
-            (g.period.mask(*month_year(idx)) & cover).sum()
-            * dt_h
-            / (HOURS_PER_YEAR * _year_fraction(g.period))
-        )
+        else float((g.mask & cover).sum() * dt_h / (HOURS_PER_YEAR * _year_fraction(g.period)))
     )
     vals = x[m]
     if method == "pot":
@@ -91,7 +89,8 @@ def _fit_group(
         else:
             qq = auto_quantile(g.frac) if q is None else float(q)
             u = float(np.quantile(vals, qq))
-        peaks = decluster_peaks(np.where(m, x, np.nan), t_h, u, min_sep)
+        over = m & (x > u)  # the group's steps above u: declustered on those alone
+        peaks = decluster_peaks(x[over], t_h[over], u, min_sep)
         rate = peaks.size / years
         p = {"threshold": u, "threshold_quantile": qq, "rate": rate}
         extra = {
@@ -213,8 +212,9 @@ def _fit_groups(
     """
     fits: dict[str, GroupFit] = {}
     empty = []
+    valid = s.valid
     for g in {id(g): g for g in groups}.values():  # each group once
-        if not (g.mask & s.valid).any():
+        if not (g.mask & valid).any():
             empty.append(g.name)
             continue
         fits[g.name] = _fit_group(g, method, *s, **kw)

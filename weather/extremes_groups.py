@@ -15,7 +15,6 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy import stats
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -71,13 +70,20 @@ class GroupFit:
                 )
                 return rate * s
             if self.method == "gev":
-                c = -self._p("shape", boot)  # scipy's c = -xi
+                xi = self._p("shape", boot)
                 loc, scale = self._p("location", boot), self._p("scale", boot)
-                # |xi| ~ 0: the Gumbel limit, -ln F = exp(-(x - mu)/sigma) (scipy's cdf rounds
-                # x to a multiple of 1/c's reciprocal when c is denormal)
-                tiny = np.abs(c) < 1e-9
-                F = stats.genextreme.cdf(x, np.where(tiny, 0.5, c), loc=loc, scale=scale)
-                return np.where(tiny, np.exp(-(x - loc) / scale), -np.log(F))
+                # -ln F = (1 + xi z)^(-1/xi) in closed form (scipy.stats.genextreme's cdf
+                # costs ~40x more per call and rounds -ln F near F = 1): through log1p, exact
+                # to rounding for small xi; outside the support F = 0 below (xi > 0, inf) and
+                # F = 1 above (xi < 0, 0); |xi| ~ 0: the Gumbel limit exp(-(x - mu)/sigma)
+                z = (x - loc) / scale
+                tiny = np.abs(xi) < 1e-9
+                gen = np.where(
+                    1.0 + xi * z > 0,
+                    np.exp(-np.log1p(xi * z) / np.where(tiny, 1.0, xi)),
+                    np.where(xi > 0, np.inf, 0.0),
+                )
+                return np.where(tiny, np.exp(-z), gen)
             b, g, a = (self._p(k, boot) for k in ("shape", "location", "scale"))
             return self.params["n_per_year"] * np.exp(-((np.maximum(x - g, 0.0) / a) ** b))
 
@@ -103,15 +109,13 @@ class GroupFit:
                 )
                 return np.where(r <= 1.0, u + sig * z, np.nan)
             if self.method == "gev":
-                c = -self._p("shape", boot)
+                xi = self._p("shape", boot)
                 loc, scale = self._p("location", boot), self._p("scale", boot)
-                # |xi| ~ 0: the Gumbel limit, as in lam (scipy's ppf and cdf lose their digits
-                # for a denormal c)
+                # x = mu + sigma (t^-xi - 1)/xi, the inverse of lam in closed form (expm1: no
+                # cancellation for small xi); |xi| ~ 0: the Gumbel limit, as in lam
                 gumbel = loc - scale * np.log(tgt)
-                tiny = np.abs(c) < 1e-9
-                general = stats.genextreme.ppf(
-                    np.exp(-tgt), np.where(tiny, 0.5, c), loc=loc, scale=scale
-                )
+                tiny = np.abs(xi) < 1e-9
+                general = loc + scale * np.expm1(-xi * np.log(tgt)) / np.where(tiny, 1.0, xi)
                 return np.where(tiny, gumbel, general)
             b, g, a = (self._p(k, boot) for k in ("shape", "location", "scale"))
             n = self.params["n_per_year"]
@@ -143,25 +147,51 @@ class GroupFit:
 def _solve(
     lam: Callable[[np.ndarray], np.ndarray], lo: float, hi0: float, target: np.ndarray
 ) -> np.ndarray:
-    """Level ``x`` with ``lam(x) = target`` by bisection (lam non-increasing), vectorised.
+    """Level ``x`` with ``lam(x) = target`` (lam non-increasing), vectorised over cells.
 
     ``target`` has the output's shape. NaN where even ``lam(lo) < target``
     (the value lies below the modelled range, e.g. ``lambda T <= 1`` for POT).
+
+    The bracket ``[lo, hi]`` (widened until every cell is bracketed), then the Illinois
+    variant of regula falsi on ``ln lam(x) - ln target`` (nearly linear in x for every
+    model's tail: about 8 evaluations instead of bisection's 64), the midpoint wherever the
+    secant is undefined (``lam`` 0 or infinite outside a support). The bracket always holds
+    the root, so the result is bisection's to rounding (stops when the bracket is 4 ulp
+    wide or ``lam(x)`` equals the target to 1e-15 relative).
     """
     a = np.full(target.shape, lo, dtype=float)
-    ok = lam(a) >= target
+    la = lam(a)
+    ok = la >= target
     hi = max(hi0, lo + 1e-6)
     b = np.full(target.shape, hi, dtype=float)
     for _ in range(60):  # widen until every cell is bracketed (heavy tails)
-        above = lam(b) > target
+        lb = lam(b)
+        above = lb > target
         if not above.any():
             break
         b = np.where(above, lo + 2.0 * (b - lo), b)
-    for _ in range(64):  # bisection: all cells at once (64 halvings: below 1e-15 of the bracket)
-        m = 0.5 * (a + b)
-        up = lam(m) > target
-        a = np.where(up, m, a)
-        b = np.where(up, b, m)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        lt = np.log(target)
+        fa, fb = np.log(la) - lt, np.log(lb) - lt  # > 0 at a (where ok), <= 0 at b
+        side = np.zeros(target.shape, dtype=np.int8)  # the end moved last: +1 a, -1 b
+        for _ in range(200):  # Illinois iterations, all cells at once
+            m = a - fa * (b - a) / (fb - fa)
+            mid = ~np.isfinite(m) | (m <= a) | (m >= b)
+            m = np.where(mid, 0.5 * (a + b), m)
+            lm = lam(m)
+            up = lm > target
+            fm = np.log(lm) - lt
+            # Illinois: an end kept twice in a row has its value halved (no one-sided stall)
+            fa = np.where(up, fm, np.where(side == -1, 0.5 * fa, fa))
+            fb = np.where(up, np.where(side == 1, 0.5 * fb, fb), fm)
+            a, b = np.where(up, m, a), np.where(up, b, m)
+            side = np.where(up, 1, -1).astype(np.int8)
+            hit = np.abs(fm) <= 1e-15  # lam(m) is the target to rounding: the root
+            a, b = np.where(hit, m, a), np.where(hit, m, b)
+            width = b - a
+            tol = 4 * np.finfo(float).eps * np.maximum(np.abs(a), np.abs(b))
+            if not ((width > tol) & ok).any():
+                break
     return np.where(ok & np.isfinite(b), 0.5 * (a + b), np.nan)
 
 

@@ -144,7 +144,8 @@ def _groups(
             frac = float((mk & valid).sum() / max(valid.sum(), 1))
             parts.append(_Group(name, Period("all"), mk, max(frac, 1e-9), True))
         return parts, parts, f"{sectors} direction sectors ({dcol})"
-    plist = periods_for(by, idx[valid], seasons if by == "season" else None)
+    # no index: the extremes refuse by="year", the one breakdown whose periods need it
+    plist = periods_for(by, None, seasons if by == "season" else None)
     shown = [_Group(p.name, p, p.mask(month, year), _year_fraction(p), False) for p in plist]
     if by == "month" or (by == "season" and _is_partition(plist)):
         parts = shown
@@ -191,12 +192,14 @@ def block_maxima(
     month, year = month_year(idx)
     inp = period.mask(month, year)
     py = period.period_year(month, year)
-    keys = np.unique(py[inp])
-    if keys.size == 0:
+    pin = py[inp]
+    if pin.size == 0:
         return np.array([]), np.array([], dtype=int), 0
-    k0 = int(keys[0])
+    # the blocks present: a count per year (no sort of every step, as np.unique would)
+    k0 = int(pin.min())
+    nb = int(pin.max()) - k0 + 1
+    present = np.bincount(pin - k0, minlength=nb) > 0
     pos = py - k0
-    nb = int(keys[-1]) - k0 + 1
     covered = np.bincount(pos[inp & cover], minlength=nb) * dt_h
     vm = inp & ~np.isnan(x) if value_mask is None else inp & ~np.isnan(x) & value_mask
     mx = np.full(nb, -np.inf)
@@ -207,12 +210,12 @@ def block_maxima(
     else:
         np.maximum.at(mx, pv, xv)
     wraps = len(period.months) < 12 and period.months[-1] < period.months[0]
-    hours = np.zeros(nb)
-    for b in range(nb):  # blocks (years), not time steps
-        y = k0 + b
-        for m in period.months:
-            yy = y - 1 if wraps and m >= period.start_month else y
-            hours[b] += pd.Timestamp(year=yy, month=m, day=1).days_in_month * 24.0
+    # each block's calendar hours: the days of its months (a wrapping season's months from
+    # its start month on are those of the year before), all blocks at once
+    ms = np.asarray(period.months)
+    yy = (np.arange(nb) + k0)[:, None] - ((ms >= period.start_month) & wraps)[None, :]
+    first = ((yy - 1970) * 12 + ms[None, :] - 1).astype("datetime64[M]")
+    days = (first + 1).astype("datetime64[D]") - first.astype("datetime64[D]")
+    hours = days.astype(np.int64).sum(axis=1) * 24.0
     use = (covered >= MIN_BLOCK_COVERAGE * hours) & np.isfinite(mx)
-    present = np.isin(np.arange(nb) + k0, keys)
     return mx[use], (np.arange(nb) + k0)[use], int((present & ~use).sum())

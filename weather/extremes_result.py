@@ -190,11 +190,12 @@ def _distribution(v: np.ndarray) -> dict[str, float]:
     """The period's values ``v`` [variable's units]: mean, p50, p90, p99, max (NaN if none)."""
     if not v.size:
         return {k: np.nan for k in ("mean", "p50", "p90", "p99", "max")}
+    p50, p90, p99 = np.percentile(v, [50, 90, 99])  # one partition for the three
     return {
         "mean": float(v.mean()),
-        "p50": float(np.percentile(v, 50)),
-        "p90": float(np.percentile(v, 90)),
-        "p99": float(np.percentile(v, 99)),
+        "p50": float(p50),
+        "p90": float(p90),
+        "p99": float(p99),
         "max": float(v.max()),
     }
 

@@ -110,16 +110,14 @@ def _second_population(
     if peaks.size < 2 * n_top:
         return None
     top = pm[np.argsort(peaks)[::-1][:n_top]]
-    best: tuple[float, list[int], int, float] | None = None
-    for m0 in range(1, 13):  # the 12 windows of 3 consecutive months
-        w = [(m0 - 1 + k) % 12 + 1 for k in range(3)]
-        k_top = int(np.isin(top, w).sum())
-        p_all = float(np.isin(pm, w).mean())
-        pval = min(1.0, 12 * float(stats.binom.sf(k_top - 1, n_top, p_all)))
-        if best is None or pval < best[0]:
-            best = (pval, w, k_top, p_all)
-    assert best is not None  # for mypy: the loop above sets it on its first pass
-    pval, w, k_top, p_all = best
+    # the 12 windows of 3 consecutive months, all at once (storms counted per month, summed
+    # over each window); the first window with the smallest p-value
+    win = (np.arange(12)[:, None] + np.arange(3)[None, :]) % 12 + 1  # (12, 3) months
+    k_tops = np.bincount(top, minlength=13)[win].sum(axis=1)
+    p_alls = np.bincount(pm, minlength=13)[win].sum(axis=1) / pm.size
+    pvals = np.minimum(1.0, 12 * stats.binom.sf(k_tops - 1, n_top, p_alls))
+    j = int(np.argmin(pvals))
+    pval, w, k_top, p_all = float(pvals[j]), win[j].tolist(), int(k_tops[j]), float(p_alls[j])
     if pval < 0.01 and k_top >= n_top / 2:
         name = f"{MONTHS[w[0] - 1]}-{MONTHS[w[-1] - 1]}"
         return (
