@@ -189,6 +189,12 @@ def block_maxima(
     (a direction sector) but not the coverage. Returns ``(maxima, block years,
     number of blocks left out)``.
     """
+    ms = np.asarray(period.months)
+    consecutive = bool(
+        ((ms - ms[0]) % 12 == np.arange(ms.size)).all() and ms[0] == period.start_month
+    ) or len(ms) == 12
+    if value_mask is None and consecutive and idx.is_monotonic_increasing and len(idx):
+        return _block_maxima_spans(x, cover, idx, dt_h, period)
     month, year = month_year(idx)
     inp = period.mask(month, year)
     py = period.period_year(month, year)
@@ -209,13 +215,51 @@ def block_maxima(
         mx[pv[starts]] = np.maximum.reduceat(xv, starts)
     else:
         np.maximum.at(mx, pv, xv)
-    wraps = len(period.months) < 12 and period.months[-1] < period.months[0]
-    # each block's calendar hours: the days of its months (a wrapping season's months from
-    # its start month on are those of the year before), all blocks at once
-    ms = np.asarray(period.months)
-    yy = (np.arange(nb) + k0)[:, None] - ((ms >= period.start_month) & wraps)[None, :]
-    first = ((yy - 1970) * 12 + ms[None, :] - 1).astype("datetime64[M]")
-    days = (first + 1).astype("datetime64[D]") - first.astype("datetime64[D]")
-    hours = days.astype(np.int64).sum(axis=1) * 24.0
+    hours = _block_hours(period, np.arange(nb) + k0)
     use = (covered >= MIN_BLOCK_COVERAGE * hours) & np.isfinite(mx)
     return mx[use], (np.arange(nb) + k0)[use], int((present & ~use).sum())
+
+
+def _block_first_month(period: Period, keys: np.ndarray) -> np.ndarray:
+    """The months since 1970 of each block's months (blocks ``keys``: period-years), (B, M):
+    a wrapping season's months from its start month on are those of the year before."""
+    ms = np.asarray(period.months)
+    wraps = len(ms) < 12 and ms[-1] < ms[0]
+    yy = keys[:, None] - ((ms >= period.start_month) & wraps)[None, :]
+    return (yy - 1970) * 12 + ms[None, :] - 1
+
+
+def _block_hours(period: Period, keys: np.ndarray) -> np.ndarray:
+    """Each block's calendar hours: the days of its months, all blocks at once."""
+    first = _block_first_month(period, keys).astype("datetime64[M]")
+    days = (first + 1).astype("datetime64[D]") - first.astype("datetime64[D]")
+    return days.astype(np.int64).sum(axis=1) * 24.0
+
+
+def _block_maxima_spans(
+    x: np.ndarray, cover: np.ndarray, idx: pd.DatetimeIndex, dt_h: float, period: Period
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """:func:`block_maxima` of consecutive months on a time-ordered axis: each block is one
+    span of steps (from its first month's start to its last month's end), found by binary
+    search; its coverage from a running count, its maximum over the span (the same blocks,
+    maxima and counts as the step-by-step grouping, at a fraction of its cost)."""
+    ns = idx.as_unit("ns").asi8  # UTC for an aware index, as month_year reads it
+    t0, t1 = (np.array([ns[0], ns[-1]]).astype("datetime64[ns]")).astype("datetime64[Y]")
+    keys = np.arange(int(t0.astype(int)) + 1970 - 1, int(t1.astype(int)) + 1970 + 2)
+    fm = _block_first_month(period, keys)
+    start = fm[:, 0].astype("datetime64[M]").astype("datetime64[ns]").astype(np.int64)
+    end = (fm[:, -1] + 1).astype("datetime64[M]").astype("datetime64[ns]").astype(np.int64)
+    i0 = np.searchsorted(ns, start, side="left")
+    i1 = np.searchsorted(ns, end, side="left")
+    present = i1 > i0
+    if not present.any():
+        return np.array([]), np.array([], dtype=int), 0
+    cs = np.concatenate(([0], np.cumsum(cover, dtype=np.int64)))
+    covered = (cs[i1] - cs[i0]) * dt_h
+    mx = np.full(keys.size, -np.inf)
+    for b in np.flatnonzero(present):  # blocks (years), not time steps
+        m = np.fmax.reduce(x[i0[b] : i1[b]])  # NaN only when every step is missing
+        if m == m:
+            mx[b] = m
+    use = present & (covered >= MIN_BLOCK_COVERAGE * _block_hours(period, keys)) & np.isfinite(mx)
+    return mx[use], keys[use], int((present & ~use).sum())

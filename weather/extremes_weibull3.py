@@ -156,8 +156,33 @@ def _distinct(x: np.ndarray, resolution: float | None) -> tuple[np.ndarray, np.n
         c = np.bincount(k - k.min())
         nz = np.flatnonzero(c)
         return (nz + k.min()) * resolution, c[nz].astype(float)
+    grid = _decimal_grid(x)
+    if grid is not None:  # values on a decimal grid: counted per grid step (no sort)
+        k, scale = grid
+        k0 = int(k.min())
+        c = np.bincount(k - k0)
+        nz = np.flatnonzero(c)
+        return (nz + k0) / scale, c[nz].astype(float)
     u, cnt = np.unique(x, return_counts=True)
     return u, cnt.astype(float)
+
+
+def _decimal_grid(x: np.ndarray) -> tuple[np.ndarray, float] | None:
+    """``(k, 10^d)`` with ``x == k / 10^d`` exactly for the fewest decimals ``d <= 6`` (records
+    are stored to a few decimals), or None (then :func:`numpy.unique`). The grid's span is
+    bounded (``4e6`` steps) so that counting per step stays cheaper than a sort."""
+    head = x[:64]
+    span = float(x.max() - x.min())
+    for d in range(7):
+        scale = 10.0**d
+        if span * scale > 4e6:
+            return None
+        if not np.array_equal(np.rint(head * scale) / scale, head):
+            continue
+        k = np.rint(x * scale)
+        if np.array_equal(k / scale, x):
+            return k.astype(np.int64), scale
+    return None
 
 
 def _refine(
@@ -190,6 +215,132 @@ def _refine(
     g = 0.0 if s >= np.log(vmin) else vmin - np.exp(s)
     b, a, ll = _w3_profile(v, W, np.array([g]), b0)
     return float(b[0]), g, float(a[0]), float(ll[0]), s
+
+
+def _w3_derivs(
+    v: np.ndarray, w: np.ndarray, th: np.ndarray
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """Weighted 3-p Weibull log-likelihood, gradient and Hessian in ``th = (gamma, beta, alpha)``.
+
+    With ``y = v - gamma``, ``r = y/alpha``, ``p = r^beta`` and ``W = sum w``:
+    ``l = W ln beta - W beta ln alpha + (beta-1) S(ln y) - S(p)``, ``l_beta = W/beta + S(ln r)
+    - S(p ln r)``, ``l_alpha = beta/alpha (S(p) - W)``, ``l_gamma = beta S(p/y) - (beta-1)
+    S(1/y)`` (S: weighted sums); the Hessian likewise (checked against differences in the
+    tests). The sums as one product of the per-value terms with ``w``. ``-inf`` where
+    ``gamma >= min v`` or a parameter is not positive.
+    """
+    gam, b, a = float(th[0]), float(th[1]), float(th[2])
+    y = v - gam
+    if not (b > 0 and a > 0 and y[0] > 0):
+        return -np.inf, np.zeros(3), -np.eye(3)
+    ly = np.log(y)
+    lr = ly - np.log(a)
+    p = np.exp(b * lr)
+    iy = 1.0 / y
+    T = np.empty((9, v.size))
+    T[0] = ly
+    T[1] = p
+    T[2] = p * lr
+    T[3] = T[2] * lr
+    T[4] = iy
+    T[5] = p * iy
+    T[6] = T[2] * iy
+    T[7] = iy * iy
+    T[8] = T[5] * iy
+    S = np.einsum("ij,j->i", T, w)  # not BLAS: its threads stall on a busy machine
+    W = float(w.sum())
+    s_lr = S[0] - W * np.log(a)
+    ll = W * np.log(b) - W * b * np.log(a) + (b - 1.0) * S[0] - S[1]
+    g = np.array([b * S[5] - (b - 1.0) * S[4], W / b + s_lr - S[2], b / a * (S[1] - W)])
+    h_bg = S[5] - S[4] + b * S[6]
+    h_ag = -(b * b / a) * S[5]
+    h_ba = (S[1] - W + b * S[2]) / a
+    H = np.array(
+        [
+            [(b - b * b) * S[8] - (b - 1.0) * S[7], h_bg, h_ag],
+            [h_bg, -W / b**2 - S[3], h_ba],
+            [h_ag, h_ba, -(b / a**2) * (S[1] - W) - (b * b / a**2) * S[1]],
+        ]
+    )
+    return float(ll), g, H
+
+
+def _w3_ll(v: np.ndarray, w: np.ndarray, th: np.ndarray) -> float:
+    """The weighted 3-p Weibull log-likelihood at ``th = (gamma, beta, alpha)`` (-inf outside)."""
+    gam, b, a = float(th[0]), float(th[1]), float(th[2])
+    y = v - gam
+    if not (b > 0 and a > 0 and y[0] > 0):
+        return -np.inf
+    ly = np.log(y)
+    W = float(w.sum())
+    s_ly, s_p = np.einsum("ij,j->i", np.stack((ly, np.exp(b * (ly - np.log(a))))), w)
+    ll = W * np.log(b) - W * b * np.log(a) + (b - 1.0) * s_ly - s_p
+    return float(ll) if np.isfinite(ll) else -np.inf
+
+
+def _w3_newton(
+    v: np.ndarray, w: np.ndarray, th: np.ndarray, s_lo: float, s_hi: float, iters: int = 60
+) -> tuple[np.ndarray, float] | None:
+    """Newton on the exact weighted likelihood from ``th = (gamma, beta, alpha)``.
+
+    In ``(s, beta, alpha)`` with ``s = ln(min v - gamma)`` (as the profile search: an optimum a
+    hair below the smallest value is a few steps away, not many), damped where the Hessian is
+    not negative definite or a step does not raise the likelihood, ``s`` kept in
+    ``[s_lo, s_hi]``. Returns the optimum ``(th, loglik)``, or None where it is not a
+    maximum inside that bracket (a step out of it, no convergence): then Brent on the profile.
+    """
+    vmin = float(v[0])
+
+    def at(q: np.ndarray) -> np.ndarray:
+        return np.array([vmin - np.exp(q[0]), q[1], q[2]])
+
+    def derivs(q: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        ll, g, H = _w3_derivs(v, w, at(q))
+        d = np.exp(q[0])  # d gamma / d s = -d
+        J = np.array([-d, 1.0, 1.0])
+        Hs = H * J[:, None] * J[None, :]
+        Hs[0, 0] -= d * g[0]  # + g_gamma d2gamma/ds2, d2gamma/ds2 = -d
+        return ll, g * J, Hs
+
+    if not vmin - th[0] > 0:
+        return None
+    q = np.array([np.log(vmin - th[0]), th[1], th[2]])
+    ll, g, H = derivs(q)
+    if not np.isfinite(ll):
+        return None
+    lam = 0.0
+    for _ in range(iters):
+        try:  # the Newton decrement: the gain a full step would bring (converged if ~0)
+            if float(g @ np.linalg.solve(-H, g)) < 1e-13 * abs(ll):
+                np.linalg.cholesky(-H)  # and a maximum (negative definite)
+                return at(q), ll
+        except np.linalg.LinAlgError:
+            pass
+        D = np.diag(np.abs(np.diag(H)) + 1e-300)
+        ok = False
+        for _ in range(40):  # damping until the step raises the likelihood
+            A = lam * D - H
+            try:
+                np.linalg.cholesky(A)
+            except np.linalg.LinAlgError:
+                lam = max(4 * lam, 1e-6)
+                continue
+            step = np.linalg.solve(A, g)
+            new = q + step
+            if not s_lo <= new[0] <= s_hi:  # out of the bracket: a shorter step
+                lam = max(4 * lam, 1e-6)
+                continue
+            ln = _w3_ll(v, w, at(new))
+            if ln >= ll:
+                ok = True
+                break
+            lam = max(4 * lam, 1e-6)
+        if not ok:
+            return None
+        q = new
+        ll, g, H = derivs(q)
+        lam = lam / 10 if lam > 1e-6 else 0.0
+    return None
 
 
 def fit_weibull3_full(values: ArrayLike) -> Weibull3Fit:
@@ -229,12 +380,29 @@ def fit_weibull3_full(values: ArrayLike) -> Weibull3Fit:
     g_hi = vmin if k == 0 else cmin - np.exp(grid[k - 1])
     if coarse and g_hi > vmin - _W3_RESOLUTION:  # within the rounding of the minimum
         g_hi = vmin
-    fit = _refine(u, cnt, g_lo, g_hi, float(b[k]))
-    inner = (g_lo > 0 and abs(fit[1] - g_lo) < 1e-9 * vmax) or (
-        g_hi < vmin and abs(fit[1] - g_hi) < 1e-9 * vmax
-    )
-    if inner:  # landed on a bracket end that is not a boundary: search the whole range
-        fit = _refine(u, cnt, 0.0, vmin, fit[0])
+    fit = None
+    if 0 < k < grid.size - 1:  # an interior optimum: Newton in all three parameters
+        # from the scan's best point, on the rounded values first (few distinct ones: cheap
+        # steps to their optimum, a few 1e-3 from the exact one), then on the exact values
+        # (quadratic convergence: one or two steps); the bracket is the scan's
+        g0 = cmin - np.exp(grid[k])
+        a0 = float(_w3_profile(cu, cc[None, :], np.array([g0]), b[k : k + 1])[1][0])
+        th = np.array([g0, float(b[k]), a0])
+        first = _w3_newton(cu, cc, th, grid[k - 1], grid[k + 1]) if coarse else None
+        # the exact values' bracket: the scan's, from their own minimum, within the rounding
+        e_lo = np.log(max(vmin - g_hi, _W3_D_MIN * vmax))
+        e_hi = np.log(max(vmin - g_lo, np.nextafter(0, 1)))
+        done = _w3_newton(u, cnt, first[0] if first else th, e_lo, e_hi)
+        if done is not None and 0.0 < done[0][0] < vmin:
+            gam = float(done[0][0])
+            fit = (float(done[0][1]), gam, float(done[0][2]), done[1], float(np.log(vmin - gam)))
+    if fit is None:  # a boundary, or Newton left the bracket: Brent on the profile
+        fit = _refine(u, cnt, g_lo, g_hi, float(b[k]))
+        inner = (g_lo > 0 and abs(fit[1] - g_lo) < 1e-9 * vmax) or (
+            g_hi < vmin and abs(fit[1] - g_hi) < 1e-9 * vmax
+        )
+        if inner:  # landed on a bracket end that is not a boundary: search the whole range
+            fit = _refine(u, cnt, 0.0, vmin, fit[0])
     where = ""
     if fit[4] <= np.log(_W3_D_MIN * vmax) + 1e-6:
         where = "min"
