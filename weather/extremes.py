@@ -338,7 +338,16 @@ def fit_extremes(
     units = (df.attrs.get("units") or {}).get(variable, "")
     finds = [
         _record_max_warning(lam_year, lo, hi, s.x, s.idx, years, units),
-        _second_population(s.x, s.t_h, s.month, years, min_separation_h, advice(by, year_from)),
+        _second_population(
+            s.x,
+            s.t_h,
+            s.month,
+            years,
+            min_separation_h,
+            advice(by, year_from),
+            # the year's p99 is the record's 0.99 quantile (np.percentile(v, 99)): not again
+            float(out.loc[out["period"] == "all", "p99"].iloc[0]),
+        ),
     ]
     caught += [w for w in finds if w]
     # issued here, not in a helper: the warnings point at fit_extremes' caller

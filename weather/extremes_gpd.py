@@ -91,8 +91,9 @@ def fit_gpd(excess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     rows = np.arange(x.shape[0])
     a = grid[rows, np.maximum(k - 1, 0)]
     b = grid[rows, np.minimum(k + 1, grid.shape[1] - 1)]
-    if x.shape[0] == 1:  # one sample: Brent's method in the bracket (a few profiles)
-        theta = np.array([_brent_theta(x, float(a[0]), float(b[0]))])
+    if x.shape[0] == 1:  # one sample: Newton in the bracket (Brent's method if it fails)
+        t = _newton_theta(x[0], float(grid[0, k[0]]), float(a[0]), float(b[0]))
+        theta = np.array([_brent_theta(x, float(a[0]), float(b[0])) if t is None else t])
     else:
         gr = (np.sqrt(5) - 1) / 2
         c, d = b - gr * (b - a), a + gr * (b - a)
@@ -111,6 +112,50 @@ def fit_gpd(excess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     sigma = np.where(small, x.mean(axis=1), sigma)
     xi = np.where(small, 0.0, xi)
     return xi, sigma
+
+
+def _newton_theta(x: np.ndarray, t: float, a: float, b: float) -> float | None:
+    """The profile likelihood's maximum in ``theta`` on ``[a, b]`` by safeguarded Newton.
+
+    With ``q = x/(1 + theta x)``, ``xi = mean ln(1 + theta x)``: ``l'/n = 1/theta - xi'/xi -
+    xi'`` and ``l''/n = -1/theta^2 - (xi'' xi - xi'^2)/xi^2 - xi''`` (``xi' = mean q``,
+    ``xi'' = -mean q^2``); the root of ``l'`` kept inside the bracket (a bisection step where
+    Newton leaves it), to 1e-15 relative. None where the bracket holds no sign change of
+    ``l'`` or theta is ~0 (the exponential limit, where these terms cancel): Brent then.
+    """
+
+    def d(th: float) -> tuple[float, float]:
+        q = x / (1.0 + th * x)
+        xi = float(np.log1p(th * x).mean())
+        x1 = float(q.mean())
+        x2 = -float((q * q).mean())
+        return 1.0 / th - x1 / xi - x1, -1.0 / th**2 - (x2 * xi - x1 * x1) / xi**2 - x2
+
+    xmax = float(x.max())
+    if not b > a or min(abs(a), abs(b), abs(t)) * xmax < 1e-6 or a < 0 < b:
+        return None
+    lo, hi = a, b
+    try:
+        g_lo, g_hi = d(lo)[0], d(hi)[0]
+    except (FloatingPointError, ZeroDivisionError):
+        return None
+    if not (np.isfinite(g_lo) and np.isfinite(g_hi)) or not g_lo > 0 > g_hi:
+        return None
+    for _ in range(60):
+        g, h = d(t)
+        if not np.isfinite(g):
+            return None
+        if g > 0:
+            lo = t
+        else:
+            hi = t
+        new = t - g / h if h < 0 else 0.5 * (lo + hi)
+        if not lo < new < hi:
+            new = 0.5 * (lo + hi)
+        if abs(new - t) <= 1e-15 * abs(t) or hi - lo <= 1e-15 * abs(t):
+            return new
+        t = new
+    return None
 
 
 def _brent_theta(x: np.ndarray, a: float, b: float) -> float:

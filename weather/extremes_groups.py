@@ -21,6 +21,8 @@ if TYPE_CHECKING:
 
 __all__ = ["GroupFit"]
 
+_EPS = float(np.finfo(float).eps)  # the root-finder's tolerance unit (np.finfo per call is slow)
+
 
 @dataclass
 class GroupFit:
@@ -189,7 +191,7 @@ def _solve(
             hit = np.abs(fm) <= 1e-15  # lam(m) is the target to rounding: the root
             a, b = np.where(hit, m, a), np.where(hit, m, b)
             width = b - a
-            tol = 4 * np.finfo(float).eps * np.maximum(np.abs(a), np.abs(b))
+            tol = 4 * _EPS * np.maximum(np.abs(a), np.abs(b))
             if not ((width > tol) & ok).any():
                 break
     return np.where(ok & np.isfinite(b), 0.5 * (a + b), np.nan)

@@ -81,18 +81,20 @@ def _second_population(
     years: float,
     min_sep: float,
     advice: str = "fit them apart (--by season)",
+    q99: float | None = None,
 ) -> str | None:
     """The largest storms concentrated in one 3-month window (binomial, Bonferroni x12).
 
     ``advice``: what the user can do (it depends on what the analysis already did: seasons,
-    populations from an event list; ``extremes._apart_advice``).
+    populations from an event list; ``extremes._apart_advice``). ``q99``: the record's 0.99
+    quantile when the caller has it (the year's ``p99``), else computed.
     """
     ok = ~np.isnan(x)
     if ok.sum() < 100:
         return None
-    u = float(np.quantile(x[ok], 0.99))
-    xv = np.where(ok, x, np.nan)
-    over = ok & (xv > u)
+    u = float(np.quantile(x[ok], 0.99)) if q99 is None else float(q99)
+    xv = x
+    over = xv > u  # NaN compares False
     if not over.any():
         return None
     t = t_h[over]

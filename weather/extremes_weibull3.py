@@ -167,6 +167,16 @@ def _distinct(x: np.ndarray, resolution: float | None) -> tuple[np.ndarray, np.n
     return u, cnt.astype(float)
 
 
+def _rounded(u: np.ndarray, cnt: np.ndarray, resolution: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_distinct` ``(x, resolution)`` from the exact distinct values ``u`` and their
+    counts (the same rounding per value, the counts summed: a pass over the distinct values,
+    not over every one)."""
+    k = np.maximum(np.floor(u / resolution + 1e-9).astype(np.int64), 1)
+    c = np.bincount(k - k.min(), weights=cnt)
+    nz = np.flatnonzero(c)
+    return (nz + k.min()) * resolution, c[nz]
+
+
 def _decimal_grid(x: np.ndarray) -> tuple[np.ndarray, float] | None:
     """``(k, 10^d)`` with ``x == k / 10^d`` exactly for the fewest decimals ``d <= 6`` (records
     are stored to a few decimals), or None (then :func:`numpy.unique`). The grid's span is
@@ -365,7 +375,7 @@ def fit_weibull3_full(values: ArrayLike) -> Weibull3Fit:
         raise DataError("a 3-parameter Weibull fit needs values that are not (nearly) all equal")
     vmin, vmax = float(u[0]), float(u[-1])
     coarse = u.size > 4000 and vmax > 100 * _W3_RESOLUTION
-    cu, cc = _distinct(x, _W3_RESOLUTION) if coarse else (u, cnt)
+    cu, cc = _rounded(u, cnt, _W3_RESOLUTION) if coarse else (u, cnt)
     cmin = float(cu[0])
     s_lo, s_hi = np.log(_W3_D_MIN * float(cu[-1])), np.log(cmin)
     if s_lo >= s_hi:  # min is tiny: no room for a location
