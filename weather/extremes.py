@@ -345,8 +345,8 @@ def fit_extremes(
             years,
             min_separation_h,
             advice(by, year_from),
-            # the year's p99 is the record's 0.99 quantile (np.percentile(v, 99)): not again
-            float(out.loc[out["period"] == "all", "p99"].iloc[0]),
+            # the year's p99 (its rows come first) is the record's 0.99 quantile: not again
+            float(rows[0]["p99"]),
         ),
     ]
     caught += [w for w in finds if w]

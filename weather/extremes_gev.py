@@ -139,9 +139,7 @@ def _gev_derivs(m: np.ndarray, th: np.ndarray) -> tuple[float, np.ndarray, np.nd
     h12 = S[9] - S[8]
     h22 = S[10] / xi**2 + 2.0 * S[3] / xi**3 - S[9] / xi + S[8] / xi + S[2] / xi**2
     h01 = (S[5] - S[1]) / s
-    H = np.array(
-        [[S[4] / s**2, h01, h02], [h01, (z * z * c).sum() - S[2], h12], [h02, h12, h22]]
-    )
+    H = np.array([[S[4] / s**2, h01, h02], [h01, (z * z * c).sum() - S[2], h12], [h02, h12, h22]])
     return float(f), g, H
 
 

@@ -190,9 +190,10 @@ def block_maxima(
     number of blocks left out)``.
     """
     ms = np.asarray(period.months)
-    consecutive = bool(
-        ((ms - ms[0]) % 12 == np.arange(ms.size)).all() and ms[0] == period.start_month
-    ) or len(ms) == 12
+    consecutive = (
+        bool(((ms - ms[0]) % 12 == np.arange(ms.size)).all() and ms[0] == period.start_month)
+        or len(ms) == 12
+    )
     if value_mask is None and consecutive and idx.is_monotonic_increasing and len(idx):
         return _block_maxima_spans(x, cover, idx, dt_h, period)
     month, year = month_year(idx)
@@ -243,14 +244,17 @@ def _block_maxima_spans(
     span of steps (from its first month's start to its last month's end), found by binary
     search; its coverage from a running count, its maximum over the span (the same blocks,
     maxima and counts as the step-by-step grouping, at a fraction of its cost)."""
-    ns = idx.as_unit("ns").asi8  # UTC for an aware index, as month_year reads it
-    t0, t1 = (np.array([ns[0], ns[-1]]).astype("datetime64[ns]")).astype("datetime64[Y]")
-    keys = np.arange(int(t0.astype(int)) + 1970 - 1, int(t1.astype(int)) + 1970 + 2)
+    # the steps' times in the index's own unit (UTC for an aware index, as month_year reads
+    # them): the block bounds converted to it, not every step to ns
+    unit = f"datetime64[{idx.unit}]"
+    tt = idx.asi8
+    t0, t1 = np.array([tt[0], tt[-1]]).astype(unit).astype("datetime64[Y]").astype(np.int64)
+    keys = np.arange(int(t0) + 1970 - 1, int(t1) + 1970 + 2)
     fm = _block_first_month(period, keys)
-    start = fm[:, 0].astype("datetime64[M]").astype("datetime64[ns]").astype(np.int64)
-    end = (fm[:, -1] + 1).astype("datetime64[M]").astype("datetime64[ns]").astype(np.int64)
-    i0 = np.searchsorted(ns, start, side="left")
-    i1 = np.searchsorted(ns, end, side="left")
+    start = fm[:, 0].astype("datetime64[M]").astype(unit).astype(np.int64)
+    end = (fm[:, -1] + 1).astype("datetime64[M]").astype(unit).astype(np.int64)
+    i0 = np.searchsorted(tt, start, side="left")
+    i1 = np.searchsorted(tt, end, side="left")
     present = i1 > i0
     if not present.any():
         return np.array([]), np.array([], dtype=int), 0
