@@ -22,7 +22,9 @@ declustered peaks, complete-year maxima, all sea states).
   no wave period); the contours' checks against the extremes (``contour_checks``) timed apart.
 
 "ll" is the log-likelihood on wxops' sample (higher is better; the peers' parameters evaluated on
-it); the goal (issue 25) is ratio >= 3 at ll >= the fastest peer's. Shared machines: read the
+it), beside the oracle's (scipy's own MLE on that sample: ``genpareto.fit(floc=0)``,
+``genextreme.fit``, ``weibull_min.fit``); the run asserts wxops' ll >= the oracle's and every
+peer's. The goal (issue 25) is ratio >= 3 at ll >= the fastest peer's. Shared machines: read the
 ratios, not the times. Run: ``python benchmarks/compare_extremes.py [--repeat N]``.
 """
 
@@ -96,7 +98,16 @@ def timed(fns: dict[str, object], repeat: int) -> dict[str, tuple[float, object]
     return {k: (best[k], out[k]) for k in fns}
 
 
-def report(title: str, res: dict[str, tuple[float, object]], ll: dict[str, float]) -> None:
+def report(
+    title: str,
+    res: dict[str, tuple[float, object]],
+    ll: dict[str, float],
+    oracle: float,
+    other_model: tuple[str, ...] = (),
+) -> None:
+    """Print the times, log-likelihoods and ratios; assert wxops' fit reaches the oracle's
+    likelihood (scipy's own MLE on wxops' sample) and every peer's that fits the same model
+    (``other_model``: peers with another one, e.g. a GPD with a free location)."""
     ours = [k for k in res if k.startswith("wxops")]
     peers = [k for k in res if not k.startswith("wxops")]
     fastest = min(peers, key=lambda k: res[k][0])
@@ -104,6 +115,13 @@ def report(title: str, res: dict[str, tuple[float, object]], ll: dict[str, float
     for k in res:
         lk = ll.get(k, np.nan)
         print(f"  {k:34s} {res[k][0] * 1000:9.1f} ms   ll {lk:14.3f}")
+    print(f"  {'oracle: scipy MLE on the sample':34s} {'':12s}   ll {oracle:14.3f}")
+    for k in ours:
+        mine = ll[k]
+        # the assertion of issue 25: wxops' optimum at least the oracle's and every peer's
+        assert mine >= oracle - 1e-9 * abs(mine), (title, k, mine, oracle)
+        for p in set(peers) - set(other_model):
+            assert mine >= ll.get(p, -np.inf) - 1e-9 * abs(mine), (title, k, p)
     for k in ours:
         r = res[fastest][0] / res[k][0]
         mine = ll.get(k, np.nan)
@@ -165,12 +183,15 @@ def bench_pot(name: str, df: pd.DataFrame, repeat: int) -> None:
         "metocean-stats POT GP": float(stats.genpareto.logpdf(exc, c, loc, sc).sum()),
     }
     ll["wxops (default: year from seasons)"] = ll["wxops --annual fit"]  # the year's fit
+    oc, _, osc = stats.genpareto.fit(exc, floc=0)
     same = np.array_equal(np.sort(fy.sample), ms_peaks)
     report(
         f"{name}: POT/GPD return levels without intervals (u = {u:.3f} m, {exc.size} peaks; "
         f"pyextremes' peaks {'the same' if same else 'differ'}; ll of the year's GPD)",
         res,
         ll,
+        gpd_ll(exc, oc, osc),
+        other_model=("metocean-stats POT GP",),  # a 3-parameter GPD (free location)
     )
 
 
@@ -222,6 +243,7 @@ def bench_gev(name: str, df: pd.DataFrame, repeat: int) -> None:
         "out; the peers take every calendar year: ll on wxops' maxima)",
         res,
         ll,
+        gl(*stats.genextreme.fit(mx)),
     )
 
 
@@ -269,7 +291,12 @@ def bench_weibull3(name: str, df: pd.DataFrame, repeat: int) -> None:
     }
     ll["wxops --annual fit"] = ll["wxops fit_weibull3"]
     ll["wxops (default: year from seasons)"] = ll["wxops fit_weibull3"]
-    report(f"{name}: Weibull-3P of all {x.size} sea states (ll of the year's fit)", res, ll)
+    report(
+        f"{name}: Weibull-3P of all {x.size} sea states (ll of the year's fit)",
+        res,
+        ll,
+        ll["scipy weibull_min.fit"],
+    )
 
 
 def bench_contours(name: str, df: pd.DataFrame, repeat: int) -> None:
@@ -314,6 +341,7 @@ def bench_contours(name: str, df: pd.DataFrame, repeat: int) -> None:
         f"the Hs marginal; the checks against the extremes take {t_chk * 1000:.0f} ms more)",
         res,
         ll,
+        float(stats.weibull_min.logpdf(h, *stats.weibull_min.fit(h)).sum()),
     )
 
 
