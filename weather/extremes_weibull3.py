@@ -11,6 +11,7 @@ that the boundary ``gamma -> min(x)`` is reached explicitly, Newton in the shape
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
@@ -326,31 +327,75 @@ def _w3_newton(
                 return at(q), ll
         except np.linalg.LinAlgError:
             pass
-        D = np.diag(np.abs(np.diag(H)) + 1e-300)
-        ok = False
-        for _ in range(40):  # damping until the step raises the likelihood
-            A = lam * D - H
-            try:
-                np.linalg.cholesky(A)
-            except np.linalg.LinAlgError:
-                lam = max(4 * lam, 1e-6)
-                continue
-            step = np.linalg.solve(A, g)
-            new = q + step
-            if not s_lo <= new[0] <= s_hi:  # out of the bracket: a shorter step
-                lam = max(4 * lam, 1e-6)
-                continue
-            ln = _w3_ll(v, w, at(new))
-            if ln >= ll:
-                ok = True
-                break
-            lam = max(4 * lam, 1e-6)
-        if not ok:
+        stepped = _w3_damped_step(q, ll, g, H, lam, lambda z: _w3_ll(v, w, at(z)), s_lo, s_hi)
+        if stepped is None:
             return None
-        q = new
+        q, lam = stepped
         ll, g, H = derivs(q)
         lam = lam / 10 if lam > 1e-6 else 0.0
     return None
+
+
+def _w3_damped_step(
+    q: np.ndarray,
+    ll: float,
+    g: np.ndarray,
+    H: np.ndarray,
+    lam: float,
+    loglik: Callable[[np.ndarray], float],
+    s_lo: float,
+    s_hi: float,
+) -> tuple[np.ndarray, float] | None:
+    """One Levenberg-Marquardt step of :func:`_w3_newton`: the damping raised until the step
+    stays in ``[s_lo, s_hi]`` (its first coordinate) and raises ``loglik``; ``(q, lam)``
+    after it, or None (no such step)."""
+    D = np.diag(np.abs(np.diag(H)) + 1e-300)
+    for _ in range(40):
+        A = lam * D - H
+        try:
+            np.linalg.cholesky(A)
+            new = q + np.linalg.solve(A, g)
+        except np.linalg.LinAlgError:
+            lam = max(4 * lam, 1e-6)
+            continue
+        if s_lo <= new[0] <= s_hi and loglik(new) >= ll:
+            return new, lam
+        lam = max(4 * lam, 1e-6)  # out of the bracket or no gain: a shorter step
+    return None
+
+
+def _w3_interior(
+    u: np.ndarray,
+    cnt: np.ndarray,
+    cu: np.ndarray,
+    cc: np.ndarray,
+    coarse: bool,
+    grid: np.ndarray,
+    k: int,
+    beta: float,
+    g_lo: float,
+    g_hi: float,
+) -> tuple[float, float, float, float, float] | None:
+    """The interior optimum by :func:`_w3_newton` from the scan's best point ``grid[k]``.
+
+    On the rounded values ``cu, cc`` first (few distinct ones: cheap steps to their optimum, a
+    few 1e-3 from the exact one) when ``coarse``, then on the exact values ``u, cnt``
+    (quadratic convergence: a few steps); the brackets are the scan's, ``[g_lo, g_hi]`` in
+    gamma for the exact values. Returns ``(beta, gamma, alpha, loglik, s)`` as
+    :func:`_refine`, or None (Brent on the profile then).
+    """
+    cmin, vmin, vmax = float(cu[0]), float(u[0]), float(u[-1])
+    g0 = cmin - np.exp(grid[k])
+    a0 = float(_w3_profile(cu, cc[None, :], np.array([g0]), np.array([beta]))[1][0])
+    th = np.array([g0, beta, a0])
+    first = _w3_newton(cu, cc, th, grid[k - 1], grid[k + 1]) if coarse else None
+    e_lo = np.log(max(vmin - g_hi, _W3_D_MIN * vmax))
+    e_hi = np.log(max(vmin - g_lo, np.nextafter(0, 1)))
+    done = _w3_newton(u, cnt, first[0] if first else th, e_lo, e_hi)
+    if done is None or not 0.0 < done[0][0] < vmin:
+        return None
+    gam = float(done[0][0])
+    return float(done[0][1]), gam, float(done[0][2]), done[1], float(np.log(vmin - gam))
 
 
 def fit_weibull3_full(values: ArrayLike) -> Weibull3Fit:
@@ -392,20 +437,7 @@ def fit_weibull3_full(values: ArrayLike) -> Weibull3Fit:
         g_hi = vmin
     fit = None
     if 0 < k < grid.size - 1:  # an interior optimum: Newton in all three parameters
-        # from the scan's best point, on the rounded values first (few distinct ones: cheap
-        # steps to their optimum, a few 1e-3 from the exact one), then on the exact values
-        # (quadratic convergence: one or two steps); the bracket is the scan's
-        g0 = cmin - np.exp(grid[k])
-        a0 = float(_w3_profile(cu, cc[None, :], np.array([g0]), b[k : k + 1])[1][0])
-        th = np.array([g0, float(b[k]), a0])
-        first = _w3_newton(cu, cc, th, grid[k - 1], grid[k + 1]) if coarse else None
-        # the exact values' bracket: the scan's, from their own minimum, within the rounding
-        e_lo = np.log(max(vmin - g_hi, _W3_D_MIN * vmax))
-        e_hi = np.log(max(vmin - g_lo, np.nextafter(0, 1)))
-        done = _w3_newton(u, cnt, first[0] if first else th, e_lo, e_hi)
-        if done is not None and 0.0 < done[0][0] < vmin:
-            gam = float(done[0][0])
-            fit = (float(done[0][1]), gam, float(done[0][2]), done[1], float(np.log(vmin - gam)))
+        fit = _w3_interior(u, cnt, cu, cc, coarse, grid, k, float(b[k]), g_lo, g_hi)
     if fit is None:  # a boundary, or Newton left the bracket: Brent on the profile
         fit = _refine(u, cnt, g_lo, g_hi, float(b[k]))
         inner = (g_lo > 0 and abs(fit[1] - g_lo) < 1e-9 * vmax) or (
