@@ -322,7 +322,7 @@ def _w3_newton(
     lam = 0.0
     for _ in range(iters):
         try:  # the Newton decrement: the gain a full step would bring (converged if ~0)
-            if float(g @ np.linalg.solve(-H, g)) < 1e-13 * abs(ll):
+            if float(g @ np.linalg.solve(-H, g)) < 1e-15 * abs(ll):
                 np.linalg.cholesky(-H)  # and a maximum (negative definite)
                 return at(q), ll
         except np.linalg.LinAlgError:
@@ -358,7 +358,15 @@ def _w3_damped_step(
         except np.linalg.LinAlgError:
             lam = max(4 * lam, 1e-6)
             continue
-        if s_lo <= new[0] <= s_hi and loglik(new) >= ll:
+        if s_lo <= new[0] <= s_hi and (ln := loglik(new)) >= ll:
+            # a full Newton step far from a quadratic optimum (an optimum a hair below the
+            # smallest value: ln(min v - gamma) moves by ~1 per step): doubled while it gains
+            step = new - q
+            while lam == 0.0 and abs(step[0]) > 0.5:
+                far = new + step
+                if not s_lo <= far[0] <= s_hi or (lf := loglik(far)) <= ln:
+                    break
+                new, ln, step = far, lf, 2.0 * step
             return new, lam
         lam = max(4 * lam, 1e-6)  # out of the bracket or no gain: a shorter step
     return None
