@@ -144,7 +144,8 @@ def _groups(
             frac = float((mk & valid).sum() / max(valid.sum(), 1))
             parts.append(_Group(name, Period("all"), mk, max(frac, 1e-9), True))
         return parts, parts, f"{sectors} direction sectors ({dcol})"
-    plist = periods_for(by, idx[valid], seasons if by == "season" else None)
+    # no index: the extremes refuse by="year", the one breakdown whose periods need it
+    plist = periods_for(by, None, seasons if by == "season" else None)
     shown = [_Group(p.name, p, p.mask(month, year), _year_fraction(p), False) for p in plist]
     if by == "month" or (by == "season" and _is_partition(plist)):
         parts = shown
@@ -188,15 +189,24 @@ def block_maxima(
     (a direction sector) but not the coverage. Returns ``(maxima, block years,
     number of blocks left out)``.
     """
+    ms = np.asarray(period.months)
+    consecutive = (
+        bool(((ms - ms[0]) % 12 == np.arange(ms.size)).all() and ms[0] == period.start_month)
+        or len(ms) == 12
+    )
+    if value_mask is None and consecutive and idx.is_monotonic_increasing and len(idx):
+        return _block_maxima_spans(x, cover, idx, dt_h, period)
     month, year = month_year(idx)
     inp = period.mask(month, year)
     py = period.period_year(month, year)
-    keys = np.unique(py[inp])
-    if keys.size == 0:
+    pin = py[inp]
+    if pin.size == 0:
         return np.array([]), np.array([], dtype=int), 0
-    k0 = int(keys[0])
+    # the blocks present: a count per year (no sort of every step, as np.unique would)
+    k0 = int(pin.min())
+    nb = int(pin.max()) - k0 + 1
+    present = np.bincount(pin - k0, minlength=nb) > 0
     pos = py - k0
-    nb = int(keys[-1]) - k0 + 1
     covered = np.bincount(pos[inp & cover], minlength=nb) * dt_h
     vm = inp & ~np.isnan(x) if value_mask is None else inp & ~np.isnan(x) & value_mask
     mx = np.full(nb, -np.inf)
@@ -206,13 +216,54 @@ def block_maxima(
         mx[pv[starts]] = np.maximum.reduceat(xv, starts)
     else:
         np.maximum.at(mx, pv, xv)
-    wraps = len(period.months) < 12 and period.months[-1] < period.months[0]
-    hours = np.zeros(nb)
-    for b in range(nb):  # blocks (years), not time steps
-        y = k0 + b
-        for m in period.months:
-            yy = y - 1 if wraps and m >= period.start_month else y
-            hours[b] += pd.Timestamp(year=yy, month=m, day=1).days_in_month * 24.0
+    hours = _block_hours(period, np.arange(nb) + k0)
     use = (covered >= MIN_BLOCK_COVERAGE * hours) & np.isfinite(mx)
-    present = np.isin(np.arange(nb) + k0, keys)
     return mx[use], (np.arange(nb) + k0)[use], int((present & ~use).sum())
+
+
+def _block_first_month(period: Period, keys: np.ndarray) -> np.ndarray:
+    """The months since 1970 of each block's months (blocks ``keys``: period-years), (B, M):
+    a wrapping season's months from its start month on are those of the year before."""
+    ms = np.asarray(period.months)
+    wraps = len(ms) < 12 and ms[-1] < ms[0]
+    yy = keys[:, None] - ((ms >= period.start_month) & wraps)[None, :]
+    return (yy - 1970) * 12 + ms[None, :] - 1
+
+
+def _block_hours(period: Period, keys: np.ndarray) -> np.ndarray:
+    """Each block's calendar hours: the days of its months, all blocks at once."""
+    first = _block_first_month(period, keys).astype("datetime64[M]")
+    days = (first + 1).astype("datetime64[D]") - first.astype("datetime64[D]")
+    return days.astype(np.int64).sum(axis=1) * 24.0
+
+
+def _block_maxima_spans(
+    x: np.ndarray, cover: np.ndarray, idx: pd.DatetimeIndex, dt_h: float, period: Period
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """:func:`block_maxima` of consecutive months on a time-ordered axis: each block is one
+    span of steps (from its first month's start to its last month's end), found by binary
+    search; its coverage from a running count, its maximum over the span (the same blocks,
+    maxima and counts as the step-by-step grouping, at a fraction of its cost)."""
+    # the steps' times in the index's own unit (UTC for an aware index, as month_year reads
+    # them): the block bounds converted to it, not every step to ns
+    unit = f"datetime64[{idx.unit}]"
+    tt = idx.asi8
+    t0, t1 = np.array([tt[0], tt[-1]]).astype(unit).astype("datetime64[Y]").astype(np.int64)
+    keys = np.arange(int(t0) + 1970 - 1, int(t1) + 1970 + 2)
+    fm = _block_first_month(period, keys)
+    start = fm[:, 0].astype("datetime64[M]").astype(unit).astype(np.int64)
+    end = (fm[:, -1] + 1).astype("datetime64[M]").astype(unit).astype(np.int64)
+    i0 = np.searchsorted(tt, start, side="left")
+    i1 = np.searchsorted(tt, end, side="left")
+    present = i1 > i0
+    if not present.any():
+        return np.array([]), np.array([], dtype=int), 0
+    cs = np.concatenate(([0], np.cumsum(cover, dtype=np.int64)))
+    covered = (cs[i1] - cs[i0]) * dt_h
+    mx = np.full(keys.size, -np.inf)
+    for b in np.flatnonzero(present):  # blocks (years), not time steps
+        m = np.fmax.reduce(x[i0[b] : i1[b]])  # NaN only when every step is missing
+        if m == m:
+            mx[b] = m
+    use = present & (covered >= MIN_BLOCK_COVERAGE * _block_hours(period, keys)) & np.isfinite(mx)
+    return mx[use], keys[use], int((present & ~use).sum())

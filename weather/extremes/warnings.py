@@ -80,11 +80,13 @@ def _second_population(
     years: float,
     min_sep: float,
     advice: str = "fit them apart (--by season)",
+    q99: float | None = None,
 ) -> str | None:
     """The largest storms concentrated in one 3-month window (binomial, Bonferroni x12).
 
     ``advice``: what the user can do (it depends on what the analysis already did: seasons,
-    populations from an event list; ``extremes._apart_advice``).
+    populations from an event list; ``extremes._apart_advice``). ``q99``: the record's 0.99
+    quantile when the caller has it (the year's ``p99``), else computed.
     """
     # scipy.special, not scipy.stats (0.6 s more to import for one binomial tail): the same
     # Boost incomplete beta, so the p-value is bit for bit binom.sf's (tests/test_startup.py)
@@ -93,9 +95,9 @@ def _second_population(
     ok = ~np.isnan(x)
     if ok.sum() < 100:
         return None
-    u = float(np.quantile(x[ok], 0.99))
-    xv = np.where(ok, x, np.nan)
-    over = ok & (xv > u)
+    u = float(np.quantile(x[ok], 0.99)) if q99 is None else float(q99)
+    xv = x
+    over = xv > u  # NaN compares False
     if not over.any():
         return None
     t = t_h[over]
@@ -113,18 +115,16 @@ def _second_population(
     if peaks.size < 2 * n_top:
         return None
     top = pm[np.argsort(peaks)[::-1][:n_top]]
-    best: tuple[float, list[int], int, float] | None = None
-    for m0 in range(1, 13):  # the 12 windows of 3 consecutive months
-        w = [(m0 - 1 + k) % 12 + 1 for k in range(3)]
-        k_top = int(np.isin(top, w).sum())
-        p_all = float(np.isin(pm, w).mean())
-        # P(K >= k_top), K ~ Bin(n_top, p_all): I_p(k_top, n_top - k_top + 1); 1 for k_top = 0
-        sf = float(betainc(k_top, n_top - k_top + 1, p_all)) if k_top > 0 else 1.0
-        pval = min(1.0, 12 * sf)
-        if best is None or pval < best[0]:
-            best = (pval, w, k_top, p_all)
-    assert best is not None  # for mypy: the loop above sets it on its first pass
-    pval, w, k_top, p_all = best
+    # the 12 windows of 3 consecutive months, all at once (storms counted per month, summed
+    # over each window); the first window with the smallest p-value
+    win = (np.arange(12)[:, None] + np.arange(3)[None, :]) % 12 + 1  # (12, 3) months
+    k_tops = np.bincount(top, minlength=13)[win].sum(axis=1)
+    p_alls = np.bincount(pm, minlength=13)[win].sum(axis=1) / pm.size
+    # P(K >= k), K ~ Bin(n_top, p): I_p(k, n_top - k + 1); 1 for k = 0
+    sf = np.where(k_tops > 0, betainc(np.maximum(k_tops, 1), n_top - k_tops + 1, p_alls), 1.0)
+    pvals = np.minimum(1.0, 12 * sf)
+    j = int(np.argmin(pvals))
+    pval, w, k_top, p_all = float(pvals[j]), win[j].tolist(), int(k_tops[j]), float(p_alls[j])
     if pval < 0.01 and k_top >= n_top / 2:
         name = f"{MONTHS[w[0] - 1]}-{MONTHS[w[-1] - 1]}"
         return (
