@@ -24,6 +24,8 @@ from wxops.weather.errors import InputError
 if TYPE_CHECKING:  # pandas loads inside the commands (`wxops --help` stays fast)
     import pandas as pd
 
+    from wxops.grid.engine import Execution
+
 __all__ = ["RUN_OPTIONS", "file_key", "run", "summary", "write_atomically"]
 
 
@@ -46,7 +48,9 @@ RUN_OPTIONS = [
         "--workers",
         type=int,
         default=None,
-        help="Workers of the local cluster [default: one per core].",
+        help="Run on a local cluster of this many workers; 0: in this process, no cluster "
+        "[default: in this process when the first block's time projects the run below "
+        "20 s, else a local cluster of one worker per core].",
     ),
     click.option(
         "--scheduler",
@@ -81,6 +85,38 @@ _RUN_KEYS = {
     "end",
     "fmt",
 }
+
+
+def _execution(workers: int | None, scheduler: str | None) -> Execution:
+    """Where the blocks run: ``--scheduler`` or ``--workers N``: that cluster; ``--workers 0``:
+    this process; neither: ``auto`` (this process unless the first block projects the run
+    past :data:`wxops.grid.engine.CLUSTER_PAYS_S`; one core has nothing to gain from a cluster).
+    """
+    if workers is not None and workers < 0:
+        raise InputError(f"--workers {workers}: 0 (this process) or more")
+    if workers == 0:
+        if scheduler is not None:
+            raise InputError("--workers 0 runs in this process: give it or --scheduler, not both")
+        return "process"
+    if scheduler is not None or workers is not None:
+        return "cluster"
+    return "auto" if (os.cpu_count() or 1) > 1 else "process"
+
+
+def _where(stats) -> str:
+    """Where the blocks ran, for the summary line (nothing when none was computed)."""
+    from wxops.grid.engine import CLUSTER_PAYS_S
+
+    if not stats.n_computed:
+        return ""
+    if stats.estimate_s is None:
+        return " in this process" if stats.execution == "process" else " on the cluster"
+    rest = "in this process" if stats.execution.endswith("process") else "on the cluster"
+    cmp = "<=" if rest == "in this process" else ">"
+    return (
+        f" {rest} (the first block projected {stats.estimate_s:.0f} s in process for the "
+        f"rest, {cmp} {CLUSTER_PAYS_S:.0f} s from which a local cluster pays)"
+    )
 
 
 def _check_out(out: Path, points: Path | None) -> None:
@@ -131,18 +167,30 @@ def run(
     )
     parts_root = out.with_name(out.name + ".parts")
 
-    def cluster():  # started by run_grid only if a block is left to compute
-        return make_client(opts["workers"], opts["scheduler"])
+    workers, scheduler = opts["workers"], opts["scheduler"]
+    execution = _execution(workers, scheduler)
 
-    stats = run_grid(src, analysis, params, parts_root, cluster, progress=show, key_params=key)
+    def cluster():  # started by run_grid only if blocks are given to it
+        return make_client(workers, scheduler)
+
+    stats = run_grid(
+        src,
+        analysis,
+        params,
+        parts_root,
+        None if execution == "process" else cluster,
+        execution=execution,
+        progress=show,
+        key_params=key,
+    )
     ds, points = assemble(src, analysis, key, stats.parts_dir)
     _write_dataset(ds, out)
     if points_file is not None:
         _write_points(points, points_file)
     click.echo(
         f"wrote {out}: {stats.n_points} points ({stats.n_sea} sea points computed now), "
-        f"{stats.n_computed} blocks computed, {stats.n_reused} reused, {stats.wall_s:.1f} s "
-        f"(block results in {stats.parts_dir})",
+        f"{stats.n_computed} blocks computed, {stats.n_reused} reused, {stats.wall_s:.1f} s"
+        f"{_where(stats)} (block results in {stats.parts_dir})",
         err=True,
     )
     refused = points[points["status"] == "no_result"]

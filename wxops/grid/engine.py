@@ -38,7 +38,7 @@ import numpy as np
 import pandas as pd
 
 from wxops.grid.analyses import ANALYSES, BASIS, Analysis, numeric_columns
-from wxops.grid.source import Converter, GridSource, point_frame
+from wxops.grid.source import Converter, GridSource, PointFrames
 from wxops.weather.errors import DataError, InputError, WxopsError, WxopsWarning
 from wxops.weather.seasons import MONTHS
 
@@ -46,6 +46,8 @@ __all__ = [
     "MMAP_THRESHOLD_BYTES",
     "SHORT_YEARS",
     "STATUS",
+    "CLUSTER_PAYS_S",
+    "Execution",
     "GridRunError",
     "RunStats",
     "assemble",
@@ -103,6 +105,10 @@ class RunStats:
     task_s: float = 0.0
     task_cpu_s: float = 0.0
     computed: list[tuple[int, int]] = field(default_factory=list)
+    #: where the blocks ran (``process``, ``cluster``, or ``auto: ...``); empty: none computed
+    execution: str = ""
+    #: ``auto``: the projected in-process seconds of the blocks after the first [s]
+    estimate_s: float | None = None
 
 
 def job_key(source: GridSource, analysis: str, params: dict[str, Any]) -> str:
@@ -153,7 +159,8 @@ def _run_block(raw: dict[str, np.ndarray], ctx: _Context, block: _Block) -> dict
         for v, a in ctx.converter.canonical(raw).items()
     }
     ny, nx = block.lats.size, block.lons.size
-    tables, heads = [], []
+    frames = PointFrames(ctx.times, step=ctx.step, source=ctx.converter.source)
+    tables, heads, rows_of = [], [], []
     kernel_s = 0.0
     n_sea = 0
     for i in range(ny):
@@ -168,9 +175,7 @@ def _run_block(raw: dict[str, np.ndarray], ctx: _Context, block: _Block) -> dict
                 "lon": float(block.lons[j]),
             }
             head = {"iy": block.i0 + i, "ix": block.j0 + j, "status": 1, "message": ""}
-            frame = point_frame(
-                ctx.times, data, step=ctx.step, source=ctx.converter.source, attrs=attrs
-            )
+            frame = frames.frame(data, attrs)
             if frame is not None:
                 n_sea += 1
                 k0 = time.perf_counter()
@@ -183,12 +188,17 @@ def _run_block(raw: dict[str, np.ndarray], ctx: _Context, block: _Block) -> dict
                 else:
                     years = float(table["data_years"].iloc[0]) if "data_years" in table else np.inf
                     head["status"] = 3 if years < SHORT_YEARS else 0
-                    tables.append(table.assign(iy=head["iy"], ix=head["ix"]))
+                    tables.append(table)
+                    rows_of.append((head["iy"], head["ix"], len(table)))
                 kernel_s += time.perf_counter() - k0
             heads.append(head)
     status = pd.DataFrame(heads)
     if tables:
         res = pd.concat(tables, ignore_index=True)
+        # the point's indices once for the whole block (a per-point assign was a copy per point)
+        iy, ix, n = (np.array(c, dtype=np.int64) for c in zip(*rows_of, strict=True))
+        res["iy"] = np.repeat(iy, n)
+        res["ix"] = np.repeat(ix, n)
         res = res.drop(
             columns=[
                 c
@@ -229,17 +239,30 @@ def check_params(source: GridSource, analysis: str, params: dict[str, Any]) -> N
             ) from None
 
 
+#: how a run computes its blocks: ``process`` in this process (dask's synchronous scheduler),
+#: ``cluster`` on the client, ``auto`` by the measured time of the first block (see run_grid)
+Execution = Literal["auto", "process", "cluster"]
+
+#: ``auto``: the blocks left go to the cluster when doing them in this process is projected to
+#: take longer than this [s]. Measured (benchmarks/compare_grid.py, 2 cores): a local cluster of
+#: 2 workers costs about 8 s to import, start and stop, and does the work in about 0.6 of the
+#: time at best (2 workers, the client's own share and the scheduler's messages), so it pays
+#: from about 8 / (1 - 0.6) = 20 s of work in process; below that the run stays here.
+CLUSTER_PAYS_S = 20.0
+
+
 def run_grid(
     source: GridSource,
     analysis: str,
     params: dict[str, Any],
     parts_root: Path,
-    client,
+    client: Any = None,
     *,
+    execution: Execution | None = None,
     progress: bool | Literal["lines"] = False,
     key_params: dict[str, Any] | None = None,
 ) -> RunStats:
-    """Run ``analysis`` over every point of ``source``, one task per block, on ``client``.
+    """Run ``analysis`` over every point of ``source``, one task per block.
 
     Parameters
     ----------
@@ -248,11 +271,19 @@ def run_grid(
     params : the kernel's keyword arguments (the site command's options).
     parts_root : folder for the per-block results; the run uses ``parts_root/<job key>``.
     client : a :class:`distributed.Client`, or a function of no arguments returning a context
-        manager that gives one (:func:`make_client`): then the cluster starts only when a
-        block is left to compute (a re-run whose blocks are all present starts none).
+        manager that gives one (:func:`make_client`): then the cluster starts only when
+        blocks are given to it (a re-run whose blocks are all present starts none); ``None``:
+        no cluster, every block in this process.
+    execution : ``"process"``: every block in this process, with dask's synchronous scheduler
+        (no cluster started); ``"cluster"``: every block on ``client``; ``"auto"``: the first
+        block left runs in this process and is timed, and the others follow it here when
+        their projected time (that block's seconds per point x the points left) is at most
+        :data:`CLUSTER_PAYS_S`, else they go to ``client``. The block's function is the same
+        everywhere: where a block runs never changes a number. Default: ``"cluster"`` with a
+        client, ``"process"`` without.
     progress : ``True``: dask's progress bar on stderr (for a terminal); ``"lines"``: a line
-        on stderr at every further 10 % of the blocks or after 30 s, whichever comes first
-        (for a log: a long run is never silent); ``False``: nothing.
+        on stderr at every further 10 % of the blocks and at least every 30 s (for a log: a
+        long run is never silent); ``False``: nothing.
     key_params : what identifies the parameters in the job key when ``params``
         holds objects (loaded tables): the option texts and file hashes.
 
@@ -262,6 +293,11 @@ def run_grid(
     """
     import dask
 
+    how = execution or ("process" if client is None else "cluster")
+    if how not in ("auto", "process", "cluster"):
+        raise InputError(f"execution {how!r}: one of auto, process, cluster")
+    if client is None and how == "cluster":
+        raise InputError("execution 'cluster' needs a client or a cluster factory")
     check_params(source, analysis, params)
     parts_dir = Path(parts_root) / job_key(
         source, analysis, params if key_params is None else key_params
@@ -287,7 +323,7 @@ def run_grid(
     ctx = _Context(source.name, source.times, source.step, source.converter, analysis, params)
     ctx_d = dask.delayed(ctx, pure=True, traverse=False)
     pieces = {c: a.to_delayed() for c, a in source.raw.items()}
-    tasks = []
+    tasks, sizes = [], []
     for by in range(len(cy)):
         for bx in range(len(cx)):
             path = _block_path(parts_dir, by, bx)
@@ -309,11 +345,27 @@ def run_grid(
                     raw, ctx_d, block, dask_key_name=f"grid-block-{by}-{bx}-{uuid.uuid4().hex[:8]}"
                 )
             )
+            sizes.append(int(cy[by]) * int(cx[bx]))
     if tasks:
-        with contextlib.ExitStack() as stack:
-            if not hasattr(client, "compute"):  # a factory: start the cluster now, not before
-                client = stack.enter_context(client())
-            _compute(client, tasks, stats, parts_dir, progress)
+        with _progress_lines(len(tasks), t0, progress == "lines") as lines:
+            if how == "auto" and len(tasks) > 1:
+                p0 = time.perf_counter()
+                _compute_here(tasks[:1], stats, parts_dir, progress is True, lines)
+                per_point = (time.perf_counter() - p0) / sizes[0]
+                stats.estimate_s = per_point * sum(sizes[1:])
+                how = "cluster" if stats.estimate_s > CLUSTER_PAYS_S else "process"
+                stats.execution = f"auto: first block in process, the rest: {how}"
+                tasks = tasks[1:]
+            elif how == "auto":
+                how = "process"
+            stats.execution = stats.execution or how
+            if how == "process":
+                _compute_here(tasks, stats, parts_dir, progress is True, lines)
+            else:
+                with contextlib.ExitStack() as stack:
+                    if not hasattr(client, "compute"):  # a factory: start the cluster now
+                        client = stack.enter_context(client())
+                    _compute(client, tasks, stats, parts_dir, progress, lines)
     stats.wall_s = time.perf_counter() - t0
     stats.n_points = int(np.prod(source.shape))
     return stats
@@ -321,24 +373,107 @@ def run_grid(
 
 #: progress lines (``progress="lines"``): one at every further share of the blocks [-] ...
 PROGRESS_SHARE = 0.10
-#: ... or after this many seconds without one [s]
+#: ... and one whenever this long has passed without one [s]
 PROGRESS_EVERY_S = 30.0
 
 
-def _progress_lines(futures: list[Any], t0: float) -> None:
-    """A line on stderr at every further :data:`PROGRESS_SHARE` or :data:`PROGRESS_EVERY_S`."""
-    from distributed import as_completed
+class _Lines:
+    """Progress lines on stderr: at every further :data:`PROGRESS_SHARE` of the blocks, and
+    every :data:`PROGRESS_EVERY_S` without one (from a timer thread: a block that takes
+    minutes does not silence the log)."""
 
-    n, shown, last = len(futures), 0.0, time.perf_counter()
-    for done, _ in enumerate(as_completed(futures), 1):
-        now = time.perf_counter()
-        if done == n or done / n >= shown + PROGRESS_SHARE or now - last >= PROGRESS_EVERY_S:
-            shown, last = done / n, now
-            print(
-                f"grid: {done}/{n} blocks ({100 * done / n:.0f} %), {now - t0:.0f} s",
-                file=sys.stderr,
-                flush=True,
-            )
+    def __init__(self, n: int, t0: float, on: bool):
+        import threading
+
+        self.n, self.t0, self.on = n, t0, on
+        self.done, self.shown, self.last = 0, 0.0, time.perf_counter()
+        self.lock = threading.Lock()
+        self.stop = threading.Event()
+
+    def _print(self, now: float) -> None:
+        self.last = now
+        print(
+            f"grid: {self.done}/{self.n} blocks ({100 * self.done / self.n:.0f} %), "
+            f"{now - self.t0:.0f} s",
+            file=sys.stderr,
+            flush=True,
+        )
+
+    def block_done(self) -> None:
+        with self.lock:
+            self.done += 1
+            if not self.on:
+                return
+            share = self.done / self.n
+            if self.done == self.n or share >= self.shown + PROGRESS_SHARE:
+                self.shown = share
+                self._print(time.perf_counter())
+
+    def tick(self) -> None:
+        """Timer thread: a line when :data:`PROGRESS_EVERY_S` have passed without one."""
+        while not self.stop.wait(min(1.0, PROGRESS_EVERY_S / 4)):
+            with self.lock:
+                now = time.perf_counter()
+                if now - self.last >= PROGRESS_EVERY_S and self.done < self.n:
+                    self._print(now)
+
+
+@contextlib.contextmanager
+def _progress_lines(n: int, t0: float, on: bool) -> Iterator[_Lines]:
+    """A :class:`_Lines` for ``n`` blocks; its timer thread runs while the context is open."""
+    import threading
+
+    lines = _Lines(n, t0, on)
+    timer = threading.Thread(target=lines.tick, daemon=True) if on else None
+    if timer is not None:
+        timer.start()
+    try:
+        yield lines
+    finally:
+        lines.stop.set()
+        if timer is not None:
+            timer.join()
+
+
+def _add(stats: RunStats, r: dict[str, Any]) -> None:
+    stats.n_computed += 1
+    stats.computed.append(tuple(r["block"]))
+    stats.kernel_s += r["kernel_s"]
+    stats.n_sea += r["n_sea"]
+    stats.task_s += r["task_s"]
+    stats.task_cpu_s += r["task_cpu_s"]
+
+
+def _compute_here(
+    tasks: list[Any], stats: RunStats, parts_dir: Path, bar: bool, lines: _Lines
+) -> None:
+    """The blocks' tasks in this process, one after another (dask's synchronous scheduler).
+
+    One graph for all of them: a file chunk read for several blocks is read once. A block
+    that raises stops the run (as on a cluster); the blocks written before it are kept.
+    """
+    import dask
+    from dask.callbacks import Callback
+
+    class _Blocks(Callback):
+        def _posttask(self, key, result, dsk, state, worker_id):
+            if isinstance(key, str) and key.startswith("grid-block-"):
+                lines.block_done()
+
+    with contextlib.ExitStack() as stack:
+        stack.enter_context(_Blocks())
+        if bar:  # a terminal: dask's own bar, on stderr (stdout may be --format csv)
+            from dask.diagnostics import ProgressBar
+
+            stack.enter_context(ProgressBar(out=sys.stderr))
+        try:
+            done = dask.compute(*tasks, scheduler="sync")
+        except WxopsError:
+            raise
+        except Exception as exc:
+            raise GridRunError(_failure_text(exc, None, len(tasks), parts_dir)) from None
+    for r in done:
+        _add(stats, r)
 
 
 def _compute(
@@ -347,46 +482,40 @@ def _compute(
     stats: RunStats,
     parts_dir: Path,
     progress: bool | Literal["lines"],
+    lines: _Lines,
 ) -> None:
     """Compute the blocks' tasks on ``client``; their figures into ``stats``."""
-    from distributed import KilledWorker, wait
+    from distributed import KilledWorker, as_completed, wait
 
-    if tasks:
-        futures = client.compute(tasks)
-        try:
-            if progress == "lines":
-                _progress_lines(futures, time.perf_counter())
-            elif progress:
-                from distributed import progress as dask_progress
+    futures = client.compute(tasks)
+    try:
+        if progress == "lines":
+            for _ in as_completed(futures):
+                lines.block_done()
+        elif progress:
+            from distributed import progress as dask_progress
 
-                with contextlib.redirect_stdout(
-                    sys.stderr
-                ):  # the bar must not mix into --format csv
-                    dask_progress(futures, notebook=False)
-            wait(futures)
-            done = client.gather(futures, errors="skip")
-            failed = [f for f in futures if f.status != "finished"]
-            if failed:
-                exc = failed[0].exception()
-                raise GridRunError(_failure_text(exc, len(failed), len(futures), parts_dir))
-        except KilledWorker as exc:
-            raise GridRunError(_failure_text(exc, None, len(futures), parts_dir)) from None
-        except (OSError, TimeoutError) as exc:
-            raise GridRunError(
-                f"the cluster was lost during the grid run ({exc}); finished blocks "
-                f"are kept in {parts_dir}: run the command again to compute the rest"
-            ) from None
-        finally:
-            # release every key of this run, erred ones included: a re-run with the same input
-            # keys must not inherit a "lost" state from this one
-            client.cancel(futures, force=True)
-        for r in done:
-            stats.n_computed += 1
-            stats.computed.append(tuple(r["block"]))
-            stats.kernel_s += r["kernel_s"]
-            stats.n_sea += r["n_sea"]
-            stats.task_s += r["task_s"]
-            stats.task_cpu_s += r["task_cpu_s"]
+            with contextlib.redirect_stdout(sys.stderr):  # the bar must not mix into --format csv
+                dask_progress(futures, notebook=False)
+        wait(futures)
+        done = client.gather(futures, errors="skip")
+        failed = [f for f in futures if f.status != "finished"]
+        if failed:
+            exc = failed[0].exception()
+            raise GridRunError(_failure_text(exc, len(failed), len(futures), parts_dir))
+    except KilledWorker as exc:
+        raise GridRunError(_failure_text(exc, None, len(futures), parts_dir)) from None
+    except (OSError, TimeoutError) as exc:
+        raise GridRunError(
+            f"the cluster was lost during the grid run ({exc}); finished blocks "
+            f"are kept in {parts_dir}: run the command again to compute the rest"
+        ) from None
+    finally:
+        # release every key of this run, erred ones included: a re-run with the same input
+        # keys must not inherit a "lost" state from this one
+        client.cancel(futures, force=True)
+    for r in done:
+        _add(stats, r)
 
 
 def _failure_text(exc: BaseException | None, n_failed: int | None, n: int, parts_dir: Path) -> str:

@@ -32,7 +32,7 @@ import numpy as np
 import pandas as pd
 
 from wxops.weather.errors import InputError
-from wxops.weather.readers.common import finish, localize
+from wxops.weather.readers.common import _DIRECTIONS, finish, localize
 from wxops.weather.readers.netcdf import _check_classic, _Grid, _time_name, _utc_index
 from wxops.weather.readers.quiet import quiet_libraries
 from wxops.weather.timeaxis import infer_step, regularize, step_hours, utc_naive
@@ -45,6 +45,7 @@ __all__ = [
     "BLOCK_BYTES",
     "Converter",
     "GridSource",
+    "PointFrames",
     "default_chunks",
     "open_grid",
     "open_netcdf_files",
@@ -347,23 +348,81 @@ def point_frame(
     any value are absent (as a site's); ``None`` when no variable has one (land).
     Then: the reader's ``finish`` (float64, 360 -> 0, sorted), QC ranges as
     missing (:mod:`wxops.weather.variables`), the regular native step.
+    A block of points shares one :class:`PointFrames` (the time axis is worked out once).
     """
-    present = {v: a for v, a in data.items() if not np.isnan(a).all()}
-    if not present:
-        return None
-    frame, _ = finish(source, times, present, None)
-    for v in frame.columns:
-        x = frame[v].to_numpy()
-        frame[v] = np.where(VARIABLES[str(v)].valid(x), x, np.nan)
-    if len(frame) > 1:
-        frame = regularize(frame, step)
-    frame.attrs = dict(attrs) | {
-        "step_h": step_hours(step),
-        "start": frame.index[0],
-        "end": frame.index[-1],
-        "units": {str(v): VARIABLES[str(v)].units for v in frame.columns},
-    }
-    return frame
+    return PointFrames(times, step=step, source=source).frame(data, attrs)
+
+
+class PointFrames:
+    """:func:`point_frame` for the many points of one block, sharing what depends only on time.
+
+    Every point of a grid has the same time axis, so what the reader's ``finish`` and
+    ``regularize`` do to it (check, round, sort; the regular axis and where each time falls
+    on it) is done once here, and each point then costs a few numpy operations and one
+    DataFrame: at 60 daily steps that was most of the engine's own time per point. A time
+    axis ``finish`` would reorder (never for a grid: :func:`open_grid` refuses one that does
+    not increase) is handled point by point the reader's own way.
+    """
+
+    def __init__(self, times: pd.DatetimeIndex, *, step: pd.Timedelta, source: str):
+        self.source, self.times = source, times
+        # finish() on no variables: the index every point's frame gets (checked, rounded, named)
+        probe, _ = finish(source, times, {}, None)
+        self.index = probe.index
+        i8 = self.index.asi8
+        self.fast = i8.size < 2 or bool((i8[1:] > i8[:-1]).all())
+        self.step = step
+        self.grid = self.index
+        self.pos: np.ndarray | None = None
+        if self.fast and len(self.index) > 1:  # regularize(): the regular axis, built once
+            self.grid = pd.date_range(
+                self.index[0], self.index[-1], freq=step, name=self.index.name or "time"
+            )
+            self.pos = self.grid.get_indexer(self.index)
+        self.meta = {
+            "step_h": step_hours(step),
+            "start": self.grid[0],
+            "end": self.grid[-1],
+        }
+
+    def frame(self, data: dict[str, np.ndarray], attrs: dict[str, Any]) -> pd.DataFrame | None:
+        """One point's frame (``None``: no variable has a value); see :func:`point_frame`."""
+        present = {v: a for v, a in data.items() if not np.isnan(a).all()}
+        if not present:
+            return None
+        if not self.fast:
+            return self._slow(present, attrs)
+        names = tuple(k for k in VARIABLES if k in present)
+        cols = []
+        for k in names:
+            x = np.asarray(present[k], dtype=np.float64)
+            if k in _DIRECTIONS:
+                x = np.where(x == 360.0, 0.0, x)
+            cols.append(np.where(VARIABLES[k].valid(x), x, np.nan))
+        values = np.column_stack(cols)
+        if self.pos is not None:  # onto the regular axis; samples off it are dropped
+            out = np.full((self.grid.size, len(names)), np.nan)
+            on = self.pos >= 0
+            out[self.pos[on]] = values[on]
+            values = out
+        frame = pd.DataFrame(values, index=self.grid, columns=pd.Index(names), copy=False)
+        frame.attrs = dict(attrs) | self.meta | {"units": {v: VARIABLES[v].units for v in names}}
+        return frame
+
+    def _slow(self, present: dict[str, np.ndarray], attrs: dict[str, Any]) -> pd.DataFrame:
+        frame, _ = finish(self.source, self.times, present, None)
+        for v in frame.columns:
+            x = frame[v].to_numpy()
+            frame[v] = np.where(VARIABLES[str(v)].valid(x), x, np.nan)
+        if len(frame) > 1:
+            frame = regularize(frame, self.step)
+        frame.attrs = dict(attrs) | {
+            "step_h": step_hours(self.step),
+            "start": frame.index[0],
+            "end": frame.index[-1],
+            "units": {str(v): VARIABLES[str(v)].units for v in frame.columns},
+        }
+        return frame
 
 
 def synthetic_grid(
