@@ -110,12 +110,15 @@ def _where(stats) -> str:
     if not stats.n_computed:
         return ""
     if stats.estimate_s is None:
-        return " in this process" if stats.execution == "process" else " on the cluster"
-    rest = "in this process" if stats.execution.endswith("process") else "on the cluster"
-    cmp = "<=" if rest == "in this process" else ">"
+        return " in this process" if stats.execution.endswith("process") else " on the cluster"
+    if stats.execution.endswith("process"):
+        return (
+            f" in this process (auto: the blocks left were projected at {stats.estimate_s:.0f} s "
+            f"here, <= {CLUSTER_PAYS_S:.0f} s from which a local cluster pays)"
+        )
     return (
-        f" {rest} (the first block projected {stats.estimate_s:.0f} s in process for the "
-        f"rest, {cmp} {CLUSTER_PAYS_S:.0f} s from which a local cluster pays)"
+        f", {stats.execution.split(': ', 1)[-1]} (auto: the blocks left were projected at "
+        f"{stats.estimate_s:.0f} s here, > {CLUSTER_PAYS_S:.0f} s from which a local cluster pays)"
     )
 
 

@@ -199,13 +199,13 @@ def _run_block(raw: dict[str, np.ndarray], ctx: _Context, block: _Block) -> dict
         iy, ix, n = (np.array(c, dtype=np.int64) for c in zip(*rows_of, strict=True))
         res["iy"] = np.repeat(iy, n)
         res["ix"] = np.repeat(ix, n)
+        res.attrs = {}  # the kernels' attrs: copied on every column access, and not kept
+        numeric = set(numeric_columns(res, analysis.keys))  # once, not once per column
         res = res.drop(
             columns=[
                 c
                 for c in res.columns
-                if c not in analysis.keys
-                and c not in ("iy", "ix")
-                and c not in numeric_columns(res, analysis.keys)
+                if c not in analysis.keys and c not in ("iy", "ix") and c not in numeric
             ]
         )
         out = status.merge(res, on=["iy", "ix"], how="left")
@@ -323,7 +323,7 @@ def run_grid(
     ctx = _Context(source.name, source.times, source.step, source.converter, analysis, params)
     ctx_d = dask.delayed(ctx, pure=True, traverse=False)
     pieces = {c: a.to_delayed() for c, a in source.raw.items()}
-    tasks, sizes = [], []
+    tasks, sizes, paths = [], [], []
     for by in range(len(cy)):
         for bx in range(len(cx)):
             path = _block_path(parts_dir, by, bx)
@@ -346,22 +346,18 @@ def run_grid(
                 )
             )
             sizes.append(int(cy[by]) * int(cx[bx]))
+            paths.append(path)
     if tasks:
         with _progress_lines(len(tasks), t0, progress == "lines") as lines:
-            if how == "auto" and len(tasks) > 1:
-                p0 = time.perf_counter()
-                _compute_here(tasks[:1], stats, parts_dir, progress is True, lines)
-                per_point = (time.perf_counter() - p0) / sizes[0]
-                stats.estimate_s = per_point * sum(sizes[1:])
-                how = "cluster" if stats.estimate_s > CLUSTER_PAYS_S else "process"
-                stats.execution = f"auto: first block in process, the rest: {how}"
-                tasks = tasks[1:]
-            elif how == "auto":
-                how = "process"
-            stats.execution = stats.execution or how
-            if how == "process":
-                _compute_here(tasks, stats, parts_dir, progress is True, lines)
+            probe = _Probe(tasks, sizes, stats) if how == "auto" else None
+            if how in ("auto", "process"):
+                _compute_here(tasks, stats, parts_dir, progress is True, lines, probe)
+                stats.execution = probe.where if probe is not None else "process"
+                # what the probe handed over: the blocks not yet written
+                tasks = [t for t, f in zip(tasks, paths, strict=True) if not f.exists()]
             else:
+                stats.execution = "cluster"
+            if tasks and (how == "cluster" or (probe is not None and probe.handed)):
                 with contextlib.ExitStack() as stack:
                     if not hasattr(client, "compute"):  # a factory: start the cluster now
                         client = stack.enter_context(client())
@@ -369,6 +365,56 @@ def run_grid(
     stats.wall_s = time.perf_counter() - t0
     stats.n_points = int(np.prod(source.shape))
     return stats
+
+
+#: ``auto``: after the first block (which pays the imports and the first read), blocks in
+#: process are timed until they add up to this much [s]; the rest is projected from them
+PROBE_S = 0.5
+
+
+class _HandOver(Exception):
+    """Raised from the in-process run's callback: the blocks left go to the cluster."""
+
+
+class _Probe:
+    """``auto``: where the blocks left run, from the in-process time of the blocks done so far.
+
+    The blocks start in this process (one graph, in dask's order). The first block to finish
+    is not counted: it pays this process's one-off costs (the kernels' imports, opening the
+    files). From there the blocks are timed until :data:`PROBE_S` of them are done, and the
+    in-process time of the rest is projected from their seconds per point: past
+    :data:`CLUSTER_PAYS_S` the in-process run stops (:class:`_HandOver`) and the blocks not
+    yet written go to the cluster; else the run stays here to the end.
+    """
+
+    def __init__(self, tasks: list[Any], sizes: list[int], stats: RunStats):
+        self.size = {t.key: n for t, n in zip(tasks, sizes, strict=True)}
+        self.left = sum(sizes)
+        self.stats = stats
+        self.first: float | None = None
+        self.warm_pts, self.n_done = 0, 0
+        self.decided = self.handed = False
+        self.where = "auto: every block in process"
+
+    def block_done(self, key: Any) -> None:
+        now = time.perf_counter()
+        self.left -= self.size.get(key, 0)
+        self.n_done += 1
+        if self.decided:
+            return
+        if self.first is None:
+            self.first = now
+            return
+        self.warm_pts += self.size.get(key, 0)
+        warm_s = now - self.first
+        est = warm_s / max(1, self.warm_pts) * self.left
+        self.stats.estimate_s = est
+        if est > CLUSTER_PAYS_S and self.left:
+            self.decided = self.handed = True
+            self.where = f"auto: {self.n_done} blocks in process, the rest on the cluster"
+            raise _HandOver
+        if warm_s >= PROBE_S or not self.left:
+            self.decided = True
 
 
 #: progress lines (``progress="lines"``): one at every further share of the blocks [-] ...
@@ -445,12 +491,18 @@ def _add(stats: RunStats, r: dict[str, Any]) -> None:
 
 
 def _compute_here(
-    tasks: list[Any], stats: RunStats, parts_dir: Path, bar: bool, lines: _Lines
+    tasks: list[Any],
+    stats: RunStats,
+    parts_dir: Path,
+    bar: bool,
+    lines: _Lines,
+    probe: _Probe | None = None,
 ) -> None:
     """The blocks' tasks in this process, one after another (dask's synchronous scheduler).
 
     One graph for all of them: a file chunk read for several blocks is read once. A block
     that raises stops the run (as on a cluster); the blocks written before it are kept.
+    With ``probe``, the run may stop early to hand the blocks left to the cluster.
     """
     import dask
     from dask.callbacks import Callback
@@ -458,7 +510,10 @@ def _compute_here(
     class _Blocks(Callback):
         def _posttask(self, key, result, dsk, state, worker_id):
             if isinstance(key, str) and key.startswith("grid-block-"):
+                _add(stats, result)
                 lines.block_done()
+                if probe is not None:
+                    probe.block_done(key)
 
     with contextlib.ExitStack() as stack:
         stack.enter_context(_Blocks())
@@ -467,13 +522,13 @@ def _compute_here(
 
             stack.enter_context(ProgressBar(out=sys.stderr))
         try:
-            done = dask.compute(*tasks, scheduler="sync")
+            dask.compute(*tasks, scheduler="sync")
+        except _HandOver:
+            return
         except WxopsError:
             raise
         except Exception as exc:
             raise GridRunError(_failure_text(exc, None, len(tasks), parts_dir)) from None
-    for r in done:
-        _add(stats, r)
 
 
 def _compute(
