@@ -98,9 +98,16 @@ def crop_files(n_sea: int, folder: Path) -> tuple[list[Path], int, tuple[int, in
     dss = [xr.open_dataset(f) for f in FILES]
     sea = np.isfinite(np.concatenate([d["swh"].values for d in dss])).any(axis=0)
     cum = sea.cumsum(0).cumsum(1)  # sea points in [0:r+1, 0:c+1]
+    cand = [(r, c) for r in range(1, sea.shape[0]) for c in range(1, sea.shape[1])]
+    near = [rc for rc in cand if abs(int(cum[rc]) - n_sea) <= max(1, n_sea // 10)]
+    # within 10 % of the count: the squarest rectangle (a grid, not a strip), then the smallest
     r, c = min(
-        ((r, c) for r in range(1, sea.shape[0]) for c in range(1, sea.shape[1])),
-        key=lambda rc: (abs(int(cum[rc]) - n_sea), (rc[0] + 1) * (rc[1] + 1)),
+        near or cand,
+        key=lambda rc: (
+            0 if near else abs(int(cum[rc]) - n_sea),
+            max(rc) / min(rc),
+            (rc[0] + 1) * (rc[1] + 1),
+        ),
     )
     out = []
     for f, d in zip(FILES, dss, strict=True):
@@ -111,13 +118,21 @@ def crop_files(n_sea: int, folder: Path) -> tuple[list[Path], int, tuple[int, in
     return out, int(cum[r, c]), (r + 1, c + 1)
 
 
-def whole_process(args: list[str]) -> tuple[float, str]:
-    t0 = time.perf_counter()
+def whole_process(args: list[str]) -> tuple[float, float, str]:
+    """Wall and CPU seconds (user + system, the process and every process it started) of a
+    command, and its stderr. CPU time is what another load on the machine changes least."""
+    import resource
+
+    def cpu() -> float:
+        r = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return r.ru_utime + r.ru_stime
+
+    c0, t0 = cpu(), time.perf_counter()
     res = subprocess.run(args, capture_output=True, text=True, check=False, cwd=ROOT)
-    wall = time.perf_counter() - t0
+    wall, used = time.perf_counter() - t0, cpu() - c0
     if res.returncode:
         sys.exit(f"failed: {' '.join(args)}\n{res.stderr}")
-    return wall, res.stderr
+    return wall, used, res.stderr
 
 
 def same_numbers(grid_nc: Path, plain: Path) -> int:
@@ -144,14 +159,15 @@ def same_numbers(grid_nc: Path, plain: Path) -> int:
     return n
 
 
-def engine_times(files: list[Path], tmp: Path) -> tuple[float, float, float]:
-    """In this process: (every block here [s], on a 2-worker local cluster started for it [s],
-    cluster start + stop alone [s])."""
+def engine_times(files: list[Path], tmp: Path) -> tuple[float, float, float, float]:
+    """In this process: every block here (wall [s], CPU [s]), on a 2-worker local cluster
+    started for it (wall [s]), the cluster's start + stop alone (wall [s])."""
     from wxops.grid.engine import assemble, make_client, run_grid
     from wxops.grid.source import open_grid
 
     src = open_grid(files, name="erai")
     out = {}
+    c0 = time.process_time()
     for how in ("process", "cluster"):
         t0 = time.perf_counter()
         stats = run_grid(
@@ -164,10 +180,12 @@ def engine_times(files: list[Path], tmp: Path) -> tuple[float, float, float]:
         )
         assemble(src, "windows", PARAMS, stats.parts_dir)
         out[how] = time.perf_counter() - t0
+        if how == "process":
+            cpu = time.process_time() - c0
     t0 = time.perf_counter()
     with make_client(2) as client:
         client.run(lambda: None)
-    return out["process"], out["cluster"], time.perf_counter() - t0
+    return out["process"], cpu, out["cluster"], time.perf_counter() - t0
 
 
 # ---------------------------------------------------------------- main
@@ -199,22 +217,20 @@ def main() -> None:
         for n in (int(x) for x in args.sizes.split(",")):
             folder = tmp / str(n)
             folder.mkdir()
-            files, n_sea, shape = (
-                (FILES, 3434, (87, 107)) if n >= 3434 else crop_files(n, folder)
-            )
+            files, n_sea, shape = (FILES, 3434, (87, 107)) if n >= 3434 else crop_files(n, folder)
             db = folder / "w.duckdb"
             whole_process([*wx, "--db", str(db), "grid", "add", "g", *map(str, files)])
             nc = folder / "g.nc"
-            w_grid, err = whole_process(
+            w_grid, c_grid, err = whole_process(
                 [*wx, "--db", str(db), "grid", "windows", "g", *OPTS]
                 + ["--out", str(nc), "--no-progress"]
             )
             where = "cluster" if "on the cluster" in err else "process"
-            w_plain, out = whole_process(
+            w_plain, c_plain, _ = whole_process(
                 [py, __file__, "--plain-loop", str(folder / "plain.parquet"), *map(str, files)]
             )
             compared = same_numbers(nc, folder / "plain.parquet")
-            e_proc, e_clu, start_stop = engine_times(files, folder)
+            e_proc, e_cpu, e_clu, start_stop = engine_times(files, folder)
             rows.append(
                 {
                     "sea_points": n_sea,
@@ -223,7 +239,11 @@ def main() -> None:
                     "auto": where,
                     "plain_s": w_plain,
                     "plain/wxops": w_plain / w_grid,
+                    "wxops_cpu_s": c_grid,
+                    "plain_cpu_s": c_plain,
+                    "cpu plain/wxops": c_plain / c_grid,
                     "in_process_s": e_proc,
+                    "in_process_cpu_s": e_cpu,
                     "cluster_s": e_clu,
                     "start_stop_s": start_stop,
                     "equal_values": compared,
@@ -233,7 +253,8 @@ def main() -> None:
             print(
                 f"{n_sea:5d} sea points ({r['grid']}): wxops grid {w_grid:6.1f} s whole process "
                 f"(blocks {where}), plain loop {w_plain:6.1f} s: plain/wxops {w_plain / w_grid:.2f} "
-                f"(goal >= 1: {'ok' if w_plain >= w_grid else 'MISSED'}); engine in process "
+                f"(goal >= 1: {'ok' if w_plain >= w_grid else 'MISSED'}); CPU {c_grid:.1f} s against "
+                f"{c_plain:.1f} s: {c_plain / c_grid:.2f}; engine in process "
                 f"{e_proc:.1f} s, on a 2-worker cluster {e_clu:.1f} s (start+stop {start_stop:.1f} s); "
                 f"{compared} values equal",
                 flush=True,
@@ -247,10 +268,11 @@ def main() -> None:
 
 
 def _crossover(rows: list[dict], pays_s: float) -> None:
-    """Where the cluster run gets ahead of the in-process run, in seconds of in-process work."""
+    """Where the cluster run gets ahead of the in-process run, in CPU seconds of in-process work
+    (what ``auto`` projects from its first blocks)."""
     print()
     print(pd.DataFrame(rows).to_string(index=False, float_format=lambda x: f"{x:.2f}"))
-    x = np.array([r["in_process_s"] for r in rows])
+    x = np.array([r["in_process_cpu_s"] for r in rows])
     gain = np.array([r["in_process_s"] - r["cluster_s"] for r in rows])
     order = np.argsort(x)
     x, gain = x[order], gain[order]
@@ -258,14 +280,14 @@ def _crossover(rows: list[dict], pays_s: float) -> None:
     if up.size:
         k = int(up[0])  # linear between the last size behind and the first ahead
         cross = x[k] + (x[k + 1] - x[k]) * (-gain[k]) / (gain[k + 1] - gain[k])
-        text = f"measured crossover: about {cross:.0f} s of in-process work"
+        text = f"measured crossover: about {cross:.0f} CPU s of in-process work"
     elif (gain > 0).all():
         text = f"the cluster was ahead at every size (from {x[0]:.1f} s of work)"
     else:
         text = f"the cluster was behind at every size (up to {x[-1]:.1f} s of work)"
     print(
-        f"\n{text}; wxops grid (auto) hands the blocks to a cluster when the first block "
-        f"projects more than CLUSTER_PAYS_S = {pays_s:.0f} s in process"
+        f"\n{text}; wxops grid (auto) hands the blocks to a cluster when its first blocks "
+        f"project more than CLUSTER_PAYS_S = {pays_s:.0f} CPU s in process for the rest"
     )
 
 

@@ -368,7 +368,7 @@ def run_grid(
 
 
 #: ``auto``: after the first block (which pays the imports and the first read), blocks in
-#: process are timed until they add up to this much [s]; the rest is projected from them
+#: process are timed until they add up to this much CPU time [s]; the rest is projected from them
 PROBE_S = 0.5
 
 
@@ -397,7 +397,10 @@ class _Probe:
         self.where = "auto: every block in process"
 
     def block_done(self, key: Any) -> None:
-        now = time.perf_counter()
+        # CPU seconds of this process (the synchronous scheduler runs here): the work, whatever
+        # else the machine is doing; wall time under another load would send small grids to
+        # a cluster that the same load makes slower still
+        now = time.process_time()
         self.left -= self.size.get(key, 0)
         self.n_done += 1
         if self.decided:
@@ -506,6 +509,7 @@ def _compute_here(
     """
     import dask
     from dask.callbacks import Callback
+    from dask.local import get_sync
 
     class _Blocks(Callback):
         def _posttask(self, key, result, dsk, state, worker_id):
@@ -522,7 +526,9 @@ def _compute_here(
 
             stack.enter_context(ProgressBar(out=sys.stderr))
         try:
-            dask.compute(*tasks, scheduler="sync")
+            # the synchronous scheduler itself, not its name: by name, dask imports distributed
+            # to look for a client (most of a second)
+            dask.compute(*tasks, scheduler=get_sync)
         except _HandOver:
             return
         except WxopsError:

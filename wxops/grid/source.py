@@ -265,12 +265,17 @@ def open_grid(
     lons = np.asarray(grid.lons[0, :], dtype=float)
     nvars = len(grid.arrays)
     cy, cx = chunks or default_chunks(times.size, nvars, grid.shape)
-    raw = {
-        c: a.data.rechunk({0: -1, 1: cy, 2: cx})
-        if hasattr(a.data, "rechunk")
-        else _as_dask(a.values).rechunk({0: -1, 1: cy, 2: cx})
-        for c, a in grid.arrays.items()
-    }
+    import dask
+
+    # the task-graph rechunk (what dask picks anyway with no cluster running while the graph is
+    # built): dask's "auto" imports distributed to look for one, a second in a small run
+    with dask.config.set({"array.rechunk.method": "tasks"}):
+        raw = {
+            c: a.data.rechunk({0: -1, 1: cy, 2: cx})
+            if hasattr(a.data, "rechunk")
+            else _as_dask(a.values).rechunk({0: -1, 1: cy, 2: cx})
+            for c, a in grid.arrays.items()
+        }
     variables = [v for v in CANONICAL if v in grid.info()]
     conv = Converter(source, grid.res, dict(grid.units))
     return GridSource(
