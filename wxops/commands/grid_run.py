@@ -26,7 +26,7 @@ if TYPE_CHECKING:  # pandas loads inside the commands (`wxops --help` stays fast
 
     from wxops.grid.engine import Execution
 
-__all__ = ["RUN_OPTIONS", "file_key", "run", "summary", "write_atomically"]
+__all__ = ["RUN_OPTIONS", "file_key", "month_notes", "run", "summary", "write_atomically"]
 
 
 #: the options of a grid run (besides the site command's own): where it runs, what it writes
@@ -85,6 +85,35 @@ _RUN_KEYS = {
     "end",
     "fmt",
 }
+
+
+def month_notes(params: dict[str, Any], times) -> list[str]:
+    """A warning per month range (``--start-months``, ``--season NAME=Mon-Mon``) that takes in
+    months the grid has no data in: the range is the whole range (``June-September`` is June,
+    July, August and September), but a record of June and September gives no result for July
+    and August, and that is said, not left to be read off the periods of the result."""
+    from wxops.activities.starts import MONTHS, parse_months
+    from wxops.weather.seasons import parse_season
+
+    have = {int(m) for m in times.month.unique()}
+    ranges = []
+    if params.get("start_months"):
+        ranges.append(
+            (f"--start-months {params['start_months']}", parse_months(params["start_months"]))
+        )
+    for spec in params.get("seasons") or []:
+        if isinstance(spec, str):
+            ranges.append((f"--season {spec}", list(parse_season(spec).months)))
+    out = []
+    for what, months in ranges:
+        missing = [m for m in months if m not in have]
+        if missing:
+            out.append(
+                f"warning: {what} covers {', '.join(MONTHS[m - 1] for m in months)}; the grid has "
+                f"no data in {', '.join(MONTHS[m - 1] for m in missing)} (it covers "
+                f"{', '.join(MONTHS[m - 1] for m in sorted(have))}): no result there"
+            )
+    return out
 
 
 def _execution(workers: int | None, scheduler: str | None) -> Execution:
@@ -164,6 +193,8 @@ def run(
     store = app.store(read_only=True)
     src = load_grid(store, name, chunks=parse_chunks(opts["chunks"])).select_time(start, end)
     app.close()  # the run can take long: do not hold the store open
+    for line in month_notes(params, src.times):
+        click.echo(line, err=True)
     # a terminal gets dask's bar, a log a line every 10 % or 30 s; --no-progress neither
     show: bool | Literal["lines"] = (
         ("lines" if not sys.stderr.isatty() else True) if progress is None else bool(progress)
