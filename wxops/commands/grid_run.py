@@ -92,12 +92,15 @@ def month_notes(params: dict[str, Any], times) -> list[str]:
     months the grid has no data in: the range is the whole range (``June-September`` is June,
     July, August and September), but a record of June and September gives no result for July
     and August, and that is said, not left to be read off the periods of the result."""
-    from wxops.activities.starts import MONTHS, parse_months
-    from wxops.weather.seasons import parse_season
+    if not params.get("start_months") and not params.get("seasons"):
+        return []
+    from wxops.weather.seasons import MONTHS, parse_season
 
     have = {int(m) for m in times.month.unique()}
     ranges = []
     if params.get("start_months"):
+        from wxops.activities.starts import parse_months  # (simulate has loaded activities)
+
         ranges.append(
             (f"--start-months {params['start_months']}", parse_months(params["start_months"]))
         )

@@ -228,7 +228,7 @@ def check_params(source: GridSource, analysis: str, params: dict[str, Any]) -> N
         raise InputError(f"unknown grid analysis {analysis!r}: one of {', '.join(ANALYSES)}")
     crits = params.get("criteria")
     if crits is not None:
-        from wxops.weather.persistence import criteria_list
+        from wxops.weather.periods import criteria_list  # (not via persistence: a second to import)
 
         probe = pd.DataFrame(columns=source.variables)
         try:
