@@ -32,9 +32,11 @@ def grid() -> None:
       wxops grid windows erai --hs 2 --durations 24,48 --by month --out erai_windows.nc
       wxops grid map erai_windows.nc --var wait_mean_h --period Jun --duration 24 --out jun.png
     \b
-    Runs on a LocalCluster with one worker per core (--workers N), or on an
-    existing dask cluster (--scheduler tcp://host:8786). Results are written per
-    block: a re-run after an interruption computes only the missing blocks.
+    Runs in this process while the blocks' measured time projects the run below
+    20 CPU seconds, else on a LocalCluster with one worker per core; --workers N
+    asks for N workers, --workers 0 for this process, --scheduler tcp://host:8786
+    for an existing dask cluster. Results are written per block: a re-run after
+    an interruption computes only the missing blocks.
     """
 
 

@@ -49,8 +49,8 @@ RUN_OPTIONS = [
         type=int,
         default=None,
         help="Run on a local cluster of this many workers; 0: in this process, no cluster "
-        "[default: in this process when the first block's time projects the run below "
-        "20 s, else a local cluster of one worker per core].",
+        "[default: in this process while the blocks' measured time projects the run below "
+        "20 s of CPU, else a local cluster of one worker per core].",
     ),
     click.option(
         "--scheduler",
