@@ -291,8 +291,9 @@ def _crossover(rows: list[dict], pays_s: float) -> None:
     )
 
 
-def _full(tmp: Path) -> None:
-    """10,000 points x 10 years hourly (synthetic, from the ERA5 point hindcast): auto."""
+def _full(tmp: Path, side: int = 100, years: int = 10) -> None:
+    """``side`` x ``side`` points (10,000) x ``years`` (10) hourly, synthetic from the ERA5 point
+    hindcast, run as ``wxops grid`` runs it (``auto``)."""
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from grid import PARAMS as P10
     from grid import base_series, plain_site_loop, site_kernel_per_point
@@ -300,23 +301,24 @@ def _full(tmp: Path) -> None:
     from wxops.grid.engine import make_client, run_grid
     from wxops.grid.source import synthetic_grid
 
-    base = base_series(10, tmp)
-    src = synthetic_grid(base, (100, 100), seed=1)
+    base = base_series(years, tmp)
+    src = synthetic_grid(base, (side, side), seed=1)
+    n = side * side
     t0 = time.perf_counter()
     stats = run_grid(src, "windows", P10, tmp / "full", lambda: make_client(2), execution="auto")
     wall = time.perf_counter() - t0
     rng = np.random.default_rng(7)
-    sample = [(int(i), int(j)) for i, j in rng.integers(0, 100, size=(30, 2))]
+    sample = [(int(i), int(j)) for i, j in rng.integers(0, side, size=(30, 2))]
     (kern, _), frames = site_kernel_per_point(src, sample)
-    worker_pp = wall * 2 / 10_000 if "cluster" in stats.execution else wall / 10_000
+    worker_pp = wall * 2 / n if "cluster" in stats.execution else wall / n
     plain, _ = plain_site_loop(frames, tmp)
     print(
-        f"\n10,000 points x 10 years hourly: {wall:.1f} s wall ({stats.execution}); "
+        f"\n{n:,} points x {years} years hourly: {wall:.1f} s wall ({stats.execution}); "
         f"{1000 * worker_pp:.1f} ms worker-time per point against the site kernel's "
         f"{1000 * kern:.1f} ms: ratio {worker_pp / kern:.2f} (goal <= 2: "
         f"{'ok' if worker_pp / kern <= 2 else 'MISSED'}); plain per-point loop over the site "
-        f"API {1000 * plain:.1f} ms per point ({plain * 10_000:.0f} s for the grid, "
-        f"{plain * 10_000 / wall:.1f}x the grid's wall time)"
+        f"API {1000 * plain:.1f} ms per point ({plain * n:.0f} s for the grid, "
+        f"{plain * n / wall:.1f}x the grid's wall time)"
     )
 
 
