@@ -159,13 +159,11 @@ def same_numbers(grid_nc: Path, plain: Path) -> int:
     return n
 
 
-def engine_times(files: list[Path], tmp: Path) -> tuple[float, float, float, float]:
+def engine_times(src, tmp: Path, params=PARAMS) -> tuple[float, float, float, float]:
     """In this process: every block here (wall [s], CPU [s]), on a 2-worker local cluster
     started for it (wall [s]), the cluster's start + stop alone (wall [s])."""
     from wxops.grid.engine import assemble, make_client, run_grid
-    from wxops.grid.source import open_grid
 
-    src = open_grid(files, name="erai")
     out = {}
     c0 = time.process_time()
     for how in ("process", "cluster"):
@@ -173,12 +171,12 @@ def engine_times(files: list[Path], tmp: Path) -> tuple[float, float, float, flo
         stats = run_grid(
             src,
             "windows",
-            PARAMS,
+            params,
             tmp / how,
             None if how == "process" else (lambda: make_client(2)),
             execution=how,
         )
-        assemble(src, "windows", PARAMS, stats.parts_dir)
+        assemble(src, "windows", params, stats.parts_dir)
         out[how] = time.perf_counter() - t0
         if how == "process":
             cpu = time.process_time() - c0
@@ -195,6 +193,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--full", action="store_true", help="also 10,000 points x 10 years")
     ap.add_argument("--sizes", default="10,100,1000,3434", help="sea points per grid")
+    ap.add_argument(
+        "--synthetic",
+        default=None,
+        metavar="SIDE,YEARS",
+        help="also, for the crossover only: the engine in process and on a cluster on a "
+        "SIDE x SIDE synthetic grid of YEARS hourly (more work than the ERA-Interim grid)",
+    )
     ap.add_argument("--plain-loop", nargs="+", metavar="OUT FILES", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.plain_loop:  # the plain loop's own process
@@ -203,6 +208,7 @@ def main() -> None:
         return
 
     from wxops.grid.engine import CLUSTER_PAYS_S
+    from wxops.grid.source import open_grid
 
     py = sys.executable
     script = Path(py).with_name("wxops")  # the installed command, as a user runs it
@@ -230,7 +236,7 @@ def main() -> None:
                 [py, __file__, "--plain-loop", str(folder / "plain.parquet"), *map(str, files)]
             )
             compared = same_numbers(nc, folder / "plain.parquet")
-            e_proc, e_cpu, e_clu, start_stop = engine_times(files, folder)
+            e_proc, e_cpu, e_clu, start_stop = engine_times(open_grid(files, name="g"), folder)
             rows.append(
                 {
                     "sea_points": n_sea,
@@ -259,6 +265,8 @@ def main() -> None:
                 f"{compared} values equal",
                 flush=True,
             )
+        if args.synthetic:
+            rows.append(_synthetic_row(args.synthetic, tmp))
         _crossover(rows, CLUSTER_PAYS_S)
         if args.full:
             _full(tmp)
@@ -289,6 +297,32 @@ def _crossover(rows: list[dict], pays_s: float) -> None:
         f"\n{text}; wxops grid (auto) hands the blocks to a cluster when its first blocks "
         f"project more than CLUSTER_PAYS_S = {pays_s:.0f} CPU s in process for the rest"
     )
+
+
+def _synthetic_row(spec: str, tmp: Path) -> dict:
+    """The engine's two executions on a synthetic grid (benchmarks/grid.py's), for the crossover."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from grid import PARAMS as P10
+    from grid import base_series
+
+    from wxops.grid.source import synthetic_grid
+
+    side, years = (int(x) for x in spec.split(","))
+    src = synthetic_grid(base_series(years, tmp), (side, side), seed=1)
+    e_proc, e_cpu, e_clu, start_stop = engine_times(src, tmp, P10)
+    print(
+        f"{side * side:5d} synthetic points x {years} years hourly: engine in process {e_proc:.1f} s "
+        f"({e_cpu:.1f} CPU s), on a 2-worker cluster {e_clu:.1f} s (start+stop {start_stop:.1f} s)",
+        flush=True,
+    )
+    return {
+        "sea_points": side * side,
+        "grid": f"{side}x{side}, {years} y",
+        "in_process_s": e_proc,
+        "in_process_cpu_s": e_cpu,
+        "cluster_s": e_clu,
+        "start_stop_s": start_stop,
+    }
 
 
 def _full(tmp: Path, side: int = 100, years: int = 10) -> None:
