@@ -33,7 +33,7 @@ def grid() -> None:
       wxops grid map erai_windows.nc --var wait_mean_h --period Jun --duration 24 --out jun.png
     \b
     Runs in this process while the blocks' measured time projects the run below
-    20 CPU seconds, else on a LocalCluster with one worker per core; --workers N
+    30 CPU seconds, else on a LocalCluster with one worker per core; --workers N
     asks for N workers, --workers 0 for this process, --scheduler tcp://host:8786
     for an existing dask cluster. Results are written per block: a re-run after
     an interruption computes only the missing blocks.

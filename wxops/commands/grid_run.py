@@ -50,7 +50,7 @@ RUN_OPTIONS = [
         default=None,
         help="Run on a local cluster of this many workers; 0: in this process, no cluster "
         "[default: in this process while the blocks' measured time projects the run below "
-        "20 s of CPU, else a local cluster of one worker per core].",
+        "30 s of CPU, else a local cluster of one worker per core].",
     ),
     click.option(
         "--scheduler",

@@ -244,11 +244,13 @@ def check_params(source: GridSource, analysis: str, params: dict[str, Any]) -> N
 Execution = Literal["auto", "process", "cluster"]
 
 #: ``auto``: the blocks left go to the cluster when doing them in this process is projected to
-#: take longer than this [s]. Measured (benchmarks/compare_grid.py, 2 cores): a local cluster of
-#: 2 workers costs about 8 s to import, start and stop, and does the work in about 0.6 of the
-#: time at best (2 workers, the client's own share and the scheduler's messages), so it pays
-#: from about 8 / (1 - 0.6) = 20 s of work in process; below that the run stays here.
-CLUSTER_PAYS_S = 20.0
+#: take more than this much CPU time [s]. Measured with benchmarks/compare_grid.py on 2 cores
+#: (shared, load 9-15): a local cluster of 2 workers took 7-16 s to start and stop, each worker
+#: then pays the imports again, and the cluster was behind the in-process run at every size
+#: measured, up to the whole ERA-Interim grid (3,434 sea points, 23.5 CPU s in process: 124 s
+#: on the cluster against 67 s here); on a quiet machine its fixed cost of about 8 s against
+#: half the work makes it pay from about 20 s. The threshold sits above every measured loss.
+CLUSTER_PAYS_S = 30.0
 
 
 def run_grid(
