@@ -161,13 +161,13 @@ def same_numbers(grid_nc: Path, plain: Path) -> int:
 
 def engine_times(src, tmp: Path, params=PARAMS) -> tuple[float, float, float, float]:
     """In this process: every block here (wall [s], CPU [s]), on a 2-worker local cluster
-    started for it (wall [s]), the cluster's start + stop alone (wall [s])."""
+    started for it (wall [s]), the cluster's start + stop alone (wall [s]). Also prints the
+    cluster run's CPU (tasks + this process) over the in-process run's: CLUSTER_CPU_FACTOR."""
     from wxops.grid.engine import assemble, make_client, run_grid
 
-    out = {}
-    c0 = time.process_time()
+    out, cpus = {}, {}
     for how in ("process", "cluster"):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         stats = run_grid(
             src,
             "windows",
@@ -178,8 +178,10 @@ def engine_times(src, tmp: Path, params=PARAMS) -> tuple[float, float, float, fl
         )
         assemble(src, "windows", params, stats.parts_dir)
         out[how] = time.perf_counter() - t0
-        if how == "process":
-            cpu = time.process_time() - c0
+        here = time.process_time() - c0
+        cpus[how] = here if how == "process" else here + stats.task_cpu_s
+    cpu = cpus["process"]
+    print(f"  (cluster CPU / in-process CPU: {cpus['cluster'] / cpu:.2f})", flush=True)
     t0 = time.perf_counter()
     with make_client(2) as client:
         client.run(lambda: None)

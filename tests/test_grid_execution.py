@@ -197,17 +197,16 @@ def test_cli_in_process_and_a_complete_rerun_starts_no_cluster(grid, monkeypatch
     assert bad.exit_code == 1 and "--workers -1" in bad.output
 
 
-def test_the_workers_help_gives_the_threshold_auto_uses():
-    from wxops.commands.grid_run import RUN_OPTIONS
-    from wxops.grid.engine import CLUSTER_PAYS_S
+def test_the_cluster_pays_from_its_start_over_the_share_it_saves():
+    import math
 
-    def f():
-        pass
+    from wxops.grid.engine import CLUSTER_CPU_FACTOR, CLUSTER_START_S, cluster_pays_s
 
-    for option in RUN_OPTIONS:
-        f = option(f)
-    text = next(p.help for p in f.__click_params__ if p.name == "workers")
-    assert f"{CLUSTER_PAYS_S:g} s" in text
+    # in process W; on n workers start + factor * W / n: equal at start / (1 - factor / n)
+    for n in (2, 4, 8, 64):
+        w = cluster_pays_s(n)
+        assert math.isclose(w, CLUSTER_START_S + CLUSTER_CPU_FACTOR * w / n)
+    assert cluster_pays_s(1) == math.inf and cluster_pays_s(2) > cluster_pays_s(8)
 
 
 def test_month_ranges_are_ranges_and_months_without_data_are_said():

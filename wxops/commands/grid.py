@@ -32,8 +32,9 @@ def grid() -> None:
       wxops grid windows erai --hs 2 --durations 24,48 --by month --out erai_windows.nc
       wxops grid map erai_windows.nc --var wait_mean_h --period Jun --duration 24 --out jun.png
     \b
-    Runs in this process while the blocks' measured time projects the run below
-    30 CPU seconds, else on a LocalCluster with one worker per core; --workers N
+    Runs in this process unless the blocks' measured time projects more work than
+    a LocalCluster of one worker per core wins back (about 50 CPU seconds on 2
+    cores), then on such a cluster; --workers N
     asks for N workers, --workers 0 for this process, --scheduler tcp://host:8786
     for an existing dask cluster. Results are written per block: a re-run after
     an interruption computes only the missing blocks.

@@ -49,8 +49,9 @@ RUN_OPTIONS = [
         type=int,
         default=None,
         help="Run on a local cluster of this many workers; 0: in this process, no cluster "
-        "[default: in this process while the blocks' measured time projects the run below "
-        "30 s of CPU, else a local cluster of one worker per core].",
+        "[default: in this process, unless the blocks' measured time projects more work than "
+        "a local cluster of one worker per core wins back (about 50 CPU s on 2 cores, 10 on "
+        "8); then the blocks left go to such a cluster].",
     ),
     click.option(
         "--scheduler",
@@ -146,11 +147,11 @@ def _where(stats) -> str:
     if stats.execution.endswith("process"):
         return (
             f" in this process (auto: the blocks left were projected at {stats.estimate_s:.0f} s "
-            f"here, <= {CLUSTER_PAYS_S:.0f} s from which a local cluster pays)"
+            f"here, <= {CLUSTER_PAYS_S:.0f} s, from which a local cluster pays)"
         )
     return (
         f", {stats.execution.split(': ', 1)[-1]} (auto: the blocks left were projected at "
-        f"{stats.estimate_s:.0f} s here, > {CLUSTER_PAYS_S:.0f} s from which a local cluster pays)"
+        f"{stats.estimate_s:.0f} s here, > {CLUSTER_PAYS_S:.0f} s, from which a local cluster pays)"
     )
 
 

@@ -24,6 +24,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
+import math
 import os
 import sys
 import time
@@ -46,11 +47,14 @@ __all__ = [
     "MMAP_THRESHOLD_BYTES",
     "SHORT_YEARS",
     "STATUS",
+    "CLUSTER_CPU_FACTOR",
     "CLUSTER_PAYS_S",
+    "CLUSTER_START_S",
     "Execution",
     "GridRunError",
     "RunStats",
     "assemble",
+    "cluster_pays_s",
     "job_key",
     "make_client",
     "worker_environ",
@@ -243,14 +247,32 @@ def check_params(source: GridSource, analysis: str, params: dict[str, Any]) -> N
 #: ``cluster`` on the client, ``auto`` by the measured time of the first block (see run_grid)
 Execution = Literal["auto", "process", "cluster"]
 
-#: ``auto``: the blocks left go to the cluster when doing them in this process is projected to
-#: take more than this much CPU time [s]. Measured with benchmarks/compare_grid.py on 2 cores
-#: (shared, load 9-15): a local cluster of 2 workers took 7-16 s to start and stop, each worker
-#: then pays the imports again, and the cluster was behind the in-process run at every size
-#: measured, up to the whole ERA-Interim grid (3,434 sea points, 23.5 CPU s in process: 124 s
-#: on the cluster against 67 s here); on a quiet machine its fixed cost of about 8 s against
-#: half the work makes it pay from about 20 s. The threshold sits above every measured loss.
-CLUSTER_PAYS_S = 30.0
+#: wall time a local cluster costs before and after its work: start, the workers' imports, stop
+#: [s]. Measured with benchmarks/compare_grid.py on 2 shared cores: 7-16 s (load 9-15).
+CLUSTER_START_S = 8.0
+#: CPU time of a cluster run over the CPU time of the same blocks in this process [-]: the
+#: workers' tasks plus the client's and scheduler's share. Measured (compare_grid.py
+#: --synthetic 40,3; 1,600 points x 3 years): (31.4 s in tasks + 7.3 s here) / 23.0 s = 1.68.
+CLUSTER_CPU_FACTOR = 1.7
+
+
+def cluster_pays_s(workers: int) -> float:
+    """CPU seconds of in-process work from which a local cluster of ``workers`` is faster [s].
+
+    In process the work ``W`` takes ``W``; on the cluster :data:`CLUSTER_START_S` plus
+    ``CLUSTER_CPU_FACTOR * W / workers``. Equal at ``W = start / (1 - factor / workers)``;
+    infinite when ``workers <= factor`` (the cluster's own CPU eats what it parallelises):
+    about 53 s on 2 cores, 14 s on 4, 10 s on 8.
+    """
+    share = 1.0 - CLUSTER_CPU_FACTOR / max(1, workers)
+    return CLUSTER_START_S / share if share > 0 else math.inf
+
+
+#: ``auto``: the blocks left go to a local cluster (one worker per core) when doing them in this
+#: process is projected to take more CPU time than this [s]. On the machine measured (2 cores)
+#: the cluster was behind at every size of benchmarks/compare_grid.py, up to the whole
+#: ERA-Interim grid (3,434 sea points, 23.5 CPU s: 124 s on the cluster against 67 s here).
+CLUSTER_PAYS_S = cluster_pays_s(os.cpu_count() or 1)
 
 
 def run_grid(
