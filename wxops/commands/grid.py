@@ -32,9 +32,12 @@ def grid() -> None:
       wxops grid windows erai --hs 2 --durations 24,48 --by month --out erai_windows.nc
       wxops grid map erai_windows.nc --var wait_mean_h --period Jun --duration 24 --out jun.png
     \b
-    Runs on a LocalCluster with one worker per core (--workers N), or on an
-    existing dask cluster (--scheduler tcp://host:8786). Results are written per
-    block: a re-run after an interruption computes only the missing blocks.
+    Runs in this process unless the blocks' measured time projects more work than
+    a LocalCluster of one worker per core wins back (about 50 CPU seconds on 2
+    cores), then on such a cluster; --workers N
+    asks for N workers, --workers 0 for this process, --scheduler tcp://host:8786
+    for an existing dask cluster. Results are written per block: a re-run after
+    an interruption computes only the missing blocks.
     """
 
 

@@ -24,7 +24,9 @@ from wxops.weather.errors import InputError
 if TYPE_CHECKING:  # pandas loads inside the commands (`wxops --help` stays fast)
     import pandas as pd
 
-__all__ = ["RUN_OPTIONS", "file_key", "run", "summary", "write_atomically"]
+    from wxops.grid.engine import Execution
+
+__all__ = ["RUN_OPTIONS", "file_key", "month_notes", "run", "summary", "write_atomically"]
 
 
 #: the options of a grid run (besides the site command's own): where it runs, what it writes
@@ -46,7 +48,10 @@ RUN_OPTIONS = [
         "--workers",
         type=int,
         default=None,
-        help="Workers of the local cluster [default: one per core].",
+        help="Run on a local cluster of this many workers; 0: in this process, no cluster "
+        "[default: in this process, unless the blocks' measured time projects more work than "
+        "a local cluster of one worker per core wins back (about 50 CPU s on 2 cores, 10 on "
+        "8); then the blocks left go to such a cluster].",
     ),
     click.option(
         "--scheduler",
@@ -81,6 +86,73 @@ _RUN_KEYS = {
     "end",
     "fmt",
 }
+
+
+def month_notes(params: dict[str, Any], times) -> list[str]:
+    """A warning per month range (``--start-months``, ``--season NAME=Mon-Mon``) that takes in
+    months the grid has no data in: the range is the whole range (``June-September`` is June,
+    July, August and September), but a record of June and September gives no result for July
+    and August, and that is said, not left to be read off the periods of the result."""
+    if not params.get("start_months") and not params.get("seasons"):
+        return []
+    from wxops.weather.seasons import MONTHS, parse_season
+
+    have = {int(m) for m in times.month.unique()}
+    ranges = []
+    if params.get("start_months"):
+        from wxops.activities.starts import parse_months  # (simulate has loaded activities)
+
+        ranges.append(
+            (f"--start-months {params['start_months']}", parse_months(params["start_months"]))
+        )
+    for spec in params.get("seasons") or []:
+        if isinstance(spec, str):
+            ranges.append((f"--season {spec}", list(parse_season(spec).months)))
+    out = []
+    for what, months in ranges:
+        missing = [m for m in months if m not in have]
+        if missing:
+            out.append(
+                f"warning: {what} covers {', '.join(MONTHS[m - 1] for m in months)}; the grid has "
+                f"no data in {', '.join(MONTHS[m - 1] for m in missing)} (it covers "
+                f"{', '.join(MONTHS[m - 1] for m in sorted(have))}): no result there"
+            )
+    return out
+
+
+def _execution(workers: int | None, scheduler: str | None) -> Execution:
+    """Where the blocks run: ``--scheduler`` or ``--workers N``: that cluster; ``--workers 0``:
+    this process; neither: ``auto`` (this process unless the first block projects the run
+    past :data:`wxops.grid.engine.CLUSTER_PAYS_S`; one core has nothing to gain from a cluster).
+    """
+    if workers is not None and workers < 0:
+        raise InputError(f"--workers {workers}: 0 (this process) or more")
+    if workers == 0:
+        if scheduler is not None:
+            raise InputError("--workers 0 runs in this process: give it or --scheduler, not both")
+        return "process"
+    if scheduler is not None or workers is not None:
+        return "cluster"
+    return "auto" if (os.cpu_count() or 1) > 1 else "process"
+
+
+def _where(stats) -> str:
+    """Where the blocks ran, for the summary line (nothing when none was computed)."""
+    from wxops.grid.engine import CLUSTER_PAYS_S
+
+    if not stats.n_computed:
+        return ""
+    if stats.estimate_s is None:
+        return " in this process" if stats.execution.endswith("process") else " on the cluster"
+    if stats.execution.endswith("process"):
+        return (
+            f" in this process (auto: the blocks left were projected at {stats.estimate_s:.0f} s "
+            f"here, <= {CLUSTER_PAYS_S:.0f} s, from which a local cluster pays)"
+        )
+    return (
+        f", {stats.execution.split(': ', 1)[-1]} (auto: the blocks left were projected at "
+        f"{stats.estimate_s:.0f} s here, > {CLUSTER_PAYS_S:.0f} s, from which a local cluster pays)"
+    )
 
 
 def _check_out(out: Path, points: Path | None) -> None:
@@ -125,24 +197,38 @@ def run(
     store = app.store(read_only=True)
     src = load_grid(store, name, chunks=parse_chunks(opts["chunks"])).select_time(start, end)
     app.close()  # the run can take long: do not hold the store open
+    for line in month_notes(params, src.times):
+        click.echo(line, err=True)
     # a terminal gets dask's bar, a log a line every 10 % or 30 s; --no-progress neither
     show: bool | Literal["lines"] = (
         ("lines" if not sys.stderr.isatty() else True) if progress is None else bool(progress)
     )
     parts_root = out.with_name(out.name + ".parts")
 
-    def cluster():  # started by run_grid only if a block is left to compute
-        return make_client(opts["workers"], opts["scheduler"])
+    workers, scheduler = opts["workers"], opts["scheduler"]
+    execution = _execution(workers, scheduler)
 
-    stats = run_grid(src, analysis, params, parts_root, cluster, progress=show, key_params=key)
+    def cluster():  # started by run_grid only if blocks are given to it
+        return make_client(workers, scheduler)
+
+    stats = run_grid(
+        src,
+        analysis,
+        params,
+        parts_root,
+        None if execution == "process" else cluster,
+        execution=execution,
+        progress=show,
+        key_params=key,
+    )
     ds, points = assemble(src, analysis, key, stats.parts_dir)
     _write_dataset(ds, out)
     if points_file is not None:
         _write_points(points, points_file)
     click.echo(
         f"wrote {out}: {stats.n_points} points ({stats.n_sea} sea points computed now), "
-        f"{stats.n_computed} blocks computed, {stats.n_reused} reused, {stats.wall_s:.1f} s "
-        f"(block results in {stats.parts_dir})",
+        f"{stats.n_computed} blocks computed, {stats.n_reused} reused, {stats.wall_s:.1f} s"
+        f"{_where(stats)} (block results in {stats.parts_dir})",
         err=True,
     )
     refused = points[points["status"] == "no_result"]

@@ -24,6 +24,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
+import math
 import os
 import sys
 import time
@@ -38,7 +39,7 @@ import numpy as np
 import pandas as pd
 
 from wxops.grid.analyses import ANALYSES, BASIS, Analysis, numeric_columns
-from wxops.grid.source import Converter, GridSource, point_frame
+from wxops.grid.source import Converter, GridSource, PointFrames
 from wxops.weather.errors import DataError, InputError, WxopsError, WxopsWarning
 from wxops.weather.seasons import MONTHS
 
@@ -46,9 +47,14 @@ __all__ = [
     "MMAP_THRESHOLD_BYTES",
     "SHORT_YEARS",
     "STATUS",
+    "CLUSTER_CPU_FACTOR",
+    "CLUSTER_PAYS_S",
+    "CLUSTER_START_S",
+    "Execution",
     "GridRunError",
     "RunStats",
     "assemble",
+    "cluster_pays_s",
     "job_key",
     "make_client",
     "worker_environ",
@@ -103,6 +109,10 @@ class RunStats:
     task_s: float = 0.0
     task_cpu_s: float = 0.0
     computed: list[tuple[int, int]] = field(default_factory=list)
+    #: where the blocks ran (``process``, ``cluster``, or ``auto: ...``); empty: none computed
+    execution: str = ""
+    #: ``auto``: the projected in-process seconds of the blocks after the first [s]
+    estimate_s: float | None = None
 
 
 def job_key(source: GridSource, analysis: str, params: dict[str, Any]) -> str:
@@ -153,7 +163,8 @@ def _run_block(raw: dict[str, np.ndarray], ctx: _Context, block: _Block) -> dict
         for v, a in ctx.converter.canonical(raw).items()
     }
     ny, nx = block.lats.size, block.lons.size
-    tables, heads = [], []
+    frames = PointFrames(ctx.times, step=ctx.step, source=ctx.converter.source)
+    tables, heads, rows_of = [], [], []
     kernel_s = 0.0
     n_sea = 0
     for i in range(ny):
@@ -168,9 +179,7 @@ def _run_block(raw: dict[str, np.ndarray], ctx: _Context, block: _Block) -> dict
                 "lon": float(block.lons[j]),
             }
             head = {"iy": block.i0 + i, "ix": block.j0 + j, "status": 1, "message": ""}
-            frame = point_frame(
-                ctx.times, data, step=ctx.step, source=ctx.converter.source, attrs=attrs
-            )
+            frame = frames.frame(data, attrs)
             if frame is not None:
                 n_sea += 1
                 k0 = time.perf_counter()
@@ -183,19 +192,24 @@ def _run_block(raw: dict[str, np.ndarray], ctx: _Context, block: _Block) -> dict
                 else:
                     years = float(table["data_years"].iloc[0]) if "data_years" in table else np.inf
                     head["status"] = 3 if years < SHORT_YEARS else 0
-                    tables.append(table.assign(iy=head["iy"], ix=head["ix"]))
+                    tables.append(table)
+                    rows_of.append((head["iy"], head["ix"], len(table)))
                 kernel_s += time.perf_counter() - k0
             heads.append(head)
     status = pd.DataFrame(heads)
     if tables:
         res = pd.concat(tables, ignore_index=True)
+        # the point's indices once for the whole block (a per-point assign was a copy per point)
+        iy, ix, n = (np.array(c, dtype=np.int64) for c in zip(*rows_of, strict=True))
+        res["iy"] = np.repeat(iy, n)
+        res["ix"] = np.repeat(ix, n)
+        res.attrs = {}  # the kernels' attrs: copied on every column access, and not kept
+        numeric = set(numeric_columns(res, analysis.keys))  # once, not once per column
         res = res.drop(
             columns=[
                 c
                 for c in res.columns
-                if c not in analysis.keys
-                and c not in ("iy", "ix")
-                and c not in numeric_columns(res, analysis.keys)
+                if c not in analysis.keys and c not in ("iy", "ix") and c not in numeric
             ]
         )
         out = status.merge(res, on=["iy", "ix"], how="left")
@@ -218,7 +232,7 @@ def check_params(source: GridSource, analysis: str, params: dict[str, Any]) -> N
         raise InputError(f"unknown grid analysis {analysis!r}: one of {', '.join(ANALYSES)}")
     crits = params.get("criteria")
     if crits is not None:
-        from wxops.weather.persistence import criteria_list
+        from wxops.weather.periods import criteria_list  # (not via persistence: a second to import)
 
         probe = pd.DataFrame(columns=source.variables)
         try:
@@ -229,17 +243,53 @@ def check_params(source: GridSource, analysis: str, params: dict[str, Any]) -> N
             ) from None
 
 
+#: how a run computes its blocks: ``process`` in this process (dask's synchronous scheduler),
+#: ``cluster`` on the client, ``auto`` by the measured time of the first block (see run_grid)
+Execution = Literal["auto", "process", "cluster"]
+
+#: wall time a local cluster costs before and after its work: start, the workers' imports, stop
+#: [s]. Measured with benchmarks/compare_grid.py on 2 shared cores: start + stop alone 2.8-4.6 s
+#: at load 3-6 and 7-16 s at load 9-15, the workers' first imports on top.
+CLUSTER_START_S = 8.0
+#: CPU time of a cluster run over the CPU time of the same blocks in this process [-]: the
+#: workers' tasks plus the client's and scheduler's share. Measured (compare_grid.py
+#: --synthetic 40,3; 1,600 points x 3 years): (31.4 s in tasks + 7.3 s here) / 23.0 s = 1.68.
+CLUSTER_CPU_FACTOR = 1.7
+
+
+def cluster_pays_s(workers: int) -> float:
+    """CPU seconds of in-process work from which a local cluster of ``workers`` is faster [s].
+
+    In process the work ``W`` takes ``W``; on the cluster :data:`CLUSTER_START_S` plus
+    ``CLUSTER_CPU_FACTOR * W / workers``. Equal at ``W = start / (1 - factor / workers)``;
+    infinite when ``workers <= factor`` (the cluster's own CPU eats what it parallelises):
+    about 53 s on 2 cores, 14 s on 4, 10 s on 8.
+    """
+    share = 1.0 - CLUSTER_CPU_FACTOR / max(1, workers)
+    return CLUSTER_START_S / share if share > 0 else math.inf
+
+
+#: ``auto``: the blocks left go to a local cluster (one worker per core) when doing them in this
+#: process is projected to take more CPU time than this [s]. On the machine measured (2 cores)
+#: the cluster was behind at every size of benchmarks/compare_grid.py, up to the whole
+#: ERA-Interim grid (3,434 sea points, 15-24 CPU s: 24 s on the cluster against 16 s here at
+#: load 4, 124 s against 67 s at load 12) and a synthetic 1,600 points x 3 years (23 CPU s:
+#: 211 s against 139 s at load 15).
+CLUSTER_PAYS_S = cluster_pays_s(os.cpu_count() or 1)
+
+
 def run_grid(
     source: GridSource,
     analysis: str,
     params: dict[str, Any],
     parts_root: Path,
-    client,
+    client: Any = None,
     *,
+    execution: Execution | None = None,
     progress: bool | Literal["lines"] = False,
     key_params: dict[str, Any] | None = None,
 ) -> RunStats:
-    """Run ``analysis`` over every point of ``source``, one task per block, on ``client``.
+    """Run ``analysis`` over every point of ``source``, one task per block.
 
     Parameters
     ----------
@@ -248,11 +298,19 @@ def run_grid(
     params : the kernel's keyword arguments (the site command's options).
     parts_root : folder for the per-block results; the run uses ``parts_root/<job key>``.
     client : a :class:`distributed.Client`, or a function of no arguments returning a context
-        manager that gives one (:func:`make_client`): then the cluster starts only when a
-        block is left to compute (a re-run whose blocks are all present starts none).
+        manager that gives one (:func:`make_client`): then the cluster starts only when
+        blocks are given to it (a re-run whose blocks are all present starts none); ``None``:
+        no cluster, every block in this process.
+    execution : ``"process"``: every block in this process, with dask's synchronous scheduler
+        (no cluster started); ``"cluster"``: every block on ``client``; ``"auto"``: the first
+        block left runs in this process and is timed, and the others follow it here when
+        their projected time (that block's seconds per point x the points left) is at most
+        :data:`CLUSTER_PAYS_S`, else they go to ``client``. The block's function is the same
+        everywhere: where a block runs never changes a number. Default: ``"cluster"`` with a
+        client, ``"process"`` without.
     progress : ``True``: dask's progress bar on stderr (for a terminal); ``"lines"``: a line
-        on stderr at every further 10 % of the blocks or after 30 s, whichever comes first
-        (for a log: a long run is never silent); ``False``: nothing.
+        on stderr at every further 10 % of the blocks and at least every 30 s (for a log: a
+        long run is never silent); ``False``: nothing.
     key_params : what identifies the parameters in the job key when ``params``
         holds objects (loaded tables): the option texts and file hashes.
 
@@ -262,6 +320,11 @@ def run_grid(
     """
     import dask
 
+    how = execution or ("process" if client is None else "cluster")
+    if how not in ("auto", "process", "cluster"):
+        raise InputError(f"execution {how!r}: one of auto, process, cluster")
+    if client is None and how == "cluster":
+        raise InputError("execution 'cluster' needs a client or a cluster factory")
     check_params(source, analysis, params)
     parts_dir = Path(parts_root) / job_key(
         source, analysis, params if key_params is None else key_params
@@ -287,7 +350,7 @@ def run_grid(
     ctx = _Context(source.name, source.times, source.step, source.converter, analysis, params)
     ctx_d = dask.delayed(ctx, pure=True, traverse=False)
     pieces = {c: a.to_delayed() for c, a in source.raw.items()}
-    tasks = []
+    tasks, sizes, paths = [], [], []
     for by in range(len(cy)):
         for bx in range(len(cx)):
             path = _block_path(parts_dir, by, bx)
@@ -309,36 +372,196 @@ def run_grid(
                     raw, ctx_d, block, dask_key_name=f"grid-block-{by}-{bx}-{uuid.uuid4().hex[:8]}"
                 )
             )
+            sizes.append(int(cy[by]) * int(cx[bx]))
+            paths.append(path)
     if tasks:
-        with contextlib.ExitStack() as stack:
-            if not hasattr(client, "compute"):  # a factory: start the cluster now, not before
-                client = stack.enter_context(client())
-            _compute(client, tasks, stats, parts_dir, progress)
+        with _progress_lines(len(tasks), t0, progress == "lines") as lines:
+            probe = _Probe(tasks, sizes, stats) if how == "auto" else None
+            if how in ("auto", "process"):
+                _compute_here(tasks, stats, parts_dir, progress is True, lines, probe)
+                stats.execution = probe.where if probe is not None else "process"
+                # what the probe handed over: the blocks not yet written
+                tasks = [t for t, f in zip(tasks, paths, strict=True) if not f.exists()]
+            else:
+                stats.execution = "cluster"
+            if tasks and (how == "cluster" or (probe is not None and probe.handed)):
+                with contextlib.ExitStack() as stack:
+                    if not hasattr(client, "compute"):  # a factory: start the cluster now
+                        client = stack.enter_context(client())
+                    _compute(client, tasks, stats, parts_dir, progress, lines)
     stats.wall_s = time.perf_counter() - t0
     stats.n_points = int(np.prod(source.shape))
     return stats
 
 
+#: ``auto``: after the first block (which pays the imports and the first read), blocks in
+#: process are timed until they add up to this much CPU time [s]; the rest is projected from them
+PROBE_S = 0.5
+
+
+class _HandOver(Exception):
+    """Raised from the in-process run's callback: the blocks left go to the cluster."""
+
+
+class _Probe:
+    """``auto``: where the blocks left run, from the in-process time of the blocks done so far.
+
+    The blocks start in this process (one graph, in dask's order). The first block to finish
+    is not counted: it pays this process's one-off costs (the kernels' imports, opening the
+    files). From there the blocks are timed until :data:`PROBE_S` of them are done, and the
+    in-process time of the rest is projected from their seconds per point: past
+    :data:`CLUSTER_PAYS_S` the in-process run stops (:class:`_HandOver`) and the blocks not
+    yet written go to the cluster; else the run stays here to the end.
+    """
+
+    def __init__(self, tasks: list[Any], sizes: list[int], stats: RunStats):
+        self.size = {t.key: n for t, n in zip(tasks, sizes, strict=True)}
+        self.left = sum(sizes)
+        self.stats = stats
+        self.first: float | None = None
+        self.warm_pts, self.n_done = 0, 0
+        self.decided = self.handed = False
+        self.where = "auto: every block in process"
+
+    def block_done(self, key: Any) -> None:
+        # CPU seconds of this process (the synchronous scheduler runs here): the work, whatever
+        # else the machine is doing; wall time under another load would send small grids to
+        # a cluster that the same load makes slower still
+        now = time.process_time()
+        self.left -= self.size.get(key, 0)
+        self.n_done += 1
+        if self.decided:
+            return
+        if self.first is None:
+            self.first = now
+            return
+        self.warm_pts += self.size.get(key, 0)
+        warm_s = now - self.first
+        est = warm_s / max(1, self.warm_pts) * self.left
+        self.stats.estimate_s = est
+        if est > CLUSTER_PAYS_S and self.left:
+            self.decided = self.handed = True
+            self.where = f"auto: {self.n_done} blocks in process, the rest on the cluster"
+            raise _HandOver
+        if warm_s >= PROBE_S or not self.left:
+            self.decided = True
+
+
 #: progress lines (``progress="lines"``): one at every further share of the blocks [-] ...
 PROGRESS_SHARE = 0.10
-#: ... or after this many seconds without one [s]
+#: ... and one whenever this long has passed without one [s]
 PROGRESS_EVERY_S = 30.0
 
 
-def _progress_lines(futures: list[Any], t0: float) -> None:
-    """A line on stderr at every further :data:`PROGRESS_SHARE` or :data:`PROGRESS_EVERY_S`."""
-    from distributed import as_completed
+class _Lines:
+    """Progress lines on stderr: at every further :data:`PROGRESS_SHARE` of the blocks, and
+    every :data:`PROGRESS_EVERY_S` without one (from a timer thread: a block that takes
+    minutes does not silence the log)."""
 
-    n, shown, last = len(futures), 0.0, time.perf_counter()
-    for done, _ in enumerate(as_completed(futures), 1):
-        now = time.perf_counter()
-        if done == n or done / n >= shown + PROGRESS_SHARE or now - last >= PROGRESS_EVERY_S:
-            shown, last = done / n, now
-            print(
-                f"grid: {done}/{n} blocks ({100 * done / n:.0f} %), {now - t0:.0f} s",
-                file=sys.stderr,
-                flush=True,
-            )
+    def __init__(self, n: int, t0: float, on: bool):
+        import threading
+
+        self.n, self.t0, self.on = n, t0, on
+        self.done, self.shown, self.last = 0, 0.0, time.perf_counter()
+        self.lock = threading.Lock()
+        self.stop = threading.Event()
+
+    def _print(self, now: float) -> None:
+        self.last = now
+        print(
+            f"grid: {self.done}/{self.n} blocks ({100 * self.done / self.n:.0f} %), "
+            f"{now - self.t0:.0f} s",
+            file=sys.stderr,
+            flush=True,
+        )
+
+    def block_done(self) -> None:
+        with self.lock:
+            self.done += 1
+            if not self.on:
+                return
+            share = self.done / self.n
+            if self.done == self.n or share >= self.shown + PROGRESS_SHARE:
+                self.shown = share
+                self._print(time.perf_counter())
+
+    def tick(self) -> None:
+        """Timer thread: a line when :data:`PROGRESS_EVERY_S` have passed without one."""
+        while not self.stop.wait(min(1.0, PROGRESS_EVERY_S / 4)):
+            with self.lock:
+                now = time.perf_counter()
+                if now - self.last >= PROGRESS_EVERY_S and self.done < self.n:
+                    self._print(now)
+
+
+@contextlib.contextmanager
+def _progress_lines(n: int, t0: float, on: bool) -> Iterator[_Lines]:
+    """A :class:`_Lines` for ``n`` blocks; its timer thread runs while the context is open."""
+    import threading
+
+    lines = _Lines(n, t0, on)
+    timer = threading.Thread(target=lines.tick, daemon=True) if on else None
+    if timer is not None:
+        timer.start()
+    try:
+        yield lines
+    finally:
+        lines.stop.set()
+        if timer is not None:
+            timer.join()
+
+
+def _add(stats: RunStats, r: dict[str, Any]) -> None:
+    stats.n_computed += 1
+    stats.computed.append(tuple(r["block"]))
+    stats.kernel_s += r["kernel_s"]
+    stats.n_sea += r["n_sea"]
+    stats.task_s += r["task_s"]
+    stats.task_cpu_s += r["task_cpu_s"]
+
+
+def _compute_here(
+    tasks: list[Any],
+    stats: RunStats,
+    parts_dir: Path,
+    bar: bool,
+    lines: _Lines,
+    probe: _Probe | None = None,
+) -> None:
+    """The blocks' tasks in this process, one after another (dask's synchronous scheduler).
+
+    One graph for all of them: a file chunk read for several blocks is read once. A block
+    that raises stops the run (as on a cluster); the blocks written before it are kept.
+    With ``probe``, the run may stop early to hand the blocks left to the cluster.
+    """
+    import dask
+    from dask.callbacks import Callback
+    from dask.local import get_sync
+
+    class _Blocks(Callback):
+        def _posttask(self, key, result, dsk, state, worker_id):
+            if isinstance(key, str) and key.startswith("grid-block-"):
+                _add(stats, result)
+                lines.block_done()
+                if probe is not None:
+                    probe.block_done(key)
+
+    with contextlib.ExitStack() as stack:
+        stack.enter_context(_Blocks())
+        if bar:  # a terminal: dask's own bar, on stderr (stdout may be --format csv)
+            from dask.diagnostics import ProgressBar
+
+            stack.enter_context(ProgressBar(out=sys.stderr))
+        try:
+            # the synchronous scheduler itself, not its name: by name, dask imports distributed
+            # to look for a client (most of a second)
+            dask.compute(*tasks, scheduler=get_sync)
+        except _HandOver:
+            return
+        except WxopsError:
+            raise
+        except Exception as exc:
+            raise GridRunError(_failure_text(exc, None, len(tasks), parts_dir)) from None
 
 
 def _compute(
@@ -347,46 +570,40 @@ def _compute(
     stats: RunStats,
     parts_dir: Path,
     progress: bool | Literal["lines"],
+    lines: _Lines,
 ) -> None:
     """Compute the blocks' tasks on ``client``; their figures into ``stats``."""
-    from distributed import KilledWorker, wait
+    from distributed import KilledWorker, as_completed, wait
 
-    if tasks:
-        futures = client.compute(tasks)
-        try:
-            if progress == "lines":
-                _progress_lines(futures, time.perf_counter())
-            elif progress:
-                from distributed import progress as dask_progress
+    futures = client.compute(tasks)
+    try:
+        if progress == "lines":
+            for _ in as_completed(futures):
+                lines.block_done()
+        elif progress:
+            from distributed import progress as dask_progress
 
-                with contextlib.redirect_stdout(
-                    sys.stderr
-                ):  # the bar must not mix into --format csv
-                    dask_progress(futures, notebook=False)
-            wait(futures)
-            done = client.gather(futures, errors="skip")
-            failed = [f for f in futures if f.status != "finished"]
-            if failed:
-                exc = failed[0].exception()
-                raise GridRunError(_failure_text(exc, len(failed), len(futures), parts_dir))
-        except KilledWorker as exc:
-            raise GridRunError(_failure_text(exc, None, len(futures), parts_dir)) from None
-        except (OSError, TimeoutError) as exc:
-            raise GridRunError(
-                f"the cluster was lost during the grid run ({exc}); finished blocks "
-                f"are kept in {parts_dir}: run the command again to compute the rest"
-            ) from None
-        finally:
-            # release every key of this run, erred ones included: a re-run with the same input
-            # keys must not inherit a "lost" state from this one
-            client.cancel(futures, force=True)
-        for r in done:
-            stats.n_computed += 1
-            stats.computed.append(tuple(r["block"]))
-            stats.kernel_s += r["kernel_s"]
-            stats.n_sea += r["n_sea"]
-            stats.task_s += r["task_s"]
-            stats.task_cpu_s += r["task_cpu_s"]
+            with contextlib.redirect_stdout(sys.stderr):  # the bar must not mix into --format csv
+                dask_progress(futures, notebook=False)
+        wait(futures)
+        done = client.gather(futures, errors="skip")
+        failed = [f for f in futures if f.status != "finished"]
+        if failed:
+            exc = failed[0].exception()
+            raise GridRunError(_failure_text(exc, len(failed), len(futures), parts_dir))
+    except KilledWorker as exc:
+        raise GridRunError(_failure_text(exc, None, len(futures), parts_dir)) from None
+    except (OSError, TimeoutError) as exc:
+        raise GridRunError(
+            f"the cluster was lost during the grid run ({exc}); finished blocks "
+            f"are kept in {parts_dir}: run the command again to compute the rest"
+        ) from None
+    finally:
+        # release every key of this run, erred ones included: a re-run with the same input
+        # keys must not inherit a "lost" state from this one
+        client.cancel(futures, force=True)
+    for r in done:
+        _add(stats, r)
 
 
 def _failure_text(exc: BaseException | None, n_failed: int | None, n: int, parts_dir: Path) -> str:
