@@ -182,47 +182,59 @@ class Param:
             if self.required:
                 raise ParamError(f"{{{self.name}}} is required: {self.help}", usage=True)
             return None
+        try:
+            return getattr(self, f"_check_{self.kind}")(value)
+        except _Bad as exc:  # the value's own words: "--by 'day': why" / "by='day': why"
+            raise ParamError(str(exc), name=self.name, value=value) from None
 
-        def bad(why: str) -> ParamError:
-            return ParamError(why, name=self.name, value=value)
+    def _check_float(self, value: Any) -> float:
+        x, why = self.number_why(value)
+        if x is None:
+            raise _Bad(why)
+        return x
 
-        if self.kind == "float":
-            x, why = self.number_why(value)
-            if x is None:
-                raise bad(why)
-            return x
-        if self.kind == "int":
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise bad("must be a whole number")
-            return value
-        if self.kind == "floats":
-            try:
-                items = floats(value)
-            except ValueError as exc:
-                raise bad(str(exc)) from None
-            if len(items) > self.max_items:
-                raise bad(f"at most {self.max_items} values (got {len(items)})")
-            for v in items:
-                _x, why = self.number_why(v)
-                if why:
-                    raise bad(f"{v!r} {why}")
-            return items
-        if self.kind == "choice":
-            if value not in self.choices:
-                raise bad(f"choose one of {', '.join(self.choices)}")
-            return value
-        if self.kind == "flag":
-            return bool(value)
-        if self.kind == "texts":
-            items = [value] if isinstance(value, str | PurePath) else list(value or ())
-            if not all(isinstance(t, str | PurePath) for t in items):
-                raise bad("must be text or a list of texts")
-            if self.required and not items:
-                raise ParamError(f"{{{self.name}}} is required: {self.help}", usage=True)
-            return [str(t) for t in items]
-        if not isinstance(value, str):
-            raise bad("must be text")
+    def _check_int(self, value: Any) -> int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise _Bad("must be a whole number")
         return value
+
+    def _check_floats(self, value: Any) -> list[float]:
+        try:
+            items = floats(value)
+        except ValueError as exc:
+            raise _Bad(str(exc)) from None
+        if len(items) > self.max_items:
+            raise _Bad(f"at most {self.max_items} values (got {len(items)})")
+        for v in items:
+            _x, why = self.number_why(v)
+            if why:
+                raise _Bad(f"{v!r} {why}")
+        return items
+
+    def _check_choice(self, value: Any) -> str:
+        if value not in self.choices:
+            raise _Bad(f"choose one of {', '.join(self.choices)}")
+        return value
+
+    def _check_flag(self, value: Any) -> bool:
+        return bool(value)
+
+    def _check_texts(self, value: Any) -> list[str]:
+        texts = [value] if isinstance(value, str | PurePath) else list(value or ())
+        if not all(isinstance(t, str | PurePath) for t in texts):
+            raise _Bad("must be text or a list of texts")
+        if self.required and not texts:
+            raise ParamError(f"{{{self.name}}} is required: {self.help}", usage=True)
+        return [str(t) for t in texts]
+
+    def _check_text(self, value: Any) -> str:
+        if not isinstance(value, str):
+            raise _Bad("must be text")
+        return value
+
+
+class _Bad(ValueError):
+    """Why a value is refused (:meth:`Param.check` names the parameter and the value)."""
 
 
 def floats(value: Any) -> list[float]:

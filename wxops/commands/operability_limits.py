@@ -164,7 +164,7 @@ def from_rao(
         g = parse_gamma(gamma)
     except ParamError as exc:
         raise click.BadParameter(exc.text(lambda n: "", api=True), param_hint="--gamma") from None
-    if g == "auto":
+    if isinstance(g, str):  # "auto"
         raise click.BadParameter("auto needs Hs; give pm or a number", param_hint="--gamma")
     rao = read_rao(rao_file, convention=rao_convention)
     table = hs_max_from_rao(

@@ -373,7 +373,7 @@ class PointFrames:
         self.source, self.times = source, times
         # finish() on no variables: the index every point's frame gets (checked, rounded, named)
         probe, _ = finish(source, times, {}, None)
-        self.index = probe.index
+        self.index = pd.DatetimeIndex(probe.index)
         i8 = self.index.asi8
         self.fast = i8.size < 2 or bool((i8[1:] > i8[:-1]).all())
         self.step = step
@@ -411,7 +411,9 @@ class PointFrames:
             out[self.pos[on]] = values[on]
             values = out
         frame = pd.DataFrame(values, index=self.grid, columns=pd.Index(names), copy=False)
-        frame.attrs = dict(attrs) | self.meta | {"units": {v: VARIABLES[v].units for v in names}}
+        frame.attrs.update(
+            dict(attrs) | self.meta | {"units": {v: VARIABLES[v].units for v in names}}
+        )
         return frame
 
     def _slow(self, present: dict[str, np.ndarray], attrs: dict[str, Any]) -> pd.DataFrame:
