@@ -236,7 +236,10 @@ def _generic(spec: AnalysisSpec) -> click.Command:
     help_text = (
         f"{spec.title[:1].upper()}{spec.title[1:]}, at every point.\n\n"
         f"The options and kernel of `wxops {spec.name.replace('_', '-')} SITE`, plus where the "
-        "run goes (--out, --workers ...)."
+        "run goes (--out, --workers ...).\n\n\b\nExamples:\n"
+        f"  wxops grid {spec.name.replace('_', '-')} erai --out {spec.name}.nc\n"
+        f"  wxops grid {spec.name.replace('_', '-')} erai --by month --out {spec.name}.nc "
+        "--points points.csv"
     )
     return click.command(spec.name.replace("_", "-"), help=help_text)(f)
 
