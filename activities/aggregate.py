@@ -133,8 +133,9 @@ def censoring_warnings(result: Any, *, by: str = "month") -> list[str]:
     """Where censoring may bias the percentiles (docs/methods.md 8), in words.
 
     One line per start period (``by``) with more than :data:`CENSORED_SHARE` of its starts
-    censored (``gap``, ``end``, ``restarts``), and one when the censored share of one start
-    month is more than twice that of another (start months with starts only). ``result`` is
+    censored (``gap``, ``end``, ``restarts``), and one when the share of one start month
+    censored by the weather (``gap``, ``restarts``; not ``end``, the record's last starts) is
+    more than twice that of another (start months with starts only). ``result`` is
     a network or fleet result (``start``, ``reason``). Empty when nothing may bias.
     """
     reason = np.asarray(result.reason, dtype=object)
@@ -156,10 +157,16 @@ def censoring_warnings(result: Any, *, by: str = "month") -> list[str]:
                 f"{labels[k]}: {c} of {n} starts censored ({c / n:.0%}; {why}): its "
                 "percentiles describe only the starts that completed and may be biased"
             )
+    # unevenness by month counts the censoring the weather may cause (a gap, restarts run
+    # out); `end` falls on the record's last starts whatever the weather, so a record ending
+    # in December would always "censor" December more
+    weather = np.isin(reason, ("gap", "restarts"))
+    if not weather.any():
+        return out
     m = np.asarray(result.start.month) - 1
     months = np.unique(m)
     n_m = np.array([(m == k).sum() for k in months])  # a loop over months
-    c_m = np.array([cens[m == k].sum() for k in months])
+    c_m = np.array([weather[m == k].sum() for k in months])
     share = c_m / n_m
     hi, lo = int(np.argmax(share)), int(np.argmin(share))
     if len(months) > 1 and share[hi] > 2 * share[lo]:

@@ -249,12 +249,15 @@ class Runner:
         (workdir / "docs" / "img").mkdir(parents=True)
 
     def store_for(self, block: Block) -> str | None:
+        # a block that says "fresh store" gets one, even where the page's opening words name
+        # the demo's store (`export WXOPS_DB=wxops-demo/wxops.duckdb`) in the same prose
+        fresh = "fresh store" in block.prose
         m = re.findall(r"export WXOPS_DB=([^\s`]+)", block.prose)
-        if m:
+        if m and not fresh:
             self.section_store = (block.section, m[-1])
-        if self.section_store and self.section_store[0] == block.section:
+        if not fresh and self.section_store and self.section_store[0] == block.section:
             return self.section_store[1]
-        if "fresh store" in block.prose:
+        if fresh:
             self.fresh += 1
             db = f"fresh-{self.fresh}.duckdb"
             for cmd in block.commands:

@@ -217,7 +217,7 @@ def test_censoring_is_said_where_it_may_bias():
     )
     reason = np.array([""] * 40, dtype=object)
     reason[:4] = "gap"  # Jan 4 of 20 = 20 %
-    reason[20] = "end"  # Aug 1 of 20 = 5 %
+    reason[20] = "gap"  # Aug 1 of 20 = 5 %
     res = SimpleNamespace(start=start, reason=reason)
     w = censoring_warnings(res)
     assert w[0].startswith("Jan: 4 of 20 starts censored (20%; 4 gap)")
@@ -225,6 +225,17 @@ def test_censoring_is_said_where_it_may_bias():
         len(w) == 2
         and "uneven by start month: Jan 4 of 20 starts (20%) against Aug 1 of 20 (5.0%)" in w[1]
     )
+    # the record's last starts (end) are left out of the comparison by month: a record that
+    # ends in August censors August's last starts whatever the weather
+    reason[20] = "end"
+    assert "against Aug 0 of 20 (0%)" in censoring_warnings(res)[1]  # Aug's end not counted
+    reason[:4] = "end"
+    assert censoring_warnings(res) == [
+        "Jan: 4 of 20 starts censored (20%; 4 end): its "
+        "percentiles describe only the starts that completed "
+        "and may be biased"
+    ]
+    reason[:4] = "gap"
     reason[20] = "gap"
     reason[21] = "gap"  # Aug 10 %: not more than 10 %, and 20 % is not more than twice 10 %
     assert censoring_warnings(res) == [w[0]]
