@@ -41,7 +41,8 @@ Normalisation before comparing (``normalise``), and nothing else:
 
 1. timings: ``12.3 s`` -> ``<t> s`` (the demo's step times, the grid run's wall time);
 2. the temporary folder's absolute path -> ``.``;
-3. progress-bar lines (carriage returns, tqdm's ``NN%|``) are dropped;
+3. progress lines (carriage returns, tqdm's ``NN%|``, the grid's ``grid: 5/42 blocks (12 %), 3 s``
+   printed when stderr is not a terminal) are dropped;
 4. dates relative to "now": in a ``YYYY-MM-DDTHH:MMZ`` timestamp (the ``--schedule`` dates
    "for the next MM-DD" are printed so) a year that is this year or the next -> ``<year>``
    (the record's own dates, e.g. the GRIB's 2023 issue, are kept);
@@ -87,7 +88,7 @@ ELISION = "..."
 
 _TIMING = re.compile(r"\b\d+\.\d+ s\b")
 _NOW_DATE = re.compile(r"\b(\d{4})-(\d\d-\d\dT\d\d:\d\dZ)")
-_PROGRESS = re.compile(r"\r|\d+%\|")
+_PROGRESS = re.compile(r"\r|\d+%\||^grid: \d+/\d+ blocks \(\d+ %\)")
 _EXIT_NOTE = re.compile(r"^\(exit status \d+\)$")
 
 
@@ -250,13 +251,13 @@ class Runner:
 
     def store_for(self, block: Block) -> str | None:
         # a block that says "fresh store" gets one, even where the page's opening words name
-        # the demo's store (`export WXOPS_DB=wxops-demo/wxops.duckdb`) in the same prose
+        # the demo's store (`export WXOPS_DB=wxops-demo/wxops.duckdb`) in the same prose; a
+        # command naming a site ingested into a fresh store runs there; then the section's
+        # `export WXOPS_DB=...`; else the demo's store
         fresh = "fresh store" in block.prose
         m = re.findall(r"export WXOPS_DB=([^\s`]+)", block.prose)
         if m and not fresh:
             self.section_store = (block.section, m[-1])
-        if not fresh and self.section_store and self.section_store[0] == block.section:
-            return self.section_store[1]
         if fresh:
             self.fresh += 1
             db = f"fresh-{self.fresh}.duckdb"
@@ -266,9 +267,14 @@ class Runner:
                         self.site_store[site] = db
             return db
         for cmd in block.commands:
+            # the site a command names: `wxops CMD SITE`, or `--site SITE` (an ingest)
+            names = re.findall(r"--site\s+(\S+)", cmd.text)
             m2 = re.match(r"wxops\s+[a-z-]+\s+(\S+)", cmd.text)
-            if m2 and m2.group(1) in self.site_store:
-                return self.site_store[m2.group(1)]
+            for name in [*names, *([m2.group(1)] if m2 else [])]:
+                if name in self.site_store:
+                    return self.site_store[name]
+        if self.section_store and self.section_store[0] == block.section:
+            return self.section_store[1]
         return DEMO_DB
 
     def run(self, cmd: Command, db: str | None) -> None:
