@@ -199,3 +199,22 @@ def test_the_api_refuses_what_the_cli_refuses(db):
         site.windows(hs=[2], seasons=["s=Apr-Sep"])
     with pytest.raises(TypeError, match="its keywords are variable, thresholds, by, per_year"):
         site.hours_below(threshold=[1])
+
+
+def test_the_report_section_takes_the_declared_bounds():
+    """The persistence section's options are typed from the same Params: what the CLI refuses
+    the report config refuses, with the same limit."""
+    from pydantic import ValidationError
+
+    from wxops.reports.sections.persistence import PersistenceOptions
+
+    assert PersistenceOptions(durations_h=[87660]).durations_h == [87660]
+    for field, bad, limit in (
+        ("thresholds_hs_m", [31.0], "(0, 30] m"),
+        ("durations_h", [0.0], "(0, 87660] h"),
+        ("max_gap_h", float("nan"), ""),
+        ("mode", "sample", "samples"),
+    ):
+        with pytest.raises(ValidationError) as exc:
+            PersistenceOptions(**{field: bad})
+        assert limit in str(exc.value), (field, str(exc.value))

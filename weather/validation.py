@@ -58,6 +58,7 @@ __all__ = [
     "MAX_HOURS",
     "MAX_RETURN_PERIOD_Y",
     "MAX_ITEMS",
+    "param_type",
 ]
 
 
@@ -159,6 +160,24 @@ def between(lo: float, hi: float, unit: str = "", *, lo_open: bool = False) -> A
         return x
 
     return Annotated[float, AfterValidator(finite), AfterValidator(check)]
+
+
+def param_type(p: Any) -> Any:
+    """The pydantic type of a declared parameter (:class:`wxops.weather.analysis.Param`): its
+    bounds and unit (a number or each item of a list), or its choice words, so a configuration
+    file's field accepts what the command line and the API accept."""
+    if p.kind in ("float", "floats"):
+        lo = -math.inf if p.lo is None else p.lo
+        hi = math.inf if p.hi is None else p.hi
+        item = between(lo, hi, p.unit, lo_open=p.lo_open)
+        return Annotated[list[item], Field(max_length=p.max_items)] if p.kind == "floats" else item
+    if p.kind == "choice":
+        return choice(p.choices)
+    if p.kind == "int":
+        return int
+    if p.kind == "flag":
+        return bool
+    return list[str] if p.kind == "texts" else str
 
 
 #: a canonical variable name of the registry (``hs``, ``tp``, ...); anything else is refused

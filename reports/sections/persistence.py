@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from functools import partial
-from typing import TYPE_CHECKING, Annotated
+from typing import Annotated
 
 import pandas as pd
 from pydantic import AfterValidator, Field
@@ -17,16 +17,16 @@ from wxops.reports.plots.persistence import (
 )
 from wxops.reports.sections.context import SectionContext, captured_warnings
 from wxops.reports.sections.registry import SectionSpec
-from wxops.weather.choices import MODES, WEIBULL_METHODS
-from wxops.weather.validation import MAX_HOURS, MAX_ITEMS, Schema, between, choice
+from wxops.weather.analyses import MAX_GAP, PERSISTENCE, WINDOWS
+from wxops.weather.validation import MAX_ITEMS, Schema, param_type
 
-#: an Hs threshold [m] and a duration [h], bounded as the CLI's --hs and --durations
-if TYPE_CHECKING:  # mypy reads a number; pydantic the bounded type
-    HsM = float
-    Hours = float
-else:
-    HsM = between(0, 30, "m", lo_open=True)
-    Hours = between(0, MAX_HOURS, "h", lo_open=True)
+#: the options' types are the declared parameters' (wxops.weather.analyses): the bounds, units
+#: and words of `wxops persistence` / `wxops windows` and of Site.persistence / Site.windows
+_HS = param_type(PERSISTENCE.param("hs"))
+_DURATIONS = param_type(WINDOWS.param("durations_h"))
+_MAX_GAP = param_type(MAX_GAP)
+_MODE = param_type(PERSISTENCE.param("mode"))
+_WEIBULL = param_type(PERSISTENCE.param("weibull"))
 
 __all__ = [
     "SPEC",
@@ -58,13 +58,13 @@ CriterionText = Annotated[str, AfterValidator(_criterion)]
 class PersistenceOptions(Schema):
     """``[persistence]`` of REPORT.toml (docs/reports.md)."""
 
-    thresholds_hs_m: Annotated[list[HsM], Field(max_length=MAX_ITEMS)] = [1.0, 1.5, 2.0, 2.5, 3.0]
+    thresholds_hs_m: _HS = [1.0, 1.5, 2.0, 2.5, 3.0]  # type: ignore[valid-type]
     criteria: Annotated[list[CriterionText], Field(max_length=MAX_ITEMS)] = []
-    durations_h: Annotated[list[Hours], Field(max_length=MAX_ITEMS)] = [6, 12, 24, 48, 72]
+    durations_h: _DURATIONS = [6, 12, 24, 48, 72]  # type: ignore[valid-type]
     detail: Annotated[list[CriterionText], Field(max_length=MAX_ITEMS)] | None = None
-    max_gap_h: between(0, MAX_HOURS, "h") = 6.0  # type: ignore[valid-type]
-    mode: choice(MODES) = "samples"  # type: ignore[valid-type]
-    weibull: choice(WEIBULL_METHODS) = "mle"  # type: ignore[valid-type]
+    max_gap_h: _MAX_GAP = MAX_GAP.default  # type: ignore[valid-type]
+    mode: _MODE = "samples"  # type: ignore[valid-type]
+    weibull: _WEIBULL = "mle"  # type: ignore[valid-type]
 
     @classmethod
     def cross_check(cls, values: dict) -> list[tuple[str, str]]:
