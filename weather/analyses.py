@@ -116,6 +116,31 @@ RETURN_PERIODS: dict[str, Any] = dict(unit="years", lo=0, hi=MAX_RETURN_PERIOD_Y
 N_BOOT: dict[str, Any] = dict(lo=0, hi=MAX_BOOT, show_default=True)
 
 
+#: the bootstrap interval's level and seed (extremes, design)
+INTERVAL = (
+    Param(
+        "ci",
+        "float",
+        "Confidence level.",
+        default=0.90,
+        lo=0,
+        hi=1,
+        lo_open=True,
+        hi_open=True,
+        show_default=True,
+    ),
+    Param(
+        "seed",
+        "int",
+        "Seed of the bootstrap's random numbers (the same seed, the same interval).",
+        default=0,
+        lo=0,
+        hi=2**32 - 1,
+        show_default=True,
+    ),
+)
+
+
 def criteria(params: dict[str, Any]) -> dict[str, Any]:
     """``hs`` / ``criterion`` -> ``criteria`` (exactly one of them), then :func:`periods`."""
     from wxops.weather.criteria import hs_criteria
@@ -419,26 +444,7 @@ EXTREMES = AnalysisSpec(
             hi=MAX_BOOT,
             show_default=True,
         ),
-        Param(
-            "ci",
-            "float",
-            "Confidence level.",
-            default=0.90,
-            lo=0,
-            hi=1,
-            lo_open=True,
-            hi_open=True,
-            show_default=True,
-        ),
-        Param(
-            "seed",
-            "int",
-            "Seed of the bootstrap's random numbers (the same seed, the same interval).",
-            default=0,
-            lo=0,
-            hi=2**32 - 1,
-            show_default=True,
-        ),
+        *INTERVAL,
         Param(
             "populations",
             "text",
@@ -628,26 +634,7 @@ DESIGN = AnalysisSpec(
             default=200,
             **N_BOOT,
         ),
-        Param(
-            "ci",
-            "float",
-            "Confidence level.",
-            default=0.90,
-            lo=0,
-            hi=1,
-            lo_open=True,
-            hi_open=True,
-            show_default=True,
-        ),
-        Param(
-            "seed",
-            "int",
-            "Seed of the bootstrap's random numbers (the same seed, the same interval).",
-            default=0,
-            lo=0,
-            hi=2**32 - 1,
-            show_default=True,
-        ),
+        *INTERVAL,
     ),
     kernel="wxops.weather.longterm:design_criteria",
     keys=(),

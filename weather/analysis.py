@@ -94,6 +94,47 @@ def _g(x: float) -> str:
     return str(x) if isinstance(x, int) else f"{x:g}"
 
 
+def interval_text(
+    lo: float | None, hi: float | None, lo_open: bool, hi_open: bool, unit: str
+) -> str:
+    """Bounds in words, as every message gives them: ``in (0, 87660] h``, ``>= 0``, ``finite``."""
+    u = f" {unit}" if unit else ""
+    if lo is not None and hi is not None:
+        return f"in {'(' if lo_open else '['}{_g(lo)}, {_g(hi)}{')' if hi_open else ']'}{u}"
+    if lo is not None:
+        return f"{'>' if lo_open else '>='} {_g(lo)}{u}"
+    if hi is not None:
+        return f"{'<' if hi_open else '<='} {_g(hi)}{u}"
+    return "finite"
+
+
+def number_why(
+    value: Any,
+    lo: float | None = None,
+    hi: float | None = None,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    unit: str = "",
+) -> tuple[float | None, str]:
+    """``(x, "")`` for a finite number within the bounds, else ``(None, why not)`` (the one
+    check of a number, for the command line's types and the declared parameters alike)."""
+    kind = "a positive number" if lo == 0 and lo_open else "a number"
+    limit = interval_text(lo, hi, lo_open, hi_open, unit)
+    if isinstance(value, bool):
+        return None, f"is not a number: must be {kind} {limit}"
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        return None, f"is not a number: must be {kind} {limit}"
+    if not math.isfinite(x):
+        return None, f"is not a finite number: must be {kind} {limit}"
+    if (lo is not None and (x < lo or (lo_open and x == lo))) or (
+        hi is not None and (x > hi or (hi_open and x == hi))
+    ):
+        return None, f"must be {kind} {limit}"
+    return x, ""
+
+
 @dataclass(frozen=True)
 class Param:
     """One parameter of an analysis, as every face offers it.
@@ -143,34 +184,11 @@ class Param:
     @property
     def limit(self) -> str:
         """The bounds in words (``in (0, 87660] h``), as the CLI's messages give them."""
-        u = f" {self.unit}" if self.unit else ""
-        lo, hi = self.lo, self.hi
-        if lo is not None and hi is not None:
-            left, right = "(" if self.lo_open else "[", ")" if self.hi_open else "]"
-            return f"in {left}{_g(lo)}, {_g(hi)}{right}{u}"
-        if lo is not None:
-            return f"{'>' if self.lo_open else '>='} {_g(lo)}{u}"
-        if hi is not None:
-            return f"{'<' if self.hi_open else '<='} {_g(hi)}{u}"
-        return "finite"
+        return interval_text(self.lo, self.hi, self.lo_open, self.hi_open, self.unit)
 
     def number_why(self, value: Any) -> tuple[float | None, str]:
         """``(x, "")`` for a valid number, else ``(None, why not)``."""
-        kind = "a positive number" if self.lo == 0 and self.lo_open else "a number"
-        if isinstance(value, bool):
-            return None, f"is not a number: must be {kind} {self.limit}"
-        try:
-            x = float(value)
-        except (TypeError, ValueError):
-            return None, f"is not a number: must be {kind} {self.limit}"
-        if not math.isfinite(x):
-            return None, f"is not a finite number: must be {kind} {self.limit}"
-        lo, hi = self.lo, self.hi
-        if (lo is not None and (x < lo or (self.lo_open and x == lo))) or (
-            hi is not None and (x > hi or (self.hi_open and x == hi))
-        ):
-            return None, f"must be {kind} {self.limit}"
-        return x, ""
+        return number_why(value, self.lo, self.hi, self.lo_open, self.hi_open, self.unit)
 
     def check(self, value: Any) -> Any:
         """The value as the kernel takes it, or a :class:`ParamError` naming the parameter.

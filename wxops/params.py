@@ -16,7 +16,6 @@ as well as what is physically meaningful.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -24,7 +23,15 @@ from typing import Any
 import click
 
 from wxops.operability.analyses import HS_STEP_MIN_M, T_STEP_MIN_S
-from wxops.weather.analysis import HS_MAX_M, MAX_BOOT, MAX_HOURS, MAX_ITEMS, MAX_SECTORS
+from wxops.weather.analysis import (
+    HS_MAX_M,
+    MAX_BOOT,
+    MAX_HOURS,
+    MAX_ITEMS,
+    MAX_SECTORS,
+    interval_text,
+    number_why,
+)
 from wxops.weather.errors import InputError, show
 
 __all__ = [
@@ -66,23 +73,6 @@ def _refuse(param: click.Parameter | None, why: str, value: Any) -> InputError:
     return InputError(f"{_opt(param)}: {why} (got {show(value)})")
 
 
-def _g(x: float) -> str:
-    return str(x) if isinstance(x, int) else f"{x:g}"
-
-
-def _interval_text(
-    lo: float | None, hi: float | None, lo_open: bool, hi_open: bool, unit: str
-) -> str:
-    u = f" {unit}" if unit else ""
-    if lo is not None and hi is not None:
-        return f"in {'(' if lo_open else '['}{_g(lo)}, {_g(hi)}{')' if hi_open else ']'}{u}"
-    if lo is not None:
-        return f"{'>' if lo_open else '>='} {_g(lo)}{u}"
-    if hi is not None:
-        return f"{'<' if hi_open else '<='} {_g(hi)}{u}"
-    return "finite"
-
-
 class Float(click.ParamType):
     """A finite float within ``[lo, hi]`` (either end open, either end absent)."""
 
@@ -101,24 +91,11 @@ class Float(click.ParamType):
 
     @property
     def limit(self) -> str:
-        return _interval_text(self.lo, self.hi, self.lo_open, self.hi_open, self.unit)
+        return interval_text(self.lo, self.hi, self.lo_open, self.hi_open, self.unit)
 
     def why(self, value: Any) -> tuple[float | None, str]:
         """``(value, "")`` when valid, else ``(None, why it is not)``."""
-        kind = "a positive number" if self.lo == 0 and self.lo_open else "a number"
-        if isinstance(value, bool):
-            return None, f"is not a number: must be {kind} {self.limit}"
-        try:
-            x = float(value)
-        except (TypeError, ValueError):
-            return None, f"is not a number: must be {kind} {self.limit}"
-        if not math.isfinite(x):
-            return None, f"is not a finite number: must be {kind} {self.limit}"
-        if (self.lo is not None and (x < self.lo or (self.lo_open and x == self.lo))) or (
-            self.hi is not None and (x > self.hi or (self.hi_open and x == self.hi))
-        ):
-            return None, f"must be {kind} {self.limit}"
-        return x, ""
+        return number_why(value, self.lo, self.hi, self.lo_open, self.hi_open, self.unit)
 
     def convert(
         self, value: Any, param: click.Parameter | None, ctx: click.Context | None
@@ -141,7 +118,7 @@ class Int(click.ParamType):
         self.lo, self.hi, self.unit = lo, hi, unit
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> int:
-        limit = _interval_text(self.lo, self.hi, False, False, self.unit)
+        limit = interval_text(self.lo, self.hi, False, False, self.unit)
         if isinstance(value, bool):
             raise _refuse(param, f"must be a whole number {limit}", value)
         if isinstance(value, int):
