@@ -206,16 +206,25 @@ def exceedance(result: SimulationResult, *, by: str = "month") -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["period", "duration_h", "p_exceed"])
 
 
-def rank_campaign(result: SimulationResult, *, by: str = "week") -> pd.DataFrame:
-    """Start periods ranked by P50 then P90 duration, then P50 waiting (best first), ``rank`` from 1.
+def rank_campaign(
+    result: SimulationResult, *, by: str = "week", rank_by: str = "p50"
+) -> pd.DataFrame:
+    """Start periods ranked by P50 then P90 duration, then P50 waiting (best first), ``rank`` from 1;
+    ``rank_by="p90"``: by P90 then P50.
 
     Periods with no completed start rank last (their statistics are NaN).
     """
     check_choice("--by", by, CAMPAIGN_BY)
+    check_choice("--rank-by", rank_by, ("p50", "p90"))
     s = summarise(result, by=by)
     s = s.sort_values(["p50_h", "p90_h", "wow_p50_h"], kind="stable", na_position="last")
     s.insert(0, "rank", np.arange(1, len(s) + 1))
-    return s.reset_index(drop=True)
+    s = s.reset_index(drop=True)
+    if rank_by == "p90":
+        s = s.sort_values(["p90_h", "p50_h"], kind="stable", na_position="last")
+        s["rank"] = range(1, len(s) + 1)
+        s = s.reset_index(drop=True)
+    return s
 
 
 def summary_dict(

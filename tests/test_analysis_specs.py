@@ -218,3 +218,34 @@ def test_the_report_section_takes_the_declared_bounds():
         with pytest.raises(ValidationError) as exc:
             PersistenceOptions(**{field: bad})
         assert limit in str(exc.value), (field, str(exc.value))
+
+
+@pytest.mark.slow  # three campaigns (a few seconds)
+def test_the_api_ranks_campaigns_as_the_cli_does(db):
+    """Issue 24 (API parity): networks and fleet files, start months, the ranking words."""
+    import pandas as pd
+
+    import wxops
+    from wxops.bundled import examples_dir
+
+    site = wxops.open(db).site("nora10")
+    for name, args, kw in (
+        ("network_campaign.toml", ["--start-months", "Apr-Sep"], {"start_months": "Apr-Sep"}),
+        ("network_campaign.toml", ["--rank-by", "p90"], {"rank_by": "p90"}),
+        ("campaign_fleet.toml", ["--rank-by", "cost_p50"], {"rank_by": "cost_p50"}),
+    ):
+        path = str(examples_dir() / name)
+        r = CliRunner().invoke(
+            cli, ["--db", str(db), "campaign", "nora10", path, *args, "--format", "json"]
+        )
+        assert r.exit_code == 0, r.output
+        want = pd.DataFrame(json.loads(r.stdout)["ranking"])
+        got = site.campaign(path, **kw).table
+        cols = ["rank", "period", "p50_h", "p90_h"]
+        pd.testing.assert_frame_equal(
+            want[cols].reset_index(drop=True), got[cols].reset_index(drop=True), check_dtype=False
+        )
+    fleet = site.simulate(str(examples_dir() / "campaign_fleet.toml"), start_months="Jun")
+    assert list(fleet.table["period"]) == ["Jun"] and "cost_p50" in fleet.table.columns
+    with pytest.raises(Exception, match="choose one of p50, p90"):
+        site.campaign(str(examples_dir() / "network_campaign.toml"), rank_by="cost_p50")

@@ -428,22 +428,77 @@ class Site:
         return Result("scatter", f"scatter diagram at {self.name}", rows, df, raw=data)
 
     # -- activities -----------------------------------------------------------------------
-    @_api("wxops.activities.simulate:simulate")
-    def simulate(
-        self, network: str | Path, *, by: str = "month", dataset: str | None = None, **options: Any
-    ) -> Result:
-        """Simulate an activity network from every daily start (RP-H103 8.5.3; docs/methods.md 6).
-
-        ``.table`` is the per-period summary (P10/P50/P90 of duration and waiting), ``.data``
-        the per-start frame, ``.raw`` the :class:`~wxops.activities.simulate.SimulationResult`.
-        """
-        from wxops.activities.aggregate import summarise
+    def _campaign_run(
+        self,
+        network: str | Path,
+        *,
+        starts: Any,
+        start_months: str | None,
+        alpha: Any,
+        dataset: str | None,
+        options: dict[str, Any],
+    ) -> tuple[Any, Any, Any, bool]:
+        """``(series, network or fleet, result, is_fleet)`` of one run from the chosen starts."""
+        from wxops.activities.fleet.io import is_fleet_file, load_fleet
+        from wxops.activities.fleet.simulate import simulate_fleet
         from wxops.activities.network import load_network
         from wxops.activities.simulate import simulate
+        from wxops.activities.starts import select_starts
+        from wxops.commands.activities_options import parse_alpha
 
-        net = load_network(network)
         df = self.series(dataset=dataset)
-        result = simulate(df, net, **options)
+        st = select_starts(df.index, starts, start_months) if isinstance(starts, str) else starts
+        a = parse_alpha(alpha) if isinstance(alpha, str) else alpha
+        if is_fleet_file(network):  # [[vessel]] tables: a fleet campaign (docs/methods.md 9)
+            fleet = load_fleet(network)
+            return df, fleet, simulate_fleet(df, fleet, starts=st, alpha=a, **options), True
+        net = load_network(network)
+        return df, net, simulate(df, net, starts=st, alpha=a, **options), False
+
+    @_api("wxops.activities.simulate:simulate")
+    def simulate(
+        self,
+        network: str | Path,
+        *,
+        by: str = "month",
+        starts: Any = "daily",
+        start_months: str | None = None,
+        alpha: Any = None,
+        dataset: str | None = None,
+        **options: Any,
+    ) -> Result:
+        """Simulate an activity network or a fleet file from every start (RP-H103 8.5.3;
+        docs/methods.md 6, 9), as ``wxops simulate``.
+
+        ``starts``: ``daily``, ``hourly`` or dates (as ``--starts``); ``start_months``:
+        ``Apr-Sep``; ``alpha``: a factor or an alpha table name; ``options`` go to the
+        simulation (``max_gap_h``, ``gaps``, ``standard``, ``per_activity``). ``.table`` is the
+        per-period summary (P10/P50/P90 of duration and waiting; a fleet's also cost, fuel and
+        CO2), ``.data`` the per-start frame, ``.raw`` the result
+        (:class:`~wxops.activities.simulate.SimulationResult` or a fleet's
+        :class:`~wxops.activities.fleet.result.FleetResult`).
+        """
+        from wxops.activities.aggregate import summarise
+
+        df, what, result, is_fleet = self._campaign_run(
+            network,
+            starts=starts,
+            start_months=start_months,
+            alpha=alpha,
+            dataset=dataset,
+            options=options,
+        )
+        if is_fleet:
+            from wxops.activities.fleet.summaries import fleet_summary
+
+            return Result(
+                "simulation",
+                f"{what.name} at {self.name}",
+                fleet_summary(result, by=by),
+                result.per_start(),
+                meta={"by": by, "network": what.name, "warnings": result.censoring_warnings(by)},
+                raw=result,
+            )
         table = summarise(result, by=by)
         if df.attrs.get("kind") == "synthetic":  # P50/P90 with their band across blocks
             from wxops.commands.synth import campaign_bands
@@ -453,15 +508,56 @@ class Site:
                 table = campaign_bands(store, df, result, by, table)
             finally:
                 store.close()
-        per_start = _per_start(result)
         return Result(
             "simulation",
-            f"{net.name} at {self.name}",
+            f"{what.name} at {self.name}",
             table,
-            per_start,
-            meta={"by": by, "network": net.name},
+            _per_start(result),
+            meta={"by": by, "network": what.name, "warnings": result.censoring_warnings(by)},
             raw=result,
             plots={"percentiles": _percentiles_plot, "exceedance": _exceedance_plot},
+        )
+
+    @_api("wxops.activities.simulate:simulate")
+    def campaign(
+        self,
+        network: str | Path,
+        *,
+        by: str = "month",
+        rank_by: str = "p50",
+        starts: Any = "daily",
+        start_months: str | None = None,
+        alpha: Any = None,
+        dataset: str | None = None,
+        **options: Any,
+    ) -> Result:
+        """Start periods of a campaign ranked best first (docs/methods.md 6, 9), as
+        ``wxops campaign``: a network by P50 then P90 (``rank_by="p90"``: P90 first), a fleet
+        file by any of ``RANK_BY`` (``cost_p50``, ...). ``.table``: the ranking; ``.raw``: the
+        simulation result."""
+        from wxops.activities.aggregate import rank_campaign
+
+        df, what, result, is_fleet = self._campaign_run(
+            network,
+            starts=starts,
+            start_months=start_months,
+            alpha=alpha,
+            dataset=dataset,
+            options=options,
+        )
+        if is_fleet:
+            from wxops.activities.fleet.summaries import rank_fleet
+
+            ranked = rank_fleet(result, by=by, rank_by=rank_by)
+        else:
+            ranked = rank_campaign(result, by=by, rank_by=rank_by)
+        return Result(
+            "campaign",
+            f"{what.name} at {self.name}: start periods ranked by {rank_by}",
+            ranked,
+            df,
+            meta={"by": by, "rank_by": rank_by, "warnings": result.censoring_warnings(by)},
+            raw=result,
         )
 
     def decide(self, network: str | Path, **options: Any) -> Result:

@@ -152,11 +152,7 @@ def campaign_cmd(
     res = simulate(
         series, net, starts=st, alpha=alpha, max_gap_h=max_gap_h, standard=standard, gaps=gaps
     )
-    ranked = rank_campaign(res, by=by)
-    if rank_by == "p90":
-        ranked = ranked.sort_values(["p90_h", "p50_h"], kind="stable", na_position="last")
-        ranked["rank"] = range(1, len(ranked) + 1)
-        ranked = ranked.reset_index(drop=True)
+    ranked = rank_campaign(res, by=by, rank_by=rank_by)
     ranked = campaign_bands(app, series, res, by, ranked)  # a synthetic record: P50/P90 bands
     if spec is not None:
         spread = _spread(series, net, spec, st, by, alpha, max_gap_h, standard, gaps)
