@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -42,7 +43,7 @@ class PerturbSpec:
 
 def parse_perturb(text: str) -> PerturbSpec:
     """``"sd=0.2,bias=0.1,n=100,seed=1"`` -> :class:`PerturbSpec` (any subset, defaults otherwise)."""
-    vals: dict[str, float | int | None] = {}
+    vals: dict[str, Any] = {}  # float per key; n and seed int
     for part in text.split(","):
         if not part.strip():
             continue
@@ -63,7 +64,7 @@ def parse_perturb(text: str) -> PerturbSpec:
         bias_m=float(vals.get("bias", 0.0)),
         n=int(vals.get("n", 100)),
         seed=vals.get("seed"),
-    )  # type: ignore[arg-type]
+    )
     if spec.sd_m < 0 or not np.isfinite(spec.sd_m) or spec.n < 1 or not np.isfinite(spec.bias_m):
         raise InputError(
             f"--perturb {text!r}: sd must be a finite number >= 0, bias finite and n >= 1"

@@ -170,7 +170,7 @@ def param_type(p: Any) -> Any:
         lo = -math.inf if p.lo is None else p.lo
         hi = math.inf if p.hi is None else p.hi
         item = between(lo, hi, p.unit, lo_open=p.lo_open)
-        return Annotated[list[item], Field(max_length=p.max_items)] if p.kind == "floats" else item
+        return Annotated[list[item], Field(max_length=p.max_items)] if p.kind == "floats" else item  # type: ignore[valid-type]
     if p.kind == "choice":
         return choice(p.choices)
     if p.kind == "int":

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -75,8 +76,8 @@ class Variable:
         return f"({column} {lo} {self.valid_min!r} AND {column} {hi} {self.valid_max!r})"
 
 
-_PERIOD = dict(valid_min=0.0, valid_max=40.0, min_exclusive=True)
-_DIRECTION = dict(valid_min=0.0, valid_max=360.0, max_inclusive=False)
+_PERIOD: dict[str, Any] = dict(valid_min=0.0, valid_max=40.0, min_exclusive=True)
+_DIRECTION: dict[str, Any] = dict(valid_min=0.0, valid_max=360.0, max_inclusive=False)
 
 VARIABLES: dict[str, Variable] = {
     v.name: v

@@ -380,7 +380,7 @@ def iter_netcdf(
             )
         issued = _issued(ds, tname, tz, source)
         depth = _scalar(ds, ("water_depth", "sea_floor_depth"), "sea_floor_depth_below_sea_surface")
-        common = dict(
+        common: dict[str, Any] = dict(
             variables=grid.info(),
             ignored=list(grid.res.ignored),
             format="netcdf",
