@@ -127,7 +127,7 @@ def simulate(
     if frame is None:
         frame = record_frame(series, network, max_gap_h=max_gap_h)
     n = len(frame)
-    idx = series.index
+    idx = pd.DatetimeIndex(series.index)  # the store's series: a UTC DatetimeIndex
     if n > 1 and (idx[-1] - idx[0]) != (n - 1) * pd.Timedelta(hours=step_h):
         raise DataError(
             f"the series is not on a regular {step_h:g} h grid ({n} rows from {idx[0]} "

@@ -216,9 +216,9 @@ def _section_blocks(s: Section, number: int) -> list[Block]:
         blocks += _text_blocks("error", "This section failed: " + s.error)
     for t in s.text:
         blocks += _text_blocks("p", t) + [Block("gap", 4.0)]
-    for t in s.tables:
-        if not t.export_only:
-            blocks += _table_blocks(t)
+    for tab in s.tables:
+        if not tab.export_only:
+            blocks += _table_blocks(tab)
     blocks += [_figure_block(f) for f in s.figures]
     return blocks
 
@@ -455,7 +455,7 @@ def _draw_table(fig: Figure, x0: float, y: float, d: dict) -> None:
     for j in range(len(hdr)):
         left = d["left"][j]
         xt = (xs[j] + 3 if left else xs[j + 1] - 3) / W
-        kw = {
+        kw: dict[str, Any] = {
             "fontsize": _TAB_PT,
             "ha": "left" if left else "right",
             "va": "top",

@@ -173,8 +173,8 @@ def simulate_fleet(
     if starts is None:
         from wxops.activities.starts import select_starts
 
-        starts = select_starts(series.index)
-    start_idx = start_indices(series.index, starts, step_h)
+        starts = select_starts(pd.DatetimeIndex(series.index))
+    start_idx = start_indices(pd.DatetimeIndex(series.index), starts, step_h)
     mk = FleetMasks(frame, n, step_h, index=series.index, gaps=gaps)
     notes = conversion_notes(net, frame)
     if gaps == "unworkable":
