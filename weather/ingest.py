@@ -364,7 +364,7 @@ def write_samples(
     or (with ``replace``) changed values.
     """
     columns = [c for c in frame.columns if c in VARIABLES]
-    times = frame.index.tz_convert("UTC").tz_localize(None).as_unit("us")
+    times = pd.DatetimeIndex(frame.index).tz_convert("UTC").tz_localize(None).as_unit("us")
     if not times.is_monotonic_increasing:
         raise InputError(f"{source}: times are not in order (internal: sort before writing)")
     # An Arrow table, not a pandas frame: DuckDB scans it without converting it (a pandas scan of
@@ -451,7 +451,7 @@ def _frame_step_s(frame: pd.DataFrame) -> float | None:
     if gaps[0] > 0 and gaps.min() == gaps.max():
         return pd.Timedelta(int(gaps[0]), unit="ns").total_seconds()
     del gaps
-    return infer_step(frame.index).total_seconds()
+    return infer_step(pd.DatetimeIndex(frame.index)).total_seconds()
 
 
 def _update_step(store: Store, dataset_id: int, step_s: float | None = None) -> None:

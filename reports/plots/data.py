@@ -22,7 +22,7 @@ def coverage_table(frame: pd.DataFrame) -> pd.DataFrame:
     rows of a year is its number of regular steps inside the record span.
     """
     ok = frame.notna().all(axis=1)
-    years = frame.index.year
+    years = pd.DatetimeIndex(frame.index).year
     g = ok.groupby(years)
     out = pd.DataFrame({"steps": g.size(), "valid_steps": g.sum().astype(int)})
     out["coverage_pct"] = 100.0 * out["valid_steps"] / out["steps"]
@@ -35,11 +35,12 @@ def coverage_table(frame: pd.DataFrame) -> pd.DataFrame:
 def coverage_figure(frame: pd.DataFrame, caption: str) -> Figure:
     """Heat map year x month of the fraction of steps with data, and a bar per year below."""
     ok = frame.notna().all(axis=1).to_numpy()
-    idx = frame.index
+    idx = pd.DatetimeIndex(frame.index)
     years = np.arange(idx.year.min(), idx.year.max() + 1)
     cell = pd.Series(ok).groupby([idx.year, idx.month]).mean()
     grid = np.full((12, years.size), np.nan)
-    for (y, m), v in cell.items():
+    for key, v in cell.items():  # (year, month) -> share of steps with data
+        y, m = key  # type: ignore[misc]
         grid[m - 1, y - years[0]] = 100.0 * v
     per_year = 100.0 * pd.Series(ok).groupby(idx.year).mean().reindex(years)
     with styled():
