@@ -45,7 +45,9 @@ def test_real_nws_file_nearest_sea_point(nws_arrays, pos):
     lat, lon, v, keys = nws_arrays
     assert keys["gridType"] == "mercator" and keys["forecastTime"] == 14
     assert detect_format(NWS) == "grib"
-    [r] = read_file(NWS, lat=pos[0], lon=pos[1])
+    # (38.5, -98) is inland: its nearest sea point is 132.6 km away, refused by default (one
+    # cell's diagonal, 11.9 km there) and taken when the caller allows that far
+    [r] = read_file(NWS, lat=pos[0], lon=pos[1], max_distance_km=250.0)
     sea = np.flatnonzero(np.isfinite(v))
     best = sea[np.argmin(central_angle(pos[0], pos[1], lat[sea], lon[sea]))]
     assert r.point["lat"] == pytest.approx(lat[best], abs=1e-9)
@@ -54,6 +56,9 @@ def test_real_nws_file_nearest_sea_point(nws_arrays, pos):
     assert list(r.frame.index) == [pd.Timestamp("2023-12-01T06:00Z")]  # + forecastTime 14 h
     assert r.frame["wind_sea_hs"].iloc[0] == pytest.approx(v[best], abs=1e-6)
     assert r.format == "grib" and r.member is None
+    if pos == (38.5, -98.0):
+        with pytest.raises(InputError, match=r"132\.6 km from the requested .* over the maximum"):
+            read_file(NWS, lat=pos[0], lon=pos[1])
 
 
 @pytest.mark.slow  # a few seconds: the slow tier (CI runs it)

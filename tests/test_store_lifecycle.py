@@ -238,3 +238,27 @@ def test_unexpected_exception_is_one_line_and_debug_shows_the_traceback(tmp_path
     )
     r = runner.invoke(cli, ["--db", db, "--debug", "info", "a"])
     assert isinstance(r.exception, ValueError)
+
+
+@pytest.mark.slow  # a writer process killed (about 5 s)
+def test_a_store_a_killed_writer_left_opens(tmp_path):
+    """A writer killed before its checkpoint leaves a write-ahead log whose replay needs
+    core_functions and icu (the tables' ``now() AT TIME ZONE 'UTC'`` defaults); DuckDB would
+    try to download them and, offline, refuse the store. It opens, with what was committed."""
+    import subprocess
+    import sys
+
+    from wxops.weather.store import Store
+
+    db = tmp_path / "k.duckdb"
+    code = (
+        "import os, sys\n"
+        "from wxops.weather.store import Store\n"
+        "s = Store(sys.argv[1])\n"
+        "s.con.execute('CREATE TABLE extra (x INTEGER)')\n"
+        "os._exit(9)\n"  # no close, no checkpoint: the log stays beside the file
+    )
+    subprocess.run([sys.executable, "-c", code, str(db)], check=False, timeout=120)
+    assert db.with_suffix(".duckdb.wal").exists()
+    with Store(db, read_only=True) as s:
+        assert s.sites().empty

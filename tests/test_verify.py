@@ -149,8 +149,13 @@ def test_exchangeable_ensemble_is_calibrated():
     is the real series + e_0 and member m the real series + e_m, e_0..e_M independent AR(1) paths: truth
     and members are exchangeable, so P(truth reaches OP_LIM) = E[p_exceed] (the model's implication),
     for all issues and for those the rule sent out (GO)."""
+    from wxops.weather.gaps import fill_frame_gaps
+
     [r] = read_file(DATA / "ndbc44007_A.txt.gz")
     real = r.frame["hs"]["2002-01-01":"2004-12-31"].asfreq("1h")
+    # verify fills the truth's short gaps (docs/methods.md 1.3) while a member's missing value
+    # counts as reaching OP_LIM: build both from the filled series, so they stay exchangeable
+    real = fill_frame_gaps(real.to_frame("hs"), ["hs"], 1.0)["hs"]
     issues = pd.date_range("2002-01-02", "2004-12-29", freq="1D", tz="UTC")
     m = 20
     e = ar1_errors(len(issues), m + 1, LEADS.size, phi=0.9, sigma=0.12, seed=5)

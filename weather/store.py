@@ -255,6 +255,31 @@ class _Step:
     record_only: bool = False
 
 
+def _replay_wal(path: Path) -> bool:
+    """Replay the write-ahead log a killed writer left, with the functions it needs loaded.
+
+    DuckDB replays the log while it opens the file, before any extension is loaded; the log of
+    a transaction that created a table whose default is ``now() AT TIME ZONE 'UTC'`` then needs
+    ``core_functions`` and ``icu``, which DuckDB tries to download (offline: the store would not
+    open at all). Attaching the file from a connection that has them loaded replays the log
+    (committed transactions kept, the open one rolled back, as on any open), and a checkpoint
+    folds it into the file. True when the log was replayed.
+    """
+    try:
+        con = duckdb.connect()
+        try:
+            for ext in ("core_functions", "icu"):
+                con.execute(f"LOAD {ext}")
+            con.execute(f"ATTACH '{str(path).replace(chr(39), chr(39) * 2)}' AS killed")
+            con.execute("CHECKPOINT killed")
+            con.execute("DETACH killed")
+        finally:
+            con.close()
+    except duckdb.Error:
+        return False
+    return True
+
+
 class Store:
     """A DuckDB metocean store.
 
@@ -354,6 +379,7 @@ class Store:
     def _connect(self, read_only: bool, lock_timeout_s: float) -> duckdb.DuckDBPyConnection:
         deadline = time.monotonic() + lock_timeout_s
         delay = 0.05
+        replayed = False
         while True:
             try:
                 con = duckdb.connect(str(self.path), read_only=read_only)
@@ -373,6 +399,9 @@ class Store:
                 time.sleep(READ_RETRY_S if read_only else delay)
                 delay = min(delay * 2, 0.5)
             except duckdb.Error as exc:
+                if "replaying WAL" in str(exc) and not replayed and _replay_wal(self.path):
+                    replayed = True  # the log of a killed writer, replayed: open it again
+                    continue
                 raise StoreError(
                     f"cannot open the store {self.path}: {_first_line(str(exc))} (not a wxops "
                     f"store, or a damaged one: restore it from a backup)"
