@@ -99,6 +99,9 @@ def period_params(default: str = "all") -> tuple[Param, Param]:
     )
 
 
+#: the variable an analysis of one variable reads (canonical name)
+VARIABLE = Param("variable", "text", "Canonical variable.", default="hs", show_default=True)
+
 MAX_GAP = Param(
     "max_gap_h",
     "float",
@@ -271,7 +274,7 @@ HOURS_BELOW = AnalysisSpec(
     name="hours_below",
     title="hours below thresholds per year or month (docs/methods.md 2.5, 3)",
     params=(
-        Param("variable", "text", "Canonical variable.", default="hs", show_default=True),
+        VARIABLE,
         Param(
             "thresholds",
             "floats",
@@ -343,7 +346,7 @@ EXTREMES = AnalysisSpec(
     name="extremes",
     title="return values for the year and per season, month or sector (docs/methods.md 3, 10)",
     params=(
-        Param("variable", "text", "Canonical variable.", default="hs", show_default=True),
+        VARIABLE,
         Param(
             "by",
             "choice",
@@ -352,14 +355,7 @@ EXTREMES = AnalysisSpec(
             choices=SEASONAL_BY,
             show_default=True,
         ),
-        Param(
-            "seasons",
-            "texts",
-            "A season for --by season (repeatable; default DJF, MAM, JJA, SON).",
-            default=(),
-            flag="--season",
-            metavar="NAME=Mon-Mon",
-        ),
+        period_params()[1],  # the seasons of --by season
         Param(
             "sectors",
             "int",
@@ -647,7 +643,7 @@ STATISTICS = AnalysisSpec(
     name="statistics",
     title="statistics of a variable per period: mean, spread, quantiles (docs/methods.md 1.5)",
     params=(
-        Param("variable", "text", "Canonical variable.", default="hs", show_default=True),
+        VARIABLE,
         *period_params("month"),
         Param(
             "quantiles",

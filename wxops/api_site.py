@@ -158,11 +158,14 @@ class Site:
         return sorted({*super().__dir__(), *(s.name for s in generic_specs())})
 
     @_api()
-    def _generic(self, spec: Any, *, dataset: str | None = None, **params: Any) -> Result:
+    def _generic(
+        self, spec: Any, *, dataset: str | None = None, title: str = "", **params: Any
+    ) -> Result:
+        """A declared analysis' table as a Result (``title``: default the spec's, at the site)."""
         df, _checked, kernel = self._declared(spec, params, dataset)
         return Result(
             spec.name,
-            f"{spec.title} at {self.name}",
+            title or f"{spec.title} at {self.name}",
             spec.run(df, **kernel),
             df,
             plots=spec.plot_functions(),
@@ -257,12 +260,8 @@ class Site:
         (``wxops climate hours-below``: ``thresholds``, ``by``, ``per_year``)."""
         from wxops.weather.analyses import HOURS_BELOW
 
-        given = {"variable": variable, **params}
-        df, _checked, kernel = self._declared(HOURS_BELOW, given, dataset)
-        table = HOURS_BELOW.run(df, **kernel)
-        return Result(
-            "hours_below", f"hours with {variable} below thresholds at {self.name}", table, df
-        )
+        title = f"hours with {variable} below thresholds at {self.name}"
+        return self._generic(HOURS_BELOW, dataset=dataset, title=title, variable=variable, **params)
 
     @_api()
     def window_starts(self, criterion: str, *, dataset: str | None = None, **params: Any) -> Result:
@@ -271,10 +270,10 @@ class Site:
         (``wxops climate window-starts``: ``duration_h``, ``by``, ``max_gap_h``)."""
         from wxops.weather.analyses import WINDOW_STARTS
 
-        given = {"criterion": criterion, **params}
-        df, _checked, kernel = self._declared(WINDOW_STARTS, given, dataset)
-        table = WINDOW_STARTS.run(df, **kernel)
-        return Result("window_starts", f"window starts ({criterion}) at {self.name}", table, df)
+        title = f"window starts ({criterion}) at {self.name}"
+        return self._generic(
+            WINDOW_STARTS, dataset=dataset, title=title, criterion=criterion, **params
+        )
 
     @_api()
     def extremes(
