@@ -239,7 +239,15 @@ def _stderr_of(args: list[str]) -> subprocess.CompletedProcess:
     )
 
 
-@pytest.mark.parametrize("damage", ["cut", "zeroed", "skipped"])
+@pytest.mark.parametrize(
+    "damage",
+    [
+        "cut",
+        # a process each (about 1.5 s): the other damages in the slow tier
+        pytest.param("zeroed", marks=pytest.mark.slow),
+        pytest.param("skipped", marks=pytest.mark.slow),
+    ],
+)
 def test_damaged_grib_prints_only_our_error_line(tmp_path, damage):
     """stderr (file descriptor 2 of a child process) holds one error line and nothing else.
 

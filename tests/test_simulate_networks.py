@@ -14,6 +14,7 @@ from wxops.activities.simulate import simulate
 from wxops.weather.errors import DataError
 
 
+@pytest.mark.slow  # a benchmark-sized network (the kernel is checked against the reference too)
 def test_kernel_smoke_benchmark_network():
     """The benchmark's 20-activity network on one synthetic year equals the reference."""
     import importlib.util

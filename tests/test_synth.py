@@ -408,6 +408,7 @@ def test_errors_are_one_line(sstore, tmp_path):
     assert r.exit_code != 0 and "--years" in r.output
 
 
+@pytest.mark.slow  # the API path with figures (the CLI path runs in the default tier)
 def test_api_fit_run_check_with_plots(sstore, tmp_path):
     """Site.synth_fit / synth_run / synth_check return Results whose tables and plots agree with
     the CLI's JSON (the same library calls) and draw."""

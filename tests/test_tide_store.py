@@ -321,6 +321,7 @@ def test_cli_pair_and_simulate_a_water_level_limited_pullin(tmp_path, waves):
 # ------------------------------------------------------------------ API and report
 
 
+@pytest.mark.slow  # draws the figures (the CLI on the real record runs in the default tier)
 def test_api_tide_results_and_plots(tmp_path):
     import wxops.api as wx
 
