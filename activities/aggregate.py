@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from wxops.activities.simulate_result import SimulationResult
-from wxops.activities.starts import MONTHS, parse_schedule_day
+from wxops.activities.starts import MONTHS, parse_schedule_day, start_time_of_day
 from wxops.weather.choices import CAMPAIGN_BY, SIMULATION_BY, check_choice
 from wxops.weather.errors import InputError
 
@@ -329,6 +329,8 @@ def schedule(
         nxt = pd.Timestamp(now.year, month, dd, tz="UTC")
         if nxt < now.normalize():
             nxt = pd.Timestamp(now.year + 1, month, dd, tz="UTC")
+    # a buoy's starts lie at its step after 00:00 (00:50): the dates keep that offset
+    nxt = nxt + start_time_of_day(result.start)
     out = []
     for r, q in zip(table.itertuples(index=False), on_step.itertuples(index=False)):
         item = {"activity": r.activity, **{c: getattr(r, c) for c in _SCHED}}

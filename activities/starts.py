@@ -20,6 +20,7 @@ __all__ = [
     "parse_schedule_day",
     "schedule_starts",
     "schedule_header",
+    "start_time_of_day",
     "start_indices",
     "MONTHS",
 ]
@@ -165,10 +166,12 @@ def parse_schedule_day(day: str) -> tuple[int, int, int | None]:
 
 
 def schedule_starts(index: pd.DatetimeIndex, day: str) -> pd.DatetimeIndex:
-    """``--schedule MM-DD`` (or ``YYYY-MM-DD``): one start per record year on that day at 00:00 UTC
-    (docs/methods.md 8).
+    """``--schedule MM-DD`` (or ``YYYY-MM-DD``): one start per record year on that day, at the
+    first step at or after 00:00 UTC, as daily starts are (docs/methods.md 8).
 
-    Years whose ``MM-DD`` 00:00 is not a step of the record are left out.
+    A buoy that reports at :50 starts at 00:50; a 3-hourly record at 00:00. Years whose
+    ``MM-DD`` holds no step of the record (the record begins or ends that day, or its step
+    is longer than a day) are left out.
 
     Raises
     ------
@@ -177,26 +180,48 @@ def schedule_starts(index: pd.DatetimeIndex, day: str) -> pd.DatetimeIndex:
     """
     month, dd, _ = parse_schedule_day(day)
     idx = pd.DatetimeIndex(index)
+    if len(idx) == 0:
+        raise DataError("the series is empty: no start to schedule")
     want = pd.DatetimeIndex(
         [pd.Timestamp(y, month, dd, tz="UTC") for y in range(idx[0].year, idx[-1].year + 1)]
     )
-    out = want[want.isin(idx)]
+    # the same rule as daily starts (select_starts): the first step at or after 00:00, on the day
+    pos = idx.searchsorted(want, side="left")
+    ok = pos < len(idx)
+    ok[ok] = idx[pos[ok]] < want[ok] + pd.Timedelta(days=1)
+    out = idx[pos[ok]]
     if len(out) == 0:
         raise DataError(
             f"--schedule {day}: no year of the record ({idx[0]:%Y-%m-%d} to "
-            f"{idx[-1]:%Y-%m-%d}) has a step at {month:02d}-{dd:02d} 00:00 UTC"
+            f"{idx[-1]:%Y-%m-%d}) has a step on {month:02d}-{dd:02d}"
         )
     return out
 
 
-def schedule_header(day: str, n_years: int, censored: str) -> str:
-    """The schedule's first line: the record years' day, and the day its dates are given for
-    ("for 2027-06-01", or "for the next 06-01")."""
+def start_time_of_day(starts: pd.DatetimeIndex) -> pd.Timedelta:
+    """The starts' common time after 00:00 UTC (00:50 for a buoy reporting at :50).
+
+    Schedule dates are the planned day plus this offset plus the hours from the start, so they
+    fall on the record's step (docs/methods.md 8 Schedule dates).
+    """
+    st = pd.DatetimeIndex(starts)
+    if len(st) == 0:
+        return pd.Timedelta(0)
+    return pd.Timedelta(st[0] - st[0].normalize())
+
+
+def schedule_header(day: str, n_years: int, censored: str, at: pd.Timedelta | None = None) -> str:
+    """The schedule's first line: the record years' day, the time of its starts (``at`` after
+    00:00 UTC, :func:`start_time_of_day`) and the day its dates are given for ("for 2027-06-01",
+    or "for the next 06-01")."""
     month, dd, year = parse_schedule_day(day)
     when = f"{year:04d}-{month:02d}-{dd:02d}" if year else f"the next {month:02d}-{dd:02d}"
+    minutes = 0 if at is None else int(at.total_seconds() // 60)
+    clock = f"{minutes // 60:02d}:{minutes % 60:02d}"
+    first = "" if minutes == 0 else ", the record's first step after 00:00"
     return (
-        f"schedule for a start on {month:02d}-{dd:02d} 00:00 UTC ({n_years} record years, "
-        f"{censored}); dates for {when}:"
+        f"schedule for a start on {month:02d}-{dd:02d} {clock} UTC{first} ({n_years} record "
+        f"years, {censored}); dates for {when}:"
     )
 
 

@@ -97,3 +97,38 @@ def test_perturb_without_error_reproduces_record_and_bias_shifts():
     want = summarise(simulate(shifted, net, starts=starts), by="all").iloc[0]
     out = perturbed_spread(df, net, PerturbSpec(0.0, 0.25, 2, 1), starts=starts, by="all").iloc[0]
     assert out["p90_h_p50"] == want["p90_h"]
+
+
+def test_a_buoy_reporting_at_50_minutes_gets_its_schedule():
+    """A measured buoy steps at :50 (NDBC): ``--schedule`` starts as daily starts do, at the first
+    step at or after 00:00 UTC of the day (00:50), and the dates keep that offset, on the record's
+    step (docs/methods.md 8 Schedule dates).
+
+    Oracle: the starts by hand (one 00:50 per year on 06-01), and each date = the planned day +
+    00:50 + a duration some start reached (inverted_cdf), a whole number of steps.
+    """
+    from wxops.activities.aggregate import schedule
+    from wxops.activities.starts import schedule_header, schedule_starts, start_time_of_day
+
+    rng = np.random.default_rng(5)
+    n = 24 * 365 * 4
+    df = frame_of({"hs": rng.gamma(2.0, 0.6, n)}, 1.0, t_first="2001-01-01 00:50")
+    st = schedule_starts(df.index, "06-01")
+    assert list(st) == [pd.Timestamp(f"{y}-06-01 00:50", tz="UTC") for y in range(2001, 2005)]
+    assert start_time_of_day(st) == pd.Timedelta(minutes=50)
+    net = parse_network(
+        {"name": "n", "activity": [{"name": "a", "duration_h": 6, "limits": {"hs_max": 1.2}}]}
+    )
+    res = simulate(df, net, starts=st, per_activity=True)
+    (item,) = schedule(res, "2027-06-01")
+    reached = set(res.duration_h[~res.censored])
+    end = pd.Timestamp(item["end_p50_date"])
+    hours = (end - pd.Timestamp("2027-06-01 00:50", tz="UTC")) / pd.Timedelta(hours=1)
+    assert end.minute == 50 and hours in reached
+    head = schedule_header("06-01", 4, "0 censored", start_time_of_day(st))
+    assert head.startswith("schedule for a start on 06-01 00:50 UTC, the record's first step")
+    # a 3-hourly record from 01:00 starts at 01:00; a record without that day says so
+    three = frame_of({"hs": np.ones(8 * 400)}, 3.0, t_first="2001-01-01 01:00")
+    assert schedule_starts(three.index, "06-01")[0] == pd.Timestamp("2001-06-01 01:00", tz="UTC")
+    with pytest.raises(DataError, match="has a step on 06-01"):
+        schedule_starts(hourly([1.0] * 48).index, "06-01")
