@@ -106,7 +106,8 @@ def summarise(
         d = result.duration_h[sel & ok]
         w = result.wow_h[sel & ok]
         extra = {}
-        if result.has_calendar:  # the calendar's own share (docs/methods.md 8), beside the waiting
+        if result.has_calendar and result.calendar_h is not None:
+            # the calendar's own share (docs/methods.md 8), beside the waiting
             c = result.calendar_h[sel & ok]
             extra = {
                 "calendar_mean_h": float(c.mean()) if c.size else float("nan"),
@@ -192,7 +193,7 @@ def exceedance(result: SimulationResult, *, by: str = "month") -> pd.DataFrame:
     """
     keys, labels = period_labels(result.start, by)
     ok = ~result.censored
-    rows = []
+    rows: list[dict[str, Any]] = []
     for k in np.unique(keys):
         d = np.sort(result.duration_h[(keys == k) & ok])
         if d.size == 0:

@@ -110,6 +110,8 @@ def parse_hours(text: str) -> tuple[int, int]:
 
 def _md(tok: str, text: str) -> int:
     m = _MD.match(tok)
+    if m is None:
+        raise ValueError(f"{text!r}: {tok!r} is not a day MM-DD")
     mo, d = int(m.group(1)), int(m.group(2))
     if (mo, d) == (2, 29):
         raise ValueError(f"{text!r}: 02-29 does not exist every year; close 02-28 or 03-01")
@@ -398,7 +400,7 @@ def months_without_window(
         freq=pd.Timedelta(hours=step_h),
         tz="UTC",
     )
-    full = idx.append(tail)
+    full = pd.DatetimeIndex(idx.append(tail))
     ok = permitted(cal, full, step_h)
     pos = np.arange(ok.size)
     nxt_bad = np.minimum.accumulate(np.where(ok, ok.size, pos)[::-1])[::-1]

@@ -160,7 +160,7 @@ def workable(
             if criterion.alpha_table is not None:
                 a = np.asarray(criterion.alpha_table.alpha(criterion.t_pop_h, limit), dtype=float)
             else:
-                a = criterion.table_alpha
+                a = np.asarray(criterion.table_alpha, dtype=float)
             with np.errstate(invalid="ignore"):
                 tw = frame["hs"].to_numpy(dtype=float) < a * limit
         w &= tw

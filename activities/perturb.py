@@ -142,7 +142,7 @@ def perturbed_spread(
     rows = []
     for period, g in allr.groupby("period", sort=False):
         row: dict[str, float | int | str] = {
-            "period": period,
+            "period": str(period),
             "n_realisations": int(g["p50_h"].notna().sum()),
         }
         for col in ("p50_h", "p90_h", "wow_p50_h"):

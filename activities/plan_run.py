@@ -40,7 +40,7 @@ class PlanRun:
     completion: np.ndarray
     gap: np.ndarray
     activities: dict[str, tuple[np.ndarray, np.ndarray]]
-    restarts: np.ndarray | None = None
+    restarts: np.ndarray
     attempts: dict[str, list[tuple[np.ndarray, int, np.ndarray, np.ndarray]]] = field(
         default_factory=dict
     )

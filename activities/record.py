@@ -92,7 +92,7 @@ def step_h_of(series: pd.DataFrame) -> float:
     if step_h is None:
         from wxops.weather.timeaxis import infer_step, step_hours
 
-        step_h = step_hours(infer_step(series.index))
+        step_h = step_hours(infer_step(pd.DatetimeIndex(series.index)))
     return float(step_h)
 
 

@@ -429,7 +429,7 @@ def verify(
             rows.append({"alpha": float(a)} | counts(decision(alpha_go(float(a)), p_acc, rule)))
     else:
         swept = "p_accept"
-        for pa in p_grid:
+        for pa in p_grid or DEFAULT_P_GRID:  # never empty here: filled above when neither is given
             rows.append(
                 {"p_accept": float(pa)}
                 | counts(decision(base_alpha, float(pa), "ensemble" if rule == "alpha" else rule))
