@@ -6,10 +6,8 @@ from __future__ import annotations
 
 import re
 from functools import partial
-from typing import TYPE_CHECKING, Annotated
 
 import pandas as pd
-from pydantic import Field
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
@@ -26,21 +24,14 @@ from wxops.reports.plots.extremes import (
 )
 from wxops.reports.sections.context import SectionContext, captured_warnings
 from wxops.reports.sections.registry import SectionSpec
-from wxops.weather.choices import EXTREMES_METHODS
-from wxops.weather.validation import (
-    MAX_ITEMS,
-    MAX_RETURN_PERIOD_Y,
-    Schema,
-    VariableName,
-    between,
-    choice,
-)
+from wxops.weather.analyses import CONTOURS, EXTREMES
+from wxops.weather.validation import Schema, VariableName, param_type
 
-#: a return period [years] (as ``extremes --return-periods``)
-if TYPE_CHECKING:  # mypy reads a number; pydantic the bounded type
-    ReturnPeriod = float
-else:
-    ReturnPeriod = between(0, MAX_RETURN_PERIOD_Y, "years", lo_open=True)
+#: the options' types are the declared parameters' (wxops.weather.analyses): the bounds, units
+#: and words of `wxops extremes` / `wxops contours` and of Site.extremes / Site.contours
+_RETURN_PERIODS = param_type(EXTREMES.param("return_periods"))
+_CONTOUR_PERIODS = param_type(CONTOURS.param("return_periods"))
+_METHOD = param_type(EXTREMES.param("method"))
 
 __all__ = ["SPEC", "build", "return_level_tables"]
 
@@ -53,16 +44,12 @@ class ClimateOptions(Schema):
     """``[climate]`` of REPORT.toml (docs/reports.md)."""
 
     variables: list[VariableName] = ["hs", "wind_speed"]
-    return_periods_y: Annotated[list[ReturnPeriod], Field(max_length=MAX_ITEMS)] = [1, 3, 5, 10, 25]
+    return_periods_y: _RETURN_PERIODS = list(EXTREMES.param("return_periods").default)  # type: ignore[valid-type]
     seasons: list[str] | None = None
     exceedance_variable: VariableName = "hs"
-    method: choice(EXTREMES_METHODS) = "pot"  # type: ignore[valid-type]
+    method: _METHOD = EXTREMES.param("method").default  # type: ignore[valid-type]
     diagnostics: bool = True
-    contours_return_periods: Annotated[list[ReturnPeriod], Field(max_length=MAX_ITEMS)] = [
-        1,
-        10,
-        100,
-    ]
+    contours_return_periods: _CONTOUR_PERIODS = [1, 10, 100]  # type: ignore[valid-type]
 
 
 SPEC = SectionSpec(

@@ -7,6 +7,7 @@ from functools import partial
 import numpy as np
 import pandas as pd
 
+from wxops.operability.analyses import BINS, OPERABILITY
 from wxops.reports.cells import count_text
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
@@ -18,7 +19,12 @@ from wxops.reports.plots.scatter import (
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
 from wxops.weather.choices import PERIOD_VARIABLES, SCATTER_BY, SEASONAL_BY
-from wxops.weather.validation import ConfigPath, Schema, between, choice
+from wxops.weather.validation import ConfigPath, Schema, choice, param_type
+
+#: the bins' and the heading's types are the declared parameters' (wxops.operability.analyses):
+#: the bounds and units of `wxops scatter --hs-step/--t-step` and `wxops operability --heading`
+_HS_BIN, _T_BIN = (param_type(p) for p in BINS)
+_HEADING = param_type(OPERABILITY.param("heading_deg"))
 
 __all__ = ["SPEC", "build", "operability_wide", "operable_cells"]
 
@@ -31,10 +37,10 @@ class ScatterOptions(Schema):
     """``[scatter]`` of REPORT.toml (docs/reports.md)."""
 
     period: choice(PERIOD_VARIABLES) = "tp"  # type: ignore[valid-type]
-    hs_bin_m: between(0.01, 20, "m") = 0.5  # type: ignore[valid-type]  # as --hs-step
-    t_bin_s: between(0.1, 60, "s") = 1.0  # type: ignore[valid-type]  # as --t-step
+    hs_bin_m: _HS_BIN = BINS[0].default  # type: ignore[valid-type]
+    t_bin_s: _T_BIN = BINS[1].default  # type: ignore[valid-type]
     limits: list[ConfigPath] = []
-    heading_deg: between(-360, 360, "deg") | None = None  # type: ignore[valid-type]
+    heading_deg: _HEADING | None = None  # type: ignore[valid-type]
     by: choice(SCATTER_BY) = "month"  # type: ignore[valid-type]
     diagrams_by: list[str] = ["month", "season"]
     table_8_1_by: choice(SEASONAL_BY) = "all"  # type: ignore[valid-type]
