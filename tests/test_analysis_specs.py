@@ -247,5 +247,5 @@ def test_the_api_ranks_campaigns_as_the_cli_does(db):
         )
     fleet = site.simulate(str(examples_dir() / "campaign_fleet.toml"), start_months="Jun")
     assert list(fleet.table["period"]) == ["Jun"] and "cost_p50" in fleet.table.columns
-    with pytest.raises(Exception, match="choose one of p50, p90"):
+    with pytest.raises(Exception, match=r"rank_by=cost_\*: for fleet files"):
         site.campaign(str(examples_dir() / "network_campaign.toml"), rank_by="cost_p50")

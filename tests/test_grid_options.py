@@ -18,7 +18,7 @@ from click.testing import CliRunner
 from wxops.cli import cli
 from wxops.commands import grid_analyses, persistence
 from wxops.commands.activities_decide import DECIDE_ONLY
-from wxops.commands.activities_simulate import simulate_cmd
+from wxops.commands.campaign.simulate import simulate_cmd
 from wxops.commands.operability_site import operability_cmd
 from wxops.params import Float, FloatList, OutputFile
 
@@ -42,10 +42,10 @@ SITE_ONLY = {
     # per-start / per-activity files, schedules and perturbed re-runs are per-site outputs
     "simulate": ONE_DATASET
     | {
-        "perturb_text",
+        "perturb",
         "per_start",
         "per_activity",
-        "schedule_day",
+        "schedule",
         "activity_summary",
         "exceedance_file",
         "decide_on",
@@ -109,18 +109,12 @@ def test_grid_offers_every_site_option_with_the_same_definition(analysis):
 
 
 def _refused(analysis: str) -> dict[str, str]:
-    """Option -> the reason the grid gives: a declared analysis' spec and the site command's own
-    options (``FACE_REFUSED``), else the module's table."""
-    from wxops.operability import analyses as operability_specs
-    from wxops.weather import analyses as weather_specs
+    """Option -> the reason the grid gives: the analysis' spec (``Param.grid``) and the site
+    command's own options (``FACE_REFUSED``)."""
+    from wxops.declared import specs
 
-    spec = getattr(weather_specs, analysis.upper(), None) or getattr(
-        operability_specs, analysis.upper(), None
-    )
-    if spec is None:
-        return grid_analyses.REFUSED[analysis]
     own = {n: r for n, r in grid_analyses.FACE_REFUSED.items() if n in _options(SITE[analysis])}
-    return spec.grid_refused() | own
+    return specs()[analysis].grid_refused() | own
 
 
 def _value(p: click.Option) -> list[str]:

@@ -112,7 +112,7 @@ def test_read_result_still_importable_from_readers():
 _COMMAND_PATHS = (
     ("wxops.commands.extremes", "extremes", ("scipy.stats", "xarray", "matplotlib", "pydantic")),
     ("wxops.commands.longterm", "contours", ("scipy.stats", "xarray", "matplotlib", "pydantic")),
-    ("wxops.commands.activities_simulate", "simulate_cmd", ("scipy", "xarray", "matplotlib")),
+    ("wxops.commands.campaign.simulate", "simulate_cmd", ("scipy", "xarray", "matplotlib")),
 )
 
 

@@ -72,6 +72,7 @@ def decide_site(
     ``options`` go to :func:`wxops.activities.decide.decide` (``max_gap_h``, ``gaps``,
     ``standard``).
     """
+    from wxops.activities.campaign import parse_alpha
     from wxops.activities.decide import (
         DecisionRule,
         ErrorModel,
@@ -83,7 +84,6 @@ def decide_site(
     from wxops.activities.decide.run import sweep as run_sweep
     from wxops.activities.network import load_network
     from wxops.activities.starts import select_starts
-    from wxops.commands.activities_options import parse_alpha
     from wxops.weather.errors import InputError
 
     net = load_network(network)

@@ -172,17 +172,20 @@ class Site:
         )
 
     # -- statistics (weather) -------------------------------------------------------------
-    def _declared(self, spec: Any, given: dict[str, Any], dataset: str | None) -> Any:
+    def _declared(
+        self, spec: Any, given: dict[str, Any], dataset: str | None, also: tuple[str, ...] = ()
+    ) -> Any:
         """``(series, checked parameters, the kernel's keywords)`` of a declared analysis.
 
-        Unknown keywords are a TypeError listing the spec's (and ``dataset``); a refused
+        Unknown keywords are a TypeError listing the spec's (the method's own ``also``, and
+        ``dataset``); a refused
         combination a ValueError, a bad value an InputError, each naming the keywords.
         """
         from wxops.weather.analysis import ParamError
         from wxops.weather.errors import InputError
 
         try:
-            checked = spec.bind(given, where=f"Site.{spec.name}()", also=("dataset",))
+            checked = spec.bind(given, where=f"Site.{spec.name}()", also=(*also, "dataset"))
             kernel = spec.kernel_params(checked)
         except ParamError as exc:
             # a value as the caller wrote it (by='day'), a combination by the keywords' names
@@ -427,132 +430,161 @@ class Site:
         return Result("scatter", f"scatter diagram at {self.name}", rows, df, raw=data)
 
     # -- activities -----------------------------------------------------------------------
-    def _campaign_run(
+    def _plan(
         self,
+        spec: Any,
         network: str | Path,
-        *,
-        starts: Any,
-        start_months: str | None,
-        alpha: Any,
+        given: dict[str, Any],
         dataset: str | None,
-        options: dict[str, Any],
-    ) -> tuple[Any, Any, Any, bool]:
-        """``(series, network or fleet, result, is_fleet)`` of one run from the chosen starts."""
-        from wxops.activities.fleet.io import is_fleet_file, load_fleet
-        from wxops.activities.fleet.simulate import simulate_fleet
-        from wxops.activities.network import load_network
-        from wxops.activities.simulate import simulate
-        from wxops.activities.starts import select_starts
-        from wxops.commands.activities_options import parse_alpha
+        also: tuple[str, ...] = ("network",),
+    ) -> tuple[Any, dict[str, Any], dict[str, Any]]:
+        """``(series, checked parameters, the kernel's keywords)`` of a declared campaign
+        analysis, the plan file loaded into ``network`` (a Network or a Fleet)."""
+        from wxops.activities.campaign import load_plan
 
-        df = self.series(dataset=dataset)
-        st = select_starts(df.index, starts, start_months) if isinstance(starts, str) else starts
-        a = parse_alpha(alpha) if isinstance(alpha, str) else alpha
-        if is_fleet_file(network):  # [[vessel]] tables: a fleet campaign (docs/methods.md 9)
-            fleet = load_fleet(network)
-            return df, fleet, simulate_fleet(df, fleet, starts=st, alpha=a, **options), True
-        net = load_network(network)
-        return df, net, simulate(df, net, starts=st, alpha=a, **options), False
+        if isinstance(given.get("alpha"), int | float) and not isinstance(given["alpha"], bool):
+            given["alpha"] = str(given["alpha"])  # a factor as --alpha takes it (0.8)
+        df, checked, kernel = self._declared(spec, given, dataset, also)
+        kernel["network"] = load_plan(network)
+        return df, checked, kernel
 
-    @_api("wxops.activities.simulate:simulate")
+    @_api()
     def simulate(
         self,
         network: str | Path,
         *,
-        by: str = "month",
-        starts: Any = "daily",
-        start_months: str | None = None,
-        alpha: Any = None,
         dataset: str | None = None,
-        **options: Any,
+        per_activity: bool = False,
+        **params: Any,
     ) -> Result:
         """Simulate an activity network or a fleet file from every start (RP-H103 8.5.3;
         docs/methods.md 6, 9), as ``wxops simulate``.
 
-        ``starts``: ``daily``, ``hourly`` or dates (as ``--starts``); ``start_months``:
-        ``Apr-Sep``; ``alpha``: a factor or an alpha table name; ``options`` go to the
-        simulation (``max_gap_h``, ``gaps``, ``standard``, ``per_activity``). ``.table`` is the
-        per-period summary (P10/P50/P90 of duration and waiting; a fleet's also cost, fuel and
-        CO2), ``.data`` the per-start frame, ``.raw`` the result
-        (:class:`~wxops.activities.simulate.SimulationResult` or a fleet's
+        The parameters of :data:`wxops.activities.analyses.SIMULATE` (those of ``wxops
+        simulate``: ``starts`` (``daily``, ``hourly`` or dates), ``by``, ``deadline_h``,
+        ``alpha`` (a factor or an alpha table), ``standard``, ``perturb``, ``schedule``,
+        ``start_months``, ``max_gap_h``, ``gaps``); ``per_activity`` keeps every activity's
+        times in ``.raw``. ``.table`` is the per-period summary (P10/P50/P90 of duration and
+        waiting; a fleet's also cost, fuel and CO2), ``.data`` the per-start frame, ``.raw``
+        the result (:class:`~wxops.activities.simulate.SimulationResult` or a fleet's
         :class:`~wxops.activities.fleet.result.FleetResult`).
         """
-        from wxops.activities.aggregate import summarise
-
-        df, what, result, is_fleet = self._campaign_run(
-            network,
-            starts=starts,
-            start_months=start_months,
-            alpha=alpha,
-            dataset=dataset,
-            options=options,
+        from wxops.activities.analyses import SIMULATE
+        from wxops.activities.campaign import (
+            plan_deadline,
+            plan_starts,
+            run_plan,
+            simulation_summary,
         )
-        if is_fleet:
-            from wxops.activities.fleet.summaries import fleet_summary
 
+        also = ("network", "per_activity")
+        df, checked, kernel = self._plan(SIMULATE, network, params, dataset, also)
+        plan, by = kernel["network"], checked["by"]
+        st = plan_starts(df.index, checked["starts"], checked["start_months"], checked["schedule"])
+        run = {k: kernel[k] for k in ("alpha", "max_gap_h", "standard", "gaps")}
+        result = run_plan(df, plan, starts=st, per_activity=per_activity, **run)
+        import pandas as pd
+
+        deadline_h = plan_deadline(plan, checked["deadline_h"])
+        out = simulation_summary(result, by=by, deadline_h=deadline_h, with_exceedance=False)
+        table = pd.DataFrame(out["by_period"])
+        meta: dict[str, Any] = {
+            "by": by,
+            "network": plan.name,
+            "warnings": out["censoring_warnings"],
+        }
+        if checked["schedule"] is not None:
+            from wxops.activities.aggregate import schedule
+
+            meta["schedule"] = schedule(result, checked["schedule"])
+        if "fleet" in out:
             return Result(
                 "simulation",
-                f"{what.name} at {self.name}",
-                fleet_summary(result, by=by),
+                f"{plan.name} at {self.name}",
+                table,
                 result.per_start(),
-                meta={"by": by, "network": what.name, "warnings": result.censoring_warnings(by)},
+                meta=meta,
                 raw=result,
             )
-        table = summarise(result, by=by)
-        if df.attrs.get("kind") == "synthetic":  # P50/P90 with their band across blocks
-            from wxops.commands.synth import campaign_bands
+        table = self._bands(df, result, by, table)
+        if kernel["perturb"] is not None:
+            from wxops.activities.campaign import SPREAD_COLUMNS, spread
 
-            store = self.study._store()
-            try:
-                table = campaign_bands(store, df, result, by, table)
-            finally:
-                store.close()
+            s = spread(df, plan, kernel["perturb"], starts=st, by=by, **run)
+            table = table.merge(s[SPREAD_COLUMNS], on="period", how="left")
         return Result(
             "simulation",
-            f"{what.name} at {self.name}",
+            f"{plan.name} at {self.name}",
             table,
             _per_start(result),
-            meta={"by": by, "network": what.name, "warnings": result.censoring_warnings(by)},
+            meta=meta,
             raw=result,
             plots={"percentiles": _percentiles_plot, "exceedance": _exceedance_plot},
         )
 
-    @_api("wxops.activities.simulate:simulate")
-    def campaign(
-        self,
-        network: str | Path,
-        *,
-        by: str = "month",
-        rank_by: str = "p50",
-        starts: Any = "daily",
-        start_months: str | None = None,
-        alpha: Any = None,
-        dataset: str | None = None,
-        **options: Any,
-    ) -> Result:
+    def _bands(self, df: Any, result: Any, by: str, table: Any) -> Any:
+        """A synthetic record's P50/P90 with their band across blocks (as the CLI shows them)."""
+        if df.attrs.get("kind") != "synthetic":
+            return table
+        from wxops.commands.synth import campaign_bands
+
+        store = self.study._store()
+        try:
+            return campaign_bands(store, df, result, by, table)
+        finally:
+            store.close()
+
+    @_api()
+    def campaign(self, network: str | Path, *, dataset: str | None = None, **params: Any) -> Result:
         """Start periods of a campaign ranked best first (docs/methods.md 6, 9), as
-        ``wxops campaign``: a network by P50 then P90 (``rank_by="p90"``: P90 first), a fleet
-        file by any of ``RANK_BY`` (``cost_p50``, ...). ``.table``: the ranking; ``.raw``: the
-        simulation result."""
-        from wxops.activities.aggregate import rank_campaign
-
-        df, what, result, is_fleet = self._campaign_run(
-            network,
-            starts=starts,
-            start_months=start_months,
-            alpha=alpha,
-            dataset=dataset,
-            options=options,
+        ``wxops campaign``: the parameters of :data:`wxops.activities.analyses.CAMPAIGN`
+        (``by``, ``starts``, ``alpha``, ``standard``, ``perturb``, ``rank_by``, ``compare``,
+        ``start_months``, ``max_gap_h``, ``gaps``). A network ranks by P50 then P90
+        (``rank_by="p90"``: P90 first), a fleet file by any of ``RANK_BY`` (``cost_p50``, ...).
+        ``.table``: the ranking (with ``compare="B.toml"``: the paired comparison A - B);
+        ``.raw``: the simulation result (the comparison's JSON object)."""
+        from wxops.activities.analyses import CAMPAIGN
+        from wxops.activities.campaign import (
+            SPREAD_COLUMNS,
+            check_compare,
+            check_ranking,
+            compare_plans,
+            fleet_plan,
+            load_plan,
+            plan_starts,
+            rank_plan,
+            run_plan,
+            spread,
         )
-        if is_fleet:
-            from wxops.activities.fleet.summaries import rank_fleet
 
-            ranked = rank_fleet(result, by=by, rank_by=rank_by)
-        else:
-            ranked = rank_campaign(result, by=by, rank_by=rank_by)
+        df, checked, kernel = self._plan(CAMPAIGN, network, params, dataset)
+        plan, by, rank_by, spec = (
+            kernel["network"],
+            checked["by"],
+            checked["rank_by"],
+            kernel["perturb"],
+        )
+        st = plan_starts(df.index, checked["starts"], checked["start_months"])
+        run = {k: kernel[k] for k in ("alpha", "max_gap_h", "standard", "gaps")}
+        if checked["compare"] is not None:
+            check_compare(perturb=spec, rank_by=rank_by)
+            out = compare_plans(
+                df, plan, load_plan(checked["compare"]), starts=st, by=by, site=self.name, **run
+            )
+            title = f"{out['a']} against {out['b']} at {self.name}: paired differences A - B"
+            meta = {"by": by, "warnings": out["censoring_warnings"]}
+            return Result("comparison", title, out["comparison"], df, meta=meta, raw=out)
+        check_ranking(plan, perturb=spec, rank_by=rank_by)
+        result = run_plan(df, plan, starts=st, **run)
+        ranked = rank_plan(result, by=by, rank_by=rank_by)
+        if not fleet_plan(plan):  # a network's: as the CLI shows it
+            ranked = self._bands(df, result, by, ranked)
+            if spec is not None:
+                s = spread(df, plan, spec, starts=st, by=by, **run)
+                ranked = ranked.merge(s[SPREAD_COLUMNS], on="period", how="left")
         return Result(
             "campaign",
-            f"{what.name} at {self.name}: start periods ranked by {rank_by}",
+            f"{plan.name} at {self.name}: start periods ranked by {rank_by}",
             ranked,
             df,
             meta={"by": by, "rank_by": rank_by, "warnings": result.censoring_warnings(by)},

@@ -124,13 +124,8 @@ def step_persistence(ctx: DemoContext) -> list[str]:
 
 
 def step_simulate(ctx: DemoContext) -> list[str]:
-    from wxops.activities import (
-        load_network,
-        rank_campaign,
-        select_starts,
-        simulate,
-        summary_dict,
-    )
+    from wxops.activities import load_network, rank_campaign, select_starts, summary_dict
+    from wxops.activities.simulate import simulate
 
     series = ctx.store.series("nora10")
     net = load_network(examples_dir() / "network_module_lift.toml")

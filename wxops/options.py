@@ -17,7 +17,7 @@ usage error (exit 2) naming the option and the reason::
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from typing import TYPE_CHECKING, Any, TypeVar
 
 import click
@@ -30,8 +30,8 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 __all__ = [
     "given",
-    "options_of",
     "param_option",
+    "refuse_options",
     "refuse_unused",
     "spec_options",
     "spec_params",
@@ -62,40 +62,20 @@ def refuse_unused(rules: dict[str, str | None], ctx: click.Context | None = None
             raise click.UsageError(f"{_flag(ctx, name)} {why}", ctx=ctx)
 
 
-def options_of(
-    command: click.Command,
-    *,
-    refuse: dict[str, str] | None = None,
-    only: Sequence[str] | None = None,
-) -> Callable[[F], F]:
-    """Decorate a command with the options of ``command`` itself: one definition, shared.
-
-    Every option of ``command`` (not its arguments) is attached to the decorated
-    command as a copy of the same :class:`click.Option` (same names, help, type and
-    so validation, default), in ``command``'s order; ``only`` keeps the named ones (in its order).
-    The options named in ``refuse`` (parameter name -> why) are attached hidden and
-    refused when given: ``--kind does not apply here: <why>`` (exit 2), rather than
-    click's bare "no such option". Used by the grid commands to offer exactly the
-    site command's options (docs/methods.md 12).
+def refuse_options(command: click.Command, reasons: Mapping[str, str]) -> Callable[[F], F]:
+    """Decorate a command with hidden stand-ins of ``command``'s options named in ``reasons``
+    (parameter name -> why), each refused when given: ``--kind does not apply here: <why>``
+    (exit 2), rather than click's bare "no such option". The grid analyses refuse so the site
+    command's own options that cannot apply per point (docs/methods.md 12).
     """
-    import copy
-
-    refuse = refuse or {}
-    params = [
-        p
-        for p in command.params
-        if isinstance(p, click.Option) and (only is None or p.name in only)
-    ]
-    if only is not None:
-        order = list(only)
-        params.sort(key=lambda p: order.index(p.name or ""))
-    unknown = (set(refuse) | set(only or ())) - {p.name for p in params}
-    if unknown:  # a rule for an option the site command no longer has: say so at import
-        raise ValueError(f"{command.name}: no options {sorted(unknown)} to copy or refuse")
-    copies = [_Refused(p, refuse[p.name]) if p.name in refuse else copy.copy(p) for p in params]
+    options = {p.name: p for p in command.params if isinstance(p, click.Option)}
+    unknown = set(reasons) - set(options)
+    if unknown:  # a reason for an option the site command no longer has: say so at import
+        raise ValueError(f"{command.name}: no options {sorted(unknown)} to refuse")
+    stand_ins = [_Refused(options[name], why) for name, why in reasons.items()]
 
     def deco(f: F) -> F:
-        for c in reversed(copies):
+        for c in reversed(stand_ins):
             click.decorators._param_memo(f, c)
         return f
 

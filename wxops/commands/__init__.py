@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from wxops.commands import activities as activities_cmds
+from wxops.commands import campaign as campaign_cmds
 from wxops.commands import data, declared, demo
 from wxops.commands import forecast as forecast_cmds
 from wxops.commands import longterm as longterm_cmds
@@ -18,7 +18,7 @@ COMMANDS: list[click.Command] = [
     *data.COMMANDS,
     *demo.COMMANDS,
     *persistence_cmds.COMMANDS,
-    *activities_cmds.COMMANDS,
+    *campaign_cmds.COMMANDS,
     *forecast_cmds.COMMANDS,
     *service_cmds.COMMANDS,
     *report_cmds.COMMANDS,

@@ -297,7 +297,7 @@ def run_decided(
     from wxops.activities.decide import DecisionRule, decide
     from wxops.activities.decide.run import parse_sweep, sweep
     from wxops.activities.fleet.io import is_fleet_file
-    from wxops.commands.activities_options import (
+    from wxops.commands.campaign.options import (
         _check_writable,
         _series,
         _write_table,

@@ -1,11 +1,13 @@
 """``wxops grid windows|persistence|operability|simulate``: the site commands' options, per point.
 
-Each grid analysis takes the options of its site command itself (:func:`wxops.options.options_of`
-copies that command's click options: one definition, the same names, help, validation and
-defaults), parses them with the site command's own helpers, and runs the kernel the site
-command calls at every point (docs/methods.md 12). A site option that cannot apply per point
-is still known here and refused with the reason (:data:`REFUSED`), never silently ignored;
-``tests/test_grid_options.py`` checks both lists against the site commands.
+Each grid analysis takes the options of its analysis' declaration
+(:func:`wxops.options.spec_options`: the same names, help, validation and defaults as the
+site command), checks them as the site command does (:func:`wxops.options.spec_params`) and
+runs the kernel the site command calls at every point (docs/methods.md 12). An option that
+cannot apply per point is still known here and refused with the reason, never silently
+ignored: a parameter's with its :attr:`~wxops.weather.analysis.Param.grid` reason, the site
+command's own (its dataset, its table's columns, its per-site files) with
+:data:`FACE_REFUSED`'s; ``tests/test_grid_options.py`` checks both against the site commands.
 """
 
 from __future__ import annotations
@@ -15,24 +17,26 @@ from typing import TYPE_CHECKING
 
 import click
 
+from wxops.activities.analyses import SIMULATE
 from wxops.commands import declared
 from wxops.commands import persistence as site_persistence
 from wxops.commands.activities_decide import DECIDE_ONLY
-from wxops.commands.activities_options import network_params
-from wxops.commands.activities_simulate import simulate_cmd
+from wxops.commands.campaign.options import plan_argument
+from wxops.commands.campaign.simulate import simulate_cmd
 from wxops.commands.grid_run import RUN_OPTIONS, file_key, run
 from wxops.commands.operability_site import operability_cmd
+from wxops.commands.series import _time_span_options
 from wxops.context import AppContext, pass_app
 from wxops.operability.analyses import OPERABILITY
-from wxops.options import options_of, spec_options, spec_params
-from wxops.output import apply_options
+from wxops.options import refuse_options, spec_options, spec_params
+from wxops.output import apply_options, format_option
 from wxops.weather.analyses import PERSISTENCE, WINDOWS
 from wxops.weather.errors import InputError
 
 if TYPE_CHECKING:
     from wxops.weather.analysis import AnalysisSpec
 
-__all__ = ["ANALYSIS_COMMANDS", "FACE_REFUSED", "REFUSED", "SITE_COMMANDS"]
+__all__ = ["ANALYSIS_COMMANDS", "FACE_REFUSED", "SITE_COMMANDS"]
 
 _ONE_DATASET = "a grid is one dataset, chosen by NAME (register another grid for another one)"
 _COLUMNS = "chooses the site table's columns; the grid result (--out) holds every variable"
@@ -49,24 +53,12 @@ FACE_REFUSED: dict[str, str] = {
     "view": _COLUMNS,
     "form": "Table 8-2 is a table per site; the result holds operability and downtime "
     "(fractions) per limit, method and period at every point",
-}
-
-#: per analysis not yet declared as a spec, the site command's options a grid run refuses
-REFUSED: dict[str, dict[str, str]] = {
-    "simulate": {
-        "perturb_text": "repeats the whole simulation N times; run `wxops simulate SITE "
-        "--perturb` on the points you want",
-        "per_start": _PER_START,
-        "per_activity": _PER_START,
-        "activity_summary": _PER_START,
-        "exceedance_file": _PER_START,
-        "schedule_day": "a schedule is a table of activities for one site, not a value per "
-        "point; run `wxops simulate SITE --schedule` at a point",
-        "kind": _ONE_DATASET,
-        "dataset": _ONE_DATASET,
-        "decide_on": "decisions on forecasts run per site: `wxops simulate SITE --decide-on` "
-        "at the points you want",
-    },
+    "per_start": _PER_START,
+    "per_activity": _PER_START,
+    "activity_summary": _PER_START,
+    "exceedance_file": _PER_START,
+    "decide_on": "decisions on forecasts run per site: `wxops simulate SITE --decide-on` "
+    "at the points you want",
 }
 
 #: the site command whose options each grid analysis offers
@@ -79,41 +71,34 @@ SITE_COMMANDS: dict[str, click.Command] = {
     **{c.name.replace("-", "_"): c for c in declared.COMMANDS if c.name},
 }
 
-# the time span of the run, as `wxops windows SITE --start/--end` takes it (every analysis)
-_time_span = options_of(site_persistence.windows, only=("start", "end"))
-
-
-def _site_options(analysis: str):
-    """The site command's options (those in :data:`REFUSED` hidden and refused when given)."""
-    cmd = SITE_COMMANDS[analysis]
-    # the --decide-on group stays with the site command (its other options, --workers
-    # among them, are not copied: only --decide-on itself, refused)
-    only = [
-        p.name
-        for p in cmd.params
-        if isinstance(p, click.Option) and p.name and p.name not in DECIDE_ONLY
-    ]
-    return options_of(cmd, refuse=REFUSED[analysis], only=only)
+#: the site command's own options a grid run takes as they are: where the series is cut
+#: (every grid analysis has them, whether its site command has or not) and the summary's format
+_FACE_APPLIES = {"start", "end", "fmt"}
 
 
 def _declared(spec: AnalysisSpec):
     """The grid face of a declared analysis: the spec's options (those that cannot apply per
-    point refused with the spec's reason), the site command's own options refused
-    (:data:`FACE_REFUSED`), then where the run goes."""
+    point refused with :attr:`Param.grid`'s reason), the site command's own options refused
+    (:data:`FACE_REFUSED`) or taken as they are (:data:`_FACE_APPLIES`), then where the run
+    goes. A site option in neither list is an error here, at import (never ignored)."""
     site = SITE_COMMANDS[spec.name]
-    # the site command's own options (its time span, its output format) apply to the grid
-    # run too, but those of FACE_REFUSED
-    face = [
-        p.name
-        for p in site.params
-        if isinstance(p, click.Option) and p.name and p.name not in spec.names
-    ]
-    refuse = options_of(
-        site, refuse={n: FACE_REFUSED[n] for n in face if n in FACE_REFUSED}, only=face
+    # the rest of simulate's --decide-on group stays with the site command (its --workers
+    # run realisations, not grid blocks): not offered at all
+    face = (
+        {p.name for p in site.params if isinstance(p, click.Option) and p.name and p.name != "help"}
+        - set(spec.names)
+        - DECIDE_ONLY
     )
+    unknown = face - set(FACE_REFUSED) - _FACE_APPLIES
+    if unknown:
+        raise ValueError(
+            f"grid {spec.name}: site options {sorted(unknown)} neither taken nor refused"
+        )
+    refuse = refuse_options(site, {n: why for n, why in FACE_REFUSED.items() if n in face})
 
     def deco(f):
-        return spec_options(spec, grid=True)(refuse(apply_options(RUN_OPTIONS)(f)))
+        f = format_option(_time_span_options(apply_options(RUN_OPTIONS)(f)))
+        return spec_options(spec, grid=True)(refuse(f))
 
     return deco
 
@@ -159,7 +144,6 @@ def persistence(app: AppContext, name: str, **opts) -> None:
 @click.command("operability")
 @click.argument("name")
 @_declared(OPERABILITY)
-@_time_span
 @pass_app
 def operability(app: AppContext, name: str, **opts) -> None:
     """Operability (fraction 0-1) at every point for limiting-Hs tables (docs/methods.md 5).
@@ -179,12 +163,8 @@ def operability(app: AppContext, name: str, **opts) -> None:
 
 @click.command("simulate")
 @click.argument("name")
-@click.argument(
-    "network_file", metavar="NETWORK.toml", type=click.Path(dir_okay=False, path_type=Path)
-)
-@_site_options("simulate")
-@_time_span
-@apply_options(RUN_OPTIONS)
+@plan_argument
+@_declared(SIMULATE)
 @pass_app
 def simulate(app: AppContext, name: str, network_file: Path, **opts) -> None:
     """An activity network simulated from every start at every point (RP-H103 8.5.3, docs/methods.md 6).
@@ -197,30 +177,21 @@ def simulate(app: AppContext, name: str, network_file: Path, **opts) -> None:
       wxops grid simulate erai data/examples/network_module_lift.toml --by month --out s.nc
       wxops grid simulate erai lift.toml --alpha os-h101-4-1 --gaps unworkable --out s.nc
     """
-    from wxops.activities.fleet.io import is_fleet_file
+    from wxops.activities.campaign import fleet_plan, load_plan, plan_deadline
 
-    if is_fleet_file(network_file):
+    params, kernel = spec_params(SIMULATE, opts)
+    plan = load_plan(network_file)
+    if fleet_plan(plan):
         raise InputError(
             f"{network_file}: a fleet campaign ([[vessel]] tables) runs per site only; "
             "`wxops grid simulate` takes an activity network"
         )
-    alpha_text, standard = opts.pop("alpha_text"), opts.pop("standard")
-    net, alpha, deadline_h = network_params(
-        network_file, alpha_text, standard, opts.pop("deadline_h")
-    )
-    params = {
-        "network": net,
-        "starts": opts.pop("starts"),
-        "start_months": opts.pop("start_months"),
-        "by": opts.pop("by"),
-        "deadline_h": deadline_h,
-        "alpha": alpha,
-        "max_gap_h": opts.pop("max_gap_h"),
-        "standard": standard,
-        "gaps": opts.pop("gaps"),
-    }
-    key = params | {"network": file_key([network_file]), "alpha": alpha_text}
-    run(app, name, "simulate", params, key, opts)
+    for name_ in ("perturb", "schedule"):  # refused above (Param.grid): per-site outputs
+        kernel.pop(name_)
+    kernel["network"] = plan
+    kernel["deadline_h"] = plan_deadline(plan, kernel["deadline_h"])
+    key = kernel | {"network": file_key([network_file]), "alpha": params["alpha"]}
+    run(app, name, "simulate", kernel, key, opts)
 
 
 def _generic(spec: AnalysisSpec) -> click.Command:

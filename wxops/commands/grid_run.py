@@ -189,7 +189,7 @@ def run(
     if unused:  # a site option the grid command neither passes to the kernel nor refuses
         raise RuntimeError(
             f"grid {analysis}: options {sorted(unused)} reach no kernel parameter; pass them "
-            "on or list them in wxops.commands.grid_analyses.REFUSED"
+            "on or refuse them (a Param.grid reason, wxops.commands.grid_analyses.FACE_REFUSED)"
         )
     out, points_file, fmt = opts["out"], opts["points_file"], opts["fmt"]
     start, end, progress = opts.get("start"), opts.get("end"), opts["progress"]

@@ -23,6 +23,7 @@ __all__ = [
     "_series_options",
     "_load",
     "_max_gap_option",
+    "_time_span_options",
     "_numbers",
     "_title",
     "_coverage",
@@ -33,7 +34,25 @@ __all__ = [
 ]
 
 
+def _time_span_options(f):
+    """``--start`` / ``--end``: the part of the series to use (a grid run takes them too)."""
+    for opt in reversed(
+        [
+            click.option(
+                "--start",
+                type=Time(),
+                default=None,
+                help="First time to use (UTC, e.g. 1990-01-01).",
+            ),
+            click.option("--end", type=Time(), default=None, help="Last time to use (UTC)."),
+        ]
+    ):
+        f = opt(f)
+    return f
+
+
 def _series_options(f):
+    f = _time_span_options(f)  # innermost: listed after --kind and --dataset
     for opt in reversed(
         [
             click.option(
@@ -43,13 +62,6 @@ def _series_options(f):
                 "hindcast or measured dataset].",
             ),
             click.option("--dataset", default=None, help="Dataset name within the site."),
-            click.option(
-                "--start",
-                type=Time(),
-                default=None,
-                help="First time to use (UTC, e.g. 1990-01-01).",
-            ),
-            click.option("--end", type=Time(), default=None, help="Last time to use (UTC)."),
         ]
     ):
         f = opt(f)

@@ -12,7 +12,7 @@ durations, loaded limit tables, a loaded network), so a block task can carry the
 | windows | declared: :data:`wxops.weather.analyses.WINDOWS` | 2.5 |
 | persistence | declared: :data:`wxops.weather.analyses.PERSISTENCE` | 2 |
 | operability | declared: :data:`wxops.operability.analyses.OPERABILITY` | 5 |
-| simulate | :func:`wxops.activities.simulate` + ``summary_dict`` | 6 |
+| simulate | declared: :data:`wxops.activities.analyses.SIMULATE` (+ the record's counts) | 6 |
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from wxops.activities.analyses import SIMULATE
 from wxops.declared import generic_specs
 from wxops.operability.analyses import OPERABILITY
 from wxops.weather.analyses import PERSISTENCE, WINDOWS
@@ -55,26 +56,15 @@ class Analysis:
         return cls(spec.name, spec.keys, spec.run, spec.main, spec.title)
 
 
-def _simulate(
-    frame: pd.DataFrame,
-    *,
-    network,
-    starts="daily",
-    start_months=None,
-    by="month",
-    deadline_h=None,
-    alpha=None,
-    max_gap_h=6.0,
-    standard=None,
-    gaps="censor",
-) -> pd.DataFrame:
-    from wxops.activities import select_starts, simulate, summary_dict
+def _simulate(frame: pd.DataFrame, **params: Any) -> pd.DataFrame:
+    """SIMULATE's table at one point, with the record's base duration and censored count
+    (one value per point, as variables beside the per-period ones)."""
+    from wxops.activities.campaign import plan_starts, run_plan, simulation_summary
 
-    st = select_starts(frame.index, starts, start_months)
-    res = simulate(
-        frame, network, starts=st, alpha=alpha, max_gap_h=max_gap_h, standard=standard, gaps=gaps
-    )
-    out = summary_dict(res, by=by, deadline_h=deadline_h, with_exceedance=False)
+    st = plan_starts(frame.index, params.pop("starts"), params.pop("start_months"))
+    by, deadline_h, network = params.pop("by"), params.pop("deadline_h"), params.pop("network")
+    res = run_plan(frame, network, starts=st, **params)
+    out = simulation_summary(res, by=by, deadline_h=deadline_h, with_exceedance=False)
     table = pd.DataFrame(out["by_period"])
     table["base_duration_h"] = out["base_duration_h"]
     table["n_censored_record"] = out["n_censored"]
@@ -88,13 +78,7 @@ ANALYSES: dict[str, Analysis] = {
         Analysis.of(PERSISTENCE),
         Analysis.of(OPERABILITY),
         *(Analysis.of(s) for s in generic_specs() if s.grid),
-        Analysis(
-            "simulate",
-            ("period",),
-            _simulate,
-            "p50_h",
-            "activity network simulated from every start (RP-H103 8.5.3, docs/methods.md 6)",
-        ),
+        Analysis(SIMULATE.name, SIMULATE.keys, _simulate, SIMULATE.main, SIMULATE.title),
     ]
 }
 

@@ -124,7 +124,7 @@ def check_cmd(
         info = app.store(read_only=True).site(site)
         lat, lon = info.get("lat"), info.get("lon")
     if is_fleet_file(file):  # [[vessel]] tables: a fleet campaign (docs/methods.md 9)
-        from wxops.commands import fleet
+        from wxops.commands.campaign import fleet
 
         return fleet.check(file, fmt, lat=lat, lon=lon)
     net = load_network(file)
