@@ -33,6 +33,7 @@ __all__ = [
     "fleet_plan",
     "load_plan",
     "parse_alpha",
+    "perturbation",
     "plan_deadline",
     "plan_starts",
     "rank_plan",
@@ -182,6 +183,11 @@ def spread(
         gaps=gaps,
         progress=progress,
     )
+
+
+def perturbation(spec: PerturbSpec) -> dict[str, Any]:
+    """The perturbation's words in a JSON object: Hs error N(bias_m, sd_m) [m], n, seed."""
+    return {"sd_m": spec.sd_m, "bias_m": spec.bias_m, "n": spec.n, "seed": spec.seed}
 
 
 def simulation_summary(

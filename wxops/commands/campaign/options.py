@@ -19,18 +19,7 @@ from wxops.weather.errors import InputError
 if TYPE_CHECKING:  # pandas loads inside the commands (`wxops --help` stays fast)
     import pandas as pd
 
-__all__ = [
-    "SITE_OPTIONS",
-    "PlanRun",
-    "network_params",
-    "plan_argument",
-    "plan_run",
-    "_check_writable",
-    "_write_table",
-    "_censored_text",
-    "_progress",
-    "_series",
-]
+__all__ = ["SITE_OPTIONS", "PlanRun", "network_params", "plan_argument", "plan_run"]
 
 #: which of the site's datasets the plan runs on
 SITE_OPTIONS = [

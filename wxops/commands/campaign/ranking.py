@@ -58,6 +58,7 @@ def campaign_cmd(
         check_ranking,
         compare_plans,
         load_plan,
+        perturbation,
         rank_plan,
         ranking_summary,
     )
@@ -85,16 +86,13 @@ def campaign_cmd(
         ranked = ranked.merge(pr.spread(spec, by)[SPREAD_COLUMNS], on="period", how="left")
     if fmt == "json":
         out = ranking_summary(res, ranked, site=site, by=by, rank_by=rank_by)
-        if spec is not None:
-            out["perturbation"] = {
-                "sd_m": spec.sd_m,
-                "bias_m": spec.bias_m,
-                "n": spec.n,
-                "seed": spec.seed,
-            }
-        return emit(out, fmt)
+        return emit(out | ({"perturbation": perturbation(spec)} if spec else {}), fmt)
+    _network_view(res, ranked, pr.plan, site, by, fmt, spec)
+
+
+def _network_view(res, ranked, net, site: str, by: str, fmt: str, spec) -> None:
+    """A network's ranking as a table (its header lines first) or CSV."""
     if fmt == "table":
-        net = pr.plan
         click.echo(
             f"campaign {net.name!r} ({len(net)} activities) on {site}: {res.n_starts} starts, "
             f"{_censored_text(res)}; without weather {res.base_h:g} h; best start first"

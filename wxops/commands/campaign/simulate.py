@@ -123,7 +123,12 @@ def simulate_cmd(
       wxops simulate nora10 data/examples/campaign_fleet.toml --per-start fleet.csv
       wxops simulate nora10 data/examples/campaign_fleet.toml --per-activity trips.csv
     """
-    from wxops.activities.campaign import plan_deadline, refuse_for_fleets, simulation_summary
+    from wxops.activities.campaign import (
+        perturbation,
+        plan_deadline,
+        refuse_for_fleets,
+        simulation_summary,
+    )
 
     params, kernel = spec_params(SIMULATE, {**values, "alpha": alpha_text})
     by, day, spec = params["by"], params["schedule"], kernel["perturb"]
@@ -147,13 +152,8 @@ def simulate_cmd(
         out["schedule_day"] = day
         out["schedule"] = schedule(res, day)
     if spec is not None:
-        out["perturbation"] = {
-            "sd_m": spec.sd_m,
-            "bias_m": spec.bias_m,
-            "n": spec.n,
-            "seed": spec.seed,
-            "by_period": pr.spread(spec, by).to_dict(orient="records"),
-        }
+        by_period = pr.spread(spec, by).to_dict(orient="records")
+        out["perturbation"] = perturbation(spec) | {"by_period": by_period}
     _write_outputs(res, by, per_start, per_activity, activity_summary, exceedance_file)
     if fmt == "json":
         emit(out, fmt)
