@@ -190,3 +190,35 @@ def test_grid_simulate_offers_the_others_as_the_site_does():
         assert grid[p.name].hidden == (p.grid is not None)
         if p.grid is None:
             assert grid[p.name].help == site[p.name].help == p.help
+
+
+@pytest.mark.parametrize(
+    ("spec", "plan", "kw"),
+    [
+        (SIMULATE, NETWORK, {"start_months": "Jun", "deadline_h": 150}),
+        (SIMULATE, FLEET, {"start_months": "Jun"}),
+        (CAMPAIGN, NETWORK, {"start_months": "May-Jul", "rank_by": "p90"}),
+        (CAMPAIGN, FLEET, {"start_months": "Jun-Jul", "rank_by": "cost_p50"}),
+    ],
+    ids=["simulate-network", "simulate-fleet", "campaign-network", "campaign-fleet"],
+)
+def test_the_declared_kernel_gives_the_api_table(db, spec, plan, kw):
+    """The spec's kernel on the site's series is the table ``Site.<name>()`` returns."""
+    import pandas as pd
+
+    import wxops
+    from wxops.activities.campaign import load_plan
+
+    site = wxops.open(db).site("nora10")
+    kernel = spec.kernel_params(spec.bind(kw, where="test"))
+    got = spec.run(site.series(), network=load_plan(plan), **kernel)
+    want = getattr(site, spec.name)(plan, **kw).table
+    pd.testing.assert_frame_equal(want.reset_index(drop=True), got.reset_index(drop=True))
+
+
+def test_the_api_schedule_is_the_clis(db):
+    import wxops
+
+    want = _cli_json(db, ["simulate", "nora10", NETWORK, "--schedule", "2001-05-01"])["schedule"]
+    got = wxops.open(db).site("nora10").simulate(NETWORK, schedule="2001-05-01").meta["schedule"]
+    assert json.loads(json.dumps(got, default=str)) == want

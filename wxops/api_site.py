@@ -177,9 +177,9 @@ class Site:
     ) -> Any:
         """``(series, checked parameters, the kernel's keywords)`` of a declared analysis.
 
-        Unknown keywords are a TypeError listing the spec's (the method's own ``also``, and
-        ``dataset``); a refused
-        combination a ValueError, a bad value an InputError, each naming the keywords.
+        Unknown keywords are a TypeError listing the spec's (then the method's own ``also`` and
+        ``dataset``); a refused combination a ValueError, a bad value an InputError, each
+        naming the keywords.
         """
         from wxops.weather.analysis import ParamError
         from wxops.weather.errors import InputError
@@ -444,7 +444,11 @@ class Site:
 
         if isinstance(given.get("alpha"), int | float) and not isinstance(given["alpha"], bool):
             given["alpha"] = str(given["alpha"])  # a factor as --alpha takes it (0.8)
+        # the API also takes the start times themselves (a DatetimeIndex), not only their words
+        times = given.pop("starts") if not isinstance(given.get("starts", ""), str) else None
         df, checked, kernel = self._declared(spec, given, dataset, also)
+        if times is not None:
+            checked["starts"] = kernel["starts"] = times
         kernel["network"] = load_plan(network)
         return df, checked, kernel
 
@@ -471,6 +475,7 @@ class Site:
         """
         from wxops.activities.analyses import SIMULATE
         from wxops.activities.campaign import (
+            fleet_plan,
             plan_deadline,
             plan_starts,
             run_plan,
@@ -482,7 +487,8 @@ class Site:
         plan, by = kernel["network"], checked["by"]
         st = plan_starts(df.index, checked["starts"], checked["start_months"], checked["schedule"])
         run = {k: kernel[k] for k in ("alpha", "max_gap_h", "standard", "gaps")}
-        result = run_plan(df, plan, starts=st, per_activity=per_activity, **run)
+        keep = per_activity or checked["schedule"] is not None  # a schedule needs the activities
+        result = run_plan(df, plan, starts=st, per_activity=keep, **run)
         import pandas as pd
 
         deadline_h = plan_deadline(plan, checked["deadline_h"])
@@ -497,7 +503,7 @@ class Site:
             from wxops.activities.aggregate import schedule
 
             meta["schedule"] = schedule(result, checked["schedule"])
-        if "fleet" in out:
+        if fleet_plan(plan):
             return Result(
                 "simulation",
                 f"{plan.name} at {self.name}",
