@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 from wxops.weather.errors import InputError
 
@@ -106,7 +106,7 @@ def plan_deadline(plan: Any, deadline_h: float | None) -> float | None:
 
 
 def plan_starts(
-    index: pd.DatetimeIndex,
+    index: pd.Index,
     starts: str | Any = "daily",
     start_months: str | None = None,
     schedule: str | None = None,
@@ -115,11 +115,12 @@ def plan_starts(
     ``starts`` (``daily``, ``hourly``, dates; or the times themselves) and ``start_months``."""
     from wxops.activities.starts import schedule_starts, select_starts
 
+    times = cast("pd.DatetimeIndex", index)  # a series' index: regular UTC times
     if schedule is not None:
-        return schedule_starts(index, schedule)
+        return schedule_starts(times, schedule)
     if not isinstance(starts, str):  # the API's own start times
         return starts
-    return select_starts(index, starts, start_months)
+    return select_starts(times, starts, start_months)
 
 
 def run_plan(
@@ -136,13 +137,7 @@ def run_plan(
     """The plan simulated from every start: a network's
     :class:`~wxops.activities.simulate.SimulationResult` or a fleet's
     :class:`~wxops.activities.fleet.result.FleetResult` (the same keywords and meaning)."""
-    if fleet_plan(plan):
-        from wxops.activities.fleet.simulate import simulate_fleet as run
-    else:
-        from wxops.activities.simulate import simulate as run
-    return run(
-        series,
-        plan,
+    run: dict[str, Any] = dict(
         starts=starts,
         alpha=alpha,
         max_gap_h=max_gap_h,
@@ -150,6 +145,13 @@ def run_plan(
         gaps=gaps,
         per_activity=per_activity,
     )
+    if fleet_plan(plan):
+        from wxops.activities.fleet.simulate import simulate_fleet
+
+        return simulate_fleet(series, plan, **run)
+    from wxops.activities.simulate import simulate
+
+    return simulate(series, plan, **run)
 
 
 def spread(
