@@ -17,6 +17,7 @@ from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from wxops.activities.analyses import CAMPAIGN, SIMULATE
 from wxops.cli import cli
 from wxops.operability.analyses import OPERABILITY, SCATTER
 from wxops.weather.analyses import (
@@ -41,6 +42,8 @@ SPECS = [
     SCATTER,
     HOURS_BELOW,
     WINDOW_STARTS,
+    SIMULATE,
+    CAMPAIGN,
 ]
 COMMANDS = {
     "windows": ["windows"],
@@ -52,6 +55,8 @@ COMMANDS = {
     "scatter": ["scatter"],
     "hours_below": ["climate", "hours-below"],
     "window_starts": ["climate", "window-starts"],
+    "simulate": ["simulate"],
+    "campaign": ["campaign"],
 }
 
 
