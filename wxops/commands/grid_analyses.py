@@ -186,8 +186,8 @@ def simulate(app: AppContext, name: str, network_file: Path, **opts) -> None:
             f"{network_file}: a fleet campaign ([[vessel]] tables) runs per site only; "
             "`wxops grid simulate` takes an activity network"
         )
-    for name_ in ("perturb", "schedule"):  # refused above (Param.grid): per-site outputs
-        kernel.pop(name_)
+    for refused in SIMULATE.grid_refused():  # refused above (Param.grid): per-site outputs
+        kernel.pop(refused)
     kernel["network"] = plan
     kernel["deadline_h"] = plan_deadline(plan, kernel["deadline_h"])
     key = kernel | {"network": file_key([network_file]), "alpha": params["alpha"]}
