@@ -17,6 +17,7 @@ from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from wxops.activities.analyses import CAMPAIGN, SIMULATE
 from wxops.cli import cli
 from wxops.operability.analyses import OPERABILITY, SCATTER
 from wxops.weather.analyses import (
@@ -41,6 +42,8 @@ SPECS = [
     SCATTER,
     HOURS_BELOW,
     WINDOW_STARTS,
+    SIMULATE,
+    CAMPAIGN,
 ]
 COMMANDS = {
     "windows": ["windows"],
@@ -52,6 +55,8 @@ COMMANDS = {
     "scatter": ["scatter"],
     "hours_below": ["climate", "hours-below"],
     "window_starts": ["climate", "window-starts"],
+    "simulate": ["simulate"],
+    "campaign": ["campaign"],
 }
 
 
@@ -247,5 +252,5 @@ def test_the_api_ranks_campaigns_as_the_cli_does(db):
         )
     fleet = site.simulate(str(examples_dir() / "campaign_fleet.toml"), start_months="Jun")
     assert list(fleet.table["period"]) == ["Jun"] and "cost_p50" in fleet.table.columns
-    with pytest.raises(Exception, match="choose one of p50, p90"):
+    with pytest.raises(Exception, match=r"rank_by=cost_\*: for fleet files"):
         site.campaign(str(examples_dir() / "network_campaign.toml"), rank_by="cost_p50")
