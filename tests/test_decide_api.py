@@ -7,8 +7,8 @@ import pytest
 from helpers import bundled_store
 from matplotlib.figure import Figure
 
-from wxops.activities import load_network
 from wxops.activities.decide import ErrorModel, SyntheticForecasts, decide
+from wxops.activities.network import load_network
 
 NET = "data/examples/network_module_lift.toml"
 

@@ -17,10 +17,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from simulate_strategies import frame_of, networks, series, sites
 
-from wxops.activities import load_network, select_starts
 from wxops.activities.decide import DecisionRule, ErrorModel, SyntheticForecasts, decide
 from wxops.activities.decide.run import parse_sweep, sweep
-from wxops.activities.network import parse_network
+from wxops.activities.network import load_network, parse_network
+from wxops.activities.starts import select_starts
 from wxops.weather.errors import ConfigError, DataError, InputError
 
 ZERO = ErrorModel()

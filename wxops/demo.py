@@ -124,8 +124,10 @@ def step_persistence(ctx: DemoContext) -> list[str]:
 
 
 def step_simulate(ctx: DemoContext) -> list[str]:
-    from wxops.activities import load_network, rank_campaign, select_starts, summary_dict
+    from wxops.activities.aggregate import rank_campaign, summary_dict
+    from wxops.activities.network import load_network
     from wxops.activities.simulate import simulate
+    from wxops.activities.starts import select_starts
 
     series = ctx.store.series("nora10")
     net = load_network(examples_dir() / "network_module_lift.toml")

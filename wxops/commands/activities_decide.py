@@ -293,10 +293,10 @@ def run_decided(
     import pandas as pd
     from click.core import ParameterSource
 
-    from wxops.activities import select_starts
     from wxops.activities.decide import DecisionRule, decide
     from wxops.activities.decide.run import parse_sweep, sweep
     from wxops.activities.fleet.io import is_fleet_file
+    from wxops.activities.starts import select_starts
     from wxops.commands.campaign.options import (
         _check_writable,
         _series,

@@ -134,9 +134,13 @@ def simulation(out: dict[str, Any], res: Any, site: str, fmt: str, day: str | No
             + ", ".join(f"{v} {u:.0%}" for v, u in out["utilisation"].items())
         )
     if day is not None and fmt == "table":
-        from wxops.activities.starts import schedule_header
+        from wxops.activities.starts import schedule_header, start_time_of_day
 
-        click.echo(schedule_header(day, res.n_starts, f"{res.n_censored} censored"))
+        click.echo(
+            schedule_header(
+                day, res.n_starts, f"{res.n_censored} censored", start_time_of_day(res.start)
+            )
+        )
         sched = pd.DataFrame(out["schedule"])
         cols = ["activity", *(c for c in sched.columns if c.endswith("_date"))]
         emit(sched[cols], fmt)

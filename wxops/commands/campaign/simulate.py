@@ -197,10 +197,12 @@ def _network_view(out, res, net, site: str, fmt: str, day: str | None, spec) -> 
     perturbed spread."""
     import pandas as pd
 
-    from wxops.activities.starts import schedule_header
+    from wxops.activities.starts import schedule_header, start_time_of_day
 
     if day is not None and fmt == "table":
-        click.echo(schedule_header(day, res.n_starts, _censored_text(res)))
+        click.echo(
+            schedule_header(day, res.n_starts, _censored_text(res), start_time_of_day(res.start))
+        )
         for w in out["censoring_warnings"]:
             click.echo(f"  warning: {w}")
         emit(pd.DataFrame(out["schedule"])[_SCHEDULE_DATES], fmt)
