@@ -71,6 +71,7 @@ __all__ = [
 ]
 
 PeriodVar = Literal["tz", "tp"]
+DirectionMethod = Literal["nearest", "interpolate"]
 GammaArg = float | Literal["auto"] | None
 
 
@@ -99,7 +100,7 @@ class LimitTable:
     hs_max_m: np.ndarray
     directions_deg: np.ndarray | None = None
     extrapolate: bool = False
-    direction_method: Literal["nearest", "interpolate"] = "nearest"
+    direction_method: DirectionMethod = "nearest"
     symmetric: bool = False
     source: str | None = field(default=None, compare=False)
 
@@ -146,10 +147,11 @@ class LimitTable:
     def to_frame(self) -> pd.DataFrame:
         """Long form: columns ``[direction_deg,] <period_variable>, hs_max`` (the CSV layout)."""
         h = self.hs_max_2d
-        if not self.directional:
+        dirs = self.directions_deg
+        if dirs is None:
             return pd.DataFrame({self.period_variable: self.periods_s, "hs_max": h[0]})
-        d = np.repeat(self.directions_deg, self.periods_s.size)
-        p = np.tile(self.periods_s, len(self.directions_deg))
+        d = np.repeat(dirs, self.periods_s.size)
+        p = np.tile(self.periods_s, len(dirs))
         return pd.DataFrame({"direction_deg": d, self.period_variable: p, "hs_max": h.ravel()})
 
     # --- evaluation ---
@@ -171,14 +173,14 @@ class LimitTable:
         p = np.asarray(period_s, dtype=float)
         shape = p.shape
         rows = self.hs_max_by_period(p)
-        if not self.directional:
+        dirs = self.directions_deg
+        if dirs is None:
             return rows[0].reshape(shape)
         if direction_deg is None:
             raise DataError(f"limit table {self.name!r} is directional: a wave direction is needed")
         d = np.broadcast_to(np.asarray(direction_deg, dtype=float), shape).ravel() % 360.0
         if self.symmetric:
             d = np.where(d > 180.0, 360.0 - d, d)
-        dirs = self.directions_deg
         if dirs.size == 1:
             out = rows[0]
         elif self.direction_method == "interpolate":

@@ -37,7 +37,7 @@ from __future__ import annotations
 import csv
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 import numpy as np
 from pydantic import AfterValidator, BeforeValidator
@@ -46,6 +46,9 @@ from wxops.weather.choices import PERIOD_VARIABLES
 from wxops.weather.errors import ConfigError, header_summary
 from wxops.weather.tomlfile import read_text, read_toml
 from wxops.weather.validation import FiniteFloat, Problems, Schema, show, validate
+
+if TYPE_CHECKING:  # limits imports this module when a table is built
+    from wxops.operability.limits import DirectionMethod, PeriodVar
 
 __all__ = [
     "validate_arrays",
@@ -59,7 +62,7 @@ __all__ = [
 ]
 
 WHAT = "limit table"  # the file kind in "N problems in limit table FILE:"
-PERIOD_COLUMNS = {"tz": "tz", "tz_s": "tz", "tp": "tp", "tp_s": "tp"}
+PERIOD_COLUMNS: dict[str, PeriodVar] = {"tz": "tz", "tz_s": "tz", "tp": "tp", "tp_s": "tp"}
 HS_COLUMNS = ("hs_max", "hs_max_m", "hsmax")
 DIRECTION_COLUMNS = ("direction_deg", "direction", "dir", "rel_dir_deg", "dir_deg")
 _KNOWN_OTHER_PERIODS = ("t1", "tm01", "tm02", "t02", "te", "tm", "period", "t", "tpeak", "t_s")
@@ -335,9 +338,12 @@ def read_csv_table(
             flags[flag] = _flag(meta.get(flag, "false"))
         except ValueError as exc:
             probs.add(f"# {flag}", str(exc))
-    method = meta.get("direction_method", "nearest")
-    if method not in ("nearest", "interpolate"):
-        probs.add("# direction_method", f"must be 'nearest' or 'interpolate' (got {show(method)})")
+    raw_method = meta.get("direction_method", "nearest")
+    if raw_method not in ("nearest", "interpolate"):
+        probs.add(
+            "# direction_method", f"must be 'nearest' or 'interpolate' (got {show(raw_method)})"
+        )
+    method: DirectionMethod = "interpolate" if raw_method == "interpolate" else "nearest"
     probs.items.sort(key=_line_order)  # read top to bottom, whichever check found them
     probs.raise_if_any()
     hs = np.array([[r[2] for r in data[k]] for k in sorted(data)])
@@ -461,7 +467,7 @@ def table_from_mapping(
         ):
             probs.add(_join(pre, pkey), "periods must be strictly increasing")
         probs.raise_if_any()
-    assert spec is not None and pkey is not None and hkey is not None
+    assert spec is not None and pkey is not None and hkey is not None and pvar is not None
     p = np.asarray(m[pkey], dtype=float)
     h = np.asarray(m[hkey], dtype=float)
     d = None if spec.directions_deg is None else np.asarray(spec.directions_deg, dtype=float)
@@ -469,7 +475,7 @@ def table_from_mapping(
     probs.raise_if_any()
     return LimitTable(
         name=str(spec.name or name or "limit"),
-        period_variable=pvar,
+        period_variable=PERIOD_COLUMNS[pvar],  # _check_arrays let only "tz" or "tp" through
         periods_s=p,
         hs_max_m=h,
         directions_deg=d,

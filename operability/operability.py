@@ -195,9 +195,9 @@ def _scatter_period(frame: pd.DataFrame, tables: list[LimitTable]) -> str:
     pv = {t.period_variable for t in tables}
     if len(pv) == 1 and (p := next(iter(pv))) in frame.columns:
         return p
-    for p in ("tz", "tp", "tm01"):
-        if p in frame.columns:
-            return p
+    for q in ("tz", "tp", "tm01"):
+        if q in frame.columns:
+            return q
     raise DataError(
         f"the series has no wave period (tz, tp or tm01): {sorted(map(str, frame.columns))}"
     )
@@ -303,13 +303,14 @@ def operability_scatter(
                 & (j >= 0)
             )
             n_s, sec = 1, np.zeros(hs.shape, dtype=np.int64)
-            if d is not None:
+            # d came from ``directional``: its directions are set whenever d is
+            if d is not None and (dirs := d.directions_deg) is not None:
                 rel = relative_direction(frame["wave_dir"].to_numpy(dtype=float), heading_deg)
                 if d.symmetric:
                     rel = np.where(rel > 180.0, 360.0 - rel, rel)
-                dist = np.abs((rel[None, :] - d.directions_deg[:, None] + 180.0) % 360.0 - 180.0)
+                dist = np.abs((rel[None, :] - dirs[:, None] + 180.0) % 360.0 - 180.0)
                 sec = np.argmin(np.nan_to_num(dist, nan=0.0), axis=0)
-                n_s = d.directions_deg.size
+                n_s = dirs.size
             nh, nt = he.size - 1, te.size - 1
             flat = ((codes * n_s + sec) * nh + i) * nt + j
             counts = np.bincount(flat[valid], minlength=ng * n_s * nh * nt).reshape(ng, n_s, nh, nt)

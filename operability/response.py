@@ -29,6 +29,7 @@ RAO file (CSV)
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -164,6 +165,11 @@ def read_rao(path: str | Path, *, convention: str = "wxops") -> Rao:
         elif w.shape != ref.shape or not np.allclose(w, ref):
             raise ConfigError(f"{path}: every heading needs the same frequencies")
         amps.append(a)
+    if ref is None or ref.size == 0:  # a header without rows: no heading, or empty arrays
+        raise ConfigError(
+            f"{path}: no data rows (expected rows of period/frequency, heading and amplitude "
+            "under the header)"
+        )
     heads = None
     if any(k is not None for k in groups):
         heads = np.array(list(groups), dtype=float) % 360.0
@@ -204,7 +210,7 @@ def _statistic(
             raise InputError("the most probable maximum needs a duration > 0 h")
         tz_r = 2.0 * np.pi * np.sqrt(m0 / m2)
         n = duration_h * 3600.0 / tz_r
-        return np.sqrt(2.0 * m0 * np.log(np.maximum(n, np.e)))
+        return np.sqrt(2.0 * m0 * np.log(np.maximum(n, math.e)))
     check_choice("statistic", statistic, RESPONSE_STATISTICS)
     raise AssertionError(f"statistic {statistic!r} has no branch")  # a new choice without code
 
@@ -339,7 +345,7 @@ def hs_max_from_response(
             raise InputError("significant-to-mpm needs a table in Tz")
         if not duration_h or duration_h <= 0:
             raise InputError("significant-to-mpm needs a duration > 0 h")
-        x = x * mpm_factor(duration_h * 3600.0 / table.periods_s)[None, :]
+        x = x * np.asarray(mpm_factor(duration_h * 3600.0 / table.periods_s))[None, :]
     with np.errstate(divide="ignore"):
         hs = np.minimum(np.where(x > 0, x_max / x, np.inf), 99.0)
     return LimitTable(

@@ -27,10 +27,9 @@ def limit_curve(
     f = conversion_factor(table.period_variable, period, g)
     rows = table.hs_max_by_period(np.asarray(t_values, dtype=float) * f)
     out: dict[str, Any] = {"name": table.name, "period_variable": table.period_variable}
-    if table.directional:
-        out["directions"] = [
-            {"direction_deg": float(d), "hs_max_m": r} for d, r in zip(table.directions_deg, rows)
-        ]
+    dirs = table.directions_deg
+    if dirs is not None:
+        out["directions"] = [{"direction_deg": float(d), "hs_max_m": r} for d, r in zip(dirs, rows)]
         out["hs_max_m"] = np.nanmin(np.where(np.isnan(rows), np.inf, rows), axis=0)
     else:
         out["hs_max_m"] = rows[0]

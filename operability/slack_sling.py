@@ -83,9 +83,9 @@ def forces(
             att = math.exp(-4.0 * math.pi**2 * d / (tz_s**2 * G))
             w = 2.0 * math.pi / tz_s
             return zeta * w * att, zeta * w**2 * att
-        with np.errstate(divide="ignore", over="ignore"):
-            att = np.where(hk > 0, np.exp(-0.35 * d / np.where(hk > 0, hk, 1.0)), 0.0)
-        return 0.30 * math.pi * np.sqrt(G * hk) * att, 0.10 * math.pi * G * att
+        with np.errstate(divide="ignore", over="ignore"):  # per step here, one float above
+            att_h = np.where(hk > 0, np.exp(-0.35 * d / np.where(hk > 0, hk, 1.0)), 0.0)
+        return 0.30 * math.pi * np.sqrt(G * hk) * att_h, 0.10 * math.pi * G * att_h
 
     vw0, _ = kin(0.0)
     vs = obj.lowering_speed_mps + np.sqrt(v_ct**2 + vw0**2)

@@ -122,3 +122,11 @@ def test_an_empty_rao_file_is_one_clear_error(tmp_path):
     p.write_text("")
     with pytest.raises(ConfigError, match=r"rao.csv: empty RAO file"):
         read_rao(p)
+
+
+@pytest.mark.parametrize("header", ["period_s,heading_deg,rao\n", "period_s,rao\n", "omega,0,90\n"])
+def test_a_header_only_rao_is_one_clear_error(tmp_path, header):
+    # a header without rows used to load (omega None, or empty arrays) and fail later with an
+    # unexpected TypeError / IndexError in response_per_unit_hs
+    with pytest.raises(ConfigError, match=r"rao.csv: no data rows"):
+        read_rao(_write(tmp_path, header))

@@ -188,6 +188,29 @@ def test_forecast_issues_coexist(store, tmp_path):
     assert len(arch) == 12 and arch["lead_h"].min() == 0.0 and arch["lead_h"].max() == 11.0
 
 
+def test_forecast_issued_nat_means_latest(store, tmp_path):
+    # a missing issue time (NaT, as a frame's empty cell reads) is "latest", like None; it used
+    # to reach the ``issued <= t`` comparison as None and fail with a TypeError
+    valid = hourly("2020-01-01T06:00", 6)
+    for k, issued in enumerate(["2020-01-01T00:00Z", "2020-01-01T06:00Z"]):
+        f = write_csv(tmp_path / f"fc{k}.csv", valid, hs=np.full(6, 1.0 + k))
+        ingest_files(store, [f], site="x", kind="forecast", issued=pd.Timestamp(issued))
+    for issued in (None, "latest", pd.NaT):
+        assert store.resolve_dataset("x", kind="forecast", issued=issued)["issued"] == (
+            pd.Timestamp("2020-01-01T06:00")
+        )
+    assert store.series("x", kind="forecast", issued=pd.NaT)["hs"].iloc[0] == 2.0
+    with pytest.raises(DataError, match="no forecast issued at or before 2019-12-31T00:00:00Z"):
+        store.resolve_dataset("x", kind="forecast", issued="2019-12-31T00:00Z")
+
+
+def test_row_is_never_none(store):
+    assert store.row("SELECT count(*), 7 FROM sites") == (0, 7)
+    assert store.one("SELECT 1 WHERE false") is None
+    with pytest.raises(StoreError, match="one-row query returned no row: SELECT 1 WHERE false"):
+        store.row("\n  SELECT 1 WHERE false")
+
+
 @pytest.mark.slow  # a few seconds: the slow tier (CI runs it)
 def test_second_writer_waits_then_fails_clearly(tmp_path):
     path = tmp_path / "s.duckdb"

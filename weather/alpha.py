@@ -205,7 +205,7 @@ class AlphaTable:
         result then has its shape. For a ``lead_h`` table this returns the
         alpha at lead time ``t_pop_h`` (use :meth:`alpha_at_lead`).
         """
-        scalar = np.ndim(op_lim) == 0
+        scalar = op_lim is None or np.ndim(op_lim) == 0
         op = np.atleast_1d(np.asarray(op_lim, dtype=float)) if op_lim is not None else None
         n = 1 if op is None else op.size
         row = np.repeat(self.row_index(t_pop_h), n)
@@ -436,7 +436,7 @@ def alpha_lookup(
             )[0]
         )
     else:
-        a = t.alpha(t_pop_h, op_lim, column=column, below_min=below_min)
+        a = float(t.alpha(t_pop_h, op_lim, column=column, below_min=below_min))  # scalar op_lim
     # 12 significant digits: drops interpolation noise (0.7675000000000001), keeps every real digit
     a = float(f"{a:.12g}")
     return {

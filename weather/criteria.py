@@ -190,10 +190,10 @@ class Criterion:
 
     def evaluate_arrays(self, data: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`evaluate` on a dict of float arrays (one per variable, same length)."""
-        known = None
-        for v in self.variables:
-            k = ~np.isnan(data[v])
-            known = k if known is None else known & k
+        first, *rest = self.variables  # the grammar has no criterion without a variable
+        known = ~np.isnan(data[first])
+        for v in rest:
+            known &= ~np.isnan(data[v])
         with np.errstate(invalid="ignore"):
             holds = np.asarray(self.node.holds(data), dtype=bool) & known
         return holds, known

@@ -56,7 +56,9 @@ def hindcast_as_forecast(
     hi = np.searchsorted(t_ns, i_ns + int(round(horizon_h * 3600e9)), side="right")
     n = hi - lo
     if np.any(n == 0):
-        raise DataError(f"the series has no values in {iss[np.argmax(n == 0)]} + {horizon_h:g} h")
+        raise DataError(
+            f"the series has no values in {iss[int(np.argmax(n == 0))]} + {horizon_h:g} h"
+        )
     # row indices of every issue's slice, without a loop over issues
     owner = np.repeat(np.arange(iss.size), n)
     rows = lo[owner] + (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n))

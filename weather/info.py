@@ -52,7 +52,7 @@ def _site_info(
         f"count({v}) FILTER (WHERE {VARIABLES[v].qc_sql(v)}), count({v}) FILTER (WHERE NOT {VARIABLES[v].qc_sql(v)})"
         for v in CANONICAL
     )
-    row = store.one(
+    row = store.row(
         f"SELECT min(time), max(time), count(*), {exprs} FROM samples WHERE dataset_id = ?", [did]
     )
     start, end, n_samples = row[0], row[1], int(row[2])

@@ -244,7 +244,7 @@ def _ensure_site(
     check_position(source, lat, lon, depth_m)
     row = store.one("SELECT site_id, lat, lon, depth_m FROM sites WHERE name = ?", [name])
     if row is None:
-        return store.one(
+        return store.row(
             "INSERT INTO sites (name, lat, lon, depth_m, notes) VALUES (?, ?, ?, ?, ?) RETURNING site_id",
             [name, lat, lon, depth_m, notes],
         )[0]
@@ -301,7 +301,7 @@ def _ensure_dataset(
             )
         return row[0], False
     g = point or {}
-    new_id = store.one(
+    new_id = store.row(
         "INSERT INTO datasets (site_id, name, kind, provider, issued, member, grid_lat, grid_lon, "
         "grid_distance_km) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING dataset_id",
         [
@@ -414,7 +414,7 @@ def _merge(
         )
         for v in columns
     )
-    merged = store.one(
+    merged = store.row(
         f"""
         SELECT count(*) FROM {view} s JOIN samples e ON e.dataset_id = ? AND e.time = s.time
         WHERE {changes}""",
@@ -918,7 +918,7 @@ def _ingest_frame(
         report.start, report.end = frame.index[0], frame.index[-1]
     seen = (
         not fresh
-        and store.one(
+        and store.row(
             "SELECT count(*) FROM sources WHERE dataset_id = ? AND sha256 = ?", [dataset_id, sha]
         )[0]
         > 0

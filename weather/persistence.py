@@ -23,6 +23,7 @@ user named that has no data (an empty period) is a :class:`DataError`.
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -206,7 +207,8 @@ def _t_primes(t_prime_h) -> list[float]:
     """``t'`` values [h] as a list (empty for None); InputError unless all are > 0."""
     if t_prime_h is None:
         return []
-    vals = [t_prime_h] if np.isscalar(t_prime_h) else list(t_prime_h)
+    # the user's values, of any type: each is checked by float() below
+    vals: list[Any] = [t_prime_h] if np.isscalar(t_prime_h) else list(t_prime_h)
     out = []
     for v in vals:
         try:
@@ -222,10 +224,12 @@ def _t_primes(t_prime_h) -> list[float]:
 def _sweep_variable(criteria: Sequence[Criterion]) -> bool:
     """True for a threshold sweep: every criterion one ``x < c`` (or ``<=``) on the same x."""
     nodes = [c.node for c in criteria]
+    limits = [n for n in nodes if isinstance(n, Limit)]
     return (
         len(nodes) >= 2
-        and all(isinstance(n, Limit) and n.op in ("<", "<=") for n in nodes)
-        and len({n.variable for n in nodes}) == 1
+        and len(limits) == len(nodes)
+        and all(n.op in ("<", "<=") for n in limits)
+        and len({n.variable for n in limits}) == 1
     )
 
 
@@ -341,14 +345,14 @@ def persistence_table(
     out["tau_c_graham_h"] = np.nan
     if _sweep_variable(crits):
         for _period, g in out.groupby("period", sort=False):
-            a, b = graham_fit(g["p_calm"].to_numpy(), g["tau_c_h"].to_numpy())
-            if np.isfinite(a):
+            a_h, beta = graham_fit(g["p_calm"].to_numpy(), g["tau_c_h"].to_numpy())
+            if np.isfinite(a_h):
                 f = g["p_calm"].to_numpy()
-                out.loc[g.index, "graham_A_h"] = a
-                out.loc[g.index, "graham_beta"] = b
+                out.loc[g.index, "graham_A_h"] = a_h
+                out.loc[g.index, "graham_beta"] = beta
                 with np.errstate(divide="ignore", invalid="ignore"):
                     out.loc[g.index, "tau_c_graham_h"] = np.where(
-                        (f > 0) & (f < 1), tau_c_graham(f, a, b), np.nan
+                        (f > 0) & (f < 1), tau_c_graham(f, a_h, beta), np.nan
                     )
     front = [c for c in out.columns if c not in BASIS_KEYS and c != "note"]
     out = out[front + list(BASIS_KEYS) + ["note"]]

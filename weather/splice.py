@@ -180,7 +180,7 @@ def splice(
     table = pd.DataFrame(rows)
 
     with store.transaction():
-        new_id = store.one(
+        new_id = store.row(
             "INSERT INTO datasets (site_id, name, kind, provider, step_s) VALUES (?, ?, ?, ?, ?) RETURNING dataset_id",
             [site_id, name, p_ds["kind"], f"splice of {primary} with {fill}", p_ds["step_s"]],
         )[0]

@@ -579,6 +579,17 @@ class Store:
         rows = self.con.execute(sql, list(params)).fetchall()
         return rows[0] if rows else None
 
+    def row(self, sql: str, params: Sequence[Any] = ()) -> tuple:
+        """The row of a query that always returns one: an aggregate, ``INSERT ... RETURNING``.
+
+        Unlike :meth:`one`, never ``None``: no row means the query is wrong, not the data, so
+        that is a ``StoreError`` here rather than a ``TypeError`` at the caller's ``[0]``.
+        """
+        rows = self.con.execute(sql, list(params)).fetchall()
+        if not rows:
+            raise StoreError(f"internal: a one-row query returned no row: {_first_line(sql)}")
+        return rows[0]
+
     # -- writing samples -------------------------------------------------------------------
 
     def insert_samples(
@@ -938,10 +949,12 @@ class Store:
             )
             raise DataError(f"site {site!r} has no {want} dataset (it has: {have})")
         if any(c["kind"] == "forecast" for c in cands):
-            if issued is None or str(issued) == "latest":
+            # None, "latest" and a missing time (NaT, which utc_naive reads as None) mean the
+            # latest issue; NaT used to reach the comparison below and fail with a TypeError
+            t = None if str(issued) == "latest" else utc_naive(issued)
+            if t is None:
                 chosen = [cands[-1]]
             else:
-                t = utc_naive(issued)
                 older = [c for c in cands if c["issued"] is not None and c["issued"] <= t]
                 if not older:
                     raise DataError(
@@ -959,7 +972,7 @@ class Store:
     # -- reading ---------------------------------------------------------------------------
 
     def _present_variables(self, dataset_id: int) -> list[str]:
-        counts = self.one(
+        counts = self.row(
             "SELECT "
             + ", ".join(f"count({v})" for v in CANONICAL)
             + " FROM samples WHERE dataset_id = ?",

@@ -42,9 +42,11 @@ def iso_utc(t: Any) -> str | None:
     return as_utc(t).strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
-def infer_step(index: pd.DatetimeIndex) -> pd.Timedelta:
+def infer_step(index: pd.Index) -> pd.Timedelta:
     """Native sampling step of a time index: the most common positive difference.
 
+    ``index`` is a DatetimeIndex or any index of times ``pd.DatetimeIndex`` reads (a frame's
+    ``.index``, which pandas types as a plain ``Index``): it is converted here.
     The mode, not the minimum, so that a few duplicated or odd stamps do not
     shrink the grid. Raises ``ValueError`` for fewer than two distinct times.
     """

@@ -33,6 +33,7 @@ from pydantic import (
     ValidationError,
     ValidationInfo,
 )
+from pydantic_core import ErrorDetails
 
 # show lives in errors: the CLI's option checks need it without loading pydantic
 # the bounds every face shares (the command line, the API, configuration files)
@@ -208,7 +209,7 @@ def dotted(loc: tuple[Any, ...]) -> str:
     return out or "(top level)"
 
 
-def _message(err: dict[str, Any], model: type[BaseModel]) -> str:
+def _message(err: ErrorDetails, model: type[BaseModel]) -> str:
     kind = err["type"]
     if kind == "missing":
         hint = _field_description(model, err["loc"])

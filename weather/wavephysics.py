@@ -9,6 +9,7 @@ heights [m], durations [h].
 from __future__ import annotations
 
 import math
+from typing import overload
 
 import numpy as np
 
@@ -45,6 +46,11 @@ def _gamma_array(gamma: float | np.ndarray | None) -> np.ndarray:
     return g
 
 
+# a scalar (or no) gamma gives a float; an array gives an array (a 0-d one a float)
+@overload
+def tz_over_tp(gamma: float | None = None) -> float: ...
+@overload
+def tz_over_tp(gamma: np.ndarray) -> float | np.ndarray: ...
 def tz_over_tp(gamma: float | np.ndarray | None = None) -> float | np.ndarray:
     """``Tz/Tp`` for JONSWAP, RP-H103 2.2.6.8, valid ``1 <= gamma < 7`` [-].
 
@@ -55,6 +61,10 @@ def tz_over_tp(gamma: float | np.ndarray | None = None) -> float | np.ndarray:
     return float(r) if r.ndim == 0 else r
 
 
+@overload
+def t1_over_tp(gamma: float | None = None) -> float: ...
+@overload
+def t1_over_tp(gamma: np.ndarray) -> float | np.ndarray: ...
 def t1_over_tp(gamma: float | np.ndarray | None = None) -> float | np.ndarray:
     """``T1/Tp`` for JONSWAP, RP-H103 2.2.6.8, valid ``1 <= gamma < 7`` [-].
 
@@ -113,8 +123,8 @@ def tp_from_tz_auto_gamma(tz_s, hs_m, *, iterations: int = 30):
 # --- largest wave in a stationary sea state (RP-H103 2.2.8.1; docs/methods.md 4) ---
 
 
-def n_waves(duration_h: float, tz_s: float) -> float:
-    """Number of wave maxima ``N = t / Tz`` in ``duration_h`` hours [-]."""
+def n_waves(duration_h: float, tz_s: float | np.ndarray) -> float | np.ndarray:
+    """Number of wave maxima ``N = t / Tz`` in ``duration_h`` hours [-] (an array for arrays of Tz)."""
     return duration_h * 3600.0 / tz_s
 
 
