@@ -132,7 +132,9 @@ def _table_blocks(t: Table) -> list[Block]:
     # the key column (index, else a leading text column) repeats in every column chunk
     lead = 1 if (show_index or (len(left) > 1 and left[0])) else 0
     # Column chunks that fit the text width (the index column repeats in each).
-    chunks, cur, w = [], [], sum(widths[:lead])
+    chunks: list[list[int]] = []
+    cur: list[int] = []
+    w = sum(widths[:lead])
     for j in range(lead, len(header)):
         if cur and w + widths[j] > _W_PT:
             chunks.append(cur)
@@ -519,13 +521,13 @@ def _draw_page(page: Page, footer: str) -> Figure:
                 va="baseline",
             )
         elif b.kind == "toc":
-            text, page = b.data
+            text, label = b.data  # "page 3"; not ``page``, the Page being drawn
             base = (y - b.height * 0.8) / H
             fig.text(_MARGIN_PT / W, base, text, fontsize=_TEXT_PT, ha="left", va="baseline")
             fig.text(
                 (_MARGIN_PT + 0.6 * _W_PT) / W,
                 base,
-                page,
+                label,
                 fontsize=_TEXT_PT,
                 ha="right",
                 va="baseline",

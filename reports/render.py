@@ -180,9 +180,11 @@ class FigureRenderer:
         if self._folder is None:
             self._folder = tempfile.mkdtemp(prefix="wxops-figures-")
             self._cleanup = weakref.finalize(self, shutil.rmtree, self._folder, True)
-        recv, send = self._ctx.Pipe(duplex=False)
+        ctx = self._ctx
+        assert ctx is not None, "submit queues work only when forking is enabled"
+        recv, send = ctx.Pipe(duplex=False)
         self._started += 1
-        proc = self._ctx.Process(
+        proc = ctx.Process(
             target=_worker,
             args=(items, self.formats, send, self._folder, f"s{self._started}"),
             daemon=True,

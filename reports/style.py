@@ -14,10 +14,12 @@ import base64
 import io
 from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Any
+from typing import Any, Literal
 
 import matplotlib
 from matplotlib.figure import Figure  # bare Figures need no GUI backend, and set none
+from matplotlib.rcsetup import cycler  # matplotlib.cycler is this one; its stub omits it
+from matplotlib.typing import RcKeyType
 
 __all__ = [
     "FIG_H_IN",
@@ -41,7 +43,7 @@ FIG_W_IN, FIG_H_IN = 7.5, 4.2
 #: colour cycle that stays distinct in greyscale print (Okabe-Ito, colour-blind safe)
 PALETTE = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442")
 
-RC: dict[str, Any] = {
+RC: dict[RcKeyType, Any] = {
     "font.family": "DejaVu Sans",
     "font.size": 9.0,
     "axes.titlesize": 10.0,
@@ -54,7 +56,7 @@ RC: dict[str, Any] = {
     "grid.linewidth": 0.5,
     "axes.edgecolor": "#333333",
     "axes.linewidth": 0.8,
-    "axes.prop_cycle": matplotlib.cycler(color=list(PALETTE)),
+    "axes.prop_cycle": cycler(color=list(PALETTE)),
     "lines.linewidth": 1.4,
     "figure.facecolor": "white",
     "axes.facecolor": "white",
@@ -82,7 +84,7 @@ def new_figure(
     *,
     width_in: float = FIG_W_IN,
     height_in: float = FIG_H_IN,
-    layout: str | None = "constrained",
+    layout: Literal["constrained", "compressed", "tight"] | None = "constrained",
     **subplot_kw: Any,
 ) -> tuple[Figure, Any]:
     """A bare Figure and its axes (``Figure.subplots``), in the report style.

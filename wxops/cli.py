@@ -7,7 +7,6 @@ exit 2.
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import click
@@ -127,4 +126,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    main()  # click's standalone mode exits with the command's code itself

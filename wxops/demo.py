@@ -100,16 +100,18 @@ def step_persistence(ctx: DemoContext) -> list[str]:
         )
     ctx.write_csv("extremes_nora10.csv", ext)
     lines = []
-    a = pers[pers["period"] == "all"].set_index("criterion")
+    # one row per criterion: a dict per row (``.loc`` of a label may also be a frame)
+    a = pers[pers["period"] == "all"].set_index("criterion").to_dict("index")
     for c in ("hs < 1.5", "hs < 2.5"):
-        r = a.loc[c]
+        r = a[c]
         lines.append(
             f"{c}: {int(r['Nc'])} calms, mean {r['tau_c_h']:.1f} h (Weibull scale "
             f"{r['weibull_calm']['scale_h']:.1f} h, shape {r['weibull_calm']['shape']:.2f})"
         )
     w = win[(win["criterion"] == "hs < 2") & (win["duration_h"] == 24)].set_index("period")
+    w_rows = w.to_dict("index")
     for m in ("Jan", "Jul"):
-        r = w.loc[m]
+        r = w_rows[m]
         lines.append(
             f"24 h window with hs < 2 in {m}: p_window {r['p_window']:.2f}, wait mean {r['wait_mean_h']:.0f} h,"
             f" P90 {r['wait_p90_h']:.0f} h"
@@ -117,7 +119,7 @@ def step_persistence(ctx: DemoContext) -> list[str]:
     yr = ext[ext["period"] == "all"].set_index("return_period_y")
     lines.append(
         "return-period Hs (year): "
-        + ", ".join(f"{int(k)} y {v:.1f} m" for k, v in yr["value"].items())
+        + ", ".join(f"{int(k)} y {v:.1f} m" for k, v in zip(yr.index, yr["value"]))
     )
     lines += [f"note: {w.message}" for w in caught]
     return lines
@@ -211,8 +213,9 @@ def step_gonogo(ctx: DemoContext) -> list[str]:
     folder = ctx.out / "forecasts"
     folder.mkdir(exist_ok=True)
     files = []
-    for issued, g in fc.groupby("issued"):
-        path = folder / f"nora10_hindcast_as_forecast_{pd.Timestamp(issued):%Y%m%dT%H%MZ}.csv"
+    for _, g in fc.groupby("issued"):
+        issued = pd.Timestamp(g["issued"].iloc[0])  # the group key, typed as any scalar
+        path = folder / f"nora10_hindcast_as_forecast_{issued:%Y%m%dT%H%MZ}.csv"
         write_file(path, g.to_csv(index=False))
         files.append(path)
     ingest_files(ctx.store, files, site="nora10", kind="forecast", dataset="met", progress=False)
@@ -352,7 +355,8 @@ def step_grib(ctx: DemoContext) -> list[str]:
         lon=lon,
         progress=False,
     )
-    issued, valid = pd.Timestamp(r.issued), pd.Timestamp(r.start)
+    issued, valid = r.issued, r.start
+    assert issued is not None and valid is not None, "a GRIB forecast has issue and valid times"
     lead_h = (valid - issued) / pd.Timedelta(hours=1)
     p = r.point or {
         "lat": lat,

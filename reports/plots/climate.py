@@ -35,7 +35,8 @@ def _label(v: str) -> str:
 def monthly_distribution_figure(frame: pd.DataFrame, variable: str, caption: str) -> Figure:
     """Box plot per calendar month: box P25-P75, line P50, whiskers P5-P95, mean as a dot."""
     x = frame[variable]
-    groups = [x[frame.index.month == m].dropna().to_numpy() for m in range(1, 13)]
+    month = pd.DatetimeIndex(frame.index).month
+    groups = [x[month == m].dropna().to_numpy() for m in range(1, 13)]
     with styled():
         fig, ax = new_figure()
         pos = [m for m, g in zip(range(1, 13), groups) if g.size]

@@ -39,9 +39,10 @@ def coverage_figure(frame: pd.DataFrame, caption: str) -> Figure:
     years = np.arange(idx.year.min(), idx.year.max() + 1)
     cell = pd.Series(ok).groupby([idx.year, idx.month]).mean()
     grid = np.full((12, years.size), np.nan)
-    for key, v in cell.items():  # (year, month) -> share of steps with data
-        y, m = key  # type: ignore[misc]
-        grid[m - 1, y - years[0]] = 100.0 * v
+    # (year, month) -> share of steps with data, one cell per index level pair
+    rows = cell.index.get_level_values(1).to_numpy(dtype=int) - 1
+    cols = cell.index.get_level_values(0).to_numpy(dtype=int) - years[0]
+    grid[rows, cols] = 100.0 * cell.to_numpy(dtype=float)
     per_year = 100.0 * pd.Series(ok).groupby(idx.year).mean().reindex(years)
     with styled():
         fig, (ax, bx) = new_figure(2, 1, height_in=5.0, height_ratios=[2.2, 1], sharex=True)

@@ -161,7 +161,9 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
     by = cfg.get("by", "month")
     deadline = cfg.get("deadline_h")
     max_gap = float(cfg.get("max_gap_h", 6.0))
-    starts = _section_starts(df.index, cfg.get("starts", "daily"), ctx.info.get("step_h"))
+    starts = _section_starts(
+        pd.DatetimeIndex(df.index), cfg.get("starts", "daily"), ctx.info.get("step_h")
+    )
     s = Section("campaign", "Campaign")
     s.text.append(
         f"Each network is simulated against the record from every start ({cfg.get('starts', 'daily')}: "
@@ -306,7 +308,7 @@ def schedule_items(ctx: SectionContext, cfg: SectionConfig, net, day: str, why: 
     from wxops.activities.starts import schedule_starts
     from wxops.reports.plots.gantt import probabilistic_gantt
 
-    st = schedule_starts(ctx.series.index, day)
+    st = schedule_starts(pd.DatetimeIndex(ctx.series.index), day)
     res = simulate(
         ctx.series, net, starts=st, max_gap_h=float(cfg.get("max_gap_h", 6.0)), per_activity=True
     )

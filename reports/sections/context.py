@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass, field
+from types import TracebackType
 from typing import Any
 
 import pandas as pd
@@ -52,8 +53,13 @@ class captured_warnings:
         warnings.simplefilter("always", WxopsWarning)
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        self._cm.__exit__(*exc)
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self._cm.__exit__(exc_type, exc, tb)
         for w in self._log:
             if issubclass(w.category, WxopsWarning):
                 msg = str(w.message)

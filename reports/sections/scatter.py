@@ -84,9 +84,10 @@ def operability_wide(result: pd.DataFrame) -> pd.DataFrame:
         for m in dict.fromkeys(r["method"]):
             cols.append(("operability_pct", lim, m))
         cols.append(("downtime_pct", lim, "series"))
-    wide = wide.reindex(columns=[c for c in cols if c in wide.columns])
+    kept = [c for c in cols if c in wide.columns]  # (what, limit, method), the new columns
+    wide = wide.reindex(columns=kept)
     wide = wide.reindex(list(dict.fromkeys(r["period"])))
-    wide.columns = [f"{lim}: {what.split('_')[0]} % ({m})" for what, lim, m in wide.columns]
+    wide.columns = [f"{lim}: {what.split('_')[0]} % ({m})" for what, lim, m in kept]
     wide.index.name = "period"
     return wide
 
@@ -167,7 +168,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
         g = groups[t81]
         for name in g.groups:
             f = g.to_frame(values="ppt", group=name)
-            shade = (
+            group_shade = (
                 pd.DataFrame(first_op, index=f.index, columns=f.columns)
                 if first_op is not None
                 else None
@@ -178,7 +179,7 @@ def build(ctx: SectionContext, cfg: SectionConfig) -> Section:
                     f"Table 8-1, {name}: Hs x {pv.capitalize()} [1/1000]"
                     + (f", operable cells for {tables[0].name} shaded" if tables else ""),
                     f,
-                    shade=shade,
+                    shade=group_shade,
                     floatfmt="{:.2f}",
                     zero_blank=True,
                     note=f"{int(g.counts[g.groups.index(name)].sum())} sea states in {name}; "
