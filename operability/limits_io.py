@@ -338,12 +338,7 @@ def read_csv_table(
             flags[flag] = _flag(meta.get(flag, "false"))
         except ValueError as exc:
             probs.add(f"# {flag}", str(exc))
-    raw_method = meta.get("direction_method", "nearest")
-    if raw_method not in ("nearest", "interpolate"):
-        probs.add(
-            "# direction_method", f"must be 'nearest' or 'interpolate' (got {show(raw_method)})"
-        )
-    method: DirectionMethod = "interpolate" if raw_method == "interpolate" else "nearest"
+    method = _direction_method(probs, meta.get("direction_method", "nearest"))
     probs.items.sort(key=_line_order)  # read top to bottom, whichever check found them
     probs.raise_if_any()
     hs = np.array([[r[2] for r in data[k]] for k in sorted(data)])
@@ -358,6 +353,13 @@ def read_csv_table(
         direction_method=method,
         source=str(path),
     )
+
+
+def _direction_method(probs: Problems, raw: str) -> DirectionMethod:
+    """A CSV's ``# direction_method``; anything else than the two is a problem in ``probs``."""
+    if raw not in ("nearest", "interpolate"):
+        probs.add("# direction_method", f"must be 'nearest' or 'interpolate' (got {show(raw)})")
+    return "interpolate" if raw == "interpolate" else "nearest"
 
 
 def read_toml_table(

@@ -151,6 +151,24 @@ def read_rao(path: str | Path, *, convention: str = "wxops") -> Rao:
             groups[float(c)] = (omega, a)
     if problems:
         raise ConfigError(f"{path}: invalid RAO: " + "; ".join(problems[:20]))
+    ref, amps = _common_frequencies(path, groups)
+    heads = None
+    if any(k is not None for k in groups):
+        heads = np.array(list(groups), dtype=float) % 360.0
+        if convention == "wamit":
+            heads = (180.0 - heads) % 360.0
+        order = np.argsort(heads)
+        heads, amps = heads[order], [amps[i] for i in order]
+    return Rao(omega_rad_s=ref, amplitude=np.array(amps), headings_deg=heads, source=str(path))
+
+
+def _common_frequencies(
+    path: Path, groups: dict[float | None, tuple[np.ndarray, np.ndarray]]
+) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The frequencies every heading shares (ascending) [rad/s], and each heading's amplitudes.
+
+    ConfigError for a repeated frequency, headings on different frequencies, or no data rows.
+    """
     ref = None
     amps = []
     for key, (w, a) in groups.items():
@@ -170,14 +188,7 @@ def read_rao(path: str | Path, *, convention: str = "wxops") -> Rao:
             f"{path}: no data rows (expected rows of period/frequency, heading and amplitude "
             "under the header)"
         )
-    heads = None
-    if any(k is not None for k in groups):
-        heads = np.array(list(groups), dtype=float) % 360.0
-        if convention == "wamit":
-            heads = (180.0 - heads) % 360.0
-        order = np.argsort(heads)
-        heads, amps = heads[order], [amps[i] for i in order]
-    return Rao(omega_rad_s=ref, amplitude=np.array(amps), headings_deg=heads, source=str(path))
+    return ref, amps
 
 
 def _is_number(s: str) -> bool:

@@ -69,7 +69,7 @@ def _build_sections(
     table: dict,
     missing: dict[str, str],
     keep_going: bool,
-    on_section: Callable[[str, float], None] | None,
+    on_section: Callable[[str, float], object] | None,
     renderer: Any,
 ) -> None:
     """Build each configured section into ``report`` (errors in place with ``keep_going``)."""
@@ -166,7 +166,7 @@ def build_report(
     *,
     keep_going: bool = False,
     title: str | None = None,
-    on_section: Callable[[str, float], None] | None = None,
+    on_section: Callable[[str, float], object] | None = None,
     render: tuple[str, ...] = (),
     html_figures: str = "png",
 ) -> Report:
@@ -176,7 +176,8 @@ def build_report(
     ----------
     store : an open :class:`weather.Store`.
     keep_going : render the other sections when one fails (its error shown in place).
-    on_section : called with (section name, seconds) after each section (progress output).
+    on_section : called with (section name, seconds) after each section (progress output);
+        what it returns is ignored.
     render : outputs to draw the figures for while the next sections are built
         (``"html"``, ``"pdf"``; :mod:`wxops.reports.render`); the default draws them when
         a writer first asks.
