@@ -48,7 +48,7 @@ from wxops.weather.tomlfile import read_text, read_toml
 from wxops.weather.validation import FiniteFloat, Problems, Schema, show, validate
 
 if TYPE_CHECKING:  # limits imports this module when a table is built
-    from wxops.operability.limits import DirectionMethod, PeriodVar
+    from wxops.operability.limits import DirectionMethod, LimitTable, PeriodVar
 
 __all__ = [
     "validate_arrays",
@@ -211,7 +211,7 @@ def _num(text: str) -> float | None:
 
 def read_csv_table(
     path: str | Path, *, name: str | None = None, value_columns: tuple[str, ...] = HS_COLUMNS
-):
+) -> LimitTable:
     """Parse a CSV limiting-Hs table (long or wide form, see module docstring).
 
     ``value_columns`` names the accepted value column (default ``hs_max``);
@@ -364,7 +364,7 @@ def _direction_method(probs: Problems, raw: str) -> DirectionMethod:
 
 def read_toml_table(
     source: str | Path | Mapping[str, Any], *, name: str | None = None, where: str | None = None
-):
+) -> LimitTable:
     """Parse a TOML limiting-Hs table from a file, or from an already-parsed mapping.
 
     For a mapping, ``where`` is its dotted place in the file that holds it and prefixes every
@@ -406,7 +406,7 @@ def table_from_mapping(
     name: str | None = None,
     base_dir: Path | None = None,
     prefix: str | None = None,
-):
+) -> LimitTable:
     """Build a table from a mapping, listing every problem at once.
 
     Parameters
@@ -488,7 +488,7 @@ def table_from_mapping(
     )
 
 
-def format_csv(table) -> str:
+def format_csv(table: LimitTable) -> str:
     """The table as CSV text in the long form :func:`read_csv_table` reads back."""
     lines = [f"# name: {table.name}", f"# extrapolate: {str(table.extrapolate).lower()}"]
     if table.directional:

@@ -22,6 +22,7 @@ import sys
 import tempfile
 import warnings
 import weakref
+from multiprocessing.connection import Connection
 from typing import Any
 
 from wxops.reports.model import FigureItem
@@ -101,7 +102,9 @@ def _load(files: dict[str, str]) -> dict[str, Any]:
     return out
 
 
-def _worker(items: list[FigureItem], formats: tuple[str, ...], conn, folder: str, tag: str) -> None:
+def _worker(
+    items: list[FigureItem], formats: tuple[str, ...], conn: Connection, folder: str, tag: str
+) -> None:
     # The drawings go through files and only their names through the pipe: a pipe holds 64 kB,
     # and a worker sending a 2.8 MB raster would wait for the parent to read it, which it
     # does only once every section is built (the workers would stall after one figure each).
@@ -197,7 +200,7 @@ class FigureRenderer:
         send.close()
         self._jobs.append((proc, recv, items))
 
-    def _drain(self, job) -> None:
+    def _drain(self, job: tuple[Any, Any, list[FigureItem]]) -> None:
         proc, recv, items = job
         try:
             while True:

@@ -14,12 +14,15 @@ import base64
 import io
 from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import matplotlib
 from matplotlib.figure import Figure  # bare Figures need no GUI backend, and set none
 from matplotlib.rcsetup import cycler  # matplotlib.cycler is this one; its stub omits it
 from matplotlib.typing import RcKeyType
+
+if TYPE_CHECKING:  # numpy is imported where an array is made
+    import numpy as np
 
 __all__ = [
     "FIG_H_IN",
@@ -180,7 +183,7 @@ def png_bytes(fig: Figure, *, dpi: float = 110) -> bytes:
     return buf.getvalue()
 
 
-def rgba_array(fig: Figure, *, dpi: float = 110):
+def rgba_array(fig: Figure, *, dpi: float = 110) -> np.ndarray:
     """The figure rendered by Agg as an ``(h, w, 4)`` uint8 array (no PNG encoding)."""
     import numpy as np
     from matplotlib.backends.backend_agg import FigureCanvasAgg

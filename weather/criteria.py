@@ -35,8 +35,9 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from typing import NoReturn
 
 import numpy as np
 import pandas as pd
@@ -293,7 +294,7 @@ class _Parser:
         self.i += 1
         return t
 
-    def fail(self, msg: str, pos: int):
+    def fail(self, msg: str, pos: int) -> NoReturn:
         raise InputError(f"criterion {_show(self.text)}: {msg} at position {pos}")
 
     def is_kw(self, word: str) -> bool:
@@ -488,7 +489,7 @@ def limits_from_keys(
     return tuple(sorted(out, key=lambda lim: (lim.variable, lim.bound))), problems
 
 
-def map_limits(node: Node, fn) -> Node:
+def map_limits(node: Node, fn: Callable[[Limit], Node]) -> Node:
     """The expression tree with every :class:`Limit` replaced by ``fn(limit)`` (e.g. alpha-scaled)."""
     if isinstance(node, Limit):
         return fn(node)

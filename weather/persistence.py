@@ -71,7 +71,9 @@ _FIT_PREFIX = {"weibull_calm": "wc", "weibull_storm": "ws"}
 _CATS = ("calm", "storm", "calm_x", "storm_x")  # complete calm/storm, censored calm/storm
 
 
-def _event_cells(ev: Events, ev_cell: np.ndarray, n_cells: int):
+def _event_cells(
+    ev: Events, ev_cell: np.ndarray, n_cells: int
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """Event counts and hours per calendar cell (of the first step) for the four categories."""
     cens = ev.censored
     masks = (ev.calm & ~cens, ~ev.calm & ~cens, ev.calm & cens, ~ev.calm & cens)
@@ -128,7 +130,9 @@ def _as_dict(f: WeibullFit | None, method: str) -> dict | None:
     }
 
 
-def _fit_periods(ev: Events, emasks: list[np.ndarray], weibull: str, unit: float | None):
+def _fit_periods(
+    ev: Events, emasks: list[np.ndarray], weibull: str, unit: float | None
+) -> tuple[list[WeibullFit | None], list[WeibullFit | None]]:
     """Calm and storm Weibull fits of every period, in one vectorised call."""
     cens, d = ev.censored, ev.duration_h
     groups_t, groups_c = [], []
@@ -203,8 +207,12 @@ def _row(
     return row
 
 
-def _t_primes(t_prime_h) -> list[float]:
-    """``t'`` values [h] as a list (empty for None); InputError unless all are > 0."""
+def _t_primes(t_prime_h: Any) -> list[float]:
+    """``t'`` values [h] as a list (empty for None); InputError unless all are > 0.
+
+    ``t_prime_h`` is the caller's input as given (None, a number of hours or several):
+    anything else is the InputError, so it is typed as anything.
+    """
     if t_prime_h is None:
         return []
     # the user's values, of any type: each is checked by float() below

@@ -8,6 +8,7 @@ exit 2.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -55,7 +56,7 @@ class WxopsGroup(click.Group):
     :func:`describe`; ``--debug`` lets anything but a WxopsError through with its traceback.
     """
 
-    def invoke(self, ctx: click.Context):
+    def invoke(self, ctx: click.Context) -> Any:
         try:
             return super().invoke(ctx)
         except WxopsError as exc:

@@ -40,7 +40,7 @@ class DemoContext:
         self.written.append(path)
         return path
 
-    def write_csv(self, name: str, frame) -> Path:
+    def write_csv(self, name: str, frame: pd.DataFrame) -> Path:
         path = write_file(
             self.out / name,
             frame.to_csv(index=not frame.index.equals(__import__("pandas").RangeIndex(len(frame)))),
