@@ -35,8 +35,9 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from typing import NoReturn
 
 import numpy as np
 import pandas as pd
@@ -190,10 +191,10 @@ class Criterion:
 
     def evaluate_arrays(self, data: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`evaluate` on a dict of float arrays (one per variable, same length)."""
-        known = None
-        for v in self.variables:
-            k = ~np.isnan(data[v])
-            known = k if known is None else known & k
+        first, *rest = self.variables  # the grammar has no criterion without a variable
+        known = ~np.isnan(data[first])
+        for v in rest:
+            known &= ~np.isnan(data[v])
         with np.errstate(invalid="ignore"):
             holds = np.asarray(self.node.holds(data), dtype=bool) & known
         return holds, known
@@ -293,7 +294,7 @@ class _Parser:
         self.i += 1
         return t
 
-    def fail(self, msg: str, pos: int):
+    def fail(self, msg: str, pos: int) -> NoReturn:
         raise InputError(f"criterion {_show(self.text)}: {msg} at position {pos}")
 
     def is_kw(self, word: str) -> bool:
@@ -488,7 +489,7 @@ def limits_from_keys(
     return tuple(sorted(out, key=lambda lim: (lim.variable, lim.bound))), problems
 
 
-def map_limits(node: Node, fn) -> Node:
+def map_limits(node: Node, fn: Callable[[Limit], Node]) -> Node:
     """The expression tree with every :class:`Limit` replaced by ``fn(limit)`` (e.g. alpha-scaled)."""
     if isinstance(node, Limit):
         return fn(node)

@@ -7,8 +7,8 @@ exit 2.
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -56,7 +56,7 @@ class WxopsGroup(click.Group):
     :func:`describe`; ``--debug`` lets anything but a WxopsError through with its traceback.
     """
 
-    def invoke(self, ctx: click.Context):
+    def invoke(self, ctx: click.Context) -> Any:
         try:
             return super().invoke(ctx)
         except WxopsError as exc:
@@ -127,4 +127,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    main()  # click's standalone mode exits with the command's code itself
