@@ -19,7 +19,7 @@ from wxops.cli import cli
 from wxops.commands import grid_analyses, persistence
 from wxops.commands.activities_decide import DECIDE_ONLY
 from wxops.commands.activities_simulate import simulate_cmd
-from wxops.commands.operability_site import operability_cmd
+from wxops.commands.operability.site import operability_cmd
 from wxops.params import Float, FloatList, OutputFile
 
 SITE = {

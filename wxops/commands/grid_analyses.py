@@ -21,7 +21,7 @@ from wxops.commands.activities_decide import DECIDE_ONLY
 from wxops.commands.activities_options import network_params
 from wxops.commands.activities_simulate import simulate_cmd
 from wxops.commands.grid_run import RUN_OPTIONS, file_key, run
-from wxops.commands.operability_site import operability_cmd
+from wxops.commands.operability.site import operability_cmd
 from wxops.context import AppContext, pass_app
 from wxops.operability.analyses import OPERABILITY
 from wxops.options import options_of, spec_options, spec_params

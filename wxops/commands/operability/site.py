@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from wxops.commands.operability_options import _series, site_options
+from wxops.commands.operability.options import _series, site_options
 from wxops.context import pass_app
 from wxops.operability.analyses import OPERABILITY, SCATTER
 from wxops.options import given, refuse_unused, spec_options, spec_params
