@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.events import prepare
 from wxops.weather.kernels import next_index
-from wxops.weather.windows import parse_durations, window_arrays, window_table
+from wxops.weather.windows import window_arrays, window_table
 
 
 # ------------------------------------------------------------------ plain-loop reference
@@ -137,10 +137,12 @@ def test_p_year_with_window_and_year_spread():
 
 
 def test_errors():
-    with pytest.raises(InputError, match="positive"):
-        parse_durations("6,-1")
-    with pytest.raises(InputError, match="not a number"):
-        parse_durations("six")
+    with pytest.raises(
+        InputError, match=r"durations_h: -1 must be a positive number in \(0, 87660\] h"
+    ):
+        window_table(series([1, 1, 1]), "hs < 2", [6, -1])
+    with pytest.raises(InputError, match="durations_h: 'six' is not a number"):
+        window_table(series([1, 1, 1]), "hs < 2", "6,six")
     with pytest.raises(DataError, match="season 'summer' has no data"):
         window_table(series([1, 1, 1]), "hs < 2", [1], by="season", seasons=["summer=Jun-Aug"])
     with pytest.raises(DataError, match="no data for 'hs < 2'"):

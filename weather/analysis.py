@@ -25,6 +25,8 @@ from dataclasses import dataclass, field
 from pathlib import PurePath
 from typing import Any, Literal
 
+from wxops.weather.errors import InputError, show
+
 __all__ = [
     "HS_MAX_M",
     "MAX_BOOT",
@@ -34,8 +36,9 @@ __all__ = [
     "MAX_SECTORS",
     "AnalysisSpec",
     "Param",
+    "NumbersError",
     "ParamError",
-    "floats",
+    "parse_numbers",
     "resolve",
 ]
 
@@ -218,16 +221,17 @@ class Param:
 
     def _check_floats(self, value: Any) -> list[float]:
         try:
-            items = floats(value)
-        except ValueError as exc:
-            raise _Bad(str(exc)) from None
-        if len(items) > self.max_items:
-            raise _Bad(f"at most {self.max_items} values (got {len(items)})")
-        for v in items:
-            _x, why = self.number_why(v)
-            if why:
-                raise _Bad(f"{v!r} {why}")
-        return items
+            return parse_numbers(
+                value,
+                lo=self.lo,
+                hi=self.hi,
+                lo_open=self.lo_open,
+                hi_open=self.hi_open,
+                unit=self.unit,
+                max_items=self.max_items,
+            )
+        except NumbersError as exc:
+            raise _Bad(exc.why) from None
 
     def _check_choice(self, value: Any) -> str:
         if value not in self.choices:
@@ -255,26 +259,72 @@ class _Bad(ValueError):
     """Why a value is refused (:meth:`Param.check` names the parameter and the value)."""
 
 
-def floats(value: Any) -> list[float]:
-    """A list of numbers from ``"1,1.5,2"`` (the CLI's text), one number or a sequence.
+class NumbersError(InputError):
+    """Why a list of numbers is refused, in the words of the face that parsed it (an input
+    error: the CLI prints it as one ``error:`` line).
 
-    Raises ValueError saying what is wrong (an empty item, an item that is not a number).
+    ``why`` says what is wrong without naming the parameter (``'six' is not a number: must
+    be ...``); ``item`` is the item at fault (None when the list as a whole is: an empty item,
+    too many items); ``name`` is the parameter as the face spells it (``--durations`` on the
+    command line, ``durations_h`` in the API), the message's lead when given.
+    """
+
+    def __init__(self, why: str, *, item: Any = None, name: str = "") -> None:
+        super().__init__(f"{name}: {why}" if name else why)
+        self.why, self.item, self.name = why, item, name
+
+
+def parse_numbers(
+    value: Any,
+    *,
+    name: str = "",
+    lo: float | None = None,
+    hi: float | None = None,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    unit: str = "",
+    max_items: int = MAX_ITEMS,
+) -> list[float]:
+    """The one parser of a list of numbers: ``"1,1.5,2"`` (the CLI's text), one number or a
+    sequence, each item finite and within the bounds.
+
+    Parameters
+    ----------
+    value : the text (comma-separated), a number or a sequence of numbers.
+    name : the parameter as the face spells it (``--durations``, ``durations_h``); the lead
+        of the message (empty: the caller adds its own).
+    lo, hi, lo_open, hi_open : the bounds of each item (None: unbounded), in ``unit``.
+    unit : the unit of the items (``h``, ``m``), named in the limit.
+    max_items : most items.
+
+    Returns
+    -------
+    The items as floats, in order.
+
+    Raises
+    ------
+    NumbersError
+        An empty item or list, too many items, or an item that is not a finite number
+        within the bounds (the first such), saying which and the limit.
     """
     if isinstance(value, str):
-        parts = [p.strip() for p in value.split(",")]
+        parts: list[Any] = [p.strip() for p in value.split(",")]
         if any(p == "" for p in parts):
-            raise ValueError("must be a comma-separated list of numbers, e.g. 6,12,24")
-        value = parts
-    elif not isinstance(value, Iterable):
-        value = [value]
+            raise NumbersError("must be a comma-separated list of numbers, e.g. 6,12,24", name=name)
+    elif isinstance(value, Iterable):
+        parts = list(value)
+    else:
+        parts = [value]
+    if not parts:
+        raise NumbersError("give at least one number", name=name)
+    if len(parts) > max_items:
+        raise NumbersError(f"at most {max_items} values (got {len(parts)})", name=name)
     out = []
-    for v in value:
-        try:
-            out.append(float(v))
-        except (TypeError, ValueError):
-            raise ValueError(f"{v!r} is not a number") from None
-    if not out:
-        raise ValueError("give at least one number")
+    for item in parts:
+        x, why = number_why(item, lo, hi, lo_open, hi_open, unit)
+        if x is None:
+            raise NumbersError(f"{show(item)} {why}", item=item, name=name)
+        out.append(x)
     return out
 
 

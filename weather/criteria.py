@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from wxops.weather.analysis import HS_MAX_M, parse_numbers
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.variables import VARIABLES
 
@@ -421,21 +422,11 @@ def as_criterion(c: str | Criterion, available: Iterable[str] | None = None) -> 
 def hs_criteria(spec: str | Iterable[float], variable: str = "hs") -> list[Criterion]:
     """``--hs 1,1.5,2`` -> criteria ``hs < 1``, ``hs < 1.5``, ``hs < 2`` (8.2.2: calm is Hs < Hs').
 
-    Raises :class:`InputError` for a threshold that is not a positive finite number.
+    Raises :class:`~wxops.weather.analysis.NumbersError` (an :class:`InputError`) for a
+    threshold that is not a number in (0, 30] m.
     """
-    items = [s.strip() for s in spec.split(",")] if isinstance(spec, str) else list(spec)
-    if not items or items == [""]:
-        raise InputError("no threshold given; write e.g. --hs 1,1.5,2")
-    out = []
-    for s in items:
-        try:
-            x = float(s)
-        except (TypeError, ValueError):
-            raise InputError(f"threshold {s!r} is not a number (write e.g. --hs 1,1.5,2)") from None
-        if not math.isfinite(x) or x <= 0:
-            raise InputError(f"threshold {s!r} must be a positive number of metres")
-        out.append(Criterion(f"{variable} < {x:g}", Limit(variable, "<", x)))
-    return out
+    hs = parse_numbers(spec, name="hs", lo=0, hi=HS_MAX_M, lo_open=True, unit="m")
+    return [Criterion(f"{variable} < {x:g}", Limit(variable, "<", x)) for x in hs]
 
 
 # ---------------------------------------------------------------- configuration helpers

@@ -34,8 +34,8 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 import pandas as pd
 
+from wxops.weather.analysis import MAX_HOURS, parse_numbers
 from wxops.weather.criteria import Criterion
-from wxops.weather.errors import InputError
 from wxops.weather.events import Prepared, prepare
 from wxops.weather.kernels import next_index, run_remaining, runs
 from wxops.weather.periods import (
@@ -48,7 +48,7 @@ from wxops.weather.periods import (
 )
 from wxops.weather.seasons import Calendar, Period, spread
 
-__all__ = ["window_table", "window_arrays", "parse_durations", "MAIN_COLUMNS", "HEADERS"]
+__all__ = ["window_table", "window_arrays", "MAIN_COLUMNS", "HEADERS"]
 
 #: the main columns of a :func:`window_table` (the CLI's table, the report's waiting tables);
 #: every column is in the CLI's CSV and JSON and in ``wxops.Site.windows().table``
@@ -70,25 +70,6 @@ MAIN_COLUMNS: tuple[str, ...] = (
 #: headers of the tables people read: ``censored`` counts waits running past the data, not
 #: windows (the key stays ``censored`` in CSV, JSON and ``.table``)
 HEADERS: dict[str, str] = {"censored": "censored_waits"}
-
-
-def parse_durations(spec: str | Iterable[float]) -> list[float]:
-    """``"6,12,24"`` -> [6.0, 12.0, 24.0] hours; InputError for non-positive or non-numbers."""
-    items = [s.strip() for s in spec.split(",")] if isinstance(spec, str) else list(spec)
-    out = []
-    for s in items:
-        try:
-            d = float(s)
-        except (TypeError, ValueError):
-            raise InputError(
-                f"duration {s!r} is not a number of hours (write e.g. --durations 6,12,24)"
-            ) from None
-        if not math.isfinite(d) or d <= 0:
-            raise InputError(f"duration {s!r} h must be a positive number of hours")
-        out.append(d)
-    if not out:
-        raise InputError("no window duration given (write e.g. --durations 6,12,24)")
-    return out
 
 
 def window_arrays(prep: Prepared, n_steps: int, base: dict | None = None) -> dict[str, np.ndarray]:
@@ -256,7 +237,9 @@ def window_table(
     n_waits, p_year_with_window, n_years, p_window_p10/p50/p90``, the basis
     columns and ``note``. Waits in hours.
     """
-    durs = parse_durations(durations_h)
+    durs = parse_numbers(
+        durations_h, name="durations_h", lo=0, hi=MAX_HOURS, lo_open=True, unit="h"
+    )
     crits = criteria_list(df, criteria)
     bys = by_list(by, seasons)
     cache: dict = {}

@@ -29,8 +29,10 @@ from wxops.weather.analysis import (
     MAX_HOURS,
     MAX_ITEMS,
     MAX_SECTORS,
+    NumbersError,
     interval_text,
     number_why,
+    parse_numbers,
 )
 from wxops.weather.errors import InputError, show
 
@@ -151,15 +153,25 @@ class FloatList(click.ParamType):
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
         if not isinstance(value, str):
             value = ",".join(str(v) for v in value) if isinstance(value, Sequence) else str(value)
-        parts = [p.strip() for p in value.split(",")]
-        if not parts or any(p == "" for p in parts):
-            raise _refuse(param, "must be a comma-separated list of numbers, e.g. 6,12,24", value)
-        if len(parts) > self.max_items:
-            raise _refuse(param, f"at most {self.max_items} values (got {len(parts)})", value[:40])
-        for p in parts:
-            x, why = self.item.why(p)
-            if x is None:
-                raise InputError(f"{_opt(param)}: {show(p)} {why}")
+        i = self.item
+        try:
+            parse_numbers(
+                value,
+                name=_opt(param),
+                lo=i.lo,
+                hi=i.hi,
+                lo_open=i.lo_open,
+                hi_open=i.hi_open,
+                unit=i.unit,
+                max_items=self.max_items,
+            )
+        except NumbersError as exc:
+            # an item at fault is named with its limit; a list as a whole is shown as given
+            raise (
+                InputError(str(exc))
+                if exc.item is not None
+                else _refuse(param, exc.why, value[:40])
+            ) from None
         return value
 
     def get_metavar(self, param: click.Parameter, ctx: click.Context | None = None) -> str:

@@ -9,6 +9,7 @@ import click
 from wxops.context import AppContext, pass_app
 from wxops.output import TABLE_SUFFIXES, emit, format_option, to_jsonable
 from wxops.params import MAX_HOURS, Float, FloatList, Int, OutputFile, Time
+from wxops.weather.analysis import parse_numbers
 from wxops.weather.choices import TRUTH_KINDS
 from wxops.weather.errors import DataError
 
@@ -212,13 +213,9 @@ def alpha_fit(
     from wxops.weather.alpha import load_alpha_table
     from wxops.weather.alpha_fit import fit_site_alpha
 
-    try:
-        rows_h = tuple(float(x) for x in t_pops.split(","))
-        cols_m = tuple(float(x) for x in op_lims.split(","))
-    except ValueError:
-        raise click.BadParameter(
-            "comma-separated numbers expected", param_hint="--t-pop/--op-lim"
-        ) from None
+    # the texts their FloatList types checked (items and bounds), as numbers
+    rows_h = tuple(parse_numbers(t_pops, name="--t-pop"))
+    cols_m = tuple(parse_numbers(op_lims, name="--op-lim"))
     store = app.store(read_only=True)
     archive = store.forecast_archive(site, variables=["hs"], dataset=forecast_dataset)
     if archive.empty:

@@ -23,7 +23,6 @@ __all__ = [
     "_series_options",
     "_load",
     "_max_gap_option",
-    "_numbers",
     "_title",
     "_coverage",
     "_step",
@@ -132,20 +131,3 @@ def _drop_empty_note(df: pd.DataFrame) -> pd.DataFrame:
     if "note" in df.columns and not df["note"].astype(str).str.len().any():
         return df.drop(columns=["note"])
     return df
-
-
-def _numbers(spec: str | list[float], what: str, unit: str = "hours") -> list[float]:
-    """``"1,2,3"`` -> floats; InputError naming the item (``is not a number of <unit>``).
-
-    A list (an option already parsed and bounded by :class:`wxops.params.FloatList`) passes as is.
-    """
-    if isinstance(spec, list | tuple):
-        return [float(x) for x in spec]
-    out = []
-    for s in spec.split(","):
-        try:
-            out.append(float(s))
-        except ValueError:
-            of = f" of {unit}" if unit else ""
-            raise InputError(f"{what} {s.strip()!r} is not a number{of}") from None
-    return out
