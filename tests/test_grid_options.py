@@ -48,7 +48,7 @@ SITE_ONLY = {
         "schedule_day",
         "activity_summary",
         "exceedance_file",
-        "decide_on",
+        "forecasts",
     },
 }
 # the rest of the --decide-on group (docs/methods.md 13) is not copied at all: a site's own

@@ -40,6 +40,7 @@ __all__ = [
     "HOURS_BELOW",
     "MAX_GAP",
     "PERSISTENCE",
+    "SPLICE",
     "STATISTICS",
     "WINDOWS",
     "WINDOW_STARTS",
@@ -674,4 +675,39 @@ STATISTICS = AnalysisSpec(
     """,
     generic=True,
     grid=True,
+)
+
+
+def splice_params(params: dict[str, Any]) -> dict[str, Any]:
+    """``variables``: the comma-separated names as a list (None: every variable of the primary)."""
+    text = params["variables"]
+    params["variables"] = [v.strip() for v in text.split(",") if v.strip()] if text else None
+    return params
+
+
+SPLICE = AnalysisSpec(
+    name="splice",
+    title="a measured series completed from a hindcast of the same site, stored as a new "
+    "dataset (docs/methods.md 6)",
+    params=(
+        Param(
+            "primary",
+            "text",
+            "The dataset to complete (e.g. the measured one); its grid and span are kept.",
+            required=True,
+        ),
+        Param(
+            "fill",
+            "text",
+            "The dataset its missing values come from (a hindcast of the same site).",
+            required=True,
+        ),
+        Param("name", "text", "Name of the new, derived dataset.", required=True, flag="--as"),
+        Param("variables", "text", "Comma-separated variables [default: all of the primary's]."),
+    ),
+    # called with the writable store and the site: splice(store, site, **params)
+    kernel="wxops.weather.splice:splice",
+    keys=("variable",),
+    main="n_fill",
+    prepare="wxops.weather.analyses:splice_params",
 )

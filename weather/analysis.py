@@ -56,7 +56,7 @@ MAX_BOOT = 10_000
 #: longest return period [years]
 MAX_RETURN_PERIOD_Y = 10_000.0
 
-Kind = Literal["float", "int", "floats", "choice", "flag", "text", "texts"]
+Kind = Literal["float", "int", "floats", "choice", "flag", "text", "texts", "time"]
 
 
 class ParamError(ValueError):
@@ -146,7 +146,8 @@ class Param:
     ----------
     name : the API keyword and the kernel's keyword (units in the name: ``durations_h``).
     kind : ``float``, ``int``, ``floats`` (a list of numbers; comma-separated on the command
-        line), ``choice`` (one of ``choices``), ``flag``, ``text`` or ``texts`` (repeatable).
+        line), ``choice`` (one of ``choices``), ``flag``, ``text``, ``texts`` (repeatable) or
+        ``time`` (an ISO 8601 time, or one of ``choices``: ``latest``; passed on as given).
     help : one sentence for ``--help`` and the docs, with the unit in brackets.
     default : the value when not given (None: no value).
     required : the analysis cannot run without it.
@@ -215,8 +216,27 @@ class Param:
         return x
 
     def _check_int(self, value: Any) -> int:
+        # the bounds as the CLI's Int type words them
+        bounded = self.lo is not None or self.hi is not None
+        why = "must be a whole number" + (
+            f" {interval_text(self.lo, self.hi, False, False, self.unit)}" if bounded else ""
+        )
         if isinstance(value, bool) or not isinstance(value, int):
-            raise _Bad("must be a whole number")
+            raise _Bad(why)
+        if (self.lo is not None and value < self.lo) or (self.hi is not None and value > self.hi):
+            raise _Bad(why)
+        return value
+
+    def _check_time(self, value: Any) -> Any:
+        if isinstance(value, str) and value.strip() in self.choices:
+            return value.strip()
+        import pandas as pd
+
+        try:
+            pd.Timestamp(value)
+        except (ValueError, TypeError, OverflowError):
+            words = "".join(f"'{w}' or " for w in self.choices)
+            raise _Bad(f"must be {words}an ISO 8601 time such as 2020-01-31T06:00Z") from None
         return value
 
     def _check_floats(self, value: Any) -> list[float]:

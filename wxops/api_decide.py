@@ -37,90 +37,83 @@ def _tradeoff_plot(r: Result, **kw: Any) -> Any:
     )
 
 
-def decide_site(
-    site: Site,
-    network: str | Path,
-    *,
-    forecasts: str = "synthetic",
-    error: Any = None,
-    member_error: Any = None,
-    issue_every_h: float = 12.0,
-    members: int = 0,
-    seed: int = 0,
-    realisations: int = 1,
-    rule: str | None = None,
-    alpha: Any = None,
-    p_accept: float | None = None,
-    on_exceed: str = "abort",
-    abort_delay_h: float = 0.0,
-    decision_lead_h: float = 0.0,
-    by: str = "month",
-    sweep: str | None = None,
-    starts: Any = "daily",
-    start_months: str | None = None,
-    dataset: str | None = None,
-    client: Any = None,
-    **options: Any,
-) -> Result:
+#: the keywords of ``Site.decide`` beyond the declared ones: the network's (alpha, starts, start
+#: periods), the series', the Dask client and the simulation's options
+FACE = (
+    "alpha",
+    "by",
+    "starts",
+    "start_months",
+    "dataset",
+    "client",
+    "max_gap_h",
+    "gaps",
+    "standard",
+)
+
+
+def _error_text(model: Any) -> Any:
+    """An :class:`~wxops.activities.decide.ErrorModel` as the text the parameter takes
+    (``repr`` of each number: it reads back exactly); anything else as given."""
+    from wxops.activities.decide import ErrorModel
+
+    if not isinstance(model, ErrorModel):
+        return model
+    return ",".join(f"{k}={v!r}" for k, v in model.as_dict().items())
+
+
+def decide_site(site: Site, network: str | Path, **given: Any) -> Result:
     """Simulate ``network`` at ``site`` with its start decisions taken on forecasts.
 
-    ``forecasts``: ``"synthetic"`` (with ``error``: an ``ErrorModel`` or
+    The keywords are :data:`~wxops.activities.gonogo.analyses.DECIDE`'s (checked by it, a
+    wrong one answered with the keywords there are) and :data:`FACE`'s. ``forecasts``
+    (default ``"synthetic"``, with ``error``: an ``ErrorModel`` or
     ``"s0=0.15,s1=0.05,rho=0.8,bias=0"``) or the name of a forecast dataset of the site.
     ``alpha``: a number or an alpha table name (default: the standard's base table);
     ``p_accept`` with ``rule="ensemble"`` or ``"both"``; ``sweep="alpha=0.6:1.0:0.05"``
     also gives the trade-off table (``.diagnostics``) and ``.plot.tradeoff()``.
-    ``options`` go to :func:`wxops.activities.decide.decide` (``max_gap_h``, ``gaps``,
-    ``standard``).
+    ``max_gap_h``, ``gaps`` and ``standard`` go to :func:`wxops.activities.decide.decide`.
     """
-    from wxops.activities.decide import (
-        DecisionRule,
-        ErrorModel,
-        SyntheticForecasts,
-        decide,
-        parse_error,
-    )
+    from wxops.activities.decide import decide
     from wxops.activities.decide.run import parse_sweep
     from wxops.activities.decide.run import sweep as run_sweep
+    from wxops.activities.gonogo.analyses import DECIDE
     from wxops.activities.network import load_network
     from wxops.activities.starts import select_starts
     from wxops.commands.activities_options import parse_alpha
-    from wxops.weather.errors import InputError
+    from wxops.decide_store import decision_forecasts
+
+    face = {k: given.pop(k) for k in FACE if k in given}
+    given.setdefault("forecasts", "synthetic")
+    for k in ("error", "member_error"):
+        if k in given:
+            given[k] = _error_text(given[k])
+    params, kernel = site._checked(DECIDE, given, also=FACE)
+    by, starts = face.pop("by", "month"), face.pop("starts", "daily")
+    dataset, client = face.pop("dataset", None), face.pop("client", None)
+    start_months, alpha = face.pop("start_months", None), face.pop("alpha", None)
+    options = face  # max_gap_h, gaps, standard
 
     net = load_network(network)
     df = site.series(dataset=dataset)
     st = select_starts(df.index, starts, start_months) if isinstance(starts, str) else starts
-    if forecasts == "synthetic":
-        if error is None:
-            raise InputError(
-                "forecasts='synthetic' needs error=... (given or fitted; none invented)"
-            )
-        err = error if isinstance(error, ErrorModel) else parse_error(str(error))
-        mem = member_error
-        if mem is not None and not isinstance(mem, ErrorModel):
-            mem = parse_error(str(mem), option="member_error")
-        fc: Any = SyntheticForecasts(
-            err, issue_every_h=issue_every_h, members=members, member_error=mem, seed=seed
-        )
-    else:
-        from wxops.activities.decide.archive import ArchiveForecasts
+    store = None
 
-        store = site.study._store()
-        try:
-            fc = ArchiveForecasts.from_store(store, site.name, forecasts)
-        finally:
+    def store_of(read_only: bool) -> Any:
+        nonlocal store
+        store = store or site.study._store(write=not read_only)
+        return store
+
+    try:
+        fc = decision_forecasts(params, site.name, store_of, lambda n: n)
+    finally:
+        if store is not None:
             store.close()
-    rname = rule or ("ensemble" if p_accept is not None else "alpha")
-    drule = DecisionRule(
-        rule=rname,
-        p_accept=0.0 if p_accept is None else float(p_accept),
-        on_exceed=on_exceed,
-        abort_delay_h=abort_delay_h,
-        decision_lead_h=decision_lead_h,
-    )
+    drule = kernel["rule"]
     a = parse_alpha(alpha) if isinstance(alpha, str) else alpha
     table = None
-    if sweep is not None:
-        param, values = parse_sweep(sweep)
+    if params["sweep"] is not None:
+        param, values = parse_sweep(params["sweep"])
         table, results = run_sweep(
             df,
             net,
@@ -131,7 +124,7 @@ def decide_site(
             rule=drule,
             alpha=a,
             starts=st,
-            realisations=realisations,
+            realisations=params["realisations"],
             client=client,
             **options,
         )
@@ -144,7 +137,7 @@ def decide_site(
             starts=st,
             rule=drule,
             alpha=a,
-            realisations=realisations,
+            realisations=params["realisations"],
             client=client,
             **options,
         )
@@ -156,7 +149,12 @@ def decide_site(
         f"{net.name} at {site.name}, decided on {res.forecast}",
         res.summary(by=by),
         res.per_start(),
-        meta={"by": by, "network": net.name, "rule": rname, "realisations": realisations},
+        meta={
+            "by": by,
+            "network": net.name,
+            "rule": drule.rule,
+            "realisations": params["realisations"],
+        },
         raw=res,
         diagnostics=table,
         plots=plots,

@@ -178,18 +178,27 @@ class Site:
         Unknown keywords are a TypeError listing the spec's (and ``dataset``); a refused
         combination a ValueError, a bad value an InputError, each naming the keywords.
         """
+        checked, kernel = self._checked(spec, given, also=("dataset",))
+        return self.series(dataset=dataset), checked, kernel
+
+    @staticmethod
+    def _checked(
+        spec: Any, given: dict[str, Any], *, also: Sequence[str] = ()
+    ) -> tuple[dict[str, Any], dict[str, Any]]:
+        """``(checked parameters, the kernel's keywords)`` of a declared analysis, in the API's
+        words: an unknown keyword a TypeError listing the spec's (and ``also``, the method's
+        own), a refused combination a ValueError, a bad value an InputError."""
         from wxops.weather.analysis import ParamError
         from wxops.weather.errors import InputError
 
         try:
-            checked = spec.bind(given, where=f"Site.{spec.name}()", also=("dataset",))
-            kernel = spec.kernel_params(checked)
+            checked = spec.bind(given, where=f"Site.{spec.name}()", also=tuple(also))
+            return checked, spec.kernel_params(checked)
         except ParamError as exc:
             # a value as the caller wrote it (by='day'), a combination by the keywords' names
             named = bool(exc.name)
             text = exc.text(lambda n: f"{n}=" if named else n, api=True)
             raise (ValueError if exc.usage else InputError)(text) from None
-        return self.series(dataset=dataset), checked, kernel
 
     @_api()
     def persistence(
@@ -570,6 +579,85 @@ class Site:
         from wxops.api_decide import decide_site
 
         return decide_site(self, network, **options)
+
+    # -- forecasts: go/no-go, verification (docs/methods.md 11) ----------------------------
+    @_api()
+    def gonogo(self, operation: str | Path, **params: Any) -> Result:
+        """GO / NO-GO for ``operation`` (a TOML file) on the site's forecast, as ``wxops gonogo``.
+
+        The keywords are :data:`~wxops.activities.gonogo.analyses.GONOGO`'s (``issued``,
+        ``start``, ``now``, ``max_age_h``, ``dataset``). ``.meta``: the decision as the CLI's
+        JSON; ``.table``: every candidate start (an ensemble's; else empty); ``.raw``: the
+        :class:`~wxops.activities.gonogo.decision.GoNoGo`.
+        """
+        import pandas as pd
+
+        from wxops.activities.gonogo.analyses import GONOGO
+        from wxops.activities.gonogo.operation import load_operation
+        from wxops.output import to_jsonable
+
+        _checked, kernel = self._checked(GONOGO, params)
+        op = load_operation(operation)
+        store = self.study._store()
+        try:
+            res = GONOGO.run(store, self.name, op, **kernel)
+        finally:
+            store.close()
+        d = to_jsonable(res.to_dict())
+        table = res.candidates if res.candidates is not None else pd.DataFrame()
+        return Result("gonogo", f"{d['operation']} at {self.name}: {d['decision']}", table,
+                      meta=d, raw=res)  # fmt: skip
+
+    @_api()
+    def verify(self, operation: str | Path, **params: Any) -> Result:
+        """Every archived forecast issue replayed against the truth, as ``wxops verify``.
+
+        The keywords are :data:`~wxops.activities.gonogo.analyses.VERIFY`'s (``truth_dataset``
+        required; ``alpha`` / ``p_accept``: the values swept). ``.table``: the trade-off curve
+        (the CLI's CSV); ``.meta``: the rest of the CLI's JSON; ``.data``: the per-issue frame.
+        """
+        import pandas as pd
+
+        from wxops.activities.gonogo.analyses import VERIFY
+        from wxops.activities.gonogo.operation import load_operation
+        from wxops.output import to_jsonable
+
+        _checked, kernel = self._checked(VERIFY, params)
+        op = load_operation(operation)
+        store = self.study._store()
+        try:
+            res = VERIFY.run(store, self.name, op, **kernel)
+        finally:
+            store.close()
+        d = to_jsonable(res.to_dict())
+        curve = pd.DataFrame(d.pop("curve"))
+        title = f"{res.operation} at {self.name}: forecast {res.forecast_dataset!r} verified"
+        return Result("verify", title, curve, res.issues, meta=d, raw=res)
+
+    # -- data ------------------------------------------------------------------------------
+    @_api()
+    def splice(self, **params: Any) -> Result:
+        """Store dataset ``name``: ``primary`` completed from ``fill``, as ``wxops splice``.
+
+        The keywords are :data:`~wxops.weather.analyses.SPLICE`'s (``variables``: names, a
+        list or comma-separated). ``.table``: per variable the steps from each source and the
+        agreement on the overlap; ``.meta``: the rest of the CLI's JSON (warnings among it).
+        """
+        from wxops.weather.analyses import SPLICE
+
+        if isinstance(params.get("variables"), list | tuple):
+            params["variables"] = ",".join(params["variables"])
+        _checked, kernel = self._checked(SPLICE, params)
+        store = self.study._store(write=True)
+        try:
+            res = SPLICE.run(store, self.name, **kernel)
+        finally:
+            store.close()
+        self._cache.clear()  # a new dataset: the series cached by dataset=None may change
+        meta = {"site": res.site, "dataset": res.name, "kind": res.kind, "primary": res.primary,
+                "fill": res.fill, "n_steps": res.n_steps, "warnings": res.warnings}  # fmt: skip
+        title = f"{res.name} at {self.name}: {res.primary!r} completed from {res.fill!r}"
+        return Result("splice", title, res.table, meta=meta, raw=res)
 
     # -- tides (METHODS 15, docs/tides.md) -------------------------------------------------
     def tide_fit(

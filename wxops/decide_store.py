@@ -7,6 +7,7 @@ when first used); ``simulate --decide-on synthetic --error fitted`` reads them b
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import pandas as pd
@@ -14,7 +15,7 @@ import pandas as pd
 from wxops.weather.errors import DataError
 from wxops.weather.store import Store, register_migrations
 
-__all__ = ["DECIDE", "DECIDE_MIGRATIONS", "save_fit", "load_fits"]
+__all__ = ["DECIDE", "DECIDE_MIGRATIONS", "decision_forecasts", "save_fit", "load_fits"]
 
 DECIDE = "decide"
 
@@ -105,3 +106,46 @@ def load_fits(store: Store, site: str, dataset: str | None = None) -> pd.DataFra
             f"({', '.join(sorted(df['dataset'].unique()))}): say which, --error fitted:DATASET"
         )
     return df.reset_index(drop=True)
+
+
+def decision_forecasts(
+    params: dict[str, Any],
+    site: str,
+    store_of: Callable[[bool], Store],
+    spell: Callable[[str], str],
+) -> Any:
+    """The forecasts a network's decisions are taken on, from the checked parameters of
+    :data:`~wxops.activities.gonogo.analyses.DECIDE` (the CLI's and the API's alike).
+
+    ``forecasts`` ``"synthetic"``: drawn from the record with ``error`` (``s0=..,s1=..`` or
+    ``fitted[:DATASET]``, the errors ``verify --fit-errors`` stored) and ``member_error``;
+    else the archived forecast dataset of that name. ``store_of(read_only)`` opens the store
+    (only when one is read); ``spell`` names a parameter as the face does in a message.
+    """
+    from wxops.activities.decide import ErrorModel, SyntheticForecasts, parse_error
+
+    if params["forecasts"] != "synthetic":
+        from wxops.activities.decide.archive import ArchiveForecasts
+
+        return ArchiveForecasts.from_store(store_of(True), site, params["forecasts"])
+    text = params["error"]
+    by_variable: tuple[tuple[str, Any], ...] = ()
+    if text == "fitted" or text.startswith("fitted:"):
+        fits = load_fits(store_of(False), site, text.partition(":")[2] or None)
+        by_variable = tuple(
+            (str(r["variable"]), ErrorModel(*(float(r[k]) for k in ("s0", "s1", "rho", "bias"))))
+            for r in fits.to_dict(orient="records")
+        )
+        err = ErrorModel()
+    else:
+        err = parse_error(text, option=spell("error"))
+    member = params["member_error"]
+    return SyntheticForecasts(
+        err,
+        issue_every_h=params["issue_every_h"],
+        members=params["members"],
+        member_error=None if member is None else parse_error(member, option=spell("member_error")),
+        seed=params["seed"],
+        variables=tuple(v for v, _ in by_variable) if by_variable else None,
+        by_variable=by_variable,
+    )

@@ -18,7 +18,11 @@ from wxops.weather.analysis import AnalysisSpec
 __all__ = ["SPEC_MODULES", "generic_specs", "specs"]
 
 #: the modules holding the specs, lowest layer first
-SPEC_MODULES = ("wxops.weather.analyses", "wxops.operability.analyses")
+SPEC_MODULES = (
+    "wxops.weather.analyses",
+    "wxops.operability.analyses",
+    "wxops.activities.gonogo.analyses",
+)
 
 
 @cache

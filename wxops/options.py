@@ -125,7 +125,7 @@ class _Refused(click.Option):
 def _click_option(p: Param) -> click.Option:
     """The click option of one declared parameter (the validated types of wxops.params)."""
     from wxops.context import AliasOption
-    from wxops.params import Float, FloatList, Int
+    from wxops.params import Float, FloatList, Int, Time
 
     decls = [p.option, *p.aliases, p.name]
     kw: dict[str, Any] = {"help": p.help, "show_default": p.show_default}
@@ -149,6 +149,8 @@ def _click_option(p: Param) -> click.Option:
         kw |= {"is_flag": True}
     elif p.kind == "texts":
         kw |= {"multiple": True}
+    elif p.kind == "time":
+        kw |= {"type": Time(words=p.choices), "default": p.default}
     else:
         kw |= {"default": p.default}
     kw["required"] = p.required

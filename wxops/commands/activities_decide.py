@@ -14,8 +14,9 @@ from typing import Any
 
 import click
 
-from wxops.params import MAX_HOURS, Float, Int, OutputFile
-from wxops.weather.choices import GONOGO_RULES, ON_EXCEED
+from wxops.activities.gonogo.analyses import DECIDE
+from wxops.options import param_option, spec_params
+from wxops.params import Int, OutputFile
 from wxops.weather.errors import InputError
 
 __all__ = ["decide_options", "DECIDE_EXAMPLES", "DECIDE_ONLY"]
@@ -29,97 +30,9 @@ DECIDE_EXAMPLES = """
       wxops simulate nora10 lift.toml --decide-on synthetic --error s0=0.1 --members 20 --p-accept 0.1
 """
 
-_OPTIONS = [
-    click.option(
-        "--decide-on",
-        "decide_on",
-        default=None,
-        metavar="DATASET|synthetic",
-        help="Take every weather-limited start decision on forecasts (docs/methods.md 13): "
-        "'synthetic' (drawn from the record with --error) or a forecast dataset of the site.",
-    ),
-    click.option(
-        "--error",
-        "error_text",
-        default=None,
-        metavar="s0=S,s1=S,rho=R,bias=B|fitted[:DATASET]",
-        help="Synthetic forecast log error: sd s0 + s1 per day of lead, AR(1) rho in lead, "
-        "bias; or 'fitted' (stored by wxops verify --fit-errors). Required with --decide-on "
-        "synthetic: none is invented.",
-    ),
-    click.option(
-        "--member-error",
-        "member_error_text",
-        default=None,
-        metavar="s0=S,s1=S,rho=R",
-        help="Synthetic ensemble members' own error (default: the same as --error).",
-    ),
-    click.option(
-        "--issue-every-h",
-        type=Float(0, MAX_HOURS, lo_open=True, unit="h"),
-        default=12.0,
-        show_default=True,
-        help="Hours between synthetic forecast issues (at 00 UTC and multiples).",
-    ),
-    click.option(
-        "--members",
-        type=Int(0, 200),
-        default=0,
-        show_default=True,
-        help="Synthetic ensemble members (0: a deterministic forecast).",
-    ),
-    click.option(
-        "--rule",
-        "rule_name",
-        type=click.Choice(GONOGO_RULES),
-        default=None,
-        help="GO rule: alpha (forecast below alpha x OP_LIM), ensemble (p_exceed <= "
-        "--p-accept) or both. Default: ensemble when --p-accept is given, else alpha.",
-    ),
-    click.option(
-        "--p-accept",
-        type=Float(0, 1),
-        default=None,
-        help="Acceptable probability of reaching OP_LIM in the window (ensemble rule).",
-    ),
-    click.option(
-        "--on-exceed",
-        type=click.Choice(ON_EXCEED),
-        default="abort",
-        show_default=True,
-        help="After a GO into a true exceedance: abort (ready again after --abort-delay-h) "
-        "or continue (counted only).",
-    ),
-    click.option(
-        "--abort-delay-h",
-        type=Float(0, MAX_HOURS, unit="h"),
-        default=0.0,
-        show_default=True,
-        help="Hours from an abort to the next ready time.",
-    ),
-    click.option(
-        "--decision-lead-h",
-        type=Float(0, MAX_HOURS, unit="h"),
-        default=0.0,
-        show_default=True,
-        help="Decide at s on the latest forecast issued at or before s minus this.",
-    ),
-    click.option(
-        "--realisations",
-        type=Int(1, 100_000),
-        default=1,
-        show_default=True,
-        help="Realisations of the synthetic forecasts (each draws new errors).",
-    ),
-    click.option("--seed", type=Int(0, 2**32 - 1), default=0, show_default=True, help="Seed."),
-    click.option(
-        "--sweep",
-        "sweep_text",
-        default=None,
-        metavar="alpha=A:B:STEP|p_accept=A:B:STEP",
-        help="The trade-off curve: one run per value (exceedance probability against "
-        "P50/P90 duration).",
-    ),
+#: the options of the face only: where the sweep's curve is drawn, where the realisations run
+#: (the API takes a Dask ``client``)
+_CLI_ONLY = [
     click.option(
         "--sweep-plot",
         type=OutputFile([".png", ".svg", ".pdf"]),
@@ -139,24 +52,14 @@ _OPTIONS = [
         help="Run the realisations on this Dask scheduler (tcp://host:8786).",
     ),
 ]
+_OPTIONS = [*(param_option(p) for p in DECIDE.params), *_CLI_ONLY]
 
-#: option name -> default: what must stay unset without --decide-on
+#: option name -> (default, flag): what must stay unset without --decide-on
 _DEFAULTS = {
-    "error_text": None,
-    "member_error_text": None,
-    "issue_every_h": 12.0,
-    "members": 0,
-    "rule_name": None,
-    "p_accept": None,
-    "on_exceed": "abort",
-    "abort_delay_h": 0.0,
-    "decision_lead_h": 0.0,
-    "realisations": 1,
-    "seed": 0,
-    "sweep_text": None,
-    "sweep_plot": None,
-    "workers": None,
-    "scheduler": None,
+    **{p.name: (p.default, p.option) for p in DECIDE.params if p.name != "forecasts"},
+    "sweep_plot": (None, "--sweep-plot"),
+    "workers": (None, "--workers"),
+    "scheduler": (None, "--scheduler"),
 }
 
 #: the group's options that only mean something with --decide-on (a grid copies none of them)
@@ -172,12 +75,11 @@ def decide_options(f: Callable[..., Any]) -> Callable[..., Any]:
 
     @functools.wraps(f)
     def wrapper(*args: Any, **kw: Any) -> Any:
-        opts = {k: kw.pop(k) for k in ["decide_on", *_DEFAULTS]}
-        if opts["decide_on"] is None:
-            given = [k for k, v in _DEFAULTS.items() if opts[k] != v]
+        opts = {k: kw.pop(k) for k in ["forecasts", *_DEFAULTS]}
+        if opts["forecasts"] is None:
+            given = [flag for k, (default, flag) in _DEFAULTS.items() if opts[k] != default]
             if given:
-                names = ", ".join("--" + k.removesuffix("_text").replace("_", "-") for k in given)
-                raise click.UsageError(f"{names} need --decide-on DATASET|synthetic")
+                raise click.UsageError(f"{', '.join(given)} need --decide-on DATASET|synthetic")
             return f(*args, **kw)
         return run_decided(**kw, **opts)
 
@@ -185,54 +87,6 @@ def decide_options(f: Callable[..., Any]) -> Callable[..., Any]:
     for opt in reversed(_OPTIONS):
         wrapper = opt(wrapper)
     return wrapper
-
-
-def _forecasts(app, site, decide_on, opts, dataset):
-    from wxops.activities.decide import SyntheticForecasts, parse_error
-
-    if decide_on == "synthetic":
-        if opts["error_text"] is None:
-            raise InputError(
-                "--decide-on synthetic needs --error s0=S,s1=S,rho=R,bias=B (given, or fitted "
-                "by wxops verify --fit-errors on an archive; none is invented)"
-            )
-        text = opts["error_text"]
-        by_variable: tuple = ()
-        if text == "fitted" or text.startswith("fitted:"):
-            from wxops.activities.decide import ErrorModel
-            from wxops.decide_store import load_fits
-
-            fits = load_fits(app.store(), site, text.partition(":")[2] or None)
-            by_variable = tuple(
-                (
-                    str(r["variable"]),
-                    ErrorModel(*(float(r[k]) for k in ("s0", "s1", "rho", "bias"))),
-                )
-                for r in fits.to_dict(orient="records")
-            )
-            err = ErrorModel()
-        else:
-            err = parse_error(text)
-        mem = (
-            parse_error(opts["member_error_text"], option="--member-error")
-            if opts["member_error_text"]
-            else None
-        )
-        return SyntheticForecasts(
-            err,
-            issue_every_h=opts["issue_every_h"],
-            members=opts["members"],
-            member_error=mem,
-            seed=opts["seed"],
-            variables=tuple(v for v, _ in by_variable) if by_variable else None,
-            by_variable=by_variable,
-        )
-    from wxops.activities.decide.archive import ArchiveForecasts
-
-    if opts["error_text"] is not None or opts["members"]:
-        raise InputError("--error and --members are for --decide-on synthetic only")
-    store = app.store(read_only=True)
-    return ArchiveForecasts.from_store(store, site, decide_on)
 
 
 def _client(workers: int | None, scheduler: str | None):
@@ -286,7 +140,7 @@ def run_decided(
     max_gap_h: float,
     gaps: str,
     fmt: str,
-    decide_on: str,
+    forecasts: str,
     **rest: Any,
 ) -> None:
     """``simulate --decide-on``: decide, summarise per period, write and print."""
@@ -294,7 +148,7 @@ def run_decided(
     from click.core import ParameterSource
 
     from wxops.activities import select_starts
-    from wxops.activities.decide import DecisionRule, decide
+    from wxops.activities.decide import decide
     from wxops.activities.decide.run import parse_sweep, sweep
     from wxops.activities.fleet.io import is_fleet_file
     from wxops.commands.activities_options import (
@@ -304,6 +158,7 @@ def run_decided(
         network_params,
     )
     from wxops.context import AppContext
+    from wxops.decide_store import decision_forecasts
     from wxops.output import emit
 
     opts = {k: rest.pop(k) for k in _DEFAULTS}
@@ -321,31 +176,23 @@ def run_decided(
     assert app is not None
     net, alpha, _deadline = network_params(network_file, alpha_text, standard, None)
     _check_writable(per_start, opts["sweep_plot"])
-    p_accept = opts["p_accept"]
-    rule_name = opts["rule_name"] or ("ensemble" if p_accept is not None else "alpha")
-    if (
-        rule_name != "alpha"
-        and p_accept is None
-        and not (opts["sweep_text"] or "").startswith("p_accept")
-    ):
-        raise InputError(f"--rule {rule_name} needs --p-accept P")
-    rule = DecisionRule(
-        rule=rule_name,
-        p_accept=0.0 if p_accept is None else p_accept,
-        on_exceed=opts["on_exceed"],
-        abort_delay_h=opts["abort_delay_h"],
-        decision_lead_h=opts["decision_lead_h"],
+    params, kernel = spec_params(
+        DECIDE, {"forecasts": forecasts, **{k: opts[k] for k in DECIDE.names if k in opts}}
     )
-    forecasts = _forecasts(app, site, decide_on, opts, dataset)
+    rule = kernel["rule"]
+    flags = {p.name: p.option for p in DECIDE.params}
+    fc = decision_forecasts(
+        params, site, lambda read_only: app.store(read_only=read_only), flags.__getitem__
+    )
     series = _series(app, site, kind, dataset)
     st = select_starts(pd.DatetimeIndex(series.index), starts, start_months)
     with _client(opts["workers"], opts["scheduler"]) as client:
-        if opts["sweep_text"]:
-            param, values = parse_sweep(opts["sweep_text"])
+        if params["sweep"]:
+            param, values = parse_sweep(params["sweep"])
             table, results = sweep(
                 series,
                 net,
-                forecasts,
+                fc,
                 param,
                 values,
                 by=by,
@@ -355,7 +202,7 @@ def run_decided(
                 max_gap_h=max_gap_h,
                 gaps=gaps,
                 standard=standard,
-                realisations=opts["realisations"],
+                realisations=params["realisations"],
                 client=client,
             )
             res = results[-1]
@@ -363,11 +210,11 @@ def run_decided(
             res = decide(
                 series,
                 net,
-                forecasts,
+                fc,
                 starts=st,
                 rule=rule,
                 alpha=alpha,
-                realisations=opts["realisations"],
+                realisations=params["realisations"],
                 max_gap_h=max_gap_h,
                 gaps=gaps,
                 standard=standard,

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import click
 
 from wxops.context import AppContext, pass_app
+from wxops.options import spec_options, spec_params
 from wxops.output import FORMATS, emit, format_option
 from wxops.params import Float, OutputFile, Time
+from wxops.weather.analyses import SPLICE
 from wxops.weather.choices import KINDS, ON_CONFLICT
 from wxops.weather.errors import InputError
 from wxops.weather.readers import input_formats
@@ -420,25 +423,10 @@ def _write_export(data, suffix: str, path: Path) -> None:
 
 @click.command()
 @click.argument("site")
-@click.option(
-    "--primary",
-    required=True,
-    help="The dataset to complete (e.g. the measured one); its grid and span are kept.",
-)
-@click.option(
-    "--fill",
-    required=True,
-    help="The dataset its missing values come from (a hindcast of the same site).",
-)
-@click.option("--as", "name", required=True, help="Name of the new, derived dataset.")
-@click.option(
-    "--variables", default=None, help="Comma-separated variables [default: all of the primary's]."
-)
+@spec_options(SPLICE)
 @format_option
 @pass_app
-def splice(
-    app: AppContext, site: str, primary: str, fill: str, name: str, variables: str | None, fmt: str
-) -> None:
+def splice(app: AppContext, site: str, fmt: str, **values: Any) -> None:
     """Complete a measured series from a hindcast of the same site, as a new dataset.
 
     Each step and variable takes the primary's value when present (and within QC), else the
@@ -454,8 +442,8 @@ def splice(
     """
     from wxops.weather.splice import splice as do_splice
 
-    wanted = [v.strip() for v in variables.split(",") if v.strip()] if variables else None
-    result = do_splice(app.store(), site, primary=primary, fill=fill, name=name, variables=wanted)
+    params, kernel = spec_params(SPLICE, values)
+    result = do_splice(app.store(), site, **kernel)
     for w in result.warnings:
         click.echo(f"warning: {w}", err=True)
     if fmt == "json":
@@ -476,8 +464,8 @@ def splice(
     emit(
         result.table,
         fmt,
-        title=f"site {site}: dataset '{name}' ({result.kind}, {result.n_steps} steps) = "
-        f"'{primary}' completed from '{fill}'",
+        title=f"site {site}: dataset '{params['name']}' ({result.kind}, {result.n_steps} steps) = "
+        f"'{params['primary']}' completed from '{params['fill']}'",
     )
 
 

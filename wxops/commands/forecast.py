@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import click
 
+from wxops.activities.gonogo.analyses import GONOGO
 from wxops.context import AppContext, pass_app
+from wxops.options import spec_options, spec_params
 from wxops.output import TABLE_SUFFIXES, emit, format_option, to_jsonable
-from wxops.params import MAX_HOURS, Float, FloatList, Int, OutputFile, Time
+from wxops.params import MAX_HOURS, Float, FloatList, Int, OutputFile
 from wxops.weather.analysis import parse_numbers
 from wxops.weather.choices import TRUTH_KINDS
 from wxops.weather.errors import DataError
@@ -276,37 +279,7 @@ def alpha_fit(
 @click.command()
 @click.argument("site")
 @click.argument("operation", type=click.Path(exists=True, dir_okay=False, path_type=Path))
-@click.option(
-    "--issued",
-    default="latest",
-    show_default=True,
-    type=Time(words=("latest",)),
-    help="Forecast issue: 'latest' (at or before --now) or an ISO time (the latest issue at or before it).",
-)
-@click.option(
-    "--start",
-    default=None,
-    type=Time(),
-    help="Planned start (ISO, UTC) [default: the file's planned_start, else now].",
-)
-@click.option(
-    "--now",
-    default=None,
-    type=Time(),
-    help="Decision time (ISO, UTC) to replay a past decision [default: the clock].",
-)
-@click.option(
-    "--max-age-h",
-    type=Float(0, MAX_HOURS, lo_open=True, unit="h"),
-    default=None,
-    help="Refuse forecasts older than this [h; default: the file's, 12].",
-)
-@click.option(
-    "--dataset",
-    default=None,
-    help="Forecast dataset (provider) to decide on [default: the operation's forecast_dataset, "
-    "else the only one that could serve; several: refused with their names].",
-)
+@spec_options(GONOGO)
 @click.option("--exit-code", is_flag=True, help=f"Exit 0 for GO, {EXIT_NO_GO} for NO-GO.")
 @click.option(
     "--candidates",
@@ -322,14 +295,10 @@ def gonogo(
     app: AppContext,
     site: str,
     operation: Path,
-    issued: str,
-    start: str | None,
-    now: str | None,
-    max_age_h: float | None,
-    dataset: str | None,
     exit_code: bool,
     candidates_csv: Path | None,
     fmt: str,
+    **values: Any,
 ) -> None:
     """GO / NO-GO for an operation on a forecast: every forecast value in [start, start + T_R] below OP_WF.
 
@@ -352,17 +321,9 @@ def gonogo(
     from wxops.activities.gonogo.operation import load_operation
     from wxops.activities.gonogo.store import gonogo_from_store
 
+    _params, kernel = spec_params(GONOGO, values)
     op = load_operation(operation)
-    res = gonogo_from_store(
-        app.store(read_only=True),
-        site,
-        op,
-        issued=issued,
-        start=start,
-        now=now,
-        max_age_h=max_age_h,
-        dataset=dataset,
-    )
+    res = gonogo_from_store(app.store(read_only=True), site, op, **kernel)
     d = to_jsonable(res.to_dict())
     if candidates_csv is not None and res.candidates is not None:
         from wxops.output import write_table

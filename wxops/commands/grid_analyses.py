@@ -64,7 +64,7 @@ REFUSED: dict[str, dict[str, str]] = {
         "point; run `wxops simulate SITE --schedule` at a point",
         "kind": _ONE_DATASET,
         "dataset": _ONE_DATASET,
-        "decide_on": "decisions on forecasts run per site: `wxops simulate SITE --decide-on` "
+        "forecasts": "decisions on forecasts run per site: `wxops simulate SITE --decide-on` "
         "at the points you want",
     },
 }

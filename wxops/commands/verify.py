@@ -3,26 +3,21 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import click
 
-from wxops.commands.series import _max_gap_option
+from wxops.activities.gonogo.analyses import VERIFY
 from wxops.commands.verify_fit import fit_errors_option
 from wxops.context import AppContext, pass_app
+from wxops.options import spec_options, spec_params
 from wxops.output import TABLE_SUFFIXES, emit, format_option, to_jsonable
-from wxops.params import Float, FloatList, OutputFile
-from wxops.weather.choices import GONOGO_RULES, TRUTH_KINDS
+from wxops.params import OutputFile
 
 if TYPE_CHECKING:  # the result type only; the library loads inside the command
     from wxops.activities.verify import Verification
 
 __all__ = ["COMMANDS"]
-
-
-def _floats(text: str | None) -> tuple[float, ...] | None:
-    """``"0.6,0.8"`` (already checked by its FloatList type) as numbers."""
-    return None if text is None else tuple(float(x) for x in text.split(","))
 
 
 def _pct(x: float | None) -> str:
@@ -83,45 +78,7 @@ def _write_issues(res: Verification, path: Path) -> None:
 @fit_errors_option
 @click.argument("site")
 @click.argument("operation", type=click.Path(exists=True, dir_okay=False, path_type=Path))
-@click.option(
-    "--forecast-dataset",
-    default=None,
-    help="Forecast dataset to verify [default: the operation's forecast_dataset, else the "
-    "site's only one; several: refused with their names].",
-)
-@click.option(
-    "--truth-dataset", required=True, help="Measured/hindcast dataset that says what happened."
-)
-@click.option(
-    "--truth-kind",
-    type=click.Choice(TRUTH_KINDS),
-    default=None,
-    help="Kind of the truth dataset (when the name is ambiguous).",
-)
-@click.option(
-    "--rule",
-    type=click.Choice(GONOGO_RULES),
-    default=None,
-    help="Decision rule [default: the operation's; alpha without p_accept].",
-)
-@click.option(
-    "--alpha",
-    "alpha_grid",
-    type=FloatList(Float(0, 1, lo_open=True)),
-    default=None,
-    metavar="A1,A2,...",
-    help="Sweep these alpha values, each in (0, 1] (OP_WF = alpha x OP_LIM for every limit), "
-    "for the curve.",
-)
-@click.option(
-    "--p-accept",
-    "p_grid",
-    type=FloatList(Float(0, 1)),
-    default=None,
-    metavar="P1,P2,...",
-    help="Sweep these p_accept values in [0, 1] for the curve (one value: also the headline "
-    "p_accept).",
-)
+@spec_options(VERIFY)
 @click.option(
     "--issues",
     "issues_csv",
@@ -129,22 +86,10 @@ def _write_issues(res: Verification, path: Path) -> None:
     default=None,
     help="Write the per-issue decisions, lead times and outcomes to this CSV or Parquet file.",
 )
-@_max_gap_option
 @format_option
 @pass_app
 def verify(
-    app: AppContext,
-    site: str,
-    operation: Path,
-    forecast_dataset: str | None,
-    truth_dataset: str,
-    truth_kind: str | None,
-    rule: str | None,
-    alpha_grid: str | None,
-    p_grid: str | None,
-    issues_csv: Path | None,
-    max_gap_h: float,
-    fmt: str,
+    app: AppContext, site: str, operation: Path, issues_csv: Path | None, fmt: str, **values: Any
 ) -> None:
     """Replay every archived forecast issue against the truth: contingency table, rates, lost hours,
     and the trade-off curve between exceedance risk and lost opportunity.
@@ -165,21 +110,8 @@ def verify(
     from wxops.activities.gonogo.operation import load_operation
     from wxops.activities.verify_store import verify_from_store
 
-    op = load_operation(operation)
-    alphas, ps = _floats(alpha_grid), _floats(p_grid)
-    res = verify_from_store(
-        app.store(read_only=True),
-        site,
-        op,
-        truth_dataset=truth_dataset,
-        forecast_dataset=forecast_dataset,
-        truth_kind=truth_kind,
-        rule=rule,
-        alpha_grid=alphas,
-        p_grid=ps if ps is not None and len(ps) > 1 else None,
-        p_accept=ps[0] if ps is not None and len(ps) == 1 else None,
-        max_gap_h=max_gap_h,
-    )
+    _params, kernel = spec_params(VERIFY, values)
+    res = verify_from_store(app.store(read_only=True), site, load_operation(operation), **kernel)
     if issues_csv is not None:
         _write_issues(res, issues_csv)
     d = to_jsonable(res.to_dict())

@@ -14,6 +14,8 @@ from typing import Any
 
 import click
 
+from wxops.activities.gonogo.analyses import FIT_ERRORS
+from wxops.options import param_option
 from wxops.weather.errors import DataError, InputError
 
 __all__ = ["fit_errors_option"]
@@ -28,14 +30,7 @@ def fit_errors_option(f: Callable[..., Any]) -> Callable[..., Any]:
             return f(*args, **kw)
         return _fit(**kw)
 
-    return click.option(
-        "--fit-errors",
-        is_flag=True,
-        default=False,
-        help="Instead of the replay: fit the forecast error model of docs/methods.md 13 (s0, "
-        "s1, rho, bias of ln(forecast/truth)) per limited variable and store it for "
-        "`simulate --decide-on synthetic --error fitted`.",
-    )(wrapper)
+    return param_option(FIT_ERRORS)(wrapper)
 
 
 def _fit(
@@ -63,7 +58,8 @@ def _fit(
     ctx = click.get_current_context()
     given = [k for k in rest if ctx.get_parameter_source(k) == ParameterSource.COMMANDLINE]
     if given:
-        given_names = ", ".join("--" + k.replace("_", "-") for k in sorted(given))
+        flags = {p.name: max(p.opts, key=len) for p in ctx.command.params}  # as typed
+        given_names = ", ".join(sorted(flags[k] for k in given))
         raise click.UsageError(f"--fit-errors takes none of: {given_names}")
     app = ctx.find_object(AppContext)
     assert app is not None
