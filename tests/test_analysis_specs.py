@@ -17,6 +17,7 @@ from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from wxops.activities.gonogo.analyses import DECIDE, GONOGO, VERIFY
 from wxops.cli import cli
 from wxops.operability.analyses import OPERABILITY, SCATTER
 from wxops.weather.analyses import (
@@ -25,6 +26,7 @@ from wxops.weather.analyses import (
     EXTREMES,
     HOURS_BELOW,
     PERSISTENCE,
+    SPLICE,
     WINDOW_STARTS,
     WINDOWS,
 )
@@ -41,6 +43,10 @@ SPECS = [
     SCATTER,
     HOURS_BELOW,
     WINDOW_STARTS,
+    GONOGO,
+    VERIFY,
+    DECIDE,
+    SPLICE,
 ]
 COMMANDS = {
     "windows": ["windows"],
@@ -52,6 +58,10 @@ COMMANDS = {
     "scatter": ["scatter"],
     "hours_below": ["climate", "hours-below"],
     "window_starts": ["climate", "window-starts"],
+    "gonogo": ["gonogo"],
+    "verify": ["verify"],
+    "decide": ["simulate"],  # the --decide-on group
+    "splice": ["splice"],
 }
 
 

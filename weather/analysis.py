@@ -426,9 +426,10 @@ class AnalysisSpec:
             return dict(params)
         return resolve(self.prepare)(dict(params))
 
-    def run(self, frame: Any, **kernel_params: Any) -> Any:
-        """The kernel on one series (``kernel_params`` as :meth:`kernel_params` gives them)."""
-        return resolve(self.kernel)(frame, **kernel_params)
+    def run(self, frame: Any, *inputs: Any, **kernel_params: Any) -> Any:
+        """The kernel on one series (``kernel_params`` as :meth:`kernel_params` gives them);
+        a kernel reading a store takes the store, then ``inputs`` (the site, the operation)."""
+        return resolve(self.kernel)(frame, *inputs, **kernel_params)
 
     def doc(self) -> str:
         """A numpy-style docstring: the title, then every parameter with its default and help."""

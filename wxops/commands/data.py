@@ -440,10 +440,8 @@ def splice(app: AppContext, site: str, fmt: str, **values: Any) -> None:
       wxops splice buoy --primary measured --fill nora10 --as buoy_filled
       wxops persistence buoy --dataset buoy_filled --hs 1.5
     """
-    from wxops.weather.splice import splice as do_splice
-
     params, kernel = spec_params(SPLICE, values)
-    result = do_splice(app.store(), site, **kernel)
+    result = SPLICE.run(app.store(), site, **kernel)
     for w in result.warnings:
         click.echo(f"warning: {w}", err=True)
     if fmt == "json":

@@ -319,11 +319,9 @@ def gonogo(
     import pandas as pd
 
     from wxops.activities.gonogo.operation import load_operation
-    from wxops.activities.gonogo.store import gonogo_from_store
 
     _params, kernel = spec_params(GONOGO, values)
-    op = load_operation(operation)
-    res = gonogo_from_store(app.store(read_only=True), site, op, **kernel)
+    res = GONOGO.run(app.store(read_only=True), site, load_operation(operation), **kernel)
     d = to_jsonable(res.to_dict())
     if candidates_csv is not None and res.candidates is not None:
         from wxops.output import write_table

@@ -108,10 +108,9 @@ def verify(
     import pandas as pd
 
     from wxops.activities.gonogo.operation import load_operation
-    from wxops.activities.verify_store import verify_from_store
 
     _params, kernel = spec_params(VERIFY, values)
-    res = verify_from_store(app.store(read_only=True), site, load_operation(operation), **kernel)
+    res = VERIFY.run(app.store(read_only=True), site, load_operation(operation), **kernel)
     if issues_csv is not None:
         _write_issues(res, issues_csv)
     d = to_jsonable(res.to_dict())
