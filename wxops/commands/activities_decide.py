@@ -89,6 +89,12 @@ def decide_options(f: Callable[..., Any]) -> Callable[..., Any]:
     return wrapper
 
 
+#: the table's columns per period: decided against perfect-foresight durations [h], and the
+#: exceedances, aborts and lost hours the forecasts cost (a sweep's curve leads with these)
+_DURATION_COLUMNS = ("p50_h", "p90_h", "p50_h_perfect", "p90_h_perfect", "d_p50_h", "d_p90_h")
+_EXCEED_COLUMNS = ("p_exceed_start", "n_exceed_mean", "n_abort_mean", "lost_opportunity_h_mean")
+
+
 def _client(workers: int | None, scheduler: str | None):
     """The Dask client of the grid engine (a context manager), or a null context."""
     import contextlib
@@ -224,22 +230,7 @@ def run_decided(
     if per_start is not None:
         _write_table(res.per_start(), per_start, ["start"])
     if table is not None:
-        cols = [
-            "param",
-            "value",
-            "period",
-            "n",
-            "p_exceed_start",
-            "n_exceed_mean",
-            "n_abort_mean",
-            "lost_opportunity_h_mean",
-            "p50_h",
-            "p90_h",
-            "p50_h_perfect",
-            "p90_h_perfect",
-            "d_p50_h",
-            "d_p90_h",
-        ]
+        cols = ["param", "value", "period", "n", *_EXCEED_COLUMNS, *_DURATION_COLUMNS]
         if opts["sweep_plot"] is not None:
             _sweep_plot(table, net.name, res.forecast, opts["sweep_plot"])
         if fmt == "json":
@@ -271,20 +262,7 @@ def run_decided(
         )
         for note in res.notes:
             click.echo(f"  {note}")
-        cols = [
-            "period",
-            "n",
-            "p50_h",
-            "p90_h",
-            "p50_h_perfect",
-            "p90_h_perfect",
-            "d_p50_h",
-            "d_p90_h",
-            "p_exceed_start",
-            "n_exceed_mean",
-            "n_abort_mean",
-            "lost_opportunity_h_mean",
-        ]
+        cols = ["period", "n", *_DURATION_COLUMNS, *_EXCEED_COLUMNS]
         emit(pd.DataFrame(out["by_period"])[cols], fmt)
         return
     emit(pd.DataFrame(out["by_period"]), fmt)

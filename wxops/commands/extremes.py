@@ -6,10 +6,10 @@ import warnings
 
 import click
 
-from wxops.commands.series import _drop_empty_note, _load, _series_options
+from wxops.commands.series import _drop_empty_note, _load, _refuse_all_columns, _site_table_options
 from wxops.context import AppContext, pass_app
-from wxops.options import refuse_unused, spec_options, spec_params
-from wxops.output import emit, format_option
+from wxops.options import spec_params
+from wxops.output import emit
 from wxops.weather.analyses import EXTREMES
 from wxops.weather.errors import WxopsWarning
 
@@ -17,13 +17,7 @@ __all__ = ["extremes"]
 
 
 @click.command()
-@click.argument("site")
-@spec_options(EXTREMES)
-@click.option(
-    "--all-columns", is_flag=True, help="Table: every column (CSV and JSON always have all)."
-)
-@_series_options
-@format_option
+@_site_table_options(EXTREMES)
 @pass_app
 def extremes(
     app: AppContext, site: str, all_columns, kind, dataset, start, end, fmt, **values
@@ -50,15 +44,7 @@ def extremes(
     from wxops.weather.extremes.record import years_text
     from wxops.weather.extremes.result import MAIN_COLUMNS
 
-    refuse_unused(
-        {
-            "all_columns": (
-                "is for the table; JSON and CSV always have every column"
-                if fmt != "table"
-                else None
-            ),
-        }
-    )
+    _refuse_all_columns(fmt)
     params, kernel = spec_params(EXTREMES, values)
     variable, by, method = params["variable"], params["by"], params["method"]
     threshold_quantile, diagnostics = params["threshold_quantile"], params["diagnostics"]

@@ -8,7 +8,8 @@ title their tables the same way (their analysis parameters are declared in
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import click
 
@@ -19,8 +20,14 @@ from wxops.weather.errors import InputError
 if TYPE_CHECKING:  # pandas loads inside the commands (`wxops --help` stays fast)
     import pandas as pd
 
+    from wxops.weather.analysis import AnalysisSpec
+
+F = TypeVar("F", bound=Callable[..., Any])
+
 __all__ = [
     "_series_options",
+    "_site_table_options",
+    "_refuse_all_columns",
     "_load",
     "_max_gap_option",
     "_title",
@@ -53,6 +60,40 @@ def _series_options(f):
     ):
         f = opt(f)
     return f
+
+
+def _site_table_options(spec: AnalysisSpec) -> Callable[[F], F]:
+    """A site command whose table shows the main columns of ``spec``'s (``windows``,
+    ``extremes``): ``SITE``, the spec's options, ``--all-columns``, the series options and
+    ``--format``, in that order."""
+    from wxops.options import spec_options
+    from wxops.output import format_option
+
+    all_columns = click.option(
+        "--all-columns", is_flag=True, help="Table: every column (CSV and JSON always have all)."
+    )
+
+    def deco(f: F) -> F:
+        for d in (format_option, _series_options, all_columns, spec_options(spec)):
+            f = d(f)
+        return click.argument("site")(f)
+
+    return deco
+
+
+def _refuse_all_columns(fmt: str) -> None:
+    """``--all-columns`` chooses the table's columns: refused with JSON and CSV (all of them)."""
+    from wxops.options import refuse_unused
+
+    refuse_unused(
+        {
+            "all_columns": (
+                "is for the table; JSON and CSV always have every column"
+                if fmt != "table"
+                else None
+            ),
+        }
+    )
 
 
 def _load(app: AppContext, site: str, kind, dataset, start, end) -> pd.DataFrame:

@@ -4,23 +4,24 @@ from __future__ import annotations
 
 import click
 
-from wxops.commands.series import _drop_empty_note, _length_note, _load, _series_options, _title
+from wxops.commands.series import (
+    _drop_empty_note,
+    _length_note,
+    _load,
+    _refuse_all_columns,
+    _site_table_options,
+    _title,
+)
 from wxops.context import AppContext, pass_app
-from wxops.options import refuse_unused, spec_options, spec_params
-from wxops.output import emit, format_option
+from wxops.options import spec_params
+from wxops.output import emit
 from wxops.weather.analyses import WINDOWS
 
 __all__ = ["windows"]
 
 
 @click.command()
-@click.argument("site")
-@spec_options(WINDOWS)
-@click.option(
-    "--all-columns", is_flag=True, help="Table: every column (CSV and JSON always have all)."
-)
-@_series_options
-@format_option
+@_site_table_options(WINDOWS)
 @pass_app
 def windows(
     app: AppContext, site: str, all_columns, kind, dataset, start, end, fmt, **values
@@ -40,15 +41,7 @@ def windows(
     """
     from wxops.weather.windows import HEADERS, MAIN_COLUMNS
 
-    refuse_unused(
-        {
-            "all_columns": (
-                "is for the table; JSON and CSV always have every column"
-                if fmt != "table"
-                else None
-            ),
-        }
-    )
+    _refuse_all_columns(fmt)
     params, kernel = spec_params(WINDOWS, values)
     df = _load(app, site, kind, dataset, start, end)
     table = WINDOWS.run(df, **kernel)
