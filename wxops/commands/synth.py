@@ -120,18 +120,16 @@ def fit_cmd(
         max_gap_h=max_gap_h,
     )
     out = fit_summary(model_id, model)
-    if fmt == "json":
-        emit(out, fmt)
-        return
-    if fmt == "table":
-        click.echo(
-            f"synthetic-record model {model_id} of {site}: VAR({out['order']}) on "
-            f"{', '.join(out['columns'])}; {out['equations']} equations from {out['stretches']} "
-            f"gap-free stretch(es) of {out['dataset']} ({out['record_years']} years, step "
-            f"{out['step_h']:g} h); largest root {out['largest_root']:.4f}"
-        )
     rows = [{"key": k, "value": v} for k, v in out.items() if k not in ("bic", "columns")]
-    emit(rows, fmt)
+    # JSON: the whole summary; the table: its headline over the rows (CSV: the rows)
+    emit(
+        out if fmt == "json" else rows,
+        fmt,
+        title=f"synthetic-record model {model_id} of {site}: VAR({out['order']}) on "
+        f"{', '.join(out['columns'])}; {out['equations']} equations from {out['stretches']} "
+        f"gap-free stretch(es) of {out['dataset']} ({out['record_years']} years, step "
+        f"{out['step_h']:g} h); largest root {out['largest_root']:.4f}",
+    )
 
 
 @synth.command("run")
@@ -193,15 +191,12 @@ def run_cmd(
         residuals=residuals,
     )
     out = rep.to_dict()
-    if fmt == "json":
-        emit(out, fmt)
-        return
-    if fmt == "table":
-        click.echo(
-            f"synthetic dataset {dataset!r} of {site}: {years} years, {rep.n_steps} steps of "
-            f"{rep.step_h:g} h from model {rep.model_id}, seed {seed}"
-        )
-    emit([{"key": k, "value": v} for k, v in out.items()], fmt)
+    emit(
+        out if fmt == "json" else [{"key": k, "value": v} for k, v in out.items()],
+        fmt,
+        title=f"synthetic dataset {dataset!r} of {site}: {years} years, {rep.n_steps} steps of "
+        f"{rep.step_h:g} h from model {rep.model_id}, seed {seed}",
+    )
 
 
 @synth.command("check")
@@ -269,15 +264,15 @@ def check_cmd(
             table = table[table["group"].isin(groups)]
         if failed:
             table = table[~table["passed"]]
-    if fmt == "table":
-        click.echo(
-            f"check of {dataset!r} ({res.meta['years']} synthetic years, model "
-            f"{res.meta['model_id']}, seed {res.meta['seed']}) against {res.meta['record']} "
-            f"({res.meta['record_years']} years): {res.n_blocks} blocks of {res.block_steps} "
-            f"steps; Hs thresholds {', '.join(f'{t:g}' for t in res.thresholds)} m; "
-            f"score {res.score:.1%}"
-        )
-    emit(table, fmt)
+    emit(
+        table,
+        fmt,
+        title=f"check of {dataset!r} ({res.meta['years']} synthetic years, model "
+        f"{res.meta['model_id']}, seed {res.meta['seed']}) against {res.meta['record']} "
+        f"({res.meta['record_years']} years): {res.n_blocks} blocks of {res.block_steps} "
+        f"steps; Hs thresholds {', '.join(f'{t:g}' for t in res.thresholds)} m; "
+        f"score {res.score:.1%}",
+    )
 
 
 def _caption(res: Any) -> str:

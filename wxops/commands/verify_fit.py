@@ -96,13 +96,11 @@ def _fit(
         save_fit(store, site, forecast_dataset, v, truth_dataset, row)
         rows.append(row)
     out = pd.DataFrame(rows)
-    if fmt == "json":
-        emit({"site": site, "dataset": forecast_dataset, "truth": truth_dataset,
-              "fits": out.to_dict(orient="records")}, fmt)  # fmt: skip
-        return
-    if fmt == "table":
-        click.echo(
-            f"forecast errors of {forecast_dataset!r} against {truth_dataset!r} at {site} "
-            "(ln(forecast/truth); rho per step of the truth record), stored"
-        )
-    emit(out, fmt)
+    doc = {"site": site, "dataset": forecast_dataset, "truth": truth_dataset,
+           "fits": out.to_dict(orient="records")}  # fmt: skip
+    emit(
+        doc if fmt == "json" else out,
+        fmt,
+        title=f"forecast errors of {forecast_dataset!r} against {truth_dataset!r} at {site} "
+        "(ln(forecast/truth); rho per step of the truth record), stored",
+    )
