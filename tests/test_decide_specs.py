@@ -154,3 +154,8 @@ def test_a_bad_value_is_refused_in_each_face_s_words(nora10):
     assert r.exit_code == 1 and "error: --rule ensemble needs --p-accept P" in r.output
     with pytest.raises(InputError, match=r"^issued='soon': must be 'latest' or an ISO 8601 time"):
         site.gonogo(DATA / "examples" / "operation_spool_lift.toml", issued="soon")
+    with pytest.raises(InputError, match=r"^primary and fill are the same dataset 'gappy'$"):
+        site.splice(primary="gappy", fill="gappy", name="x")
+    r = CliRunner().invoke(cli, ["--db", str(nora10), "splice", "nora10", "--primary", "a",
+                                 "--fill", "a", "--as", "x"])  # fmt: skip
+    assert r.exit_code == 1 and "error: --primary and --fill are the same dataset 'a'" in r.output

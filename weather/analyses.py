@@ -679,7 +679,10 @@ STATISTICS = AnalysisSpec(
 
 
 def splice_params(params: dict[str, Any]) -> dict[str, Any]:
-    """``variables``: the comma-separated names as a list (None: every variable of the primary)."""
+    """``variables``: the comma-separated names as a list (None: every variable of the primary);
+    a dataset completed from itself refused in the face's words."""
+    if params["primary"] == params["fill"]:
+        raise ParamError(f"{{primary}} and {{fill}} are the same dataset {params['fill']!r}")
     text = params["variables"]
     params["variables"] = [v.strip() for v in text.split(",") if v.strip()] if text else None
     return params
