@@ -49,7 +49,7 @@ def period_labels(start: pd.DatetimeIndex, by: str) -> tuple[np.ndarray, list[st
         keys = np.asarray(start.month) - 1
         return keys, list(MONTHS)
     if by == "week":
-        keys = (np.asarray(start.dayofyear) - 1) // 7
+        keys = (np.asarray(start.day_of_year) - 1) // 7
         return keys, [f"W{k + 1:02d}" for k in range(53)]
     if by == "all":
         return np.zeros(len(start), dtype=int), ["all"]

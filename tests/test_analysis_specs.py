@@ -18,6 +18,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from wxops.activities.analyses import CAMPAIGN, SIMULATE
+from wxops.activities.gonogo.analyses import DECIDE, GONOGO, VERIFY
 from wxops.cli import cli
 from wxops.operability.analyses import OPERABILITY, SCATTER
 from wxops.weather.analyses import (
@@ -26,6 +27,7 @@ from wxops.weather.analyses import (
     EXTREMES,
     HOURS_BELOW,
     PERSISTENCE,
+    SPLICE,
     WINDOW_STARTS,
     WINDOWS,
 )
@@ -44,6 +46,10 @@ SPECS = [
     WINDOW_STARTS,
     SIMULATE,
     CAMPAIGN,
+    GONOGO,
+    VERIFY,
+    DECIDE,
+    SPLICE,
 ]
 COMMANDS = {
     "windows": ["windows"],
@@ -57,6 +63,10 @@ COMMANDS = {
     "window_starts": ["climate", "window-starts"],
     "simulate": ["simulate"],
     "campaign": ["campaign"],
+    "gonogo": ["gonogo"],
+    "verify": ["verify"],
+    "decide": ["simulate"],  # the --decide-on group
+    "splice": ["splice"],
 }
 
 

@@ -19,7 +19,7 @@ from wxops.cli import cli
 from wxops.commands import grid_analyses, persistence
 from wxops.commands.activities_decide import DECIDE_ONLY
 from wxops.commands.campaign.simulate import simulate_cmd
-from wxops.commands.operability_site import operability_cmd
+from wxops.commands.operability.site import operability_cmd
 from wxops.params import Float, FloatList, OutputFile
 
 SITE = {
@@ -48,7 +48,7 @@ SITE_ONLY = {
         "schedule",
         "activity_summary",
         "exceedance_file",
-        "decide_on",
+        "forecasts",
     },
 }
 # the rest of the --decide-on group (docs/methods.md 13) is not copied at all: a site's own

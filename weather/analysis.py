@@ -25,6 +25,8 @@ from dataclasses import dataclass, field
 from pathlib import PurePath
 from typing import Any, Literal
 
+from wxops.weather.errors import InputError, show
+
 __all__ = [
     "HS_MAX_M",
     "MAX_BOOT",
@@ -34,8 +36,9 @@ __all__ = [
     "MAX_SECTORS",
     "AnalysisSpec",
     "Param",
+    "NumbersError",
     "ParamError",
-    "floats",
+    "parse_numbers",
     "resolve",
 ]
 
@@ -53,7 +56,7 @@ MAX_BOOT = 10_000
 #: longest return period [years]
 MAX_RETURN_PERIOD_Y = 10_000.0
 
-Kind = Literal["float", "int", "floats", "choice", "flag", "text", "texts"]
+Kind = Literal["float", "int", "floats", "choice", "flag", "text", "texts", "time"]
 
 
 class ParamError(ValueError):
@@ -143,7 +146,8 @@ class Param:
     ----------
     name : the API keyword and the kernel's keyword (units in the name: ``durations_h``).
     kind : ``float``, ``int``, ``floats`` (a list of numbers; comma-separated on the command
-        line), ``choice`` (one of ``choices``), ``flag``, ``text`` or ``texts`` (repeatable).
+        line), ``choice`` (one of ``choices``), ``flag``, ``text``, ``texts`` (repeatable) or
+        ``time`` (an ISO 8601 time, or one of ``choices``: ``latest``; passed on as given).
     help : one sentence for ``--help`` and the docs, with the unit in brackets.
     default : the value when not given (None: no value).
     required : the analysis cannot run without it.
@@ -212,22 +216,42 @@ class Param:
         return x
 
     def _check_int(self, value: Any) -> int:
+        # the bounds as the CLI's Int type words them
+        bounded = self.lo is not None or self.hi is not None
+        why = "must be a whole number" + (
+            f" {interval_text(self.lo, self.hi, False, False, self.unit)}" if bounded else ""
+        )
         if isinstance(value, bool) or not isinstance(value, int):
-            raise _Bad("must be a whole number")
+            raise _Bad(why)
+        if (self.lo is not None and value < self.lo) or (self.hi is not None and value > self.hi):
+            raise _Bad(why)
+        return value
+
+    def _check_time(self, value: Any) -> Any:
+        if isinstance(value, str) and value.strip() in self.choices:
+            return value.strip()
+        import pandas as pd
+
+        try:
+            pd.Timestamp(value)
+        except (ValueError, TypeError, OverflowError):
+            words = "".join(f"'{w}' or " for w in self.choices)
+            raise _Bad(f"must be {words}an ISO 8601 time such as 2020-01-31T06:00Z") from None
         return value
 
     def _check_floats(self, value: Any) -> list[float]:
         try:
-            items = floats(value)
-        except ValueError as exc:
-            raise _Bad(str(exc)) from None
-        if len(items) > self.max_items:
-            raise _Bad(f"at most {self.max_items} values (got {len(items)})")
-        for v in items:
-            _x, why = self.number_why(v)
-            if why:
-                raise _Bad(f"{v!r} {why}")
-        return items
+            return parse_numbers(
+                value,
+                lo=self.lo,
+                hi=self.hi,
+                lo_open=self.lo_open,
+                hi_open=self.hi_open,
+                unit=self.unit,
+                max_items=self.max_items,
+            )
+        except NumbersError as exc:
+            raise _Bad(exc.why) from None
 
     def _check_choice(self, value: Any) -> str:
         if value not in self.choices:
@@ -255,26 +279,72 @@ class _Bad(ValueError):
     """Why a value is refused (:meth:`Param.check` names the parameter and the value)."""
 
 
-def floats(value: Any) -> list[float]:
-    """A list of numbers from ``"1,1.5,2"`` (the CLI's text), one number or a sequence.
+class NumbersError(InputError):
+    """Why a list of numbers is refused, in the words of the face that parsed it (an input
+    error: the CLI prints it as one ``error:`` line).
 
-    Raises ValueError saying what is wrong (an empty item, an item that is not a number).
+    ``why`` says what is wrong without naming the parameter (``'six' is not a number: must
+    be ...``); ``item`` is the item at fault (None when the list as a whole is: an empty item,
+    too many items); ``name`` is the parameter as the face spells it (``--durations`` on the
+    command line, ``durations_h`` in the API), the message's lead when given.
+    """
+
+    def __init__(self, why: str, *, item: Any = None, name: str = "") -> None:
+        super().__init__(f"{name}: {why}" if name else why)
+        self.why, self.item, self.name = why, item, name
+
+
+def parse_numbers(
+    value: Any,
+    *,
+    name: str = "",
+    lo: float | None = None,
+    hi: float | None = None,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    unit: str = "",
+    max_items: int = MAX_ITEMS,
+) -> list[float]:
+    """The one parser of a list of numbers: ``"1,1.5,2"`` (the CLI's text), one number or a
+    sequence, each item finite and within the bounds.
+
+    Parameters
+    ----------
+    value : the text (comma-separated), a number or a sequence of numbers.
+    name : the parameter as the face spells it (``--durations``, ``durations_h``); the lead
+        of the message (empty: the caller adds its own).
+    lo, hi, lo_open, hi_open : the bounds of each item (None: unbounded), in ``unit``.
+    unit : the unit of the items (``h``, ``m``), named in the limit.
+    max_items : most items.
+
+    Returns
+    -------
+    The items as floats, in order.
+
+    Raises
+    ------
+    NumbersError
+        An empty item or list, too many items, or an item that is not a finite number
+        within the bounds (the first such), saying which and the limit.
     """
     if isinstance(value, str):
-        parts = [p.strip() for p in value.split(",")]
+        parts: list[Any] = [p.strip() for p in value.split(",")]
         if any(p == "" for p in parts):
-            raise ValueError("must be a comma-separated list of numbers, e.g. 6,12,24")
-        value = parts
-    elif not isinstance(value, Iterable):
-        value = [value]
+            raise NumbersError("must be a comma-separated list of numbers, e.g. 6,12,24", name=name)
+    elif isinstance(value, Iterable):
+        parts = list(value)
+    else:
+        parts = [value]
+    if not parts:
+        raise NumbersError("give at least one number", name=name)
+    if len(parts) > max_items:
+        raise NumbersError(f"at most {max_items} values (got {len(parts)})", name=name)
     out = []
-    for v in value:
-        try:
-            out.append(float(v))
-        except (TypeError, ValueError):
-            raise ValueError(f"{v!r} is not a number") from None
-    if not out:
-        raise ValueError("give at least one number")
+    for item in parts:
+        x, why = number_why(item, lo, hi, lo_open, hi_open, unit)
+        if x is None:
+            raise NumbersError(f"{show(item)} {why}", item=item, name=name)
+        out.append(x)
     return out
 
 
@@ -356,9 +426,10 @@ class AnalysisSpec:
             return dict(params)
         return resolve(self.prepare)(dict(params))
 
-    def run(self, frame: Any, **kernel_params: Any) -> Any:
-        """The kernel on one series (``kernel_params`` as :meth:`kernel_params` gives them)."""
-        return resolve(self.kernel)(frame, **kernel_params)
+    def run(self, frame: Any, *inputs: Any, **kernel_params: Any) -> Any:
+        """The kernel on one series (``kernel_params`` as :meth:`kernel_params` gives them);
+        a kernel reading a store takes the store, then ``inputs`` (the site, the operation)."""
+        return resolve(self.kernel)(frame, *inputs, **kernel_params)
 
     def doc(self) -> str:
         """A numpy-style docstring: the title, then every parameter with its default and help."""

@@ -22,6 +22,7 @@ SPEC_MODULES = (
     "wxops.weather.analyses",
     "wxops.operability.analyses",
     "wxops.activities.analyses",
+    "wxops.activities.gonogo.analyses",
 )
 
 

@@ -24,7 +24,7 @@ from wxops.commands.activities_decide import DECIDE_ONLY
 from wxops.commands.campaign.options import plan_argument
 from wxops.commands.campaign.simulate import simulate_cmd
 from wxops.commands.grid_run import RUN_OPTIONS, file_key, run
-from wxops.commands.operability_site import operability_cmd
+from wxops.commands.operability.site import operability_cmd
 from wxops.commands.series import _time_span_options
 from wxops.context import AppContext, pass_app
 from wxops.operability.analyses import OPERABILITY
@@ -58,6 +58,8 @@ FACE_REFUSED: dict[str, str] = {
     "activity_summary": _PER_START,
     "exceedance_file": _PER_START,
     "decide_on": "decisions on forecasts run per site: `wxops simulate SITE --decide-on` "
+    "at the points you want",
+    "forecasts": "decisions on forecasts run per site: `wxops simulate SITE --decide-on` "
     "at the points you want",
 }
 
