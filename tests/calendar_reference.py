@@ -38,7 +38,15 @@ def ref_daylight(t0: dt.datetime, t1: dt.datetime, lat: float, lon: float, civil
         (dawn if civil else sunrise)(obs, d)
         (dusk if civil else sunset)(obs, d)
         return False
-    except ValueError:
+    except ValueError as exc:
+        # "Unable to find a sunset time on the date specified": the event lies just across
+        # 00:00 UTC (a winter sunset near lon -103 at 00:00:40 UTC), on the neighbouring UTC
+        # date; the sun does rise and set, and the local solar dates above decided. Only
+        # astral's polar errors ("Sun is always ...", "Sun never reaches ...") are a day
+        # without a rise or set (docs/methods.md 8; issue 22: hypothesis found the reference
+        # permitting whole nights there, the kernel did not).
+        if str(exc).startswith("Unable to find"):
+            return False
         noon = dt.datetime(d.year, d.month, d.day, tzinfo=dt.UTC) + dt.timedelta(
             hours=12 - lon / 15
         )

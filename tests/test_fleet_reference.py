@@ -67,19 +67,17 @@ def _compare(spec, hs, step_h, site=("2001-03-01", None, None)):
             assert res.trips[i, j] == r["trips"][v]
 
 
-# the default tier's examples are the same every run (derandomized): hypothesis found cases the
-# kernel and the reference disagree on (tests/test_fleet_known_discrepancies.py, issue 22), and
-# a random run that meets one spends minutes shrinking it
+# random examples every run (issue 22's derandomized runs are over: the four disagreements they
+# pinned were the calendar reference's, tests/test_fleet_regressions.py keeps them); a failure
+# prints its seed and the shrunk fleet, add it to tests/test_fleet_regressions.py
 _FAST = settings(
     max_examples=15,
     deadline=None,
-    derandomize=True,
     suppress_health_check=[HealthCheck.too_slow],
 )
 _SLOW = settings(
     max_examples=400,
     deadline=None,
-    derandomize=True,  # the same 400 each run, until the known disagreements are fixed
     suppress_health_check=[HealthCheck.too_slow],
 )
 

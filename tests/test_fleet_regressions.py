@@ -1,10 +1,27 @@
-"""Known disagreements of the fleet kernel with its hour-by-hour reference (issue 22).
+"""Fleets the kernel and its hour-by-hour reference once disagreed on, kept as regressions (issue 22).
 
-Hypothesis found these four cases of ``test_fleets_with_calendars_match_reference`` on
-2026-12-25 (the code of the session's start disagrees the same way): feeders with a
-continuous transit or a mobilisation delay under daylight and working hours, where the kernel
-censors a start the reference completes, or names another item as the one that met a gap.
-They are pinned, strict: the day the kernel and the reference agree, the mark must go.
+Hypothesis found the first four in ``test_fleets_with_calendars_match_reference`` on 2026-12-25.
+In each the reference was the side that broke docs/methods.md 8 (daylight), not the kernel: at a
+site near lon -103 deg in early January the sunset of local solar date D falls a few seconds
+after 00:00 UTC of D + 1 (2002-01-03: 2002-01-04 00:00:04.6 UTC at 32 N 103 W), so astral's
+``sunset(observer, D)`` on the *UTC* date raises "Unable to find a sunset time on the date
+specified". tests/calendar_reference.py took that error for a polar day and, the sun being
+above -0.833 deg at local solar noon, permitted the whole UTC date, nights included (06:00 UTC
+is 23:08 local solar time). By docs/methods.md 8 the sun rises and sets on every local solar
+date there, so only steps wholly inside sunrise..sunset are daylight: the kernel's masks. The
+reference now falls back to the noon elevation only on astral's polar errors ("Sun is always
+...", "Sun never reaches ..."). What each case looked like:
+
+* case0 (feeders, continuous transit, mobilisation): the reference permitted a0 on
+  2002-01-05 00:00-15:00 UTC and named item 3 as the one that met the gap at step 11; the
+  kernel (item 2, a0 not permitted before 15:00) is right;
+* case1 (closure, daylight, hours, step 1 h): the reference permitted a0 on 2002-01-03
+  06:00-10:00 UTC and completed start 18 (step 54) at step 70; no daylight step follows inside
+  the record, so the kernel's ``end`` is right;
+* case2 (Europe/Oslo hours) and case3 (UTC hours, step 3 h): the reference permitted a0 on
+  2002-01-03 06:00-15:00 UTC (so a0 at step 24, 12:00-15:00 UTC, before the 13:53 UTC
+  sunrise); the kernel starts it at step 25 (case3) or finds no daylight-and-hours step at
+  all (case2, whose 06:00-18:00 Oslo ends at 17:00 UTC), both right.
 """
 
 from __future__ import annotations
@@ -121,7 +138,6 @@ CASES = [
 # fmt: on
 
 
-@pytest.mark.xfail(strict=True, reason="the fleet kernel and its reference disagree (issue 22)")
 @pytest.mark.parametrize("case", CASES, ids=[f"case{i}" for i in range(len(CASES))])
-def test_known_disagreement(case):
+def test_fleet_equals_reference(case):
     _compare(case["spec"], case["hs"], case["step_h"], case["site"])
