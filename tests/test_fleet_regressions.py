@@ -141,3 +141,34 @@ CASES = [
 @pytest.mark.parametrize("case", CASES, ids=[f"case{i}" for i in range(len(CASES))])
 def test_fleet_equals_reference(case):
     _compare(case["spec"], case["hs"], case["step_h"], case["site"])
+
+
+@pytest.mark.parametrize(
+    ("lon", "daylight", "kind", "missing"),
+    [(-103.0, True, "sunrise", "2002-01-03"), (-96.0, "civil", "civil", "2002-01-04")],
+)
+def test_calendar_reference_across_a_utc_date_without_sunset(lon, daylight, kind, missing):
+    """The oracle behind the four cases: at 32 N the sunset (civil: dusk) moves past 00:00 UTC
+    in early January, so one UTC date has none and astral raises on it; the reference's
+    daylight still equals the kernel's mask hour by hour, and the night after it is dark."""
+    import datetime as dt
+
+    import pandas as pd
+    from astral import Observer
+    from astral.sun import dusk, sunset
+    from calendar_reference import ref_permitted
+
+    from wxops.activities.calendar import Calendar, permitted
+
+    day = dt.date.fromisoformat(missing)
+    with pytest.raises(ValueError, match="Unable to find"):  # the case this test is about
+        (sunset if kind == "sunrise" else dusk)(Observer(32.0, lon, 0.0), day)
+    idx = pd.date_range("2002-01-01", "2002-01-07", freq="1h", tz="UTC", inclusive="left")
+    got = permitted(Calendar(daylight=kind, lat=32.0, lon=lon), idx, 1.0)
+    ref = np.array(
+        [ref_permitted({"daylight": daylight}, t, 1.0, "UTC", 32.0, lon) for t in idx]
+    )
+    assert (got == ref).all(), idx[got != ref]
+    night = pd.Timestamp(f"{missing} 06:00", tz="UTC")  # about 23:00 local solar time
+    assert not ref[idx.get_loc(night)]
+    assert 9 * 6 <= ref.sum() <= 12 * 6  # about 10-11 h of daylight a day, six days
