@@ -165,9 +165,7 @@ def test_calendar_reference_across_a_utc_date_without_sunset(lon, daylight, kind
         (sunset if kind == "sunrise" else dusk)(Observer(32.0, lon, 0.0), day)
     idx = pd.date_range("2002-01-01", "2002-01-07", freq="1h", tz="UTC", inclusive="left")
     got = permitted(Calendar(daylight=kind, lat=32.0, lon=lon), idx, 1.0)
-    ref = np.array(
-        [ref_permitted({"daylight": daylight}, t, 1.0, "UTC", 32.0, lon) for t in idx]
-    )
+    ref = np.array([ref_permitted({"daylight": daylight}, t, 1.0, "UTC", 32.0, lon) for t in idx])
     assert (got == ref).all(), idx[got != ref]
     night = pd.Timestamp(f"{missing} 06:00", tz="UTC")  # about 23:00 local solar time
     assert not ref[idx.get_loc(night)]
