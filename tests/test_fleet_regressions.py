@@ -12,9 +12,11 @@ date there, so only steps wholly inside sunrise..sunset are daylight: the kernel
 reference now falls back to the noon elevation only on astral's polar errors ("Sun is always
 ...", "Sun never reaches ..."). What each case looked like:
 
-* case0 (feeders, continuous transit, mobilisation): the reference permitted a0 on
-  2002-01-05 00:00-15:00 UTC and named item 3 as the one that met the gap at step 11; the
-  kernel (item 2, a0 not permitted before 15:00) is right;
+* case0 (feeders, continuous transit, mobilisation; step 3 h): for start 11 (step 33,
+  2002-01-04 15:00 UTC) the reference permitted a0 on 2002-01-05 00:00-15:00 UTC, did items 1
+  and 2 at steps 36 and 37, and named item 3 as the one that met the missing step 48; the
+  kernel's a0 waits for the 14:00 UTC sunrise (item 1 at step 41, 15:00-18:00 UTC) and item 2
+  meets step 48, which is right;
 * case1 (closure, daylight, hours, step 1 h): the reference permitted a0 on 2002-01-03
   06:00-10:00 UTC and completed start 18 (step 54) at step 70; no daylight step follows inside
   the record, so the kernel's ``end`` is right;
