@@ -147,3 +147,17 @@ def test_every_hs_in_centimetres_the_analyses_error_says_flagged_by_qc(tmp_path)
         (line,) = [ln for ln in out.output.splitlines() if ln.startswith("error:")]
         assert "60 hs values flagged by QC (outside its range), read as missing" in line, line
         assert "Traceback" not in out.output
+
+
+def test_a_tide_gauge_draws_no_wave_height_or_map_warning(tmp_path):
+    """A CO-OPS water-level file (the bundled real month) is a record of its own: its sigma
+    column is known and not stored, and no wave height is expected there."""
+    from pathlib import Path
+
+    gauge = Path(__file__).parents[1] / "data" / "coops_9454460_hourly_height_2005-09.csv.gz"
+    r = _ingest(tmp_path, gauge, "--kind", "measured")
+    assert r.exit_code == 0, r.output
+    assert _warnings(r) == []
+    # a water-level record of its own (CSV) says nothing either
+    path = _csv(tmp_path / "wl.csv", water_level=np.linspace(0, 1, 48))
+    assert _warnings(_ingest(tmp_path, path, "--dataset", "wl")) == []

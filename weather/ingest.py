@@ -164,6 +164,8 @@ def qc_advice(frame: pd.DataFrame, flags: dict[str, int]) -> list[str]:
 
 #: the variables that are a wave height (the analyses need one)
 WAVE_HEIGHTS = ("hs", "swell_hs", "wind_sea_hs")
+#: the variables of a water-level record (a tide gauge, a tidal prediction)
+WATER_LEVELS = ("water_level", "tide")
 
 
 def ingest_advice(reports: Sequence[IngestReport]) -> list[str]:
@@ -192,7 +194,9 @@ def ingest_advice(reports: Sequence[IngestReport]) -> list[str]:
     for r in reports:
         by_dataset.setdefault((r.site, r.dataset), set()).update(r.variables)
     for (site, dataset), variables in by_dataset.items():
-        if variables and not variables & set(WAVE_HEIGHTS):
+        # a tide gauge's water level is a record of its own (docs/methods.md 15): no wave height
+        # is expected there
+        if variables and not variables & {*WAVE_HEIGHTS, *WATER_LEVELS}:
             out.append(
                 f"the files ingested into site {site!r} dataset {dataset!r} hold no wave height "
                 f"({', '.join(WAVE_HEIGHTS)}): analyses of hs will find no data there; if a "

@@ -9,8 +9,9 @@ Layouts accepted
   ``Date Time, Water Level, Sigma, ...`` or ``Date Time, Prediction``, times
   ``2005-09-01 01:00`` in the time zone of the request (``GMT`` unless ``tz`` says).
 
-Mapping: ``v`` / ``Water Level`` -> ``water_level``; ``Prediction`` -> ``tide``. The sigma and
-flag columns are reported as ignored. Values are metres: CO-OPS files do not state their
+Mapping: ``v`` / ``Water Level`` -> ``water_level``; ``Prediction`` -> ``tide``. The sigma,
+flag and quality columns describe the gauge's samples, not the water: they are known, not
+stored, and not reported as unmapped (ingest would otherwise suggest ``--map`` for them). Values are metres: CO-OPS files do not state their
 units (the request does), so a file downloaded with ``units=english`` must be read with a
 ``--map`` of its own, or converted first. Blank values (CO-OPS leaves gaps empty) are missing.
 
@@ -104,7 +105,7 @@ def read_coops_file(path: Path, raw: bytes, *, tz: str | None = None) -> ReadRes
         variables={
             variable: {"source": value_col, "units": None, "datum": DATUM_NOT_STATED},
         },
-        ignored=list(names[2:]),
+        ignored=[],  # sigma, flags, quality: known, not stored (see the module's docstring)
         format="coops",
         source=source,
         n_records=len(df),
