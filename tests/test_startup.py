@@ -106,7 +106,7 @@ def test_read_result_still_importable_from_readers():
     assert ReadResult is Common
 
 
-# -- what a command pays for when it runs (#25, benchmarks/compare_startup.py) -------------------
+# -- what a command pays for when it runs (#25, benchmarks/compare/startup.py) -------------------
 
 #: command module, command function, libraries its run must not import (it does not need them)
 _COMMAND_PATHS = (

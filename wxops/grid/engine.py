@@ -248,11 +248,11 @@ def check_params(source: GridSource, analysis: str, params: dict[str, Any]) -> N
 Execution = Literal["auto", "process", "cluster"]
 
 #: wall time a local cluster costs before and after its work: start, the workers' imports, stop
-#: [s]. Measured with benchmarks/compare_grid.py on 2 shared cores: start + stop alone 2.8-4.6 s
+#: [s]. Measured with benchmarks/compare/grid.py on 2 shared cores: start + stop alone 2.8-4.6 s
 #: at load 3-6 and 7-16 s at load 9-15, the workers' first imports on top.
 CLUSTER_START_S = 8.0
 #: CPU time of a cluster run over the CPU time of the same blocks in this process [-]: the
-#: workers' tasks plus the client's and scheduler's share. Measured (compare_grid.py
+#: workers' tasks plus the client's and scheduler's share. Measured (compare/grid.py
 #: --synthetic 40,3; 1,600 points x 3 years): (31.4 s in tasks + 7.3 s here) / 23.0 s = 1.68.
 CLUSTER_CPU_FACTOR = 1.7
 
@@ -271,7 +271,7 @@ def cluster_pays_s(workers: int) -> float:
 
 #: ``auto``: the blocks left go to a local cluster (one worker per core) when doing them in this
 #: process is projected to take more CPU time than this [s]. On the machine measured (2 cores)
-#: the cluster was behind at every size of benchmarks/compare_grid.py, up to the whole
+#: the cluster was behind at every size of benchmarks/compare/grid.py, up to the whole
 #: ERA-Interim grid (3,434 sea points, 15-24 CPU s: 24 s on the cluster against 16 s here at
 #: load 4, 124 s against 67 s at load 12) and a synthetic 1,600 points x 3 years (23 CPU s:
 #: 211 s against 139 s at load 15).

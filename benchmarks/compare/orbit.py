@@ -1,6 +1,6 @@
 """wxops against NREL's ORBIT (``orbit-nrel``, the ``compare`` extra) on the same weather.
 
-Run: ``python benchmarks/compare_orbit.py`` from the repository root (``pip install -e ".[compare]"``).
+Run: ``python benchmarks/compare/orbit.py`` from the repository root (``pip install -e ".[compare]"``).
 The weather is OMAE 2020 benchmark dataset D (coastDat-2, 54.0N 6.575E, 25 years hourly, U10 and
 Hs, complete), from ``../shared/data/real/omae2020/`` (or ``$WXOPS_REAL_DATA``).
 
@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 DATA = Path(os.environ.get("WXOPS_REAL_DATA", ROOT.parents[1] / "shared" / "data" / "real"))
 D_FILE = DATA / "omae2020" / "ec-benchmark_dataset_D.txt"
 #: ORBIT's limits are inclusive (``le``: x <= max); wxops's ``*_max`` are strict (x < max). On data

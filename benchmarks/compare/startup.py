@@ -23,7 +23,7 @@ series (as ``wxops demo`` ingests them). The children cache their bytecode in a 
 ``PYTHONDONTWRITEBYTECODE=1`` and an editable install every wxops module would be compiled
 again at each start (about 0.4 s CPU more for these commands); ``--no-cache`` measures that.
 
-Run: ``python benchmarks/compare_startup.py [--runs N] [--no-cache]``
+Run: ``python benchmarks/compare/startup.py [--runs N] [--no-cache]``
 """
 
 from __future__ import annotations

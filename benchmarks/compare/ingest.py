@@ -13,7 +13,7 @@ checked against those stored) and, for the record, the cost of DuckDB's own uniq
 same insert. Each case runs ``--repeat`` times interleaved with its reference (the machine is
 shared: the best of each is compared); wall and CPU seconds are printed.
 
-Run: ``python benchmarks/compare_ingest.py`` (876,000 rows, < 60 s) or ``--full`` (8.76 M rows).
+Run: ``python benchmarks/compare/ingest.py`` (876,000 rows, < 60 s) or ``--full`` (8.76 M rows).
 """
 
 from __future__ import annotations

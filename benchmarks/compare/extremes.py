@@ -25,7 +25,7 @@ declustered peaks, complete-year maxima, all sea states).
 it), beside the oracle's (scipy's own MLE on that sample: ``genpareto.fit(floc=0)``,
 ``genextreme.fit``, ``weibull_min.fit``); the run asserts wxops' ll >= the oracle's and every
 peer's. The goal (issue 25) is ratio >= 3 at ll >= the fastest peer's. Shared machines: read the
-ratios, not the times. Run: ``python benchmarks/compare_extremes.py [--repeat N]``.
+ratios, not the times. Run: ``python benchmarks/compare/extremes.py [--repeat N]``.
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ REPEAT = 3
 def real_dir() -> Path:
     if os.environ.get("WXOPS_REAL_DATA"):
         return Path(os.environ["WXOPS_REAL_DATA"])
-    here = Path(__file__).resolve().parents[1]
+    here = Path(__file__).resolve().parents[2]
     for p in (here.parent / "shared/data/real", here.parents[1] / "shared/data/real"):
         if p.is_dir():
             return p

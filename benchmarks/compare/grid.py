@@ -1,6 +1,6 @@
 """``wxops grid`` against a plain per-point loop, by grid size, and where a cluster starts to pay (issue 25).
 
-Run: ``python benchmarks/compare_grid.py [--full]`` from the repository root (the default run
+Run: ``python benchmarks/compare/grid.py [--full]`` from the repository root (the default run
 takes about 3 minutes on 2 quiet cores).
 
 The grids are the bundled ERA-Interim files (``data/erai_test.nc`` + ``data/erai_ecmwf.nc``:
@@ -44,7 +44,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 FILES = [ROOT / "data" / "erai_test.nc", ROOT / "data" / "erai_ecmwf.nc"]
 OPTS = ["--hs", "2", "--durations", "24,48", "--by", "month"]
 PARAMS = {

@@ -33,7 +33,7 @@ How the two definitions line up (read from metocean-stats' source):
   percentile there by one order statistic. The script emulates the slip on our
   waits and shows that the difference then vanishes; none in the hourly case.
 
-Run: ``python benchmarks/compare_metocean_stats.py`` (needs metocean-stats).
+Run: ``python benchmarks/compare/metocean.py`` (needs metocean-stats).
 """
 
 from __future__ import annotations
@@ -46,7 +46,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests"))  # the tests' independent NORA10 read (helpers.py)
 
 from helpers import nora10_hs
