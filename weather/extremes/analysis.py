@@ -92,7 +92,6 @@ from wxops.weather.extremes.warnings import (
     _record_max_warning,
     _second_population,
 )
-from wxops.weather.gaps import fill_short_gaps
 from wxops.weather.seasons import Period
 
 __all__ = [
@@ -196,13 +195,38 @@ def _series(df: pd.DataFrame, variable: str) -> tuple[_Series, list[warnings.War
     valid = ~np.isnan(x)
     if not valid.any():
         raise DataError(f"variable {variable!r} has no valid values")
-    cover = ~np.isnan(fill_short_gaps(x, int(np.floor(_COVER_GAP_H / dt_h + 1e-9)))[0])
+    cover = _covered(valid, int(np.floor(_COVER_GAP_H / dt_h + 1e-9)))
     total_years = cover.sum() * dt_h / HOURS_PER_YEAR
     with warnings.catch_warnings(record=True) as rec:
         warnings.simplefilter("always", RecordLengthWarning)
         record_length_warning(total_years)
-    t_h = (idx.as_unit("ns").asi8 - idx.as_unit("ns").asi8[0]) / 3.6e12
+    # [h] from the first step, from the index's integers in its own unit (as_unit("ns") would
+    # copy a tz-aware index twice): the same ns differences, divided as before
+    t = idx.asi8
+    ns = _NS_PER[idx.unit]
+    t_h = ((t - t[0]) * ns if ns != 1 else t - t[0]) / 3.6e12
     return _Series(x, cover, idx, dt_h, t_h, total_years), rec
+
+
+_NS_PER = {"s": 1_000_000_000, "ms": 1_000_000, "us": 1_000, "ns": 1}  # ns per index unit
+
+
+def _covered(valid: np.ndarray, max_steps: int) -> np.ndarray:
+    """Steps with a value or inside an interior gap of at most ``max_steps`` steps (bool).
+
+    The steps :func:`~wxops.weather.gaps.fill_short_gaps` would give a value (its result not
+    NaN), from the gaps' edges alone: no values interpolated.
+    """
+    if valid.all() or not valid.any() or max_steps <= 0:
+        return valid.copy()
+    nan = ~valid
+    d = np.diff(nan.view(np.int8), prepend=np.int8(0), append=np.int8(0))
+    st, en = np.flatnonzero(d == 1), np.flatnonzero(d == -1)  # NaN runs [st, en)
+    short = (st > 0) & (en < valid.size) & (en - st <= max_steps)
+    edges = np.zeros(valid.size + 1, dtype=np.int8)  # +1 at a short gap's start, -1 at its end
+    edges[st[short]] = 1  # runs never touch: a start is never another run's end
+    edges[en[short]] = -1
+    return valid | (np.cumsum(edges[:-1]) > 0)
 
 
 def fit_extremes(
@@ -272,17 +296,23 @@ def fit_extremes(
         "n_boot": n_boot,
         "rng": rng,
     }
-    fits, empty = _fit_groups(parts + shown, method, s, **kw)
+    listed = by != "all" or sectors is not None or populations is not None  # rows of their own
+    # not listed, the one group shown is the year ("all"): no row of its own, and with a
+    # derived year only result.fits holds its fit, so that fit waits for the first look there
+    # (the same numbers: nothing draws from rng after it). Fitted on its own with n_boot = 0
+    # it is the year's fit (no random draw: the same fit twice).
+    later = not listed and annual != "fit"
+    fits, empty = _fit_groups(parts if later else parts + shown, method, s, **kw)
     used = [fits[g.name] for g in parts if g.name in fits]
     if not used:
         raise DataError(f"no {variable} data in any of {year_from}")
-    year_fit, lam_year, lo, hi = _the_year(annual, used, method, s, kw)
+    own = fits.get("all") if not listed and not n_boot else None
+    year_fit, lam_year, lo, hi = _the_year(annual, used, method, s, kw, own)
 
     r = _Rows(
         method, threshold_quantile, min_separation_h, sea_state_h, ci, n_boot, rps, lo, hi, years
     )
     rows = _year_rows(r, year_fit, used, lam_year, year_from, empty, parts, s.x[valid])
-    listed = by != "all" or sectors is not None or populations is not None  # rows of their own
     if listed:
         rows += _shown_rows(r, shown, fits, s.x)
     out = _table(rows, variable, years, method, "fit" if year_fit else year_from)
@@ -291,7 +321,7 @@ def fit_extremes(
     # its own), an improbable record maximum, a second population
     names = [g.name for g in (shown if listed else parts)]
     if year_fit is not None:  # a derived year is never below its parts (Lambda_year >= Lambda_g)
-        caught += _inconsistent(out, names, fits, listed, lo, hi, rps, ci)
+        caught += _inconsistent(rows, names, fits, listed, lo, hi, rps, ci)
     units = (df.attrs.get("units") or {}).get(variable, "")
     finds = [
         _record_max_warning(lam_year, lo, hi, s.x, s.idx, years, units),
@@ -316,7 +346,11 @@ def fit_extremes(
     if diagnostics:
         diag = threshold_diagnostics(df, variable, min_separation_h=min_separation_h)
     all_fits = dict(fits) | ({"all": year_fit} if year_fit else {})
-    return ExtremesResult(out, all_fits, out.attrs["year_from"], caught, diag, lam_year, years)
+    res = ExtremesResult(out, all_fits, out.attrs["year_from"], caught, diag, lam_year, years)
+    if later:  # the year's own fit on the first look at res.fits, after the parts' (rng order)
+        s_own = s._replace(x=s.x.copy())  # as it is now, whatever the caller does to df
+        res.fit_later(lambda: all_fits | _fit_groups(shown, method, s_own, **kw)[0])
+    return res
 
 
 def return_levels(

@@ -30,6 +30,7 @@ from wxops.weather.extremes.periods import (
     block_maxima,
     month_year,
 )
+from wxops.weather.extremes.quantile import quantile
 from wxops.weather.extremes.weibull3 import _w3_boot, fit_weibull3
 from wxops.weather.seasons import Period
 
@@ -85,10 +86,10 @@ def _fit_group(
     if method == "pot":
         if g.record_threshold:  # one level for every population: the record's quantile
             qq = 0.99 if q is None else float(q)
-            u = float(np.quantile(x[~np.isnan(x)], qq))
+            u = quantile(x[~np.isnan(x)], qq)
         else:
             qq = auto_quantile(g.frac) if q is None else float(q)
-            u = float(np.quantile(vals, qq))
+            u = quantile(vals, qq)
         over = m & (x > u)  # the group's steps above u: declustered on those alone
         peaks = decluster_peaks(x[over], t_h[over], u, min_sep)
         rate = peaks.size / years
@@ -222,7 +223,12 @@ def _fit_groups(
 
 
 def _the_year(
-    annual: str, used: list[GroupFit], method: str, s: _Series, kw: dict[str, Any]
+    annual: str,
+    used: list[GroupFit],
+    method: str,
+    s: _Series,
+    kw: dict[str, Any],
+    own: GroupFit | None = None,
 ) -> tuple[GroupFit | None, Callable[..., np.ndarray], float, float]:
     """The year's ``Lambda``: the sum of its parts' (``derived``) or its own fit (``fit``).
 
@@ -231,6 +237,8 @@ def _the_year(
     annual : ``derived`` or ``fit``.
     used : the fits of the year's parts with data.
     method, s, kw : the method, the series and the keywords of :func:`_fit_group`.
+    own : the year's group already fitted (``fit``; only without a bootstrap, whose draws from
+        ``kw["rng"]`` would differ a second time), or None: fitted here.
 
     Returns
     -------
@@ -242,7 +250,7 @@ def _the_year(
     year_fit = None
     if annual == "fit":
         yg = _Group("all", Period("all"), np.ones(s.x.size, bool), 1.0, False)
-        year_fit = _fit_group(yg, method, *s, **kw)
+        year_fit = own if own is not None else _fit_group(yg, method, *s, **kw)
         lam_year = _combined([year_fit])
     else:
         lam_year = _combined(used)

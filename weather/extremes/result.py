@@ -9,7 +9,7 @@ Built by :mod:`wxops.weather.extremes.analysis`.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -18,6 +18,7 @@ import pandas as pd
 from wxops.weather.errors import InputError
 from wxops.weather.extremes.groups import GroupFit, _combined, _values
 from wxops.weather.extremes.periods import _Group
+from wxops.weather.extremes.quantile import quantile
 from wxops.weather.extremes.record import years_text
 
 if TYPE_CHECKING:
@@ -81,12 +82,26 @@ class ExtremesResult:
     ``year`` (the year's fit, or None when derived), ``warnings`` (texts), ``diagnostics``."""
 
     table: pd.DataFrame
-    fits: dict
+    _fits: dict
     year_from: str
     warnings: list
     diagnostics: pd.DataFrame | None
     lam_year: Callable
     record_years: float
+    _later: Callable[[], dict] | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def fits(self) -> dict:
+        """The fit of each group by name (:class:`GroupFit`; ``all``: the year's own fit)."""
+        if self._later is not None:
+            later, self._later = self._later, None
+            self._fits = later()
+        return self._fits
+
+    def fit_later(self, fits: Callable[[], dict]) -> None:
+        """``fits`` (all the fits) made on the first read of :attr:`fits`: a fit no row
+        needs (a derived year's own) costs nothing when only the table is read."""
+        self._later = fits
 
     def __repr__(self) -> str:
         t = self.table
@@ -190,12 +205,12 @@ def _distribution(v: np.ndarray) -> dict[str, float]:
     """The period's values ``v`` [variable's units]: mean, p50, p90, p99, max (NaN if none)."""
     if not v.size:
         return {k: np.nan for k in ("mean", "p50", "p90", "p99", "max")}
-    p50, p90, p99 = np.percentile(v, [50, 90, 99])  # one partition for the three
+    # np.percentile(v, [50, 90, 99])'s numbers (quantile: 5-10x quicker on a long record)
     return {
         "mean": float(v.mean()),
-        "p50": float(p50),
-        "p90": float(p90),
-        "p99": float(p99),
+        "p50": quantile(v, 0.5),
+        "p90": quantile(v, 0.9),
+        "p99": quantile(v, 0.99),
         "max": float(v.max()),
     }
 
@@ -376,9 +391,13 @@ def _table(
     ``attrs``: ``variable``, ``record_years`` [years], ``method`` and ``year_from`` (``fit``
     for a year fitted on its own).
     """
-    out = pd.DataFrame(rows)
-    first = ["period", "return_period_y", "value", "ci_low", "ci_high", "method"]
-    out = out[first + [c for c in out.columns if c not in first]]
+    # the columns in their final order, built once: pd.DataFrame(rows) then a reorder by
+    # column names costs 4x (the names' index built and searched); the same frame (a key
+    # missing from a row is NaN, as the list-of-dicts constructor fills it)
+    cols = dict.fromkeys(["period", "return_period_y", "value", "ci_low", "ci_high", "method"])
+    for row in rows:
+        cols.update(dict.fromkeys(row))
+    out = pd.DataFrame({c: [row.get(c, np.nan) for row in rows] for c in cols})
     out.attrs["variable"] = variable
     out.attrs["record_years"] = record_years
     out.attrs["method"] = method

@@ -15,6 +15,7 @@ import pandas as pd
 
 from wxops.weather.errors import WxopsWarning
 from wxops.weather.extremes.groups import GroupFit, _combined, _solve, _values
+from wxops.weather.extremes.quantile import quantile
 from wxops.weather.seasons import MONTHS
 
 __all__ = ["ExtremesWarning"]
@@ -26,7 +27,7 @@ class ExtremesWarning(WxopsWarning):
 
 
 def _inconsistent(
-    table: pd.DataFrame,
+    rows: Sequence[dict],
     names: Sequence[str],
     fits: dict[str, GroupFit],
     listed: bool,
@@ -42,7 +43,8 @@ def _inconsistent(
 
     Parameters
     ----------
-    table : the result's table (the year's rows, ``period = "all"``; the groups' when listed).
+    rows : the result's table as its rows (the year's, ``period = "all"``; the groups' when
+        listed), read as they are (the table's values are these floats).
     names : the groups to check (the shown ones when listed, else the year's parts); those
         without a fit are skipped.
     fits : the groups' fits by name.
@@ -50,19 +52,20 @@ def _inconsistent(
     lo, hi : the levels' range [variable's units]; ``rps`` the return periods [years].
     ci : the interval level [0..1] (no interval is computed here: point values only).
     """
-    yr = table[table.period == "all"].set_index("return_period_y")["value"]
+    # the rows, not the frame: two filters of the frame per group cost more than the check
+    yr = {r["return_period_y"]: r["value"] for r in rows if r["period"] == "all"}
     out = []
     for name in names:
         if name not in fits:
             continue
         if listed:  # the group's own rows hold its values
-            gv = table[table.period == name]["value"].to_numpy()
+            gv = np.array([r["value"] for r in rows if r["period"] == name], dtype=float)
         else:
             gv = _values(_combined([fits[name]]), lo, hi, rps, 0, ci)[0]
         bad = [
-            f"{T:g} y ({gv[i]:.2f} > {yr.loc[T]:.2f})"
+            f"{T:g} y ({gv[i]:.2f} > {yr[T]:.2f})"
             for i, T in enumerate(rps)
-            if np.isfinite(gv[i]) and np.isfinite(yr.loc[T]) and gv[i] > yr.loc[T] + 1e-9
+            if np.isfinite(gv[i]) and np.isfinite(yr[T]) and gv[i] > yr[T] + 1e-9
         ]
         if bad:
             out.append(
@@ -95,7 +98,7 @@ def _second_population(
     ok = ~np.isnan(x)
     if ok.sum() < 100:
         return None
-    u = float(np.quantile(x[ok], 0.99)) if q99 is None else float(q99)
+    u = quantile(x[ok], 0.99) if q99 is None else float(q99)
     xv = x
     over = xv > u  # NaN compares False
     if not over.any():
@@ -151,10 +154,12 @@ def _record_max_warning(
     xmax = float(x[i])
     if years < 1:
         return None
-    x_n = float(_solve(lambda v: lam(v, False), lo, hi, np.array([[1.0 / years]]))[0, 0])
     p = float(1.0 - np.exp(-years * lam(np.array([[xmax]]), False)[0, 0]))
+    if not p < 0.05:  # a probable maximum: no warning, whatever x_N (its root not sought)
+        return None
+    x_n = float(_solve(lambda v: lam(v, False), lo, hi, np.array([[1.0 / years]]))[0, 0])
     u = f" {units}" if units else ""
-    if np.isfinite(x_n) and xmax > x_n and p < 0.05:
+    if np.isfinite(x_n) and xmax > x_n:
         return (
             f"record maximum {xmax:.2f}{u} ({idx[i]:%Y-%m-%d %H:%M}) is above the "
             f"{years:.0f}-year estimate for the record length ({x_n:.2f}{u}); the fit "
