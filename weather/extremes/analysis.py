@@ -205,7 +205,7 @@ def _series(df: pd.DataFrame, variable: str) -> tuple[_Series, list[warnings.War
     t = idx.asi8
     ns = _NS_PER[idx.unit]
     t_h = ((t - t[0]) * ns if ns != 1 else t - t[0]) / 3.6e12
-    return _Series(x, cover, idx, dt_h, t_h, total_years), rec
+    return _Series(x, cover, idx, dt_h, t_h, total_years, valid), rec
 
 
 _NS_PER = {"s": 1_000_000_000, "ms": 1_000_000, "us": 1_000, "ns": 1}  # ns per index unit

@@ -46,11 +46,7 @@ class _Series(NamedTuple):
     dt_h: float  # the step [h]
     t_h: np.ndarray  # each step's time from the first [h]
     total_years: float  # the covered record [years]
-
-    @property
-    def valid(self) -> np.ndarray:
-        """Steps with a value (bool)."""
-        return ~np.isnan(self.x)
+    valid: np.ndarray  # steps with a value (bool), once for every group
 
     @property
     def month(self) -> np.ndarray:
@@ -67,6 +63,7 @@ def _fit_group(
     dt_h: float,
     t_h: np.ndarray,
     total_years: float,
+    valid: np.ndarray,
     *,
     q: float | None,
     min_sep: float,
@@ -74,13 +71,16 @@ def _fit_group(
     n_boot: int,
     rng: np.random.Generator,
 ) -> GroupFit:
-    m = g.mask & ~np.isnan(x)
+    if method == "gev":  # blocks of the period: neither the group's steps nor its years
+        return _fit_gev_group(g, x, cover, idx, dt_h, n_boot, rng)
+    m = g.mask & valid
     # a period's group holds its period's steps (g.mask is g.period.mask, _groups): its
     # covered time from the mask at hand
+    covered = np.count_nonzero(g.mask & cover)
     years = (
         total_years
         if g.per_record_year
-        else float((g.mask & cover).sum() * dt_h / (HOURS_PER_YEAR * _year_fraction(g.period)))
+        else float(covered * dt_h / (HOURS_PER_YEAR * _year_fraction(g.period)))
     )
     vals = x[m]
     if method == "pot":
@@ -130,41 +130,10 @@ def _fit_group(
             note=note,
             extra=extra | {"shape": xi, "scale": sig},
         )
-    if method == "gev":
-        mx, _, left = block_maxima(
-            x, cover, idx, dt_h, g.period, None if not g.per_record_year else g.mask
-        )
-        extra = {"n_blocks": int(mx.size), "blocks_left_out": left}
-        years_b = float(mx.size)
-        if mx.size < 5 or np.ptp(mx) == 0:
-            return GroupFit(
-                g.name,
-                method,
-                max(years_b, 1e-9),
-                mx,
-                {},
-                fitted=False,
-                extra=extra,
-                note=f"{mx.size} complete block(s) (>= 90 % of steps): no GEV fit (5 needed)",
-            )
-        xi, mu, sig = fit_gev(mx)
-        boot = {}
-        if n_boot:
-            res = _gev_fit_rows(rng.choice(mx, size=(n_boot, mx.size)), (mu, np.log(sig), xi))
-            boot = {"shape": res[:, 0], "location": res[:, 1], "scale": res[:, 2]}
-        note = f"{left} block(s) with < 90 % of steps left out" if left else ""
-        return GroupFit(
-            g.name,
-            method,
-            years_b,
-            mx,
-            {"shape": xi, "location": mu, "scale": sig},
-            boot,
-            note=note,
-            extra=extra | {"shape": xi, "location": mu, "scale": sig},
-        )
     # weibull3: all sea states of the group
-    n_per_year = float((m & cover).sum() * dt_h / years / sea_state_h) if years > 0 else 0.0
+    n_per_year = (
+        float(np.count_nonzero(m & cover) * dt_h / years / sea_state_h) if years > 0 else 0.0
+    )
     extra = {"n_sea_states_per_year": n_per_year}
     try:
         b, gam, a = fit_weibull3(vals)
@@ -191,6 +160,51 @@ def _fit_group(
         p,
         boot,
         extra=extra | {"shape": b, "location": gam, "scale": a},
+    )
+
+
+def _fit_gev_group(
+    g: _Group,
+    x: np.ndarray,
+    cover: np.ndarray,
+    idx: pd.DatetimeIndex,
+    dt_h: float,
+    n_boot: int,
+    rng: np.random.Generator,
+) -> GroupFit:
+    """The ``gev`` fit of a group (:func:`_fit_group`): its block maxima, their GEV."""
+    method = "gev"
+    mx, _, left = block_maxima(
+        x, cover, idx, dt_h, g.period, None if not g.per_record_year else g.mask
+    )
+    extra = {"n_blocks": int(mx.size), "blocks_left_out": left}
+    years_b = float(mx.size)
+    if mx.size < 5 or np.ptp(mx) == 0:
+        return GroupFit(
+            g.name,
+            method,
+            max(years_b, 1e-9),
+            mx,
+            {},
+            fitted=False,
+            extra=extra,
+            note=f"{mx.size} complete block(s) (>= 90 % of steps): no GEV fit (5 needed)",
+        )
+    xi, mu, sig = fit_gev(mx)
+    boot = {}
+    if n_boot:
+        res = _gev_fit_rows(rng.choice(mx, size=(n_boot, mx.size)), (mu, np.log(sig), xi))
+        boot = {"shape": res[:, 0], "location": res[:, 1], "scale": res[:, 2]}
+    note = f"{left} block(s) with < 90 % of steps left out" if left else ""
+    return GroupFit(
+        g.name,
+        method,
+        years_b,
+        mx,
+        {"shape": xi, "location": mu, "scale": sig},
+        boot,
+        note=note,
+        extra=extra | {"shape": xi, "location": mu, "scale": sig},
     )
 
 
