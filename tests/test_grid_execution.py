@@ -250,3 +250,23 @@ def test_a_successful_run_on_a_local_cluster_prints_no_traceback(grid, tmp_path)
     assert "Traceback" not in res.stderr and "distributed." not in res.stderr, res.stderr
     kept = [x for x in res.stderr.splitlines() if x.strip()]
     assert all(x.startswith(("grid: ", "wrote ")) for x in kept), kept
+
+
+def test_the_result_file_is_written_without_importing_distributed(tmp_path):
+    """xarray's scheduler probe in to_netcdf imports distributed (0.5-1 s, issue 25): under
+    without_distributed_lookup the same bytes, distributed never loaded, and importable after."""
+    code = f"""
+import sys
+import numpy as np, xarray as xr
+from wxops.grid.engine import without_distributed_lookup
+ds = xr.Dataset({{"p": (("lat", "lon"), np.arange(6.0).reshape(2, 3))}}, coords={{"lat": [1.0, 2.0]}})
+with without_distributed_lookup():
+    ds.to_netcdf({str(tmp_path / "a.nc")!r})
+print("distributed" in sys.modules, "dask.distributed" in sys.modules)
+ds.to_netcdf({str(tmp_path / "b.nc")!r})  # the probe as xarray makes it
+import distributed  # noqa: F401
+print("distributed" in sys.modules)
+"""
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert res.stdout.split() == ["False", "False", "True"]
+    assert (tmp_path / "a.nc").read_bytes() == (tmp_path / "b.nc").read_bytes()

@@ -317,7 +317,10 @@ def _write_dataset(ds, out: Path) -> None:
             text = {k: ds[k].astype(object) for k in ds.coords if ds[k].dtype.kind == "U"}
             ds.assign_coords(text).to_zarr(tmp, mode="w", consolidated=False)
         else:
-            ds.to_netcdf(tmp)
+            from wxops.grid.engine import without_distributed_lookup
+
+            with without_distributed_lookup():  # xarray's scheduler probe: 0.5-1 s of import
+                ds.to_netcdf(tmp)
 
     try:
         write_atomically(out, write)

@@ -278,6 +278,31 @@ def cluster_pays_s(workers: int) -> float:
 CLUSTER_PAYS_S = cluster_pays_s(os.cpu_count() or 1)
 
 
+@contextlib.contextmanager
+def without_distributed_lookup() -> Iterator[None]:
+    """A block in which importing ``distributed`` fails, when it is not imported yet.
+
+    ``xarray.Dataset.to_netcdf`` asks dask which scheduler runs (to pick its file lock and
+    whether to close the file between writes) by importing ``dask.distributed``: 0.5-1 s CPU a
+    small grid's whole process paid for nothing (issue 25). Before ``distributed`` is imported
+    no client can exist in this process, so the answer is the one the import would find (no
+    client: the threaded lock, no autoclose) and the same file is written. Once imported (a
+    run on the cluster), nothing changes.
+    """
+    names = ("distributed", "dask.distributed")
+    if any(n in sys.modules for n in names):
+        yield
+        return
+    for n in names:
+        sys.modules[n] = None  # type: ignore[assignment]  # import raises ImportError
+    try:
+        yield
+    finally:
+        for n in names:
+            if sys.modules.get(n, 0) is None:
+                del sys.modules[n]
+
+
 def run_grid(
     source: GridSource,
     analysis: str,
