@@ -32,7 +32,7 @@ def _order_pair(a: np.ndarray, k: int) -> tuple[float, float]:
         r = (k + 1.0) / n * m
         # the rank's spread in a subsample (binomial) with a wide margin: the series is
         # autocorrelated, so a strided subsample varies more than a random one
-        margin = 8.0 * math.sqrt(m * (k + 1.0) / n * (1.0 - (k + 1.0) / n)) + m / 100.0 + 2.0
+        margin = 5.0 * math.sqrt(m * (k + 1.0) / n * (1.0 - (k + 1.0) / n)) + m / 200.0 + 2.0
         i_lo, i_hi = int(r - margin), int(math.ceil(r + margin))
         c_lo = float(sub[i_lo]) if i_lo >= 0 else -np.inf
         c_hi = float(sub[i_hi]) if i_hi < m else np.inf
