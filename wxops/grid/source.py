@@ -203,8 +203,10 @@ def open_netcdf_files(paths: Sequence[str | Path]) -> xr.Dataset:
     """
     import xarray as xr
 
+    files = [str(p) for p in paths]
     return xr.open_mfdataset(
-        [str(p) for p in paths],
+        files,
+        engine=_netcdf_engine(files),
         combine="by_coords",
         chunks={},
         data_vars="minimal",
@@ -212,6 +214,23 @@ def open_netcdf_files(paths: Sequence[str | Path]) -> xr.Dataset:
         compat="override",
         join="outer",
     )
+
+
+def _netcdf_engine(files: Sequence[str]) -> str | None:
+    """``netcdf4`` when that backend opens every file (xarray's own first choice for them),
+    else None (xarray guesses, as before).
+
+    Named, xarray takes its built-in backend directly; unnamed, it first loads every installed
+    backend's plugin to ask each (cfgrib's loads eccodes: 0.3-0.6 s of a small grid's process,
+    issue 25). The same backend either way: xarray tries ``netcdf4`` first.
+    """
+    try:
+        import netCDF4  # noqa: F401  (the backend's library: without it xarray guesses)
+        from xarray.backends.netCDF4_ import NetCDF4BackendEntrypoint
+    except ImportError:
+        return None
+    nc4 = NetCDF4BackendEntrypoint()
+    return "netcdf4" if all(nc4.guess_can_open(f) for f in files) else None
 
 
 def open_grid(
