@@ -248,11 +248,11 @@ def check_params(source: GridSource, analysis: str, params: dict[str, Any]) -> N
 Execution = Literal["auto", "process", "cluster"]
 
 #: wall time a local cluster costs before and after its work: start, the workers' imports, stop
-#: [s]. Measured with benchmarks/compare_grid.py on 2 shared cores: start + stop alone 2.8-4.6 s
+#: [s]. Measured with benchmarks/compare/grid.py on 2 shared cores: start + stop alone 2.8-4.6 s
 #: at load 3-6 and 7-16 s at load 9-15, the workers' first imports on top.
 CLUSTER_START_S = 8.0
 #: CPU time of a cluster run over the CPU time of the same blocks in this process [-]: the
-#: workers' tasks plus the client's and scheduler's share. Measured (compare_grid.py
+#: workers' tasks plus the client's and scheduler's share. Measured (compare/grid.py
 #: --synthetic 40,3; 1,600 points x 3 years): (31.4 s in tasks + 7.3 s here) / 23.0 s = 1.68.
 CLUSTER_CPU_FACTOR = 1.7
 
@@ -271,11 +271,36 @@ def cluster_pays_s(workers: int) -> float:
 
 #: ``auto``: the blocks left go to a local cluster (one worker per core) when doing them in this
 #: process is projected to take more CPU time than this [s]. On the machine measured (2 cores)
-#: the cluster was behind at every size of benchmarks/compare_grid.py, up to the whole
+#: the cluster was behind at every size of benchmarks/compare/grid.py, up to the whole
 #: ERA-Interim grid (3,434 sea points, 15-24 CPU s: 24 s on the cluster against 16 s here at
 #: load 4, 124 s against 67 s at load 12) and a synthetic 1,600 points x 3 years (23 CPU s:
 #: 211 s against 139 s at load 15).
 CLUSTER_PAYS_S = cluster_pays_s(os.cpu_count() or 1)
+
+
+@contextlib.contextmanager
+def without_distributed_lookup() -> Iterator[None]:
+    """A block in which importing ``distributed`` fails, when it is not imported yet.
+
+    ``xarray.Dataset.to_netcdf`` asks dask which scheduler runs (to pick its file lock and
+    whether to close the file between writes) by importing ``dask.distributed``: 0.5-1 s CPU a
+    small grid's whole process paid for nothing (issue 25). Before ``distributed`` is imported
+    no client can exist in this process, so the answer is the one the import would find (no
+    client: the threaded lock, no autoclose) and the same file is written. Once imported (a
+    run on the cluster), nothing changes.
+    """
+    names = ("distributed", "dask.distributed")
+    if any(n in sys.modules for n in names):
+        yield
+        return
+    for n in names:
+        sys.modules[n] = None  # type: ignore[assignment]  # import raises ImportError
+    try:
+        yield
+    finally:
+        for n in names:
+            if sys.modules.get(n, 0) is None:
+                del sys.modules[n]
 
 
 def run_grid(
