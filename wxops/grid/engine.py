@@ -27,6 +27,7 @@ import json
 import math
 import os
 import sys
+import threading
 import time
 import uuid
 import warnings
@@ -290,7 +291,9 @@ def without_distributed_lookup() -> Iterator[None]:
     run on the cluster), nothing changes.
     """
     names = ("distributed", "dask.distributed")
-    if any(n in sys.modules for n in names):
+    # only while this is the process's one thread: another thread (a service job) importing
+    # distributed inside the block would fail
+    if any(n in sys.modules for n in names) or threading.active_count() > 1:
         yield
         return
     for n in names:

@@ -56,6 +56,11 @@ __all__ = [
 
 #: target size of one block of raw values (all variables, float64) [bytes]
 BLOCK_BYTES = 64 * 2**20
+#: fewest points in a block (memory permitting) [-]: a block's own cost (reading its slab,
+#: writing its part file, its task) is about that of 10-20 points' kernels, so a 99-point grid
+#: cut into 32 blocks of 4 spent more on blocks than on points (benchmarks/compare/grid.py:
+#: 3.1 CPU s in 25 blocks against 2.0-2.6 s in one, the plain loop 2.8 s)
+MIN_BLOCK_POINTS = 64
 _SPACE = ("latitude", "longitude")
 
 
@@ -180,14 +185,15 @@ def parse_chunks(text: str | None) -> tuple[int, int] | None:
 def default_chunks(
     n_times: int, n_vars: int, shape: tuple[int, int], *, min_blocks: int = 32
 ) -> tuple[int, int]:
-    """Points per block: about :data:`BLOCK_BYTES` of raw values, and at least ``min_blocks`` blocks.
+    """Points per block: about :data:`BLOCK_BYTES` of raw values, and at least ``min_blocks`` blocks
+    of at least :data:`MIN_BLOCK_POINTS` points (a small grid is a few blocks, not 32 tiny ones).
 
     Memory per task is one block (times x points x variables x 8 bytes) plus
     the kernel's per-point arrays, independent of the grid's size.
     """
     ny, nx = shape
     by_memory = max(1, BLOCK_BYTES // max(1, n_times * 8 * max(1, n_vars)))
-    pts = max(1, min(by_memory, math.ceil(ny * nx / min_blocks)))
+    pts = max(1, min(by_memory, max(MIN_BLOCK_POINTS, math.ceil(ny * nx / min_blocks))))
     cx = min(nx, max(1, int(math.sqrt(pts))))
     cy = min(ny, max(1, pts // cx))
     return cy, cx
