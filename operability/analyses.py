@@ -155,7 +155,7 @@ OPERABILITY = AnalysisSpec(
     kernel="wxops.operability.operability:operability",
     keys=("limit", "method", "period"),
     main="operability",
-    plots={"bars": "wxops.api_plots:_operability_plot"},
+    plots={"bars": "wxops.api.plots:_operability_plot"},
     prepare="wxops.operability.analyses:operability_params",
 )
 

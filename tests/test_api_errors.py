@@ -11,7 +11,7 @@ import inspect
 import pytest
 from helpers import bundled_store
 
-from wxops.api_result import Result, _short
+from wxops.api.result import Result, _short
 from wxops.weather.errors import InputError
 from wxops.weather.windows import window_table
 

@@ -93,7 +93,7 @@ def test_contours_title_prints_sigma_b0_as_zero(tmp_path):
 
 
 def test_api_repr_prints_noise_as_zero_and_table_keeps_it():
-    from wxops.api_result import Result
+    from wxops.api.result import Result
 
     t = pd.DataFrame({"site": ["x", "x"], "b": [1.58e-21, 0.315], "n": [1, 2]})
     r = Result("contours", "test", t)

@@ -196,7 +196,7 @@ WINDOWS = AnalysisSpec(
     kernel="wxops.weather.windows:window_table",
     keys=("criterion", "duration_h", "period"),
     main="wait_mean_h",
-    plots={"heatmap": "wxops.api_plots:_heatmap_plot"},
+    plots={"heatmap": "wxops.api.plots:_heatmap_plot"},
     prepare="wxops.weather.analyses:criteria",
 )
 
@@ -255,7 +255,7 @@ PERSISTENCE = AnalysisSpec(
     kernel="wxops.weather.analyses:persistence_kernel",
     keys=("criterion", "period"),
     main="tau_c_h",
-    plots={"threshold": "wxops.api_plots:_threshold_plot"},
+    plots={"threshold": "wxops.api.plots:_threshold_plot"},
     prepare="wxops.weather.analyses:criteria",
 )
 
@@ -462,9 +462,9 @@ EXTREMES = AnalysisSpec(
     keys=("period", "return_period_y"),
     main="value",
     plots={
-        "return_levels": "wxops.api_plots:_return_level_plot",
-        "fit": "wxops.api_plots:_fit_plot",
-        "diagnostics": "wxops.api_plots:_diagnostics_plot",
+        "return_levels": "wxops.api.plots:_return_level_plot",
+        "fit": "wxops.api.plots:_fit_plot",
+        "diagnostics": "wxops.api.plots:_diagnostics_plot",
     },
     prepare="wxops.weather.analyses:periods",
 )
@@ -581,7 +581,7 @@ CONTOURS = AnalysisSpec(
     kernel="wxops.weather.analyses:contours_kernel",
     keys=("return_period_y",),
     main="hs",
-    plots={"contours": "wxops.api_plots:_contour_plot"},
+    plots={"contours": "wxops.api.plots:_contour_plot"},
 )
 
 DESIGN = AnalysisSpec(
@@ -636,7 +636,7 @@ DESIGN = AnalysisSpec(
     kernel="wxops.weather.longterm:design_criteria",
     keys=(),
     main="hs_design_m",
-    plots={"fit": "wxops.api_plots:_design_plot"},
+    plots={"fit": "wxops.api.plots:_design_plot"},
 )
 
 

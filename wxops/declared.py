@@ -4,7 +4,7 @@ The specs live beside their kernels, one module per layer (:data:`SPEC_MODULES`)
 module finds them (every module-level ``AnalysisSpec``), so a new analysis is its kernel and
 its spec: a spec with ``generic = True`` gets its command (``wxops <name> SITE``), its API
 method (``Site.<name>()``) and, with ``grid = True``, its grid analysis
-(``wxops grid <name>``) from :mod:`wxops.commands.declared`, :class:`wxops.api_site.Site`
+(``wxops grid <name>``) from :mod:`wxops.commands.declared`, :class:`wxops.api.site.Site`
 and :mod:`wxops.grid.analyses` without another line.
 """
 

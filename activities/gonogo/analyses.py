@@ -284,8 +284,8 @@ DECIDE = AnalysisSpec(
     keys=("period",),
     main="p50_h",
     plots={
-        "decided": "wxops.api_decide:_decided_plot",
-        "tradeoff": "wxops.api_decide:_tradeoff_plot",
+        "decided": "wxops.api.decide:_decided_plot",
+        "tradeoff": "wxops.api.decide:_tradeoff_plot",
     },
     prepare="wxops.activities.gonogo.analyses:decide_params",
 )

@@ -1,7 +1,7 @@
 """A site of the Python API (:mod:`wxops.api`): its series and the analyses of RP-H103 Section 8.
 
 Each analysis calls the library function the CLI command calls and returns a
-:class:`~wxops.api_result.Result` with the plots that fit it (:mod:`wxops.api_plots`).
+:class:`~wxops.api.result.Result` with the plots that fit it (:mod:`wxops.api.plots`).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
-from wxops.api_plots import (
+from wxops.api.plots import (
     _exceedance_plot,
     _percentiles_plot,
     _synth_bic_plot,
@@ -23,7 +23,7 @@ from wxops.api_plots import (
     _synth_year_plot,
     _tide_plot,
 )
-from wxops.api_result import Result
+from wxops.api.result import Result
 
 if TYPE_CHECKING:
     from wxops.api import Study
@@ -611,10 +611,10 @@ class Site:
 
         ``forecasts="synthetic"`` with ``error="s0=0.15,s1=0.05,rho=0.8"``, or a forecast
         dataset's name; ``realisations``, ``alpha``/``p_accept``, ``sweep="alpha=0.6:1.0:0.05"``
-        and the rest as :func:`wxops.api_decide.decide_site`. ``.table``: per period the decided
+        and the rest as :func:`wxops.api.decide.decide_site`. ``.table``: per period the decided
         and perfect-foresight P50/P90, paired differences and exceedance probability.
         """
-        from wxops.api_decide import decide_site
+        from wxops.api.decide import decide_site
 
         return decide_site(self, network, **options)
 

@@ -18,9 +18,9 @@ the series, or the per-start frame of a simulation), ``.fits`` where distributio
 The store is opened read-only unless something is written (:meth:`Study.ingest`), so a notebook
 never blocks the nightly job for longer than one query.
 
-This module opens a store (:func:`open`, :class:`Study`); :class:`Site` lives in
-:mod:`wxops.api_site`, :class:`Result` in :mod:`wxops.api_result`, the plots in
-:mod:`wxops.api_plots`; all are importable from here.
+This package opens a store (:func:`open`, :class:`Study`); :class:`Site` lives in
+:mod:`wxops.api.site`, :class:`Result` in :mod:`wxops.api.result`, the plots in
+:mod:`wxops.api.plots`; all are importable from here.
 """
 
 from __future__ import annotations
@@ -30,8 +30,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from wxops.api_result import Result
-from wxops.api_site import Site
+from wxops.api.result import Result
+from wxops.api.site import Site
 
 __all__ = ["open", "Study", "Site", "Result"]
 

@@ -1,7 +1,7 @@
 """The result object of the Python API (:mod:`wxops.api`): its table, data, fits and plots.
 
 :class:`Result` is what every analysis of :class:`wxops.api.Site` returns; ``.plot.<kind>()``
-draws the report's figures through the functions in :mod:`wxops.api_plots`.
+draws the report's figures through the functions in :mod:`wxops.api.plots`.
 """
 
 from __future__ import annotations

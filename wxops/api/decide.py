@@ -1,6 +1,6 @@
 """``Site.decide``: a network decided on forecasts in the Python API (docs/methods.md 13).
 
-The same library calls as ``wxops simulate --decide-on``; the :class:`~wxops.api_result.Result`
+The same library calls as ``wxops simulate --decide-on``; the :class:`~wxops.api.result.Result`
 holds the per-period summary (``.table``), the per (start, realisation) frame (``.data``), the
 :class:`~wxops.activities.decide.DecideResult` (``.raw``), a sweep's trade-off table
 (``.diagnostics``) and the plots ``decided`` and (after a sweep) ``tradeoff``.
@@ -11,10 +11,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from wxops.api_result import Result
+from wxops.api.result import Result
 
 if TYPE_CHECKING:
-    from wxops.api_site import Site
+    from wxops.api.site import Site
 
 __all__ = ["decide_site"]
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from wxops.api_result import Result
+    from wxops.api.result import Result
 
 
 def _threshold_plot(r: Result, **kw: Any) -> Any:
