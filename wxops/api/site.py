@@ -453,6 +453,8 @@ class Site:
 
         if isinstance(given.get("alpha"), int | float) and not isinstance(given["alpha"], bool):
             given["alpha"] = str(given["alpha"])  # a factor as --alpha takes it (0.8)
+        if isinstance(given.get("compare"), Path):  # a plan file as the network is: a path
+            given["compare"] = str(given["compare"])
         # the API also takes the start times themselves (a DatetimeIndex), not only their words
         times = given.pop("starts") if not isinstance(given.get("starts", ""), str) else None
         df, checked, kernel = self._declared(spec, given, dataset, also)
