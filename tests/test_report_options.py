@@ -100,6 +100,65 @@ def test_out_of_range(tmp_path, section, options, line):
     assert _problems({section: options}, tmp_path) == [line]
 
 
+OPERATION = str(EXAMPLES / "operation_ensemble_lift.toml")
+_ISO = "must be 'latest' or an ISO 8601 time such as 2020-01-31T06:00Z"
+
+
+@pytest.mark.parametrize(
+    "section, field, name, value, line",
+    [
+        ("verify", "alpha", "alpha", [0.6, 1.0], None),
+        ("verify", "alpha", "alpha", [1e-9], None),
+        ("verify", "alpha", "alpha", [0.8, 0.0], "alpha[1]: must be a number in (0, 1] (got 0)"),
+        ("verify", "alpha", "alpha", [1.5], "alpha[0]: must be a number in (0, 1] (got 1.5)"),
+        ("verify", "p_accept", "p_accept", [0.0, 1.0], None),
+        (
+            "verify",
+            "p_accept",
+            "p_accept",
+            [-0.1],
+            "p_accept[0]: must be a number in [0, 1] (got -0.1)",
+        ),
+        ("verify", "rule", "rule", "ensemble", None),
+        ("verify", "rule", "rule", "vote", "rule: 'vote' is not one of ensemble, alpha, both"),
+        ("verify", "truth_kind", "truth_kind", "nrt", None),
+        ("verify", "forecast_dataset", "forecast_dataset", "ens", None),
+        ("gonogo", "issued", "issued", "latest", None),
+        ("gonogo", "issued", "issued", "2004-12-16T12:00Z", None),
+        ("gonogo", "issued", "issued", "soon", f"issued: {_ISO}"),
+        ("gonogo", "now", "now", "2004-12-16T18:00Z", None),
+        ("gonogo", "now", "now", "2004-13-01", "now: " + _ISO.replace("'latest' or ", "")),
+        ("gonogo", "start", "start", "tomorrow", "start: " + _ISO.replace("'latest' or ", "")),
+        ("gonogo", "forecast_dataset", "dataset", "ens", None),
+    ],
+)
+def test_a_section_takes_what_its_declared_parameter_takes(
+    tmp_path, section, field, name, value, line
+):
+    """The oracle: the declared parameter's own check (what `wxops verify` / `wxops gonogo`
+    and Site.verify / Site.gonogo apply) accepts exactly the values the section accepts;
+    ``line``: the section's refusal (None: accepted)."""
+    from wxops.activities.gonogo.analyses import GONOGO, VERIFY
+    from wxops.reports.config import parse_config
+    from wxops.weather.analysis import ParamError
+
+    spec = VERIFY if section == "verify" else GONOGO
+    try:
+        spec.param(name).check(value)
+        declared_ok = True
+    except ParamError:
+        declared_ok = False
+    assert declared_ok == (line is None)
+    options = {"operations": [OPERATION], field: value}
+    if section == "verify":
+        options["truth_dataset"] = "buoy"
+    if line is None:
+        cfg = parse_config({section: options}, source=tmp_path / "r.toml")
+        assert cfg.section(section)[field] == value
+    else:
+        assert _problems({section: options}, tmp_path) == [f"{section}.{line}"]
+
+
 @pytest.mark.parametrize("bad", [float("inf"), float("-inf"), float("nan")])
 def test_non_finite_numbers(tmp_path, bad):
     got = _problems(
@@ -146,7 +205,7 @@ def test_several_problems_at_once_cross_field_included(tmp_path):
         "verify.operations: missing: list at least one operation file",
         "verify.truth_dataset: missing: name the measured/hindcast dataset that says what happened",
         "verify.truth_kind: 'guess' is not one of hindcast, measured, nrt",
-        "verify.alpha[1]: 1.5 is not in [0, 1]",
+        "verify.alpha[1]: must be a number in (0, 1] (got 1.5)",
         "verify: sweep alpha or p_accept, not both (the curve has one swept value)",
         "gonogo.nrt: input should be a valid boolean (got 'no')",
         f"gonogo.operations[0]: file {str(tmp_path / 'missing.toml')!r} not found",

@@ -169,7 +169,7 @@ def test_config_problems_listed_at_once(vstore):
     msg = str(err.value)
     for part in (
         "verify.truth_dataset: missing",
-        "verify.alpha[1]: 1.5 is not in [0, 1]",
+        "verify.alpha[1]: must be a number in (0, 1] (got 1.5)",
         "verify: sweep alpha or p_accept, not both",
         "verify.rule: 'sometimes' is not one of",
         "verify.truth_kind: 'guess' is not one of",

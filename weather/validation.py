@@ -21,6 +21,7 @@ The problem text never quotes more than a short, sanitised piece of the offendin
 from __future__ import annotations
 
 import math
+from functools import partial
 from pathlib import Path
 from typing import Annotated, Any, TypeVar
 
@@ -37,7 +38,7 @@ from pydantic_core import ErrorDetails
 
 # show lives in errors: the CLI's option checks need it without loading pydantic
 # the bounds every face shares (the command line, the API, configuration files)
-from wxops.weather.analysis import MAX_HOURS, MAX_ITEMS, MAX_RETURN_PERIOD_Y
+from wxops.weather.analysis import MAX_HOURS, MAX_ITEMS, MAX_RETURN_PERIOD_Y, ParamError
 from wxops.weather.errors import ConfigError, show
 
 __all__ = [
@@ -178,7 +179,20 @@ def param_type(p: Any) -> Any:
         return int
     if p.kind == "flag":
         return bool
+    if p.kind == "time":  # the parameter's own check, so the file refuses what the CLI does
+        return Annotated[str, AfterValidator(partial(_time, p))]
     return list[str] if p.kind == "texts" else str
+
+
+def _time(p: Any, v: str) -> str:
+    """``v`` if the declared time parameter ``p`` takes it (an ISO 8601 time, or a word of
+    ``p.choices``), else its refusal in the parameter's words (without the name: the field's
+    path leads the message)."""
+    try:
+        p.check(v)
+    except ParamError as exc:
+        raise ValueError(exc.template) from None
+    return v
 
 
 #: a canonical variable name of the registry (``hs``, ``tp``, ...); anything else is refused

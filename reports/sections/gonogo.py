@@ -11,25 +11,34 @@ from typing import Any
 
 import pandas as pd
 
+from wxops.activities.gonogo.analyses import GONOGO
 from wxops.reports.cells import count_text
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots.gonogo import forecast_figure
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
-from wxops.weather.validation import Schema, files
+from wxops.weather.validation import Schema, files, param_type
 
 __all__ = ["SPEC", "build", "decision_section", "render_gonogo_page", "render_summary_page"]
+
+
+#: the times' types are the declared parameters' (wxops.activities.gonogo.analyses): the words
+#: of `wxops gonogo --issued/--start/--now` and of Site.gonogo ('latest' or an ISO 8601 time)
+_ISSUED = param_type(GONOGO.param("issued"))
+_START = param_type(GONOGO.param("start"))
+_NOW = param_type(GONOGO.param("now"))
+_DATASET = param_type(GONOGO.param("dataset"))  # the section's name for it: forecast_dataset
 
 
 class GonogoOptions(Schema):
     """``[gonogo]`` of REPORT.toml (docs/reports.md)."""
 
     operations: files("operation")  # type: ignore[valid-type]
-    issued: str = "latest"
-    start: str | None = None
-    now: str | None = None
-    forecast_dataset: str | None = None
+    issued: _ISSUED = GONOGO.param("issued").default  # type: ignore[valid-type]
+    start: _START | None = None  # type: ignore[valid-type]
+    now: _NOW | None = None  # type: ignore[valid-type]
+    forecast_dataset: _DATASET | None = None  # type: ignore[valid-type]
     nrt: bool = True
 
 

@@ -19,43 +19,39 @@ trade-off curve as a table and a figure. Every number is
 
 from __future__ import annotations
 
-from typing import Annotated
-
 import pandas as pd
-from pydantic import AfterValidator, Field, field_validator
+from pydantic import Field, field_validator
 
+from wxops.activities.gonogo.analyses import VERIFY
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
 from wxops.reports.plots.verify import tradeoff_figure
 from wxops.reports.sections.context import SectionContext
 from wxops.reports.sections.registry import SectionSpec
-from wxops.weather.choices import GONOGO_RULES, TRUTH_KINDS
-from wxops.weather.validation import FiniteFloat, Schema, choice, files
+from wxops.weather.validation import Schema, files, param_type
 
 __all__ = ["SPEC", "VerifyOptions", "build", "sweeps"]
 
-
-def _unit(v: float) -> float:
-    if not 0 <= v <= 1:
-        raise ValueError(f"{v!r} is not in [0, 1]")
-    return v
-
-
-UnitFloat = Annotated[FiniteFloat, AfterValidator(_unit)]
+#: the options' types are the declared parameters' (wxops.activities.gonogo.analyses): the
+#: bounds and words of `wxops verify` and of Site.verify (alpha in (0, 1], p_accept in [0, 1])
+_FORECAST, _TRUTH, _TRUTH_KIND, _RULE, _ALPHA, _P_ACCEPT = (
+    param_type(VERIFY.param(name))
+    for name in ("forecast_dataset", "truth_dataset", "truth_kind", "rule", "alpha", "p_accept")
+)
 
 
 class VerifyOptions(Schema):
     """``[verify]`` of REPORT.toml (docs/reports.md)."""
 
     operations: files("operation")  # type: ignore[valid-type]
-    forecast_dataset: str | None = None
-    truth_dataset: str = Field(
+    forecast_dataset: _FORECAST | None = None  # type: ignore[valid-type]
+    truth_dataset: _TRUTH = Field(  # type: ignore[valid-type]
         description="name the measured/hindcast dataset that says what happened"
     )
-    truth_kind: choice(TRUTH_KINDS) | None = None  # type: ignore[valid-type]
-    rule: choice(GONOGO_RULES) | None = None  # type: ignore[valid-type]
-    alpha: list[UnitFloat] | None = None
-    p_accept: list[UnitFloat] | None = None
+    truth_kind: _TRUTH_KIND | None = None  # type: ignore[valid-type]
+    rule: _RULE | None = None  # type: ignore[valid-type]
+    alpha: _ALPHA | None = None  # type: ignore[valid-type]
+    p_accept: _P_ACCEPT | None = None  # type: ignore[valid-type]
 
     @field_validator("alpha", "p_accept")
     @classmethod
