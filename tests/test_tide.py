@@ -55,7 +55,9 @@ def cg(record) -> TideFit:
 def test_coops_reader_real_record(record):
     assert detect_format(COOPS) == "coops"
     [r] = read_file(COOPS)
-    assert r.format == "coops" and r.n_records == 788 and r.ignored == []  # sigma: known, not stored
+    assert (
+        r.format == "coops" and r.n_records == 788 and r.ignored == []
+    )  # sigma: known, not stored
     assert r.variables["water_level"] == {
         "source": "v",
         "units": None,
