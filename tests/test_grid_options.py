@@ -17,7 +17,7 @@ from click.testing import CliRunner
 
 from wxops.cli import cli
 from wxops.commands import grid_analyses, persistence
-from wxops.commands.activities_decide import DECIDE_ONLY
+from wxops.commands.campaign.decide import DECIDE_ONLY
 from wxops.commands.campaign.simulate import simulate_cmd
 from wxops.commands.operability.site import operability_cmd
 from wxops.params import Float, FloatList, OutputFile

@@ -20,7 +20,7 @@ import click
 from wxops.activities.analyses import SIMULATE
 from wxops.commands import declared
 from wxops.commands import persistence as site_persistence
-from wxops.commands.activities_decide import DECIDE_ONLY
+from wxops.commands.campaign.decide import DECIDE_ONLY
 from wxops.commands.campaign.options import plan_argument
 from wxops.commands.campaign.simulate import simulate_cmd
 from wxops.commands.grid_run import RUN_OPTIONS, file_key, run

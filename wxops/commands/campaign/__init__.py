@@ -2,8 +2,8 @@
 (RP-H103 8.5.3; docs/methods.md 6, 8, 9).
 
 One module per command (:mod:`~wxops.commands.campaign.network`,
-:mod:`~wxops.commands.campaign.simulate`, :mod:`~wxops.commands.campaign.ranking`), a fleet
-file's views in :mod:`~wxops.commands.campaign.fleet`, what ``simulate`` and ``campaign``
+:mod:`~wxops.commands.campaign.simulate`, :mod:`~wxops.commands.campaign.ranking`; the
+``simulate --decide-on`` group in :mod:`~wxops.commands.campaign.decide`), a fleet file's views in :mod:`~wxops.commands.campaign.fleet`, what ``simulate`` and ``campaign``
 share on the command line in :mod:`~wxops.commands.campaign.options`; their analysis options
 are declared in :mod:`wxops.activities.analyses`. This package lists the commands.
 """

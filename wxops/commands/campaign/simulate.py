@@ -14,7 +14,7 @@ from typing import Any
 import click
 
 from wxops.activities.analyses import SIMULATE
-from wxops.commands.activities_decide import decide_options
+from wxops.commands.campaign.decide import decide_options
 from wxops.commands.campaign.options import (
     SITE_OPTIONS,
     _censored_text,
@@ -34,7 +34,7 @@ __all__ = ["simulate_cmd"]
 
 def _alpha_as_text(f: Any) -> Any:
     """Hand ``--alpha`` on as ``alpha_text``, the keyword the ``--decide-on`` group's run
-    (:func:`wxops.commands.activities_decide.run_decided`) takes."""
+    (:func:`wxops.commands.campaign.decide.run_decided`) takes."""
 
     @functools.wraps(f)
     def wrapper(*args: Any, **kw: Any) -> Any:
