@@ -17,7 +17,7 @@ usage error (exit 2) naming the option and the reason::
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from typing import TYPE_CHECKING, Any, TypeVar
 
 import click
@@ -31,6 +31,7 @@ F = TypeVar("F", bound=Callable[..., Any])
 __all__ = [
     "given",
     "param_option",
+    "param_options",
     "refuse_options",
     "refuse_unused",
     "spec_options",
@@ -72,11 +73,15 @@ def refuse_options(command: click.Command, reasons: Mapping[str, str]) -> Callab
     unknown = set(reasons) - set(options)
     if unknown:  # a reason for an option the site command no longer has: say so at import
         raise ValueError(f"{command.name}: no options {sorted(unknown)} to refuse")
-    stand_ins = [_Refused(options[name], why) for name, why in reasons.items()]
+    return _attach([_Refused(options[name], why) for name, why in reasons.items()])
+
+
+def _attach(options: list[click.Option]) -> Callable[[F], F]:
+    """Decorate a command with built click options, listed in ``--help`` in the given order."""
 
     def deco(f: F) -> F:
-        for c in reversed(stand_ins):
-            click.decorators._param_memo(f, c)
+        for o in reversed(options):
+            click.decorators._param_memo(f, o)
         return f
 
     return deco
@@ -102,8 +107,13 @@ class _Refused(click.Option):
         return super().handle_parse_result(ctx, opts, args)
 
 
-def _click_option(p: Param) -> click.Option:
-    """The click option of one declared parameter (the validated types of wxops.params)."""
+def _click_option(p: Param, *, bound: bool = True) -> click.Option:
+    """The click option of one declared parameter (the validated types of wxops.params).
+
+    ``bound``: the values go through the spec's ``bind``, which says "is required" in its own
+    words, so click lets a required option default to None; a command's own option group is
+    not bound and click reports a missing required option (exit 2).
+    """
     from wxops.context import AliasOption
     from wxops.params import Float, FloatList, Int, Time
 
@@ -134,18 +144,20 @@ def _click_option(p: Param) -> click.Option:
     else:
         kw |= {"default": p.default}
     kw["required"] = p.required
+    if p.required and not bound:
+        kw.pop("default", None)
     return (AliasOption if p.aliases else click.Option)(decls, **kw)
 
 
 def param_option(p: Param) -> Callable[[F], F]:
     """Decorate a command with the option of one declared parameter."""
-    option = _click_option(p)
+    return _attach([_click_option(p)])
 
-    def deco(f: F) -> F:
-        click.decorators._param_memo(f, option)
-        return f
 
-    return deco
+def param_options(params: Iterable[Param]) -> Callable[[F], F]:
+    """Decorate a command with the options of declared parameters, in their order (a command's
+    own option group, declared once as :class:`~wxops.weather.analysis.Param` s)."""
+    return _attach([_click_option(p, bound=False) for p in params])
 
 
 def spec_options(spec: AnalysisSpec, *, grid: bool = False) -> Callable[[F], F]:
@@ -158,13 +170,7 @@ def spec_options(spec: AnalysisSpec, *, grid: bool = False) -> Callable[[F], F]:
     for p in spec.params:
         opt = _click_option(p)
         options.append(_Refused(opt, p.grid) if grid and p.grid else opt)
-
-    def deco(f: F) -> F:
-        for o in reversed(options):
-            click.decorators._param_memo(f, o)
-        return f
-
-    return deco
+    return _attach(options)
 
 
 def spec_params(

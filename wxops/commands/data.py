@@ -8,10 +8,11 @@ from typing import Any
 import click
 
 from wxops.context import AppContext, pass_app
-from wxops.options import spec_options, spec_params
+from wxops.options import param_options, spec_options, spec_params
 from wxops.output import FORMATS, emit, format_option
-from wxops.params import Float, OutputFile, Time
+from wxops.params import OutputFile
 from wxops.weather.analyses import SPLICE
+from wxops.weather.analysis import Param
 from wxops.weather.choices import KINDS, ON_CONFLICT
 from wxops.weather.errors import InputError
 from wxops.weather.readers import input_formats
@@ -52,89 +53,85 @@ def _output_format(ctx: click.Context, param: click.Parameter, value: str) -> st
     raise click.BadParameter(f"{value!r} is not one of {', '.join(FORMATS)}")
 
 
+#: ``--dataset`` of ``info`` and ``export``
+_DATASET = Param("dataset", "text", "Dataset name.")
+
+#: ``ingest``'s options before ``--format``, declared once (names are ``ingest_files``' keywords)
+INGEST_PARAMS = (
+    Param("site", "text", "Site name (created on first use).", required=True),
+    Param(
+        "fmt_in",
+        "choice",
+        "Input format (auto: detected from the file).",
+        default="auto",
+        choices=tuple(input_formats()),
+        flag="--input-format",
+        show_default=True,
+    ),
+    Param(
+        "kind", "choice", "What the data are.", default="hindcast", choices=KINDS, show_default=True
+    ),
+    Param(
+        "dataset",
+        "text",
+        "Dataset name within the site [default: the kind]; "
+        "files of one dataset merge into one series.",
+    ),
+    Param("provider", "text", "Who produced the data (e.g. 'ECMWF ERA5', 'NDBC')."),
+    Param("issued", "time", "Forecast issue time (ISO 8601; UTC unless an offset is given)."),
+    Param(
+        "lat",
+        "float",
+        "Site latitude [deg N]; for a NetCDF grid: the point to take.",
+        lo=-90,
+        hi=90,
+        unit="deg",
+    ),
+    Param("lon", "float", "Site longitude [deg E].", lo=-180, hi=360, unit="deg"),
+    Param(
+        "max_distance_km",
+        "float",
+        "Grids: farthest sea point from --lat/--lon [km] [default: one cell's diagonal].",
+        lo=0,
+        hi=20_040,
+        lo_open=True,
+        unit="km",
+    ),
+    Param(
+        "depth_m",
+        "float",
+        "Water depth [m].",
+        lo=0,
+        hi=12_000,
+        lo_open=True,
+        unit="m",
+        flag="--depth",
+    ),
+    Param("notes", "text", "Free-text notes on the site (replace the stored ones)."),
+    Param("all_points", "flag", "NetCDF grid: every sea point as its own site SITE_latX_lonY."),
+    Param(
+        "mapping",
+        "texts",
+        "Map a column to a canonical variable, e.g. --map hs=Hm0 (repeatable).",
+        flag="--map",
+        metavar="CANONICAL=COLUMN",
+    ),
+    Param("time_format", "text", "strftime format of the time column, e.g. %Y-%m-%d-%H."),
+    Param("tz", "text", "Time zone of times without an offset, e.g. Europe/Oslo [default: UTC]."),
+    Param(
+        "on_conflict",
+        "choice",
+        "Different values for a time already stored: fail, take the new, keep the old.",
+        default="error",
+        choices=ON_CONFLICT,
+        show_default=True,
+    ),
+)
+
+
 @click.command()
 @click.argument("files", nargs=-1, required=True, type=click.Path(path_type=Path))
-@click.option("--site", required=True, help="Site name (created on first use).")
-@click.option(
-    "--input-format",
-    "fmt_in",
-    type=click.Choice(input_formats()),
-    default="auto",
-    show_default=True,
-    help="Input format (auto: detected from the file).",
-)
-@click.option(
-    "--kind",
-    type=click.Choice(KINDS),
-    default="hindcast",
-    show_default=True,
-    help="What the data are.",
-)
-@click.option(
-    "--dataset",
-    default=None,
-    help="Dataset name within the site [default: the kind]; "
-    "files of one dataset merge into one series.",
-)
-@click.option("--provider", default=None, help="Who produced the data (e.g. 'ECMWF ERA5', 'NDBC').")
-@click.option(
-    "--issued",
-    type=Time(),
-    default=None,
-    help="Forecast issue time (ISO 8601; UTC unless an offset is given).",
-)
-@click.option(
-    "--lat",
-    type=Float(-90, 90, unit="deg"),
-    default=None,
-    help="Site latitude [deg N]; for a NetCDF grid: the point to take.",
-)
-@click.option(
-    "--lon", type=Float(-180, 360, unit="deg"), default=None, help="Site longitude [deg E]."
-)
-@click.option(
-    "--max-distance-km",
-    type=Float(0, 20_040, lo_open=True, unit="km"),
-    default=None,
-    help="Grids: farthest sea point from --lat/--lon [km] [default: one cell's diagonal].",
-)
-@click.option(
-    "--depth",
-    "depth_m",
-    type=Float(0, 12_000, lo_open=True, unit="m"),
-    default=None,
-    help="Water depth [m].",
-)
-@click.option(
-    "--notes", default=None, help="Free-text notes on the site (replace the stored ones)."
-)
-@click.option(
-    "--all-points",
-    is_flag=True,
-    help="NetCDF grid: every sea point as its own site SITE_latX_lonY.",
-)
-@click.option(
-    "--map",
-    "mapping",
-    multiple=True,
-    metavar="CANONICAL=COLUMN",
-    help="Map a column to a canonical variable, e.g. --map hs=Hm0 (repeatable).",
-)
-@click.option(
-    "--time-format", default=None, help="strftime format of the time column, e.g. %Y-%m-%d-%H."
-)
-@click.option(
-    "--tz",
-    default=None,
-    help="Time zone of times without an offset, e.g. Europe/Oslo [default: UTC].",
-)
-@click.option(
-    "--on-conflict",
-    type=click.Choice(ON_CONFLICT),
-    default="error",
-    show_default=True,
-    help="Different values for a time already stored: fail, take the new, keep the old.",
-)
+@param_options(INGEST_PARAMS)
 @click.option(
     "--format",
     "--report",
@@ -146,27 +143,7 @@ def _output_format(ctx: click.Context, param: click.Parameter, value: str) -> st
     help="How to print what was ingested (--report is an alias).",
 )
 @pass_app
-def ingest(
-    app: AppContext,
-    files: tuple[Path, ...],
-    site: str,
-    fmt_in: str,
-    kind: str,
-    dataset: str | None,
-    provider: str | None,
-    issued: str | None,
-    lat: float | None,
-    lon: float | None,
-    max_distance_km: float | None,
-    depth_m: float | None,
-    notes: str | None,
-    all_points: bool,
-    mapping: tuple[str, ...],
-    time_format: str | None,
-    tz: str | None,
-    on_conflict: str,
-    fmt: str,
-) -> None:
+def ingest(app: AppContext, files: tuple[Path, ...], fmt: str, **opts: Any) -> None:
     """Load metocean files (CSV, NetCDF, NDBC, GRIB) into the store, in one transaction.
 
     \b
@@ -181,8 +158,9 @@ def ingest(
     """
     from wxops.weather.ingest import ingest_advice, ingest_files
 
-    if (lat is None) != (lon is None):
+    if (opts["lat"] is None) != (opts["lon"] is None):
         raise click.UsageError("give both --lat and --lon, or neither")
+    issued = opts.pop("issued")
     try:
         issued_ts = None
         if issued is not None:
@@ -194,22 +172,10 @@ def ingest(
     reports = ingest_files(
         app.store(),
         list(files),
-        site=site,
-        kind=kind,
-        dataset=dataset,
-        provider=provider,
         issued=issued_ts,
-        fmt=fmt_in,
-        mapping=parse_mapping(mapping),
-        time_format=time_format,
-        lat=lat,
-        lon=lon,
-        max_distance_km=max_distance_km,
-        depth_m=depth_m,
-        all_points=all_points,
-        on_conflict=on_conflict,
-        tz=tz,
-        notes=notes,  # type: ignore[arg-type]
+        fmt=opts.pop("fmt_in"),
+        mapping=parse_mapping(opts.pop("mapping")),
+        **opts,
     )
     if fmt == "table" and any(r.kind == "forecast" for r in reports):
         # an archive is one row per issue and member (1,790 for one ensemble file): the table
@@ -284,15 +250,14 @@ def sites(app: AppContext, fmt: str) -> None:
 
 @click.command()
 @click.argument("site")
-@click.option(
-    "--kind",
-    type=click.Choice(KINDS),
-    default=None,
-    help="Dataset kind [default: the hindcast/measured one].",
-)
-@click.option("--dataset", default=None, help="Dataset name.")
-@click.option(
-    "--issued", default=None, help="Forecast issue ('latest' or ISO time) with --kind forecast."
+@param_options(
+    (
+        Param(
+            "kind", "choice", "Dataset kind [default: the hindcast/measured one].", choices=KINDS
+        ),
+        _DATASET,
+        Param("issued", "text", "Forecast issue ('latest' or ISO time) with --kind forecast."),
+    )
 )
 @format_option
 @pass_app
@@ -368,11 +333,15 @@ def info(
     type=OutputFile([".csv", ".parquet", ".nc"]),
     help="Output file: .csv, .parquet or .nc (CF NetCDF).",
 )
-@click.option("--kind", type=click.Choice(KINDS), default=None, help="Dataset kind.")
-@click.option("--dataset", default=None, help="Dataset name.")
-@click.option("--start", type=Time(), default=None, help="First time (ISO, UTC).")
-@click.option("--end", type=Time(), default=None, help="Last time (ISO, UTC).")
-@click.option("--no-qc", is_flag=True, help="Keep values outside the QC ranges.")
+@param_options(
+    (
+        Param("kind", "choice", "Dataset kind.", choices=KINDS),
+        _DATASET,
+        Param("start", "time", "First time (ISO, UTC)."),
+        Param("end", "time", "Last time (ISO, UTC)."),
+        Param("no_qc", "flag", "Keep values outside the QC ranges."),
+    )
+)
 @pass_app
 def export(
     app: AppContext,

@@ -11,8 +11,10 @@ from typing import TYPE_CHECKING
 
 import click
 
-from wxops.output import emit, format_option
-from wxops.params import MAX_HOURS, Float, OutputFile
+from wxops.options import param_options
+from wxops.output import apply_options, emit, format_option
+from wxops.params import MAX_HOURS, OutputFile
+from wxops.weather.analysis import Param
 from wxops.weather.choices import RAO_CONVENTIONS, RESPONSE_CONVERSIONS, RESPONSE_STATISTICS
 from wxops.weather.errors import InputError
 
@@ -58,22 +60,36 @@ out_option = click.option(
 )
 
 
-_x_max_option = click.option(
-    "--x-max",
-    type=Float(0, 1e6, lo_open=True),
+#: every table command's output: the CSV file and how to print the table
+_table_output = apply_options([out_option, format_option])
+
+_X_MAX = Param(
+    "x_max",
+    "float",
+    "Response limit X_max [response unit].",
     required=True,
-    help="Response limit X_max [response unit].",
+    lo=0,
+    hi=1e6,
+    lo_open=True,
 )
 
 
-def _duration_option(used_by: str):
+def _duration(used_by: str) -> Param:
     """``--duration-h`` [h], the duration of a most probable maximum, for the option ``used_by``."""
-    return click.option(
-        "--duration-h",
-        type=Float(0, MAX_HOURS, lo_open=True, unit="h"),
-        default=None,
-        help=f"Duration for {used_by} [h].",
+    return Param(
+        "duration_h",
+        "float",
+        f"Duration for {used_by} [h].",
+        lo=0,
+        hi=MAX_HOURS,
+        lo_open=True,
+        unit="h",
     )
+
+
+def _tz(help: str) -> Param:
+    """``--tz`` (``tz_text``): a Tz grid as :func:`parse_periods` reads it."""
+    return Param("tz_text", "text", help, flag="--tz")
 
 
 def _write_or_emit(table, out: Path | None, fmt: str, extra=None) -> None:
@@ -108,38 +124,39 @@ def limits() -> None:
 
 @limits.command("from-rao")
 @click.argument("rao_file", type=click.Path(path_type=Path))
-@_x_max_option
-@click.option(
-    "--statistic",
-    type=click.Choice(RESPONSE_STATISTICS),
-    default="significant",
-    show_default=True,
-    help="X: significant amplitude 2 sqrt(m0), most probable maximum, or sqrt(m0).",
+@param_options(
+    (
+        _X_MAX,
+        Param(
+            "statistic",
+            "choice",
+            "X: significant amplitude 2 sqrt(m0), most probable maximum, or sqrt(m0).",
+            default="significant",
+            choices=RESPONSE_STATISTICS,
+            show_default=True,
+        ),
+        _duration("--statistic mpm"),
+        _tz("Tz grid, start:stop:step or list [default 3:15:0.5]."),
+        Param(
+            "rao_convention",
+            "choice",
+            "RAO headings: wxops = waves coming from, clockwise from the bow, 0 = head seas; "
+            "wamit = propagation direction anticlockwise, 180 = head seas.",
+            default="wxops",
+            choices=RAO_CONVENTIONS,
+            show_default=True,
+        ),
+        Param("name", "text", "Table name [default: RAO file, statistic, limit, spectrum]."),
+        Param(
+            "gamma",
+            "text",
+            "Wave spectrum of the response: pm (default, Pierson-Moskowitz as docs/methods.md 5) "
+            "or a JONSWAP gamma in [1, 7) (Tp = Tz / (Tz/Tp)(gamma), RP-H103 2.2.6.8).",
+            metavar="pm|G",
+        ),
+    )
 )
-@_duration_option("--statistic mpm")
-@click.option(
-    "--tz", "tz_text", default=None, help="Tz grid, start:stop:step or list [default 3:15:0.5]."
-)
-@click.option(
-    "--rao-convention",
-    type=click.Choice(RAO_CONVENTIONS),
-    default="wxops",
-    show_default=True,
-    help="RAO headings: wxops = waves coming from, clockwise from the bow, 0 = head seas; "
-    "wamit = propagation direction anticlockwise, 180 = head seas.",
-)
-@click.option(
-    "--name", default=None, help="Table name [default: RAO file, statistic, limit, spectrum]."
-)
-@click.option(
-    "--gamma",
-    default=None,
-    metavar="pm|G",
-    help="Wave spectrum of the response: pm (default, Pierson-Moskowitz as docs/methods.md 5) or a "
-    "JONSWAP gamma in [1, 7) (Tp = Tz / (Tz/Tp)(gamma), RP-H103 2.2.6.8).",
-)
-@out_option
-@format_option
+@_table_output
 def from_rao(
     rao_file, x_max, statistic, duration_h, tz_text, rao_convention, name, gamma, out, fmt
 ):
@@ -181,17 +198,20 @@ def from_rao(
 
 @limits.command("from-response")
 @click.argument("response_file", type=click.Path(path_type=Path))
-@_x_max_option
-@click.option(
-    "--convert",
-    type=click.Choice(RESPONSE_CONVERSIONS),
-    default=None,
-    help="Turn significant amplitudes into most probable maxima over --duration-h.",
+@param_options(
+    (
+        _X_MAX,
+        Param(
+            "convert",
+            "choice",
+            "Turn significant amplitudes into most probable maxima over --duration-h.",
+            choices=RESPONSE_CONVERSIONS,
+        ),
+        _duration("--convert"),
+        Param("name", "text", "Table name."),
+    )
 )
-@_duration_option("--convert")
-@click.option("--name", default=None, help="Table name.")
-@out_option
-@format_option
+@_table_output
 def from_response(response_file, x_max, convert, duration_h, name, out, fmt):
     """Hs_max = X_max / X|Hs=1 from a response-per-unit-Hs table (columns tz|tp[, direction_deg], x_per_hs).
 
@@ -210,34 +230,47 @@ def from_response(response_file, x_max, convert, duration_h, name, out, fmt):
 
 
 @limits.command("barge-hit")
-@click.option(
-    "--hoist-speed",
-    type=Float(0, 20, lo_open=True, unit="m/s"),
-    required=True,
-    help="Hoisting speed U [m/s].",
+@param_options(
+    (
+        Param(
+            "hoist_speed",
+            "float",
+            "Hoisting speed U [m/s].",
+            required=True,
+            lo=0,
+            hi=20,
+            lo_open=True,
+            unit="m/s",
+        ),
+        _tz(
+            "Tz of the relative motion [s]: one value, a list or start:stop:step [default 3:13:1]."
+        ),
+        Param(
+            "probability",
+            "float",
+            "Acceptable probability of a re-hit per lift.",
+            default=0.001,
+            lo=0,
+            hi=1,
+            lo_open=True,
+            hi_open=True,
+            show_default=True,
+        ),
+        Param(
+            "sigma_per_hs",
+            "float",
+            "Std. dev. of the relative motion for Hs = 1 m [m/m]; "
+            "0.25 = relative motion = wave motion.",
+            default=0.25,
+            lo=0,
+            hi=10,
+            lo_open=True,
+            unit="m/m",
+            show_default=True,
+        ),
+    )
 )
-@click.option(
-    "--tz",
-    "tz_text",
-    default=None,
-    help="Tz of the relative motion [s]: one value, a list or start:stop:step [default 3:13:1].",
-)
-@click.option(
-    "--probability",
-    type=Float(0, 1, lo_open=True, hi_open=True),
-    default=0.001,
-    show_default=True,
-    help="Acceptable probability of a re-hit per lift.",
-)
-@click.option(
-    "--sigma-per-hs",
-    type=Float(0, 10, lo_open=True, unit="m/m"),
-    default=0.25,
-    show_default=True,
-    help="Std. dev. of the relative motion for Hs = 1 m [m/m]; 0.25 = relative motion = wave motion.",
-)
-@out_option
-@format_option
+@_table_output
 def barge_hit_cmd(hoist_speed, tz_text, probability, sigma_per_hs, out, fmt):
     """Lift-off from a barge, RP-H103 9.5.2: tau = U Tz / sigma for P(tau) < probability, sigma_max, Hs_max.
 
@@ -263,14 +296,13 @@ def barge_hit_cmd(hoist_speed, tz_text, probability, sigma_per_hs, out, fmt):
 
 @limits.command("slack-sling")
 @click.argument("object_file", type=click.Path(path_type=Path))
-@click.option(
-    "--tz", "tz_text", default=None, help="Tz grid [default: the file's tz_s, else 3:13:1]."
+@param_options(
+    (
+        _tz("Tz grid [default: the file's tz_s, else 3:13:1]."),
+        Param("details", "flag", "Print the forces per stage and Tz instead of the table."),
+    )
 )
-@click.option(
-    "--details", is_flag=True, help="Print the forces per stage and Tz instead of the table."
-)
-@out_option
-@format_option
+@_table_output
 def slack_sling_cmd(object_file, tz_text, details, out, fmt):
     """Limiting Hs by Tz from the slack-sling criterion F_hyd <= 0.9 F_static_min (RP-H103 4.3-4.4).
 
