@@ -13,7 +13,7 @@ command's own (its dataset, its table's columns, its per-site files) with
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import click
 
@@ -78,11 +78,13 @@ SITE_COMMANDS: dict[str, click.Command] = {
 _FACE_APPLIES = {"start", "end", "fmt"}
 
 
-def _declared(spec: AnalysisSpec):
-    """The grid face of a declared analysis: the spec's options (those that cannot apply per
+def _grid_command(spec: AnalysisSpec, *arguments: Any, help: str | None = None):
+    """The grid command of a declared analysis (``wxops grid NAME_OF_SPEC``): the argument
+    ``NAME`` (the grid), then ``arguments``, the spec's options (those that cannot apply per
     point refused with :attr:`Param.grid`'s reason), the site command's own options refused
     (:data:`FACE_REFUSED`) or taken as they are (:data:`_FACE_APPLIES`), then where the run
-    goes. A site option in neither list is an error here, at import (never ignored)."""
+    goes; the command gets the app first. A site option in neither list is an error here, at
+    import (never ignored). ``help``: the command's help [default: its docstring]."""
     site = SITE_COMMANDS[spec.name]
     # the rest of simulate's --decide-on group stays with the site command (its --workers
     # run realisations, not grid blocks): not offered at all
@@ -99,16 +101,16 @@ def _declared(spec: AnalysisSpec):
     refuse = refuse_options(site, {n: why for n, why in FACE_REFUSED.items() if n in face})
 
     def deco(f):
-        f = format_option(_time_span_options(apply_options(RUN_OPTIONS)(f)))
-        return spec_options(spec, grid=True)(refuse(f))
+        f = format_option(_time_span_options(apply_options(RUN_OPTIONS)(pass_app(f))))
+        f = apply_options([click.argument("name"), *arguments])(
+            spec_options(spec, grid=True)(refuse(f))
+        )
+        return click.command(spec.name.replace("_", "-"), help=help)(f)
 
     return deco
 
 
-@click.command("windows")
-@click.argument("name")
-@_declared(WINDOWS)
-@pass_app
+@_grid_command(WINDOWS)
 def windows(app: AppContext, name: str, **opts) -> None:
     """Weather windows at every point (docs/methods.md 2.5): p_window, waits, n_windows per period.
 
@@ -124,10 +126,7 @@ def windows(app: AppContext, name: str, **opts) -> None:
     run(app, name, "windows", kernel, kernel, opts)
 
 
-@click.command("persistence")
-@click.argument("name")
-@_declared(PERSISTENCE)
-@pass_app
+@_grid_command(PERSISTENCE)
 def persistence(app: AppContext, name: str, **opts) -> None:
     """Persistence statistics at every point (RP-H103 8.5.2, docs/methods.md 2): tau_c_h, Nc, Weibull fits.
 
@@ -143,10 +142,7 @@ def persistence(app: AppContext, name: str, **opts) -> None:
     run(app, name, "persistence", kernel, kernel, opts)
 
 
-@click.command("operability")
-@click.argument("name")
-@_declared(OPERABILITY)
-@pass_app
+@_grid_command(OPERABILITY)
 def operability(app: AppContext, name: str, **opts) -> None:
     """Operability (fraction 0-1) at every point for limiting-Hs tables (docs/methods.md 5).
 
@@ -163,11 +159,7 @@ def operability(app: AppContext, name: str, **opts) -> None:
     run(app, name, "operability", kernel, key, opts)
 
 
-@click.command("simulate")
-@click.argument("name")
-@plan_argument
-@_declared(SIMULATE)
-@pass_app
+@_grid_command(SIMULATE, plan_argument)
 def simulate(app: AppContext, name: str, network_file: Path, **opts) -> None:
     """An activity network simulated from every start at every point (RP-H103 8.5.3, docs/methods.md 6).
 
@@ -199,13 +191,6 @@ def simulate(app: AppContext, name: str, network_file: Path, **opts) -> None:
 def _generic(spec: AnalysisSpec) -> click.Command:
     """The grid analysis of a generic spec (``grid = True``): its options, its kernel per point."""
 
-    @pass_app
-    def cmd(app: AppContext, name: str, **opts) -> None:
-        _params, kernel = spec_params(spec, opts)
-        run(app, name, spec.name, kernel, kernel, opts)
-
-    f = _declared(spec)(cmd)
-    f = click.argument("name")(f)
     help_text = (
         f"{spec.title[:1].upper()}{spec.title[1:]}, at every point.\n\n"
         f"The options and kernel of `wxops {spec.name.replace('_', '-')} SITE`, plus where the "
@@ -214,7 +199,13 @@ def _generic(spec: AnalysisSpec) -> click.Command:
         f"  wxops grid {spec.name.replace('_', '-')} erai --by month --out {spec.name}.nc "
         "--points points.csv"
     )
-    return click.command(spec.name.replace("_", "-"), help=help_text)(f)
+
+    @_grid_command(spec, help=help_text)
+    def cmd(app: AppContext, name: str, **opts) -> None:
+        _params, kernel = spec_params(spec, opts)
+        run(app, name, spec.name, kernel, kernel, opts)
+
+    return cmd
 
 
 def _generic_commands() -> list[click.Command]:
