@@ -9,10 +9,10 @@ import click
 
 from wxops.activities.gonogo.analyses import GONOGO
 from wxops.context import AppContext, pass_app
-from wxops.options import spec_options, spec_params
+from wxops.options import param_options, spec_options, spec_params
 from wxops.output import TABLE_SUFFIXES, emit, format_option, to_jsonable
-from wxops.params import MAX_HOURS, Float, FloatList, Int, OutputFile
-from wxops.weather.analysis import parse_numbers
+from wxops.params import MAX_HOURS, OutputFile
+from wxops.weather.analysis import Param, parse_numbers
 from wxops.weather.choices import TRUTH_KINDS
 from wxops.weather.errors import DataError
 
@@ -58,36 +58,41 @@ def forecasts(app: AppContext, site: str, dataset: str | None, fmt: str) -> None
     )
 
 
+def _t_pop(name: str, kind: Any, help: str, **kw: Any) -> Param:
+    """``--t-pop`` of ``alpha`` (one T_POP) and ``alpha fit`` (its rows): T_POP [h]."""
+    return Param(name, kind, help, lo=0, hi=MAX_HOURS, lo_open=True, unit="h", flag="--t-pop", **kw)
+
+
+def _op_lim(name: str, kind: Any, help: str, **kw: Any) -> Param:
+    """``--op-lim`` of ``alpha`` (one OP_LIM) and ``alpha fit`` (its columns): Hs [m], or a wind speed."""
+    return Param(name, kind, help, lo=0, hi=1000, lo_open=True, flag="--op-lim", **kw)
+
+
 @click.group(invoke_without_command=True)
-@click.option(
-    "--t-pop",
-    "t_pop_h",
-    type=Float(0, MAX_HOURS, lo_open=True, unit="h"),
-    default=None,
-    help="Planned operation period T_POP [h].",
-)
-@click.option(
-    "--op-lim",
-    type=Float(0, 1000, lo_open=True),
-    default=None,
-    help="Operational limit OP_LIM (Hs [m] for wave tables).",
-)
-@click.option(
-    "--table",
-    default=None,
-    metavar="NAME|FILE",
-    help="Shipped table (os-h101-4-1 .. 4-6) or a table file [default: os-h101-4-1].",
-)
-@click.option(
-    "--column",
-    default=None,
-    help="Column of a named-column table (os-h101-4-6: lt_0.5_10yr, gt_0.5_10yr).",
-)
-@click.option(
-    "--below-min",
-    type=Float(0, 1, lo_open=True),
-    default=None,
-    help="Alpha to use below the table's first OP_LIM column.",
+@param_options(
+    (
+        _t_pop("t_pop_h", "float", "Planned operation period T_POP [h]."),
+        _op_lim("op_lim", "float", "Operational limit OP_LIM (Hs [m] for wave tables)."),
+        Param(
+            "table",
+            "text",
+            "Shipped table (os-h101-4-1 .. 4-6) or a table file [default: os-h101-4-1].",
+            metavar="NAME|FILE",
+        ),
+        Param(
+            "column",
+            "text",
+            "Column of a named-column table (os-h101-4-6: lt_0.5_10yr, gt_0.5_10yr).",
+        ),
+        Param(
+            "below_min",
+            "float",
+            "Alpha to use below the table's first OP_LIM column.",
+            lo=0,
+            hi=1,
+            lo_open=True,
+        ),
+    )
 )
 @format_option
 @click.pass_context
@@ -135,45 +140,51 @@ def alpha_tables(fmt: str) -> None:
 
 @alpha.command("fit")
 @click.argument("site")
-@click.option(
-    "--forecast-dataset", default=None, help="Forecast dataset name [default: every forecast]."
-)
-@click.option("--truth-dataset", required=True, help="Measured/hindcast dataset to pair with.")
-@click.option(
-    "--truth-kind",
-    type=click.Choice(TRUTH_KINDS),
-    default=None,
-    help="Kind of the truth dataset (when the name is ambiguous).",
-)
-@click.option(
-    "--min-count",
-    type=Int(1, 1_000_000),
-    default=30,
-    show_default=True,
-    help="Pairs needed per band x lead group.",
-)
-@click.option(
-    "--t-pop",
-    "t_pops",
-    type=FloatList(Float(0, MAX_HOURS, lo_open=True, unit="h")),
-    default="12,24,36,48,72",
-    show_default=True,
-    help="T_POP rows [h], comma-separated (each uses the statistics at lead time T_POP).",
-)
-@click.option(
-    "--op-lim",
-    "op_lims",
-    type=FloatList(Float(0, 1000, lo_open=True)),
-    default="1,2,4,6",
-    show_default=True,
-    help="OP_LIM Hs columns [m], comma-separated (each uses its 1 m observed-Hs band).",
-)
-@click.option(
-    "--tolerance-min",
-    type=Float(0, 1440, unit="min"),
-    default=0.0,
-    show_default=True,
-    help="Pair each forecast with the nearest observation within this many minutes (0 = same time).",
+@param_options(
+    (
+        Param("forecast_dataset", "text", "Forecast dataset name [default: every forecast]."),
+        Param("truth_dataset", "text", "Measured/hindcast dataset to pair with.", required=True),
+        Param(
+            "truth_kind",
+            "choice",
+            "Kind of the truth dataset (when the name is ambiguous).",
+            choices=TRUTH_KINDS,
+        ),
+        Param(
+            "min_count",
+            "int",
+            "Pairs needed per band x lead group.",
+            default=30,
+            lo=1,
+            hi=1_000_000,
+            show_default=True,
+        ),
+        _t_pop(
+            "t_pops",
+            "floats",
+            "T_POP rows [h], comma-separated (each uses the statistics at lead time T_POP).",
+            default=(12, 24, 36, 48, 72),
+            show_default=True,
+        ),
+        _op_lim(
+            "op_lims",
+            "floats",
+            "OP_LIM Hs columns [m], comma-separated (each uses its 1 m observed-Hs band).",
+            default=(1, 2, 4, 6),
+            show_default=True,
+        ),
+        Param(
+            "tolerance_min",
+            "float",
+            "Pair each forecast with the nearest observation within this many minutes "
+            "(0 = same time).",
+            default=0.0,
+            lo=0,
+            hi=1440,
+            unit="min",
+            show_default=True,
+        ),
+    )
 )
 @click.option(
     "--out",
