@@ -115,38 +115,43 @@ def _click_option(p: Param, *, bound: bool = True) -> click.Option:
     not bound and click reports a missing required option (exit 2).
     """
     from wxops.context import AliasOption
-    from wxops.params import Float, FloatList, Int, Time
 
     decls = [p.option, *p.aliases, p.name]
     kw: dict[str, Any] = {"help": p.help, "show_default": p.show_default}
     if p.metavar:
         kw["metavar"] = p.metavar
-    number = Float(p.lo, p.hi, lo_open=p.lo_open, hi_open=p.hi_open, unit=p.unit)
-    if p.kind == "float":
-        kw |= {"type": number, "default": p.default}
-    elif p.kind == "int":
-        lo, hi = (None if b is None else int(b) for b in (p.lo, p.hi))
-        kw |= {"type": Int(lo, hi, p.unit), "default": p.default}
-    elif p.kind == "floats":
-        # a default list as the command line writes it ("12,24,48"), also in --help
-        default = p.default
-        if isinstance(default, tuple | list):
-            default = ",".join(f"{x:g}" for x in default)
-        kw |= {"type": FloatList(number, p.max_items), "default": default}
-    elif p.kind == "choice":
-        kw |= {"type": click.Choice(p.choices), "default": p.default}
-    elif p.kind == "flag":
-        kw |= {"is_flag": True}
-    elif p.kind == "texts":
-        kw |= {"multiple": True}
-    elif p.kind == "time":
-        kw |= {"type": Time(words=p.choices), "default": p.default}
-    else:
-        kw |= {"default": p.default}
+    kw |= _kind_kwargs(p)
     kw["required"] = p.required
     if p.required and not bound:
         kw.pop("default", None)
     return (AliasOption if p.aliases else click.Option)(decls, **kw)
+
+
+def _kind_kwargs(p: Param) -> dict[str, Any]:
+    """The click type (or flag, or repeat) and default of a parameter's kind."""
+    from wxops.params import Float, FloatList, Int, Time
+
+    number = Float(p.lo, p.hi, lo_open=p.lo_open, hi_open=p.hi_open, unit=p.unit)
+    if p.kind == "float":
+        return {"type": number, "default": p.default}
+    if p.kind == "int":
+        lo, hi = (None if b is None else int(b) for b in (p.lo, p.hi))
+        return {"type": Int(lo, hi, p.unit), "default": p.default}
+    if p.kind == "floats":
+        # a default list as the command line writes it ("12,24,48"), also in --help
+        default = p.default
+        if isinstance(default, tuple | list):
+            default = ",".join(f"{x:g}" for x in default)
+        return {"type": FloatList(number, p.max_items), "default": default}
+    if p.kind == "choice":
+        return {"type": click.Choice(p.choices), "default": p.default}
+    if p.kind == "flag":
+        return {"is_flag": True}
+    if p.kind == "texts":
+        return {"multiple": True}
+    if p.kind == "time":
+        return {"type": Time(words=p.choices), "default": p.default}
+    return {"default": p.default}
 
 
 def param_option(p: Param) -> Callable[[F], F]:
