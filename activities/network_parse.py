@@ -13,9 +13,9 @@ network follow in :mod:`wxops.activities.network_checks`, and
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import ValidationError
+from pydantic import Field, ValidationError
 
 from wxops.activities.calendar import (
     Calendar,
@@ -30,6 +30,7 @@ from wxops.weather.validation import FiniteFloat, NonNegativeFloat, PositiveFloa
 
 __all__ = [
     "MAX_ACTIVITIES",
+    "MAX_HOURS",
     "MODES",
     "ActivitySchema",
     "NetworkParser",
@@ -40,14 +41,19 @@ __all__ = [
 MODES = ("continuous", "interruptible")
 #: the most activities a network may expand to (repeat counts included)
 MAX_ACTIVITIES = 10_000
+#: the longest duration, contingency, wait or deadline [h]: ten years, the bound of every
+#: duration the CLI takes (a duration of 1e300 h overflowed the time arithmetic downstream)
+MAX_HOURS = 87_660.0
+Hours = Annotated[PositiveFloat, Field(le=MAX_HOURS)]
+HoursOrZero = Annotated[NonNegativeFloat, Field(le=MAX_HOURS)]
 
 
 class ActivitySchema(Schema):
     """One ``[[activity]]`` (or ``[[activity.steps]]``) table; cross-field checks in the parser."""
 
     name: str
-    duration_h: PositiveFloat | None = None
-    contingency_h: NonNegativeFloat | None = None
+    duration_h: Hours | None = None
+    contingency_h: HoursOrZero | None = None
     limits: dict[str, Any] = {}
     criterion: str | None = None
     limit_table: str | None = None
@@ -60,9 +66,9 @@ class ActivitySchema(Schema):
     hours: str | None = None
     closed: list[str] = []
     group: str | None = None
-    max_wait_h: NonNegativeFloat | None = None
+    max_wait_h: HoursOrZero | None = None
     on_timeout: str | None = None
-    restart_delay_h: NonNegativeFloat = 0.0
+    restart_delay_h: HoursOrZero = 0.0
     max_restarts: int = 10
     wind_height_m: PositiveFloat | None = None
 
@@ -80,10 +86,10 @@ class NetworkSchema(Schema):
 
     name: str
     description: str | None = None
-    contingency_h: NonNegativeFloat | None = None
+    contingency_h: HoursOrZero | None = None
     mode: Literal["continuous", "interruptible"] | None = None
     tz: str = "UTC"
-    deadline_h: PositiveFloat | None = None
+    deadline_h: Hours | None = None
     wind_profile: WindProfileSchema | None = None
     activity: list[Any]
 

@@ -32,6 +32,7 @@ MAX_MOBILISATION = 1e12  # currency
 MAX_FUEL_T_PER_DAY = 1e5  # t per day
 MAX_CO2_PER_T_FUEL = 10.0  # t CO2 per t fuel (marine fuels: about 3.1-3.2)
 MAX_SPEED_KN = 100.0
+MIN_SPEED_KN = 0.5  # the longest transit, 25,000 nm at 0.5 kn, is within MAX_HOURS
 MAX_DISTANCE_NM = 25_000.0  # beyond half the Earth's circumference is no port of this site
 MAX_HOURS = 87_660.0  # ten years, the bound of every duration the CLI takes
 MAX_ITEMS = 10_000  # items of one campaign
@@ -62,12 +63,12 @@ class _Port(Schema):
 class _Vessel(Schema):
     name: str = Field(min_length=1)
     role: str | None = None
-    speed_kn: Annotated[PositiveFloat, Field(le=MAX_SPEED_KN)]
+    speed_kn: Annotated[PositiveFloat, Field(ge=MIN_SPEED_KN, le=MAX_SPEED_KN)]
     capacity: int | None = Field(default=None, ge=1)
     transit_limits: dict[str, FiniteFloat] | None = None
     transit_criterion: str | None = None
     transit_mode: Literal["interruptible", "continuous"] = "interruptible"
-    transit_contingency_h: NonNegativeFloat = 0.0
+    transit_contingency_h: Annotated[NonNegativeFloat, Field(le=MAX_HOURS)] = 0.0
     rates: _PerState = _PerState()
     fuel_t_per_day: _FuelPerState = _FuelPerState()
     mobilisation: Annotated[NonNegativeFloat, Field(le=MAX_MOBILISATION)] = 0.0
@@ -88,7 +89,7 @@ class FleetFile(Schema):
     description: str | None = None
     currency: str = "EUR"
     tz: str | None = None
-    contingency_h: NonNegativeFloat | None = None
+    contingency_h: Annotated[NonNegativeFloat, Field(le=MAX_HOURS)] | None = None
     mode: str | None = None
     wind_profile: dict[str, Any] | None = None
     deadline_h: Annotated[PositiveFloat, Field(le=MAX_HOURS)] | None = None

@@ -133,7 +133,12 @@ def _lead_hours(ds, lead: str, source: str) -> np.ndarray:
     elif not np.issubdtype(v.dtype, np.number):
         raise InputError(f"{source}: lead time {lead!r} does not hold numbers or durations")
     else:
-        units = str(v.attrs.get("units", "hours")).strip().lower()
+        if "units" not in v.attrs:  # never a guessed axis: 6 could be hours or days
+            raise InputError(
+                f"{source}: lead time {lead!r} holds numbers without units: give it units "
+                f"hours, minutes, seconds or days"
+            )
+        units = str(v.attrs["units"]).strip().lower()
         if units not in _LEAD_UNITS:
             raise InputError(
                 f"{source}: lead time {lead!r} has units {safe_name(units)!r}: hours, minutes, "
@@ -216,6 +221,20 @@ def _variables(ds, source: str, mapping: dict[str, str] | None, keep: set[str]):
     return res
 
 
+def _check_point_position(ds, source: str) -> None:
+    """A point file's own position (scalar coordinates or variables) in range, or refused.
+
+    The position is not taken for the site (``--lat``/``--lon`` say where the site is), but a
+    latitude of 100 says the file is not what it claims to be.
+    """
+    have = {str(n).lower(): str(n) for n in ds.variables}
+    for names, what in ((_LAT, "latitude"), (_LON, "longitude")):
+        name = next((have[n] for n in names if n in have), None)
+        if name is None or not np.issubdtype(ds[name].dtype, np.number):
+            continue
+        check_coordinates(source, name, np.asarray(ds[name].values, dtype=float), what)
+
+
 def iter_forecast_dataset(
     ds,
     source: str,
@@ -293,6 +312,8 @@ def iter_forecast_dataset(
         lons = ds[lon_n].broadcast_like(tmpl).transpose(*space).values.astype(float)
         check_coordinates(source, lat_n, lats, "latitude")
         check_coordinates(source, lon_n, lons, "longitude")
+    else:
+        _check_point_position(ds, source)
     raw = {c: np.asarray(ds[c].transpose(*order, *space).values, dtype=np.float64) for c in cols}
     flat = {c: a.reshape(int(np.prod(head)) if head else 1, nsp) for c, a in raw.items()}
     del raw

@@ -96,8 +96,46 @@ def check_messages(source: str, path: Path) -> int:
                     f"{source}: {where} is damaged: it does not end with '7777' where its stated "
                     f"length of {length} bytes ends"
                 )
+            if edition == 2:
+                _check_sections(source, where, m, pos, length)
             pos = m.find(GRIB_MAGIC, pos + length)
     return n
+
+
+def _check_sections(source: str, where: str, m, pos: int, length: int) -> None:
+    """InputError when the sections of an edition-2 message do not tile it exactly.
+
+    After the 16-byte indicator section come sections 1-7, each starting with its 4-byte length
+    (at least 5 bytes: the length and the section's number) and its number; the last ends where
+    ``7777`` starts. ecCodes loops for minutes on a section length of 0 (the probe's hang), so
+    the framing is walked here first: one read of 5 bytes per section, not of the values.
+    """
+    at, end = pos + 16, pos + length - 4
+    last = 0
+    while at < end:
+        if at + 5 > end:
+            raise InputError(
+                f"{source}: {where} is damaged: a section starts at byte {at} with fewer than 5 "
+                f"bytes before the '7777' end"
+            )
+        size, number = int.from_bytes(m[at : at + 4], "big"), m[at + 4]
+        if not 1 <= number <= 7 or size < 5 or at + size > end:
+            raise InputError(
+                f"{source}: {where} is damaged: the section at byte {at} states number {number} "
+                f"and {size} bytes (sections 1-7 of at least 5 bytes that end by the '7777' at "
+                f"byte {end} expected)"
+            )
+        if number < last and number not in (2, 3, 4):  # sections 2-7 may repeat, from 2, 3 or 4
+            raise InputError(
+                f"{source}: {where} is damaged: section {number} at byte {at} follows "
+                f"section {last}"
+            )
+        last = number
+        at += size
+    if last != 7:
+        raise InputError(
+            f"{source}: {where} is damaged: its last section is {last}, not 7 (the data section)"
+        )
 
 
 def _fields(ds) -> int:
@@ -226,8 +264,19 @@ def iter_grib(
             lon=lon,
             max_distance_km=max_distance_km,
         )
-        with fd2_to_log():  # every value is decoded before the first series is yielded
-            first = next(gen, None)
+        try:
+            with fd2_to_log():  # every value is decoded before the first series is yielded
+                first = next(gen, None)
+        except Exception as exc:
+            # a message whose framing is whole but whose values are damaged fails only here,
+            # when ecCodes decodes them (gribapi's DecodingError, ...): the file is named
+            lib = type(exc).__module__.split(".")[0]
+            if lib not in ("gribapi", "eccodes", "cfgrib"):
+                raise
+            raise InputError(
+                f"{path}: the values of its GRIB messages cannot be decoded ({type(exc).__name__} "
+                f"from the GRIB library); the file is corrupt"
+            ) from None
         if first is None:
             return
         yield first

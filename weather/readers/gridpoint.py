@@ -5,7 +5,8 @@ GRIB reader (:mod:`wxops.weather.readers.forecast_archive`), docs/reliability.md
 archives and GRIB".
 
 - A grid's latitudes must lie in [-90, 90] deg and its longitudes in [-180, 360] deg (missing
-  coordinates, NaN, are allowed: such points are never chosen); anything else is refused
+  coordinates, NaN, are allowed: such points are never chosen); anything else, infinities
+  included, is refused
   naming the variable, how many values are out and their range.
 - The nearest sea point is taken only within a maximum distance of the requested position:
   by default one grid cell's diagonal at that point (:func:`cell_diagonal_km`), or the
@@ -48,7 +49,8 @@ def check_coordinates(source: str, name: str, values: np.ndarray, what: str) -> 
     lo, hi = LAT_RANGE if what == "latitude" else LON_RANGE
     v = np.asarray(values, dtype=float)
     with np.errstate(invalid="ignore"):
-        out = np.isfinite(v) & ((v < lo) | (v > hi))
+        # NaN is a missing coordinate (never chosen); +-inf is a value, and out of range
+        out = ~np.isnan(v) & ((v < lo) | (v > hi))
     if out.any():
         bad = v[out]
         raise InputError(
