@@ -286,6 +286,8 @@ class _Grid:
                 f"{source}: a grid of {int(np.prod(self.shape, dtype=np.float64))} points, over the limit of "
                 f"{MAX_GRID_POINTS}; cut the area first (e.g. ncks -d)"
             )
+        if first.sizes[tname] == 0:  # nothing to read (and no time step to take the grid from)
+            raise InputError(f"{source}: variable {tname!r} has no time steps: the file is empty")
         if self.dims:
             lat_n, lon_n = _coord(ds, _LAT, "latitude"), _coord(ds, _LON, "longitude")
             if lat_n is None or lon_n is None:

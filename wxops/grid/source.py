@@ -263,6 +263,8 @@ def open_grid(
     _check_increasing(source, tname, times)
     lats = np.asarray(grid.lats[:, 0], dtype=float)
     lons = np.asarray(grid.lons[0, :], dtype=float)
+    _check_axis(source, "latitude", lats)
+    _check_axis(source, "longitude", lons)
     nvars = len(grid.arrays)
     cy, cx = chunks or default_chunks(times.size, nvars, grid.shape)
     import dask
@@ -330,6 +332,26 @@ def _check_increasing(source: str, name: str, times: pd.DatetimeIndex) -> None:
             f"{source}: variable {name!r}: time #{k + 1} ({times[k]:%Y-%m-%dT%H:%MZ}) {how} "
             f"time #{k} ({times[k - 1]:%Y-%m-%dT%H:%MZ}); {bad.size} such step(s): a grid's "
             f"times must increase (split or overlapping files?)"
+        )
+
+
+def _check_axis(source: str, what: str, values: np.ndarray) -> None:
+    """InputError unless a grid axis is finite and strictly monotonic: a missing (NaN) or
+    repeated latitude would make two columns of the grid one place, or a place nowhere."""
+    missing = np.flatnonzero(~np.isfinite(values))
+    if missing.size:
+        raise InputError(
+            f"{source}: the {what} axis has {missing.size} missing value(s) of {values.size} "
+            f"(#{missing[0] + 1} first): every row and column of a grid needs its position"
+        )
+    # longitudes may cross the meridian where they wrap (350, 355, 0, 5 in 0..360)
+    step = np.diff(np.unwrap(values, period=360.0) if what == "longitude" else values)
+    if values.size > 1 and not ((step > 0).all() or (step < 0).all()):
+        k = int(np.flatnonzero(step == 0)[0] if (step == 0).any() else np.flatnonzero(step)[0]) + 1
+        raise InputError(
+            f"{source}: the {what} axis is not strictly increasing or decreasing (value #{k + 1} "
+            f"{'repeats' if step[k - 1] == 0 else 'turns back from'} #{k}): a grid's axes must be "
+            f"monotonic, each position once"
         )
 
 
