@@ -67,6 +67,13 @@ _META_KEYS = ("name", "extrapolate", "direction_method", "symmetric")
 _TRUE, _FALSE = ("true", "yes", "1"), ("false", "no", "0")
 
 
+def _described(text: str) -> str:
+    """A bad value of a file by its length, never its text (messages never quote a file's
+    content, docs/reliability.md): ``a value of 7 characters``; an empty one is said so."""
+    n = len(text)
+    return f"a value of {n} character{'s' if n != 1 else ''}" if n else "an empty value"
+
+
 def _flag(value: Any) -> Any:
     """``true``/``yes``/``1`` and ``false``/``no``/``0`` (CSV metadata and TOML alike)."""
     if isinstance(value, bool):
@@ -277,7 +284,7 @@ def read_csv_table(
             continue
         per = _num(rec[ip])
         if per is None or not np.isfinite(per):
-            probs.add(f"line {lineno}, {pcol}", f"{show(rec[ip])} is not a finite number")
+            probs.add(f"line {lineno}, {pcol}", f"{_described(rec[ip])} is not a finite number")
             continue
         if hcol is not None:
             dirs = [(_num(rec[cols.index(dcol)]) if dcol else None, rec[cols.index(hcol)], hcol)]
@@ -286,12 +293,14 @@ def read_csv_table(
         for d, htext, hname in dirs:
             if dcol and d is None:
                 probs.add(
-                    f"line {lineno}, {dcol}", f"{show(rec[cols.index(dcol)])} is not a number"
+                    f"line {lineno}, {dcol}", f"{_described(rec[cols.index(dcol)])} is not a number"
                 )
                 continue
             hv = _num(htext)
             if htext == "" or hv is None or np.isnan(hv):
-                probs.add(f"line {lineno}, {hname}", f"missing or not a number (got {show(htext)})")
+                probs.add(
+                    f"line {lineno}, {hname}", f"missing or not a number (got {_described(htext)})"
+                )
                 continue
             if np.isinf(hv):  # inf would silently mean "no limit"
                 probs.add(f"line {lineno}, {hname}", f"must be a finite number (got {hv})")

@@ -185,6 +185,18 @@ def _section_options(
         if model is not None
         else {**sp.defaults(), **given}
     )
+    for k, v in given.items():  # a list of names (variables, criteria, files) names each once
+        if isinstance(v, list) and all(isinstance(x, str) for x in v):
+            seen: dict[str, int] = {}
+            for i, x in enumerate(v):
+                if x in seen:
+                    probs.add(
+                        f"{name}.{k}[{i}]",
+                        f"{show(x)} is listed twice ({name}.{k}[{seen[x]}] and "
+                        f"{name}.{k}[{i}]): list each once",
+                    )
+                    break
+                seen[x] = i
     cross = getattr(sp.options, "cross_check", None)
     for sub, msg in cross(values) if cross is not None else []:
         probs.add(f"{name}.{sub}" if sub else name, msg)
@@ -249,6 +261,12 @@ def parse_config(
     for i, s in enumerate(order):
         if s not in specs:
             probs.add(f"sections[{i}]", f"unknown section {show(s)} (known sections: {known})")
+        elif s in order[:i]:  # a section renders once: twice would repeat its pages
+            probs.add(
+                f"sections[{i}]",
+                f"section {show(s)} is listed twice (sections[{order.index(s)}] and "
+                f"sections[{i}]): list each section once",
+            )
     sections: list[SectionConfig] = []
     loaded: dict[str, Any] = {}
     for name in [s for s in order if s in specs]:

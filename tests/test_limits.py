@@ -285,7 +285,7 @@ def test_csv_every_problem_in_common_form(tmp_path):
     assert set(lines[1:]) == {
         "  line 4, tz: 3 does not increase (previous 4); periods must be strictly increasing",
         "  line 5, hs_max: must be a finite number (got inf)",
-        "  line 6, hs_max: missing or not a number (got 'x')",
+        "  line 6, hs_max: missing or not a number (got a value of 1 character)",
         "  line 7: 1 fields, header has 2",
         "  # extrapolate: expected true/false (got 'maybe')",
     }

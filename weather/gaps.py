@@ -21,7 +21,17 @@ DIRECTIONS = frozenset({"wave_dir", "wind_dir", "current_dir"})
 
 
 def max_gap_steps(max_gap_h: float, step_h: float) -> int:
-    """Largest number of missing steps that still counts as a short gap: ``floor(max_gap / dt)``."""
+    """Largest number of missing steps that still counts as a short gap: ``floor(max_gap / dt)``.
+
+    A series of one sample has no step (NaN): InputError, as for any analysis that needs one.
+    """
+    if not (np.isfinite(step_h) and step_h > 0):
+        from wxops.weather.errors import InputError
+
+        raise InputError(
+            "the series has no time step (one sample, or times that do not repeat at a step): "
+            "this analysis needs at least two time steps"
+        )
     return int(np.floor(max_gap_h / step_h + 1e-9))
 
 

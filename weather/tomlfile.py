@@ -36,6 +36,12 @@ def read_text(path: str | Path, what: str, encoding: str = "utf-8") -> str:
     """
     path = Path(path)
     try:
+        # a FIFO or a device would block the read, or never end (network check on a FIFO hung):
+        # only a regular file (through symlinks) is a configuration file
+        if path.exists() and not path.is_file():
+            raise ConfigError(
+                f"{path}: cannot read the {what}: not a regular file (a folder, FIFO or device)"
+            )
         raw = path.read_bytes()
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read the {what}: {exc.strerror or exc}") from None

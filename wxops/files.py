@@ -101,7 +101,18 @@ def write_with(target: str | Path, write: Callable[[Path], object]) -> Path:
         tmp, fd = _temporary(dfd, target)
         os.close(fd)
         tmp_path = target.parent / tmp
-        write(tmp_path)
+        try:
+            write(tmp_path)
+        except RuntimeError as exc:
+            # netCDF4 reports its C library's failed writes (a full disk, a file over the size
+            # limit) as RuntimeError("NetCDF: HDF error"): the target is named all the same
+            if "NetCDF" not in str(exc) and "HDF" not in str(exc):
+                raise
+            left = "the previous file is unchanged" if target.exists() else "nothing was written"
+            raise InputError(
+                f"{target}: cannot write: the NetCDF library failed while writing (a full disk "
+                f"or a file size limit?); {left}"
+            ) from None
         fd = os.open(tmp, os.O_RDONLY | os.O_NOFOLLOW, dir_fd=dfd)
         try:
             os.fsync(fd)

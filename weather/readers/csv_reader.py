@@ -52,6 +52,7 @@ from wxops.weather.readers.common import (
     uv_to_speed_dir,
 )
 from wxops.weather.readers.fast import fast_table, fast_times, release_arrow_memory
+from wxops.weather.readers.forecast_archive import MAX_SERIES
 from wxops.weather.readers.text import (
     LineMap,
     check_field_counts,
@@ -497,6 +498,13 @@ def read_csv_file(
         iss = parse_times(
             source, df[res.issued], time_format=None, tz=tz, line_of=line_of, column=res.issued
         )
+        n_issues = int(pd.unique(np.asarray(iss)).size)
+        if n_issues > MAX_SERIES:  # each issue is a dataset of the store, as in an archive
+            raise InputError(
+                f"{source}: column {safe_name(res.issued)!r}: {n_issues} issue times = "
+                f"{n_issues} forecast series, over the limit of {MAX_SERIES} series for one "
+                f"file; split the file by issue time"
+            )
         issued = iss[0] if (iss == iss[0]).all() else pd.Series(iss)
     frame, issued = finish(source, times, data, issued)
     ignored = list(res.ignored)

@@ -170,6 +170,8 @@ def _utc(ds, name: str, source: str, what: str) -> pd.DatetimeIndex:
 
 
 def _check_unique_issues(source: str, name: str, issues: pd.DatetimeIndex) -> None:
+    # stored times are whole seconds: two issues within one second are one issue stated twice
+    issues = issues.round("s")
     dup = issues.duplicated(keep=False)
     if dup.any():
         first = issues[dup][0]

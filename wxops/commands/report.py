@@ -89,6 +89,12 @@ def report(
             raise InputError(f"--out {out}: the file must end in .html or .pdf")
         if not resolved(out.parent, f"--out {out}: folder").is_dir():  # a symlink loop is named
             raise InputError(f"--out {out}: folder {out.parent} does not exist")
+    if tables is not None:  # checked before anything is written: a bad --tables leaves no report
+        resolved(tables, "--tables")  # a symlink loop is named
+        if tables.suffix.lower() != ".xlsx" and tables.exists() and not tables.is_dir():
+            raise InputError(f"--tables {tables}: not a folder (give a folder or a .xlsx file)")
+        if tables.suffix.lower() == ".xlsx" and not resolved(tables.parent, "--tables").is_dir():
+            raise InputError(f"--tables {tables}: folder {tables.parent} does not exist")
     if html_figures is not None and not any(o.suffix.lower() in (".html", ".htm") for o in outs):
         raise click.UsageError("--html-figures applies to an .html --out; none is given")
     cfg = load_config(config_path, strict=not keep_going)

@@ -29,6 +29,7 @@ import pandas as pd
 from wxops.grid.source import GridSource, open_grid
 from wxops.weather.errors import DataError, InputError
 from wxops.weather.ingest import sha256_of
+from wxops.weather.paths import resolved
 from wxops.weather.store import Store, register_migrations
 
 __all__ = [
@@ -127,7 +128,7 @@ def register_grid(
     """
     if not name or any(c in name for c in "/\\ "):
         raise InputError(f"grid name {name!r}: use letters, digits, '-' or '_'")
-    paths = [Path(p).resolve() for p in paths]
+    paths = [resolved(p, "grid file") for p in paths]  # a symlink loop is named, not a RuntimeError
     src = open_grid(paths, name=name, chunks=chunks, mapping=mapping)
     sea = int(sea_mask(src).sum())
     ensure_tables(store)
