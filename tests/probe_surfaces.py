@@ -29,6 +29,7 @@ every case (``tests/test_probe_surfaces.py``), the default tier a sample in-proc
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import re
@@ -82,6 +83,7 @@ class Probe:
 def nc(ds: xr.Dataset, fmt: str = "NETCDF3_64BIT", **kw) -> bytes:
     with tempfile.TemporaryDirectory() as d:
         p = Path(d) / "x.nc"
+        ds.encoding.pop("unlimited_dims", None)  # a dimension a cut dataset may have lost
         try:
             ds.to_netcdf(p, format=fmt, **kw)
         except ValueError:  # a type NetCDF-3 cannot hold (int64): NetCDF-4
@@ -128,7 +130,13 @@ def archive_probes() -> list[Probe]:
             {"units": "hours since 1996-01-01", "calendar": "bogus"},
         )
     ):
-        add(f"issue-units-{k}", nc(_issue(ds, np.arange(n) * 6.0, attrs)), no_units + "|calendar")
+        add(
+            f"issue-units-{k}",
+            nc(_issue(ds, np.arange(n) * 6.0, attrs)),
+            no_units + "|calendar",
+            # noleap dates are real dates (no 29 February): read exactly
+            expect="either" if attrs.get("calendar") == "noleap" else "refuse",
+        )
     for k, dt in enumerate((np.int32, np.int16, np.float32, np.uint8)):
         add(f"issue-dtype-{k}", nc(_issue(ds, np.arange(n, dtype=dt), {})), no_units)
     for k, vals in enumerate(([0, 6, np.inf, 18], [0, 6, -np.inf, 18], [0, 1e30, 12, 18])):
@@ -443,7 +451,7 @@ FOREIGN = {
     "html": f"<html><head><title>{SECRET}</title></head><body>{SECRET}</body></html>\n",
     "json": json.dumps({SECRET: [1, 2, 3], "hs": SECRET}),
     "ini": f"[{SECRET}]\nkey={SECRET}\n",
-    "toml-string": f'name = "{SECRET}"\nbogus_{SECRET} = 1\n',
+    "toml-string": f'"{SECRET}" = "{SECRET}"\nbogus_{SECRET} = 1\n',
     "csv-secret-header": f"{SECRET}_a;{SECRET}_b\n1;2\n",
     "one-word": f"{SECRET}\n",
     "hs-column-secret-values": f"tz,hs_max\n{SECRET},1\n5,{SECRET}x\n",
@@ -1242,6 +1250,7 @@ def disk_probes() -> list[Probe]:
     return out
 
 
+@functools.lru_cache(maxsize=1)
 def all_probes() -> list[Probe]:
     return [
         *archive_probes(),
@@ -1439,7 +1448,45 @@ def classify(p: Probe, code: int | None, out: str, err: str, changed: bool, half
     return "clear"
 
 
-def run_probe(p: Probe, base_db: Path, root: Path) -> dict:
+def run_in_process(argv: list[str], cwd: Path) -> tuple[int, str, str]:
+    """``wxops ARGV`` through click's test runner in this process (the default tier's sample: no
+    interpreter start-up, no timeout, no file size limit)."""
+    from click.testing import CliRunner
+
+    from wxops.cli import cli
+
+    here = os.getcwd()
+    os.chdir(cwd)
+    try:
+        r = CliRunner().invoke(cli, argv)
+    finally:
+        os.chdir(here)
+    err = r.stderr
+    if r.exception is not None and not isinstance(r.exception, SystemExit):
+        import traceback
+
+        err += "".join(traceback.format_exception(r.exception))
+    return r.exit_code, r.stdout, err
+
+
+def run_subprocess(argv: list[str], fsize: int | None, cwd: Path) -> tuple[int | None, str, str]:
+    """``wxops ARGV`` in a fresh interpreter (the slow tier: a test process may hold DuckDB's
+    threads, which a fork would copy mid-lock)."""
+    try:
+        r = _wxops(argv, fsize=fsize, cwd=cwd)
+    except subprocess.TimeoutExpired as e:
+        return None, str(e.stdout or ""), str(e.stderr or "")
+    return r.returncode, r.stdout, r.stderr
+
+
+def run_probe(p: Probe, base_db: Path, root: Path, mode: str = "fork") -> dict:
+    """Run one case on a copy of the base store and classify it (:func:`classify`).
+
+    ``mode``: ``fork`` (the script: a fork of this process per case), ``subprocess`` or
+    ``in-process`` (click's test runner).
+    """
+    in_process = mode == "in-process"
+    fingerprint_of = fingerprint if mode == "fork" else (lambda db: repr(_fingerprint(db)))
     tmp = root / re.sub(r"[^\w.-]", "_", p.id)
     if tmp.exists():
         shutil.rmtree(tmp)
@@ -1455,12 +1502,17 @@ def run_probe(p: Probe, base_db: Path, root: Path) -> dict:
     for name, target in p.links.items():
         (tmp / name).symlink_to(target)
     before_files = {o: (tmp / o).read_bytes() if (tmp / o).is_file() else None for o in p.outputs}
-    before = fingerprint(db)
+    before = fingerprint_of(db)
     argv = ["--db", str(db), *[a.format(tmp=tmp) for a in p.argv]]
     t0 = time.monotonic()
-    code, out, err = run_wxops(argv, fsize=p.fsize, cwd=tmp)
+    if in_process:
+        code, out, err = run_in_process(argv, tmp)
+    elif mode == "subprocess":
+        code, out, err = run_subprocess(argv, p.fsize, tmp)
+    else:
+        code, out, err = run_wxops(argv, fsize=p.fsize, cwd=tmp)
     secs = time.monotonic() - t0
-    changed = fingerprint(db) != before if code is not None else False
+    changed = fingerprint_of(db) != before if code is not None else False
     half = [
         o
         for o, was in before_files.items()
