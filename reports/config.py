@@ -163,6 +163,19 @@ def _owner(problem: str) -> str:
     return head if head in _specs() else ""
 
 
+def _check_order(order: list[str], specs: dict, known: str, probs: Problems) -> None:
+    """Each entry of ``sections`` a known section, listed once (twice would repeat its pages)."""
+    for i, s in enumerate(order):
+        if s not in specs:
+            probs.add(f"sections[{i}]", f"unknown section {show(s)} (known sections: {known})")
+        elif s in order[:i]:
+            probs.add(
+                f"sections[{i}]",
+                f"section {show(s)} is listed twice (sections[{order.index(s)}] and "
+                f"sections[{i}]): list each section once",
+            )
+
+
 def _section_options(
     name: str, raw: Any, base: Path | None, probs: Problems
 ) -> dict[str, Any] | None:
@@ -258,15 +271,7 @@ def parse_config(
         top = TopOptions.model_validate(valid)
     present = [k for k in data if k in specs]
     order = top.sections or present
-    for i, s in enumerate(order):
-        if s not in specs:
-            probs.add(f"sections[{i}]", f"unknown section {show(s)} (known sections: {known})")
-        elif s in order[:i]:  # a section renders once: twice would repeat its pages
-            probs.add(
-                f"sections[{i}]",
-                f"section {show(s)} is listed twice (sections[{order.index(s)}] and "
-                f"sections[{i}]): list each section once",
-            )
+    _check_order(order, specs, known, probs)
     sections: list[SectionConfig] = []
     loaded: dict[str, Any] = {}
     for name in [s for s in order if s in specs]:

@@ -223,12 +223,17 @@ def _variables(ds, source: str, mapping: dict[str, str] | None, keep: set[str]):
     return res
 
 
-def _check_point_position(ds, source: str) -> None:
-    """A point file's own position (scalar coordinates or variables) in range, or refused.
+def _check_positions(ds, source: str, lats, lons) -> None:
+    """The grid's latitudes and longitudes (``lats``/``lons``: arrays over the grid) in range,
+    or a point file's own position (scalar coordinates or variables; ``lats`` None), or refused.
 
-    The position is not taken for the site (``--lat``/``--lon`` say where the site is), but a
-    latitude of 100 says the file is not what it claims to be.
+    A point file's position is not taken for the site (``--lat``/``--lon`` say where the site
+    is), but a latitude of 100 says the file is not what it claims to be.
     """
+    if lats is not None:
+        check_coordinates(source, _first(ds, _LAT) or "latitude", lats, "latitude")
+        check_coordinates(source, _first(ds, _LON) or "longitude", lons, "longitude")
+        return
     have = {str(n).lower(): str(n) for n in ds.variables}
     for names, what in ((_LAT, "latitude"), (_LON, "longitude")):
         name = next((have[n] for n in names if n in have), None)
@@ -312,10 +317,7 @@ def iter_forecast_dataset(
         tmpl = first.isel({d: 0 for d in order}, drop=True)
         lats = ds[lat_n].broadcast_like(tmpl).transpose(*space).values.astype(float)
         lons = ds[lon_n].broadcast_like(tmpl).transpose(*space).values.astype(float)
-        check_coordinates(source, lat_n, lats, "latitude")
-        check_coordinates(source, lon_n, lons, "longitude")
-    else:
-        _check_point_position(ds, source)
+    _check_positions(ds, source, lats, lons)
     raw = {c: np.asarray(ds[c].transpose(*order, *space).values, dtype=np.float64) for c in cols}
     flat = {c: a.reshape(int(np.prod(head)) if head else 1, nsp) for c, a in raw.items()}
     del raw

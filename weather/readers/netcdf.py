@@ -152,6 +152,13 @@ MAX_VALUES = 20_000_000
 MAX_GRID_POINTS = 5_000_000
 
 
+def _check_has_times(source: str, tname: str, first) -> None:
+    """InputError when the time dimension is empty: nothing to read, and no time step to take
+    the grid's coordinates from (it was an IndexError)."""
+    if first.sizes[tname] == 0:
+        raise InputError(f"{source}: variable {tname!r} has no time steps: the file is empty")
+
+
 def _utc_index(values: Any, source: str = "", name: str = "time") -> pd.DatetimeIndex:
     idx = values if isinstance(values, pd.Index) else pd.Index(np.asarray(values).ravel())
     if hasattr(
@@ -286,8 +293,7 @@ class _Grid:
                 f"{source}: a grid of {int(np.prod(self.shape, dtype=np.float64))} points, over the limit of "
                 f"{MAX_GRID_POINTS}; cut the area first (e.g. ncks -d)"
             )
-        if first.sizes[tname] == 0:  # nothing to read (and no time step to take the grid from)
-            raise InputError(f"{source}: variable {tname!r} has no time steps: the file is empty")
+        _check_has_times(source, tname, first)
         if self.dims:
             lat_n, lon_n = _coord(ds, _LAT, "latitude"), _coord(ds, _LON, "longitude")
             if lat_n is None or lon_n is None:

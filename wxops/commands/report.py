@@ -90,11 +90,7 @@ def report(
         if not resolved(out.parent, f"--out {out}: folder").is_dir():  # a symlink loop is named
             raise InputError(f"--out {out}: folder {out.parent} does not exist")
     if tables is not None:  # checked before anything is written: a bad --tables leaves no report
-        resolved(tables, "--tables")  # a symlink loop is named
-        if tables.suffix.lower() != ".xlsx" and tables.exists() and not tables.is_dir():
-            raise InputError(f"--tables {tables}: not a folder (give a folder or a .xlsx file)")
-        if tables.suffix.lower() == ".xlsx" and not resolved(tables.parent, "--tables").is_dir():
-            raise InputError(f"--tables {tables}: folder {tables.parent} does not exist")
+        _check_tables(tables)
     if html_figures is not None and not any(o.suffix.lower() in (".html", ".htm") for o in outs):
         raise click.UsageError("--html-figures applies to an .html --out; none is given")
     cfg = load_config(config_path, strict=not keep_going)
@@ -139,6 +135,18 @@ def report(
             f"{len(failed)} section(s) failed and are shown with their error: "
             + "; ".join(f"{s.key}: {s.error.splitlines()[0]}" for s in failed)
         )
+
+
+def _check_tables(tables: Path) -> None:
+    """``--tables``: a .xlsx file in a folder that exists, or a folder (made when missing); a
+    symlink loop is named."""
+    from wxops.weather.paths import resolved
+
+    resolved(tables, "--tables")
+    if tables.suffix.lower() != ".xlsx" and tables.exists() and not tables.is_dir():
+        raise InputError(f"--tables {tables}: not a folder (give a folder or a .xlsx file)")
+    if tables.suffix.lower() == ".xlsx" and not resolved(tables.parent, "--tables").is_dir():
+        raise InputError(f"--tables {tables}: folder {tables.parent} does not exist")
 
 
 def _write_csv_folder(folder: Path, texts: dict[str, str]) -> list[Path]:
