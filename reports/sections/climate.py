@@ -9,7 +9,7 @@ from functools import partial
 from typing import TYPE_CHECKING, Annotated
 
 import pandas as pd
-from pydantic import Field
+from pydantic import AfterValidator, Field
 
 from wxops.reports.config import SectionConfig
 from wxops.reports.model import FigureItem, Section, Table
@@ -49,12 +49,25 @@ def _needs(sec, config) -> list[list[str]]:
     return [["hs"]]  # the other variables are shown when the site has them
 
 
+def _season_spec(spec: str) -> str:
+    """A ``NAME=Mon-Mon`` season, checked when the config is read (``climate.seasons[0]: ...``),
+    not when the section renders."""
+    from wxops.weather.errors import InputError
+    from wxops.weather.seasons import parse_season
+
+    try:
+        parse_season(spec)
+    except InputError as exc:
+        raise ValueError(str(exc)) from None
+    return spec
+
+
 class ClimateOptions(Schema):
     """``[climate]`` of REPORT.toml (docs/reports.md)."""
 
     variables: list[VariableName] = ["hs", "wind_speed"]
     return_periods_y: Annotated[list[ReturnPeriod], Field(max_length=MAX_ITEMS)] = [1, 3, 5, 10, 25]
-    seasons: list[str] | None = None
+    seasons: list[Annotated[str, AfterValidator(_season_spec)]] | None = None
     exceedance_variable: VariableName = "hs"
     method: choice(EXTREMES_METHODS) = "pot"  # type: ignore[valid-type]
     diagnostics: bool = True
