@@ -163,6 +163,22 @@ def _owner(problem: str) -> str:
     return head if head in _specs() else ""
 
 
+def _unknown_keys(data: dict[str, Any], specs: dict, known: str, probs: Problems) -> None:
+    """Each key that is neither a section nor a top-level option, named; when no key of the
+    file is either, the file is not a report config and its keys (its content) are only
+    counted (docs/reliability.md: messages never quote a file that was not recognised)."""
+    unknown = [k for k in data if k not in specs and k not in _TOP_KEYS]
+    if unknown and len(unknown) == len(data):
+        probs.add(
+            "(top level)",
+            f"none of its {len(data)} keys is a section or an option of a report config "
+            f"(known sections: {known})",
+        )
+        return
+    for key in unknown:
+        probs.add(key, f"unknown section (known sections: {known})")
+
+
 def _check_order(order: list[str], specs: dict, known: str, probs: Problems) -> None:
     """Each entry of ``sections`` a known section, listed once (twice would repeat its pages)."""
     for i, s in enumerate(order):
@@ -257,9 +273,7 @@ def parse_config(
     specs = _specs()
     known = ", ".join(specs)
     probs = report_problems([], source)
-    for key in data:
-        if key not in specs and key not in _TOP_KEYS:
-            probs.add(key, f"unknown section (known sections: {known})")
+    _unknown_keys(data, specs, known, probs)
     top_raw = {k: data[k] for k in _TOP_KEYS if k in data}
     top = validate(TopOptions, top_raw, what="", where=None, problems=probs)
     if top is None:  # keep what is valid of the top level (the others are reported)

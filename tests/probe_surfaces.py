@@ -348,6 +348,7 @@ def archive_probes() -> list[Probe]:
         good_csv.replace(f",{hs[7]}\n", ",inf\n", 1).encode(),
         r"line \d+|infinite|inf|finite",
         name="fc.csv",
+        expect="either",  # stored flagged (qc_flagged), as from every reader
     )
     many = ["issued,time,hs"]
     for i in range(5001):
@@ -903,7 +904,12 @@ def report_probes() -> list[Probe]:
             f"[climate]\nvariables = {v}\n",
             r"climate\.variables|the joint model needs at least 500 sea states",
         )
-        add(f"data-variables-{k}", f"[data]\nvariables = {v}\n", r"data\.variables")
+        add(
+            f"data-variables-{k}",
+            f"[data]\nvariables = {v}\n",
+            r"data\.variables",
+            expect="either" if v == "[]" else "refuse",  # none: the section's tables only
+        )
     for k, (sec, key, val) in enumerate(
         (
             ("scatter", "hs_bin_m", '"0.5"'),
@@ -1243,7 +1249,7 @@ def disk_probes() -> list[Probe]:
                     "op.toml": (EXAMPLES / "operation_ensemble_lift.toml").read_text(),
                 },
                 outputs=[name],
-                fsize=512,
+                fsize=64,  # bytes: every output is larger
                 expect="refuse",
             )
         )
@@ -1351,6 +1357,9 @@ def _in_child(fn, timeout: float, fsize: int | None = None, cwd: Path | None = N
     timeout, what it printed to stdout, to stderr). ``fn`` returns text printed to stdout."""
     with tempfile.TemporaryDirectory() as d:
         o, e = Path(d) / "out", Path(d) / "err"
+        # under a file size limit stderr is a pipe (a pipe has no size limit; the message is a
+        # few hundred bytes, well inside the pipe's buffer)
+        err_r, err_w = os.pipe() if fsize else (None, None)
         pid = os.fork()
         if pid == 0:  # the child: its fds 1 and 2 to files, as a subprocess would have them
             code = 70
@@ -1358,7 +1367,7 @@ def _in_child(fn, timeout: float, fsize: int | None = None, cwd: Path | None = N
                 # under a file size limit, stdout goes to /dev/null (a device: no limit), so
                 # that only the command's own files meet the "full disk"
                 fo = os.open(os.devnull if fsize else o, os.O_WRONLY | os.O_CREAT)
-                fe = os.open(e, os.O_WRONLY | os.O_CREAT)
+                fe = err_w if fsize else os.open(e, os.O_WRONLY | os.O_CREAT)
                 os.dup2(fo, 1)
                 os.dup2(fe, 2)
                 sys.stdout = open(1, "w", closefd=False)  # noqa: SIM115
@@ -1396,6 +1405,10 @@ def _in_child(fn, timeout: float, fsize: int | None = None, cwd: Path | None = N
                 break
             time.sleep(0.02)
         read = lambda f: f.read_text(errors="replace") if f.exists() else ""
+        if err_r is not None:
+            os.close(err_w)
+            with os.fdopen(err_r, "rb") as f:
+                return code, "", f.read().decode(errors="replace")
         return code, read(o), read(e)
 
 
@@ -1548,7 +1561,8 @@ def main(argv=None) -> int:
     ap.add_argument("--root", default="")
     ap.add_argument("--list", action="store_true")
     a = ap.parse_args(argv)
-    probes = [p for p in all_probes() if a.only in p.id][:: a.every]
+    only = a.only.split(",")  # any of several substrings
+    probes = [p for p in all_probes() if any(o in p.id for o in only)][:: a.every]
     assert len({p.id for p in probes}) == len(probes), "probe ids must be unique"
     if a.list:
         for p in probes:
