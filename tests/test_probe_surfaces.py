@@ -42,7 +42,7 @@ def test_a_sample_of_every_kind_in_process(base, tmp_path):
     sample = [p for ps in by_kind.values() for p in ps[:: max(1, len(ps) // 2)][:2]]
     sample += [p for p in all_probes() if p.id == "report-top-1"]
     results = [run_probe(p, base, tmp_path, mode="in-process") for p in sample]
-    assert len(results) >= 19
+    assert len(results) >= 15  # two of each kind (the full disk needs the script) and a report
     assert not _failures(results), "\n".join(_failures(results))
 
 
