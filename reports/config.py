@@ -163,6 +163,35 @@ def _owner(problem: str) -> str:
     return head if head in _specs() else ""
 
 
+def _unknown_keys(data: dict[str, Any], specs: dict, known: str, probs: Problems) -> None:
+    """Each key that is neither a section nor a top-level option, named; when no key of the
+    file is either, the file is not a report config and its keys (its content) are only
+    counted (docs/reliability.md: messages never quote a file that was not recognised)."""
+    unknown = [k for k in data if k not in specs and k not in _TOP_KEYS]
+    if unknown and len(unknown) == len(data):
+        probs.add(
+            "(top level)",
+            f"none of its {len(data)} keys is a section or an option of a report config "
+            f"(known sections: {known})",
+        )
+        return
+    for key in unknown:
+        probs.add(key, f"unknown section (known sections: {known})")
+
+
+def _check_order(order: list[str], specs: dict, known: str, probs: Problems) -> None:
+    """Each entry of ``sections`` a known section, listed once (twice would repeat its pages)."""
+    for i, s in enumerate(order):
+        if s not in specs:
+            probs.add(f"sections[{i}]", f"unknown section {show(s)} (known sections: {known})")
+        elif s in order[:i]:
+            probs.add(
+                f"sections[{i}]",
+                f"section {show(s)} is listed twice (sections[{order.index(s)}] and "
+                f"sections[{i}]): list each section once",
+            )
+
+
 def _section_options(
     name: str, raw: Any, base: Path | None, probs: Problems
 ) -> dict[str, Any] | None:
@@ -185,6 +214,18 @@ def _section_options(
         if model is not None
         else {**sp.defaults(), **given}
     )
+    for k, v in given.items():  # a list of names (variables, criteria, files) names each once
+        if isinstance(v, list) and all(isinstance(x, str) for x in v):
+            seen: dict[str, int] = {}
+            for i, x in enumerate(v):
+                if x in seen:
+                    probs.add(
+                        f"{name}.{k}[{i}]",
+                        f"{show(x)} is listed twice ({name}.{k}[{seen[x]}] and "
+                        f"{name}.{k}[{i}]): list each once",
+                    )
+                    break
+                seen[x] = i
     cross = getattr(sp.options, "cross_check", None)
     for sub, msg in cross(values) if cross is not None else []:
         probs.add(f"{name}.{sub}" if sub else name, msg)
@@ -232,9 +273,7 @@ def parse_config(
     specs = _specs()
     known = ", ".join(specs)
     probs = report_problems([], source)
-    for key in data:
-        if key not in specs and key not in _TOP_KEYS:
-            probs.add(key, f"unknown section (known sections: {known})")
+    _unknown_keys(data, specs, known, probs)
     top_raw = {k: data[k] for k in _TOP_KEYS if k in data}
     top = validate(TopOptions, top_raw, what="", where=None, problems=probs)
     if top is None:  # keep what is valid of the top level (the others are reported)
@@ -246,9 +285,7 @@ def parse_config(
         top = TopOptions.model_validate(valid)
     present = [k for k in data if k in specs]
     order = top.sections or present
-    for i, s in enumerate(order):
-        if s not in specs:
-            probs.add(f"sections[{i}]", f"unknown section {show(s)} (known sections: {known})")
+    _check_order(order, specs, known, probs)
     sections: list[SectionConfig] = []
     loaded: dict[str, Any] = {}
     for name in [s for s in order if s in specs]:
