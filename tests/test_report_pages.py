@@ -343,6 +343,8 @@ def test_measured_record_report_reads_as_a_client_would(measured_report):
     assert data["longitude"] == "69.128 W" and data["latitude"] == "43.201 N"
     html = rep.html()
     assert "Missing steps" in html or "Length [h]" in html
-    # the buoy reports at hh:50: no start at 00:00, and the report says so
+    # the buoy reports at hh:50: its schedule starts at 00:50, and the report says so
     camp = rep.section("campaign")
-    assert any("no probabilistic schedule" in t and "00:00" in t for t in camp.text)
+    sched = [t for t in camp.tables if t.name.endswith("_schedule")]
+    assert sched and not any("no probabilistic schedule" in t for t in camp.text)
+    assert all("00:50 UTC, the record's first step after 00:00" in t.note for t in sched)

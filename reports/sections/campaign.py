@@ -305,10 +305,15 @@ def schedule_items(ctx: SectionContext, cfg: SectionConfig, net, day: str, why: 
     (``MM-DD``, one per record year); ``why`` says how the day was chosen (:func:`schedule_day`)."""
     from wxops.activities.aggregate import schedule
     from wxops.activities.simulate import simulate
-    from wxops.activities.starts import schedule_starts
+    from wxops.activities.starts import schedule_starts, start_time_of_day
     from wxops.reports.plots.gantt import probabilistic_gantt
 
     st = schedule_starts(pd.DatetimeIndex(ctx.series.index), day)
+    # a buoy reporting at :50 starts at 00:50, the record's first step of the day (methods 8)
+    minutes = int(start_time_of_day(st).total_seconds() // 60)
+    clock = f"{minutes // 60:02d}:{minutes % 60:02d} UTC" + (
+        ", the record's first step after 00:00" if minutes else ""
+    )
     res = simulate(
         ctx.series, net, starts=st, max_gap_h=float(cfg.get("max_gap_h", 6.0)), per_activity=True
     )
@@ -341,7 +346,7 @@ def schedule_items(ctx: SectionContext, cfg: SectionConfig, net, day: str, why: 
         ],
         floatfmt="{:.0f}",
         export_only=len(table) > 40,
-        note=f"one start per record year at {day} 00:00 UTC, {why}; uncensored starts only "
+        note=f"one start per record year at {day} {clock}, {why}; uncensored starts only "
         f"({res.n_censored} censored); after restarts, the last attempt.",
     )
     return fig, tab
