@@ -13,6 +13,29 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 
 
+def _bytecode_outside_the_tree() -> None:
+    """Under ``PYTHONDONTWRITEBYTECODE`` (this sandbox's and CI's environment) every test process
+    compiled every module again, and pytest rewrote the asserts of every test module in each
+    worker on each run (11 s of collection per worker); the many ``wxops`` subprocesses of the
+    tests compiled the library each time. The tests keep the bytecode, outside the tree (a
+    cache in the temp folder, ``PYTHONPYCACHEPREFIX``), for themselves and their subprocesses."""
+    if not os.environ.get("PYTHONDONTWRITEBYTECODE"):
+        return
+    import hashlib
+    import sys
+    import tempfile
+
+    tag = hashlib.sha1(str(REPO).encode()).hexdigest()[:10]
+    prefix = str(Path(tempfile.gettempdir()) / f"wxops-pycache-{tag}")
+    sys.pycache_prefix = prefix
+    sys.dont_write_bytecode = False
+    os.environ["PYTHONPYCACHEPREFIX"] = prefix
+    del os.environ["PYTHONDONTWRITEBYTECODE"]
+
+
+_bytecode_outside_the_tree()
+
+
 def _real_data_dir() -> Path:
     """``$WXOPS_REAL_DATA``, else ``shared/data/real`` beside the repository or beside the folder
     of its worktrees (``/work/wt/NAME`` finds ``/work/shared``)."""

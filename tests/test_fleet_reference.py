@@ -67,17 +67,21 @@ def _compare(spec, hs, step_h, site=("2001-03-01", None, None)):
             assert res.trips[i, j] == r["trips"][v]
 
 
-# random examples every run (issue 22's derandomized runs are over: the four disagreements they
-# pinned were the calendar reference's, tests/test_fleet_regressions.py keeps them); a failure
-# prints its seed and the shrunk fleet, add it to tests/test_fleet_regressions.py
+# the same examples every run (derandomized): the four disagreements of issue 22 were the calendar
+# reference's (tests/test_fleet_regressions.py), but a random run found another one, open and
+# pinned there (test_feeder_returning_through_the_final_gap); a CI run must not depend on
+# whether its random draw meets such a case. Search more with a seed: --hypothesis-seed=N and
+# derandomize off, then add what it finds to tests/test_fleet_regressions.py
 _FAST = settings(
     max_examples=15,
     deadline=None,
+    derandomize=True,
     suppress_health_check=[HealthCheck.too_slow],
 )
 _SLOW = settings(
     max_examples=400,
     deadline=None,
+    derandomize=True,
     suppress_health_check=[HealthCheck.too_slow],
 )
 

@@ -172,3 +172,45 @@ def test_calendar_reference_across_a_utc_date_without_sunset(lon, daylight, kind
     night = pd.Timestamp(f"{missing} 06:00", tz="UTC")  # about 23:00 local solar time
     assert not ref[idx.get_loc(night)]
     assert 9 * 6 <= ref.sum() <= 12 * 6  # about 10-11 h of daylight a day, six days
+
+
+#: a disagreement the randomized runs found after the four above were explained (2026-12-25,
+#: not yet decided): a one-feeder fleet whose record ends in three missing steps; start 26 is
+#: censored ``gap`` by the kernel and ``end`` by the reference, whose last weather-dependent
+#: step (v0's transit out, 78-80) lies before the gap and whose feeder returns through it
+#: without limits. Which side is right is issue 22's open question; pinned strict.
+OPEN_CASE = {
+    "spec": {
+        "name": "f",
+        "port": {"distance_nm": 10},
+        "vessel": [
+            {
+                "name": "v0",
+                "speed_kn": 5,
+                "transit_limits": {"hs_max": 2.0},
+                "rates": {"port": 0, "transit": 0, "working": 0, "waiting": 0},
+                "fuel_t_per_day": {"port": 0, "transit": 0, "working": 0, "waiting": 0},
+            },
+            {
+                "name": "v1",
+                "speed_kn": 5,
+                "capacity": 1,
+                "rates": {"port": 0, "transit": 0, "working": 0, "waiting": 0},
+                "fuel_t_per_day": {"port": 0, "transit": 0, "working": 0, "waiting": 0},
+                "role": "feeder",
+            },
+        ],
+        "items": {
+            "count": 2,
+            "load": {"duration_h": 1, "limits": {"hs_max": 2.5}},
+            "activity": [{"name": "a0", "duration_h": 1, "with": "feeder"}],
+        },
+    },
+    "hs": np.array([0.5] * 80 + [nan] * 3),
+    "step_h": 1.0,
+}
+
+
+@pytest.mark.xfail(strict=True, reason="kernel `gap`, reference `end` at start 26 (issue 22, open)")
+def test_feeder_returning_through_the_final_gap():
+    _compare(OPEN_CASE["spec"], OPEN_CASE["hs"], OPEN_CASE["step_h"])

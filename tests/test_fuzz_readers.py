@@ -117,6 +117,7 @@ def test_fuzz_text_readers(kind, data, tmp_path):
 @settings(
     max_examples=10, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
+@pytest.mark.slow
 @given(data=st.data())
 def test_fuzz_netcdf_reader(data, tmp_path):
     fuzz_netcdf(data, tmp_path)

@@ -249,6 +249,7 @@ def test_validate_salvage_returns_the_good_fields():
                     problems=p2) is None  # fmt: skip
 
 
+@pytest.mark.slow
 def test_gonogo_cli_on_an_ensemble_archive(tmp_path):
     from click.testing import CliRunner
     from forecast_samples import write_netcdf_archive

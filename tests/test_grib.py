@@ -107,6 +107,7 @@ def real_hs():
     return r.frame["hs"]["2005-01-01":"2005-01-10"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("grid", ["regular", "reduced", "lambert"])
 @pytest.mark.parametrize("members", [None, 4])
 def test_multistep_ensemble_grib_written_from_real_series(tmp_path, real_hs, grid, members):

@@ -252,6 +252,7 @@ def test_a_successful_run_on_a_local_cluster_prints_no_traceback(grid, tmp_path)
     assert all(x.startswith(("grid: ", "wrote ")) for x in kept), kept
 
 
+@pytest.mark.slow
 def test_the_result_file_is_written_without_importing_distributed(tmp_path):
     """xarray's scheduler probe in to_netcdf imports distributed (0.5-1 s, issue 25): under
     without_distributed_lookup the same bytes, distributed never loaded, and importable after."""

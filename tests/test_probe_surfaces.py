@@ -38,11 +38,11 @@ def test_a_sample_of_every_kind_in_process(base, tmp_path):
     for p in all_probes():
         if p.fsize is None and "<fifo>" not in p.files.values() and not p.id.startswith("report-"):
             by_kind.setdefault(p.kind, []).append(p)
-    # the report cases render a whole report (seconds each): two of them
-    sample = [p for ps in by_kind.values() for p in ps[:: max(1, len(ps) // 2)][:2]]
-    sample += [p for p in all_probes() if p.id == "report-top-1"]
+    # one of each kind (the default tier's time; the slow tier runs all of them); the report
+    # cases that render a whole report (seconds each) are left to the slow tier
+    sample = [ps[len(ps) // 2] for ps in by_kind.values()]
     results = [run_probe(p, base, tmp_path, mode="in-process") for p in sample]
-    assert len(results) >= 15  # two of each kind (the full disk needs the script) and a report
+    assert len(results) >= 8  # every kind but the full disk (it needs the script) and reports
     assert not _failures(results), "\n".join(_failures(results))
 
 

@@ -142,6 +142,7 @@ def test_field_count_check_against_plain_loop(rows, sep, final_newline):
             check_field_counts("f", raw, 0, sep, n)
 
 
+@pytest.mark.slow
 def test_gzip_real_file_equals_plain(real_data, tmp_path):
     import gzip
 

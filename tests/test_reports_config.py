@@ -219,6 +219,7 @@ def test_cli_errors_exit_1(db, tmp_path):
     assert r.exit_code != 0 and "'gif' is not one of 'png', 'svg'" in r.output
 
 
+@pytest.mark.slow
 def test_figures_are_deterministic():
     from wxops.reports.plots.climate import exceedance_figure
     from wxops.reports.style import png_bytes, svg_text

@@ -144,6 +144,7 @@ def test_run_is_all_or_nothing(tmp_path):
         assert s.one("SELECT count(*) FROM decisions")[0] == 0
 
 
+@pytest.mark.slow
 def test_run_job_cli_and_history_runs(tmp_path, real_data):
     h = nora10(real_data)
     issued = pd.Timestamp("2030-01-10T12:00Z")

@@ -139,6 +139,7 @@ def test_redact_leaves_no_piece_of_the_file_under_hypothesis(tmp_path_factory, l
         assert word.encode() not in p.read_bytes() or word in ("[...]", "..."), (word, out)
 
 
+@pytest.mark.slow
 def test_a_file_still_changing_waits_for_its_settle_time(tmp_path, real_data):
     h = nora10(real_data)
     cfg = service_setup(tmp_path, real_data, planned=ISSUED + pd.Timedelta(hours=12), settle_s=30)

@@ -45,6 +45,7 @@ def _results(procs) -> list[dict]:
     return out
 
 
+@pytest.mark.slow
 def test_a_run_holds_no_store_connection_while_it_decides_and_renders(
     tmp_path, real_data, monkeypatch
 ):

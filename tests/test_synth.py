@@ -373,6 +373,7 @@ def test_fit_run_check_and_analyses_on_a_synthetic_dataset(sstore):
         assert g["share"] == pytest.approx(g["passed"] / g["of"])
 
 
+@pytest.mark.slow
 def test_simulate_on_a_synthetic_dataset_gives_bands(sstore, repo_root):
     net = repo_root / "data" / "examples" / "network_module_lift.toml"
     assert _cli(sstore, "synth", "fit", "n5", "--order-max", "4").exit_code == 0
@@ -434,6 +435,7 @@ def test_api_fit_run_check_with_plots(sstore, tmp_path):
         assert getattr(chk.plot, g)() is not None
 
 
+@pytest.mark.slow
 def test_report_section(sstore):
     """The report section shows the check's groups and failing statistics and a figure per group."""
     from wxops.reports.config import SectionConfig

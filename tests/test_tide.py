@@ -211,6 +211,7 @@ def test_prediction_equals_utide_reconstruct_past_and_future(cg, record):
     )
 
 
+@pytest.mark.slow
 def test_prediction_over_40_years_equals_reconstruct_on_a_sample(cg):
     t = pd.date_range("2000-01-01", periods=40 * 8766, freq="h", tz="UTC")
     h = predict_tide(cg, t)
