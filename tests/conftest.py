@@ -13,27 +13,21 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 
 
-def _bytecode_outside_the_tree() -> None:
-    """Under ``PYTHONDONTWRITEBYTECODE`` (this sandbox's and CI's environment) every test process
-    compiled every module again, and pytest rewrote the asserts of every test module in each
-    worker on each run (11 s of collection per worker); the many ``wxops`` subprocesses of the
-    tests compiled the library each time. The tests keep the bytecode, outside the tree (a
-    cache in the temp folder, ``PYTHONPYCACHEPREFIX``), for themselves and their subprocesses."""
-    if not os.environ.get("PYTHONDONTWRITEBYTECODE"):
-        return
-    import hashlib
-    import sys
-    import tempfile
+def _keep_bytecode() -> None:
+    """Under ``PYTHONDONTWRITEBYTECODE`` (this sandbox's environment, perhaps CI's) every test
+    process compiled the repository's modules again, and pytest rewrote the asserts of every test
+    module in each worker on each run (11 s of collection per worker); the many ``wxops``
+    subprocesses of the tests compiled the library each time. The tests write the usual
+    ``__pycache__`` (git ignores it) for themselves and their subprocesses. Not a
+    ``PYTHONPYCACHEPREFIX``: under a prefix Python ignores the installed packages' own bytecode
+    and compiles numpy, pandas and scipy from source."""
+    if os.environ.pop("PYTHONDONTWRITEBYTECODE", None):
+        import sys
 
-    tag = hashlib.sha1(str(REPO).encode()).hexdigest()[:10]
-    prefix = str(Path(tempfile.gettempdir()) / f"wxops-pycache-{tag}")
-    sys.pycache_prefix = prefix
-    sys.dont_write_bytecode = False
-    os.environ["PYTHONPYCACHEPREFIX"] = prefix
-    del os.environ["PYTHONDONTWRITEBYTECODE"]
+        sys.dont_write_bytecode = False
 
 
-_bytecode_outside_the_tree()
+_keep_bytecode()
 
 
 def _real_data_dir() -> Path:
