@@ -238,7 +238,8 @@ def grib_cases() -> list[Case]:
             "grib-section-zeroed",
             "flip.grib2",
             data[:100] + bytes(200) + data[300:],
-            r"none of its 1 GRIB messages can be decoded; the file is corrupt",
+            r"GRIB message 1 \(at byte 0\) is damaged: the section at byte \d+ states number 0 .*"
+            r"; the file is corrupt",
             at,
         )
     )

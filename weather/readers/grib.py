@@ -94,7 +94,7 @@ def check_messages(source: str, path: Path) -> int:
             if m[pos + length - 4 : pos + length] != b"7777":
                 raise InputError(
                     f"{source}: {where} is damaged: it does not end with '7777' where its stated "
-                    f"length of {length} bytes ends"
+                    f"length of {length} bytes ends; the file is corrupt"
                 )
             if edition == 2:
                 _check_sections(source, where, m, pos, length)
@@ -116,25 +116,25 @@ def _check_sections(source: str, where: str, m, pos: int, length: int) -> None:
         if at + 5 > end:
             raise InputError(
                 f"{source}: {where} is damaged: a section starts at byte {at} with fewer than 5 "
-                f"bytes before the '7777' end"
+                f"bytes before the '7777' end; the file is corrupt"
             )
         size, number = int.from_bytes(m[at : at + 4], "big"), m[at + 4]
         if not 1 <= number <= 7 or size < 5 or at + size > end:
             raise InputError(
                 f"{source}: {where} is damaged: the section at byte {at} states number {number} "
                 f"and {size} bytes (sections 1-7 of at least 5 bytes that end by the '7777' at "
-                f"byte {end} expected)"
+                f"byte {end} expected); the file is corrupt"
             )
         if number < last and number not in (2, 3, 4):  # sections 2-7 may repeat, from 2, 3 or 4
             raise InputError(
                 f"{source}: {where} is damaged: section {number} at byte {at} follows "
-                f"section {last}"
+                f"section {last}; the file is corrupt"
             )
         last = number
         at += size
     if last != 7:
         raise InputError(
-            f"{source}: {where} is damaged: its last section is {last}, not 7 (the data section)"
+            f"{source}: {where} is damaged: its last section is {last}, not 7 (the data section); the file is corrupt"
         )
 
 
