@@ -29,7 +29,7 @@ READ_COMMANDS = (
     ["history"],
     ["history", "--runs", "--limit", "5"],
     ["sites"],
-    ["info", "field"],
+    ["info", "field", "--kind", "forecast"],  # the site holds a forecast dataset only
     ["forecasts", "field"],
 )
 
