@@ -274,7 +274,9 @@ def test_groups_waits_and_restarts_match_reference(spec, ser, site, gaps):
 
 
 @pytest.mark.slow
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=400, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 @given(*_RST)
 def test_groups_waits_and_restarts_match_reference_many(spec, ser, site, gaps):
     _calendar_case(spec, ser, site, gaps)
