@@ -367,3 +367,22 @@ def sweep(
             t.insert(0, "param", param)
             rows.append(t)
     return pd.concat(rows, ignore_index=True), results
+
+
+def decide_or_sweep(
+    series: pd.DataFrame,
+    network: Network,
+    forecasts: Forecasts,
+    sweep_text: str | None,
+    *,
+    by: str = "month",
+    **kw: Any,
+) -> tuple[pd.DataFrame | None, DecideResult]:
+    """``(trade-off table or None, the decided result)``: :func:`sweep` over ``sweep_text``
+    (``"alpha=0.6:1.0:0.05"``; its last run is the result) when given, else one :func:`decide`.
+    The one path of the CLI's ``--decide-on`` and ``Site.decide``."""
+    if sweep_text:
+        param, values = parse_sweep(sweep_text)
+        table, results = sweep(series, network, forecasts, param, values, by=by, **kw)
+        return table, results[-1]
+    return None, decide(series, network, forecasts, **kw)

@@ -75,9 +75,7 @@ def decide_site(site: Site, network: str | Path, **given: Any) -> Result:
     ``max_gap_h``, ``gaps`` and ``standard`` go to :func:`wxops.activities.decide.decide`.
     """
     from wxops.activities.campaign import parse_alpha
-    from wxops.activities.decide import decide
-    from wxops.activities.decide.run import parse_sweep
-    from wxops.activities.decide.run import sweep as run_sweep
+    from wxops.activities.decide.run import decide_or_sweep
     from wxops.activities.gonogo.analyses import DECIDE
     from wxops.activities.network import load_network
     from wxops.activities.starts import select_starts
@@ -111,36 +109,19 @@ def decide_site(site: Site, network: str | Path, **given: Any) -> Result:
             store.close()
     drule = kernel["rule"]
     a = parse_alpha(alpha) if isinstance(alpha, str) else alpha
-    table = None
-    if params["sweep"] is not None:
-        param, values = parse_sweep(params["sweep"])
-        table, results = run_sweep(
-            df,
-            net,
-            fc,
-            param,
-            values,
-            by=by,
-            rule=drule,
-            alpha=a,
-            starts=st,
-            realisations=params["realisations"],
-            client=client,
-            **options,
-        )
-        res = results[-1]
-    else:
-        res = decide(
-            df,
-            net,
-            fc,
-            starts=st,
-            rule=drule,
-            alpha=a,
-            realisations=params["realisations"],
-            client=client,
-            **options,
-        )
+    table, res = decide_or_sweep(
+        df,
+        net,
+        fc,
+        params["sweep"],
+        by=by,
+        rule=drule,
+        alpha=a,
+        starts=st,
+        realisations=params["realisations"],
+        client=client,
+        **options,
+    )
     plots = {"decided": _decided_plot}
     if table is not None:
         plots["tradeoff"] = _tradeoff_plot

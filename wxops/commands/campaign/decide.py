@@ -153,8 +153,7 @@ def run_decided(
     import pandas as pd
     from click.core import ParameterSource
 
-    from wxops.activities.decide import decide
-    from wxops.activities.decide.run import parse_sweep, sweep
+    from wxops.activities.decide.run import decide_or_sweep, parse_sweep
     from wxops.activities.fleet.io import is_fleet_file
     from wxops.activities.starts import select_starts
     from wxops.commands.campaign.options import (
@@ -193,40 +192,21 @@ def run_decided(
     series = _series(app, site, kind, dataset)
     st = select_starts(pd.DatetimeIndex(series.index), starts, start_months)
     with _client(opts["workers"], opts["scheduler"]) as client:
-        if params["sweep"]:
-            param, values = parse_sweep(params["sweep"])
-            table, results = sweep(
-                series,
-                net,
-                fc,
-                param,
-                values,
-                by=by,
-                rule=rule,
-                alpha=alpha,
-                starts=st,
-                max_gap_h=max_gap_h,
-                gaps=gaps,
-                standard=standard,
-                realisations=params["realisations"],
-                client=client,
-            )
-            res = results[-1]
-        else:
-            res = decide(
-                series,
-                net,
-                fc,
-                starts=st,
-                rule=rule,
-                alpha=alpha,
-                realisations=params["realisations"],
-                max_gap_h=max_gap_h,
-                gaps=gaps,
-                standard=standard,
-                client=client,
-            )
-            table = None
+        table, res = decide_or_sweep(
+            series,
+            net,
+            fc,
+            params["sweep"],
+            by=by,
+            rule=rule,
+            alpha=alpha,
+            starts=st,
+            max_gap_h=max_gap_h,
+            gaps=gaps,
+            standard=standard,
+            realisations=params["realisations"],
+            client=client,
+        )
     if per_start is not None:
         _write_table(res.per_start(), per_start, ["start"])
     if table is not None:
@@ -241,7 +221,7 @@ def run_decided(
             return
         if fmt == "table":
             click.echo(
-                f"network {net.name!r} on {site}: trade-off over {param} "
+                f"network {net.name!r} on {site}: trade-off over {parse_sweep(params['sweep'])[0]} "
                 f"({res.realisations} realisations, {res.n_starts} starts; {res.forecast})"
             )
             by_given = cctx.get_parameter_source("by") == ParameterSource.COMMANDLINE
